@@ -1,0 +1,7 @@
+//! The checked-in generated Rust of the shipped specs. Every module here is
+//! written by `cargo run -- generate`; a test fails when one is stale.
+
+#[rustfmt::skip]
+pub mod paper;
+#[rustfmt::skip]
+pub mod paper_rigid;

@@ -1,0 +1,97 @@
+//! Rigid-body kinematics of a contact point: how a point of the body at arm
+//! `r` from the CoM moves with each generalised coordinate.
+
+use crate::symbolic::{Context, ExprId};
+use crate::vehicle::{axis_index, CoordinateSymbols};
+use model_spec::Motion;
+use std::collections::BTreeMap;
+
+pub(crate) type Vec3 = [ExprId; 3];
+
+pub(crate) fn dot(ctx: &mut Context, a: &Vec3, b: &Vec3) -> ExprId {
+    let terms: Vec<ExprId> = (0..3).map(|i| ctx.mul(a[i], b[i])).collect();
+    ctx.sum(&terms)
+}
+
+pub(crate) fn cross(ctx: &mut Context, a: &Vec3, b: &Vec3) -> Vec3 {
+    let mut out = [ctx.zero(); 3];
+    for (i, slot) in out.iter_mut().enumerate() {
+        let (j, k) = ((i + 1) % 3, (i + 2) % 3);
+        let p = ctx.mul(a[j], b[k]);
+        let m = ctx.mul(a[k], b[j]);
+        *slot = ctx.sub(p, m);
+    }
+    out
+}
+
+fn unit(ctx: &mut Context, axis: usize) -> Vec3 {
+    let mut out = [ctx.zero(); 3];
+    out[axis] = ctx.one();
+    out
+}
+
+/// Velocity of a body point per unit rate of coordinate `c`: the unit vector of
+/// a translation, or `e x r` for a rotation about `e` (small-angle rotation
+/// about the CoM, exact for the planar roll of the paper).
+pub(crate) fn jacobian_column(ctx: &mut Context, c: &CoordinateSymbols, r: &Vec3) -> Vec3 {
+    let e = unit(ctx, axis_index(c.axis));
+    match c.motion {
+        Motion::Translation => e,
+        Motion::Rotation => cross(ctx, &e, r),
+    }
+}
+
+/// `t . v` of the rigid-body velocity of the point at `r`: `sum_i t . J_i qdot_i`.
+pub(crate) fn rigid_slip_velocity(
+    ctx: &mut Context,
+    coordinates: &[CoordinateSymbols],
+    r: &Vec3,
+    t: &Vec3,
+) -> ExprId {
+    let mut terms = Vec::new();
+    for c in coordinates {
+        let column = jacobian_column(ctx, c, r);
+        let along = dot(ctx, t, &column);
+        terms.push(ctx.mul(along, c.qdot));
+    }
+    ctx.sum(&terms)
+}
+
+/// The geometric radial compression: minus the displacement of the body point
+/// at the equilibrium arm `r0` along the radial direction `n`, with the
+/// coordinates measured from the guideway (`q - x_r`). Linear by construction.
+pub(crate) fn geometric_compression(
+    ctx: &mut Context,
+    coordinates: &[CoordinateSymbols],
+    r0: &Vec3,
+    n: &Vec3,
+) -> ExprId {
+    let mut terms = Vec::new();
+    for c in coordinates {
+        let column = jacobian_column(ctx, c, r0);
+        let along = dot(ctx, n, &column);
+        let relative = ctx.sub(c.q, c.input);
+        let term = ctx.mul(along, relative);
+        terms.push(ctx.neg(term));
+    }
+    ctx.sum(&terms)
+}
+
+/// The substitution that puts the body at rest at equilibrium (`q = qdot = 0`)
+/// and, with `inputs`, the guideway undeviated too.
+pub(crate) fn equilibrium_map(
+    ctx: &mut Context,
+    coordinates: &[CoordinateSymbols],
+    inputs: bool,
+) -> BTreeMap<ExprId, ExprId> {
+    let zero = ctx.zero();
+    let mut map = BTreeMap::new();
+    for c in coordinates {
+        map.insert(c.q, zero);
+        map.insert(c.qdot, zero);
+        if inputs {
+            map.insert(c.input, zero);
+        }
+    }
+    map
+}

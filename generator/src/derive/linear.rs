@@ -1,0 +1,205 @@
+//! Model 1's matrices as symbolic expressions of the parameters (MODEL.md
+//! section 6): `M xddot + C xdot + K (x - x_r) = C_nc xdot / |Vx|`.
+
+use super::kinematics::equilibrium_map;
+use super::{Derivation, ModelEquations};
+use crate::symbolic::{ExprId, Func};
+use crate::vehicle::Vehicle;
+use model_spec::{LoadedSpec, SpecError};
+
+/// Square matrices, row-major, one expression per entry.
+pub type Matrix = Vec<Vec<ExprId>>;
+
+/// The linear model's matrices, functions of the parameters only.
+#[derive(Debug, Clone)]
+pub struct LinearMatrices {
+    /// `M`: mass for translations, inertia for rotations.
+    pub mass: Matrix,
+    /// `C = -dQ_radial/dqdot`: radial damping.
+    pub damping: Matrix,
+    /// `K = -dQ/dq`: stiffness.
+    pub stiffness: Matrix,
+    /// `C_nc = |Vx| dQ_slip/dqdot`: the slip forces' velocity coupling.
+    pub slip_damping: Matrix,
+    /// `Cbar = C - C_nc / |Vx|`.
+    pub total_damping: Matrix,
+    /// `dQ/dx_r`: the stiffness that the forced inputs act through
+    /// (the state-space input matrix is `[[M^-1 K_input], [0]]`).
+    pub input_stiffness: Matrix,
+}
+
+fn jacobian(vehicle: &mut Vehicle, forces: &[ExprId], wrt: &[ExprId], scale: ExprId) -> Matrix {
+    let ctx = &mut vehicle.ctx;
+    let coordinates = vehicle.coordinates.clone();
+    let at_equilibrium = equilibrium_map(ctx, &coordinates, true);
+    forces
+        .iter()
+        .map(|&f| {
+            wrt.iter()
+                .map(|&v| {
+                    let d = ctx.diff(f, v);
+                    let d = ctx.substitute(d, &at_equilibrium);
+                    ctx.mul(scale, d)
+                })
+                .collect()
+        })
+        .collect()
+}
+
+pub(crate) fn linear_matrices(vehicle: &mut Vehicle, model1: &ModelEquations) -> LinearMatrices {
+    let q: Vec<ExprId> = vehicle.coordinates.iter().map(|c| c.q).collect();
+    let qdot: Vec<ExprId> = vehicle.coordinates.iter().map(|c| c.qdot).collect();
+    let inputs: Vec<ExprId> = vehicle.coordinates.iter().map(|c| c.input).collect();
+    let minus_one = vehicle.ctx.num(-1.0);
+    let one = vehicle.ctx.one();
+    let speed_abs = vehicle.ctx.func(Func::Abs, vehicle.speed);
+
+    let zero = vehicle.ctx.zero();
+    let mass: Matrix = (0..q.len())
+        .map(|i| {
+            (0..q.len())
+                .map(|j| {
+                    if i == j {
+                        vehicle.coordinates[i].inertia
+                    } else {
+                        zero
+                    }
+                })
+                .collect()
+        })
+        .collect();
+    let damping = jacobian(vehicle, &model1.radial_q, &qdot, minus_one);
+    let stiffness = jacobian(vehicle, &model1.generalised_force, &q, minus_one);
+    let slip_jacobian = jacobian(vehicle, &model1.slip_q, &qdot, one);
+    let slip_damping = speed_free(vehicle, slip_jacobian, speed_abs);
+    let input_stiffness = jacobian(vehicle, &model1.generalised_force, &inputs, one);
+    let ctx = &mut vehicle.ctx;
+    let total_damping = damping
+        .iter()
+        .zip(&slip_damping)
+        .map(|(row_c, row_nc)| {
+            row_c
+                .iter()
+                .zip(row_nc)
+                .map(|(&c, &nc)| {
+                    let coupling = ctx.div(nc, speed_abs);
+                    ctx.sub(c, coupling)
+                })
+                .collect()
+        })
+        .collect();
+    LinearMatrices {
+        mass,
+        damping,
+        stiffness,
+        slip_damping,
+        total_damping,
+        input_stiffness,
+    }
+}
+
+/// The linear model is an expansion about `q = 0`: that must be an
+/// equilibrium, so the generalised forces must vanish there (the preloads
+/// balance gravity) and every term must be finite.
+pub(crate) fn check_equilibrium(spec: &LoadedSpec, d: &Derivation) -> Result<(), SpecError> {
+    let values = d.values().map_err(|err| {
+        SpecError::general(
+            format!("cannot evaluate the spec's definitions: {err}"),
+            None,
+        )
+    })?;
+    let env = |name: &str| values.get(name).copied().or(Some(0.0));
+    let ctx = &d.vehicle.ctx;
+    // A linearised term that divides by zero at equilibrium shows up in a
+    // tyre's linear slip velocity or arms; name the tyre.
+    if let Some(model1) = d.model(1) {
+        for (t, q) in d.vehicle.tyres.iter().zip(&model1.tyres) {
+            let roots: Vec<ExprId> = std::iter::once(q.slip_velocity)
+                .chain(q.slip_arms.iter().copied())
+                .chain(std::iter::once(q.compression))
+                .collect();
+            for root in roots {
+                // Coordinates are zero at equilibrium; evaluate the coefficients
+                // of the rates by setting each rate to one in turn.
+                for c in &d.vehicle.coordinates {
+                    let rate = c.qdot;
+                    let env_one = |name: &str| {
+                        if ctx.as_symbol(rate) == Some(name) {
+                            Some(1.0)
+                        } else {
+                            env(name)
+                        }
+                    };
+                    if let Err(err) = ctx.eval(root, &env_one) {
+                        return Err(spec.error_at(
+                            t.slip_span.clone(),
+                            format!(
+                                "tyre `{}`: the linearised equations are not finite at equilibrium (q = 0): {err}",
+                                t.name
+                            ),
+                            Some("a term divides by zero at q = 0; check the contact point and the slip velocity".into()),
+                        ));
+                    }
+                }
+            }
+        }
+    }
+    for m in &d.models {
+        let residual = ctx.eval_many(&m.generalised_force, &env).map_err(|err| {
+            SpecError::general(
+                format!(
+                    "model {}: the generalised forces cannot be evaluated at equilibrium: {err}",
+                    m.kind.number
+                ),
+                None,
+            )
+        })?;
+        let scale: f64 = m
+            .radial_force_symbols
+            .iter()
+            .zip(&m.tyres)
+            .filter_map(|(_, q)| ctx.eval(q.radial_force, &env).ok())
+            .map(f64::abs)
+            .fold(1.0, f64::max);
+        for (c, r) in d.vehicle.coordinates.iter().zip(&residual) {
+            if r.abs() > 1e-9 * scale {
+                return Err(SpecError::general(
+                    format!(
+                        "q = 0 is not an equilibrium of model {}: the generalised force on `{}` is {r} there",
+                        m.kind.number, c.name
+                    ),
+                    Some("the tyre preloads must balance the gravity force on the body".into()),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// `|Vx| * m`, written without `|Vx|` where it cancels. Slip forces carry
+/// `1/|Vx|` as a factor, so `C_nc` is the slip Jacobian with `|Vx|` set to 1;
+/// the entry is kept in that form only when multiplying back by `1/|Vx|`
+/// gives the Jacobian again exactly (a spec could use `Vx` elsewhere).
+fn speed_free(vehicle: &mut Vehicle, m: Matrix, speed_abs: ExprId) -> Matrix {
+    let ctx = &mut vehicle.ctx;
+    let one = ctx.one();
+    let unit_speed: std::collections::BTreeMap<ExprId, ExprId> = [(speed_abs, one)].into();
+    m.into_iter()
+        .map(|row| {
+            row.into_iter()
+                .map(|entry| {
+                    let candidate = ctx.substitute(entry, &unit_speed);
+                    let back = ctx.div(candidate, speed_abs);
+                    let difference = ctx.sub(back, entry);
+                    let expanded = ctx.expand(difference);
+                    if ctx.as_const(expanded) == Some(0.0) {
+                        candidate
+                    } else {
+                        let scaled = ctx.mul(speed_abs, entry);
+                        ctx.expand(scaled)
+                    }
+                })
+                .collect()
+        })
+        .collect()
+}

@@ -1,0 +1,220 @@
+//! The derivation: from a resolved vehicle to the tyre quantities, generalised
+//! forces and first-order equations of motion of the four tyre models, and the
+//! model-1 matrices (MODEL.md sections 3-6).
+
+mod kinematics;
+mod linear;
+mod model;
+
+pub use linear::LinearMatrices;
+pub use model::{ModelEquations, TyreQuantities};
+
+use crate::symbolic::ExprId;
+use crate::vehicle::{resolve, Law, Vehicle};
+use model_spec::{LoadedSpec, SpecError};
+
+/// How a model obtains the cornering stiffness `k_s` (MODEL.md section 5).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StiffnessMethod {
+    /// Constant, the law evaluated at the preload.
+    Linear,
+    /// Eq. (10) of the instantaneous radial force.
+    Complete,
+}
+
+/// How a model obtains slip velocities and slip-force moment arms.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum KinematicsMethod {
+    /// First-order Taylor expansion about equilibrium; arms at `q = 0`.
+    Linear,
+    /// The complete expressions; arms at the current contact points.
+    Complete,
+}
+
+/// One of the paper's four tyre models (Table 1).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ModelKind {
+    pub number: u8,
+    pub stiffness: StiffnessMethod,
+    pub kinematics: KinematicsMethod,
+}
+
+/// The paper's Table 1.
+pub const MODELS: [ModelKind; 4] = [
+    ModelKind {
+        number: 1,
+        stiffness: StiffnessMethod::Linear,
+        kinematics: KinematicsMethod::Linear,
+    },
+    ModelKind {
+        number: 2,
+        stiffness: StiffnessMethod::Linear,
+        kinematics: KinematicsMethod::Complete,
+    },
+    ModelKind {
+        number: 3,
+        stiffness: StiffnessMethod::Complete,
+        kinematics: KinematicsMethod::Linear,
+    },
+    ModelKind {
+        number: 4,
+        stiffness: StiffnessMethod::Complete,
+        kinematics: KinematicsMethod::Complete,
+    },
+];
+
+impl ModelKind {
+    /// The model with this number, if it is one of the four.
+    pub fn from_number(n: u8) -> Option<ModelKind> {
+        MODELS.iter().copied().find(|m| m.number == n)
+    }
+
+    /// A one-line description, e.g. "cornering stiffness linear, slip velocities complete".
+    pub fn describe(&self) -> String {
+        let word = |linear: bool| if linear { "linear" } else { "complete" };
+        format!(
+            "cornering stiffness {}, slip velocities {}",
+            word(self.stiffness == StiffnessMethod::Linear),
+            word(self.kinematics == KinematicsMethod::Linear)
+        )
+    }
+}
+
+/// A parameter-only quantity, computed once per parameter set: a derived
+/// parameter of the spec or a cornering stiffness at preload.
+#[derive(Debug, Clone)]
+pub struct Definition {
+    pub name: String,
+    pub symbol: ExprId,
+    pub expr: ExprId,
+    pub meaning: String,
+}
+
+/// Everything the generator knows about one spec.
+#[derive(Debug, Clone)]
+pub struct Derivation {
+    pub vehicle: Vehicle,
+    /// Derived parameters then linear cornering stiffnesses, in dependency order.
+    pub definitions: Vec<Definition>,
+    /// Symbols of the cornering stiffness at preload, one per tyre.
+    pub preload_stiffness: Vec<ExprId>,
+    pub models: Vec<ModelEquations>,
+    /// Model 1's matrices.
+    pub linear: LinearMatrices,
+}
+
+/// Loads, resolves and derives a spec.
+pub fn derive(spec: &LoadedSpec) -> Result<Derivation, SpecError> {
+    let mut vehicle = resolve(spec)?;
+    let mut definitions: Vec<Definition> = vehicle
+        .derived
+        .iter()
+        .filter_map(|d| {
+            d.definition.map(|expr| Definition {
+                name: d.name.clone(),
+                symbol: d.symbol,
+                expr,
+                meaning: d.meaning.clone(),
+            })
+        })
+        .collect();
+
+    let mut preload_stiffness = Vec::new();
+    for t in vehicle.tyres.clone() {
+        let name = format!("ks0_{}", t.name);
+        reserve(spec, &vehicle, &name)?;
+        let symbol = vehicle.ctx.symbol(&name);
+        let expr = cornering_law(&mut vehicle, t.law, t.preload);
+        definitions.push(Definition {
+            name,
+            symbol,
+            expr,
+            meaning: format!("cornering stiffness of tyre {} at its preload", t.name),
+        });
+        preload_stiffness.push(symbol);
+    }
+    for t in &vehicle.tyres {
+        for prefix in ["F_r_", "F_s_"] {
+            reserve(spec, &vehicle, &format!("{prefix}{}", t.name))?;
+        }
+    }
+
+    let mut models = Vec::new();
+    for kind in MODELS {
+        models.push(model::derive_model(&mut vehicle, kind, &preload_stiffness));
+    }
+    let linear = linear::linear_matrices(&mut vehicle, &models[0]);
+    let derivation = Derivation {
+        vehicle,
+        definitions,
+        preload_stiffness,
+        models,
+        linear,
+    };
+    linear::check_equilibrium(spec, &derivation)?;
+    Ok(derivation)
+}
+
+/// The cornering-stiffness law of eq. (10) (or a constant) at radial force `load`.
+pub(crate) fn cornering_law(vehicle: &mut Vehicle, law: Law, load: ExprId) -> ExprId {
+    let ctx = &mut vehicle.ctx;
+    match law {
+        Law::Constant(k) => k,
+        Law::LoadDependent { c1, c2 } => {
+            let ratio = ctx.div(load, c2);
+            let atan = ctx.func(crate::symbolic::Func::Atan, ratio);
+            let two = ctx.num(2.0);
+            let angle = ctx.mul(two, atan);
+            let sin = ctx.func(crate::symbolic::Func::Sin, angle);
+            ctx.mul(c1, sin)
+        }
+    }
+}
+
+/// Names the derivation introduces must not shadow a spec symbol.
+fn reserve(spec: &LoadedSpec, vehicle: &Vehicle, name: &str) -> Result<(), SpecError> {
+    let clash = vehicle
+        .parameters
+        .iter()
+        .chain(&vehicle.derived)
+        .any(|p| p.name == name)
+        || vehicle
+            .coordinates
+            .iter()
+            .any(|c| c.name == name || c.input_name == name);
+    if clash {
+        return Err(SpecError::general(
+            format!(
+                "`{name}` is a name the generator reserves for a derived tyre quantity (in {})",
+                spec.source.name
+            ),
+            Some("rename the spec's symbol".into()),
+        ));
+    }
+    Ok(())
+}
+
+impl Derivation {
+    /// The model with this number (1-4).
+    pub fn model(&self, number: u8) -> Option<&ModelEquations> {
+        self.models.iter().find(|m| m.kind.number == number)
+    }
+
+    /// Values of every parameter, derived parameter and definition by name,
+    /// evaluated at the spec's parameter values.
+    pub fn values(
+        &self,
+    ) -> Result<std::collections::BTreeMap<String, f64>, crate::symbolic::EvalError> {
+        let mut values: std::collections::BTreeMap<String, f64> = self
+            .vehicle
+            .parameters
+            .iter()
+            .map(|p| (p.name.clone(), p.value))
+            .collect();
+        for d in &self.definitions {
+            let v = self.vehicle.ctx.eval(d.expr, &|n| values.get(n).copied())?;
+            values.insert(d.name.clone(), v);
+        }
+        Ok(values)
+    }
+}

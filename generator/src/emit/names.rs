@@ -1,0 +1,115 @@
+//! Identifiers and literals of emitted code.
+
+use proc_macro2::{Ident, Literal, Span, TokenStream};
+use quote::quote;
+use std::collections::BTreeSet;
+
+const KEYWORDS: &[&str] = &[
+    "as", "async", "await", "break", "const", "continue", "crate", "dyn", "else", "enum", "extern",
+    "false", "fn", "for", "if", "impl", "in", "let", "loop", "match", "mod", "move", "mut", "pub",
+    "ref", "return", "self", "Self", "static", "struct", "super", "trait", "true", "type",
+    "unsafe", "use", "where", "while", "abstract", "become", "box", "do", "final", "gen", "macro",
+    "override", "priv", "try", "typeof", "unsized", "virtual", "yield", "_",
+];
+
+/// A Rust identifier for a spec name (spec names are already identifiers;
+/// keywords get a trailing underscore).
+pub(crate) fn ident(name: &str) -> Ident {
+    let cleaned: String = name
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '_' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    let cleaned = match cleaned.chars().next() {
+        Some(c) if c.is_ascii_digit() => format!("_{cleaned}"),
+        None => "_unnamed".to_string(),
+        _ => cleaned,
+    };
+    if KEYWORDS.contains(&cleaned.as_str()) {
+        Ident::new(&format!("{cleaned}_"), Span::call_site())
+    } else {
+        Ident::new(&cleaned, Span::call_site())
+    }
+}
+
+/// Fresh names for temporaries that never collide with the spec's names.
+#[derive(Clone)]
+pub(crate) struct Namer {
+    taken: BTreeSet<String>,
+}
+
+impl Namer {
+    pub(crate) fn new<'a>(taken: impl IntoIterator<Item = &'a str>) -> Self {
+        Namer {
+            taken: taken.into_iter().map(|s| ident(s).to_string()).collect(),
+        }
+    }
+
+    /// `prefix` followed by the smallest free number, e.g. `t12`.
+    pub(crate) fn fresh(&mut self, prefix: &str, start: usize) -> Ident {
+        let mut n = start;
+        loop {
+            let candidate = format!("{prefix}{n}");
+            if !self.taken.contains(&candidate) {
+                self.taken.insert(candidate.clone());
+                return Ident::new(&candidate, Span::call_site());
+            }
+            n += 1;
+        }
+    }
+}
+
+/// An `f64` literal formatted by us: shortest round-trip digits, always with a
+/// `.` or exponent, always suffixed `_f64`. The value must be finite and
+/// non-negative (the sign is emitted as an operator).
+pub(crate) fn float(value: f64) -> Result<TokenStream, String> {
+    if !value.is_finite() || value < 0.0 {
+        return Err(format!("cannot emit the constant {value} as a literal"));
+    }
+    let mut digits = format!("{value:?}");
+    if !digits.contains(['.', 'e', 'E']) {
+        digits.push_str(".0");
+    }
+    let literal: Literal = format!("{digits}_f64")
+        .parse()
+        .map_err(|_| format!("internal error: `{digits}` is not a float literal"))?;
+    Ok(quote!(#literal))
+}
+
+/// An integer literal of type usize.
+pub(crate) fn index(value: usize) -> TokenStream {
+    let literal = Literal::usize_unsuffixed(value);
+    quote!(#literal)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn keywords_are_escaped_and_names_kept() {
+        assert_eq!(ident("type").to_string(), "type_");
+        assert_eq!(ident("F0_p").to_string(), "F0_p");
+    }
+
+    #[test]
+    fn floats_are_typed_and_round_trip() {
+        assert_eq!(float(2.0).unwrap().to_string(), "2.0_f64");
+        assert_eq!(float(1e-5).unwrap().to_string(), "1e-5_f64");
+        assert_eq!(float(1.2e6).unwrap().to_string(), "1200000.0_f64");
+        assert!(float(f64::NAN).is_err());
+        assert!(float(f64::INFINITY).is_err());
+    }
+
+    #[test]
+    fn fresh_names_avoid_spec_names() {
+        let mut namer = Namer::new(["t0", "y"]);
+        assert_eq!(namer.fresh("t", 0).to_string(), "t1");
+        assert_eq!(namer.fresh("t", 0).to_string(), "t2");
+    }
+}

@@ -1,0 +1,17 @@
+//! The generator: a symbolic engine, the derivation of tyre forces and
+//! equations of motion from a vehicle spec, and the emission of Rust.
+//!
+//! The pipeline: [`model_spec`] loads a spec -> [`vehicle::resolve`] parses its
+//! expressions into the [`symbolic`] engine -> [`derive::derive`] builds the
+//! four tyre models and the model-1 matrices -> [`emit::emit_spec`] writes Rust
+//! (or [`tape::tape_model`] compiles a tape for in-process evaluation).
+
+pub mod derive;
+pub mod emit;
+pub mod equations;
+pub mod symbolic;
+pub mod tape;
+pub mod vehicle;
+
+pub use derive::{derive, Derivation, ModelKind, MODELS};
+pub use emit::{emit_spec, EmitError, EmitOptions};

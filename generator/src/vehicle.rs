@@ -1,0 +1,457 @@
+//! Resolution of a spec into symbols: every expression string parsed, every
+//! symbol checked, parameters evaluated, geometry checked numerically.
+//!
+//! This is where expression-level errors of a spec are found, so each one
+//! points at the character of the spec file it comes from.
+
+use crate::symbolic::{parse, Context, EvalError, ExprId};
+use model_spec::{
+    Axis, Component, ContactModel, CorneringLaw, Expr, LoadedSpec, Motion, SlipKinematics,
+    SpecError, Vector,
+};
+use std::collections::BTreeMap;
+
+/// A generalised coordinate with its symbols.
+#[derive(Debug, Clone)]
+pub struct CoordinateSymbols {
+    pub name: String,
+    pub motion: Motion,
+    pub axis: Axis,
+    /// The coordinate `q_i`.
+    pub q: ExprId,
+    /// Its rate `q_i dot` (symbol `<name>dot`).
+    pub qdot: ExprId,
+    /// The paired forced input `x_r,i`.
+    pub input: ExprId,
+    pub input_name: String,
+    pub unit: String,
+    pub meaning: String,
+    /// Mass-matrix entry: the mass for a translation, the inertia about the
+    /// axis for a rotation.
+    pub inertia: ExprId,
+}
+
+/// A named quantity with a numeric value (parameter) or a definition (derived).
+#[derive(Debug, Clone)]
+pub struct NamedValue {
+    pub name: String,
+    pub symbol: ExprId,
+    pub value: f64,
+    pub unit: String,
+    pub meaning: String,
+    /// The defining expression, for derived parameters.
+    pub definition: Option<ExprId>,
+}
+
+/// Cornering-stiffness law of one tyre, as expressions.
+#[derive(Debug, Clone, Copy)]
+pub enum Law {
+    Constant(ExprId),
+    LoadDependent { c1: ExprId, c2: ExprId },
+}
+
+/// One tyre, resolved.
+#[derive(Debug, Clone)]
+pub struct TyreSymbols {
+    pub name: String,
+    pub pair: String,
+    /// Contact point relative to the CoM, `[x, y, z]`, complete (depends on q).
+    pub contact: [ExprId; 3],
+    pub radial_direction: [ExprId; 3],
+    pub slip_direction: [ExprId; 3],
+    pub compression: Option<ExprId>,
+    pub stiffness: ExprId,
+    pub damping: ExprId,
+    pub preload: ExprId,
+    pub law: Law,
+    /// The given complete slip velocity, or `None` for rigid kinematics.
+    pub given_slip_velocity: Option<ExprId>,
+    pub contact_model: ContactModel,
+    /// Span of the slip velocity expression (or the tyre name), for diagnostics.
+    pub slip_span: std::ops::Range<usize>,
+    pub name_span: std::ops::Range<usize>,
+}
+
+/// A spec resolved into one symbolic context.
+#[derive(Debug, Clone)]
+pub struct Vehicle {
+    pub ctx: Context,
+    pub name: String,
+    pub description: String,
+    pub source_name: String,
+    pub speed: ExprId,
+    pub coordinates: Vec<CoordinateSymbols>,
+    pub parameters: Vec<NamedValue>,
+    pub derived: Vec<NamedValue>,
+    /// Constant force on the CoM, `[x, y, z]`.
+    pub gravity: [ExprId; 3],
+    pub tyres: Vec<TyreSymbols>,
+}
+
+/// Which symbols an expression may use.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Scope {
+    /// Parameters and derived parameters defined so far.
+    Parameters,
+    /// Parameters and coordinates (contact points).
+    Geometry,
+    /// Parameters, coordinates and inputs (a given compression).
+    Compression,
+    /// Parameters, coordinates and their rates (a given slip velocity).
+    Kinematics,
+}
+
+struct Resolver<'a> {
+    spec: &'a LoadedSpec,
+    ctx: Context,
+    /// Known symbol names and the scopes that may use them.
+    known: BTreeMap<String, SymbolKind>,
+    values: BTreeMap<String, f64>,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+enum SymbolKind {
+    Parameter,
+    Coordinate,
+    Rate,
+    Input,
+}
+
+impl SymbolKind {
+    fn allowed_in(self, scope: Scope) -> bool {
+        match self {
+            SymbolKind::Parameter => true,
+            SymbolKind::Coordinate => scope != Scope::Parameters,
+            SymbolKind::Rate => scope == Scope::Kinematics,
+            SymbolKind::Input => scope == Scope::Compression,
+        }
+    }
+    fn describe(self) -> &'static str {
+        match self {
+            SymbolKind::Parameter => "a parameter",
+            SymbolKind::Coordinate => "a coordinate",
+            SymbolKind::Rate => "a coordinate rate",
+            SymbolKind::Input => "a forced input",
+        }
+    }
+}
+
+fn scope_text(scope: Scope) -> &'static str {
+    match scope {
+        Scope::Parameters => "parameters and earlier derived parameters",
+        Scope::Geometry => "parameters and coordinates",
+        Scope::Compression => "parameters, coordinates and forced inputs",
+        Scope::Kinematics => "parameters, coordinates and coordinate rates (`<name>dot`)",
+    }
+}
+
+/// Name of the rate symbol of a coordinate.
+pub fn rate_name(coordinate: &str) -> String {
+    format!("{coordinate}dot")
+}
+
+impl<'a> Resolver<'a> {
+    fn expr(&mut self, e: &Expr, scope: Scope) -> Result<ExprId, SpecError> {
+        let text = e.get_ref();
+        let parsed = parse(&mut self.ctx, text).map_err(|err| {
+            self.spec.error_at(
+                self.spec.expr_offset(e, err.offset, err.len.max(1)),
+                err.message.clone(),
+                err.help.clone(),
+            )
+        })?;
+        for (name, range) in &parsed.symbols {
+            let span = self.spec.expr_offset(e, range.start, range.len());
+            match self.known.get(name) {
+                Some(kind) if kind.allowed_in(scope) => {}
+                Some(kind) => {
+                    return Err(self.spec.error_at(
+                        span,
+                        format!("`{name}` is {} and cannot appear here", kind.describe()),
+                        Some(format!("this expression may use {}", scope_text(scope))),
+                    ))
+                }
+                None => {
+                    let help = self.nearest(name, scope).map_or_else(
+                        || format!("this expression may use {}", scope_text(scope)),
+                        |n| format!("did you mean `{n}`?"),
+                    );
+                    return Err(self.spec.error_at(
+                        span,
+                        format!("unknown symbol `{name}`"),
+                        Some(help),
+                    ));
+                }
+            }
+        }
+        Ok(parsed.expr)
+    }
+
+    fn nearest(&self, name: &str, scope: Scope) -> Option<&str> {
+        self.known
+            .iter()
+            .filter(|(_, k)| k.allowed_in(scope))
+            .map(|(n, _)| (strsim::levenshtein(n, name), n.as_str()))
+            .filter(|(d, n)| *d <= 2.max(n.len() / 3))
+            .min()
+            .map(|(_, n)| n)
+    }
+
+    fn eval_params(&self, e: ExprId) -> Result<f64, EvalError> {
+        let values = &self.values;
+        self.ctx.eval(e, &|name| values.get(name).copied())
+    }
+
+    fn vector(&mut self, v: &Vector, scope: Scope) -> Result<[ExprId; 3], SpecError> {
+        let mut out = [self.ctx.zero(); 3];
+        for (axis, component) in v.get_ref() {
+            let slot = axis_index(*axis);
+            out[slot] = match component {
+                Component::Number(n) => {
+                    let value = *n.get_ref();
+                    if !value.is_finite() {
+                        return Err(self.spec.error_at(
+                            n.span(),
+                            "non-finite number",
+                            Some("write a finite number".into()),
+                        ));
+                    }
+                    self.ctx.num(value)
+                }
+                Component::Expr(e) => self.expr(e, scope)?,
+            };
+        }
+        Ok(out)
+    }
+
+    /// A direction must be a unit vector at the reference parameters.
+    fn direction(&mut self, v: &Vector, what: &str) -> Result<[ExprId; 3], SpecError> {
+        let d = self.vector(v, Scope::Parameters)?;
+        let mut norm2 = 0.0;
+        for &c in &d {
+            let value = self.eval_params(c).map_err(|err| {
+                self.spec
+                    .error_at(v.span(), format!("cannot evaluate the {what}: {err}"), None)
+            })?;
+            norm2 += value * value;
+        }
+        let norm = norm2.sqrt();
+        if norm == 0.0 {
+            return Err(self.spec.error_at(
+                v.span(),
+                format!("the {what} is the zero vector"),
+                Some("give a unit vector, e.g. `{ z = 1 }`".into()),
+            ));
+        }
+        if (norm - 1.0).abs() > 1e-9 {
+            return Err(self.spec.error_at(
+                v.span(),
+                format!("the {what} is not a unit vector (its length is {norm})"),
+                Some("divide every component by the length".into()),
+            ));
+        }
+        Ok(d)
+    }
+
+    fn positive(&mut self, e: &Expr, what: &str) -> Result<ExprId, SpecError> {
+        let id = self.expr(e, Scope::Parameters)?;
+        let value = self.eval_params(id).map_err(|err| {
+            self.spec
+                .error_at(e.span(), format!("cannot evaluate the {what}: {err}"), None)
+        })?;
+        if value.is_nan() || value <= 0.0 {
+            return Err(self.spec.error_at(
+                e.span(),
+                format!("the {what} must be positive, but it is {value}"),
+                Some("a rigid body needs a positive mass and positive moments of inertia".into()),
+            ));
+        }
+        Ok(id)
+    }
+}
+
+/// Index of an axis in `[x, y, z]`.
+pub fn axis_index(axis: Axis) -> usize {
+    match axis {
+        Axis::X => 0,
+        Axis::Y => 1,
+        Axis::Z => 2,
+    }
+}
+
+/// Resolves a loaded spec into symbols, checking every expression.
+pub fn resolve(spec: &LoadedSpec) -> Result<Vehicle, SpecError> {
+    let s = &spec.spec;
+    let mut r = Resolver {
+        spec,
+        ctx: Context::new(),
+        known: BTreeMap::new(),
+        values: BTreeMap::new(),
+    };
+
+    let mut parameters = Vec::new();
+    for p in &s.parameters {
+        let name = p.name.get_ref().clone();
+        let value = match &p.value {
+            Some(v) => *v.get_ref(),
+            None => {
+                return Err(spec.error_at(
+                    p.name.span(),
+                    format!("parameter `{name}` has no value"),
+                    Some("add `value = <number>`".into()),
+                ))
+            }
+        };
+        r.known.insert(name.clone(), SymbolKind::Parameter);
+        r.values.insert(name.clone(), value);
+        parameters.push(NamedValue {
+            symbol: r.ctx.symbol(&name),
+            name,
+            value,
+            unit: p.unit.clone(),
+            meaning: p.meaning.clone(),
+            definition: None,
+        });
+    }
+
+    // Derived parameters may use parameters and the derived ones before them.
+    let mut derived = Vec::new();
+    for d in &s.derived {
+        let name = d.name.get_ref().clone();
+        let definition = r.expr(&d.value, Scope::Parameters)?;
+        let value = r.eval_params(definition).map_err(|err| {
+            spec.error_at(
+                d.value.span(),
+                format!("the derived parameter `{name}` cannot be evaluated: {err}"),
+                Some("check the parameter values it depends on".into()),
+            )
+        })?;
+        r.known.insert(name.clone(), SymbolKind::Parameter);
+        r.values.insert(name.clone(), value);
+        derived.push(NamedValue {
+            symbol: r.ctx.symbol(&name),
+            name,
+            value,
+            unit: d.unit.clone(),
+            meaning: d.meaning.clone(),
+            definition: Some(definition),
+        });
+    }
+
+    let speed_name = s.speed.get_ref();
+    if !r.values.contains_key(speed_name) {
+        return Err(spec.error_at(
+            s.speed.span(),
+            format!("the speed `{speed_name}` is not a parameter"),
+            Some("name the parameter that holds the forward speed".into()),
+        ));
+    }
+    let speed = r.ctx.symbol(speed_name);
+
+    let mass = r.positive(&s.body.mass, "body mass")?;
+    let mut coordinates = Vec::new();
+    for c in &s.coordinates {
+        let name = c.name.get_ref().clone();
+        let motion = *c.motion.get_ref();
+        let axis = *c.axis.get_ref();
+        let inertia =
+            match motion {
+                Motion::Translation => mass,
+                Motion::Rotation => match s.body.inertia.get(&axis) {
+                    Some(e) => r.positive(e, "moment of inertia")?,
+                    None => return Err(spec.error_at(
+                        c.axis.span(),
+                        format!(
+                            "rotation `{name}` needs the body's moment of inertia about this axis"
+                        ),
+                        Some("add it under [body] inertia".into()),
+                    )),
+                },
+            };
+        let rate = rate_name(&name);
+        r.known.insert(name.clone(), SymbolKind::Coordinate);
+        r.known.insert(rate.clone(), SymbolKind::Rate);
+        r.known.insert(c.input.get_ref().clone(), SymbolKind::Input);
+        coordinates.push(CoordinateSymbols {
+            q: r.ctx.symbol(&name),
+            qdot: r.ctx.symbol(&rate),
+            input: r.ctx.symbol(c.input.get_ref()),
+            input_name: c.input.get_ref().clone(),
+            name,
+            motion,
+            axis,
+            unit: c.unit.clone(),
+            meaning: c.meaning.clone(),
+            inertia,
+        });
+    }
+
+    let mut gravity = [r.ctx.zero(); 3];
+    for (axis, e) in &s.body.gravity {
+        gravity[axis_index(*axis)] = r.expr(e, Scope::Parameters)?;
+    }
+
+    let mut tyres = Vec::new();
+    for t in &s.tyres {
+        let contact = r.vector(&t.contact, Scope::Geometry)?;
+        let radial_direction = r.direction(&t.radial_direction, "radial direction")?;
+        let slip_direction = r.direction(&t.slip_direction, "slip direction")?;
+        let compression = match &t.compression {
+            Some(e) => Some(r.expr(e, Scope::Compression)?),
+            None => None,
+        };
+        let law = match &t.cornering {
+            CorneringLaw::Constant { value } => Law::Constant(r.expr(value, Scope::Parameters)?),
+            CorneringLaw::LoadDependent { c1, c2 } => Law::LoadDependent {
+                c1: r.expr(c1, Scope::Parameters)?,
+                c2: r.expr(c2, Scope::Parameters)?,
+            },
+        };
+        let (given_slip_velocity, slip_span) = match &t.slip {
+            SlipKinematics::Rigid => (None, t.name.span()),
+            SlipKinematics::Given { velocity } => {
+                (Some(r.expr(velocity, Scope::Kinematics)?), velocity.span())
+            }
+        };
+        tyres.push(TyreSymbols {
+            name: t.name.get_ref().clone(),
+            pair: t.pair.get_ref().clone(),
+            contact,
+            radial_direction,
+            slip_direction,
+            compression,
+            stiffness: r.expr(&t.stiffness, Scope::Parameters)?,
+            damping: r.expr(&t.damping, Scope::Parameters)?,
+            preload: r.expr(&t.preload, Scope::Parameters)?,
+            law,
+            given_slip_velocity,
+            contact_model: t.contact_model,
+            slip_span,
+            name_span: t.name.span(),
+        });
+    }
+
+    Ok(Vehicle {
+        ctx: r.ctx,
+        name: s.name.get_ref().replace('-', "_"),
+        description: s.description.clone(),
+        source_name: spec.source.name.clone(),
+        speed,
+        coordinates,
+        parameters,
+        derived,
+        gravity,
+        tyres,
+    })
+}
+
+impl Vehicle {
+    /// Values of parameters and derived parameters by name.
+    pub fn values(&self) -> BTreeMap<String, f64> {
+        self.parameters
+            .iter()
+            .chain(&self.derived)
+            .map(|p| (p.name.clone(), p.value))
+            .collect()
+    }
+}

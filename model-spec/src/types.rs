@@ -1,0 +1,373 @@
+//! The spec's data types, exactly as they are read from TOML.
+//!
+//! Every value a user writes keeps its byte span in the spec file (`Spanned`),
+//! so that any later stage (validation here, symbolic resolution in the
+//! generator) can point a diagnostic at the offending character.
+
+use serde::Deserialize;
+use std::collections::BTreeMap;
+use toml::Spanned;
+
+/// An expression string of the spec's expression language, with its span
+/// (the span covers the TOML string including its quotes).
+pub type Expr = Spanned<String>;
+
+/// A whole vehicle spec: the complete (nonlinear) physics of one vehicle.
+/// The generator derives the linear forms; the spec never states them.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Spec {
+    /// Identifier-like name of the vehicle, used for generated module names.
+    pub name: Spanned<String>,
+    /// One-line description, copied into generated headers.
+    #[serde(default)]
+    pub description: String,
+    /// Name of the parameter that is the constant forward speed `Vx`;
+    /// slip forces divide by its absolute value.
+    pub speed: Spanned<String>,
+    /// Generalised coordinates, in state-vector order.
+    pub coordinates: Vec<Coordinate>,
+    /// Numeric parameters (the reference parameter set).
+    pub parameters: Vec<Parameter>,
+    /// Parameters defined by expressions of other parameters (e.g. preloads).
+    #[serde(default)]
+    pub derived: Vec<DerivedParameter>,
+    /// The rigid car body.
+    pub body: Body,
+    /// The tyres, each a contact point with a radial and a lateral force.
+    pub tyres: Vec<Tyre>,
+}
+
+/// How a generalised coordinate moves the car body.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Motion {
+    /// Translation of the centre of mass along `axis`.
+    Translation,
+    /// Rotation of the body about `axis` through the centre of mass.
+    Rotation,
+}
+
+/// One of the guideway frame's axes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Axis {
+    /// Forward.
+    X,
+    /// Lateral.
+    Y,
+    /// Up.
+    Z,
+}
+
+/// A generalised coordinate and the guideway deviation it is measured against.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Coordinate {
+    /// Symbol of the coordinate in expressions; its rate is `<name>dot`.
+    pub name: Spanned<String>,
+    /// Translation of the CoM or rotation about it.
+    pub motion: Spanned<Motion>,
+    /// The axis of the translation or rotation.
+    pub axis: Spanned<Axis>,
+    /// Symbol of the forced input (guideway deviation) paired with it.
+    pub input: Spanned<String>,
+    /// Unit, for documentation.
+    #[serde(default)]
+    pub unit: String,
+    /// Meaning, for documentation.
+    #[serde(default)]
+    pub meaning: String,
+}
+
+/// A numeric parameter with its default (reference) value.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Parameter {
+    /// Symbol of the parameter in expressions.
+    pub name: Spanned<String>,
+    /// Missing value is a validation error with a clear message, not a serde one.
+    pub value: Option<Spanned<f64>>,
+    /// Unit, for documentation.
+    #[serde(default)]
+    pub unit: String,
+    /// Meaning, for documentation.
+    #[serde(default)]
+    pub meaning: String,
+}
+
+/// A parameter defined by an expression of parameters (and earlier derived ones).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DerivedParameter {
+    /// Symbol of the derived parameter in expressions.
+    pub name: Spanned<String>,
+    /// Defining expression of parameters and earlier derived parameters.
+    pub value: Expr,
+    /// Unit, for documentation.
+    #[serde(default)]
+    pub unit: String,
+    /// Meaning, for documentation.
+    #[serde(default)]
+    pub meaning: String,
+}
+
+/// The rigid body whose motion the coordinates describe.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Body {
+    /// Mass, for every translation coordinate.
+    pub mass: Expr,
+    /// Moments of inertia about the CoM, by axis, for rotation coordinates.
+    #[serde(default)]
+    pub inertia: BTreeMap<Axis, Expr>,
+    /// Constant force on the centre of mass, by axis (gravity: `z = "-M*g"`).
+    #[serde(default)]
+    pub gravity: BTreeMap<Axis, Expr>,
+}
+
+/// A component of a vector: a plain number or an expression string.
+///
+/// Deserialized by hand (see `serde_support`): serde's `untagged` buffers the
+/// value and would lose the span that `Spanned` needs.
+#[derive(Debug, Clone)]
+pub enum Component {
+    /// A plain TOML number (integer or float).
+    Number(Spanned<f64>),
+    /// An expression string.
+    Expr(Expr),
+}
+
+/// A vector given by axis (`{ y = -1 }`); missing axes are zero.
+pub type Vector = Spanned<BTreeMap<Axis, Component>>;
+
+/// One tyre: a contact point with a radial spring-damper and a slip force.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Tyre {
+    /// Unique name (`p1`); becomes part of generated identifiers.
+    pub name: Spanned<String>,
+    /// Tyre pair this tyre belongs to (`p`, `q`, `r`).
+    pub pair: Spanned<String>,
+    /// Contact point relative to the CoM, as expressions of coordinates and
+    /// parameters (it may move with the coordinates along the surface normal).
+    pub contact: Vector,
+    /// Unit direction along which the radial force acts on the body.
+    pub radial_direction: Vector,
+    /// Unit direction of lateral slip, along which the slip force acts.
+    pub slip_direction: Vector,
+    /// Radial compression; derived from the geometry when absent.
+    pub compression: Option<Expr>,
+    /// Radial stiffness `k`.
+    pub stiffness: Expr,
+    /// Radial damping `c`.
+    pub damping: Expr,
+    /// Radial preload `F0`.
+    pub preload: Expr,
+    /// Cornering-stiffness law.
+    pub cornering: CorneringLaw,
+    /// Slip kinematics.
+    #[serde(default)]
+    pub slip: SlipKinematics,
+    /// Contact model for the radial force.
+    #[serde(default)]
+    pub contact_model: ContactModel,
+}
+
+/// How the cornering stiffness depends on the radial force.
+///
+/// Written as an inline table tagged by `kind`:
+/// `{ kind = "constant", value = "..." }` or
+/// `{ kind = "load-dependent", c1 = "...", c2 = "..." }`. Deserialized
+/// through a flat helper struct (serde's internally tagged enums buffer the
+/// value and would lose the spans of the expressions).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(try_from = "crate::types::serde_support::RawCornering")]
+pub enum CorneringLaw {
+    /// `k_s` constant.
+    Constant {
+        /// The constant cornering stiffness `k_s` (N/rad).
+        value: Expr,
+    },
+    /// Eq. (10): `k_s(F_r) = c1 sin(2 atan(F_r / c2))`.
+    LoadDependent {
+        /// Peak cornering stiffness `c1` (N/rad).
+        c1: Expr,
+        /// Load scale `c2` (N).
+        c2: Expr,
+    },
+}
+
+/// How the lateral slip velocity of the contact point is obtained.
+///
+/// Written as an inline table tagged by `kinematics`: `{ kinematics = "rigid" }`
+/// or `{ kinematics = "given", velocity = "..." }`. Deserialized through a
+/// flat helper struct, like [`CorneringLaw`].
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(try_from = "crate::types::serde_support::RawSlip")]
+pub enum SlipKinematics {
+    /// `V_s = t . (v_CoM + omega x r)` from the contact geometry.
+    #[default]
+    Rigid,
+    /// An explicit complete slip velocity (e.g. the paper's eq. 5).
+    Given {
+        /// The slip velocity, an expression of coordinates, their rates
+        /// `<name>dot` and parameters.
+        velocity: Expr,
+    },
+}
+
+/// Whether the radial force may pull (bilateral) or the tyre lifts off (unilateral).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ContactModel {
+    /// Linear spring-damper in both directions; a force at or below zero is
+    /// reported as lift-off (the paper's model).
+    #[default]
+    Bilateral,
+    /// Radial force clamped at zero, cornering stiffness zero while airborne.
+    Unilateral,
+}
+
+/// Hand-written deserialization of the enums whose serde derive would buffer
+/// the input (and so lose the spans `toml::Spanned` records).
+mod serde_support {
+    use super::{Component, CorneringLaw, Expr, SlipKinematics};
+    use serde::de::{self, Deserializer, Visitor};
+    use serde::Deserialize;
+    use std::fmt;
+    use toml::Spanned;
+
+    /// A vector component before its span is attached.
+    enum NumberOrString {
+        Number(f64),
+        String(String),
+    }
+
+    impl<'de> Deserialize<'de> for NumberOrString {
+        fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+            struct V;
+            impl Visitor<'_> for V {
+                type Value = NumberOrString;
+                fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                    f.write_str("a number or an expression string")
+                }
+                fn visit_i64<E: de::Error>(self, v: i64) -> Result<Self::Value, E> {
+                    Ok(NumberOrString::Number(v as f64))
+                }
+                fn visit_u64<E: de::Error>(self, v: u64) -> Result<Self::Value, E> {
+                    Ok(NumberOrString::Number(v as f64))
+                }
+                fn visit_f64<E: de::Error>(self, v: f64) -> Result<Self::Value, E> {
+                    Ok(NumberOrString::Number(v))
+                }
+                fn visit_str<E: de::Error>(self, v: &str) -> Result<Self::Value, E> {
+                    Ok(NumberOrString::String(v.to_string()))
+                }
+                fn visit_string<E: de::Error>(self, v: String) -> Result<Self::Value, E> {
+                    Ok(NumberOrString::String(v))
+                }
+            }
+            d.deserialize_any(V)
+        }
+    }
+
+    impl<'de> Deserialize<'de> for Component {
+        fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+            let spanned = Spanned::<NumberOrString>::deserialize(d)?;
+            let span = spanned.span();
+            Ok(match spanned.into_inner() {
+                NumberOrString::Number(x) => Component::Number(Spanned::new(span, x)),
+                NumberOrString::String(s) => Component::Expr(Spanned::new(span, s)),
+            })
+        }
+    }
+
+    /// The `kind` tag of a cornering law.
+    #[derive(Debug, Clone, Copy, Deserialize)]
+    #[serde(rename_all = "kebab-case")]
+    pub(super) enum CorneringKind {
+        Constant,
+        LoadDependent,
+    }
+
+    /// A cornering law as written: the tag and every field any variant has.
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub(super) struct RawCornering {
+        kind: CorneringKind,
+        value: Option<Expr>,
+        c1: Option<Expr>,
+        c2: Option<Expr>,
+    }
+
+    impl TryFrom<RawCornering> for CorneringLaw {
+        type Error = String;
+        fn try_from(raw: RawCornering) -> Result<Self, String> {
+            match raw.kind {
+                CorneringKind::Constant => {
+                    if raw.c1.is_some() || raw.c2.is_some() {
+                        return Err(
+                            "a cornering law of `kind = \"constant\"` takes only \
+                                    `value` (`c1` and `c2` belong to `kind = \"load-dependent\"`)"
+                                .to_string(),
+                        );
+                    }
+                    match raw.value {
+                        Some(value) => Ok(CorneringLaw::Constant { value }),
+                        None => Err("a cornering law of `kind = \"constant\"` needs \
+                                     `value = \"<expression>\"`"
+                            .to_string()),
+                    }
+                }
+                CorneringKind::LoadDependent => {
+                    if raw.value.is_some() {
+                        return Err("a cornering law of `kind = \"load-dependent\"` takes \
+                                    `c1` and `c2`, not `value` (which belongs to \
+                                    `kind = \"constant\"`)"
+                            .to_string());
+                    }
+                    match (raw.c1, raw.c2) {
+                        (Some(c1), Some(c2)) => Ok(CorneringLaw::LoadDependent { c1, c2 }),
+                        _ => Err("a cornering law of `kind = \"load-dependent\"` needs both \
+                                  `c1` and `c2`"
+                            .to_string()),
+                    }
+                }
+            }
+        }
+    }
+
+    /// The `kinematics` tag of the slip kinematics.
+    #[derive(Debug, Clone, Copy, Deserialize)]
+    #[serde(rename_all = "kebab-case")]
+    pub(super) enum SlipKind {
+        Rigid,
+        Given,
+    }
+
+    /// Slip kinematics as written: the tag and every field any variant has.
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub(super) struct RawSlip {
+        kinematics: SlipKind,
+        velocity: Option<Expr>,
+    }
+
+    impl TryFrom<RawSlip> for SlipKinematics {
+        type Error = String;
+        fn try_from(raw: RawSlip) -> Result<Self, String> {
+            match (raw.kinematics, raw.velocity) {
+                (SlipKind::Rigid, None) => Ok(SlipKinematics::Rigid),
+                (SlipKind::Rigid, Some(_)) => Err("`kinematics = \"rigid\"` derives the slip \
+                                                   velocity from the contact geometry and takes \
+                                                   no `velocity` (use `kinematics = \"given\"`)"
+                    .to_string()),
+                (SlipKind::Given, Some(velocity)) => Ok(SlipKinematics::Given { velocity }),
+                (SlipKind::Given, None) => {
+                    Err("`kinematics = \"given\"` needs `velocity = \"<expression>\"`".to_string())
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,721 @@
+//! Structural validation of a deserialized spec.
+//!
+//! Checks names, references, values and vector shapes, and reports the first
+//! problem found with a span, a message and a help line. Expressions are not
+//! parsed here: the generator parses and evaluates them, and so checks
+//! everything that depends on their value (e.g. direction vectors whose
+//! components are expression strings, or a mass given as an expression).
+
+use crate::diagnostic::SpecError;
+use crate::load::{list, nearest, SourceFile};
+use crate::types::{Axis, Component, Expr, Motion, Spec, Tyre, Vector};
+use std::collections::BTreeMap;
+use std::collections::HashMap;
+use std::ops::Range;
+use std::sync::Arc;
+
+/// Tolerance on the length of a numeric direction vector.
+const UNIT_TOLERANCE: f64 = 1e-9;
+
+/// Checks the spec; the first problem found is returned as an error.
+pub(crate) fn validate(source: &Arc<SourceFile>, spec: &Spec) -> Result<(), SpecError> {
+    let v = Validator { source };
+    v.spec_name(spec)?;
+    v.names(spec)?;
+    v.parameter_values(spec)?;
+    v.speed(spec)?;
+    v.coordinates(spec)?;
+    v.body(spec)?;
+    v.tyres(spec)?;
+    Ok(())
+}
+
+/// Whether `s` is `[A-Za-z_][A-Za-z0-9_]*`.
+fn is_identifier(s: &str) -> bool {
+    let mut chars = s.chars();
+    match chars.next() {
+        Some(c) if c.is_ascii_alphabetic() || c == '_' => {}
+        _ => return false,
+    }
+    chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
+}
+
+/// A plain number literal (`"-5"`, `"1.2e3"`), as opposed to an expression.
+fn number_literal(s: &str) -> Option<f64> {
+    let t = s.trim();
+    if t.is_empty()
+        || !t.chars().any(|c| c.is_ascii_digit())
+        || !t
+            .chars()
+            .all(|c| c.is_ascii_digit() || matches!(c, '.' | 'e' | 'E' | '+' | '-'))
+    {
+        return None;
+    }
+    t.parse::<f64>().ok()
+}
+
+fn axis_name(a: Axis) -> &'static str {
+    match a {
+        Axis::X => "x",
+        Axis::Y => "y",
+        Axis::Z => "z",
+    }
+}
+
+/// A symbol declared somewhere in the spec.
+struct Declared<'a> {
+    name: &'a str,
+    span: Range<usize>,
+    /// Description of what declares it, for messages.
+    what: String,
+}
+
+struct Validator<'a> {
+    source: &'a Arc<SourceFile>,
+}
+
+impl Validator<'_> {
+    fn err(&self, span: Range<usize>, message: String, help: impl Into<String>) -> SpecError {
+        SpecError::at(self.source, span, message, Some(help.into()))
+    }
+
+    /// 1-based line of a byte offset.
+    fn line(&self, offset: usize) -> usize {
+        let end = offset.min(self.source.text.len());
+        self.source.text.as_bytes()[..end]
+            .iter()
+            .filter(|&&b| b == b'\n')
+            .count()
+            + 1
+    }
+
+    /// Span of the first top-level `key = ...` or `[[key]]` in the file, for
+    /// errors about values that carry no span of their own (empty arrays).
+    fn key_error(&self, key: &str, message: String, help: &str) -> SpecError {
+        let text = &self.source.text;
+        let mut offset = 0;
+        for line in text.split_inclusive('\n') {
+            let trimmed = line.trim_start();
+            let indent = line.len() - trimmed.len();
+            let rest = trimmed.strip_prefix(key);
+            if let Some(rest) = rest {
+                if rest.trim_start().starts_with('=') {
+                    let start = offset + indent;
+                    return self.err(start..start + key.len(), message, help);
+                }
+            }
+            offset += line.len();
+        }
+        SpecError::general(
+            format!("{}: {message}", self.source.name),
+            Some(help.into()),
+        )
+    }
+
+    fn spec_name(&self, spec: &Spec) -> Result<(), SpecError> {
+        let name = spec.name.get_ref();
+        if name.is_empty() {
+            return Err(self.err(
+                spec.name.span(),
+                "the spec's `name` is empty".to_string(),
+                "give the vehicle an identifier-like name, e.g. `name = \"paper\"`",
+            ));
+        }
+        if !is_identifier(&name.replace('-', "_")) {
+            return Err(self.err(
+                spec.name.span(),
+                format!("the spec's name `{name}` is not usable as an identifier"),
+                "use letters, digits, `_` and `-`, not starting with a digit \
+                 (it names generated modules)",
+            ));
+        }
+        Ok(())
+    }
+
+    /// Identifier syntax and uniqueness of coordinates, rates, inputs,
+    /// parameters and derived parameters (one namespace), in file order.
+    fn names(&self, spec: &Spec) -> Result<(), SpecError> {
+        if spec.coordinates.is_empty() {
+            return Err(self.key_error(
+                "coordinates",
+                "the spec has no coordinates".to_string(),
+                "declare at least one `[[coordinates]]` table",
+            ));
+        }
+        let mut all: Vec<Declared<'_>> = Vec::new();
+        for c in &spec.coordinates {
+            let name = c.name.get_ref().as_str();
+            all.push(Declared {
+                name,
+                span: c.name.span(),
+                what: "a coordinate".to_string(),
+            });
+            all.push(Declared {
+                name: c.input.get_ref(),
+                span: c.input.span(),
+                what: format!("the input of coordinate `{name}`"),
+            });
+        }
+        for p in &spec.parameters {
+            all.push(Declared {
+                name: p.name.get_ref(),
+                span: p.name.span(),
+                what: "a parameter".to_string(),
+            });
+        }
+        for d in &spec.derived {
+            all.push(Declared {
+                name: d.name.get_ref(),
+                span: d.name.span(),
+                what: "a derived parameter".to_string(),
+            });
+        }
+        all.sort_by_key(|d| d.span.start);
+
+        // Rates are reserved as soon as their coordinate is declared.
+        let rates: Vec<(String, &str, Range<usize>)> = spec
+            .coordinates
+            .iter()
+            .map(|c| {
+                let n = c.name.get_ref();
+                (format!("{n}dot"), n.as_str(), c.name.span())
+            })
+            .collect();
+
+        let mut seen: HashMap<String, (String, Range<usize>)> = HashMap::new();
+        for d in &all {
+            if !is_identifier(d.name) {
+                return Err(self.err(
+                    d.span.clone(),
+                    format!("`{}` ({}) is not a valid identifier", d.name, d.what),
+                    "names are `[A-Za-z_][A-Za-z0-9_]*`: a letter or `_`, then letters, \
+                     digits or `_`",
+                ));
+            }
+            if let Some((what, first)) = seen.get(d.name) {
+                return Err(self.err(
+                    d.span.clone(),
+                    format!(
+                        "`{}` is already used as {what} (line {})",
+                        d.name,
+                        self.line(first.start)
+                    ),
+                    "coordinates, their rates `<name>dot`, inputs, parameters and derived \
+                     parameters share one namespace; rename one of them",
+                ));
+            }
+            seen.insert(d.name.to_string(), (d.what.clone(), d.span.clone()));
+            if let Some((rate, coord, span)) =
+                rates.iter().find(|(_, _, s)| s.start == d.span.start)
+            {
+                if let Some((what, first)) = seen.get(rate) {
+                    return Err(self.err(
+                        span.clone(),
+                        format!(
+                            "the rate `{rate}` of coordinate `{coord}` is already used as \
+                             {what} (line {})",
+                            self.line(first.start)
+                        ),
+                        "`<coordinate>dot` is reserved for each coordinate's rate; rename one \
+                         of them",
+                    ));
+                }
+                seen.insert(
+                    rate.clone(),
+                    (format!("the rate of coordinate `{coord}`"), span.clone()),
+                );
+            }
+        }
+        Ok(())
+    }
+
+    fn parameter_values(&self, spec: &Spec) -> Result<(), SpecError> {
+        for p in &spec.parameters {
+            let name = p.name.get_ref();
+            match &p.value {
+                None => {
+                    return Err(self.err(
+                        p.name.span(),
+                        format!("parameter `{name}` has no value"),
+                        "add `value = <number>`",
+                    ))
+                }
+                Some(v) if !v.get_ref().is_finite() => {
+                    return Err(self.err(
+                        v.span(),
+                        format!(
+                            "parameter `{name}` has a non-finite number ({})",
+                            v.get_ref()
+                        ),
+                        "give a finite number",
+                    ))
+                }
+                Some(_) => {}
+            }
+        }
+        Ok(())
+    }
+
+    fn speed(&self, spec: &Spec) -> Result<(), SpecError> {
+        let speed = spec.speed.get_ref();
+        if spec.parameters.iter().any(|p| p.name.get_ref() == speed) {
+            return Ok(());
+        }
+        if spec.derived.iter().any(|d| d.name.get_ref() == speed) {
+            return Err(self.err(
+                spec.speed.span(),
+                format!("`speed` names the derived parameter `{speed}`"),
+                "the forward speed must be a plain `[[parameters]]` entry, so that it can be \
+                 set and swept",
+            ));
+        }
+        let names: Vec<&str> = spec
+            .parameters
+            .iter()
+            .map(|p| p.name.get_ref().as_str())
+            .collect();
+        let help = match nearest(speed, &names) {
+            Some(n) => format!("did you mean `{n}`?"),
+            None => format!("`speed` must name one of the parameters ({})", list(&names)),
+        };
+        Err(self.err(
+            spec.speed.span(),
+            format!("`speed` names `{speed}`, which is not a parameter"),
+            help,
+        ))
+    }
+
+    fn coordinates(&self, spec: &Spec) -> Result<(), SpecError> {
+        let mut seen: BTreeMap<(u8, Axis), (&str, Range<usize>)> = BTreeMap::new();
+        for c in &spec.coordinates {
+            let name = c.name.get_ref().as_str();
+            let motion = *c.motion.get_ref();
+            let axis = *c.axis.get_ref();
+            let (key, motion_text) = match motion {
+                Motion::Translation => (0, "translation along"),
+                Motion::Rotation => (1, "rotation about"),
+            };
+            let a = axis_name(axis);
+            if let Some((first, span)) = seen.get(&(key, axis)) {
+                return Err(self.err(
+                    c.axis.span(),
+                    format!(
+                        "coordinate `{name}` is a second {motion_text} {a} \
+                         (coordinate `{first}`, line {})",
+                        self.line(span.start)
+                    ),
+                    "each motion and axis can be described by one coordinate only",
+                ));
+            }
+            seen.insert((key, axis), (name, c.name.span()));
+            if motion == Motion::Rotation && !spec.body.inertia.contains_key(&axis) {
+                return Err(self.err(
+                    c.motion.span(),
+                    format!(
+                        "rotation coordinate `{name}` about {a} needs the body's moment of \
+                         inertia about {a}"
+                    ),
+                    format!("add `{a} = \"<expression>\"` to `inertia` in `[body]`"),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    fn positive_literal(&self, e: &Expr, what: &str) -> Result<(), SpecError> {
+        if let Some(x) = number_literal(e.get_ref()) {
+            if !x.is_finite() {
+                return Err(self.err(
+                    e.span(),
+                    format!("{what} is a non-finite number"),
+                    "give a finite positive number",
+                ));
+            }
+            if x <= 0.0 {
+                return Err(self.err(
+                    e.span(),
+                    format!("{what} must be positive, got {x}"),
+                    "give a positive number",
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    fn body(&self, spec: &Spec) -> Result<(), SpecError> {
+        self.positive_literal(&spec.body.mass, "the body's mass")?;
+        for (axis, e) in &spec.body.inertia {
+            self.positive_literal(
+                e,
+                &format!("the body's moment of inertia about {}", axis_name(*axis)),
+            )?;
+        }
+        Ok(())
+    }
+
+    fn tyres(&self, spec: &Spec) -> Result<(), SpecError> {
+        if spec.tyres.is_empty() {
+            return Err(self.key_error(
+                "tyres",
+                "the spec has no tyres".to_string(),
+                "declare at least one `[[tyres]]` table",
+            ));
+        }
+        let mut seen: HashMap<&str, Range<usize>> = HashMap::new();
+        for t in &spec.tyres {
+            let name = t.name.get_ref().as_str();
+            if !is_identifier(name) {
+                return Err(self.err(
+                    t.name.span(),
+                    format!("tyre name `{name}` is not a valid identifier"),
+                    "names are `[A-Za-z_][A-Za-z0-9_]*`; the tyre's name becomes part of \
+                     generated identifiers",
+                ));
+            }
+            if let Some(first) = seen.get(name) {
+                return Err(self.err(
+                    t.name.span(),
+                    format!(
+                        "tyre `{name}` is declared twice (first at line {})",
+                        self.line(first.start)
+                    ),
+                    "every tyre needs its own name",
+                ));
+            }
+            seen.insert(name, t.name.span());
+            let pair = t.pair.get_ref();
+            if !is_identifier(pair) {
+                return Err(self.err(
+                    t.pair.span(),
+                    format!("tyre pair `{pair}` is not a valid identifier"),
+                    "pair names are `[A-Za-z_][A-Za-z0-9_]*`, e.g. `p`",
+                ));
+            }
+            self.tyre(t)?;
+        }
+        Ok(())
+    }
+
+    fn tyre(&self, t: &Tyre) -> Result<(), SpecError> {
+        let name = t.name.get_ref();
+        if t.contact.get_ref().is_empty() {
+            return Err(self.err(
+                t.contact.span(),
+                format!("the contact point of tyre `{name}` has no component"),
+                "give the contact point relative to the CoM, e.g. `{ y = \"-b\", z = \"-z0\" }` \
+                 (missing axes are zero)",
+            ));
+        }
+        self.finite_components(&t.contact, "contact", name)?;
+        self.direction(&t.radial_direction, "radial_direction", name)?;
+        self.direction(&t.slip_direction, "slip_direction", name)?;
+        Ok(())
+    }
+
+    fn finite_components(&self, v: &Vector, field: &str, tyre: &str) -> Result<(), SpecError> {
+        for (axis, c) in v.get_ref() {
+            if let Component::Number(n) = c {
+                if !n.get_ref().is_finite() {
+                    return Err(self.err(
+                        n.span(),
+                        format!(
+                            "`{field}` of tyre `{tyre}` has a non-finite number ({}) as its {} \
+                             component",
+                            n.get_ref(),
+                            axis_name(*axis)
+                        ),
+                        "give a finite number",
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Numeric direction vectors must be unit vectors. Components given as
+    /// expression strings are checked by the generator after evaluation.
+    fn direction(&self, v: &Vector, field: &str, tyre: &str) -> Result<(), SpecError> {
+        self.finite_components(v, field, tyre)?;
+        let mut numbers = Vec::new();
+        for (axis, c) in v.get_ref() {
+            match c {
+                Component::Number(n) => numbers.push((*axis, *n.get_ref())),
+                Component::Expr(_) => return Ok(()),
+            }
+        }
+        let norm = numbers.iter().map(|(_, x)| x * x).sum::<f64>().sqrt();
+        let meaning = if field == "radial_direction" {
+            "the direction along which the radial force acts on the body"
+        } else {
+            "the direction of lateral slip, along which the slip force acts"
+        };
+        if norm == 0.0 {
+            return Err(self.err(
+                v.span(),
+                format!("`{field}` of tyre `{tyre}` is the zero vector"),
+                format!("give {meaning} as a unit vector, e.g. `{{ z = 1 }}`"),
+            ));
+        }
+        if (norm - 1.0).abs() > UNIT_TOLERANCE {
+            let normalised = numbers
+                .iter()
+                .map(|(a, x)| format!("{} = {}", axis_name(*a), x / norm))
+                .collect::<Vec<_>>()
+                .join(", ");
+            return Err(self.err(
+                v.span(),
+                format!("`{field}` of tyre `{tyre}` is not a unit vector (length {norm})"),
+                format!("use the normalised vector `{{ {normalised} }}`"),
+            ));
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::load::tests::{assert_error, edit, MINI};
+
+    #[test]
+    fn identifiers() {
+        assert!(is_identifier("F0_p"));
+        assert!(is_identifier("_x1"));
+        assert!(!is_identifier("1x"));
+        assert!(!is_identifier(""));
+        assert!(!is_identifier("a-b"));
+        assert!(!is_identifier("é"));
+    }
+
+    #[test]
+    fn number_literals() {
+        assert_eq!(number_literal(" -5 "), Some(-5.0));
+        assert_eq!(number_literal("1.5e3"), Some(1500.0));
+        assert_eq!(number_literal("M"), None);
+        assert_eq!(number_literal("2*M"), None);
+        assert_eq!(number_literal("e"), None);
+        assert_eq!(number_literal("inf"), None);
+        assert_eq!(number_literal("1e999"), Some(f64::INFINITY));
+    }
+
+    #[test]
+    fn duplicate_tyre_name() {
+        let text = MINI.to_string()
+            + "\n[[tyres]]\nname = \"t1\"\npair = \"t\"\ncontact = { z = -1 }\n\
+               radial_direction = { y = 1 }\nslip_direction = { z = 1 }\n\
+               stiffness = \"kp\"\ndamping = \"1\"\npreload = \"F0\"\n\
+               cornering = { kind = \"constant\", value = \"1e5\" }\n";
+        let e = assert_error(
+            &text,
+            "tyre `t1` is declared twice (first at line 26)",
+            39,
+            8,
+        );
+        assert_eq!(e.help(), Some("every tyre needs its own name"));
+    }
+
+    #[test]
+    fn duplicate_parameter_name() {
+        let text = edit("name = \"kp\"", "name = \"V\"");
+        assert_error(&text, "`V` is already used as a parameter (line 11)", 15, 8);
+    }
+
+    #[test]
+    fn parameter_clashing_with_a_rate() {
+        let text = edit("name = \"kp\"", "name = \"ydot\"");
+        assert_error(
+            &text,
+            "`ydot` is already used as the rate of coordinate `y` (line 5)",
+            15,
+            8,
+        );
+    }
+
+    #[test]
+    fn input_clashing_with_a_parameter() {
+        let text = edit("input = \"y_r\"", "input = \"V\"");
+        assert_error(
+            &text,
+            "`V` is already used as the input of coordinate `y` (line 8)",
+            11,
+            8,
+        );
+    }
+
+    #[test]
+    fn missing_parameter_value() {
+        let text = edit("value = 1.0e6\n", "");
+        let e = assert_error(&text, "parameter `kp` has no value", 15, 8);
+        assert_eq!(e.help(), Some("add `value = <number>`"));
+    }
+
+    #[test]
+    fn non_finite_parameter_value() {
+        let text = edit("value = 1.0e6", "value = inf");
+        assert_error(&text, "parameter `kp` has a non-finite number (inf)", 16, 9);
+        let text = edit("value = 1.0e6", "value = nan");
+        assert_error(&text, "parameter `kp` has a non-finite number (NaN)", 16, 9);
+    }
+
+    #[test]
+    fn zero_direction_vector() {
+        let text = edit(
+            "radial_direction = { y = 1 }",
+            "radial_direction = { y = 0 }",
+        );
+        let e = assert_error(
+            &text,
+            "`radial_direction` of tyre `t1` is the zero vector",
+            29,
+            20,
+        );
+        assert!(e.help().unwrap().contains("unit vector"));
+        let text = edit("radial_direction = { y = 1 }", "radial_direction = {}");
+        assert_error(
+            &text,
+            "`radial_direction` of tyre `t1` is the zero vector",
+            29,
+            20,
+        );
+    }
+
+    #[test]
+    fn non_unit_direction_vector() {
+        let text = edit(
+            "slip_direction = { z = 1 }",
+            "slip_direction = { y = 3, z = 4 }",
+        );
+        let e = assert_error(
+            &text,
+            "`slip_direction` of tyre `t1` is not a unit vector (length 5)",
+            30,
+            18,
+        );
+        assert_eq!(
+            e.help(),
+            Some("use the normalised vector `{ y = 0.6, z = 0.8 }`")
+        );
+    }
+
+    #[test]
+    fn direction_with_expressions_is_left_to_the_generator() {
+        let text = edit(
+            "slip_direction = { z = 1 }",
+            "slip_direction = { y = 3, z = \"c\" }",
+        );
+        assert!(crate::load_str("t.toml", &text).is_ok());
+        let text = edit(
+            "slip_direction = { z = 1 }",
+            "slip_direction = { y = inf, z = \"c\" }",
+        );
+        assert_error(
+            &text,
+            "`slip_direction` of tyre `t1` has a non-finite number (inf) as its y component",
+            30,
+            24,
+        );
+    }
+
+    #[test]
+    fn invalid_identifier() {
+        let text = edit("name = \"kp\"", "name = \"2kp\"");
+        let e = assert_error(
+            &text,
+            "`2kp` (a parameter) is not a valid identifier",
+            15,
+            8,
+        );
+        assert!(e.help().unwrap().contains("[A-Za-z_][A-Za-z0-9_]*"));
+        let text = edit("name = \"t1\"", "name = \"t-1\"");
+        assert_error(&text, "tyre name `t-1` is not a valid identifier", 26, 8);
+    }
+
+    #[test]
+    fn spec_name() {
+        let text = edit("name = \"mini\"", "name = \"my-car\"");
+        assert!(crate::load_str("t.toml", &text).is_ok());
+        let text = edit("name = \"mini\"", "name = \"9car\"");
+        assert_error(
+            &text,
+            "the spec's name `9car` is not usable as an identifier",
+            1,
+            8,
+        );
+        let text = edit("name = \"mini\"", "name = \"\"");
+        assert_error(&text, "the spec's `name` is empty", 1, 8);
+    }
+
+    #[test]
+    fn speed_names_an_unknown_parameter() {
+        let text = edit("speed = \"V\"", "speed = \"Vx\"");
+        let e = assert_error(&text, "`speed` names `Vx`, which is not a parameter", 2, 9);
+        assert_eq!(e.help(), Some("did you mean `V`?"));
+        let text = edit("speed = \"V\"", "speed = \"F0\"");
+        assert_error(&text, "`speed` names the derived parameter `F0`", 2, 9);
+    }
+
+    #[test]
+    fn rotation_without_inertia() {
+        let text = edit(
+            "input = \"y_r\"\n",
+            "input = \"y_r\"\n\n[[coordinates]]\nname = \"theta\"\nmotion = \"rotation\"\n\
+             axis = \"x\"\ninput = \"theta_r\"\n",
+        );
+        let e = assert_error(
+            &text,
+            "rotation coordinate `theta` about x needs the body's moment of inertia about x",
+            12,
+            10,
+        );
+        assert_eq!(
+            e.help(),
+            Some("add `x = \"<expression>\"` to `inertia` in `[body]`")
+        );
+        let text = text.replace("mass = \"100\"", "mass = \"100\"\ninertia = { x = \"5\" }");
+        assert!(crate::load_str("t.toml", &text).is_ok());
+    }
+
+    #[test]
+    fn two_coordinates_on_one_axis() {
+        let text = edit(
+            "input = \"y_r\"\n",
+            "input = \"y_r\"\n\n[[coordinates]]\nname = \"y2\"\nmotion = \"translation\"\n\
+             axis = \"y\"\ninput = \"y2_r\"\n",
+        );
+        assert_error(
+            &text,
+            "coordinate `y2` is a second translation along y (coordinate `y`, line 5)",
+            13,
+            8,
+        );
+    }
+
+    #[test]
+    fn negative_mass_literal() {
+        let text = edit("mass = \"100\"", "mass = \"-5\"");
+        assert_error(&text, "the body's mass must be positive, got -5", 23, 8);
+    }
+
+    #[test]
+    fn empty_contact_and_no_tyres() {
+        let text = edit("contact = { z = -1 }", "contact = {}");
+        assert_error(
+            &text,
+            "the contact point of tyre `t1` has no component",
+            28,
+            11,
+        );
+        let full = edit("speed = \"V\"\n", "speed = \"V\"\ntyres = []\n");
+        let text = &full[..full.find("[[tyres]]").unwrap()];
+        assert_error(text, "the spec has no tyres", 3, 1);
+    }
+
+    #[test]
+    fn no_coordinates() {
+        let text = edit(
+            "[[coordinates]]\nname = \"y\"\nmotion = \"translation\"\naxis = \"y\"\ninput = \"y_r\"\n",
+            "coordinates = []\n",
+        );
+        assert_error(&text, "the spec has no coordinates", 4, 1);
+    }
+}

@@ -1,0 +1,44 @@
+//! One module per subcommand.
+
+pub mod equations;
+pub mod generate;
+
+/// Any failure of a command, printed as a diagnostic by `main`.
+#[derive(Debug, thiserror::Error)]
+pub enum CommandError {
+    #[error(transparent)]
+    Spec(#[from] model_spec::SpecError),
+    #[error(transparent)]
+    Emit(#[from] generator::EmitError),
+    #[error("{message}")]
+    Usage { message: String, help: String },
+    #[error("{0}")]
+    Failed(String),
+    #[error("cannot write `{path}`: {source}")]
+    Io {
+        path: String,
+        source: std::io::Error,
+    },
+}
+
+impl CommandError {
+    /// A usage error with a hint.
+    pub fn usage(message: impl Into<String>, help: impl Into<String>) -> Self {
+        CommandError::Usage {
+            message: message.into(),
+            help: help.into(),
+        }
+    }
+}
+
+impl CommandError {
+    /// The error as the terminal shows it: a compiler-style diagnostic for
+    /// spec errors, `error: ...` with a `help:` line otherwise.
+    pub fn render(&self, color: bool) -> String {
+        match self {
+            CommandError::Spec(e) => e.render(color),
+            CommandError::Usage { message, help } => format!("error: {message}\n  help: {help}\n"),
+            other => format!("error: {other}\n"),
+        }
+    }
+}
