@@ -515,24 +515,20 @@ impl Matrices {
         let t4 = p.b.powi(2);
         let t5 = -(-(2.0_f64 * t2 * p.cq) - 2.0_f64 * t3 * p.cr - 2.0_f64 * t4 * p.cp);
         let t6 = -(-(2.0_f64 * p.Hq * p.kq) - 2.0_f64 * p.Hr * p.kr);
-        let t7 = p.Vx.abs();
-        let t8 = 1.0_f64 / t7;
-        let t9 = -(d.ks0_p1 * t8) - d.ks0_p2 * t8;
-        let t10 = t4 / p.z0 + p.z0;
-        let t11 = d.ks0_p1 * t8 * t10 + d.ks0_p2 * t8 * t10;
-        let t12 = -(d.ks0_q1 * t8) - d.ks0_q2 * t8 - d.ks0_r1 * t8 - d.ks0_r2 * t8;
-        let t13 = 1.0_f64 / p.B;
-        let t14 = t13 * t2 + p.B;
-        let t15 = t13 * t3 + p.B;
-        let t16 = d.ks0_q1 * t8 * t14 - d.ks0_q2 * t8 * t14 + d.ks0_r1 * t8 * t15
-            - d.ks0_r2 * t8 * t15;
-        let t17 = -(d.ks0_p1 * p.z0 * t8) - d.ks0_p2 * p.z0 * t8;
-        let t18 = p.B * d.ks0_q1 * t8 - p.B * d.ks0_q2 * t8 + p.B * d.ks0_r1 * t8
-            - p.B * d.ks0_r2 * t8;
-        let t19 = d.ks0_p1 * p.z0 * t8 * t10 - p.B * d.ks0_q1 * t8 * t14
-            - p.B * d.ks0_q2 * t8 * t14 - p.B * d.ks0_r1 * t8 * t15
-            - p.B * d.ks0_r2 * t8 * t15 + d.ks0_p2 * p.z0 * t8 * t10;
-        let t20 = 2.0_f64 * p.Hq * p.kq + 2.0_f64 * p.Hr * p.kr;
+        let t7 = -d.ks0_p1 - d.ks0_p2;
+        let t8 = t4 / p.z0 + p.z0;
+        let t9 = d.ks0_p1 * t8 + d.ks0_p2 * t8;
+        let t10 = -d.ks0_q1 - d.ks0_q2 - d.ks0_r1 - d.ks0_r2;
+        let t11 = 1.0_f64 / p.B;
+        let t12 = t11 * t2 + p.B;
+        let t13 = t11 * t3 + p.B;
+        let t14 = d.ks0_q1 * t12 - d.ks0_q2 * t12 + d.ks0_r1 * t13 - d.ks0_r2 * t13;
+        let t15 = -(d.ks0_p1 * p.z0) - d.ks0_p2 * p.z0;
+        let t16 = p.B * d.ks0_q1 - p.B * d.ks0_q2 + p.B * d.ks0_r1 - p.B * d.ks0_r2;
+        let t17 = d.ks0_p1 * p.z0 * t8 - p.B * d.ks0_q1 * t12 - p.B * d.ks0_q2 * t12
+            - p.B * d.ks0_r1 * t13 - p.B * d.ks0_r2 * t13 + d.ks0_p2 * p.z0 * t8;
+        let t18 = 1.0_f64 / p.Vx.abs();
+        let t19 = 2.0_f64 * p.Hq * p.kq + 2.0_f64 * p.Hr * p.kr;
         let m = Matrices {
             mass: [
                 [p.M, 0.0_f64, 0.0_f64],
@@ -553,21 +549,17 @@ impl Matrices {
                     -(-(2.0_f64 * t2 * p.kq) - 2.0_f64 * t3 * p.kr - 2.0_f64 * t4 * p.kp),
                 ],
             ],
-            slip_damping: [
-                [t7 * t9, 0.0_f64, t7 * t11],
-                [0.0_f64, t7 * t12, t7 * t16],
-                [t7 * t17, t7 * t18, t7 * t19],
-            ],
+            slip_damping: [[t7, 0.0_f64, t9], [0.0_f64, t10, t14], [t15, t16, t17]],
             total_damping: [
-                [t0 - t9, 0.0_f64, t1 - t11],
-                [0.0_f64, 2.0_f64 * p.cp - t12, -t16],
-                [t1 - t17, -t18, t5 - t19],
+                [t0 - t18 * t7, 0.0_f64, t1 - t18 * t9],
+                [0.0_f64, 2.0_f64 * p.cp - t18 * t10, -(t18 * t14)],
+                [t1 - t18 * t15, -(t18 * t16), t5 - t18 * t17],
             ],
             input_stiffness: [
-                [2.0_f64 * p.kq + 2.0_f64 * p.kr, 0.0_f64, t20],
+                [2.0_f64 * p.kq + 2.0_f64 * p.kr, 0.0_f64, t19],
                 [0.0_f64, 2.0_f64 * p.kp, 0.0_f64],
                 [
-                    t20,
+                    t19,
                     0.0_f64,
                     2.0_f64 * t2 * p.kq + 2.0_f64 * t3 * p.kr + 2.0_f64 * t4 * p.kp,
                 ],

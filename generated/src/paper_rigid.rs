@@ -506,22 +506,18 @@ impl Matrices {
         let t4 = p.b.powi(2);
         let t5 = -(-(2.0_f64 * t2 * p.cq) - 2.0_f64 * t3 * p.cr - 2.0_f64 * t4 * p.cp);
         let t6 = -(-(2.0_f64 * p.Hq * p.kq) - 2.0_f64 * p.Hr * p.kr);
-        let t7 = p.Vx.abs();
-        let t8 = 1.0_f64 / t7;
-        let t9 = -(d.ks0_p1 * t8) - d.ks0_p2 * t8;
-        let t10 = -(d.ks0_p1 * p.z0 * t8) - d.ks0_p2 * p.z0 * t8;
-        let t11 = t7 * t10;
-        let t12 = -(d.ks0_q1 * t8) - d.ks0_q2 * t8 - d.ks0_r1 * t8 - d.ks0_r2 * t8;
-        let t13 = p.B * d.ks0_q1 * t8 - p.B * d.ks0_q2 * t8 + p.B * d.ks0_r1 * t8
-            - p.B * d.ks0_r2 * t8;
-        let t14 = t7 * t13;
-        let t15 = p.B.powi(2);
-        let t16 = p.z0.powi(2);
-        let t17 = -(t15 * d.ks0_q1 * t8) - t15 * d.ks0_q2 * t8 - t15 * d.ks0_r1 * t8
-            - t15 * d.ks0_r2 * t8 - d.ks0_p1 * t16 * t8 - d.ks0_p2 * t16 * t8;
-        let t18 = t1 - t10;
-        let t19 = -t13;
-        let t20 = 2.0_f64 * p.Hq * p.kq + 2.0_f64 * p.Hr * p.kr;
+        let t7 = -d.ks0_p1 - d.ks0_p2;
+        let t8 = -(d.ks0_p1 * p.z0) - d.ks0_p2 * p.z0;
+        let t9 = -d.ks0_q1 - d.ks0_q2 - d.ks0_r1 - d.ks0_r2;
+        let t10 = p.B * d.ks0_q1 - p.B * d.ks0_q2 + p.B * d.ks0_r1 - p.B * d.ks0_r2;
+        let t11 = p.B.powi(2);
+        let t12 = p.z0.powi(2);
+        let t13 = -(t11 * d.ks0_q1) - t11 * d.ks0_q2 - t11 * d.ks0_r1 - t11 * d.ks0_r2
+            - d.ks0_p1 * t12 - d.ks0_p2 * t12;
+        let t14 = 1.0_f64 / p.Vx.abs();
+        let t15 = t1 - t14 * t8;
+        let t16 = -(t14 * t10);
+        let t17 = 2.0_f64 * p.Hq * p.kq + 2.0_f64 * p.Hr * p.kr;
         let m = Matrices {
             mass: [
                 [p.M, 0.0_f64, 0.0_f64],
@@ -542,21 +538,17 @@ impl Matrices {
                     -(-(2.0_f64 * t2 * p.kq) - 2.0_f64 * t3 * p.kr - 2.0_f64 * t4 * p.kp),
                 ],
             ],
-            slip_damping: [
-                [t7 * t9, 0.0_f64, t11],
-                [0.0_f64, t7 * t12, t14],
-                [t11, t14, t7 * t17],
-            ],
+            slip_damping: [[t7, 0.0_f64, t8], [0.0_f64, t9, t10], [t8, t10, t13]],
             total_damping: [
-                [t0 - t9, 0.0_f64, t18],
-                [0.0_f64, 2.0_f64 * p.cp - t12, t19],
-                [t18, t19, t5 - t17],
+                [t0 - t14 * t7, 0.0_f64, t15],
+                [0.0_f64, 2.0_f64 * p.cp - t14 * t9, t16],
+                [t15, t16, t5 - t14 * t13],
             ],
             input_stiffness: [
-                [2.0_f64 * p.kq + 2.0_f64 * p.kr, 0.0_f64, t20],
+                [2.0_f64 * p.kq + 2.0_f64 * p.kr, 0.0_f64, t17],
                 [0.0_f64, 2.0_f64 * p.kp, 0.0_f64],
                 [
-                    t20,
+                    t17,
                     0.0_f64,
                     2.0_f64 * t2 * p.kq + 2.0_f64 * t3 * p.kr + 2.0_f64 * t4 * p.kp,
                 ],

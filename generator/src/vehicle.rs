@@ -354,20 +354,21 @@ pub fn resolve(spec: &LoadedSpec) -> Result<Vehicle, SpecError> {
         let name = c.name.get_ref().clone();
         let motion = *c.motion.get_ref();
         let axis = *c.axis.get_ref();
-        let inertia =
-            match motion {
-                Motion::Translation => mass,
-                Motion::Rotation => match s.body.inertia.get(&axis) {
-                    Some(e) => r.positive(e, "moment of inertia")?,
-                    None => return Err(spec.error_at(
+        let inertia = match motion {
+            Motion::Translation => mass,
+            Motion::Rotation => match s.body.inertia.get(&axis) {
+                Some(e) => r.positive(e, "moment of inertia")?,
+                None => {
+                    return Err(spec.error_at(
                         c.axis.span(),
                         format!(
                             "rotation `{name}` needs the body's moment of inertia about this axis"
                         ),
                         Some("add it under [body] inertia".into()),
-                    )),
-                },
-            };
+                    ))
+                }
+            },
+        };
         let rate = rate_name(&name);
         r.known.insert(name.clone(), SymbolKind::Coordinate);
         r.known.insert(rate.clone(), SymbolKind::Rate);

@@ -203,3 +203,47 @@ fn speed_free(vehicle: &mut Vehicle, m: Matrix, speed_abs: ExprId) -> Matrix {
         })
         .collect()
 }
+
+/// Model 1's matrices evaluated at one parameter set, row-major.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NumericMatrices {
+    pub mass: Vec<Vec<f64>>,
+    pub damping: Vec<Vec<f64>>,
+    pub stiffness: Vec<Vec<f64>>,
+    pub slip_damping: Vec<Vec<f64>>,
+    pub total_damping: Vec<Vec<f64>>,
+    pub input_stiffness: Vec<Vec<f64>>,
+}
+
+impl Derivation {
+    /// Model 1's matrices at the spec's parameter values, with the speed
+    /// parameter replaced by `speed` when given.
+    pub fn linear_matrices_at(
+        &self,
+        speed: Option<f64>,
+    ) -> Result<NumericMatrices, crate::symbolic::EvalError> {
+        let mut values = self.values()?;
+        if let (Some(v), Some(name)) = (speed, self.vehicle.ctx.as_symbol(self.vehicle.speed)) {
+            values.insert(name.to_string(), v);
+            // Definitions may depend on the speed: evaluate them again.
+            for d in &self.definitions {
+                let value = self.vehicle.ctx.eval(d.expr, &|n| values.get(n).copied())?;
+                values.insert(d.name.clone(), value);
+            }
+        }
+        let ctx = &self.vehicle.ctx;
+        let env = |n: &str| values.get(n).copied();
+        let eval = |m: &Matrix| -> Result<Vec<Vec<f64>>, crate::symbolic::EvalError> {
+            m.iter().map(|row| ctx.eval_many(row, &env)).collect()
+        };
+        let l = &self.linear;
+        Ok(NumericMatrices {
+            mass: eval(&l.mass)?,
+            damping: eval(&l.damping)?,
+            stiffness: eval(&l.stiffness)?,
+            slip_damping: eval(&l.slip_damping)?,
+            total_damping: eval(&l.total_damping)?,
+            input_stiffness: eval(&l.input_stiffness)?,
+        })
+    }
+}

@@ -6,7 +6,7 @@ mod kinematics;
 mod linear;
 mod model;
 
-pub use linear::LinearMatrices;
+pub use linear::{LinearMatrices, NumericMatrices};
 pub use model::{ModelEquations, TyreQuantities};
 
 use crate::symbolic::ExprId;
