@@ -7,6 +7,9 @@
 //!   `c1*r + c2*r` are collected into `(c1+c2)*r`;
 //! - a product holds at most one constant coefficient (first) and no 1; like
 //!   bases `x^a * x^b` are collected into `x^(a+b)`; `0 * x` is `0`;
+//! - a term of a sum that is a constant times a single sum is distributed
+//!   into the outer sum, so `a - (b - c)` is `a - b + c` (as a factor, `2*(x+y)`
+//!   stays, which keeps products associative);
 //! - operands are sorted by a total structural order ([`Context::cmp_expr`]
 //!   for factors, [`Context::cmp_terms`] for terms) that does not depend on
 //!   the order in which nodes were created;
@@ -121,13 +124,12 @@ impl Func {
             Func::Exp => x.exp(),
             Func::Ln => x.ln(),
             Func::Abs => x.abs(),
+            // NaN propagates: `x > 0` and `x <= 0` are both false for it.
             Func::Ramp => {
-                if x > 0.0 {
-                    x
-                } else if x.is_nan() {
-                    x
-                } else {
+                if x <= 0.0 {
                     0.0
+                } else {
+                    x
                 }
             }
             Func::Heaviside => {
@@ -460,6 +462,19 @@ impl Context {
         for &t in terms {
             match self.node(t) {
                 Node::Add(ts) => flat.extend(ts.iter().copied()),
+                Node::Mul(fs) => match fs.as_slice() {
+                    [c, s]
+                        if self.as_const(*c).is_some() && matches!(self.node(*s), Node::Add(_)) =>
+                    {
+                        let (c, s) = (*c, *s);
+                        // The inner sum's terms are atomic (never a sum or a
+                        // constant times a sum), so one level suffices.
+                        for u in self.children(s) {
+                            flat.push(self.mul(c, u));
+                        }
+                    }
+                    _ => flat.push(t),
+                },
                 _ => flat.push(t),
             }
         }
@@ -578,6 +593,21 @@ impl Context {
         }
     }
 
+    /// `coeff * 2^n` when `p` is an unfolded `2^n` (integer `n`) and the
+    /// product is a normal finite number; scaling by powers of two is exact.
+    fn fold_power_of_two(&self, coeff: f64, p: ExprId) -> Option<f64> {
+        let Node::Pow(b, e) = self.node(p) else {
+            return None;
+        };
+        if self.as_const(*b) != Some(2.0) {
+            return None;
+        }
+        let n = self.as_const(*e).and_then(as_int_exponent)?;
+        let h = (n / 2.0).trunc();
+        let r = coeff * 2f64.powi(h as i32) * 2f64.powi((n - h) as i32);
+        (r.is_finite() && r.is_normal()).then_some(r)
+    }
+
     fn product_depth(&mut self, factors: &[ExprId], depth: u32) -> ExprId {
         let mut flat = Vec::with_capacity(factors.len());
         for &f in factors {
@@ -614,6 +644,11 @@ impl Context {
             let es = exps.get(&b).cloned().unwrap_or_default();
             let e = self.sum(&es);
             let p = self.pow(b, e);
+            if let Some(folded) = self.fold_power_of_two(coeff, p) {
+                // An overflow carrier 2^n absorbed back into the coefficient.
+                coeff = folded;
+                continue;
+            }
             match self.node(p) {
                 Node::Const(v) => Self::mul_coeff(&mut coeff, &mut big, *v),
                 Node::Mul(_) => {
@@ -897,5 +932,348 @@ impl Context {
             }
         }
         out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::symbolic::parse;
+
+    fn p(ctx: &mut Context, s: &str) -> ExprId {
+        parse(ctx, s).unwrap().expr
+    }
+
+    fn pc(ctx: &mut Context, s: &str) -> Option<f64> {
+        let e = p(ctx, s);
+        ctx.as_const(e)
+    }
+
+    fn env_xyz(name: &str, x: f64, y: f64, z: f64) -> Option<f64> {
+        match name {
+            "x" | "u" => Some(x),
+            "y" => Some(y),
+            "z" => Some(z),
+            _ => None,
+        }
+    }
+
+    #[test]
+    fn commuted_products_cancel() {
+        let mut c = Context::new();
+        let e = p(&mut c, "a*b + b*a - 2*a*b");
+        assert_eq!(e, c.zero());
+    }
+
+    #[test]
+    fn order_does_not_depend_on_creation_order() {
+        let mut c1 = Context::new();
+        let (x, y, z) = (c1.symbol("x"), c1.symbol("y"), c1.symbol("z"));
+        let xy = c1.mul(x, y);
+        let e1 = c1.sum(&[z, xy, x]);
+        let mut c2 = Context::new();
+        let (z2, y2, x2) = (c2.symbol("z"), c2.symbol("y"), c2.symbol("x"));
+        let yx = c2.mul(y2, x2);
+        let e2 = c2.sum(&[x2, yx, z2]);
+        assert_eq!(c1.display(e1), c2.display(e2));
+        assert_eq!(c1.display(e1), "x + x*y + z");
+        let e3 = c1.sum(&[x, z, xy]);
+        assert_eq!(e1, e3);
+    }
+
+    #[test]
+    fn constants_fold() {
+        let mut c = Context::new();
+        assert_eq!(pc(&mut c, "2 + 3*4"), Some(14.0));
+        assert_eq!(pc(&mut c, "2^10"), Some(1024.0));
+        assert_eq!(pc(&mut c, "2^-1"), Some(0.5));
+        assert_eq!(pc(&mut c, "(-2)^3"), Some(-8.0));
+        assert_eq!(pc(&mut c, "abs(-3)"), Some(3.0));
+        assert_eq!(pc(&mut c, "ramp(-3) + heaviside(2)"), Some(1.0));
+        let m0 = c.num(-0.0);
+        assert_eq!(m0, c.zero());
+    }
+
+    #[test]
+    fn division_by_zero_stays_unfolded() {
+        let mut c = Context::new();
+        let e = p(&mut c, "1/0");
+        let zero = c.zero();
+        let m1 = c.num(-1.0);
+        assert_eq!(c.node(e), &Node::Pow(zero, m1));
+        assert_eq!(
+            c.eval(e, &|_| None),
+            Err(crate::symbolic::EvalError::DivisionByZero)
+        );
+    }
+
+    #[test]
+    fn overflowing_folds_stay_finite_and_eval_reports_them() {
+        let mut c = Context::new();
+        for s in ["1e300*1e300", "1e308 + 1e308", "10^400", "exp(1000)"] {
+            let e = p(&mut c, s);
+            assert_eq!(c.as_const(e), None, "{s}");
+            assert_eq!(
+                c.eval(e, &|_| None),
+                Err(crate::symbolic::EvalError::NonFinite),
+                "{s}"
+            );
+        }
+        // Underflow is refused too.
+        let e = p(&mut c, "10^-400");
+        assert_eq!(c.as_const(e), None);
+        // The carried factor still simplifies exactly.
+        let e = p(&mut c, "1e300*1e300/1e300");
+        let v = c.eval(e, &|_| None).unwrap();
+        assert!((v / 1e300 - 1.0).abs() < 1e-15, "{v}");
+        assert_eq!(c.as_const(e), Some(v));
+    }
+
+    #[test]
+    fn identities_drop_and_collapse() {
+        let mut c = Context::new();
+        let x = c.symbol("x");
+        assert_eq!(p(&mut c, "x + 0"), x);
+        assert_eq!(p(&mut c, "1*x"), x);
+        assert_eq!(p(&mut c, "0*x"), c.zero());
+        assert_eq!(p(&mut c, "x^1"), x);
+        assert_eq!(p(&mut c, "x^0"), c.one());
+        assert_eq!(p(&mut c, "1^x"), c.one());
+        assert_eq!(c.sum(&[x]), x);
+        assert_eq!(c.sum(&[]), c.zero());
+        assert_eq!(c.product(&[]), c.one());
+        assert_eq!(c.product(&[x]), x);
+    }
+
+    #[test]
+    fn like_terms_and_bases_collect() {
+        let mut c = Context::new();
+        let five_x = p(&mut c, "5*x");
+        assert_eq!(p(&mut c, "2*x + 3*x"), five_x);
+        assert_eq!(p(&mut c, "x - x"), c.zero());
+        let x5 = p(&mut c, "x^5");
+        assert_eq!(p(&mut c, "x^2*x^3"), x5);
+        assert_eq!(p(&mut c, "x*x^-1"), c.one());
+        let xab = p(&mut c, "x^(a+b)");
+        assert_eq!(p(&mut c, "x^a*x^b"), xab);
+        let e = p(&mut c, "2*x*y + 3*y*x");
+        assert_eq!(c.display(e), "5*x*y");
+        let e = p(&mut c, "2*(x + y) + 3*(y + x)");
+        assert_eq!(c.display(e), "5*x + 5*y");
+        let e = p(&mut c, "z*(x + y) + 3*(y + x)*z");
+        assert_eq!(c.display(e), "4*z*(x + y)");
+        let e = p(&mut c, "3*(x + y)*z");
+        let f = p(&mut c, "z*(3*(x + y))");
+        assert_eq!(e, f);
+        let e = p(&mut c, "a - (b - c)");
+        assert_eq!(c.display(e), "a - b + c");
+    }
+
+    #[test]
+    fn power_rules() {
+        let mut c = Context::new();
+        let x6 = p(&mut c, "x^6");
+        assert_eq!(p(&mut c, "(x^2)^3"), x6);
+        let x2y2 = p(&mut c, "x^2*y^2");
+        assert_eq!(p(&mut c, "(x*y)^2"), x2y2);
+        let e = p(&mut c, "(2*x)^3");
+        assert_eq!(c.display(e), "8*x^3");
+        // Not valid for non-integer outer exponents: (x^2)^0.5 = |x|.
+        let e = p(&mut c, "(x^2)^0.5");
+        assert!(matches!(c.node(e), Node::Pow(b, _) if matches!(c.node(*b), Node::Pow(..))));
+        let x = c.symbol("x");
+        assert_eq!(p(&mut c, "sqrt(x)^2"), x);
+        assert_eq!(p(&mut c, "sqrt(x)*sqrt(x)"), x);
+    }
+
+    #[test]
+    fn sqrt_is_a_half_power() {
+        let mut c = Context::new();
+        let x = c.symbol("x");
+        let s = c.func(Func::Sqrt, x);
+        let half = c.num(0.5);
+        assert_eq!(c.node(s), &Node::Pow(x, half));
+        assert_eq!(pc(&mut c, "sqrt(4)"), Some(2.0));
+        assert_eq!(pc(&mut c, "sqrt(2)"), None);
+        assert_eq!(pc(&mut c, "sqrt(2)*sqrt(2)"), Some(2.0));
+    }
+
+    #[test]
+    fn functions_of_constants_fold_only_when_finite() {
+        let mut c = Context::new();
+        assert_eq!(pc(&mut c, "sin(0) + cos(0)"), Some(1.0));
+        assert_eq!(pc(&mut c, "ln(1)"), Some(0.0));
+        let e = p(&mut c, "asin(2)");
+        assert!(matches!(c.node(e), Node::Func(Func::Asin, _)));
+        let e = p(&mut c, "ln(0)");
+        assert!(matches!(c.node(e), Node::Func(Func::Ln, _)));
+    }
+
+    /// Check a rewrite rule: the canonical form of `src` must agree with a
+    /// direct evaluation `f` of the unrewritten expression at many points.
+    fn check_rule(src: &str, f: impl Fn(f64) -> f64, expect_no: Option<Func>) {
+        let mut c = Context::new();
+        let e = p(&mut c, src);
+        if let Some(func) = expect_no {
+            let has = c
+                .topo_order(&[e])
+                .iter()
+                .any(|n| matches!(c.node(*n), Node::Func(g, _) if *g == func));
+            assert!(!has, "{src} was not rewritten: {}", c.display(e));
+        }
+        let mut checked = 0;
+        for i in 0..400 {
+            let u = -5.0 + 10.0 * (i as f64) / 399.0 + 1e-3;
+            let want = f(u);
+            if !want.is_finite() {
+                continue;
+            }
+            let got = c.eval(e, &|n| env_xyz(n, u, 0.0, 0.0)).unwrap();
+            assert!(
+                (got - want).abs() <= 1e-12 * (1.0 + want.abs()),
+                "{src} at {u}: {got} vs {want}"
+            );
+            checked += 1;
+        }
+        assert!(checked > 50, "{src}: too few points in the domain");
+    }
+
+    #[test]
+    fn rule_sin_two_atan() {
+        check_rule(
+            "sin(2*atan(u))",
+            |u| (2.0 * u.atan()).sin(),
+            Some(Func::Sin),
+        );
+        check_rule(
+            "2.5*sin(2*atan(u/3))",
+            |u| 2.5 * (2.0 * (u / 3.0).atan()).sin(),
+            Some(Func::Sin),
+        );
+        let mut c = Context::new();
+        let e = p(&mut c, "sin(2*atan(u))");
+        assert_eq!(c.display(e), "2*u/(u^2 + 1)");
+    }
+
+    #[test]
+    fn rule_cos_two_atan() {
+        check_rule(
+            "cos(2*atan(u))",
+            |u| (2.0 * u.atan()).cos(),
+            Some(Func::Cos),
+        );
+        check_rule(
+            "cos(-2*atan(u))",
+            |u| (-2.0 * u.atan()).cos(),
+            Some(Func::Cos),
+        );
+    }
+
+    #[test]
+    fn rules_of_atan() {
+        check_rule("tan(atan(u))", |u| u.atan().tan(), Some(Func::Tan));
+        check_rule("sin(atan(u))", |u| u.atan().sin(), Some(Func::Sin));
+        check_rule("cos(atan(u))", |u| u.atan().cos(), Some(Func::Cos));
+        check_rule(
+            "sin(-2*atan(u))",
+            |u| (-2.0 * u.atan()).sin(),
+            Some(Func::Sin),
+        );
+    }
+
+    #[test]
+    fn rules_of_inverses() {
+        check_rule(
+            "sin(asin(u/5))",
+            |u| (u / 5.0).asin().sin(),
+            Some(Func::Sin),
+        );
+        check_rule(
+            "cos(acos(u/5))",
+            |u| (u / 5.0).acos().cos(),
+            Some(Func::Cos),
+        );
+        check_rule("exp(ln(u))", |u| u.ln().exp(), Some(Func::Exp));
+        check_rule("ln(exp(u))", |u| u.exp().ln(), Some(Func::Ln));
+        check_rule("abs(abs(u))", |u| u.abs().abs(), None);
+        check_rule("ramp(ramp(u - 1))", |u| (u - 1.0).max(0.0), None);
+    }
+
+    #[test]
+    fn rules_of_symmetry() {
+        check_rule("sin(-u) + sin(u)", |_| 0.0, Some(Func::Sin));
+        check_rule("cos(-3*u) - cos(3*u)", |_| 0.0, Some(Func::Cos));
+        check_rule("tan(-u/3)", |u| (-u / 3.0).tan(), None);
+        check_rule("atan(-2*u)", |u| (-2.0 * u).atan(), None);
+        check_rule("abs(-u)", |u| u.abs(), None);
+        check_rule("asin(-u/5)", |u| (-u / 5.0).asin(), None);
+        let mut c = Context::new();
+        let e = p(&mut c, "sin(-x)");
+        assert_eq!(c.display(e), "-sin(x)");
+    }
+
+    #[test]
+    fn accessors() {
+        let mut c = Context::new();
+        let e = p(&mut c, "x^2 + sin(y)");
+        let x = c.symbol("x");
+        let y = c.symbol("y");
+        let z = c.symbol("z");
+        assert_eq!(c.as_symbol(x), Some("x"));
+        assert_eq!(c.as_const(x), None);
+        assert_eq!(c.children(e).len(), 2);
+        assert!(c.children(x).is_empty());
+        assert!(c.depends_on(e, y));
+        assert!(!c.depends_on(e, z));
+        let names: Vec<String> = c.free_symbols(e).into_iter().collect();
+        assert_eq!(names, ["x", "y"]);
+        assert_eq!(Func::from_name("heaviside"), Some(Func::Heaviside));
+        assert_eq!(Func::from_name("Sin"), None);
+        for f in Func::ALL {
+            assert_eq!(Func::from_name(f.name()), Some(f));
+        }
+        assert_eq!(Func::Ramp.apply(-2.0), 0.0);
+        assert_eq!(Func::Ramp.apply(2.0), 2.0);
+        assert_eq!(Func::Heaviside.apply(0.0), 0.0);
+        assert_eq!(Func::Heaviside.apply(1e-9), 1.0);
+    }
+
+    #[test]
+    fn topo_order_puts_children_first_once() {
+        let mut c = Context::new();
+        let e1 = p(&mut c, "sin(x + y)*(x + y)");
+        let e2 = p(&mut c, "x + y + 1");
+        let order = c.topo_order(&[e1, e2]);
+        let mut pos = HashMap::new();
+        for (i, n) in order.iter().enumerate() {
+            assert!(pos.insert(*n, i).is_none(), "node twice");
+        }
+        for n in &order {
+            for k in c.children(*n) {
+                assert!(pos[&k] < pos[n]);
+            }
+        }
+        assert_eq!(order.last(), Some(&e2));
+        assert_eq!(order, c.topo_order(&[e1, e2]));
+        // x, y, 1, x + y, sin(x + y), product, the second sum
+        assert_eq!(order.len(), 7);
+    }
+
+    #[test]
+    fn substitute_rebuilds_canonically() {
+        let mut c = Context::new();
+        let e = p(&mut c, "x*y + x^2");
+        let x = c.symbol("x");
+        let y = c.symbol("y");
+        let two = c.num(2.0);
+        let map: BTreeMap<ExprId, ExprId> = [(x, y), (y, two)].into_iter().collect();
+        let r = c.substitute(e, &map);
+        // Simultaneous: x -> y, y -> 2.
+        let want = p(&mut c, "2*y + y^2");
+        assert_eq!(r, want);
+        let map: BTreeMap<ExprId, ExprId> = [(x, y)].into_iter().collect();
+        let r = c.substitute(e, &map);
+        let want = p(&mut c, "2*y^2");
+        assert_eq!(r, want);
     }
 }

@@ -36,3 +36,34 @@ pub fn cse(ctx: &Context, roots: &[ExprId]) -> CsePlan {
         roots: roots.to_vec(),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::symbolic::parse;
+
+    #[test]
+    fn shared_nodes_are_bound_children_first() {
+        let mut c = Context::new();
+        let e1 = parse(&mut c, "sin(x + y)*(x + y)").unwrap().expr;
+        let e2 = parse(&mut c, "sin(x + y) + z").unwrap().expr;
+        let s = parse(&mut c, "x + y").unwrap().expr;
+        let sn = parse(&mut c, "sin(x + y)").unwrap().expr;
+        let plan = cse(&c, &[e1, e2]);
+        // x + y: used by sin and by the product; sin(x + y): by both roots.
+        assert_eq!(plan.bindings, vec![s, sn]);
+        assert_eq!(plan.roots, vec![e1, e2]);
+    }
+
+    #[test]
+    fn a_root_used_inside_another_root_is_bound() {
+        let mut c = Context::new();
+        let a = parse(&mut c, "x*y").unwrap().expr;
+        let b = parse(&mut c, "sin(x*y)").unwrap().expr;
+        assert_eq!(cse(&c, &[a, b]).bindings, vec![a]);
+        // Leaves are never bound, single uses are not either.
+        assert!(cse(&c, &[b]).bindings.is_empty());
+        let x = c.symbol("x");
+        assert!(cse(&c, &[x, x]).bindings.is_empty());
+    }
+}

@@ -137,3 +137,65 @@ impl Context {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::symbolic::parse;
+
+    /// d(src)/dx, compared with `want` (both canonical).
+    fn check(src: &str, want: &str) {
+        let mut c = Context::new();
+        let e = parse(&mut c, src).unwrap().expr;
+        let x = c.symbol("x");
+        let d = c.diff(e, x);
+        let w = parse(&mut c, want).unwrap().expr;
+        assert_eq!(d, w, "d/dx {src} = {} , expected {want}", c.display(d));
+    }
+
+    #[test]
+    fn polynomial() {
+        check("x*y + x^2", "y + 2*x");
+        check("3*x^4 - x + 7", "12*x^3 - 1");
+        check("y^2", "0");
+        check("5", "0");
+        check("x", "1");
+        check("1/x", "-x^-2");
+    }
+
+    #[test]
+    fn functions() {
+        check("sin(x)", "cos(x)");
+        check("cos(x)", "-sin(x)");
+        check("tan(x)", "cos(x)^-2");
+        check("asin(x)", "(1 - x^2)^-0.5");
+        check("acos(x)", "-(1 - x^2)^-0.5");
+        check("atan(x)", "1/(1 + x^2)");
+        check("sqrt(x)", "0.5/sqrt(x)");
+        check("exp(x)", "exp(x)");
+        check("ln(x)", "1/x");
+        check("abs(x)", "x/abs(x)");
+        check("ramp(x)", "heaviside(x)");
+        check("heaviside(x)", "0");
+    }
+
+    #[test]
+    fn chain_product_and_general_power() {
+        check("sin(x^2)", "2*x*cos(x^2)");
+        check("x*exp(x)", "exp(x) + x*exp(x)");
+        check("x^y", "y*x^(y - 1)");
+        check("y^x", "y^x*ln(y)");
+        check("x^x", "x^x*(ln(x) + 1)");
+        check("ramp(k*(x - y))", "k*heaviside(k*(x - y))");
+    }
+
+    #[test]
+    fn only_the_named_symbol_varies() {
+        let mut c = Context::new();
+        let e = parse(&mut c, "x*y + y^2").unwrap().expr;
+        let y = c.symbol("y");
+        let d = c.diff(e, y);
+        let w = parse(&mut c, "x + 2*y").unwrap().expr;
+        assert_eq!(d, w);
+    }
+}

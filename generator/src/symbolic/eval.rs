@@ -125,3 +125,108 @@ impl Context {
         Ok(roots.iter().map(|r| val[r.index()]).collect())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::symbolic::parse;
+
+    fn ev(src: &str, x: f64) -> Result<f64, EvalError> {
+        let mut c = Context::new();
+        let e = parse(&mut c, src).unwrap().expr;
+        c.eval(e, &|n| (n == "x").then_some(x))
+    }
+
+    #[test]
+    fn values() {
+        assert_eq!(ev("x^2 + 1", 3.0), Ok(10.0));
+        assert_eq!(ev("2/x", 4.0), Ok(0.5));
+        assert_eq!(ev("sqrt(x)", 9.0), Ok(3.0));
+        assert_eq!(ev("ramp(x) + heaviside(x)", -1.0), Ok(0.0));
+        assert_eq!(ev("ramp(x) + heaviside(x)", 2.0), Ok(3.0));
+        assert_eq!(ev("(-x)^3", 2.0), Ok(-8.0));
+    }
+
+    #[test]
+    fn errors() {
+        assert_eq!(ev("y + 1", 0.0), Err(EvalError::UnboundSymbol("y".into())));
+        assert_eq!(
+            ev("asin(x)", 1.2),
+            Err(EvalError::Domain {
+                func: Func::Asin,
+                arg: 1.2
+            })
+        );
+        assert_eq!(
+            ev("acos(x)", -1.5),
+            Err(EvalError::Domain {
+                func: Func::Acos,
+                arg: -1.5
+            })
+        );
+        assert_eq!(
+            ev("sqrt(x)", -4.0),
+            Err(EvalError::Domain {
+                func: Func::Sqrt,
+                arg: -4.0
+            })
+        );
+        assert_eq!(
+            ev("ln(x)", 0.0),
+            Err(EvalError::Domain {
+                func: Func::Ln,
+                arg: 0.0
+            })
+        );
+        assert_eq!(ev("1/x", 0.0), Err(EvalError::DivisionByZero));
+        assert_eq!(ev("x^-0.5", 0.0), Err(EvalError::DivisionByZero));
+        assert_eq!(ev("exp(x)", 1000.0), Err(EvalError::NonFinite));
+        assert_eq!(ev("x^0.3", -2.0), Err(EvalError::NonFinite));
+        assert_eq!(ev("x", f64::NAN), Err(EvalError::NonFinite));
+        // asin(2) is not folded, so the error survives to evaluation.
+        assert_eq!(
+            ev("asin(2)", 0.0),
+            Err(EvalError::Domain {
+                func: Func::Asin,
+                arg: 2.0
+            })
+        );
+    }
+
+    #[test]
+    fn messages() {
+        let e = EvalError::Domain {
+            func: Func::Asin,
+            arg: 1.2,
+        };
+        assert_eq!(
+            e.to_string(),
+            "asin of 1.2 is undefined (its argument must lie in [-1, 1])"
+        );
+        assert_eq!(
+            EvalError::UnboundSymbol("k".into()).to_string(),
+            "symbol `k` has no value"
+        );
+    }
+
+    #[test]
+    fn eval_many_shares_nodes() {
+        let mut c = Context::new();
+        let a = parse(&mut c, "sin(x + y)").unwrap().expr;
+        let b = parse(&mut c, "sin(x + y)^2 + 1").unwrap().expr;
+        let calls = std::cell::Cell::new(0);
+        let env = |n: &str| {
+            calls.set(calls.get() + 1);
+            match n {
+                "x" => Some(0.25),
+                "y" => Some(0.5),
+                _ => None,
+            }
+        };
+        let vs = c.eval_many(&[a, b], &env).unwrap();
+        let s = 0.75f64.sin();
+        assert_eq!(vs, vec![s, s * s + 1.0]);
+        // Each symbol looked up once.
+        assert_eq!(calls.get(), 2);
+    }
+}

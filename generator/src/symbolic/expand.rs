@@ -137,3 +137,51 @@ impl Context {
         self.sum(&acc)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::symbolic::parse;
+
+    fn zero_after_expand(a: &str, b: &str) -> bool {
+        let mut c = Context::new();
+        let a = parse(&mut c, a).unwrap().expr;
+        let b = parse(&mut c, b).unwrap().expr;
+        let d = c.sub(a, b);
+        c.expand(d) == c.zero()
+    }
+
+    #[test]
+    fn squares_and_products_of_sums() {
+        assert!(zero_after_expand("(x + 1)^2", "x^2 + 2*x + 1"));
+        assert!(zero_after_expand("(a + b)*(a - b)", "a^2 - b^2"));
+        assert!(zero_after_expand(
+            "(a + b + c)^3",
+            "(a + b + c)*(a + b + c)*(a + b + c)"
+        ));
+        assert!(!zero_after_expand("(x + 1)^2", "x^2 + 1"));
+    }
+
+    #[test]
+    fn rational_expressions_from_the_model() {
+        assert!(zero_after_expand(
+            "2*k*(z0 + b^2/z0)",
+            "2*k*z0 + 2*k*b^2*z0^-1"
+        ));
+        assert!(zero_after_expand("(x + 1)^-2", "1/(x^2 + 2*x + 1)"));
+        assert!(zero_after_expand(
+            "k*(x - y)*(x + y)/m",
+            "k*x^2/m - k*y^2/m"
+        ));
+    }
+
+    #[test]
+    fn expands_inside_functions_and_merged_powers() {
+        assert!(zero_after_expand("sin(2*(x + y))", "sin(2*x + 2*y)"));
+        assert!(zero_after_expand("2*sqrt(x + 1)*sqrt(x + 1)", "2*x + 2"));
+        let mut c = Context::new();
+        let e = parse(&mut c, "3*(x + 2)").unwrap().expr;
+        let e = c.expand(e);
+        assert_eq!(c.display(e), "3*x + 6");
+    }
+}

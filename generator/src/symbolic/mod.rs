@@ -18,8 +18,6 @@ mod taylor;
 
 #[cfg(test)]
 mod proptests;
-#[cfg(test)]
-mod tests;
 
 pub use context::{Context, ExprId, Func, Node};
 pub use cse::{cse, CsePlan};

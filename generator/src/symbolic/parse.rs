@@ -20,7 +20,7 @@ use super::context::{Context, ExprId, Func};
 
 /// Nesting limit: keeps recursion (here and in the engine) far from the
 /// stack limit on hostile input.
-const MAX_DEPTH: usize = 200;
+const MAX_DEPTH: usize = 64;
 
 /// A parse failure with the byte span of the offending text.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -470,10 +470,14 @@ impl Parser<'_, '_> {
 fn unknown_function(name: &str, t: &Tok) -> ParseError {
     let best = Func::ALL
         .iter()
-        .map(|f| (strsim::levenshtein(name, f.name()), f.name()))
+        // Ties go to names sharing the first letter: `sn` -> `sin`, not `ln`.
+        .map(|f| {
+            let other_start = name.chars().next() != f.name().chars().next();
+            (strsim::levenshtein(name, f.name()), other_start, f.name())
+        })
         .min();
     let help = match best {
-        Some((d, n)) if d <= 2 || d * 2 <= name.len() => format!("did you mean `{n}`?"),
+        Some((d, _, n)) if d <= 2 || d * 2 <= name.len() => format!("did you mean `{n}`?"),
         _ => {
             let names: Vec<&str> = Func::ALL.iter().map(|f| f.name()).collect();
             format!("known functions: {}", names.join(", "))
@@ -513,5 +517,162 @@ pub fn parse(ctx: &mut Context, src: &str) -> Result<Parsed, ParseError> {
             Some("remove it or add a `(` before it".to_string()),
         )),
         _ => Err(p.missing_operator(&t)),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ok(src: &str) -> String {
+        let mut c = Context::new();
+        let e = parse(&mut c, src).unwrap().expr;
+        c.display(e)
+    }
+
+    fn fail(src: &str) -> ParseError {
+        let mut c = Context::new();
+        parse(&mut c, src).unwrap_err()
+    }
+
+    #[test]
+    fn numbers() {
+        assert_eq!(ok("2"), "2");
+        assert_eq!(ok("1.5"), "1.5");
+        assert_eq!(ok("1e-3"), "0.001");
+        assert_eq!(ok(".5"), "0.5");
+        assert_eq!(ok("1.2E+6"), "1200000");
+        assert_eq!(ok("2."), "2");
+    }
+
+    #[test]
+    fn precedence_and_associativity() {
+        assert_eq!(ok("-x^2"), "-x^2");
+        assert_eq!(ok("2^-1"), "0.5");
+        assert_eq!(ok("x^-1"), "1/x");
+        assert_eq!(ok("2^3^2"), "512");
+        assert_eq!(ok("a - b - c"), "a - b - c");
+        assert_eq!(ok("a/b/c"), "a/(b*c)");
+        assert_eq!(ok("a - (b - c)"), "a - b + c");
+        assert_eq!(ok("+x * -y"), "-x*y");
+        assert_eq!(ok(" ( x\t+y ) *\n2 "), "2*(x + y)");
+        assert_eq!(ok("sin(x)^2"), "sin(x)^2");
+        assert_eq!(ok("heaviside(F0_p - 1)"), "heaviside(F0_p - 1)");
+    }
+
+    #[test]
+    fn symbol_occurrences_in_source_order() {
+        let mut c = Context::new();
+        let p = parse(&mut c, "k*x + sin(k) - y_1").unwrap();
+        assert_eq!(
+            p.symbols,
+            vec![
+                ("k".to_string(), 0..1),
+                ("x".to_string(), 2..3),
+                ("k".to_string(), 10..11),
+                ("y_1".to_string(), 15..18),
+            ]
+        );
+    }
+
+    #[test]
+    fn unexpected_character() {
+        let e = fail("x + $y");
+        assert_eq!((e.offset, e.len), (4, 1));
+        assert!(e.message.contains("unexpected character `$`"));
+        let e = fail("sin(x, y)");
+        assert_eq!((e.offset, e.len), (5, 1));
+        assert!(e.help.unwrap().contains("one argument"));
+        // Multi-byte characters get their full byte length.
+        let e = fail("2*θ");
+        assert_eq!((e.offset, e.len), (2, 2));
+    }
+
+    #[test]
+    fn unbalanced_parentheses() {
+        let e = fail("2*(x + (y - 1)");
+        assert_eq!((e.offset, e.len), (2, 1));
+        assert!(e.message.contains("never closed"));
+        let e = fail("x + 1)");
+        assert_eq!((e.offset, e.len), (5, 1));
+        assert!(e.message.contains("no matching `(`"));
+        let e = fail("()");
+        assert_eq!((e.offset, e.len), (0, 2));
+    }
+
+    #[test]
+    fn missing_operands() {
+        let e = fail("x +");
+        assert_eq!((e.offset, e.len), (2, 1));
+        assert_eq!(e.message, "missing operand after `+`");
+        let e = fail("x + * y");
+        assert_eq!((e.offset, e.len), (4, 1));
+        assert!(e.message.contains("expected an operand, found `*`"));
+        let e = fail("x ** 2");
+        assert_eq!(e.offset, 3);
+        assert!(e.help.unwrap().contains('^'));
+        let e = fail("(x - )");
+        assert_eq!((e.offset, e.len), (5, 1));
+    }
+
+    #[test]
+    fn trailing_input() {
+        let e = fail("2 x");
+        assert_eq!((e.offset, e.len), (2, 1));
+        assert!(e.message.contains("expected an operator before `x`"));
+        let e = fail("(a)(b)");
+        assert_eq!((e.offset, e.len), (3, 1));
+    }
+
+    #[test]
+    fn unknown_function_suggests_nearest() {
+        let e = fail("1 + sn(x)");
+        assert_eq!((e.offset, e.len), (4, 2));
+        assert_eq!(e.message, "unknown function `sn`");
+        assert_eq!(e.help.as_deref(), Some("did you mean `sin`?"));
+        let e = fail("heavyside(x)");
+        assert_eq!(e.help.as_deref(), Some("did you mean `heaviside`?"));
+        let e = fail("frobnicate(x)");
+        assert!(e.help.unwrap().starts_with("known functions: sin, cos"));
+        let e = fail("sin + 1");
+        assert_eq!((e.offset, e.len), (0, 3));
+        assert!(e.message.contains("is a function"));
+    }
+
+    #[test]
+    fn empty_and_bad_literals() {
+        for src in ["", "   "] {
+            let e = fail(src);
+            assert_eq!(e.message, "empty expression");
+            assert_eq!(e.offset, 0);
+        }
+        let e = fail("2*1e999");
+        assert_eq!((e.offset, e.len), (2, 5));
+        assert!(e.message.contains("too large"));
+        let e = fail("1e+ 3");
+        assert_eq!((e.offset, e.len), (0, 3));
+        let e = fail("x + .");
+        assert_eq!((e.offset, e.len), (4, 1));
+    }
+
+    #[test]
+    fn deep_nesting_is_an_error_not_a_crash() {
+        let src = format!("{}x{}", "(".repeat(5000), ")".repeat(5000));
+        let e = fail(&src);
+        assert!(e.message.contains("nested too deeply"));
+        let e = fail(&"-".repeat(5000));
+        assert!(e.message.contains("nested too deeply"));
+        // Long flat input is fine.
+        let src = vec!["x"; 2000].join(" + ");
+        assert_eq!(ok(&src), "2000*x");
+    }
+
+    #[test]
+    fn display_of_errors() {
+        let e = fail("x +");
+        assert_eq!(
+            e.to_string(),
+            "missing operand after `+` (at byte 2); help: complete the expression or remove the operator"
+        );
     }
 }

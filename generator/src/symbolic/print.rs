@@ -296,16 +296,11 @@ impl Context {
 
     fn tex_mul(&self, c: f64, factors: &[ExprId]) -> (String, u8) {
         let mut nums: Vec<String> = Vec::new();
-        let mut dens: Vec<String> = Vec::new();
+        let mut dens: Vec<(String, u8)> = Vec::new();
         for &f in factors {
             if let Node::Pow(b, x) = self.node(f) {
                 if let Some(pe) = self.denominator_exponent(*b, *x) {
-                    let d = self.tex_pow(*b, pe);
-                    dens.push(if dens.is_empty() && factors.len() == 1 {
-                        d.0
-                    } else {
-                        Self::tex_wrap(d, P_POW)
-                    });
+                    dens.push(self.tex_pow(*b, pe));
                     continue;
                 }
             }
@@ -325,7 +320,14 @@ impl Context {
             };
             (num, p)
         } else {
-            (format!("\\frac{{{num}}}{{{}}}", dens.join(" ")), P_ATOM)
+            // The fraction bar groups a lone denominator; several need
+            // parentheses around sums.
+            let den: Vec<String> = if dens.len() == 1 {
+                dens.into_iter().map(|d| d.0).collect()
+            } else {
+                dens.into_iter().map(|d| Self::tex_wrap(d, P_POW)).collect()
+            };
+            (format!("\\frac{{{num}}}{{{}}}", den.join(" ")), P_ATOM)
         }
     }
 
@@ -385,5 +387,74 @@ fn latex_symbol(name: &str) -> String {
             format!("{}_{{{}}}", latex_name_part(head), sub.join(","))
         }
         _ => latex_name_part(name).replace('_', "\\_"),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::symbolic::{parse, Context};
+
+    fn show(src: &str) -> (String, String) {
+        let mut c = Context::new();
+        let e = parse(&mut c, src).unwrap().expr;
+        let d = c.display(e);
+        let back = parse(&mut c, &d).unwrap().expr;
+        assert_eq!(back, e, "{src} printed as {d} does not round-trip");
+        (d, c.latex(e))
+    }
+
+    #[test]
+    fn infix() {
+        let cases = [
+            ("x + 1", "x + 1"),
+            ("1 + x", "x + 1"),
+            ("x - 2", "x - 2"),
+            ("y - x", "-x + y"),
+            ("a*b^-1", "a/b"),
+            ("a/(b*c)", "a/(b*c)"),
+            ("-a/b", "-a/b"),
+            ("a - 2*b/c", "a - 2*b/c"),
+            ("-(a + b)", "-(a + b)"),
+            ("c - (a + b)", "-a - b + c"),
+            ("-(a + b)*c", "-c*(a + b)"),
+            ("2*(a + b)^-1", "2/(a + b)"),
+            ("(a + b)^2", "(a + b)^2"),
+            ("1/(a + b)", "1/(a + b)"),
+            ("sqrt(a + b)", "sqrt(a + b)"),
+            ("1/sqrt(x)", "1/sqrt(x)"),
+            ("x^1.5", "x^1.5"),
+            ("x^(2*y)", "x^(2*y)"),
+            ("x^-y", "1/x^y"),
+            ("x^(-2*y)", "1/x^(2*y)"),
+            ("(x^a)^b", "(x^a)^b"),
+            ("x^(a^b)", "x^a^b"),
+            ("(-x)^0.3", "(-x)^0.3"),
+            ("2^x", "2^x"),
+            ("1/0", "0^-1"),
+            ("x^(1/y)", "x^(1/y)"),
+            ("exp(-x)*sin(x)", "sin(x)*exp(-x)"),
+            ("1e-20*x", "1e-20*x"),
+            ("x*1e20", "1e20*x"),
+            ("x^2 + x*y^2*z", "x*y^2*z + x^2"),
+        ];
+        for (src, want) in cases {
+            assert_eq!(show(src).0, want, "{src}");
+        }
+    }
+
+    #[test]
+    fn latex() {
+        assert_eq!(show("theta + kappa_y").1, "\\kappa_{y} + \\theta");
+        assert_eq!(show("F0_p/m").1, "\\frac{F0_{p}}{m}");
+        assert_eq!(show("sin(x)^2").1, "{\\sin\\left(x\\right)}^{2}");
+        assert_eq!(show("sqrt(x + 1)").1, "\\sqrt{x + 1}");
+        assert_eq!(show("2*(a - b)").1, "2 \\left(a - b\\right)");
+        assert_eq!(show("abs(x)").1, "\\left|x\\right|");
+        assert_eq!(show("-x/y").1, "-\\frac{x}{y}");
+        assert_eq!(show("x/(x + 1)").1, "\\frac{x}{x + 1}");
+        assert_eq!(
+            show("x/((x + 1)*y^2)").1,
+            "\\frac{x}{{y}^{2} \\left(x + 1\\right)}"
+        );
     }
 }

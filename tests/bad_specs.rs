@@ -1,0 +1,206 @@
+//! Bad specs: each gives an error that names file, line and column and says
+//! what is wrong, rendered like a compiler diagnostic, never a panic. Each
+//! case edits the shipped paper spec in one place; the expected position is
+//! found independently, by locating the edited text in the file.
+
+use model_spec::{embedded_spec, load_str, SpecError, EMBEDDED_SPECS};
+
+fn paper_text() -> String {
+    EMBEDDED_SPECS.iter().find(|(n, _)| *n == "paper").map(|(_, t)| t.to_string()).expect("paper spec")
+}
+
+/// Replaces the first occurrence of `from` (which must exist) by `to`.
+fn edit(from: &str, to: &str) -> String {
+    let text = paper_text();
+    assert!(text.contains(from), "the paper spec has no `{from}`");
+    text.replacen(from, to, 1)
+}
+
+fn error_of(text: &str) -> SpecError {
+    match load_str("bad.toml", text) {
+        Err(e) => e,
+        Ok(spec) => match generator::derive(&spec) {
+            Err(e) => e,
+            Ok(_) => panic!("the spec was accepted"),
+        },
+    }
+}
+
+/// 1-based line and column (in characters) of the `nth` occurrence of `needle`.
+fn position_of(text: &str, needle: &str, nth: usize) -> (usize, usize) {
+    let offset = text.match_indices(needle).nth(nth).map(|(i, _)| i).expect("needle present");
+    let before = &text[..offset];
+    let line = before.matches('\n').count() + 1;
+    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    (line, column)
+}
+
+fn assert_at(err: &SpecError, line: usize, column: usize, message: &str) {
+    let location = err.location().unwrap_or_else(|| panic!("no location in `{err}`"));
+    assert_eq!(location.file, "bad.toml", "{err}");
+    assert_eq!((location.line, location.column), (line, column), "{err}");
+    assert!(err.message().contains(message), "`{}` does not say `{message}`", err.message());
+    let rendered = err.render(false);
+    assert!(!rendered.contains('\u{1b}'), "colour codes in {rendered}");
+    assert!(rendered.contains(&format!("bad.toml:{line}:{column}")), "{rendered}");
+}
+
+#[test]
+fn toml_syntax_error() {
+    let text = edit("name = \"p1\"", "name = \"p1");
+    let err = error_of(&text);
+    let (line, _) = position_of(&text, "name = \"p1", 0);
+    assert_eq!(err.location().map(|l| l.line), Some(line), "{err}");
+    insta::assert_snapshot!(err.render(false));
+}
+
+#[test]
+fn unknown_symbol_suggests_the_nearest_name() {
+    let text = edit("stiffness = \"kq\"", "stiffness = \"kqq\"");
+    let err = error_of(&text);
+    let (line, column) = position_of(&text, "kqq", 0);
+    assert_at(&err, line, column, "unknown symbol `kqq`");
+    assert!(err.help().unwrap_or_default().contains("`kq`"), "{:?}", err.help());
+    insta::assert_snapshot!(err.render(false));
+}
+
+#[test]
+fn symbol_used_out_of_scope() {
+    // A rate cannot appear in a contact point.
+    let text = edit("contact = { y = \"-b\"", "contact = { y = \"-b*ydot\"");
+    let err = error_of(&text);
+    let (line, column) = position_of(&text, "ydot\"", 0);
+    assert_at(&err, line, column, "`ydot` is a coordinate rate");
+}
+
+#[test]
+fn expression_syntax_error() {
+    let text = edit("value = \"M*g/2\"", "value = \"M*g/*2\"");
+    let err = error_of(&text);
+    let (line, column) = position_of(&text, "*2\"", 0);
+    assert_at(&err, line, column, "");
+    insta::assert_snapshot!(err.render(false));
+}
+
+#[test]
+fn duplicate_tyre_name() {
+    let text = edit("name = \"p2\"", "name = \"p1\"");
+    let err = error_of(&text);
+    let (line, column) = position_of(&text, "\"p1\"", 1);
+    assert_at(&err, line, column, "p1");
+    insta::assert_snapshot!(err.render(false));
+}
+
+#[test]
+fn duplicate_parameter_name() {
+    let text = edit("name = \"cr\"", "name = \"cq\"");
+    let err = error_of(&text);
+    let (line, column) = position_of(&text, "\"cq\"", 1);
+    assert_at(&err, line, column, "cq");
+}
+
+#[test]
+fn missing_parameter_value() {
+    let text = edit("name = \"kp\"\nvalue = 1.2e6\n", "name = \"kp\"\n");
+    let err = error_of(&text);
+    let (line, column) = position_of(&text, "\"kp\"", 0);
+    assert_at(&err, line, column, "no value");
+    insta::assert_snapshot!(err.render(false));
+}
+
+#[test]
+fn non_positive_mass() {
+    let text = edit("mass = \"M\"", "mass = \"M - 2*M\"");
+    let err = error_of(&text);
+    let (line, column) = position_of(&text, "\"M - 2*M\"", 0);
+    assert_at(&err, line, column, "must be positive");
+    insta::assert_snapshot!(err.render(false));
+}
+
+#[test]
+fn non_positive_inertia() {
+    let text = edit("inertia = { x = \"Ix\" }", "inertia = { x = \"0*Ix\" }");
+    let err = error_of(&text);
+    let (line, column) = position_of(&text, "\"0*Ix\"", 0);
+    assert_at(&err, line, column, "must be positive");
+}
+
+#[test]
+fn preload_whose_asin_argument_exceeds_one() {
+    let text = edit("value = 0.75", "value = 1.25");
+    let err = error_of(&text);
+    let (line, column) = position_of(&text, "\"c2q*tan(asin(kappa)/2)\"", 0);
+    assert_at(&err, line, column, "asin");
+    insta::assert_snapshot!(err.render(false));
+}
+
+#[test]
+fn linearised_term_dividing_by_zero_at_equilibrium() {
+    // A guide tyre whose slip velocity divides by y: fine away from y = 0,
+    // but its linearisation about q = 0 is not finite.
+    let from = "velocity = \"zdot - thetadot*((B + y) + Hq^2/(B + y))\"";
+    let text = edit(from, "velocity = \"zdot - thetadot*((B + y) + Hq^2/y)\"");
+    let err = error_of(&text);
+    let (line, column) = position_of(&text, "\"zdot - thetadot*((B + y) + Hq^2/y)\"", 0);
+    assert_at(&err, line, column, "not finite at equilibrium");
+    insta::assert_snapshot!(err.render(false));
+}
+
+#[test]
+fn unknown_cornering_law_kind() {
+    let text = edit("kind = \"load-dependent\"", "kind = \"magic\"");
+    let err = error_of(&text);
+    let (line, _) = position_of(&text, "\"magic\"", 0);
+    assert_eq!(err.location().map(|l| l.line), Some(line), "{err}");
+    assert!(err.render(false).contains("load-dependent"), "{}", err.render(false));
+    insta::assert_snapshot!(err.render(false));
+}
+
+#[test]
+fn zero_direction_vector() {
+    let text = edit("radial_direction = { z = 1 }", "radial_direction = { z = 0 }");
+    let err = error_of(&text);
+    let (line, column) = position_of(&text, "{ z = 0 }", 0);
+    assert_at(&err, line, column, "zero");
+    insta::assert_snapshot!(err.render(false));
+}
+
+#[test]
+fn non_unit_direction_vector() {
+    let text = edit("slip_direction = { y = 1 }", "slip_direction = { y = 1, z = 1 }");
+    let err = error_of(&text);
+    let (line, column) = position_of(&text, "{ y = 1, z = 1 }", 0);
+    assert_at(&err, line, column, "unit");
+}
+
+#[test]
+fn non_unit_direction_given_by_expressions() {
+    let text = edit("slip_direction = { y = 1 }", "slip_direction = { y = \"2*b\" }");
+    let err = error_of(&text);
+    let (line, column) = position_of(&text, "{ y = \"2*b\" }", 0);
+    assert_at(&err, line, column, "not a unit vector");
+}
+
+#[test]
+fn non_finite_number() {
+    let text = edit("value = 9.81", "value = inf");
+    let err = error_of(&text);
+    let (line, column) = position_of(&text, "inf", 0);
+    assert_at(&err, line, column, "non-finite");
+    insta::assert_snapshot!(err.render(false));
+}
+
+#[test]
+fn unbalanced_preload_is_not_an_equilibrium() {
+    let text = edit("value = \"M*g/2\"", "value = \"M*g/3\"");
+    let err = error_of(&text);
+    assert!(err.message().contains("not an equilibrium"), "{err}");
+}
+
+#[test]
+fn set_of_an_unknown_parameter() {
+    let mut spec = embedded_spec("paper").expect("embedded").expect("loads");
+    let err = spec.set_parameter("kqq", 1.0).expect_err("unknown");
+    assert!(err.message().contains("kqq"), "{err}");
+    assert!(err.help().unwrap_or_default().contains("kq"), "{err}");
+}

@@ -1,0 +1,148 @@
+//! The generated right-hand sides and tyre outputs agree with direct
+//! evaluation of the symbolic expressions, and with the tape, at random states.
+
+use generator::derive::Derivation;
+use model_spec::embedded_spec;
+use runtime::{Model, TyreOutput};
+use std::collections::BTreeMap;
+
+struct Rng(u64);
+impl Rng {
+    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        lo + (hi - lo) * ((self.0 >> 11) as f64 / (1u64 << 53) as f64)
+    }
+}
+
+fn derivation(name: &str) -> Derivation {
+    let spec = embedded_spec(name).expect("embedded").expect("loads");
+    generator::derive(&spec).expect("derives")
+}
+
+/// A state within the range the paper's transients explore (a few cm, a few
+/// hundredths of a radian, rates to match) and guideway deviations of 10 mm.
+fn random_state(rng: &mut Rng) -> ([f64; 6], [f64; 3]) {
+    let x = [
+        rng.uniform(-0.2, 0.2),
+        rng.uniform(-0.2, 0.2),
+        rng.uniform(-0.1, 0.1),
+        rng.uniform(-0.02, 0.02),
+        rng.uniform(-0.02, 0.02),
+        rng.uniform(-0.01, 0.01),
+    ];
+    let x_r = [rng.uniform(-0.01, 0.01), rng.uniform(-0.01, 0.01), rng.uniform(-0.005, 0.005)];
+    (x, x_r)
+}
+
+fn env(d: &Derivation, x: &[f64; 6], x_r: &[f64; 3]) -> BTreeMap<String, f64> {
+    let mut values = d.values().expect("definitions evaluate");
+    for (i, c) in d.vehicle.coordinates.iter().enumerate() {
+        values.insert(format!("{}dot", c.name), x[i]);
+        values.insert(c.name.clone(), x[3 + i]);
+        values.insert(c.input_name.clone(), x_r[i]);
+    }
+    values
+}
+
+fn close(a: f64, b: f64, scale: f64) -> bool {
+    (a - b).abs() <= 1e-12 * a.abs().max(b.abs()).max(scale)
+}
+
+fn check(name: &str, models: [&dyn Model; 4]) {
+    let d = derivation(name);
+    let mut rng = Rng(0x2545_f491_4f6c_dd1d);
+    for (k, model) in models.iter().enumerate() {
+        let number = (k + 1) as u8;
+        let m = d.model(number).expect("model exists");
+        let tape = generator::tape::tape_model(&d, number).expect("tape compiles");
+        for _ in 0..200 {
+            let (x, x_r) = random_state(&mut rng);
+            let values = env(&d, &x, &x_r);
+            let expected = d.vehicle.ctx.eval_many(&m.rhs, &|n| values.get(n).copied()).expect("evaluates");
+            let mut generated = [0.0; 6];
+            model.rhs(0.0, &x, &x_r, &mut generated);
+            let mut taped = [0.0; 6];
+            tape.rhs(0.0, &x, &x_r, &mut taped);
+            // The accelerations are differences of forces of order 1e5 N over
+            // masses of order 1e4: compare to the size of the terms.
+            let scale = 1e-3;
+            for i in 0..6 {
+                assert!(close(generated[i], expected[i], scale), "{name} model {number} rhs[{i}]: generated {} symbolic {}", generated[i], expected[i]);
+                assert!(close(taped[i], expected[i], scale), "{name} model {number} rhs[{i}]: tape {} symbolic {}", taped[i], expected[i]);
+            }
+            let mut outputs = [TyreOutput::default(); 6];
+            model.tyre_outputs(0.0, &x, &x_r, &mut outputs);
+            let mut tape_outputs = [TyreOutput::default(); 6];
+            tape.tyre_outputs(0.0, &x, &x_r, &mut tape_outputs);
+            for (t, q) in m.tyres.iter().enumerate() {
+                let roots = [q.radial_force, q.lateral_force, q.cornering_stiffness];
+                let e = d.vehicle.ctx.eval_many(&roots, &|n| values.get(n).copied()).expect("evaluates");
+                let o = outputs[t];
+                let p = tape_outputs[t];
+                for (got, tape_got, want) in [
+                    (o.radial_force, p.radial_force, e[0]),
+                    (o.lateral_force, p.lateral_force, e[1]),
+                    (o.cornering_stiffness, p.cornering_stiffness, e[2]),
+                ] {
+                    assert!(close(got, want, 1e-6), "{name} model {number} tyre {t}: generated {got} symbolic {want}");
+                    assert!(close(tape_got, want, 1e-6), "{name} model {number} tyre {t}: tape {tape_got} symbolic {want}");
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn paper_generated_code_matches_symbolic_evaluation() {
+    use generated::paper::*;
+    let p = Params::default();
+    let m1 = Model1::new(p).expect("finite");
+    let m2 = Model2::new(p).expect("finite");
+    let m3 = Model3::new(p).expect("finite");
+    let m4 = Model4::new(p).expect("finite");
+    check("paper", [&m1, &m2, &m3, &m4]);
+}
+
+#[test]
+fn rigid_generated_code_matches_symbolic_evaluation() {
+    use generated::paper_rigid::*;
+    let p = Params::default();
+    let m1 = Model1::new(p).expect("finite");
+    let m2 = Model2::new(p).expect("finite");
+    let m3 = Model3::new(p).expect("finite");
+    let m4 = Model4::new(p).expect("finite");
+    check("paper_rigid", [&m1, &m2, &m3, &m4]);
+}
+
+#[test]
+fn generated_matrices_match_the_symbolic_ones() {
+    let d = derivation("paper");
+    let numeric = d.linear_matrices_at(None).expect("evaluates");
+    let m = generated::paper::Matrices::new(&generated::paper::Params::default()).expect("finite");
+    let pairs = [
+        (&m.mass, &numeric.mass),
+        (&m.damping, &numeric.damping),
+        (&m.stiffness, &numeric.stiffness),
+        (&m.slip_damping, &numeric.slip_damping),
+        (&m.total_damping, &numeric.total_damping),
+        (&m.input_stiffness, &numeric.input_stiffness),
+    ];
+    for (g, s) in pairs {
+        for i in 0..3 {
+            for j in 0..3 {
+                assert!(close(g[i][j], s[i][j], 1e-9), "entry {i},{j}: {} vs {}", g[i][j], s[i][j]);
+            }
+        }
+    }
+}
+
+#[test]
+fn non_finite_parameters_are_caught_when_the_model_is_built() {
+    use generated::paper::*;
+    // kappa > 1: asin is undefined, so the eq. (12) preload is NaN.
+    let p = Params { kappa: 1.5, ..Params::default() };
+    let err = Model4::new(p).expect_err("must not build");
+    assert_eq!(err.name, "F0_q");
+}
