@@ -6,6 +6,7 @@
 //! four tyre models and the model-1 matrices -> [`emit::emit_spec`] writes Rust
 //! (or [`tape::tape_model`] compiles a tape for in-process evaluation).
 
+pub mod builder;
 pub mod derive;
 pub mod emit;
 pub mod equations;

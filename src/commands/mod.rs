@@ -2,6 +2,10 @@
 
 pub mod equations;
 pub mod generate;
+pub mod linear;
+pub mod locus;
+pub mod simulate;
+pub mod study;
 
 /// Any failure of a command, printed as a diagnostic by `main`.
 #[derive(Debug, thiserror::Error)]
@@ -10,6 +14,18 @@ pub enum CommandError {
     Spec(#[from] model_spec::SpecError),
     #[error(transparent)]
     Emit(#[from] generator::EmitError),
+    #[error(transparent)]
+    Eval(#[from] generator::symbolic::EvalError),
+    #[error(transparent)]
+    Tape(#[from] generator::tape::TapeError),
+    #[error("modal analysis failed: {0}")]
+    Modal(#[from] runtime::modal::ModalError),
+    #[error("simulation failed: {0}")]
+    Simulation(#[from] runtime::simulate::SimulationError),
+    #[error("malformed guideway profile {0}")]
+    Profile(#[from] runtime::input::ProfileError),
+    #[error("cannot draw `{path}`: {message}")]
+    Plot { path: String, message: String },
     #[error("{message}")]
     Usage { message: String, help: String },
     #[error("{0}")]

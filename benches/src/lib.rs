@@ -1,0 +1,1 @@
+//! Shared helpers of the benchmarks (filled in by the benchmarks issue).
