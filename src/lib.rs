@@ -1,5 +1,7 @@
 //! The `monorail` command-line tool: generation, equations, linear analysis,
 //! simulation and the paper's study, over any vehicle spec.
 
+pub mod analysis;
 pub mod commands;
+pub mod report;
 pub mod spec_arg;

@@ -1,0 +1,244 @@
+//! Shared numerics of the analysis commands: the linear model at a speed as
+//! nalgebra matrices, its modes, the speed sweep with the eq. (13) limit, and
+//! tape-model simulations at a chosen speed. The commands and the study all go
+//! through these functions so that they agree on every number.
+
+use crate::commands::CommandError;
+use generator::tape::{description, tape_model};
+use generator::{derive, Derivation, ModelKind};
+use model_spec::LoadedSpec;
+use nalgebra::DMatrix;
+use runtime::input::GuidewayInput;
+use runtime::locus::{limit, match_to_tracks, sweep, Locus};
+use runtime::modal::{modes, state_matrix, Mode, ModalError};
+use runtime::simulate::{equilibrium_state, simulate, SimulationOptions, SimulationResult};
+use runtime::CoordinateInfo;
+
+/// Largest number of speeds a sweep may have (a guard against `--step 1e-9`).
+pub const MAX_SWEEP_POINTS: usize = 100_000;
+
+/// Model 1's matrices at one speed, as nalgebra matrices.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LinearSystem {
+    /// The forward speed the matrices were evaluated at (m/s).
+    pub speed: f64,
+    /// Mass matrix `M`.
+    pub mass: DMatrix<f64>,
+    /// Radial-damping matrix `C`.
+    pub damping: DMatrix<f64>,
+    /// Stiffness matrix `K`.
+    pub stiffness: DMatrix<f64>,
+    /// Slip-damping matrix `C_nc` (paper eq. 8).
+    pub slip_damping: DMatrix<f64>,
+    /// `Cbar = C - C_nc / |Vx|`.
+    pub total_damping: DMatrix<f64>,
+}
+
+impl LinearSystem {
+    /// `A(Vx)` of eq. (9), built with `Cbar`.
+    pub fn state_matrix(&self) -> Result<DMatrix<f64>, ModalError> {
+        state_matrix(&self.mass, &self.total_damping, &self.stiffness)
+    }
+
+    /// The `Vx -> inf` limit of eq. (13), built with `C` instead of `Cbar`.
+    pub fn limit_state_matrix(&self) -> Result<DMatrix<f64>, ModalError> {
+        state_matrix(&self.mass, &self.damping, &self.stiffness)
+    }
+
+    /// Modal kinetic-energy weights: the diagonal of `M`.
+    pub fn masses(&self) -> Vec<f64> {
+        self.mass.diagonal().iter().copied().collect()
+    }
+}
+
+/// Row-major nested vectors to a matrix; an error for ragged rows.
+pub fn to_matrix(what: &str, rows: &[Vec<f64>]) -> Result<DMatrix<f64>, CommandError> {
+    let n = rows.len();
+    let m = rows.first().map_or(0, Vec::len);
+    if rows.iter().any(|r| r.len() != m) {
+        return Err(CommandError::Failed(format!(
+            "the {what} matrix has rows of different lengths"
+        )));
+    }
+    Ok(DMatrix::from_fn(n, m, |i, j| rows[i][j]))
+}
+
+/// A matrix as row-major nested vectors (for JSON output).
+pub fn to_rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
+    (0..m.nrows())
+        .map(|i| (0..m.ncols()).map(|j| m[(i, j)]).collect())
+        .collect()
+}
+
+/// Refuses a speed the slip forces cannot be divided by (zero or not finite).
+pub fn check_speed(speed: f64) -> Result<(), CommandError> {
+    if speed.is_finite() && speed != 0.0 {
+        Ok(())
+    } else {
+        Err(CommandError::usage(
+            format!("the speed must be a non-zero finite number, got {speed} m/s"),
+            "slip forces divide by |Vx|; give e.g. `--speed 20`",
+        ))
+    }
+}
+
+/// Model 1's matrices of `d` with its speed parameter replaced by `speed`.
+pub fn linear_system(d: &Derivation, speed: f64) -> Result<LinearSystem, CommandError> {
+    check_speed(speed)?;
+    let m = d.linear_matrices_at(Some(speed))?;
+    Ok(LinearSystem {
+        speed,
+        mass: to_matrix("mass", &m.mass)?,
+        damping: to_matrix("damping", &m.damping)?,
+        stiffness: to_matrix("stiffness", &m.stiffness)?,
+        slip_damping: to_matrix("slip-damping", &m.slip_damping)?,
+        total_damping: to_matrix("total damping", &m.total_damping)?,
+    })
+}
+
+/// The generalised coordinates as the runtime names them.
+pub fn coordinates(d: &Derivation) -> Vec<CoordinateInfo> {
+    description(d, 1).coordinates
+}
+
+/// The linear system at a speed with its state matrix and named modes.
+#[derive(Debug, Clone)]
+pub struct ModalAnalysis {
+    /// Matrices at the speed.
+    pub system: LinearSystem,
+    /// `A(Vx)` of eq. (9).
+    pub state_matrix: DMatrix<f64>,
+    /// The modes, sorted by frequency.
+    pub modes: Vec<Mode>,
+}
+
+/// Matrices, state matrix and modes of `d` at `speed`.
+pub fn modal_analysis(d: &Derivation, speed: f64) -> Result<ModalAnalysis, CommandError> {
+    let system = linear_system(d, speed)?;
+    let a = system.state_matrix()?;
+    let modes = modes(&a, &coordinates(d), &system.masses())?;
+    Ok(ModalAnalysis {
+        system,
+        state_matrix: a,
+        modes,
+    })
+}
+
+/// `from, from + step, ...` up to `to`, including `to` when it lies on the
+/// grid (within a millionth of a step, so float accumulation cannot drop it).
+pub fn speed_grid(from: f64, to: f64, step: f64) -> Result<Vec<f64>, CommandError> {
+    let all_finite = from.is_finite() && to.is_finite() && step.is_finite();
+    if !all_finite || from <= 0.0 {
+        return Err(CommandError::usage(
+            format!("--from must be a positive number, got {from}"),
+            "the sweep starts at a positive speed, e.g. `--from 4`",
+        ));
+    }
+    if to < from {
+        return Err(CommandError::usage(
+            format!("--to ({to}) must not be below --from ({from})"),
+            "e.g. `--from 4 --to 30`",
+        ));
+    }
+    if step <= 0.0 {
+        return Err(CommandError::usage(
+            format!("--step must be positive, got {step}"),
+            "e.g. `--step 0.5`",
+        ));
+    }
+    let intervals = ((to - from) / step + 1e-6).floor();
+    if intervals + 1.0 > MAX_SWEEP_POINTS as f64 {
+        return Err(CommandError::usage(
+            format!("the sweep would have {} speeds", intervals + 1.0),
+            format!("use a larger --step (at most {MAX_SWEEP_POINTS} speeds)"),
+        ));
+    }
+    let count = intervals as usize;
+    Ok((0..=count)
+        .map(|i| {
+            let v = from + i as f64 * step;
+            if (v - to).abs() <= 1e-6 * step {
+                to
+            } else {
+                v
+            }
+        })
+        .collect())
+}
+
+/// A speed sweep with its `Vx -> inf` limit.
+#[derive(Debug, Clone)]
+pub struct LocusAnalysis {
+    /// The tracked modes over the speeds.
+    pub locus: Locus,
+    /// The modes of eq. (13), each with the name of the track it continues.
+    pub limit: Vec<(String, Mode)>,
+}
+
+/// Sweeps `speeds` (paper Fig. 6) and adds the eq. (13) limit.
+pub fn locus_analysis(d: &Derivation, speeds: &[f64]) -> Result<LocusAnalysis, CommandError> {
+    for &v in speeds {
+        check_speed(v)?;
+    }
+    let first = speeds.first().copied().ok_or_else(|| {
+        CommandError::usage("the speed list is empty", "give --from, --to and --step")
+    })?;
+    let reference = linear_system(d, first)?;
+    let coords = coordinates(d);
+    let masses = reference.masses();
+    let locus = sweep(speeds, &coords, &masses, |v| {
+        linear_system(d, v)
+            .map_err(|e| ModalError::StateMatrix {
+                speed: v,
+                message: e.to_string(),
+            })?
+            .state_matrix()
+    })?;
+    let limit_modes = limit(&reference.limit_state_matrix()?, &coords, &masses)?;
+    let limit = match_to_tracks(&locus, limit_modes);
+    Ok(LocusAnalysis { locus, limit })
+}
+
+/// The value of the spec's speed parameter (the reference speed).
+pub fn reference_speed(spec: &LoadedSpec) -> Result<f64, CommandError> {
+    let name = spec.spec.speed.get_ref();
+    spec.parameter_value(name).ok_or_else(|| {
+        CommandError::Failed(format!(
+            "the speed parameter `{name}` of the spec has no numeric value"
+        ))
+    })
+}
+
+/// Derives `spec` with its speed parameter set to `speed` (so the preloads,
+/// tapes and matrices all see it).
+pub fn derive_at_speed(spec: &LoadedSpec, speed: f64) -> Result<Derivation, CommandError> {
+    check_speed(speed)?;
+    let mut spec = spec.clone();
+    let name = spec.spec.speed.get_ref().clone();
+    spec.set_parameter(&name, speed)?;
+    Ok(derive(&spec)?)
+}
+
+/// Refuses a model number outside 1-4.
+pub fn check_model(number: u8) -> Result<(), CommandError> {
+    match ModelKind::from_number(number) {
+        Some(_) => Ok(()),
+        None => Err(CommandError::usage(
+            format!("there is no model {number}"),
+            "models are numbered 1 to 4 (paper Table 1)",
+        )),
+    }
+}
+
+/// Simulates tape model `number` of `d` from rest at equilibrium.
+pub fn run_model(
+    d: &Derivation,
+    number: u8,
+    input: &dyn GuidewayInput,
+    options: &SimulationOptions,
+) -> Result<SimulationResult, CommandError> {
+    check_model(number)?;
+    let model = tape_model(d, number)?;
+    let x0 = equilibrium_state(&model);
+    Ok(simulate(&model, input, &x0, options)?)
+}
