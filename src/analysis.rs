@@ -10,7 +10,7 @@ use model_spec::LoadedSpec;
 use nalgebra::DMatrix;
 use runtime::input::GuidewayInput;
 use runtime::locus::{limit, match_to_tracks, sweep, Locus};
-use runtime::modal::{modes, state_matrix, Mode, ModalError};
+use runtime::modal::{modes, state_matrix, ModalError, Mode};
 use runtime::simulate::{equilibrium_state, simulate, SimulationOptions, SimulationResult};
 use runtime::CoordinateInfo;
 

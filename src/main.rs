@@ -50,6 +50,90 @@ enum Command {
         #[arg(long = "set", value_name = "NAME=VALUE")]
         set: Vec<String>,
     },
+    /// Model 1's matrices M, C, K, C_nc, Cbar, the state matrix A and the modes at a speed.
+    Linear {
+        /// Spec file, or the name of an embedded spec (default: paper).
+        spec: Option<String>,
+        /// Forward speed (m/s), replacing the spec's speed parameter.
+        #[arg(long, allow_negative_numbers = true)]
+        speed: f64,
+        /// Print JSON instead of text.
+        #[arg(long)]
+        json: bool,
+        /// Override a parameter's value (repeatable).
+        #[arg(long = "set", value_name = "NAME=VALUE")]
+        set: Vec<String>,
+    },
+    /// Root locus of model 1 over a speed range, with the Vx -> infinity limit (eq. 13).
+    Locus {
+        /// Spec file, or the name of an embedded spec (default: paper).
+        spec: Option<String>,
+        /// First speed (m/s).
+        #[arg(long, default_value_t = 4.0, allow_negative_numbers = true)]
+        from: f64,
+        /// Last speed (m/s), included when it lies on the grid.
+        #[arg(long, default_value_t = 30.0, allow_negative_numbers = true)]
+        to: f64,
+        /// Speed step (m/s).
+        #[arg(long, default_value_t = 0.5, allow_negative_numbers = true)]
+        step: f64,
+        /// Also write the tracks as CSV to this file.
+        #[arg(long)]
+        csv: Option<PathBuf>,
+        /// Print JSON instead of text.
+        #[arg(long)]
+        json: bool,
+        /// Override a parameter's value (repeatable).
+        #[arg(long = "set", value_name = "NAME=VALUE")]
+        set: Vec<String>,
+    },
+    /// Simulate one model (1-4) from rest under a guideway input.
+    Simulate {
+        /// Spec file, or the name of an embedded spec (default: paper).
+        spec: Option<String>,
+        /// Model number (1-4, paper Table 1).
+        #[arg(long)]
+        model: u8,
+        /// `lateral-step`, `combined-step`, or a CSV profile file (header `t,y_r,z_r,theta_r`).
+        #[arg(long)]
+        input: String,
+        /// Forward speed (m/s), replacing the spec's speed parameter.
+        #[arg(long, allow_negative_numbers = true)]
+        speed: f64,
+        /// End time (s).
+        #[arg(long = "t-end", allow_negative_numbers = true)]
+        t_end: f64,
+        /// Output sample spacing (s).
+        #[arg(
+            long = "output-step",
+            default_value_t = 1e-3,
+            allow_negative_numbers = true
+        )]
+        output_step: f64,
+        /// Relative tolerance of the integrator.
+        #[arg(long, default_value_t = 1e-8, allow_negative_numbers = true)]
+        rtol: f64,
+        /// Also write the time series as CSV to this file.
+        #[arg(long)]
+        csv: Option<PathBuf>,
+        /// Print JSON instead of the summary.
+        #[arg(long)]
+        json: bool,
+        /// Override a parameter's value (repeatable).
+        #[arg(long = "set", value_name = "NAME=VALUE")]
+        set: Vec<String>,
+    },
+    /// Reproduce the paper's section 5 (modes, root locus, transients, Tables 2-3) as a report.
+    Study {
+        /// Spec file, or the name of an embedded spec (default: paper).
+        spec: Option<String>,
+        /// Output directory of the report, figures and data.
+        #[arg(long, default_value = "study")]
+        out: PathBuf,
+        /// Override a parameter's value (repeatable).
+        #[arg(long = "set", value_name = "NAME=VALUE")]
+        set: Vec<String>,
+    },
 }
 
 fn run(cli: Cli) -> Result<(), CommandError> {
@@ -74,6 +158,66 @@ fn run(cli: Cli) -> Result<(), CommandError> {
                 "{}",
                 commands::equations::run(spec.as_deref(), model, format, &set)?
             );
+            Ok(())
+        }
+        Command::Linear {
+            spec,
+            speed,
+            json,
+            set,
+        } => {
+            print!(
+                "{}",
+                commands::linear::run(spec.as_deref(), &set, speed, json)?
+            );
+            Ok(())
+        }
+        Command::Locus {
+            spec,
+            from,
+            to,
+            step,
+            csv,
+            json,
+            set,
+        } => {
+            let range = commands::locus::SpeedRange { from, to, step };
+            print!(
+                "{}",
+                commands::locus::run(spec.as_deref(), &set, range, csv.as_deref(), json)?
+            );
+            Ok(())
+        }
+        Command::Simulate {
+            spec,
+            model,
+            input,
+            speed,
+            t_end,
+            output_step,
+            rtol,
+            csv,
+            json,
+            set,
+        } => {
+            let args = commands::simulate::SimulateArgs {
+                model,
+                input,
+                speed,
+                t_end,
+                output_step,
+                rtol,
+            };
+            print!(
+                "{}",
+                commands::simulate::run(spec.as_deref(), &set, &args, csv.as_deref(), json)?
+            );
+            Ok(())
+        }
+        Command::Study { spec, out, set } => {
+            let outcome = commands::study::run(spec.as_deref(), &set, &out)?;
+            println!("wrote {}", outcome.report.display());
+            println!("\n{}", outcome.summary);
             Ok(())
         }
     }

@@ -70,7 +70,8 @@ pub fn modes(modes: &[Mode], names: &[String]) -> String {
             m.eigenvalue.im,
             m.frequency_hz,
             m.damping_ratio,
-            m.roll_centre_height.map_or(String::new(), |h| h.to_string())
+            m.roll_centre_height
+                .map_or(String::new(), |h| h.to_string())
         );
         for c in &m.shape {
             let _ = write!(out, ",{},{}", c.norm(), c.arg().to_degrees());

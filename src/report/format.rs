@@ -28,6 +28,17 @@ pub fn sig(x: f64, digits: usize) -> String {
     }
 }
 
+/// `x` with up to `digits` significant digits and trailing zeros removed
+/// (`20.00` -> `20`, `0.500` -> `0.5`): for speeds, times and tolerances.
+pub fn num(x: f64, digits: usize) -> String {
+    let text = sig(x, digits);
+    if text.contains('.') && !text.contains('e') {
+        text.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        text
+    }
+}
+
 /// A complex number as `re + im i` with `digits` significant digits.
 pub fn complex(c: Complex<f64>, digits: usize) -> String {
     let sign = if c.im < 0.0 { '-' } else { '+' };
@@ -71,6 +82,9 @@ mod tests {
         assert_eq!(sig(1.5e-7, 2), "1.5e-7");
         assert_eq!(sig(-0.00001, 1), "-1e-5");
         assert_eq!(percent(-0.0001), "0.0");
+        assert_eq!(num(20.0, 4), "20");
+        assert_eq!(num(0.5, 3), "0.5");
+        assert_eq!(num(1e-9, 2), "1.0e-9");
         assert_eq!(complex(Complex::new(-1.0, -2.0), 2), "-1.0 - 2.0i");
     }
 }

@@ -6,6 +6,7 @@ pub mod findings;
 pub mod format;
 pub mod markdown;
 pub mod plot;
+pub mod study;
 
 use crate::commands::CommandError;
 use std::path::Path;

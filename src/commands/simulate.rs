@@ -1,0 +1,253 @@
+//! `monorail simulate`: one transient of a tape-evaluated model (1-4) at a
+//! forward speed, under the paper's steps or a CSV guideway profile, from
+//! rest at equilibrium; prints a summary, JSON, and writes a CSV on request.
+
+use super::CommandError;
+use crate::analysis::{check_model, check_speed, derive_at_speed, run_model};
+use crate::report::format::sig;
+use crate::report::{csv, write_file};
+use crate::spec_arg;
+use runtime::input::{combined_step, lateral_step, GuidewayInput, Profile};
+use runtime::simulate::{SimulationOptions, SimulationResult};
+use runtime::ModelDescription;
+use serde_json::{json, Map, Value};
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// What to simulate.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimulateArgs {
+    /// Model number (1-4).
+    pub model: u8,
+    /// `lateral-step`, `combined-step` or the path of a CSV profile.
+    pub input: String,
+    /// Forward speed (m/s), replacing the spec's speed parameter.
+    pub speed: f64,
+    /// End time (s).
+    pub t_end: f64,
+    /// Output sample spacing (s).
+    pub output_step: f64,
+    /// Relative tolerance of the integrator.
+    pub rtol: f64,
+}
+
+/// The names accepted by `--input` besides a file path.
+pub const PAPER_INPUTS: [&str; 2] = ["lateral-step", "combined-step"];
+
+fn positive(name: &str, value: f64, example: &str) -> Result<(), CommandError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(CommandError::usage(
+            format!("{name} must be a positive time, got {value}"),
+            format!("e.g. `{name} {example}`"),
+        ))
+    }
+}
+
+/// Checks the numeric arguments before any work is done.
+pub fn validate(args: &SimulateArgs) -> Result<(), CommandError> {
+    check_model(args.model)?;
+    check_speed(args.speed)?;
+    positive("--t-end", args.t_end, "2")?;
+    positive("--output-step", args.output_step, "1e-3")?;
+    if !(args.rtol > 0.0 && args.rtol < 1.0) {
+        return Err(CommandError::usage(
+            format!("--rtol must lie between 0 and 1, got {}", args.rtol),
+            "e.g. `--rtol 1e-8`",
+        ));
+    }
+    Ok(())
+}
+
+/// The guideway input named by `choice` for a model with this description.
+pub fn resolve_input(
+    choice: &str,
+    description: &ModelDescription,
+    speed: f64,
+) -> Result<Box<dyn GuidewayInput>, CommandError> {
+    let n = description.input_len();
+    match choice {
+        "lateral-step" => Ok(Box::new(lateral_step(n))),
+        "combined-step" => Ok(Box::new(combined_step(n))),
+        path if Path::new(path).is_file() => {
+            let text = std::fs::read_to_string(path).map_err(|source| CommandError::Io {
+                path: path.to_string(),
+                source,
+            })?;
+            let names: Vec<String> = description
+                .coordinates
+                .iter()
+                .map(|c| c.input.clone())
+                .collect();
+            Ok(Box::new(Profile::parse(&text, path, &names, speed)?))
+        }
+        other => Err(CommandError::usage(
+            format!("unknown input `{other}`: it is neither a paper step nor a file"),
+            format!(
+                "use {} or the path of a CSV profile (header `t,{}`)",
+                PAPER_INPUTS.join(", "),
+                description
+                    .coordinates
+                    .iter()
+                    .map(|c| c.input.as_str())
+                    .collect::<Vec<_>>()
+                    .join(",")
+            ),
+        )),
+    }
+}
+
+/// Loads the spec at the speed and runs the simulation.
+pub fn simulate_spec(
+    spec: Option<&str>,
+    overrides: &[String],
+    args: &SimulateArgs,
+) -> Result<SimulationResult, CommandError> {
+    validate(args)?;
+    let spec = spec_arg::load(spec, overrides)?;
+    let d = derive_at_speed(&spec, args.speed)?;
+    let description = generator::tape::description(&d, args.model);
+    let input = resolve_input(&args.input, &description, args.speed)?;
+    let options = SimulationOptions {
+        t_end: args.t_end,
+        output_step: args.output_step,
+        rtol: args.rtol,
+        ..SimulationOptions::default()
+    };
+    run_model(&d, args.model, &input, &options)
+}
+
+/// Runs the command: writes the CSV if asked and returns what it prints.
+pub fn run(
+    spec: Option<&str>,
+    overrides: &[String],
+    args: &SimulateArgs,
+    csv_path: Option<&Path>,
+    json: bool,
+) -> Result<String, CommandError> {
+    let result = simulate_spec(spec, overrides, args)?;
+    let mut note = String::new();
+    if let Some(path) = csv_path {
+        write_file(path, &csv::simulation(&result))?;
+        note = format!("wrote {}\n", path.display());
+    }
+    if json {
+        if !note.is_empty() {
+            eprint!("{note}");
+        }
+        let text = serde_json::to_string_pretty(&to_json(&result, args))
+            .map_err(|e| CommandError::Failed(format!("cannot write JSON: {e}")))?;
+        Ok(text + "\n")
+    } else {
+        Ok(summary_text(&result, args) + &note)
+    }
+}
+
+/// The JSON document: model, speed, input, samples, tyres, summary,
+/// lift-off events and integrator statistics.
+pub fn to_json(r: &SimulationResult, args: &SimulateArgs) -> Value {
+    let n = r.description.coordinates.len();
+    let mut samples = Map::new();
+    samples.insert("t".into(), json!(r.times));
+    for (k, c) in r.description.coordinates.iter().enumerate() {
+        samples.insert(c.name.clone(), json!(r.state_series(n + k)));
+    }
+    let mut tyres = Map::new();
+    let mut summary = Map::new();
+    for (i, name) in r.description.tyres.iter().enumerate() {
+        let series = r.tyre_series(i);
+        tyres.insert(
+            name.clone(),
+            json!({
+                "radial_force": series.iter().map(|o| o.radial_force).collect::<Vec<_>>(),
+                "lateral_force": series.iter().map(|o| o.lateral_force).collect::<Vec<_>>(),
+                "cornering_stiffness":
+                    series.iter().map(|o| o.cornering_stiffness).collect::<Vec<_>>(),
+            }),
+        );
+    }
+    for s in &r.summary {
+        summary.insert(
+            s.tyre.clone(),
+            json!({
+                "max_radial_force": s.max_radial_force,
+                "min_radial_force": s.min_radial_force,
+                "max_abs_lateral_force": s.max_abs_lateral_force,
+            }),
+        );
+    }
+    let lift_off: Vec<Value> = r
+        .lift_off
+        .iter()
+        .map(|l| json!({ "tyre": l.tyre, "time": l.time }))
+        .collect();
+    json!({
+        "model": args.model,
+        "speed": args.speed,
+        "input": r.input,
+        "samples": samples,
+        "tyres": tyres,
+        "summary": summary,
+        "lift_off": lift_off,
+        "stats": {
+            "steps": r.stats.accepted_steps,
+            "rejected_steps": r.stats.rejected_steps,
+            "rhs_calls": r.stats.rhs_calls,
+        },
+    })
+}
+
+/// Largest absolute value of a series (0 when empty).
+pub fn max_abs(series: &[f64]) -> f64 {
+    series.iter().fold(0.0, |m, x| m.max(x.abs()))
+}
+
+/// The readable summary: peaks of the coordinates, per-tyre extremes,
+/// lift-off events and the integrator's work.
+pub fn summary_text(r: &SimulationResult, args: &SimulateArgs) -> String {
+    let d = &r.description;
+    let mut out = format!(
+        "Model {} of `{}` at Vx = {} m/s, input: {}, t = 0 to {} s\n\n",
+        args.model, d.spec, args.speed, r.input, args.t_end
+    );
+    let n = d.coordinates.len();
+    out.push_str("Peak |coordinate|:\n");
+    for (k, c) in d.coordinates.iter().enumerate() {
+        let _ = writeln!(
+            out,
+            "  {:<8} {}",
+            c.name,
+            sig(max_abs(&r.state_series(n + k)), 5)
+        );
+    }
+    let _ = writeln!(
+        out,
+        "\n  {:<6} {:>14} {:>14} {:>16}",
+        "tyre", "max F_r (N)", "min F_r (N)", "max |F_s| (N)"
+    );
+    for s in &r.summary {
+        let _ = writeln!(
+            out,
+            "  {:<6} {:>14} {:>14} {:>16}",
+            s.tyre,
+            sig(s.max_radial_force, 6),
+            sig(s.min_radial_force, 6),
+            sig(s.max_abs_lateral_force, 6)
+        );
+    }
+    if r.lift_off.is_empty() {
+        out.push_str("\nNo lift-off: every radial force stays positive.\n");
+    } else {
+        out.push_str("\nLift-off (radial force <= 0; the tyre laws do not cover it):\n");
+        for l in &r.lift_off {
+            let _ = writeln!(out, "  tyre {} at t = {} s", l.tyre, sig(l.time, 6));
+        }
+    }
+    let _ = writeln!(
+        out,
+        "\nIntegrator: {} steps accepted, {} rejected, {} right-hand-side calls",
+        r.stats.accepted_steps, r.stats.rejected_steps, r.stats.rhs_calls
+    );
+    out
+}
