@@ -6,7 +6,11 @@
 use model_spec::{embedded_spec, load_str, SpecError, EMBEDDED_SPECS};
 
 fn paper_text() -> String {
-    EMBEDDED_SPECS.iter().find(|(n, _)| *n == "paper").map(|(_, t)| t.to_string()).expect("paper spec")
+    EMBEDDED_SPECS
+        .iter()
+        .find(|(n, _)| *n == "paper")
+        .map(|(_, t)| t.to_string())
+        .expect("paper spec")
 }
 
 /// Replaces the first occurrence of `from` (which must exist) by `to`.
@@ -28,7 +32,11 @@ fn error_of(text: &str) -> SpecError {
 
 /// 1-based line and column (in characters) of the `nth` occurrence of `needle`.
 fn position_of(text: &str, needle: &str, nth: usize) -> (usize, usize) {
-    let offset = text.match_indices(needle).nth(nth).map(|(i, _)| i).expect("needle present");
+    let offset = text
+        .match_indices(needle)
+        .nth(nth)
+        .map(|(i, _)| i)
+        .expect("needle present");
     let before = &text[..offset];
     let line = before.matches('\n').count() + 1;
     let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
@@ -36,13 +44,22 @@ fn position_of(text: &str, needle: &str, nth: usize) -> (usize, usize) {
 }
 
 fn assert_at(err: &SpecError, line: usize, column: usize, message: &str) {
-    let location = err.location().unwrap_or_else(|| panic!("no location in `{err}`"));
+    let location = err
+        .location()
+        .unwrap_or_else(|| panic!("no location in `{err}`"));
     assert_eq!(location.file, "bad.toml", "{err}");
     assert_eq!((location.line, location.column), (line, column), "{err}");
-    assert!(err.message().contains(message), "`{}` does not say `{message}`", err.message());
+    assert!(
+        err.message().contains(message),
+        "`{}` does not say `{message}`",
+        err.message()
+    );
     let rendered = err.render(false);
     assert!(!rendered.contains('\u{1b}'), "colour codes in {rendered}");
-    assert!(rendered.contains(&format!("bad.toml:{line}:{column}")), "{rendered}");
+    assert!(
+        rendered.contains(&format!("bad.toml:{line}:{column}")),
+        "{rendered}"
+    );
 }
 
 #[test]
@@ -60,7 +77,11 @@ fn unknown_symbol_suggests_the_nearest_name() {
     let err = error_of(&text);
     let (line, column) = position_of(&text, "kqq", 0);
     assert_at(&err, line, column, "unknown symbol `kqq`");
-    assert!(err.help().unwrap_or_default().contains("`kq`"), "{:?}", err.help());
+    assert!(
+        err.help().unwrap_or_default().contains("`kq`"),
+        "{:?}",
+        err.help()
+    );
     insta::assert_snapshot!(err.render(false));
 }
 
@@ -152,13 +173,20 @@ fn unknown_cornering_law_kind() {
     let err = error_of(&text);
     let (line, _) = position_of(&text, "\"magic\"", 0);
     assert_eq!(err.location().map(|l| l.line), Some(line), "{err}");
-    assert!(err.render(false).contains("load-dependent"), "{}", err.render(false));
+    assert!(
+        err.render(false).contains("load-dependent"),
+        "{}",
+        err.render(false)
+    );
     insta::assert_snapshot!(err.render(false));
 }
 
 #[test]
 fn zero_direction_vector() {
-    let text = edit("radial_direction = { z = 1 }", "radial_direction = { z = 0 }");
+    let text = edit(
+        "radial_direction = { z = 1 }",
+        "radial_direction = { z = 0 }",
+    );
     let err = error_of(&text);
     let (line, column) = position_of(&text, "{ z = 0 }", 0);
     assert_at(&err, line, column, "zero");
@@ -167,7 +195,10 @@ fn zero_direction_vector() {
 
 #[test]
 fn non_unit_direction_vector() {
-    let text = edit("slip_direction = { y = 1 }", "slip_direction = { y = 1, z = 1 }");
+    let text = edit(
+        "slip_direction = { y = 1 }",
+        "slip_direction = { y = 1, z = 1 }",
+    );
     let err = error_of(&text);
     let (line, column) = position_of(&text, "{ y = 1, z = 1 }", 0);
     assert_at(&err, line, column, "unit");
@@ -175,7 +206,10 @@ fn non_unit_direction_vector() {
 
 #[test]
 fn non_unit_direction_given_by_expressions() {
-    let text = edit("slip_direction = { y = 1 }", "slip_direction = { y = \"2*b\" }");
+    let text = edit(
+        "slip_direction = { y = 1 }",
+        "slip_direction = { y = \"2*b\" }",
+    );
     let err = error_of(&text);
     let (line, column) = position_of(&text, "{ y = \"2*b\" }", 0);
     assert_at(&err, line, column, "not a unit vector");

@@ -17,5 +17,8 @@ fn equations_of_every_shipped_spec() {
 fn latex_listing_of_model_1() {
     let spec = embedded_spec("paper").expect("embedded").expect("loads");
     let d = generator::derive(&spec).expect("derives");
-    insta::assert_snapshot!("equations_paper_model1_latex", listing(&d, &[1], Format::Latex));
+    insta::assert_snapshot!(
+        "equations_paper_model1_latex",
+        listing(&d, &[1], Format::Latex)
+    );
 }

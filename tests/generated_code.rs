@@ -35,6 +35,10 @@ fn generation_is_byte_identical_across_runs() {
     let first = generate_embedded().expect("generates");
     let second = generate_embedded().expect("generates");
     for (a, b) in first.iter().zip(&second) {
-        assert_eq!(a.contents, b.contents, "{} differs between runs", a.file_name);
+        assert_eq!(
+            a.contents, b.contents,
+            "{} differs between runs",
+            a.file_name
+        );
     }
 }

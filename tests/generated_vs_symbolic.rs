@@ -32,7 +32,11 @@ fn random_state(rng: &mut Rng) -> ([f64; 6], [f64; 3]) {
         rng.uniform(-0.02, 0.02),
         rng.uniform(-0.01, 0.01),
     ];
-    let x_r = [rng.uniform(-0.01, 0.01), rng.uniform(-0.01, 0.01), rng.uniform(-0.005, 0.005)];
+    let x_r = [
+        rng.uniform(-0.01, 0.01),
+        rng.uniform(-0.01, 0.01),
+        rng.uniform(-0.005, 0.005),
+    ];
     (x, x_r)
 }
 
@@ -60,7 +64,11 @@ fn check(name: &str, models: [&dyn Model; 4]) {
         for _ in 0..200 {
             let (x, x_r) = random_state(&mut rng);
             let values = env(&d, &x, &x_r);
-            let expected = d.vehicle.ctx.eval_many(&m.rhs, &|n| values.get(n).copied()).expect("evaluates");
+            let expected = d
+                .vehicle
+                .ctx
+                .eval_many(&m.rhs, &|n| values.get(n).copied())
+                .expect("evaluates");
             let mut generated = [0.0; 6];
             model.rhs(0.0, &x, &x_r, &mut generated);
             let mut taped = [0.0; 6];
@@ -69,8 +77,18 @@ fn check(name: &str, models: [&dyn Model; 4]) {
             // masses of order 1e4: compare to the size of the terms.
             let scale = 1e-3;
             for i in 0..6 {
-                assert!(close(generated[i], expected[i], scale), "{name} model {number} rhs[{i}]: generated {} symbolic {}", generated[i], expected[i]);
-                assert!(close(taped[i], expected[i], scale), "{name} model {number} rhs[{i}]: tape {} symbolic {}", taped[i], expected[i]);
+                assert!(
+                    close(generated[i], expected[i], scale),
+                    "{name} model {number} rhs[{i}]: generated {} symbolic {}",
+                    generated[i],
+                    expected[i]
+                );
+                assert!(
+                    close(taped[i], expected[i], scale),
+                    "{name} model {number} rhs[{i}]: tape {} symbolic {}",
+                    taped[i],
+                    expected[i]
+                );
             }
             let mut outputs = [TyreOutput::default(); 6];
             model.tyre_outputs(0.0, &x, &x_r, &mut outputs);
@@ -78,7 +96,11 @@ fn check(name: &str, models: [&dyn Model; 4]) {
             tape.tyre_outputs(0.0, &x, &x_r, &mut tape_outputs);
             for (t, q) in m.tyres.iter().enumerate() {
                 let roots = [q.radial_force, q.lateral_force, q.cornering_stiffness];
-                let e = d.vehicle.ctx.eval_many(&roots, &|n| values.get(n).copied()).expect("evaluates");
+                let e = d
+                    .vehicle
+                    .ctx
+                    .eval_many(&roots, &|n| values.get(n).copied())
+                    .expect("evaluates");
                 let o = outputs[t];
                 let p = tape_outputs[t];
                 for (got, tape_got, want) in [
@@ -86,8 +108,14 @@ fn check(name: &str, models: [&dyn Model; 4]) {
                     (o.lateral_force, p.lateral_force, e[1]),
                     (o.cornering_stiffness, p.cornering_stiffness, e[2]),
                 ] {
-                    assert!(close(got, want, 1e-6), "{name} model {number} tyre {t}: generated {got} symbolic {want}");
-                    assert!(close(tape_got, want, 1e-6), "{name} model {number} tyre {t}: tape {tape_got} symbolic {want}");
+                    assert!(
+                        close(got, want, 1e-6),
+                        "{name} model {number} tyre {t}: generated {got} symbolic {want}"
+                    );
+                    assert!(
+                        close(tape_got, want, 1e-6),
+                        "{name} model {number} tyre {t}: tape {tape_got} symbolic {want}"
+                    );
                 }
             }
         }
@@ -132,7 +160,12 @@ fn generated_matrices_match_the_symbolic_ones() {
     for (g, s) in pairs {
         for i in 0..3 {
             for j in 0..3 {
-                assert!(close(g[i][j], s[i][j], 1e-9), "entry {i},{j}: {} vs {}", g[i][j], s[i][j]);
+                assert!(
+                    close(g[i][j], s[i][j], 1e-9),
+                    "entry {i},{j}: {} vs {}",
+                    g[i][j],
+                    s[i][j]
+                );
             }
         }
     }
@@ -142,7 +175,10 @@ fn generated_matrices_match_the_symbolic_ones() {
 fn non_finite_parameters_are_caught_when_the_model_is_built() {
     use generated::paper::*;
     // kappa > 1: asin is undefined, so the eq. (12) preload is NaN.
-    let p = Params { kappa: 1.5, ..Params::default() };
+    let p = Params {
+        kappa: 1.5,
+        ..Params::default()
+    };
     let err = Model4::new(p).expect_err("must not build");
     assert_eq!(err.name, "F0_q");
 }

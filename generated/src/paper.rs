@@ -282,7 +282,7 @@ impl Derived {
 pub struct Model1 {
     params: Params,
     derived: Derived,
-    constants: [f64; 24],
+    constants: [f64; 27],
 }
 impl Model1 {
     /// Length of the state `X = (qdot, q)`.
@@ -298,33 +298,36 @@ impl Model1 {
         let d = &derived;
         let t0 = 1.0_f64 / p.Vx.abs();
         let t1 = 1.0_f64 / p.B;
-        let t2 = t1 * p.Hq.powi(2) + p.B;
-        let t3 = t1 * p.Hr.powi(2) + p.B;
+        let t2 = p.Hq.powi(2);
+        let t3 = p.Hr.powi(2);
         let constants = [
             finite("constant 0 of model 1", -p.Hq)?,
-            finite("constant 1 of model 1", -p.Hr)?,
-            finite("constant 2 of model 1", -(p.b.powi(2) / p.z0 + p.z0))?,
-            finite("constant 3 of model 1", -(d.ks0_p1 * t0))?,
-            finite("constant 4 of model 1", -(d.ks0_p2 * t0))?,
-            finite("constant 5 of model 1", d.F0_q + d.F0_r)?,
-            finite("constant 6 of model 1", 1.0_f64 / p.M)?,
-            finite("constant 7 of model 1", -p.b)?,
-            finite("constant 8 of model 1", -t2)?,
-            finite("constant 9 of model 1", -(d.ks0_q1 * t0))?,
-            finite("constant 10 of model 1", t2)?,
-            finite("constant 11 of model 1", -(d.ks0_q2 * t0))?,
-            finite("constant 12 of model 1", -t3)?,
-            finite("constant 13 of model 1", -(d.ks0_r1 * t0))?,
-            finite("constant 14 of model 1", t3)?,
-            finite("constant 15 of model 1", -(d.ks0_r2 * t0))?,
-            finite("constant 16 of model 1", 2.0_f64 * d.F0_p - p.M * p.g)?,
-            finite("constant 17 of model 1", p.B * d.ks0_q1 * t0)?,
-            finite("constant 18 of model 1", -(p.B * d.ks0_q2 * t0))?,
-            finite("constant 19 of model 1", p.B * d.ks0_r1 * t0)?,
-            finite("constant 20 of model 1", -(p.B * d.ks0_r2 * t0))?,
-            finite("constant 21 of model 1", -(d.ks0_p1 * p.z0 * t0))?,
-            finite("constant 22 of model 1", -(d.ks0_p2 * p.z0 * t0))?,
-            finite("constant 23 of model 1", 1.0_f64 / p.Ix)?,
+            finite("constant 1 of model 1", -p.cq)?,
+            finite("constant 2 of model 1", -p.Hr)?,
+            finite("constant 3 of model 1", -p.cr)?,
+            finite("constant 4 of model 1", -p.kq)?,
+            finite("constant 5 of model 1", -p.kr)?,
+            finite("constant 6 of model 1", -(p.b.powi(2) / p.z0) - p.z0)?,
+            finite("constant 7 of model 1", -(d.ks0_p1 * t0))?,
+            finite("constant 8 of model 1", -(d.ks0_p2 * t0))?,
+            finite("constant 9 of model 1", 1.0_f64 / p.M)?,
+            finite("constant 10 of model 1", -p.b)?,
+            finite("constant 11 of model 1", -(t1 * t2) - p.B)?,
+            finite("constant 12 of model 1", -(d.ks0_q1 * t0))?,
+            finite("constant 13 of model 1", t1 * t2 + p.B)?,
+            finite("constant 14 of model 1", -(d.ks0_q2 * t0))?,
+            finite("constant 15 of model 1", -(t1 * t3) - p.B)?,
+            finite("constant 16 of model 1", -(d.ks0_r1 * t0))?,
+            finite("constant 17 of model 1", t1 * t3 + p.B)?,
+            finite("constant 18 of model 1", -(d.ks0_r2 * t0))?,
+            finite("constant 19 of model 1", 2.0_f64 * d.F0_p - p.M * p.g)?,
+            finite("constant 20 of model 1", p.B * d.ks0_q1 * t0)?,
+            finite("constant 21 of model 1", -(p.B * d.ks0_q2 * t0))?,
+            finite("constant 22 of model 1", p.B * d.ks0_r1 * t0)?,
+            finite("constant 23 of model 1", -(p.B * d.ks0_r2 * t0))?,
+            finite("constant 24 of model 1", -(d.ks0_p1 * p.z0 * t0))?,
+            finite("constant 25 of model 1", -(d.ks0_p2 * p.z0 * t0))?,
+            finite("constant 26 of model 1", 1.0_f64 / p.Ix)?,
         ];
         Ok(Model1 {
             params,
@@ -350,35 +353,38 @@ impl Model1 {
         let [ydot, zdot, thetadot, y, z, theta] = *x;
         let [y_r, z_r, theta_r] = *x_r;
         let t4 = p.cq * (k[0] * thetadot - ydot);
-        let t5 = p.cr * (k[1] * thetadot - ydot);
-        let t6 = theta - theta_r;
-        let t7 = -(y - y_r);
-        let t8 = p.kq * (k[0] * t6 + t7);
-        let t9 = p.kr * (k[1] * t6 + t7);
-        let t10 = k[2] * thetadot + ydot;
-        let t11 = d.F0_q + p.cq * (p.Hq * thetadot + ydot)
-            + p.kq * (p.Hq * t6 + y - y_r);
-        let t12 = d.F0_r + p.cr * (p.Hr * thetadot + ydot)
-            + p.kr * (p.Hr * t6 + y - y_r);
-        let t13 = p.cp * (k[7] * thetadot - zdot);
-        let t14 = p.cp * (p.b * thetadot - zdot);
-        let t15 = -(z - z_r);
-        let t16 = p.kp * (k[7] * t6 + t15);
-        let t17 = p.kp * (p.b * t6 + t15);
-        let t18 = k[8] * thetadot + zdot;
-        let t19 = thetadot * k[10] + zdot;
-        let t20 = k[12] * thetadot + zdot;
-        let t21 = thetadot * k[14] + zdot;
+        let t5 = p.Hq * thetadot + ydot;
+        let t6 = p.cr * (k[2] * thetadot - ydot);
+        let t7 = p.Hr * thetadot + ydot;
+        let t8 = theta - theta_r;
+        let t9 = p.kq * (k[0] * t8 - y + y_r);
+        let t10 = p.Hq * t8 + y - y_r;
+        let t11 = p.kr * (k[2] * t8 - y + y_r);
+        let t12 = p.Hr * t8 + y - y_r;
+        let t13 = thetadot * k[6] + ydot;
+        let t14 = p.cp * (k[10] * thetadot - zdot);
+        let t15 = p.cp * (p.b * thetadot - zdot);
+        let t16 = p.kp * (k[10] * t8 - z + z_r);
+        let t17 = p.kp * (p.b * t8 - z + z_r);
+        let t18 = thetadot * k[11] + zdot;
+        let t19 = thetadot * k[13] + zdot;
+        let t20 = thetadot * k[15] + zdot;
+        let t21 = thetadot * k[17] + zdot;
         [
-            k[6] * (k[5] + t4 + t5 + t8 + t9 + k[3] * t10 + k[4] * t10 - t11 - t12),
-            k[6]
-                * (k[16] + t13 + t14 + t16 + t17 + k[9] * t18 + k[11] * t19 + k[13] * t20
-                    + k[15] * t21),
-            k[23]
-                * (k[17] * t18 + k[18] * t19 + k[19] * t20 + k[20] * t21
-                    + p.Hq * (d.F0_q + t4 + t8) + k[0] * t11 + p.Hr * (d.F0_r + t5 + t9)
-                    + k[1] * t12 + p.b * (d.F0_p + t13 + t16)
-                    + k[7] * (d.F0_p + t14 + t17) + k[21] * t10 + k[22] * t10),
+            k[9]
+                * (t4 + k[1] * t5 + t6 + k[3] * t7 + t9 + k[4] * t10 + t11 + k[5] * t12
+                    + k[7] * t13 + k[8] * t13),
+            k[9]
+                * (k[19] + t14 + t15 + t16 + t17 + k[12] * t18 + k[14] * t19
+                    + k[16] * t20 + k[18] * t21),
+            k[26]
+                * (k[20] * t18 + k[21] * t19 + k[22] * t20 + k[23] * t21
+                    + p.Hq * (d.F0_q + t4 + t9)
+                    + k[0] * (d.F0_q + p.cq * t5 + p.kq * t10)
+                    + p.Hr * (d.F0_r + t6 + t11)
+                    + k[2] * (d.F0_r + p.cr * t7 + p.kr * t12)
+                    + p.b * (d.F0_p + t14 + t16) + k[10] * (d.F0_p + t15 + t17)
+                    + k[24] * t13 + k[25] * t13),
             ydot,
             zdot,
             thetadot,
@@ -398,44 +404,42 @@ impl Model1 {
         let [ydot, zdot, thetadot, y, z, theta] = *x;
         let [y_r, z_r, theta_r] = *x_r;
         let t4 = theta - theta_r;
-        let t5 = -(z - z_r);
-        let t6 = k[2] * thetadot + ydot;
-        let t7 = -(y - y_r);
+        let t5 = thetadot * k[6] + ydot;
         [
             ::runtime::TyreOutput {
                 radial_force: d.F0_p + p.cp * (p.b * thetadot - zdot)
-                    + p.kp * (p.b * t4 + t5),
-                lateral_force: k[3] * t6,
+                    + p.kp * (p.b * t4 - z + z_r),
+                lateral_force: k[7] * t5,
                 cornering_stiffness: d.ks0_p1,
             },
             ::runtime::TyreOutput {
-                radial_force: d.F0_p + p.cp * (k[7] * thetadot - zdot)
-                    + p.kp * (k[7] * t4 + t5),
-                lateral_force: k[4] * t6,
+                radial_force: d.F0_p + p.cp * (k[10] * thetadot - zdot)
+                    + p.kp * (k[10] * t4 - z + z_r),
+                lateral_force: k[8] * t5,
                 cornering_stiffness: d.ks0_p2,
             },
             ::runtime::TyreOutput {
                 radial_force: d.F0_q + p.cq * (p.Hq * thetadot + ydot)
                     + p.kq * (p.Hq * t4 + y - y_r),
-                lateral_force: k[9] * (k[8] * thetadot + zdot),
+                lateral_force: k[12] * (thetadot * k[11] + zdot),
                 cornering_stiffness: d.ks0_q1,
             },
             ::runtime::TyreOutput {
                 radial_force: d.F0_q + p.cq * (k[0] * thetadot - ydot)
-                    + p.kq * (k[0] * t4 + t7),
-                lateral_force: k[11] * (thetadot * k[10] + zdot),
+                    + p.kq * (k[0] * t4 - y + y_r),
+                lateral_force: k[14] * (thetadot * k[13] + zdot),
                 cornering_stiffness: d.ks0_q2,
             },
             ::runtime::TyreOutput {
                 radial_force: d.F0_r + p.cr * (p.Hr * thetadot + ydot)
                     + p.kr * (p.Hr * t4 + y - y_r),
-                lateral_force: k[13] * (k[12] * thetadot + zdot),
+                lateral_force: k[16] * (thetadot * k[15] + zdot),
                 cornering_stiffness: d.ks0_r1,
             },
             ::runtime::TyreOutput {
-                radial_force: d.F0_r + p.cr * (k[1] * thetadot - ydot)
-                    + p.kr * (k[1] * t4 + t7),
-                lateral_force: k[15] * (thetadot * k[14] + zdot),
+                radial_force: d.F0_r + p.cr * (k[2] * thetadot - ydot)
+                    + p.kr * (k[2] * t4 - y + y_r),
+                lateral_force: k[18] * (thetadot * k[17] + zdot),
                 cornering_stiffness: d.ks0_r2,
             },
         ]
@@ -508,27 +512,29 @@ impl Matrices {
         let p = params;
         let derived = Derived::new(p)?;
         let d = &derived;
-        let t0 = -(-(2.0_f64 * p.cq) - 2.0_f64 * p.cr);
-        let t1 = -(-(2.0_f64 * p.Hq * p.cq) - 2.0_f64 * p.Hr * p.cr);
-        let t2 = p.Hq.powi(2);
-        let t3 = p.Hr.powi(2);
-        let t4 = p.b.powi(2);
-        let t5 = -(-(2.0_f64 * t2 * p.cq) - 2.0_f64 * t3 * p.cr - 2.0_f64 * t4 * p.cp);
-        let t6 = -(-(2.0_f64 * p.Hq * p.kq) - 2.0_f64 * p.Hr * p.kr);
-        let t7 = -d.ks0_p1 - d.ks0_p2;
-        let t8 = t4 / p.z0 + p.z0;
-        let t9 = d.ks0_p1 * t8 + d.ks0_p2 * t8;
-        let t10 = -d.ks0_q1 - d.ks0_q2 - d.ks0_r1 - d.ks0_r2;
-        let t11 = 1.0_f64 / p.B;
-        let t12 = t11 * t2 + p.B;
-        let t13 = t11 * t3 + p.B;
-        let t14 = d.ks0_q1 * t12 - d.ks0_q2 * t12 + d.ks0_r1 * t13 - d.ks0_r2 * t13;
-        let t15 = -(d.ks0_p1 * p.z0) - d.ks0_p2 * p.z0;
-        let t16 = p.B * d.ks0_q1 - p.B * d.ks0_q2 + p.B * d.ks0_r1 - p.B * d.ks0_r2;
-        let t17 = d.ks0_p1 * p.z0 * t8 - p.B * d.ks0_q1 * t12 - p.B * d.ks0_q2 * t12
-            - p.B * d.ks0_r1 * t13 - p.B * d.ks0_r2 * t13 + d.ks0_p2 * p.z0 * t8;
+        let t0 = 2.0_f64 * p.Hq * p.cq;
+        let t1 = 2.0_f64 * p.Hr * p.cr;
+        let t2 = t0 + t1;
+        let t3 = p.Hq.powi(2);
+        let t4 = 2.0_f64 * t3 * p.cq;
+        let t5 = p.Hr.powi(2);
+        let t6 = 2.0_f64 * t5 * p.cr;
+        let t7 = p.b.powi(2);
+        let t8 = 2.0_f64 * t7 * p.cp;
+        let t9 = 2.0_f64 * p.kq + 2.0_f64 * p.kr;
+        let t10 = 2.0_f64 * p.Hq * p.kq + 2.0_f64 * p.Hr * p.kr;
+        let t11 = 2.0_f64 * t3 * p.kq + 2.0_f64 * t5 * p.kr + 2.0_f64 * t7 * p.kp;
+        let t12 = 1.0_f64 / p.z0;
+        let t13 = 1.0_f64 / p.B;
+        let t14 = -(p.B * d.ks0_q2);
+        let t15 = -(p.B * d.ks0_r2);
+        let t16 = p.B.powi(2);
+        let t17 = p.z0.powi(2);
         let t18 = 1.0_f64 / p.Vx.abs();
-        let t19 = 2.0_f64 * p.Hq * p.kq + 2.0_f64 * p.Hr * p.kr;
+        let t19 = -(p.B * d.ks0_q1 * t18);
+        let t20 = p.B * d.ks0_q2 * t18;
+        let t21 = -(p.B * d.ks0_r1 * t18);
+        let t22 = p.B * d.ks0_r2 * t18;
         let m = Matrices {
             mass: [
                 [p.M, 0.0_f64, 0.0_f64],
@@ -536,33 +542,67 @@ impl Matrices {
                 [0.0_f64, 0.0_f64, p.Ix],
             ],
             damping: [
-                [t0, 0.0_f64, t1],
+                [2.0_f64 * p.cq + 2.0_f64 * p.cr, 0.0_f64, t2],
                 [0.0_f64, 2.0_f64 * p.cp, 0.0_f64],
-                [t1, 0.0_f64, t5],
+                [t2, 0.0_f64, t4 + t6 + t8],
             ],
             stiffness: [
-                [-(-(2.0_f64 * p.kq) - 2.0_f64 * p.kr), 0.0_f64, t6],
+                [t9, 0.0_f64, t10],
                 [0.0_f64, 2.0_f64 * p.kp, 0.0_f64],
+                [t10, 0.0_f64, t11],
+            ],
+            slip_damping: [
                 [
-                    t6,
+                    -d.ks0_p1 - d.ks0_p2,
                     0.0_f64,
-                    -(-(2.0_f64 * t2 * p.kq) - 2.0_f64 * t3 * p.kr - 2.0_f64 * t4 * p.kp),
+                    t7 * d.ks0_p1 * t12 + t7 * d.ks0_p2 * t12 + d.ks0_p1 * p.z0
+                        + d.ks0_p2 * p.z0,
+                ],
+                [
+                    0.0_f64,
+                    -d.ks0_q1 - d.ks0_q2 - d.ks0_r1 - d.ks0_r2,
+                    t13 * t3 * d.ks0_q1 - t13 * t3 * d.ks0_q2 + t13 * t5 * d.ks0_r1
+                        - t13 * t5 * d.ks0_r2 + p.B * d.ks0_q1 + t14 + p.B * d.ks0_r1
+                        + t15,
+                ],
+                [
+                    -(d.ks0_p1 * p.z0) - d.ks0_p2 * p.z0,
+                    p.B * d.ks0_q1 + t14 + p.B * d.ks0_r1 + t15,
+                    t7 * d.ks0_p1 - t16 * d.ks0_q1 - t16 * d.ks0_q2 - t16 * d.ks0_r1
+                        - t16 * d.ks0_r2 - t3 * d.ks0_q1 - t3 * d.ks0_q2 - t5 * d.ks0_r1
+                        - t5 * d.ks0_r2 + t7 * d.ks0_p2 + d.ks0_p1 * t17 + d.ks0_p2 * t17,
                 ],
             ],
-            slip_damping: [[t7, 0.0_f64, t9], [0.0_f64, t10, t14], [t15, t16, t17]],
             total_damping: [
-                [t0 - t18 * t7, 0.0_f64, t1 - t18 * t9],
-                [0.0_f64, 2.0_f64 * p.cp - t18 * t10, -(t18 * t14)],
-                [t1 - t18 * t15, -(t18 * t16), t5 - t18 * t17],
+                [
+                    2.0_f64 * p.cq + 2.0_f64 * p.cr + d.ks0_p1 * t18 + d.ks0_p2 * t18,
+                    0.0_f64,
+                    t0 + t1 - t7 * d.ks0_p1 * t12 * t18 - t7 * d.ks0_p2 * t12 * t18
+                        - d.ks0_p1 * p.z0 * t18 - d.ks0_p2 * p.z0 * t18,
+                ],
+                [
+                    0.0_f64,
+                    2.0_f64 * p.cp + d.ks0_q1 * t18 + d.ks0_q2 * t18 + d.ks0_r1 * t18
+                        + d.ks0_r2 * t18,
+                    t13 * t3 * d.ks0_q2 * t18 - t13 * t3 * d.ks0_q1 * t18
+                        - t13 * t5 * d.ks0_r1 * t18 + t13 * t5 * d.ks0_r2 * t18 + t19
+                        + t20 + t21 + t22,
+                ],
+                [
+                    t0 + t1 + d.ks0_p1 * p.z0 * t18 + d.ks0_p2 * p.z0 * t18,
+                    t19 + t20 + t21 + t22,
+                    t16 * d.ks0_q1 * t18 + t16 * d.ks0_q2 * t18 + t16 * d.ks0_r1 * t18
+                        + t16 * d.ks0_r2 * t18 + t4 + t3 * d.ks0_q1 * t18
+                        + t3 * d.ks0_q2 * t18 + t6 + t5 * d.ks0_r1 * t18
+                        + t5 * d.ks0_r2 * t18 + t8 - t7 * d.ks0_p1 * t18
+                        - t7 * d.ks0_p2 * t18 - d.ks0_p1 * t17 * t18
+                        - d.ks0_p2 * t17 * t18,
+                ],
             ],
             input_stiffness: [
-                [2.0_f64 * p.kq + 2.0_f64 * p.kr, 0.0_f64, t19],
+                [t9, 0.0_f64, t10],
                 [0.0_f64, 2.0_f64 * p.kp, 0.0_f64],
-                [
-                    t19,
-                    0.0_f64,
-                    2.0_f64 * t2 * p.kq + 2.0_f64 * t3 * p.kr + 2.0_f64 * t4 * p.kp,
-                ],
+                [t10, 0.0_f64, t11],
             ],
         };
         for row in m
@@ -586,7 +626,7 @@ impl Matrices {
 pub struct Model2 {
     params: Params,
     derived: Derived,
-    constants: [f64; 18],
+    constants: [f64; 20],
 }
 impl Model2 {
     /// Length of the state `X = (qdot, q)`.
@@ -603,23 +643,25 @@ impl Model2 {
         let t0 = 1.0_f64 / p.Vx.abs();
         let constants = [
             finite("constant 0 of model 2", -p.Hq)?,
-            finite("constant 1 of model 2", -p.Hr)?,
-            finite("constant 2 of model 2", p.b.powi(2))?,
-            finite("constant 3 of model 2", -(d.ks0_p1 * t0))?,
-            finite("constant 4 of model 2", -(d.ks0_p2 * t0))?,
-            finite("constant 5 of model 2", d.F0_q + d.F0_r)?,
-            finite("constant 6 of model 2", 1.0_f64 / p.M)?,
-            finite("constant 7 of model 2", -p.b)?,
-            finite("constant 8 of model 2", p.Hq.powi(2))?,
-            finite("constant 9 of model 2", -(d.ks0_q1 * t0))?,
-            finite("constant 10 of model 2", -(d.ks0_q2 * t0))?,
-            finite("constant 11 of model 2", p.Hr.powi(2))?,
-            finite("constant 12 of model 2", -(d.ks0_r1 * t0))?,
-            finite("constant 13 of model 2", -(d.ks0_r2 * t0))?,
-            finite("constant 14 of model 2", 2.0_f64 * d.F0_p - p.M * p.g)?,
-            finite("constant 15 of model 2", d.ks0_q1 * t0)?,
-            finite("constant 16 of model 2", d.ks0_r1 * t0)?,
-            finite("constant 17 of model 2", 1.0_f64 / p.Ix)?,
+            finite("constant 1 of model 2", -p.cq)?,
+            finite("constant 2 of model 2", -p.Hr)?,
+            finite("constant 3 of model 2", -p.cr)?,
+            finite("constant 4 of model 2", -p.kq)?,
+            finite("constant 5 of model 2", -p.kr)?,
+            finite("constant 6 of model 2", p.b.powi(2))?,
+            finite("constant 7 of model 2", -(d.ks0_p1 * t0))?,
+            finite("constant 8 of model 2", -(d.ks0_p2 * t0))?,
+            finite("constant 9 of model 2", 1.0_f64 / p.M)?,
+            finite("constant 10 of model 2", -p.b)?,
+            finite("constant 11 of model 2", p.Hq.powi(2))?,
+            finite("constant 12 of model 2", -(d.ks0_q1 * t0))?,
+            finite("constant 13 of model 2", -(d.ks0_q2 * t0))?,
+            finite("constant 14 of model 2", p.Hr.powi(2))?,
+            finite("constant 15 of model 2", -(d.ks0_r1 * t0))?,
+            finite("constant 16 of model 2", -(d.ks0_r2 * t0))?,
+            finite("constant 17 of model 2", 2.0_f64 * d.F0_p - p.M * p.g)?,
+            finite("constant 18 of model 2", -p.B)?,
+            finite("constant 19 of model 2", 1.0_f64 / p.Ix)?,
         ];
         Ok(Model2 {
             params,
@@ -645,40 +687,41 @@ impl Model2 {
         let [ydot, zdot, thetadot, y, z, theta] = *x;
         let [y_r, z_r, theta_r] = *x_r;
         let t1 = p.cq * (k[0] * thetadot - ydot);
-        let t2 = p.cr * (k[1] * thetadot - ydot);
-        let t3 = theta - theta_r;
-        let t4 = -(y - y_r);
-        let t5 = p.kq * (k[0] * t3 + t4);
-        let t6 = p.kr * (k[1] * t3 + t4);
-        let t7 = z + p.z0;
-        let t8 = ydot - thetadot * (k[2] / t7 + z + p.z0);
-        let t9 = d.F0_q + p.cq * (p.Hq * thetadot + ydot) + p.kq * (p.Hq * t3 + y - y_r);
-        let t10 = d.F0_r + p.cr * (p.Hr * thetadot + ydot)
-            + p.kr * (p.Hr * t3 + y - y_r);
-        let t11 = p.cp * (k[7] * thetadot - zdot);
-        let t12 = p.cp * (p.b * thetadot - zdot);
-        let t13 = -(z - z_r);
-        let t14 = p.kp * (k[7] * t3 + t13);
-        let t15 = p.kp * (p.b * t3 + t13);
-        let t16 = p.B + y;
-        let t17 = 1.0_f64 / t16;
-        let t18 = zdot - thetadot * (p.B + k[8] * t17 + y);
-        let t19 = p.B - y;
-        let t20 = 1.0_f64 / t19;
-        let t21 = thetadot * (p.B + k[8] * t20 - y) + zdot;
-        let t22 = zdot - thetadot * (p.B + k[11] * t17 + y);
-        let t23 = thetadot * (p.B + k[11] * t20 - y) + zdot;
+        let t2 = p.Hq * thetadot + ydot;
+        let t3 = p.cr * (k[2] * thetadot - ydot);
+        let t4 = p.Hr * thetadot + ydot;
+        let t5 = theta - theta_r;
+        let t6 = p.kq * (k[0] * t5 - y + y_r);
+        let t7 = p.Hq * t5 + y - y_r;
+        let t8 = p.kr * (k[2] * t5 - y + y_r);
+        let t9 = p.Hr * t5 + y - y_r;
+        let t10 = z + p.z0;
+        let t11 = ydot - thetadot * (k[6] / t10 + z + p.z0);
+        let t12 = p.cp * (k[10] * thetadot - zdot);
+        let t13 = p.cp * (p.b * thetadot - zdot);
+        let t14 = p.kp * (k[10] * t5 - z + z_r);
+        let t15 = p.kp * (p.b * t5 - z + z_r);
+        let t16 = 1.0_f64 / (p.B + y);
+        let t17 = zdot - thetadot * (p.B + k[11] * t16 + y);
+        let t18 = p.B - y;
+        let t19 = 1.0_f64 / t18;
+        let t20 = thetadot * (p.B + k[11] * t19 - y) + zdot;
+        let t21 = zdot - thetadot * (p.B + k[14] * t16 + y);
+        let t22 = thetadot * (p.B + k[14] * t19 - y) + zdot;
+        let t23 = k[18] - y;
         [
-            k[6] * (k[5] + t1 + t2 + t5 + t6 + k[3] * t8 + k[4] * t8 - t9 - t10),
-            k[6]
-                * (k[14] + t11 + t12 + t14 + t15 + k[9] * t18 + k[10] * t21 + k[12] * t22
-                    + k[13] * t23),
-            k[17]
-                * (p.Hq * (d.F0_q + t1 + t5) + k[0] * t9 + p.Hr * (d.F0_r + t2 + t6)
-                    + k[1] * t10 + p.b * (d.F0_p + t11 + t14)
-                    + k[7] * (d.F0_p + t12 + t15) + k[3] * t7 * t8 + k[4] * t7 * t8
-                    + k[15] * t16 * t18 + k[10] * t19 * t21 + k[16] * t16 * t22
-                    + k[13] * t19 * t23),
+            k[9]
+                * (t1 + k[1] * t2 + t3 + k[3] * t4 + t6 + k[4] * t7 + t8 + k[5] * t9
+                    + k[7] * t11 + k[8] * t11),
+            k[9]
+                * (k[17] + t12 + t13 + t14 + t15 + k[12] * t17 + k[13] * t20
+                    + k[15] * t21 + k[16] * t22),
+            k[19]
+                * (p.Hq * (d.F0_q + t1 + t6) + k[0] * (d.F0_q + p.cq * t2 + p.kq * t7)
+                    + p.Hr * (d.F0_r + t3 + t8) + k[2] * (d.F0_r + p.cr * t4 + p.kr * t9)
+                    + p.b * (d.F0_p + t12 + t14) + k[10] * (d.F0_p + t13 + t15)
+                    + k[7] * t10 * t11 + k[8] * t10 * t11 + k[12] * t23 * t17
+                    + k[13] * t18 * t20 + k[15] * t23 * t21 + k[16] * t18 * t22),
             ydot,
             zdot,
             thetadot,
@@ -698,46 +741,44 @@ impl Model2 {
         let [ydot, zdot, thetadot, y, z, theta] = *x;
         let [y_r, z_r, theta_r] = *x_r;
         let t1 = theta - theta_r;
-        let t2 = -(z - z_r);
-        let t3 = ydot - thetadot * (k[2] / (z + p.z0) + z + p.z0);
-        let t4 = 1.0_f64 / (p.B + y);
-        let t5 = -(y - y_r);
-        let t6 = 1.0_f64 / (p.B - y);
+        let t2 = ydot - thetadot * (k[6] / (z + p.z0) + z + p.z0);
+        let t3 = 1.0_f64 / (p.B + y);
+        let t4 = 1.0_f64 / (p.B - y);
         [
             ::runtime::TyreOutput {
                 radial_force: d.F0_p + p.cp * (p.b * thetadot - zdot)
-                    + p.kp * (p.b * t1 + t2),
-                lateral_force: k[3] * t3,
+                    + p.kp * (p.b * t1 - z + z_r),
+                lateral_force: k[7] * t2,
                 cornering_stiffness: d.ks0_p1,
             },
             ::runtime::TyreOutput {
-                radial_force: d.F0_p + p.cp * (k[7] * thetadot - zdot)
-                    + p.kp * (k[7] * t1 + t2),
-                lateral_force: k[4] * t3,
+                radial_force: d.F0_p + p.cp * (k[10] * thetadot - zdot)
+                    + p.kp * (k[10] * t1 - z + z_r),
+                lateral_force: k[8] * t2,
                 cornering_stiffness: d.ks0_p2,
             },
             ::runtime::TyreOutput {
                 radial_force: d.F0_q + p.cq * (p.Hq * thetadot + ydot)
                     + p.kq * (p.Hq * t1 + y - y_r),
-                lateral_force: k[9] * (zdot - thetadot * (p.B + k[8] * t4 + y)),
+                lateral_force: k[12] * (zdot - thetadot * (p.B + k[11] * t3 + y)),
                 cornering_stiffness: d.ks0_q1,
             },
             ::runtime::TyreOutput {
                 radial_force: d.F0_q + p.cq * (k[0] * thetadot - ydot)
-                    + p.kq * (k[0] * t1 + t5),
-                lateral_force: k[10] * (thetadot * (p.B + k[8] * t6 - y) + zdot),
+                    + p.kq * (k[0] * t1 - y + y_r),
+                lateral_force: k[13] * (thetadot * (p.B + k[11] * t4 - y) + zdot),
                 cornering_stiffness: d.ks0_q2,
             },
             ::runtime::TyreOutput {
                 radial_force: d.F0_r + p.cr * (p.Hr * thetadot + ydot)
                     + p.kr * (p.Hr * t1 + y - y_r),
-                lateral_force: k[12] * (zdot - thetadot * (p.B + k[11] * t4 + y)),
+                lateral_force: k[15] * (zdot - thetadot * (p.B + k[14] * t3 + y)),
                 cornering_stiffness: d.ks0_r1,
             },
             ::runtime::TyreOutput {
-                radial_force: d.F0_r + p.cr * (k[1] * thetadot - ydot)
-                    + p.kr * (k[1] * t1 + t5),
-                lateral_force: k[13] * (thetadot * (p.B + k[11] * t6 - y) + zdot),
+                radial_force: d.F0_r + p.cr * (k[2] * thetadot - ydot)
+                    + p.kr * (k[2] * t1 - y + y_r),
+                lateral_force: k[16] * (thetadot * (p.B + k[14] * t4 - y) + zdot),
                 cornering_stiffness: d.ks0_r2,
             },
         ]
@@ -791,7 +832,7 @@ impl ::runtime::Model for Model2 {
 pub struct Model3 {
     params: Params,
     derived: Derived,
-    constants: [f64; 26],
+    constants: [f64; 29],
 }
 impl Model3 {
     /// Length of the state `X = (qdot, q)`.
@@ -808,37 +849,40 @@ impl Model3 {
         let t0 = 1.0_f64 / p.c2p;
         let t1 = 1.0_f64 / p.Vx.abs();
         let t2 = 1.0_f64 / p.B;
-        let t3 = t2 * p.Hq.powi(2) + p.B;
+        let t3 = p.Hq.powi(2);
         let t4 = 1.0_f64 / p.c2q;
-        let t5 = t2 * p.Hr.powi(2) + p.B;
+        let t5 = p.Hr.powi(2);
         let t6 = 1.0_f64 / p.c2r;
         let constants = [
             finite("constant 0 of model 3", -p.b)?,
             finite("constant 1 of model 3", 1.0_f64 / p.c2p.powi(2))?,
-            finite("constant 2 of model 3", -(p.b.powi(2) / p.z0 + p.z0))?,
+            finite("constant 2 of model 3", -(p.b.powi(2) / p.z0) - p.z0)?,
             finite("constant 3 of model 3", -(2.0_f64 * p.c1p * t0 * t1))?,
             finite("constant 4 of model 3", -p.Hq)?,
-            finite("constant 5 of model 3", -p.Hr)?,
-            finite("constant 6 of model 3", d.F0_q + d.F0_r)?,
-            finite("constant 7 of model 3", 1.0_f64 / p.M)?,
-            finite("constant 8 of model 3", 1.0_f64 / p.c2q.powi(2))?,
-            finite("constant 9 of model 3", t3)?,
-            finite("constant 10 of model 3", -(2.0_f64 * p.c1q * t4 * t1))?,
-            finite("constant 11 of model 3", -t3)?,
-            finite("constant 12 of model 3", 1.0_f64 / p.c2r.powi(2))?,
-            finite("constant 13 of model 3", t5)?,
-            finite("constant 14 of model 3", -(2.0_f64 * p.c1r * t6 * t1))?,
-            finite("constant 15 of model 3", -t5)?,
-            finite("constant 16 of model 3", 2.0_f64 * d.F0_p - p.M * p.g)?,
-            finite("constant 17 of model 3", -(2.0_f64 * p.B * p.c1q * t4 * t1))?,
-            finite("constant 18 of model 3", 2.0_f64 * p.B * p.c1q * t4 * t1)?,
-            finite("constant 19 of model 3", -(2.0_f64 * p.B * p.c1r * t6 * t1))?,
-            finite("constant 20 of model 3", 2.0_f64 * p.B * p.c1r * t6 * t1)?,
-            finite("constant 21 of model 3", -(2.0_f64 * p.c1p * t0 * p.z0 * t1))?,
-            finite("constant 22 of model 3", 1.0_f64 / p.Ix)?,
-            finite("constant 23 of model 3", 2.0_f64 * p.c1p * t0)?,
-            finite("constant 24 of model 3", 2.0_f64 * p.c1q * t4)?,
-            finite("constant 25 of model 3", 2.0_f64 * p.c1r * t6)?,
+            finite("constant 5 of model 3", -p.cq)?,
+            finite("constant 6 of model 3", -p.Hr)?,
+            finite("constant 7 of model 3", -p.cr)?,
+            finite("constant 8 of model 3", -p.kq)?,
+            finite("constant 9 of model 3", -p.kr)?,
+            finite("constant 10 of model 3", 1.0_f64 / p.M)?,
+            finite("constant 11 of model 3", 1.0_f64 / p.c2q.powi(2))?,
+            finite("constant 12 of model 3", t2 * t3 + p.B)?,
+            finite("constant 13 of model 3", -(2.0_f64 * p.c1q * t4 * t1))?,
+            finite("constant 14 of model 3", -(t2 * t3) - p.B)?,
+            finite("constant 15 of model 3", 1.0_f64 / p.c2r.powi(2))?,
+            finite("constant 16 of model 3", t2 * t5 + p.B)?,
+            finite("constant 17 of model 3", -(2.0_f64 * p.c1r * t6 * t1))?,
+            finite("constant 18 of model 3", -(t2 * t5) - p.B)?,
+            finite("constant 19 of model 3", 2.0_f64 * d.F0_p - p.M * p.g)?,
+            finite("constant 20 of model 3", -(2.0_f64 * p.B * p.c1q * t4 * t1))?,
+            finite("constant 21 of model 3", 2.0_f64 * p.B * p.c1q * t4 * t1)?,
+            finite("constant 22 of model 3", -(2.0_f64 * p.B * p.c1r * t6 * t1))?,
+            finite("constant 23 of model 3", 2.0_f64 * p.B * p.c1r * t6 * t1)?,
+            finite("constant 24 of model 3", -(2.0_f64 * p.c1p * t0 * p.z0 * t1))?,
+            finite("constant 25 of model 3", 1.0_f64 / p.Ix)?,
+            finite("constant 26 of model 3", 2.0_f64 * p.c1p * t0)?,
+            finite("constant 27 of model 3", 2.0_f64 * p.c1q * t4)?,
+            finite("constant 28 of model 3", 2.0_f64 * p.c1r * t6)?,
         ];
         Ok(Model3 {
             params,
@@ -865,47 +909,47 @@ impl Model3 {
         let [y_r, z_r, theta_r] = *x_r;
         let t7 = p.cp * (k[0] * thetadot - zdot);
         let t8 = theta - theta_r;
-        let t9 = -(z - z_r);
-        let t10 = p.kp * (k[0] * t8 + t9);
-        let t11 = d.F0_p + t7 + t10;
-        let t12 = 1.0_f64 / (1.0_f64 + k[1] * t11.powi(2));
-        let t13 = k[2] * thetadot + ydot;
-        let t14 = p.cp * (p.b * thetadot - zdot);
-        let t15 = p.kp * (p.b * t8 + t9);
-        let t16 = d.F0_p + t14 + t15;
-        let t17 = 1.0_f64 / (1.0_f64 + k[1] * t16.powi(2));
-        let t18 = p.cq * (k[4] * thetadot - ydot);
-        let t19 = p.cr * (k[5] * thetadot - ydot);
-        let t20 = -(y - y_r);
-        let t21 = p.kq * (k[4] * t8 + t20);
-        let t22 = p.kr * (k[5] * t8 + t20);
-        let t23 = d.F0_q + p.cq * (p.Hq * thetadot + ydot)
-            + p.kq * (p.Hq * t8 + y - y_r);
-        let t24 = d.F0_r + p.cr * (p.Hr * thetadot + ydot)
-            + p.kr * (p.Hr * t8 + y - y_r);
-        let t25 = d.F0_q + t18 + t21;
-        let t26 = 1.0_f64 / (1.0_f64 + k[8] * t25.powi(2));
-        let t27 = thetadot * k[9] + zdot;
-        let t28 = 1.0_f64 / (1.0_f64 + k[8] * t23.powi(2));
-        let t29 = k[11] * thetadot + zdot;
-        let t30 = d.F0_r + t19 + t22;
-        let t31 = 1.0_f64 / (1.0_f64 + k[12] * t30.powi(2));
-        let t32 = thetadot * k[13] + zdot;
-        let t33 = 1.0_f64 / (1.0_f64 + k[12] * t24.powi(2));
-        let t34 = k[15] * thetadot + zdot;
+        let t9 = p.kp * (k[0] * t8 - z + z_r);
+        let t10 = d.F0_p + t7 + t9;
+        let t11 = 1.0_f64 / (1.0_f64 + k[1] * t10.powi(2));
+        let t12 = thetadot * k[2] + ydot;
+        let t13 = p.cp * (p.b * thetadot - zdot);
+        let t14 = p.kp * (p.b * t8 - z + z_r);
+        let t15 = d.F0_p + t13 + t14;
+        let t16 = 1.0_f64 / (1.0_f64 + k[1] * t15.powi(2));
+        let t17 = p.cq * (k[4] * thetadot - ydot);
+        let t18 = p.Hq * thetadot + ydot;
+        let t19 = p.cr * (k[6] * thetadot - ydot);
+        let t20 = p.Hr * thetadot + ydot;
+        let t21 = p.kq * (k[4] * t8 - y + y_r);
+        let t22 = p.Hq * t8 + y - y_r;
+        let t23 = p.kr * (k[6] * t8 - y + y_r);
+        let t24 = p.Hr * t8 + y - y_r;
+        let t25 = d.F0_q + t17 + t21;
+        let t26 = 1.0_f64 / (1.0_f64 + k[11] * t25.powi(2));
+        let t27 = thetadot * k[12] + zdot;
+        let t28 = d.F0_q + p.cq * t18 + p.kq * t22;
+        let t29 = 1.0_f64 / (1.0_f64 + k[11] * t28.powi(2));
+        let t30 = thetadot * k[14] + zdot;
+        let t31 = d.F0_r + t19 + t23;
+        let t32 = 1.0_f64 / (1.0_f64 + k[15] * t31.powi(2));
+        let t33 = thetadot * k[16] + zdot;
+        let t34 = d.F0_r + p.cr * t20 + p.kr * t24;
+        let t35 = 1.0_f64 / (1.0_f64 + k[15] * t34.powi(2));
+        let t36 = thetadot * k[18] + zdot;
         [
-            k[7]
-                * (k[6] + k[3] * t12 * t11 * t13 + k[3] * t17 * t16 * t13 + t18 + t19
-                    + t21 + t22 - t23 - t24),
-            k[7]
-                * (k[16] + k[10] * t26 * t25 * t27 + k[10] * t28 * t23 * t29
-                    + k[14] * t31 * t30 * t32 + k[14] * t33 * t24 * t34 + t7 + t14 + t10
-                    + t15),
-            k[22]
-                * (k[17] * t26 * t25 * t27 + k[18] * t28 * t23 * t29
-                    + k[19] * t31 * t30 * t32 + k[20] * t33 * t24 * t34 + p.Hq * t25
-                    + k[4] * t23 + p.Hr * t30 + k[5] * t24 + p.b * t11 + k[0] * t16
-                    + k[21] * t12 * t11 * t13 + k[21] * t17 * t16 * t13),
+            k[10]
+                * (k[3] * t11 * t10 * t12 + k[3] * t16 * t15 * t12 + t17 + k[5] * t18
+                    + t19 + k[7] * t20 + t21 + k[8] * t22 + t23 + k[9] * t24),
+            k[10]
+                * (k[19] + k[13] * t26 * t25 * t27 + k[13] * t29 * t28 * t30
+                    + k[17] * t32 * t31 * t33 + k[17] * t35 * t34 * t36 + t7 + t13 + t9
+                    + t14),
+            k[25]
+                * (k[20] * t26 * t25 * t27 + k[21] * t29 * t28 * t30
+                    + k[22] * t32 * t31 * t33 + k[23] * t35 * t34 * t36 + p.Hq * t25
+                    + k[4] * t28 + p.Hr * t31 + k[6] * t34 + p.b * t10 + k[0] * t15
+                    + k[24] * t11 * t10 * t12 + k[24] * t16 * t15 * t12),
             ydot,
             zdot,
             thetadot,
@@ -925,53 +969,54 @@ impl Model3 {
         let [ydot, zdot, thetadot, y, z, theta] = *x;
         let [y_r, z_r, theta_r] = *x_r;
         let t7 = theta - theta_r;
-        let t8 = -(z - z_r);
-        let t9 = d.F0_p + p.cp * (p.b * thetadot - zdot) + p.kp * (p.b * t7 + t8);
-        let t10 = 1.0_f64 / (1.0_f64 + k[1] * t9.powi(2));
-        let t11 = k[2] * thetadot + ydot;
-        let t12 = d.F0_p + p.cp * (k[0] * thetadot - zdot) + p.kp * (k[0] * t7 + t8);
-        let t13 = 1.0_f64 / (1.0_f64 + k[1] * t12.powi(2));
-        let t14 = d.F0_q + p.cq * (p.Hq * thetadot + ydot)
+        let t8 = d.F0_p + p.cp * (p.b * thetadot - zdot) + p.kp * (p.b * t7 - z + z_r);
+        let t9 = 1.0_f64 / (1.0_f64 + k[1] * t8.powi(2));
+        let t10 = thetadot * k[2] + ydot;
+        let t11 = d.F0_p + p.cp * (k[0] * thetadot - zdot)
+            + p.kp * (k[0] * t7 - z + z_r);
+        let t12 = 1.0_f64 / (1.0_f64 + k[1] * t11.powi(2));
+        let t13 = d.F0_q + p.cq * (p.Hq * thetadot + ydot)
             + p.kq * (p.Hq * t7 + y - y_r);
-        let t15 = 1.0_f64 / (1.0_f64 + k[8] * t14.powi(2));
-        let t16 = -(y - y_r);
-        let t17 = d.F0_q + p.cq * (k[4] * thetadot - ydot) + p.kq * (k[4] * t7 + t16);
-        let t18 = 1.0_f64 / (1.0_f64 + k[8] * t17.powi(2));
-        let t19 = d.F0_r + p.cr * (p.Hr * thetadot + ydot)
+        let t14 = 1.0_f64 / (1.0_f64 + k[11] * t13.powi(2));
+        let t15 = d.F0_q + p.cq * (k[4] * thetadot - ydot)
+            + p.kq * (k[4] * t7 - y + y_r);
+        let t16 = 1.0_f64 / (1.0_f64 + k[11] * t15.powi(2));
+        let t17 = d.F0_r + p.cr * (p.Hr * thetadot + ydot)
             + p.kr * (p.Hr * t7 + y - y_r);
-        let t20 = 1.0_f64 / (1.0_f64 + k[12] * t19.powi(2));
-        let t21 = d.F0_r + p.cr * (k[5] * thetadot - ydot) + p.kr * (k[5] * t7 + t16);
-        let t22 = 1.0_f64 / (1.0_f64 + k[12] * t21.powi(2));
+        let t18 = 1.0_f64 / (1.0_f64 + k[15] * t17.powi(2));
+        let t19 = d.F0_r + p.cr * (k[6] * thetadot - ydot)
+            + p.kr * (k[6] * t7 - y + y_r);
+        let t20 = 1.0_f64 / (1.0_f64 + k[15] * t19.powi(2));
         [
             ::runtime::TyreOutput {
-                radial_force: t9,
-                lateral_force: k[3] * t10 * t9 * t11,
-                cornering_stiffness: k[23] * t10 * t9,
+                radial_force: t8,
+                lateral_force: k[3] * t9 * t8 * t10,
+                cornering_stiffness: k[26] * t9 * t8,
             },
             ::runtime::TyreOutput {
-                radial_force: t12,
-                lateral_force: k[3] * t13 * t12 * t11,
-                cornering_stiffness: k[23] * t13 * t12,
+                radial_force: t11,
+                lateral_force: k[3] * t12 * t11 * t10,
+                cornering_stiffness: k[26] * t12 * t11,
             },
             ::runtime::TyreOutput {
-                radial_force: t14,
-                lateral_force: k[10] * t15 * t14 * (k[11] * thetadot + zdot),
-                cornering_stiffness: k[24] * t15 * t14,
+                radial_force: t13,
+                lateral_force: k[13] * t14 * t13 * (thetadot * k[14] + zdot),
+                cornering_stiffness: k[27] * t14 * t13,
+            },
+            ::runtime::TyreOutput {
+                radial_force: t15,
+                lateral_force: k[13] * t16 * t15 * (thetadot * k[12] + zdot),
+                cornering_stiffness: k[27] * t16 * t15,
             },
             ::runtime::TyreOutput {
                 radial_force: t17,
-                lateral_force: k[10] * t18 * t17 * (thetadot * k[9] + zdot),
-                cornering_stiffness: k[24] * t18 * t17,
+                lateral_force: k[17] * t18 * t17 * (thetadot * k[18] + zdot),
+                cornering_stiffness: k[28] * t18 * t17,
             },
             ::runtime::TyreOutput {
                 radial_force: t19,
-                lateral_force: k[14] * t20 * t19 * (k[15] * thetadot + zdot),
-                cornering_stiffness: k[25] * t20 * t19,
-            },
-            ::runtime::TyreOutput {
-                radial_force: t21,
-                lateral_force: k[14] * t22 * t21 * (thetadot * k[13] + zdot),
-                cornering_stiffness: k[25] * t22 * t21,
+                lateral_force: k[17] * t20 * t19 * (thetadot * k[16] + zdot),
+                cornering_stiffness: k[28] * t20 * t19,
             },
         ]
     }
@@ -1024,7 +1069,7 @@ impl ::runtime::Model for Model3 {
 pub struct Model4 {
     params: Params,
     derived: Derived,
-    constants: [f64; 21],
+    constants: [f64; 23],
 }
 impl Model4 {
     /// Length of the state `X = (qdot, q)`.
@@ -1048,22 +1093,24 @@ impl Model4 {
             finite("constant 2 of model 4", p.b.powi(2))?,
             finite("constant 3 of model 4", -(2.0_f64 * p.c1p * t0 * t1))?,
             finite("constant 4 of model 4", -p.Hq)?,
-            finite("constant 5 of model 4", -p.Hr)?,
-            finite("constant 6 of model 4", d.F0_q + d.F0_r)?,
-            finite("constant 7 of model 4", 1.0_f64 / p.M)?,
-            finite("constant 8 of model 4", 1.0_f64 / p.c2q.powi(2))?,
-            finite("constant 9 of model 4", p.Hq.powi(2))?,
-            finite("constant 10 of model 4", -(2.0_f64 * p.c1q * t2 * t1))?,
-            finite("constant 11 of model 4", 1.0_f64 / p.c2r.powi(2))?,
-            finite("constant 12 of model 4", p.Hr.powi(2))?,
-            finite("constant 13 of model 4", -(2.0_f64 * p.c1r * t3 * t1))?,
-            finite("constant 14 of model 4", 2.0_f64 * d.F0_p - p.M * p.g)?,
-            finite("constant 15 of model 4", 2.0_f64 * p.c1q * t2 * t1)?,
-            finite("constant 16 of model 4", 2.0_f64 * p.c1r * t3 * t1)?,
-            finite("constant 17 of model 4", 1.0_f64 / p.Ix)?,
-            finite("constant 18 of model 4", 2.0_f64 * p.c1p * t0)?,
-            finite("constant 19 of model 4", 2.0_f64 * p.c1q * t2)?,
-            finite("constant 20 of model 4", 2.0_f64 * p.c1r * t3)?,
+            finite("constant 5 of model 4", -p.cq)?,
+            finite("constant 6 of model 4", -p.Hr)?,
+            finite("constant 7 of model 4", -p.cr)?,
+            finite("constant 8 of model 4", -p.kq)?,
+            finite("constant 9 of model 4", -p.kr)?,
+            finite("constant 10 of model 4", 1.0_f64 / p.M)?,
+            finite("constant 11 of model 4", 1.0_f64 / p.c2q.powi(2))?,
+            finite("constant 12 of model 4", p.Hq.powi(2))?,
+            finite("constant 13 of model 4", -(2.0_f64 * p.c1q * t2 * t1))?,
+            finite("constant 14 of model 4", 1.0_f64 / p.c2r.powi(2))?,
+            finite("constant 15 of model 4", p.Hr.powi(2))?,
+            finite("constant 16 of model 4", -(2.0_f64 * p.c1r * t3 * t1))?,
+            finite("constant 17 of model 4", 2.0_f64 * d.F0_p - p.M * p.g)?,
+            finite("constant 18 of model 4", -p.B)?,
+            finite("constant 19 of model 4", 1.0_f64 / p.Ix)?,
+            finite("constant 20 of model 4", 2.0_f64 * p.c1p * t0)?,
+            finite("constant 21 of model 4", 2.0_f64 * p.c1q * t2)?,
+            finite("constant 22 of model 4", 2.0_f64 * p.c1r * t3)?,
         ];
         Ok(Model4 {
             params,
@@ -1090,53 +1137,53 @@ impl Model4 {
         let [y_r, z_r, theta_r] = *x_r;
         let t4 = p.cp * (k[0] * thetadot - zdot);
         let t5 = theta - theta_r;
-        let t6 = -(z - z_r);
-        let t7 = p.kp * (k[0] * t5 + t6);
-        let t8 = d.F0_p + t4 + t7;
-        let t9 = 1.0_f64 / (1.0_f64 + k[1] * t8.powi(2));
-        let t10 = z + p.z0;
-        let t11 = ydot - thetadot * (k[2] / t10 + z + p.z0);
-        let t12 = p.cp * (p.b * thetadot - zdot);
-        let t13 = p.kp * (p.b * t5 + t6);
-        let t14 = d.F0_p + t12 + t13;
-        let t15 = 1.0_f64 / (1.0_f64 + k[1] * t14.powi(2));
-        let t16 = p.cq * (k[4] * thetadot - ydot);
-        let t17 = p.cr * (k[5] * thetadot - ydot);
-        let t18 = -(y - y_r);
-        let t19 = p.kq * (k[4] * t5 + t18);
-        let t20 = p.kr * (k[5] * t5 + t18);
-        let t21 = d.F0_q + p.cq * (p.Hq * thetadot + ydot)
-            + p.kq * (p.Hq * t5 + y - y_r);
-        let t22 = d.F0_r + p.cr * (p.Hr * thetadot + ydot)
-            + p.kr * (p.Hr * t5 + y - y_r);
-        let t23 = d.F0_q + t16 + t19;
-        let t24 = 1.0_f64 / (1.0_f64 + k[8] * t23.powi(2));
+        let t6 = p.kp * (k[0] * t5 - z + z_r);
+        let t7 = d.F0_p + t4 + t6;
+        let t8 = 1.0_f64 / (1.0_f64 + k[1] * t7.powi(2));
+        let t9 = z + p.z0;
+        let t10 = ydot - thetadot * (k[2] / t9 + z + p.z0);
+        let t11 = p.cp * (p.b * thetadot - zdot);
+        let t12 = p.kp * (p.b * t5 - z + z_r);
+        let t13 = d.F0_p + t11 + t12;
+        let t14 = 1.0_f64 / (1.0_f64 + k[1] * t13.powi(2));
+        let t15 = p.cq * (k[4] * thetadot - ydot);
+        let t16 = p.Hq * thetadot + ydot;
+        let t17 = p.cr * (k[6] * thetadot - ydot);
+        let t18 = p.Hr * thetadot + ydot;
+        let t19 = p.kq * (k[4] * t5 - y + y_r);
+        let t20 = p.Hq * t5 + y - y_r;
+        let t21 = p.kr * (k[6] * t5 - y + y_r);
+        let t22 = p.Hr * t5 + y - y_r;
+        let t23 = d.F0_q + t15 + t19;
+        let t24 = 1.0_f64 / (1.0_f64 + k[11] * t23.powi(2));
         let t25 = p.B - y;
         let t26 = 1.0_f64 / t25;
-        let t27 = thetadot * (p.B + k[9] * t26 - y) + zdot;
-        let t28 = 1.0_f64 / (1.0_f64 + k[8] * t21.powi(2));
-        let t29 = p.B + y;
-        let t30 = 1.0_f64 / t29;
-        let t31 = zdot - thetadot * (p.B + k[9] * t30 + y);
-        let t32 = d.F0_r + t17 + t20;
-        let t33 = 1.0_f64 / (1.0_f64 + k[11] * t32.powi(2));
-        let t34 = thetadot * (p.B + k[12] * t26 - y) + zdot;
-        let t35 = 1.0_f64 / (1.0_f64 + k[11] * t22.powi(2));
-        let t36 = zdot - thetadot * (p.B + k[12] * t30 + y);
+        let t27 = thetadot * (p.B + k[12] * t26 - y) + zdot;
+        let t28 = d.F0_q + p.cq * t16 + p.kq * t20;
+        let t29 = 1.0_f64 / (1.0_f64 + k[11] * t28.powi(2));
+        let t30 = 1.0_f64 / (p.B + y);
+        let t31 = zdot - thetadot * (p.B + k[12] * t30 + y);
+        let t32 = d.F0_r + t17 + t21;
+        let t33 = 1.0_f64 / (1.0_f64 + k[14] * t32.powi(2));
+        let t34 = thetadot * (p.B + k[15] * t26 - y) + zdot;
+        let t35 = d.F0_r + p.cr * t18 + p.kr * t22;
+        let t36 = 1.0_f64 / (1.0_f64 + k[14] * t35.powi(2));
+        let t37 = zdot - thetadot * (p.B + k[15] * t30 + y);
+        let t38 = k[18] - y;
         [
-            k[7]
-                * (k[6] + k[3] * t9 * t8 * t11 + k[3] * t15 * t14 * t11 + t16 + t17 + t19
-                    + t20 - t21 - t22),
-            k[7]
-                * (k[14] + k[10] * t24 * t23 * t27 + k[10] * t28 * t21 * t31
-                    + k[13] * t33 * t32 * t34 + k[13] * t35 * t22 * t36 + t4 + t12 + t7
-                    + t13),
-            k[17]
-                * (p.Hq * t23 + k[4] * t21 + p.Hr * t32 + k[5] * t22 + p.b * t8
-                    + k[0] * t14 + k[3] * t9 * t8 * t10 * t11
-                    + k[3] * t15 * t14 * t10 * t11 + k[10] * t24 * t25 * t23 * t27
-                    + k[15] * t28 * t29 * t21 * t31 + k[13] * t33 * t25 * t32 * t34
-                    + k[16] * t35 * t29 * t22 * t36),
+            k[10]
+                * (k[3] * t8 * t7 * t10 + k[3] * t14 * t13 * t10 + t15 + k[5] * t16 + t17
+                    + k[7] * t18 + t19 + k[8] * t20 + t21 + k[9] * t22),
+            k[10]
+                * (k[17] + k[13] * t24 * t23 * t27 + k[13] * t29 * t28 * t31
+                    + k[16] * t33 * t32 * t34 + k[16] * t36 * t35 * t37 + t4 + t11 + t6
+                    + t12),
+            k[19]
+                * (p.Hq * t23 + k[4] * t28 + p.Hr * t32 + k[6] * t35 + p.b * t7
+                    + k[0] * t13 + k[3] * t8 * t7 * t9 * t10
+                    + k[3] * t14 * t13 * t9 * t10 + k[13] * t24 * t25 * t23 * t27
+                    + k[13] * t29 * t28 * t38 * t31 + k[16] * t33 * t25 * t32 * t34
+                    + k[16] * t36 * t35 * t38 * t37),
             ydot,
             zdot,
             thetadot,
@@ -1156,59 +1203,59 @@ impl Model4 {
         let [ydot, zdot, thetadot, y, z, theta] = *x;
         let [y_r, z_r, theta_r] = *x_r;
         let t4 = theta - theta_r;
-        let t5 = -(z - z_r);
-        let t6 = d.F0_p + p.cp * (p.b * thetadot - zdot) + p.kp * (p.b * t4 + t5);
-        let t7 = 1.0_f64 / (1.0_f64 + k[1] * t6.powi(2));
-        let t8 = ydot - thetadot * (k[2] / (z + p.z0) + z + p.z0);
-        let t9 = d.F0_p + p.cp * (k[0] * thetadot - zdot) + p.kp * (k[0] * t4 + t5);
-        let t10 = 1.0_f64 / (1.0_f64 + k[1] * t9.powi(2));
-        let t11 = d.F0_q + p.cq * (p.Hq * thetadot + ydot)
+        let t5 = d.F0_p + p.cp * (p.b * thetadot - zdot) + p.kp * (p.b * t4 - z + z_r);
+        let t6 = 1.0_f64 / (1.0_f64 + k[1] * t5.powi(2));
+        let t7 = ydot - thetadot * (k[2] / (z + p.z0) + z + p.z0);
+        let t8 = d.F0_p + p.cp * (k[0] * thetadot - zdot) + p.kp * (k[0] * t4 - z + z_r);
+        let t9 = 1.0_f64 / (1.0_f64 + k[1] * t8.powi(2));
+        let t10 = d.F0_q + p.cq * (p.Hq * thetadot + ydot)
             + p.kq * (p.Hq * t4 + y - y_r);
-        let t12 = 1.0_f64 / (1.0_f64 + k[8] * t11.powi(2));
-        let t13 = 1.0_f64 / (p.B + y);
-        let t14 = -(y - y_r);
-        let t15 = d.F0_q + p.cq * (k[4] * thetadot - ydot) + p.kq * (k[4] * t4 + t14);
-        let t16 = 1.0_f64 / (1.0_f64 + k[8] * t15.powi(2));
-        let t17 = 1.0_f64 / (p.B - y);
-        let t18 = d.F0_r + p.cr * (p.Hr * thetadot + ydot)
+        let t11 = 1.0_f64 / (1.0_f64 + k[11] * t10.powi(2));
+        let t12 = 1.0_f64 / (p.B + y);
+        let t13 = d.F0_q + p.cq * (k[4] * thetadot - ydot)
+            + p.kq * (k[4] * t4 - y + y_r);
+        let t14 = 1.0_f64 / (1.0_f64 + k[11] * t13.powi(2));
+        let t15 = 1.0_f64 / (p.B - y);
+        let t16 = d.F0_r + p.cr * (p.Hr * thetadot + ydot)
             + p.kr * (p.Hr * t4 + y - y_r);
-        let t19 = 1.0_f64 / (1.0_f64 + k[11] * t18.powi(2));
-        let t20 = d.F0_r + p.cr * (k[5] * thetadot - ydot) + p.kr * (k[5] * t4 + t14);
-        let t21 = 1.0_f64 / (1.0_f64 + k[11] * t20.powi(2));
+        let t17 = 1.0_f64 / (1.0_f64 + k[14] * t16.powi(2));
+        let t18 = d.F0_r + p.cr * (k[6] * thetadot - ydot)
+            + p.kr * (k[6] * t4 - y + y_r);
+        let t19 = 1.0_f64 / (1.0_f64 + k[14] * t18.powi(2));
         [
             ::runtime::TyreOutput {
-                radial_force: t6,
-                lateral_force: k[3] * t7 * t6 * t8,
-                cornering_stiffness: k[18] * t7 * t6,
+                radial_force: t5,
+                lateral_force: k[3] * t6 * t5 * t7,
+                cornering_stiffness: k[20] * t6 * t5,
             },
             ::runtime::TyreOutput {
-                radial_force: t9,
-                lateral_force: k[3] * t10 * t9 * t8,
-                cornering_stiffness: k[18] * t10 * t9,
+                radial_force: t8,
+                lateral_force: k[3] * t9 * t8 * t7,
+                cornering_stiffness: k[20] * t9 * t8,
             },
             ::runtime::TyreOutput {
-                radial_force: t11,
-                lateral_force: k[10] * t12 * t11
-                    * (zdot - thetadot * (p.B + k[9] * t13 + y)),
-                cornering_stiffness: k[19] * t12 * t11,
+                radial_force: t10,
+                lateral_force: k[13] * t11 * t10
+                    * (zdot - thetadot * (p.B + k[12] * t12 + y)),
+                cornering_stiffness: k[21] * t11 * t10,
             },
             ::runtime::TyreOutput {
-                radial_force: t15,
-                lateral_force: k[10] * t16 * t15
-                    * (thetadot * (p.B + k[9] * t17 - y) + zdot),
-                cornering_stiffness: k[19] * t16 * t15,
+                radial_force: t13,
+                lateral_force: k[13] * t14 * t13
+                    * (thetadot * (p.B + k[12] * t15 - y) + zdot),
+                cornering_stiffness: k[21] * t14 * t13,
+            },
+            ::runtime::TyreOutput {
+                radial_force: t16,
+                lateral_force: k[16] * t17 * t16
+                    * (zdot - thetadot * (p.B + k[15] * t12 + y)),
+                cornering_stiffness: k[22] * t17 * t16,
             },
             ::runtime::TyreOutput {
                 radial_force: t18,
-                lateral_force: k[13] * t19 * t18
-                    * (zdot - thetadot * (p.B + k[12] * t13 + y)),
-                cornering_stiffness: k[20] * t19 * t18,
-            },
-            ::runtime::TyreOutput {
-                radial_force: t20,
-                lateral_force: k[13] * t21 * t20
-                    * (thetadot * (p.B + k[12] * t17 - y) + zdot),
-                cornering_stiffness: k[20] * t21 * t20,
+                lateral_force: k[16] * t19 * t18
+                    * (thetadot * (p.B + k[15] * t15 - y) + zdot),
+                cornering_stiffness: k[22] * t19 * t18,
             },
         ]
     }

@@ -282,7 +282,7 @@ impl Derived {
 pub struct Model1 {
     params: Params,
     derived: Derived,
-    constants: [f64; 20],
+    constants: [f64; 23],
 }
 impl Model1 {
     /// Length of the state `X = (qdot, q)`.
@@ -299,25 +299,28 @@ impl Model1 {
         let t0 = 1.0_f64 / p.Vx.abs();
         let constants = [
             finite("constant 0 of model 1", -p.Hq)?,
-            finite("constant 1 of model 1", -p.Hr)?,
-            finite("constant 2 of model 1", -(d.ks0_p1 * t0))?,
-            finite("constant 3 of model 1", -(d.ks0_p2 * t0))?,
-            finite("constant 4 of model 1", d.F0_q + d.F0_r)?,
-            finite("constant 5 of model 1", 1.0_f64 / p.M)?,
-            finite("constant 6 of model 1", -p.b)?,
-            finite("constant 7 of model 1", -p.B)?,
-            finite("constant 8 of model 1", -(d.ks0_q1 * t0))?,
-            finite("constant 9 of model 1", -(d.ks0_q2 * t0))?,
-            finite("constant 10 of model 1", -(d.ks0_r1 * t0))?,
-            finite("constant 11 of model 1", -(d.ks0_r2 * t0))?,
-            finite("constant 12 of model 1", 2.0_f64 * d.F0_p - p.M * p.g)?,
-            finite("constant 13 of model 1", p.B * d.ks0_q1 * t0)?,
-            finite("constant 14 of model 1", -(p.B * d.ks0_q2 * t0))?,
-            finite("constant 15 of model 1", p.B * d.ks0_r1 * t0)?,
-            finite("constant 16 of model 1", -(p.B * d.ks0_r2 * t0))?,
-            finite("constant 17 of model 1", -(d.ks0_p1 * p.z0 * t0))?,
-            finite("constant 18 of model 1", -(d.ks0_p2 * p.z0 * t0))?,
-            finite("constant 19 of model 1", 1.0_f64 / p.Ix)?,
+            finite("constant 1 of model 1", -p.cq)?,
+            finite("constant 2 of model 1", -p.Hr)?,
+            finite("constant 3 of model 1", -p.cr)?,
+            finite("constant 4 of model 1", -p.kq)?,
+            finite("constant 5 of model 1", -p.kr)?,
+            finite("constant 6 of model 1", -(d.ks0_p1 * t0))?,
+            finite("constant 7 of model 1", -(d.ks0_p2 * t0))?,
+            finite("constant 8 of model 1", 1.0_f64 / p.M)?,
+            finite("constant 9 of model 1", -p.b)?,
+            finite("constant 10 of model 1", -p.B)?,
+            finite("constant 11 of model 1", -(d.ks0_q1 * t0))?,
+            finite("constant 12 of model 1", -(d.ks0_q2 * t0))?,
+            finite("constant 13 of model 1", -(d.ks0_r1 * t0))?,
+            finite("constant 14 of model 1", -(d.ks0_r2 * t0))?,
+            finite("constant 15 of model 1", 2.0_f64 * d.F0_p - p.M * p.g)?,
+            finite("constant 16 of model 1", p.B * d.ks0_q1 * t0)?,
+            finite("constant 17 of model 1", -(p.B * d.ks0_q2 * t0))?,
+            finite("constant 18 of model 1", p.B * d.ks0_r1 * t0)?,
+            finite("constant 19 of model 1", -(p.B * d.ks0_r2 * t0))?,
+            finite("constant 20 of model 1", -(d.ks0_p1 * p.z0 * t0))?,
+            finite("constant 21 of model 1", -(d.ks0_p2 * p.z0 * t0))?,
+            finite("constant 22 of model 1", 1.0_f64 / p.Ix)?,
         ];
         Ok(Model1 {
             params,
@@ -343,31 +346,34 @@ impl Model1 {
         let [ydot, zdot, thetadot, y, z, theta] = *x;
         let [y_r, z_r, theta_r] = *x_r;
         let t1 = p.cq * (k[0] * thetadot - ydot);
-        let t2 = p.cr * (k[1] * thetadot - ydot);
-        let t3 = theta - theta_r;
-        let t4 = -(y - y_r);
-        let t5 = p.kq * (k[0] * t3 + t4);
-        let t6 = p.kr * (k[1] * t3 + t4);
-        let t7 = thetadot * p.z0 + ydot;
-        let t8 = d.F0_q + p.cq * (p.Hq * thetadot + ydot) + p.kq * (p.Hq * t3 + y - y_r);
-        let t9 = d.F0_r + p.cr * (p.Hr * thetadot + ydot) + p.kr * (p.Hr * t3 + y - y_r);
-        let t10 = p.cp * (k[6] * thetadot - zdot);
-        let t11 = p.cp * (p.b * thetadot - zdot);
-        let t12 = -(z - z_r);
-        let t13 = p.kp * (k[6] * t3 + t12);
-        let t14 = p.kp * (p.b * t3 + t12);
-        let t15 = k[7] * thetadot + zdot;
+        let t2 = p.Hq * thetadot + ydot;
+        let t3 = p.cr * (k[2] * thetadot - ydot);
+        let t4 = p.Hr * thetadot + ydot;
+        let t5 = theta - theta_r;
+        let t6 = p.kq * (k[0] * t5 - y + y_r);
+        let t7 = p.Hq * t5 + y - y_r;
+        let t8 = p.kr * (k[2] * t5 - y + y_r);
+        let t9 = p.Hr * t5 + y - y_r;
+        let t10 = thetadot * p.z0 + ydot;
+        let t11 = p.cp * (k[9] * thetadot - zdot);
+        let t12 = p.cp * (p.b * thetadot - zdot);
+        let t13 = p.kp * (k[9] * t5 - z + z_r);
+        let t14 = p.kp * (p.b * t5 - z + z_r);
+        let t15 = k[10] * thetadot + zdot;
         let t16 = p.B * thetadot + zdot;
         [
-            k[5] * (k[4] + t1 + t2 + t5 + t6 + k[2] * t7 + k[3] * t7 - t8 - t9),
-            k[5]
-                * (k[12] + t10 + t11 + t13 + t14 + k[8] * t15 + k[9] * t16 + k[10] * t15
-                    + k[11] * t16),
-            k[19]
-                * (k[13] * t15 + k[14] * t16 + k[15] * t15 + k[16] * t16
-                    + p.Hq * (d.F0_q + t1 + t5) + k[0] * t8 + p.Hr * (d.F0_r + t2 + t6)
-                    + k[1] * t9 + p.b * (d.F0_p + t10 + t13)
-                    + k[6] * (d.F0_p + t11 + t14) + k[17] * t7 + k[18] * t7),
+            k[8]
+                * (t1 + k[1] * t2 + t3 + k[3] * t4 + t6 + k[4] * t7 + t8 + k[5] * t9
+                    + k[6] * t10 + k[7] * t10),
+            k[8]
+                * (k[15] + t11 + t12 + t13 + t14 + k[11] * t15 + k[12] * t16
+                    + k[13] * t15 + k[14] * t16),
+            k[22]
+                * (k[16] * t15 + k[17] * t16 + k[18] * t15 + k[19] * t16
+                    + p.Hq * (d.F0_q + t1 + t6) + k[0] * (d.F0_q + p.cq * t2 + p.kq * t7)
+                    + p.Hr * (d.F0_r + t3 + t8) + k[2] * (d.F0_r + p.cr * t4 + p.kr * t9)
+                    + p.b * (d.F0_p + t11 + t13) + k[9] * (d.F0_p + t12 + t14)
+                    + k[20] * t10 + k[21] * t10),
             ydot,
             zdot,
             thetadot,
@@ -387,46 +393,44 @@ impl Model1 {
         let [ydot, zdot, thetadot, y, z, theta] = *x;
         let [y_r, z_r, theta_r] = *x_r;
         let t1 = theta - theta_r;
-        let t2 = -(z - z_r);
-        let t3 = thetadot * p.z0 + ydot;
-        let t4 = k[7] * thetadot + zdot;
-        let t5 = -(y - y_r);
-        let t6 = p.B * thetadot + zdot;
+        let t2 = thetadot * p.z0 + ydot;
+        let t3 = k[10] * thetadot + zdot;
+        let t4 = p.B * thetadot + zdot;
         [
             ::runtime::TyreOutput {
                 radial_force: d.F0_p + p.cp * (p.b * thetadot - zdot)
-                    + p.kp * (p.b * t1 + t2),
-                lateral_force: k[2] * t3,
+                    + p.kp * (p.b * t1 - z + z_r),
+                lateral_force: k[6] * t2,
                 cornering_stiffness: d.ks0_p1,
             },
             ::runtime::TyreOutput {
-                radial_force: d.F0_p + p.cp * (k[6] * thetadot - zdot)
-                    + p.kp * (k[6] * t1 + t2),
-                lateral_force: k[3] * t3,
+                radial_force: d.F0_p + p.cp * (k[9] * thetadot - zdot)
+                    + p.kp * (k[9] * t1 - z + z_r),
+                lateral_force: k[7] * t2,
                 cornering_stiffness: d.ks0_p2,
             },
             ::runtime::TyreOutput {
                 radial_force: d.F0_q + p.cq * (p.Hq * thetadot + ydot)
                     + p.kq * (p.Hq * t1 + y - y_r),
-                lateral_force: k[8] * t4,
+                lateral_force: k[11] * t3,
                 cornering_stiffness: d.ks0_q1,
             },
             ::runtime::TyreOutput {
                 radial_force: d.F0_q + p.cq * (k[0] * thetadot - ydot)
-                    + p.kq * (k[0] * t1 + t5),
-                lateral_force: k[9] * t6,
+                    + p.kq * (k[0] * t1 - y + y_r),
+                lateral_force: k[12] * t4,
                 cornering_stiffness: d.ks0_q2,
             },
             ::runtime::TyreOutput {
                 radial_force: d.F0_r + p.cr * (p.Hr * thetadot + ydot)
                     + p.kr * (p.Hr * t1 + y - y_r),
-                lateral_force: k[10] * t4,
+                lateral_force: k[13] * t3,
                 cornering_stiffness: d.ks0_r1,
             },
             ::runtime::TyreOutput {
-                radial_force: d.F0_r + p.cr * (k[1] * thetadot - ydot)
-                    + p.kr * (k[1] * t1 + t5),
-                lateral_force: k[11] * t6,
+                radial_force: d.F0_r + p.cr * (k[2] * thetadot - ydot)
+                    + p.kr * (k[2] * t1 - y + y_r),
+                lateral_force: k[14] * t4,
                 cornering_stiffness: d.ks0_r2,
             },
         ]
@@ -499,25 +503,26 @@ impl Matrices {
         let p = params;
         let derived = Derived::new(p)?;
         let d = &derived;
-        let t0 = -(-(2.0_f64 * p.cq) - 2.0_f64 * p.cr);
-        let t1 = -(-(2.0_f64 * p.Hq * p.cq) - 2.0_f64 * p.Hr * p.cr);
-        let t2 = p.Hq.powi(2);
-        let t3 = p.Hr.powi(2);
-        let t4 = p.b.powi(2);
-        let t5 = -(-(2.0_f64 * t2 * p.cq) - 2.0_f64 * t3 * p.cr - 2.0_f64 * t4 * p.cp);
-        let t6 = -(-(2.0_f64 * p.Hq * p.kq) - 2.0_f64 * p.Hr * p.kr);
-        let t7 = -d.ks0_p1 - d.ks0_p2;
-        let t8 = -(d.ks0_p1 * p.z0) - d.ks0_p2 * p.z0;
-        let t9 = -d.ks0_q1 - d.ks0_q2 - d.ks0_r1 - d.ks0_r2;
-        let t10 = p.B * d.ks0_q1 - p.B * d.ks0_q2 + p.B * d.ks0_r1 - p.B * d.ks0_r2;
-        let t11 = p.B.powi(2);
-        let t12 = p.z0.powi(2);
-        let t13 = -(t11 * d.ks0_q1) - t11 * d.ks0_q2 - t11 * d.ks0_r1 - t11 * d.ks0_r2
-            - d.ks0_p1 * t12 - d.ks0_p2 * t12;
-        let t14 = 1.0_f64 / p.Vx.abs();
-        let t15 = t1 - t14 * t8;
-        let t16 = -(t14 * t10);
-        let t17 = 2.0_f64 * p.Hq * p.kq + 2.0_f64 * p.Hr * p.kr;
+        let t0 = 2.0_f64 * p.Hq * p.cq;
+        let t1 = 2.0_f64 * p.Hr * p.cr;
+        let t2 = t0 + t1;
+        let t3 = p.Hq.powi(2);
+        let t4 = 2.0_f64 * t3 * p.cq;
+        let t5 = p.Hr.powi(2);
+        let t6 = 2.0_f64 * t5 * p.cr;
+        let t7 = p.b.powi(2);
+        let t8 = 2.0_f64 * t7 * p.cp;
+        let t9 = 2.0_f64 * p.kq + 2.0_f64 * p.kr;
+        let t10 = 2.0_f64 * p.Hq * p.kq + 2.0_f64 * p.Hr * p.kr;
+        let t11 = 2.0_f64 * t3 * p.kq + 2.0_f64 * t5 * p.kr + 2.0_f64 * t7 * p.kp;
+        let t12 = -(d.ks0_p1 * p.z0) - d.ks0_p2 * p.z0;
+        let t13 = p.B * d.ks0_q1 - p.B * d.ks0_q2 + p.B * d.ks0_r1 - p.B * d.ks0_r2;
+        let t14 = p.B.powi(2);
+        let t15 = p.z0.powi(2);
+        let t16 = 1.0_f64 / p.Vx.abs();
+        let t17 = t0 + t1 + d.ks0_p1 * p.z0 * t16 + d.ks0_p2 * p.z0 * t16;
+        let t18 = p.B * d.ks0_q2 * t16 - p.B * d.ks0_q1 * t16 - p.B * d.ks0_r1 * t16
+            + p.B * d.ks0_r2 * t16;
         let m = Matrices {
             mass: [
                 [p.M, 0.0_f64, 0.0_f64],
@@ -525,33 +530,49 @@ impl Matrices {
                 [0.0_f64, 0.0_f64, p.Ix],
             ],
             damping: [
-                [t0, 0.0_f64, t1],
+                [2.0_f64 * p.cq + 2.0_f64 * p.cr, 0.0_f64, t2],
                 [0.0_f64, 2.0_f64 * p.cp, 0.0_f64],
-                [t1, 0.0_f64, t5],
+                [t2, 0.0_f64, t4 + t6 + t8],
             ],
             stiffness: [
-                [-(-(2.0_f64 * p.kq) - 2.0_f64 * p.kr), 0.0_f64, t6],
+                [t9, 0.0_f64, t10],
                 [0.0_f64, 2.0_f64 * p.kp, 0.0_f64],
+                [t10, 0.0_f64, t11],
+            ],
+            slip_damping: [
+                [-d.ks0_p1 - d.ks0_p2, 0.0_f64, t12],
+                [0.0_f64, -d.ks0_q1 - d.ks0_q2 - d.ks0_r1 - d.ks0_r2, t13],
                 [
-                    t6,
-                    0.0_f64,
-                    -(-(2.0_f64 * t2 * p.kq) - 2.0_f64 * t3 * p.kr - 2.0_f64 * t4 * p.kp),
+                    t12,
+                    t13,
+                    -(t14 * d.ks0_q1) - t14 * d.ks0_q2 - t14 * d.ks0_r1 - t14 * d.ks0_r2
+                        - d.ks0_p1 * t15 - d.ks0_p2 * t15,
                 ],
             ],
-            slip_damping: [[t7, 0.0_f64, t8], [0.0_f64, t9, t10], [t8, t10, t13]],
             total_damping: [
-                [t0 - t14 * t7, 0.0_f64, t15],
-                [0.0_f64, 2.0_f64 * p.cp - t14 * t9, t16],
-                [t15, t16, t5 - t14 * t13],
-            ],
-            input_stiffness: [
-                [2.0_f64 * p.kq + 2.0_f64 * p.kr, 0.0_f64, t17],
-                [0.0_f64, 2.0_f64 * p.kp, 0.0_f64],
+                [
+                    2.0_f64 * p.cq + 2.0_f64 * p.cr + d.ks0_p1 * t16 + d.ks0_p2 * t16,
+                    0.0_f64,
+                    t17,
+                ],
+                [
+                    0.0_f64,
+                    2.0_f64 * p.cp + d.ks0_q1 * t16 + d.ks0_q2 * t16 + d.ks0_r1 * t16
+                        + d.ks0_r2 * t16,
+                    t18,
+                ],
                 [
                     t17,
-                    0.0_f64,
-                    2.0_f64 * t2 * p.kq + 2.0_f64 * t3 * p.kr + 2.0_f64 * t4 * p.kp,
+                    t18,
+                    t14 * d.ks0_q1 * t16 + t14 * d.ks0_q2 * t16 + t14 * d.ks0_r1 * t16
+                        + t14 * d.ks0_r2 * t16 + t4 + t6 + t8 + d.ks0_p1 * t15 * t16
+                        + d.ks0_p2 * t15 * t16,
                 ],
+            ],
+            input_stiffness: [
+                [t9, 0.0_f64, t10],
+                [0.0_f64, 2.0_f64 * p.kp, 0.0_f64],
+                [t10, 0.0_f64, t11],
             ],
         };
         for row in m
@@ -575,7 +596,7 @@ impl Matrices {
 pub struct Model2 {
     params: Params,
     derived: Derived,
-    constants: [f64; 15],
+    constants: [f64; 17],
 }
 impl Model2 {
     /// Length of the state `X = (qdot, q)`.
@@ -592,20 +613,22 @@ impl Model2 {
         let t0 = 1.0_f64 / p.Vx.abs();
         let constants = [
             finite("constant 0 of model 2", -p.Hq)?,
-            finite("constant 1 of model 2", -p.Hr)?,
-            finite("constant 2 of model 2", -(d.ks0_p1 * t0))?,
-            finite("constant 3 of model 2", -(d.ks0_p2 * t0))?,
-            finite("constant 4 of model 2", d.F0_q + d.F0_r)?,
-            finite("constant 5 of model 2", 1.0_f64 / p.M)?,
-            finite("constant 6 of model 2", -p.b)?,
-            finite("constant 7 of model 2", -(d.ks0_q1 * t0))?,
-            finite("constant 8 of model 2", -(d.ks0_q2 * t0))?,
-            finite("constant 9 of model 2", -(d.ks0_r1 * t0))?,
-            finite("constant 10 of model 2", -(d.ks0_r2 * t0))?,
-            finite("constant 11 of model 2", 2.0_f64 * d.F0_p - p.M * p.g)?,
-            finite("constant 12 of model 2", d.ks0_q1 * t0)?,
-            finite("constant 13 of model 2", d.ks0_r1 * t0)?,
-            finite("constant 14 of model 2", 1.0_f64 / p.Ix)?,
+            finite("constant 1 of model 2", -p.cq)?,
+            finite("constant 2 of model 2", -p.Hr)?,
+            finite("constant 3 of model 2", -p.cr)?,
+            finite("constant 4 of model 2", -p.kq)?,
+            finite("constant 5 of model 2", -p.kr)?,
+            finite("constant 6 of model 2", -(d.ks0_p1 * t0))?,
+            finite("constant 7 of model 2", -(d.ks0_p2 * t0))?,
+            finite("constant 8 of model 2", 1.0_f64 / p.M)?,
+            finite("constant 9 of model 2", -p.b)?,
+            finite("constant 10 of model 2", -p.B)?,
+            finite("constant 11 of model 2", -(d.ks0_q1 * t0))?,
+            finite("constant 12 of model 2", -(d.ks0_q2 * t0))?,
+            finite("constant 13 of model 2", -(d.ks0_r1 * t0))?,
+            finite("constant 14 of model 2", -(d.ks0_r2 * t0))?,
+            finite("constant 15 of model 2", 2.0_f64 * d.F0_p - p.M * p.g)?,
+            finite("constant 16 of model 2", 1.0_f64 / p.Ix)?,
         ];
         Ok(Model2 {
             params,
@@ -631,36 +654,37 @@ impl Model2 {
         let [ydot, zdot, thetadot, y, z, theta] = *x;
         let [y_r, z_r, theta_r] = *x_r;
         let t1 = p.cq * (k[0] * thetadot - ydot);
-        let t2 = p.cr * (k[1] * thetadot - ydot);
-        let t3 = theta - theta_r;
-        let t4 = -(y - y_r);
-        let t5 = p.kq * (k[0] * t3 + t4);
-        let t6 = p.kr * (k[1] * t3 + t4);
-        let t7 = z + p.z0;
-        let t8 = thetadot * t7 + ydot;
-        let t9 = d.F0_q + p.cq * (p.Hq * thetadot + ydot) + p.kq * (p.Hq * t3 + y - y_r);
-        let t10 = d.F0_r + p.cr * (p.Hr * thetadot + ydot)
-            + p.kr * (p.Hr * t3 + y - y_r);
-        let t11 = p.cp * (k[6] * thetadot - zdot);
-        let t12 = p.cp * (p.b * thetadot - zdot);
-        let t13 = -(z - z_r);
-        let t14 = p.kp * (k[6] * t3 + t13);
-        let t15 = p.kp * (p.b * t3 + t13);
-        let t16 = p.B + y;
-        let t17 = zdot - thetadot * t16;
+        let t2 = p.Hq * thetadot + ydot;
+        let t3 = p.cr * (k[2] * thetadot - ydot);
+        let t4 = p.Hr * thetadot + ydot;
+        let t5 = theta - theta_r;
+        let t6 = p.kq * (k[0] * t5 - y + y_r);
+        let t7 = p.Hq * t5 + y - y_r;
+        let t8 = p.kr * (k[2] * t5 - y + y_r);
+        let t9 = p.Hr * t5 + y - y_r;
+        let t10 = z + p.z0;
+        let t11 = thetadot * t10 + ydot;
+        let t12 = p.cp * (k[9] * thetadot - zdot);
+        let t13 = p.cp * (p.b * thetadot - zdot);
+        let t14 = p.kp * (k[9] * t5 - z + z_r);
+        let t15 = p.kp * (p.b * t5 - z + z_r);
+        let t16 = k[10] - y;
+        let t17 = thetadot * t16 + zdot;
         let t18 = p.B - y;
         let t19 = thetadot * t18 + zdot;
         [
-            k[5] * (k[4] + t1 + t2 + t5 + t6 + k[2] * t8 + k[3] * t8 - t9 - t10),
-            k[5]
-                * (k[11] + t11 + t12 + t14 + t15 + k[7] * t17 + k[8] * t19 + k[9] * t17
-                    + k[10] * t19),
-            k[14]
-                * (p.Hq * (d.F0_q + t1 + t5) + k[0] * t9 + p.Hr * (d.F0_r + t2 + t6)
-                    + k[1] * t10 + p.b * (d.F0_p + t11 + t14)
-                    + k[6] * (d.F0_p + t12 + t15) + k[2] * t7 * t8 + k[3] * t7 * t8
-                    + k[12] * t16 * t17 + k[8] * t18 * t19 + k[13] * t16 * t17
-                    + k[10] * t18 * t19),
+            k[8]
+                * (t1 + k[1] * t2 + t3 + k[3] * t4 + t6 + k[4] * t7 + t8 + k[5] * t9
+                    + k[6] * t11 + k[7] * t11),
+            k[8]
+                * (k[15] + t12 + t13 + t14 + t15 + k[11] * t17 + k[12] * t19
+                    + k[13] * t17 + k[14] * t19),
+            k[16]
+                * (p.Hq * (d.F0_q + t1 + t6) + k[0] * (d.F0_q + p.cq * t2 + p.kq * t7)
+                    + p.Hr * (d.F0_r + t3 + t8) + k[2] * (d.F0_r + p.cr * t4 + p.kr * t9)
+                    + p.b * (d.F0_p + t12 + t14) + k[9] * (d.F0_p + t13 + t15)
+                    + k[6] * t10 * t11 + k[7] * t10 * t11 + k[11] * t16 * t17
+                    + k[12] * t18 * t19 + k[13] * t16 * t17 + k[14] * t18 * t19),
             ydot,
             zdot,
             thetadot,
@@ -680,46 +704,44 @@ impl Model2 {
         let [ydot, zdot, thetadot, y, z, theta] = *x;
         let [y_r, z_r, theta_r] = *x_r;
         let t1 = theta - theta_r;
-        let t2 = -(z - z_r);
-        let t3 = thetadot * (z + p.z0) + ydot;
-        let t4 = zdot - thetadot * (p.B + y);
-        let t5 = -(y - y_r);
-        let t6 = thetadot * (p.B - y) + zdot;
+        let t2 = thetadot * (z + p.z0) + ydot;
+        let t3 = thetadot * (k[10] - y) + zdot;
+        let t4 = thetadot * (p.B - y) + zdot;
         [
             ::runtime::TyreOutput {
                 radial_force: d.F0_p + p.cp * (p.b * thetadot - zdot)
-                    + p.kp * (p.b * t1 + t2),
-                lateral_force: k[2] * t3,
+                    + p.kp * (p.b * t1 - z + z_r),
+                lateral_force: k[6] * t2,
                 cornering_stiffness: d.ks0_p1,
             },
             ::runtime::TyreOutput {
-                radial_force: d.F0_p + p.cp * (k[6] * thetadot - zdot)
-                    + p.kp * (k[6] * t1 + t2),
-                lateral_force: k[3] * t3,
+                radial_force: d.F0_p + p.cp * (k[9] * thetadot - zdot)
+                    + p.kp * (k[9] * t1 - z + z_r),
+                lateral_force: k[7] * t2,
                 cornering_stiffness: d.ks0_p2,
             },
             ::runtime::TyreOutput {
                 radial_force: d.F0_q + p.cq * (p.Hq * thetadot + ydot)
                     + p.kq * (p.Hq * t1 + y - y_r),
-                lateral_force: k[7] * t4,
+                lateral_force: k[11] * t3,
                 cornering_stiffness: d.ks0_q1,
             },
             ::runtime::TyreOutput {
                 radial_force: d.F0_q + p.cq * (k[0] * thetadot - ydot)
-                    + p.kq * (k[0] * t1 + t5),
-                lateral_force: k[8] * t6,
+                    + p.kq * (k[0] * t1 - y + y_r),
+                lateral_force: k[12] * t4,
                 cornering_stiffness: d.ks0_q2,
             },
             ::runtime::TyreOutput {
                 radial_force: d.F0_r + p.cr * (p.Hr * thetadot + ydot)
                     + p.kr * (p.Hr * t1 + y - y_r),
-                lateral_force: k[9] * t4,
+                lateral_force: k[13] * t3,
                 cornering_stiffness: d.ks0_r1,
             },
             ::runtime::TyreOutput {
-                radial_force: d.F0_r + p.cr * (k[1] * thetadot - ydot)
-                    + p.kr * (k[1] * t1 + t5),
-                lateral_force: k[10] * t6,
+                radial_force: d.F0_r + p.cr * (k[2] * thetadot - ydot)
+                    + p.kr * (k[2] * t1 - y + y_r),
+                lateral_force: k[14] * t4,
                 cornering_stiffness: d.ks0_r2,
             },
         ]
@@ -773,7 +795,7 @@ impl ::runtime::Model for Model2 {
 pub struct Model3 {
     params: Params,
     derived: Derived,
-    constants: [f64; 22],
+    constants: [f64; 25],
 }
 impl Model3 {
     /// Length of the state `X = (qdot, q)`.
@@ -796,24 +818,27 @@ impl Model3 {
             finite("constant 1 of model 3", 1.0_f64 / p.c2p.powi(2))?,
             finite("constant 2 of model 3", -(2.0_f64 * p.c1p * t0 * t1))?,
             finite("constant 3 of model 3", -p.Hq)?,
-            finite("constant 4 of model 3", -p.Hr)?,
-            finite("constant 5 of model 3", d.F0_q + d.F0_r)?,
-            finite("constant 6 of model 3", 1.0_f64 / p.M)?,
-            finite("constant 7 of model 3", 1.0_f64 / p.c2q.powi(2))?,
-            finite("constant 8 of model 3", -(2.0_f64 * p.c1q * t2 * t1))?,
-            finite("constant 9 of model 3", -p.B)?,
-            finite("constant 10 of model 3", 1.0_f64 / p.c2r.powi(2))?,
-            finite("constant 11 of model 3", -(2.0_f64 * p.c1r * t3 * t1))?,
-            finite("constant 12 of model 3", 2.0_f64 * d.F0_p - p.M * p.g)?,
-            finite("constant 13 of model 3", -(2.0_f64 * p.B * p.c1q * t2 * t1))?,
-            finite("constant 14 of model 3", 2.0_f64 * p.B * p.c1q * t2 * t1)?,
-            finite("constant 15 of model 3", -(2.0_f64 * p.B * p.c1r * t3 * t1))?,
-            finite("constant 16 of model 3", 2.0_f64 * p.B * p.c1r * t3 * t1)?,
-            finite("constant 17 of model 3", -(2.0_f64 * p.c1p * t0 * p.z0 * t1))?,
-            finite("constant 18 of model 3", 1.0_f64 / p.Ix)?,
-            finite("constant 19 of model 3", 2.0_f64 * p.c1p * t0)?,
-            finite("constant 20 of model 3", 2.0_f64 * p.c1q * t2)?,
-            finite("constant 21 of model 3", 2.0_f64 * p.c1r * t3)?,
+            finite("constant 4 of model 3", -p.cq)?,
+            finite("constant 5 of model 3", -p.Hr)?,
+            finite("constant 6 of model 3", -p.cr)?,
+            finite("constant 7 of model 3", -p.kq)?,
+            finite("constant 8 of model 3", -p.kr)?,
+            finite("constant 9 of model 3", 1.0_f64 / p.M)?,
+            finite("constant 10 of model 3", 1.0_f64 / p.c2q.powi(2))?,
+            finite("constant 11 of model 3", -(2.0_f64 * p.c1q * t2 * t1))?,
+            finite("constant 12 of model 3", -p.B)?,
+            finite("constant 13 of model 3", 1.0_f64 / p.c2r.powi(2))?,
+            finite("constant 14 of model 3", -(2.0_f64 * p.c1r * t3 * t1))?,
+            finite("constant 15 of model 3", 2.0_f64 * d.F0_p - p.M * p.g)?,
+            finite("constant 16 of model 3", -(2.0_f64 * p.B * p.c1q * t2 * t1))?,
+            finite("constant 17 of model 3", 2.0_f64 * p.B * p.c1q * t2 * t1)?,
+            finite("constant 18 of model 3", -(2.0_f64 * p.B * p.c1r * t3 * t1))?,
+            finite("constant 19 of model 3", 2.0_f64 * p.B * p.c1r * t3 * t1)?,
+            finite("constant 20 of model 3", -(2.0_f64 * p.c1p * t0 * p.z0 * t1))?,
+            finite("constant 21 of model 3", 1.0_f64 / p.Ix)?,
+            finite("constant 22 of model 3", 2.0_f64 * p.c1p * t0)?,
+            finite("constant 23 of model 3", 2.0_f64 * p.c1q * t2)?,
+            finite("constant 24 of model 3", 2.0_f64 * p.c1r * t3)?,
         ];
         Ok(Model3 {
             params,
@@ -840,45 +865,45 @@ impl Model3 {
         let [y_r, z_r, theta_r] = *x_r;
         let t4 = p.cp * (k[0] * thetadot - zdot);
         let t5 = theta - theta_r;
-        let t6 = -(z - z_r);
-        let t7 = p.kp * (k[0] * t5 + t6);
-        let t8 = d.F0_p + t4 + t7;
-        let t9 = 1.0_f64 / (1.0_f64 + k[1] * t8.powi(2));
-        let t10 = thetadot * p.z0 + ydot;
-        let t11 = p.cp * (p.b * thetadot - zdot);
-        let t12 = p.kp * (p.b * t5 + t6);
-        let t13 = d.F0_p + t11 + t12;
-        let t14 = 1.0_f64 / (1.0_f64 + k[1] * t13.powi(2));
-        let t15 = p.cq * (k[3] * thetadot - ydot);
-        let t16 = p.cr * (k[4] * thetadot - ydot);
-        let t17 = -(y - y_r);
-        let t18 = p.kq * (k[3] * t5 + t17);
-        let t19 = p.kr * (k[4] * t5 + t17);
-        let t20 = d.F0_q + p.cq * (p.Hq * thetadot + ydot)
-            + p.kq * (p.Hq * t5 + y - y_r);
-        let t21 = d.F0_r + p.cr * (p.Hr * thetadot + ydot)
-            + p.kr * (p.Hr * t5 + y - y_r);
-        let t22 = d.F0_q + t15 + t18;
-        let t23 = 1.0_f64 / (1.0_f64 + k[7] * t22.powi(2));
+        let t6 = p.kp * (k[0] * t5 - z + z_r);
+        let t7 = d.F0_p + t4 + t6;
+        let t8 = 1.0_f64 / (1.0_f64 + k[1] * t7.powi(2));
+        let t9 = thetadot * p.z0 + ydot;
+        let t10 = p.cp * (p.b * thetadot - zdot);
+        let t11 = p.kp * (p.b * t5 - z + z_r);
+        let t12 = d.F0_p + t10 + t11;
+        let t13 = 1.0_f64 / (1.0_f64 + k[1] * t12.powi(2));
+        let t14 = p.cq * (k[3] * thetadot - ydot);
+        let t15 = p.Hq * thetadot + ydot;
+        let t16 = p.cr * (k[5] * thetadot - ydot);
+        let t17 = p.Hr * thetadot + ydot;
+        let t18 = p.kq * (k[3] * t5 - y + y_r);
+        let t19 = p.Hq * t5 + y - y_r;
+        let t20 = p.kr * (k[5] * t5 - y + y_r);
+        let t21 = p.Hr * t5 + y - y_r;
+        let t22 = d.F0_q + t14 + t18;
+        let t23 = 1.0_f64 / (1.0_f64 + k[10] * t22.powi(2));
         let t24 = p.B * thetadot + zdot;
-        let t25 = 1.0_f64 / (1.0_f64 + k[7] * t20.powi(2));
-        let t26 = k[9] * thetadot + zdot;
-        let t27 = d.F0_r + t16 + t19;
-        let t28 = 1.0_f64 / (1.0_f64 + k[10] * t27.powi(2));
-        let t29 = 1.0_f64 / (1.0_f64 + k[10] * t21.powi(2));
+        let t25 = d.F0_q + p.cq * t15 + p.kq * t19;
+        let t26 = 1.0_f64 / (1.0_f64 + k[10] * t25.powi(2));
+        let t27 = k[12] * thetadot + zdot;
+        let t28 = d.F0_r + t16 + t20;
+        let t29 = 1.0_f64 / (1.0_f64 + k[13] * t28.powi(2));
+        let t30 = d.F0_r + p.cr * t17 + p.kr * t21;
+        let t31 = 1.0_f64 / (1.0_f64 + k[13] * t30.powi(2));
         [
-            k[6]
-                * (k[5] + k[2] * t9 * t8 * t10 + k[2] * t14 * t13 * t10 + t15 + t16 + t18
-                    + t19 - t20 - t21),
-            k[6]
-                * (k[12] + k[8] * t23 * t22 * t24 + k[8] * t25 * t20 * t26
-                    + k[11] * t28 * t27 * t24 + k[11] * t29 * t21 * t26 + t4 + t11 + t7
-                    + t12),
-            k[18]
-                * (k[13] * t23 * t22 * t24 + k[14] * t25 * t20 * t26
-                    + k[15] * t28 * t27 * t24 + k[16] * t29 * t21 * t26 + p.Hq * t22
-                    + k[3] * t20 + p.Hr * t27 + k[4] * t21 + p.b * t8 + k[0] * t13
-                    + k[17] * t9 * t8 * t10 + k[17] * t14 * t13 * t10),
+            k[9]
+                * (k[2] * t8 * t7 * t9 + k[2] * t13 * t12 * t9 + t14 + k[4] * t15 + t16
+                    + k[6] * t17 + t18 + k[7] * t19 + t20 + k[8] * t21),
+            k[9]
+                * (k[15] + k[11] * t23 * t22 * t24 + k[11] * t26 * t25 * t27
+                    + k[14] * t29 * t28 * t24 + k[14] * t31 * t30 * t27 + t4 + t10 + t6
+                    + t11),
+            k[21]
+                * (k[16] * t23 * t22 * t24 + k[17] * t26 * t25 * t27
+                    + k[18] * t29 * t28 * t24 + k[19] * t31 * t30 * t27 + p.Hq * t22
+                    + k[3] * t25 + p.Hr * t28 + k[5] * t30 + p.b * t7 + k[0] * t12
+                    + k[20] * t8 * t7 * t9 + k[20] * t13 * t12 * t9),
             ydot,
             zdot,
             thetadot,
@@ -898,55 +923,55 @@ impl Model3 {
         let [ydot, zdot, thetadot, y, z, theta] = *x;
         let [y_r, z_r, theta_r] = *x_r;
         let t4 = theta - theta_r;
-        let t5 = -(z - z_r);
-        let t6 = d.F0_p + p.cp * (p.b * thetadot - zdot) + p.kp * (p.b * t4 + t5);
-        let t7 = 1.0_f64 / (1.0_f64 + k[1] * t6.powi(2));
-        let t8 = thetadot * p.z0 + ydot;
-        let t9 = d.F0_p + p.cp * (k[0] * thetadot - zdot) + p.kp * (k[0] * t4 + t5);
-        let t10 = 1.0_f64 / (1.0_f64 + k[1] * t9.powi(2));
-        let t11 = d.F0_q + p.cq * (p.Hq * thetadot + ydot)
+        let t5 = d.F0_p + p.cp * (p.b * thetadot - zdot) + p.kp * (p.b * t4 - z + z_r);
+        let t6 = 1.0_f64 / (1.0_f64 + k[1] * t5.powi(2));
+        let t7 = thetadot * p.z0 + ydot;
+        let t8 = d.F0_p + p.cp * (k[0] * thetadot - zdot) + p.kp * (k[0] * t4 - z + z_r);
+        let t9 = 1.0_f64 / (1.0_f64 + k[1] * t8.powi(2));
+        let t10 = d.F0_q + p.cq * (p.Hq * thetadot + ydot)
             + p.kq * (p.Hq * t4 + y - y_r);
-        let t12 = 1.0_f64 / (1.0_f64 + k[7] * t11.powi(2));
-        let t13 = k[9] * thetadot + zdot;
-        let t14 = -(y - y_r);
-        let t15 = d.F0_q + p.cq * (k[3] * thetadot - ydot) + p.kq * (k[3] * t4 + t14);
-        let t16 = 1.0_f64 / (1.0_f64 + k[7] * t15.powi(2));
-        let t17 = p.B * thetadot + zdot;
-        let t18 = d.F0_r + p.cr * (p.Hr * thetadot + ydot)
+        let t11 = 1.0_f64 / (1.0_f64 + k[10] * t10.powi(2));
+        let t12 = k[12] * thetadot + zdot;
+        let t13 = d.F0_q + p.cq * (k[3] * thetadot - ydot)
+            + p.kq * (k[3] * t4 - y + y_r);
+        let t14 = 1.0_f64 / (1.0_f64 + k[10] * t13.powi(2));
+        let t15 = p.B * thetadot + zdot;
+        let t16 = d.F0_r + p.cr * (p.Hr * thetadot + ydot)
             + p.kr * (p.Hr * t4 + y - y_r);
-        let t19 = 1.0_f64 / (1.0_f64 + k[10] * t18.powi(2));
-        let t20 = d.F0_r + p.cr * (k[4] * thetadot - ydot) + p.kr * (k[4] * t4 + t14);
-        let t21 = 1.0_f64 / (1.0_f64 + k[10] * t20.powi(2));
+        let t17 = 1.0_f64 / (1.0_f64 + k[13] * t16.powi(2));
+        let t18 = d.F0_r + p.cr * (k[5] * thetadot - ydot)
+            + p.kr * (k[5] * t4 - y + y_r);
+        let t19 = 1.0_f64 / (1.0_f64 + k[13] * t18.powi(2));
         [
             ::runtime::TyreOutput {
-                radial_force: t6,
-                lateral_force: k[2] * t7 * t6 * t8,
-                cornering_stiffness: k[19] * t7 * t6,
+                radial_force: t5,
+                lateral_force: k[2] * t6 * t5 * t7,
+                cornering_stiffness: k[22] * t6 * t5,
             },
             ::runtime::TyreOutput {
-                radial_force: t9,
-                lateral_force: k[2] * t10 * t9 * t8,
-                cornering_stiffness: k[19] * t10 * t9,
+                radial_force: t8,
+                lateral_force: k[2] * t9 * t8 * t7,
+                cornering_stiffness: k[22] * t9 * t8,
             },
             ::runtime::TyreOutput {
-                radial_force: t11,
-                lateral_force: k[8] * t12 * t11 * t13,
-                cornering_stiffness: k[20] * t12 * t11,
+                radial_force: t10,
+                lateral_force: k[11] * t11 * t10 * t12,
+                cornering_stiffness: k[23] * t11 * t10,
             },
             ::runtime::TyreOutput {
-                radial_force: t15,
-                lateral_force: k[8] * t16 * t15 * t17,
-                cornering_stiffness: k[20] * t16 * t15,
+                radial_force: t13,
+                lateral_force: k[11] * t14 * t13 * t15,
+                cornering_stiffness: k[23] * t14 * t13,
+            },
+            ::runtime::TyreOutput {
+                radial_force: t16,
+                lateral_force: k[14] * t17 * t16 * t12,
+                cornering_stiffness: k[24] * t17 * t16,
             },
             ::runtime::TyreOutput {
                 radial_force: t18,
-                lateral_force: k[11] * t19 * t18 * t13,
-                cornering_stiffness: k[21] * t19 * t18,
-            },
-            ::runtime::TyreOutput {
-                radial_force: t20,
-                lateral_force: k[11] * t21 * t20 * t17,
-                cornering_stiffness: k[21] * t21 * t20,
+                lateral_force: k[14] * t19 * t18 * t15,
+                cornering_stiffness: k[24] * t19 * t18,
             },
         ]
     }
@@ -999,7 +1024,7 @@ impl ::runtime::Model for Model3 {
 pub struct Model4 {
     params: Params,
     derived: Derived,
-    constants: [f64; 18],
+    constants: [f64; 20],
 }
 impl Model4 {
     /// Length of the state `X = (qdot, q)`.
@@ -1022,20 +1047,22 @@ impl Model4 {
             finite("constant 1 of model 4", 1.0_f64 / p.c2p.powi(2))?,
             finite("constant 2 of model 4", -(2.0_f64 * p.c1p * t0 * t1))?,
             finite("constant 3 of model 4", -p.Hq)?,
-            finite("constant 4 of model 4", -p.Hr)?,
-            finite("constant 5 of model 4", d.F0_q + d.F0_r)?,
-            finite("constant 6 of model 4", 1.0_f64 / p.M)?,
-            finite("constant 7 of model 4", 1.0_f64 / p.c2q.powi(2))?,
-            finite("constant 8 of model 4", -(2.0_f64 * p.c1q * t2 * t1))?,
-            finite("constant 9 of model 4", 1.0_f64 / p.c2r.powi(2))?,
-            finite("constant 10 of model 4", -(2.0_f64 * p.c1r * t3 * t1))?,
-            finite("constant 11 of model 4", 2.0_f64 * d.F0_p - p.M * p.g)?,
-            finite("constant 12 of model 4", 2.0_f64 * p.c1q * t2 * t1)?,
-            finite("constant 13 of model 4", 2.0_f64 * p.c1r * t3 * t1)?,
-            finite("constant 14 of model 4", 1.0_f64 / p.Ix)?,
-            finite("constant 15 of model 4", 2.0_f64 * p.c1p * t0)?,
-            finite("constant 16 of model 4", 2.0_f64 * p.c1q * t2)?,
-            finite("constant 17 of model 4", 2.0_f64 * p.c1r * t3)?,
+            finite("constant 4 of model 4", -p.cq)?,
+            finite("constant 5 of model 4", -p.Hr)?,
+            finite("constant 6 of model 4", -p.cr)?,
+            finite("constant 7 of model 4", -p.kq)?,
+            finite("constant 8 of model 4", -p.kr)?,
+            finite("constant 9 of model 4", 1.0_f64 / p.M)?,
+            finite("constant 10 of model 4", 1.0_f64 / p.c2q.powi(2))?,
+            finite("constant 11 of model 4", -(2.0_f64 * p.c1q * t2 * t1))?,
+            finite("constant 12 of model 4", -p.B)?,
+            finite("constant 13 of model 4", 1.0_f64 / p.c2r.powi(2))?,
+            finite("constant 14 of model 4", -(2.0_f64 * p.c1r * t3 * t1))?,
+            finite("constant 15 of model 4", 2.0_f64 * d.F0_p - p.M * p.g)?,
+            finite("constant 16 of model 4", 1.0_f64 / p.Ix)?,
+            finite("constant 17 of model 4", 2.0_f64 * p.c1p * t0)?,
+            finite("constant 18 of model 4", 2.0_f64 * p.c1q * t2)?,
+            finite("constant 19 of model 4", 2.0_f64 * p.c1r * t3)?,
         ];
         Ok(Model4 {
             params,
@@ -1062,49 +1089,49 @@ impl Model4 {
         let [y_r, z_r, theta_r] = *x_r;
         let t4 = p.cp * (k[0] * thetadot - zdot);
         let t5 = theta - theta_r;
-        let t6 = -(z - z_r);
-        let t7 = p.kp * (k[0] * t5 + t6);
-        let t8 = d.F0_p + t4 + t7;
-        let t9 = 1.0_f64 / (1.0_f64 + k[1] * t8.powi(2));
-        let t10 = z + p.z0;
-        let t11 = thetadot * t10 + ydot;
-        let t12 = p.cp * (p.b * thetadot - zdot);
-        let t13 = p.kp * (p.b * t5 + t6);
-        let t14 = d.F0_p + t12 + t13;
-        let t15 = 1.0_f64 / (1.0_f64 + k[1] * t14.powi(2));
-        let t16 = p.cq * (k[3] * thetadot - ydot);
-        let t17 = p.cr * (k[4] * thetadot - ydot);
-        let t18 = -(y - y_r);
-        let t19 = p.kq * (k[3] * t5 + t18);
-        let t20 = p.kr * (k[4] * t5 + t18);
-        let t21 = d.F0_q + p.cq * (p.Hq * thetadot + ydot)
-            + p.kq * (p.Hq * t5 + y - y_r);
-        let t22 = d.F0_r + p.cr * (p.Hr * thetadot + ydot)
-            + p.kr * (p.Hr * t5 + y - y_r);
-        let t23 = d.F0_q + t16 + t19;
-        let t24 = 1.0_f64 / (1.0_f64 + k[7] * t23.powi(2));
+        let t6 = p.kp * (k[0] * t5 - z + z_r);
+        let t7 = d.F0_p + t4 + t6;
+        let t8 = 1.0_f64 / (1.0_f64 + k[1] * t7.powi(2));
+        let t9 = z + p.z0;
+        let t10 = thetadot * t9 + ydot;
+        let t11 = p.cp * (p.b * thetadot - zdot);
+        let t12 = p.kp * (p.b * t5 - z + z_r);
+        let t13 = d.F0_p + t11 + t12;
+        let t14 = 1.0_f64 / (1.0_f64 + k[1] * t13.powi(2));
+        let t15 = p.cq * (k[3] * thetadot - ydot);
+        let t16 = p.Hq * thetadot + ydot;
+        let t17 = p.cr * (k[5] * thetadot - ydot);
+        let t18 = p.Hr * thetadot + ydot;
+        let t19 = p.kq * (k[3] * t5 - y + y_r);
+        let t20 = p.Hq * t5 + y - y_r;
+        let t21 = p.kr * (k[5] * t5 - y + y_r);
+        let t22 = p.Hr * t5 + y - y_r;
+        let t23 = d.F0_q + t15 + t19;
+        let t24 = 1.0_f64 / (1.0_f64 + k[10] * t23.powi(2));
         let t25 = p.B - y;
         let t26 = thetadot * t25 + zdot;
-        let t27 = 1.0_f64 / (1.0_f64 + k[7] * t21.powi(2));
-        let t28 = p.B + y;
-        let t29 = zdot - thetadot * t28;
-        let t30 = d.F0_r + t17 + t20;
-        let t31 = 1.0_f64 / (1.0_f64 + k[9] * t30.powi(2));
-        let t32 = 1.0_f64 / (1.0_f64 + k[9] * t22.powi(2));
+        let t27 = d.F0_q + p.cq * t16 + p.kq * t20;
+        let t28 = 1.0_f64 / (1.0_f64 + k[10] * t27.powi(2));
+        let t29 = k[12] - y;
+        let t30 = thetadot * t29 + zdot;
+        let t31 = d.F0_r + t17 + t21;
+        let t32 = 1.0_f64 / (1.0_f64 + k[13] * t31.powi(2));
+        let t33 = d.F0_r + p.cr * t18 + p.kr * t22;
+        let t34 = 1.0_f64 / (1.0_f64 + k[13] * t33.powi(2));
         [
-            k[6]
-                * (k[5] + k[2] * t9 * t8 * t11 + k[2] * t15 * t14 * t11 + t16 + t17 + t19
-                    + t20 - t21 - t22),
-            k[6]
-                * (k[11] + k[8] * t24 * t23 * t26 + k[8] * t27 * t21 * t29
-                    + k[10] * t31 * t30 * t26 + k[10] * t32 * t22 * t29 + t4 + t12 + t7
-                    + t13),
-            k[14]
-                * (p.Hq * t23 + k[3] * t21 + p.Hr * t30 + k[4] * t22 + p.b * t8
-                    + k[0] * t14 + k[2] * t9 * t8 * t10 * t11
-                    + k[2] * t15 * t14 * t10 * t11 + k[8] * t24 * t25 * t23 * t26
-                    + k[12] * t27 * t28 * t21 * t29 + k[10] * t31 * t25 * t30 * t26
-                    + k[13] * t32 * t28 * t22 * t29),
+            k[9]
+                * (k[2] * t8 * t7 * t10 + k[2] * t14 * t13 * t10 + t15 + k[4] * t16 + t17
+                    + k[6] * t18 + t19 + k[7] * t20 + t21 + k[8] * t22),
+            k[9]
+                * (k[15] + k[11] * t24 * t23 * t26 + k[11] * t28 * t27 * t30
+                    + k[14] * t32 * t31 * t26 + k[14] * t34 * t33 * t30 + t4 + t11 + t6
+                    + t12),
+            k[16]
+                * (p.Hq * t23 + k[3] * t27 + p.Hr * t31 + k[5] * t33 + p.b * t7
+                    + k[0] * t13 + k[2] * t8 * t7 * t9 * t10
+                    + k[2] * t14 * t13 * t9 * t10 + k[11] * t24 * t25 * t23 * t26
+                    + k[11] * t28 * t27 * t29 * t30 + k[14] * t32 * t25 * t31 * t26
+                    + k[14] * t34 * t33 * t29 * t30),
             ydot,
             zdot,
             thetadot,
@@ -1124,55 +1151,55 @@ impl Model4 {
         let [ydot, zdot, thetadot, y, z, theta] = *x;
         let [y_r, z_r, theta_r] = *x_r;
         let t4 = theta - theta_r;
-        let t5 = -(z - z_r);
-        let t6 = d.F0_p + p.cp * (p.b * thetadot - zdot) + p.kp * (p.b * t4 + t5);
-        let t7 = 1.0_f64 / (1.0_f64 + k[1] * t6.powi(2));
-        let t8 = thetadot * (z + p.z0) + ydot;
-        let t9 = d.F0_p + p.cp * (k[0] * thetadot - zdot) + p.kp * (k[0] * t4 + t5);
-        let t10 = 1.0_f64 / (1.0_f64 + k[1] * t9.powi(2));
-        let t11 = d.F0_q + p.cq * (p.Hq * thetadot + ydot)
+        let t5 = d.F0_p + p.cp * (p.b * thetadot - zdot) + p.kp * (p.b * t4 - z + z_r);
+        let t6 = 1.0_f64 / (1.0_f64 + k[1] * t5.powi(2));
+        let t7 = thetadot * (z + p.z0) + ydot;
+        let t8 = d.F0_p + p.cp * (k[0] * thetadot - zdot) + p.kp * (k[0] * t4 - z + z_r);
+        let t9 = 1.0_f64 / (1.0_f64 + k[1] * t8.powi(2));
+        let t10 = d.F0_q + p.cq * (p.Hq * thetadot + ydot)
             + p.kq * (p.Hq * t4 + y - y_r);
-        let t12 = 1.0_f64 / (1.0_f64 + k[7] * t11.powi(2));
-        let t13 = zdot - thetadot * (p.B + y);
-        let t14 = -(y - y_r);
-        let t15 = d.F0_q + p.cq * (k[3] * thetadot - ydot) + p.kq * (k[3] * t4 + t14);
-        let t16 = 1.0_f64 / (1.0_f64 + k[7] * t15.powi(2));
-        let t17 = thetadot * (p.B - y) + zdot;
-        let t18 = d.F0_r + p.cr * (p.Hr * thetadot + ydot)
+        let t11 = 1.0_f64 / (1.0_f64 + k[10] * t10.powi(2));
+        let t12 = thetadot * (k[12] - y) + zdot;
+        let t13 = d.F0_q + p.cq * (k[3] * thetadot - ydot)
+            + p.kq * (k[3] * t4 - y + y_r);
+        let t14 = 1.0_f64 / (1.0_f64 + k[10] * t13.powi(2));
+        let t15 = thetadot * (p.B - y) + zdot;
+        let t16 = d.F0_r + p.cr * (p.Hr * thetadot + ydot)
             + p.kr * (p.Hr * t4 + y - y_r);
-        let t19 = 1.0_f64 / (1.0_f64 + k[9] * t18.powi(2));
-        let t20 = d.F0_r + p.cr * (k[4] * thetadot - ydot) + p.kr * (k[4] * t4 + t14);
-        let t21 = 1.0_f64 / (1.0_f64 + k[9] * t20.powi(2));
+        let t17 = 1.0_f64 / (1.0_f64 + k[13] * t16.powi(2));
+        let t18 = d.F0_r + p.cr * (k[5] * thetadot - ydot)
+            + p.kr * (k[5] * t4 - y + y_r);
+        let t19 = 1.0_f64 / (1.0_f64 + k[13] * t18.powi(2));
         [
             ::runtime::TyreOutput {
-                radial_force: t6,
-                lateral_force: k[2] * t7 * t6 * t8,
-                cornering_stiffness: k[15] * t7 * t6,
+                radial_force: t5,
+                lateral_force: k[2] * t6 * t5 * t7,
+                cornering_stiffness: k[17] * t6 * t5,
             },
             ::runtime::TyreOutput {
-                radial_force: t9,
-                lateral_force: k[2] * t10 * t9 * t8,
-                cornering_stiffness: k[15] * t10 * t9,
+                radial_force: t8,
+                lateral_force: k[2] * t9 * t8 * t7,
+                cornering_stiffness: k[17] * t9 * t8,
             },
             ::runtime::TyreOutput {
-                radial_force: t11,
-                lateral_force: k[8] * t12 * t11 * t13,
-                cornering_stiffness: k[16] * t12 * t11,
+                radial_force: t10,
+                lateral_force: k[11] * t11 * t10 * t12,
+                cornering_stiffness: k[18] * t11 * t10,
             },
             ::runtime::TyreOutput {
-                radial_force: t15,
-                lateral_force: k[8] * t16 * t15 * t17,
-                cornering_stiffness: k[16] * t16 * t15,
+                radial_force: t13,
+                lateral_force: k[11] * t14 * t13 * t15,
+                cornering_stiffness: k[18] * t14 * t13,
+            },
+            ::runtime::TyreOutput {
+                radial_force: t16,
+                lateral_force: k[14] * t17 * t16 * t12,
+                cornering_stiffness: k[19] * t17 * t16,
             },
             ::runtime::TyreOutput {
                 radial_force: t18,
-                lateral_force: k[10] * t19 * t18 * t13,
-                cornering_stiffness: k[17] * t19 * t18,
-            },
-            ::runtime::TyreOutput {
-                radial_force: t20,
-                lateral_force: k[10] * t21 * t20 * t17,
-                cornering_stiffness: k[17] * t21 * t20,
+                lateral_force: k[14] * t19 * t18 * t15,
+                cornering_stiffness: k[19] * t19 * t18,
             },
         ]
     }

@@ -346,6 +346,14 @@ pub fn resolve(spec: &LoadedSpec) -> Result<Vehicle, SpecError> {
             Some("name the parameter that holds the forward speed".into()),
         ));
     }
+    let speed_value = r.values.get(speed_name).copied().unwrap_or(0.0);
+    if speed_value == 0.0 || !speed_value.is_finite() {
+        return Err(spec.error_at(
+            s.speed.span(),
+            format!("the forward speed `{speed_name}` is {speed_value}"),
+            Some("slip forces divide by |Vx|: give a non-zero, finite speed".into()),
+        ));
+    }
     let speed = r.ctx.symbol(speed_name);
 
     let mass = r.positive(&s.body.mass, "body mass")?;

@@ -88,13 +88,20 @@ pub(crate) fn linear_matrices(vehicle: &mut Vehicle, model1: &ModelEquations) ->
                 .collect()
         })
         .collect();
+    // Expanded entries are sums of monomials in the parameters: the form a
+    // reader compares with a hand derivation term by term.
+    let mut expanded = |m: Matrix| -> Matrix {
+        m.into_iter()
+            .map(|row| row.into_iter().map(|e| ctx.expand(e)).collect())
+            .collect()
+    };
     LinearMatrices {
-        mass,
-        damping,
-        stiffness,
-        slip_damping,
-        total_damping,
-        input_stiffness,
+        mass: expanded(mass),
+        damping: expanded(damping),
+        stiffness: expanded(stiffness),
+        slip_damping: expanded(slip_damping),
+        total_damping: expanded(total_damping),
+        input_stiffness: expanded(input_stiffness),
     }
 }
 
