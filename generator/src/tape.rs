@@ -81,7 +81,7 @@ impl Compiler<'_> {
                         Some(n) if n.fract() == 0.0 && n.abs() <= f64::from(i32::MAX) => {
                             self.push(Op::Powi(b, n as i32))
                         }
-                        Some(n) if n == 0.5 => self.push(Op::Sqrt(b)),
+                        Some(0.5) => self.push(Op::Sqrt(b)),
                         _ => {
                             let x = self.compile(exponent)?;
                             self.push(Op::Powf(b, x))
@@ -118,18 +118,36 @@ fn compile_tape(
     roots: &[ExprId],
     values: &BTreeMap<String, f64>,
 ) -> Result<Tape, TapeError> {
+    // Input layout of a TapeModel: (qdot..., q..., x_r...).
     let v = &d.vehicle;
-    let n = v.coordinates.len();
-    let mut slots = HashMap::new();
-    for (i, c) in v.coordinates.iter().enumerate() {
-        slots.insert(c.qdot, i as u32);
-        slots.insert(c.q, (n + i) as u32);
-        slots.insert(c.input, (2 * n + i) as u32);
-    }
+    let inputs: Vec<ExprId> = v
+        .coordinates
+        .iter()
+        .map(|c| c.qdot)
+        .chain(v.coordinates.iter().map(|c| c.q))
+        .chain(v.coordinates.iter().map(|c| c.input))
+        .collect();
+    compile_expressions(&v.ctx, roots, &inputs, values)
+}
+
+/// Compiles expressions over `inputs` (symbols read from the tape's input
+/// slots, in order) into a tape; every other symbol must have a value in
+/// `values` and is folded into a constant.
+pub fn compile_expressions(
+    ctx: &Context,
+    roots: &[ExprId],
+    inputs: &[ExprId],
+    values: &BTreeMap<String, f64>,
+) -> Result<Tape, TapeError> {
+    let slots: HashMap<ExprId, u32> = inputs
+        .iter()
+        .enumerate()
+        .map(|(i, &s)| (s, i as u32))
+        .collect();
     let state_symbols = slots.keys().copied().collect();
-    let dependent = crate::emit::state_dependence(&v.ctx, roots, &state_symbols);
+    let dependent = crate::emit::state_dependence(ctx, roots, &state_symbols);
     let mut compiler = Compiler {
-        ctx: &v.ctx,
+        ctx,
         slots,
         values,
         ops: Vec::new(),
@@ -141,7 +159,7 @@ fn compile_tape(
         .map(|&r| compiler.compile(r))
         .collect::<Result<_, _>>()?;
     Ok(Tape {
-        n_inputs: 3 * n,
+        n_inputs: inputs.len(),
         ops: compiler.ops,
         outputs,
     })
