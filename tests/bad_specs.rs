@@ -3,6 +3,9 @@
 //! case edits the shipped paper spec in one place; the expected position is
 //! found independently, by locating the edited text in the file.
 
+// Test helpers outside #[test] functions may unwrap: a failure is a test failure.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 use model_spec::{embedded_spec, load_str, SpecError, EMBEDDED_SPECS};
 
 fn paper_text() -> String {

@@ -1,6 +1,9 @@
 //! The derived equations of every model of every shipped spec: this is what a
 //! reviewer reads when the physics changes (review each `.snap` diff).
 
+// Test helpers outside #[test] functions may unwrap: a failure is a test failure.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 use generator::equations::{listing, Format};
 use model_spec::{embedded_spec, EMBEDDED_SPECS};
 

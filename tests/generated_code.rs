@@ -2,6 +2,9 @@
 //! test that fails (printing the command that regenerates it) when a file
 //! differs from what the generator produces now.
 
+// Test helpers outside #[test] functions may unwrap: a failure is a test failure.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 use monorail::commands::generate::{generate_embedded, DEFAULT_OUT, REGENERATE};
 use std::path::Path;
 

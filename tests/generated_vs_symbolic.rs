@@ -1,6 +1,9 @@
 //! The generated right-hand sides and tyre outputs agree with direct
 //! evaluation of the symbolic expressions, and with the tape, at random states.
 
+// Test helpers outside #[test] functions may unwrap: a failure is a test failure.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 use generator::derive::Derivation;
 use model_spec::embedded_spec;
 use runtime::{Model, TyreOutput};

@@ -2,6 +2,9 @@
 //! and MODEL.md section 6, for both shipped kinematics: equal symbolically
 //! (after expansion) and numerically at random parameter points.
 
+// Test helpers outside #[test] functions may unwrap: a failure is a test failure.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 use generator::derive::Derivation;
 use generator::symbolic::{parse, ExprId};
 use model_spec::embedded_spec;

@@ -1,6 +1,9 @@
 //! Linearisation consistency: the Jacobian of model 4 at equilibrium equals
 //! model 1's state matrix `A(Vx)` (MODEL.md section 6, paper eq. 9).
 
+// Test helpers outside #[test] functions may unwrap: a failure is a test failure.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 use model_spec::embedded_spec;
 
 fn state_matrix(m: &generator::derive::NumericMatrices) -> [[f64; 6]; 6] {

@@ -62,10 +62,13 @@ impl Listing<'_> {
         });
         self.tyre_lines("Radial forces, eq. (1)", "F_r", m, |q| q.radial_force);
         self.tyre_lines("Slip velocities", "V_s", m, |q| q.slip_velocity);
-        self.tyre_lines("Cornering stiffnesses", "k_s", m, |q| q.cornering_stiffness);
-        self.tyre_lines("Slip forces, F_s = -k_s V_s / |Vx|", "F_s", m, |q| {
-            q.lateral_force
-        });
+        self.tyre_lines(
+            "Cornering stiffnesses (eq. (10) is written with sin(2 atan u) = 2u/(1 + u^2))",
+            "k_s",
+            m,
+            |q| q.cornering_stiffness_law,
+        );
+        self.tyre_lines("Slip forces", "F_s", m, |q| q.lateral_force_law);
         self.heading(3, "Generalised forces");
         let coords = self.d.vehicle.coordinates.clone();
         for (i, c) in coords.iter().enumerate() {

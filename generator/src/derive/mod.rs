@@ -134,7 +134,7 @@ pub fn derive(spec: &LoadedSpec) -> Result<Derivation, SpecError> {
         preload_stiffness.push(symbol);
     }
     for t in &vehicle.tyres {
-        for prefix in ["F_r_", "F_s_"] {
+        for prefix in ["F_r_", "F_s_", "k_s_", "V_s_"] {
             reserve(spec, &vehicle, &format!("{prefix}{}", t.name))?;
         }
     }

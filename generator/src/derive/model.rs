@@ -24,6 +24,10 @@ pub struct TyreQuantities {
     pub cornering_stiffness: ExprId,
     /// Slip force `F_s = -k_s V_s / |Vx|`.
     pub lateral_force: ExprId,
+    /// The cornering stiffness as a law of the symbol `F_r_<tyre>`, for reading.
+    pub cornering_stiffness_law: ExprId,
+    /// The slip force in the symbols `k_s_<tyre>`, `V_s_<tyre>`, for reading.
+    pub lateral_force_law: ExprId,
     /// Slip-force moment arm per coordinate: `t . dv/dqdot_i` at the arm used.
     pub slip_arms: Vec<ExprId>,
     /// `d(dS)/dq_i` per coordinate.
@@ -132,7 +136,21 @@ pub(crate) fn derive_model(
         let numerator = ctx.product(&[minus_one, cornering_stiffness, slip_velocity]);
         let lateral_force = ctx.div(numerator, speed_abs);
 
-        radial_force_symbols.push(ctx.symbol(&format!("F_r_{}", t.name)));
+        let radial_symbol = ctx.symbol(&format!("F_r_{}", t.name));
+        let stiffness_symbol = ctx.symbol(&format!("k_s_{}", t.name));
+        let slip_symbol = ctx.symbol(&format!("V_s_{}", t.name));
+        let law_numerator = ctx.product(&[minus_one, stiffness_symbol, slip_symbol]);
+        let lateral_force_law = ctx.div(law_numerator, speed_abs);
+        let mut cornering_stiffness_law = match kind.stiffness {
+            StiffnessMethod::Linear => preload_stiffness[index],
+            StiffnessMethod::Complete => cornering_law(vehicle, t.law, radial_symbol),
+        };
+        let ctx = &mut vehicle.ctx;
+        if t.contact_model == ContactModel::Unilateral {
+            let contact = ctx.func(Func::Heaviside, radial_symbol);
+            cornering_stiffness_law = ctx.mul(cornering_stiffness_law, contact);
+        }
+        radial_force_symbols.push(radial_symbol);
         lateral_force_symbols.push(ctx.symbol(&format!("F_s_{}", t.name)));
         tyres.push(TyreQuantities {
             compression,
@@ -141,6 +159,8 @@ pub(crate) fn derive_model(
             slip_velocity,
             cornering_stiffness,
             lateral_force,
+            cornering_stiffness_law,
+            lateral_force_law,
             slip_arms,
             compression_gradient,
         });
