@@ -5,3 +5,5 @@
 pub mod paper;
 #[rustfmt::skip]
 pub mod paper_rigid;
+#[rustfmt::skip]
+pub mod suspended;

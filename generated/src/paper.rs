@@ -291,7 +291,7 @@ impl Model1 {
     pub const INPUT_LEN: usize = 3;
     /// The model for a parameter set; parameter-only quantities are
     /// computed here, once, and must be finite.
-    #[allow(non_snake_case, unused_variables, clippy::all)]
+    #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
     pub fn new(params: Params) -> Result<Self, NonFiniteConstant> {
         let p = &params;
         let derived = Derived::new(p)?;
@@ -344,7 +344,7 @@ impl Model1 {
         &self.derived
     }
     /// Right-hand side `Xdot = f(t, X, x_r)`.
-    #[allow(non_snake_case, unused_variables, clippy::all)]
+    #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
     #[inline]
     pub fn rhs(&self, t: f64, x: &[f64; 6], x_r: &[f64; 3]) -> [f64; 6] {
         let p = &self.params;
@@ -391,7 +391,7 @@ impl Model1 {
         ]
     }
     /// Radial force, slip force and cornering stiffness of every tyre.
-    #[allow(non_snake_case, unused_variables, clippy::all)]
+    #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
     pub fn tyre_outputs(
         &self,
         t: f64,
@@ -507,7 +507,7 @@ pub struct Matrices {
 }
 impl Matrices {
     /// The matrices at a parameter set.
-    #[allow(non_snake_case, unused_variables, clippy::all)]
+    #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
     pub fn new(params: &Params) -> Result<Self, NonFiniteConstant> {
         let p = params;
         let derived = Derived::new(p)?;
@@ -635,7 +635,7 @@ impl Model2 {
     pub const INPUT_LEN: usize = 3;
     /// The model for a parameter set; parameter-only quantities are
     /// computed here, once, and must be finite.
-    #[allow(non_snake_case, unused_variables, clippy::all)]
+    #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
     pub fn new(params: Params) -> Result<Self, NonFiniteConstant> {
         let p = &params;
         let derived = Derived::new(p)?;
@@ -678,7 +678,7 @@ impl Model2 {
         &self.derived
     }
     /// Right-hand side `Xdot = f(t, X, x_r)`.
-    #[allow(non_snake_case, unused_variables, clippy::all)]
+    #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
     #[inline]
     pub fn rhs(&self, t: f64, x: &[f64; 6], x_r: &[f64; 3]) -> [f64; 6] {
         let p = &self.params;
@@ -728,7 +728,7 @@ impl Model2 {
         ]
     }
     /// Radial force, slip force and cornering stiffness of every tyre.
-    #[allow(non_snake_case, unused_variables, clippy::all)]
+    #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
     pub fn tyre_outputs(
         &self,
         t: f64,
@@ -841,7 +841,7 @@ impl Model3 {
     pub const INPUT_LEN: usize = 3;
     /// The model for a parameter set; parameter-only quantities are
     /// computed here, once, and must be finite.
-    #[allow(non_snake_case, unused_variables, clippy::all)]
+    #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
     pub fn new(params: Params) -> Result<Self, NonFiniteConstant> {
         let p = &params;
         let derived = Derived::new(p)?;
@@ -899,7 +899,7 @@ impl Model3 {
         &self.derived
     }
     /// Right-hand side `Xdot = f(t, X, x_r)`.
-    #[allow(non_snake_case, unused_variables, clippy::all)]
+    #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
     #[inline]
     pub fn rhs(&self, t: f64, x: &[f64; 6], x_r: &[f64; 3]) -> [f64; 6] {
         let p = &self.params;
@@ -956,7 +956,7 @@ impl Model3 {
         ]
     }
     /// Radial force, slip force and cornering stiffness of every tyre.
-    #[allow(non_snake_case, unused_variables, clippy::all)]
+    #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
     pub fn tyre_outputs(
         &self,
         t: f64,
@@ -1078,7 +1078,7 @@ impl Model4 {
     pub const INPUT_LEN: usize = 3;
     /// The model for a parameter set; parameter-only quantities are
     /// computed here, once, and must be finite.
-    #[allow(non_snake_case, unused_variables, clippy::all)]
+    #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
     pub fn new(params: Params) -> Result<Self, NonFiniteConstant> {
         let p = &params;
         let derived = Derived::new(p)?;
@@ -1127,7 +1127,7 @@ impl Model4 {
         &self.derived
     }
     /// Right-hand side `Xdot = f(t, X, x_r)`.
-    #[allow(non_snake_case, unused_variables, clippy::all)]
+    #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
     #[inline]
     pub fn rhs(&self, t: f64, x: &[f64; 6], x_r: &[f64; 3]) -> [f64; 6] {
         let p = &self.params;
@@ -1190,7 +1190,7 @@ impl Model4 {
         ]
     }
     /// Radial force, slip force and cornering stiffness of every tyre.
-    #[allow(non_snake_case, unused_variables, clippy::all)]
+    #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
     pub fn tyre_outputs(
         &self,
         t: f64,

@@ -291,7 +291,7 @@ impl Model1 {
     pub const INPUT_LEN: usize = 3;
     /// The model for a parameter set; parameter-only quantities are
     /// computed here, once, and must be finite.
-    #[allow(non_snake_case, unused_variables, clippy::all)]
+    #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
     pub fn new(params: Params) -> Result<Self, NonFiniteConstant> {
         let p = &params;
         let derived = Derived::new(p)?;
@@ -337,7 +337,7 @@ impl Model1 {
         &self.derived
     }
     /// Right-hand side `Xdot = f(t, X, x_r)`.
-    #[allow(non_snake_case, unused_variables, clippy::all)]
+    #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
     #[inline]
     pub fn rhs(&self, t: f64, x: &[f64; 6], x_r: &[f64; 3]) -> [f64; 6] {
         let p = &self.params;
@@ -380,7 +380,7 @@ impl Model1 {
         ]
     }
     /// Radial force, slip force and cornering stiffness of every tyre.
-    #[allow(non_snake_case, unused_variables, clippy::all)]
+    #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
     pub fn tyre_outputs(
         &self,
         t: f64,
@@ -498,7 +498,7 @@ pub struct Matrices {
 }
 impl Matrices {
     /// The matrices at a parameter set.
-    #[allow(non_snake_case, unused_variables, clippy::all)]
+    #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
     pub fn new(params: &Params) -> Result<Self, NonFiniteConstant> {
         let p = params;
         let derived = Derived::new(p)?;
@@ -605,7 +605,7 @@ impl Model2 {
     pub const INPUT_LEN: usize = 3;
     /// The model for a parameter set; parameter-only quantities are
     /// computed here, once, and must be finite.
-    #[allow(non_snake_case, unused_variables, clippy::all)]
+    #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
     pub fn new(params: Params) -> Result<Self, NonFiniteConstant> {
         let p = &params;
         let derived = Derived::new(p)?;
@@ -645,7 +645,7 @@ impl Model2 {
         &self.derived
     }
     /// Right-hand side `Xdot = f(t, X, x_r)`.
-    #[allow(non_snake_case, unused_variables, clippy::all)]
+    #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
     #[inline]
     pub fn rhs(&self, t: f64, x: &[f64; 6], x_r: &[f64; 3]) -> [f64; 6] {
         let p = &self.params;
@@ -691,7 +691,7 @@ impl Model2 {
         ]
     }
     /// Radial force, slip force and cornering stiffness of every tyre.
-    #[allow(non_snake_case, unused_variables, clippy::all)]
+    #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
     pub fn tyre_outputs(
         &self,
         t: f64,
@@ -804,7 +804,7 @@ impl Model3 {
     pub const INPUT_LEN: usize = 3;
     /// The model for a parameter set; parameter-only quantities are
     /// computed here, once, and must be finite.
-    #[allow(non_snake_case, unused_variables, clippy::all)]
+    #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
     pub fn new(params: Params) -> Result<Self, NonFiniteConstant> {
         let p = &params;
         let derived = Derived::new(p)?;
@@ -855,7 +855,7 @@ impl Model3 {
         &self.derived
     }
     /// Right-hand side `Xdot = f(t, X, x_r)`.
-    #[allow(non_snake_case, unused_variables, clippy::all)]
+    #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
     #[inline]
     pub fn rhs(&self, t: f64, x: &[f64; 6], x_r: &[f64; 3]) -> [f64; 6] {
         let p = &self.params;
@@ -910,7 +910,7 @@ impl Model3 {
         ]
     }
     /// Radial force, slip force and cornering stiffness of every tyre.
-    #[allow(non_snake_case, unused_variables, clippy::all)]
+    #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
     pub fn tyre_outputs(
         &self,
         t: f64,
@@ -1033,7 +1033,7 @@ impl Model4 {
     pub const INPUT_LEN: usize = 3;
     /// The model for a parameter set; parameter-only quantities are
     /// computed here, once, and must be finite.
-    #[allow(non_snake_case, unused_variables, clippy::all)]
+    #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
     pub fn new(params: Params) -> Result<Self, NonFiniteConstant> {
         let p = &params;
         let derived = Derived::new(p)?;
@@ -1079,7 +1079,7 @@ impl Model4 {
         &self.derived
     }
     /// Right-hand side `Xdot = f(t, X, x_r)`.
-    #[allow(non_snake_case, unused_variables, clippy::all)]
+    #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
     #[inline]
     pub fn rhs(&self, t: f64, x: &[f64; 6], x_r: &[f64; 3]) -> [f64; 6] {
         let p = &self.params;
@@ -1138,7 +1138,7 @@ impl Model4 {
         ]
     }
     /// Radial force, slip force and cornering stiffness of every tyre.
-    #[allow(non_snake_case, unused_variables, clippy::all)]
+    #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
     pub fn tyre_outputs(
         &self,
         t: f64,

@@ -8,6 +8,7 @@ use crate::load::{load_str, LoadedSpec};
 pub const EMBEDDED_SPECS: &[(&str, &str)] = &[
     ("paper", include_str!("../specs/paper.toml")),
     ("paper_rigid", include_str!("../specs/paper_rigid.toml")),
+    ("suspended", include_str!("../specs/suspended.toml")),
 ];
 
 /// Loads the embedded spec `name` (reported as `<embedded>/<name>.toml`);

@@ -175,7 +175,7 @@ pub(crate) fn check_equilibrium(spec: &LoadedSpec, d: &Derivation) -> Result<(),
                         "q = 0 is not an equilibrium of model {}: the generalised force on `{}` is {r} there",
                         m.kind.number, c.name
                     ),
-                    Some("the tyre preloads must balance the gravity force on the body".into()),
+                    Some("at q = 0 the preloads of the tyres must balance gravity and each other: check the `preload` of each tyre acting along this coordinate".into()),
                 ));
             }
         }

@@ -471,7 +471,7 @@ impl Emitter<'_> {
 
                 /// The model for a parameter set; parameter-only quantities are
                 /// computed here, once, and must be finite.
-                #[allow(non_snake_case, unused_variables, clippy::all)]
+                #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
                 pub fn new(params: Params) -> Result<Self, NonFiniteConstant> {
                     let p = &params;
                     let derived = Derived::new(p)?;
@@ -488,7 +488,7 @@ impl Emitter<'_> {
                 pub fn derived(&self) -> &Derived { &self.derived }
 
                 /// Right-hand side `Xdot = f(t, X, x_r)`.
-                #[allow(non_snake_case, unused_variables, clippy::all)]
+                #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
                 #[inline]
                 pub fn rhs(&self, t: f64, x: &[f64; #state_len], x_r: &[f64; #input_len]) -> [f64; #state_len] {
                     let p = &self.params;
@@ -500,7 +500,7 @@ impl Emitter<'_> {
                 }
 
                 /// Radial force, slip force and cornering stiffness of every tyre.
-                #[allow(non_snake_case, unused_variables, clippy::all)]
+                #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
                 pub fn tyre_outputs(&self, t: f64, x: &[f64; #state_len], x_r: &[f64; #input_len]) -> [#rt::TyreOutput; #n_tyres] {
                     let p = &self.params;
                     let d = &self.derived;
@@ -624,7 +624,7 @@ impl Emitter<'_> {
 
             impl Matrices {
                 /// The matrices at a parameter set.
-                #[allow(non_snake_case, unused_variables, clippy::all)]
+                #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
                 pub fn new(params: &Params) -> Result<Self, NonFiniteConstant> {
                     let p = params;
                     let derived = Derived::new(p)?;

@@ -1,0 +1,118 @@
+//! Right-hand side of model 4 of the paper spec at the reference parameters
+//! and a fixed non-trivial state: the checked-in generated code, the
+//! hand-written baseline (`benchmarks::hand`) and the runtime's tape; the
+//! tyre outputs of the three likewise. Before timing anything, `main` checks
+//! that the three agree to 1e-12 relative at the fixed state and at random
+//! states, and refuses to run otherwise.
+
+// A benchmark is a test harness: a failed set-up should stop it loudly.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use benchmarks::{fixed_state, Implementations};
+use divan::black_box;
+use runtime::{Model, TyreOutput};
+
+/// Built per benchmark, outside the timed loop (the tape model holds a
+/// `RefCell` and cannot live in a `static`).
+fn imps() -> Implementations {
+    Implementations::new().expect("model 4 builds")
+}
+
+fn main() {
+    let worst = imps()
+        .check(100)
+        .expect("the implementations must agree before they are timed");
+    println!(
+        "agreement with the generated code over the fixed state and 100 random states: \
+         hand-written: {}; tape: {}",
+        worst[0], worst[1]
+    );
+    divan::main();
+}
+
+mod rhs {
+    use super::*;
+
+    #[divan::bench]
+    fn generated(b: divan::Bencher) {
+        let imps = imps();
+        let m = &imps.generated;
+        let (x, x_r) = fixed_state();
+        b.bench(|| m.rhs(black_box(0.0), black_box(&x), black_box(&x_r)));
+    }
+
+    #[divan::bench]
+    fn hand_written(b: divan::Bencher) {
+        let imps = imps();
+        let m = &imps.hand;
+        let (x, x_r) = fixed_state();
+        b.bench(|| m.rhs(black_box(0.0), black_box(&x), black_box(&x_r)));
+    }
+
+    /// Hand-written tyre by tyre, without the pair symmetries
+    /// (`benchmarks::hand::Direct`).
+    #[divan::bench]
+    fn hand_tyre_by_tyre(b: divan::Bencher) {
+        let imps = imps();
+        let m = benchmarks::hand::Direct(imps.hand);
+        let (x, x_r) = fixed_state();
+        b.bench(|| m.rhs(black_box(0.0), black_box(&x), black_box(&x_r)));
+    }
+
+    /// Through the `runtime::Model` trait object, as the integrator calls it.
+    #[divan::bench]
+    fn generated_dyn(b: divan::Bencher) {
+        let imps = imps();
+        let m: &dyn Model = &imps.generated;
+        let (x, x_r) = fixed_state();
+        let mut out = [0.0; 6];
+        b.bench_local(|| {
+            m.rhs(black_box(0.0), black_box(&x), black_box(&x_r), &mut out);
+            black_box(out)
+        });
+    }
+
+    #[divan::bench]
+    fn tape(b: divan::Bencher) {
+        let imps = imps();
+        let m: &dyn Model = &imps.tape;
+        let (x, x_r) = fixed_state();
+        let mut out = [0.0; 6];
+        b.bench_local(|| {
+            m.rhs(black_box(0.0), black_box(&x), black_box(&x_r), &mut out);
+            black_box(out)
+        });
+    }
+}
+
+mod tyre_outputs {
+    use super::*;
+
+    #[divan::bench]
+    fn generated(b: divan::Bencher) {
+        let imps = imps();
+        let m = &imps.generated;
+        let (x, x_r) = fixed_state();
+        b.bench(|| m.tyre_outputs(black_box(0.0), black_box(&x), black_box(&x_r)));
+    }
+
+    #[divan::bench]
+    fn hand_written(b: divan::Bencher) {
+        let imps = imps();
+        let m = &imps.hand;
+        let (x, x_r) = fixed_state();
+        b.bench(|| m.tyre_outputs(black_box(0.0), black_box(&x), black_box(&x_r)));
+    }
+
+    #[divan::bench]
+    fn tape(b: divan::Bencher) {
+        let imps = imps();
+        let m: &dyn Model = &imps.tape;
+        let (x, x_r) = fixed_state();
+        let mut out = [TyreOutput::default(); 6];
+        b.bench_local(|| {
+            m.tyre_outputs(black_box(0.0), black_box(&x), black_box(&x_r), &mut out);
+            black_box(out)
+        });
+    }
+}
