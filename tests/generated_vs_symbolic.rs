@@ -76,9 +76,11 @@ fn check(name: &str, models: [&dyn Model; 4]) {
             model.rhs(0.0, &x, &x_r, &mut generated);
             let mut taped = [0.0; 6];
             tape.rhs(0.0, &x, &x_r, &mut taped);
-            // The accelerations are differences of forces of order 1e5 N over
-            // masses of order 1e4: compare to the size of the terms.
-            let scale = 1e-3;
+            // The accelerations are sums of tyre forces of order 1e4-1e5 N over
+            // masses of order 1e4 kg that cancel at equilibrium: each term is
+            // at least of order 1 m/s^2 (gravity alone is 9.81), so "1e-12
+            // relative" is measured against that size, not the residual sum.
+            let scale = 1.0;
             for i in 0..6 {
                 assert!(
                     close(generated[i], expected[i], scale),

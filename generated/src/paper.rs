@@ -282,7 +282,7 @@ impl Derived {
 pub struct Model1 {
     params: Params,
     derived: Derived,
-    constants: [f64; 27],
+    constants: [f64; 13],
 }
 impl Model1 {
     /// Length of the state `X = (qdot, q)`.
@@ -296,38 +296,23 @@ impl Model1 {
         let p = &params;
         let derived = Derived::new(p)?;
         let d = &derived;
-        let t0 = 1.0_f64 / p.Vx.abs();
-        let t1 = 1.0_f64 / p.B;
-        let t2 = p.Hq.powi(2);
-        let t3 = p.Hr.powi(2);
+        let t0 = 1.0_f64 / p.B;
+        let t1 = p.Hq.powi(2);
+        let t2 = p.Hr.powi(2);
         let constants = [
-            finite("constant 0 of model 1", -p.Hq)?,
-            finite("constant 1 of model 1", -p.cq)?,
+            finite("constant 0 of model 1", -p.b)?,
+            finite("constant 1 of model 1", -p.Hq)?,
             finite("constant 2 of model 1", -p.Hr)?,
-            finite("constant 3 of model 1", -p.cr)?,
-            finite("constant 4 of model 1", -p.kq)?,
-            finite("constant 5 of model 1", -p.kr)?,
-            finite("constant 6 of model 1", -(p.b.powi(2) / p.z0) - p.z0)?,
-            finite("constant 7 of model 1", -(d.ks0_p1 * t0))?,
-            finite("constant 8 of model 1", -(d.ks0_p2 * t0))?,
+            finite("constant 3 of model 1", -(p.b.powi(2) / p.z0) - p.z0)?,
+            finite("constant 4 of model 1", -(t0 * t1) - p.B)?,
+            finite("constant 5 of model 1", t0 * t1 + p.B)?,
+            finite("constant 6 of model 1", -(t0 * t2) - p.B)?,
+            finite("constant 7 of model 1", t0 * t2 + p.B)?,
+            finite("constant 8 of model 1", -(1.0_f64 / p.Vx.abs()))?,
             finite("constant 9 of model 1", 1.0_f64 / p.M)?,
-            finite("constant 10 of model 1", -p.b)?,
-            finite("constant 11 of model 1", -(t1 * t2) - p.B)?,
-            finite("constant 12 of model 1", -(d.ks0_q1 * t0))?,
-            finite("constant 13 of model 1", t1 * t2 + p.B)?,
-            finite("constant 14 of model 1", -(d.ks0_q2 * t0))?,
-            finite("constant 15 of model 1", -(t1 * t3) - p.B)?,
-            finite("constant 16 of model 1", -(d.ks0_r1 * t0))?,
-            finite("constant 17 of model 1", t1 * t3 + p.B)?,
-            finite("constant 18 of model 1", -(d.ks0_r2 * t0))?,
-            finite("constant 19 of model 1", 2.0_f64 * d.F0_p - p.M * p.g)?,
-            finite("constant 20 of model 1", p.B * d.ks0_q1 * t0)?,
-            finite("constant 21 of model 1", -(p.B * d.ks0_q2 * t0))?,
-            finite("constant 22 of model 1", p.B * d.ks0_r1 * t0)?,
-            finite("constant 23 of model 1", -(p.B * d.ks0_r2 * t0))?,
-            finite("constant 24 of model 1", -(d.ks0_p1 * p.z0 * t0))?,
-            finite("constant 25 of model 1", -(d.ks0_p2 * p.z0 * t0))?,
-            finite("constant 26 of model 1", 1.0_f64 / p.Ix)?,
+            finite("constant 10 of model 1", -(p.M * p.g))?,
+            finite("constant 11 of model 1", -p.B)?,
+            finite("constant 12 of model 1", 1.0_f64 / p.Ix)?,
         ];
         Ok(Model1 {
             params,
@@ -352,39 +337,50 @@ impl Model1 {
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
         let [y_r, z_r, theta_r] = *x_r;
-        let t4 = p.cq * (k[0] * thetadot - ydot);
-        let t5 = p.Hq * thetadot + ydot;
-        let t6 = p.cr * (k[2] * thetadot - ydot);
-        let t7 = p.Hr * thetadot + ydot;
-        let t8 = theta - theta_r;
-        let t9 = p.kq * (k[0] * t8 - y + y_r);
-        let t10 = p.Hq * t8 + y - y_r;
-        let t11 = p.kr * (k[2] * t8 - y + y_r);
-        let t12 = p.Hr * t8 + y - y_r;
-        let t13 = thetadot * k[6] + ydot;
-        let t14 = p.cp * (k[10] * thetadot - zdot);
-        let t15 = p.cp * (p.b * thetadot - zdot);
-        let t16 = p.kp * (k[10] * t8 - z + z_r);
-        let t17 = p.kp * (p.b * t8 - z + z_r);
-        let t18 = thetadot * k[11] + zdot;
-        let t19 = thetadot * k[13] + zdot;
-        let t20 = thetadot * k[15] + zdot;
-        let t21 = thetadot * k[17] + zdot;
+        let t3 = theta - theta_r;
+        let dS_p1 = p.b * t3 - z + z_r;
+        let dSdot_p1 = p.b * thetadot - zdot;
+        let dS_p2 = k[0] * t3 - z + z_r;
+        let dSdot_p2 = k[0] * thetadot - zdot;
+        let dS_q1 = p.Hq * t3 + y - y_r;
+        let dSdot_q1 = p.Hq * thetadot + ydot;
+        let dS_r1 = p.Hr * t3 + y - y_r;
+        let dSdot_r1 = p.Hr * thetadot + ydot;
+        let dS_q2 = -dS_q1;
+        let dSdot_q2 = -dSdot_q1;
+        let dS_r2 = -dS_r1;
+        let dSdot_r2 = -dSdot_r1;
+        let F_r_p1 = d.F0_p + p.cp * dSdot_p1 + dS_p1 * p.kp;
+        let V_s_p1 = thetadot * k[3] + ydot;
+        let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
+        let F_r_q1 = d.F0_q + p.cq * dSdot_q1 + dS_q1 * p.kq;
+        let V_s_q1 = thetadot * k[4] + zdot;
+        let F_r_q2 = d.F0_q + p.cq * dSdot_q2 + dS_q2 * p.kq;
+        let V_s_q2 = thetadot * k[5] + zdot;
+        let F_r_r1 = d.F0_r + p.cr * dSdot_r1 + dS_r1 * p.kr;
+        let V_s_r1 = thetadot * k[6] + zdot;
+        let F_r_r2 = d.F0_r + p.cr * dSdot_r2 + dS_r2 * p.kr;
+        let V_s_r2 = thetadot * k[7] + zdot;
+        let V_s_p2 = V_s_p1;
+        let k_s_p1 = d.ks0_p1;
+        let k_s_p2 = d.ks0_p2;
+        let k_s_q1 = d.ks0_q1;
+        let k_s_q2 = d.ks0_q2;
+        let k_s_r1 = d.ks0_r1;
+        let k_s_r2 = d.ks0_r2;
+        let F_s_p1 = k[8] * V_s_p1 * k_s_p1;
+        let F_s_p2 = k[8] * V_s_p2 * k_s_p2;
+        let F_s_q1 = k[8] * V_s_q1 * k_s_q1;
+        let F_s_q2 = k[8] * V_s_q2 * k_s_q2;
+        let F_s_r1 = k[8] * V_s_r1 * k_s_r1;
+        let F_s_r2 = k[8] * V_s_r2 * k_s_r2;
         [
-            k[9]
-                * (t4 + k[1] * t5 + t6 + k[3] * t7 + t9 + k[4] * t10 + t11 + k[5] * t12
-                    + k[7] * t13 + k[8] * t13),
-            k[9]
-                * (k[19] + t14 + t15 + t16 + t17 + k[12] * t18 + k[14] * t19
-                    + k[16] * t20 + k[18] * t21),
-            k[26]
-                * (k[20] * t18 + k[21] * t19 + k[22] * t20 + k[23] * t21
-                    + p.Hq * (d.F0_q + t4 + t9)
-                    + k[0] * (d.F0_q + p.cq * t5 + p.kq * t10)
-                    + p.Hr * (d.F0_r + t6 + t11)
-                    + k[2] * (d.F0_r + p.cr * t7 + p.kr * t12)
-                    + p.b * (d.F0_p + t14 + t16) + k[10] * (d.F0_p + t15 + t17)
-                    + k[24] * t13 + k[25] * t13),
+            k[9] * (F_r_q2 - F_r_q1 - F_r_r1 + F_r_r2 + F_s_p1 + F_s_p2),
+            k[9] * (F_r_p1 + F_r_p2 + F_s_q1 + F_s_q2 + F_s_r1 + F_s_r2 + k[10]),
+            k[12]
+                * (k[11] * F_s_q1 + p.B * F_s_q2 + k[11] * F_s_r1 + p.B * F_s_r2
+                    + k[0] * F_r_p1 + F_r_p2 * p.b + k[1] * F_r_q1 + F_r_q2 * p.Hq
+                    + k[2] * F_r_r1 + F_r_r2 * p.Hr + F_s_p1 * p.z0 + F_s_p2 * p.z0),
             ydot,
             zdot,
             thetadot,
@@ -392,6 +388,7 @@ impl Model1 {
     }
     /// Radial force, slip force and cornering stiffness of every tyre.
     #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
+    #[inline]
     pub fn tyre_outputs(
         &self,
         t: f64,
@@ -403,44 +400,73 @@ impl Model1 {
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
         let [y_r, z_r, theta_r] = *x_r;
-        let t4 = theta - theta_r;
-        let t5 = thetadot * k[6] + ydot;
+        let t3 = theta - theta_r;
+        let dS_p1 = p.b * t3 - z + z_r;
+        let dSdot_p1 = p.b * thetadot - zdot;
+        let dS_p2 = k[0] * t3 - z + z_r;
+        let dSdot_p2 = k[0] * thetadot - zdot;
+        let dS_q1 = p.Hq * t3 + y - y_r;
+        let dSdot_q1 = p.Hq * thetadot + ydot;
+        let dS_r1 = p.Hr * t3 + y - y_r;
+        let dSdot_r1 = p.Hr * thetadot + ydot;
+        let dS_q2 = -dS_q1;
+        let dSdot_q2 = -dSdot_q1;
+        let dS_r2 = -dS_r1;
+        let dSdot_r2 = -dSdot_r1;
+        let F_r_p1 = d.F0_p + p.cp * dSdot_p1 + dS_p1 * p.kp;
+        let V_s_p1 = thetadot * k[3] + ydot;
+        let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
+        let F_r_q1 = d.F0_q + p.cq * dSdot_q1 + dS_q1 * p.kq;
+        let V_s_q1 = thetadot * k[4] + zdot;
+        let F_r_q2 = d.F0_q + p.cq * dSdot_q2 + dS_q2 * p.kq;
+        let V_s_q2 = thetadot * k[5] + zdot;
+        let F_r_r1 = d.F0_r + p.cr * dSdot_r1 + dS_r1 * p.kr;
+        let V_s_r1 = thetadot * k[6] + zdot;
+        let F_r_r2 = d.F0_r + p.cr * dSdot_r2 + dS_r2 * p.kr;
+        let V_s_r2 = thetadot * k[7] + zdot;
+        let V_s_p2 = V_s_p1;
+        let k_s_p1 = d.ks0_p1;
+        let k_s_p2 = d.ks0_p2;
+        let k_s_q1 = d.ks0_q1;
+        let k_s_q2 = d.ks0_q2;
+        let k_s_r1 = d.ks0_r1;
+        let k_s_r2 = d.ks0_r2;
+        let F_s_p1 = k[8] * V_s_p1 * k_s_p1;
+        let F_s_p2 = k[8] * V_s_p2 * k_s_p2;
+        let F_s_q1 = k[8] * V_s_q1 * k_s_q1;
+        let F_s_q2 = k[8] * V_s_q2 * k_s_q2;
+        let F_s_r1 = k[8] * V_s_r1 * k_s_r1;
+        let F_s_r2 = k[8] * V_s_r2 * k_s_r2;
         [
             ::runtime::TyreOutput {
-                radial_force: d.F0_p + p.cp * (p.b * thetadot - zdot)
-                    + p.kp * (p.b * t4 - z + z_r),
-                lateral_force: k[7] * t5,
-                cornering_stiffness: d.ks0_p1,
+                radial_force: F_r_p1,
+                lateral_force: F_s_p1,
+                cornering_stiffness: k_s_p1,
             },
             ::runtime::TyreOutput {
-                radial_force: d.F0_p + p.cp * (k[10] * thetadot - zdot)
-                    + p.kp * (k[10] * t4 - z + z_r),
-                lateral_force: k[8] * t5,
-                cornering_stiffness: d.ks0_p2,
+                radial_force: F_r_p2,
+                lateral_force: F_s_p2,
+                cornering_stiffness: k_s_p2,
             },
             ::runtime::TyreOutput {
-                radial_force: d.F0_q + p.cq * (p.Hq * thetadot + ydot)
-                    + p.kq * (p.Hq * t4 + y - y_r),
-                lateral_force: k[12] * (thetadot * k[11] + zdot),
-                cornering_stiffness: d.ks0_q1,
+                radial_force: F_r_q1,
+                lateral_force: F_s_q1,
+                cornering_stiffness: k_s_q1,
             },
             ::runtime::TyreOutput {
-                radial_force: d.F0_q + p.cq * (k[0] * thetadot - ydot)
-                    + p.kq * (k[0] * t4 - y + y_r),
-                lateral_force: k[14] * (thetadot * k[13] + zdot),
-                cornering_stiffness: d.ks0_q2,
+                radial_force: F_r_q2,
+                lateral_force: F_s_q2,
+                cornering_stiffness: k_s_q2,
             },
             ::runtime::TyreOutput {
-                radial_force: d.F0_r + p.cr * (p.Hr * thetadot + ydot)
-                    + p.kr * (p.Hr * t4 + y - y_r),
-                lateral_force: k[16] * (thetadot * k[15] + zdot),
-                cornering_stiffness: d.ks0_r1,
+                radial_force: F_r_r1,
+                lateral_force: F_s_r1,
+                cornering_stiffness: k_s_r1,
             },
             ::runtime::TyreOutput {
-                radial_force: d.F0_r + p.cr * (k[2] * thetadot - ydot)
-                    + p.kr * (k[2] * t4 - y + y_r),
-                lateral_force: k[18] * (thetadot * k[17] + zdot),
-                cornering_stiffness: d.ks0_r2,
+                radial_force: F_r_r2,
+                lateral_force: F_s_r2,
+                cornering_stiffness: k_s_r2,
             },
         ]
     }
@@ -626,7 +652,7 @@ impl Matrices {
 pub struct Model2 {
     params: Params,
     derived: Derived,
-    constants: [f64; 20],
+    constants: [f64; 11],
 }
 impl Model2 {
     /// Length of the state `X = (qdot, q)`.
@@ -640,28 +666,18 @@ impl Model2 {
         let p = &params;
         let derived = Derived::new(p)?;
         let d = &derived;
-        let t0 = 1.0_f64 / p.Vx.abs();
         let constants = [
-            finite("constant 0 of model 2", -p.Hq)?,
-            finite("constant 1 of model 2", -p.cq)?,
+            finite("constant 0 of model 2", -p.b)?,
+            finite("constant 1 of model 2", -p.Hq)?,
             finite("constant 2 of model 2", -p.Hr)?,
-            finite("constant 3 of model 2", -p.cr)?,
-            finite("constant 4 of model 2", -p.kq)?,
-            finite("constant 5 of model 2", -p.kr)?,
-            finite("constant 6 of model 2", p.b.powi(2))?,
-            finite("constant 7 of model 2", -(d.ks0_p1 * t0))?,
-            finite("constant 8 of model 2", -(d.ks0_p2 * t0))?,
-            finite("constant 9 of model 2", 1.0_f64 / p.M)?,
-            finite("constant 10 of model 2", -p.b)?,
-            finite("constant 11 of model 2", p.Hq.powi(2))?,
-            finite("constant 12 of model 2", -(d.ks0_q1 * t0))?,
-            finite("constant 13 of model 2", -(d.ks0_q2 * t0))?,
-            finite("constant 14 of model 2", p.Hr.powi(2))?,
-            finite("constant 15 of model 2", -(d.ks0_r1 * t0))?,
-            finite("constant 16 of model 2", -(d.ks0_r2 * t0))?,
-            finite("constant 17 of model 2", 2.0_f64 * d.F0_p - p.M * p.g)?,
-            finite("constant 18 of model 2", -p.B)?,
-            finite("constant 19 of model 2", 1.0_f64 / p.Ix)?,
+            finite("constant 3 of model 2", p.b.powi(2))?,
+            finite("constant 4 of model 2", p.Hq.powi(2))?,
+            finite("constant 5 of model 2", p.Hr.powi(2))?,
+            finite("constant 6 of model 2", -(1.0_f64 / p.Vx.abs()))?,
+            finite("constant 7 of model 2", 1.0_f64 / p.M)?,
+            finite("constant 8 of model 2", -(p.M * p.g))?,
+            finite("constant 9 of model 2", -p.B)?,
+            finite("constant 10 of model 2", 1.0_f64 / p.Ix)?,
         ];
         Ok(Model2 {
             params,
@@ -686,42 +702,55 @@ impl Model2 {
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
         let [y_r, z_r, theta_r] = *x_r;
-        let t1 = p.cq * (k[0] * thetadot - ydot);
-        let t2 = p.Hq * thetadot + ydot;
-        let t3 = p.cr * (k[2] * thetadot - ydot);
-        let t4 = p.Hr * thetadot + ydot;
-        let t5 = theta - theta_r;
-        let t6 = p.kq * (k[0] * t5 - y + y_r);
-        let t7 = p.Hq * t5 + y - y_r;
-        let t8 = p.kr * (k[2] * t5 - y + y_r);
-        let t9 = p.Hr * t5 + y - y_r;
-        let t10 = z + p.z0;
-        let t11 = ydot - thetadot * (k[6] / t10 + z + p.z0);
-        let t12 = p.cp * (k[10] * thetadot - zdot);
-        let t13 = p.cp * (p.b * thetadot - zdot);
-        let t14 = p.kp * (k[10] * t5 - z + z_r);
-        let t15 = p.kp * (p.b * t5 - z + z_r);
-        let t16 = 1.0_f64 / (p.B + y);
-        let t17 = zdot - thetadot * (p.B + k[11] * t16 + y);
-        let t18 = p.B - y;
-        let t19 = 1.0_f64 / t18;
-        let t20 = thetadot * (p.B + k[11] * t19 - y) + zdot;
-        let t21 = zdot - thetadot * (p.B + k[14] * t16 + y);
-        let t22 = thetadot * (p.B + k[14] * t19 - y) + zdot;
-        let t23 = k[18] - y;
+        let t0 = theta - theta_r;
+        let dS_p1 = p.b * t0 - z + z_r;
+        let dSdot_p1 = p.b * thetadot - zdot;
+        let dS_p2 = k[0] * t0 - z + z_r;
+        let dSdot_p2 = k[0] * thetadot - zdot;
+        let dS_q1 = p.Hq * t0 + y - y_r;
+        let dSdot_q1 = p.Hq * thetadot + ydot;
+        let dS_r1 = p.Hr * t0 + y - y_r;
+        let dSdot_r1 = p.Hr * thetadot + ydot;
+        let dS_q2 = -dS_q1;
+        let dSdot_q2 = -dSdot_q1;
+        let dS_r2 = -dS_r1;
+        let dSdot_r2 = -dSdot_r1;
+        let t1 = 1.0_f64 / (p.B + y);
+        let t2 = 1.0_f64 / (p.B - y);
+        let F_r_p1 = d.F0_p + p.cp * dSdot_p1 + dS_p1 * p.kp;
+        let V_s_p1 = ydot - thetadot * (k[3] / (z + p.z0) + z + p.z0);
+        let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
+        let F_r_q1 = d.F0_q + p.cq * dSdot_q1 + dS_q1 * p.kq;
+        let V_s_q1 = zdot - thetadot * (p.B + k[4] * t1 + y);
+        let F_r_q2 = d.F0_q + p.cq * dSdot_q2 + dS_q2 * p.kq;
+        let V_s_q2 = thetadot * (p.B + k[4] * t2 - y) + zdot;
+        let F_r_r1 = d.F0_r + p.cr * dSdot_r1 + dS_r1 * p.kr;
+        let V_s_r1 = zdot - thetadot * (p.B + k[5] * t1 + y);
+        let F_r_r2 = d.F0_r + p.cr * dSdot_r2 + dS_r2 * p.kr;
+        let V_s_r2 = thetadot * (p.B + k[5] * t2 - y) + zdot;
+        let V_s_p2 = V_s_p1;
+        let k_s_p1 = d.ks0_p1;
+        let k_s_p2 = d.ks0_p2;
+        let k_s_q1 = d.ks0_q1;
+        let k_s_q2 = d.ks0_q2;
+        let k_s_r1 = d.ks0_r1;
+        let k_s_r2 = d.ks0_r2;
+        let F_s_p1 = k[6] * V_s_p1 * k_s_p1;
+        let F_s_p2 = k[6] * V_s_p2 * k_s_p2;
+        let F_s_q1 = k[6] * V_s_q1 * k_s_q1;
+        let F_s_q2 = k[6] * V_s_q2 * k_s_q2;
+        let F_s_r1 = k[6] * V_s_r1 * k_s_r1;
+        let F_s_r2 = k[6] * V_s_r2 * k_s_r2;
+        let t3 = z + p.z0;
+        let t4 = k[9] - y;
+        let t5 = p.B - y;
         [
-            k[9]
-                * (t1 + k[1] * t2 + t3 + k[3] * t4 + t6 + k[4] * t7 + t8 + k[5] * t9
-                    + k[7] * t11 + k[8] * t11),
-            k[9]
-                * (k[17] + t12 + t13 + t14 + t15 + k[12] * t17 + k[13] * t20
-                    + k[15] * t21 + k[16] * t22),
-            k[19]
-                * (p.Hq * (d.F0_q + t1 + t6) + k[0] * (d.F0_q + p.cq * t2 + p.kq * t7)
-                    + p.Hr * (d.F0_r + t3 + t8) + k[2] * (d.F0_r + p.cr * t4 + p.kr * t9)
-                    + p.b * (d.F0_p + t12 + t14) + k[10] * (d.F0_p + t13 + t15)
-                    + k[7] * t10 * t11 + k[8] * t10 * t11 + k[12] * t23 * t17
-                    + k[13] * t18 * t20 + k[15] * t23 * t21 + k[16] * t18 * t22),
+            k[7] * (F_r_q2 - F_r_q1 - F_r_r1 + F_r_r2 + F_s_p1 + F_s_p2),
+            k[7] * (F_r_p1 + F_r_p2 + F_s_q1 + F_s_q2 + F_s_r1 + F_s_r2 + k[8]),
+            k[10]
+                * (k[0] * F_r_p1 + F_r_p2 * p.b + k[1] * F_r_q1 + F_r_q2 * p.Hq
+                    + k[2] * F_r_r1 + F_r_r2 * p.Hr + F_s_p1 * t3 + F_s_p2 * t3
+                    + F_s_q1 * t4 + F_s_q2 * t5 + F_s_r1 * t4 + F_s_r2 * t5),
             ydot,
             zdot,
             thetadot,
@@ -729,6 +758,7 @@ impl Model2 {
     }
     /// Radial force, slip force and cornering stiffness of every tyre.
     #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
+    #[inline]
     pub fn tyre_outputs(
         &self,
         t: f64,
@@ -740,46 +770,75 @@ impl Model2 {
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
         let [y_r, z_r, theta_r] = *x_r;
-        let t1 = theta - theta_r;
-        let t2 = ydot - thetadot * (k[6] / (z + p.z0) + z + p.z0);
-        let t3 = 1.0_f64 / (p.B + y);
-        let t4 = 1.0_f64 / (p.B - y);
+        let t0 = theta - theta_r;
+        let dS_p1 = p.b * t0 - z + z_r;
+        let dSdot_p1 = p.b * thetadot - zdot;
+        let dS_p2 = k[0] * t0 - z + z_r;
+        let dSdot_p2 = k[0] * thetadot - zdot;
+        let dS_q1 = p.Hq * t0 + y - y_r;
+        let dSdot_q1 = p.Hq * thetadot + ydot;
+        let dS_r1 = p.Hr * t0 + y - y_r;
+        let dSdot_r1 = p.Hr * thetadot + ydot;
+        let dS_q2 = -dS_q1;
+        let dSdot_q2 = -dSdot_q1;
+        let dS_r2 = -dS_r1;
+        let dSdot_r2 = -dSdot_r1;
+        let t1 = 1.0_f64 / (p.B + y);
+        let t2 = 1.0_f64 / (p.B - y);
+        let F_r_p1 = d.F0_p + p.cp * dSdot_p1 + dS_p1 * p.kp;
+        let V_s_p1 = ydot - thetadot * (k[3] / (z + p.z0) + z + p.z0);
+        let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
+        let F_r_q1 = d.F0_q + p.cq * dSdot_q1 + dS_q1 * p.kq;
+        let V_s_q1 = zdot - thetadot * (p.B + k[4] * t1 + y);
+        let F_r_q2 = d.F0_q + p.cq * dSdot_q2 + dS_q2 * p.kq;
+        let V_s_q2 = thetadot * (p.B + k[4] * t2 - y) + zdot;
+        let F_r_r1 = d.F0_r + p.cr * dSdot_r1 + dS_r1 * p.kr;
+        let V_s_r1 = zdot - thetadot * (p.B + k[5] * t1 + y);
+        let F_r_r2 = d.F0_r + p.cr * dSdot_r2 + dS_r2 * p.kr;
+        let V_s_r2 = thetadot * (p.B + k[5] * t2 - y) + zdot;
+        let V_s_p2 = V_s_p1;
+        let k_s_p1 = d.ks0_p1;
+        let k_s_p2 = d.ks0_p2;
+        let k_s_q1 = d.ks0_q1;
+        let k_s_q2 = d.ks0_q2;
+        let k_s_r1 = d.ks0_r1;
+        let k_s_r2 = d.ks0_r2;
+        let F_s_p1 = k[6] * V_s_p1 * k_s_p1;
+        let F_s_p2 = k[6] * V_s_p2 * k_s_p2;
+        let F_s_q1 = k[6] * V_s_q1 * k_s_q1;
+        let F_s_q2 = k[6] * V_s_q2 * k_s_q2;
+        let F_s_r1 = k[6] * V_s_r1 * k_s_r1;
+        let F_s_r2 = k[6] * V_s_r2 * k_s_r2;
         [
             ::runtime::TyreOutput {
-                radial_force: d.F0_p + p.cp * (p.b * thetadot - zdot)
-                    + p.kp * (p.b * t1 - z + z_r),
-                lateral_force: k[7] * t2,
-                cornering_stiffness: d.ks0_p1,
+                radial_force: F_r_p1,
+                lateral_force: F_s_p1,
+                cornering_stiffness: k_s_p1,
             },
             ::runtime::TyreOutput {
-                radial_force: d.F0_p + p.cp * (k[10] * thetadot - zdot)
-                    + p.kp * (k[10] * t1 - z + z_r),
-                lateral_force: k[8] * t2,
-                cornering_stiffness: d.ks0_p2,
+                radial_force: F_r_p2,
+                lateral_force: F_s_p2,
+                cornering_stiffness: k_s_p2,
             },
             ::runtime::TyreOutput {
-                radial_force: d.F0_q + p.cq * (p.Hq * thetadot + ydot)
-                    + p.kq * (p.Hq * t1 + y - y_r),
-                lateral_force: k[12] * (zdot - thetadot * (p.B + k[11] * t3 + y)),
-                cornering_stiffness: d.ks0_q1,
+                radial_force: F_r_q1,
+                lateral_force: F_s_q1,
+                cornering_stiffness: k_s_q1,
             },
             ::runtime::TyreOutput {
-                radial_force: d.F0_q + p.cq * (k[0] * thetadot - ydot)
-                    + p.kq * (k[0] * t1 - y + y_r),
-                lateral_force: k[13] * (thetadot * (p.B + k[11] * t4 - y) + zdot),
-                cornering_stiffness: d.ks0_q2,
+                radial_force: F_r_q2,
+                lateral_force: F_s_q2,
+                cornering_stiffness: k_s_q2,
             },
             ::runtime::TyreOutput {
-                radial_force: d.F0_r + p.cr * (p.Hr * thetadot + ydot)
-                    + p.kr * (p.Hr * t1 + y - y_r),
-                lateral_force: k[15] * (zdot - thetadot * (p.B + k[14] * t3 + y)),
-                cornering_stiffness: d.ks0_r1,
+                radial_force: F_r_r1,
+                lateral_force: F_s_r1,
+                cornering_stiffness: k_s_r1,
             },
             ::runtime::TyreOutput {
-                radial_force: d.F0_r + p.cr * (k[2] * thetadot - ydot)
-                    + p.kr * (k[2] * t1 - y + y_r),
-                lateral_force: k[16] * (thetadot * (p.B + k[14] * t4 - y) + zdot),
-                cornering_stiffness: d.ks0_r2,
+                radial_force: F_r_r2,
+                lateral_force: F_s_r2,
+                cornering_stiffness: k_s_r2,
             },
         ]
     }
@@ -832,7 +891,7 @@ impl ::runtime::Model for Model2 {
 pub struct Model3 {
     params: Params,
     derived: Derived,
-    constants: [f64; 29],
+    constants: [f64; 19],
 }
 impl Model3 {
     /// Length of the state `X = (qdot, q)`.
@@ -846,43 +905,29 @@ impl Model3 {
         let p = &params;
         let derived = Derived::new(p)?;
         let d = &derived;
-        let t0 = 1.0_f64 / p.c2p;
-        let t1 = 1.0_f64 / p.Vx.abs();
-        let t2 = 1.0_f64 / p.B;
-        let t3 = p.Hq.powi(2);
-        let t4 = 1.0_f64 / p.c2q;
-        let t5 = p.Hr.powi(2);
-        let t6 = 1.0_f64 / p.c2r;
+        let t0 = 1.0_f64 / p.B;
+        let t1 = p.Hq.powi(2);
+        let t2 = p.Hr.powi(2);
         let constants = [
             finite("constant 0 of model 3", -p.b)?,
-            finite("constant 1 of model 3", 1.0_f64 / p.c2p.powi(2))?,
-            finite("constant 2 of model 3", -(p.b.powi(2) / p.z0) - p.z0)?,
-            finite("constant 3 of model 3", -(2.0_f64 * p.c1p * t0 * t1))?,
-            finite("constant 4 of model 3", -p.Hq)?,
-            finite("constant 5 of model 3", -p.cq)?,
-            finite("constant 6 of model 3", -p.Hr)?,
-            finite("constant 7 of model 3", -p.cr)?,
-            finite("constant 8 of model 3", -p.kq)?,
-            finite("constant 9 of model 3", -p.kr)?,
-            finite("constant 10 of model 3", 1.0_f64 / p.M)?,
-            finite("constant 11 of model 3", 1.0_f64 / p.c2q.powi(2))?,
-            finite("constant 12 of model 3", t2 * t3 + p.B)?,
-            finite("constant 13 of model 3", -(2.0_f64 * p.c1q * t4 * t1))?,
-            finite("constant 14 of model 3", -(t2 * t3) - p.B)?,
-            finite("constant 15 of model 3", 1.0_f64 / p.c2r.powi(2))?,
-            finite("constant 16 of model 3", t2 * t5 + p.B)?,
-            finite("constant 17 of model 3", -(2.0_f64 * p.c1r * t6 * t1))?,
-            finite("constant 18 of model 3", -(t2 * t5) - p.B)?,
-            finite("constant 19 of model 3", 2.0_f64 * d.F0_p - p.M * p.g)?,
-            finite("constant 20 of model 3", -(2.0_f64 * p.B * p.c1q * t4 * t1))?,
-            finite("constant 21 of model 3", 2.0_f64 * p.B * p.c1q * t4 * t1)?,
-            finite("constant 22 of model 3", -(2.0_f64 * p.B * p.c1r * t6 * t1))?,
-            finite("constant 23 of model 3", 2.0_f64 * p.B * p.c1r * t6 * t1)?,
-            finite("constant 24 of model 3", -(2.0_f64 * p.c1p * t0 * p.z0 * t1))?,
-            finite("constant 25 of model 3", 1.0_f64 / p.Ix)?,
-            finite("constant 26 of model 3", 2.0_f64 * p.c1p * t0)?,
-            finite("constant 27 of model 3", 2.0_f64 * p.c1q * t4)?,
-            finite("constant 28 of model 3", 2.0_f64 * p.c1r * t6)?,
+            finite("constant 1 of model 3", -p.Hq)?,
+            finite("constant 2 of model 3", -p.Hr)?,
+            finite("constant 3 of model 3", -(p.b.powi(2) / p.z0) - p.z0)?,
+            finite("constant 4 of model 3", -(t0 * t1) - p.B)?,
+            finite("constant 5 of model 3", t0 * t1 + p.B)?,
+            finite("constant 6 of model 3", -(t0 * t2) - p.B)?,
+            finite("constant 7 of model 3", t0 * t2 + p.B)?,
+            finite("constant 8 of model 3", 1.0_f64 / p.c2p.powi(2))?,
+            finite("constant 9 of model 3", 2.0_f64 * p.c1p / p.c2p)?,
+            finite("constant 10 of model 3", 1.0_f64 / p.c2q.powi(2))?,
+            finite("constant 11 of model 3", 2.0_f64 * p.c1q / p.c2q)?,
+            finite("constant 12 of model 3", 1.0_f64 / p.c2r.powi(2))?,
+            finite("constant 13 of model 3", 2.0_f64 * p.c1r / p.c2r)?,
+            finite("constant 14 of model 3", -(1.0_f64 / p.Vx.abs()))?,
+            finite("constant 15 of model 3", 1.0_f64 / p.M)?,
+            finite("constant 16 of model 3", -(p.M * p.g))?,
+            finite("constant 17 of model 3", -p.B)?,
+            finite("constant 18 of model 3", 1.0_f64 / p.Ix)?,
         ];
         Ok(Model3 {
             params,
@@ -907,49 +952,50 @@ impl Model3 {
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
         let [y_r, z_r, theta_r] = *x_r;
-        let t7 = p.cp * (k[0] * thetadot - zdot);
-        let t8 = theta - theta_r;
-        let t9 = p.kp * (k[0] * t8 - z + z_r);
-        let t10 = d.F0_p + t7 + t9;
-        let t11 = 1.0_f64 / (1.0_f64 + k[1] * t10.powi(2));
-        let t12 = thetadot * k[2] + ydot;
-        let t13 = p.cp * (p.b * thetadot - zdot);
-        let t14 = p.kp * (p.b * t8 - z + z_r);
-        let t15 = d.F0_p + t13 + t14;
-        let t16 = 1.0_f64 / (1.0_f64 + k[1] * t15.powi(2));
-        let t17 = p.cq * (k[4] * thetadot - ydot);
-        let t18 = p.Hq * thetadot + ydot;
-        let t19 = p.cr * (k[6] * thetadot - ydot);
-        let t20 = p.Hr * thetadot + ydot;
-        let t21 = p.kq * (k[4] * t8 - y + y_r);
-        let t22 = p.Hq * t8 + y - y_r;
-        let t23 = p.kr * (k[6] * t8 - y + y_r);
-        let t24 = p.Hr * t8 + y - y_r;
-        let t25 = d.F0_q + t17 + t21;
-        let t26 = 1.0_f64 / (1.0_f64 + k[11] * t25.powi(2));
-        let t27 = thetadot * k[12] + zdot;
-        let t28 = d.F0_q + p.cq * t18 + p.kq * t22;
-        let t29 = 1.0_f64 / (1.0_f64 + k[11] * t28.powi(2));
-        let t30 = thetadot * k[14] + zdot;
-        let t31 = d.F0_r + t19 + t23;
-        let t32 = 1.0_f64 / (1.0_f64 + k[15] * t31.powi(2));
-        let t33 = thetadot * k[16] + zdot;
-        let t34 = d.F0_r + p.cr * t20 + p.kr * t24;
-        let t35 = 1.0_f64 / (1.0_f64 + k[15] * t34.powi(2));
-        let t36 = thetadot * k[18] + zdot;
+        let t3 = theta - theta_r;
+        let dS_p1 = p.b * t3 - z + z_r;
+        let dSdot_p1 = p.b * thetadot - zdot;
+        let dS_p2 = k[0] * t3 - z + z_r;
+        let dSdot_p2 = k[0] * thetadot - zdot;
+        let dS_q1 = p.Hq * t3 + y - y_r;
+        let dSdot_q1 = p.Hq * thetadot + ydot;
+        let dS_r1 = p.Hr * t3 + y - y_r;
+        let dSdot_r1 = p.Hr * thetadot + ydot;
+        let dS_q2 = -dS_q1;
+        let dSdot_q2 = -dSdot_q1;
+        let dS_r2 = -dS_r1;
+        let dSdot_r2 = -dSdot_r1;
+        let F_r_p1 = d.F0_p + p.cp * dSdot_p1 + dS_p1 * p.kp;
+        let V_s_p1 = thetadot * k[3] + ydot;
+        let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
+        let F_r_q1 = d.F0_q + p.cq * dSdot_q1 + dS_q1 * p.kq;
+        let V_s_q1 = thetadot * k[4] + zdot;
+        let F_r_q2 = d.F0_q + p.cq * dSdot_q2 + dS_q2 * p.kq;
+        let V_s_q2 = thetadot * k[5] + zdot;
+        let F_r_r1 = d.F0_r + p.cr * dSdot_r1 + dS_r1 * p.kr;
+        let V_s_r1 = thetadot * k[6] + zdot;
+        let F_r_r2 = d.F0_r + p.cr * dSdot_r2 + dS_r2 * p.kr;
+        let V_s_r2 = thetadot * k[7] + zdot;
+        let V_s_p2 = V_s_p1;
+        let k_s_p1 = k[9] * F_r_p1 / (1.0_f64 + F_r_p1.powi(2) * k[8]);
+        let k_s_p2 = k[9] * F_r_p2 / (1.0_f64 + F_r_p2.powi(2) * k[8]);
+        let k_s_q1 = k[11] * F_r_q1 / (1.0_f64 + F_r_q1.powi(2) * k[10]);
+        let k_s_q2 = k[11] * F_r_q2 / (1.0_f64 + F_r_q2.powi(2) * k[10]);
+        let k_s_r1 = k[13] * F_r_r1 / (1.0_f64 + F_r_r1.powi(2) * k[12]);
+        let k_s_r2 = k[13] * F_r_r2 / (1.0_f64 + F_r_r2.powi(2) * k[12]);
+        let F_s_p1 = k[14] * V_s_p1 * k_s_p1;
+        let F_s_p2 = k[14] * V_s_p2 * k_s_p2;
+        let F_s_q1 = k[14] * V_s_q1 * k_s_q1;
+        let F_s_q2 = k[14] * V_s_q2 * k_s_q2;
+        let F_s_r1 = k[14] * V_s_r1 * k_s_r1;
+        let F_s_r2 = k[14] * V_s_r2 * k_s_r2;
         [
-            k[10]
-                * (k[3] * t11 * t10 * t12 + k[3] * t16 * t15 * t12 + t17 + k[5] * t18
-                    + t19 + k[7] * t20 + t21 + k[8] * t22 + t23 + k[9] * t24),
-            k[10]
-                * (k[19] + k[13] * t26 * t25 * t27 + k[13] * t29 * t28 * t30
-                    + k[17] * t32 * t31 * t33 + k[17] * t35 * t34 * t36 + t7 + t13 + t9
-                    + t14),
-            k[25]
-                * (k[20] * t26 * t25 * t27 + k[21] * t29 * t28 * t30
-                    + k[22] * t32 * t31 * t33 + k[23] * t35 * t34 * t36 + p.Hq * t25
-                    + k[4] * t28 + p.Hr * t31 + k[6] * t34 + p.b * t10 + k[0] * t15
-                    + k[24] * t11 * t10 * t12 + k[24] * t16 * t15 * t12),
+            k[15] * (F_r_q2 - F_r_q1 - F_r_r1 + F_r_r2 + F_s_p1 + F_s_p2),
+            k[15] * (F_r_p1 + F_r_p2 + F_s_q1 + F_s_q2 + F_s_r1 + F_s_r2 + k[16]),
+            k[18]
+                * (k[17] * F_s_q1 + p.B * F_s_q2 + k[17] * F_s_r1 + p.B * F_s_r2
+                    + k[0] * F_r_p1 + F_r_p2 * p.b + k[1] * F_r_q1 + F_r_q2 * p.Hq
+                    + k[2] * F_r_r1 + F_r_r2 * p.Hr + F_s_p1 * p.z0 + F_s_p2 * p.z0),
             ydot,
             zdot,
             thetadot,
@@ -957,6 +1003,7 @@ impl Model3 {
     }
     /// Radial force, slip force and cornering stiffness of every tyre.
     #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
+    #[inline]
     pub fn tyre_outputs(
         &self,
         t: f64,
@@ -968,55 +1015,73 @@ impl Model3 {
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
         let [y_r, z_r, theta_r] = *x_r;
-        let t7 = theta - theta_r;
-        let t8 = d.F0_p + p.cp * (p.b * thetadot - zdot) + p.kp * (p.b * t7 - z + z_r);
-        let t9 = 1.0_f64 / (1.0_f64 + k[1] * t8.powi(2));
-        let t10 = thetadot * k[2] + ydot;
-        let t11 = d.F0_p + p.cp * (k[0] * thetadot - zdot)
-            + p.kp * (k[0] * t7 - z + z_r);
-        let t12 = 1.0_f64 / (1.0_f64 + k[1] * t11.powi(2));
-        let t13 = d.F0_q + p.cq * (p.Hq * thetadot + ydot)
-            + p.kq * (p.Hq * t7 + y - y_r);
-        let t14 = 1.0_f64 / (1.0_f64 + k[11] * t13.powi(2));
-        let t15 = d.F0_q + p.cq * (k[4] * thetadot - ydot)
-            + p.kq * (k[4] * t7 - y + y_r);
-        let t16 = 1.0_f64 / (1.0_f64 + k[11] * t15.powi(2));
-        let t17 = d.F0_r + p.cr * (p.Hr * thetadot + ydot)
-            + p.kr * (p.Hr * t7 + y - y_r);
-        let t18 = 1.0_f64 / (1.0_f64 + k[15] * t17.powi(2));
-        let t19 = d.F0_r + p.cr * (k[6] * thetadot - ydot)
-            + p.kr * (k[6] * t7 - y + y_r);
-        let t20 = 1.0_f64 / (1.0_f64 + k[15] * t19.powi(2));
+        let t3 = theta - theta_r;
+        let dS_p1 = p.b * t3 - z + z_r;
+        let dSdot_p1 = p.b * thetadot - zdot;
+        let dS_p2 = k[0] * t3 - z + z_r;
+        let dSdot_p2 = k[0] * thetadot - zdot;
+        let dS_q1 = p.Hq * t3 + y - y_r;
+        let dSdot_q1 = p.Hq * thetadot + ydot;
+        let dS_r1 = p.Hr * t3 + y - y_r;
+        let dSdot_r1 = p.Hr * thetadot + ydot;
+        let dS_q2 = -dS_q1;
+        let dSdot_q2 = -dSdot_q1;
+        let dS_r2 = -dS_r1;
+        let dSdot_r2 = -dSdot_r1;
+        let F_r_p1 = d.F0_p + p.cp * dSdot_p1 + dS_p1 * p.kp;
+        let V_s_p1 = thetadot * k[3] + ydot;
+        let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
+        let F_r_q1 = d.F0_q + p.cq * dSdot_q1 + dS_q1 * p.kq;
+        let V_s_q1 = thetadot * k[4] + zdot;
+        let F_r_q2 = d.F0_q + p.cq * dSdot_q2 + dS_q2 * p.kq;
+        let V_s_q2 = thetadot * k[5] + zdot;
+        let F_r_r1 = d.F0_r + p.cr * dSdot_r1 + dS_r1 * p.kr;
+        let V_s_r1 = thetadot * k[6] + zdot;
+        let F_r_r2 = d.F0_r + p.cr * dSdot_r2 + dS_r2 * p.kr;
+        let V_s_r2 = thetadot * k[7] + zdot;
+        let V_s_p2 = V_s_p1;
+        let k_s_p1 = k[9] * F_r_p1 / (1.0_f64 + F_r_p1.powi(2) * k[8]);
+        let k_s_p2 = k[9] * F_r_p2 / (1.0_f64 + F_r_p2.powi(2) * k[8]);
+        let k_s_q1 = k[11] * F_r_q1 / (1.0_f64 + F_r_q1.powi(2) * k[10]);
+        let k_s_q2 = k[11] * F_r_q2 / (1.0_f64 + F_r_q2.powi(2) * k[10]);
+        let k_s_r1 = k[13] * F_r_r1 / (1.0_f64 + F_r_r1.powi(2) * k[12]);
+        let k_s_r2 = k[13] * F_r_r2 / (1.0_f64 + F_r_r2.powi(2) * k[12]);
+        let F_s_p1 = k[14] * V_s_p1 * k_s_p1;
+        let F_s_p2 = k[14] * V_s_p2 * k_s_p2;
+        let F_s_q1 = k[14] * V_s_q1 * k_s_q1;
+        let F_s_q2 = k[14] * V_s_q2 * k_s_q2;
+        let F_s_r1 = k[14] * V_s_r1 * k_s_r1;
+        let F_s_r2 = k[14] * V_s_r2 * k_s_r2;
         [
             ::runtime::TyreOutput {
-                radial_force: t8,
-                lateral_force: k[3] * t9 * t8 * t10,
-                cornering_stiffness: k[26] * t9 * t8,
+                radial_force: F_r_p1,
+                lateral_force: F_s_p1,
+                cornering_stiffness: k_s_p1,
             },
             ::runtime::TyreOutput {
-                radial_force: t11,
-                lateral_force: k[3] * t12 * t11 * t10,
-                cornering_stiffness: k[26] * t12 * t11,
+                radial_force: F_r_p2,
+                lateral_force: F_s_p2,
+                cornering_stiffness: k_s_p2,
             },
             ::runtime::TyreOutput {
-                radial_force: t13,
-                lateral_force: k[13] * t14 * t13 * (thetadot * k[14] + zdot),
-                cornering_stiffness: k[27] * t14 * t13,
+                radial_force: F_r_q1,
+                lateral_force: F_s_q1,
+                cornering_stiffness: k_s_q1,
             },
             ::runtime::TyreOutput {
-                radial_force: t15,
-                lateral_force: k[13] * t16 * t15 * (thetadot * k[12] + zdot),
-                cornering_stiffness: k[27] * t16 * t15,
+                radial_force: F_r_q2,
+                lateral_force: F_s_q2,
+                cornering_stiffness: k_s_q2,
             },
             ::runtime::TyreOutput {
-                radial_force: t17,
-                lateral_force: k[17] * t18 * t17 * (thetadot * k[18] + zdot),
-                cornering_stiffness: k[28] * t18 * t17,
+                radial_force: F_r_r1,
+                lateral_force: F_s_r1,
+                cornering_stiffness: k_s_r1,
             },
             ::runtime::TyreOutput {
-                radial_force: t19,
-                lateral_force: k[17] * t20 * t19 * (thetadot * k[16] + zdot),
-                cornering_stiffness: k[28] * t20 * t19,
+                radial_force: F_r_r2,
+                lateral_force: F_s_r2,
+                cornering_stiffness: k_s_r2,
             },
         ]
     }
@@ -1069,7 +1134,7 @@ impl ::runtime::Model for Model3 {
 pub struct Model4 {
     params: Params,
     derived: Derived,
-    constants: [f64; 23],
+    constants: [f64; 17],
 }
 impl Model4 {
     /// Length of the state `X = (qdot, q)`.
@@ -1083,34 +1148,24 @@ impl Model4 {
         let p = &params;
         let derived = Derived::new(p)?;
         let d = &derived;
-        let t0 = 1.0_f64 / p.c2p;
-        let t1 = 1.0_f64 / p.Vx.abs();
-        let t2 = 1.0_f64 / p.c2q;
-        let t3 = 1.0_f64 / p.c2r;
         let constants = [
             finite("constant 0 of model 4", -p.b)?,
-            finite("constant 1 of model 4", 1.0_f64 / p.c2p.powi(2))?,
-            finite("constant 2 of model 4", p.b.powi(2))?,
-            finite("constant 3 of model 4", -(2.0_f64 * p.c1p * t0 * t1))?,
-            finite("constant 4 of model 4", -p.Hq)?,
-            finite("constant 5 of model 4", -p.cq)?,
-            finite("constant 6 of model 4", -p.Hr)?,
-            finite("constant 7 of model 4", -p.cr)?,
-            finite("constant 8 of model 4", -p.kq)?,
-            finite("constant 9 of model 4", -p.kr)?,
-            finite("constant 10 of model 4", 1.0_f64 / p.M)?,
-            finite("constant 11 of model 4", 1.0_f64 / p.c2q.powi(2))?,
-            finite("constant 12 of model 4", p.Hq.powi(2))?,
-            finite("constant 13 of model 4", -(2.0_f64 * p.c1q * t2 * t1))?,
-            finite("constant 14 of model 4", 1.0_f64 / p.c2r.powi(2))?,
-            finite("constant 15 of model 4", p.Hr.powi(2))?,
-            finite("constant 16 of model 4", -(2.0_f64 * p.c1r * t3 * t1))?,
-            finite("constant 17 of model 4", 2.0_f64 * d.F0_p - p.M * p.g)?,
-            finite("constant 18 of model 4", -p.B)?,
-            finite("constant 19 of model 4", 1.0_f64 / p.Ix)?,
-            finite("constant 20 of model 4", 2.0_f64 * p.c1p * t0)?,
-            finite("constant 21 of model 4", 2.0_f64 * p.c1q * t2)?,
-            finite("constant 22 of model 4", 2.0_f64 * p.c1r * t3)?,
+            finite("constant 1 of model 4", -p.Hq)?,
+            finite("constant 2 of model 4", -p.Hr)?,
+            finite("constant 3 of model 4", p.b.powi(2))?,
+            finite("constant 4 of model 4", p.Hq.powi(2))?,
+            finite("constant 5 of model 4", p.Hr.powi(2))?,
+            finite("constant 6 of model 4", 1.0_f64 / p.c2p.powi(2))?,
+            finite("constant 7 of model 4", 2.0_f64 * p.c1p / p.c2p)?,
+            finite("constant 8 of model 4", 1.0_f64 / p.c2q.powi(2))?,
+            finite("constant 9 of model 4", 2.0_f64 * p.c1q / p.c2q)?,
+            finite("constant 10 of model 4", 1.0_f64 / p.c2r.powi(2))?,
+            finite("constant 11 of model 4", 2.0_f64 * p.c1r / p.c2r)?,
+            finite("constant 12 of model 4", -(1.0_f64 / p.Vx.abs()))?,
+            finite("constant 13 of model 4", 1.0_f64 / p.M)?,
+            finite("constant 14 of model 4", -(p.M * p.g))?,
+            finite("constant 15 of model 4", -p.B)?,
+            finite("constant 16 of model 4", 1.0_f64 / p.Ix)?,
         ];
         Ok(Model4 {
             params,
@@ -1135,55 +1190,55 @@ impl Model4 {
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
         let [y_r, z_r, theta_r] = *x_r;
-        let t4 = p.cp * (k[0] * thetadot - zdot);
-        let t5 = theta - theta_r;
-        let t6 = p.kp * (k[0] * t5 - z + z_r);
-        let t7 = d.F0_p + t4 + t6;
-        let t8 = 1.0_f64 / (1.0_f64 + k[1] * t7.powi(2));
-        let t9 = z + p.z0;
-        let t10 = ydot - thetadot * (k[2] / t9 + z + p.z0);
-        let t11 = p.cp * (p.b * thetadot - zdot);
-        let t12 = p.kp * (p.b * t5 - z + z_r);
-        let t13 = d.F0_p + t11 + t12;
-        let t14 = 1.0_f64 / (1.0_f64 + k[1] * t13.powi(2));
-        let t15 = p.cq * (k[4] * thetadot - ydot);
-        let t16 = p.Hq * thetadot + ydot;
-        let t17 = p.cr * (k[6] * thetadot - ydot);
-        let t18 = p.Hr * thetadot + ydot;
-        let t19 = p.kq * (k[4] * t5 - y + y_r);
-        let t20 = p.Hq * t5 + y - y_r;
-        let t21 = p.kr * (k[6] * t5 - y + y_r);
-        let t22 = p.Hr * t5 + y - y_r;
-        let t23 = d.F0_q + t15 + t19;
-        let t24 = 1.0_f64 / (1.0_f64 + k[11] * t23.powi(2));
-        let t25 = p.B - y;
-        let t26 = 1.0_f64 / t25;
-        let t27 = thetadot * (p.B + k[12] * t26 - y) + zdot;
-        let t28 = d.F0_q + p.cq * t16 + p.kq * t20;
-        let t29 = 1.0_f64 / (1.0_f64 + k[11] * t28.powi(2));
-        let t30 = 1.0_f64 / (p.B + y);
-        let t31 = zdot - thetadot * (p.B + k[12] * t30 + y);
-        let t32 = d.F0_r + t17 + t21;
-        let t33 = 1.0_f64 / (1.0_f64 + k[14] * t32.powi(2));
-        let t34 = thetadot * (p.B + k[15] * t26 - y) + zdot;
-        let t35 = d.F0_r + p.cr * t18 + p.kr * t22;
-        let t36 = 1.0_f64 / (1.0_f64 + k[14] * t35.powi(2));
-        let t37 = zdot - thetadot * (p.B + k[15] * t30 + y);
-        let t38 = k[18] - y;
+        let t0 = theta - theta_r;
+        let dS_p1 = p.b * t0 - z + z_r;
+        let dSdot_p1 = p.b * thetadot - zdot;
+        let dS_p2 = k[0] * t0 - z + z_r;
+        let dSdot_p2 = k[0] * thetadot - zdot;
+        let dS_q1 = p.Hq * t0 + y - y_r;
+        let dSdot_q1 = p.Hq * thetadot + ydot;
+        let dS_r1 = p.Hr * t0 + y - y_r;
+        let dSdot_r1 = p.Hr * thetadot + ydot;
+        let dS_q2 = -dS_q1;
+        let dSdot_q2 = -dSdot_q1;
+        let dS_r2 = -dS_r1;
+        let dSdot_r2 = -dSdot_r1;
+        let t1 = 1.0_f64 / (p.B + y);
+        let t2 = 1.0_f64 / (p.B - y);
+        let F_r_p1 = d.F0_p + p.cp * dSdot_p1 + dS_p1 * p.kp;
+        let V_s_p1 = ydot - thetadot * (k[3] / (z + p.z0) + z + p.z0);
+        let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
+        let F_r_q1 = d.F0_q + p.cq * dSdot_q1 + dS_q1 * p.kq;
+        let V_s_q1 = zdot - thetadot * (p.B + k[4] * t1 + y);
+        let F_r_q2 = d.F0_q + p.cq * dSdot_q2 + dS_q2 * p.kq;
+        let V_s_q2 = thetadot * (p.B + k[4] * t2 - y) + zdot;
+        let F_r_r1 = d.F0_r + p.cr * dSdot_r1 + dS_r1 * p.kr;
+        let V_s_r1 = zdot - thetadot * (p.B + k[5] * t1 + y);
+        let F_r_r2 = d.F0_r + p.cr * dSdot_r2 + dS_r2 * p.kr;
+        let V_s_r2 = thetadot * (p.B + k[5] * t2 - y) + zdot;
+        let V_s_p2 = V_s_p1;
+        let k_s_p1 = k[7] * F_r_p1 / (1.0_f64 + F_r_p1.powi(2) * k[6]);
+        let k_s_p2 = k[7] * F_r_p2 / (1.0_f64 + F_r_p2.powi(2) * k[6]);
+        let k_s_q1 = k[9] * F_r_q1 / (1.0_f64 + F_r_q1.powi(2) * k[8]);
+        let k_s_q2 = k[9] * F_r_q2 / (1.0_f64 + F_r_q2.powi(2) * k[8]);
+        let k_s_r1 = k[11] * F_r_r1 / (1.0_f64 + F_r_r1.powi(2) * k[10]);
+        let k_s_r2 = k[11] * F_r_r2 / (1.0_f64 + F_r_r2.powi(2) * k[10]);
+        let F_s_p1 = k[12] * V_s_p1 * k_s_p1;
+        let F_s_p2 = k[12] * V_s_p2 * k_s_p2;
+        let F_s_q1 = k[12] * V_s_q1 * k_s_q1;
+        let F_s_q2 = k[12] * V_s_q2 * k_s_q2;
+        let F_s_r1 = k[12] * V_s_r1 * k_s_r1;
+        let F_s_r2 = k[12] * V_s_r2 * k_s_r2;
+        let t3 = z + p.z0;
+        let t4 = k[15] - y;
+        let t5 = p.B - y;
         [
-            k[10]
-                * (k[3] * t8 * t7 * t10 + k[3] * t14 * t13 * t10 + t15 + k[5] * t16 + t17
-                    + k[7] * t18 + t19 + k[8] * t20 + t21 + k[9] * t22),
-            k[10]
-                * (k[17] + k[13] * t24 * t23 * t27 + k[13] * t29 * t28 * t31
-                    + k[16] * t33 * t32 * t34 + k[16] * t36 * t35 * t37 + t4 + t11 + t6
-                    + t12),
-            k[19]
-                * (p.Hq * t23 + k[4] * t28 + p.Hr * t32 + k[6] * t35 + p.b * t7
-                    + k[0] * t13 + k[3] * t8 * t7 * t9 * t10
-                    + k[3] * t14 * t13 * t9 * t10 + k[13] * t24 * t25 * t23 * t27
-                    + k[13] * t29 * t28 * t38 * t31 + k[16] * t33 * t25 * t32 * t34
-                    + k[16] * t36 * t35 * t38 * t37),
+            k[13] * (F_r_q2 - F_r_q1 - F_r_r1 + F_r_r2 + F_s_p1 + F_s_p2),
+            k[13] * (F_r_p1 + F_r_p2 + F_s_q1 + F_s_q2 + F_s_r1 + F_s_r2 + k[14]),
+            k[16]
+                * (k[0] * F_r_p1 + F_r_p2 * p.b + k[1] * F_r_q1 + F_r_q2 * p.Hq
+                    + k[2] * F_r_r1 + F_r_r2 * p.Hr + F_s_p1 * t3 + F_s_p2 * t3
+                    + F_s_q1 * t4 + F_s_q2 * t5 + F_s_r1 * t4 + F_s_r2 * t5),
             ydot,
             zdot,
             thetadot,
@@ -1191,6 +1246,7 @@ impl Model4 {
     }
     /// Radial force, slip force and cornering stiffness of every tyre.
     #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
+    #[inline]
     pub fn tyre_outputs(
         &self,
         t: f64,
@@ -1202,60 +1258,75 @@ impl Model4 {
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
         let [y_r, z_r, theta_r] = *x_r;
-        let t4 = theta - theta_r;
-        let t5 = d.F0_p + p.cp * (p.b * thetadot - zdot) + p.kp * (p.b * t4 - z + z_r);
-        let t6 = 1.0_f64 / (1.0_f64 + k[1] * t5.powi(2));
-        let t7 = ydot - thetadot * (k[2] / (z + p.z0) + z + p.z0);
-        let t8 = d.F0_p + p.cp * (k[0] * thetadot - zdot) + p.kp * (k[0] * t4 - z + z_r);
-        let t9 = 1.0_f64 / (1.0_f64 + k[1] * t8.powi(2));
-        let t10 = d.F0_q + p.cq * (p.Hq * thetadot + ydot)
-            + p.kq * (p.Hq * t4 + y - y_r);
-        let t11 = 1.0_f64 / (1.0_f64 + k[11] * t10.powi(2));
-        let t12 = 1.0_f64 / (p.B + y);
-        let t13 = d.F0_q + p.cq * (k[4] * thetadot - ydot)
-            + p.kq * (k[4] * t4 - y + y_r);
-        let t14 = 1.0_f64 / (1.0_f64 + k[11] * t13.powi(2));
-        let t15 = 1.0_f64 / (p.B - y);
-        let t16 = d.F0_r + p.cr * (p.Hr * thetadot + ydot)
-            + p.kr * (p.Hr * t4 + y - y_r);
-        let t17 = 1.0_f64 / (1.0_f64 + k[14] * t16.powi(2));
-        let t18 = d.F0_r + p.cr * (k[6] * thetadot - ydot)
-            + p.kr * (k[6] * t4 - y + y_r);
-        let t19 = 1.0_f64 / (1.0_f64 + k[14] * t18.powi(2));
+        let t0 = theta - theta_r;
+        let dS_p1 = p.b * t0 - z + z_r;
+        let dSdot_p1 = p.b * thetadot - zdot;
+        let dS_p2 = k[0] * t0 - z + z_r;
+        let dSdot_p2 = k[0] * thetadot - zdot;
+        let dS_q1 = p.Hq * t0 + y - y_r;
+        let dSdot_q1 = p.Hq * thetadot + ydot;
+        let dS_r1 = p.Hr * t0 + y - y_r;
+        let dSdot_r1 = p.Hr * thetadot + ydot;
+        let dS_q2 = -dS_q1;
+        let dSdot_q2 = -dSdot_q1;
+        let dS_r2 = -dS_r1;
+        let dSdot_r2 = -dSdot_r1;
+        let t1 = 1.0_f64 / (p.B + y);
+        let t2 = 1.0_f64 / (p.B - y);
+        let F_r_p1 = d.F0_p + p.cp * dSdot_p1 + dS_p1 * p.kp;
+        let V_s_p1 = ydot - thetadot * (k[3] / (z + p.z0) + z + p.z0);
+        let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
+        let F_r_q1 = d.F0_q + p.cq * dSdot_q1 + dS_q1 * p.kq;
+        let V_s_q1 = zdot - thetadot * (p.B + k[4] * t1 + y);
+        let F_r_q2 = d.F0_q + p.cq * dSdot_q2 + dS_q2 * p.kq;
+        let V_s_q2 = thetadot * (p.B + k[4] * t2 - y) + zdot;
+        let F_r_r1 = d.F0_r + p.cr * dSdot_r1 + dS_r1 * p.kr;
+        let V_s_r1 = zdot - thetadot * (p.B + k[5] * t1 + y);
+        let F_r_r2 = d.F0_r + p.cr * dSdot_r2 + dS_r2 * p.kr;
+        let V_s_r2 = thetadot * (p.B + k[5] * t2 - y) + zdot;
+        let V_s_p2 = V_s_p1;
+        let k_s_p1 = k[7] * F_r_p1 / (1.0_f64 + F_r_p1.powi(2) * k[6]);
+        let k_s_p2 = k[7] * F_r_p2 / (1.0_f64 + F_r_p2.powi(2) * k[6]);
+        let k_s_q1 = k[9] * F_r_q1 / (1.0_f64 + F_r_q1.powi(2) * k[8]);
+        let k_s_q2 = k[9] * F_r_q2 / (1.0_f64 + F_r_q2.powi(2) * k[8]);
+        let k_s_r1 = k[11] * F_r_r1 / (1.0_f64 + F_r_r1.powi(2) * k[10]);
+        let k_s_r2 = k[11] * F_r_r2 / (1.0_f64 + F_r_r2.powi(2) * k[10]);
+        let F_s_p1 = k[12] * V_s_p1 * k_s_p1;
+        let F_s_p2 = k[12] * V_s_p2 * k_s_p2;
+        let F_s_q1 = k[12] * V_s_q1 * k_s_q1;
+        let F_s_q2 = k[12] * V_s_q2 * k_s_q2;
+        let F_s_r1 = k[12] * V_s_r1 * k_s_r1;
+        let F_s_r2 = k[12] * V_s_r2 * k_s_r2;
         [
             ::runtime::TyreOutput {
-                radial_force: t5,
-                lateral_force: k[3] * t6 * t5 * t7,
-                cornering_stiffness: k[20] * t6 * t5,
+                radial_force: F_r_p1,
+                lateral_force: F_s_p1,
+                cornering_stiffness: k_s_p1,
             },
             ::runtime::TyreOutput {
-                radial_force: t8,
-                lateral_force: k[3] * t9 * t8 * t7,
-                cornering_stiffness: k[20] * t9 * t8,
+                radial_force: F_r_p2,
+                lateral_force: F_s_p2,
+                cornering_stiffness: k_s_p2,
             },
             ::runtime::TyreOutput {
-                radial_force: t10,
-                lateral_force: k[13] * t11 * t10
-                    * (zdot - thetadot * (p.B + k[12] * t12 + y)),
-                cornering_stiffness: k[21] * t11 * t10,
+                radial_force: F_r_q1,
+                lateral_force: F_s_q1,
+                cornering_stiffness: k_s_q1,
             },
             ::runtime::TyreOutput {
-                radial_force: t13,
-                lateral_force: k[13] * t14 * t13
-                    * (thetadot * (p.B + k[12] * t15 - y) + zdot),
-                cornering_stiffness: k[21] * t14 * t13,
+                radial_force: F_r_q2,
+                lateral_force: F_s_q2,
+                cornering_stiffness: k_s_q2,
             },
             ::runtime::TyreOutput {
-                radial_force: t16,
-                lateral_force: k[16] * t17 * t16
-                    * (zdot - thetadot * (p.B + k[15] * t12 + y)),
-                cornering_stiffness: k[22] * t17 * t16,
+                radial_force: F_r_r1,
+                lateral_force: F_s_r1,
+                cornering_stiffness: k_s_r1,
             },
             ::runtime::TyreOutput {
-                radial_force: t18,
-                lateral_force: k[16] * t19 * t18
-                    * (thetadot * (p.B + k[15] * t15 - y) + zdot),
-                cornering_stiffness: k[22] * t19 * t18,
+                radial_force: F_r_r2,
+                lateral_force: F_s_r2,
+                cornering_stiffness: k_s_r2,
             },
         ]
     }

@@ -282,7 +282,7 @@ impl Derived {
 pub struct Model1 {
     params: Params,
     derived: Derived,
-    constants: [f64; 23],
+    constants: [f64; 8],
 }
 impl Model1 {
     /// Length of the state `X = (qdot, q)`.
@@ -296,31 +296,15 @@ impl Model1 {
         let p = &params;
         let derived = Derived::new(p)?;
         let d = &derived;
-        let t0 = 1.0_f64 / p.Vx.abs();
         let constants = [
-            finite("constant 0 of model 1", -p.Hq)?,
-            finite("constant 1 of model 1", -p.cq)?,
+            finite("constant 0 of model 1", -p.b)?,
+            finite("constant 1 of model 1", -p.Hq)?,
             finite("constant 2 of model 1", -p.Hr)?,
-            finite("constant 3 of model 1", -p.cr)?,
-            finite("constant 4 of model 1", -p.kq)?,
-            finite("constant 5 of model 1", -p.kr)?,
-            finite("constant 6 of model 1", -(d.ks0_p1 * t0))?,
-            finite("constant 7 of model 1", -(d.ks0_p2 * t0))?,
-            finite("constant 8 of model 1", 1.0_f64 / p.M)?,
-            finite("constant 9 of model 1", -p.b)?,
-            finite("constant 10 of model 1", -p.B)?,
-            finite("constant 11 of model 1", -(d.ks0_q1 * t0))?,
-            finite("constant 12 of model 1", -(d.ks0_q2 * t0))?,
-            finite("constant 13 of model 1", -(d.ks0_r1 * t0))?,
-            finite("constant 14 of model 1", -(d.ks0_r2 * t0))?,
-            finite("constant 15 of model 1", 2.0_f64 * d.F0_p - p.M * p.g)?,
-            finite("constant 16 of model 1", p.B * d.ks0_q1 * t0)?,
-            finite("constant 17 of model 1", -(p.B * d.ks0_q2 * t0))?,
-            finite("constant 18 of model 1", p.B * d.ks0_r1 * t0)?,
-            finite("constant 19 of model 1", -(p.B * d.ks0_r2 * t0))?,
-            finite("constant 20 of model 1", -(d.ks0_p1 * p.z0 * t0))?,
-            finite("constant 21 of model 1", -(d.ks0_p2 * p.z0 * t0))?,
-            finite("constant 22 of model 1", 1.0_f64 / p.Ix)?,
+            finite("constant 3 of model 1", -p.B)?,
+            finite("constant 4 of model 1", -(1.0_f64 / p.Vx.abs()))?,
+            finite("constant 5 of model 1", 1.0_f64 / p.M)?,
+            finite("constant 6 of model 1", -(p.M * p.g))?,
+            finite("constant 7 of model 1", 1.0_f64 / p.Ix)?,
         ];
         Ok(Model1 {
             params,
@@ -345,35 +329,50 @@ impl Model1 {
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
         let [y_r, z_r, theta_r] = *x_r;
-        let t1 = p.cq * (k[0] * thetadot - ydot);
-        let t2 = p.Hq * thetadot + ydot;
-        let t3 = p.cr * (k[2] * thetadot - ydot);
-        let t4 = p.Hr * thetadot + ydot;
-        let t5 = theta - theta_r;
-        let t6 = p.kq * (k[0] * t5 - y + y_r);
-        let t7 = p.Hq * t5 + y - y_r;
-        let t8 = p.kr * (k[2] * t5 - y + y_r);
-        let t9 = p.Hr * t5 + y - y_r;
-        let t10 = thetadot * p.z0 + ydot;
-        let t11 = p.cp * (k[9] * thetadot - zdot);
-        let t12 = p.cp * (p.b * thetadot - zdot);
-        let t13 = p.kp * (k[9] * t5 - z + z_r);
-        let t14 = p.kp * (p.b * t5 - z + z_r);
-        let t15 = k[10] * thetadot + zdot;
-        let t16 = p.B * thetadot + zdot;
+        let t0 = theta - theta_r;
+        let dS_p1 = p.b * t0 - z + z_r;
+        let dSdot_p1 = p.b * thetadot - zdot;
+        let dS_p2 = k[0] * t0 - z + z_r;
+        let dSdot_p2 = k[0] * thetadot - zdot;
+        let dS_q1 = p.Hq * t0 + y - y_r;
+        let dSdot_q1 = p.Hq * thetadot + ydot;
+        let dS_r1 = p.Hr * t0 + y - y_r;
+        let dSdot_r1 = p.Hr * thetadot + ydot;
+        let dS_q2 = -dS_q1;
+        let dSdot_q2 = -dSdot_q1;
+        let dS_r2 = -dS_r1;
+        let dSdot_r2 = -dSdot_r1;
+        let F_r_p1 = d.F0_p + p.cp * dSdot_p1 + dS_p1 * p.kp;
+        let V_s_p1 = thetadot * p.z0 + ydot;
+        let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
+        let F_r_q1 = d.F0_q + p.cq * dSdot_q1 + dS_q1 * p.kq;
+        let V_s_q1 = k[3] * thetadot + zdot;
+        let F_r_q2 = d.F0_q + p.cq * dSdot_q2 + dS_q2 * p.kq;
+        let V_s_q2 = p.B * thetadot + zdot;
+        let F_r_r1 = d.F0_r + p.cr * dSdot_r1 + dS_r1 * p.kr;
+        let F_r_r2 = d.F0_r + p.cr * dSdot_r2 + dS_r2 * p.kr;
+        let V_s_p2 = V_s_p1;
+        let V_s_r1 = V_s_q1;
+        let V_s_r2 = V_s_q2;
+        let k_s_p1 = d.ks0_p1;
+        let k_s_p2 = d.ks0_p2;
+        let k_s_q1 = d.ks0_q1;
+        let k_s_q2 = d.ks0_q2;
+        let k_s_r1 = d.ks0_r1;
+        let k_s_r2 = d.ks0_r2;
+        let F_s_p1 = k[4] * V_s_p1 * k_s_p1;
+        let F_s_p2 = k[4] * V_s_p2 * k_s_p2;
+        let F_s_q1 = k[4] * V_s_q1 * k_s_q1;
+        let F_s_q2 = k[4] * V_s_q2 * k_s_q2;
+        let F_s_r1 = k[4] * V_s_r1 * k_s_r1;
+        let F_s_r2 = k[4] * V_s_r2 * k_s_r2;
         [
-            k[8]
-                * (t1 + k[1] * t2 + t3 + k[3] * t4 + t6 + k[4] * t7 + t8 + k[5] * t9
-                    + k[6] * t10 + k[7] * t10),
-            k[8]
-                * (k[15] + t11 + t12 + t13 + t14 + k[11] * t15 + k[12] * t16
-                    + k[13] * t15 + k[14] * t16),
-            k[22]
-                * (k[16] * t15 + k[17] * t16 + k[18] * t15 + k[19] * t16
-                    + p.Hq * (d.F0_q + t1 + t6) + k[0] * (d.F0_q + p.cq * t2 + p.kq * t7)
-                    + p.Hr * (d.F0_r + t3 + t8) + k[2] * (d.F0_r + p.cr * t4 + p.kr * t9)
-                    + p.b * (d.F0_p + t11 + t13) + k[9] * (d.F0_p + t12 + t14)
-                    + k[20] * t10 + k[21] * t10),
+            k[5] * (F_r_q2 - F_r_q1 - F_r_r1 + F_r_r2 + F_s_p1 + F_s_p2),
+            k[5] * (F_r_p1 + F_r_p2 + F_s_q1 + F_s_q2 + F_s_r1 + F_s_r2 + k[6]),
+            k[7]
+                * (k[3] * F_s_q1 + p.B * F_s_q2 + k[3] * F_s_r1 + p.B * F_s_r2
+                    + k[0] * F_r_p1 + F_r_p2 * p.b + k[1] * F_r_q1 + F_r_q2 * p.Hq
+                    + k[2] * F_r_r1 + F_r_r2 * p.Hr + F_s_p1 * p.z0 + F_s_p2 * p.z0),
             ydot,
             zdot,
             thetadot,
@@ -381,6 +380,7 @@ impl Model1 {
     }
     /// Radial force, slip force and cornering stiffness of every tyre.
     #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
+    #[inline]
     pub fn tyre_outputs(
         &self,
         t: f64,
@@ -392,46 +392,73 @@ impl Model1 {
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
         let [y_r, z_r, theta_r] = *x_r;
-        let t1 = theta - theta_r;
-        let t2 = thetadot * p.z0 + ydot;
-        let t3 = k[10] * thetadot + zdot;
-        let t4 = p.B * thetadot + zdot;
+        let t0 = theta - theta_r;
+        let dS_p1 = p.b * t0 - z + z_r;
+        let dSdot_p1 = p.b * thetadot - zdot;
+        let dS_p2 = k[0] * t0 - z + z_r;
+        let dSdot_p2 = k[0] * thetadot - zdot;
+        let dS_q1 = p.Hq * t0 + y - y_r;
+        let dSdot_q1 = p.Hq * thetadot + ydot;
+        let dS_r1 = p.Hr * t0 + y - y_r;
+        let dSdot_r1 = p.Hr * thetadot + ydot;
+        let dS_q2 = -dS_q1;
+        let dSdot_q2 = -dSdot_q1;
+        let dS_r2 = -dS_r1;
+        let dSdot_r2 = -dSdot_r1;
+        let F_r_p1 = d.F0_p + p.cp * dSdot_p1 + dS_p1 * p.kp;
+        let V_s_p1 = thetadot * p.z0 + ydot;
+        let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
+        let F_r_q1 = d.F0_q + p.cq * dSdot_q1 + dS_q1 * p.kq;
+        let V_s_q1 = k[3] * thetadot + zdot;
+        let F_r_q2 = d.F0_q + p.cq * dSdot_q2 + dS_q2 * p.kq;
+        let V_s_q2 = p.B * thetadot + zdot;
+        let F_r_r1 = d.F0_r + p.cr * dSdot_r1 + dS_r1 * p.kr;
+        let F_r_r2 = d.F0_r + p.cr * dSdot_r2 + dS_r2 * p.kr;
+        let V_s_p2 = V_s_p1;
+        let V_s_r1 = V_s_q1;
+        let V_s_r2 = V_s_q2;
+        let k_s_p1 = d.ks0_p1;
+        let k_s_p2 = d.ks0_p2;
+        let k_s_q1 = d.ks0_q1;
+        let k_s_q2 = d.ks0_q2;
+        let k_s_r1 = d.ks0_r1;
+        let k_s_r2 = d.ks0_r2;
+        let F_s_p1 = k[4] * V_s_p1 * k_s_p1;
+        let F_s_p2 = k[4] * V_s_p2 * k_s_p2;
+        let F_s_q1 = k[4] * V_s_q1 * k_s_q1;
+        let F_s_q2 = k[4] * V_s_q2 * k_s_q2;
+        let F_s_r1 = k[4] * V_s_r1 * k_s_r1;
+        let F_s_r2 = k[4] * V_s_r2 * k_s_r2;
         [
             ::runtime::TyreOutput {
-                radial_force: d.F0_p + p.cp * (p.b * thetadot - zdot)
-                    + p.kp * (p.b * t1 - z + z_r),
-                lateral_force: k[6] * t2,
-                cornering_stiffness: d.ks0_p1,
+                radial_force: F_r_p1,
+                lateral_force: F_s_p1,
+                cornering_stiffness: k_s_p1,
             },
             ::runtime::TyreOutput {
-                radial_force: d.F0_p + p.cp * (k[9] * thetadot - zdot)
-                    + p.kp * (k[9] * t1 - z + z_r),
-                lateral_force: k[7] * t2,
-                cornering_stiffness: d.ks0_p2,
+                radial_force: F_r_p2,
+                lateral_force: F_s_p2,
+                cornering_stiffness: k_s_p2,
             },
             ::runtime::TyreOutput {
-                radial_force: d.F0_q + p.cq * (p.Hq * thetadot + ydot)
-                    + p.kq * (p.Hq * t1 + y - y_r),
-                lateral_force: k[11] * t3,
-                cornering_stiffness: d.ks0_q1,
+                radial_force: F_r_q1,
+                lateral_force: F_s_q1,
+                cornering_stiffness: k_s_q1,
             },
             ::runtime::TyreOutput {
-                radial_force: d.F0_q + p.cq * (k[0] * thetadot - ydot)
-                    + p.kq * (k[0] * t1 - y + y_r),
-                lateral_force: k[12] * t4,
-                cornering_stiffness: d.ks0_q2,
+                radial_force: F_r_q2,
+                lateral_force: F_s_q2,
+                cornering_stiffness: k_s_q2,
             },
             ::runtime::TyreOutput {
-                radial_force: d.F0_r + p.cr * (p.Hr * thetadot + ydot)
-                    + p.kr * (p.Hr * t1 + y - y_r),
-                lateral_force: k[13] * t3,
-                cornering_stiffness: d.ks0_r1,
+                radial_force: F_r_r1,
+                lateral_force: F_s_r1,
+                cornering_stiffness: k_s_r1,
             },
             ::runtime::TyreOutput {
-                radial_force: d.F0_r + p.cr * (k[2] * thetadot - ydot)
-                    + p.kr * (k[2] * t1 - y + y_r),
-                lateral_force: k[14] * t4,
-                cornering_stiffness: d.ks0_r2,
+                radial_force: F_r_r2,
+                lateral_force: F_s_r2,
+                cornering_stiffness: k_s_r2,
             },
         ]
     }
@@ -596,7 +623,7 @@ impl Matrices {
 pub struct Model2 {
     params: Params,
     derived: Derived,
-    constants: [f64; 17],
+    constants: [f64; 8],
 }
 impl Model2 {
     /// Length of the state `X = (qdot, q)`.
@@ -610,25 +637,15 @@ impl Model2 {
         let p = &params;
         let derived = Derived::new(p)?;
         let d = &derived;
-        let t0 = 1.0_f64 / p.Vx.abs();
         let constants = [
-            finite("constant 0 of model 2", -p.Hq)?,
-            finite("constant 1 of model 2", -p.cq)?,
+            finite("constant 0 of model 2", -p.b)?,
+            finite("constant 1 of model 2", -p.Hq)?,
             finite("constant 2 of model 2", -p.Hr)?,
-            finite("constant 3 of model 2", -p.cr)?,
-            finite("constant 4 of model 2", -p.kq)?,
-            finite("constant 5 of model 2", -p.kr)?,
-            finite("constant 6 of model 2", -(d.ks0_p1 * t0))?,
-            finite("constant 7 of model 2", -(d.ks0_p2 * t0))?,
-            finite("constant 8 of model 2", 1.0_f64 / p.M)?,
-            finite("constant 9 of model 2", -p.b)?,
-            finite("constant 10 of model 2", -p.B)?,
-            finite("constant 11 of model 2", -(d.ks0_q1 * t0))?,
-            finite("constant 12 of model 2", -(d.ks0_q2 * t0))?,
-            finite("constant 13 of model 2", -(d.ks0_r1 * t0))?,
-            finite("constant 14 of model 2", -(d.ks0_r2 * t0))?,
-            finite("constant 15 of model 2", 2.0_f64 * d.F0_p - p.M * p.g)?,
-            finite("constant 16 of model 2", 1.0_f64 / p.Ix)?,
+            finite("constant 3 of model 2", -p.B)?,
+            finite("constant 4 of model 2", -(1.0_f64 / p.Vx.abs()))?,
+            finite("constant 5 of model 2", 1.0_f64 / p.M)?,
+            finite("constant 6 of model 2", -(p.M * p.g))?,
+            finite("constant 7 of model 2", 1.0_f64 / p.Ix)?,
         ];
         Ok(Model2 {
             params,
@@ -653,38 +670,53 @@ impl Model2 {
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
         let [y_r, z_r, theta_r] = *x_r;
-        let t1 = p.cq * (k[0] * thetadot - ydot);
-        let t2 = p.Hq * thetadot + ydot;
-        let t3 = p.cr * (k[2] * thetadot - ydot);
-        let t4 = p.Hr * thetadot + ydot;
-        let t5 = theta - theta_r;
-        let t6 = p.kq * (k[0] * t5 - y + y_r);
-        let t7 = p.Hq * t5 + y - y_r;
-        let t8 = p.kr * (k[2] * t5 - y + y_r);
-        let t9 = p.Hr * t5 + y - y_r;
-        let t10 = z + p.z0;
-        let t11 = thetadot * t10 + ydot;
-        let t12 = p.cp * (k[9] * thetadot - zdot);
-        let t13 = p.cp * (p.b * thetadot - zdot);
-        let t14 = p.kp * (k[9] * t5 - z + z_r);
-        let t15 = p.kp * (p.b * t5 - z + z_r);
-        let t16 = k[10] - y;
-        let t17 = thetadot * t16 + zdot;
-        let t18 = p.B - y;
-        let t19 = thetadot * t18 + zdot;
+        let t0 = theta - theta_r;
+        let dS_p1 = p.b * t0 - z + z_r;
+        let dSdot_p1 = p.b * thetadot - zdot;
+        let dS_p2 = k[0] * t0 - z + z_r;
+        let dSdot_p2 = k[0] * thetadot - zdot;
+        let dS_q1 = p.Hq * t0 + y - y_r;
+        let dSdot_q1 = p.Hq * thetadot + ydot;
+        let dS_r1 = p.Hr * t0 + y - y_r;
+        let dSdot_r1 = p.Hr * thetadot + ydot;
+        let dS_q2 = -dS_q1;
+        let dSdot_q2 = -dSdot_q1;
+        let dS_r2 = -dS_r1;
+        let dSdot_r2 = -dSdot_r1;
+        let F_r_p1 = d.F0_p + p.cp * dSdot_p1 + dS_p1 * p.kp;
+        let V_s_p1 = thetadot * (z + p.z0) + ydot;
+        let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
+        let F_r_q1 = d.F0_q + p.cq * dSdot_q1 + dS_q1 * p.kq;
+        let V_s_q1 = thetadot * (k[3] - y) + zdot;
+        let F_r_q2 = d.F0_q + p.cq * dSdot_q2 + dS_q2 * p.kq;
+        let V_s_q2 = thetadot * (p.B - y) + zdot;
+        let F_r_r1 = d.F0_r + p.cr * dSdot_r1 + dS_r1 * p.kr;
+        let F_r_r2 = d.F0_r + p.cr * dSdot_r2 + dS_r2 * p.kr;
+        let V_s_p2 = V_s_p1;
+        let V_s_r1 = V_s_q1;
+        let V_s_r2 = V_s_q2;
+        let k_s_p1 = d.ks0_p1;
+        let k_s_p2 = d.ks0_p2;
+        let k_s_q1 = d.ks0_q1;
+        let k_s_q2 = d.ks0_q2;
+        let k_s_r1 = d.ks0_r1;
+        let k_s_r2 = d.ks0_r2;
+        let F_s_p1 = k[4] * V_s_p1 * k_s_p1;
+        let F_s_p2 = k[4] * V_s_p2 * k_s_p2;
+        let F_s_q1 = k[4] * V_s_q1 * k_s_q1;
+        let F_s_q2 = k[4] * V_s_q2 * k_s_q2;
+        let F_s_r1 = k[4] * V_s_r1 * k_s_r1;
+        let F_s_r2 = k[4] * V_s_r2 * k_s_r2;
+        let t1 = z + p.z0;
+        let t2 = k[3] - y;
+        let t3 = p.B - y;
         [
-            k[8]
-                * (t1 + k[1] * t2 + t3 + k[3] * t4 + t6 + k[4] * t7 + t8 + k[5] * t9
-                    + k[6] * t11 + k[7] * t11),
-            k[8]
-                * (k[15] + t12 + t13 + t14 + t15 + k[11] * t17 + k[12] * t19
-                    + k[13] * t17 + k[14] * t19),
-            k[16]
-                * (p.Hq * (d.F0_q + t1 + t6) + k[0] * (d.F0_q + p.cq * t2 + p.kq * t7)
-                    + p.Hr * (d.F0_r + t3 + t8) + k[2] * (d.F0_r + p.cr * t4 + p.kr * t9)
-                    + p.b * (d.F0_p + t12 + t14) + k[9] * (d.F0_p + t13 + t15)
-                    + k[6] * t10 * t11 + k[7] * t10 * t11 + k[11] * t16 * t17
-                    + k[12] * t18 * t19 + k[13] * t16 * t17 + k[14] * t18 * t19),
+            k[5] * (F_r_q2 - F_r_q1 - F_r_r1 + F_r_r2 + F_s_p1 + F_s_p2),
+            k[5] * (F_r_p1 + F_r_p2 + F_s_q1 + F_s_q2 + F_s_r1 + F_s_r2 + k[6]),
+            k[7]
+                * (k[0] * F_r_p1 + F_r_p2 * p.b + k[1] * F_r_q1 + F_r_q2 * p.Hq
+                    + k[2] * F_r_r1 + F_r_r2 * p.Hr + F_s_p1 * t1 + F_s_p2 * t1
+                    + F_s_q1 * t2 + F_s_q2 * t3 + F_s_r1 * t2 + F_s_r2 * t3),
             ydot,
             zdot,
             thetadot,
@@ -692,6 +724,7 @@ impl Model2 {
     }
     /// Radial force, slip force and cornering stiffness of every tyre.
     #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
+    #[inline]
     pub fn tyre_outputs(
         &self,
         t: f64,
@@ -703,46 +736,73 @@ impl Model2 {
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
         let [y_r, z_r, theta_r] = *x_r;
-        let t1 = theta - theta_r;
-        let t2 = thetadot * (z + p.z0) + ydot;
-        let t3 = thetadot * (k[10] - y) + zdot;
-        let t4 = thetadot * (p.B - y) + zdot;
+        let t0 = theta - theta_r;
+        let dS_p1 = p.b * t0 - z + z_r;
+        let dSdot_p1 = p.b * thetadot - zdot;
+        let dS_p2 = k[0] * t0 - z + z_r;
+        let dSdot_p2 = k[0] * thetadot - zdot;
+        let dS_q1 = p.Hq * t0 + y - y_r;
+        let dSdot_q1 = p.Hq * thetadot + ydot;
+        let dS_r1 = p.Hr * t0 + y - y_r;
+        let dSdot_r1 = p.Hr * thetadot + ydot;
+        let dS_q2 = -dS_q1;
+        let dSdot_q2 = -dSdot_q1;
+        let dS_r2 = -dS_r1;
+        let dSdot_r2 = -dSdot_r1;
+        let F_r_p1 = d.F0_p + p.cp * dSdot_p1 + dS_p1 * p.kp;
+        let V_s_p1 = thetadot * (z + p.z0) + ydot;
+        let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
+        let F_r_q1 = d.F0_q + p.cq * dSdot_q1 + dS_q1 * p.kq;
+        let V_s_q1 = thetadot * (k[3] - y) + zdot;
+        let F_r_q2 = d.F0_q + p.cq * dSdot_q2 + dS_q2 * p.kq;
+        let V_s_q2 = thetadot * (p.B - y) + zdot;
+        let F_r_r1 = d.F0_r + p.cr * dSdot_r1 + dS_r1 * p.kr;
+        let F_r_r2 = d.F0_r + p.cr * dSdot_r2 + dS_r2 * p.kr;
+        let V_s_p2 = V_s_p1;
+        let V_s_r1 = V_s_q1;
+        let V_s_r2 = V_s_q2;
+        let k_s_p1 = d.ks0_p1;
+        let k_s_p2 = d.ks0_p2;
+        let k_s_q1 = d.ks0_q1;
+        let k_s_q2 = d.ks0_q2;
+        let k_s_r1 = d.ks0_r1;
+        let k_s_r2 = d.ks0_r2;
+        let F_s_p1 = k[4] * V_s_p1 * k_s_p1;
+        let F_s_p2 = k[4] * V_s_p2 * k_s_p2;
+        let F_s_q1 = k[4] * V_s_q1 * k_s_q1;
+        let F_s_q2 = k[4] * V_s_q2 * k_s_q2;
+        let F_s_r1 = k[4] * V_s_r1 * k_s_r1;
+        let F_s_r2 = k[4] * V_s_r2 * k_s_r2;
         [
             ::runtime::TyreOutput {
-                radial_force: d.F0_p + p.cp * (p.b * thetadot - zdot)
-                    + p.kp * (p.b * t1 - z + z_r),
-                lateral_force: k[6] * t2,
-                cornering_stiffness: d.ks0_p1,
+                radial_force: F_r_p1,
+                lateral_force: F_s_p1,
+                cornering_stiffness: k_s_p1,
             },
             ::runtime::TyreOutput {
-                radial_force: d.F0_p + p.cp * (k[9] * thetadot - zdot)
-                    + p.kp * (k[9] * t1 - z + z_r),
-                lateral_force: k[7] * t2,
-                cornering_stiffness: d.ks0_p2,
+                radial_force: F_r_p2,
+                lateral_force: F_s_p2,
+                cornering_stiffness: k_s_p2,
             },
             ::runtime::TyreOutput {
-                radial_force: d.F0_q + p.cq * (p.Hq * thetadot + ydot)
-                    + p.kq * (p.Hq * t1 + y - y_r),
-                lateral_force: k[11] * t3,
-                cornering_stiffness: d.ks0_q1,
+                radial_force: F_r_q1,
+                lateral_force: F_s_q1,
+                cornering_stiffness: k_s_q1,
             },
             ::runtime::TyreOutput {
-                radial_force: d.F0_q + p.cq * (k[0] * thetadot - ydot)
-                    + p.kq * (k[0] * t1 - y + y_r),
-                lateral_force: k[12] * t4,
-                cornering_stiffness: d.ks0_q2,
+                radial_force: F_r_q2,
+                lateral_force: F_s_q2,
+                cornering_stiffness: k_s_q2,
             },
             ::runtime::TyreOutput {
-                radial_force: d.F0_r + p.cr * (p.Hr * thetadot + ydot)
-                    + p.kr * (p.Hr * t1 + y - y_r),
-                lateral_force: k[13] * t3,
-                cornering_stiffness: d.ks0_r1,
+                radial_force: F_r_r1,
+                lateral_force: F_s_r1,
+                cornering_stiffness: k_s_r1,
             },
             ::runtime::TyreOutput {
-                radial_force: d.F0_r + p.cr * (k[2] * thetadot - ydot)
-                    + p.kr * (k[2] * t1 - y + y_r),
-                lateral_force: k[14] * t4,
-                cornering_stiffness: d.ks0_r2,
+                radial_force: F_r_r2,
+                lateral_force: F_s_r2,
+                cornering_stiffness: k_s_r2,
             },
         ]
     }
@@ -795,7 +855,7 @@ impl ::runtime::Model for Model2 {
 pub struct Model3 {
     params: Params,
     derived: Derived,
-    constants: [f64; 25],
+    constants: [f64; 14],
 }
 impl Model3 {
     /// Length of the state `X = (qdot, q)`.
@@ -809,36 +869,21 @@ impl Model3 {
         let p = &params;
         let derived = Derived::new(p)?;
         let d = &derived;
-        let t0 = 1.0_f64 / p.c2p;
-        let t1 = 1.0_f64 / p.Vx.abs();
-        let t2 = 1.0_f64 / p.c2q;
-        let t3 = 1.0_f64 / p.c2r;
         let constants = [
             finite("constant 0 of model 3", -p.b)?,
-            finite("constant 1 of model 3", 1.0_f64 / p.c2p.powi(2))?,
-            finite("constant 2 of model 3", -(2.0_f64 * p.c1p * t0 * t1))?,
-            finite("constant 3 of model 3", -p.Hq)?,
-            finite("constant 4 of model 3", -p.cq)?,
-            finite("constant 5 of model 3", -p.Hr)?,
-            finite("constant 6 of model 3", -p.cr)?,
-            finite("constant 7 of model 3", -p.kq)?,
-            finite("constant 8 of model 3", -p.kr)?,
-            finite("constant 9 of model 3", 1.0_f64 / p.M)?,
-            finite("constant 10 of model 3", 1.0_f64 / p.c2q.powi(2))?,
-            finite("constant 11 of model 3", -(2.0_f64 * p.c1q * t2 * t1))?,
-            finite("constant 12 of model 3", -p.B)?,
-            finite("constant 13 of model 3", 1.0_f64 / p.c2r.powi(2))?,
-            finite("constant 14 of model 3", -(2.0_f64 * p.c1r * t3 * t1))?,
-            finite("constant 15 of model 3", 2.0_f64 * d.F0_p - p.M * p.g)?,
-            finite("constant 16 of model 3", -(2.0_f64 * p.B * p.c1q * t2 * t1))?,
-            finite("constant 17 of model 3", 2.0_f64 * p.B * p.c1q * t2 * t1)?,
-            finite("constant 18 of model 3", -(2.0_f64 * p.B * p.c1r * t3 * t1))?,
-            finite("constant 19 of model 3", 2.0_f64 * p.B * p.c1r * t3 * t1)?,
-            finite("constant 20 of model 3", -(2.0_f64 * p.c1p * t0 * p.z0 * t1))?,
-            finite("constant 21 of model 3", 1.0_f64 / p.Ix)?,
-            finite("constant 22 of model 3", 2.0_f64 * p.c1p * t0)?,
-            finite("constant 23 of model 3", 2.0_f64 * p.c1q * t2)?,
-            finite("constant 24 of model 3", 2.0_f64 * p.c1r * t3)?,
+            finite("constant 1 of model 3", -p.Hq)?,
+            finite("constant 2 of model 3", -p.Hr)?,
+            finite("constant 3 of model 3", -p.B)?,
+            finite("constant 4 of model 3", 1.0_f64 / p.c2p.powi(2))?,
+            finite("constant 5 of model 3", 2.0_f64 * p.c1p / p.c2p)?,
+            finite("constant 6 of model 3", 1.0_f64 / p.c2q.powi(2))?,
+            finite("constant 7 of model 3", 2.0_f64 * p.c1q / p.c2q)?,
+            finite("constant 8 of model 3", 1.0_f64 / p.c2r.powi(2))?,
+            finite("constant 9 of model 3", 2.0_f64 * p.c1r / p.c2r)?,
+            finite("constant 10 of model 3", -(1.0_f64 / p.Vx.abs()))?,
+            finite("constant 11 of model 3", 1.0_f64 / p.M)?,
+            finite("constant 12 of model 3", -(p.M * p.g))?,
+            finite("constant 13 of model 3", 1.0_f64 / p.Ix)?,
         ];
         Ok(Model3 {
             params,
@@ -863,47 +908,50 @@ impl Model3 {
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
         let [y_r, z_r, theta_r] = *x_r;
-        let t4 = p.cp * (k[0] * thetadot - zdot);
-        let t5 = theta - theta_r;
-        let t6 = p.kp * (k[0] * t5 - z + z_r);
-        let t7 = d.F0_p + t4 + t6;
-        let t8 = 1.0_f64 / (1.0_f64 + k[1] * t7.powi(2));
-        let t9 = thetadot * p.z0 + ydot;
-        let t10 = p.cp * (p.b * thetadot - zdot);
-        let t11 = p.kp * (p.b * t5 - z + z_r);
-        let t12 = d.F0_p + t10 + t11;
-        let t13 = 1.0_f64 / (1.0_f64 + k[1] * t12.powi(2));
-        let t14 = p.cq * (k[3] * thetadot - ydot);
-        let t15 = p.Hq * thetadot + ydot;
-        let t16 = p.cr * (k[5] * thetadot - ydot);
-        let t17 = p.Hr * thetadot + ydot;
-        let t18 = p.kq * (k[3] * t5 - y + y_r);
-        let t19 = p.Hq * t5 + y - y_r;
-        let t20 = p.kr * (k[5] * t5 - y + y_r);
-        let t21 = p.Hr * t5 + y - y_r;
-        let t22 = d.F0_q + t14 + t18;
-        let t23 = 1.0_f64 / (1.0_f64 + k[10] * t22.powi(2));
-        let t24 = p.B * thetadot + zdot;
-        let t25 = d.F0_q + p.cq * t15 + p.kq * t19;
-        let t26 = 1.0_f64 / (1.0_f64 + k[10] * t25.powi(2));
-        let t27 = k[12] * thetadot + zdot;
-        let t28 = d.F0_r + t16 + t20;
-        let t29 = 1.0_f64 / (1.0_f64 + k[13] * t28.powi(2));
-        let t30 = d.F0_r + p.cr * t17 + p.kr * t21;
-        let t31 = 1.0_f64 / (1.0_f64 + k[13] * t30.powi(2));
+        let t0 = theta - theta_r;
+        let dS_p1 = p.b * t0 - z + z_r;
+        let dSdot_p1 = p.b * thetadot - zdot;
+        let dS_p2 = k[0] * t0 - z + z_r;
+        let dSdot_p2 = k[0] * thetadot - zdot;
+        let dS_q1 = p.Hq * t0 + y - y_r;
+        let dSdot_q1 = p.Hq * thetadot + ydot;
+        let dS_r1 = p.Hr * t0 + y - y_r;
+        let dSdot_r1 = p.Hr * thetadot + ydot;
+        let dS_q2 = -dS_q1;
+        let dSdot_q2 = -dSdot_q1;
+        let dS_r2 = -dS_r1;
+        let dSdot_r2 = -dSdot_r1;
+        let F_r_p1 = d.F0_p + p.cp * dSdot_p1 + dS_p1 * p.kp;
+        let V_s_p1 = thetadot * p.z0 + ydot;
+        let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
+        let F_r_q1 = d.F0_q + p.cq * dSdot_q1 + dS_q1 * p.kq;
+        let V_s_q1 = k[3] * thetadot + zdot;
+        let F_r_q2 = d.F0_q + p.cq * dSdot_q2 + dS_q2 * p.kq;
+        let V_s_q2 = p.B * thetadot + zdot;
+        let F_r_r1 = d.F0_r + p.cr * dSdot_r1 + dS_r1 * p.kr;
+        let F_r_r2 = d.F0_r + p.cr * dSdot_r2 + dS_r2 * p.kr;
+        let V_s_p2 = V_s_p1;
+        let V_s_r1 = V_s_q1;
+        let V_s_r2 = V_s_q2;
+        let k_s_p1 = k[5] * F_r_p1 / (1.0_f64 + F_r_p1.powi(2) * k[4]);
+        let k_s_p2 = k[5] * F_r_p2 / (1.0_f64 + F_r_p2.powi(2) * k[4]);
+        let k_s_q1 = k[7] * F_r_q1 / (1.0_f64 + F_r_q1.powi(2) * k[6]);
+        let k_s_q2 = k[7] * F_r_q2 / (1.0_f64 + F_r_q2.powi(2) * k[6]);
+        let k_s_r1 = k[9] * F_r_r1 / (1.0_f64 + F_r_r1.powi(2) * k[8]);
+        let k_s_r2 = k[9] * F_r_r2 / (1.0_f64 + F_r_r2.powi(2) * k[8]);
+        let F_s_p1 = k[10] * V_s_p1 * k_s_p1;
+        let F_s_p2 = k[10] * V_s_p2 * k_s_p2;
+        let F_s_q1 = k[10] * V_s_q1 * k_s_q1;
+        let F_s_q2 = k[10] * V_s_q2 * k_s_q2;
+        let F_s_r1 = k[10] * V_s_r1 * k_s_r1;
+        let F_s_r2 = k[10] * V_s_r2 * k_s_r2;
         [
-            k[9]
-                * (k[2] * t8 * t7 * t9 + k[2] * t13 * t12 * t9 + t14 + k[4] * t15 + t16
-                    + k[6] * t17 + t18 + k[7] * t19 + t20 + k[8] * t21),
-            k[9]
-                * (k[15] + k[11] * t23 * t22 * t24 + k[11] * t26 * t25 * t27
-                    + k[14] * t29 * t28 * t24 + k[14] * t31 * t30 * t27 + t4 + t10 + t6
-                    + t11),
-            k[21]
-                * (k[16] * t23 * t22 * t24 + k[17] * t26 * t25 * t27
-                    + k[18] * t29 * t28 * t24 + k[19] * t31 * t30 * t27 + p.Hq * t22
-                    + k[3] * t25 + p.Hr * t28 + k[5] * t30 + p.b * t7 + k[0] * t12
-                    + k[20] * t8 * t7 * t9 + k[20] * t13 * t12 * t9),
+            k[11] * (F_r_q2 - F_r_q1 - F_r_r1 + F_r_r2 + F_s_p1 + F_s_p2),
+            k[11] * (F_r_p1 + F_r_p2 + F_s_q1 + F_s_q2 + F_s_r1 + F_s_r2 + k[12]),
+            k[13]
+                * (k[3] * F_s_q1 + p.B * F_s_q2 + k[3] * F_s_r1 + p.B * F_s_r2
+                    + k[0] * F_r_p1 + F_r_p2 * p.b + k[1] * F_r_q1 + F_r_q2 * p.Hq
+                    + k[2] * F_r_r1 + F_r_r2 * p.Hr + F_s_p1 * p.z0 + F_s_p2 * p.z0),
             ydot,
             zdot,
             thetadot,
@@ -911,6 +959,7 @@ impl Model3 {
     }
     /// Radial force, slip force and cornering stiffness of every tyre.
     #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
+    #[inline]
     pub fn tyre_outputs(
         &self,
         t: f64,
@@ -922,56 +971,73 @@ impl Model3 {
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
         let [y_r, z_r, theta_r] = *x_r;
-        let t4 = theta - theta_r;
-        let t5 = d.F0_p + p.cp * (p.b * thetadot - zdot) + p.kp * (p.b * t4 - z + z_r);
-        let t6 = 1.0_f64 / (1.0_f64 + k[1] * t5.powi(2));
-        let t7 = thetadot * p.z0 + ydot;
-        let t8 = d.F0_p + p.cp * (k[0] * thetadot - zdot) + p.kp * (k[0] * t4 - z + z_r);
-        let t9 = 1.0_f64 / (1.0_f64 + k[1] * t8.powi(2));
-        let t10 = d.F0_q + p.cq * (p.Hq * thetadot + ydot)
-            + p.kq * (p.Hq * t4 + y - y_r);
-        let t11 = 1.0_f64 / (1.0_f64 + k[10] * t10.powi(2));
-        let t12 = k[12] * thetadot + zdot;
-        let t13 = d.F0_q + p.cq * (k[3] * thetadot - ydot)
-            + p.kq * (k[3] * t4 - y + y_r);
-        let t14 = 1.0_f64 / (1.0_f64 + k[10] * t13.powi(2));
-        let t15 = p.B * thetadot + zdot;
-        let t16 = d.F0_r + p.cr * (p.Hr * thetadot + ydot)
-            + p.kr * (p.Hr * t4 + y - y_r);
-        let t17 = 1.0_f64 / (1.0_f64 + k[13] * t16.powi(2));
-        let t18 = d.F0_r + p.cr * (k[5] * thetadot - ydot)
-            + p.kr * (k[5] * t4 - y + y_r);
-        let t19 = 1.0_f64 / (1.0_f64 + k[13] * t18.powi(2));
+        let t0 = theta - theta_r;
+        let dS_p1 = p.b * t0 - z + z_r;
+        let dSdot_p1 = p.b * thetadot - zdot;
+        let dS_p2 = k[0] * t0 - z + z_r;
+        let dSdot_p2 = k[0] * thetadot - zdot;
+        let dS_q1 = p.Hq * t0 + y - y_r;
+        let dSdot_q1 = p.Hq * thetadot + ydot;
+        let dS_r1 = p.Hr * t0 + y - y_r;
+        let dSdot_r1 = p.Hr * thetadot + ydot;
+        let dS_q2 = -dS_q1;
+        let dSdot_q2 = -dSdot_q1;
+        let dS_r2 = -dS_r1;
+        let dSdot_r2 = -dSdot_r1;
+        let F_r_p1 = d.F0_p + p.cp * dSdot_p1 + dS_p1 * p.kp;
+        let V_s_p1 = thetadot * p.z0 + ydot;
+        let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
+        let F_r_q1 = d.F0_q + p.cq * dSdot_q1 + dS_q1 * p.kq;
+        let V_s_q1 = k[3] * thetadot + zdot;
+        let F_r_q2 = d.F0_q + p.cq * dSdot_q2 + dS_q2 * p.kq;
+        let V_s_q2 = p.B * thetadot + zdot;
+        let F_r_r1 = d.F0_r + p.cr * dSdot_r1 + dS_r1 * p.kr;
+        let F_r_r2 = d.F0_r + p.cr * dSdot_r2 + dS_r2 * p.kr;
+        let V_s_p2 = V_s_p1;
+        let V_s_r1 = V_s_q1;
+        let V_s_r2 = V_s_q2;
+        let k_s_p1 = k[5] * F_r_p1 / (1.0_f64 + F_r_p1.powi(2) * k[4]);
+        let k_s_p2 = k[5] * F_r_p2 / (1.0_f64 + F_r_p2.powi(2) * k[4]);
+        let k_s_q1 = k[7] * F_r_q1 / (1.0_f64 + F_r_q1.powi(2) * k[6]);
+        let k_s_q2 = k[7] * F_r_q2 / (1.0_f64 + F_r_q2.powi(2) * k[6]);
+        let k_s_r1 = k[9] * F_r_r1 / (1.0_f64 + F_r_r1.powi(2) * k[8]);
+        let k_s_r2 = k[9] * F_r_r2 / (1.0_f64 + F_r_r2.powi(2) * k[8]);
+        let F_s_p1 = k[10] * V_s_p1 * k_s_p1;
+        let F_s_p2 = k[10] * V_s_p2 * k_s_p2;
+        let F_s_q1 = k[10] * V_s_q1 * k_s_q1;
+        let F_s_q2 = k[10] * V_s_q2 * k_s_q2;
+        let F_s_r1 = k[10] * V_s_r1 * k_s_r1;
+        let F_s_r2 = k[10] * V_s_r2 * k_s_r2;
         [
             ::runtime::TyreOutput {
-                radial_force: t5,
-                lateral_force: k[2] * t6 * t5 * t7,
-                cornering_stiffness: k[22] * t6 * t5,
+                radial_force: F_r_p1,
+                lateral_force: F_s_p1,
+                cornering_stiffness: k_s_p1,
             },
             ::runtime::TyreOutput {
-                radial_force: t8,
-                lateral_force: k[2] * t9 * t8 * t7,
-                cornering_stiffness: k[22] * t9 * t8,
+                radial_force: F_r_p2,
+                lateral_force: F_s_p2,
+                cornering_stiffness: k_s_p2,
             },
             ::runtime::TyreOutput {
-                radial_force: t10,
-                lateral_force: k[11] * t11 * t10 * t12,
-                cornering_stiffness: k[23] * t11 * t10,
+                radial_force: F_r_q1,
+                lateral_force: F_s_q1,
+                cornering_stiffness: k_s_q1,
             },
             ::runtime::TyreOutput {
-                radial_force: t13,
-                lateral_force: k[11] * t14 * t13 * t15,
-                cornering_stiffness: k[23] * t14 * t13,
+                radial_force: F_r_q2,
+                lateral_force: F_s_q2,
+                cornering_stiffness: k_s_q2,
             },
             ::runtime::TyreOutput {
-                radial_force: t16,
-                lateral_force: k[14] * t17 * t16 * t12,
-                cornering_stiffness: k[24] * t17 * t16,
+                radial_force: F_r_r1,
+                lateral_force: F_s_r1,
+                cornering_stiffness: k_s_r1,
             },
             ::runtime::TyreOutput {
-                radial_force: t18,
-                lateral_force: k[14] * t19 * t18 * t15,
-                cornering_stiffness: k[24] * t19 * t18,
+                radial_force: F_r_r2,
+                lateral_force: F_s_r2,
+                cornering_stiffness: k_s_r2,
             },
         ]
     }
@@ -1024,7 +1090,7 @@ impl ::runtime::Model for Model3 {
 pub struct Model4 {
     params: Params,
     derived: Derived,
-    constants: [f64; 20],
+    constants: [f64; 14],
 }
 impl Model4 {
     /// Length of the state `X = (qdot, q)`.
@@ -1038,31 +1104,21 @@ impl Model4 {
         let p = &params;
         let derived = Derived::new(p)?;
         let d = &derived;
-        let t0 = 1.0_f64 / p.c2p;
-        let t1 = 1.0_f64 / p.Vx.abs();
-        let t2 = 1.0_f64 / p.c2q;
-        let t3 = 1.0_f64 / p.c2r;
         let constants = [
             finite("constant 0 of model 4", -p.b)?,
-            finite("constant 1 of model 4", 1.0_f64 / p.c2p.powi(2))?,
-            finite("constant 2 of model 4", -(2.0_f64 * p.c1p * t0 * t1))?,
-            finite("constant 3 of model 4", -p.Hq)?,
-            finite("constant 4 of model 4", -p.cq)?,
-            finite("constant 5 of model 4", -p.Hr)?,
-            finite("constant 6 of model 4", -p.cr)?,
-            finite("constant 7 of model 4", -p.kq)?,
-            finite("constant 8 of model 4", -p.kr)?,
-            finite("constant 9 of model 4", 1.0_f64 / p.M)?,
-            finite("constant 10 of model 4", 1.0_f64 / p.c2q.powi(2))?,
-            finite("constant 11 of model 4", -(2.0_f64 * p.c1q * t2 * t1))?,
-            finite("constant 12 of model 4", -p.B)?,
-            finite("constant 13 of model 4", 1.0_f64 / p.c2r.powi(2))?,
-            finite("constant 14 of model 4", -(2.0_f64 * p.c1r * t3 * t1))?,
-            finite("constant 15 of model 4", 2.0_f64 * d.F0_p - p.M * p.g)?,
-            finite("constant 16 of model 4", 1.0_f64 / p.Ix)?,
-            finite("constant 17 of model 4", 2.0_f64 * p.c1p * t0)?,
-            finite("constant 18 of model 4", 2.0_f64 * p.c1q * t2)?,
-            finite("constant 19 of model 4", 2.0_f64 * p.c1r * t3)?,
+            finite("constant 1 of model 4", -p.Hq)?,
+            finite("constant 2 of model 4", -p.Hr)?,
+            finite("constant 3 of model 4", -p.B)?,
+            finite("constant 4 of model 4", 1.0_f64 / p.c2p.powi(2))?,
+            finite("constant 5 of model 4", 2.0_f64 * p.c1p / p.c2p)?,
+            finite("constant 6 of model 4", 1.0_f64 / p.c2q.powi(2))?,
+            finite("constant 7 of model 4", 2.0_f64 * p.c1q / p.c2q)?,
+            finite("constant 8 of model 4", 1.0_f64 / p.c2r.powi(2))?,
+            finite("constant 9 of model 4", 2.0_f64 * p.c1r / p.c2r)?,
+            finite("constant 10 of model 4", -(1.0_f64 / p.Vx.abs()))?,
+            finite("constant 11 of model 4", 1.0_f64 / p.M)?,
+            finite("constant 12 of model 4", -(p.M * p.g))?,
+            finite("constant 13 of model 4", 1.0_f64 / p.Ix)?,
         ];
         Ok(Model4 {
             params,
@@ -1087,51 +1143,53 @@ impl Model4 {
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
         let [y_r, z_r, theta_r] = *x_r;
-        let t4 = p.cp * (k[0] * thetadot - zdot);
-        let t5 = theta - theta_r;
-        let t6 = p.kp * (k[0] * t5 - z + z_r);
-        let t7 = d.F0_p + t4 + t6;
-        let t8 = 1.0_f64 / (1.0_f64 + k[1] * t7.powi(2));
-        let t9 = z + p.z0;
-        let t10 = thetadot * t9 + ydot;
-        let t11 = p.cp * (p.b * thetadot - zdot);
-        let t12 = p.kp * (p.b * t5 - z + z_r);
-        let t13 = d.F0_p + t11 + t12;
-        let t14 = 1.0_f64 / (1.0_f64 + k[1] * t13.powi(2));
-        let t15 = p.cq * (k[3] * thetadot - ydot);
-        let t16 = p.Hq * thetadot + ydot;
-        let t17 = p.cr * (k[5] * thetadot - ydot);
-        let t18 = p.Hr * thetadot + ydot;
-        let t19 = p.kq * (k[3] * t5 - y + y_r);
-        let t20 = p.Hq * t5 + y - y_r;
-        let t21 = p.kr * (k[5] * t5 - y + y_r);
-        let t22 = p.Hr * t5 + y - y_r;
-        let t23 = d.F0_q + t15 + t19;
-        let t24 = 1.0_f64 / (1.0_f64 + k[10] * t23.powi(2));
-        let t25 = p.B - y;
-        let t26 = thetadot * t25 + zdot;
-        let t27 = d.F0_q + p.cq * t16 + p.kq * t20;
-        let t28 = 1.0_f64 / (1.0_f64 + k[10] * t27.powi(2));
-        let t29 = k[12] - y;
-        let t30 = thetadot * t29 + zdot;
-        let t31 = d.F0_r + t17 + t21;
-        let t32 = 1.0_f64 / (1.0_f64 + k[13] * t31.powi(2));
-        let t33 = d.F0_r + p.cr * t18 + p.kr * t22;
-        let t34 = 1.0_f64 / (1.0_f64 + k[13] * t33.powi(2));
+        let t0 = theta - theta_r;
+        let dS_p1 = p.b * t0 - z + z_r;
+        let dSdot_p1 = p.b * thetadot - zdot;
+        let dS_p2 = k[0] * t0 - z + z_r;
+        let dSdot_p2 = k[0] * thetadot - zdot;
+        let dS_q1 = p.Hq * t0 + y - y_r;
+        let dSdot_q1 = p.Hq * thetadot + ydot;
+        let dS_r1 = p.Hr * t0 + y - y_r;
+        let dSdot_r1 = p.Hr * thetadot + ydot;
+        let dS_q2 = -dS_q1;
+        let dSdot_q2 = -dSdot_q1;
+        let dS_r2 = -dS_r1;
+        let dSdot_r2 = -dSdot_r1;
+        let F_r_p1 = d.F0_p + p.cp * dSdot_p1 + dS_p1 * p.kp;
+        let V_s_p1 = thetadot * (z + p.z0) + ydot;
+        let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
+        let F_r_q1 = d.F0_q + p.cq * dSdot_q1 + dS_q1 * p.kq;
+        let V_s_q1 = thetadot * (k[3] - y) + zdot;
+        let F_r_q2 = d.F0_q + p.cq * dSdot_q2 + dS_q2 * p.kq;
+        let V_s_q2 = thetadot * (p.B - y) + zdot;
+        let F_r_r1 = d.F0_r + p.cr * dSdot_r1 + dS_r1 * p.kr;
+        let F_r_r2 = d.F0_r + p.cr * dSdot_r2 + dS_r2 * p.kr;
+        let V_s_p2 = V_s_p1;
+        let V_s_r1 = V_s_q1;
+        let V_s_r2 = V_s_q2;
+        let k_s_p1 = k[5] * F_r_p1 / (1.0_f64 + F_r_p1.powi(2) * k[4]);
+        let k_s_p2 = k[5] * F_r_p2 / (1.0_f64 + F_r_p2.powi(2) * k[4]);
+        let k_s_q1 = k[7] * F_r_q1 / (1.0_f64 + F_r_q1.powi(2) * k[6]);
+        let k_s_q2 = k[7] * F_r_q2 / (1.0_f64 + F_r_q2.powi(2) * k[6]);
+        let k_s_r1 = k[9] * F_r_r1 / (1.0_f64 + F_r_r1.powi(2) * k[8]);
+        let k_s_r2 = k[9] * F_r_r2 / (1.0_f64 + F_r_r2.powi(2) * k[8]);
+        let F_s_p1 = k[10] * V_s_p1 * k_s_p1;
+        let F_s_p2 = k[10] * V_s_p2 * k_s_p2;
+        let F_s_q1 = k[10] * V_s_q1 * k_s_q1;
+        let F_s_q2 = k[10] * V_s_q2 * k_s_q2;
+        let F_s_r1 = k[10] * V_s_r1 * k_s_r1;
+        let F_s_r2 = k[10] * V_s_r2 * k_s_r2;
+        let t1 = z + p.z0;
+        let t2 = k[3] - y;
+        let t3 = p.B - y;
         [
-            k[9]
-                * (k[2] * t8 * t7 * t10 + k[2] * t14 * t13 * t10 + t15 + k[4] * t16 + t17
-                    + k[6] * t18 + t19 + k[7] * t20 + t21 + k[8] * t22),
-            k[9]
-                * (k[15] + k[11] * t24 * t23 * t26 + k[11] * t28 * t27 * t30
-                    + k[14] * t32 * t31 * t26 + k[14] * t34 * t33 * t30 + t4 + t11 + t6
-                    + t12),
-            k[16]
-                * (p.Hq * t23 + k[3] * t27 + p.Hr * t31 + k[5] * t33 + p.b * t7
-                    + k[0] * t13 + k[2] * t8 * t7 * t9 * t10
-                    + k[2] * t14 * t13 * t9 * t10 + k[11] * t24 * t25 * t23 * t26
-                    + k[11] * t28 * t27 * t29 * t30 + k[14] * t32 * t25 * t31 * t26
-                    + k[14] * t34 * t33 * t29 * t30),
+            k[11] * (F_r_q2 - F_r_q1 - F_r_r1 + F_r_r2 + F_s_p1 + F_s_p2),
+            k[11] * (F_r_p1 + F_r_p2 + F_s_q1 + F_s_q2 + F_s_r1 + F_s_r2 + k[12]),
+            k[13]
+                * (k[0] * F_r_p1 + F_r_p2 * p.b + k[1] * F_r_q1 + F_r_q2 * p.Hq
+                    + k[2] * F_r_r1 + F_r_r2 * p.Hr + F_s_p1 * t1 + F_s_p2 * t1
+                    + F_s_q1 * t2 + F_s_q2 * t3 + F_s_r1 * t2 + F_s_r2 * t3),
             ydot,
             zdot,
             thetadot,
@@ -1139,6 +1197,7 @@ impl Model4 {
     }
     /// Radial force, slip force and cornering stiffness of every tyre.
     #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
+    #[inline]
     pub fn tyre_outputs(
         &self,
         t: f64,
@@ -1150,56 +1209,73 @@ impl Model4 {
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
         let [y_r, z_r, theta_r] = *x_r;
-        let t4 = theta - theta_r;
-        let t5 = d.F0_p + p.cp * (p.b * thetadot - zdot) + p.kp * (p.b * t4 - z + z_r);
-        let t6 = 1.0_f64 / (1.0_f64 + k[1] * t5.powi(2));
-        let t7 = thetadot * (z + p.z0) + ydot;
-        let t8 = d.F0_p + p.cp * (k[0] * thetadot - zdot) + p.kp * (k[0] * t4 - z + z_r);
-        let t9 = 1.0_f64 / (1.0_f64 + k[1] * t8.powi(2));
-        let t10 = d.F0_q + p.cq * (p.Hq * thetadot + ydot)
-            + p.kq * (p.Hq * t4 + y - y_r);
-        let t11 = 1.0_f64 / (1.0_f64 + k[10] * t10.powi(2));
-        let t12 = thetadot * (k[12] - y) + zdot;
-        let t13 = d.F0_q + p.cq * (k[3] * thetadot - ydot)
-            + p.kq * (k[3] * t4 - y + y_r);
-        let t14 = 1.0_f64 / (1.0_f64 + k[10] * t13.powi(2));
-        let t15 = thetadot * (p.B - y) + zdot;
-        let t16 = d.F0_r + p.cr * (p.Hr * thetadot + ydot)
-            + p.kr * (p.Hr * t4 + y - y_r);
-        let t17 = 1.0_f64 / (1.0_f64 + k[13] * t16.powi(2));
-        let t18 = d.F0_r + p.cr * (k[5] * thetadot - ydot)
-            + p.kr * (k[5] * t4 - y + y_r);
-        let t19 = 1.0_f64 / (1.0_f64 + k[13] * t18.powi(2));
+        let t0 = theta - theta_r;
+        let dS_p1 = p.b * t0 - z + z_r;
+        let dSdot_p1 = p.b * thetadot - zdot;
+        let dS_p2 = k[0] * t0 - z + z_r;
+        let dSdot_p2 = k[0] * thetadot - zdot;
+        let dS_q1 = p.Hq * t0 + y - y_r;
+        let dSdot_q1 = p.Hq * thetadot + ydot;
+        let dS_r1 = p.Hr * t0 + y - y_r;
+        let dSdot_r1 = p.Hr * thetadot + ydot;
+        let dS_q2 = -dS_q1;
+        let dSdot_q2 = -dSdot_q1;
+        let dS_r2 = -dS_r1;
+        let dSdot_r2 = -dSdot_r1;
+        let F_r_p1 = d.F0_p + p.cp * dSdot_p1 + dS_p1 * p.kp;
+        let V_s_p1 = thetadot * (z + p.z0) + ydot;
+        let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
+        let F_r_q1 = d.F0_q + p.cq * dSdot_q1 + dS_q1 * p.kq;
+        let V_s_q1 = thetadot * (k[3] - y) + zdot;
+        let F_r_q2 = d.F0_q + p.cq * dSdot_q2 + dS_q2 * p.kq;
+        let V_s_q2 = thetadot * (p.B - y) + zdot;
+        let F_r_r1 = d.F0_r + p.cr * dSdot_r1 + dS_r1 * p.kr;
+        let F_r_r2 = d.F0_r + p.cr * dSdot_r2 + dS_r2 * p.kr;
+        let V_s_p2 = V_s_p1;
+        let V_s_r1 = V_s_q1;
+        let V_s_r2 = V_s_q2;
+        let k_s_p1 = k[5] * F_r_p1 / (1.0_f64 + F_r_p1.powi(2) * k[4]);
+        let k_s_p2 = k[5] * F_r_p2 / (1.0_f64 + F_r_p2.powi(2) * k[4]);
+        let k_s_q1 = k[7] * F_r_q1 / (1.0_f64 + F_r_q1.powi(2) * k[6]);
+        let k_s_q2 = k[7] * F_r_q2 / (1.0_f64 + F_r_q2.powi(2) * k[6]);
+        let k_s_r1 = k[9] * F_r_r1 / (1.0_f64 + F_r_r1.powi(2) * k[8]);
+        let k_s_r2 = k[9] * F_r_r2 / (1.0_f64 + F_r_r2.powi(2) * k[8]);
+        let F_s_p1 = k[10] * V_s_p1 * k_s_p1;
+        let F_s_p2 = k[10] * V_s_p2 * k_s_p2;
+        let F_s_q1 = k[10] * V_s_q1 * k_s_q1;
+        let F_s_q2 = k[10] * V_s_q2 * k_s_q2;
+        let F_s_r1 = k[10] * V_s_r1 * k_s_r1;
+        let F_s_r2 = k[10] * V_s_r2 * k_s_r2;
         [
             ::runtime::TyreOutput {
-                radial_force: t5,
-                lateral_force: k[2] * t6 * t5 * t7,
-                cornering_stiffness: k[17] * t6 * t5,
+                radial_force: F_r_p1,
+                lateral_force: F_s_p1,
+                cornering_stiffness: k_s_p1,
             },
             ::runtime::TyreOutput {
-                radial_force: t8,
-                lateral_force: k[2] * t9 * t8 * t7,
-                cornering_stiffness: k[17] * t9 * t8,
+                radial_force: F_r_p2,
+                lateral_force: F_s_p2,
+                cornering_stiffness: k_s_p2,
             },
             ::runtime::TyreOutput {
-                radial_force: t10,
-                lateral_force: k[11] * t11 * t10 * t12,
-                cornering_stiffness: k[18] * t11 * t10,
+                radial_force: F_r_q1,
+                lateral_force: F_s_q1,
+                cornering_stiffness: k_s_q1,
             },
             ::runtime::TyreOutput {
-                radial_force: t13,
-                lateral_force: k[11] * t14 * t13 * t15,
-                cornering_stiffness: k[18] * t14 * t13,
+                radial_force: F_r_q2,
+                lateral_force: F_s_q2,
+                cornering_stiffness: k_s_q2,
             },
             ::runtime::TyreOutput {
-                radial_force: t16,
-                lateral_force: k[14] * t17 * t16 * t12,
-                cornering_stiffness: k[19] * t17 * t16,
+                radial_force: F_r_r1,
+                lateral_force: F_s_r1,
+                cornering_stiffness: k_s_r1,
             },
             ::runtime::TyreOutput {
-                radial_force: t18,
-                lateral_force: k[14] * t19 * t18 * t15,
-                cornering_stiffness: k[19] * t19 * t18,
+                radial_force: F_r_r2,
+                lateral_force: F_s_r2,
+                cornering_stiffness: k_s_r2,
             },
         ]
     }

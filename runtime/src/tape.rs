@@ -58,6 +58,8 @@ impl Tape {
                 Op::Mul(a, b) => s(a) * s(b),
                 Op::Div(a, b) => s(a) / s(b),
                 Op::Neg(a) => -s(a),
+                // Squares dominate; `powi` with a run-time exponent is a library call.
+                Op::Powi(a, 2) => s(a) * s(a),
                 Op::Powi(a, n) => s(a).powi(n),
                 Op::Powf(a, b) => s(a).powf(s(b)),
                 Op::Sqrt(a) => s(a).sqrt(),

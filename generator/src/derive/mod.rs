@@ -31,6 +31,10 @@ pub enum KinematicsMethod {
     Complete,
 }
 
+/// Prefixes of the per-tyre symbols the derivation introduces
+/// (`dS_p1`, `F_r_p1`, ...); a spec may not use these names.
+pub const TYRE_SYMBOL_PREFIXES: [&str; 6] = ["dS_", "dSdot_", "F_r_", "F_s_", "k_s_", "V_s_"];
+
 /// One of the paper's four tyre models (Table 1).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct ModelKind {
@@ -134,7 +138,7 @@ pub fn derive(spec: &LoadedSpec) -> Result<Derivation, SpecError> {
         preload_stiffness.push(symbol);
     }
     for t in &vehicle.tyres {
-        for prefix in ["F_r_", "F_s_", "k_s_", "V_s_"] {
+        for prefix in crate::derive::TYRE_SYMBOL_PREFIXES {
             reserve(spec, &vehicle, &format!("{prefix}{}", t.name))?;
         }
     }

@@ -24,6 +24,8 @@ pub struct TyreQuantities {
     pub cornering_stiffness: ExprId,
     /// Slip force `F_s = -k_s V_s / |Vx|`.
     pub lateral_force: ExprId,
+    /// The radial force in the symbols `dS_<tyre>`, `dSdot_<tyre>` (eq. 1).
+    pub radial_force_law: ExprId,
     /// The cornering stiffness as a law of the symbol `F_r_<tyre>`, for reading.
     pub cornering_stiffness_law: ExprId,
     /// The slip force in the symbols `k_s_<tyre>`, `V_s_<tyre>`, for reading.
@@ -136,6 +138,15 @@ pub(crate) fn derive_model(
         let numerator = ctx.product(&[minus_one, cornering_stiffness, slip_velocity]);
         let lateral_force = ctx.div(numerator, speed_abs);
 
+        let compression_symbol = ctx.symbol(&format!("dS_{}", t.name));
+        let rate_symbol = ctx.symbol(&format!("dSdot_{}", t.name));
+        let spring_law = ctx.mul(t.stiffness, compression_symbol);
+        let damper_law = ctx.mul(t.damping, rate_symbol);
+        let elastic_law = ctx.sum(&[t.preload, spring_law, damper_law]);
+        let radial_force_law = match t.contact_model {
+            ContactModel::Bilateral => elastic_law,
+            ContactModel::Unilateral => ctx.func(Func::Ramp, elastic_law),
+        };
         let radial_symbol = ctx.symbol(&format!("F_r_{}", t.name));
         let stiffness_symbol = ctx.symbol(&format!("k_s_{}", t.name));
         let slip_symbol = ctx.symbol(&format!("V_s_{}", t.name));
@@ -159,6 +170,7 @@ pub(crate) fn derive_model(
             slip_velocity,
             cornering_stiffness,
             lateral_force,
+            radial_force_law,
             cornering_stiffness_law,
             lateral_force_law,
             slip_arms,

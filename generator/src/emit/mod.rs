@@ -105,6 +105,9 @@ fn spec_tokens(d: &Derivation, options: &EmitOptions) -> Result<TokenStream, Str
                 c.input_name.clone(),
             ]
         }))
+        .chain(v.tyres.iter().flat_map(|t| {
+            crate::derive::TYRE_SYMBOL_PREFIXES.map(|prefix| format!("{prefix}{}", t.name))
+        }))
         .collect();
     let e = Emitter {
         d,
@@ -342,34 +345,75 @@ impl Emitter<'_> {
         ctx: &Context,
         splits: &HashMap<ExprId, plan::Split>,
         roots: &[ExprId],
-        bound: &HashMap<ExprId, TokenStream>,
+        bound: &mut HashMap<ExprId, TokenStream>,
         dep: &HashMap<ExprId, bool>,
         namer: &mut Namer,
     ) -> Result<(Vec<TokenStream>, Vec<TokenStream>), String> {
-        let mut bound = bound.clone();
         let mut lets = Vec::new();
-        let shared = plan::shared(ctx, roots, |e| dep.get(&e).copied().unwrap_or(false));
+        let shared = plan::shared(ctx, roots, |e| {
+            dep.get(&e).copied().unwrap_or(false) && !bound.contains_key(&e)
+        });
         for e in shared {
             let name = namer.fresh("t", 0);
-            let value = ExprWriter {
-                ctx,
-                bound: &bound,
-                splits,
-            }
-            .write_definition(e)?;
+            let value = ExprWriter { ctx, bound, splits }.write_definition(e)?;
             lets.push(quote!(let #name = #value;));
             bound.insert(e, quote!(#name));
         }
-        let writer = ExprWriter {
-            ctx,
-            bound: &bound,
-            splits,
-        };
+        let writer = ExprWriter { ctx, bound, splits };
         let values = roots
             .iter()
             .map(|&r| writer.write(r))
             .collect::<Result<_, _>>()?;
         Ok((lets, values))
+    }
+
+    /// The per-tyre stages, each a `let` per tyre, as a hand derivation
+    /// writes them: radial force and slip velocity, then cornering stiffness,
+    /// then slip force. Later stages and the generalised forces read the
+    /// names, so a tyre's forces are computed once.
+    fn stages(
+        ctx: &Context,
+        splits: &HashMap<ExprId, plan::Split>,
+        stages: &[Vec<(ExprId, ExprId)>],
+        negations: &HashMap<ExprId, ExprId>,
+        bound: &mut HashMap<ExprId, TokenStream>,
+        dep: &HashMap<ExprId, bool>,
+        namer: &mut Namer,
+    ) -> Result<Vec<TokenStream>, String> {
+        let mut lets = Vec::new();
+        // Stage expressions already named, so that a tyre whose compression is
+        // the negation of its partner's (the two sides of a pair) reuses it.
+        let mut named: HashMap<ExprId, proc_macro2::Ident> = HashMap::new();
+        for stage in stages {
+            let mut fresh = Vec::new();
+            let mut reused = Vec::new();
+            for &(symbol, e) in stage {
+                let name = match ctx.node(symbol) {
+                    crate::symbolic::Node::Symbol(s) => ident(s),
+                    _ => return Err("internal error: a stage binds a non-symbol".into()),
+                };
+                if let Some(other) = named.get(&e) {
+                    reused.push((symbol, quote!(let #name = #other;), name));
+                } else if let Some(other) = negations.get(&e).and_then(|n| named.get(n)) {
+                    reused.push((symbol, quote!(let #name = -#other;), name));
+                } else {
+                    named.insert(e, name.clone());
+                    fresh.push((symbol, e, name));
+                }
+            }
+            let exprs: Vec<ExprId> = fresh.iter().map(|&(_, e, _)| e).collect();
+            let (shared, values) = Self::state_function(ctx, splits, &exprs, bound, dep, namer)?;
+            lets.extend(shared);
+            for ((symbol, _, name), value) in fresh.into_iter().zip(values) {
+                lets.push(quote!(let #name = #value;));
+                bound.insert(symbol, quote!(#name));
+            }
+            for (symbol, statement, name) in reused {
+                lets.push(statement);
+                bound.insert(symbol, quote!(#name));
+            }
+        }
+        Ok(lets)
     }
 
     fn model(&self, m: &ModelEquations) -> Result<TokenStream, String> {
@@ -388,13 +432,58 @@ impl Emitter<'_> {
             m.kind.describe()
         );
 
-        let output_roots: Vec<ExprId> = m
-            .tyres
+        // The stages bind the placeholder symbols of the derivation's readable
+        // forms; the right-hand side is the generalised forces in those symbols.
+        let v = &self.d.vehicle;
+        let mut stage0 = Vec::new();
+        let mut stage1 = Vec::new();
+        let mut stage2 = Vec::new();
+        let mut stage3 = Vec::new();
+        let mut output_roots = Vec::new();
+        for (k, (t, q)) in v.tyres.iter().zip(&m.tyres).enumerate() {
+            let radial = m.radial_force_symbols[k];
+            let lateral = m.lateral_force_symbols[k];
+            let stiffness = ctx_owned.symbol(&format!("k_s_{}", t.name));
+            let slip = ctx_owned.symbol(&format!("V_s_{}", t.name));
+            let compression = ctx_owned.symbol(&format!("dS_{}", t.name));
+            let rate = ctx_owned.symbol(&format!("dSdot_{}", t.name));
+            stage0.push((compression, q.compression));
+            stage0.push((rate, q.compression_rate));
+            stage1.push((radial, q.radial_force_law));
+            stage1.push((slip, q.slip_velocity));
+            stage2.push((stiffness, q.cornering_stiffness_law));
+            stage3.push((lateral, q.lateral_force_law));
+            output_roots.extend([radial, lateral, stiffness]);
+        }
+        let stages = vec![stage0, stage1, stage2, stage3];
+        let mut rhs_roots = Vec::new();
+        for (i, c) in v.coordinates.iter().enumerate() {
+            let q = ctx_owned.sum(&[
+                m.radial_generalised_force[i],
+                m.slip_generalised_force[i],
+                m.gravity_generalised_force[i],
+            ]);
+            rhs_roots.push(ctx_owned.div(q, c.inertia));
+        }
+        rhs_roots.extend(v.coordinates.iter().map(|c| c.qdot));
+        // The negation of every stage sum, to recognise `dS_q2 = -dS_q1`.
+        let mut negations = HashMap::new();
+        for &(_, e) in stages.iter().flatten() {
+            if let crate::symbolic::Node::Add(terms) = ctx_owned.node(e).clone() {
+                let negated: Vec<ExprId> = terms.iter().map(|&t| ctx_owned.neg(t)).collect();
+                let n = ctx_owned.sum(&negated);
+                negations.insert(e, n);
+            }
+        }
+        let mut state_symbols = self.state_symbols.clone();
+        state_symbols.extend(stages.iter().flatten().map(|&(symbol, _)| symbol));
+        let all_roots: Vec<ExprId> = stages
             .iter()
-            .flat_map(|t| [t.radial_force, t.lateral_force, t.cornering_stiffness])
+            .flatten()
+            .map(|&(_, e)| e)
+            .chain(rhs_roots.iter().copied())
             .collect();
-        let all_roots: Vec<ExprId> = m.rhs.iter().chain(&output_roots).copied().collect();
-        let mut dep = plan::state_dependence(&ctx_owned, &all_roots, &self.state_symbols);
+        let mut dep = plan::state_dependence(&ctx_owned, &all_roots, &state_symbols);
         let splits = plan::split_constant_parts(&mut ctx_owned, &all_roots, &mut dep);
         let ctx = &ctx_owned;
         let constants = plan::hoisted(ctx, &all_roots, &dep, &splits);
@@ -436,16 +525,46 @@ impl Emitter<'_> {
             let i = index(i);
             bound.insert(e, quote!(k[#i]));
         }
-        let (rhs_lets, rhs_values) =
-            Self::state_function(ctx, &splits, &m.rhs, &bound, &dep, &mut namer.clone())?;
-        let (out_lets, out_values) = Self::state_function(
+        let mut rhs_bound = bound.clone();
+        let mut rhs_namer = namer.clone();
+        let mut rhs_lets = Self::stages(
+            ctx,
+            &splits,
+            &stages,
+            &negations,
+            &mut rhs_bound,
+            &dep,
+            &mut rhs_namer,
+        )?;
+        let (shared, rhs_values) = Self::state_function(
+            ctx,
+            &splits,
+            &rhs_roots,
+            &mut rhs_bound,
+            &dep,
+            &mut rhs_namer,
+        )?;
+        rhs_lets.extend(shared);
+        let mut out_bound = bound;
+        let mut out_namer = namer.clone();
+        let mut out_lets = Self::stages(
+            ctx,
+            &splits,
+            &stages,
+            &negations,
+            &mut out_bound,
+            &dep,
+            &mut out_namer,
+        )?;
+        let (shared, out_values) = Self::state_function(
             ctx,
             &splits,
             &output_roots,
-            &bound,
+            &mut out_bound,
             &dep,
-            &mut namer.clone(),
+            &mut out_namer,
         )?;
+        out_lets.extend(shared);
         let outputs: Vec<TokenStream> = out_values
             .chunks(3)
             .map(|c| match c {
@@ -501,6 +620,7 @@ impl Emitter<'_> {
 
                 /// Radial force, slip force and cornering stiffness of every tyre.
                 #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
+                #[inline]
                 pub fn tyre_outputs(&self, t: f64, x: &[f64; #state_len], x_r: &[f64; #input_len]) -> [#rt::TyreOutput; #n_tyres] {
                     let p = &self.params;
                     let d = &self.derived;
