@@ -231,7 +231,7 @@ impl<'a> Resolver<'a> {
         for &c in &d {
             let value = self.eval_params(c).map_err(|err| {
                 self.spec
-                    .error_at(v.span(), format!("cannot evaluate the {what}: {err}"), None)
+                    .error_at(v.span(), format!("cannot evaluate {what}: {err}"), None)
             })?;
             norm2 += value * value;
         }
@@ -239,14 +239,16 @@ impl<'a> Resolver<'a> {
         if norm == 0.0 {
             return Err(self.spec.error_at(
                 v.span(),
-                format!("the {what} is the zero vector"),
+                format!("{what} is the zero vector at the reference parameters"),
                 Some("give a unit vector, e.g. `{ z = 1 }`".into()),
             ));
         }
         if (norm - 1.0).abs() > 1e-9 {
             return Err(self.spec.error_at(
                 v.span(),
-                format!("the {what} is not a unit vector (its length is {norm})"),
+                format!(
+                    "{what} is not a unit vector at the reference parameters (its length is {norm})"
+                ),
                 Some("divide every component by the length".into()),
             ));
         }
@@ -320,10 +322,26 @@ pub fn resolve(spec: &LoadedSpec) -> Result<Vehicle, SpecError> {
         let name = d.name.get_ref().clone();
         let definition = r.expr(&d.value, Scope::Parameters)?;
         let value = r.eval_params(definition).map_err(|err| {
+            let inputs: Vec<String> = r
+                .ctx
+                .free_symbols(definition)
+                .iter()
+                .map(|n| match r.values.get(n) {
+                    Some(v) => format!("`{n}` = {v}"),
+                    None => format!("`{n}`"),
+                })
+                .collect();
             spec.error_at(
                 d.value.span(),
                 format!("the derived parameter `{name}` cannot be evaluated: {err}"),
-                Some("check the parameter values it depends on".into()),
+                Some(if inputs.is_empty() {
+                    "check the expression".to_string()
+                } else {
+                    format!(
+                        "it is evaluated with {}; check these values",
+                        inputs.join(", ")
+                    )
+                }),
             )
         })?;
         r.known.insert(name.clone(), SymbolKind::Parameter);
@@ -348,9 +366,34 @@ pub fn resolve(spec: &LoadedSpec) -> Result<Vehicle, SpecError> {
     }
     let speed_value = r.values.get(speed_name).copied().unwrap_or(0.0);
     if speed_value == 0.0 || !speed_value.is_finite() {
+        // Point at the parameter's value when the file holds it; a value set
+        // afterwards (`--set`) is reported at `speed = ...`.
+        let in_file = s
+            .parameters
+            .iter()
+            .find(|p| p.name.get_ref() == speed_name)
+            .and_then(|p| p.value.as_ref())
+            .map(|v| v.span())
+            .filter(|span| {
+                spec.source
+                    .text
+                    .get(span.clone())
+                    .and_then(|t| t.trim().replace('_', "").parse::<f64>().ok())
+                    == Some(speed_value)
+            });
+        let (span, message) = match in_file {
+            Some(span) => (
+                span,
+                format!("the forward speed `{speed_name}` (named by `speed`) is {speed_value}"),
+            ),
+            None => (
+                s.speed.span(),
+                format!("the forward speed `{speed_name}` is set to {speed_value}"),
+            ),
+        };
         return Err(spec.error_at(
-            s.speed.span(),
-            format!("the forward speed `{speed_name}` is {speed_value}"),
+            span,
+            message,
             Some("slip forces divide by |Vx|: give a non-zero, finite speed".into()),
         ));
     }
@@ -403,8 +446,14 @@ pub fn resolve(spec: &LoadedSpec) -> Result<Vehicle, SpecError> {
     let mut tyres = Vec::new();
     for t in &s.tyres {
         let contact = r.vector(&t.contact, Scope::Geometry)?;
-        let radial_direction = r.direction(&t.radial_direction, "radial direction")?;
-        let slip_direction = r.direction(&t.slip_direction, "slip direction")?;
+        let radial_direction = r.direction(
+            &t.radial_direction,
+            &format!("`radial_direction` of tyre `{}`", t.name.get_ref()),
+        )?;
+        let slip_direction = r.direction(
+            &t.slip_direction,
+            &format!("`slip_direction` of tyre `{}`", t.name.get_ref()),
+        )?;
         let compression = match &t.compression {
             Some(e) => Some(r.expr(e, Scope::Compression)?),
             None => None,

@@ -268,6 +268,11 @@ fn toml_error(source: &Arc<SourceFile>, e: &toml::de::Error) -> SpecError {
         Some((first, rest)) => (first.trim_end().to_string(), Some(rest.trim().to_string())),
         None => (full.to_string(), None),
     };
+    let found = e
+        .span()
+        .and_then(|span| source.text.get(span))
+        .map(|t| t.trim().to_string());
+    let message = clearer_message(message, found.as_deref());
     let help = rest
         .filter(|r| !r.is_empty())
         .or_else(|| help_for(&message));
@@ -275,6 +280,23 @@ fn toml_error(source: &Arc<SourceFile>, e: &toml::de::Error) -> SpecError {
         Some(span) => SpecError::at(source, span, message, help),
         None => SpecError::general(format!("{}: {message}", source.name), help),
     }
+}
+
+/// Rewords the few serde/TOML messages that speak Rust rather than TOML:
+/// "expected f64" and the enum error "wanted string or table".
+fn clearer_message(message: String, found: Option<&str>) -> String {
+    if message == "wanted string or table" {
+        return match found {
+            Some(text) => format!("expected a name in quotes, found `{text}`"),
+            None => "expected a name in quotes".to_string(),
+        };
+    }
+    if message.starts_with("invalid type") {
+        if let Some(head) = message.strip_suffix("expected f64") {
+            return format!("{head}expected a number");
+        }
+    }
+    message
 }
 
 /// The backticked words of a serde message, in order.
@@ -313,6 +335,31 @@ fn help_for(message: &str) -> Option<String> {
             Some(near) => format!("did you mean `{near}`?"),
             None => "check the spelling".to_string(),
         });
+    }
+    if message.starts_with("expected a name in quotes") {
+        return Some(
+            "this field takes one of a fixed set of names, as a string: e.g. \
+             `motion = \"rotation\"`, `axis = \"x\"` (see docs/spec.md)"
+                .to_string(),
+        );
+    }
+    if message.starts_with("invalid type") && message.ends_with("expected a number") {
+        return Some(
+            "write a plain number such as `20.0`; a value given by an expression \
+             belongs in `[[derived]]`"
+                .to_string(),
+        );
+    }
+    if message.starts_with("invalid basic string") || message.starts_with("invalid literal string")
+    {
+        return Some(
+            "a string must be closed by its quote on the same line (use `\"\"\"` for \
+             a multi-line string)"
+                .to_string(),
+        );
+    }
+    if message.starts_with("expected `.`, `=`") {
+        return Some("a key must be followed by `=` and its value: `key = value`".to_string());
     }
     if message.starts_with("duplicate key") {
         return Some("a key may appear only once in a table; remove one of them".to_string());

@@ -231,7 +231,7 @@ pub fn combined_step(n_inputs: usize) -> Step {
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum ProfileErrorKind {
     /// No header and no data.
-    #[error("the file is empty")]
+    #[error("the file has no header (it is empty or holds only blank and comment lines)")]
     Empty,
     /// A header but no data row.
     #[error("the file has a header but no data rows")]

@@ -170,17 +170,68 @@ pub(crate) fn check_equilibrium(spec: &LoadedSpec, d: &Derivation) -> Result<(),
             .fold(1.0, f64::max);
         for (c, r) in d.vehicle.coordinates.iter().zip(&residual) {
             if r.abs() > 1e-9 * scale {
-                return Err(SpecError::general(
-                    format!(
-                        "q = 0 is not an equilibrium of model {}: the generalised force on `{}` is {r} there",
-                        m.kind.number, c.name
-                    ),
-                    Some("the tyre preloads must balance the gravity force on the body".into()),
-                ));
+                return Err(not_an_equilibrium(spec, d, m.kind.number, c, *r, &env));
             }
         }
     }
     Ok(())
+}
+
+/// The error for a non-zero generalised force `residual` on `c` at `q = 0`:
+/// it points at the gravity entry along a translation's axis when there is
+/// one (else at the first tyre's preload) and splits the force into its
+/// gravity and tyre parts.
+fn not_an_equilibrium(
+    spec: &LoadedSpec,
+    d: &Derivation,
+    model: u8,
+    c: &crate::vehicle::CoordinateSymbols,
+    residual: f64,
+    env: &dyn Fn(&str) -> Option<f64>,
+) -> SpecError {
+    let ctx = &d.vehicle.ctx;
+    let axis_index = match c.axis {
+        model_spec::Axis::X => 0,
+        model_spec::Axis::Y => 1,
+        model_spec::Axis::Z => 2,
+    };
+    let translation = c.motion == model_spec::Motion::Translation;
+    let gravity = if translation {
+        d.vehicle
+            .gravity
+            .get(axis_index)
+            .and_then(|g| ctx.eval(*g, env).ok())
+            .unwrap_or(0.0)
+    } else {
+        0.0
+    };
+    let message = format!(
+        "q = 0 is not an equilibrium of model {model}: the generalised force on `{}` is {residual} there",
+        c.name
+    );
+    let help = if translation {
+        format!(
+            "the tyre preloads give {} N and gravity gives {gravity} N along `{}`; the preloads must balance gravity",
+            residual - gravity,
+            c.name
+        )
+    } else {
+        format!(
+            "the tyre preloads give a net moment of {residual} N m about `{}`; the preloads must balance each other",
+            c.name
+        )
+    };
+    let gravity_span = spec
+        .spec
+        .body
+        .gravity
+        .get(&c.axis)
+        .filter(|_| translation)
+        .map(|g| g.span());
+    match gravity_span.or_else(|| spec.spec.tyres.first().map(|t| t.preload.span())) {
+        Some(span) => spec.error_at(span, message, Some(help)),
+        None => SpecError::general(message, Some(help)),
+    }
 }
 
 /// `|Vx| * m`, written without `|Vx|` where it cancels. Slip forces carry
