@@ -8,6 +8,9 @@
 //! A profile whose first line is `# speed: V` is parsed at forward speed `V`
 //! (20 m/s otherwise).
 
+// Test helpers outside `#[test]` functions may panic too.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 use std::path::{Path, PathBuf};
 
 const INPUTS: [&str; 3] = ["y_r", "z_r", "theta_r"];

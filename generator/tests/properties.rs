@@ -197,7 +197,8 @@ fn eval_through(
             let v = go(c, k, root, bound_set, bound, known, p)?;
             known.insert(k, v);
         }
-        let v = eval_node(c, n, known, p).ok_or_else(|| format!("no value for {}", c.display(n)))?;
+        let v =
+            eval_node(c, n, known, p).ok_or_else(|| format!("no value for {}", c.display(n)))?;
         known.insert(n, v);
         Ok(v)
     }
