@@ -82,8 +82,9 @@ pub enum ModalError {
         /// Estimated reciprocal condition number (0 when not invertible).
         rcond: f64,
     },
-    /// The real Schur decomposition did not converge.
-    #[error("the Schur decomposition of the {dim}x{dim} state matrix did not converge within {MAX_ITERATIONS} iterations")]
+    /// The real Schur decomposition did not converge, or overflowed to
+    /// non-finite eigenvalues (entries near the largest `f64`).
+    #[error("the Schur decomposition of the {dim}x{dim} state matrix did not converge to finite eigenvalues within {MAX_ITERATIONS} iterations (are its entries overflowing?)")]
     SchurDidNotConverge {
         /// Size of the matrix.
         dim: usize,
@@ -982,6 +983,35 @@ pub(crate) mod tests {
         let bounce = find("bounce").expect("a bounce mode");
         assert!(bounce.kinetic_energy_fractions[1] > 0.99);
         assert_eq!(modes.len(), 3);
+    }
+
+    #[test]
+    fn eigen_reports_non_convergence_instead_of_panicking() {
+        // No finite matrix of moderate size is known to make the shifted QR
+        // iteration exceed its iteration budget, so the path is reached by
+        // overflow: entries near f64::MAX give non-finite intermediate
+        // values, which the decomposition reports as non-convergence.
+        let big = f64::MAX;
+        for (a, dim) in [
+            (DMatrix::from_row_slice(2, 2, &[big, -big, big, big]), 2),
+            (
+                DMatrix::from_row_slice(3, 3, &[big, big, 0.0, -big, big, big, 0.0, big, -big]),
+                3,
+            ),
+        ] {
+            match eigen(&a) {
+                Err(ModalError::SchurDidNotConverge { dim: d }) => assert_eq!(d, dim),
+                other => panic!("expected non-convergence, got {other:?}"),
+            }
+        }
+        // Eigenvalues 0 and 2 f64::MAX (infinite): an error, not a panic.
+        assert!(eigen(&DMatrix::from_row_slice(2, 2, &[big, big, big, big])).is_err());
+        let e = ModalError::SchurDidNotConverge { dim: 6 };
+        assert_eq!(
+            e.to_string(),
+            "the Schur decomposition of the 6x6 state matrix did not converge to finite \
+             eigenvalues within 10000 iterations (are its entries overflowing?)"
+        );
     }
 
     #[test]
