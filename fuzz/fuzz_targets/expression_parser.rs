@@ -16,7 +16,8 @@ fuzz_target!(|text: &str| {
     let printed = ctx.display(parsed.expr);
     match parse(&mut ctx, &printed) {
         Ok(back) => assert_eq!(
-            back.expr, parsed.expr,
+            back.expr,
+            parsed.expr,
             "{text:?} printed as {printed:?} re-parses as {:?}",
             ctx.display(back.expr)
         ),
