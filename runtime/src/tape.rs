@@ -72,12 +72,23 @@ impl Tape {
                 Op::Exp(a) => s(a).exp(),
                 Op::Ln(a) => s(a).ln(),
                 Op::Abs(a) => s(a).abs(),
-                Op::Ramp(a) => s(a).max(0.0),
-                Op::Heaviside(a) => {
-                    if s(a) > 0.0 {
-                        1.0
-                    } else {
+                // Both propagate NaN, like the symbolic engine.
+                Op::Ramp(a) => {
+                    let x = s(a);
+                    if x <= 0.0 {
                         0.0
+                    } else {
+                        x
+                    }
+                }
+                Op::Heaviside(a) => {
+                    let x = s(a);
+                    if x > 0.0 {
+                        1.0
+                    } else if x <= 0.0 {
+                        0.0
+                    } else {
+                        x
                     }
                 }
             };

@@ -264,11 +264,20 @@ impl ExprWriter<'_> {
             Func::Exp => quote!(#x.exp()),
             Func::Ln => quote!(#x.ln()),
             Func::Abs => quote!(#x.abs()),
-            Func::Ramp => quote!(#x.max(#zero)),
+            // Both propagate NaN, like the engine's evaluation: a NaN radial
+            // force must not look like a lifted tyre. The block evaluates the
+            // argument once.
+            Func::Ramp => {
+                let inner = self.write(a)?;
+                return Ok((
+                    quote!({ let v = #inner; if v <= #zero { #zero } else { v } }),
+                    Prec::Atom,
+                ));
+            }
             Func::Heaviside => {
                 let inner = self.write(a)?;
                 return Ok((
-                    quote!((if #inner > #zero { #one } else { #zero })),
+                    quote!({ let v = #inner; if v > #zero { #one } else if v <= #zero { #zero } else { v } }),
                     Prec::Atom,
                 ));
             }
