@@ -4,25 +4,12 @@
 // Test helpers outside #[test] functions may unwrap: a failure is a test failure.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+mod common;
+
+use common::{derivation, Rng};
 use generator::derive::Derivation;
-use model_spec::embedded_spec;
 use runtime::{Model, TyreOutput};
 use std::collections::BTreeMap;
-
-struct Rng(u64);
-impl Rng {
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        lo + (hi - lo) * ((self.0 >> 11) as f64 / (1u64 << 53) as f64)
-    }
-}
-
-fn derivation(name: &str) -> Derivation {
-    let spec = embedded_spec(name).expect("embedded").expect("loads");
-    generator::derive(&spec).expect("derives")
-}
 
 /// A state within the range the paper's transients explore (a few cm, a few
 /// hundredths of a radian, rates to match) and guideway deviations of 10 mm.

@@ -5,6 +5,9 @@
 // Test helpers outside #[test] functions may unwrap: a failure is a test failure.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+mod common;
+
+use common::{derivation, generated_matrices, pair_stiffness_map, parse_matrix, Rng};
 use generator::derive::Derivation;
 use generator::symbolic::{parse, ExprId};
 use model_spec::embedded_spec;
@@ -60,54 +63,11 @@ const RIGID: Hand = Hand {
     ],
 };
 
-fn derivation(name: &str) -> Derivation {
-    let spec = embedded_spec(name).expect("embedded").expect("loads");
-    generator::derive(&spec).expect("derives")
-}
-
-fn hand_matrix(d: &mut Derivation, m: &[[&str; 3]; 3]) -> Vec<Vec<ExprId>> {
-    m.iter()
-        .map(|row| {
-            row.iter()
-                .map(|s| {
-                    parse(&mut d.vehicle.ctx, s)
-                        .expect("hand expression parses")
-                        .expr
-                })
-                .collect()
-        })
-        .collect()
-}
-
-/// The generator names each tyre's stiffness at preload `ks0_<tyre>`; the
-/// paper names one per pair.
-fn pair_stiffness_map(d: &mut Derivation) -> BTreeMap<ExprId, ExprId> {
-    let mut map = BTreeMap::new();
-    for t in d.vehicle.tyres.clone() {
-        let from = d.vehicle.ctx.symbol(&format!("ks0_{}", t.name));
-        let to = d.vehicle.ctx.symbol(&format!("ks{}", t.pair));
-        map.insert(from, to);
-    }
-    map
-}
-
-fn generated_matrices(d: &Derivation) -> Vec<(&'static str, Vec<Vec<ExprId>>)> {
-    let l = &d.linear;
-    vec![
-        ("M", l.mass.clone()),
-        ("C", l.damping.clone()),
-        ("K", l.stiffness.clone()),
-        ("C_nc", l.slip_damping.clone()),
-        ("Cbar", l.total_damping.clone()),
-        ("K_input", l.input_stiffness.clone()),
-    ]
-}
-
 fn hand_matrices(d: &mut Derivation, hand: &Hand) -> Vec<(&'static str, Vec<Vec<ExprId>>)> {
-    let mass = hand_matrix(d, &hand.mass);
-    let damping = hand_matrix(d, &hand.damping);
-    let stiffness = hand_matrix(d, &hand.stiffness);
-    let slip = hand_matrix(d, &hand.slip_damping);
+    let mass = parse_matrix(d, &hand.mass);
+    let damping = parse_matrix(d, &hand.damping);
+    let stiffness = parse_matrix(d, &hand.stiffness);
+    let slip = parse_matrix(d, &hand.slip_damping);
     // Cbar = C - C_nc / |Vx|, by hand.
     let ctx = &mut d.vehicle.ctx;
     let speed = parse(ctx, "abs(Vx)").expect("parses").expr;
@@ -166,17 +126,6 @@ fn paper_kinematics_matrices_equal_the_hand_derived_ones_symbolically() {
 #[test]
 fn rigid_kinematics_matrices_equal_the_hand_derived_ones_symbolically() {
     symbolic_equality("paper_rigid", &RIGID);
-}
-
-/// A small deterministic generator (xorshift), so the points are reproducible.
-struct Rng(u64);
-impl Rng {
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        lo + (hi - lo) * ((self.0 >> 11) as f64 / (1u64 << 53) as f64)
-    }
 }
 
 fn numeric_equality(name: &str, hand: &Hand) {

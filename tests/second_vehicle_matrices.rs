@@ -71,6 +71,9 @@
 // Test helpers outside `#[test]` functions panic on failure by design.
 #![allow(clippy::expect_used)]
 
+mod common;
+
+use common::{derivation, generated_matrices, pair_stiffness_map, parse_matrix, Rng};
 use generator::derive::Derivation;
 use generator::symbolic::{parse, ExprId};
 use model_spec::embedded_spec;
@@ -97,54 +100,11 @@ const SLIP_DAMPING: Hand = [
     ["2*ksp*h0", "0", "-(2*ksp*h0^2 + 2*ksq*Bq^2 + 2*ksr*Br^2)"],
 ];
 
-fn derivation() -> Derivation {
-    let spec = embedded_spec(SPEC).expect("embedded").expect("loads");
-    generator::derive(&spec).expect("derives")
-}
-
-fn hand_matrix(d: &mut Derivation, m: &Hand) -> Vec<Vec<ExprId>> {
-    m.iter()
-        .map(|row| {
-            row.iter()
-                .map(|s| {
-                    parse(&mut d.vehicle.ctx, s)
-                        .expect("hand expression parses")
-                        .expr
-                })
-                .collect()
-        })
-        .collect()
-}
-
-/// The generator names each tyre's stiffness at preload `ks0_<tyre>`; the
-/// hand matrices name one per pair.
-fn pair_stiffness_map(d: &mut Derivation) -> BTreeMap<ExprId, ExprId> {
-    let mut map = BTreeMap::new();
-    for t in d.vehicle.tyres.clone() {
-        let from = d.vehicle.ctx.symbol(&format!("ks0_{}", t.name));
-        let to = d.vehicle.ctx.symbol(&format!("ks{}", t.pair));
-        map.insert(from, to);
-    }
-    map
-}
-
-fn generated_matrices(d: &Derivation) -> Vec<(&'static str, Vec<Vec<ExprId>>)> {
-    let l = &d.linear;
-    vec![
-        ("M", l.mass.clone()),
-        ("C", l.damping.clone()),
-        ("K", l.stiffness.clone()),
-        ("C_nc", l.slip_damping.clone()),
-        ("Cbar", l.total_damping.clone()),
-        ("K_input", l.input_stiffness.clone()),
-    ]
-}
-
 fn hand_matrices(d: &mut Derivation) -> Vec<(&'static str, Vec<Vec<ExprId>>)> {
-    let mass = hand_matrix(d, &MASS);
-    let damping = hand_matrix(d, &DAMPING);
-    let stiffness = hand_matrix(d, &STIFFNESS);
-    let slip = hand_matrix(d, &SLIP_DAMPING);
+    let mass = parse_matrix(d, &MASS);
+    let damping = parse_matrix(d, &DAMPING);
+    let stiffness = parse_matrix(d, &STIFFNESS);
+    let slip = parse_matrix(d, &SLIP_DAMPING);
     // Cbar = C - C_nc / |Vx|, by hand.
     let ctx = &mut d.vehicle.ctx;
     let speed = parse(ctx, "abs(Vx)").expect("parses").expr;
@@ -173,7 +133,7 @@ fn hand_matrices(d: &mut Derivation) -> Vec<(&'static str, Vec<Vec<ExprId>>)> {
 
 #[test]
 fn suspended_matrices_equal_the_hand_derived_ones_symbolically() {
-    let mut d = derivation();
+    let mut d = derivation(SPEC);
     let map = pair_stiffness_map(&mut d);
     let generated = generated_matrices(&d);
     let expected = hand_matrices(&mut d);
@@ -198,20 +158,9 @@ fn suspended_matrices_equal_the_hand_derived_ones_symbolically() {
     }
 }
 
-/// A small deterministic generator (xorshift), so the points are reproducible.
-struct Rng(u64);
-impl Rng {
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        lo + (hi - lo) * ((self.0 >> 11) as f64 / (1u64 << 53) as f64)
-    }
-}
-
 #[test]
 fn suspended_matrices_equal_the_hand_derived_ones_at_random_parameters() {
-    let reference = derivation();
+    let reference = derivation(SPEC);
     let mut rng = Rng(0x2545_f491_4f6c_dd1d);
     for point in 0..25 {
         // Every parameter scaled by a random factor in [0.5, 1.5]; kappa kept
@@ -272,7 +221,7 @@ fn suspended_reference_preloads_and_stiffnesses() {
     // ks0 = c1 sin(2 atan(F0/c2)) = c1 * 2x/(1+x^2), x = F0/c2:
     // ksp = 3e5 * 2(0.5886)/(1 + 0.5886^2) = 262289.7 N/rad,
     // ksq = c1q kappa = 75000 N/rad, ksr = c1r kappa = 45000 N/rad.
-    let d = derivation();
+    let d = derivation(SPEC);
     let values = d.values().expect("evaluates");
     let close = |name: &str, expected: f64, tol: f64| {
         let got = values[name];
@@ -298,7 +247,7 @@ fn suspended_linear_model_is_statically_stable_at_the_reference_point() {
     // K_yy = 2(8e5 + 5e5) = 2.6e6; K_tt = 2(0.35^2 1e6 + 2.6^2 8e5 + 2.1^2 5e5)
     // = 1.5471e7; K_yt = -2(2.6 8e5 + 2.1 5e5) = -6.26e6;
     // K_yy K_tt - K_yt^2 = 4.02246e13 - 3.91876e13 = 1.037e12 > 0; K_zz = 2e6.
-    let d = derivation();
+    let d = derivation(SPEC);
     let values = d.values().expect("evaluates");
     let ctx = &d.vehicle.ctx;
     let k: Vec<Vec<f64>> = d
@@ -328,7 +277,7 @@ fn suspended_linear_model_is_statically_stable_at_the_reference_point() {
 /// complete arms `(t_y, t_z, -t_y r_z + t_z r_y)`.
 #[test]
 fn suspended_compressions_slip_velocities_and_arms_by_hand() {
-    let mut d = derivation();
+    let mut d = derivation(SPEC);
     // (tyre, dS, complete V_s, complete arms (y, z, theta))
     let hand: [(&str, &str, &str, [&str; 3]); 6] = [
         (
@@ -403,7 +352,7 @@ fn suspended_compressions_slip_velocities_and_arms_by_hand() {
 #[test]
 fn generated_suspended_matrices_equal_the_hand_derived_ones() {
     use generated::suspended::{Matrices, Params};
-    let mut d = derivation();
+    let mut d = derivation(SPEC);
     let expected = hand_matrices(&mut d);
     for changes in [
         &[][..],
