@@ -137,6 +137,17 @@ fn rigid_generated_code_matches_symbolic_evaluation() {
 }
 
 #[test]
+fn suspended_generated_code_matches_symbolic_evaluation() {
+    use generated::suspended::*;
+    let p = Params::default();
+    let m1 = Model1::new(p).expect("finite");
+    let m2 = Model2::new(p).expect("finite");
+    let m3 = Model3::new(p).expect("finite");
+    let m4 = Model4::new(p).expect("finite");
+    check("suspended", [&m1, &m2, &m3, &m4]);
+}
+
+#[test]
 fn generated_matrices_match_the_symbolic_ones() {
     let d = derivation("paper");
     let numeric = d.linear_matrices_at(None).expect("evaluates");

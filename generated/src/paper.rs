@@ -282,7 +282,7 @@ impl Derived {
 pub struct Model1 {
     params: Params,
     derived: Derived,
-    constants: [f64; 13],
+    constants: [f64; 15],
 }
 impl Model1 {
     /// Length of the state `X = (qdot, q)`.
@@ -299,20 +299,23 @@ impl Model1 {
         let t0 = 1.0_f64 / p.B;
         let t1 = p.Hq.powi(2);
         let t2 = p.Hr.powi(2);
+        let t3 = 1.0_f64 / p.Vx.abs();
         let constants = [
-            finite("constant 0 of model 1", -p.b)?,
-            finite("constant 1 of model 1", -p.Hq)?,
-            finite("constant 2 of model 1", -p.Hr)?,
-            finite("constant 3 of model 1", -(p.b.powi(2) / p.z0) - p.z0)?,
-            finite("constant 4 of model 1", -(t0 * t1) - p.B)?,
-            finite("constant 5 of model 1", t0 * t1 + p.B)?,
-            finite("constant 6 of model 1", -(t0 * t2) - p.B)?,
-            finite("constant 7 of model 1", t0 * t2 + p.B)?,
-            finite("constant 8 of model 1", -(1.0_f64 / p.Vx.abs()))?,
-            finite("constant 9 of model 1", 1.0_f64 / p.M)?,
-            finite("constant 10 of model 1", -(p.M * p.g))?,
-            finite("constant 11 of model 1", -p.B)?,
-            finite("constant 12 of model 1", 1.0_f64 / p.Ix)?,
+            finite("constant 0 of model 1", -p.b.powi(2) / p.z0 - p.z0)?,
+            finite("constant 1 of model 1", -t0 * t1 - p.B)?,
+            finite("constant 2 of model 1", t0 * t1 + p.B)?,
+            finite("constant 3 of model 1", -t0 * t2 - p.B)?,
+            finite("constant 4 of model 1", t0 * t2 + p.B)?,
+            finite("constant 5 of model 1", t3)?,
+            finite("constant 6 of model 1", d.ks0_p1 * t3)?,
+            finite("constant 7 of model 1", d.ks0_p2 * t3)?,
+            finite("constant 8 of model 1", d.ks0_q1 * t3)?,
+            finite("constant 9 of model 1", d.ks0_q2 * t3)?,
+            finite("constant 10 of model 1", d.ks0_r1 * t3)?,
+            finite("constant 11 of model 1", d.ks0_r2 * t3)?,
+            finite("constant 12 of model 1", 1.0_f64 / p.M)?,
+            finite("constant 13 of model 1", -(p.M * p.g))?,
+            finite("constant 14 of model 1", 1.0_f64 / p.Ix)?,
         ];
         Ok(Model1 {
             params,
@@ -337,50 +340,44 @@ impl Model1 {
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
         let [y_r, z_r, theta_r] = *x_r;
-        let t3 = theta - theta_r;
-        let dS_p1 = p.b * t3 - z + z_r;
+        let t4 = theta - theta_r;
+        let dS_p1 = p.b * t4 - z + z_r;
         let dSdot_p1 = p.b * thetadot - zdot;
-        let dS_p2 = k[0] * t3 - z + z_r;
-        let dSdot_p2 = k[0] * thetadot - zdot;
-        let dS_q1 = p.Hq * t3 + y - y_r;
+        let dS_p2 = z_r - p.b * t4 - z;
+        let dSdot_p2 = -p.b * thetadot - zdot;
+        let dS_q1 = p.Hq * t4 + y - y_r;
         let dSdot_q1 = p.Hq * thetadot + ydot;
-        let dS_r1 = p.Hr * t3 + y - y_r;
+        let dS_r1 = p.Hr * t4 + y - y_r;
         let dSdot_r1 = p.Hr * thetadot + ydot;
         let dS_q2 = -dS_q1;
         let dSdot_q2 = -dSdot_q1;
         let dS_r2 = -dS_r1;
         let dSdot_r2 = -dSdot_r1;
         let F_r_p1 = d.F0_p + p.cp * dSdot_p1 + dS_p1 * p.kp;
-        let V_s_p1 = thetadot * k[3] + ydot;
+        let V_s_p1 = thetadot * k[0] + ydot;
         let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
         let F_r_q1 = d.F0_q + p.cq * dSdot_q1 + dS_q1 * p.kq;
-        let V_s_q1 = thetadot * k[4] + zdot;
+        let V_s_q1 = thetadot * k[1] + zdot;
         let F_r_q2 = d.F0_q + p.cq * dSdot_q2 + dS_q2 * p.kq;
-        let V_s_q2 = thetadot * k[5] + zdot;
+        let V_s_q2 = thetadot * k[2] + zdot;
         let F_r_r1 = d.F0_r + p.cr * dSdot_r1 + dS_r1 * p.kr;
-        let V_s_r1 = thetadot * k[6] + zdot;
+        let V_s_r1 = thetadot * k[3] + zdot;
         let F_r_r2 = d.F0_r + p.cr * dSdot_r2 + dS_r2 * p.kr;
-        let V_s_r2 = thetadot * k[7] + zdot;
+        let V_s_r2 = thetadot * k[4] + zdot;
         let V_s_p2 = V_s_p1;
-        let k_s_p1 = d.ks0_p1;
-        let k_s_p2 = d.ks0_p2;
-        let k_s_q1 = d.ks0_q1;
-        let k_s_q2 = d.ks0_q2;
-        let k_s_r1 = d.ks0_r1;
-        let k_s_r2 = d.ks0_r2;
-        let F_s_p1 = k[8] * V_s_p1 * k_s_p1;
-        let F_s_p2 = k[8] * V_s_p2 * k_s_p2;
-        let F_s_q1 = k[8] * V_s_q1 * k_s_q1;
-        let F_s_q2 = k[8] * V_s_q2 * k_s_q2;
-        let F_s_r1 = k[8] * V_s_r1 * k_s_r1;
-        let F_s_r2 = k[8] * V_s_r2 * k_s_r2;
+        let F_s_p1 = -(k[6] * V_s_p1);
+        let F_s_p2 = -(k[7] * V_s_p2);
+        let F_s_q1 = -(k[8] * V_s_q1);
+        let F_s_q2 = -(k[9] * V_s_q2);
+        let F_s_r1 = -(k[10] * V_s_r1);
+        let F_s_r2 = -(k[11] * V_s_r2);
         [
-            k[9] * (F_r_q2 - F_r_q1 - F_r_r1 + F_r_r2 + F_s_p1 + F_s_p2),
-            k[9] * (F_r_p1 + F_r_p2 + F_s_q1 + F_s_q2 + F_s_r1 + F_s_r2 + k[10]),
-            k[12]
-                * (k[11] * F_s_q1 + p.B * F_s_q2 + k[11] * F_s_r1 + p.B * F_s_r2
-                    + k[0] * F_r_p1 + F_r_p2 * p.b + k[1] * F_r_q1 + F_r_q2 * p.Hq
-                    + k[2] * F_r_r1 + F_r_r2 * p.Hr + F_s_p1 * p.z0 + F_s_p2 * p.z0),
+            k[12] * (F_r_q2 - F_r_q1 - F_r_r1 + F_r_r2 + F_s_p1 + F_s_p2),
+            k[12] * (F_r_p1 + F_r_p2 + F_s_q1 + F_s_q2 + F_s_r1 + F_s_r2 + k[13]),
+            k[14]
+                * (p.B * (F_s_q2 - F_s_q1 - F_s_r1 + F_s_r2) + p.b * (F_r_p2 - F_r_p1)
+                    + p.Hq * (F_r_q2 - F_r_q1) + p.Hr * (F_r_r2 - F_r_r1)
+                    + p.z0 * (F_s_p1 + F_s_p2)),
             ydot,
             zdot,
             thetadot,
@@ -400,30 +397,30 @@ impl Model1 {
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
         let [y_r, z_r, theta_r] = *x_r;
-        let t3 = theta - theta_r;
-        let dS_p1 = p.b * t3 - z + z_r;
+        let t4 = theta - theta_r;
+        let dS_p1 = p.b * t4 - z + z_r;
         let dSdot_p1 = p.b * thetadot - zdot;
-        let dS_p2 = k[0] * t3 - z + z_r;
-        let dSdot_p2 = k[0] * thetadot - zdot;
-        let dS_q1 = p.Hq * t3 + y - y_r;
+        let dS_p2 = z_r - p.b * t4 - z;
+        let dSdot_p2 = -p.b * thetadot - zdot;
+        let dS_q1 = p.Hq * t4 + y - y_r;
         let dSdot_q1 = p.Hq * thetadot + ydot;
-        let dS_r1 = p.Hr * t3 + y - y_r;
+        let dS_r1 = p.Hr * t4 + y - y_r;
         let dSdot_r1 = p.Hr * thetadot + ydot;
         let dS_q2 = -dS_q1;
         let dSdot_q2 = -dSdot_q1;
         let dS_r2 = -dS_r1;
         let dSdot_r2 = -dSdot_r1;
         let F_r_p1 = d.F0_p + p.cp * dSdot_p1 + dS_p1 * p.kp;
-        let V_s_p1 = thetadot * k[3] + ydot;
+        let V_s_p1 = thetadot * k[0] + ydot;
         let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
         let F_r_q1 = d.F0_q + p.cq * dSdot_q1 + dS_q1 * p.kq;
-        let V_s_q1 = thetadot * k[4] + zdot;
+        let V_s_q1 = thetadot * k[1] + zdot;
         let F_r_q2 = d.F0_q + p.cq * dSdot_q2 + dS_q2 * p.kq;
-        let V_s_q2 = thetadot * k[5] + zdot;
+        let V_s_q2 = thetadot * k[2] + zdot;
         let F_r_r1 = d.F0_r + p.cr * dSdot_r1 + dS_r1 * p.kr;
-        let V_s_r1 = thetadot * k[6] + zdot;
+        let V_s_r1 = thetadot * k[3] + zdot;
         let F_r_r2 = d.F0_r + p.cr * dSdot_r2 + dS_r2 * p.kr;
-        let V_s_r2 = thetadot * k[7] + zdot;
+        let V_s_r2 = thetadot * k[4] + zdot;
         let V_s_p2 = V_s_p1;
         let k_s_p1 = d.ks0_p1;
         let k_s_p2 = d.ks0_p2;
@@ -431,12 +428,12 @@ impl Model1 {
         let k_s_q2 = d.ks0_q2;
         let k_s_r1 = d.ks0_r1;
         let k_s_r2 = d.ks0_r2;
-        let F_s_p1 = k[8] * V_s_p1 * k_s_p1;
-        let F_s_p2 = k[8] * V_s_p2 * k_s_p2;
-        let F_s_q1 = k[8] * V_s_q1 * k_s_q1;
-        let F_s_q2 = k[8] * V_s_q2 * k_s_q2;
-        let F_s_r1 = k[8] * V_s_r1 * k_s_r1;
-        let F_s_r2 = k[8] * V_s_r2 * k_s_r2;
+        let F_s_p1 = -(V_s_p1 * k_s_p1 * k[5]);
+        let F_s_p2 = -(V_s_p2 * k_s_p2 * k[5]);
+        let F_s_q1 = -(V_s_q1 * k_s_q1 * k[5]);
+        let F_s_q2 = -(V_s_q2 * k_s_q2 * k[5]);
+        let F_s_r1 = -(V_s_r1 * k_s_r1 * k[5]);
+        let F_s_r2 = -(V_s_r2 * k_s_r2 * k[5]);
         [
             ::runtime::TyreOutput {
                 radial_force: F_r_p1,
@@ -581,48 +578,46 @@ impl Matrices {
                 [
                     -d.ks0_p1 - d.ks0_p2,
                     0.0_f64,
-                    t7 * d.ks0_p1 * t12 + t7 * d.ks0_p2 * t12 + d.ks0_p1 * p.z0
-                        + d.ks0_p2 * p.z0,
+                    t7 * (t12 * (d.ks0_p1 + d.ks0_p2)) + p.z0 * (d.ks0_p1 + d.ks0_p2),
                 ],
                 [
                     0.0_f64,
                     -d.ks0_q1 - d.ks0_q2 - d.ks0_r1 - d.ks0_r2,
-                    t13 * t3 * d.ks0_q1 - t13 * t3 * d.ks0_q2 + t13 * t5 * d.ks0_r1
-                        - t13 * t5 * d.ks0_r2 + p.B * d.ks0_q1 + t14 + p.B * d.ks0_r1
-                        + t15,
+                    t13 * (t3 * (d.ks0_q1 - d.ks0_q2) + t5 * (d.ks0_r1 - d.ks0_r2))
+                        + p.B * (d.ks0_q1 + d.ks0_r1) + t14 + t15,
                 ],
                 [
-                    -(d.ks0_p1 * p.z0) - d.ks0_p2 * p.z0,
-                    p.B * d.ks0_q1 + t14 + p.B * d.ks0_r1 + t15,
-                    t7 * d.ks0_p1 - t16 * d.ks0_q1 - t16 * d.ks0_q2 - t16 * d.ks0_r1
-                        - t16 * d.ks0_r2 - t3 * d.ks0_q1 - t3 * d.ks0_q2 - t5 * d.ks0_r1
-                        - t5 * d.ks0_r2 + t7 * d.ks0_p2 + d.ks0_p1 * t17 + d.ks0_p2 * t17,
+                    p.z0 * (-d.ks0_p1 - d.ks0_p2),
+                    p.B * (d.ks0_q1 + d.ks0_r1) + t14 + t15,
+                    t16 * (-d.ks0_q1 - d.ks0_q2 - d.ks0_r1 - d.ks0_r2)
+                        + t3 * (-d.ks0_q1 - d.ks0_q2) + t5 * (-d.ks0_r1 - d.ks0_r2)
+                        + t7 * (d.ks0_p1 + d.ks0_p2) + t17 * (d.ks0_p1 + d.ks0_p2),
                 ],
             ],
             total_damping: [
                 [
-                    2.0_f64 * p.cq + 2.0_f64 * p.cr + d.ks0_p1 * t18 + d.ks0_p2 * t18,
+                    t18 * (d.ks0_p1 + d.ks0_p2) + 2.0_f64 * p.cq + 2.0_f64 * p.cr,
                     0.0_f64,
-                    t0 + t1 - t7 * d.ks0_p1 * t12 * t18 - t7 * d.ks0_p2 * t12 * t18
-                        - d.ks0_p1 * p.z0 * t18 - d.ks0_p2 * p.z0 * t18,
+                    t18
+                        * (t7 * (t12 * (-d.ks0_p1 - d.ks0_p2))
+                            + p.z0 * (-d.ks0_p1 - d.ks0_p2)) + t0 + t1,
                 ],
                 [
                     0.0_f64,
-                    2.0_f64 * p.cp + d.ks0_q1 * t18 + d.ks0_q2 * t18 + d.ks0_r1 * t18
-                        + d.ks0_r2 * t18,
-                    t13 * t3 * d.ks0_q2 * t18 - t13 * t3 * d.ks0_q1 * t18
-                        - t13 * t5 * d.ks0_r1 * t18 + t13 * t5 * d.ks0_r2 * t18 + t19
-                        + t20 + t21 + t22,
+                    t18 * (d.ks0_q1 + d.ks0_q2 + d.ks0_r1 + d.ks0_r2) + 2.0_f64 * p.cp,
+                    t13
+                        * (t18
+                            * (t3 * (d.ks0_q2 - d.ks0_q1) + t5 * (d.ks0_r2 - d.ks0_r1)))
+                        + t19 + t20 + t21 + t22,
                 ],
                 [
-                    t0 + t1 + d.ks0_p1 * p.z0 * t18 + d.ks0_p2 * p.z0 * t18,
+                    p.z0 * (t18 * (d.ks0_p1 + d.ks0_p2)) + t0 + t1,
                     t19 + t20 + t21 + t22,
-                    t16 * d.ks0_q1 * t18 + t16 * d.ks0_q2 * t18 + t16 * d.ks0_r1 * t18
-                        + t16 * d.ks0_r2 * t18 + t4 + t3 * d.ks0_q1 * t18
-                        + t3 * d.ks0_q2 * t18 + t6 + t5 * d.ks0_r1 * t18
-                        + t5 * d.ks0_r2 * t18 + t8 - t7 * d.ks0_p1 * t18
-                        - t7 * d.ks0_p2 * t18 - d.ks0_p1 * t17 * t18
-                        - d.ks0_p2 * t17 * t18,
+                    t18
+                        * (t16 * (d.ks0_q1 + d.ks0_q2 + d.ks0_r1 + d.ks0_r2)
+                            + t3 * (d.ks0_q1 + d.ks0_q2) + t5 * (d.ks0_r1 + d.ks0_r2)
+                            + t7 * (-d.ks0_p1 - d.ks0_p2) + t17 * (-d.ks0_p1 - d.ks0_p2))
+                        + t4 + t6 + t8,
                 ],
             ],
             input_stiffness: [
@@ -652,7 +647,7 @@ impl Matrices {
 pub struct Model2 {
     params: Params,
     derived: Derived,
-    constants: [f64; 11],
+    constants: [f64; 14],
 }
 impl Model2 {
     /// Length of the state `X = (qdot, q)`.
@@ -666,18 +661,22 @@ impl Model2 {
         let p = &params;
         let derived = Derived::new(p)?;
         let d = &derived;
+        let t0 = 1.0_f64 / p.Vx.abs();
         let constants = [
-            finite("constant 0 of model 2", -p.b)?,
-            finite("constant 1 of model 2", -p.Hq)?,
-            finite("constant 2 of model 2", -p.Hr)?,
-            finite("constant 3 of model 2", p.b.powi(2))?,
-            finite("constant 4 of model 2", p.Hq.powi(2))?,
-            finite("constant 5 of model 2", p.Hr.powi(2))?,
-            finite("constant 6 of model 2", -(1.0_f64 / p.Vx.abs()))?,
-            finite("constant 7 of model 2", 1.0_f64 / p.M)?,
-            finite("constant 8 of model 2", -(p.M * p.g))?,
-            finite("constant 9 of model 2", -p.B)?,
-            finite("constant 10 of model 2", 1.0_f64 / p.Ix)?,
+            finite("constant 0 of model 2", p.b.powi(2))?,
+            finite("constant 1 of model 2", p.Hq.powi(2))?,
+            finite("constant 2 of model 2", p.Hr.powi(2))?,
+            finite("constant 3 of model 2", t0)?,
+            finite("constant 4 of model 2", d.ks0_p1 * t0)?,
+            finite("constant 5 of model 2", d.ks0_p2 * t0)?,
+            finite("constant 6 of model 2", d.ks0_q1 * t0)?,
+            finite("constant 7 of model 2", d.ks0_q2 * t0)?,
+            finite("constant 8 of model 2", d.ks0_r1 * t0)?,
+            finite("constant 9 of model 2", d.ks0_r2 * t0)?,
+            finite("constant 10 of model 2", 1.0_f64 / p.M)?,
+            finite("constant 11 of model 2", -(p.M * p.g))?,
+            finite("constant 12 of model 2", -p.B)?,
+            finite("constant 13 of model 2", 1.0_f64 / p.Ix)?,
         ];
         Ok(Model2 {
             params,
@@ -702,55 +701,49 @@ impl Model2 {
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
         let [y_r, z_r, theta_r] = *x_r;
-        let t0 = theta - theta_r;
-        let dS_p1 = p.b * t0 - z + z_r;
+        let t1 = theta - theta_r;
+        let dS_p1 = p.b * t1 - z + z_r;
         let dSdot_p1 = p.b * thetadot - zdot;
-        let dS_p2 = k[0] * t0 - z + z_r;
-        let dSdot_p2 = k[0] * thetadot - zdot;
-        let dS_q1 = p.Hq * t0 + y - y_r;
+        let dS_p2 = z_r - p.b * t1 - z;
+        let dSdot_p2 = -p.b * thetadot - zdot;
+        let dS_q1 = p.Hq * t1 + y - y_r;
         let dSdot_q1 = p.Hq * thetadot + ydot;
-        let dS_r1 = p.Hr * t0 + y - y_r;
+        let dS_r1 = p.Hr * t1 + y - y_r;
         let dSdot_r1 = p.Hr * thetadot + ydot;
         let dS_q2 = -dS_q1;
         let dSdot_q2 = -dSdot_q1;
         let dS_r2 = -dS_r1;
         let dSdot_r2 = -dSdot_r1;
-        let t1 = 1.0_f64 / (p.B + y);
-        let t2 = 1.0_f64 / (p.B - y);
+        let t2 = 1.0_f64 / (p.B + y);
+        let t3 = 1.0_f64 / (p.B - y);
         let F_r_p1 = d.F0_p + p.cp * dSdot_p1 + dS_p1 * p.kp;
-        let V_s_p1 = ydot - thetadot * (k[3] / (z + p.z0) + z + p.z0);
+        let V_s_p1 = ydot - thetadot * (k[0] / (z + p.z0) + z + p.z0);
         let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
         let F_r_q1 = d.F0_q + p.cq * dSdot_q1 + dS_q1 * p.kq;
-        let V_s_q1 = zdot - thetadot * (p.B + k[4] * t1 + y);
+        let V_s_q1 = zdot - thetadot * (p.B + k[1] * t2 + y);
         let F_r_q2 = d.F0_q + p.cq * dSdot_q2 + dS_q2 * p.kq;
-        let V_s_q2 = thetadot * (p.B + k[4] * t2 - y) + zdot;
+        let V_s_q2 = thetadot * (p.B + k[1] * t3 - y) + zdot;
         let F_r_r1 = d.F0_r + p.cr * dSdot_r1 + dS_r1 * p.kr;
-        let V_s_r1 = zdot - thetadot * (p.B + k[5] * t1 + y);
+        let V_s_r1 = zdot - thetadot * (p.B + k[2] * t2 + y);
         let F_r_r2 = d.F0_r + p.cr * dSdot_r2 + dS_r2 * p.kr;
-        let V_s_r2 = thetadot * (p.B + k[5] * t2 - y) + zdot;
+        let V_s_r2 = thetadot * (p.B + k[2] * t3 - y) + zdot;
         let V_s_p2 = V_s_p1;
-        let k_s_p1 = d.ks0_p1;
-        let k_s_p2 = d.ks0_p2;
-        let k_s_q1 = d.ks0_q1;
-        let k_s_q2 = d.ks0_q2;
-        let k_s_r1 = d.ks0_r1;
-        let k_s_r2 = d.ks0_r2;
-        let F_s_p1 = k[6] * V_s_p1 * k_s_p1;
-        let F_s_p2 = k[6] * V_s_p2 * k_s_p2;
-        let F_s_q1 = k[6] * V_s_q1 * k_s_q1;
-        let F_s_q2 = k[6] * V_s_q2 * k_s_q2;
-        let F_s_r1 = k[6] * V_s_r1 * k_s_r1;
-        let F_s_r2 = k[6] * V_s_r2 * k_s_r2;
-        let t3 = z + p.z0;
-        let t4 = k[9] - y;
-        let t5 = p.B - y;
+        let F_s_p1 = -(k[4] * V_s_p1);
+        let F_s_p2 = -(k[5] * V_s_p2);
+        let F_s_q1 = -(k[6] * V_s_q1);
+        let F_s_q2 = -(k[7] * V_s_q2);
+        let F_s_r1 = -(k[8] * V_s_r1);
+        let F_s_r2 = -(k[9] * V_s_r2);
+        let t4 = z + p.z0;
+        let t5 = k[12] - y;
+        let t6 = p.B - y;
         [
-            k[7] * (F_r_q2 - F_r_q1 - F_r_r1 + F_r_r2 + F_s_p1 + F_s_p2),
-            k[7] * (F_r_p1 + F_r_p2 + F_s_q1 + F_s_q2 + F_s_r1 + F_s_r2 + k[8]),
-            k[10]
-                * (k[0] * F_r_p1 + F_r_p2 * p.b + k[1] * F_r_q1 + F_r_q2 * p.Hq
-                    + k[2] * F_r_r1 + F_r_r2 * p.Hr + F_s_p1 * t3 + F_s_p2 * t3
-                    + F_s_q1 * t4 + F_s_q2 * t5 + F_s_r1 * t4 + F_s_r2 * t5),
+            k[10] * (F_r_q2 - F_r_q1 - F_r_r1 + F_r_r2 + F_s_p1 + F_s_p2),
+            k[10] * (F_r_p1 + F_r_p2 + F_s_q1 + F_s_q2 + F_s_r1 + F_s_r2 + k[11]),
+            k[13]
+                * (p.b * (F_r_p2 - F_r_p1) + p.Hq * (F_r_q2 - F_r_q1)
+                    + p.Hr * (F_r_r2 - F_r_r1) + t4 * (F_s_p1 + F_s_p2)
+                    + t5 * (F_s_q1 + F_s_r1) + t6 * (F_s_q2 + F_s_r2)),
             ydot,
             zdot,
             thetadot,
@@ -770,32 +763,32 @@ impl Model2 {
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
         let [y_r, z_r, theta_r] = *x_r;
-        let t0 = theta - theta_r;
-        let dS_p1 = p.b * t0 - z + z_r;
+        let t1 = theta - theta_r;
+        let dS_p1 = p.b * t1 - z + z_r;
         let dSdot_p1 = p.b * thetadot - zdot;
-        let dS_p2 = k[0] * t0 - z + z_r;
-        let dSdot_p2 = k[0] * thetadot - zdot;
-        let dS_q1 = p.Hq * t0 + y - y_r;
+        let dS_p2 = z_r - p.b * t1 - z;
+        let dSdot_p2 = -p.b * thetadot - zdot;
+        let dS_q1 = p.Hq * t1 + y - y_r;
         let dSdot_q1 = p.Hq * thetadot + ydot;
-        let dS_r1 = p.Hr * t0 + y - y_r;
+        let dS_r1 = p.Hr * t1 + y - y_r;
         let dSdot_r1 = p.Hr * thetadot + ydot;
         let dS_q2 = -dS_q1;
         let dSdot_q2 = -dSdot_q1;
         let dS_r2 = -dS_r1;
         let dSdot_r2 = -dSdot_r1;
-        let t1 = 1.0_f64 / (p.B + y);
-        let t2 = 1.0_f64 / (p.B - y);
+        let t2 = 1.0_f64 / (p.B + y);
+        let t3 = 1.0_f64 / (p.B - y);
         let F_r_p1 = d.F0_p + p.cp * dSdot_p1 + dS_p1 * p.kp;
-        let V_s_p1 = ydot - thetadot * (k[3] / (z + p.z0) + z + p.z0);
+        let V_s_p1 = ydot - thetadot * (k[0] / (z + p.z0) + z + p.z0);
         let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
         let F_r_q1 = d.F0_q + p.cq * dSdot_q1 + dS_q1 * p.kq;
-        let V_s_q1 = zdot - thetadot * (p.B + k[4] * t1 + y);
+        let V_s_q1 = zdot - thetadot * (p.B + k[1] * t2 + y);
         let F_r_q2 = d.F0_q + p.cq * dSdot_q2 + dS_q2 * p.kq;
-        let V_s_q2 = thetadot * (p.B + k[4] * t2 - y) + zdot;
+        let V_s_q2 = thetadot * (p.B + k[1] * t3 - y) + zdot;
         let F_r_r1 = d.F0_r + p.cr * dSdot_r1 + dS_r1 * p.kr;
-        let V_s_r1 = zdot - thetadot * (p.B + k[5] * t1 + y);
+        let V_s_r1 = zdot - thetadot * (p.B + k[2] * t2 + y);
         let F_r_r2 = d.F0_r + p.cr * dSdot_r2 + dS_r2 * p.kr;
-        let V_s_r2 = thetadot * (p.B + k[5] * t2 - y) + zdot;
+        let V_s_r2 = thetadot * (p.B + k[2] * t3 - y) + zdot;
         let V_s_p2 = V_s_p1;
         let k_s_p1 = d.ks0_p1;
         let k_s_p2 = d.ks0_p2;
@@ -803,12 +796,12 @@ impl Model2 {
         let k_s_q2 = d.ks0_q2;
         let k_s_r1 = d.ks0_r1;
         let k_s_r2 = d.ks0_r2;
-        let F_s_p1 = k[6] * V_s_p1 * k_s_p1;
-        let F_s_p2 = k[6] * V_s_p2 * k_s_p2;
-        let F_s_q1 = k[6] * V_s_q1 * k_s_q1;
-        let F_s_q2 = k[6] * V_s_q2 * k_s_q2;
-        let F_s_r1 = k[6] * V_s_r1 * k_s_r1;
-        let F_s_r2 = k[6] * V_s_r2 * k_s_r2;
+        let F_s_p1 = -(V_s_p1 * k_s_p1 * k[3]);
+        let F_s_p2 = -(V_s_p2 * k_s_p2 * k[3]);
+        let F_s_q1 = -(V_s_q1 * k_s_q1 * k[3]);
+        let F_s_q2 = -(V_s_q2 * k_s_q2 * k[3]);
+        let F_s_r1 = -(V_s_r1 * k_s_r1 * k[3]);
+        let F_s_r2 = -(V_s_r2 * k_s_r2 * k[3]);
         [
             ::runtime::TyreOutput {
                 radial_force: F_r_p1,
@@ -891,7 +884,7 @@ impl ::runtime::Model for Model2 {
 pub struct Model3 {
     params: Params,
     derived: Derived,
-    constants: [f64; 19],
+    constants: [f64; 18],
 }
 impl Model3 {
     /// Length of the state `X = (qdot, q)`.
@@ -908,26 +901,29 @@ impl Model3 {
         let t0 = 1.0_f64 / p.B;
         let t1 = p.Hq.powi(2);
         let t2 = p.Hr.powi(2);
+        let t3 = 1.0_f64 / p.c2p;
+        let t4 = 1.0_f64 / p.c2q;
+        let t5 = 1.0_f64 / p.c2r;
+        let t6 = 1.0_f64 / p.Vx.abs();
         let constants = [
-            finite("constant 0 of model 3", -p.b)?,
-            finite("constant 1 of model 3", -p.Hq)?,
-            finite("constant 2 of model 3", -p.Hr)?,
-            finite("constant 3 of model 3", -(p.b.powi(2) / p.z0) - p.z0)?,
-            finite("constant 4 of model 3", -(t0 * t1) - p.B)?,
-            finite("constant 5 of model 3", t0 * t1 + p.B)?,
-            finite("constant 6 of model 3", -(t0 * t2) - p.B)?,
-            finite("constant 7 of model 3", t0 * t2 + p.B)?,
-            finite("constant 8 of model 3", 1.0_f64 / p.c2p.powi(2))?,
-            finite("constant 9 of model 3", 2.0_f64 * p.c1p / p.c2p)?,
-            finite("constant 10 of model 3", 1.0_f64 / p.c2q.powi(2))?,
-            finite("constant 11 of model 3", 2.0_f64 * p.c1q / p.c2q)?,
-            finite("constant 12 of model 3", 1.0_f64 / p.c2r.powi(2))?,
-            finite("constant 13 of model 3", 2.0_f64 * p.c1r / p.c2r)?,
-            finite("constant 14 of model 3", -(1.0_f64 / p.Vx.abs()))?,
+            finite("constant 0 of model 3", -p.b.powi(2) / p.z0 - p.z0)?,
+            finite("constant 1 of model 3", -t0 * t1 - p.B)?,
+            finite("constant 2 of model 3", t0 * t1 + p.B)?,
+            finite("constant 3 of model 3", -t0 * t2 - p.B)?,
+            finite("constant 4 of model 3", t0 * t2 + p.B)?,
+            finite("constant 5 of model 3", 1.0_f64 / p.c2p.powi(2))?,
+            finite("constant 6 of model 3", 2.0_f64 * p.c1p * t3)?,
+            finite("constant 7 of model 3", 1.0_f64 / p.c2q.powi(2))?,
+            finite("constant 8 of model 3", 2.0_f64 * p.c1q * t4)?,
+            finite("constant 9 of model 3", 1.0_f64 / p.c2r.powi(2))?,
+            finite("constant 10 of model 3", 2.0_f64 * p.c1r * t5)?,
+            finite("constant 11 of model 3", t6)?,
+            finite("constant 12 of model 3", -(2.0_f64 * p.c1p * t3 * t6))?,
+            finite("constant 13 of model 3", -(2.0_f64 * p.c1q * t4 * t6))?,
+            finite("constant 14 of model 3", -(2.0_f64 * p.c1r * t5 * t6))?,
             finite("constant 15 of model 3", 1.0_f64 / p.M)?,
             finite("constant 16 of model 3", -(p.M * p.g))?,
-            finite("constant 17 of model 3", -p.B)?,
-            finite("constant 18 of model 3", 1.0_f64 / p.Ix)?,
+            finite("constant 17 of model 3", 1.0_f64 / p.Ix)?,
         ];
         Ok(Model3 {
             params,
@@ -952,50 +948,44 @@ impl Model3 {
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
         let [y_r, z_r, theta_r] = *x_r;
-        let t3 = theta - theta_r;
-        let dS_p1 = p.b * t3 - z + z_r;
+        let t7 = theta - theta_r;
+        let dS_p1 = p.b * t7 - z + z_r;
         let dSdot_p1 = p.b * thetadot - zdot;
-        let dS_p2 = k[0] * t3 - z + z_r;
-        let dSdot_p2 = k[0] * thetadot - zdot;
-        let dS_q1 = p.Hq * t3 + y - y_r;
+        let dS_p2 = z_r - p.b * t7 - z;
+        let dSdot_p2 = -p.b * thetadot - zdot;
+        let dS_q1 = p.Hq * t7 + y - y_r;
         let dSdot_q1 = p.Hq * thetadot + ydot;
-        let dS_r1 = p.Hr * t3 + y - y_r;
+        let dS_r1 = p.Hr * t7 + y - y_r;
         let dSdot_r1 = p.Hr * thetadot + ydot;
         let dS_q2 = -dS_q1;
         let dSdot_q2 = -dSdot_q1;
         let dS_r2 = -dS_r1;
         let dSdot_r2 = -dSdot_r1;
         let F_r_p1 = d.F0_p + p.cp * dSdot_p1 + dS_p1 * p.kp;
-        let V_s_p1 = thetadot * k[3] + ydot;
+        let V_s_p1 = thetadot * k[0] + ydot;
         let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
         let F_r_q1 = d.F0_q + p.cq * dSdot_q1 + dS_q1 * p.kq;
-        let V_s_q1 = thetadot * k[4] + zdot;
+        let V_s_q1 = thetadot * k[1] + zdot;
         let F_r_q2 = d.F0_q + p.cq * dSdot_q2 + dS_q2 * p.kq;
-        let V_s_q2 = thetadot * k[5] + zdot;
+        let V_s_q2 = thetadot * k[2] + zdot;
         let F_r_r1 = d.F0_r + p.cr * dSdot_r1 + dS_r1 * p.kr;
-        let V_s_r1 = thetadot * k[6] + zdot;
+        let V_s_r1 = thetadot * k[3] + zdot;
         let F_r_r2 = d.F0_r + p.cr * dSdot_r2 + dS_r2 * p.kr;
-        let V_s_r2 = thetadot * k[7] + zdot;
+        let V_s_r2 = thetadot * k[4] + zdot;
         let V_s_p2 = V_s_p1;
-        let k_s_p1 = k[9] * F_r_p1 / (1.0_f64 + F_r_p1.powi(2) * k[8]);
-        let k_s_p2 = k[9] * F_r_p2 / (1.0_f64 + F_r_p2.powi(2) * k[8]);
-        let k_s_q1 = k[11] * F_r_q1 / (1.0_f64 + F_r_q1.powi(2) * k[10]);
-        let k_s_q2 = k[11] * F_r_q2 / (1.0_f64 + F_r_q2.powi(2) * k[10]);
-        let k_s_r1 = k[13] * F_r_r1 / (1.0_f64 + F_r_r1.powi(2) * k[12]);
-        let k_s_r2 = k[13] * F_r_r2 / (1.0_f64 + F_r_r2.powi(2) * k[12]);
-        let F_s_p1 = k[14] * V_s_p1 * k_s_p1;
-        let F_s_p2 = k[14] * V_s_p2 * k_s_p2;
-        let F_s_q1 = k[14] * V_s_q1 * k_s_q1;
-        let F_s_q2 = k[14] * V_s_q2 * k_s_q2;
-        let F_s_r1 = k[14] * V_s_r1 * k_s_r1;
-        let F_s_r2 = k[14] * V_s_r2 * k_s_r2;
+        let F_s_p1 = k[12] * F_r_p1 * V_s_p1 / (1.0_f64 + F_r_p1.powi(2) * k[5]);
+        let F_s_p2 = k[12] * F_r_p2 * V_s_p2 / (1.0_f64 + F_r_p2.powi(2) * k[5]);
+        let F_s_q1 = k[13] * F_r_q1 * V_s_q1 / (1.0_f64 + F_r_q1.powi(2) * k[7]);
+        let F_s_q2 = k[13] * F_r_q2 * V_s_q2 / (1.0_f64 + F_r_q2.powi(2) * k[7]);
+        let F_s_r1 = k[14] * F_r_r1 * V_s_r1 / (1.0_f64 + F_r_r1.powi(2) * k[9]);
+        let F_s_r2 = k[14] * F_r_r2 * V_s_r2 / (1.0_f64 + F_r_r2.powi(2) * k[9]);
         [
             k[15] * (F_r_q2 - F_r_q1 - F_r_r1 + F_r_r2 + F_s_p1 + F_s_p2),
             k[15] * (F_r_p1 + F_r_p2 + F_s_q1 + F_s_q2 + F_s_r1 + F_s_r2 + k[16]),
-            k[18]
-                * (k[17] * F_s_q1 + p.B * F_s_q2 + k[17] * F_s_r1 + p.B * F_s_r2
-                    + k[0] * F_r_p1 + F_r_p2 * p.b + k[1] * F_r_q1 + F_r_q2 * p.Hq
-                    + k[2] * F_r_r1 + F_r_r2 * p.Hr + F_s_p1 * p.z0 + F_s_p2 * p.z0),
+            k[17]
+                * (p.B * (F_s_q2 - F_s_q1 - F_s_r1 + F_s_r2) + p.b * (F_r_p2 - F_r_p1)
+                    + p.Hq * (F_r_q2 - F_r_q1) + p.Hr * (F_r_r2 - F_r_r1)
+                    + p.z0 * (F_s_p1 + F_s_p2)),
             ydot,
             zdot,
             thetadot,
@@ -1015,43 +1005,43 @@ impl Model3 {
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
         let [y_r, z_r, theta_r] = *x_r;
-        let t3 = theta - theta_r;
-        let dS_p1 = p.b * t3 - z + z_r;
+        let t7 = theta - theta_r;
+        let dS_p1 = p.b * t7 - z + z_r;
         let dSdot_p1 = p.b * thetadot - zdot;
-        let dS_p2 = k[0] * t3 - z + z_r;
-        let dSdot_p2 = k[0] * thetadot - zdot;
-        let dS_q1 = p.Hq * t3 + y - y_r;
+        let dS_p2 = z_r - p.b * t7 - z;
+        let dSdot_p2 = -p.b * thetadot - zdot;
+        let dS_q1 = p.Hq * t7 + y - y_r;
         let dSdot_q1 = p.Hq * thetadot + ydot;
-        let dS_r1 = p.Hr * t3 + y - y_r;
+        let dS_r1 = p.Hr * t7 + y - y_r;
         let dSdot_r1 = p.Hr * thetadot + ydot;
         let dS_q2 = -dS_q1;
         let dSdot_q2 = -dSdot_q1;
         let dS_r2 = -dS_r1;
         let dSdot_r2 = -dSdot_r1;
         let F_r_p1 = d.F0_p + p.cp * dSdot_p1 + dS_p1 * p.kp;
-        let V_s_p1 = thetadot * k[3] + ydot;
+        let V_s_p1 = thetadot * k[0] + ydot;
         let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
         let F_r_q1 = d.F0_q + p.cq * dSdot_q1 + dS_q1 * p.kq;
-        let V_s_q1 = thetadot * k[4] + zdot;
+        let V_s_q1 = thetadot * k[1] + zdot;
         let F_r_q2 = d.F0_q + p.cq * dSdot_q2 + dS_q2 * p.kq;
-        let V_s_q2 = thetadot * k[5] + zdot;
+        let V_s_q2 = thetadot * k[2] + zdot;
         let F_r_r1 = d.F0_r + p.cr * dSdot_r1 + dS_r1 * p.kr;
-        let V_s_r1 = thetadot * k[6] + zdot;
+        let V_s_r1 = thetadot * k[3] + zdot;
         let F_r_r2 = d.F0_r + p.cr * dSdot_r2 + dS_r2 * p.kr;
-        let V_s_r2 = thetadot * k[7] + zdot;
+        let V_s_r2 = thetadot * k[4] + zdot;
         let V_s_p2 = V_s_p1;
-        let k_s_p1 = k[9] * F_r_p1 / (1.0_f64 + F_r_p1.powi(2) * k[8]);
-        let k_s_p2 = k[9] * F_r_p2 / (1.0_f64 + F_r_p2.powi(2) * k[8]);
-        let k_s_q1 = k[11] * F_r_q1 / (1.0_f64 + F_r_q1.powi(2) * k[10]);
-        let k_s_q2 = k[11] * F_r_q2 / (1.0_f64 + F_r_q2.powi(2) * k[10]);
-        let k_s_r1 = k[13] * F_r_r1 / (1.0_f64 + F_r_r1.powi(2) * k[12]);
-        let k_s_r2 = k[13] * F_r_r2 / (1.0_f64 + F_r_r2.powi(2) * k[12]);
-        let F_s_p1 = k[14] * V_s_p1 * k_s_p1;
-        let F_s_p2 = k[14] * V_s_p2 * k_s_p2;
-        let F_s_q1 = k[14] * V_s_q1 * k_s_q1;
-        let F_s_q2 = k[14] * V_s_q2 * k_s_q2;
-        let F_s_r1 = k[14] * V_s_r1 * k_s_r1;
-        let F_s_r2 = k[14] * V_s_r2 * k_s_r2;
+        let k_s_p1 = k[6] * F_r_p1 / (1.0_f64 + F_r_p1.powi(2) * k[5]);
+        let k_s_p2 = k[6] * F_r_p2 / (1.0_f64 + F_r_p2.powi(2) * k[5]);
+        let k_s_q1 = k[8] * F_r_q1 / (1.0_f64 + F_r_q1.powi(2) * k[7]);
+        let k_s_q2 = k[8] * F_r_q2 / (1.0_f64 + F_r_q2.powi(2) * k[7]);
+        let k_s_r1 = k[10] * F_r_r1 / (1.0_f64 + F_r_r1.powi(2) * k[9]);
+        let k_s_r2 = k[10] * F_r_r2 / (1.0_f64 + F_r_r2.powi(2) * k[9]);
+        let F_s_p1 = -(V_s_p1 * k_s_p1 * k[11]);
+        let F_s_p2 = -(V_s_p2 * k_s_p2 * k[11]);
+        let F_s_q1 = -(V_s_q1 * k_s_q1 * k[11]);
+        let F_s_q2 = -(V_s_q2 * k_s_q2 * k[11]);
+        let F_s_r1 = -(V_s_r1 * k_s_r1 * k[11]);
+        let F_s_r2 = -(V_s_r2 * k_s_r2 * k[11]);
         [
             ::runtime::TyreOutput {
                 radial_force: F_r_p1,
@@ -1148,20 +1138,24 @@ impl Model4 {
         let p = &params;
         let derived = Derived::new(p)?;
         let d = &derived;
+        let t0 = 1.0_f64 / p.c2p;
+        let t1 = 1.0_f64 / p.c2q;
+        let t2 = 1.0_f64 / p.c2r;
+        let t3 = 1.0_f64 / p.Vx.abs();
         let constants = [
-            finite("constant 0 of model 4", -p.b)?,
-            finite("constant 1 of model 4", -p.Hq)?,
-            finite("constant 2 of model 4", -p.Hr)?,
-            finite("constant 3 of model 4", p.b.powi(2))?,
-            finite("constant 4 of model 4", p.Hq.powi(2))?,
-            finite("constant 5 of model 4", p.Hr.powi(2))?,
-            finite("constant 6 of model 4", 1.0_f64 / p.c2p.powi(2))?,
-            finite("constant 7 of model 4", 2.0_f64 * p.c1p / p.c2p)?,
-            finite("constant 8 of model 4", 1.0_f64 / p.c2q.powi(2))?,
-            finite("constant 9 of model 4", 2.0_f64 * p.c1q / p.c2q)?,
-            finite("constant 10 of model 4", 1.0_f64 / p.c2r.powi(2))?,
-            finite("constant 11 of model 4", 2.0_f64 * p.c1r / p.c2r)?,
-            finite("constant 12 of model 4", -(1.0_f64 / p.Vx.abs()))?,
+            finite("constant 0 of model 4", p.b.powi(2))?,
+            finite("constant 1 of model 4", p.Hq.powi(2))?,
+            finite("constant 2 of model 4", p.Hr.powi(2))?,
+            finite("constant 3 of model 4", 1.0_f64 / p.c2p.powi(2))?,
+            finite("constant 4 of model 4", 2.0_f64 * p.c1p * t0)?,
+            finite("constant 5 of model 4", 1.0_f64 / p.c2q.powi(2))?,
+            finite("constant 6 of model 4", 2.0_f64 * p.c1q * t1)?,
+            finite("constant 7 of model 4", 1.0_f64 / p.c2r.powi(2))?,
+            finite("constant 8 of model 4", 2.0_f64 * p.c1r * t2)?,
+            finite("constant 9 of model 4", t3)?,
+            finite("constant 10 of model 4", -(2.0_f64 * p.c1p * t0 * t3))?,
+            finite("constant 11 of model 4", -(2.0_f64 * p.c1q * t1 * t3))?,
+            finite("constant 12 of model 4", -(2.0_f64 * p.c1r * t2 * t3))?,
             finite("constant 13 of model 4", 1.0_f64 / p.M)?,
             finite("constant 14 of model 4", -(p.M * p.g))?,
             finite("constant 15 of model 4", -p.B)?,
@@ -1190,55 +1184,49 @@ impl Model4 {
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
         let [y_r, z_r, theta_r] = *x_r;
-        let t0 = theta - theta_r;
-        let dS_p1 = p.b * t0 - z + z_r;
+        let t4 = theta - theta_r;
+        let dS_p1 = p.b * t4 - z + z_r;
         let dSdot_p1 = p.b * thetadot - zdot;
-        let dS_p2 = k[0] * t0 - z + z_r;
-        let dSdot_p2 = k[0] * thetadot - zdot;
-        let dS_q1 = p.Hq * t0 + y - y_r;
+        let dS_p2 = z_r - p.b * t4 - z;
+        let dSdot_p2 = -p.b * thetadot - zdot;
+        let dS_q1 = p.Hq * t4 + y - y_r;
         let dSdot_q1 = p.Hq * thetadot + ydot;
-        let dS_r1 = p.Hr * t0 + y - y_r;
+        let dS_r1 = p.Hr * t4 + y - y_r;
         let dSdot_r1 = p.Hr * thetadot + ydot;
         let dS_q2 = -dS_q1;
         let dSdot_q2 = -dSdot_q1;
         let dS_r2 = -dS_r1;
         let dSdot_r2 = -dSdot_r1;
-        let t1 = 1.0_f64 / (p.B + y);
-        let t2 = 1.0_f64 / (p.B - y);
+        let t5 = 1.0_f64 / (p.B + y);
+        let t6 = 1.0_f64 / (p.B - y);
         let F_r_p1 = d.F0_p + p.cp * dSdot_p1 + dS_p1 * p.kp;
-        let V_s_p1 = ydot - thetadot * (k[3] / (z + p.z0) + z + p.z0);
+        let V_s_p1 = ydot - thetadot * (k[0] / (z + p.z0) + z + p.z0);
         let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
         let F_r_q1 = d.F0_q + p.cq * dSdot_q1 + dS_q1 * p.kq;
-        let V_s_q1 = zdot - thetadot * (p.B + k[4] * t1 + y);
+        let V_s_q1 = zdot - thetadot * (p.B + k[1] * t5 + y);
         let F_r_q2 = d.F0_q + p.cq * dSdot_q2 + dS_q2 * p.kq;
-        let V_s_q2 = thetadot * (p.B + k[4] * t2 - y) + zdot;
+        let V_s_q2 = thetadot * (p.B + k[1] * t6 - y) + zdot;
         let F_r_r1 = d.F0_r + p.cr * dSdot_r1 + dS_r1 * p.kr;
-        let V_s_r1 = zdot - thetadot * (p.B + k[5] * t1 + y);
+        let V_s_r1 = zdot - thetadot * (p.B + k[2] * t5 + y);
         let F_r_r2 = d.F0_r + p.cr * dSdot_r2 + dS_r2 * p.kr;
-        let V_s_r2 = thetadot * (p.B + k[5] * t2 - y) + zdot;
+        let V_s_r2 = thetadot * (p.B + k[2] * t6 - y) + zdot;
         let V_s_p2 = V_s_p1;
-        let k_s_p1 = k[7] * F_r_p1 / (1.0_f64 + F_r_p1.powi(2) * k[6]);
-        let k_s_p2 = k[7] * F_r_p2 / (1.0_f64 + F_r_p2.powi(2) * k[6]);
-        let k_s_q1 = k[9] * F_r_q1 / (1.0_f64 + F_r_q1.powi(2) * k[8]);
-        let k_s_q2 = k[9] * F_r_q2 / (1.0_f64 + F_r_q2.powi(2) * k[8]);
-        let k_s_r1 = k[11] * F_r_r1 / (1.0_f64 + F_r_r1.powi(2) * k[10]);
-        let k_s_r2 = k[11] * F_r_r2 / (1.0_f64 + F_r_r2.powi(2) * k[10]);
-        let F_s_p1 = k[12] * V_s_p1 * k_s_p1;
-        let F_s_p2 = k[12] * V_s_p2 * k_s_p2;
-        let F_s_q1 = k[12] * V_s_q1 * k_s_q1;
-        let F_s_q2 = k[12] * V_s_q2 * k_s_q2;
-        let F_s_r1 = k[12] * V_s_r1 * k_s_r1;
-        let F_s_r2 = k[12] * V_s_r2 * k_s_r2;
-        let t3 = z + p.z0;
-        let t4 = k[15] - y;
-        let t5 = p.B - y;
+        let F_s_p1 = k[10] * F_r_p1 * V_s_p1 / (1.0_f64 + F_r_p1.powi(2) * k[3]);
+        let F_s_p2 = k[10] * F_r_p2 * V_s_p2 / (1.0_f64 + F_r_p2.powi(2) * k[3]);
+        let F_s_q1 = k[11] * F_r_q1 * V_s_q1 / (1.0_f64 + F_r_q1.powi(2) * k[5]);
+        let F_s_q2 = k[11] * F_r_q2 * V_s_q2 / (1.0_f64 + F_r_q2.powi(2) * k[5]);
+        let F_s_r1 = k[12] * F_r_r1 * V_s_r1 / (1.0_f64 + F_r_r1.powi(2) * k[7]);
+        let F_s_r2 = k[12] * F_r_r2 * V_s_r2 / (1.0_f64 + F_r_r2.powi(2) * k[7]);
+        let t7 = z + p.z0;
+        let t8 = k[15] - y;
+        let t9 = p.B - y;
         [
             k[13] * (F_r_q2 - F_r_q1 - F_r_r1 + F_r_r2 + F_s_p1 + F_s_p2),
             k[13] * (F_r_p1 + F_r_p2 + F_s_q1 + F_s_q2 + F_s_r1 + F_s_r2 + k[14]),
             k[16]
-                * (k[0] * F_r_p1 + F_r_p2 * p.b + k[1] * F_r_q1 + F_r_q2 * p.Hq
-                    + k[2] * F_r_r1 + F_r_r2 * p.Hr + F_s_p1 * t3 + F_s_p2 * t3
-                    + F_s_q1 * t4 + F_s_q2 * t5 + F_s_r1 * t4 + F_s_r2 * t5),
+                * (p.b * (F_r_p2 - F_r_p1) + p.Hq * (F_r_q2 - F_r_q1)
+                    + p.Hr * (F_r_r2 - F_r_r1) + t7 * (F_s_p1 + F_s_p2)
+                    + t8 * (F_s_q1 + F_s_r1) + t9 * (F_s_q2 + F_s_r2)),
             ydot,
             zdot,
             thetadot,
@@ -1258,45 +1246,45 @@ impl Model4 {
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
         let [y_r, z_r, theta_r] = *x_r;
-        let t0 = theta - theta_r;
-        let dS_p1 = p.b * t0 - z + z_r;
+        let t4 = theta - theta_r;
+        let dS_p1 = p.b * t4 - z + z_r;
         let dSdot_p1 = p.b * thetadot - zdot;
-        let dS_p2 = k[0] * t0 - z + z_r;
-        let dSdot_p2 = k[0] * thetadot - zdot;
-        let dS_q1 = p.Hq * t0 + y - y_r;
+        let dS_p2 = z_r - p.b * t4 - z;
+        let dSdot_p2 = -p.b * thetadot - zdot;
+        let dS_q1 = p.Hq * t4 + y - y_r;
         let dSdot_q1 = p.Hq * thetadot + ydot;
-        let dS_r1 = p.Hr * t0 + y - y_r;
+        let dS_r1 = p.Hr * t4 + y - y_r;
         let dSdot_r1 = p.Hr * thetadot + ydot;
         let dS_q2 = -dS_q1;
         let dSdot_q2 = -dSdot_q1;
         let dS_r2 = -dS_r1;
         let dSdot_r2 = -dSdot_r1;
-        let t1 = 1.0_f64 / (p.B + y);
-        let t2 = 1.0_f64 / (p.B - y);
+        let t5 = 1.0_f64 / (p.B + y);
+        let t6 = 1.0_f64 / (p.B - y);
         let F_r_p1 = d.F0_p + p.cp * dSdot_p1 + dS_p1 * p.kp;
-        let V_s_p1 = ydot - thetadot * (k[3] / (z + p.z0) + z + p.z0);
+        let V_s_p1 = ydot - thetadot * (k[0] / (z + p.z0) + z + p.z0);
         let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
         let F_r_q1 = d.F0_q + p.cq * dSdot_q1 + dS_q1 * p.kq;
-        let V_s_q1 = zdot - thetadot * (p.B + k[4] * t1 + y);
+        let V_s_q1 = zdot - thetadot * (p.B + k[1] * t5 + y);
         let F_r_q2 = d.F0_q + p.cq * dSdot_q2 + dS_q2 * p.kq;
-        let V_s_q2 = thetadot * (p.B + k[4] * t2 - y) + zdot;
+        let V_s_q2 = thetadot * (p.B + k[1] * t6 - y) + zdot;
         let F_r_r1 = d.F0_r + p.cr * dSdot_r1 + dS_r1 * p.kr;
-        let V_s_r1 = zdot - thetadot * (p.B + k[5] * t1 + y);
+        let V_s_r1 = zdot - thetadot * (p.B + k[2] * t5 + y);
         let F_r_r2 = d.F0_r + p.cr * dSdot_r2 + dS_r2 * p.kr;
-        let V_s_r2 = thetadot * (p.B + k[5] * t2 - y) + zdot;
+        let V_s_r2 = thetadot * (p.B + k[2] * t6 - y) + zdot;
         let V_s_p2 = V_s_p1;
-        let k_s_p1 = k[7] * F_r_p1 / (1.0_f64 + F_r_p1.powi(2) * k[6]);
-        let k_s_p2 = k[7] * F_r_p2 / (1.0_f64 + F_r_p2.powi(2) * k[6]);
-        let k_s_q1 = k[9] * F_r_q1 / (1.0_f64 + F_r_q1.powi(2) * k[8]);
-        let k_s_q2 = k[9] * F_r_q2 / (1.0_f64 + F_r_q2.powi(2) * k[8]);
-        let k_s_r1 = k[11] * F_r_r1 / (1.0_f64 + F_r_r1.powi(2) * k[10]);
-        let k_s_r2 = k[11] * F_r_r2 / (1.0_f64 + F_r_r2.powi(2) * k[10]);
-        let F_s_p1 = k[12] * V_s_p1 * k_s_p1;
-        let F_s_p2 = k[12] * V_s_p2 * k_s_p2;
-        let F_s_q1 = k[12] * V_s_q1 * k_s_q1;
-        let F_s_q2 = k[12] * V_s_q2 * k_s_q2;
-        let F_s_r1 = k[12] * V_s_r1 * k_s_r1;
-        let F_s_r2 = k[12] * V_s_r2 * k_s_r2;
+        let k_s_p1 = k[4] * F_r_p1 / (1.0_f64 + F_r_p1.powi(2) * k[3]);
+        let k_s_p2 = k[4] * F_r_p2 / (1.0_f64 + F_r_p2.powi(2) * k[3]);
+        let k_s_q1 = k[6] * F_r_q1 / (1.0_f64 + F_r_q1.powi(2) * k[5]);
+        let k_s_q2 = k[6] * F_r_q2 / (1.0_f64 + F_r_q2.powi(2) * k[5]);
+        let k_s_r1 = k[8] * F_r_r1 / (1.0_f64 + F_r_r1.powi(2) * k[7]);
+        let k_s_r2 = k[8] * F_r_r2 / (1.0_f64 + F_r_r2.powi(2) * k[7]);
+        let F_s_p1 = -(V_s_p1 * k_s_p1 * k[9]);
+        let F_s_p2 = -(V_s_p2 * k_s_p2 * k[9]);
+        let F_s_q1 = -(V_s_q1 * k_s_q1 * k[9]);
+        let F_s_q2 = -(V_s_q2 * k_s_q2 * k[9]);
+        let F_s_r1 = -(V_s_r1 * k_s_r1 * k[9]);
+        let F_s_r2 = -(V_s_r2 * k_s_r2 * k[9]);
         [
             ::runtime::TyreOutput {
                 radial_force: F_r_p1,

@@ -282,7 +282,7 @@ impl Derived {
 pub struct Model1 {
     params: Params,
     derived: Derived,
-    constants: [f64; 8],
+    constants: [f64; 10],
 }
 impl Model1 {
     /// Length of the state `X = (qdot, q)`.
@@ -296,15 +296,18 @@ impl Model1 {
         let p = &params;
         let derived = Derived::new(p)?;
         let d = &derived;
+        let t0 = 1.0_f64 / p.Vx.abs();
         let constants = [
-            finite("constant 0 of model 1", -p.b)?,
-            finite("constant 1 of model 1", -p.Hq)?,
-            finite("constant 2 of model 1", -p.Hr)?,
-            finite("constant 3 of model 1", -p.B)?,
-            finite("constant 4 of model 1", -(1.0_f64 / p.Vx.abs()))?,
-            finite("constant 5 of model 1", 1.0_f64 / p.M)?,
-            finite("constant 6 of model 1", -(p.M * p.g))?,
-            finite("constant 7 of model 1", 1.0_f64 / p.Ix)?,
+            finite("constant 0 of model 1", t0)?,
+            finite("constant 1 of model 1", d.ks0_p1 * t0)?,
+            finite("constant 2 of model 1", d.ks0_p2 * t0)?,
+            finite("constant 3 of model 1", d.ks0_q1 * t0)?,
+            finite("constant 4 of model 1", d.ks0_q2 * t0)?,
+            finite("constant 5 of model 1", d.ks0_r1 * t0)?,
+            finite("constant 6 of model 1", d.ks0_r2 * t0)?,
+            finite("constant 7 of model 1", 1.0_f64 / p.M)?,
+            finite("constant 8 of model 1", -(p.M * p.g))?,
+            finite("constant 9 of model 1", 1.0_f64 / p.Ix)?,
         ];
         Ok(Model1 {
             params,
@@ -329,14 +332,14 @@ impl Model1 {
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
         let [y_r, z_r, theta_r] = *x_r;
-        let t0 = theta - theta_r;
-        let dS_p1 = p.b * t0 - z + z_r;
+        let t1 = theta - theta_r;
+        let dS_p1 = p.b * t1 - z + z_r;
         let dSdot_p1 = p.b * thetadot - zdot;
-        let dS_p2 = k[0] * t0 - z + z_r;
-        let dSdot_p2 = k[0] * thetadot - zdot;
-        let dS_q1 = p.Hq * t0 + y - y_r;
+        let dS_p2 = z_r - p.b * t1 - z;
+        let dSdot_p2 = -p.b * thetadot - zdot;
+        let dS_q1 = p.Hq * t1 + y - y_r;
         let dSdot_q1 = p.Hq * thetadot + ydot;
-        let dS_r1 = p.Hr * t0 + y - y_r;
+        let dS_r1 = p.Hr * t1 + y - y_r;
         let dSdot_r1 = p.Hr * thetadot + ydot;
         let dS_q2 = -dS_q1;
         let dSdot_q2 = -dSdot_q1;
@@ -346,7 +349,7 @@ impl Model1 {
         let V_s_p1 = thetadot * p.z0 + ydot;
         let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
         let F_r_q1 = d.F0_q + p.cq * dSdot_q1 + dS_q1 * p.kq;
-        let V_s_q1 = k[3] * thetadot + zdot;
+        let V_s_q1 = zdot - p.B * thetadot;
         let F_r_q2 = d.F0_q + p.cq * dSdot_q2 + dS_q2 * p.kq;
         let V_s_q2 = p.B * thetadot + zdot;
         let F_r_r1 = d.F0_r + p.cr * dSdot_r1 + dS_r1 * p.kr;
@@ -354,25 +357,19 @@ impl Model1 {
         let V_s_p2 = V_s_p1;
         let V_s_r1 = V_s_q1;
         let V_s_r2 = V_s_q2;
-        let k_s_p1 = d.ks0_p1;
-        let k_s_p2 = d.ks0_p2;
-        let k_s_q1 = d.ks0_q1;
-        let k_s_q2 = d.ks0_q2;
-        let k_s_r1 = d.ks0_r1;
-        let k_s_r2 = d.ks0_r2;
-        let F_s_p1 = k[4] * V_s_p1 * k_s_p1;
-        let F_s_p2 = k[4] * V_s_p2 * k_s_p2;
-        let F_s_q1 = k[4] * V_s_q1 * k_s_q1;
-        let F_s_q2 = k[4] * V_s_q2 * k_s_q2;
-        let F_s_r1 = k[4] * V_s_r1 * k_s_r1;
-        let F_s_r2 = k[4] * V_s_r2 * k_s_r2;
+        let F_s_p1 = -(k[1] * V_s_p1);
+        let F_s_p2 = -(k[2] * V_s_p2);
+        let F_s_q1 = -(k[3] * V_s_q1);
+        let F_s_q2 = -(k[4] * V_s_q2);
+        let F_s_r1 = -(k[5] * V_s_r1);
+        let F_s_r2 = -(k[6] * V_s_r2);
         [
-            k[5] * (F_r_q2 - F_r_q1 - F_r_r1 + F_r_r2 + F_s_p1 + F_s_p2),
-            k[5] * (F_r_p1 + F_r_p2 + F_s_q1 + F_s_q2 + F_s_r1 + F_s_r2 + k[6]),
-            k[7]
-                * (k[3] * F_s_q1 + p.B * F_s_q2 + k[3] * F_s_r1 + p.B * F_s_r2
-                    + k[0] * F_r_p1 + F_r_p2 * p.b + k[1] * F_r_q1 + F_r_q2 * p.Hq
-                    + k[2] * F_r_r1 + F_r_r2 * p.Hr + F_s_p1 * p.z0 + F_s_p2 * p.z0),
+            k[7] * (F_r_q2 - F_r_q1 - F_r_r1 + F_r_r2 + F_s_p1 + F_s_p2),
+            k[7] * (F_r_p1 + F_r_p2 + F_s_q1 + F_s_q2 + F_s_r1 + F_s_r2 + k[8]),
+            k[9]
+                * (p.B * (F_s_q2 - F_s_q1 - F_s_r1 + F_s_r2) + p.b * (F_r_p2 - F_r_p1)
+                    + p.Hq * (F_r_q2 - F_r_q1) + p.Hr * (F_r_r2 - F_r_r1)
+                    + p.z0 * (F_s_p1 + F_s_p2)),
             ydot,
             zdot,
             thetadot,
@@ -392,14 +389,14 @@ impl Model1 {
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
         let [y_r, z_r, theta_r] = *x_r;
-        let t0 = theta - theta_r;
-        let dS_p1 = p.b * t0 - z + z_r;
+        let t1 = theta - theta_r;
+        let dS_p1 = p.b * t1 - z + z_r;
         let dSdot_p1 = p.b * thetadot - zdot;
-        let dS_p2 = k[0] * t0 - z + z_r;
-        let dSdot_p2 = k[0] * thetadot - zdot;
-        let dS_q1 = p.Hq * t0 + y - y_r;
+        let dS_p2 = z_r - p.b * t1 - z;
+        let dSdot_p2 = -p.b * thetadot - zdot;
+        let dS_q1 = p.Hq * t1 + y - y_r;
         let dSdot_q1 = p.Hq * thetadot + ydot;
-        let dS_r1 = p.Hr * t0 + y - y_r;
+        let dS_r1 = p.Hr * t1 + y - y_r;
         let dSdot_r1 = p.Hr * thetadot + ydot;
         let dS_q2 = -dS_q1;
         let dSdot_q2 = -dSdot_q1;
@@ -409,7 +406,7 @@ impl Model1 {
         let V_s_p1 = thetadot * p.z0 + ydot;
         let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
         let F_r_q1 = d.F0_q + p.cq * dSdot_q1 + dS_q1 * p.kq;
-        let V_s_q1 = k[3] * thetadot + zdot;
+        let V_s_q1 = zdot - p.B * thetadot;
         let F_r_q2 = d.F0_q + p.cq * dSdot_q2 + dS_q2 * p.kq;
         let V_s_q2 = p.B * thetadot + zdot;
         let F_r_r1 = d.F0_r + p.cr * dSdot_r1 + dS_r1 * p.kr;
@@ -423,12 +420,12 @@ impl Model1 {
         let k_s_q2 = d.ks0_q2;
         let k_s_r1 = d.ks0_r1;
         let k_s_r2 = d.ks0_r2;
-        let F_s_p1 = k[4] * V_s_p1 * k_s_p1;
-        let F_s_p2 = k[4] * V_s_p2 * k_s_p2;
-        let F_s_q1 = k[4] * V_s_q1 * k_s_q1;
-        let F_s_q2 = k[4] * V_s_q2 * k_s_q2;
-        let F_s_r1 = k[4] * V_s_r1 * k_s_r1;
-        let F_s_r2 = k[4] * V_s_r2 * k_s_r2;
+        let F_s_p1 = -(V_s_p1 * k_s_p1 * k[0]);
+        let F_s_p2 = -(V_s_p2 * k_s_p2 * k[0]);
+        let F_s_q1 = -(V_s_q1 * k_s_q1 * k[0]);
+        let F_s_q2 = -(V_s_q2 * k_s_q2 * k[0]);
+        let F_s_r1 = -(V_s_r1 * k_s_r1 * k[0]);
+        let F_s_r2 = -(V_s_r2 * k_s_r2 * k[0]);
         [
             ::runtime::TyreOutput {
                 radial_force: F_r_p1,
@@ -542,14 +539,13 @@ impl Matrices {
         let t9 = 2.0_f64 * p.kq + 2.0_f64 * p.kr;
         let t10 = 2.0_f64 * p.Hq * p.kq + 2.0_f64 * p.Hr * p.kr;
         let t11 = 2.0_f64 * t3 * p.kq + 2.0_f64 * t5 * p.kr + 2.0_f64 * t7 * p.kp;
-        let t12 = -(d.ks0_p1 * p.z0) - d.ks0_p2 * p.z0;
-        let t13 = p.B * d.ks0_q1 - p.B * d.ks0_q2 + p.B * d.ks0_r1 - p.B * d.ks0_r2;
+        let t12 = p.z0 * (-d.ks0_p1 - d.ks0_p2);
+        let t13 = p.B * (d.ks0_q1 - d.ks0_q2 + d.ks0_r1 - d.ks0_r2);
         let t14 = p.B.powi(2);
         let t15 = p.z0.powi(2);
         let t16 = 1.0_f64 / p.Vx.abs();
-        let t17 = t0 + t1 + d.ks0_p1 * p.z0 * t16 + d.ks0_p2 * p.z0 * t16;
-        let t18 = p.B * d.ks0_q2 * t16 - p.B * d.ks0_q1 * t16 - p.B * d.ks0_r1 * t16
-            + p.B * d.ks0_r2 * t16;
+        let t17 = p.z0 * (t16 * (d.ks0_p1 + d.ks0_p2)) + t0 + t1;
+        let t18 = p.B * (t16 * (d.ks0_q2 - d.ks0_q1 - d.ks0_r1 + d.ks0_r2));
         let m = Matrices {
             mass: [
                 [p.M, 0.0_f64, 0.0_f64],
@@ -572,28 +568,27 @@ impl Matrices {
                 [
                     t12,
                     t13,
-                    -(t14 * d.ks0_q1) - t14 * d.ks0_q2 - t14 * d.ks0_r1 - t14 * d.ks0_r2
-                        - d.ks0_p1 * t15 - d.ks0_p2 * t15,
+                    t14 * (-d.ks0_q1 - d.ks0_q2 - d.ks0_r1 - d.ks0_r2)
+                        + t15 * (-d.ks0_p1 - d.ks0_p2),
                 ],
             ],
             total_damping: [
                 [
-                    2.0_f64 * p.cq + 2.0_f64 * p.cr + d.ks0_p1 * t16 + d.ks0_p2 * t16,
+                    t16 * (d.ks0_p1 + d.ks0_p2) + 2.0_f64 * p.cq + 2.0_f64 * p.cr,
                     0.0_f64,
                     t17,
                 ],
                 [
                     0.0_f64,
-                    2.0_f64 * p.cp + d.ks0_q1 * t16 + d.ks0_q2 * t16 + d.ks0_r1 * t16
-                        + d.ks0_r2 * t16,
+                    t16 * (d.ks0_q1 + d.ks0_q2 + d.ks0_r1 + d.ks0_r2) + 2.0_f64 * p.cp,
                     t18,
                 ],
                 [
                     t17,
                     t18,
-                    t14 * d.ks0_q1 * t16 + t14 * d.ks0_q2 * t16 + t14 * d.ks0_r1 * t16
-                        + t14 * d.ks0_r2 * t16 + t4 + t6 + t8 + d.ks0_p1 * t15 * t16
-                        + d.ks0_p2 * t15 * t16,
+                    t16
+                        * (t14 * (d.ks0_q1 + d.ks0_q2 + d.ks0_r1 + d.ks0_r2)
+                            + t15 * (d.ks0_p1 + d.ks0_p2)) + t4 + t6 + t8,
                 ],
             ],
             input_stiffness: [
@@ -623,7 +618,7 @@ impl Matrices {
 pub struct Model2 {
     params: Params,
     derived: Derived,
-    constants: [f64; 8],
+    constants: [f64; 11],
 }
 impl Model2 {
     /// Length of the state `X = (qdot, q)`.
@@ -637,15 +632,19 @@ impl Model2 {
         let p = &params;
         let derived = Derived::new(p)?;
         let d = &derived;
+        let t0 = 1.0_f64 / p.Vx.abs();
         let constants = [
-            finite("constant 0 of model 2", -p.b)?,
-            finite("constant 1 of model 2", -p.Hq)?,
-            finite("constant 2 of model 2", -p.Hr)?,
-            finite("constant 3 of model 2", -p.B)?,
-            finite("constant 4 of model 2", -(1.0_f64 / p.Vx.abs()))?,
-            finite("constant 5 of model 2", 1.0_f64 / p.M)?,
-            finite("constant 6 of model 2", -(p.M * p.g))?,
-            finite("constant 7 of model 2", 1.0_f64 / p.Ix)?,
+            finite("constant 0 of model 2", -p.B)?,
+            finite("constant 1 of model 2", t0)?,
+            finite("constant 2 of model 2", d.ks0_p1 * t0)?,
+            finite("constant 3 of model 2", d.ks0_p2 * t0)?,
+            finite("constant 4 of model 2", d.ks0_q1 * t0)?,
+            finite("constant 5 of model 2", d.ks0_q2 * t0)?,
+            finite("constant 6 of model 2", d.ks0_r1 * t0)?,
+            finite("constant 7 of model 2", d.ks0_r2 * t0)?,
+            finite("constant 8 of model 2", 1.0_f64 / p.M)?,
+            finite("constant 9 of model 2", -(p.M * p.g))?,
+            finite("constant 10 of model 2", 1.0_f64 / p.Ix)?,
         ];
         Ok(Model2 {
             params,
@@ -670,14 +669,14 @@ impl Model2 {
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
         let [y_r, z_r, theta_r] = *x_r;
-        let t0 = theta - theta_r;
-        let dS_p1 = p.b * t0 - z + z_r;
+        let t1 = theta - theta_r;
+        let dS_p1 = p.b * t1 - z + z_r;
         let dSdot_p1 = p.b * thetadot - zdot;
-        let dS_p2 = k[0] * t0 - z + z_r;
-        let dSdot_p2 = k[0] * thetadot - zdot;
-        let dS_q1 = p.Hq * t0 + y - y_r;
+        let dS_p2 = z_r - p.b * t1 - z;
+        let dSdot_p2 = -p.b * thetadot - zdot;
+        let dS_q1 = p.Hq * t1 + y - y_r;
         let dSdot_q1 = p.Hq * thetadot + ydot;
-        let dS_r1 = p.Hr * t0 + y - y_r;
+        let dS_r1 = p.Hr * t1 + y - y_r;
         let dSdot_r1 = p.Hr * thetadot + ydot;
         let dS_q2 = -dS_q1;
         let dSdot_q2 = -dSdot_q1;
@@ -687,7 +686,7 @@ impl Model2 {
         let V_s_p1 = thetadot * (z + p.z0) + ydot;
         let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
         let F_r_q1 = d.F0_q + p.cq * dSdot_q1 + dS_q1 * p.kq;
-        let V_s_q1 = thetadot * (k[3] - y) + zdot;
+        let V_s_q1 = thetadot * (k[0] - y) + zdot;
         let F_r_q2 = d.F0_q + p.cq * dSdot_q2 + dS_q2 * p.kq;
         let V_s_q2 = thetadot * (p.B - y) + zdot;
         let F_r_r1 = d.F0_r + p.cr * dSdot_r1 + dS_r1 * p.kr;
@@ -695,28 +694,22 @@ impl Model2 {
         let V_s_p2 = V_s_p1;
         let V_s_r1 = V_s_q1;
         let V_s_r2 = V_s_q2;
-        let k_s_p1 = d.ks0_p1;
-        let k_s_p2 = d.ks0_p2;
-        let k_s_q1 = d.ks0_q1;
-        let k_s_q2 = d.ks0_q2;
-        let k_s_r1 = d.ks0_r1;
-        let k_s_r2 = d.ks0_r2;
-        let F_s_p1 = k[4] * V_s_p1 * k_s_p1;
-        let F_s_p2 = k[4] * V_s_p2 * k_s_p2;
-        let F_s_q1 = k[4] * V_s_q1 * k_s_q1;
-        let F_s_q2 = k[4] * V_s_q2 * k_s_q2;
-        let F_s_r1 = k[4] * V_s_r1 * k_s_r1;
-        let F_s_r2 = k[4] * V_s_r2 * k_s_r2;
-        let t1 = z + p.z0;
-        let t2 = k[3] - y;
-        let t3 = p.B - y;
+        let F_s_p1 = -(k[2] * V_s_p1);
+        let F_s_p2 = -(k[3] * V_s_p2);
+        let F_s_q1 = -(k[4] * V_s_q1);
+        let F_s_q2 = -(k[5] * V_s_q2);
+        let F_s_r1 = -(k[6] * V_s_r1);
+        let F_s_r2 = -(k[7] * V_s_r2);
+        let t2 = z + p.z0;
+        let t3 = k[0] - y;
+        let t4 = p.B - y;
         [
-            k[5] * (F_r_q2 - F_r_q1 - F_r_r1 + F_r_r2 + F_s_p1 + F_s_p2),
-            k[5] * (F_r_p1 + F_r_p2 + F_s_q1 + F_s_q2 + F_s_r1 + F_s_r2 + k[6]),
-            k[7]
-                * (k[0] * F_r_p1 + F_r_p2 * p.b + k[1] * F_r_q1 + F_r_q2 * p.Hq
-                    + k[2] * F_r_r1 + F_r_r2 * p.Hr + F_s_p1 * t1 + F_s_p2 * t1
-                    + F_s_q1 * t2 + F_s_q2 * t3 + F_s_r1 * t2 + F_s_r2 * t3),
+            k[8] * (F_r_q2 - F_r_q1 - F_r_r1 + F_r_r2 + F_s_p1 + F_s_p2),
+            k[8] * (F_r_p1 + F_r_p2 + F_s_q1 + F_s_q2 + F_s_r1 + F_s_r2 + k[9]),
+            k[10]
+                * (p.b * (F_r_p2 - F_r_p1) + p.Hq * (F_r_q2 - F_r_q1)
+                    + p.Hr * (F_r_r2 - F_r_r1) + t2 * (F_s_p1 + F_s_p2)
+                    + t3 * (F_s_q1 + F_s_r1) + t4 * (F_s_q2 + F_s_r2)),
             ydot,
             zdot,
             thetadot,
@@ -736,14 +729,14 @@ impl Model2 {
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
         let [y_r, z_r, theta_r] = *x_r;
-        let t0 = theta - theta_r;
-        let dS_p1 = p.b * t0 - z + z_r;
+        let t1 = theta - theta_r;
+        let dS_p1 = p.b * t1 - z + z_r;
         let dSdot_p1 = p.b * thetadot - zdot;
-        let dS_p2 = k[0] * t0 - z + z_r;
-        let dSdot_p2 = k[0] * thetadot - zdot;
-        let dS_q1 = p.Hq * t0 + y - y_r;
+        let dS_p2 = z_r - p.b * t1 - z;
+        let dSdot_p2 = -p.b * thetadot - zdot;
+        let dS_q1 = p.Hq * t1 + y - y_r;
         let dSdot_q1 = p.Hq * thetadot + ydot;
-        let dS_r1 = p.Hr * t0 + y - y_r;
+        let dS_r1 = p.Hr * t1 + y - y_r;
         let dSdot_r1 = p.Hr * thetadot + ydot;
         let dS_q2 = -dS_q1;
         let dSdot_q2 = -dSdot_q1;
@@ -753,7 +746,7 @@ impl Model2 {
         let V_s_p1 = thetadot * (z + p.z0) + ydot;
         let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
         let F_r_q1 = d.F0_q + p.cq * dSdot_q1 + dS_q1 * p.kq;
-        let V_s_q1 = thetadot * (k[3] - y) + zdot;
+        let V_s_q1 = thetadot * (k[0] - y) + zdot;
         let F_r_q2 = d.F0_q + p.cq * dSdot_q2 + dS_q2 * p.kq;
         let V_s_q2 = thetadot * (p.B - y) + zdot;
         let F_r_r1 = d.F0_r + p.cr * dSdot_r1 + dS_r1 * p.kr;
@@ -767,12 +760,12 @@ impl Model2 {
         let k_s_q2 = d.ks0_q2;
         let k_s_r1 = d.ks0_r1;
         let k_s_r2 = d.ks0_r2;
-        let F_s_p1 = k[4] * V_s_p1 * k_s_p1;
-        let F_s_p2 = k[4] * V_s_p2 * k_s_p2;
-        let F_s_q1 = k[4] * V_s_q1 * k_s_q1;
-        let F_s_q2 = k[4] * V_s_q2 * k_s_q2;
-        let F_s_r1 = k[4] * V_s_r1 * k_s_r1;
-        let F_s_r2 = k[4] * V_s_r2 * k_s_r2;
+        let F_s_p1 = -(V_s_p1 * k_s_p1 * k[1]);
+        let F_s_p2 = -(V_s_p2 * k_s_p2 * k[1]);
+        let F_s_q1 = -(V_s_q1 * k_s_q1 * k[1]);
+        let F_s_q2 = -(V_s_q2 * k_s_q2 * k[1]);
+        let F_s_r1 = -(V_s_r1 * k_s_r1 * k[1]);
+        let F_s_r2 = -(V_s_r2 * k_s_r2 * k[1]);
         [
             ::runtime::TyreOutput {
                 radial_force: F_r_p1,
@@ -855,7 +848,7 @@ impl ::runtime::Model for Model2 {
 pub struct Model3 {
     params: Params,
     derived: Derived,
-    constants: [f64; 14],
+    constants: [f64; 13],
 }
 impl Model3 {
     /// Length of the state `X = (qdot, q)`.
@@ -869,21 +862,24 @@ impl Model3 {
         let p = &params;
         let derived = Derived::new(p)?;
         let d = &derived;
+        let t0 = 1.0_f64 / p.c2p;
+        let t1 = 1.0_f64 / p.c2q;
+        let t2 = 1.0_f64 / p.c2r;
+        let t3 = 1.0_f64 / p.Vx.abs();
         let constants = [
-            finite("constant 0 of model 3", -p.b)?,
-            finite("constant 1 of model 3", -p.Hq)?,
-            finite("constant 2 of model 3", -p.Hr)?,
-            finite("constant 3 of model 3", -p.B)?,
-            finite("constant 4 of model 3", 1.0_f64 / p.c2p.powi(2))?,
-            finite("constant 5 of model 3", 2.0_f64 * p.c1p / p.c2p)?,
-            finite("constant 6 of model 3", 1.0_f64 / p.c2q.powi(2))?,
-            finite("constant 7 of model 3", 2.0_f64 * p.c1q / p.c2q)?,
-            finite("constant 8 of model 3", 1.0_f64 / p.c2r.powi(2))?,
-            finite("constant 9 of model 3", 2.0_f64 * p.c1r / p.c2r)?,
-            finite("constant 10 of model 3", -(1.0_f64 / p.Vx.abs()))?,
-            finite("constant 11 of model 3", 1.0_f64 / p.M)?,
-            finite("constant 12 of model 3", -(p.M * p.g))?,
-            finite("constant 13 of model 3", 1.0_f64 / p.Ix)?,
+            finite("constant 0 of model 3", 1.0_f64 / p.c2p.powi(2))?,
+            finite("constant 1 of model 3", 2.0_f64 * p.c1p * t0)?,
+            finite("constant 2 of model 3", 1.0_f64 / p.c2q.powi(2))?,
+            finite("constant 3 of model 3", 2.0_f64 * p.c1q * t1)?,
+            finite("constant 4 of model 3", 1.0_f64 / p.c2r.powi(2))?,
+            finite("constant 5 of model 3", 2.0_f64 * p.c1r * t2)?,
+            finite("constant 6 of model 3", t3)?,
+            finite("constant 7 of model 3", -(2.0_f64 * p.c1p * t0 * t3))?,
+            finite("constant 8 of model 3", -(2.0_f64 * p.c1q * t1 * t3))?,
+            finite("constant 9 of model 3", -(2.0_f64 * p.c1r * t2 * t3))?,
+            finite("constant 10 of model 3", 1.0_f64 / p.M)?,
+            finite("constant 11 of model 3", -(p.M * p.g))?,
+            finite("constant 12 of model 3", 1.0_f64 / p.Ix)?,
         ];
         Ok(Model3 {
             params,
@@ -908,14 +904,14 @@ impl Model3 {
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
         let [y_r, z_r, theta_r] = *x_r;
-        let t0 = theta - theta_r;
-        let dS_p1 = p.b * t0 - z + z_r;
+        let t4 = theta - theta_r;
+        let dS_p1 = p.b * t4 - z + z_r;
         let dSdot_p1 = p.b * thetadot - zdot;
-        let dS_p2 = k[0] * t0 - z + z_r;
-        let dSdot_p2 = k[0] * thetadot - zdot;
-        let dS_q1 = p.Hq * t0 + y - y_r;
+        let dS_p2 = z_r - p.b * t4 - z;
+        let dSdot_p2 = -p.b * thetadot - zdot;
+        let dS_q1 = p.Hq * t4 + y - y_r;
         let dSdot_q1 = p.Hq * thetadot + ydot;
-        let dS_r1 = p.Hr * t0 + y - y_r;
+        let dS_r1 = p.Hr * t4 + y - y_r;
         let dSdot_r1 = p.Hr * thetadot + ydot;
         let dS_q2 = -dS_q1;
         let dSdot_q2 = -dSdot_q1;
@@ -925,7 +921,7 @@ impl Model3 {
         let V_s_p1 = thetadot * p.z0 + ydot;
         let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
         let F_r_q1 = d.F0_q + p.cq * dSdot_q1 + dS_q1 * p.kq;
-        let V_s_q1 = k[3] * thetadot + zdot;
+        let V_s_q1 = zdot - p.B * thetadot;
         let F_r_q2 = d.F0_q + p.cq * dSdot_q2 + dS_q2 * p.kq;
         let V_s_q2 = p.B * thetadot + zdot;
         let F_r_r1 = d.F0_r + p.cr * dSdot_r1 + dS_r1 * p.kr;
@@ -933,25 +929,19 @@ impl Model3 {
         let V_s_p2 = V_s_p1;
         let V_s_r1 = V_s_q1;
         let V_s_r2 = V_s_q2;
-        let k_s_p1 = k[5] * F_r_p1 / (1.0_f64 + F_r_p1.powi(2) * k[4]);
-        let k_s_p2 = k[5] * F_r_p2 / (1.0_f64 + F_r_p2.powi(2) * k[4]);
-        let k_s_q1 = k[7] * F_r_q1 / (1.0_f64 + F_r_q1.powi(2) * k[6]);
-        let k_s_q2 = k[7] * F_r_q2 / (1.0_f64 + F_r_q2.powi(2) * k[6]);
-        let k_s_r1 = k[9] * F_r_r1 / (1.0_f64 + F_r_r1.powi(2) * k[8]);
-        let k_s_r2 = k[9] * F_r_r2 / (1.0_f64 + F_r_r2.powi(2) * k[8]);
-        let F_s_p1 = k[10] * V_s_p1 * k_s_p1;
-        let F_s_p2 = k[10] * V_s_p2 * k_s_p2;
-        let F_s_q1 = k[10] * V_s_q1 * k_s_q1;
-        let F_s_q2 = k[10] * V_s_q2 * k_s_q2;
-        let F_s_r1 = k[10] * V_s_r1 * k_s_r1;
-        let F_s_r2 = k[10] * V_s_r2 * k_s_r2;
+        let F_s_p1 = k[7] * F_r_p1 * V_s_p1 / (1.0_f64 + F_r_p1.powi(2) * k[0]);
+        let F_s_p2 = k[7] * F_r_p2 * V_s_p2 / (1.0_f64 + F_r_p2.powi(2) * k[0]);
+        let F_s_q1 = k[8] * F_r_q1 * V_s_q1 / (1.0_f64 + F_r_q1.powi(2) * k[2]);
+        let F_s_q2 = k[8] * F_r_q2 * V_s_q2 / (1.0_f64 + F_r_q2.powi(2) * k[2]);
+        let F_s_r1 = k[9] * F_r_r1 * V_s_r1 / (1.0_f64 + F_r_r1.powi(2) * k[4]);
+        let F_s_r2 = k[9] * F_r_r2 * V_s_r2 / (1.0_f64 + F_r_r2.powi(2) * k[4]);
         [
-            k[11] * (F_r_q2 - F_r_q1 - F_r_r1 + F_r_r2 + F_s_p1 + F_s_p2),
-            k[11] * (F_r_p1 + F_r_p2 + F_s_q1 + F_s_q2 + F_s_r1 + F_s_r2 + k[12]),
-            k[13]
-                * (k[3] * F_s_q1 + p.B * F_s_q2 + k[3] * F_s_r1 + p.B * F_s_r2
-                    + k[0] * F_r_p1 + F_r_p2 * p.b + k[1] * F_r_q1 + F_r_q2 * p.Hq
-                    + k[2] * F_r_r1 + F_r_r2 * p.Hr + F_s_p1 * p.z0 + F_s_p2 * p.z0),
+            k[10] * (F_r_q2 - F_r_q1 - F_r_r1 + F_r_r2 + F_s_p1 + F_s_p2),
+            k[10] * (F_r_p1 + F_r_p2 + F_s_q1 + F_s_q2 + F_s_r1 + F_s_r2 + k[11]),
+            k[12]
+                * (p.B * (F_s_q2 - F_s_q1 - F_s_r1 + F_s_r2) + p.b * (F_r_p2 - F_r_p1)
+                    + p.Hq * (F_r_q2 - F_r_q1) + p.Hr * (F_r_r2 - F_r_r1)
+                    + p.z0 * (F_s_p1 + F_s_p2)),
             ydot,
             zdot,
             thetadot,
@@ -971,14 +961,14 @@ impl Model3 {
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
         let [y_r, z_r, theta_r] = *x_r;
-        let t0 = theta - theta_r;
-        let dS_p1 = p.b * t0 - z + z_r;
+        let t4 = theta - theta_r;
+        let dS_p1 = p.b * t4 - z + z_r;
         let dSdot_p1 = p.b * thetadot - zdot;
-        let dS_p2 = k[0] * t0 - z + z_r;
-        let dSdot_p2 = k[0] * thetadot - zdot;
-        let dS_q1 = p.Hq * t0 + y - y_r;
+        let dS_p2 = z_r - p.b * t4 - z;
+        let dSdot_p2 = -p.b * thetadot - zdot;
+        let dS_q1 = p.Hq * t4 + y - y_r;
         let dSdot_q1 = p.Hq * thetadot + ydot;
-        let dS_r1 = p.Hr * t0 + y - y_r;
+        let dS_r1 = p.Hr * t4 + y - y_r;
         let dSdot_r1 = p.Hr * thetadot + ydot;
         let dS_q2 = -dS_q1;
         let dSdot_q2 = -dSdot_q1;
@@ -988,7 +978,7 @@ impl Model3 {
         let V_s_p1 = thetadot * p.z0 + ydot;
         let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
         let F_r_q1 = d.F0_q + p.cq * dSdot_q1 + dS_q1 * p.kq;
-        let V_s_q1 = k[3] * thetadot + zdot;
+        let V_s_q1 = zdot - p.B * thetadot;
         let F_r_q2 = d.F0_q + p.cq * dSdot_q2 + dS_q2 * p.kq;
         let V_s_q2 = p.B * thetadot + zdot;
         let F_r_r1 = d.F0_r + p.cr * dSdot_r1 + dS_r1 * p.kr;
@@ -996,18 +986,18 @@ impl Model3 {
         let V_s_p2 = V_s_p1;
         let V_s_r1 = V_s_q1;
         let V_s_r2 = V_s_q2;
-        let k_s_p1 = k[5] * F_r_p1 / (1.0_f64 + F_r_p1.powi(2) * k[4]);
-        let k_s_p2 = k[5] * F_r_p2 / (1.0_f64 + F_r_p2.powi(2) * k[4]);
-        let k_s_q1 = k[7] * F_r_q1 / (1.0_f64 + F_r_q1.powi(2) * k[6]);
-        let k_s_q2 = k[7] * F_r_q2 / (1.0_f64 + F_r_q2.powi(2) * k[6]);
-        let k_s_r1 = k[9] * F_r_r1 / (1.0_f64 + F_r_r1.powi(2) * k[8]);
-        let k_s_r2 = k[9] * F_r_r2 / (1.0_f64 + F_r_r2.powi(2) * k[8]);
-        let F_s_p1 = k[10] * V_s_p1 * k_s_p1;
-        let F_s_p2 = k[10] * V_s_p2 * k_s_p2;
-        let F_s_q1 = k[10] * V_s_q1 * k_s_q1;
-        let F_s_q2 = k[10] * V_s_q2 * k_s_q2;
-        let F_s_r1 = k[10] * V_s_r1 * k_s_r1;
-        let F_s_r2 = k[10] * V_s_r2 * k_s_r2;
+        let k_s_p1 = k[1] * F_r_p1 / (1.0_f64 + F_r_p1.powi(2) * k[0]);
+        let k_s_p2 = k[1] * F_r_p2 / (1.0_f64 + F_r_p2.powi(2) * k[0]);
+        let k_s_q1 = k[3] * F_r_q1 / (1.0_f64 + F_r_q1.powi(2) * k[2]);
+        let k_s_q2 = k[3] * F_r_q2 / (1.0_f64 + F_r_q2.powi(2) * k[2]);
+        let k_s_r1 = k[5] * F_r_r1 / (1.0_f64 + F_r_r1.powi(2) * k[4]);
+        let k_s_r2 = k[5] * F_r_r2 / (1.0_f64 + F_r_r2.powi(2) * k[4]);
+        let F_s_p1 = -(V_s_p1 * k_s_p1 * k[6]);
+        let F_s_p2 = -(V_s_p2 * k_s_p2 * k[6]);
+        let F_s_q1 = -(V_s_q1 * k_s_q1 * k[6]);
+        let F_s_q2 = -(V_s_q2 * k_s_q2 * k[6]);
+        let F_s_r1 = -(V_s_r1 * k_s_r1 * k[6]);
+        let F_s_r2 = -(V_s_r2 * k_s_r2 * k[6]);
         [
             ::runtime::TyreOutput {
                 radial_force: F_r_p1,
@@ -1104,18 +1094,22 @@ impl Model4 {
         let p = &params;
         let derived = Derived::new(p)?;
         let d = &derived;
+        let t0 = 1.0_f64 / p.c2p;
+        let t1 = 1.0_f64 / p.c2q;
+        let t2 = 1.0_f64 / p.c2r;
+        let t3 = 1.0_f64 / p.Vx.abs();
         let constants = [
-            finite("constant 0 of model 4", -p.b)?,
-            finite("constant 1 of model 4", -p.Hq)?,
-            finite("constant 2 of model 4", -p.Hr)?,
-            finite("constant 3 of model 4", -p.B)?,
-            finite("constant 4 of model 4", 1.0_f64 / p.c2p.powi(2))?,
-            finite("constant 5 of model 4", 2.0_f64 * p.c1p / p.c2p)?,
-            finite("constant 6 of model 4", 1.0_f64 / p.c2q.powi(2))?,
-            finite("constant 7 of model 4", 2.0_f64 * p.c1q / p.c2q)?,
-            finite("constant 8 of model 4", 1.0_f64 / p.c2r.powi(2))?,
-            finite("constant 9 of model 4", 2.0_f64 * p.c1r / p.c2r)?,
-            finite("constant 10 of model 4", -(1.0_f64 / p.Vx.abs()))?,
+            finite("constant 0 of model 4", -p.B)?,
+            finite("constant 1 of model 4", 1.0_f64 / p.c2p.powi(2))?,
+            finite("constant 2 of model 4", 2.0_f64 * p.c1p * t0)?,
+            finite("constant 3 of model 4", 1.0_f64 / p.c2q.powi(2))?,
+            finite("constant 4 of model 4", 2.0_f64 * p.c1q * t1)?,
+            finite("constant 5 of model 4", 1.0_f64 / p.c2r.powi(2))?,
+            finite("constant 6 of model 4", 2.0_f64 * p.c1r * t2)?,
+            finite("constant 7 of model 4", t3)?,
+            finite("constant 8 of model 4", -(2.0_f64 * p.c1p * t0 * t3))?,
+            finite("constant 9 of model 4", -(2.0_f64 * p.c1q * t1 * t3))?,
+            finite("constant 10 of model 4", -(2.0_f64 * p.c1r * t2 * t3))?,
             finite("constant 11 of model 4", 1.0_f64 / p.M)?,
             finite("constant 12 of model 4", -(p.M * p.g))?,
             finite("constant 13 of model 4", 1.0_f64 / p.Ix)?,
@@ -1143,14 +1137,14 @@ impl Model4 {
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
         let [y_r, z_r, theta_r] = *x_r;
-        let t0 = theta - theta_r;
-        let dS_p1 = p.b * t0 - z + z_r;
+        let t4 = theta - theta_r;
+        let dS_p1 = p.b * t4 - z + z_r;
         let dSdot_p1 = p.b * thetadot - zdot;
-        let dS_p2 = k[0] * t0 - z + z_r;
-        let dSdot_p2 = k[0] * thetadot - zdot;
-        let dS_q1 = p.Hq * t0 + y - y_r;
+        let dS_p2 = z_r - p.b * t4 - z;
+        let dSdot_p2 = -p.b * thetadot - zdot;
+        let dS_q1 = p.Hq * t4 + y - y_r;
         let dSdot_q1 = p.Hq * thetadot + ydot;
-        let dS_r1 = p.Hr * t0 + y - y_r;
+        let dS_r1 = p.Hr * t4 + y - y_r;
         let dSdot_r1 = p.Hr * thetadot + ydot;
         let dS_q2 = -dS_q1;
         let dSdot_q2 = -dSdot_q1;
@@ -1160,7 +1154,7 @@ impl Model4 {
         let V_s_p1 = thetadot * (z + p.z0) + ydot;
         let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
         let F_r_q1 = d.F0_q + p.cq * dSdot_q1 + dS_q1 * p.kq;
-        let V_s_q1 = thetadot * (k[3] - y) + zdot;
+        let V_s_q1 = thetadot * (k[0] - y) + zdot;
         let F_r_q2 = d.F0_q + p.cq * dSdot_q2 + dS_q2 * p.kq;
         let V_s_q2 = thetadot * (p.B - y) + zdot;
         let F_r_r1 = d.F0_r + p.cr * dSdot_r1 + dS_r1 * p.kr;
@@ -1168,28 +1162,22 @@ impl Model4 {
         let V_s_p2 = V_s_p1;
         let V_s_r1 = V_s_q1;
         let V_s_r2 = V_s_q2;
-        let k_s_p1 = k[5] * F_r_p1 / (1.0_f64 + F_r_p1.powi(2) * k[4]);
-        let k_s_p2 = k[5] * F_r_p2 / (1.0_f64 + F_r_p2.powi(2) * k[4]);
-        let k_s_q1 = k[7] * F_r_q1 / (1.0_f64 + F_r_q1.powi(2) * k[6]);
-        let k_s_q2 = k[7] * F_r_q2 / (1.0_f64 + F_r_q2.powi(2) * k[6]);
-        let k_s_r1 = k[9] * F_r_r1 / (1.0_f64 + F_r_r1.powi(2) * k[8]);
-        let k_s_r2 = k[9] * F_r_r2 / (1.0_f64 + F_r_r2.powi(2) * k[8]);
-        let F_s_p1 = k[10] * V_s_p1 * k_s_p1;
-        let F_s_p2 = k[10] * V_s_p2 * k_s_p2;
-        let F_s_q1 = k[10] * V_s_q1 * k_s_q1;
-        let F_s_q2 = k[10] * V_s_q2 * k_s_q2;
-        let F_s_r1 = k[10] * V_s_r1 * k_s_r1;
-        let F_s_r2 = k[10] * V_s_r2 * k_s_r2;
-        let t1 = z + p.z0;
-        let t2 = k[3] - y;
-        let t3 = p.B - y;
+        let F_s_p1 = k[8] * F_r_p1 * V_s_p1 / (1.0_f64 + F_r_p1.powi(2) * k[1]);
+        let F_s_p2 = k[8] * F_r_p2 * V_s_p2 / (1.0_f64 + F_r_p2.powi(2) * k[1]);
+        let F_s_q1 = k[9] * F_r_q1 * V_s_q1 / (1.0_f64 + F_r_q1.powi(2) * k[3]);
+        let F_s_q2 = k[9] * F_r_q2 * V_s_q2 / (1.0_f64 + F_r_q2.powi(2) * k[3]);
+        let F_s_r1 = k[10] * F_r_r1 * V_s_r1 / (1.0_f64 + F_r_r1.powi(2) * k[5]);
+        let F_s_r2 = k[10] * F_r_r2 * V_s_r2 / (1.0_f64 + F_r_r2.powi(2) * k[5]);
+        let t5 = z + p.z0;
+        let t6 = k[0] - y;
+        let t7 = p.B - y;
         [
             k[11] * (F_r_q2 - F_r_q1 - F_r_r1 + F_r_r2 + F_s_p1 + F_s_p2),
             k[11] * (F_r_p1 + F_r_p2 + F_s_q1 + F_s_q2 + F_s_r1 + F_s_r2 + k[12]),
             k[13]
-                * (k[0] * F_r_p1 + F_r_p2 * p.b + k[1] * F_r_q1 + F_r_q2 * p.Hq
-                    + k[2] * F_r_r1 + F_r_r2 * p.Hr + F_s_p1 * t1 + F_s_p2 * t1
-                    + F_s_q1 * t2 + F_s_q2 * t3 + F_s_r1 * t2 + F_s_r2 * t3),
+                * (p.b * (F_r_p2 - F_r_p1) + p.Hq * (F_r_q2 - F_r_q1)
+                    + p.Hr * (F_r_r2 - F_r_r1) + t5 * (F_s_p1 + F_s_p2)
+                    + t6 * (F_s_q1 + F_s_r1) + t7 * (F_s_q2 + F_s_r2)),
             ydot,
             zdot,
             thetadot,
@@ -1209,14 +1197,14 @@ impl Model4 {
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
         let [y_r, z_r, theta_r] = *x_r;
-        let t0 = theta - theta_r;
-        let dS_p1 = p.b * t0 - z + z_r;
+        let t4 = theta - theta_r;
+        let dS_p1 = p.b * t4 - z + z_r;
         let dSdot_p1 = p.b * thetadot - zdot;
-        let dS_p2 = k[0] * t0 - z + z_r;
-        let dSdot_p2 = k[0] * thetadot - zdot;
-        let dS_q1 = p.Hq * t0 + y - y_r;
+        let dS_p2 = z_r - p.b * t4 - z;
+        let dSdot_p2 = -p.b * thetadot - zdot;
+        let dS_q1 = p.Hq * t4 + y - y_r;
         let dSdot_q1 = p.Hq * thetadot + ydot;
-        let dS_r1 = p.Hr * t0 + y - y_r;
+        let dS_r1 = p.Hr * t4 + y - y_r;
         let dSdot_r1 = p.Hr * thetadot + ydot;
         let dS_q2 = -dS_q1;
         let dSdot_q2 = -dSdot_q1;
@@ -1226,7 +1214,7 @@ impl Model4 {
         let V_s_p1 = thetadot * (z + p.z0) + ydot;
         let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
         let F_r_q1 = d.F0_q + p.cq * dSdot_q1 + dS_q1 * p.kq;
-        let V_s_q1 = thetadot * (k[3] - y) + zdot;
+        let V_s_q1 = thetadot * (k[0] - y) + zdot;
         let F_r_q2 = d.F0_q + p.cq * dSdot_q2 + dS_q2 * p.kq;
         let V_s_q2 = thetadot * (p.B - y) + zdot;
         let F_r_r1 = d.F0_r + p.cr * dSdot_r1 + dS_r1 * p.kr;
@@ -1234,18 +1222,18 @@ impl Model4 {
         let V_s_p2 = V_s_p1;
         let V_s_r1 = V_s_q1;
         let V_s_r2 = V_s_q2;
-        let k_s_p1 = k[5] * F_r_p1 / (1.0_f64 + F_r_p1.powi(2) * k[4]);
-        let k_s_p2 = k[5] * F_r_p2 / (1.0_f64 + F_r_p2.powi(2) * k[4]);
-        let k_s_q1 = k[7] * F_r_q1 / (1.0_f64 + F_r_q1.powi(2) * k[6]);
-        let k_s_q2 = k[7] * F_r_q2 / (1.0_f64 + F_r_q2.powi(2) * k[6]);
-        let k_s_r1 = k[9] * F_r_r1 / (1.0_f64 + F_r_r1.powi(2) * k[8]);
-        let k_s_r2 = k[9] * F_r_r2 / (1.0_f64 + F_r_r2.powi(2) * k[8]);
-        let F_s_p1 = k[10] * V_s_p1 * k_s_p1;
-        let F_s_p2 = k[10] * V_s_p2 * k_s_p2;
-        let F_s_q1 = k[10] * V_s_q1 * k_s_q1;
-        let F_s_q2 = k[10] * V_s_q2 * k_s_q2;
-        let F_s_r1 = k[10] * V_s_r1 * k_s_r1;
-        let F_s_r2 = k[10] * V_s_r2 * k_s_r2;
+        let k_s_p1 = k[2] * F_r_p1 / (1.0_f64 + F_r_p1.powi(2) * k[1]);
+        let k_s_p2 = k[2] * F_r_p2 / (1.0_f64 + F_r_p2.powi(2) * k[1]);
+        let k_s_q1 = k[4] * F_r_q1 / (1.0_f64 + F_r_q1.powi(2) * k[3]);
+        let k_s_q2 = k[4] * F_r_q2 / (1.0_f64 + F_r_q2.powi(2) * k[3]);
+        let k_s_r1 = k[6] * F_r_r1 / (1.0_f64 + F_r_r1.powi(2) * k[5]);
+        let k_s_r2 = k[6] * F_r_r2 / (1.0_f64 + F_r_r2.powi(2) * k[5]);
+        let F_s_p1 = -(V_s_p1 * k_s_p1 * k[7]);
+        let F_s_p2 = -(V_s_p2 * k_s_p2 * k[7]);
+        let F_s_q1 = -(V_s_q1 * k_s_q1 * k[7]);
+        let F_s_q2 = -(V_s_q2 * k_s_q2 * k[7]);
+        let F_s_r1 = -(V_s_r1 * k_s_r1 * k[7]);
+        let F_s_r2 = -(V_s_r2 * k_s_r2 * k[7]);
         [
             ::runtime::TyreOutput {
                 radial_force: F_r_p1,

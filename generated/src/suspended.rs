@@ -302,14 +302,15 @@ impl Model1 {
         let p = &params;
         let derived = Derived::new(p)?;
         let d = &derived;
+        let t0 = 1.0_f64 / p.Vx.abs();
         let constants = [
-            finite("constant 0 of model 1", -p.b)?,
-            finite("constant 1 of model 1", -p.Hq)?,
-            finite("constant 2 of model 1", -p.Hr)?,
-            finite("constant 3 of model 1", -p.h0)?,
-            finite("constant 4 of model 1", -p.Bq)?,
-            finite("constant 5 of model 1", -p.Br)?,
-            finite("constant 6 of model 1", -(1.0_f64 / p.Vx.abs()))?,
+            finite("constant 0 of model 1", t0)?,
+            finite("constant 1 of model 1", d.ks0_p1 * t0)?,
+            finite("constant 2 of model 1", d.ks0_p2 * t0)?,
+            finite("constant 3 of model 1", d.ks0_q1 * t0)?,
+            finite("constant 4 of model 1", d.ks0_q2 * t0)?,
+            finite("constant 5 of model 1", d.ks0_r1 * t0)?,
+            finite("constant 6 of model 1", d.ks0_r2 * t0)?,
             finite("constant 7 of model 1", 1.0_f64 / p.M)?,
             finite("constant 8 of model 1", -(p.M * p.g))?,
             finite("constant 9 of model 1", 1.0_f64 / p.Ix)?,
@@ -337,50 +338,44 @@ impl Model1 {
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
         let [y_r, z_r, theta_r] = *x_r;
-        let t0 = theta - theta_r;
-        let dS_p1 = p.b * t0 - z + z_r;
+        let t1 = theta - theta_r;
+        let dS_p1 = p.b * t1 - z + z_r;
         let dSdot_p1 = p.b * thetadot - zdot;
-        let dS_p2 = k[0] * t0 - z + z_r;
-        let dSdot_p2 = k[0] * thetadot - zdot;
-        let dS_q1 = p.Hq * t0 - y + y_r;
+        let dS_p2 = z_r - p.b * t1 - z;
+        let dSdot_p2 = -p.b * thetadot - zdot;
+        let dS_q1 = p.Hq * t1 - y + y_r;
         let dSdot_q1 = p.Hq * thetadot - ydot;
-        let dS_r1 = p.Hr * t0 - y + y_r;
+        let dS_r1 = p.Hr * t1 - y + y_r;
         let dSdot_r1 = p.Hr * thetadot - ydot;
         let dS_q2 = -dS_q1;
         let dSdot_q2 = -dSdot_q1;
         let dS_r2 = -dS_r1;
         let dSdot_r2 = -dSdot_r1;
         let F_r_p1 = d.F0_p + p.cp * dSdot_p1 + dS_p1 * p.kp;
-        let V_s_p1 = k[3] * thetadot + ydot;
+        let V_s_p1 = ydot - p.h0 * thetadot;
         let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
         let F_r_q1 = d.F0_q + p.cq * dSdot_q1 + dS_q1 * p.kq;
-        let V_s_q1 = k[4] * thetadot + zdot;
+        let V_s_q1 = zdot - p.Bq * thetadot;
         let F_r_q2 = d.F0_q + p.cq * dSdot_q2 + dS_q2 * p.kq;
         let V_s_q2 = p.Bq * thetadot + zdot;
         let F_r_r1 = d.F0_r + p.cr * dSdot_r1 + dS_r1 * p.kr;
-        let V_s_r1 = k[5] * thetadot + zdot;
+        let V_s_r1 = zdot - p.Br * thetadot;
         let F_r_r2 = d.F0_r + p.cr * dSdot_r2 + dS_r2 * p.kr;
         let V_s_r2 = p.Br * thetadot + zdot;
         let V_s_p2 = V_s_p1;
-        let k_s_p1 = d.ks0_p1;
-        let k_s_p2 = d.ks0_p2;
-        let k_s_q1 = d.ks0_q1;
-        let k_s_q2 = d.ks0_q2;
-        let k_s_r1 = d.ks0_r1;
-        let k_s_r2 = d.ks0_r2;
-        let F_s_p1 = k[6] * V_s_p1 * k_s_p1;
-        let F_s_p2 = k[6] * V_s_p2 * k_s_p2;
-        let F_s_q1 = k[6] * V_s_q1 * k_s_q1;
-        let F_s_q2 = k[6] * V_s_q2 * k_s_q2;
-        let F_s_r1 = k[6] * V_s_r1 * k_s_r1;
-        let F_s_r2 = k[6] * V_s_r2 * k_s_r2;
+        let F_s_p1 = -(k[1] * V_s_p1);
+        let F_s_p2 = -(k[2] * V_s_p2);
+        let F_s_q1 = -(k[3] * V_s_q1);
+        let F_s_q2 = -(k[4] * V_s_q2);
+        let F_s_r1 = -(k[5] * V_s_r1);
+        let F_s_r2 = -(k[6] * V_s_r2);
         [
             k[7] * (F_r_q1 - F_r_q2 + F_r_r1 - F_r_r2 + F_s_p1 + F_s_p2),
             k[7] * (F_r_p1 + F_r_p2 + F_s_q1 + F_s_q2 + F_s_r1 + F_s_r2 + k[8]),
             k[9]
-                * (k[4] * F_s_q1 + p.Bq * F_s_q2 + k[5] * F_s_r1 + p.Br * F_s_r2
-                    + k[0] * F_r_p1 + F_r_p2 * p.b + k[1] * F_r_q1 + F_r_q2 * p.Hq
-                    + k[2] * F_r_r1 + F_r_r2 * p.Hr + k[3] * F_s_p1 + k[3] * F_s_p2),
+                * (p.Bq * (F_s_q2 - F_s_q1) + p.Br * (F_s_r2 - F_s_r1)
+                    + p.b * (F_r_p2 - F_r_p1) + p.Hq * (F_r_q2 - F_r_q1)
+                    + p.Hr * (F_r_r2 - F_r_r1) + p.h0 * (-F_s_p1 - F_s_p2)),
             ydot,
             zdot,
             thetadot,
@@ -400,28 +395,28 @@ impl Model1 {
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
         let [y_r, z_r, theta_r] = *x_r;
-        let t0 = theta - theta_r;
-        let dS_p1 = p.b * t0 - z + z_r;
+        let t1 = theta - theta_r;
+        let dS_p1 = p.b * t1 - z + z_r;
         let dSdot_p1 = p.b * thetadot - zdot;
-        let dS_p2 = k[0] * t0 - z + z_r;
-        let dSdot_p2 = k[0] * thetadot - zdot;
-        let dS_q1 = p.Hq * t0 - y + y_r;
+        let dS_p2 = z_r - p.b * t1 - z;
+        let dSdot_p2 = -p.b * thetadot - zdot;
+        let dS_q1 = p.Hq * t1 - y + y_r;
         let dSdot_q1 = p.Hq * thetadot - ydot;
-        let dS_r1 = p.Hr * t0 - y + y_r;
+        let dS_r1 = p.Hr * t1 - y + y_r;
         let dSdot_r1 = p.Hr * thetadot - ydot;
         let dS_q2 = -dS_q1;
         let dSdot_q2 = -dSdot_q1;
         let dS_r2 = -dS_r1;
         let dSdot_r2 = -dSdot_r1;
         let F_r_p1 = d.F0_p + p.cp * dSdot_p1 + dS_p1 * p.kp;
-        let V_s_p1 = k[3] * thetadot + ydot;
+        let V_s_p1 = ydot - p.h0 * thetadot;
         let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
         let F_r_q1 = d.F0_q + p.cq * dSdot_q1 + dS_q1 * p.kq;
-        let V_s_q1 = k[4] * thetadot + zdot;
+        let V_s_q1 = zdot - p.Bq * thetadot;
         let F_r_q2 = d.F0_q + p.cq * dSdot_q2 + dS_q2 * p.kq;
         let V_s_q2 = p.Bq * thetadot + zdot;
         let F_r_r1 = d.F0_r + p.cr * dSdot_r1 + dS_r1 * p.kr;
-        let V_s_r1 = k[5] * thetadot + zdot;
+        let V_s_r1 = zdot - p.Br * thetadot;
         let F_r_r2 = d.F0_r + p.cr * dSdot_r2 + dS_r2 * p.kr;
         let V_s_r2 = p.Br * thetadot + zdot;
         let V_s_p2 = V_s_p1;
@@ -431,12 +426,12 @@ impl Model1 {
         let k_s_q2 = d.ks0_q2;
         let k_s_r1 = d.ks0_r1;
         let k_s_r2 = d.ks0_r2;
-        let F_s_p1 = k[6] * V_s_p1 * k_s_p1;
-        let F_s_p2 = k[6] * V_s_p2 * k_s_p2;
-        let F_s_q1 = k[6] * V_s_q1 * k_s_q1;
-        let F_s_q2 = k[6] * V_s_q2 * k_s_q2;
-        let F_s_r1 = k[6] * V_s_r1 * k_s_r1;
-        let F_s_r2 = k[6] * V_s_r2 * k_s_r2;
+        let F_s_p1 = -(V_s_p1 * k_s_p1 * k[0]);
+        let F_s_p2 = -(V_s_p2 * k_s_p2 * k[0]);
+        let F_s_q1 = -(V_s_q1 * k_s_q1 * k[0]);
+        let F_s_q2 = -(V_s_q2 * k_s_q2 * k[0]);
+        let F_s_r1 = -(V_s_r1 * k_s_r1 * k[0]);
+        let F_s_r2 = -(V_s_r2 * k_s_r2 * k[0]);
         [
             ::runtime::TyreOutput {
                 radial_force: F_r_p1,
@@ -548,17 +543,16 @@ impl Matrices {
         let t7 = p.b.powi(2);
         let t8 = 2.0_f64 * t7 * p.cp;
         let t9 = 2.0_f64 * p.kq + 2.0_f64 * p.kr;
-        let t10 = -(2.0_f64 * p.Hq * p.kq) - 2.0_f64 * p.Hr * p.kr;
+        let t10 = -2.0_f64 * p.Hq * p.kq - 2.0_f64 * p.Hr * p.kr;
         let t11 = 2.0_f64 * t3 * p.kq + 2.0_f64 * t5 * p.kr + 2.0_f64 * t7 * p.kp;
-        let t12 = p.h0 * d.ks0_p1 + p.h0 * d.ks0_p2;
-        let t13 = p.Bq * d.ks0_q1 - p.Bq * d.ks0_q2 + p.Br * d.ks0_r1 - p.Br * d.ks0_r2;
+        let t12 = p.h0 * (d.ks0_p1 + d.ks0_p2);
+        let t13 = p.Bq * (d.ks0_q1 - d.ks0_q2) + p.Br * (d.ks0_r1 - d.ks0_r2);
         let t14 = p.Bq.powi(2);
         let t15 = p.Br.powi(2);
         let t16 = p.h0.powi(2);
         let t17 = 1.0_f64 / p.Vx.abs();
-        let t18 = t0 + t1 - p.h0 * d.ks0_p1 * t17 - p.h0 * d.ks0_p2 * t17;
-        let t19 = p.Bq * d.ks0_q2 * t17 - p.Bq * d.ks0_q1 * t17 - p.Br * d.ks0_r1 * t17
-            + p.Br * d.ks0_r2 * t17;
+        let t18 = p.h0 * (t17 * (-d.ks0_p1 - d.ks0_p2)) + t0 + t1;
+        let t19 = t17 * (p.Bq * (d.ks0_q2 - d.ks0_q1) + p.Br * (d.ks0_r2 - d.ks0_r1));
         let m = Matrices {
             mass: [
                 [p.M, 0.0_f64, 0.0_f64],
@@ -581,28 +575,27 @@ impl Matrices {
                 [
                     t12,
                     t13,
-                    -(t14 * d.ks0_q1) - t14 * d.ks0_q2 - t15 * d.ks0_r1 - t15 * d.ks0_r2
-                        - t16 * d.ks0_p1 - t16 * d.ks0_p2,
+                    t14 * (-d.ks0_q1 - d.ks0_q2) + t15 * (-d.ks0_r1 - d.ks0_r2)
+                        + t16 * (-d.ks0_p1 - d.ks0_p2),
                 ],
             ],
             total_damping: [
                 [
-                    2.0_f64 * p.cq + 2.0_f64 * p.cr + d.ks0_p1 * t17 + d.ks0_p2 * t17,
+                    t17 * (d.ks0_p1 + d.ks0_p2) + 2.0_f64 * p.cq + 2.0_f64 * p.cr,
                     0.0_f64,
                     t18,
                 ],
                 [
                     0.0_f64,
-                    2.0_f64 * p.cp + d.ks0_q1 * t17 + d.ks0_q2 * t17 + d.ks0_r1 * t17
-                        + d.ks0_r2 * t17,
+                    t17 * (d.ks0_q1 + d.ks0_q2 + d.ks0_r1 + d.ks0_r2) + 2.0_f64 * p.cp,
                     t19,
                 ],
                 [
                     t18,
                     t19,
-                    t14 * d.ks0_q1 * t17 + t14 * d.ks0_q2 * t17 + t15 * d.ks0_r1 * t17
-                        + t15 * d.ks0_r2 * t17 + t4 + t6 + t8 + t16 * d.ks0_p1 * t17
-                        + t16 * d.ks0_p2 * t17,
+                    t17
+                        * (t14 * (d.ks0_q1 + d.ks0_q2) + t15 * (d.ks0_r1 + d.ks0_r2)
+                            + t16 * (d.ks0_p1 + d.ks0_p2)) + t4 + t6 + t8,
                 ],
             ],
             input_stiffness: [
@@ -632,7 +625,7 @@ impl Matrices {
 pub struct Model2 {
     params: Params,
     derived: Derived,
-    constants: [f64; 10],
+    constants: [f64; 13],
 }
 impl Model2 {
     /// Length of the state `X = (qdot, q)`.
@@ -646,17 +639,21 @@ impl Model2 {
         let p = &params;
         let derived = Derived::new(p)?;
         let d = &derived;
+        let t0 = 1.0_f64 / p.Vx.abs();
         let constants = [
-            finite("constant 0 of model 2", -p.b)?,
-            finite("constant 1 of model 2", -p.Hq)?,
-            finite("constant 2 of model 2", -p.Hr)?,
-            finite("constant 3 of model 2", -p.h0)?,
-            finite("constant 4 of model 2", -p.Bq)?,
-            finite("constant 5 of model 2", -p.Br)?,
-            finite("constant 6 of model 2", -(1.0_f64 / p.Vx.abs()))?,
-            finite("constant 7 of model 2", 1.0_f64 / p.M)?,
-            finite("constant 8 of model 2", -(p.M * p.g))?,
-            finite("constant 9 of model 2", 1.0_f64 / p.Ix)?,
+            finite("constant 0 of model 2", -p.h0)?,
+            finite("constant 1 of model 2", -p.Bq)?,
+            finite("constant 2 of model 2", -p.Br)?,
+            finite("constant 3 of model 2", t0)?,
+            finite("constant 4 of model 2", d.ks0_p1 * t0)?,
+            finite("constant 5 of model 2", d.ks0_p2 * t0)?,
+            finite("constant 6 of model 2", d.ks0_q1 * t0)?,
+            finite("constant 7 of model 2", d.ks0_q2 * t0)?,
+            finite("constant 8 of model 2", d.ks0_r1 * t0)?,
+            finite("constant 9 of model 2", d.ks0_r2 * t0)?,
+            finite("constant 10 of model 2", 1.0_f64 / p.M)?,
+            finite("constant 11 of model 2", -(p.M * p.g))?,
+            finite("constant 12 of model 2", 1.0_f64 / p.Ix)?,
         ];
         Ok(Model2 {
             params,
@@ -681,51 +678,45 @@ impl Model2 {
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
         let [y_r, z_r, theta_r] = *x_r;
-        let t0 = theta - theta_r;
-        let dS_p1 = p.b * t0 - z + z_r;
+        let t1 = theta - theta_r;
+        let dS_p1 = p.b * t1 - z + z_r;
         let dSdot_p1 = p.b * thetadot - zdot;
-        let dS_p2 = k[0] * t0 - z + z_r;
-        let dSdot_p2 = k[0] * thetadot - zdot;
-        let dS_q1 = p.Hq * t0 - y + y_r;
+        let dS_p2 = z_r - p.b * t1 - z;
+        let dSdot_p2 = -p.b * thetadot - zdot;
+        let dS_q1 = p.Hq * t1 - y + y_r;
         let dSdot_q1 = p.Hq * thetadot - ydot;
-        let dS_r1 = p.Hr * t0 - y + y_r;
+        let dS_r1 = p.Hr * t1 - y + y_r;
         let dSdot_r1 = p.Hr * thetadot - ydot;
         let dS_q2 = -dS_q1;
         let dSdot_q2 = -dSdot_q1;
         let dS_r2 = -dS_r1;
         let dSdot_r2 = -dSdot_r1;
         let F_r_p1 = d.F0_p + p.cp * dSdot_p1 + dS_p1 * p.kp;
-        let V_s_p1 = thetadot * (k[3] + z) + ydot;
+        let V_s_p1 = thetadot * (k[0] + z) + ydot;
         let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
         let F_r_q1 = d.F0_q + p.cq * dSdot_q1 + dS_q1 * p.kq;
-        let V_s_q1 = thetadot * (k[4] - y) + zdot;
+        let V_s_q1 = thetadot * (k[1] - y) + zdot;
         let F_r_q2 = d.F0_q + p.cq * dSdot_q2 + dS_q2 * p.kq;
         let V_s_q2 = thetadot * (p.Bq - y) + zdot;
         let F_r_r1 = d.F0_r + p.cr * dSdot_r1 + dS_r1 * p.kr;
-        let V_s_r1 = thetadot * (k[5] - y) + zdot;
+        let V_s_r1 = thetadot * (k[2] - y) + zdot;
         let F_r_r2 = d.F0_r + p.cr * dSdot_r2 + dS_r2 * p.kr;
         let V_s_r2 = thetadot * (p.Br - y) + zdot;
         let V_s_p2 = V_s_p1;
-        let k_s_p1 = d.ks0_p1;
-        let k_s_p2 = d.ks0_p2;
-        let k_s_q1 = d.ks0_q1;
-        let k_s_q2 = d.ks0_q2;
-        let k_s_r1 = d.ks0_r1;
-        let k_s_r2 = d.ks0_r2;
-        let F_s_p1 = k[6] * V_s_p1 * k_s_p1;
-        let F_s_p2 = k[6] * V_s_p2 * k_s_p2;
-        let F_s_q1 = k[6] * V_s_q1 * k_s_q1;
-        let F_s_q2 = k[6] * V_s_q2 * k_s_q2;
-        let F_s_r1 = k[6] * V_s_r1 * k_s_r1;
-        let F_s_r2 = k[6] * V_s_r2 * k_s_r2;
-        let t1 = k[3] + z;
+        let F_s_p1 = -(k[4] * V_s_p1);
+        let F_s_p2 = -(k[5] * V_s_p2);
+        let F_s_q1 = -(k[6] * V_s_q1);
+        let F_s_q2 = -(k[7] * V_s_q2);
+        let F_s_r1 = -(k[8] * V_s_r1);
+        let F_s_r2 = -(k[9] * V_s_r2);
+        let t2 = k[0] + z;
         [
-            k[7] * (F_r_q1 - F_r_q2 + F_r_r1 - F_r_r2 + F_s_p1 + F_s_p2),
-            k[7] * (F_r_p1 + F_r_p2 + F_s_q1 + F_s_q2 + F_s_r1 + F_s_r2 + k[8]),
-            k[9]
-                * (k[0] * F_r_p1 + F_r_p2 * p.b + k[1] * F_r_q1 + F_r_q2 * p.Hq
-                    + k[2] * F_r_r1 + F_r_r2 * p.Hr + F_s_p1 * t1 + F_s_p2 * t1
-                    + F_s_q1 * (k[4] - y) + F_s_q2 * (p.Bq - y) + F_s_r1 * (k[5] - y)
+            k[10] * (F_r_q1 - F_r_q2 + F_r_r1 - F_r_r2 + F_s_p1 + F_s_p2),
+            k[10] * (F_r_p1 + F_r_p2 + F_s_q1 + F_s_q2 + F_s_r1 + F_s_r2 + k[11]),
+            k[12]
+                * (p.b * (F_r_p2 - F_r_p1) + p.Hq * (F_r_q2 - F_r_q1)
+                    + p.Hr * (F_r_r2 - F_r_r1) + t2 * (F_s_p1 + F_s_p2)
+                    + F_s_q1 * (k[1] - y) + F_s_q2 * (p.Bq - y) + F_s_r1 * (k[2] - y)
                     + F_s_r2 * (p.Br - y)),
             ydot,
             zdot,
@@ -746,28 +737,28 @@ impl Model2 {
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
         let [y_r, z_r, theta_r] = *x_r;
-        let t0 = theta - theta_r;
-        let dS_p1 = p.b * t0 - z + z_r;
+        let t1 = theta - theta_r;
+        let dS_p1 = p.b * t1 - z + z_r;
         let dSdot_p1 = p.b * thetadot - zdot;
-        let dS_p2 = k[0] * t0 - z + z_r;
-        let dSdot_p2 = k[0] * thetadot - zdot;
-        let dS_q1 = p.Hq * t0 - y + y_r;
+        let dS_p2 = z_r - p.b * t1 - z;
+        let dSdot_p2 = -p.b * thetadot - zdot;
+        let dS_q1 = p.Hq * t1 - y + y_r;
         let dSdot_q1 = p.Hq * thetadot - ydot;
-        let dS_r1 = p.Hr * t0 - y + y_r;
+        let dS_r1 = p.Hr * t1 - y + y_r;
         let dSdot_r1 = p.Hr * thetadot - ydot;
         let dS_q2 = -dS_q1;
         let dSdot_q2 = -dSdot_q1;
         let dS_r2 = -dS_r1;
         let dSdot_r2 = -dSdot_r1;
         let F_r_p1 = d.F0_p + p.cp * dSdot_p1 + dS_p1 * p.kp;
-        let V_s_p1 = thetadot * (k[3] + z) + ydot;
+        let V_s_p1 = thetadot * (k[0] + z) + ydot;
         let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
         let F_r_q1 = d.F0_q + p.cq * dSdot_q1 + dS_q1 * p.kq;
-        let V_s_q1 = thetadot * (k[4] - y) + zdot;
+        let V_s_q1 = thetadot * (k[1] - y) + zdot;
         let F_r_q2 = d.F0_q + p.cq * dSdot_q2 + dS_q2 * p.kq;
         let V_s_q2 = thetadot * (p.Bq - y) + zdot;
         let F_r_r1 = d.F0_r + p.cr * dSdot_r1 + dS_r1 * p.kr;
-        let V_s_r1 = thetadot * (k[5] - y) + zdot;
+        let V_s_r1 = thetadot * (k[2] - y) + zdot;
         let F_r_r2 = d.F0_r + p.cr * dSdot_r2 + dS_r2 * p.kr;
         let V_s_r2 = thetadot * (p.Br - y) + zdot;
         let V_s_p2 = V_s_p1;
@@ -777,12 +768,12 @@ impl Model2 {
         let k_s_q2 = d.ks0_q2;
         let k_s_r1 = d.ks0_r1;
         let k_s_r2 = d.ks0_r2;
-        let F_s_p1 = k[6] * V_s_p1 * k_s_p1;
-        let F_s_p2 = k[6] * V_s_p2 * k_s_p2;
-        let F_s_q1 = k[6] * V_s_q1 * k_s_q1;
-        let F_s_q2 = k[6] * V_s_q2 * k_s_q2;
-        let F_s_r1 = k[6] * V_s_r1 * k_s_r1;
-        let F_s_r2 = k[6] * V_s_r2 * k_s_r2;
+        let F_s_p1 = -(V_s_p1 * k_s_p1 * k[3]);
+        let F_s_p2 = -(V_s_p2 * k_s_p2 * k[3]);
+        let F_s_q1 = -(V_s_q1 * k_s_q1 * k[3]);
+        let F_s_q2 = -(V_s_q2 * k_s_q2 * k[3]);
+        let F_s_r1 = -(V_s_r1 * k_s_r1 * k[3]);
+        let F_s_r2 = -(V_s_r2 * k_s_r2 * k[3]);
         [
             ::runtime::TyreOutput {
                 radial_force: F_r_p1,
@@ -865,7 +856,7 @@ impl ::runtime::Model for Model2 {
 pub struct Model3 {
     params: Params,
     derived: Derived,
-    constants: [f64; 16],
+    constants: [f64; 13],
 }
 impl Model3 {
     /// Length of the state `X = (qdot, q)`.
@@ -879,23 +870,24 @@ impl Model3 {
         let p = &params;
         let derived = Derived::new(p)?;
         let d = &derived;
+        let t0 = 1.0_f64 / p.c2p;
+        let t1 = 1.0_f64 / p.c2q;
+        let t2 = 1.0_f64 / p.c2r;
+        let t3 = 1.0_f64 / p.Vx.abs();
         let constants = [
-            finite("constant 0 of model 3", -p.b)?,
-            finite("constant 1 of model 3", -p.Hq)?,
-            finite("constant 2 of model 3", -p.Hr)?,
-            finite("constant 3 of model 3", -p.h0)?,
-            finite("constant 4 of model 3", -p.Bq)?,
-            finite("constant 5 of model 3", -p.Br)?,
-            finite("constant 6 of model 3", 1.0_f64 / p.c2p.powi(2))?,
-            finite("constant 7 of model 3", 2.0_f64 * p.c1p / p.c2p)?,
-            finite("constant 8 of model 3", 1.0_f64 / p.c2q.powi(2))?,
-            finite("constant 9 of model 3", 2.0_f64 * p.c1q / p.c2q)?,
-            finite("constant 10 of model 3", 1.0_f64 / p.c2r.powi(2))?,
-            finite("constant 11 of model 3", 2.0_f64 * p.c1r / p.c2r)?,
-            finite("constant 12 of model 3", -(1.0_f64 / p.Vx.abs()))?,
-            finite("constant 13 of model 3", 1.0_f64 / p.M)?,
-            finite("constant 14 of model 3", -(p.M * p.g))?,
-            finite("constant 15 of model 3", 1.0_f64 / p.Ix)?,
+            finite("constant 0 of model 3", 1.0_f64 / p.c2p.powi(2))?,
+            finite("constant 1 of model 3", 2.0_f64 * p.c1p * t0)?,
+            finite("constant 2 of model 3", 1.0_f64 / p.c2q.powi(2))?,
+            finite("constant 3 of model 3", 2.0_f64 * p.c1q * t1)?,
+            finite("constant 4 of model 3", 1.0_f64 / p.c2r.powi(2))?,
+            finite("constant 5 of model 3", 2.0_f64 * p.c1r * t2)?,
+            finite("constant 6 of model 3", t3)?,
+            finite("constant 7 of model 3", -(2.0_f64 * p.c1p * t0 * t3))?,
+            finite("constant 8 of model 3", -(2.0_f64 * p.c1q * t1 * t3))?,
+            finite("constant 9 of model 3", -(2.0_f64 * p.c1r * t2 * t3))?,
+            finite("constant 10 of model 3", 1.0_f64 / p.M)?,
+            finite("constant 11 of model 3", -(p.M * p.g))?,
+            finite("constant 12 of model 3", 1.0_f64 / p.Ix)?,
         ];
         Ok(Model3 {
             params,
@@ -920,50 +912,44 @@ impl Model3 {
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
         let [y_r, z_r, theta_r] = *x_r;
-        let t0 = theta - theta_r;
-        let dS_p1 = p.b * t0 - z + z_r;
+        let t4 = theta - theta_r;
+        let dS_p1 = p.b * t4 - z + z_r;
         let dSdot_p1 = p.b * thetadot - zdot;
-        let dS_p2 = k[0] * t0 - z + z_r;
-        let dSdot_p2 = k[0] * thetadot - zdot;
-        let dS_q1 = p.Hq * t0 - y + y_r;
+        let dS_p2 = z_r - p.b * t4 - z;
+        let dSdot_p2 = -p.b * thetadot - zdot;
+        let dS_q1 = p.Hq * t4 - y + y_r;
         let dSdot_q1 = p.Hq * thetadot - ydot;
-        let dS_r1 = p.Hr * t0 - y + y_r;
+        let dS_r1 = p.Hr * t4 - y + y_r;
         let dSdot_r1 = p.Hr * thetadot - ydot;
         let dS_q2 = -dS_q1;
         let dSdot_q2 = -dSdot_q1;
         let dS_r2 = -dS_r1;
         let dSdot_r2 = -dSdot_r1;
         let F_r_p1 = d.F0_p + p.cp * dSdot_p1 + dS_p1 * p.kp;
-        let V_s_p1 = k[3] * thetadot + ydot;
+        let V_s_p1 = ydot - p.h0 * thetadot;
         let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
         let F_r_q1 = d.F0_q + p.cq * dSdot_q1 + dS_q1 * p.kq;
-        let V_s_q1 = k[4] * thetadot + zdot;
+        let V_s_q1 = zdot - p.Bq * thetadot;
         let F_r_q2 = d.F0_q + p.cq * dSdot_q2 + dS_q2 * p.kq;
         let V_s_q2 = p.Bq * thetadot + zdot;
         let F_r_r1 = d.F0_r + p.cr * dSdot_r1 + dS_r1 * p.kr;
-        let V_s_r1 = k[5] * thetadot + zdot;
+        let V_s_r1 = zdot - p.Br * thetadot;
         let F_r_r2 = d.F0_r + p.cr * dSdot_r2 + dS_r2 * p.kr;
         let V_s_r2 = p.Br * thetadot + zdot;
         let V_s_p2 = V_s_p1;
-        let k_s_p1 = k[7] * F_r_p1 / (1.0_f64 + F_r_p1.powi(2) * k[6]);
-        let k_s_p2 = k[7] * F_r_p2 / (1.0_f64 + F_r_p2.powi(2) * k[6]);
-        let k_s_q1 = k[9] * F_r_q1 / (1.0_f64 + F_r_q1.powi(2) * k[8]);
-        let k_s_q2 = k[9] * F_r_q2 / (1.0_f64 + F_r_q2.powi(2) * k[8]);
-        let k_s_r1 = k[11] * F_r_r1 / (1.0_f64 + F_r_r1.powi(2) * k[10]);
-        let k_s_r2 = k[11] * F_r_r2 / (1.0_f64 + F_r_r2.powi(2) * k[10]);
-        let F_s_p1 = k[12] * V_s_p1 * k_s_p1;
-        let F_s_p2 = k[12] * V_s_p2 * k_s_p2;
-        let F_s_q1 = k[12] * V_s_q1 * k_s_q1;
-        let F_s_q2 = k[12] * V_s_q2 * k_s_q2;
-        let F_s_r1 = k[12] * V_s_r1 * k_s_r1;
-        let F_s_r2 = k[12] * V_s_r2 * k_s_r2;
+        let F_s_p1 = k[7] * F_r_p1 * V_s_p1 / (1.0_f64 + F_r_p1.powi(2) * k[0]);
+        let F_s_p2 = k[7] * F_r_p2 * V_s_p2 / (1.0_f64 + F_r_p2.powi(2) * k[0]);
+        let F_s_q1 = k[8] * F_r_q1 * V_s_q1 / (1.0_f64 + F_r_q1.powi(2) * k[2]);
+        let F_s_q2 = k[8] * F_r_q2 * V_s_q2 / (1.0_f64 + F_r_q2.powi(2) * k[2]);
+        let F_s_r1 = k[9] * F_r_r1 * V_s_r1 / (1.0_f64 + F_r_r1.powi(2) * k[4]);
+        let F_s_r2 = k[9] * F_r_r2 * V_s_r2 / (1.0_f64 + F_r_r2.powi(2) * k[4]);
         [
-            k[13] * (F_r_q1 - F_r_q2 + F_r_r1 - F_r_r2 + F_s_p1 + F_s_p2),
-            k[13] * (F_r_p1 + F_r_p2 + F_s_q1 + F_s_q2 + F_s_r1 + F_s_r2 + k[14]),
-            k[15]
-                * (k[4] * F_s_q1 + p.Bq * F_s_q2 + k[5] * F_s_r1 + p.Br * F_s_r2
-                    + k[0] * F_r_p1 + F_r_p2 * p.b + k[1] * F_r_q1 + F_r_q2 * p.Hq
-                    + k[2] * F_r_r1 + F_r_r2 * p.Hr + k[3] * F_s_p1 + k[3] * F_s_p2),
+            k[10] * (F_r_q1 - F_r_q2 + F_r_r1 - F_r_r2 + F_s_p1 + F_s_p2),
+            k[10] * (F_r_p1 + F_r_p2 + F_s_q1 + F_s_q2 + F_s_r1 + F_s_r2 + k[11]),
+            k[12]
+                * (p.Bq * (F_s_q2 - F_s_q1) + p.Br * (F_s_r2 - F_s_r1)
+                    + p.b * (F_r_p2 - F_r_p1) + p.Hq * (F_r_q2 - F_r_q1)
+                    + p.Hr * (F_r_r2 - F_r_r1) + p.h0 * (-F_s_p1 - F_s_p2)),
             ydot,
             zdot,
             thetadot,
@@ -983,43 +969,43 @@ impl Model3 {
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
         let [y_r, z_r, theta_r] = *x_r;
-        let t0 = theta - theta_r;
-        let dS_p1 = p.b * t0 - z + z_r;
+        let t4 = theta - theta_r;
+        let dS_p1 = p.b * t4 - z + z_r;
         let dSdot_p1 = p.b * thetadot - zdot;
-        let dS_p2 = k[0] * t0 - z + z_r;
-        let dSdot_p2 = k[0] * thetadot - zdot;
-        let dS_q1 = p.Hq * t0 - y + y_r;
+        let dS_p2 = z_r - p.b * t4 - z;
+        let dSdot_p2 = -p.b * thetadot - zdot;
+        let dS_q1 = p.Hq * t4 - y + y_r;
         let dSdot_q1 = p.Hq * thetadot - ydot;
-        let dS_r1 = p.Hr * t0 - y + y_r;
+        let dS_r1 = p.Hr * t4 - y + y_r;
         let dSdot_r1 = p.Hr * thetadot - ydot;
         let dS_q2 = -dS_q1;
         let dSdot_q2 = -dSdot_q1;
         let dS_r2 = -dS_r1;
         let dSdot_r2 = -dSdot_r1;
         let F_r_p1 = d.F0_p + p.cp * dSdot_p1 + dS_p1 * p.kp;
-        let V_s_p1 = k[3] * thetadot + ydot;
+        let V_s_p1 = ydot - p.h0 * thetadot;
         let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
         let F_r_q1 = d.F0_q + p.cq * dSdot_q1 + dS_q1 * p.kq;
-        let V_s_q1 = k[4] * thetadot + zdot;
+        let V_s_q1 = zdot - p.Bq * thetadot;
         let F_r_q2 = d.F0_q + p.cq * dSdot_q2 + dS_q2 * p.kq;
         let V_s_q2 = p.Bq * thetadot + zdot;
         let F_r_r1 = d.F0_r + p.cr * dSdot_r1 + dS_r1 * p.kr;
-        let V_s_r1 = k[5] * thetadot + zdot;
+        let V_s_r1 = zdot - p.Br * thetadot;
         let F_r_r2 = d.F0_r + p.cr * dSdot_r2 + dS_r2 * p.kr;
         let V_s_r2 = p.Br * thetadot + zdot;
         let V_s_p2 = V_s_p1;
-        let k_s_p1 = k[7] * F_r_p1 / (1.0_f64 + F_r_p1.powi(2) * k[6]);
-        let k_s_p2 = k[7] * F_r_p2 / (1.0_f64 + F_r_p2.powi(2) * k[6]);
-        let k_s_q1 = k[9] * F_r_q1 / (1.0_f64 + F_r_q1.powi(2) * k[8]);
-        let k_s_q2 = k[9] * F_r_q2 / (1.0_f64 + F_r_q2.powi(2) * k[8]);
-        let k_s_r1 = k[11] * F_r_r1 / (1.0_f64 + F_r_r1.powi(2) * k[10]);
-        let k_s_r2 = k[11] * F_r_r2 / (1.0_f64 + F_r_r2.powi(2) * k[10]);
-        let F_s_p1 = k[12] * V_s_p1 * k_s_p1;
-        let F_s_p2 = k[12] * V_s_p2 * k_s_p2;
-        let F_s_q1 = k[12] * V_s_q1 * k_s_q1;
-        let F_s_q2 = k[12] * V_s_q2 * k_s_q2;
-        let F_s_r1 = k[12] * V_s_r1 * k_s_r1;
-        let F_s_r2 = k[12] * V_s_r2 * k_s_r2;
+        let k_s_p1 = k[1] * F_r_p1 / (1.0_f64 + F_r_p1.powi(2) * k[0]);
+        let k_s_p2 = k[1] * F_r_p2 / (1.0_f64 + F_r_p2.powi(2) * k[0]);
+        let k_s_q1 = k[3] * F_r_q1 / (1.0_f64 + F_r_q1.powi(2) * k[2]);
+        let k_s_q2 = k[3] * F_r_q2 / (1.0_f64 + F_r_q2.powi(2) * k[2]);
+        let k_s_r1 = k[5] * F_r_r1 / (1.0_f64 + F_r_r1.powi(2) * k[4]);
+        let k_s_r2 = k[5] * F_r_r2 / (1.0_f64 + F_r_r2.powi(2) * k[4]);
+        let F_s_p1 = -(V_s_p1 * k_s_p1 * k[6]);
+        let F_s_p2 = -(V_s_p2 * k_s_p2 * k[6]);
+        let F_s_q1 = -(V_s_q1 * k_s_q1 * k[6]);
+        let F_s_q2 = -(V_s_q2 * k_s_q2 * k[6]);
+        let F_s_r1 = -(V_s_r1 * k_s_r1 * k[6]);
+        let F_s_r2 = -(V_s_r2 * k_s_r2 * k[6]);
         [
             ::runtime::TyreOutput {
                 radial_force: F_r_p1,
@@ -1116,20 +1102,24 @@ impl Model4 {
         let p = &params;
         let derived = Derived::new(p)?;
         let d = &derived;
+        let t0 = 1.0_f64 / p.c2p;
+        let t1 = 1.0_f64 / p.c2q;
+        let t2 = 1.0_f64 / p.c2r;
+        let t3 = 1.0_f64 / p.Vx.abs();
         let constants = [
-            finite("constant 0 of model 4", -p.b)?,
-            finite("constant 1 of model 4", -p.Hq)?,
-            finite("constant 2 of model 4", -p.Hr)?,
-            finite("constant 3 of model 4", -p.h0)?,
-            finite("constant 4 of model 4", -p.Bq)?,
-            finite("constant 5 of model 4", -p.Br)?,
-            finite("constant 6 of model 4", 1.0_f64 / p.c2p.powi(2))?,
-            finite("constant 7 of model 4", 2.0_f64 * p.c1p / p.c2p)?,
-            finite("constant 8 of model 4", 1.0_f64 / p.c2q.powi(2))?,
-            finite("constant 9 of model 4", 2.0_f64 * p.c1q / p.c2q)?,
-            finite("constant 10 of model 4", 1.0_f64 / p.c2r.powi(2))?,
-            finite("constant 11 of model 4", 2.0_f64 * p.c1r / p.c2r)?,
-            finite("constant 12 of model 4", -(1.0_f64 / p.Vx.abs()))?,
+            finite("constant 0 of model 4", -p.h0)?,
+            finite("constant 1 of model 4", -p.Bq)?,
+            finite("constant 2 of model 4", -p.Br)?,
+            finite("constant 3 of model 4", 1.0_f64 / p.c2p.powi(2))?,
+            finite("constant 4 of model 4", 2.0_f64 * p.c1p * t0)?,
+            finite("constant 5 of model 4", 1.0_f64 / p.c2q.powi(2))?,
+            finite("constant 6 of model 4", 2.0_f64 * p.c1q * t1)?,
+            finite("constant 7 of model 4", 1.0_f64 / p.c2r.powi(2))?,
+            finite("constant 8 of model 4", 2.0_f64 * p.c1r * t2)?,
+            finite("constant 9 of model 4", t3)?,
+            finite("constant 10 of model 4", -(2.0_f64 * p.c1p * t0 * t3))?,
+            finite("constant 11 of model 4", -(2.0_f64 * p.c1q * t1 * t3))?,
+            finite("constant 12 of model 4", -(2.0_f64 * p.c1r * t2 * t3))?,
             finite("constant 13 of model 4", 1.0_f64 / p.M)?,
             finite("constant 14 of model 4", -(p.M * p.g))?,
             finite("constant 15 of model 4", 1.0_f64 / p.Ix)?,
@@ -1157,51 +1147,45 @@ impl Model4 {
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
         let [y_r, z_r, theta_r] = *x_r;
-        let t0 = theta - theta_r;
-        let dS_p1 = p.b * t0 - z + z_r;
+        let t4 = theta - theta_r;
+        let dS_p1 = p.b * t4 - z + z_r;
         let dSdot_p1 = p.b * thetadot - zdot;
-        let dS_p2 = k[0] * t0 - z + z_r;
-        let dSdot_p2 = k[0] * thetadot - zdot;
-        let dS_q1 = p.Hq * t0 - y + y_r;
+        let dS_p2 = z_r - p.b * t4 - z;
+        let dSdot_p2 = -p.b * thetadot - zdot;
+        let dS_q1 = p.Hq * t4 - y + y_r;
         let dSdot_q1 = p.Hq * thetadot - ydot;
-        let dS_r1 = p.Hr * t0 - y + y_r;
+        let dS_r1 = p.Hr * t4 - y + y_r;
         let dSdot_r1 = p.Hr * thetadot - ydot;
         let dS_q2 = -dS_q1;
         let dSdot_q2 = -dSdot_q1;
         let dS_r2 = -dS_r1;
         let dSdot_r2 = -dSdot_r1;
         let F_r_p1 = d.F0_p + p.cp * dSdot_p1 + dS_p1 * p.kp;
-        let V_s_p1 = thetadot * (k[3] + z) + ydot;
+        let V_s_p1 = thetadot * (k[0] + z) + ydot;
         let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
         let F_r_q1 = d.F0_q + p.cq * dSdot_q1 + dS_q1 * p.kq;
-        let V_s_q1 = thetadot * (k[4] - y) + zdot;
+        let V_s_q1 = thetadot * (k[1] - y) + zdot;
         let F_r_q2 = d.F0_q + p.cq * dSdot_q2 + dS_q2 * p.kq;
         let V_s_q2 = thetadot * (p.Bq - y) + zdot;
         let F_r_r1 = d.F0_r + p.cr * dSdot_r1 + dS_r1 * p.kr;
-        let V_s_r1 = thetadot * (k[5] - y) + zdot;
+        let V_s_r1 = thetadot * (k[2] - y) + zdot;
         let F_r_r2 = d.F0_r + p.cr * dSdot_r2 + dS_r2 * p.kr;
         let V_s_r2 = thetadot * (p.Br - y) + zdot;
         let V_s_p2 = V_s_p1;
-        let k_s_p1 = k[7] * F_r_p1 / (1.0_f64 + F_r_p1.powi(2) * k[6]);
-        let k_s_p2 = k[7] * F_r_p2 / (1.0_f64 + F_r_p2.powi(2) * k[6]);
-        let k_s_q1 = k[9] * F_r_q1 / (1.0_f64 + F_r_q1.powi(2) * k[8]);
-        let k_s_q2 = k[9] * F_r_q2 / (1.0_f64 + F_r_q2.powi(2) * k[8]);
-        let k_s_r1 = k[11] * F_r_r1 / (1.0_f64 + F_r_r1.powi(2) * k[10]);
-        let k_s_r2 = k[11] * F_r_r2 / (1.0_f64 + F_r_r2.powi(2) * k[10]);
-        let F_s_p1 = k[12] * V_s_p1 * k_s_p1;
-        let F_s_p2 = k[12] * V_s_p2 * k_s_p2;
-        let F_s_q1 = k[12] * V_s_q1 * k_s_q1;
-        let F_s_q2 = k[12] * V_s_q2 * k_s_q2;
-        let F_s_r1 = k[12] * V_s_r1 * k_s_r1;
-        let F_s_r2 = k[12] * V_s_r2 * k_s_r2;
-        let t1 = k[3] + z;
+        let F_s_p1 = k[10] * F_r_p1 * V_s_p1 / (1.0_f64 + F_r_p1.powi(2) * k[3]);
+        let F_s_p2 = k[10] * F_r_p2 * V_s_p2 / (1.0_f64 + F_r_p2.powi(2) * k[3]);
+        let F_s_q1 = k[11] * F_r_q1 * V_s_q1 / (1.0_f64 + F_r_q1.powi(2) * k[5]);
+        let F_s_q2 = k[11] * F_r_q2 * V_s_q2 / (1.0_f64 + F_r_q2.powi(2) * k[5]);
+        let F_s_r1 = k[12] * F_r_r1 * V_s_r1 / (1.0_f64 + F_r_r1.powi(2) * k[7]);
+        let F_s_r2 = k[12] * F_r_r2 * V_s_r2 / (1.0_f64 + F_r_r2.powi(2) * k[7]);
+        let t5 = k[0] + z;
         [
             k[13] * (F_r_q1 - F_r_q2 + F_r_r1 - F_r_r2 + F_s_p1 + F_s_p2),
             k[13] * (F_r_p1 + F_r_p2 + F_s_q1 + F_s_q2 + F_s_r1 + F_s_r2 + k[14]),
             k[15]
-                * (k[0] * F_r_p1 + F_r_p2 * p.b + k[1] * F_r_q1 + F_r_q2 * p.Hq
-                    + k[2] * F_r_r1 + F_r_r2 * p.Hr + F_s_p1 * t1 + F_s_p2 * t1
-                    + F_s_q1 * (k[4] - y) + F_s_q2 * (p.Bq - y) + F_s_r1 * (k[5] - y)
+                * (p.b * (F_r_p2 - F_r_p1) + p.Hq * (F_r_q2 - F_r_q1)
+                    + p.Hr * (F_r_r2 - F_r_r1) + t5 * (F_s_p1 + F_s_p2)
+                    + F_s_q1 * (k[1] - y) + F_s_q2 * (p.Bq - y) + F_s_r1 * (k[2] - y)
                     + F_s_r2 * (p.Br - y)),
             ydot,
             zdot,
@@ -1222,43 +1206,43 @@ impl Model4 {
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
         let [y_r, z_r, theta_r] = *x_r;
-        let t0 = theta - theta_r;
-        let dS_p1 = p.b * t0 - z + z_r;
+        let t4 = theta - theta_r;
+        let dS_p1 = p.b * t4 - z + z_r;
         let dSdot_p1 = p.b * thetadot - zdot;
-        let dS_p2 = k[0] * t0 - z + z_r;
-        let dSdot_p2 = k[0] * thetadot - zdot;
-        let dS_q1 = p.Hq * t0 - y + y_r;
+        let dS_p2 = z_r - p.b * t4 - z;
+        let dSdot_p2 = -p.b * thetadot - zdot;
+        let dS_q1 = p.Hq * t4 - y + y_r;
         let dSdot_q1 = p.Hq * thetadot - ydot;
-        let dS_r1 = p.Hr * t0 - y + y_r;
+        let dS_r1 = p.Hr * t4 - y + y_r;
         let dSdot_r1 = p.Hr * thetadot - ydot;
         let dS_q2 = -dS_q1;
         let dSdot_q2 = -dSdot_q1;
         let dS_r2 = -dS_r1;
         let dSdot_r2 = -dSdot_r1;
         let F_r_p1 = d.F0_p + p.cp * dSdot_p1 + dS_p1 * p.kp;
-        let V_s_p1 = thetadot * (k[3] + z) + ydot;
+        let V_s_p1 = thetadot * (k[0] + z) + ydot;
         let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
         let F_r_q1 = d.F0_q + p.cq * dSdot_q1 + dS_q1 * p.kq;
-        let V_s_q1 = thetadot * (k[4] - y) + zdot;
+        let V_s_q1 = thetadot * (k[1] - y) + zdot;
         let F_r_q2 = d.F0_q + p.cq * dSdot_q2 + dS_q2 * p.kq;
         let V_s_q2 = thetadot * (p.Bq - y) + zdot;
         let F_r_r1 = d.F0_r + p.cr * dSdot_r1 + dS_r1 * p.kr;
-        let V_s_r1 = thetadot * (k[5] - y) + zdot;
+        let V_s_r1 = thetadot * (k[2] - y) + zdot;
         let F_r_r2 = d.F0_r + p.cr * dSdot_r2 + dS_r2 * p.kr;
         let V_s_r2 = thetadot * (p.Br - y) + zdot;
         let V_s_p2 = V_s_p1;
-        let k_s_p1 = k[7] * F_r_p1 / (1.0_f64 + F_r_p1.powi(2) * k[6]);
-        let k_s_p2 = k[7] * F_r_p2 / (1.0_f64 + F_r_p2.powi(2) * k[6]);
-        let k_s_q1 = k[9] * F_r_q1 / (1.0_f64 + F_r_q1.powi(2) * k[8]);
-        let k_s_q2 = k[9] * F_r_q2 / (1.0_f64 + F_r_q2.powi(2) * k[8]);
-        let k_s_r1 = k[11] * F_r_r1 / (1.0_f64 + F_r_r1.powi(2) * k[10]);
-        let k_s_r2 = k[11] * F_r_r2 / (1.0_f64 + F_r_r2.powi(2) * k[10]);
-        let F_s_p1 = k[12] * V_s_p1 * k_s_p1;
-        let F_s_p2 = k[12] * V_s_p2 * k_s_p2;
-        let F_s_q1 = k[12] * V_s_q1 * k_s_q1;
-        let F_s_q2 = k[12] * V_s_q2 * k_s_q2;
-        let F_s_r1 = k[12] * V_s_r1 * k_s_r1;
-        let F_s_r2 = k[12] * V_s_r2 * k_s_r2;
+        let k_s_p1 = k[4] * F_r_p1 / (1.0_f64 + F_r_p1.powi(2) * k[3]);
+        let k_s_p2 = k[4] * F_r_p2 / (1.0_f64 + F_r_p2.powi(2) * k[3]);
+        let k_s_q1 = k[6] * F_r_q1 / (1.0_f64 + F_r_q1.powi(2) * k[5]);
+        let k_s_q2 = k[6] * F_r_q2 / (1.0_f64 + F_r_q2.powi(2) * k[5]);
+        let k_s_r1 = k[8] * F_r_r1 / (1.0_f64 + F_r_r1.powi(2) * k[7]);
+        let k_s_r2 = k[8] * F_r_r2 / (1.0_f64 + F_r_r2.powi(2) * k[7]);
+        let F_s_p1 = -(V_s_p1 * k_s_p1 * k[9]);
+        let F_s_p2 = -(V_s_p2 * k_s_p2 * k[9]);
+        let F_s_q1 = -(V_s_q1 * k_s_q1 * k[9]);
+        let F_s_q2 = -(V_s_q2 * k_s_q2 * k[9]);
+        let F_s_r1 = -(V_s_r1 * k_s_r1 * k[9]);
+        let F_s_r2 = -(V_s_r2 * k_s_r2 * k[9]);
         [
             ::runtime::TyreOutput {
                 radial_force: F_r_p1,

@@ -62,10 +62,17 @@ impl ExprWriter<'_> {
             Node::Symbol(name) => Err(format!("internal error: symbol `{name}` has no binding")),
             Node::Add(_) | Node::Mul(_) if self.splits.contains_key(&e) => {
                 let operands = super::plan::operands(self.ctx, e, self.splits);
+                let coefficient = self.splits.get(&e).map_or(1.0, |s| s.coefficient);
                 if matches!(self.ctx.node(e), Node::Add(_)) {
                     self.sum(&operands)
                 } else {
-                    self.product_with(1.0, &operands)
+                    let (t, p) = self.product_with(coefficient.abs(), &operands)?;
+                    if coefficient < 0.0 {
+                        let t = if p < Prec::Unary { quote!((#t)) } else { t };
+                        Ok((quote!(-#t), Prec::Unary))
+                    } else {
+                        Ok((t, p))
+                    }
                 }
             }
             Node::Add(terms) => self.sum(terms),
@@ -75,55 +82,93 @@ impl ExprWriter<'_> {
         }
     }
 
-    /// Splits a term into its sign and magnitude, for `a - b` instead of `a + -1*b`.
-    fn negated_term(&self, e: ExprId) -> Option<Negated> {
-        if self.bound.contains_key(&e) || self.splits.contains_key(&e) {
-            return None;
+    /// A term of a sum as a numeric coefficient times factors (no factors
+    /// for a constant term); a bound node is one opaque factor.
+    fn signed_term(&self, e: ExprId) -> (f64, Vec<ExprId>) {
+        if self.bound.contains_key(&e) {
+            return (1.0, vec![e]);
+        }
+        if let Some(split) = self.splits.get(&e) {
+            if matches!(self.ctx.node(e), Node::Mul(_)) {
+                return (
+                    split.coefficient,
+                    super::plan::operands(self.ctx, e, self.splits),
+                );
+            }
+            return (1.0, vec![e]);
         }
         match self.ctx.node(e) {
-            Node::Const(c) if *c < 0.0 => Some(Negated::Const(-c)),
+            Node::Const(c) => (*c, Vec::new()),
             Node::Mul(factors) => match factors.first().map(|&f| self.ctx.node(f)) {
-                Some(Node::Const(c)) if *c < 0.0 => {
-                    Some(Negated::Product(-c, factors[1..].to_vec()))
-                }
-                _ => None,
+                Some(Node::Const(c)) => (*c, factors[1..].to_vec()),
+                _ => (1.0, factors.clone()),
             },
-            _ => None,
+            _ => (1.0, vec![e]),
         }
     }
 
     fn sum(&self, terms: &[ExprId]) -> Result<(TokenStream, Prec), String> {
-        // Put a positive term first when there is one, so the sum reads `a - b`.
-        let mut ordered: Vec<ExprId> = terms.to_vec();
-        if let Some(pos) = ordered.iter().position(|&t| self.negated_term(t).is_none()) {
+        let signed: Vec<(f64, Vec<ExprId>)> = terms.iter().map(|&t| self.signed_term(t)).collect();
+        self.signed_sum(signed)
+    }
+
+    /// A sum of signed terms, with a factor common to several terms taken
+    /// out (`a*f + b*f` as `f*(a + b)`: one product fewer), and the terms
+    /// ordered so the sum reads `a - b` rather than `-b + a`.
+    fn signed_sum(&self, terms: Vec<(f64, Vec<ExprId>)>) -> Result<(TokenStream, Prec), String> {
+        if let Some(common) = most_common_factor(&terms) {
+            let mut inner = Vec::new();
+            let mut others = Vec::new();
+            for (c, mut factors) in terms {
+                match factors.iter().position(|&f| f == common) {
+                    Some(k) => {
+                        factors.remove(k);
+                        inner.push((c, factors));
+                    }
+                    None => others.push((c, factors)),
+                }
+            }
+            let f = self.at_least(common, Prec::Unary)?;
+            let (sum, _) = self.signed_sum(inner)?;
+            let grouped = quote!(#f * (#sum));
+            if others.is_empty() {
+                return Ok((grouped, Prec::Product));
+            }
+            let (rest, _) = self.signed_sum(others)?;
+            return Ok((quote!(#grouped + #rest), Prec::Sum));
+        }
+        let mut ordered = terms;
+        if let Some(pos) = ordered.iter().position(|(c, _)| *c >= 0.0) {
             let first = ordered.remove(pos);
             ordered.insert(0, first);
         }
         let mut out = TokenStream::new();
-        for (i, &t) in ordered.iter().enumerate() {
-            match (i, self.negated_term(t)) {
-                (0, _) => out.extend(self.at_least(t, Prec::Sum)?),
-                (_, Some(neg)) => {
-                    let magnitude = self.negated_tokens(neg)?;
-                    out.extend(quote!(- #magnitude));
-                }
-                (_, None) => {
-                    let term = self.at_least(t, Prec::Product)?;
-                    out.extend(quote!(+ #term));
-                }
+        for (i, (c, factors)) in ordered.iter().enumerate() {
+            let (magnitude, prec) = if factors.is_empty() {
+                (float(c.abs())?, Prec::Atom)
+            } else {
+                self.product_with(c.abs(), factors)?
+            };
+            // `-a*b` is `-(a*b)` exactly (negation is exact), so a product
+            // needs no parentheses after a sign; a sum after one does.
+            let needs = if i == 0 && *c >= 0.0 {
+                Prec::Sum
+            } else {
+                Prec::Product
+            };
+            let magnitude = if prec < needs {
+                quote!((#magnitude))
+            } else {
+                magnitude
+            };
+            match (i, *c < 0.0) {
+                (0, true) => out.extend(quote!(-#magnitude)),
+                (0, false) => out.extend(magnitude),
+                (_, true) => out.extend(quote!(- #magnitude)),
+                (_, false) => out.extend(quote!(+ #magnitude)),
             }
         }
         Ok((out, Prec::Sum))
-    }
-
-    fn negated_tokens(&self, neg: Negated) -> Result<TokenStream, String> {
-        match neg {
-            Negated::Const(c) => float(c),
-            Negated::Product(c, rest) => {
-                let (t, p) = self.product_with(c, &rest)?;
-                Ok(if p < Prec::Product { quote!((#t)) } else { t })
-            }
-        }
     }
 
     fn product(&self, factors: &[ExprId]) -> Result<(TokenStream, Prec), String> {
@@ -286,12 +331,88 @@ impl ExprWriter<'_> {
     }
 }
 
-enum Negated {
-    Const(f64),
-    Product(f64, Vec<ExprId>),
-}
-
 enum Factor {
     Plain(ExprId),
     Power(ExprId, f64),
+}
+
+/// The factor that appears in the most terms (at least two), the first such
+/// in term order on ties: deterministic.
+fn most_common_factor(terms: &[(f64, Vec<ExprId>)]) -> Option<ExprId> {
+    let mut counts: Vec<(ExprId, usize)> = Vec::new();
+    for (_, factors) in terms {
+        let mut seen: Vec<ExprId> = Vec::new();
+        for &f in factors {
+            if seen.contains(&f) {
+                continue;
+            }
+            seen.push(f);
+            match counts.iter_mut().find(|(g, _)| *g == f) {
+                Some((_, n)) => *n += 1,
+                None => counts.push((f, 1)),
+            }
+        }
+    }
+    let mut best: Option<(ExprId, usize)> = None;
+    for (f, n) in counts {
+        if n >= 2 && best.is_none_or(|(_, m)| n > m) {
+            best = Some((f, n));
+        }
+    }
+    best.map(|(f, _)| f)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::symbolic::parse;
+
+    fn emit(src: &str, bound_symbols: &[&str]) -> String {
+        let mut ctx = Context::new();
+        let e = parse(&mut ctx, src).unwrap().expr;
+        let mut bound = HashMap::new();
+        for s in bound_symbols {
+            let id = ctx.symbol(s);
+            let name = proc_macro2::Ident::new(s, proc_macro2::Span::call_site());
+            bound.insert(id, quote!(#name));
+        }
+        let splits = HashMap::new();
+        ExprWriter {
+            ctx: &ctx,
+            bound: &bound,
+            splits: &splits,
+        }
+        .write(e)
+        .unwrap()
+        .to_string()
+    }
+
+    #[test]
+    fn a_factor_common_to_terms_is_taken_out_once() {
+        // b*F2 - b*F1 + h*G: `b` appears in two terms, `h` in one.
+        let out = emit("b*F2 - b*F1 + h*G", &["b", "F1", "F2", "h", "G"]);
+        assert_eq!(out.matches('b').count(), 1, "{out}");
+        assert!(out.contains("b * (F2 - F1)"), "{out}");
+    }
+
+    #[test]
+    fn most_common_factor_prefers_the_most_frequent_then_the_first() {
+        let mut ctx = Context::new();
+        let [a, b, c] = ["a", "b", "c"].map(|n| ctx.symbol(n));
+        let terms = vec![
+            (1.0, vec![a, b]),
+            (2.0, vec![b, c]),
+            (-1.0, vec![a, c]),
+            (1.0, vec![b]),
+        ];
+        assert_eq!(most_common_factor(&terms), Some(b));
+        let single = vec![(1.0, vec![a]), (1.0, vec![b])];
+        assert_eq!(most_common_factor(&single), None);
+    }
+
+    #[test]
+    fn signs_read_as_subtraction_and_products_need_no_parentheses() {
+        assert_eq!(emit("x - 2*y", &["x", "y"]), "x - 2.0_f64 * y");
+        assert_eq!(emit("-x*y + z", &["x", "y", "z"]), "z - x * y");
+    }
 }

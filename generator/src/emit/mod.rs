@@ -455,6 +455,16 @@ impl Emitter<'_> {
             stage3.push((lateral, q.lateral_force_law));
             output_roots.extend([radial, lateral, stiffness]);
         }
+        // The right-hand side needs a cornering stiffness only inside its slip
+        // force: written into it, its constants merge with the slip force's
+        // (`-2 c1 / (c2 |Vx|)` is one factor, not two).
+        let inline_stiffness: std::collections::BTreeMap<ExprId, ExprId> =
+            stage2.iter().copied().collect();
+        let rhs_stage3: Vec<(ExprId, ExprId)> = stage3
+            .iter()
+            .map(|&(symbol, law)| (symbol, ctx_owned.substitute(law, &inline_stiffness)))
+            .collect();
+        let rhs_stages = vec![stage0.clone(), stage1.clone(), rhs_stage3];
         let stages = vec![stage0, stage1, stage2, stage3];
         let mut rhs_roots = Vec::new();
         for (i, c) in v.coordinates.iter().enumerate() {
@@ -468,7 +478,7 @@ impl Emitter<'_> {
         rhs_roots.extend(v.coordinates.iter().map(|c| c.qdot));
         // The negation of every stage sum, to recognise `dS_q2 = -dS_q1`.
         let mut negations = HashMap::new();
-        for &(_, e) in stages.iter().flatten() {
+        for &(_, e) in stages.iter().chain(&rhs_stages).flatten() {
             if let crate::symbolic::Node::Add(terms) = ctx_owned.node(e).clone() {
                 let negated: Vec<ExprId> = terms.iter().map(|&t| ctx_owned.neg(t)).collect();
                 let n = ctx_owned.sum(&negated);
@@ -479,6 +489,7 @@ impl Emitter<'_> {
         state_symbols.extend(stages.iter().flatten().map(|&(symbol, _)| symbol));
         let all_roots: Vec<ExprId> = stages
             .iter()
+            .chain(&rhs_stages)
             .flatten()
             .map(|&(_, e)| e)
             .chain(rhs_roots.iter().copied())
@@ -530,7 +541,7 @@ impl Emitter<'_> {
         let mut rhs_lets = Self::stages(
             ctx,
             &splits,
-            &stages,
+            &rhs_stages,
             &negations,
             &mut rhs_bound,
             &dep,

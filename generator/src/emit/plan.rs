@@ -93,6 +93,9 @@ fn is_trivial(ctx: &Context, e: ExprId) -> bool {
 /// `k[i] * F * V`, so the hot path multiplies by one constant, not four.
 #[derive(Debug, Clone)]
 pub(crate) struct Split {
+    /// The numeric coefficient of a product, kept out of `constant` so that
+    /// `-b*F` and `b*G` share the factor `b` (1 for sums).
+    pub coefficient: f64,
     /// The parameter-only part, a node of its own (hoisted as a constant).
     pub constant: ExprId,
     /// The state-dependent operands.
@@ -121,6 +124,18 @@ pub(crate) fn split_constant_parts(
             .children(e)
             .into_iter()
             .partition(|c| !dep.get(c).copied().unwrap_or(false));
+        // A product's sign stays outside the group, so that `-b*F` and `b*G`
+        // keep the common factor `b`; any other number joins the group.
+        let numeric: f64 = constant.iter().filter_map(|&c| ctx.as_const(c)).product();
+        let (coefficient, constant) = if !is_sum && numeric.abs() == 1.0 {
+            let symbolic: Vec<ExprId> = constant
+                .into_iter()
+                .filter(|&c| ctx.as_const(c).is_none())
+                .collect();
+            (numeric, symbolic)
+        } else {
+            (1.0, constant)
+        };
         if constant.len() < 2 {
             continue;
         }
@@ -133,6 +148,7 @@ pub(crate) fn split_constant_parts(
         splits.insert(
             e,
             Split {
+                coefficient,
                 constant: grouped,
                 rest,
             },
