@@ -9,44 +9,21 @@ pub const COORDINATES: [&str; 3] = ["y", "z", "theta"];
 pub const INPUTS: [&str; 3] = ["y_r", "z_r", "theta_r"];
 /// Tyres, in output order.
 pub const TYRES: [&str; 6] = ["p1", "p2", "q1", "q2", "r1", "r2"];
-/// A parameter-only quantity that is not finite for the given parameters.
-#[derive(Debug, Clone, PartialEq)]
-pub struct NonFiniteConstant {
-    /// What was being computed.
-    pub name: &'static str,
-    /// The value it came out as.
-    pub value: f64,
-}
-impl ::core::fmt::Display for NonFiniteConstant {
-    fn fmt(&self, f: &mut ::core::fmt::Formatter<'_>) -> ::core::fmt::Result {
-        write!(f, "`{}` is not finite ({}) for these parameters", self.name, self.value)
-    }
-}
-impl ::std::error::Error for NonFiniteConstant {}
-fn finite(name: &'static str, value: f64) -> Result<f64, NonFiniteConstant> {
-    if value.is_finite() { Ok(value) } else { Err(NonFiniteConstant { name, value }) }
-}
+pub use ::runtime::support::NonFiniteConstant;
+use ::runtime::support::finite;
 fn description(model: u8) -> ::runtime::ModelDescription {
-    let motions = [
-        ::runtime::CoordinateMotion::Translation('y'),
-        ::runtime::CoordinateMotion::Translation('z'),
-        ::runtime::CoordinateMotion::Rotation('x'),
-    ];
-    ::runtime::ModelDescription {
-        spec: "paper".to_string(),
+    ::runtime::support::describe(
+        "paper",
         model,
-        coordinates: COORDINATES
-            .iter()
-            .zip(INPUTS)
-            .zip(motions)
-            .map(|((name, input), motion)| ::runtime::CoordinateInfo {
-                name: name.to_string(),
-                motion,
-                input: input.to_string(),
-            })
-            .collect(),
-        tyres: TYRES.iter().map(|t| t.to_string()).collect(),
-    }
+        &COORDINATES,
+        &INPUTS,
+        &[
+            ::runtime::CoordinateMotion::Translation('y'),
+            ::runtime::CoordinateMotion::Translation('z'),
+            ::runtime::CoordinateMotion::Rotation('x'),
+        ],
+        &TYRES,
+    )
 }
 /// Parameters of the spec; `Default` holds the spec's values.
 #[allow(non_snake_case)]
@@ -473,15 +450,12 @@ impl ::runtime::Model for Model1 {
         description(1u8)
     }
     fn rhs(&self, t: f64, state: &[f64], input: &[f64], dstate: &mut [f64]) {
-        match (<&[f64; 6]>::try_from(state), <&[f64; 3]>::try_from(input)) {
-            (Ok(x), Ok(x_r)) => {
-                for (slot, value) in dstate.iter_mut().zip(Model1::rhs(self, t, x, x_r))
-                {
-                    *slot = value;
-                }
-            }
-            _ => dstate.fill(f64::NAN),
-        }
+        ::runtime::support::call_rhs(
+            state,
+            input,
+            dstate,
+            |x, x_r| Model1::rhs(self, t, x, x_r),
+        );
     }
     fn tyre_outputs(
         &self,
@@ -490,25 +464,12 @@ impl ::runtime::Model for Model1 {
         input: &[f64],
         out: &mut [::runtime::TyreOutput],
     ) {
-        match (<&[f64; 6]>::try_from(state), <&[f64; 3]>::try_from(input)) {
-            (Ok(x), Ok(x_r)) => {
-                for (slot, value) in out
-                    .iter_mut()
-                    .zip(Model1::tyre_outputs(self, t, x, x_r))
-                {
-                    *slot = value;
-                }
-            }
-            _ => {
-                for slot in out.iter_mut() {
-                    *slot = ::runtime::TyreOutput {
-                        radial_force: f64::NAN,
-                        lateral_force: f64::NAN,
-                        cornering_stiffness: f64::NAN,
-                    };
-                }
-            }
-        }
+        ::runtime::support::call_tyre_outputs(
+            state,
+            input,
+            out,
+            |x, x_r| { Model1::tyre_outputs(self, t, x, x_r) },
+        );
     }
 }
 /// Model 1's matrices (MODEL.md section 6), row-major:
@@ -841,15 +802,12 @@ impl ::runtime::Model for Model2 {
         description(2u8)
     }
     fn rhs(&self, t: f64, state: &[f64], input: &[f64], dstate: &mut [f64]) {
-        match (<&[f64; 6]>::try_from(state), <&[f64; 3]>::try_from(input)) {
-            (Ok(x), Ok(x_r)) => {
-                for (slot, value) in dstate.iter_mut().zip(Model2::rhs(self, t, x, x_r))
-                {
-                    *slot = value;
-                }
-            }
-            _ => dstate.fill(f64::NAN),
-        }
+        ::runtime::support::call_rhs(
+            state,
+            input,
+            dstate,
+            |x, x_r| Model2::rhs(self, t, x, x_r),
+        );
     }
     fn tyre_outputs(
         &self,
@@ -858,25 +816,12 @@ impl ::runtime::Model for Model2 {
         input: &[f64],
         out: &mut [::runtime::TyreOutput],
     ) {
-        match (<&[f64; 6]>::try_from(state), <&[f64; 3]>::try_from(input)) {
-            (Ok(x), Ok(x_r)) => {
-                for (slot, value) in out
-                    .iter_mut()
-                    .zip(Model2::tyre_outputs(self, t, x, x_r))
-                {
-                    *slot = value;
-                }
-            }
-            _ => {
-                for slot in out.iter_mut() {
-                    *slot = ::runtime::TyreOutput {
-                        radial_force: f64::NAN,
-                        lateral_force: f64::NAN,
-                        cornering_stiffness: f64::NAN,
-                    };
-                }
-            }
-        }
+        ::runtime::support::call_tyre_outputs(
+            state,
+            input,
+            out,
+            |x, x_r| { Model2::tyre_outputs(self, t, x, x_r) },
+        );
     }
 }
 ///Model 3 of the spec `paper`: cornering stiffness complete, slip velocities linear.
@@ -1081,15 +1026,12 @@ impl ::runtime::Model for Model3 {
         description(3u8)
     }
     fn rhs(&self, t: f64, state: &[f64], input: &[f64], dstate: &mut [f64]) {
-        match (<&[f64; 6]>::try_from(state), <&[f64; 3]>::try_from(input)) {
-            (Ok(x), Ok(x_r)) => {
-                for (slot, value) in dstate.iter_mut().zip(Model3::rhs(self, t, x, x_r))
-                {
-                    *slot = value;
-                }
-            }
-            _ => dstate.fill(f64::NAN),
-        }
+        ::runtime::support::call_rhs(
+            state,
+            input,
+            dstate,
+            |x, x_r| Model3::rhs(self, t, x, x_r),
+        );
     }
     fn tyre_outputs(
         &self,
@@ -1098,25 +1040,12 @@ impl ::runtime::Model for Model3 {
         input: &[f64],
         out: &mut [::runtime::TyreOutput],
     ) {
-        match (<&[f64; 6]>::try_from(state), <&[f64; 3]>::try_from(input)) {
-            (Ok(x), Ok(x_r)) => {
-                for (slot, value) in out
-                    .iter_mut()
-                    .zip(Model3::tyre_outputs(self, t, x, x_r))
-                {
-                    *slot = value;
-                }
-            }
-            _ => {
-                for slot in out.iter_mut() {
-                    *slot = ::runtime::TyreOutput {
-                        radial_force: f64::NAN,
-                        lateral_force: f64::NAN,
-                        cornering_stiffness: f64::NAN,
-                    };
-                }
-            }
-        }
+        ::runtime::support::call_tyre_outputs(
+            state,
+            input,
+            out,
+            |x, x_r| { Model3::tyre_outputs(self, t, x, x_r) },
+        );
     }
 }
 ///Model 4 of the spec `paper`: cornering stiffness complete, slip velocities complete.
@@ -1324,15 +1253,12 @@ impl ::runtime::Model for Model4 {
         description(4u8)
     }
     fn rhs(&self, t: f64, state: &[f64], input: &[f64], dstate: &mut [f64]) {
-        match (<&[f64; 6]>::try_from(state), <&[f64; 3]>::try_from(input)) {
-            (Ok(x), Ok(x_r)) => {
-                for (slot, value) in dstate.iter_mut().zip(Model4::rhs(self, t, x, x_r))
-                {
-                    *slot = value;
-                }
-            }
-            _ => dstate.fill(f64::NAN),
-        }
+        ::runtime::support::call_rhs(
+            state,
+            input,
+            dstate,
+            |x, x_r| Model4::rhs(self, t, x, x_r),
+        );
     }
     fn tyre_outputs(
         &self,
@@ -1341,24 +1267,11 @@ impl ::runtime::Model for Model4 {
         input: &[f64],
         out: &mut [::runtime::TyreOutput],
     ) {
-        match (<&[f64; 6]>::try_from(state), <&[f64; 3]>::try_from(input)) {
-            (Ok(x), Ok(x_r)) => {
-                for (slot, value) in out
-                    .iter_mut()
-                    .zip(Model4::tyre_outputs(self, t, x, x_r))
-                {
-                    *slot = value;
-                }
-            }
-            _ => {
-                for slot in out.iter_mut() {
-                    *slot = ::runtime::TyreOutput {
-                        radial_force: f64::NAN,
-                        lateral_force: f64::NAN,
-                        cornering_stiffness: f64::NAN,
-                    };
-                }
-            }
-        }
+        ::runtime::support::call_tyre_outputs(
+            state,
+            input,
+            out,
+            |x, x_r| { Model4::tyre_outputs(self, t, x, x_r) },
+        );
     }
 }

@@ -6,7 +6,7 @@
 
 use crate::derive::{Derivation, ModelEquations};
 use crate::symbolic::{Context, EvalError, ExprId, Func, Node};
-use runtime::{CoordinateInfo, CoordinateMotion, ModelDescription, Op, Tape, TapeModel};
+use runtime::{CoordinateInfo, ModelDescription, Op, Tape, TapeModel};
 use std::collections::{BTreeMap, HashMap};
 
 /// Why a model could not be compiled to a tape.
@@ -176,17 +176,7 @@ pub fn description(d: &Derivation, model: u8) -> ModelDescription {
             .iter()
             .map(|c| CoordinateInfo {
                 name: c.name.clone(),
-                motion: {
-                    let axis = match c.axis {
-                        model_spec::Axis::X => 'x',
-                        model_spec::Axis::Y => 'y',
-                        model_spec::Axis::Z => 'z',
-                    };
-                    match c.motion {
-                        model_spec::Motion::Translation => CoordinateMotion::Translation(axis),
-                        model_spec::Motion::Rotation => CoordinateMotion::Rotation(axis),
-                    }
-                },
+                motion: c.runtime_motion(),
                 input: c.input_name.clone(),
             })
             .collect(),

@@ -281,6 +281,21 @@ pub fn axis_index(axis: Axis) -> usize {
     }
 }
 
+impl CoordinateSymbols {
+    /// How the coordinate moves the body, as the runtime names it.
+    pub fn runtime_motion(&self) -> runtime::CoordinateMotion {
+        let axis = match self.axis {
+            Axis::X => 'x',
+            Axis::Y => 'y',
+            Axis::Z => 'z',
+        };
+        match self.motion {
+            Motion::Translation => runtime::CoordinateMotion::Translation(axis),
+            Motion::Rotation => runtime::CoordinateMotion::Rotation(axis),
+        }
+    }
+}
+
 /// Resolves a loaded spec into symbols, checking every expression.
 pub fn resolve(spec: &LoadedSpec) -> Result<Vehicle, SpecError> {
     let s = &spec.spec;

@@ -9,6 +9,7 @@ pub mod locus;
 pub mod modal;
 pub mod model;
 pub mod simulate;
+pub mod support;
 pub mod tape;
 
 pub use model::{CoordinateInfo, CoordinateMotion, Model, ModelDescription, TyreOutput};

@@ -10,7 +10,6 @@ pub(crate) use plan::state_dependence;
 use crate::derive::{Derivation, ModelEquations};
 use crate::symbolic::{Context, ExprId};
 use expr::ExprWriter;
-use model_spec::Motion;
 use names::{float, ident, index, Namer};
 use proc_macro2::TokenStream;
 use quote::{format_ident, quote};
@@ -148,15 +147,12 @@ impl Emitter<'_> {
         let motions: Vec<TokenStream> = v
             .coordinates
             .iter()
-            .map(|c| {
-                let axis = match c.axis {
-                    model_spec::Axis::X => 'x',
-                    model_spec::Axis::Y => 'y',
-                    model_spec::Axis::Z => 'z',
-                };
-                match c.motion {
-                    Motion::Translation => quote!(#rt::CoordinateMotion::Translation(#axis)),
-                    Motion::Rotation => quote!(#rt::CoordinateMotion::Rotation(#axis)),
+            .map(|c| match c.runtime_motion() {
+                runtime::CoordinateMotion::Translation(axis) => {
+                    quote!(#rt::CoordinateMotion::Translation(#axis))
+                }
+                runtime::CoordinateMotion::Rotation(axis) => {
+                    quote!(#rt::CoordinateMotion::Rotation(#axis))
                 }
             })
             .collect();
@@ -168,44 +164,11 @@ impl Emitter<'_> {
             /// Tyres, in output order.
             pub const TYRES: [&str; #n_tyres] = #tyres;
 
-            /// A parameter-only quantity that is not finite for the given parameters.
-            #[derive(Debug, Clone, PartialEq)]
-            pub struct NonFiniteConstant {
-                /// What was being computed.
-                pub name: &'static str,
-                /// The value it came out as.
-                pub value: f64,
-            }
-
-            impl ::core::fmt::Display for NonFiniteConstant {
-                fn fmt(&self, f: &mut ::core::fmt::Formatter<'_>) -> ::core::fmt::Result {
-                    write!(f, "`{}` is not finite ({}) for these parameters", self.name, self.value)
-                }
-            }
-
-            impl ::std::error::Error for NonFiniteConstant {}
-
-            fn finite(name: &'static str, value: f64) -> Result<f64, NonFiniteConstant> {
-                if value.is_finite() { Ok(value) } else { Err(NonFiniteConstant { name, value }) }
-            }
+            pub use #rt::support::NonFiniteConstant;
+            use #rt::support::finite;
 
             fn description(model: u8) -> #rt::ModelDescription {
-                let motions = [#(#motions),*];
-                #rt::ModelDescription {
-                    spec: #spec.to_string(),
-                    model,
-                    coordinates: COORDINATES
-                        .iter()
-                        .zip(INPUTS)
-                        .zip(motions)
-                        .map(|((name, input), motion)| #rt::CoordinateInfo {
-                            name: name.to_string(),
-                            motion,
-                            input: input.to_string(),
-                        })
-                        .collect(),
-                    tyres: TYRES.iter().map(|t| t.to_string()).collect(),
-                }
+                #rt::support::describe(#spec, model, &COORDINATES, &INPUTS, &[#(#motions),*], &TYRES)
             }
         })
     }
@@ -646,31 +609,13 @@ impl Emitter<'_> {
                 fn description(&self) -> #rt::ModelDescription { description(#number) }
 
                 fn rhs(&self, t: f64, state: &[f64], input: &[f64], dstate: &mut [f64]) {
-                    match (<&[f64; #state_len]>::try_from(state), <&[f64; #input_len]>::try_from(input)) {
-                        (Ok(x), Ok(x_r)) => {
-                            for (slot, value) in dstate.iter_mut().zip(#name::rhs(self, t, x, x_r)) {
-                                *slot = value;
-                            }
-                        }
-                        // Wrong lengths: report a non-finite derivative, which the
-                        // integrators turn into an error.
-                        _ => dstate.fill(f64::NAN),
-                    }
+                    #rt::support::call_rhs(state, input, dstate, |x, x_r| #name::rhs(self, t, x, x_r));
                 }
 
                 fn tyre_outputs(&self, t: f64, state: &[f64], input: &[f64], out: &mut [#rt::TyreOutput]) {
-                    match (<&[f64; #state_len]>::try_from(state), <&[f64; #input_len]>::try_from(input)) {
-                        (Ok(x), Ok(x_r)) => {
-                            for (slot, value) in out.iter_mut().zip(#name::tyre_outputs(self, t, x, x_r)) {
-                                *slot = value;
-                            }
-                        }
-                        _ => {
-                            for slot in out.iter_mut() {
-                                *slot = #rt::TyreOutput { radial_force: f64::NAN, lateral_force: f64::NAN, cornering_stiffness: f64::NAN };
-                            }
-                        }
-                    }
+                    #rt::support::call_tyre_outputs(state, input, out, |x, x_r| {
+                        #name::tyre_outputs(self, t, x, x_r)
+                    });
                 }
             }
         })

@@ -1,0 +1,135 @@
+//! What every generated model shares, so that generated files hold only the
+//! equations of their spec: the non-finite-constant error and the adapters
+//! from the slice-based [`Model`](crate::Model) interface to the fixed-size
+//! functions a model is generated with.
+
+use crate::model::{CoordinateInfo, CoordinateMotion, ModelDescription, TyreOutput};
+
+/// The description of a generated model from its static name tables.
+pub fn describe(
+    spec: &str,
+    model: u8,
+    coordinates: &[&str],
+    inputs: &[&str],
+    motions: &[CoordinateMotion],
+    tyres: &[&str],
+) -> ModelDescription {
+    ModelDescription {
+        spec: spec.to_string(),
+        model,
+        coordinates: coordinates
+            .iter()
+            .zip(inputs)
+            .zip(motions)
+            .map(|((name, input), &motion)| CoordinateInfo {
+                name: name.to_string(),
+                motion,
+                input: input.to_string(),
+            })
+            .collect(),
+        tyres: tyres.iter().map(|t| t.to_string()).collect(),
+    }
+}
+
+/// A parameter-only quantity that is not finite for the given parameters
+/// (for example `asin(kappa)` with `kappa > 1` in a preload).
+#[derive(Debug, Clone, PartialEq)]
+pub struct NonFiniteConstant {
+    /// What was being computed.
+    pub name: &'static str,
+    /// The value it came out as.
+    pub value: f64,
+}
+
+impl std::fmt::Display for NonFiniteConstant {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "`{}` is not finite ({}) for these parameters",
+            self.name, self.value
+        )
+    }
+}
+
+impl std::error::Error for NonFiniteConstant {}
+
+/// `value`, or the error naming it when it is not finite.
+pub fn finite(name: &'static str, value: f64) -> Result<f64, NonFiniteConstant> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(NonFiniteConstant { name, value })
+    }
+}
+
+/// Calls a fixed-size right-hand side with slices. Slices of the wrong
+/// length give a non-finite derivative, which the integrators report.
+#[inline]
+pub fn call_rhs<const N: usize, const M: usize>(
+    state: &[f64],
+    input: &[f64],
+    dstate: &mut [f64],
+    rhs: impl FnOnce(&[f64; N], &[f64; M]) -> [f64; N],
+) {
+    match (<&[f64; N]>::try_from(state), <&[f64; M]>::try_from(input)) {
+        (Ok(x), Ok(x_r)) => {
+            for (slot, value) in dstate.iter_mut().zip(rhs(x, x_r)) {
+                *slot = value;
+            }
+        }
+        _ => dstate.fill(f64::NAN),
+    }
+}
+
+/// Calls fixed-size tyre outputs with slices; wrong lengths give NaN outputs.
+#[inline]
+pub fn call_tyre_outputs<const N: usize, const M: usize, const T: usize>(
+    state: &[f64],
+    input: &[f64],
+    out: &mut [TyreOutput],
+    outputs: impl FnOnce(&[f64; N], &[f64; M]) -> [TyreOutput; T],
+) {
+    match (<&[f64; N]>::try_from(state), <&[f64; M]>::try_from(input)) {
+        (Ok(x), Ok(x_r)) => {
+            for (slot, value) in out.iter_mut().zip(outputs(x, x_r)) {
+                *slot = value;
+            }
+        }
+        _ => {
+            for slot in out.iter_mut() {
+                *slot = TyreOutput {
+                    radial_force: f64::NAN,
+                    lateral_force: f64::NAN,
+                    cornering_stiffness: f64::NAN,
+                };
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn non_finite_values_are_named() {
+        assert_eq!(finite("a", 1.5), Ok(1.5));
+        let err = finite("F0_q", f64::NAN).unwrap_err();
+        assert_eq!(err.name, "F0_q");
+        assert!(err.to_string().contains("F0_q"));
+    }
+
+    #[test]
+    fn wrong_lengths_give_nan_not_a_panic() {
+        let mut d = [0.0; 2];
+        call_rhs::<2, 1>(&[1.0, 2.0], &[0.5], &mut d, |x, u| [x[1], u[0]]);
+        assert_eq!(d, [2.0, 0.5]);
+        call_rhs::<2, 1>(&[1.0], &[0.5], &mut d, |x, u| [x[1], u[0]]);
+        assert!(d.iter().all(|v| v.is_nan()));
+        let mut out = [TyreOutput::default(); 1];
+        call_tyre_outputs::<2, 1, 1>(&[1.0, 2.0, 3.0], &[0.5], &mut out, |_, _| {
+            [TyreOutput::default()]
+        });
+        assert!(out[0].radial_force.is_nan());
+    }
+}
