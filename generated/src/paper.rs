@@ -221,26 +221,17 @@ impl Derived {
             "ks0_p1",
             2.0_f64 * F0_p * p.c1p / (p.c2p * (1.0_f64 + F0_p.powi(2) / p.c2p.powi(2))),
         )?;
-        let ks0_p2 = finite(
-            "ks0_p2",
-            2.0_f64 * F0_p * p.c1p / (p.c2p * (1.0_f64 + F0_p.powi(2) / p.c2p.powi(2))),
-        )?;
+        let ks0_p2 = ks0_p1;
         let ks0_q1 = finite(
             "ks0_q1",
             2.0_f64 * F0_q * p.c1q / (p.c2q * (1.0_f64 + F0_q.powi(2) / p.c2q.powi(2))),
         )?;
-        let ks0_q2 = finite(
-            "ks0_q2",
-            2.0_f64 * F0_q * p.c1q / (p.c2q * (1.0_f64 + F0_q.powi(2) / p.c2q.powi(2))),
-        )?;
+        let ks0_q2 = ks0_q1;
         let ks0_r1 = finite(
             "ks0_r1",
             2.0_f64 * F0_r * p.c1r / (p.c2r * (1.0_f64 + F0_r.powi(2) / p.c2r.powi(2))),
         )?;
-        let ks0_r2 = finite(
-            "ks0_r2",
-            2.0_f64 * F0_r * p.c1r / (p.c2r * (1.0_f64 + F0_r.powi(2) / p.c2r.powi(2))),
-        )?;
+        let ks0_r2 = ks0_r1;
         Ok(Derived {
             F0_p,
             F0_q,

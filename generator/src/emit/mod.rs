@@ -246,16 +246,24 @@ impl Emitter<'_> {
         }
         let mut lets = Vec::new();
         let mut names = Vec::new();
+        // Tyres of one pair share their law and preload: a definition equal
+        // to an earlier one is that one, not computed again.
+        let mut computed: HashMap<ExprId, proc_macro2::Ident> = HashMap::new();
         for def in &self.d.definitions {
             let name = ident(&def.name);
-            let writer = ExprWriter {
-                ctx,
-                bound: &bound,
-                splits: &HashMap::new(),
-            };
-            let value = writer.write(def.expr)?;
-            let label = def.name.as_str();
-            lets.push(quote!(let #name = finite(#label, #value)?;));
+            if let Some(earlier) = computed.get(&def.expr) {
+                lets.push(quote!(let #name = #earlier;));
+            } else {
+                let writer = ExprWriter {
+                    ctx,
+                    bound: &bound,
+                    splits: &HashMap::new(),
+                };
+                let value = writer.write(def.expr)?;
+                let label = def.name.as_str();
+                lets.push(quote!(let #name = finite(#label, #value)?;));
+                computed.insert(def.expr, name.clone());
+            }
             bound.insert(def.symbol, quote!(#name));
             names.push(name);
         }
