@@ -241,3 +241,92 @@ fn set_of_an_unknown_parameter() {
     assert!(err.message().contains("kqq"), "{err}");
     assert!(err.help().unwrap_or_default().contains("kq"), "{err}");
 }
+
+#[test]
+fn coordinate_named_like_a_function_is_refused_where_declared() {
+    // Accepted here before, it failed at every use of `sin`.
+    let text = edit("name = \"y\"", "name = \"sin\"");
+    let err = error_of(&text);
+    let (line, column) = position_of(&text, "\"sin\"", 0);
+    assert_at(
+        &err,
+        line,
+        column,
+        "`sin` (a coordinate) is named like a function",
+    );
+    assert!(err.help().unwrap_or_default().contains("rename"), "{err}");
+    insta::assert_snapshot!(err.render(false));
+}
+
+#[test]
+fn parameter_named_like_a_function_is_refused_where_declared() {
+    let text = edit("name = \"kappa\"", "name = \"ramp\"");
+    let err = error_of(&text);
+    let (line, column) = position_of(&text, "\"ramp\"", 0);
+    assert_at(
+        &err,
+        line,
+        column,
+        "`ramp` (a parameter) is named like a function",
+    );
+}
+
+#[test]
+fn parameter_named_like_a_tyre_quantity_is_refused_where_declared() {
+    // `V_s_p1` is the slip velocity the derivation introduces for tyre p1;
+    // the clash used to be reported without a location.
+    let text = edit("name = \"Hr\"", "name = \"V_s_p1\"");
+    let err = error_of(&text);
+    let (line, column) = position_of(&text, "\"V_s_p1\"", 0);
+    assert_at(&err, line, column, "slip velocity of tyre `p1`");
+}
+
+#[test]
+fn nul_byte_in_a_string_is_named_as_a_control_character() {
+    let text = edit("name = \"p1\"", "name = \"p\u{0}1\"");
+    let err = error_of(&text);
+    let (line, column) = position_of(&text, "\u{0}", 0);
+    assert_at(&err, line, column, "control character U+0000 (NUL)");
+    let help = err.help().unwrap_or_default();
+    assert!(!help.contains("closed"), "{help}");
+    insta::assert_snapshot!(err.render(false));
+}
+
+#[test]
+fn set_of_a_coordinate_says_it_is_a_coordinate() {
+    // `--set y=1` used to answer "did you mean `M`?".
+    let mut spec = embedded_spec("paper").expect("embedded").expect("loads");
+    let err = spec.set_parameter("y", 1.0).expect_err("a coordinate");
+    assert_eq!(err.message(), "`y` is a coordinate, not a parameter");
+    let help = err.help().unwrap_or_default();
+    assert!(!help.contains("did you mean"), "{help}");
+    assert!(
+        help.starts_with("the parameters that can be set are `Vx`, `M`"),
+        "{help}"
+    );
+    let err = spec.set_parameter("thetadot", 1.0).expect_err("a rate");
+    assert_eq!(
+        err.message(),
+        "`thetadot` is the rate of coordinate `theta`, not a parameter"
+    );
+    let err = spec.set_parameter("z_r", 1.0).expect_err("an input");
+    assert_eq!(
+        err.message(),
+        "`z_r` is the forced input of coordinate `z`, not a parameter"
+    );
+}
+
+#[test]
+fn set_of_a_derived_parameter_names_what_to_set() {
+    let mut spec = embedded_spec("paper").expect("embedded").expect("loads");
+    let err = spec.set_parameter("F0_p", 1.0).expect_err("derived");
+    assert!(
+        err.message()
+            .starts_with("`F0_p` is a derived parameter (`F0_p = "),
+        "{err}"
+    );
+    assert_eq!(
+        err.help(),
+        Some("set the parameters it is computed from instead: `M`, `g`")
+    );
+}

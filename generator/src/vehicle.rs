@@ -224,47 +224,46 @@ impl<'a> Resolver<'a> {
         Ok(out)
     }
 
-    /// A direction must be a unit vector at the reference parameters.
+    /// A direction must be a unit vector at the reference parameters (the
+    /// same check, and tolerance, as for numbers in the spec).
     fn direction(&mut self, v: &Vector, what: &str) -> Result<[ExprId; 3], SpecError> {
         let d = self.vector(v, Scope::Parameters)?;
-        let mut norm2 = 0.0;
-        for &c in &d {
-            let value = self.eval_params(c).map_err(|err| {
+        let mut values = [0.0; 3];
+        for (value, &c) in values.iter_mut().zip(&d) {
+            *value = self.eval_params(c).map_err(|err| {
                 self.spec
                     .error_at(v.span(), format!("cannot evaluate {what}: {err}"), None)
             })?;
-            norm2 += value * value;
         }
-        let norm = norm2.sqrt();
-        if norm == 0.0 {
-            return Err(self.spec.error_at(
+        match model_spec::direction_fault(&values) {
+            None => Ok(d),
+            Some(model_spec::DirectionFault::Zero) => Err(self.spec.error_at(
                 v.span(),
                 format!("{what} is the zero vector at the reference parameters"),
                 Some("give a unit vector, e.g. `{ z = 1 }`".into()),
-            ));
-        }
-        if (norm - 1.0).abs() > 1e-9 {
-            return Err(self.spec.error_at(
+            )),
+            Some(model_spec::DirectionFault::NotUnit { length }) => Err(self.spec.error_at(
                 v.span(),
                 format!(
-                    "{what} is not a unit vector at the reference parameters (its length is {norm})"
+                    "{what} is not a unit vector at the reference parameters (its length is {length})"
                 ),
                 Some("divide every component by the length".into()),
-            ));
+            )),
         }
-        Ok(d)
     }
 
+    /// A mass or moment of inertia must be positive (and finite) at the
+    /// reference parameters, like a number written in the spec.
     fn positive(&mut self, e: &Expr, what: &str) -> Result<ExprId, SpecError> {
         let id = self.expr(e, Scope::Parameters)?;
         let value = self.eval_params(id).map_err(|err| {
             self.spec
                 .error_at(e.span(), format!("cannot evaluate the {what}: {err}"), None)
         })?;
-        if value.is_nan() || value <= 0.0 {
+        if !model_spec::is_positive(value) {
             return Err(self.spec.error_at(
                 e.span(),
-                format!("the {what} must be positive, but it is {value}"),
+                format!("the {what} must be positive and finite, but it is {value}"),
                 Some("a rigid body needs a positive mass and positive moments of inertia".into()),
             ));
         }

@@ -117,3 +117,15 @@ fn every_broken_file_is_rejected_with_a_reviewed_diagnostic() {
         insta::assert_snapshot!(stem, rendered);
     }
 }
+
+#[test]
+fn the_reserved_function_names_are_the_parsers_functions() {
+    // The loader refuses symbols named like these; a function the parser
+    // knows but the loader does not would again be accepted where declared
+    // and fail at every use.
+    let parser: Vec<&str> = generator::symbolic::Func::ALL
+        .iter()
+        .map(|f| f.name())
+        .collect();
+    assert_eq!(parser, model_spec::FUNCTION_NAMES);
+}

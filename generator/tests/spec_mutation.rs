@@ -68,6 +68,12 @@ fn replacement_strings() -> Vec<String> {
         "2^2^2^2^2",
         "thetadot/(B - y)",
         "F0_q",
+        // Reserved names: functions and per-tyre quantities.
+        "sin",
+        "ramp",
+        "dS_p1",
+        "ks0_q1",
+        "F_s_r1",
     ]
     .iter()
     .map(|s| s.to_string())

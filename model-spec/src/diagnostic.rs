@@ -1,7 +1,7 @@
 //! Compiler-style diagnostics: an error message with an optional span into a
 //! spec file, rendered through miette.
 
-use crate::load::SourceFile;
+use crate::source::SourceFile;
 use miette::{
     Diagnostic, GraphicalReportHandler, GraphicalTheme, LabeledSpan, NamedSource, SourceCode,
 };

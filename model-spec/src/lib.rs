@@ -4,14 +4,24 @@
 //! Expressions stay strings here; the generator parses them and reports
 //! expression errors through [`LoadedSpec::error_at`], so every diagnostic of
 //! every stage names file, line and column.
+//!
+//! Modules depend one way: `load` uses `validate`, which uses `diagnostic`,
+//! `checks`, `reserved` and `suggest`; `diagnostic` uses only `source`.
 
+mod checks;
 mod diagnostic;
 mod embedded;
 mod load;
+mod reserved;
+mod source;
+mod suggest;
 mod types;
 mod validate;
 
+pub use checks::{direction_fault, is_positive, DirectionFault, UNIT_LENGTH_TOLERANCE};
 pub use diagnostic::{Location, SpecError};
 pub use embedded::{embedded_spec, EMBEDDED_SPECS};
-pub use load::{load_file, load_str, LoadedSpec, SourceFile};
+pub use load::{load_file, load_str, LoadedSpec};
+pub use reserved::{FUNCTION_NAMES, TYRE_QUANTITY_PREFIXES};
+pub use source::SourceFile;
 pub use types::*;

@@ -1,22 +1,14 @@
 //! Loading a spec from TOML text or a file: parse, deserialize, validate.
 
 use crate::diagnostic::SpecError;
+use crate::source::SourceFile;
+use crate::suggest::{list, nearest};
 use crate::types::{Expr, Spec};
 use crate::validate;
 use std::ops::Range;
 use std::path::Path;
 use std::sync::Arc;
 use toml::Spanned;
-
-/// The text of a spec file and the name it is reported under.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct SourceFile {
-    /// The path as given to [`load_file`] / [`load_str`], or
-    /// `<embedded>/<name>.toml` for the embedded specs.
-    pub name: String,
-    /// The whole file text; every span of the spec indexes into it.
-    pub text: String,
-}
 
 /// A spec that parsed and passed structural validation, with its source text
 /// for later diagnostics.
@@ -98,17 +90,58 @@ impl LoadedSpec {
     /// Sets the value of a (non-derived) parameter: the CLI's
     /// `--set NAME=VALUE`.
     ///
-    /// Errors (without source span) for an unknown name (suggesting the
-    /// nearest parameter name), for a derived parameter, and for a
+    /// Errors (without source span) for a derived parameter (naming the
+    /// parameters it is computed from), for a coordinate, its rate or its
+    /// input (which are not parameters), for an unknown name (suggesting
+    /// only a parameter that is a plausible misspelling), and for a
     /// non-finite value.
     pub fn set_parameter(&mut self, name: &str, value: f64) -> Result<(), SpecError> {
         if let Some(d) = self.spec.derived.iter().find(|d| d.name.get_ref() == name) {
+            let sources = self.parameters_behind(d.value.get_ref());
+            let help = match sources.as_slice() {
+                [] => "it does not depend on any parameter; edit its expression in the spec"
+                    .to_string(),
+                [one] => format!("set `{one}`, which it is computed from, instead"),
+                many => format!(
+                    "set the parameters it is computed from instead: {}",
+                    list(many)
+                ),
+            };
             return Err(SpecError::general(
                 format!(
                     "`{name}` is a derived parameter (`{name} = {}`) and cannot be set",
                     d.value.get_ref()
                 ),
-                Some("set the parameters it is computed from instead".to_string()),
+                Some(help),
+            ));
+        }
+        let names: Vec<&str> = self
+            .spec
+            .parameters
+            .iter()
+            .map(|p| p.name.get_ref().as_str())
+            .collect();
+        if !names.contains(&name) {
+            let settable = format!("the parameters that can be set are {}", list(&names));
+            if let Some(what) = self.non_parameter(name) {
+                return Err(SpecError::general(
+                    format!("`{name}` is {what}, not a parameter"),
+                    Some(settable),
+                ));
+            }
+            let help = match nearest(name, &names) {
+                Some(near) => format!("did you mean `{near}`?"),
+                None => settable,
+            };
+            return Err(SpecError::general(
+                format!("unknown parameter `{name}`"),
+                Some(help),
+            ));
+        }
+        if !value.is_finite() {
+            return Err(SpecError::general(
+                format!("the value of parameter `{name}` must be a finite number, got {value}"),
+                None,
             ));
         }
         let Some(param) = self
@@ -117,33 +150,63 @@ impl LoadedSpec {
             .iter_mut()
             .find(|p| p.name.get_ref() == name)
         else {
-            let names: Vec<&str> = self
-                .spec
-                .parameters
-                .iter()
-                .map(|p| p.name.get_ref().as_str())
-                .collect();
-            let help = match nearest(name, &names) {
-                Some(near) => format!("did you mean `{near}`?"),
-                None => format!("the parameters are {}", list(&names)),
-            };
+            // Checked above: `name` is one of the parameters.
             return Err(SpecError::general(
                 format!("unknown parameter `{name}`"),
-                Some(help),
-            ));
-        };
-        if !value.is_finite() {
-            return Err(SpecError::general(
-                format!("the value of parameter `{name}` must be a finite number, got {value}"),
                 None,
             ));
-        }
+        };
         let span = match &param.value {
             Some(v) => v.span(),
             None => param.name.span(),
         };
         param.value = Some(Spanned::new(span, value));
         Ok(())
+    }
+
+    /// What `name` is when it is a symbol of the spec but not a parameter:
+    /// a coordinate, a coordinate's rate or a coordinate's input.
+    fn non_parameter(&self, name: &str) -> Option<String> {
+        self.spec.coordinates.iter().find_map(|c| {
+            let coordinate = c.name.get_ref();
+            if coordinate == name {
+                Some("a coordinate".to_string())
+            } else if format!("{coordinate}dot") == name {
+                Some(format!("the rate of coordinate `{coordinate}`"))
+            } else if c.input.get_ref() == name {
+                Some(format!("the forced input of coordinate `{coordinate}`"))
+            } else {
+                None
+            }
+        })
+    }
+
+    /// The plain parameters an expression depends on, through derived
+    /// parameters too, in order of first appearance.
+    fn parameters_behind(&self, expression: &str) -> Vec<&str> {
+        let mut found: Vec<&str> = Vec::new();
+        let mut pending: Vec<String> = identifiers(expression);
+        let mut visited: Vec<String> = Vec::new();
+        pending.reverse();
+        while let Some(word) = pending.pop() {
+            if visited.contains(&word) {
+                continue;
+            }
+            visited.push(word.clone());
+            if let Some(p) = self
+                .spec
+                .parameters
+                .iter()
+                .find(|p| *p.name.get_ref() == word)
+            {
+                found.push(p.name.get_ref());
+            } else if let Some(d) = self.spec.derived.iter().find(|d| *d.name.get_ref() == word) {
+                let mut inner = identifiers(d.value.get_ref());
+                inner.reverse();
+                pending.extend(inner);
+            }
+        }
+        found
     }
 
     /// The value of a (non-derived) parameter; `None` for an unknown name
@@ -157,6 +220,33 @@ impl LoadedSpec {
             .and_then(|p| p.value.as_ref())
             .map(|v| *v.get_ref())
     }
+}
+
+/// The identifier-like words of an expression (`[A-Za-z_][A-Za-z0-9_]*`),
+/// in order; number literals such as `1e5` are not words.
+fn identifiers(expression: &str) -> Vec<String> {
+    let mut words = Vec::new();
+    let mut current = String::new();
+    let mut in_number = false;
+    for c in expression.chars().chain(std::iter::once(' ')) {
+        if c.is_ascii_alphanumeric() || c == '_' {
+            if current.is_empty() && !in_number && c.is_ascii_digit() {
+                in_number = true;
+            }
+            if !in_number {
+                current.push(c);
+            }
+        } else {
+            // A `.` inside a number (`1.5e3`) keeps it a number.
+            if !(in_number && c == '.') {
+                in_number = false;
+            }
+            if !current.is_empty() {
+                words.push(std::mem::take(&mut current));
+            }
+        }
+    }
+    words
 }
 
 /// Byte offset in the raw body of a basic string of the character that is
@@ -205,33 +295,6 @@ fn escape_len(body: &str, at: usize, digits: usize) -> (usize, usize) {
     ((2 + digits).min(body.len() - at), decoded)
 }
 
-/// The name in `candidates` closest to `name`, if any is close enough to be
-/// a plausible misspelling.
-pub(crate) fn nearest<'a>(name: &str, candidates: &[&'a str]) -> Option<&'a str> {
-    let mut best: Option<(&str, f64)> = None;
-    for &c in candidates {
-        let score = strsim::jaro_winkler(name, c);
-        let close = score >= 0.8 || strsim::levenshtein(name, c) <= 1;
-        let better = match best {
-            Some((_, s)) => score > s,
-            None => true,
-        };
-        if close && better {
-            best = Some((c, score));
-        }
-    }
-    best.map(|(c, _)| c)
-}
-
-/// `` `a`, `b`, `c` ``.
-pub(crate) fn list(names: &[&str]) -> String {
-    names
-        .iter()
-        .map(|n| format!("`{n}`"))
-        .collect::<Vec<_>>()
-        .join(", ")
-}
-
 /// Parses, deserializes and validates a spec given as text; `name` is the
 /// file name diagnostics report.
 pub fn load_str(name: &str, text: &str) -> Result<LoadedSpec, SpecError> {
@@ -272,6 +335,9 @@ fn toml_error(source: &Arc<SourceFile>, e: &toml::de::Error) -> SpecError {
         .span()
         .and_then(|span| source.text.get(span))
         .map(|t| t.trim().to_string());
+    if let Some(e) = control_character_error(source, &message, e.span()) {
+        return e;
+    }
     let message = clearer_message(message, found.as_deref());
     let help = rest
         .filter(|r| !r.is_empty())
@@ -282,6 +348,42 @@ fn toml_error(source: &Arc<SourceFile>, e: &toml::de::Error) -> SpecError {
     }
 }
 
+/// A syntax error caused by a control character (NUL, BEL, DEL, ...), which
+/// TOML allows nowhere but as an escape in a basic string: the parser's
+/// message ("invalid basic string") would send the user looking for a
+/// missing quote.
+fn control_character_error(
+    source: &Arc<SourceFile>,
+    message: &str,
+    span: Option<Range<usize>>,
+) -> Option<SpecError> {
+    let span = span?;
+    let c = source.text.get(span.start..)?.chars().next()?;
+    if !c.is_control() || matches!(c, '\t' | '\n' | '\r') {
+        return None;
+    }
+    let code = u32::from(c);
+    let name = match c {
+        '\0' => " (NUL)",
+        '\u{7f}' => " (DEL)",
+        _ => "",
+    };
+    let place = if message.contains("string") {
+        "a string"
+    } else {
+        "the file"
+    };
+    Some(SpecError::at(
+        source,
+        span.start..span.start + c.len_utf8(),
+        format!("{place} contains the control character U+{code:04X}{name}"),
+        Some(format!(
+            "control characters other than tab are not allowed in TOML text; remove it \
+             (a basic string \"...\" may spell it as the escape `\\u{code:04X}`)"
+        )),
+    ))
+}
+
 /// Rewords the few serde/TOML messages that speak Rust rather than TOML:
 /// "expected f64" and the enum error "wanted string or table".
 fn clearer_message(message: String, found: Option<&str>) -> String {
@@ -290,6 +392,9 @@ fn clearer_message(message: String, found: Option<&str>) -> String {
             Some(text) => format!("expected a name in quotes, found `{text}`"),
             None => "expected a name in quotes".to_string(),
         };
+    }
+    if let Some(head) = message.strip_suffix(", expected nothing") {
+        return head.to_string();
     }
     if message.starts_with("invalid type") {
         if let Some(head) = message.strip_suffix("expected f64") {
@@ -358,7 +463,13 @@ fn help_for(message: &str) -> Option<String> {
                 .to_string(),
         );
     }
-    if message.starts_with("expected `.`, `=`") {
+    if message.starts_with("extra `=`") {
+        return Some("a key takes one `=` and one value: `key = value`".to_string());
+    }
+    if message.starts_with("string values must be quoted") {
+        return Some("write text, names and expressions in quotes: `key = \"...\"`".to_string());
+    }
+    if message.starts_with("expected `.`, `=`") || message.starts_with("key with no value") {
         return Some("a key must be followed by `=` and its value: `key = value`".to_string());
     }
     if message.starts_with("duplicate key") {
@@ -544,7 +655,10 @@ ydot + 2*y""" }
         assert!(e.location().is_none());
         assert_eq!(e.to_string(), "unknown parameter `kpp`");
         let e = s.set_parameter("zzzzzz", 1.0).unwrap_err();
-        assert_eq!(e.help(), Some("the parameters are `V`, `kp`"));
+        assert_eq!(
+            e.help(),
+            Some("the parameters that can be set are `V`, `kp`")
+        );
     }
 
     #[test]
@@ -555,6 +669,10 @@ ydot + 2*y""" }
             e.message(),
             "`F0` is a derived parameter (`F0 = 2*kp`) and cannot be set"
         );
+        assert_eq!(
+            e.help(),
+            Some("set `kp`, which it is computed from, instead")
+        );
         let e = s.set_parameter("kp", f64::NAN).unwrap_err();
         assert_eq!(
             e.message(),
@@ -564,10 +682,119 @@ ydot + 2*y""" }
     }
 
     #[test]
+    fn set_derived_names_the_parameters_behind_it() {
+        // F1 depends on V directly and on kp through F0; `1e5` and `2.5e-3`
+        // are numbers, not names.
+        let text = edit(
+            "[body]",
+            "[[derived]]\nname = \"F1\"\nvalue = \"1e5*F0 + 2.5e-3*V + F0\"\n\n[body]",
+        );
+        let mut s = load_str("t.toml", &text).unwrap();
+        let e = s.set_parameter("F1", 1.0).unwrap_err();
+        assert_eq!(
+            e.help(),
+            Some("set the parameters it is computed from instead: `kp`, `V`")
+        );
+        let text = edit("value = \"2*kp\"", "value = \"3\"");
+        let mut s = load_str("t.toml", &text).unwrap();
+        let e = s.set_parameter("F0", 1.0).unwrap_err();
+        assert!(e.help().unwrap().starts_with("it does not depend"), "{e:?}");
+    }
+
+    #[test]
+    fn set_coordinate_rate_or_input_says_what_it_is() {
+        let mut s = mini();
+        // A one-letter coordinate used to be offered the one-letter
+        // parameter `V` as a "misspelling".
+        let e = s.set_parameter("y", 1.0).unwrap_err();
+        assert_eq!(e.message(), "`y` is a coordinate, not a parameter");
+        assert_eq!(
+            e.help(),
+            Some("the parameters that can be set are `V`, `kp`")
+        );
+        let e = s.set_parameter("ydot", 1.0).unwrap_err();
+        assert_eq!(
+            e.message(),
+            "`ydot` is the rate of coordinate `y`, not a parameter"
+        );
+        let e = s.set_parameter("y_r", 1.0).unwrap_err();
+        assert_eq!(
+            e.message(),
+            "`y_r` is the forced input of coordinate `y`, not a parameter"
+        );
+        let e = s.set_parameter("x", 1.0).unwrap_err();
+        assert_eq!(e.message(), "unknown parameter `x`");
+        assert_eq!(
+            e.help(),
+            Some("the parameters that can be set are `V`, `kp`")
+        );
+    }
+
+    #[test]
+    fn identifiers_of_an_expression() {
+        assert_eq!(
+            identifiers("2*kp + x1/1.5e-3 - sin(_a)"),
+            ["kp", "x1", "sin", "_a"]
+        );
+        assert!(identifiers("1e5 + 2.0E+3").is_empty());
+    }
+
+    #[test]
+    fn control_character_in_a_string_is_named() {
+        // A NUL in a basic string used to get the help "a string must be
+        // closed by its quote on the same line".
+        let text = edit("name = \"kp\"", "name = \"k\u{0}p\"");
+        let e = assert_error(
+            &text,
+            "a string contains the control character U+0000 (NUL)",
+            15,
+            10,
+        );
+        let help = e.help().unwrap();
+        assert!(
+            help.contains("control characters") && help.contains("`\\u0000`"),
+            "{help}"
+        );
+        assert!(!help.contains("closed"), "{help}");
+        // Literal and multi-line strings, and other control characters.
+        let text = edit("damping = 'kp*1e-3'", "damping = 'kp*\u{7}1e-3'");
+        assert_error(
+            &text,
+            "a string contains the control character U+0007",
+            32,
+            15,
+        );
+        let text = edit("ydot + 2*y", "ydot + \u{7f}2*y");
+        assert_error(
+            &text,
+            "a string contains the control character U+007F (DEL)",
+            36,
+            8,
+        );
+        // A tab is allowed in a string.
+        let text = edit("stiffness = \"kp\"", "stiffness = \"\tkp\"");
+        assert!(load_str("t.toml", &text).is_ok());
+        // An unclosed string keeps its help.
+        let text = edit("name = \"kp\"", "name = \"kp");
+        let e = assert_error(&text, "invalid basic string, expected `\"`", 15, 11);
+        assert!(e.help().unwrap().contains("closed"), "{:?}", e.help());
+    }
+
+    #[test]
     fn toml_syntax_error() {
         let text = edit("value = 10\n", "value = = 10\n");
-        let e = assert_error(&text, "invalid string", 12, 9);
-        assert!(e.help().unwrap().contains("expected"), "{:?}", e.help());
+        let e = assert_error(&text, "extra `=`", 12, 9);
+        assert_eq!(
+            e.help(),
+            Some("a key takes one `=` and one value: `key = value`")
+        );
+        let text = edit("value = 10\n", "value 10\n");
+        let e = assert_error(&text, "key with no value, expected `=`", 12, 7);
+        assert!(
+            e.help().unwrap().contains("`key = value`"),
+            "{:?}",
+            e.help()
+        );
     }
 
     #[test]

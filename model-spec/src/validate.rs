@@ -6,16 +6,16 @@
 //! everything that depends on their value (e.g. direction vectors whose
 //! components are expression strings, or a mass given as an expression).
 
+use crate::checks::{direction_fault, is_positive, DirectionFault};
 use crate::diagnostic::SpecError;
-use crate::load::{list, nearest, SourceFile};
+use crate::reserved::{reservation, Reservation, FUNCTION_NAMES};
+use crate::source::SourceFile;
+use crate::suggest::{list, nearest};
 use crate::types::{Axis, Component, Expr, Motion, Spec, Tyre, Vector};
 use std::collections::BTreeMap;
 use std::collections::HashMap;
 use std::ops::Range;
 use std::sync::Arc;
-
-/// Tolerance on the length of a numeric direction vector.
-const UNIT_TOLERANCE: f64 = 1e-9;
 
 /// Checks the spec; the first problem found is returned as an error.
 pub(crate) fn validate(source: &Arc<SourceFile>, spec: &Spec) -> Result<(), SpecError> {
@@ -192,6 +192,7 @@ impl Validator<'_> {
                      digits or `_`",
                 ));
             }
+            self.not_reserved(d.name, &d.what, d.span.clone(), spec)?;
             if let Some((what, first)) = seen.get(d.name) {
                 return Err(self.err(
                     d.span.clone(),
@@ -220,6 +221,12 @@ impl Validator<'_> {
                          of them",
                     ));
                 }
+                self.not_reserved(
+                    rate,
+                    &format!("the rate of coordinate `{coord}`"),
+                    span.clone(),
+                    spec,
+                )?;
                 seen.insert(
                     rate.clone(),
                     (format!("the rate of coordinate `{coord}`"), span.clone()),
@@ -227,6 +234,39 @@ impl Validator<'_> {
             }
         }
         Ok(())
+    }
+
+    /// Refuses a symbol named like a function of the expression language or
+    /// like a quantity the derivation introduces for a tyre.
+    fn not_reserved(
+        &self,
+        name: &str,
+        what: &str,
+        span: Range<usize>,
+        spec: &Spec,
+    ) -> Result<(), SpecError> {
+        let tyres = spec.tyres.iter().map(|t| t.name.get_ref().as_str());
+        match reservation(name, tyres) {
+            None => Ok(()),
+            Some(Reservation::Function) => Err(self.err(
+                span,
+                format!("`{name}` ({what}) is named like a function of the expression language"),
+                format!(
+                    "rename it: {} are functions in every expression and cannot name a \
+                     coordinate, input, parameter or derived parameter",
+                    list(&FUNCTION_NAMES)
+                ),
+            )),
+            Some(Reservation::TyreQuantity { tyre, meaning }) => Err(self.err(
+                span,
+                format!(
+                    "`{name}` ({what}) is the name the generator gives the {meaning} of \
+                     tyre `{tyre}`"
+                ),
+                "rename it: `dS_`, `dSdot_`, `F_r_`, `F_s_`, `k_s_`, `V_s_` and `ks0_` \
+                 followed by a tyre's name are reserved for that tyre's quantities",
+            )),
+        }
     }
 
     fn parameter_values(&self, spec: &Spec) -> Result<(), SpecError> {
@@ -331,7 +371,7 @@ impl Validator<'_> {
                     "give a finite positive number",
                 ));
             }
-            if x <= 0.0 {
+            if !is_positive(x) {
                 return Err(self.err(
                     e.span(),
                     format!("{what} must be positive, got {x}"),
@@ -443,30 +483,33 @@ impl Validator<'_> {
                 Component::Expr(_) => return Ok(()),
             }
         }
-        let norm = numbers.iter().map(|(_, x)| x * x).sum::<f64>().sqrt();
         let meaning = if field == "radial_direction" {
             "the direction along which the radial force acts on the body"
         } else {
             "the direction of lateral slip, along which the slip force acts"
         };
-        if norm == 0.0 {
-            return Err(self.err(
-                v.span(),
-                format!("`{field}` of tyre `{tyre}` is the zero vector"),
-                format!("give {meaning} as a unit vector, e.g. `{{ z = 1 }}`"),
-            ));
-        }
-        if (norm - 1.0).abs() > UNIT_TOLERANCE {
-            let normalised = numbers
-                .iter()
-                .map(|(a, x)| format!("{} = {}", axis_name(*a), x / norm))
-                .collect::<Vec<_>>()
-                .join(", ");
-            return Err(self.err(
-                v.span(),
-                format!("`{field}` of tyre `{tyre}` is not a unit vector (length {norm})"),
-                format!("use the normalised vector `{{ {normalised} }}`"),
-            ));
+        let components: Vec<f64> = numbers.iter().map(|(_, x)| *x).collect();
+        match direction_fault(&components) {
+            None => {}
+            Some(DirectionFault::Zero) => {
+                return Err(self.err(
+                    v.span(),
+                    format!("`{field}` of tyre `{tyre}` is the zero vector"),
+                    format!("give {meaning} as a unit vector, e.g. `{{ z = 1 }}`"),
+                ))
+            }
+            Some(DirectionFault::NotUnit { length }) => {
+                let normalised = numbers
+                    .iter()
+                    .map(|(a, x)| format!("{} = {}", axis_name(*a), x / length))
+                    .collect::<Vec<_>>()
+                    .join(", ");
+                return Err(self.err(
+                    v.span(),
+                    format!("`{field}` of tyre `{tyre}` is not a unit vector (length {length})"),
+                    format!("use the normalised vector `{{ {normalised} }}`"),
+                ));
+            }
         }
         Ok(())
     }
@@ -614,6 +657,79 @@ mod tests {
             30,
             24,
         );
+    }
+
+    #[test]
+    fn function_names_are_refused_where_declared() {
+        // Each used to be accepted here and to fail at every use.
+        let text = edit("name = \"y\"", "name = \"sin\"");
+        let e = assert_error(
+            &text,
+            "`sin` (a coordinate) is named like a function of the expression language",
+            5,
+            8,
+        );
+        assert!(
+            e.help().unwrap().starts_with("rename it: `sin`, `cos`"),
+            "{e:?}"
+        );
+        let text = edit("name = \"kp\"", "name = \"ramp\"");
+        assert_error(
+            &text,
+            "`ramp` (a parameter) is named like a function of the expression language",
+            15,
+            8,
+        );
+        let text = edit("input = \"y_r\"", "input = \"heaviside\"");
+        assert_error(
+            &text,
+            "`heaviside` (the input of coordinate `y`) is named like a function of the \
+             expression language",
+            8,
+            9,
+        );
+        for f in FUNCTION_NAMES {
+            let text = edit("name = \"F0\"", &format!("name = \"{f}\""));
+            let e = crate::load_str("t.toml", &text).unwrap_err();
+            assert_eq!(
+                e.message(),
+                format!("`{f}` (a derived parameter) is named like a function of the expression language")
+            );
+        }
+    }
+
+    #[test]
+    fn tyre_quantity_names_are_refused_where_declared() {
+        let text = edit("name = \"kp\"", "name = \"dS_t1\"");
+        let e = assert_error(
+            &text,
+            "`dS_t1` (a parameter) is the name the generator gives the radial compression \
+             of tyre `t1`",
+            15,
+            8,
+        );
+        assert!(e.help().unwrap().contains("`ks0_`"), "{e:?}");
+        let text = edit("name = \"F0\"", "name = \"ks0_t1\"");
+        assert_error(
+            &text,
+            "`ks0_t1` (a derived parameter) is the name the generator gives the cornering \
+             stiffness at the preload of tyre `t1`",
+            19,
+            8,
+        );
+        // A coordinate whose rate is a tyre quantity: tyre `pdot`, rate `dS_pdot`.
+        let text = edit("name = \"y\"", "name = \"dS_p\"")
+            .replace("name = \"t1\"", "name = \"pdot\"")
+            .replace("input = \"y_r\"\n", "input = \"dS_p_r\"\n");
+        let e = crate::load_str("t.toml", &text).unwrap_err();
+        assert_eq!(
+            e.message(),
+            "`dS_pdot` (the rate of coordinate `dS_p`) is the name the generator gives the \
+             radial compression of tyre `pdot`"
+        );
+        // The prefix alone, or with another name, is free.
+        let text = edit("name = \"kp\"", "name = \"F_r_front\"");
+        assert!(crate::load_str("t.toml", &text).is_ok());
     }
 
     #[test]
