@@ -5,16 +5,22 @@
 //! expression errors through [`LoadedSpec::error_at`], so every diagnostic of
 //! every stage names file, line and column.
 //!
-//! Modules depend one way: `load` uses `validate`, which uses `diagnostic`,
-//! `checks`, `reserved` and `suggest`; `diagnostic` uses only `source`.
+//! Modules depend one way: `load` uses `toml_error` and `validate`, which
+//! use `diagnostic`, `checks`, `reserved` and `suggest`; `diagnostic` uses
+//! only `source`; `parameters` (reading and `--set` of parameter values)
+//! adds to `load`'s `LoadedSpec`.
 
 mod checks;
 mod diagnostic;
 mod embedded;
 mod load;
+mod parameters;
 mod reserved;
 mod source;
 mod suggest;
+#[cfg(test)]
+mod testing;
+mod toml_error;
 mod types;
 mod validate;
 

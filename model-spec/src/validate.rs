@@ -518,7 +518,7 @@ impl Validator<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::load::tests::{assert_error, edit, MINI};
+    use crate::testing::{assert_error, edit, MINI};
 
     #[test]
     fn identifiers() {
