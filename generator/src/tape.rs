@@ -56,6 +56,13 @@ impl Compiler<'_> {
                     self.push(Op::Load(input))
                 }
                 Node::Const(c) => self.push(Op::Const(*c)),
+                // engine: an undefined value has no slot (minimal call-site edit).
+                Node::Undefined(why) => {
+                    return Err(TapeError::Parameters {
+                        what: self.ctx.display(e),
+                        source: (*why).into(),
+                    })
+                }
                 Node::Add(terms) => {
                     let terms = terms.clone();
                     let mut acc = self.compile(terms[0])?;

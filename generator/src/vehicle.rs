@@ -160,6 +160,23 @@ impl<'a> Resolver<'a> {
                 err.help.clone(),
             )
         })?;
+        if let Some((why, range)) = parsed.undefined.clone().or_else(|| {
+            // Every undefined result is located by the parser; this is a
+            // fallback to the whole expression.
+            self.ctx
+                .as_undefined(parsed.expr)
+                .map(|why| (why, 0..text.len()))
+        }) {
+            let operation = text.get(range.clone()).unwrap_or(text);
+            return Err(self.spec.error_at(
+                self.spec.expr_offset(e, range.start, range.len().max(1)),
+                format!("`{operation}` is undefined: {why}"),
+                Some(
+                    "an undefined constant is never simplified away (not even when multiplied by 0); rewrite or remove this part of the expression"
+                        .to_string(),
+                ),
+            ));
+        }
         for (name, range) in &parsed.symbols {
             let span = self.spec.expr_offset(e, range.start, range.len());
             match self.known.get(name) {

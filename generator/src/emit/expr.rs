@@ -59,7 +59,13 @@ impl ExprWriter<'_> {
                     (lit, Prec::Atom)
                 })
             }
-            Node::Symbol(name) => Err(format!("internal error: symbol `{name}` has no binding")),
+            // engine: symbols are interned ids (minimal call-site edit).
+            Node::Symbol(id) => Err(format!(
+                "internal error: symbol `{}` has no binding",
+                self.ctx.symbol_name(*id)
+            )),
+            // engine: an undefined constant operation cannot be emitted.
+            Node::Undefined(why) => Err(format!("undefined expression: {why}")),
             Node::Add(_) | Node::Mul(_) if self.splits.contains_key(&e) => {
                 let operands = super::plan::operands(self.ctx, e, self.splits);
                 let coefficient = self.splits.get(&e).map_or(1.0, |s| s.coefficient);

@@ -360,7 +360,8 @@ impl Emitter<'_> {
             let mut reused = Vec::new();
             for &(symbol, e) in stage {
                 let name = match ctx.node(symbol) {
-                    crate::symbolic::Node::Symbol(s) => ident(s),
+                    // engine: symbols are interned ids (minimal call-site edit).
+                    crate::symbolic::Node::Symbol(s) => ident(ctx.symbol_name(*s)),
                     _ => return Err("internal error: a stage binds a non-symbol".into()),
                 };
                 if let Some(other) = named.get(&e) {

@@ -163,6 +163,6 @@ pub(crate) fn operands(ctx: &Context, e: ExprId, splits: &HashMap<ExprId, Split>
         Some(s) => std::iter::once(s.constant)
             .chain(s.rest.iter().copied())
             .collect(),
-        None => ctx.children(e),
+        None => ctx.children(e).to_vec(), // engine: children() returns a slice
     }
 }

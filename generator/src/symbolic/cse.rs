@@ -1,6 +1,7 @@
 //! Common-subexpression planning for the code emitter.
 
-use super::context::{Context, ExprId, Node};
+use super::arena::Context;
+use super::node::{ExprId, Node};
 
 /// Which nodes the emitter should bind to a `let` before computing the roots.
 #[derive(Debug, Clone, PartialEq, Eq)]

@@ -2,7 +2,8 @@
 
 use std::collections::HashMap;
 
-use super::context::{Context, ExprId, Func, Node};
+use super::arena::Context;
+use super::node::{ExprId, Func, Node};
 
 impl Context {
     /// `d e / d var`, where `var` is a symbol node. The result is built with
@@ -23,6 +24,8 @@ impl Context {
         }
         let d = match self.node(e).clone() {
             Node::Const(_) => self.zero(),
+            // The derivative of an undefined value is undefined.
+            Node::Undefined(_) => e,
             Node::Symbol(_) => {
                 if e == var {
                     self.one()

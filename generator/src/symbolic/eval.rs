@@ -2,7 +2,8 @@
 
 use std::fmt;
 
-use super::context::{as_int_exponent, Context, ExprId, Func, Node};
+use super::arena::{as_int_exponent, Context};
+use super::node::{ExprId, Func, Node, SymbolId, Undefined};
 
 /// Why an expression has no finite value at a point.
 #[derive(Debug, Clone, PartialEq)]
@@ -51,6 +52,16 @@ impl fmt::Display for EvalError {
 
 impl std::error::Error for EvalError {}
 
+impl From<Undefined> for EvalError {
+    fn from(u: Undefined) -> Self {
+        match u {
+            Undefined::DivisionByZero => EvalError::DivisionByZero,
+            Undefined::Domain { func, arg } => EvalError::Domain { func, arg },
+            Undefined::NegativeBase { .. } => EvalError::NonFinite,
+        }
+    }
+}
+
 fn finite(v: f64) -> Result<f64, EvalError> {
     if v.is_finite() {
         Ok(v)
@@ -80,20 +91,15 @@ pub(crate) fn eval_pow(b: f64, e: f64) -> Result<f64, EvalError> {
 }
 
 pub(crate) fn eval_func(f: Func, x: f64) -> Result<f64, EvalError> {
-    let bad = match f {
-        Func::Asin | Func::Acos => !(-1.0..=1.0).contains(&x),
-        Func::Sqrt => x < 0.0,
-        Func::Ln => x <= 0.0,
-        _ => false,
-    };
-    if bad {
+    if f.outside_domain(x) {
         return Err(EvalError::Domain { func: f, arg: x });
     }
     finite(f.apply(x))
 }
 
 impl Context {
-    /// The value of `e`, with symbols looked up in `env`.
+    /// The value of `e`, with symbols looked up by name in `env` (each
+    /// symbol once); built on [`Context::eval_many_dense`].
     pub fn eval(&self, e: ExprId, env: &dyn Fn(&str) -> Option<f64>) -> Result<f64, EvalError> {
         let vs = self.eval_many(&[e], env)?;
         Ok(vs.first().copied().unwrap_or(0.0))
@@ -107,18 +113,60 @@ impl Context {
         env: &dyn Fn(&str) -> Option<f64>,
     ) -> Result<Vec<f64>, EvalError> {
         let order = self.topo_order(roots);
+        let mut values = vec![None; self.symbol_count()];
+        for &n in &order {
+            if let Some(id) = self.symbol_id(n) {
+                values[id.index()] = env(self.symbol_name(id));
+            }
+        }
+        self.eval_in_order(&order, roots, &values)
+    }
+
+    /// The value of `e` with symbol `s` bound to `values[s.index()]` (see
+    /// [`SymbolId`]); `None` or a missing entry is an unbound symbol.
+    pub fn eval_dense(&self, e: ExprId, values: &[Option<f64>]) -> Result<f64, EvalError> {
+        let vs = self.eval_many_dense(&[e], values)?;
+        Ok(vs.first().copied().unwrap_or(0.0))
+    }
+
+    /// The values of several roots with symbols bound by id, evaluating each
+    /// shared node once; no name lookups and no allocation per node.
+    pub fn eval_many_dense(
+        &self,
+        roots: &[ExprId],
+        values: &[Option<f64>],
+    ) -> Result<Vec<f64>, EvalError> {
+        let order = self.topo_order(roots);
+        self.eval_in_order(&order, roots, values)
+    }
+
+    /// A dense environment (indexed by [`SymbolId`]) from values by name;
+    /// symbols without a value are `None`.
+    pub fn dense_values(&self, env: &dyn Fn(&str) -> Option<f64>) -> Vec<Option<f64>> {
+        (0..self.symbol_count())
+            .map(|i| env(self.symbol_name(SymbolId(i as u32))))
+            .collect()
+    }
+
+    fn eval_in_order(
+        &self,
+        order: &[ExprId],
+        roots: &[ExprId],
+        values: &[Option<f64>],
+    ) -> Result<Vec<f64>, EvalError> {
         let mut val = vec![0.0f64; self.len()];
-        for n in order {
+        for &n in order {
             let v = match self.node(n) {
                 Node::Const(c) => *c,
-                Node::Symbol(s) => match env(s) {
+                Node::Symbol(s) => match values.get(s.index()).copied().flatten() {
                     Some(v) => finite(v)?,
-                    None => return Err(EvalError::UnboundSymbol(s.clone())),
+                    None => return Err(EvalError::UnboundSymbol(self.symbol_name(*s).to_string())),
                 },
                 Node::Add(ts) => finite(ts.iter().map(|t| val[t.index()]).sum())?,
                 Node::Mul(fs) => finite(fs.iter().map(|t| val[t.index()]).product())?,
                 Node::Pow(b, e) => eval_pow(val[b.index()], val[e.index()])?,
                 Node::Func(f, a) => eval_func(*f, val[a.index()])?,
+                Node::Undefined(u) => return Err((*u).into()),
             };
             val[n.index()] = v;
         }
@@ -183,7 +231,7 @@ mod tests {
         assert_eq!(ev("exp(x)", 1000.0), Err(EvalError::NonFinite));
         assert_eq!(ev("x^0.3", -2.0), Err(EvalError::NonFinite));
         assert_eq!(ev("x", f64::NAN), Err(EvalError::NonFinite));
-        // asin(2) is not folded, so the error survives to evaluation.
+        // asin(2) folds to an undefined node, and evaluation reports why.
         assert_eq!(
             ev("asin(2)", 0.0),
             Err(EvalError::Domain {
@@ -207,6 +255,28 @@ mod tests {
             EvalError::UnboundSymbol("k".into()).to_string(),
             "symbol `k` has no value"
         );
+    }
+
+    #[test]
+    fn dense_evaluation_indexes_by_symbol_id() {
+        let mut c = Context::new();
+        let e = parse(&mut c, "y^2 + x").unwrap().expr;
+        let (x, y) = (c.symbol("x"), c.symbol("y"));
+        let mut values = vec![None; c.symbol_count()];
+        values[c.symbol_id(x).unwrap().index()] = Some(1.0);
+        assert_eq!(
+            c.eval_dense(e, &values),
+            Err(EvalError::UnboundSymbol("y".into()))
+        );
+        values[c.symbol_id(y).unwrap().index()] = Some(3.0);
+        assert_eq!(c.eval_dense(e, &values), Ok(10.0));
+        let by_name = c.dense_values(&|n| match n {
+            "x" => Some(1.0),
+            "y" => Some(3.0),
+            _ => None,
+        });
+        assert_eq!(by_name, values);
+        assert_eq!(c.eval_many_dense(&[e, x], &values), Ok(vec![10.0, 1.0]));
     }
 
     #[test]

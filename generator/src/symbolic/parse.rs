@@ -16,7 +16,8 @@
 use std::fmt;
 use std::ops::Range;
 
-use super::context::{Context, ExprId, Func};
+use super::arena::Context;
+use super::node::{ExprId, Func, Undefined};
 
 /// Nesting limit: keeps recursion (here and in the engine) far from the
 /// stack limit on hostile input.
@@ -55,6 +56,10 @@ pub struct Parsed {
     /// Each symbol occurrence with its byte range, in source order, so the
     /// caller can report unknown names at the right place.
     pub symbols: Vec<(String, Range<usize>)>,
+    /// When `expr` is undefined (see [`Context::is_undefined`]): why, and
+    /// the byte range of the innermost operation that made it so (`0/0` in
+    /// `M*g*(1 + 0/0)`).
+    pub undefined: Option<(Undefined, Range<usize>)>,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -108,6 +113,8 @@ struct Parser<'s, 'c> {
     ctx: &'c mut Context,
     symbols: Vec<(String, Range<usize>)>,
     depth: usize,
+    /// The first (innermost) operation whose result was undefined.
+    undefined: Option<(Undefined, Range<usize>)>,
 }
 
 impl Parser<'_, '_> {
@@ -275,44 +282,75 @@ impl Parser<'_, '_> {
         )
     }
 
+    /// Record `e` as the first undefined result, spanning from byte `start`
+    /// to the end of the last token consumed.
+    fn note(&mut self, e: ExprId, start: usize) -> ExprId {
+        if self.undefined.is_none() {
+            if let Some(why) = self.ctx.as_undefined(e) {
+                let end = self.prev.as_ref().map_or(start, |t| t.offset + t.len);
+                self.undefined = Some((why, start..end.max(start)));
+            }
+        }
+        e
+    }
+
+    // A whole `a + b - c ...` chain becomes one `sum` (and `a*b/c ...` one
+    // `product`): building it by repeated `add` would re-flatten the growing
+    // sum at every operator, quadratic in the number of terms.
     fn expr(&mut self) -> Result<ExprId, ParseError> {
-        let mut acc = self.term()?;
+        let start = self.peek()?.offset;
+        let mut terms = vec![self.term()?];
         loop {
             let t = self.peek()?;
             match t.kind {
                 Kind::Plus => {
                     self.bump()?;
-                    let r = self.term()?;
-                    acc = self.ctx.add(acc, r);
+                    terms.push(self.term()?);
                 }
                 Kind::Minus => {
                     self.bump()?;
                     let r = self.term()?;
-                    acc = self.ctx.sub(acc, r);
+                    terms.push(self.ctx.neg(r));
                 }
-                _ => return Ok(acc),
+                _ => break,
             }
         }
+        Ok(match terms.as_slice() {
+            [one] => *one,
+            _ => {
+                let s = self.ctx.sum(&terms);
+                self.note(s, start)
+            }
+        })
     }
 
     fn term(&mut self) -> Result<ExprId, ParseError> {
-        let mut acc = self.unary()?;
+        let start = self.peek()?.offset;
+        let mut factors = vec![self.unary()?];
         loop {
             let t = self.peek()?;
             match t.kind {
                 Kind::Star => {
                     self.bump()?;
-                    let r = self.unary()?;
-                    acc = self.ctx.mul(acc, r);
+                    factors.push(self.unary()?);
                 }
                 Kind::Slash => {
                     self.bump()?;
                     let r = self.unary()?;
-                    acc = self.ctx.div(acc, r);
+                    let inv = self.ctx.powi(r, -1);
+                    // `0/0`: the division is the undefined operation.
+                    factors.push(self.note(inv, start));
                 }
-                _ => return Ok(acc),
+                _ => break,
             }
         }
+        Ok(match factors.as_slice() {
+            [one] => *one,
+            _ => {
+                let p = self.ctx.product(&factors);
+                self.note(p, start)
+            }
+        })
     }
 
     fn unary(&mut self) -> Result<ExprId, ParseError> {
@@ -334,6 +372,7 @@ impl Parser<'_, '_> {
     }
 
     fn power(&mut self) -> Result<ExprId, ParseError> {
+        let start = self.peek()?.offset;
         let base = self.primary()?;
         let t = self.peek()?;
         if t.kind != Kind::Caret {
@@ -343,7 +382,8 @@ impl Parser<'_, '_> {
         self.enter(&t)?;
         let e = self.exponent()?;
         self.depth -= 1;
-        Ok(self.ctx.pow(base, e))
+        let p = self.ctx.pow(base, e);
+        Ok(self.note(p, start))
     }
 
     fn exponent(&mut self) -> Result<ExprId, ParseError> {
@@ -380,7 +420,8 @@ impl Parser<'_, '_> {
                         return Err(unknown_function(name, &t));
                     };
                     let arg = self.group()?;
-                    return Ok(self.ctx.func(f, arg));
+                    let r = self.ctx.func(f, arg);
+                    return Ok(self.note(r, t.offset));
                 }
                 if func.is_some() {
                     return Err(err(
@@ -502,6 +543,7 @@ pub fn parse(ctx: &mut Context, src: &str) -> Result<Parsed, ParseError> {
         ctx,
         symbols: Vec::new(),
         depth: 0,
+        undefined: None,
     };
     let expr = p.expr()?;
     let t = p.peek()?;
@@ -509,6 +551,7 @@ pub fn parse(ctx: &mut Context, src: &str) -> Result<Parsed, ParseError> {
         Kind::End => Ok(Parsed {
             expr,
             symbols: p.symbols,
+            undefined: p.undefined.filter(|_| p.ctx.is_undefined(expr)),
         }),
         Kind::RParen => Err(err(
             t.offset,
@@ -674,5 +717,72 @@ mod tests {
             e.to_string(),
             "missing operand after `+` (at byte 2); help: complete the expression or remove the operator"
         );
+    }
+
+    /// The innermost undefined operation of `src` and its text.
+    fn undefined_at(src: &str) -> Option<(Undefined, String)> {
+        let mut c = Context::new();
+        let p = parse(&mut c, src).unwrap();
+        assert_eq!(p.undefined.is_some(), c.is_undefined(p.expr), "{src}");
+        p.undefined.map(|(u, r)| (u, src[r].to_string()))
+    }
+
+    #[test]
+    fn undefined_operations_are_located() {
+        let ln0 = Undefined::Domain {
+            func: Func::Ln,
+            arg: 0.0,
+        };
+        let cases = [
+            ("M*g/2*(1 + 0/0)", Undefined::DivisionByZero, "0/0"),
+            ("0*(1/0)", Undefined::DivisionByZero, "1/0"),
+            ("0*ln(0)", ln0, "ln(0)"),
+            (
+                "0*asin(2)",
+                Undefined::Domain {
+                    func: Func::Asin,
+                    arg: 2.0,
+                },
+                "asin(2)",
+            ),
+            (
+                "sqrt(-1)*0",
+                Undefined::Domain {
+                    func: Func::Sqrt,
+                    arg: -1.0,
+                },
+                "sqrt(-1)",
+            ),
+            ("ln(0) - ln(0)", ln0, "ln(0)"),
+            ("(M-M)/(M-M)", Undefined::DivisionByZero, "(M-M)/(M-M)"),
+            ("x + 2*0^-1", Undefined::DivisionByZero, "0^-1"),
+        ];
+        for (src, why, text) in cases {
+            assert_eq!(undefined_at(src), Some((why, text.to_string())), "{src}");
+        }
+        assert_eq!(undefined_at("x/x + ln(1)"), None);
+        assert_eq!(undefined_at("1/(x - x + 1)"), None);
+    }
+
+    #[test]
+    fn long_chains_build_one_sum_and_one_product() {
+        // 10^5 terms through the parser (quadratic before chains were
+        // gathered: 47 s).
+        let n = 100_000;
+        let src: Vec<String> = (0..n).map(|i| format!("x{i}")).collect();
+        let mut c = Context::new();
+        let e = parse(&mut c, &src.join(" + ")).unwrap().expr;
+        assert_eq!(c.children(e).len(), n);
+        let e = parse(&mut c, &src.join("*")).unwrap().expr;
+        assert_eq!(c.children(e).len(), n);
+        let e = parse(&mut c, &src.join(" - ")).unwrap().expr;
+        assert_eq!(c.children(e).len(), n);
+        let vals: Vec<Option<f64>> = vec![Some(1.0); c.symbol_count()];
+        // x0 - x1 - ... - x99999 at 1: 1 - 99999.
+        assert_eq!(c.eval_dense(e, &vals), Ok(1.0 - (n as f64 - 1.0)));
+        let src = vec!["2*y"; n].join(" - ");
+        assert_eq!(ok(&src), "-199996*y");
+        let src = vec!["y"; n].join("/");
+        assert_eq!(ok(&src), "1/y^99998");
     }
 }

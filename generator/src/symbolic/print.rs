@@ -5,7 +5,8 @@
 //! deterministic (it follows the canonical operand order, with the constant
 //! term of a sum printed last) and parsing it gives back the same node.
 
-use super::context::{Context, ExprId, Func, Node};
+use super::arena::Context;
+use super::node::{ExprId, Func, Node, Undefined};
 
 const P_ADD: u8 = 1;
 const P_MUL: u8 = 2;
@@ -20,6 +21,18 @@ fn fmt_num(v: f64) -> String {
         // `Debug` is the shortest round-trip form and switches to exponent
         // notation for very large or small magnitudes.
         format!("{v:?}")
+    }
+}
+
+/// Text of an undefined value that parses back to the same node: the
+/// simplest constant operation with that reason.
+fn undefined_text(u: Undefined) -> (String, u8) {
+    match u {
+        Undefined::DivisionByZero => ("1/0".to_string(), P_MUL),
+        Undefined::Domain { func, arg } => (format!("{}({})", func.name(), fmt_num(arg)), P_ATOM),
+        Undefined::NegativeBase { base, exponent } => {
+            (format!("({})^{}", fmt_num(base), fmt_num(exponent)), P_POW)
+        }
     }
 }
 
@@ -82,7 +95,8 @@ impl Context {
     fn disp(&self, e: ExprId) -> (String, u8) {
         match self.node(e) {
             Node::Const(v) => (fmt_num(*v), if *v < 0.0 { P_MUL } else { P_ATOM }),
-            Node::Symbol(s) => (s.clone(), P_ATOM),
+            Node::Symbol(s) => (self.symbol_name(*s).to_string(), P_ATOM),
+            Node::Undefined(u) => undefined_text(*u),
             Node::Func(f, a) => (format!("{}({})", f.name(), self.disp(*a).0), P_ATOM),
             Node::Add(ts) => {
                 // The constant term reads best last: `x^2 + 1`.
@@ -238,7 +252,11 @@ impl Context {
     fn tex(&self, e: ExprId) -> (String, u8) {
         match self.node(e) {
             Node::Const(v) => (fmt_num(*v), if *v < 0.0 { P_MUL } else { P_ATOM }),
-            Node::Symbol(s) => (latex_symbol(s), P_ATOM),
+            Node::Symbol(s) => (latex_symbol(self.symbol_name(*s)), P_ATOM),
+            Node::Undefined(u) => (
+                format!("\\text{{undefined: }}{}", undefined_text(*u).0),
+                P_ATOM,
+            ),
             Node::Func(f, a) => {
                 let arg = self.tex(*a).0;
                 let s = match f {
@@ -430,7 +448,12 @@ mod tests {
             ("x^(a^b)", "x^a^b"),
             ("(-x)^0.3", "(-x)^0.3"),
             ("2^x", "2^x"),
-            ("1/0", "0^-1"),
+            // Undefined values print as the simplest operation with that reason.
+            ("1/0", "1/0"),
+            ("0/0 + x", "1/0"),
+            ("sqrt(-1) - 1", "sqrt(-1)"),
+            ("ln(0)*0", "ln(0)"),
+            ("(-8)^0.25", "(-8)^0.25"),
             ("x^(1/y)", "x^(1/y)"),
             ("exp(-x)*sin(x)", "sin(x)*exp(-x)"),
             ("1e-20*x", "1e-20*x"),

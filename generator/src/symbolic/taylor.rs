@@ -2,7 +2,8 @@
 
 use std::collections::BTreeMap;
 
-use super::context::{Context, ExprId};
+use super::arena::Context;
+use super::node::ExprId;
 
 impl Context {
     /// First-order Taylor expansion of `e` about `symbol_i = value_i`:

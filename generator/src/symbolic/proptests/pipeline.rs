@@ -1,134 +1,29 @@
-//! Property tests of the symbolic engine through its public API, over random
-//! expressions of the engine's grammar (the strategy of
-//! `generator/src/symbolic/proptests.rs`, extended with two parameter symbols
-//! `a` and `k`): CSE preserves values, tape evaluation equals direct
-//! evaluation, the Taylor linearisation with parameters left symbolic matches
-//! value and finite-difference gradient, and expansion preserves values.
+//! Property tests of the engine together with its consumers, over random
+//! expressions with two parameter symbols `a` and `k`: CSE preserves values,
+//! tape evaluation equals direct evaluation, the Taylor linearisation with
+//! parameters left symbolic matches value and finite-difference gradient,
+//! and expansion preserves values. (These were `generator/tests/properties.rs`;
+//! they live in the crate so that they share the one strategy in
+//! [`super::strategy`].)
 
 use std::collections::{BTreeMap, HashMap, HashSet};
 
-use generator::symbolic::{cse, Context, ExprId, Func, Node};
-use generator::tape::compile_expressions;
 use proptest::prelude::*;
-use proptest::sample::select;
 
-/// Symbols: inputs `x`, `y`, `z` (tape slots 0, 1, 2) and parameters `a`, `k`.
-const NAMES: [&str; 5] = ["x", "y", "z", "a", "k"];
-/// Values of the parameters `a` and `k`.
-const PARAMS: [f64; 2] = [0.7, -1.3];
+use super::strategy::{build, central_difference, close, env, point, tree, Shape, NAMES, PARAMS};
+use crate::symbolic::{cse, Context, ExprId, Func, Node};
+use crate::tape::compile_expressions;
 
-#[derive(Debug, Clone)]
-enum Raw {
-    Sym(usize),
-    Num(f64),
-    Add(Box<Raw>, Box<Raw>),
-    Sub(Box<Raw>, Box<Raw>),
-    Mul(Box<Raw>, Box<Raw>),
-    Div(Box<Raw>, Box<Raw>),
-    Neg(Box<Raw>),
-    PowI(Box<Raw>, i32),
-    PowR(Box<Raw>, f64),
-    TwoAtan(Box<Raw>),
-    F(Func, Box<Raw>),
-}
-
-fn leaf() -> impl Strategy<Value = Raw> {
-    prop_oneof![
-        3 => (0usize..3).prop_map(Raw::Sym),
-        1 => (3usize..5).prop_map(Raw::Sym),
-        2 => select(vec![0.0, 1.0, 2.0, 0.5, -1.0, 3.0, -2.5, 0.1]).prop_map(Raw::Num),
-    ]
-}
-
-fn tree(smooth: bool) -> impl Strategy<Value = Raw> {
-    use Func::*;
-    let funcs: Vec<Func> = if smooth {
-        vec![Sin, Cos, Tan, Asin, Acos, Atan, Sqrt, Exp, Ln]
-    } else {
-        Func::ALL.to_vec()
-    };
-    leaf().prop_recursive(4, 24, 2, move |inner| {
-        let b = |r: Raw| Box::new(r);
-        prop_oneof![
-            (inner.clone(), inner.clone()).prop_map(move |(x, y)| Raw::Add(b(x), b(y))),
-            (inner.clone(), inner.clone()).prop_map(move |(x, y)| Raw::Sub(b(x), b(y))),
-            (inner.clone(), inner.clone()).prop_map(move |(x, y)| Raw::Mul(b(x), b(y))),
-            (inner.clone(), inner.clone()).prop_map(move |(x, y)| Raw::Div(b(x), b(y))),
-            inner.clone().prop_map(move |x| Raw::Neg(b(x))),
-            (inner.clone(), -3i32..=3).prop_map(move |(x, n)| Raw::PowI(b(x), n)),
-            (inner.clone(), select(vec![0.5, 1.5, -0.5, 2.5]))
-                .prop_map(move |(x, r)| Raw::PowR(b(x), r)),
-            inner.clone().prop_map(move |x| Raw::TwoAtan(b(x))),
-            (select(funcs.clone()), inner.clone()).prop_map(move |(f, x)| Raw::F(f, b(x))),
-        ]
-    })
-}
-
-fn build(c: &mut Context, r: &Raw) -> ExprId {
-    match r {
-        Raw::Sym(i) => c.symbol(NAMES[*i]),
-        Raw::Num(v) => c.num(*v),
-        Raw::Add(a, b) => {
-            let (a, b) = (build(c, a), build(c, b));
-            c.add(a, b)
-        }
-        Raw::Sub(a, b) => {
-            let (a, b) = (build(c, a), build(c, b));
-            c.sub(a, b)
-        }
-        Raw::Mul(a, b) => {
-            let (a, b) = (build(c, a), build(c, b));
-            c.mul(a, b)
-        }
-        Raw::Div(a, b) => {
-            let (a, b) = (build(c, a), build(c, b));
-            c.div(a, b)
-        }
-        Raw::Neg(a) => {
-            let a = build(c, a);
-            c.neg(a)
-        }
-        Raw::PowI(a, n) => {
-            let a = build(c, a);
-            c.powi(a, i64::from(*n))
-        }
-        Raw::PowR(a, v) => {
-            let a = build(c, a);
-            let v = c.num(*v);
-            c.pow(a, v)
-        }
-        Raw::TwoAtan(a) => {
-            let a = build(c, a);
-            let t = c.func(Func::Atan, a);
-            let two = c.num(2.0);
-            c.mul(two, t)
-        }
-        Raw::F(f, a) => {
-            let a = build(c, a);
-            c.func(*f, a)
-        }
-    }
-}
-
-/// The environment: `x, y, z` from the point, `a, k` from [`PARAMS`].
-fn env(p: [f64; 3]) -> impl Fn(&str) -> Option<f64> {
-    move |n: &str| match n {
-        "x" => Some(p[0]),
-        "y" => Some(p[1]),
-        "z" => Some(p[2]),
-        "a" => Some(PARAMS[0]),
-        "k" => Some(PARAMS[1]),
-        _ => None,
-    }
-}
-
-fn point() -> impl Strategy<Value = [f64; 3]> {
-    [-3.0f64..3.0, -3.0f64..3.0, -3.0f64..3.0]
-}
-
-fn close(a: f64, b: f64, rel: f64) -> bool {
-    (a - b).abs() <= rel * a.abs().max(b.abs()).max(1.0)
-}
+const ANY_PARAMS: Shape = Shape {
+    smooth: false,
+    params: true,
+    edges: false,
+};
+const SMOOTH_PARAMS: Shape = Shape {
+    smooth: true,
+    params: true,
+    edges: false,
+};
 
 /// Plain evaluation of one node from the values of its operands, which must
 /// be in `known` (bound earlier or computed in this pass). `None` for an
@@ -137,7 +32,8 @@ fn eval_node(c: &Context, n: ExprId, known: &HashMap<ExprId, f64>, p: [f64; 3]) 
     let v = |k: &ExprId| known.get(k).copied();
     Some(match c.node(n) {
         Node::Const(x) => *x,
-        Node::Symbol(s) => env(p)(s)?,
+        Node::Symbol(s) => env(p)(c.symbol_name(*s))?,
+        Node::Undefined(_) => f64::NAN,
         Node::Add(ts) => {
             let mut acc = 0.0;
             for t in ts {
@@ -193,7 +89,7 @@ fn eval_through(
         if let Some(&v) = known.get(&n) {
             return Ok(v);
         }
-        for k in c.children(n) {
+        for &k in c.children(n) {
             let v = go(c, k, root, bound_set, bound, known, p)?;
             known.insert(k, v);
         }
@@ -205,28 +101,6 @@ fn eval_through(
     go(c, e, e, bound_set, bound, &mut HashMap::new(), p)
 }
 
-/// A careful central difference along input `i`; `None` where ill-conditioned.
-fn central_difference(c: &Context, e: ExprId, p: [f64; 3], i: usize) -> Option<f64> {
-    let f = |q: [f64; 3]| c.eval(e, &env(q)).ok();
-    let fp = f(p)?;
-    if fp.abs() > 1e6 {
-        return None;
-    }
-    let diff = |h: f64| -> Option<f64> {
-        let (mut a, mut b) = (p, p);
-        a[i] += h;
-        b[i] -= h;
-        Some((f(a)? - f(b)?) / (2.0 * h))
-    };
-    let h = 1e-3 * p[i].abs().max(1.0);
-    let d1 = diff(h)?;
-    let d2 = diff(h / 2.0)?;
-    if (d1 - d2).abs() > 1e-4 * (1.0 + d2.abs()) {
-        return None;
-    }
-    Some((4.0 * d2 - d1) / 3.0)
-}
-
 proptest! {
     #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
 
@@ -234,7 +108,7 @@ proptest! {
     /// of earlier bindings, then the roots from the bindings, gives the direct
     /// values of the roots.
     #[test]
-    fn cse_preserves_values(r1 in tree(false), r2 in tree(false), r3 in tree(false), p in point()) {
+    fn cse_preserves_values(r1 in tree(ANY_PARAMS), r2 in tree(ANY_PARAMS), r3 in tree(ANY_PARAMS), p in point()) {
         let mut c = Context::new();
         let (e1, e2, e3) = (build(&mut c, &r1), build(&mut c, &r2), build(&mut c, &r3));
         // Shared structure on purpose: the third root reuses the first two.
@@ -266,7 +140,7 @@ proptest! {
     /// constants evaluates to what `Context::eval` gives, wherever that is
     /// defined.
     #[test]
-    fn tape_equals_direct_evaluation(r1 in tree(false), r2 in tree(false), p in point()) {
+    fn tape_equals_direct_evaluation(r1 in tree(ANY_PARAMS), r2 in tree(ANY_PARAMS), p in point()) {
         let mut c = Context::new();
         let roots = [build(&mut c, &r1), build(&mut c, &r2)];
         let inputs = [c.symbol("x"), c.symbol("y"), c.symbol("z")];
@@ -301,7 +175,7 @@ proptest! {
     /// match central differences, and it does not depend on `x, y` beyond
     /// first order (a unit step gives the slope exactly).
     #[test]
-    fn taylor1_with_parameters_matches_value_and_gradient(r in tree(true), p in point(), z2 in -3.0f64..3.0) {
+    fn taylor1_with_parameters_matches_value_and_gradient(r in tree(SMOOTH_PARAMS), p in point(), z2 in -3.0f64..3.0) {
         let mut c = Context::new();
         let e = build(&mut c, &r);
         let point: Vec<(ExprId, ExprId)> =
@@ -338,7 +212,7 @@ proptest! {
     /// Expansion (distribution over sums, including inside function
     /// arguments) preserves the value wherever both sides are defined.
     #[test]
-    fn expand_preserves_value_with_functions(r in tree(false), p in point()) {
+    fn expand_preserves_value_with_functions(r in tree(ANY_PARAMS), p in point()) {
         let mut c = Context::new();
         let e = build(&mut c, &r);
         let x = c.expand(e);

@@ -1,0 +1,7 @@
+//! Property tests of the symbolic engine, all over the one random-expression
+//! strategy of [`strategy`].
+
+mod engine;
+mod families;
+mod pipeline;
+mod strategy;
