@@ -185,3 +185,118 @@ fn non_finite_parameters_are_caught_when_the_model_is_built() {
     let err = Model4::new(p).expect_err("must not build");
     assert_eq!(err.name, "F0_q");
 }
+
+/// Parameter sets away from the spec's: a different speed, stiffer guide
+/// tyres, a heavier body (every preload follows through the definitions).
+fn other_parameter_sets() -> Vec<Vec<(&'static str, f64)>> {
+    vec![
+        vec![("Vx", 7.5)],
+        vec![("Vx", -31.0), ("kp", 4.0e5)],
+        vec![("Vx", 12.0), ("M", 9000.0), ("c1q", 1.1e5)],
+    ]
+}
+
+#[test]
+fn the_compiled_spec_equals_a_derivation_with_the_parameters_set() {
+    use generator::compiled::CompiledSpec;
+    let d = derivation("paper");
+    let compiled = CompiledSpec::new(&d).expect("compiles");
+    assert_eq!(
+        compiled.parameter_names()[compiled.speed_index()],
+        "Vx",
+        "the speed parameter"
+    );
+    let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
+    for set in other_parameter_sets() {
+        let mut params = compiled.parameters().to_vec();
+        let mut spec = d.spec.clone();
+        for &(name, value) in &set {
+            compiled.set(&mut params, name, value).expect("a parameter");
+            spec.set_parameter(name, value).expect("a parameter");
+        }
+        let again = generator::derive(&spec).expect("derives");
+
+        let symbolic = again.linear_matrices_at(None).expect("evaluates");
+        let numeric = compiled.linear_matrices(&params).expect("valid parameters");
+        let pairs = [
+            (&numeric.mass, &symbolic.mass),
+            (&numeric.damping, &symbolic.damping),
+            (&numeric.stiffness, &symbolic.stiffness),
+            (&numeric.slip_damping, &symbolic.slip_damping),
+            (&numeric.total_damping, &symbolic.total_damping),
+            (&numeric.input_stiffness, &symbolic.input_stiffness),
+        ];
+        for (c, s) in pairs {
+            for (row_c, row_s) in c.iter().zip(s) {
+                for (a, b) in row_c.iter().zip(row_s) {
+                    assert!(close(*a, *b, 0.0), "{set:?}: compiled {a} vs symbolic {b}");
+                }
+            }
+        }
+
+        for number in 1..=4u8 {
+            let taped = compiled
+                .tape_model(number, &params)
+                .expect("valid parameters");
+            let rederived = generator::tape::tape_model(&again, number).expect("compiles");
+            for _ in 0..50 {
+                let (x, x_r) = random_state(&mut rng);
+                let mut a = [0.0; 6];
+                let mut b = [0.0; 6];
+                taped.rhs(0.0, &x, &x_r, &mut a);
+                rederived.rhs(0.0, &x, &x_r, &mut b);
+                for i in 0..6 {
+                    assert!(close(a[i], b[i], 1.0), "{set:?} model {number} rhs[{i}]");
+                }
+                let mut ta = [TyreOutput::default(); 6];
+                let mut tb = [TyreOutput::default(); 6];
+                taped.tyre_outputs(0.0, &x, &x_r, &mut ta);
+                rederived.tyre_outputs(0.0, &x, &x_r, &mut tb);
+                for (p, q) in ta.iter().zip(&tb) {
+                    assert!(close(p.radial_force, q.radial_force, 1.0));
+                    assert!(close(p.lateral_force, q.lateral_force, 1.0));
+                    assert!(close(p.cornering_stiffness, q.cornering_stiffness, 1.0));
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn the_compiled_spec_agrees_with_the_generated_code_at_other_parameters() {
+    use generator::compiled::CompiledSpec;
+    let d = derivation("paper");
+    let compiled = CompiledSpec::new(&d).expect("compiles");
+    let mut rng = Rng(0x1234_5678_9abc_def1);
+    for set in other_parameter_sets() {
+        let mut params = compiled.parameters().to_vec();
+        let mut p = generated::paper::Params::default();
+        for &(name, value) in &set {
+            compiled.set(&mut params, name, value).expect("a parameter");
+            assert!(p.set(name, value));
+        }
+        let generated = generated::paper::Model4::new(p).expect("finite");
+        let taped = compiled.tape_model(4, &params).expect("valid parameters");
+        for _ in 0..50 {
+            let (x, x_r) = random_state(&mut rng);
+            let g = generated.rhs(0.0, &x, &x_r);
+            let mut t = [0.0; 6];
+            taped.rhs(0.0, &x, &x_r, &mut t);
+            for i in 0..6 {
+                assert!(
+                    close(g[i], t[i], 1.0),
+                    "{set:?} rhs[{i}]: {} vs {}",
+                    g[i],
+                    t[i]
+                );
+            }
+        }
+        let m = generated::paper::Matrices::new(&p).expect("finite");
+        let numeric = compiled.linear_matrices(&params).expect("valid parameters");
+        for (g, c) in m.stiffness.iter().zip(&numeric.stiffness) {
+            for (a, b) in g.iter().zip(c) {
+                assert!(close(*a, *b, 1e-9), "{set:?}: stiffness {a} vs {b}");
+            }
+        }
+    }
+}

@@ -7,9 +7,11 @@
 //! (or [`tape::tape_model`] compiles a tape for in-process evaluation).
 
 pub mod builder;
+pub mod compiled;
 pub mod derive;
 pub mod emit;
 pub mod equations;
+mod plan;
 pub mod symbolic;
 pub mod tape;
 pub mod vehicle;

@@ -1,21 +1,27 @@
 //! A flat instruction tape: the symbolic DAG of a spec compiled once, so that
 //! the command line can run a spec it has never seen without compiling Rust.
+//!
+//! A tape reads one slot array: the inputs first, then the tape's literal
+//! constants, then one slot per instruction. Operands name slots, so reading
+//! an input or a constant costs no instruction.
 
 use crate::model::{Model, ModelDescription, TyreOutput};
 use std::cell::RefCell;
 
-/// One instruction. Operands name earlier slots: slot `i` holds the value of
-/// instruction `i`.
+/// One instruction; its result is the slot after the previous instruction's.
+/// Operands name earlier slots (inputs, constants or earlier results).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Op {
-    Const(f64),
-    /// Input slot `k` of the tape's input vector.
-    Load(u32),
     Add(u32, u32),
     Sub(u32, u32),
     Mul(u32, u32),
     Div(u32, u32),
     Neg(u32),
+    /// `a * b + c`, rounded twice (not a fused multiply-add): the same value
+    /// as a `Mul` then an `Add`, in one dispatch.
+    MulAdd(u32, u32, u32),
+    /// `c - a * b`, rounded twice.
+    NegMulAdd(u32, u32, u32),
     Powi(u32, i32),
     Powf(u32, u32),
     Sqrt(u32),
@@ -28,36 +34,128 @@ pub enum Op {
     Exp(u32),
     Ln(u32),
     Abs(u32),
-    /// `max(x, 0)`.
+    /// `max(x, 0)`, NaN propagated.
     Ramp(u32),
-    /// `1` for `x > 0`, else `0`.
+    /// `1` for `x > 0`, `0` for `x <= 0`, NaN propagated.
     Heaviside(u32),
+}
+
+impl Op {
+    /// The slots this instruction reads.
+    fn operands(&self) -> [Option<u32>; 3] {
+        match *self {
+            Op::Add(a, b) | Op::Sub(a, b) | Op::Mul(a, b) | Op::Div(a, b) | Op::Powf(a, b) => {
+                [Some(a), Some(b), None]
+            }
+            Op::MulAdd(a, b, c) | Op::NegMulAdd(a, b, c) => [Some(a), Some(b), Some(c)],
+            Op::Neg(a)
+            | Op::Powi(a, _)
+            | Op::Sqrt(a)
+            | Op::Sin(a)
+            | Op::Cos(a)
+            | Op::Tan(a)
+            | Op::Asin(a)
+            | Op::Acos(a)
+            | Op::Atan(a)
+            | Op::Exp(a)
+            | Op::Ln(a)
+            | Op::Abs(a)
+            | Op::Ramp(a)
+            | Op::Heaviside(a) => [Some(a), None, None],
+        }
+    }
 }
 
 /// A compiled list of instructions with named output slots.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Tape {
-    /// Length of the input vector that `Load` indexes.
+    /// Length of the input vector; inputs occupy slots `0..n_inputs`.
     pub n_inputs: usize,
+    /// Literal constants, in the slots right after the inputs.
+    pub constants: Vec<f64>,
     pub ops: Vec<Op>,
     /// Slots whose values are the tape's outputs, in order.
     pub outputs: Vec<u32>,
 }
 
+/// Why a tape is malformed: an operand or output names a slot not yet computed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("malformed tape: {0}")]
+pub struct TapeShapeError(String);
+
 impl Tape {
-    /// Evaluates the tape. `scratch` must hold at least `ops.len()` values and
-    /// `out` at least `outputs.len()`; no allocation happens here.
-    pub fn eval(&self, inputs: &[f64], scratch: &mut [f64], out: &mut [f64]) {
+    /// Number of slots [`Tape::eval`] needs in its scratch buffer.
+    pub fn scratch_len(&self) -> usize {
+        self.first_result() + self.ops.len()
+    }
+
+    /// Slot of the first instruction's result.
+    fn first_result(&self) -> usize {
+        self.n_inputs + self.constants.len()
+    }
+
+    /// Checks that every operand names an earlier slot and every output an
+    /// existing one, so that evaluation never reads an unset slot.
+    pub fn validate(&self) -> Result<(), TapeShapeError> {
+        let base = self.first_result();
         for (i, op) in self.ops.iter().enumerate() {
-            let s = |k: u32| scratch[k as usize];
+            for k in op.operands().into_iter().flatten() {
+                if k as usize >= base + i {
+                    return Err(TapeShapeError(format!(
+                        "instruction {i} ({op:?}) reads slot {k}, computed later"
+                    )));
+                }
+            }
+        }
+        if let Some(&k) = self
+            .outputs
+            .iter()
+            .find(|&&k| k as usize >= self.scratch_len())
+        {
+            return Err(TapeShapeError(format!("output slot {k} does not exist")));
+        }
+        Ok(())
+    }
+
+    /// Evaluates the tape. `scratch` must hold at least
+    /// [`Tape::scratch_len`] values and `out` at least `outputs.len()`; no
+    /// allocation happens here.
+    pub fn eval(&self, inputs: &[f64], scratch: &mut [f64], out: &mut [f64]) {
+        self.prepare(scratch);
+        for (slot, &x) in scratch.iter_mut().zip(inputs.iter().take(self.n_inputs)) {
+            *slot = x;
+        }
+        self.run(scratch);
+        self.read_outputs(scratch, out);
+    }
+
+    /// Writes the tape's constants into their slots of `scratch`.
+    fn prepare(&self, scratch: &mut [f64]) {
+        if let Some(dst) = scratch.get_mut(self.n_inputs..self.first_result()) {
+            dst.copy_from_slice(&self.constants);
+        }
+    }
+
+    fn read_outputs(&self, scratch: &[f64], out: &mut [f64]) {
+        for (o, &slot) in out.iter_mut().zip(&self.outputs) {
+            *o = scratch[slot as usize];
+        }
+    }
+
+    /// Runs the instructions over a slot array whose inputs and constants are
+    /// already in place.
+    fn run(&self, slots: &mut [f64]) {
+        let base = self.first_result();
+        for (i, op) in self.ops.iter().enumerate() {
+            let s = |k: u32| slots[k as usize];
             let v = match *op {
-                Op::Const(c) => c,
-                Op::Load(k) => inputs[k as usize],
                 Op::Add(a, b) => s(a) + s(b),
                 Op::Sub(a, b) => s(a) - s(b),
                 Op::Mul(a, b) => s(a) * s(b),
                 Op::Div(a, b) => s(a) / s(b),
                 Op::Neg(a) => -s(a),
+                Op::MulAdd(a, b, c) => s(a) * s(b) + s(c),
+                Op::NegMulAdd(a, b, c) => s(c) - s(a) * s(b),
                 // Squares dominate; `powi` with a run-time exponent is a library call.
                 Op::Powi(a, 2) => s(a) * s(a),
                 Op::Powi(a, n) => s(a).powi(n),
@@ -92,10 +190,34 @@ impl Tape {
                     }
                 }
             };
-            scratch[i] = v;
+            slots[base + i] = v;
         }
-        for (o, &slot) in out.iter_mut().zip(&self.outputs) {
-            *o = scratch[slot as usize];
+    }
+}
+
+/// The slot array of one tape of a [`TapeModel`]: parameters and constants
+/// written once at construction, the state copied in per call.
+#[derive(Debug, Clone)]
+struct Slots {
+    values: Vec<f64>,
+}
+
+impl Slots {
+    fn new(tape: &Tape, parameters: &[f64]) -> Self {
+        let mut values = vec![0.0; tape.scratch_len().max(parameters.len())];
+        values[..parameters.len()].copy_from_slice(parameters);
+        tape.prepare(&mut values);
+        Slots { values }
+    }
+
+    /// Copies `state` then `input` behind the `p` parameter slots.
+    fn load(&mut self, p: usize, state: &[f64], input: &[f64]) {
+        let n = state.len();
+        if let Some(dst) = self.values.get_mut(p..p + n) {
+            dst.copy_from_slice(state);
+        }
+        if let Some(dst) = self.values.get_mut(p + n..p + n + input.len()) {
+            dst.copy_from_slice(input);
         }
     }
 }
@@ -104,17 +226,18 @@ impl Tape {
 /// neither the right-hand side nor the tyre outputs allocate per call.
 #[derive(Debug, Clone)]
 struct Scratch {
-    /// The tapes' input vector `[parameters..., state..., x_r...]`.
-    inputs: Vec<f64>,
-    /// One slot per instruction of the longer tape.
-    slots: Vec<f64>,
+    rhs: Slots,
+    outputs: Slots,
     /// Flat `(F_r, F_s, k_s)` triples of every tyre.
     tyres: Vec<f64>,
 }
 
 /// A model evaluated from tapes. Both tapes read the input vector
-/// `[parameters..., state..., x_r...]`; the right-hand-side tape writes
-/// `Xdot`, the output tape writes `(F_r, F_s, k_s)` for every tyre in turn.
+/// `[parameters..., state..., x_r...]`, where the parameters are whatever
+/// the tapes were compiled to read (the generator passes the hoisted
+/// parameter-only constants of the model, computed once per parameter set).
+/// The right-hand-side tape writes `Xdot`, the output tape writes
+/// `(F_r, F_s, k_s)` for every tyre in turn.
 #[derive(Debug, Clone)]
 pub struct TapeModel {
     description: ModelDescription,
@@ -126,36 +249,52 @@ pub struct TapeModel {
 
 impl TapeModel {
     /// Builds a model from its tapes and parameter values (in tape order).
+    ///
+    /// Errors when a tape is malformed or does not read exactly
+    /// `[parameters..., state..., x_r...]`.
     pub fn new(
         description: ModelDescription,
         parameters: Vec<f64>,
         rhs: Tape,
         outputs: Tape,
-    ) -> Self {
+    ) -> Result<Self, TapeShapeError> {
         let n_inputs = parameters.len() + description.state_len() + description.input_len();
-        let longest = rhs.ops.len().max(outputs.ops.len());
-        let mut inputs = vec![0.0; n_inputs.max(rhs.n_inputs).max(outputs.n_inputs)];
-        for (slot, &p) in inputs.iter_mut().zip(&parameters) {
-            *slot = p;
+        for (what, tape) in [("right-hand-side", &rhs), ("tyre-output", &outputs)] {
+            tape.validate()?;
+            if tape.n_inputs != n_inputs {
+                return Err(TapeShapeError(format!(
+                    "the {what} tape reads {} inputs, the model has {n_inputs}",
+                    tape.n_inputs
+                )));
+            }
         }
-        let tyres = vec![
-            0.0;
-            3 * description
-                .tyres
-                .len()
-                .max(outputs.outputs.len().div_ceil(3))
-        ];
-        TapeModel {
+        if rhs.outputs.len() != description.state_len() {
+            return Err(TapeShapeError(format!(
+                "the right-hand-side tape has {} outputs for a state of {}",
+                rhs.outputs.len(),
+                description.state_len()
+            )));
+        }
+        let tyres = vec![0.0; 3 * description.tyres.len()];
+        if outputs.outputs.len() != tyres.len() {
+            return Err(TapeShapeError(format!(
+                "the tyre-output tape has {} outputs for {} tyres",
+                outputs.outputs.len(),
+                description.tyres.len()
+            )));
+        }
+        let scratch = Scratch {
+            rhs: Slots::new(&rhs, &parameters),
+            outputs: Slots::new(&outputs, &parameters),
+            tyres,
+        };
+        Ok(TapeModel {
             description,
             parameters,
             rhs,
             outputs,
-            scratch: RefCell::new(Scratch {
-                inputs,
-                slots: vec![0.0; longest],
-                tyres,
-            }),
-        }
+            scratch: RefCell::new(scratch),
+        })
     }
 
     /// Parameter values in tape order.
@@ -163,21 +302,9 @@ impl TapeModel {
         &self.parameters
     }
 
-    /// Copies `state` and `input` behind the parameters in the tape inputs.
-    fn load(&self, inputs: &mut [f64], state: &[f64], input: &[f64]) {
-        let p = self.parameters.len();
-        let n = self.description.state_len();
-        let m = self.description.input_len();
-        if let Some(dst) = inputs.get_mut(p..p + n) {
-            for (d, &s) in dst.iter_mut().zip(state) {
-                *d = s;
-            }
-        }
-        if let Some(dst) = inputs.get_mut(p + n..p + n + m) {
-            for (d, &s) in dst.iter_mut().zip(input) {
-                *d = s;
-            }
-        }
+    /// The right-hand-side tape.
+    pub fn rhs_tape(&self) -> &Tape {
+        &self.rhs
     }
 }
 
@@ -188,20 +315,22 @@ impl Model for TapeModel {
 
     fn rhs(&self, _t: f64, state: &[f64], input: &[f64], dstate: &mut [f64]) {
         let mut guard = self.scratch.borrow_mut();
-        let Scratch { inputs, slots, .. } = &mut *guard;
-        self.load(inputs, state, input);
-        self.rhs.eval(inputs, slots, dstate);
+        let slots = &mut guard.rhs;
+        slots.load(self.parameters.len(), state, input);
+        self.rhs.run(&mut slots.values);
+        self.rhs.read_outputs(&slots.values, dstate);
     }
 
     fn tyre_outputs(&self, _t: f64, state: &[f64], input: &[f64], out: &mut [TyreOutput]) {
         let mut guard = self.scratch.borrow_mut();
         let Scratch {
-            inputs,
-            slots,
+            outputs: slots,
             tyres,
+            ..
         } = &mut *guard;
-        self.load(inputs, state, input);
-        self.outputs.eval(inputs, slots, tyres);
+        slots.load(self.parameters.len(), state, input);
+        self.outputs.run(&mut slots.values);
+        self.outputs.read_outputs(&slots.values, tyres);
         for (o, flat) in out.iter_mut().zip(tyres.chunks_exact(3)) {
             *o = TyreOutput {
                 radial_force: flat[0],
@@ -217,7 +346,8 @@ mod tests {
     use super::*;
     use crate::model::{CoordinateInfo, CoordinateMotion};
 
-    /// One coordinate `z`, parameter `k`; inputs `[k, zdot, z, z_r]`.
+    /// One coordinate `z`, parameter `k`; inputs `[k, zdot, z, z_r]`,
+    /// constant 7 in slot 4.
     fn model() -> TapeModel {
         let description = ModelDescription {
             spec: "tape-test".into(),
@@ -230,25 +360,22 @@ mod tests {
             tyres: vec!["p".into()],
         };
         let ops = vec![
-            Op::Load(0),   // 0: k
-            Op::Load(1),   // 1: zdot
-            Op::Load(2),   // 2: z
-            Op::Load(3),   // 3: z_r
-            Op::Sub(3, 2), // 4: z_r - z
-            Op::Mul(0, 4), // 5: k (z_r - z)
-            Op::Const(7.0),
+            Op::Sub(3, 2), // 5: z_r - z
+            Op::Mul(0, 5), // 6: k (z_r - z)
         ];
         let rhs = Tape {
             n_inputs: 4,
+            constants: vec![7.0],
             ops: ops.clone(),
-            outputs: vec![5, 1],
+            outputs: vec![6, 1],
         };
         let outputs = Tape {
             n_inputs: 4,
+            constants: vec![7.0],
             ops,
-            outputs: vec![5, 1, 6],
+            outputs: vec![6, 1, 4],
         };
-        TapeModel::new(description, vec![3.0], rhs, outputs)
+        TapeModel::new(description, vec![3.0], rhs, outputs).unwrap()
     }
 
     #[test]
@@ -270,5 +397,43 @@ mod tests {
                 }
             );
         }
+    }
+
+    #[test]
+    fn fused_and_two_operand_ops_evaluate_like_their_parts() {
+        let tape = Tape {
+            n_inputs: 3,
+            constants: vec![],
+            ops: vec![
+                Op::MulAdd(0, 1, 2),    // 3: a b + c
+                Op::NegMulAdd(0, 1, 2), // 4: c - a b
+                Op::Div(3, 4),          // 5
+                Op::Neg(5),             // 6
+            ],
+            outputs: vec![3, 4, 5, 6],
+        };
+        tape.validate().unwrap();
+        let mut scratch = vec![0.0; tape.scratch_len()];
+        let mut out = [0.0; 4];
+        tape.eval(&[2.0, 3.0, 1.0], &mut scratch, &mut out);
+        assert_eq!(out, [7.0, -5.0, -7.0 / 5.0, 7.0 / 5.0]);
+    }
+
+    #[test]
+    fn a_tape_reading_a_later_slot_is_refused() {
+        let tape = Tape {
+            n_inputs: 1,
+            constants: vec![],
+            ops: vec![Op::Add(0, 1)],
+            outputs: vec![1],
+        };
+        assert!(tape.validate().is_err());
+        let bad_output = Tape {
+            n_inputs: 1,
+            constants: vec![],
+            ops: vec![],
+            outputs: vec![3],
+        };
+        assert!(bad_output.validate().is_err());
     }
 }

@@ -7,7 +7,7 @@ mod linear;
 mod model;
 
 pub use linear::{LinearMatrices, NumericMatrices};
-pub use model::{ModelEquations, TyreQuantities};
+pub use model::{ModelEquations, StageSymbols, TyreQuantities};
 
 use crate::symbolic::ExprId;
 use crate::vehicle::{resolve, Law, Vehicle};
@@ -92,6 +92,9 @@ pub struct Definition {
     pub symbol: ExprId,
     pub expr: ExprId,
     pub meaning: String,
+    /// The tyre whose cornering stiffness at preload this is (index into
+    /// the vehicle's tyres); `None` for a derived parameter of the spec.
+    pub tyre: Option<usize>,
 }
 
 /// Everything the generator knows about one spec.
@@ -105,6 +108,8 @@ pub struct Derivation {
     pub models: Vec<ModelEquations>,
     /// Model 1's matrices.
     pub linear: LinearMatrices,
+    /// The spec it was derived from, for diagnostics that point into it.
+    pub spec: LoadedSpec,
 }
 
 /// Loads, resolves and derives a spec.
@@ -119,12 +124,13 @@ pub fn derive(spec: &LoadedSpec) -> Result<Derivation, SpecError> {
                 symbol: d.symbol,
                 expr,
                 meaning: d.meaning.clone(),
+                tyre: None,
             })
         })
         .collect();
 
     let mut preload_stiffness = Vec::new();
-    for t in vehicle.tyres.clone() {
+    for (index, t) in vehicle.tyres.clone().into_iter().enumerate() {
         let name = format!("ks0_{}", t.name);
         reserve(spec, &vehicle, &name)?;
         let symbol = vehicle.ctx.symbol(&name);
@@ -134,6 +140,7 @@ pub fn derive(spec: &LoadedSpec) -> Result<Derivation, SpecError> {
             symbol,
             expr,
             meaning: format!("cornering stiffness of tyre {} at its preload", t.name),
+            tyre: Some(index),
         });
         preload_stiffness.push(symbol);
     }
@@ -154,6 +161,7 @@ pub fn derive(spec: &LoadedSpec) -> Result<Derivation, SpecError> {
         preload_stiffness,
         models,
         linear,
+        spec: spec.clone(),
     };
     linear::check_equilibrium(spec, &derivation)?;
     Ok(derivation)

@@ -34,6 +34,48 @@ pub struct TyreQuantities {
     pub slip_arms: Vec<ExprId>,
     /// `d(dS)/dq_i` per coordinate.
     pub compression_gradient: Vec<ExprId>,
+    /// The symbols that name this tyre's stages in the laws above.
+    pub symbols: StageSymbols,
+}
+
+/// The symbols naming one tyre's quantities in the readable laws and in the
+/// staged code: `dS_<tyre>`, `dSdot_<tyre>`, `F_r_<tyre>`, `V_s_<tyre>`,
+/// `k_s_<tyre>`, `F_s_<tyre>` (the prefixes of
+/// [`crate::derive::TYRE_SYMBOL_PREFIXES`], which specs may not use).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct StageSymbols {
+    pub compression: ExprId,
+    pub compression_rate: ExprId,
+    pub radial_force: ExprId,
+    pub slip_velocity: ExprId,
+    pub cornering_stiffness: ExprId,
+    pub slip_force: ExprId,
+}
+
+impl StageSymbols {
+    fn new(ctx: &mut crate::symbolic::Context, tyre: &str) -> Self {
+        let mut named = |prefix: &str| ctx.symbol(&format!("{prefix}{tyre}"));
+        StageSymbols {
+            compression: named("dS_"),
+            compression_rate: named("dSdot_"),
+            radial_force: named("F_r_"),
+            slip_velocity: named("V_s_"),
+            cornering_stiffness: named("k_s_"),
+            slip_force: named("F_s_"),
+        }
+    }
+
+    /// Each symbol with the tyre quantity it names, in stage order.
+    pub fn bindings(&self, q: &TyreQuantities) -> [(ExprId, ExprId); 6] {
+        [
+            (self.compression, q.compression),
+            (self.compression_rate, q.compression_rate),
+            (self.radial_force, q.radial_force),
+            (self.slip_velocity, q.slip_velocity),
+            (self.cornering_stiffness, q.cornering_stiffness),
+            (self.slip_force, q.lateral_force),
+        ]
+    }
 }
 
 /// The equations of motion of one model.
@@ -58,6 +100,9 @@ pub struct ModelEquations {
     pub generalised_force: Vec<ExprId>,
     /// `Xdot = (qddot, qdot)`.
     pub rhs: Vec<ExprId>,
+    /// The same right-hand side in the tyre stage symbols (`F_r_<tyre>`,
+    /// `F_s_<tyre>`): what staged code computes after the tyre stages.
+    pub rhs_law: Vec<ExprId>,
 }
 
 pub(crate) fn derive_model(
@@ -93,13 +138,23 @@ pub(crate) fn derive_model(
             .collect();
         let compression_rate = ctx.sum(&rate_terms);
 
-        let spring = ctx.mul(t.stiffness, compression);
-        let damper = ctx.mul(t.damping, compression_rate);
-        let elastic = ctx.sum(&[t.preload, spring, damper]);
-        let radial_force = match t.contact_model {
-            ContactModel::Bilateral => elastic,
-            ContactModel::Unilateral => ctx.func(Func::Ramp, elastic),
+        // Each tyre law is written once, in the stage symbols of the tyre
+        // (`dS_<tyre>`, `F_r_<tyre>`, ...); its state form substitutes the
+        // earlier stages into it.
+        let symbols = StageSymbols::new(ctx, &t.name);
+        let spring_law = ctx.mul(t.stiffness, symbols.compression);
+        let damper_law = ctx.mul(t.damping, symbols.compression_rate);
+        let elastic_law = ctx.sum(&[t.preload, spring_law, damper_law]);
+        let radial_force_law = match t.contact_model {
+            ContactModel::Bilateral => elastic_law,
+            ContactModel::Unilateral => ctx.func(Func::Ramp, elastic_law),
         };
+        let compression_stage: BTreeMap<ExprId, ExprId> = [
+            (symbols.compression, compression),
+            (symbols.compression_rate, compression_rate),
+        ]
+        .into();
+        let radial_force = ctx.substitute(radial_force_law, &compression_stage);
 
         let complete_slip = match t.given_slip_velocity {
             Some(v) => v,
@@ -123,47 +178,38 @@ pub(crate) fn derive_model(
             })
             .collect();
 
-        let mut cornering_stiffness = match kind.stiffness {
+        let mut cornering_stiffness_law = match kind.stiffness {
             StiffnessMethod::Linear => preload_stiffness[index],
-            StiffnessMethod::Complete => cornering_law(vehicle, t.law, radial_force),
+            StiffnessMethod::Complete => cornering_law(vehicle, t.law, symbols.radial_force),
         };
         let ctx = &mut vehicle.ctx;
         if t.contact_model == ContactModel::Unilateral {
             // Airborne tyres carry no slip force: k_s = 0 while F_r <= 0.
-            let contact = ctx.func(Func::Heaviside, elastic);
-            cornering_stiffness = ctx.mul(cornering_stiffness, contact);
-        }
-        let speed_abs = ctx.func(Func::Abs, speed);
-        let minus_one = ctx.num(-1.0);
-        let numerator = ctx.product(&[minus_one, cornering_stiffness, slip_velocity]);
-        let lateral_force = ctx.div(numerator, speed_abs);
-
-        let compression_symbol = ctx.symbol(&format!("dS_{}", t.name));
-        let rate_symbol = ctx.symbol(&format!("dSdot_{}", t.name));
-        let spring_law = ctx.mul(t.stiffness, compression_symbol);
-        let damper_law = ctx.mul(t.damping, rate_symbol);
-        let elastic_law = ctx.sum(&[t.preload, spring_law, damper_law]);
-        let radial_force_law = match t.contact_model {
-            ContactModel::Bilateral => elastic_law,
-            ContactModel::Unilateral => ctx.func(Func::Ramp, elastic_law),
-        };
-        let radial_symbol = ctx.symbol(&format!("F_r_{}", t.name));
-        let stiffness_symbol = ctx.symbol(&format!("k_s_{}", t.name));
-        let slip_symbol = ctx.symbol(&format!("V_s_{}", t.name));
-        let law_numerator = ctx.product(&[minus_one, stiffness_symbol, slip_symbol]);
-        let lateral_force_law = ctx.div(law_numerator, speed_abs);
-        let mut cornering_stiffness_law = match kind.stiffness {
-            StiffnessMethod::Linear => preload_stiffness[index],
-            StiffnessMethod::Complete => cornering_law(vehicle, t.law, radial_symbol),
-        };
-        let ctx = &mut vehicle.ctx;
-        if t.contact_model == ContactModel::Unilateral {
-            let contact = ctx.func(Func::Heaviside, radial_symbol);
+            let contact = ctx.func(Func::Heaviside, symbols.radial_force);
             cornering_stiffness_law = ctx.mul(cornering_stiffness_law, contact);
         }
+        let radial_stage: BTreeMap<ExprId, ExprId> = [(symbols.radial_force, radial_force)].into();
+        let cornering_stiffness = ctx.substitute(cornering_stiffness_law, &radial_stage);
+
+        let speed_abs = ctx.func(Func::Abs, speed);
+        let minus_one = ctx.num(-1.0);
+        let law_numerator = ctx.product(&[
+            minus_one,
+            symbols.cornering_stiffness,
+            symbols.slip_velocity,
+        ]);
+        let lateral_force_law = ctx.div(law_numerator, speed_abs);
+        let slip_stage: BTreeMap<ExprId, ExprId> = [
+            (symbols.cornering_stiffness, cornering_stiffness),
+            (symbols.slip_velocity, slip_velocity),
+        ]
+        .into();
+        let lateral_force = ctx.substitute(lateral_force_law, &slip_stage);
+        let radial_symbol = symbols.radial_force;
         radial_force_symbols.push(radial_symbol);
-        lateral_force_symbols.push(ctx.symbol(&format!("F_s_{}", t.name)));
+        lateral_force_symbols.push(symbols.slip_force);
         tyres.push(TyreQuantities {
+            symbols,
             compression,
             compression_rate,
             radial_force,
@@ -229,6 +275,19 @@ pub(crate) fn derive_model(
         .map(|(c, &q)| ctx.div(q, c.inertia))
         .collect();
     rhs.extend(coordinates.iter().map(|c| c.qdot));
+    let mut rhs_law: Vec<ExprId> = coordinates
+        .iter()
+        .enumerate()
+        .map(|(i, c)| {
+            let q = ctx.sum(&[
+                radial_generalised_force[i],
+                slip_generalised_force[i],
+                gravity_generalised_force[i],
+            ]);
+            ctx.div(q, c.inertia)
+        })
+        .collect();
+    rhs_law.extend(coordinates.iter().map(|c| c.qdot));
 
     ModelEquations {
         kind,
@@ -242,5 +301,6 @@ pub(crate) fn derive_model(
         slip_q,
         generalised_force,
         rhs,
+        rhs_law,
     }
 }

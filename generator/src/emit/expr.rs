@@ -1,7 +1,7 @@
 //! Expressions as Rust tokens, with only the parentheses precedence needs.
 
 use super::names::float;
-use super::plan::Split;
+use crate::plan::Split;
 use crate::symbolic::{Context, ExprId, Func, Node};
 use proc_macro2::TokenStream;
 use quote::quote;
@@ -61,7 +61,7 @@ impl ExprWriter<'_> {
             }
             Node::Symbol(name) => Err(format!("internal error: symbol `{name}` has no binding")),
             Node::Add(_) | Node::Mul(_) if self.splits.contains_key(&e) => {
-                let operands = super::plan::operands(self.ctx, e, self.splits);
+                let operands = crate::plan::operands(self.ctx, e, self.splits);
                 let coefficient = self.splits.get(&e).map_or(1.0, |s| s.coefficient);
                 if matches!(self.ctx.node(e), Node::Add(_)) {
                     self.sum(&operands)
@@ -92,7 +92,7 @@ impl ExprWriter<'_> {
             if matches!(self.ctx.node(e), Node::Mul(_)) {
                 return (
                     split.coefficient,
-                    super::plan::operands(self.ctx, e, self.splits),
+                    crate::plan::operands(self.ctx, e, self.splits),
                 );
             }
             return (1.0, vec![e]);

@@ -4,16 +4,15 @@
 
 mod expr;
 mod names;
-mod plan;
-pub(crate) use plan::state_dependence;
 
 use crate::derive::{Derivation, ModelEquations};
+use crate::plan::{self, FunctionPlan, ModelPlan, StageValue};
 use crate::symbolic::{Context, ExprId};
 use expr::ExprWriter;
 use names::{float, ident, index, Namer};
 use proc_macro2::TokenStream;
 use quote::{format_ident, quote};
-use std::collections::{BTreeSet, HashMap};
+use std::collections::HashMap;
 
 /// Settings of one emission.
 #[derive(Debug, Clone)]
@@ -67,7 +66,6 @@ struct Emitter<'a> {
     runtime: syn::Path,
     /// Parameter symbols -> `p.name`; definition symbols -> `d.name`.
     parameter_bindings: HashMap<ExprId, TokenStream>,
-    state_symbols: BTreeSet<ExprId>,
     spec_names: Vec<String>,
 }
 
@@ -87,10 +85,6 @@ fn spec_tokens(d: &Derivation, options: &EmitOptions) -> Result<TokenStream, Str
     for def in &d.definitions {
         let name = ident(&def.name);
         parameter_bindings.insert(def.symbol, quote!(d.#name));
-    }
-    let mut state_symbols = BTreeSet::new();
-    for c in &v.coordinates {
-        state_symbols.extend([c.q, c.qdot, c.input]);
     }
     let spec_names = v
         .parameters
@@ -112,7 +106,6 @@ fn spec_tokens(d: &Derivation, options: &EmitOptions) -> Result<TokenStream, Str
         d,
         runtime,
         parameter_bindings,
-        state_symbols,
         spec_names,
     };
 
@@ -338,42 +331,42 @@ impl Emitter<'_> {
         Ok((lets, values))
     }
 
-    /// The per-tyre stages, each a `let` per tyre, as a hand derivation
-    /// writes them: radial force and slip velocity, then cornering stiffness,
-    /// then slip force. Later stages and the generalised forces read the
-    /// names, so a tyre's forces are computed once.
+    /// The per-tyre stages of a function, each a `let` per tyre, as a hand
+    /// derivation writes them: later stages and the results read the names,
+    /// so a tyre's forces are computed once; a stage equal to an earlier one
+    /// (or to its negation) is written as that one.
     fn stages(
-        ctx: &Context,
-        splits: &HashMap<ExprId, plan::Split>,
-        stages: &[Vec<(ExprId, ExprId)>],
-        negations: &HashMap<ExprId, ExprId>,
+        plan: &ModelPlan,
+        function: &FunctionPlan,
         bound: &mut HashMap<ExprId, TokenStream>,
-        dep: &HashMap<ExprId, bool>,
         namer: &mut Namer,
     ) -> Result<Vec<TokenStream>, String> {
+        let ctx = &plan.ctx;
+        let name_of = |symbol: ExprId| match ctx.as_symbol(symbol) {
+            Some(s) => Ok(ident(s)),
+            None => Err("internal error: a stage binds a non-symbol".to_string()),
+        };
         let mut lets = Vec::new();
-        // Stage expressions already named, so that a tyre whose compression is
-        // the negation of its partner's (the two sides of a pair) reuses it.
-        let mut named: HashMap<ExprId, proc_macro2::Ident> = HashMap::new();
-        for stage in stages {
+        for group in &function.stages {
             let mut fresh = Vec::new();
             let mut reused = Vec::new();
-            for &(symbol, e) in stage {
-                let name = match ctx.node(symbol) {
-                    crate::symbolic::Node::Symbol(s) => ident(s),
-                    _ => return Err("internal error: a stage binds a non-symbol".into()),
-                };
-                if let Some(other) = named.get(&e) {
-                    reused.push((symbol, quote!(let #name = #other;), name));
-                } else if let Some(other) = negations.get(&e).and_then(|n| named.get(n)) {
-                    reused.push((symbol, quote!(let #name = -#other;), name));
-                } else {
-                    named.insert(e, name.clone());
-                    fresh.push((symbol, e, name));
+            for &(symbol, value) in group {
+                let name = name_of(symbol)?;
+                match value {
+                    StageValue::Fresh(e) => fresh.push((symbol, e, name)),
+                    StageValue::Same(other) => {
+                        let other = name_of(other)?;
+                        reused.push((symbol, quote!(let #name = #other;), name));
+                    }
+                    StageValue::Negated(other) => {
+                        let other = name_of(other)?;
+                        reused.push((symbol, quote!(let #name = -#other;), name));
+                    }
                 }
             }
             let exprs: Vec<ExprId> = fresh.iter().map(|&(_, e, _)| e).collect();
-            let (shared, values) = Self::state_function(ctx, splits, &exprs, bound, dep, namer)?;
+            let (shared, values) =
+                Self::state_function(ctx, &plan.splits, &exprs, bound, &plan.dep, namer)?;
             lets.extend(shared);
             for ((symbol, _, name), value) in fresh.into_iter().zip(values) {
                 lets.push(quote!(let #name = #value;));
@@ -389,8 +382,6 @@ impl Emitter<'_> {
 
     fn model(&self, m: &ModelEquations) -> Result<TokenStream, String> {
         let rt = &self.runtime;
-        // A private copy of the context: splitting adds grouped nodes.
-        let mut ctx_owned = self.d.vehicle.ctx.clone();
         let number = m.kind.number;
         let name = format_ident!("Model{}", number);
         let n = self.n();
@@ -403,79 +394,17 @@ impl Emitter<'_> {
             m.kind.describe()
         );
 
-        // The stages bind the placeholder symbols of the derivation's readable
-        // forms; the right-hand side is the generalised forces in those symbols.
-        let v = &self.d.vehicle;
-        let mut stage0 = Vec::new();
-        let mut stage1 = Vec::new();
-        let mut stage2 = Vec::new();
-        let mut stage3 = Vec::new();
-        let mut output_roots = Vec::new();
-        for (k, (t, q)) in v.tyres.iter().zip(&m.tyres).enumerate() {
-            let radial = m.radial_force_symbols[k];
-            let lateral = m.lateral_force_symbols[k];
-            let stiffness = ctx_owned.symbol(&format!("k_s_{}", t.name));
-            let slip = ctx_owned.symbol(&format!("V_s_{}", t.name));
-            let compression = ctx_owned.symbol(&format!("dS_{}", t.name));
-            let rate = ctx_owned.symbol(&format!("dSdot_{}", t.name));
-            stage0.push((compression, q.compression));
-            stage0.push((rate, q.compression_rate));
-            stage1.push((radial, q.radial_force_law));
-            stage1.push((slip, q.slip_velocity));
-            stage2.push((stiffness, q.cornering_stiffness_law));
-            stage3.push((lateral, q.lateral_force_law));
-            output_roots.extend([radial, lateral, stiffness]);
-        }
-        // The right-hand side needs a cornering stiffness only inside its slip
-        // force: written into it, its constants merge with the slip force's
-        // (`-2 c1 / (c2 |Vx|)` is one factor, not two).
-        let inline_stiffness: std::collections::BTreeMap<ExprId, ExprId> =
-            stage2.iter().copied().collect();
-        let rhs_stage3: Vec<(ExprId, ExprId)> = stage3
-            .iter()
-            .map(|&(symbol, law)| (symbol, ctx_owned.substitute(law, &inline_stiffness)))
-            .collect();
-        let rhs_stages = vec![stage0.clone(), stage1.clone(), rhs_stage3];
-        let stages = vec![stage0, stage1, stage2, stage3];
-        let mut rhs_roots = Vec::new();
-        for (i, c) in v.coordinates.iter().enumerate() {
-            let q = ctx_owned.sum(&[
-                m.radial_generalised_force[i],
-                m.slip_generalised_force[i],
-                m.gravity_generalised_force[i],
-            ]);
-            rhs_roots.push(ctx_owned.div(q, c.inertia));
-        }
-        rhs_roots.extend(v.coordinates.iter().map(|c| c.qdot));
-        // The negation of every stage sum, to recognise `dS_q2 = -dS_q1`.
-        let mut negations = HashMap::new();
-        for &(_, e) in stages.iter().chain(&rhs_stages).flatten() {
-            if let crate::symbolic::Node::Add(terms) = ctx_owned.node(e).clone() {
-                let negated: Vec<ExprId> = terms.iter().map(|&t| ctx_owned.neg(t)).collect();
-                let n = ctx_owned.sum(&negated);
-                negations.insert(e, n);
-            }
-        }
-        let mut state_symbols = self.state_symbols.clone();
-        state_symbols.extend(stages.iter().flatten().map(|&(symbol, _)| symbol));
-        let all_roots: Vec<ExprId> = stages
-            .iter()
-            .chain(&rhs_stages)
-            .flatten()
-            .map(|&(_, e)| e)
-            .chain(rhs_roots.iter().copied())
-            .collect();
-        let mut dep = plan::state_dependence(&ctx_owned, &all_roots, &state_symbols);
-        let splits = plan::split_constant_parts(&mut ctx_owned, &all_roots, &mut dep);
-        let ctx = &ctx_owned;
-        let constants = plan::hoisted(ctx, &all_roots, &dep, &splits);
+        let plan = ModelPlan::new(self.d, m);
+        let ctx = &plan.ctx;
+        let dep = &plan.dep;
+        let constants = &plan.constants;
 
         // Constants: computed once in `new` from the parameters and definitions.
         let mut constant_bound = self.parameter_bindings.clone();
         let mut namer = Namer::new(self.spec_names.iter().map(String::as_str));
         let mut constant_lets = Vec::new();
         let no_splits = HashMap::new();
-        for e in plan::shared(ctx, &constants, |e| !dep.get(&e).copied().unwrap_or(false)) {
+        for e in plan::shared(ctx, constants, |e| !plan.depends(e)) {
             let local = namer.fresh("t", 0);
             let value = ExprWriter {
                 ctx,
@@ -509,41 +438,25 @@ impl Emitter<'_> {
         }
         let mut rhs_bound = bound.clone();
         let mut rhs_namer = namer.clone();
-        let mut rhs_lets = Self::stages(
-            ctx,
-            &splits,
-            &rhs_stages,
-            &negations,
-            &mut rhs_bound,
-            &dep,
-            &mut rhs_namer,
-        )?;
+        let mut rhs_lets = Self::stages(&plan, &plan.rhs, &mut rhs_bound, &mut rhs_namer)?;
         let (shared, rhs_values) = Self::state_function(
             ctx,
-            &splits,
-            &rhs_roots,
+            &plan.splits,
+            &plan.rhs.results,
             &mut rhs_bound,
-            &dep,
+            dep,
             &mut rhs_namer,
         )?;
         rhs_lets.extend(shared);
         let mut out_bound = bound;
         let mut out_namer = namer.clone();
-        let mut out_lets = Self::stages(
-            ctx,
-            &splits,
-            &stages,
-            &negations,
-            &mut out_bound,
-            &dep,
-            &mut out_namer,
-        )?;
+        let mut out_lets = Self::stages(&plan, &plan.outputs, &mut out_bound, &mut out_namer)?;
         let (shared, out_values) = Self::state_function(
             ctx,
-            &splits,
-            &output_roots,
+            &plan.splits,
+            &plan.outputs.results,
             &mut out_bound,
-            &dep,
+            dep,
             &mut out_namer,
         )?;
         out_lets.extend(shared);

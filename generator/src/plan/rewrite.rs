@@ -1,6 +1,6 @@
-//! What a generated function computes where: parameter-only subexpressions are
-//! hoisted into constants computed once per parameter set, and every shared
-//! state-dependent subexpression gets one `let`.
+//! The rewrites of the plan: which nodes depend on the state, the
+//! parameter-only operands of sums and products grouped and hoisted into
+//! constants computed once per parameter set, and the shared subexpressions.
 
 use crate::symbolic::{cse, Context, ExprId, Node};
 use std::collections::{BTreeSet, HashMap};
@@ -122,7 +122,8 @@ pub(crate) fn split_constant_parts(
         };
         let (constant, rest): (Vec<ExprId>, Vec<ExprId>) = ctx
             .children(e)
-            .into_iter()
+            .iter()
+            .copied()
             .partition(|c| !dep.get(c).copied().unwrap_or(false));
         // A product's sign stays outside the group, so that `-b*F` and `b*G`
         // keep the common factor `b`; any other number joins the group.
@@ -163,6 +164,6 @@ pub(crate) fn operands(ctx: &Context, e: ExprId, splits: &HashMap<ExprId, Split>
         Some(s) => std::iter::once(s.constant)
             .chain(s.rest.iter().copied())
             .collect(),
-        None => ctx.children(e),
+        None => ctx.children(e).iter().copied().collect(),
     }
 }

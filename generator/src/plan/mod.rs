@@ -1,0 +1,166 @@
+//! The planning pass: what a model's code computes where, decided once per
+//! model and shared by every back end (the Rust emitter, the tape, the
+//! equations listing reads the same stage symbols).
+//!
+//! A [`ModelPlan`] holds, for the right-hand side and for the tyre outputs,
+//! the per-tyre stages in order (compression and its rate; radial force and
+//! slip velocity; cornering stiffness; slip force), each stage either a fresh
+//! value or a reuse of an earlier one (the same value, or its negation: the
+//! two tyres of a pair); the parameter-only values hoisted into constants
+//! computed once per parameter set; and the sums and products whose
+//! parameter-only operands are grouped into one hoisted operand.
+
+mod rewrite;
+
+pub(crate) use rewrite::{operands, shared, state_dependence, Split};
+
+use crate::derive::{Derivation, ModelEquations};
+use crate::symbolic::{Context, ExprId, Node};
+use std::collections::{BTreeMap, BTreeSet, HashMap};
+
+/// How one stage symbol gets its value.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum StageValue {
+    /// Computed from this expression (of the state and earlier stages).
+    Fresh(ExprId),
+    /// Equal to the earlier stage symbol.
+    Same(ExprId),
+    /// The negation of the earlier stage symbol (`dS_q2 = -dS_q1`).
+    Negated(ExprId),
+}
+
+/// One group of stages: every tyre's value of one quantity (or two
+/// quantities computed side by side). Values in a group read only the state
+/// and the symbols of earlier groups.
+pub(crate) type StageGroup = Vec<(ExprId, StageValue)>;
+
+/// One generated function: its stages, then its results.
+#[derive(Debug, Clone)]
+pub(crate) struct FunctionPlan {
+    pub stages: Vec<StageGroup>,
+    /// Expressions of the state and the stage symbols.
+    pub results: Vec<ExprId>,
+}
+
+/// The plan of one model.
+#[derive(Debug, Clone)]
+pub(crate) struct ModelPlan {
+    /// The derivation's context with the grouped nodes of `splits` added.
+    pub ctx: Context,
+    /// Which nodes depend on the state, the inputs or a stage symbol.
+    pub dep: HashMap<ExprId, bool>,
+    /// State-dependent sums and products with grouped parameter-only operands.
+    pub splits: HashMap<ExprId, Split>,
+    /// Parameter-only values the state functions read, each computed once per
+    /// parameter set; no constants and no plain symbols among them.
+    pub constants: Vec<ExprId>,
+    /// `Xdot`.
+    pub rhs: FunctionPlan,
+    /// `(F_r, F_s, k_s)` of every tyre in turn.
+    pub outputs: FunctionPlan,
+}
+
+impl ModelPlan {
+    /// Plans model `m` of `d`.
+    pub(crate) fn new(d: &Derivation, m: &ModelEquations) -> ModelPlan {
+        let v = &d.vehicle;
+        let mut ctx = v.ctx.clone();
+        let mut stage0 = Vec::new();
+        let mut stage1 = Vec::new();
+        let mut stage2 = Vec::new();
+        let mut stage3 = Vec::new();
+        let mut output_roots = Vec::new();
+        for q in &m.tyres {
+            let s = &q.symbols;
+            stage0.push((s.compression, q.compression));
+            stage0.push((s.compression_rate, q.compression_rate));
+            stage1.push((s.radial_force, q.radial_force_law));
+            stage1.push((s.slip_velocity, q.slip_velocity));
+            stage2.push((s.cornering_stiffness, q.cornering_stiffness_law));
+            stage3.push((s.slip_force, q.lateral_force_law));
+            output_roots.extend([s.radial_force, s.slip_force, s.cornering_stiffness]);
+        }
+        // The right-hand side needs a cornering stiffness only inside its slip
+        // force: written into it, its constants merge with the slip force's
+        // (`-2 c1 / (c2 |Vx|)` is one factor, not two).
+        let inline_stiffness: BTreeMap<ExprId, ExprId> = stage2.iter().copied().collect();
+        let rhs_stage3: Vec<(ExprId, ExprId)> = stage3
+            .iter()
+            .map(|&(symbol, law)| (symbol, ctx.substitute(law, &inline_stiffness)))
+            .collect();
+        let rhs_stages = vec![stage0.clone(), stage1.clone(), rhs_stage3];
+        let output_stages = vec![stage0, stage1, stage2, stage3];
+
+        // The negation of every stage sum, to recognise `dS_q2 = -dS_q1`.
+        let mut negations = HashMap::new();
+        for &(_, e) in output_stages.iter().chain(&rhs_stages).flatten() {
+            if let Node::Add(terms) = ctx.node(e).clone() {
+                let negated: Vec<ExprId> = terms.iter().map(|&t| ctx.neg(t)).collect();
+                let n = ctx.sum(&negated);
+                negations.insert(e, n);
+            }
+        }
+
+        let mut state_symbols: BTreeSet<ExprId> = v
+            .coordinates
+            .iter()
+            .flat_map(|c| [c.q, c.qdot, c.input])
+            .collect();
+        state_symbols.extend(output_stages.iter().flatten().map(|&(symbol, _)| symbol));
+        let all_roots: Vec<ExprId> = output_stages
+            .iter()
+            .chain(&rhs_stages)
+            .flatten()
+            .map(|&(_, e)| e)
+            .chain(m.rhs_law.iter().copied())
+            .collect();
+        let mut dep = state_dependence(&ctx, &all_roots, &state_symbols);
+        let splits = rewrite::split_constant_parts(&mut ctx, &all_roots, &mut dep);
+        let constants = rewrite::hoisted(&ctx, &all_roots, &dep, &splits);
+
+        ModelPlan {
+            rhs: FunctionPlan {
+                stages: reuse(&rhs_stages, &negations),
+                results: m.rhs_law.clone(),
+            },
+            outputs: FunctionPlan {
+                stages: reuse(&output_stages, &negations),
+                results: output_roots,
+            },
+            ctx,
+            dep,
+            splits,
+            constants,
+        }
+    }
+
+    /// Whether `e` depends on the state (false for nodes the plan never saw).
+    pub(crate) fn depends(&self, e: ExprId) -> bool {
+        self.dep.get(&e).copied().unwrap_or(false)
+    }
+}
+
+/// Stage values, a value equal to an earlier stage's (or to its negation)
+/// reusing that stage.
+fn reuse(stages: &[Vec<(ExprId, ExprId)>], negations: &HashMap<ExprId, ExprId>) -> Vec<StageGroup> {
+    let mut named: HashMap<ExprId, ExprId> = HashMap::new();
+    stages
+        .iter()
+        .map(|group| {
+            group
+                .iter()
+                .map(|&(symbol, e)| {
+                    let value = if let Some(&other) = named.get(&e) {
+                        StageValue::Same(other)
+                    } else if let Some(&other) = negations.get(&e).and_then(|n| named.get(n)) {
+                        StageValue::Negated(other)
+                    } else {
+                        named.insert(e, symbol);
+                        StageValue::Fresh(e)
+                    };
+                    (symbol, value)
+                })
+                .collect()
+        })
+        .collect()
+}
