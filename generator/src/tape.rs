@@ -10,7 +10,7 @@
 use crate::derive::Derivation;
 use crate::plan::{self, ModelPlan, Split, StageValue};
 use crate::symbolic::{Context, ExprId, Func, Node};
-use runtime::{CoordinateInfo, ModelDescription, Op, Tape, TapeModel};
+use runtime::{CoordinateInfo, ModelDescription, Op, Tape, TapeModel, Term};
 use std::collections::{BTreeMap, HashMap};
 
 /// Why a model could not be compiled to a tape or evaluated.
@@ -31,6 +31,32 @@ pub enum TapeError {
 const CONSTANT: u32 = 1 << 30;
 const RESULT: u32 = 1 << 31;
 
+/// A value as the builder holds it: a slot, possibly to be read negated.
+/// Negation is exact and symmetric under rounding, so a sign can be carried
+/// into the sum or product that reads the value (`-x + y` is `y - x`
+/// bit for bit) instead of costing an instruction.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Val {
+    slot: u32,
+    negated: bool,
+}
+
+impl Val {
+    fn plain(slot: u32) -> Val {
+        Val {
+            slot,
+            negated: false,
+        }
+    }
+
+    fn negate(self) -> Val {
+        Val {
+            negated: !self.negated,
+            ..self
+        }
+    }
+}
+
 /// Builds one tape from expressions of one context.
 pub(crate) struct TapeBuilder<'a> {
     ctx: &'a Context,
@@ -40,7 +66,11 @@ pub(crate) struct TapeBuilder<'a> {
     constants: Vec<f64>,
     constant_slots: HashMap<u64, u32>,
     ops: Vec<Op>,
-    done: HashMap<ExprId, u32>,
+    /// Terms of the `Sum` instructions, operands in provisional numbering.
+    terms: Vec<Term>,
+    /// Value numbering: an instruction already emitted is not emitted again.
+    emitted: HashMap<Op, u32>,
+    done: HashMap<ExprId, Val>,
 }
 
 impl<'a> TapeBuilder<'a> {
@@ -48,7 +78,7 @@ impl<'a> TapeBuilder<'a> {
     pub(crate) fn new(ctx: &'a Context, inputs: &[ExprId]) -> Self {
         let mut done = HashMap::new();
         for (k, &e) in inputs.iter().enumerate() {
-            done.entry(e).or_insert(k as u32);
+            done.entry(e).or_insert(Val::plain(k as u32));
         }
         TapeBuilder {
             ctx,
@@ -57,6 +87,8 @@ impl<'a> TapeBuilder<'a> {
             constants: Vec::new(),
             constant_slots: HashMap::new(),
             ops: Vec::new(),
+            terms: Vec::new(),
+            emitted: HashMap::new(),
             done,
         }
     }
@@ -68,12 +100,29 @@ impl<'a> TapeBuilder<'a> {
 
     /// From now on `e` is the value in `slot` (a stage symbol, a definition).
     pub(crate) fn bind(&mut self, e: ExprId, slot: u32) {
-        self.done.insert(e, slot);
+        self.done.insert(e, Val::plain(slot));
     }
 
     fn push(&mut self, op: Op) -> u32 {
+        // Operands of commutative operations in one order, so that `a*b`
+        // and `b*a` are one instruction (exact: both round the same).
+        let op = match op {
+            Op::Add(a, b) => Op::Add(a.min(b), a.max(b)),
+            Op::Mul(a, b) => Op::Mul(a.min(b), a.max(b)),
+            Op::MulAdd(a, b, c) => Op::MulAdd(a.min(b), a.max(b), c),
+            Op::NegMulAdd(a, b, c) => Op::NegMulAdd(a.min(b), a.max(b), c),
+            Op::MulSub(a, b, c) => Op::MulSub(a.min(b), a.max(b), c),
+            Op::MulMul(a, b, c) => Op::MulMul(a.min(b), a.max(b), c),
+            Op::MulDiv(a, b, c) => Op::MulDiv(a.min(b), a.max(b), c),
+            other => other,
+        };
+        if let Some(&slot) = self.emitted.get(&op) {
+            return slot;
+        }
         self.ops.push(op);
-        RESULT + (self.ops.len() - 1) as u32
+        let slot = RESULT + (self.ops.len() - 1) as u32;
+        self.emitted.insert(op, slot);
+        slot
     }
 
     fn constant(&mut self, c: f64) -> u32 {
@@ -85,14 +134,32 @@ impl<'a> TapeBuilder<'a> {
         CONSTANT + slot
     }
 
+    /// A value in a slot of its own, its sign applied.
+    fn materialise(&mut self, v: Val) -> u32 {
+        if v.negated {
+            self.push(Op::Neg(v.slot))
+        } else {
+            v.slot
+        }
+    }
+
     /// The slot holding the value of `e`, compiling it on first use.
     pub(crate) fn compile(&mut self, e: ExprId) -> Result<u32, TapeError> {
-        if let Some(&slot) = self.done.get(&e) {
-            return Ok(slot);
+        let v = self.signed(e)?;
+        Ok(self.materialise(v))
+    }
+
+    /// The value of `e`, possibly negated.
+    fn signed(&mut self, e: ExprId) -> Result<Val, TapeError> {
+        if let Some(&v) = self.done.get(&e) {
+            return Ok(v);
         }
         let split = self.splits.and_then(|s| s.get(&e)).cloned();
-        let slot = match (self.ctx.node(e), split) {
-            (Node::Const(c), _) => self.constant(*c),
+        let v = match (self.ctx.node(e), split) {
+            (&Node::Const(c), _) => Val {
+                slot: self.constant(c.abs()),
+                negated: c < 0.0,
+            },
             (Node::Symbol(_), _) => {
                 return Err(TapeError::Internal(format!(
                     "symbol `{}` has no slot",
@@ -116,19 +183,17 @@ impl<'a> TapeBuilder<'a> {
                 self.sum(&terms)?
             }
             (Node::Mul(factors), None) => {
-                let factors = factors.clone();
-                match factors.split_first() {
-                    Some((&first, rest)) if self.ctx.as_const(first).is_some() => {
-                        let c = self.ctx.as_const(first).unwrap_or(1.0);
-                        self.product(c, rest)?
-                    }
-                    _ => self.product(1.0, &factors)?,
-                }
+                let (c, factors) = self.coefficient_and_factors(factors);
+                self.product(c, &factors)?
             }
             (&Node::Pow(base, exponent), _) => self.power(base, exponent)?,
+            (&Node::Func(Func::Abs, a), _) => {
+                let x = self.signed(a)?;
+                Val::plain(self.push(Op::Abs(x.slot)))
+            }
             (&Node::Func(f, a), _) => {
                 let x = self.compile(a)?;
-                self.push(match f {
+                Val::plain(self.push(match f {
                     Func::Sin => Op::Sin(x),
                     Func::Cos => Op::Cos(x),
                     Func::Tan => Op::Tan(x),
@@ -141,11 +206,22 @@ impl<'a> TapeBuilder<'a> {
                     Func::Abs => Op::Abs(x),
                     Func::Ramp => Op::Ramp(x),
                     Func::Heaviside => Op::Heaviside(x),
-                })
+                }))
             }
         };
-        self.done.insert(e, slot);
-        Ok(slot)
+        self.done.insert(e, v);
+        Ok(v)
+    }
+
+    /// A product's numeric coefficient (1 when there is none) and its other factors.
+    fn coefficient_and_factors(&self, factors: &[ExprId]) -> (f64, Vec<ExprId>) {
+        match factors.split_first() {
+            Some((&first, rest)) => match self.ctx.as_const(first) {
+                Some(c) => (c, rest.to_vec()),
+                None => (1.0, factors.to_vec()),
+            },
+            None => (1.0, Vec::new()),
+        }
     }
 
     /// A term of a sum as its coefficient and factors, when it is a product
@@ -162,66 +238,107 @@ impl<'a> TapeBuilder<'a> {
             return None;
         }
         match self.ctx.node(t) {
-            Node::Mul(factors) => match factors.split_first() {
-                Some((&first, rest)) if self.ctx.as_const(first).is_some() => {
-                    Some((self.ctx.as_const(first).unwrap_or(1.0), rest.to_vec()))
-                }
-                _ => Some((1.0, factors.clone())),
-            },
+            Node::Mul(factors) => Some(self.coefficient_and_factors(factors)),
             _ => None,
         }
     }
 
     /// `t0 + t1 + ...` left to right (the engine's order), a product term
-    /// fused into a multiply-add and a negated term into a subtraction.
-    fn sum(&mut self, terms: &[ExprId]) -> Result<u32, TapeError> {
+    /// fused into a multiply-add and signs carried into subtractions.
+    fn sum(&mut self, terms: &[ExprId]) -> Result<Val, TapeError> {
+        if terms.len() >= 3 {
+            return self.n_ary_sum(terms);
+        }
         let Some((&first, rest)) = terms.split_first() else {
-            return Ok(self.constant(0.0));
+            return Ok(Val::plain(self.constant(0.0)));
         };
-        let mut acc = self.compile(first)?;
+        let mut acc = self.signed(first)?;
         for &t in rest {
             acc = match self.term_factors(t) {
-                Some((c, factors)) if !factors.is_empty() && (c == 1.0 || c == -1.0) => {
+                Some((c, factors))
+                    if factors.len() >= 2 || (factors.len() == 1 && c.abs() != 1.0) =>
+                {
                     let (&last, init) = factors.split_last().unwrap_or((&t, &[]));
-                    let b = self.compile(last)?;
-                    if init.is_empty() {
-                        if c < 0.0 {
-                            self.push(Op::Sub(acc, b))
-                        } else {
-                            self.push(Op::Add(acc, b))
+                    let a = self.product(c, init)?;
+                    let b = self.signed(last)?;
+                    let negative = a.negated != b.negated;
+                    match (acc.negated, negative) {
+                        (false, false) => {
+                            Val::plain(self.push(Op::MulAdd(a.slot, b.slot, acc.slot)))
                         }
-                    } else {
-                        let a = self.product(1.0, init)?;
-                        if c < 0.0 {
-                            self.push(Op::NegMulAdd(a, b, acc))
-                        } else {
-                            self.push(Op::MulAdd(a, b, acc))
+                        (false, true) => {
+                            Val::plain(self.push(Op::NegMulAdd(a.slot, b.slot, acc.slot)))
+                        }
+                        (true, false) => {
+                            Val::plain(self.push(Op::MulSub(a.slot, b.slot, acc.slot)))
+                        }
+                        (true, true) => {
+                            Val::plain(self.push(Op::MulAdd(a.slot, b.slot, acc.slot))).negate()
                         }
                     }
                 }
-                Some((c, factors)) if !factors.is_empty() => {
-                    let (&last, init) = factors.split_last().unwrap_or((&t, &[]));
-                    let a = self.product(c, init)?;
-                    let b = self.compile(last)?;
-                    self.push(Op::MulAdd(a, b, acc))
-                }
                 _ => {
-                    let b = self.compile(t)?;
-                    self.push(Op::Add(acc, b))
+                    let b = self.signed(t)?;
+                    match (acc.negated, b.negated) {
+                        (false, false) => Val::plain(self.push(Op::Add(acc.slot, b.slot))),
+                        (false, true) => Val::plain(self.push(Op::Sub(acc.slot, b.slot))),
+                        (true, false) => Val::plain(self.push(Op::Sub(b.slot, acc.slot))),
+                        (true, true) => Val::plain(self.push(Op::Add(acc.slot, b.slot))).negate(),
+                    }
                 }
             };
         }
         Ok(acc)
     }
 
+    /// A sum of three or more terms as one `Sum` instruction: each term
+    /// `sign * a * b`, a product's last factor as `b`, added left to right.
+    fn n_ary_sum(&mut self, terms: &[ExprId]) -> Result<Val, TapeError> {
+        let one = self.constant(1.0);
+        let mut list = Vec::with_capacity(terms.len());
+        for &t in terms {
+            let term = match self.term_factors(t) {
+                Some((c, factors))
+                    if factors.len() >= 2 || (factors.len() == 1 && c.abs() != 1.0) =>
+                {
+                    let (&last, init) = factors.split_last().unwrap_or((&t, &[]));
+                    let a = self.product(c, init)?;
+                    let b = self.signed(last)?;
+                    (a.slot, b.slot, a.negated != b.negated)
+                }
+                _ => {
+                    let v = self.signed(t)?;
+                    (v.slot, one, v.negated)
+                }
+            };
+            list.push(term);
+        }
+        let start = self.terms.len() as u32;
+        self.terms
+            .extend(list.into_iter().map(|(a, b, negative)| Term {
+                a,
+                b,
+                sign: if negative { -1.0 } else { 1.0 },
+            }));
+        let op = Op::Sum {
+            start,
+            len: terms.len() as u32,
+        };
+        Ok(Val::plain(self.push(op)))
+    }
+
     /// `coefficient * f0 * f1 * ...` left to right; a reciprocal factor
-    /// divides, a coefficient of -1 negates the product.
-    fn product(&mut self, coefficient: f64, factors: &[ExprId]) -> Result<u32, TapeError> {
-        let mut acc = if coefficient == 1.0 || coefficient == -1.0 {
+    /// divides, signs are carried out of the product.
+    fn product(&mut self, coefficient: f64, factors: &[ExprId]) -> Result<Val, TapeError> {
+        let mut negated = coefficient < 0.0;
+        let magnitude = coefficient.abs();
+        let mut acc = if magnitude == 1.0 {
             None
         } else {
-            Some(self.constant(coefficient))
+            Some(self.constant(magnitude))
         };
+        // Each factor as a slot to multiply by or to divide by.
+        let mut operands = Vec::with_capacity(factors.len());
         for &f in factors {
             let reciprocal = match self.ctx.node(f) {
                 &Node::Pow(base, exponent) if !self.done.contains_key(&f) => {
@@ -229,43 +346,65 @@ impl<'a> TapeBuilder<'a> {
                 }
                 _ => None,
             };
-            acc = Some(match (acc, reciprocal) {
-                (Some(a), Some(base)) => {
-                    let b = self.compile(base)?;
-                    self.push(Op::Div(a, b))
-                }
-                (Some(a), None) => {
-                    let b = self.compile(f)?;
-                    self.push(Op::Mul(a, b))
-                }
-                (None, _) => self.compile(f)?,
-            });
+            let (v, divide) = match reciprocal {
+                Some(base) if acc.is_some() || !operands.is_empty() => (self.signed(base)?, true),
+                _ => (self.signed(f)?, false),
+            };
+            negated ^= v.negated;
+            operands.push((v.slot, divide));
         }
-        let value = match acc {
+        // Left to right, two factors per instruction where they fit
+        // (`(a*b)*c`, `(a*b)/c`: the same roundings as two instructions).
+        let mut rest = operands.as_slice();
+        if acc.is_none() {
+            if let Some((&(first, _), tail)) = rest.split_first() {
+                acc = Some(first);
+                rest = tail;
+            }
+        }
+        while let (Some(a), Some(&(x, x_divides))) = (acc, rest.first()) {
+            let (op, used) = match (x_divides, rest.get(1)) {
+                (false, Some(&(y, false))) => (Op::MulMul(a, x, y), 2),
+                (false, Some(&(y, true))) => (Op::MulDiv(a, x, y), 2),
+                (false, None) => (Op::Mul(a, x), 1),
+                (true, _) => (Op::Div(a, x), 1),
+            };
+            acc = Some(self.push(op));
+            rest = &rest[used..];
+        }
+        let slot = match acc {
             Some(a) => a,
-            None => self.constant(coefficient.abs()),
+            None => self.constant(magnitude),
         };
-        Ok(if coefficient == -1.0 {
-            self.push(Op::Neg(value))
-        } else {
-            value
-        })
+        Ok(Val { slot, negated })
     }
 
-    fn power(&mut self, base: ExprId, exponent: ExprId) -> Result<u32, TapeError> {
-        let b = self.compile(base)?;
-        Ok(match self.ctx.as_const(exponent) {
+    fn power(&mut self, base: ExprId, exponent: ExprId) -> Result<Val, TapeError> {
+        let b = self.signed(base)?;
+        let n = self.ctx.as_const(exponent);
+        // An integer power of -x is (-1)^n x^n, exactly.
+        let odd = |n: f64| (n % 2.0).abs() == 1.0;
+        Ok(match n {
             Some(n) if n == -1.0 => {
                 let one = self.constant(1.0);
-                self.push(Op::Div(one, b))
+                Val {
+                    slot: self.push(Op::Div(one, b.slot)),
+                    negated: b.negated,
+                }
             }
-            Some(n) if n.fract() == 0.0 && n.abs() <= f64::from(i32::MAX) => {
-                self.push(Op::Powi(b, n as i32))
+            Some(n) if n == 2.0 => Val::plain(self.push(Op::Mul(b.slot, b.slot))),
+            Some(n) if n.fract() == 0.0 && n.abs() <= f64::from(i32::MAX) => Val {
+                slot: self.push(Op::Powi(b.slot, n as i32)),
+                negated: b.negated && odd(n),
+            },
+            Some(n) if n == 0.5 => {
+                let x = self.materialise(b);
+                Val::plain(self.push(Op::Sqrt(x)))
             }
-            Some(n) if n == 0.5 => self.push(Op::Sqrt(b)),
             _ => {
-                let x = self.compile(exponent)?;
-                self.push(Op::Powf(b, x))
+                let x = self.materialise(b);
+                let e = self.compile(exponent)?;
+                Val::plain(self.push(Op::Powf(x, e)))
             }
         })
     }
@@ -294,6 +433,9 @@ impl<'a> TapeBuilder<'a> {
                 Op::Neg(a) => Op::Neg(slot(a)),
                 Op::MulAdd(a, b, c) => Op::MulAdd(slot(a), slot(b), slot(c)),
                 Op::NegMulAdd(a, b, c) => Op::NegMulAdd(slot(a), slot(b), slot(c)),
+                Op::MulSub(a, b, c) => Op::MulSub(slot(a), slot(b), slot(c)),
+                Op::MulMul(a, b, c) => Op::MulMul(slot(a), slot(b), slot(c)),
+                Op::MulDiv(a, b, c) => Op::MulDiv(slot(a), slot(b), slot(c)),
                 Op::Powi(a, n) => Op::Powi(slot(a), n),
                 Op::Powf(a, b) => Op::Powf(slot(a), slot(b)),
                 Op::Sqrt(a) => Op::Sqrt(slot(a)),
@@ -308,12 +450,23 @@ impl<'a> TapeBuilder<'a> {
                 Op::Abs(a) => Op::Abs(slot(a)),
                 Op::Ramp(a) => Op::Ramp(slot(a)),
                 Op::Heaviside(a) => Op::Heaviside(slot(a)),
+                Op::Sum { start, len } => Op::Sum { start, len },
+            })
+            .collect();
+        let terms = self
+            .terms
+            .iter()
+            .map(|t| Term {
+                a: slot(t.a),
+                b: slot(t.b),
+                sign: t.sign,
             })
             .collect();
         let tape = Tape {
             n_inputs: n_inputs as usize,
             constants: self.constants,
             ops,
+            terms,
             outputs: outputs.iter().map(|&k| slot(k)).collect(),
         };
         tape.validate()
@@ -338,8 +491,12 @@ pub fn compile_expressions(
                 let value = values.get(name).copied().ok_or_else(|| {
                     TapeError::Parameters(format!("symbol `{name}` has no value"))
                 })?;
-                let slot = b.constant(value);
-                b.bind(e, slot);
+                let slot = b.constant(value.abs());
+                let v = Val {
+                    slot,
+                    negated: value < 0.0,
+                };
+                b.done.insert(e, v);
             }
         }
     }
@@ -476,8 +633,10 @@ fn state_tape(
                 StageValue::Fresh(e) => b.compile(e)?,
                 StageValue::Same(other) => b.compile(other)?,
                 StageValue::Negated(other) => {
-                    let x = b.compile(other)?;
-                    b.push(Op::Neg(x))
+                    // Read negated where it is used: no instruction here.
+                    let v = b.signed(other)?.negate();
+                    b.done.insert(symbol, v);
+                    continue;
                 }
             };
             b.bind(symbol, slot);

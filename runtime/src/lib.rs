@@ -13,4 +13,4 @@ pub mod support;
 pub mod tape;
 
 pub use model::{CoordinateInfo, CoordinateMotion, Model, ModelDescription, TyreOutput};
-pub use tape::{Op, Tape, TapeModel};
+pub use tape::{Op, Tape, TapeModel, Term};

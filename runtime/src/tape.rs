@@ -10,7 +10,7 @@ use std::cell::RefCell;
 
 /// One instruction; its result is the slot after the previous instruction's.
 /// Operands name earlier slots (inputs, constants or earlier results).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Op {
     Add(u32, u32),
     Sub(u32, u32),
@@ -22,6 +22,18 @@ pub enum Op {
     MulAdd(u32, u32, u32),
     /// `c - a * b`, rounded twice.
     NegMulAdd(u32, u32, u32),
+    /// `a * b - c`, rounded twice.
+    MulSub(u32, u32, u32),
+    /// `(a * b) * c`.
+    MulMul(u32, u32, u32),
+    /// `(a * b) / c`.
+    MulDiv(u32, u32, u32),
+    /// The sum of the tape's terms `start .. start + len` (see [`Term`]),
+    /// added left to right: one dispatch for a whole n-ary sum.
+    Sum {
+        start: u32,
+        len: u32,
+    },
     Powi(u32, i32),
     Powf(u32, u32),
     Sqrt(u32),
@@ -40,14 +52,28 @@ pub enum Op {
     Heaviside(u32),
 }
 
+/// One term `sign * a * b` of a [`Op::Sum`]; `sign` is 1 or -1 and `b` the
+/// slot of a constant 1 for a term that is not a product, so each term costs
+/// no branch (multiplying by 1 or -1 is exact).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Term {
+    pub a: u32,
+    pub b: u32,
+    pub sign: f64,
+}
+
 impl Op {
-    /// The slots this instruction reads.
+    /// The slots this instruction reads (a sum's terms are checked apart).
     fn operands(&self) -> [Option<u32>; 3] {
         match *self {
             Op::Add(a, b) | Op::Sub(a, b) | Op::Mul(a, b) | Op::Div(a, b) | Op::Powf(a, b) => {
                 [Some(a), Some(b), None]
             }
-            Op::MulAdd(a, b, c) | Op::NegMulAdd(a, b, c) => [Some(a), Some(b), Some(c)],
+            Op::MulAdd(a, b, c)
+            | Op::NegMulAdd(a, b, c)
+            | Op::MulSub(a, b, c)
+            | Op::MulMul(a, b, c)
+            | Op::MulDiv(a, b, c) => [Some(a), Some(b), Some(c)],
             Op::Neg(a)
             | Op::Powi(a, _)
             | Op::Sqrt(a)
@@ -62,6 +88,7 @@ impl Op {
             | Op::Abs(a)
             | Op::Ramp(a)
             | Op::Heaviside(a) => [Some(a), None, None],
+            Op::Sum { .. } => [None, None, None],
         }
     }
 }
@@ -74,6 +101,8 @@ pub struct Tape {
     /// Literal constants, in the slots right after the inputs.
     pub constants: Vec<f64>,
     pub ops: Vec<Op>,
+    /// Terms of the [`Op::Sum`] instructions.
+    pub terms: Vec<Term>,
     /// Slots whose values are the tape's outputs, in order.
     pub outputs: Vec<u32>,
 }
@@ -99,7 +128,21 @@ impl Tape {
     pub fn validate(&self) -> Result<(), TapeShapeError> {
         let base = self.first_result();
         for (i, op) in self.ops.iter().enumerate() {
-            for k in op.operands().into_iter().flatten() {
+            let terms: &[Term] = match *op {
+                Op::Sum { start, len } => {
+                    let range = start as usize..start as usize + len as usize;
+                    self.terms.get(range).ok_or_else(|| {
+                        TapeShapeError(format!("instruction {i} ({op:?}) names missing terms"))
+                    })?
+                }
+                _ => &[],
+            };
+            let reads = op
+                .operands()
+                .into_iter()
+                .flatten()
+                .chain(terms.iter().flat_map(|t| [t.a, t.b]));
+            for k in reads {
                 if k as usize >= base + i {
                     return Err(TapeShapeError(format!(
                         "instruction {i} ({op:?}) reads slot {k}, computed later"
@@ -156,6 +199,16 @@ impl Tape {
                 Op::Neg(a) => -s(a),
                 Op::MulAdd(a, b, c) => s(a) * s(b) + s(c),
                 Op::NegMulAdd(a, b, c) => s(c) - s(a) * s(b),
+                Op::MulSub(a, b, c) => s(a) * s(b) - s(c),
+                Op::MulMul(a, b, c) => s(a) * s(b) * s(c),
+                Op::MulDiv(a, b, c) => s(a) * s(b) / s(c),
+                Op::Sum { start, len } => {
+                    let terms = &self.terms[start as usize..(start + len) as usize];
+                    // -0.0 is the identity of addition, bit for bit.
+                    terms
+                        .iter()
+                        .fold(-0.0, |acc, t| acc + t.sign * (s(t.a) * s(t.b)))
+                }
                 // Squares dominate; `powi` with a run-time exponent is a library call.
                 Op::Powi(a, 2) => s(a) * s(a),
                 Op::Powi(a, n) => s(a).powi(n),
@@ -367,12 +420,14 @@ mod tests {
             n_inputs: 4,
             constants: vec![7.0],
             ops: ops.clone(),
+            terms: vec![],
             outputs: vec![6, 1],
         };
         let outputs = Tape {
             n_inputs: 4,
             constants: vec![7.0],
             ops,
+            terms: vec![],
             outputs: vec![6, 1, 4],
         };
         TapeModel::new(description, vec![3.0], rhs, outputs).unwrap()
@@ -401,22 +456,44 @@ mod tests {
 
     #[test]
     fn fused_and_two_operand_ops_evaluate_like_their_parts() {
+        // Inputs a, b, c in slots 0-2, the constant 1 in slot 3.
         let tape = Tape {
             n_inputs: 3,
-            constants: vec![],
+            constants: vec![1.0],
             ops: vec![
-                Op::MulAdd(0, 1, 2),    // 3: a b + c
-                Op::NegMulAdd(0, 1, 2), // 4: c - a b
-                Op::Div(3, 4),          // 5
-                Op::Neg(5),             // 6
+                Op::MulAdd(0, 1, 2),          // 4: a b + c
+                Op::NegMulAdd(0, 1, 2),       // 5: c - a b
+                Op::Div(4, 5),                // 6
+                Op::Neg(6),                   // 7
+                Op::MulSub(0, 1, 2),          // 8: a b - c
+                Op::MulMul(0, 1, 2),          // 9: a b c
+                Op::MulDiv(0, 1, 2),          // 10: a b / c
+                Op::Sum { start: 0, len: 3 }, // 11: a - b c + (a b + c)
             ],
-            outputs: vec![3, 4, 5, 6],
+            terms: vec![
+                Term {
+                    a: 0,
+                    b: 3,
+                    sign: 1.0,
+                },
+                Term {
+                    a: 1,
+                    b: 2,
+                    sign: -1.0,
+                },
+                Term {
+                    a: 4,
+                    b: 3,
+                    sign: 1.0,
+                },
+            ],
+            outputs: vec![4, 5, 6, 7, 8, 9, 10, 11],
         };
         tape.validate().unwrap();
         let mut scratch = vec![0.0; tape.scratch_len()];
-        let mut out = [0.0; 4];
+        let mut out = [0.0; 8];
         tape.eval(&[2.0, 3.0, 1.0], &mut scratch, &mut out);
-        assert_eq!(out, [7.0, -5.0, -7.0 / 5.0, 7.0 / 5.0]);
+        assert_eq!(out, [7.0, -5.0, -7.0 / 5.0, 7.0 / 5.0, 5.0, 6.0, 6.0, 6.0]);
     }
 
     #[test]
@@ -425,6 +502,7 @@ mod tests {
             n_inputs: 1,
             constants: vec![],
             ops: vec![Op::Add(0, 1)],
+            terms: vec![],
             outputs: vec![1],
         };
         assert!(tape.validate().is_err());
@@ -432,6 +510,7 @@ mod tests {
             n_inputs: 1,
             constants: vec![],
             ops: vec![],
+            terms: vec![],
             outputs: vec![3],
         };
         assert!(bad_output.validate().is_err());
