@@ -154,24 +154,19 @@ fn run(cli: Cli) -> Result<(), CommandError> {
                 EquationFormat::Text => generator::equations::Format::Text,
                 EquationFormat::Latex => generator::equations::Format::Latex,
             };
-            print!(
-                "{}",
-                commands::equations::run(spec.as_deref(), model, format, &set)?
-            );
-            Ok(())
+            commands::write_stdout(&commands::equations::run(
+                spec.as_deref(),
+                model,
+                format,
+                &set,
+            )?)
         }
         Command::Linear {
             spec,
             speed,
             json,
             set,
-        } => {
-            print!(
-                "{}",
-                commands::linear::run(spec.as_deref(), &set, speed, json)?
-            );
-            Ok(())
-        }
+        } => commands::write_stdout(&commands::linear::run(spec.as_deref(), &set, speed, json)?),
         Command::Locus {
             spec,
             from,
@@ -182,11 +177,13 @@ fn run(cli: Cli) -> Result<(), CommandError> {
             set,
         } => {
             let range = commands::locus::SpeedRange { from, to, step };
-            print!(
-                "{}",
-                commands::locus::run(spec.as_deref(), &set, range, csv.as_deref(), json)?
-            );
-            Ok(())
+            commands::write_stdout(&commands::locus::run(
+                spec.as_deref(),
+                &set,
+                range,
+                csv.as_deref(),
+                json,
+            )?)
         }
         Command::Simulate {
             spec,
@@ -208,17 +205,21 @@ fn run(cli: Cli) -> Result<(), CommandError> {
                 output_step,
                 rtol,
             };
-            print!(
-                "{}",
-                commands::simulate::run(spec.as_deref(), &set, &args, csv.as_deref(), json)?
-            );
-            Ok(())
+            commands::write_stdout(&commands::simulate::run(
+                spec.as_deref(),
+                &set,
+                &args,
+                csv.as_deref(),
+                json,
+            )?)
         }
         Command::Study { spec, out, set } => {
             let outcome = commands::study::run(spec.as_deref(), &set, &out)?;
-            println!("wrote {}", outcome.report.display());
-            println!("\n{}", outcome.summary);
-            Ok(())
+            commands::write_stdout(&format!(
+                "wrote {}\n\n{}\n",
+                outcome.report.display(),
+                outcome.summary
+            ))
         }
     }
 }

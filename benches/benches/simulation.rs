@@ -29,7 +29,7 @@ fn options() -> SimulationOptions {
 }
 
 fn run(model: &dyn Model) -> SimulationResult {
-    let input = lateral_step(3);
+    let input = lateral_step(&model.description().coordinates).expect("the spec moves along y");
     let x0 = equilibrium_state(model);
     simulate(model, &input, &x0, &options()).expect("the lateral step simulates")
 }

@@ -52,6 +52,8 @@ fn run(model: &TapeModel) -> SimulationResult {
     let input = Step {
         time: STEP_TIME,
         amplitude: vec![STEP, 0.0, 0.0],
+        // Added by helper `cli`: Step now carries the coordinates it describes.
+        coordinates: vec![],
     };
     let options = SimulationOptions {
         t_end: 0.6,

@@ -5,6 +5,7 @@
 //! integrators can stop exactly there and restart with the post-jump value
 //! instead of smearing the jump over a step.
 
+use crate::model::{CoordinateInfo, CoordinateMotion};
 use thiserror::Error;
 
 /// Time of the paper's steps (s), MODEL.md section 7.
@@ -70,6 +71,38 @@ pub struct Step {
     pub time: f64,
     /// Height of the step, one value per input component (m or rad).
     pub amplitude: Vec<f64>,
+    /// The coordinates whose inputs these are, in the order of `amplitude`
+    /// (only for `describe`: names and units); empty when unknown, then the
+    /// amplitudes are printed as a vector.
+    pub coordinates: Vec<CoordinateInfo>,
+}
+
+impl Step {
+    /// The moved components with names and units, e.g. `y_r = 0.01 m`, or
+    /// the amplitude vector when the coordinates are not known.
+    fn describe_components(&self) -> String {
+        if self.coordinates.len() != self.amplitude.len() {
+            return format_vector(&self.amplitude);
+        }
+        let moved: Vec<String> = self
+            .coordinates
+            .iter()
+            .zip(&self.amplitude)
+            .filter(|(_, &a)| a != 0.0)
+            .map(|(c, a)| {
+                let unit = match c.motion {
+                    CoordinateMotion::Translation(_) => "m",
+                    CoordinateMotion::Rotation(_) => "rad",
+                };
+                format!("{} = {a} {unit}", c.input)
+            })
+            .collect();
+        if moved.is_empty() {
+            "no input (zero amplitude)".to_string()
+        } else {
+            moved.join(", ")
+        }
+    }
 }
 
 impl GuidewayInput for Step {
@@ -87,7 +120,7 @@ impl GuidewayInput for Step {
     fn describe(&self) -> String {
         format!(
             "step of {} at t = {} s",
-            format_vector(&self.amplitude),
+            self.describe_components(),
             self.time
         )
     }
@@ -121,110 +154,92 @@ impl GuidewayInput for Steps {
     }
 }
 
-/// A ramp: zero before `start`, linear up to `amplitude` at `end`, constant
-/// after. With `end <= start` it degenerates to a step at `start`.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Ramp {
-    /// Start of the rise (s).
-    pub start: f64,
-    /// End of the rise (s).
-    pub end: f64,
-    /// Final value, one per input component.
-    pub amplitude: Vec<f64>,
+/// Why a named input cannot be built for a spec.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum InputError {
+    /// The spec has no coordinate with the motion the input moves.
+    #[error(
+        "the {input} moves the input of every coordinate that translates along {axes}, \
+         but the spec has no coordinate translating along {missing} (its coordinates: {coordinates})"
+    )]
+    NoCoordinate {
+        /// The input asked for, e.g. `lateral step`.
+        input: String,
+        /// The axes the input needs, e.g. `y and z`.
+        axes: String,
+        /// The axes with no coordinate, e.g. `z`.
+        missing: String,
+        /// The spec's coordinates and their motions, e.g. `y (translation along y)`.
+        coordinates: String,
+    },
 }
 
-impl GuidewayInput for Ramp {
-    fn value(&self, t: f64, out: &mut [f64]) {
-        out.fill(0.0);
-        let fraction = if t < self.start {
-            return;
-        } else if t >= self.end {
-            1.0
-        } else {
-            (t - self.start) / (self.end - self.start)
-        };
-        for (o, &a) in out.iter_mut().zip(&self.amplitude) {
-            *o = a * fraction;
-        }
-    }
-    fn discontinuities(&self) -> Vec<f64> {
-        sorted_times(vec![self.start, self.end.max(self.start)])
-    }
-    fn describe(&self) -> String {
-        format!(
-            "ramp to {} from t = {} s to t = {} s",
-            format_vector(&self.amplitude),
-            self.start,
-            self.end
-        )
+/// Describes a motion for messages, e.g. `translation along y`.
+fn motion_text(motion: CoordinateMotion) -> String {
+    match motion {
+        CoordinateMotion::Translation(a) => format!("translation along {a}"),
+        CoordinateMotion::Rotation(a) => format!("rotation about {a}"),
     }
 }
 
-/// A sinusoid starting at `start`:
-/// `x_r = amplitude * sin(2 pi f (t - start) + phase)` for `t >= start`,
-/// zero before.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Sine {
-    /// Peak value, one per input component.
-    pub amplitude: Vec<f64>,
-    /// Frequency (Hz).
-    pub frequency_hz: f64,
-    /// Phase at `t = start` (rad).
-    pub phase: f64,
-    /// Instant the excitation begins (s).
-    pub start: f64,
-}
-
-impl GuidewayInput for Sine {
-    fn value(&self, t: f64, out: &mut [f64]) {
-        out.fill(0.0);
-        if t < self.start {
-            return;
-        }
-        let s =
-            (2.0 * std::f64::consts::PI * self.frequency_hz * (t - self.start) + self.phase).sin();
-        for (o, &a) in out.iter_mut().zip(&self.amplitude) {
-            *o = a * s;
-        }
+/// A step of [`PAPER_STEP_AMPLITUDE`] at [`PAPER_STEP_TIME`] on the input of
+/// every coordinate that translates along one of `axes`, chosen by motion,
+/// never by position; an error naming the missing axis if one has none.
+fn translation_step(
+    name: &str,
+    coordinates: &[CoordinateInfo],
+    axes: &[char],
+) -> Result<Step, InputError> {
+    let moves = |c: &CoordinateInfo| matches!(c.motion, CoordinateMotion::Translation(a) if axes.contains(&a));
+    let missing: Vec<String> = axes
+        .iter()
+        .filter(|&&axis| {
+            !coordinates
+                .iter()
+                .any(|c| c.motion == CoordinateMotion::Translation(axis))
+        })
+        .map(char::to_string)
+        .collect();
+    if !missing.is_empty() {
+        let list: Vec<String> = coordinates
+            .iter()
+            .map(|c| format!("{} ({})", c.name, motion_text(c.motion)))
+            .collect();
+        return Err(InputError::NoCoordinate {
+            input: name.to_string(),
+            axes: axes
+                .iter()
+                .map(char::to_string)
+                .collect::<Vec<_>>()
+                .join(" and "),
+            missing: missing.join(" and "),
+            coordinates: if list.is_empty() {
+                "none".to_string()
+            } else {
+                list.join(", ")
+            },
+        });
     }
-    fn discontinuities(&self) -> Vec<f64> {
-        sorted_times(vec![self.start])
-    }
-    fn describe(&self) -> String {
-        format!(
-            "sine of {} at {} Hz, phase {} rad, from t = {} s",
-            format_vector(&self.amplitude),
-            self.frequency_hz,
-            self.phase,
-            self.start
-        )
-    }
-}
-
-/// The paper's lateral step: `y_r = 10 mm` for `t >= 0.1 s`, the other
-/// components zero (`y_r` is component 0, MODEL.md section 1).
-pub fn lateral_step(n_inputs: usize) -> Step {
-    let mut amplitude = vec![0.0; n_inputs];
-    if let Some(y) = amplitude.get_mut(0) {
-        *y = PAPER_STEP_AMPLITUDE;
-    }
-    Step {
+    Ok(Step {
         time: PAPER_STEP_TIME,
-        amplitude,
-    }
+        amplitude: coordinates
+            .iter()
+            .map(|c| if moves(c) { PAPER_STEP_AMPLITUDE } else { 0.0 })
+            .collect(),
+        coordinates: coordinates.to_vec(),
+    })
 }
 
-/// The paper's combined step: `y_r = z_r = 10 mm` for `t >= 0.1 s`
-/// (components 0 and 1), the others zero.
-pub fn combined_step(n_inputs: usize) -> Step {
-    let mut amplitude = vec![0.0; n_inputs];
-    for a in amplitude.iter_mut().take(2) {
-        *a = PAPER_STEP_AMPLITUDE;
-    }
-    Step {
-        time: PAPER_STEP_TIME,
-        amplitude,
-    }
+/// The paper's lateral step (MODEL.md section 7): 10 mm at 0.1 s on the
+/// input of every coordinate that translates along `y`, the others zero.
+pub fn lateral_step(coordinates: &[CoordinateInfo]) -> Result<Step, InputError> {
+    translation_step("lateral step", coordinates, &['y'])
+}
+
+/// The paper's combined step: 10 mm at 0.1 s on the inputs of the
+/// coordinates that translate along `y` and along `z`, the others zero.
+pub fn combined_step(coordinates: &[CoordinateInfo]) -> Result<Step, InputError> {
+    translation_step("combined step", coordinates, &['y', 'z'])
 }
 
 /// What is wrong in a profile file.
@@ -648,22 +663,92 @@ mod tests {
         out
     }
 
+    fn coordinate(name: &str, motion: CoordinateMotion, input: &str) -> CoordinateInfo {
+        CoordinateInfo {
+            name: name.into(),
+            motion,
+            input: input.into(),
+        }
+    }
+
+    /// The paper's coordinates `(y, z, theta)`.
+    fn paper() -> Vec<CoordinateInfo> {
+        vec![
+            coordinate("y", CoordinateMotion::Translation('y'), "y_r"),
+            coordinate("z", CoordinateMotion::Translation('z'), "z_r"),
+            coordinate("theta", CoordinateMotion::Rotation('x'), "theta_r"),
+        ]
+    }
+
     #[test]
     fn step_is_post_step_at_the_instant() {
-        let s = lateral_step(3);
+        let s = lateral_step(&paper()).unwrap();
         assert_eq!(eval(&s, 0.0999999), vec![0.0, 0.0, 0.0]);
         assert_eq!(eval(&s, 0.1), vec![0.01, 0.0, 0.0]);
         assert_eq!(eval(&s, 5.0), vec![0.01, 0.0, 0.0]);
         assert_eq!(s.discontinuities(), vec![0.1]);
-        let c = combined_step(3);
+        assert_eq!(s.describe(), "step of y_r = 0.01 m at t = 0.1 s");
+        let c = combined_step(&paper()).unwrap();
         assert_eq!(eval(&c, 0.1), vec![0.01, 0.01, 0.0]);
-        // Short amplitude vectors leave the other components zero.
+        assert_eq!(
+            c.describe(),
+            "step of y_r = 0.01 m, z_r = 0.01 m at t = 0.1 s"
+        );
+        // Short amplitude vectors leave the other components zero; without
+        // coordinates the description falls back to the vector.
         let short = Step {
             time: 0.0,
             amplitude: vec![1.0],
+            coordinates: vec![],
         };
         assert_eq!(eval(&short, 1.0), vec![1.0, 0.0, 0.0]);
-        assert!(lateral_step(0).amplitude.is_empty());
+        assert_eq!(short.describe(), "step of [1] at t = 0 s");
+    }
+
+    #[test]
+    fn steps_are_chosen_by_axis_not_by_position() {
+        // The paper's coordinates declared as (z, theta, y): the lateral
+        // step must move y_r (now component 2), never component 0.
+        let reordered = vec![
+            coordinate("z", CoordinateMotion::Translation('z'), "z_r"),
+            coordinate("theta", CoordinateMotion::Rotation('x'), "theta_r"),
+            coordinate("y", CoordinateMotion::Translation('y'), "y_r"),
+        ];
+        let s = lateral_step(&reordered).unwrap();
+        assert_eq!(s.amplitude, vec![0.0, 0.0, 0.01]);
+        assert_eq!(s.describe(), "step of y_r = 0.01 m at t = 0.1 s");
+        let c = combined_step(&reordered).unwrap();
+        assert_eq!(c.amplitude, vec![0.01, 0.0, 0.01]);
+        // Two bodies translating along y: both inputs are stepped.
+        let two = vec![
+            coordinate("y1", CoordinateMotion::Translation('y'), "y1_r"),
+            coordinate("phi", CoordinateMotion::Rotation('z'), "phi_r"),
+            coordinate("y2", CoordinateMotion::Translation('y'), "y2_r"),
+        ];
+        assert_eq!(lateral_step(&two).unwrap().amplitude, vec![0.01, 0.0, 0.01]);
+    }
+
+    #[test]
+    fn steps_name_the_missing_coordinate() {
+        // A rotation about y is not a translation along y.
+        let planar = vec![
+            coordinate("z", CoordinateMotion::Translation('z'), "z_r"),
+            coordinate("pitch", CoordinateMotion::Rotation('y'), "pitch_r"),
+        ];
+        let e = lateral_step(&planar).unwrap_err();
+        let msg = e.to_string();
+        assert!(msg.contains("lateral step"), "{msg}");
+        assert!(msg.contains("no coordinate translating along y"), "{msg}");
+        assert!(msg.contains("pitch (rotation about y)"), "{msg}");
+        let lateral_only = vec![coordinate("y", CoordinateMotion::Translation('y'), "y_r")];
+        assert!(lateral_step(&lateral_only).is_ok());
+        let e = combined_step(&lateral_only).unwrap_err();
+        assert!(
+            matches!(&e, InputError::NoCoordinate { missing, .. } if missing == "z"),
+            "{e}"
+        );
+        let e = lateral_step(&[]).unwrap_err();
+        assert!(e.to_string().contains("(its coordinates: none)"), "{e}");
     }
 
     #[test]
@@ -672,50 +757,23 @@ mod tests {
             Step {
                 time: 0.2,
                 amplitude: vec![0.0, 1.0],
+                coordinates: vec![],
             },
             Step {
                 time: 0.1,
                 amplitude: vec![1.0, 1.0],
+                coordinates: vec![],
             },
             Step {
                 time: 0.1,
                 amplitude: vec![0.5],
+                coordinates: vec![],
             },
         ]);
         assert_eq!(eval(&s, 0.15), vec![1.5, 1.0, 0.0]);
         assert_eq!(eval(&s, 0.2), vec![1.5, 2.0, 0.0]);
         assert_eq!(s.discontinuities(), vec![0.1, 0.2]);
         assert!(s.describe().contains(" + "));
-    }
-
-    #[test]
-    fn ramp_and_sine() {
-        let r = Ramp {
-            start: 1.0,
-            end: 3.0,
-            amplitude: vec![2.0, -4.0],
-        };
-        assert_eq!(eval(&r, 0.5), vec![0.0, 0.0, 0.0]);
-        assert_eq!(eval(&r, 2.0), vec![1.0, -2.0, 0.0]);
-        assert_eq!(eval(&r, 9.0), vec![2.0, -4.0, 0.0]);
-        assert_eq!(r.discontinuities(), vec![1.0, 3.0]);
-        let degenerate = Ramp {
-            start: 1.0,
-            end: 1.0,
-            amplitude: vec![2.0],
-        };
-        assert_eq!(eval(&degenerate, 1.0)[0], 2.0);
-        assert_eq!(degenerate.discontinuities(), vec![1.0]);
-
-        let s = Sine {
-            amplitude: vec![0.0, 2.0],
-            frequency_hz: 1.0,
-            phase: 0.0,
-            start: 0.5,
-        };
-        assert_eq!(eval(&s, 0.4), vec![0.0, 0.0, 0.0]);
-        assert!((eval(&s, 0.75)[1] - 2.0).abs() < 1e-12);
-        assert_eq!(s.discontinuities(), vec![0.5]);
     }
 
     #[test]

@@ -839,6 +839,7 @@ mod tests {
         Step {
             time: T_STEP,
             amplitude: vec![amplitude],
+            coordinates: vec![],
         }
     }
 

@@ -441,6 +441,7 @@ mod tests {
         Step {
             time: 0.1,
             amplitude: vec![amplitude],
+            coordinates: vec![],
         }
     }
 

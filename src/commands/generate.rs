@@ -74,7 +74,7 @@ pub fn run(
                     path: path.display().to_string(),
                     source,
                 })?;
-            println!("wrote {}", path.display());
+            super::write_stdout(&format!("wrote {}\n", path.display()))?;
         }
     }
     if !stale.is_empty() {
@@ -84,7 +84,7 @@ pub fn run(
         ));
     }
     if check {
-        println!("{} generated file(s) up to date", files.len());
+        super::write_stdout(&format!("{} generated file(s) up to date\n", files.len()))?;
     }
     Ok(())
 }

@@ -66,10 +66,9 @@ pub fn resolve_input(
     description: &ModelDescription,
     speed: f64,
 ) -> Result<Box<dyn GuidewayInput>, CommandError> {
-    let n = description.input_len();
     match choice {
-        "lateral-step" => Ok(Box::new(lateral_step(n))),
-        "combined-step" => Ok(Box::new(combined_step(n))),
+        "lateral-step" => Ok(Box::new(lateral_step(&description.coordinates)?)),
+        "combined-step" => Ok(Box::new(combined_step(&description.coordinates)?)),
         path if Path::new(path).is_file() => {
             let text = std::fs::read_to_string(path).map_err(|source| CommandError::Io {
                 path: path.to_string(),

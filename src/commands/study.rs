@@ -17,7 +17,7 @@ use crate::spec_arg;
 use generator::MODELS;
 use model_spec::LoadedSpec;
 use runtime::deviation::{deviation_table, DeviationTable};
-use runtime::input::{combined_step, lateral_step, Step};
+use runtime::input::{combined_step, lateral_step, InputError, Step};
 use runtime::simulate::{SimulationOptions, SimulationResult};
 use runtime::CoordinateInfo;
 use std::path::Path;
@@ -88,11 +88,12 @@ impl TransientKind {
         }
     }
 
-    /// The input for a model with `n` inputs.
-    pub fn input(self, n: usize) -> Step {
+    /// The input for a model with these coordinates, chosen by their axes
+    /// (edited by helper `cli`: inputs are chosen by motion, not position).
+    pub fn input(self, coordinates: &[CoordinateInfo]) -> Result<Step, InputError> {
         match self {
-            TransientKind::LateralStep => lateral_step(n),
-            TransientKind::CombinedStep => combined_step(n),
+            TransientKind::LateralStep => lateral_step(coordinates),
+            TransientKind::CombinedStep => combined_step(coordinates),
         }
     }
 }
@@ -170,8 +171,7 @@ pub fn transient(
     kind: TransientKind,
     options: &StudyOptions,
 ) -> Result<Transient, CommandError> {
-    let n = coordinates(d).len();
-    let input = kind.input(n);
+    let input = kind.input(&coordinates(d))?;
     let sim = SimulationOptions {
         t_end: options.t_end,
         output_step: options.output_step,

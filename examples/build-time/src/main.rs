@@ -32,7 +32,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         matrices.stiffness[0][0]
     );
 
-    let step = lateral_step(vehicle::INPUTS.len());
+    let step = lateral_step(&model.description().coordinates)?;
     let options = SimulationOptions {
         t_end: 1.5,
         ..SimulationOptions::default()
