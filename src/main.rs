@@ -2,6 +2,7 @@
 
 use clap::{Parser, Subcommand, ValueEnum};
 use monorail::commands::{self, CommandError};
+use monorail::spec_arg::SpecArgs;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -25,57 +26,52 @@ enum EquationFormat {
 #[derive(Subcommand)]
 enum Command {
     /// Write the generated Rust of a spec (default: every embedded spec into generated/src).
+    ///
+    /// Never overwrites a file it did not write: an existing file without the
+    /// generator's preamble is refused.
     Generate {
-        /// Spec file, or the name of an embedded spec.
-        spec: Option<String>,
+        #[command(flatten)]
+        spec: SpecArgs,
         /// Output directory.
         #[arg(long)]
         out: Option<PathBuf>,
         /// Do not write: fail, naming each stale file, if any differs.
         #[arg(long)]
         check: bool,
-        /// Override a parameter's value (repeatable).
-        #[arg(long = "set", value_name = "NAME=VALUE")]
-        set: Vec<String>,
     },
     /// Print the derived compressions, forces, generalised forces and model-1 matrices.
     Equations {
-        /// Spec file, or the name of an embedded spec (default: paper).
-        spec: Option<String>,
+        #[command(flatten)]
+        spec: SpecArgs,
         /// Only this model (1-4).
         #[arg(long)]
         model: Option<u8>,
         #[arg(long, value_enum, default_value = "text")]
         format: EquationFormat,
-        #[arg(long = "set", value_name = "NAME=VALUE")]
-        set: Vec<String>,
     },
     /// Model 1's matrices M, C, K, C_nc, Cbar, the state matrix A and the modes at a speed.
     Linear {
-        /// Spec file, or the name of an embedded spec (default: paper).
-        spec: Option<String>,
+        #[command(flatten)]
+        spec: SpecArgs,
         /// Forward speed (m/s), replacing the spec's speed parameter.
-        #[arg(long, allow_negative_numbers = true)]
+        #[arg(long, allow_hyphen_values = true)]
         speed: f64,
         /// Print JSON instead of text.
         #[arg(long)]
         json: bool,
-        /// Override a parameter's value (repeatable).
-        #[arg(long = "set", value_name = "NAME=VALUE")]
-        set: Vec<String>,
     },
     /// Root locus of model 1 over a speed range, with the Vx -> infinity limit (eq. 13).
     Locus {
-        /// Spec file, or the name of an embedded spec (default: paper).
-        spec: Option<String>,
+        #[command(flatten)]
+        spec: SpecArgs,
         /// First speed (m/s).
-        #[arg(long, default_value_t = 4.0, allow_negative_numbers = true)]
+        #[arg(long, default_value_t = 4.0, allow_hyphen_values = true)]
         from: f64,
         /// Last speed (m/s), included when it lies on the grid.
-        #[arg(long, default_value_t = 30.0, allow_negative_numbers = true)]
+        #[arg(long, default_value_t = 30.0, allow_hyphen_values = true)]
         to: f64,
         /// Speed step (m/s).
-        #[arg(long, default_value_t = 0.5, allow_negative_numbers = true)]
+        #[arg(long, default_value_t = 0.5, allow_hyphen_values = true)]
         step: f64,
         /// Also write the tracks as CSV to this file.
         #[arg(long)]
@@ -83,90 +79,95 @@ enum Command {
         /// Print JSON instead of text.
         #[arg(long)]
         json: bool,
-        /// Override a parameter's value (repeatable).
-        #[arg(long = "set", value_name = "NAME=VALUE")]
-        set: Vec<String>,
     },
     /// Simulate one model (1-4) from rest under a guideway input.
+    ///
+    /// The run stops with an error when a coordinate leaves its divergence
+    /// bound (translations: the spec's largest length parameter; rotations:
+    /// pi/2 rad), when a value is not finite, when the step budget is spent,
+    /// or, before any work, when the output would exceed --max-samples.
+    /// Limits: docs/limits.md.
     Simulate {
-        /// Spec file, or the name of an embedded spec (default: paper).
-        spec: Option<String>,
+        #[command(flatten)]
+        spec: SpecArgs,
         /// Model number (1-4, paper Table 1).
         #[arg(long)]
         model: u8,
-        /// `lateral-step`, `combined-step`, or a CSV profile file (header `t,y_r,z_r,theta_r`).
+        /// `lateral-step` (10 mm at 0.1 s on the input of every coordinate
+        /// translating along y), `combined-step` (along y and z), or a CSV
+        /// profile file (header `t,<inputs>`, e.g. `t,y_r,z_r,theta_r`).
         #[arg(long)]
         input: String,
         /// Forward speed (m/s), replacing the spec's speed parameter.
-        #[arg(long, allow_negative_numbers = true)]
+        #[arg(long, allow_hyphen_values = true)]
         speed: f64,
         /// End time (s).
-        #[arg(long = "t-end", allow_negative_numbers = true)]
+        #[arg(long = "t-end", allow_hyphen_values = true)]
         t_end: f64,
         /// Output sample spacing (s).
         #[arg(
             long = "output-step",
             default_value_t = 1e-3,
-            allow_negative_numbers = true
+            allow_hyphen_values = true
         )]
         output_step: f64,
-        /// Relative tolerance of the integrator.
-        #[arg(long, default_value_t = 1e-8, allow_negative_numbers = true)]
+        /// Relative tolerance of the integrator: each step's error must stay
+        /// below `atol + rtol * |x|` per state component.
+        #[arg(long, default_value_t = 1e-8, allow_hyphen_values = true)]
         rtol: f64,
+        /// Absolute tolerance of the integrator (m, rad, m/s, rad/s). It sets
+        /// the floor of the error scale: lower it together with --rtol, since
+        /// the response (about 1e-2 m) times an rtol below atol / 1e-2 has no
+        /// effect otherwise.
+        #[arg(long, default_value_t = 1e-10, allow_hyphen_values = true)]
+        atol: f64,
+        /// Budget of integrator step attempts (accepted and rejected).
+        #[arg(long = "max-steps", default_value_t = runtime::simulate::DEFAULT_MAX_STEPS)]
+        max_steps: usize,
+        /// Most output samples (`t_end / output-step + 1`) a run may store.
+        #[arg(long = "max-samples", default_value_t = runtime::simulate::DEFAULT_MAX_OUTPUT_SAMPLES)]
+        max_samples: usize,
         /// Also write the time series as CSV to this file.
         #[arg(long)]
         csv: Option<PathBuf>,
         /// Print JSON instead of the summary.
         #[arg(long)]
         json: bool,
-        /// Override a parameter's value (repeatable).
-        #[arg(long = "set", value_name = "NAME=VALUE")]
-        set: Vec<String>,
     },
     /// Reproduce the paper's section 5 (modes, root locus, transients, Tables 2-3) as a report.
     Study {
-        /// Spec file, or the name of an embedded spec (default: paper).
-        spec: Option<String>,
+        #[command(flatten)]
+        spec: SpecArgs,
         /// Output directory of the report, figures and data.
         #[arg(long, default_value = "study")]
         out: PathBuf,
-        /// Override a parameter's value (repeatable).
-        #[arg(long = "set", value_name = "NAME=VALUE")]
-        set: Vec<String>,
     },
 }
 
 fn run(cli: Cli) -> Result<(), CommandError> {
     match cli.command {
-        Command::Generate {
-            spec,
-            out,
-            check,
-            set,
-        } => commands::generate::run(spec.as_deref(), out.as_deref(), check, &set),
+        Command::Generate { spec, out, check } => {
+            commands::generate::run(spec.name(), out.as_deref(), check, &spec.set)
+        }
         Command::Equations {
             spec,
             model,
             format,
-            set,
         } => {
             let format = match format {
                 EquationFormat::Text => generator::equations::Format::Text,
                 EquationFormat::Latex => generator::equations::Format::Latex,
             };
             commands::write_stdout(&commands::equations::run(
-                spec.as_deref(),
+                spec.name(),
                 model,
                 format,
-                &set,
+                &spec.set,
             )?)
         }
-        Command::Linear {
-            spec,
-            speed,
-            json,
-            set,
-        } => commands::write_stdout(&commands::linear::run(spec.as_deref(), &set, speed, json)?),
+        Command::Linear { spec, speed, json } => {
+            commands::write_stdout(&commands::linear::run(spec.name(), &spec.set, speed, json)?)
+        }
         Command::Locus {
             spec,
             from,
@@ -174,12 +175,11 @@ fn run(cli: Cli) -> Result<(), CommandError> {
             step,
             csv,
             json,
-            set,
         } => {
             let range = commands::locus::SpeedRange { from, to, step };
             commands::write_stdout(&commands::locus::run(
-                spec.as_deref(),
-                &set,
+                spec.name(),
+                &spec.set,
                 range,
                 csv.as_deref(),
                 json,
@@ -193,9 +193,11 @@ fn run(cli: Cli) -> Result<(), CommandError> {
             t_end,
             output_step,
             rtol,
+            atol,
+            max_steps,
+            max_samples,
             csv,
             json,
-            set,
         } => {
             let args = commands::simulate::SimulateArgs {
                 model,
@@ -204,17 +206,20 @@ fn run(cli: Cli) -> Result<(), CommandError> {
                 t_end,
                 output_step,
                 rtol,
+                atol,
+                max_steps,
+                max_samples,
             };
             commands::write_stdout(&commands::simulate::run(
-                spec.as_deref(),
-                &set,
+                spec.name(),
+                &spec.set,
                 &args,
                 csv.as_deref(),
                 json,
             )?)
         }
-        Command::Study { spec, out, set } => {
-            let outcome = commands::study::run(spec.as_deref(), &set, &out)?;
+        Command::Study { spec, out } => {
+            let outcome = commands::study::run(spec.name(), &spec.set, &out)?;
             commands::write_stdout(&format!(
                 "wrote {}\n\n{}\n",
                 outcome.report.display(),

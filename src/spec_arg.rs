@@ -1,5 +1,10 @@
 //! Which spec a command works on: a file, or one of the embedded specs, with
 //! `--set NAME=VALUE` overrides applied.
+//!
+//! The rule: an argument that contains a path separator or ends in `.toml`
+//! is a file; any other argument is the name of an embedded spec. A file
+//! named like an embedded spec (e.g. `paper`) is therefore never read by
+//! accident: write `./paper` to read it.
 
 use model_spec::{embedded_spec, load_file, LoadedSpec, SpecError, EMBEDDED_SPECS};
 use std::path::Path;
@@ -7,28 +12,85 @@ use std::path::Path;
 /// The spec a command runs on when none is given.
 pub const DEFAULT_SPEC: &str = "paper";
 
-/// Loads `arg` (a path, or the name of an embedded spec) and applies overrides.
+/// The spec and parameter overrides every command takes (flattened into
+/// each subcommand).
+#[derive(Debug, Clone, Default, PartialEq, clap::Args)]
+pub struct SpecArgs {
+    /// Spec file or embedded spec (default: paper; `generate`: every embedded
+    /// spec). An argument containing `/` or ending in `.toml` is a file,
+    /// anything else names an embedded spec: write `./paper` to read a file
+    /// called `paper`.
+    pub spec: Option<String>,
+    /// Override a parameter's value (repeatable), e.g. `--set Vx=25`.
+    #[arg(long = "set", value_name = "NAME=VALUE", allow_hyphen_values = true)]
+    pub set: Vec<String>,
+}
+
+impl SpecArgs {
+    /// The spec argument as given, if any.
+    pub fn name(&self) -> Option<&str> {
+        self.spec.as_deref()
+    }
+
+    /// Loads the spec and applies the overrides.
+    pub fn load(&self) -> Result<LoadedSpec, SpecError> {
+        load(self.name(), &self.set)
+    }
+}
+
+/// Whether a spec argument names a file (rather than an embedded spec).
+pub fn is_file_argument(arg: &str) -> bool {
+    arg.contains('/') || arg.contains(std::path::MAIN_SEPARATOR) || arg.ends_with(".toml")
+}
+
+/// Loads `arg` (a path, or the name of an embedded spec; see the module
+/// documentation for the rule) and applies overrides.
 pub fn load(arg: Option<&str>, overrides: &[String]) -> Result<LoadedSpec, SpecError> {
     let name = arg.unwrap_or(DEFAULT_SPEC);
-    let mut spec = if Path::new(name).is_file() {
+    let mut spec = if is_file_argument(name) {
         load_file(Path::new(name))?
     } else {
         match embedded_spec(name) {
             Some(spec) => spec?,
             None => {
                 let known: Vec<&str> = EMBEDDED_SPECS.iter().map(|(n, _)| *n).collect();
-                return Err(SpecError::general(
-                    format!("`{name}` is neither a spec file nor an embedded spec"),
-                    Some(format!(
+                let file_hint = if Path::new(name).is_file() {
+                    format!(
+                        "there is a file `{name}` here: write `./{name}` to read it \
+                         (a spec file is given by a path containing `/` or ending in `.toml`); \
+                         the embedded specs are: {}",
+                        known.join(", ")
+                    )
+                } else {
+                    format!(
                         "give a path to a .toml spec, or one of: {}",
                         known.join(", ")
-                    )),
+                    )
+                };
+                return Err(SpecError::general(
+                    format!("`{name}` is not an embedded spec"),
+                    Some(file_hint),
                 ));
             }
         }
     };
     apply_overrides(&mut spec, overrides)?;
     Ok(spec)
+}
+
+/// What a name that is not a settable parameter is, if the spec declares it
+/// elsewhere: `--set` only changes parameters.
+fn declared_as(spec: &LoadedSpec, name: &str) -> Option<&'static str> {
+    let s = &spec.spec;
+    if s.coordinates.iter().any(|c| c.name.get_ref() == name) {
+        Some("a generalised coordinate")
+    } else if s.coordinates.iter().any(|c| c.input.get_ref() == name) {
+        Some("a guideway input (a coordinate's forced input)")
+    } else if s.tyres.iter().any(|t| t.name.get_ref() == name) {
+        Some("a tyre")
+    } else {
+        None
+    }
 }
 
 /// Applies `NAME=VALUE` overrides in order.
@@ -46,7 +108,49 @@ pub fn apply_overrides(spec: &mut LoadedSpec, overrides: &[String]) -> Result<()
                 Some("for example `--set Vx=25`".into()),
             )
         })?;
-        spec.set_parameter(name.trim(), value)?;
+        let name = name.trim();
+        if let Some(what) = declared_as(spec, name) {
+            let parameters: Vec<&str> = spec
+                .spec
+                .parameters
+                .iter()
+                .map(|p| p.name.get_ref().as_str())
+                .collect();
+            return Err(SpecError::general(
+                format!("`--set {o}`: `{name}` is {what}, not a parameter"),
+                Some(format!(
+                    "`--set` changes parameters only; the parameters are: {}",
+                    parameters.join(", ")
+                )),
+            ));
+        }
+        spec.set_parameter(name, value)?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn file_arguments_are_paths_or_toml() {
+        assert!(is_file_argument("./paper"));
+        assert!(is_file_argument("specs/paper"));
+        assert!(is_file_argument("paper.toml"));
+        assert!(!is_file_argument("paper"));
+        assert!(!is_file_argument("suspended"));
+    }
+
+    #[test]
+    fn setting_a_coordinate_says_it_is_a_coordinate() {
+        let e = load(None, &["y=1".to_string()]).unwrap_err().to_string();
+        assert!(
+            e.contains("`y` is a generalised coordinate, not a parameter"),
+            "{e}"
+        );
+        let e = load(None, &["y_r=1".to_string()]).unwrap_err().to_string();
+        assert!(e.contains("guideway input"), "{e}");
+        assert!(load(None, &["M=15000".to_string()]).is_ok());
+    }
 }

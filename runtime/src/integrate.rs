@@ -1,18 +1,19 @@
-//! Time integrators for a [`Model`] driven by a [`GuidewayInput`]: fixed-step
-//! classical Runge-Kutta (RK4) and adaptive Dormand-Prince 5(4) with dense
-//! output.
+//! The time integrator for a [`Model`] driven by a [`GuidewayInput`]:
+//! adaptive Dormand-Prince 5(4) with dense output.
 //!
-//! Both integrators stop exactly at every input discontinuity and restart
-//! there with a fresh first stage evaluated with the post-jump input; no step
-//! ever straddles a jump. Inside a segment `[t_a, t_b)` the input is evaluated
-//! at most at the last float before `t_b`, so the pre-jump input is used up to
-//! the end of the segment. States at requested sample times come from the
-//! continuous extension of each step (DOPRI5: Hairer's 4th-order dense output;
-//! RK4: cubic Hermite), without stepping to them.
+//! It stops exactly at every input jump and restarts there with a fresh first
+//! stage evaluated with the post-jump input; no step ever straddles a jump.
+//! Inside a segment `[t_a, t_b)` the input is evaluated at most at the last
+//! float before `t_b`, so the pre-jump input is used up to the end of the
+//! segment. States at requested sample times come from Hairer's 4th-order
+//! dense output of each step, without stepping to them. Sample times may be
+//! streamed ([`dopri5_streaming`]) so that memory does not grow with the
+//! number of samples.
 
 use crate::input::GuidewayInput;
 use crate::model::Model;
 use serde::Serialize;
+use std::ops::ControlFlow;
 use thiserror::Error;
 
 /// Work counters of one integration.
@@ -100,7 +101,7 @@ pub enum IntegrationError {
         h_min: f64,
     },
     /// The step budget ran out.
-    #[error("the integration needed more than {max_steps} steps and stopped at t = {time} s; loosen the tolerances or raise the step limit")]
+    #[error("the integration needed more than {max_steps} steps and stopped at t = {time} s; loosen the tolerances or raise the step budget `max_steps`")]
     TooManySteps {
         /// Budget.
         max_steps: usize,
@@ -248,15 +249,13 @@ fn non_finite<M: Model + ?Sized>(model: &M, bad: Bad) -> IntegrationError {
     }
 }
 
-/// Checks the state, time span and samples shared by both integrators, and
-/// returns the segment ends: every discontinuity strictly inside
-/// `(t0, t_end)`, then `t_end`.
+/// Checks the initial state and the time span, and returns the segment
+/// ends: every input jump strictly inside `(t0, t_end)`, then `t_end`.
 fn prepare<M: Model + ?Sized>(
     model: &M,
     input: &dyn GuidewayInput,
     x0: &[f64],
     t0: f64,
-    sample_times: &[f64],
     t_end: f64,
 ) -> Result<Vec<f64>, IntegrationError> {
     let description = model.description();
@@ -277,26 +276,6 @@ fn prepare<M: Model + ?Sized>(
     if !t0.is_finite() || !t_end.is_finite() || t_end <= t0 {
         return Err(IntegrationError::InvalidTimeSpan { t0, t_end });
     }
-    let mut previous = t0;
-    for (index, &time) in sample_times.iter().enumerate() {
-        let reason = if !time.is_finite() {
-            Some("it is not finite")
-        } else if time < t0 || time > t_end {
-            Some("it lies outside the integration span")
-        } else if time < previous {
-            Some("sample times must be sorted in increasing order")
-        } else {
-            None
-        };
-        if let Some(reason) = reason {
-            return Err(IntegrationError::InvalidSampleTime {
-                index,
-                time,
-                reason,
-            });
-        }
-        previous = time;
-    }
     let mut stops: Vec<f64> = input
         .discontinuities()
         .into_iter()
@@ -308,21 +287,74 @@ fn prepare<M: Model + ?Sized>(
     Ok(stops)
 }
 
-/// Emits every sample `<= t` at the start of the run (samples at `t0`).
-fn emit_initial(
-    sample_times: &[f64],
-    next: &mut usize,
+/// Sample times pulled one at a time from a stream and checked as they come
+/// (finite, inside the span, non-decreasing), so that none is ever stored.
+struct Samples<'a> {
+    source: &'a mut dyn Iterator<Item = f64>,
+    peeked: Option<f64>,
+    index: usize,
+    previous: f64,
     t0: f64,
-    x0: &[f64],
-    observer: &mut dyn FnMut(f64, &[f64]),
-) {
-    while let Some(&s) = sample_times.get(*next) {
-        if s > t0 {
-            break;
+    t_end: f64,
+}
+
+impl<'a> Samples<'a> {
+    fn new(source: &'a mut dyn Iterator<Item = f64>, t0: f64, t_end: f64) -> Self {
+        Samples {
+            source,
+            peeked: None,
+            index: 0,
+            previous: t0,
+            t0,
+            t_end,
         }
-        observer(s, x0);
-        *next += 1;
     }
+
+    /// The next sample time, checked, without consuming it.
+    fn peek(&mut self) -> Result<Option<f64>, IntegrationError> {
+        if self.peeked.is_none() {
+            let Some(time) = self.source.next() else {
+                return Ok(None);
+            };
+            let reason = if !time.is_finite() {
+                Some("it is not finite")
+            } else if time < self.t0 || time > self.t_end {
+                Some("it lies outside the integration span")
+            } else if time < self.previous {
+                Some("sample times must be sorted in increasing order")
+            } else {
+                None
+            };
+            if let Some(reason) = reason {
+                return Err(IntegrationError::InvalidSampleTime {
+                    index: self.index,
+                    time,
+                    reason,
+                });
+            }
+            self.peeked = Some(time);
+        }
+        Ok(self.peeked)
+    }
+
+    /// Consumes the sample returned by the last `peek`.
+    fn advance(&mut self) {
+        if let Some(time) = self.peeked.take() {
+            self.previous = time;
+            self.index += 1;
+        }
+    }
+}
+
+/// Checks every sample time up front (the slice form reports a bad sample
+/// before any work is done).
+fn check_samples(sample_times: &[f64], t0: f64, t_end: f64) -> Result<(), IntegrationError> {
+    let mut iter = sample_times.iter().copied();
+    let mut samples = Samples::new(&mut iter, t0, t_end);
+    while samples.peek()?.is_some() {
+        samples.advance();
+    }
+    Ok(())
 }
 
 fn check_positive(name: &'static str, value: f64) -> Result<(), IntegrationError> {
@@ -508,6 +540,39 @@ pub fn dopri5<M: Model + ?Sized>(
     options: &Dopri5Options,
     observer: &mut dyn FnMut(f64, &[f64]),
 ) -> Result<IntegrationStats, IntegrationError> {
+    prepare(model, input, x0, t0, t_end)?;
+    check_samples(sample_times, t0, t_end)?;
+    let mut times = sample_times.iter().copied();
+    dopri5_streaming(
+        model,
+        input,
+        x0,
+        t0,
+        &mut times,
+        t_end,
+        options,
+        &mut |t, x| {
+            observer(t, x);
+            ControlFlow::Continue(())
+        },
+    )
+}
+
+/// [`dopri5`] with the sample times streamed (checked as they come: a bad
+/// one is an error when reached) and an observer that may stop the run early
+/// by returning `ControlFlow::Break`, after which the statistics so far are
+/// returned.
+#[allow(clippy::too_many_arguments)]
+pub fn dopri5_streaming<M: Model + ?Sized>(
+    model: &M,
+    input: &dyn GuidewayInput,
+    x0: &[f64],
+    t0: f64,
+    sample_times: &mut dyn Iterator<Item = f64>,
+    t_end: f64,
+    options: &Dopri5Options,
+    observer: &mut dyn FnMut(f64, &[f64]) -> ControlFlow<()>,
+) -> Result<IntegrationStats, IntegrationError> {
     if !(options.rtol > 0.0 && options.rtol < 1.0) {
         return Err(IntegrationError::InvalidOption {
             name: "rtol",
@@ -533,7 +598,8 @@ pub fn dopri5<M: Model + ?Sized>(
     if let Some(h) = options.h_initial {
         check_positive("h_initial", h)?;
     }
-    let stops = prepare(model, input, x0, t0, sample_times, t_end)?;
+    let stops = prepare(model, input, x0, t0, t_end)?;
+    let mut samples = Samples::new(sample_times, t0, t_end);
     let beta = if options.pi_control { 0.04 } else { 0.0 };
     let expo1 = 0.2 - beta * 0.75;
 
@@ -545,10 +611,18 @@ pub fn dopri5<M: Model + ?Sized>(
     };
     let mut w = DopriWork::new(x0);
     let mut stats = IntegrationStats::default();
-    let mut next_sample = 0usize;
     let mut t = t0;
     let mut attempts = 0usize;
-    emit_initial(sample_times, &mut next_sample, t0, x0, observer);
+    while let Some(s) = samples.peek()? {
+        if s > t0 {
+            break;
+        }
+        samples.advance();
+        if observer(s, x0).is_break() {
+            stats.rhs_calls = rhs.calls;
+            return Ok(stats);
+        }
+    }
 
     for (segment, &seg_end) in stops.iter().enumerate() {
         let t_cap = prev_float(seg_end);
@@ -615,17 +689,21 @@ pub fn dopri5<M: Model + ?Sized>(
             // Accepted.
             stats.accepted_steps += 1;
             let t_new = if last { seg_end } else { t + h };
-            while let Some(&s) = sample_times.get(next_sample) {
+            while let Some(s) = samples.peek()? {
                 if s > t_new {
                     break;
                 }
-                if s >= t_new {
-                    observer(s, &w.y_new);
+                samples.advance();
+                let flow = if s >= t_new {
+                    observer(s, &w.y_new)
                 } else {
                     w.interpolate((s - t) / h, h);
-                    observer(s, &w.dense);
+                    observer(s, &w.dense)
+                };
+                if flow.is_break() {
+                    stats.rhs_calls = rhs.calls;
+                    return Ok(stats);
                 }
-                next_sample += 1;
             }
             let fac11 = err.powf(expo1);
             let fac = (fac11 / facold.powf(beta) / SAFETY).clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
@@ -646,126 +724,11 @@ pub fn dopri5<M: Model + ?Sized>(
         }
     }
     // Samples at t_end not reached by rounding (cannot normally happen).
-    while let Some(&s) = sample_times.get(next_sample) {
-        observer(s, &w.y);
-        next_sample += 1;
-    }
-    stats.rhs_calls = rhs.calls;
-    Ok(stats)
-}
-
-/// Integrates with the classical 4th-order Runge-Kutta method at a fixed step
-/// `h`, shortening the step that would cross an input discontinuity or
-/// `t_end` so as to land on it exactly. States at `sample_times` come from
-/// cubic Hermite interpolation within each step.
-#[allow(clippy::too_many_arguments, clippy::needless_range_loop)]
-pub fn rk4<M: Model + ?Sized>(
-    model: &M,
-    input: &dyn GuidewayInput,
-    x0: &[f64],
-    t0: f64,
-    sample_times: &[f64],
-    t_end: f64,
-    h: f64,
-    observer: &mut dyn FnMut(f64, &[f64]),
-) -> Result<IntegrationStats, IntegrationError> {
-    check_positive("h", h)?;
-    let stops = prepare(model, input, x0, t0, sample_times, t_end)?;
-    let n = x0.len();
-    let mut rhs = Rhs {
-        model,
-        input,
-        u: vec![0.0; model.description().input_len()],
-        calls: 0,
-    };
-    let mut y = x0.to_vec();
-    let mut y_new = vec![0.0; n];
-    let mut ys = vec![0.0; n];
-    let mut dense = vec![0.0; n];
-    let mut k1 = vec![0.0; n];
-    let mut k2 = vec![0.0; n];
-    let mut k3 = vec![0.0; n];
-    let mut k4 = vec![0.0; n];
-    let mut stats = IntegrationStats::default();
-    let mut next_sample = 0usize;
-    let mut t = t0;
-    emit_initial(sample_times, &mut next_sample, t0, x0, observer);
-
-    for &seg_end in &stops {
-        let t_cap = prev_float(seg_end);
-        let seg_start = t;
-        rhs.eval(t, t_cap, &y, &mut k1)
-            .map_err(|bad| non_finite(model, bad))?;
-        let mut step_index = 0.0_f64;
-        while t < seg_end {
-            step_index += 1.0;
-            let mut t_new = seg_start + step_index * h;
-            if t_new >= seg_end - 1e-9 * h {
-                t_new = seg_end;
-            }
-            let hs = t_new - t;
-            let step = |rhs: &mut Rhs<'_, M>,
-                        y: &[f64],
-                        k1: &[f64],
-                        k2: &mut [f64],
-                        k3: &mut [f64],
-                        k4: &mut [f64],
-                        ys: &mut [f64],
-                        y_new: &mut [f64]|
-             -> Result<(), Bad> {
-                for i in 0..n {
-                    ys[i] = y[i] + 0.5 * hs * k1[i];
-                }
-                rhs.eval(t + 0.5 * hs, t_cap, ys, k2)?;
-                for i in 0..n {
-                    ys[i] = y[i] + 0.5 * hs * k2[i];
-                }
-                rhs.eval(t + 0.5 * hs, t_cap, ys, k3)?;
-                for i in 0..n {
-                    ys[i] = y[i] + hs * k3[i];
-                }
-                rhs.eval(t_new, t_cap, ys, k4)?;
-                for i in 0..n {
-                    y_new[i] = y[i] + hs / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-                }
-                // Slope at the end (pre-jump input), for interpolation and
-                // as the next step's first stage.
-                rhs.eval(t_new, t_cap, y_new, k2)
-            };
-            step(
-                &mut rhs, &y, &k1, &mut k2, &mut k3, &mut k4, &mut ys, &mut y_new,
-            )
-            .map_err(|bad| non_finite(model, bad))?;
-            stats.accepted_steps += 1;
-            while let Some(&s) = sample_times.get(next_sample) {
-                if s > t_new {
-                    break;
-                }
-                if s >= t_new {
-                    observer(s, &y_new);
-                } else {
-                    let th = (s - t) / hs;
-                    let (th2, th3) = (th * th, th * th * th);
-                    let h00 = 2.0 * th3 - 3.0 * th2 + 1.0;
-                    let h10 = th3 - 2.0 * th2 + th;
-                    let h01 = -2.0 * th3 + 3.0 * th2;
-                    let h11 = th3 - th2;
-                    for j in 0..n {
-                        dense[j] =
-                            h00 * y[j] + h10 * hs * k1[j] + h01 * y_new[j] + h11 * hs * k2[j];
-                    }
-                    observer(s, &dense);
-                }
-                next_sample += 1;
-            }
-            std::mem::swap(&mut y, &mut y_new);
-            std::mem::swap(&mut k1, &mut k2);
-            t = t_new;
+    while let Some(s) = samples.peek()? {
+        samples.advance();
+        if observer(s, &w.y).is_break() {
+            break;
         }
-    }
-    while let Some(&s) = sample_times.get(next_sample) {
-        observer(s, &y);
-        next_sample += 1;
     }
     stats.rhs_calls = rhs.calls;
     Ok(stats)
@@ -859,26 +822,6 @@ mod tests {
             .fold(0.0, f64::max)
     }
 
-    fn run_rk4(h: f64, samples: &[f64]) -> Vec<(f64, Vec<f64>)> {
-        let m = Oscillator {
-            omega: W,
-            zeta: ZETA,
-        };
-        let mut out = Vec::new();
-        rk4(
-            &m,
-            &step_input(U),
-            &X0,
-            0.0,
-            samples,
-            2.0,
-            h,
-            &mut |t, x| out.push((t, x.to_vec())),
-        )
-        .unwrap();
-        out
-    }
-
     fn run_dopri(
         amplitude: f64,
         options: &Dopri5Options,
@@ -901,59 +844,6 @@ mod tests {
         )
         .unwrap();
         (stats, out)
-    }
-
-    #[test]
-    fn rk4_is_fourth_order() {
-        let samples = grid(2.0, 0.1);
-        let hs = [0.02, 0.01, 0.005, 0.0025];
-        let errors: Vec<f64> = hs
-            .iter()
-            .map(|&h| max_error(&run_rk4(h, &samples)))
-            .collect();
-        for pair in errors.windows(2) {
-            let order = (pair[0] / pair[1]).log2();
-            assert!((3.7..=4.3).contains(&order), "{errors:?} order {order}");
-        }
-    }
-
-    #[test]
-    fn rk4_interpolates_between_steps_and_lands_on_the_step() {
-        // Samples off the step grid; a step of 0.03 does not divide 0.1.
-        let samples = grid(2.0, 0.007);
-        let out = run_rk4(0.003, &samples);
-        assert_eq!(out.len(), samples.len());
-        assert!(max_error(&out) < 1e-6, "{}", max_error(&out));
-        let m = Oscillator {
-            omega: W,
-            zeta: ZETA,
-        };
-        let mut a = Vec::new();
-        let mut b = Vec::new();
-        let s = grid(0.1, 0.01);
-        rk4(
-            &m,
-            &step_input(1e3),
-            &X0,
-            0.0,
-            &s,
-            2.0,
-            0.03,
-            &mut |t, x| a.push((t, x.to_vec())),
-        )
-        .unwrap();
-        rk4(
-            &m,
-            &step_input(0.0),
-            &X0,
-            0.0,
-            &s,
-            2.0,
-            0.03,
-            &mut |t, x| b.push((t, x.to_vec())),
-        )
-        .unwrap();
-        assert_eq!(a, b);
     }
 
     #[test]
@@ -1062,37 +952,23 @@ mod tests {
     #[test]
     fn non_finite_rhs_names_time_and_component() {
         let none = Steps(vec![]);
-        for use_rk4 in [false, true] {
-            let result = if use_rk4 {
-                rk4(
-                    &Poisoned,
-                    &none,
-                    &[0.0, 1.0],
-                    0.0,
-                    &[],
-                    1.0,
-                    0.01,
-                    &mut |_, _| {},
-                )
-            } else {
-                dopri5(
-                    &Poisoned,
-                    &none,
-                    &[0.0, 1.0],
-                    0.0,
-                    &[],
-                    1.0,
-                    &Dopri5Options::default(),
-                    &mut |_, _| {},
-                )
-            };
+        {
+            let result = dopri5(
+                &Poisoned,
+                &none,
+                &[0.0, 1.0],
+                0.0,
+                &[],
+                1.0,
+                &Dopri5Options::default(),
+                &mut |_, _| {},
+            );
             let e = result.unwrap_err();
             match &e {
                 IntegrationError::NonFiniteRhs {
                     time, index, name, ..
                 } => {
-                    let slack = if use_rk4 { 0.01 } else { 1e-9 };
-                    assert!(*time >= 0.5 && *time <= 0.5 + slack, "{e}");
+                    assert!(*time >= 0.5 && *time <= 0.5 + 1e-9, "{e}");
                     assert_eq!(*index, 0);
                     assert_eq!(name, "zdot");
                 }
@@ -1212,11 +1088,6 @@ mod tests {
         assert!(matches!(
             e,
             IntegrationError::InvalidOption { name: "rtol", .. }
-        ));
-        let e = rk4(&m, &input, &[0.0; 2], 0.0, &[], 1.0, 0.0, &mut obs).unwrap_err();
-        assert!(matches!(
-            e,
-            IntegrationError::InvalidOption { name: "h", .. }
         ));
     }
 

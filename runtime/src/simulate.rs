@@ -2,12 +2,30 @@
 //! guideway input, sampled on an output grid, with per-tyre force summaries
 //! and lift-off detection on a finer grid that includes every input jump
 //! instant (evaluated just after the jump) and the end time.
+//!
+//! Both grids are generated as the integration goes and the summaries are
+//! updated on the fly: only the output samples are stored, so memory does not
+//! grow with `t_end` when the output is coarse.
 
 use crate::input::GuidewayInput;
-use crate::integrate::{dopri5, Dopri5Options, IntegrationError, IntegrationStats};
-use crate::model::{Model, ModelDescription, TyreOutput};
+use crate::integrate::{dopri5_streaming, Dopri5Options, IntegrationError, IntegrationStats};
+use crate::model::{CoordinateMotion, Model, ModelDescription, TyreOutput};
 use serde::Serialize;
+use std::ops::ControlFlow;
 use thiserror::Error;
+
+/// Default limit of stored output samples (`t_end / output_step + 1`): a
+/// million samples hold about 0.3 GB for the shipped specs, more as JSON.
+pub const DEFAULT_MAX_OUTPUT_SAMPLES: usize = 1_000_000;
+
+/// Most summary samples (`t_end / summary_step`) a run may take: each costs
+/// a tyre-output evaluation (about 0.5 us with the tape), so 10^8 of them
+/// (`t_end` = 10^4 s at the default 0.1 ms) take about a minute. Longer
+/// requests are refused up front.
+pub const MAX_SUMMARY_SAMPLES: f64 = 1e8;
+
+/// Default budget of integrator step attempts.
+pub const DEFAULT_MAX_STEPS: usize = 1_000_000;
 
 /// What to simulate and how finely.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -22,6 +40,17 @@ pub struct SimulationOptions {
     pub atol: f64,
     /// Largest spacing of the summary/lift-off grid (s); 0.1 ms by default.
     pub summary_step: f64,
+    /// Most output samples a run may store; a longer request is refused
+    /// before any work, naming the number it would need.
+    pub max_output_samples: usize,
+    /// Budget of integrator step attempts (accepted and rejected).
+    pub max_steps: usize,
+    /// Divergence bound of every translation coordinate (m): a run where
+    /// one leaves `[-max_translation, max_translation]` stops with
+    /// [`SimulationError::Diverged`]. Infinite: not checked.
+    pub max_translation: f64,
+    /// Divergence bound of every rotation coordinate (rad), as above.
+    pub max_rotation: f64,
 }
 
 impl Default for SimulationOptions {
@@ -32,6 +61,10 @@ impl Default for SimulationOptions {
             rtol: 1e-8,
             atol: 1e-10,
             summary_step: 1e-4,
+            max_output_samples: DEFAULT_MAX_OUTPUT_SAMPLES,
+            max_steps: DEFAULT_MAX_STEPS,
+            max_translation: f64::INFINITY,
+            max_rotation: f64::INFINITY,
         }
     }
 }
@@ -89,11 +122,6 @@ impl SimulationResult {
     /// Time series of coordinate `k` (`q_k`, state component `n + k`).
     pub fn coordinate_series(&self, k: usize) -> Vec<f64> {
         self.state_series(self.description.coordinates.len() + k)
-    }
-
-    /// Time series of the rate of coordinate `k` (`qdot_k`).
-    pub fn rate_series(&self, k: usize) -> Vec<f64> {
-        self.state_series(k)
     }
 
     /// Time series of state component `j` (NaN where out of range).
@@ -159,6 +187,50 @@ pub enum SimulationError {
         /// The offending value.
         value: f64,
     },
+    /// The run would store more output samples than allowed.
+    #[error(
+        "the run would store {needed} output samples (t_end / output_step + 1), \
+         more than the limit of {limit}"
+    )]
+    TooManyOutputSamples {
+        /// Samples the request needs.
+        needed: f64,
+        /// The limit (`max_output_samples`).
+        limit: usize,
+    },
+    /// The run would evaluate more summary samples than allowed.
+    #[error(
+        "the run would evaluate the tyre forces at {needed:.0} summary instants \
+         (t_end / summary_step), more than the limit of {limit:.0}; t_end may be at most \
+         {max_t_end} s with a summary step of {summary_step} s"
+    )]
+    TooManySummarySamples {
+        /// Summary samples the request needs.
+        needed: f64,
+        /// The limit ([`MAX_SUMMARY_SAMPLES`]).
+        limit: f64,
+        /// The longest run allowed with this summary step (s).
+        max_t_end: f64,
+        /// The summary step (s).
+        summary_step: f64,
+    },
+    /// A coordinate left its divergence bound.
+    #[error(
+        "the simulation diverges: coordinate `{coordinate}` reached {value:.4e} at t = {time} s, \
+         beyond the bound of {bound} {unit}"
+    )]
+    Diverged {
+        /// Coordinate name.
+        coordinate: String,
+        /// Sample time (s).
+        time: f64,
+        /// Its value there (m or rad).
+        value: f64,
+        /// The bound it crossed (m or rad).
+        bound: f64,
+        /// `m` for a translation, `rad` for a rotation.
+        unit: &'static str,
+    },
 }
 
 /// The initial state at rest in equilibrium: all zeros (coordinates are
@@ -183,6 +255,34 @@ fn validate(options: &SimulationOptions) -> Result<(), SimulationError> {
     positive("output_step", options.output_step)?;
     positive("summary_step", options.summary_step)?;
     positive("atol", options.atol)?;
+    for (name, value) in [
+        ("max_translation", options.max_translation),
+        ("max_rotation", options.max_rotation),
+    ] {
+        if value.is_nan() || value <= 0.0 {
+            return Err(SimulationError::InvalidOption {
+                name,
+                value,
+                requirement: "positive (infinite: not checked)",
+            });
+        }
+    }
+    let summary = (options.t_end / options.summary_step).ceil();
+    if summary > MAX_SUMMARY_SAMPLES {
+        return Err(SimulationError::TooManySummarySamples {
+            needed: summary,
+            limit: MAX_SUMMARY_SAMPLES,
+            max_t_end: MAX_SUMMARY_SAMPLES * options.summary_step,
+            summary_step: options.summary_step,
+        });
+    }
+    let needed = output_count(options.t_end, options.output_step);
+    if needed > options.max_output_samples as f64 {
+        return Err(SimulationError::TooManyOutputSamples {
+            needed,
+            limit: options.max_output_samples,
+        });
+    }
     if !(options.rtol > 0.0 && options.rtol < 1.0) {
         return Err(SimulationError::InvalidOption {
             name: "rtol",
@@ -193,21 +293,140 @@ fn validate(options: &SimulationOptions) -> Result<(), SimulationError> {
     Ok(())
 }
 
+/// Number of output samples a run from 0 to `t_end` every `dt` stores, as a
+/// float (the request may be absurdly large).
+pub fn output_count(t_end: f64, dt: f64) -> f64 {
+    ((t_end / dt) - 1e-9).ceil().max(0.0) + 1.0
+}
+
 /// `0, dt, 2 dt, ...` up to `t_end`, with `t_end` itself as the last entry
-/// (a grid point within `1e-9 dt` of `t_end` is replaced by it).
-fn output_grid(t_end: f64, dt: f64) -> Vec<f64> {
-    let mut times = Vec::new();
-    let mut i = 0.0_f64;
-    loop {
-        let t = i * dt;
-        if t >= t_end - 1e-9 * dt {
-            times.push(t_end);
-            break;
+/// (a grid point within `1e-9 dt` of `t_end` is replaced by it), generated
+/// one at a time.
+struct OutputGrid {
+    t_end: f64,
+    dt: f64,
+    i: f64,
+    done: bool,
+}
+
+impl Iterator for OutputGrid {
+    type Item = f64;
+    fn next(&mut self) -> Option<f64> {
+        if self.done {
+            return None;
         }
-        times.push(t);
-        i += 1.0;
+        let t = self.i * self.dt;
+        self.i += 1.0;
+        if t >= self.t_end - 1e-9 * self.dt {
+            self.done = true;
+            return Some(self.t_end);
+        }
+        Some(t)
     }
-    times
+}
+
+/// The summary grid `t_end * i / n`, `i = 0..=n`, the last one exactly
+/// `t_end`, generated one at a time.
+struct SummaryGrid {
+    t_end: f64,
+    n: usize,
+    i: usize,
+}
+
+impl Iterator for SummaryGrid {
+    type Item = f64;
+    fn next(&mut self) -> Option<f64> {
+        if self.i > self.n {
+            return None;
+        }
+        let i = self.i;
+        self.i += 1;
+        Some(if i == self.n {
+            self.t_end
+        } else {
+            self.t_end * (i as f64 / self.n as f64)
+        })
+    }
+}
+
+/// Every sample instant of a run, in time order, each once, flagged when it
+/// is an output sample: the merge of the output grid, the summary grid and
+/// the input's jump instants (the same list as sorting their union and
+/// merging equal times). Deterministic, so that the integrator and the
+/// observer can each walk their own copy.
+struct SampleGrid {
+    outputs: std::iter::Peekable<OutputGrid>,
+    summary: std::iter::Peekable<SummaryGrid>,
+    jumps: std::iter::Peekable<std::vec::IntoIter<f64>>,
+    pending: Option<(f64, bool)>,
+}
+
+impl SampleGrid {
+    fn new(options: &SimulationOptions, jumps: &[f64]) -> Self {
+        let t_end = options.t_end;
+        let n = (t_end / options.summary_step).ceil().max(1.0) as usize;
+        let mut jumps: Vec<f64> = jumps
+            .iter()
+            .copied()
+            .filter(|&d| d.is_finite() && (0.0..=t_end).contains(&d))
+            .collect();
+        jumps.sort_by(f64::total_cmp);
+        SampleGrid {
+            outputs: OutputGrid {
+                t_end,
+                dt: options.output_step,
+                i: 0.0,
+                done: false,
+            }
+            .peekable(),
+            summary: SummaryGrid { t_end, n, i: 0 }.peekable(),
+            jumps: jumps.into_iter().peekable(),
+            pending: None,
+        }
+    }
+
+    /// The earliest head of the three streams, consumed, with its flag.
+    fn pop_earliest(&mut self) -> Option<(f64, bool)> {
+        let heads = [
+            self.outputs.peek().copied(),
+            self.summary.peek().copied(),
+            self.jumps.peek().copied(),
+        ];
+        let (which, t) = heads
+            .iter()
+            .enumerate()
+            .filter_map(|(k, h)| h.map(|t| (k, t)))
+            .min_by(|a, b| a.1.total_cmp(&b.1))?;
+        match which {
+            0 => self.outputs.next(),
+            1 => self.summary.next(),
+            _ => self.jumps.next(),
+        };
+        Some((t, which == 0))
+    }
+}
+
+impl Iterator for SampleGrid {
+    type Item = (f64, bool);
+    fn next(&mut self) -> Option<(f64, bool)> {
+        loop {
+            match (self.pending, self.pop_earliest()) {
+                (None, None) => return None,
+                (None, Some(first)) => self.pending = Some(first),
+                (Some(p), None) => {
+                    self.pending = None;
+                    return Some(p);
+                }
+                (Some(p), Some((t, is_output))) if p.0 == t => {
+                    self.pending = Some((t, p.1 | is_output));
+                }
+                (Some(p), Some(next)) => {
+                    self.pending = Some(next);
+                    return Some(p);
+                }
+            }
+        }
+    }
 }
 
 /// Running extremes and lift-off state of one tyre.
@@ -230,34 +449,19 @@ pub fn simulate<M: Model + ?Sized>(
     let description = model.description();
     let n_tyres = description.tyres.len();
 
-    // Merged sample list: (time, is_output).
-    let outputs = output_grid(t_end, options.output_step);
-    let n_summary = (t_end / options.summary_step).ceil().max(1.0) as usize;
-    let mut samples: Vec<(f64, bool)> = outputs.iter().map(|&t| (t, true)).collect();
-    samples.extend((0..=n_summary).map(|i| {
-        let t = if i == n_summary {
-            t_end
-        } else {
-            t_end * (i as f64 / n_summary as f64)
-        };
-        (t, false)
-    }));
-    samples.extend(
-        input
-            .discontinuities()
-            .into_iter()
-            .filter(|&d| d.is_finite() && (0.0..=t_end).contains(&d))
-            .map(|d| (d, false)),
-    );
-    samples.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let mut merged: Vec<(f64, bool)> = Vec::with_capacity(samples.len());
-    for (t, is_output) in samples {
-        match merged.last_mut() {
-            Some(last) if last.0 == t => last.1 |= is_output,
-            _ => merged.push((t, is_output)),
-        }
-    }
-    let sample_times: Vec<f64> = merged.iter().map(|s| s.0).collect();
+    let jumps = input.discontinuities();
+    let mut integrator_samples = SampleGrid::new(options, &jumps).map(|(t, _)| t);
+    let mut observer_samples = SampleGrid::new(options, &jumps);
+    let n_outputs = output_count(t_end, options.output_step) as usize;
+    let n = description.coordinates.len();
+    let bounds: Vec<f64> = description
+        .coordinates
+        .iter()
+        .map(|c| match c.motion {
+            CoordinateMotion::Translation(_) => options.max_translation,
+            CoordinateMotion::Rotation(_) => options.max_rotation,
+        })
+        .collect();
 
     let mut trackers: Vec<Tracker> = description
         .tyres
@@ -274,20 +478,36 @@ pub fn simulate<M: Model + ?Sized>(
             lifted: false,
         })
         .collect();
-    let mut times = Vec::with_capacity(outputs.len());
-    let mut states = Vec::with_capacity(outputs.len());
-    let mut tyres = Vec::with_capacity(outputs.len());
+    let mut times = Vec::with_capacity(n_outputs);
+    let mut states = Vec::with_capacity(n_outputs);
+    let mut tyres = Vec::with_capacity(n_outputs);
     let mut lift_off = Vec::new();
     let mut failure: Option<SimulationError> = None;
     let mut u = vec![0.0; description.input_len()];
     let mut out = vec![TyreOutput::default(); n_tyres];
-    let mut index = 0usize;
 
-    let mut observer = |t: f64, x: &[f64]| {
-        let is_output = merged.get(index).is_some_and(|s| s.1);
-        index += 1;
-        if failure.is_some() {
-            return;
+    let mut observer = |t: f64, x: &[f64]| -> ControlFlow<()> {
+        let is_output = observer_samples.next().is_some_and(|s| s.1);
+        let escaped = bounds
+            .iter()
+            .zip(x.get(n..).unwrap_or_default())
+            .position(|(&bound, &q)| q.abs() > bound);
+        if let Some(k) = escaped {
+            failure = Some(SimulationError::Diverged {
+                coordinate: description
+                    .coordinates
+                    .get(k)
+                    .map(|c| c.name.clone())
+                    .unwrap_or_default(),
+                time: t,
+                value: x.get(n + k).copied().unwrap_or(f64::NAN),
+                bound: bounds.get(k).copied().unwrap_or(f64::NAN),
+                unit: match description.coordinates.get(k).map(|c| c.motion) {
+                    Some(CoordinateMotion::Rotation(_)) => "rad",
+                    _ => "m",
+                },
+            });
+            return ControlFlow::Break(());
         }
         // At a jump instant this is the post-jump input: the instant just
         // after the step.
@@ -308,7 +528,7 @@ pub fn simulate<M: Model + ?Sized>(
                     quantity,
                     value,
                 });
-                return;
+                return ControlFlow::Break(());
             }
             let s = &mut tracker.summary;
             if o.radial_force > s.max_radial_force {
@@ -337,19 +557,21 @@ pub fn simulate<M: Model + ?Sized>(
             states.push(x.to_vec());
             tyres.push(out.clone());
         }
+        ControlFlow::Continue(())
     };
 
     let dopri = Dopri5Options {
         rtol: options.rtol,
         atol: options.atol,
+        max_steps: options.max_steps,
         ..Dopri5Options::default()
     };
-    let integration = dopri5(
+    let integration = dopri5_streaming(
         model,
         input,
         x0,
         0.0,
-        &sample_times,
+        &mut integrator_samples,
         t_end,
         &dopri,
         &mut observer,
@@ -661,6 +883,77 @@ mod tests {
         ));
     }
 
+    fn output_grid(t_end: f64, dt: f64) -> Vec<f64> {
+        let g: Vec<f64> = OutputGrid {
+            t_end,
+            dt,
+            i: 0.0,
+            done: false,
+        }
+        .collect();
+        assert_eq!(g.len() as f64, output_count(t_end, dt), "{t_end} {dt}");
+        g
+    }
+
+    /// The sample list as it was built before streaming: the union of the
+    /// three grids, stably sorted, equal times merged.
+    fn stored_sample_list(options: &SimulationOptions, jumps: &[f64]) -> Vec<(f64, bool)> {
+        let t_end = options.t_end;
+        let n_summary = (t_end / options.summary_step).ceil().max(1.0) as usize;
+        let mut samples: Vec<(f64, bool)> = output_grid(t_end, options.output_step)
+            .into_iter()
+            .map(|t| (t, true))
+            .collect();
+        samples.extend((0..=n_summary).map(|i| {
+            let t = if i == n_summary {
+                t_end
+            } else {
+                t_end * (i as f64 / n_summary as f64)
+            };
+            (t, false)
+        }));
+        samples.extend(
+            jumps
+                .iter()
+                .copied()
+                .filter(|&d| d.is_finite() && (0.0..=t_end).contains(&d))
+                .map(|d| (d, false)),
+        );
+        samples.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut merged: Vec<(f64, bool)> = Vec::new();
+        for (t, is_output) in samples {
+            match merged.last_mut() {
+                Some(last) if last.0 == t => last.1 |= is_output,
+                _ => merged.push((t, is_output)),
+            }
+        }
+        merged
+    }
+
+    #[test]
+    fn streamed_samples_are_the_stored_list() {
+        for (t_end, output_step, summary_step, jumps) in [
+            (2.0, 1e-3, 1e-4, vec![0.1]),
+            (2.0, 1e-3, 1e-4, vec![]),
+            (1.0, 0.3, 0.03, vec![0.1, 0.1, 0.5, 3.0, -1.0, f64::NAN]),
+            (0.7, 0.07, 0.1, vec![0.7, 0.0]),
+            (1e-3, 1.0, 1e-4, vec![0.1]),
+        ] {
+            let options = SimulationOptions {
+                t_end,
+                output_step,
+                summary_step,
+                ..SimulationOptions::default()
+            };
+            let streamed: Vec<(f64, bool)> = SampleGrid::new(&options, &jumps).collect();
+            assert_eq!(
+                streamed,
+                stored_sample_list(&options, &jumps),
+                "{options:?}"
+            );
+        }
+    }
+
     #[test]
     fn output_grid_ends_at_t_end() {
         assert_eq!(output_grid(1.0, 0.5), vec![0.0, 0.5, 1.0]);
@@ -670,6 +963,7 @@ mod tests {
         assert_eq!(g.len(), 2001);
         assert_eq!(g.last(), Some(&2.0));
         assert_eq!(output_grid(0.1, 1.0), vec![0.0, 0.1]);
+        assert_eq!(output_grid(1.0, 1.0 / 3.0).len(), 4);
     }
 
     #[test]

@@ -37,6 +37,20 @@ pub enum CommandError {
         path: String,
         source: std::io::Error,
     },
+    #[error("cannot read `{path}`: {}", read_reason(.source))]
+    Read {
+        path: String,
+        source: std::io::Error,
+    },
+}
+
+/// A read error in words; invalid UTF-8 is named as such.
+fn read_reason(e: &std::io::Error) -> String {
+    if e.kind() == std::io::ErrorKind::InvalidData {
+        "it is not UTF-8 text (save it as UTF-8 plain text)".to_string()
+    } else {
+        e.to_string()
+    }
 }
 
 /// Writes `text` to standard output, flushed. A closed pipe (the reader,
@@ -72,6 +86,28 @@ impl CommandError {
     }
 }
 
+/// The command-line fix of a simulation failure, naming the options.
+fn simulation_help(e: &runtime::simulate::SimulationError) -> Option<&'static str> {
+    use runtime::integrate::IntegrationError;
+    use runtime::simulate::SimulationError;
+    match e {
+        SimulationError::Integration(IntegrationError::TooManySteps { .. }) => {
+            Some("raise the budget with `--max-steps N`, or loosen `--rtol` / `--atol`")
+        }
+        SimulationError::Diverged { .. } => Some(
+            "the response grows without bound: check the parameters (a negative stiffness \
+             or damping?); the bounds are in docs/limits.md",
+        ),
+        SimulationError::TooManySummarySamples { .. } => {
+            Some("shorten `--t-end`, or run several shorter simulations")
+        }
+        SimulationError::TooManyOutputSamples { .. } => {
+            Some("raise `--output-step`, shorten `--t-end`, or raise `--max-samples`")
+        }
+        _ => None,
+    }
+}
+
 impl CommandError {
     /// The error as the terminal shows it: a compiler-style diagnostic for
     /// spec errors, `error: ...` with a `help:` line otherwise.
@@ -79,6 +115,10 @@ impl CommandError {
         match self {
             CommandError::Spec(e) => e.render(color),
             CommandError::Usage { message, help } => format!("error: {message}\n  help: {help}\n"),
+            CommandError::Simulation(e) => match simulation_help(e) {
+                Some(help) => format!("error: {self}\n  help: {help}\n"),
+                None => format!("error: {self}\n"),
+            },
             other => format!("error: {other}\n"),
         }
     }

@@ -29,6 +29,53 @@ pub struct SimulateArgs {
     pub output_step: f64,
     /// Relative tolerance of the integrator.
     pub rtol: f64,
+    /// Absolute tolerance of the integrator (state units).
+    pub atol: f64,
+    /// Budget of integrator step attempts (`--max-steps`).
+    pub max_steps: usize,
+    /// Most output samples the run may store (`--max-samples`).
+    pub max_samples: usize,
+}
+
+impl Default for SimulateArgs {
+    /// The paper's lateral step of model 4 at 20 m/s for 2 s, with the
+    /// command line's defaults.
+    fn default() -> Self {
+        let o = SimulationOptions::default();
+        SimulateArgs {
+            model: 4,
+            input: "lateral-step".into(),
+            speed: 20.0,
+            t_end: 2.0,
+            output_step: o.output_step,
+            rtol: o.rtol,
+            atol: o.atol,
+            max_steps: o.max_steps,
+            max_samples: o.max_output_samples,
+        }
+    }
+}
+
+/// Rotation coordinates diverge past a quarter turn: the body lies on its side.
+pub const MAX_ROTATION: f64 = std::f64::consts::FRAC_PI_2;
+
+/// The divergence bounds of a spec (see `docs/limits.md`): a translation
+/// coordinate may not exceed the spec's largest length parameter (unit `m`;
+/// the body has then moved by more than its own size, far outside the small
+/// motions the tyre laws hold for), a rotation not a quarter turn. Without a
+/// length parameter translations are not bounded (non-finite values are
+/// still errors). Returns `(max_translation, max_rotation)`.
+pub fn divergence_bounds(spec: &model_spec::LoadedSpec) -> (f64, f64) {
+    let largest = spec
+        .spec
+        .parameters
+        .iter()
+        .filter(|p| p.unit.trim() == "m")
+        .filter_map(|p| spec.parameter_value(p.name.get_ref()))
+        .map(f64::abs)
+        .filter(|v| v.is_finite() && *v > 0.0)
+        .fold(None, |m: Option<f64>, v| Some(m.map_or(v, |m| m.max(v))));
+    (largest.unwrap_or(f64::INFINITY), MAX_ROTATION)
 }
 
 /// The names accepted by `--input` besides a file path.
@@ -57,6 +104,33 @@ pub fn validate(args: &SimulateArgs) -> Result<(), CommandError> {
             "e.g. `--rtol 1e-8`",
         ));
     }
+    if !(args.atol > 0.0 && args.atol.is_finite()) {
+        return Err(CommandError::usage(
+            format!("--atol must be a positive number, got {}", args.atol),
+            "e.g. `--atol 1e-10` (m, rad, m/s, rad/s)",
+        ));
+    }
+    if args.max_steps == 0 {
+        return Err(CommandError::usage(
+            "--max-steps must be at least 1",
+            "e.g. `--max-steps 1000000`",
+        ));
+    }
+    let needed = runtime::simulate::output_count(args.t_end, args.output_step);
+    if needed > args.max_samples as f64 {
+        return Err(CommandError::usage(
+            format!(
+                "--t-end {} with --output-step {} needs {needed:.0} output samples, \
+                 more than --max-samples {} (docs/limits.md)",
+                args.t_end, args.output_step, args.max_samples
+            ),
+            format!(
+                "raise --output-step to at least {:e} s, or --max-samples to {needed:.0} \
+                 (about 0.3 kB of memory per sample, more with --json)",
+                args.t_end / (args.max_samples.max(2) - 1) as f64
+            ),
+        ));
+    }
     Ok(())
 }
 
@@ -70,7 +144,7 @@ pub fn resolve_input(
         "lateral-step" => Ok(Box::new(lateral_step(&description.coordinates)?)),
         "combined-step" => Ok(Box::new(combined_step(&description.coordinates)?)),
         path if Path::new(path).is_file() => {
-            let text = std::fs::read_to_string(path).map_err(|source| CommandError::Io {
+            let text = std::fs::read_to_string(path).map_err(|source| CommandError::Read {
                 path: path.to_string(),
                 source,
             })?;
@@ -108,10 +182,16 @@ pub fn simulate_spec(
     let d = derive_at_speed(&spec, args.speed)?;
     let description = generator::tape::description(&d, args.model);
     let input = resolve_input(&args.input, &description, args.speed)?;
+    let (max_translation, max_rotation) = divergence_bounds(&spec);
     let options = SimulationOptions {
         t_end: args.t_end,
         output_step: args.output_step,
         rtol: args.rtol,
+        atol: args.atol,
+        max_steps: args.max_steps,
+        max_output_samples: args.max_samples,
+        max_translation,
+        max_rotation,
         ..SimulationOptions::default()
     };
     run_model(&d, args.model, &input, &options)
