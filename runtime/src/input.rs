@@ -1,9 +1,10 @@
 //! Guideway inputs: the forced inputs `x_r(t)` (one component per generalised
 //! coordinate, e.g. `(y_r, z_r, theta_r)`) that drive a simulation.
 //!
-//! Every input reports the instants where it or its slope jumps, so that the
-//! integrators can stop exactly there and restart with the post-jump value
-//! instead of smearing the jump over a step.
+//! Every input reports the instants where its value jumps, so that the
+//! integrator can stop exactly there and restart with the post-jump value
+//! instead of smearing the jump over a step. Inputs are chosen by the
+//! coordinates' axes and motions, never by their position.
 
 use crate::model::{CoordinateInfo, CoordinateMotion};
 use thiserror::Error;
@@ -19,7 +20,8 @@ pub trait GuidewayInput {
     /// the input does not define are zero). At a jump instant this is the
     /// post-jump (right-hand) value.
     fn value(&self, t: f64, out: &mut [f64]);
-    /// Times where the input or its slope jumps, sorted and without repeats.
+    /// Times where the input's value jumps, sorted and without repeats (the
+    /// integrator restarts there; a mere change of slope is not listed).
     fn discontinuities(&self) -> Vec<f64>;
     /// One-line human description, for logs and output metadata.
     fn describe(&self) -> String;
@@ -309,6 +311,12 @@ pub enum ProfileErrorKind {
         /// The previous row's value.
         previous: f64,
     },
+    /// The CSV reader failed (e.g. a line too long to read).
+    #[error("the file cannot be read as CSV: {message}")]
+    Malformed {
+        /// The reader's message.
+        message: String,
+    },
     /// A distance profile with a zero or non-finite forward speed.
     #[error("the profile is given over distance `s` but the forward speed is {speed} m/s")]
     ZeroSpeed {
@@ -340,6 +348,9 @@ impl ProfileErrorKind {
             ProfileErrorKind::NonFinite { .. } => "replace NaN or infinite values by numbers",
             ProfileErrorKind::NonIncreasing { .. } => {
                 "sort the rows by the first column and remove repeated instants"
+            }
+            ProfileErrorKind::Malformed { .. } => {
+                "write plain comma-separated numbers, one row per line, without quotes"
             }
             ProfileErrorKind::ZeroSpeed { .. } => {
                 "give a non-zero forward speed, or convert the profile to time `t`"
@@ -381,33 +392,79 @@ pub struct Profile {
     file: String,
 }
 
-/// One comma-separated field of a line: trimmed text, 1-based char column.
+/// One comma-separated field of a record: trimmed text, 1-based char column.
 struct Field<'a> {
     text: &'a str,
     column: usize,
 }
 
-/// Splits a line on commas, trimming each field and recording where it
-/// starts (1-based, in characters).
-fn split_fields(line: &str) -> Vec<Field<'_>> {
-    let mut fields = Vec::new();
+/// The fields of an untrimmed CSV record, trimmed, with the character column
+/// where each starts (quoting is off, so fields follow each other with one
+/// comma between them).
+fn fields(record: &csv::StringRecord) -> Vec<Field<'_>> {
     let mut start_char = 0usize;
-    for part in line.split(',') {
-        let leading = part.chars().take_while(|c| c.is_whitespace()).count();
-        fields.push(Field {
-            text: part.trim(),
-            column: start_char + leading + 1,
-        });
-        start_char += part.chars().count() + 1;
+    record
+        .iter()
+        .map(|raw| {
+            let leading = raw.chars().take_while(|c| c.is_whitespace()).count();
+            let field = Field {
+                text: raw.trim(),
+                column: start_char + leading + 1,
+            };
+            start_char += raw.chars().count() + 1;
+            field
+        })
+        .collect()
+}
+
+/// 1-based line numbers of byte offsets visited in increasing order.
+struct LineCounter<'a> {
+    text: &'a [u8],
+    byte: usize,
+    line: usize,
+}
+
+impl<'a> LineCounter<'a> {
+    fn new(text: &'a str) -> Self {
+        LineCounter {
+            text: text.as_bytes(),
+            byte: 0,
+            line: 1,
+        }
     }
-    fields
+
+    /// The line of the record the reader says starts at byte `offset` (not
+    /// before the previous one). The reader's offset is where it began
+    /// looking, before the blank lines it skipped: the record itself starts
+    /// after them.
+    fn line_at(&mut self, offset: usize) -> usize {
+        let mut offset = offset.min(self.text.len());
+        while matches!(self.text.get(offset), Some(b'\n' | b'\r')) {
+            offset += 1;
+        }
+        let end = offset.max(self.byte);
+        let skipped = self.text.get(self.byte..end).unwrap_or_default();
+        self.line += skipped.iter().filter(|&&b| b == b'\n').count();
+        self.byte = end;
+        self.line
+    }
+}
+
+/// Whether a record is a blank line or a comment (first non-blank `#`).
+fn ignored(fields: &[Field<'_>]) -> bool {
+    match fields {
+        [] => true,
+        [only] if only.text.is_empty() => true,
+        [first, ..] => first.text.starts_with('#'),
+    }
 }
 
 impl Profile {
     /// Parses CSV text. The header's first column is `t` (time, s) or `s`
     /// (distance along the guideway, m, converted with `t = s / |speed|`);
     /// the remaining columns must be exactly `input_names`, in any order.
-    /// Blank lines and lines starting with `#` are ignored.
+    /// Blank lines and lines starting with `#` are ignored; fields are not
+    /// quoted.
     pub fn parse(
         text: &str,
         file_name: &str,
@@ -427,19 +484,40 @@ impl Profile {
             .collect::<Vec<_>>()
             .join(", ");
         let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-        let mut lines = text
-            .lines()
-            .enumerate()
-            .map(|(i, l)| (i + 1, l))
-            .filter(|(_, l)| {
-                let t = l.trim();
-                !t.is_empty() && !t.starts_with('#')
-            });
-
-        let Some((header_line, header)) = lines.next() else {
-            return Err(err(1, 0, 0, ProfileErrorKind::Empty));
+        let mut reader = csv::ReaderBuilder::new()
+            .has_headers(false)
+            .flexible(true)
+            .quoting(false)
+            .trim(csv::Trim::None)
+            .from_reader(text.as_bytes());
+        // (1-based line, record) of every line that is not blank or a
+        // comment. Lines are counted from the byte offsets, incrementally:
+        // the reader's own line count skips blank lines.
+        let mut lines = LineCounter::new(text);
+        let mut records = reader.records().filter_map(move |r| match r {
+            Ok(record) => {
+                let line = lines.line_at(record.position().map_or(0, |p| p.byte() as usize));
+                (!ignored(&fields(&record))).then_some(Ok((line, record)))
+            }
+            Err(e) => Some(Err(e)),
+        });
+        let csv_error = |e: csv::Error| {
+            let line = e.position().map_or(0, |p| p.line() as usize);
+            err(
+                line,
+                0,
+                0,
+                ProfileErrorKind::Malformed {
+                    message: e.to_string(),
+                },
+            )
         };
-        let header_fields = split_fields(header);
+
+        let (header_line, header) = match records.next() {
+            None => return Err(err(1, 0, 0, ProfileErrorKind::Empty)),
+            Some(r) => r.map_err(csv_error)?,
+        };
+        let header_fields = fields(&header);
         let mut header_iter = header_fields.iter();
         let first = header_iter.next();
         let distance = match first.map(|f| f.text) {
@@ -518,8 +596,10 @@ impl Profile {
         let mut values: Vec<f64> = Vec::new();
         let mut previous: Option<f64> = None;
         let first_name = if distance { "s" } else { "t" };
-        for (line_no, line) in lines {
-            let fields = split_fields(line);
+        let mut row = vec![0.0; n_components];
+        for record in records {
+            let (line_no, record) = record.map_err(csv_error)?;
+            let fields = fields(&record);
             if fields.len() != n_fields {
                 return Err(err(
                     line_no,
@@ -531,7 +611,7 @@ impl Profile {
                     },
                 ));
             }
-            let mut row = vec![0.0; n_components];
+            row.fill(0.0);
             let mut abscissa = 0.0;
             for (j, f) in fields.iter().enumerate() {
                 let v: f64 = f.text.parse().map_err(|_| {
@@ -591,6 +671,17 @@ impl Profile {
         })
     }
 
+    /// A profile from sample times and row-major values (for tests).
+    #[cfg(test)]
+    pub(crate) fn from_samples(times: Vec<f64>, values: Vec<f64>, n_components: usize) -> Self {
+        Profile {
+            times,
+            values,
+            n_components,
+            file: "test".into(),
+        }
+    }
+
     /// Sample times (s) after any distance-to-time conversion.
     pub fn times(&self) -> &[f64] {
         &self.times
@@ -628,8 +719,11 @@ impl GuidewayInput for Profile {
         }
     }
     fn discontinuities(&self) -> Vec<f64> {
-        // Linear interpolation: the slope jumps at every sample instant.
-        self.times.clone()
+        // Linear interpolation is continuous: the value never jumps. Its
+        // slope changes at every row, a kink the integrator's error control
+        // handles; restarting there would cost a step per row (a dense
+        // profile of 2x10^6 rows exhausted the step budget).
+        Vec::new()
     }
     fn describe(&self) -> String {
         let (a, b) = (
@@ -789,7 +883,7 @@ mod tests {
         assert_eq!(eval(&p, -1.0), vec![0.0, 0.0, 0.0]);
         assert_eq!(eval(&p, 10.0), vec![0.3, 0.0, 0.1]);
         assert_eq!(eval(&p, 3.0), vec![0.3, 0.0, 0.1]);
-        assert_eq!(p.discontinuities(), vec![0.0, 1.0, 3.0]);
+        assert!(p.discontinuities().is_empty());
         assert!(p.describe().contains("p.csv"));
     }
 
@@ -846,6 +940,13 @@ mod tests {
         let msg = e.to_string();
         assert!(msg.starts_with("bad.csv:4:7:"), "{msg}");
         assert!(msg.contains("hint"), "{msg}");
+
+        // Line numbers count blank CRLF lines and comments with quotes.
+        let e = parse_err(
+            "t,y_r,z_r,theta_r\r\n\r\n\r\n  # it's \"odd\", really\r\n0,0,0,0\n\n   \n1,0,x,0\n",
+        );
+        assert!(matches!(e.kind, ProfileErrorKind::NonNumeric { ref field } if field == "x"));
+        assert_eq!((e.line, e.field, e.column), (8, 3, 5));
 
         let e = parse_err("t,y_r,z_r,theta_r\n0,0,NaN,0\n");
         assert!(matches!(e.kind, ProfileErrorKind::NonFinite { .. }));

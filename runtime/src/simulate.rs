@@ -668,6 +668,135 @@ mod tests {
     }
 
     #[test]
+    fn too_many_output_samples_are_refused_up_front() {
+        // 10^5 s every 1 ms: 10^8 + 1 samples, more than the limit.
+        let options = SimulationOptions {
+            t_end: 1e4,
+            output_step: 1e-3,
+            ..Default::default()
+        };
+        let e = simulate(&MODEL, &step(0.01), &[0.0, 0.0], &options).unwrap_err();
+        assert_eq!(
+            e,
+            SimulationError::TooManyOutputSamples {
+                needed: 1e7 + 1.0,
+                limit: DEFAULT_MAX_OUTPUT_SAMPLES
+            }
+        );
+        assert!(e.to_string().contains("10000001 output samples"), "{e}");
+        let options = SimulationOptions {
+            t_end: 1e5,
+            output_step: 100.0,
+            ..Default::default()
+        };
+        let e = simulate(&MODEL, &step(0.01), &[0.0, 0.0], &options).unwrap_err();
+        assert!(
+            matches!(e, SimulationError::TooManySummarySamples { needed, .. } if needed == 1e9),
+            "{e}"
+        );
+        assert!(e.to_string().contains("at most 10000 s"), "{e}");
+    }
+
+    #[test]
+    fn a_long_coarse_run_stores_only_its_output_samples() {
+        // 50 s at 10 s per output sample: six samples stored, while the
+        // summary still sees every 0.1 ms instant (the step's first peak).
+        let options = SimulationOptions {
+            t_end: 50.0,
+            output_step: 10.0,
+            ..Default::default()
+        };
+        let r = simulate(&MODEL, &step(0.01), &[0.0, 0.0], &options).unwrap();
+        assert_eq!(r.times, vec![0.0, 10.0, 20.0, 30.0, 40.0, 50.0]);
+        assert_eq!(r.states.capacity(), 6);
+        let p = r.tyre_summary("p").unwrap();
+        assert_eq!(p.time_of_max_radial_force, 0.1);
+        assert_eq!(p.max_radial_force, 500.0 + 1e5 * 0.01);
+    }
+
+    /// `z'' = +a z`: an unstable mass (negative stiffness).
+    struct Unstable;
+    impl Model for Unstable {
+        fn description(&self) -> ModelDescription {
+            MODEL.description()
+        }
+        fn rhs(&self, _t: f64, x: &[f64], u: &[f64], d: &mut [f64]) {
+            d[0] = 100.0 * (x[1] + u[0]);
+            d[1] = x[0];
+        }
+        fn tyre_outputs(&self, t: f64, x: &[f64], u: &[f64], out: &mut [TyreOutput]) {
+            MODEL.tyre_outputs(t, x, u, out);
+        }
+    }
+
+    #[test]
+    fn divergence_past_the_bound_stops_the_run() {
+        let options = SimulationOptions {
+            max_translation: 1.0,
+            ..Default::default()
+        };
+        // From rest, z = 0.01 (cosh(10 (t - 0.1)) - 1) passes 1 m at
+        // t = 0.1 + acosh(101) / 10 = 0.6309 s (first 0.1 ms sample after).
+        let e = simulate(&Unstable, &step(0.01), &[0.0, 0.0], &options).unwrap_err();
+        match &e {
+            SimulationError::Diverged {
+                coordinate,
+                time,
+                value,
+                bound,
+                unit,
+            } => {
+                assert_eq!(coordinate, "z");
+                let crossing = 0.1 + 101f64.acosh() / 10.0;
+                assert!(*time >= crossing - 1e-6 && *time < crossing + 1.1e-4, "{e}");
+                assert!(value.abs() > 1.0 && value.abs() < 1.01, "{e}");
+                assert_eq!((*bound, *unit), (1.0, "m"));
+            }
+            other => panic!("expected divergence, got {other}"),
+        }
+        // Without a bound the same run ends "normally" with a huge value:
+        // the bound is what turns it into an error.
+        let r = simulate(&Unstable, &step(0.01), &[0.0, 0.0], &Default::default()).unwrap();
+        // z(2 s) = 0.01 (cosh(19) - 1), about 9e5 m.
+        assert!(r.coordinate_series(0).iter().any(|z| z.abs() > 8e5));
+        let bad = SimulationOptions {
+            max_rotation: 0.0,
+            ..Default::default()
+        };
+        assert!(matches!(
+            simulate(&MODEL, &step(0.01), &[0.0, 0.0], &bad),
+            Err(SimulationError::InvalidOption {
+                name: "max_rotation",
+                ..
+            })
+        ));
+    }
+
+    #[test]
+    fn a_dense_smooth_profile_does_not_restart_at_every_row() {
+        // 2x10^6 rows over 2 s of a smooth 1 Hz sine: restarting at every
+        // row needed more than 10^6 steps; the error control needs a few
+        // hundred.
+        let n = 2_000_000;
+        let times: Vec<f64> = (0..n).map(|i| i as f64 * 1e-6).collect();
+        let values: Vec<f64> = times
+            .iter()
+            .map(|t| 0.01 * (2.0 * std::f64::consts::PI * t).sin())
+            .collect();
+        let profile = crate::input::Profile::from_samples(times, values, 1);
+        let options = SimulationOptions {
+            t_end: 2.0,
+            max_steps: 10_000,
+            ..Default::default()
+        };
+        let r = simulate(&MODEL, &profile, &[0.0, 0.0], &options).unwrap();
+        assert!(r.stats.accepted_steps < 10_000, "{:?}", r.stats);
+        // The mass follows the slow sine closely (resonance at 1.6 Hz).
+        let z_end = r.coordinate_series(0).last().copied().unwrap();
+        assert!(z_end.abs() < 0.02, "{z_end}");
+    }
+
+    #[test]
     fn summary_includes_the_post_step_instant() {
         // The summary grid (1/34 s) does not contain 0.1 s, the output grid
         // (0.03 s) neither: the step instant must be added.
