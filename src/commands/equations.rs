@@ -2,8 +2,8 @@
 
 use super::CommandError;
 use crate::spec_arg;
+use generator::derive;
 use generator::equations::{listing, Format};
-use generator::{derive, ModelKind};
 
 /// Prints the listing of one model (or all) of a spec.
 pub fn run(
@@ -16,12 +16,8 @@ pub fn run(
     let derivation = derive(&spec)?;
     let models = match model {
         Some(n) => {
-            ModelKind::from_number(n).ok_or_else(|| {
-                CommandError::usage(
-                    format!("there is no model {n}"),
-                    "models are numbered 1 to 4 (paper Table 1)",
-                )
-            })?;
+            // The one check of model numbers on the command line.
+            crate::analysis::check_model(n)?;
             vec![n]
         }
         None => Vec::new(),

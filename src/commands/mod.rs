@@ -18,6 +18,9 @@ pub enum CommandError {
     Eval(#[from] generator::symbolic::EvalError),
     #[error(transparent)]
     Tape(#[from] generator::tape::TapeError),
+    /// Writing generated files (e.g. refusing to overwrite a hand-written one).
+    #[error("{0}")]
+    Build(Box<generator::builder::BuildError>),
     #[error("modal analysis failed: {0}")]
     Modal(#[from] runtime::modal::ModalError),
     #[error("simulation failed: {0}")]
@@ -114,6 +117,8 @@ impl CommandError {
     pub fn render(&self, color: bool) -> String {
         match self {
             CommandError::Spec(e) => e.render(color),
+            // The builder's messages are complete diagnostics already.
+            CommandError::Build(e) => format!("{e}\n"),
             CommandError::Usage { message, help } => format!("error: {message}\n  help: {help}\n"),
             CommandError::Simulation(e) => match simulation_help(e) {
                 Some(help) => format!("error: {self}\n  help: {help}\n"),

@@ -208,8 +208,13 @@ pub fn run(
     let result = simulate_spec(spec, overrides, args)?;
     let mut note = String::new();
     if let Some(path) = csv_path {
+        let replaced = path.exists();
         write_file(path, &csv::simulation(&result))?;
-        note = format!("wrote {}\n", path.display());
+        note = if replaced {
+            format!("wrote {} (replacing the existing file)\n", path.display())
+        } else {
+            format!("wrote {}\n", path.display())
+        };
     }
     if json {
         if !note.is_empty() {
