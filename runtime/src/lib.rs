@@ -1,11 +1,17 @@
 //! What generated vehicle models run on: the model interface, an in-process
 //! tape evaluator for specs compiled at run time, integrators, guideway inputs,
 //! simulation outputs, modal analysis and deviation tables.
+//!
+//! The modal analysis and root loci need nalgebra and sit behind the default
+//! feature `analysis`; without it (as the generator uses the runtime) nalgebra
+//! is not compiled.
 
 pub mod deviation;
 pub mod input;
 pub mod integrate;
+#[cfg(feature = "analysis")]
 pub mod locus;
+#[cfg(feature = "analysis")]
 pub mod modal;
 pub mod model;
 pub mod simulate;
