@@ -1,10 +1,12 @@
 //! Guideway inputs: the forced inputs `x_r(t)` (one component per generalised
 //! coordinate, e.g. `(y_r, z_r, theta_r)`) that drive a simulation.
 //!
-//! Every input reports the instants where it or its slope jumps, so that the
-//! integrators can stop exactly there and restart with the post-jump value
-//! instead of smearing the jump over a step.
+//! Every input reports the instants where its value jumps, so that the
+//! integrator can stop exactly there and restart with the post-jump value
+//! instead of smearing the jump over a step. Inputs are chosen by the
+//! coordinates' axes and motions, never by their position.
 
+use crate::model::{CoordinateInfo, CoordinateMotion};
 use thiserror::Error;
 
 /// Time of the paper's steps (s), MODEL.md section 7.
@@ -18,7 +20,8 @@ pub trait GuidewayInput {
     /// the input does not define are zero). At a jump instant this is the
     /// post-jump (right-hand) value.
     fn value(&self, t: f64, out: &mut [f64]);
-    /// Times where the input or its slope jumps, sorted and without repeats.
+    /// Times where the input's value jumps, sorted and without repeats (the
+    /// integrator restarts there; a mere change of slope is not listed).
     fn discontinuities(&self) -> Vec<f64>;
     /// One-line human description, for logs and output metadata.
     fn describe(&self) -> String;
@@ -70,6 +73,38 @@ pub struct Step {
     pub time: f64,
     /// Height of the step, one value per input component (m or rad).
     pub amplitude: Vec<f64>,
+    /// The coordinates whose inputs these are, in the order of `amplitude`
+    /// (only for `describe`: names and units); empty when unknown, then the
+    /// amplitudes are printed as a vector.
+    pub coordinates: Vec<CoordinateInfo>,
+}
+
+impl Step {
+    /// The moved components with names and units, e.g. `y_r = 0.01 m`, or
+    /// the amplitude vector when the coordinates are not known.
+    fn describe_components(&self) -> String {
+        if self.coordinates.len() != self.amplitude.len() {
+            return format_vector(&self.amplitude);
+        }
+        let moved: Vec<String> = self
+            .coordinates
+            .iter()
+            .zip(&self.amplitude)
+            .filter(|(_, &a)| a != 0.0)
+            .map(|(c, a)| {
+                let unit = match c.motion {
+                    CoordinateMotion::Translation(_) => "m",
+                    CoordinateMotion::Rotation(_) => "rad",
+                };
+                format!("{} = {a} {unit}", c.input)
+            })
+            .collect();
+        if moved.is_empty() {
+            "no input (zero amplitude)".to_string()
+        } else {
+            moved.join(", ")
+        }
+    }
 }
 
 impl GuidewayInput for Step {
@@ -87,7 +122,7 @@ impl GuidewayInput for Step {
     fn describe(&self) -> String {
         format!(
             "step of {} at t = {} s",
-            format_vector(&self.amplitude),
+            self.describe_components(),
             self.time
         )
     }
@@ -121,110 +156,92 @@ impl GuidewayInput for Steps {
     }
 }
 
-/// A ramp: zero before `start`, linear up to `amplitude` at `end`, constant
-/// after. With `end <= start` it degenerates to a step at `start`.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Ramp {
-    /// Start of the rise (s).
-    pub start: f64,
-    /// End of the rise (s).
-    pub end: f64,
-    /// Final value, one per input component.
-    pub amplitude: Vec<f64>,
+/// Why a named input cannot be built for a spec.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum InputError {
+    /// The spec has no coordinate with the motion the input moves.
+    #[error(
+        "the {input} moves the input of every coordinate that translates along {axes}, \
+         but the spec has no coordinate translating along {missing} (its coordinates: {coordinates})"
+    )]
+    NoCoordinate {
+        /// The input asked for, e.g. `lateral step`.
+        input: String,
+        /// The axes the input needs, e.g. `y and z`.
+        axes: String,
+        /// The axes with no coordinate, e.g. `z`.
+        missing: String,
+        /// The spec's coordinates and their motions, e.g. `y (translation along y)`.
+        coordinates: String,
+    },
 }
 
-impl GuidewayInput for Ramp {
-    fn value(&self, t: f64, out: &mut [f64]) {
-        out.fill(0.0);
-        let fraction = if t < self.start {
-            return;
-        } else if t >= self.end {
-            1.0
-        } else {
-            (t - self.start) / (self.end - self.start)
-        };
-        for (o, &a) in out.iter_mut().zip(&self.amplitude) {
-            *o = a * fraction;
-        }
-    }
-    fn discontinuities(&self) -> Vec<f64> {
-        sorted_times(vec![self.start, self.end.max(self.start)])
-    }
-    fn describe(&self) -> String {
-        format!(
-            "ramp to {} from t = {} s to t = {} s",
-            format_vector(&self.amplitude),
-            self.start,
-            self.end
-        )
+/// Describes a motion for messages, e.g. `translation along y`.
+fn motion_text(motion: CoordinateMotion) -> String {
+    match motion {
+        CoordinateMotion::Translation(a) => format!("translation along {a}"),
+        CoordinateMotion::Rotation(a) => format!("rotation about {a}"),
     }
 }
 
-/// A sinusoid starting at `start`:
-/// `x_r = amplitude * sin(2 pi f (t - start) + phase)` for `t >= start`,
-/// zero before.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Sine {
-    /// Peak value, one per input component.
-    pub amplitude: Vec<f64>,
-    /// Frequency (Hz).
-    pub frequency_hz: f64,
-    /// Phase at `t = start` (rad).
-    pub phase: f64,
-    /// Instant the excitation begins (s).
-    pub start: f64,
-}
-
-impl GuidewayInput for Sine {
-    fn value(&self, t: f64, out: &mut [f64]) {
-        out.fill(0.0);
-        if t < self.start {
-            return;
-        }
-        let s =
-            (2.0 * std::f64::consts::PI * self.frequency_hz * (t - self.start) + self.phase).sin();
-        for (o, &a) in out.iter_mut().zip(&self.amplitude) {
-            *o = a * s;
-        }
+/// A step of [`PAPER_STEP_AMPLITUDE`] at [`PAPER_STEP_TIME`] on the input of
+/// every coordinate that translates along one of `axes`, chosen by motion,
+/// never by position; an error naming the missing axis if one has none.
+fn translation_step(
+    name: &str,
+    coordinates: &[CoordinateInfo],
+    axes: &[char],
+) -> Result<Step, InputError> {
+    let moves = |c: &CoordinateInfo| matches!(c.motion, CoordinateMotion::Translation(a) if axes.contains(&a));
+    let missing: Vec<String> = axes
+        .iter()
+        .filter(|&&axis| {
+            !coordinates
+                .iter()
+                .any(|c| c.motion == CoordinateMotion::Translation(axis))
+        })
+        .map(char::to_string)
+        .collect();
+    if !missing.is_empty() {
+        let list: Vec<String> = coordinates
+            .iter()
+            .map(|c| format!("{} ({})", c.name, motion_text(c.motion)))
+            .collect();
+        return Err(InputError::NoCoordinate {
+            input: name.to_string(),
+            axes: axes
+                .iter()
+                .map(char::to_string)
+                .collect::<Vec<_>>()
+                .join(" and "),
+            missing: missing.join(" and "),
+            coordinates: if list.is_empty() {
+                "none".to_string()
+            } else {
+                list.join(", ")
+            },
+        });
     }
-    fn discontinuities(&self) -> Vec<f64> {
-        sorted_times(vec![self.start])
-    }
-    fn describe(&self) -> String {
-        format!(
-            "sine of {} at {} Hz, phase {} rad, from t = {} s",
-            format_vector(&self.amplitude),
-            self.frequency_hz,
-            self.phase,
-            self.start
-        )
-    }
-}
-
-/// The paper's lateral step: `y_r = 10 mm` for `t >= 0.1 s`, the other
-/// components zero (`y_r` is component 0, MODEL.md section 1).
-pub fn lateral_step(n_inputs: usize) -> Step {
-    let mut amplitude = vec![0.0; n_inputs];
-    if let Some(y) = amplitude.get_mut(0) {
-        *y = PAPER_STEP_AMPLITUDE;
-    }
-    Step {
+    Ok(Step {
         time: PAPER_STEP_TIME,
-        amplitude,
-    }
+        amplitude: coordinates
+            .iter()
+            .map(|c| if moves(c) { PAPER_STEP_AMPLITUDE } else { 0.0 })
+            .collect(),
+        coordinates: coordinates.to_vec(),
+    })
 }
 
-/// The paper's combined step: `y_r = z_r = 10 mm` for `t >= 0.1 s`
-/// (components 0 and 1), the others zero.
-pub fn combined_step(n_inputs: usize) -> Step {
-    let mut amplitude = vec![0.0; n_inputs];
-    for a in amplitude.iter_mut().take(2) {
-        *a = PAPER_STEP_AMPLITUDE;
-    }
-    Step {
-        time: PAPER_STEP_TIME,
-        amplitude,
-    }
+/// The paper's lateral step (MODEL.md section 7): 10 mm at 0.1 s on the
+/// input of every coordinate that translates along `y`, the others zero.
+pub fn lateral_step(coordinates: &[CoordinateInfo]) -> Result<Step, InputError> {
+    translation_step("lateral step", coordinates, &['y'])
+}
+
+/// The paper's combined step: 10 mm at 0.1 s on the inputs of the
+/// coordinates that translate along `y` and along `z`, the others zero.
+pub fn combined_step(coordinates: &[CoordinateInfo]) -> Result<Step, InputError> {
+    translation_step("combined step", coordinates, &['y', 'z'])
 }
 
 /// What is wrong in a profile file.
@@ -294,6 +311,12 @@ pub enum ProfileErrorKind {
         /// The previous row's value.
         previous: f64,
     },
+    /// The CSV reader failed (e.g. a line too long to read).
+    #[error("the file cannot be read as CSV: {message}")]
+    Malformed {
+        /// The reader's message.
+        message: String,
+    },
     /// A distance profile with a zero or non-finite forward speed.
     #[error("the profile is given over distance `s` but the forward speed is {speed} m/s")]
     ZeroSpeed {
@@ -325,6 +348,9 @@ impl ProfileErrorKind {
             ProfileErrorKind::NonFinite { .. } => "replace NaN or infinite values by numbers",
             ProfileErrorKind::NonIncreasing { .. } => {
                 "sort the rows by the first column and remove repeated instants"
+            }
+            ProfileErrorKind::Malformed { .. } => {
+                "write plain comma-separated numbers, one row per line, without quotes"
             }
             ProfileErrorKind::ZeroSpeed { .. } => {
                 "give a non-zero forward speed, or convert the profile to time `t`"
@@ -366,33 +392,79 @@ pub struct Profile {
     file: String,
 }
 
-/// One comma-separated field of a line: trimmed text, 1-based char column.
+/// One comma-separated field of a record: trimmed text, 1-based char column.
 struct Field<'a> {
     text: &'a str,
     column: usize,
 }
 
-/// Splits a line on commas, trimming each field and recording where it
-/// starts (1-based, in characters).
-fn split_fields(line: &str) -> Vec<Field<'_>> {
-    let mut fields = Vec::new();
+/// The fields of an untrimmed CSV record, trimmed, with the character column
+/// where each starts (quoting is off, so fields follow each other with one
+/// comma between them).
+fn fields(record: &csv::StringRecord) -> Vec<Field<'_>> {
     let mut start_char = 0usize;
-    for part in line.split(',') {
-        let leading = part.chars().take_while(|c| c.is_whitespace()).count();
-        fields.push(Field {
-            text: part.trim(),
-            column: start_char + leading + 1,
-        });
-        start_char += part.chars().count() + 1;
+    record
+        .iter()
+        .map(|raw| {
+            let leading = raw.chars().take_while(|c| c.is_whitespace()).count();
+            let field = Field {
+                text: raw.trim(),
+                column: start_char + leading + 1,
+            };
+            start_char += raw.chars().count() + 1;
+            field
+        })
+        .collect()
+}
+
+/// 1-based line numbers of byte offsets visited in increasing order.
+struct LineCounter<'a> {
+    text: &'a [u8],
+    byte: usize,
+    line: usize,
+}
+
+impl<'a> LineCounter<'a> {
+    fn new(text: &'a str) -> Self {
+        LineCounter {
+            text: text.as_bytes(),
+            byte: 0,
+            line: 1,
+        }
     }
-    fields
+
+    /// The line of the record the reader says starts at byte `offset` (not
+    /// before the previous one). The reader's offset is where it began
+    /// looking, before the blank lines it skipped: the record itself starts
+    /// after them.
+    fn line_at(&mut self, offset: usize) -> usize {
+        let mut offset = offset.min(self.text.len());
+        while matches!(self.text.get(offset), Some(b'\n' | b'\r')) {
+            offset += 1;
+        }
+        let end = offset.max(self.byte);
+        let skipped = self.text.get(self.byte..end).unwrap_or_default();
+        self.line += skipped.iter().filter(|&&b| b == b'\n').count();
+        self.byte = end;
+        self.line
+    }
+}
+
+/// Whether a record is a blank line or a comment (first non-blank `#`).
+fn ignored(fields: &[Field<'_>]) -> bool {
+    match fields {
+        [] => true,
+        [only] if only.text.is_empty() => true,
+        [first, ..] => first.text.starts_with('#'),
+    }
 }
 
 impl Profile {
     /// Parses CSV text. The header's first column is `t` (time, s) or `s`
     /// (distance along the guideway, m, converted with `t = s / |speed|`);
     /// the remaining columns must be exactly `input_names`, in any order.
-    /// Blank lines and lines starting with `#` are ignored.
+    /// Blank lines and lines starting with `#` are ignored; fields are not
+    /// quoted.
     pub fn parse(
         text: &str,
         file_name: &str,
@@ -412,19 +484,40 @@ impl Profile {
             .collect::<Vec<_>>()
             .join(", ");
         let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-        let mut lines = text
-            .lines()
-            .enumerate()
-            .map(|(i, l)| (i + 1, l))
-            .filter(|(_, l)| {
-                let t = l.trim();
-                !t.is_empty() && !t.starts_with('#')
-            });
-
-        let Some((header_line, header)) = lines.next() else {
-            return Err(err(1, 0, 0, ProfileErrorKind::Empty));
+        let mut reader = csv::ReaderBuilder::new()
+            .has_headers(false)
+            .flexible(true)
+            .quoting(false)
+            .trim(csv::Trim::None)
+            .from_reader(text.as_bytes());
+        // (1-based line, record) of every line that is not blank or a
+        // comment. Lines are counted from the byte offsets, incrementally:
+        // the reader's own line count skips blank lines.
+        let mut lines = LineCounter::new(text);
+        let mut records = reader.records().filter_map(move |r| match r {
+            Ok(record) => {
+                let line = lines.line_at(record.position().map_or(0, |p| p.byte() as usize));
+                (!ignored(&fields(&record))).then_some(Ok((line, record)))
+            }
+            Err(e) => Some(Err(e)),
+        });
+        let csv_error = |e: csv::Error| {
+            let line = e.position().map_or(0, |p| p.line() as usize);
+            err(
+                line,
+                0,
+                0,
+                ProfileErrorKind::Malformed {
+                    message: e.to_string(),
+                },
+            )
         };
-        let header_fields = split_fields(header);
+
+        let (header_line, header) = match records.next() {
+            None => return Err(err(1, 0, 0, ProfileErrorKind::Empty)),
+            Some(r) => r.map_err(csv_error)?,
+        };
+        let header_fields = fields(&header);
         let mut header_iter = header_fields.iter();
         let first = header_iter.next();
         let distance = match first.map(|f| f.text) {
@@ -503,8 +596,10 @@ impl Profile {
         let mut values: Vec<f64> = Vec::new();
         let mut previous: Option<f64> = None;
         let first_name = if distance { "s" } else { "t" };
-        for (line_no, line) in lines {
-            let fields = split_fields(line);
+        let mut row = vec![0.0; n_components];
+        for record in records {
+            let (line_no, record) = record.map_err(csv_error)?;
+            let fields = fields(&record);
             if fields.len() != n_fields {
                 return Err(err(
                     line_no,
@@ -516,7 +611,7 @@ impl Profile {
                     },
                 ));
             }
-            let mut row = vec![0.0; n_components];
+            row.fill(0.0);
             let mut abscissa = 0.0;
             for (j, f) in fields.iter().enumerate() {
                 let v: f64 = f.text.parse().map_err(|_| {
@@ -576,6 +671,17 @@ impl Profile {
         })
     }
 
+    /// A profile from sample times and row-major values (for tests).
+    #[cfg(test)]
+    pub(crate) fn from_samples(times: Vec<f64>, values: Vec<f64>, n_components: usize) -> Self {
+        Profile {
+            times,
+            values,
+            n_components,
+            file: "test".into(),
+        }
+    }
+
     /// Sample times (s) after any distance-to-time conversion.
     pub fn times(&self) -> &[f64] {
         &self.times
@@ -613,8 +719,11 @@ impl GuidewayInput for Profile {
         }
     }
     fn discontinuities(&self) -> Vec<f64> {
-        // Linear interpolation: the slope jumps at every sample instant.
-        self.times.clone()
+        // Linear interpolation is continuous: the value never jumps. Its
+        // slope changes at every row, a kink the integrator's error control
+        // handles; restarting there would cost a step per row (a dense
+        // profile of 2x10^6 rows exhausted the step budget).
+        Vec::new()
     }
     fn describe(&self) -> String {
         let (a, b) = (
@@ -648,22 +757,92 @@ mod tests {
         out
     }
 
+    fn coordinate(name: &str, motion: CoordinateMotion, input: &str) -> CoordinateInfo {
+        CoordinateInfo {
+            name: name.into(),
+            motion,
+            input: input.into(),
+        }
+    }
+
+    /// The paper's coordinates `(y, z, theta)`.
+    fn paper() -> Vec<CoordinateInfo> {
+        vec![
+            coordinate("y", CoordinateMotion::Translation('y'), "y_r"),
+            coordinate("z", CoordinateMotion::Translation('z'), "z_r"),
+            coordinate("theta", CoordinateMotion::Rotation('x'), "theta_r"),
+        ]
+    }
+
     #[test]
     fn step_is_post_step_at_the_instant() {
-        let s = lateral_step(3);
+        let s = lateral_step(&paper()).unwrap();
         assert_eq!(eval(&s, 0.0999999), vec![0.0, 0.0, 0.0]);
         assert_eq!(eval(&s, 0.1), vec![0.01, 0.0, 0.0]);
         assert_eq!(eval(&s, 5.0), vec![0.01, 0.0, 0.0]);
         assert_eq!(s.discontinuities(), vec![0.1]);
-        let c = combined_step(3);
+        assert_eq!(s.describe(), "step of y_r = 0.01 m at t = 0.1 s");
+        let c = combined_step(&paper()).unwrap();
         assert_eq!(eval(&c, 0.1), vec![0.01, 0.01, 0.0]);
-        // Short amplitude vectors leave the other components zero.
+        assert_eq!(
+            c.describe(),
+            "step of y_r = 0.01 m, z_r = 0.01 m at t = 0.1 s"
+        );
+        // Short amplitude vectors leave the other components zero; without
+        // coordinates the description falls back to the vector.
         let short = Step {
             time: 0.0,
             amplitude: vec![1.0],
+            coordinates: vec![],
         };
         assert_eq!(eval(&short, 1.0), vec![1.0, 0.0, 0.0]);
-        assert!(lateral_step(0).amplitude.is_empty());
+        assert_eq!(short.describe(), "step of [1] at t = 0 s");
+    }
+
+    #[test]
+    fn steps_are_chosen_by_axis_not_by_position() {
+        // The paper's coordinates declared as (z, theta, y): the lateral
+        // step must move y_r (now component 2), never component 0.
+        let reordered = vec![
+            coordinate("z", CoordinateMotion::Translation('z'), "z_r"),
+            coordinate("theta", CoordinateMotion::Rotation('x'), "theta_r"),
+            coordinate("y", CoordinateMotion::Translation('y'), "y_r"),
+        ];
+        let s = lateral_step(&reordered).unwrap();
+        assert_eq!(s.amplitude, vec![0.0, 0.0, 0.01]);
+        assert_eq!(s.describe(), "step of y_r = 0.01 m at t = 0.1 s");
+        let c = combined_step(&reordered).unwrap();
+        assert_eq!(c.amplitude, vec![0.01, 0.0, 0.01]);
+        // Two bodies translating along y: both inputs are stepped.
+        let two = vec![
+            coordinate("y1", CoordinateMotion::Translation('y'), "y1_r"),
+            coordinate("phi", CoordinateMotion::Rotation('z'), "phi_r"),
+            coordinate("y2", CoordinateMotion::Translation('y'), "y2_r"),
+        ];
+        assert_eq!(lateral_step(&two).unwrap().amplitude, vec![0.01, 0.0, 0.01]);
+    }
+
+    #[test]
+    fn steps_name_the_missing_coordinate() {
+        // A rotation about y is not a translation along y.
+        let planar = vec![
+            coordinate("z", CoordinateMotion::Translation('z'), "z_r"),
+            coordinate("pitch", CoordinateMotion::Rotation('y'), "pitch_r"),
+        ];
+        let e = lateral_step(&planar).unwrap_err();
+        let msg = e.to_string();
+        assert!(msg.contains("lateral step"), "{msg}");
+        assert!(msg.contains("no coordinate translating along y"), "{msg}");
+        assert!(msg.contains("pitch (rotation about y)"), "{msg}");
+        let lateral_only = vec![coordinate("y", CoordinateMotion::Translation('y'), "y_r")];
+        assert!(lateral_step(&lateral_only).is_ok());
+        let e = combined_step(&lateral_only).unwrap_err();
+        assert!(
+            matches!(&e, InputError::NoCoordinate { missing, .. } if missing == "z"),
+            "{e}"
+        );
+        let e = lateral_step(&[]).unwrap_err();
+        assert!(e.to_string().contains("(its coordinates: none)"), "{e}");
     }
 
     #[test]
@@ -672,50 +851,23 @@ mod tests {
             Step {
                 time: 0.2,
                 amplitude: vec![0.0, 1.0],
+                coordinates: vec![],
             },
             Step {
                 time: 0.1,
                 amplitude: vec![1.0, 1.0],
+                coordinates: vec![],
             },
             Step {
                 time: 0.1,
                 amplitude: vec![0.5],
+                coordinates: vec![],
             },
         ]);
         assert_eq!(eval(&s, 0.15), vec![1.5, 1.0, 0.0]);
         assert_eq!(eval(&s, 0.2), vec![1.5, 2.0, 0.0]);
         assert_eq!(s.discontinuities(), vec![0.1, 0.2]);
         assert!(s.describe().contains(" + "));
-    }
-
-    #[test]
-    fn ramp_and_sine() {
-        let r = Ramp {
-            start: 1.0,
-            end: 3.0,
-            amplitude: vec![2.0, -4.0],
-        };
-        assert_eq!(eval(&r, 0.5), vec![0.0, 0.0, 0.0]);
-        assert_eq!(eval(&r, 2.0), vec![1.0, -2.0, 0.0]);
-        assert_eq!(eval(&r, 9.0), vec![2.0, -4.0, 0.0]);
-        assert_eq!(r.discontinuities(), vec![1.0, 3.0]);
-        let degenerate = Ramp {
-            start: 1.0,
-            end: 1.0,
-            amplitude: vec![2.0],
-        };
-        assert_eq!(eval(&degenerate, 1.0)[0], 2.0);
-        assert_eq!(degenerate.discontinuities(), vec![1.0]);
-
-        let s = Sine {
-            amplitude: vec![0.0, 2.0],
-            frequency_hz: 1.0,
-            phase: 0.0,
-            start: 0.5,
-        };
-        assert_eq!(eval(&s, 0.4), vec![0.0, 0.0, 0.0]);
-        assert!((eval(&s, 0.75)[1] - 2.0).abs() < 1e-12);
-        assert_eq!(s.discontinuities(), vec![0.5]);
     }
 
     #[test]
@@ -731,7 +883,7 @@ mod tests {
         assert_eq!(eval(&p, -1.0), vec![0.0, 0.0, 0.0]);
         assert_eq!(eval(&p, 10.0), vec![0.3, 0.0, 0.1]);
         assert_eq!(eval(&p, 3.0), vec![0.3, 0.0, 0.1]);
-        assert_eq!(p.discontinuities(), vec![0.0, 1.0, 3.0]);
+        assert!(p.discontinuities().is_empty());
         assert!(p.describe().contains("p.csv"));
     }
 
@@ -788,6 +940,13 @@ mod tests {
         let msg = e.to_string();
         assert!(msg.starts_with("bad.csv:4:7:"), "{msg}");
         assert!(msg.contains("hint"), "{msg}");
+
+        // Line numbers count blank CRLF lines and comments with quotes.
+        let e = parse_err(
+            "t,y_r,z_r,theta_r\r\n\r\n\r\n  # it's \"odd\", really\r\n0,0,0,0\n\n   \n1,0,x,0\n",
+        );
+        assert!(matches!(e.kind, ProfileErrorKind::NonNumeric { ref field } if field == "x"));
+        assert_eq!((e.line, e.field, e.column), (8, 3, 5));
 
         let e = parse_err("t,y_r,z_r,theta_r\n0,0,NaN,0\n");
         assert!(matches!(e.kind, ProfileErrorKind::NonFinite { .. }));
