@@ -4,13 +4,14 @@
 //! through these functions so that they agree on every number.
 
 use crate::commands::CommandError;
+use crate::study::modes::{name_modes, name_tracks, NamedMode, NamedTrack, TrackName};
 use generator::tape::{description, tape_model};
 use generator::{derive, Derivation, ModelKind};
 use model_spec::LoadedSpec;
 use nalgebra::DMatrix;
 use runtime::input::GuidewayInput;
-use runtime::locus::{limit, match_to_tracks, sweep, Locus};
-use runtime::modal::{modes, state_matrix, ModalError, Mode};
+use runtime::locus::{match_to_tracks, sweep};
+use runtime::modal::{modes, state_matrix, ModalError};
 use runtime::simulate::{equilibrium_state, simulate, SimulationOptions, SimulationResult};
 use runtime::CoordinateInfo;
 
@@ -32,6 +33,11 @@ pub struct LinearSystem {
     pub slip_damping: DMatrix<f64>,
     /// `Cbar = C - C_nc / |Vx|`.
     pub total_damping: DMatrix<f64>,
+    /// Input stiffness `K_input = dQ/dx_r` (the generalised forces'
+    /// derivatives by the guideway deviations): the input matrix of eq. (9)
+    /// is `[[M^-1 K_input], [0]]`. It differs from `K` when a given slip
+    /// velocity depends on the coordinates.
+    pub input_stiffness: DMatrix<f64>,
 }
 
 impl LinearSystem {
@@ -93,6 +99,7 @@ pub fn linear_system(d: &Derivation, speed: f64) -> Result<LinearSystem, Command
         stiffness: to_matrix("stiffness", &m.stiffness)?,
         slip_damping: to_matrix("slip-damping", &m.slip_damping)?,
         total_damping: to_matrix("total damping", &m.total_damping)?,
+        input_stiffness: to_matrix("input stiffness", &m.input_stiffness)?,
     })
 }
 
@@ -108,15 +115,15 @@ pub struct ModalAnalysis {
     pub system: LinearSystem,
     /// `A(Vx)` of eq. (9).
     pub state_matrix: DMatrix<f64>,
-    /// The modes, sorted by frequency.
-    pub modes: Vec<Mode>,
+    /// The modes, sorted by frequency, named by their physics.
+    pub modes: Vec<NamedMode>,
 }
 
 /// Matrices, state matrix and modes of `d` at `speed`.
 pub fn modal_analysis(d: &Derivation, speed: f64) -> Result<ModalAnalysis, CommandError> {
     let system = linear_system(d, speed)?;
     let a = system.state_matrix()?;
-    let modes = modes(&a, &coordinates(d), &system.masses())?;
+    let modes = name_modes(&coordinates(d), modes(&a, &system.masses())?);
     Ok(ModalAnalysis {
         system,
         state_matrix: a,
@@ -127,11 +134,22 @@ pub fn modal_analysis(d: &Derivation, speed: f64) -> Result<ModalAnalysis, Comma
 /// `from, from + step, ...` up to `to`, including `to` when it lies on the
 /// grid (within a millionth of a step, so float accumulation cannot drop it).
 pub fn speed_grid(from: f64, to: f64, step: f64) -> Result<Vec<f64>, CommandError> {
-    let all_finite = from.is_finite() && to.is_finite() && step.is_finite();
-    if !all_finite || from <= 0.0 {
+    if !(from.is_finite() && from > 0.0) {
         return Err(CommandError::usage(
-            format!("--from must be a positive number, got {from}"),
+            format!("--from must be a positive finite number, got {from}"),
             "the sweep starts at a positive speed, e.g. `--from 4`",
+        ));
+    }
+    if !to.is_finite() {
+        return Err(CommandError::usage(
+            format!("--to must be a finite number, got {to}"),
+            "the sweep ends at a finite speed, e.g. `--to 30`",
+        ));
+    }
+    if !step.is_finite() {
+        return Err(CommandError::usage(
+            format!("--step must be a positive finite number, got {step}"),
+            "e.g. `--step 0.5`",
         ));
     }
     if to < from {
@@ -166,13 +184,40 @@ pub fn speed_grid(from: f64, to: f64, step: f64) -> Result<Vec<f64>, CommandErro
         .collect())
 }
 
+/// A pole of the `Vx -> inf` limit with the track it continues.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LimitPole {
+    /// The track it continues; `None` when no track takes it.
+    pub track: Option<TrackName>,
+    /// The mode, named as among the limit's modes.
+    pub mode: NamedMode,
+}
+
+impl LimitPole {
+    /// The track's name, or the mode's own when no track takes it.
+    pub fn label(&self) -> String {
+        self.track
+            .as_ref()
+            .map_or_else(|| self.mode.name.to_string(), ToString::to_string)
+    }
+}
+
 /// A speed sweep with its `Vx -> inf` limit.
 #[derive(Debug, Clone)]
 pub struct LocusAnalysis {
-    /// The tracked modes over the speeds.
-    pub locus: Locus,
-    /// The modes of eq. (13), each with the name of the track it continues.
-    pub limit: Vec<(String, Mode)>,
+    /// The speeds of the sweep (m/s).
+    pub speeds: Vec<f64>,
+    /// The tracked modes over the speeds, named.
+    pub tracks: Vec<NamedTrack>,
+    /// The modes of eq. (13), each with the track it continues.
+    pub limit: Vec<LimitPole>,
+}
+
+impl LocusAnalysis {
+    /// The track of that name.
+    pub fn track(&self, name: &str) -> Option<&NamedTrack> {
+        self.tracks.iter().find(|t| t.name.to_string() == name)
+    }
 }
 
 /// Sweeps `speeds` (paper Fig. 6) and adds the eq. (13) limit.
@@ -186,7 +231,7 @@ pub fn locus_analysis(d: &Derivation, speeds: &[f64]) -> Result<LocusAnalysis, C
     let reference = linear_system(d, first)?;
     let coords = coordinates(d);
     let masses = reference.masses();
-    let locus = sweep(speeds, &coords, &masses, |v| {
+    let locus = sweep(speeds, &masses, |v| {
         linear_system(d, v)
             .map_err(|e| ModalError::StateMatrix {
                 speed: v,
@@ -194,9 +239,22 @@ pub fn locus_analysis(d: &Derivation, speeds: &[f64]) -> Result<LocusAnalysis, C
             })?
             .state_matrix()
     })?;
-    let limit_modes = limit(&reference.limit_state_matrix()?, &coords, &masses)?;
-    let limit = match_to_tracks(&locus, limit_modes);
-    Ok(LocusAnalysis { locus, limit })
+    let limit_modes = modes(&reference.limit_state_matrix()?, &masses)?;
+    let matched = match_to_tracks(&locus, &limit_modes);
+    let tracks = name_tracks(&coords, locus);
+    let limit = matched
+        .into_iter()
+        .zip(name_modes(&coords, limit_modes))
+        .map(|(track, mode)| LimitPole {
+            track: track.and_then(|i| tracks.get(i)).map(|t| t.name.clone()),
+            mode,
+        })
+        .collect();
+    Ok(LocusAnalysis {
+        speeds: speeds.to_vec(),
+        tracks,
+        limit,
+    })
 }
 
 /// The value of the spec's speed parameter (the reference speed).

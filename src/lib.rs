@@ -5,3 +5,4 @@ pub mod analysis;
 pub mod commands;
 pub mod report;
 pub mod spec_arg;
+pub mod study;

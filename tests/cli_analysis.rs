@@ -43,7 +43,7 @@ fn linear_json() {
     let v = json(&["linear", "--speed", "20", "--json"]);
     assert_eq!(v["speed"], 20.0);
     let m = &v["matrices"];
-    for key in ["M", "C", "K", "Cnc", "Cbar", "A"] {
+    for key in ["M", "C", "K", "Cnc", "Cbar", "K_input", "A"] {
         assert!(m[key].is_array(), "missing {key}");
     }
     let a = m["A"].as_array().unwrap();
@@ -287,4 +287,230 @@ fn bad_locus_ranges() {
     assert!(err.contains("must not be below"), "{err}");
     let err = failure(&["locus", "--step", "0"]);
     assert!(err.contains("--step must be positive"), "{err}");
+}
+
+/// Each argument of the range gets its own message (`--to nan` used to be
+/// reported as a bad `--from`).
+#[test]
+fn each_range_argument_has_its_own_message() {
+    let err = failure(&["locus", "--to", "nan"]);
+    assert!(
+        err.contains("--to must be a finite number, got NaN"),
+        "{err}"
+    );
+    assert!(!err.contains("--from"), "{err}");
+    let err = failure(&["locus", "--step", "inf"]);
+    assert!(
+        err.contains("--step must be a positive finite number"),
+        "{err}"
+    );
+    let err = failure(&["locus", "--from", "nan"]);
+    assert!(
+        err.contains("--from must be a positive finite number"),
+        "{err}"
+    );
+}
+
+/// `linear --json` names the coordinates and carries every matrix, including
+/// the input stiffness, so that the input matrix `[[M^-1 K_input], [0]]` can be
+/// built from the output alone. Hand-derived `K_input` of the paper spec
+/// (MODEL.md section 6, eq. 3; equal to `K` there since no given slip velocity
+/// has a coordinate-dependent term that survives at rest):
+/// `[[2(kq + kr), 0, 2(Hq kq + Hr kr)], [0, 2 kp, 0],
+///   [2(Hq kq + Hr kr), 0, 2(Hq^2 kq + Hr^2 kr + b^2 kp)]]`.
+#[test]
+fn linear_json_names_coordinates_and_has_the_input_stiffness() {
+    let v = json(&["linear", "--speed", "20", "--json"]);
+    let coords: Vec<(&str, &str, &str, &str)> = v["coordinates"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| {
+            (
+                c["name"].as_str().unwrap(),
+                c["motion"].as_str().unwrap(),
+                c["axis"].as_str().unwrap(),
+                c["input"].as_str().unwrap(),
+            )
+        })
+        .collect();
+    assert_eq!(
+        coords,
+        [
+            ("y", "translation", "y", "y_r"),
+            ("z", "translation", "z", "z_r"),
+            ("theta", "rotation", "x", "theta_r")
+        ]
+    );
+    let (kp, kq, kr, b, hq, hr) = (1.2e6, 1e6, 1e6, 0.25, 1.5, 2.4);
+    let off = 2.0 * (hq * kq + hr * kr);
+    let want = [
+        [2.0 * (kq + kr), 0.0, off],
+        [0.0, 2.0 * kp, 0.0],
+        [off, 0.0, 2.0 * (hq * hq * kq + hr * hr * kr + b * b * kp)],
+    ];
+    let got = &v["matrices"]["K_input"];
+    for (i, row) in want.iter().enumerate() {
+        for (j, w) in row.iter().enumerate() {
+            let g = got[i][j].as_f64().unwrap();
+            assert!(
+                (g - w).abs() <= 1e-9 * w.abs().max(1.0),
+                "K_input[{i}][{j}] = {g}, want {w}"
+            );
+        }
+    }
+}
+
+/// A mode has one JSON shape: the same keys in `linear` and in every point
+/// and limit pole of `locus` (which add only `speed` and `track`).
+#[test]
+fn a_mode_looks_the_same_in_linear_and_locus() {
+    let keys = |v: &Value| -> Vec<String> {
+        let mut k: Vec<String> = v.as_object().unwrap().keys().cloned().collect();
+        k.sort();
+        k
+    };
+    let linear = json(&["linear", "--speed", "20", "--json"]);
+    let mode = keys(&linear["modes"][0]);
+    for key in [
+        "name",
+        "physics",
+        "pole",
+        "ordinal",
+        "eigenvalue",
+        "stability",
+        "shape",
+    ] {
+        assert!(mode.iter().any(|k| k == key), "mode lacks {key}: {mode:?}");
+    }
+    let locus = json(&[
+        "locus", "--from", "19", "--to", "20", "--step", "1", "--json",
+    ]);
+    let point = locus["tracks"][0]["points"][1].clone();
+    let mut with_speed = mode.clone();
+    with_speed.push("speed".into());
+    with_speed.sort();
+    assert_eq!(keys(&point), with_speed);
+    let mut with_track = mode.clone();
+    with_track.push("track".into());
+    with_track.sort();
+    assert_eq!(keys(&locus["limit"][0]), with_track);
+    // The point at 20 m/s is the linear mode at 20 m/s.
+    let lower = locus["tracks"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|t| t["name"] == "lower sway")
+        .unwrap();
+    assert_eq!(
+        lower["points"][1]["eigenvalue"],
+        linear["modes"][0]["eigenvalue"]
+    );
+    assert_eq!(lower["points"][1]["shape"], linear["modes"][0]["shape"]);
+}
+
+fn modes_at(args: &[&str]) -> Vec<Value> {
+    let mut all = vec!["linear", "--json"];
+    all.extend_from_slice(args);
+    json(&all)["modes"].as_array().unwrap().clone()
+}
+
+/// At 0.1 mm/s three distinct slow real poles (about -3.1e-5, -6.7e-4 and
+/// -1.3e-3 1/s) used to be reported as one value three times.
+#[test]
+fn distinct_slow_poles_at_a_tiny_speed() {
+    let modes = modes_at(&["--speed", "1e-4"]);
+    let mut slow: Vec<f64> = modes
+        .iter()
+        .map(|m| m["eigenvalue"][0].as_f64().unwrap())
+        .filter(|re| re.abs() < 1.0)
+        .collect();
+    slow.sort_by(|a, b| b.total_cmp(a));
+    assert_eq!(slow.len(), 3, "{slow:?}");
+    for (got, want) in slow.iter().zip([-3.1e-5, -6.7e-4, -1.3e-3]) {
+        assert!((got / want - 1.0).abs() < 0.05, "{got} vs {want}");
+    }
+}
+
+/// Round-off at 1 nm/s and the zero eigenvalue of `kp = 0` are neutral
+/// modes, never "divergent".
+#[test]
+fn zero_eigenvalues_are_neutral_not_divergent() {
+    for args in [
+        vec!["--speed", "1e-9"],
+        vec!["--speed", "20", "--set", "kp=0"],
+    ] {
+        let modes = modes_at(&args);
+        for m in &modes {
+            assert_ne!(m["pole"], "divergent", "{args:?}: {m}");
+            assert_ne!(m["stability"], "unstable", "{args:?}: {m}");
+        }
+        let neutral: Vec<&Value> = modes.iter().filter(|m| m["pole"] == "neutral").collect();
+        assert!(!neutral.is_empty(), "{args:?}: no neutral mode");
+        for m in neutral {
+            assert_eq!(m["eigenvalue"][0], 0.0);
+            assert_eq!(m["stability"], "marginal");
+            assert!(m["name"].as_str().unwrap().ends_with("(neutral)"), "{m}");
+        }
+    }
+    // kp = 0: the zero eigenvalue is the vertical rigid-body motion.
+    let modes = modes_at(&["--speed", "20", "--set", "kp=0"]);
+    assert_eq!(modes[0]["name"], "bounce (neutral)");
+}
+
+/// A coordinate that no tyre restrains (a free longitudinal `x`) has a
+/// double zero eigenvalue: two neutral modes, not an oscillation at
+/// 4e-10 Hz.
+#[test]
+fn a_free_coordinate_is_neutral_not_a_slow_oscillation() {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/model-spec/specs/paper.toml"
+    ))
+    .unwrap()
+    .replacen(
+        "[[parameters]]",
+        "[[coordinates]]\nname = \"x\"\nmotion = \"translation\"\naxis = \"x\"\n\
+         input = \"x_r\"\nunit = \"m\"\nmeaning = \"free longitudinal motion\"\n\n[[parameters]]",
+        1,
+    );
+    let path = temp_file("free_x.toml", &text);
+    let modes = modes_at(&[path.to_str().unwrap(), "--speed", "20"]);
+    let names: Vec<&str> = modes.iter().map(|m| m["name"].as_str().unwrap()).collect();
+    assert_eq!(
+        names,
+        [
+            "longitudinal (neutral)",
+            "longitudinal (neutral) 2",
+            "lower sway",
+            "bounce",
+            "upper sway"
+        ]
+    );
+    for m in &modes[..2] {
+        assert_eq!(m["frequency_hz"], 0.0);
+    }
+    let _ = std::fs::remove_file(path);
+}
+
+/// `locus --csv FILE` says when it replaces an existing file.
+#[test]
+fn locus_csv_says_when_it_replaces_a_file() {
+    let path = temp_file("replace.csv", "old contents\n");
+    let p = path.to_str().unwrap();
+    let args = [
+        "locus", "--from", "10", "--to", "11", "--step", "1", "--csv", p,
+    ];
+    let out = monorail(&args);
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains(&format!("replaced {p} (it existed)")),
+        "{text}"
+    );
+    std::fs::remove_file(&path).unwrap();
+    let out = monorail(&args);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains(&format!("wrote {p}")), "{text}");
+    let _ = std::fs::remove_file(path);
 }

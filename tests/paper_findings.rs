@@ -9,11 +9,11 @@
 // Test helpers unwrap: any failure there is a test failure.
 #![allow(clippy::unwrap_used)]
 
-use monorail::commands::study::{compute, StudyData, StudyOptions, TransientKind};
-use monorail::report::findings::{
+use monorail::report::format::{percent, sig};
+use monorail::study::findings::{
     damping_trends, largest_deviation, max_abs_z, stability, stiffness_variation, Verdict,
 };
-use monorail::report::format::{percent, sig};
+use monorail::study::{compute, StudyData, StudyOptions, TransientKind};
 use runtime::modal::mac;
 use std::fmt::Write as _;
 use std::sync::OnceLock;
@@ -37,7 +37,12 @@ fn lateral() -> &'static [runtime::simulate::SimulationResult] {
 fn modes_at_the_reference_speed() {
     let data = study();
     assert_eq!(data.speed, 20.0);
-    let names: Vec<&str> = data.modal.modes.iter().map(|m| m.name.as_str()).collect();
+    let names: Vec<String> = data
+        .modal
+        .modes
+        .iter()
+        .map(|m| m.name.to_string())
+        .collect();
     assert_eq!(names, ["lower sway", "bounce", "upper sway"]);
     let mut text = String::new();
     for m in &data.modal.modes {
@@ -45,8 +50,8 @@ fn modes_at_the_reference_speed() {
             text,
             "{}: f = {} Hz, zeta = {}, roll centre = {}",
             m.name,
-            sig(m.frequency_hz, 4),
-            sig(m.damping_ratio, 4),
+            sig(m.mode.frequency_hz, 4),
+            sig(m.mode.damping_ratio, 4),
             m.roll_centre_height.map_or("-".into(), |h| sig(h, 4))
         );
     }
@@ -56,7 +61,7 @@ fn modes_at_the_reference_speed() {
 #[test]
 fn stable_over_the_whole_speed_range() {
     let data = study();
-    let locus = &data.locus.locus;
+    let locus = &data.locus;
     assert_eq!(locus.speeds.first(), Some(&4.0));
     assert_eq!(locus.speeds.last(), Some(&30.0));
     assert_eq!(locus.speeds.len(), 53);
@@ -68,7 +73,7 @@ fn stable_over_the_whole_speed_range() {
         let worst = t
             .points
             .iter()
-            .map(|m| m.eigenvalue.re)
+            .map(|m| m.mode.eigenvalue.re)
             .fold(f64::NEG_INFINITY, f64::max);
         assert!(worst < 0.0, "{}: {worst}", t.name);
         let _ = writeln!(
@@ -79,9 +84,10 @@ fn stable_over_the_whole_speed_range() {
             sig(worst, 4)
         );
     }
-    for (name, m) in &data.locus.limit {
-        assert!(m.eigenvalue.re < 0.0);
-        let _ = writeln!(text, "limit {name}: Re = {}", sig(m.eigenvalue.re, 4));
+    for l in &data.locus.limit {
+        let re = l.mode.mode.eigenvalue.re;
+        assert!(re < 0.0);
+        let _ = writeln!(text, "limit {}: Re = {}", l.label(), sig(re, 4));
     }
     insta::assert_snapshot!(text);
 }
@@ -125,6 +131,10 @@ fn z_responds_in_models_3_and_4_only_slightly_in_2_not_in_1() {
 
 #[test]
 fn k_sq1_constant_in_models_1_2_and_varying_in_3_4() {
+    // The followed guide tyre is chosen by its role: on the paper's spec it
+    // is q1.
+    assert_eq!(study().roles.followed_guide.as_deref(), Some("q1"));
+    assert_eq!(study().roles.opposite_guide.as_deref(), Some("q2"));
     let v = stiffness_variation(lateral(), "q1").unwrap();
     let get = |m: u8| v.iter().find(|(k, _)| *k == m).unwrap().1;
     assert!(get(1) < 1e-12 && get(2) < 1e-12, "{v:?}");
@@ -162,9 +172,9 @@ fn models_3_and_4_within_a_few_per_cent() {
 
 #[test]
 fn tracked_locus_never_swaps_modes() {
-    for t in &study().locus.locus.tracks {
+    for t in &study().locus.tracks {
         for w in t.points.windows(2) {
-            let m = mac(&w[0].shape, &w[1].shape);
+            let m = mac(&w[0].mode.shape, &w[1].mode.shape);
             assert!(m > 0.9, "{}: MAC {m} between neighbours", t.name);
         }
     }

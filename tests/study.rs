@@ -227,19 +227,59 @@ fn rigid_kinematics_study_writes_every_file() {
     check_study("paper_rigid");
 }
 
-#[test]
-fn a_spec_without_guide_tyres_skips_their_figures() {
-    let (_, text) = model_spec::EMBEDDED_SPECS
+fn paper_text() -> &'static str {
+    model_spec::EMBEDDED_SPECS
         .iter()
         .find(|(n, _)| *n == "paper")
-        .unwrap();
-    let renamed = text
+        .unwrap()
+        .1
+}
+
+/// The guide tyres are found by their role (lateral radial direction,
+/// highest contact), not by the name `q1`: renamed, they are still followed.
+#[test]
+fn guide_tyres_are_chosen_by_role_not_by_name() {
+    let renamed = paper_text()
         .replace("name = \"q1\"", "name = \"g1\"")
         .replace("name = \"q2\"", "name = \"g2\"");
+    let dir = out_dir("renamed-guide-tyres");
+    std::fs::create_dir_all(&dir).unwrap();
+    let spec = dir.join("renamed.toml");
+    std::fs::write(&spec, renamed).unwrap();
+    let out = dir.join("out");
+    let outcome = run(Some(spec.to_str().unwrap()), &[], &out).unwrap();
+    assert!(outcome.skipped.is_empty(), "{:?}", outcome.skipped);
+    for f in [
+        "lateral_step_F_s_g1.svg",
+        "lateral_step_k_s_g1.svg",
+        "combined_step_F_s_g2.svg",
+    ] {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
+    let report = std::fs::read_to_string(&outcome.report).unwrap();
+    assert!(report.contains("### Fig. 10 — Lateral step: cornering stiffness k_s of tyre g1"));
+    assert!(report.contains(
+        "### Fig. 12 — Combined lateral and vertical step: lateral force F_s of tyre g2"
+    ));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Without lateral tyres there is no guide tyre: their figures are skipped
+/// with the reason, the stiffness finding is not applicable, and the free
+/// lateral motion is a neutral mode, not a divergent one.
+#[test]
+fn a_spec_without_guide_tyres_skips_their_figures() {
+    let text = paper_text();
+    let mut parts = text.split("[[tyres]]");
+    let head = parts.next().unwrap().to_string();
+    let running: String = parts
+        .filter(|p| p.contains("name = \"p"))
+        .map(|p| format!("[[tyres]]{p}"))
+        .collect();
     let dir = out_dir("no-guide-tyres");
     std::fs::create_dir_all(&dir).unwrap();
     let spec = dir.join("noq.toml");
-    std::fs::write(&spec, renamed).unwrap();
+    std::fs::write(&spec, head + &running).unwrap();
     let out = dir.join("out");
     let outcome = run(Some(spec.to_str().unwrap()), &[], &out).unwrap();
     assert_eq!(outcome.skipped.len(), 6, "{:?}", outcome.skipped);
@@ -247,7 +287,136 @@ fn a_spec_without_guide_tyres_skips_their_figures() {
     assert!(out.join("lateral_step_y.svg").is_file());
     let report = std::fs::read_to_string(&outcome.report).unwrap();
     assert!(report.contains("## Figures skipped"));
-    assert!(report.contains("Skipped: the spec has no tyre `q1`"));
+    assert!(report.contains("Skipped: the spec has no guide tyre on the -y side"));
     assert!(report.contains("not applicable"));
+    assert!(
+        report.contains("lateral (neutral)"),
+        "no neutral lateral mode"
+    );
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A second run into the same directory says which files it replaced.
+#[test]
+fn a_second_study_reports_the_files_it_replaces() {
+    let dir = out_dir("twice");
+    let first = run(Some("paper"), &[], &dir).unwrap();
+    assert!(first.replaced.is_empty(), "{:?}", first.replaced);
+    let second = run(Some("paper"), &[], &dir).unwrap();
+    assert_eq!(second.replaced, second.files);
+    assert!(second.replaced.iter().any(|f| f == "report.md"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The paper's spec with its coordinate blocks declared as `(z, y, theta)`.
+fn permuted_paper() -> String {
+    let text = paper_text();
+    let blocks: Vec<&str> = text.split("[[coordinates]]").collect();
+    assert_eq!(blocks.len(), 4, "three coordinate blocks expected");
+    let last = blocks[3];
+    let cut = last.find("[[parameters]]").unwrap();
+    let (theta, rest) = last.split_at(cut);
+    format!(
+        "{}[[coordinates]]{}[[coordinates]]{}[[coordinates]]{theta}{rest}",
+        blocks[0], blocks[2], blocks[1]
+    )
+}
+
+/// Declaring the coordinates in another order changes nothing physical: the
+/// same modes, locus, tables and verdicts (inputs and modes are chosen by
+/// axis and motion, never by position).
+#[test]
+fn coordinate_order_changes_no_physics_and_no_verdict() {
+    use monorail::study::{compute, StudyOptions};
+    let dir = out_dir("permuted");
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("permuted.toml");
+    std::fs::write(&path, permuted_paper()).unwrap();
+    let options = StudyOptions::default();
+    let permuted = monorail::spec_arg::load(Some(path.to_str().unwrap()), &[]).unwrap();
+    let a = compute(
+        &model_spec::embedded_spec("paper").unwrap().unwrap(),
+        &options,
+    )
+    .unwrap();
+    let b = compute(&permuted, &options).unwrap();
+    let names = |d: &monorail::study::StudyData| -> Vec<String> {
+        d.coordinates.iter().map(|c| c.name.clone()).collect()
+    };
+    assert_eq!(names(&a), ["y", "z", "theta"]);
+    assert_eq!(names(&b), ["z", "y", "theta"]);
+    let close = |x: f64, y: f64, what: &str| {
+        assert!(
+            (x - y).abs() <= 1e-9 * x.abs().max(y.abs()).max(1e-12),
+            "{what}: {x} vs {y}"
+        );
+    };
+    // Modes at the reference speed: names, eigenvalues, roll centres.
+    assert_eq!(a.modal.modes.len(), b.modal.modes.len());
+    for (ma, mb) in a.modal.modes.iter().zip(&b.modal.modes) {
+        assert_eq!(ma.name, mb.name);
+        close(ma.mode.eigenvalue.re, mb.mode.eigenvalue.re, "Re");
+        close(ma.mode.eigenvalue.im, mb.mode.eigenvalue.im, "Im");
+        match (ma.roll_centre_height, mb.roll_centre_height) {
+            (Some(x), Some(y)) => close(x, y, "roll centre"),
+            (x, y) => assert_eq!(x, y),
+        }
+    }
+    // The locus: same tracks, same poles.
+    let tracks = |d: &monorail::study::StudyData| -> Vec<String> {
+        d.locus.tracks.iter().map(|t| t.name.to_string()).collect()
+    };
+    assert_eq!(tracks(&a), tracks(&b));
+    for (ta, tb) in a.locus.tracks.iter().zip(&b.locus.tracks) {
+        assert_eq!(ta.speeds, tb.speeds);
+        for (pa, pb) in ta.points.iter().zip(&tb.points) {
+            close(
+                pa.mode.eigenvalue.re,
+                pb.mode.eigenvalue.re,
+                &ta.name.to_string(),
+            );
+            close(
+                pa.mode.eigenvalue.im,
+                pb.mode.eigenvalue.im,
+                &ta.name.to_string(),
+            );
+        }
+    }
+    // Tables 2 and 3 and every verdict.
+    for (ta, tb) in a.transients.iter().zip(&b.transients) {
+        assert_eq!(ta.kind, tb.kind);
+        for (ra, rb) in ta.table.rows.iter().zip(&tb.table.rows) {
+            assert_eq!(ra.quantity, rb.quantity);
+            close(ra.reference_value, rb.reference_value, &ra.quantity);
+            for (va, vb) in ra.values.iter().zip(&rb.values) {
+                close(*va, *vb, &ra.quantity);
+            }
+        }
+    }
+    let verdicts = |d: &monorail::study::StudyData| -> Vec<_> {
+        d.findings.all().iter().map(|f| f.verdict).collect()
+    };
+    assert_eq!(verdicts(&a), verdicts(&b));
+    assert_eq!(a.roles, b.roles);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// With `kp = 0` the vertical motion has no restoring force: its zero
+/// eigenvalue is a neutral mode, and the stability finding says the vehicle
+/// is marginally stable, not unstable.
+#[test]
+fn a_neutral_mode_makes_the_stability_verdict_marginal() {
+    use monorail::study::findings::Verdict;
+    use monorail::study::{compute, StudyOptions};
+    let spec = monorail::spec_arg::load(Some("paper"), &["kp=0".to_string()]).unwrap();
+    let options = StudyOptions {
+        step: 2.0,
+        t_end: 0.3,
+        ..StudyOptions::default()
+    };
+    let data = compute(&spec, &options).unwrap();
+    let f = &data.findings.stability;
+    assert_eq!(f.verdict, Verdict::Marginal, "{f:?}");
+    assert!(f.evidence.contains("bounce at 4, 6"), "{}", f.evidence);
+    assert!(f.evidence.contains("no pole grows"), "{}", f.evidence);
 }

@@ -1,5 +1,6 @@
-//! Eigenvalues and tracked modes of model 1 at 1000 speeds from 4 to 30 m/s
-//! (`runtime::locus::sweep`), with the numeric matrices at each speed from
+//! Eigenvalues (with their rounding bounds) and tracked modes of model 1 at
+//! 1000 speeds from 4 to 30 m/s (`runtime::locus::sweep`, tracking by an
+//! optimal assignment; naming the tracks is the CLI's and not timed), with the numeric matrices at each speed from
 //! the generated `Matrices::new` or from the symbolic
 //! `Derivation::linear_matrices_at`; and the matrices alone, to separate
 //! their cost from the eigen-analysis.
@@ -13,7 +14,6 @@ use generator::Derivation;
 use nalgebra::DMatrix;
 use runtime::locus::{sweep, Locus};
 use runtime::modal::{state_matrix, ModalError};
-use runtime::CoordinateInfo;
 use std::sync::OnceLock;
 
 const SPEEDS: usize = 1000;
@@ -27,10 +27,6 @@ fn speeds() -> Vec<f64> {
 fn derivation() -> &'static Derivation {
     static D: OnceLock<Derivation> = OnceLock::new();
     D.get_or_init(|| benchmarks::paper_derivation().expect("the paper spec derives"))
-}
-
-fn coordinates() -> Vec<CoordinateInfo> {
-    generator::tape::description(derivation(), 1).coordinates
 }
 
 fn fixed(m: &[[f64; 3]; 3]) -> DMatrix<f64> {
@@ -73,33 +69,30 @@ fn symbolic_state_matrix(v: f64) -> Result<DMatrix<f64>, ModalError> {
     )
 }
 
-fn generated_sweep(speeds: &[f64], coordinates: &[CoordinateInfo], masses: &[f64]) -> Locus {
+fn generated_sweep(speeds: &[f64], masses: &[f64]) -> Locus {
     let mut params = Params::default();
-    sweep(speeds, coordinates, masses, |v| {
-        generated_state_matrix(&mut params, v)
-    })
-    .unwrap()
+    sweep(speeds, masses, |v| generated_state_matrix(&mut params, v)).unwrap()
 }
 
 fn main() {
-    let (speeds, coordinates, masses) = (speeds(), coordinates(), masses());
-    let a = generated_sweep(&speeds, &coordinates, &masses);
-    let b = sweep(&speeds, &coordinates, &masses, symbolic_state_matrix).unwrap();
+    let (speeds, masses) = (speeds(), masses());
+    let a = generated_sweep(&speeds, &masses);
+    let b = sweep(&speeds, &masses, symbolic_state_matrix).unwrap();
     // Both paths must give the same locus before either is timed.
     assert_eq!(a.tracks.len(), b.tracks.len());
-    for (ta, tb) in a.tracks.iter().zip(&b.tracks) {
-        assert_eq!(ta.name, tb.name);
+    for (k, (ta, tb)) in a.tracks.iter().zip(&b.tracks).enumerate() {
+        assert_eq!(ta.speeds, tb.speeds);
         for (pa, pb) in ta.points.iter().zip(&tb.points) {
             let d = (pa.eigenvalue - pb.eigenvalue).norm() / pa.eigenvalue.norm();
-            assert!(d < 1e-9, "{}: {d:e}", ta.name);
+            assert!(d < 1e-9, "track {k}: {d:e}");
         }
     }
-    let names: Vec<_> = a
+    let lengths: Vec<_> = a
         .tracks
         .iter()
-        .map(|t| format!("{} ({} points)", t.name, t.points.len()))
+        .map(|t| t.points.len().to_string())
         .collect();
-    println!("{SPEEDS} speeds, tracks: {}", names.join(", "));
+    println!("{SPEEDS} speeds, track lengths: {}", lengths.join(", "));
     divan::main();
 }
 
@@ -109,24 +102,16 @@ mod sweep_1000_speeds {
     /// Matrices from the generated `Matrices::new` at each speed.
     #[divan::bench]
     fn generated_matrices(b: divan::Bencher) {
-        let (speeds, coordinates, masses) = (speeds(), coordinates(), masses());
-        b.bench(|| generated_sweep(black_box(&speeds), &coordinates, &masses));
+        let (speeds, masses) = (speeds(), masses());
+        b.bench(|| generated_sweep(black_box(&speeds), &masses));
     }
 
     /// Matrices from the symbolic `linear_matrices_at` at each speed.
     #[divan::bench]
     fn symbolic_matrices(b: divan::Bencher) {
-        let (speeds, coordinates, masses) = (speeds(), coordinates(), masses());
+        let (speeds, masses) = (speeds(), masses());
         let _ = derivation();
-        b.bench(|| {
-            sweep(
-                black_box(&speeds),
-                &coordinates,
-                &masses,
-                symbolic_state_matrix,
-            )
-            .unwrap()
-        });
+        b.bench(|| sweep(black_box(&speeds), &masses, symbolic_state_matrix).unwrap());
     }
 }
 

@@ -1,8 +1,7 @@
 //! What generated vehicle models run on: the model interface, an in-process
 //! tape evaluator for specs compiled at run time, integrators, guideway inputs,
-//! simulation outputs, modal analysis and deviation tables.
+//! simulation outputs, modal analysis and the tracking of modes over a parameter.
 
-pub mod deviation;
 pub mod input;
 pub mod integrate;
 pub mod locus;

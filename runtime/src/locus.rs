@@ -1,43 +1,30 @@
-//! The speed sweep of the linear model (paper Figs. 6 and 7): modes at each
-//! speed, followed across speeds by continuity of mode shape and eigenvalue
-//! rather than by sorting, and the `Vx -> inf` limit of eq. (13).
+//! Modes followed over a parameter (the speed sweep of a root locus): modes at
+//! each value, continued from value to value by an optimal assignment on
+//! mode-shape similarity (MAC) and eigenvalue distance rather than by sorting.
+//! Naming the tracks is the caller's business.
 
 use crate::modal::{mac, modes, ModalError, Mode};
-use crate::model::CoordinateInfo;
 use nalgebra::DMatrix;
-use serde::Serialize;
-
-/// Beyond this many modes the assignment is greedy instead of exhaustive.
-const MAX_EXHAUSTIVE: usize = 8;
 
 /// The modes of a sweep, organised in tracks.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Locus {
-    /// The speeds of the sweep, in the order given (m/s).
+    /// The parameter values of the sweep, in the order given.
     pub speeds: Vec<f64>,
-    /// One track per mode followed across the speeds.
+    /// One track per mode followed across the values, in order of
+    /// appearance.
     pub tracks: Vec<Track>,
 }
 
-/// One mode followed across speeds.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+/// One mode followed across the values of a sweep.
+#[derive(Debug, Clone, PartialEq)]
 pub struct Track {
-    /// Physical name of the mode (unique within the locus): the name most of
-    /// its points carry, without the real-pole suffix; see [`sweep`].
-    pub name: String,
-    /// The speeds at which the track has a point: every speed of the sweep
+    /// The values at which the track has a point: every value of the sweep
     /// unless the number of modes changes (a mode turning overdamped splits
     /// into two real poles, and one of them starts a new track).
     pub speeds: Vec<f64>,
-    /// The mode at each of `speeds`; each point keeps its own per-speed name.
+    /// The mode at each of `speeds`.
     pub points: Vec<Mode>,
-}
-
-impl Locus {
-    /// The track of that name.
-    pub fn track(&self, name: &str) -> Option<&Track> {
-        self.tracks.iter().find(|t| t.name == name)
-    }
 }
 
 /// Similarity of two modes: MAC of their shapes minus the distance of their
@@ -51,202 +38,128 @@ fn score(old: &Mode, new: &Mode) -> f64 {
     mac(&old.shape, &new.shape) - (new.eigenvalue - old.eigenvalue).norm() / scale
 }
 
-/// Best injective assignment of rows to columns of `scores` (rows <= cols):
-/// `result[row] = column`, maximising the summed score.
-fn assign_rows(scores: &[Vec<f64>], cols: usize) -> Vec<usize> {
-    let rows = scores.len();
-    if cols <= MAX_EXHAUSTIVE {
-        let mut best: (f64, Vec<usize>) = (f64::NEG_INFINITY, Vec::new());
-        let mut current = Vec::with_capacity(rows);
-        let mut used = vec![false; cols];
-        search(scores, cols, 0.0, &mut current, &mut used, &mut best);
-        if best.1.len() == rows {
-            return best.1;
-        }
+/// Minimum-cost assignment of rows to distinct columns (`rows <= cols`) by
+/// the Hungarian method with potentials (Kuhn-Munkres, O(rows^2 cols)):
+/// `result[row] = column`. Non-finite costs count as a very large cost.
+pub fn assignment(cost: &[Vec<f64>], cols: usize) -> Vec<usize> {
+    let rows = cost.len();
+    if rows == 0 || cols < rows {
+        return Vec::new();
     }
-    // Greedy: repeatedly take the best remaining pair.
-    let mut result = vec![usize::MAX; rows];
-    let mut row_done = vec![false; rows];
-    let mut col_done = vec![false; cols];
-    for _ in 0..rows {
-        let mut best: Option<(usize, usize, f64)> = None;
-        for (r, row) in scores.iter().enumerate() {
-            if row_done[r] {
-                continue;
-            }
-            for (c, &s) in row.iter().enumerate().take(cols) {
-                if col_done[c] {
+    let big = cost
+        .iter()
+        .flatten()
+        .filter(|c| c.is_finite())
+        .fold(0.0f64, |m, c| m.max(c.abs()))
+        * 4.0
+        + 1.0;
+    let c = |r: usize, k: usize| -> f64 {
+        cost.get(r)
+            .and_then(|row| row.get(k))
+            .copied()
+            .filter(|x| x.is_finite())
+            .unwrap_or(big)
+    };
+    // 1-based arrays; column 0 is the virtual start column.
+    let mut u = vec![0.0; rows + 1];
+    let mut v = vec![0.0; cols + 1];
+    let mut owner = vec![0usize; cols + 1]; // row assigned to each column
+    let mut way = vec![0usize; cols + 1];
+    for row in 1..=rows {
+        owner[0] = row;
+        let mut j0 = 0;
+        let mut min_to = vec![f64::INFINITY; cols + 1];
+        let mut used = vec![false; cols + 1];
+        loop {
+            used[j0] = true;
+            let i0 = owner[j0];
+            let mut delta = f64::INFINITY;
+            let mut j1 = 0;
+            for j in 1..=cols {
+                if used[j] {
                     continue;
                 }
-                let better = match best {
-                    Some((_, _, bs)) => s > bs,
-                    None => true,
-                };
-                if better {
-                    best = Some((r, c, s));
+                let reduced = c(i0 - 1, j - 1) - u[i0] - v[j];
+                if reduced < min_to[j] {
+                    min_to[j] = reduced;
+                    way[j] = j0;
+                }
+                if min_to[j] < delta {
+                    delta = min_to[j];
+                    j1 = j;
                 }
             }
+            for j in 0..=cols {
+                if used[j] {
+                    u[owner[j]] += delta;
+                    v[j] -= delta;
+                } else {
+                    min_to[j] -= delta;
+                }
+            }
+            j0 = j1;
+            if owner[j0] == 0 {
+                break;
+            }
         }
-        if let Some((r, c, _)) = best {
-            result[r] = c;
-            row_done[r] = true;
-            col_done[c] = true;
+        // Augment along the alternating path back to the start column.
+        loop {
+            let j1 = way[j0];
+            owner[j0] = owner[j1];
+            j0 = j1;
+            if j0 == 0 {
+                break;
+            }
+        }
+    }
+    let mut result = vec![0usize; rows];
+    for j in 1..=cols {
+        if owner[j] > 0 {
+            result[owner[j] - 1] = j - 1;
         }
     }
     result
 }
 
-fn search(
-    scores: &[Vec<f64>],
-    cols: usize,
-    total: f64,
-    current: &mut Vec<usize>,
-    used: &mut [bool],
-    best: &mut (f64, Vec<usize>),
-) {
-    let row = current.len();
-    let Some(row_scores) = scores.get(row) else {
-        if total > best.0 {
-            *best = (total, current.clone());
-        }
-        return;
-    };
-    for c in 0..cols {
-        if used[c] {
-            continue;
-        }
-        let s = row_scores.get(c).copied().unwrap_or(f64::NEG_INFINITY);
-        used[c] = true;
-        current.push(c);
-        search(scores, cols, total + s, current, used, best);
-        current.pop();
-        used[c] = false;
-    }
-}
-
 /// For each new mode, the index of the reference mode it continues (`None`
-/// when there are more new modes than references), by the best total score.
+/// when there are more new modes than references), by the assignment that
+/// maximises the summed [`score`].
 fn assign(references: &[&Mode], new: &[Mode]) -> Vec<Option<usize>> {
     let mut result = vec![None; new.len()];
+    if references.is_empty() || new.is_empty() {
+        return result;
+    }
     if references.len() <= new.len() {
-        let scores: Vec<Vec<f64>> = references
+        let cost: Vec<Vec<f64>> = references
             .iter()
-            .map(|r| new.iter().map(|m| score(r, m)).collect())
+            .map(|r| new.iter().map(|m| -score(r, m)).collect())
             .collect();
-        for (r, c) in assign_rows(&scores, new.len()).into_iter().enumerate() {
+        for (r, c) in assignment(&cost, new.len()).into_iter().enumerate() {
             if let Some(slot) = result.get_mut(c) {
                 *slot = Some(r);
             }
         }
     } else {
-        let scores: Vec<Vec<f64>> = new
+        let cost: Vec<Vec<f64>> = new
             .iter()
-            .map(|m| references.iter().map(|r| score(r, m)).collect())
+            .map(|m| references.iter().map(|r| -score(r, m)).collect())
             .collect();
-        for (n, r) in assign_rows(&scores, references.len())
-            .into_iter()
-            .enumerate()
-        {
-            if r < references.len() {
-                if let Some(slot) = result.get_mut(n) {
-                    *slot = Some(r);
-                }
+        for (n, r) in assignment(&cost, references.len()).into_iter().enumerate() {
+            if let Some(slot) = result.get_mut(n) {
+                *slot = Some(r);
             }
         }
     }
     result
 }
 
-/// The physical part of a per-speed name: without the real-pole suffix and
-/// the " 2", " 3" that [`modes`] appends to repeated names.
-fn base_name(name: &str) -> &str {
-    let mut base = name;
-    if let Some((head, tail)) = base.rsplit_once(' ') {
-        if !tail.is_empty() && tail.chars().all(|c| c.is_ascii_digit()) {
-            base = head;
-        }
-    }
-    for suffix in [" (overdamped)", " (divergent)", " (neutral)"] {
-        if let Some(head) = base.strip_suffix(suffix) {
-            return head;
-        }
-    }
-    base
-}
-
-/// Names the tracks: each by the physical name most of its points carry
-/// (the first such point breaking ties). Longer tracks take a contested name
-/// first; a later track of the same name is called "`<name> (real pole)`" when
-/// all its points are real poles (the partner of an overdamped pair that ends
-/// where the pair turns oscillatory), else "`<name> 2`", "`<name> 3`", ...
-fn name_tracks(tracks: &mut [Track]) {
-    let bases: Vec<String> = tracks
-        .iter()
-        .map(|t| {
-            let mut counts: Vec<(&str, usize)> = Vec::new();
-            for p in &t.points {
-                let b = base_name(&p.name);
-                match counts.iter_mut().find(|(n, _)| *n == b) {
-                    Some(entry) => entry.1 += 1,
-                    None => counts.push((b, 1)),
-                }
-            }
-            counts
-                .iter()
-                .fold(None, |best: Option<(&str, usize)>, &(n, c)| match best {
-                    Some((_, bc)) if bc >= c => best,
-                    _ => Some((n, c)),
-                })
-                .map_or_else(|| t.name.clone(), |(n, _)| n.to_string())
-        })
-        .collect();
-    let mut order: Vec<usize> = (0..tracks.len()).collect();
-    order.sort_by_key(|&i| std::cmp::Reverse(tracks.get(i).map_or(0, |t| t.points.len())));
-    let mut taken: Vec<String> = Vec::new();
-    let mut names = vec![String::new(); tracks.len()];
-    for i in order {
-        let (Some(base), Some(track)) = (bases.get(i), tracks.get(i)) else {
-            continue;
-        };
-        let mut name = base.clone();
-        if taken.contains(&name) && track.points.iter().all(|p| p.overdamped) {
-            name = format!("{base} (real pole)");
-        }
-        let stem = name.clone();
-        let mut k = 1;
-        while taken.contains(&name) {
-            k += 1;
-            name = format!("{stem} {k}");
-        }
-        taken.push(name.clone());
-        if let Some(slot) = names.get_mut(i) {
-            *slot = name;
-        }
-    }
-    for (track, name) in tracks.iter_mut().zip(names) {
-        track.name = name;
-    }
-}
-
-/// Sweeps the speeds: builds `A(Vx)` with `state_matrix_at`, computes its
-/// [`modes`], and follows each mode from speed to speed by the assignment
-/// that maximises the summed similarity (MAC of the normalised shapes minus
-/// the relative eigenvalue distance) to each track's latest point; the
-/// assignment is exhaustive over permutations for up to 8 modes, greedy
-/// beyond. A mode left without a track starts a new one (when a mode turns
-/// overdamped its two real poles need two tracks). Each point keeps its
-/// per-speed name; tracks are named by physics (see below), not by the raw
-/// name at the first speed, which for an overdamped start would be
-/// "lower sway (overdamped)" for two tracks at once: a track takes the
-/// physical name (without the real-pole suffix) that most of its points
-/// carry; longer tracks take a contested name first, and a shorter track of
-/// real poles only becomes "`<name> (real pole)`".
-pub fn sweep<F>(
-    speeds: &[f64],
-    coordinates: &[CoordinateInfo],
-    masses: &[f64],
-    mut state_matrix_at: F,
-) -> Result<Locus, ModalError>
+/// Sweeps `speeds`: builds `A(Vx)` with `state_matrix_at`, computes its
+/// [`modes`] (with the kinetic-energy weights `masses`), and follows each mode
+/// from value to value by the assignment that maximises the summed similarity
+/// (MAC of the normalised shapes minus the relative eigenvalue distance) to
+/// each track's latest point. A mode left without a track starts a new one
+/// (when a mode turns overdamped its two real poles need two tracks).
+pub fn sweep<F>(speeds: &[f64], masses: &[f64], mut state_matrix_at: F) -> Result<Locus, ModalError>
 where
     F: FnMut(f64) -> Result<DMatrix<f64>, ModalError>,
 {
@@ -259,7 +172,7 @@ where
     let mut tracks: Vec<Track> = Vec::new();
     for &speed in speeds {
         let a = state_matrix_at(speed)?;
-        let current = modes(&a, coordinates, masses)?;
+        let current = modes(&a, masses)?;
         let latest: Vec<&Mode> = tracks.iter().filter_map(|t| t.points.last()).collect();
         let assignment = assign(&latest, &current);
         for (mode, slot) in current.into_iter().zip(assignment) {
@@ -268,87 +181,44 @@ where
                     track.speeds.push(speed);
                     track.points.push(mode);
                 }
-                None => {
-                    tracks.push(Track {
-                        name: mode.name.clone(),
-                        speeds: vec![speed],
-                        points: vec![mode],
-                    });
-                }
+                None => tracks.push(Track {
+                    speeds: vec![speed],
+                    points: vec![mode],
+                }),
             }
         }
     }
-    name_tracks(&mut tracks);
     Ok(Locus {
         speeds: speeds.to_vec(),
         tracks,
     })
 }
 
-/// The modes of the `Vx -> inf` limit (paper eq. 13: the state matrix with
-/// `C` in place of `Cbar`); match them to a sweep with [`match_to_tracks`].
-pub fn limit(
-    a_limit: &DMatrix<f64>,
-    coordinates: &[CoordinateInfo],
-    masses: &[f64],
-) -> Result<Vec<Mode>, ModalError> {
-    modes(a_limit, coordinates, masses)
-}
-
-/// Pairs each of `modes` with the name of the track it continues (against each
-/// track's latest point, by the assignment of [`sweep`]); a mode that no track
-/// takes keeps its own name. In the order of `modes`.
-pub fn match_to_tracks(locus: &Locus, modes: Vec<Mode>) -> Vec<(String, Mode)> {
-    let latest: Vec<&Mode> = locus
+/// For each of `modes`, the index of the track it continues (against each
+/// track's latest point, by the assignment of [`sweep`]), or `None` when no
+/// track takes it. In the order of `modes`.
+pub fn match_to_tracks(locus: &Locus, modes: &[Mode]) -> Vec<Option<usize>> {
+    let (indices, latest): (Vec<usize>, Vec<&Mode>) = locus
         .tracks
         .iter()
-        .filter_map(|t| t.points.last())
-        .collect();
-    let names: Vec<&str> = locus
-        .tracks
-        .iter()
-        .filter(|t| !t.points.is_empty())
-        .map(|t| t.name.as_str())
-        .collect();
-    let assignment = assign(&latest, &modes);
-    modes
+        .enumerate()
+        .filter_map(|(i, t)| t.points.last().map(|p| (i, p)))
+        .unzip();
+    assign(&latest, modes)
         .into_iter()
-        .zip(assignment)
-        .map(|(mode, slot)| {
-            let name = slot
-                .and_then(|i| names.get(i))
-                .map(|n| n.to_string())
-                .unwrap_or_else(|| mode.name.clone());
-            (name, mode)
-        })
+        .map(|slot| slot.and_then(|k| indices.get(k).copied()))
         .collect()
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::modal::state_matrix;
-    use crate::modal::tests::{coords_yzt, paper_a, paper_a_limit, IX, MASS};
-    use crate::model::CoordinateMotion;
-    use nalgebra::{Complex, DVector};
+    use crate::modal::tests::{paper_a, paper_a_limit, IX, MASS};
+    use crate::modal::{state_matrix, Pole, Stability};
+    use nalgebra::DVector;
 
     fn diag(v: &[f64]) -> DMatrix<f64> {
         DMatrix::from_diagonal(&DVector::from_vec(v.to_vec()))
-    }
-
-    fn two_coords() -> Vec<CoordinateInfo> {
-        vec![
-            CoordinateInfo {
-                name: "a".into(),
-                motion: CoordinateMotion::Translation('x'),
-                input: "a_r".into(),
-            },
-            CoordinateInfo {
-                name: "b".into(),
-                motion: CoordinateMotion::Rotation('z'),
-                input: "b_r".into(),
-            },
-        ]
     }
 
     /// Two weakly coupled oscillators with unit masses: stiffness of the first
@@ -363,53 +233,93 @@ mod tests {
     #[test]
     fn tracking_follows_shapes_through_a_frequency_crossing() {
         let params: Vec<f64> = (0..=16).map(|i| 1.0 + 0.5 * i as f64).collect();
-        let locus = sweep(&params, &two_coords(), &[1.0, 1.0], crossing).unwrap();
+        let locus = sweep(&params, &[1.0, 1.0], crossing).unwrap();
         assert_eq!(locus.tracks.len(), 2);
         // Sorting by frequency would swap the shapes after the crossing.
-        let first_sorted = modes(&crossing(1.0).unwrap(), &two_coords(), &[1.0, 1.0]).unwrap();
-        let last_sorted = modes(&crossing(9.0).unwrap(), &two_coords(), &[1.0, 1.0]).unwrap();
-        assert_eq!(first_sorted[0].name, "a mode");
-        assert_eq!(last_sorted[0].name, "b mode");
+        let first_sorted = modes(&crossing(1.0).unwrap(), &[1.0, 1.0]).unwrap();
+        let last_sorted = modes(&crossing(9.0).unwrap(), &[1.0, 1.0]).unwrap();
+        assert!(first_sorted[0].kinetic_energy_fractions[0] > 0.99);
+        assert!(last_sorted[0].kinetic_energy_fractions[1] > 0.99);
         for track in &locus.tracks {
             assert_eq!(track.points.len(), params.len());
             assert_eq!(track.speeds, params);
-            let dominant = if track.name == "a mode" { 0 } else { 1 };
+            let dominant = usize::from(track.points[0].kinetic_energy_fractions[0] < 0.5);
             for point in &track.points {
-                assert_eq!(point.name, track.name, "at {}", point.frequency_hz);
                 assert!(point.kinetic_energy_fractions[dominant] > 0.99);
             }
         }
-        let a = locus.track("a mode").unwrap();
+        let a = &locus.tracks[0];
+        let b = &locus.tracks[1];
+        assert!(a.points[0].kinetic_energy_fractions[0] > 0.99);
         // Its frequency rises through the other's: sqrt(p) / 2 pi.
         assert!(a.points[0].frequency_hz < a.points[16].frequency_hz);
-        let b = locus.track("b mode").unwrap();
         assert!(a.points[0].frequency_hz < b.points[0].frequency_hz);
         assert!(a.points[16].frequency_hz > b.points[16].frequency_hz);
     }
 
+    /// Brute force over every permutation, for checking the assignment.
+    fn best_by_brute_force(cost: &[Vec<f64>], cols: usize) -> f64 {
+        fn go(cost: &[Vec<f64>], row: usize, used: &mut Vec<bool>, total: f64, best: &mut f64) {
+            let Some(r) = cost.get(row) else {
+                *best = best.min(total);
+                return;
+            };
+            for c in 0..used.len() {
+                if !used[c] {
+                    used[c] = true;
+                    go(cost, row + 1, used, total + r[c], best);
+                    used[c] = false;
+                }
+            }
+        }
+        let mut best = f64::INFINITY;
+        go(cost, 0, &mut vec![false; cols], 0.0, &mut best);
+        best
+    }
+
     #[test]
-    fn assignment_is_exhaustive_and_greedy_beyond_eight() {
-        // Greedy would take (0, 0) = 0.9 and then (1, 1) = 0.0: total 0.9;
-        // the best total is (0, 1) + (1, 0) = 1.6.
-        let scores = vec![vec![0.9, 0.8], vec![0.8, 0.0]];
-        assert_eq!(assign_rows(&scores, 2), vec![1, 0]);
-        let big: Vec<Vec<f64>> = (0..9)
-            .map(|r| (0..9).map(|c| if r == c { 1.0 } else { 0.0 }).collect())
-            .collect();
-        assert_eq!(assign_rows(&big, 9), (0..9).collect::<Vec<_>>());
+    fn assignment_is_optimal_not_greedy() {
+        // Greedy would take (0, 0) = -0.9 and then (1, 1) = 0: total -0.9;
+        // the best total is (0, 1) + (1, 0) = -1.6.
+        let cost = vec![vec![-0.9, -0.8], vec![-0.8, 0.0]];
+        assert_eq!(assignment(&cost, 2), vec![1, 0]);
         // Fewer rows than columns.
-        assert_eq!(assign_rows(&[vec![0.0, 0.2, 0.9]], 3), vec![2]);
+        assert_eq!(assignment(&[vec![0.0, -0.2, -0.9]], 3), vec![2]);
+        assert_eq!(assignment(&[], 3), Vec::<usize>::new());
+        // Pseudo-random square and rectangular problems against brute force.
+        let mut seed = 12345u64;
+        let mut next = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for (rows, cols) in [(3, 3), (4, 6), (6, 6), (5, 7)] {
+            let cost: Vec<Vec<f64>> = (0..rows)
+                .map(|_| (0..cols).map(|_| next() - 0.5).collect())
+                .collect();
+            let a = assignment(&cost, cols);
+            let mut seen = a.clone();
+            seen.sort_unstable();
+            seen.dedup();
+            assert_eq!(seen.len(), rows, "columns used twice: {a:?}");
+            let total: f64 = a.iter().enumerate().map(|(r, &c)| cost[r][c]).sum();
+            let best = best_by_brute_force(&cost, cols);
+            assert!((total - best).abs() < 1e-12, "{total} vs {best}");
+        }
+        // Non-finite costs are avoided, not propagated.
+        let cost = vec![vec![f64::NAN, 1.0], vec![0.0, f64::INFINITY]];
+        assert_eq!(assignment(&cost, 2), vec![1, 0]);
     }
 
     #[test]
     fn sweep_rejects_bad_speeds_and_passes_errors_through() {
-        let coords = two_coords();
         assert!(matches!(
-            sweep(&[], &coords, &[1.0, 1.0], crossing),
+            sweep(&[], &[1.0, 1.0], crossing),
             Err(ModalError::Empty { .. })
         ));
         assert!(matches!(
-            sweep(&[f64::NAN], &coords, &[1.0, 1.0], crossing),
+            sweep(&[f64::NAN], &[1.0, 1.0], crossing),
             Err(ModalError::NonFinite { .. })
         ));
         let failing = |v: f64| -> Result<DMatrix<f64>, ModalError> {
@@ -419,136 +329,73 @@ mod tests {
             })
         };
         assert!(matches!(
-            sweep(&[1.0], &coords, &[1.0, 1.0], failing),
+            sweep(&[1.0], &[1.0, 1.0], failing),
             Err(ModalError::StateMatrix { .. })
         ));
     }
 
     fn paper_locus() -> Locus {
         let speeds: Vec<f64> = (4..=30).map(f64::from).collect();
-        sweep(&speeds, &coords_yzt(), &[MASS, MASS, IX], |v| {
-            Ok(paper_a(v))
-        })
-        .unwrap()
-    }
-
-    fn print(mode: &Mode) -> String {
-        format!(
-            "{:>24}: lambda = {:9.4} {:+9.4}i  f = {:.4} Hz  zeta = {:.4}  h = {}",
-            mode.name,
-            mode.eigenvalue.re,
-            mode.eigenvalue.im,
-            mode.frequency_hz,
-            mode.damping_ratio,
-            mode.roll_centre_height
-                .map_or("-".to_string(), |h| format!("{h:.3} m"))
-        )
+        sweep(&speeds, &[MASS, MASS, IX], |v| Ok(paper_a(v))).unwrap()
     }
 
     #[test]
     fn paper_sweep_is_continuous_and_sway_damping_decreases() {
         let locus = paper_locus();
-        for track in &locus.tracks {
-            eprintln!("track {} ({} points)", track.name, track.points.len());
-            for (v, p) in track.speeds.iter().zip(&track.points) {
-                if [4.0, 5.0, 6.0, 10.0, 20.0, 30.0].contains(v) {
-                    eprintln!("  Vx = {v:>4}: {}", print(p));
-                }
-            }
-        }
-        let limit_modes = limit(&paper_a_limit(), &coords_yzt(), &[MASS, MASS, IX]).unwrap();
-        let matched = match_to_tracks(&locus, limit_modes);
-        for (name, m) in &matched {
-            eprintln!("  limit, track {name}: {}", print(m));
-        }
-        // With the reference set, lower sway is overdamped at 4 and 5 m/s: its
-        // second real pole gets a short track of its own.
-        let names: Vec<&str> = locus.tracks.iter().map(|t| t.name.as_str()).collect();
-        assert_eq!(
-            names,
-            [
-                "lower sway (real pole)",
-                "lower sway",
-                "bounce",
-                "upper sway"
-            ]
-        );
+        // Lower sway is overdamped at 4 and 5 m/s: its second real pole gets
+        // a short track of its own; the others span every speed.
+        assert_eq!(locus.tracks.len(), 4);
+        let full: Vec<&Track> = locus
+            .tracks
+            .iter()
+            .filter(|t| t.speeds == locus.speeds)
+            .collect();
+        assert_eq!(full.len(), 3);
         for track in &locus.tracks {
             for pair in track.points.windows(2) {
                 let m = mac(&pair[0].shape, &pair[1].shape);
-                assert!(m > 0.9, "{}: MAC {m} between neighbours", track.name);
+                assert!(m > 0.9, "MAC {m} between neighbours");
             }
             for point in &track.points {
-                assert!(point.eigenvalue.re < 0.0, "unstable: {}", print(point));
+                assert_eq!(point.stability, Stability::Stable);
             }
         }
-        for name in ["lower sway", "upper sway", "bounce"] {
-            assert_eq!(locus.track(name).unwrap().speeds, locus.speeds);
+        // The slow track (lower sway) starts as a real pole and ends
+        // oscillatory; its damping ratio never rises.
+        let lower = full
+            .iter()
+            .min_by(|a, b| {
+                a.points[26]
+                    .frequency_hz
+                    .total_cmp(&b.points[26].frequency_hz)
+            })
+            .unwrap();
+        assert_eq!(lower.points[0].pole, Pole::Real);
+        assert_eq!(lower.points[26].pole, Pole::Oscillatory);
+        for pair in lower.points.windows(2) {
+            assert!(pair[1].damping_ratio <= pair[0].damping_ratio);
         }
-        for name in ["lower sway", "upper sway"] {
-            let track = locus.track(name).unwrap();
-            for (v, pair) in track.speeds.windows(2).zip(track.points.windows(2)) {
-                // Real poles all have damping ratio 1: non-increasing there,
-                // strictly decreasing once the mode oscillates.
-                let decreasing = if pair[0].overdamped && pair[1].overdamped {
-                    pair[1].damping_ratio <= pair[0].damping_ratio
-                } else {
-                    pair[1].damping_ratio < pair[0].damping_ratio
-                };
-                assert!(
-                    decreasing,
-                    "{name}: damping ratio rises from {} at {} m/s to {} at {} m/s",
-                    pair[0].damping_ratio, v[0], pair[1].damping_ratio, v[1]
-                );
-            }
-            // Approaches the eq. (13) limit from above.
-            let (_, lim) = matched.iter().find(|(n, _)| n == name).unwrap();
-            let last = track.points.last().unwrap();
-            assert!(lim.damping_ratio < last.damping_ratio);
-        }
-        let lower = locus.track("lower sway").unwrap();
-        assert!(lower.points[0].overdamped && !lower.points[26].overdamped);
-    }
-
-    #[test]
-    fn base_names_strip_real_pole_suffixes() {
-        assert_eq!(base_name("lower sway (overdamped) 2"), "lower sway");
-        assert_eq!(base_name("lower sway (overdamped)"), "lower sway");
-        assert_eq!(base_name("bounce"), "bounce");
-        assert_eq!(base_name("x mode (divergent)"), "x mode");
-    }
-
-    #[test]
-    fn limit_matches_the_tracks() {
-        let locus = paper_locus();
-        let limit_modes = limit(&paper_a_limit(), &coords_yzt(), &[MASS, MASS, IX]).unwrap();
-        let matched = match_to_tracks(&locus, limit_modes);
-        let mut names: Vec<String> = matched.iter().map(|(n, _)| n.clone()).collect();
-        names.sort();
-        assert_eq!(names, ["bounce", "lower sway", "upper sway"]);
-        for (name, mode) in &matched {
-            let last = locus.track(name).unwrap().points.last().unwrap();
+        let limit = modes(&paper_a_limit(), &[MASS, MASS, IX]).unwrap();
+        let matched = match_to_tracks(&locus, &limit);
+        let mut taken: Vec<usize> = matched.iter().map(|m| m.unwrap()).collect();
+        taken.sort_unstable();
+        taken.dedup();
+        assert_eq!(taken.len(), 3);
+        for (mode, track) in limit.iter().zip(&matched) {
+            let last = locus.tracks[track.unwrap()].points.last().unwrap();
             assert!(mac(&last.shape, &mode.shape) > 0.9);
+            // The limit lies below the damping at the highest speed.
+            assert!(mode.damping_ratio < last.damping_ratio);
         }
     }
 
     #[test]
-    fn unmatched_modes_keep_their_names() {
-        let locus = Locus {
+    fn modes_no_track_takes_are_unmatched() {
+        let empty = Locus {
             speeds: vec![],
             tracks: vec![],
         };
-        let m = Mode {
-            name: "x mode".into(),
-            eigenvalue: Complex::new(-1.0, 1.0),
-            frequency_hz: 0.2,
-            damping_ratio: 0.7,
-            overdamped: false,
-            shape: vec![Complex::new(1.0, 0.0)],
-            roll_centre_height: None,
-            kinetic_energy_fractions: vec![1.0],
-        };
-        let matched = match_to_tracks(&locus, vec![m]);
-        assert_eq!(matched[0].0, "x mode");
+        let limit = modes(&paper_a_limit(), &[MASS, MASS, IX]).unwrap();
+        assert_eq!(match_to_tracks(&empty, &limit), vec![None, None, None]);
     }
 }

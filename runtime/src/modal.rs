@@ -1,13 +1,12 @@
-//! Modal analysis of the linear model: the state matrix of the paper's eq. (9),
-//! its eigenvalues and eigenvectors, and modes named by their physics
-//! (MODEL.md section 7).
+//! Modal analysis of a second-order linear model: its first-order state
+//! matrix, eigenvalues with eigenvectors and rounding-error bounds, and modes
+//! (a conjugate pair or a real pole each) with their shapes and energy shares.
+//! Naming the modes by their physics is the caller's business.
 //!
 //! The state is `X = (qdot, q)`: the first half of an eigenvector is the
 //! velocity part, the second half the displacement part (the mode shape).
 
-use crate::model::{CoordinateInfo, CoordinateMotion};
 use nalgebra::{Complex, DMatrix, DVector, Schur, SVD};
-use serde::{Serialize, Serializer};
 
 /// Relative residual `|A v - lambda v| / (|A| |v|)` above which an computed
 /// eigenvector is rejected.
@@ -20,16 +19,13 @@ pub const MASS_RCOND_TOLERANCE: f64 = 1e-12;
 /// Iteration cap of the Schur and singular-value decompositions.
 const MAX_ITERATIONS: usize = 10_000;
 
-/// Relative distance under which two eigenvalues are treated as one repeated
-/// eigenvalue (their eigenvectors are then taken from successive singular
-/// vectors of `A - lambda I`).
-const REPEATED_EIGENVALUE_TOLERANCE: f64 = 1e-8;
+/// Safety factor over the first-order rounding bound `dim eps |A|_F kappa` of
+/// a computed eigenvalue (`kappa` its condition number): the backward error of
+/// the QR iteration is a modest multiple of `dim eps |A|`, this covers it.
+pub const ROUNDING_SAFETY_FACTOR: f64 = 10.0;
 
 /// Imaginary part, relative to `|lambda|`, under which an eigenvalue is real.
 const REAL_EIGENVALUE_TOLERANCE: f64 = 1e-10;
-
-/// An eigenvalue with its right eigenvector.
-pub type EigenPair = (Complex<f64>, DVector<Complex<f64>>);
 
 /// What can go wrong in the modal analysis.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -191,20 +187,6 @@ pub fn state_matrix(
     Ok(a)
 }
 
-/// The input matrix of eq. (9), `[[M^-1 K], [0]]` (`2n x n`), multiplying the
-/// guideway deviations `x_r`.
-pub fn input_matrix(
-    mass: &DMatrix<f64>,
-    stiffness: &DMatrix<f64>,
-) -> Result<DMatrix<f64>, ModalError> {
-    let n = check_square("mass", mass)?;
-    check_same_size("stiffness", stiffness, n)?;
-    let inv = invert_mass(mass)?;
-    let mut b = DMatrix::zeros(2 * n, n);
-    b.view_mut((0, 0), (n, n)).copy_from(&(&inv * stiffness));
-    Ok(b)
-}
-
 fn complex_matrix(a: &DMatrix<f64>) -> DMatrix<Complex<f64>> {
     a.map(|x| Complex::new(x, 0.0))
 }
@@ -225,13 +207,21 @@ fn relative_residual(
     }
 }
 
-/// The right singular vectors of `A - lambda I` belonging to its `count`
-/// smallest singular values, smallest first (the first is the null vector).
-fn null_vectors(
+/// Singular vectors of `A - lambda I` for its smallest singular values.
+struct NullSpace {
+    /// Right singular vectors of the `count` smallest singular values,
+    /// smallest first (the first is the right null vector).
+    right: Vec<DVector<Complex<f64>>>,
+    /// Left singular vector of the smallest singular value (the left null
+    /// vector `y`, `y^H A = lambda y^H`).
+    left: DVector<Complex<f64>>,
+}
+
+fn null_space(
     a: &DMatrix<Complex<f64>>,
     lambda: Complex<f64>,
     count: usize,
-) -> Result<Vec<DVector<Complex<f64>>>, ModalError> {
+) -> Result<NullSpace, ModalError> {
     let n = a.nrows();
     let mut shifted = a.clone();
     for i in 0..n {
@@ -242,12 +232,55 @@ fn null_vectors(
         im: lambda.im,
     };
     let svd =
-        SVD::try_new(shifted, false, true, f64::EPSILON, MAX_ITERATIONS).ok_or(failed.clone())?;
-    let v_t = svd.v_t.ok_or(failed)?;
+        SVD::try_new(shifted, true, true, f64::EPSILON, MAX_ITERATIONS).ok_or(failed.clone())?;
+    let v_t = svd.v_t.ok_or(failed.clone())?;
+    let u = svd.u.ok_or(failed.clone())?;
     // Singular values are sorted in decreasing order: the smallest is last.
-    Ok((0..count.min(v_t.nrows()))
+    let right: Vec<DVector<Complex<f64>>> = (0..count.min(v_t.nrows()))
         .map(|k| v_t.row(v_t.nrows() - 1 - k).adjoint())
-        .collect())
+        .collect();
+    let last = u.ncols().checked_sub(1).ok_or(failed.clone())?;
+    if right.is_empty() {
+        return Err(failed);
+    }
+    Ok(NullSpace {
+        right,
+        left: u.column(last).into_owned(),
+    })
+}
+
+/// The condition number `1 / |y^H x|` of a simple eigenvalue with unit left
+/// and right eigenvectors `y`, `x` (infinite when they are orthogonal, as for
+/// a defective eigenvalue).
+fn condition(left: &DVector<Complex<f64>>, right: &DVector<Complex<f64>>) -> f64 {
+    let overlap = left.dotc(right).norm() / (left.norm() * right.norm());
+    if overlap > 0.0 {
+        (1.0 / overlap).max(1.0)
+    } else {
+        f64::INFINITY
+    }
+}
+
+/// An eigenvalue of a real matrix with its right eigenvector and how far
+/// rounding may have moved it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EigenPair {
+    /// The eigenvalue, as the Schur decomposition (or, when its eigenvector
+    /// needed it, a Rayleigh-quotient refinement) gives it.
+    pub value: Complex<f64>,
+    /// Right eigenvector of unit norm.
+    pub vector: DVector<Complex<f64>>,
+    /// Condition number `1 / |y^H x|` (unit left and right eigenvectors;
+    /// infinite for a defective eigenvalue). For the copies of a repeated
+    /// eigenvalue, the largest over the copies.
+    pub condition: f64,
+    /// Bound on the rounding error of `value`: [`ROUNDING_SAFETY_FACTOR`]
+    /// times the smaller of the first-order bound `dim eps |A|_F condition`
+    /// and `sqrt(dim eps) |A|_F` (how far a double defective eigenvalue
+    /// moves; defective eigenvalues of higher order are not covered). Two
+    /// eigenvalues closer than the sum of their bounds cannot be told apart;
+    /// one within its bound of zero cannot be told from zero.
+    pub error_bound: f64,
 }
 
 /// All eigenvalues of the real matrix `a` (from its real Schur form) with
@@ -255,9 +288,12 @@ fn null_vectors(
 /// in complex arithmetic and checked by its relative residual
 /// `|A v - lambda v| / (|A| |v|)` against [`EIGENVECTOR_RESIDUAL_TOLERANCE`].
 /// Complex eigenvalues come in conjugate pairs; the eigenvectors have unit
-/// norm. A repeated eigenvalue gets independent eigenvectors when its
-/// eigenspace allows; the copies of a defective one (a Jordan block, e.g. a
-/// critically damped mode) share its single eigenvector.
+/// norm. Eigenvalues closer than the sum of their rounding bounds (see
+/// [`EigenPair::error_bound`]) are copies of one repeated eigenvalue: they get
+/// independent eigenvectors (successive singular vectors of one SVD) when the
+/// eigenspace allows, and the copies of a defective one (a Jordan block, e.g.
+/// a critically damped mode) share its single eigenvector. Every eigenvalue
+/// keeps its own computed value.
 pub fn eigen(a: &DMatrix<f64>) -> Result<Vec<EigenPair>, ModalError> {
     let n = check_square("state", a)?;
     let schur = Schur::try_new(a.clone(), f64::EPSILON, MAX_ITERATIONS)
@@ -272,58 +308,67 @@ pub fn eigen(a: &DMatrix<f64>) -> Result<Vec<EigenPair>, ModalError> {
     }
     let ac = complex_matrix(a);
     let norm_a = a.norm();
-    let close = |x: Complex<f64>, y: Complex<f64>| {
-        let scale = x.norm().max(norm_a).max(f64::MIN_POSITIVE);
-        (x - y).norm() <= REPEATED_EIGENVALUE_TOLERANCE * scale
-    };
-    // Group repeated eigenvalues: each group takes successive singular
-    // vectors of one SVD, taken at the group's first member.
+    let unit_bound = ROUNDING_SAFETY_FACTOR * n as f64 * f64::EPSILON * norm_a;
+    // A (nearly) defective eigenvalue has a huge first-order condition number
+    // but moves by only about sqrt(eps) |A| (a double root splits as the
+    // square root of the perturbation): the bound never exceeds that.
+    let defective_bound = ROUNDING_SAFETY_FACTOR * (n as f64 * f64::EPSILON).sqrt() * norm_a;
+    let bound_of = |condition: f64| (unit_bound * condition).min(defective_bound);
+    // The null space at each computed value: its right vector is the
+    // eigenvector of a simple eigenvalue, and with the left one it gives the
+    // condition number, hence the rounding bound.
+    let spaces: Vec<NullSpace> = values
+        .iter()
+        .map(|&l| null_space(&ac, l, 1))
+        .collect::<Result<_, _>>()?;
+    let conditions: Vec<f64> = spaces
+        .iter()
+        .map(|s| condition(&s.left, &s.right[0]))
+        .collect();
+    let bounds: Vec<f64> = conditions.iter().map(|&k| bound_of(k)).collect();
+    // Group the copies of repeated eigenvalues under the first of them.
     let mut leader = vec![0usize; n];
     let mut rank_in_group = vec![0usize; n];
     let mut group_size = vec![0usize; n];
     for i in 0..n {
-        let first = (0..i).find(|&j| leader[j] == j && close(values[j], values[i]));
+        let first = (0..i)
+            .find(|&j| leader[j] == j && (values[j] - values[i]).norm() <= bounds[j] + bounds[i]);
         let l = first.unwrap_or(i);
         leader[i] = l;
         rank_in_group[i] = group_size[l];
         group_size[l] += 1;
     }
+    let mut group_condition = vec![0.0f64; n];
+    for i in 0..n {
+        group_condition[leader[i]] = group_condition[leader[i]].max(conditions[i]);
+    }
     let mut out = Vec::with_capacity(n);
     let mut group_vectors: Vec<Option<Vec<DVector<Complex<f64>>>>> = vec![None; n];
     for i in 0..n {
         let l = leader[i];
-        let (mut lambda, mut v) = if group_size[l] > 1 {
+        let missing = ModalError::SvdDidNotConverge {
+            re: values[i].re,
+            im: values[i].im,
+        };
+        let mut lambda = values[i];
+        let mut v = if group_size[l] > 1 {
             if group_vectors[l].is_none() {
-                group_vectors[l] = Some(null_vectors(&ac, values[l], group_size[l])?);
+                group_vectors[l] = Some(null_space(&ac, values[l], group_size[l])?.right);
             }
-            let vector = group_vectors[l]
+            group_vectors[l]
                 .as_ref()
                 .and_then(|vs| vs.get(rank_in_group[i]))
                 .cloned()
-                .ok_or(ModalError::SvdDidNotConverge {
-                    re: values[i].re,
-                    im: values[i].im,
-                })?;
-            (values[l], vector)
+                .ok_or(missing)?
         } else {
-            let vector =
-                null_vectors(&ac, values[i], 1)?
-                    .pop()
-                    .ok_or(ModalError::SvdDidNotConverge {
-                        re: values[i].re,
-                        im: values[i].im,
-                    })?;
-            (values[i], vector)
+            spaces[i].right[0].clone()
         };
         let mut residual = relative_residual(&ac, norm_a, lambda, &v);
         if residual > EIGENVECTOR_RESIDUAL_TOLERANCE && group_size[l] > 1 {
             // A defective (non-diagonalisable) repeated eigenvalue has fewer
             // eigenvectors than copies: the copy gets the null vector itself.
-            if let Some(w) = null_vectors(&ac, values[i], 1)?.pop() {
-                lambda = values[i];
-                v = w;
-                residual = relative_residual(&ac, norm_a, lambda, &v);
-            }
+            v = spaces[i].right[0].clone();
+            residual = relative_residual(&ac, norm_a, lambda, &v);
         }
         // A few Rayleigh-quotient refinements of a simple eigenvalue whose
         // Schur value is not accurate enough for its null vector to pass.
@@ -334,7 +379,7 @@ pub fn eigen(a: &DMatrix<f64>) -> Result<Vec<EigenPair>, ModalError> {
                 break;
             }
             let refined = v.dotc(&(&ac * &v)) / vv;
-            let Some(w) = null_vectors(&ac, refined, 1)?.pop() else {
+            let Some(w) = null_space(&ac, refined, 1)?.right.pop() else {
                 break;
             };
             lambda = refined;
@@ -349,48 +394,77 @@ pub fn eigen(a: &DMatrix<f64>) -> Result<Vec<EigenPair>, ModalError> {
                 residual,
             });
         }
-        out.push((lambda, v));
+        let condition = if group_size[l] > 1 {
+            group_condition[l]
+        } else {
+            conditions[i]
+        };
+        out.push(EigenPair {
+            value: lambda,
+            vector: v,
+            condition,
+            error_bound: bound_of(condition),
+        });
     }
     Ok(out)
 }
 
-fn serialize_complex<S: Serializer>(c: &Complex<f64>, s: S) -> Result<S::Ok, S::Error> {
-    [c.re, c.im].serialize(s)
+/// What kind of pole a mode is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Pole {
+    /// A complex-conjugate pair (represented by the member with `Im > 0`).
+    Oscillatory,
+    /// A real eigenvalue away from zero (an overdamped or divergent pole).
+    Real,
+    /// An eigenvalue within its rounding bound of zero: a neutral
+    /// (rigid-body) mode, reported as exactly 0.
+    Zero,
 }
 
-fn serialize_complex_vec<S: Serializer>(v: &[Complex<f64>], s: S) -> Result<S::Ok, S::Error> {
-    let pairs: Vec<[f64; 2]> = v.iter().map(|c| [c.re, c.im]).collect();
-    pairs.serialize(s)
+/// Whether a mode decays, grows or neither, within its rounding bound.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Stability {
+    /// `Re(lambda) < -bound`: decays.
+    Stable,
+    /// `|Re(lambda)| <= bound`: neither decays nor grows (a neutral mode, or an
+    /// undamped oscillation).
+    Marginal,
+    /// `Re(lambda) > bound`: grows.
+    Unstable,
 }
 
 /// One mode of the linear model: a complex-conjugate pair of eigenvalues
-/// (represented by the member with positive imaginary part) or one real
-/// eigenvalue (an overdamped pole).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+/// (represented by the member with positive imaginary part), one real
+/// eigenvalue (an overdamped or divergent pole), or one eigenvalue that is
+/// zero within its rounding bound (a neutral mode).
+#[derive(Debug, Clone, PartialEq)]
 pub struct Mode {
-    /// Physical name (MODEL.md section 7), unique within one call of [`modes`].
-    pub name: String,
-    /// The eigenvalue (serialised as `[re, im]`), `Im >= 0`.
-    #[serde(serialize_with = "serialize_complex")]
+    /// The eigenvalue, `Im >= 0`; exactly 0 for a [`Pole::Zero`].
     pub eigenvalue: Complex<f64>,
+    /// Rounding bound of the eigenvalue ([`EigenPair::error_bound`]).
+    pub error_bound: f64,
     /// Natural frequency `|lambda| / 2 pi` (Hz).
     pub frequency_hz: f64,
     /// `-Re(lambda) / |lambda|`: 1 for a negative real pole, -1 for a positive
     /// one, 0 for a pole at the origin.
     pub damping_ratio: f64,
-    /// Whether the eigenvalue is real (an overdamped or divergent pole).
-    pub overdamped: bool,
+    /// Oscillatory pair, real pole or zero.
+    pub pole: Pole,
+    /// Decays, grows or neither (within the rounding bound).
+    pub stability: Stability,
     /// Displacement part (the `q` half) of the eigenvector, normalised so that
-    /// its largest-magnitude component is `1 + 0i`; serialised as `[re, im]`
-    /// pairs, in coordinate order.
-    #[serde(serialize_with = "serialize_complex_vec")]
+    /// its largest-magnitude component is `1 + 0i`, in coordinate order.
     pub shape: Vec<Complex<f64>>,
-    /// For a sway mode, the height `Re(y / theta)` of the roll centre above the
-    /// CoM (m): the point that does not move laterally.
-    pub roll_centre_height: Option<f64>,
     /// Share of the modal kinetic energy `m_i |shape_i|^2` carried by each
     /// coordinate; sums to 1.
     pub kinetic_energy_fractions: Vec<f64>,
+}
+
+impl Mode {
+    /// Whether the pole is real (overdamped, divergent or zero).
+    pub fn is_real(&self) -> bool {
+        self.pole != Pole::Oscillatory
+    }
 }
 
 /// Normalises `v` so that its largest-magnitude component is `1 + 0i`.
@@ -407,60 +481,13 @@ fn normalise(v: &[Complex<f64>]) -> Vec<Complex<f64>> {
     v.iter().map(|c| c / best).collect()
 }
 
-fn find_coordinate(coordinates: &[CoordinateInfo], motion: CoordinateMotion) -> Option<usize> {
-    coordinates.iter().position(|c| c.motion == motion)
-}
-
-/// Name and roll-centre height of a mode from its shape and energy shares.
-fn physical_name(
-    coordinates: &[CoordinateInfo],
-    shape: &[Complex<f64>],
-    fractions: &[f64],
-) -> (String, Option<f64>) {
-    let dominant = fractions
-        .iter()
-        .enumerate()
-        .fold(None, |best: Option<(usize, f64)>, (i, &f)| match best {
-            Some((_, bf)) if bf >= f => best,
-            _ => Some((i, f)),
-        })
-        .map(|(i, _)| i);
-    let vertical = find_coordinate(coordinates, CoordinateMotion::Translation('z'));
-    if vertical.is_some() && vertical == dominant {
-        return ("bounce".to_string(), None);
-    }
-    let lateral = find_coordinate(coordinates, CoordinateMotion::Translation('y'));
-    let roll = find_coordinate(coordinates, CoordinateMotion::Rotation('x'));
-    if let (Some(iy), Some(ith)) = (lateral, roll) {
-        if let (Some(y), Some(theta)) = (shape.get(iy), shape.get(ith)) {
-            let largest = shape.iter().map(|c| c.norm()).fold(0.0, f64::max);
-            if theta.norm() > 1e-12 * largest {
-                let h = (y / theta).re;
-                let name = if h < 0.0 { "lower sway" } else { "upper sway" };
-                return (name.to_string(), Some(h));
-            }
-        }
-    }
-    let name = dominant
-        .and_then(|i| coordinates.get(i))
-        .map(|c| format!("{} mode", c.name))
-        .unwrap_or_else(|| "mode".to_string());
-    (name, None)
-}
-
 /// The modes of the state matrix `a` (`2n x 2n`, state `(qdot, q)`): one per
-/// complex-conjugate pair and one per real eigenvalue, sorted by frequency,
-/// named by their physics (MODEL.md section 7, from the coordinate roles
-/// only). `masses` are the modal kinetic-energy weights (the diagonal of `M`).
-/// Real poles get " (overdamped)" (negative), " (divergent)" (positive) or
-/// " (neutral)" (zero) appended; repeated names get " 2", " 3", ... in order
-/// of frequency.
-pub fn modes(
-    a: &DMatrix<f64>,
-    coordinates: &[CoordinateInfo],
-    masses: &[f64],
-) -> Result<Vec<Mode>, ModalError> {
-    let n = coordinates.len();
+/// complex-conjugate pair, one per real eigenvalue and one per eigenvalue
+/// within its rounding bound of zero, sorted by frequency (then real part).
+/// `masses` are the modal kinetic-energy weights (the diagonal of `M`), one
+/// per coordinate.
+pub fn modes(a: &DMatrix<f64>, masses: &[f64]) -> Result<Vec<Mode>, ModalError> {
+    let n = masses.len();
     if n == 0 {
         return Err(ModalError::Empty {
             what: "coordinate list",
@@ -474,13 +501,6 @@ pub fn modes(
             got: dim,
         });
     }
-    if masses.len() != n {
-        return Err(ModalError::DimensionMismatch {
-            what: "mass list",
-            expected: n,
-            got: masses.len(),
-        });
-    }
     if let Some((index, &value)) = masses
         .iter()
         .enumerate()
@@ -489,18 +509,29 @@ pub fn modes(
         return Err(ModalError::NonPositiveMass { index, value });
     }
     let mut out = Vec::new();
-    for (lambda, v) in eigen(a)? {
-        let magnitude = lambda.norm();
-        let real = lambda.im.abs() <= REAL_EIGENVALUE_TOLERANCE * magnitude;
+    for pair in eigen(a)? {
+        let (lambda, bound) = (pair.value, pair.error_bound);
+        let zero = lambda.norm() <= bound;
+        let real = zero || lambda.im.abs() <= REAL_EIGENVALUE_TOLERANCE * lambda.norm();
         if !real && lambda.im < 0.0 {
             continue; // the conjugate partner carries this mode
         }
-        let lambda = if real {
-            Complex::new(lambda.re, 0.0)
+        let (lambda, pole) = if zero {
+            (Complex::new(0.0, 0.0), Pole::Zero)
+        } else if real {
+            (Complex::new(lambda.re, 0.0), Pole::Real)
         } else {
-            lambda
+            (lambda, Pole::Oscillatory)
         };
-        let q: Vec<Complex<f64>> = v.iter().skip(n).copied().collect();
+        let stability = if lambda.re < -bound {
+            Stability::Stable
+        } else if lambda.re > bound {
+            Stability::Unstable
+        } else {
+            Stability::Marginal
+        };
+        let magnitude = lambda.norm();
+        let q: Vec<Complex<f64>> = pair.vector.iter().skip(n).copied().collect();
         let shape = normalise(&q);
         let energies: Vec<f64> = shape
             .iter()
@@ -513,29 +544,19 @@ pub fn modes(
         } else {
             vec![0.0; n]
         };
-        let (mut name, roll_centre_height) = physical_name(coordinates, &shape, &fractions);
-        if real {
-            name.push_str(if lambda.re < 0.0 {
-                " (overdamped)"
-            } else if lambda.re > 0.0 {
-                " (divergent)"
-            } else {
-                " (neutral)"
-            });
-        }
         let damping_ratio = if magnitude > 0.0 {
             -lambda.re / magnitude
         } else {
             0.0
         };
         out.push(Mode {
-            name,
             eigenvalue: lambda,
+            error_bound: bound,
             frequency_hz: magnitude / (2.0 * std::f64::consts::PI),
             damping_ratio,
-            overdamped: real,
+            pole,
+            stability,
             shape,
-            roll_centre_height,
             kinetic_energy_fractions: fractions,
         });
     }
@@ -544,24 +565,7 @@ pub fn modes(
             .total_cmp(&y.frequency_hz)
             .then(x.eigenvalue.re.total_cmp(&y.eigenvalue.re))
     });
-    make_names_unique(&mut out);
     Ok(out)
-}
-
-/// Appends " 2", " 3", ... to the second and later modes sharing a name.
-pub(crate) fn make_names_unique(modes: &mut [Mode]) {
-    let mut seen: Vec<String> = Vec::new();
-    for mode in modes.iter_mut() {
-        let base = mode.name.clone();
-        let mut name = base.clone();
-        let mut k = 1;
-        while seen.contains(&name) {
-            k += 1;
-            name = format!("{base} {k}");
-        }
-        seen.push(name.clone());
-        mode.name = name;
-    }
 }
 
 /// Modal assurance criterion `|a^H b|^2 / ((a^H a)(b^H b))` between two shapes
@@ -584,26 +588,6 @@ pub fn mac(a: &[Complex<f64>], b: &[Complex<f64>]) -> f64 {
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
-
-    pub(crate) fn coords_yzt() -> Vec<CoordinateInfo> {
-        vec![
-            CoordinateInfo {
-                name: "y".into(),
-                motion: CoordinateMotion::Translation('y'),
-                input: "y_r".into(),
-            },
-            CoordinateInfo {
-                name: "z".into(),
-                motion: CoordinateMotion::Translation('z'),
-                input: "z_r".into(),
-            },
-            CoordinateInfo {
-                name: "theta".into(),
-                motion: CoordinateMotion::Rotation('x'),
-                input: "theta_r".into(),
-            },
-        ]
-    }
 
     /// Reference parameters of MODEL.md section 8.
     pub(crate) const MASS: f64 = 14000.0;
@@ -689,7 +673,7 @@ pub(crate) mod tests {
     }
 
     #[test]
-    fn state_and_input_matrix_layout() {
+    fn state_matrix_layout() {
         let m = diag(&[2.0, 4.0]);
         let c = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 3.0, 4.0]);
         let k = DMatrix::from_row_slice(2, 2, &[10.0, 20.0, 30.0, 40.0]);
@@ -705,9 +689,6 @@ pub(crate) mod tests {
             ],
         );
         assert!((a - expected).norm() < 1e-14);
-        let b = input_matrix(&m, &k).unwrap();
-        let expected_b = DMatrix::from_row_slice(4, 2, &[5.0, 10.0, 7.5, 10.0, 0.0, 0.0, 0.0, 0.0]);
-        assert!((b - expected_b).norm() < 1e-14);
     }
 
     #[test]
@@ -720,10 +701,6 @@ pub(crate) mod tests {
         ));
         assert!(matches!(
             state_matrix(&diag(&[1.0, 1e-20]), &k, &k),
-            Err(ModalError::SingularMass { .. })
-        ));
-        assert!(matches!(
-            input_matrix(&diag(&[1.0, 0.0]), &k),
             Err(ModalError::SingularMass { .. })
         ));
         let err = state_matrix(&diag(&[1.0, 0.0]), &k, &k).unwrap_err();
@@ -755,7 +732,7 @@ pub(crate) mod tests {
     #[test]
     fn eigenvalues_of_uncoupled_oscillators_match_closed_form() {
         let a = two_oscillators();
-        let mut eig: Vec<Complex<f64>> = eigen(&a).unwrap().into_iter().map(|e| e.0).collect();
+        let mut eig: Vec<Complex<f64>> = eigen(&a).unwrap().into_iter().map(|e| e.value).collect();
         eig.sort_by(|x, y| x.re.total_cmp(&y.re).then(x.im.total_cmp(&y.im)));
         let wd = 2.0 * (1.0f64 - 0.04).sqrt();
         let expected = [
@@ -778,10 +755,11 @@ pub(crate) mod tests {
             paper_a_limit(),
         ] {
             let ac = complex_matrix(&a);
-            for (lambda, v) in eigen(&a).unwrap() {
-                let r = relative_residual(&ac, a.norm(), lambda, &v);
-                assert!(r < 1e-10, "residual {r} for {lambda}");
-                assert!(v.norm() > 0.5);
+            for e in eigen(&a).unwrap() {
+                let r = relative_residual(&ac, a.norm(), e.value, &e.vector);
+                assert!(r < 1e-10, "residual {r} for {}", e.value);
+                assert!(e.vector.norm() > 0.5);
+                assert!(e.condition >= 1.0 && e.error_bound > 0.0);
             }
         }
     }
@@ -790,10 +768,10 @@ pub(crate) mod tests {
     fn repeated_eigenvalues_get_independent_eigenvectors() {
         let a = state_matrix(&diag(&[1.0, 1.0]), &diag(&[0.2, 0.2]), &diag(&[4.0, 4.0])).unwrap();
         let eig = eigen(&a).unwrap();
-        let upper: Vec<_> = eig.iter().filter(|e| e.0.im > 0.0).collect();
+        let upper: Vec<_> = eig.iter().filter(|e| e.value.im > 0.0).collect();
         assert_eq!(upper.len(), 2);
         let shape = |v: &DVector<Complex<f64>>| vec![v[2], v[3]];
-        let m = mac(&shape(&upper[0].1), &shape(&upper[1].1));
+        let m = mac(&shape(&upper[0].vector), &shape(&upper[1].vector));
         assert!(m < 1e-6, "MAC between the two copies {m}");
     }
 
@@ -803,15 +781,23 @@ pub(crate) mod tests {
         let a = state_matrix(&diag(&[1.0]), &diag(&[2.0]), &diag(&[1.0])).unwrap();
         let eig = eigen(&a).unwrap();
         assert_eq!(eig.len(), 2);
-        for (lambda, v) in &eig {
-            assert!((lambda - Complex::new(-1.0, 0.0)).norm() < 1e-6, "{lambda}");
+        for e in &eig {
+            assert!(
+                (e.value - Complex::new(-1.0, 0.0)).norm() < 1e-6,
+                "{}",
+                e.value
+            );
             // v = (lambda q, q): qdot = -q.
-            assert!((v[0] + v[1]).norm() < 1e-6);
+            assert!((e.vector[0] + e.vector[1]).norm() < 1e-6);
+            // Rounding splits a Jordan block by about sqrt(eps): the bound,
+            // from the near-infinite condition number, covers the split.
+            assert!(e.error_bound >= (eig[0].value - eig[1].value).norm() / 2.0);
         }
-        let coords = &coords_yzt()[1..2];
-        let modes = modes(&a, coords, &[1.0]).unwrap();
-        let names: Vec<&str> = modes.iter().map(|m| m.name.as_str()).collect();
-        assert_eq!(names, ["bounce (overdamped)", "bounce (overdamped) 2"]);
+        let modes = modes(&a, &[1.0]).unwrap();
+        assert_eq!(modes.len(), 2);
+        assert!(modes
+            .iter()
+            .all(|m| m.pole == Pole::Real && m.stability == Stability::Stable));
     }
 
     #[test]
@@ -827,23 +813,11 @@ pub(crate) mod tests {
 
     #[test]
     fn modes_of_uncoupled_oscillators() {
-        let coords = vec![
-            CoordinateInfo {
-                name: "x1".into(),
-                motion: CoordinateMotion::Translation('x'),
-                input: "x1_r".into(),
-            },
-            CoordinateInfo {
-                name: "psi".into(),
-                motion: CoordinateMotion::Rotation('z'),
-                input: "psi_r".into(),
-            },
-        ];
-        let modes = modes(&two_oscillators(), &coords, &[2.0, 1.0]).unwrap();
+        let modes = modes(&two_oscillators(), &[2.0, 1.0]).unwrap();
         assert_eq!(modes.len(), 3);
         // Sorted by frequency: 1/(2 pi), 2/(2 pi), 4/(2 pi).
-        assert_eq!(modes[0].name, "psi mode (overdamped)");
-        assert!(modes[0].overdamped);
+        assert_eq!(modes[0].pole, Pole::Real);
+        assert!(modes[0].is_real());
         assert_close(modes[0].eigenvalue.re, -1.0, 1e-10);
         assert_close(modes[0].damping_ratio, 1.0, 1e-12);
         assert_close(
@@ -851,8 +825,7 @@ pub(crate) mod tests {
             1.0 / (2.0 * std::f64::consts::PI),
             1e-12,
         );
-        assert_eq!(modes[1].name, "x1 mode");
-        assert!(!modes[1].overdamped);
+        assert_eq!(modes[1].pole, Pole::Oscillatory);
         assert_close(modes[1].damping_ratio, 0.2, 1e-10);
         assert_close(
             modes[1].frequency_hz,
@@ -864,125 +837,110 @@ pub(crate) mod tests {
         assert_close(modes[1].shape[0].im, 0.0, 1e-12);
         assert!(modes[1].shape[1].norm() < 1e-10);
         assert_close(modes[1].kinetic_energy_fractions[0], 1.0, 1e-12);
-        assert_eq!(modes[2].name, "psi mode (overdamped) 2");
+        assert_eq!(modes[2].pole, Pole::Real);
         assert_close(modes[2].eigenvalue.re, -4.0, 1e-10);
         assert_close(modes[2].damping_ratio, 1.0, 1e-12);
-        assert!(modes.iter().all(|m| m.roll_centre_height.is_none()));
+        assert!(modes.iter().all(|m| m.stability == Stability::Stable));
     }
 
     #[test]
     fn modes_checks_its_inputs() {
         let a = two_oscillators();
-        let coords = coords_yzt();
         assert!(matches!(
-            modes(&a, &coords, &[1.0, 1.0, 1.0]),
+            modes(&a, &[1.0, 1.0, 1.0]),
             Err(ModalError::DimensionMismatch { .. })
         ));
+        assert!(matches!(modes(&a, &[]), Err(ModalError::Empty { .. })));
         assert!(matches!(
-            modes(&a, &coords[..2], &[1.0]),
-            Err(ModalError::DimensionMismatch { .. })
-        ));
-        assert!(matches!(
-            modes(&a, &coords[..2], &[1.0, -1.0]),
+            modes(&a, &[1.0, -1.0]),
             Err(ModalError::NonPositiveMass { index: 1, .. })
         ));
     }
 
-    /// Hand-made (y, z, theta) system: one lateral spring k at 1 m below the
-    /// CoM (arm `y + theta`), a roll spring, a vertical spring; m = Ix = 1.
-    /// Stiffness `[[100, 0, 100], [0, 50, 0], [100, 0, 110]]`. The slow y-theta
-    /// mode rolls about a point below the CoM; z is uncoupled (bounce).
     #[test]
-    fn naming_on_hand_made_three_dof_system() {
-        let k = DMatrix::from_row_slice(
-            3,
-            3,
-            &[100.0, 0.0, 100.0, 0.0, 50.0, 0.0, 100.0, 0.0, 110.0],
-        );
-        let c = &k * 0.01;
-        let a = state_matrix(&diag(&[1.0, 1.0, 1.0]), &c, &k).unwrap();
-        let modes = modes(&a, &coords_yzt(), &[1.0, 1.0, 1.0]).unwrap();
-        let names: Vec<&str> = modes.iter().map(|m| m.name.as_str()).collect();
-        // Undamped frequencies: square roots of the eigenvalues of
-        // [[100,100],[100,110]] (105 -/+ sqrt(10025): 4.87508 and 205.12492)
-        // and of 50: 0.3514, 1.1254, 2.2795 Hz.
-        assert_eq!(names, ["lower sway", "bounce", "upper sway"]);
-        let lower = &modes[0];
-        let h = lower.roll_centre_height.unwrap();
-        // (100 - lambda1) y + 100 theta = 0: y/theta = -100 / (100 - lambda1).
-        let lambda1 = 105.0 - 10025f64.sqrt();
-        assert_close(h, -100.0 / (100.0 - lambda1), 1e-6);
-        assert_close(
-            lower.frequency_hz,
-            lambda1.sqrt() / (2.0 * std::f64::consts::PI),
-            1e-9,
-        );
-        let upper = &modes[2];
-        let hu = upper.roll_centre_height.unwrap();
-        // M-orthogonality with m = Ix: h_lower * h_upper = -Ix / m = -1.
-        assert_close(h * hu, -1.0, 1e-6);
-        assert!(modes[1].kinetic_energy_fractions[1] > 0.999);
-        assert!(modes[1].roll_centre_height.is_none());
-        for m in &modes {
-            assert_close(m.kinetic_energy_fractions.iter().sum::<f64>(), 1.0, 1e-12);
-        }
-        assert_close(
-            modes[1].frequency_hz,
-            50f64.sqrt() / (2.0 * std::f64::consts::PI),
-            1e-4,
-        );
-    }
-
-    /// Bounce is chosen from kinetic energy, not from the raw shape: a z-heavy
-    /// shape with a large roll angle in rad still counts as roll when Ix is
-    /// large.
-    #[test]
-    fn bounce_uses_kinetic_energy_weights() {
-        let coords = coords_yzt();
-        let shape = [
-            Complex::new(0.0, 0.0),
-            Complex::new(1.0, 0.0),
-            Complex::new(0.5, 0.0),
-        ];
-        let (name, _) = physical_name(&coords, &shape, &[0.0, 0.8, 0.2]);
-        assert_eq!(name, "bounce");
-        let (name, h) = physical_name(&coords, &shape, &[0.0, 0.2, 0.8]);
-        assert_eq!(name, "upper sway");
-        assert_eq!(h, Some(0.0));
-    }
-
-    #[test]
-    fn paper_reference_model_at_20_m_per_s() {
-        let modes = modes(&paper_a(20.0), &coords_yzt(), &[MASS, MASS, IX]).unwrap();
-        for m in &modes {
-            eprintln!(
-                "{:>12}: lambda = {:.4} {:+.4}i, f = {:.4} Hz, zeta = {:.4}, h = {:?}, shape = {:?}",
-                m.name, m.eigenvalue.re, m.eigenvalue.im, m.frequency_hz, m.damping_ratio,
-                m.roll_centre_height, m.shape
-            );
-        }
-        for (lambda, _) in eigen(&paper_a(20.0)).unwrap() {
-            assert!(lambda.re < 0.0, "unstable eigenvalue {lambda}");
-        }
-        let find = |name: &str| modes.iter().find(|m| m.name == name);
-        let lower = find("lower sway").expect("a lower sway mode");
-        assert!(
-            (lower.frequency_hz - 0.55).abs() < 0.15 * 0.55,
-            "lower sway at {} Hz",
-            lower.frequency_hz
-        );
-        let h = lower.roll_centre_height.unwrap();
-        assert!((-3.0..-1.0).contains(&h), "lower sway roll centre at {h} m");
-        let upper = find("upper sway").expect("an upper sway mode");
-        assert!(
-            (upper.frequency_hz - 4.8).abs() < 0.15 * 4.8,
-            "upper sway at {} Hz",
-            upper.frequency_hz
-        );
-        assert!(upper.roll_centre_height.unwrap() > 0.0);
-        let bounce = find("bounce").expect("a bounce mode");
-        assert!(bounce.kinetic_energy_fractions[1] > 0.99);
+    fn paper_reference_model_at_20_m_per_s_is_stable() {
+        let modes = modes(&paper_a(20.0), &[MASS, MASS, IX]).unwrap();
         assert_eq!(modes.len(), 3);
+        assert!(modes
+            .iter()
+            .all(|m| m.pole == Pole::Oscillatory && m.stability == Stability::Stable));
+        for e in eigen(&paper_a(20.0)).unwrap() {
+            assert!(e.value.re < 0.0, "unstable eigenvalue {}", e.value);
+            assert!(e.error_bound < 1e-9 * e.value.norm(), "{e:?}");
+        }
+    }
+
+    /// At 0.1 mm/s the slip damping `C_nc / |Vx|` dominates `A` (|A| ~ 1e6)
+    /// and three slow real poles of order `Vx K / C_nc` are distinct:
+    /// -3.1e-5, -6.7e-4 and -1.3e-3 (1/s). A tolerance against |A| alone
+    /// merged them into one value.
+    #[test]
+    fn slow_poles_at_a_tiny_speed_stay_distinct() {
+        let a = paper_a(1e-4);
+        let modes = modes(&a, &[MASS, MASS, IX]).unwrap();
+        let slow: Vec<f64> = modes
+            .iter()
+            .filter(|m| m.frequency_hz < 1.0)
+            .map(|m| m.eigenvalue.re)
+            .collect();
+        assert_eq!(slow.len(), 3, "{modes:?}");
+        for (got, want) in slow.iter().zip([-3.1e-5, -6.7e-4, -1.3e-3]) {
+            assert!((got / want - 1.0).abs() < 0.05, "{got} vs {want}");
+        }
+        assert!(modes.iter().all(|m| m.stability == Stability::Stable));
+    }
+
+    /// At 1 nm/s the slow poles (about -3e-10 1/s) are below the rounding
+    /// bound of a matrix with |A| ~ 1e11: neutral, never "divergent".
+    #[test]
+    fn round_off_at_a_vanishing_speed_is_neutral_not_divergent() {
+        let modes = modes(&paper_a(1e-9), &[MASS, MASS, IX]).unwrap();
+        assert!(
+            modes.iter().all(|m| m.stability != Stability::Unstable),
+            "{modes:?}"
+        );
+        let zeros: Vec<&Mode> = modes.iter().filter(|m| m.pole == Pole::Zero).collect();
+        assert!(!zeros.is_empty());
+        for m in zeros {
+            assert_eq!(m.eigenvalue, Complex::new(0.0, 0.0));
+            assert_eq!(m.stability, Stability::Marginal);
+            assert_eq!(m.frequency_hz, 0.0);
+        }
+    }
+
+    /// A coordinate with damping but no stiffness has eigenvalues 0 and
+    /// -c/m: the zero is a neutral mode, not a divergent one.
+    #[test]
+    fn a_zero_eigenvalue_is_neutral() {
+        let a = state_matrix(&diag(&[1.0, 2.0]), &diag(&[0.4, 3.0]), &diag(&[4.0, 0.0])).unwrap();
+        let modes = modes(&a, &[1.0, 2.0]).unwrap();
+        assert_eq!(modes[0].pole, Pole::Zero);
+        assert_eq!(modes[0].stability, Stability::Marginal);
+        assert!(modes[0].kinetic_energy_fractions[1] > 0.999);
+        assert_eq!(modes[1].pole, Pole::Real);
+        assert_close(modes[1].eigenvalue.re, -1.5, 1e-10);
+        assert_eq!(modes[2].pole, Pole::Oscillatory);
+        assert!(modes.iter().all(|m| m.stability != Stability::Unstable));
+    }
+
+    /// A coordinate with neither stiffness nor damping (a free rigid-body
+    /// motion) has a double zero eigenvalue (a Jordan block), which rounding
+    /// splits into a pair at about +/- sqrt(eps)|A| i: two neutral modes, not
+    /// an oscillation at a fraction of a nanohertz.
+    #[test]
+    fn a_free_coordinate_is_two_neutral_modes_not_an_oscillation() {
+        let m = diag(&[3.0, 14000.0]);
+        let c = DMatrix::from_row_slice(2, 2, &[0.0, 0.0, 0.0, 6000.0]);
+        let k = DMatrix::from_row_slice(2, 2, &[0.0, 0.0, 0.0, 2.4e6]);
+        let a = state_matrix(&m, &c, &k).unwrap();
+        let modes = modes(&a, &[3.0, 14000.0]).unwrap();
+        let zeros: Vec<&Mode> = modes.iter().filter(|m| m.pole == Pole::Zero).collect();
+        assert_eq!(zeros.len(), 2, "{modes:?}");
+        for z in zeros {
+            assert!(z.kinetic_energy_fractions[0] > 0.999);
+            assert_eq!(z.frequency_hz, 0.0);
+        }
+        assert!(modes.iter().all(|m| m.stability != Stability::Unstable));
     }
 
     #[test]

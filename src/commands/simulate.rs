@@ -128,7 +128,7 @@ pub fn run(
     let result = simulate_spec(spec, overrides, args)?;
     let mut note = String::new();
     if let Some(path) = csv_path {
-        write_file(path, &csv::simulation(&result))?;
+        write_file(path, &csv::simulation(&result)?)?; // `?`: CSV is written with the csv crate (helper analysis)
         note = format!("wrote {}\n", path.display());
     }
     if json {

@@ -1,12 +1,12 @@
-//! Rendering of analysis results: number formatting, CSV, Markdown, SVG
-//! figures, and the paper's qualitative findings computed from the data.
+//! Rendering of analysis results: number formatting, CSV, Markdown and SVG
+//! figures (the paper's study writes its report with these, in
+//! [`crate::study::report`]).
 
 pub mod csv;
-pub mod findings;
 pub mod format;
 pub mod markdown;
+pub mod output;
 pub mod plot;
-pub mod study;
 
 use crate::commands::CommandError;
 use std::path::Path;
@@ -16,5 +16,17 @@ pub fn write_file(path: &Path, contents: &str) -> Result<(), CommandError> {
     std::fs::write(path, contents).map_err(|source| CommandError::Io {
         path: path.display().to_string(),
         source,
+    })
+}
+
+/// Writes `contents` to `path` like [`write_file`] and says what it did:
+/// "wrote PATH", or "replaced PATH (it existed)" when a file was there.
+pub fn write_file_noting(path: &Path, contents: &str) -> Result<String, CommandError> {
+    let existed = path.exists();
+    write_file(path, contents)?;
+    Ok(if existed {
+        format!("replaced {} (it existed)", path.display())
+    } else {
+        format!("wrote {}", path.display())
     })
 }

@@ -3,10 +3,11 @@
 //! decide it. Nothing here is hard-coded to the paper's values: every check
 //! reads the locus, the simulations and the deviation tables it is given.
 
-use super::format::{num, percent, sig};
+use super::deviation::DeviationTable;
+use super::modes::Physics;
 use crate::analysis::LocusAnalysis;
-use runtime::deviation::DeviationTable;
-use runtime::locus::Locus;
+use crate::report::format::{num, percent, sig};
+use runtime::modal::Stability;
 use runtime::simulate::SimulationResult;
 use runtime::CoordinateMotion;
 
@@ -29,6 +30,9 @@ pub enum Verdict {
     Holds,
     /// The data contradict it.
     DoesNotHold,
+    /// Neither holds nor fails: the data sit on the boundary (a neutral or
+    /// undamped mode where the claim is about decay).
+    Marginal,
     /// The spec lacks what the finding is about (e.g. no tyre `q1`).
     NotApplicable,
 }
@@ -39,6 +43,7 @@ impl Verdict {
         match self {
             Verdict::Holds => "holds",
             Verdict::DoesNotHold => "does not hold",
+            Verdict::Marginal => "holds only marginally",
             Verdict::NotApplicable => "not applicable",
         }
     }
@@ -65,51 +70,119 @@ pub struct Finding {
 
 /// The least stable pole of a sweep.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Stability {
+pub struct StabilityMargin {
     /// Largest real part over every track and speed (1/s).
     pub max_real_part: f64,
     /// Speed where it occurs (m/s).
     pub speed: f64,
     /// Track it belongs to.
     pub track: String,
+    /// Points (track, speed) that neither decay nor grow within their
+    /// rounding bound: neutral (rigid-body) or undamped modes.
+    pub marginal: Vec<(String, f64)>,
+    /// Points (track, speed) that grow.
+    pub unstable: Vec<(String, f64)>,
 }
 
-/// The least stable pole of the sweep (`None` for an empty locus).
-pub fn stability(locus: &Locus) -> Option<Stability> {
-    let mut best: Option<Stability> = None;
+/// The least stable pole of the sweep (`None` for an empty locus), with every
+/// marginal and unstable point.
+pub fn stability(locus: &LocusAnalysis) -> Option<StabilityMargin> {
+    let mut best: Option<StabilityMargin> = None;
+    let mut marginal = Vec::new();
+    let mut unstable = Vec::new();
     for t in &locus.tracks {
         for (v, m) in t.speeds.iter().zip(&t.points) {
-            if !best
-                .as_ref()
-                .is_some_and(|b| m.eigenvalue.re <= b.max_real_part)
-            {
-                best = Some(Stability {
-                    max_real_part: m.eigenvalue.re,
+            match m.mode.stability {
+                Stability::Stable => {}
+                Stability::Marginal => marginal.push((t.name.to_string(), *v)),
+                Stability::Unstable => unstable.push((t.name.to_string(), *v)),
+            }
+            let re = m.mode.eigenvalue.re;
+            if !best.as_ref().is_some_and(|b| re <= b.max_real_part) {
+                best = Some(StabilityMargin {
+                    max_real_part: re,
                     speed: *v,
-                    track: t.name.clone(),
+                    track: t.name.to_string(),
+                    marginal: Vec::new(),
+                    unstable: Vec::new(),
                 });
             }
         }
     }
-    best
+    best.map(|b| StabilityMargin {
+        marginal,
+        unstable,
+        ..b
+    })
 }
 
-/// Finding: stable over the whole speed range.
-pub fn stability_finding(locus: &Locus) -> Finding {
+/// "name at v1, v2 m/s; other at v3 m/s" for a list of (track, speed).
+fn points_text(points: &[(String, f64)]) -> String {
+    let mut by_track: Vec<(&str, Vec<String>)> = Vec::new();
+    for (name, v) in points {
+        match by_track.iter_mut().find(|(n, _)| n == name) {
+            Some(entry) => entry.1.push(num(*v, 4)),
+            None => by_track.push((name, vec![num(*v, 4)])),
+        }
+    }
+    by_track
+        .iter()
+        .map(|(n, vs)| format!("{n} at {} m/s", vs.join(", ")))
+        .collect::<Vec<_>>()
+        .join("; ")
+}
+
+/// Finding: stable over the whole speed range. Unstable when any pole grows
+/// beyond its rounding bound; marginal when none grows but some neither
+/// decay nor grow (a neutral, rigid-body mode, or an undamped one).
+pub fn stability_finding(locus: &LocusAnalysis) -> Finding {
     let claim = "stable over the whole speed range (every Re(lambda) < 0)".to_string();
     match stability(locus) {
-        Some(s) => Finding {
-            claim,
-            verdict: Verdict::from(s.max_real_part < 0.0),
-            evidence: format!(
-                "the largest real part over {}-{} m/s is {} 1/s ({}, at {} m/s)",
+        Some(s) => {
+            let range = format!(
+                "{}-{} m/s",
                 num(locus.speeds.first().copied().unwrap_or(f64::NAN), 4),
                 num(locus.speeds.last().copied().unwrap_or(f64::NAN), 4),
-                sig(s.max_real_part, 4),
-                s.track,
-                num(s.speed, 4)
-            ),
-        },
+            );
+            let (verdict, evidence) = if !s.unstable.is_empty() {
+                (
+                    Verdict::DoesNotHold,
+                    format!(
+                        "the largest real part over {range} is {} 1/s ({}, at {} m/s); \
+                         growing poles: {}",
+                        sig(s.max_real_part, 4),
+                        s.track,
+                        num(s.speed, 4),
+                        points_text(&s.unstable)
+                    ),
+                )
+            } else if !s.marginal.is_empty() {
+                (
+                    Verdict::Marginal,
+                    format!(
+                        "no pole grows over {range}, but some neither decay nor grow \
+                         (zero within their rounding bound: neutral, rigid-body or \
+                         undamped modes): {}",
+                        points_text(&s.marginal)
+                    ),
+                )
+            } else {
+                (
+                    Verdict::Holds,
+                    format!(
+                        "the largest real part over {range} is {} 1/s ({}, at {} m/s)",
+                        sig(s.max_real_part, 4),
+                        s.track,
+                        num(s.speed, 4)
+                    ),
+                )
+            };
+            Finding {
+                claim,
+                verdict,
+                evidence,
+            }
+        }
         None => Finding {
             claim,
             verdict: Verdict::NotApplicable,
@@ -153,32 +226,32 @@ impl DampingTrend {
 /// the sweep; `only_sway` keeps the sway modes (the paper's Fig. 7 finding).
 pub fn damping_trends(a: &LocusAnalysis, only_sway: bool) -> Vec<DampingTrend> {
     let mut out = Vec::new();
-    for t in &a.locus.tracks {
-        if only_sway && !t.name.contains("sway") {
+    for t in &a.tracks {
+        if only_sway && !matches!(t.name.physics, Physics::Sway(_)) {
             continue;
         }
         let oscillatory: Vec<(f64, f64)> = t
             .speeds
             .iter()
             .zip(&t.points)
-            .filter(|(_, m)| !m.overdamped)
-            .map(|(v, m)| (*v, m.damping_ratio))
+            .filter(|(_, m)| !m.mode.is_real())
+            .map(|(v, m)| (*v, m.mode.damping_ratio))
             .collect();
         let (Some(first), Some(last)) = (oscillatory.first(), oscillatory.last()) else {
             continue;
         };
-        if t.points.last().is_none_or(|m| m.overdamped) {
+        if t.points.last().is_none_or(|m| m.mode.is_real()) {
             continue;
         }
         let limit_zeta = a
             .limit
             .iter()
-            .find(|(name, _)| *name == t.name)
-            .map(|(_, m)| m.damping_ratio);
+            .find(|l| l.track.as_ref() == Some(&t.name))
+            .map(|l| l.mode.mode.damping_ratio);
         let steps = oscillatory.len().saturating_sub(1);
         let falling_steps = oscillatory.windows(2).filter(|w| w[1].1 < w[0].1).count();
         out.push(DampingTrend {
-            track: t.name.clone(),
+            track: t.name.to_string(),
             first_speed: first.0,
             first_zeta: first.1,
             last_speed: last.0,
@@ -308,9 +381,20 @@ pub fn stiffness_variation(results: &[SimulationResult], tyre: &str) -> Option<V
         .collect()
 }
 
-/// Finding: `k_s` of `tyre` is constant in models 1-2 and varies strongly in
-/// models 3-4 under the lateral step.
-pub fn stiffness_finding(lateral: &[SimulationResult], tyre: &str) -> Finding {
+/// Finding: `k_s` of the followed guide tyre `tyre` (see
+/// [`super::roles`]) is constant in models 1-2 and varies strongly in models
+/// 3-4 under the lateral step; not applicable without a guide tyre.
+pub fn stiffness_finding(lateral: &[SimulationResult], tyre: Option<&str>) -> Finding {
+    let Some(tyre) = tyre else {
+        return Finding {
+            claim: "the cornering stiffness k_s of the guide tyre is constant in models 1-2 \
+                    and varies strongly in models 3-4 under the lateral step"
+                .into(),
+            verdict: Verdict::NotApplicable,
+            evidence: "the spec has no guide tyre (no tyre whose radial direction is lateral)"
+                .into(),
+        };
+    };
     let claim = format!(
         "the cornering stiffness k_s{tyre} is constant in models 1-2 and varies strongly \
          in models 3-4 under the lateral step"

@@ -2,13 +2,13 @@
 //! of the paper's section 5, the SVG figures, and the data as CSV beside them.
 
 use super::findings::{largest_deviation, Finding};
-use super::format::{complex, num, percent, sig};
-use super::markdown::{figure, table};
-use super::plot::{line_chart, locus_chart, Level, LineChart, LocusChart, Series};
-use super::{csv, write_file};
-use crate::commands::study::{StudyData, Transient, TransientKind, STIFFNESS_TYRE};
+use super::modes::{NamedMode, NamedTrack};
+use super::{StudyData, Transient, TransientKind};
 use crate::commands::CommandError;
-use runtime::locus::Track;
+use crate::report::format::{complex, num, percent, sig};
+use crate::report::markdown::{figure, table};
+use crate::report::plot::{line_chart, locus_chart, Level, LineChart, LocusChart, Series};
+use crate::report::{csv, write_file};
 use runtime::modal::Mode;
 use runtime::simulate::SimulationResult;
 use runtime::{CoordinateMotion, TyreOutput};
@@ -26,6 +26,8 @@ pub struct StudyOutcome {
     pub files: Vec<String>,
     /// Figures that could not be drawn for this spec, with the reason.
     pub skipped: Vec<String>,
+    /// Files of `files` that existed before and were replaced.
+    pub replaced: Vec<String>,
     /// One paragraph summarising the results.
     pub summary: String,
 }
@@ -35,12 +37,17 @@ struct Writer {
     dir: PathBuf,
     files: Vec<String>,
     skipped: Vec<String>,
+    replaced: Vec<String>,
 }
 
 impl Writer {
     fn path(&mut self, name: &str) -> PathBuf {
         self.files.push(name.to_string());
-        self.dir.join(name)
+        let path = self.dir.join(name);
+        if path.exists() {
+            self.replaced.push(name.to_string());
+        }
+        path
     }
 
     fn text(&mut self, name: &str, contents: &str) -> Result<(), CommandError> {
@@ -118,7 +125,7 @@ fn component(c: nalgebra::Complex<f64>) -> String {
 
 fn mode_shapes_section(data: &StudyData, w: &mut Writer) -> Result<String, CommandError> {
     let names: Vec<String> = data.coordinates.iter().map(|c| c.name.clone()).collect();
-    w.text("modes.csv", &csv::modes(&data.modal.modes, &names))?;
+    w.text("modes.csv", &csv::modes(&data.modal.modes, &names)?)?;
     let mut out = format!(
         "## Fig. 5 — Mode shapes at {} m/s\n\n\
          Eigenvectors of the linear model (model 1, eq. 9). Each shape is the \
@@ -143,15 +150,16 @@ fn mode_shapes_section(data: &StudyData, w: &mut Writer) -> Result<String, Comma
         .modal
         .modes
         .iter()
-        .map(|m| {
+        .map(|named| {
+            let m = &named.mode;
             let mut row = vec![
-                m.name.clone(),
+                named.name.to_string(),
                 sig(m.frequency_hz, 4),
                 sig(m.damping_ratio, 4),
                 complex(m.eigenvalue, 4),
             ];
             row.extend(m.shape.iter().map(|&c| component(c)));
-            row.push(m.roll_centre_height.map_or("—".into(), |h| sig(h, 4)));
+            row.push(named.roll_centre_height.map_or("—".into(), |h| sig(h, 4)));
             row
         })
         .collect();
@@ -168,7 +176,8 @@ fn mode_shapes_section(data: &StudyData, w: &mut Writer) -> Result<String, Comma
 
 /// "lower sway (0.548 Hz): y carries 77 % of the kinetic energy; roll centre
 /// 2.05 m below the CoM."
-fn mode_sentence(m: &Mode, data: &StudyData) -> String {
+fn mode_sentence(named: &NamedMode, data: &StudyData) -> String {
+    let m = &named.mode;
     let (dominant, share) =
         m.kinetic_energy_fractions
             .iter()
@@ -183,13 +192,13 @@ fn mode_sentence(m: &Mode, data: &StudyData) -> String {
         .map_or("?", |c| c.name.as_str());
     let mut s = format!(
         "- {} ({} Hz, zeta {}): {} carries {} % of the modal kinetic energy",
-        m.name,
+        named.name,
         sig(m.frequency_hz, 4),
         sig(m.damping_ratio, 3),
         name,
         sig(100.0 * share, 3)
     );
-    if let Some(h) = m.roll_centre_height {
+    if let Some(h) = named.roll_centre_height {
         let side = if h < 0.0 { "below" } else { "above" };
         let _ = write!(s, "; roll centre {} m {side} the CoM", sig(h.abs(), 3));
     }
@@ -199,8 +208,8 @@ fn mode_sentence(m: &Mode, data: &StudyData) -> String {
 
 fn locus_section(data: &StudyData, w: &mut Writer) -> Result<String, CommandError> {
     let l = &data.locus;
-    w.text("locus.csv", &csv::locus(&l.locus))?;
-    w.text("locus_limit.csv", &csv::limit(&l.limit))?;
+    w.text("locus.csv", &csv::locus(l)?)?;
+    w.text("locus_limit.csv", &csv::limit(&l.limit)?)?;
     let chart = LocusChart {
         title: format!(
             "Root locus, Vx = {}-{} m/s (arrows: increasing speed)",
@@ -208,22 +217,21 @@ fn locus_section(data: &StudyData, w: &mut Writer) -> Result<String, CommandErro
             num(data.options.to, 3)
         ),
         tracks: l
-            .locus
             .tracks
             .iter()
             .map(|t| Series {
-                label: t.name.clone(),
+                label: t.name.to_string(),
                 points: t
                     .points
                     .iter()
-                    .map(|m| (m.eigenvalue.re, m.eigenvalue.im))
+                    .map(|m| (m.mode.eigenvalue.re, m.mode.eigenvalue.im))
                     .collect(),
             })
             .collect(),
         limit: l
             .limit
             .iter()
-            .map(|(_, m)| (m.eigenvalue.re, m.eigenvalue.im))
+            .map(|p| (p.mode.mode.eigenvalue.re, p.mode.mode.eigenvalue.im))
             .collect(),
         limit_label: "Vx -> infinity (eq. 13)".into(),
     };
@@ -249,12 +257,12 @@ fn locus_section(data: &StudyData, w: &mut Writer) -> Result<String, CommandErro
         num(data.options.step, 3)
     );
     out.push_str(&verdict(&data.findings.stability));
-    for t in &l.locus.tracks {
+    for t in &l.tracks {
         let real: Vec<f64> = t
             .speeds
             .iter()
             .zip(&t.points)
-            .filter(|(_, m)| m.overdamped)
+            .filter(|(_, m)| m.mode.is_real())
             .map(|(v, _)| *v)
             .collect();
         if let (Some(lo), Some(hi)) = (real.first(), real.last()) {
@@ -273,9 +281,10 @@ fn locus_section(data: &StudyData, w: &mut Writer) -> Result<String, CommandErro
     let rows: Vec<Vec<String>> = l
         .limit
         .iter()
-        .map(|(track, m)| {
+        .map(|p| {
+            let m = &p.mode.mode;
             vec![
-                track.clone(),
+                p.label(),
                 complex(m.eigenvalue, 4),
                 sig(m.frequency_hz, 4),
                 sig(m.damping_ratio, 4),
@@ -293,14 +302,14 @@ fn locus_section(data: &StudyData, w: &mut Writer) -> Result<String, CommandErro
 }
 
 /// The point of a track nearest to `speed`, if within half a sweep step.
-fn nearest(track: &Track, speed: f64, step: f64) -> Option<&Mode> {
+fn nearest(track: &NamedTrack, speed: f64, step: f64) -> Option<&Mode> {
     track
         .speeds
         .iter()
         .zip(&track.points)
         .min_by(|a, b| (a.0 - speed).abs().total_cmp(&(b.0 - speed).abs()))
         .filter(|(v, _)| (*v - speed).abs() <= 0.5 * step + 1e-9)
-        .map(|(_, m)| m)
+        .map(|(_, m)| &m.mode)
 }
 
 fn frequency_section(data: &StudyData, w: &mut Writer) -> Result<String, CommandError> {
@@ -321,28 +330,28 @@ fn frequency_section(data: &StudyData, w: &mut Writer) -> Result<String, Command
         ),
     ] {
         let series: Vec<Series> = l
-            .locus
             .tracks
             .iter()
             .map(|t| Series {
-                label: t.name.clone(),
+                label: t.name.to_string(),
                 points: t
                     .speeds
                     .iter()
                     .zip(&t.points)
-                    .map(|(&v, m)| (v, pick(m)))
+                    .map(|(&v, m)| (v, pick(&m.mode)))
                     .collect(),
             })
             .collect();
         let levels: Vec<Level> = l
             .limit
             .iter()
-            .filter_map(|(name, m)| {
-                let series = l.locus.tracks.iter().position(|t| &t.name == name)?;
+            .filter_map(|p| {
+                let name = p.track.as_ref()?;
+                let series = l.tracks.iter().position(|t| &t.name == name)?;
                 Some(Level {
                     label: format!("{name}, Vx -> inf"),
                     series,
-                    y: pick(m),
+                    y: pick(&p.mode.mode),
                 })
             })
             .collect();
@@ -381,7 +390,6 @@ fn frequency_section(data: &StudyData, w: &mut Writer) -> Result<String, Command
         "zeta limit".to_string(),
     ];
     let rows: Vec<Vec<String>> = l
-        .locus
         .tracks
         .iter()
         .map(|t| {
@@ -391,13 +399,13 @@ fn frequency_section(data: &StudyData, w: &mut Writer) -> Result<String, Command
             let lim = |pick: fn(&Mode) -> f64| {
                 l.limit
                     .iter()
-                    .find(|(n, _)| *n == t.name)
-                    .map_or("—".into(), |(_, m)| sig(pick(m), 4))
+                    .find(|p| p.track.as_ref() == Some(&t.name))
+                    .map_or("—".into(), |p| sig(pick(&p.mode.mode), 4))
             };
             let f: fn(&Mode) -> f64 = |m| m.frequency_hz;
             let z: fn(&Mode) -> f64 = |m| m.damping_ratio;
             vec![
-                t.name.clone(),
+                t.name.to_string(),
                 at(from, f),
                 at(v, f),
                 at(to, f),
@@ -417,14 +425,27 @@ fn frequency_section(data: &StudyData, w: &mut Writer) -> Result<String, Command
     Ok(out)
 }
 
+/// What a transient figure shows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Quantity {
+    /// Every coordinate.
+    Coordinates,
+    /// Lateral force of the followed guide tyre (the paper's `q1`).
+    FollowedLateralForce,
+    /// Lateral force of the opposite guide tyre (the paper's `q2`).
+    OppositeLateralForce,
+    /// Cornering stiffness of the followed guide tyre.
+    FollowedStiffness,
+}
+
 /// Paper figure number of a quantity of a transient, if the paper shows it.
-fn paper_figure(kind: TransientKind, quantity: &str) -> Option<u8> {
+fn paper_figure(kind: TransientKind, quantity: Quantity) -> Option<u8> {
     match (kind, quantity) {
-        (TransientKind::LateralStep, "coordinates") => Some(8),
-        (TransientKind::LateralStep, "F_s q1") => Some(9),
-        (TransientKind::LateralStep, "k_s q1") => Some(10),
-        (TransientKind::CombinedStep, "coordinates") => Some(11),
-        (TransientKind::CombinedStep, "F_s q2") => Some(12),
+        (TransientKind::LateralStep, Quantity::Coordinates) => Some(8),
+        (TransientKind::LateralStep, Quantity::FollowedLateralForce) => Some(9),
+        (TransientKind::LateralStep, Quantity::FollowedStiffness) => Some(10),
+        (TransientKind::CombinedStep, Quantity::Coordinates) => Some(11),
+        (TransientKind::CombinedStep, Quantity::OppositeLateralForce) => Some(12),
         _ => None,
     }
 }
@@ -437,7 +458,7 @@ fn capitalised(text: &str) -> String {
     })
 }
 
-fn heading(kind: TransientKind, quantity: &str, what: &str) -> String {
+fn heading(kind: TransientKind, quantity: Quantity, what: &str) -> String {
     let title = capitalised(kind.title());
     match paper_figure(kind, quantity) {
         Some(n) => format!("### Fig. {n} — {title}: {what}\n\n"),
@@ -479,11 +500,11 @@ fn transient_section(
     for r in &t.results {
         w.text(
             &format!("{key}_model{}.csv", r.description.model),
-            &csv::simulation(r),
+            &csv::simulation(r)?,
         )?;
     }
     // Displacements (Figs. 8, 11).
-    out.push_str(&heading(kind, "coordinates", "displacements"));
+    out.push_str(&heading(kind, Quantity::Coordinates, "displacements"));
     let n = data.coordinates.len();
     let mut peak_rows = Vec::new();
     for (k, c) in data.coordinates.iter().enumerate() {
@@ -519,59 +540,78 @@ fn transient_section(
             out.push_str(&verdict(f));
         }
     }
-    // Lateral forces and cornering stiffness of the guide tyres.
-    for (quantity, tyre, what, unit, pick) in [
+    // Lateral forces and cornering stiffness of the guide tyres, chosen by
+    // their roles (super::roles), not by name.
+    let followed = data.roles.followed_guide.as_deref();
+    let opposite = data.roles.opposite_guide.as_deref();
+    type Pick = fn(&TyreOutput) -> f64;
+    let lateral: Pick = |o| o.lateral_force;
+    let stiffness: Pick = |o| o.cornering_stiffness;
+    for (quantity, tyre, side, symbol, what, unit, pick) in [
         (
-            "F_s q1",
-            "q1",
-            "lateral force F_s of tyre q1",
+            Quantity::FollowedLateralForce,
+            followed,
+            "-y",
+            "F_s",
+            "lateral force F_s",
             "kN",
-            (|o: &TyreOutput| o.lateral_force) as fn(&TyreOutput) -> f64,
+            lateral,
         ),
         (
-            "F_s q2",
-            "q2",
-            "lateral force F_s of tyre q2",
+            Quantity::OppositeLateralForce,
+            opposite,
+            "+y",
+            "F_s",
+            "lateral force F_s",
             "kN",
-            |o: &TyreOutput| o.lateral_force,
+            lateral,
         ),
         (
-            "k_s q1",
-            STIFFNESS_TYRE,
-            "cornering stiffness k_s of tyre q1",
+            Quantity::FollowedStiffness,
+            followed,
+            "-y",
+            "k_s",
+            "cornering stiffness k_s",
             "kN/rad",
-            |o: &TyreOutput| o.cornering_stiffness,
+            stiffness,
         ),
     ] {
-        if !data.tyres.iter().any(|n| n == tyre) {
+        let Some(tyre) = tyre else {
+            let what = format!("{what} of the guide tyre on the {side} side");
             w.skipped.push(format!(
-                "{}: {what} — the spec has no tyre `{tyre}`",
+                "{}: {what} — the spec has no guide tyre on the {side} side",
                 kind.title()
             ));
-            out.push_str(&heading(kind, quantity, what));
-            let _ = write!(out, "Skipped: the spec has no tyre `{tyre}`.\n\n");
+            out.push_str(&heading(kind, quantity, &what));
+            let _ = write!(
+                out,
+                "Skipped: the spec has no guide tyre on the {side} side (a tyre whose \
+                 radial direction is lateral).\n\n"
+            );
             continue;
-        }
-        let file = format!("{key}_{}.svg", quantity.replace(' ', "_"));
+        };
+        let what = format!("{what} of tyre {tyre}");
+        let label = format!("{symbol} {tyre}");
+        let file = format!("{key}_{symbol}_{tyre}.svg");
         w.chart(
             &file,
             &LineChart {
                 title: format!("{}: {what}", kind.title()),
                 x_label: "time (s)".into(),
-                y_label: format!("{} {tyre} ({unit})", &quantity[..3]),
+                y_label: format!("{label} ({unit})"),
                 series: model_series(&t.results, 1e-3, |r| tyre_quantity(r, tyre, pick)),
                 levels: Vec::new(),
             },
         )?;
-        out.push_str(&heading(kind, quantity, what));
+        out.push_str(&heading(kind, quantity, &what));
         out.push_str(&figure(&format!("{} {what}", kind.title()), &file));
         let values: Vec<(u8, f64)> = t
             .results
             .iter()
             .map(|r| (r.description.model, max_abs(&tyre_quantity(r, tyre, pick))))
             .collect();
-        let _ = write!(out, "Peak |{quantity}|: {}.", peaks(&values, 1e-3, unit));
-        if quantity.starts_with("F_s") {
+        let _ = write!(out, "Peak |{label}|: {}.", peaks(&values, 1e-3, unit));
+        if symbol == "F_s" {
             if let Some(higher) = comparison(&values) {
                 let _ = write!(
                     out,
@@ -579,17 +619,21 @@ fn transient_section(
                      than the constant one (models 1-2){}.",
                     if higher { "higher" } else { "lower" },
                     match (kind, quantity, higher) {
-                        (TransientKind::LateralStep, "F_s q1", false)
-                        | (TransientKind::CombinedStep, "F_s q2", true) => ", as the paper reports",
-                        (TransientKind::LateralStep, "F_s q1", true)
-                        | (TransientKind::CombinedStep, "F_s q2", false) => ", unlike the paper",
+                        (TransientKind::LateralStep, Quantity::FollowedLateralForce, false)
+                        | (TransientKind::CombinedStep, Quantity::OppositeLateralForce, true) => {
+                            ", as the paper reports"
+                        }
+                        (TransientKind::LateralStep, Quantity::FollowedLateralForce, true)
+                        | (TransientKind::CombinedStep, Quantity::OppositeLateralForce, false) => {
+                            ", unlike the paper"
+                        }
                         _ => "",
                     }
                 );
             }
         }
         out.push_str("\n\n");
-        if quantity == "k_s q1" && kind == TransientKind::LateralStep {
+        if quantity == Quantity::FollowedStiffness && kind == TransientKind::LateralStep {
             if let Some(f) = &data.findings.stiffness {
                 out.push_str(&verdict(f));
             }
@@ -618,7 +662,7 @@ fn transient_section(
         parts.join(", ")
     );
     let file = format!("table{table_number}_{key}.csv");
-    w.text(&file, &t.table.to_csv())?;
+    w.text(&file, &t.table.to_csv()?)?;
     Ok(out)
 }
 
@@ -687,8 +731,8 @@ fn summary(data: &StudyData) -> String {
             format!(
                 "{} {} Hz (zeta {})",
                 m.name,
-                sig(m.frequency_hz, 3),
-                sig(m.damping_ratio, 3)
+                sig(m.mode.frequency_hz, 3),
+                sig(m.mode.damping_ratio, 3)
             )
         })
         .collect();
@@ -740,6 +784,7 @@ pub fn write(data: &StudyData, out: &Path) -> Result<StudyOutcome, CommandError>
         dir: out.to_path_buf(),
         files: Vec::new(),
         skipped: Vec::new(),
+        replaced: Vec::new(),
     };
     let mut body = String::new();
     body.push_str(&mode_shapes_section(data, &mut w)?);
@@ -791,14 +836,14 @@ pub fn write(data: &StudyData, out: &Path) -> Result<StudyOutcome, CommandError>
     for f in &w.files {
         let _ = writeln!(md, "- [{f}]({f})");
     }
-    let report = out.join("report.md");
+    let report = w.path("report.md");
     write_file(&report, &md)?;
-    w.files.push("report.md".into());
     Ok(StudyOutcome {
         dir: out.to_path_buf(),
         report,
         files: w.files,
         skipped: w.skipped,
+        replaced: w.replaced,
         summary,
     })
 }

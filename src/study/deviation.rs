@@ -1,6 +1,7 @@
 //! Relative deviations of tyre-force maxima from a reference model, laid out
 //! like the paper's Tables 2 and 3: `e_d = (F_k^max - F_ref^max) / F_ref^max`.
 
+use crate::report::csv::{number, CsvError};
 use serde::Serialize;
 use std::fmt::Write as _;
 
@@ -103,22 +104,6 @@ fn percent(d: Option<f64>) -> String {
     }
 }
 
-fn csv_field(text: &str) -> String {
-    if text.contains([',', '"', '\n']) {
-        format!("\"{}\"", text.replace('"', "\"\""))
-    } else {
-        text.to_string()
-    }
-}
-
-fn number(x: f64) -> String {
-    if x.is_finite() {
-        format!("{x}")
-    } else {
-        String::new()
-    }
-}
-
 impl DeviationTable {
     /// A Markdown table like the paper's: quantity, unit, the reference value
     /// and one column of percentage deviations per compared model.
@@ -159,38 +144,40 @@ impl DeviationTable {
     /// CSV with a header: `quantity,unit,reference_model_<r>` and, per compared
     /// model `k`, `model_<k>,deviation_<k>` (the deviation as a fraction; an
     /// empty field when undefined or missing).
-    pub fn to_csv(&self) -> String {
-        let mut out = format!("quantity,unit,reference_model_{}", self.reference_model);
+    pub fn to_csv(&self) -> Result<String, CsvError> {
+        let mut w = csv::Writer::from_writer(Vec::new());
+        let mut header = vec![
+            "quantity".to_string(),
+            "unit".to_string(),
+            format!("reference_model_{}", self.reference_model),
+        ];
         for m in &self.models {
-            let _ = write!(out, ",model_{m},deviation_{m}");
+            header.push(format!("model_{m}"));
+            header.push(format!("deviation_{m}"));
         }
-        out.push('\n');
+        w.write_record(&header)?;
         for row in &self.rows {
-            let _ = write!(
-                out,
-                "{},{},{}",
-                csv_field(&row.quantity),
-                csv_field(&row.unit),
-                number(row.reference_value)
-            );
+            let mut record = vec![
+                row.quantity.clone(),
+                row.unit.clone(),
+                number(row.reference_value),
+            ];
             for i in 0..self.models.len() {
                 let value = row.values.get(i).copied().unwrap_or(f64::NAN);
                 let deviation = row.deviations.get(i).copied().flatten();
-                let _ = write!(
-                    out,
-                    ",{},{}",
-                    number(value),
-                    deviation.map_or(String::new(), number)
-                );
+                record.push(number(value));
+                record.push(deviation.map_or(String::new(), number));
             }
-            out.push('\n');
+            w.write_record(&record)?;
         }
-        out
+        crate::report::csv::finish(w)
     }
 }
 
 #[cfg(test)]
 mod tests {
+    // Tests unwrap: a failure there is a test failure.
+    #![allow(clippy::unwrap_used)]
     use super::*;
 
     fn tyres() -> Vec<String> {
@@ -293,7 +280,7 @@ mod tests {
 
     #[test]
     fn csv_output() {
-        let csv = table().to_csv();
+        let csv = table().to_csv().unwrap();
         let lines: Vec<&str> = csv.lines().collect();
         assert_eq!(
             lines[0],
@@ -302,6 +289,5 @@ mod tests {
         assert!(lines[1].starts_with("max radial force F_r p1,N,80000,74560,-0.068"));
         assert_eq!(lines[2], "max radial force F_r q1,N,20000,20000,0,,");
         assert_eq!(lines[4], "max abs lateral force F_s q1,N,0,100,,,");
-        assert_eq!(csv_field("a,b"), "\"a,b\"");
     }
 }

@@ -1,0 +1,284 @@
+//! The JSON documents of the analysis commands, defined once with serde: one
+//! shape per concept, so the same mode looks the same in `linear`, `locus`
+//! and the study. Documented field by field in `docs/output.md`.
+
+use crate::analysis::{to_rows, LimitPole, LocusAnalysis, ModalAnalysis};
+use crate::study::modes::{NamedMode, NamedTrack, PoleName};
+use runtime::modal::Stability;
+use runtime::{CoordinateInfo, CoordinateMotion};
+use serde::ser::{Serialize, SerializeMap, Serializer};
+
+/// Values keyed by coordinate name, serialised as a JSON object in
+/// coordinate order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ByCoordinate<T>(pub Vec<(String, T)>);
+
+impl<T: Serialize> Serialize for ByCoordinate<T> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let mut map = s.serialize_map(Some(self.0.len()))?;
+        for (k, v) in &self.0 {
+            map.serialize_entry(k, v)?;
+        }
+        map.end()
+    }
+}
+
+/// A generalised coordinate.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct CoordinateOut {
+    /// Its name, as in the spec.
+    pub name: String,
+    /// "translation" or "rotation".
+    pub motion: &'static str,
+    /// "x", "y" or "z".
+    pub axis: String,
+    /// The name of its guideway input `x_r`.
+    pub input: String,
+}
+
+impl CoordinateOut {
+    /// The coordinate as the output shows it.
+    pub fn of(c: &CoordinateInfo) -> CoordinateOut {
+        let (motion, axis) = match c.motion {
+            CoordinateMotion::Translation(a) => ("translation", a),
+            CoordinateMotion::Rotation(a) => ("rotation", a),
+        };
+        CoordinateOut {
+            name: c.name.clone(),
+            motion,
+            axis: axis.to_string(),
+            input: c.input.clone(),
+        }
+    }
+}
+
+/// One mode.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct ModeOut {
+    /// The rendered name, e.g. "lower sway", "bounce (overdamped) 2".
+    pub name: String,
+    /// Its physics, e.g. "lower sway", "bounce".
+    pub physics: String,
+    /// "oscillatory", "overdamped", "divergent" or "neutral".
+    pub pole: &'static str,
+    /// 1 for the first mode of this physics and pole, 2 for the next, ...
+    pub ordinal: usize,
+    /// `[re, im]` (1/s), `im >= 0`; `[0, 0]` for a neutral mode.
+    pub eigenvalue: [f64; 2],
+    /// Rounding bound of the eigenvalue (1/s).
+    pub error_bound: f64,
+    /// "stable", "marginal" or "unstable".
+    pub stability: &'static str,
+    /// `|lambda| / 2 pi` (Hz).
+    pub frequency_hz: f64,
+    /// `-Re(lambda) / |lambda|`.
+    pub damping_ratio: f64,
+    /// For a sway mode, the roll centre's height above the CoM (m).
+    pub roll_centre_height: Option<f64>,
+    /// The normalised displacement shape, `[re, im]` per coordinate.
+    pub shape: ByCoordinate<[f64; 2]>,
+    /// Share of the modal kinetic energy per coordinate (sums to 1).
+    pub kinetic_energy_fractions: ByCoordinate<f64>,
+}
+
+fn pole_text(p: PoleName) -> &'static str {
+    match p {
+        PoleName::Oscillatory => "oscillatory",
+        PoleName::Overdamped => "overdamped",
+        PoleName::Divergent => "divergent",
+        PoleName::Neutral => "neutral",
+    }
+}
+
+fn stability_text(s: Stability) -> &'static str {
+    match s {
+        Stability::Stable => "stable",
+        Stability::Marginal => "marginal",
+        Stability::Unstable => "unstable",
+    }
+}
+
+impl ModeOut {
+    /// The mode as the output shows it, its vectors keyed by `names`.
+    pub fn of(m: &NamedMode, names: &[String]) -> ModeOut {
+        let mode = &m.mode;
+        ModeOut {
+            name: m.name.to_string(),
+            physics: m.name.physics.to_string(),
+            pole: pole_text(m.name.pole),
+            ordinal: m.name.ordinal,
+            eigenvalue: [mode.eigenvalue.re, mode.eigenvalue.im],
+            error_bound: mode.error_bound,
+            stability: stability_text(mode.stability),
+            frequency_hz: mode.frequency_hz,
+            damping_ratio: mode.damping_ratio,
+            roll_centre_height: m.roll_centre_height,
+            shape: ByCoordinate(
+                names
+                    .iter()
+                    .zip(&mode.shape)
+                    .map(|(n, c)| (n.clone(), [c.re, c.im]))
+                    .collect(),
+            ),
+            kinetic_energy_fractions: ByCoordinate(
+                names
+                    .iter()
+                    .cloned()
+                    .zip(mode.kinetic_energy_fractions.iter().copied())
+                    .collect(),
+            ),
+        }
+    }
+}
+
+/// Every matrix of the linear model (row-major).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[allow(non_snake_case)] // the matrices' names in the paper
+pub struct MatricesOut {
+    /// Mass matrix.
+    pub M: Vec<Vec<f64>>,
+    /// Radial damping.
+    pub C: Vec<Vec<f64>>,
+    /// Stiffness.
+    pub K: Vec<Vec<f64>>,
+    /// Slip damping (eq. 8).
+    pub Cnc: Vec<Vec<f64>>,
+    /// `C - Cnc / |Vx|`.
+    pub Cbar: Vec<Vec<f64>>,
+    /// Input stiffness `dQ/dx_r`: the input matrix is `[[M^-1 K_input], [0]]`.
+    pub K_input: Vec<Vec<f64>>,
+    /// State matrix of eq. (9), state `(qdot, q)`.
+    pub A: Vec<Vec<f64>>,
+}
+
+/// The document of `linear --json`.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct LinearOut {
+    /// Forward speed (m/s).
+    pub speed: f64,
+    /// The coordinates, in the order of every matrix row and column.
+    pub coordinates: Vec<CoordinateOut>,
+    /// The matrices.
+    pub matrices: MatricesOut,
+    /// The modes, by frequency.
+    pub modes: Vec<ModeOut>,
+}
+
+impl LinearOut {
+    /// The document of one modal analysis.
+    pub fn of(a: &ModalAnalysis, coordinates: &[CoordinateInfo]) -> LinearOut {
+        let s = &a.system;
+        let names: Vec<String> = coordinates.iter().map(|c| c.name.clone()).collect();
+        LinearOut {
+            speed: s.speed,
+            coordinates: coordinates.iter().map(CoordinateOut::of).collect(),
+            matrices: MatricesOut {
+                M: to_rows(&s.mass),
+                C: to_rows(&s.damping),
+                K: to_rows(&s.stiffness),
+                Cnc: to_rows(&s.slip_damping),
+                Cbar: to_rows(&s.total_damping),
+                K_input: to_rows(&s.input_stiffness),
+                A: to_rows(&a.state_matrix),
+            },
+            modes: a.modes.iter().map(|m| ModeOut::of(m, &names)).collect(),
+        }
+    }
+}
+
+/// One point of a track: its speed and the mode there.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct PointOut {
+    /// Speed (m/s).
+    pub speed: f64,
+    /// The mode at that speed (named as among that speed's modes).
+    #[serde(flatten)]
+    pub mode: ModeOut,
+}
+
+/// One track of a locus.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct TrackOut {
+    /// The rendered name, unique in the locus, e.g. "lower sway (real pole)".
+    pub name: String,
+    /// Its physics.
+    pub physics: String,
+    /// Whether it is the real-pole partner of an overdamped pair.
+    pub real_pole: bool,
+    /// 1 for the first track of this physics, 2 for the next, ...
+    pub ordinal: usize,
+    /// Its points, by speed.
+    pub points: Vec<PointOut>,
+}
+
+impl TrackOut {
+    fn of(t: &NamedTrack, names: &[String]) -> TrackOut {
+        TrackOut {
+            name: t.name.to_string(),
+            physics: t.name.physics.to_string(),
+            real_pole: t.name.real_pole,
+            ordinal: t.name.ordinal,
+            points: t
+                .speeds
+                .iter()
+                .zip(&t.points)
+                .map(|(&speed, m)| PointOut {
+                    speed,
+                    mode: ModeOut::of(m, names),
+                })
+                .collect(),
+        }
+    }
+}
+
+/// A pole of the `Vx -> inf` limit.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct LimitOut {
+    /// The track it continues; null when no track takes it.
+    pub track: Option<String>,
+    /// The mode (named as among the limit's modes).
+    #[serde(flatten)]
+    pub mode: ModeOut,
+}
+
+impl LimitOut {
+    fn of(l: &LimitPole, names: &[String]) -> LimitOut {
+        LimitOut {
+            track: l.track.as_ref().map(ToString::to_string),
+            mode: ModeOut::of(&l.mode, names),
+        }
+    }
+}
+
+/// The document of `locus --json`.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct LocusOut {
+    /// The coordinates, in the order of every shape.
+    pub coordinates: Vec<CoordinateOut>,
+    /// The speeds of the sweep (m/s).
+    pub speeds: Vec<f64>,
+    /// The tracks.
+    pub tracks: Vec<TrackOut>,
+    /// The poles of eq. (13).
+    pub limit: Vec<LimitOut>,
+}
+
+impl LocusOut {
+    /// The document of one sweep.
+    pub fn of(a: &LocusAnalysis, coordinates: &[CoordinateInfo]) -> LocusOut {
+        let names: Vec<String> = coordinates.iter().map(|c| c.name.clone()).collect();
+        LocusOut {
+            coordinates: coordinates.iter().map(CoordinateOut::of).collect(),
+            speeds: a.speeds.clone(),
+            tracks: a.tracks.iter().map(|t| TrackOut::of(t, &names)).collect(),
+            limit: a.limit.iter().map(|l| LimitOut::of(l, &names)).collect(),
+        }
+    }
+}
+
+/// Pretty JSON of a document, with a final newline.
+pub fn to_json<T: Serialize>(document: &T) -> Result<String, crate::commands::CommandError> {
+    serde_json::to_string_pretty(document)
+        .map(|t| t + "\n")
+        .map_err(|e| crate::commands::CommandError::Failed(format!("cannot write JSON: {e}")))
+}

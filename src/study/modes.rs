@@ -1,0 +1,591 @@
+//! Names of modes by their physics, for any set of coordinates (MODEL.md
+//! section 7): each coordinate's share of the modal kinetic energy, grouped
+//! by the motion it describes (lateral, vertical, roll, pitch, ...), and,
+//! where lateral motion and roll couple, the roll centre of the body. On the
+//! paper's spec the rule gives the paper's names: bounce, lower sway, upper
+//! sway.
+//!
+//! A name is structured (physics, pole, ordinal) and rendered by `Display`;
+//! nothing parses a rendered name back.
+
+use runtime::locus::Locus;
+use runtime::modal::{Mode, Pole, Stability};
+use runtime::{CoordinateInfo, CoordinateMotion};
+use std::fmt;
+
+/// A shape component below this fraction of the largest one counts as zero
+/// (no roll, so no roll centre).
+const NEGLIGIBLE_COMPONENT: f64 = 1e-12;
+
+/// The motion a coordinate describes, in the vehicle-dynamics vocabulary
+/// (MODEL.md section 1 axes: x forward, y lateral, z up).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Motion {
+    /// Translation along x.
+    Longitudinal,
+    /// Translation along y.
+    Lateral,
+    /// Translation along z ("bounce").
+    Vertical,
+    /// Rotation about x.
+    Roll,
+    /// Rotation about y.
+    Pitch,
+    /// Rotation about z.
+    Yaw,
+}
+
+impl Motion {
+    /// The motion of a coordinate; `None` for an axis outside x, y, z.
+    pub fn of(motion: CoordinateMotion) -> Option<Motion> {
+        match motion {
+            CoordinateMotion::Translation('x') => Some(Motion::Longitudinal),
+            CoordinateMotion::Translation('y') => Some(Motion::Lateral),
+            CoordinateMotion::Translation('z') => Some(Motion::Vertical),
+            CoordinateMotion::Rotation('x') => Some(Motion::Roll),
+            CoordinateMotion::Rotation('y') => Some(Motion::Pitch),
+            CoordinateMotion::Rotation('z') => Some(Motion::Yaw),
+            _ => None,
+        }
+    }
+
+    /// The name of a mode dominated by this motion.
+    pub fn mode_name(self) -> &'static str {
+        match self {
+            Motion::Longitudinal => "longitudinal",
+            Motion::Lateral => "lateral",
+            Motion::Vertical => "bounce",
+            Motion::Roll => "roll",
+            Motion::Pitch => "pitch",
+            Motion::Yaw => "yaw",
+        }
+    }
+}
+
+/// Where a sway mode's roll centre lies relative to the body's CoM.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum RollCentre {
+    /// Below the CoM (`h < 0`): lower sway.
+    Below,
+    /// At or above the CoM (`h >= 0`): upper sway.
+    Above,
+}
+
+/// What a mode is, physically.
+#[derive(Debug, Clone, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Physics {
+    /// Coupled lateral motion and roll of a body, named by its roll centre.
+    Sway(RollCentre),
+    /// Dominated by one motion of a body.
+    Motion(Motion),
+    /// Dominated by a coordinate whose axis has no vehicle name.
+    Coordinate(String),
+}
+
+impl fmt::Display for Physics {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Physics::Sway(RollCentre::Below) => f.write_str("lower sway"),
+            Physics::Sway(RollCentre::Above) => f.write_str("upper sway"),
+            Physics::Motion(m) => f.write_str(m.mode_name()),
+            Physics::Coordinate(name) => write!(f, "{name} mode"),
+        }
+    }
+}
+
+/// The kind of pole, as a name shows it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum PoleName {
+    /// A complex pair (no suffix).
+    Oscillatory,
+    /// A negative real pole: " (overdamped)".
+    Overdamped,
+    /// A positive real pole: " (divergent)".
+    Divergent,
+    /// Zero within its rounding bound: " (neutral)".
+    Neutral,
+}
+
+impl PoleName {
+    /// How the runtime's pole and stability read.
+    pub fn of(mode: &Mode) -> PoleName {
+        match (mode.pole, mode.stability) {
+            (Pole::Oscillatory, _) => PoleName::Oscillatory,
+            (Pole::Zero, _) | (Pole::Real, Stability::Marginal) => PoleName::Neutral,
+            (Pole::Real, Stability::Stable) => PoleName::Overdamped,
+            (Pole::Real, Stability::Unstable) => PoleName::Divergent,
+        }
+    }
+
+    fn suffix(self) -> &'static str {
+        match self {
+            PoleName::Oscillatory => "",
+            PoleName::Overdamped => " (overdamped)",
+            PoleName::Divergent => " (divergent)",
+            PoleName::Neutral => " (neutral)",
+        }
+    }
+}
+
+/// The name of one mode among the modes of one state matrix: unique there
+/// through its ordinal ("bounce (overdamped) 2" is the second overdamped
+/// bounce pole, by frequency).
+#[derive(Debug, Clone, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct ModeName {
+    /// What the mode is.
+    pub physics: Physics,
+    /// What kind of pole.
+    pub pole: PoleName,
+    /// 1 for the first mode of this physics and pole, 2 for the next, ...
+    pub ordinal: usize,
+}
+
+impl fmt::Display for ModeName {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}{}", self.physics, self.pole.suffix())?;
+        if self.ordinal > 1 {
+            write!(f, " {}", self.ordinal)?;
+        }
+        Ok(())
+    }
+}
+
+/// A mode with its name and, for a sway mode, its roll centre.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NamedMode {
+    /// The name.
+    pub name: ModeName,
+    /// For a sway mode, the height `Re(y / theta)` of the roll centre above
+    /// the CoM (m): the point of the body that does not move laterally.
+    pub roll_centre_height: Option<f64>,
+    /// The mode.
+    pub mode: Mode,
+}
+
+/// The coordinates of each body, by index. Every coordinate belongs to the
+/// one car body today; several bodies (issue 11) give several groups, and
+/// the naming below then works body by body.
+fn bodies(coordinates: &[CoordinateInfo]) -> Vec<Vec<usize>> {
+    vec![(0..coordinates.len()).collect()]
+}
+
+/// The physics of a mode and its roll-centre height, from the energy shares:
+/// the body carrying most of the kinetic energy, then, within it, the motion
+/// carrying most (summed over its coordinates of that motion). Lateral motion
+/// or roll dominant in a body that has both, with a non-negligible roll, is a
+/// sway mode, lower or upper by the roll centre `h = Re(y / theta)`; vertical
+/// motion dominant is bounce; otherwise the dominant motion names the mode.
+pub fn physics(coordinates: &[CoordinateInfo], mode: &Mode) -> (Physics, Option<f64>) {
+    let share = |i: usize| mode.kinetic_energy_fractions.get(i).copied().unwrap_or(0.0);
+    let body = bodies(coordinates)
+        .into_iter()
+        .max_by(|a, b| {
+            let sa: f64 = a.iter().map(|&i| share(i)).sum();
+            let sb: f64 = b.iter().map(|&i| share(i)).sum();
+            sa.total_cmp(&sb)
+        })
+        .unwrap_or_default();
+    // Energy per motion; coordinates with an unnamed axis count alone.
+    let mut by_motion: Vec<(Option<Motion>, usize, f64)> = Vec::new();
+    for &i in &body {
+        let Some(c) = coordinates.get(i) else {
+            continue;
+        };
+        let motion = Motion::of(c.motion);
+        match by_motion
+            .iter_mut()
+            .find(|(m, _, _)| m.is_some() && *m == motion)
+        {
+            Some(entry) => entry.2 += share(i),
+            None => by_motion.push((motion, i, share(i))),
+        }
+    }
+    // The largest share wins; ties go to the motion first in `Motion`'s
+    // order, so that the coordinates' declaration order never matters.
+    let dominant =
+        by_motion.iter().fold(
+            None,
+            |best: Option<&(Option<Motion>, usize, f64)>, e| match best {
+                Some(b) if b.2 > e.2 || (b.2 == e.2 && b.0 <= e.0) => Some(b),
+                _ => Some(e),
+            },
+        );
+    let Some(&(motion, index, _)) = dominant else {
+        return (Physics::Coordinate("unnamed".into()), None);
+    };
+    let find = |m: Motion| {
+        body.iter()
+            .copied()
+            .find(|&i| coordinates.get(i).and_then(|c| Motion::of(c.motion)) == Some(m))
+    };
+    if matches!(motion, Some(Motion::Lateral | Motion::Roll)) {
+        if let (Some(iy), Some(ith)) = (find(Motion::Lateral), find(Motion::Roll)) {
+            if let (Some(y), Some(theta)) = (mode.shape.get(iy), mode.shape.get(ith)) {
+                let largest = mode.shape.iter().map(|c| c.norm()).fold(0.0, f64::max);
+                if theta.norm() > NEGLIGIBLE_COMPONENT * largest {
+                    let h = (y / theta).re;
+                    let centre = if h < 0.0 {
+                        RollCentre::Below
+                    } else {
+                        RollCentre::Above
+                    };
+                    return (Physics::Sway(centre), Some(h));
+                }
+            }
+        }
+    }
+    match motion {
+        Some(m) => (Physics::Motion(m), None),
+        None => (
+            Physics::Coordinate(
+                coordinates
+                    .get(index)
+                    .map_or_else(|| "unnamed".into(), |c| c.name.clone()),
+            ),
+            None,
+        ),
+    }
+}
+
+/// Names the modes of one state matrix (in the order given, usually by
+/// frequency): physics, pole kind, and an ordinal counting the earlier modes
+/// of the same physics and pole.
+pub fn name_modes(coordinates: &[CoordinateInfo], modes: Vec<Mode>) -> Vec<NamedMode> {
+    let mut out: Vec<NamedMode> = Vec::with_capacity(modes.len());
+    for mode in modes {
+        let (physics, roll_centre_height) = physics(coordinates, &mode);
+        let pole = PoleName::of(&mode);
+        let ordinal = 1 + out
+            .iter()
+            .filter(|m| m.name.physics == physics && m.name.pole == pole)
+            .count();
+        out.push(NamedMode {
+            name: ModeName {
+                physics,
+                pole,
+                ordinal,
+            },
+            roll_centre_height,
+            mode,
+        });
+    }
+    out
+}
+
+/// The name of a mode followed over a sweep: unique within the locus.
+#[derive(Debug, Clone, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct TrackName {
+    /// The physics most of its points have.
+    pub physics: Physics,
+    /// A later track of a contested physics whose points are all real poles
+    /// (the partner of an overdamped pair): " (real pole)".
+    pub real_pole: bool,
+    /// 1 for the first track of this physics and `real_pole`, then 2, ...
+    pub ordinal: usize,
+}
+
+impl fmt::Display for TrackName {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.physics)?;
+        if self.real_pole {
+            f.write_str(" (real pole)")?;
+        }
+        if self.ordinal > 1 {
+            write!(f, " {}", self.ordinal)?;
+        }
+        Ok(())
+    }
+}
+
+/// A track of a locus with its name and named points.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NamedTrack {
+    /// The name, unique within the locus.
+    pub name: TrackName,
+    /// The speeds at which the track has a point.
+    pub speeds: Vec<f64>,
+    /// The mode at each speed, named as among the modes of that speed.
+    pub points: Vec<NamedMode>,
+}
+
+/// Names the tracks of a locus: each by the physics most of its points have
+/// (the first such point breaking ties); longer tracks take a contested
+/// physics first, and a later track of the same physics is a "(real pole)"
+/// track when all its points are real poles, else it gets the next ordinal.
+/// Each point keeps the name it has among the modes of its speed.
+pub fn name_tracks(coordinates: &[CoordinateInfo], locus: Locus) -> Vec<NamedTrack> {
+    // Per-speed names: the modes of each speed named together, as `modes`
+    // returned them (by frequency).
+    let mut at_speed: Vec<Vec<(usize, usize, Mode)>> = vec![Vec::new(); locus.speeds.len()];
+    let mut lengths = Vec::with_capacity(locus.tracks.len());
+    let mut speeds_of = Vec::with_capacity(locus.tracks.len());
+    for (t, track) in locus.tracks.into_iter().enumerate() {
+        lengths.push(track.points.len());
+        for (k, (v, mode)) in track.speeds.iter().zip(track.points).enumerate() {
+            let s = locus.speeds.iter().position(|x| x == v).unwrap_or(0);
+            if let Some(list) = at_speed.get_mut(s) {
+                list.push((t, k, mode));
+            }
+        }
+        speeds_of.push(track.speeds);
+    }
+    let mut points: Vec<Vec<Option<NamedMode>>> = lengths.iter().map(|&n| vec![None; n]).collect();
+    for mut list in at_speed {
+        list.sort_by(|a, b| {
+            a.2.frequency_hz
+                .total_cmp(&b.2.frequency_hz)
+                .then(a.2.eigenvalue.re.total_cmp(&b.2.eigenvalue.re))
+        });
+        let (places, modes): (Vec<(usize, usize)>, Vec<Mode>) =
+            list.into_iter().map(|(t, k, m)| ((t, k), m)).unzip();
+        for ((t, k), named) in places.into_iter().zip(name_modes(coordinates, modes)) {
+            if let Some(slot) = points.get_mut(t).and_then(|p| p.get_mut(k)) {
+                *slot = Some(named);
+            }
+        }
+    }
+    let points: Vec<Vec<NamedMode>> = points
+        .into_iter()
+        .map(|p| p.into_iter().flatten().collect())
+        .collect();
+    let majority: Vec<Option<Physics>> = points
+        .iter()
+        .map(|p| {
+            let mut counts: Vec<(&Physics, usize)> = Vec::new();
+            for m in p {
+                match counts.iter_mut().find(|(ph, _)| **ph == m.name.physics) {
+                    Some(entry) => entry.1 += 1,
+                    None => counts.push((&m.name.physics, 1)),
+                }
+            }
+            counts
+                .iter()
+                .fold(
+                    None,
+                    |best: Option<(&Physics, usize)>, &(ph, c)| match best {
+                        Some((_, bc)) if bc >= c => best,
+                        _ => Some((ph, c)),
+                    },
+                )
+                .map(|(ph, _)| ph.clone())
+        })
+        .collect();
+    let mut order: Vec<usize> = (0..points.len()).collect();
+    order.sort_by_key(|&i| std::cmp::Reverse(points[i].len()));
+    let mut names: Vec<Option<TrackName>> = vec![None; points.len()];
+    let mut taken: Vec<TrackName> = Vec::new();
+    for i in order {
+        let physics = majority[i]
+            .clone()
+            .unwrap_or_else(|| Physics::Coordinate("unnamed".into()));
+        let contested = taken.iter().any(|t| t.physics == physics);
+        let real_pole = contested && points[i].iter().all(|p| p.mode.is_real());
+        let ordinal = 1 + taken
+            .iter()
+            .filter(|t| t.physics == physics && t.real_pole == real_pole)
+            .count();
+        let name = TrackName {
+            physics,
+            real_pole,
+            ordinal,
+        };
+        taken.push(name.clone());
+        names[i] = Some(name);
+    }
+    names
+        .into_iter()
+        .zip(speeds_of)
+        .zip(points)
+        .map(|((name, speeds), points)| NamedTrack {
+            name: name.unwrap_or(TrackName {
+                physics: Physics::Coordinate("unnamed".into()),
+                real_pole: false,
+                ordinal: 1,
+            }),
+            speeds,
+            points,
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{Complex, DMatrix, DVector};
+    use runtime::modal::{modes, state_matrix};
+
+    fn coordinate(name: &str, motion: CoordinateMotion) -> CoordinateInfo {
+        CoordinateInfo {
+            name: name.into(),
+            motion,
+            input: format!("{name}_r"),
+        }
+    }
+
+    fn yzt() -> Vec<CoordinateInfo> {
+        vec![
+            coordinate("y", CoordinateMotion::Translation('y')),
+            coordinate("z", CoordinateMotion::Translation('z')),
+            coordinate("theta", CoordinateMotion::Rotation('x')),
+        ]
+    }
+
+    fn diag(v: &[f64]) -> DMatrix<f64> {
+        DMatrix::from_diagonal(&DVector::from_vec(v.to_vec()))
+    }
+
+    fn names(modes: &[NamedMode]) -> Vec<String> {
+        modes.iter().map(|m| m.name.to_string()).collect()
+    }
+
+    fn assert_close(a: f64, b: f64, tol: f64) {
+        assert!((a - b).abs() <= tol, "{a} vs {b} (tol {tol})");
+    }
+
+    /// Hand-made (y, z, theta) system: one lateral spring k at 1 m below the
+    /// CoM (arm `y + theta`), a roll spring, a vertical spring; m = Ix = 1.
+    /// Stiffness `[[100, 0, 100], [0, 50, 0], [100, 0, 110]]`. The slow y-theta
+    /// mode rolls about a point below the CoM; z is uncoupled (bounce).
+    #[test]
+    fn naming_on_hand_made_three_dof_system() {
+        let k = DMatrix::from_row_slice(
+            3,
+            3,
+            &[100.0, 0.0, 100.0, 0.0, 50.0, 0.0, 100.0, 0.0, 110.0],
+        );
+        let c = &k * 0.01;
+        let a = state_matrix(&diag(&[1.0, 1.0, 1.0]), &c, &k).unwrap();
+        let named = name_modes(&yzt(), modes(&a, &[1.0, 1.0, 1.0]).unwrap());
+        // Undamped frequencies: square roots of the eigenvalues of
+        // [[100,100],[100,110]] (105 -/+ sqrt(10025): 4.87508 and 205.12492)
+        // and of 50: 0.3514, 1.1254, 2.2795 Hz.
+        assert_eq!(names(&named), ["lower sway", "bounce", "upper sway"]);
+        let h = named[0].roll_centre_height.unwrap();
+        // (100 - lambda1) y + 100 theta = 0: y/theta = -100 / (100 - lambda1).
+        let lambda1 = 105.0 - 10025f64.sqrt();
+        assert_close(h, -100.0 / (100.0 - lambda1), 1e-6);
+        // M-orthogonality with m = Ix: h_lower * h_upper = -Ix / m = -1.
+        assert_close(h * named[2].roll_centre_height.unwrap(), -1.0, 1e-6);
+        assert!(named[1].roll_centre_height.is_none());
+        assert_eq!(named[0].name.physics, Physics::Sway(RollCentre::Below));
+        assert_eq!(named[1].name.physics, Physics::Motion(Motion::Vertical));
+    }
+
+    /// The same system with its coordinates declared as (z, theta, y): the
+    /// same names, shares and roll centres.
+    #[test]
+    fn naming_does_not_depend_on_the_coordinate_order() {
+        // Permutation P: new index of (y, z, theta) = (2, 0, 1).
+        let k = DMatrix::from_row_slice(
+            3,
+            3,
+            &[50.0, 0.0, 0.0, 0.0, 110.0, 100.0, 0.0, 100.0, 100.0],
+        );
+        let c = &k * 0.01;
+        let a = state_matrix(&diag(&[1.0, 1.0, 1.0]), &c, &k).unwrap();
+        let coords = vec![
+            coordinate("z", CoordinateMotion::Translation('z')),
+            coordinate("theta", CoordinateMotion::Rotation('x')),
+            coordinate("y", CoordinateMotion::Translation('y')),
+        ];
+        let named = name_modes(&coords, modes(&a, &[1.0, 1.0, 1.0]).unwrap());
+        assert_eq!(names(&named), ["lower sway", "bounce", "upper sway"]);
+        let lambda1 = 105.0 - 10025f64.sqrt();
+        assert_close(
+            named[0].roll_centre_height.unwrap(),
+            -100.0 / (100.0 - lambda1),
+            1e-6,
+        );
+    }
+
+    fn mode_with(shape: [f64; 3], fractions: [f64; 3]) -> Mode {
+        Mode {
+            eigenvalue: Complex::new(-1.0, 5.0),
+            error_bound: 1e-12,
+            frequency_hz: 1.0,
+            damping_ratio: 0.2,
+            pole: Pole::Oscillatory,
+            stability: Stability::Stable,
+            shape: shape.iter().map(|&x| Complex::new(x, 0.0)).collect(),
+            kinetic_energy_fractions: fractions.to_vec(),
+        }
+    }
+
+    /// Bounce is chosen from kinetic energy, not from the raw shape: a z-heavy
+    /// shape with a large roll angle in rad still counts as roll when Ix is
+    /// large.
+    #[test]
+    fn bounce_uses_kinetic_energy_weights() {
+        let coords = yzt();
+        let (p, _) = physics(&coords, &mode_with([0.0, 1.0, 0.5], [0.0, 0.8, 0.2]));
+        assert_eq!(p.to_string(), "bounce");
+        let (p, h) = physics(&coords, &mode_with([0.0, 1.0, 0.5], [0.0, 0.2, 0.8]));
+        assert_eq!(p.to_string(), "upper sway");
+        assert_eq!(h, Some(0.0));
+    }
+
+    #[test]
+    fn other_motions_are_named_by_their_axis() {
+        let coords = vec![
+            coordinate("x1", CoordinateMotion::Translation('x')),
+            coordinate("psi", CoordinateMotion::Rotation('z')),
+            coordinate("phi", CoordinateMotion::Rotation('y')),
+        ];
+        let name = |f: [f64; 3]| {
+            physics(&coords, &mode_with([1.0, 1.0, 1.0], f))
+                .0
+                .to_string()
+        };
+        assert_eq!(name([0.9, 0.05, 0.05]), "longitudinal");
+        assert_eq!(name([0.1, 0.8, 0.1]), "yaw");
+        assert_eq!(name([0.1, 0.1, 0.8]), "pitch");
+        // Lateral motion without a roll coordinate is not sway.
+        let lateral = vec![coordinate("y", CoordinateMotion::Translation('y'))];
+        let m = Mode {
+            shape: vec![Complex::new(1.0, 0.0)],
+            kinetic_energy_fractions: vec![1.0],
+            ..mode_with([1.0, 0.0, 0.0], [1.0, 0.0, 0.0])
+        };
+        assert_eq!(physics(&lateral, &m).0.to_string(), "lateral");
+    }
+
+    #[test]
+    fn names_render_pole_and_ordinal() {
+        let name = ModeName {
+            physics: Physics::Motion(Motion::Vertical),
+            pole: PoleName::Overdamped,
+            ordinal: 2,
+        };
+        assert_eq!(name.to_string(), "bounce (overdamped) 2");
+        let neutral = ModeName {
+            physics: Physics::Coordinate("q".into()),
+            pole: PoleName::Neutral,
+            ordinal: 1,
+        };
+        assert_eq!(neutral.to_string(), "q mode (neutral)");
+        let track = TrackName {
+            physics: Physics::Sway(RollCentre::Below),
+            real_pole: true,
+            ordinal: 1,
+        };
+        assert_eq!(track.to_string(), "lower sway (real pole)");
+        // A critically damped bounce: two overdamped poles, the second "2".
+        let a = state_matrix(&diag(&[1.0]), &diag(&[2.0]), &diag(&[1.0])).unwrap();
+        let named = name_modes(&yzt()[1..2], modes(&a, &[1.0]).unwrap());
+        assert_eq!(
+            names(&named),
+            ["bounce (overdamped)", "bounce (overdamped) 2"]
+        );
+    }
+
+    #[test]
+    fn a_zero_eigenvalue_is_named_neutral() {
+        let a = state_matrix(&diag(&[1.0, 2.0]), &diag(&[0.4, 3.0]), &diag(&[4.0, 0.0])).unwrap();
+        let coords = &yzt()[..2];
+        let named = name_modes(coords, modes(&a, &[1.0, 2.0]).unwrap());
+        assert_eq!(
+            names(&named),
+            ["bounce (neutral)", "bounce (overdamped)", "lateral"]
+        );
+    }
+}
