@@ -213,13 +213,6 @@ pub struct LocusAnalysis {
     pub limit: Vec<LimitPole>,
 }
 
-impl LocusAnalysis {
-    /// The track of that name.
-    pub fn track(&self, name: &str) -> Option<&NamedTrack> {
-        self.tracks.iter().find(|t| t.name.to_string() == name)
-    }
-}
-
 /// Sweeps `speeds` (paper Fig. 6) and adds the eq. (13) limit.
 pub fn locus_analysis(d: &Derivation, speeds: &[f64]) -> Result<LocusAnalysis, CommandError> {
     for &v in speeds {

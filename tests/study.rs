@@ -212,6 +212,12 @@ fn check_study(spec: &str) {
         );
     }
     assert!(report.contains("holds"));
+    assert!(
+        report.contains(
+            "Figs. 9 and 10 follow guide tyre q1 (on the -y side), Fig. 12 guide tyre q2"
+        ),
+        "{spec}: tyre roles"
+    );
     let locus = std::fs::read_to_string(dir.join("locus.csv")).unwrap();
     assert!(locus.starts_with("speed,mode,re,im,frequency_hz,damping_ratio\n"));
     let _ = std::fs::remove_dir_all(&dir);
@@ -258,6 +264,7 @@ fn guide_tyres_are_chosen_by_role_not_by_name() {
     }
     let report = std::fs::read_to_string(&outcome.report).unwrap();
     assert!(report.contains("### Fig. 10 — Lateral step: cornering stiffness k_s of tyre g1"));
+    assert!(report.contains("guide tyres g1, g2; stabilising tyres r1, r2"));
     assert!(report.contains(
         "### Fig. 12 — Combined lateral and vertical step: lateral force F_s of tyre g2"
     ));

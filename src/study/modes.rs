@@ -14,7 +14,7 @@ use runtime::{CoordinateInfo, CoordinateMotion};
 use std::fmt;
 
 /// A shape component below this fraction of the largest one counts as zero
-/// (no roll, so no roll centre).
+/// (lateral motion and roll then do not couple: no sway, no roll centre).
 const NEGLIGIBLE_COMPONENT: f64 = 1e-12;
 
 /// The motion a coordinate describes, in the vehicle-dynamics vocabulary
@@ -172,9 +172,11 @@ fn bodies(coordinates: &[CoordinateInfo]) -> Vec<Vec<usize>> {
 /// The physics of a mode and its roll-centre height, from the energy shares:
 /// the body carrying most of the kinetic energy, then, within it, the motion
 /// carrying most (summed over its coordinates of that motion). Lateral motion
-/// or roll dominant in a body that has both, with a non-negligible roll, is a
-/// sway mode, lower or upper by the roll centre `h = Re(y / theta)`; vertical
-/// motion dominant is bounce; otherwise the dominant motion names the mode.
+/// or roll dominant in a body that has both, each non-negligible in the
+/// shape (they couple), is a sway mode, lower or upper by the roll centre
+/// `h = Re(y / theta)`; vertical motion dominant is bounce; otherwise the
+/// dominant motion names the mode (e.g. "roll" for roll without lateral
+/// motion).
 pub fn physics(coordinates: &[CoordinateInfo], mode: &Mode) -> (Physics, Option<f64>) {
     let share = |i: usize| mode.kinetic_energy_fractions.get(i).copied().unwrap_or(0.0);
     let body = bodies(coordinates)
@@ -222,7 +224,9 @@ pub fn physics(coordinates: &[CoordinateInfo], mode: &Mode) -> (Physics, Option<
         if let (Some(iy), Some(ith)) = (find(Motion::Lateral), find(Motion::Roll)) {
             if let (Some(y), Some(theta)) = (mode.shape.get(iy), mode.shape.get(ith)) {
                 let largest = mode.shape.iter().map(|c| c.norm()).fold(0.0, f64::max);
-                if theta.norm() > NEGLIGIBLE_COMPONENT * largest {
+                let coupled = theta.norm() > NEGLIGIBLE_COMPONENT * largest
+                    && y.norm() > NEGLIGIBLE_COMPONENT * largest;
+                if coupled {
                     let h = (y / theta).re;
                     let centre = if h < 0.0 {
                         RollCentre::Below
@@ -321,11 +325,17 @@ pub fn name_tracks(coordinates: &[CoordinateInfo], locus: Locus) -> Vec<NamedTra
     let mut speeds_of = Vec::with_capacity(locus.tracks.len());
     for (t, track) in locus.tracks.into_iter().enumerate() {
         lengths.push(track.points.len());
+        // A track's speeds are a subsequence of the sweep's, in order: one
+        // forward pass finds each point's place (linear in the sweep).
+        let mut s = 0;
         for (k, (v, mode)) in track.speeds.iter().zip(track.points).enumerate() {
-            let s = locus.speeds.iter().position(|x| x == v).unwrap_or(0);
+            while locus.speeds.get(s).is_some_and(|x| x != v) {
+                s += 1;
+            }
             if let Some(list) = at_speed.get_mut(s) {
                 list.push((t, k, mode));
             }
+            s += 1;
         }
         speeds_of.push(track.speeds);
     }
@@ -519,9 +529,13 @@ mod tests {
         let coords = yzt();
         let (p, _) = physics(&coords, &mode_with([0.0, 1.0, 0.5], [0.0, 0.8, 0.2]));
         assert_eq!(p.to_string(), "bounce");
-        let (p, h) = physics(&coords, &mode_with([0.0, 1.0, 0.5], [0.0, 0.2, 0.8]));
+        let (p, h) = physics(&coords, &mode_with([0.1, 1.0, 0.5], [0.01, 0.19, 0.8]));
         assert_eq!(p.to_string(), "upper sway");
-        assert_eq!(h, Some(0.0));
+        assert_eq!(h, Some(0.2));
+        // Roll without any lateral motion does not couple: plain roll.
+        let (p, h) = physics(&coords, &mode_with([0.0, 1.0, 0.5], [0.0, 0.2, 0.8]));
+        assert_eq!(p.to_string(), "roll");
+        assert_eq!(h, None);
     }
 
     #[test]

@@ -720,6 +720,33 @@ fn integration_section(data: &StudyData) -> String {
     out
 }
 
+/// The tyre roles the figures follow, and the rule that chose them.
+fn roles_section(data: &StudyData) -> String {
+    let r = &data.roles;
+    let list = |v: &[String]| {
+        if v.is_empty() {
+            "none".to_string()
+        } else {
+            v.join(", ")
+        }
+    };
+    let one = |t: &Option<String>| t.clone().unwrap_or_else(|| "none".into());
+    format!(
+        "### Tyre roles\n\n\
+         Running tyres {}; guide tyres {}; stabilising tyres {}. Figs. 9 and 10 \
+         follow guide tyre {} (on the -y side), Fig. 12 guide tyre {} (on the +y \
+         side). The roles come from each tyre's geometry at equilibrium, not from \
+         its name: a running tyre's radial direction is vertical, a lateral \
+         tyre's lateral; the guide tyres are the lateral tyres with the highest \
+         contact, the stabilising tyres the other lateral ones.\n\n",
+        list(&r.running),
+        list(&r.guide),
+        list(&r.stabilising),
+        one(&r.followed_guide),
+        one(&r.opposite_guide)
+    )
+}
+
 /// One paragraph: the modes at the reference speed, how many findings hold,
 /// and the largest deviations.
 fn summary(data: &StudyData) -> String {
@@ -824,6 +851,7 @@ pub fn write(data: &StudyData, out: &Path) -> Result<StudyOutcome, CommandError>
         &rows,
     ));
     md.push('\n');
+    md.push_str(&roles_section(data));
     md.push_str(&body);
     if !w.skipped.is_empty() {
         md.push_str("## Figures skipped\n\n");
