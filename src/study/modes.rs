@@ -592,6 +592,79 @@ mod tests {
         );
     }
 
+    fn point(pole: Pole, frequency_hz: f64, shape: [f64; 3], fractions: [f64; 3]) -> Mode {
+        Mode {
+            pole,
+            frequency_hz,
+            eigenvalue: Complex::new(-frequency_hz, 0.0),
+            ..mode_with(shape, fractions)
+        }
+    }
+
+    /// Tracks take the physics most of their points have; the shorter of two
+    /// lower-sway tracks, all real poles, is "(real pole)"; a third of the same
+    /// physics with an oscillatory point gets an ordinal.
+    #[test]
+    fn tracks_are_named_by_majority_physics() {
+        use runtime::locus::Track;
+        let sway = ([1.0, 0.0, -0.5], [0.7, 0.0, 0.3]);
+        let bounce = ([0.0, 1.0, 0.0], [0.0, 1.0, 0.0]);
+        let locus = Locus {
+            speeds: vec![1.0, 2.0, 3.0],
+            tracks: vec![
+                Track {
+                    speeds: vec![1.0, 2.0],
+                    points: vec![
+                        point(Pole::Real, 0.5, sway.0, sway.1),
+                        point(Pole::Real, 0.6, sway.0, sway.1),
+                    ],
+                },
+                Track {
+                    speeds: vec![1.0, 2.0, 3.0],
+                    points: vec![
+                        point(Pole::Real, 0.1, sway.0, sway.1),
+                        point(Pole::Oscillatory, 0.2, sway.0, sway.1),
+                        point(Pole::Oscillatory, 0.3, sway.0, sway.1),
+                    ],
+                },
+                Track {
+                    speeds: vec![1.0, 2.0, 3.0],
+                    points: vec![
+                        point(Pole::Oscillatory, 2.0, bounce.0, bounce.1),
+                        point(Pole::Oscillatory, 2.0, bounce.0, bounce.1),
+                        point(Pole::Oscillatory, 2.0, sway.0, sway.1),
+                    ],
+                },
+                Track {
+                    speeds: vec![3.0],
+                    points: vec![point(Pole::Oscillatory, 5.0, sway.0, sway.1)],
+                },
+            ],
+        };
+        let tracks = name_tracks(&yzt(), locus);
+        let names: Vec<String> = tracks.iter().map(|t| t.name.to_string()).collect();
+        assert_eq!(
+            names,
+            [
+                "lower sway (real pole)",
+                "lower sway",
+                "bounce",
+                "lower sway 2"
+            ]
+        );
+        // Points keep their per-speed names: at 1 m/s the two real lower-sway
+        // poles are the first and second by frequency.
+        assert_eq!(
+            tracks[1].points[0].name.to_string(),
+            "lower sway (overdamped)"
+        );
+        assert_eq!(
+            tracks[0].points[0].name.to_string(),
+            "lower sway (overdamped) 2"
+        );
+        assert_eq!(tracks[2].points[2].name.to_string(), "lower sway 2");
+    }
+
     #[test]
     fn a_zero_eigenvalue_is_named_neutral() {
         let a = state_matrix(&diag(&[1.0, 2.0]), &diag(&[0.4, 3.0]), &diag(&[4.0, 0.0])).unwrap();
