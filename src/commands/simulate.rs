@@ -209,7 +209,7 @@ pub fn run(
     let mut note = String::new();
     if let Some(path) = csv_path {
         let replaced = path.exists();
-        write_file(path, &csv::simulation(&result))?;
+        write_file(path, &csv::simulation(&result)?)?;
         note = if replaced {
             format!("wrote {} (replacing the existing file)\n", path.display())
         } else {
