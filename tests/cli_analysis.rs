@@ -505,7 +505,7 @@ fn locus_csv_says_when_it_replaces_a_file() {
     assert!(out.status.success());
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(
-        text.contains(&format!("replaced {p} (it existed)")),
+        text.contains(&format!("wrote {p} (replacing the existing file)")),
         "{text}"
     );
     std::fs::remove_file(&path).unwrap();

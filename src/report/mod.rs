@@ -20,12 +20,13 @@ pub fn write_file(path: &Path, contents: &str) -> Result<(), CommandError> {
 }
 
 /// Writes `contents` to `path` like [`write_file`] and says what it did:
-/// "wrote PATH", or "replaced PATH (it existed)" when a file was there.
+/// "wrote PATH", or "wrote PATH (replacing the existing file)" when a file
+/// was there (the wording of `simulate --csv`).
 pub fn write_file_noting(path: &Path, contents: &str) -> Result<String, CommandError> {
     let existed = path.exists();
     write_file(path, contents)?;
     Ok(if existed {
-        format!("replaced {} (it existed)", path.display())
+        format!("wrote {} (replacing the existing file)", path.display())
     } else {
         format!("wrote {}", path.display())
     })
