@@ -1,13 +1,14 @@
 //! Shared numerics of the analysis commands: the linear model at a speed as
 //! nalgebra matrices, its modes, the speed sweep with the eq. (13) limit, and
-//! tape-model simulations at a chosen speed. The commands and the study all go
+//! tape-model simulations at a chosen speed, all on a [`Session`] (a spec
+//! derived and compiled once). The commands and the study all go
 //! through these functions so that they agree on every number.
 
 use crate::commands::CommandError;
 use crate::study::modes::{name_modes, name_tracks, NamedMode, NamedTrack, TrackName};
-use generator::tape::{description, tape_model};
-use generator::{derive, Derivation, ModelKind};
-use model_spec::LoadedSpec;
+use crate::session::Session;
+use generator::tape::description;
+use generator::{Derivation, ModelKind};
 use nalgebra::DMatrix;
 use runtime::input::GuidewayInput;
 use runtime::locus::{match_to_tracks, sweep};
@@ -88,10 +89,11 @@ pub fn check_speed(speed: f64) -> Result<(), CommandError> {
     }
 }
 
-/// Model 1's matrices of `d` with its speed parameter replaced by `speed`.
-pub fn linear_system(d: &Derivation, speed: f64) -> Result<LinearSystem, CommandError> {
-    check_speed(speed)?;
-    let m = d.linear_matrices_at(Some(speed))?;
+/// Model 1's matrices of the session's spec at `speed`, from the compiled
+/// matrices (no derivation, no symbolic substitution).
+pub fn linear_system(s: &Session, speed: f64) -> Result<LinearSystem, CommandError> {
+    let params = s.params_at_speed(speed)?;
+    let m = s.compiled.linear_matrices(&params)?;
     Ok(LinearSystem {
         speed,
         mass: to_matrix("mass", &m.mass)?,
@@ -119,11 +121,11 @@ pub struct ModalAnalysis {
     pub modes: Vec<NamedMode>,
 }
 
-/// Matrices, state matrix and modes of `d` at `speed`.
-pub fn modal_analysis(d: &Derivation, speed: f64) -> Result<ModalAnalysis, CommandError> {
-    let system = linear_system(d, speed)?;
+/// Matrices, state matrix and modes of the session's spec at `speed`.
+pub fn modal_analysis(s: &Session, speed: f64) -> Result<ModalAnalysis, CommandError> {
+    let system = linear_system(s, speed)?;
     let a = system.state_matrix()?;
-    let modes = name_modes(&coordinates(d), modes(&a, &system.masses())?);
+    let modes = name_modes(&s.coordinates(), modes(&a, &system.masses())?);
     Ok(ModalAnalysis {
         system,
         state_matrix: a,
@@ -214,18 +216,18 @@ pub struct LocusAnalysis {
 }
 
 /// Sweeps `speeds` (paper Fig. 6) and adds the eq. (13) limit.
-pub fn locus_analysis(d: &Derivation, speeds: &[f64]) -> Result<LocusAnalysis, CommandError> {
+pub fn locus_analysis(s: &Session, speeds: &[f64]) -> Result<LocusAnalysis, CommandError> {
     for &v in speeds {
         check_speed(v)?;
     }
     let first = speeds.first().copied().ok_or_else(|| {
         CommandError::usage("the speed list is empty", "give --from, --to and --step")
     })?;
-    let reference = linear_system(d, first)?;
-    let coords = coordinates(d);
+    let reference = linear_system(s, first)?;
+    let coords = s.coordinates();
     let masses = reference.masses();
     let locus = sweep(speeds, &masses, |v| {
-        linear_system(d, v)
+        linear_system(s, v)
             .map_err(|e| ModalError::StateMatrix {
                 speed: v,
                 message: e.to_string(),
@@ -250,26 +252,6 @@ pub fn locus_analysis(d: &Derivation, speeds: &[f64]) -> Result<LocusAnalysis, C
     })
 }
 
-/// The value of the spec's speed parameter (the reference speed).
-pub fn reference_speed(spec: &LoadedSpec) -> Result<f64, CommandError> {
-    let name = spec.spec.speed.get_ref();
-    spec.parameter_value(name).ok_or_else(|| {
-        CommandError::Failed(format!(
-            "the speed parameter `{name}` of the spec has no numeric value"
-        ))
-    })
-}
-
-/// Derives `spec` with its speed parameter set to `speed` (so the preloads,
-/// tapes and matrices all see it).
-pub fn derive_at_speed(spec: &LoadedSpec, speed: f64) -> Result<Derivation, CommandError> {
-    check_speed(speed)?;
-    let mut spec = spec.clone();
-    let name = spec.spec.speed.get_ref().clone();
-    spec.set_parameter(&name, speed)?;
-    Ok(derive(&spec)?)
-}
-
 /// Refuses a model number outside 1-4.
 pub fn check_model(number: u8) -> Result<(), CommandError> {
     match ModelKind::from_number(number) {
@@ -281,15 +263,18 @@ pub fn check_model(number: u8) -> Result<(), CommandError> {
     }
 }
 
-/// Simulates tape model `number` of `d` from rest at equilibrium.
+/// Simulates model `number` of the session's spec at `speed` from rest at
+/// equilibrium, on the compiled tapes (no derivation).
 pub fn run_model(
-    d: &Derivation,
+    s: &Session,
     number: u8,
+    speed: f64,
     input: &dyn GuidewayInput,
     options: &SimulationOptions,
 ) -> Result<SimulationResult, CommandError> {
     check_model(number)?;
-    let model = tape_model(d, number)?;
+    let params = s.params_at_speed(speed)?;
+    let model = s.compiled.tape_model(number, &params)?;
     let x0 = equilibrium_state(&model);
     Ok(simulate(&model, input, &x0, options)?)
 }

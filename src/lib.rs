@@ -4,5 +4,6 @@
 pub mod analysis;
 pub mod commands;
 pub mod report;
+pub mod session;
 pub mod spec_arg;
 pub mod study;

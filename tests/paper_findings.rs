@@ -21,8 +21,8 @@ use std::sync::OnceLock;
 fn study() -> &'static StudyData {
     static DATA: OnceLock<StudyData> = OnceLock::new();
     DATA.get_or_init(|| {
-        let spec = model_spec::embedded_spec("paper").unwrap().unwrap();
-        compute(&spec, &StudyOptions::default()).unwrap()
+        let session = monorail::session::Session::open(Some("paper"), &[]).unwrap();
+        compute(&session, &StudyOptions::default()).unwrap()
     })
 }
 

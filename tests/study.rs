@@ -5,6 +5,7 @@
 // Test helpers unwrap: any failure there is a test failure.
 #![allow(clippy::unwrap_used)]
 
+use monorail::session::Session;
 use monorail::commands::study::run;
 use std::path::{Path, PathBuf};
 
@@ -340,12 +341,8 @@ fn coordinate_order_changes_no_physics_and_no_verdict() {
     let path = dir.join("permuted.toml");
     std::fs::write(&path, permuted_paper()).unwrap();
     let options = StudyOptions::default();
-    let permuted = monorail::spec_arg::load(Some(path.to_str().unwrap()), &[]).unwrap();
-    let a = compute(
-        &model_spec::embedded_spec("paper").unwrap().unwrap(),
-        &options,
-    )
-    .unwrap();
+    let permuted = Session::open(Some(path.to_str().unwrap()), &[]).unwrap();
+    let a = compute(&Session::open(Some("paper"), &[]).unwrap(), &options).unwrap();
     let b = compute(&permuted, &options).unwrap();
     let names = |d: &monorail::study::StudyData| -> Vec<String> {
         d.coordinates.iter().map(|c| c.name.clone()).collect()
@@ -415,7 +412,7 @@ fn coordinate_order_changes_no_physics_and_no_verdict() {
 fn a_neutral_mode_makes_the_stability_verdict_marginal() {
     use monorail::study::findings::Verdict;
     use monorail::study::{compute, StudyOptions};
-    let spec = monorail::spec_arg::load(Some("paper"), &["kp=0".to_string()]).unwrap();
+    let spec = Session::open(Some("paper"), &["kp=0".to_string()]).unwrap();
     let options = StudyOptions {
         step: 2.0,
         t_end: 0.3,

@@ -3,11 +3,10 @@
 //! ([`crate::report::output::LinearOut`]).
 
 use super::CommandError;
-use crate::analysis::{coordinates, modal_analysis, ModalAnalysis};
+use crate::analysis::{modal_analysis, ModalAnalysis};
 use crate::report::format::{complex, matrix_text, sig};
 use crate::report::output::{to_json, LinearOut};
-use crate::spec_arg;
-use generator::derive;
+use crate::session::Session;
 use runtime::CoordinateInfo;
 use std::fmt::Write as _;
 
@@ -18,9 +17,8 @@ pub fn analyse(
     speed: f64,
 ) -> Result<(ModalAnalysis, Vec<CoordinateInfo>), CommandError> {
     crate::analysis::check_speed(speed)?;
-    let spec = spec_arg::load(spec, overrides)?;
-    let d = derive(&spec)?;
-    Ok((modal_analysis(&d, speed)?, coordinates(&d)))
+    let session = Session::open(spec, overrides)?;
+    Ok((modal_analysis(&session, speed)?, session.coordinates()))
 }
 
 /// Runs the command and returns what it prints.

@@ -3,12 +3,11 @@
 //! CSV or JSON ([`crate::report::output::LocusOut`]).
 
 use super::CommandError;
-use crate::analysis::{coordinates, locus_analysis, speed_grid, LocusAnalysis};
+use crate::analysis::{locus_analysis, speed_grid, LocusAnalysis};
 use crate::report::format::{complex, sig};
 use crate::report::output::{to_json, LocusOut};
 use crate::report::{csv, write_file_noting};
-use crate::spec_arg;
-use generator::derive;
+use crate::session::Session;
 use runtime::CoordinateInfo;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -31,9 +30,8 @@ pub fn analyse(
     range: SpeedRange,
 ) -> Result<(LocusAnalysis, Vec<CoordinateInfo>), CommandError> {
     let speeds = speed_grid(range.from, range.to, range.step)?;
-    let spec = spec_arg::load(spec, overrides)?;
-    let d = derive(&spec)?;
-    Ok((locus_analysis(&d, &speeds)?, coordinates(&d)))
+    let session = Session::open(spec, overrides)?;
+    Ok((locus_analysis(&session, &speeds)?, session.coordinates()))
 }
 
 /// Runs the command: writes the CSV if asked (saying whether it replaced an

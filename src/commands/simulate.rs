@@ -3,10 +3,10 @@
 //! rest at equilibrium; prints a summary, JSON, and writes a CSV on request.
 
 use super::CommandError;
-use crate::analysis::{check_model, check_speed, derive_at_speed, run_model};
+use crate::analysis::{check_model, check_speed, run_model};
+use crate::session::Session;
 use crate::report::format::sig;
 use crate::report::{csv, write_file};
-use crate::spec_arg;
 use runtime::input::{combined_step, lateral_step, GuidewayInput, Profile};
 use runtime::simulate::{SimulationOptions, SimulationResult};
 use runtime::ModelDescription;
@@ -65,13 +65,15 @@ pub const MAX_ROTATION: f64 = std::f64::consts::FRAC_PI_2;
 /// motions the tyre laws hold for), a rotation not a quarter turn. Without a
 /// length parameter translations are not bounded (non-finite values are
 /// still errors). Returns `(max_translation, max_rotation)`.
-pub fn divergence_bounds(spec: &model_spec::LoadedSpec) -> (f64, f64) {
+pub fn divergence_bounds(session: &Session) -> (f64, f64) {
+    let spec = &session.derivation.spec;
     let largest = spec
         .spec
         .parameters
         .iter()
         .filter(|p| p.unit.trim() == "m")
-        .filter_map(|p| spec.parameter_value(p.name.get_ref()))
+        .filter_map(|p| session.compiled.index(p.name.get_ref()))
+        .filter_map(|k| session.params.get(k).copied())
         .map(f64::abs)
         .filter(|v| v.is_finite() && *v > 0.0)
         .fold(None, |m: Option<f64>, v| Some(m.map_or(v, |m| m.max(v))));
@@ -178,11 +180,10 @@ pub fn simulate_spec(
     args: &SimulateArgs,
 ) -> Result<SimulationResult, CommandError> {
     validate(args)?;
-    let spec = spec_arg::load(spec, overrides)?;
-    let d = derive_at_speed(&spec, args.speed)?;
-    let description = generator::tape::description(&d, args.model);
+    let session = Session::open(spec, overrides)?;
+    let description = generator::tape::description(&session.derivation, args.model);
     let input = resolve_input(&args.input, &description, args.speed)?;
-    let (max_translation, max_rotation) = divergence_bounds(&spec);
+    let (max_translation, max_rotation) = divergence_bounds(&session);
     let options = SimulationOptions {
         t_end: args.t_end,
         output_step: args.output_step,
@@ -194,7 +195,7 @@ pub fn simulate_spec(
         max_rotation,
         ..SimulationOptions::default()
     };
-    run_model(&d, args.model, &input, &options)
+    run_model(&session, args.model, args.speed, &input, &options)
 }
 
 /// Runs the command: writes the CSV if asked and returns what it prints.

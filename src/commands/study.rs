@@ -2,7 +2,7 @@
 //! [`crate::study`] and written as a report with figures and data.
 
 use super::CommandError;
-use crate::spec_arg;
+use crate::session::Session;
 use crate::study::{compute, StudyOptions, StudyOutcome};
 use std::path::Path;
 
@@ -14,8 +14,8 @@ pub fn run(
     overrides: &[String],
     out: &Path,
 ) -> Result<StudyOutcome, CommandError> {
-    let spec = spec_arg::load(spec, overrides)?;
-    let data = compute(&spec, &StudyOptions::default())?;
+    let session = Session::open(spec, overrides)?;
+    let data = compute(&session, &StudyOptions::default())?;
     let outcome = crate::study::report::write(&data, out)?;
     if !outcome.replaced.is_empty() {
         eprintln!(

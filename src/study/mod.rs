@@ -13,9 +13,9 @@ pub mod report;
 pub mod roles;
 
 use crate::analysis::{
-    coordinates, derive_at_speed, locus_analysis, modal_analysis, reference_speed, run_model,
-    speed_grid, LocusAnalysis, ModalAnalysis,
+    locus_analysis, modal_analysis, run_model, speed_grid, LocusAnalysis, ModalAnalysis,
 };
+use crate::session::Session;
 use crate::commands::CommandError;
 use deviation::{deviation_table, DeviationTable};
 use findings::{
@@ -23,7 +23,6 @@ use findings::{
     z_response_finding, Finding,
 };
 use generator::MODELS;
-use model_spec::LoadedSpec;
 use roles::TyreRoles;
 use runtime::input::{combined_step, lateral_step, InputError, Step};
 use runtime::simulate::{SimulationOptions, SimulationResult};
@@ -174,11 +173,11 @@ pub fn deviations(tyres: &[String], results: &[SimulationResult]) -> DeviationTa
 
 /// Runs one transient for every model.
 pub fn transient(
-    d: &generator::Derivation,
+    s: &Session,
     kind: TransientKind,
     options: &StudyOptions,
 ) -> Result<Transient, CommandError> {
-    let input = kind.input(&coordinates(d))?;
+    let input = kind.input(&s.coordinates())?;
     let sim = SimulationOptions {
         t_end: options.t_end,
         output_step: options.output_step,
@@ -187,9 +186,9 @@ pub fn transient(
     };
     let results = MODELS
         .iter()
-        .map(|k| run_model(d, k.number, &input, &sim))
+        .map(|k| run_model(s, k.number, s.speed(), &input, &sim))
         .collect::<Result<Vec<_>, _>>()?;
-    let tyres: Vec<String> = d.vehicle.tyres.iter().map(|t| t.name.clone()).collect();
+    let tyres = s.tyres();
     let table = deviations(&tyres, &results);
     Ok(Transient {
         kind,
@@ -247,26 +246,27 @@ pub fn findings(
     }
 }
 
-/// Computes the whole study of `spec` at its reference speed.
-pub fn compute(spec: &LoadedSpec, options: &StudyOptions) -> Result<StudyData, CommandError> {
-    let speed = reference_speed(spec)?;
-    let d = derive_at_speed(spec, speed)?;
+/// Computes the whole study of the session's spec at its reference speed
+/// (the speed parameter's value, `--set` included).
+pub fn compute(s: &Session, options: &StudyOptions) -> Result<StudyData, CommandError> {
+    let speed = s.speed();
+    let d = &s.derivation;
     let speeds = speed_grid(options.from, options.to, options.step)?;
-    let locus = locus_analysis(&d, &speeds)?;
-    let modal = modal_analysis(&d, speed)?;
+    let locus = locus_analysis(s, &speeds)?;
+    let modal = modal_analysis(s, speed)?;
     let transients = TransientKind::ALL
         .iter()
-        .map(|&k| transient(&d, k, options))
+        .map(|&k| transient(s, k, options))
         .collect::<Result<Vec<_>, _>>()?;
-    let roles = roles::roles(&roles::geometry(&d));
+    let roles = roles::roles(&roles::geometry(s));
     let findings = findings(&locus, &transients, roles.followed_guide.as_deref());
     Ok(StudyData {
         spec: d.vehicle.name.clone(),
         description: d.vehicle.description.clone(),
         speed,
         options: *options,
-        coordinates: coordinates(&d),
-        tyres: d.vehicle.tyres.iter().map(|t| t.name.clone()).collect(),
+        coordinates: s.coordinates(),
+        tyres: s.tyres(),
         roles,
         locus,
         modal,

@@ -14,7 +14,8 @@
 //!   tyre on the `-y` side (smallest contact `y`), its partner (`q2`,
 //!   Fig. 12) the one on the `+y` side.
 
-use generator::Derivation;
+use crate::session::Session;
+use std::collections::BTreeMap;
 
 /// Contact heights within this (m) count as one level.
 const SAME_LEVEL: f64 = 1e-3;
@@ -94,13 +95,25 @@ pub fn roles(tyres: &[TyreGeometry]) -> TyreRoles {
     }
 }
 
-/// The geometry of every tyre of `d` at equilibrium: contact and radial
-/// direction evaluated with the spec's parameters and every coordinate, rate
-/// and input at zero. A tyre whose geometry does not evaluate is left out.
-pub fn geometry(d: &Derivation) -> Vec<TyreGeometry> {
-    let Ok(values) = d.values() else {
-        return Vec::new();
-    };
+/// The geometry of every tyre of the session's spec at equilibrium: contact
+/// and radial direction evaluated at the session's parameters (`--set`
+/// included) with every coordinate, rate and input at zero. A tyre whose
+/// geometry does not evaluate is left out.
+pub fn geometry(s: &Session) -> Vec<TyreGeometry> {
+    let d = &s.derivation;
+    let mut values: BTreeMap<String, f64> = s
+        .compiled
+        .parameter_names()
+        .iter()
+        .cloned()
+        .zip(s.params.iter().copied())
+        .collect();
+    for def in &d.definitions {
+        let Ok(value) = d.vehicle.ctx.eval(def.expr, &|n| values.get(n).copied()) else {
+            return Vec::new();
+        };
+        values.insert(def.name.clone(), value);
+    }
     let v = &d.vehicle;
     let at_rest = |n: &str| {
         v.coordinates.iter().any(|c| {

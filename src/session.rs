@@ -1,0 +1,125 @@
+//! A spec loaded, derived and compiled once per command. The parameters (the
+//! speed of a sweep, a `--set` override) are run-time values of the compiled
+//! spec, so no command derives twice, whatever it changes.
+
+use crate::analysis::check_speed;
+use crate::commands::CommandError;
+use crate::spec_arg::{self, SpecArgs};
+use generator::compiled::CompiledSpec;
+use generator::{derive, Derivation};
+use model_spec::LoadedSpec;
+use runtime::CoordinateInfo;
+
+/// One spec, derived and compiled, with the parameter set a command runs at.
+#[derive(Debug, Clone)]
+pub struct Session {
+    /// The derivation of the spec as written (overrides do not reach it).
+    pub derivation: Derivation,
+    /// Its compiled form: tapes of the models and of the matrices.
+    pub compiled: CompiledSpec,
+    /// The parameters in [`CompiledSpec::parameter_names`] order, with the
+    /// overrides applied; checked (finite definitions, equilibrium, ...).
+    pub params: Vec<f64>,
+}
+
+impl Session {
+    /// Loads the spec a command names and applies its `--set` overrides.
+    pub fn load(args: &SpecArgs) -> Result<Session, CommandError> {
+        Session::open(args.name(), &args.set)
+    }
+
+    /// Loads `spec` (a file or an embedded name) with `overrides`.
+    pub fn open(spec: Option<&str>, overrides: &[String]) -> Result<Session, CommandError> {
+        Session::new(spec_arg::load(spec, &[])?, overrides)
+    }
+
+    /// Derives and compiles `spec` once, then applies `overrides` to the
+    /// parameter vector only.
+    pub fn new(spec: LoadedSpec, overrides: &[String]) -> Result<Session, CommandError> {
+        // The overrides go through the spec's own setter first: it knows
+        // every declared name and explains what is not a parameter.
+        let mut overridden = spec.clone();
+        spec_arg::apply_overrides(&mut overridden, overrides)?;
+        let derivation = derive(&spec)?;
+        let compiled = CompiledSpec::new(&derivation)?;
+        let mut params = compiled.parameters().to_vec();
+        for (slot, name) in params.iter_mut().zip(compiled.parameter_names()) {
+            if let Some(value) = overridden.parameter_value(name) {
+                *slot = value;
+            }
+        }
+        compiled.check(&params)?;
+        Ok(Session {
+            derivation,
+            compiled,
+            params,
+        })
+    }
+
+    /// The speed parameter's value: the reference speed of the analyses.
+    pub fn speed(&self) -> f64 {
+        self.params[self.compiled.speed_index()]
+    }
+
+    /// The parameter set with the speed replaced by `speed`.
+    pub fn params_at_speed(&self, speed: f64) -> Result<Vec<f64>, CommandError> {
+        check_speed(speed)?;
+        let mut params = self.params.clone();
+        params[self.compiled.speed_index()] = speed;
+        Ok(params)
+    }
+
+    /// The generalised coordinates as the runtime names them.
+    pub fn coordinates(&self) -> Vec<CoordinateInfo> {
+        crate::analysis::coordinates(&self.derivation)
+    }
+
+    /// The tyre names, in output order.
+    pub fn tyres(&self) -> Vec<String> {
+        self.derivation
+            .vehicle
+            .tyres
+            .iter()
+            .map(|t| t.name.clone())
+            .collect()
+    }
+
+    /// The spec's name.
+    pub fn name(&self) -> &str {
+        &self.derivation.vehicle.name
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_override_changes_the_parameters_not_the_derivation() {
+        let plain = Session::open(Some("paper"), &[]).unwrap();
+        let set = Session::open(Some("paper"), &["Vx=25".to_string(), "M=15000".into()]).unwrap();
+        assert_eq!(plain.speed(), 20.0);
+        assert_eq!(set.speed(), 25.0);
+        let m = set.compiled.index("M").unwrap();
+        assert_eq!(set.params[m], 15000.0);
+        // The derivation is the spec's as written: its values are untouched.
+        assert_eq!(
+            set.derivation.spec.parameter_value("M"),
+            plain.derivation.spec.parameter_value("M")
+        );
+    }
+
+    #[test]
+    fn a_bad_override_is_refused_with_the_spec_setter_message() {
+        let err = Session::open(Some("paper"), &["y=1".to_string()]).unwrap_err();
+        assert!(err.to_string().contains("not a parameter"), "{err}");
+    }
+
+    #[test]
+    fn the_speed_of_an_analysis_is_checked() {
+        let s = Session::open(Some("paper"), &[]).unwrap();
+        assert!(s.params_at_speed(0.0).is_err());
+        assert!(s.params_at_speed(f64::NAN).is_err());
+        assert_eq!(s.params_at_speed(-3.0).unwrap()[s.compiled.speed_index()], -3.0);
+    }
+}
