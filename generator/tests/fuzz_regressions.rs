@@ -3,18 +3,21 @@
 //! and every file of `tests/fuzz-regressions/` (`expr-*.txt` for the
 //! expression parser, `spec-*.toml` for the spec loader). That folder holds
 //! crashing inputs once fixed, and hand-written hostile inputs (deep
-//! nesting, overflowing folds, non-ASCII text).
+//! nesting, overflowing folds, non-ASCII text, large sums and products,
+//! expansions past the budget, undefined constants).
 
 // Test helpers outside `#[test]` functions may panic too.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::path::{Path, PathBuf};
 
-use generator::symbolic::{parse, Context};
+use generator::symbolic::{parse, Context, MAX_EXPAND_WORK};
 use runtime::Model;
 
 /// The `expression_parser` target: whatever parses prints and re-parses to
-/// the same node; evaluation and LaTeX printing do not panic.
+/// the same node; evaluation and LaTeX printing do not panic; an undefined
+/// result is located and never evaluates to a number; expansion stays
+/// within its node budget.
 fn check_expression(text: &str) {
     let mut ctx = Context::new();
     let Ok(parsed) = parse(&mut ctx, text) else {
@@ -27,9 +30,25 @@ fn check_expression(text: &str) {
     let back = parse(&mut ctx, &printed)
         .unwrap_or_else(|e| panic!("{text:?} printed as {printed:?} does not parse: {e}"));
     assert_eq!(back.expr, parsed.expr, "{text:?} printed as {printed:?}");
+    assert_eq!(
+        parsed.undefined.is_some(),
+        ctx.is_undefined(parsed.expr),
+        "{text:?}"
+    );
+    if let Some((_, range)) = &parsed.undefined {
+        assert!(text.get(range.clone()).is_some_and(|s| !s.is_empty()));
+        assert!(ctx.eval(parsed.expr, &|_| Some(0.5)).is_err(), "{text:?}");
+    }
     let _ = ctx.eval(parsed.expr, &|_| Some(0.5));
     let _ = ctx.eval(parsed.expr, &|_| Some(0.0));
     let _ = ctx.latex(parsed.expr);
+    let before = ctx.len();
+    let expanded = ctx.expand(parsed.expr);
+    assert!(
+        ctx.len() - before <= 4 * MAX_EXPAND_WORK,
+        "expansion of {text:?} over budget"
+    );
+    assert_eq!(ctx.is_undefined(expanded), ctx.is_undefined(parsed.expr));
 }
 
 /// The `spec_loader` target: load, derive, emit, build the model-4 tape and

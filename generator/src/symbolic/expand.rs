@@ -174,12 +174,15 @@ impl Context {
         st: &mut Expansion,
         depth: u32,
     ) -> ExprId {
-        let mut acc = vec![self.one()];
-        for &f in factors {
-            let fterms = match self.node(f) {
-                Node::Add(ts) => ts.clone(),
-                _ => vec![f],
-            };
+        // The factors that are not sums form one product, built at once:
+        // multiplying them into the terms one by one would re-canonicalise
+        // a growing product (quadratic in the number of factors).
+        let (sums, others): (Vec<ExprId>, Vec<ExprId>) = factors
+            .iter()
+            .partition(|f| matches!(self.node(**f), Node::Add(_)));
+        let mut acc = vec![self.product(&others)];
+        for f in sums {
+            let fterms = self.children(f).to_vec();
             let mut next = Vec::with_capacity(acc.len() * fterms.len());
             for &t in &acc {
                 for &s in &fterms {
@@ -250,6 +253,23 @@ mod tests {
     fn at(c: &Context, e: ExprId, vals: &[(&str, f64)]) -> f64 {
         c.eval(e, &|n| vals.iter().find(|(m, _)| *m == n).map(|(_, v)| *v))
             .unwrap()
+    }
+
+    #[test]
+    fn a_long_product_expands_in_one_pass() {
+        // Multiplying 10^5 plain factors into the terms one at a time was
+        // quadratic.
+        let n = 100_000;
+        let mut c = Context::new();
+        let mut fs: Vec<ExprId> = (0..n).map(|i| c.symbol(&format!("x{i}"))).collect();
+        let s = parse(&mut c, "a + b").unwrap().expr;
+        fs.push(s);
+        let e = c.product(&fs);
+        let x = c.expand(e);
+        assert_eq!(c.children(x).len(), 2);
+        for &t in c.children(x) {
+            assert_eq!(c.children(t).len(), n + 1);
+        }
     }
 
     #[test]
