@@ -122,8 +122,8 @@ pub(crate) fn split_constant_parts(
         };
         let (constant, rest): (Vec<ExprId>, Vec<ExprId>) = ctx
             .children(e)
-            .into_iter()
-            .partition(|c| !dep.get(c).copied().unwrap_or(false));
+            .iter() // engine: children() returns a slice
+            .partition(|c| !dep.get(*c).copied().unwrap_or(false));
         // A product's sign stays outside the group, so that `-b*F` and `b*G`
         // keep the common factor `b`; any other number joins the group.
         let numeric: f64 = constant.iter().filter_map(|&c| ctx.as_const(c)).product();

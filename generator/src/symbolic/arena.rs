@@ -212,8 +212,9 @@ mod tests {
         assert_eq!(c.as_const(x), None);
         assert_eq!(c.children(e).len(), 2);
         assert!(c.children(x).is_empty());
-        assert!(c.depends_on(e, y));
-        assert!(!c.depends_on(e, z));
+        let order = c.topo_order(&[e]);
+        assert!(order.contains(&y));
+        assert!(!order.contains(&z));
         let names: Vec<String> = c.free_symbols(e).into_iter().collect();
         assert_eq!(names, ["x", "y"]);
         assert_eq!(Func::from_name("heaviside"), Some(Func::Heaviside));

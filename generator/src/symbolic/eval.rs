@@ -70,7 +70,7 @@ fn finite(v: f64) -> Result<f64, EvalError> {
     }
 }
 
-pub(crate) fn eval_pow(b: f64, e: f64) -> Result<f64, EvalError> {
+fn eval_pow(b: f64, e: f64) -> Result<f64, EvalError> {
     if b == 0.0 && e < 0.0 {
         return Err(EvalError::DivisionByZero);
     }
@@ -90,7 +90,7 @@ pub(crate) fn eval_pow(b: f64, e: f64) -> Result<f64, EvalError> {
     finite(b.powf(e))
 }
 
-pub(crate) fn eval_func(f: Func, x: f64) -> Result<f64, EvalError> {
+fn eval_func(f: Func, x: f64) -> Result<f64, EvalError> {
     if f.outside_domain(x) {
         return Err(EvalError::Domain { func: f, arg: x });
     }

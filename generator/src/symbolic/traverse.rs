@@ -1,4 +1,4 @@
-//! Traversal and rebuilding: topological order, dependence, free symbols and
+//! Traversal and rebuilding: topological order, free symbols and
 //! substitution. The read-only passes allocate per call (a visited bitmap and
 //! a stack), never per node.
 
@@ -9,7 +9,7 @@ use super::node::{ExprId, Node};
 
 impl Context {
     /// Rebuild node `e` with new operands through the canonical constructors.
-    pub(crate) fn rebuild(&mut self, e: ExprId, kids: &[ExprId]) -> ExprId {
+    fn rebuild(&mut self, e: ExprId, kids: &[ExprId]) -> ExprId {
         match self.node(e) {
             Node::Const(_) | Node::Symbol(_) | Node::Undefined(_) => e,
             Node::Add(_) => self.sum(kids),
@@ -74,22 +74,6 @@ impl Context {
             .into_iter()
             .filter_map(|n| self.as_symbol(n).map(str::to_string))
             .collect()
-    }
-
-    /// Whether `symbol` occurs in `e`.
-    pub fn depends_on(&self, e: ExprId, symbol: ExprId) -> bool {
-        let mut seen = vec![false; self.len()];
-        let mut stack = vec![e];
-        while let Some(n) = stack.pop() {
-            if n == symbol {
-                return true;
-            }
-            if std::mem::replace(&mut seen[n.index()], true) {
-                continue;
-            }
-            stack.extend_from_slice(self.children(n));
-        }
-        false
     }
 
     /// Every node reachable from `roots`, each once, children before
