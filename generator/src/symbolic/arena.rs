@@ -1,6 +1,8 @@
 //! The arena: node storage, hash-consing and the symbol table.
 
+use std::collections::hash_map::DefaultHasher;
 use std::collections::HashMap;
+use std::hash::{Hash, Hasher};
 
 use super::node::{ExprId, Node, SymbolId, Undefined};
 
@@ -22,7 +24,11 @@ pub struct Context {
     /// `[argument, _]`), kept beside the nodes so that
     /// [`Context::children`] can return a slice for every node kind.
     pairs: Vec<[ExprId; 2]>,
-    index: HashMap<Node, ExprId>,
+    /// Hash-consing index: node hash to the first node with that hash, and
+    /// the rare further nodes sharing a hash. Keyed by hash rather than by
+    /// node so that each node (a 10^5-operand sum, say) is stored once.
+    index: HashMap<u64, ExprId>,
+    collisions: HashMap<u64, Vec<ExprId>>,
     names: Vec<String>,
     symbol_ids: HashMap<String, SymbolId>,
     /// The node of each symbol, indexed by id.
@@ -44,6 +50,7 @@ impl Context {
             nodes: Vec::new(),
             pairs: Vec::new(),
             index: HashMap::new(),
+            collisions: HashMap::new(),
             names: Vec::new(),
             symbol_ids: HashMap::new(),
             symbol_nodes: Vec::new(),
@@ -76,18 +83,34 @@ impl Context {
     /// The handle of `node`, adding it if it is new. Callers pass nodes in
     /// canonical form (the constructors guarantee it).
     pub(super) fn intern(&mut self, node: Node) -> ExprId {
-        if let Some(&id) = self.index.get(&node) {
-            return id;
-        }
+        let mut hasher = DefaultHasher::new();
+        node.hash(&mut hasher);
+        self.intern_hashed(node, hasher.finish())
+    }
+
+    /// [`Context::intern`] with the node's hash `h` given.
+    fn intern_hashed(&mut self, node: Node, h: u64) -> ExprId {
         let id = ExprId(self.nodes.len() as u32);
+        match self.index.get(&h) {
+            Some(&first) if self.nodes[first.index()] == node => return first,
+            Some(_) => {
+                let others = self.collisions.entry(h).or_default();
+                if let Some(&same) = others.iter().find(|o| self.nodes[o.index()] == node) {
+                    return same;
+                }
+                others.push(id);
+            }
+            None => {
+                self.index.insert(h, id);
+            }
+        }
         let pair = match node {
             Node::Pow(a, b) => [a, b],
             Node::Func(_, a) => [a, a],
             _ => [id, id],
         };
         self.pairs.push(pair);
-        self.nodes.push(node.clone());
-        self.index.insert(node, id);
+        self.nodes.push(node);
         id
     }
 
@@ -244,6 +267,20 @@ mod tests {
         assert_eq!(c.symbol_count(), 2, "find_symbol creates nothing");
         let one = c.one();
         assert_eq!(c.symbol_id(one), None);
+    }
+
+    #[test]
+    fn nodes_sharing_a_hash_stay_distinct() {
+        let mut c = Context::new();
+        let a = c.intern_hashed(Node::Const(2.0), 7);
+        let b = c.intern_hashed(Node::Const(3.0), 7);
+        let d = c.intern_hashed(Node::Const(4.0), 7);
+        assert_ne!(a, b);
+        assert_ne!(b, d);
+        assert_eq!(c.intern_hashed(Node::Const(3.0), 7), b);
+        assert_eq!(c.intern_hashed(Node::Const(4.0), 7), d);
+        assert_eq!(c.intern_hashed(Node::Const(2.0), 7), a);
+        assert_eq!(c.as_const(d), Some(4.0));
     }
 
     #[test]
