@@ -34,7 +34,7 @@
 //! and a sum or product of constants that overflows keeps a factor `2^1024`
 //! (itself unfoldable), so `eval` reports the overflow.
 //!
-//! Modules, one job each: [`node`] (types), `arena` (storage, hash-consing,
+//! Modules, one job each: `node` (types), `arena` (storage, hash-consing,
 //! symbol table), `order`, `sum`, `product`, `power` (powers and functions),
 //! `traverse` (topological order, substitution), `eval`, `expand`, `diff`,
 //! `taylor`, `cse`, `parse`, `print`.
@@ -44,7 +44,7 @@ mod cse;
 mod diff;
 mod eval;
 mod expand;
-pub mod node;
+mod node;
 mod order;
 mod parse;
 mod power;
