@@ -370,3 +370,60 @@ fn generate_never_overwrites_a_file_it_did_not_write() {
         generated
     );
 }
+
+/// The paper's spec with its coordinates declared as (z, y, theta): the
+/// lateral step must still move y_r (it moved the first input, z_r, before)
+/// and give the same tyre forces.
+#[test]
+fn steps_follow_the_axes_when_coordinates_are_reordered() {
+    let paper = model_spec::EMBEDDED_SPECS
+        .iter()
+        .find(|(n, _)| *n == "paper")
+        .unwrap()
+        .1;
+    let blocks: Vec<&str> = paper.split("[[coordinates]]").collect();
+    assert_eq!(blocks.len(), 4, "three coordinate blocks expected");
+    let reordered = [blocks[0], blocks[2], blocks[1], blocks[3]].join("[[coordinates]]");
+    assert!(reordered.find("name = \"z\"") < reordered.find("name = \"y\""));
+    let dir = scratch("reordered");
+    let path = dir.join("reordered.toml");
+    std::fs::write(&path, reordered).unwrap();
+    let summary = |spec: &str| {
+        let out = monorail(&[
+            "simulate",
+            spec,
+            "--model",
+            "4",
+            "--input",
+            "lateral-step",
+            "--speed",
+            "20",
+            "--t-end",
+            "1",
+            "--json",
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        (
+            v["input"].as_str().unwrap().to_string(),
+            v["summary"].clone(),
+        )
+    };
+    let (input_a, a) = summary("paper");
+    let (input_b, b) = summary(path.to_str().unwrap());
+    assert_eq!(input_a, "step of y_r = 0.01 m at t = 0.1 s");
+    assert_eq!(input_b, input_a);
+    for (tyre, values) in a.as_object().unwrap() {
+        for (key, x) in values.as_object().unwrap() {
+            let (x, y) = (x.as_f64().unwrap(), b[tyre][key].as_f64().unwrap());
+            assert!(
+                (x - y).abs() <= 1e-6 * x.abs().max(1.0),
+                "{tyre} {key}: {x} vs {y}"
+            );
+        }
+    }
+}
