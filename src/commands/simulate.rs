@@ -10,7 +10,11 @@ use crate::spec_arg;
 use runtime::input::{combined_step, lateral_step, GuidewayInput, Profile};
 use runtime::simulate::{SimulationOptions, SimulationResult};
 use runtime::ModelDescription;
+use runtime::TyreOutput;
+use serde::ser::{SerializeMap, SerializeSeq};
+use serde::{Serialize, Serializer};
 use serde_json::{json, Map, Value};
+use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -220,11 +224,171 @@ pub fn run(
         if !note.is_empty() {
             eprint!("{note}");
         }
-        let text = serde_json::to_string_pretty(&to_json(&result, args))
-            .map_err(|e| CommandError::Failed(format!("cannot write JSON: {e}")))?;
+        let text = serde_json::to_string_pretty(&SimulationJson {
+            result: &result,
+            args,
+        })
+        .map_err(|e| CommandError::Failed(format!("cannot write JSON: {e}")))?;
         Ok(text + "\n")
     } else {
         Ok(summary_text(&result, args) + &note)
+    }
+}
+
+/// The JSON document of [`to_json`], serialised straight from the result
+/// without building a `Value` tree (a quarter of the memory for long runs).
+/// Keys are written in the same (sorted) order as `to_json`'s maps.
+pub struct SimulationJson<'a> {
+    /// The run.
+    pub result: &'a SimulationResult,
+    /// Its arguments.
+    pub args: &'a SimulateArgs,
+}
+
+/// A series serialised as a JSON array on the fly.
+struct Series<F: Fn(usize) -> f64> {
+    len: usize,
+    at: F,
+}
+
+impl<F: Fn(usize) -> f64> Serialize for Series<F> {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        let mut seq = serializer.serialize_seq(Some(self.len))?;
+        for i in 0..self.len {
+            seq.serialize_element(&(self.at)(i))?;
+        }
+        seq.end()
+    }
+}
+
+/// A JSON object from `(key, value)` pairs written in sorted key order (the
+/// order of serde_json's default maps); a repeated key keeps the last value.
+fn sorted_map<S: Serializer, V: Serialize>(
+    serializer: S,
+    entries: Vec<(String, V)>,
+) -> Result<S::Ok, S::Error> {
+    let sorted: BTreeMap<String, V> = entries.into_iter().collect();
+    let mut map = serializer.serialize_map(Some(sorted.len()))?;
+    for (k, v) in &sorted {
+        map.serialize_entry(k, v)?;
+    }
+    map.end()
+}
+
+/// One tyre's output series.
+struct TyreSeries<'a> {
+    result: &'a SimulationResult,
+    tyre: usize,
+}
+
+impl Serialize for TyreSeries<'_> {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        let r = self.result;
+        let pick = |f: fn(&TyreOutput) -> f64| Series {
+            len: r.tyres.len(),
+            at: move |i| r.tyres.get(i).and_then(|s| s.get(self.tyre)).map_or(0.0, f),
+        };
+        let mut map = serializer.serialize_map(Some(3))?;
+        map.serialize_entry("cornering_stiffness", &pick(|o| o.cornering_stiffness))?;
+        map.serialize_entry("lateral_force", &pick(|o| o.lateral_force))?;
+        map.serialize_entry("radial_force", &pick(|o| o.radial_force))?;
+        map.end()
+    }
+}
+
+/// The `samples` object: `t` and every coordinate's series.
+struct Samples<'a>(&'a SimulationResult);
+
+impl Serialize for Samples<'_> {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        let r = self.0;
+        let n = r.description.coordinates.len();
+        let len = r.times.len();
+        type Boxed<'b> = Series<Box<dyn Fn(usize) -> f64 + 'b>>;
+        let mut entries: Vec<(String, Boxed<'_>)> = vec![(
+            "t".into(),
+            Series {
+                len,
+                at: Box::new(|i| r.times.get(i).copied().unwrap_or(f64::NAN)),
+            },
+        )];
+        for (k, c) in r.description.coordinates.iter().enumerate() {
+            entries.push((
+                c.name.clone(),
+                Series {
+                    len,
+                    at: Box::new(move |i| {
+                        r.states
+                            .get(i)
+                            .and_then(|x| x.get(n + k))
+                            .copied()
+                            .unwrap_or(f64::NAN)
+                    }),
+                },
+            ));
+        }
+        sorted_map(serializer, entries)
+    }
+}
+
+impl Serialize for SimulationJson<'_> {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        let r = self.result;
+        let tyres: Vec<(String, TyreSeries<'_>)> = r
+            .description
+            .tyres
+            .iter()
+            .enumerate()
+            .map(|(tyre, name)| (name.clone(), TyreSeries { result: r, tyre }))
+            .collect();
+        let summary: Vec<(String, Value)> = r
+            .summary
+            .iter()
+            .map(|s| {
+                (
+                    s.tyre.clone(),
+                    json!({
+                        "max_radial_force": s.max_radial_force,
+                        "min_radial_force": s.min_radial_force,
+                        "max_abs_lateral_force": s.max_abs_lateral_force,
+                    }),
+                )
+            })
+            .collect();
+        let lift_off: Vec<Value> = r
+            .lift_off
+            .iter()
+            .map(|l| json!({ "tyre": l.tyre, "time": l.time }))
+            .collect();
+        let stats = json!({
+            "steps": r.stats.accepted_steps,
+            "rejected_steps": r.stats.rejected_steps,
+            "rhs_calls": r.stats.rhs_calls,
+        });
+        struct Tyres<'b>(Vec<(String, TyreSeries<'b>)>);
+        impl Serialize for Tyres<'_> {
+            fn serialize<S2: Serializer>(&self, serializer: S2) -> Result<S2::Ok, S2::Error> {
+                let mut map = serializer.serialize_map(Some(self.0.len()))?;
+                let sorted: BTreeMap<&str, &TyreSeries<'_>> =
+                    self.0.iter().map(|(k, v)| (k.as_str(), v)).collect();
+                for (k, v) in sorted {
+                    map.serialize_entry(k, v)?;
+                }
+                map.end()
+            }
+        }
+        // Sorted keys: input, lift_off, model, samples, speed, stats,
+        // summary, tyres.
+        let mut map = serializer.serialize_map(Some(8))?;
+        map.serialize_entry("input", &r.input)?;
+        map.serialize_entry("lift_off", &lift_off)?;
+        map.serialize_entry("model", &self.args.model)?;
+        map.serialize_entry("samples", &Samples(r))?;
+        map.serialize_entry("speed", &self.args.speed)?;
+        map.serialize_entry("stats", &stats)?;
+        map.serialize_entry("summary", &summary.into_iter().collect::<BTreeMap<_, _>>())?;
+        map.serialize_entry("tyres", &Tyres(tyres))?;
+        map.end()
     }
 }
 
@@ -334,4 +498,81 @@ pub fn summary_text(r: &SimulationResult, args: &SimulateArgs) -> String {
         r.stats.accepted_steps, r.stats.rejected_steps, r.stats.rhs_calls
     );
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use runtime::simulate::{LiftOff, TyreSummary};
+    use runtime::{CoordinateInfo, CoordinateMotion};
+
+    /// A hand-made result with lift-off, a NaN and unsorted names.
+    fn result() -> SimulationResult {
+        let coordinate = |name: &str, motion| CoordinateInfo {
+            name: name.into(),
+            motion,
+            input: format!("{name}_r"),
+        };
+        let out = |f: f64| TyreOutput {
+            radial_force: f,
+            lateral_force: -f / 2.0,
+            cornering_stiffness: 3.0,
+        };
+        SimulationResult {
+            times: vec![0.0, 0.5, 1.0],
+            states: vec![
+                vec![0.0, 0.0, 0.0, 0.0],
+                vec![0.1, 0.2, 0.3, f64::NAN],
+                vec![1.0, 2.0, 3.0, 4.0],
+            ],
+            tyres: vec![
+                vec![out(1.0), out(2.0)],
+                vec![out(-1.0), out(0.5)],
+                vec![out(1.5), out(2.5)],
+            ],
+            summary: ["zeta", "alpha"]
+                .iter()
+                .map(|t| TyreSummary {
+                    tyre: t.to_string(),
+                    max_radial_force: 2.0,
+                    min_radial_force: -1.0,
+                    max_abs_lateral_force: 1.25,
+                    time_of_max_radial_force: 1.0,
+                    time_of_max_abs_lateral_force: 1.0,
+                })
+                .collect(),
+            lift_off: vec![LiftOff {
+                tyre: "zeta".into(),
+                time: 0.5,
+            }],
+            stats: Default::default(),
+            description: runtime::ModelDescription {
+                spec: "test".into(),
+                model: 2,
+                coordinates: vec![
+                    coordinate("z", CoordinateMotion::Translation('z')),
+                    coordinate("b", CoordinateMotion::Rotation('x')),
+                ],
+                tyres: vec!["zeta".into(), "alpha".into()],
+            },
+            input: "a step".into(),
+        }
+    }
+
+    #[test]
+    fn streamed_json_is_the_value_document() {
+        let r = result();
+        let args = SimulateArgs {
+            model: 2,
+            ..SimulateArgs::default()
+        };
+        let streamed = serde_json::to_string_pretty(&SimulationJson {
+            result: &r,
+            args: &args,
+        })
+        .unwrap();
+        let value = serde_json::to_string_pretty(&to_json(&r, &args)).unwrap();
+        assert_eq!(streamed, value);
+        assert!(streamed.contains("null"), "the NaN is written as null");
+    }
 }
