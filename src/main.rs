@@ -115,10 +115,10 @@ enum Command {
         /// below `atol + rtol * |x|` per state component.
         #[arg(long, default_value_t = 1e-8, allow_hyphen_values = true)]
         rtol: f64,
-        /// Absolute tolerance of the integrator (m, rad, m/s, rad/s). It sets
-        /// the floor of the error scale: lower it together with --rtol, since
-        /// the response (about 1e-2 m) times an rtol below atol / 1e-2 has no
-        /// effect otherwise.
+        /// Absolute tolerance of the integrator (m, rad, m/s, rad/s). The
+        /// error scale is `atol + rtol * |x|`: once `rtol * |x|` is well below
+        /// atol, lowering --rtol alone has no effect (for responses of about
+        /// 1e-2 m, an rtol below about 100 * atol): lower both together.
         #[arg(long, default_value_t = 1e-10, allow_hyphen_values = true)]
         atol: f64,
         /// Budget of integrator step attempts (accepted and rejected).
