@@ -5,8 +5,8 @@
 //! through these functions so that they agree on every number.
 
 use crate::commands::CommandError;
-use crate::study::modes::{name_modes, name_tracks, NamedMode, NamedTrack, TrackName};
 use crate::session::Session;
+use crate::study::modes::{name_modes, name_tracks, NamedMode, NamedTrack, TrackName};
 use generator::tape::description;
 use generator::{Derivation, ModelKind};
 use nalgebra::DMatrix;

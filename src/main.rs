@@ -83,7 +83,7 @@ enum Command {
     /// Simulate one model (1-4) from rest under a guideway input.
     ///
     /// The run stops with an error when a coordinate leaves its divergence
-    /// bound (translations: the spec's largest length parameter; rotations:
+    /// bound (translations: the vehicle's size, its farthest tyre contact; rotations:
     /// pi/2 rad), when a value is not finite, when the step budget is spent,
     /// or, before any work, when the output would exceed --max-samples.
     /// Limits: docs/limits.md.

@@ -9,6 +9,21 @@ use generator::compiled::CompiledSpec;
 use generator::{derive, Derivation};
 use model_spec::LoadedSpec;
 use runtime::CoordinateInfo;
+use std::collections::BTreeMap;
+
+/// A tyre's geometry at equilibrium.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TyreGeometry {
+    /// The tyre's name.
+    pub name: String,
+    /// Contact point relative to the CoM, `[x, y, z]` (m).
+    pub contact: [f64; 3],
+    /// Radial direction (unit vector).
+    pub radial_direction: [f64; 3],
+}
+
+/// Rotation coordinates diverge past a quarter turn: the body lies on its side.
+pub const MAX_ROTATION: f64 = std::f64::consts::FRAC_PI_2;
 
 /// One spec, derived and compiled, with the parameter set a command runs at.
 #[derive(Debug, Clone)]
@@ -84,6 +99,67 @@ impl Session {
             .collect()
     }
 
+    /// The geometry of every tyre of the session's spec at equilibrium: contact
+    /// and radial direction evaluated at the session's parameters (`--set`
+    /// included) with every coordinate, rate and input at zero. A tyre whose
+    /// geometry does not evaluate is left out.
+    pub fn tyre_geometry(&self) -> Vec<TyreGeometry> {
+        let s = self;
+        let d = &s.derivation;
+        let mut values: BTreeMap<String, f64> = s
+            .compiled
+            .parameter_names()
+            .iter()
+            .cloned()
+            .zip(s.params.iter().copied())
+            .collect();
+        for def in &d.definitions {
+            let Ok(value) = d.vehicle.ctx.eval(def.expr, &|n| values.get(n).copied()) else {
+                return Vec::new();
+            };
+            values.insert(def.name.clone(), value);
+        }
+        let v = &d.vehicle;
+        let at_rest = |n: &str| {
+            v.coordinates.iter().any(|c| {
+                c.name == n || c.input_name == n || generator::vehicle::rate_name(&c.name) == n
+            })
+        };
+        let env = |n: &str| values.get(n).copied().or_else(|| at_rest(n).then_some(0.0));
+        let eval3 = |e: &[generator::symbolic::ExprId; 3]| -> Option<[f64; 3]> {
+            let x = v.ctx.eval_many(e, &env).ok()?;
+            Some([*x.first()?, *x.get(1)?, *x.get(2)?])
+        };
+        v.tyres
+            .iter()
+            .filter_map(|t| {
+                Some(TyreGeometry {
+                    name: t.name.clone(),
+                    contact: eval3(&t.contact)?,
+                    radial_direction: eval3(&t.radial_direction)?,
+                })
+            })
+            .collect()
+    }
+
+    /// The divergence bounds of a simulation (see `docs/limits.md`): a
+    /// translation coordinate may not exceed the vehicle's size, the largest
+    /// distance of a tyre contact from the centre of mass along any axis (the
+    /// body has then moved by more than its own size, far outside the motions
+    /// the tyre laws hold for); a rotation may not exceed a quarter turn (the
+    /// body lies on its side). Without a finite size, translations are
+    /// bounded only by finiteness.
+    pub fn divergence_bounds(&self) -> (f64, f64) {
+        let size = self
+            .tyre_geometry()
+            .iter()
+            .flat_map(|t| t.contact)
+            .map(f64::abs)
+            .filter(|v| v.is_finite() && *v > 0.0)
+            .fold(None, |m: Option<f64>, v| Some(m.map_or(v, |m| m.max(v))));
+        (size.unwrap_or(f64::INFINITY), MAX_ROTATION)
+    }
+
     /// The spec's name.
     pub fn name(&self) -> &str {
         &self.derivation.vehicle.name
@@ -120,6 +196,9 @@ mod tests {
         let s = Session::open(Some("paper"), &[]).unwrap();
         assert!(s.params_at_speed(0.0).is_err());
         assert!(s.params_at_speed(f64::NAN).is_err());
-        assert_eq!(s.params_at_speed(-3.0).unwrap()[s.compiled.speed_index()], -3.0);
+        assert_eq!(
+            s.params_at_speed(-3.0).unwrap()[s.compiled.speed_index()],
+            -3.0
+        );
     }
 }

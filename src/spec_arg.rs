@@ -78,21 +78,6 @@ pub fn load(arg: Option<&str>, overrides: &[String]) -> Result<LoadedSpec, SpecE
     Ok(spec)
 }
 
-/// What a name that is not a settable parameter is, if the spec declares it
-/// elsewhere: `--set` only changes parameters.
-fn declared_as(spec: &LoadedSpec, name: &str) -> Option<&'static str> {
-    let s = &spec.spec;
-    if s.coordinates.iter().any(|c| c.name.get_ref() == name) {
-        Some("a generalised coordinate")
-    } else if s.coordinates.iter().any(|c| c.input.get_ref() == name) {
-        Some("a guideway input (a coordinate's forced input)")
-    } else if s.tyres.iter().any(|t| t.name.get_ref() == name) {
-        Some("a tyre")
-    } else {
-        None
-    }
-}
-
 /// Applies `NAME=VALUE` overrides in order.
 pub fn apply_overrides(spec: &mut LoadedSpec, overrides: &[String]) -> Result<(), SpecError> {
     for o in overrides {
@@ -108,23 +93,9 @@ pub fn apply_overrides(spec: &mut LoadedSpec, overrides: &[String]) -> Result<()
                 Some("for example `--set Vx=25`".into()),
             )
         })?;
-        let name = name.trim();
-        if let Some(what) = declared_as(spec, name) {
-            let parameters: Vec<&str> = spec
-                .spec
-                .parameters
-                .iter()
-                .map(|p| p.name.get_ref().as_str())
-                .collect();
-            return Err(SpecError::general(
-                format!("`--set {o}`: `{name}` is {what}, not a parameter"),
-                Some(format!(
-                    "`--set` changes parameters only; the parameters are: {}",
-                    parameters.join(", ")
-                )),
-            ));
-        }
-        spec.set_parameter(name, value)?;
+        // The spec's setter explains a name that is not a parameter (a
+        // coordinate, an input, a tyre, a derived parameter).
+        spec.set_parameter(name.trim(), value)?;
     }
     Ok(())
 }
@@ -145,12 +116,9 @@ mod tests {
     #[test]
     fn setting_a_coordinate_says_it_is_a_coordinate() {
         let e = load(None, &["y=1".to_string()]).unwrap_err().to_string();
-        assert!(
-            e.contains("`y` is a generalised coordinate, not a parameter"),
-            "{e}"
-        );
+        assert!(e.contains("`y` is a coordinate, not a parameter"), "{e}");
         let e = load(None, &["y_r=1".to_string()]).unwrap_err().to_string();
-        assert!(e.contains("guideway input"), "{e}");
+        assert!(e.contains("forced input of coordinate `y`"), "{e}");
         assert!(load(None, &["M=15000".to_string()]).is_ok());
     }
 }

@@ -264,10 +264,7 @@ fn negative_numbers_are_values() {
 #[test]
 fn setting_a_coordinate_says_it_is_not_a_parameter() {
     let e = failure(&["linear", "--speed", "20", "--set", "y=1"]);
-    assert!(
-        e.contains("`y` is a generalised coordinate, not a parameter"),
-        "{e}"
-    );
+    assert!(e.contains("`y` is a coordinate, not a parameter"), "{e}");
     assert!(!e.contains("did you mean `M`"), "{e}");
 }
 

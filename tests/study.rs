@@ -5,8 +5,8 @@
 // Test helpers unwrap: any failure there is a test failure.
 #![allow(clippy::unwrap_used)]
 
-use monorail::session::Session;
 use monorail::commands::study::run;
+use monorail::session::Session;
 use std::path::{Path, PathBuf};
 
 fn out_dir(name: &str) -> PathBuf {

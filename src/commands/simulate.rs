@@ -4,9 +4,9 @@
 
 use super::CommandError;
 use crate::analysis::{check_model, check_speed, run_model};
-use crate::session::Session;
 use crate::report::format::sig;
 use crate::report::{csv, write_file};
+use crate::session::Session;
 use runtime::input::{combined_step, lateral_step, GuidewayInput, Profile};
 use runtime::simulate::{SimulationOptions, SimulationResult};
 use runtime::ModelDescription;
@@ -58,30 +58,6 @@ impl Default for SimulateArgs {
             max_samples: o.max_output_samples,
         }
     }
-}
-
-/// Rotation coordinates diverge past a quarter turn: the body lies on its side.
-pub const MAX_ROTATION: f64 = std::f64::consts::FRAC_PI_2;
-
-/// The divergence bounds of a spec (see `docs/limits.md`): a translation
-/// coordinate may not exceed the spec's largest length parameter (unit `m`;
-/// the body has then moved by more than its own size, far outside the small
-/// motions the tyre laws hold for), a rotation not a quarter turn. Without a
-/// length parameter translations are not bounded (non-finite values are
-/// still errors). Returns `(max_translation, max_rotation)`.
-pub fn divergence_bounds(session: &Session) -> (f64, f64) {
-    let spec = &session.derivation.spec;
-    let largest = spec
-        .spec
-        .parameters
-        .iter()
-        .filter(|p| p.unit.trim() == "m")
-        .filter_map(|p| session.compiled.index(p.name.get_ref()))
-        .filter_map(|k| session.params.get(k).copied())
-        .map(f64::abs)
-        .filter(|v| v.is_finite() && *v > 0.0)
-        .fold(None, |m: Option<f64>, v| Some(m.map_or(v, |m| m.max(v))));
-    (largest.unwrap_or(f64::INFINITY), MAX_ROTATION)
 }
 
 /// The names accepted by `--input` besides a file path.
@@ -187,7 +163,7 @@ pub fn simulate_spec(
     let session = Session::open(spec, overrides)?;
     let description = generator::tape::description(&session.derivation, args.model);
     let input = resolve_input(&args.input, &description, args.speed)?;
-    let (max_translation, max_rotation) = divergence_bounds(&session);
+    let (max_translation, max_rotation) = session.divergence_bounds();
     let options = SimulationOptions {
         t_end: args.t_end,
         output_step: args.output_step,

@@ -15,8 +15,8 @@ pub mod roles;
 use crate::analysis::{
     locus_analysis, modal_analysis, run_model, speed_grid, LocusAnalysis, ModalAnalysis,
 };
-use crate::session::Session;
 use crate::commands::CommandError;
+use crate::session::Session;
 use deviation::{deviation_table, DeviationTable};
 use findings::{
     close_models_finding, damping_finding, deviation_finding, stability_finding, stiffness_finding,
@@ -178,7 +178,10 @@ pub fn transient(
     options: &StudyOptions,
 ) -> Result<Transient, CommandError> {
     let input = kind.input(&s.coordinates())?;
+    let (max_translation, max_rotation) = s.divergence_bounds();
     let sim = SimulationOptions {
+        max_translation,
+        max_rotation,
         t_end: options.t_end,
         output_step: options.output_step,
         rtol: options.rtol,
@@ -258,7 +261,7 @@ pub fn compute(s: &Session, options: &StudyOptions) -> Result<StudyData, Command
         .iter()
         .map(|&k| transient(s, k, options))
         .collect::<Result<Vec<_>, _>>()?;
-    let roles = roles::roles(&roles::geometry(s));
+    let roles = roles::roles(&s.tyre_geometry());
     let findings = findings(&locus, &transients, roles.followed_guide.as_deref());
     Ok(StudyData {
         spec: d.vehicle.name.clone(),

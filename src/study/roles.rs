@@ -14,22 +14,10 @@
 //!   tyre on the `-y` side (smallest contact `y`), its partner (`q2`,
 //!   Fig. 12) the one on the `+y` side.
 
-use crate::session::Session;
-use std::collections::BTreeMap;
+pub use crate::session::TyreGeometry;
 
 /// Contact heights within this (m) count as one level.
 const SAME_LEVEL: f64 = 1e-3;
-
-/// A tyre's geometry at equilibrium.
-#[derive(Debug, Clone, PartialEq)]
-pub struct TyreGeometry {
-    /// The tyre's name.
-    pub name: String,
-    /// Contact point relative to the CoM, `[x, y, z]` (m).
-    pub contact: [f64; 3],
-    /// Radial direction (unit vector).
-    pub radial_direction: [f64; 3],
-}
 
 /// The study's tyre roles (see the module documentation for the rule).
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -93,48 +81,6 @@ pub fn roles(tyres: &[TyreGeometry]) -> TyreRoles {
         followed_guide,
         opposite_guide,
     }
-}
-
-/// The geometry of every tyre of the session's spec at equilibrium: contact
-/// and radial direction evaluated at the session's parameters (`--set`
-/// included) with every coordinate, rate and input at zero. A tyre whose
-/// geometry does not evaluate is left out.
-pub fn geometry(s: &Session) -> Vec<TyreGeometry> {
-    let d = &s.derivation;
-    let mut values: BTreeMap<String, f64> = s
-        .compiled
-        .parameter_names()
-        .iter()
-        .cloned()
-        .zip(s.params.iter().copied())
-        .collect();
-    for def in &d.definitions {
-        let Ok(value) = d.vehicle.ctx.eval(def.expr, &|n| values.get(n).copied()) else {
-            return Vec::new();
-        };
-        values.insert(def.name.clone(), value);
-    }
-    let v = &d.vehicle;
-    let at_rest = |n: &str| {
-        v.coordinates.iter().any(|c| {
-            c.name == n || c.input_name == n || generator::vehicle::rate_name(&c.name) == n
-        })
-    };
-    let env = |n: &str| values.get(n).copied().or_else(|| at_rest(n).then_some(0.0));
-    let eval3 = |e: &[generator::symbolic::ExprId; 3]| -> Option<[f64; 3]> {
-        let x = v.ctx.eval_many(e, &env).ok()?;
-        Some([*x.first()?, *x.get(1)?, *x.get(2)?])
-    };
-    v.tyres
-        .iter()
-        .filter_map(|t| {
-            Some(TyreGeometry {
-                name: t.name.clone(),
-                contact: eval3(&t.contact)?,
-                radial_direction: eval3(&t.radial_direction)?,
-            })
-        })
-        .collect()
 }
 
 #[cfg(test)]
