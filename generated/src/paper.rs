@@ -4,13 +4,17 @@
 //! Do not edit: regenerate with `cargo run -- generate`.
 
 /// Generalised coordinates, in state order (the state is `(qdot, q)`).
+#[allow(dead_code)]
 pub const COORDINATES: [&str; 3] = ["y", "z", "theta"];
 /// Forced inputs (guideway deviations), one per coordinate.
+#[allow(dead_code)]
 pub const INPUTS: [&str; 3] = ["y_r", "z_r", "theta_r"];
 /// Tyres, in output order.
+#[allow(dead_code)]
 pub const TYRES: [&str; 6] = ["p1", "p2", "q1", "q2", "r1", "r2"];
 pub use ::runtime::support::NonFiniteConstant;
 use ::runtime::support::finite;
+#[allow(dead_code)]
 fn description(model: u8) -> ::runtime::ModelDescription {
     ::runtime::support::describe(
         "paper",
@@ -26,7 +30,7 @@ fn description(model: u8) -> ::runtime::ModelDescription {
     )
 }
 /// Parameters of the spec; `Default` holds the spec's values.
-#[allow(non_snake_case)]
+#[allow(non_snake_case, dead_code)]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Params {
     /// forward speed (m/s)
@@ -102,6 +106,7 @@ impl Default for Params {
         }
     }
 }
+#[allow(dead_code)]
 impl Params {
     /// Parameter names as written in the spec, in declaration order.
     pub const NAMES: [&'static str; 22] = [
@@ -188,7 +193,7 @@ impl Params {
 }
 /// Parameter-only quantities: the spec's derived parameters and each
 /// tyre's cornering stiffness at its preload (`ks0_<tyre>`).
-#[allow(non_snake_case)]
+#[allow(non_snake_case, dead_code)]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Derived {
     /// running-tyre preload: half the weight each
@@ -210,6 +215,7 @@ pub struct Derived {
     /// cornering stiffness of tyre r2 at its preload
     pub ks0_r2: f64,
 }
+#[allow(dead_code)]
 impl Derived {
     /// Computes every definition; a non-finite one is an error.
     #[allow(non_snake_case)]
@@ -246,12 +252,14 @@ impl Derived {
     }
 }
 ///Model 1 of the spec `paper`: cornering stiffness linear, slip velocities linear.
+#[allow(dead_code)]
 #[derive(Debug, Clone)]
 pub struct Model1 {
     params: Params,
     derived: Derived,
     constants: [f64; 15],
 }
+#[allow(dead_code)]
 impl Model1 {
     /// Length of the state `X = (qdot, q)`.
     pub const STATE_LEN: usize = 6;
@@ -259,7 +267,7 @@ impl Model1 {
     pub const INPUT_LEN: usize = 3;
     /// The model for a parameter set; parameter-only quantities are
     /// computed here, once, and must be finite.
-    #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
+    #[allow(non_snake_case, unused_variables, clippy::all)]
     pub fn new(params: Params) -> Result<Self, NonFiniteConstant> {
         let p = &params;
         let derived = Derived::new(p)?;
@@ -300,7 +308,7 @@ impl Model1 {
         &self.derived
     }
     /// Right-hand side `Xdot = f(t, X, x_r)`.
-    #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
+    #[allow(non_snake_case, unused_variables, clippy::all)]
     #[inline]
     pub fn rhs(&self, t: f64, x: &[f64; 6], x_r: &[f64; 3]) -> [f64; 6] {
         let p = &self.params;
@@ -352,7 +360,7 @@ impl Model1 {
         ]
     }
     /// Radial force, slip force and cornering stiffness of every tyre.
-    #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
+    #[allow(non_snake_case, unused_variables, clippy::all)]
     #[inline]
     pub fn tyre_outputs(
         &self,
@@ -465,6 +473,7 @@ impl ::runtime::Model for Model1 {
 }
 /// Model 1's matrices (MODEL.md section 6), row-major:
 /// `M xddot + Cbar xdot + K x = K_input x_r` with `Cbar = C - C_nc / |Vx|`.
+#[allow(dead_code)]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Matrices {
     /// `M`.
@@ -480,9 +489,10 @@ pub struct Matrices {
     /// `K_input = dQ/dx_r`.
     pub input_stiffness: [[f64; 3]; 3],
 }
+#[allow(dead_code)]
 impl Matrices {
     /// The matrices at a parameter set.
-    #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
+    #[allow(non_snake_case, unused_variables, clippy::all)]
     pub fn new(params: &Params) -> Result<Self, NonFiniteConstant> {
         let p = params;
         let derived = Derived::new(p)?;
@@ -595,12 +605,14 @@ impl Matrices {
     }
 }
 ///Model 2 of the spec `paper`: cornering stiffness linear, slip velocities complete.
+#[allow(dead_code)]
 #[derive(Debug, Clone)]
 pub struct Model2 {
     params: Params,
     derived: Derived,
     constants: [f64; 14],
 }
+#[allow(dead_code)]
 impl Model2 {
     /// Length of the state `X = (qdot, q)`.
     pub const STATE_LEN: usize = 6;
@@ -608,7 +620,7 @@ impl Model2 {
     pub const INPUT_LEN: usize = 3;
     /// The model for a parameter set; parameter-only quantities are
     /// computed here, once, and must be finite.
-    #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
+    #[allow(non_snake_case, unused_variables, clippy::all)]
     pub fn new(params: Params) -> Result<Self, NonFiniteConstant> {
         let p = &params;
         let derived = Derived::new(p)?;
@@ -645,7 +657,7 @@ impl Model2 {
         &self.derived
     }
     /// Right-hand side `Xdot = f(t, X, x_r)`.
-    #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
+    #[allow(non_snake_case, unused_variables, clippy::all)]
     #[inline]
     pub fn rhs(&self, t: f64, x: &[f64; 6], x_r: &[f64; 3]) -> [f64; 6] {
         let p = &self.params;
@@ -702,7 +714,7 @@ impl Model2 {
         ]
     }
     /// Radial force, slip force and cornering stiffness of every tyre.
-    #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
+    #[allow(non_snake_case, unused_variables, clippy::all)]
     #[inline]
     pub fn tyre_outputs(
         &self,
@@ -816,12 +828,14 @@ impl ::runtime::Model for Model2 {
     }
 }
 ///Model 3 of the spec `paper`: cornering stiffness complete, slip velocities linear.
+#[allow(dead_code)]
 #[derive(Debug, Clone)]
 pub struct Model3 {
     params: Params,
     derived: Derived,
     constants: [f64; 18],
 }
+#[allow(dead_code)]
 impl Model3 {
     /// Length of the state `X = (qdot, q)`.
     pub const STATE_LEN: usize = 6;
@@ -829,7 +843,7 @@ impl Model3 {
     pub const INPUT_LEN: usize = 3;
     /// The model for a parameter set; parameter-only quantities are
     /// computed here, once, and must be finite.
-    #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
+    #[allow(non_snake_case, unused_variables, clippy::all)]
     pub fn new(params: Params) -> Result<Self, NonFiniteConstant> {
         let p = &params;
         let derived = Derived::new(p)?;
@@ -876,7 +890,7 @@ impl Model3 {
         &self.derived
     }
     /// Right-hand side `Xdot = f(t, X, x_r)`.
-    #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
+    #[allow(non_snake_case, unused_variables, clippy::all)]
     #[inline]
     pub fn rhs(&self, t: f64, x: &[f64; 6], x_r: &[f64; 3]) -> [f64; 6] {
         let p = &self.params;
@@ -928,7 +942,7 @@ impl Model3 {
         ]
     }
     /// Radial force, slip force and cornering stiffness of every tyre.
-    #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
+    #[allow(non_snake_case, unused_variables, clippy::all)]
     #[inline]
     pub fn tyre_outputs(
         &self,
@@ -1040,12 +1054,14 @@ impl ::runtime::Model for Model3 {
     }
 }
 ///Model 4 of the spec `paper`: cornering stiffness complete, slip velocities complete.
+#[allow(dead_code)]
 #[derive(Debug, Clone)]
 pub struct Model4 {
     params: Params,
     derived: Derived,
     constants: [f64; 17],
 }
+#[allow(dead_code)]
 impl Model4 {
     /// Length of the state `X = (qdot, q)`.
     pub const STATE_LEN: usize = 6;
@@ -1053,7 +1069,7 @@ impl Model4 {
     pub const INPUT_LEN: usize = 3;
     /// The model for a parameter set; parameter-only quantities are
     /// computed here, once, and must be finite.
-    #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
+    #[allow(non_snake_case, unused_variables, clippy::all)]
     pub fn new(params: Params) -> Result<Self, NonFiniteConstant> {
         let p = &params;
         let derived = Derived::new(p)?;
@@ -1096,7 +1112,7 @@ impl Model4 {
         &self.derived
     }
     /// Right-hand side `Xdot = f(t, X, x_r)`.
-    #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
+    #[allow(non_snake_case, unused_variables, clippy::all)]
     #[inline]
     pub fn rhs(&self, t: f64, x: &[f64; 6], x_r: &[f64; 3]) -> [f64; 6] {
         let p = &self.params;
@@ -1153,7 +1169,7 @@ impl Model4 {
         ]
     }
     /// Radial force, slip force and cornering stiffness of every tyre.
-    #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
+    #[allow(non_snake_case, unused_variables, clippy::all)]
     #[inline]
     pub fn tyre_outputs(
         &self,

@@ -366,7 +366,8 @@ impl CompiledSpec {
             {
                 let c = &values[base + 3 * j..base + 3 * j + 3];
                 let norm = c.iter().map(|x| x * x).sum::<f64>().sqrt();
-                if !((norm - 1.0).abs() <= UNIT_TOLERANCE) {
+                let off = (norm - 1.0).abs();
+                if off.is_nan() || off > UNIT_TOLERANCE {
                     return Err(self.at(
                         Some(vector.span()),
                         format!(
@@ -387,7 +388,7 @@ impl CompiledSpec {
                 .map(|f| f.abs())
                 .fold(1.0, f64::max);
             for (c, r) in self.coordinates.iter().zip(residual) {
-                if !(r.abs() <= EQUILIBRIUM_TOLERANCE * scale) {
+                if r.is_nan() || r.abs() > EQUILIBRIUM_TOLERANCE * scale {
                     return Err(self.not_an_equilibrium(m.number(), c, *r));
                 }
             }

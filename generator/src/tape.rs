@@ -385,19 +385,19 @@ impl<'a> TapeBuilder<'a> {
         // An integer power of -x is (-1)^n x^n, exactly.
         let odd = |n: f64| (n % 2.0).abs() == 1.0;
         Ok(match n {
-            Some(n) if n == -1.0 => {
+            Some(-1.0) => {
                 let one = self.constant(1.0);
                 Val {
                     slot: self.push(Op::Div(one, b.slot)),
                     negated: b.negated,
                 }
             }
-            Some(n) if n == 2.0 => Val::plain(self.push(Op::Mul(b.slot, b.slot))),
+            Some(2.0) => Val::plain(self.push(Op::Mul(b.slot, b.slot))),
             Some(n) if n.fract() == 0.0 && n.abs() <= f64::from(i32::MAX) => Val {
                 slot: self.push(Op::Powi(b.slot, n as i32)),
                 negated: b.negated && odd(n),
             },
-            Some(n) if n == 0.5 => {
+            Some(0.5) => {
                 let x = self.materialise(b);
                 Val::plain(self.push(Op::Sqrt(x)))
             }

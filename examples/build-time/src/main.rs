@@ -10,12 +10,8 @@ use runtime::simulate::{equilibrium_state, simulate, SimulationOptions};
 use runtime::Model;
 use std::process::ExitCode;
 
-/// The module generated from `vehicle.toml` by `build.rs`.
-// `dead_code`: the generated module has items this program does not use.
-// `unused_parens`: the emitter writes the unilateral contacts' step function
-// as `(if x > 0.0 { 1.0 } else { 0.0 })` (generator/src/emit/expr.rs), which
-// rustc flags in a `let`; reported to the generator's owner.
-#[allow(dead_code, unused_parens)]
+/// The module generated from `vehicle.toml` by `build.rs`. It needs no
+/// `#[allow]`: the items the program does not use carry their own.
 mod vehicle {
     include!(concat!(env!("OUT_DIR"), "/hanging_bogie.rs"));
 }

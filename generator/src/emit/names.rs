@@ -5,15 +5,57 @@ use quote::quote;
 use std::collections::BTreeSet;
 
 const KEYWORDS: &[&str] = &[
-    "as", "async", "await", "break", "const", "continue", "crate", "dyn", "else", "enum", "extern",
-    "false", "fn", "for", "if", "impl", "in", "let", "loop", "match", "mod", "move", "mut", "pub",
-    "ref", "return", "self", "Self", "static", "struct", "super", "trait", "true", "type",
-    "unsafe", "use", "where", "while", "abstract", "become", "box", "do", "final", "gen", "macro",
-    "override", "priv", "try", "typeof", "unsized", "virtual", "yield", "_",
+    "as", "async", "await", "break", "const", "continue", "dyn", "else", "enum", "extern", "false",
+    "fn", "for", "if", "impl", "in", "let", "loop", "match", "mod", "move", "mut", "pub", "ref",
+    "return", "static", "struct", "trait", "true", "type", "unsafe", "use", "where", "while",
+    "abstract", "become", "box", "do", "final", "gen", "macro", "override", "priv", "try",
+    "typeof", "unsized", "virtual", "yield",
 ];
 
-/// A Rust identifier for a spec name (spec names are already identifiers;
-/// keywords get a trailing underscore).
+/// Names the generated code itself uses in the value namespace (its locals,
+/// parameters, helpers, and the prelude's constructors), plus the keywords
+/// that cannot be raw identifiers: a spec name equal to one is escaped.
+const EMITTER_NAMES: &[&str] = &[
+    "p",
+    "d",
+    "k",
+    "x",
+    "x_r",
+    "t",
+    "v",
+    "m",
+    "row",
+    "value",
+    "params",
+    "derived",
+    "constants",
+    "state",
+    "input",
+    "dstate",
+    "out",
+    "finite",
+    "description",
+    "COORDINATES",
+    "INPUTS",
+    "TYRES",
+    "NonFiniteConstant",
+    "Ok",
+    "Err",
+    "Some",
+    "None",
+    "self",
+    "Self",
+    "super",
+    "crate",
+];
+
+/// The Rust identifier of a spec name (spec names are `[A-Za-z_][A-Za-z0-9_]*`).
+///
+/// The mapping is injective and never gives a name the generated code uses
+/// itself: a name starting with `_` becomes `_s<name>` (so every such image
+/// starts with `_s_`), a name the emitter uses becomes `_r_<name>`, another
+/// keyword becomes a raw identifier (`r#type`), and every other name is kept.
+/// The emitter's own names never start with `_`.
 pub(crate) fn ident(name: &str) -> Ident {
     let cleaned: String = name
         .chars()
@@ -27,11 +69,15 @@ pub(crate) fn ident(name: &str) -> Ident {
         .collect();
     let cleaned = match cleaned.chars().next() {
         Some(c) if c.is_ascii_digit() => format!("_{cleaned}"),
-        None => "_unnamed".to_string(),
+        None => "_".to_string(),
         _ => cleaned,
     };
-    if KEYWORDS.contains(&cleaned.as_str()) {
-        Ident::new(&format!("{cleaned}_"), Span::call_site())
+    if cleaned.starts_with('_') {
+        Ident::new(&format!("_s{cleaned}"), Span::call_site())
+    } else if EMITTER_NAMES.contains(&cleaned.as_str()) {
+        Ident::new(&format!("_r_{cleaned}"), Span::call_site())
+    } else if KEYWORDS.contains(&cleaned.as_str()) {
+        Ident::new_raw(&cleaned, Span::call_site())
     } else {
         Ident::new(&cleaned, Span::call_site())
     }
@@ -93,8 +139,23 @@ mod tests {
 
     #[test]
     fn keywords_are_escaped_and_names_kept() {
-        assert_eq!(ident("type").to_string(), "type_");
+        assert_eq!(ident("type").to_string(), "r#type");
         assert_eq!(ident("F0_p").to_string(), "F0_p");
+    }
+
+    #[test]
+    fn the_mapping_is_injective_and_avoids_the_emitters_names() {
+        let names = [
+            "type", "type_", "_", "__", "_s_", "p", "_r_p", "r_p", "k", "x_r", "finite", "self",
+            "Self", "_self", "Ok", "ok", "t0", "_0", "a",
+        ];
+        let images: BTreeSet<String> = names.iter().map(|n| ident(n).to_string()).collect();
+        assert_eq!(images.len(), names.len(), "{images:?}");
+        for n in names {
+            let image = ident(n).to_string();
+            assert!(!EMITTER_NAMES.contains(&image.as_str()), "{n} -> {image}");
+            assert!(!KEYWORDS.contains(&image.as_str()), "{n} -> {image}");
+        }
     }
 
     #[test]

@@ -164,6 +164,6 @@ pub(crate) fn operands(ctx: &Context, e: ExprId, splits: &HashMap<ExprId, Split>
         Some(s) => std::iter::once(s.constant)
             .chain(s.rest.iter().copied())
             .collect(),
-        None => ctx.children(e).iter().copied().collect(),
+        None => ctx.children(e).to_vec(),
     }
 }
