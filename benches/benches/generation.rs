@@ -54,3 +54,60 @@ mod stages {
         b.bench(|| generator::tape::tape_model(black_box(&d), 4).unwrap());
     }
 }
+
+/// A changed parameter (the speed of a sweep, a `--set`): derive again with
+/// the spec changed, against the compiled spec, which only runs tapes.
+mod changed_parameter {
+    use super::*;
+    use generator::compiled::CompiledSpec;
+
+    fn spec_at(speed: f64) -> model_spec::LoadedSpec {
+        let mut spec = model_spec::load_str("paper.toml", paper_text().unwrap()).unwrap();
+        spec.set_parameter("Vx", speed).unwrap();
+        spec
+    }
+
+    /// Derive again and build model 4's tape (what `simulate --speed` does
+    /// without a compiled spec).
+    #[divan::bench]
+    fn rederive_and_tape_model_4(b: divan::Bencher) {
+        let spec = spec_at(25.0);
+        b.bench(|| {
+            let d = generator::derive(black_box(&spec)).unwrap();
+            generator::tape::tape_model(&d, 4).unwrap()
+        });
+    }
+
+    /// The compiled spec's model 4 at the new speed.
+    #[divan::bench]
+    fn compiled_tape_model_4(b: divan::Bencher) {
+        let c = CompiledSpec::new(&benchmarks::paper_derivation().unwrap()).unwrap();
+        let mut params = c.parameters().to_vec();
+        params[c.speed_index()] = 25.0;
+        b.bench(|| c.tape_model(4, black_box(&params)).unwrap());
+    }
+
+    /// Model 1's matrices evaluated symbolically at the new speed (today's
+    /// `Derivation::linear_matrices_at`).
+    #[divan::bench]
+    fn symbolic_matrices(b: divan::Bencher) {
+        let d = benchmarks::paper_derivation().unwrap();
+        b.bench(|| d.linear_matrices_at(black_box(Some(25.0))).unwrap());
+    }
+
+    /// The compiled spec's matrices at the new speed (checks included).
+    #[divan::bench]
+    fn compiled_matrices(b: divan::Bencher) {
+        let c = CompiledSpec::new(&benchmarks::paper_derivation().unwrap()).unwrap();
+        let mut params = c.parameters().to_vec();
+        params[c.speed_index()] = 25.0;
+        b.bench(|| c.linear_matrices(black_box(&params)).unwrap());
+    }
+
+    /// Compiling the spec once (all four models and the parameter tape).
+    #[divan::bench]
+    fn compile(b: divan::Bencher) {
+        let d = benchmarks::paper_derivation().unwrap();
+        b.bench(|| CompiledSpec::new(black_box(&d)).unwrap());
+    }
+}
