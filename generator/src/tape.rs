@@ -409,8 +409,124 @@ impl<'a> TapeBuilder<'a> {
         })
     }
 
+    /// Reorders the instructions by dependency level and merges the sums of
+    /// one level that have the same number of terms into `SumGroup`s, so that
+    /// independent sums (the same stage of every tyre) overlap instead of
+    /// each waiting on its own additions. Every value is computed exactly as
+    /// before; only the order of independent instructions changes. Returns
+    /// the new result position of each old instruction (the operands are
+    /// renumbered here; the caller renumbers what else names results).
+    fn group_sums(&mut self) -> Vec<u32> {
+        let ops = std::mem::take(&mut self.ops);
+        let terms = std::mem::take(&mut self.terms);
+        let term_range = |op: &Op| match *op {
+            Op::Sum { start, len } => start as usize..(start + len) as usize,
+            _ => 0..0,
+        };
+        let mut level = vec![0u32; ops.len()];
+        for (i, op) in ops.iter().enumerate() {
+            let reads = op
+                .operands()
+                .into_iter()
+                .flatten()
+                .chain(terms[term_range(op)].iter().flat_map(|t| [t.a, t.b]));
+            level[i] = reads
+                .filter(|&k| k >= RESULT)
+                .map(|k| level[(k - RESULT) as usize] + 1)
+                .max()
+                .unwrap_or(0);
+        }
+        let mut order: Vec<usize> = (0..ops.len()).collect();
+        order.sort_by_key(|&i| (level[i], i));
+
+        let mut position = vec![0u32; ops.len()];
+        let mut next = 0u32;
+        let mut new_ops = Vec::with_capacity(ops.len());
+        let mut new_terms = Vec::with_capacity(terms.len());
+        let mut k = 0;
+        while k < order.len() {
+            let l = level[order[k]];
+            let end = order[k..]
+                .iter()
+                .position(|&i| level[i] != l)
+                .map_or(order.len(), |n| k + n);
+            let (sums, others): (Vec<usize>, Vec<usize>) = order[k..end]
+                .iter()
+                .partition(|&&i| matches!(ops[i], Op::Sum { .. }));
+            for i in others {
+                position[i] = next;
+                next += 1;
+                new_ops.push(ops[i]);
+            }
+            // Sums of one length together, in their original order.
+            let mut by_len: Vec<(usize, Vec<usize>)> = Vec::new();
+            for i in sums {
+                let len = term_range(&ops[i]).len();
+                match by_len.iter_mut().find(|(n, _)| *n == len) {
+                    Some((_, members)) => members.push(i),
+                    None => by_len.push((len, vec![i])),
+                }
+            }
+            for (len, members) in by_len {
+                for chunk in members.chunks(runtime::tape::MAX_LANES as usize) {
+                    let start = new_terms.len() as u32;
+                    for j in 0..len {
+                        for &i in chunk {
+                            new_terms.push(terms[term_range(&ops[i]).start + j]);
+                        }
+                    }
+                    for &i in chunk {
+                        position[i] = next;
+                        next += 1;
+                    }
+                    new_ops.push(match chunk {
+                        [_] => Op::Sum {
+                            start,
+                            len: len as u32,
+                        },
+                        _ => Op::SumGroup {
+                            start,
+                            len: len as u32,
+                            lanes: chunk.len() as u32,
+                        },
+                    });
+                }
+            }
+            k = end;
+        }
+        // Operands still name old instructions: renumber them.
+        let renumber = |k: u32| {
+            if k >= RESULT {
+                RESULT + position[(k - RESULT) as usize]
+            } else {
+                k
+            }
+        };
+        self.ops = new_ops.into_iter().map(|op| map_op(op, renumber)).collect();
+        self.terms = new_terms
+            .into_iter()
+            .map(|t| Term {
+                a: renumber(t.a),
+                b: renumber(t.b),
+                sign: t.sign,
+            })
+            .collect();
+        position
+    }
+
     /// The tape with `outputs` as its output slots.
-    pub(crate) fn finish(self, outputs: &[u32]) -> Result<Tape, TapeError> {
+    pub(crate) fn finish(mut self, outputs: &[u32]) -> Result<Tape, TapeError> {
+        let position = self.group_sums();
+        let outputs: Vec<u32> = outputs
+            .iter()
+            .map(|&k| {
+                if k >= RESULT {
+                    RESULT + position[(k - RESULT) as usize]
+                } else {
+                    k
+                }
+            })
+            .collect();
         let n_inputs = self.n_inputs;
         let n_constants = self.constants.len() as u32;
         let slot = |k: u32| -> u32 {
@@ -422,37 +538,7 @@ impl<'a> TapeBuilder<'a> {
                 k
             }
         };
-        let ops = self
-            .ops
-            .iter()
-            .map(|op| match *op {
-                Op::Add(a, b) => Op::Add(slot(a), slot(b)),
-                Op::Sub(a, b) => Op::Sub(slot(a), slot(b)),
-                Op::Mul(a, b) => Op::Mul(slot(a), slot(b)),
-                Op::Div(a, b) => Op::Div(slot(a), slot(b)),
-                Op::Neg(a) => Op::Neg(slot(a)),
-                Op::MulAdd(a, b, c) => Op::MulAdd(slot(a), slot(b), slot(c)),
-                Op::NegMulAdd(a, b, c) => Op::NegMulAdd(slot(a), slot(b), slot(c)),
-                Op::MulSub(a, b, c) => Op::MulSub(slot(a), slot(b), slot(c)),
-                Op::MulMul(a, b, c) => Op::MulMul(slot(a), slot(b), slot(c)),
-                Op::MulDiv(a, b, c) => Op::MulDiv(slot(a), slot(b), slot(c)),
-                Op::Powi(a, n) => Op::Powi(slot(a), n),
-                Op::Powf(a, b) => Op::Powf(slot(a), slot(b)),
-                Op::Sqrt(a) => Op::Sqrt(slot(a)),
-                Op::Sin(a) => Op::Sin(slot(a)),
-                Op::Cos(a) => Op::Cos(slot(a)),
-                Op::Tan(a) => Op::Tan(slot(a)),
-                Op::Asin(a) => Op::Asin(slot(a)),
-                Op::Acos(a) => Op::Acos(slot(a)),
-                Op::Atan(a) => Op::Atan(slot(a)),
-                Op::Exp(a) => Op::Exp(slot(a)),
-                Op::Ln(a) => Op::Ln(slot(a)),
-                Op::Abs(a) => Op::Abs(slot(a)),
-                Op::Ramp(a) => Op::Ramp(slot(a)),
-                Op::Heaviside(a) => Op::Heaviside(slot(a)),
-                Op::Sum { start, len } => Op::Sum { start, len },
-            })
-            .collect();
+        let ops = self.ops.iter().map(|&op| map_op(op, slot)).collect();
         let terms = self
             .terms
             .iter()
@@ -472,6 +558,39 @@ impl<'a> TapeBuilder<'a> {
         tape.validate()
             .map_err(|e| TapeError::Internal(e.to_string()))?;
         Ok(tape)
+    }
+}
+
+/// `op` with every operand slot `k` replaced by `f(k)` (a sum's terms are
+/// renumbered apart).
+fn map_op(op: Op, f: impl Fn(u32) -> u32) -> Op {
+    match op {
+        Op::Add(a, b) => Op::Add(f(a), f(b)),
+        Op::Sub(a, b) => Op::Sub(f(a), f(b)),
+        Op::Mul(a, b) => Op::Mul(f(a), f(b)),
+        Op::Div(a, b) => Op::Div(f(a), f(b)),
+        Op::Neg(a) => Op::Neg(f(a)),
+        Op::MulAdd(a, b, c) => Op::MulAdd(f(a), f(b), f(c)),
+        Op::NegMulAdd(a, b, c) => Op::NegMulAdd(f(a), f(b), f(c)),
+        Op::MulSub(a, b, c) => Op::MulSub(f(a), f(b), f(c)),
+        Op::MulMul(a, b, c) => Op::MulMul(f(a), f(b), f(c)),
+        Op::MulDiv(a, b, c) => Op::MulDiv(f(a), f(b), f(c)),
+        Op::Powi(a, n) => Op::Powi(f(a), n),
+        Op::Powf(a, b) => Op::Powf(f(a), f(b)),
+        Op::Sqrt(a) => Op::Sqrt(f(a)),
+        Op::Sin(a) => Op::Sin(f(a)),
+        Op::Cos(a) => Op::Cos(f(a)),
+        Op::Tan(a) => Op::Tan(f(a)),
+        Op::Asin(a) => Op::Asin(f(a)),
+        Op::Acos(a) => Op::Acos(f(a)),
+        Op::Atan(a) => Op::Atan(f(a)),
+        Op::Exp(a) => Op::Exp(f(a)),
+        Op::Ln(a) => Op::Ln(f(a)),
+        Op::Abs(a) => Op::Abs(f(a)),
+        Op::Ramp(a) => Op::Ramp(f(a)),
+        Op::Heaviside(a) => Op::Heaviside(f(a)),
+        Op::Sum { start, len } => Op::Sum { start, len },
+        Op::SumGroup { start, len, lanes } => Op::SumGroup { start, len, lanes },
     }
 }
 

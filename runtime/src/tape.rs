@@ -34,6 +34,16 @@ pub enum Op {
         start: u32,
         len: u32,
     },
+    /// `lanes` independent sums of `len` terms each, computed side by side
+    /// (their additions overlap instead of waiting on one another); the
+    /// terms are interleaved, term `j` of lane `l` at `start + j * lanes + l`,
+    /// and the results fill `lanes` consecutive slots. Each sum is added left
+    /// to right, like a `Sum`.
+    SumGroup {
+        start: u32,
+        len: u32,
+        lanes: u32,
+    },
     Powi(u32, i32),
     Powf(u32, u32),
     Sqrt(u32),
@@ -62,9 +72,20 @@ pub struct Term {
     pub sign: f64,
 }
 
+/// Most lanes of one [`Op::SumGroup`].
+pub const MAX_LANES: u32 = 8;
+
 impl Op {
+    /// How many result slots the instruction fills.
+    fn results(&self) -> usize {
+        match *self {
+            Op::SumGroup { lanes, .. } => lanes as usize,
+            _ => 1,
+        }
+    }
+
     /// The slots this instruction reads (a sum's terms are checked apart).
-    fn operands(&self) -> [Option<u32>; 3] {
+    pub fn operands(&self) -> [Option<u32>; 3] {
         match *self {
             Op::Add(a, b) | Op::Sub(a, b) | Op::Mul(a, b) | Op::Div(a, b) | Op::Powf(a, b) => {
                 [Some(a), Some(b), None]
@@ -88,7 +109,7 @@ impl Op {
             | Op::Abs(a)
             | Op::Ramp(a)
             | Op::Heaviside(a) => [Some(a), None, None],
-            Op::Sum { .. } => [None, None, None],
+            Op::Sum { .. } | Op::SumGroup { .. } => [None, None, None],
         }
     }
 }
@@ -115,7 +136,7 @@ pub struct TapeShapeError(String);
 impl Tape {
     /// Number of slots [`Tape::eval`] needs in its scratch buffer.
     pub fn scratch_len(&self) -> usize {
-        self.first_result() + self.ops.len()
+        self.first_result() + self.ops.iter().map(Op::results).sum::<usize>()
     }
 
     /// Slot of the first instruction's result.
@@ -126,29 +147,36 @@ impl Tape {
     /// Checks that every operand names an earlier slot and every output an
     /// existing one, so that evaluation never reads an unset slot.
     pub fn validate(&self) -> Result<(), TapeShapeError> {
-        let base = self.first_result();
+        let mut next = self.first_result();
         for (i, op) in self.ops.iter().enumerate() {
-            let terms: &[Term] = match *op {
-                Op::Sum { start, len } => {
-                    let range = start as usize..start as usize + len as usize;
-                    self.terms.get(range).ok_or_else(|| {
-                        TapeShapeError(format!("instruction {i} ({op:?}) names missing terms"))
-                    })?
+            let range = match *op {
+                Op::Sum { start, len } => start as usize..start as usize + len as usize,
+                Op::SumGroup { start, len, lanes } => {
+                    if lanes == 0 || lanes > MAX_LANES {
+                        return Err(TapeShapeError(format!(
+                            "instruction {i} ({op:?}) has {lanes} lanes (1 to {MAX_LANES})"
+                        )));
+                    }
+                    start as usize..start as usize + (len * lanes) as usize
                 }
-                _ => &[],
+                _ => 0..0,
             };
+            let terms = self.terms.get(range).ok_or_else(|| {
+                TapeShapeError(format!("instruction {i} ({op:?}) names missing terms"))
+            })?;
             let reads = op
                 .operands()
                 .into_iter()
                 .flatten()
                 .chain(terms.iter().flat_map(|t| [t.a, t.b]));
             for k in reads {
-                if k as usize >= base + i {
+                if k as usize >= next {
                     return Err(TapeShapeError(format!(
                         "instruction {i} ({op:?}) reads slot {k}, computed later"
                     )));
                 }
             }
+            next += op.results();
         }
         if let Some(&k) = self
             .outputs
@@ -188,8 +216,21 @@ impl Tape {
     /// Runs the instructions over a slot array whose inputs and constants are
     /// already in place.
     fn run(&self, slots: &mut [f64]) {
-        let base = self.first_result();
-        for (i, op) in self.ops.iter().enumerate() {
+        let mut next = self.first_result();
+        for op in &self.ops {
+            if let Op::SumGroup { start, len, lanes } = *op {
+                let mut acc = [-0.0f64; MAX_LANES as usize];
+                let lanes = lanes as usize;
+                let terms = &self.terms[start as usize..start as usize + len as usize * lanes];
+                for row in terms.chunks_exact(lanes) {
+                    for (a, t) in acc.iter_mut().zip(row) {
+                        *a += t.sign * (slots[t.a as usize] * slots[t.b as usize]);
+                    }
+                }
+                slots[next..next + lanes].copy_from_slice(&acc[..lanes]);
+                next += lanes;
+                continue;
+            }
             let s = |k: u32| slots[k as usize];
             let v = match *op {
                 Op::Add(a, b) => s(a) + s(b),
@@ -202,6 +243,8 @@ impl Tape {
                 Op::MulSub(a, b, c) => s(a) * s(b) - s(c),
                 Op::MulMul(a, b, c) => s(a) * s(b) * s(c),
                 Op::MulDiv(a, b, c) => s(a) * s(b) / s(c),
+                // Handled before the match: it fills several slots.
+                Op::SumGroup { .. } => f64::NAN,
                 Op::Sum { start, len } => {
                     let terms = &self.terms[start as usize..(start + len) as usize];
                     // -0.0 is the identity of addition, bit for bit.
@@ -243,7 +286,8 @@ impl Tape {
                     }
                 }
             };
-            slots[base + i] = v;
+            slots[next] = v;
+            next += 1;
         }
     }
 }
@@ -494,6 +538,63 @@ mod tests {
         let mut out = [0.0; 8];
         tape.eval(&[2.0, 3.0, 1.0], &mut scratch, &mut out);
         assert_eq!(out, [7.0, -5.0, -7.0 / 5.0, 7.0 / 5.0, 5.0, 6.0, 6.0, 6.0]);
+    }
+
+    #[test]
+    fn a_sum_group_adds_each_lane_in_order() {
+        // Inputs a, b in slots 0-1, constant 1 in slot 2; lanes a + b - a b
+        // and b - a, then their sum.
+        let tape = Tape {
+            n_inputs: 2,
+            constants: vec![1.0],
+            ops: vec![
+                Op::SumGroup {
+                    start: 0,
+                    len: 3,
+                    lanes: 2,
+                }, // 3, 4
+                Op::Add(3, 4), // 5
+            ],
+            terms: vec![
+                Term {
+                    a: 0,
+                    b: 2,
+                    sign: 1.0,
+                },
+                Term {
+                    a: 1,
+                    b: 2,
+                    sign: 1.0,
+                },
+                Term {
+                    a: 1,
+                    b: 2,
+                    sign: 1.0,
+                },
+                Term {
+                    a: 0,
+                    b: 2,
+                    sign: -1.0,
+                },
+                Term {
+                    a: 0,
+                    b: 1,
+                    sign: -1.0,
+                },
+                Term {
+                    a: 2,
+                    b: 2,
+                    sign: 0.0,
+                },
+            ],
+            outputs: vec![3, 4, 5],
+        };
+        tape.validate().unwrap();
+        assert_eq!(tape.scratch_len(), 6);
+        let mut scratch = vec![0.0; tape.scratch_len()];
+        let mut out = [0.0; 3];
+        tape.eval(&[2.0, 5.0], &mut scratch, &mut out);
+        assert_eq!(out, [-3.0, 3.0, 0.0]);
     }
 
     #[test]

@@ -114,9 +114,14 @@ fn spec_tokens(d: &Derivation, options: &EmitOptions) -> Result<TokenStream, Str
                 c.input_name.clone(),
             ]
         }))
-        .chain(v.tyres.iter().flat_map(|t| {
-            crate::derive::TYRE_SYMBOL_PREFIXES.map(|prefix| format!("{prefix}{}", t.name))
-        }))
+        .chain(
+            // The stage symbols of every tyre (the same in every model).
+            d.models
+                .iter()
+                .flat_map(|m| &m.tyres)
+                .flat_map(|q| q.symbols.bindings(q).map(|(symbol, _)| symbol))
+                .filter_map(|symbol| v.ctx.as_symbol(symbol).map(str::to_string)),
+        )
         .collect();
     let e = Emitter {
         d,
