@@ -3,8 +3,11 @@
 //!
 //! The pipeline: [`model_spec`] loads a spec -> [`vehicle::resolve`] parses its
 //! expressions into the [`symbolic`] engine -> [`derive::derive`] builds the
-//! four tyre models and the model-1 matrices -> [`emit::emit_spec`] writes Rust
-//! (or [`tape::tape_model`] compiles a tape for in-process evaluation).
+//! four tyre models and the model-1 matrices (the IR) -> a per-model plan
+//! (`plan`: stages, hoisted constants, grouped operands) shared by the back
+//! ends: [`emit::emit_spec`] writes Rust, [`tape`] compiles tapes for
+//! in-process evaluation, and [`compiled::CompiledSpec`] evaluates the
+//! matrices and tape models at any parameter vector without deriving again.
 
 pub mod builder;
 pub mod compiled;

@@ -5,7 +5,7 @@
 //! inputs: a parameter tape computes the definitions and the plan's hoisted
 //! constants once per parameter set, and the state tapes read them (see
 //! [`crate::compiled::CompiledSpec`]). The state tapes follow the model's
-//! [`ModelPlan`]: its stages, hoisted constants and grouped operands.
+//! `ModelPlan` (`plan/`): its stages, hoisted constants and grouped operands.
 
 use crate::derive::Derivation;
 use crate::plan::{self, ModelPlan, Split, StageValue};

@@ -275,7 +275,9 @@ pub struct NumericMatrices {
 
 impl Derivation {
     /// Model 1's matrices at the spec's parameter values, with the speed
-    /// parameter replaced by `speed` when given.
+    /// parameter replaced by `speed` when given, evaluated symbolically (the
+    /// reference the compiled form is tested against; to evaluate at many
+    /// parameter sets use [`crate::compiled::CompiledSpec::linear_matrices`]).
     pub fn linear_matrices_at(
         &self,
         speed: Option<f64>,
