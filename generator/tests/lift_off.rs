@@ -52,7 +52,7 @@ fn run(model: &TapeModel) -> SimulationResult {
     let input = Step {
         time: STEP_TIME,
         amplitude: vec![STEP, 0.0, 0.0],
-        // Added by helper `cli`: Step now carries the coordinates it describes.
+        // The coordinates only name the step in its description.
         coordinates: vec![],
     };
     let options = SimulationOptions {

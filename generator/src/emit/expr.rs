@@ -59,12 +59,12 @@ impl ExprWriter<'_> {
                     (lit, Prec::Atom)
                 })
             }
-            // engine: symbols are interned ids (minimal call-site edit).
+            // Symbols are interned: the name comes from the symbol table.
             Node::Symbol(id) => Err(format!(
                 "internal error: symbol `{}` has no binding",
                 self.ctx.symbol_name(*id)
             )),
-            // engine: an undefined constant operation cannot be emitted.
+            // An undefined constant has no value to emit.
             Node::Undefined(why) => Err(format!("undefined expression: {why}")),
             Node::Add(_) | Node::Mul(_) if self.splits.contains_key(&e) => {
                 let operands = crate::plan::operands(self.ctx, e, self.splits);

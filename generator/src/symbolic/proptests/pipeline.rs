@@ -158,7 +158,7 @@ proptest! {
         };
         prop_assert_eq!(tape.n_inputs, 3);
         prop_assert_eq!(tape.outputs.len(), 2);
-        // (helper "ir": a tape's slots hold its inputs and constants too)
+        // A tape's slots hold its inputs and constants too.
         let mut scratch = vec![0.0; tape.scratch_len()];
         let mut out = [f64::NAN; 2];
         tape.eval(&p, &mut scratch, &mut out);
