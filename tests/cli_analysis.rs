@@ -4,16 +4,11 @@
 // Test helpers unwrap: any failure there is a test failure.
 #![allow(clippy::unwrap_used)]
 
+#[path = "common/cli.rs"]
+mod cli;
+use cli::{failure, monorail};
 use serde_json::Value;
 use std::path::PathBuf;
-use std::process::{Command, Output};
-
-fn monorail(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_monorail"))
-        .args(args)
-        .output()
-        .unwrap()
-}
 
 fn json(args: &[&str]) -> Value {
     let out = monorail(args);
@@ -23,13 +18,6 @@ fn json(args: &[&str]) -> Value {
         String::from_utf8_lossy(&out.stderr)
     );
     serde_json::from_slice(&out.stdout).unwrap()
-}
-
-/// Runs a command that must fail and returns its stderr.
-fn failure(args: &[&str]) -> String {
-    let out = monorail(args);
-    assert!(!out.status.success(), "{args:?} succeeded");
-    String::from_utf8_lossy(&out.stderr).into_owned()
 }
 
 fn temp_file(name: &str, contents: &str) -> PathBuf {

@@ -5,25 +5,12 @@
 // Test helpers unwrap: any failure there is a test failure.
 #![allow(clippy::unwrap_used)]
 
+#[path = "common/cli.rs"]
+mod cli;
+use cli::{failure, monorail};
 use std::io::{BufRead, BufReader};
 use std::path::PathBuf;
-use std::process::{Command, Output, Stdio};
-
-fn monorail(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_monorail"))
-        .args(args)
-        .output()
-        .unwrap()
-}
-
-/// Runs a command that must fail and returns its stderr.
-fn failure(args: &[&str]) -> String {
-    let out = monorail(args);
-    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
-    assert!(!out.status.success(), "{args:?} succeeded");
-    assert!(!stderr.contains("panicked"), "{args:?} panicked: {stderr}");
-    stderr
-}
+use std::process::{Command, Stdio};
 
 /// A fresh, empty scratch directory for one test.
 fn scratch(name: &str) -> PathBuf {
