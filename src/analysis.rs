@@ -4,7 +4,7 @@
 //! derived and compiled once). The commands and the study all go
 //! through these functions so that they agree on every number.
 
-use crate::commands::CommandError;
+use crate::error::CommandError;
 use crate::session::Session;
 use crate::study::modes::{name_modes, name_tracks, NamedMode, NamedTrack, TrackName};
 use generator::tape::description;

@@ -3,6 +3,7 @@
 
 pub mod analysis;
 pub mod commands;
+pub mod error;
 pub mod report;
 pub mod session;
 pub mod spec_arg;

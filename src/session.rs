@@ -3,7 +3,7 @@
 //! spec, so no command derives twice, whatever it changes.
 
 use crate::analysis::check_speed;
-use crate::commands::CommandError;
+use crate::error::CommandError;
 use crate::spec_arg::{self, SpecArgs};
 use generator::compiled::CompiledSpec;
 use generator::{derive, Derivation};

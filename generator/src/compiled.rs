@@ -14,8 +14,6 @@ use runtime::{ModelDescription, Tape, TapeModel};
 use std::collections::BTreeMap;
 use std::ops::Range;
 
-/// Relative tolerance of a unit direction's length (as when the spec loads).
-const UNIT_TOLERANCE: f64 = 1e-9;
 /// Largest generalised force at `q = 0`, relative to the largest radial
 /// force, that still counts as an equilibrium (as when the spec loads).
 const EQUILIBRIUM_TOLERANCE: f64 = 1e-9;
@@ -344,11 +342,12 @@ impl CompiledSpec {
         }
         for (i, c) in self.coordinates.iter().enumerate() {
             let value = values[l.inertias + i];
-            if value.is_nan() || value <= 0.0 {
+            // The loader's rule: positive and finite.
+            if !model_spec::is_positive(value) {
                 return Err(self.at(
                     c.span.clone(),
                     format!(
-                        "the {} (of `{}`) must be positive, but it is {value}",
+                        "the {} (of `{}`) must be positive and finite, but it is {value}",
                         c.meaning, c.name
                     ),
                     "a rigid body needs a positive mass and positive moments of inertia",
@@ -366,8 +365,8 @@ impl CompiledSpec {
             {
                 let c = &values[base + 3 * j..base + 3 * j + 3];
                 let norm = c.iter().map(|x| x * x).sum::<f64>().sqrt();
-                let off = (norm - 1.0).abs();
-                if off.is_nan() || off > UNIT_TOLERANCE {
+                // The loader's rule and tolerance, on the values at these parameters.
+                if model_spec::direction_fault(c).is_some() {
                     return Err(self.at(
                         Some(vector.span()),
                         format!(

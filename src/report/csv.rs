@@ -5,7 +5,7 @@
 //! empty field. The columns are documented in `docs/output.md`.
 
 use crate::analysis::{LimitPole, LocusAnalysis};
-use crate::commands::CommandError;
+use crate::error::CommandError;
 use crate::study::modes::NamedMode;
 use runtime::simulate::SimulationResult;
 

@@ -8,7 +8,7 @@ pub mod markdown;
 pub mod output;
 pub mod plot;
 
-use crate::commands::CommandError;
+use crate::error::CommandError;
 use std::path::Path;
 
 /// Writes `contents` to `path`, naming the path in the error.

@@ -277,8 +277,8 @@ impl LocusOut {
 }
 
 /// Pretty JSON of a document, with a final newline.
-pub fn to_json<T: Serialize>(document: &T) -> Result<String, crate::commands::CommandError> {
+pub fn to_json<T: Serialize>(document: &T) -> Result<String, crate::error::CommandError> {
     serde_json::to_string_pretty(document)
         .map(|t| t + "\n")
-        .map_err(|e| crate::commands::CommandError::Failed(format!("cannot write JSON: {e}")))
+        .map_err(|e| crate::error::CommandError::Failed(format!("cannot write JSON: {e}")))
 }

@@ -3,7 +3,7 @@
 //! speed, and the root locus with arrows of increasing speed.
 
 use super::write_file;
-use crate::commands::CommandError;
+use crate::error::CommandError;
 use plotters::prelude::*;
 use std::path::Path;
 

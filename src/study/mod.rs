@@ -15,7 +15,7 @@ pub mod roles;
 use crate::analysis::{
     locus_analysis, modal_analysis, run_model, speed_grid, LocusAnalysis, ModalAnalysis,
 };
-use crate::commands::CommandError;
+use crate::error::CommandError;
 use crate::session::Session;
 use deviation::{deviation_table, DeviationTable};
 use findings::{

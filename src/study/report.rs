@@ -4,7 +4,7 @@
 use super::findings::{largest_deviation, Finding};
 use super::modes::{NamedMode, NamedTrack};
 use super::{StudyData, Transient, TransientKind};
-use crate::commands::CommandError;
+use crate::error::CommandError;
 use crate::report::format::{complex, num, percent, sig};
 use crate::report::markdown::{figure, table};
 use crate::report::plot::{line_chart, locus_chart, Level, LineChart, LocusChart, Series};
