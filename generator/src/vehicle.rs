@@ -178,12 +178,14 @@ impl<'a> Resolver<'a> {
             ));
         }
         for (name, range) in &parsed.symbols {
-            let span = self.spec.expr_offset(e, range.start, range.len());
+            // Located only on error: mapping an offset into the file walks
+            // the string, and a long expression has many symbols.
+            let span = || self.spec.expr_offset(e, range.start, range.len());
             match self.known.get(name) {
                 Some(kind) if kind.allowed_in(scope) => {}
                 Some(kind) => {
                     return Err(self.spec.error_at(
-                        span,
+                        span(),
                         format!("`{name}` is {} and cannot appear here", kind.describe()),
                         Some(format!("this expression may use {}", scope_text(scope))),
                     ))
@@ -194,7 +196,7 @@ impl<'a> Resolver<'a> {
                         |n| format!("did you mean `{n}`?"),
                     );
                     return Err(self.spec.error_at(
-                        span,
+                        span(),
                         format!("unknown symbol `{name}`"),
                         Some(help),
                     ));

@@ -107,13 +107,31 @@ pub fn validate(args: &SimulateArgs) -> Result<(), CommandError> {
                 args.t_end, args.output_step, args.max_samples
             ),
             format!(
-                "raise --output-step to at least {:e} s, or --max-samples to {needed:.0} \
+                "raise --output-step to at least {} s, or --max-samples to {needed:.0} \
                  (about 0.3 kB of memory per sample, more with --json)",
-                args.t_end / (args.max_samples.max(2) - 1) as f64
+                round_up(args.t_end / (args.max_samples.max(2) - 1) as f64)
             ),
         ));
     }
     Ok(())
+}
+
+/// `x` rounded up to three significant digits, so that the suggested value
+/// is easy to type and still fits.
+fn round_up(x: f64) -> f64 {
+    if !(x.is_finite() && x > 0.0) {
+        return x;
+    }
+    // Scaled by an exact power of ten and divided back, so that the result
+    // is the double nearest to the printed decimal.
+    let digits = 2 - x.log10().floor() as i32;
+    if digits >= 0 {
+        let p = 10f64.powi(digits);
+        (x * p).ceil() / p
+    } else {
+        let p = 10f64.powi(-digits);
+        (x / p).ceil() * p
+    }
 }
 
 /// The guideway input named by `choice` for a model with this description.
@@ -480,6 +498,13 @@ pub fn summary_text(r: &SimulationResult, args: &SimulateArgs) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn suggested_steps_round_up_to_three_digits() {
+        assert_eq!(round_up(0.100000100000100), 0.101);
+        assert_eq!(round_up(2.000002e-6), 2.01e-6);
+        assert_eq!(round_up(0.5), 0.5);
+    }
     use runtime::simulate::{LiftOff, TyreSummary};
     use runtime::{CoordinateInfo, CoordinateMotion};
 
