@@ -173,4 +173,31 @@ mod tests {
         assert_eq!(namer.fresh("t", 0).to_string(), "t1");
         assert_eq!(namer.fresh("t", 0).to_string(), "t2");
     }
+
+    use proptest::strategy::Strategy as _;
+
+    proptest::proptest! {
+        /// Any set of distinct spec names maps to distinct identifiers that
+        /// parse as Rust and are none of the emitter's own names.
+        #[test]
+        fn any_names_map_injectively_away_from_the_emitters(
+            names in proptest::collection::btree_set(
+                proptest::prop_oneof![
+                    proptest::string::string_regex("[A-Za-z_][A-Za-z0-9_]{0,6}")
+                        .expect("a valid regex"),
+                    proptest::sample::select(EMITTER_NAMES).prop_map(str::to_string),
+                    proptest::sample::select(KEYWORDS).prop_map(str::to_string),
+                ],
+                1..40,
+            )
+        ) {
+            let names: Vec<String> = names.into_iter().collect();
+            let images: BTreeSet<String> = names.iter().map(|n| ident(n).to_string()).collect();
+            proptest::prop_assert_eq!(images.len(), names.len());
+            for image in &images {
+                proptest::prop_assert!(!EMITTER_NAMES.contains(&image.as_str()), "{}", image);
+                proptest::prop_assert!(syn::parse_str::<syn::Ident>(image).is_ok(), "{}", image);
+            }
+        }
+    }
 }
