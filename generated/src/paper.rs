@@ -316,14 +316,16 @@ impl Model1 {
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
         let [y_r, z_r, theta_r] = *x_r;
+        let s0 = y - y_r;
+        let s1 = z_r - z;
         let t4 = theta - theta_r;
-        let dS_p1 = p.b * t4 - z + z_r;
+        let dS_p1 = p.b * t4 + s1;
         let dSdot_p1 = p.b * thetadot - zdot;
-        let dS_p2 = z_r - p.b * t4 - z;
+        let dS_p2 = s1 - p.b * t4;
         let dSdot_p2 = -p.b * thetadot - zdot;
-        let dS_q1 = p.Hq * t4 + y - y_r;
+        let dS_q1 = p.Hq * t4 + s0;
         let dSdot_q1 = p.Hq * thetadot + ydot;
-        let dS_r1 = p.Hr * t4 + y - y_r;
+        let dS_r1 = p.Hr * t4 + s0;
         let dSdot_r1 = p.Hr * thetadot + ydot;
         let dS_q2 = -dS_q1;
         let dSdot_q2 = -dSdot_q1;
@@ -373,14 +375,16 @@ impl Model1 {
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
         let [y_r, z_r, theta_r] = *x_r;
+        let s0 = y - y_r;
+        let s1 = z_r - z;
         let t4 = theta - theta_r;
-        let dS_p1 = p.b * t4 - z + z_r;
+        let dS_p1 = p.b * t4 + s1;
         let dSdot_p1 = p.b * thetadot - zdot;
-        let dS_p2 = z_r - p.b * t4 - z;
+        let dS_p2 = s1 - p.b * t4;
         let dSdot_p2 = -p.b * thetadot - zdot;
-        let dS_q1 = p.Hq * t4 + y - y_r;
+        let dS_q1 = p.Hq * t4 + s0;
         let dSdot_q1 = p.Hq * thetadot + ydot;
-        let dS_r1 = p.Hr * t4 + y - y_r;
+        let dS_r1 = p.Hr * t4 + s0;
         let dSdot_r1 = p.Hr * thetadot + ydot;
         let dS_q2 = -dS_q1;
         let dSdot_q2 = -dSdot_q1;
@@ -665,32 +669,37 @@ impl Model2 {
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
         let [y_r, z_r, theta_r] = *x_r;
+        let s0 = y - y_r;
+        let s1 = z_r - z;
         let t1 = theta - theta_r;
-        let dS_p1 = p.b * t1 - z + z_r;
+        let dS_p1 = p.b * t1 + s1;
         let dSdot_p1 = p.b * thetadot - zdot;
-        let dS_p2 = z_r - p.b * t1 - z;
+        let dS_p2 = s1 - p.b * t1;
         let dSdot_p2 = -p.b * thetadot - zdot;
-        let dS_q1 = p.Hq * t1 + y - y_r;
+        let dS_q1 = p.Hq * t1 + s0;
         let dSdot_q1 = p.Hq * thetadot + ydot;
-        let dS_r1 = p.Hr * t1 + y - y_r;
+        let dS_r1 = p.Hr * t1 + s0;
         let dSdot_r1 = p.Hr * thetadot + ydot;
         let dS_q2 = -dS_q1;
         let dSdot_q2 = -dSdot_q1;
         let dS_r2 = -dS_r1;
         let dSdot_r2 = -dSdot_r1;
-        let t2 = 1.0_f64 / (p.B + y);
-        let t3 = 1.0_f64 / (p.B - y);
+        let s2 = p.B + y;
+        let s3 = p.B - y;
+        let s4 = z + p.z0;
+        let t2 = 1.0_f64 / s2;
+        let t3 = 1.0_f64 / s3;
         let F_r_p1 = d.F0_p + p.cp * dSdot_p1 + dS_p1 * p.kp;
-        let V_s_p1 = ydot - thetadot * (k[0] / (z + p.z0) + z + p.z0);
+        let V_s_p1 = ydot - thetadot * (k[0] / s4 + s4);
         let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
         let F_r_q1 = d.F0_q + p.cq * dSdot_q1 + dS_q1 * p.kq;
-        let V_s_q1 = zdot - thetadot * (p.B + k[1] * t2 + y);
+        let V_s_q1 = zdot - thetadot * (k[1] * t2 + s2);
         let F_r_q2 = d.F0_q + p.cq * dSdot_q2 + dS_q2 * p.kq;
-        let V_s_q2 = thetadot * (p.B + k[1] * t3 - y) + zdot;
+        let V_s_q2 = thetadot * (k[1] * t3 + s3) + zdot;
         let F_r_r1 = d.F0_r + p.cr * dSdot_r1 + dS_r1 * p.kr;
-        let V_s_r1 = zdot - thetadot * (p.B + k[2] * t2 + y);
+        let V_s_r1 = zdot - thetadot * (k[2] * t2 + s2);
         let F_r_r2 = d.F0_r + p.cr * dSdot_r2 + dS_r2 * p.kr;
-        let V_s_r2 = thetadot * (p.B + k[2] * t3 - y) + zdot;
+        let V_s_r2 = thetadot * (k[2] * t3 + s3) + zdot;
         let V_s_p2 = V_s_p1;
         let F_s_p1 = -(k[4] * V_s_p1);
         let F_s_p2 = -(k[5] * V_s_p2);
@@ -698,16 +707,14 @@ impl Model2 {
         let F_s_q2 = -(k[7] * V_s_q2);
         let F_s_r1 = -(k[8] * V_s_r1);
         let F_s_r2 = -(k[9] * V_s_r2);
-        let t4 = z + p.z0;
-        let t5 = k[12] - y;
-        let t6 = p.B - y;
+        let t4 = k[12] - y;
         [
             k[10] * (F_r_q2 - F_r_q1 - F_r_r1 + F_r_r2 + F_s_p1 + F_s_p2),
             k[10] * (F_r_p1 + F_r_p2 + F_s_q1 + F_s_q2 + F_s_r1 + F_s_r2 + k[11]),
             k[13]
                 * (p.b * (F_r_p2 - F_r_p1) + p.Hq * (F_r_q2 - F_r_q1)
-                    + p.Hr * (F_r_r2 - F_r_r1) + t4 * (F_s_p1 + F_s_p2)
-                    + t5 * (F_s_q1 + F_s_r1) + t6 * (F_s_q2 + F_s_r2)),
+                    + p.Hr * (F_r_r2 - F_r_r1) + s4 * (F_s_p1 + F_s_p2)
+                    + t4 * (F_s_q1 + F_s_r1) + s3 * (F_s_q2 + F_s_r2)),
             ydot,
             zdot,
             thetadot,
@@ -727,32 +734,37 @@ impl Model2 {
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
         let [y_r, z_r, theta_r] = *x_r;
+        let s0 = y - y_r;
+        let s1 = z_r - z;
         let t1 = theta - theta_r;
-        let dS_p1 = p.b * t1 - z + z_r;
+        let dS_p1 = p.b * t1 + s1;
         let dSdot_p1 = p.b * thetadot - zdot;
-        let dS_p2 = z_r - p.b * t1 - z;
+        let dS_p2 = s1 - p.b * t1;
         let dSdot_p2 = -p.b * thetadot - zdot;
-        let dS_q1 = p.Hq * t1 + y - y_r;
+        let dS_q1 = p.Hq * t1 + s0;
         let dSdot_q1 = p.Hq * thetadot + ydot;
-        let dS_r1 = p.Hr * t1 + y - y_r;
+        let dS_r1 = p.Hr * t1 + s0;
         let dSdot_r1 = p.Hr * thetadot + ydot;
         let dS_q2 = -dS_q1;
         let dSdot_q2 = -dSdot_q1;
         let dS_r2 = -dS_r1;
         let dSdot_r2 = -dSdot_r1;
-        let t2 = 1.0_f64 / (p.B + y);
-        let t3 = 1.0_f64 / (p.B - y);
+        let s2 = p.B + y;
+        let s3 = p.B - y;
+        let s4 = z + p.z0;
+        let t2 = 1.0_f64 / s2;
+        let t3 = 1.0_f64 / s3;
         let F_r_p1 = d.F0_p + p.cp * dSdot_p1 + dS_p1 * p.kp;
-        let V_s_p1 = ydot - thetadot * (k[0] / (z + p.z0) + z + p.z0);
+        let V_s_p1 = ydot - thetadot * (k[0] / s4 + s4);
         let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
         let F_r_q1 = d.F0_q + p.cq * dSdot_q1 + dS_q1 * p.kq;
-        let V_s_q1 = zdot - thetadot * (p.B + k[1] * t2 + y);
+        let V_s_q1 = zdot - thetadot * (k[1] * t2 + s2);
         let F_r_q2 = d.F0_q + p.cq * dSdot_q2 + dS_q2 * p.kq;
-        let V_s_q2 = thetadot * (p.B + k[1] * t3 - y) + zdot;
+        let V_s_q2 = thetadot * (k[1] * t3 + s3) + zdot;
         let F_r_r1 = d.F0_r + p.cr * dSdot_r1 + dS_r1 * p.kr;
-        let V_s_r1 = zdot - thetadot * (p.B + k[2] * t2 + y);
+        let V_s_r1 = zdot - thetadot * (k[2] * t2 + s2);
         let F_r_r2 = d.F0_r + p.cr * dSdot_r2 + dS_r2 * p.kr;
-        let V_s_r2 = thetadot * (p.B + k[2] * t3 - y) + zdot;
+        let V_s_r2 = thetadot * (k[2] * t3 + s3) + zdot;
         let V_s_p2 = V_s_p1;
         let k_s_p1 = d.ks0_p1;
         let k_s_p2 = d.ks0_p2;
@@ -898,14 +910,16 @@ impl Model3 {
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
         let [y_r, z_r, theta_r] = *x_r;
+        let s0 = y - y_r;
+        let s1 = z_r - z;
         let t7 = theta - theta_r;
-        let dS_p1 = p.b * t7 - z + z_r;
+        let dS_p1 = p.b * t7 + s1;
         let dSdot_p1 = p.b * thetadot - zdot;
-        let dS_p2 = z_r - p.b * t7 - z;
+        let dS_p2 = s1 - p.b * t7;
         let dSdot_p2 = -p.b * thetadot - zdot;
-        let dS_q1 = p.Hq * t7 + y - y_r;
+        let dS_q1 = p.Hq * t7 + s0;
         let dSdot_q1 = p.Hq * thetadot + ydot;
-        let dS_r1 = p.Hr * t7 + y - y_r;
+        let dS_r1 = p.Hr * t7 + s0;
         let dSdot_r1 = p.Hr * thetadot + ydot;
         let dS_q2 = -dS_q1;
         let dSdot_q2 = -dSdot_q1;
@@ -955,14 +969,16 @@ impl Model3 {
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
         let [y_r, z_r, theta_r] = *x_r;
+        let s0 = y - y_r;
+        let s1 = z_r - z;
         let t7 = theta - theta_r;
-        let dS_p1 = p.b * t7 - z + z_r;
+        let dS_p1 = p.b * t7 + s1;
         let dSdot_p1 = p.b * thetadot - zdot;
-        let dS_p2 = z_r - p.b * t7 - z;
+        let dS_p2 = s1 - p.b * t7;
         let dSdot_p2 = -p.b * thetadot - zdot;
-        let dS_q1 = p.Hq * t7 + y - y_r;
+        let dS_q1 = p.Hq * t7 + s0;
         let dSdot_q1 = p.Hq * thetadot + ydot;
-        let dS_r1 = p.Hr * t7 + y - y_r;
+        let dS_r1 = p.Hr * t7 + s0;
         let dSdot_r1 = p.Hr * thetadot + ydot;
         let dS_q2 = -dS_q1;
         let dSdot_q2 = -dSdot_q1;
@@ -1120,32 +1136,37 @@ impl Model4 {
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
         let [y_r, z_r, theta_r] = *x_r;
+        let s0 = y - y_r;
+        let s1 = z_r - z;
         let t4 = theta - theta_r;
-        let dS_p1 = p.b * t4 - z + z_r;
+        let dS_p1 = p.b * t4 + s1;
         let dSdot_p1 = p.b * thetadot - zdot;
-        let dS_p2 = z_r - p.b * t4 - z;
+        let dS_p2 = s1 - p.b * t4;
         let dSdot_p2 = -p.b * thetadot - zdot;
-        let dS_q1 = p.Hq * t4 + y - y_r;
+        let dS_q1 = p.Hq * t4 + s0;
         let dSdot_q1 = p.Hq * thetadot + ydot;
-        let dS_r1 = p.Hr * t4 + y - y_r;
+        let dS_r1 = p.Hr * t4 + s0;
         let dSdot_r1 = p.Hr * thetadot + ydot;
         let dS_q2 = -dS_q1;
         let dSdot_q2 = -dSdot_q1;
         let dS_r2 = -dS_r1;
         let dSdot_r2 = -dSdot_r1;
-        let t5 = 1.0_f64 / (p.B + y);
-        let t6 = 1.0_f64 / (p.B - y);
+        let s2 = p.B + y;
+        let s3 = p.B - y;
+        let s4 = z + p.z0;
+        let t5 = 1.0_f64 / s2;
+        let t6 = 1.0_f64 / s3;
         let F_r_p1 = d.F0_p + p.cp * dSdot_p1 + dS_p1 * p.kp;
-        let V_s_p1 = ydot - thetadot * (k[0] / (z + p.z0) + z + p.z0);
+        let V_s_p1 = ydot - thetadot * (k[0] / s4 + s4);
         let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
         let F_r_q1 = d.F0_q + p.cq * dSdot_q1 + dS_q1 * p.kq;
-        let V_s_q1 = zdot - thetadot * (p.B + k[1] * t5 + y);
+        let V_s_q1 = zdot - thetadot * (k[1] * t5 + s2);
         let F_r_q2 = d.F0_q + p.cq * dSdot_q2 + dS_q2 * p.kq;
-        let V_s_q2 = thetadot * (p.B + k[1] * t6 - y) + zdot;
+        let V_s_q2 = thetadot * (k[1] * t6 + s3) + zdot;
         let F_r_r1 = d.F0_r + p.cr * dSdot_r1 + dS_r1 * p.kr;
-        let V_s_r1 = zdot - thetadot * (p.B + k[2] * t5 + y);
+        let V_s_r1 = zdot - thetadot * (k[2] * t5 + s2);
         let F_r_r2 = d.F0_r + p.cr * dSdot_r2 + dS_r2 * p.kr;
-        let V_s_r2 = thetadot * (p.B + k[2] * t6 - y) + zdot;
+        let V_s_r2 = thetadot * (k[2] * t6 + s3) + zdot;
         let V_s_p2 = V_s_p1;
         let F_s_p1 = k[10] * F_r_p1 * V_s_p1 / (1.0_f64 + F_r_p1.powi(2) * k[3]);
         let F_s_p2 = k[10] * F_r_p2 * V_s_p2 / (1.0_f64 + F_r_p2.powi(2) * k[3]);
@@ -1153,16 +1174,14 @@ impl Model4 {
         let F_s_q2 = k[11] * F_r_q2 * V_s_q2 / (1.0_f64 + F_r_q2.powi(2) * k[5]);
         let F_s_r1 = k[12] * F_r_r1 * V_s_r1 / (1.0_f64 + F_r_r1.powi(2) * k[7]);
         let F_s_r2 = k[12] * F_r_r2 * V_s_r2 / (1.0_f64 + F_r_r2.powi(2) * k[7]);
-        let t7 = z + p.z0;
-        let t8 = k[15] - y;
-        let t9 = p.B - y;
+        let t7 = k[15] - y;
         [
             k[13] * (F_r_q2 - F_r_q1 - F_r_r1 + F_r_r2 + F_s_p1 + F_s_p2),
             k[13] * (F_r_p1 + F_r_p2 + F_s_q1 + F_s_q2 + F_s_r1 + F_s_r2 + k[14]),
             k[16]
                 * (p.b * (F_r_p2 - F_r_p1) + p.Hq * (F_r_q2 - F_r_q1)
-                    + p.Hr * (F_r_r2 - F_r_r1) + t7 * (F_s_p1 + F_s_p2)
-                    + t8 * (F_s_q1 + F_s_r1) + t9 * (F_s_q2 + F_s_r2)),
+                    + p.Hr * (F_r_r2 - F_r_r1) + s4 * (F_s_p1 + F_s_p2)
+                    + t7 * (F_s_q1 + F_s_r1) + s3 * (F_s_q2 + F_s_r2)),
             ydot,
             zdot,
             thetadot,
@@ -1182,32 +1201,37 @@ impl Model4 {
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
         let [y_r, z_r, theta_r] = *x_r;
+        let s0 = y - y_r;
+        let s1 = z_r - z;
         let t4 = theta - theta_r;
-        let dS_p1 = p.b * t4 - z + z_r;
+        let dS_p1 = p.b * t4 + s1;
         let dSdot_p1 = p.b * thetadot - zdot;
-        let dS_p2 = z_r - p.b * t4 - z;
+        let dS_p2 = s1 - p.b * t4;
         let dSdot_p2 = -p.b * thetadot - zdot;
-        let dS_q1 = p.Hq * t4 + y - y_r;
+        let dS_q1 = p.Hq * t4 + s0;
         let dSdot_q1 = p.Hq * thetadot + ydot;
-        let dS_r1 = p.Hr * t4 + y - y_r;
+        let dS_r1 = p.Hr * t4 + s0;
         let dSdot_r1 = p.Hr * thetadot + ydot;
         let dS_q2 = -dS_q1;
         let dSdot_q2 = -dSdot_q1;
         let dS_r2 = -dS_r1;
         let dSdot_r2 = -dSdot_r1;
-        let t5 = 1.0_f64 / (p.B + y);
-        let t6 = 1.0_f64 / (p.B - y);
+        let s2 = p.B + y;
+        let s3 = p.B - y;
+        let s4 = z + p.z0;
+        let t5 = 1.0_f64 / s2;
+        let t6 = 1.0_f64 / s3;
         let F_r_p1 = d.F0_p + p.cp * dSdot_p1 + dS_p1 * p.kp;
-        let V_s_p1 = ydot - thetadot * (k[0] / (z + p.z0) + z + p.z0);
+        let V_s_p1 = ydot - thetadot * (k[0] / s4 + s4);
         let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
         let F_r_q1 = d.F0_q + p.cq * dSdot_q1 + dS_q1 * p.kq;
-        let V_s_q1 = zdot - thetadot * (p.B + k[1] * t5 + y);
+        let V_s_q1 = zdot - thetadot * (k[1] * t5 + s2);
         let F_r_q2 = d.F0_q + p.cq * dSdot_q2 + dS_q2 * p.kq;
-        let V_s_q2 = thetadot * (p.B + k[1] * t6 - y) + zdot;
+        let V_s_q2 = thetadot * (k[1] * t6 + s3) + zdot;
         let F_r_r1 = d.F0_r + p.cr * dSdot_r1 + dS_r1 * p.kr;
-        let V_s_r1 = zdot - thetadot * (p.B + k[2] * t5 + y);
+        let V_s_r1 = zdot - thetadot * (k[2] * t5 + s2);
         let F_r_r2 = d.F0_r + p.cr * dSdot_r2 + dS_r2 * p.kr;
-        let V_s_r2 = thetadot * (p.B + k[2] * t6 - y) + zdot;
+        let V_s_r2 = thetadot * (k[2] * t6 + s3) + zdot;
         let V_s_p2 = V_s_p1;
         let k_s_p1 = k[4] * F_r_p1 / (1.0_f64 + F_r_p1.powi(2) * k[3]);
         let k_s_p2 = k[4] * F_r_p2 / (1.0_f64 + F_r_p2.powi(2) * k[3]);

@@ -378,7 +378,12 @@ impl Emitter<'_> {
             let mut fresh = Vec::new();
             let mut reused = Vec::new();
             for &(symbol, value) in group {
-                let name = name_of(symbol)?;
+                // A shared sub-sum has a plan-made symbol, not an identifier.
+                let name = if plan.sub_sums.contains(&symbol) {
+                    namer.fresh("s", 0)
+                } else {
+                    name_of(symbol)?
+                };
                 match value {
                     StageValue::Fresh(e) => fresh.push((symbol, e, name)),
                     StageValue::Same(other) => {

@@ -11,6 +11,7 @@
 //! parameter-only operands are grouped into one hoisted operand.
 
 mod rewrite;
+mod subsums;
 
 pub(crate) use rewrite::{operands, shared, state_dependence, Split};
 
@@ -42,6 +43,25 @@ pub(crate) struct FunctionPlan {
     pub results: Vec<ExprId>,
 }
 
+impl FunctionPlan {
+    /// The expressions the function computes: its fresh stage values, then
+    /// its results.
+    pub(crate) fn roots(&self) -> impl Iterator<Item = ExprId> + '_ {
+        self.stage_values().chain(self.results.iter().copied())
+    }
+
+    /// The fresh stage values, in order.
+    fn stage_values(&self) -> impl Iterator<Item = ExprId> + '_ {
+        self.stages
+            .iter()
+            .flatten()
+            .filter_map(|&(_, value)| match value {
+                StageValue::Fresh(e) => Some(e),
+                _ => None,
+            })
+    }
+}
+
 /// The plan of one model.
 #[derive(Debug, Clone)]
 pub(crate) struct ModelPlan {
@@ -58,6 +78,9 @@ pub(crate) struct ModelPlan {
     pub rhs: FunctionPlan,
     /// `(F_r, F_s, k_s)` of every tyre in turn.
     pub outputs: FunctionPlan,
+    /// The symbols of the shared sub-sums, stages of `rhs` or `outputs`
+    /// (named by the plan, not by the spec).
+    pub sub_sums: BTreeSet<ExprId>,
 }
 
 impl ModelPlan {
@@ -107,30 +130,46 @@ impl ModelPlan {
             .flat_map(|c| [c.q, c.qdot, c.input])
             .collect();
         state_symbols.extend(output_stages.iter().flatten().map(|&(symbol, _)| symbol));
-        let all_roots: Vec<ExprId> = output_stages
-            .iter()
-            .chain(&rhs_stages)
-            .flatten()
-            .map(|&(_, e)| e)
-            .chain(m.rhs_law.iter().copied())
+        let mut rhs = FunctionPlan {
+            stages: reuse(&rhs_stages, &negations),
+            results: m.rhs_law.clone(),
+        };
+        let mut outputs = FunctionPlan {
+            stages: reuse(&output_stages, &negations),
+            results: output_roots,
+        };
+
+        // Shared sub-sums, found in each function's own sums.
+        let dep = state_dependence(
+            &ctx,
+            &rhs.roots().chain(outputs.roots()).collect::<Vec<_>>(),
+            &state_symbols,
+        );
+        let mut counter = 0;
+        let mut sub_sums = subsums::extract(&mut ctx, &mut rhs, &dep, &mut counter);
+        sub_sums.extend(subsums::extract(&mut ctx, &mut outputs, &dep, &mut counter));
+        state_symbols.extend(sub_sums.iter().copied());
+
+        // The stages first, outputs' then the right-hand side's, then the
+        // results: the order the hoisted constants are numbered in.
+        let all_roots: Vec<ExprId> = outputs
+            .stage_values()
+            .chain(rhs.stage_values())
+            .chain(rhs.results.iter().copied())
+            .chain(outputs.results.iter().copied())
             .collect();
         let mut dep = state_dependence(&ctx, &all_roots, &state_symbols);
         let splits = rewrite::split_constant_parts(&mut ctx, &all_roots, &mut dep);
         let constants = rewrite::hoisted(&ctx, &all_roots, &dep, &splits);
 
         ModelPlan {
-            rhs: FunctionPlan {
-                stages: reuse(&rhs_stages, &negations),
-                results: m.rhs_law.clone(),
-            },
-            outputs: FunctionPlan {
-                stages: reuse(&output_stages, &negations),
-                results: output_roots,
-            },
+            rhs,
+            outputs,
             ctx,
             dep,
             splits,
             constants,
+            sub_sums: sub_sums.into_iter().collect(),
         }
     }
 

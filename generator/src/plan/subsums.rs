@@ -1,0 +1,351 @@
+//! Shared sub-sums: a pair of state-dependent terms that occurs in two or more
+//! sums of one function (`-z + z_r` in `b*t - z + z_r` and `-b*t - z + z_r`)
+//! becomes a stage of its own, computed once, and the sums read it.
+//!
+//! Whole-node CSE cannot find these: `a + b + c` and `a + b + d` are distinct
+//! nodes that share no node. The pass is the greedy pair extraction: count
+//! every pair of terms over all the function's sums, take the most frequent
+//! (ties to the smallest pair in the arena's order, so the result is
+//! deterministic), give it a symbol, replace the pair in every sum that holds
+//! it, and repeat until no pair occurs twice. A sub-sum may itself hold an
+//! earlier one (`(a + b) + c`).
+//!
+//! Cost: each round counts the pairs of every sum, `O(sum of k^2)` over sums
+//! of `k` state-dependent terms, and removes at least two term occurrences,
+//! so there are at most half as many rounds as term occurrences. Sums with
+//! more than [`MAX_TERMS`] state-dependent terms take no part.
+//!
+//! Values change by rounding only: a sum is evaluated in a different
+//! association (`b*t + (z_r - z)` instead of `(b*t - z) + z_r`), a change of
+//! an ulp or so of the largest term per extracted pair.
+
+use super::{FunctionPlan, StageValue};
+use crate::symbolic::{Context, ExprId, Node};
+use std::collections::{BTreeMap, BTreeSet, HashMap};
+
+/// Sums with more state-dependent terms than this are left as they are (the
+/// pair count grows as the square of the number of terms).
+pub(crate) const MAX_TERMS: usize = 64;
+
+/// One sum of the function taking part in the extraction.
+struct Candidate {
+    node: ExprId,
+    /// Parameter-only terms, left to the grouping of constant parts (none
+    /// when there is only one).
+    constant: Vec<ExprId>,
+    /// State-dependent terms and a lone parameter-only one, sub-sum symbols
+    /// among them as they are made.
+    terms: BTreeSet<ExprId>,
+    /// The first stage group (or `stages.len()` for the results) that reads it.
+    first_use: usize,
+}
+
+/// Rewrites `function` so that every pair of state-dependent terms shared by
+/// two or more of its sums is computed once, as a stage inserted before the
+/// first group that reads it. Returns the new symbols (each bound to its
+/// sub-sum in the function's stages). `counter` numbers the symbols across
+/// the functions of one model.
+pub(crate) fn extract(
+    ctx: &mut Context,
+    function: &mut FunctionPlan,
+    dep: &HashMap<ExprId, bool>,
+    counter: &mut usize,
+) -> Vec<ExprId> {
+    let is_dep = |e: ExprId| dep.get(&e).copied().unwrap_or(false);
+    let results_group = function.stages.len();
+    let mut roots: Vec<(usize, ExprId)> = Vec::new();
+    for (g, group) in function.stages.iter().enumerate() {
+        for &(_, value) in group {
+            if let StageValue::Fresh(e) = value {
+                roots.push((g, e));
+            }
+        }
+    }
+    roots.extend(function.results.iter().map(|&r| (results_group, r)));
+
+    // Every state-dependent sum, in a deterministic order (children first).
+    let mut candidates: Vec<Candidate> = Vec::new();
+    let mut index: HashMap<ExprId, usize> = HashMap::new();
+    for &(g, root) in &roots {
+        for e in ctx.topo_order(&[root]) {
+            if let Some(&i) = index.get(&e) {
+                let c: &mut Candidate = &mut candidates[i];
+                c.first_use = c.first_use.min(g);
+                continue;
+            }
+            let Node::Add(children) = ctx.node(e) else {
+                continue;
+            };
+            if !is_dep(e) {
+                continue;
+            }
+            let (mut terms, mut constant): (Vec<ExprId>, Vec<ExprId>) =
+                children.iter().copied().partition(|&t| is_dep(t));
+            // A lone parameter-only term may pair with a state term (`B + y`
+            // in two sums); two or more are grouped into one hoisted
+            // constant instead, so they stay out.
+            if constant.len() == 1 {
+                terms.append(&mut constant);
+            }
+            if terms.len() < 2 || terms.len() > MAX_TERMS {
+                continue;
+            }
+            index.insert(e, candidates.len());
+            candidates.push(Candidate {
+                node: e,
+                constant,
+                terms: terms.into_iter().collect(),
+                first_use: g,
+            });
+        }
+    }
+
+    // Greedy pair extraction.
+    // (symbol, the pair, first group that reads it, dependency level)
+    let mut made: Vec<(ExprId, [ExprId; 2], usize, usize)> = Vec::new();
+    let mut level: HashMap<ExprId, usize> = HashMap::new();
+    loop {
+        let mut counts: BTreeMap<(ExprId, ExprId), usize> = BTreeMap::new();
+        for c in &candidates {
+            let terms: Vec<ExprId> = c.terms.iter().copied().collect();
+            for (i, &a) in terms.iter().enumerate() {
+                for &b in &terms[i + 1..] {
+                    *counts.entry((a, b)).or_insert(0) += 1;
+                }
+            }
+        }
+        // The most frequent pair, the smallest one among equals.
+        let best = counts.iter().filter(|&(_, &n)| n >= 2).fold(
+            None,
+            |best: Option<((ExprId, ExprId), usize)>, (&pair, &n)| match best {
+                Some((_, m)) if m >= n => best,
+                _ => Some((pair, n)),
+            },
+        );
+        let Some(((a, b), _)) = best else {
+            break;
+        };
+        let symbol = fresh_symbol(ctx, counter);
+        let mut first_use = usize::MAX;
+        for c in &mut candidates {
+            if c.terms.contains(&a) && c.terms.contains(&b) {
+                c.terms.remove(&a);
+                c.terms.remove(&b);
+                c.terms.insert(symbol);
+                first_use = first_use.min(c.first_use);
+            }
+        }
+        let lvl = 1 + [a, b]
+            .iter()
+            .filter_map(|t| level.get(t))
+            .max()
+            .copied()
+            .unwrap_or(0);
+        level.insert(symbol, lvl);
+        made.push((symbol, [a, b], first_use, lvl));
+    }
+    if made.is_empty() {
+        return Vec::new();
+    }
+
+    // Rewrite the sums, inner ones first, then the roots.
+    let mut map: BTreeMap<ExprId, ExprId> = BTreeMap::new();
+    for c in &candidates {
+        let mut terms: Vec<ExprId> = c.constant.clone();
+        for &t in &c.terms {
+            terms.push(ctx.substitute(t, &map));
+        }
+        let rewritten = ctx.sum(&terms);
+        if rewritten != c.node {
+            map.insert(c.node, rewritten);
+        }
+    }
+    let mut definitions: BTreeMap<(usize, usize), Vec<(ExprId, StageValue)>> = BTreeMap::new();
+    for &(symbol, [a, b], first_use, lvl) in &made {
+        let pair = [ctx.substitute(a, &map), ctx.substitute(b, &map)];
+        let value = ctx.sum(&pair);
+        definitions
+            .entry((first_use, lvl))
+            .or_default()
+            .push((symbol, StageValue::Fresh(value)));
+    }
+    for group in &mut function.stages {
+        for (_, value) in group.iter_mut() {
+            if let StageValue::Fresh(e) = value {
+                *e = ctx.substitute(*e, &map);
+            }
+        }
+    }
+    for r in &mut function.results {
+        *r = ctx.substitute(*r, &map);
+    }
+
+    // Each sub-sum as a group of its own dependency level, before the first
+    // group that reads it.
+    let old = std::mem::take(&mut function.stages);
+    let mut definitions = definitions.into_iter().peekable();
+    for (g, group) in old.into_iter().enumerate() {
+        while let Some((_, defs)) = definitions.next_if(|((use_at, _), _)| *use_at <= g) {
+            function.stages.push(defs);
+        }
+        function.stages.push(group);
+    }
+    function.stages.extend(definitions.map(|(_, defs)| defs));
+    made.into_iter().map(|(symbol, ..)| symbol).collect()
+}
+
+/// A symbol no spec can name (specs' names are ASCII identifiers).
+fn fresh_symbol(ctx: &mut Context, counter: &mut usize) -> ExprId {
+    loop {
+        *counter += 1;
+        let name = format!("Σ{counter}");
+        if ctx.find_symbol(&name).is_none() {
+            return ctx.symbol(&name);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn plan_of(
+        ctx: &Context,
+        stages: Vec<Vec<(ExprId, StageValue)>>,
+        results: Vec<ExprId>,
+    ) -> FunctionPlan {
+        let _ = ctx;
+        FunctionPlan { stages, results }
+    }
+
+    fn all_dep(ctx: &Context, roots: &[ExprId]) -> HashMap<ExprId, bool> {
+        ctx.topo_order(roots)
+            .into_iter()
+            .map(|e| (e, true))
+            .collect()
+    }
+
+    #[test]
+    fn a_pair_shared_by_two_sums_is_computed_once() {
+        let mut ctx = Context::new();
+        let [a, b, c, d] = ["a", "b", "c", "d"].map(|n| ctx.symbol(n));
+        let abc = ctx.sum(&[a, b, c]);
+        let abd = ctx.sum(&[a, b, d]);
+        let dep = all_dep(&ctx, &[abc, abd]);
+        let mut f = plan_of(&ctx, Vec::new(), vec![abc, abd]);
+        let mut counter = 0;
+        let made = extract(&mut ctx, &mut f, &dep, &mut counter);
+        assert_eq!(made.len(), 1);
+        let s = made[0];
+        // The sub-sum is a stage of its own, before the results.
+        assert_eq!(f.stages.len(), 1);
+        let ab = ctx.sum(&[a, b]);
+        assert_eq!(f.stages[0], vec![(s, StageValue::Fresh(ab))]);
+        // The sums read it.
+        let sc = ctx.sum(&[s, c]);
+        let sd = ctx.sum(&[s, d]);
+        assert_eq!(f.results, vec![sc, sd]);
+    }
+
+    #[test]
+    fn a_pair_in_one_sum_only_is_left_alone() {
+        let mut ctx = Context::new();
+        let [a, b, c, d] = ["a", "b", "c", "d"].map(|n| ctx.symbol(n));
+        let ab = ctx.sum(&[a, b]);
+        let cd = ctx.sum(&[c, d]);
+        let dep = all_dep(&ctx, &[ab, cd]);
+        let mut f = plan_of(&ctx, Vec::new(), vec![ab, cd]);
+        let made = extract(&mut ctx, &mut f, &dep, &mut 0);
+        assert!(made.is_empty());
+        assert_eq!(f.results, vec![ab, cd]);
+        assert!(f.stages.is_empty());
+    }
+
+    #[test]
+    fn parameter_only_terms_grouped_as_a_constant_take_no_part() {
+        // `k` and `l` are parameters: `a + k + l` in two sums keeps `k + l`
+        // for the hoisted constant, and `a` alone is no pair.
+        let mut ctx = Context::new();
+        let [a, c, d, k, l] = ["a", "c", "d", "k", "l"].map(|n| ctx.symbol(n));
+        let s1 = ctx.sum(&[a, k, l, c]);
+        let s2 = ctx.sum(&[a, k, l, d]);
+        let mut dep = all_dep(&ctx, &[s1, s2]);
+        dep.insert(k, false);
+        dep.insert(l, false);
+        let mut f = plan_of(&ctx, Vec::new(), vec![s1, s2]);
+        assert!(extract(&mut ctx, &mut f, &dep, &mut 0).is_empty());
+    }
+
+    #[test]
+    fn a_lone_parameter_pairs_with_a_state_term() {
+        // `B + y` in two slip velocities (the paper's model 4).
+        let mut ctx = Context::new();
+        let [b, y, u, w] = ["B", "y", "u", "w"].map(|n| ctx.symbol(n));
+        let s1 = ctx.sum(&[b, y, u]);
+        let s2 = ctx.sum(&[b, y, w]);
+        let mut dep = all_dep(&ctx, &[s1, s2]);
+        dep.insert(b, false);
+        let mut f = plan_of(&ctx, Vec::new(), vec![s1, s2]);
+        let made = extract(&mut ctx, &mut f, &dep, &mut 0);
+        assert_eq!(made.len(), 1);
+        let by = ctx.sum(&[b, y]);
+        assert_eq!(f.stages[0], vec![(made[0], StageValue::Fresh(by))]);
+    }
+
+    #[test]
+    fn nested_sub_sums_come_in_dependency_order_before_their_first_reader() {
+        // a+b+c in three sums, a+b in a fourth: (a+b) then (a+b)+c, both
+        // before the stage group that first reads them.
+        let mut ctx = Context::new();
+        let [a, b, c, d, e, x] = ["a", "b", "c", "d", "e", "x"].map(|n| ctx.symbol(n));
+        let abcd = ctx.sum(&[a, b, c, d]);
+        let abce = ctx.sum(&[a, b, c, e]);
+        let abc = ctx.sum(&[a, b, c]);
+        let abx = ctx.sum(&[a, b, x]);
+        let dep = all_dep(&ctx, &[abcd, abce, abc, abx]);
+        let stage = ctx.symbol("stage");
+        let mut f = plan_of(
+            &ctx,
+            vec![vec![(stage, StageValue::Fresh(abcd))]],
+            vec![abce, abc, abx],
+        );
+        let made = extract(&mut ctx, &mut f, &dep, &mut 0);
+        assert_eq!(made.len(), 2);
+        let (s1, s2) = (made[0], made[1]);
+        let ab = ctx.sum(&[a, b]);
+        let s1c = ctx.sum(&[s1, c]);
+        assert_eq!(f.stages[0], vec![(s1, StageValue::Fresh(ab))]);
+        assert_eq!(f.stages[1], vec![(s2, StageValue::Fresh(s1c))]);
+        let s2d = ctx.sum(&[s2, d]);
+        assert_eq!(f.stages[2], vec![(stage, StageValue::Fresh(s2d))]);
+        let s2e = ctx.sum(&[s2, e]);
+        let s1x = ctx.sum(&[s1, x]);
+        assert_eq!(f.results, vec![s2e, s2, s1x]);
+    }
+
+    #[test]
+    fn the_same_input_gives_the_same_plan() {
+        let build = || {
+            let mut ctx = Context::new();
+            let [a, b, c, d] = ["a", "b", "c", "d"].map(|n| ctx.symbol(n));
+            // a+c occurs three times, then no pair twice.
+            let s1 = ctx.sum(&[a, b, c, d]);
+            let s2 = ctx.sum(&[a, b, c]);
+            let s3 = ctx.sum(&[c, d, a]);
+            let dep = all_dep(&ctx, &[s1, s2, s3]);
+            let mut f = plan_of(&ctx, Vec::new(), vec![s1, s2, s3]);
+            extract(&mut ctx, &mut f, &dep, &mut 0);
+            f.stages
+                .iter()
+                .flatten()
+                .map(|&(s, v)| match v {
+                    StageValue::Fresh(e) => format!("{} = {}", ctx.display(s), ctx.display(e)),
+                    _ => String::new(),
+                })
+                .collect::<Vec<_>>()
+        };
+        let first = build();
+        assert!(!first.is_empty());
+        assert_eq!(first, build());
+    }
+}
