@@ -25,3 +25,28 @@ fn latex_listing_of_model_1() {
         listing(&d, &[1], Format::Latex)
     );
 }
+
+#[test]
+fn the_listing_shows_what_the_plan_reuses_and_shares() {
+    let spec = embedded_spec("paper").expect("embedded").expect("loads");
+    let d = generator::derive(&spec).expect("derives");
+    let text = listing(&d, &[1], Format::Text);
+    // q2 mirrors q1 about the guideway's centre plane (paper.md Fig. 2): its
+    // compression is the negation of q1's, written beside the full form.
+    assert!(
+        text.contains("dS_q2 = -dS_q1 = -Hq*(theta - theta_r) - y + y_r\n"),
+        "{text}"
+    );
+    // In model 1 both running tyres have the same slip velocity law.
+    assert!(text.contains("V_s_p2 = V_s_p1 = "), "{text}");
+    // q1 and r1 press on the same side: `y - y_r` is computed once.
+    assert!(
+        text.contains("= y - y_r   (read by dS_q1, dS_r1)\n"),
+        "{text}"
+    );
+    // A fresh stage is not marked as a reuse.
+    assert!(
+        text.contains("dS_q1 = Hq*(theta - theta_r) + y - y_r\n"),
+        "{text}"
+    );
+}

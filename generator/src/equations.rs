@@ -1,8 +1,13 @@
 //! A readable listing of everything the derivation produced, in text or
-//! LaTeX, laid out to be read beside paper.md eqs. (1)-(11) and MODEL.md.
+//! LaTeX, laid out to be read beside paper.md eqs. (1)-(11) and MODEL.md,
+//! with what the plan decided: a stage the generated code reuses is listed
+//! as that reuse beside its full expression, and the shared sub-sums the
+//! code computes once are listed per function.
 
-use crate::derive::{Derivation, LinearMatrices, ModelEquations};
-use crate::symbolic::ExprId;
+use crate::derive::{Derivation, LinearMatrices, ModelEquations, StageSymbols, TyreQuantities};
+use crate::plan::{FunctionPlan, ModelPlan, StageValue};
+use crate::symbolic::{Context, ExprId};
+use std::collections::HashMap;
 use std::fmt::Write;
 
 /// Output format of the listing.
@@ -31,23 +36,107 @@ impl Listing<'_> {
     }
 
     fn line(&mut self, name: &str, e: ExprId) {
+        self.reused_line(name, None, e);
+    }
+
+    /// `name = value`, or `name = -other = value` for a stage the plan
+    /// computes as an earlier one (or its negation).
+    fn reused_line(&mut self, name: &str, reuse: Option<(bool, &str)>, e: ExprId) {
         let value = self.expr(e);
+        let (name, reuse) = match self.format {
+            Format::Text => (name.to_string(), reuse.map(|(neg, o)| (neg, o.to_string()))),
+            Format::Latex => (latex_name(name), reuse.map(|(neg, o)| (neg, latex_name(o)))),
+        };
+        let reuse = reuse
+            .map(|(negated, other)| format!("{}{other} = ", if negated { "-" } else { "" }))
+            .unwrap_or_default();
         let _ = match self.format {
-            Format::Text => writeln!(self.out, "{name} = {value}"),
-            Format::Latex => writeln!(self.out, "$$ {} = {value} $$", latex_name(name)),
+            Format::Text => writeln!(self.out, "{name} = {reuse}{value}"),
+            Format::Latex => writeln!(self.out, "$$ {name} = {reuse}{value} $$"),
         };
     }
 
     fn tyre_lines(
         &mut self,
         title: &str,
-        prefix: &str,
+        stages: &Stages,
         m: &ModelEquations,
-        pick: fn(&crate::derive::TyreQuantities) -> ExprId,
+        pick: fn(&TyreQuantities) -> ExprId,
+        symbol: fn(&StageSymbols) -> ExprId,
     ) {
         self.heading(3, title);
-        for (t, q) in self.d.vehicle.tyres.iter().zip(&m.tyres) {
-            self.line(&format!("{prefix}_{}", t.name), pick(q));
+        for q in &m.tyres {
+            let s = symbol(&q.symbols);
+            let name = stages.name(s);
+            let reuse = stages
+                .reused
+                .get(&s)
+                .map(|&(negated, other)| (negated, stages.name(other)));
+            self.reused_line(
+                &name,
+                reuse.as_ref().map(|(n, o)| (*n, o.as_str())),
+                pick(q),
+            );
+        }
+    }
+
+    /// The shared sub-sums of the plan, in the order they were found (the
+    /// right-hand side's first), each with what reads it; a sub-sum of the
+    /// tyre outputs equal to one of the right-hand side is listed once.
+    fn sub_sums(&mut self, plan: &ModelPlan) {
+        let ctx = &plan.ctx;
+        let mut entries: Vec<(ExprId, ExprId, Vec<String>)> = Vec::new();
+        for (function, results) in [(&plan.rhs, "Xdot"), (&plan.outputs, "the tyre outputs")] {
+            let values: HashMap<ExprId, ExprId> = function
+                .stages
+                .iter()
+                .flatten()
+                .filter_map(|&(symbol, value)| match value {
+                    StageValue::Fresh(e) if plan.sub_sums.contains(&symbol) => Some((symbol, e)),
+                    _ => None,
+                })
+                .collect();
+            let readers = readers(ctx, function, plan, results);
+            for &symbol in &plan.sub_sums {
+                let Some(&value) = values.get(&symbol) else {
+                    continue;
+                };
+                let read_by = readers.get(&symbol).cloned().unwrap_or_default();
+                match entries.iter_mut().find(|(_, v, _)| *v == value) {
+                    Some((_, _, list)) => {
+                        for r in read_by {
+                            if !list.contains(&r) {
+                                list.push(r);
+                            }
+                        }
+                    }
+                    None => entries.push((symbol, value, read_by)),
+                }
+            }
+        }
+        if entries.is_empty() {
+            return;
+        }
+        self.heading(
+            3,
+            "Shared sub-sums, computed once by the generated code and the tape",
+        );
+        for (symbol, value, read_by) in entries {
+            let name = ctx.as_symbol(symbol).unwrap_or("?");
+            let read_by = read_by.join(", ");
+            let _ = match self.format {
+                Format::Text => writeln!(
+                    self.out,
+                    "{name} = {}   (read by {read_by})",
+                    ctx.display(value)
+                ),
+                Format::Latex => writeln!(
+                    self.out,
+                    "$$ {} = {} $$ % read by {read_by}",
+                    name.replace('Σ', "\\Sigma_"),
+                    ctx.latex(value)
+                ),
+            };
         }
     }
 
@@ -56,19 +145,54 @@ impl Listing<'_> {
             2,
             &format!("Model {}: {}", m.kind.number, m.kind.describe()),
         );
-        self.tyre_lines("Radial compressions", "dS", m, |q| q.compression);
-        self.tyre_lines("Compression rates (at constant x_r)", "dSdot", m, |q| {
-            q.compression_rate
-        });
-        self.tyre_lines("Radial forces, eq. (1)", "F_r", m, |q| q.radial_force);
-        self.tyre_lines("Slip velocities", "V_s", m, |q| q.slip_velocity);
+        // The tyre outputs' plan holds every stage, each law in its own
+        // stage's symbols (the right-hand side writes the stiffness into the
+        // slip force).
+        let plan = ModelPlan::new(self.d, m);
+        let stages = Stages::new(&plan, &plan.outputs);
+        self.tyre_lines(
+            "Radial compressions",
+            &stages,
+            m,
+            |q| q.compression,
+            |s| s.compression,
+        );
+        self.tyre_lines(
+            "Compression rates (at constant x_r)",
+            &stages,
+            m,
+            |q| q.compression_rate,
+            |s| s.compression_rate,
+        );
+        self.tyre_lines(
+            "Radial forces, eq. (1)",
+            &stages,
+            m,
+            |q| q.radial_force,
+            |s| s.radial_force,
+        );
+        self.tyre_lines(
+            "Slip velocities",
+            &stages,
+            m,
+            |q| q.slip_velocity,
+            |s| s.slip_velocity,
+        );
         self.tyre_lines(
             "Cornering stiffnesses (eq. (10) is written with sin(2 atan u) = 2u/(1 + u^2))",
-            "k_s",
+            &stages,
             m,
             |q| q.cornering_stiffness_law,
+            |s| s.cornering_stiffness,
         );
-        self.tyre_lines("Slip forces", "F_s", m, |q| q.lateral_force_law);
+        self.tyre_lines(
+            "Slip forces",
+            &stages,
+            m,
+            |q| q.lateral_force_law,
+            |s| s.slip_force,
+        );
+        self.sub_sums(&plan);
         self.heading(3, "Generalised forces");
         let coords = self.d.vehicle.coordinates.clone();
         for (i, c) in coords.iter().enumerate() {
@@ -137,6 +261,66 @@ impl Listing<'_> {
         self.matrix("Cbar", "total damping, C - C_nc/|Vx|", &l.total_damping);
         self.matrix("K_input", "input stiffness, dQ/dx_r", &l.input_stiffness);
     }
+}
+
+/// What the plan does with each stage symbol of one function.
+struct Stages<'a> {
+    ctx: &'a Context,
+    /// A stage computed as an earlier one: (negated, the earlier symbol).
+    reused: HashMap<ExprId, (bool, ExprId)>,
+}
+
+impl<'a> Stages<'a> {
+    fn new(plan: &'a ModelPlan, function: &FunctionPlan) -> Self {
+        let reused = function
+            .stages
+            .iter()
+            .flatten()
+            .filter_map(|&(symbol, value)| match value {
+                StageValue::Fresh(_) => None,
+                StageValue::Same(other) => Some((symbol, (false, other))),
+                StageValue::Negated(other) => Some((symbol, (true, other))),
+            })
+            .collect();
+        Stages {
+            ctx: &plan.ctx,
+            reused,
+        }
+    }
+
+    fn name(&self, symbol: ExprId) -> String {
+        self.ctx.as_symbol(symbol).unwrap_or("?").to_string()
+    }
+}
+
+/// For each sub-sum symbol of `function`, the stages (by name) and the
+/// results (named `results`) whose values read it directly.
+fn readers(
+    ctx: &Context,
+    function: &FunctionPlan,
+    plan: &ModelPlan,
+    results: &str,
+) -> HashMap<ExprId, Vec<String>> {
+    let mut readers: HashMap<ExprId, Vec<String>> = HashMap::new();
+    let mut note = |reader: String, e: ExprId| {
+        for n in ctx.topo_order(&[e]) {
+            if plan.sub_sums.contains(&n) {
+                let list = readers.entry(n).or_default();
+                if !list.contains(&reader) {
+                    list.push(reader.clone());
+                }
+            }
+        }
+    };
+    for &(symbol, value) in function.stages.iter().flatten() {
+        if let StageValue::Fresh(e) = value {
+            note(ctx.as_symbol(symbol).unwrap_or("?").to_string(), e);
+        }
+    }
+    for &r in &function.results {
+        note(results.to_string(), r);
+    }
+    readers
 }
 
 fn latex_name(name: &str) -> String {
