@@ -444,7 +444,9 @@ impl<'a> TapeBuilder<'a> {
                 .unwrap_or(0);
         }
         let mut order: Vec<usize> = (0..ops.len()).collect();
-        order.sort_by_key(|&i| (level[i], i));
+        // Within a level, instructions of one class together: the runtime
+        // evaluates a run of one class in one dispatch.
+        order.sort_by_key(|&i| (level[i], ops[i].class(), i));
 
         let mut position = vec![0u32; ops.len()];
         let mut next = 0u32;

@@ -76,6 +76,13 @@ pub struct Term {
 pub const MAX_LANES: u32 = 8;
 
 impl Op {
+    /// The instruction's evaluation class: consecutive instructions of one
+    /// class are evaluated in one dispatch, so a compiler that may reorder
+    /// independent instructions should put those of one class together.
+    pub fn class(&self) -> u8 {
+        encode(*self).0 as u8
+    }
+
     /// How many result slots the instruction fills.
     fn results(&self) -> usize {
         match *self {
@@ -214,97 +221,292 @@ impl Tape {
     }
 
     /// Runs the instructions over a slot array whose inputs and constants are
-    /// already in place.
+    /// already in place, one at a time, every index checked.
     fn run(&self, slots: &mut [f64]) {
         let mut next = self.first_result();
         for op in &self.ops {
-            if let Op::SumGroup { start, len, lanes } = *op {
-                let mut acc = [-0.0f64; MAX_LANES as usize];
-                let lanes = lanes as usize;
-                let terms = &self.terms[start as usize..start as usize + len as usize * lanes];
-                for row in terms.chunks_exact(lanes) {
-                    for (a, t) in acc.iter_mut().zip(row) {
-                        *a += t.sign * (slots[t.a as usize] * slots[t.b as usize]);
-                    }
-                }
-                slots[next..next + lanes].copy_from_slice(&acc[..lanes]);
-                next += lanes;
-                continue;
-            }
-            let s = |k: u32| slots[k as usize];
-            let v = match *op {
-                Op::Add(a, b) => s(a) + s(b),
-                Op::Sub(a, b) => s(a) - s(b),
-                Op::Mul(a, b) => s(a) * s(b),
-                Op::Div(a, b) => s(a) / s(b),
-                Op::Neg(a) => -s(a),
-                Op::MulAdd(a, b, c) => s(a) * s(b) + s(c),
-                Op::NegMulAdd(a, b, c) => s(c) - s(a) * s(b),
-                Op::MulSub(a, b, c) => s(a) * s(b) - s(c),
-                Op::MulMul(a, b, c) => s(a) * s(b) * s(c),
-                Op::MulDiv(a, b, c) => s(a) * s(b) / s(c),
-                // Handled before the match: it fills several slots.
-                Op::SumGroup { .. } => f64::NAN,
-                Op::Sum { start, len } => {
-                    let terms = &self.terms[start as usize..(start + len) as usize];
-                    // -0.0 is the identity of addition, bit for bit.
-                    terms
-                        .iter()
-                        .fold(-0.0, |acc, t| acc + t.sign * (s(t.a) * s(t.b)))
-                }
-                // Squares dominate; `powi` with a run-time exponent is a library call.
-                Op::Powi(a, 2) => s(a) * s(a),
-                Op::Powi(a, n) => s(a).powi(n),
-                Op::Powf(a, b) => s(a).powf(s(b)),
-                Op::Sqrt(a) => s(a).sqrt(),
-                Op::Sin(a) => s(a).sin(),
-                Op::Cos(a) => s(a).cos(),
-                Op::Tan(a) => s(a).tan(),
-                Op::Asin(a) => s(a).asin(),
-                Op::Acos(a) => s(a).acos(),
-                Op::Atan(a) => s(a).atan(),
-                Op::Exp(a) => s(a).exp(),
-                Op::Ln(a) => s(a).ln(),
-                Op::Abs(a) => s(a).abs(),
-                // Both propagate NaN, like the symbolic engine.
-                Op::Ramp(a) => {
-                    let x = s(a);
-                    if x <= 0.0 {
-                        0.0
-                    } else {
-                        x
-                    }
-                }
-                Op::Heaviside(a) => {
-                    let x = s(a);
-                    if x > 0.0 {
-                        1.0
-                    } else if x <= 0.0 {
-                        0.0
-                    } else {
-                        x
-                    }
-                }
-            };
-            slots[next] = v;
-            next += 1;
+            let (kind, operands) = encode(*op);
+            next = exec(kind, &[operands], &self.terms, next, slots);
         }
     }
 }
 
-/// The slot array of one tape of a [`TapeModel`]: parameters and constants
-/// written once at construction, the state copied in per call.
+/// An instruction's kind without its operands: [`Program`] dispatches once
+/// per run of instructions of one kind.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Kind {
+    Add,
+    Sub,
+    Mul,
+    Div,
+    Neg,
+    MulAdd,
+    NegMulAdd,
+    MulSub,
+    MulMul,
+    MulDiv,
+    Sum,
+    SumGroup,
+    Square,
+    Powi,
+    Powf,
+    Sqrt,
+    Sin,
+    Cos,
+    Tan,
+    Asin,
+    Acos,
+    Atan,
+    Exp,
+    Ln,
+    Abs,
+    Ramp,
+    Heaviside,
+}
+
+/// An instruction as its kind and three operand words (unused words 0; a
+/// `Powi` exponent as its bits).
+fn encode(op: Op) -> (Kind, [u32; 3]) {
+    match op {
+        Op::Add(a, b) => (Kind::Add, [a, b, 0]),
+        Op::Sub(a, b) => (Kind::Sub, [a, b, 0]),
+        Op::Mul(a, b) => (Kind::Mul, [a, b, 0]),
+        Op::Div(a, b) => (Kind::Div, [a, b, 0]),
+        Op::Neg(a) => (Kind::Neg, [a, 0, 0]),
+        Op::MulAdd(a, b, c) => (Kind::MulAdd, [a, b, c]),
+        Op::NegMulAdd(a, b, c) => (Kind::NegMulAdd, [a, b, c]),
+        Op::MulSub(a, b, c) => (Kind::MulSub, [a, b, c]),
+        Op::MulMul(a, b, c) => (Kind::MulMul, [a, b, c]),
+        Op::MulDiv(a, b, c) => (Kind::MulDiv, [a, b, c]),
+        Op::Sum { start, len } => (Kind::Sum, [start, len, 0]),
+        Op::SumGroup { start, len, lanes } => (Kind::SumGroup, [start, len, lanes]),
+        // Squares dominate; `powi` with a run-time exponent is a library call.
+        Op::Powi(a, 2) => (Kind::Square, [a, 0, 0]),
+        Op::Powi(a, n) => (Kind::Powi, [a, n as u32, 0]),
+        Op::Powf(a, b) => (Kind::Powf, [a, b, 0]),
+        Op::Sqrt(a) => (Kind::Sqrt, [a, 0, 0]),
+        Op::Sin(a) => (Kind::Sin, [a, 0, 0]),
+        Op::Cos(a) => (Kind::Cos, [a, 0, 0]),
+        Op::Tan(a) => (Kind::Tan, [a, 0, 0]),
+        Op::Asin(a) => (Kind::Asin, [a, 0, 0]),
+        Op::Acos(a) => (Kind::Acos, [a, 0, 0]),
+        Op::Atan(a) => (Kind::Atan, [a, 0, 0]),
+        Op::Exp(a) => (Kind::Exp, [a, 0, 0]),
+        Op::Ln(a) => (Kind::Ln, [a, 0, 0]),
+        Op::Abs(a) => (Kind::Abs, [a, 0, 0]),
+        Op::Ramp(a) => (Kind::Ramp, [a, 0, 0]),
+        Op::Heaviside(a) => (Kind::Heaviside, [a, 0, 0]),
+    }
+}
+
+/// Executes consecutive instructions of one kind, the first writing slot
+/// `next`; returns the slot after the last result.
+#[inline(always)]
+fn exec<S: SlotArray + ?Sized>(
+    kind: Kind,
+    operands: &[[u32; 3]],
+    terms: &[Term],
+    mut next: usize,
+    slots: &mut S,
+) -> usize {
+    // One loop per kind, so a run costs one dispatch.
+    macro_rules! each {
+        (|$a:ident, $b:ident, $c:ident| $value:expr) => {{
+            for &[$a, $b, $c] in operands {
+                let v = $value;
+                slots.set(next, v);
+                next += 1;
+            }
+        }};
+    }
+    macro_rules! s {
+        ($k:expr) => {
+            slots.get($k)
+        };
+    }
+    match kind {
+        Kind::Add => each!(|a, b, _c| s!(a) + s!(b)),
+        Kind::Sub => each!(|a, b, _c| s!(a) - s!(b)),
+        Kind::Mul => each!(|a, b, _c| s!(a) * s!(b)),
+        Kind::Div => each!(|a, b, _c| s!(a) / s!(b)),
+        Kind::Neg => each!(|a, _b, _c| -s!(a)),
+        Kind::MulAdd => each!(|a, b, c| s!(a) * s!(b) + s!(c)),
+        Kind::NegMulAdd => each!(|a, b, c| s!(c) - s!(a) * s!(b)),
+        Kind::MulSub => each!(|a, b, c| s!(a) * s!(b) - s!(c)),
+        Kind::MulMul => each!(|a, b, c| s!(a) * s!(b) * s!(c)),
+        Kind::MulDiv => each!(|a, b, c| s!(a) * s!(b) / s!(c)),
+        Kind::Sum => each!(|start, len, _c| {
+            let terms = &terms[start as usize..start as usize + len as usize];
+            // -0.0 is the identity of addition, bit for bit.
+            terms
+                .iter()
+                .fold(-0.0, |acc, t| acc + t.sign * (s!(t.a) * s!(t.b)))
+        }),
+        Kind::SumGroup => {
+            for &[start, len, lanes] in operands {
+                let mut acc = [-0.0f64; MAX_LANES as usize];
+                let lanes = lanes as usize;
+                let terms = &terms[start as usize..start as usize + len as usize * lanes];
+                for row in terms.chunks_exact(lanes) {
+                    for (a, t) in acc.iter_mut().zip(row) {
+                        *a += t.sign * (s!(t.a) * s!(t.b));
+                    }
+                }
+                for &a in &acc[..lanes] {
+                    slots.set(next, a);
+                    next += 1;
+                }
+            }
+        }
+        Kind::Square => each!(|a, _b, _c| s!(a) * s!(a)),
+        Kind::Powi => each!(|a, n, _c| s!(a).powi(n as i32)),
+        Kind::Powf => each!(|a, b, _c| s!(a).powf(s!(b))),
+        Kind::Sqrt => each!(|a, _b, _c| s!(a).sqrt()),
+        Kind::Sin => each!(|a, _b, _c| s!(a).sin()),
+        Kind::Cos => each!(|a, _b, _c| s!(a).cos()),
+        Kind::Tan => each!(|a, _b, _c| s!(a).tan()),
+        Kind::Asin => each!(|a, _b, _c| s!(a).asin()),
+        Kind::Acos => each!(|a, _b, _c| s!(a).acos()),
+        Kind::Atan => each!(|a, _b, _c| s!(a).atan()),
+        Kind::Exp => each!(|a, _b, _c| s!(a).exp()),
+        Kind::Ln => each!(|a, _b, _c| s!(a).ln()),
+        Kind::Abs => each!(|a, _b, _c| s!(a).abs()),
+        // Both propagate NaN, like the symbolic engine.
+        Kind::Ramp => each!(|a, _b, _c| {
+            let x = s!(a);
+            if x <= 0.0 {
+                0.0
+            } else {
+                x
+            }
+        }),
+        Kind::Heaviside => each!(|a, _b, _c| {
+            let x = s!(a);
+            if x > 0.0 {
+                1.0
+            } else if x <= 0.0 {
+                0.0
+            } else {
+                x
+            }
+        }),
+    }
+    next
+}
+
+/// A validated tape re-encoded for evaluation: instructions as operand
+/// triples, consecutive instructions of one kind one run (one dispatch).
+/// Same instructions in the same order, so the same values bit for bit.
+#[derive(Debug, Clone)]
+struct Program {
+    first_result: usize,
+    runs: Vec<(Kind, u32)>,
+    operands: Vec<[u32; 3]>,
+    terms: Vec<Term>,
+}
+
+impl Program {
+    fn new(tape: &Tape) -> Self {
+        let mut runs: Vec<(Kind, u32)> = Vec::new();
+        let mut operands = Vec::with_capacity(tape.ops.len());
+        for &op in &tape.ops {
+            let (kind, o) = encode(op);
+            operands.push(o);
+            match runs.last_mut() {
+                Some((k, n)) if *k == kind => *n += 1,
+                _ => runs.push((kind, 1)),
+            }
+        }
+        Program {
+            first_result: tape.first_result(),
+            runs,
+            operands,
+            terms: tape.terms.clone(),
+        }
+    }
+
+    /// Runs the program over an array of a power-of-two length. Only for a
+    /// validated tape whose [`Tape::scratch_len`] is at most `N`: every
+    /// index is then below `N` and masking it (which lets the compiler drop
+    /// the bounds checks) changes nothing.
+    fn run_masked<const N: usize>(&self, slots: &mut [f64; N]) {
+        self.run_on(&mut Masked(slots));
+    }
+
+    fn run_on<S: SlotArray + ?Sized>(&self, slots: &mut S) {
+        let mut next = self.first_result;
+        let mut rest = self.operands.as_slice();
+        for &(kind, n) in &self.runs {
+            let (run, tail) = rest.split_at(n as usize);
+            next = exec(kind, run, &self.terms, next, slots);
+            rest = tail;
+        }
+    }
+}
+
+/// How the evaluator reads and writes slots: checked on a slice, masked on
+/// a power-of-two array.
+trait SlotArray {
+    fn get(&self, k: u32) -> f64;
+    fn set(&mut self, k: usize, v: f64);
+}
+
+impl SlotArray for [f64] {
+    #[inline(always)]
+    fn get(&self, k: u32) -> f64 {
+        self[k as usize]
+    }
+
+    #[inline(always)]
+    fn set(&mut self, k: usize, v: f64) {
+        self[k] = v;
+    }
+}
+
+/// A power-of-two slot array indexed modulo its length: no index can be out
+/// of bounds, so no bounds check is compiled.
+struct Masked<'a, const N: usize>(&'a mut [f64; N]);
+
+impl<const N: usize> SlotArray for Masked<'_, N> {
+    #[inline(always)]
+    fn get(&self, k: u32) -> f64 {
+        self.0[k as usize & (N - 1)]
+    }
+
+    #[inline(always)]
+    fn set(&mut self, k: usize, v: f64) {
+        self.0[k & (N - 1)] = v;
+    }
+}
+
+/// Slot-array lengths evaluated with masked indices (see [`Tape::run_masked`]);
+/// a tape with more slots than the largest is evaluated with checked indices.
+const MASKED_LENGTHS: [usize; 7] = [64, 128, 256, 512, 1024, 2048, 4096];
+
+/// The slot array of one validated tape of a [`TapeModel`]: parameters and
+/// constants written once at construction, the state copied in per call.
+/// Its length is a power of two from [`MASKED_LENGTHS`] where one is large
+/// enough.
 #[derive(Debug, Clone)]
 struct Slots {
     values: Vec<f64>,
+    program: Program,
 }
 
 impl Slots {
     fn new(tape: &Tape, parameters: &[f64]) -> Self {
-        let mut values = vec![0.0; tape.scratch_len().max(parameters.len())];
+        let needed = tape.scratch_len().max(parameters.len());
+        let len = MASKED_LENGTHS
+            .into_iter()
+            .find(|&n| n >= needed)
+            .unwrap_or(needed);
+        let mut values = vec![0.0; len];
         values[..parameters.len()].copy_from_slice(parameters);
         tape.prepare(&mut values);
-        Slots { values }
+        Slots {
+            values,
+            program: Program::new(tape),
+        }
     }
 
     /// Copies `state` then `input` behind the `p` parameter slots.
@@ -316,6 +518,25 @@ impl Slots {
         if let Some(dst) = self.values.get_mut(p + n..p + n + input.len()) {
             dst.copy_from_slice(input);
         }
+    }
+
+    /// Runs the tape these slots were made for (validated, and at most as
+    /// long as the slots).
+    fn run(&mut self) {
+        macro_rules! masked {
+            ($($n:literal),*) => {
+                match self.values.len() {
+                    $($n => {
+                        if let Ok(a) = <&mut [f64; $n]>::try_from(self.values.as_mut_slice()) {
+                            return self.program.run_masked(a);
+                        }
+                    })*
+                    _ => {}
+                }
+            };
+        }
+        masked!(64, 128, 256, 512, 1024, 2048, 4096);
+        self.program.run_on(self.values.as_mut_slice());
     }
 }
 
@@ -414,7 +635,7 @@ impl Model for TapeModel {
         let mut guard = self.scratch.borrow_mut();
         let slots = &mut guard.rhs;
         slots.load(self.parameters.len(), state, input);
-        self.rhs.run(&mut slots.values);
+        slots.run();
         self.rhs.read_outputs(&slots.values, dstate);
     }
 
@@ -426,7 +647,7 @@ impl Model for TapeModel {
             ..
         } = &mut *guard;
         slots.load(self.parameters.len(), state, input);
-        self.outputs.run(&mut slots.values);
+        slots.run();
         self.outputs.read_outputs(&slots.values, tyres);
         for (o, flat) in out.iter_mut().zip(tyres.chunks_exact(3)) {
             *o = TyreOutput {
