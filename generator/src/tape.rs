@@ -416,6 +416,76 @@ impl<'a> TapeBuilder<'a> {
         })
     }
 
+    /// Merges each instruction whose result is read once (and is no output)
+    /// into the instruction that reads it, where one instruction computes
+    /// the same two roundings: a product read by a sum or difference
+    /// (`c - a * b`), a product read by a product or a quotient, a square
+    /// read by a multiply-add. Fewer instructions, the same values bit for
+    /// bit. Returns the new index of each old instruction still present (the
+    /// operands are renumbered here; the caller renumbers the outputs).
+    fn fuse(&mut self, outputs: &[u32]) -> Vec<u32> {
+        let n = self.ops.len();
+        let mut uses = vec![0u32; n];
+        let reads = self
+            .ops
+            .iter()
+            .flat_map(|op| op.operands().into_iter().flatten())
+            .chain(self.terms.iter().flat_map(|t| [t.a, t.b]))
+            .chain(outputs.iter().copied());
+        for k in reads {
+            if k >= RESULT {
+                uses[(k - RESULT) as usize] += 1;
+            }
+        }
+        let mut merged = vec![false; n];
+        for j in 0..n {
+            // A fused instruction may absorb another (a product into a
+            // multiply-add, then a square into that): repeat until none fits.
+            while let Some((i, op)) = self.ops[j]
+                .operands()
+                .into_iter()
+                .flatten()
+                .filter(|&k| k >= RESULT && uses[(k - RESULT) as usize] == 1)
+                .find_map(|k| {
+                    let i = (k - RESULT) as usize;
+                    fused(self.ops[j], k, self.ops[i]).map(|op| (i, op))
+                })
+            {
+                self.ops[j] = op;
+                merged[i] = true;
+                // Its operands are now read by the fused instruction instead.
+                uses[i] = 0;
+            }
+        }
+        let mut index = vec![0u32; n];
+        let mut next = 0u32;
+        for (i, m) in merged.iter().enumerate() {
+            index[i] = next;
+            if !m {
+                next += 1;
+            }
+        }
+        let renumber = |k: u32| {
+            if k >= RESULT {
+                RESULT + index[(k - RESULT) as usize]
+            } else {
+                k
+            }
+        };
+        let ops = std::mem::take(&mut self.ops);
+        self.ops = ops
+            .into_iter()
+            .zip(&merged)
+            .filter(|(_, &m)| !m)
+            .map(|(op, _)| map_op(op, renumber))
+            .collect();
+        for t in &mut self.terms {
+            t.a = renumber(t.a);
+            t.b = renumber(t.b);
+        }
+        index
+    }
+
     /// Reorders the instructions by dependency level and merges the sums of
     /// one level that have the same number of terms into `SumGroup`s, so that
     /// independent sums (the same stage of every tyre) overlap instead of
@@ -525,6 +595,17 @@ impl<'a> TapeBuilder<'a> {
 
     /// The tape with `outputs` as its output slots.
     pub(crate) fn finish(mut self, outputs: &[u32]) -> Result<Tape, TapeError> {
+        let fused = self.fuse(outputs);
+        let outputs: Vec<u32> = outputs
+            .iter()
+            .map(|&k| {
+                if k >= RESULT {
+                    RESULT + fused[(k - RESULT) as usize]
+                } else {
+                    k
+                }
+            })
+            .collect();
         let position = self.group_sums();
         let outputs: Vec<u32> = outputs
             .iter()
@@ -570,6 +651,28 @@ impl<'a> TapeBuilder<'a> {
     }
 }
 
+/// `reader` with its operand `r`, the result of `x`, computed inside it, when
+/// one instruction rounds exactly as the two do.
+fn fused(reader: Op, r: u32, x: Op) -> Option<Op> {
+    Some(match (reader, x) {
+        (Op::Add(p, q), Op::Mul(a, b)) if q == r => Op::MulAdd(a, b, p),
+        (Op::Add(p, q), Op::Mul(a, b)) if p == r => Op::MulAdd(a, b, q),
+        (Op::Sub(p, q), Op::Mul(a, b)) if q == r => Op::NegMulAdd(a, b, p),
+        (Op::Sub(p, q), Op::Mul(a, b)) if p == r => Op::MulSub(a, b, q),
+        (Op::Mul(p, q), Op::Mul(a, b)) if p == r && q != r => Op::MulMul(a, b, q),
+        (Op::Mul(p, q), Op::Mul(a, b)) if q == r && p != r => Op::MulMul(a, b, p),
+        (Op::Div(p, q), Op::Mul(a, b)) if p == r && q != r => Op::MulDiv(a, b, q),
+        (Op::Div(p, q), Op::MulMul(a, b, c)) if p == r && q != r => Op::MulMulDiv(a, b, c, q),
+        (Op::MulAdd(p, q, c), Op::Mul(x, y)) if x == y && q == r && p != r && c != r => {
+            Op::MulSquareAdd(p, x, c)
+        }
+        (Op::MulAdd(p, q, c), Op::Mul(x, y)) if x == y && p == r && q != r && c != r => {
+            Op::MulSquareAdd(q, x, c)
+        }
+        _ => return None,
+    })
+}
+
 /// `op` with every operand slot `k` replaced by `f(k)` (a sum's terms are
 /// renumbered apart).
 fn map_op(op: Op, f: impl Fn(u32) -> u32) -> Op {
@@ -584,6 +687,8 @@ fn map_op(op: Op, f: impl Fn(u32) -> u32) -> Op {
         Op::MulSub(a, b, c) => Op::MulSub(f(a), f(b), f(c)),
         Op::MulMul(a, b, c) => Op::MulMul(f(a), f(b), f(c)),
         Op::MulDiv(a, b, c) => Op::MulDiv(f(a), f(b), f(c)),
+        Op::MulMulDiv(a, b, c, d) => Op::MulMulDiv(f(a), f(b), f(c), f(d)),
+        Op::MulSquareAdd(a, x, c) => Op::MulSquareAdd(f(a), f(x), f(c)),
         Op::Powi(a, n) => Op::Powi(f(a), n),
         Op::Powf(a, b) => Op::Powf(f(a), f(b)),
         Op::Sqrt(a) => Op::Sqrt(f(a)),

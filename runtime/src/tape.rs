@@ -28,6 +28,10 @@ pub enum Op {
     MulMul(u32, u32, u32),
     /// `(a * b) / c`.
     MulDiv(u32, u32, u32),
+    /// `((a * b) * c) / d`.
+    MulMulDiv(u32, u32, u32, u32),
+    /// `a * (x * x) + c`, for `MulSquareAdd(a, x, c)`.
+    MulSquareAdd(u32, u32, u32),
     /// The sum of the tape's terms `start .. start + len` (see [`Term`]),
     /// added left to right: one dispatch for a whole n-ary sum.
     Sum {
@@ -92,16 +96,18 @@ impl Op {
     }
 
     /// The slots this instruction reads (a sum's terms are checked apart).
-    pub fn operands(&self) -> [Option<u32>; 3] {
+    pub fn operands(&self) -> [Option<u32>; 4] {
         match *self {
             Op::Add(a, b) | Op::Sub(a, b) | Op::Mul(a, b) | Op::Div(a, b) | Op::Powf(a, b) => {
-                [Some(a), Some(b), None]
+                [Some(a), Some(b), None, None]
             }
             Op::MulAdd(a, b, c)
             | Op::NegMulAdd(a, b, c)
             | Op::MulSub(a, b, c)
             | Op::MulMul(a, b, c)
-            | Op::MulDiv(a, b, c) => [Some(a), Some(b), Some(c)],
+            | Op::MulDiv(a, b, c)
+            | Op::MulSquareAdd(a, b, c) => [Some(a), Some(b), Some(c), None],
+            Op::MulMulDiv(a, b, c, d) => [Some(a), Some(b), Some(c), Some(d)],
             Op::Neg(a)
             | Op::Powi(a, _)
             | Op::Sqrt(a)
@@ -115,8 +121,8 @@ impl Op {
             | Op::Ln(a)
             | Op::Abs(a)
             | Op::Ramp(a)
-            | Op::Heaviside(a) => [Some(a), None, None],
-            Op::Sum { .. } | Op::SumGroup { .. } => [None, None, None],
+            | Op::Heaviside(a) => [Some(a), None, None, None],
+            Op::Sum { .. } | Op::SumGroup { .. } => [None, None, None, None],
         }
     }
 }
@@ -245,6 +251,8 @@ enum Kind {
     MulSub,
     MulMul,
     MulDiv,
+    MulMulDiv,
+    MulSquareAdd,
     Sum,
     SumGroup,
     Square,
@@ -264,38 +272,40 @@ enum Kind {
     Heaviside,
 }
 
-/// An instruction as its kind and three operand words (unused words 0; a
+/// An instruction as its kind and four operand words (unused words 0; a
 /// `Powi` exponent as its bits).
-fn encode(op: Op) -> (Kind, [u32; 3]) {
+fn encode(op: Op) -> (Kind, [u32; 4]) {
     match op {
-        Op::Add(a, b) => (Kind::Add, [a, b, 0]),
-        Op::Sub(a, b) => (Kind::Sub, [a, b, 0]),
-        Op::Mul(a, b) => (Kind::Mul, [a, b, 0]),
-        Op::Div(a, b) => (Kind::Div, [a, b, 0]),
-        Op::Neg(a) => (Kind::Neg, [a, 0, 0]),
-        Op::MulAdd(a, b, c) => (Kind::MulAdd, [a, b, c]),
-        Op::NegMulAdd(a, b, c) => (Kind::NegMulAdd, [a, b, c]),
-        Op::MulSub(a, b, c) => (Kind::MulSub, [a, b, c]),
-        Op::MulMul(a, b, c) => (Kind::MulMul, [a, b, c]),
-        Op::MulDiv(a, b, c) => (Kind::MulDiv, [a, b, c]),
-        Op::Sum { start, len } => (Kind::Sum, [start, len, 0]),
-        Op::SumGroup { start, len, lanes } => (Kind::SumGroup, [start, len, lanes]),
+        Op::Add(a, b) => (Kind::Add, [a, b, 0, 0]),
+        Op::Sub(a, b) => (Kind::Sub, [a, b, 0, 0]),
+        Op::Mul(a, b) => (Kind::Mul, [a, b, 0, 0]),
+        Op::Div(a, b) => (Kind::Div, [a, b, 0, 0]),
+        Op::Neg(a) => (Kind::Neg, [a, 0, 0, 0]),
+        Op::MulAdd(a, b, c) => (Kind::MulAdd, [a, b, c, 0]),
+        Op::NegMulAdd(a, b, c) => (Kind::NegMulAdd, [a, b, c, 0]),
+        Op::MulSub(a, b, c) => (Kind::MulSub, [a, b, c, 0]),
+        Op::MulMul(a, b, c) => (Kind::MulMul, [a, b, c, 0]),
+        Op::MulDiv(a, b, c) => (Kind::MulDiv, [a, b, c, 0]),
+        Op::MulMulDiv(a, b, c, d) => (Kind::MulMulDiv, [a, b, c, d]),
+        Op::MulSquareAdd(a, x, c) => (Kind::MulSquareAdd, [a, x, c, 0]),
+        Op::Sum { start, len } => (Kind::Sum, [start, len, 0, 0]),
+        Op::SumGroup { start, len, lanes } => (Kind::SumGroup, [start, len, lanes, 0]),
         // Squares dominate; `powi` with a run-time exponent is a library call.
-        Op::Powi(a, 2) => (Kind::Square, [a, 0, 0]),
-        Op::Powi(a, n) => (Kind::Powi, [a, n as u32, 0]),
-        Op::Powf(a, b) => (Kind::Powf, [a, b, 0]),
-        Op::Sqrt(a) => (Kind::Sqrt, [a, 0, 0]),
-        Op::Sin(a) => (Kind::Sin, [a, 0, 0]),
-        Op::Cos(a) => (Kind::Cos, [a, 0, 0]),
-        Op::Tan(a) => (Kind::Tan, [a, 0, 0]),
-        Op::Asin(a) => (Kind::Asin, [a, 0, 0]),
-        Op::Acos(a) => (Kind::Acos, [a, 0, 0]),
-        Op::Atan(a) => (Kind::Atan, [a, 0, 0]),
-        Op::Exp(a) => (Kind::Exp, [a, 0, 0]),
-        Op::Ln(a) => (Kind::Ln, [a, 0, 0]),
-        Op::Abs(a) => (Kind::Abs, [a, 0, 0]),
-        Op::Ramp(a) => (Kind::Ramp, [a, 0, 0]),
-        Op::Heaviside(a) => (Kind::Heaviside, [a, 0, 0]),
+        Op::Powi(a, 2) => (Kind::Square, [a, 0, 0, 0]),
+        Op::Powi(a, n) => (Kind::Powi, [a, n as u32, 0, 0]),
+        Op::Powf(a, b) => (Kind::Powf, [a, b, 0, 0]),
+        Op::Sqrt(a) => (Kind::Sqrt, [a, 0, 0, 0]),
+        Op::Sin(a) => (Kind::Sin, [a, 0, 0, 0]),
+        Op::Cos(a) => (Kind::Cos, [a, 0, 0, 0]),
+        Op::Tan(a) => (Kind::Tan, [a, 0, 0, 0]),
+        Op::Asin(a) => (Kind::Asin, [a, 0, 0, 0]),
+        Op::Acos(a) => (Kind::Acos, [a, 0, 0, 0]),
+        Op::Atan(a) => (Kind::Atan, [a, 0, 0, 0]),
+        Op::Exp(a) => (Kind::Exp, [a, 0, 0, 0]),
+        Op::Ln(a) => (Kind::Ln, [a, 0, 0, 0]),
+        Op::Abs(a) => (Kind::Abs, [a, 0, 0, 0]),
+        Op::Ramp(a) => (Kind::Ramp, [a, 0, 0, 0]),
+        Op::Heaviside(a) => (Kind::Heaviside, [a, 0, 0, 0]),
     }
 }
 
@@ -304,15 +314,15 @@ fn encode(op: Op) -> (Kind, [u32; 3]) {
 #[inline(always)]
 fn exec<S: SlotArray + ?Sized>(
     kind: Kind,
-    operands: &[[u32; 3]],
+    operands: &[[u32; 4]],
     terms: &[Term],
     mut next: usize,
     slots: &mut S,
 ) -> usize {
     // One loop per kind, so a run costs one dispatch.
     macro_rules! each {
-        (|$a:ident, $b:ident, $c:ident| $value:expr) => {{
-            for &[$a, $b, $c] in operands {
+        (|$a:ident, $b:ident, $c:ident, $d:ident| $value:expr) => {{
+            for &[$a, $b, $c, $d] in operands {
                 let v = $value;
                 slots.set(next, v);
                 next += 1;
@@ -325,17 +335,19 @@ fn exec<S: SlotArray + ?Sized>(
         };
     }
     match kind {
-        Kind::Add => each!(|a, b, _c| s!(a) + s!(b)),
-        Kind::Sub => each!(|a, b, _c| s!(a) - s!(b)),
-        Kind::Mul => each!(|a, b, _c| s!(a) * s!(b)),
-        Kind::Div => each!(|a, b, _c| s!(a) / s!(b)),
-        Kind::Neg => each!(|a, _b, _c| -s!(a)),
-        Kind::MulAdd => each!(|a, b, c| s!(a) * s!(b) + s!(c)),
-        Kind::NegMulAdd => each!(|a, b, c| s!(c) - s!(a) * s!(b)),
-        Kind::MulSub => each!(|a, b, c| s!(a) * s!(b) - s!(c)),
-        Kind::MulMul => each!(|a, b, c| s!(a) * s!(b) * s!(c)),
-        Kind::MulDiv => each!(|a, b, c| s!(a) * s!(b) / s!(c)),
-        Kind::Sum => each!(|start, len, _c| {
+        Kind::Add => each!(|a, b, _c, _d| s!(a) + s!(b)),
+        Kind::Sub => each!(|a, b, _c, _d| s!(a) - s!(b)),
+        Kind::Mul => each!(|a, b, _c, _d| s!(a) * s!(b)),
+        Kind::Div => each!(|a, b, _c, _d| s!(a) / s!(b)),
+        Kind::Neg => each!(|a, _b, _c, _d| -s!(a)),
+        Kind::MulAdd => each!(|a, b, c, _d| s!(a) * s!(b) + s!(c)),
+        Kind::NegMulAdd => each!(|a, b, c, _d| s!(c) - s!(a) * s!(b)),
+        Kind::MulSub => each!(|a, b, c, _d| s!(a) * s!(b) - s!(c)),
+        Kind::MulMul => each!(|a, b, c, _d| s!(a) * s!(b) * s!(c)),
+        Kind::MulDiv => each!(|a, b, c, _d| s!(a) * s!(b) / s!(c)),
+        Kind::MulMulDiv => each!(|a, b, c, d| s!(a) * s!(b) * s!(c) / s!(d)),
+        Kind::MulSquareAdd => each!(|a, x, c, _d| s!(a) * (s!(x) * s!(x)) + s!(c)),
+        Kind::Sum => each!(|start, len, _c, _d| {
             let terms = &terms[start as usize..start as usize + len as usize];
             // -0.0 is the identity of addition, bit for bit.
             terms
@@ -343,7 +355,7 @@ fn exec<S: SlotArray + ?Sized>(
                 .fold(-0.0, |acc, t| acc + t.sign * (s!(t.a) * s!(t.b)))
         }),
         Kind::SumGroup => {
-            for &[start, len, lanes] in operands {
+            for &[start, len, lanes, _d] in operands {
                 let mut acc = [-0.0f64; MAX_LANES as usize];
                 let lanes = lanes as usize;
                 let terms = &terms[start as usize..start as usize + len as usize * lanes];
@@ -358,21 +370,21 @@ fn exec<S: SlotArray + ?Sized>(
                 }
             }
         }
-        Kind::Square => each!(|a, _b, _c| s!(a) * s!(a)),
-        Kind::Powi => each!(|a, n, _c| s!(a).powi(n as i32)),
-        Kind::Powf => each!(|a, b, _c| s!(a).powf(s!(b))),
-        Kind::Sqrt => each!(|a, _b, _c| s!(a).sqrt()),
-        Kind::Sin => each!(|a, _b, _c| s!(a).sin()),
-        Kind::Cos => each!(|a, _b, _c| s!(a).cos()),
-        Kind::Tan => each!(|a, _b, _c| s!(a).tan()),
-        Kind::Asin => each!(|a, _b, _c| s!(a).asin()),
-        Kind::Acos => each!(|a, _b, _c| s!(a).acos()),
-        Kind::Atan => each!(|a, _b, _c| s!(a).atan()),
-        Kind::Exp => each!(|a, _b, _c| s!(a).exp()),
-        Kind::Ln => each!(|a, _b, _c| s!(a).ln()),
-        Kind::Abs => each!(|a, _b, _c| s!(a).abs()),
+        Kind::Square => each!(|a, _b, _c, _d| s!(a) * s!(a)),
+        Kind::Powi => each!(|a, n, _c, _d| s!(a).powi(n as i32)),
+        Kind::Powf => each!(|a, b, _c, _d| s!(a).powf(s!(b))),
+        Kind::Sqrt => each!(|a, _b, _c, _d| s!(a).sqrt()),
+        Kind::Sin => each!(|a, _b, _c, _d| s!(a).sin()),
+        Kind::Cos => each!(|a, _b, _c, _d| s!(a).cos()),
+        Kind::Tan => each!(|a, _b, _c, _d| s!(a).tan()),
+        Kind::Asin => each!(|a, _b, _c, _d| s!(a).asin()),
+        Kind::Acos => each!(|a, _b, _c, _d| s!(a).acos()),
+        Kind::Atan => each!(|a, _b, _c, _d| s!(a).atan()),
+        Kind::Exp => each!(|a, _b, _c, _d| s!(a).exp()),
+        Kind::Ln => each!(|a, _b, _c, _d| s!(a).ln()),
+        Kind::Abs => each!(|a, _b, _c, _d| s!(a).abs()),
         // Both propagate NaN, like the symbolic engine.
-        Kind::Ramp => each!(|a, _b, _c| {
+        Kind::Ramp => each!(|a, _b, _c, _d| {
             let x = s!(a);
             if x <= 0.0 {
                 0.0
@@ -380,7 +392,7 @@ fn exec<S: SlotArray + ?Sized>(
                 x
             }
         }),
-        Kind::Heaviside => each!(|a, _b, _c| {
+        Kind::Heaviside => each!(|a, _b, _c, _d| {
             let x = s!(a);
             if x > 0.0 {
                 1.0
@@ -395,13 +407,13 @@ fn exec<S: SlotArray + ?Sized>(
 }
 
 /// A validated tape re-encoded for evaluation: instructions as operand
-/// triples, consecutive instructions of one kind one run (one dispatch).
+/// quadruples, consecutive instructions of one kind one run (one dispatch).
 /// Same instructions in the same order, so the same values bit for bit.
 #[derive(Debug, Clone)]
 struct Program {
     first_result: usize,
     runs: Vec<(Kind, u32)>,
-    operands: Vec<[u32; 3]>,
+    operands: Vec<[u32; 4]>,
     terms: Vec<Term>,
 }
 
