@@ -746,6 +746,8 @@ mod tests {
                 Op::MulMul(0, 1, 2),          // 9: a b c
                 Op::MulDiv(0, 1, 2),          // 10: a b / c
                 Op::Sum { start: 0, len: 3 }, // 11: a - b c + (a b + c)
+                Op::MulMulDiv(0, 1, 0, 1),    // 12: a b a / b
+                Op::MulSquareAdd(0, 1, 2),    // 13: a b^2 + c
             ],
             terms: vec![
                 Term {
@@ -764,13 +766,27 @@ mod tests {
                     sign: 1.0,
                 },
             ],
-            outputs: vec![4, 5, 6, 7, 8, 9, 10, 11],
+            outputs: vec![4, 5, 6, 7, 8, 9, 10, 11, 12, 13],
         };
         tape.validate().unwrap();
         let mut scratch = vec![0.0; tape.scratch_len()];
-        let mut out = [0.0; 8];
+        let mut out = [0.0; 10];
         tape.eval(&[2.0, 3.0, 1.0], &mut scratch, &mut out);
-        assert_eq!(out, [7.0, -5.0, -7.0 / 5.0, 7.0 / 5.0, 5.0, 6.0, 6.0, 6.0]);
+        assert_eq!(
+            out,
+            [
+                7.0,
+                -5.0,
+                -7.0 / 5.0,
+                7.0 / 5.0,
+                5.0,
+                6.0,
+                6.0,
+                6.0,
+                4.0,
+                19.0
+            ]
+        );
     }
 
     #[test]
@@ -828,6 +844,43 @@ mod tests {
         let mut out = [0.0; 3];
         tape.eval(&[2.0, 5.0], &mut scratch, &mut out);
         assert_eq!(out, [-3.0, 3.0, 0.0]);
+    }
+
+    /// A model whose right-hand side is `k + k + ... + k` (`n` additions,
+    /// one run of one class) and `zdot`; inputs `[k, zdot, z, z_r]`.
+    fn chain(n: usize) -> TapeModel {
+        let description = model().description;
+        let mut ops = vec![Op::Add(0, 0)];
+        ops.extend((1..n).map(|i| Op::Add(4 + i as u32 - 1, 0)));
+        let tape = Tape {
+            n_inputs: 4,
+            constants: vec![],
+            ops,
+            terms: vec![],
+            outputs: vec![4 + n as u32 - 1, 1],
+        };
+        let outputs = Tape {
+            outputs: vec![4, 4, 4],
+            ..tape.clone()
+        };
+        TapeModel::new(description, vec![3.0], tape, outputs).unwrap()
+    }
+
+    #[test]
+    fn short_and_long_runs_with_masked_and_checked_slots_agree_with_eval() {
+        // 100 ops fit a masked array of 128 slots; 5000 ops exceed the
+        // largest masked length and run with checked indices.
+        for n in [100, 5000] {
+            let m = chain(n);
+            let mut d = [0.0; 2];
+            m.rhs(0.0, &[0.5, 1.0], &[2.0], &mut d);
+            assert_eq!(d, [3.0 * (n + 1) as f64, 0.5], "{n} additions");
+            let tape = m.rhs_tape();
+            let mut scratch = vec![0.0; tape.scratch_len()];
+            let mut out = [0.0; 2];
+            tape.eval(&[3.0, 0.5, 1.0, 2.0], &mut scratch, &mut out);
+            assert_eq!(out, d);
+        }
     }
 
     #[test]
