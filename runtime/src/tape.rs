@@ -312,10 +312,10 @@ fn encode(op: Op) -> (Kind, [u32; 4]) {
 /// Executes consecutive instructions of one kind, the first writing slot
 /// `next`; returns the slot after the last result.
 #[inline(always)]
-fn exec<S: SlotArray + ?Sized>(
+fn exec<W: Word, T: TermWords, S: SlotArray + ?Sized>(
     kind: Kind,
-    operands: &[[u32; 4]],
-    terms: &[Term],
+    operands: &[[W; 4]],
+    terms: &[T],
     mut next: usize,
     slots: &mut S,
 ) -> usize {
@@ -323,6 +323,7 @@ fn exec<S: SlotArray + ?Sized>(
     macro_rules! each {
         (|$a:ident, $b:ident, $c:ident, $d:ident| $value:expr) => {{
             for &[$a, $b, $c, $d] in operands {
+                let ($a, $b, $c, $d) = ($a.at(), $b.at(), $c.at(), $d.at());
                 let v = $value;
                 slots.set(next, v);
                 next += 1;
@@ -348,20 +349,20 @@ fn exec<S: SlotArray + ?Sized>(
         Kind::MulMulDiv => each!(|a, b, c, d| s!(a) * s!(b) * s!(c) / s!(d)),
         Kind::MulSquareAdd => each!(|a, x, c, _d| s!(a) * (s!(x) * s!(x)) + s!(c)),
         Kind::Sum => each!(|start, len, _c, _d| {
-            let terms = &terms[start as usize..start as usize + len as usize];
+            let terms = &terms[start..start + len];
             // -0.0 is the identity of addition, bit for bit.
             terms
                 .iter()
-                .fold(-0.0, |acc, t| acc + t.sign * (s!(t.a) * s!(t.b)))
+                .fold(-0.0, |acc, t| acc + t.sign() * (s!(t.a()) * s!(t.b())))
         }),
         Kind::SumGroup => {
             for &[start, len, lanes, _d] in operands {
                 let mut acc = [-0.0f64; MAX_LANES as usize];
-                let lanes = lanes as usize;
-                let terms = &terms[start as usize..start as usize + len as usize * lanes];
+                let (start, len, lanes) = (start.at(), len.at(), lanes.at());
+                let terms = &terms[start..start + len * lanes];
                 for row in terms.chunks_exact(lanes) {
                     for (a, t) in acc.iter_mut().zip(row) {
-                        *a += t.sign * (s!(t.a) * s!(t.b));
+                        *a += t.sign() * (s!(t.a()) * s!(t.b()));
                     }
                 }
                 for &a in &acc[..lanes] {
@@ -371,7 +372,7 @@ fn exec<S: SlotArray + ?Sized>(
             }
         }
         Kind::Square => each!(|a, _b, _c, _d| s!(a) * s!(a)),
-        Kind::Powi => each!(|a, n, _c, _d| s!(a).powi(n as i32)),
+        Kind::Powi => each!(|a, n, _c, _d| s!(a).powi(n as u32 as i32)),
         Kind::Powf => each!(|a, b, _c, _d| s!(a).powf(s!(b))),
         Kind::Sqrt => each!(|a, _b, _c, _d| s!(a).sqrt()),
         Kind::Sin => each!(|a, _b, _c, _d| s!(a).sin()),
@@ -406,35 +407,131 @@ fn exec<S: SlotArray + ?Sized>(
     next
 }
 
+/// An operand word of a [`Program`]: `u32`, or `u8` for a tape of at most
+/// 256 slots (one byte per operand, and no mask needed on 256 slots).
+trait Word: Copy {
+    fn from_u32(k: u32) -> Option<Self>;
+    fn at(self) -> usize;
+}
+
+impl Word for u32 {
+    fn from_u32(k: u32) -> Option<Self> {
+        Some(k)
+    }
+
+    #[inline(always)]
+    fn at(self) -> usize {
+        self as usize
+    }
+}
+
+impl Word for u8 {
+    fn from_u32(k: u32) -> Option<Self> {
+        u8::try_from(k).ok()
+    }
+
+    #[inline(always)]
+    fn at(self) -> usize {
+        usize::from(self)
+    }
+}
+
+/// A sum's term as the evaluator reads it.
+trait TermWords {
+    fn a(&self) -> usize;
+    fn b(&self) -> usize;
+    fn sign(&self) -> f64;
+}
+
+impl TermWords for Term {
+    #[inline(always)]
+    fn a(&self) -> usize {
+        self.a as usize
+    }
+
+    #[inline(always)]
+    fn b(&self) -> usize {
+        self.b as usize
+    }
+
+    #[inline(always)]
+    fn sign(&self) -> f64 {
+        self.sign
+    }
+}
+
+/// A [`Term`] with operands of a [`Program`]'s word type.
+#[derive(Debug, Clone, Copy)]
+struct PackedTerm<W> {
+    sign: f64,
+    a: W,
+    b: W,
+}
+
+impl<W: Word> TermWords for PackedTerm<W> {
+    #[inline(always)]
+    fn a(&self) -> usize {
+        self.a.at()
+    }
+
+    #[inline(always)]
+    fn b(&self) -> usize {
+        self.b.at()
+    }
+
+    #[inline(always)]
+    fn sign(&self) -> f64 {
+        self.sign
+    }
+}
+
 /// A validated tape re-encoded for evaluation: instructions as operand
 /// quadruples, consecutive instructions of one kind one run (one dispatch).
 /// Same instructions in the same order, so the same values bit for bit.
 #[derive(Debug, Clone)]
-struct Program {
+struct Program<W> {
     first_result: usize,
     runs: Vec<(Kind, u32)>,
-    operands: Vec<[u32; 4]>,
-    terms: Vec<Term>,
+    operands: Vec<[W; 4]>,
+    terms: Vec<PackedTerm<W>>,
 }
 
-impl Program {
-    fn new(tape: &Tape) -> Self {
+impl<W: Word> Program<W> {
+    /// `None` when an operand word (a slot, a term index or count, an
+    /// exponent) does not fit `W`.
+    fn new(tape: &Tape) -> Option<Self> {
         let mut runs: Vec<(Kind, u32)> = Vec::new();
         let mut operands = Vec::with_capacity(tape.ops.len());
         for &op in &tape.ops {
-            let (kind, o) = encode(op);
-            operands.push(o);
+            let (kind, [a, b, c, d]) = encode(op);
+            operands.push([
+                W::from_u32(a)?,
+                W::from_u32(b)?,
+                W::from_u32(c)?,
+                W::from_u32(d)?,
+            ]);
             match runs.last_mut() {
                 Some((k, n)) if *k == kind => *n += 1,
                 _ => runs.push((kind, 1)),
             }
         }
-        Program {
+        let terms = tape
+            .terms
+            .iter()
+            .map(|t| {
+                Some(PackedTerm {
+                    sign: t.sign,
+                    a: W::from_u32(t.a)?,
+                    b: W::from_u32(t.b)?,
+                })
+            })
+            .collect::<Option<Vec<_>>>()?;
+        Some(Program {
             first_result: tape.first_result(),
             runs,
             operands,
-            terms: tape.terms.clone(),
-        }
+            terms,
+        })
     }
 
     /// Runs the program over an array of a power-of-two length. Only for a
@@ -459,14 +556,14 @@ impl Program {
 /// How the evaluator reads and writes slots: checked on a slice, masked on
 /// a power-of-two array.
 trait SlotArray {
-    fn get(&self, k: u32) -> f64;
+    fn get(&self, k: usize) -> f64;
     fn set(&mut self, k: usize, v: f64);
 }
 
 impl SlotArray for [f64] {
     #[inline(always)]
-    fn get(&self, k: u32) -> f64 {
-        self[k as usize]
+    fn get(&self, k: usize) -> f64 {
+        self[k]
     }
 
     #[inline(always)]
@@ -481,8 +578,8 @@ struct Masked<'a, const N: usize>(&'a mut [f64; N]);
 
 impl<const N: usize> SlotArray for Masked<'_, N> {
     #[inline(always)]
-    fn get(&self, k: u32) -> f64 {
-        self.0[k as usize & (N - 1)]
+    fn get(&self, k: usize) -> f64 {
+        self.0[k & (N - 1)]
     }
 
     #[inline(always)]
@@ -502,23 +599,42 @@ const MASKED_LENGTHS: [usize; 7] = [64, 128, 256, 512, 1024, 2048, 4096];
 #[derive(Debug, Clone)]
 struct Slots {
     values: Vec<f64>,
-    program: Program,
+    program: Programs,
+}
+
+/// A tape's [`Program`] in the narrowest words it fits.
+#[derive(Debug, Clone)]
+enum Programs {
+    /// At most 256 slots, every word below 256: run on exactly 256 slots.
+    Bytes(Program<u8>),
+    Wide(Program<u32>),
 }
 
 impl Slots {
-    fn new(tape: &Tape, parameters: &[f64]) -> Self {
+    fn new(tape: &Tape, parameters: &[f64]) -> Result<Self, TapeShapeError> {
         let needed = tape.scratch_len().max(parameters.len());
-        let len = MASKED_LENGTHS
-            .into_iter()
-            .find(|&n| n >= needed)
-            .unwrap_or(needed);
+        let bytes = if needed <= 256 {
+            Program::new(tape)
+        } else {
+            None
+        };
+        let (len, program) = match bytes {
+            Some(p) => (256, Programs::Bytes(p)),
+            None => {
+                let len = MASKED_LENGTHS
+                    .into_iter()
+                    .find(|&n| n >= needed)
+                    .unwrap_or(needed);
+                let program = Program::new(tape).ok_or_else(|| {
+                    TapeShapeError("an operand does not fit 32 bits".to_string())
+                })?;
+                (len, Programs::Wide(program))
+            }
+        };
         let mut values = vec![0.0; len];
         values[..parameters.len()].copy_from_slice(parameters);
         tape.prepare(&mut values);
-        Slots {
-            values,
-            program: Program::new(tape),
-        }
+        Ok(Slots { values, program })
     }
 
     /// Copies `state` then `input` behind the `p` parameter slots.
@@ -535,20 +651,31 @@ impl Slots {
     /// Runs the tape these slots were made for (validated, and at most as
     /// long as the slots).
     fn run(&mut self) {
+        let values = self.values.as_mut_slice();
+        let program = match &self.program {
+            Programs::Bytes(p) => {
+                if let Ok(a) = <&mut [f64; 256]>::try_from(&mut *values) {
+                    return p.run_masked(a);
+                }
+                return p.run_on(values);
+            }
+            Programs::Wide(p) => p,
+        };
         macro_rules! masked {
             ($($n:literal),*) => {
-                match self.values.len() {
+                match values.len() {
                     $($n => {
-                        if let Ok(a) = <&mut [f64; $n]>::try_from(self.values.as_mut_slice()) {
-                            return self.program.run_masked(a);
+                        if let Ok(a) = <&mut [f64; $n]>::try_from(&mut *values) {
+                            return program.run_masked(a);
                         }
                     })*
                     _ => {}
                 }
             };
         }
+        // The lengths of `MASKED_LENGTHS`.
         masked!(64, 128, 256, 512, 1024, 2048, 4096);
-        self.program.run_on(self.values.as_mut_slice());
+        program.run_on(values);
     }
 }
 
@@ -614,8 +741,8 @@ impl TapeModel {
             )));
         }
         let scratch = Scratch {
-            rhs: Slots::new(&rhs, &parameters),
-            outputs: Slots::new(&outputs, &parameters),
+            rhs: Slots::new(&rhs, &parameters)?,
+            outputs: Slots::new(&outputs, &parameters)?,
             tyres,
         };
         Ok(TapeModel {
