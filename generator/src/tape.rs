@@ -513,6 +513,23 @@ impl<'a> TapeBuilder<'a> {
                 .max()
                 .unwrap_or(0);
         }
+        // Each instruction as late as its readers allow (the last level for
+        // one read by none): the critical path stays as it is, and values
+        // needed only at the end (the outputs' sums) meet in one level.
+        let depth = level.iter().copied().max().unwrap_or(0);
+        let mut late = vec![depth; ops.len()];
+        for (i, op) in ops.iter().enumerate().rev() {
+            let reads = op
+                .operands()
+                .into_iter()
+                .flatten()
+                .chain(terms[term_range(op)].iter().flat_map(|t| [t.a, t.b]));
+            for k in reads.filter(|&k| k >= RESULT) {
+                let j = (k - RESULT) as usize;
+                late[j] = late[j].min(late[i].saturating_sub(1));
+            }
+        }
+        let level = late;
         let mut order: Vec<usize> = (0..ops.len()).collect();
         // Within a level, instructions of one class together: the runtime
         // evaluates a run of one class in one dispatch.
