@@ -237,6 +237,26 @@ impl Tape {
     }
 }
 
+/// `L` sums side by side, term `j` of lane `l` at `terms[j * L + l]`, each
+/// added left to right, the results in `L` slots from `next`.
+#[inline(always)]
+fn sum_lanes<const L: usize, T: TermWords, S: SlotArray + ?Sized>(
+    terms: &[T],
+    next: usize,
+    slots: &mut S,
+) {
+    // -0.0 is the identity of addition, bit for bit.
+    let mut acc = [-0.0f64; L];
+    for row in terms.chunks_exact(L) {
+        for (a, t) in acc.iter_mut().zip(row) {
+            *a += t.sign() * (slots.get(t.a()) * slots.get(t.b()));
+        }
+    }
+    for (l, &a) in acc.iter().enumerate() {
+        slots.set(next + l, a);
+    }
+}
+
 /// An instruction's kind without its operands: [`Program`] dispatches once
 /// per run of instructions of one kind.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -357,18 +377,19 @@ fn exec<W: Word, T: TermWords, S: SlotArray + ?Sized>(
         }),
         Kind::SumGroup => {
             for &[start, len, lanes, _d] in operands {
-                let mut acc = [-0.0f64; MAX_LANES as usize];
                 let (start, len, lanes) = (start.at(), len.at(), lanes.at());
                 let terms = &terms[start..start + len * lanes];
-                for row in terms.chunks_exact(lanes) {
-                    for (a, t) in acc.iter_mut().zip(row) {
-                        *a += t.sign() * (s!(t.a()) * s!(t.b()));
-                    }
+                // The lane count as a constant, so the lanes unroll.
+                macro_rules! lanes {
+                    ($($l:literal),*) => {
+                        match lanes {
+                            $($l => sum_lanes::<$l, _, _>(terms, next, slots),)*
+                            _ => sum_lanes::<{ MAX_LANES as usize }, _, _>(terms, next, slots),
+                        }
+                    };
                 }
-                for &a in &acc[..lanes] {
-                    slots.set(next, a);
-                    next += 1;
-                }
+                lanes!(1, 2, 3, 4, 5, 6, 7);
+                next += lanes;
             }
         }
         Kind::Square => each!(|a, _b, _c, _d| s!(a) * s!(a)),
@@ -625,9 +646,8 @@ impl Slots {
                     .into_iter()
                     .find(|&n| n >= needed)
                     .unwrap_or(needed);
-                let program = Program::new(tape).ok_or_else(|| {
-                    TapeShapeError("an operand does not fit 32 bits".to_string())
-                })?;
+                let program = Program::new(tape)
+                    .ok_or_else(|| TapeShapeError("an operand does not fit 32 bits".to_string()))?;
                 (len, Programs::Wide(program))
             }
         };
