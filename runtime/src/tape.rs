@@ -512,8 +512,9 @@ impl<W: Word> TermWords for PackedTerm<W> {
 #[derive(Debug, Clone)]
 struct Program<W> {
     first_result: usize,
-    runs: Vec<(Kind, u32)>,
-    operands: Vec<[W; 4]>,
+    /// Each run with its instructions' operands (a slice of its own, so that
+    /// dispatching a run checks no bounds).
+    runs: Vec<(Kind, Box<[[W; 4]]>)>,
     terms: Vec<PackedTerm<W>>,
 }
 
@@ -521,21 +522,24 @@ impl<W: Word> Program<W> {
     /// `None` when an operand word (a slot, a term index or count, an
     /// exponent) does not fit `W`.
     fn new(tape: &Tape) -> Option<Self> {
-        let mut runs: Vec<(Kind, u32)> = Vec::new();
-        let mut operands = Vec::with_capacity(tape.ops.len());
+        let mut runs: Vec<(Kind, Vec<[W; 4]>)> = Vec::new();
         for &op in &tape.ops {
             let (kind, [a, b, c, d]) = encode(op);
-            operands.push([
+            let words = [
                 W::from_u32(a)?,
                 W::from_u32(b)?,
                 W::from_u32(c)?,
                 W::from_u32(d)?,
-            ]);
+            ];
             match runs.last_mut() {
-                Some((k, n)) if *k == kind => *n += 1,
-                _ => runs.push((kind, 1)),
+                Some((k, run)) if *k == kind => run.push(words),
+                _ => runs.push((kind, vec![words])),
             }
         }
+        let runs = runs
+            .into_iter()
+            .map(|(kind, run)| (kind, run.into_boxed_slice()))
+            .collect();
         let terms = tape
             .terms
             .iter()
@@ -550,7 +554,6 @@ impl<W: Word> Program<W> {
         Some(Program {
             first_result: tape.first_result(),
             runs,
-            operands,
             terms,
         })
     }
@@ -565,11 +568,8 @@ impl<W: Word> Program<W> {
 
     fn run_on<S: SlotArray + ?Sized>(&self, slots: &mut S) {
         let mut next = self.first_result;
-        let mut rest = self.operands.as_slice();
-        for &(kind, n) in &self.runs {
-            let (run, tail) = rest.split_at(n as usize);
-            next = exec(kind, run, &self.terms, next, slots);
-            rest = tail;
+        for (kind, run) in &self.runs {
+            next = exec(*kind, run, &self.terms, next, slots);
         }
     }
 }
