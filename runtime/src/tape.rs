@@ -232,7 +232,7 @@ impl Tape {
         let mut next = self.first_result();
         for op in &self.ops {
             let (kind, operands) = encode(*op);
-            next = exec(kind, &[operands], &self.terms, next, slots);
+            next = exec::<Wide, _, _>(kind, &[operands], &self.terms, next, slots);
         }
     }
 }
@@ -332,9 +332,9 @@ fn encode(op: Op) -> (Kind, [u32; 4]) {
 /// Executes consecutive instructions of one kind, the first writing slot
 /// `next`; returns the slot after the last result.
 #[inline(always)]
-fn exec<W: Word, T: TermWords, S: SlotArray + ?Sized>(
+fn exec<E: Encoding, T: TermWords, S: SlotArray + ?Sized>(
     kind: Kind,
-    operands: &[[W; 4]],
+    operands: &[E::Operands],
     terms: &[T],
     mut next: usize,
     slots: &mut S,
@@ -342,8 +342,8 @@ fn exec<W: Word, T: TermWords, S: SlotArray + ?Sized>(
     // One loop per kind, so a run costs one dispatch.
     macro_rules! each {
         (|$a:ident, $b:ident, $c:ident, $d:ident| $value:expr) => {{
-            for &[$a, $b, $c, $d] in operands {
-                let ($a, $b, $c, $d) = ($a.at(), $b.at(), $c.at(), $d.at());
+            for &o in operands {
+                let [$a, $b, $c, $d] = E::unpack(o);
                 let v = $value;
                 slots.set(next, v);
                 next += 1;
@@ -376,8 +376,8 @@ fn exec<W: Word, T: TermWords, S: SlotArray + ?Sized>(
                 .fold(-0.0, |acc, t| acc + t.sign() * (s!(t.a()) * s!(t.b())))
         }),
         Kind::SumGroup => {
-            for &[start, len, lanes, _d] in operands {
-                let (start, len, lanes) = (start.at(), len.at(), lanes.at());
+            for &o in operands {
+                let [start, len, lanes, _d] = E::unpack(o);
                 let terms = &terms[start..start + len * lanes];
                 // The lane count as a constant, so the lanes unroll.
                 macro_rules! lanes {
@@ -428,32 +428,68 @@ fn exec<W: Word, T: TermWords, S: SlotArray + ?Sized>(
     next
 }
 
-/// An operand word of a [`Program`]: `u32`, or `u8` for a tape of at most
-/// 256 slots (one byte per operand, and no mask needed on 256 slots).
-trait Word: Copy {
-    fn from_u32(k: u32) -> Option<Self>;
-    fn at(self) -> usize;
+/// How a [`Program`] stores its instructions' operands and its terms.
+trait Encoding: Clone + std::fmt::Debug {
+    /// An instruction's four operand words.
+    type Operands: Copy + std::fmt::Debug;
+    type Term: TermWords + Copy + std::fmt::Debug;
+    /// `None` when a word does not fit the encoding.
+    fn operands(words: [u32; 4]) -> Option<Self::Operands>;
+    fn term(t: &Term) -> Option<Self::Term>;
+    fn unpack(o: Self::Operands) -> [usize; 4];
 }
 
-impl Word for u32 {
-    fn from_u32(k: u32) -> Option<Self> {
-        Some(k)
+/// Operands as `u32` words, terms as [`Term`]s: any validated tape.
+#[derive(Debug, Clone)]
+struct Wide;
+
+impl Encoding for Wide {
+    type Operands = [u32; 4];
+    type Term = Term;
+
+    fn operands(words: [u32; 4]) -> Option<Self::Operands> {
+        Some(words)
+    }
+
+    fn term(t: &Term) -> Option<Term> {
+        Some(*t)
     }
 
     #[inline(always)]
-    fn at(self) -> usize {
-        self as usize
+    fn unpack(o: [u32; 4]) -> [usize; 4] {
+        o.map(|w| w as usize)
     }
 }
 
-impl Word for u8 {
-    fn from_u32(k: u32) -> Option<Self> {
-        u8::try_from(k).ok()
+/// An instruction's operands as the four bytes of one `u32` (one load) and
+/// a term's slots as bytes, for a tape of at most 256 slots whose words all
+/// fit a byte: no index can leave a 256-slot array.
+#[derive(Debug, Clone)]
+struct Bytes;
+
+impl Encoding for Bytes {
+    type Operands = u32;
+    type Term = ByteTerm;
+
+    fn operands(words: [u32; 4]) -> Option<u32> {
+        let mut bytes = [0u8; 4];
+        for (b, w) in bytes.iter_mut().zip(words) {
+            *b = u8::try_from(w).ok()?;
+        }
+        Some(u32::from_le_bytes(bytes))
+    }
+
+    fn term(t: &Term) -> Option<ByteTerm> {
+        Some(ByteTerm {
+            sign: t.sign,
+            a: u8::try_from(t.a).ok()?,
+            b: u8::try_from(t.b).ok()?,
+        })
     }
 
     #[inline(always)]
-    fn at(self) -> usize {
-        usize::from(self)
+    fn unpack(o: u32) -> [usize; 4] {
+        o.to_le_bytes().map(usize::from)
     }
 }
 
@@ -481,23 +517,23 @@ impl TermWords for Term {
     }
 }
 
-/// A [`Term`] with operands of a [`Program`]'s word type.
+/// A term of the [`Bytes`] encoding.
 #[derive(Debug, Clone, Copy)]
-struct PackedTerm<W> {
+struct ByteTerm {
     sign: f64,
-    a: W,
-    b: W,
+    a: u8,
+    b: u8,
 }
 
-impl<W: Word> TermWords for PackedTerm<W> {
+impl TermWords for ByteTerm {
     #[inline(always)]
     fn a(&self) -> usize {
-        self.a.at()
+        usize::from(self.a)
     }
 
     #[inline(always)]
     fn b(&self) -> usize {
-        self.b.at()
+        usize::from(self.b)
     }
 
     #[inline(always)]
@@ -506,31 +542,26 @@ impl<W: Word> TermWords for PackedTerm<W> {
     }
 }
 
-/// A validated tape re-encoded for evaluation: instructions as operand
-/// quadruples, consecutive instructions of one kind one run (one dispatch).
-/// Same instructions in the same order, so the same values bit for bit.
+/// A validated tape re-encoded for evaluation: consecutive instructions of
+/// one kind one run (one dispatch). Same instructions in the same order, so
+/// the same values bit for bit.
 #[derive(Debug, Clone)]
-struct Program<W> {
+struct Program<E: Encoding> {
     first_result: usize,
     /// Each run with its instructions' operands (a slice of its own, so that
     /// dispatching a run checks no bounds).
-    runs: Vec<(Kind, Box<[[W; 4]]>)>,
-    terms: Vec<PackedTerm<W>>,
+    runs: Vec<(Kind, Box<[E::Operands]>)>,
+    terms: Vec<E::Term>,
 }
 
-impl<W: Word> Program<W> {
+impl<E: Encoding> Program<E> {
     /// `None` when an operand word (a slot, a term index or count, an
-    /// exponent) does not fit `W`.
+    /// exponent) or a term does not fit the encoding.
     fn new(tape: &Tape) -> Option<Self> {
-        let mut runs: Vec<(Kind, Vec<[W; 4]>)> = Vec::new();
+        let mut runs: Vec<(Kind, Vec<E::Operands>)> = Vec::new();
         for &op in &tape.ops {
-            let (kind, [a, b, c, d]) = encode(op);
-            let words = [
-                W::from_u32(a)?,
-                W::from_u32(b)?,
-                W::from_u32(c)?,
-                W::from_u32(d)?,
-            ];
+            let (kind, words) = encode(op);
+            let words = E::operands(words)?;
             match runs.last_mut() {
                 Some((k, run)) if *k == kind => run.push(words),
                 _ => runs.push((kind, vec![words])),
@@ -540,17 +571,7 @@ impl<W: Word> Program<W> {
             .into_iter()
             .map(|(kind, run)| (kind, run.into_boxed_slice()))
             .collect();
-        let terms = tape
-            .terms
-            .iter()
-            .map(|t| {
-                Some(PackedTerm {
-                    sign: t.sign,
-                    a: W::from_u32(t.a)?,
-                    b: W::from_u32(t.b)?,
-                })
-            })
-            .collect::<Option<Vec<_>>>()?;
+        let terms = tape.terms.iter().map(E::term).collect::<Option<Vec<_>>>()?;
         Some(Program {
             first_result: tape.first_result(),
             runs,
@@ -569,7 +590,7 @@ impl<W: Word> Program<W> {
     fn run_on<S: SlotArray + ?Sized>(&self, slots: &mut S) {
         let mut next = self.first_result;
         for (kind, run) in &self.runs {
-            next = exec(*kind, run, &self.terms, next, slots);
+            next = exec::<E, _, _>(*kind, run, &self.terms, next, slots);
         }
     }
 }
@@ -627,8 +648,8 @@ struct Slots {
 #[derive(Debug, Clone)]
 enum Programs {
     /// At most 256 slots, every word below 256: run on exactly 256 slots.
-    Bytes(Program<u8>),
-    Wide(Program<u32>),
+    Bytes(Program<Bytes>),
+    Wide(Program<Wide>),
 }
 
 impl Slots {
