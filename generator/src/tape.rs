@@ -486,8 +486,10 @@ impl<'a> TapeBuilder<'a> {
         index
     }
 
-    /// Reorders the instructions by dependency level and merges the sums of
-    /// one level that have the same number of terms into `SumGroup`s, so that
+    /// Reorders the instructions by dependency level (each at the latest
+    /// level its readers allow), instructions of one class together within
+    /// a level, and merges the sums of one level that have the same number
+    /// of terms into `SumGroup`s, so that
     /// independent sums (the same stage of every tyre) overlap instead of
     /// each waiting on its own additions. Every value is computed exactly as
     /// before; only the order of independent instructions changes. Returns

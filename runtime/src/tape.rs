@@ -630,7 +630,7 @@ impl<const N: usize> SlotArray for Masked<'_, N> {
     }
 }
 
-/// Slot-array lengths evaluated with masked indices (see [`Tape::run_masked`]);
+/// Slot-array lengths evaluated with masked indices (see [`Program::run_masked`]);
 /// a tape with more slots than the largest is evaluated with checked indices.
 const MASKED_LENGTHS: [usize; 7] = [64, 128, 256, 512, 1024, 2048, 4096];
 
@@ -1036,10 +1036,20 @@ mod tests {
 
     #[test]
     fn short_and_long_runs_with_masked_and_checked_slots_agree_with_eval() {
-        // 100 ops fit a masked array of 128 slots; 5000 ops exceed the
-        // largest masked length and run with checked indices.
-        for n in [100, 5000] {
+        // 100 ops run byte-encoded on 256 slots, 300 ops with u32 words on
+        // a masked array of 512 slots; 5000 ops exceed the largest masked
+        // length and run with checked indices.
+        for (n, len, bytes) in [(100, 256, true), (300, 512, false), (5000, 5004, false)] {
             let m = chain(n);
+            {
+                let scratch = m.scratch.borrow();
+                assert_eq!(scratch.rhs.values.len(), len, "{n} additions");
+                assert_eq!(
+                    matches!(scratch.rhs.program, Programs::Bytes(_)),
+                    bytes,
+                    "{n} additions"
+                );
+            }
             let mut d = [0.0; 2];
             m.rhs(0.0, &[0.5, 1.0], &[2.0], &mut d);
             assert_eq!(d, [3.0 * (n + 1) as f64, 0.5], "{n} additions");
