@@ -13,9 +13,23 @@ use divan::black_box;
 use runtime::{Model, TyreOutput};
 
 /// Built per benchmark, outside the timed loop (the tape model holds a
-/// `RefCell` and cannot live in a `static`).
+/// `RefCell` and cannot live in a `static`), and warmed up: divan sizes its
+/// samples from the first calls, and a cold first call of the tape (its slot
+/// arrays untouched) made it time the tape with 100 calls per sample instead
+/// of thousands, which measured the cold start rather than the steady cost.
 fn imps() -> Implementations {
-    Implementations::new().expect("model 4 builds")
+    let imps = Implementations::new().expect("model 4 builds");
+    let (x, x_r) = fixed_state();
+    let models: [&dyn Model; 3] = [&imps.generated, &imps.hand, &imps.tape];
+    for m in models {
+        let mut d = [0.0; 6];
+        let mut o = [TyreOutput::default(); 6];
+        for _ in 0..1000 {
+            m.rhs(0.0, black_box(&x), black_box(&x_r), &mut d);
+            m.tyre_outputs(0.0, black_box(&x), black_box(&x_r), &mut o);
+        }
+    }
+    imps
 }
 
 fn main() {
