@@ -5,16 +5,12 @@
 use super::CommandError;
 use crate::analysis::{check_model, check_speed, run_model};
 use crate::report::format::sig;
+use crate::report::output::{to_json, SimulationOut};
 use crate::report::{csv, write_file};
 use crate::session::Session;
 use runtime::input::{combined_step, lateral_step, GuidewayInput, Profile};
 use runtime::simulate::{SimulationOptions, SimulationResult};
 use runtime::ModelDescription;
-use runtime::TyreOutput;
-use serde::ser::{SerializeMap, SerializeSeq};
-use serde::{Serialize, Serializer};
-use serde_json::{json, Map, Value};
-use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -219,226 +215,10 @@ pub fn run(
         if !note.is_empty() {
             eprint!("{note}");
         }
-        let text = serde_json::to_string_pretty(&SimulationJson {
-            result: &result,
-            args,
-        })
-        .map_err(|e| CommandError::Failed(format!("cannot write JSON: {e}")))?;
-        Ok(text + "\n")
+        to_json(&SimulationOut::of(&result, args.model, args.speed))
     } else {
         Ok(summary_text(&result, args) + &note)
     }
-}
-
-/// The JSON document of [`to_json`], serialised straight from the result
-/// without building a `Value` tree (a quarter of the memory for long runs).
-/// Keys are written in the same (sorted) order as `to_json`'s maps.
-pub struct SimulationJson<'a> {
-    /// The run.
-    pub result: &'a SimulationResult,
-    /// Its arguments.
-    pub args: &'a SimulateArgs,
-}
-
-/// A series serialised as a JSON array on the fly.
-struct Series<F: Fn(usize) -> f64> {
-    len: usize,
-    at: F,
-}
-
-impl<F: Fn(usize) -> f64> Serialize for Series<F> {
-    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
-        let mut seq = serializer.serialize_seq(Some(self.len))?;
-        for i in 0..self.len {
-            seq.serialize_element(&(self.at)(i))?;
-        }
-        seq.end()
-    }
-}
-
-/// A JSON object from `(key, value)` pairs written in sorted key order (the
-/// order of serde_json's default maps); a repeated key keeps the last value.
-fn sorted_map<S: Serializer, V: Serialize>(
-    serializer: S,
-    entries: Vec<(String, V)>,
-) -> Result<S::Ok, S::Error> {
-    let sorted: BTreeMap<String, V> = entries.into_iter().collect();
-    let mut map = serializer.serialize_map(Some(sorted.len()))?;
-    for (k, v) in &sorted {
-        map.serialize_entry(k, v)?;
-    }
-    map.end()
-}
-
-/// One tyre's output series.
-struct TyreSeries<'a> {
-    result: &'a SimulationResult,
-    tyre: usize,
-}
-
-impl Serialize for TyreSeries<'_> {
-    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
-        let r = self.result;
-        let pick = |f: fn(&TyreOutput) -> f64| Series {
-            len: r.tyres.len(),
-            at: move |i| r.tyres.get(i).and_then(|s| s.get(self.tyre)).map_or(0.0, f),
-        };
-        let mut map = serializer.serialize_map(Some(3))?;
-        map.serialize_entry("cornering_stiffness", &pick(|o| o.cornering_stiffness))?;
-        map.serialize_entry("lateral_force", &pick(|o| o.lateral_force))?;
-        map.serialize_entry("radial_force", &pick(|o| o.radial_force))?;
-        map.end()
-    }
-}
-
-/// The `samples` object: `t` and every coordinate's series.
-struct Samples<'a>(&'a SimulationResult);
-
-impl Serialize for Samples<'_> {
-    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
-        let r = self.0;
-        let n = r.description.coordinates.len();
-        let len = r.times.len();
-        type Boxed<'b> = Series<Box<dyn Fn(usize) -> f64 + 'b>>;
-        let mut entries: Vec<(String, Boxed<'_>)> = vec![(
-            "t".into(),
-            Series {
-                len,
-                at: Box::new(|i| r.times.get(i).copied().unwrap_or(f64::NAN)),
-            },
-        )];
-        for (k, c) in r.description.coordinates.iter().enumerate() {
-            entries.push((
-                c.name.clone(),
-                Series {
-                    len,
-                    at: Box::new(move |i| {
-                        r.states
-                            .get(i)
-                            .and_then(|x| x.get(n + k))
-                            .copied()
-                            .unwrap_or(f64::NAN)
-                    }),
-                },
-            ));
-        }
-        sorted_map(serializer, entries)
-    }
-}
-
-impl Serialize for SimulationJson<'_> {
-    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
-        let r = self.result;
-        let tyres: Vec<(String, TyreSeries<'_>)> = r
-            .description
-            .tyres
-            .iter()
-            .enumerate()
-            .map(|(tyre, name)| (name.clone(), TyreSeries { result: r, tyre }))
-            .collect();
-        let summary: Vec<(String, Value)> = r
-            .summary
-            .iter()
-            .map(|s| {
-                (
-                    s.tyre.clone(),
-                    json!({
-                        "max_radial_force": s.max_radial_force,
-                        "min_radial_force": s.min_radial_force,
-                        "max_abs_lateral_force": s.max_abs_lateral_force,
-                    }),
-                )
-            })
-            .collect();
-        let lift_off: Vec<Value> = r
-            .lift_off
-            .iter()
-            .map(|l| json!({ "tyre": l.tyre, "time": l.time }))
-            .collect();
-        let stats = json!({
-            "steps": r.stats.accepted_steps,
-            "rejected_steps": r.stats.rejected_steps,
-            "rhs_calls": r.stats.rhs_calls,
-        });
-        struct Tyres<'b>(Vec<(String, TyreSeries<'b>)>);
-        impl Serialize for Tyres<'_> {
-            fn serialize<S2: Serializer>(&self, serializer: S2) -> Result<S2::Ok, S2::Error> {
-                let mut map = serializer.serialize_map(Some(self.0.len()))?;
-                let sorted: BTreeMap<&str, &TyreSeries<'_>> =
-                    self.0.iter().map(|(k, v)| (k.as_str(), v)).collect();
-                for (k, v) in sorted {
-                    map.serialize_entry(k, v)?;
-                }
-                map.end()
-            }
-        }
-        // Sorted keys: input, lift_off, model, samples, speed, stats,
-        // summary, tyres.
-        let mut map = serializer.serialize_map(Some(8))?;
-        map.serialize_entry("input", &r.input)?;
-        map.serialize_entry("lift_off", &lift_off)?;
-        map.serialize_entry("model", &self.args.model)?;
-        map.serialize_entry("samples", &Samples(r))?;
-        map.serialize_entry("speed", &self.args.speed)?;
-        map.serialize_entry("stats", &stats)?;
-        map.serialize_entry("summary", &summary.into_iter().collect::<BTreeMap<_, _>>())?;
-        map.serialize_entry("tyres", &Tyres(tyres))?;
-        map.end()
-    }
-}
-
-/// The JSON document: model, speed, input, samples, tyres, summary,
-/// lift-off events and integrator statistics.
-pub fn to_json(r: &SimulationResult, args: &SimulateArgs) -> Value {
-    let n = r.description.coordinates.len();
-    let mut samples = Map::new();
-    samples.insert("t".into(), json!(r.times));
-    for (k, c) in r.description.coordinates.iter().enumerate() {
-        samples.insert(c.name.clone(), json!(r.state_series(n + k)));
-    }
-    let mut tyres = Map::new();
-    let mut summary = Map::new();
-    for (i, name) in r.description.tyres.iter().enumerate() {
-        let series = r.tyre_series(i);
-        tyres.insert(
-            name.clone(),
-            json!({
-                "radial_force": series.iter().map(|o| o.radial_force).collect::<Vec<_>>(),
-                "lateral_force": series.iter().map(|o| o.lateral_force).collect::<Vec<_>>(),
-                "cornering_stiffness":
-                    series.iter().map(|o| o.cornering_stiffness).collect::<Vec<_>>(),
-            }),
-        );
-    }
-    for s in &r.summary {
-        summary.insert(
-            s.tyre.clone(),
-            json!({
-                "max_radial_force": s.max_radial_force,
-                "min_radial_force": s.min_radial_force,
-                "max_abs_lateral_force": s.max_abs_lateral_force,
-            }),
-        );
-    }
-    let lift_off: Vec<Value> = r
-        .lift_off
-        .iter()
-        .map(|l| json!({ "tyre": l.tyre, "time": l.time }))
-        .collect();
-    json!({
-        "model": args.model,
-        "speed": args.speed,
-        "input": r.input,
-        "samples": samples,
-        "tyres": tyres,
-        "summary": summary,
-        "lift_off": lift_off,
-        "stats": {
-            "steps": r.stats.accepted_steps,
-            "rejected_steps": r.stats.rejected_steps,
-            "rhs_calls": r.stats.rhs_calls,
-        },
-    })
 }
 
 /// Largest absolute value of a series (0 when empty).
@@ -506,6 +286,7 @@ mod tests {
         assert_eq!(round_up(0.5), 0.5);
     }
     use runtime::simulate::{LiftOff, TyreSummary};
+    use runtime::TyreOutput;
     use runtime::{CoordinateInfo, CoordinateMotion};
 
     /// A hand-made result with lift-off, a NaN and unsorted names.
@@ -562,19 +343,37 @@ mod tests {
     }
 
     #[test]
-    fn streamed_json_is_the_value_document() {
+    fn the_json_document_has_every_series_and_summary() {
         let r = result();
-        let args = SimulateArgs {
-            model: 2,
-            ..SimulateArgs::default()
-        };
-        let streamed = serde_json::to_string_pretty(&SimulationJson {
-            result: &r,
-            args: &args,
-        })
-        .unwrap();
-        let value = serde_json::to_string_pretty(&to_json(&r, &args)).unwrap();
-        assert_eq!(streamed, value);
-        assert!(streamed.contains("null"), "the NaN is written as null");
+        let text = to_json(&SimulationOut::of(&r, 2, 20.0)).unwrap();
+        let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+        let keys: Vec<&str> = v.as_object().unwrap().keys().map(String::as_str).collect();
+        assert_eq!(
+            keys,
+            ["input", "lift_off", "model", "samples", "speed", "stats", "summary", "tyres"]
+        );
+        assert_eq!(v["model"], 2);
+        assert_eq!(v["input"], "a step");
+        assert_eq!(v["samples"]["t"], serde_json::json!([0.0, 0.5, 1.0]));
+        // Coordinates are the second half of the state; the NaN is null.
+        assert_eq!(v["samples"]["b"], serde_json::json!([0.0, null, 4.0]));
+        assert_eq!(v["samples"]["z"], serde_json::json!([0.0, 0.3, 3.0]));
+        assert_eq!(
+            v["tyres"]["alpha"]["radial_force"],
+            serde_json::json!([2.0, 0.5, 2.5])
+        );
+        assert_eq!(
+            v["tyres"]["zeta"]["lateral_force"],
+            serde_json::json!([-0.5, 0.5, -0.75])
+        );
+        assert_eq!(v["summary"]["zeta"]["min_radial_force"], -1.0);
+        assert_eq!(
+            v["lift_off"],
+            serde_json::json!([{ "tyre": "zeta", "time": 0.5 }])
+        );
+        assert_eq!(
+            v["stats"],
+            serde_json::json!({ "rejected_steps": 0, "rhs_calls": 0, "steps": 0 })
+        );
     }
 }

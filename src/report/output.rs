@@ -282,3 +282,150 @@ pub fn to_json<T: Serialize>(document: &T) -> Result<String, crate::error::Comma
         .map(|t| t + "\n")
         .map_err(|e| crate::error::CommandError::Failed(format!("cannot write JSON: {e}")))
 }
+
+/// `simulate --json`: the run's samples, every tyre's output series, the
+/// per-tyre summaries, the lift-off events and the integrator's work. Keys
+/// are in sorted order (fields are declared so). The series are written
+/// straight from the result, without copying them (a long run is large).
+#[derive(serde::Serialize)]
+pub struct SimulationOut<'a> {
+    /// The input, described (e.g. "step of y_r = 0.01 m at t = 0.1 s").
+    pub input: &'a str,
+    pub lift_off: &'a [runtime::simulate::LiftOff],
+    pub model: u8,
+    /// `t` and every coordinate's series, by name.
+    pub samples: SamplesOut<'a>,
+    /// Forward speed (m/s).
+    pub speed: f64,
+    pub stats: StatsOut,
+    /// Per tyre, by name.
+    pub summary: std::collections::BTreeMap<&'a str, SummaryOut>,
+    /// Per tyre, by name: radial force, slip force, cornering stiffness.
+    pub tyres: std::collections::BTreeMap<&'a str, TyreSeriesOut<'a>>,
+}
+
+/// The integrator's work.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct StatsOut {
+    pub rejected_steps: usize,
+    pub rhs_calls: usize,
+    /// Accepted steps.
+    pub steps: usize,
+}
+
+/// One tyre's extremes over the run (N).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct SummaryOut {
+    pub max_abs_lateral_force: f64,
+    pub max_radial_force: f64,
+    pub min_radial_force: f64,
+}
+
+/// A series written as a JSON array on the fly (NaN as `null`).
+struct SeriesOut<F: Fn(usize) -> f64> {
+    len: usize,
+    at: F,
+}
+
+impl<F: Fn(usize) -> f64> Serialize for SeriesOut<F> {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeSeq;
+        let mut seq = serializer.serialize_seq(Some(self.len))?;
+        for i in 0..self.len {
+            seq.serialize_element(&(self.at)(i))?;
+        }
+        seq.end()
+    }
+}
+
+/// `t` and the coordinates' series (the second half of the state), by name.
+pub struct SamplesOut<'a>(&'a runtime::simulate::SimulationResult);
+
+impl Serialize for SamplesOut<'_> {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        let r = self.0;
+        let n = r.description.coordinates.len();
+        let len = r.times.len();
+        let mut columns: std::collections::BTreeMap<&str, Option<usize>> =
+            std::collections::BTreeMap::new();
+        columns.insert("t", None);
+        for (k, c) in r.description.coordinates.iter().enumerate() {
+            columns.insert(c.name.as_str(), Some(n + k));
+        }
+        let mut map = serializer.serialize_map(Some(columns.len()))?;
+        for (name, column) in columns {
+            let at = move |i: usize| match column {
+                None => r.times.get(i).copied().unwrap_or(f64::NAN),
+                Some(j) => r
+                    .states
+                    .get(i)
+                    .and_then(|x| x.get(j))
+                    .copied()
+                    .unwrap_or(f64::NAN),
+            };
+            map.serialize_entry(name, &SeriesOut { len, at })?;
+        }
+        map.end()
+    }
+}
+
+/// One tyre's output series.
+pub struct TyreSeriesOut<'a> {
+    result: &'a runtime::simulate::SimulationResult,
+    tyre: usize,
+}
+
+impl Serialize for TyreSeriesOut<'_> {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        let r = self.result;
+        let tyre = self.tyre;
+        let pick = |f: fn(&runtime::TyreOutput) -> f64| SeriesOut {
+            len: r.tyres.len(),
+            at: move |i| r.tyres.get(i).and_then(|s| s.get(tyre)).map_or(0.0, f),
+        };
+        let mut map = serializer.serialize_map(Some(3))?;
+        map.serialize_entry("cornering_stiffness", &pick(|o| o.cornering_stiffness))?;
+        map.serialize_entry("lateral_force", &pick(|o| o.lateral_force))?;
+        map.serialize_entry("radial_force", &pick(|o| o.radial_force))?;
+        map.end()
+    }
+}
+
+impl<'a> SimulationOut<'a> {
+    /// The document of one run of `model` at `speed`.
+    pub fn of(r: &'a runtime::simulate::SimulationResult, model: u8, speed: f64) -> Self {
+        SimulationOut {
+            input: &r.input,
+            lift_off: &r.lift_off,
+            model,
+            samples: SamplesOut(r),
+            speed,
+            stats: StatsOut {
+                rejected_steps: r.stats.rejected_steps,
+                rhs_calls: r.stats.rhs_calls,
+                steps: r.stats.accepted_steps,
+            },
+            summary: r
+                .summary
+                .iter()
+                .map(|s| {
+                    (
+                        s.tyre.as_str(),
+                        SummaryOut {
+                            max_abs_lateral_force: s.max_abs_lateral_force,
+                            max_radial_force: s.max_radial_force,
+                            min_radial_force: s.min_radial_force,
+                        },
+                    )
+                })
+                .collect(),
+            tyres: r
+                .description
+                .tyres
+                .iter()
+                .enumerate()
+                .map(|(tyre, name)| (name.as_str(), TyreSeriesOut { result: r, tyre }))
+                .collect(),
+        }
+    }
+}
