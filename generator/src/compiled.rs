@@ -266,7 +266,7 @@ impl CompiledSpec {
         if self.state_names.iter().any(|s| s == name) {
             return SpecError::general(
                 format!("`{name}` is a coordinate, a coordinate rate or a forced input, not a parameter"),
-                Some(format!("the parameters are {}", quoted(&self.names))),
+                Some(format!("the parameters are {}", model_spec::quoted_list(&self.names))),
             );
         }
         let near = self
@@ -280,7 +280,10 @@ impl CompiledSpec {
             format!("unknown parameter `{name}`"),
             Some(match near {
                 Some(n) => format!("did you mean `{n}`?"),
-                None => format!("the parameters are {}", quoted(&self.names)),
+                None => format!(
+                    "the parameters are {}",
+                    model_spec::quoted_list(&self.names)
+                ),
             }),
         )
     }
@@ -568,14 +571,6 @@ fn definition_span(spec: &LoadedSpec, def: &Definition) -> Option<Range<usize>> 
             a.start.min(b.start)..a.end.max(b.end)
         }
     })
-}
-
-fn quoted(names: &[String]) -> String {
-    names
-        .iter()
-        .map(|n| format!("`{n}`"))
-        .collect::<Vec<_>>()
-        .join(", ")
 }
 
 #[cfg(test)]

@@ -18,6 +18,7 @@ mod parameters;
 mod reserved;
 mod source;
 mod suggest;
+pub use suggest::list as quoted_list;
 #[cfg(test)]
 mod testing;
 mod toml_error;

@@ -22,11 +22,11 @@ pub(crate) fn nearest<'a>(name: &str, candidates: &[&'a str]) -> Option<&'a str>
     best.map(|(c, _)| c)
 }
 
-/// `` `a`, `b`, `c` ``.
-pub(crate) fn list(names: &[&str]) -> String {
+/// `` `a`, `b`, `c` ``: names as every diagnostic lists them.
+pub fn list<S: AsRef<str>>(names: &[S]) -> String {
     names
         .iter()
-        .map(|n| format!("`{n}`"))
+        .map(|n| format!("`{}`", n.as_ref()))
         .collect::<Vec<_>>()
         .join(", ")
 }
@@ -47,6 +47,6 @@ mod tests {
     #[test]
     fn list_backticks_and_joins() {
         assert_eq!(list(&["a", "b"]), "`a`, `b`");
-        assert_eq!(list(&[]), "");
+        assert_eq!(list::<&str>(&[]), "");
     }
 }
