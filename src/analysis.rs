@@ -7,14 +7,12 @@
 use crate::error::CommandError;
 use crate::session::Session;
 use crate::study::modes::{name_modes, name_tracks, NamedMode, NamedTrack, TrackName};
-use generator::tape::description;
-use generator::{Derivation, ModelKind};
+use generator::ModelKind;
 use nalgebra::DMatrix;
 use runtime::input::GuidewayInput;
 use runtime::locus::{match_to_tracks, sweep};
 use runtime::modal::{modes, state_matrix, ModalError};
 use runtime::simulate::{equilibrium_state, simulate, SimulationOptions, SimulationResult};
-use runtime::CoordinateInfo;
 
 /// Largest number of speeds a sweep may have (a guard against `--step 1e-9`).
 pub const MAX_SWEEP_POINTS: usize = 100_000;
@@ -103,11 +101,6 @@ pub fn linear_system(s: &Session, speed: f64) -> Result<LinearSystem, CommandErr
         total_damping: to_matrix("total damping", &m.total_damping)?,
         input_stiffness: to_matrix("input stiffness", &m.input_stiffness)?,
     })
-}
-
-/// The generalised coordinates as the runtime names them.
-pub fn coordinates(d: &Derivation) -> Vec<CoordinateInfo> {
-    description(d, 1).coordinates
 }
 
 /// The linear system at a speed with its state matrix and named modes.
@@ -264,7 +257,8 @@ pub fn check_model(number: u8) -> Result<(), CommandError> {
 }
 
 /// Simulates model `number` of the session's spec at `speed` from rest at
-/// equilibrium, on the compiled tapes (no derivation).
+/// equilibrium, on the compiled tapes (no derivation), stopping as diverged
+/// past the session's divergence bounds (`Session::divergence_bounds`).
 pub fn run_model(
     s: &Session,
     number: u8,
@@ -276,5 +270,11 @@ pub fn run_model(
     let params = s.params_at_speed(speed)?;
     let model = s.compiled.tape_model(number, &params)?;
     let x0 = equilibrium_state(&model);
-    Ok(simulate(&model, input, &x0, options)?)
+    let (max_translation, max_rotation) = s.divergence_bounds();
+    let options = SimulationOptions {
+        max_translation,
+        max_rotation,
+        ..*options
+    };
+    Ok(simulate(&model, input, &x0, &options)?)
 }

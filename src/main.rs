@@ -90,43 +90,8 @@ enum Command {
     Simulate {
         #[command(flatten)]
         spec: SpecArgs,
-        /// Model number (1-4, paper Table 1).
-        #[arg(long)]
-        model: u8,
-        /// `lateral-step` (10 mm at 0.1 s on the input of every coordinate
-        /// translating along y), `combined-step` (along y and z), or a CSV
-        /// profile file (header `t,<inputs>`, e.g. `t,y_r,z_r,theta_r`).
-        #[arg(long)]
-        input: String,
-        /// Forward speed (m/s), replacing the spec's speed parameter.
-        #[arg(long, allow_hyphen_values = true)]
-        speed: f64,
-        /// End time (s).
-        #[arg(long = "t-end", allow_hyphen_values = true)]
-        t_end: f64,
-        /// Output sample spacing (s).
-        #[arg(
-            long = "output-step",
-            default_value_t = 1e-3,
-            allow_hyphen_values = true
-        )]
-        output_step: f64,
-        /// Relative tolerance of the integrator: each step's error must stay
-        /// below `atol + rtol * |x|` per state component.
-        #[arg(long, default_value_t = 1e-8, allow_hyphen_values = true)]
-        rtol: f64,
-        /// Absolute tolerance of the integrator (m, rad, m/s, rad/s). The
-        /// error scale is `atol + rtol * |x|`: once `rtol * |x|` is well below
-        /// atol, lowering --rtol alone has no effect (for responses of about
-        /// 1e-2 m, an rtol below about 100 * atol): lower both together.
-        #[arg(long, default_value_t = 1e-10, allow_hyphen_values = true)]
-        atol: f64,
-        /// Budget of integrator step attempts (accepted and rejected).
-        #[arg(long = "max-steps", default_value_t = runtime::simulate::DEFAULT_MAX_STEPS)]
-        max_steps: usize,
-        /// Most output samples (`t_end / output-step + 1`) a run may store.
-        #[arg(long = "max-samples", default_value_t = runtime::simulate::DEFAULT_MAX_OUTPUT_SAMPLES)]
-        max_samples: usize,
+        #[command(flatten)]
+        args: commands::simulate::SimulateArgs,
         /// Also write the time series as CSV to this file.
         #[arg(long)]
         csv: Option<PathBuf>,
@@ -187,37 +152,16 @@ fn run(cli: Cli) -> Result<(), CommandError> {
         }
         Command::Simulate {
             spec,
-            model,
-            input,
-            speed,
-            t_end,
-            output_step,
-            rtol,
-            atol,
-            max_steps,
-            max_samples,
+            args,
             csv,
             json,
-        } => {
-            let args = commands::simulate::SimulateArgs {
-                model,
-                input,
-                speed,
-                t_end,
-                output_step,
-                rtol,
-                atol,
-                max_steps,
-                max_samples,
-            };
-            commands::write_stdout(&commands::simulate::run(
-                spec.name(),
-                &spec.set,
-                &args,
-                csv.as_deref(),
-                json,
-            )?)
-        }
+        } => commands::write_stdout(&commands::simulate::run(
+            spec.name(),
+            &spec.set,
+            &args,
+            csv.as_deref(),
+            json,
+        )?),
         Command::Study { spec, out } => {
             let outcome = commands::study::run(spec.name(), &spec.set, &out)?;
             commands::write_stdout(&format!(

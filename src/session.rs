@@ -86,7 +86,7 @@ impl Session {
 
     /// The generalised coordinates as the runtime names them.
     pub fn coordinates(&self) -> Vec<CoordinateInfo> {
-        crate::analysis::coordinates(&self.derivation)
+        generator::tape::description(&self.derivation, 1).coordinates
     }
 
     /// The tyre names, in output order.

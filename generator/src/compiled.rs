@@ -6,7 +6,7 @@
 //! numeric checks need and the entries of model 1's matrices) and the tapes
 //! of the four models ([`ModelTapes`]).
 
-use crate::derive::{Definition, Derivation, NumericMatrices};
+use crate::derive::{Definition, Derivation, NumericMatrices, MATRIX_NAMES};
 use crate::symbolic::{Context, ExprId};
 use crate::tape::{parameter_builder, ModelTapes, TapeError};
 use model_spec::{Axis, CorneringLaw, LoadedSpec, Motion, SpecError};
@@ -109,15 +109,7 @@ impl CompiledSpec {
             }
         }
         layout.matrices = roots.len();
-        let l = &d.linear;
-        for matrix in [
-            &l.mass,
-            &l.damping,
-            &l.stiffness,
-            &l.slip_damping,
-            &l.total_damping,
-            &l.input_stiffness,
-        ] {
+        for (_, matrix) in d.linear.in_order() {
             roots.extend(matrix.iter().flatten().copied());
         }
         layout.len = roots.len();
@@ -240,18 +232,19 @@ impl CompiledSpec {
         }
         match params.get_mut(k) {
             Some(slot) => *slot = value,
-            None => {
-                return Err(SpecError::general(
-                    format!(
-                        "the parameter vector has {} values; this spec has {}",
-                        params.len(),
-                        self.names.len()
-                    ),
-                    None,
-                ))
-            }
+            None => return Err(self.wrong_length(params.len())),
         }
         Ok(())
+    }
+
+    fn wrong_length(&self, len: usize) -> SpecError {
+        SpecError::general(
+            format!(
+                "the parameter vector has {len} values; this spec has {}",
+                self.names.len()
+            ),
+            None,
+        )
     }
 
     fn unknown(&self, name: &str) -> SpecError {
@@ -291,14 +284,7 @@ impl CompiledSpec {
     /// Evaluates the parameter tape at `params`.
     fn evaluate(&self, params: &[f64]) -> Result<Vec<f64>, SpecError> {
         if params.len() != self.names.len() {
-            return Err(SpecError::general(
-                format!(
-                    "the parameter vector has {} values; this spec has {}",
-                    params.len(),
-                    self.names.len()
-                ),
-                None,
-            ));
+            return Err(self.wrong_length(params.len()));
         }
         if let Some(k) = params.iter().position(|p| !p.is_finite()) {
             return Err(SpecError::general(
@@ -395,14 +381,6 @@ impl CompiledSpec {
                 }
             }
         }
-        let names = [
-            "mass",
-            "damping",
-            "stiffness",
-            "slip-damping",
-            "total damping",
-            "input stiffness",
-        ];
         let n2 = self.n * self.n;
         for (k, value) in values[l.matrices..].iter().enumerate() {
             if !value.is_finite() {
@@ -412,7 +390,7 @@ impl CompiledSpec {
                         "entry ({}, {}) of model 1's {} matrix is {value} for these parameters",
                         self.coordinates[row].name,
                         self.coordinates[col].name,
-                        names[k / n2]
+                        MATRIX_NAMES[k / n2].replace('_', " ")
                     ),
                     Some(
                         "a linearised term divides by zero at q = 0; check the contact points and slip velocities"

@@ -12,12 +12,16 @@ use model_spec::{load_str, EMBEDDED_SPECS};
 
 const PRELOAD: &str = "value = \"M*g/2\"";
 
-fn paper_with_preload(expression: &str) -> model_spec::LoadedSpec {
-    let text = EMBEDDED_SPECS
+fn paper_text() -> String {
+    EMBEDDED_SPECS
         .iter()
         .find(|(n, _)| *n == "paper")
         .map(|(_, t)| t.to_string())
-        .expect("paper spec");
+        .expect("paper spec")
+}
+
+fn paper_with_preload(expression: &str) -> model_spec::LoadedSpec {
+    let text = paper_text();
     assert!(text.contains(PRELOAD));
     let edited = text.replacen(PRELOAD, &format!("value = \"{expression}\""), 1);
     load_str("large.toml", &edited).unwrap()
@@ -48,11 +52,7 @@ fn a_preload_of_a_hundred_thousand_terms_loads_and_derives() {
 /// paper's values, `(0.25 + 0.425 + 1.5 + 2.4 + 1.2 + 0.75)^30 = 6.525^30`.
 #[test]
 fn a_thirtieth_power_of_a_sum_in_a_stiffness_derives() {
-    let text = EMBEDDED_SPECS
-        .iter()
-        .find(|(n, _)| *n == "paper")
-        .map(|(_, t)| t.to_string())
-        .expect("paper spec");
+    let text = paper_text();
     let plain = "stiffness = \"kp\"";
     assert!(text.contains(plain));
     let edited = text.replace(

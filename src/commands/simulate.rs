@@ -14,26 +14,46 @@ use runtime::ModelDescription;
 use std::fmt::Write as _;
 use std::path::Path;
 
-/// What to simulate.
-#[derive(Debug, Clone, PartialEq)]
+/// What to simulate: the `simulate` command's options (flattened into its
+/// clap command; the defaults are the runtime's).
+#[derive(Debug, Clone, PartialEq, clap::Args)]
 pub struct SimulateArgs {
-    /// Model number (1-4).
+    /// Model number (1-4, paper Table 1).
+    #[arg(long)]
     pub model: u8,
-    /// `lateral-step`, `combined-step` or the path of a CSV profile.
+    /// `lateral-step` (10 mm at 0.1 s on the input of every coordinate
+    /// translating along y), `combined-step` (along y and z), or a CSV
+    /// profile file (header `t,<inputs>`, e.g. `t,y_r,z_r,theta_r`).
+    #[arg(long)]
     pub input: String,
     /// Forward speed (m/s), replacing the spec's speed parameter.
+    #[arg(long, allow_hyphen_values = true)]
     pub speed: f64,
     /// End time (s).
+    #[arg(long = "t-end", allow_hyphen_values = true)]
     pub t_end: f64,
     /// Output sample spacing (s).
+    #[arg(
+        long = "output-step",
+        default_value_t = SimulationOptions::default().output_step,
+        allow_hyphen_values = true
+    )]
     pub output_step: f64,
-    /// Relative tolerance of the integrator.
+    /// Relative tolerance of the integrator: each step's error must stay
+    /// below `atol + rtol * |x|` per state component.
+    #[arg(long, default_value_t = SimulationOptions::default().rtol, allow_hyphen_values = true)]
     pub rtol: f64,
-    /// Absolute tolerance of the integrator (state units).
+    /// Absolute tolerance of the integrator (m, rad, m/s, rad/s). The
+    /// error scale is `atol + rtol * |x|`: once `rtol * |x|` is well below
+    /// atol, lowering --rtol alone has no effect (for responses of about
+    /// 1e-2 m, an rtol below about 100 * atol): lower both together.
+    #[arg(long, default_value_t = SimulationOptions::default().atol, allow_hyphen_values = true)]
     pub atol: f64,
-    /// Budget of integrator step attempts (`--max-steps`).
+    /// Budget of integrator step attempts (accepted and rejected).
+    #[arg(long = "max-steps", default_value_t = runtime::simulate::DEFAULT_MAX_STEPS)]
     pub max_steps: usize,
-    /// Most output samples the run may store (`--max-samples`).
+    /// Most output samples (`t_end / output-step + 1`) a run may store.
+    #[arg(long = "max-samples", default_value_t = runtime::simulate::DEFAULT_MAX_OUTPUT_SAMPLES)]
     pub max_samples: usize,
 }
 
@@ -177,7 +197,6 @@ pub fn simulate_spec(
     let session = Session::open(spec, overrides)?;
     let description = generator::tape::description(&session.derivation, args.model);
     let input = resolve_input(&args.input, &description, args.speed)?;
-    let (max_translation, max_rotation) = session.divergence_bounds();
     let options = SimulationOptions {
         t_end: args.t_end,
         output_step: args.output_step,
@@ -185,8 +204,6 @@ pub fn simulate_spec(
         atol: args.atol,
         max_steps: args.max_steps,
         max_output_samples: args.max_samples,
-        max_translation,
-        max_rotation,
         ..SimulationOptions::default()
     };
     run_model(&session, args.model, args.speed, &input, &options)

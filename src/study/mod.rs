@@ -178,10 +178,7 @@ pub fn transient(
     options: &StudyOptions,
 ) -> Result<Transient, CommandError> {
     let input = kind.input(&s.coordinates())?;
-    let (max_translation, max_rotation) = s.divergence_bounds();
     let sim = SimulationOptions {
-        max_translation,
-        max_rotation,
         t_end: options.t_end,
         output_step: options.output_step,
         rtol: options.rtol,

@@ -28,6 +28,32 @@ pub struct LinearMatrices {
     pub input_stiffness: Matrix,
 }
 
+/// The field names of the six matrices (words separated by `_`), in the
+/// order every back end lays them out.
+pub const MATRIX_NAMES: [&str; 6] = [
+    "mass",
+    "damping",
+    "stiffness",
+    "slip_damping",
+    "total_damping",
+    "input_stiffness",
+];
+
+impl LinearMatrices {
+    /// The six matrices with their names, in [`MATRIX_NAMES`] order.
+    pub fn in_order(&self) -> [(&'static str, &Matrix); 6] {
+        let m = [
+            &self.mass,
+            &self.damping,
+            &self.stiffness,
+            &self.slip_damping,
+            &self.total_damping,
+            &self.input_stiffness,
+        ];
+        std::array::from_fn(|k| (MATRIX_NAMES[k], m[k]))
+    }
+}
+
 fn jacobian(vehicle: &mut Vehicle, forces: &[ExprId], wrt: &[ExprId], scale: ExprId) -> Matrix {
     let ctx = &mut vehicle.ctx;
     let coordinates = vehicle.coordinates.clone();

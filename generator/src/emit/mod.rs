@@ -580,17 +580,10 @@ impl Emitter<'_> {
         let ctx = &self.d.vehicle.ctx;
         let l = &self.d.linear;
         let n = index(self.n());
-        let all: Vec<&Vec<Vec<ExprId>>> = vec![
-            &l.mass,
-            &l.damping,
-            &l.stiffness,
-            &l.slip_damping,
-            &l.total_damping,
-            &l.input_stiffness,
-        ];
+        let all = l.in_order();
         let roots: Vec<ExprId> = all
             .iter()
-            .flat_map(|m| m.iter().flatten().copied())
+            .flat_map(|(_, m)| m.iter().flatten().copied())
             .collect();
         let mut bound = self.parameter_bindings.clone();
         let mut namer = Namer::new(self.spec_names.iter().map(String::as_str));
@@ -613,7 +606,9 @@ impl Emitter<'_> {
             splits: &no_splits,
         };
         let mut fields = Vec::new();
-        for m in all {
+        let mut names = Vec::new();
+        for (name, m) in all {
+            names.push(format_ident!("{name}"));
             let rows: Vec<TokenStream> = m
                 .iter()
                 .map(|row| {
@@ -626,14 +621,6 @@ impl Emitter<'_> {
                 .collect::<Result<_, String>>()?;
             fields.push(quote!([#(#rows),*]));
         }
-        let names = [
-            quote!(mass),
-            quote!(damping),
-            quote!(stiffness),
-            quote!(slip_damping),
-            quote!(total_damping),
-            quote!(input_stiffness),
-        ];
         Ok(quote! {
             /// Model 1's matrices (MODEL.md section 6), row-major:
             /// `M xddot + Cbar xdot + K x = K_input x_r` with `Cbar = C - C_nc / |Vx|`.

@@ -30,18 +30,13 @@ impl fmt::Display for EvalError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             EvalError::UnboundSymbol(s) => write!(f, "symbol `{s}` has no value"),
-            EvalError::Domain { func, arg } => {
-                let why = match func {
-                    Func::Asin | Func::Acos => "its argument must lie in [-1, 1]",
-                    Func::Sqrt => "its argument must be non-negative",
-                    Func::Ln => "its argument must be positive",
-                    _ => "its argument is outside its domain",
-                };
-                write!(f, "{} of {arg} is undefined ({why})", func.name())
+            // The same words as the symbolic engine's undefined constants.
+            EvalError::Domain { func, arg } => Undefined::Domain {
+                func: *func,
+                arg: *arg,
             }
-            EvalError::DivisionByZero => {
-                write!(f, "division by zero (zero raised to a negative power)")
-            }
+            .fmt(f),
+            EvalError::DivisionByZero => Undefined::DivisionByZero.fmt(f),
             EvalError::NonFinite => write!(
                 f,
                 "a non-finite intermediate value (overflow, or a negative number raised to a non-integer power)"
