@@ -14,9 +14,7 @@ use runtime::{ModelDescription, Tape, TapeModel};
 use std::collections::BTreeMap;
 use std::ops::Range;
 
-/// Largest generalised force at `q = 0`, relative to the largest radial
-/// force, that still counts as an equilibrium (as when the spec loads).
-const EQUILIBRIUM_TOLERANCE: f64 = 1e-9;
+use crate::derive::EQUILIBRIUM_TOLERANCE;
 
 /// Where the outputs of the parameter tape start, in order.
 #[derive(Debug, Clone)]

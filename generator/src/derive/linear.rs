@@ -28,6 +28,11 @@ pub struct LinearMatrices {
     pub input_stiffness: Matrix,
 }
 
+/// Largest generalised force at `q = 0`, relative to the largest radial
+/// force, that still counts as an equilibrium: when the spec derives, and
+/// for every parameter set of the compiled spec.
+pub const EQUILIBRIUM_TOLERANCE: f64 = 1e-9;
+
 /// The field names of the six matrices (words separated by `_`), in the
 /// order every back end lays them out.
 pub const MATRIX_NAMES: [&str; 6] = [
@@ -195,7 +200,7 @@ pub(crate) fn check_equilibrium(spec: &LoadedSpec, d: &Derivation) -> Result<(),
             .map(f64::abs)
             .fold(1.0, f64::max);
         for (c, r) in d.vehicle.coordinates.iter().zip(&residual) {
-            if r.abs() > 1e-9 * scale {
+            if r.abs() > EQUILIBRIUM_TOLERANCE * scale {
                 return Err(not_an_equilibrium(spec, d, m.kind.number, c, *r, &env));
             }
         }

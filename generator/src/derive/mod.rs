@@ -6,7 +6,7 @@ mod kinematics;
 mod linear;
 mod model;
 
-pub use linear::{LinearMatrices, NumericMatrices, MATRIX_NAMES};
+pub use linear::{LinearMatrices, NumericMatrices, EQUILIBRIUM_TOLERANCE, MATRIX_NAMES};
 pub use model::{ModelEquations, StageSymbols, TyreQuantities};
 
 use crate::symbolic::ExprId;
