@@ -134,10 +134,13 @@ impl CompiledSpec {
                     Motion::Translation => "body mass".into(),
                     Motion::Rotation => "moment of inertia".into(),
                 },
-                span: match c.motion {
-                    Motion::Translation => Some(s.body.mass.span()),
-                    Motion::Rotation => s.body.inertia.get(&c.axis).map(|e| e.span()),
-                },
+                span: s.body_list().get(c.body).and_then(|(_, b)| match c.motion {
+                    Motion::Translation => Some(b.mass.span()),
+                    Motion::Rotation => b
+                        .inertia
+                        .get(&model_spec::InertiaEntry::moment(c.axis))
+                        .map(|e| e.span()),
+                }),
             })
             .collect();
         let tyres = s
@@ -475,15 +478,22 @@ impl CompiledSpec {
             c.name
         );
         let help = if translation {
-            format!("the tyre preloads must balance gravity along `{}`", c.name)
+            format!(
+                "the tyre and element preloads must balance gravity along `{}`",
+                c.name
+            )
         } else {
             format!(
-                "the tyre preloads give a net moment of {residual} N m about `{}`; the preloads must balance each other",
+                "the tyre and element preloads give a net moment of {residual} N m about `{}`; the preloads must balance each other",
                 c.name
             )
         };
+        let body = coordinate
+            .and_then(|k| s.find_body(k.body.as_ref().map(|b| b.get_ref().as_str())))
+            .map(|(_, b)| b);
         let gravity = axis
-            .and_then(|a| s.body.gravity.get(&a))
+            .zip(body)
+            .and_then(|(a, b)| b.gravity.get(&a))
             .filter(|_| translation)
             .map(|g| g.span());
         let span = gravity.or_else(|| s.tyres.first().map(|t| t.preload.span()));

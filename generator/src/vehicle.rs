@@ -6,8 +6,8 @@
 
 use crate::symbolic::{parse, Context, EvalError, ExprId};
 use model_spec::{
-    Axis, Component, ContactModel, CorneringLaw, Expr, LoadedSpec, Motion, SlipKinematics,
-    SpecError, Vector,
+    Axis, Component, ContactModel, CorneringLaw, ElementKind, ElementValue, Expr, InertiaEntry,
+    LoadedSpec, Motion, SlipKinematics, SpecError, Vector, GUIDEWAY,
 };
 use std::collections::BTreeMap;
 
@@ -26,9 +26,57 @@ pub struct CoordinateSymbols {
     pub input_name: String,
     pub unit: String,
     pub meaning: String,
-    /// Mass-matrix entry: the mass for a translation, the inertia about the
-    /// axis for a rotation.
+    /// Mass-matrix entry at equilibrium: the mass for a translation, the
+    /// moment of inertia about the axis for a rotation.
     pub inertia: ExprId,
+    /// Index of the body it moves in [`Vehicle::bodies`].
+    pub body: usize,
+}
+
+/// A rigid body, resolved.
+#[derive(Debug, Clone)]
+pub struct BodySymbols {
+    pub name: String,
+    pub mass: ExprId,
+    /// Inertia tensor about the CoM in the body frame.
+    pub inertia: [[ExprId; 3]; 3],
+    /// Constant force on the CoM, `[x, y, z]`.
+    pub gravity: [ExprId; 3],
+    /// The CoM at equilibrium in the vehicle frame.
+    pub position: [ExprId; 3],
+}
+
+/// One force element, resolved (docs/spec.md section 9).
+#[derive(Debug, Clone)]
+pub struct ElementSymbols {
+    pub name: String,
+    pub kind: ElementKind,
+    /// Body indices; `None` is the guideway.
+    pub body1: Option<usize>,
+    pub body2: Option<usize>,
+    /// Attachment points in the vehicle frame (both `at` for a one-point bushing).
+    pub at1: [ExprId; 3],
+    pub at2: [ExprId; 3],
+    /// Axis of a torsion element.
+    pub axis: Option<Axis>,
+    /// The components that carry a force: one for a spring-damper or a
+    /// torsion element, one per axis with a law for a bushing.
+    pub components: Vec<ElementComponent>,
+    pub name_span: std::ops::Range<usize>,
+}
+
+/// One force-carrying direction of an element and its law.
+#[derive(Debug, Clone)]
+pub struct ElementComponent {
+    /// The bushing axis (`None` for a spring-damper or torsion element).
+    pub axis: Option<Axis>,
+    /// Linear stiffness (zero when `force` is given).
+    pub stiffness: ExprId,
+    pub damping: ExprId,
+    /// The force (moment) at equilibrium, as the spec defines it for the kind.
+    pub preload: ExprId,
+    /// A nonlinear elastic force of [`Vehicle::deflection`], instead of the stiffness.
+    pub force: Option<ExprId>,
 }
 
 /// A named quantity with a numeric value (parameter) or a definition (derived).
@@ -67,6 +115,13 @@ pub struct TyreSymbols {
     /// The given complete slip velocity, or `None` for rigid kinematics.
     pub given_slip_velocity: Option<ExprId>,
     pub contact_model: ContactModel,
+    /// Index of the body it is mounted on.
+    pub body: usize,
+    /// The wheel's rolling direction, fixed in the body.
+    pub heading: [ExprId; 3],
+    /// Whether `contact` is written as a function of the coordinates (used as
+    /// written) or is the equilibrium contact arm (the complete arm derived).
+    pub contact_given: bool,
     /// Span of the slip velocity expression (or the tyre name), for diagnostics.
     pub slip_span: std::ops::Range<usize>,
     pub name_span: std::ops::Range<usize>,
@@ -83,9 +138,11 @@ pub struct Vehicle {
     pub coordinates: Vec<CoordinateSymbols>,
     pub parameters: Vec<NamedValue>,
     pub derived: Vec<NamedValue>,
-    /// Constant force on the CoM, `[x, y, z]`.
-    pub gravity: [ExprId; 3],
+    pub bodies: Vec<BodySymbols>,
     pub tyres: Vec<TyreSymbols>,
+    pub elements: Vec<ElementSymbols>,
+    /// The symbol `deflection` of nonlinear element forces.
+    pub deflection: ExprId,
 }
 
 /// Which symbols an expression may use.
@@ -99,6 +156,8 @@ enum Scope {
     Compression,
     /// Parameters, coordinates and their rates (a given slip velocity).
     Kinematics,
+    /// Parameters and the element's `deflection` (a nonlinear element force).
+    ElementForce,
 }
 
 struct Resolver<'a> {
@@ -115,15 +174,17 @@ enum SymbolKind {
     Coordinate,
     Rate,
     Input,
+    Deflection,
 }
 
 impl SymbolKind {
     fn allowed_in(self, scope: Scope) -> bool {
         match self {
             SymbolKind::Parameter => true,
-            SymbolKind::Coordinate => scope != Scope::Parameters,
+            SymbolKind::Coordinate => !matches!(scope, Scope::Parameters | Scope::ElementForce),
             SymbolKind::Rate => scope == Scope::Kinematics,
             SymbolKind::Input => scope == Scope::Compression,
+            SymbolKind::Deflection => scope == Scope::ElementForce,
         }
     }
     fn describe(self) -> &'static str {
@@ -132,6 +193,7 @@ impl SymbolKind {
             SymbolKind::Coordinate => "a coordinate",
             SymbolKind::Rate => "a coordinate rate",
             SymbolKind::Input => "a forced input",
+            SymbolKind::Deflection => "an element's deflection",
         }
     }
 }
@@ -142,6 +204,7 @@ fn scope_text(scope: Scope) -> &'static str {
         Scope::Geometry => "parameters and coordinates",
         Scope::Compression => "parameters, coordinates and forced inputs",
         Scope::Kinematics => "parameters, coordinates and coordinate rates (`<name>dot`)",
+        Scope::ElementForce => "parameters and the element's `deflection`",
     }
 }
 
@@ -432,27 +495,66 @@ pub fn resolve(spec: &LoadedSpec) -> Result<Vehicle, SpecError> {
     }
     let speed = r.ctx.symbol(speed_name);
 
-    let mass = r.positive(&s.body.mass, "body mass")?;
+    let mut bodies = Vec::new();
+    let single = s.body.is_some();
+    for (name, b) in s.body_list() {
+        let (mass_what, inertia_what) = if single {
+            ("body mass".to_string(), "moment of inertia".to_string())
+        } else {
+            (
+                format!("mass of body `{name}`"),
+                format!("moment of inertia of body `{name}`"),
+            )
+        };
+        let mass = r.positive(&b.mass, &mass_what)?;
+        let zero = r.ctx.zero();
+        let mut inertia = [[zero; 3]; 3];
+        for (entry, e) in &b.inertia {
+            let (i, j) = entry.index();
+            let value = if entry.is_moment() {
+                r.positive(e, &inertia_what)?
+            } else {
+                r.expr(e, Scope::Parameters)?
+            };
+            inertia[i][j] = value;
+            inertia[j][i] = value;
+        }
+        let mut gravity = [zero; 3];
+        for (axis, e) in &b.gravity {
+            gravity[axis_index(*axis)] = r.expr(e, Scope::Parameters)?;
+        }
+        let position = match &b.position {
+            Some(p) => r.vector(p, Scope::Parameters)?,
+            None => [zero; 3],
+        };
+        bodies.push(BodySymbols {
+            name: name.to_string(),
+            mass,
+            inertia,
+            gravity,
+            position,
+        });
+    }
+    let body_index = |name: Option<&str>| s.find_body(name).map(|(i, _)| i).unwrap_or(0);
+
     let mut coordinates = Vec::new();
     for c in &s.coordinates {
         let name = c.name.get_ref().clone();
         let motion = *c.motion.get_ref();
         let axis = *c.axis.get_ref();
+        let body = body_index(c.body.as_ref().map(|b| b.get_ref().as_str()));
+        let k = axis_index(axis);
         let inertia = match motion {
-            Motion::Translation => mass,
-            Motion::Rotation => match s.body.inertia.get(&axis) {
-                Some(e) => r.positive(e, "moment of inertia")?,
-                None => {
-                    return Err(spec.error_at(
-                        c.axis.span(),
-                        format!(
-                            "rotation `{name}` needs the body's moment of inertia about this axis"
-                        ),
-                        Some("add it under [body] inertia".into()),
-                    ))
-                }
-            },
+            Motion::Translation => bodies[body].mass,
+            Motion::Rotation => bodies[body].inertia[k][k],
         };
+        if motion == Motion::Rotation && inertia == r.ctx.zero() {
+            return Err(spec.error_at(
+                c.axis.span(),
+                format!("rotation `{name}` needs the body's moment of inertia about this axis"),
+                Some("add it to the body's `inertia`".into()),
+            ));
+        }
         let rate = rate_name(&name);
         r.known.insert(name.clone(), SymbolKind::Coordinate);
         r.known.insert(rate.clone(), SymbolKind::Rate);
@@ -468,17 +570,35 @@ pub fn resolve(spec: &LoadedSpec) -> Result<Vehicle, SpecError> {
             unit: c.unit.clone(),
             meaning: c.meaning.clone(),
             inertia,
+            body,
         });
     }
-
-    let mut gravity = [r.ctx.zero(); 3];
-    for (axis, e) in &s.body.gravity {
-        gravity[axis_index(*axis)] = r.expr(e, Scope::Parameters)?;
-    }
+    let _ = InertiaEntry::X;
 
     let mut tyres = Vec::new();
     for t in &s.tyres {
-        let contact = r.vector(&t.contact, Scope::Geometry)?;
+        let body = body_index(t.body.as_ref().map(|b| b.get_ref().as_str()));
+        let written = r.vector(&t.contact, Scope::Geometry)?;
+        let contact_given = written.iter().any(|&c| {
+            coordinates
+                .iter()
+                .any(|q| r.ctx.free_symbols(c).contains(&q.name))
+        });
+        // The equilibrium arm from the body's CoM (the vehicle frame's origin
+        // is the single body's CoM unless the body has a `position`).
+        let contact = if contact_given {
+            written
+        } else {
+            let p = bodies[body].position;
+            std::array::from_fn(|k| r.ctx.sub(written[k], p[k]))
+        };
+        let heading = match &t.heading {
+            Some(h) => r.direction(h, &format!("`heading` of tyre `{}`", t.name.get_ref()))?,
+            None => {
+                let (zero, one) = (r.ctx.zero(), r.ctx.one());
+                [one, zero, zero]
+            }
+        };
         let radial_direction = r.direction(
             &t.radial_direction,
             &format!("`radial_direction` of tyre `{}`", t.name.get_ref()),
@@ -517,8 +637,96 @@ pub fn resolve(spec: &LoadedSpec) -> Result<Vehicle, SpecError> {
             law,
             given_slip_velocity,
             contact_model: t.contact_model,
+            body,
+            heading,
+            contact_given,
             slip_span,
             name_span: t.name.span(),
+        });
+    }
+
+    let deflection = r.ctx.symbol("deflection");
+    let mut elements = Vec::new();
+    for e in &s.elements {
+        let end = |name: &str| (name != GUIDEWAY).then(|| body_index(Some(name)));
+        let zero = r.ctx.zero();
+        let point =
+            |r: &mut Resolver, v: &Option<Vector>| -> Result<Option<[ExprId; 3]>, SpecError> {
+                v.as_ref()
+                    .map(|v| r.vector(v, Scope::Parameters))
+                    .transpose()
+            };
+        let at = point(&mut r, &e.at)?;
+        let at1 = point(&mut r, &e.at1)?.or(at).unwrap_or([zero; 3]);
+        let at2 = point(&mut r, &e.at2)?.or(at).unwrap_or([zero; 3]);
+        let kind = *e.kind.get_ref();
+        // `deflection` is a symbol of nonlinear forces only.
+        let shadowed = r
+            .known
+            .insert("deflection".to_string(), SymbolKind::Deflection);
+        if let (Some(_), Some(f)) = (shadowed, &e.force) {
+            return Err(spec.error_at(
+                f.span(),
+                "a parameter is named `deflection`, which a nonlinear element force uses for the element's deflection".to_string(),
+                Some("rename the parameter".into()),
+            ));
+        }
+        let mut components = Vec::new();
+        let axes: Vec<Option<Axis>> = match kind {
+            ElementKind::Bushing => [Axis::X, Axis::Y, Axis::Z]
+                .into_iter()
+                .filter(|a| {
+                    [&e.stiffness, &e.damping, &e.preload, &e.force].iter().any(|v| {
+                        matches!(v, Some(ElementValue::ByAxis(t)) if t.get_ref().contains_key(a))
+                    })
+                })
+                .map(Some)
+                .collect(),
+            _ => vec![None],
+        };
+        for axis in axes {
+            let law = |r: &mut Resolver,
+                       v: &Option<ElementValue>,
+                       scope: Scope|
+             -> Result<Option<ExprId>, SpecError> {
+                match (v, axis) {
+                    (None, _) => Ok(None),
+                    (Some(ElementValue::Scalar(x)), None) => r.expr(x, scope).map(Some),
+                    (Some(ElementValue::ByAxis(t)), Some(a)) => match t.get_ref().get(&a) {
+                        None => Ok(None),
+                        Some(Component::Number(n)) => Ok(Some(r.ctx.num(*n.get_ref()))),
+                        Some(Component::Expr(x)) => r.expr(x, scope).map(Some),
+                    },
+                    // The loader refuses the other shapes.
+                    _ => Ok(None),
+                }
+            };
+            let stiffness = law(&mut r, &e.stiffness, Scope::Parameters)?.unwrap_or(zero);
+            let damping = law(&mut r, &e.damping, Scope::Parameters)?.unwrap_or(zero);
+            let preload = law(&mut r, &e.preload, Scope::Parameters)?.unwrap_or(zero);
+            let force = law(&mut r, &e.force, Scope::ElementForce)?;
+            components.push(ElementComponent {
+                axis,
+                stiffness,
+                damping,
+                preload,
+                force,
+            });
+        }
+        r.known.remove("deflection");
+        if let Some(kind) = shadowed {
+            r.known.insert("deflection".to_string(), kind);
+        }
+        elements.push(ElementSymbols {
+            name: e.name.get_ref().clone(),
+            kind,
+            body1: end(e.body1.get_ref()),
+            body2: end(e.body2.get_ref()),
+            at1,
+            at2,
+            axis: e.axis.as_ref().map(|a| *a.get_ref()),
+            components,
+            name_span: e.name.span(),
         });
     }
 
@@ -531,8 +739,10 @@ pub fn resolve(spec: &LoadedSpec) -> Result<Vehicle, SpecError> {
         coordinates,
         parameters,
         derived,
-        gravity,
+        bodies,
         tyres,
+        elements,
+        deflection,
     })
 }
 

@@ -246,7 +246,7 @@ mod tests {
     #[test]
     fn error_at_points_into_the_file() {
         let s = mini();
-        let e = &s.spec.body.mass;
+        let e = &s.spec.body.as_ref().unwrap().mass;
         let err = s.error_at(s.expr_offset(e, 0, 3), "not a symbol", None);
         let loc = err.location().unwrap();
         assert_eq!((loc.line, loc.column), (23, 9));

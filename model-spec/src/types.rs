@@ -32,10 +32,56 @@ pub struct Spec {
     /// Parameters defined by expressions of other parameters (e.g. preloads).
     #[serde(default)]
     pub derived: Vec<DerivedParameter>,
-    /// The rigid car body.
-    pub body: Body,
+    /// The rigid car body of a one-body spec (the body named `body`).
+    #[serde(default)]
+    pub body: Option<Body>,
+    /// The rigid bodies of a multi-body spec (instead of `body`).
+    #[serde(default)]
+    pub bodies: Vec<Body>,
     /// The tyres, each a contact point with a radial and a lateral force.
     pub tyres: Vec<Tyre>,
+    /// Force elements between two bodies or a body and the guideway.
+    #[serde(default)]
+    pub elements: Vec<Element>,
+}
+
+/// The name a one-body spec's `[body]` has.
+pub const SINGLE_BODY_NAME: &str = "body";
+
+/// The name that stands for the guideway in a force element.
+pub const GUIDEWAY: &str = "guideway";
+
+impl Spec {
+    /// Every body with its name, in declaration order (a one-body spec's
+    /// `[body]` is the body named `body`).
+    pub fn body_list(&self) -> Vec<(&str, &Body)> {
+        self.body
+            .iter()
+            .map(|b| (SINGLE_BODY_NAME, b))
+            .chain(self.bodies.iter().map(|b| {
+                (
+                    b.name
+                        .as_ref()
+                        .map_or(SINGLE_BODY_NAME, |n| n.get_ref().as_str()),
+                    b,
+                )
+            }))
+            .collect()
+    }
+
+    /// The body a coordinate, tyre or element names (`None` names the single body).
+    pub fn find_body(&self, name: Option<&str>) -> Option<(usize, &Body)> {
+        let list = self.body_list();
+        match name {
+            None if list.len() == 1 => list.first().map(|(_, b)| (0, *b)),
+            None => None,
+            Some(n) => list
+                .iter()
+                .enumerate()
+                .find(|(_, (m, _))| *m == n)
+                .map(|(i, (_, b))| (i, *b)),
+        }
+    }
 }
 
 /// How a generalised coordinate moves the car body.
@@ -72,6 +118,9 @@ pub struct Coordinate {
     pub axis: Spanned<Axis>,
     /// Symbol of the forced input (guideway deviation) paired with it.
     pub input: Spanned<String>,
+    /// The body it moves (required when the spec has several bodies).
+    #[serde(default)]
+    pub body: Option<Spanned<String>>,
     /// Unit, for documentation.
     #[serde(default)]
     pub unit: String,
@@ -112,18 +161,70 @@ pub struct DerivedParameter {
     pub meaning: String,
 }
 
-/// The rigid body whose motion the coordinates describe.
+/// A rigid body whose motion coordinates describe.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Body {
+    /// Name (required in `[[bodies]]`, absent in the one-body `[body]`).
+    #[serde(default)]
+    pub name: Option<Spanned<String>>,
     /// Mass, for every translation coordinate.
     pub mass: Expr,
-    /// Moments of inertia about the CoM, by axis, for rotation coordinates.
+    /// Inertia tensor about the CoM in the body frame: moments by axis and
+    /// products `xy`, `xz`, `yz` (tensor entries, default 0).
     #[serde(default)]
-    pub inertia: BTreeMap<Axis, Expr>,
+    pub inertia: BTreeMap<InertiaEntry, Expr>,
+    /// The CoM at equilibrium in the vehicle frame (default the origin).
+    #[serde(default)]
+    pub position: Option<Vector>,
     /// Constant force on the centre of mass, by axis (gravity: `z = "-M*g"`).
     #[serde(default)]
     pub gravity: BTreeMap<Axis, Expr>,
+}
+
+/// An entry of an inertia tensor: a moment about an axis or a product.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum InertiaEntry {
+    /// Moment about x.
+    X,
+    /// Moment about y.
+    Y,
+    /// Moment about z.
+    Z,
+    /// Product `I_xy`.
+    Xy,
+    /// Product `I_xz`.
+    Xz,
+    /// Product `I_yz`.
+    Yz,
+}
+
+impl InertiaEntry {
+    /// The moment about an axis.
+    pub fn moment(axis: Axis) -> InertiaEntry {
+        match axis {
+            Axis::X => InertiaEntry::X,
+            Axis::Y => InertiaEntry::Y,
+            Axis::Z => InertiaEntry::Z,
+        }
+    }
+    /// Row and column in the tensor `[[x, xy, xz], [xy, y, yz], [xz, yz, z]]`.
+    pub fn index(self) -> (usize, usize) {
+        match self {
+            InertiaEntry::X => (0, 0),
+            InertiaEntry::Y => (1, 1),
+            InertiaEntry::Z => (2, 2),
+            InertiaEntry::Xy => (0, 1),
+            InertiaEntry::Xz => (0, 2),
+            InertiaEntry::Yz => (1, 2),
+        }
+    }
+    /// Whether it is a moment (diagonal entry).
+    pub fn is_moment(self) -> bool {
+        let (i, j) = self.index();
+        i == j
+    }
 }
 
 /// A component of a vector: a plain number or an expression string.
@@ -147,6 +248,12 @@ pub type Vector = Spanned<BTreeMap<Axis, Component>>;
 pub struct Tyre {
     /// Unique name (`p1`); becomes part of generated identifiers.
     pub name: Spanned<String>,
+    /// The body it is mounted on (required when the spec has several bodies).
+    #[serde(default)]
+    pub body: Option<Spanned<String>>,
+    /// The wheel's rolling direction, fixed in the body (default `{ x = 1 }`).
+    #[serde(default)]
+    pub heading: Option<Vector>,
     /// Tyre pair this tyre belongs to (`p`, `q`, `r`).
     pub pair: Spanned<String>,
     /// Contact point relative to the CoM, as expressions of coordinates and
@@ -229,10 +336,83 @@ pub enum ContactModel {
     Unilateral,
 }
 
+/// A force element between two bodies, or a body and the guideway.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Element {
+    /// Unique name; part of generated identifiers.
+    pub name: Spanned<String>,
+    /// What kind of element.
+    pub kind: Spanned<ElementKind>,
+    /// The first body (or `guideway`).
+    pub body1: Spanned<String>,
+    /// The second body (or `guideway`); a bushing's and a torsion element's
+    /// force acts on it.
+    pub body2: Spanned<String>,
+    /// One attachment point on both bodies (vehicle frame).
+    #[serde(default)]
+    pub at: Option<Vector>,
+    /// Attachment point on body 1 (vehicle frame).
+    #[serde(default)]
+    pub at1: Option<Vector>,
+    /// Attachment point on body 2 (vehicle frame).
+    #[serde(default)]
+    pub at2: Option<Vector>,
+    /// Axis of a torsion element.
+    #[serde(default)]
+    pub axis: Option<Spanned<Axis>>,
+    /// Stiffness (a table by axis for a bushing).
+    #[serde(default)]
+    pub stiffness: Option<ElementValue>,
+    /// Damping (a table by axis for a bushing).
+    #[serde(default)]
+    pub damping: Option<ElementValue>,
+    /// Force (moment) at equilibrium (a table by axis for a bushing).
+    #[serde(default)]
+    pub preload: Option<ElementValue>,
+    /// Nonlinear elastic force of the symbol `deflection`, instead of `stiffness`.
+    #[serde(default)]
+    pub force: Option<ElementValue>,
+    /// Meaning, for documentation.
+    #[serde(default)]
+    pub meaning: String,
+}
+
+/// The kinds of force element.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ElementKind {
+    /// Along the line between two points.
+    SpringDamper,
+    /// Stiffness and damping per axis (air spring, rubber bushing).
+    Bushing,
+    /// Relative rotation about an axis (anti-roll bar).
+    Torsion,
+}
+
+/// An element's law value: one expression, or a table by axis (bushings).
+#[derive(Debug, Clone)]
+pub enum ElementValue {
+    /// One expression (spring-damper, torsion).
+    Scalar(Expr),
+    /// By axis (bushing).
+    ByAxis(Vector),
+}
+
+impl ElementValue {
+    /// The span of the value as written.
+    pub fn span(&self) -> std::ops::Range<usize> {
+        match self {
+            ElementValue::Scalar(e) => e.span(),
+            ElementValue::ByAxis(v) => v.span(),
+        }
+    }
+}
+
 /// Hand-written deserialization of the enums whose serde derive would buffer
 /// the input (and so lose the spans `toml::Spanned` records).
 mod serde_support {
-    use super::{Component, CorneringLaw, Expr, SlipKinematics};
+    use super::{Component, CorneringLaw, ElementValue, Expr, SlipKinematics, Vector};
     use serde::de::{self, Deserializer, Visitor};
     use serde::Deserialize;
     use std::fmt;
@@ -279,6 +459,51 @@ mod serde_support {
             Ok(match spanned.into_inner() {
                 NumberOrString::Number(x) => Component::Number(Spanned::new(span, x)),
                 NumberOrString::String(s) => Component::Expr(Spanned::new(span, s)),
+            })
+        }
+    }
+
+    /// An element value before its span is attached.
+    enum StringOrTable {
+        String(String),
+        Table(std::collections::BTreeMap<super::Axis, Component>),
+    }
+
+    impl<'de> Deserialize<'de> for StringOrTable {
+        fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+            struct V;
+            impl<'de> Visitor<'de> for V {
+                type Value = StringOrTable;
+                fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                    f.write_str("an expression string or a table by axis (`{ z = \"kz\" }`)")
+                }
+                fn visit_str<E: de::Error>(self, v: &str) -> Result<Self::Value, E> {
+                    Ok(StringOrTable::String(v.to_string()))
+                }
+                fn visit_string<E: de::Error>(self, v: String) -> Result<Self::Value, E> {
+                    Ok(StringOrTable::String(v))
+                }
+                fn visit_map<A: de::MapAccess<'de>>(self, map: A) -> Result<Self::Value, A::Error> {
+                    let table = std::collections::BTreeMap::deserialize(
+                        de::value::MapAccessDeserializer::new(map),
+                    )?;
+                    Ok(StringOrTable::Table(table))
+                }
+            }
+            d.deserialize_any(V)
+        }
+    }
+
+    impl<'de> Deserialize<'de> for ElementValue {
+        fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+            let spanned = Spanned::<StringOrTable>::deserialize(d)?;
+            let span = spanned.span();
+            Ok(match spanned.into_inner() {
+                StringOrTable::String(s) => ElementValue::Scalar(Spanned::new(span, s)),
+                StringOrTable::Table(t) => {
+                    let v: Vector = Spanned::new(span, t);
+                    ElementValue::ByAxis(v)
+                }
             })
         }
     }

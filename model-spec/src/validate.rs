@@ -11,11 +11,15 @@ use crate::diagnostic::SpecError;
 use crate::reserved::{reservation, Reservation, FUNCTION_NAMES};
 use crate::source::SourceFile;
 use crate::suggest::{list, nearest};
-use crate::types::{Axis, Component, Expr, Motion, Spec, Tyre, Vector};
+use crate::types::{
+    Axis, Component, Element, ElementKind, ElementValue, Expr, InertiaEntry, Motion, Spec, Tyre,
+    Vector, GUIDEWAY,
+};
 use std::collections::BTreeMap;
 use std::collections::HashMap;
 use std::ops::Range;
 use std::sync::Arc;
+use toml::Spanned;
 
 /// Checks the spec; the first problem found is returned as an error.
 pub(crate) fn validate(source: &Arc<SourceFile>, spec: &Spec) -> Result<(), SpecError> {
@@ -24,9 +28,10 @@ pub(crate) fn validate(source: &Arc<SourceFile>, spec: &Spec) -> Result<(), Spec
     v.names(spec)?;
     v.parameter_values(spec)?;
     v.speed(spec)?;
+    v.bodies(spec)?;
     v.coordinates(spec)?;
-    v.body(spec)?;
     v.tyres(spec)?;
+    v.elements(spec)?;
     Ok(())
 }
 
@@ -325,8 +330,48 @@ impl Validator<'_> {
         ))
     }
 
+    /// The body a coordinate, tyre or element names: it must exist, and may
+    /// be left out only in a one-body spec.
+    fn body_of(
+        &self,
+        spec: &Spec,
+        body: &Option<Spanned<String>>,
+        owner_span: Range<usize>,
+        owner: &str,
+    ) -> Result<usize, SpecError> {
+        let names: Vec<&str> = spec.body_list().iter().map(|(n, _)| *n).collect();
+        match body {
+            None => match spec.find_body(None) {
+                Some((i, _)) => Ok(i),
+                None => Err(self.err(
+                    owner_span,
+                    format!("{owner} does not say which body it belongs to"),
+                    format!(
+                        "the spec has several bodies: add `body = \"<name>\"` naming one of {}",
+                        list(&names)
+                    ),
+                )),
+            },
+            Some(name) => match spec.find_body(Some(name.get_ref())) {
+                Some((i, _)) => Ok(i),
+                None => Err(self.err(
+                    name.span(),
+                    format!(
+                        "{owner} names the body `{}`, which is not declared",
+                        name.get_ref()
+                    ),
+                    match nearest(name.get_ref(), &names) {
+                        Some(n) => format!("did you mean `{n}`?"),
+                        None => format!("the bodies are {}", list(&names)),
+                    },
+                )),
+            },
+        }
+    }
+
     fn coordinates(&self, spec: &Spec) -> Result<(), SpecError> {
-        let mut seen: BTreeMap<(u8, Axis), (&str, Range<usize>)> = BTreeMap::new();
+        let mut seen: BTreeMap<(usize, u8, Axis), (&str, Range<usize>)> = BTreeMap::new();
+        let bodies = spec.body_list();
         for c in &spec.coordinates {
             let name = c.name.get_ref().as_str();
             let motion = *c.motion.get_ref();
@@ -336,7 +381,14 @@ impl Validator<'_> {
                 Motion::Rotation => (1, "rotation about"),
             };
             let a = axis_name(axis);
-            if let Some((first, span)) = seen.get(&(key, axis)) {
+            let b = self.body_of(
+                spec,
+                &c.body,
+                c.name.span(),
+                &format!("coordinate `{name}`"),
+            )?;
+            let (body_name, body) = bodies[b];
+            if let Some((first, span)) = seen.get(&(b, key, axis)) {
                 return Err(self.err(
                     c.axis.span(),
                     format!(
@@ -344,18 +396,24 @@ impl Validator<'_> {
                          (coordinate `{first}`, line {})",
                         self.line(span.start)
                     ),
-                    "each motion and axis can be described by one coordinate only",
+                    "each motion and axis of a body can be described by one coordinate only",
                 ));
             }
-            seen.insert((key, axis), (name, c.name.span()));
-            if motion == Motion::Rotation && !spec.body.inertia.contains_key(&axis) {
+            seen.insert((b, key, axis), (name, c.name.span()));
+            if motion == Motion::Rotation && !body.inertia.contains_key(&InertiaEntry::moment(axis))
+            {
+                let table = if spec.body.is_some() {
+                    "`[body]`".to_string()
+                } else {
+                    format!("the body `{body_name}`")
+                };
                 return Err(self.err(
                     c.motion.span(),
                     format!(
                         "rotation coordinate `{name}` about {a} needs the body's moment of \
                          inertia about {a}"
                     ),
-                    format!("add `{a} = \"<expression>\"` to `inertia` in `[body]`"),
+                    format!("add `{a} = \"<expression>\"` to `inertia` in {table}"),
                 ));
             }
         }
@@ -382,13 +440,244 @@ impl Validator<'_> {
         Ok(())
     }
 
-    fn body(&self, spec: &Spec) -> Result<(), SpecError> {
-        self.positive_literal(&spec.body.mass, "the body's mass")?;
-        for (axis, e) in &spec.body.inertia {
-            self.positive_literal(
-                e,
-                &format!("the body's moment of inertia about {}", axis_name(*axis)),
-            )?;
+    fn bodies(&self, spec: &Spec) -> Result<(), SpecError> {
+        match (&spec.body, spec.bodies.is_empty()) {
+            (None, true) => {
+                return Err(self.key_error(
+                    "body",
+                    "the spec has no body".to_string(),
+                    "declare the rigid body in `[body]` (or several in `[[bodies]]`)",
+                ))
+            }
+            (Some(_), false) => {
+                return Err(self.err(
+                    spec.bodies[0].mass.span(),
+                    "the spec declares both `[body]` and `[[bodies]]`".to_string(),
+                    "a one-body spec uses `[body]`; with several bodies, declare each in \
+                     `[[bodies]]` (with a `name`) and drop `[body]`",
+                ))
+            }
+            _ => {}
+        }
+        if let Some(b) = &spec.body {
+            if let Some(n) = &b.name {
+                return Err(self.err(
+                    n.span(),
+                    "the one-body `[body]` has no `name` (it is the body named `body`)".into(),
+                    "remove `name`, or declare the bodies in `[[bodies]]`",
+                ));
+            }
+        }
+        let mut seen: HashMap<&str, Range<usize>> = HashMap::new();
+        for b in &spec.bodies {
+            let Some(n) = &b.name else {
+                return Err(self.err(
+                    b.mass.span(),
+                    "a body in `[[bodies]]` has no `name`".into(),
+                    "add `name = \"<identifier>\"` (coordinates, tyres and elements name their body)",
+                ));
+            };
+            let name = n.get_ref().as_str();
+            if !is_identifier(name) || name == GUIDEWAY {
+                return Err(self.err(
+                    n.span(),
+                    format!("`{name}` cannot name a body"),
+                    "body names are identifiers `[A-Za-z_][A-Za-z0-9_]*`; `guideway` is reserved \
+                     for the guideway in force elements",
+                ));
+            }
+            if let Some(first) = seen.get(name) {
+                return Err(self.err(
+                    n.span(),
+                    format!(
+                        "body `{name}` is declared twice (first at line {})",
+                        self.line(first.start)
+                    ),
+                    "every body needs its own name",
+                ));
+            }
+            seen.insert(name, n.span());
+        }
+        let single = spec.body.is_some();
+        for (name, b) in spec.body_list() {
+            let whose = if single {
+                "the body's".to_string()
+            } else {
+                format!("body `{name}`'s")
+            };
+            self.positive_literal(&b.mass, &format!("{whose} mass"))?;
+            for (entry, e) in &b.inertia {
+                if entry.is_moment() {
+                    let (k, _) = entry.index();
+                    let axis = ["x", "y", "z"][k];
+                    self.positive_literal(e, &format!("{whose} moment of inertia about {axis}"))?;
+                }
+            }
+            if let Some(p) = &b.position {
+                self.finite_components(p, "position", name)?;
+            }
+        }
+        Ok(())
+    }
+
+    fn elements(&self, spec: &Spec) -> Result<(), SpecError> {
+        let mut seen: HashMap<&str, Range<usize>> = spec
+            .tyres
+            .iter()
+            .map(|t| (t.name.get_ref().as_str(), t.name.span()))
+            .collect();
+        for e in &spec.elements {
+            let name = e.name.get_ref().as_str();
+            if !is_identifier(name) {
+                return Err(self.err(
+                    e.name.span(),
+                    format!("element name `{name}` is not a valid identifier"),
+                    "names are `[A-Za-z_][A-Za-z0-9_]*`; the name becomes part of generated identifiers",
+                ));
+            }
+            if let Some(first) = seen.get(name) {
+                return Err(self.err(
+                    e.name.span(),
+                    format!(
+                        "`{name}` is declared twice (first at line {})",
+                        self.line(first.start)
+                    ),
+                    "tyres and elements share one namespace: give the element its own name",
+                ));
+            }
+            seen.insert(name, e.name.span());
+            self.element(spec, e)?;
+        }
+        Ok(())
+    }
+
+    fn element(&self, spec: &Spec, e: &Element) -> Result<(), SpecError> {
+        let name = e.name.get_ref();
+        let owner = format!("element `{name}`");
+        for body in [&e.body1, &e.body2] {
+            if body.get_ref() != GUIDEWAY {
+                self.body_of(spec, &Some(body.clone()), e.name.span(), &owner)?;
+            }
+        }
+        if e.body1.get_ref() == e.body2.get_ref() {
+            return Err(self.err(
+                e.body2.span(),
+                format!("{owner} joins `{}` to itself", e.body1.get_ref()),
+                "an element joins two different bodies, or a body and the `guideway`",
+            ));
+        }
+        let kind = *e.kind.get_ref();
+        let scalar = kind != ElementKind::Bushing;
+        let kind_text = match kind {
+            ElementKind::SpringDamper => "a `spring-damper`",
+            ElementKind::Bushing => "a `bushing`",
+            ElementKind::Torsion => "a `torsion` element",
+        };
+        let refuse = |span: Range<usize>, field: &str, help: &str| -> Result<(), SpecError> {
+            Err(self.err(
+                span,
+                format!("{kind_text} takes no `{field}` ({owner})"),
+                help,
+            ))
+        };
+        match kind {
+            ElementKind::SpringDamper => {
+                if let Some(at) = &e.at {
+                    return refuse(
+                        at.span(),
+                        "at",
+                        "give the two ends as `at1` (on body1) and `at2` (on body2)",
+                    );
+                }
+                if e.at1.is_none() || e.at2.is_none() {
+                    return Err(self.err(
+                        e.kind.span(),
+                        format!("{kind_text} needs both ends, `at1` and `at2` ({owner})"),
+                        "give the attachment points in the vehicle frame, e.g. `at1 = { z = 0.5 }`",
+                    ));
+                }
+            }
+            ElementKind::Bushing => {
+                if e.at.is_some() == (e.at1.is_some() || e.at2.is_some())
+                    || e.at1.is_some() != e.at2.is_some()
+                {
+                    return Err(self.err(
+                        e.kind.span(),
+                        format!("{kind_text} needs either `at` or both `at1` and `at2` ({owner})"),
+                        "give one attachment point `at` (the same point of both bodies at equilibrium) or both ends",
+                    ));
+                }
+            }
+            ElementKind::Torsion => {
+                if e.axis.is_none() {
+                    return Err(self.err(
+                        e.kind.span(),
+                        format!("{kind_text} needs an `axis` ({owner})"),
+                        "e.g. `axis = \"x\"` for an anti-roll bar",
+                    ));
+                }
+                for (v, field) in [(&e.at, "at"), (&e.at1, "at1"), (&e.at2, "at2")] {
+                    if let Some(v) = v {
+                        return refuse(
+                            v.span(),
+                            field,
+                            "a torsion element acts on the rotations about its axis",
+                        );
+                    }
+                }
+            }
+        }
+        if kind != ElementKind::Torsion {
+            if let Some(a) = &e.axis {
+                return refuse(a.span(), "axis", "only a torsion element has an axis");
+            }
+        }
+        for v in [&e.at, &e.at1, &e.at2].into_iter().flatten() {
+            self.finite_components(v, "attachment point", name)?;
+        }
+        if e.stiffness.is_none() && e.force.is_none() && e.damping.is_none() {
+            return Err(self.err(
+                e.name.span(),
+                format!("{owner} has neither `stiffness`, `force` nor `damping`"),
+                "give at least one of them",
+            ));
+        }
+        if let (Some(_), Some(f)) = (&e.stiffness, &e.force) {
+            return Err(self.err(
+                f.span(),
+                format!("{owner} has both `stiffness` and `force`"),
+                "`force` is the whole elastic force (a nonlinear stiffness): drop `stiffness`",
+            ));
+        }
+        let fields = [
+            ("stiffness", &e.stiffness),
+            ("damping", &e.damping),
+            ("preload", &e.preload),
+            ("force", &e.force),
+        ];
+        for (field, value) in fields {
+            match (value, scalar) {
+                (Some(ElementValue::ByAxis(v)), true) => {
+                    return Err(self.err(
+                        v.span(),
+                        format!(
+                            "`{field}` of {kind_text} is one expression, not a table ({owner})"
+                        ),
+                        "write it as a string, e.g. `\"k\"`; tables by axis belong to bushings",
+                    ))
+                }
+                (Some(ElementValue::Scalar(x)), false) => {
+                    return Err(self.err(
+                        x.span(),
+                        format!("`{field}` of a bushing is a table by axis ({owner})"),
+                        "e.g. `{ y = \"ky\", z = \"kz\" }` (missing axes are zero)",
+                    ))
+                }
+                (Some(ElementValue::ByAxis(v)), false) => {
+                    self.finite_components(v, field, name)?;
+                }
+                _ => {}
+            }
         }
         Ok(())
     }
@@ -431,13 +720,17 @@ impl Validator<'_> {
                     "pair names are `[A-Za-z_][A-Za-z0-9_]*`, e.g. `p`",
                 ));
             }
-            self.tyre(t)?;
+            self.tyre(spec, t)?;
         }
         Ok(())
     }
 
-    fn tyre(&self, t: &Tyre) -> Result<(), SpecError> {
+    fn tyre(&self, spec: &Spec, t: &Tyre) -> Result<(), SpecError> {
         let name = t.name.get_ref();
+        self.body_of(spec, &t.body, t.name.span(), &format!("tyre `{name}`"))?;
+        if let Some(h) = &t.heading {
+            self.direction(h, "heading", name)?;
+        }
         if t.contact.get_ref().is_empty() {
             return Err(self.err(
                 t.contact.span(),
@@ -485,6 +778,8 @@ impl Validator<'_> {
         }
         let meaning = if field == "radial_direction" {
             "the direction along which the radial force acts on the body"
+        } else if field == "heading" {
+            "the wheel's rolling direction in the body"
         } else {
             "the direction of lateral slip, along which the slip force acts"
         };

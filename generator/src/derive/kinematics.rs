@@ -41,20 +41,22 @@ pub(crate) fn jacobian_column(ctx: &mut Context, c: &CoordinateSymbols, r: &Vec3
     }
 }
 
-/// `t . v` of the rigid-body velocity of the point at `r`: `sum_i t . J_i qdot_i`.
-pub(crate) fn rigid_slip_velocity(
+/// Velocity of the body point at `r` per unit rate of coordinate `c` of its
+/// body, with the body's exact angular velocity `omega`: the unit vector of a
+/// translation, `(d omega / d qdot_c) x r` for a rotation.
+pub(crate) fn partial_velocity(
     ctx: &mut Context,
-    coordinates: &[CoordinateSymbols],
+    c: &CoordinateSymbols,
+    omega: &Vec3,
     r: &Vec3,
-    t: &Vec3,
-) -> ExprId {
-    let mut terms = Vec::new();
-    for c in coordinates {
-        let column = jacobian_column(ctx, c, r);
-        let along = dot(ctx, t, &column);
-        terms.push(ctx.mul(along, c.qdot));
+) -> Vec3 {
+    match c.motion {
+        Motion::Translation => unit(ctx, axis_index(c.axis)),
+        Motion::Rotation => {
+            let axis: Vec3 = omega.map(|w| ctx.diff(w, c.qdot));
+            cross(ctx, &axis, r)
+        }
     }
-    ctx.sum(&terms)
 }
 
 /// The geometric radial compression: minus the displacement of the body point

@@ -13,7 +13,7 @@ pub type Matrix = Vec<Vec<ExprId>>;
 /// The linear model's matrices, functions of the parameters only.
 #[derive(Debug, Clone)]
 pub struct LinearMatrices {
-    /// `M`: mass for translations, inertia for rotations.
+    /// `M`: the mass matrix at equilibrium, `M(0)` (masses, the inertia tensors).
     pub mass: Matrix,
     /// `C = -dQ_radial/dqdot`: radial damping.
     pub damping: Matrix,
@@ -85,21 +85,16 @@ pub(crate) fn linear_matrices(vehicle: &mut Vehicle, model1: &ModelEquations) ->
     let one = vehicle.ctx.one();
     let speed_abs = vehicle.ctx.func(Func::Abs, vehicle.speed);
 
-    let zero = vehicle.ctx.zero();
-    let mass: Matrix = (0..q.len())
-        .map(|i| {
-            (0..q.len())
-                .map(|j| {
-                    if i == j {
-                        vehicle.coordinates[i].inertia
-                    } else {
-                        zero
-                    }
-                })
-                .collect()
-        })
+    // M(0): model 1's mass matrix is the inertia at equilibrium.
+    let mass: Matrix = model1.mass.clone();
+    // The dissipation of the radial dampers and of the elements' dampers.
+    let conservative_side: Vec<ExprId> = model1
+        .radial_q
+        .iter()
+        .zip(&model1.element_q)
+        .map(|(&r, &e)| vehicle.ctx.add(r, e))
         .collect();
-    let damping = jacobian(vehicle, &model1.radial_q, &qdot, minus_one);
+    let damping = jacobian(vehicle, &conservative_side, &qdot, minus_one);
     let stiffness = jacobian(vehicle, &model1.generalised_force, &q, minus_one);
     let slip_jacobian = jacobian(vehicle, &model1.slip_q, &qdot, one);
     let slip_damping = speed_free(vehicle, slip_jacobian, speed_abs);
@@ -228,7 +223,7 @@ fn not_an_equilibrium(
     };
     let translation = c.motion == model_spec::Motion::Translation;
     let gravity = if translation {
-        d.vehicle
+        d.vehicle.bodies[c.body]
             .gravity
             .get(axis_index)
             .and_then(|g| ctx.eval(*g, env).ok())
@@ -242,21 +237,21 @@ fn not_an_equilibrium(
     );
     let help = if translation {
         format!(
-            "the tyre preloads give {} N and gravity gives {gravity} N along `{}`; the preloads must balance gravity",
+            "the tyre and element preloads give {} N and gravity gives {gravity} N along `{}`; the preloads must balance gravity",
             residual - gravity,
             c.name
         )
     } else {
         format!(
-            "the tyre preloads give a net moment of {residual} N m about `{}`; the preloads must balance each other",
+            "the tyre and element preloads give a net moment of {residual} N m about `{}`; the preloads must balance each other",
             c.name
         )
     };
     let gravity_span = spec
         .spec
-        .body
-        .gravity
-        .get(&c.axis)
+        .body_list()
+        .get(c.body)
+        .and_then(|(_, b)| b.gravity.get(&c.axis))
         .filter(|_| translation)
         .map(|g| g.span());
     match gravity_span.or_else(|| spec.spec.tyres.first().map(|t| t.preload.span())) {

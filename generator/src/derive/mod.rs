@@ -2,9 +2,14 @@
 //! forces and first-order equations of motion of the four tyre models, and the
 //! model-1 matrices (MODEL.md sections 3-6).
 
+mod bodies;
+mod elements;
 mod kinematics;
 mod linear;
 mod model;
+
+pub use bodies::MAX_MASS_BLOCK;
+pub use elements::ElementQuantities;
 
 pub use linear::{LinearMatrices, NumericMatrices, EQUILIBRIUM_TOLERANCE, MATRIX_NAMES};
 pub use model::{ModelEquations, StageSymbols, TyreQuantities};
@@ -150,9 +155,23 @@ pub fn derive(spec: &LoadedSpec) -> Result<Derivation, SpecError> {
         }
     }
 
+    check_tyre_geometry(spec, &mut vehicle)?;
+    let dynamics = model::Dynamics::new(&mut vehicle);
     let mut models = Vec::new();
     for kind in MODELS {
-        models.push(model::derive_model(&mut vehicle, kind, &preload_stiffness));
+        let m = model::derive_model(&mut vehicle, &dynamics, kind, &preload_stiffness)
+            .map_err(|size| {
+                SpecError::general(
+                    format!(
+                        "the mass matrix has a coupled block of {size} coordinates; the generated \
+                         right-hand side solves blocks of at most {MAX_MASS_BLOCK} (a body's rotations)"
+                    ),
+                    Some("coordinates of a body are translations of its CoM and rotations about it; \
+                          they couple only through the inertia tensor"
+                        .into()),
+                )
+            })?;
+        models.push(m);
     }
     let linear = linear::linear_matrices(&mut vehicle, &models[0]);
     let derivation = Derivation {
@@ -165,6 +184,102 @@ pub fn derive(spec: &LoadedSpec) -> Result<Derivation, SpecError> {
     };
     linear::check_equilibrium(spec, &derivation)?;
     Ok(derivation)
+}
+
+/// Checks of each tyre's geometry at the reference parameters: a contact
+/// written as a function of the coordinates moves only along the surface
+/// normal and only with its own body; the slip direction is perpendicular to
+/// the radial direction and to the heading.
+fn check_tyre_geometry(spec: &LoadedSpec, vehicle: &mut Vehicle) -> Result<(), SpecError> {
+    const TOLERANCE: f64 = 1e-9;
+    let values = vehicle.values();
+    let env = |name: &str| values.get(name).copied().or(Some(0.0));
+    let coordinates = vehicle.coordinates.clone();
+    for (tyre, spec_tyre) in vehicle.tyres.clone().iter().zip(&spec.spec.tyres) {
+        let ctx = &mut vehicle.ctx;
+        let eval =
+            |ctx: &crate::symbolic::Context, e: ExprId| ctx.eval(e, &env).unwrap_or(f64::NAN);
+        let n: Vec<f64> = tyre
+            .radial_direction
+            .iter()
+            .map(|&c| eval(ctx, c))
+            .collect();
+        let t: Vec<f64> = tyre.slip_direction.iter().map(|&c| eval(ctx, c)).collect();
+        let h: Vec<f64> = tyre.heading.iter().map(|&c| eval(ctx, c)).collect();
+        let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+        let name = &tyre.name;
+        if dot(&n, &t).abs() > TOLERANCE || dot(&h, &t).abs() > TOLERANCE {
+            return Err(spec.error_at(
+                spec_tyre.slip_direction.span(),
+                format!(
+                    "the slip direction of tyre `{name}` is not perpendicular to its radial direction and its heading (t . n = {:.3e}, t . h = {:.3e})",
+                    dot(&n, &t),
+                    dot(&h, &t)
+                ),
+                Some("the tyre slips in the guideway surface, across its rolling direction: t = n x h (or its opposite)".into()),
+            ));
+        }
+        if dot(&n, &h).abs() > TOLERANCE {
+            return Err(spec.error_at(
+                spec_tyre.heading.as_ref().map_or(spec_tyre.name.span(), |h| h.span()),
+                format!("the heading of tyre `{name}` is not in the guideway surface (h . n = {:.3e})", dot(&n, &h)),
+                Some("the wheel rolls along the surface: give a heading perpendicular to the radial direction".into()),
+            ));
+        }
+        if !tyre.contact_given {
+            continue;
+        }
+        for c in &coordinates {
+            let moves: Vec<f64> = tyre
+                .contact
+                .iter()
+                .map(|&r| {
+                    let d = ctx.diff(r, c.q);
+                    let at0 = kinematics_at_rest(ctx, d, &coordinates);
+                    eval(ctx, at0)
+                })
+                .collect();
+            if moves.iter().all(|m| *m == 0.0) {
+                continue;
+            }
+            if c.body != tyre.body {
+                return Err(spec.error_at(
+                    spec_tyre.contact.span(),
+                    format!("the contact point of tyre `{name}` moves with `{}`, a coordinate of another body", c.name),
+                    Some("a contact point is relative to its own body's CoM".into()),
+                ));
+            }
+            // Only along the normal: the part of d r / d q perpendicular to n vanishes.
+            let along = dot(&moves, &n);
+            let across: f64 = moves
+                .iter()
+                .zip(&n)
+                .map(|(m, k)| (m - along * k).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            let scale = moves.iter().map(|m| m.abs()).fold(1.0, f64::max);
+            if !(across <= TOLERANCE * scale) {
+                return Err(spec.error_at(
+                    spec_tyre.contact.span(),
+                    format!(
+                        "the contact point of tyre `{name}` moves across the guideway surface with `{}` (d r/d {} = {:?} is not along the radial direction)",
+                        c.name, c.name, moves
+                    ),
+                    Some("the contact point lies on the surface: relative to the CoM it moves only along the surface normal; or leave the coordinates out and let the generator derive the contact".into()),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+fn kinematics_at_rest(
+    ctx: &mut crate::symbolic::Context,
+    e: ExprId,
+    coordinates: &[crate::vehicle::CoordinateSymbols],
+) -> ExprId {
+    let map = kinematics::equilibrium_map(ctx, coordinates, true);
+    ctx.substitute(e, &map)
 }
 
 /// The cornering-stiffness law of eq. (10) (or a constant) at radial force `load`.

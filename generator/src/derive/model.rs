@@ -1,6 +1,8 @@
 //! The equations of one tyre model: tyre quantities, generalised forces and
 //! the first-order right-hand side `Xdot = f(X, x_r)`.
 
+use super::bodies::{self, BodyMotion};
+use super::elements::{self, ElementQuantities};
 use super::kinematics::{self, Vec3};
 use super::{cornering_law, KinematicsMethod, ModelKind, StiffnessMethod};
 use crate::symbolic::{ExprId, Func};
@@ -93,6 +95,14 @@ pub struct ModelEquations {
     pub slip_generalised_force: Vec<ExprId>,
     /// Generalised gravity force per coordinate.
     pub gravity_generalised_force: Vec<ExprId>,
+    /// The force elements' quantities (exact, or first order in model 1).
+    pub elements: Vec<ElementQuantities>,
+    /// The elements' generalised force per coordinate, a function of the state.
+    pub element_q: Vec<ExprId>,
+    /// The mass matrix this model uses: `M(q)`, or `M(0)` in model 1.
+    pub mass: Vec<Vec<ExprId>>,
+    /// The velocity-product terms `h(q, qdot)` of Lagrange's equations (zero in model 1).
+    pub velocity_terms: Vec<ExprId>,
     /// The same three, with the tyre forces substituted: functions of the state.
     pub radial_q: Vec<ExprId>,
     pub slip_q: Vec<ExprId>,
@@ -105,27 +115,103 @@ pub struct ModelEquations {
     pub rhs_law: Vec<ExprId>,
 }
 
+/// What every model shares: each body's motion and Lagrange's `M(q)`, `h`.
+#[derive(Debug, Clone)]
+pub(crate) struct Dynamics {
+    pub motions: Vec<BodyMotion>,
+    pub mass: Vec<Vec<ExprId>>,
+    pub velocity_terms: Vec<ExprId>,
+}
+
+impl Dynamics {
+    pub(crate) fn new(vehicle: &mut Vehicle) -> Dynamics {
+        let motions: Vec<BodyMotion> = (0..vehicle.bodies.len())
+            .map(|b| bodies::body_motion(vehicle, b))
+            .collect();
+        let energy = bodies::kinetic_energy(vehicle, &motions);
+        let (mass, velocity_terms) = bodies::lagrange(vehicle, energy);
+        Dynamics {
+            motions,
+            mass,
+            velocity_terms,
+        }
+    }
+}
+
+/// The complete slip direction of a tyre: in the guideway surface (normal `n`)
+/// and perpendicular to the wheel's heading `R h`, `t = s (n x R h) / |n x R h|`
+/// with the sign `s` that makes `t(0)` the direction the spec wrote. When it
+/// does not depend on the coordinates it is the written direction itself.
+fn slip_direction(
+    ctx: &mut crate::symbolic::Context,
+    motion: &BodyMotion,
+    t: &crate::vehicle::TyreSymbols,
+    coordinates: &[crate::vehicle::CoordinateSymbols],
+    at_rest: &BTreeMap<ExprId, ExprId>,
+) -> Vec3 {
+    let heading = motion.rotated(ctx, &t.heading);
+    let across = kinematics::cross(ctx, &t.radial_direction, &heading);
+    let moves = across.iter().any(|&c| {
+        let free = ctx.free_symbols(c);
+        coordinates.iter().any(|q| free.contains(&q.name))
+    });
+    if !moves {
+        return t.slip_direction;
+    }
+    let across0: Vec3 = across.map(|c| ctx.substitute(c, at_rest));
+    let sign = kinematics::dot(ctx, &across0, &t.slip_direction);
+    let length2 = kinematics::dot(ctx, &across, &across);
+    let length = ctx.func(Func::Sqrt, length2);
+    // sign / length: the sign is +-1 (checked when the spec is resolved).
+    let scale = ctx.div(sign, length);
+    across.map(|c| ctx.mul(scale, c))
+}
+
 pub(crate) fn derive_model(
     vehicle: &mut Vehicle,
+    dynamics: &Dynamics,
     kind: ModelKind,
     preload_stiffness: &[ExprId],
-) -> ModelEquations {
+) -> Result<ModelEquations, usize> {
     let coordinates = vehicle.coordinates.clone();
     let tyres_in = vehicle.tyres.clone();
     let at_rest = kinematics::equilibrium_map(&mut vehicle.ctx, &coordinates, false);
     let speed = vehicle.speed;
     let zero = vehicle.ctx.zero();
+    // Model 1 is the first-order expansion of everything about equilibrium.
+    let linear_model =
+        kind.kinematics == KinematicsMethod::Linear && kind.stiffness == StiffnessMethod::Linear;
 
     let mut tyres = Vec::new();
     let mut radial_force_symbols = Vec::new();
     let mut lateral_force_symbols = Vec::new();
     for (index, t) in tyres_in.iter().enumerate() {
         let ctx = &mut vehicle.ctx;
-        let r: Vec3 = t.contact;
+        let motion = &dynamics.motions[t.body];
+        let own: Vec<crate::vehicle::CoordinateSymbols> = coordinates
+            .iter()
+            .filter(|c| c.body == t.body)
+            .cloned()
+            .collect();
+        // The complete contact arm: as written, or the body point carried by
+        // the body's exact motion and projected back onto the guideway surface.
+        let r: Vec3 = if t.contact_given {
+            t.contact
+        } else {
+            let a = t.contact;
+            let n = t.radial_direction;
+            let moved = motion.point_displacement(ctx, &a);
+            let off_surface = kinematics::dot(ctx, &n, &moved);
+            let ra = motion.rotated(ctx, &a);
+            std::array::from_fn(|k| {
+                let back = ctx.mul(off_surface, n[k]);
+                ctx.sub(ra[k], back)
+            })
+        };
         let r0: Vec3 = r.map(|c| ctx.substitute(c, &at_rest));
         let compression = match t.compression {
             Some(c) => c,
-            None => kinematics::geometric_compression(ctx, &coordinates, &r0, &t.radial_direction),
+            None => kinematics::geometric_compression(ctx, &own, &r0, &t.radial_direction),
         };
         let compression_gradient: Vec<ExprId> = coordinates
             .iter()
@@ -156,27 +242,48 @@ pub(crate) fn derive_model(
         .into();
         let radial_force = ctx.substitute(radial_force_law, &compression_stage);
 
+        // Complete kinematics: the contact velocity `u' + Vx e_x + omega x r`
+        // along the slip direction `t(q)`; its partial velocities are the arms.
+        let direction = slip_direction(ctx, motion, t, &coordinates, &at_rest);
+        let complete_arms: Vec<ExprId> = coordinates
+            .iter()
+            .map(|c| {
+                if c.body != t.body {
+                    return zero;
+                }
+                let column = kinematics::partial_velocity(ctx, c, &motion.omega, &r);
+                kinematics::dot(ctx, &direction, &column)
+            })
+            .collect();
         let complete_slip = match t.given_slip_velocity {
             Some(v) => v,
-            None => kinematics::rigid_slip_velocity(ctx, &coordinates, &r, &t.slip_direction),
+            None => {
+                let mut terms: Vec<ExprId> = coordinates
+                    .iter()
+                    .zip(&complete_arms)
+                    .map(|(c, &arm)| ctx.mul(arm, c.qdot))
+                    .collect();
+                // The forward motion: a tyre yawed or pitched with its body slips.
+                if ctx.as_const(direction[0]) != Some(0.0) {
+                    terms.push(ctx.mul(direction[0], speed));
+                }
+                ctx.sum(&terms)
+            }
         };
-        let (slip_velocity, arm) = match kind.kinematics {
-            KinematicsMethod::Complete => (complete_slip, r),
+        let (slip_velocity, slip_arms) = match kind.kinematics {
+            KinematicsMethod::Complete => (complete_slip, complete_arms),
             KinematicsMethod::Linear => {
                 let point: Vec<(ExprId, ExprId)> = coordinates
                     .iter()
                     .flat_map(|c| [(c.q, zero), (c.qdot, zero)])
                     .collect();
-                (ctx.taylor1(complete_slip, &point), r0)
+                let arms = complete_arms
+                    .iter()
+                    .map(|&a| ctx.substitute(a, &at_rest))
+                    .collect();
+                (ctx.taylor1(complete_slip, &point), arms)
             }
         };
-        let slip_arms: Vec<ExprId> = coordinates
-            .iter()
-            .map(|c| {
-                let column = kinematics::jacobian_column(ctx, c, &arm);
-                kinematics::dot(ctx, &t.slip_direction, &column)
-            })
-            .collect();
 
         let mut cornering_stiffness_law = match kind.stiffness {
             StiffnessMethod::Linear => preload_stiffness[index],
@@ -247,7 +354,7 @@ pub(crate) fn derive_model(
             .collect();
         slip_generalised_force.push(ctx.sum(&slip));
         gravity_generalised_force.push(match c.motion {
-            Motion::Translation => vehicle.gravity[axis_index(c.axis)],
+            Motion::Translation => vehicle.bodies[c.body].gravity[axis_index(c.axis)],
             // Gravity acts at the CoM: no moment about it.
             Motion::Rotation => ctx.zero(),
         });
@@ -266,30 +373,56 @@ pub(crate) fn derive_model(
         .iter()
         .map(|&e| ctx.substitute(e, &forces))
         .collect();
+    let elements = elements::derive_elements(vehicle, &dynamics.motions, linear_model);
+    let ctx = &mut vehicle.ctx;
+    let element_q: Vec<ExprId> = (0..n)
+        .map(|i| {
+            let terms: Vec<ExprId> = elements.iter().map(|e| e.generalised_force[i]).collect();
+            ctx.sum(&terms)
+        })
+        .collect();
     let generalised_force: Vec<ExprId> = (0..n)
-        .map(|i| ctx.sum(&[radial_q[i], slip_q[i], gravity_generalised_force[i]]))
+        .map(|i| {
+            ctx.sum(&[
+                radial_q[i],
+                slip_q[i],
+                gravity_generalised_force[i],
+                element_q[i],
+            ])
+        })
         .collect();
-    let mut rhs: Vec<ExprId> = coordinates
-        .iter()
-        .zip(&generalised_force)
-        .map(|(c, &q)| ctx.div(q, c.inertia))
+    let (mass, velocity_terms) = if linear_model {
+        let m0 = dynamics
+            .mass
+            .iter()
+            .map(|row| row.iter().map(|&e| ctx.substitute(e, &at_rest)).collect())
+            .collect();
+        (m0, vec![zero; n])
+    } else {
+        (dynamics.mass.clone(), dynamics.velocity_terms.clone())
+    };
+    // M qdd = Q - h, in the state and in the tyre stage symbols.
+    let state_side: Vec<ExprId> = (0..n)
+        .map(|i| ctx.sub(generalised_force[i], velocity_terms[i]))
         .collect();
-    rhs.extend(coordinates.iter().map(|c| c.qdot));
-    let mut rhs_law: Vec<ExprId> = coordinates
-        .iter()
-        .enumerate()
-        .map(|(i, c)| {
+    let law_side: Vec<ExprId> = (0..n)
+        .map(|i| {
             let q = ctx.sum(&[
                 radial_generalised_force[i],
                 slip_generalised_force[i],
                 gravity_generalised_force[i],
+                element_q[i],
             ]);
-            ctx.div(q, c.inertia)
+            ctx.sub(q, velocity_terms[i])
         })
         .collect();
+    let solved = bodies::solve(ctx, &mass, &[state_side, law_side])?;
+    let mut rhs = solved[0].clone();
+    rhs.extend(coordinates.iter().map(|c| c.qdot));
+    let mut rhs_law = solved[1].clone();
     rhs_law.extend(coordinates.iter().map(|c| c.qdot));
 
-    ModelEquations {
+    Ok(ModelEquations {
         kind,
         tyres,
         radial_force_symbols,
@@ -302,5 +435,9 @@ pub(crate) fn derive_model(
         generalised_force,
         rhs,
         rhs_law,
-    }
+        elements,
+        element_q,
+        mass,
+        velocity_terms,
+    })
 }

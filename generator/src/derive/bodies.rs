@@ -1,0 +1,323 @@
+//! Rigid-body kinematics and inertia of every body (docs/spec.md section 9):
+//! the exact rotation `R = Rz(psi) Ry(phi) Rx(theta)`, the angular velocity,
+//! the motion of body points, the kinetic energy and from it, by Lagrange's
+//! equations, the mass matrix `M(q)` and the velocity-product terms `h(q, qdot)`.
+
+use super::kinematics::{dot, Vec3};
+use crate::symbolic::{Context, ExprId, Func};
+use crate::vehicle::{axis_index, Vehicle};
+use model_spec::Motion;
+
+/// The motion of one body as expressions of its coordinates and rates.
+#[derive(Debug, Clone)]
+pub(crate) struct BodyMotion {
+    /// `R` (guideway <- body), by rows.
+    pub rotation: [Vec3; 3],
+    /// Displacement of the CoM from its equilibrium position, `u`.
+    pub translation: Vec3,
+    /// `du/dt`.
+    pub velocity: Vec3,
+    /// Angular velocity in the guideway frame.
+    pub omega: Vec3,
+    /// Angular velocity in the body frame.
+    pub omega_body: Vec3,
+}
+
+fn rot_x(ctx: &mut Context, a: ExprId) -> [Vec3; 3] {
+    let (z, o) = (ctx.zero(), ctx.one());
+    let (c, s) = (ctx.func(Func::Cos, a), ctx.func(Func::Sin, a));
+    let ms = ctx.neg(s);
+    [[o, z, z], [z, c, ms], [z, s, c]]
+}
+
+fn rot_y(ctx: &mut Context, a: ExprId) -> [Vec3; 3] {
+    let (z, o) = (ctx.zero(), ctx.one());
+    let (c, s) = (ctx.func(Func::Cos, a), ctx.func(Func::Sin, a));
+    let ms = ctx.neg(s);
+    [[c, z, s], [z, o, z], [ms, z, c]]
+}
+
+fn rot_z(ctx: &mut Context, a: ExprId) -> [Vec3; 3] {
+    let (z, o) = (ctx.zero(), ctx.one());
+    let (c, s) = (ctx.func(Func::Cos, a), ctx.func(Func::Sin, a));
+    let ms = ctx.neg(s);
+    [[c, ms, z], [s, c, z], [z, z, o]]
+}
+
+pub(crate) fn mat_mul(ctx: &mut Context, a: &[Vec3; 3], b: &[Vec3; 3]) -> [Vec3; 3] {
+    let zero = ctx.zero();
+    let mut out = [[zero; 3]; 3];
+    for (i, row) in out.iter_mut().enumerate() {
+        for (j, slot) in row.iter_mut().enumerate() {
+            let col = [b[0][j], b[1][j], b[2][j]];
+            *slot = dot(ctx, &a[i], &col);
+        }
+    }
+    out
+}
+
+pub(crate) fn mat_vec(ctx: &mut Context, a: &[Vec3; 3], v: &Vec3) -> Vec3 {
+    std::array::from_fn(|i| dot(ctx, &a[i], v))
+}
+
+/// The motion of body `b`: rotation, translation, velocities.
+pub(crate) fn body_motion(vehicle: &mut Vehicle, b: usize) -> BodyMotion {
+    let ctx = &mut vehicle.ctx;
+    let zero = ctx.zero();
+    let mut translation = [zero; 3];
+    let mut velocity = [zero; 3];
+    let mut angles = [zero; 3];
+    let mut rates = [zero; 3];
+    for c in vehicle.coordinates.iter().filter(|c| c.body == b) {
+        let k = axis_index(c.axis);
+        match c.motion {
+            Motion::Translation => {
+                translation[k] = c.q;
+                velocity[k] = c.qdot;
+            }
+            Motion::Rotation => {
+                angles[k] = c.q;
+                rates[k] = c.qdot;
+            }
+        }
+    }
+    let [theta, phi, psi] = angles;
+    let [theta_dot, phi_dot, psi_dot] = rates;
+    // Only the rotations the body has: an absent angle contributes the identity.
+    let mut rotation: Option<[Vec3; 3]> = None;
+    let mut then = |ctx: &mut Context, m: [Vec3; 3]| {
+        rotation = Some(match rotation {
+            None => m,
+            Some(r) => mat_mul(ctx, &r, &m),
+        });
+    };
+    if psi != zero {
+        let m = rot_z(ctx, psi);
+        then(ctx, m);
+    }
+    if phi != zero {
+        let m = rot_y(ctx, phi);
+        then(ctx, m);
+    }
+    if theta != zero {
+        let m = rot_x(ctx, theta);
+        then(ctx, m);
+    }
+    let one = ctx.one();
+    let rotation = rotation.unwrap_or([[one, zero, zero], [zero, one, zero], [zero, zero, one]]);
+
+    // omega = psi' e_z + phi' Rz e_y + theta' Rz Ry e_x (guideway frame).
+    let rz = if psi != zero {
+        rot_z(ctx, psi)
+    } else {
+        [[one, zero, zero], [zero, one, zero], [zero, zero, one]]
+    };
+    let ry = if phi != zero {
+        rot_y(ctx, phi)
+    } else {
+        [[one, zero, zero], [zero, one, zero], [zero, zero, one]]
+    };
+    let rzy = mat_mul(ctx, &rz, &ry);
+    let e_y_axis = [rz[0][1], rz[1][1], rz[2][1]];
+    let e_x_axis = [rzy[0][0], rzy[1][0], rzy[2][0]];
+    let omega: Vec3 = std::array::from_fn(|k| {
+        let terms = [
+            ctx.mul(theta_dot, e_x_axis[k]),
+            ctx.mul(phi_dot, e_y_axis[k]),
+            if k == 2 { psi_dot } else { zero },
+        ];
+        ctx.sum(&terms)
+    });
+
+    // Body frame: (theta' - psi' s_phi, phi' c_theta + psi' c_phi s_theta,
+    // -phi' s_theta + psi' c_phi c_theta).
+    let (s_th, c_th) = (ctx.func(Func::Sin, theta), ctx.func(Func::Cos, theta));
+    let (s_ph, c_ph) = (ctx.func(Func::Sin, phi), ctx.func(Func::Cos, phi));
+    let t1 = ctx.mul(psi_dot, s_ph);
+    let w1 = ctx.sub(theta_dot, t1);
+    let a = ctx.mul(phi_dot, c_th);
+    let b2 = ctx.product(&[psi_dot, c_ph, s_th]);
+    let w2 = ctx.add(a, b2);
+    let a = ctx.mul(phi_dot, s_th);
+    let b3 = ctx.product(&[psi_dot, c_ph, c_th]);
+    let w3 = ctx.sub(b3, a);
+    BodyMotion {
+        rotation,
+        translation,
+        velocity,
+        omega,
+        omega_body: [w1, w2, w3],
+    }
+}
+
+impl BodyMotion {
+    /// `R a`: a body vector (arm from the CoM) carried by the rotation.
+    pub(crate) fn rotated(&self, ctx: &mut Context, a: &Vec3) -> Vec3 {
+        mat_vec(ctx, &self.rotation, a)
+    }
+
+    /// Displacement of the body point at arm `a` from its equilibrium
+    /// position: `u + (R - I) a`.
+    pub(crate) fn point_displacement(&self, ctx: &mut Context, a: &Vec3) -> Vec3 {
+        let ra = self.rotated(ctx, a);
+        std::array::from_fn(|k| {
+            let turned = ctx.sub(ra[k], a[k]);
+            ctx.add(self.translation[k], turned)
+        })
+    }
+}
+
+/// The kinetic energy `T = sum_b 1/2 m |u'|^2 + 1/2 w_b^T I w_b`.
+pub(crate) fn kinetic_energy(vehicle: &mut Vehicle, motions: &[BodyMotion]) -> ExprId {
+    let mut terms = Vec::new();
+    for (b, m) in motions.iter().enumerate() {
+        let body = vehicle.bodies[b].clone();
+        let ctx = &mut vehicle.ctx;
+        let half = ctx.num(0.5);
+        let v2 = dot(ctx, &m.velocity, &m.velocity);
+        terms.push(ctx.product(&[half, body.mass, v2]));
+        let iw: Vec3 = std::array::from_fn(|i| dot(ctx, &body.inertia[i], &m.omega_body));
+        let w_iw = dot(ctx, &m.omega_body, &iw);
+        terms.push(ctx.mul(half, w_iw));
+    }
+    vehicle.ctx.sum(&terms)
+}
+
+/// Lagrange's equations from the kinetic energy: `M(q)` (`M_ij =
+/// d2T/dqdot_i dqdot_j`) and `h_i = sum_j d(M qdot)_i/dq_j qdot_j - dT/dq_i`.
+pub(crate) fn lagrange(vehicle: &mut Vehicle, energy: ExprId) -> (Vec<Vec<ExprId>>, Vec<ExprId>) {
+    let coordinates = vehicle.coordinates.clone();
+    let ctx = &mut vehicle.ctx;
+    let momenta: Vec<ExprId> = coordinates
+        .iter()
+        .map(|c| ctx.diff(energy, c.qdot))
+        .collect();
+    let mass: Vec<Vec<ExprId>> = momenta
+        .iter()
+        .map(|&p| coordinates.iter().map(|c| ctx.diff(p, c.qdot)).collect())
+        .collect();
+    let h = momenta
+        .iter()
+        .zip(&coordinates)
+        .map(|(&p, ci)| {
+            let mut terms: Vec<ExprId> = coordinates
+                .iter()
+                .map(|cj| {
+                    let d = ctx.diff(p, cj.q);
+                    ctx.mul(d, cj.qdot)
+                })
+                .collect();
+            let dt = ctx.diff(energy, ci.q);
+            terms.push(ctx.neg(dt));
+            ctx.sum(&terms)
+        })
+        .collect();
+    (mass, h)
+}
+
+/// The blocks of a symmetric matrix: the connected components of its
+/// non-zero pattern, each in increasing index order.
+fn blocks(ctx: &Context, m: &[Vec<ExprId>]) -> Vec<Vec<usize>> {
+    let n = m.len();
+    let mut seen = vec![false; n];
+    let mut out = Vec::new();
+    for start in 0..n {
+        if seen[start] {
+            continue;
+        }
+        let mut block = vec![start];
+        seen[start] = true;
+        let mut k = 0;
+        while k < block.len() {
+            let i = block[k];
+            for j in 0..n {
+                if !seen[j]
+                    && (ctx.as_const(m[i][j]) != Some(0.0) || ctx.as_const(m[j][i]) != Some(0.0))
+                {
+                    seen[j] = true;
+                    block.push(j);
+                }
+            }
+            k += 1;
+        }
+        block.sort_unstable();
+        out.push(block);
+    }
+    out
+}
+
+/// The largest block of the mass matrix the right-hand side solves by its
+/// adjugate (a body's rotations: at most 3).
+pub const MAX_MASS_BLOCK: usize = 3;
+
+/// The solution `x` of `M x = b`, block by block, each block by its adjugate
+/// (closed form, so generated code allocates nothing). `Err` names the size
+/// of a block larger than [`MAX_MASS_BLOCK`].
+pub(crate) fn solve(
+    ctx: &mut Context,
+    m: &[Vec<ExprId>],
+    rhs: &[Vec<ExprId>],
+) -> Result<Vec<Vec<ExprId>>, usize> {
+    let n = m.len();
+    let zero = ctx.zero();
+    let mut out: Vec<Vec<ExprId>> = rhs.iter().map(|_| vec![zero; n]).collect();
+    for block in blocks(ctx, m) {
+        let a: Vec<Vec<ExprId>> = block
+            .iter()
+            .map(|&i| block.iter().map(|&j| m[i][j]).collect())
+            .collect();
+        let inverse = match block.len() {
+            1 => {
+                // x = b / a: kept as a division (what one-body specs always had).
+                for (b, x) in rhs.iter().zip(out.iter_mut()) {
+                    x[block[0]] = ctx.div(b[block[0]], a[0][0]);
+                }
+                continue;
+            }
+            2 => {
+                let p = ctx.mul(a[0][0], a[1][1]);
+                let q = ctx.mul(a[0][1], a[1][0]);
+                let det = ctx.sub(p, q);
+                let adj = [[a[1][1], ctx.neg(a[0][1])], [ctx.neg(a[1][0]), a[0][0]]];
+                adj.iter()
+                    .map(|row| row.iter().map(|&e| ctx.div(e, det)).collect::<Vec<_>>())
+                    .collect::<Vec<_>>()
+            }
+            3 => {
+                let minor = |ctx: &mut Context, r: [usize; 2], c: [usize; 2]| {
+                    let p = ctx.mul(a[r[0]][c[0]], a[r[1]][c[1]]);
+                    let q = ctx.mul(a[r[0]][c[1]], a[r[1]][c[0]]);
+                    ctx.sub(p, q)
+                };
+                // Cofactor C_ij = (-1)^(i+j) det(minor without row i, column j);
+                // with cyclic indices the sign is built in.
+                let mut cof = [[zero; 3]; 3];
+                for (i, row) in cof.iter_mut().enumerate() {
+                    for (j, slot) in row.iter_mut().enumerate() {
+                        let r = [(i + 1) % 3, (i + 2) % 3];
+                        let c = [(j + 1) % 3, (j + 2) % 3];
+                        *slot = minor(ctx, r, c);
+                    }
+                }
+                let det_terms: Vec<ExprId> = (0..3).map(|j| ctx.mul(a[0][j], cof[0][j])).collect();
+                let det = ctx.sum(&det_terms);
+                // inverse = adjugate / det, adjugate = cofactor transposed.
+                (0..3)
+                    .map(|i| (0..3).map(|j| ctx.div(cof[j][i], det)).collect::<Vec<_>>())
+                    .collect::<Vec<_>>()
+            }
+            k => return Err(k),
+        };
+        for (b, x) in rhs.iter().zip(out.iter_mut()) {
+            for (r, &i) in block.iter().enumerate() {
+                let terms: Vec<ExprId> = block
+                    .iter()
+                    .enumerate()
+                    .map(|(c, &j)| ctx.mul(inverse[r][c], b[j]))
+                    .collect();
+                x[i] = ctx.sum(&terms);
+            }
+        }
+    }
+    Ok(out)
+}

@@ -1,0 +1,192 @@
+//! Force elements (docs/spec.md section 9): the exact deflection of each
+//! element from its bodies' motion, its force, and its generalised force by
+//! virtual work, `Q_i = -F d(delta)/dq_i` with `F` the force resisting the
+//! deflection.
+
+use super::bodies::BodyMotion;
+use super::kinematics::{dot, Vec3};
+use crate::symbolic::{ExprId, Func};
+use crate::vehicle::{axis_index, ElementSymbols, Vehicle};
+use model_spec::{Axis, ElementKind, Motion};
+use std::collections::BTreeMap;
+
+/// One force-carrying direction of an element, as expressions of the state.
+#[derive(Debug, Clone)]
+pub struct ElementQuantities {
+    /// Output name: the element's, with `_<axis>` for a bushing.
+    pub name: String,
+    /// Deflection `delta` (shortening for a spring-damper, body 2 relative to
+    /// body 1 for a bushing or torsion element).
+    pub deflection: ExprId,
+    /// `d(delta)/dt`.
+    pub rate: ExprId,
+    /// The force (moment) as the spec defines it for the kind: pushing the
+    /// points apart for a spring-damper, on body 2 along the axis otherwise.
+    pub force: ExprId,
+    /// The generalised force per coordinate.
+    pub generalised_force: Vec<ExprId>,
+}
+
+fn unit(vehicle: &mut Vehicle, axis: Axis) -> Vec3 {
+    let ctx = &mut vehicle.ctx;
+    let mut e = [ctx.zero(); 3];
+    e[axis_index(axis)] = ctx.one();
+    e
+}
+
+/// Displacement of the point `at` (vehicle frame) of body `b` (`None`: the
+/// guideway, which does not move).
+fn displacement(
+    vehicle: &mut Vehicle,
+    motions: &[BodyMotion],
+    b: Option<usize>,
+    at: &Vec3,
+) -> Vec3 {
+    let ctx = &mut vehicle.ctx;
+    match b {
+        None => [ctx.zero(); 3],
+        Some(b) => {
+            let p = vehicle.bodies[b].position;
+            let arm: Vec3 = std::array::from_fn(|k| ctx.sub(at[k], p[k]));
+            motions[b].point_displacement(ctx, &arm)
+        }
+    }
+}
+
+/// The exact deflections of one element, one per component.
+fn deflections(vehicle: &mut Vehicle, motions: &[BodyMotion], e: &ElementSymbols) -> Vec<ExprId> {
+    match e.kind {
+        ElementKind::SpringDamper => {
+            let d1 = displacement(vehicle, motions, e.body1, &e.at1);
+            let d2 = displacement(vehicle, motions, e.body2, &e.at2);
+            let ctx = &mut vehicle.ctx;
+            let rest: Vec3 = std::array::from_fn(|k| ctx.sub(e.at2[k], e.at1[k]));
+            let now: Vec3 = std::array::from_fn(|k| {
+                let moved = ctx.sub(d2[k], d1[k]);
+                ctx.add(rest[k], moved)
+            });
+            let l0 = dot(ctx, &rest, &rest);
+            let l0 = ctx.func(Func::Sqrt, l0);
+            let l = dot(ctx, &now, &now);
+            let l = ctx.func(Func::Sqrt, l);
+            vec![ctx.sub(l0, l)]
+        }
+        ElementKind::Bushing => {
+            let d1 = displacement(vehicle, motions, e.body1, &e.at1);
+            let d2 = displacement(vehicle, motions, e.body2, &e.at2);
+            e.components
+                .iter()
+                .map(|c| {
+                    let axis = c.axis.unwrap_or(Axis::X);
+                    let a = unit(vehicle, axis);
+                    let ctx = &mut vehicle.ctx;
+                    let rel: Vec3 = std::array::from_fn(|k| ctx.sub(d2[k], d1[k]));
+                    dot(ctx, &a, &rel)
+                })
+                .collect()
+        }
+        ElementKind::Torsion => {
+            let axis = e.axis.unwrap_or(Axis::X);
+            let angle = |vehicle: &Vehicle, b: Option<usize>| {
+                b.and_then(|b| {
+                    vehicle
+                        .coordinates
+                        .iter()
+                        .find(|c| c.body == b && c.motion == Motion::Rotation && c.axis == axis)
+                        .map(|c| c.q)
+                })
+            };
+            let zero = vehicle.ctx.zero();
+            let a1 = angle(vehicle, e.body1).unwrap_or(zero);
+            let a2 = angle(vehicle, e.body2).unwrap_or(zero);
+            vec![vehicle.ctx.sub(a2, a1)]
+        }
+    }
+}
+
+/// Every element's quantities, exact (`linear = false`) or expanded to first
+/// order about the equilibrium (model 1).
+pub(crate) fn derive_elements(
+    vehicle: &mut Vehicle,
+    motions: &[BodyMotion],
+    linear: bool,
+) -> Vec<ElementQuantities> {
+    let coordinates = vehicle.coordinates.clone();
+    let elements = vehicle.elements.clone();
+    let mut out = Vec::new();
+    for e in &elements {
+        let deltas = deflections(vehicle, motions, e);
+        for (c, &delta) in e.components.iter().zip(&deltas) {
+            let ctx = &mut vehicle.ctx;
+            let zero = ctx.zero();
+            let gradient: Vec<ExprId> = coordinates.iter().map(|q| ctx.diff(delta, q.q)).collect();
+            let rate_terms: Vec<ExprId> = coordinates
+                .iter()
+                .zip(&gradient)
+                .map(|(q, &g)| ctx.mul(g, q.qdot))
+                .collect();
+            let rate = ctx.sum(&rate_terms);
+            let elastic = match c.force {
+                Some(f) => {
+                    let map: BTreeMap<ExprId, ExprId> = [(vehicle.deflection, delta)].into();
+                    ctx.substitute(f, &map)
+                }
+                None => ctx.mul(c.stiffness, delta),
+            };
+            // The force resisting the deflection; a bushing's or torsion
+            // element's preload is the force on body 2, which resists with
+            // the opposite sign.
+            let preload = match e.kind {
+                ElementKind::SpringDamper => c.preload,
+                _ => ctx.neg(c.preload),
+            };
+            let damper = ctx.mul(c.damping, rate);
+            let resisting = ctx.sum(&[preload, elastic, damper]);
+            let mut generalised_force: Vec<ExprId> = gradient
+                .iter()
+                .map(|&g| {
+                    let w = ctx.mul(resisting, g);
+                    ctx.neg(w)
+                })
+                .collect();
+            let (mut deflection, mut rate, mut resisting) = (delta, rate, resisting);
+            if linear {
+                let point: Vec<(ExprId, ExprId)> = coordinates
+                    .iter()
+                    .flat_map(|q| [(q.q, zero), (q.qdot, zero)])
+                    .collect();
+                generalised_force = generalised_force
+                    .iter()
+                    .map(|&g| ctx.taylor1(g, &point))
+                    .collect();
+                deflection = ctx.taylor1(deflection, &point);
+                rate = ctx.taylor1(rate, &point);
+                resisting = ctx.taylor1(resisting, &point);
+            }
+            let force = match e.kind {
+                ElementKind::SpringDamper => resisting,
+                _ => ctx.neg(resisting),
+            };
+            let name = match c.axis {
+                Some(a) => format!(
+                    "{}_{}",
+                    e.name,
+                    match a {
+                        Axis::X => "x",
+                        Axis::Y => "y",
+                        Axis::Z => "z",
+                    }
+                ),
+                None => e.name.clone(),
+            };
+            out.push(ElementQuantities {
+                name,
+                deflection,
+                rate,
+                force,
+                generalised_force,
+            });
+        }
+    }
+    out
+}
