@@ -292,6 +292,7 @@ impl runtime::Model for Hand {
             name: name.to_string(),
             motion,
             input: input.to_string(),
+            body: "body".to_string(),
         };
         runtime::ModelDescription {
             spec: "paper (hand-written)".to_string(),
@@ -305,6 +306,7 @@ impl runtime::Model for Hand {
                 .iter()
                 .map(|t| t.to_string())
                 .collect(),
+            elements: Vec::new(),
         }
     }
 

@@ -12,6 +12,12 @@ pub const INPUTS: [&str; 3] = ["y_r", "z_r", "theta_r"];
 /// Tyres, in output order.
 #[allow(dead_code)]
 pub const TYRES: [&str; 6] = ["p1", "p2", "q1", "q2", "r1", "r2"];
+/// Force-element outputs, in output order.
+#[allow(dead_code)]
+pub const ELEMENTS: [&str; 0] = [];
+/// The body each coordinate moves.
+#[allow(dead_code)]
+pub const BODIES: [&str; 3] = ["body", "body", "body"];
 pub use ::runtime::support::NonFiniteConstant;
 use ::runtime::support::finite;
 #[allow(dead_code)]
@@ -19,14 +25,18 @@ fn description(model: u8) -> ::runtime::ModelDescription {
     ::runtime::support::describe(
         "paper",
         model,
-        &COORDINATES,
-        &INPUTS,
-        &[
-            ::runtime::CoordinateMotion::Translation('y'),
-            ::runtime::CoordinateMotion::Translation('z'),
-            ::runtime::CoordinateMotion::Rotation('x'),
-        ],
-        &TYRES,
+        ::runtime::support::NameTables {
+            coordinates: &COORDINATES,
+            inputs: &INPUTS,
+            motions: &[
+                ::runtime::CoordinateMotion::Translation('y'),
+                ::runtime::CoordinateMotion::Translation('z'),
+                ::runtime::CoordinateMotion::Rotation('x'),
+            ],
+            bodies: &BODIES,
+            tyres: &TYRES,
+            elements: &ELEMENTS,
+        },
     )
 }
 /// Parameters of the spec; `Default` holds the spec's values.
@@ -447,6 +457,17 @@ impl Model1 {
             },
         ]
     }
+    /// Deflection, rate and force of every force element.
+    #[allow(non_snake_case, unused_variables, clippy::all)]
+    #[inline]
+    pub fn element_outputs(
+        &self,
+        t: f64,
+        x: &[f64; 6],
+        x_r: &[f64; 3],
+    ) -> [::runtime::ElementOutput; 0] {
+        []
+    }
 }
 impl ::runtime::Model for Model1 {
     fn description(&self) -> ::runtime::ModelDescription {
@@ -472,6 +493,20 @@ impl ::runtime::Model for Model1 {
             input,
             out,
             |x, x_r| { Model1::tyre_outputs(self, t, x, x_r) },
+        );
+    }
+    fn element_outputs(
+        &self,
+        t: f64,
+        state: &[f64],
+        input: &[f64],
+        out: &mut [::runtime::ElementOutput],
+    ) {
+        ::runtime::support::call_element_outputs(
+            state,
+            input,
+            out,
+            |x, x_r| { Model1::element_outputs(self, t, x, x_r) },
         );
     }
 }
@@ -811,6 +846,17 @@ impl Model2 {
             },
         ]
     }
+    /// Deflection, rate and force of every force element.
+    #[allow(non_snake_case, unused_variables, clippy::all)]
+    #[inline]
+    pub fn element_outputs(
+        &self,
+        t: f64,
+        x: &[f64; 6],
+        x_r: &[f64; 3],
+    ) -> [::runtime::ElementOutput; 0] {
+        []
+    }
 }
 impl ::runtime::Model for Model2 {
     fn description(&self) -> ::runtime::ModelDescription {
@@ -836,6 +882,20 @@ impl ::runtime::Model for Model2 {
             input,
             out,
             |x, x_r| { Model2::tyre_outputs(self, t, x, x_r) },
+        );
+    }
+    fn element_outputs(
+        &self,
+        t: f64,
+        state: &[f64],
+        input: &[f64],
+        out: &mut [::runtime::ElementOutput],
+    ) {
+        ::runtime::support::call_element_outputs(
+            state,
+            input,
+            out,
+            |x, x_r| { Model2::element_outputs(self, t, x, x_r) },
         );
     }
 }
@@ -1041,6 +1101,17 @@ impl Model3 {
             },
         ]
     }
+    /// Deflection, rate and force of every force element.
+    #[allow(non_snake_case, unused_variables, clippy::all)]
+    #[inline]
+    pub fn element_outputs(
+        &self,
+        t: f64,
+        x: &[f64; 6],
+        x_r: &[f64; 3],
+    ) -> [::runtime::ElementOutput; 0] {
+        []
+    }
 }
 impl ::runtime::Model for Model3 {
     fn description(&self) -> ::runtime::ModelDescription {
@@ -1066,6 +1137,20 @@ impl ::runtime::Model for Model3 {
             input,
             out,
             |x, x_r| { Model3::tyre_outputs(self, t, x, x_r) },
+        );
+    }
+    fn element_outputs(
+        &self,
+        t: f64,
+        state: &[f64],
+        input: &[f64],
+        out: &mut [::runtime::ElementOutput],
+    ) {
+        ::runtime::support::call_element_outputs(
+            state,
+            input,
+            out,
+            |x, x_r| { Model3::element_outputs(self, t, x, x_r) },
         );
     }
 }
@@ -1278,6 +1363,17 @@ impl Model4 {
             },
         ]
     }
+    /// Deflection, rate and force of every force element.
+    #[allow(non_snake_case, unused_variables, clippy::all)]
+    #[inline]
+    pub fn element_outputs(
+        &self,
+        t: f64,
+        x: &[f64; 6],
+        x_r: &[f64; 3],
+    ) -> [::runtime::ElementOutput; 0] {
+        []
+    }
 }
 impl ::runtime::Model for Model4 {
     fn description(&self) -> ::runtime::ModelDescription {
@@ -1303,6 +1399,20 @@ impl ::runtime::Model for Model4 {
             input,
             out,
             |x, x_r| { Model4::tyre_outputs(self, t, x, x_r) },
+        );
+    }
+    fn element_outputs(
+        &self,
+        t: f64,
+        state: &[f64],
+        input: &[f64],
+        out: &mut [::runtime::ElementOutput],
+    ) {
+        ::runtime::support::call_element_outputs(
+            state,
+            input,
+            out,
+            |x, x_r| { Model4::element_outputs(self, t, x, x_r) },
         );
     }
 }

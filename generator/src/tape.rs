@@ -772,10 +772,21 @@ pub fn description(d: &Derivation, model: u8) -> ModelDescription {
                 name: c.name.clone(),
                 motion: c.runtime_motion(),
                 input: c.input_name.clone(),
+                body: v.bodies[c.body].name.clone(),
             })
             .collect(),
         tyres: v.tyres.iter().map(|t| t.name.clone()).collect(),
+        elements: element_output_names(d),
     }
+}
+
+/// The names of the element outputs, in output order (model 1's: every
+/// model has the same).
+pub fn element_output_names(d: &Derivation) -> Vec<String> {
+    d.models
+        .first()
+        .map(|m| m.elements.iter().map(|e| e.name.clone()).collect())
+        .unwrap_or_default()
 }
 
 /// The tapes of one model, compiled once; the parameters are inputs.

@@ -762,6 +762,7 @@ mod tests {
             name: name.into(),
             motion,
             input: input.into(),
+            body: "body".into(),
         }
     }
 

@@ -754,8 +754,10 @@ mod tests {
                 name: name.into(),
                 motion: CoordinateMotion::Translation('z'),
                 input: format!("{name}_r"),
+                body: "body".into(),
             }],
             tyres: vec![],
+            elements: vec![],
         }
     }
 

@@ -17,5 +17,7 @@ pub mod simulate;
 pub mod support;
 pub mod tape;
 
-pub use model::{CoordinateInfo, CoordinateMotion, Model, ModelDescription, TyreOutput};
+pub use model::{
+    CoordinateInfo, CoordinateMotion, ElementOutput, Model, ModelDescription, TyreOutput,
+};
 pub use tape::{Op, Tape, TapeModel, Term};

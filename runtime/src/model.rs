@@ -18,6 +18,8 @@ pub struct CoordinateInfo {
     pub motion: CoordinateMotion,
     /// Name of the paired forced input (guideway deviation).
     pub input: String,
+    /// Name of the body it moves.
+    pub body: String,
 }
 
 /// Names and layout of a model's vectors. The state is `(qdot, q)` as in the
@@ -30,6 +32,9 @@ pub struct ModelDescription {
     pub model: u8,
     pub coordinates: Vec<CoordinateInfo>,
     pub tyres: Vec<String>,
+    /// Force-element outputs, in output order (a bushing has one per axis,
+    /// `<element>_<axis>`).
+    pub elements: Vec<String>,
 }
 
 impl ModelDescription {
@@ -67,6 +72,28 @@ pub struct TyreOutput {
     pub cornering_stiffness: f64,
 }
 
+/// Deflection, its rate and force of one force element (or one bushing axis).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct ElementOutput {
+    /// Deflection (m or rad): shortening of a spring-damper, body 2 relative
+    /// to body 1 for a bushing axis or a torsion element.
+    pub deflection: f64,
+    /// Its rate (m/s or rad/s).
+    pub rate: f64,
+    /// Force (N) or moment (N m): pushing the ends apart for a spring-damper,
+    /// on body 2 along the axis for a bushing or torsion element.
+    pub force: f64,
+}
+
+impl ElementOutput {
+    /// All NaN: what a model reports for an output it cannot compute.
+    pub const NAN: ElementOutput = ElementOutput {
+        deflection: f64::NAN,
+        rate: f64::NAN,
+        force: f64::NAN,
+    };
+}
+
 /// A first-order vehicle model `Xdot = f(t, X, x_r)` with tyre outputs.
 pub trait Model {
     /// Names and layout; not on the hot path.
@@ -75,4 +102,11 @@ pub trait Model {
     fn rhs(&self, t: f64, state: &[f64], input: &[f64], dstate: &mut [f64]);
     /// Radial force, slip force and cornering stiffness of every tyre.
     fn tyre_outputs(&self, t: f64, state: &[f64], input: &[f64], out: &mut [TyreOutput]);
+    /// Deflection, rate and force of every force element
+    /// ([`ModelDescription::elements`]). A model without elements need not
+    /// implement it; the default reports NaN for any it is asked for.
+    fn element_outputs(&self, t: f64, state: &[f64], input: &[f64], out: &mut [ElementOutput]) {
+        let _ = (t, state, input);
+        out.fill(ElementOutput::NAN);
+    }
 }

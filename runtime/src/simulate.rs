@@ -628,8 +628,10 @@ mod tests {
                     name: "z".into(),
                     motion: CoordinateMotion::Translation('z'),
                     input: "z_r".into(),
+                    body: "body".into(),
                 }],
                 tyres: vec!["p".into(), "q".into()],
+                elements: vec![],
             }
         }
         fn rhs(&self, _t: f64, x: &[f64], u: &[f64], d: &mut [f64]) {

@@ -3,31 +3,58 @@
 //! from the slice-based [`Model`](crate::Model) interface to the fixed-size
 //! functions a model is generated with.
 
-use crate::model::{CoordinateInfo, CoordinateMotion, ModelDescription, TyreOutput};
+use crate::model::{CoordinateInfo, CoordinateMotion, ElementOutput, ModelDescription, TyreOutput};
+
+/// The static name tables of a generated model.
+#[derive(Debug, Clone, Copy)]
+pub struct NameTables<'a> {
+    pub coordinates: &'a [&'a str],
+    pub inputs: &'a [&'a str],
+    pub motions: &'a [CoordinateMotion],
+    /// The body of each coordinate.
+    pub bodies: &'a [&'a str],
+    pub tyres: &'a [&'a str],
+    pub elements: &'a [&'a str],
+}
 
 /// The description of a generated model from its static name tables.
-pub fn describe(
-    spec: &str,
-    model: u8,
-    coordinates: &[&str],
-    inputs: &[&str],
-    motions: &[CoordinateMotion],
-    tyres: &[&str],
-) -> ModelDescription {
+pub fn describe(spec: &str, model: u8, names: NameTables<'_>) -> ModelDescription {
     ModelDescription {
         spec: spec.to_string(),
         model,
-        coordinates: coordinates
+        coordinates: names
+            .coordinates
             .iter()
-            .zip(inputs)
-            .zip(motions)
-            .map(|((name, input), &motion)| CoordinateInfo {
+            .zip(names.inputs)
+            .zip(names.motions)
+            .zip(names.bodies)
+            .map(|(((name, input), &motion), body)| CoordinateInfo {
                 name: name.to_string(),
                 motion,
                 input: input.to_string(),
+                body: body.to_string(),
             })
             .collect(),
-        tyres: tyres.iter().map(|t| t.to_string()).collect(),
+        tyres: names.tyres.iter().map(|t| t.to_string()).collect(),
+        elements: names.elements.iter().map(|t| t.to_string()).collect(),
+    }
+}
+
+/// Calls fixed-size element outputs with slices; wrong lengths give NaN outputs.
+#[inline]
+pub fn call_element_outputs<const N: usize, const M: usize, const E: usize>(
+    state: &[f64],
+    input: &[f64],
+    out: &mut [ElementOutput],
+    outputs: impl FnOnce(&[f64; N], &[f64; M]) -> [ElementOutput; E],
+) {
+    match (<&[f64; N]>::try_from(state), <&[f64; M]>::try_from(input)) {
+        (Ok(x), Ok(x_r)) => {
+            for (slot, value) in out.iter_mut().zip(outputs(x, x_r)) {
+                *slot = value;
+            }
+        }
+        _ => out.fill(ElementOutput::NAN),
     }
 }
 

@@ -5,7 +5,7 @@
 //! constants, then one slot per instruction. Operands name slots, so reading
 //! an input or a constant costs no instruction.
 
-use crate::model::{Model, ModelDescription, TyreOutput};
+use crate::model::{ElementOutput, Model, ModelDescription, TyreOutput};
 use std::cell::RefCell;
 
 /// One instruction; its result is the slot after the previous instruction's.
@@ -726,8 +726,9 @@ impl Slots {
 struct Scratch {
     rhs: Slots,
     outputs: Slots,
-    /// Flat `(F_r, F_s, k_s)` triples of every tyre.
-    tyres: Vec<f64>,
+    /// Flat `(F_r, F_s, k_s)` triples of every tyre, then flat
+    /// `(deflection, rate, force)` triples of every element.
+    flat: Vec<f64>,
 }
 
 /// A model evaluated from tapes. Both tapes read the input vector
@@ -735,7 +736,8 @@ struct Scratch {
 /// the tapes were compiled to read (the generator passes the hoisted
 /// parameter-only constants of the model, computed once per parameter set).
 /// The right-hand-side tape writes `Xdot`, the output tape writes
-/// `(F_r, F_s, k_s)` for every tyre in turn.
+/// `(F_r, F_s, k_s)` for every tyre in turn, then `(deflection, rate, force)`
+/// for every element output.
 #[derive(Debug, Clone)]
 pub struct TapeModel {
     description: ModelDescription,
@@ -773,18 +775,19 @@ impl TapeModel {
                 description.state_len()
             )));
         }
-        let tyres = vec![0.0; 3 * description.tyres.len()];
-        if outputs.outputs.len() != tyres.len() {
+        let flat = vec![0.0; 3 * (description.tyres.len() + description.elements.len())];
+        if outputs.outputs.len() != flat.len() {
             return Err(TapeShapeError(format!(
-                "the tyre-output tape has {} outputs for {} tyres",
+                "the output tape has {} outputs for {} tyres and {} element outputs",
                 outputs.outputs.len(),
-                description.tyres.len()
+                description.tyres.len(),
+                description.elements.len()
             )));
         }
         let scratch = Scratch {
             rhs: Slots::new(&rhs, &parameters)?,
             outputs: Slots::new(&outputs, &parameters)?,
-            tyres,
+            flat,
         };
         Ok(TapeModel {
             description,
@@ -823,17 +826,40 @@ impl Model for TapeModel {
         let mut guard = self.scratch.borrow_mut();
         let Scratch {
             outputs: slots,
-            tyres,
+            flat,
             ..
         } = &mut *guard;
         slots.load(self.parameters.len(), state, input);
         slots.run();
-        self.outputs.read_outputs(&slots.values, tyres);
-        for (o, flat) in out.iter_mut().zip(tyres.chunks_exact(3)) {
+        self.outputs.read_outputs(&slots.values, flat);
+        for (o, flat) in out.iter_mut().zip(flat.chunks_exact(3)) {
             *o = TyreOutput {
                 radial_force: flat[0],
                 lateral_force: flat[1],
                 cornering_stiffness: flat[2],
+            };
+        }
+    }
+
+    fn element_outputs(&self, _t: f64, state: &[f64], input: &[f64], out: &mut [ElementOutput]) {
+        let mut guard = self.scratch.borrow_mut();
+        let Scratch {
+            outputs: slots,
+            flat,
+            ..
+        } = &mut *guard;
+        slots.load(self.parameters.len(), state, input);
+        slots.run();
+        self.outputs.read_outputs(&slots.values, flat);
+        let skip = 3 * self.description.tyres.len();
+        for (o, flat) in out
+            .iter_mut()
+            .zip(flat.get(skip..).unwrap_or(&[]).chunks_exact(3))
+        {
+            *o = ElementOutput {
+                deflection: flat[0],
+                rate: flat[1],
+                force: flat[2],
             };
         }
     }
@@ -854,8 +880,10 @@ mod tests {
                 name: "z".into(),
                 motion: CoordinateMotion::Translation('z'),
                 input: "z_r".into(),
+                body: "body".into(),
             }],
             tyres: vec!["p".into()],
+            elements: vec![],
         };
         let ops = vec![
             Op::Sub(3, 2), // 5: z_r - z

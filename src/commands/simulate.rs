@@ -312,6 +312,7 @@ mod tests {
             name: name.into(),
             motion,
             input: format!("{name}_r"),
+            body: "body".into(),
         };
         let out = |f: f64| TyreOutput {
             radial_force: f,
@@ -354,6 +355,7 @@ mod tests {
                     coordinate("b", CoordinateMotion::Rotation('x')),
                 ],
                 tyres: vec!["zeta".into(), "alpha".into()],
+                elements: Vec::new(),
             },
             input: "a step".into(),
         }

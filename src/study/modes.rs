@@ -429,6 +429,7 @@ mod tests {
             name: name.into(),
             motion,
             input: format!("{name}_r"),
+            body: "body".into(),
         }
     }
 

@@ -258,7 +258,7 @@ fn check_tyre_geometry(spec: &LoadedSpec, vehicle: &mut Vehicle) -> Result<(), S
                 .sum::<f64>()
                 .sqrt();
             let scale = moves.iter().map(|m| m.abs()).fold(1.0, f64::max);
-            if !(across <= TOLERANCE * scale) {
+            if across.is_nan() || across > TOLERANCE * scale {
                 return Err(spec.error_at(
                     spec_tyre.contact.span(),
                     format!(

@@ -155,6 +155,15 @@ impl Emitter<'_> {
         let coordinates = names(v.coordinates.iter().map(|c| c.name.clone()).collect());
         let inputs = names(v.coordinates.iter().map(|c| c.input_name.clone()).collect());
         let tyres = names(v.tyres.iter().map(|t| t.name.clone()).collect());
+        let element_names = crate::tape::element_output_names(self.d);
+        let n_elements = index(element_names.len());
+        let elements = names(element_names);
+        let bodies = names(
+            v.coordinates
+                .iter()
+                .map(|c| v.bodies[c.body].name.clone())
+                .collect(),
+        );
         let n = index(self.n());
         let n_tyres = index(v.tyres.len());
         let spec = &v.name;
@@ -180,13 +189,26 @@ impl Emitter<'_> {
             /// Tyres, in output order.
             #[allow(dead_code)]
             pub const TYRES: [&str; #n_tyres] = #tyres;
+            /// Force-element outputs, in output order.
+            #[allow(dead_code)]
+            pub const ELEMENTS: [&str; #n_elements] = #elements;
+            /// The body each coordinate moves.
+            #[allow(dead_code)]
+            pub const BODIES: [&str; #n] = #bodies;
 
             pub use #rt::support::NonFiniteConstant;
             use #rt::support::finite;
 
             #[allow(dead_code)]
             fn description(model: u8) -> #rt::ModelDescription {
-                #rt::support::describe(#spec, model, &COORDINATES, &INPUTS, &[#(#motions),*], &TYRES)
+                #rt::support::describe(#spec, model, #rt::support::NameTables {
+                    coordinates: &COORDINATES,
+                    inputs: &INPUTS,
+                    motions: &[#(#motions),*],
+                    bodies: &BODIES,
+                    tyres: &TYRES,
+                    elements: &ELEMENTS,
+                })
             }
         })
     }
@@ -419,7 +441,8 @@ impl Emitter<'_> {
         let n = self.n();
         let state_len = index(2 * n);
         let input_len = index(n);
-        let n_tyres = index(m.tyres.len());
+        let n_tyres_count = m.tyres.len();
+        let n_tyres = index(n_tyres_count);
         let doc = format!(
             "Model {number} of the spec `{}`: {}.",
             self.d.vehicle.name,
@@ -492,13 +515,37 @@ impl Emitter<'_> {
             &mut out_namer,
         )?;
         out_lets.extend(shared);
-        let outputs: Vec<TokenStream> = out_values
+        let (tyre_values, element_values) =
+            out_values.split_at((3 * n_tyres_count).min(out_values.len()));
+        let outputs: Vec<TokenStream> = tyre_values
             .chunks(3)
             .map(|c| match c {
                 [r, s, k] => Ok(quote!(#rt::TyreOutput { radial_force: #r, lateral_force: #s, cornering_stiffness: #k })),
                 _ => Err("internal error: tyre outputs come in threes".to_string()),
             })
             .collect::<Result<_, _>>()?;
+        let element_outputs: Vec<TokenStream> = element_values
+            .chunks(3)
+            .map(|c| match c {
+                [d, r, f] => Ok(quote!(#rt::ElementOutput { deflection: #d, rate: #r, force: #f })),
+                _ => Err("internal error: element outputs come in threes".to_string()),
+            })
+            .collect::<Result<_, _>>()?;
+        let n_elements = index(element_outputs.len());
+        // Without elements the function reads nothing; with them it shares the
+        // output stages, of which the compiler keeps only what they read.
+        let element_body = if element_outputs.is_empty() {
+            quote!([])
+        } else {
+            quote! {
+                let p = &self.params;
+                let d = &self.derived;
+                let k = &self.constants;
+                #unpack
+                #(#out_lets)*
+                [#(#element_outputs),*]
+            }
+        };
 
         Ok(quote! {
             #[doc = #doc]
@@ -558,6 +605,13 @@ impl Emitter<'_> {
                     #(#out_lets)*
                     [#(#outputs),*]
                 }
+
+                /// Deflection, rate and force of every force element.
+                #[allow(non_snake_case, unused_variables, clippy::all)]
+                #[inline]
+                pub fn element_outputs(&self, t: f64, x: &[f64; #state_len], x_r: &[f64; #input_len]) -> [#rt::ElementOutput; #n_elements] {
+                    #element_body
+                }
             }
 
             impl #rt::Model for #name {
@@ -570,6 +624,12 @@ impl Emitter<'_> {
                 fn tyre_outputs(&self, t: f64, state: &[f64], input: &[f64], out: &mut [#rt::TyreOutput]) {
                     #rt::support::call_tyre_outputs(state, input, out, |x, x_r| {
                         #name::tyre_outputs(self, t, x, x_r)
+                    });
+                }
+
+                fn element_outputs(&self, t: f64, state: &[f64], input: &[f64], out: &mut [#rt::ElementOutput]) {
+                    #rt::support::call_element_outputs(state, input, out, |x, x_r| {
+                        #name::element_outputs(self, t, x, x_r)
                     });
                 }
             }

@@ -76,7 +76,8 @@ pub(crate) struct ModelPlan {
     pub constants: Vec<ExprId>,
     /// `Xdot`.
     pub rhs: FunctionPlan,
-    /// `(F_r, F_s, k_s)` of every tyre in turn.
+    /// `(F_r, F_s, k_s)` of every tyre in turn, then `(deflection, rate,
+    /// force)` of every element output.
     pub outputs: FunctionPlan,
     /// The symbols of the shared sub-sums, stages of `rhs` or `outputs`
     /// (named by the plan, not by the spec).
@@ -102,6 +103,10 @@ impl ModelPlan {
             stage2.push((s.cornering_stiffness, q.cornering_stiffness_law));
             stage3.push((s.slip_force, q.lateral_force_law));
             output_roots.extend([s.radial_force, s.slip_force, s.cornering_stiffness]);
+        }
+        // Then every element output: deflection, rate and force.
+        for e in &m.elements {
+            output_roots.extend([e.deflection, e.rate, e.force]);
         }
         // The right-hand side needs a cornering stiffness only inside its slip
         // force: written into it, its constants merge with the slip force's

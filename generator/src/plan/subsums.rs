@@ -160,14 +160,63 @@ pub(crate) fn extract(
             map.insert(c.node, rewritten);
         }
     }
+    // The values, and the sub-sums each one reads anywhere inside it (a
+    // sub-sum nested in a product of another sum's term counts too): a
+    // sub-sum is defined after those it reads, and no later than its first
+    // reader.
+    let values: Vec<ExprId> = made
+        .iter()
+        .map(|&(_, [a, b], ..)| {
+            let pair = [ctx.substitute(a, &map), ctx.substitute(b, &map)];
+            ctx.sum(&pair)
+        })
+        .collect();
+    let position: HashMap<ExprId, usize> = made
+        .iter()
+        .enumerate()
+        .map(|(k, &(s, ..))| (s, k))
+        .collect();
+    let reads: Vec<Vec<usize>> = values
+        .iter()
+        .map(|&v| {
+            ctx.topo_order(&[v])
+                .into_iter()
+                .filter_map(|e| position.get(&e).copied())
+                .collect()
+        })
+        .collect();
+    let mut levels: Vec<Option<usize>> = vec![None; made.len()];
+    fn level_of(k: usize, reads: &[Vec<usize>], levels: &mut [Option<usize>]) -> usize {
+        if let Some(l) = levels[k] {
+            return l;
+        }
+        // Sub-sums form a DAG (each value reads only pairs made from terms).
+        levels[k] = Some(0);
+        let l = 1 + reads[k]
+            .iter()
+            .map(|&j| level_of(j, reads, levels))
+            .max()
+            .unwrap_or(0);
+        levels[k] = Some(l);
+        l
+    }
+    let levels: Vec<usize> = (0..made.len())
+        .map(|k| level_of(k, &reads, &mut levels))
+        .collect();
+    let mut first_use: Vec<usize> = made.iter().map(|&(_, _, f, _)| f).collect();
+    let mut by_level_desc: Vec<usize> = (0..made.len()).collect();
+    by_level_desc.sort_by_key(|&k| std::cmp::Reverse(levels[k]));
+    for &k in &by_level_desc {
+        for &j in &reads[k] {
+            first_use[j] = first_use[j].min(first_use[k]);
+        }
+    }
     let mut definitions: BTreeMap<(usize, usize), Vec<(ExprId, StageValue)>> = BTreeMap::new();
-    for &(symbol, [a, b], first_use, lvl) in &made {
-        let pair = [ctx.substitute(a, &map), ctx.substitute(b, &map)];
-        let value = ctx.sum(&pair);
+    for (k, &(symbol, ..)) in made.iter().enumerate() {
         definitions
-            .entry((first_use, lvl))
+            .entry((first_use[k], levels[k]))
             .or_default()
-            .push((symbol, StageValue::Fresh(value)));
+            .push((symbol, StageValue::Fresh(values[k])));
     }
     for group in &mut function.stages {
         for (_, value) in group.iter_mut() {
