@@ -321,3 +321,234 @@ pub(crate) fn solve(
     }
     Ok(out)
 }
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used, clippy::expect_used)]
+    use super::*;
+    use crate::vehicle::resolve;
+    use std::collections::BTreeMap;
+
+    /// A free body with roll, pitch and yaw (and heave), inertia with products.
+    const SPEC: &str = r#"
+name = "free"
+speed = "Vx"
+[[parameters]]
+name = "Vx"
+value = 10
+[[parameters]]
+name = "k"
+value = 1000
+[[bodies]]
+name = "b"
+mass = "2"
+inertia = { x = "3", y = "5", z = "7", xz = "0.5", xy = "0.25" }
+[[coordinates]]
+name = "z"
+body = "b"
+motion = "translation"
+axis = "z"
+input = "z_r"
+[[coordinates]]
+name = "th"
+body = "b"
+motion = "rotation"
+axis = "x"
+input = "th_r"
+[[coordinates]]
+name = "ph"
+body = "b"
+motion = "rotation"
+axis = "y"
+input = "ph_r"
+[[coordinates]]
+name = "ps"
+body = "b"
+motion = "rotation"
+axis = "z"
+input = "ps_r"
+[[tyres]]
+name = "t"
+body = "b"
+pair = "t"
+contact = { z = -1 }
+radial_direction = { z = 1 }
+slip_direction = { y = 1 }
+stiffness = "k"
+damping = "0"
+preload = "0"
+cornering = { kind = "constant", value = "1" }
+"#;
+
+    fn vehicle() -> Vehicle {
+        resolve(&model_spec::load_str("free.toml", SPEC).unwrap()).unwrap()
+    }
+
+    type M3 = [[f64; 3]; 3];
+
+    fn mul(a: &M3, b: &M3) -> M3 {
+        std::array::from_fn(|i| std::array::from_fn(|j| (0..3).map(|k| a[i][k] * b[k][j]).sum()))
+    }
+
+    /// `Rz(psi) Ry(phi) Rx(theta)`, written out by hand.
+    fn rotation(th: f64, ph: f64, ps: f64) -> M3 {
+        let rx = [
+            [1.0, 0.0, 0.0],
+            [0.0, th.cos(), -th.sin()],
+            [0.0, th.sin(), th.cos()],
+        ];
+        let ry = [
+            [ph.cos(), 0.0, ph.sin()],
+            [0.0, 1.0, 0.0],
+            [-ph.sin(), 0.0, ph.cos()],
+        ];
+        let rz = [
+            [ps.cos(), -ps.sin(), 0.0],
+            [ps.sin(), ps.cos(), 0.0],
+            [0.0, 0.0, 1.0],
+        ];
+        mul(&rz, &mul(&ry, &rx))
+    }
+
+    fn env<'a>(values: &'a BTreeMap<&'static str, f64>) -> impl Fn(&str) -> Option<f64> + 'a {
+        move |n| values.get(n).copied()
+    }
+
+    #[test]
+    fn rotation_and_angular_velocity_match_the_convention() {
+        let mut v = vehicle();
+        let m = body_motion(&mut v, 0);
+        let (th, ph, ps) = (0.3, -0.2, 0.5);
+        let (thd, phd, psd) = (0.7, -1.1, 0.4);
+        let values: BTreeMap<&str, f64> = [
+            ("th", th),
+            ("ph", ph),
+            ("ps", ps),
+            ("thdot", thd),
+            ("phdot", phd),
+            ("psdot", psd),
+            ("z", 0.0),
+            ("zdot", 0.0),
+        ]
+        .into();
+        let e = env(&values);
+        let r = rotation(th, ph, ps);
+        for i in 0..3 {
+            for j in 0..3 {
+                let got = v.ctx.eval(m.rotation[i][j], &e).unwrap();
+                assert!(
+                    (got - r[i][j]).abs() < 1e-14,
+                    "R[{i}][{j}] = {got}, want {}",
+                    r[i][j]
+                );
+            }
+        }
+        // [omega]x = R' R^T, R' by a central difference along the rates.
+        let h = 1e-6;
+        let rp = rotation(th + h * thd, ph + h * phd, ps + h * psd);
+        let rm = rotation(th - h * thd, ph - h * phd, ps - h * psd);
+        let rdot: M3 =
+            std::array::from_fn(|i| std::array::from_fn(|j| (rp[i][j] - rm[i][j]) / (2.0 * h)));
+        let rt: M3 = std::array::from_fn(|i| std::array::from_fn(|j| r[j][i]));
+        let w = mul(&rdot, &rt);
+        let expected = [w[2][1], w[0][2], w[1][0]];
+        let omega: Vec<f64> = m
+            .omega
+            .iter()
+            .map(|&c| v.ctx.eval(c, &e).unwrap())
+            .collect();
+        for k in 0..3 {
+            assert!(
+                (omega[k] - expected[k]).abs() < 1e-8,
+                "omega = {omega:?}, want {expected:?}"
+            );
+        }
+        // The body-frame angular velocity is R^T omega.
+        let body: Vec<f64> = m
+            .omega_body
+            .iter()
+            .map(|&c| v.ctx.eval(c, &e).unwrap())
+            .collect();
+        for i in 0..3 {
+            let want: f64 = (0..3).map(|k| r[k][i] * omega[k]).sum();
+            assert!((body[i] - want).abs() < 1e-12, "omega_b = {body:?}");
+        }
+    }
+
+    #[test]
+    fn mass_matrix_is_the_inertia_tensor_at_equilibrium_and_h_vanishes_at_rest() {
+        let mut v = vehicle();
+        let motions = vec![body_motion(&mut v, 0)];
+        let t = kinetic_energy(&mut v, &motions);
+        let (mass, h) = lagrange(&mut v, t);
+        let zero = |_: &str| Some(0.0);
+        // Coordinates (z, th, ph, ps): mass 2, then the tensor [[3, .25, .5], [.25, 5, 0], [.5, 0, 7]].
+        let want = [
+            [2.0, 0.0, 0.0, 0.0],
+            [0.0, 3.0, 0.25, 0.5],
+            [0.0, 0.25, 5.0, 0.0],
+            [0.0, 0.5, 0.0, 7.0],
+        ];
+        for i in 0..4 {
+            for j in 0..4 {
+                assert_eq!(
+                    v.ctx.eval(mass[i][j], &zero).unwrap(),
+                    want[i][j],
+                    "M[{i}][{j}]"
+                );
+            }
+            assert_eq!(v.ctx.eval(h[i], &zero).unwrap(), 0.0);
+        }
+        // A spinning body at zero angles, roll rate p = 1 and yaw rate r = 2:
+        // from Euler's equations, with w_b = E(q) qdot,
+        // h = E^T (I E' qdot + w_b x I w_b). At q = 0, E = 1 and
+        // E' qdot = (-phidot psidot, thetadot psidot, -thetadot phidot) = (0, 2, 0),
+        // so I E' qdot = (0.5, 10, 0); I w_b = (3 + 1, 0.25, 0.5 + 14) =
+        // (4, 0.25, 14.5) and w_b x I w_b = (-0.5, 8 - 14.5, 0.25):
+        // h = (0, 3.5, 0.25) for (roll, pitch, yaw).
+        let values: BTreeMap<&str, f64> = [("thdot", 1.0), ("psdot", 2.0)].into();
+        let e = |n: &str| values.get(n).copied().or(Some(0.0));
+        let got: Vec<f64> = h[1..].iter().map(|&k| v.ctx.eval(k, &e).unwrap()).collect();
+        let want = [0.0, 3.5, 0.25];
+        for k in 0..3 {
+            assert!(
+                (got[k] - want[k]).abs() < 1e-12,
+                "h = {got:?}, want {want:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn block_solve_inverts_a_coupled_three_by_three_block() {
+        let mut ctx = Context::new();
+        let [a, b, c, d] = ["a", "b", "c", "d"].map(|n| ctx.symbol(n));
+        let zero = ctx.zero();
+        let two = ctx.num(2.0);
+        // [[a, b, 0, 0], [b, c, d, 0], [0, d, 2, 0], [0, 0, 0, a]]: one 3 x 3 block and a 1 x 1.
+        let m = vec![
+            vec![a, b, zero, zero],
+            vec![b, c, d, zero],
+            vec![zero, d, two, zero],
+            vec![zero, zero, zero, a],
+        ];
+        let rhs: Vec<ExprId> = [1.0, -2.0, 0.5, 3.0].iter().map(|&x| ctx.num(x)).collect();
+        let x = solve(&mut ctx, &m, &[rhs]).unwrap();
+        let values: BTreeMap<&str, f64> = [("a", 4.0), ("b", 1.0), ("c", 3.0), ("d", -0.5)].into();
+        let e = env(&values);
+        let xs: Vec<f64> = x[0].iter().map(|&k| ctx.eval(k, &e).unwrap()).collect();
+        let mv = [
+            [4.0, 1.0, 0.0, 0.0],
+            [1.0, 3.0, -0.5, 0.0],
+            [0.0, -0.5, 2.0, 0.0],
+            [0.0, 0.0, 0.0, 4.0],
+        ];
+        let b_want = [1.0, -2.0, 0.5, 3.0];
+        for i in 0..4 {
+            let got: f64 = (0..4).map(|j| mv[i][j] * xs[j]).sum();
+            assert!((got - b_want[i]).abs() < 1e-12, "row {i}: {got}");
+        }
+        let four = vec![vec![a; 4]; 4];
+        let b0 = vec![vec![a; 4]];
+        assert_eq!(solve(&mut ctx, &four, &b0), Err(4));
+    }
+}
