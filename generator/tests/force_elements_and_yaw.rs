@@ -4,7 +4,7 @@
 //! with the forward speed.
 
 // Test helpers outside `#[test]` functions may panic too.
-#![allow(clippy::unwrap_used, clippy::expect_used)]
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::needless_range_loop)]
 
 use generator::derive::{derive, Derivation};
 use std::collections::BTreeMap;

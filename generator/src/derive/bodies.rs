@@ -324,7 +324,7 @@ pub(crate) fn solve(
 
 #[cfg(test)]
 mod tests {
-    #![allow(clippy::unwrap_used, clippy::expect_used)]
+    #![allow(clippy::unwrap_used, clippy::expect_used, clippy::needless_range_loop)]
     use super::*;
     use crate::vehicle::resolve;
     use std::collections::BTreeMap;
