@@ -32,11 +32,18 @@ pub struct LinearSystem {
     pub slip_damping: DMatrix<f64>,
     /// `Cbar = C - C_nc / |Vx|`.
     pub total_damping: DMatrix<f64>,
-    /// Input stiffness `K_input = dQ/dx_r` (the generalised forces'
-    /// derivatives by the guideway deviations): the input matrix of eq. (9)
-    /// is `[[M^-1 K_input], [0]]`. It differs from `K` when a given slip
-    /// velocity depends on the coordinates.
+    /// Input stiffness `K_input = dQ/dw` (coordinates x tyres): the
+    /// generalised forces' derivatives by the tyres' guideway inputs.
     pub input_stiffness: DMatrix<f64>,
+    /// Input damping `C_input = dQ/dwdot` (coordinates x tyres), so that
+    /// `M qdd + Cbar qd + K q = K_input w + C_input wdot`.
+    pub input_damping: DMatrix<f64>,
+    /// Section gain `G = dw/dx_r` (tyres x coordinates): a rigid motion of
+    /// the beam cross-section at the tyres. `K_input G` differs from `K`
+    /// when a given slip velocity depends on the coordinates.
+    pub section_gain: DMatrix<f64>,
+    /// The tyres, in the order of the input matrices' columns and `G`'s rows.
+    pub tyres: Vec<String>,
 }
 
 impl LinearSystem {
@@ -100,6 +107,9 @@ pub fn linear_system(s: &Session, speed: f64) -> Result<LinearSystem, CommandErr
         slip_damping: to_matrix("slip-damping", &m.slip_damping)?,
         total_damping: to_matrix("total damping", &m.total_damping)?,
         input_stiffness: to_matrix("input stiffness", &m.input_stiffness)?,
+        input_damping: to_matrix("input damping", &m.input_damping)?,
+        section_gain: to_matrix("section gain", &m.section_gain)?,
+        tyres: s.tyres(),
     })
 }
 

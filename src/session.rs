@@ -8,6 +8,7 @@ use crate::spec_arg::{self, SpecArgs};
 use generator::compiled::CompiledSpec;
 use generator::{derive, Derivation};
 use model_spec::LoadedSpec;
+use runtime::input::{SectionMotion, ThroughTyres};
 use runtime::CoordinateInfo;
 use std::collections::BTreeMap;
 
@@ -89,6 +90,23 @@ impl Session {
         generator::tape::description(&self.derivation, 1).coordinates
     }
 
+    /// The section gain `G = dw/dx_r` at `speed` (tyres x coordinates): how
+    /// a rigid motion of the beam cross-section reaches each tyre.
+    pub fn section_gain(&self, speed: f64) -> Result<Vec<Vec<f64>>, CommandError> {
+        let params = self.params_at_speed(speed)?;
+        Ok(self.compiled.linear_matrices(&params)?.section_gain)
+    }
+
+    /// A cross-section motion as the models' per-tyre input, through the
+    /// section gain at `speed`.
+    pub fn through_tyres<S: SectionMotion>(
+        &self,
+        motion: S,
+        speed: f64,
+    ) -> Result<ThroughTyres<S>, CommandError> {
+        Ok(ThroughTyres::new(motion, &self.section_gain(speed)?)?)
+    }
+
     /// The tyre names, in output order.
     pub fn tyres(&self) -> Vec<String> {
         self.derivation
@@ -121,9 +139,9 @@ impl Session {
         }
         let v = &d.vehicle;
         let at_rest = |n: &str| {
-            v.coordinates.iter().any(|c| {
-                c.name == n || c.input_name == n || generator::vehicle::rate_name(&c.name) == n
-            })
+            v.coordinates
+                .iter()
+                .any(|c| c.name == n || generator::vehicle::rate_name(&c.name) == n)
         };
         let env = |n: &str| values.get(n).copied().or_else(|| at_rest(n).then_some(0.0));
         let eval3 = |e: &[generator::symbolic::ExprId; 3]| -> Option<[f64; 3]> {

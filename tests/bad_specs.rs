@@ -330,3 +330,72 @@ fn set_of_a_derived_parameter_names_what_to_set() {
         Some("set the parameters it is computed from instead: `M`, `g`")
     );
 }
+
+#[test]
+fn a_given_compression_may_not_use_a_guideway_input() {
+    // The guideway enters every compression by itself, as `w_<tyre>`: a
+    // compression written with the cross-section deviation, or with the
+    // tyre's own input, is refused where it uses it.
+    for input in ["y_r", "w_q1"] {
+        let text = edit(
+            "stiffness = \"kq\"",
+            &format!("compression = \"y + Hq*theta - {input}\"\nstiffness = \"kq\""),
+        );
+        let err = error_of(&text);
+        let (line, column) = position_of(&text, &format!("- {input}\""), 0);
+        assert_at(
+            &err,
+            line,
+            column + 2,
+            &format!("`{input}` is a guideway input"),
+        );
+        let help = err.help().unwrap_or_default();
+        assert!(help.contains("by itself"), "{help}");
+        assert!(help.contains("w_<tyre>"), "{help}");
+    }
+}
+
+#[test]
+fn a_given_compression_gets_the_guideway_input_added() {
+    // The same compression the geometry gives, written by hand: the
+    // derivation adds `w_q1` to it and its rate to the compression rate.
+    let text = edit(
+        "stiffness = \"kq\"",
+        "compression = \"y + Hq*theta\"\nstiffness = \"kq\"",
+    );
+    let spec = load_str("given.toml", &text).expect("loads");
+    let mut d = generator::derive(&spec).expect("derives");
+    let q1 = d.vehicle.tyres.iter().position(|t| t.name == "q1").unwrap();
+    let m = d.model(1).unwrap().tyres[q1].clone();
+    let ctx = &mut d.vehicle.ctx;
+    for (got, want) in [
+        (m.compression, "y + Hq*theta + w_q1"),
+        (m.compression_rate, "ydot + Hq*thetadot + wdot_q1"),
+    ] {
+        let want = generator::symbolic::parse(ctx, want).unwrap().expr;
+        let diff = ctx.sub(got, want);
+        let diff = ctx.expand(diff);
+        assert_eq!(ctx.as_const(diff), Some(0.0), "{}", ctx.display(got));
+    }
+}
+
+#[test]
+fn the_input_of_a_coordinate_is_optional() {
+    // Without `input`, the cross-section deviation is named `<name>_r`.
+    let text = edit("input = \"y_r\"\n", "");
+    let spec = load_str("no_input.toml", &text).expect("loads");
+    let d = generator::derive(&spec).expect("derives");
+    assert_eq!(d.vehicle.coordinates[0].input_name, "y_r");
+    let text = edit("input = \"y_r\"\n", "input = \"lateral\"\n");
+    let spec = load_str("named.toml", &text).expect("loads");
+    let d = generator::derive(&spec).expect("derives");
+    assert_eq!(d.vehicle.coordinates[0].input_name, "lateral");
+}
+
+#[test]
+fn a_parameter_named_like_a_tyre_input_is_refused() {
+    let text = edit("name = \"kappa\"", "name = \"w_q1\"");
+    let err = error_of(&text);
+    let (line, column) = position_of(&text, "\"w_q1\"", 0);
+    assert_at(&err, line, column, "guideway input");
+}

@@ -299,15 +299,15 @@ fn each_range_argument_has_its_own_message() {
     );
 }
 
-/// `linear --json` names the coordinates and carries every matrix, including
-/// the input stiffness, so that the input matrix `[[M^-1 K_input], [0]]` can be
-/// built from the output alone. Hand-derived `K_input` of the paper spec
-/// (MODEL.md section 6, eq. 3; equal to `K` there since no given slip velocity
-/// has a coordinate-dependent term that survives at rest):
-/// `[[2(kq + kr), 0, 2(Hq kq + Hr kr)], [0, 2 kp, 0],
-///   [2(Hq kq + Hr kr), 0, 2(Hq^2 kq + Hr^2 kr + b^2 kp)]]`.
+/// `linear --json` names the coordinates and tyres and carries every matrix,
+/// including the input matrices `K_input`, `C_input` (coordinates x tyres)
+/// and the section gain `G` (tyres x coordinates), so that the model
+/// `M qdd + Cbar qd + K q = K_input w + C_input wdot` can be built from the
+/// output alone. Hand-derived for the paper spec below; through the
+/// cross-section `K_input G` is `K` of eq. (3) (no given slip velocity has a
+/// coordinate-dependent term that survives at rest).
 #[test]
-fn linear_json_names_coordinates_and_has_the_input_stiffness() {
+fn linear_json_names_coordinates_and_has_the_input_matrices() {
     let v = json(&["linear", "--speed", "20", "--json"]);
     let coords: Vec<(&str, &str, &str, &str)> = v["coordinates"]
         .as_array()
@@ -330,20 +330,75 @@ fn linear_json_names_coordinates_and_has_the_input_stiffness() {
             ("theta", "rotation", "x", "theta_r")
         ]
     );
+    // Tyre gradients g = d(dS)/d(y, z, theta) by hand (MODEL.md section 3):
+    // p1 (0, -1, b), p2 (0, -1, -b), q1 (1, 0, Hq), q2 (-1, 0, -Hq),
+    // r1 (1, 0, Hr), r2 (-1, 0, -Hr). The radial force F = F0 + k (g.q + w)
+    // + c (g.qdot + wdot) gives Q = -F g: column t of K_input is -k_t g_t,
+    // of C_input -c_t g_t; a cross-section motion gives w_t = -g_t . x_r.
+    let tyres: Vec<&str> = v["tyres"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| t.as_str().unwrap())
+        .collect();
+    assert_eq!(tyres, ["p1", "p2", "q1", "q2", "r1", "r2"]);
     let (kp, kq, kr, b, hq, hr) = (1.2e6, 1e6, 1e6, 0.25, 1.5, 2.4);
+    let (cp, cq, cr) = (5e3, 3e3, 3e3);
+    let g = [
+        [0.0, -1.0, b],
+        [0.0, -1.0, -b],
+        [1.0, 0.0, hq],
+        [-1.0, 0.0, -hq],
+        [1.0, 0.0, hr],
+        [-1.0, 0.0, -hr],
+    ];
+    let k = [kp, kp, kq, kq, kr, kr];
+    let c = [cp, cp, cq, cq, cr, cr];
+    let close = |name: &str, got: &Value, want: &[Vec<f64>]| {
+        assert_eq!(got.as_array().unwrap().len(), want.len(), "{name} rows");
+        for (i, row) in want.iter().enumerate() {
+            assert_eq!(
+                got[i].as_array().unwrap().len(),
+                row.len(),
+                "{name} columns"
+            );
+            for (j, w) in row.iter().enumerate() {
+                let x = got[i][j].as_f64().unwrap();
+                assert!(
+                    (x - w).abs() <= 1e-9 * w.abs().max(1.0),
+                    "{name}[{i}][{j}] = {x}, want {w}"
+                );
+            }
+        }
+    };
+    let by_tyre = |gain: &[f64; 6]| -> Vec<Vec<f64>> {
+        (0..3)
+            .map(|i| (0..6).map(|t| -gain[t] * g[t][i]).collect())
+            .collect()
+    };
+    close("K_input", &v["matrices"]["K_input"], &by_tyre(&k));
+    close("C_input", &v["matrices"]["C_input"], &by_tyre(&c));
+    let gain: Vec<Vec<f64>> = g.iter().map(|r| r.iter().map(|x| -x).collect()).collect();
+    close("G", &v["matrices"]["G"], &gain);
+    // Through the cross-section, K_input G = K (paper eq. 3).
     let off = 2.0 * (hq * kq + hr * kr);
     let want = [
         [2.0 * (kq + kr), 0.0, off],
         [0.0, 2.0 * kp, 0.0],
         [off, 0.0, 2.0 * (hq * hq * kq + hr * hr * kr + b * b * kp)],
     ];
-    let got = &v["matrices"]["K_input"];
+    let kg: Vec<Vec<f64>> = (0..3)
+        .map(|i| {
+            (0..3)
+                .map(|j| (0..6).map(|t| -k[t] * g[t][i] * gain[t][j]).sum())
+                .collect()
+        })
+        .collect();
     for (i, row) in want.iter().enumerate() {
         for (j, w) in row.iter().enumerate() {
-            let g = got[i][j].as_f64().unwrap();
             assert!(
-                (g - w).abs() <= 1e-9 * w.abs().max(1.0),
-                "K_input[{i}][{j}] = {g}, want {w}"
+                (kg[i][j] - w).abs() <= 1e-9 * w.abs().max(1.0),
+                "K_input G [{i}][{j}]"
             );
         }
     }

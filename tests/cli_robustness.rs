@@ -84,7 +84,7 @@ fn step_description_names_the_input() {
         String::from_utf8_lossy(&out.stderr)
     );
     assert!(
-        stdout.contains("step of y_r = 0.01 m at t = 0.1 s"),
+        stdout.contains("step of y_r = 0.01 m (cross-section along y) at t = 0.1 s"),
         "{stdout}"
     );
 }
@@ -399,7 +399,10 @@ fn steps_follow_the_axes_when_coordinates_are_reordered() {
     };
     let (input_a, a) = summary("paper");
     let (input_b, b) = summary(path.to_str().unwrap());
-    assert_eq!(input_a, "step of y_r = 0.01 m at t = 0.1 s");
+    assert_eq!(
+        input_a,
+        "step of y_r = 0.01 m (cross-section along y) at t = 0.1 s"
+    );
     assert_eq!(input_b, input_a);
     for (tyre, values) in a.as_object().unwrap() {
         for (key, x) in values.as_object().unwrap() {

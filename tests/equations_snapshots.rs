@@ -31,22 +31,17 @@ fn the_listing_shows_what_the_plan_reuses_and_shares() {
     let spec = embedded_spec("paper").expect("embedded").expect("loads");
     let d = generator::derive(&spec).expect("derives");
     let text = listing(&d, &[1], Format::Text);
-    // q2 mirrors q1 about the guideway's centre plane (paper.md Fig. 2): its
-    // compression is the negation of q1's, written beside the full form.
+    // Each tyre's compression is the body's motion plus its own guideway
+    // input, and its rate carries the guideway's rate: the two side faces
+    // may move independently, so q2's compression is no longer q1's negation.
+    assert!(text.contains("dS_q1 = Hq*theta + w_q1 + y\n"), "{text}");
+    assert!(text.contains("dS_q2 = -Hq*theta + w_q2 - y\n"), "{text}");
     assert!(
-        text.contains("dS_q2 = -dS_q1 = -Hq*(theta - theta_r) - y + y_r\n"),
+        text.contains("dSdot_q1 = Hq*thetadot + wdot_q1 + ydot\n"),
         "{text}"
     );
     // In model 1 both running tyres have the same slip velocity law.
     assert!(text.contains("V_s_p2 = V_s_p1 = "), "{text}");
-    // q1 and r1 press on the same side: `y - y_r` is computed once.
-    assert!(
-        text.contains("= y - y_r   (read by dS_q1, dS_r1)\n"),
-        "{text}"
-    );
     // A fresh stage is not marked as a reuse.
-    assert!(
-        text.contains("dS_q1 = Hq*(theta - theta_r) + y - y_r\n"),
-        "{text}"
-    );
+    assert!(!text.contains("dS_q2 = -dS_q1"), "{text}");
 }

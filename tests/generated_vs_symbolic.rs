@@ -13,7 +13,8 @@ use std::collections::BTreeMap;
 
 /// A state within the range the paper's transients explore (a few cm, a few
 /// hundredths of a radian, rates to match) and guideway deviations of 10 mm.
-fn random_state(rng: &mut Rng) -> ([f64; 6], [f64; 3]) {
+/// A random state and input `u = (w, wdot)` of the six tyres.
+fn random_state(rng: &mut Rng) -> ([f64; 6], [f64; 12]) {
     let x = [
         rng.uniform(-0.2, 0.2),
         rng.uniform(-0.2, 0.2),
@@ -22,20 +23,24 @@ fn random_state(rng: &mut Rng) -> ([f64; 6], [f64; 3]) {
         rng.uniform(-0.02, 0.02),
         rng.uniform(-0.01, 0.01),
     ];
-    let x_r = [
-        rng.uniform(-0.01, 0.01),
-        rng.uniform(-0.01, 0.01),
-        rng.uniform(-0.005, 0.005),
-    ];
+    let x_r: [f64; 12] = std::array::from_fn(|k| {
+        if k < 6 {
+            rng.uniform(-0.01, 0.01)
+        } else {
+            rng.uniform(-0.1, 0.1)
+        }
+    });
     (x, x_r)
 }
 
-fn env(d: &Derivation, x: &[f64; 6], x_r: &[f64; 3]) -> BTreeMap<String, f64> {
+fn env(d: &Derivation, x: &[f64; 6], x_r: &[f64; 12]) -> BTreeMap<String, f64> {
     let mut values = d.values().expect("definitions evaluate");
     for (i, c) in d.vehicle.coordinates.iter().enumerate() {
         values.insert(format!("{}dot", c.name), x[i]);
         values.insert(c.name.clone(), x[3 + i]);
-        values.insert(c.input_name.clone(), x_r[i]);
+    }
+    for (name, &u) in d.vehicle.guideway_input_names().into_iter().zip(x_r) {
+        values.insert(name, u);
     }
     values
 }
@@ -152,23 +157,24 @@ fn generated_matrices_match_the_symbolic_ones() {
     let d = derivation("paper");
     let numeric = d.linear_matrices_at(None).expect("evaluates");
     let m = generated::paper::Matrices::new(&generated::paper::Params::default()).expect("finite");
+    let rows = |m: &[[f64; 3]]| m.iter().map(|r| r.to_vec()).collect::<Vec<_>>();
+    let wide = |m: &[[f64; 6]]| m.iter().map(|r| r.to_vec()).collect::<Vec<_>>();
     let pairs = [
-        (&m.mass, &numeric.mass),
-        (&m.damping, &numeric.damping),
-        (&m.stiffness, &numeric.stiffness),
-        (&m.slip_damping, &numeric.slip_damping),
-        (&m.total_damping, &numeric.total_damping),
-        (&m.input_stiffness, &numeric.input_stiffness),
+        (rows(&m.mass), &numeric.mass),
+        (rows(&m.damping), &numeric.damping),
+        (rows(&m.stiffness), &numeric.stiffness),
+        (rows(&m.slip_damping), &numeric.slip_damping),
+        (rows(&m.total_damping), &numeric.total_damping),
+        (wide(&m.input_stiffness), &numeric.input_stiffness),
+        (wide(&m.input_damping), &numeric.input_damping),
+        (rows(&m.section_gain), &numeric.section_gain),
     ];
     for (g, s) in pairs {
-        for i in 0..3 {
-            for j in 0..3 {
-                assert!(
-                    close(g[i][j], s[i][j], 1e-9),
-                    "entry {i},{j}: {} vs {}",
-                    g[i][j],
-                    s[i][j]
-                );
+        assert_eq!(g.len(), s.len());
+        for (i, (gr, sr)) in g.iter().zip(s).enumerate() {
+            assert_eq!(gr.len(), sr.len());
+            for (j, (a, b)) in gr.iter().zip(sr).enumerate() {
+                assert!(close(*a, *b, 1e-9), "entry {i},{j}: {a} vs {b}");
             }
         }
     }

@@ -86,18 +86,21 @@ fn hand_matrices(d: &mut Derivation, hand: &Hand) -> Vec<(&'static str, Vec<Vec<
         .collect();
     vec![
         ("M", mass),
-        ("C", damping),
+        ("C", damping.clone()),
         ("K", stiffness.clone()),
         ("C_nc", slip),
         ("Cbar", total),
-        ("K_input", stiffness),
+        // A rigid motion of the cross-section: the radial forces depend on
+        // `q - x_r` and their dampers on `qdot - xdot_r`.
+        ("K_input G", stiffness),
+        ("C_input G", damping),
     ]
 }
 
 fn symbolic_equality(name: &str, hand: &Hand) {
     let mut d = derivation(name);
     let map = pair_stiffness_map(&mut d);
-    let generated = generated_matrices(&d);
+    let generated = generated_matrices(&mut d);
     let expected = hand_matrices(&mut d, hand);
     for ((label, g), (_, h)) in generated.iter().zip(&expected) {
         for i in 0..3 {
@@ -157,7 +160,7 @@ fn numeric_equality(name: &str, hand: &Hand) {
         env.insert("ksq".into(), law(v("c1q"), v("c2q"), f0q));
         env.insert("ksr".into(), law(v("c1r"), v("c2r"), f0r));
         let generated_env = d.values().expect("definitions evaluate");
-        let generated = generated_matrices(&d);
+        let generated = generated_matrices(&mut d);
         let expected = hand_matrices(&mut d, hand);
         let ctx = &d.vehicle.ctx;
         for ((label, g), (_, h)) in generated.iter().zip(&expected) {

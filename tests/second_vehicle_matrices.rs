@@ -17,8 +17,9 @@
 //! | r1   | (-(Br + y), Hr)                     | +y                      | z        |
 //! | r2   | (Br - y, Hr)                        | -y                      | z        |
 //!
-//! Compression `dS = -n . (dy e_y + dz e_z + dtheta e_x x r0)` with
-//! `d. = q - x_r` and `e_x x (0, r_y, r_z) = (0, -r_z, r_y)`:
+//! Compression `dS = -n . (dy e_y + dz e_z + dtheta e_x x r0) + w` with
+//! `d. = q` (the body's motion), `w` the tyre's guideway input, and
+//! `e_x x (0, r_y, r_z) = (0, -r_z, r_y)` (below, `+ w_<tyre>` omitted):
 //!
 //! - p1: r0 = (0, -b, h0), e_x x r0 = (0, -h0, -b), n = e_z:
 //!   `dS_p1 = -dz + b dtheta`;  p2: e_x x r0 = (0, -h0, b): `dS_p2 = -dz - b dtheta`.
@@ -46,8 +47,11 @@
 //! and `C` the same with `c`. The off-diagonal `y`-`theta` terms have the
 //! opposite sign to the straddle vehicle's (paper eq. 3): its side contacts
 //! lie below the CoM and push outwards, these lie above and push inwards.
-//! `K_input = K` (the radial forces depend on `q - x_r`; the rate term on
-//! `qdot` only, x_r being piecewise constant).
+//! The guideway reaches the tyres as `w = G x_r` with `G = -g` per tyre
+//! (rows p1 (0, 1, -b), p2 (0, 1, b), q1 (1, 0, -Hq), q2 (-1, 0, Hq),
+//! r1 (1, 0, -Hr), r2 (-1, 0, Hr)), so `K_input G = sum k g g^T = K` and
+//! `C_input G = C` (the radial forces depend on `q - x_r`, their dampers on
+//! `qdot - xdot_r`).
 //!
 //! Slip, rigid kinematics: `V_s = t_y (ydot - thetadot r_z) + t_z (zdot + thetadot r_y)`,
 //! linearised about q = 0: p: `ydot - h0 thetadot`; q1: `zdot - Bq thetadot`;
@@ -123,11 +127,14 @@ fn hand_matrices(d: &mut Derivation) -> Vec<(&'static str, Vec<Vec<ExprId>>)> {
         .collect();
     vec![
         ("M", mass),
-        ("C", damping),
+        ("C", damping.clone()),
         ("K", stiffness.clone()),
         ("C_nc", slip),
         ("Cbar", total),
-        ("K_input", stiffness),
+        // A rigid motion of the cross-section: the radial forces depend on
+        // `q - x_r` and their dampers on `qdot - xdot_r`.
+        ("K_input G", stiffness),
+        ("C_input G", damping),
     ]
 }
 
@@ -135,7 +142,7 @@ fn hand_matrices(d: &mut Derivation) -> Vec<(&'static str, Vec<Vec<ExprId>>)> {
 fn suspended_matrices_equal_the_hand_derived_ones_symbolically() {
     let mut d = derivation(SPEC);
     let map = pair_stiffness_map(&mut d);
-    let generated = generated_matrices(&d);
+    let generated = generated_matrices(&mut d);
     let expected = hand_matrices(&mut d);
     for ((label, g), (_, h)) in generated.iter().zip(&expected) {
         assert_eq!(g.len(), 3, "{label} rows");
@@ -190,7 +197,7 @@ fn suspended_matrices_equal_the_hand_derived_ones_at_random_parameters() {
         env.insert("ksq".into(), law(v("c1q"), v("c2q"), f0q));
         env.insert("ksr".into(), law(v("c1r"), v("c2r"), f0r));
         let generated_env = d.values().expect("definitions evaluate");
-        let generated = generated_matrices(&d);
+        let generated = generated_matrices(&mut d);
         let expected = hand_matrices(&mut d);
         let ctx = &d.vehicle.ctx;
         for ((label, g), (_, h)) in generated.iter().zip(&expected) {
@@ -282,37 +289,37 @@ fn suspended_compressions_slip_velocities_and_arms_by_hand() {
     let hand: [(&str, &str, &str, [&str; 3]); 6] = [
         (
             "p1",
-            "-(z - z_r) + b*(theta - theta_r)",
+            "-z + b*theta + w_p1",
             "ydot - thetadot*(h0 - z)",
             ["1", "0", "-(h0 - z)"],
         ),
         (
             "p2",
-            "-(z - z_r) - b*(theta - theta_r)",
+            "-z - b*theta + w_p2",
             "ydot - thetadot*(h0 - z)",
             ["1", "0", "-(h0 - z)"],
         ),
         (
             "q1",
-            "-(y - y_r) + Hq*(theta - theta_r)",
+            "-y + Hq*theta + w_q1",
             "zdot - thetadot*(Bq + y)",
             ["0", "1", "-(Bq + y)"],
         ),
         (
             "q2",
-            "(y - y_r) - Hq*(theta - theta_r)",
+            "y - Hq*theta + w_q2",
             "zdot + thetadot*(Bq - y)",
             ["0", "1", "Bq - y"],
         ),
         (
             "r1",
-            "-(y - y_r) + Hr*(theta - theta_r)",
+            "-y + Hr*theta + w_r1",
             "zdot - thetadot*(Br + y)",
             ["0", "1", "-(Br + y)"],
         ),
         (
             "r2",
-            "(y - y_r) - Hr*(theta - theta_r)",
+            "y - Hr*theta + w_r2",
             "zdot + thetadot*(Br - y)",
             ["0", "1", "Br - y"],
         ),
@@ -377,14 +384,38 @@ fn generated_suspended_matrices_equal_the_hand_derived_ones() {
         env.insert("ksq".into(), law(v("c1q"), v("c2q"), v("c2q") * t));
         env.insert("ksr".into(), law(v("c1r"), v("c2r"), v("c2r") * t));
         let m = Matrices::new(&params).expect("finite");
+        // `K_input G` and `C_input G`: the inputs through the cross-section.
+        let through = |k: &[[f64; 6]; 3]| -> [[f64; 3]; 3] {
+            std::array::from_fn(|i| {
+                std::array::from_fn(|j| (0..6).map(|t| k[i][t] * m.section_gain[t][j]).sum())
+            })
+        };
         let generated = [
             m.mass,
             m.damping,
             m.stiffness,
             m.slip_damping,
             m.total_damping,
-            m.input_stiffness,
+            through(&m.input_stiffness),
+            through(&m.input_damping),
         ];
+        // G by hand (the module documentation), at these parameters.
+        let gain = [
+            [0.0, 1.0, -v("b")],
+            [0.0, 1.0, v("b")],
+            [1.0, 0.0, -v("Hq")],
+            [-1.0, 0.0, v("Hq")],
+            [1.0, 0.0, -v("Hr")],
+            [-1.0, 0.0, v("Hr")],
+        ];
+        for (t, (g, h)) in m.section_gain.iter().zip(&gain).enumerate() {
+            for (a, b) in g.iter().zip(h) {
+                assert!(
+                    (a - b).abs() <= 1e-12 * b.abs().max(1.0),
+                    "G[{t}]: {g:?} by hand {h:?}"
+                );
+            }
+        }
         let ctx = &d.vehicle.ctx;
         for (g, (label, h)) in generated.iter().zip(&expected) {
             for i in 0..3 {

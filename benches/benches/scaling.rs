@@ -55,7 +55,9 @@ fn tape_rhs(b: divan::Bencher, tyres: usize) {
     let spec = model_spec::load_str("straddle.toml", &text(tyres)).unwrap();
     let d = generator::derive(&spec).unwrap();
     let m = generator::tape::tape_model(&d, 4).unwrap();
-    let (x, x_r) = fixed_state();
+    let (x, _) = fixed_state();
+    // The model's input `(w, wdot)`: two per tyre.
+    let x_r = vec![1e-3; 2 * tyres];
     let mut out = [0.0; 6];
     b.bench_local(|| {
         m.rhs(black_box(0.0), black_box(&x), black_box(&x_r), &mut out);
@@ -69,7 +71,9 @@ fn tape_tyre_outputs(b: divan::Bencher, tyres: usize) {
     let spec = model_spec::load_str("straddle.toml", &text(tyres)).unwrap();
     let d = generator::derive(&spec).unwrap();
     let m = generator::tape::tape_model(&d, 4).unwrap();
-    let (x, x_r) = fixed_state();
+    let (x, _) = fixed_state();
+    // The model's input `(w, wdot)`: two per tyre.
+    let x_r = vec![1e-3; 2 * tyres];
     let mut out = vec![TyreOutput::default(); tyres];
     b.bench_local(|| {
         m.tyre_outputs(black_box(0.0), black_box(&x), black_box(&x_r), &mut out);

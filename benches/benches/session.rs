@@ -29,7 +29,10 @@ fn options() -> SimulationOptions {
 }
 
 fn simulate(s: &Session, speed: f64) -> usize {
-    let input = lateral_step(&s.coordinates()).expect("the paper spec moves along y");
+    let step = lateral_step(&s.coordinates()).expect("the paper spec moves along y");
+    let input = s
+        .through_tyres(step, speed)
+        .expect("the section gain evaluates");
     let result = run_model(s, 4, speed, &input, &options()).expect("the lateral step simulates");
     result.times.len()
 }

@@ -8,7 +8,7 @@
 
 use benchmarks::Implementations;
 use divan::black_box;
-use runtime::input::lateral_step;
+use runtime::input::{lateral_step, ThroughTyres};
 use runtime::simulate::{equilibrium_state, simulate, SimulationOptions, SimulationResult};
 use runtime::Model;
 
@@ -29,7 +29,13 @@ fn options() -> SimulationOptions {
 }
 
 fn run(model: &dyn Model) -> SimulationResult {
-    let input = lateral_step(&model.description().coordinates).expect("the spec moves along y");
+    let step = lateral_step(&model.description().coordinates).expect("the spec moves along y");
+    // The step reaches the tyres through the section gain of the paper spec.
+    let gain = generated::paper::Matrices::new(&generated::paper::Params::default())
+        .expect("the matrices evaluate")
+        .section_gain
+        .map(|row| row.to_vec());
+    let input = ThroughTyres::new(step, &gain).expect("the gain is rectangular");
     let x0 = equilibrium_state(model);
     simulate(model, &input, &x0, &options()).expect("the lateral step simulates")
 }

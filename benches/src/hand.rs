@@ -2,10 +2,12 @@
 //! complete slip kinematics), written by hand from MODEL.md sections 2-5 as
 //! the baseline the generated code is measured against.
 //!
-//! - Compressions (section 3): `dS_p1,2 = -(z - z_r) +/- b (theta - theta_r)`,
-//!   `dS_q1 = (y - y_r) + Hq (theta - theta_r) = -dS_q2`, `r` likewise with
-//!   `Hr`; radial force `F_r = F0 + k dS + c d(dS)/dt` (eq. 1), generalised
-//!   force `Q = -F_r d(dS)/dq`, gravity `-M g` on `z`.
+//! - Compressions (section 3): `dS_p1,2 = -z +/- b theta + w_p1,2`,
+//!   `dS_q1,2 = +/-(y + Hq theta) + w_q1,2`, `r` likewise with `Hr`, each
+//!   with the tyre's guideway input `w` (the input vector is
+//!   `u = (w_p1..w_r2, wdot_p1..wdot_r2)`); radial force
+//!   `F_r = F0 + k dS + c d(dS)/dt` (eq. 1), generalised force
+//!   `Q = -F_r d(dS)/dq`, gravity `-M g` on `z`.
 //! - Preloads: `F0_p = M g / 2`, `F0_q,r = c2 tan(asin(kappa) / 2)` (eq. 12).
 //! - Cornering stiffness of the instantaneous radial force (eq. 10):
 //!   `k_s = c1 sin(2 atan(F_r / c2)) = 2 c1 u / (1 + u^2)` with `u = F_r / c2`.
@@ -13,8 +15,9 @@
 //!   `F_s = -k_s V_s / |Vx|`, generalised slip forces of eq. (11).
 //!
 //! Parameter-only quantities are computed once in [`Hand::new`]; the
-//! right-hand side uses the symmetries of the layout (`F_q2 = 2 F0_q - F_q1`,
-//! the two running tyres share one slip velocity).
+//! right-hand side uses the symmetries of the layout (the body's part of
+//! `F_q2` is minus that of `F_q1`, the two running tyres share one slip
+//! velocity).
 
 use generated::paper::Params;
 use runtime::TyreOutput;
@@ -101,24 +104,23 @@ impl Hand {
 
     /// Radial forces of `p1, p2, q1, q2, r1, r2` (eq. 1, section 3).
     #[inline(always)]
-    fn radial(&self, x: &[f64; 6], x_r: &[f64; 3]) -> [f64; 6] {
+    fn radial(&self, x: &[f64; 6], u: &[f64; 12]) -> [f64; 6] {
         let [ydot, zdot, thetadot, y, z, theta] = *x;
-        let [y_r, z_r, theta_r] = *x_r;
-        let ey = y - y_r;
-        let ez = z - z_r;
-        let et = theta - theta_r;
-        let heave = self.f0p - self.kp * ez - self.cp * zdot;
-        let roll = self.b * (self.kp * et + self.cp * thetadot);
-        let dq = self.kq * (ey + self.hq * et) + self.cq * (ydot + self.hq * thetadot);
-        let dr = self.kr * (ey + self.hr * et) + self.cr * (ydot + self.hr * thetadot);
-        [
+        let heave = self.f0p - self.kp * z - self.cp * zdot;
+        let roll = self.b * (self.kp * theta + self.cp * thetadot);
+        let dq = self.kq * (y + self.hq * theta) + self.cq * (ydot + self.hq * thetadot);
+        let dr = self.kr * (y + self.hr * theta) + self.cr * (ydot + self.hr * thetadot);
+        let k = [self.kp, self.kp, self.kq, self.kq, self.kr, self.kr];
+        let c = [self.cp, self.cp, self.cq, self.cq, self.cr, self.cr];
+        let body = [
             heave + roll,
             heave - roll,
             self.f0q + dq,
             self.f0q - dq,
             self.f0r + dr,
             self.f0r - dr,
-        ]
+        ];
+        std::array::from_fn(|i| body[i] + k[i] * u[i] + c[i] * u[6 + i])
     }
 
     /// Slip velocities of `p` (both), `q1, q2, r1, r2` (eq. 5 and analogues).
@@ -139,26 +141,24 @@ impl Hand {
         ]
     }
 
-    /// Right-hand side `Xdot = f(t, X, x_r)`, `X = (ydot, zdot, thetadot, y, z, theta)`.
+    /// Right-hand side `Xdot = f(t, X, u)`, `X = (ydot, zdot, thetadot, y, z, theta)`,
+    /// `u = (w, wdot)` of `p1, p2, q1, q2, r1, r2`.
     #[inline]
-    pub fn rhs(&self, _t: f64, x: &[f64; 6], x_r: &[f64; 3]) -> [f64; 6] {
+    pub fn rhs(&self, _t: f64, x: &[f64; 6], u: &[f64; 12]) -> [f64; 6] {
         let [ydot, zdot, thetadot, y, z, theta] = *x;
-        let [y_r, z_r, theta_r] = *x_r;
-        let ey = y - y_r;
-        let ez = z - z_r;
-        let et = theta - theta_r;
-        // Radial forces: running pair `heave +/- roll`, guide and stabilising
-        // pairs `F0 +/- d`.
-        let heave = self.f0p - self.kp * ez - self.cp * zdot;
-        let roll = self.b * (self.kp * et + self.cp * thetadot);
-        let fp1 = heave + roll;
-        let fp2 = heave - roll;
-        let dq = self.kq * (ey + self.hq * et) + self.cq * (ydot + self.hq * thetadot);
-        let dr = self.kr * (ey + self.hr * et) + self.cr * (ydot + self.hr * thetadot);
-        let fq1 = self.f0q + dq;
-        let fq2 = self.f0q - dq;
-        let fr1 = self.f0r + dr;
-        let fr2 = self.f0r - dr;
+        // Radial forces: the body's part of the running pair is
+        // `heave +/- roll`, of the guide and stabilising pairs `F0 +/- d`;
+        // each tyre adds its guideway input through its spring and damper.
+        let heave = self.f0p - self.kp * z - self.cp * zdot;
+        let roll = self.b * (self.kp * theta + self.cp * thetadot);
+        let fp1 = heave + roll + self.kp * u[0] + self.cp * u[6];
+        let fp2 = heave - roll + self.kp * u[1] + self.cp * u[7];
+        let dq = self.kq * (y + self.hq * theta) + self.cq * (ydot + self.hq * thetadot);
+        let dr = self.kr * (y + self.hr * theta) + self.cr * (ydot + self.hr * thetadot);
+        let fq1 = self.f0q + dq + self.kq * u[2] + self.cq * u[8];
+        let fq2 = self.f0q - dq + self.kq * u[3] + self.cq * u[9];
+        let fr1 = self.f0r + dr + self.kr * u[4] + self.cr * u[10];
+        let fr2 = self.f0r - dr + self.kr * u[5] + self.cr * u[11];
         // Slip velocities.
         let h = self.z0 + z;
         let wp = self.width + y;
@@ -179,9 +179,10 @@ impl Hand {
         let fsr1 = -self.ar * vr1 * fr1 / (1.0 + fr1 * fr1 * self.icr);
         let fsr2 = -self.ar * vr2 * fr2 / (1.0 + fr2 * fr2 * self.icr);
         // Generalised forces: radial (virtual work), gravity, slip (eq. 11).
-        let q_y = fsp - 2.0 * (dq + dr);
-        let q_z = 2.0 * heave - self.weight + fsq1 + fsq2 + fsr1 + fsr2;
-        let q_theta = -2.0 * (self.b * roll + self.hq * dq + self.hr * dr) + h * fsp
+        let (sq, sr) = (fq1 - fq2, fr1 - fr2);
+        let q_y = fsp - sq - sr;
+        let q_z = fp1 + fp2 - self.weight + fsq1 + fsq2 + fsr1 + fsr2;
+        let q_theta = -(self.b * (fp1 - fp2) + self.hq * sq + self.hr * sr) + h * fsp
             - wp * (fsq1 + fsr1)
             + wm * (fsq2 + fsr2);
         [
@@ -197,8 +198,8 @@ impl Hand {
     /// Radial force, slip force and cornering stiffness of
     /// `p1, p2, q1, q2, r1, r2`.
     #[inline]
-    pub fn tyre_outputs(&self, _t: f64, x: &[f64; 6], x_r: &[f64; 3]) -> [TyreOutput; 6] {
-        let f = self.radial(x, x_r);
+    pub fn tyre_outputs(&self, _t: f64, x: &[f64; 6], u: &[f64; 12]) -> [TyreOutput; 6] {
+        let f = self.radial(x, u);
         let v = self.slip(x);
         let velocity = [v[0], v[0], v[1], v[2], v[3], v[4]];
         let pair = [
@@ -232,22 +233,21 @@ impl Hand {
 pub struct Direct(pub Hand);
 
 impl Direct {
-    /// Right-hand side `Xdot = f(t, X, x_r)`.
+    /// Right-hand side `Xdot = f(t, X, u)`, `u = (w, wdot)`.
     #[inline]
-    pub fn rhs(&self, _t: f64, x: &[f64; 6], x_r: &[f64; 3]) -> [f64; 6] {
+    pub fn rhs(&self, _t: f64, x: &[f64; 6], u: &[f64; 12]) -> [f64; 6] {
         let h = &self.0;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
-        let [y_r, z_r, theta_r] = *x_r;
-        let ey = y - y_r;
-        let ez = z - z_r;
-        let et = theta - theta_r;
-        // Radial forces, each from its own compression.
-        let fp1 = h.f0p + h.kp * (-ez + h.b * et) + h.cp * (-zdot + h.b * thetadot);
-        let fp2 = h.f0p + h.kp * (-ez - h.b * et) + h.cp * (-zdot - h.b * thetadot);
-        let fq1 = h.f0q + h.kq * (ey + h.hq * et) + h.cq * (ydot + h.hq * thetadot);
-        let fq2 = h.f0q - h.kq * (ey + h.hq * et) - h.cq * (ydot + h.hq * thetadot);
-        let fr1 = h.f0r + h.kr * (ey + h.hr * et) + h.cr * (ydot + h.hr * thetadot);
-        let fr2 = h.f0r - h.kr * (ey + h.hr * et) - h.cr * (ydot + h.hr * thetadot);
+        // Radial forces, each from its own compression and rate.
+        let fp1 = h.f0p + h.kp * (-z + h.b * theta + u[0]) + h.cp * (-zdot + h.b * thetadot + u[6]);
+        let fp2 = h.f0p + h.kp * (-z - h.b * theta + u[1]) + h.cp * (-zdot - h.b * thetadot + u[7]);
+        let fq1 = h.f0q + h.kq * (y + h.hq * theta + u[2]) + h.cq * (ydot + h.hq * thetadot + u[8]);
+        let fq2 =
+            h.f0q + h.kq * (-y - h.hq * theta + u[3]) + h.cq * (-ydot - h.hq * thetadot + u[9]);
+        let fr1 =
+            h.f0r + h.kr * (y + h.hr * theta + u[4]) + h.cr * (ydot + h.hr * thetadot + u[10]);
+        let fr2 =
+            h.f0r + h.kr * (-y - h.hr * theta + u[5]) + h.cr * (-ydot - h.hr * thetadot + u[11]);
         // Slip velocities and arms.
         let zh = h.z0 + z;
         let wp = h.width + y;
@@ -309,9 +309,9 @@ impl runtime::Model for Hand {
     }
 
     fn rhs(&self, t: f64, state: &[f64], input: &[f64], dstate: &mut [f64]) {
-        match (<&[f64; 6]>::try_from(state), <&[f64; 3]>::try_from(input)) {
-            (Ok(x), Ok(x_r)) => {
-                for (slot, value) in dstate.iter_mut().zip(Hand::rhs(self, t, x, x_r)) {
+        match (<&[f64; 6]>::try_from(state), <&[f64; 12]>::try_from(input)) {
+            (Ok(x), Ok(u)) => {
+                for (slot, value) in dstate.iter_mut().zip(Hand::rhs(self, t, x, u)) {
                     *slot = value;
                 }
             }
@@ -320,9 +320,9 @@ impl runtime::Model for Hand {
     }
 
     fn tyre_outputs(&self, t: f64, state: &[f64], input: &[f64], out: &mut [TyreOutput]) {
-        match (<&[f64; 6]>::try_from(state), <&[f64; 3]>::try_from(input)) {
-            (Ok(x), Ok(x_r)) => {
-                for (slot, value) in out.iter_mut().zip(Hand::tyre_outputs(self, t, x, x_r)) {
+        match (<&[f64; 6]>::try_from(state), <&[f64; 12]>::try_from(input)) {
+            (Ok(x), Ok(u)) => {
+                for (slot, value) in out.iter_mut().zip(Hand::tyre_outputs(self, t, x, u)) {
                     *slot = value;
                 }
             }

@@ -13,16 +13,22 @@ use runtime::{Model, TapeModel, TyreOutput};
 pub const TOLERANCE: f64 = 1e-12;
 
 /// The fixed, non-trivial state `X = (ydot, zdot, thetadot, y, z, theta)` and
-/// input `x_r` the right-hand sides are timed at: every coordinate, rate and
-/// input away from zero, every radial force positive.
-pub fn fixed_state() -> ([f64; 6], [f64; 3]) {
-    ([0.02, -0.01, 0.015, 3e-3, -2e-3, 4e-3], [1e-2, 2e-3, 1e-3])
+/// input `u = (w, wdot)` of the six tyres the right-hand sides are timed at:
+/// every coordinate, rate and input away from zero, every radial force
+/// positive.
+pub fn fixed_state() -> ([f64; 6], [f64; 12]) {
+    (
+        [0.02, -0.01, 0.015, 3e-3, -2e-3, 4e-3],
+        [
+            1e-3, -2e-3, -1e-2, 1e-2, -9e-3, 8e-3, 0.01, -0.02, 0.03, -0.01, 0.02, -0.03,
+        ],
+    )
 }
 
 /// `n` pseudo-random states and inputs of the size of the paper's transients
 /// (displacements up to 10 mm / 10 mrad, rates up to 0.1 m/s / 0.1 rad/s),
 /// from a fixed seed (splitmix64), so every run checks the same states.
-pub fn random_states(n: usize, seed: u64) -> Vec<([f64; 6], [f64; 3])> {
+pub fn random_states(n: usize, seed: u64) -> Vec<([f64; 6], [f64; 12])> {
     let mut s = seed;
     let mut uniform = move || {
         s = s.wrapping_add(0x9E37_79B9_7F4A_7C15);
@@ -43,14 +49,14 @@ pub fn random_states(n: usize, seed: u64) -> Vec<([f64; 6], [f64; 3])> {
                 1e-2 * uniform(),
                 1e-2 * uniform(),
             ];
-            let x_r = [1e-2 * uniform(), 1e-2 * uniform(), 1e-2 * uniform()];
-            (x, x_r)
+            let u: [f64; 12] = std::array::from_fn(|k| if k < 6 { 1e-2 } else { 0.1 } * uniform());
+            (x, u)
         })
         .collect()
 }
 
 /// The fixed state followed by `n_random` random ones.
-pub fn check_states(n_random: usize) -> Vec<([f64; 6], [f64; 3])> {
+pub fn check_states(n_random: usize) -> Vec<([f64; 6], [f64; 12])> {
     let mut states = vec![fixed_state()];
     states.extend(random_states(n_random, 0x5EED));
     states
@@ -160,7 +166,7 @@ impl Implementations {
 
     /// How far the hand-written model and the tape are from the generated
     /// code over `states`: `[hand-written, tape]`.
-    pub fn differences(&self, states: &[([f64; 6], [f64; 3])]) -> [Agreement; 2] {
+    pub fn differences(&self, states: &[([f64; 6], [f64; 12])]) -> [Agreement; 2] {
         let mut worst = [Agreement::default(); 2];
         for (x, x_r) in states {
             let g_rhs = self.generated.rhs(0.0, x, x_r);
@@ -290,7 +296,7 @@ mod tests {
     #[test]
     fn equilibrium_is_at_rest() {
         let imps = Implementations::new().unwrap();
-        let xdot = imps.hand.rhs(0.0, &[0.0; 6], &[0.0; 3]);
+        let xdot = imps.hand.rhs(0.0, &[0.0; 6], &[0.0; 12]);
         assert!(xdot.iter().all(|v| v.abs() < 1e-12), "{xdot:?}");
     }
 
@@ -299,7 +305,7 @@ mod tests {
         // MODEL.md section 8: F0_q = 13542.49 N, ksp = 314311.1 N/rad,
         // ksq = 90000 N/rad.
         let imps = Implementations::new().unwrap();
-        let out = imps.hand.tyre_outputs(0.0, &[0.0; 6], &[0.0; 3]);
+        let out = imps.hand.tyre_outputs(0.0, &[0.0; 6], &[0.0; 12]);
         assert!((out[0].radial_force - 68670.0).abs() < 1e-9);
         assert!((out[2].radial_force - 13542.49).abs() < 0.01);
         assert!((out[0].cornering_stiffness - 314311.1).abs() < 0.1);
@@ -328,19 +334,19 @@ pub mod probes {
 
     /// The generated model 4 right-hand side, not inlined.
     #[inline(never)]
-    pub fn generated_rhs(m: &Model4, x: &[f64; 6], x_r: &[f64; 3]) -> [f64; 6] {
+    pub fn generated_rhs(m: &Model4, x: &[f64; 6], x_r: &[f64; 12]) -> [f64; 6] {
         m.rhs(0.0, x, x_r)
     }
 
     /// The tyre-by-tyre hand-written right-hand side, not inlined.
     #[inline(never)]
-    pub fn direct_rhs(m: &crate::hand::Direct, x: &[f64; 6], x_r: &[f64; 3]) -> [f64; 6] {
+    pub fn direct_rhs(m: &crate::hand::Direct, x: &[f64; 6], x_r: &[f64; 12]) -> [f64; 6] {
         m.rhs(0.0, x, x_r)
     }
 
     /// The hand-written model 4 right-hand side, not inlined.
     #[inline(never)]
-    pub fn hand_rhs(m: &crate::hand::Hand, x: &[f64; 6], x_r: &[f64; 3]) -> [f64; 6] {
+    pub fn hand_rhs(m: &crate::hand::Hand, x: &[f64; 6], x_r: &[f64; 12]) -> [f64; 6] {
         m.rhs(0.0, x, x_r)
     }
 }

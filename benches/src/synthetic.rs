@@ -228,13 +228,18 @@ mod tests {
             let tape = generator::tape::tape_model(&d, 4).unwrap();
             for (x, x_r) in check_states(10) {
                 let expect = paper.generated.rhs(0.0, &x, &x_r);
+                // Tyre `j` is a copy of paper tyre `j % 6`: it sees the same
+                // guideway input and rate.
+                let u: Vec<f64> = (0..2 * tyres)
+                    .map(|j| x_r[(j / tyres) * 6 + (j % tyres) % 6])
+                    .collect();
                 let mut got = [0.0; 6];
-                tape.rhs(0.0, &x, &x_r, &mut got);
+                tape.rhs(0.0, &x, &u, &mut got);
                 let diff = relative_difference(&expect, &got);
                 assert!(diff < 1e-10, "{tyres} tyres: {diff:e}");
                 // Each group carries 1/k of every paper tyre force.
                 let mut out = vec![TyreOutput::default(); tyres];
-                tape.tyre_outputs(0.0, &x, &x_r, &mut out);
+                tape.tyre_outputs(0.0, &x, &u, &mut out);
                 let k = (tyres / 6) as f64;
                 let scaled: Vec<f64> = flatten(&out[..6]).iter().map(|v| v * k).collect();
                 let reference = flatten(&paper.generated.tyre_outputs(0.0, &x, &x_r));

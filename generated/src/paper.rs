@@ -6,9 +6,25 @@
 /// Generalised coordinates, in state order (the state is `(qdot, q)`).
 #[allow(dead_code)]
 pub const COORDINATES: [&str; 3] = ["y", "z", "theta"];
-/// Forced inputs (guideway deviations), one per coordinate.
+/// The cross-section deviations paired with the coordinates, for reports.
 #[allow(dead_code)]
-pub const INPUTS: [&str; 3] = ["y_r", "z_r", "theta_r"];
+pub const SECTION_INPUTS: [&str; 3] = ["y_r", "z_r", "theta_r"];
+/// The inputs: each tyre's guideway input `w_<tyre>`, then each rate `wdot_<tyre>`.
+#[allow(dead_code)]
+pub const INPUTS: [&str; 12] = [
+    "w_p1",
+    "w_p2",
+    "w_q1",
+    "w_q2",
+    "w_r1",
+    "w_r2",
+    "wdot_p1",
+    "wdot_p2",
+    "wdot_q1",
+    "wdot_q2",
+    "wdot_r1",
+    "wdot_r2",
+];
 /// Tyres, in output order.
 #[allow(dead_code)]
 pub const TYRES: [&str; 6] = ["p1", "p2", "q1", "q2", "r1", "r2"];
@@ -20,7 +36,7 @@ fn description(model: u8) -> ::runtime::ModelDescription {
         "paper",
         model,
         &COORDINATES,
-        &INPUTS,
+        &SECTION_INPUTS,
         &[
             ::runtime::CoordinateMotion::Translation('y'),
             ::runtime::CoordinateMotion::Translation('z'),
@@ -263,8 +279,8 @@ pub struct Model1 {
 impl Model1 {
     /// Length of the state `X = (qdot, q)`.
     pub const STATE_LEN: usize = 6;
-    /// Length of the forced input `x_r`.
-    pub const INPUT_LEN: usize = 3;
+    /// Length of the input `(w, wdot)`: two per tyre.
+    pub const INPUT_LEN: usize = 12;
     /// The model for a parameter set; parameter-only quantities are
     /// computed here, once, and must be finite.
     #[allow(non_snake_case, unused_variables, clippy::all)]
@@ -307,30 +323,28 @@ impl Model1 {
     pub fn derived(&self) -> &Derived {
         &self.derived
     }
-    /// Right-hand side `Xdot = f(t, X, x_r)`.
+    /// Right-hand side `Xdot = f(t, X, u)`, `u = x_r = (w, wdot)` the tyres' guideway inputs.
     #[allow(non_snake_case, unused_variables, clippy::all)]
     #[inline]
-    pub fn rhs(&self, t: f64, x: &[f64; 6], x_r: &[f64; 3]) -> [f64; 6] {
+    pub fn rhs(&self, t: f64, x: &[f64; 6], x_r: &[f64; 12]) -> [f64; 6] {
         let p = &self.params;
         let d = &self.derived;
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
-        let [y_r, z_r, theta_r] = *x_r;
-        let s0 = y - y_r;
-        let s1 = z_r - z;
-        let t4 = theta - theta_r;
-        let dS_p1 = p.b * t4 + s1;
-        let dSdot_p1 = p.b * thetadot - zdot;
-        let dS_p2 = s1 - p.b * t4;
-        let dSdot_p2 = -p.b * thetadot - zdot;
-        let dS_q1 = p.Hq * t4 + s0;
-        let dSdot_q1 = p.Hq * thetadot + ydot;
-        let dS_r1 = p.Hr * t4 + s0;
-        let dSdot_r1 = p.Hr * thetadot + ydot;
-        let dS_q2 = -dS_q1;
-        let dSdot_q2 = -dSdot_q1;
-        let dS_r2 = -dS_r1;
-        let dSdot_r2 = -dSdot_r1;
+        let [w_p1, w_p2, w_q1, w_q2, w_r1, w_r2, wdot_p1, wdot_p2, wdot_q1, wdot_q2,
+        wdot_r1, wdot_r2] = *x_r;
+        let dS_p1 = p.b * theta + w_p1 - z;
+        let dSdot_p1 = p.b * thetadot + wdot_p1 - zdot;
+        let dS_p2 = w_p2 - p.b * theta - z;
+        let dSdot_p2 = wdot_p2 - p.b * thetadot - zdot;
+        let dS_q1 = p.Hq * theta + w_q1 + y;
+        let dSdot_q1 = p.Hq * thetadot + wdot_q1 + ydot;
+        let dS_q2 = w_q2 - p.Hq * theta - y;
+        let dSdot_q2 = wdot_q2 - p.Hq * thetadot - ydot;
+        let dS_r1 = p.Hr * theta + w_r1 + y;
+        let dSdot_r1 = p.Hr * thetadot + wdot_r1 + ydot;
+        let dS_r2 = w_r2 - p.Hr * theta - y;
+        let dSdot_r2 = wdot_r2 - p.Hr * thetadot - ydot;
         let F_r_p1 = d.F0_p + p.cp * dSdot_p1 + dS_p1 * p.kp;
         let V_s_p1 = thetadot * k[0] + ydot;
         let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
@@ -368,28 +382,26 @@ impl Model1 {
         &self,
         t: f64,
         x: &[f64; 6],
-        x_r: &[f64; 3],
+        x_r: &[f64; 12],
     ) -> [::runtime::TyreOutput; 6] {
         let p = &self.params;
         let d = &self.derived;
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
-        let [y_r, z_r, theta_r] = *x_r;
-        let s0 = y - y_r;
-        let s1 = z_r - z;
-        let t4 = theta - theta_r;
-        let dS_p1 = p.b * t4 + s1;
-        let dSdot_p1 = p.b * thetadot - zdot;
-        let dS_p2 = s1 - p.b * t4;
-        let dSdot_p2 = -p.b * thetadot - zdot;
-        let dS_q1 = p.Hq * t4 + s0;
-        let dSdot_q1 = p.Hq * thetadot + ydot;
-        let dS_r1 = p.Hr * t4 + s0;
-        let dSdot_r1 = p.Hr * thetadot + ydot;
-        let dS_q2 = -dS_q1;
-        let dSdot_q2 = -dSdot_q1;
-        let dS_r2 = -dS_r1;
-        let dSdot_r2 = -dSdot_r1;
+        let [w_p1, w_p2, w_q1, w_q2, w_r1, w_r2, wdot_p1, wdot_p2, wdot_q1, wdot_q2,
+        wdot_r1, wdot_r2] = *x_r;
+        let dS_p1 = p.b * theta + w_p1 - z;
+        let dSdot_p1 = p.b * thetadot + wdot_p1 - zdot;
+        let dS_p2 = w_p2 - p.b * theta - z;
+        let dSdot_p2 = wdot_p2 - p.b * thetadot - zdot;
+        let dS_q1 = p.Hq * theta + w_q1 + y;
+        let dSdot_q1 = p.Hq * thetadot + wdot_q1 + ydot;
+        let dS_q2 = w_q2 - p.Hq * theta - y;
+        let dSdot_q2 = wdot_q2 - p.Hq * thetadot - ydot;
+        let dS_r1 = p.Hr * theta + w_r1 + y;
+        let dSdot_r1 = p.Hr * thetadot + wdot_r1 + ydot;
+        let dS_r2 = w_r2 - p.Hr * theta - y;
+        let dSdot_r2 = wdot_r2 - p.Hr * thetadot - ydot;
         let F_r_p1 = d.F0_p + p.cp * dSdot_p1 + dS_p1 * p.kp;
         let V_s_p1 = thetadot * k[0] + ydot;
         let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
@@ -476,7 +488,8 @@ impl ::runtime::Model for Model1 {
     }
 }
 /// Model 1's matrices (MODEL.md section 6), row-major:
-/// `M xddot + Cbar xdot + K x = K_input x_r` with `Cbar = C - C_nc / |Vx|`.
+/// `M qddot + Cbar qdot + K q = K_input w + C_input wdot` with `Cbar = C - C_nc / |Vx|`;
+/// a rigid motion `x_r` of the beam cross-section gives `w = G x_r`.
 #[allow(dead_code)]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Matrices {
@@ -490,8 +503,12 @@ pub struct Matrices {
     pub slip_damping: [[f64; 3]; 3],
     /// `Cbar = C - C_nc / |Vx|`.
     pub total_damping: [[f64; 3]; 3],
-    /// `K_input = dQ/dx_r`.
-    pub input_stiffness: [[f64; 3]; 3],
+    /// `K_input = dQ/dw` (coordinates x tyres).
+    pub input_stiffness: [[f64; 6]; 3],
+    /// `C_input = dQ/dwdot` (coordinates x tyres).
+    pub input_damping: [[f64; 6]; 3],
+    /// `G = dw/dx_r` (tyres x coordinates).
+    pub section_gain: [[f64; 3]; 6],
 }
 #[allow(dead_code)]
 impl Matrices {
@@ -510,20 +527,18 @@ impl Matrices {
         let t6 = 2.0_f64 * t5 * p.cr;
         let t7 = p.b.powi(2);
         let t8 = 2.0_f64 * t7 * p.cp;
-        let t9 = 2.0_f64 * p.kq + 2.0_f64 * p.kr;
-        let t10 = 2.0_f64 * p.Hq * p.kq + 2.0_f64 * p.Hr * p.kr;
-        let t11 = 2.0_f64 * t3 * p.kq + 2.0_f64 * t5 * p.kr + 2.0_f64 * t7 * p.kp;
-        let t12 = 1.0_f64 / p.z0;
-        let t13 = 1.0_f64 / p.B;
-        let t14 = -(p.B * d.ks0_q2);
-        let t15 = -(p.B * d.ks0_r2);
-        let t16 = p.B.powi(2);
-        let t17 = p.z0.powi(2);
-        let t18 = 1.0_f64 / p.Vx.abs();
-        let t19 = -(p.B * d.ks0_q1 * t18);
-        let t20 = p.B * d.ks0_q2 * t18;
-        let t21 = -(p.B * d.ks0_r1 * t18);
-        let t22 = p.B * d.ks0_r2 * t18;
+        let t9 = 2.0_f64 * p.Hq * p.kq + 2.0_f64 * p.Hr * p.kr;
+        let t10 = 1.0_f64 / p.z0;
+        let t11 = 1.0_f64 / p.B;
+        let t12 = -(p.B * d.ks0_q2);
+        let t13 = -(p.B * d.ks0_r2);
+        let t14 = p.B.powi(2);
+        let t15 = p.z0.powi(2);
+        let t16 = 1.0_f64 / p.Vx.abs();
+        let t17 = -(p.B * d.ks0_q1 * t16);
+        let t18 = p.B * d.ks0_q2 * t16;
+        let t19 = -(p.B * d.ks0_r1 * t16);
+        let t20 = p.B * d.ks0_r2 * t16;
         let m = Matrices {
             mass: [
                 [p.M, 0.0_f64, 0.0_f64],
@@ -536,60 +551,91 @@ impl Matrices {
                 [t2, 0.0_f64, t4 + t6 + t8],
             ],
             stiffness: [
-                [t9, 0.0_f64, t10],
+                [2.0_f64 * p.kq + 2.0_f64 * p.kr, 0.0_f64, t9],
                 [0.0_f64, 2.0_f64 * p.kp, 0.0_f64],
-                [t10, 0.0_f64, t11],
+                [
+                    t9,
+                    0.0_f64,
+                    2.0_f64 * t3 * p.kq + 2.0_f64 * t5 * p.kr + 2.0_f64 * t7 * p.kp,
+                ],
             ],
             slip_damping: [
                 [
                     -d.ks0_p1 - d.ks0_p2,
                     0.0_f64,
-                    t7 * (t12 * (d.ks0_p1 + d.ks0_p2)) + p.z0 * (d.ks0_p1 + d.ks0_p2),
+                    t7 * (t10 * (d.ks0_p1 + d.ks0_p2)) + p.z0 * (d.ks0_p1 + d.ks0_p2),
                 ],
                 [
                     0.0_f64,
                     -d.ks0_q1 - d.ks0_q2 - d.ks0_r1 - d.ks0_r2,
-                    t13 * (t3 * (d.ks0_q1 - d.ks0_q2) + t5 * (d.ks0_r1 - d.ks0_r2))
-                        + p.B * (d.ks0_q1 + d.ks0_r1) + t14 + t15,
+                    t11 * (t3 * (d.ks0_q1 - d.ks0_q2) + t5 * (d.ks0_r1 - d.ks0_r2))
+                        + p.B * (d.ks0_q1 + d.ks0_r1) + t12 + t13,
                 ],
                 [
                     p.z0 * (-d.ks0_p1 - d.ks0_p2),
-                    p.B * (d.ks0_q1 + d.ks0_r1) + t14 + t15,
-                    t16 * (-d.ks0_q1 - d.ks0_q2 - d.ks0_r1 - d.ks0_r2)
+                    p.B * (d.ks0_q1 + d.ks0_r1) + t12 + t13,
+                    t14 * (-d.ks0_q1 - d.ks0_q2 - d.ks0_r1 - d.ks0_r2)
                         + t3 * (-d.ks0_q1 - d.ks0_q2) + t5 * (-d.ks0_r1 - d.ks0_r2)
-                        + t7 * (d.ks0_p1 + d.ks0_p2) + t17 * (d.ks0_p1 + d.ks0_p2),
+                        + t7 * (d.ks0_p1 + d.ks0_p2) + t15 * (d.ks0_p1 + d.ks0_p2),
                 ],
             ],
             total_damping: [
                 [
-                    t18 * (d.ks0_p1 + d.ks0_p2) + 2.0_f64 * p.cq + 2.0_f64 * p.cr,
+                    t16 * (d.ks0_p1 + d.ks0_p2) + 2.0_f64 * p.cq + 2.0_f64 * p.cr,
                     0.0_f64,
-                    t18
-                        * (t7 * (t12 * (-d.ks0_p1 - d.ks0_p2))
+                    t16
+                        * (t7 * (t10 * (-d.ks0_p1 - d.ks0_p2))
                             + p.z0 * (-d.ks0_p1 - d.ks0_p2)) + t0 + t1,
                 ],
                 [
                     0.0_f64,
-                    t18 * (d.ks0_q1 + d.ks0_q2 + d.ks0_r1 + d.ks0_r2) + 2.0_f64 * p.cp,
-                    t13
-                        * (t18
+                    t16 * (d.ks0_q1 + d.ks0_q2 + d.ks0_r1 + d.ks0_r2) + 2.0_f64 * p.cp,
+                    t11
+                        * (t16
                             * (t3 * (d.ks0_q2 - d.ks0_q1) + t5 * (d.ks0_r2 - d.ks0_r1)))
-                        + t19 + t20 + t21 + t22,
+                        + t17 + t18 + t19 + t20,
                 ],
                 [
-                    p.z0 * (t18 * (d.ks0_p1 + d.ks0_p2)) + t0 + t1,
-                    t19 + t20 + t21 + t22,
-                    t18
-                        * (t16 * (d.ks0_q1 + d.ks0_q2 + d.ks0_r1 + d.ks0_r2)
+                    p.z0 * (t16 * (d.ks0_p1 + d.ks0_p2)) + t0 + t1,
+                    t17 + t18 + t19 + t20,
+                    t16
+                        * (t14 * (d.ks0_q1 + d.ks0_q2 + d.ks0_r1 + d.ks0_r2)
                             + t3 * (d.ks0_q1 + d.ks0_q2) + t5 * (d.ks0_r1 + d.ks0_r2)
-                            + t7 * (-d.ks0_p1 - d.ks0_p2) + t17 * (-d.ks0_p1 - d.ks0_p2))
+                            + t7 * (-d.ks0_p1 - d.ks0_p2) + t15 * (-d.ks0_p1 - d.ks0_p2))
                         + t4 + t6 + t8,
                 ],
             ],
             input_stiffness: [
-                [t9, 0.0_f64, t10],
-                [0.0_f64, 2.0_f64 * p.kp, 0.0_f64],
-                [t10, 0.0_f64, t11],
+                [0.0_f64, 0.0_f64, -p.kq, p.kq, -p.kr, p.kr],
+                [p.kp, p.kp, 0.0_f64, 0.0_f64, 0.0_f64, 0.0_f64],
+                [
+                    -(p.b * p.kp),
+                    p.b * p.kp,
+                    -(p.Hq * p.kq),
+                    p.Hq * p.kq,
+                    -(p.Hr * p.kr),
+                    p.Hr * p.kr,
+                ],
+            ],
+            input_damping: [
+                [0.0_f64, 0.0_f64, -p.cq, p.cq, -p.cr, p.cr],
+                [p.cp, p.cp, 0.0_f64, 0.0_f64, 0.0_f64, 0.0_f64],
+                [
+                    -(p.b * p.cp),
+                    p.b * p.cp,
+                    -(p.Hq * p.cq),
+                    p.Hq * p.cq,
+                    -(p.Hr * p.cr),
+                    p.Hr * p.cr,
+                ],
+            ],
+            section_gain: [
+                [0.0_f64, 1.0_f64, -p.b],
+                [0.0_f64, 1.0_f64, p.b],
+                [-1.0_f64, 0.0_f64, -p.Hq],
+                [1.0_f64, 0.0_f64, p.Hq],
+                [-1.0_f64, 0.0_f64, -p.Hr],
+                [1.0_f64, 0.0_f64, p.Hr],
             ],
         };
         for row in m
@@ -599,8 +645,17 @@ impl Matrices {
             .chain(&m.stiffness)
             .chain(&m.slip_damping)
             .chain(&m.total_damping)
-            .chain(&m.input_stiffness)
         {
+            for &value in row {
+                finite("a model-1 matrix entry", value)?;
+            }
+        }
+        for row in m.input_stiffness.iter().chain(&m.input_damping) {
+            for &value in row {
+                finite("a model-1 matrix entry", value)?;
+            }
+        }
+        for row in &m.section_gain {
             for &value in row {
                 finite("a model-1 matrix entry", value)?;
             }
@@ -620,8 +675,8 @@ pub struct Model2 {
 impl Model2 {
     /// Length of the state `X = (qdot, q)`.
     pub const STATE_LEN: usize = 6;
-    /// Length of the forced input `x_r`.
-    pub const INPUT_LEN: usize = 3;
+    /// Length of the input `(w, wdot)`: two per tyre.
+    pub const INPUT_LEN: usize = 12;
     /// The model for a parameter set; parameter-only quantities are
     /// computed here, once, and must be finite.
     #[allow(non_snake_case, unused_variables, clippy::all)]
@@ -660,46 +715,44 @@ impl Model2 {
     pub fn derived(&self) -> &Derived {
         &self.derived
     }
-    /// Right-hand side `Xdot = f(t, X, x_r)`.
+    /// Right-hand side `Xdot = f(t, X, u)`, `u = x_r = (w, wdot)` the tyres' guideway inputs.
     #[allow(non_snake_case, unused_variables, clippy::all)]
     #[inline]
-    pub fn rhs(&self, t: f64, x: &[f64; 6], x_r: &[f64; 3]) -> [f64; 6] {
+    pub fn rhs(&self, t: f64, x: &[f64; 6], x_r: &[f64; 12]) -> [f64; 6] {
         let p = &self.params;
         let d = &self.derived;
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
-        let [y_r, z_r, theta_r] = *x_r;
-        let s0 = y - y_r;
-        let s1 = z_r - z;
-        let t1 = theta - theta_r;
-        let dS_p1 = p.b * t1 + s1;
-        let dSdot_p1 = p.b * thetadot - zdot;
-        let dS_p2 = s1 - p.b * t1;
-        let dSdot_p2 = -p.b * thetadot - zdot;
-        let dS_q1 = p.Hq * t1 + s0;
-        let dSdot_q1 = p.Hq * thetadot + ydot;
-        let dS_r1 = p.Hr * t1 + s0;
-        let dSdot_r1 = p.Hr * thetadot + ydot;
-        let dS_q2 = -dS_q1;
-        let dSdot_q2 = -dSdot_q1;
-        let dS_r2 = -dS_r1;
-        let dSdot_r2 = -dSdot_r1;
-        let s2 = p.B + y;
-        let s3 = p.B - y;
-        let s4 = z + p.z0;
-        let t2 = 1.0_f64 / s2;
-        let t3 = 1.0_f64 / s3;
+        let [w_p1, w_p2, w_q1, w_q2, w_r1, w_r2, wdot_p1, wdot_p2, wdot_q1, wdot_q2,
+        wdot_r1, wdot_r2] = *x_r;
+        let dS_p1 = p.b * theta + w_p1 - z;
+        let dSdot_p1 = p.b * thetadot + wdot_p1 - zdot;
+        let dS_p2 = w_p2 - p.b * theta - z;
+        let dSdot_p2 = wdot_p2 - p.b * thetadot - zdot;
+        let dS_q1 = p.Hq * theta + w_q1 + y;
+        let dSdot_q1 = p.Hq * thetadot + wdot_q1 + ydot;
+        let dS_q2 = w_q2 - p.Hq * theta - y;
+        let dSdot_q2 = wdot_q2 - p.Hq * thetadot - ydot;
+        let dS_r1 = p.Hr * theta + w_r1 + y;
+        let dSdot_r1 = p.Hr * thetadot + wdot_r1 + ydot;
+        let dS_r2 = w_r2 - p.Hr * theta - y;
+        let dSdot_r2 = wdot_r2 - p.Hr * thetadot - ydot;
+        let s0 = p.B + y;
+        let s1 = p.B - y;
+        let s2 = z + p.z0;
+        let t1 = 1.0_f64 / s0;
+        let t2 = 1.0_f64 / s1;
         let F_r_p1 = d.F0_p + p.cp * dSdot_p1 + dS_p1 * p.kp;
-        let V_s_p1 = ydot - thetadot * (k[0] / s4 + s4);
+        let V_s_p1 = ydot - thetadot * (k[0] / s2 + s2);
         let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
         let F_r_q1 = d.F0_q + p.cq * dSdot_q1 + dS_q1 * p.kq;
-        let V_s_q1 = zdot - thetadot * (k[1] * t2 + s2);
+        let V_s_q1 = zdot - thetadot * (k[1] * t1 + s0);
         let F_r_q2 = d.F0_q + p.cq * dSdot_q2 + dS_q2 * p.kq;
-        let V_s_q2 = thetadot * (k[1] * t3 + s3) + zdot;
+        let V_s_q2 = thetadot * (k[1] * t2 + s1) + zdot;
         let F_r_r1 = d.F0_r + p.cr * dSdot_r1 + dS_r1 * p.kr;
-        let V_s_r1 = zdot - thetadot * (k[2] * t2 + s2);
+        let V_s_r1 = zdot - thetadot * (k[2] * t1 + s0);
         let F_r_r2 = d.F0_r + p.cr * dSdot_r2 + dS_r2 * p.kr;
-        let V_s_r2 = thetadot * (k[2] * t3 + s3) + zdot;
+        let V_s_r2 = thetadot * (k[2] * t2 + s1) + zdot;
         let V_s_p2 = V_s_p1;
         let F_s_p1 = -(k[4] * V_s_p1);
         let F_s_p2 = -(k[5] * V_s_p2);
@@ -707,14 +760,14 @@ impl Model2 {
         let F_s_q2 = -(k[7] * V_s_q2);
         let F_s_r1 = -(k[8] * V_s_r1);
         let F_s_r2 = -(k[9] * V_s_r2);
-        let t4 = k[12] - y;
+        let t3 = k[12] - y;
         [
             k[10] * (F_r_q2 - F_r_q1 - F_r_r1 + F_r_r2 + F_s_p1 + F_s_p2),
             k[10] * (F_r_p1 + F_r_p2 + F_s_q1 + F_s_q2 + F_s_r1 + F_s_r2 + k[11]),
             k[13]
                 * (p.b * (F_r_p2 - F_r_p1) + p.Hq * (F_r_q2 - F_r_q1)
-                    + p.Hr * (F_r_r2 - F_r_r1) + s4 * (F_s_p1 + F_s_p2)
-                    + t4 * (F_s_q1 + F_s_r1) + s3 * (F_s_q2 + F_s_r2)),
+                    + p.Hr * (F_r_r2 - F_r_r1) + s2 * (F_s_p1 + F_s_p2)
+                    + t3 * (F_s_q1 + F_s_r1) + s1 * (F_s_q2 + F_s_r2)),
             ydot,
             zdot,
             thetadot,
@@ -727,44 +780,42 @@ impl Model2 {
         &self,
         t: f64,
         x: &[f64; 6],
-        x_r: &[f64; 3],
+        x_r: &[f64; 12],
     ) -> [::runtime::TyreOutput; 6] {
         let p = &self.params;
         let d = &self.derived;
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
-        let [y_r, z_r, theta_r] = *x_r;
-        let s0 = y - y_r;
-        let s1 = z_r - z;
-        let t1 = theta - theta_r;
-        let dS_p1 = p.b * t1 + s1;
-        let dSdot_p1 = p.b * thetadot - zdot;
-        let dS_p2 = s1 - p.b * t1;
-        let dSdot_p2 = -p.b * thetadot - zdot;
-        let dS_q1 = p.Hq * t1 + s0;
-        let dSdot_q1 = p.Hq * thetadot + ydot;
-        let dS_r1 = p.Hr * t1 + s0;
-        let dSdot_r1 = p.Hr * thetadot + ydot;
-        let dS_q2 = -dS_q1;
-        let dSdot_q2 = -dSdot_q1;
-        let dS_r2 = -dS_r1;
-        let dSdot_r2 = -dSdot_r1;
-        let s2 = p.B + y;
-        let s3 = p.B - y;
-        let s4 = z + p.z0;
-        let t2 = 1.0_f64 / s2;
-        let t3 = 1.0_f64 / s3;
+        let [w_p1, w_p2, w_q1, w_q2, w_r1, w_r2, wdot_p1, wdot_p2, wdot_q1, wdot_q2,
+        wdot_r1, wdot_r2] = *x_r;
+        let dS_p1 = p.b * theta + w_p1 - z;
+        let dSdot_p1 = p.b * thetadot + wdot_p1 - zdot;
+        let dS_p2 = w_p2 - p.b * theta - z;
+        let dSdot_p2 = wdot_p2 - p.b * thetadot - zdot;
+        let dS_q1 = p.Hq * theta + w_q1 + y;
+        let dSdot_q1 = p.Hq * thetadot + wdot_q1 + ydot;
+        let dS_q2 = w_q2 - p.Hq * theta - y;
+        let dSdot_q2 = wdot_q2 - p.Hq * thetadot - ydot;
+        let dS_r1 = p.Hr * theta + w_r1 + y;
+        let dSdot_r1 = p.Hr * thetadot + wdot_r1 + ydot;
+        let dS_r2 = w_r2 - p.Hr * theta - y;
+        let dSdot_r2 = wdot_r2 - p.Hr * thetadot - ydot;
+        let s0 = p.B + y;
+        let s1 = p.B - y;
+        let s2 = z + p.z0;
+        let t1 = 1.0_f64 / s0;
+        let t2 = 1.0_f64 / s1;
         let F_r_p1 = d.F0_p + p.cp * dSdot_p1 + dS_p1 * p.kp;
-        let V_s_p1 = ydot - thetadot * (k[0] / s4 + s4);
+        let V_s_p1 = ydot - thetadot * (k[0] / s2 + s2);
         let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
         let F_r_q1 = d.F0_q + p.cq * dSdot_q1 + dS_q1 * p.kq;
-        let V_s_q1 = zdot - thetadot * (k[1] * t2 + s2);
+        let V_s_q1 = zdot - thetadot * (k[1] * t1 + s0);
         let F_r_q2 = d.F0_q + p.cq * dSdot_q2 + dS_q2 * p.kq;
-        let V_s_q2 = thetadot * (k[1] * t3 + s3) + zdot;
+        let V_s_q2 = thetadot * (k[1] * t2 + s1) + zdot;
         let F_r_r1 = d.F0_r + p.cr * dSdot_r1 + dS_r1 * p.kr;
-        let V_s_r1 = zdot - thetadot * (k[2] * t2 + s2);
+        let V_s_r1 = zdot - thetadot * (k[2] * t1 + s0);
         let F_r_r2 = d.F0_r + p.cr * dSdot_r2 + dS_r2 * p.kr;
-        let V_s_r2 = thetadot * (k[2] * t3 + s3) + zdot;
+        let V_s_r2 = thetadot * (k[2] * t2 + s1) + zdot;
         let V_s_p2 = V_s_p1;
         let k_s_p1 = d.ks0_p1;
         let k_s_p2 = d.ks0_p2;
@@ -851,8 +902,8 @@ pub struct Model3 {
 impl Model3 {
     /// Length of the state `X = (qdot, q)`.
     pub const STATE_LEN: usize = 6;
-    /// Length of the forced input `x_r`.
-    pub const INPUT_LEN: usize = 3;
+    /// Length of the input `(w, wdot)`: two per tyre.
+    pub const INPUT_LEN: usize = 12;
     /// The model for a parameter set; parameter-only quantities are
     /// computed here, once, and must be finite.
     #[allow(non_snake_case, unused_variables, clippy::all)]
@@ -901,30 +952,28 @@ impl Model3 {
     pub fn derived(&self) -> &Derived {
         &self.derived
     }
-    /// Right-hand side `Xdot = f(t, X, x_r)`.
+    /// Right-hand side `Xdot = f(t, X, u)`, `u = x_r = (w, wdot)` the tyres' guideway inputs.
     #[allow(non_snake_case, unused_variables, clippy::all)]
     #[inline]
-    pub fn rhs(&self, t: f64, x: &[f64; 6], x_r: &[f64; 3]) -> [f64; 6] {
+    pub fn rhs(&self, t: f64, x: &[f64; 6], x_r: &[f64; 12]) -> [f64; 6] {
         let p = &self.params;
         let d = &self.derived;
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
-        let [y_r, z_r, theta_r] = *x_r;
-        let s0 = y - y_r;
-        let s1 = z_r - z;
-        let t7 = theta - theta_r;
-        let dS_p1 = p.b * t7 + s1;
-        let dSdot_p1 = p.b * thetadot - zdot;
-        let dS_p2 = s1 - p.b * t7;
-        let dSdot_p2 = -p.b * thetadot - zdot;
-        let dS_q1 = p.Hq * t7 + s0;
-        let dSdot_q1 = p.Hq * thetadot + ydot;
-        let dS_r1 = p.Hr * t7 + s0;
-        let dSdot_r1 = p.Hr * thetadot + ydot;
-        let dS_q2 = -dS_q1;
-        let dSdot_q2 = -dSdot_q1;
-        let dS_r2 = -dS_r1;
-        let dSdot_r2 = -dSdot_r1;
+        let [w_p1, w_p2, w_q1, w_q2, w_r1, w_r2, wdot_p1, wdot_p2, wdot_q1, wdot_q2,
+        wdot_r1, wdot_r2] = *x_r;
+        let dS_p1 = p.b * theta + w_p1 - z;
+        let dSdot_p1 = p.b * thetadot + wdot_p1 - zdot;
+        let dS_p2 = w_p2 - p.b * theta - z;
+        let dSdot_p2 = wdot_p2 - p.b * thetadot - zdot;
+        let dS_q1 = p.Hq * theta + w_q1 + y;
+        let dSdot_q1 = p.Hq * thetadot + wdot_q1 + ydot;
+        let dS_q2 = w_q2 - p.Hq * theta - y;
+        let dSdot_q2 = wdot_q2 - p.Hq * thetadot - ydot;
+        let dS_r1 = p.Hr * theta + w_r1 + y;
+        let dSdot_r1 = p.Hr * thetadot + wdot_r1 + ydot;
+        let dS_r2 = w_r2 - p.Hr * theta - y;
+        let dSdot_r2 = wdot_r2 - p.Hr * thetadot - ydot;
         let F_r_p1 = d.F0_p + p.cp * dSdot_p1 + dS_p1 * p.kp;
         let V_s_p1 = thetadot * k[0] + ydot;
         let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
@@ -962,28 +1011,26 @@ impl Model3 {
         &self,
         t: f64,
         x: &[f64; 6],
-        x_r: &[f64; 3],
+        x_r: &[f64; 12],
     ) -> [::runtime::TyreOutput; 6] {
         let p = &self.params;
         let d = &self.derived;
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
-        let [y_r, z_r, theta_r] = *x_r;
-        let s0 = y - y_r;
-        let s1 = z_r - z;
-        let t7 = theta - theta_r;
-        let dS_p1 = p.b * t7 + s1;
-        let dSdot_p1 = p.b * thetadot - zdot;
-        let dS_p2 = s1 - p.b * t7;
-        let dSdot_p2 = -p.b * thetadot - zdot;
-        let dS_q1 = p.Hq * t7 + s0;
-        let dSdot_q1 = p.Hq * thetadot + ydot;
-        let dS_r1 = p.Hr * t7 + s0;
-        let dSdot_r1 = p.Hr * thetadot + ydot;
-        let dS_q2 = -dS_q1;
-        let dSdot_q2 = -dSdot_q1;
-        let dS_r2 = -dS_r1;
-        let dSdot_r2 = -dSdot_r1;
+        let [w_p1, w_p2, w_q1, w_q2, w_r1, w_r2, wdot_p1, wdot_p2, wdot_q1, wdot_q2,
+        wdot_r1, wdot_r2] = *x_r;
+        let dS_p1 = p.b * theta + w_p1 - z;
+        let dSdot_p1 = p.b * thetadot + wdot_p1 - zdot;
+        let dS_p2 = w_p2 - p.b * theta - z;
+        let dSdot_p2 = wdot_p2 - p.b * thetadot - zdot;
+        let dS_q1 = p.Hq * theta + w_q1 + y;
+        let dSdot_q1 = p.Hq * thetadot + wdot_q1 + ydot;
+        let dS_q2 = w_q2 - p.Hq * theta - y;
+        let dSdot_q2 = wdot_q2 - p.Hq * thetadot - ydot;
+        let dS_r1 = p.Hr * theta + w_r1 + y;
+        let dSdot_r1 = p.Hr * thetadot + wdot_r1 + ydot;
+        let dS_r2 = w_r2 - p.Hr * theta - y;
+        let dSdot_r2 = wdot_r2 - p.Hr * thetadot - ydot;
         let F_r_p1 = d.F0_p + p.cp * dSdot_p1 + dS_p1 * p.kp;
         let V_s_p1 = thetadot * k[0] + ydot;
         let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
@@ -1081,8 +1128,8 @@ pub struct Model4 {
 impl Model4 {
     /// Length of the state `X = (qdot, q)`.
     pub const STATE_LEN: usize = 6;
-    /// Length of the forced input `x_r`.
-    pub const INPUT_LEN: usize = 3;
+    /// Length of the input `(w, wdot)`: two per tyre.
+    pub const INPUT_LEN: usize = 12;
     /// The model for a parameter set; parameter-only quantities are
     /// computed here, once, and must be finite.
     #[allow(non_snake_case, unused_variables, clippy::all)]
@@ -1127,46 +1174,44 @@ impl Model4 {
     pub fn derived(&self) -> &Derived {
         &self.derived
     }
-    /// Right-hand side `Xdot = f(t, X, x_r)`.
+    /// Right-hand side `Xdot = f(t, X, u)`, `u = x_r = (w, wdot)` the tyres' guideway inputs.
     #[allow(non_snake_case, unused_variables, clippy::all)]
     #[inline]
-    pub fn rhs(&self, t: f64, x: &[f64; 6], x_r: &[f64; 3]) -> [f64; 6] {
+    pub fn rhs(&self, t: f64, x: &[f64; 6], x_r: &[f64; 12]) -> [f64; 6] {
         let p = &self.params;
         let d = &self.derived;
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
-        let [y_r, z_r, theta_r] = *x_r;
-        let s0 = y - y_r;
-        let s1 = z_r - z;
-        let t4 = theta - theta_r;
-        let dS_p1 = p.b * t4 + s1;
-        let dSdot_p1 = p.b * thetadot - zdot;
-        let dS_p2 = s1 - p.b * t4;
-        let dSdot_p2 = -p.b * thetadot - zdot;
-        let dS_q1 = p.Hq * t4 + s0;
-        let dSdot_q1 = p.Hq * thetadot + ydot;
-        let dS_r1 = p.Hr * t4 + s0;
-        let dSdot_r1 = p.Hr * thetadot + ydot;
-        let dS_q2 = -dS_q1;
-        let dSdot_q2 = -dSdot_q1;
-        let dS_r2 = -dS_r1;
-        let dSdot_r2 = -dSdot_r1;
-        let s2 = p.B + y;
-        let s3 = p.B - y;
-        let s4 = z + p.z0;
-        let t5 = 1.0_f64 / s2;
-        let t6 = 1.0_f64 / s3;
+        let [w_p1, w_p2, w_q1, w_q2, w_r1, w_r2, wdot_p1, wdot_p2, wdot_q1, wdot_q2,
+        wdot_r1, wdot_r2] = *x_r;
+        let dS_p1 = p.b * theta + w_p1 - z;
+        let dSdot_p1 = p.b * thetadot + wdot_p1 - zdot;
+        let dS_p2 = w_p2 - p.b * theta - z;
+        let dSdot_p2 = wdot_p2 - p.b * thetadot - zdot;
+        let dS_q1 = p.Hq * theta + w_q1 + y;
+        let dSdot_q1 = p.Hq * thetadot + wdot_q1 + ydot;
+        let dS_q2 = w_q2 - p.Hq * theta - y;
+        let dSdot_q2 = wdot_q2 - p.Hq * thetadot - ydot;
+        let dS_r1 = p.Hr * theta + w_r1 + y;
+        let dSdot_r1 = p.Hr * thetadot + wdot_r1 + ydot;
+        let dS_r2 = w_r2 - p.Hr * theta - y;
+        let dSdot_r2 = wdot_r2 - p.Hr * thetadot - ydot;
+        let s0 = p.B + y;
+        let s1 = p.B - y;
+        let s2 = z + p.z0;
+        let t4 = 1.0_f64 / s0;
+        let t5 = 1.0_f64 / s1;
         let F_r_p1 = d.F0_p + p.cp * dSdot_p1 + dS_p1 * p.kp;
-        let V_s_p1 = ydot - thetadot * (k[0] / s4 + s4);
+        let V_s_p1 = ydot - thetadot * (k[0] / s2 + s2);
         let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
         let F_r_q1 = d.F0_q + p.cq * dSdot_q1 + dS_q1 * p.kq;
-        let V_s_q1 = zdot - thetadot * (k[1] * t5 + s2);
+        let V_s_q1 = zdot - thetadot * (k[1] * t4 + s0);
         let F_r_q2 = d.F0_q + p.cq * dSdot_q2 + dS_q2 * p.kq;
-        let V_s_q2 = thetadot * (k[1] * t6 + s3) + zdot;
+        let V_s_q2 = thetadot * (k[1] * t5 + s1) + zdot;
         let F_r_r1 = d.F0_r + p.cr * dSdot_r1 + dS_r1 * p.kr;
-        let V_s_r1 = zdot - thetadot * (k[2] * t5 + s2);
+        let V_s_r1 = zdot - thetadot * (k[2] * t4 + s0);
         let F_r_r2 = d.F0_r + p.cr * dSdot_r2 + dS_r2 * p.kr;
-        let V_s_r2 = thetadot * (k[2] * t6 + s3) + zdot;
+        let V_s_r2 = thetadot * (k[2] * t5 + s1) + zdot;
         let V_s_p2 = V_s_p1;
         let F_s_p1 = k[10] * F_r_p1 * V_s_p1 / (1.0_f64 + F_r_p1.powi(2) * k[3]);
         let F_s_p2 = k[10] * F_r_p2 * V_s_p2 / (1.0_f64 + F_r_p2.powi(2) * k[3]);
@@ -1174,14 +1219,14 @@ impl Model4 {
         let F_s_q2 = k[11] * F_r_q2 * V_s_q2 / (1.0_f64 + F_r_q2.powi(2) * k[5]);
         let F_s_r1 = k[12] * F_r_r1 * V_s_r1 / (1.0_f64 + F_r_r1.powi(2) * k[7]);
         let F_s_r2 = k[12] * F_r_r2 * V_s_r2 / (1.0_f64 + F_r_r2.powi(2) * k[7]);
-        let t7 = k[15] - y;
+        let t6 = k[15] - y;
         [
             k[13] * (F_r_q2 - F_r_q1 - F_r_r1 + F_r_r2 + F_s_p1 + F_s_p2),
             k[13] * (F_r_p1 + F_r_p2 + F_s_q1 + F_s_q2 + F_s_r1 + F_s_r2 + k[14]),
             k[16]
                 * (p.b * (F_r_p2 - F_r_p1) + p.Hq * (F_r_q2 - F_r_q1)
-                    + p.Hr * (F_r_r2 - F_r_r1) + s4 * (F_s_p1 + F_s_p2)
-                    + t7 * (F_s_q1 + F_s_r1) + s3 * (F_s_q2 + F_s_r2)),
+                    + p.Hr * (F_r_r2 - F_r_r1) + s2 * (F_s_p1 + F_s_p2)
+                    + t6 * (F_s_q1 + F_s_r1) + s1 * (F_s_q2 + F_s_r2)),
             ydot,
             zdot,
             thetadot,
@@ -1194,44 +1239,42 @@ impl Model4 {
         &self,
         t: f64,
         x: &[f64; 6],
-        x_r: &[f64; 3],
+        x_r: &[f64; 12],
     ) -> [::runtime::TyreOutput; 6] {
         let p = &self.params;
         let d = &self.derived;
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
-        let [y_r, z_r, theta_r] = *x_r;
-        let s0 = y - y_r;
-        let s1 = z_r - z;
-        let t4 = theta - theta_r;
-        let dS_p1 = p.b * t4 + s1;
-        let dSdot_p1 = p.b * thetadot - zdot;
-        let dS_p2 = s1 - p.b * t4;
-        let dSdot_p2 = -p.b * thetadot - zdot;
-        let dS_q1 = p.Hq * t4 + s0;
-        let dSdot_q1 = p.Hq * thetadot + ydot;
-        let dS_r1 = p.Hr * t4 + s0;
-        let dSdot_r1 = p.Hr * thetadot + ydot;
-        let dS_q2 = -dS_q1;
-        let dSdot_q2 = -dSdot_q1;
-        let dS_r2 = -dS_r1;
-        let dSdot_r2 = -dSdot_r1;
-        let s2 = p.B + y;
-        let s3 = p.B - y;
-        let s4 = z + p.z0;
-        let t5 = 1.0_f64 / s2;
-        let t6 = 1.0_f64 / s3;
+        let [w_p1, w_p2, w_q1, w_q2, w_r1, w_r2, wdot_p1, wdot_p2, wdot_q1, wdot_q2,
+        wdot_r1, wdot_r2] = *x_r;
+        let dS_p1 = p.b * theta + w_p1 - z;
+        let dSdot_p1 = p.b * thetadot + wdot_p1 - zdot;
+        let dS_p2 = w_p2 - p.b * theta - z;
+        let dSdot_p2 = wdot_p2 - p.b * thetadot - zdot;
+        let dS_q1 = p.Hq * theta + w_q1 + y;
+        let dSdot_q1 = p.Hq * thetadot + wdot_q1 + ydot;
+        let dS_q2 = w_q2 - p.Hq * theta - y;
+        let dSdot_q2 = wdot_q2 - p.Hq * thetadot - ydot;
+        let dS_r1 = p.Hr * theta + w_r1 + y;
+        let dSdot_r1 = p.Hr * thetadot + wdot_r1 + ydot;
+        let dS_r2 = w_r2 - p.Hr * theta - y;
+        let dSdot_r2 = wdot_r2 - p.Hr * thetadot - ydot;
+        let s0 = p.B + y;
+        let s1 = p.B - y;
+        let s2 = z + p.z0;
+        let t4 = 1.0_f64 / s0;
+        let t5 = 1.0_f64 / s1;
         let F_r_p1 = d.F0_p + p.cp * dSdot_p1 + dS_p1 * p.kp;
-        let V_s_p1 = ydot - thetadot * (k[0] / s4 + s4);
+        let V_s_p1 = ydot - thetadot * (k[0] / s2 + s2);
         let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
         let F_r_q1 = d.F0_q + p.cq * dSdot_q1 + dS_q1 * p.kq;
-        let V_s_q1 = zdot - thetadot * (k[1] * t5 + s2);
+        let V_s_q1 = zdot - thetadot * (k[1] * t4 + s0);
         let F_r_q2 = d.F0_q + p.cq * dSdot_q2 + dS_q2 * p.kq;
-        let V_s_q2 = thetadot * (k[1] * t6 + s3) + zdot;
+        let V_s_q2 = thetadot * (k[1] * t5 + s1) + zdot;
         let F_r_r1 = d.F0_r + p.cr * dSdot_r1 + dS_r1 * p.kr;
-        let V_s_r1 = zdot - thetadot * (k[2] * t5 + s2);
+        let V_s_r1 = zdot - thetadot * (k[2] * t4 + s0);
         let F_r_r2 = d.F0_r + p.cr * dSdot_r2 + dS_r2 * p.kr;
-        let V_s_r2 = thetadot * (k[2] * t6 + s3) + zdot;
+        let V_s_r2 = thetadot * (k[2] * t5 + s1) + zdot;
         let V_s_p2 = V_s_p1;
         let k_s_p1 = k[4] * F_r_p1 / (1.0_f64 + F_r_p1.powi(2) * k[3]);
         let k_s_p2 = k[4] * F_r_p2 / (1.0_f64 + F_r_p2.powi(2) * k[3]);

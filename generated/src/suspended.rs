@@ -6,9 +6,25 @@
 /// Generalised coordinates, in state order (the state is `(qdot, q)`).
 #[allow(dead_code)]
 pub const COORDINATES: [&str; 3] = ["y", "z", "theta"];
-/// Forced inputs (guideway deviations), one per coordinate.
+/// The cross-section deviations paired with the coordinates, for reports.
 #[allow(dead_code)]
-pub const INPUTS: [&str; 3] = ["y_r", "z_r", "theta_r"];
+pub const SECTION_INPUTS: [&str; 3] = ["y_r", "z_r", "theta_r"];
+/// The inputs: each tyre's guideway input `w_<tyre>`, then each rate `wdot_<tyre>`.
+#[allow(dead_code)]
+pub const INPUTS: [&str; 12] = [
+    "w_p1",
+    "w_p2",
+    "w_q1",
+    "w_q2",
+    "w_r1",
+    "w_r2",
+    "wdot_p1",
+    "wdot_p2",
+    "wdot_q1",
+    "wdot_q2",
+    "wdot_r1",
+    "wdot_r2",
+];
 /// Tyres, in output order.
 #[allow(dead_code)]
 pub const TYRES: [&str; 6] = ["p1", "p2", "q1", "q2", "r1", "r2"];
@@ -20,7 +36,7 @@ fn description(model: u8) -> ::runtime::ModelDescription {
         "suspended",
         model,
         &COORDINATES,
-        &INPUTS,
+        &SECTION_INPUTS,
         &[
             ::runtime::CoordinateMotion::Translation('y'),
             ::runtime::CoordinateMotion::Translation('z'),
@@ -269,8 +285,8 @@ pub struct Model1 {
 impl Model1 {
     /// Length of the state `X = (qdot, q)`.
     pub const STATE_LEN: usize = 6;
-    /// Length of the forced input `x_r`.
-    pub const INPUT_LEN: usize = 3;
+    /// Length of the input `(w, wdot)`: two per tyre.
+    pub const INPUT_LEN: usize = 12;
     /// The model for a parameter set; parameter-only quantities are
     /// computed here, once, and must be finite.
     #[allow(non_snake_case, unused_variables, clippy::all)]
@@ -305,30 +321,28 @@ impl Model1 {
     pub fn derived(&self) -> &Derived {
         &self.derived
     }
-    /// Right-hand side `Xdot = f(t, X, x_r)`.
+    /// Right-hand side `Xdot = f(t, X, u)`, `u = x_r = (w, wdot)` the tyres' guideway inputs.
     #[allow(non_snake_case, unused_variables, clippy::all)]
     #[inline]
-    pub fn rhs(&self, t: f64, x: &[f64; 6], x_r: &[f64; 3]) -> [f64; 6] {
+    pub fn rhs(&self, t: f64, x: &[f64; 6], x_r: &[f64; 12]) -> [f64; 6] {
         let p = &self.params;
         let d = &self.derived;
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
-        let [y_r, z_r, theta_r] = *x_r;
-        let s0 = y_r - y;
-        let s1 = z_r - z;
-        let t1 = theta - theta_r;
-        let dS_p1 = p.b * t1 + s1;
-        let dSdot_p1 = p.b * thetadot - zdot;
-        let dS_p2 = s1 - p.b * t1;
-        let dSdot_p2 = -p.b * thetadot - zdot;
-        let dS_q1 = p.Hq * t1 + s0;
-        let dSdot_q1 = p.Hq * thetadot - ydot;
-        let dS_r1 = p.Hr * t1 + s0;
-        let dSdot_r1 = p.Hr * thetadot - ydot;
-        let dS_q2 = -dS_q1;
-        let dSdot_q2 = -dSdot_q1;
-        let dS_r2 = -dS_r1;
-        let dSdot_r2 = -dSdot_r1;
+        let [w_p1, w_p2, w_q1, w_q2, w_r1, w_r2, wdot_p1, wdot_p2, wdot_q1, wdot_q2,
+        wdot_r1, wdot_r2] = *x_r;
+        let dS_p1 = p.b * theta + w_p1 - z;
+        let dSdot_p1 = p.b * thetadot + wdot_p1 - zdot;
+        let dS_p2 = w_p2 - p.b * theta - z;
+        let dSdot_p2 = wdot_p2 - p.b * thetadot - zdot;
+        let dS_q1 = p.Hq * theta + w_q1 - y;
+        let dSdot_q1 = p.Hq * thetadot + wdot_q1 - ydot;
+        let dS_q2 = w_q2 - p.Hq * theta + y;
+        let dSdot_q2 = wdot_q2 - p.Hq * thetadot + ydot;
+        let dS_r1 = p.Hr * theta + w_r1 - y;
+        let dSdot_r1 = p.Hr * thetadot + wdot_r1 - ydot;
+        let dS_r2 = w_r2 - p.Hr * theta + y;
+        let dSdot_r2 = wdot_r2 - p.Hr * thetadot + ydot;
         let F_r_p1 = d.F0_p + p.cp * dSdot_p1 + dS_p1 * p.kp;
         let V_s_p1 = ydot - p.h0 * thetadot;
         let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
@@ -366,28 +380,26 @@ impl Model1 {
         &self,
         t: f64,
         x: &[f64; 6],
-        x_r: &[f64; 3],
+        x_r: &[f64; 12],
     ) -> [::runtime::TyreOutput; 6] {
         let p = &self.params;
         let d = &self.derived;
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
-        let [y_r, z_r, theta_r] = *x_r;
-        let s0 = y_r - y;
-        let s1 = z_r - z;
-        let t1 = theta - theta_r;
-        let dS_p1 = p.b * t1 + s1;
-        let dSdot_p1 = p.b * thetadot - zdot;
-        let dS_p2 = s1 - p.b * t1;
-        let dSdot_p2 = -p.b * thetadot - zdot;
-        let dS_q1 = p.Hq * t1 + s0;
-        let dSdot_q1 = p.Hq * thetadot - ydot;
-        let dS_r1 = p.Hr * t1 + s0;
-        let dSdot_r1 = p.Hr * thetadot - ydot;
-        let dS_q2 = -dS_q1;
-        let dSdot_q2 = -dSdot_q1;
-        let dS_r2 = -dS_r1;
-        let dSdot_r2 = -dSdot_r1;
+        let [w_p1, w_p2, w_q1, w_q2, w_r1, w_r2, wdot_p1, wdot_p2, wdot_q1, wdot_q2,
+        wdot_r1, wdot_r2] = *x_r;
+        let dS_p1 = p.b * theta + w_p1 - z;
+        let dSdot_p1 = p.b * thetadot + wdot_p1 - zdot;
+        let dS_p2 = w_p2 - p.b * theta - z;
+        let dSdot_p2 = wdot_p2 - p.b * thetadot - zdot;
+        let dS_q1 = p.Hq * theta + w_q1 - y;
+        let dSdot_q1 = p.Hq * thetadot + wdot_q1 - ydot;
+        let dS_q2 = w_q2 - p.Hq * theta + y;
+        let dSdot_q2 = wdot_q2 - p.Hq * thetadot + ydot;
+        let dS_r1 = p.Hr * theta + w_r1 - y;
+        let dSdot_r1 = p.Hr * thetadot + wdot_r1 - ydot;
+        let dS_r2 = w_r2 - p.Hr * theta + y;
+        let dSdot_r2 = wdot_r2 - p.Hr * thetadot + ydot;
         let F_r_p1 = d.F0_p + p.cp * dSdot_p1 + dS_p1 * p.kp;
         let V_s_p1 = ydot - p.h0 * thetadot;
         let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
@@ -474,7 +486,8 @@ impl ::runtime::Model for Model1 {
     }
 }
 /// Model 1's matrices (MODEL.md section 6), row-major:
-/// `M xddot + Cbar xdot + K x = K_input x_r` with `Cbar = C - C_nc / |Vx|`.
+/// `M qddot + Cbar qdot + K q = K_input w + C_input wdot` with `Cbar = C - C_nc / |Vx|`;
+/// a rigid motion `x_r` of the beam cross-section gives `w = G x_r`.
 #[allow(dead_code)]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Matrices {
@@ -488,8 +501,12 @@ pub struct Matrices {
     pub slip_damping: [[f64; 3]; 3],
     /// `Cbar = C - C_nc / |Vx|`.
     pub total_damping: [[f64; 3]; 3],
-    /// `K_input = dQ/dx_r`.
-    pub input_stiffness: [[f64; 3]; 3],
+    /// `K_input = dQ/dw` (coordinates x tyres).
+    pub input_stiffness: [[f64; 6]; 3],
+    /// `C_input = dQ/dwdot` (coordinates x tyres).
+    pub input_damping: [[f64; 6]; 3],
+    /// `G = dw/dx_r` (tyres x coordinates).
+    pub section_gain: [[f64; 3]; 6],
 }
 #[allow(dead_code)]
 impl Matrices {
@@ -508,17 +525,15 @@ impl Matrices {
         let t6 = 2.0_f64 * t5 * p.cr;
         let t7 = p.b.powi(2);
         let t8 = 2.0_f64 * t7 * p.cp;
-        let t9 = 2.0_f64 * p.kq + 2.0_f64 * p.kr;
-        let t10 = -2.0_f64 * p.Hq * p.kq - 2.0_f64 * p.Hr * p.kr;
-        let t11 = 2.0_f64 * t3 * p.kq + 2.0_f64 * t5 * p.kr + 2.0_f64 * t7 * p.kp;
-        let t12 = p.h0 * (d.ks0_p1 + d.ks0_p2);
-        let t13 = p.Bq * (d.ks0_q1 - d.ks0_q2) + p.Br * (d.ks0_r1 - d.ks0_r2);
-        let t14 = p.Bq.powi(2);
-        let t15 = p.Br.powi(2);
-        let t16 = p.h0.powi(2);
-        let t17 = 1.0_f64 / p.Vx.abs();
-        let t18 = p.h0 * (t17 * (-d.ks0_p1 - d.ks0_p2)) + t0 + t1;
-        let t19 = t17 * (p.Bq * (d.ks0_q2 - d.ks0_q1) + p.Br * (d.ks0_r2 - d.ks0_r1));
+        let t9 = -2.0_f64 * p.Hq * p.kq - 2.0_f64 * p.Hr * p.kr;
+        let t10 = p.h0 * (d.ks0_p1 + d.ks0_p2);
+        let t11 = p.Bq * (d.ks0_q1 - d.ks0_q2) + p.Br * (d.ks0_r1 - d.ks0_r2);
+        let t12 = p.Bq.powi(2);
+        let t13 = p.Br.powi(2);
+        let t14 = p.h0.powi(2);
+        let t15 = 1.0_f64 / p.Vx.abs();
+        let t16 = p.h0 * (t15 * (-d.ks0_p1 - d.ks0_p2)) + t0 + t1;
+        let t17 = t15 * (p.Bq * (d.ks0_q2 - d.ks0_q1) + p.Br * (d.ks0_r2 - d.ks0_r1));
         let m = Matrices {
             mass: [
                 [p.M, 0.0_f64, 0.0_f64],
@@ -531,43 +546,74 @@ impl Matrices {
                 [t2, 0.0_f64, t4 + t6 + t8],
             ],
             stiffness: [
-                [t9, 0.0_f64, t10],
+                [2.0_f64 * p.kq + 2.0_f64 * p.kr, 0.0_f64, t9],
                 [0.0_f64, 2.0_f64 * p.kp, 0.0_f64],
-                [t10, 0.0_f64, t11],
+                [
+                    t9,
+                    0.0_f64,
+                    2.0_f64 * t3 * p.kq + 2.0_f64 * t5 * p.kr + 2.0_f64 * t7 * p.kp,
+                ],
             ],
             slip_damping: [
-                [-d.ks0_p1 - d.ks0_p2, 0.0_f64, t12],
-                [0.0_f64, -d.ks0_q1 - d.ks0_q2 - d.ks0_r1 - d.ks0_r2, t13],
+                [-d.ks0_p1 - d.ks0_p2, 0.0_f64, t10],
+                [0.0_f64, -d.ks0_q1 - d.ks0_q2 - d.ks0_r1 - d.ks0_r2, t11],
                 [
-                    t12,
-                    t13,
-                    t14 * (-d.ks0_q1 - d.ks0_q2) + t15 * (-d.ks0_r1 - d.ks0_r2)
-                        + t16 * (-d.ks0_p1 - d.ks0_p2),
+                    t10,
+                    t11,
+                    t12 * (-d.ks0_q1 - d.ks0_q2) + t13 * (-d.ks0_r1 - d.ks0_r2)
+                        + t14 * (-d.ks0_p1 - d.ks0_p2),
                 ],
             ],
             total_damping: [
                 [
-                    t17 * (d.ks0_p1 + d.ks0_p2) + 2.0_f64 * p.cq + 2.0_f64 * p.cr,
+                    t15 * (d.ks0_p1 + d.ks0_p2) + 2.0_f64 * p.cq + 2.0_f64 * p.cr,
                     0.0_f64,
-                    t18,
+                    t16,
                 ],
                 [
                     0.0_f64,
-                    t17 * (d.ks0_q1 + d.ks0_q2 + d.ks0_r1 + d.ks0_r2) + 2.0_f64 * p.cp,
-                    t19,
+                    t15 * (d.ks0_q1 + d.ks0_q2 + d.ks0_r1 + d.ks0_r2) + 2.0_f64 * p.cp,
+                    t17,
                 ],
                 [
-                    t18,
-                    t19,
-                    t17
-                        * (t14 * (d.ks0_q1 + d.ks0_q2) + t15 * (d.ks0_r1 + d.ks0_r2)
-                            + t16 * (d.ks0_p1 + d.ks0_p2)) + t4 + t6 + t8,
+                    t16,
+                    t17,
+                    t15
+                        * (t12 * (d.ks0_q1 + d.ks0_q2) + t13 * (d.ks0_r1 + d.ks0_r2)
+                            + t14 * (d.ks0_p1 + d.ks0_p2)) + t4 + t6 + t8,
                 ],
             ],
             input_stiffness: [
-                [t9, 0.0_f64, t10],
-                [0.0_f64, 2.0_f64 * p.kp, 0.0_f64],
-                [t10, 0.0_f64, t11],
+                [0.0_f64, 0.0_f64, p.kq, -p.kq, p.kr, -p.kr],
+                [p.kp, p.kp, 0.0_f64, 0.0_f64, 0.0_f64, 0.0_f64],
+                [
+                    -(p.b * p.kp),
+                    p.b * p.kp,
+                    -(p.Hq * p.kq),
+                    p.Hq * p.kq,
+                    -(p.Hr * p.kr),
+                    p.Hr * p.kr,
+                ],
+            ],
+            input_damping: [
+                [0.0_f64, 0.0_f64, p.cq, -p.cq, p.cr, -p.cr],
+                [p.cp, p.cp, 0.0_f64, 0.0_f64, 0.0_f64, 0.0_f64],
+                [
+                    -(p.b * p.cp),
+                    p.b * p.cp,
+                    -(p.Hq * p.cq),
+                    p.Hq * p.cq,
+                    -(p.Hr * p.cr),
+                    p.Hr * p.cr,
+                ],
+            ],
+            section_gain: [
+                [0.0_f64, 1.0_f64, -p.b],
+                [0.0_f64, 1.0_f64, p.b],
+                [1.0_f64, 0.0_f64, -p.Hq],
+                [-1.0_f64, 0.0_f64, p.Hq],
+                [1.0_f64, 0.0_f64, -p.Hr],
+                [-1.0_f64, 0.0_f64, p.Hr],
             ],
         };
         for row in m
@@ -577,8 +623,17 @@ impl Matrices {
             .chain(&m.stiffness)
             .chain(&m.slip_damping)
             .chain(&m.total_damping)
-            .chain(&m.input_stiffness)
         {
+            for &value in row {
+                finite("a model-1 matrix entry", value)?;
+            }
+        }
+        for row in m.input_stiffness.iter().chain(&m.input_damping) {
+            for &value in row {
+                finite("a model-1 matrix entry", value)?;
+            }
+        }
+        for row in &m.section_gain {
             for &value in row {
                 finite("a model-1 matrix entry", value)?;
             }
@@ -598,8 +653,8 @@ pub struct Model2 {
 impl Model2 {
     /// Length of the state `X = (qdot, q)`.
     pub const STATE_LEN: usize = 6;
-    /// Length of the forced input `x_r`.
-    pub const INPUT_LEN: usize = 3;
+    /// Length of the input `(w, wdot)`: two per tyre.
+    pub const INPUT_LEN: usize = 12;
     /// The model for a parameter set; parameter-only quantities are
     /// computed here, once, and must be finite.
     #[allow(non_snake_case, unused_variables, clippy::all)]
@@ -637,30 +692,28 @@ impl Model2 {
     pub fn derived(&self) -> &Derived {
         &self.derived
     }
-    /// Right-hand side `Xdot = f(t, X, x_r)`.
+    /// Right-hand side `Xdot = f(t, X, u)`, `u = x_r = (w, wdot)` the tyres' guideway inputs.
     #[allow(non_snake_case, unused_variables, clippy::all)]
     #[inline]
-    pub fn rhs(&self, t: f64, x: &[f64; 6], x_r: &[f64; 3]) -> [f64; 6] {
+    pub fn rhs(&self, t: f64, x: &[f64; 6], x_r: &[f64; 12]) -> [f64; 6] {
         let p = &self.params;
         let d = &self.derived;
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
-        let [y_r, z_r, theta_r] = *x_r;
-        let s0 = y_r - y;
-        let s1 = z_r - z;
-        let t1 = theta - theta_r;
-        let dS_p1 = p.b * t1 + s1;
-        let dSdot_p1 = p.b * thetadot - zdot;
-        let dS_p2 = s1 - p.b * t1;
-        let dSdot_p2 = -p.b * thetadot - zdot;
-        let dS_q1 = p.Hq * t1 + s0;
-        let dSdot_q1 = p.Hq * thetadot - ydot;
-        let dS_r1 = p.Hr * t1 + s0;
-        let dSdot_r1 = p.Hr * thetadot - ydot;
-        let dS_q2 = -dS_q1;
-        let dSdot_q2 = -dSdot_q1;
-        let dS_r2 = -dS_r1;
-        let dSdot_r2 = -dSdot_r1;
+        let [w_p1, w_p2, w_q1, w_q2, w_r1, w_r2, wdot_p1, wdot_p2, wdot_q1, wdot_q2,
+        wdot_r1, wdot_r2] = *x_r;
+        let dS_p1 = p.b * theta + w_p1 - z;
+        let dSdot_p1 = p.b * thetadot + wdot_p1 - zdot;
+        let dS_p2 = w_p2 - p.b * theta - z;
+        let dSdot_p2 = wdot_p2 - p.b * thetadot - zdot;
+        let dS_q1 = p.Hq * theta + w_q1 - y;
+        let dSdot_q1 = p.Hq * thetadot + wdot_q1 - ydot;
+        let dS_q2 = w_q2 - p.Hq * theta + y;
+        let dSdot_q2 = wdot_q2 - p.Hq * thetadot + ydot;
+        let dS_r1 = p.Hr * theta + w_r1 - y;
+        let dSdot_r1 = p.Hr * thetadot + wdot_r1 - ydot;
+        let dS_r2 = w_r2 - p.Hr * theta + y;
+        let dSdot_r2 = wdot_r2 - p.Hr * thetadot + ydot;
         let F_r_p1 = d.F0_p + p.cp * dSdot_p1 + dS_p1 * p.kp;
         let V_s_p1 = thetadot * (k[0] + z) + ydot;
         let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
@@ -679,13 +732,13 @@ impl Model2 {
         let F_s_q2 = -(k[7] * V_s_q2);
         let F_s_r1 = -(k[8] * V_s_r1);
         let F_s_r2 = -(k[9] * V_s_r2);
-        let t2 = k[0] + z;
+        let t1 = k[0] + z;
         [
             k[10] * (F_r_q1 - F_r_q2 + F_r_r1 - F_r_r2 + F_s_p1 + F_s_p2),
             k[10] * (F_r_p1 + F_r_p2 + F_s_q1 + F_s_q2 + F_s_r1 + F_s_r2 + k[11]),
             k[12]
                 * (p.b * (F_r_p2 - F_r_p1) + p.Hq * (F_r_q2 - F_r_q1)
-                    + p.Hr * (F_r_r2 - F_r_r1) + t2 * (F_s_p1 + F_s_p2)
+                    + p.Hr * (F_r_r2 - F_r_r1) + t1 * (F_s_p1 + F_s_p2)
                     + F_s_q1 * (k[1] - y) + F_s_q2 * (p.Bq - y) + F_s_r1 * (k[2] - y)
                     + F_s_r2 * (p.Br - y)),
             ydot,
@@ -700,28 +753,26 @@ impl Model2 {
         &self,
         t: f64,
         x: &[f64; 6],
-        x_r: &[f64; 3],
+        x_r: &[f64; 12],
     ) -> [::runtime::TyreOutput; 6] {
         let p = &self.params;
         let d = &self.derived;
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
-        let [y_r, z_r, theta_r] = *x_r;
-        let s0 = y_r - y;
-        let s1 = z_r - z;
-        let t1 = theta - theta_r;
-        let dS_p1 = p.b * t1 + s1;
-        let dSdot_p1 = p.b * thetadot - zdot;
-        let dS_p2 = s1 - p.b * t1;
-        let dSdot_p2 = -p.b * thetadot - zdot;
-        let dS_q1 = p.Hq * t1 + s0;
-        let dSdot_q1 = p.Hq * thetadot - ydot;
-        let dS_r1 = p.Hr * t1 + s0;
-        let dSdot_r1 = p.Hr * thetadot - ydot;
-        let dS_q2 = -dS_q1;
-        let dSdot_q2 = -dSdot_q1;
-        let dS_r2 = -dS_r1;
-        let dSdot_r2 = -dSdot_r1;
+        let [w_p1, w_p2, w_q1, w_q2, w_r1, w_r2, wdot_p1, wdot_p2, wdot_q1, wdot_q2,
+        wdot_r1, wdot_r2] = *x_r;
+        let dS_p1 = p.b * theta + w_p1 - z;
+        let dSdot_p1 = p.b * thetadot + wdot_p1 - zdot;
+        let dS_p2 = w_p2 - p.b * theta - z;
+        let dSdot_p2 = wdot_p2 - p.b * thetadot - zdot;
+        let dS_q1 = p.Hq * theta + w_q1 - y;
+        let dSdot_q1 = p.Hq * thetadot + wdot_q1 - ydot;
+        let dS_q2 = w_q2 - p.Hq * theta + y;
+        let dSdot_q2 = wdot_q2 - p.Hq * thetadot + ydot;
+        let dS_r1 = p.Hr * theta + w_r1 - y;
+        let dSdot_r1 = p.Hr * thetadot + wdot_r1 - ydot;
+        let dS_r2 = w_r2 - p.Hr * theta + y;
+        let dSdot_r2 = wdot_r2 - p.Hr * thetadot + ydot;
         let F_r_p1 = d.F0_p + p.cp * dSdot_p1 + dS_p1 * p.kp;
         let V_s_p1 = thetadot * (k[0] + z) + ydot;
         let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
@@ -819,8 +870,8 @@ pub struct Model3 {
 impl Model3 {
     /// Length of the state `X = (qdot, q)`.
     pub const STATE_LEN: usize = 6;
-    /// Length of the forced input `x_r`.
-    pub const INPUT_LEN: usize = 3;
+    /// Length of the input `(w, wdot)`: two per tyre.
+    pub const INPUT_LEN: usize = 12;
     /// The model for a parameter set; parameter-only quantities are
     /// computed here, once, and must be finite.
     #[allow(non_snake_case, unused_variables, clippy::all)]
@@ -861,30 +912,28 @@ impl Model3 {
     pub fn derived(&self) -> &Derived {
         &self.derived
     }
-    /// Right-hand side `Xdot = f(t, X, x_r)`.
+    /// Right-hand side `Xdot = f(t, X, u)`, `u = x_r = (w, wdot)` the tyres' guideway inputs.
     #[allow(non_snake_case, unused_variables, clippy::all)]
     #[inline]
-    pub fn rhs(&self, t: f64, x: &[f64; 6], x_r: &[f64; 3]) -> [f64; 6] {
+    pub fn rhs(&self, t: f64, x: &[f64; 6], x_r: &[f64; 12]) -> [f64; 6] {
         let p = &self.params;
         let d = &self.derived;
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
-        let [y_r, z_r, theta_r] = *x_r;
-        let s0 = y_r - y;
-        let s1 = z_r - z;
-        let t4 = theta - theta_r;
-        let dS_p1 = p.b * t4 + s1;
-        let dSdot_p1 = p.b * thetadot - zdot;
-        let dS_p2 = s1 - p.b * t4;
-        let dSdot_p2 = -p.b * thetadot - zdot;
-        let dS_q1 = p.Hq * t4 + s0;
-        let dSdot_q1 = p.Hq * thetadot - ydot;
-        let dS_r1 = p.Hr * t4 + s0;
-        let dSdot_r1 = p.Hr * thetadot - ydot;
-        let dS_q2 = -dS_q1;
-        let dSdot_q2 = -dSdot_q1;
-        let dS_r2 = -dS_r1;
-        let dSdot_r2 = -dSdot_r1;
+        let [w_p1, w_p2, w_q1, w_q2, w_r1, w_r2, wdot_p1, wdot_p2, wdot_q1, wdot_q2,
+        wdot_r1, wdot_r2] = *x_r;
+        let dS_p1 = p.b * theta + w_p1 - z;
+        let dSdot_p1 = p.b * thetadot + wdot_p1 - zdot;
+        let dS_p2 = w_p2 - p.b * theta - z;
+        let dSdot_p2 = wdot_p2 - p.b * thetadot - zdot;
+        let dS_q1 = p.Hq * theta + w_q1 - y;
+        let dSdot_q1 = p.Hq * thetadot + wdot_q1 - ydot;
+        let dS_q2 = w_q2 - p.Hq * theta + y;
+        let dSdot_q2 = wdot_q2 - p.Hq * thetadot + ydot;
+        let dS_r1 = p.Hr * theta + w_r1 - y;
+        let dSdot_r1 = p.Hr * thetadot + wdot_r1 - ydot;
+        let dS_r2 = w_r2 - p.Hr * theta + y;
+        let dSdot_r2 = wdot_r2 - p.Hr * thetadot + ydot;
         let F_r_p1 = d.F0_p + p.cp * dSdot_p1 + dS_p1 * p.kp;
         let V_s_p1 = ydot - p.h0 * thetadot;
         let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
@@ -922,28 +971,26 @@ impl Model3 {
         &self,
         t: f64,
         x: &[f64; 6],
-        x_r: &[f64; 3],
+        x_r: &[f64; 12],
     ) -> [::runtime::TyreOutput; 6] {
         let p = &self.params;
         let d = &self.derived;
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
-        let [y_r, z_r, theta_r] = *x_r;
-        let s0 = y_r - y;
-        let s1 = z_r - z;
-        let t4 = theta - theta_r;
-        let dS_p1 = p.b * t4 + s1;
-        let dSdot_p1 = p.b * thetadot - zdot;
-        let dS_p2 = s1 - p.b * t4;
-        let dSdot_p2 = -p.b * thetadot - zdot;
-        let dS_q1 = p.Hq * t4 + s0;
-        let dSdot_q1 = p.Hq * thetadot - ydot;
-        let dS_r1 = p.Hr * t4 + s0;
-        let dSdot_r1 = p.Hr * thetadot - ydot;
-        let dS_q2 = -dS_q1;
-        let dSdot_q2 = -dSdot_q1;
-        let dS_r2 = -dS_r1;
-        let dSdot_r2 = -dSdot_r1;
+        let [w_p1, w_p2, w_q1, w_q2, w_r1, w_r2, wdot_p1, wdot_p2, wdot_q1, wdot_q2,
+        wdot_r1, wdot_r2] = *x_r;
+        let dS_p1 = p.b * theta + w_p1 - z;
+        let dSdot_p1 = p.b * thetadot + wdot_p1 - zdot;
+        let dS_p2 = w_p2 - p.b * theta - z;
+        let dSdot_p2 = wdot_p2 - p.b * thetadot - zdot;
+        let dS_q1 = p.Hq * theta + w_q1 - y;
+        let dSdot_q1 = p.Hq * thetadot + wdot_q1 - ydot;
+        let dS_q2 = w_q2 - p.Hq * theta + y;
+        let dSdot_q2 = wdot_q2 - p.Hq * thetadot + ydot;
+        let dS_r1 = p.Hr * theta + w_r1 - y;
+        let dSdot_r1 = p.Hr * thetadot + wdot_r1 - ydot;
+        let dS_r2 = w_r2 - p.Hr * theta + y;
+        let dSdot_r2 = wdot_r2 - p.Hr * thetadot + ydot;
         let F_r_p1 = d.F0_p + p.cp * dSdot_p1 + dS_p1 * p.kp;
         let V_s_p1 = ydot - p.h0 * thetadot;
         let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
@@ -1041,8 +1088,8 @@ pub struct Model4 {
 impl Model4 {
     /// Length of the state `X = (qdot, q)`.
     pub const STATE_LEN: usize = 6;
-    /// Length of the forced input `x_r`.
-    pub const INPUT_LEN: usize = 3;
+    /// Length of the input `(w, wdot)`: two per tyre.
+    pub const INPUT_LEN: usize = 12;
     /// The model for a parameter set; parameter-only quantities are
     /// computed here, once, and must be finite.
     #[allow(non_snake_case, unused_variables, clippy::all)]
@@ -1086,30 +1133,28 @@ impl Model4 {
     pub fn derived(&self) -> &Derived {
         &self.derived
     }
-    /// Right-hand side `Xdot = f(t, X, x_r)`.
+    /// Right-hand side `Xdot = f(t, X, u)`, `u = x_r = (w, wdot)` the tyres' guideway inputs.
     #[allow(non_snake_case, unused_variables, clippy::all)]
     #[inline]
-    pub fn rhs(&self, t: f64, x: &[f64; 6], x_r: &[f64; 3]) -> [f64; 6] {
+    pub fn rhs(&self, t: f64, x: &[f64; 6], x_r: &[f64; 12]) -> [f64; 6] {
         let p = &self.params;
         let d = &self.derived;
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
-        let [y_r, z_r, theta_r] = *x_r;
-        let s0 = y_r - y;
-        let s1 = z_r - z;
-        let t4 = theta - theta_r;
-        let dS_p1 = p.b * t4 + s1;
-        let dSdot_p1 = p.b * thetadot - zdot;
-        let dS_p2 = s1 - p.b * t4;
-        let dSdot_p2 = -p.b * thetadot - zdot;
-        let dS_q1 = p.Hq * t4 + s0;
-        let dSdot_q1 = p.Hq * thetadot - ydot;
-        let dS_r1 = p.Hr * t4 + s0;
-        let dSdot_r1 = p.Hr * thetadot - ydot;
-        let dS_q2 = -dS_q1;
-        let dSdot_q2 = -dSdot_q1;
-        let dS_r2 = -dS_r1;
-        let dSdot_r2 = -dSdot_r1;
+        let [w_p1, w_p2, w_q1, w_q2, w_r1, w_r2, wdot_p1, wdot_p2, wdot_q1, wdot_q2,
+        wdot_r1, wdot_r2] = *x_r;
+        let dS_p1 = p.b * theta + w_p1 - z;
+        let dSdot_p1 = p.b * thetadot + wdot_p1 - zdot;
+        let dS_p2 = w_p2 - p.b * theta - z;
+        let dSdot_p2 = wdot_p2 - p.b * thetadot - zdot;
+        let dS_q1 = p.Hq * theta + w_q1 - y;
+        let dSdot_q1 = p.Hq * thetadot + wdot_q1 - ydot;
+        let dS_q2 = w_q2 - p.Hq * theta + y;
+        let dSdot_q2 = wdot_q2 - p.Hq * thetadot + ydot;
+        let dS_r1 = p.Hr * theta + w_r1 - y;
+        let dSdot_r1 = p.Hr * thetadot + wdot_r1 - ydot;
+        let dS_r2 = w_r2 - p.Hr * theta + y;
+        let dSdot_r2 = wdot_r2 - p.Hr * thetadot + ydot;
         let F_r_p1 = d.F0_p + p.cp * dSdot_p1 + dS_p1 * p.kp;
         let V_s_p1 = thetadot * (k[0] + z) + ydot;
         let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
@@ -1128,13 +1173,13 @@ impl Model4 {
         let F_s_q2 = k[11] * F_r_q2 * V_s_q2 / (1.0_f64 + F_r_q2.powi(2) * k[5]);
         let F_s_r1 = k[12] * F_r_r1 * V_s_r1 / (1.0_f64 + F_r_r1.powi(2) * k[7]);
         let F_s_r2 = k[12] * F_r_r2 * V_s_r2 / (1.0_f64 + F_r_r2.powi(2) * k[7]);
-        let t5 = k[0] + z;
+        let t4 = k[0] + z;
         [
             k[13] * (F_r_q1 - F_r_q2 + F_r_r1 - F_r_r2 + F_s_p1 + F_s_p2),
             k[13] * (F_r_p1 + F_r_p2 + F_s_q1 + F_s_q2 + F_s_r1 + F_s_r2 + k[14]),
             k[15]
                 * (p.b * (F_r_p2 - F_r_p1) + p.Hq * (F_r_q2 - F_r_q1)
-                    + p.Hr * (F_r_r2 - F_r_r1) + t5 * (F_s_p1 + F_s_p2)
+                    + p.Hr * (F_r_r2 - F_r_r1) + t4 * (F_s_p1 + F_s_p2)
                     + F_s_q1 * (k[1] - y) + F_s_q2 * (p.Bq - y) + F_s_r1 * (k[2] - y)
                     + F_s_r2 * (p.Br - y)),
             ydot,
@@ -1149,28 +1194,26 @@ impl Model4 {
         &self,
         t: f64,
         x: &[f64; 6],
-        x_r: &[f64; 3],
+        x_r: &[f64; 12],
     ) -> [::runtime::TyreOutput; 6] {
         let p = &self.params;
         let d = &self.derived;
         let k = &self.constants;
         let [ydot, zdot, thetadot, y, z, theta] = *x;
-        let [y_r, z_r, theta_r] = *x_r;
-        let s0 = y_r - y;
-        let s1 = z_r - z;
-        let t4 = theta - theta_r;
-        let dS_p1 = p.b * t4 + s1;
-        let dSdot_p1 = p.b * thetadot - zdot;
-        let dS_p2 = s1 - p.b * t4;
-        let dSdot_p2 = -p.b * thetadot - zdot;
-        let dS_q1 = p.Hq * t4 + s0;
-        let dSdot_q1 = p.Hq * thetadot - ydot;
-        let dS_r1 = p.Hr * t4 + s0;
-        let dSdot_r1 = p.Hr * thetadot - ydot;
-        let dS_q2 = -dS_q1;
-        let dSdot_q2 = -dSdot_q1;
-        let dS_r2 = -dS_r1;
-        let dSdot_r2 = -dSdot_r1;
+        let [w_p1, w_p2, w_q1, w_q2, w_r1, w_r2, wdot_p1, wdot_p2, wdot_q1, wdot_q2,
+        wdot_r1, wdot_r2] = *x_r;
+        let dS_p1 = p.b * theta + w_p1 - z;
+        let dSdot_p1 = p.b * thetadot + wdot_p1 - zdot;
+        let dS_p2 = w_p2 - p.b * theta - z;
+        let dSdot_p2 = wdot_p2 - p.b * thetadot - zdot;
+        let dS_q1 = p.Hq * theta + w_q1 - y;
+        let dSdot_q1 = p.Hq * thetadot + wdot_q1 - ydot;
+        let dS_q2 = w_q2 - p.Hq * theta + y;
+        let dSdot_q2 = wdot_q2 - p.Hq * thetadot + ydot;
+        let dS_r1 = p.Hr * theta + w_r1 - y;
+        let dSdot_r1 = p.Hr * thetadot + wdot_r1 - ydot;
+        let dS_r2 = w_r2 - p.Hr * theta + y;
+        let dSdot_r2 = wdot_r2 - p.Hr * thetadot + ydot;
         let F_r_p1 = d.F0_p + p.cp * dSdot_p1 + dS_p1 * p.kp;
         let V_s_p1 = thetadot * (k[0] + z) + ydot;
         let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;

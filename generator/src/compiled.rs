@@ -27,6 +27,9 @@ struct Layout {
     /// the radial forces at rest (one per tyre).
     equilibrium: Vec<usize>,
     matrices: usize,
+    /// Per matrix in [`MATRIX_NAMES`] order: its row and column labels
+    /// (coordinates, tyres or tyre inputs), whose lengths are its shape.
+    matrix_labels: Vec<(Vec<String>, Vec<String>)>,
     len: usize,
 }
 
@@ -79,7 +82,8 @@ impl CompiledSpec {
         let at_rest: BTreeMap<ExprId, ExprId> = v
             .coordinates
             .iter()
-            .flat_map(|c| [(c.q, zero), (c.qdot, zero), (c.input, zero)])
+            .flat_map(|c| [(c.q, zero), (c.qdot, zero)])
+            .chain(v.guideway_inputs().into_iter().map(|w| (w, zero)))
             .collect();
         let mut roots: Vec<ExprId> = d.definitions.iter().map(|def| def.symbol).collect();
         let mut layout = Layout {
@@ -89,6 +93,7 @@ impl CompiledSpec {
             directions: roots.len() + 1 + n,
             equilibrium: Vec::new(),
             matrices: 0,
+            matrix_labels: Vec::new(),
             len: 0,
         };
         roots.push(v.speed);
@@ -107,8 +112,19 @@ impl CompiledSpec {
             }
         }
         layout.matrices = roots.len();
-        for (_, matrix) in d.linear.in_order() {
+        let coordinate_names: Vec<String> = v.coordinates.iter().map(|c| c.name.clone()).collect();
+        let tyre_names: Vec<String> = v.tyres.iter().map(|t| t.name.clone()).collect();
+        let input_names = v.guideway_input_names();
+        let (w_names, wdot_names) = input_names.split_at(v.tyres.len());
+        for (name, matrix) in d.linear.in_order() {
             roots.extend(matrix.iter().flatten().copied());
+            let labels = match name {
+                "input_stiffness" => (coordinate_names.clone(), w_names.to_vec()),
+                "input_damping" => (coordinate_names.clone(), wdot_names.to_vec()),
+                "section_gain" => (tyre_names.clone(), coordinate_names.clone()),
+                _ => (coordinate_names.clone(), coordinate_names.clone()),
+            };
+            layout.matrix_labels.push(labels);
         }
         layout.len = roots.len();
         let mut builder = parameter_builder(d, &ctx)?;
@@ -173,6 +189,7 @@ impl CompiledSpec {
                         c.input_name.clone(),
                     ]
                 })
+                .chain(v.guideway_input_names())
                 .collect(),
             tyres,
             definitions,
@@ -379,16 +396,20 @@ impl CompiledSpec {
                 }
             }
         }
-        let n2 = self.n * self.n;
-        for (k, value) in values[l.matrices..].iter().enumerate() {
-            if !value.is_finite() {
-                let (row, col) = ((k % n2) / self.n, k % self.n);
+        let mut start = l.matrices;
+        for (k, (rows, cols)) in l.matrix_labels.iter().enumerate() {
+            let len = rows.len() * cols.len();
+            let entries = values.get(start..start + len).unwrap_or_default();
+            start += len;
+            if let Some(e) = entries.iter().position(|value| !value.is_finite()) {
+                let (row, col) = (e / cols.len().max(1), e % cols.len().max(1));
                 return Err(SpecError::general(
                     format!(
-                        "entry ({}, {}) of model 1's {} matrix is {value} for these parameters",
-                        self.coordinates[row].name,
-                        self.coordinates[col].name,
-                        MATRIX_NAMES[k / n2].replace('_', " ")
+                        "entry ({}, {}) of model 1's {} matrix is {} for these parameters",
+                        rows[row],
+                        cols[col],
+                        MATRIX_NAMES[k].replace('_', " "),
+                        entries[e]
                     ),
                     Some(
                         "a linearised term divides by zero at q = 0; check the contact points and slip velocities"
@@ -494,11 +515,19 @@ impl CompiledSpec {
     pub fn linear_matrices(&self, params: &[f64]) -> Result<NumericMatrices, SpecError> {
         let values = self.evaluate(params)?;
         self.check_values(params, &values)?;
-        let n = self.n;
+        let labels = &self.layout.matrix_labels;
         let matrix = |k: usize| -> Vec<Vec<f64>> {
-            let start = self.layout.matrices + k * n * n;
-            values[start..start + n * n]
-                .chunks(n.max(1))
+            let start = self.layout.matrices
+                + labels[..k]
+                    .iter()
+                    .map(|(r, c)| r.len() * c.len())
+                    .sum::<usize>();
+            let (rows, cols) = (labels[k].0.len(), labels[k].1.len());
+            if cols == 0 {
+                return vec![Vec::new(); rows];
+            }
+            values[start..start + rows * cols]
+                .chunks(cols)
                 .map(<[f64]>::to_vec)
                 .collect()
         };
@@ -509,6 +538,8 @@ impl CompiledSpec {
             slip_damping: matrix(3),
             total_damping: matrix(4),
             input_stiffness: matrix(5),
+            input_damping: matrix(6),
+            section_gain: matrix(7),
         })
     }
 

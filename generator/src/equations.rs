@@ -158,7 +158,7 @@ impl Listing<'_> {
             |s| s.compression,
         );
         self.tyre_lines(
-            "Compression rates (at constant x_r)",
+            "Compression rates (the guideway rate wdot included)",
             &stages,
             m,
             |q| q.compression_rate,
@@ -216,14 +216,31 @@ impl Listing<'_> {
             .iter()
             .map(|c| c.name.clone())
             .collect();
+        self.labelled_matrix(name, meaning, rows, &coords, &coords);
+    }
+
+    /// A matrix whose rows and columns are labelled `row_names`, `column_names`.
+    fn labelled_matrix(
+        &mut self,
+        name: &str,
+        meaning: &str,
+        rows: &[Vec<ExprId>],
+        row_names: &[String],
+        column_names: &[String],
+    ) {
         match self.format {
             Format::Text => {
-                let _ = writeln!(
-                    self.out,
-                    "{name} ({meaning}), rows and columns ({}):",
-                    coords.join(", ")
-                );
-                for (c, row) in coords.iter().zip(rows) {
+                let labels = if row_names == column_names {
+                    format!("rows and columns ({})", row_names.join(", "))
+                } else {
+                    format!(
+                        "rows ({}), columns ({})",
+                        row_names.join(", "),
+                        column_names.join(", ")
+                    )
+                };
+                let _ = writeln!(self.out, "{name} ({meaning}), {labels}:");
+                for (c, row) in row_names.iter().zip(rows) {
                     let entries: Vec<String> = row.iter().map(|&e| self.expr(e)).collect();
                     let _ = writeln!(self.out, "  {c:>8}: [ {} ]", entries.join(" ,  "));
                 }
@@ -252,14 +269,40 @@ impl Listing<'_> {
     fn matrices(&mut self, l: &LinearMatrices) {
         self.heading(
             3,
-            "Model 1 matrices: M xddot + (C - C_nc/|Vx|) xdot + K (x - x_r) = 0",
+            "Model 1 matrices: M qddot + (C - C_nc/|Vx|) qdot + K q = K_input w + C_input wdot, w = G x_r",
         );
         self.matrix("M", "mass", &l.mass);
         self.matrix("C", "radial damping, -dQ_radial/dqdot", &l.damping);
         self.matrix("K", "stiffness, -dQ/dq", &l.stiffness);
         self.matrix("C_nc", "slip coupling, |Vx| dQ_slip/dqdot", &l.slip_damping);
         self.matrix("Cbar", "total damping, C - C_nc/|Vx|", &l.total_damping);
-        self.matrix("K_input", "input stiffness, dQ/dx_r", &l.input_stiffness);
+        let v = &self.d.vehicle;
+        let coords: Vec<String> = v.coordinates.iter().map(|c| c.name.clone()).collect();
+        let tyres: Vec<String> = v.tyres.iter().map(|t| t.name.clone()).collect();
+        let inputs = v.guideway_input_names();
+        let (w, wdot) = inputs.split_at(tyres.len());
+        let (w, wdot) = (w.to_vec(), wdot.to_vec());
+        self.labelled_matrix(
+            "K_input",
+            "input stiffness, dQ/dw",
+            &l.input_stiffness,
+            &coords,
+            &w,
+        );
+        self.labelled_matrix(
+            "C_input",
+            "input damping, dQ/dwdot",
+            &l.input_damping,
+            &coords,
+            &wdot,
+        );
+        self.labelled_matrix(
+            "G",
+            "cross-section gain, dw/dx_r",
+            &l.section_gain,
+            &tyres,
+            &coords,
+        );
     }
 }
 
@@ -351,10 +394,11 @@ pub fn listing(d: &Derivation, models: &[u8], format: Format) -> String {
     };
     let _ = writeln!(
         l.out,
-        "\nCoordinates q = ({}); state X = ({}, {}); forced inputs x_r = ({}).",
+        "\nCoordinates q = ({}); state X = ({}, {}); inputs u = ({}), each tyre's guideway deviation along its radial direction and its rate; the cross-section deviations x_r = ({}) reach them through G.",
         names(&|c| c.name.clone()),
         names(&|c| crate::vehicle::rate_name(&c.name)),
         names(&|c| c.name.clone()),
+        v.guideway_input_names().join(", "),
         names(&|c| c.input_name.clone()),
     );
     l.heading(2, "Definitions (parameter-only, computed once)");

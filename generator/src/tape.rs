@@ -812,7 +812,7 @@ impl ModelTapes {
         let mut inputs = read;
         inputs.extend(v.coordinates.iter().map(|c| c.qdot));
         inputs.extend(v.coordinates.iter().map(|c| c.q));
-        inputs.extend(v.coordinates.iter().map(|c| c.input));
+        inputs.extend(v.guideway_inputs());
         let rhs = state_tape(&plan, &plan.rhs, &inputs)?;
         let outputs = state_tape(&plan, &plan.outputs, &inputs)?;
         Ok(ModelTapes {

@@ -21,8 +21,8 @@ pub struct CoordinateSymbols {
     pub q: ExprId,
     /// Its rate `q_i dot` (symbol `<name>dot`).
     pub qdot: ExprId,
-    /// The paired forced input `x_r,i`.
-    pub input: ExprId,
+    /// The name of the paired cross-section deviation (`y_r`), for reports;
+    /// not a symbol of the equations.
     pub input_name: String,
     pub unit: String,
     pub meaning: String,
@@ -60,6 +60,11 @@ pub struct TyreSymbols {
     pub radial_direction: [ExprId; 3],
     pub slip_direction: [ExprId; 3],
     pub compression: Option<ExprId>,
+    /// The tyre's guideway input `w_<tyre>`: the displacement of its
+    /// guideway surface along the radial direction, into the body.
+    pub guideway: ExprId,
+    /// Its rate `wdot_<tyre>`, seen by the radial damper.
+    pub guideway_rate: ExprId,
     pub stiffness: ExprId,
     pub damping: ExprId,
     pub preload: ExprId,
@@ -95,7 +100,8 @@ enum Scope {
     Parameters,
     /// Parameters and coordinates (contact points).
     Geometry,
-    /// Parameters, coordinates and inputs (a given compression).
+    /// Parameters and coordinates (a given compression: the guideway
+    /// input `w_<tyre>` is added to it by the derivation).
     Compression,
     /// Parameters, coordinates and their rates (a given slip velocity).
     Kinematics,
@@ -123,7 +129,9 @@ impl SymbolKind {
             SymbolKind::Parameter => true,
             SymbolKind::Coordinate => scope != Scope::Parameters,
             SymbolKind::Rate => scope == Scope::Kinematics,
-            SymbolKind::Input => scope == Scope::Compression,
+            // The guideway reaches the equations only through `w_<tyre>`,
+            // which the derivation adds to each compression itself.
+            SymbolKind::Input => false,
         }
     }
     fn describe(self) -> &'static str {
@@ -131,7 +139,7 @@ impl SymbolKind {
             SymbolKind::Parameter => "a parameter",
             SymbolKind::Coordinate => "a coordinate",
             SymbolKind::Rate => "a coordinate rate",
-            SymbolKind::Input => "a forced input",
+            SymbolKind::Input => "a guideway input",
         }
     }
 }
@@ -140,9 +148,21 @@ fn scope_text(scope: Scope) -> &'static str {
     match scope {
         Scope::Parameters => "parameters and earlier derived parameters",
         Scope::Geometry => "parameters and coordinates",
-        Scope::Compression => "parameters, coordinates and forced inputs",
+        Scope::Compression => {
+            "parameters and coordinates (the guideway input `w_<tyre>` is added to every compression by the derivation)"
+        }
         Scope::Kinematics => "parameters, coordinates and coordinate rates (`<name>dot`)",
     }
+}
+
+/// Name of a tyre's guideway input, `w_<tyre>`.
+pub fn guideway_name(tyre: &str) -> String {
+    format!("w_{tyre}")
+}
+
+/// Name of the rate of a tyre's guideway input, `wdot_<tyre>`.
+pub fn guideway_rate_name(tyre: &str) -> String {
+    format!("wdot_{tyre}")
 }
 
 /// Name of the rate symbol of a coordinate.
@@ -187,7 +207,14 @@ impl<'a> Resolver<'a> {
                     return Err(self.spec.error_at(
                         span(),
                         format!("`{name}` is {} and cannot appear here", kind.describe()),
-                        Some(format!("this expression may use {}", scope_text(scope))),
+                        Some(if *kind == SymbolKind::Input {
+                            format!(
+                                "the guideway enters every tyre's compression by itself, as the tyre's input `w_<tyre>` (and its rate in the damper); write the compression due to the body's motion only, with {}",
+                                scope_text(Scope::Geometry)
+                            )
+                        } else {
+                            format!("this expression may use {}", scope_text(scope))
+                        }),
                     ))
                 }
                 None => {
@@ -456,12 +483,12 @@ pub fn resolve(spec: &LoadedSpec) -> Result<Vehicle, SpecError> {
         let rate = rate_name(&name);
         r.known.insert(name.clone(), SymbolKind::Coordinate);
         r.known.insert(rate.clone(), SymbolKind::Rate);
-        r.known.insert(c.input.get_ref().clone(), SymbolKind::Input);
+        let input_name = c.input_name();
+        r.known.insert(input_name.clone(), SymbolKind::Input);
         coordinates.push(CoordinateSymbols {
             q: r.ctx.symbol(&name),
             qdot: r.ctx.symbol(&rate),
-            input: r.ctx.symbol(c.input.get_ref()),
-            input_name: c.input.get_ref().clone(),
+            input_name,
             name,
             motion,
             axis,
@@ -476,6 +503,14 @@ pub fn resolve(spec: &LoadedSpec) -> Result<Vehicle, SpecError> {
         gravity[axis_index(*axis)] = r.expr(e, Scope::Parameters)?;
     }
 
+    for t in &s.tyres {
+        for name in [
+            guideway_name(t.name.get_ref()),
+            guideway_rate_name(t.name.get_ref()),
+        ] {
+            r.known.insert(name, SymbolKind::Input);
+        }
+    }
     let mut tyres = Vec::new();
     for t in &s.tyres {
         let contact = r.vector(&t.contact, Scope::Geometry)?;
@@ -511,6 +546,8 @@ pub fn resolve(spec: &LoadedSpec) -> Result<Vehicle, SpecError> {
             radial_direction,
             slip_direction,
             compression,
+            guideway: r.ctx.symbol(&guideway_name(t.name.get_ref())),
+            guideway_rate: r.ctx.symbol(&guideway_rate_name(t.name.get_ref())),
             stiffness: r.expr(&t.stiffness, Scope::Parameters)?,
             damping: r.expr(&t.damping, Scope::Parameters)?,
             preload: r.expr(&t.preload, Scope::Parameters)?,
@@ -537,6 +574,25 @@ pub fn resolve(spec: &LoadedSpec) -> Result<Vehicle, SpecError> {
 }
 
 impl Vehicle {
+    /// The symbols of the models' input vector, in order: every tyre's
+    /// guideway input `w_<tyre>`, then every tyre's rate `wdot_<tyre>`.
+    pub fn guideway_inputs(&self) -> Vec<ExprId> {
+        self.tyres
+            .iter()
+            .map(|t| t.guideway)
+            .chain(self.tyres.iter().map(|t| t.guideway_rate))
+            .collect()
+    }
+
+    /// The names of the models' inputs, in [`Vehicle::guideway_inputs`] order.
+    pub fn guideway_input_names(&self) -> Vec<String> {
+        self.tyres
+            .iter()
+            .map(|t| guideway_name(&t.name))
+            .chain(self.tyres.iter().map(|t| guideway_rate_name(&t.name)))
+            .collect()
+    }
+
     /// Values of parameters and derived parameters by name.
     pub fn values(&self) -> BTreeMap<String, f64> {
         self.parameters

@@ -97,7 +97,7 @@ impl LoadedSpec {
                 Some("a coordinate".to_string())
             } else if format!("{coordinate}dot") == name {
                 Some(format!("the rate of coordinate `{coordinate}`"))
-            } else if c.input.get_ref() == name {
+            } else if c.input_name() == name {
                 Some(format!("the forced input of coordinate `{coordinate}`"))
             } else {
                 None

@@ -24,7 +24,7 @@ pub const FUNCTION_NAMES: [&str; 12] = [
 
 /// Prefixes of the per-tyre quantities the derivation introduces, each
 /// followed by a tyre's name (`dS_p1`, `ks0_p1`), with what they stand for.
-pub const TYRE_QUANTITY_PREFIXES: [(&str, &str); 7] = [
+pub const TYRE_QUANTITY_PREFIXES: [(&str, &str); 9] = [
     ("dS_", "radial compression"),
     ("dSdot_", "rate of radial compression"),
     ("F_r_", "radial force"),
@@ -32,6 +32,11 @@ pub const TYRE_QUANTITY_PREFIXES: [(&str, &str); 7] = [
     ("k_s_", "cornering stiffness"),
     ("V_s_", "slip velocity"),
     ("ks0_", "cornering stiffness at the preload"),
+    (
+        "w_",
+        "guideway input (deviation of its surface along the radial direction)",
+    ),
+    ("wdot_", "guideway input rate"),
 ];
 
 /// Why `name` may not name a spec's symbol, given the spec's tyre names, or

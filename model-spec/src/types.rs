@@ -70,14 +70,29 @@ pub struct Coordinate {
     pub motion: Spanned<Motion>,
     /// The axis of the translation or rotation.
     pub axis: Spanned<Axis>,
-    /// Symbol of the forced input (guideway deviation) paired with it.
-    pub input: Spanned<String>,
+    /// Name of the cross-section deviation of the beam paired with the
+    /// coordinate (`y_r` for `y`), used in reports and profile columns;
+    /// `<name>_r` when absent. Not a symbol of the equations: the guideway
+    /// reaches them through each tyre's input `w_<tyre>` (docs/spec.md).
+    #[serde(default)]
+    pub input: Option<Spanned<String>>,
     /// Unit, for documentation.
     #[serde(default)]
     pub unit: String,
     /// Meaning, for documentation.
     #[serde(default)]
     pub meaning: String,
+}
+
+impl Coordinate {
+    /// The name of the paired cross-section deviation: the spec's `input`,
+    /// or `<name>_r` when it gives none.
+    pub fn input_name(&self) -> String {
+        match &self.input {
+            Some(input) => input.get_ref().clone(),
+            None => format!("{}_r", self.name.get_ref()),
+        }
+    }
 }
 
 /// A numeric parameter with its default (reference) value.

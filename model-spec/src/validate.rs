@@ -150,11 +150,13 @@ impl Validator<'_> {
                 span: c.name.span(),
                 what: "a coordinate".to_string(),
             });
-            all.push(Declared {
-                name: c.input.get_ref(),
-                span: c.input.span(),
-                what: format!("the input of coordinate `{name}`"),
-            });
+            if let Some(input) = &c.input {
+                all.push(Declared {
+                    name: input.get_ref(),
+                    span: input.span(),
+                    what: format!("the input of coordinate `{name}`"),
+                });
+            }
         }
         for p in &spec.parameters {
             all.push(Declared {
@@ -263,7 +265,7 @@ impl Validator<'_> {
                     "`{name}` ({what}) is the name the generator gives the {meaning} of \
                      tyre `{tyre}`"
                 ),
-                "rename it: `dS_`, `dSdot_`, `F_r_`, `F_s_`, `k_s_`, `V_s_` and `ks0_` \
+                "rename it: `dS_`, `dSdot_`, `F_r_`, `F_s_`, `k_s_`, `V_s_`, `ks0_`, `w_` and `wdot_` \
                  followed by a tyre's name are reserved for that tyre's quantities",
             )),
         }

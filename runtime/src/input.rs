@@ -1,10 +1,16 @@
-//! Guideway inputs: the forced inputs `x_r(t)` (one component per generalised
-//! coordinate, e.g. `(y_r, z_r, theta_r)`) that drive a simulation.
+//! Guideway inputs. A model is driven by the input vector `u = (w, wdot)`:
+//! each tyre's guideway input `w_<tyre>` (the displacement of the guideway
+//! surface under the tyre along its radial direction, into the body) and its
+//! rate (a [`GuidewayInput`]). The paper's inputs are rigid motions of the
+//! beam cross-section `x_r(t)` (one component per coordinate, e.g.
+//! `(y_r, z_r, theta_r)`, a [`SectionMotion`]); [`ThroughTyres`] maps them to
+//! the tyres through the tyre geometry, `w = G x_r`, `wdot = G xdot_r`.
 //!
 //! Every input reports the instants where its value jumps, so that the
 //! integrator can stop exactly there and restart with the post-jump value
-//! instead of smearing the jump over a step. Inputs are chosen by the
-//! coordinates' axes and motions, never by their position.
+//! instead of smearing the jump over a step; a step's rate is an impulse,
+//! which that restart accounts for, so its `wdot` is zero. Inputs are chosen
+//! by the coordinates' axes and motions, never by their position.
 
 use crate::model::{CoordinateInfo, CoordinateMotion};
 use thiserror::Error;
@@ -14,9 +20,10 @@ pub const PAPER_STEP_TIME: f64 = 0.1;
 /// Height of the paper's steps (m): 10 mm.
 pub const PAPER_STEP_AMPLITUDE: f64 = 0.01;
 
-/// A forced guideway input `x_r(t)`.
+/// A model's input `u(t)` (for a vehicle model, `(w, wdot)`, see the module
+/// documentation).
 pub trait GuidewayInput {
-    /// Writes `x_r(t)` into `out` (one value per input component; components
+    /// Writes `u(t)` into `out` (one value per input component; components
     /// the input does not define are zero). At a jump instant this is the
     /// post-jump (right-hand) value.
     fn value(&self, t: f64, out: &mut [f64]);
@@ -48,6 +55,96 @@ impl<T: GuidewayInput + ?Sized> GuidewayInput for &T {
     }
     fn describe(&self) -> String {
         (**self).describe()
+    }
+}
+
+/// A rigid motion of the beam cross-section `x_r(t)`, one component per
+/// generalised coordinate (the deviation paired with it: `y_r` moves the
+/// cross-section along `y`, `theta_r` rolls it about `x`).
+pub trait SectionMotion {
+    /// Writes `x_r(t)` into `out` (post-jump value at a jump).
+    fn value(&self, t: f64, out: &mut [f64]);
+    /// Writes `xdot_r(t)` into `out`: the slope of a continuous motion (the
+    /// right-hand slope at a kink); zero across a jump, whose impulse the
+    /// integrator's restart accounts for.
+    fn rate(&self, t: f64, out: &mut [f64]);
+    /// Times where `x_r` jumps, sorted and without repeats.
+    fn discontinuities(&self) -> Vec<f64>;
+    /// One-line human description.
+    fn describe(&self) -> String;
+}
+
+/// The largest number of coordinates [`ThroughTyres`] maps without
+/// allocating (more are mapped through a heap buffer).
+const STACK_COORDINATES: usize = 16;
+
+/// A cross-section motion seen by every tyre: `w = G x_r`, `wdot = G xdot_r`,
+/// with `G` (tyres x coordinates) the model's section gain (`G_ti =
+/// -d(dS_t)/dq_i` at equilibrium, from the tyre geometry).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ThroughTyres<S> {
+    motion: S,
+    /// Row-major `T x n`.
+    gain: Vec<f64>,
+    n: usize,
+}
+
+impl<S: SectionMotion> ThroughTyres<S> {
+    /// `motion` through the section gain `gain` (one row per tyre, one
+    /// column per coordinate); an error if the rows differ in length.
+    pub fn new(motion: S, gain: &[Vec<f64>]) -> Result<Self, InputError> {
+        let n = gain.first().map_or(0, Vec::len);
+        if let Some(row) = gain.iter().position(|r| r.len() != n) {
+            return Err(InputError::GainShape {
+                row,
+                found: gain.get(row).map_or(0, Vec::len),
+                expected: n,
+            });
+        }
+        Ok(ThroughTyres {
+            motion,
+            gain: gain.iter().flatten().copied().collect(),
+            n,
+        })
+    }
+
+    /// The cross-section motion.
+    pub fn motion(&self) -> &S {
+        &self.motion
+    }
+
+    /// `out[t] = sum_i G_ti x_i` of `x = f(t)` for every tyre `t`.
+    fn map(&self, out: &mut [f64], fill: impl Fn(&mut [f64])) {
+        let mut stack = [0.0; STACK_COORDINATES];
+        let mut heap = Vec::new();
+        let x: &mut [f64] = if self.n <= STACK_COORDINATES {
+            &mut stack[..self.n]
+        } else {
+            heap.resize(self.n, 0.0);
+            &mut heap
+        };
+        fill(x);
+        for (o, row) in out.iter_mut().zip(self.gain.chunks(self.n.max(1))) {
+            *o = row.iter().zip(x.iter()).map(|(g, v)| g * v).sum();
+        }
+    }
+}
+
+impl<S: SectionMotion> GuidewayInput for ThroughTyres<S> {
+    fn value(&self, t: f64, out: &mut [f64]) {
+        out.fill(0.0);
+        let tyres = self.gain.len().checked_div(self.n).unwrap_or(0);
+        let (w, rest) = out.split_at_mut(tyres.min(out.len()));
+        let rates = tyres.min(rest.len());
+        let wdot = &mut rest[..rates];
+        self.map(w, |x| self.motion.value(t, x));
+        self.map(wdot, |x| self.motion.rate(t, x));
+    }
+    fn discontinuities(&self) -> Vec<f64> {
+        self.motion.discontinuities()
+    }
+    fn describe(&self) -> String {
+        self.motion.describe()
     }
 }
 
@@ -92,11 +189,11 @@ impl Step {
             .zip(&self.amplitude)
             .filter(|(_, &a)| a != 0.0)
             .map(|(c, a)| {
-                let unit = match c.motion {
-                    CoordinateMotion::Translation(_) => "m",
-                    CoordinateMotion::Rotation(_) => "rad",
+                let (unit, motion) = match c.motion {
+                    CoordinateMotion::Translation(axis) => ("m", format!("along {axis}")),
+                    CoordinateMotion::Rotation(axis) => ("rad", format!("about {axis}")),
                 };
-                format!("{} = {a} {unit}", c.input)
+                format!("{} = {a} {unit} (cross-section {motion})", c.input)
             })
             .collect();
         if moved.is_empty() {
@@ -104,6 +201,21 @@ impl Step {
         } else {
             moved.join(", ")
         }
+    }
+}
+
+impl SectionMotion for Step {
+    fn value(&self, t: f64, out: &mut [f64]) {
+        GuidewayInput::value(self, t, out);
+    }
+    fn rate(&self, _t: f64, out: &mut [f64]) {
+        out.fill(0.0);
+    }
+    fn discontinuities(&self) -> Vec<f64> {
+        GuidewayInput::discontinuities(self)
+    }
+    fn describe(&self) -> String {
+        GuidewayInput::describe(self)
     }
 }
 
@@ -133,6 +245,21 @@ impl GuidewayInput for Step {
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Steps(pub Vec<Step>);
 
+impl SectionMotion for Steps {
+    fn value(&self, t: f64, out: &mut [f64]) {
+        GuidewayInput::value(self, t, out);
+    }
+    fn rate(&self, _t: f64, out: &mut [f64]) {
+        out.fill(0.0);
+    }
+    fn discontinuities(&self) -> Vec<f64> {
+        GuidewayInput::discontinuities(self)
+    }
+    fn describe(&self) -> String {
+        GuidewayInput::describe(self)
+    }
+}
+
 impl GuidewayInput for Steps {
     fn value(&self, t: f64, out: &mut [f64]) {
         out.fill(0.0);
@@ -151,7 +278,7 @@ impl GuidewayInput for Steps {
         if self.0.is_empty() {
             return "no guideway input".to_string();
         }
-        let parts: Vec<String> = self.0.iter().map(Step::describe).collect();
+        let parts: Vec<String> = self.0.iter().map(GuidewayInput::describe).collect();
         parts.join(" + ")
     }
 }
@@ -173,6 +300,16 @@ pub enum InputError {
         missing: String,
         /// The spec's coordinates and their motions, e.g. `y (translation along y)`.
         coordinates: String,
+    },
+    /// A section gain whose rows differ in length.
+    #[error("row {row} of the section gain has {found} entries, the first has {expected}")]
+    GainShape {
+        /// The offending row (tyre index).
+        row: usize,
+        /// Its length.
+        found: usize,
+        /// The first row's length (the number of coordinates).
+        expected: usize,
     },
 }
 
@@ -694,6 +831,36 @@ impl Profile {
     }
 }
 
+impl SectionMotion for Profile {
+    fn value(&self, t: f64, out: &mut [f64]) {
+        GuidewayInput::value(self, t, out);
+    }
+    /// The slope of the linear interpolant (the right-hand one at a sample
+    /// instant), zero outside the sampled range.
+    fn rate(&self, t: f64, out: &mut [f64]) {
+        out.fill(0.0);
+        let upper = self.times.partition_point(|&x| x <= t);
+        if upper == 0 || upper >= self.times.len() {
+            return;
+        }
+        let (Some(&ta), Some(&tb)) = (self.times.get(upper - 1), self.times.get(upper)) else {
+            return;
+        };
+        let (Some(a), Some(b)) = (self.row(upper - 1), self.row(upper)) else {
+            return;
+        };
+        for ((o, &va), &vb) in out.iter_mut().zip(a).zip(b) {
+            *o = (vb - va) / (tb - ta);
+        }
+    }
+    fn discontinuities(&self) -> Vec<f64> {
+        GuidewayInput::discontinuities(self)
+    }
+    fn describe(&self) -> String {
+        GuidewayInput::describe(self)
+    }
+}
+
 impl GuidewayInput for Profile {
     fn value(&self, t: f64, out: &mut [f64]) {
         out.fill(0.0);
@@ -742,7 +909,11 @@ impl GuidewayInput for Profile {
 
 #[cfg(test)]
 mod tests {
-    use super::*;
+    // Not the glob: `SectionMotion` and `GuidewayInput` share method names.
+    use super::{
+        combined_step, lateral_step, CoordinateInfo, CoordinateMotion, GuidewayInput, InputError,
+        Profile, ProfileError, ProfileErrorKind, Step, Steps, ThroughTyres,
+    };
 
     fn names() -> Vec<String> {
         ["y_r", "z_r", "theta_r"]
@@ -781,12 +952,15 @@ mod tests {
         assert_eq!(eval(&s, 0.1), vec![0.01, 0.0, 0.0]);
         assert_eq!(eval(&s, 5.0), vec![0.01, 0.0, 0.0]);
         assert_eq!(s.discontinuities(), vec![0.1]);
-        assert_eq!(s.describe(), "step of y_r = 0.01 m at t = 0.1 s");
+        assert_eq!(
+            s.describe(),
+            "step of y_r = 0.01 m (cross-section along y) at t = 0.1 s"
+        );
         let c = combined_step(&paper()).unwrap();
         assert_eq!(eval(&c, 0.1), vec![0.01, 0.01, 0.0]);
         assert_eq!(
             c.describe(),
-            "step of y_r = 0.01 m, z_r = 0.01 m at t = 0.1 s"
+            "step of y_r = 0.01 m (cross-section along y), z_r = 0.01 m (cross-section along z) at t = 0.1 s"
         );
         // Short amplitude vectors leave the other components zero; without
         // coordinates the description falls back to the vector.
@@ -810,7 +984,10 @@ mod tests {
         ];
         let s = lateral_step(&reordered).unwrap();
         assert_eq!(s.amplitude, vec![0.0, 0.0, 0.01]);
-        assert_eq!(s.describe(), "step of y_r = 0.01 m at t = 0.1 s");
+        assert_eq!(
+            s.describe(),
+            "step of y_r = 0.01 m (cross-section along y) at t = 0.1 s"
+        );
         let c = combined_step(&reordered).unwrap();
         assert_eq!(c.amplitude, vec![0.01, 0.0, 0.01]);
         // Two bodies translating along y: both inputs are stepped.
@@ -955,5 +1132,43 @@ mod tests {
         let e = parse_err("t,y_r,z_r,theta_r\n0,0,0,0\n1,0,0,0\n1,0,0,0\n");
         assert!(matches!(e.kind, ProfileErrorKind::NonIncreasing { .. }));
         assert_eq!((e.line, e.field, e.column), (4, 1, 1));
+    }
+
+    #[test]
+    fn a_section_motion_reaches_the_tyres_through_the_gain() {
+        // Two tyres on opposite side faces (radial directions -y and +y) and
+        // one running tyre (+z): G rows (y, z, theta) by hand, with the
+        // side tyres at height -1.5 m and the running tyre at y = -0.25 m:
+        // G_ti = n_t . J_i(r_t), J_theta(r) = e_x x r = (0, -r_z, r_y).
+        let gain = vec![
+            vec![-1.0, 0.0, -1.5],
+            vec![1.0, 0.0, 1.5],
+            vec![0.0, 1.0, -0.25],
+        ];
+        let step = lateral_step(&paper()).unwrap();
+        let input = ThroughTyres::new(step, &gain).unwrap();
+        let mut u = vec![f64::NAN; 6];
+        GuidewayInput::value(&input, 0.05, &mut u);
+        assert_eq!(u, vec![0.0; 6]);
+        GuidewayInput::value(&input, 0.1, &mut u);
+        // A step of y_r moves both side faces by 10 mm: into the tyre whose
+        // radial direction is +y, away from the other; its rate is zero.
+        assert_eq!(u, vec![-0.01, 0.01, 0.0, 0.0, 0.0, 0.0]);
+        assert_eq!(input.discontinuities(), vec![0.1]);
+        // A 10 mm lateral ramp over 10 ms: the rates are the slope, 1 m/s.
+        let text = "t,y_r,z_r,theta_r\n0,0,0,0\n0.1,0,0,0\n0.11,0.01,0,0\n";
+        let ramp = Profile::parse(text, "ramp.csv", &names(), 20.0).unwrap();
+        let mut x = vec![0.0; 3];
+        super::SectionMotion::rate(&ramp, 0.105, &mut x);
+        assert!((x[0] - 1.0).abs() < 1e-9, "{x:?}");
+        super::SectionMotion::rate(&ramp, 0.2, &mut x);
+        assert_eq!(x, vec![0.0; 3]);
+        let input = ThroughTyres::new(ramp, &gain).unwrap();
+        GuidewayInput::value(&input, 0.105, &mut u);
+        assert!((u[0] + 0.005).abs() < 1e-12 && (u[1] - 0.005).abs() < 1e-12);
+        assert!((u[3] + 1.0).abs() < 1e-9 && (u[4] - 1.0).abs() < 1e-9 && u[5] == 0.0);
+        // Ragged gains are refused.
+        let e = ThroughTyres::new(Steps(vec![]), &[vec![1.0, 0.0], vec![1.0]]).unwrap_err();
+        assert!(e.to_string().contains("row 1"), "{e}");
     }
 }

@@ -755,7 +755,7 @@ mod tests {
                 motion: CoordinateMotion::Translation('z'),
                 input: format!("{name}_r"),
             }],
-            tyres: vec![],
+            tyres: vec![format!("{name}_tyre")],
         }
     }
 

@@ -16,7 +16,9 @@ pub enum CoordinateMotion {
 pub struct CoordinateInfo {
     pub name: String,
     pub motion: CoordinateMotion,
-    /// Name of the paired forced input (guideway deviation).
+    /// Name of the paired cross-section deviation of the beam (`y_r` for
+    /// `y`), for reports and profile columns; the model's inputs are the
+    /// tyres' (see [`ModelDescription::input_name`]).
     pub input: String,
 }
 
@@ -37,9 +39,24 @@ impl ModelDescription {
     pub fn state_len(&self) -> usize {
         2 * self.coordinates.len()
     }
-    /// Length of the forced-input vector `x_r`.
+    /// Length of the input vector `u = (w, wdot)`: every tyre's guideway
+    /// input `w_<tyre>` (the displacement of its guideway surface along its
+    /// radial direction, into the body), then every tyre's rate `wdot_<tyre>`.
     pub fn input_len(&self) -> usize {
-        self.coordinates.len()
+        2 * self.tyres.len()
+    }
+    /// Name of input component `k`: `w_<tyre>`, then `wdot_<tyre>`; `u[k]`
+    /// if `k` is out of range.
+    pub fn input_name(&self, k: usize) -> String {
+        let t = self.tyres.len();
+        match (
+            self.tyres.get(k),
+            k.checked_sub(t).and_then(|j| self.tyres.get(j)),
+        ) {
+            (Some(tyre), _) => format!("w_{tyre}"),
+            (None, Some(tyre)) => format!("wdot_{tyre}"),
+            (None, None) => format!("u[{k}]"),
+        }
     }
     /// Name of state component `k`: `<name>dot` for the rates (`k < n`), the
     /// coordinate name for the displacements, `x[k]` if `k` is out of range.
@@ -67,7 +84,8 @@ pub struct TyreOutput {
     pub cornering_stiffness: f64,
 }
 
-/// A first-order vehicle model `Xdot = f(t, X, x_r)` with tyre outputs.
+/// A first-order vehicle model `Xdot = f(t, X, u)` with tyre outputs, `u`
+/// the tyres' guideway inputs and rates ([`ModelDescription::input_len`]).
 pub trait Model {
     /// Names and layout; not on the hot path.
     fn description(&self) -> ModelDescription;

@@ -5,7 +5,8 @@
 
 use crate::model::{CoordinateInfo, CoordinateMotion, ModelDescription, TyreOutput};
 
-/// The description of a generated model from its static name tables.
+/// The description of a generated model from its static name tables
+/// (`inputs`: the cross-section deviation paired with each coordinate).
 pub fn describe(
     spec: &str,
     model: u8,

@@ -844,8 +844,8 @@ mod tests {
     use super::*;
     use crate::model::{CoordinateInfo, CoordinateMotion};
 
-    /// One coordinate `z`, parameter `k`; inputs `[k, zdot, z, z_r]`,
-    /// constant 7 in slot 4.
+    /// One coordinate `z`, one tyre `p`, parameter `k`; inputs
+    /// `[k, zdot, z, w_p, wdot_p]`, constant 7 in slot 5.
     fn model() -> TapeModel {
         let description = ModelDescription {
             spec: "tape-test".into(),
@@ -858,22 +858,22 @@ mod tests {
             tyres: vec!["p".into()],
         };
         let ops = vec![
-            Op::Sub(3, 2), // 5: z_r - z
-            Op::Mul(0, 5), // 6: k (z_r - z)
+            Op::Sub(3, 2), // 6: w_p - z
+            Op::Mul(0, 6), // 7: k (w_p - z)
         ];
         let rhs = Tape {
-            n_inputs: 4,
+            n_inputs: 5,
             constants: vec![7.0],
             ops: ops.clone(),
             terms: vec![],
-            outputs: vec![6, 1],
+            outputs: vec![7, 1],
         };
         let outputs = Tape {
-            n_inputs: 4,
+            n_inputs: 5,
             constants: vec![7.0],
             ops,
             terms: vec![],
-            outputs: vec![6, 1, 4],
+            outputs: vec![7, 1, 5],
         };
         TapeModel::new(description, vec![3.0], rhs, outputs).unwrap()
     }
@@ -883,11 +883,11 @@ mod tests {
         let m = model();
         assert_eq!(m.parameters(), &[3.0]);
         let mut d = [0.0; 2];
-        m.rhs(0.0, &[0.5, 1.0], &[2.0], &mut d);
+        m.rhs(0.0, &[0.5, 1.0], &[2.0, 0.0], &mut d);
         assert_eq!(d, [3.0, 0.5]);
         let mut out = [TyreOutput::default(); 1];
         for _ in 0..3 {
-            m.tyre_outputs(0.0, &[0.5, 1.0], &[4.0], &mut out);
+            m.tyre_outputs(0.0, &[0.5, 1.0], &[4.0, 0.0], &mut out);
             assert_eq!(
                 out[0],
                 TyreOutput {
@@ -1019,16 +1019,16 @@ mod tests {
     fn chain(n: usize) -> TapeModel {
         let description = model().description;
         let mut ops = vec![Op::Add(0, 0)];
-        ops.extend((1..n).map(|i| Op::Add(4 + i as u32 - 1, 0)));
+        ops.extend((1..n).map(|i| Op::Add(5 + i as u32 - 1, 0)));
         let tape = Tape {
-            n_inputs: 4,
+            n_inputs: 5,
             constants: vec![],
             ops,
             terms: vec![],
-            outputs: vec![4 + n as u32 - 1, 1],
+            outputs: vec![5 + n as u32 - 1, 1],
         };
         let outputs = Tape {
-            outputs: vec![4, 4, 4],
+            outputs: vec![5, 5, 5],
             ..tape.clone()
         };
         TapeModel::new(description, vec![3.0], tape, outputs).unwrap()
@@ -1039,7 +1039,7 @@ mod tests {
         // 100 ops run byte-encoded on 256 slots, 300 ops with u32 words on
         // a masked array of 512 slots; 5000 ops exceed the largest masked
         // length and run with checked indices.
-        for (n, len, bytes) in [(100, 256, true), (300, 512, false), (5000, 5004, false)] {
+        for (n, len, bytes) in [(100, 256, true), (300, 512, false), (5000, 5005, false)] {
             let m = chain(n);
             {
                 let scratch = m.scratch.borrow();
@@ -1051,12 +1051,12 @@ mod tests {
                 );
             }
             let mut d = [0.0; 2];
-            m.rhs(0.0, &[0.5, 1.0], &[2.0], &mut d);
+            m.rhs(0.0, &[0.5, 1.0], &[2.0, 0.0], &mut d);
             assert_eq!(d, [3.0 * (n + 1) as f64, 0.5], "{n} additions");
             let tape = m.rhs_tape();
             let mut scratch = vec![0.0; tape.scratch_len()];
             let mut out = [0.0; 2];
-            tape.eval(&[3.0, 0.5, 1.0, 2.0], &mut scratch, &mut out);
+            tape.eval(&[3.0, 0.5, 1.0, 2.0, 0.0], &mut scratch, &mut out);
             assert_eq!(out, d);
         }
     }

@@ -48,8 +48,24 @@ pub fn to_text(a: &ModalAnalysis, coordinates: &[CoordinateInfo]) -> String {
         ("K (stiffness)", &s.stiffness),
         ("C_nc (slip damping, eq. 8)", &s.slip_damping),
         ("Cbar = C - C_nc / |Vx|", &s.total_damping),
-        ("K_input (input stiffness, dQ/dx_r)", &s.input_stiffness),
         ("A (state matrix, eq. 9)", &a.state_matrix),
+    ] {
+        let _ = write!(out, "\n{label}:\n{}", matrix_text(m));
+    }
+    let tyres = s.tyres.join(", ");
+    for (label, m) in [
+        (
+            format!("K_input (input stiffness, dQ/dw; columns w of {tyres})"),
+            &s.input_stiffness,
+        ),
+        (
+            format!("C_input (input damping, dQ/dwdot; columns wdot of {tyres})"),
+            &s.input_damping,
+        ),
+        (
+            format!("G (section gain, w = G x_r; rows {tyres})"),
+            &s.section_gain,
+        ),
     ] {
         let _ = write!(out, "\n{label}:\n{}", matrix_text(m));
     }

@@ -150,15 +150,23 @@ fn round_up(x: f64) -> f64 {
     }
 }
 
-/// The guideway input named by `choice` for a model with this description.
+/// The guideway input named by `choice` for a model of the session's spec
+/// with this description: a motion of the beam cross-section (a paper step
+/// or a CSV profile of `x_r`), reaching the tyres through the section gain
+/// at `speed` (with its rate, for a profile).
 pub fn resolve_input(
+    session: &Session,
     choice: &str,
     description: &ModelDescription,
     speed: f64,
 ) -> Result<Box<dyn GuidewayInput>, CommandError> {
     match choice {
-        "lateral-step" => Ok(Box::new(lateral_step(&description.coordinates)?)),
-        "combined-step" => Ok(Box::new(combined_step(&description.coordinates)?)),
+        "lateral-step" => Ok(Box::new(
+            session.through_tyres(lateral_step(&description.coordinates)?, speed)?,
+        )),
+        "combined-step" => Ok(Box::new(
+            session.through_tyres(combined_step(&description.coordinates)?, speed)?,
+        )),
         path if Path::new(path).is_file() => {
             let text = std::fs::read_to_string(path).map_err(|source| CommandError::Read {
                 path: path.to_string(),
@@ -169,7 +177,8 @@ pub fn resolve_input(
                 .iter()
                 .map(|c| c.input.clone())
                 .collect();
-            Ok(Box::new(Profile::parse(&text, path, &names, speed)?))
+            let profile = Profile::parse(&text, path, &names, speed)?;
+            Ok(Box::new(session.through_tyres(profile, speed)?))
         }
         other => Err(CommandError::usage(
             format!("unknown input `{other}`: it is neither a paper step nor a file"),
@@ -196,7 +205,7 @@ pub fn simulate_spec(
     validate(args)?;
     let session = Session::open(spec, overrides)?;
     let description = generator::tape::description(&session.derivation, args.model);
-    let input = resolve_input(&args.input, &description, args.speed)?;
+    let input = resolve_input(&session, &args.input, &description, args.speed)?;
     let options = SimulationOptions {
         t_end: args.t_end,
         output_step: args.output_step,

@@ -32,7 +32,8 @@ pub struct CoordinateOut {
     pub motion: &'static str,
     /// "x", "y" or "z".
     pub axis: String,
-    /// The name of its guideway input `x_r`.
+    /// The name of the paired cross-section deviation `x_r` (reports,
+    /// profile columns).
     pub input: String,
 }
 
@@ -145,8 +146,14 @@ pub struct MatricesOut {
     pub Cnc: Vec<Vec<f64>>,
     /// `C - Cnc / |Vx|`.
     pub Cbar: Vec<Vec<f64>>,
-    /// Input stiffness `dQ/dx_r`: the input matrix is `[[M^-1 K_input], [0]]`.
+    /// Input stiffness `dQ/dw` (rows: coordinates, columns: the tyres' `w`).
     pub K_input: Vec<Vec<f64>>,
+    /// Input damping `dQ/dwdot` (rows: coordinates, columns: the tyres' `wdot`):
+    /// `M qdd + Cbar qd + K q = K_input w + C_input wdot`.
+    pub C_input: Vec<Vec<f64>>,
+    /// Section gain `dw/dx_r` (rows: tyres, columns: the coordinates' paired
+    /// cross-section deviations): `w = G x_r`.
+    pub G: Vec<Vec<f64>>,
     /// State matrix of eq. (9), state `(qdot, q)`.
     pub A: Vec<Vec<f64>>,
 }
@@ -156,8 +163,12 @@ pub struct MatricesOut {
 pub struct LinearOut {
     /// Forward speed (m/s).
     pub speed: f64,
-    /// The coordinates, in the order of every matrix row and column.
+    /// The coordinates, in the order of every matrix row and column (but
+    /// the columns of `K_input` and `C_input` and the rows of `G`).
     pub coordinates: Vec<CoordinateOut>,
+    /// The tyres: the columns of `K_input` (their `w_<tyre>`) and `C_input`
+    /// (their `wdot_<tyre>`) and the rows of `G`.
+    pub tyres: Vec<String>,
     /// The matrices.
     pub matrices: MatricesOut,
     /// The modes, by frequency.
@@ -172,6 +183,7 @@ impl LinearOut {
         LinearOut {
             speed: s.speed,
             coordinates: coordinates.iter().map(CoordinateOut::of).collect(),
+            tyres: s.tyres.clone(),
             matrices: MatricesOut {
                 M: to_rows(&s.mass),
                 C: to_rows(&s.damping),
@@ -179,6 +191,8 @@ impl LinearOut {
                 Cnc: to_rows(&s.slip_damping),
                 Cbar: to_rows(&s.total_damping),
                 K_input: to_rows(&s.input_stiffness),
+                C_input: to_rows(&s.input_damping),
+                G: to_rows(&s.section_gain),
                 A: to_rows(&a.state_matrix),
             },
             modes: a.modes.iter().map(|m| ModeOut::of(m, &names)).collect(),

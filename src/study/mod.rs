@@ -177,7 +177,7 @@ pub fn transient(
     kind: TransientKind,
     options: &StudyOptions,
 ) -> Result<Transient, CommandError> {
-    let input = kind.input(&s.coordinates())?;
+    let input = s.through_tyres(kind.input(&s.coordinates())?, s.speed())?;
     let sim = SimulationOptions {
         t_end: options.t_end,
         output_step: options.output_step,

@@ -44,16 +44,39 @@ pub fn pair_stiffness_map(d: &mut Derivation) -> BTreeMap<ExprId, ExprId> {
     map
 }
 
-/// The generator's model-1 matrices, labelled like the hand ones.
-pub fn generated_matrices(d: &Derivation) -> Vec<(&'static str, Vec<Vec<ExprId>>)> {
-    let l = &d.linear;
+/// The generator's model-1 matrices, labelled like the hand ones. The
+/// input matrices (coordinates x tyres) enter through a rigid motion of the
+/// cross-section, `w = G x_r`: `K_input G` and `C_input G` are square.
+pub fn generated_matrices(d: &mut Derivation) -> Vec<(&'static str, Vec<Vec<ExprId>>)> {
+    let l = d.linear.clone();
+    let ctx = &mut d.vehicle.ctx;
+    let mut times_gain = |m: &[Vec<ExprId>]| -> Vec<Vec<ExprId>> {
+        m.iter()
+            .map(|row| {
+                (0..l.section_gain.first().map_or(0, Vec::len))
+                    .map(|j| {
+                        let terms: Vec<ExprId> = row
+                            .iter()
+                            .zip(&l.section_gain)
+                            .map(|(&k, g)| ctx.mul(k, g[j]))
+                            .collect();
+                        let sum = ctx.sum(&terms);
+                        ctx.expand(sum)
+                    })
+                    .collect()
+            })
+            .collect()
+    };
+    let k_section = times_gain(&l.input_stiffness);
+    let c_section = times_gain(&l.input_damping);
     vec![
         ("M", l.mass.clone()),
         ("C", l.damping.clone()),
         ("K", l.stiffness.clone()),
         ("C_nc", l.slip_damping.clone()),
         ("Cbar", l.total_damping.clone()),
-        ("K_input", l.input_stiffness.clone()),
+        ("K_input G", k_section),
+        ("C_input G", c_section),
     ]
 }
 

@@ -27,7 +27,8 @@ mod tests {
             use super::$m::*;
             let params = Params::default();
             let x = [0.0; 6];
-            let x_r = [0.0; 3];
+            // The input `(w, wdot)`: two per tyre.
+            let x_r = [0.0; 6];
             let models: [Box<dyn Model>; 4] = [
                 Box::new(Model1::new(params).unwrap()),
                 Box::new(Model2::new(params).unwrap()),
@@ -59,7 +60,7 @@ mod tests {
         assert_eq!(params.get("_"), Some(0.75));
         assert_eq!(params.get("__"), Some(0.425));
         assert_eq!(super::shadowing::COORDINATES, ["p", "k", "x_r"]);
-        assert_eq!(super::shadowing::INPUTS, ["d", "x", "t"]);
+        assert_eq!(super::shadowing::SECTION_INPUTS, ["d", "x", "t"]);
     }
 
     #[test]

@@ -57,9 +57,10 @@ pub(crate) fn rigid_slip_velocity(
     ctx.sum(&terms)
 }
 
-/// The geometric radial compression: minus the displacement of the body point
-/// at the equilibrium arm `r0` along the radial direction `n`, with the
-/// coordinates measured from the guideway (`q - x_r`). Linear by construction.
+/// The geometric radial compression due to the body's motion: minus the
+/// displacement of the body point at the equilibrium arm `r0` along the
+/// radial direction `n`. Linear by construction. (The guideway's own motion
+/// is added by the caller, as the tyre's input `w_<tyre>`.)
 pub(crate) fn geometric_compression(
     ctx: &mut Context,
     coordinates: &[CoordinateSymbols],
@@ -70,28 +71,27 @@ pub(crate) fn geometric_compression(
     for c in coordinates {
         let column = jacobian_column(ctx, c, r0);
         let along = dot(ctx, n, &column);
-        let relative = ctx.sub(c.q, c.input);
-        let term = ctx.mul(along, relative);
+        let term = ctx.mul(along, c.q);
         terms.push(ctx.neg(term));
     }
     ctx.sum(&terms)
 }
 
 /// The substitution that puts the body at rest at equilibrium (`q = qdot = 0`)
-/// and, with `inputs`, the guideway undeviated too.
+/// and the guideway `inputs` (the tyres' `w` and `wdot`) undeviated too.
 pub(crate) fn equilibrium_map(
     ctx: &mut Context,
     coordinates: &[CoordinateSymbols],
-    inputs: bool,
+    inputs: &[ExprId],
 ) -> BTreeMap<ExprId, ExprId> {
     let zero = ctx.zero();
     let mut map = BTreeMap::new();
     for c in coordinates {
         map.insert(c.q, zero);
         map.insert(c.qdot, zero);
-        if inputs {
-            map.insert(c.input, zero);
-        }
+    }
+    for &w in inputs {
+        map.insert(w, zero);
     }
     map
 }

@@ -1,5 +1,6 @@
 //! Model 1's matrices as symbolic expressions of the parameters (MODEL.md
-//! section 6): `M xddot + C xdot + K (x - x_r) = C_nc xdot / |Vx|`.
+//! section 6): `M qddot + Cbar qdot + K q = K_input w + C_input wdot`, with
+//! `w` the tyres' guideway inputs and `Cbar = C - C_nc / |Vx|`.
 
 use super::kinematics::equilibrium_map;
 use super::{Derivation, ModelEquations};
@@ -7,7 +8,8 @@ use crate::symbolic::{ExprId, Func};
 use crate::vehicle::Vehicle;
 use model_spec::{LoadedSpec, SpecError};
 
-/// Square matrices, row-major, one expression per entry.
+/// Matrices, row-major, one expression per entry (square `n x n` but for
+/// the input matrices, `n x T`, and the section gain, `T x n`).
 pub type Matrix = Vec<Vec<ExprId>>;
 
 /// The linear model's matrices, functions of the parameters only.
@@ -23,9 +25,17 @@ pub struct LinearMatrices {
     pub slip_damping: Matrix,
     /// `Cbar = C - C_nc / |Vx|`.
     pub total_damping: Matrix,
-    /// `dQ/dx_r`: the stiffness that the forced inputs act through
-    /// (the state-space input matrix is `[[M^-1 K_input], [0]]`).
+    /// `K_input = dQ/dw` (`n x T`): the stiffness the tyres' guideway
+    /// inputs `w_<tyre>` act through.
     pub input_stiffness: Matrix,
+    /// `C_input = dQ/dwdot` (`n x T`): the radial damping the guideway
+    /// rates `wdot_<tyre>` act through.
+    pub input_damping: Matrix,
+    /// `G = dw/dx_r` (`T x n`): the tyre inputs of a rigid motion of the
+    /// beam cross-section, `w_t = sum_i G_ti x_r,i` with
+    /// `G_ti = -d(dS_t)/dq_i` at equilibrium (the coordinates measured from
+    /// the moved cross-section).
+    pub section_gain: Matrix,
 }
 
 /// Largest generalised force at `q = 0`, relative to the largest radial
@@ -35,18 +45,20 @@ pub const EQUILIBRIUM_TOLERANCE: f64 = 1e-9;
 
 /// The field names of the six matrices (words separated by `_`), in the
 /// order every back end lays them out.
-pub const MATRIX_NAMES: [&str; 6] = [
+pub const MATRIX_NAMES: [&str; 8] = [
     "mass",
     "damping",
     "stiffness",
     "slip_damping",
     "total_damping",
     "input_stiffness",
+    "input_damping",
+    "section_gain",
 ];
 
 impl LinearMatrices {
-    /// The six matrices with their names, in [`MATRIX_NAMES`] order.
-    pub fn in_order(&self) -> [(&'static str, &Matrix); 6] {
+    /// The eight matrices with their names, in [`MATRIX_NAMES`] order.
+    pub fn in_order(&self) -> [(&'static str, &Matrix); 8] {
         let m = [
             &self.mass,
             &self.damping,
@@ -54,15 +66,17 @@ impl LinearMatrices {
             &self.slip_damping,
             &self.total_damping,
             &self.input_stiffness,
+            &self.input_damping,
+            &self.section_gain,
         ];
         std::array::from_fn(|k| (MATRIX_NAMES[k], m[k]))
     }
 }
 
 fn jacobian(vehicle: &mut Vehicle, forces: &[ExprId], wrt: &[ExprId], scale: ExprId) -> Matrix {
+    let inputs = vehicle.guideway_inputs();
     let ctx = &mut vehicle.ctx;
-    let coordinates = vehicle.coordinates.clone();
-    let at_equilibrium = equilibrium_map(ctx, &coordinates, true);
+    let at_equilibrium = equilibrium_map(ctx, &vehicle.coordinates, &inputs);
     forces
         .iter()
         .map(|&f| {
@@ -80,7 +94,8 @@ fn jacobian(vehicle: &mut Vehicle, forces: &[ExprId], wrt: &[ExprId], scale: Exp
 pub(crate) fn linear_matrices(vehicle: &mut Vehicle, model1: &ModelEquations) -> LinearMatrices {
     let q: Vec<ExprId> = vehicle.coordinates.iter().map(|c| c.q).collect();
     let qdot: Vec<ExprId> = vehicle.coordinates.iter().map(|c| c.qdot).collect();
-    let inputs: Vec<ExprId> = vehicle.coordinates.iter().map(|c| c.input).collect();
+    let inputs: Vec<ExprId> = vehicle.tyres.iter().map(|t| t.guideway).collect();
+    let input_rates: Vec<ExprId> = vehicle.tyres.iter().map(|t| t.guideway_rate).collect();
     let minus_one = vehicle.ctx.num(-1.0);
     let one = vehicle.ctx.one();
     let speed_abs = vehicle.ctx.func(Func::Abs, vehicle.speed);
@@ -104,6 +119,22 @@ pub(crate) fn linear_matrices(vehicle: &mut Vehicle, model1: &ModelEquations) ->
     let slip_jacobian = jacobian(vehicle, &model1.slip_q, &qdot, one);
     let slip_damping = speed_free(vehicle, slip_jacobian, speed_abs);
     let input_stiffness = jacobian(vehicle, &model1.generalised_force, &inputs, one);
+    let input_damping = jacobian(vehicle, &model1.generalised_force, &input_rates, one);
+    let guideway = vehicle.guideway_inputs();
+    let at_equilibrium = equilibrium_map(&mut vehicle.ctx, &vehicle.coordinates, &guideway);
+    let section_gain: Matrix = model1
+        .tyres
+        .iter()
+        .map(|t| {
+            t.compression_gradient
+                .iter()
+                .map(|&g| {
+                    let g = vehicle.ctx.substitute(g, &at_equilibrium);
+                    vehicle.ctx.neg(g)
+                })
+                .collect()
+        })
+        .collect();
     let ctx = &mut vehicle.ctx;
     let total_damping = damping
         .iter()
@@ -133,6 +164,8 @@ pub(crate) fn linear_matrices(vehicle: &mut Vehicle, model1: &ModelEquations) ->
         slip_damping: expanded(slip_damping),
         total_damping: expanded(total_damping),
         input_stiffness: expanded(input_stiffness),
+        input_damping: expanded(input_damping),
+        section_gain: expanded(section_gain),
     }
 }
 
@@ -302,6 +335,8 @@ pub struct NumericMatrices {
     pub slip_damping: Vec<Vec<f64>>,
     pub total_damping: Vec<Vec<f64>>,
     pub input_stiffness: Vec<Vec<f64>>,
+    pub input_damping: Vec<Vec<f64>>,
+    pub section_gain: Vec<Vec<f64>>,
 }
 
 impl Derivation {
@@ -335,6 +370,8 @@ impl Derivation {
             slip_damping: eval(&l.slip_damping)?,
             total_damping: eval(&l.total_damping)?,
             input_stiffness: eval(&l.input_stiffness)?,
+            input_damping: eval(&l.input_damping)?,
+            section_gain: eval(&l.section_gain)?,
         })
     }
 }

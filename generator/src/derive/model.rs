@@ -12,9 +12,11 @@ use std::collections::BTreeMap;
 /// forced inputs and the parameters (definitions appear as their symbols).
 #[derive(Debug, Clone)]
 pub struct TyreQuantities {
-    /// Radial compression `dS` (positive = more load).
+    /// Radial compression `dS` (positive = more load): the compression due
+    /// to the body's motion plus the tyre's guideway input `w_<tyre>`.
     pub compression: ExprId,
-    /// Its rate with respect to the guideway, `d(dS)/dt` at constant `x_r`.
+    /// Its rate `d(dS)/dt = sum_i d(dS)/dq_i qdot_i + wdot_<tyre>`: the
+    /// radial damper sees the guideway's rate too.
     pub compression_rate: ExprId,
     /// Radial force, eq. (1) (clamped at zero for a unilateral contact).
     pub radial_force: ExprId,
@@ -112,7 +114,7 @@ pub(crate) fn derive_model(
 ) -> ModelEquations {
     let coordinates = vehicle.coordinates.clone();
     let tyres_in = vehicle.tyres.clone();
-    let at_rest = kinematics::equilibrium_map(&mut vehicle.ctx, &coordinates, false);
+    let at_rest = kinematics::equilibrium_map(&mut vehicle.ctx, &coordinates, &[]);
     let speed = vehicle.speed;
     let zero = vehicle.ctx.zero();
 
@@ -123,10 +125,13 @@ pub(crate) fn derive_model(
         let ctx = &mut vehicle.ctx;
         let r: Vec3 = t.contact;
         let r0: Vec3 = r.map(|c| ctx.substitute(c, &at_rest));
-        let compression = match t.compression {
+        let body_compression = match t.compression {
             Some(c) => c,
             None => kinematics::geometric_compression(ctx, &coordinates, &r0, &t.radial_direction),
         };
+        // The guideway surface under the tyre moves by `w` along the radial
+        // direction into the body: it compresses the tyre by `w`.
+        let compression = ctx.add(body_compression, t.guideway);
         let compression_gradient: Vec<ExprId> = coordinates
             .iter()
             .map(|c| ctx.diff(compression, c.q))
@@ -135,6 +140,7 @@ pub(crate) fn derive_model(
             .iter()
             .zip(&compression_gradient)
             .map(|(c, &g)| ctx.mul(g, c.qdot))
+            .chain(std::iter::once(t.guideway_rate))
             .collect();
         let compression_rate = ctx.sum(&rate_terms);
 

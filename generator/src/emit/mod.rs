@@ -114,6 +114,7 @@ fn spec_tokens(d: &Derivation, options: &EmitOptions) -> Result<TokenStream, Str
                 c.input_name.clone(),
             ]
         }))
+        .chain(v.guideway_input_names())
         .chain(
             // The stage symbols of every tyre (the same in every model).
             d.models
@@ -153,7 +154,9 @@ impl Emitter<'_> {
         let v = &self.d.vehicle;
         let names = |it: Vec<String>| quote!([#(#it),*]);
         let coordinates = names(v.coordinates.iter().map(|c| c.name.clone()).collect());
-        let inputs = names(v.coordinates.iter().map(|c| c.input_name.clone()).collect());
+        let section = names(v.coordinates.iter().map(|c| c.input_name.clone()).collect());
+        let inputs = names(v.guideway_input_names());
+        let n_inputs = index(2 * v.tyres.len());
         let tyres = names(v.tyres.iter().map(|t| t.name.clone()).collect());
         let n = index(self.n());
         let n_tyres = index(v.tyres.len());
@@ -174,9 +177,12 @@ impl Emitter<'_> {
             /// Generalised coordinates, in state order (the state is `(qdot, q)`).
             #[allow(dead_code)]
             pub const COORDINATES: [&str; #n] = #coordinates;
-            /// Forced inputs (guideway deviations), one per coordinate.
+            /// The cross-section deviations paired with the coordinates, for reports.
             #[allow(dead_code)]
-            pub const INPUTS: [&str; #n] = #inputs;
+            pub const SECTION_INPUTS: [&str; #n] = #section;
+            /// The inputs: each tyre's guideway input `w_<tyre>`, then each rate `wdot_<tyre>`.
+            #[allow(dead_code)]
+            pub const INPUTS: [&str; #n_inputs] = #inputs;
             /// Tyres, in output order.
             #[allow(dead_code)]
             pub const TYRES: [&str; #n_tyres] = #tyres;
@@ -186,7 +192,7 @@ impl Emitter<'_> {
 
             #[allow(dead_code)]
             fn description(model: u8) -> #rt::ModelDescription {
-                #rt::support::describe(#spec, model, &COORDINATES, &INPUTS, &[#(#motions),*], &TYRES)
+                #rt::support::describe(#spec, model, &COORDINATES, &SECTION_INPUTS, &[#(#motions),*], &TYRES)
             }
         })
     }
@@ -314,15 +320,13 @@ impl Emitter<'_> {
             .map(|c| ident(&crate::vehicle::rate_name(&c.name)))
             .collect();
         let coords: Vec<_> = v.coordinates.iter().map(|c| ident(&c.name)).collect();
-        let inputs: Vec<_> = v.coordinates.iter().map(|c| ident(&c.input_name)).collect();
-        for (c, (r, (q, i))) in v
-            .coordinates
-            .iter()
-            .zip(rates.iter().zip(coords.iter().zip(&inputs)))
-        {
+        let inputs: Vec<_> = v.guideway_input_names().iter().map(|w| ident(w)).collect();
+        for (c, (r, q)) in v.coordinates.iter().zip(rates.iter().zip(&coords)) {
             bound.insert(c.qdot, quote!(#r));
             bound.insert(c.q, quote!(#q));
-            bound.insert(c.input, quote!(#i));
+        }
+        for (&w, i) in v.guideway_inputs().iter().zip(&inputs) {
+            bound.insert(w, quote!(#i));
         }
         let unpack = quote! {
             let [#(#rates,)* #(#coords,)*] = *x;
@@ -418,7 +422,7 @@ impl Emitter<'_> {
         let name = format_ident!("Model{}", number);
         let n = self.n();
         let state_len = index(2 * n);
-        let input_len = index(n);
+        let input_len = index(2 * m.tyres.len());
         let n_tyres = index(m.tyres.len());
         let doc = format!(
             "Model {number} of the spec `{}`: {}.",
@@ -514,7 +518,7 @@ impl Emitter<'_> {
             impl #name {
                 /// Length of the state `X = (qdot, q)`.
                 pub const STATE_LEN: usize = #state_len;
-                /// Length of the forced input `x_r`.
+                /// Length of the input `(w, wdot)`: two per tyre.
                 pub const INPUT_LEN: usize = #input_len;
 
                 /// The model for a parameter set; parameter-only quantities are
@@ -535,7 +539,7 @@ impl Emitter<'_> {
                 /// The derived quantities of those parameters.
                 pub fn derived(&self) -> &Derived { &self.derived }
 
-                /// Right-hand side `Xdot = f(t, X, x_r)`.
+                /// Right-hand side `Xdot = f(t, X, u)`, `u = x_r = (w, wdot)` the tyres' guideway inputs.
                 #[allow(non_snake_case, unused_variables, clippy::all)]
                 #[inline]
                 pub fn rhs(&self, t: f64, x: &[f64; #state_len], x_r: &[f64; #input_len]) -> [f64; #state_len] {
@@ -580,6 +584,7 @@ impl Emitter<'_> {
         let ctx = &self.d.vehicle.ctx;
         let l = &self.d.linear;
         let n = index(self.n());
+        let n_tyres = index(self.d.vehicle.tyres.len());
         let all = l.in_order();
         let roots: Vec<ExprId> = all
             .iter()
@@ -623,7 +628,8 @@ impl Emitter<'_> {
         }
         Ok(quote! {
             /// Model 1's matrices (MODEL.md section 6), row-major:
-            /// `M xddot + Cbar xdot + K x = K_input x_r` with `Cbar = C - C_nc / |Vx|`.
+            /// `M qddot + Cbar qdot + K q = K_input w + C_input wdot` with `Cbar = C - C_nc / |Vx|`;
+            /// a rigid motion `x_r` of the beam cross-section gives `w = G x_r`.
             #[allow(dead_code)]
             #[derive(Debug, Clone, Copy, PartialEq)]
             pub struct Matrices {
@@ -637,8 +643,12 @@ impl Emitter<'_> {
                 pub slip_damping: [[f64; #n]; #n],
                 /// `Cbar = C - C_nc / |Vx|`.
                 pub total_damping: [[f64; #n]; #n],
-                /// `K_input = dQ/dx_r`.
-                pub input_stiffness: [[f64; #n]; #n],
+                /// `K_input = dQ/dw` (coordinates x tyres).
+                pub input_stiffness: [[f64; #n_tyres]; #n],
+                /// `C_input = dQ/dwdot` (coordinates x tyres).
+                pub input_damping: [[f64; #n_tyres]; #n],
+                /// `G = dw/dx_r` (tyres x coordinates).
+                pub section_gain: [[f64; #n]; #n_tyres],
             }
 
             #[allow(dead_code)]
@@ -651,7 +661,17 @@ impl Emitter<'_> {
                     let d = &derived;
                     #(#lets)*
                     let m = Matrices { #(#names: #fields),* };
-                    for row in m.mass.iter().chain(&m.damping).chain(&m.stiffness).chain(&m.slip_damping).chain(&m.total_damping).chain(&m.input_stiffness) {
+                    for row in m.mass.iter().chain(&m.damping).chain(&m.stiffness).chain(&m.slip_damping).chain(&m.total_damping) {
+                        for &value in row {
+                            finite("a model-1 matrix entry", value)?;
+                        }
+                    }
+                    for row in m.input_stiffness.iter().chain(&m.input_damping) {
+                        for &value in row {
+                            finite("a model-1 matrix entry", value)?;
+                        }
+                    }
+                    for row in &m.section_gain {
                         for &value in row {
                             finite("a model-1 matrix entry", value)?;
                         }

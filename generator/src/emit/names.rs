@@ -37,6 +37,7 @@ const EMITTER_NAMES: &[&str] = &[
     "description",
     "COORDINATES",
     "INPUTS",
+    "SECTION_INPUTS",
     "TYRES",
     "NonFiniteConstant",
     "Ok",

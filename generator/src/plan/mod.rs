@@ -127,7 +127,8 @@ impl ModelPlan {
         let mut state_symbols: BTreeSet<ExprId> = v
             .coordinates
             .iter()
-            .flat_map(|c| [c.q, c.qdot, c.input])
+            .flat_map(|c| [c.q, c.qdot])
+            .chain(v.guideway_inputs())
             .collect();
         state_symbols.extend(output_stages.iter().flatten().map(|&(symbol, _)| symbol));
         let mut rhs = FunctionPlan {
