@@ -207,7 +207,7 @@ impl<'a> Resolver<'a> {
                     return Err(self.spec.error_at(
                         span(),
                         format!("`{name}` is {} and cannot appear here", kind.describe()),
-                        Some(if *kind == SymbolKind::Input {
+                        Some(if *kind == SymbolKind::Input && scope == Scope::Compression {
                             format!(
                                 "the guideway enters every tyre's compression by itself, as the tyre's input `w_<tyre>` (and its rate in the damper); write the compression due to the body's motion only, with {}",
                                 scope_text(Scope::Geometry)

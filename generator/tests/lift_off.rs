@@ -11,7 +11,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use generator::tape::tape_model;
-use runtime::input::Step;
+use runtime::input::{Step, ThroughTyres};
 use runtime::simulate::{simulate, SimulationOptions, SimulationResult};
 use runtime::TapeModel;
 
@@ -42,19 +42,23 @@ fn unilateral_text() -> String {
     out
 }
 
-fn model_of(text: &str) -> TapeModel {
+/// Model 4 and its section gain `G` (tyres x coordinates).
+fn model_of(text: &str) -> (TapeModel, Vec<Vec<f64>>) {
     let spec = model_spec::load_str("paper_unilateral.toml", text).expect("spec loads");
     let d = generator::derive(&spec).expect("spec derives");
-    tape_model(&d, 4).expect("tape")
+    let gain = d.linear_matrices_at(None).expect("evaluates").section_gain;
+    (tape_model(&d, 4).expect("tape"), gain)
 }
 
-fn run(model: &TapeModel) -> SimulationResult {
-    let input = Step {
+fn run((model, gain): &(TapeModel, Vec<Vec<f64>>)) -> SimulationResult {
+    // A lateral step of the cross-section, through the tyres' geometry.
+    let step = Step {
         time: STEP_TIME,
         amplitude: vec![STEP, 0.0, 0.0],
         // The coordinates only name the step in its description.
         coordinates: vec![],
     };
+    let input = ThroughTyres::new(step, gain).expect("rectangular");
     let options = SimulationOptions {
         t_end: 0.6,
         ..SimulationOptions::default()
