@@ -6,6 +6,7 @@
 //! feature `analysis`; without it (as the generator uses the runtime) nalgebra
 //! is not compiled.
 
+pub mod comfort;
 pub mod input;
 pub mod integrate;
 #[cfg(feature = "analysis")]
