@@ -756,7 +756,7 @@ mod tests {
                 input: format!("{name}_r"),
                 body: "body".into(),
             }],
-            tyres: vec![],
+            tyres: vec![format!("{name}_tyre")],
             elements: vec![],
         }
     }

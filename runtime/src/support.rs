@@ -9,6 +9,7 @@ use crate::model::{CoordinateInfo, CoordinateMotion, ElementOutput, ModelDescrip
 #[derive(Debug, Clone, Copy)]
 pub struct NameTables<'a> {
     pub coordinates: &'a [&'a str],
+    /// The cross-section deviation paired with each coordinate.
     pub inputs: &'a [&'a str],
     pub motions: &'a [CoordinateMotion],
     /// The body of each coordinate.
@@ -17,7 +18,8 @@ pub struct NameTables<'a> {
     pub elements: &'a [&'a str],
 }
 
-/// The description of a generated model from its static name tables.
+/// The description of a generated model from its static name tables
+/// (`inputs`: the cross-section deviation paired with each coordinate).
 pub fn describe(spec: &str, model: u8, names: NameTables<'_>) -> ModelDescription {
     ModelDescription {
         spec: spec.to_string(),

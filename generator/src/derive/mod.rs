@@ -278,7 +278,7 @@ fn kinematics_at_rest(
     e: ExprId,
     coordinates: &[crate::vehicle::CoordinateSymbols],
 ) -> ExprId {
-    let map = kinematics::equilibrium_map(ctx, coordinates, true);
+    let map = kinematics::equilibrium_map(ctx, coordinates, &[]);
     ctx.substitute(e, &map)
 }
 
