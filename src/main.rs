@@ -99,6 +99,18 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Export one model as an FMI 2.0 FMU (Model Exchange and Co-Simulation, linux x86-64).
+    ///
+    /// The FMU's binary is built on this machine with `cargo build --release`
+    /// (the only toolchain used). Parameters are tunable FMU parameters
+    /// (start: the spec's values with --set applied), guideway deviations
+    /// are inputs, tyre forces outputs. See docs/fmu.md.
+    Fmu {
+        #[command(flatten)]
+        spec: SpecArgs,
+        #[command(flatten)]
+        args: commands::fmu::FmuArgs,
+    },
     /// Reproduce the paper's section 5 (modes, root locus, transients, Tables 2-3) as a report.
     Study {
         #[command(flatten)]
@@ -162,6 +174,9 @@ fn run(cli: Cli) -> Result<(), CommandError> {
             csv.as_deref(),
             json,
         )?),
+        Command::Fmu { spec, args } => {
+            commands::write_stdout(&commands::fmu::run(spec.name(), &spec.set, &args)?)
+        }
         Command::Study { spec, out } => {
             let outcome = commands::study::run(spec.name(), &spec.set, &out)?;
             commands::write_stdout(&format!(

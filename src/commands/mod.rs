@@ -1,6 +1,7 @@
 //! One module per subcommand.
 
 pub mod equations;
+pub mod fmu;
 pub mod generate;
 pub mod linear;
 pub mod locus;

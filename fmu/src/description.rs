@@ -1,0 +1,528 @@
+//! The FMU's variables, built from the model's description and the spec, and
+//! the `modelDescription.xml` that declares them (FMI 2.0.x, chapter 2 and
+//! sections 3.3 (Model Exchange) and 4.3 (Co-Simulation)).
+//!
+//! The value references are the blocks of [`crate::instance::Counts`]; the
+//! same list of variables is written into the XML and, as names and start
+//! values, into the FMU's `layout.rs`, so the two cannot disagree.
+
+use crate::instance::{Counts, Variable, TYRE_QUANTITIES};
+use crate::units;
+use generator::Derivation;
+use runtime::{CoordinateMotion, ModelDescription};
+use std::collections::BTreeSet;
+use std::fmt::Write as _;
+
+/// `causality` of FMI 2.0 Table 2.4.7.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Causality {
+    Parameter,
+    Input,
+    Output,
+    Local,
+}
+
+impl Causality {
+    fn as_str(self) -> &'static str {
+        match self {
+            Causality::Parameter => "parameter",
+            Causality::Input => "input",
+            Causality::Output => "output",
+            Causality::Local => "local",
+        }
+    }
+}
+
+/// One `<ScalarVariable>` (all of type Real).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScalarVariable {
+    pub name: String,
+    pub reference: usize,
+    pub description: String,
+    pub causality: Causality,
+    /// `tunable` (parameters) or `continuous`.
+    pub variability: &'static str,
+    /// `exact`, `calculated` or none (the default of the combination).
+    pub initial: Option<&'static str>,
+    pub start: Option<f64>,
+    pub unit: Option<String>,
+    /// For a derivative: the 1-based index of its state in the variable list.
+    pub derivative: Option<usize>,
+}
+
+/// Everything the XML and the FMU's layout need.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FmuDescription {
+    /// The spec's name.
+    pub model_name: String,
+    /// The C identifier of the binary and of both interfaces: `<spec>_model<N>`.
+    pub model_identifier: String,
+    pub description: String,
+    pub model: u8,
+    pub counts: Counts,
+    /// In value-reference order.
+    pub variables: Vec<ScalarVariable>,
+    /// The spec's parameter names, in value-reference order.
+    pub parameter_names: Vec<String>,
+    /// Their start values (the spec's, with overrides).
+    pub parameter_starts: Vec<f64>,
+    /// The default experiment: stop time (s), tolerance, output step (s).
+    pub stop_time: f64,
+    pub tolerance: f64,
+    pub step_size: f64,
+}
+
+/// A C identifier from `text`: other characters become `_`, a leading digit
+/// gets a `_` before it.
+pub fn c_identifier(text: &str) -> String {
+    let mut id: String = text
+        .chars()
+        .map(|c| if c.is_ascii_alphanumeric() { c } else { '_' })
+        .collect();
+    if id.chars().next().is_none_or(|c| c.is_ascii_digit()) {
+        id.insert(0, '_');
+    }
+    id
+}
+
+/// The unit of a coordinate (`m` or `rad`) from its motion.
+fn motion_unit(motion: CoordinateMotion) -> &'static str {
+    match motion {
+        CoordinateMotion::Translation(_) => "m",
+        CoordinateMotion::Rotation(_) => "rad",
+    }
+}
+
+/// The model's inputs: names from the runtime's description (guideway
+/// deviations), each with the unit of its coordinate's motion.
+fn inputs(d: &ModelDescription) -> Vec<(String, &'static str)> {
+    d.coordinates
+        .iter()
+        .map(|c| (c.input.clone(), motion_unit(c.motion)))
+        .take(d.input_len())
+        .collect()
+}
+
+/// The states in order `(qdot, q)`: name, unit, description.
+fn states(d: &ModelDescription) -> Vec<(String, String, String)> {
+    let n = d.coordinates.len();
+    (0..d.state_len())
+        .map(|k| {
+            let name = d.state_name(k);
+            let (unit, what) = match (
+                d.coordinates.get(k),
+                k.checked_sub(n).and_then(|j| d.coordinates.get(j)),
+            ) {
+                (Some(c), _) => (
+                    format!("{}/s", motion_unit(c.motion)),
+                    format!("rate of the coordinate {}", c.name),
+                ),
+                (None, Some(c)) => (
+                    motion_unit(c.motion).to_string(),
+                    format!("coordinate {}, from equilibrium", c.name),
+                ),
+                (None, None) => (String::new(), String::new()),
+            };
+            (name, unit, what)
+        })
+        .collect()
+}
+
+/// The unit of a state's derivative: the state's unit per second.
+fn per_second(unit: &str) -> String {
+    match unit.strip_suffix("/s") {
+        Some(base) => format!("{base}/s^2"),
+        None => format!("{unit}/s"),
+    }
+}
+
+impl FmuDescription {
+    /// The variables of model `model` of `derivation`, with the parameters'
+    /// start values from `values` (the spec's, overrides applied), in the
+    /// order of the derivation's parameters. The spec's speed parameter is
+    /// one of them (its description says so).
+    pub fn new(
+        derivation: &Derivation,
+        model: u8,
+        values: &[f64],
+        stop_time: f64,
+    ) -> Result<FmuDescription, String> {
+        let d = generator::tape::description(derivation, model);
+        let spec = &derivation.spec.spec;
+        let speed = spec.speed.get_ref().as_str();
+        let parameter_names: Vec<String> = spec
+            .parameters
+            .iter()
+            .map(|p| p.name.get_ref().clone())
+            .collect();
+        if values.len() != parameter_names.len() {
+            return Err(format!(
+                "{} parameter values for {} parameters",
+                values.len(),
+                parameter_names.len()
+            ));
+        }
+        let ins = inputs(&d);
+        let sts = states(&d);
+        let counts = Counts {
+            parameters: parameter_names.len(),
+            inputs: ins.len(),
+            states: sts.len(),
+            tyres: d.tyres.len(),
+        };
+        let unit = |u: &str| (!u.trim().is_empty()).then(|| u.trim().to_string());
+        let mut variables = Vec::with_capacity(counts.total());
+        for (k, p) in spec.parameters.iter().enumerate() {
+            let name = p.name.get_ref();
+            let mut description = p.meaning.clone();
+            if name == speed {
+                description = format!("{description} (the spec's forward speed)")
+                    .trim()
+                    .to_string();
+            }
+            variables.push(ScalarVariable {
+                name: name.clone(),
+                reference: counts.reference(Variable::Parameter(k)),
+                description,
+                causality: Causality::Parameter,
+                variability: "tunable",
+                initial: None,
+                start: Some(values[k]),
+                unit: unit(&p.unit),
+                derivative: None,
+            });
+        }
+        for (k, (name, u)) in ins.iter().enumerate() {
+            variables.push(ScalarVariable {
+                name: name.clone(),
+                reference: counts.reference(Variable::Input(k)),
+                description: "guideway deviation (forced input)".into(),
+                causality: Causality::Input,
+                variability: "continuous",
+                initial: None,
+                start: Some(0.0),
+                unit: Some(u.to_string()),
+                derivative: None,
+            });
+        }
+        for (k, (name, u, what)) in sts.iter().enumerate() {
+            variables.push(ScalarVariable {
+                name: name.clone(),
+                reference: counts.reference(Variable::State(k)),
+                description: format!("continuous state: {what}"),
+                causality: Causality::Output,
+                variability: "continuous",
+                initial: Some("exact"),
+                start: Some(0.0),
+                unit: unit(u),
+                derivative: None,
+            });
+        }
+        let state_index = |k: usize| counts.reference(Variable::State(k)) + 1;
+        for (k, (name, u, _)) in sts.iter().enumerate() {
+            variables.push(ScalarVariable {
+                name: format!("der({name})"),
+                reference: counts.reference(Variable::Derivative(k)),
+                description: format!("time derivative of {name}"),
+                causality: Causality::Local,
+                variability: "continuous",
+                initial: Some("calculated"),
+                start: None,
+                unit: unit(&per_second(u)),
+                derivative: Some(state_index(k)),
+            });
+        }
+        for (i, tyre) in d.tyres.iter().enumerate() {
+            for (j, (quantity, u, what)) in TYRE_QUANTITIES.iter().enumerate() {
+                variables.push(ScalarVariable {
+                    name: format!("{tyre}.{quantity}"),
+                    reference: counts.reference(Variable::Tyre(i, j)),
+                    description: format!("tyre {tyre}: {what}"),
+                    causality: Causality::Output,
+                    variability: "continuous",
+                    initial: Some("calculated"),
+                    start: None,
+                    unit: Some(u.to_string()),
+                    derivative: None,
+                });
+            }
+        }
+        // Names must be unique (FMI 2.0 section 2.2.7).
+        let mut seen = BTreeSet::new();
+        for v in &variables {
+            if !seen.insert(v.name.as_str()) {
+                return Err(format!(
+                    "two FMU variables would be called `{}`; rename one of the spec's names",
+                    v.name
+                ));
+            }
+        }
+        let options = runtime::simulate::SimulationOptions::default();
+        Ok(FmuDescription {
+            model_name: derivation.vehicle.name.clone(),
+            model_identifier: c_identifier(&format!("{}_model{model}", derivation.vehicle.name)),
+            description: derivation.vehicle.description.clone(),
+            model,
+            counts,
+            variables,
+            parameter_names,
+            parameter_starts: values.to_vec(),
+            stop_time,
+            tolerance: options.rtol,
+            step_size: options.output_step,
+        })
+    }
+
+    /// The `modelDescription.xml` with `guid`.
+    pub fn xml(&self, guid: &str) -> String {
+        let mut x = String::new();
+        let _ = writeln!(x, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
+        let _ = writeln!(
+            x,
+            r#"<fmiModelDescription fmiVersion="2.0" modelName="{}" guid="{}" description="{}" generationTool="{}" variableNamingConvention="flat" numberOfEventIndicators="0">"#,
+            escape(&self.model_name),
+            escape(guid),
+            escape(&format!("{} (tyre model {})", self.description, self.model)),
+            escape(GENERATION_TOOL),
+        );
+        let _ = writeln!(
+            x,
+            r#"  <ModelExchange modelIdentifier="{0}" canNotUseMemoryManagementFunctions="true"/>
+  <CoSimulation modelIdentifier="{0}" canHandleVariableCommunicationStepSize="true" canNotUseMemoryManagementFunctions="true"/>"#,
+            self.model_identifier
+        );
+        let used: BTreeSet<&str> = self
+            .variables
+            .iter()
+            .filter_map(|v| v.unit.as_deref())
+            .collect();
+        if !used.is_empty() {
+            x.push_str("  <UnitDefinitions>\n");
+            for u in &used {
+                match units::parse(u) {
+                    Some(b) => {
+                        let mut attrs = String::new();
+                        for (name, e) in units::BASE_NAMES.iter().zip(b.exponents) {
+                            if e != 0 {
+                                let _ = write!(attrs, r#" {name}="{e}""#);
+                            }
+                        }
+                        if b.factor != 1.0 {
+                            let _ = write!(attrs, r#" factor="{:e}""#, b.factor);
+                        }
+                        let _ = writeln!(
+                            x,
+                            r#"    <Unit name="{}"><BaseUnit{attrs}/></Unit>"#,
+                            escape(u)
+                        );
+                    }
+                    None => {
+                        let _ = writeln!(x, r#"    <Unit name="{}"/>"#, escape(u));
+                    }
+                }
+            }
+            x.push_str("  </UnitDefinitions>\n");
+        }
+        let _ = writeln!(
+            x,
+            r#"  <DefaultExperiment startTime="0" stopTime="{:e}" tolerance="{:e}" stepSize="{:e}"/>"#,
+            self.stop_time, self.tolerance, self.step_size
+        );
+        x.push_str("  <ModelVariables>\n");
+        for (i, v) in self.variables.iter().enumerate() {
+            let _ = writeln!(x, "    <!-- index {} -->", i + 1);
+            let _ = write!(
+                x,
+                r#"    <ScalarVariable name="{}" valueReference="{}" description="{}" causality="{}" variability="{}""#,
+                escape(&v.name),
+                v.reference,
+                escape(&v.description),
+                v.causality.as_str(),
+                v.variability
+            );
+            if let Some(initial) = v.initial {
+                let _ = write!(x, r#" initial="{initial}""#);
+            }
+            x.push_str(">\n      <Real");
+            if let Some(u) = &v.unit {
+                let _ = write!(x, r#" unit="{}""#, escape(u));
+            }
+            if let Some(s) = v.start {
+                let _ = write!(x, r#" start="{}""#, real(s));
+            }
+            if let Some(d) = v.derivative {
+                let _ = write!(x, r#" derivative="{d}""#);
+            }
+            x.push_str("/>\n    </ScalarVariable>\n");
+        }
+        x.push_str("  </ModelVariables>\n  <ModelStructure>\n");
+        // Dependencies are not given: every unknown may depend on every known
+        // (FMI 2.0 section 2.2.8, the attribute's default).
+        let indices = |pred: &dyn Fn(&ScalarVariable) -> bool| -> Vec<usize> {
+            self.variables
+                .iter()
+                .enumerate()
+                .filter(|(_, v)| pred(v))
+                .map(|(i, _)| i + 1)
+                .collect()
+        };
+        let outputs = indices(&|v| v.causality == Causality::Output);
+        let derivatives = indices(&|v| v.derivative.is_some());
+        // Initial unknowns (ME and CS): the outputs and derivatives whose
+        // `initial` is calculated, in index order (section 2.2.8).
+        let initial = indices(&|v| {
+            (v.causality == Causality::Output || v.derivative.is_some())
+                && v.initial == Some("calculated")
+        });
+        for (tag, list) in [
+            ("Outputs", &outputs),
+            ("Derivatives", &derivatives),
+            ("InitialUnknowns", &initial),
+        ] {
+            let _ = writeln!(x, "    <{tag}>");
+            for i in list {
+                let _ = writeln!(x, r#"      <Unknown index="{i}"/>"#);
+            }
+            let _ = writeln!(x, "    </{tag}>");
+        }
+        x.push_str("  </ModelStructure>\n</fmiModelDescription>\n");
+        x
+    }
+}
+
+/// `generationTool` of the XML; also how an FMU written by this exporter is
+/// recognised (the only kind `monorail fmu` overwrites).
+pub const GENERATION_TOOL: &str = "monorail fmu (monorail-fmu)";
+
+/// A real as XML writes it: Rust's shortest round-trip form (`20`, `0.425`,
+/// `1.2e6` as `1200000`), which xs:double parses back exactly.
+fn real(v: f64) -> String {
+    format!("{v:?}")
+}
+
+/// XML attribute escaping.
+pub fn escape(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for c in text.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\'' => out.push_str("&apos;"),
+            '\n' => out.push_str("&#10;"),
+            c if (c as u32) < 0x20 && c != '\t' => {}
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+/// A GUID from the XML text (with an empty guid): two 64-bit FNV-1a hashes
+/// (offset basis of FNV-1a 64 and a second basis) formatted as 8-4-4-4-12
+/// hex digits in braces. The same export gives the same GUID.
+pub fn guid_of(text: &str) -> String {
+    let fnv = |basis: u64| {
+        text.bytes().fold(basis, |h, b| {
+            (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
+        })
+    };
+    let a = fnv(0xcbf2_9ce4_8422_2325);
+    let b = fnv(0x6c62_272e_07bb_0142);
+    let hex = format!("{a:016x}{b:016x}");
+    format!(
+        "{{{}-{}-{}-{}-{}}}",
+        &hex[0..8],
+        &hex[8..12],
+        &hex[12..16],
+        &hex[16..20],
+        &hex[20..32]
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn paper(model: u8) -> FmuDescription {
+        let spec = model_spec::embedded_spec("paper").unwrap().unwrap();
+        let d = generator::derive(&spec).unwrap();
+        let values: Vec<f64> = spec
+            .spec
+            .parameters
+            .iter()
+            .map(|p| spec.parameter_value(p.name.get_ref()).unwrap())
+            .collect();
+        FmuDescription::new(&d, model, &values, 2.0).unwrap()
+    }
+
+    #[test]
+    fn the_variables_follow_the_model_description() {
+        let f = paper(4);
+        assert_eq!(f.model_identifier, "paper_model4");
+        let names: Vec<&str> = f.variables.iter().map(|v| v.name.as_str()).collect();
+        // Parameters first, the speed among them.
+        assert_eq!(names[0], "Vx");
+        assert!(f.variables[0].description.contains("forward speed"));
+        assert_eq!(f.variables[0].start, Some(20.0));
+        // Then the inputs, the states (qdot, q), their derivatives, the tyres.
+        let n = f.counts.parameters;
+        assert_eq!(&names[n..n + 3], ["y_r", "z_r", "theta_r"]);
+        assert_eq!(
+            &names[n + 3..n + 9],
+            ["ydot", "zdot", "thetadot", "y", "z", "theta"]
+        );
+        assert_eq!(names[n + 9], "der(ydot)");
+        assert_eq!(names[n + 15], "p1.radial_force");
+        assert_eq!(names.len(), f.counts.total());
+        // der(y) is the derivative of y (1-based index n + 6 + 1).
+        let der_y = &f.variables[n + 12];
+        assert_eq!(der_y.name, "der(y)");
+        assert_eq!(der_y.derivative, Some(n + 7));
+        assert_eq!(der_y.unit.as_deref(), Some("m/s"));
+        assert_eq!(f.variables[n + 9].unit.as_deref(), Some("m/s^2"));
+        assert_eq!(f.variables[n + 11].unit.as_deref(), Some("rad/s^2"));
+        // Value references are the positions.
+        for (i, v) in f.variables.iter().enumerate() {
+            assert_eq!(v.reference, i);
+        }
+    }
+
+    #[test]
+    fn the_xml_declares_units_structure_and_both_interfaces() {
+        let f = paper(2);
+        let x = f.xml("{guid}");
+        assert!(x.contains(r#"<ModelExchange modelIdentifier="paper_model2""#));
+        assert!(x.contains(r#"<CoSimulation modelIdentifier="paper_model2""#));
+        assert!(
+            x.contains(r#"<Unit name="N s/m"><BaseUnit kg="1" s="-1"/></Unit>"#),
+            "{x}"
+        );
+        assert!(x.contains(r#"<Unit name="-"><BaseUnit/></Unit>"#));
+        // 6 states + 18 tyre outputs; 6 derivatives; initial unknowns are the
+        // 18 outputs and 6 derivatives.
+        let section = |tag: &str| {
+            let start = x.find(&format!("<{tag}>")).unwrap();
+            let end = x.find(&format!("</{tag}>")).unwrap();
+            x[start..end].matches("<Unknown").count()
+        };
+        assert_eq!(section("Outputs"), 24);
+        assert_eq!(section("Derivatives"), 6);
+        assert_eq!(section("InitialUnknowns"), 24);
+        assert!(x.contains(r#"start="1200000.0""#) || x.contains(r#"start="1200000""#));
+    }
+
+    #[test]
+    fn names_are_escaped_and_identifiers_are_c_identifiers() {
+        assert_eq!(
+            escape(r#"a<"b">&'c'"#),
+            "a&lt;&quot;b&quot;&gt;&amp;&apos;c&apos;"
+        );
+        assert_eq!(c_identifier("my-bogie_model4"), "my_bogie_model4");
+        assert_eq!(c_identifier("4wheel"), "_4wheel");
+        let g = guid_of("abc");
+        assert_eq!(g.len(), 38);
+        assert_ne!(g, guid_of("abd"));
+        assert_eq!(g, guid_of("abc"));
+    }
+}

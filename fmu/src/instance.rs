@@ -1,0 +1,679 @@
+//! The state machine of one FMI 2.0 instance (Model Exchange or
+//! Co-Simulation) of a vehicle model, without the C ABI: value references,
+//! which variable may be set in which mode, the model rebuilt when a
+//! parameter changes, derivatives, outputs and the co-simulation step.
+//!
+//! This file is compiled twice: in `monorail-fmu` (where it is tested on
+//! the checked-in generated models) and, copied verbatim, in every exported
+//! FMU's crate, where `fmi2.rs` wraps it in the functions of the FMI 2.0
+//! standard's `fmi2Functions.h`. It depends on the runtime crate only.
+//!
+//! Modes and the calls allowed in them follow FMI 2.0.x, section 3.2.3
+//! (Model Exchange state machine) and 4.2.4 (Co-Simulation).
+
+use runtime::input::GuidewayInput;
+use runtime::integrate::{dopri5, Dopri5Options};
+use runtime::{Model, TyreOutput};
+
+/// The outputs of every tyre, in value-reference order within a tyre: the
+/// variable suffix, its unit and its description. One list, read by the
+/// exporter (modelDescription.xml) and by [`tyre_quantity`].
+pub const TYRE_QUANTITIES: [(&str, &str, &str); 3] = [
+    (
+        "radial_force",
+        "N",
+        "radial force F_r, positive in compression, preload included",
+    ),
+    (
+        "lateral_force",
+        "N",
+        "lateral slip force F_s along the tyre's slip direction",
+    ),
+    (
+        "cornering_stiffness",
+        "N/rad",
+        "cornering stiffness k_s at the current radial force",
+    ),
+];
+
+/// Quantity `j` of [`TYRE_QUANTITIES`] of one tyre's output (NaN past the list).
+pub fn tyre_quantity(out: &TyreOutput, j: usize) -> f64 {
+    match j {
+        0 => out.radial_force,
+        1 => out.lateral_force,
+        2 => out.cornering_stiffness,
+        _ => f64::NAN,
+    }
+}
+
+/// How many variables of each kind; their value references are contiguous
+/// blocks in this order: parameters, inputs, states, state derivatives,
+/// tyre outputs (tyre by tyre, [`TYRE_QUANTITIES`] within a tyre).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Counts {
+    pub parameters: usize,
+    pub inputs: usize,
+    pub states: usize,
+    pub tyres: usize,
+}
+
+/// Which block a value reference falls in, with its index inside the block.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Variable {
+    Parameter(usize),
+    Input(usize),
+    State(usize),
+    Derivative(usize),
+    /// Tyre `.0`, quantity `.1` of [`TYRE_QUANTITIES`].
+    Tyre(usize, usize),
+}
+
+impl Counts {
+    /// The first value reference of each block and the total.
+    fn starts(&self) -> [usize; 6] {
+        let p = 0;
+        let i = p + self.parameters;
+        let s = i + self.inputs;
+        let d = s + self.states;
+        let t = d + self.states;
+        let end = t + self.tyres * TYRE_QUANTITIES.len();
+        [p, i, s, d, t, end]
+    }
+
+    /// Number of variables (one past the last value reference).
+    pub fn total(&self) -> usize {
+        self.starts()[5]
+    }
+
+    /// The value reference of a variable.
+    pub fn reference(&self, v: Variable) -> usize {
+        let [p, i, s, d, t, _] = self.starts();
+        match v {
+            Variable::Parameter(k) => p + k,
+            Variable::Input(k) => i + k,
+            Variable::State(k) => s + k,
+            Variable::Derivative(k) => d + k,
+            Variable::Tyre(k, j) => t + k * TYRE_QUANTITIES.len() + j,
+        }
+    }
+
+    /// The variable of a value reference, or `None` past the last one.
+    pub fn variable(&self, vr: usize) -> Option<Variable> {
+        let [_, i, s, d, t, end] = self.starts();
+        Some(if vr < i {
+            Variable::Parameter(vr)
+        } else if vr < s {
+            Variable::Input(vr - i)
+        } else if vr < d {
+            Variable::State(vr - s)
+        } else if vr < t {
+            Variable::Derivative(vr - d)
+        } else if vr < end {
+            let k = vr - t;
+            Variable::Tyre(k / TYRE_QUANTITIES.len(), k % TYRE_QUANTITIES.len())
+        } else {
+            return None;
+        })
+    }
+}
+
+/// Model Exchange or Co-Simulation (`fmi2Type`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    ModelExchange,
+    CoSimulation,
+}
+
+/// The instance's mode in the FMI 2.0 state machine.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Mode {
+    /// After `fmi2Instantiate` (and `fmi2Reset`).
+    Instantiated,
+    /// Between `fmi2EnterInitializationMode` and `fmi2ExitInitializationMode`.
+    Initialization,
+    /// ME: event mode (after initialisation, or `fmi2EnterEventMode`).
+    Event,
+    /// ME: continuous-time mode.
+    ContinuousTime,
+    /// CS: between steps.
+    StepComplete,
+    /// After `fmi2Terminate`.
+    Terminated,
+    /// After an error: only get, free and reset are allowed.
+    Error,
+}
+
+/// Relative tolerance of `fmi2DoStep` when `fmi2SetupExperiment` gives none:
+/// the runtime's (and `monorail simulate`'s) default.
+pub fn default_tolerance() -> f64 {
+    Dopri5Options::default().rtol
+}
+
+/// The absolute tolerance used with relative tolerance `rtol`: the ratio of
+/// the runtime's defaults (1e-10 / 1e-8), so that the default experiment
+/// integrates as `monorail simulate` does.
+pub fn absolute_tolerance(rtol: f64) -> f64 {
+    let d = Dopri5Options::default();
+    rtol * (d.atol / d.rtol)
+}
+
+/// An input held constant over a co-simulation step (FMI 2.0 section 4.1:
+/// without `canInterpolateInputs`, inputs are constant during `fmi2DoStep`).
+struct Held<'a>(&'a [f64]);
+
+impl GuidewayInput for Held<'_> {
+    fn value(&self, _t: f64, out: &mut [f64]) {
+        for (o, v) in out.iter_mut().zip(self.0) {
+            *o = *v;
+        }
+    }
+    fn discontinuities(&self) -> Vec<f64> {
+        Vec::new()
+    }
+    fn describe(&self) -> String {
+        "inputs held over the communication step".into()
+    }
+}
+
+/// Builds the model from the parameter vector (in value-reference order).
+pub type Build<M> = fn(&[f64]) -> Result<M, String>;
+
+/// One FMI instance of a model `M`. Errors are messages for the logger.
+pub struct Instance<M: Model> {
+    counts: Counts,
+    kind: Kind,
+    build: Build<M>,
+    /// The start values of the parameters (for `fmi2Reset`).
+    start: Vec<f64>,
+    params: Vec<f64>,
+    /// The model at `params`; `None` when a parameter changed since.
+    model: Option<M>,
+    mode: Mode,
+    time: f64,
+    state: Vec<f64>,
+    input: Vec<f64>,
+    tolerance: f64,
+    outputs: Vec<TyreOutput>,
+    derivatives: Vec<f64>,
+}
+
+impl<M: Model> Instance<M> {
+    /// A fresh instance at the parameters' start values, at rest
+    /// (`state = 0`, the equilibrium the coordinates are measured from),
+    /// inputs zero. The model is built once here, so that start values that
+    /// do not give a model fail at instantiation.
+    pub fn new(counts: Counts, kind: Kind, start: &[f64], build: Build<M>) -> Result<Self, String> {
+        if start.len() != counts.parameters {
+            return Err(format!(
+                "{} parameter start values for {} parameters",
+                start.len(),
+                counts.parameters
+            ));
+        }
+        let model = build(start)?;
+        Ok(Instance {
+            counts,
+            kind,
+            build,
+            start: start.to_vec(),
+            params: start.to_vec(),
+            model: Some(model),
+            mode: Mode::Instantiated,
+            time: 0.0,
+            state: vec![0.0; counts.states],
+            input: vec![0.0; counts.inputs],
+            tolerance: default_tolerance(),
+            outputs: vec![TyreOutput::default(); counts.tyres],
+            derivatives: vec![0.0; counts.states],
+        })
+    }
+
+    pub fn mode(&self) -> Mode {
+        self.mode
+    }
+    pub fn kind(&self) -> Kind {
+        self.kind
+    }
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+    pub fn counts(&self) -> Counts {
+        self.counts
+    }
+    pub fn tolerance(&self) -> f64 {
+        self.tolerance
+    }
+
+    /// Back to the state after instantiation (`fmi2Reset`).
+    pub fn reset(&mut self) -> Result<(), String> {
+        self.params = self.start.clone();
+        self.model = None;
+        self.time = 0.0;
+        self.state.fill(0.0);
+        self.input.fill(0.0);
+        self.tolerance = default_tolerance();
+        self.mode = Mode::Instantiated;
+        self.model().map(|_| ())
+    }
+
+    /// Puts the instance in the error mode and returns the message.
+    pub fn fail(&mut self, message: String) -> String {
+        self.mode = Mode::Error;
+        message
+    }
+
+    /// `message` as an error unless the mode is one of `allowed`.
+    fn require(&self, allowed: &[Mode], call: &str) -> Result<(), String> {
+        if allowed.contains(&self.mode) {
+            Ok(())
+        } else {
+            Err(format!("{call} is not allowed in mode {:?}", self.mode))
+        }
+    }
+
+    /// The model at the current parameters, rebuilt if one changed.
+    fn model(&mut self) -> Result<&M, String> {
+        if self.model.is_none() {
+            self.model = Some((self.build)(&self.params)?);
+        }
+        self.model
+            .as_ref()
+            .ok_or_else(|| "the model could not be built".to_string())
+    }
+
+    /// `fmi2SetupExperiment`: the start time and, if defined, the relative
+    /// tolerance of the co-simulation integrator.
+    pub fn setup_experiment(&mut self, tolerance: Option<f64>, start: f64) -> Result<(), String> {
+        self.require(&[Mode::Instantiated], "fmi2SetupExperiment")?;
+        if let Some(tol) = tolerance {
+            if !(tol > 0.0 && tol < 1.0) {
+                return Err(format!("tolerance {tol} must lie between 0 and 1"));
+            }
+            self.tolerance = tol;
+        }
+        if !start.is_finite() {
+            return Err(format!("start time {start} is not finite"));
+        }
+        self.time = start;
+        Ok(())
+    }
+
+    pub fn enter_initialization(&mut self) -> Result<(), String> {
+        self.require(&[Mode::Instantiated], "fmi2EnterInitializationMode")?;
+        self.mode = Mode::Initialization;
+        Ok(())
+    }
+
+    /// Leaves initialisation: the model is built at the parameters set, so
+    /// that a bad parameter value fails here and not in the first step.
+    pub fn exit_initialization(&mut self) -> Result<(), String> {
+        self.require(&[Mode::Initialization], "fmi2ExitInitializationMode")?;
+        self.model()?;
+        self.mode = match self.kind {
+            Kind::ModelExchange => Mode::Event,
+            Kind::CoSimulation => Mode::StepComplete,
+        };
+        Ok(())
+    }
+
+    pub fn enter_event_mode(&mut self) -> Result<(), String> {
+        self.require(&[Mode::Event, Mode::ContinuousTime], "fmi2EnterEventMode")?;
+        self.mode = Mode::Event;
+        Ok(())
+    }
+
+    pub fn enter_continuous_time_mode(&mut self) -> Result<(), String> {
+        self.require(&[Mode::Event], "fmi2EnterContinuousTimeMode")?;
+        self.model()?;
+        self.mode = Mode::ContinuousTime;
+        Ok(())
+    }
+
+    pub fn terminate(&mut self) -> Result<(), String> {
+        self.require(
+            &[Mode::Event, Mode::ContinuousTime, Mode::StepComplete],
+            "fmi2Terminate",
+        )?;
+        self.mode = Mode::Terminated;
+        Ok(())
+    }
+
+    fn check_reference(&self, vr: usize) -> Result<Variable, String> {
+        self.counts.variable(vr).ok_or_else(|| {
+            format!(
+                "value reference {vr} does not exist (the FMU has {} variables)",
+                self.counts.total()
+            )
+        })
+    }
+
+    /// `fmi2GetReal` of one variable. Derivatives and outputs are computed
+    /// at the current time, state, inputs and parameters.
+    pub fn get_real(&mut self, vr: usize) -> Result<f64, String> {
+        let v = self.check_reference(vr)?;
+        Ok(match v {
+            Variable::Parameter(k) => self.params[k],
+            Variable::Input(k) => self.input[k],
+            Variable::State(k) => self.state[k],
+            Variable::Derivative(k) => {
+                self.compute_derivatives()?;
+                self.derivatives[k]
+            }
+            Variable::Tyre(k, j) => {
+                let (t, x, u) = (self.time, self.state.clone(), self.input.clone());
+                let mut out = std::mem::take(&mut self.outputs);
+                let result = self.model().map(|m| m.tyre_outputs(t, &x, &u, &mut out));
+                self.outputs = out;
+                result?;
+                tyre_quantity(&self.outputs[k], j)
+            }
+        })
+    }
+
+    /// `fmi2SetReal` of one variable, in the modes FMI 2.0 allows for it
+    /// (Table in section 3.2.3 / 4.2.4): parameters (tunable) before
+    /// initialisation, during it, in event mode (ME) and between steps (CS);
+    /// inputs in every mode but the terminated and error ones; states
+    /// (initial = exact) before and during initialisation. Derivatives and
+    /// outputs are not settable. A non-finite value is refused.
+    pub fn set_real(&mut self, vr: usize, value: f64) -> Result<(), String> {
+        let v = self.check_reference(vr)?;
+        if !value.is_finite() {
+            return Err(format!(
+                "value reference {vr}: the value {value} is not finite"
+            ));
+        }
+        match v {
+            Variable::Parameter(k) => {
+                self.require(
+                    &[
+                        Mode::Instantiated,
+                        Mode::Initialization,
+                        Mode::Event,
+                        Mode::StepComplete,
+                    ],
+                    "setting a parameter",
+                )?;
+                if self.params[k] != value {
+                    self.params[k] = value;
+                    self.model = None;
+                }
+            }
+            Variable::Input(k) => {
+                self.require(
+                    &[
+                        Mode::Instantiated,
+                        Mode::Initialization,
+                        Mode::Event,
+                        Mode::ContinuousTime,
+                        Mode::StepComplete,
+                    ],
+                    "setting an input",
+                )?;
+                self.input[k] = value;
+            }
+            Variable::State(k) => {
+                self.require(
+                    &[Mode::Instantiated, Mode::Initialization],
+                    "setting a state's start value",
+                )?;
+                self.state[k] = value;
+            }
+            Variable::Derivative(_) | Variable::Tyre(..) => {
+                return Err(format!(
+                    "value reference {vr} is a calculated variable (a derivative or an output): it cannot be set"
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    fn compute_derivatives(&mut self) -> Result<(), String> {
+        let (t, x, u) = (self.time, self.state.clone(), self.input.clone());
+        let mut dx = std::mem::take(&mut self.derivatives);
+        let result = self.model().map(|m| m.rhs(t, &x, &u, &mut dx));
+        self.derivatives = dx;
+        result
+    }
+
+    /// ME `fmi2SetTime`.
+    pub fn set_time(&mut self, t: f64) -> Result<(), String> {
+        self.require(&[Mode::Event, Mode::ContinuousTime], "fmi2SetTime")?;
+        if !t.is_finite() {
+            return Err(format!("time {t} is not finite"));
+        }
+        self.time = t;
+        Ok(())
+    }
+
+    /// ME `fmi2SetContinuousStates`.
+    pub fn set_continuous_states(&mut self, x: &[f64]) -> Result<(), String> {
+        self.require(&[Mode::ContinuousTime], "fmi2SetContinuousStates")?;
+        self.check_len("fmi2SetContinuousStates", x.len())?;
+        self.state.copy_from_slice(x);
+        Ok(())
+    }
+
+    /// ME `fmi2GetContinuousStates`.
+    pub fn continuous_states(&self, out: &mut [f64]) -> Result<(), String> {
+        self.check_len("fmi2GetContinuousStates", out.len())?;
+        out.copy_from_slice(&self.state);
+        Ok(())
+    }
+
+    /// ME `fmi2GetDerivatives`: `Xdot` at the current time, state and inputs.
+    pub fn derivatives(&mut self, out: &mut [f64]) -> Result<(), String> {
+        self.check_len("fmi2GetDerivatives", out.len())?;
+        self.compute_derivatives()?;
+        out.copy_from_slice(&self.derivatives);
+        if let Some(k) = out.iter().position(|v| !v.is_finite()) {
+            return Err(format!(
+                "the derivative of state {k} is not finite ({}) at t = {}",
+                out[k], self.time
+            ));
+        }
+        Ok(())
+    }
+
+    fn check_len(&self, call: &str, n: usize) -> Result<(), String> {
+        if n == self.counts.states {
+            Ok(())
+        } else {
+            Err(format!(
+                "{call}: {n} values for the model's {} continuous states",
+                self.counts.states
+            ))
+        }
+    }
+
+    /// CS `fmi2DoStep`: integrates from `t` to `t + h` with the runtime's
+    /// Dormand-Prince 5(4) integrator (the one `monorail simulate` uses),
+    /// the inputs held at their current values.
+    pub fn do_step(&mut self, t: f64, h: f64) -> Result<(), String> {
+        self.require(&[Mode::StepComplete], "fmi2DoStep")?;
+        if !(h > 0.0 && h.is_finite() && t.is_finite()) {
+            return Err(format!(
+                "fmi2DoStep needs a finite time and a positive step, got t = {t}, h = {h}"
+            ));
+        }
+        let options = Dopri5Options {
+            rtol: self.tolerance,
+            atol: absolute_tolerance(self.tolerance),
+            ..Dopri5Options::default()
+        };
+        let x0 = self.state.clone();
+        let input = self.input.clone();
+        let t_end = t + h;
+        let mut end_state = x0.clone();
+        let model = self.model()?;
+        dopri5(
+            model,
+            &Held(&input),
+            &x0,
+            t,
+            &[t_end],
+            t_end,
+            &options,
+            &mut |_, x| end_state.copy_from_slice(x),
+        )
+        .map_err(|e| format!("fmi2DoStep from t = {t} to {t_end}: {e}"))?;
+        self.state = end_state;
+        self.time = t_end;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use generated::paper::{Model4, Params};
+
+    fn counts() -> Counts {
+        Counts {
+            parameters: Params::NAMES.len(),
+            inputs: Model4::INPUT_LEN,
+            states: Model4::STATE_LEN,
+            tyres: generated::paper::TYRES.len(),
+        }
+    }
+
+    fn build(values: &[f64]) -> Result<Model4, String> {
+        let mut p = Params::default();
+        for (name, v) in Params::NAMES.iter().zip(values) {
+            if !p.set(name, *v) {
+                return Err(format!("no parameter {name}"));
+            }
+        }
+        Model4::new(p).map_err(|e| e.to_string())
+    }
+
+    fn start() -> Vec<f64> {
+        let p = Params::default();
+        Params::NAMES
+            .iter()
+            .map(|n| p.get(n).unwrap_or(f64::NAN))
+            .collect()
+    }
+
+    fn instance(kind: Kind) -> Instance<Model4> {
+        Instance::new(counts(), kind, &start(), build).unwrap()
+    }
+
+    #[test]
+    fn value_references_are_contiguous_blocks_and_round_trip() {
+        let c = counts();
+        // 22 parameters, 3 inputs, 6 states, 6 derivatives, 6 tyres x 3.
+        assert_eq!(c.total(), 22 + 3 + 6 + 6 + 18);
+        assert_eq!(c.reference(Variable::Input(0)), 22);
+        assert_eq!(c.reference(Variable::State(0)), 25);
+        assert_eq!(c.reference(Variable::Derivative(5)), 36);
+        assert_eq!(c.reference(Variable::Tyre(1, 2)), 37 + 3 + 2);
+        for vr in 0..c.total() {
+            let v = c.variable(vr).unwrap();
+            assert_eq!(c.reference(v), vr);
+        }
+        assert_eq!(c.variable(c.total()), None);
+    }
+
+    #[test]
+    fn at_rest_the_derivatives_vanish_and_the_radial_forces_are_the_preloads() {
+        let mut i = instance(Kind::ModelExchange);
+        i.enter_initialization().unwrap();
+        i.exit_initialization().unwrap();
+        let mut dx = vec![1.0; 6];
+        i.derivatives(&mut dx).unwrap();
+        assert!(dx.iter().all(|v| v.abs() < 1e-9), "{dx:?}");
+        // Running tyre p1 (tyre 0) carries half the weight M g / 2 at rest
+        // (paper.md: two running tyres share the half-vehicle's weight).
+        let fr = i
+            .get_real(counts().reference(Variable::Tyre(0, 0)))
+            .unwrap();
+        assert!((fr - 14000.0 * 9.81 / 2.0).abs() < 1e-6, "{fr}");
+    }
+
+    #[test]
+    fn a_lateral_input_pushes_the_body_and_a_parameter_change_rebuilds_the_model() {
+        let mut i = instance(Kind::ModelExchange);
+        i.enter_initialization().unwrap();
+        i.exit_initialization().unwrap();
+        i.enter_continuous_time_mode().unwrap();
+        // y_r = 10 mm with y = 0: the guide tyres push towards +y, so the
+        // lateral acceleration (d ydot / dt, state 0's derivative) is positive.
+        i.set_real(counts().reference(Variable::Input(0)), 0.01)
+            .unwrap();
+        let mut dx = vec![0.0; 6];
+        i.derivatives(&mut dx).unwrap();
+        assert!(dx[0] > 0.0, "{dx:?}");
+        // Doubling the mass (in event mode: tunable) halves that acceleration.
+        i.enter_event_mode().unwrap();
+        let m = Params::NAMES.iter().position(|n| *n == "M").unwrap();
+        i.set_real(m, 28000.0).unwrap();
+        i.enter_continuous_time_mode().unwrap();
+        let mut dx2 = vec![0.0; 6];
+        i.derivatives(&mut dx2).unwrap();
+        assert!(
+            (dx2[0] - dx[0] / 2.0).abs() < 1e-12 * dx[0].abs(),
+            "{dx:?} {dx2:?}"
+        );
+    }
+
+    #[test]
+    fn calls_out_of_mode_and_bad_references_are_errors() {
+        let mut i = instance(Kind::ModelExchange);
+        // A parameter cannot change in continuous-time mode.
+        i.enter_initialization().unwrap();
+        i.exit_initialization().unwrap();
+        i.enter_continuous_time_mode().unwrap();
+        let err = i.set_real(0, 21.0).unwrap_err();
+        assert!(err.contains("ContinuousTime"), "{err}");
+        // Outputs are not settable, unknown references are named.
+        let out = counts().reference(Variable::Tyre(0, 0));
+        assert!(i.set_real(out, 1.0).unwrap_err().contains("cannot be set"));
+        assert!(i.get_real(9999).unwrap_err().contains("does not exist"));
+        assert!(i
+            .set_real(counts().reference(Variable::Input(0)), f64::NAN)
+            .is_err());
+        assert!(i.set_continuous_states(&[0.0; 5]).is_err());
+        // ME has no doStep.
+        assert!(i.do_step(0.0, 1e-3).is_err());
+    }
+
+    #[test]
+    fn a_parameter_that_gives_no_model_fails_at_initialisation() {
+        let mut i = instance(Kind::CoSimulation);
+        i.enter_initialization().unwrap();
+        // c2q = 0: the cornering stiffness at preload is 0/0.
+        let k = Params::NAMES.iter().position(|n| *n == "c2q").unwrap();
+        i.set_real(k, 0.0).unwrap();
+        let err = i.exit_initialization().unwrap_err();
+        assert!(err.contains("not finite"), "{err}");
+    }
+
+    #[test]
+    fn a_co_simulation_step_integrates_the_held_input() {
+        let mut i = instance(Kind::CoSimulation);
+        i.setup_experiment(Some(1e-10), 0.0).unwrap();
+        i.enter_initialization().unwrap();
+        i.exit_initialization().unwrap();
+        assert!(i.do_step(0.0, 0.0).is_err());
+        let y = counts().reference(Variable::State(3));
+        let ydot = counts().reference(Variable::State(0));
+        i.set_real(counts().reference(Variable::Input(0)), 0.01)
+            .unwrap();
+        // Over a short step from rest, y grows like a t^2 / 2 with a the
+        // initial acceleration (the state's derivative at the start).
+        let mut dx = vec![0.0; 6];
+        i.compute_derivatives().unwrap();
+        dx.copy_from_slice(&i.derivatives);
+        let h = 1e-4;
+        i.do_step(0.0, h).unwrap();
+        assert_eq!(i.time(), h);
+        let y1 = i.get_real(y).unwrap();
+        let v1 = i.get_real(ydot).unwrap();
+        assert!((v1 - dx[0] * h).abs() < 0.05 * (dx[0] * h).abs(), "{v1}");
+        assert!(
+            (y1 - dx[0] * h * h / 2.0).abs() < 0.05 * (dx[0] * h * h / 2.0).abs(),
+            "{y1}"
+        );
+    }
+}

@@ -1,0 +1,663 @@
+//! FMI 2.0 export of a generated vehicle model: one `.fmu` with both
+//! interfaces, Model Exchange and Co-Simulation, for linux x86-64.
+//!
+//! [`export`] generates the model's Rust module (the same emitter as
+//! `monorail generate`), writes a small cargo crate around it (the module,
+//! [`instance`] and the C ABI `template/fmi2.rs`, a `layout.rs` with the
+//! value references, a `Cargo.toml` depending on the runtime crate by path),
+//! builds it with `cargo build --release` (cargo is the only toolchain used)
+//! and zips `modelDescription.xml`, `binaries/linux64/<id>.so` and the
+//! crate's sources into the FMU. `docs/fmu.md` describes the result.
+
+pub mod description;
+pub mod instance;
+mod units;
+
+use description::{guid_of, FmuDescription, GENERATION_TOOL};
+use model_spec::{LoadedSpec, SpecError};
+use std::fmt;
+use std::io::{Read, Write};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+
+/// The C ABI wrapper copied into every FMU's crate.
+const FMI2_SOURCE: &str = include_str!("../template/fmi2.rs");
+/// The instance logic, this crate's own module, copied as it is.
+const INSTANCE_SOURCE: &str = include_str!("instance.rs");
+/// The file that marks a build directory as one `monorail fmu` writes.
+const BUILD_MARKER: &str = ".monorail-fmu-build";
+
+/// The runtime crate of this checkout (`runtime/` beside this crate): the
+/// default dependency of the FMU's crate.
+pub fn default_runtime_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("..")
+        .join("runtime")
+}
+
+/// The default build directory of model identifier `id`: under the system's
+/// temporary directory, kept between exports so that cargo rebuilds only
+/// what changed (the runtime is compiled once).
+pub fn default_build_dir(id: &str) -> PathBuf {
+    std::env::temp_dir().join("monorail-fmu").join(id)
+}
+
+/// What to export and where.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ExportOptions {
+    /// Tyre model 1-4.
+    pub model: u8,
+    /// The `.fmu` file to write.
+    pub out: PathBuf,
+    /// Where the crate is written and built ([`default_build_dir`] if `None`).
+    pub build_dir: Option<PathBuf>,
+    /// The runtime crate the FMU's crate depends on by path.
+    pub runtime_dir: PathBuf,
+    /// `stopTime` of the default experiment (s).
+    pub stop_time: f64,
+    /// The cargo to run (default: `$CARGO`, else `cargo` on the PATH).
+    pub cargo: Option<PathBuf>,
+}
+
+impl ExportOptions {
+    /// Model `model` to `out`, the other settings at their defaults.
+    pub fn new(model: u8, out: impl Into<PathBuf>) -> ExportOptions {
+        ExportOptions {
+            model,
+            out: out.into(),
+            build_dir: None,
+            runtime_dir: default_runtime_dir(),
+            stop_time: runtime::simulate::SimulationOptions::default().t_end,
+            cargo: None,
+        }
+    }
+}
+
+/// What [`export`] wrote.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Exported {
+    pub path: PathBuf,
+    /// An earlier FMU written by this exporter was replaced.
+    pub replaced: bool,
+    pub model_identifier: String,
+    pub guid: String,
+    /// Where the crate was built.
+    pub build_dir: PathBuf,
+}
+
+/// Why an export failed; `Display` says what is wrong and how to fix it.
+#[derive(Debug)]
+pub enum FmuError {
+    Spec(SpecError),
+    InvalidModel(u8),
+    InvalidStopTime(f64),
+    /// The host is not linux x86-64: the binary would not be `linux64`.
+    Platform,
+    /// The output exists and is not an FMU this exporter wrote.
+    NotOurs {
+        path: PathBuf,
+    },
+    /// The build directory exists, is not empty and is not ours.
+    BuildDirNotOurs {
+        path: PathBuf,
+    },
+    RuntimeMissing {
+        path: PathBuf,
+    },
+    Description(String),
+    Generate(String),
+    Cargo {
+        command: String,
+        detail: String,
+    },
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    Zip {
+        path: PathBuf,
+        detail: String,
+    },
+}
+
+impl FmuError {
+    /// What is wrong and, when there is one, how to fix it (for a spec
+    /// error, its rendered diagnostic and no help).
+    pub fn parts(&self) -> (String, Option<String>) {
+        let both = |m: String, h: &str| (m, Some(h.to_string()));
+        match self {
+            FmuError::Spec(e) => (e.render(false).trim_end().to_string(), None),
+            FmuError::InvalidModel(m) => both(
+                format!("--model {m} is not a tyre model"),
+                "models are numbered 1 to 4 (MODEL.md section 5)",
+            ),
+            FmuError::InvalidStopTime(t) => both(
+                format!("--stop-time must be a positive time, got {t}"),
+                "e.g. `--stop-time 2`",
+            ),
+            FmuError::Platform => both(
+                format!(
+                    "FMU binaries are built for linux x86-64 (binaries/linux64) only, and this machine is {}-{}",
+                    std::env::consts::OS,
+                    std::env::consts::ARCH
+                ),
+                "run `monorail fmu` on a linux x86-64 machine",
+            ),
+            FmuError::NotOurs { path } => both(
+                format!(
+                    "refusing to overwrite `{}`: it is not an FMU written by `monorail fmu`",
+                    path.display()
+                ),
+                "choose another --out, or move the file away if it is really to be replaced",
+            ),
+            FmuError::BuildDirNotOurs { path } => both(
+                format!(
+                    "the build directory `{}` exists, is not empty and was not written by \
+                     `monorail fmu` (it has no {BUILD_MARKER} file)",
+                    path.display()
+                ),
+                "give an empty or new --build-dir",
+            ),
+            FmuError::RuntimeMissing { path } => both(
+                format!(
+                    "the runtime crate is not at `{}` (no Cargo.toml there)",
+                    path.display()
+                ),
+                "pass --runtime-dir with the `runtime/` folder of a monorail checkout",
+            ),
+            FmuError::Description(m) => (m.clone(), None),
+            FmuError::Generate(m) => (m.clone(), None),
+            FmuError::Cargo { command, detail } => both(
+                format!("building the FMU's binary failed: `{command}`: {detail}"),
+                "cargo's messages above say why; cargo must be on the PATH (or in $CARGO)",
+            ),
+            FmuError::Io { path, source } => (
+                format!("cannot write or read `{}`: {source}", path.display()),
+                None,
+            ),
+            FmuError::Zip { path, detail } => (
+                format!("cannot write the FMU `{}`: {detail}", path.display()),
+                None,
+            ),
+        }
+    }
+}
+
+impl fmt::Display for FmuError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match (self, self.parts()) {
+            (FmuError::Spec(_) | FmuError::Generate(_), (m, _)) => write!(f, "{m}"),
+            (_, (m, Some(h))) => write!(f, "error: {m}\n  help: {h}"),
+            (_, (m, None)) => write!(f, "error: {m}"),
+        }
+    }
+}
+
+impl std::error::Error for FmuError {}
+
+impl From<SpecError> for FmuError {
+    fn from(e: SpecError) -> Self {
+        FmuError::Spec(e)
+    }
+}
+
+fn io(path: &Path) -> impl FnOnce(std::io::Error) -> FmuError + '_ {
+    move |source| FmuError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// Whether `path` is an FMU this exporter wrote: a zip whose
+/// `modelDescription.xml` names [`GENERATION_TOOL`].
+pub fn is_our_fmu(path: &Path) -> bool {
+    let Ok(file) = std::fs::File::open(path) else {
+        return false;
+    };
+    let Ok(mut archive) = zip::ZipArchive::new(file) else {
+        return false;
+    };
+    let Ok(mut entry) = archive.by_name("modelDescription.xml") else {
+        return false;
+    };
+    let mut text = String::new();
+    entry.read_to_string(&mut text).is_ok()
+        && text.contains(&format!(
+            r#"generationTool="{}""#,
+            description::escape(GENERATION_TOOL)
+        ))
+}
+
+/// The sources of the FMU's crate: (path in the crate, contents).
+pub struct CrateSources {
+    pub files: Vec<(String, String)>,
+    pub model_description: String,
+    pub description: FmuDescription,
+    pub guid: String,
+}
+
+/// The `layout.rs` of the FMU's crate: the model type, the GUID, the value
+/// reference blocks and the parameters' names and start values, from the
+/// same [`FmuDescription`] as the XML.
+fn layout_source(d: &FmuDescription, guid: &str) -> String {
+    let c = d.counts;
+    let names: Vec<String> = d.parameter_names.iter().map(|n| format!("{n:?}")).collect();
+    let starts: Vec<String> = d
+        .parameter_starts
+        .iter()
+        .map(|v| format!("{v:?}_f64"))
+        .collect();
+    format!(
+        r#"//! Generated by `monorail fmu`: the value references of modelDescription.xml.
+
+use crate::instance::Counts;
+
+/// The model of this FMU.
+pub type Vehicle = crate::vehicle::Model{model};
+/// The `guid` of modelDescription.xml.
+pub const GUID: &str = {guid:?};
+/// The value-reference blocks.
+pub const COUNTS: Counts = Counts {{
+    parameters: {np},
+    inputs: {ni},
+    states: {ns},
+    tyres: {nt},
+}};
+const _: () = assert!(Vehicle::STATE_LEN == {ns} && Vehicle::INPUT_LEN == {ni});
+/// The parameters' spec names, in value-reference order.
+pub const NAMES: [&str; {np}] = [{names}];
+/// Their start values.
+pub const START: [f64; {np}] = [{starts}];
+
+/// The model at a parameter vector in value-reference order.
+pub fn build(values: &[f64]) -> Result<Vehicle, String> {{
+    let mut p = crate::vehicle::Params::default();
+    for (name, v) in NAMES.iter().zip(values) {{
+        if !p.set(name, *v) {{
+            return Err(format!("the model has no parameter `{{name}}`"));
+        }}
+    }}
+    Vehicle::new(p).map_err(|e| e.to_string())
+}}
+"#,
+        model = d.model,
+        np = c.parameters,
+        ni = c.inputs,
+        ns = c.states,
+        nt = c.tyres,
+        names = names.join(", "),
+        starts = starts.join(", "),
+    )
+}
+
+/// The spec's parameter values (overrides applied), in declaration order.
+fn parameter_values(spec: &LoadedSpec) -> Result<Vec<f64>, FmuError> {
+    spec.spec
+        .parameters
+        .iter()
+        .map(|p| {
+            let name = p.name.get_ref();
+            spec.parameter_value(name).ok_or_else(|| {
+                FmuError::Description(format!("the parameter `{name}` has no value"))
+            })
+        })
+        .collect()
+}
+
+/// Everything of the FMU's crate but the `Cargo.toml`: generated module,
+/// wrapper, layout, and the XML.
+pub fn crate_sources(
+    spec: &LoadedSpec,
+    model: u8,
+    stop_time: f64,
+) -> Result<CrateSources, FmuError> {
+    if generator::ModelKind::from_number(model).is_none() {
+        return Err(FmuError::InvalidModel(model));
+    }
+    if !(stop_time.is_finite() && stop_time > 0.0) {
+        return Err(FmuError::InvalidStopTime(stop_time));
+    }
+    let derivation = generator::derive(spec)?;
+    let values = parameter_values(spec)?;
+    let description = FmuDescription::new(&derivation, model, &values, stop_time)
+        .map_err(FmuError::Description)?;
+    let guid = guid_of(&description.xml(""));
+    let model_description = description.xml(&guid);
+    let modules = generator::builder::Builder::new()
+        .loaded_spec(spec.clone())
+        .models(&[model])
+        .regenerate_command("monorail fmu")
+        .generate()
+        .map_err(|e| FmuError::Generate(e.to_string()))?;
+    let vehicle = modules
+        .into_iter()
+        .next()
+        .map(|m| m.code)
+        .ok_or_else(|| FmuError::Generate("the generator returned no module".into()))?;
+    let lib = format!(
+        "//! Generated by `monorail fmu`: the FMI 2.0 FMU `{id}` (model {model} of the spec `{name}`).\n\
+         #![allow(dead_code, clippy::all)]\n\n\
+         #[allow(non_snake_case, unused)]\n\
+         mod vehicle {{\n    include!(\"vehicle.rs\");\n}}\n\
+         mod fmi2;\nmod instance;\nmod layout;\n",
+        id = description.model_identifier,
+        name = description.model_name,
+    );
+    let files = vec![
+        ("src/lib.rs".to_string(), lib),
+        ("src/vehicle.rs".to_string(), vehicle),
+        ("src/instance.rs".to_string(), INSTANCE_SOURCE.to_string()),
+        ("src/fmi2.rs".to_string(), FMI2_SOURCE.to_string()),
+        (
+            "src/layout.rs".to_string(),
+            layout_source(&description, &guid),
+        ),
+    ];
+    Ok(CrateSources {
+        files,
+        model_description,
+        description,
+        guid,
+    })
+}
+
+/// The FMU crate's `Cargo.toml`: a `cdylib` named after the model
+/// identifier, depending on the runtime by path, without nalgebra.
+fn cargo_toml(id: &str, runtime_dir: &Path) -> String {
+    format!(
+        "# Generated by `monorail fmu`.\n\
+         [package]\nname = \"{id}\"\nversion = \"0.1.0\"\nedition = \"2021\"\npublish = false\n\n\
+         [lib]\nname = \"{id}\"\ncrate-type = [\"cdylib\"]\npath = \"src/lib.rs\"\n\n\
+         [dependencies]\nruntime = {{ package = \"monorail-runtime\", path = {path:?}, default-features = false }}\n\n\
+         # Not a member of any enclosing workspace.\n[workspace]\n",
+        path = runtime_dir.display().to_string(),
+    )
+}
+
+/// Makes `dir` ours: created if missing; an existing one must be empty or
+/// carry the marker.
+fn claim_build_dir(dir: &Path) -> Result<(), FmuError> {
+    match std::fs::read_dir(dir) {
+        Ok(mut entries) => {
+            if entries.next().is_some() && !dir.join(BUILD_MARKER).is_file() {
+                return Err(FmuError::BuildDirNotOurs {
+                    path: dir.to_path_buf(),
+                });
+            }
+        }
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            std::fs::create_dir_all(dir).map_err(io(dir))?;
+        }
+        Err(e) => return Err(io(dir)(e)),
+    }
+    let marker = dir.join(BUILD_MARKER);
+    std::fs::write(
+        &marker,
+        "written by `monorail fmu`; the whole folder may be deleted\n",
+    )
+    .map_err(io(&marker))
+}
+
+/// Writes a file only when its content differs (cargo then sees no change).
+fn write_if_changed(path: &Path, text: &str) -> Result<(), FmuError> {
+    if std::fs::read(path).is_ok_and(|b| b == text.as_bytes()) {
+        return Ok(());
+    }
+    if let Some(parent) = path.parent() {
+        std::fs::create_dir_all(parent).map_err(io(parent))?;
+    }
+    std::fs::write(path, text).map_err(io(path))
+}
+
+/// Exports model `options.model` of `spec` (overrides already applied: they
+/// are the parameters' start values) as an FMU. Progress and the cargo
+/// notice go to `log` (stderr for the command line); cargo's own output is
+/// inherited.
+pub fn export(
+    spec: &LoadedSpec,
+    options: &ExportOptions,
+    log: &mut dyn Write,
+) -> Result<Exported, FmuError> {
+    if !cfg!(all(target_os = "linux", target_arch = "x86_64")) {
+        return Err(FmuError::Platform);
+    }
+    let replaced = match std::fs::symlink_metadata(&options.out) {
+        Ok(_) if is_our_fmu(&options.out) => true,
+        Ok(_) => {
+            return Err(FmuError::NotOurs {
+                path: options.out.clone(),
+            })
+        }
+        Err(_) => false,
+    };
+    if !options.runtime_dir.join("Cargo.toml").is_file() {
+        return Err(FmuError::RuntimeMissing {
+            path: options.runtime_dir.clone(),
+        });
+    }
+    let runtime_dir =
+        std::fs::canonicalize(&options.runtime_dir).map_err(io(&options.runtime_dir))?;
+    let sources = crate_sources(spec, options.model, options.stop_time)?;
+    let id = sources.description.model_identifier.clone();
+    let build_dir = options
+        .build_dir
+        .clone()
+        .unwrap_or_else(|| default_build_dir(&id));
+    claim_build_dir(&build_dir)?;
+    let manifest_text = cargo_toml(&id, &runtime_dir);
+    write_if_changed(&build_dir.join("Cargo.toml"), &manifest_text)?;
+    // The checkout's lock file, so that the FMU is built with the versions
+    // the project is tested with (cargo drops the entries it does not use).
+    let lock = build_dir.join("Cargo.lock");
+    if !lock.exists() {
+        if let Some(checkout_lock) = runtime_dir.parent().map(|p| p.join("Cargo.lock")) {
+            if checkout_lock.is_file() {
+                std::fs::copy(&checkout_lock, &lock).map_err(io(&lock))?;
+            }
+        }
+    }
+    for (path, text) in &sources.files {
+        write_if_changed(&build_dir.join(path), text)?;
+    }
+    let cargo = options
+        .cargo
+        .clone()
+        .or_else(|| std::env::var_os("CARGO").map(PathBuf::from))
+        .unwrap_or_else(|| PathBuf::from("cargo"));
+    let target = build_dir.join("target");
+    let manifest = build_dir.join("Cargo.toml");
+    let command = format!(
+        "{} build --release --manifest-path {} --target-dir {}",
+        cargo.display(),
+        manifest.display(),
+        target.display()
+    );
+    let _ = writeln!(
+        log,
+        "monorail fmu: building the FMU's binary on this machine with `{command}` \
+         (cargo is the only toolchain used; the first build compiles the runtime)"
+    );
+    let status = Command::new(&cargo)
+        .args(["build", "--release", "--quiet", "--manifest-path"])
+        .arg(&manifest)
+        .arg("--target-dir")
+        .arg(&target)
+        .env_remove("CARGO_TARGET_DIR")
+        .env_remove("RUSTFLAGS")
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::inherit())
+        .status()
+        .map_err(|e| FmuError::Cargo {
+            command: command.clone(),
+            detail: e.to_string(),
+        })?;
+    if !status.success() {
+        return Err(FmuError::Cargo {
+            command,
+            detail: status.to_string(),
+        });
+    }
+    let so = target.join("release").join(format!("lib{id}.so"));
+    let binary = std::fs::read(&so).map_err(io(&so))?;
+    write_fmu(&options.out, &sources, &manifest_text, &binary)?;
+    let _ = writeln!(
+        log,
+        "monorail fmu: wrote {}{}",
+        options.out.display(),
+        if replaced {
+            " (replacing the FMU written there before)"
+        } else {
+            ""
+        }
+    );
+    Ok(Exported {
+        path: options.out.clone(),
+        replaced,
+        model_identifier: id,
+        guid: sources.guid,
+        build_dir,
+    })
+}
+
+/// Zips the FMU into a temporary file beside `out`, then renames it over
+/// `out`, so that a failure leaves no half-written FMU.
+fn write_fmu(
+    out: &Path,
+    sources: &CrateSources,
+    cargo_toml: &str,
+    binary: &[u8],
+) -> Result<(), FmuError> {
+    let zip_err = |e: &dyn fmt::Display| FmuError::Zip {
+        path: out.to_path_buf(),
+        detail: e.to_string(),
+    };
+    let dir = out
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let name = out
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    std::fs::create_dir_all(dir).map_err(io(dir))?;
+    let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
+    let file = std::fs::File::create(&tmp).map_err(io(&tmp))?;
+    let mut z = zip::ZipWriter::new(file);
+    let deflated = zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated)
+        .unix_permissions(0o644);
+    let id = &sources.description.model_identifier;
+    let mut entries: Vec<(String, &[u8], u32)> = vec![
+        (
+            "modelDescription.xml".into(),
+            sources.model_description.as_bytes(),
+            0o644,
+        ),
+        (format!("binaries/linux64/{id}.so"), binary, 0o755),
+    ];
+    for (path, text) in &sources.files {
+        entries.push((format!("sources/{path}"), text.as_bytes(), 0o644));
+    }
+    entries.push(("sources/Cargo.toml".into(), cargo_toml.as_bytes(), 0o644));
+    let result = (|| -> Result<(), FmuError> {
+        for (path, bytes, mode) in entries {
+            z.start_file(path, deflated.unix_permissions(mode))
+                .map_err(|e| zip_err(&e))?;
+            z.write_all(bytes).map_err(|e| zip_err(&e))?;
+        }
+        z.finish().map_err(|e| zip_err(&e))?;
+        std::fs::rename(&tmp, out).map_err(io(out))
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_crate_sources_carry_the_guid_and_the_model() {
+        let spec = model_spec::embedded_spec("paper").unwrap().unwrap();
+        let s = crate_sources(&spec, 3, 2.0).unwrap();
+        let layout = &s
+            .files
+            .iter()
+            .find(|(p, _)| p == "src/layout.rs")
+            .unwrap()
+            .1;
+        assert!(layout.contains("crate::vehicle::Model3"), "{layout}");
+        assert!(layout.contains(&format!("{:?}", s.guid)));
+        assert!(s
+            .model_description
+            .contains(&format!(r#"guid="{}""#, s.guid)));
+        // The start values are the spec's: Vx = 20 first.
+        assert!(layout.contains("START: [f64; 22] = [20.0_f64,"), "{layout}");
+        let vehicle = &s
+            .files
+            .iter()
+            .find(|(p, _)| p == "src/vehicle.rs")
+            .unwrap()
+            .1;
+        assert!(vehicle.contains("pub struct Model3"));
+        assert!(!vehicle.contains("pub struct Model4"));
+    }
+
+    #[test]
+    fn an_override_is_the_start_value_and_changes_the_guid() {
+        let spec = model_spec::embedded_spec("paper").unwrap().unwrap();
+        let mut heavy = spec.clone();
+        heavy.set_parameter("M", 15000.0).unwrap();
+        let a = crate_sources(&spec, 4, 2.0).unwrap();
+        let b = crate_sources(&heavy, 4, 2.0).unwrap();
+        assert_ne!(a.guid, b.guid);
+        assert!(b.model_description.contains(r#"name="M""#));
+        let m = b
+            .description
+            .variables
+            .iter()
+            .find(|v| v.name == "M")
+            .unwrap();
+        assert_eq!(m.start, Some(15000.0));
+    }
+
+    #[test]
+    fn bad_arguments_are_refused_before_any_work() {
+        let spec = model_spec::embedded_spec("paper").unwrap().unwrap();
+        assert!(matches!(
+            crate_sources(&spec, 5, 2.0),
+            Err(FmuError::InvalidModel(5))
+        ));
+        let e = crate_sources(&spec, 4, -1.0).err().unwrap();
+        assert!(e.to_string().contains("--stop-time"), "{e}");
+    }
+
+    #[test]
+    fn a_file_that_is_not_our_fmu_is_never_overwritten() {
+        let dir = std::env::temp_dir().join(format!("monorail-fmu-test-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let out = dir.join("vehicle.fmu");
+        std::fs::write(&out, "my notes").unwrap();
+        let spec = model_spec::embedded_spec("paper").unwrap().unwrap();
+        let mut log = Vec::new();
+        let err = export(&spec, &ExportOptions::new(4, &out), &mut log).unwrap_err();
+        assert!(matches!(err, FmuError::NotOurs { .. }), "{err}");
+        assert_eq!(std::fs::read_to_string(&out).unwrap(), "my notes");
+        // A build directory holding someone's files is refused too.
+        std::fs::remove_file(&out).unwrap();
+        let build = dir.join("build");
+        std::fs::create_dir_all(&build).unwrap();
+        std::fs::write(build.join("thesis.tex"), "x").unwrap();
+        let options = ExportOptions {
+            build_dir: Some(build.clone()),
+            ..ExportOptions::new(4, &out)
+        };
+        let err = export(&spec, &options, &mut log).unwrap_err();
+        assert!(matches!(err, FmuError::BuildDirNotOurs { .. }), "{err}");
+        assert!(!out.exists());
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
