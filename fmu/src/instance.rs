@@ -195,6 +195,10 @@ pub struct Instance<M: Model> {
     tolerance: f64,
     outputs: Vec<TyreOutput>,
     derivatives: Vec<f64>,
+    /// Work done so far: right-hand-side evaluations (ME and CS) and
+    /// accepted integrator steps (CS), for the log's statistics.
+    rhs_evaluations: usize,
+    steps: usize,
 }
 
 impl<M: Model> Instance<M> {
@@ -225,6 +229,8 @@ impl<M: Model> Instance<M> {
             tolerance: default_tolerance(),
             outputs: vec![TyreOutput::default(); counts.tyres],
             derivatives: vec![0.0; counts.states],
+            rhs_evaluations: 0,
+            steps: 0,
         })
     }
 
@@ -242,6 +248,15 @@ impl<M: Model> Instance<M> {
     }
     pub fn tolerance(&self) -> f64 {
         self.tolerance
+    }
+
+    /// The work counters as a log line (logged by `fmi2Terminate` when
+    /// logging is on): what a caller needs to bound the integration error.
+    pub fn statistics(&self) -> String {
+        format!(
+            "statistics: {} right-hand-side evaluations, {} accepted integrator steps of fmi2DoStep",
+            self.rhs_evaluations, self.steps
+        )
     }
 
     /// Back to the state after instantiation (`fmi2Reset`).
@@ -433,6 +448,7 @@ impl<M: Model> Instance<M> {
         let mut dx = std::mem::take(&mut self.derivatives);
         let result = self.model().map(|m| m.rhs(t, &x, &u, &mut dx));
         self.derivatives = dx;
+        self.rhs_evaluations += 1;
         result
     }
 
@@ -506,7 +522,7 @@ impl<M: Model> Instance<M> {
         let t_end = t + h;
         let mut end_state = x0.clone();
         let model = self.model()?;
-        dopri5(
+        let stats = dopri5(
             model,
             &Held(&input),
             &x0,
@@ -517,6 +533,8 @@ impl<M: Model> Instance<M> {
             &mut |_, x| end_state.copy_from_slice(x),
         )
         .map_err(|e| format!("fmi2DoStep from t = {t} to {t_end}: {e}"))?;
+        self.steps += stats.accepted_steps;
+        self.rhs_evaluations += stats.rhs_calls;
         self.state = end_state;
         self.time = t_end;
         Ok(())
@@ -668,6 +686,8 @@ mod tests {
         let h = 1e-4;
         i.do_step(0.0, h).unwrap();
         assert_eq!(i.time(), h);
+        assert!(i.statistics().contains("accepted integrator steps"));
+        assert!(i.steps >= 1 && i.rhs_evaluations >= 6 * i.steps);
         let y1 = i.get_real(y).unwrap();
         let v1 = i.get_real(ydot).unwrap();
         assert!((v1 - dx[0] * h).abs() < 0.05 * (dx[0] * h).abs(), "{v1}");

@@ -25,14 +25,8 @@ const FMI2_FALSE: c_int = 0;
 const MODEL_EXCHANGE: c_int = 0;
 const CO_SIMULATION: c_int = 1;
 
-type Logger = unsafe extern "C" fn(
-    *mut c_void,
-    *const c_char,
-    Fmi2Status,
-    *const c_char,
-    *const c_char,
-    ...
-);
+type Logger =
+    unsafe extern "C" fn(*mut c_void, *const c_char, Fmi2Status, *const c_char, *const c_char, ...);
 
 /// `fmi2CallbackFunctions`.
 #[repr(C)]
@@ -71,7 +65,14 @@ impl Component {
         if status == OK && !self.logging_on {
             return;
         }
-        log_to(self.logger, self.environment, &self.name, status, category, message);
+        log_to(
+            self.logger,
+            self.environment,
+            &self.name,
+            status,
+            category,
+            message,
+        );
     }
 }
 
@@ -102,7 +103,11 @@ fn log_to(
 
 /// Runs `f` on the component, logging an error and turning a panic into
 /// `fmi2Fatal`.
-fn with(c: *mut c_void, call: &str, f: impl FnOnce(&mut Component) -> Result<Fmi2Status, String>) -> Fmi2Status {
+fn with(
+    c: *mut c_void,
+    call: &str,
+    f: impl FnOnce(&mut Component) -> Result<Fmi2Status, String>,
+) -> Fmi2Status {
     if c.is_null() {
         return ERROR;
     }
@@ -117,7 +122,11 @@ fn with(c: *mut c_void, call: &str, f: impl FnOnce(&mut Component) -> Result<Fmi
         }
         Err(_) => {
             component.instance.fail(String::new());
-            component.log(FATAL, "logStatusFatal", &format!("{call}: internal error (panic)"));
+            component.log(
+                FATAL,
+                "logStatusFatal",
+                &format!("{call}: internal error (panic)"),
+            );
             FATAL
         }
     }
@@ -193,7 +202,9 @@ pub unsafe extern "C" fn fmi2Instantiate(
             String::new()
         } else {
             // SAFETY: a NUL-terminated string from the importer.
-            unsafe { CStr::from_ptr(fmu_guid) }.to_string_lossy().into_owned()
+            unsafe { CStr::from_ptr(fmu_guid) }
+                .to_string_lossy()
+                .into_owned()
         };
         if guid != layout::GUID {
             return fail(&format!(
@@ -267,7 +278,11 @@ pub unsafe extern "C" fn fmi2ExitInitializationMode(c: *mut c_void) -> Fmi2Statu
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2Terminate(c: *mut c_void) -> Fmi2Status {
-    with(c, "fmi2Terminate", |comp| comp.instance.terminate().map(|_| OK))
+    with(c, "fmi2Terminate", |comp| {
+        comp.instance.terminate()?;
+        comp.log(OK, "logStatistics", &comp.instance.statistics());
+        Ok(OK)
+    })
 }
 
 #[no_mangle]
@@ -320,22 +335,42 @@ fn no_variables(n: usize, kind: &str) -> Result<Fmi2Status, String> {
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetInteger(c: *mut c_void, _vr: *const c_uint, n: usize, _v: *mut c_int) -> Fmi2Status {
+pub unsafe extern "C" fn fmi2GetInteger(
+    c: *mut c_void,
+    _vr: *const c_uint,
+    n: usize,
+    _v: *mut c_int,
+) -> Fmi2Status {
     with(c, "fmi2GetInteger", |_| no_variables(n, "Integer"))
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SetInteger(c: *mut c_void, _vr: *const c_uint, n: usize, _v: *const c_int) -> Fmi2Status {
+pub unsafe extern "C" fn fmi2SetInteger(
+    c: *mut c_void,
+    _vr: *const c_uint,
+    n: usize,
+    _v: *const c_int,
+) -> Fmi2Status {
     with(c, "fmi2SetInteger", |_| no_variables(n, "Integer"))
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetBoolean(c: *mut c_void, _vr: *const c_uint, n: usize, _v: *mut c_int) -> Fmi2Status {
+pub unsafe extern "C" fn fmi2GetBoolean(
+    c: *mut c_void,
+    _vr: *const c_uint,
+    n: usize,
+    _v: *mut c_int,
+) -> Fmi2Status {
     with(c, "fmi2GetBoolean", |_| no_variables(n, "Boolean"))
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SetBoolean(c: *mut c_void, _vr: *const c_uint, n: usize, _v: *const c_int) -> Fmi2Status {
+pub unsafe extern "C" fn fmi2SetBoolean(
+    c: *mut c_void,
+    _vr: *const c_uint,
+    n: usize,
+    _v: *const c_int,
+) -> Fmi2Status {
     with(c, "fmi2SetBoolean", |_| no_variables(n, "Boolean"))
 }
 
@@ -368,22 +403,34 @@ fn unsupported(what: &str) -> Result<Fmi2Status, String> {
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetFMUstate(c: *mut c_void, _state: *mut *mut c_void) -> Fmi2Status {
-    with(c, "fmi2GetFMUstate", |_| unsupported("getting the FMU state"))
+    with(c, "fmi2GetFMUstate", |_| {
+        unsupported("getting the FMU state")
+    })
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetFMUstate(c: *mut c_void, _state: *mut c_void) -> Fmi2Status {
-    with(c, "fmi2SetFMUstate", |_| unsupported("setting the FMU state"))
+    with(c, "fmi2SetFMUstate", |_| {
+        unsupported("setting the FMU state")
+    })
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2FreeFMUstate(c: *mut c_void, _state: *mut *mut c_void) -> Fmi2Status {
-    with(c, "fmi2FreeFMUstate", |_| unsupported("freeing an FMU state"))
+    with(c, "fmi2FreeFMUstate", |_| {
+        unsupported("freeing an FMU state")
+    })
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: *mut c_void, _state: *mut c_void, _size: *mut usize) -> Fmi2Status {
-    with(c, "fmi2SerializedFMUstateSize", |_| unsupported("serialising the FMU state"))
+pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
+    c: *mut c_void,
+    _state: *mut c_void,
+    _size: *mut usize,
+) -> Fmi2Status {
+    with(c, "fmi2SerializedFMUstateSize", |_| {
+        unsupported("serialising the FMU state")
+    })
 }
 
 #[no_mangle]
@@ -393,7 +440,9 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
     _bytes: *mut c_char,
     _size: usize,
 ) -> Fmi2Status {
-    with(c, "fmi2SerializeFMUstate", |_| unsupported("serialising the FMU state"))
+    with(c, "fmi2SerializeFMUstate", |_| {
+        unsupported("serialising the FMU state")
+    })
 }
 
 #[no_mangle]
@@ -403,7 +452,9 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     _size: usize,
     _state: *mut *mut c_void,
 ) -> Fmi2Status {
-    with(c, "fmi2DeSerializeFMUstate", |_| unsupported("deserialising the FMU state"))
+    with(c, "fmi2DeSerializeFMUstate", |_| {
+        unsupported("deserialising the FMU state")
+    })
 }
 
 #[no_mangle]
@@ -416,14 +467,18 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     _dv_known: *const f64,
     _dv_unknown: *mut f64,
 ) -> Fmi2Status {
-    with(c, "fmi2GetDirectionalDerivative", |_| unsupported("directional derivatives"))
+    with(c, "fmi2GetDirectionalDerivative", |_| {
+        unsupported("directional derivatives")
+    })
 }
 
 // ---- Model Exchange ----
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2EnterEventMode(c: *mut c_void) -> Fmi2Status {
-    with(c, "fmi2EnterEventMode", |comp| comp.instance.enter_event_mode().map(|_| OK))
+    with(c, "fmi2EnterEventMode", |comp| {
+        comp.instance.enter_event_mode().map(|_| OK)
+    })
 }
 
 #[no_mangle]
@@ -478,11 +533,17 @@ pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetTime(c: *mut c_void, time: f64) -> Fmi2Status {
-    with(c, "fmi2SetTime", |comp| comp.instance.set_time(time).map(|_| OK))
+    with(c, "fmi2SetTime", |comp| {
+        comp.instance.set_time(time).map(|_| OK)
+    })
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SetContinuousStates(c: *mut c_void, x: *const f64, n: usize) -> Fmi2Status {
+pub unsafe extern "C" fn fmi2SetContinuousStates(
+    c: *mut c_void,
+    x: *const f64,
+    n: usize,
+) -> Fmi2Status {
     with(c, "fmi2SetContinuousStates", |comp| {
         // SAFETY: an array of `n` states from the importer.
         let x = unsafe { slice(x, n)? };
@@ -500,7 +561,11 @@ pub unsafe extern "C" fn fmi2GetDerivatives(c: *mut c_void, dx: *mut f64, n: usi
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetEventIndicators(c: *mut c_void, _z: *mut f64, n: usize) -> Fmi2Status {
+pub unsafe extern "C" fn fmi2GetEventIndicators(
+    c: *mut c_void,
+    _z: *mut f64,
+    n: usize,
+) -> Fmi2Status {
     with(c, "fmi2GetEventIndicators", |_| {
         if n == 0 {
             Ok(OK)
@@ -511,7 +576,11 @@ pub unsafe extern "C" fn fmi2GetEventIndicators(c: *mut c_void, _z: *mut f64, n:
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetContinuousStates(c: *mut c_void, x: *mut f64, n: usize) -> Fmi2Status {
+pub unsafe extern "C" fn fmi2GetContinuousStates(
+    c: *mut c_void,
+    x: *mut f64,
+    n: usize,
+) -> Fmi2Status {
     with(c, "fmi2GetContinuousStates", |comp| {
         // SAFETY: an array of `n` values from the importer.
         let x = unsafe { slice_mut(x, n)? };
@@ -520,12 +589,19 @@ pub unsafe extern "C" fn fmi2GetContinuousStates(c: *mut c_void, x: *mut f64, n:
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(c: *mut c_void, x: *mut f64, n: usize) -> Fmi2Status {
+pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
+    c: *mut c_void,
+    x: *mut f64,
+    n: usize,
+) -> Fmi2Status {
     with(c, "fmi2GetNominalsOfContinuousStates", |comp| {
         // SAFETY: an array of `n` values from the importer.
         let x = unsafe { slice_mut(x, n)? };
         if n != comp.instance.counts().states {
-            return Err(format!("{n} nominals asked for {} states", comp.instance.counts().states));
+            return Err(format!(
+                "{n} nominals asked for {} states",
+                comp.instance.counts().states
+            ));
         }
         // Nominal 1 (FMI 2.0 section 3.2.2: the default when unknown).
         x.fill(1.0);
@@ -544,7 +620,11 @@ pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
     _value: *const f64,
 ) -> Fmi2Status {
     with(c, "fmi2SetRealInputDerivatives", |_| {
-        if n == 0 { Ok(OK) } else { unsupported("interpolating inputs") }
+        if n == 0 {
+            Ok(OK)
+        } else {
+            unsupported("interpolating inputs")
+        }
     })
 }
 
@@ -557,7 +637,11 @@ pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
     _value: *mut f64,
 ) -> Fmi2Status {
     with(c, "fmi2GetRealOutputDerivatives", |_| {
-        if n == 0 { Ok(OK) } else { unsupported("output derivatives") }
+        if n == 0 {
+            Ok(OK)
+        } else {
+            unsupported("output derivatives")
+        }
     })
 }
 
@@ -590,7 +674,9 @@ pub unsafe extern "C" fn fmi2DoStep(
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2CancelStep(c: *mut c_void) -> Fmi2Status {
-    with(c, "fmi2CancelStep", |_| unsupported("cancelling an asynchronous step"))
+    with(c, "fmi2CancelStep", |_| {
+        unsupported("cancelling an asynchronous step")
+    })
 }
 
 /// `fmi2StatusKind`: `fmi2DoStepStatus = 0, fmi2PendingStatus = 1,
@@ -599,12 +685,22 @@ const LAST_SUCCESSFUL_TIME: c_int = 2;
 const TERMINATED: c_int = 3;
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetStatus(c: *mut c_void, _kind: c_int, _value: *mut Fmi2Status) -> Fmi2Status {
-    with(c, "fmi2GetStatus", |_| unsupported("fmi2GetStatus (steps are synchronous)"))
+pub unsafe extern "C" fn fmi2GetStatus(
+    c: *mut c_void,
+    _kind: c_int,
+    _value: *mut Fmi2Status,
+) -> Fmi2Status {
+    with(c, "fmi2GetStatus", |_| {
+        unsupported("fmi2GetStatus (steps are synchronous)")
+    })
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetRealStatus(c: *mut c_void, kind: c_int, value: *mut f64) -> Fmi2Status {
+pub unsafe extern "C" fn fmi2GetRealStatus(
+    c: *mut c_void,
+    kind: c_int,
+    value: *mut f64,
+) -> Fmi2Status {
     with(c, "fmi2GetRealStatus", |comp| {
         if kind != LAST_SUCCESSFUL_TIME || value.is_null() {
             return unsupported("this status kind");
@@ -616,23 +712,41 @@ pub unsafe extern "C" fn fmi2GetRealStatus(c: *mut c_void, kind: c_int, value: *
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetIntegerStatus(c: *mut c_void, _kind: c_int, _value: *mut c_int) -> Fmi2Status {
+pub unsafe extern "C" fn fmi2GetIntegerStatus(
+    c: *mut c_void,
+    _kind: c_int,
+    _value: *mut c_int,
+) -> Fmi2Status {
     with(c, "fmi2GetIntegerStatus", |_| unsupported("integer status"))
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetBooleanStatus(c: *mut c_void, kind: c_int, value: *mut c_int) -> Fmi2Status {
+pub unsafe extern "C" fn fmi2GetBooleanStatus(
+    c: *mut c_void,
+    kind: c_int,
+    value: *mut c_int,
+) -> Fmi2Status {
     with(c, "fmi2GetBooleanStatus", |comp| {
         if kind != TERMINATED || value.is_null() {
             return unsupported("this status kind");
         }
         // SAFETY: the importer's output value (checked for null).
-        unsafe { *value = if comp.instance.mode() == Mode::Terminated { FMI2_TRUE } else { FMI2_FALSE } };
+        unsafe {
+            *value = if comp.instance.mode() == Mode::Terminated {
+                FMI2_TRUE
+            } else {
+                FMI2_FALSE
+            }
+        };
         Ok(OK)
     })
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetStringStatus(c: *mut c_void, _kind: c_int, _value: *mut *const c_char) -> Fmi2Status {
+pub unsafe extern "C" fn fmi2GetStringStatus(
+    c: *mut c_void,
+    _kind: c_int,
+    _value: *mut *const c_char,
+) -> Fmi2Status {
     with(c, "fmi2GetStringStatus", |_| unsupported("string status"))
 }

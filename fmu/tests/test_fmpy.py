@@ -1,0 +1,262 @@
+"""The FMUs of `monorail fmu`, imported by FMPy (an FMI importer nobody here
+wrote): FMPy validates the modelDescription, its solvers (CVode for Model
+Exchange, the FMU's own integrator through fmi2DoStep for Co-Simulation)
+reproduce `monorail simulate --json` within a bound derived from both
+solvers' tolerances and step counts (docs/fmu.md, "How the FMU is tested"),
+and a parameter set through FMPy changes the result as `--set` does.
+
+Run by `.ci/fmu`; by hand: `MONORAIL=target/release/monorail pytest fmu/tests`.
+"""
+
+import ctypes
+import json
+import math
+import os
+import re
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+from fmpy import extract, read_model_description, simulate_fmu
+from fmpy.fmi2 import FMU2Model
+from fmpy.validation import validate_fmu
+
+ROOT = Path(__file__).resolve().parents[2]
+MONORAIL = os.environ.get("MONORAIL", str(ROOT / "target" / "release" / "monorail"))
+BUILD_DIR = os.environ.get("FMU_BUILD_DIR", str(ROOT / "target" / "fmu-build"))
+SPEC = "paper"
+MODEL = 4
+T_END = 2.0
+OUTPUT_STEP = 1e-3
+# monorail simulate's tolerances, and the FMU's (FMPy passes the relative
+# tolerance to CVode with atol = rtol * nominal (1), and to fmi2SetupExperiment,
+# where the FMU's fmi2DoStep uses atol = rtol * 1e-10 / 1e-8).
+RTOL_M, ATOL_M = 1e-10, 1e-12
+RTOL_F = 1e-10
+ATOL_ME = RTOL_F * 1.0
+ATOL_CS = RTOL_F * 1e-2
+
+
+def monorail(*args, check=True):
+    return subprocess.run([MONORAIL, *args], capture_output=True, text=True, check=check)
+
+
+@pytest.fixture(scope="session")
+def fmu_path(tmp_path_factory):
+    out = tmp_path_factory.mktemp("fmu") / f"{SPEC}{MODEL}.fmu"
+    r = monorail("fmu", SPEC, "--model", str(MODEL), "--out", str(out), "--build-dir", BUILD_DIR)
+    assert "cargo" in r.stderr, r.stderr  # it says it builds with cargo
+    assert out.is_file()
+    return str(out)
+
+
+def reference(*overrides):
+    """`monorail simulate --json` of the lateral step at the spec's speed."""
+    sets = [a for o in overrides for a in ("--set", o)]
+    speed = next((float(o.split("=")[1]) for o in overrides if o.startswith("Vx=")), 20.0)
+    r = monorail(
+        "simulate", SPEC, *sets, "--model", str(MODEL), "--input", "lateral-step",
+        "--speed", repr(speed), "--t-end", repr(T_END), "--output-step", repr(OUTPUT_STEP),
+        "--rtol", repr(RTOL_M), "--atol", repr(ATOL_M), "--json",
+    )
+    return json.loads(r.stdout)
+
+
+def step_signal(doc):
+    """The lateral step as an FMPy input: parsed from the run's own
+    description (`step of y_r = 0.01 m at t = 0.1 s`), so the inputs it
+    moves are the ones monorail chose by axis; a repeated time is a jump."""
+    text = doc["input"]
+    t_step = float(re.search(r"at t = ([-+0-9.eE]+) s", text).group(1))
+    moved = re.findall(r"(\w+) = ([-+0-9.eE]+) (?:m|rad)", text)
+    assert moved, text
+    names = [n for n, _ in moved]
+    rows = [(0.0, [0.0] * len(names)), (t_step, [0.0] * len(names)),
+            (t_step, [float(a) for _, a in moved]), (T_END, [float(a) for _, a in moved])]
+    dtype = [("time", np.float64)] + [(n, np.float64) for n in names]
+    return np.array([(t, *v) for t, v in rows], dtype=dtype)
+
+
+def state_names(md):
+    return [d.variable.derivative.name for d in md.derivatives]
+
+
+def run_fmu(fmu_path, fmi_type, doc, start_values=None):
+    """FMPy's simulation, its statistics line from the FMU's log, and the
+    result with repeated (event) times reduced to the last, post-jump row."""
+    log = []
+
+    def logger(env, name, status, category, message):
+        log.append(message.decode())
+
+    md = read_model_description(fmu_path)
+    outputs = state_names(md) + [v.name for v in md.modelVariables
+                                 if v.causality == "output" and "." in v.name]
+    r = simulate_fmu(
+        fmu_path, fmi_type=fmi_type, stop_time=T_END, output_interval=OUTPUT_STEP,
+        relative_tolerance=RTOL_F, input=step_signal(doc), output=outputs,
+        start_values=start_values or {}, debug_logging=True, logger=logger,
+    )
+    t = r["time"]
+    keep = np.append(t[1:] != t[:-1], True)
+    stats = [m for m in log if m.startswith("statistics:")]
+    assert stats, log
+    rhs, steps = map(int, re.findall(r"(\d+) ", stats[-1])[:2])
+    return r[keep], rhs, steps
+
+
+def bound(doc, r, md, n_fmu_steps, atol_f):
+    """The derived bound on |x_fmu - x_monorail| of any state: each solver
+    keeps every local error in the RMS norm below 1 relative to
+    atol + rtol |x|, so each component's local error is below
+    sqrt(n) (atol + rtol X) (n states, X the largest |state| of the run,
+    rates included, read from the FMU's run); the global error is at most
+    the sum of the local errors when their propagation does not amplify
+    them (an asymptotically stable vehicle); the bound adds both solvers'
+    sums: N_m tau_m + N_f tau_f."""
+    names = state_names(md)
+    n = len(names)
+    big_x = max(float(np.max(np.abs(r[k]))) for k in names)
+    n_m = doc["stats"]["steps"]
+    tau_m = math.sqrt(n) * (ATOL_M + RTOL_M * big_x)
+    tau_f = math.sqrt(n) * (atol_f + RTOL_F * big_x)
+    return n_m * tau_m + n_fmu_steps * tau_f
+
+
+def coordinate_series(doc, md):
+    """The reference's series of every state it has: `simulate --json`
+    carries the coordinates (the second half of the state), by name."""
+    names = state_names(md)
+    return {n: np.array(doc["samples"][n]) for n in names if n in doc["samples"]}
+
+
+def output_jacobian_bound(fmu_path, doc, b):
+    """|dF| <= sum_i |dF/dx_i| b for every tyre output: the Jacobian of the
+    FMU's outputs with respect to the states by central differences at the
+    end state of the run (after the step; the motions are small, so the
+    forces are nearly linear in the states)."""
+    md = read_model_description(fmu_path)
+    unzip = extract(fmu_path)
+    m = FMU2Model(guid=md.guid, unzipDirectory=unzip,
+                  modelIdentifier=md.modelExchange.modelIdentifier, instanceName="jac")
+    m.instantiate()
+    m.setupExperiment(startTime=0.0)
+    m.enterInitializationMode()
+    m.exitInitializationMode()
+    m.newDiscreteStates()
+    m.enterContinuousTimeMode()
+    sig = step_signal(doc)
+    vrs = {v.name: v.valueReference for v in md.modelVariables}
+    m.setReal([vrs[n] for n in sig.dtype.names[1:]], list(sig[-1])[1:])
+    names = state_names(md)
+    x_end = np.array([doc["samples"][n][-1] if n in doc["samples"] else 0.0 for n in names])
+    outputs = [v for v in md.modelVariables if v.causality == "output" and "." in v.name]
+    out_vrs = [v.valueReference for v in outputs]
+    n = len(names)
+    jac = np.zeros((len(outputs), n))
+    for i in range(n):
+        h = 1e-6
+        vals = []
+        for s in (+1, -1):
+            x = x_end.copy()
+            x[i] += s * h
+            m.setContinuousStates((ctypes.c_double * n)(*x), n)
+            vals.append(np.array(m.getReal(out_vrs)))
+        jac[:, i] = (vals[0] - vals[1]) / (2 * h)
+    m.terminate()
+    m.freeInstance()
+    return {v.name: float(np.sum(np.abs(jac[k])) * b) for k, v in enumerate(outputs)}
+
+
+def test_fmpy_validates_the_model_description(fmu_path):
+    assert validate_fmu(fmu_path) == []
+    md = read_model_description(fmu_path, validate=True)
+    assert md.fmiVersion == "2.0"
+    assert md.modelExchange is not None and md.coSimulation is not None
+    by_name = {v.name: v for v in md.modelVariables}
+    # Parameters are tunable with the spec's unit and meaning; the speed is one.
+    m = by_name["M"]
+    assert (m.causality, m.variability, m.unit, float(m.start)) == ("parameter", "tunable", "kg", 14000.0)
+    assert m.description == "half-vehicle mass"
+    assert "forward speed" in by_name["Vx"].description
+    # Inputs are the guideway deviations the CLI's own profiles name.
+    doc = reference()
+    for name in step_signal(doc).dtype.names[1:]:
+        assert by_name[name].causality == "input"
+    # Every tyre of the run has its three outputs, in newtons where forces.
+    for tyre in doc["tyres"]:
+        assert by_name[f"{tyre}.radial_force"].unit == "N"
+        assert by_name[f"{tyre}.cornering_stiffness"].unit == "N/rad"
+    # The derivatives point at the states, one per state.
+    assert len(md.derivatives) == 2 * sum(1 for k in doc["samples"] if k != "t")
+    units = {u.name: u for u in md.unitDefinitions}
+    assert units["N"].baseUnit.kg == 1 and units["N"].baseUnit.s == -2
+
+
+@pytest.mark.parametrize("fmi_type", ["ModelExchange", "CoSimulation"])
+def test_fmpy_reproduces_monorail_simulate(fmu_path, fmi_type):
+    doc = reference()
+    md = read_model_description(fmu_path)
+    r, rhs, steps = run_fmu(fmu_path, fmi_type, doc)
+    t_ref = np.array(doc["samples"]["t"])
+    assert len(r) == len(t_ref)
+    assert np.allclose(r["time"], t_ref, rtol=0, atol=1e-9)
+    # CVode's steps: at most its right-hand-side evaluations (>= 1 each);
+    # the FMU's own integrator counts its accepted steps.
+    n_fmu = rhs if fmi_type == "ModelExchange" else steps
+    atol_f = ATOL_ME if fmi_type == "ModelExchange" else ATOL_CS
+    b = bound(doc, r, md, n_fmu, atol_f)
+    worst = 0.0
+    for name, series in coordinate_series(doc, md).items():
+        err = float(np.max(np.abs(r[name] - series)))
+        worst = max(worst, err)
+        assert err <= b, f"{fmi_type} {name}: {err:.3e} > derived bound {b:.3e}"
+    # The bound is tight enough to mean something: far below the response.
+    assert b < 1e-3 * float(np.max(np.abs(doc["samples"]["y"])))
+    force_bounds = output_jacobian_bound(fmu_path, doc, b)
+    # At the jump instant monorail reports the output after the jump; FMPy's
+    # co-simulation records the outputs of the communication point before it
+    # sets the new inputs (the left limit, FMI 2.0 section 4.2.1). Both are
+    # right; that one sample of the input-dependent outputs is left out in CS.
+    t_jump = step_signal(doc)["time"][1]
+    same_side = ~np.isclose(t_ref, t_jump) if fmi_type == "CoSimulation" else np.full(len(t_ref), True)
+    for tyre, quantities in doc["tyres"].items():
+        for q in ("radial_force", "lateral_force"):
+            name = f"{tyre}.{q}"
+            diff = (r[name] - np.array(quantities[q]))[same_side]
+            err = float(np.max(np.abs(diff)))
+            # A floor of 1e-9 of the force scale for outputs that do not
+            # depend on the states (rounding of the tape against the code).
+            floor = 1e-9 * float(np.max(np.abs(quantities[q])))
+            assert err <= force_bounds[name] + floor, (fmi_type, name, err, force_bounds[name])
+    print(f"{fmi_type}: worst coordinate difference {worst:.2e} m, derived bound {b:.2e} m")
+
+
+@pytest.mark.parametrize("fmi_type", ["ModelExchange", "CoSimulation"])
+def test_a_parameter_set_through_fmpy_acts_as_set(fmu_path, fmi_type):
+    base = reference()
+    heavy = reference("M=15000", "Vx=25")
+    md = read_model_description(fmu_path)
+    r, rhs, steps = run_fmu(fmu_path, fmi_type, heavy, start_values={"M": 15000.0, "Vx": 25.0})
+    n_fmu = rhs if fmi_type == "ModelExchange" else steps
+    b = bound(heavy, r, md, n_fmu, ATOL_ME if fmi_type == "ModelExchange" else ATOL_CS)
+    for name in coordinate_series(heavy, md):
+        got = r[name]
+        want = np.array(heavy["samples"][name])
+        assert float(np.max(np.abs(got - want))) <= b, name
+    # ... and the change is real: the runs differ by far more than the bound.
+    y = np.array(heavy["samples"]["y"]) - np.array(base["samples"]["y"])
+    assert float(np.max(np.abs(y))) > 100 * b
+
+
+def test_the_command_refuses_bad_input(tmp_path):
+    r = monorail("fmu", SPEC, "--model", "7", "--out", str(tmp_path / "x.fmu"), check=False)
+    assert r.returncode != 0 and "1 to 4" in r.stderr, r.stderr
+    notes = tmp_path / "notes.fmu"
+    notes.write_text("mine")
+    r = monorail("fmu", SPEC, "--model", "4", "--out", str(notes), check=False)
+    assert r.returncode != 0 and "refusing to overwrite" in r.stderr, r.stderr
+    assert notes.read_text() == "mine"
+    r = monorail("fmu", SPEC, "--set", "nope=1", "--model", "4", "--out", str(tmp_path / "y.fmu"), check=False)
+    assert r.returncode != 0 and "nope" in r.stderr, r.stderr
