@@ -680,9 +680,8 @@ mod tests {
             .unwrap();
         // Over a short step from rest, y grows like a t^2 / 2 with a the
         // initial acceleration (the state's derivative at the start).
-        let mut dx = vec![0.0; 6];
         i.compute_derivatives().unwrap();
-        dx.copy_from_slice(&i.derivatives);
+        let dx = i.derivatives.clone();
         let h = 1e-4;
         i.do_step(0.0, h).unwrap();
         assert_eq!(i.time(), h);

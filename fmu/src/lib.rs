@@ -13,6 +13,45 @@ pub mod description;
 pub mod instance;
 mod units;
 
+/// The C ABI template, compiled here against the checked-in paper model so
+/// that it is type-checked, linted and tested in this crate too (every
+/// FMU's crate compiles the same file against its own `layout.rs`).
+#[cfg(test)]
+#[path = "../template/fmi2.rs"]
+mod fmi2;
+#[cfg(test)]
+mod fmi2_tests;
+/// A `layout.rs` for the paper's model 4, as the exporter writes it.
+#[cfg(test)]
+mod layout {
+    use crate::instance::Counts;
+    use generated::paper::{Model4, Params, TYRES};
+    pub type Vehicle = Model4;
+    pub const GUID: &str = "{test-guid}";
+    pub const COUNTS: Counts = Counts {
+        parameters: Params::NAMES.len(),
+        inputs: Model4::INPUT_LEN,
+        states: Model4::STATE_LEN,
+        tyres: TYRES.len(),
+    };
+    pub static START: std::sync::LazyLock<Vec<f64>> = std::sync::LazyLock::new(|| {
+        let p = Params::default();
+        Params::NAMES
+            .iter()
+            .map(|n| p.get(n).unwrap_or(f64::NAN))
+            .collect()
+    });
+    pub fn build(values: &[f64]) -> Result<Vehicle, String> {
+        let mut p = Params::default();
+        for (name, v) in Params::NAMES.iter().zip(values) {
+            if !p.set(name, *v) {
+                return Err(format!("the model has no parameter `{name}`"));
+            }
+        }
+        Vehicle::new(p).map_err(|e| e.to_string())
+    }
+}
+
 use description::{guid_of, FmuDescription, GENERATION_TOOL};
 use model_spec::{LoadedSpec, SpecError};
 use std::fmt;
