@@ -2,6 +2,8 @@
 //! `--out` that is not an FMU it wrote, a bad `--set`, a spec error. (The
 //! exported FMU itself is checked by FMPy: fmu/tests/test_fmpy.py, `.ci/fmu`.)
 
+#![allow(clippy::unwrap_used)]
+
 use std::path::PathBuf;
 use std::process::Command;
 
