@@ -323,6 +323,12 @@ impl FmuDescription {
             }
             x.push_str("  </UnitDefinitions>\n");
         }
+        // The categories the binary logs under (fmi2.rs).
+        x.push_str("  <LogCategories>\n");
+        for (name, what) in LOG_CATEGORIES {
+            let _ = writeln!(x, r#"    <Category name="{name}" description="{what}"/>"#);
+        }
+        x.push_str("  </LogCategories>\n");
         let _ = writeln!(
             x,
             r#"  <DefaultExperiment startTime="0" stopTime="{:e}" tolerance="{:e}" stepSize="{:e}"/>"#,
@@ -389,6 +395,23 @@ impl FmuDescription {
         x
     }
 }
+
+/// The log categories of the binary (`template/fmi2.rs`), with descriptions.
+pub const LOG_CATEGORIES: [(&str, &str); 4] = [
+    ("logStatusWarning", "calls that returned fmi2Warning"),
+    (
+        "logStatusError",
+        "calls that returned fmi2Error, with the reason",
+    ),
+    (
+        "logStatusFatal",
+        "calls that returned fmi2Fatal (an internal error)",
+    ),
+    (
+        "logStatistics",
+        "at fmi2Terminate: right-hand-side evaluations and integrator steps",
+    ),
+];
 
 /// `generationTool` of the XML; also how an FMU written by this exporter is
 /// recognised (the only kind `monorail fmu` overwrites).
@@ -499,6 +522,7 @@ mod tests {
             "{x}"
         );
         assert!(x.contains(r#"<Unit name="-"><BaseUnit/></Unit>"#));
+        assert!(x.contains(r#"<Category name="logStatistics""#));
         // 6 states + 18 tyre outputs; 6 derivatives; initial unknowns are the
         // 18 outputs and 6 derivatives.
         let section = |tag: &str| {

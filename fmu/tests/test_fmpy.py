@@ -131,7 +131,7 @@ def coordinate_series(doc, md):
     return {n: np.array(doc["samples"][n]) for n in names if n in doc["samples"]}
 
 
-def output_jacobian_bound(fmu_path, doc, b):
+def output_jacobian_bound(fmu_path, doc, r, b):
     """|dF| <= sum_i |dF/dx_i| b for every tyre output: the Jacobian of the
     FMU's outputs with respect to the states by central differences at the
     end state of the run (after the step; the motions are small, so the
@@ -150,7 +150,7 @@ def output_jacobian_bound(fmu_path, doc, b):
     vrs = {v.name: v.valueReference for v in md.modelVariables}
     m.setReal([vrs[n] for n in sig.dtype.names[1:]], list(sig[-1])[1:])
     names = state_names(md)
-    x_end = np.array([doc["samples"][n][-1] if n in doc["samples"] else 0.0 for n in names])
+    x_end = np.array([r[n][-1] for n in names])
     outputs = [v for v in md.modelVariables if v.causality == "output" and "." in v.name]
     out_vrs = [v.valueReference for v in outputs]
     n = len(names)
@@ -214,7 +214,7 @@ def test_fmpy_reproduces_monorail_simulate(fmu_path, fmi_type):
         assert err <= b, f"{fmi_type} {name}: {err:.3e} > derived bound {b:.3e}"
     # The bound is tight enough to mean something: far below the response.
     assert b < 1e-3 * float(np.max(np.abs(doc["samples"]["y"])))
-    force_bounds = output_jacobian_bound(fmu_path, doc, b)
+    force_bounds = output_jacobian_bound(fmu_path, doc, r, b)
     # At the jump instant monorail reports the output after the jump; FMPy's
     # co-simulation records the outputs of the communication point before it
     # sets the new inputs (the left limit, FMI 2.0 section 4.2.1). Both are
