@@ -14,6 +14,7 @@ import math
 import os
 import re
 import subprocess
+import tomllib
 from pathlib import Path
 
 import numpy as np
@@ -25,8 +26,8 @@ from fmpy.validation import validate_fmu
 ROOT = Path(__file__).resolve().parents[2]
 MONORAIL = os.environ.get("MONORAIL", str(ROOT / "target" / "release" / "monorail"))
 BUILD_DIR = os.environ.get("FMU_BUILD_DIR", str(ROOT / "target" / "fmu-build"))
-SPEC = "paper"
-MODEL = 4
+# (spec, model): every shipped vehicle, different tyre models.
+CASES = [("paper", 4), ("suspended", 1), ("paper_rigid", 2)]
 T_END = 2.0
 OUTPUT_STEP = 1e-3
 # monorail simulate's tolerances, and the FMU's (FMPy passes the relative
@@ -42,22 +43,28 @@ def monorail(*args, check=True):
     return subprocess.run([MONORAIL, *args], capture_output=True, text=True, check=check)
 
 
-@pytest.fixture(scope="session")
-def fmu_path(tmp_path_factory):
-    out = tmp_path_factory.mktemp("fmu") / f"{SPEC}{MODEL}.fmu"
-    r = monorail("fmu", SPEC, "--model", str(MODEL), "--out", str(out), "--build-dir", BUILD_DIR)
+@pytest.fixture(scope="session", params=CASES, ids=lambda c: f"{c[0]}-model{c[1]}")
+def case(request, tmp_path_factory):
+    """One exported FMU: spec, model, path, and the spec's TOML."""
+    spec, model = request.param
+    out = tmp_path_factory.mktemp("fmu") / f"{spec}{model}.fmu"
+    r = monorail("fmu", spec, "--model", str(model), "--out", str(out), "--build-dir", BUILD_DIR)
     assert "cargo" in r.stderr, r.stderr  # it says it builds with cargo
     assert out.is_file()
-    return str(out)
+    toml = tomllib.loads((ROOT / "model-spec" / "specs" / f"{spec}.toml").read_text())
+    return {"spec": spec, "model": model, "path": str(out), "toml": toml}
 
 
-def reference(*overrides):
-    """`monorail simulate --json` of the lateral step at the spec's speed."""
+def reference(case, *overrides):
+    """`monorail simulate --json` of the lateral step at the spec's speed
+    (or the overridden one)."""
     sets = [a for o in overrides for a in ("--set", o)]
-    speed = next((float(o.split("=")[1]) for o in overrides if o.startswith("Vx=")), 20.0)
+    speed_name = case["toml"]["speed"]
+    speed = next((p["value"] for p in case["toml"]["parameters"] if p["name"] == speed_name))
+    speed = next((float(o.split("=")[1]) for o in overrides if o.startswith(speed_name + "=")), speed)
     r = monorail(
-        "simulate", SPEC, *sets, "--model", str(MODEL), "--input", "lateral-step",
-        "--speed", repr(speed), "--t-end", repr(T_END), "--output-step", repr(OUTPUT_STEP),
+        "simulate", case["spec"], *sets, "--model", str(case["model"]), "--input", "lateral-step",
+        "--speed", repr(float(speed)), "--t-end", repr(T_END), "--output-step", repr(OUTPUT_STEP),
         "--rtol", repr(RTOL_M), "--atol", repr(ATOL_M), "--json",
     )
     return json.loads(r.stdout)
@@ -169,34 +176,45 @@ def output_jacobian_bound(fmu_path, doc, r, b):
     return {v.name: float(np.sum(np.abs(jac[k])) * b) for k, v in enumerate(outputs)}
 
 
-def test_fmpy_validates_the_model_description(fmu_path):
+def test_fmpy_validates_the_model_description(case):
+    fmu_path = case["path"]
     assert validate_fmu(fmu_path) == []
     md = read_model_description(fmu_path, validate=True)
     assert md.fmiVersion == "2.0"
     assert md.modelExchange is not None and md.coSimulation is not None
     by_name = {v.name: v for v in md.modelVariables}
-    # Parameters are tunable with the spec's unit and meaning; the speed is one.
-    m = by_name["M"]
-    assert (m.causality, m.variability, m.unit, float(m.start)) == ("parameter", "tunable", "kg", 14000.0)
-    assert m.description == "half-vehicle mass"
-    assert "forward speed" in by_name["Vx"].description
-    # Inputs are the guideway deviations the CLI's own profiles name.
-    doc = reference()
+    # Every spec parameter is a tunable parameter with the spec's value,
+    # unit and meaning; the speed is one of them.
+    for p in case["toml"]["parameters"]:
+        v = by_name[p["name"]]
+        assert (v.causality, v.variability) == ("parameter", "tunable")
+        assert float(v.start) == float(p["value"])
+        assert v.unit == (p.get("unit") or None)
+        assert v.description.startswith(p.get("meaning", ""))
+    assert "forward speed" in by_name[case["toml"]["speed"]].description
+    # Inputs are the guideway deviations the CLI's own step moves, and one
+    # per coordinate of the spec.
+    doc = reference(case)
+    inputs = [v.name for v in md.modelVariables if v.causality == "input"]
+    assert inputs == [c["input"] for c in case["toml"]["coordinates"]]
     for name in step_signal(doc).dtype.names[1:]:
-        assert by_name[name].causality == "input"
+        assert name in inputs
     # Every tyre of the run has its three outputs, in newtons where forces.
+    assert sorted(doc["tyres"]) == sorted(t["name"] for t in case["toml"]["tyres"])
     for tyre in doc["tyres"]:
         assert by_name[f"{tyre}.radial_force"].unit == "N"
+        assert by_name[f"{tyre}.lateral_force"].causality == "output"
         assert by_name[f"{tyre}.cornering_stiffness"].unit == "N/rad"
-    # The derivatives point at the states, one per state.
-    assert len(md.derivatives) == 2 * sum(1 for k in doc["samples"] if k != "t")
+    # The derivatives point at the states, two per coordinate.
+    assert len(md.derivatives) == 2 * len(case["toml"]["coordinates"])
     units = {u.name: u for u in md.unitDefinitions}
     assert units["N"].baseUnit.kg == 1 and units["N"].baseUnit.s == -2
 
 
 @pytest.mark.parametrize("fmi_type", ["ModelExchange", "CoSimulation"])
-def test_fmpy_reproduces_monorail_simulate(fmu_path, fmi_type):
-    doc = reference()
+def test_fmpy_reproduces_monorail_simulate(case, fmi_type):
+    fmu_path = case["path"]
+    doc = reference(case)
     md = read_model_description(fmu_path)
     r, rhs, steps = run_fmu(fmu_path, fmi_type, doc)
     t_ref = np.array(doc["samples"]["t"])
@@ -213,7 +231,8 @@ def test_fmpy_reproduces_monorail_simulate(fmu_path, fmi_type):
         worst = max(worst, err)
         assert err <= b, f"{fmi_type} {name}: {err:.3e} > derived bound {b:.3e}"
     # The bound is tight enough to mean something: far below the response.
-    assert b < 1e-3 * float(np.max(np.abs(doc["samples"]["y"])))
+    response = max(float(np.max(np.abs(s))) for s in coordinate_series(doc, md).values())
+    assert b < 1e-3 * response
     force_bounds = output_jacobian_bound(fmu_path, doc, r, b)
     # At the jump instant monorail reports the output after the jump; FMPy's
     # co-simulation records the outputs of the communication point before it
@@ -230,15 +249,24 @@ def test_fmpy_reproduces_monorail_simulate(fmu_path, fmi_type):
             # depend on the states (rounding of the tape against the code).
             floor = 1e-9 * float(np.max(np.abs(quantities[q])))
             assert err <= force_bounds[name] + floor, (fmi_type, name, err, force_bounds[name])
-    print(f"{fmi_type}: worst coordinate difference {worst:.2e} m, derived bound {b:.2e} m")
+    print(f"{case['spec']} model {case['model']} {fmi_type}: worst coordinate difference {worst:.2e}, derived bound {b:.2e} (m or rad)")
 
 
 @pytest.mark.parametrize("fmi_type", ["ModelExchange", "CoSimulation"])
-def test_a_parameter_set_through_fmpy_acts_as_set(fmu_path, fmi_type):
-    base = reference()
-    heavy = reference("M=15000", "Vx=25")
+def test_a_parameter_set_through_fmpy_acts_as_set(case, fmi_type):
+    """The body's mass (when it is a parameter) up by 10 % and the speed
+    up by 5 m/s, through FMPy and through --set."""
+    fmu_path = case["path"]
+    values = {p["name"]: float(p["value"]) for p in case["toml"]["parameters"]}
+    speed = case["toml"]["speed"]
+    changes = {speed: values[speed] + 5.0}
+    mass = case["toml"]["body"]["mass"]
+    if mass in values:
+        changes[mass] = 1.1 * values[mass]
+    base = reference(case)
+    heavy = reference(case, *(f"{k}={v!r}" for k, v in changes.items()))
     md = read_model_description(fmu_path)
-    r, rhs, steps = run_fmu(fmu_path, fmi_type, heavy, start_values={"M": 15000.0, "Vx": 25.0})
+    r, rhs, steps = run_fmu(fmu_path, fmi_type, heavy, start_values=changes)
     n_fmu = rhs if fmi_type == "ModelExchange" else steps
     b = bound(heavy, r, md, n_fmu, ATOL_ME if fmi_type == "ModelExchange" else ATOL_CS)
     for name in coordinate_series(heavy, md):
@@ -246,17 +274,18 @@ def test_a_parameter_set_through_fmpy_acts_as_set(fmu_path, fmi_type):
         want = np.array(heavy["samples"][name])
         assert float(np.max(np.abs(got - want))) <= b, name
     # ... and the change is real: the runs differ by far more than the bound.
-    y = np.array(heavy["samples"]["y"]) - np.array(base["samples"]["y"])
-    assert float(np.max(np.abs(y))) > 100 * b
+    change = max(float(np.max(np.abs(np.array(heavy["samples"][n]) - np.array(base["samples"][n]))))
+                 for n in coordinate_series(heavy, md))
+    assert change > 100 * b
 
 
 def test_the_command_refuses_bad_input(tmp_path):
-    r = monorail("fmu", SPEC, "--model", "7", "--out", str(tmp_path / "x.fmu"), check=False)
+    r = monorail("fmu", "paper", "--model", "7", "--out", str(tmp_path / "x.fmu"), check=False)
     assert r.returncode != 0 and "1 to 4" in r.stderr, r.stderr
     notes = tmp_path / "notes.fmu"
     notes.write_text("mine")
-    r = monorail("fmu", SPEC, "--model", "4", "--out", str(notes), check=False)
+    r = monorail("fmu", "paper", "--model", "4", "--out", str(notes), check=False)
     assert r.returncode != 0 and "refusing to overwrite" in r.stderr, r.stderr
     assert notes.read_text() == "mine"
-    r = monorail("fmu", SPEC, "--set", "nope=1", "--model", "4", "--out", str(tmp_path / "y.fmu"), check=False)
+    r = monorail("fmu", "paper", "--set", "nope=1", "--model", "4", "--out", str(tmp_path / "y.fmu"), check=False)
     assert r.returncode != 0 and "nope" in r.stderr, r.stderr
