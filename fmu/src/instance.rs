@@ -199,6 +199,10 @@ pub struct Instance<M: Model> {
     /// accepted integrator steps (CS), for the log's statistics.
     rhs_evaluations: usize,
     steps: usize,
+    /// `derivatives` and `outputs` hold the values at the current time,
+    /// state, inputs and parameters (an importer reads outputs one by one).
+    derivatives_fresh: bool,
+    outputs_fresh: bool,
 }
 
 impl<M: Model> Instance<M> {
@@ -231,6 +235,8 @@ impl<M: Model> Instance<M> {
             derivatives: vec![0.0; counts.states],
             rhs_evaluations: 0,
             steps: 0,
+            derivatives_fresh: false,
+            outputs_fresh: false,
         })
     }
 
@@ -266,6 +272,7 @@ impl<M: Model> Instance<M> {
         self.time = 0.0;
         self.state.fill(0.0);
         self.input.fill(0.0);
+        self.changed();
         self.tolerance = default_tolerance();
         self.mode = Mode::Instantiated;
         self.model().map(|_| ())
@@ -310,6 +317,7 @@ impl<M: Model> Instance<M> {
             return Err(format!("start time {start} is not finite"));
         }
         self.time = start;
+        self.changed();
         Ok(())
     }
 
@@ -375,11 +383,7 @@ impl<M: Model> Instance<M> {
                 self.derivatives[k]
             }
             Variable::Tyre(k, j) => {
-                let (t, x, u) = (self.time, self.state.clone(), self.input.clone());
-                let mut out = std::mem::take(&mut self.outputs);
-                let result = self.model().map(|m| m.tyre_outputs(t, &x, &u, &mut out));
-                self.outputs = out;
-                result?;
+                self.compute_outputs()?;
                 tyre_quantity(&self.outputs[k], j)
             }
         })
@@ -412,6 +416,7 @@ impl<M: Model> Instance<M> {
                 if self.params[k] != value {
                     self.params[k] = value;
                     self.model = None;
+                    self.changed();
                 }
             }
             Variable::Input(k) => {
@@ -426,6 +431,7 @@ impl<M: Model> Instance<M> {
                     "setting an input",
                 )?;
                 self.input[k] = value;
+                self.changed();
             }
             Variable::State(k) => {
                 self.require(
@@ -433,6 +439,7 @@ impl<M: Model> Instance<M> {
                     "setting a state's start value",
                 )?;
                 self.state[k] = value;
+                self.changed();
             }
             Variable::Derivative(_) | Variable::Tyre(..) => {
                 return Err(format!(
@@ -443,13 +450,37 @@ impl<M: Model> Instance<M> {
         Ok(())
     }
 
+    /// Marks the derivatives and outputs as stale.
+    fn changed(&mut self) {
+        self.derivatives_fresh = false;
+        self.outputs_fresh = false;
+    }
+
     fn compute_derivatives(&mut self) -> Result<(), String> {
-        let (t, x, u) = (self.time, self.state.clone(), self.input.clone());
-        let mut dx = std::mem::take(&mut self.derivatives);
-        let result = self.model().map(|m| m.rhs(t, &x, &u, &mut dx));
-        self.derivatives = dx;
+        if self.derivatives_fresh {
+            return Ok(());
+        }
+        self.model()?;
+        let Some(m) = &self.model else {
+            return Err("the model could not be built".into());
+        };
+        m.rhs(self.time, &self.state, &self.input, &mut self.derivatives);
         self.rhs_evaluations += 1;
-        result
+        self.derivatives_fresh = true;
+        Ok(())
+    }
+
+    fn compute_outputs(&mut self) -> Result<(), String> {
+        if self.outputs_fresh {
+            return Ok(());
+        }
+        self.model()?;
+        let Some(m) = &self.model else {
+            return Err("the model could not be built".into());
+        };
+        m.tyre_outputs(self.time, &self.state, &self.input, &mut self.outputs);
+        self.outputs_fresh = true;
+        Ok(())
     }
 
     /// ME `fmi2SetTime`.
@@ -459,6 +490,7 @@ impl<M: Model> Instance<M> {
             return Err(format!("time {t} is not finite"));
         }
         self.time = t;
+        self.changed();
         Ok(())
     }
 
@@ -467,6 +499,7 @@ impl<M: Model> Instance<M> {
         self.require(&[Mode::ContinuousTime], "fmi2SetContinuousStates")?;
         self.check_len("fmi2SetContinuousStates", x.len())?;
         self.state.copy_from_slice(x);
+        self.changed();
         Ok(())
     }
 
@@ -537,6 +570,7 @@ impl<M: Model> Instance<M> {
         self.rhs_evaluations += stats.rhs_calls;
         self.state = end_state;
         self.time = t_end;
+        self.changed();
         Ok(())
     }
 }
@@ -633,6 +667,37 @@ mod tests {
             (dx2[0] - dx[0] / 2.0).abs() < 1e-12 * dx[0].abs(),
             "{dx:?} {dx2:?}"
         );
+    }
+
+    #[test]
+    fn outputs_are_computed_once_per_point_and_follow_every_change() {
+        let mut i = instance(Kind::ModelExchange);
+        i.enter_initialization().unwrap();
+        i.exit_initialization().unwrap();
+        i.enter_continuous_time_mode().unwrap();
+        let fr = |i: &mut Instance<Model4>| {
+            i.get_real(counts().reference(Variable::Tyre(2, 0)))
+                .unwrap()
+        };
+        let mut dx = vec![0.0; 6];
+        i.derivatives(&mut dx).unwrap();
+        i.derivatives(&mut dx).unwrap();
+        assert_eq!(i.rhs_evaluations, 1);
+        let at_rest = fr(&mut i);
+        // A lateral displacement y compresses one guide tyre: its force changes.
+        let mut x = [0.0; 6];
+        x[3] = 1e-3;
+        i.set_continuous_states(&x).unwrap();
+        assert_ne!(fr(&mut i), at_rest);
+        i.derivatives(&mut dx).unwrap();
+        assert_eq!(i.rhs_evaluations, 2);
+        // Back to rest (the cached value is the rest one again), then an
+        // input moves the guideway under the tyre.
+        i.set_continuous_states(&[0.0; 6]).unwrap();
+        assert_eq!(fr(&mut i), at_rest);
+        i.set_real(counts().reference(Variable::Input(0)), 1e-3)
+            .unwrap();
+        assert_ne!(fr(&mut i), at_rest);
     }
 
     #[test]
