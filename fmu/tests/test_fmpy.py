@@ -26,8 +26,21 @@ from fmpy.validation import validate_fmu
 ROOT = Path(__file__).resolve().parents[2]
 MONORAIL = os.environ.get("MONORAIL", str(ROOT / "target" / "release" / "monorail"))
 BUILD_DIR = os.environ.get("FMU_BUILD_DIR", str(ROOT / "target" / "fmu-build"))
-# (spec, model): every shipped vehicle, different tyre models.
-CASES = [("paper", 4), ("suspended", 1), ("paper_rigid", 2)]
+# (spec, model): every shipped vehicle, different tyre models, and the spec
+# of examples/adversarial-names whose names collide with the generated
+# code's own (parameters `self`, `type`, `_`, `Ok`; inputs `d`, `x`, `t`).
+CASES = [("paper", 4), ("suspended", 1), ("paper_rigid", 2), ("shadowing", 3)]
+ADVERSARIAL = ROOT / "examples" / "adversarial-names" / "build.rs"
+
+
+def spec_text(name):
+    """The TOML of a shipped spec, or of the adversarial spec `shadowing`
+    (a raw string constant of examples/adversarial-names/build.rs)."""
+    if name != "shadowing":
+        return (ROOT / "model-spec" / "specs" / f"{name}.toml").read_text()
+    found = re.search(r'const SHADOWING: &str = r#"(.*?)"#;', ADVERSARIAL.read_text(), re.S)
+    assert found, f"the SHADOWING spec is no longer in {ADVERSARIAL}"
+    return found.group(1)
 T_END = 2.0
 OUTPUT_STEP = 1e-3
 # monorail simulate's tolerances, and the FMU's (FMPy passes the relative
@@ -46,13 +59,18 @@ def monorail(*args, check=True):
 @pytest.fixture(scope="session", params=CASES, ids=lambda c: f"{c[0]}-model{c[1]}")
 def case(request, tmp_path_factory):
     """One exported FMU: spec, model, path, and the spec's TOML."""
-    spec, model = request.param
-    out = tmp_path_factory.mktemp("fmu") / f"{spec}{model}.fmu"
+    name, model = request.param
+    folder = tmp_path_factory.mktemp("fmu")
+    text = spec_text(name)
+    spec = name
+    if name == "shadowing":
+        spec = str(folder / "shadowing.toml")
+        Path(spec).write_text(text)
+    out = folder / f"{name}{model}.fmu"
     r = monorail("fmu", spec, "--model", str(model), "--out", str(out), "--build-dir", BUILD_DIR)
     assert "cargo" in r.stderr, r.stderr  # it says it builds with cargo
     assert out.is_file()
-    toml = tomllib.loads((ROOT / "model-spec" / "specs" / f"{spec}.toml").read_text())
-    return {"spec": spec, "model": model, "path": str(out), "toml": toml}
+    return {"spec": spec, "model": model, "path": str(out), "toml": tomllib.loads(text)}
 
 
 def reference(case, *overrides):
@@ -249,7 +267,7 @@ def test_fmpy_reproduces_monorail_simulate(case, fmi_type):
             # depend on the states (rounding of the tape against the code).
             floor = 1e-9 * float(np.max(np.abs(quantities[q])))
             assert err <= force_bounds[name] + floor, (fmi_type, name, err, force_bounds[name])
-    print(f"{case['spec']} model {case['model']} {fmi_type}: worst coordinate difference {worst:.2e}, derived bound {b:.2e} (m or rad)")
+    print(f"{Path(case['spec']).stem} model {case['model']} {fmi_type}: worst coordinate difference {worst:.2e}, derived bound {b:.2e} (m or rad)")
 
 
 @pytest.mark.parametrize("fmi_type", ["ModelExchange", "CoSimulation"])
