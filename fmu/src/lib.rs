@@ -127,36 +127,33 @@ pub struct Exported {
 /// Why an export failed; `Display` says what is wrong and how to fix it.
 #[derive(Debug)]
 pub enum FmuError {
+    /// The spec does not load or derive, or an override is refused.
     Spec(SpecError),
+    /// A model number outside 1..=4.
     InvalidModel(u8),
+    /// A stop time that is not positive and finite.
     InvalidStopTime(f64),
     /// The host is not linux x86-64: the binary would not be `linux64`.
     Platform,
     /// The output exists and is not an FMU this exporter wrote.
-    NotOurs {
-        path: PathBuf,
-    },
+    NotOurs { path: PathBuf },
     /// The build directory exists, is not empty and is not ours.
-    BuildDirNotOurs {
-        path: PathBuf,
-    },
-    RuntimeMissing {
-        path: PathBuf,
-    },
+    BuildDirNotOurs { path: PathBuf },
+    /// `--runtime-dir` has no Cargo.toml.
+    RuntimeMissing { path: PathBuf },
+    /// The variables cannot be declared (e.g. two with one name).
     Description(String),
+    /// The generator failed (its diagnostic).
     Generate(String),
-    Cargo {
-        command: String,
-        detail: String,
-    },
+    /// cargo could not be started, or the build failed.
+    Cargo { command: String, detail: String },
+    /// Reading or writing a file failed.
     Io {
         path: PathBuf,
         source: std::io::Error,
     },
-    Zip {
-        path: PathBuf,
-        detail: String,
-    },
+    /// Writing the zip archive failed.
+    Zip { path: PathBuf, detail: String },
 }
 
 impl FmuError {
