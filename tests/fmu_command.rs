@@ -7,11 +7,24 @@
 use std::path::PathBuf;
 use std::process::Command;
 
-fn scratch(tag: &str) -> PathBuf {
+/// A fresh directory under the system temp dir, removed on drop.
+struct Scratch(PathBuf);
+impl Scratch {
+    fn join(&self, name: &str) -> PathBuf {
+        self.0.join(name)
+    }
+}
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+fn scratch(tag: &str) -> Scratch {
     let dir = std::env::temp_dir().join(format!("monorail-fmu-cmd-{tag}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
-    dir
+    Scratch(dir)
 }
 
 fn fmu(args: &[&str]) -> (Option<i32>, String) {
