@@ -93,13 +93,12 @@ fn motion_unit(motion: CoordinateMotion) -> &'static str {
     }
 }
 
-/// The model's inputs: names from the runtime's description (guideway
-/// deviations), each with the unit of its coordinate's motion.
+/// The model's inputs: names from the runtime's description, every tyre's
+/// guideway input `w_<tyre>` (m), then its rate `wdot_<tyre>` (m/s).
 fn inputs(d: &ModelDescription) -> Vec<(String, &'static str)> {
-    d.coordinates
-        .iter()
-        .map(|c| (c.input.clone(), motion_unit(c.motion)))
-        .take(d.input_len())
+    let tyres = d.tyres.len();
+    (0..d.input_len())
+        .map(|k| (d.input_name(k), if k < tyres { "m" } else { "m/s" }))
         .collect()
 }
 

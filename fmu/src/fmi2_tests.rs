@@ -63,7 +63,10 @@ fn model_exchange_derivatives_are_the_generated_models() {
         assert_eq!(fmi2GetDerivatives(c, dx.as_mut_ptr(), 6), 0);
         // The same numbers as the generated model called directly.
         let m = Model4::new(Params::default()).unwrap();
-        let want = m.rhs(0.5, &x, &[0.01, 0.0, 0.0]);
+        // Input 0 is the first tyre's guideway input `w`.
+        let mut u = [0.0; 12];
+        u[0] = 0.01;
+        let want = m.rhs(0.5, &x, &u);
         assert_eq!(dx, want);
         // A wrong length, a null pointer and an unknown reference are errors.
         assert_eq!(fmi2GetDerivatives(c, dx.as_mut_ptr(), 5), 3);
