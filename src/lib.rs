@@ -8,3 +8,4 @@ pub mod report;
 pub mod session;
 pub mod spec_arg;
 pub mod study;
+pub mod sweep;

@@ -107,6 +107,16 @@ enum Command {
         #[arg(long, default_value = "study")]
         out: PathBuf,
     },
+    /// Run a plan of parameter points (grid, list or sample; docs/sweep.md) across every core.
+    ///
+    /// Each point is a simulation and/or a linear analysis; the table has one
+    /// row per point, in plan order, identical to a serial run.
+    Sweep {
+        #[command(flatten)]
+        spec: SpecArgs,
+        #[command(flatten)]
+        args: commands::sweep::SweepArgs,
+    },
 }
 
 fn run(cli: Cli) -> Result<(), CommandError> {
@@ -169,6 +179,9 @@ fn run(cli: Cli) -> Result<(), CommandError> {
                 outcome.report.display(),
                 outcome.summary
             ))
+        }
+        Command::Sweep { spec, args } => {
+            commands::write_stdout(&commands::sweep::run(spec.name(), &spec.set, &args)?)
         }
     }
 }

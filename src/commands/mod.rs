@@ -6,6 +6,7 @@ pub mod linear;
 pub mod locus;
 pub mod simulate;
 pub mod study;
+pub mod sweep;
 
 pub use crate::error::CommandError;
 
