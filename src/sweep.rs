@@ -10,14 +10,13 @@
 //! diverging run, a parameter set that does not reach equilibrium) keeps its
 //! row with the error in words; the sweep goes on. Format: `docs/sweep.md`.
 
-use crate::analysis::{check_model, modal_analysis, run_model};
-use crate::commands::simulate::{resolve_input, validate, SimulateArgs};
+use crate::analysis::{check_model, modal_analysis};
+use crate::commands::simulate::{simulate_session, validate, SimulateArgs};
 use crate::error::CommandError;
 use crate::report::csv::{finish, number};
 use crate::session::Session;
 use rayon::prelude::*;
 use runtime::modal::Pole;
-use runtime::simulate::SimulationOptions;
 use std::path::Path;
 
 /// Largest number of points a plan may have (a guard against a grid whose
@@ -537,6 +536,27 @@ pub fn session_at(base: &Session, point: &Point) -> Result<Session, CommandError
     })
 }
 
+/// Checks that every name is a parameter the spec's setter accepts (so a
+/// coordinate or a derived name is explained as `--set` explains it) and one
+/// the compiled spec can set.
+pub fn check_parameter_names(base: &Session, names: &[String]) -> Result<(), CommandError> {
+    let mut spec = base.derivation.spec.clone();
+    for name in names {
+        let value = base.compiled.index(name).map_or(0.0, |i| base.params[i]);
+        crate::spec_arg::apply_overrides(&mut spec, &[format!("{name}={value}")])?;
+        if base.compiled.index(name).is_none() {
+            return Err(CommandError::usage(
+                format!("`{name}` is not a parameter of the compiled spec"),
+                format!(
+                    "the parameters are: {}",
+                    base.compiled.parameter_names().join(", ")
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// Checks, before any work, that every parameter of the plan is one the
 /// spec's setter accepts (so a coordinate or a derived name is explained as
 /// `--set` explains it) and that the analyses' settings are valid.
@@ -553,20 +573,7 @@ pub fn check_plan(base: &Session, plan: &Plan) -> Result<(), CommandError> {
             "add [simulate] and/or [linear] to the plan, or give `--model`, `--input`, `--t-end` and/or `--linear`",
         ));
     }
-    let mut spec = base.derivation.spec.clone();
-    for name in &plan.parameters {
-        let value = base.compiled.index(name).map_or(0.0, |i| base.params[i]);
-        crate::spec_arg::apply_overrides(&mut spec, &[format!("{name}={value}")])?;
-        if base.compiled.index(name).is_none() {
-            return Err(CommandError::usage(
-                format!("`{name}` is not a parameter of the compiled spec"),
-                format!(
-                    "the parameters are: {}",
-                    base.compiled.parameter_names().join(", ")
-                ),
-            ));
-        }
-    }
+    check_parameter_names(base, &plan.parameters)?;
     if let Some(args) = &plan.analyses.simulate {
         validate(&SimulateArgs {
             speed: base.speed(),
@@ -626,19 +633,7 @@ fn point_cells(
             speed,
             ..args.clone()
         };
-        validate(&args)?;
-        let description = generator::tape::description(&s.derivation, args.model);
-        let input = resolve_input(&args.input, &description, speed)?;
-        let options = SimulationOptions {
-            t_end: args.t_end,
-            output_step: args.output_step,
-            rtol: args.rtol,
-            atol: args.atol,
-            max_steps: args.max_steps,
-            max_output_samples: args.max_samples,
-            ..SimulationOptions::default()
-        };
-        let r = run_model(&s, args.model, speed, &input, &options)?;
+        let r = simulate_session(&s, &args)?;
         let mut lifted: Vec<&str> = r.lift_off.iter().map(|l| l.tyre.as_str()).collect();
         lifted.sort_unstable();
         lifted.dedup();

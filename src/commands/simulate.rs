@@ -195,6 +195,16 @@ pub fn simulate_spec(
 ) -> Result<SimulationResult, CommandError> {
     validate(args)?;
     let session = Session::open(spec, overrides)?;
+    simulate_session(&session, args)
+}
+
+/// Runs the simulation `args` describe on a loaded session (the arguments
+/// checked first).
+pub fn simulate_session(
+    session: &Session,
+    args: &SimulateArgs,
+) -> Result<SimulationResult, CommandError> {
+    validate(args)?;
     let description = generator::tape::description(&session.derivation, args.model);
     let input = resolve_input(&args.input, &description, args.speed)?;
     let options = SimulationOptions {
@@ -206,7 +216,7 @@ pub fn simulate_spec(
         max_output_samples: args.max_samples,
         ..SimulationOptions::default()
     };
-    run_model(&session, args.model, args.speed, &input, &options)
+    run_model(session, args.model, args.speed, &input, &options)
 }
 
 /// Runs the command: writes the CSV if asked and returns what it prints.

@@ -1,0 +1,62 @@
+"""Timings of the Python package (issue 13), each a ratio against a baseline
+measured in the same run:
+
+- the Python call `Vehicle.simulate` (model 4, lateral step, 20 m/s, 2 s:
+  the Rust run plus the conversion of every series to numpy arrays) against
+  the same run timed inside Rust (`Vehicle._time_simulate`);
+- a 64-point sweep on two threads, and on a Dask LocalCluster of two worker
+  processes, against the serial sweep.
+
+Fastest of several repeats (the machine is shared). Run after
+`pip install ./python`:  python python/bench/overhead.py
+"""
+
+from __future__ import annotations
+
+import time
+
+import monorail
+
+REPEATS = 15
+
+
+def fastest(f, repeats=REPEATS):
+    best = float("inf")
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        f()
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
+def main() -> None:
+    v = monorail.Vehicle("paper")
+    v.simulate(4)  # warm
+    rust = v._time_simulate(REPEATS, 4, "lateral-step", 20.0, 2.0)
+    python = fastest(lambda: v.simulate(4, "lateral-step", 20.0, 2.0))
+    print(f"simulate: Rust {rust * 1e3:.3f} ms, Python call {python * 1e3:.3f} ms, ratio {python / rust:.3f}")
+
+    points = [{"kq": 1.0e6 + 1e4 * i, "Vx": 10.0 + (i % 8) * 2.5} for i in range(64)]
+    sim = {"model": 4, "t_end": 1.0}
+    serial = fastest(lambda: v.sweep_points(points, simulate=sim, linear=True, jobs=1), 3)
+    threads = fastest(lambda: v.sweep_points(points, simulate=sim, linear=True, jobs=2), 3)
+    print(
+        f"sweep of 64 points: serial {serial:.3f} s, 2 threads {threads:.3f} s, "
+        f"throughput {serial / threads:.2f}x serial"
+    )
+    try:
+        from dask.distributed import Client, LocalCluster
+
+        from monorail.distributed import sweep
+    except ImportError:
+        print("dask.distributed not installed: no cluster timing")
+        return
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        with Client(cluster) as client:
+            sweep(client, "paper", points[:4], simulate=sim, linear=True, chunk_size=2)  # warm the workers
+            dask = fastest(lambda: sweep(client, "paper", points, simulate=sim, linear=True, chunk_size=8), 3)
+    print(f"sweep of 64 points on a 2-process Dask cluster: {dask:.3f} s, throughput {serial / dask:.2f}x serial")
+
+
+if __name__ == "__main__":
+    main()

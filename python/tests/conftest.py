@@ -1,0 +1,43 @@
+"""Shared fixtures: the command-line binary the numbers are compared with,
+and the repository's spec files."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+@pytest.fixture(scope="session")
+def cli() -> Path:
+    """The built `monorail` binary, from MONORAIL_BIN (set by .ci/python)."""
+    path = os.environ.get("MONORAIL_BIN")
+    if not path:
+        pytest.fail("set MONORAIL_BIN to the built `monorail` binary (e.g. target/release/monorail); .ci/python does")
+    binary = Path(path)
+    if not binary.is_file():
+        pytest.fail(f"MONORAIL_BIN={path} is not a file: build it with `cargo build --release`")
+    return binary
+
+
+def run_cli(binary: Path, *args: str) -> subprocess.CompletedProcess[str]:
+    """Runs the CLI, capturing its output as text."""
+    return subprocess.run([str(binary), *args], capture_output=True, text=True, timeout=600)
+
+
+def cli_json(binary: Path, *args: str) -> dict:
+    """The CLI's `--json` document."""
+    out = run_cli(binary, *args, "--json")
+    assert out.returncode == 0, out.stderr
+    return json.loads(out.stdout)
+
+
+@pytest.fixture(scope="session")
+def paper_toml() -> str:
+    """The text of the paper's spec."""
+    return (ROOT / "model-spec" / "specs" / "paper.toml").read_text(encoding="utf-8")
