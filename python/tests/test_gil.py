@@ -19,7 +19,7 @@ import monorail
 def test_two_simulations_run_concurrently_with_python():
     v = monorail.Vehicle("paper")
     # Long enough that a run is many switch intervals (5 ms) even on a fast machine.
-    kwargs = dict(model=4, input="lateral-step", speed=20.0, t_end=30.0, output_step=1e-2)
+    kwargs = dict(model=4, input="lateral-step", speed=20.0, t_end=120.0, output_step=1e-2)
     start = time.perf_counter()
     v.simulate(**kwargs)
     single = time.perf_counter() - start
