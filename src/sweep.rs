@@ -256,6 +256,8 @@ pub fn parse_toml_plan(text: &str, path: &str) -> Result<Plan, CommandError> {
                     })?;
                     axes.push((name.clone(), values));
                 }
+                // By name, whatever order the TOML table keeps (docs/sweep.md).
+                axes.sort_by(|a, b| a.0.cmp(&b.0));
                 parameters = axes.iter().map(|(n, _)| n.clone()).collect();
                 points = grid(&axes).map_err(|m| plan_error(path, at("[grid]"), m))?;
             }
@@ -369,6 +371,7 @@ pub fn parse_toml_plan(text: &str, path: &str) -> Result<Plan, CommandError> {
                         ));
                     }
                 }
+                ranges.sort_by(|a, b| a.0.cmp(&b.0));
                 parameters = ranges.iter().map(|(n, _, _)| n.clone()).collect();
                 points = uniform_sample(&ranges, count, seed);
             }

@@ -176,6 +176,17 @@ fn a_sample_is_reproducible_and_stays_in_its_ranges() {
 }
 
 #[test]
+fn a_grid_is_ordered_by_parameter_name_whatever_the_file_order() {
+    let text = "[grid]\nVx = [10, 20]\nM = [14000, 15000]\n[linear]\n";
+    let plan = parse_toml_plan(text, "g.toml").unwrap();
+    assert_eq!(plan.parameters, ["M", "Vx"]);
+    assert_eq!(
+        plan.points[1].0,
+        [("M".to_string(), 14000.0), ("Vx".to_string(), 20.0)]
+    );
+}
+
+#[test]
 fn a_list_of_points_keeps_its_order() {
     let text = "[[points]]\nM = 14000\nVx = 10\n[[points]]\nVx = 20\nM = 15000\n[linear]\n";
     let plan = parse_toml_plan(text, "p.toml").unwrap();
