@@ -514,10 +514,9 @@ pub struct Row {
     pub cells: Vec<Cell>,
 }
 
-/// The session of `base` with a point's parameters set (the derivation is
-/// shared in spirit: only the parameter vector changes), checked as `--set`
-/// values are (finite definitions, equilibrium).
-pub fn session_at(base: &Session, point: &Point) -> Result<Session, CommandError> {
+/// The parameter vector of `base` with a point's values set, checked as
+/// `--set` values are (finite definitions, equilibrium).
+pub fn point_params(base: &Session, point: &Point) -> Result<Vec<f64>, CommandError> {
     let mut params = base.params.clone();
     for (name, value) in &point.0 {
         let i = base.compiled.index(name).ok_or_else(|| {
@@ -532,6 +531,12 @@ pub fn session_at(base: &Session, point: &Point) -> Result<Session, CommandError
         params[i] = *value;
     }
     base.compiled.check(&params)?;
+    Ok(params)
+}
+
+/// The session of `base` with a point's parameters set ([`point_params`]).
+pub fn session_at(base: &Session, point: &Point) -> Result<Session, CommandError> {
+    let params = point_params(base, point)?;
     Ok(Session {
         derivation: base.derivation.clone(),
         compiled: base.compiled.clone(),
@@ -588,9 +593,20 @@ pub fn check_plan(base: &Session, plan: &Plan) -> Result<(), CommandError> {
 }
 
 /// The summary cells of one point (an error is a row, not a failure).
-pub fn run_point(base: &Session, analyses: &Analyses, point: &Point) -> Vec<Cell> {
+/// `scratch` is a copy of `base` whose parameters the point replaces (one
+/// copy per thread, not per point: the derivation is not cloned per run).
+pub fn run_point(
+    base: &Session,
+    analyses: &Analyses,
+    point: &Point,
+    scratch: &mut Session,
+) -> Vec<Cell> {
     let columns = summary_columns(base, analyses).len();
-    match point_cells(base, analyses, point) {
+    let cells = point_params(base, point).and_then(|params| {
+        scratch.params = params;
+        point_cells(scratch, analyses)
+    });
+    match cells {
         Ok(cells) => cells,
         Err(e) => {
             // One line: `file:line:col: message` for a spec error.
@@ -602,16 +618,11 @@ pub fn run_point(base: &Session, analyses: &Analyses, point: &Point) -> Vec<Cell
     }
 }
 
-fn point_cells(
-    base: &Session,
-    analyses: &Analyses,
-    point: &Point,
-) -> Result<Vec<Cell>, CommandError> {
-    let s = session_at(base, point)?;
+fn point_cells(s: &Session, analyses: &Analyses) -> Result<Vec<Cell>, CommandError> {
     let speed = s.speed();
     let mut cells = vec![Cell::Empty];
     if analyses.linear {
-        let a = modal_analysis(&s, speed)?;
+        let a = modal_analysis(s, speed)?;
         let least = a
             .modes
             .iter()
@@ -636,7 +647,7 @@ fn point_cells(
             speed,
             ..args.clone()
         };
-        let r = simulate_session(&s, &args)?;
+        let r = simulate_session(s, &args)?;
         let mut lifted: Vec<&str> = r.lift_off.iter().map(|l| l.tyre.as_str()).collect();
         lifted.sort_unstable();
         lifted.dedup();
@@ -675,19 +686,31 @@ fn point_cells(
 /// calling thread), the rows in plan order.
 pub fn run(base: &Session, plan: &Plan, jobs: Option<usize>) -> Result<Vec<Row>, CommandError> {
     check_plan(base, plan)?;
-    let one = |(i, p): (usize, &Point)| Row {
+    let one = |scratch: &mut Session, (i, p): (usize, &Point)| Row {
         point: i + 1,
         values: p.clone(),
-        cells: run_point(base, &plan.analyses, p),
+        cells: run_point(base, &plan.analyses, p, scratch),
     };
     if jobs == Some(1) {
-        return Ok(plan.points.iter().enumerate().map(one).collect());
+        let mut scratch = base.clone();
+        return Ok(plan
+            .points
+            .iter()
+            .enumerate()
+            .map(|ip| one(&mut scratch, ip))
+            .collect());
     }
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(jobs.unwrap_or(0))
         .build()
         .map_err(|e| CommandError::Failed(format!("cannot start the sweep's threads: {e}")))?;
-    Ok(pool.install(|| plan.points.par_iter().enumerate().map(one).collect()))
+    Ok(pool.install(|| {
+        plan.points
+            .par_iter()
+            .enumerate()
+            .map_init(|| base.clone(), one)
+            .collect()
+    }))
 }
 
 /// The table as CSV: `point`, the plan's parameters, then the summaries.
