@@ -72,6 +72,21 @@ fn line_col(text: &str, offset: usize) -> (usize, usize) {
     (line, col)
 }
 
+/// The line (and column 1) where `key` is assigned or is a table header;
+/// `key` may also be a header as written, e.g. `[grid]`.
+fn key_line(text: &str, key: &str) -> Option<(usize, usize)> {
+    text.lines().enumerate().find_map(|(i, line)| {
+        let line = line.trim_start();
+        let assigns = line
+            .strip_prefix(key)
+            .is_some_and(|rest| rest.trim_start().starts_with('='));
+        let header = line.trim_end() == key
+            || line.trim_end() == format!("[{key}]")
+            || line.trim_end() == format!("[[{key}]]");
+        (assigns || header).then_some((i + 1, 1))
+    })
+}
+
 /// The numbers of a TOML value (a number or an array of numbers).
 fn numbers(v: &toml::Value) -> Option<Vec<f64>> {
     match v {
@@ -230,13 +245,9 @@ pub fn parse_toml_plan(text: &str, path: &str) -> Result<Plan, CommandError> {
         let at = e.span().map(|s| line_col(text, s.start));
         plan_error(path, at, e.message())
     })?;
-    // The position of a key, for messages about its value.
-    let at = |key: &str| -> Option<(usize, usize)> {
-        let bare = format!("\n{key}");
-        text.find(&bare)
-            .map(|i| line_col(text, i + 1))
-            .or_else(|| text.starts_with(key).then_some((1, 1)))
-    };
+    // The position of a key, for messages about its value: the first line
+    // that assigns it (`key =`) or is its header (`[key]`, `[[key]]`).
+    let at = |key: &str| -> Option<(usize, usize)> { key_line(text, key) };
     let mut sources = 0;
     let mut parameters = Vec::new();
     let mut points = Vec::new();
@@ -770,6 +781,15 @@ mod tests {
         assert!(a.iter().all(|p| (5.0..=6.0).contains(&p.0[0].1)));
         assert_eq!(a, uniform_sample(&ranges, 100, 7));
         assert_ne!(a, uniform_sample(&ranges, 100, 8));
+    }
+
+    #[test]
+    fn a_key_is_found_where_it_is_assigned() {
+        let text = "[grid]\nMx = [1]\nM = \"x\"\n[[points]]\n";
+        assert_eq!(key_line(text, "M"), Some((3, 1)));
+        assert_eq!(key_line(text, "[grid]"), Some((1, 1)));
+        assert_eq!(key_line(text, "points"), Some((4, 1)));
+        assert_eq!(key_line(text, "y"), None);
     }
 
     #[test]
