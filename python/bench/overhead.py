@@ -5,7 +5,8 @@ measured in the same run:
   the Rust run plus the conversion of every series to numpy arrays) against
   the same run timed inside Rust (`Vehicle._native._time_simulate`);
 - a 64-point sweep on two threads, and on a Dask LocalCluster of two worker
-  processes, against the serial sweep.
+  processes, against the serial sweep (wall time), and the sweep's CPU time
+  on one and two threads (the work done, whatever the machine's load).
 
 Fastest of several repeats (the machine is shared). Run after
 `pip install ./python`:  python python/bench/overhead.py
@@ -58,6 +59,14 @@ def main() -> None:
         f"sweep of 64 points: serial {serial:.3f} s, 2 threads {threads:.3f} s, "
         f"throughput {serial / threads:.2f}x serial"
     )
+    # The work done, whatever share of the cores the machine gives: the
+    # process's CPU time over every thread.
+    cpu = {}
+    for jobs in (1, 2):
+        c0 = time.process_time()
+        v.sweep_points(points, simulate=sim, linear=True, jobs=jobs)
+        cpu[jobs] = time.process_time() - c0
+    print(f"sweep of 64 points, process CPU time: serial {cpu[1]:.3f} s, 2 threads {cpu[2]:.3f} s")
     try:
         from dask.distributed import Client, LocalCluster
 
