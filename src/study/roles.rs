@@ -143,4 +143,35 @@ mod tests {
         assert_eq!(r.followed_guide.as_deref(), Some("g"));
         assert_eq!(r.opposite_guide, None);
     }
+
+    /// Two bogies (the full vehicle's layout, contacts relative to each
+    /// bogie's CoM, x offsets ignored by the rule): four guide tyres per
+    /// bogie at one level, two stabilising below; the followed guide tyre is
+    /// the first declared on the -y side, its partner the first on +y.
+    #[test]
+    fn two_bogie_layout() {
+        let mut tyres = Vec::new();
+        for bogie in ["f", "b"] {
+            for i in 1..=2 {
+                tyres.push(tyre(&format!("p{bogie}{i}"), -0.25, -0.3, [0.0, 0.0, 1.0]));
+            }
+            for (i, y) in [(1, -0.425), (2, 0.425), (3, -0.425), (4, 0.425)] {
+                let n = if y < 0.0 { -1.0 } else { 1.0 };
+                tyres.push(tyre(&format!("q{bogie}{i}"), y, -0.6, [0.0, n, 0.0]));
+            }
+            for (i, y) in [(1, -0.425), (2, 0.425)] {
+                let n = if y < 0.0 { -1.0 } else { 1.0 };
+                tyres.push(tyre(&format!("r{bogie}{i}"), y, -1.5, [0.0, n, 0.0]));
+            }
+        }
+        let r = roles(&tyres);
+        assert_eq!(r.running.len(), 4);
+        assert_eq!(
+            r.guide,
+            ["qf1", "qf2", "qf3", "qf4", "qb1", "qb2", "qb3", "qb4"]
+        );
+        assert_eq!(r.stabilising, ["rf1", "rf2", "rb1", "rb2"]);
+        assert_eq!(r.followed_guide.as_deref(), Some("qf1"));
+        assert_eq!(r.opposite_guide.as_deref(), Some("qf2"));
+    }
 }
