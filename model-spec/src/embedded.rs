@@ -9,6 +9,7 @@ pub const EMBEDDED_SPECS: &[(&str, &str)] = &[
     ("paper", include_str!("../specs/paper.toml")),
     ("paper_rigid", include_str!("../specs/paper_rigid.toml")),
     ("suspended", include_str!("../specs/suspended.toml")),
+    ("full_vehicle", include_str!("../specs/full_vehicle.toml")),
 ];
 
 /// Loads the embedded spec `name` (reported as `<embedded>/<name>.toml`);
