@@ -1,9 +1,12 @@
 //! Names of modes by their physics, for any set of coordinates (MODEL.md
 //! section 7): each coordinate's share of the modal kinetic energy, grouped
-//! by the motion it describes (lateral, vertical, roll, pitch, ...), and,
-//! where lateral motion and roll couple, the roll centre of the body. On the
-//! paper's spec the rule gives the paper's names: bounce, lower sway, upper
-//! sway.
+//! by body and by the motion it describes (lateral, vertical, roll, pitch,
+//! ...), and, where lateral motion and roll of that body couple, its roll
+//! centre. On the paper's spec the rule gives the paper's names: bounce,
+//! lower sway, upper sway. With several bodies (docs/spec.md section 9) a
+//! name starts with the body that carries most of the mode's kinetic energy,
+//! as the spec names it (`car_body` reads "car-body"): "car-body lower
+//! sway", "front-bogie yaw"; a one-body spec's names have no body.
 //!
 //! A name is structured (physics, pole, ordinal) and rendered by `Display`;
 //! nothing parses a rendered name back.
@@ -132,6 +135,9 @@ impl PoleName {
 /// bounce pole, by frequency).
 #[derive(Debug, Clone, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct ModeName {
+    /// The body carrying most of the kinetic energy, as the name shows it
+    /// ("car-body"); `None` when the vehicle has one body.
+    pub body: Option<String>,
     /// What the mode is.
     pub physics: Physics,
     /// What kind of pole.
@@ -142,6 +148,9 @@ pub struct ModeName {
 
 impl fmt::Display for ModeName {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if let Some(body) = &self.body {
+            write!(f, "{body} ")?;
+        }
         write!(f, "{}{}", self.physics, self.pole.suffix())?;
         if self.ordinal > 1 {
             write!(f, " {}", self.ordinal)?;
@@ -162,34 +171,108 @@ pub struct NamedMode {
     pub mode: Mode,
 }
 
-/// The coordinates of each body, by index. Every coordinate belongs to the
-/// one car body today; several bodies (issue 11) give several groups, and
-/// the naming below then works body by body.
-fn bodies(coordinates: &[CoordinateInfo]) -> Vec<Vec<usize>> {
-    vec![(0..coordinates.len()).collect()]
+/// The body each coordinate moves, as the spec names it.
+///
+/// Stand-in: `runtime::CoordinateInfo` does not carry the body yet (requested
+/// in /work/notes/vehicle-bugs.md), so every coordinate counts as the one
+/// body and names carry no body; the `_on` functions take the bodies
+/// explicitly. When the field lands this reads `c.body`.
+pub fn body_names(coordinates: &[CoordinateInfo]) -> Vec<&str> {
+    coordinates.iter().map(|_| "body").collect()
 }
 
-/// The physics of a mode and its roll-centre height, from the energy shares:
-/// the body carrying most of the kinetic energy, then, within it, the motion
-/// carrying most (summed over its coordinates of that motion). Lateral motion
-/// or roll dominant in a body that has both, each non-negligible in the
-/// shape (they couple), is a sway mode, lower or upper by the roll centre
-/// `h = Re(y / theta)`; vertical motion dominant is bounce; otherwise the
-/// dominant motion names the mode (e.g. "roll" for roll without lateral
-/// motion).
+/// The coordinates of each body, by index, with the body's name, in the
+/// order the bodies first appear (`bodies[i]` is coordinate `i`'s body).
+fn groups<'a>(bodies: &[&'a str]) -> Vec<(&'a str, Vec<usize>)> {
+    let mut out: Vec<(&str, Vec<usize>)> = Vec::new();
+    for (i, &name) in bodies.iter().enumerate() {
+        match out.iter_mut().find(|(b, _)| *b == name) {
+            Some((_, list)) => list.push(i),
+            None => out.push((name, vec![i])),
+        }
+    }
+    out
+}
+
+/// A body's name as a mode name shows it: the spec's identifier with `_`
+/// read as `-` ("car_body" -> "car-body").
+pub fn body_label(name: &str) -> String {
+    name.replace('_', "-")
+}
+
+/// What a mode is: the body carrying most of its kinetic energy (`None` for
+/// a one-body vehicle), its physics within that body, and for a sway mode
+/// the roll-centre height above the body's CoM.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Classification {
+    /// The dominant body's label ([`body_label`]), with several bodies.
+    pub body: Option<String>,
+    /// The physics within that body.
+    pub physics: Physics,
+    /// For a sway mode, `Re(y / theta)` of that body (m).
+    pub roll_centre_height: Option<f64>,
+}
+
+/// The physics of a mode and its roll-centre height ([`classify`] without
+/// the body).
 pub fn physics(coordinates: &[CoordinateInfo], mode: &Mode) -> (Physics, Option<f64>) {
+    let c = classify(coordinates, mode);
+    (c.physics, c.roll_centre_height)
+}
+
+/// [`classify_on`] with the coordinates' own bodies ([`body_names`]).
+pub fn classify(coordinates: &[CoordinateInfo], mode: &Mode) -> Classification {
+    classify_on(coordinates, &body_names(coordinates), mode)
+}
+
+/// Classifies a mode from the energy shares: the body carrying most of the
+/// kinetic energy (summed over its coordinates; a tie goes to the body
+/// whose name sorts first, so that the declaration order never matters),
+/// then, within it, the motion carrying most (summed over its coordinates
+/// of that motion). Lateral motion or roll dominant in a body that has
+/// both, each non-negligible in the shape (they couple), is a sway mode,
+/// lower or upper by the roll centre `h = Re(y / theta)` of that body;
+/// vertical motion dominant is bounce; otherwise the dominant motion names
+/// the mode (e.g. "roll" for roll without lateral motion).
+/// `bodies[i]` is the body of coordinate `i`.
+pub fn classify_on(coordinates: &[CoordinateInfo], bodies: &[&str], mode: &Mode) -> Classification {
     let share = |i: usize| mode.kinetic_energy_fractions.get(i).copied().unwrap_or(0.0);
-    let body = bodies(coordinates)
+    let groups = groups(bodies);
+    let several = groups.len() > 1;
+    let (body_name, body) = groups
         .into_iter()
-        .max_by(|a, b| {
-            let sa: f64 = a.iter().map(|&i| share(i)).sum();
-            let sb: f64 = b.iter().map(|&i| share(i)).sum();
-            sa.total_cmp(&sb)
+        .map(|(name, list)| {
+            let energy: f64 = list.iter().map(|&i| share(i)).sum();
+            (name, list, energy)
         })
+        .fold(
+            None,
+            |best: Option<(&str, Vec<usize>, f64)>, e| match best {
+                Some(b) if b.2 > e.2 || (b.2 == e.2 && b.0 <= e.0) => Some(b),
+                _ => Some(e),
+            },
+        )
+        .map(|(name, list, _)| (name, list))
         .unwrap_or_default();
+    let label = several.then(|| body_label(body_name));
+    let (physics, roll_centre_height) = physics_within(coordinates, &body, mode, &share);
+    Classification {
+        body: label,
+        physics,
+        roll_centre_height,
+    }
+}
+
+/// The physics of a mode within one body's coordinates `body`.
+fn physics_within(
+    coordinates: &[CoordinateInfo],
+    body: &[usize],
+    mode: &Mode,
+    share: &dyn Fn(usize) -> f64,
+) -> (Physics, Option<f64>) {
     // Energy per motion; coordinates with an unnamed axis count alone.
     let mut by_motion: Vec<(Option<Motion>, usize, f64)> = Vec::new();
-    for &i in &body {
+    for &i in body {
         let Some(c) = coordinates.get(i) else {
             continue;
         };
@@ -255,16 +338,30 @@ pub fn physics(coordinates: &[CoordinateInfo], mode: &Mode) -> (Physics, Option<
 /// frequency): physics, pole kind, and an ordinal counting the earlier modes
 /// of the same physics and pole.
 pub fn name_modes(coordinates: &[CoordinateInfo], modes: Vec<Mode>) -> Vec<NamedMode> {
+    name_modes_on(coordinates, &body_names(coordinates), modes)
+}
+
+/// [`name_modes`] with the body of each coordinate given (`bodies[i]`).
+pub fn name_modes_on(
+    coordinates: &[CoordinateInfo],
+    bodies: &[&str],
+    modes: Vec<Mode>,
+) -> Vec<NamedMode> {
     let mut out: Vec<NamedMode> = Vec::with_capacity(modes.len());
     for mode in modes {
-        let (physics, roll_centre_height) = physics(coordinates, &mode);
+        let Classification {
+            body,
+            physics,
+            roll_centre_height,
+        } = classify_on(coordinates, bodies, &mode);
         let pole = PoleName::of(&mode);
         let ordinal = 1 + out
             .iter()
-            .filter(|m| m.name.physics == physics && m.name.pole == pole)
+            .filter(|m| m.name.body == body && m.name.physics == physics && m.name.pole == pole)
             .count();
         out.push(NamedMode {
             name: ModeName {
+                body,
                 physics,
                 pole,
                 ordinal,
@@ -279,6 +376,8 @@ pub fn name_modes(coordinates: &[CoordinateInfo], modes: Vec<Mode>) -> Vec<Named
 /// The name of a mode followed over a sweep: unique within the locus.
 #[derive(Debug, Clone, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct TrackName {
+    /// The body of the most of its points' names (`None` for one body).
+    pub body: Option<String>,
     /// The physics most of its points have.
     pub physics: Physics,
     /// A later track of a contested physics whose points are all real poles
@@ -290,6 +389,9 @@ pub struct TrackName {
 
 impl fmt::Display for TrackName {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if let Some(body) = &self.body {
+            write!(f, "{body} ")?;
+        }
         write!(f, "{}", self.physics)?;
         if self.real_pole {
             f.write_str(" (real pole)")?;
@@ -312,12 +414,21 @@ pub struct NamedTrack {
     pub points: Vec<NamedMode>,
 }
 
-/// Names the tracks of a locus: each by the physics most of its points have
-/// (the first such point breaking ties); longer tracks take a contested
+/// Names the tracks of a locus: each by the body and physics most of its
+/// points have (the first such point breaking ties); longer tracks take a contested
 /// physics first, and a later track of the same physics is a "(real pole)"
 /// track when all its points are real poles, else it gets the next ordinal.
 /// Each point keeps the name it has among the modes of its speed.
 pub fn name_tracks(coordinates: &[CoordinateInfo], locus: Locus) -> Vec<NamedTrack> {
+    name_tracks_on(coordinates, &body_names(coordinates), locus)
+}
+
+/// [`name_tracks`] with the body of each coordinate given (`bodies[i]`).
+pub fn name_tracks_on(
+    coordinates: &[CoordinateInfo],
+    bodies: &[&str],
+    locus: Locus,
+) -> Vec<NamedTrack> {
     // Per-speed names: the modes of each speed named together, as `modes`
     // returned them (by frequency).
     let mut at_speed: Vec<Vec<(usize, usize, Mode)>> = vec![Vec::new(); locus.speeds.len()];
@@ -348,7 +459,10 @@ pub fn name_tracks(coordinates: &[CoordinateInfo], locus: Locus) -> Vec<NamedTra
         });
         let (places, modes): (Vec<(usize, usize)>, Vec<Mode>) =
             list.into_iter().map(|(t, k, m)| ((t, k), m)).unzip();
-        for ((t, k), named) in places.into_iter().zip(name_modes(coordinates, modes)) {
+        for ((t, k), named) in places
+            .into_iter()
+            .zip(name_modes_on(coordinates, bodies, modes))
+        {
             if let Some(slot) = points.get_mut(t).and_then(|p| p.get_mut(k)) {
                 *slot = Some(named);
             }
@@ -358,26 +472,26 @@ pub fn name_tracks(coordinates: &[CoordinateInfo], locus: Locus) -> Vec<NamedTra
         .into_iter()
         .map(|p| p.into_iter().flatten().collect())
         .collect();
-    let majority: Vec<Option<Physics>> = points
+    // The (body, physics) most of a track's points have.
+    type Kind = (Option<String>, Physics);
+    let majority: Vec<Option<Kind>> = points
         .iter()
         .map(|p| {
-            let mut counts: Vec<(&Physics, usize)> = Vec::new();
+            let mut counts: Vec<(Kind, usize)> = Vec::new();
             for m in p {
-                match counts.iter_mut().find(|(ph, _)| **ph == m.name.physics) {
+                let kind = (m.name.body.clone(), m.name.physics.clone());
+                match counts.iter_mut().find(|(k, _)| *k == kind) {
                     Some(entry) => entry.1 += 1,
-                    None => counts.push((&m.name.physics, 1)),
+                    None => counts.push((kind, 1)),
                 }
             }
             counts
-                .iter()
-                .fold(
-                    None,
-                    |best: Option<(&Physics, usize)>, &(ph, c)| match best {
-                        Some((_, bc)) if bc >= c => best,
-                        _ => Some((ph, c)),
-                    },
-                )
-                .map(|(ph, _)| ph.clone())
+                .into_iter()
+                .fold(None, |best: Option<(Kind, usize)>, (k, c)| match best {
+                    Some((_, bc)) if bc >= c => best,
+                    _ => Some((k, c)),
+                })
+                .map(|(k, _)| k)
         })
         .collect();
     let mut order: Vec<usize> = (0..points.len()).collect();
@@ -385,16 +499,18 @@ pub fn name_tracks(coordinates: &[CoordinateInfo], locus: Locus) -> Vec<NamedTra
     let mut names: Vec<Option<TrackName>> = vec![None; points.len()];
     let mut taken: Vec<TrackName> = Vec::new();
     for i in order {
-        let physics = majority[i]
+        let (body, physics) = majority[i]
             .clone()
-            .unwrap_or_else(|| Physics::Coordinate("unnamed".into()));
-        let contested = taken.iter().any(|t| t.physics == physics);
+            .unwrap_or_else(|| (None, Physics::Coordinate("unnamed".into())));
+        let same = |t: &TrackName| t.body == body && t.physics == physics;
+        let contested = taken.iter().any(same);
         let real_pole = contested && points[i].iter().all(|p| p.mode.is_real());
         let ordinal = 1 + taken
             .iter()
-            .filter(|t| t.physics == physics && t.real_pole == real_pole)
+            .filter(|t| same(t) && t.real_pole == real_pole)
             .count();
         let name = TrackName {
+            body,
             physics,
             real_pole,
             ordinal,
@@ -408,6 +524,7 @@ pub fn name_tracks(coordinates: &[CoordinateInfo], locus: Locus) -> Vec<NamedTra
         .zip(points)
         .map(|((name, speeds), points)| NamedTrack {
             name: name.unwrap_or(TrackName {
+                body: None,
                 physics: Physics::Coordinate("unnamed".into()),
                 real_pole: false,
                 ordinal: 1,
@@ -566,23 +683,31 @@ mod tests {
     #[test]
     fn names_render_pole_and_ordinal() {
         let name = ModeName {
+            body: None,
             physics: Physics::Motion(Motion::Vertical),
             pole: PoleName::Overdamped,
             ordinal: 2,
         };
         assert_eq!(name.to_string(), "bounce (overdamped) 2");
         let neutral = ModeName {
+            body: None,
             physics: Physics::Coordinate("q".into()),
             pole: PoleName::Neutral,
             ordinal: 1,
         };
         assert_eq!(neutral.to_string(), "q mode (neutral)");
         let track = TrackName {
+            body: None,
             physics: Physics::Sway(RollCentre::Below),
             real_pole: true,
             ordinal: 1,
         };
         assert_eq!(track.to_string(), "lower sway (real pole)");
+        let bodied = ModeName {
+            body: Some("rear-bogie".into()),
+            ..name
+        };
+        assert_eq!(bodied.to_string(), "rear-bogie bounce (overdamped) 2");
         // A critically damped bounce: two overdamped poles, the second "2".
         let a = state_matrix(&diag(&[1.0]), &diag(&[2.0]), &diag(&[1.0])).unwrap();
         let named = name_modes(&yzt()[1..2], modes(&a, &[1.0]).unwrap());
@@ -674,5 +799,149 @@ mod tests {
             names(&named),
             ["bounce (neutral)", "bounce (overdamped)", "lateral"]
         );
+    }
+
+    /// Two bodies, each with lateral, roll and yaw motion (declared
+    /// interleaved, so grouping goes by body name, not position).
+    fn two_bodies() -> Vec<CoordinateInfo> {
+        vec![
+            coordinate("y_f", CoordinateMotion::Translation('y')),
+            coordinate("y_c", CoordinateMotion::Translation('y')),
+            coordinate("theta_f", CoordinateMotion::Rotation('x')),
+            coordinate("theta_c", CoordinateMotion::Rotation('x')),
+            coordinate("psi_f", CoordinateMotion::Rotation('z')),
+            coordinate("psi_c", CoordinateMotion::Rotation('z')),
+        ]
+    }
+
+    /// The body of each of [`two_bodies`]'s coordinates.
+    const TWO_BODIES: [&str; 6] = [
+        "front_bogie",
+        "car_body",
+        "front_bogie",
+        "car_body",
+        "front_bogie",
+        "car_body",
+    ];
+
+    fn mode6(shape: [f64; 6], fractions: [f64; 6]) -> Mode {
+        Mode {
+            shape: shape.iter().map(|&x| Complex::new(x, 0.0)).collect(),
+            kinetic_energy_fractions: fractions.to_vec(),
+            ..mode_with([0.0; 3], [0.0; 3])
+        }
+    }
+
+    /// The body with most of the kinetic energy names the mode; the roll
+    /// centre is that body's own `y / theta`, not another body's.
+    #[test]
+    fn several_bodies_name_the_dominant_body_and_its_roll_centre() {
+        let coords = two_bodies();
+        // Car body: y = 1, theta = -0.5 (h = -2 m, lower sway), 70 % of the
+        // energy; the bogie rolls the other way (its h = +1) with 30 %.
+        let m = mode6(
+            [0.2, 1.0, 0.2, -0.5, 0.0, 0.0],
+            [0.1, 0.4, 0.2, 0.3, 0.0, 0.0],
+        );
+        let c = classify_on(&coords, &TWO_BODIES, &m);
+        assert_eq!(c.body.as_deref(), Some("car-body"));
+        assert_eq!(c.physics, Physics::Sway(RollCentre::Below));
+        assert_eq!(c.roll_centre_height, Some(-2.0));
+        // Mostly the bogie's yaw: "front-bogie yaw", no roll centre.
+        let m = mode6(
+            [0.0, 0.1, 0.0, 0.0, 1.0, 0.1],
+            [0.05, 0.05, 0.0, 0.0, 0.85, 0.05],
+        );
+        let named = name_modes_on(&coords, &TWO_BODIES, vec![m.clone(), m]);
+        let names = names(&named);
+        assert_eq!(names, ["front-bogie yaw", "front-bogie yaw 2"]);
+        assert_eq!(named[0].roll_centre_height, None);
+    }
+
+    /// A tie in energy between two bodies goes to the name that sorts first,
+    /// whatever the order of declaration.
+    #[test]
+    fn a_tie_between_bodies_does_not_depend_on_the_declaration_order() {
+        let m = mode6(
+            [0.0, 0.0, 0.0, 0.0, 1.0, 1.0],
+            [0.0, 0.0, 0.0, 0.0, 0.5, 0.5],
+        );
+        let coords = two_bodies();
+        assert_eq!(
+            classify_on(&coords, &TWO_BODIES, &m).body.as_deref(),
+            Some("car-body")
+        );
+        // Swap the two bodies' names: the same energies, now the first
+        // declared coordinate belongs to car_body.
+        let swapped: Vec<&str> = TWO_BODIES
+            .iter()
+            .map(|&b| {
+                if b == "car_body" {
+                    "front_bogie"
+                } else {
+                    "car_body"
+                }
+            })
+            .collect();
+        assert_eq!(
+            classify_on(&coords, &swapped, &m).body.as_deref(),
+            Some("car-body")
+        );
+    }
+
+    /// One body (any name): names carry no body, exactly as before.
+    #[test]
+    fn one_body_names_carry_no_body() {
+        let coords = yzt();
+        let c = classify_on(
+            &coords,
+            &["car"; 3],
+            &mode_with([0.0, 1.0, 0.5], [0.0, 0.8, 0.2]),
+        );
+        assert_eq!(c.body, None);
+        assert_eq!(c.physics.to_string(), "bounce");
+    }
+
+    /// Tracks of several bodies: named by their points' (body, physics), the
+    /// ordinal counted per body.
+    #[test]
+    fn tracks_of_several_bodies_carry_the_body() {
+        use runtime::locus::Track;
+        let bogie_yaw = mode6(
+            [0.0, 0.0, 0.0, 0.0, 1.0, 0.1],
+            [0.0, 0.0, 0.0, 0.0, 0.9, 0.1],
+        );
+        let car_yaw = mode6(
+            [0.0, 0.0, 0.0, 0.0, 0.1, 1.0],
+            [0.0, 0.0, 0.0, 0.0, 0.1, 0.9],
+        );
+        let at = |m: &Mode, f: f64| Mode {
+            frequency_hz: f,
+            ..m.clone()
+        };
+        let locus = Locus {
+            speeds: vec![1.0, 2.0],
+            tracks: vec![
+                Track {
+                    speeds: vec![1.0, 2.0],
+                    points: vec![at(&car_yaw, 1.0), at(&car_yaw, 1.1)],
+                },
+                Track {
+                    speeds: vec![1.0, 2.0],
+                    points: vec![at(&bogie_yaw, 5.0), at(&bogie_yaw, 5.1)],
+                },
+            ],
+        };
+        let tracks = name_tracks_on(&two_bodies(), &TWO_BODIES, locus);
+        let names: Vec<String> = tracks.iter().map(|t| t.name.to_string()).collect();
+        assert_eq!(names, ["car-body yaw", "front-bogie yaw"]);
+        assert!(tracks.iter().all(|t| t.name.ordinal == 1));
+    }
+
+    #[test]
+    fn body_labels_read_underscores_as_hyphens() {
+        assert_eq!(body_label("car_body"), "car-body");
+        assert_eq!(body_label("rear_bogie_2"), "rear-bogie-2");
+        assert_eq!(body_label("bogie"), "bogie");
     }
 }
