@@ -54,13 +54,14 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 #[path = "common/cli.rs"]
+#[allow(dead_code)]
 mod cli;
 mod common;
 
 use common::Rng;
 use generator::derive::Derivation;
 use model_spec::{embedded_spec, LoadedSpec};
-use runtime::{CoordinateMotion, Model, TyreOutput};
+use runtime::{Model, TyreOutput};
 use std::collections::BTreeMap;
 
 const SPEC: &str = "full_vehicle";
@@ -479,24 +480,23 @@ fn close(a: f64, b: f64, scale: f64) -> bool {
     (a - b).abs() <= 1e-10 * a.abs().max(b.abs()).max(scale)
 }
 
-/// Marks the tests that need models 2-4 planned (emitted, taped, or a
-/// session): blocked by /work/notes/vehicle-bugs.md item 2 (a bushing
-/// between two bodies leaves a shared sub-sum unbound in models 2-4).
-const BLOCKED: &str =
-    "vehicle-bugs.md #2: models 2-4 of a spec with a bushing between bodies do not plan";
-
 #[test]
-#[ignore = "vehicle-bugs.md #2: models 2-4 of a spec with a bushing between bodies do not plan"]
 fn generated_code_symbolic_equations_and_tape_agree_at_random_states() {
-    let _ = BLOCKED;
+    use generated::full_vehicle::{Model1, Model2, Model3, Model4, Params};
+    let p = Params::default();
+    let m1 = Model1::new(p).expect("finite");
+    let m2 = Model2::new(p).expect("finite");
+    let m3 = Model3::new(p).expect("finite");
+    let m4 = Model4::new(p).expect("finite");
+    let models: [&dyn Model; 4] = [&m1, &m2, &m3, &m4];
     let d = derive(&spec());
     let n = d.vehicle.coordinates.len();
     let tyres = d.vehicle.tyres.len();
     let mut rng = Rng(0x2545_f491_4f6c_dd1d);
-    for number in 1..=4u8 {
+    for (k, model) in models.iter().enumerate() {
+        let number = (k + 1) as u8;
         let m = d.model(number).expect("model exists");
         let tape = generator::tape::tape_model(&d, number).expect("tape compiles");
-        let model: &dyn Model = &tape;
         for _ in 0..20 {
             let (x, x_r) = random_state(&mut rng, n);
             let values = env(&d, &x, &x_r);
@@ -613,7 +613,6 @@ fn succeeds(args: &[&str]) -> String {
 }
 
 #[test]
-#[ignore = "vehicle-bugs.md #2: models 2-4 of a spec with a bushing between bodies do not plan"]
 fn every_command_runs_on_the_full_vehicle() {
     let equations = succeeds(&["equations", SPEC, "--model", "4"]);
     assert!(equations.contains("F_r_pf1"), "the listing names the tyres");
@@ -648,7 +647,6 @@ fn every_command_runs_on_the_full_vehicle() {
 }
 
 #[test]
-#[ignore = "vehicle-bugs.md #2: models 2-4 of a spec with a bushing between bodies do not plan"]
 fn the_study_runs_on_the_full_vehicle() {
     let dir = temp_dir("study");
     let outcome = monorail::commands::study::run(Some(SPEC), &[], &dir).expect("study");
@@ -658,7 +656,6 @@ fn the_study_runs_on_the_full_vehicle() {
 }
 
 #[test]
-#[ignore = "vehicle-bugs.md #2: models 2-4 of a spec with a bushing between bodies do not plan"]
 fn the_builder_generates_the_full_vehicle() {
     let modules = generator::builder::Builder::new()
         .loaded_spec(spec())
@@ -673,7 +670,6 @@ fn the_builder_generates_the_full_vehicle() {
 /// The modes of the full vehicle at its reference speed are named by the body
 /// and the motion that carry most of their kinetic energy.
 #[test]
-#[ignore = "vehicle-bugs.md #2: models 2-4 of a spec with a bushing between bodies do not plan"]
 fn full_vehicle_modes_are_named_by_body_and_motion() {
     let s = monorail::session::Session::new(spec(), &[]).expect("session");
     let m = monorail::analysis::modal_analysis(&s, s.speed()).expect("modes");
@@ -700,5 +696,4 @@ fn full_vehicle_modes_are_named_by_body_and_motion() {
         m.modes.iter().all(|n| n.mode.eigenvalue.re < 0.0),
         "the car is stable at its reference speed"
     );
-    let _ = CoordinateMotion::Translation('y');
 }

@@ -7,3 +7,5 @@ pub mod paper;
 pub mod paper_rigid;
 #[rustfmt::skip]
 pub mod suspended;
+#[rustfmt::skip]
+pub mod full_vehicle;

@@ -171,14 +171,10 @@ pub struct NamedMode {
     pub mode: Mode,
 }
 
-/// The body each coordinate moves, as the spec names it.
-///
-/// Stand-in: `runtime::CoordinateInfo` does not carry the body yet (requested
-/// in /work/notes/vehicle-bugs.md), so every coordinate counts as the one
-/// body and names carry no body; the `_on` functions take the bodies
-/// explicitly. When the field lands this reads `c.body`.
+/// The body each coordinate moves, as the spec names it (the `_on`
+/// functions take the bodies explicitly).
 pub fn body_names(coordinates: &[CoordinateInfo]) -> Vec<&str> {
-    coordinates.iter().map(|_| "body").collect()
+    coordinates.iter().map(|c| c.body.as_str()).collect()
 }
 
 /// The coordinates of each body, by index, with the body's name, in the
