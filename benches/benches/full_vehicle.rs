@@ -1,0 +1,189 @@
+//! The 15-DOF full vehicle (`model-spec/specs/full_vehicle.toml`, issue 11)
+//! against the paper spec, in one run: generation of all four models (parse,
+//! derive, emit, format), model 4's right-hand side at a fixed state (the
+//! checked-in generated code) and a 1000-speed locus of model 1 from the
+//! generated matrices. The paper's figure of each is the baseline the
+//! full vehicle's is reported against (BENCHMARKS.md, "Full vehicle").
+
+// A benchmark is a test harness: a failed set-up should stop it loudly.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use divan::black_box;
+use nalgebra::DMatrix;
+use runtime::locus::{sweep, Locus};
+use runtime::modal::{state_matrix, ModalError};
+
+const SPEEDS: usize = 1000;
+
+fn speeds() -> Vec<f64> {
+    (0..SPEEDS)
+        .map(|i| 4.0 + 26.0 * i as f64 / (SPEEDS - 1) as f64)
+        .collect()
+}
+
+fn full_text() -> &'static str {
+    model_spec::EMBEDDED_SPECS
+        .iter()
+        .find(|(n, _)| *n == "full_vehicle")
+        .map(|(_, t)| *t)
+        .expect("the full vehicle is embedded")
+}
+
+fn matrix<const N: usize>(m: &[[f64; N]; N]) -> DMatrix<f64> {
+    DMatrix::from_fn(N, N, |i, j| m[i][j])
+}
+
+/// A state of the full vehicle with every rate and coordinate away from zero
+/// (a few mm and mrad, a few cm/s), and an input of a few mm.
+fn full_state() -> ([f64; 30], [f64; 15]) {
+    let n = 15;
+    let x: [f64; 30] = std::array::from_fn(|k| {
+        let s = if k % 2 == 0 { 1.0 } else { -1.0 };
+        if k < n {
+            s * 0.01 * (1.0 + k as f64 / 10.0)
+        } else {
+            s * 1e-3 * (1.0 + (k - n) as f64 / 10.0)
+        }
+    });
+    let x_r: [f64; 15] = std::array::from_fn(|k| 1e-3 * (k % 3) as f64);
+    (x, x_r)
+}
+
+fn full_locus(speeds: &[f64]) -> Locus {
+    use generated::full_vehicle::{Matrices, Params};
+    let mut params = Params::default();
+    let m = Matrices::new(&params).unwrap();
+    let masses: Vec<f64> = (0..m.mass.len()).map(|i| m.mass[i][i]).collect();
+    sweep(speeds, &masses, |v| {
+        params.Vx = v;
+        let m = Matrices::new(&params).map_err(|e| ModalError::StateMatrix {
+            speed: v,
+            message: e.to_string(),
+        })?;
+        state_matrix(
+            &matrix(&m.mass),
+            &matrix(&m.total_damping),
+            &matrix(&m.stiffness),
+        )
+    })
+    .unwrap()
+}
+
+fn paper_locus(speeds: &[f64]) -> Locus {
+    use generated::paper::{Matrices, Params};
+    let mut params = Params::default();
+    let masses = vec![params.M, params.M, params.Ix];
+    sweep(speeds, &masses, |v| {
+        params.Vx = v;
+        let m = Matrices::new(&params).map_err(|e| ModalError::StateMatrix {
+            speed: v,
+            message: e.to_string(),
+        })?;
+        state_matrix(
+            &matrix(&m.mass),
+            &matrix(&m.total_damping),
+            &matrix(&m.stiffness),
+        )
+    })
+    .unwrap()
+}
+
+/// The generated model 4 and the tape of the same derivation agree at the
+/// timed state before anything is timed (normwise, as `rhs.rs` checks).
+fn check_agreement() -> f64 {
+    use generated::full_vehicle::{Model4, Params};
+    use runtime::Model;
+    let spec = model_spec::load_str("full_vehicle.toml", full_text()).unwrap();
+    let d = generator::derive(&spec).unwrap();
+    let tape = generator::tape::tape_model(&d, 4).unwrap();
+    let m = Model4::new(Params::default()).unwrap();
+    let (x, x_r) = full_state();
+    let generated = m.rhs(0.0, &x, &x_r);
+    let mut taped = [0.0; 30];
+    tape.rhs(0.0, &x, &x_r, &mut taped);
+    let worst = benchmarks::normwise_difference(&generated, &taped);
+    assert!(
+        worst <= benchmarks::TOLERANCE,
+        "generated and tape differ: {worst:e}"
+    );
+    worst
+}
+
+fn main() {
+    let agreement = check_agreement();
+    println!(
+        "full vehicle model 4 at the timed state: generated against tape {agreement:.1e} normwise"
+    );
+    let source = benchmarks::generate("full_vehicle.toml", full_text()).expect("generates");
+    let size = benchmarks::code_size(&source);
+    let locus = full_locus(&speeds());
+    println!(
+        "full vehicle: {} lines, {} `let` bindings emitted; {} tracks over {SPEEDS} speeds",
+        size.lines,
+        size.lets,
+        locus.tracks.len()
+    );
+    divan::main();
+}
+
+mod generation {
+    use super::*;
+
+    /// Parse + derive + emit + format, all four models of the full vehicle.
+    #[divan::bench(sample_count = 10)]
+    fn full_vehicle() -> String {
+        benchmarks::generate("full_vehicle.toml", black_box(full_text())).unwrap()
+    }
+
+    /// The same for the paper spec (the baseline).
+    #[divan::bench]
+    fn paper() -> String {
+        benchmarks::generate("paper.toml", black_box(benchmarks::paper_text().unwrap())).unwrap()
+    }
+}
+
+mod model_4_rhs {
+    use super::*;
+
+    #[divan::bench]
+    fn full_vehicle(b: divan::Bencher) {
+        use generated::full_vehicle::{Model4, Params};
+        let m = Model4::new(Params::default()).unwrap();
+        let (x, x_r) = full_state();
+        for _ in 0..1000 {
+            black_box(m.rhs(0.0, black_box(&x), black_box(&x_r)));
+        }
+        b.bench(|| m.rhs(black_box(0.0), black_box(&x), black_box(&x_r)));
+    }
+
+    /// The paper spec's model 4 (the baseline).
+    #[divan::bench]
+    fn paper(b: divan::Bencher) {
+        use generated::paper::{Model4, Params};
+        let m = Model4::new(Params::default()).unwrap();
+        let (x, x_r) = benchmarks::fixed_state();
+        for _ in 0..1000 {
+            black_box(m.rhs(0.0, black_box(&x), black_box(&x_r)));
+        }
+        b.bench(|| m.rhs(black_box(0.0), black_box(&x), black_box(&x_r)));
+    }
+}
+
+mod locus_1000_speeds {
+    use super::*;
+
+    /// Matrices from the generated `Matrices::new`, eigen-analysis and
+    /// tracking at each speed.
+    #[divan::bench(sample_count = 10)]
+    fn full_vehicle(b: divan::Bencher) {
+        let speeds = speeds();
+        b.bench(|| full_locus(black_box(&speeds)));
+    }
+
+    /// The same for the paper spec (the baseline).
+    #[divan::bench]
+    fn paper(b: divan::Bencher) {
+        let speeds = speeds();
+        b.bench(|| paper_locus(black_box(&speeds)));
+    }
+}
