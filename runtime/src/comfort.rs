@@ -304,7 +304,12 @@ impl RandomProfile {
     pub fn at(&self, s: f64) -> (f64, f64) {
         let mut z = 0.0;
         let mut dz = 0.0;
-        for ((&o, &a), &p) in self.wavenumbers.iter().zip(&self.amplitudes).zip(&self.phases) {
+        for ((&o, &a), &p) in self
+            .wavenumbers
+            .iter()
+            .zip(&self.amplitudes)
+            .zip(&self.phases)
+        {
             let (sin, cos) = (o * s + p).sin_cos();
             z += a * cos;
             dz -= a * o * sin;
@@ -381,7 +386,9 @@ pub fn welch(x: &[f64], dt: f64, segment: usize) -> Option<(Vec<f64>, Vec<f64>)>
         count += 1;
         start += half;
     }
-    let f = (0..=half).map(|k| k as f64 / (segment as f64 * dt)).collect();
+    let f = (0..=half)
+        .map(|k| k as f64 / (segment as f64 * dt))
+        .collect();
     Some((f, sum.into_iter().map(|s| s / count as f64).collect()))
 }
 
@@ -488,7 +495,12 @@ mod tests {
         let (_, dz) = a.at(3.0);
         let (z0, _) = a.at(3.0 - 1e-5);
         let (z1, _) = a.at(3.0 + 1e-5);
-        let scale: f64 = a.amplitudes.iter().zip(&a.wavenumbers).map(|(x, o)| x * o).sum();
+        let scale: f64 = a
+            .amplitudes
+            .iter()
+            .zip(&a.wavenumbers)
+            .map(|(x, o)| x * o)
+            .sum();
         assert!(((z1 - z0) / 2e-5 - dz).abs() < 1e-6 * scale, "{dz}");
     }
 

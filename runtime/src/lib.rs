@@ -7,6 +7,8 @@
 //! is not compiled.
 
 pub mod comfort;
+#[cfg(feature = "analysis")]
+pub mod frf;
 pub mod input;
 pub mod integrate;
 #[cfg(feature = "analysis")]
