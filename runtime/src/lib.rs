@@ -9,6 +9,7 @@
 pub mod comfort;
 #[cfg(feature = "analysis")]
 pub mod frf;
+pub mod guideway;
 pub mod input;
 pub mod integrate;
 #[cfg(feature = "analysis")]
