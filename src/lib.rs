@@ -2,6 +2,7 @@
 //! simulation and the paper's study, over any vehicle spec.
 
 pub mod analysis;
+pub mod comfort;
 pub mod commands;
 pub mod error;
 pub mod report;

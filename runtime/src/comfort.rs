@@ -113,37 +113,44 @@ pub fn sperling_correction(f: f64, vertical: bool) -> f64 {
     }
 }
 
-/// Sperling's ride index of a one-sided acceleration spectrum (m^2/s^4/Hz)
-/// sampled at the increasing frequencies `f` (Hz): each band contributes the
-/// peak amplitude `a = sqrt(2 S df)` (cm/s^2) of its harmonic,
-/// `Wz_i = 0.896 (a^3 F(f) / f)^(1/10)`, and the bands add as
-/// `Wz = (sum Wz_i^10)^(1/10)` (Garg & Dukkipati 1984). Frequencies at or
-/// below zero are skipped.
-pub fn sperling_index(f: &[f64], psd: &[f64], vertical: bool) -> f64 {
-    let mut sum = 0.0;
-    for k in 0..f.len().min(psd.len()) {
-        let fk = f[k];
-        if fk <= 0.0 {
-            continue;
-        }
-        let df = band_width(f, k);
-        let amplitude_cm = 100.0 * (2.0 * psd[k].max(0.0) * df).sqrt();
-        sum += 0.896f64.powi(10) * amplitude_cm.powi(3) * sperling_correction(fk, vertical) / fk;
-    }
-    sum.powf(0.1)
+/// The one-third-octave bands of ISO 266 from 0.5 to 80 Hz: centres
+/// `10^(k/10)` Hz, edges a sixth of an octave either side.
+pub fn third_octave_bands() -> Vec<(f64, f64, f64)> {
+    (-3..=19)
+        .map(|k| {
+            let centre = 10f64.powf(f64::from(k) / 10.0);
+            let half = 2f64.powf(1.0 / 6.0);
+            (centre / half, centre, centre * half)
+        })
+        .collect()
 }
 
-/// The width of the band around sample `k` of a grid (half the distance to
-/// each neighbour; the full spacing at the ends).
-fn band_width(f: &[f64], k: usize) -> f64 {
-    let n = f.len();
-    match (k.checked_sub(1).and_then(|j| f.get(j)), f.get(k + 1)) {
-        (Some(a), Some(b)) => 0.5 * (b - a),
-        (None, Some(b)) => b - f[k],
-        (Some(a), None) => f[k] - a,
-        (None, None) if n == 1 => 1.0,
-        _ => 0.0,
+/// Sperling's ride index of a one-sided acceleration spectrum (m^2/s^4/Hz)
+/// sampled at the increasing frequencies `f` (Hz): the spectrum is split
+/// into one-third-octave bands (ISO 266, 0.5-80 Hz); each band's power `P`
+/// is read as a harmonic of peak `a = sqrt(2 P)` (cm/s^2) at the band
+/// centre `f_c`, `Wz_c = 0.896 (a^3 F(f_c) / f_c)^(1/10)`, and the bands add
+/// as `Wz = (sum Wz_c^10)^(1/10)` (Sperling 1941; Garg & Dukkipati 1984).
+/// Fixed bands make the index independent of the grid's resolution.
+pub fn sperling_index(f: &[f64], psd: &[f64], vertical: bool) -> f64 {
+    let bands = third_octave_bands();
+    let mut power = vec![0.0; bands.len()];
+    // Each grid segment's area goes to the band holding its midpoint.
+    for (x, y) in f.windows(2).zip(psd.windows(2)) {
+        let mid = 0.5 * (x[0] + x[1]);
+        if let Some(b) = bands.iter().position(|&(lo, _, hi)| mid >= lo && mid < hi) {
+            power[b] += 0.5 * (x[1] - x[0]) * (y[0] + y[1]).max(0.0);
+        }
     }
+    let sum: f64 = bands
+        .iter()
+        .zip(&power)
+        .map(|(&(_, fc, _), &p)| {
+            let amplitude_cm = 100.0 * (2.0 * p).sqrt();
+            0.896f64.powi(10) * amplitude_cm.powi(3) * sperling_correction(fc, vertical) / fc
+        })
+        .sum();
+    sum.powf(0.1)
 }
 
 /// The frequency-weighted rms acceleration `a_w = sqrt(int W(f)^2 S(f) df)`
@@ -454,16 +461,24 @@ mod tests {
 
     #[test]
     fn sperling_of_a_harmonic_by_hand() {
-        // One band at 2 Hz holding a harmonic of peak 0.5 m/s^2 = 50 cm/s^2:
-        // Wz = 0.896 (50^3 * 0.325 * 4 / 2)^0.1 = 0.896 * 81250^0.1 = 2.775.
+        // A narrow band at 2 Hz (the third-octave band centred on 1.995 Hz)
+        // holding a harmonic of peak 0.5 m/s^2 = 50 cm/s^2 (power 0.125):
+        // Wz = 0.896 (50^3 * 0.325 fc^2 / fc)^0.1 with fc = 10^0.3.
         let amplitude: f64 = 0.5;
-        let psd = amplitude * amplitude / 2.0; // per unit band width
-        let wz = sperling_index(&[2.0], &[psd], true);
-        let want = 0.896 * (50f64.powi(3) * 0.325 * 4.0 / 2.0).powf(0.1);
-        assert!((wz - want).abs() < 1e-12, "{wz} vs {want}");
+        let f = [1.99, 2.01];
+        let psd = [amplitude * amplitude / 2.0 / 0.02; 2];
+        let wz = sperling_index(&f, &psd, true);
+        let fc = 10f64.powf(0.3);
+        let want = 0.896 * (50f64.powi(3) * 0.325 * fc).powf(0.1);
+        assert!((wz - want).abs() < 1e-9, "{wz} vs {want}");
         assert!((want - 2.775).abs() < 1e-3);
+        // Refining the grid does not change it.
+        let fine: Vec<f64> = (0..=20).map(|k| 1.99 + 0.001 * f64::from(k)).collect();
+        let psd = vec![psd[0]; fine.len()];
+        assert!((sperling_index(&fine, &psd, true) - want).abs() < 1e-9);
         assert_eq!(sperling_correction(10.0, true), 4.0);
         assert_eq!(sperling_correction(30.0, false), 1.0);
+        assert_eq!(third_octave_bands().len(), 23);
     }
 
     #[test]
