@@ -122,7 +122,7 @@ impl ComfortInputs {
         let lo = (v / self.wavelengths.1).max(COMFORT_BAND.0);
         let hi = (v / self.wavelengths.0).min(COMFORT_BAND.1);
         let n = self.frequencies.max(2);
-        if !(hi > lo) {
+        if hi.partial_cmp(&lo) != Some(std::cmp::Ordering::Greater) {
             return Vec::new();
         }
         (0..n)
@@ -265,6 +265,17 @@ pub fn spectral(
     Ok(out)
 }
 
+/// A realisation of the irregularity spectra and the simulation's length.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Realisation {
+    /// Simulated time (s), including the 2 s start from rest.
+    pub duration: f64,
+    /// Seed of the random phases.
+    pub seed: u64,
+    /// Number of cosines per surface.
+    pub components: usize,
+}
+
 /// (b) The comfort of model `number` at `speed` from a simulation of
 /// `duration` seconds on a realisation (seed `seed`, `components` cosines)
 /// of the spectra, every tyre meeting it at its own position; the
@@ -277,10 +288,13 @@ pub fn time_domain(
     speed: f64,
     points: &[BodyPoint],
     inputs: &ComfortInputs,
-    duration: f64,
-    seed: u64,
-    components: usize,
+    realisation: &Realisation,
 ) -> Result<Vec<ComfortValues>, CommandError> {
+    let Realisation {
+        duration,
+        seed,
+        components,
+    } = *realisation;
     let coordinates = s.coordinates();
     let m = speed_model(s, speed)?;
     let mut features: Vec<Option<Box<dyn TrackFeature>>> =

@@ -99,6 +99,22 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Ride comfort on an irregular guideway: ISO 2631-1 a_w (Wk, Wd) and Sperling's Wz at
+    /// points of the body, from model 1 over a speed sweep and, with --model, from a simulation.
+    Comfort {
+        #[command(flatten)]
+        spec: SpecArgs,
+        #[command(flatten)]
+        args: commands::comfort::ComfortArgs,
+    },
+    /// Frequency response of model 1 from the guideway's cross-section deviations to the
+    /// accelerations at points of the body, with the wheelbase delays.
+    Frf {
+        #[command(flatten)]
+        spec: SpecArgs,
+        #[command(flatten)]
+        args: commands::frf::FrfArgs,
+    },
     /// Reproduce the paper's section 5 (modes, root locus, transients, Tables 2-3) as a report.
     Study {
         #[command(flatten)]
@@ -162,6 +178,12 @@ fn run(cli: Cli) -> Result<(), CommandError> {
             csv.as_deref(),
             json,
         )?),
+        Command::Comfort { spec, args } => {
+            commands::write_stdout(&commands::comfort::run(spec.name(), &spec.set, &args)?)
+        }
+        Command::Frf { spec, args } => {
+            commands::write_stdout(&commands::frf::run(spec.name(), &spec.set, &args)?)
+        }
         Command::Study { spec, out } => {
             let outcome = commands::study::run(spec.name(), &spec.set, &out)?;
             commands::write_stdout(&format!(

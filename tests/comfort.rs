@@ -5,7 +5,9 @@
 // Test helpers outside test functions may unwrap: a failure is a test failure.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use monorail::comfort::{effective_bandwidth, spectral, time_domain, BodyPoint, ComfortInputs};
+use monorail::comfort::{
+    effective_bandwidth, spectral, time_domain, BodyPoint, ComfortInputs, Realisation,
+};
 use monorail::session::Session;
 use runtime::comfort::Irregularity;
 
@@ -45,7 +47,12 @@ fn spectral_and_time_domain_comfort_agree_on_model_1() {
     let speed = 20.0;
     let record = 60.0;
     let a = spectral(&s, &[speed], &points, &inputs()).unwrap();
-    let b = time_domain(&s, 1, speed, &points, &inputs(), record + 2.0, 11, 300).unwrap();
+    let realisation = Realisation {
+        duration: record + 2.0,
+        seed: 11,
+        components: 300,
+    };
+    let b = time_domain(&s, 1, speed, &points, &inputs(), &realisation).unwrap();
     for ((x, y), p) in a.iter().zip(&b).zip(&points) {
         for (vertical, (aw_a, aw_b), (wz_a, wz_b)) in [
             (

@@ -1,6 +1,8 @@
 //! One module per subcommand.
 
+pub mod comfort;
 pub mod equations;
+pub mod frf;
 pub mod generate;
 pub mod linear;
 pub mod locus;

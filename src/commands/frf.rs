@@ -1,0 +1,225 @@
+//! `monorail frf`: the frequency response of model 1 from the guideway's
+//! lateral and vertical cross-section deviations to the accelerations at
+//! named points of the body, each tyre meeting the guideway at its own
+//! position (`exp(-i omega x / Vx)`); Bode plots as SVG, data as CSV/JSON.
+
+use super::CommandError;
+use crate::comfort::{speed_model, surfaces, BodyPoint};
+use crate::report::output::to_json;
+use crate::report::plot::{line_chart, LineChart, Series};
+use crate::report::write_file_noting;
+use crate::session::Session;
+use runtime::frf::point_row;
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+/// The command's options.
+#[derive(Debug, Clone, clap::Args)]
+pub struct FrfArgs {
+    /// Forward speed (m/s).
+    #[arg(long)]
+    pub speed: f64,
+    /// A point of the body, `NAME=x,y,z` (m from the CoM); repeatable; default the CoM.
+    #[arg(long = "point")]
+    pub points: Vec<String>,
+    /// Lowest frequency (Hz).
+    #[arg(long, default_value_t = 0.1)]
+    pub from_hz: f64,
+    /// Highest frequency (Hz).
+    #[arg(long, default_value_t = 80.0)]
+    pub to_hz: f64,
+    /// Number of log-spaced frequencies.
+    #[arg(long, default_value_t = 400)]
+    pub frequencies: usize,
+    /// Write the response as CSV.
+    #[arg(long)]
+    pub csv: Option<PathBuf>,
+    /// Draw the magnitudes as an SVG Bode plot.
+    #[arg(long)]
+    pub svg: Option<PathBuf>,
+    /// Print JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// One response curve: a point's acceleration along an axis per unit
+/// amplitude of one surface.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct ResponseOut {
+    /// The point.
+    pub point: String,
+    /// `y` or `z`.
+    pub axis: char,
+    /// The surface, e.g. `y_r`.
+    pub surface: String,
+    /// `|a| / amplitude` ((m/s^2)/m).
+    pub magnitude: Vec<f64>,
+    /// Phase (rad).
+    pub phase: Vec<f64>,
+}
+
+/// The command's document.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct FrfOut {
+    /// Speed (m/s).
+    pub speed: f64,
+    /// Frequencies (Hz).
+    pub frequencies: Vec<f64>,
+    /// The curves.
+    pub responses: Vec<ResponseOut>,
+}
+
+/// The responses of the session's spec.
+pub fn responses(
+    s: &Session,
+    speed: f64,
+    points: &[BodyPoint],
+    f: &[f64],
+) -> Result<Vec<ResponseOut>, CommandError> {
+    let m = speed_model(s, speed)?;
+    let coordinates = s.coordinates();
+    let mut out = Vec::new();
+    for p in points {
+        for (axis, dir) in [('y', 1), ('z', 2)] {
+            let row = point_row(&coordinates, p.r, dir);
+            for surface in surfaces(s) {
+                let mut magnitude = Vec::with_capacity(f.len());
+                let mut phase = Vec::with_capacity(f.len());
+                for &fk in f {
+                    let h = m.acceleration(&row, &surface, fk)?;
+                    magnitude.push(h.norm());
+                    phase.push(h.arg());
+                }
+                out.push(ResponseOut {
+                    point: p.name.clone(),
+                    axis,
+                    surface: surface.name.clone(),
+                    magnitude,
+                    phase,
+                });
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// Runs the command and returns what it prints.
+pub fn run(
+    spec: Option<&str>,
+    overrides: &[String],
+    args: &FrfArgs,
+) -> Result<String, CommandError> {
+    crate::analysis::check_speed(args.speed)?;
+    if !(args.from_hz > 0.0 && args.to_hz > args.from_hz && args.to_hz.is_finite()) {
+        return Err(CommandError::usage(
+            format!(
+                "the band {} to {} Hz is not a positive, increasing range",
+                args.from_hz, args.to_hz
+            ),
+            "e.g. `--from-hz 0.1 --to-hz 80`",
+        ));
+    }
+    if !(2..=100_000).contains(&args.frequencies) {
+        return Err(CommandError::usage(
+            format!(
+                "--frequencies must be 2 to 100000, got {}",
+                args.frequencies
+            ),
+            "e.g. `--frequencies 400`",
+        ));
+    }
+    let s = Session::open(spec, overrides)?;
+    let points: Vec<BodyPoint> = if args.points.is_empty() {
+        vec![BodyPoint::centre()]
+    } else {
+        args.points
+            .iter()
+            .map(|p| BodyPoint::parse(p))
+            .collect::<Result<_, _>>()?
+    };
+    let n = args.frequencies;
+    let f: Vec<f64> = (0..n)
+        .map(|k| args.from_hz * (args.to_hz / args.from_hz).powf(k as f64 / (n - 1) as f64))
+        .collect();
+    let out = FrfOut {
+        speed: args.speed,
+        responses: responses(&s, args.speed, &points, &f)?,
+        frequencies: f,
+    };
+    let mut notes = String::new();
+    if let Some(path) = &args.csv {
+        let mut csv = String::from("f");
+        for r in &out.responses {
+            let _ = write!(csv, ",|a_{}_{}/{}|,phase", r.axis, r.point, r.surface);
+        }
+        csv.push('\n');
+        for (k, fk) in out.frequencies.iter().enumerate() {
+            let _ = write!(csv, "{fk}");
+            for r in &out.responses {
+                let _ = write!(csv, ",{},{}", r.magnitude[k], r.phase[k]);
+            }
+            csv.push('\n');
+        }
+        notes += &(write_file_noting(path, &csv)? + "\n");
+    }
+    if let Some(path) = &args.svg {
+        let existed = path.exists();
+        line_chart(
+            path,
+            &LineChart {
+                title: format!(
+                    "Acceleration per unit guideway deviation, model 1, Vx = {} m/s",
+                    args.speed
+                ),
+                x_label: "log10 frequency (Hz)".into(),
+                y_label: "log10 |a| / amplitude ((m/s^2)/m)".into(),
+                series: out
+                    .responses
+                    .iter()
+                    .map(|r| Series {
+                        label: format!("a_{} at {} from {}", r.axis, r.point, r.surface),
+                        points: out
+                            .frequencies
+                            .iter()
+                            .zip(&r.magnitude)
+                            .filter(|(_, m)| **m > 0.0)
+                            .map(|(f, m)| (f.log10(), m.log10()))
+                            .collect(),
+                    })
+                    .collect(),
+                levels: vec![],
+            },
+        )?;
+        let _ = writeln!(
+            notes,
+            "wrote {}{}",
+            path.display(),
+            if existed {
+                " (replacing the existing file)"
+            } else {
+                ""
+            }
+        );
+    }
+    if args.json {
+        eprint!("{notes}");
+        return to_json(&out);
+    }
+    let mut text = format!(
+        "Frequency response of model 1 at Vx = {} m/s, {} frequencies {} to {} Hz\n",
+        args.speed, n, args.from_hz, args.to_hz
+    );
+    for r in &out.responses {
+        let (k, peak) =
+            r.magnitude.iter().enumerate().fold(
+                (0, 0.0),
+                |(kb, b), (k, &m)| if m > b { (k, m) } else { (kb, b) },
+            );
+        let _ = writeln!(
+            text,
+            "  a_{} at {:<12} from {:<8}: peak {:.4e} (m/s^2)/m at {:.3} Hz",
+            r.axis, r.point, r.surface, peak, out.frequencies[k]
+        );
+    }
+    Ok(text + &notes)
+}
