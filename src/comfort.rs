@@ -12,7 +12,7 @@ use crate::session::Session;
 use nalgebra::Complex;
 use runtime::comfort::{sperling_index, weighted_rms, welch, Irregularity, RandomProfile, WD, WK};
 use runtime::frf::{acceleration, delayed_inputs, point_row, InputSystem};
-use runtime::guideway::{AlongTrack, TrackFeature};
+use runtime::guideway::{AlongTrack, Tabulated, TrackFeature};
 use runtime::simulate::SimulationOptions;
 use runtime::CoordinateMotion;
 
@@ -175,14 +175,13 @@ pub fn speed_model(s: &Session, speed: f64) -> Result<SpeedModel, CommandError> 
 }
 
 impl SpeedModel {
-    /// The acceleration along `dir` (1 = y, 2 = z) at `row` (a point row)
-    /// per unit amplitude of `surface` at frequency `f` (Hz).
-    pub fn acceleration(
+    /// The coordinates' amplitudes per unit amplitude of `surface` at `f`
+    /// (Hz), and the angular frequency.
+    pub fn coordinates(
         &self,
-        row: &[f64],
         surface: &Surface,
         f: f64,
-    ) -> Result<Complex<f64>, CommandError> {
+    ) -> Result<(nalgebra::DVector<Complex<f64>>, f64), CommandError> {
         let omega = 2.0 * std::f64::consts::PI * f;
         let gains: Vec<f64> = self
             .gain
@@ -194,6 +193,18 @@ impl SpeedModel {
             .system
             .response(omega, &w)
             .map_err(|e| CommandError::Failed(e.to_string()))?;
+        Ok((q, omega))
+    }
+
+    /// The acceleration along `dir` (1 = y, 2 = z) at `row` (a point row)
+    /// per unit amplitude of `surface` at frequency `f` (Hz).
+    pub fn acceleration(
+        &self,
+        row: &[f64],
+        surface: &Surface,
+        f: f64,
+    ) -> Result<Complex<f64>, CommandError> {
+        let (q, omega) = self.coordinates(surface, f)?;
         Ok(acceleration(row, &q, omega))
     }
 }
@@ -243,23 +254,32 @@ pub fn spectral(
     for &speed in speeds {
         let m = speed_model(s, speed)?;
         let f = inputs.grid(speed);
-        for p in points {
-            let rows = [
-                point_row(&coordinates, p.r, 1),
-                point_row(&coordinates, p.r, 2),
-            ];
-            let mut psd = [vec![0.0; f.len()], vec![0.0; f.len()]];
-            for surface in &surfaces {
-                let spectrum = inputs.spectrum(surface);
-                for (k, &fk) in f.iter().enumerate() {
-                    let input = spectrum.time_psd(fk, speed);
-                    for (d, row) in rows.iter().enumerate() {
-                        let h = m.acceleration(row, surface, fk)?;
-                        psd[d][k] += h.norm_sqr() * input;
+        // Per point and direction (y, z): the acceleration spectrum.
+        let rows: Vec<[Vec<f64>; 2]> = points
+            .iter()
+            .map(|p| {
+                [
+                    point_row(&coordinates, p.r, 1),
+                    point_row(&coordinates, p.r, 2),
+                ]
+            })
+            .collect();
+        let mut psd = vec![[vec![0.0; f.len()], vec![0.0; f.len()]]; points.len()];
+        for surface in &surfaces {
+            let spectrum = inputs.spectrum(surface);
+            for (k, &fk) in f.iter().enumerate() {
+                let input = spectrum.time_psd(fk, speed);
+                // One solve per surface and frequency, read at every point.
+                let (q, omega) = m.coordinates(surface, fk)?;
+                for (p, row) in rows.iter().enumerate() {
+                    for d in 0..2 {
+                        psd[p][d][k] += acceleration(&row[d], &q, omega).norm_sqr() * input;
                     }
                 }
             }
-            out.push(values(speed, &p.name, &f, &psd[0], &psd[1]));
+        }
+        for (p, [lat, vert]) in points.iter().zip(&psd) {
+            out.push(values(speed, &p.name, &f, lat, vert));
         }
     }
     Ok(out)
@@ -307,7 +327,16 @@ pub fn time_domain(
             components,
             seed.wrapping_add(k as u64),
         );
-        features[surface.coordinate] = Some(Box::new(profile));
+        // Tabulated over the distance every tyre covers, every twentieth of
+        // the shortest wavelength (docs/comfort.md).
+        let reach = m.x.iter().fold(0.0f64, |a, x| a.max(x.abs())) + 1.0;
+        let table = Tabulated::new(
+            &profile,
+            -reach,
+            speed.abs() * duration + reach,
+            inputs.wavelengths.0 / 20.0,
+        );
+        features[surface.coordinate] = Some(Box::new(table));
     }
     let input = AlongTrack::new(features, m.gain.clone(), m.x.clone(), speed, 0.0);
     let dt = 2.5e-3;

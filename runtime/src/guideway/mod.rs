@@ -179,6 +179,65 @@ impl TrackFeature for SampledProfile {
     }
 }
 
+/// A smooth feature tabulated with its slope every `ds` and read back by
+/// cubic Hermite interpolation (value and slope continuous; error about
+/// `ds^4 max|z''''| / 384`): a sum of many cosines costs one table look-up
+/// per call instead of one cosine per component. Held constant outside.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Tabulated {
+    start: f64,
+    ds: f64,
+    z: Vec<f64>,
+    dz: Vec<f64>,
+    source: String,
+}
+
+impl Tabulated {
+    /// `feature` sampled on `[from, to]` every `ds` (m).
+    pub fn new(feature: &dyn TrackFeature, from: f64, to: f64, ds: f64) -> Tabulated {
+        let n = (((to - from) / ds).ceil().max(1.0) as usize) + 1;
+        let (z, dz) = (0..n).map(|k| feature.at(from + k as f64 * ds)).unzip();
+        Tabulated {
+            start: from,
+            ds,
+            z,
+            dz,
+            source: feature.describe(),
+        }
+    }
+}
+
+impl TrackFeature for Tabulated {
+    fn at(&self, s: f64) -> (f64, f64) {
+        let n = self.z.len();
+        let u = (s - self.start) / self.ds;
+        if n < 2 || u < 0.0 {
+            return (self.z.first().copied().unwrap_or(0.0), 0.0);
+        }
+        let k = u.floor() as usize;
+        if k + 1 >= n {
+            return (self.z[n - 1], 0.0);
+        }
+        let t = u - k as f64;
+        let (z0, z1) = (self.z[k], self.z[k + 1]);
+        let (m0, m1) = (self.dz[k] * self.ds, self.dz[k + 1] * self.ds);
+        let (t2, t3) = (t * t, t * t * t);
+        let z = (2.0 * t3 - 3.0 * t2 + 1.0) * z0
+            + (t3 - 2.0 * t2 + t) * m0
+            + (-2.0 * t3 + 3.0 * t2) * z1
+            + (t3 - t2) * m1;
+        let dz = ((6.0 * t2 - 6.0 * t) * z0
+            + (3.0 * t2 - 4.0 * t + 1.0) * m0
+            + (-6.0 * t2 + 6.0 * t) * z1
+            + (3.0 * t2 - 2.0 * t) * m1)
+            / self.ds;
+        (z, dz)
+    }
+    fn describe(&self) -> String {
+        format!("{} (tabulated every {} m)", self.source, self.ds)
+    }
+}
+
 impl TrackFeature for RandomProfile {
     fn at(&self, s: f64) -> (f64, f64) {
         RandomProfile::at(self, s)
@@ -198,6 +257,10 @@ pub struct AlongTrack {
     gain: Vec<Vec<f64>>,
     /// Each tyre's contact distance ahead of the CoM (m).
     x: Vec<f64>,
+    /// The distinct contact distances, and each tyre's index among them:
+    /// tyres side by side share one evaluation of the features.
+    positions: Vec<f64>,
+    position_of: Vec<usize>,
     speed: f64,
     s0: f64,
 }
@@ -213,10 +276,23 @@ impl AlongTrack {
         speed: f64,
         s0: f64,
     ) -> AlongTrack {
+        let mut positions: Vec<f64> = Vec::new();
+        let position_of = x
+            .iter()
+            .map(|&xt| match positions.iter().position(|&p| p == xt) {
+                Some(k) => k,
+                None => {
+                    positions.push(xt);
+                    positions.len() - 1
+                }
+            })
+            .collect();
         AlongTrack {
             features,
             gain,
             x,
+            positions,
+            position_of,
             speed,
             s0,
         }
@@ -227,15 +303,25 @@ impl GuidewayInput for AlongTrack {
     fn value(&self, t: f64, out: &mut [f64]) {
         out.fill(0.0);
         let n_tyres = self.gain.len();
-        for (k, (row, &xt)) in self.gain.iter().zip(&self.x).enumerate() {
-            let s = self.s0 + self.speed * t + xt;
+        // The features at each distinct position, evaluated once. (A few
+        // positions and components: a small allocation per call is cheap
+        // against the features' own cost.)
+        let values: Vec<Vec<(f64, f64)>> = self
+            .positions
+            .iter()
+            .map(|&xt| {
+                let s = self.s0 + self.speed * t + xt;
+                self.features
+                    .iter()
+                    .map(|f| f.as_ref().map_or((0.0, 0.0), |f| f.at(s)))
+                    .collect()
+            })
+            .collect();
+        for (k, (row, &p)) in self.gain.iter().zip(&self.position_of).enumerate() {
             let (mut w, mut wdot) = (0.0, 0.0);
-            for (g, f) in row.iter().zip(&self.features) {
-                if let Some(f) = f {
-                    let (z, dz) = f.at(s);
-                    w += g * z;
-                    wdot += g * dz * self.speed;
-                }
+            for (g, &(z, dz)) in row.iter().zip(&values[p]) {
+                w += g * z;
+                wdot += g * dz * self.speed;
             }
             if let Some(o) = out.get_mut(k) {
                 *o = w;
@@ -325,6 +411,23 @@ mod tests {
             0.0,
         );
         assert_eq!(input.discontinuities(), vec![0.3, 0.7, 2.3, 2.7]);
+    }
+
+    #[test]
+    fn a_tabulated_sine_reads_back_within_the_hermite_bound() {
+        // ds = lambda / 20: error <= (2 pi / 20)^4 / 384 = 2.5e-5 of the amplitude.
+        let sine = Sine {
+            start: -1.0,
+            wavelength: 1.0,
+            amplitude: 1.0,
+        };
+        let t = Tabulated::new(&sine, 0.0, 10.0, 0.05);
+        for k in 0..1000 {
+            let s = 0.0099 * f64::from(k);
+            let (a, b) = (sine.at(s), t.at(s));
+            assert!((a.0 - b.0).abs() < 2.5e-5, "{s}");
+            assert!((a.1 - b.1).abs() < 2e-3, "{s}: {} vs {}", a.1, b.1);
+        }
     }
 
     #[test]

@@ -1,0 +1,78 @@
+//! Ride comfort on the paper spec (issue 12): the spectral comfort sweep of
+//! model 1 over 53 speeds (4-30 m/s every 0.5 m/s) and 1000 frequencies per
+//! speed at the CoM, against the modal sweep over the same speeds (the
+//! baseline, measured in the same run); and a 60 s simulation of model 4 on
+//! a random profile (1000 cosines per surface) with the comfort numbers.
+
+// A benchmark is a test harness: a failed set-up should stop it loudly.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use divan::black_box;
+use monorail::analysis::modal_analysis;
+use monorail::comfort::{spectral, time_domain, BodyPoint, ComfortInputs, Realisation};
+use monorail::session::Session;
+use runtime::comfort::Irregularity;
+
+fn main() {
+    divan::main();
+}
+
+fn inputs() -> ComfortInputs {
+    let law = Irregularity::PowerLaw {
+        phi0: 1e-6,
+        omega0: 1.0,
+        waviness: 2.0,
+    };
+    ComfortInputs {
+        lateral: law.clone(),
+        vertical: law,
+        wavelengths: (1.0, 100.0),
+        frequencies: 1000,
+    }
+}
+
+fn speeds() -> Vec<f64> {
+    (0..53).map(|k| 4.0 + 0.5 * f64::from(k)).collect()
+}
+
+/// The spectral sweep: 53 speeds x 1000 frequencies x 2 surfaces.
+#[divan::bench(sample_count = 10)]
+fn spectral_sweep_53_speeds_1000_frequencies(b: divan::Bencher) {
+    let s = Session::open(Some("paper"), &[]).unwrap();
+    let (speeds, inputs, points) = (speeds(), inputs(), [BodyPoint::centre()]);
+    b.bench(|| {
+        spectral(&s, black_box(&speeds), &points, &inputs)
+            .unwrap()
+            .len()
+    });
+}
+
+/// The baseline: the modal analysis at the same 53 speeds.
+#[divan::bench(sample_count = 10)]
+fn modal_sweep_53_speeds(b: divan::Bencher) {
+    let s = Session::open(Some("paper"), &[]).unwrap();
+    let speeds = speeds();
+    b.bench(|| {
+        speeds
+            .iter()
+            .map(|&v| modal_analysis(&s, black_box(v)).unwrap().modes.len())
+            .sum::<usize>()
+    });
+}
+
+/// 60 s of model 4 on a random profile, with the comfort numbers.
+#[divan::bench(sample_count = 3)]
+fn random_profile_60s_model4(b: divan::Bencher) {
+    let s = Session::open(Some("paper"), &[]).unwrap();
+    let (inputs, points) = (inputs(), [BodyPoint::centre()]);
+    let realisation = Realisation {
+        duration: 60.0,
+        seed: 1,
+        components: 1000,
+    };
+    b.bench(|| {
+        time_domain(&s, 4, black_box(20.0), &points, &inputs, &realisation)
+            .unwrap()
+            .len()
+    });
+}
