@@ -111,6 +111,22 @@ enum Command {
         #[command(flatten)]
         args: commands::fmu::FmuArgs,
     },
+    /// Ride comfort on an irregular guideway: ISO 2631-1 a_w (Wk, Wd) and Sperling's Wz at
+    /// points of the body, from model 1 over a speed sweep and, with --model, from a simulation.
+    Comfort {
+        #[command(flatten)]
+        spec: SpecArgs,
+        #[command(flatten)]
+        args: commands::comfort::ComfortArgs,
+    },
+    /// Frequency response of model 1 from the guideway's cross-section deviations to the
+    /// accelerations at points of the body, with the wheelbase delays.
+    Frf {
+        #[command(flatten)]
+        spec: SpecArgs,
+        #[command(flatten)]
+        args: commands::frf::FrfArgs,
+    },
     /// Reproduce the paper's section 5 (modes, root locus, transients, Tables 2-3) as a report.
     Study {
         #[command(flatten)]
@@ -186,6 +202,12 @@ fn run(cli: Cli) -> Result<(), CommandError> {
         )?),
         Command::Fmu { spec, args } => {
             commands::write_stdout(&commands::fmu::run(spec.name(), &spec.set, &args)?)
+        }
+        Command::Comfort { spec, args } => {
+            commands::write_stdout(&commands::comfort::run(spec.name(), &spec.set, &args)?)
+        }
+        Command::Frf { spec, args } => {
+            commands::write_stdout(&commands::frf::run(spec.name(), &spec.set, &args)?)
         }
         Command::Study { spec, out } => {
             let outcome = commands::study::run(spec.name(), &spec.set, &out)?;

@@ -7,6 +7,9 @@
 //! is not compiled.
 
 pub mod comfort;
+#[cfg(feature = "analysis")]
+pub mod frf;
+pub mod guideway;
 pub mod input;
 pub mod integrate;
 #[cfg(feature = "analysis")]

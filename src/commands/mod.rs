@@ -1,7 +1,9 @@
 //! One module per subcommand.
 
+pub mod comfort;
 pub mod equations;
 pub mod fmu;
+pub mod frf;
 pub mod generate;
 pub mod linear;
 pub mod locus;
