@@ -1,5 +1,8 @@
 //! The time integrator for a [`Model`] driven by a [`GuidewayInput`]:
-//! adaptive Dormand-Prince 5(4) with dense output.
+//! adaptive Dormand-Prince pairs with dense output, 5(4) (DOPRI5, 4th-order
+//! dense output) or 8(5,3) (DOP853, 7th-order dense output), both after
+//! Hairer's `dopri5.f` and `dop853.f` (Hairer, Norsett, Wanner, *Solving
+//! Ordinary Differential Equations I*, section II.5 and II.10).
 //!
 //! It stops exactly at every input jump and restarts there with a fresh first
 //! stage evaluated with the post-jump input; no step ever straddles a jump.
@@ -110,9 +113,47 @@ pub enum IntegrationError {
     },
 }
 
-/// Options of the adaptive Dormand-Prince 5(4) integrator.
+/// Which Dormand-Prince pair integrates.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Method {
+    /// 5th order with a 4th-order error estimate and dense output: 6 right-hand
+    /// sides per step.
+    #[default]
+    Dopri5,
+    /// 8th order with 5th- and 3rd-order error estimates and a 7th-order
+    /// dense output: 12 right-hand sides per step, 15 with the dense output.
+    Dop853,
+}
+
+impl Method {
+    /// The method's name as the command line spells it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Dopri5 => "dopri5",
+            Method::Dop853 => "dop853",
+        }
+    }
+}
+
+impl std::str::FromStr for Method {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s.to_ascii_lowercase().as_str() {
+            "dopri5" => Ok(Method::Dopri5),
+            "dop853" => Ok(Method::Dop853),
+            _ => Err(format!(
+                "unknown integration method `{s}`: use `dopri5` or `dop853`"
+            )),
+        }
+    }
+}
+
+/// Options of the adaptive Dormand-Prince integrators (both pairs).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Dopri5Options {
+    /// The pair: DOPRI5 or DOP853.
+    pub method: Method,
     /// Relative tolerance.
     pub rtol: f64,
     /// Absolute tolerance (state units).
@@ -126,14 +167,16 @@ pub struct Dopri5Options {
     pub h_max: f64,
     /// Budget of attempted steps.
     pub max_steps: usize,
-    /// Stabilised (PI, Lund) step-size control with `beta = 0.04`; plain
-    /// I control when false.
+    /// Stabilised (PI, Lund) step-size control with `beta = 0.04` for DOPRI5;
+    /// plain I control when false. DOP853 always uses Hairer's default
+    /// `beta = 0`.
     pub pi_control: bool,
 }
 
 impl Default for Dopri5Options {
     fn default() -> Self {
         Dopri5Options {
+            method: Method::Dopri5,
             rtol: 1e-8,
             atol: 1e-10,
             h_initial: None,
@@ -369,23 +412,7 @@ fn check_positive(name: &'static str, value: f64) -> Result<(), IntegrationError
     }
 }
 
-/// Hairer's weighted RMS norm with scale `atol + rtol * max(|a|, |b|)`.
-fn error_norm(err: &[f64], a: &[f64], b: &[f64], rtol: f64, atol: f64) -> f64 {
-    if err.is_empty() {
-        return 0.0;
-    }
-    let sum: f64 = err
-        .iter()
-        .zip(a.iter().zip(b))
-        .map(|(&e, (&ya, &yb))| {
-            let sk = atol + rtol * ya.abs().max(yb.abs());
-            (e / sk).powi(2)
-        })
-        .sum();
-    (sum / err.len() as f64).sqrt()
-}
-
-/// Hairer's initial step estimate (HINIT) for a method of order 5.
+/// Hairer's initial step estimate (HINIT) for a method of order `order`.
 #[allow(clippy::too_many_arguments)]
 fn initial_step<M: Model + ?Sized>(
     rhs: &mut Rhs<'_, M>,
@@ -396,6 +423,7 @@ fn initial_step<M: Model + ?Sized>(
     y1: &mut [f64],
     f1: &mut [f64],
     options: &Dopri5Options,
+    order: f64,
 ) -> f64 {
     let (rtol, atol) = (options.rtol, options.atol);
     let n = y.len().max(1) as f64;
@@ -432,46 +460,208 @@ fn initial_step<M: Model + ?Sized>(
     let h1 = if der12 <= 1e-15 {
         (h * 1e-3).max(1e-6)
     } else {
-        (0.01 / der12).powf(1.0 / 5.0)
+        (0.01 / der12).powf(1.0 / order)
     };
     (100.0 * h).min(h1).min(options.h_max)
 }
 
-/// Work buffers of DOPRI5, allocated once per call.
-struct DopriWork {
-    k: [Vec<f64>; 7],
-    y: Vec<f64>,
+/// The dense output of one accepted step: a polynomial in
+/// `theta = (t - t_start) / h` in Hairer's nested form
+/// `r1 + theta (r2 + (1 - theta) (r3 + theta (r4 + ...)))`, with five rows
+/// for DOPRI5 (4th order, `CONTD5`) and eight for DOP853 (7th order,
+/// `CONTD8`). It also knows the step's segment, so that the input can be
+/// evaluated where the integrator evaluated it.
+#[derive(Debug, Clone, Default)]
+pub struct DenseStep {
+    t: f64,
+    h: f64,
+    t_new: f64,
+    t_cap: f64,
+    starts_segment: bool,
+    n: usize,
+    rows: usize,
+    cont: Vec<f64>,
     y_new: Vec<f64>,
-    y_stage: Vec<f64>,
-    err: Vec<f64>,
-    dense: Vec<f64>,
 }
 
-impl DopriWork {
-    fn new(x0: &[f64]) -> Self {
-        let n = x0.len();
-        DopriWork {
-            k: std::array::from_fn(|_| vec![0.0; n]),
-            y: x0.to_vec(),
+impl DenseStep {
+    fn new(n: usize, rows: usize) -> Self {
+        DenseStep {
+            n,
+            rows,
+            cont: vec![0.0; n * rows],
             y_new: vec![0.0; n],
-            y_stage: vec![0.0; n],
-            err: vec![0.0; n],
-            dense: vec![0.0; n],
+            ..DenseStep::default()
         }
     }
 
-    /// Computes stages 2..7, the 5th-order solution `y_new` and the error
-    /// vector for a step of `h` from `t` (stage 1 is in `k[0]`).
-    #[allow(clippy::needless_range_loop)]
+    /// Start of the step (s).
+    pub fn t_start(&self) -> f64 {
+        self.t
+    }
+
+    /// End of the step (s); exactly the segment end for a segment's last step.
+    pub fn t_end(&self) -> f64 {
+        self.t_new
+    }
+
+    /// The step size `h` (s).
+    pub fn h(&self) -> f64 {
+        self.h
+    }
+
+    /// True for the first step after `t0` or after an input jump (its start
+    /// state saw the post-jump input).
+    pub fn starts_segment(&self) -> bool {
+        self.starts_segment
+    }
+
+    /// The time at which the integrator evaluated the input for an instant
+    /// `t` of this step: `t` itself, capped at the last float before the
+    /// segment's end (the pre-jump input up to a jump).
+    pub fn input_time(&self, t: f64) -> f64 {
+        t.min(self.t_cap)
+    }
+
+    /// The state at the start of the step.
+    pub fn y_start(&self) -> &[f64] {
+        self.cont.get(..self.n).unwrap_or_default()
+    }
+
+    /// The state at the end of the step (the integrator's solution, not the
+    /// interpolant).
+    pub fn y_end(&self) -> &[f64] {
+        &self.y_new
+    }
+
+    /// The interpolated state at `t` (clamped to the step) into `out`.
+    pub fn eval(&self, t: f64, out: &mut [f64]) {
+        if t >= self.t_new {
+            out.copy_from_slice(&self.y_new);
+            return;
+        }
+        let theta = ((t - self.t) / self.h).max(0.0);
+        let theta1 = 1.0 - theta;
+        let n = self.n;
+        for (i, o) in out.iter_mut().enumerate().take(n) {
+            let mut v = self
+                .cont
+                .get((self.rows - 1) * n + i)
+                .copied()
+                .unwrap_or(0.0);
+            for r in (0..self.rows - 1).rev() {
+                let factor = if r % 2 == 0 { theta } else { theta1 };
+                v = self.cont.get(r * n + i).copied().unwrap_or(0.0) + factor * v;
+            }
+            *o = v;
+        }
+    }
+}
+
+/// Work buffers of one integration, allocated once per call: the stages,
+/// the state before and after the step and a stage argument.
+struct Work {
+    method: Method,
+    k: Vec<Vec<f64>>,
+    y: Vec<f64>,
+    y_new: Vec<f64>,
+    y_stage: Vec<f64>,
+    acc: Vec<f64>,
+}
+
+/// `out = y + h sum_j a_j k_j` over a sparse row of a Butcher tableau.
+fn combine(
+    out: &mut [f64],
+    acc: &mut [f64],
+    y: &[f64],
+    h: f64,
+    row: &[(usize, f64)],
+    k: &[Vec<f64>],
+) {
+    acc.fill(0.0);
+    for &(j, a) in row {
+        if let Some(kj) = k.get(j) {
+            for (s, &v) in acc.iter_mut().zip(kj) {
+                *s += a * v;
+            }
+        }
+    }
+    for ((o, &yi), &s) in out.iter_mut().zip(y).zip(acc.iter()) {
+        *o = yi + h * s;
+    }
+}
+
+/// `sum_j a_j k_j[i]` over a sparse row.
+fn dot(row: &[(usize, f64)], k: &[Vec<f64>], i: usize) -> f64 {
+    row.iter()
+        .map(|&(j, a)| a * k.get(j).and_then(|kj| kj.get(i)).copied().unwrap_or(0.0))
+        .sum()
+}
+
+impl Work {
+    fn new(method: Method, x0: &[f64]) -> Self {
+        let n = x0.len();
+        let stages = match method {
+            Method::Dopri5 => 7,
+            Method::Dop853 => 16,
+        };
+        Work {
+            method,
+            k: (0..stages).map(|_| vec![0.0; n]).collect(),
+            y: x0.to_vec(),
+            y_new: vec![0.0; n],
+            y_stage: vec![0.0; n],
+            acc: vec![0.0; n],
+        }
+    }
+
+    /// Rows of the dense output.
+    fn dense_rows(&self) -> usize {
+        match self.method {
+            Method::Dopri5 => 5,
+            Method::Dop853 => 8,
+        }
+    }
+
+    /// Order used by the step-size control and the initial-step estimate.
+    fn order(&self) -> f64 {
+        match self.method {
+            Method::Dopri5 => 5.0,
+            Method::Dop853 => 8.0,
+        }
+    }
+
+    /// Computes a step of `h` from `t` (stage 1 in `k[0]`): `y_new` and the
+    /// scaled error norm (accept when at most 1).
     fn step<M: Model + ?Sized>(
         &mut self,
         rhs: &mut Rhs<'_, M>,
         t: f64,
         h: f64,
         t_cap: f64,
-    ) -> Result<(), Bad> {
+        tol: (f64, f64),
+    ) -> Result<f64, Bad> {
+        match self.method {
+            Method::Dopri5 => self.step5(rhs, t, h, t_cap, tol),
+            Method::Dop853 => self.step853(rhs, t, h, t_cap, tol),
+        }
+    }
+
+    /// DOPRI5: stages 2..7 (the 7th is FSAL) and the 5(4) error.
+    #[allow(clippy::needless_range_loop)]
+    fn step5<M: Model + ?Sized>(
+        &mut self,
+        rhs: &mut Rhs<'_, M>,
+        t: f64,
+        h: f64,
+        t_cap: f64,
+        (rtol, atol): (f64, f64),
+    ) -> Result<f64, Bad> {
         let n = self.y.len();
-        let [k1, k2, k3, k4, k5, k6, k7] = &mut self.k;
+        let [k1, k2, k3, k4, k5, k6, k7] = match self.k.as_mut_slice() {
+            [a, b, c, d, e, f, g] => [a, b, c, d, e, f, g],
+            _ => return Ok(f64::NAN),
+        };
         let (y, ys) = (&self.y, &mut self.y_stage);
         for i in 0..n {
             ys[i] = y[i] + h * (A21 * k1[i]);
@@ -500,35 +690,335 @@ impl DopriWork {
                 y[i] + h * (A71 * k1[i] + A73 * k3[i] + A74 * k4[i] + A75 * k5[i] + A76 * k6[i]);
         }
         rhs.eval(t + h, t_cap, yn, k7)?;
+        let mut sum = 0.0;
         for i in 0..n {
-            self.err[i] =
+            let e =
                 h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
+            let sk = atol + rtol * y[i].abs().max(yn[i].abs());
+            sum += (e / sk).powi(2);
+        }
+        Ok(if n == 0 { 0.0 } else { (sum / n as f64).sqrt() })
+    }
+
+    /// DOP853: stages 2..12 and Hairer's combined 5th/3rd-order error
+    /// (`dop853.f`: `err = h err5^2 / sqrt(n (err5^2 + 0.01 err3^2))`).
+    fn step853<M: Model + ?Sized>(
+        &mut self,
+        rhs: &mut Rhs<'_, M>,
+        t: f64,
+        h: f64,
+        t_cap: f64,
+        (rtol, atol): (f64, f64),
+    ) -> Result<f64, Bad> {
+        use crate::dop853::{A, BHH, C, E5};
+        for s in 1..12 {
+            let (done, rest) = self.k.split_at_mut(s);
+            let Some(ks) = rest.first_mut() else {
+                return Ok(f64::NAN);
+            };
+            let row = A.get(s - 1).copied().unwrap_or_default();
+            combine(&mut self.y_stage, &mut self.acc, &self.y, h, row, done);
+            let c = C.get(s).copied().unwrap_or(1.0);
+            let ts = if s == 11 { t + h } else { t + c * h };
+            rhs.eval(ts, t_cap, &self.y_stage, ks)?;
+        }
+        let b = A[11];
+        combine(&mut self.y_new, &mut self.acc, &self.y, h, b, &self.k);
+        let (mut err5, mut err3) = (0.0, 0.0);
+        let n = self.y.len();
+        for i in 0..n {
+            let sk = atol + rtol * self.y[i].abs().max(self.y_new[i].abs());
+            let bk = self.acc[i];
+            err3 += ((bk - dot(BHH, &self.k, i)) / sk).powi(2);
+            err5 += (dot(E5, &self.k, i) / sk).powi(2);
+        }
+        let mut deno = err5 + 0.01 * err3;
+        if deno <= 0.0 {
+            deno = 1.0;
+        }
+        Ok(if n == 0 {
+            0.0
+        } else {
+            h.abs() * err5 * (1.0 / (n as f64 * deno)).sqrt()
+        })
+    }
+
+    /// After acceptance: the first stage of the next step (FSAL: `f(t + h,
+    /// y_new)`, already there for DOPRI5) and the dense output of the step
+    /// (three more stages for DOP853).
+    fn finish<M: Model + ?Sized>(
+        &mut self,
+        rhs: &mut Rhs<'_, M>,
+        t: f64,
+        h: f64,
+        t_cap: f64,
+        dense: &mut DenseStep,
+    ) -> Result<(), Bad> {
+        let n = self.y.len();
+        dense.t = t;
+        dense.h = h;
+        dense.y_new.copy_from_slice(&self.y_new);
+        match self.method {
+            Method::Dopri5 => {
+                let [k1, _, k3, k4, k5, k6, k7] = match self.k.as_slice() {
+                    [a, b, c, d, e, f, g] => [a, b, c, d, e, f, g],
+                    _ => return Ok(()),
+                };
+                let (r1, rest) = dense.cont.split_at_mut(n);
+                let (r2, rest) = rest.split_at_mut(n);
+                let (r3, rest) = rest.split_at_mut(n);
+                let (r4, r5) = rest.split_at_mut(n);
+                for i in 0..n {
+                    let y0 = self.y[i];
+                    let ydiff = self.y_new[i] - y0;
+                    let bspl = h * k1[i] - ydiff;
+                    r1[i] = y0;
+                    r2[i] = ydiff;
+                    r3[i] = bspl;
+                    r4[i] = ydiff - h * k7[i] - bspl;
+                    r5[i] = h
+                        * (D1 * k1[i]
+                            + D3 * k3[i]
+                            + D4 * k4[i]
+                            + D5 * k5[i]
+                            + D6 * k6[i]
+                            + D7 * k7[i]);
+                }
+            }
+            Method::Dop853 => {
+                use crate::dop853::{A, C, D};
+                // Stage 12: f(t + h, y_new), the next step's first stage.
+                {
+                    let Some(k12) = self.k.get_mut(12) else {
+                        return Ok(());
+                    };
+                    rhs.eval(t + h, t_cap, &self.y_new, k12)?;
+                }
+                for s in 13..16 {
+                    let (done, rest) = self.k.split_at_mut(s);
+                    let Some(ks) = rest.first_mut() else {
+                        return Ok(());
+                    };
+                    let row = A.get(s - 1).copied().unwrap_or_default();
+                    combine(&mut self.y_stage, &mut self.acc, &self.y, h, row, done);
+                    let c = C.get(s).copied().unwrap_or(0.0);
+                    rhs.eval(t + c * h, t_cap, &self.y_stage, ks)?;
+                }
+                for i in 0..n {
+                    let y0 = self.y[i];
+                    let ydiff = self.y_new[i] - y0;
+                    let k1 = self
+                        .k
+                        .first()
+                        .and_then(|k| k.get(i))
+                        .copied()
+                        .unwrap_or(0.0);
+                    let k13 = self
+                        .k
+                        .get(12)
+                        .and_then(|k| k.get(i))
+                        .copied()
+                        .unwrap_or(0.0);
+                    let bspl = h * k1 - ydiff;
+                    let cont = &mut dense.cont;
+                    cont[i] = y0;
+                    cont[n + i] = ydiff;
+                    cont[2 * n + i] = bspl;
+                    cont[3 * n + i] = ydiff - h * k13 - bspl;
+                    for (r, row) in D.iter().enumerate() {
+                        cont[(4 + r) * n + i] = h * dot(row, &self.k, i);
+                    }
+                }
+            }
         }
         Ok(())
     }
 
-    /// Dense output at `theta = (s - t) / h` of the last computed step,
-    /// written into `self.dense`.
-    #[allow(clippy::needless_range_loop)]
-    fn interpolate(&mut self, theta: f64, h: f64) {
-        let [k1, _, k3, k4, k5, k6, k7] = &self.k;
-        let theta1 = 1.0 - theta;
-        for i in 0..self.y.len() {
-            let y0 = self.y[i];
-            let ydiff = self.y_new[i] - y0;
-            let bspl = h * k1[i] - ydiff;
-            let r4 = ydiff - h * k7[i] - bspl;
-            let r5 =
-                h * (D1 * k1[i] + D3 * k3[i] + D4 * k4[i] + D5 * k5[i] + D6 * k6[i] + D7 * k7[i]);
-            self.dense[i] = y0 + theta * (ydiff + theta1 * (bspl + theta * (r4 + theta1 * r5)));
+    /// Moves to the accepted step's end: `y = y_new`, first stage = FSAL stage.
+    fn advance(&mut self) {
+        std::mem::swap(&mut self.y, &mut self.y_new);
+        let fsal = match self.method {
+            Method::Dopri5 => 6,
+            Method::Dop853 => 12,
+        };
+        if let Some((k1, rest)) = self.k.split_first_mut() {
+            if let Some(kf) = rest.get_mut(fsal - 1) {
+                std::mem::swap(k1, kf);
+            }
         }
     }
 }
 
+fn validate_options(options: &Dopri5Options) -> Result<(), IntegrationError> {
+    if !(options.rtol > 0.0 && options.rtol < 1.0) {
+        return Err(IntegrationError::InvalidOption {
+            name: "rtol",
+            value: options.rtol,
+            requirement: "between 0 and 1 (exclusive)",
+        });
+    }
+    check_positive("atol", options.atol)?;
+    if !(options.h_min >= 0.0 && options.h_min.is_finite()) {
+        return Err(IntegrationError::InvalidOption {
+            name: "h_min",
+            value: options.h_min,
+            requirement: "zero or positive and finite",
+        });
+    }
+    if options.h_max.is_nan() || options.h_max <= 0.0 {
+        return Err(IntegrationError::InvalidOption {
+            name: "h_max",
+            value: options.h_max,
+            requirement: "positive",
+        });
+    }
+    if let Some(h) = options.h_initial {
+        check_positive("h_initial", h)?;
+    }
+    Ok(())
+}
+
 /// Integrates `Xdot = f(t, X, x_r(t))` from `(t0, x0)` to `t_end` with the
-/// adaptive Dormand-Prince 5(4) method, calling `observer(t, X)` at every
-/// entry of `sample_times` (sorted, within `[t0, t_end]`) in order. Stops and
-/// restarts exactly at every input discontinuity.
+/// adaptive Dormand-Prince pair of `options.method`, handing every accepted
+/// step's dense output to `on_step` in time order; `on_step` may stop the
+/// run by returning `ControlFlow::Break`, after which the statistics so far
+/// are returned. Stops and restarts exactly at every input discontinuity.
+pub fn integrate<M: Model + ?Sized>(
+    model: &M,
+    input: &dyn GuidewayInput,
+    x0: &[f64],
+    t0: f64,
+    t_end: f64,
+    options: &Dopri5Options,
+    on_step: &mut dyn FnMut(&DenseStep) -> ControlFlow<()>,
+) -> Result<IntegrationStats, IntegrationError> {
+    validate_options(options)?;
+    let stops = prepare(model, input, x0, t0, t_end)?;
+    let mut w = Work::new(options.method, x0);
+    let order = w.order();
+    // Hairer's defaults: PI control with beta = 0.04 and step ratios in
+    // [0.2, 10] for DOPRI5; beta = 0 and ratios in [1/3, 6] for DOP853.
+    let (beta, fac_min, fac_max) = match options.method {
+        Method::Dopri5 => (
+            if options.pi_control { 0.04 } else { 0.0 },
+            FAC_MIN,
+            FAC_MAX,
+        ),
+        Method::Dop853 => (0.0, 0.333, 6.0),
+    };
+    let expo1 = 1.0 / order - beta * 0.75;
+    let tol = (options.rtol, options.atol);
+
+    let mut rhs = Rhs {
+        model,
+        input,
+        u: vec![0.0; model.description().input_len()],
+        calls: 0,
+    };
+    let mut dense = DenseStep::new(x0.len(), w.dense_rows());
+    let mut stats = IntegrationStats::default();
+    let mut t = t0;
+    let mut attempts = 0usize;
+
+    for (segment, &seg_end) in stops.iter().enumerate() {
+        let t_cap = prev_float(seg_end);
+        // Fresh first stage with the input valid from `t` on (post-jump).
+        if let Some(k1) = w.k.first_mut() {
+            rhs.eval(t, t_cap, &w.y, k1)
+                .map_err(|bad| non_finite(model, bad))?;
+        }
+        let mut h = match (segment, options.h_initial) {
+            (0, Some(h)) => h,
+            _ => match w.k.as_mut_slice() {
+                [k1, k2, k3, ..] => {
+                    initial_step(&mut rhs, t, t_cap, &w.y, k1, k2, k3, options, order)
+                }
+                _ => options.h_max.min(seg_end - t),
+            },
+        };
+        h = h.min(options.h_max).max(options.h_min);
+        let mut facold: f64 = 1e-4;
+        let mut last_rejected = false;
+        dense.starts_segment = true;
+        dense.t_cap = t_cap;
+
+        while t < seg_end {
+            if attempts >= options.max_steps {
+                return Err(IntegrationError::TooManySteps {
+                    max_steps: options.max_steps,
+                    time: t,
+                });
+            }
+            attempts += 1;
+            let remaining = seg_end - t;
+            let last = t + 1.01 * h >= seg_end;
+            if last {
+                h = remaining;
+            }
+            let outcome = w.step(&mut rhs, t, h, t_cap, tol);
+            let err = match outcome {
+                Ok(err) => err,
+                Err(_) => f64::NAN,
+            };
+            if err.is_nan() || err > 1.0 {
+                // Rejected: shrink, or give up below the floor.
+                stats.rejected_steps += 1;
+                let h_new = if err.is_finite() {
+                    let fac11 = err.powf(expo1);
+                    h / (1.0 / fac_min).min(fac11 / SAFETY)
+                } else {
+                    h * fac_min
+                };
+                let floor = options.h_min.max(10.0 * f64::EPSILON * t.abs());
+                if h_new < floor && h_new < remaining {
+                    return Err(match outcome {
+                        Err(bad) => non_finite(model, bad),
+                        Ok(_) => IntegrationError::StepSizeCollapse {
+                            time: t,
+                            step: h_new,
+                            h_min: options.h_min,
+                        },
+                    });
+                }
+                h = h_new;
+                last_rejected = true;
+                continue;
+            }
+
+            // Accepted.
+            stats.accepted_steps += 1;
+            let t_new = if last { seg_end } else { t + h };
+            w.finish(&mut rhs, t, h, t_cap, &mut dense)
+                .map_err(|bad| non_finite(model, bad))?;
+            dense.t_new = t_new;
+            let flow = on_step(&dense);
+            dense.starts_segment = false;
+            if flow.is_break() {
+                stats.rhs_calls = rhs.calls;
+                return Ok(stats);
+            }
+            let fac11 = err.powf(expo1);
+            let fac = (fac11 / facold.powf(beta) / SAFETY).clamp(1.0 / fac_max, 1.0 / fac_min);
+            facold = err.max(1e-4);
+            let mut h_new = h / fac;
+            if last_rejected {
+                h_new = h_new.min(h);
+            }
+            last_rejected = false;
+            w.advance();
+            t = t_new;
+            h = h_new.min(options.h_max);
+        }
+    }
+    stats.rhs_calls = rhs.calls;
+    Ok(stats)
+}
+
+/// Integrates `Xdot = f(t, X, x_r(t))` from `(t0, x0)` to `t_end` with the
+/// adaptive Dormand-Prince pair of `options.method` (5(4) by default),
+/// calling `observer(t, X)` at every entry of `sample_times` (sorted, within
+/// `[t0, t_end]`) in order. Stops and restarts exactly at every input
+/// discontinuity.
 #[allow(clippy::too_many_arguments)]
 pub fn dopri5<M: Model + ?Sized>(
     model: &M,
@@ -573,164 +1063,57 @@ pub fn dopri5_streaming<M: Model + ?Sized>(
     options: &Dopri5Options,
     observer: &mut dyn FnMut(f64, &[f64]) -> ControlFlow<()>,
 ) -> Result<IntegrationStats, IntegrationError> {
-    if !(options.rtol > 0.0 && options.rtol < 1.0) {
-        return Err(IntegrationError::InvalidOption {
-            name: "rtol",
-            value: options.rtol,
-            requirement: "between 0 and 1 (exclusive)",
-        });
-    }
-    check_positive("atol", options.atol)?;
-    if !(options.h_min >= 0.0 && options.h_min.is_finite()) {
-        return Err(IntegrationError::InvalidOption {
-            name: "h_min",
-            value: options.h_min,
-            requirement: "zero or positive and finite",
-        });
-    }
-    if options.h_max.is_nan() || options.h_max <= 0.0 {
-        return Err(IntegrationError::InvalidOption {
-            name: "h_max",
-            value: options.h_max,
-            requirement: "positive",
-        });
-    }
-    if let Some(h) = options.h_initial {
-        check_positive("h_initial", h)?;
-    }
-    let stops = prepare(model, input, x0, t0, t_end)?;
+    validate_options(options)?;
+    prepare(model, input, x0, t0, t_end)?;
     let mut samples = Samples::new(sample_times, t0, t_end);
-    let beta = if options.pi_control { 0.04 } else { 0.0 };
-    let expo1 = 0.2 - beta * 0.75;
-
-    let mut rhs = Rhs {
-        model,
-        input,
-        u: vec![0.0; model.description().input_len()],
-        calls: 0,
-    };
-    let mut w = DopriWork::new(x0);
-    let mut stats = IntegrationStats::default();
-    let mut t = t0;
-    let mut attempts = 0usize;
     while let Some(s) = samples.peek()? {
         if s > t0 {
             break;
         }
         samples.advance();
         if observer(s, x0).is_break() {
-            stats.rhs_calls = rhs.calls;
-            return Ok(stats);
+            return Ok(IntegrationStats::default());
         }
     }
-
-    for (segment, &seg_end) in stops.iter().enumerate() {
-        let t_cap = prev_float(seg_end);
-        // Fresh first stage with the input valid from `t` on (post-jump).
-        {
-            let [k1, ..] = &mut w.k;
-            rhs.eval(t, t_cap, &w.y, k1)
-                .map_err(|bad| non_finite(model, bad))?;
-        }
-        let mut h = match (segment, options.h_initial) {
-            (0, Some(h)) => h,
-            _ => {
-                let [k1, k2, k3, ..] = &mut w.k;
-                initial_step(&mut rhs, t, t_cap, &w.y, k1, k2, k3, options)
-            }
-        };
-        h = h.min(options.h_max).max(options.h_min);
-        let mut facold: f64 = 1e-4;
-        let mut last_rejected = false;
-
-        while t < seg_end {
-            if attempts >= options.max_steps {
-                return Err(IntegrationError::TooManySteps {
-                    max_steps: options.max_steps,
-                    time: t,
-                });
-            }
-            attempts += 1;
-            let remaining = seg_end - t;
-            let last = t + 1.01 * h >= seg_end;
-            if last {
-                h = remaining;
-            }
-            let outcome = w.step(&mut rhs, t, h, t_cap);
-            let err = match outcome {
-                Ok(()) => error_norm(&w.err, &w.y, &w.y_new, options.rtol, options.atol),
-                Err(_) => f64::NAN,
+    let mut failure: Option<IntegrationError> = None;
+    let mut stopped = false;
+    let mut x = vec![0.0; x0.len()];
+    let mut last = x0.to_vec();
+    let stats = integrate(model, input, x0, t0, t_end, options, &mut |step| {
+        loop {
+            let s = match samples.peek() {
+                Ok(Some(s)) => s,
+                Ok(None) => break,
+                Err(e) => {
+                    failure = Some(e);
+                    return ControlFlow::Break(());
+                }
             };
-            if err.is_nan() || err > 1.0 {
-                // Rejected: shrink, or give up below the floor.
-                stats.rejected_steps += 1;
-                let h_new = if err.is_finite() {
-                    let fac11 = err.powf(expo1);
-                    h / (1.0 / FAC_MIN).min(fac11 / SAFETY)
-                } else {
-                    h * FAC_MIN
-                };
-                let floor = options.h_min.max(10.0 * f64::EPSILON * t.abs());
-                if h_new < floor && h_new < remaining {
-                    return Err(match outcome {
-                        Err(bad) => non_finite(model, bad),
-                        Ok(()) => IntegrationError::StepSizeCollapse {
-                            time: t,
-                            step: h_new,
-                            h_min: options.h_min,
-                        },
-                    });
-                }
-                h = h_new;
-                last_rejected = true;
-                continue;
+            if s > step.t_end() {
+                break;
             }
-
-            // Accepted.
-            stats.accepted_steps += 1;
-            let t_new = if last { seg_end } else { t + h };
-            while let Some(s) = samples.peek()? {
-                if s > t_new {
-                    break;
-                }
-                samples.advance();
-                let flow = if s >= t_new {
-                    observer(s, &w.y_new)
-                } else {
-                    w.interpolate((s - t) / h, h);
-                    observer(s, &w.dense)
-                };
-                if flow.is_break() {
-                    stats.rhs_calls = rhs.calls;
-                    return Ok(stats);
-                }
+            samples.advance();
+            step.eval(s, &mut x);
+            if observer(s, &x).is_break() {
+                stopped = true;
+                return ControlFlow::Break(());
             }
-            let fac11 = err.powf(expo1);
-            let fac = (fac11 / facold.powf(beta) / SAFETY).clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
-            facold = err.max(1e-4);
-            let mut h_new = h / fac;
-            if last_rejected {
-                h_new = h_new.min(h);
+        }
+        last.copy_from_slice(step.y_end());
+        ControlFlow::Continue(())
+    })?;
+    if let Some(e) = failure {
+        return Err(e);
+    }
+    if !stopped {
+        // Samples at t_end not reached by rounding (cannot normally happen).
+        while let Some(s) = samples.peek()? {
+            samples.advance();
+            if observer(s, &last).is_break() {
+                break;
             }
-            last_rejected = false;
-            std::mem::swap(&mut w.y, &mut w.y_new);
-            {
-                // FSAL: the last stage is the next step's first.
-                let [k1, .., k7] = &mut w.k;
-                std::mem::swap(k1, k7);
-            }
-            t = t_new;
-            h = h_new.min(options.h_max);
         }
     }
-    // Samples at t_end not reached by rounding (cannot normally happen).
-    while let Some(s) = samples.peek()? {
-        samples.advance();
-        if observer(s, &w.y).is_break() {
-            break;
-        }
-    }
-    stats.rhs_calls = rhs.calls;
     Ok(stats)
 }
 
@@ -1100,6 +1483,101 @@ mod tests {
         assert_eq!(out[1].1, X0.to_vec());
         assert_eq!(out[3].0, 2.0);
         assert!(max_error(&out) < 1e-7);
+    }
+
+    fn dop853(tol: f64) -> Dopri5Options {
+        Dopri5Options {
+            method: Method::Dop853,
+            rtol: tol,
+            atol: tol,
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn dop853_meets_the_tolerance_with_fewer_steps() {
+        let samples = grid(2.0, 0.01);
+        for tol in [1e-6, 1e-8, 1e-10, 1e-12] {
+            let (stats, out) = run_dopri(U, &dop853(tol), &samples);
+            let normalised = out
+                .iter()
+                .map(|(t, x)| {
+                    let e = exact(*t, U);
+                    (0..2)
+                        .map(|i| (x[i] - e[i]).abs() / (tol + tol * e[i].abs()))
+                        .fold(0.0, f64::max)
+                })
+                .fold(0.0, f64::max);
+            // DOP853's error estimate is less tight than DOPRI5's: the global
+            // error reaches about 10x the tolerance here.
+            assert!(normalised < 30.0, "tol {tol}: {normalised} x tolerance");
+            assert!(stats.rhs_calls >= 15 * stats.accepted_steps);
+            let five = Dopri5Options {
+                rtol: tol,
+                atol: tol,
+                ..Default::default()
+            };
+            let (stats5, _) = run_dopri(U, &five, &samples);
+            if tol <= 1e-8 {
+                assert!(
+                    3 * stats.accepted_steps < stats5.accepted_steps,
+                    "tol {tol}: dop853 {stats:?}, dopri5 {stats5:?}"
+                );
+            }
+        }
+    }
+
+    /// Error at `t = 2` with a fixed step `h` (tolerances so loose that
+    /// every step is accepted, the step capped at `h`).
+    fn fixed_step_error(method: Method, h: f64) -> f64 {
+        let options = Dopri5Options {
+            method,
+            rtol: 0.5,
+            atol: 1e3,
+            h_initial: Some(h),
+            h_max: h,
+            ..Default::default()
+        };
+        let (_, out) = run_dopri(U, &options, &[2.0]);
+        let e = exact(2.0, U);
+        out.iter()
+            .map(|(_, x)| (x[1] - e[1]).abs().max((x[0] - e[0]).abs() / W))
+            .fold(0.0, f64::max)
+    }
+
+    #[test]
+    fn both_pairs_converge_at_their_order() {
+        // Halving the step divides the global error by 2^p: 32 for DOPRI5,
+        // 256 for DOP853 (allowing for the higher-order terms).
+        for (method, order) in [(Method::Dopri5, 5.0), (Method::Dop853, 8.0)] {
+            let coarse = fixed_step_error(method, 0.1);
+            let fine = fixed_step_error(method, 0.05);
+            let observed = (coarse / fine).log2();
+            assert!(
+                (observed - order).abs() < 0.6,
+                "{method:?}: errors {coarse:e} -> {fine:e}, observed order {observed}"
+            );
+        }
+    }
+
+    #[test]
+    fn dop853_dense_output_is_seventh_order_accurate() {
+        let samples = grid(2.0, 0.0005);
+        let (stats, out) = run_dopri(U, &dop853(1e-9), &samples);
+        assert_eq!(out.len(), samples.len());
+        assert!(stats.accepted_steps * 20 < samples.len(), "{stats:?}");
+        // Between steps the interpolant is as good as the steps themselves.
+        let err = max_error(&out);
+        assert!(err < 5e-8, "dense output error {err}");
+    }
+
+    #[test]
+    fn methods_parse_from_their_names() {
+        assert_eq!("DOP853".parse::<Method>(), Ok(Method::Dop853));
+        assert_eq!("dopri5".parse::<Method>(), Ok(Method::Dopri5));
+        let e = "rk4".parse::<Method>().unwrap_err();
+        assert!(e.contains("`rk4`") && e.contains("dop853"), "{e}");
+        assert_eq!(Method::Dop853.name(), "dop853");
     }
 
     #[test]

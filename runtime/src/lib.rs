@@ -6,6 +6,7 @@
 //! feature `analysis`; without it (as the generator uses the runtime) nalgebra
 //! is not compiled.
 
+mod dop853;
 pub mod input;
 pub mod integrate;
 #[cfg(feature = "analysis")]
