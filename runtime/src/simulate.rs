@@ -1,14 +1,19 @@
 //! The simulation driver: one adaptive integration of a model under a
 //! guideway input, sampled on an output grid, with per-tyre force summaries
-//! and lift-off detection on a finer grid that includes every input jump
-//! instant (evaluated just after the jump) and the end time.
+//! and lift-off detection on the integrator's dense output: the extremes are
+//! located on the interpolating polynomial of every accepted step (Brent's
+//! method around every candidate) and lift-off at the instant the radial
+//! force reaches zero, so their accuracy is the integrator's, not a grid's.
+//! Input jumps are seen from both sides (the last instant before a jump and
+//! the jump instant with the post-jump input).
 //!
-//! Both grids are generated as the integration goes and the summaries are
-//! updated on the fly: only the output samples are stored, so memory does not
-//! grow with `t_end` when the output is coarse.
+//! Only the output samples are stored, so memory does not grow with `t_end`
+//! when the output is coarse.
 
 use crate::input::GuidewayInput;
-use crate::integrate::{dopri5_streaming, Dopri5Options, IntegrationError, IntegrationStats};
+use crate::integrate::{
+    integrate, DenseStep, Dopri5Options, IntegrationError, IntegrationStats, Method,
+};
 use crate::model::{CoordinateMotion, Model, ModelDescription, TyreOutput};
 use serde::Serialize;
 use std::ops::ControlFlow;
@@ -18,10 +23,10 @@ use thiserror::Error;
 /// million samples hold about 0.3 GB for the shipped specs, more as JSON.
 pub const DEFAULT_MAX_OUTPUT_SAMPLES: usize = 1_000_000;
 
-/// Most summary samples (`t_end / summary_step`) a run may take: each costs
-/// a tyre-output evaluation (about 0.5 us with the tape), so 10^8 of them
-/// (`t_end` = 10^4 s at the default 0.1 ms) take about a minute. Longer
-/// requests are refused up front.
+/// Most detection samples (`t_end / summary_step`) a run may be asked to
+/// take: each costs a tyre-output evaluation (about 0.1 us with the tape), so
+/// 10^8 of them take tens of seconds. Longer requests are refused up front
+/// (at the default 1 ms spacing, `t_end` up to 10^5 s).
 pub const MAX_SUMMARY_SAMPLES: f64 = 1e8;
 
 /// Default budget of integrator step attempts.
@@ -38,7 +43,12 @@ pub struct SimulationOptions {
     pub rtol: f64,
     /// Absolute tolerance of the integrator (state units: m, rad, m/s, rad/s).
     pub atol: f64,
-    /// Largest spacing of the summary/lift-off grid (s); 0.1 ms by default.
+    /// Largest spacing of the detection samples of the summaries and of
+    /// lift-off on each integrator step (s; 1 ms by default); every step is
+    /// cut into at least four parts. The extremes themselves are located
+    /// exactly on the dense output around every local maximum of the samples,
+    /// so this only bounds how close two extremes of one force may be to be
+    /// told apart.
     pub summary_step: f64,
     /// Most output samples a run may store; a longer request is refused
     /// before any work, naming the number it would need.
@@ -51,6 +61,8 @@ pub struct SimulationOptions {
     pub max_translation: f64,
     /// Divergence bound of every rotation coordinate (rad), as above.
     pub max_rotation: f64,
+    /// The integration method (Dormand-Prince 5(4) or 8(5,3)).
+    pub method: Method,
 }
 
 impl Default for SimulationOptions {
@@ -60,11 +72,12 @@ impl Default for SimulationOptions {
             output_step: 1e-3,
             rtol: 1e-8,
             atol: 1e-10,
-            summary_step: 1e-4,
+            summary_step: 1e-3,
             max_output_samples: DEFAULT_MAX_OUTPUT_SAMPLES,
             max_steps: DEFAULT_MAX_STEPS,
             max_translation: f64::INFINITY,
             max_rotation: f64::INFINITY,
+            method: Method::Dopri5,
         }
     }
 }
@@ -325,119 +338,489 @@ impl Iterator for OutputGrid {
     }
 }
 
-/// The summary grid `t_end * i / n`, `i = 0..=n`, the last one exactly
-/// `t_end`, generated one at a time.
-struct SummaryGrid {
-    t_end: f64,
-    n: usize,
-    i: usize,
+/// The quantities whose extremes a summary reports, each as a maximum:
+/// `F_r` (largest radial force), `-F_r` (smallest) and `|F_s|`.
+const QUANTITIES: usize = 3;
+
+fn quantity(o: &TyreOutput, q: usize) -> f64 {
+    match q {
+        0 => o.radial_force,
+        1 => -o.radial_force,
+        _ => o.lateral_force.abs(),
+    }
 }
 
-impl Iterator for SummaryGrid {
-    type Item = f64;
-    fn next(&mut self) -> Option<f64> {
-        if self.i > self.n {
-            return None;
-        }
-        let i = self.i;
-        self.i += 1;
-        Some(if i == self.n {
-            self.t_end
+/// Fewest detection samples per accepted step (the step is cut into this
+/// many equal parts at least).
+const MIN_SAMPLES_PER_STEP: usize = 4;
+
+/// Running maximum of one quantity of one tyre and its last two detection
+/// samples in the current segment (to recognise a local maximum).
+#[derive(Clone, Copy)]
+struct Extreme {
+    best: f64,
+    time: f64,
+    history: [(f64, f64); 2],
+    len: usize,
+}
+
+impl Extreme {
+    fn push(&mut self, t: f64, f: f64) {
+        if self.len == 2 {
+            self.history[0] = self.history[1];
+            self.history[1] = (t, f);
         } else {
-            self.t_end * (i as f64 / self.n as f64)
-        })
-    }
-}
-
-/// Every sample instant of a run, in time order, each once, flagged when it
-/// is an output sample: the merge of the output grid, the summary grid and
-/// the input's jump instants (the same list as sorting their union and
-/// merging equal times). Deterministic, so that the integrator and the
-/// observer can each walk their own copy.
-struct SampleGrid {
-    outputs: std::iter::Peekable<OutputGrid>,
-    summary: std::iter::Peekable<SummaryGrid>,
-    jumps: std::iter::Peekable<std::vec::IntoIter<f64>>,
-    pending: Option<(f64, bool)>,
-}
-
-impl SampleGrid {
-    fn new(options: &SimulationOptions, jumps: &[f64]) -> Self {
-        let t_end = options.t_end;
-        let n = (t_end / options.summary_step).ceil().max(1.0) as usize;
-        let mut jumps: Vec<f64> = jumps
-            .iter()
-            .copied()
-            .filter(|&d| d.is_finite() && (0.0..=t_end).contains(&d))
-            .collect();
-        jumps.sort_by(f64::total_cmp);
-        SampleGrid {
-            outputs: OutputGrid {
-                t_end,
-                dt: options.output_step,
-                i: 0.0,
-                done: false,
-            }
-            .peekable(),
-            summary: SummaryGrid { t_end, n, i: 0 }.peekable(),
-            jumps: jumps.into_iter().peekable(),
-            pending: None,
-        }
-    }
-
-    /// The earliest head of the three streams, consumed, with its flag.
-    fn pop_earliest(&mut self) -> Option<(f64, bool)> {
-        let heads = [
-            self.outputs.peek().copied(),
-            self.summary.peek().copied(),
-            self.jumps.peek().copied(),
-        ];
-        let (which, t) = heads
-            .iter()
-            .enumerate()
-            .filter_map(|(k, h)| h.map(|t| (k, t)))
-            .min_by(|a, b| a.1.total_cmp(&b.1))?;
-        match which {
-            0 => self.outputs.next(),
-            1 => self.summary.next(),
-            _ => self.jumps.next(),
-        };
-        Some((t, which == 0))
-    }
-}
-
-impl Iterator for SampleGrid {
-    type Item = (f64, bool);
-    fn next(&mut self) -> Option<(f64, bool)> {
-        loop {
-            match (self.pending, self.pop_earliest()) {
-                (None, None) => return None,
-                (None, Some(first)) => self.pending = Some(first),
-                (Some(p), None) => {
-                    self.pending = None;
-                    return Some(p);
-                }
-                (Some(p), Some((t, is_output))) if p.0 == t => {
-                    self.pending = Some((t, p.1 | is_output));
-                }
-                (Some(p), Some(next)) => {
-                    self.pending = Some(next);
-                    return Some(p);
-                }
-            }
+            self.history[self.len] = (t, f);
+            self.len += 1;
         }
     }
 }
 
 /// Running extremes and lift-off state of one tyre.
 struct Tracker {
-    summary: TyreSummary,
+    name: String,
+    extremes: [Extreme; QUANTITIES],
     lifted: bool,
 }
 
-/// Runs one DOPRI5 integration of `model` under `input` from `x0` at `t = 0`
-/// to `options.t_end`, returning output samples, tyre summaries and lift-off
-/// events. Use [`equilibrium_state`] for the paper's start from rest.
+/// Brent's minimiser without derivatives (R. P. Brent, *Algorithms for
+/// Minimization without Derivatives*, Prentice-Hall 1973, ch. 5, `localmin`)
+/// applied to `-f`: the largest value of `f` on `[a, b]` and where, to a
+/// relative time tolerance of `sqrt(eps)` (golden sections where a parabola
+/// through the last three points is not trusted).
+fn brent_max(f: &mut dyn FnMut(f64) -> f64, a: f64, b: f64) -> (f64, f64) {
+    const CGOLD: f64 = 0.381_966_011_250_105_1;
+    let (mut a, mut b) = (a, b);
+    let mut x = a + CGOLD * (b - a);
+    let (mut w, mut v) = (x, x);
+    let mut fx = -f(x);
+    let (mut fw, mut fv) = (fx, fx);
+    let (mut d, mut e): (f64, f64) = (0.0, 0.0);
+    for _ in 0..100 {
+        let m = 0.5 * (a + b);
+        let tol = 1.5e-8 * x.abs() + 1e-13;
+        let t2 = 2.0 * tol;
+        if (x - m).abs() <= t2 - 0.5 * (b - a) {
+            break;
+        }
+        let mut golden = true;
+        if e.abs() > tol {
+            let r = (x - w) * (fx - fv);
+            let mut q = (x - v) * (fx - fw);
+            let mut p = (x - v) * q - (x - w) * r;
+            q = 2.0 * (q - r);
+            if q > 0.0 {
+                p = -p;
+            } else {
+                q = -q;
+            }
+            if p.abs() < (0.5 * q * e).abs() && p > q * (a - x) && p < q * (b - x) {
+                e = d;
+                d = p / q;
+                let u = x + d;
+                if u - a < t2 || b - u < t2 {
+                    d = if x < m { tol } else { -tol };
+                }
+                golden = false;
+            }
+        }
+        if golden {
+            e = if x < m { b - x } else { a - x };
+            d = CGOLD * e;
+        }
+        let u = if d.abs() >= tol {
+            x + d
+        } else if d > 0.0 {
+            x + tol
+        } else {
+            x - tol
+        };
+        let fu = -f(u);
+        if fu <= fx {
+            if u < x {
+                b = x;
+            } else {
+                a = x;
+            }
+            (v, fv, w, fw, x, fx) = (w, fw, x, fx, u, fu);
+        } else {
+            if u < x {
+                a = u;
+            } else {
+                b = u;
+            }
+            if fu <= fw || w == x {
+                (v, fv, w, fw) = (w, fw, u, fu);
+            } else if fu <= fv || v == x || v == w {
+                (v, fv) = (u, fu);
+            }
+        }
+    }
+    (x, -fx)
+}
+
+/// The first instant in `(good, bad]` where `is_bad` holds, by bisection,
+/// given that it fails at `good` and holds at `bad`: the returned time
+/// always satisfies `is_bad`, within a few ulps of the crossing.
+fn first_bad(is_bad: &mut dyn FnMut(f64) -> bool, mut good: f64, mut bad: f64) -> f64 {
+    for _ in 0..200 {
+        let mid = 0.5 * (good + bad);
+        if mid <= good || mid >= bad {
+            break;
+        }
+        if is_bad(mid) {
+            bad = mid;
+        } else {
+            good = mid;
+        }
+    }
+    bad
+}
+
+/// The dense output of the current step and of the step before it in the
+/// same segment: brackets of a detection interval may straddle the two.
+struct Trajectory {
+    previous: DenseStep,
+    current: DenseStep,
+    has_previous: bool,
+}
+
+impl Trajectory {
+    fn eval(&self, t: f64, x: &mut [f64]) {
+        if self.has_previous && t < self.current.t_start() {
+            self.previous.eval(t, x);
+        } else {
+            self.current.eval(t, x);
+        }
+    }
+}
+
+/// Everything the step callback of [`simulate`] updates: outputs,
+/// summaries, lift-off events and the first failure.
+struct Observer<'a, M: Model + ?Sized> {
+    model: &'a M,
+    input: &'a dyn GuidewayInput,
+    description: &'a ModelDescription,
+    bounds: Vec<f64>,
+    summary_step: f64,
+    trajectory: Trajectory,
+    x: Vec<f64>,
+    u: Vec<f64>,
+    out: Vec<TyreOutput>,
+    now: Vec<TyreOutput>,
+    trackers: Vec<Tracker>,
+    /// The last detection sample of the segment (time), if any.
+    last_sample: Option<f64>,
+    outputs: std::iter::Peekable<OutputGrid>,
+    times: Vec<f64>,
+    states: Vec<Vec<f64>>,
+    tyres: Vec<Vec<TyreOutput>>,
+    lift_off: Vec<LiftOff>,
+    failure: Option<SimulationError>,
+}
+
+impl<M: Model + ?Sized> Observer<'_, M> {
+    /// Tyre outputs on the trajectory at `t` into `self.out`, with the input
+    /// where the integrator saw it.
+    fn outputs_at(&mut self, t: f64) {
+        self.trajectory.eval(t, &mut self.x);
+        let ti = self.trajectory.current.input_time(t);
+        self.input.value(ti, &mut self.u);
+        self.model.tyre_outputs(ti, &self.x, &self.u, &mut self.out);
+    }
+
+    /// Index of the first coordinate beyond its divergence bound in `x`.
+    fn escaped(&self) -> Option<usize> {
+        let n = self.bounds.len();
+        self.bounds
+            .iter()
+            .zip(self.x.get(n..).unwrap_or_default())
+            .position(|(&bound, &q)| q.abs() > bound)
+    }
+
+    fn first_non_finite(out: &[TyreOutput]) -> Option<(usize, &'static str, f64)> {
+        out.iter().enumerate().find_map(|(i, o)| {
+            [
+                ("radial force", o.radial_force),
+                ("lateral force", o.lateral_force),
+                ("cornering stiffness", o.cornering_stiffness),
+            ]
+            .into_iter()
+            .find(|(_, v)| !v.is_finite())
+            .map(|(q, v)| (i, q, v))
+        })
+    }
+
+    /// Largest value of quantity `q` of tyre `i` on `[a, b]` and where.
+    fn refine(&mut self, i: usize, q: usize, a: f64, b: f64) -> (f64, f64) {
+        brent_max(
+            &mut |t| {
+                self.outputs_at(t);
+                self.out.get(i).map_or(f64::NAN, |o| quantity(o, q))
+            },
+            a,
+            b,
+        )
+    }
+
+    /// The first instant in `(a, b]` where tyre `i`'s radial force is at or
+    /// below zero, given that it is positive at `a` and not at `b`.
+    fn contact_lost(&mut self, i: usize, a: f64, b: f64) -> f64 {
+        first_bad(
+            &mut |t| {
+                self.outputs_at(t);
+                self.out.get(i).is_none_or(|o| o.radial_force <= 0.0)
+            },
+            a,
+            b,
+        )
+    }
+
+    /// One detection sample at `t`: divergence, finiteness, extremes
+    /// (refined on the dense output around every local maximum that may
+    /// beat the running one) and lift-off.
+    fn sample(&mut self, t: f64) -> ControlFlow<()> {
+        self.trajectory.eval(t, &mut self.x);
+        if self.escaped().is_some() {
+            let t = match self.last_sample {
+                Some(good) => first_bad(
+                    &mut |s| {
+                        self.trajectory.eval(s, &mut self.x);
+                        self.escaped().is_some()
+                    },
+                    good,
+                    t,
+                ),
+                None => t,
+            };
+            self.trajectory.eval(t, &mut self.x);
+            let k = self.escaped().unwrap_or(0);
+            let n = self.bounds.len();
+            let coordinate = self.description.coordinates.get(k);
+            self.failure = Some(SimulationError::Diverged {
+                coordinate: coordinate.map(|c| c.name.clone()).unwrap_or_default(),
+                time: t,
+                value: self.x.get(n + k).copied().unwrap_or(f64::NAN),
+                bound: self.bounds.get(k).copied().unwrap_or(f64::NAN),
+                unit: match coordinate.map(|c| c.motion) {
+                    Some(CoordinateMotion::Rotation(_)) => "rad",
+                    _ => "m",
+                },
+            });
+            return ControlFlow::Break(());
+        }
+        self.outputs_at(t);
+        if Self::first_non_finite(&self.out).is_some() {
+            let t = match self.last_sample {
+                Some(good) => first_bad(
+                    &mut |s| {
+                        self.outputs_at(s);
+                        Self::first_non_finite(&self.out).is_some()
+                    },
+                    good,
+                    t,
+                ),
+                None => t,
+            };
+            self.outputs_at(t);
+            if let Some((i, quantity, value)) = Self::first_non_finite(&self.out) {
+                self.failure = Some(SimulationError::NonFiniteTyreOutput {
+                    tyre: self
+                        .trackers
+                        .get(i)
+                        .map(|k| k.name.clone())
+                        .unwrap_or_default(),
+                    time: self.trajectory.current.input_time(t),
+                    quantity,
+                    value,
+                });
+            }
+            return ControlFlow::Break(());
+        }
+        let ts = self.trajectory.current.input_time(t);
+        self.now.clone_from(&self.out);
+        for i in 0..self.trackers.len() {
+            let Some(o) = self.now.get(i).copied() else {
+                continue;
+            };
+            for q in 0..QUANTITIES {
+                let f = quantity(&o, q);
+                let Some(ex) = self
+                    .trackers
+                    .get(i)
+                    .and_then(|k| k.extremes.get(q))
+                    .copied()
+                else {
+                    continue;
+                };
+                let mut best = (ex.best, ex.time);
+                if f > best.0 {
+                    best = (f, ts);
+                }
+                // A bracket [a, b] around a local maximum of the samples.
+                let bracket = match ex.len {
+                    2 => {
+                        let ((t0, f0), (_, f1)) = (ex.history[0], ex.history[1]);
+                        let margin = f1 - f0.min(f);
+                        let dip = q == 1 && f1 < 0.0 && f1 + margin >= 0.0;
+                        (f1 >= f0 && f1 >= f && (f1 + margin > best.0 || dip)).then_some((
+                            t0,
+                            ts,
+                            f1 < 0.0,
+                        ))
+                    }
+                    1 => {
+                        // One-sided at the start of a segment.
+                        let (t0, f0) = ex.history[0];
+                        (f0 >= f && f0 + (f0 - f) > best.0).then_some((t0, ts, false))
+                    }
+                    _ => None,
+                };
+                if let Some((a, b, in_contact)) = bracket {
+                    let (tm, fm) = self.refine(i, q, a, b);
+                    if fm > best.0 {
+                        best = (fm, tm);
+                    }
+                    // A dip of the radial force to zero between samples that
+                    // are all in contact: lift-off and touch-down inside.
+                    let lifted = self.trackers.get(i).is_some_and(|k| k.lifted);
+                    if q == 1 && in_contact && fm >= 0.0 && !lifted {
+                        let time = self.contact_lost(i, a, tm);
+                        self.lift_off.push(LiftOff {
+                            tyre: self
+                                .trackers
+                                .get(i)
+                                .map(|k| k.name.clone())
+                                .unwrap_or_default(),
+                            time,
+                        });
+                    }
+                }
+                if let Some(ex) = self.trackers.get_mut(i).and_then(|k| k.extremes.get_mut(q)) {
+                    (ex.best, ex.time) = best;
+                    ex.push(ts, f);
+                }
+            }
+            // Lift-off: the radial force reaches zero.
+            let Some(lifted) = self.trackers.get(i).map(|k| k.lifted) else {
+                continue;
+            };
+            if o.radial_force <= 0.0 && !lifted {
+                let time = match self.last_sample {
+                    Some(a) => self.contact_lost(i, a, t),
+                    None => ts,
+                };
+                let name = self
+                    .trackers
+                    .get(i)
+                    .map(|k| k.name.clone())
+                    .unwrap_or_default();
+                self.lift_off.push(LiftOff { tyre: name, time });
+            }
+            if let Some(k) = self.trackers.get_mut(i) {
+                k.lifted = o.radial_force <= 0.0;
+            }
+        }
+        self.last_sample = Some(t);
+        ControlFlow::Continue(())
+    }
+
+    /// Closes a segment: a maximum at its last sample may lie just before it.
+    fn end_segment(&mut self) {
+        for i in 0..self.trackers.len() {
+            for q in 0..QUANTITIES {
+                let Some(ex) = self
+                    .trackers
+                    .get(i)
+                    .and_then(|k| k.extremes.get(q))
+                    .copied()
+                else {
+                    continue;
+                };
+                if ex.len == 2 {
+                    let ((t0, f0), (t1, f1)) = (ex.history[0], ex.history[1]);
+                    if f1 >= f0 && f1 + (f1 - f0) > ex.best {
+                        let (tm, fm) = self.refine(i, q, t0, t1);
+                        if let Some(ex) =
+                            self.trackers.get_mut(i).and_then(|k| k.extremes.get_mut(q))
+                        {
+                            if fm > ex.best {
+                                (ex.best, ex.time) = (fm, tm);
+                            }
+                        }
+                    }
+                }
+                if let Some(ex) = self.trackers.get_mut(i).and_then(|k| k.extremes.get_mut(q)) {
+                    ex.len = 0;
+                }
+            }
+        }
+        self.last_sample = None;
+    }
+
+    /// Everything one accepted step contributes.
+    fn step(&mut self, step: &DenseStep) -> ControlFlow<()> {
+        if step.starts_segment() {
+            if self.trajectory.current.h() > 0.0 {
+                self.end_segment();
+            }
+            self.trajectory.current.clone_from(step);
+            self.trajectory.has_previous = false;
+            self.sample(step.t_start())?;
+        } else {
+            std::mem::swap(&mut self.trajectory.previous, &mut self.trajectory.current);
+            self.trajectory.current.clone_from(step);
+            self.trajectory.has_previous = true;
+        }
+        let (t0, h) = (step.t_start(), step.t_end() - step.t_start());
+        let parts = ((h / self.summary_step).ceil() as usize).max(MIN_SAMPLES_PER_STEP);
+        for j in 1..parts {
+            self.sample(t0 + h * (j as f64 / parts as f64))?;
+        }
+        self.sample(step.t_end())?;
+        // Output samples in this step (the first step also takes t = 0).
+        while let Some(&s) = self.outputs.peek() {
+            if s > step.t_end() {
+                break;
+            }
+            self.outputs.next();
+            step.eval(s, &mut self.x);
+            // At a jump instant this is the post-jump input, as the output
+            // has always shown it.
+            self.input.value(s, &mut self.u);
+            self.model.tyre_outputs(s, &self.x, &self.u, &mut self.out);
+            if let Some((i, quantity, value)) = Self::first_non_finite(&self.out) {
+                self.failure = Some(SimulationError::NonFiniteTyreOutput {
+                    tyre: self
+                        .trackers
+                        .get(i)
+                        .map(|k| k.name.clone())
+                        .unwrap_or_default(),
+                    time: s,
+                    quantity,
+                    value,
+                });
+                return ControlFlow::Break(());
+            }
+            self.times.push(s);
+            self.states.push(self.x.clone());
+            self.tyres.push(self.out.clone());
+        }
+        ControlFlow::Continue(())
+    }
+}
+
+/// Runs one adaptive integration (the pair of `options.method`) of `model`
+/// under `input` from `x0` at `t = 0` to `options.t_end`, returning output
+/// samples, tyre summaries and lift-off events. Use [`equilibrium_state`]
+/// for the paper's start from rest.
+///
+/// The summaries are exact extremes of the tyre outputs along the
+/// integrator's dense output (`docs/numerics.md`): every accepted step is
+/// sampled at `max(4, h / summary_step)` equal parts, and around every local
+/// maximum of the samples that may beat the running extreme Brent's method
+/// locates the maximum on the dense output. Lift-off times are the instants
+/// the radial force reaches zero, located by bisection.
 pub fn simulate<M: Model + ?Sized>(
     model: &M,
     input: &dyn GuidewayInput,
@@ -448,12 +831,7 @@ pub fn simulate<M: Model + ?Sized>(
     let t_end = options.t_end;
     let description = model.description();
     let n_tyres = description.tyres.len();
-
-    let jumps = input.discontinuities();
-    let mut integrator_samples = SampleGrid::new(options, &jumps).map(|(t, _)| t);
-    let mut observer_samples = SampleGrid::new(options, &jumps);
     let n_outputs = output_count(t_end, options.output_step) as usize;
-    let n = description.coordinates.len();
     let bounds: Vec<f64> = description
         .coordinates
         .iter()
@@ -462,129 +840,88 @@ pub fn simulate<M: Model + ?Sized>(
             CoordinateMotion::Rotation(_) => options.max_rotation,
         })
         .collect();
-
-    let mut trackers: Vec<Tracker> = description
+    let unset = Extreme {
+        best: f64::NEG_INFINITY,
+        time: f64::NAN,
+        history: [(0.0, 0.0); 2],
+        len: 0,
+    };
+    let trackers: Vec<Tracker> = description
         .tyres
         .iter()
         .map(|name| Tracker {
-            summary: TyreSummary {
-                tyre: name.clone(),
-                max_radial_force: f64::NEG_INFINITY,
-                min_radial_force: f64::INFINITY,
-                max_abs_lateral_force: f64::NEG_INFINITY,
-                time_of_max_radial_force: f64::NAN,
-                time_of_max_abs_lateral_force: f64::NAN,
-            },
+            name: name.clone(),
+            extremes: [unset; QUANTITIES],
             lifted: false,
         })
         .collect();
-    let mut times = Vec::with_capacity(n_outputs);
-    let mut states = Vec::with_capacity(n_outputs);
-    let mut tyres = Vec::with_capacity(n_outputs);
-    let mut lift_off = Vec::new();
-    let mut failure: Option<SimulationError> = None;
-    let mut u = vec![0.0; description.input_len()];
-    let mut out = vec![TyreOutput::default(); n_tyres];
-
-    let mut observer = |t: f64, x: &[f64]| -> ControlFlow<()> {
-        let is_output = observer_samples.next().is_some_and(|s| s.1);
-        let escaped = bounds
-            .iter()
-            .zip(x.get(n..).unwrap_or_default())
-            .position(|(&bound, &q)| q.abs() > bound);
-        if let Some(k) = escaped {
-            failure = Some(SimulationError::Diverged {
-                coordinate: description
-                    .coordinates
-                    .get(k)
-                    .map(|c| c.name.clone())
-                    .unwrap_or_default(),
-                time: t,
-                value: x.get(n + k).copied().unwrap_or(f64::NAN),
-                bound: bounds.get(k).copied().unwrap_or(f64::NAN),
-                unit: match description.coordinates.get(k).map(|c| c.motion) {
-                    Some(CoordinateMotion::Rotation(_)) => "rad",
-                    _ => "m",
-                },
-            });
-            return ControlFlow::Break(());
+    let mut observer = Observer {
+        model,
+        input,
+        description: &description,
+        bounds,
+        summary_step: options.summary_step,
+        trajectory: Trajectory {
+            previous: DenseStep::default(),
+            current: DenseStep::default(),
+            has_previous: false,
+        },
+        x: vec![0.0; x0.len()],
+        u: vec![0.0; description.input_len()],
+        out: vec![TyreOutput::default(); n_tyres],
+        now: vec![TyreOutput::default(); n_tyres],
+        trackers,
+        last_sample: None,
+        outputs: OutputGrid {
+            t_end,
+            dt: options.output_step,
+            i: 0.0,
+            done: false,
         }
-        // At a jump instant this is the post-jump input: the instant just
-        // after the step.
-        input.value(t, &mut u);
-        model.tyre_outputs(t, x, &u, &mut out);
-        for (tracker, o) in trackers.iter_mut().zip(&out) {
-            let bad = [
-                ("radial force", o.radial_force),
-                ("lateral force", o.lateral_force),
-                ("cornering stiffness", o.cornering_stiffness),
-            ]
-            .into_iter()
-            .find(|(_, v)| !v.is_finite());
-            if let Some((quantity, value)) = bad {
-                failure = Some(SimulationError::NonFiniteTyreOutput {
-                    tyre: tracker.summary.tyre.clone(),
-                    time: t,
-                    quantity,
-                    value,
-                });
-                return ControlFlow::Break(());
-            }
-            let s = &mut tracker.summary;
-            if o.radial_force > s.max_radial_force {
-                s.max_radial_force = o.radial_force;
-                s.time_of_max_radial_force = t;
-            }
-            s.min_radial_force = s.min_radial_force.min(o.radial_force);
-            if o.lateral_force.abs() > s.max_abs_lateral_force {
-                s.max_abs_lateral_force = o.lateral_force.abs();
-                s.time_of_max_abs_lateral_force = t;
-            }
-            if o.radial_force <= 0.0 {
-                if !tracker.lifted {
-                    lift_off.push(LiftOff {
-                        tyre: s.tyre.clone(),
-                        time: t,
-                    });
-                }
-                tracker.lifted = true;
-            } else {
-                tracker.lifted = false;
-            }
-        }
-        if is_output {
-            times.push(t);
-            states.push(x.to_vec());
-            tyres.push(out.clone());
-        }
-        ControlFlow::Continue(())
+        .peekable(),
+        times: Vec::with_capacity(n_outputs),
+        states: Vec::with_capacity(n_outputs),
+        tyres: Vec::with_capacity(n_outputs),
+        lift_off: Vec::new(),
+        failure: None,
     };
-
-    let dopri = Dopri5Options {
+    let integrator = Dopri5Options {
+        method: options.method,
         rtol: options.rtol,
         atol: options.atol,
         max_steps: options.max_steps,
         ..Dopri5Options::default()
     };
-    let integration = dopri5_streaming(
-        model,
-        input,
-        x0,
-        0.0,
-        &mut integrator_samples,
-        t_end,
-        &dopri,
-        &mut observer,
-    );
-    if let Some(e) = failure {
+    let integration = integrate(model, input, x0, 0.0, t_end, &integrator, &mut |step| {
+        observer.step(step)
+    });
+    if let Some(e) = observer.failure {
         return Err(e);
     }
     let stats = integration?;
+    observer.end_segment();
+    let mut lift_off = observer.lift_off;
+    // Dips found by a refinement may precede another tyre's event.
+    lift_off.sort_by(|a, b| a.time.total_cmp(&b.time));
     Ok(SimulationResult {
-        times,
-        states,
-        tyres,
-        summary: trackers.into_iter().map(|t| t.summary).collect(),
+        times: observer.times,
+        states: observer.states,
+        tyres: observer.tyres,
+        summary: observer
+            .trackers
+            .into_iter()
+            .map(|k| {
+                let [max_r, min_r, max_s] = k.extremes;
+                TyreSummary {
+                    tyre: k.name,
+                    max_radial_force: max_r.best,
+                    min_radial_force: -min_r.best,
+                    max_abs_lateral_force: max_s.best,
+                    time_of_max_radial_force: max_r.time,
+                    time_of_max_abs_lateral_force: max_s.time,
+                }
+            })
+            .collect(),
         lift_off,
         stats,
         description,
@@ -684,9 +1021,10 @@ mod tests {
             }
         );
         assert!(e.to_string().contains("10000001 output samples"), "{e}");
+        // 10^6 s at the default 1 ms detection spacing: 10^9 samples.
         let options = SimulationOptions {
-            t_end: 1e5,
-            output_step: 100.0,
+            t_end: 1e6,
+            output_step: 1000.0,
             ..Default::default()
         };
         let e = simulate(&MODEL, &step(0.01), &[0.0, 0.0], &options).unwrap_err();
@@ -694,7 +1032,7 @@ mod tests {
             matches!(e, SimulationError::TooManySummarySamples { needed, .. } if needed == 1e9),
             "{e}"
         );
-        assert!(e.to_string().contains("at most 10000 s"), "{e}");
+        assert!(e.to_string().contains("at most 100000 s"), "{e}");
     }
 
     #[test]
@@ -876,6 +1214,98 @@ mod tests {
     }
 
     #[test]
+    fn extremes_are_those_of_the_solution_not_of_a_grid() {
+        // |F_s| of p is 100 |zdot|; zdot = U w^2 / wd e^(-sigma tau) sin(wd tau)
+        // peaks where tan(wd tau) = wd / sigma (derived by hand).
+        let w = (2.0 * MODEL.k / MODEL.m).sqrt();
+        let sigma = MODEL.c / MODEL.m;
+        let wd = (w * w - sigma * sigma).sqrt();
+        let tau = (wd / sigma).atan() / wd;
+        let peak = 100.0 * 0.01 * w * w / wd * (-sigma * tau).exp() * (wd * tau).sin();
+        for method in [Method::Dopri5, Method::Dop853] {
+            let options = SimulationOptions {
+                t_end: 1.0,
+                rtol: 1e-10,
+                atol: 1e-12,
+                method,
+                ..Default::default()
+            };
+            let r = simulate(&MODEL, &step(0.01), &[0.0, 0.0], &options).unwrap();
+            let p = r.tyre_summary("p").unwrap();
+            let rel = (p.max_abs_lateral_force - peak).abs() / peak;
+            assert!(
+                rel < 1e-8,
+                "{method:?}: {} vs {peak} ({rel:e})",
+                p.max_abs_lateral_force
+            );
+            assert!(
+                (p.time_of_max_abs_lateral_force - (0.1 + tau)).abs() < 1e-6,
+                "{method:?}: {} vs {}",
+                p.time_of_max_abs_lateral_force,
+                0.1 + tau
+            );
+            // Lift-off of p at the instant its force reaches zero.
+            let event = r.lift_off.iter().find(|l| l.tyre == "p").unwrap();
+            let (zdot, z) = exact(event.time, 0.01);
+            let f = MODEL.f0 + MODEL.k * (0.01 - z) - MODEL.c * zdot;
+            // Zero up to the integration error (k = 1e5 N/m times ~1e-12 m).
+            assert!(f.abs() < 1e-4, "{method:?}: F_p = {f} at {}", event.time);
+        }
+    }
+
+    /// A slow oscillator whose tyre `p` is unloaded by a narrow pulse in
+    /// time: `F_r = 1 - 1.1 exp(-((t - 0.5) / 0.01)^2)`, below zero only for
+    /// `|t - 0.5| < 0.01 sqrt(ln 1.1)` (3.1 ms).
+    struct Pulse;
+    impl Model for Pulse {
+        fn description(&self) -> ModelDescription {
+            let mut d = MODEL.description();
+            d.tyres.truncate(1);
+            d
+        }
+        fn rhs(&self, _t: f64, x: &[f64], _u: &[f64], d: &mut [f64]) {
+            d[0] = -x[1];
+            d[1] = x[0];
+        }
+        fn tyre_outputs(&self, t: f64, _x: &[f64], _u: &[f64], out: &mut [TyreOutput]) {
+            out[0] = TyreOutput {
+                radial_force: 1.0 - 1.1 * (-((t - 0.5) / 0.01).powi(2)).exp(),
+                lateral_force: 0.0,
+                cornering_stiffness: 1.0,
+            };
+        }
+    }
+
+    #[test]
+    fn a_dip_between_detection_samples_is_found() {
+        // Steps of about 0.1 s and a spacing of at most a quarter of a step:
+        // the detection samples are far coarser than the dip.
+        let options = SimulationOptions {
+            t_end: 1.0,
+            output_step: 0.5,
+            summary_step: 1.0,
+            rtol: 1e-6,
+            atol: 1e-6,
+            ..Default::default()
+        };
+        let r = simulate(&Pulse, &Steps(vec![]), &[1.0, 0.0], &options).unwrap();
+        assert!(r.stats.accepted_steps < 40, "{:?}", r.stats);
+        let p = &r.summary[0];
+        assert!(
+            (p.min_radial_force - (-0.1)).abs() < 1e-9,
+            "{}",
+            p.min_radial_force
+        );
+        assert_eq!(r.lift_off.len(), 1, "{:?}", r.lift_off);
+        let onset = 0.5 - 0.01 * 1.1f64.ln().sqrt();
+        assert!(
+            (r.lift_off[0].time - onset).abs() < 1e-9,
+            "{:?} vs {onset}",
+            r.lift_off
+        );
+    }
+
+    #[test]
     fn lift_off_is_reported() {
         let options = SimulationOptions {
             t_end: 1.0,
@@ -1022,65 +1452,6 @@ mod tests {
         .collect();
         assert_eq!(g.len() as f64, output_count(t_end, dt), "{t_end} {dt}");
         g
-    }
-
-    /// The sample list as it was built before streaming: the union of the
-    /// three grids, stably sorted, equal times merged.
-    fn stored_sample_list(options: &SimulationOptions, jumps: &[f64]) -> Vec<(f64, bool)> {
-        let t_end = options.t_end;
-        let n_summary = (t_end / options.summary_step).ceil().max(1.0) as usize;
-        let mut samples: Vec<(f64, bool)> = output_grid(t_end, options.output_step)
-            .into_iter()
-            .map(|t| (t, true))
-            .collect();
-        samples.extend((0..=n_summary).map(|i| {
-            let t = if i == n_summary {
-                t_end
-            } else {
-                t_end * (i as f64 / n_summary as f64)
-            };
-            (t, false)
-        }));
-        samples.extend(
-            jumps
-                .iter()
-                .copied()
-                .filter(|&d| d.is_finite() && (0.0..=t_end).contains(&d))
-                .map(|d| (d, false)),
-        );
-        samples.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let mut merged: Vec<(f64, bool)> = Vec::new();
-        for (t, is_output) in samples {
-            match merged.last_mut() {
-                Some(last) if last.0 == t => last.1 |= is_output,
-                _ => merged.push((t, is_output)),
-            }
-        }
-        merged
-    }
-
-    #[test]
-    fn streamed_samples_are_the_stored_list() {
-        for (t_end, output_step, summary_step, jumps) in [
-            (2.0, 1e-3, 1e-4, vec![0.1]),
-            (2.0, 1e-3, 1e-4, vec![]),
-            (1.0, 0.3, 0.03, vec![0.1, 0.1, 0.5, 3.0, -1.0, f64::NAN]),
-            (0.7, 0.07, 0.1, vec![0.7, 0.0]),
-            (1e-3, 1.0, 1e-4, vec![0.1]),
-        ] {
-            let options = SimulationOptions {
-                t_end,
-                output_step,
-                summary_step,
-                ..SimulationOptions::default()
-            };
-            let streamed: Vec<(f64, bool)> = SampleGrid::new(&options, &jumps).collect();
-            assert_eq!(
-                streamed,
-                stored_sample_list(&options, &jumps),
-                "{options:?}"
-            );
-        }
     }
 
     #[test]
