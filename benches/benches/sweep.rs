@@ -160,3 +160,47 @@ mod matrices_only_1000_speeds {
         });
     }
 }
+
+/// Where the sweep's time goes, on the 1000 state matrices computed once:
+/// the real Schur form alone (the floor of the eigenvalue algorithm), the
+/// eigen-analysis with eigenvectors and rounding bounds (`modal::eigen`),
+/// and the whole sweep minus those (modes and tracking) by difference.
+mod breakdown_1000_matrices {
+    use super::*;
+
+    fn matrices() -> Vec<DMatrix<f64>> {
+        let mut params = Params::default();
+        speeds()
+            .into_iter()
+            .map(|v| generated_state_matrix(&mut params, v).unwrap())
+            .collect()
+    }
+
+    /// nalgebra's real Schur decomposition and its eigenvalues only.
+    #[divan::bench]
+    fn schur_eigenvalues_only(b: divan::Bencher) {
+        let ms = matrices();
+        b.bench(|| {
+            let mut acc = 0.0;
+            for a in black_box(&ms) {
+                let s = nalgebra::Schur::try_new(a.clone(), f64::EPSILON, 1000).unwrap();
+                acc += s.complex_eigenvalues()[0].re;
+            }
+            acc
+        });
+    }
+
+    /// Eigenvalues, right eigenvectors (SVD null vectors), condition numbers
+    /// (left eigenvectors) and rounding bounds.
+    #[divan::bench]
+    fn eigen_with_vectors_and_bounds(b: divan::Bencher) {
+        let ms = matrices();
+        b.bench(|| {
+            let mut acc = 0.0;
+            for a in black_box(&ms) {
+                acc += runtime::modal::eigen(a).unwrap()[0].condition;
+            }
+            acc
+        });
+    }
+}

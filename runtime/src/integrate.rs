@@ -543,19 +543,41 @@ impl DenseStep {
         let theta = ((t - self.t) / self.h).max(0.0);
         let theta1 = 1.0 - theta;
         let n = self.n;
-        for (i, o) in out.iter_mut().enumerate().take(n) {
-            let mut v = self
-                .cont
-                .get((self.rows - 1) * n + i)
-                .copied()
-                .unwrap_or(0.0);
-            for r in (0..self.rows - 1).rev() {
-                let factor = if r % 2 == 0 { theta } else { theta1 };
-                v = self.cont.get(r * n + i).copied().unwrap_or(0.0) + factor * v;
+        let m = n.min(out.len());
+        let out = &mut out[..m];
+        match self.rows {
+            5 => {
+                let [r1, r2, r3, r4, r5] = rows(&self.cont, n);
+                if r5.len() < m {
+                    return;
+                }
+                for (i, o) in out.iter_mut().enumerate() {
+                    *o = r1[i]
+                        + theta * (r2[i] + theta1 * (r3[i] + theta * (r4[i] + theta1 * r5[i])));
+                }
             }
-            *o = v;
+            _ => {
+                let [r1, r2, r3, r4, r5, r6, r7, r8] = rows(&self.cont, n);
+                if r8.len() < m {
+                    return;
+                }
+                for (i, o) in out.iter_mut().enumerate() {
+                    let inner = r6[i] + theta1 * (r7[i] + theta * r8[i]);
+                    *o = r1[i]
+                        + theta
+                            * (r2[i]
+                                + theta1
+                                    * (r3[i] + theta * (r4[i] + theta1 * (r5[i] + theta * inner))));
+                }
+            }
         }
     }
+}
+
+/// The first `R` rows of length `n` of a row-major array (empty rows past
+/// its end).
+fn rows<const R: usize>(cont: &[f64], n: usize) -> [&[f64]; R] {
+    std::array::from_fn(|r| cont.get(r * n..(r + 1) * n).unwrap_or_default())
 }
 
 /// Work buffers of one integration, allocated once per call: the stages,
@@ -567,6 +589,7 @@ struct Work {
     y_new: Vec<f64>,
     y_stage: Vec<f64>,
     acc: Vec<f64>,
+    err: Vec<f64>,
 }
 
 /// `out = y + h sum_j a_j k_j` over a sparse row of a Butcher tableau.
@@ -591,11 +614,16 @@ fn combine(
     }
 }
 
-/// `sum_j a_j k_j[i]` over a sparse row.
-fn dot(row: &[(usize, f64)], k: &[Vec<f64>], i: usize) -> f64 {
-    row.iter()
-        .map(|&(j, a)| a * k.get(j).and_then(|kj| kj.get(i)).copied().unwrap_or(0.0))
-        .sum()
+/// `out = sum_j a_j k_j` over a sparse row.
+fn accumulate(out: &mut [f64], row: &[(usize, f64)], k: &[Vec<f64>]) {
+    out.fill(0.0);
+    for &(j, a) in row {
+        if let Some(kj) = k.get(j) {
+            for (s, &v) in out.iter_mut().zip(kj) {
+                *s += a * v;
+            }
+        }
+    }
 }
 
 impl Work {
@@ -612,6 +640,7 @@ impl Work {
             y_new: vec![0.0; n],
             y_stage: vec![0.0; n],
             acc: vec![0.0; n],
+            err: vec![0.0; n],
         }
     }
 
@@ -724,14 +753,16 @@ impl Work {
         }
         let b = A[11];
         combine(&mut self.y_new, &mut self.acc, &self.y, h, b, &self.k);
+        // `acc` holds `sum b_j k_j`; the two estimators into `y_stage` and `err`.
+        accumulate(&mut self.y_stage, E5, &self.k);
+        accumulate(&mut self.err, BHH, &self.k);
         let (mut err5, mut err3) = (0.0, 0.0);
-        let n = self.y.len();
-        for i in 0..n {
+        for i in 0..self.y.len() {
             let sk = atol + rtol * self.y[i].abs().max(self.y_new[i].abs());
-            let bk = self.acc[i];
-            err3 += ((bk - dot(BHH, &self.k, i)) / sk).powi(2);
-            err5 += (dot(E5, &self.k, i) / sk).powi(2);
+            err3 += ((self.acc[i] - self.err[i]) / sk).powi(2);
+            err5 += (self.y_stage[i] / sk).powi(2);
         }
+        let n = self.y.len();
         let mut deno = err5 + 0.01 * err3;
         if deno <= 0.0 {
             deno = 1.0;
@@ -804,8 +835,8 @@ impl Work {
                     let c = C.get(s).copied().unwrap_or(0.0);
                     rhs.eval(t + c * h, t_cap, &self.y_stage, ks)?;
                 }
-                for i in 0..n {
-                    let y0 = self.y[i];
+                let (head, tail) = dense.cont.split_at_mut(4 * n);
+                for (i, &y0) in self.y.iter().enumerate().take(n) {
                     let ydiff = self.y_new[i] - y0;
                     let k1 = self
                         .k
@@ -820,13 +851,15 @@ impl Work {
                         .copied()
                         .unwrap_or(0.0);
                     let bspl = h * k1 - ydiff;
-                    let cont = &mut dense.cont;
-                    cont[i] = y0;
-                    cont[n + i] = ydiff;
-                    cont[2 * n + i] = bspl;
-                    cont[3 * n + i] = ydiff - h * k13 - bspl;
-                    for (r, row) in D.iter().enumerate() {
-                        cont[(4 + r) * n + i] = h * dot(row, &self.k, i);
+                    head[i] = y0;
+                    head[n + i] = ydiff;
+                    head[2 * n + i] = bspl;
+                    head[3 * n + i] = ydiff - h * k13 - bspl;
+                }
+                for (row, r) in D.iter().zip(tail.chunks_exact_mut(n.max(1))) {
+                    accumulate(r, row, &self.k);
+                    for v in r.iter_mut() {
+                        *v *= h;
                     }
                 }
             }

@@ -509,6 +509,8 @@ struct Observer<'a, M: Model + ?Sized> {
     out: Vec<TyreOutput>,
     now: Vec<TyreOutput>,
     trackers: Vec<Tracker>,
+    /// Brackets to refine: tyre, quantity, interval, in contact at its middle.
+    candidates: Vec<(usize, usize, f64, f64, bool)>,
     /// The last detection sample of the segment (time), if any.
     last_sample: Option<f64>,
     outputs: std::iter::Peekable<OutputGrid>,
@@ -639,73 +641,71 @@ impl<M: Model + ?Sized> Observer<'_, M> {
         }
         let ts = self.trajectory.current.input_time(t);
         self.now.clone_from(&self.out);
-        for i in 0..self.trackers.len() {
-            let Some(o) = self.now.get(i).copied() else {
-                continue;
-            };
-            for q in 0..QUANTITIES {
-                let f = quantity(&o, q);
-                let Some(ex) = self
-                    .trackers
-                    .get(i)
-                    .and_then(|k| k.extremes.get(q))
-                    .copied()
-                else {
-                    continue;
-                };
-                let mut best = (ex.best, ex.time);
-                if f > best.0 {
-                    best = (f, ts);
+        // Running maxima and candidate brackets; refinements after the pass.
+        self.candidates.clear();
+        for (i, (k, o)) in self.trackers.iter_mut().zip(&self.now).enumerate() {
+            let values = [o.radial_force, -o.radial_force, o.lateral_force.abs()];
+            for (q, (ex, &f)) in k.extremes.iter_mut().zip(&values).enumerate() {
+                if f > ex.best {
+                    ex.best = f;
+                    ex.time = ts;
                 }
-                // A bracket [a, b] around a local maximum of the samples.
-                let bracket = match ex.len {
+                match ex.len {
                     2 => {
                         let ((t0, f0), (_, f1)) = (ex.history[0], ex.history[1]);
-                        let margin = f1 - f0.min(f);
-                        let dip = q == 1 && f1 < 0.0 && f1 + margin >= 0.0;
-                        (f1 >= f0 && f1 >= f && (f1 + margin > best.0 || dip)).then_some((
-                            t0,
-                            ts,
-                            f1 < 0.0,
-                        ))
+                        if f1 >= f0 && f1 >= f {
+                            let margin = f1 - f0.min(f);
+                            // `-F_r` near zero: a dip to lift-off may hide inside.
+                            let dip = q == 1 && f1 < 0.0 && f1 + margin >= 0.0;
+                            if f1 + margin > ex.best || dip {
+                                self.candidates.push((i, q, t0, ts, f1 < 0.0));
+                            }
+                        }
                     }
                     1 => {
                         // One-sided at the start of a segment.
                         let (t0, f0) = ex.history[0];
-                        (f0 >= f && f0 + (f0 - f) > best.0).then_some((t0, ts, false))
+                        if f0 >= f && f0 + (f0 - f) > ex.best {
+                            self.candidates.push((i, q, t0, ts, false));
+                        }
                     }
-                    _ => None,
-                };
-                if let Some((a, b, in_contact)) = bracket {
-                    let (tm, fm) = self.refine(i, q, a, b);
-                    if fm > best.0 {
-                        best = (fm, tm);
-                    }
-                    // A dip of the radial force to zero between samples that
-                    // are all in contact: lift-off and touch-down inside.
-                    let lifted = self.trackers.get(i).is_some_and(|k| k.lifted);
-                    if q == 1 && in_contact && fm >= 0.0 && !lifted {
-                        let time = self.contact_lost(i, a, tm);
-                        self.lift_off.push(LiftOff {
-                            tyre: self
-                                .trackers
-                                .get(i)
-                                .map(|k| k.name.clone())
-                                .unwrap_or_default(),
-                            time,
-                        });
-                    }
+                    _ => {}
                 }
-                if let Some(ex) = self.trackers.get_mut(i).and_then(|k| k.extremes.get_mut(q)) {
-                    (ex.best, ex.time) = best;
-                    ex.push(ts, f);
-                }
+                ex.push(ts, f);
             }
-            // Lift-off: the radial force reaches zero.
-            let Some(lifted) = self.trackers.get(i).map(|k| k.lifted) else {
+        }
+        for c in 0..self.candidates.len() {
+            let Some(&(i, q, a, b, in_contact)) = self.candidates.get(c) else {
                 continue;
             };
-            if o.radial_force <= 0.0 && !lifted {
+            let (tm, fm) = self.refine(i, q, a, b);
+            let Some(k) = self.trackers.get_mut(i) else {
+                continue;
+            };
+            if let Some(ex) = k.extremes.get_mut(q) {
+                if fm > ex.best {
+                    ex.best = fm;
+                    ex.time = tm;
+                }
+            }
+            // A dip of the radial force to zero between samples that are all
+            // in contact: lift-off and touch-down inside the bracket.
+            if q == 1 && in_contact && fm >= 0.0 && !k.lifted {
+                let tyre = k.name.clone();
+                let time = self.contact_lost(i, a, tm);
+                self.lift_off.push(LiftOff { tyre, time });
+            }
+        }
+        // Lift-off: the radial force reaches zero.
+        for i in 0..self.trackers.len() {
+            let (Some(o), Some(lifted)) = (
+                self.now.get(i).copied(),
+                self.trackers.get(i).map(|k| k.lifted),
+            ) else {
+                continue;
+            };
+            let down = o.radial_force <= 0.0;
+            if down && !lifted {
                 let time = match self.last_sample {
                     Some(a) => self.contact_lost(i, a, t),
                     None => ts,
@@ -718,7 +718,7 @@ impl<M: Model + ?Sized> Observer<'_, M> {
                 self.lift_off.push(LiftOff { tyre: name, time });
             }
             if let Some(k) = self.trackers.get_mut(i) {
-                k.lifted = o.radial_force <= 0.0;
+                k.lifted = down;
             }
         }
         self.last_sample = Some(t);
@@ -871,6 +871,7 @@ pub fn simulate<M: Model + ?Sized>(
         out: vec![TyreOutput::default(); n_tyres],
         now: vec![TyreOutput::default(); n_tyres],
         trackers,
+        candidates: Vec::new(),
         last_sample: None,
         outputs: OutputGrid {
             t_end,
