@@ -148,7 +148,7 @@ fn grid_driver(model: &dyn Model) -> (usize, f64) {
             b[1] = b[1].max(-o.radial_force);
             b[2] = b[2].max(o.lateral_force.abs());
         }
-        if i % 10 == 0 {
+        if i.is_multiple_of(10) {
             states.push(x.to_vec());
             tyres.push(out.clone());
         }

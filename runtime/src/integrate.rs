@@ -551,6 +551,7 @@ impl DenseStep {
                 if r5.len() < m {
                     return;
                 }
+                let (r1, r2, r3, r4, r5) = (&r1[..m], &r2[..m], &r3[..m], &r4[..m], &r5[..m]);
                 for (i, o) in out.iter_mut().enumerate() {
                     *o = r1[i]
                         + theta * (r2[i] + theta1 * (r3[i] + theta * (r4[i] + theta1 * r5[i])));
@@ -561,6 +562,8 @@ impl DenseStep {
                 if r8.len() < m {
                     return;
                 }
+                let (r1, r2, r3, r4) = (&r1[..m], &r2[..m], &r3[..m], &r4[..m]);
+                let (r5, r6, r7, r8) = (&r5[..m], &r6[..m], &r7[..m], &r8[..m]);
                 for (i, o) in out.iter_mut().enumerate() {
                     let inner = r6[i] + theta1 * (r7[i] + theta * r8[i]);
                     *o = r1[i]
@@ -989,10 +992,7 @@ pub fn integrate<M: Model + ?Sized>(
                 h = remaining;
             }
             let outcome = w.step(&mut rhs, t, h, t_cap, tol);
-            let err = match outcome {
-                Ok(err) => err,
-                Err(_) => f64::NAN,
-            };
+            let err = outcome.unwrap_or(f64::NAN);
             if err.is_nan() || err > 1.0 {
                 // Rejected: shrink, or give up below the floor.
                 stats.rejected_steps += 1;

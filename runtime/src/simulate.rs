@@ -526,6 +526,11 @@ impl<M: Model + ?Sized> Observer<'_, M> {
     /// where the integrator saw it.
     fn outputs_at(&mut self, t: f64) {
         self.trajectory.eval(t, &mut self.x);
+        self.outputs_of_state(t);
+    }
+
+    /// Tyre outputs of the state already in `self.x` (the trajectory at `t`).
+    fn outputs_of_state(&mut self, t: f64) {
         let ti = self.trajectory.current.input_time(t);
         self.input.value(ti, &mut self.u);
         self.model.tyre_outputs(ti, &self.x, &self.u, &mut self.out);
@@ -611,7 +616,7 @@ impl<M: Model + ?Sized> Observer<'_, M> {
             });
             return ControlFlow::Break(());
         }
-        self.outputs_at(t);
+        self.outputs_of_state(t);
         if Self::first_non_finite(&self.out).is_some() {
             let t = match self.last_sample {
                 Some(good) => first_bad(
