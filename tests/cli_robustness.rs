@@ -112,11 +112,11 @@ fn huge_sample_counts_are_refused_up_front() {
     assert!(e.contains("--max-samples 1000000"), "{e}");
     let e = failure(&simulate_args(&["--t-end", "2", "--output-step", "1e-9"]));
     assert!(e.contains("needs 2000000001 output samples"), "{e}");
-    // A coarse output does not store the 0.1 ms summary grid, but the
-    // summary still costs time: 10^9 instants are refused too.
-    let e = failure(&simulate_args(&["--t-end", "1e5", "--output-step", "100"]));
+    // A coarse output stores few samples, but the summaries' detection
+    // samples (1 ms apart) still cost time: 10^9 of them are refused too.
+    let e = failure(&simulate_args(&["--t-end", "1e6", "--output-step", "1000"]));
     assert!(e.contains("1000000000 summary instants"), "{e}");
-    assert!(e.contains("at most 10000 s"), "{e}");
+    assert!(e.contains("at most 100000 s"), "{e}");
     // The limit is an option.
     let out = monorail(&simulate_args(&[
         "--t-end",

@@ -891,6 +891,21 @@ pub fn simulate<M: Model + ?Sized>(
         lift_off: Vec::new(),
         failure: None,
     };
+    // The tyre outputs of the initial state first: a model that cannot
+    // start names the tyre (the integrator would only name a state rate).
+    if x0.len() == description.state_len() && x0.iter().all(|v| v.is_finite()) {
+        observer.x.copy_from_slice(x0);
+        input.value(0.0, &mut observer.u);
+        model.tyre_outputs(0.0, x0, &observer.u, &mut observer.out);
+        if let Some((i, quantity, value)) = Observer::<M>::first_non_finite(&observer.out) {
+            return Err(SimulationError::NonFiniteTyreOutput {
+                tyre: description.tyres.get(i).cloned().unwrap_or_default(),
+                time: 0.0,
+                quantity,
+                value,
+            });
+        }
+    }
     let integrator = Dopri5Options {
         method: options.method,
         rtol: options.rtol,
