@@ -118,13 +118,28 @@ fn accuracy_table(model: &dyn Model) {
             method.name()
         );
     }
+    // The previous driver's 0.1 ms grid at the same tolerance.
+    let (_, grid) = grid_driver(model);
+    let worst = grid
+        .chunks_exact(3)
+        .zip(&reference.summary)
+        .map(|(g, b)| {
+            let rel = |x: f64, y: f64| (x - y).abs() / y.abs().max(1.0);
+            rel(g[0], b.max_radial_force)
+                .max(rel(-g[1], b.min_radial_force))
+                .max(rel(g[2], b.max_abs_lateral_force))
+        })
+        .fold(0.0, f64::max);
+    println!(
+        "summaries at rtol 1e-9 on the previous 0.1 ms grid: largest relative difference to the reference's {worst:.1e}"
+    );
 }
 
 /// The previous driver's work: the same integration sampled on the fixed
 /// 0.1 ms summary grid merged with the 1 ms output grid, a tyre-output
 /// evaluation and a summary update at every instant (as `simulate` did
 /// before the summaries moved to the dense output).
-fn grid_driver(model: &dyn Model) -> (usize, f64) {
+fn grid_driver(model: &dyn Model) -> (usize, Vec<f64>) {
     let input = lateral_step(&model.description().coordinates).expect("the spec moves along y");
     let x0 = equilibrium_state(model);
     let o = Dopri5Options {
@@ -156,7 +171,7 @@ fn grid_driver(model: &dyn Model) -> (usize, f64) {
         std::ops::ControlFlow::Continue(())
     })
     .expect("the lateral step simulates");
-    (states.len() + tyres.len(), best[0])
+    (states.len() + tyres.len(), best)
 }
 
 fn main() {
