@@ -6,6 +6,7 @@
 #     of its spec (dev profile), the change undone afterwards;
 #  3. the synthetic specs of 6 to 96 tyres (benches/src/synthetic.rs) like 1.
 # Usage: benches/compile-time.sh [GROUPS...] (default 1 2 4 8 16 tyre groups)
+# Set SKIP_EXAMPLE=1 to leave out step 2.
 # Prints one markdown table row per measurement. Scratch files live under
 # target/compile-time/.
 set -eu
@@ -42,21 +43,22 @@ TOML
     wc -l "$dir/src/$module" | awk '{print $1}'
 }
 
+# Without incremental compilation: a touched crate is compiled in full.
 time_build() {
     dir=$1 profile=$2
     flag=""
     [ "$profile" = release ] && flag="--release"
-    (cd "$dir" && CARGO_TARGET_DIR="$work/target" cargo build -q $flag >/dev/null 2>&1 || true)
+    (cd "$dir" && CARGO_INCREMENTAL=0 CARGO_TARGET_DIR="$work/target" cargo build -q $flag >/dev/null 2>&1 || true)
     touch "$dir/src/lib.rs"
     start=$(now)
-    (cd "$dir" && CARGO_TARGET_DIR="$work/target" cargo build -q $flag)
+    (cd "$dir" && CARGO_INCREMENTAL=0 CARGO_TARGET_DIR="$work/target" cargo build -q $flag)
     end=$(now)
     echo "$end - $start" | bc
 }
 
 echo "| crate | lines | dev build (s) | release build (s) |"
 echo "|---|---|---|---|"
-for spec in model-spec/specs/*.toml "$work"/specs/synthetic*.toml; do
+for spec in model-spec/specs/*.toml $(ls "$work"/specs/synthetic*.toml | sort -V); do
     name=$(basename "$spec" .toml)
     lines=$(crate_for "$spec" "$name")
     dev=$(time_build "$work/crates/$name" dev)
@@ -64,7 +66,9 @@ for spec in model-spec/specs/*.toml "$work"/specs/synthetic*.toml; do
     echo "| $name | $lines | $dev | $rel |"
 done
 
-# Incremental rebuild of the build-time example after a one-line spec change.
+[ "${SKIP_EXAMPLE:-0}" = 1 ] && exit 0
+# Incremental rebuild of the build-time example after a one-line spec change
+# (incremental compilation on, as in a user's dev build).
 spec=examples/build-time/vehicle.toml
 cp "$spec" "$work/vehicle.toml.orig"
 trap 'cp "$work/vehicle.toml.orig" "$root/$spec"' EXIT
