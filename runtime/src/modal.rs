@@ -249,6 +249,49 @@ fn null_space(
     })
 }
 
+/// Right and left null vectors of `A - lambda I` by inverse iteration (two
+/// solves each with one LU factorisation of `A - lambda I` and one of its
+/// adjoint; Golub and Van Loan, *Matrix Computations*, 4th ed., section
+/// 7.6.1): the cheap path for a simple eigenvalue. `None` when a factor is
+/// singular or a vector fails the residual check, and the SVD decides.
+fn null_vectors_by_inverse_iteration(
+    a: &DMatrix<Complex<f64>>,
+    a_adjoint: &DMatrix<Complex<f64>>,
+    norm_a: f64,
+    lambda: Complex<f64>,
+) -> Option<NullSpace> {
+    let n = a.nrows();
+    // A start vector with no special structure (not orthogonal to an
+    // eigenvector of a structured matrix by accident).
+    let start = DVector::from_fn(n, |i, _| Complex::new(1.0 + 0.31 * i as f64, 0.17 * i as f64));
+    let solve = |m: &DMatrix<Complex<f64>>, shift: Complex<f64>| {
+        let mut shifted = m.clone();
+        for i in 0..n {
+            shifted[(i, i)] -= shift;
+        }
+        let lu = shifted.lu();
+        let mut v = start.clone();
+        for _ in 0..2 {
+            v = lu.solve(&v)?;
+            let norm = v.norm();
+            if !(norm.is_finite() && norm > 0.0) {
+                return None;
+            }
+            v /= Complex::new(norm, 0.0);
+        }
+        Some(v)
+    };
+    let right = solve(a, lambda)?;
+    let left = solve(a_adjoint, lambda.conj())?;
+    let ok = |m: &DMatrix<Complex<f64>>, l: Complex<f64>, v: &DVector<Complex<f64>>| {
+        relative_residual(m, norm_a, l, v) <= EIGENVECTOR_RESIDUAL_TOLERANCE
+    };
+    (ok(a, lambda, &right) && ok(a_adjoint, lambda.conj(), &left)).then(|| NullSpace {
+        right: vec![right],
+        left,
+    })
+}
+
 /// The condition number `1 / |y^H x|` of a simple eigenvalue with unit left
 /// and right eigenvectors `y`, `x` (infinite when they are orthogonal, as for
 /// a defective eigenvalue).
@@ -317,9 +360,13 @@ pub fn eigen(a: &DMatrix<f64>) -> Result<Vec<EigenPair>, ModalError> {
     // The null space at each computed value: its right vector is the
     // eigenvector of a simple eigenvalue, and with the left one it gives the
     // condition number, hence the rounding bound.
+    let ac_adjoint = ac.adjoint();
     let spaces: Vec<NullSpace> = values
         .iter()
-        .map(|&l| null_space(&ac, l, 1))
+        .map(|&l| match null_vectors_by_inverse_iteration(&ac, &ac_adjoint, norm_a, l) {
+            Some(space) => Ok(space),
+            None => null_space(&ac, l, 1),
+        })
         .collect::<Result<_, _>>()?;
     let conditions: Vec<f64> = spaces
         .iter()
