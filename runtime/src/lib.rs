@@ -7,6 +7,7 @@
 //! is not compiled.
 
 pub mod comfort;
+mod dop853;
 #[cfg(feature = "analysis")]
 pub mod frf;
 pub mod guideway;
