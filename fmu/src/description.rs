@@ -6,9 +6,10 @@
 //! same list of variables is written into the XML and, as names and start
 //! values, into the FMU's `layout.rs`, so the two cannot disagree.
 
-use crate::instance::{Counts, Variable, TYRE_QUANTITIES};
+use crate::instance::{Counts, Variable, ELEMENT_QUANTITIES, TYRE_QUANTITIES};
 use crate::units;
 use generator::Derivation;
+use model_spec::ElementKind;
 use runtime::{CoordinateMotion, ModelDescription};
 use std::collections::BTreeSet;
 use std::fmt::Write as _;
@@ -102,6 +103,84 @@ fn inputs(d: &ModelDescription) -> Vec<(String, &'static str)> {
         .collect()
 }
 
+/// One force-element output of the model: its name (`<element>` or, for a
+/// bushing, `<element>_<axis>`), the units of [`ELEMENT_QUANTITIES`] and a
+/// description prefix.
+struct ElementVariable {
+    name: String,
+    units: [&'static str; 3],
+    what: String,
+}
+
+/// The units of deflection, rate and force of an element of `kind`
+/// (docs/spec.md section 9): a spring-damper and a bushing deflect by a
+/// length and carry a force, a torsion element turns and carries a moment.
+fn element_units(kind: ElementKind) -> [&'static str; 3] {
+    match kind {
+        ElementKind::SpringDamper | ElementKind::Bushing => ["m", "m/s", "N"],
+        ElementKind::Torsion => ["rad", "rad/s", "N m"],
+    }
+}
+
+/// The model's element outputs, named as the runtime's description names
+/// them, with the units of the spec element's kind. The derivation's
+/// elements and their force-carrying components give the output order; a
+/// disagreement with the description is an internal error, reported.
+fn element_variables(
+    derivation: &Derivation,
+    d: &ModelDescription,
+) -> Result<Vec<ElementVariable>, String> {
+    let spec = &derivation.spec.spec;
+    let mut out = Vec::new();
+    for e in &derivation.vehicle.elements {
+        let meaning = spec
+            .elements
+            .iter()
+            .find(|s| s.name.get_ref() == &e.name)
+            .map(|s| s.meaning.trim().to_string())
+            .unwrap_or_default();
+        let kind = match e.kind {
+            ElementKind::SpringDamper => "spring-damper",
+            ElementKind::Bushing => "bushing",
+            ElementKind::Torsion => "torsion element",
+        };
+        for c in &e.components {
+            let (name, what) = match c.axis {
+                Some(axis) => {
+                    let a = match axis {
+                        model_spec::Axis::X => "x",
+                        model_spec::Axis::Y => "y",
+                        model_spec::Axis::Z => "z",
+                    };
+                    (
+                        format!("{}_{a}", e.name),
+                        format!("{kind} {}, axis {a}", e.name),
+                    )
+                }
+                None => (e.name.clone(), format!("{kind} {}", e.name)),
+            };
+            let what = if meaning.is_empty() {
+                what
+            } else {
+                format!("{what} ({meaning})")
+            };
+            out.push(ElementVariable {
+                name,
+                units: element_units(e.kind),
+                what,
+            });
+        }
+    }
+    let names: Vec<&str> = out.iter().map(|v| v.name.as_str()).collect();
+    if names != d.elements {
+        return Err(format!(
+            "internal error: the element outputs {names:?} of the spec's elements differ from the model's {:?}",
+            d.elements
+        ));
+    }
+    Ok(out)
+}
+
 /// The states in order `(qdot, q)`: name, unit, description.
 fn states(d: &ModelDescription) -> Vec<(String, String, String)> {
     let n = d.coordinates.len();
@@ -163,11 +242,13 @@ impl FmuDescription {
         }
         let ins = inputs(&d);
         let sts = states(&d);
+        let els = element_variables(derivation, &d)?;
         let counts = Counts {
             parameters: parameter_names.len(),
             inputs: ins.len(),
             states: sts.len(),
             tyres: d.tyres.len(),
+            elements: els.len(),
         };
         let unit = |u: &str| (!u.trim().is_empty()).then(|| u.trim().to_string());
         let mut variables = Vec::with_capacity(counts.total());
@@ -237,6 +318,21 @@ impl FmuDescription {
                     name: format!("{tyre}.{quantity}"),
                     reference: counts.reference(Variable::Tyre(i, j)),
                     description: format!("tyre {tyre}: {what}"),
+                    causality: Causality::Output,
+                    variability: "continuous",
+                    initial: Some("calculated"),
+                    start: None,
+                    unit: Some(u.to_string()),
+                    derivative: None,
+                });
+            }
+        }
+        for (i, e) in els.iter().enumerate() {
+            for (j, ((quantity, what), u)) in ELEMENT_QUANTITIES.iter().zip(e.units).enumerate() {
+                variables.push(ScalarVariable {
+                    name: format!("{}.{quantity}", e.name),
+                    reference: counts.reference(Variable::Element(i, j)),
+                    description: format!("{}: {what}", e.what),
                     causality: Causality::Output,
                     variability: "continuous",
                     initial: Some("calculated"),

@@ -13,7 +13,7 @@
 
 use runtime::input::GuidewayInput;
 use runtime::integrate::{dopri5, Dopri5Options};
-use runtime::{Model, TyreOutput};
+use runtime::{ElementOutput, Model, TyreOutput};
 
 /// The outputs of every tyre, in value-reference order within a tyre: the
 /// variable suffix, its unit and its description. One list, read by the
@@ -46,15 +46,43 @@ pub fn tyre_quantity(out: &TyreOutput, j: usize) -> f64 {
     }
 }
 
+/// The outputs of every force-element output (one per bushing axis), in
+/// value-reference order: the variable suffix and its description (the unit
+/// depends on the element's kind, `description.rs` chooses it).
+pub const ELEMENT_QUANTITIES: [(&str, &str); 3] = [
+    (
+        "deflection",
+        "deflection: shortening of a spring-damper, body 2 relative to body 1 for a bushing axis or a torsion element",
+    ),
+    ("rate", "rate of the deflection"),
+    (
+        "force",
+        "force (moment for a torsion element): pushing the ends apart for a spring-damper, on body 2 along the axis otherwise",
+    ),
+];
+
+/// Quantity `j` of [`ELEMENT_QUANTITIES`] of one element output (NaN past the list).
+pub fn element_quantity(out: &ElementOutput, j: usize) -> f64 {
+    match j {
+        0 => out.deflection,
+        1 => out.rate,
+        2 => out.force,
+        _ => f64::NAN,
+    }
+}
+
 /// How many variables of each kind; their value references are contiguous
 /// blocks in this order: parameters, inputs, states, state derivatives,
-/// tyre outputs (tyre by tyre, [`TYRE_QUANTITIES`] within a tyre).
+/// tyre outputs (tyre by tyre, [`TYRE_QUANTITIES`] within a tyre), element
+/// outputs (element output by element output, [`ELEMENT_QUANTITIES`] within one).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Counts {
     pub parameters: usize,
     pub inputs: usize,
     pub states: usize,
     pub tyres: usize,
+    /// Force-element outputs (`runtime::ModelDescription::elements`).
+    pub elements: usize,
 }
 
 /// Which block a value reference falls in, with its index inside the block.
@@ -66,40 +94,44 @@ pub enum Variable {
     Derivative(usize),
     /// Tyre `.0`, quantity `.1` of [`TYRE_QUANTITIES`].
     Tyre(usize, usize),
+    /// Element output `.0`, quantity `.1` of [`ELEMENT_QUANTITIES`].
+    Element(usize, usize),
 }
 
 impl Counts {
     /// The first value reference of each block and the total.
-    fn starts(&self) -> [usize; 6] {
+    fn starts(&self) -> [usize; 7] {
         let p = 0;
         let i = p + self.parameters;
         let s = i + self.inputs;
         let d = s + self.states;
         let t = d + self.states;
-        let end = t + self.tyres * TYRE_QUANTITIES.len();
-        [p, i, s, d, t, end]
+        let e = t + self.tyres * TYRE_QUANTITIES.len();
+        let end = e + self.elements * ELEMENT_QUANTITIES.len();
+        [p, i, s, d, t, e, end]
     }
 
     /// Number of variables (one past the last value reference).
     pub fn total(&self) -> usize {
-        self.starts()[5]
+        self.starts()[6]
     }
 
     /// The value reference of a variable.
     pub fn reference(&self, v: Variable) -> usize {
-        let [p, i, s, d, t, _] = self.starts();
+        let [p, i, s, d, t, e, _] = self.starts();
         match v {
             Variable::Parameter(k) => p + k,
             Variable::Input(k) => i + k,
             Variable::State(k) => s + k,
             Variable::Derivative(k) => d + k,
             Variable::Tyre(k, j) => t + k * TYRE_QUANTITIES.len() + j,
+            Variable::Element(k, j) => e + k * ELEMENT_QUANTITIES.len() + j,
         }
     }
 
     /// The variable of a value reference, or `None` past the last one.
     pub fn variable(&self, vr: usize) -> Option<Variable> {
-        let [_, i, s, d, t, end] = self.starts();
+        let [_, i, s, d, t, e, end] = self.starts();
         Some(if vr < i {
             Variable::Parameter(vr)
         } else if vr < s {
@@ -108,9 +140,12 @@ impl Counts {
             Variable::State(vr - s)
         } else if vr < t {
             Variable::Derivative(vr - d)
-        } else if vr < end {
+        } else if vr < e {
             let k = vr - t;
             Variable::Tyre(k / TYRE_QUANTITIES.len(), k % TYRE_QUANTITIES.len())
+        } else if vr < end {
+            let k = vr - e;
+            Variable::Element(k / ELEMENT_QUANTITIES.len(), k % ELEMENT_QUANTITIES.len())
         } else {
             return None;
         })
@@ -194,6 +229,7 @@ pub struct Instance<M: Model> {
     input: Vec<f64>,
     tolerance: f64,
     outputs: Vec<TyreOutput>,
+    element_outputs: Vec<ElementOutput>,
     derivatives: Vec<f64>,
     /// Work done so far: right-hand-side evaluations (ME and CS) and
     /// accepted integrator steps (CS), for the log's statistics.
@@ -203,6 +239,7 @@ pub struct Instance<M: Model> {
     /// state, inputs and parameters (an importer reads outputs one by one).
     derivatives_fresh: bool,
     outputs_fresh: bool,
+    element_outputs_fresh: bool,
 }
 
 impl<M: Model> Instance<M> {
@@ -232,11 +269,13 @@ impl<M: Model> Instance<M> {
             input: vec![0.0; counts.inputs],
             tolerance: default_tolerance(),
             outputs: vec![TyreOutput::default(); counts.tyres],
+            element_outputs: vec![ElementOutput::default(); counts.elements],
             derivatives: vec![0.0; counts.states],
             rhs_evaluations: 0,
             steps: 0,
             derivatives_fresh: false,
             outputs_fresh: false,
+            element_outputs_fresh: false,
         })
     }
 
@@ -386,6 +425,10 @@ impl<M: Model> Instance<M> {
                 self.compute_outputs()?;
                 tyre_quantity(&self.outputs[k], j)
             }
+            Variable::Element(k, j) => {
+                self.compute_element_outputs()?;
+                element_quantity(&self.element_outputs[k], j)
+            }
         })
     }
 
@@ -441,7 +484,7 @@ impl<M: Model> Instance<M> {
                 self.state[k] = value;
                 self.changed();
             }
-            Variable::Derivative(_) | Variable::Tyre(..) => {
+            Variable::Derivative(_) | Variable::Tyre(..) | Variable::Element(..) => {
                 return Err(format!(
                     "value reference {vr} is a calculated variable (a derivative or an output): it cannot be set"
                 ));
@@ -454,6 +497,7 @@ impl<M: Model> Instance<M> {
     fn changed(&mut self) {
         self.derivatives_fresh = false;
         self.outputs_fresh = false;
+        self.element_outputs_fresh = false;
     }
 
     fn compute_derivatives(&mut self) -> Result<(), String> {
@@ -480,6 +524,24 @@ impl<M: Model> Instance<M> {
         };
         m.tyre_outputs(self.time, &self.state, &self.input, &mut self.outputs);
         self.outputs_fresh = true;
+        Ok(())
+    }
+
+    fn compute_element_outputs(&mut self) -> Result<(), String> {
+        if self.element_outputs_fresh {
+            return Ok(());
+        }
+        self.model()?;
+        let Some(m) = &self.model else {
+            return Err("the model could not be built".into());
+        };
+        m.element_outputs(
+            self.time,
+            &self.state,
+            &self.input,
+            &mut self.element_outputs,
+        );
+        self.element_outputs_fresh = true;
         Ok(())
     }
 
@@ -586,6 +648,22 @@ mod tests {
             inputs: Model4::INPUT_LEN,
             states: Model4::STATE_LEN,
             tyres: generated::paper::TYRES.len(),
+            elements: generated::paper::ELEMENTS.len(),
+        }
+    }
+
+    /// Sets every tyre's guideway input to a lateral cross-section
+    /// deviation `y_r` reaching it through the section gain `w = G x_r`
+    /// (the paper's lateral step, docs/spec.md).
+    fn set_lateral_deviation(i: &mut Instance<Model4>, y_r: f64) {
+        let m = generated::paper::Matrices::new(&Params::default()).unwrap();
+        let y = generated::paper::COORDINATES
+            .iter()
+            .position(|c| *c == "y")
+            .unwrap();
+        for (k, row) in m.section_gain.iter().enumerate() {
+            i.set_real(counts().reference(Variable::Input(k)), row[y] * y_r)
+                .unwrap();
         }
     }
 
@@ -614,12 +692,13 @@ mod tests {
     #[test]
     fn value_references_are_contiguous_blocks_and_round_trip() {
         let c = counts();
-        // 22 parameters, 3 inputs, 6 states, 6 derivatives, 6 tyres x 3.
-        assert_eq!(c.total(), 22 + 3 + 6 + 6 + 18);
+        // 22 parameters, 12 inputs (w and wdot of 6 tyres), 6 states, 6
+        // derivatives, 6 tyres x 3, no elements.
+        assert_eq!(c.total(), 22 + 12 + 6 + 6 + 18);
         assert_eq!(c.reference(Variable::Input(0)), 22);
-        assert_eq!(c.reference(Variable::State(0)), 25);
-        assert_eq!(c.reference(Variable::Derivative(5)), 36);
-        assert_eq!(c.reference(Variable::Tyre(1, 2)), 37 + 3 + 2);
+        assert_eq!(c.reference(Variable::State(0)), 34);
+        assert_eq!(c.reference(Variable::Derivative(5)), 45);
+        assert_eq!(c.reference(Variable::Tyre(1, 2)), 46 + 3 + 2);
         for vr in 0..c.total() {
             let v = c.variable(vr).unwrap();
             assert_eq!(c.reference(v), vr);
@@ -651,8 +730,7 @@ mod tests {
         i.enter_continuous_time_mode().unwrap();
         // y_r = 10 mm with y = 0: the guide tyres push towards +y, so the
         // lateral acceleration (d ydot / dt, state 0's derivative) is positive.
-        i.set_real(counts().reference(Variable::Input(0)), 0.01)
-            .unwrap();
+        set_lateral_deviation(&mut i, 0.01);
         let mut dx = vec![0.0; 6];
         i.derivatives(&mut dx).unwrap();
         assert!(dx[0] > 0.0, "{dx:?}");
@@ -692,10 +770,10 @@ mod tests {
         i.derivatives(&mut dx).unwrap();
         assert_eq!(i.rhs_evaluations, 2);
         // Back to rest (the cached value is the rest one again), then an
-        // input moves the guideway under the tyre.
+        // input moves the guideway under the tyre (tyre 2's own input).
         i.set_continuous_states(&[0.0; 6]).unwrap();
         assert_eq!(fr(&mut i), at_rest);
-        i.set_real(counts().reference(Variable::Input(0)), 1e-3)
+        i.set_real(counts().reference(Variable::Input(2)), 1e-3)
             .unwrap();
         assert_ne!(fr(&mut i), at_rest);
     }
@@ -741,8 +819,7 @@ mod tests {
         assert!(i.do_step(0.0, 0.0).is_err());
         let y = counts().reference(Variable::State(3));
         let ydot = counts().reference(Variable::State(0));
-        i.set_real(counts().reference(Variable::Input(0)), 0.01)
-            .unwrap();
+        set_lateral_deviation(&mut i, 0.01);
         // Over a short step from rest, y grows like a t^2 / 2 with a the
         // initial acceleration (the state's derivative at the start).
         i.compute_derivatives().unwrap();

@@ -25,7 +25,7 @@ mod fmi2_tests;
 #[cfg(test)]
 mod layout {
     use crate::instance::Counts;
-    use generated::paper::{Model4, Params, TYRES};
+    use generated::paper::{Model4, Params, ELEMENTS, TYRES};
     pub type Vehicle = Model4;
     pub const GUID: &str = "{test-guid}";
     pub const COUNTS: Counts = Counts {
@@ -33,6 +33,7 @@ mod layout {
         inputs: Model4::INPUT_LEN,
         states: Model4::STATE_LEN,
         tyres: TYRES.len(),
+        elements: ELEMENTS.len(),
     };
     pub static START: std::sync::LazyLock<Vec<f64>> = std::sync::LazyLock::new(|| {
         let p = Params::default();
@@ -298,8 +299,14 @@ pub const COUNTS: Counts = Counts {{
     inputs: {ni},
     states: {ns},
     tyres: {nt},
+    elements: {ne},
 }};
-const _: () = assert!(Vehicle::STATE_LEN == {ns} && Vehicle::INPUT_LEN == {ni});
+const _: () = assert!(
+    Vehicle::STATE_LEN == {ns}
+        && Vehicle::INPUT_LEN == {ni}
+        && crate::vehicle::TYRES.len() == {nt}
+        && crate::vehicle::ELEMENTS.len() == {ne}
+);
 /// The parameters' spec names, in value-reference order.
 pub const NAMES: [&str; {np}] = [{names}];
 /// Their start values.
@@ -321,6 +328,7 @@ pub fn build(values: &[f64]) -> Result<Vehicle, String> {{
         ni = c.inputs,
         ns = c.states,
         nt = c.tyres,
+        ne = c.elements,
         names = names.join(", "),
         starts = starts.join(", "),
     )

@@ -189,6 +189,7 @@ mod tests {
             name: "z".into(),
             motion: CoordinateMotion::Translation('z'),
             input: "z_r".into(),
+            body: "body".into(),
         }];
         let row = point_row(&coords, [0.0; 3], 2);
         assert_eq!(row, vec![1.0]);
@@ -224,11 +225,13 @@ mod tests {
                 name: "y".into(),
                 motion: CoordinateMotion::Translation('y'),
                 input: "y_r".into(),
+                body: "body".into(),
             },
             CoordinateInfo {
                 name: "theta".into(),
                 motion: CoordinateMotion::Rotation('x'),
                 input: "theta_r".into(),
+                body: "body".into(),
             },
         ];
         // A point 1.2 m above the CoM moves by -1.2 theta along y; one at

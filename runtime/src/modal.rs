@@ -263,7 +263,9 @@ fn null_vectors_by_inverse_iteration(
     let n = a.nrows();
     // A start vector with no special structure (not orthogonal to an
     // eigenvector of a structured matrix by accident).
-    let start = DVector::from_fn(n, |i, _| Complex::new(1.0 + 0.31 * i as f64, 0.17 * i as f64));
+    let start = DVector::from_fn(n, |i, _| {
+        Complex::new(1.0 + 0.31 * i as f64, 0.17 * i as f64)
+    });
     let solve = |m: &DMatrix<Complex<f64>>, shift: Complex<f64>| {
         let mut shifted = m.clone();
         for i in 0..n {
@@ -363,10 +365,12 @@ pub fn eigen(a: &DMatrix<f64>) -> Result<Vec<EigenPair>, ModalError> {
     let ac_adjoint = ac.adjoint();
     let spaces: Vec<NullSpace> = values
         .iter()
-        .map(|&l| match null_vectors_by_inverse_iteration(&ac, &ac_adjoint, norm_a, l) {
-            Some(space) => Ok(space),
-            None => null_space(&ac, l, 1),
-        })
+        .map(
+            |&l| match null_vectors_by_inverse_iteration(&ac, &ac_adjoint, norm_a, l) {
+                Some(space) => Ok(space),
+                None => null_space(&ac, l, 1),
+            },
+        )
         .collect::<Result<_, _>>()?;
     let conditions: Vec<f64> = spaces
         .iter()
