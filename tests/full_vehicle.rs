@@ -123,8 +123,12 @@ fn left_right_symmetry_decouples_vertical_and_pitch_from_lateral_roll_and_yaw() 
         .linear
         .in_order()
         .iter()
+        // The coordinate-by-coordinate matrices (M, C, K, C_nc, C_bar); the
+        // input matrices have a tyre side, not a coordinate one.
+        .filter(|(_, m)| m.len() == n && m.iter().all(|row| row.len() == n))
         .map(|(name, m)| (*name, (*m).clone()))
         .collect();
+    assert_eq!(matrices.len(), 5);
     // Each tyre's cornering stiffness at preload is a symbol of its own
     // (`ks0_qf1`); mirror tyres have the same law and preload, so the
     // symbols are replaced by their definitions before the zeros are seen.
@@ -453,7 +457,8 @@ fn with_a_stiff_suspension_the_lowest_modes_approach_those_of_one_rigid_body() {
 }
 
 /// A state within a few cm and hundredths of a radian of equilibrium.
-fn random_state(rng: &mut Rng, n: usize) -> (Vec<f64>, Vec<f64>) {
+/// A random state `(qdot, q)` and input `u = (w, wdot)` of `tyres` tyres.
+fn random_state(rng: &mut Rng, n: usize, tyres: usize) -> (Vec<f64>, Vec<f64>) {
     let mut x = Vec::with_capacity(2 * n);
     for _ in 0..n {
         x.push(rng.uniform(-0.1, 0.1));
@@ -461,17 +466,20 @@ fn random_state(rng: &mut Rng, n: usize) -> (Vec<f64>, Vec<f64>) {
     for _ in 0..n {
         x.push(rng.uniform(-0.02, 0.02));
     }
-    let x_r = (0..n).map(|_| rng.uniform(-0.005, 0.005)).collect();
-    (x, x_r)
+    let mut u: Vec<f64> = (0..tyres).map(|_| rng.uniform(-0.005, 0.005)).collect();
+    u.extend((0..tyres).map(|_| rng.uniform(-0.05, 0.05)));
+    (x, u)
 }
 
-fn env(d: &Derivation, x: &[f64], x_r: &[f64]) -> BTreeMap<String, f64> {
+fn env(d: &Derivation, x: &[f64], u: &[f64]) -> BTreeMap<String, f64> {
     let n = d.vehicle.coordinates.len();
     let mut values = d.values().expect("definitions evaluate");
     for (i, c) in d.vehicle.coordinates.iter().enumerate() {
         values.insert(format!("{}dot", c.name), x[i]);
         values.insert(c.name.clone(), x[n + i]);
-        values.insert(c.input_name.clone(), x_r[i]);
+    }
+    for (name, &v) in d.vehicle.guideway_input_names().into_iter().zip(u) {
+        values.insert(name, v);
     }
     values
 }
@@ -498,7 +506,7 @@ fn generated_code_symbolic_equations_and_tape_agree_at_random_states() {
         let m = d.model(number).expect("model exists");
         let tape = generator::tape::tape_model(&d, number).expect("tape compiles");
         for _ in 0..20 {
-            let (x, x_r) = random_state(&mut rng, n);
+            let (x, x_r) = random_state(&mut rng, n, tyres);
             let values = env(&d, &x, &x_r);
             let expected = d
                 .vehicle
@@ -639,6 +647,47 @@ fn every_command_runs_on_the_full_vehicle() {
     ]))
     .unwrap();
     assert!(sim.is_object());
+    // Element outputs: every air spring's three axes and both dampers. At
+    // rest (t = 0) each of the four air springs carries a quarter of the car
+    // body's weight, 2.0e4 kg * 9.81 m/s^2 / 4 = 49050 N upwards on the car
+    // body (body 2), undeflected; the dampers carry nothing.
+    let elements = sim["elements"]
+        .as_object()
+        .expect("the run reports its elements");
+    let first = |e: &str, what: &str| -> f64 {
+        elements[e][what][0]
+            .as_f64()
+            .unwrap_or_else(|| panic!("{e}.{what}"))
+    };
+    for spring in ["sf1", "sf2", "sb1", "sb2"] {
+        for axis in ["x", "y", "z"] {
+            assert!(
+                elements.contains_key(&format!("{spring}_{axis}")),
+                "{spring}_{axis}"
+            );
+        }
+        let z = format!("{spring}_z");
+        assert!(
+            (first(&z, "force") - 49050.0).abs() < 1e-6,
+            "{z}: {}",
+            first(&z, "force")
+        );
+        assert!(first(&z, "deflection").abs() < 1e-12);
+        assert!(first(&format!("{spring}_y"), "force").abs() < 1e-9);
+    }
+    for damper in ["df", "db"] {
+        assert_eq!(first(damper, "force"), 0.0, "{damper}");
+    }
+    // The lateral step moves the bogies under the car body: the dampers work.
+    let peak = |e: &str| {
+        elements[e]["force"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter_map(serde_json::Value::as_f64)
+            .fold(0.0, |m: f64, f| m.max(f.abs()))
+    };
+    assert!(peak("df") > 1.0 && peak("db") > 1.0);
     let dir = temp_dir("generate");
     let dir_text = dir.to_string_lossy().into_owned();
     succeeds(&["generate", SPEC, "--out", &dir_text]);

@@ -35,7 +35,8 @@ fn matrix<const N: usize>(m: &[[f64; N]; N]) -> DMatrix<f64> {
 
 /// A state of the full vehicle with every rate and coordinate away from zero
 /// (a few mm and mrad, a few cm/s), and an input of a few mm.
-fn full_state() -> ([f64; 30], [f64; 15]) {
+/// A state off equilibrium and an input `u = (w, wdot)` of the 20 tyres.
+fn full_state() -> ([f64; 30], [f64; 40]) {
     let n = 15;
     let x: [f64; 30] = std::array::from_fn(|k| {
         let s = if k % 2 == 0 { 1.0 } else { -1.0 };
@@ -45,7 +46,13 @@ fn full_state() -> ([f64; 30], [f64; 15]) {
             s * 1e-3 * (1.0 + (k - n) as f64 / 10.0)
         }
     });
-    let x_r: [f64; 15] = std::array::from_fn(|k| 1e-3 * (k % 3) as f64);
+    let x_r: [f64; 40] = std::array::from_fn(|k| {
+        if k < 20 {
+            1e-3 * (k % 3) as f64
+        } else {
+            1e-2 * (k % 5) as f64
+        }
+    });
     (x, x_r)
 }
 

@@ -583,27 +583,75 @@ mod tests {
         assert_eq!(names[0], "Vx");
         assert!(f.variables[0].description.contains("forward speed"));
         assert_eq!(f.variables[0].start, Some(20.0));
-        // Then the inputs, the states (qdot, q), their derivatives, the tyres.
+        // Then the inputs (every tyre's w, then every tyre's wdot, metres),
+        // the states (qdot, q), their derivatives, the tyres.
         let n = f.counts.parameters;
-        assert_eq!(&names[n..n + 3], ["y_r", "z_r", "theta_r"]);
+        let tyres = ["p1", "p2", "q1", "q2", "r1", "r2"];
+        let inputs: Vec<String> = tyres
+            .iter()
+            .map(|t| format!("w_{t}"))
+            .chain(tyres.iter().map(|t| format!("wdot_{t}")))
+            .collect();
+        assert_eq!(&names[n..n + 12], inputs);
+        assert_eq!(f.variables[n].unit.as_deref(), Some("m"));
+        assert_eq!(f.variables[n + 6].unit.as_deref(), Some("m/s"));
+        let s = n + 12;
         assert_eq!(
-            &names[n + 3..n + 9],
+            &names[s..s + 6],
             ["ydot", "zdot", "thetadot", "y", "z", "theta"]
         );
-        assert_eq!(names[n + 9], "der(ydot)");
-        assert_eq!(names[n + 15], "p1.radial_force");
+        assert_eq!(names[s + 6], "der(ydot)");
+        assert_eq!(names[s + 12], "p1.radial_force");
         assert_eq!(names.len(), f.counts.total());
-        // der(y) is the derivative of y (1-based index n + 6 + 1).
-        let der_y = &f.variables[n + 12];
+        // der(y) is the derivative of y (1-based index s + 3 + 1).
+        let der_y = &f.variables[s + 9];
         assert_eq!(der_y.name, "der(y)");
-        assert_eq!(der_y.derivative, Some(n + 7));
+        assert_eq!(der_y.derivative, Some(s + 4));
         assert_eq!(der_y.unit.as_deref(), Some("m/s"));
-        assert_eq!(f.variables[n + 9].unit.as_deref(), Some("m/s^2"));
-        assert_eq!(f.variables[n + 11].unit.as_deref(), Some("rad/s^2"));
+        assert_eq!(f.variables[s + 6].unit.as_deref(), Some("m/s^2"));
+        assert_eq!(f.variables[s + 8].unit.as_deref(), Some("rad/s^2"));
         // Value references are the positions.
         for (i, v) in f.variables.iter().enumerate() {
             assert_eq!(v.reference, i);
         }
+    }
+
+    #[test]
+    fn force_elements_are_outputs_with_their_kinds_units() {
+        let spec = model_spec::embedded_spec("full_vehicle").unwrap().unwrap();
+        let d = generator::derive(&spec).unwrap();
+        let values: Vec<f64> = spec
+            .spec
+            .parameters
+            .iter()
+            .map(|p| spec.parameter_value(p.name.get_ref()).unwrap())
+            .collect();
+        let f = FmuDescription::new(&d, 1, &values, 2.0).unwrap();
+        let by_name = |name: &str| {
+            f.variables
+                .iter()
+                .find(|v| v.name == name)
+                .unwrap_or_else(|| panic!("no variable {name}"))
+        };
+        // Four air springs (bushings: one output per axis) and two lateral
+        // dampers (spring-dampers: one output each), three quantities each.
+        assert_eq!(f.counts.elements, 4 * 3 + 2);
+        for spring in ["sf1", "sf2", "sb1", "sb2"] {
+            for axis in ["x", "y", "z"] {
+                let v = by_name(&format!("{spring}_{axis}.force"));
+                assert_eq!(v.unit.as_deref(), Some("N"));
+                assert_eq!(v.causality, Causality::Output);
+                assert!(v.description.contains("air spring"), "{}", v.description);
+            }
+        }
+        assert_eq!(by_name("df.deflection").unit.as_deref(), Some("m"));
+        assert_eq!(by_name("df.rate").unit.as_deref(), Some("m/s"));
+        // The element outputs close the value references.
+        assert_eq!(
+            f.variables.last().map(|v| v.name.as_str()),
+            Some("db.force")
+        );
+        assert_eq!(f.variables.len(), f.counts.total());
     }
 
     #[test]

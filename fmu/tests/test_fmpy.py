@@ -29,7 +29,9 @@ BUILD_DIR = os.environ.get("FMU_BUILD_DIR", str(ROOT / "target" / "fmu-build"))
 # (spec, model): every shipped vehicle, different tyre models, and the spec
 # of examples/adversarial-names whose names collide with the generated
 # code's own (parameters `self`, `type`, `_`, `Ok`; inputs `d`, `x`, `t`).
-CASES = [("paper", 4), ("suspended", 1), ("paper_rigid", 2), ("shadowing", 3)]
+# full_vehicle: three bodies joined by force elements, whose outputs the FMU
+# carries too.
+CASES = [("paper", 4), ("suspended", 1), ("paper_rigid", 2), ("shadowing", 3), ("full_vehicle", 1)]
 ADVERSARIAL = ROOT / "examples" / "adversarial-names" / "build.rs"
 
 
@@ -85,20 +87,34 @@ def reference(case, *overrides):
         "--speed", repr(float(speed)), "--t-end", repr(T_END), "--output-step", repr(OUTPUT_STEP),
         "--rtol", repr(RTOL_M), "--atol", repr(ATOL_M), "--json",
     )
-    return json.loads(r.stdout)
+    doc = json.loads(r.stdout)
+    # The section gain G = dw/dx_r of the same parameter set: how the
+    # cross-section step reaches every tyre's input.
+    lin = json.loads(monorail("linear", case["spec"], *sets, "--speed", repr(float(speed)), "--json").stdout)
+    doc["gain"] = {"tyres": lin["tyres"], "inputs": [c["input"] for c in lin["coordinates"]],
+                   "G": lin["matrices"]["G"]}
+    return doc
 
 
 def step_signal(doc):
-    """The lateral step as an FMPy input: parsed from the run's own
-    description (`step of y_r = 0.01 m at t = 0.1 s`), so the inputs it
-    moves are the ones monorail chose by axis; a repeated time is a jump."""
+    """The lateral step as an FMPy input: the cross-section deviations it
+    moves are parsed from the run's own description (`step of y_r = 0.01 m
+    at t = 0.1 s`), so they are the ones monorail chose by axis, and reach
+    each tyre's input `w_<tyre>` through the section gain, `w = G x_r`. A
+    step's rate is an impulse that the run handles by restarting (the rate
+    inputs `wdot_<tyre>` stay 0); a repeated time is a jump."""
     text = doc["input"]
     t_step = float(re.search(r"at t = ([-+0-9.eE]+) s", text).group(1))
-    moved = re.findall(r"(\w+) = ([-+0-9.eE]+) (?:m|rad)", text)
+    moved = dict((n, float(a)) for n, a in re.findall(r"(\w+) = ([-+0-9.eE]+) (?:m|rad)", text))
     assert moved, text
-    names = [n for n, _ in moved]
+    gain = doc["gain"]
+    assert set(moved) <= set(gain["inputs"]), (moved, gain["inputs"])
+    x_r = [moved.get(n, 0.0) for n in gain["inputs"]]
+    names = [f"w_{t}" for t in gain["tyres"]]
+    after = [sum(g * x for g, x in zip(row, x_r)) for row in gain["G"]]
+    assert any(a != 0.0 for a in after), "the step reaches no tyre"
     rows = [(0.0, [0.0] * len(names)), (t_step, [0.0] * len(names)),
-            (t_step, [float(a) for _, a in moved]), (T_END, [float(a) for _, a in moved])]
+            (t_step, after), (T_END, after)]
     dtype = [("time", np.float64)] + [(n, np.float64) for n in names]
     return np.array([(t, *v) for t, v in rows], dtype=dtype)
 
@@ -210,11 +226,12 @@ def test_fmpy_validates_the_model_description(case):
         assert v.unit == (p.get("unit") or None)
         assert v.description.startswith(p.get("meaning", ""))
     assert "forward speed" in by_name[case["toml"]["speed"]].description
-    # Inputs are the guideway deviations the CLI's own step moves, and one
-    # per coordinate of the spec.
+    # Inputs are every tyre's guideway deviation and its rate, in metres.
     doc = reference(case)
     inputs = [v.name for v in md.modelVariables if v.causality == "input"]
-    assert inputs == [c["input"] for c in case["toml"]["coordinates"]]
+    tyres = [t["name"] for t in case["toml"]["tyres"]]
+    assert inputs == [f"w_{t}" for t in tyres] + [f"wdot_{t}" for t in tyres]
+    assert all(by_name[f"w_{t}"].unit == "m" and by_name[f"wdot_{t}"].unit == "m/s" for t in tyres)
     for name in step_signal(doc).dtype.names[1:]:
         assert name in inputs
     # Every tyre of the run has its three outputs, in newtons where forces.
@@ -223,6 +240,16 @@ def test_fmpy_validates_the_model_description(case):
         assert by_name[f"{tyre}.radial_force"].unit == "N"
         assert by_name[f"{tyre}.lateral_force"].causality == "output"
         assert by_name[f"{tyre}.cornering_stiffness"].unit == "N/rad"
+    # Every force element has a deflection, a rate and a force per
+    # force-carrying axis (a bushing one per axis it names).
+    for e in case["toml"].get("elements", []):
+        prefixes = [f"{e['name']}_{a}" for a in "xyz" if a in (e.get("stiffness") or {})] \
+            if e["kind"] == "bushing" else [e["name"]]
+        assert prefixes, e
+        for prefix in prefixes:
+            assert by_name[f"{prefix}.force"].causality == "output"
+            assert by_name[f"{prefix}.deflection"].unit == ("rad" if e["kind"] == "torsion" else "m")
+            assert by_name[f"{prefix}.rate"].causality == "output"
     # The derivatives point at the states, two per coordinate.
     assert len(md.derivatives) == 2 * len(case["toml"]["coordinates"])
     units = {u.name: u for u in md.unitDefinitions}
@@ -278,9 +305,10 @@ def test_a_parameter_set_through_fmpy_acts_as_set(case, fmi_type):
     values = {p["name"]: float(p["value"]) for p in case["toml"]["parameters"]}
     speed = case["toml"]["speed"]
     changes = {speed: values[speed] + 5.0}
-    mass = case["toml"]["body"]["mass"]
-    if mass in values:
-        changes[mass] = 1.1 * values[mass]
+    toml = case["toml"]
+    for body in [toml["body"]] if "body" in toml else toml["bodies"]:
+        if body["mass"] in values:
+            changes[body["mass"]] = 1.1 * values[body["mass"]]
     base = reference(case)
     heavy = reference(case, *(f"{k}={v!r}" for k, v in changes.items()))
     md = read_model_description(fmu_path)

@@ -22,9 +22,9 @@ pub const COORDINATES: [&str; 15] = [
     "phi_rb",
     "psi_rb",
 ];
-/// Forced inputs (guideway deviations), one per coordinate.
+/// The cross-section deviations paired with the coordinates, for reports.
 #[allow(dead_code)]
-pub const INPUTS: [&str; 15] = [
+pub const SECTION_INPUTS: [&str; 15] = [
     "y_cb_r",
     "z_cb_r",
     "theta_cb_r",
@@ -40,6 +40,50 @@ pub const INPUTS: [&str; 15] = [
     "theta_rb_r",
     "phi_rb_r",
     "psi_rb_r",
+];
+/// The inputs: each tyre's guideway input `w_<tyre>`, then each rate `wdot_<tyre>`.
+#[allow(dead_code)]
+pub const INPUTS: [&str; 40] = [
+    "w_pf1",
+    "w_pf2",
+    "w_pf3",
+    "w_pf4",
+    "w_qf1",
+    "w_qf2",
+    "w_qf3",
+    "w_qf4",
+    "w_rf1",
+    "w_rf2",
+    "w_pb1",
+    "w_pb2",
+    "w_pb3",
+    "w_pb4",
+    "w_qb1",
+    "w_qb2",
+    "w_qb3",
+    "w_qb4",
+    "w_rb1",
+    "w_rb2",
+    "wdot_pf1",
+    "wdot_pf2",
+    "wdot_pf3",
+    "wdot_pf4",
+    "wdot_qf1",
+    "wdot_qf2",
+    "wdot_qf3",
+    "wdot_qf4",
+    "wdot_rf1",
+    "wdot_rf2",
+    "wdot_pb1",
+    "wdot_pb2",
+    "wdot_pb3",
+    "wdot_pb4",
+    "wdot_qb1",
+    "wdot_qb2",
+    "wdot_qb3",
+    "wdot_qb4",
+    "wdot_rb1",
+    "wdot_rb2",
 ];
 /// Tyres, in output order.
 #[allow(dead_code)]
@@ -111,7 +155,7 @@ fn description(model: u8) -> ::runtime::ModelDescription {
         model,
         ::runtime::support::NameTables {
             coordinates: &COORDINATES,
-            inputs: &INPUTS,
+            inputs: &SECTION_INPUTS,
             motions: &[
                 ::runtime::CoordinateMotion::Translation('y'),
                 ::runtime::CoordinateMotion::Translation('z'),
@@ -561,8 +605,8 @@ pub struct Model1 {
 impl Model1 {
     /// Length of the state `X = (qdot, q)`.
     pub const STATE_LEN: usize = 30;
-    /// Length of the forced input `x_r`.
-    pub const INPUT_LEN: usize = 15;
+    /// Length of the input `(w, wdot)`: two per tyre.
+    pub const INPUT_LEN: usize = 40;
     /// The model for a parameter set; parameter-only quantities are
     /// computed here, once, and must be finite.
     #[allow(non_snake_case, unused_variables, clippy::all)]
@@ -587,8 +631,8 @@ impl Model1 {
         let t14 = t7.powi(2);
         let t15 = t3.powi(2);
         let constants = [
-            finite("constant 0 of model 1", p.Hq + p.hb)?,
-            finite("constant 1 of model 1", -p.Hq - p.hb)?,
+            finite("constant 0 of model 1", -p.Hq - p.hb)?,
+            finite("constant 1 of model 1", p.Hq + p.hb)?,
             finite("constant 2 of model 1", -p.Hr - p.hb)?,
             finite("constant 3 of model 1", p.Hr + p.hb)?,
             finite("constant 4 of model 1", t0)?,
@@ -741,10 +785,10 @@ impl Model1 {
     pub fn derived(&self) -> &Derived {
         &self.derived
     }
-    /// Right-hand side `Xdot = f(t, X, x_r)`.
+    /// Right-hand side `Xdot = f(t, X, u)`, `u = x_r = (w, wdot)` the tyres' guideway inputs.
     #[allow(non_snake_case, unused_variables, clippy::all)]
     #[inline]
-    pub fn rhs(&self, t: f64, x: &[f64; 30], x_r: &[f64; 15]) -> [f64; 30] {
+    pub fn rhs(&self, t: f64, x: &[f64; 30], x_r: &[f64; 40]) -> [f64; 30] {
         let p = &self.params;
         let d = &self.derived;
         let k = &self.constants;
@@ -752,136 +796,123 @@ impl Model1 {
         theta_fbdot, phi_fbdot, psi_fbdot, y_rbdot, z_rbdot, theta_rbdot, phi_rbdot,
         psi_rbdot, y_cb, z_cb, theta_cb, phi_cb, psi_cb, y_fb, z_fb, theta_fb, phi_fb,
         psi_fb, y_rb, z_rb, theta_rb, phi_rb, psi_rb] = *x;
-        let [y_cb_r, z_cb_r, theta_cb_r, phi_cb_r, psi_cb_r, y_fb_r, z_fb_r, theta_fb_r,
-        phi_fb_r, psi_fb_r, y_rb_r, z_rb_r, theta_rb_r, phi_rb_r, psi_rb_r] = *x_r;
-        let s0 = z_fb_r - z_fb;
-        let s1 = z_rb_r - z_rb;
-        let s2 = y_fb - y_fb_r;
-        let s3 = y_fb_r - y_fb;
-        let s4 = y_rb - y_rb_r;
-        let s5 = y_rb_r - y_rb;
-        let s6 = theta_fbdot * k[0] + y_fbdot;
-        let s7 = theta_rbdot * k[0] + y_rbdot;
-        let s8 = p.b * theta_fbdot - z_fbdot;
-        let s9 = -p.b * theta_fbdot - z_fbdot;
-        let s10 = theta_fbdot * k[1] - y_fbdot;
-        let s11 = p.b * theta_rbdot - z_rbdot;
-        let s12 = -p.b * theta_rbdot - z_rbdot;
-        let s13 = theta_rbdot * k[1] - y_rbdot;
-        let t16 = theta_fb - theta_fb_r;
-        let t17 = theta_rb - theta_rb_r;
-        let s14 = s0 - p.b * t16;
-        let s15 = p.b * t16 + s0;
-        let s16 = s2 - t16 * k[1];
-        let s17 = s3 - k[0] * t16;
-        let s18 = s1 - p.b * t17;
-        let s19 = p.b * t17 + s1;
-        let s20 = s4 - t17 * k[1];
-        let s21 = s5 - k[0] * t17;
-        let t18 = phi_fb - phi_fb_r;
-        let t19 = p.a * t18;
-        let t20 = -(p.a * t18);
-        let t21 = -(p.a * phi_fbdot);
-        let t22 = psi_fb - psi_fb_r;
-        let t23 = p.ag * t22;
-        let t24 = -(p.ag * t22);
-        let t25 = -(p.ag * psi_fbdot);
-        let t26 = phi_rb - phi_rb_r;
-        let t27 = p.a * t26;
-        let t28 = -(p.a * t26);
-        let t29 = -(p.a * phi_rbdot);
-        let t30 = psi_rb - psi_rb_r;
-        let t31 = p.ag * t30;
-        let t32 = -(p.ag * t30);
-        let t33 = -(p.ag * psi_rbdot);
-        let dS_pf1 = t19 + s15;
-        let dSdot_pf1 = p.a * phi_fbdot + s8;
-        let dS_pf2 = t19 + s14;
-        let dSdot_pf2 = p.a * phi_fbdot + s9;
-        let dS_pf3 = t20 + s15;
-        let dSdot_pf3 = t21 + s8;
-        let dS_pf4 = t20 + s14;
-        let dSdot_pf4 = t21 + s9;
-        let dS_qf1 = t23 + s16;
-        let dSdot_qf1 = p.ag * psi_fbdot + s6;
-        let dS_qf2 = t24 + s17;
-        let dSdot_qf2 = t25 + s10;
-        let dS_qf3 = t24 + s16;
-        let dSdot_qf3 = t25 + s6;
-        let dS_qf4 = t23 + s17;
-        let dSdot_qf4 = p.ag * psi_fbdot + s10;
-        let dS_rf1 = s2 - t16 * k[2];
-        let dSdot_rf1 = theta_fbdot * k[3] + y_fbdot;
-        let dS_rf2 = s3 - k[3] * t16;
-        let dSdot_rf2 = theta_fbdot * k[2] - y_fbdot;
-        let dS_pb1 = t27 + s19;
-        let dSdot_pb1 = p.a * phi_rbdot + s11;
-        let dS_pb2 = t27 + s18;
-        let dSdot_pb2 = p.a * phi_rbdot + s12;
-        let dS_pb3 = t28 + s19;
-        let dSdot_pb3 = t29 + s11;
-        let dS_pb4 = t28 + s18;
-        let dSdot_pb4 = t29 + s12;
-        let dS_qb1 = t31 + s20;
-        let dSdot_qb1 = p.ag * psi_rbdot + s7;
-        let dS_qb2 = t32 + s21;
-        let dSdot_qb2 = t33 + s13;
-        let dS_qb3 = t32 + s20;
-        let dSdot_qb3 = t33 + s7;
-        let dS_qb4 = t31 + s21;
-        let dSdot_qb4 = p.ag * psi_rbdot + s13;
-        let dS_rb1 = s4 - t17 * k[2];
-        let dSdot_rb1 = theta_rbdot * k[3] + y_rbdot;
-        let dS_rb2 = s5 - k[3] * t17;
-        let dSdot_rb2 = theta_rbdot * k[2] - y_rbdot;
-        let s22 = p.Vx * phi_fb + z_fbdot;
-        let s23 = p.Vx * phi_rb + z_rbdot;
-        let s24 = p.hb * theta_fbdot + y_fbdot;
-        let s25 = p.hb * theta_rbdot + y_rbdot;
-        let s26 = s22 - p.B * theta_fbdot;
-        let s27 = p.B * theta_fbdot + s22;
-        let s28 = s23 - p.B * theta_rbdot;
-        let s29 = p.B * theta_rbdot + s23;
-        let s30 = s24 - p.Vx * psi_fb;
-        let s31 = s25 - p.Vx * psi_rb;
-        let t34 = -(p.ag * phi_fbdot);
-        let t35 = -(p.ag * phi_rbdot);
+        let [w_pf1, w_pf2, w_pf3, w_pf4, w_qf1, w_qf2, w_qf3, w_qf4, w_rf1, w_rf2, w_pb1,
+        w_pb2, w_pb3, w_pb4, w_qb1, w_qb2, w_qb3, w_qb4, w_rb1, w_rb2, wdot_pf1,
+        wdot_pf2, wdot_pf3, wdot_pf4, wdot_qf1, wdot_qf2, wdot_qf3, wdot_qf4, wdot_rf1,
+        wdot_rf2, wdot_pb1, wdot_pb2, wdot_pb3, wdot_pb4, wdot_qb1, wdot_qb2, wdot_qb3,
+        wdot_qb4, wdot_rb1, wdot_rb2] = *x_r;
+        let s0 = y_fb - theta_fb * k[0];
+        let s1 = theta_fbdot * k[1] + y_fbdot;
+        let s2 = y_rb - theta_rb * k[0];
+        let s3 = theta_rbdot * k[1] + y_rbdot;
+        let s4 = -p.b * theta_fb - z_fb;
+        let s5 = p.b * theta_fb - z_fb;
+        let s6 = p.b * theta_fbdot - z_fbdot;
+        let s7 = -p.b * theta_fbdot - z_fbdot;
+        let s8 = -theta_fb * k[1] - y_fb;
+        let s9 = theta_fbdot * k[0] - y_fbdot;
+        let s10 = -p.b * theta_rb - z_rb;
+        let s11 = p.b * theta_rb - z_rb;
+        let s12 = p.b * theta_rbdot - z_rbdot;
+        let s13 = -p.b * theta_rbdot - z_rbdot;
+        let s14 = -theta_rb * k[1] - y_rb;
+        let s15 = theta_rbdot * k[0] - y_rbdot;
+        let t16 = -(p.a * phi_fb);
+        let t17 = -(p.a * phi_fbdot);
+        let t18 = -(p.ag * psi_fb);
+        let t19 = -(p.ag * psi_fbdot);
+        let t20 = -(p.a * phi_rb);
+        let t21 = -(p.a * phi_rbdot);
+        let t22 = -(p.ag * psi_rb);
+        let t23 = -(p.ag * psi_rbdot);
+        let dS_pf1 = p.a * phi_fb + w_pf1 + s5;
+        let dSdot_pf1 = p.a * phi_fbdot + wdot_pf1 + s6;
+        let dS_pf2 = p.a * phi_fb + w_pf2 + s4;
+        let dSdot_pf2 = p.a * phi_fbdot + wdot_pf2 + s7;
+        let dS_pf3 = t16 + w_pf3 + s5;
+        let dSdot_pf3 = t17 + wdot_pf3 + s6;
+        let dS_pf4 = t16 + w_pf4 + s4;
+        let dSdot_pf4 = t17 + wdot_pf4 + s7;
+        let dS_qf1 = p.ag * psi_fb + w_qf1 + s0;
+        let dSdot_qf1 = p.ag * psi_fbdot + wdot_qf1 + s1;
+        let dS_qf2 = t18 + w_qf2 + s8;
+        let dSdot_qf2 = t19 + wdot_qf2 + s9;
+        let dS_qf3 = t18 + w_qf3 + s0;
+        let dSdot_qf3 = t19 + wdot_qf3 + s1;
+        let dS_qf4 = p.ag * psi_fb + w_qf4 + s8;
+        let dSdot_qf4 = p.ag * psi_fbdot + wdot_qf4 + s9;
+        let dS_rf1 = w_rf1 - theta_fb * k[2] + y_fb;
+        let dSdot_rf1 = theta_fbdot * k[3] + wdot_rf1 + y_fbdot;
+        let dS_rf2 = w_rf2 - theta_fb * k[3] - y_fb;
+        let dSdot_rf2 = theta_fbdot * k[2] + wdot_rf2 - y_fbdot;
+        let dS_pb1 = p.a * phi_rb + w_pb1 + s11;
+        let dSdot_pb1 = p.a * phi_rbdot + wdot_pb1 + s12;
+        let dS_pb2 = p.a * phi_rb + w_pb2 + s10;
+        let dSdot_pb2 = p.a * phi_rbdot + wdot_pb2 + s13;
+        let dS_pb3 = t20 + w_pb3 + s11;
+        let dSdot_pb3 = t21 + wdot_pb3 + s12;
+        let dS_pb4 = t20 + w_pb4 + s10;
+        let dSdot_pb4 = t21 + wdot_pb4 + s13;
+        let dS_qb1 = p.ag * psi_rb + w_qb1 + s2;
+        let dSdot_qb1 = p.ag * psi_rbdot + wdot_qb1 + s3;
+        let dS_qb2 = t22 + w_qb2 + s14;
+        let dSdot_qb2 = t23 + wdot_qb2 + s15;
+        let dS_qb3 = t22 + w_qb3 + s2;
+        let dSdot_qb3 = t23 + wdot_qb3 + s3;
+        let dS_qb4 = p.ag * psi_rb + w_qb4 + s14;
+        let dSdot_qb4 = p.ag * psi_rbdot + wdot_qb4 + s15;
+        let dS_rb1 = w_rb1 - theta_rb * k[2] + y_rb;
+        let dSdot_rb1 = theta_rbdot * k[3] + wdot_rb1 + y_rbdot;
+        let dS_rb2 = w_rb2 - theta_rb * k[3] - y_rb;
+        let dSdot_rb2 = theta_rbdot * k[2] + wdot_rb2 - y_rbdot;
+        let s16 = p.Vx * phi_fb + z_fbdot;
+        let s17 = p.Vx * phi_rb + z_rbdot;
+        let s18 = p.hb * theta_fbdot + y_fbdot;
+        let s19 = p.hb * theta_rbdot + y_rbdot;
+        let s20 = s16 - p.B * theta_fbdot;
+        let s21 = p.B * theta_fbdot + s16;
+        let s22 = s17 - p.B * theta_rbdot;
+        let s23 = p.B * theta_rbdot + s17;
+        let s24 = s18 - p.Vx * psi_fb;
+        let s25 = s19 - p.Vx * psi_rb;
+        let t24 = -(p.ag * phi_fbdot);
+        let t25 = -(p.ag * phi_rbdot);
         let F_r_pf1 = d.F0_p + p.cp * dSdot_pf1 + dS_pf1 * p.kp;
-        let V_s_pf1 = p.a * psi_fbdot + s30;
+        let V_s_pf1 = p.a * psi_fbdot + s24;
         let F_r_pf2 = d.F0_p + p.cp * dSdot_pf2 + dS_pf2 * p.kp;
         let F_r_pf3 = d.F0_p + p.cp * dSdot_pf3 + dS_pf3 * p.kp;
-        let V_s_pf3 = s30 - p.a * psi_fbdot;
+        let V_s_pf3 = s24 - p.a * psi_fbdot;
         let F_r_pf4 = d.F0_p + p.cp * dSdot_pf4 + dS_pf4 * p.kp;
         let F_r_qf1 = d.F0_q + p.cq * dSdot_qf1 + dS_qf1 * p.kq;
-        let V_s_qf1 = t34 + s26;
+        let V_s_qf1 = t24 + s20;
         let F_r_qf2 = d.F0_q + p.cq * dSdot_qf2 + dS_qf2 * p.kq;
-        let V_s_qf2 = t34 + s27;
+        let V_s_qf2 = t24 + s21;
         let F_r_qf3 = d.F0_q + p.cq * dSdot_qf3 + dS_qf3 * p.kq;
-        let V_s_qf3 = p.ag * phi_fbdot + s26;
+        let V_s_qf3 = p.ag * phi_fbdot + s20;
         let F_r_qf4 = d.F0_q + p.cq * dSdot_qf4 + dS_qf4 * p.kq;
-        let V_s_qf4 = p.ag * phi_fbdot + s27;
+        let V_s_qf4 = p.ag * phi_fbdot + s21;
         let F_r_rf1 = d.F0_r + p.cr * dSdot_rf1 + dS_rf1 * p.kr;
-        let V_s_rf1 = s26;
+        let V_s_rf1 = s20;
         let F_r_rf2 = d.F0_r + p.cr * dSdot_rf2 + dS_rf2 * p.kr;
-        let V_s_rf2 = s27;
+        let V_s_rf2 = s21;
         let F_r_pb1 = d.F0_p + p.cp * dSdot_pb1 + dS_pb1 * p.kp;
-        let V_s_pb1 = p.a * psi_rbdot + s31;
+        let V_s_pb1 = p.a * psi_rbdot + s25;
         let F_r_pb2 = d.F0_p + p.cp * dSdot_pb2 + dS_pb2 * p.kp;
         let F_r_pb3 = d.F0_p + p.cp * dSdot_pb3 + dS_pb3 * p.kp;
-        let V_s_pb3 = s31 - p.a * psi_rbdot;
+        let V_s_pb3 = s25 - p.a * psi_rbdot;
         let F_r_pb4 = d.F0_p + p.cp * dSdot_pb4 + dS_pb4 * p.kp;
         let F_r_qb1 = d.F0_q + p.cq * dSdot_qb1 + dS_qb1 * p.kq;
-        let V_s_qb1 = t35 + s28;
+        let V_s_qb1 = t25 + s22;
         let F_r_qb2 = d.F0_q + p.cq * dSdot_qb2 + dS_qb2 * p.kq;
-        let V_s_qb2 = t35 + s29;
+        let V_s_qb2 = t25 + s23;
         let F_r_qb3 = d.F0_q + p.cq * dSdot_qb3 + dS_qb3 * p.kq;
-        let V_s_qb3 = p.ag * phi_rbdot + s28;
+        let V_s_qb3 = p.ag * phi_rbdot + s22;
         let F_r_qb4 = d.F0_q + p.cq * dSdot_qb4 + dS_qb4 * p.kq;
-        let V_s_qb4 = p.ag * phi_rbdot + s29;
+        let V_s_qb4 = p.ag * phi_rbdot + s23;
         let F_r_rb1 = d.F0_r + p.cr * dSdot_rb1 + dS_rb1 * p.kr;
-        let V_s_rb1 = s28;
+        let V_s_rb1 = s22;
         let F_r_rb2 = d.F0_r + p.cr * dSdot_rb2 + dS_rb2 * p.kr;
-        let V_s_rb2 = s29;
+        let V_s_rb2 = s23;
         let V_s_pf2 = V_s_pf1;
         let V_s_pf4 = V_s_pf3;
         let V_s_pb2 = V_s_pb1;
@@ -906,21 +937,21 @@ impl Model1 {
         let F_s_qb4 = -(k[41] * V_s_qb4);
         let F_s_rb1 = -(k[42] * V_s_rb1);
         let F_s_rb2 = -(k[43] * V_s_rb2);
-        let s32 = k[44] * theta_cbdot + p.cd * y_cbdot;
-        let s33 = -k[45] * theta_cbdot - k[46] * y_cbdot;
-        let s34 = k[47] * theta_cbdot + k[48] * y_cbdot;
-        let s35 = k[49] * theta_cb + k[50] * y_cb;
-        let s36 = k[51] * z_cbdot + k[52] * z_cb;
-        let s37 = k[53] * theta_cbdot + k[54] * y_cbdot;
-        let s38 = k[55] * theta_cb + k[56] * y_cb;
-        let s39 = k[57] * theta_cbdot + k[58] * theta_cb;
-        let s40 = k[59] * phi_cbdot + k[60] * phi_cb;
-        let s41 = k[61] * psi_cbdot + k[62] * psi_cb;
-        let s42 = s32 + s34;
-        let s43 = s33 + s37;
-        let s44 = s38 + s39;
-        let s45 = s35 + s42;
-        let s46 = s43 + s44;
+        let s26 = k[44] * theta_cbdot + p.cd * y_cbdot;
+        let s27 = -k[45] * theta_cbdot - k[46] * y_cbdot;
+        let s28 = k[47] * theta_cbdot + k[48] * y_cbdot;
+        let s29 = k[49] * theta_cb + k[50] * y_cb;
+        let s30 = k[51] * z_cbdot + k[52] * z_cb;
+        let s31 = k[53] * theta_cbdot + k[54] * y_cbdot;
+        let s32 = k[55] * theta_cb + k[56] * y_cb;
+        let s33 = k[57] * theta_cbdot + k[58] * theta_cb;
+        let s34 = k[59] * phi_cbdot + k[60] * phi_cb;
+        let s35 = k[61] * psi_cbdot + k[62] * psi_cb;
+        let s36 = s26 + s28;
+        let s37 = s27 + s31;
+        let s38 = s32 + s33;
+        let s39 = s29 + s36;
+        let s40 = s37 + s38;
         [
             k[69]
                 * (theta_cbdot * (k[63] + k[65]) + k[46] * (-theta_fbdot - theta_rbdot)
@@ -955,54 +986,54 @@ impl Model1 {
                 * (psi_cbdot * (k[89] + k[94]) + theta_fbdot * (k[46] + k[104])
                     + y_fbdot * (k[105] - p.cd) + F_r_qf2 - F_r_qf1 - F_r_qf3 + F_r_qf4
                     - F_r_rf1 + F_r_rf2 + F_s_pf1 + F_s_pf2 + F_s_pf3 + F_s_pf4
-                    + k[100] * psi_cb + k[106] * theta_fb + k[107] * y_fb + s45),
+                    + k[100] * psi_cb + k[106] * theta_fb + k[107] * y_fb + s39),
             k[108]
                 * (k[111] + F_r_pf1 + F_r_pf2 + F_r_pf3 + F_r_pf4 + F_s_qf1 + F_s_qf2
                     + F_s_qf3 + F_s_qf4 + F_s_rf1 + F_s_rf2 + k[80] * phi_cbdot
-                    + k[109] * z_fbdot + k[84] * phi_cb + k[110] * z_fb + s36),
+                    + k[109] * z_fbdot + k[84] * phi_cb + k[110] * z_fb + s30),
             k[117]
                 * (p.B * (F_s_qf2 - F_s_qf1 - F_s_qf3 + F_s_qf4 - F_s_rf1 + F_s_rf2)
                     + p.b * (F_r_pf2 - F_r_pf1 - F_r_pf3 + F_r_pf4)
                     + p.hb * (F_s_pf1 + F_s_pf2 + F_s_pf3 + F_s_pf4)
                     + theta_fbdot * (k[113] - k[112] + k[114])
-                    + k[0] * (-F_r_qf1 - F_r_qf3) + k[1] * (-F_r_qf2 - F_r_qf4)
+                    + k[1] * (-F_r_qf1 - F_r_qf3) + k[0] * (-F_r_qf2 - F_r_qf4)
                     + psi_cbdot * (k[92] - k[88]) + y_fbdot * (k[46] + k[104])
                     + theta_fb * (k[115] + k[116]) + k[98] * psi_cb - F_r_rf1 * k[3]
-                    - F_r_rf2 * k[2] + k[106] * y_fb + s46),
+                    - F_r_rf2 * k[2] + k[106] * y_fb + s40),
             k[121]
                 * (p.a * (F_r_pf3 - F_r_pf1 - F_r_pf2 + F_r_pf4)
                     + p.ag * (F_s_qf3 - F_s_qf1 - F_s_qf2 + F_s_qf4)
-                    + phi_fb * (k[118] + k[120]) + k[119] * phi_fbdot + s40),
+                    + phi_fb * (k[118] + k[120]) + k[119] * phi_fbdot + s34),
             k[124]
                 * (p.ag * (F_r_qf2 - F_r_qf1 + F_r_qf3 - F_r_qf4)
                     + p.a * (F_s_pf1 + F_s_pf2 - F_s_pf3 - F_s_pf4) + k[122] * psi_fbdot
-                    + k[123] * psi_fb + s41),
+                    + k[123] * psi_fb + s35),
             k[108]
                 * (psi_cbdot * (k[95] - k[89]) + theta_rbdot * (k[46] + k[104])
                     + y_rbdot * (k[105] - p.cd) + F_r_qb2 - F_r_qb1 - F_r_qb3 + F_r_qb4
                     - F_r_rb1 + F_r_rb2 + F_s_pb1 + F_s_pb2 + F_s_pb3 + F_s_pb4
-                    + k[101] * psi_cb + k[106] * theta_rb + k[107] * y_rb + s45),
+                    + k[101] * psi_cb + k[106] * theta_rb + k[107] * y_rb + s39),
             k[108]
                 * (k[111] + F_r_pb1 + F_r_pb2 + F_r_pb3 + F_r_pb4 + F_s_qb1 + F_s_qb2
                     + F_s_qb3 + F_s_qb4 + F_s_rb1 + F_s_rb2 + k[81] * phi_cbdot
-                    + k[109] * z_rbdot + k[85] * phi_cb + k[110] * z_rb + s36),
+                    + k[109] * z_rbdot + k[85] * phi_cb + k[110] * z_rb + s30),
             k[117]
                 * (p.B * (F_s_qb2 - F_s_qb1 - F_s_qb3 + F_s_qb4 - F_s_rb1 + F_s_rb2)
                     + p.b * (F_r_pb2 - F_r_pb1 - F_r_pb3 + F_r_pb4)
                     + p.hb * (F_s_pb1 + F_s_pb2 + F_s_pb3 + F_s_pb4)
                     + theta_rbdot * (k[113] - k[112] + k[114])
-                    + k[0] * (-F_r_qb1 - F_r_qb3) + k[1] * (-F_r_qb2 - F_r_qb4)
+                    + k[1] * (-F_r_qb1 - F_r_qb3) + k[0] * (-F_r_qb2 - F_r_qb4)
                     + psi_cbdot * (k[88] + k[93]) + y_rbdot * (k[46] + k[104])
                     + theta_rb * (k[115] + k[116]) + k[99] * psi_cb - F_r_rb1 * k[3]
-                    - F_r_rb2 * k[2] + k[106] * y_rb + s46),
+                    - F_r_rb2 * k[2] + k[106] * y_rb + s40),
             k[121]
                 * (p.a * (F_r_pb3 - F_r_pb1 - F_r_pb2 + F_r_pb4)
                     + p.ag * (F_s_qb3 - F_s_qb1 - F_s_qb2 + F_s_qb4)
-                    + phi_rb * (k[118] + k[120]) + k[119] * phi_rbdot + s40),
+                    + phi_rb * (k[118] + k[120]) + k[119] * phi_rbdot + s34),
             k[124]
                 * (p.ag * (F_r_qb2 - F_r_qb1 + F_r_qb3 - F_r_qb4)
                     + p.a * (F_s_pb1 + F_s_pb2 - F_s_pb3 - F_s_pb4) + k[122] * psi_rbdot
-                    + k[123] * psi_rb + s41),
+                    + k[123] * psi_rb + s35),
             y_cbdot,
             z_cbdot,
             theta_cbdot,
@@ -1027,7 +1058,7 @@ impl Model1 {
         &self,
         t: f64,
         x: &[f64; 30],
-        x_r: &[f64; 15],
+        x_r: &[f64; 40],
     ) -> [::runtime::TyreOutput; 20] {
         let p = &self.params;
         let d = &self.derived;
@@ -1036,136 +1067,123 @@ impl Model1 {
         theta_fbdot, phi_fbdot, psi_fbdot, y_rbdot, z_rbdot, theta_rbdot, phi_rbdot,
         psi_rbdot, y_cb, z_cb, theta_cb, phi_cb, psi_cb, y_fb, z_fb, theta_fb, phi_fb,
         psi_fb, y_rb, z_rb, theta_rb, phi_rb, psi_rb] = *x;
-        let [y_cb_r, z_cb_r, theta_cb_r, phi_cb_r, psi_cb_r, y_fb_r, z_fb_r, theta_fb_r,
-        phi_fb_r, psi_fb_r, y_rb_r, z_rb_r, theta_rb_r, phi_rb_r, psi_rb_r] = *x_r;
-        let s0 = z_fb_r - z_fb;
-        let s1 = z_rb_r - z_rb;
-        let s2 = y_fb - y_fb_r;
-        let s3 = y_fb_r - y_fb;
-        let s4 = y_rb - y_rb_r;
-        let s5 = y_rb_r - y_rb;
-        let s6 = theta_fbdot * k[0] + y_fbdot;
-        let s7 = theta_rbdot * k[0] + y_rbdot;
-        let s8 = p.b * theta_fbdot - z_fbdot;
-        let s9 = -p.b * theta_fbdot - z_fbdot;
-        let s10 = theta_fbdot * k[1] - y_fbdot;
-        let s11 = p.b * theta_rbdot - z_rbdot;
-        let s12 = -p.b * theta_rbdot - z_rbdot;
-        let s13 = theta_rbdot * k[1] - y_rbdot;
-        let t16 = theta_fb - theta_fb_r;
-        let t17 = theta_rb - theta_rb_r;
-        let s14 = s0 - p.b * t16;
-        let s15 = p.b * t16 + s0;
-        let s16 = s2 - t16 * k[1];
-        let s17 = s3 - k[0] * t16;
-        let s18 = s1 - p.b * t17;
-        let s19 = p.b * t17 + s1;
-        let s20 = s4 - t17 * k[1];
-        let s21 = s5 - k[0] * t17;
-        let t18 = phi_fb - phi_fb_r;
-        let t19 = p.a * t18;
-        let t20 = -(p.a * t18);
-        let t21 = -(p.a * phi_fbdot);
-        let t22 = psi_fb - psi_fb_r;
-        let t23 = p.ag * t22;
-        let t24 = -(p.ag * t22);
-        let t25 = -(p.ag * psi_fbdot);
-        let t26 = phi_rb - phi_rb_r;
-        let t27 = p.a * t26;
-        let t28 = -(p.a * t26);
-        let t29 = -(p.a * phi_rbdot);
-        let t30 = psi_rb - psi_rb_r;
-        let t31 = p.ag * t30;
-        let t32 = -(p.ag * t30);
-        let t33 = -(p.ag * psi_rbdot);
-        let dS_pf1 = t19 + s15;
-        let dSdot_pf1 = p.a * phi_fbdot + s8;
-        let dS_pf2 = t19 + s14;
-        let dSdot_pf2 = p.a * phi_fbdot + s9;
-        let dS_pf3 = t20 + s15;
-        let dSdot_pf3 = t21 + s8;
-        let dS_pf4 = t20 + s14;
-        let dSdot_pf4 = t21 + s9;
-        let dS_qf1 = t23 + s16;
-        let dSdot_qf1 = p.ag * psi_fbdot + s6;
-        let dS_qf2 = t24 + s17;
-        let dSdot_qf2 = t25 + s10;
-        let dS_qf3 = t24 + s16;
-        let dSdot_qf3 = t25 + s6;
-        let dS_qf4 = t23 + s17;
-        let dSdot_qf4 = p.ag * psi_fbdot + s10;
-        let dS_rf1 = s2 - t16 * k[2];
-        let dSdot_rf1 = theta_fbdot * k[3] + y_fbdot;
-        let dS_rf2 = s3 - k[3] * t16;
-        let dSdot_rf2 = theta_fbdot * k[2] - y_fbdot;
-        let dS_pb1 = t27 + s19;
-        let dSdot_pb1 = p.a * phi_rbdot + s11;
-        let dS_pb2 = t27 + s18;
-        let dSdot_pb2 = p.a * phi_rbdot + s12;
-        let dS_pb3 = t28 + s19;
-        let dSdot_pb3 = t29 + s11;
-        let dS_pb4 = t28 + s18;
-        let dSdot_pb4 = t29 + s12;
-        let dS_qb1 = t31 + s20;
-        let dSdot_qb1 = p.ag * psi_rbdot + s7;
-        let dS_qb2 = t32 + s21;
-        let dSdot_qb2 = t33 + s13;
-        let dS_qb3 = t32 + s20;
-        let dSdot_qb3 = t33 + s7;
-        let dS_qb4 = t31 + s21;
-        let dSdot_qb4 = p.ag * psi_rbdot + s13;
-        let dS_rb1 = s4 - t17 * k[2];
-        let dSdot_rb1 = theta_rbdot * k[3] + y_rbdot;
-        let dS_rb2 = s5 - k[3] * t17;
-        let dSdot_rb2 = theta_rbdot * k[2] - y_rbdot;
-        let s22 = p.Vx * phi_fb + z_fbdot;
-        let s23 = p.Vx * phi_rb + z_rbdot;
-        let s24 = p.hb * theta_fbdot + y_fbdot;
-        let s25 = p.hb * theta_rbdot + y_rbdot;
-        let s26 = s22 - p.B * theta_fbdot;
-        let s27 = p.B * theta_fbdot + s22;
-        let s28 = s23 - p.B * theta_rbdot;
-        let s29 = p.B * theta_rbdot + s23;
-        let s30 = s24 - p.Vx * psi_fb;
-        let s31 = s25 - p.Vx * psi_rb;
-        let t34 = -(p.ag * phi_fbdot);
-        let t35 = -(p.ag * phi_rbdot);
+        let [w_pf1, w_pf2, w_pf3, w_pf4, w_qf1, w_qf2, w_qf3, w_qf4, w_rf1, w_rf2, w_pb1,
+        w_pb2, w_pb3, w_pb4, w_qb1, w_qb2, w_qb3, w_qb4, w_rb1, w_rb2, wdot_pf1,
+        wdot_pf2, wdot_pf3, wdot_pf4, wdot_qf1, wdot_qf2, wdot_qf3, wdot_qf4, wdot_rf1,
+        wdot_rf2, wdot_pb1, wdot_pb2, wdot_pb3, wdot_pb4, wdot_qb1, wdot_qb2, wdot_qb3,
+        wdot_qb4, wdot_rb1, wdot_rb2] = *x_r;
+        let s0 = y_fb - theta_fb * k[0];
+        let s1 = theta_fbdot * k[1] + y_fbdot;
+        let s2 = y_rb - theta_rb * k[0];
+        let s3 = theta_rbdot * k[1] + y_rbdot;
+        let s4 = -p.b * theta_fb - z_fb;
+        let s5 = p.b * theta_fb - z_fb;
+        let s6 = p.b * theta_fbdot - z_fbdot;
+        let s7 = -p.b * theta_fbdot - z_fbdot;
+        let s8 = -theta_fb * k[1] - y_fb;
+        let s9 = theta_fbdot * k[0] - y_fbdot;
+        let s10 = -p.b * theta_rb - z_rb;
+        let s11 = p.b * theta_rb - z_rb;
+        let s12 = p.b * theta_rbdot - z_rbdot;
+        let s13 = -p.b * theta_rbdot - z_rbdot;
+        let s14 = -theta_rb * k[1] - y_rb;
+        let s15 = theta_rbdot * k[0] - y_rbdot;
+        let t16 = -(p.a * phi_fb);
+        let t17 = -(p.a * phi_fbdot);
+        let t18 = -(p.ag * psi_fb);
+        let t19 = -(p.ag * psi_fbdot);
+        let t20 = -(p.a * phi_rb);
+        let t21 = -(p.a * phi_rbdot);
+        let t22 = -(p.ag * psi_rb);
+        let t23 = -(p.ag * psi_rbdot);
+        let dS_pf1 = p.a * phi_fb + w_pf1 + s5;
+        let dSdot_pf1 = p.a * phi_fbdot + wdot_pf1 + s6;
+        let dS_pf2 = p.a * phi_fb + w_pf2 + s4;
+        let dSdot_pf2 = p.a * phi_fbdot + wdot_pf2 + s7;
+        let dS_pf3 = t16 + w_pf3 + s5;
+        let dSdot_pf3 = t17 + wdot_pf3 + s6;
+        let dS_pf4 = t16 + w_pf4 + s4;
+        let dSdot_pf4 = t17 + wdot_pf4 + s7;
+        let dS_qf1 = p.ag * psi_fb + w_qf1 + s0;
+        let dSdot_qf1 = p.ag * psi_fbdot + wdot_qf1 + s1;
+        let dS_qf2 = t18 + w_qf2 + s8;
+        let dSdot_qf2 = t19 + wdot_qf2 + s9;
+        let dS_qf3 = t18 + w_qf3 + s0;
+        let dSdot_qf3 = t19 + wdot_qf3 + s1;
+        let dS_qf4 = p.ag * psi_fb + w_qf4 + s8;
+        let dSdot_qf4 = p.ag * psi_fbdot + wdot_qf4 + s9;
+        let dS_rf1 = w_rf1 - theta_fb * k[2] + y_fb;
+        let dSdot_rf1 = theta_fbdot * k[3] + wdot_rf1 + y_fbdot;
+        let dS_rf2 = w_rf2 - theta_fb * k[3] - y_fb;
+        let dSdot_rf2 = theta_fbdot * k[2] + wdot_rf2 - y_fbdot;
+        let dS_pb1 = p.a * phi_rb + w_pb1 + s11;
+        let dSdot_pb1 = p.a * phi_rbdot + wdot_pb1 + s12;
+        let dS_pb2 = p.a * phi_rb + w_pb2 + s10;
+        let dSdot_pb2 = p.a * phi_rbdot + wdot_pb2 + s13;
+        let dS_pb3 = t20 + w_pb3 + s11;
+        let dSdot_pb3 = t21 + wdot_pb3 + s12;
+        let dS_pb4 = t20 + w_pb4 + s10;
+        let dSdot_pb4 = t21 + wdot_pb4 + s13;
+        let dS_qb1 = p.ag * psi_rb + w_qb1 + s2;
+        let dSdot_qb1 = p.ag * psi_rbdot + wdot_qb1 + s3;
+        let dS_qb2 = t22 + w_qb2 + s14;
+        let dSdot_qb2 = t23 + wdot_qb2 + s15;
+        let dS_qb3 = t22 + w_qb3 + s2;
+        let dSdot_qb3 = t23 + wdot_qb3 + s3;
+        let dS_qb4 = p.ag * psi_rb + w_qb4 + s14;
+        let dSdot_qb4 = p.ag * psi_rbdot + wdot_qb4 + s15;
+        let dS_rb1 = w_rb1 - theta_rb * k[2] + y_rb;
+        let dSdot_rb1 = theta_rbdot * k[3] + wdot_rb1 + y_rbdot;
+        let dS_rb2 = w_rb2 - theta_rb * k[3] - y_rb;
+        let dSdot_rb2 = theta_rbdot * k[2] + wdot_rb2 - y_rbdot;
+        let s16 = p.Vx * phi_fb + z_fbdot;
+        let s17 = p.Vx * phi_rb + z_rbdot;
+        let s18 = p.hb * theta_fbdot + y_fbdot;
+        let s19 = p.hb * theta_rbdot + y_rbdot;
+        let s20 = s16 - p.B * theta_fbdot;
+        let s21 = p.B * theta_fbdot + s16;
+        let s22 = s17 - p.B * theta_rbdot;
+        let s23 = p.B * theta_rbdot + s17;
+        let s24 = s18 - p.Vx * psi_fb;
+        let s25 = s19 - p.Vx * psi_rb;
+        let t24 = -(p.ag * phi_fbdot);
+        let t25 = -(p.ag * phi_rbdot);
         let F_r_pf1 = d.F0_p + p.cp * dSdot_pf1 + dS_pf1 * p.kp;
-        let V_s_pf1 = p.a * psi_fbdot + s30;
+        let V_s_pf1 = p.a * psi_fbdot + s24;
         let F_r_pf2 = d.F0_p + p.cp * dSdot_pf2 + dS_pf2 * p.kp;
         let F_r_pf3 = d.F0_p + p.cp * dSdot_pf3 + dS_pf3 * p.kp;
-        let V_s_pf3 = s30 - p.a * psi_fbdot;
+        let V_s_pf3 = s24 - p.a * psi_fbdot;
         let F_r_pf4 = d.F0_p + p.cp * dSdot_pf4 + dS_pf4 * p.kp;
         let F_r_qf1 = d.F0_q + p.cq * dSdot_qf1 + dS_qf1 * p.kq;
-        let V_s_qf1 = t34 + s26;
+        let V_s_qf1 = t24 + s20;
         let F_r_qf2 = d.F0_q + p.cq * dSdot_qf2 + dS_qf2 * p.kq;
-        let V_s_qf2 = t34 + s27;
+        let V_s_qf2 = t24 + s21;
         let F_r_qf3 = d.F0_q + p.cq * dSdot_qf3 + dS_qf3 * p.kq;
-        let V_s_qf3 = p.ag * phi_fbdot + s26;
+        let V_s_qf3 = p.ag * phi_fbdot + s20;
         let F_r_qf4 = d.F0_q + p.cq * dSdot_qf4 + dS_qf4 * p.kq;
-        let V_s_qf4 = p.ag * phi_fbdot + s27;
+        let V_s_qf4 = p.ag * phi_fbdot + s21;
         let F_r_rf1 = d.F0_r + p.cr * dSdot_rf1 + dS_rf1 * p.kr;
-        let V_s_rf1 = s26;
+        let V_s_rf1 = s20;
         let F_r_rf2 = d.F0_r + p.cr * dSdot_rf2 + dS_rf2 * p.kr;
-        let V_s_rf2 = s27;
+        let V_s_rf2 = s21;
         let F_r_pb1 = d.F0_p + p.cp * dSdot_pb1 + dS_pb1 * p.kp;
-        let V_s_pb1 = p.a * psi_rbdot + s31;
+        let V_s_pb1 = p.a * psi_rbdot + s25;
         let F_r_pb2 = d.F0_p + p.cp * dSdot_pb2 + dS_pb2 * p.kp;
         let F_r_pb3 = d.F0_p + p.cp * dSdot_pb3 + dS_pb3 * p.kp;
-        let V_s_pb3 = s31 - p.a * psi_rbdot;
+        let V_s_pb3 = s25 - p.a * psi_rbdot;
         let F_r_pb4 = d.F0_p + p.cp * dSdot_pb4 + dS_pb4 * p.kp;
         let F_r_qb1 = d.F0_q + p.cq * dSdot_qb1 + dS_qb1 * p.kq;
-        let V_s_qb1 = t35 + s28;
+        let V_s_qb1 = t25 + s22;
         let F_r_qb2 = d.F0_q + p.cq * dSdot_qb2 + dS_qb2 * p.kq;
-        let V_s_qb2 = t35 + s29;
+        let V_s_qb2 = t25 + s23;
         let F_r_qb3 = d.F0_q + p.cq * dSdot_qb3 + dS_qb3 * p.kq;
-        let V_s_qb3 = p.ag * phi_rbdot + s28;
+        let V_s_qb3 = p.ag * phi_rbdot + s22;
         let F_r_qb4 = d.F0_q + p.cq * dSdot_qb4 + dS_qb4 * p.kq;
-        let V_s_qb4 = p.ag * phi_rbdot + s29;
+        let V_s_qb4 = p.ag * phi_rbdot + s23;
         let F_r_rb1 = d.F0_r + p.cr * dSdot_rb1 + dS_rb1 * p.kr;
-        let V_s_rb1 = s28;
+        let V_s_rb1 = s22;
         let F_r_rb2 = d.F0_r + p.cr * dSdot_rb2 + dS_rb2 * p.kr;
-        let V_s_rb2 = s29;
+        let V_s_rb2 = s23;
         let V_s_pf2 = V_s_pf1;
         let V_s_pf4 = V_s_pf3;
         let V_s_pb2 = V_s_pb1;
@@ -1210,61 +1228,61 @@ impl Model1 {
         let F_s_qb4 = -(V_s_qb4 * k_s_qb4 * k[4]);
         let F_s_rb1 = -(V_s_rb1 * k_s_rb1 * k[4]);
         let F_s_rb2 = -(V_s_rb2 * k_s_rb2 * k[4]);
-        let t36 = phi_cb * k[9];
-        let t37 = phi_cbdot * k[9];
-        let s32 = k[5] * phi_cbdot + k[6] * phi_cb;
-        let s33 = k[7] + p.ksz * z_cb;
-        let s34 = theta_cb * k[8] + y_cb;
-        let s35 = theta_cbdot * k[8] + y_cbdot;
-        let s36 = z_cb - z_fb;
-        let s37 = z_cb - z_rb;
-        let s38 = z_cbdot - z_fbdot;
-        let s39 = z_cbdot - z_rbdot;
-        let s40 = t36 + psi_cb * p.ys;
-        let s41 = t36 - psi_cb * p.ys;
-        let s42 = t37 + psi_cbdot * p.ys;
-        let s43 = t37 - psi_cbdot * p.ys;
-        let s44 = k[10] * psi_cbdot + k[11] * psi_cb;
-        let s45 = k[12] * phi_fbdot + k[13] * phi_fb;
-        let s46 = p.csy * y_cbdot + p.ksy * y_cb;
-        let s47 = k[14] * theta_cbdot + k[15] * theta_cb;
-        let s48 = k[16] * theta_cbdot + k[17] * theta_cb;
-        let s49 = k[18] * phi_cbdot + k[19] * phi_cb;
-        let s50 = -k[16] * theta_cbdot - k[17] * theta_cb;
-        let s51 = -k[18] * phi_cbdot - k[19] * phi_cb;
-        let s52 = -p.csz * z_fbdot - p.ksz * z_fb;
-        let s53 = -k[10] * psi_cbdot - k[11] * psi_cb;
-        let s54 = k[20] * theta_cb + k[21] * y_cb;
-        let s55 = k[20] * theta_cbdot + k[21] * y_cbdot;
-        let s56 = k[22] * theta_cbdot + k[23] * y_cbdot;
-        let s57 = k[12] * phi_rbdot + k[13] * phi_rb;
-        let s58 = -p.csz * z_rbdot - p.ksz * z_rb;
-        let s59 = p.csz * z_cbdot + s33;
-        let s60 = s36 - p.lb * phi_cb;
-        let s61 = p.lb * phi_cb + s37;
-        let s62 = s38 - p.lb * phi_cbdot;
-        let s63 = p.lb * phi_cbdot + s39;
-        let s64 = s32 + s44;
-        let s65 = s53 + s32;
-        let s66 = s46 + s47;
-        let s67 = s58 + s49;
-        let s68 = s51 + s52;
-        let s69 = s59 + s48;
-        let s70 = s59 + s50;
-        let t38 = phi_fb * k[125];
-        let t39 = phi_fbdot * k[125];
-        let t40 = p.lb * psi_cb + theta_fb * k[126] - y_fb + s34;
-        let t41 = p.lb * psi_cbdot + theta_fbdot * k[126] - y_fbdot + s35;
-        let t42 = -(k[127] * psi_cbdot + k[128] * theta_fbdot - p.csy * y_fbdot
-            + k[129] * psi_cb + k[130] * theta_fb - p.ksy * y_fb + s66);
-        let t43 = -(theta_cb * p.ys);
-        let t44 = -(theta_cbdot * p.ys);
-        let t45 = phi_rb * k[125];
-        let t46 = phi_rbdot * k[125];
-        let t47 = theta_rb * k[126] - p.lb * psi_cb - y_rb + s34;
-        let t48 = theta_rbdot * k[126] - p.lb * psi_cbdot - y_rbdot + s35;
-        let t49 = -(k[128] * theta_rbdot - k[127] * psi_cbdot - p.csy * y_rbdot
-            - k[129] * psi_cb + k[130] * theta_rb - p.ksy * y_rb + s66);
+        let t26 = phi_cb * k[9];
+        let t27 = phi_cbdot * k[9];
+        let s26 = k[5] * phi_cbdot + k[6] * phi_cb;
+        let s27 = k[7] + p.ksz * z_cb;
+        let s28 = theta_cb * k[8] + y_cb;
+        let s29 = theta_cbdot * k[8] + y_cbdot;
+        let s30 = z_cb - z_fb;
+        let s31 = z_cb - z_rb;
+        let s32 = z_cbdot - z_fbdot;
+        let s33 = z_cbdot - z_rbdot;
+        let s34 = t26 + psi_cb * p.ys;
+        let s35 = t26 - psi_cb * p.ys;
+        let s36 = t27 + psi_cbdot * p.ys;
+        let s37 = t27 - psi_cbdot * p.ys;
+        let s38 = k[10] * psi_cbdot + k[11] * psi_cb;
+        let s39 = k[12] * phi_fbdot + k[13] * phi_fb;
+        let s40 = p.csy * y_cbdot + p.ksy * y_cb;
+        let s41 = k[14] * theta_cbdot + k[15] * theta_cb;
+        let s42 = k[16] * theta_cbdot + k[17] * theta_cb;
+        let s43 = k[18] * phi_cbdot + k[19] * phi_cb;
+        let s44 = -k[16] * theta_cbdot - k[17] * theta_cb;
+        let s45 = -k[18] * phi_cbdot - k[19] * phi_cb;
+        let s46 = -p.csz * z_fbdot - p.ksz * z_fb;
+        let s47 = -k[10] * psi_cbdot - k[11] * psi_cb;
+        let s48 = k[20] * theta_cb + k[21] * y_cb;
+        let s49 = k[20] * theta_cbdot + k[21] * y_cbdot;
+        let s50 = k[22] * theta_cbdot + k[23] * y_cbdot;
+        let s51 = k[12] * phi_rbdot + k[13] * phi_rb;
+        let s52 = -p.csz * z_rbdot - p.ksz * z_rb;
+        let s53 = p.csz * z_cbdot + s27;
+        let s54 = s30 - p.lb * phi_cb;
+        let s55 = p.lb * phi_cb + s31;
+        let s56 = s32 - p.lb * phi_cbdot;
+        let s57 = p.lb * phi_cbdot + s33;
+        let s58 = s26 + s38;
+        let s59 = s26 + s47;
+        let s60 = s40 + s41;
+        let s61 = s43 + s52;
+        let s62 = s45 + s46;
+        let s63 = s53 + s42;
+        let s64 = s53 + s44;
+        let t28 = phi_fb * k[125];
+        let t29 = phi_fbdot * k[125];
+        let t30 = p.lb * psi_cb + theta_fb * k[126] - y_fb + s28;
+        let t31 = p.lb * psi_cbdot + theta_fbdot * k[126] - y_fbdot + s29;
+        let t32 = -(k[127] * psi_cbdot + k[128] * theta_fbdot - p.csy * y_fbdot
+            + k[129] * psi_cb + k[130] * theta_fb - p.ksy * y_fb + s60);
+        let t33 = -(theta_cb * p.ys);
+        let t34 = -(theta_cbdot * p.ys);
+        let t35 = phi_rb * k[125];
+        let t36 = phi_rbdot * k[125];
+        let t37 = theta_rb * k[126] - p.lb * psi_cb - y_rb + s28;
+        let t38 = theta_rbdot * k[126] - p.lb * psi_cbdot - y_rbdot + s29;
+        let t39 = -(k[128] * theta_rbdot - k[127] * psi_cbdot - p.csy * y_rbdot
+            - k[129] * psi_cb + k[130] * theta_rb - p.ksy * y_rb + s60);
         [
             ::runtime::TyreOutput {
                 radial_force: F_r_pf1,
@@ -1375,7 +1393,7 @@ impl Model1 {
         &self,
         t: f64,
         x: &[f64; 30],
-        x_r: &[f64; 15],
+        x_r: &[f64; 40],
     ) -> [::runtime::ElementOutput; 14] {
         let p = &self.params;
         let d = &self.derived;
@@ -1384,136 +1402,123 @@ impl Model1 {
         theta_fbdot, phi_fbdot, psi_fbdot, y_rbdot, z_rbdot, theta_rbdot, phi_rbdot,
         psi_rbdot, y_cb, z_cb, theta_cb, phi_cb, psi_cb, y_fb, z_fb, theta_fb, phi_fb,
         psi_fb, y_rb, z_rb, theta_rb, phi_rb, psi_rb] = *x;
-        let [y_cb_r, z_cb_r, theta_cb_r, phi_cb_r, psi_cb_r, y_fb_r, z_fb_r, theta_fb_r,
-        phi_fb_r, psi_fb_r, y_rb_r, z_rb_r, theta_rb_r, phi_rb_r, psi_rb_r] = *x_r;
-        let s0 = z_fb_r - z_fb;
-        let s1 = z_rb_r - z_rb;
-        let s2 = y_fb - y_fb_r;
-        let s3 = y_fb_r - y_fb;
-        let s4 = y_rb - y_rb_r;
-        let s5 = y_rb_r - y_rb;
-        let s6 = theta_fbdot * k[0] + y_fbdot;
-        let s7 = theta_rbdot * k[0] + y_rbdot;
-        let s8 = p.b * theta_fbdot - z_fbdot;
-        let s9 = -p.b * theta_fbdot - z_fbdot;
-        let s10 = theta_fbdot * k[1] - y_fbdot;
-        let s11 = p.b * theta_rbdot - z_rbdot;
-        let s12 = -p.b * theta_rbdot - z_rbdot;
-        let s13 = theta_rbdot * k[1] - y_rbdot;
-        let t16 = theta_fb - theta_fb_r;
-        let t17 = theta_rb - theta_rb_r;
-        let s14 = s0 - p.b * t16;
-        let s15 = p.b * t16 + s0;
-        let s16 = s2 - t16 * k[1];
-        let s17 = s3 - k[0] * t16;
-        let s18 = s1 - p.b * t17;
-        let s19 = p.b * t17 + s1;
-        let s20 = s4 - t17 * k[1];
-        let s21 = s5 - k[0] * t17;
-        let t18 = phi_fb - phi_fb_r;
-        let t19 = p.a * t18;
-        let t20 = -(p.a * t18);
-        let t21 = -(p.a * phi_fbdot);
-        let t22 = psi_fb - psi_fb_r;
-        let t23 = p.ag * t22;
-        let t24 = -(p.ag * t22);
-        let t25 = -(p.ag * psi_fbdot);
-        let t26 = phi_rb - phi_rb_r;
-        let t27 = p.a * t26;
-        let t28 = -(p.a * t26);
-        let t29 = -(p.a * phi_rbdot);
-        let t30 = psi_rb - psi_rb_r;
-        let t31 = p.ag * t30;
-        let t32 = -(p.ag * t30);
-        let t33 = -(p.ag * psi_rbdot);
-        let dS_pf1 = t19 + s15;
-        let dSdot_pf1 = p.a * phi_fbdot + s8;
-        let dS_pf2 = t19 + s14;
-        let dSdot_pf2 = p.a * phi_fbdot + s9;
-        let dS_pf3 = t20 + s15;
-        let dSdot_pf3 = t21 + s8;
-        let dS_pf4 = t20 + s14;
-        let dSdot_pf4 = t21 + s9;
-        let dS_qf1 = t23 + s16;
-        let dSdot_qf1 = p.ag * psi_fbdot + s6;
-        let dS_qf2 = t24 + s17;
-        let dSdot_qf2 = t25 + s10;
-        let dS_qf3 = t24 + s16;
-        let dSdot_qf3 = t25 + s6;
-        let dS_qf4 = t23 + s17;
-        let dSdot_qf4 = p.ag * psi_fbdot + s10;
-        let dS_rf1 = s2 - t16 * k[2];
-        let dSdot_rf1 = theta_fbdot * k[3] + y_fbdot;
-        let dS_rf2 = s3 - k[3] * t16;
-        let dSdot_rf2 = theta_fbdot * k[2] - y_fbdot;
-        let dS_pb1 = t27 + s19;
-        let dSdot_pb1 = p.a * phi_rbdot + s11;
-        let dS_pb2 = t27 + s18;
-        let dSdot_pb2 = p.a * phi_rbdot + s12;
-        let dS_pb3 = t28 + s19;
-        let dSdot_pb3 = t29 + s11;
-        let dS_pb4 = t28 + s18;
-        let dSdot_pb4 = t29 + s12;
-        let dS_qb1 = t31 + s20;
-        let dSdot_qb1 = p.ag * psi_rbdot + s7;
-        let dS_qb2 = t32 + s21;
-        let dSdot_qb2 = t33 + s13;
-        let dS_qb3 = t32 + s20;
-        let dSdot_qb3 = t33 + s7;
-        let dS_qb4 = t31 + s21;
-        let dSdot_qb4 = p.ag * psi_rbdot + s13;
-        let dS_rb1 = s4 - t17 * k[2];
-        let dSdot_rb1 = theta_rbdot * k[3] + y_rbdot;
-        let dS_rb2 = s5 - k[3] * t17;
-        let dSdot_rb2 = theta_rbdot * k[2] - y_rbdot;
-        let s22 = p.Vx * phi_fb + z_fbdot;
-        let s23 = p.Vx * phi_rb + z_rbdot;
-        let s24 = p.hb * theta_fbdot + y_fbdot;
-        let s25 = p.hb * theta_rbdot + y_rbdot;
-        let s26 = s22 - p.B * theta_fbdot;
-        let s27 = p.B * theta_fbdot + s22;
-        let s28 = s23 - p.B * theta_rbdot;
-        let s29 = p.B * theta_rbdot + s23;
-        let s30 = s24 - p.Vx * psi_fb;
-        let s31 = s25 - p.Vx * psi_rb;
-        let t34 = -(p.ag * phi_fbdot);
-        let t35 = -(p.ag * phi_rbdot);
+        let [w_pf1, w_pf2, w_pf3, w_pf4, w_qf1, w_qf2, w_qf3, w_qf4, w_rf1, w_rf2, w_pb1,
+        w_pb2, w_pb3, w_pb4, w_qb1, w_qb2, w_qb3, w_qb4, w_rb1, w_rb2, wdot_pf1,
+        wdot_pf2, wdot_pf3, wdot_pf4, wdot_qf1, wdot_qf2, wdot_qf3, wdot_qf4, wdot_rf1,
+        wdot_rf2, wdot_pb1, wdot_pb2, wdot_pb3, wdot_pb4, wdot_qb1, wdot_qb2, wdot_qb3,
+        wdot_qb4, wdot_rb1, wdot_rb2] = *x_r;
+        let s0 = y_fb - theta_fb * k[0];
+        let s1 = theta_fbdot * k[1] + y_fbdot;
+        let s2 = y_rb - theta_rb * k[0];
+        let s3 = theta_rbdot * k[1] + y_rbdot;
+        let s4 = -p.b * theta_fb - z_fb;
+        let s5 = p.b * theta_fb - z_fb;
+        let s6 = p.b * theta_fbdot - z_fbdot;
+        let s7 = -p.b * theta_fbdot - z_fbdot;
+        let s8 = -theta_fb * k[1] - y_fb;
+        let s9 = theta_fbdot * k[0] - y_fbdot;
+        let s10 = -p.b * theta_rb - z_rb;
+        let s11 = p.b * theta_rb - z_rb;
+        let s12 = p.b * theta_rbdot - z_rbdot;
+        let s13 = -p.b * theta_rbdot - z_rbdot;
+        let s14 = -theta_rb * k[1] - y_rb;
+        let s15 = theta_rbdot * k[0] - y_rbdot;
+        let t16 = -(p.a * phi_fb);
+        let t17 = -(p.a * phi_fbdot);
+        let t18 = -(p.ag * psi_fb);
+        let t19 = -(p.ag * psi_fbdot);
+        let t20 = -(p.a * phi_rb);
+        let t21 = -(p.a * phi_rbdot);
+        let t22 = -(p.ag * psi_rb);
+        let t23 = -(p.ag * psi_rbdot);
+        let dS_pf1 = p.a * phi_fb + w_pf1 + s5;
+        let dSdot_pf1 = p.a * phi_fbdot + wdot_pf1 + s6;
+        let dS_pf2 = p.a * phi_fb + w_pf2 + s4;
+        let dSdot_pf2 = p.a * phi_fbdot + wdot_pf2 + s7;
+        let dS_pf3 = t16 + w_pf3 + s5;
+        let dSdot_pf3 = t17 + wdot_pf3 + s6;
+        let dS_pf4 = t16 + w_pf4 + s4;
+        let dSdot_pf4 = t17 + wdot_pf4 + s7;
+        let dS_qf1 = p.ag * psi_fb + w_qf1 + s0;
+        let dSdot_qf1 = p.ag * psi_fbdot + wdot_qf1 + s1;
+        let dS_qf2 = t18 + w_qf2 + s8;
+        let dSdot_qf2 = t19 + wdot_qf2 + s9;
+        let dS_qf3 = t18 + w_qf3 + s0;
+        let dSdot_qf3 = t19 + wdot_qf3 + s1;
+        let dS_qf4 = p.ag * psi_fb + w_qf4 + s8;
+        let dSdot_qf4 = p.ag * psi_fbdot + wdot_qf4 + s9;
+        let dS_rf1 = w_rf1 - theta_fb * k[2] + y_fb;
+        let dSdot_rf1 = theta_fbdot * k[3] + wdot_rf1 + y_fbdot;
+        let dS_rf2 = w_rf2 - theta_fb * k[3] - y_fb;
+        let dSdot_rf2 = theta_fbdot * k[2] + wdot_rf2 - y_fbdot;
+        let dS_pb1 = p.a * phi_rb + w_pb1 + s11;
+        let dSdot_pb1 = p.a * phi_rbdot + wdot_pb1 + s12;
+        let dS_pb2 = p.a * phi_rb + w_pb2 + s10;
+        let dSdot_pb2 = p.a * phi_rbdot + wdot_pb2 + s13;
+        let dS_pb3 = t20 + w_pb3 + s11;
+        let dSdot_pb3 = t21 + wdot_pb3 + s12;
+        let dS_pb4 = t20 + w_pb4 + s10;
+        let dSdot_pb4 = t21 + wdot_pb4 + s13;
+        let dS_qb1 = p.ag * psi_rb + w_qb1 + s2;
+        let dSdot_qb1 = p.ag * psi_rbdot + wdot_qb1 + s3;
+        let dS_qb2 = t22 + w_qb2 + s14;
+        let dSdot_qb2 = t23 + wdot_qb2 + s15;
+        let dS_qb3 = t22 + w_qb3 + s2;
+        let dSdot_qb3 = t23 + wdot_qb3 + s3;
+        let dS_qb4 = p.ag * psi_rb + w_qb4 + s14;
+        let dSdot_qb4 = p.ag * psi_rbdot + wdot_qb4 + s15;
+        let dS_rb1 = w_rb1 - theta_rb * k[2] + y_rb;
+        let dSdot_rb1 = theta_rbdot * k[3] + wdot_rb1 + y_rbdot;
+        let dS_rb2 = w_rb2 - theta_rb * k[3] - y_rb;
+        let dSdot_rb2 = theta_rbdot * k[2] + wdot_rb2 - y_rbdot;
+        let s16 = p.Vx * phi_fb + z_fbdot;
+        let s17 = p.Vx * phi_rb + z_rbdot;
+        let s18 = p.hb * theta_fbdot + y_fbdot;
+        let s19 = p.hb * theta_rbdot + y_rbdot;
+        let s20 = s16 - p.B * theta_fbdot;
+        let s21 = p.B * theta_fbdot + s16;
+        let s22 = s17 - p.B * theta_rbdot;
+        let s23 = p.B * theta_rbdot + s17;
+        let s24 = s18 - p.Vx * psi_fb;
+        let s25 = s19 - p.Vx * psi_rb;
+        let t24 = -(p.ag * phi_fbdot);
+        let t25 = -(p.ag * phi_rbdot);
         let F_r_pf1 = d.F0_p + p.cp * dSdot_pf1 + dS_pf1 * p.kp;
-        let V_s_pf1 = p.a * psi_fbdot + s30;
+        let V_s_pf1 = p.a * psi_fbdot + s24;
         let F_r_pf2 = d.F0_p + p.cp * dSdot_pf2 + dS_pf2 * p.kp;
         let F_r_pf3 = d.F0_p + p.cp * dSdot_pf3 + dS_pf3 * p.kp;
-        let V_s_pf3 = s30 - p.a * psi_fbdot;
+        let V_s_pf3 = s24 - p.a * psi_fbdot;
         let F_r_pf4 = d.F0_p + p.cp * dSdot_pf4 + dS_pf4 * p.kp;
         let F_r_qf1 = d.F0_q + p.cq * dSdot_qf1 + dS_qf1 * p.kq;
-        let V_s_qf1 = t34 + s26;
+        let V_s_qf1 = t24 + s20;
         let F_r_qf2 = d.F0_q + p.cq * dSdot_qf2 + dS_qf2 * p.kq;
-        let V_s_qf2 = t34 + s27;
+        let V_s_qf2 = t24 + s21;
         let F_r_qf3 = d.F0_q + p.cq * dSdot_qf3 + dS_qf3 * p.kq;
-        let V_s_qf3 = p.ag * phi_fbdot + s26;
+        let V_s_qf3 = p.ag * phi_fbdot + s20;
         let F_r_qf4 = d.F0_q + p.cq * dSdot_qf4 + dS_qf4 * p.kq;
-        let V_s_qf4 = p.ag * phi_fbdot + s27;
+        let V_s_qf4 = p.ag * phi_fbdot + s21;
         let F_r_rf1 = d.F0_r + p.cr * dSdot_rf1 + dS_rf1 * p.kr;
-        let V_s_rf1 = s26;
+        let V_s_rf1 = s20;
         let F_r_rf2 = d.F0_r + p.cr * dSdot_rf2 + dS_rf2 * p.kr;
-        let V_s_rf2 = s27;
+        let V_s_rf2 = s21;
         let F_r_pb1 = d.F0_p + p.cp * dSdot_pb1 + dS_pb1 * p.kp;
-        let V_s_pb1 = p.a * psi_rbdot + s31;
+        let V_s_pb1 = p.a * psi_rbdot + s25;
         let F_r_pb2 = d.F0_p + p.cp * dSdot_pb2 + dS_pb2 * p.kp;
         let F_r_pb3 = d.F0_p + p.cp * dSdot_pb3 + dS_pb3 * p.kp;
-        let V_s_pb3 = s31 - p.a * psi_rbdot;
+        let V_s_pb3 = s25 - p.a * psi_rbdot;
         let F_r_pb4 = d.F0_p + p.cp * dSdot_pb4 + dS_pb4 * p.kp;
         let F_r_qb1 = d.F0_q + p.cq * dSdot_qb1 + dS_qb1 * p.kq;
-        let V_s_qb1 = t35 + s28;
+        let V_s_qb1 = t25 + s22;
         let F_r_qb2 = d.F0_q + p.cq * dSdot_qb2 + dS_qb2 * p.kq;
-        let V_s_qb2 = t35 + s29;
+        let V_s_qb2 = t25 + s23;
         let F_r_qb3 = d.F0_q + p.cq * dSdot_qb3 + dS_qb3 * p.kq;
-        let V_s_qb3 = p.ag * phi_rbdot + s28;
+        let V_s_qb3 = p.ag * phi_rbdot + s22;
         let F_r_qb4 = d.F0_q + p.cq * dSdot_qb4 + dS_qb4 * p.kq;
-        let V_s_qb4 = p.ag * phi_rbdot + s29;
+        let V_s_qb4 = p.ag * phi_rbdot + s23;
         let F_r_rb1 = d.F0_r + p.cr * dSdot_rb1 + dS_rb1 * p.kr;
-        let V_s_rb1 = s28;
+        let V_s_rb1 = s22;
         let F_r_rb2 = d.F0_r + p.cr * dSdot_rb2 + dS_rb2 * p.kr;
-        let V_s_rb2 = s29;
+        let V_s_rb2 = s23;
         let V_s_pf2 = V_s_pf1;
         let V_s_pf4 = V_s_pf3;
         let V_s_pb2 = V_s_pb1;
@@ -1558,131 +1563,131 @@ impl Model1 {
         let F_s_qb4 = -(V_s_qb4 * k_s_qb4 * k[4]);
         let F_s_rb1 = -(V_s_rb1 * k_s_rb1 * k[4]);
         let F_s_rb2 = -(V_s_rb2 * k_s_rb2 * k[4]);
-        let t36 = phi_cb * k[9];
-        let t37 = phi_cbdot * k[9];
-        let s32 = k[5] * phi_cbdot + k[6] * phi_cb;
-        let s33 = k[7] + p.ksz * z_cb;
-        let s34 = theta_cb * k[8] + y_cb;
-        let s35 = theta_cbdot * k[8] + y_cbdot;
-        let s36 = z_cb - z_fb;
-        let s37 = z_cb - z_rb;
-        let s38 = z_cbdot - z_fbdot;
-        let s39 = z_cbdot - z_rbdot;
-        let s40 = t36 + psi_cb * p.ys;
-        let s41 = t36 - psi_cb * p.ys;
-        let s42 = t37 + psi_cbdot * p.ys;
-        let s43 = t37 - psi_cbdot * p.ys;
-        let s44 = k[10] * psi_cbdot + k[11] * psi_cb;
-        let s45 = k[12] * phi_fbdot + k[13] * phi_fb;
-        let s46 = p.csy * y_cbdot + p.ksy * y_cb;
-        let s47 = k[14] * theta_cbdot + k[15] * theta_cb;
-        let s48 = k[16] * theta_cbdot + k[17] * theta_cb;
-        let s49 = k[18] * phi_cbdot + k[19] * phi_cb;
-        let s50 = -k[16] * theta_cbdot - k[17] * theta_cb;
-        let s51 = -k[18] * phi_cbdot - k[19] * phi_cb;
-        let s52 = -p.csz * z_fbdot - p.ksz * z_fb;
-        let s53 = -k[10] * psi_cbdot - k[11] * psi_cb;
-        let s54 = k[20] * theta_cb + k[21] * y_cb;
-        let s55 = k[20] * theta_cbdot + k[21] * y_cbdot;
-        let s56 = k[22] * theta_cbdot + k[23] * y_cbdot;
-        let s57 = k[12] * phi_rbdot + k[13] * phi_rb;
-        let s58 = -p.csz * z_rbdot - p.ksz * z_rb;
-        let s59 = p.csz * z_cbdot + s33;
-        let s60 = s36 - p.lb * phi_cb;
-        let s61 = p.lb * phi_cb + s37;
-        let s62 = s38 - p.lb * phi_cbdot;
-        let s63 = p.lb * phi_cbdot + s39;
-        let s64 = s32 + s44;
-        let s65 = s53 + s32;
-        let s66 = s46 + s47;
-        let s67 = s58 + s49;
-        let s68 = s51 + s52;
-        let s69 = s59 + s48;
-        let s70 = s59 + s50;
-        let t38 = phi_fb * k[125];
-        let t39 = phi_fbdot * k[125];
-        let t40 = p.lb * psi_cb + theta_fb * k[126] - y_fb + s34;
-        let t41 = p.lb * psi_cbdot + theta_fbdot * k[126] - y_fbdot + s35;
-        let t42 = -(k[127] * psi_cbdot + k[128] * theta_fbdot - p.csy * y_fbdot
-            + k[129] * psi_cb + k[130] * theta_fb - p.ksy * y_fb + s66);
-        let t43 = -(theta_cb * p.ys);
-        let t44 = -(theta_cbdot * p.ys);
-        let t45 = phi_rb * k[125];
-        let t46 = phi_rbdot * k[125];
-        let t47 = theta_rb * k[126] - p.lb * psi_cb - y_rb + s34;
-        let t48 = theta_rbdot * k[126] - p.lb * psi_cbdot - y_rbdot + s35;
-        let t49 = -(k[128] * theta_rbdot - k[127] * psi_cbdot - p.csy * y_rbdot
-            - k[129] * psi_cb + k[130] * theta_rb - p.ksy * y_rb + s66);
+        let t26 = phi_cb * k[9];
+        let t27 = phi_cbdot * k[9];
+        let s26 = k[5] * phi_cbdot + k[6] * phi_cb;
+        let s27 = k[7] + p.ksz * z_cb;
+        let s28 = theta_cb * k[8] + y_cb;
+        let s29 = theta_cbdot * k[8] + y_cbdot;
+        let s30 = z_cb - z_fb;
+        let s31 = z_cb - z_rb;
+        let s32 = z_cbdot - z_fbdot;
+        let s33 = z_cbdot - z_rbdot;
+        let s34 = t26 + psi_cb * p.ys;
+        let s35 = t26 - psi_cb * p.ys;
+        let s36 = t27 + psi_cbdot * p.ys;
+        let s37 = t27 - psi_cbdot * p.ys;
+        let s38 = k[10] * psi_cbdot + k[11] * psi_cb;
+        let s39 = k[12] * phi_fbdot + k[13] * phi_fb;
+        let s40 = p.csy * y_cbdot + p.ksy * y_cb;
+        let s41 = k[14] * theta_cbdot + k[15] * theta_cb;
+        let s42 = k[16] * theta_cbdot + k[17] * theta_cb;
+        let s43 = k[18] * phi_cbdot + k[19] * phi_cb;
+        let s44 = -k[16] * theta_cbdot - k[17] * theta_cb;
+        let s45 = -k[18] * phi_cbdot - k[19] * phi_cb;
+        let s46 = -p.csz * z_fbdot - p.ksz * z_fb;
+        let s47 = -k[10] * psi_cbdot - k[11] * psi_cb;
+        let s48 = k[20] * theta_cb + k[21] * y_cb;
+        let s49 = k[20] * theta_cbdot + k[21] * y_cbdot;
+        let s50 = k[22] * theta_cbdot + k[23] * y_cbdot;
+        let s51 = k[12] * phi_rbdot + k[13] * phi_rb;
+        let s52 = -p.csz * z_rbdot - p.ksz * z_rb;
+        let s53 = p.csz * z_cbdot + s27;
+        let s54 = s30 - p.lb * phi_cb;
+        let s55 = p.lb * phi_cb + s31;
+        let s56 = s32 - p.lb * phi_cbdot;
+        let s57 = p.lb * phi_cbdot + s33;
+        let s58 = s26 + s38;
+        let s59 = s26 + s47;
+        let s60 = s40 + s41;
+        let s61 = s43 + s52;
+        let s62 = s45 + s46;
+        let s63 = s53 + s42;
+        let s64 = s53 + s44;
+        let t28 = phi_fb * k[125];
+        let t29 = phi_fbdot * k[125];
+        let t30 = p.lb * psi_cb + theta_fb * k[126] - y_fb + s28;
+        let t31 = p.lb * psi_cbdot + theta_fbdot * k[126] - y_fbdot + s29;
+        let t32 = -(k[127] * psi_cbdot + k[128] * theta_fbdot - p.csy * y_fbdot
+            + k[129] * psi_cb + k[130] * theta_fb - p.ksy * y_fb + s60);
+        let t33 = -(theta_cb * p.ys);
+        let t34 = -(theta_cbdot * p.ys);
+        let t35 = phi_rb * k[125];
+        let t36 = phi_rbdot * k[125];
+        let t37 = theta_rb * k[126] - p.lb * psi_cb - y_rb + s28;
+        let t38 = theta_rbdot * k[126] - p.lb * psi_cbdot - y_rbdot + s29;
+        let t39 = -(k[128] * theta_rbdot - k[127] * psi_cbdot - p.csy * y_rbdot
+            - k[129] * psi_cb + k[130] * theta_rb - p.ksy * y_rb + s60);
         [
             ::runtime::ElementOutput {
-                deflection: t38 - psi_fb * p.ys + s40,
-                rate: t39 - psi_fbdot * p.ys + s42,
-                force: -(s64 - k[10] * psi_fbdot - k[11] * psi_fb + s45),
+                deflection: t28 - psi_fb * p.ys + s34,
+                rate: t29 - psi_fbdot * p.ys + s36,
+                force: -(s58 - k[10] * psi_fbdot - k[11] * psi_fb + s39),
             },
             ::runtime::ElementOutput {
-                deflection: t40,
-                rate: t41,
-                force: t42,
+                deflection: t30,
+                rate: t31,
+                force: t32,
             },
             ::runtime::ElementOutput {
-                deflection: t43 + theta_fb * p.ys + s60,
-                rate: t44 + theta_fbdot * p.ys + s62,
-                force: -(k[16] * theta_fbdot + k[17] * theta_fb + s70 + s68),
+                deflection: t33 + theta_fb * p.ys + s54,
+                rate: t34 + theta_fbdot * p.ys + s56,
+                force: -(k[16] * theta_fbdot + k[17] * theta_fb + s64 + s62),
             },
             ::runtime::ElementOutput {
-                deflection: t38 + psi_fb * p.ys + s41,
-                rate: t39 + psi_fbdot * p.ys + s43,
-                force: -(k[10] * psi_fbdot + k[11] * psi_fb + s65 + s45),
+                deflection: t28 + psi_fb * p.ys + s35,
+                rate: t29 + psi_fbdot * p.ys + s37,
+                force: -(k[10] * psi_fbdot + k[11] * psi_fb + s59 + s39),
             },
             ::runtime::ElementOutput {
-                deflection: t40,
-                rate: t41,
-                force: t42,
+                deflection: t30,
+                rate: t31,
+                force: t32,
             },
             ::runtime::ElementOutput {
-                deflection: p.ys * (theta_cb - theta_fb) + s60,
-                rate: p.ys * (theta_cbdot - theta_fbdot) + s62,
-                force: -(s69 - k[16] * theta_fbdot - k[17] * theta_fb + s68),
+                deflection: p.ys * (theta_cb - theta_fb) + s54,
+                rate: p.ys * (theta_cbdot - theta_fbdot) + s56,
+                force: -(s63 - k[16] * theta_fbdot - k[17] * theta_fb + s62),
             },
             ::runtime::ElementOutput {
-                deflection: k[131] * psi_cb + k[132] * theta_fb + k[133] * y_fb + s54,
-                rate: k[131] * psi_cbdot + k[132] * theta_fbdot + k[133] * y_fbdot + s55,
-                force: k[134] * psi_cbdot + k[135] * theta_fbdot + k[136] * y_fbdot + s56,
+                deflection: k[131] * psi_cb + k[132] * theta_fb + k[133] * y_fb + s48,
+                rate: k[131] * psi_cbdot + k[132] * theta_fbdot + k[133] * y_fbdot + s49,
+                force: k[134] * psi_cbdot + k[135] * theta_fbdot + k[136] * y_fbdot + s50,
             },
             ::runtime::ElementOutput {
-                deflection: t45 - psi_rb * p.ys + s40,
-                rate: t46 - psi_rbdot * p.ys + s42,
-                force: -(s57 - k[10] * psi_rbdot - k[11] * psi_rb + s64),
+                deflection: t35 - psi_rb * p.ys + s34,
+                rate: t36 - psi_rbdot * p.ys + s36,
+                force: -(s58 - k[10] * psi_rbdot - k[11] * psi_rb + s51),
             },
             ::runtime::ElementOutput {
-                deflection: t47,
-                rate: t48,
-                force: t49,
+                deflection: t37,
+                rate: t38,
+                force: t39,
             },
             ::runtime::ElementOutput {
-                deflection: t43 + theta_rb * p.ys + s61,
-                rate: t44 + theta_rbdot * p.ys + s63,
-                force: -(k[16] * theta_rbdot + k[17] * theta_rb + s70 + s67),
+                deflection: t33 + theta_rb * p.ys + s55,
+                rate: t34 + theta_rbdot * p.ys + s57,
+                force: -(k[16] * theta_rbdot + k[17] * theta_rb + s64 + s61),
             },
             ::runtime::ElementOutput {
-                deflection: t45 + psi_rb * p.ys + s41,
-                rate: t46 + psi_rbdot * p.ys + s43,
-                force: -(k[10] * psi_rbdot + k[11] * psi_rb + s57 + s65),
+                deflection: t35 + psi_rb * p.ys + s35,
+                rate: t36 + psi_rbdot * p.ys + s37,
+                force: -(k[10] * psi_rbdot + k[11] * psi_rb + s59 + s51),
             },
             ::runtime::ElementOutput {
-                deflection: t47,
-                rate: t48,
-                force: t49,
+                deflection: t37,
+                rate: t38,
+                force: t39,
             },
             ::runtime::ElementOutput {
-                deflection: p.ys * (theta_cb - theta_rb) + s61,
-                rate: p.ys * (theta_cbdot - theta_rbdot) + s63,
-                force: -(s69 - k[16] * theta_rbdot - k[17] * theta_rb + s67),
+                deflection: p.ys * (theta_cb - theta_rb) + s55,
+                rate: p.ys * (theta_cbdot - theta_rbdot) + s57,
+                force: -(s63 - k[16] * theta_rbdot - k[17] * theta_rb + s61),
             },
             ::runtime::ElementOutput {
-                deflection: k[137] * psi_cb + k[132] * theta_rb + k[133] * y_rb + s54,
-                rate: k[137] * psi_cbdot + k[132] * theta_rbdot + k[133] * y_rbdot + s55,
-                force: k[138] * psi_cbdot + k[135] * theta_rbdot + k[136] * y_rbdot + s56,
+                deflection: k[137] * psi_cb + k[132] * theta_rb + k[133] * y_rb + s48,
+                rate: k[137] * psi_cbdot + k[132] * theta_rbdot + k[133] * y_rbdot + s49,
+                force: k[138] * psi_cbdot + k[135] * theta_rbdot + k[136] * y_rbdot + s50,
             },
         ]
     }
@@ -1729,7 +1734,8 @@ impl ::runtime::Model for Model1 {
     }
 }
 /// Model 1's matrices (MODEL.md section 6), row-major:
-/// `M xddot + Cbar xdot + K x = K_input x_r` with `Cbar = C - C_nc / |Vx|`.
+/// `M qddot + Cbar qdot + K q = K_input w + C_input wdot` with `Cbar = C - C_nc / |Vx|`;
+/// a rigid motion `x_r` of the beam cross-section gives `w = G x_r`.
 #[allow(dead_code)]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Matrices {
@@ -1743,8 +1749,12 @@ pub struct Matrices {
     pub slip_damping: [[f64; 15]; 15],
     /// `Cbar = C - C_nc / |Vx|`.
     pub total_damping: [[f64; 15]; 15],
-    /// `K_input = dQ/dx_r`.
-    pub input_stiffness: [[f64; 15]; 15],
+    /// `K_input = dQ/dw` (coordinates x tyres).
+    pub input_stiffness: [[f64; 20]; 15],
+    /// `C_input = dQ/dwdot` (coordinates x tyres).
+    pub input_damping: [[f64; 20]; 15],
+    /// `G = dw/dx_r` (tyres x coordinates).
+    pub section_gain: [[f64; 15]; 20],
 }
 #[allow(dead_code)]
 impl Matrices {
@@ -1848,72 +1858,80 @@ impl Matrices {
         let t75 = 2.0_f64 * p.ksy * p.lb;
         let t76 = p.ksy * (p.lb * (2.0_f64 * p.hb - 2.0_f64 * p.zs));
         let t77 = 4.0_f64 * p.kq + 2.0_f64 * p.kr + 2.0_f64 * p.ksy;
-        let t78 = 4.0_f64 * p.Hq * p.kq;
-        let t79 = 2.0_f64 * p.Hr * p.kr;
-        let t80 = 4.0_f64 * p.hb * p.kq;
-        let t81 = 2.0_f64 * p.hb * p.kr;
-        let t82 = p.ksy * (2.0_f64 * p.hb - 2.0_f64 * p.zs) + t78 + t79 + t80 + t81;
-        let t83 = 1.0_f64 / p.Vx.abs();
-        let t84 = 4.0_f64 * p.kp + 2.0_f64 * p.ksz;
-        let t85 = 2.0_f64 * d.F0_s * p.hb;
-        let t86 = -(2.0_f64 * d.F0_s * p.zs);
-        let t87 = 8.0_f64 * p.Hq * p.hb * p.kq;
-        let t88 = 4.0_f64 * t34 * p.kq;
-        let t89 = 4.0_f64 * p.Hr * p.hb * p.kr;
-        let t90 = 2.0_f64 * t37 * p.kr;
-        let t91 = 4.0_f64 * t39 * p.kp;
-        let t92 = 4.0_f64 * t42 * p.kq;
-        let t93 = 2.0_f64 * t42 * p.kr;
-        let t94 = p.ksy * (2.0_f64 * t42 - 4.0_f64 * p.hb * p.zs + 2.0_f64 * t7) + t85
-            + t86 + t87 + t88 + t89 + t90 + t91 + t92 + t93 + 2.0_f64 * p.ksz * t8;
-        let t95 = 4.0_f64 * t52 * p.kp;
-        let t96 = -(4.0_f64 * p.hb * p.ksx * p.zs);
-        let t97 = 2.0_f64 * t42 * p.ksx;
-        let t98 = 2.0_f64 * p.ksx * t7;
-        let t99 = 4.0_f64 * t58 * p.kq;
-        let t100 = 2.0_f64 * p.ksx * t8;
-        let t101 = p.hb * (-d.ks0_pf1 - d.ks0_pf2 - d.ks0_pf3 - d.ks0_pf4);
-        let t102 = p.a * (d.ks0_pf3 - d.ks0_pf1 - d.ks0_pf2 + d.ks0_pf4);
-        let t103 = p.B
+        let t78 = p.hb * (4.0_f64 * p.kq + 2.0_f64 * p.kr + 2.0_f64 * p.ksy)
+            + 4.0_f64 * p.Hq * p.kq + 2.0_f64 * p.Hr * p.kr - 2.0_f64 * p.ksy * p.zs;
+        let t79 = 1.0_f64 / p.Vx.abs();
+        let t80 = 4.0_f64 * p.kp + 2.0_f64 * p.ksz;
+        let t81 = 2.0_f64 * d.F0_s * p.hb;
+        let t82 = -(2.0_f64 * d.F0_s * p.zs);
+        let t83 = p.hb
+            * (8.0_f64 * p.Hq * p.kq + 4.0_f64 * p.Hr * p.kr - 4.0_f64 * p.ksy * p.zs)
+            + t42 * (4.0_f64 * p.kq + 2.0_f64 * p.kr + 2.0_f64 * p.ksy) + t81 + t82
+            + 4.0_f64 * t34 * p.kq + 2.0_f64 * t37 * p.kr + 4.0_f64 * t39 * p.kp
+            + 2.0_f64 * p.ksy * t7 + 2.0_f64 * p.ksz * t8;
+        let t84 = 4.0_f64 * t52 * p.kp;
+        let t85 = -(4.0_f64 * p.hb * p.ksx * p.zs);
+        let t86 = 2.0_f64 * t42 * p.ksx;
+        let t87 = 2.0_f64 * p.ksx * t7;
+        let t88 = 4.0_f64 * t58 * p.kq;
+        let t89 = 2.0_f64 * p.ksx * t8;
+        let t90 = p.hb * (-d.ks0_pf1 - d.ks0_pf2 - d.ks0_pf3 - d.ks0_pf4);
+        let t91 = p.a * (d.ks0_pf3 - d.ks0_pf1 - d.ks0_pf2 + d.ks0_pf4);
+        let t92 = p.B
             * (d.ks0_qf1 - d.ks0_qf2 + d.ks0_qf3 - d.ks0_qf4 + d.ks0_rf1 - d.ks0_rf2);
-        let t104 = p.ag * (d.ks0_qf1 + d.ks0_qf2 - d.ks0_qf3 - d.ks0_qf4);
-        let t105 = p.B.powi(2);
-        let t106 = p.B * (p.ag * (d.ks0_qf2 - d.ks0_qf1 + d.ks0_qf3 - d.ks0_qf4));
-        let t107 = p.a * (p.hb * (d.ks0_pf3 - d.ks0_pf1 - d.ks0_pf2 + d.ks0_pf4));
-        let t108 = p.hb * (-d.ks0_pb1 - d.ks0_pb2 - d.ks0_pb3 - d.ks0_pb4);
-        let t109 = p.a * (d.ks0_pb3 - d.ks0_pb1 - d.ks0_pb2 + d.ks0_pb4);
-        let t110 = p.B
+        let t93 = p.ag * (d.ks0_qf1 + d.ks0_qf2 - d.ks0_qf3 - d.ks0_qf4);
+        let t94 = p.B.powi(2);
+        let t95 = p.B * (p.ag * (d.ks0_qf2 - d.ks0_qf1 + d.ks0_qf3 - d.ks0_qf4));
+        let t96 = p.a * (p.hb * (d.ks0_pf3 - d.ks0_pf1 - d.ks0_pf2 + d.ks0_pf4));
+        let t97 = p.hb * (-d.ks0_pb1 - d.ks0_pb2 - d.ks0_pb3 - d.ks0_pb4);
+        let t98 = p.a * (d.ks0_pb3 - d.ks0_pb1 - d.ks0_pb2 + d.ks0_pb4);
+        let t99 = p.B
             * (d.ks0_qb1 - d.ks0_qb2 + d.ks0_qb3 - d.ks0_qb4 + d.ks0_rb1 - d.ks0_rb2);
-        let t111 = p.ag * (d.ks0_qb1 + d.ks0_qb2 - d.ks0_qb3 - d.ks0_qb4);
-        let t112 = p.B * (p.ag * (d.ks0_qb2 - d.ks0_qb1 + d.ks0_qb3 - d.ks0_qb4));
-        let t113 = p.a * (p.hb * (d.ks0_pb3 - d.ks0_pb1 - d.ks0_pb2 + d.ks0_pb4));
-        let t114 = p.hb * (t83 * (d.ks0_pf1 + d.ks0_pf2 + d.ks0_pf3 + d.ks0_pf4) + p.cd)
+        let t100 = p.ag * (d.ks0_qb1 + d.ks0_qb2 - d.ks0_qb3 - d.ks0_qb4);
+        let t101 = p.B * (p.ag * (d.ks0_qb2 - d.ks0_qb1 + d.ks0_qb3 - d.ks0_qb4));
+        let t102 = p.a * (p.hb * (d.ks0_pb3 - d.ks0_pb1 - d.ks0_pb2 + d.ks0_pb4));
+        let t103 = p.hb * (t79 * (d.ks0_pf1 + d.ks0_pf2 + d.ks0_pf3 + d.ks0_pf4) + p.cd)
             + t24 + t25 + t26 + t27 + t28 + t29 + t30;
-        let t115 = p.a * (t83 * (d.ks0_pf1 + d.ks0_pf2 - d.ks0_pf3 - d.ks0_pf4));
-        let t116 = p.B
-            * (t83
+        let t104 = p.a * (t79 * (d.ks0_pf1 + d.ks0_pf2 - d.ks0_pf3 - d.ks0_pf4));
+        let t105 = p.B
+            * (t79
                 * (d.ks0_qf2 - d.ks0_qf1 - d.ks0_qf3 + d.ks0_qf4 - d.ks0_rf1
                     + d.ks0_rf2));
-        let t117 = p.ag * (t83 * (d.ks0_qf3 - d.ks0_qf1 - d.ks0_qf2 + d.ks0_qf4));
-        let t118 = p.B
-            * (p.ag * (t83 * (d.ks0_qf1 - d.ks0_qf2 - d.ks0_qf3 + d.ks0_qf4)));
-        let t119 = p.a
-            * (p.hb * (t83 * (d.ks0_pf1 + d.ks0_pf2 - d.ks0_pf3 - d.ks0_pf4)));
-        let t120 = p.hb * (t83 * (d.ks0_pb1 + d.ks0_pb2 + d.ks0_pb3 + d.ks0_pb4) + p.cd)
+        let t106 = p.ag * (t79 * (d.ks0_qf3 - d.ks0_qf1 - d.ks0_qf2 + d.ks0_qf4));
+        let t107 = p.B
+            * (p.ag * (t79 * (d.ks0_qf1 - d.ks0_qf2 - d.ks0_qf3 + d.ks0_qf4)));
+        let t108 = p.a
+            * (p.hb * (t79 * (d.ks0_pf1 + d.ks0_pf2 - d.ks0_pf3 - d.ks0_pf4)));
+        let t109 = p.hb * (t79 * (d.ks0_pb1 + d.ks0_pb2 + d.ks0_pb3 + d.ks0_pb4) + p.cd)
             + t24 + t25 + t26 + t27 + t28 + t29 + t30;
-        let t121 = p.a * (t83 * (d.ks0_pb1 + d.ks0_pb2 - d.ks0_pb3 - d.ks0_pb4));
-        let t122 = p.B
-            * (t83
+        let t110 = p.a * (t79 * (d.ks0_pb1 + d.ks0_pb2 - d.ks0_pb3 - d.ks0_pb4));
+        let t111 = p.B
+            * (t79
                 * (d.ks0_qb2 - d.ks0_qb1 - d.ks0_qb3 + d.ks0_qb4 - d.ks0_rb1
                     + d.ks0_rb2));
-        let t123 = p.ag * (t83 * (d.ks0_qb3 - d.ks0_qb1 - d.ks0_qb2 + d.ks0_qb4));
-        let t124 = p.B
-            * (p.ag * (t83 * (d.ks0_qb1 - d.ks0_qb2 - d.ks0_qb3 + d.ks0_qb4)));
-        let t125 = p.a
-            * (p.hb * (t83 * (d.ks0_pb1 + d.ks0_pb2 - d.ks0_pb3 - d.ks0_pb4)));
-        let t126 = 4.0_f64 * p.kq + 2.0_f64 * p.kr;
-        let t127 = t78 + t79 + t80 + t81;
-        let t128 = t87 + t88 + t89 + t90 + t91 + t92 + t93;
+        let t112 = p.ag * (t79 * (d.ks0_qb3 - d.ks0_qb1 - d.ks0_qb2 + d.ks0_qb4));
+        let t113 = p.B
+            * (p.ag * (t79 * (d.ks0_qb1 - d.ks0_qb2 - d.ks0_qb3 + d.ks0_qb4)));
+        let t114 = p.a
+            * (p.hb * (t79 * (d.ks0_pb1 + d.ks0_pb2 - d.ks0_pb3 - d.ks0_pb4)));
+        let t115 = -(p.b * p.kp);
+        let t116 = p.kq * (-p.Hq - p.hb);
+        let t117 = p.kq * (p.Hq + p.hb);
+        let t118 = p.kr * (-p.Hr - p.hb);
+        let t119 = p.kr * (p.Hr + p.hb);
+        let t120 = -(p.a * p.kp);
+        let t121 = -(p.ag * p.kq);
+        let t122 = -(p.b * p.cp);
+        let t123 = p.cq * (-p.Hq - p.hb);
+        let t124 = p.cq * (p.Hq + p.hb);
+        let t125 = p.cr * (-p.Hr - p.hb);
+        let t126 = p.cr * (p.Hr + p.hb);
+        let t127 = -(p.a * p.cp);
+        let t128 = -(p.ag * p.cq);
+        let t129 = -p.Hq - p.hb;
+        let t130 = p.Hq + p.hb;
+        let t131 = -p.Hr - p.hb;
+        let t132 = p.Hr + p.hb;
         let m = Matrices {
             mass: [
                 [
@@ -2525,9 +2543,9 @@ impl Matrices {
                     t72,
                     t77,
                     0.0_f64,
-                    t82,
+                    t78,
                     0.0_f64,
-                    p.Vx * (t83 * (-d.ks0_pf1 - d.ks0_pf2 - d.ks0_pf3 - d.ks0_pf4)),
+                    p.Vx * (t79 * (-d.ks0_pf1 - d.ks0_pf2 - d.ks0_pf3 - d.ks0_pf4)),
                     0.0_f64,
                     0.0_f64,
                     0.0_f64,
@@ -2541,10 +2559,10 @@ impl Matrices {
                     t69,
                     0.0_f64,
                     0.0_f64,
-                    t84,
+                    t80,
                     0.0_f64,
                     p.Vx
-                        * (t83
+                        * (t79
                             * (d.ks0_qf1 + d.ks0_qf2 + d.ks0_qf3 + d.ks0_qf4 + d.ks0_rf1
                                 + d.ks0_rf2)),
                     0.0_f64,
@@ -2560,17 +2578,17 @@ impl Matrices {
                     t68,
                     0.0_f64,
                     t73,
-                    t82,
+                    t78,
                     0.0_f64,
-                    t94,
+                    t83,
                     p.B
                         * (p.Vx
-                            * (t83
+                            * (t79
                                 * (d.ks0_qf2 - d.ks0_qf1 - d.ks0_qf3 + d.ks0_qf4 - d.ks0_rf1
                                     + d.ks0_rf2))),
                     p.Vx
                         * (p.hb
-                            * (t83 * (-d.ks0_pf1 - d.ks0_pf2 - d.ks0_pf3 - d.ks0_pf4))),
+                            * (t79 * (-d.ks0_pf1 - d.ks0_pf2 - d.ks0_pf3 - d.ks0_pf4))),
                     0.0_f64,
                     0.0_f64,
                     0.0_f64,
@@ -2588,8 +2606,8 @@ impl Matrices {
                     0.0_f64,
                     p.Vx
                         * (p.ag
-                            * (t83 * (d.ks0_qf3 - d.ks0_qf1 - d.ks0_qf2 + d.ks0_qf4)))
-                        + t85 + t86 + t95 + t96 + t97 + t98,
+                            * (t79 * (d.ks0_qf3 - d.ks0_qf1 - d.ks0_qf2 + d.ks0_qf4)))
+                        + t81 + t82 + t84 + t85 + t86 + t87,
                     0.0_f64,
                     0.0_f64,
                     0.0_f64,
@@ -2608,8 +2626,8 @@ impl Matrices {
                     0.0_f64,
                     0.0_f64,
                     p.Vx
-                        * (p.a * (t83 * (d.ks0_pf3 - d.ks0_pf1 - d.ks0_pf2 + d.ks0_pf4)))
-                        + t99 + t100,
+                        * (p.a * (t79 * (d.ks0_pf3 - d.ks0_pf1 - d.ks0_pf2 + d.ks0_pf4)))
+                        + t88 + t89,
                     0.0_f64,
                     0.0_f64,
                     0.0_f64,
@@ -2629,9 +2647,9 @@ impl Matrices {
                     0.0_f64,
                     t77,
                     0.0_f64,
-                    t82,
+                    t78,
                     0.0_f64,
-                    p.Vx * (t83 * (-d.ks0_pb1 - d.ks0_pb2 - d.ks0_pb3 - d.ks0_pb4)),
+                    p.Vx * (t79 * (-d.ks0_pb1 - d.ks0_pb2 - d.ks0_pb3 - d.ks0_pb4)),
                 ],
                 [
                     0.0_f64,
@@ -2645,10 +2663,10 @@ impl Matrices {
                     0.0_f64,
                     0.0_f64,
                     0.0_f64,
-                    t84,
+                    t80,
                     0.0_f64,
                     p.Vx
-                        * (t83
+                        * (t79
                             * (d.ks0_qb1 + d.ks0_qb2 + d.ks0_qb3 + d.ks0_qb4 + d.ks0_rb1
                                 + d.ks0_rb2)),
                     0.0_f64,
@@ -2664,17 +2682,17 @@ impl Matrices {
                     0.0_f64,
                     0.0_f64,
                     0.0_f64,
-                    t82,
+                    t78,
                     0.0_f64,
-                    t94,
+                    t83,
                     p.B
                         * (p.Vx
-                            * (t83
+                            * (t79
                                 * (d.ks0_qb2 - d.ks0_qb1 - d.ks0_qb3 + d.ks0_qb4 - d.ks0_rb1
                                     + d.ks0_rb2))),
                     p.Vx
                         * (p.hb
-                            * (t83 * (-d.ks0_pb1 - d.ks0_pb2 - d.ks0_pb3 - d.ks0_pb4))),
+                            * (t79 * (-d.ks0_pb1 - d.ks0_pb2 - d.ks0_pb3 - d.ks0_pb4))),
                 ],
                 [
                     0.0_f64,
@@ -2692,8 +2710,8 @@ impl Matrices {
                     0.0_f64,
                     p.Vx
                         * (p.ag
-                            * (t83 * (d.ks0_qb3 - d.ks0_qb1 - d.ks0_qb2 + d.ks0_qb4)))
-                        + t85 + t86 + t95 + t96 + t97 + t98,
+                            * (t79 * (d.ks0_qb3 - d.ks0_qb1 - d.ks0_qb2 + d.ks0_qb4)))
+                        + t81 + t82 + t84 + t85 + t86 + t87,
                     0.0_f64,
                 ],
                 [
@@ -2712,8 +2730,8 @@ impl Matrices {
                     0.0_f64,
                     0.0_f64,
                     p.Vx
-                        * (p.a * (t83 * (d.ks0_pb3 - d.ks0_pb1 - d.ks0_pb2 + d.ks0_pb4)))
-                        + t99 + t100,
+                        * (p.a * (t79 * (d.ks0_pb3 - d.ks0_pb1 - d.ks0_pb2 + d.ks0_pb4)))
+                        + t88 + t89,
                 ],
             ],
             slip_damping: [
@@ -2810,9 +2828,9 @@ impl Matrices {
                     0.0_f64,
                     -d.ks0_pf1 - d.ks0_pf2 - d.ks0_pf3 - d.ks0_pf4,
                     0.0_f64,
-                    t101,
+                    t90,
                     0.0_f64,
-                    t102,
+                    t91,
                     0.0_f64,
                     0.0_f64,
                     0.0_f64,
@@ -2828,8 +2846,8 @@ impl Matrices {
                     0.0_f64,
                     -d.ks0_qf1 - d.ks0_qf2 - d.ks0_qf3 - d.ks0_qf4 - d.ks0_rf1
                         - d.ks0_rf2,
-                    t103,
-                    t104,
+                    t92,
+                    t93,
                     0.0_f64,
                     0.0_f64,
                     0.0_f64,
@@ -2843,14 +2861,14 @@ impl Matrices {
                     0.0_f64,
                     0.0_f64,
                     0.0_f64,
-                    t101,
-                    t103,
-                    t105
+                    t90,
+                    t92,
+                    t94
                         * (-d.ks0_qf1 - d.ks0_qf2 - d.ks0_qf3 - d.ks0_qf4 - d.ks0_rf1
                             - d.ks0_rf2)
                         + t42 * (-d.ks0_pf1 - d.ks0_pf2 - d.ks0_pf3 - d.ks0_pf4),
-                    t106,
-                    t107,
+                    t95,
+                    t96,
                     0.0_f64,
                     0.0_f64,
                     0.0_f64,
@@ -2864,8 +2882,8 @@ impl Matrices {
                     0.0_f64,
                     0.0_f64,
                     0.0_f64,
-                    t104,
-                    t106,
+                    t93,
+                    t95,
                     t58 * (-d.ks0_qf1 - d.ks0_qf2 - d.ks0_qf3 - d.ks0_qf4),
                     0.0_f64,
                     0.0_f64,
@@ -2880,9 +2898,9 @@ impl Matrices {
                     0.0_f64,
                     0.0_f64,
                     0.0_f64,
-                    t102,
+                    t91,
                     0.0_f64,
-                    t107,
+                    t96,
                     0.0_f64,
                     t52 * (-d.ks0_pf1 - d.ks0_pf2 - d.ks0_pf3 - d.ks0_pf4),
                     0.0_f64,
@@ -2904,9 +2922,9 @@ impl Matrices {
                     0.0_f64,
                     -d.ks0_pb1 - d.ks0_pb2 - d.ks0_pb3 - d.ks0_pb4,
                     0.0_f64,
-                    t108,
+                    t97,
                     0.0_f64,
-                    t109,
+                    t98,
                 ],
                 [
                     0.0_f64,
@@ -2922,8 +2940,8 @@ impl Matrices {
                     0.0_f64,
                     -d.ks0_qb1 - d.ks0_qb2 - d.ks0_qb3 - d.ks0_qb4 - d.ks0_rb1
                         - d.ks0_rb2,
-                    t110,
-                    t111,
+                    t99,
+                    t100,
                     0.0_f64,
                 ],
                 [
@@ -2937,14 +2955,14 @@ impl Matrices {
                     0.0_f64,
                     0.0_f64,
                     0.0_f64,
-                    t108,
-                    t110,
-                    t105
+                    t97,
+                    t99,
+                    t94
                         * (-d.ks0_qb1 - d.ks0_qb2 - d.ks0_qb3 - d.ks0_qb4 - d.ks0_rb1
                             - d.ks0_rb2)
                         + t42 * (-d.ks0_pb1 - d.ks0_pb2 - d.ks0_pb3 - d.ks0_pb4),
-                    t112,
-                    t113,
+                    t101,
+                    t102,
                 ],
                 [
                     0.0_f64,
@@ -2958,8 +2976,8 @@ impl Matrices {
                     0.0_f64,
                     0.0_f64,
                     0.0_f64,
-                    t111,
-                    t112,
+                    t100,
+                    t101,
                     t58 * (-d.ks0_qb1 - d.ks0_qb2 - d.ks0_qb3 - d.ks0_qb4),
                     0.0_f64,
                 ],
@@ -2974,9 +2992,9 @@ impl Matrices {
                     0.0_f64,
                     0.0_f64,
                     0.0_f64,
-                    t109,
+                    t98,
                     0.0_f64,
-                    t113,
+                    t102,
                     0.0_f64,
                     t52 * (-d.ks0_pb1 - d.ks0_pb2 - d.ks0_pb3 - d.ks0_pb4),
                 ],
@@ -3073,12 +3091,12 @@ impl Matrices {
                     t10,
                     0.0_f64,
                     t18,
-                    t83 * (d.ks0_pf1 + d.ks0_pf2 + d.ks0_pf3 + d.ks0_pf4) + p.cd
+                    t79 * (d.ks0_pf1 + d.ks0_pf2 + d.ks0_pf3 + d.ks0_pf4) + p.cd
                         + 4.0_f64 * p.cq + 2.0_f64 * p.cr + 2.0_f64 * p.csy,
                     0.0_f64,
-                    t114,
+                    t103,
                     0.0_f64,
-                    t115,
+                    t104,
                     0.0_f64,
                     0.0_f64,
                     0.0_f64,
@@ -3092,11 +3110,11 @@ impl Matrices {
                     t14,
                     0.0_f64,
                     0.0_f64,
-                    t83
+                    t79
                         * (d.ks0_qf1 + d.ks0_qf2 + d.ks0_qf3 + d.ks0_qf4 + d.ks0_rf1
                             + d.ks0_rf2) + 4.0_f64 * p.cp + 2.0_f64 * p.csz,
-                    t116,
-                    t117,
+                    t105,
+                    t106,
                     0.0_f64,
                     0.0_f64,
                     0.0_f64,
@@ -3110,17 +3128,17 @@ impl Matrices {
                     t11,
                     0.0_f64,
                     t19,
-                    t114,
-                    t116,
-                    t83
-                        * (t105
+                    t103,
+                    t105,
+                    t79
+                        * (t94
                             * (d.ks0_qf1 + d.ks0_qf2 + d.ks0_qf3 + d.ks0_qf4 + d.ks0_rf1
                                 + d.ks0_rf2)
                             + t42 * (d.ks0_pf1 + d.ks0_pf2 + d.ks0_pf3 + d.ks0_pf4))
                         + t33 + t35 + t36 + t38 + t40 + t41 + t43 + t44 + t45 + t46 + t47
                         + t48 + t49 + t50,
-                    t118,
-                    t119,
+                    t107,
+                    t108,
                     0.0_f64,
                     0.0_f64,
                     0.0_f64,
@@ -3134,9 +3152,9 @@ impl Matrices {
                     t15,
                     0.0_f64,
                     0.0_f64,
-                    t117,
-                    t118,
-                    t58 * (t83 * (d.ks0_qf1 + d.ks0_qf2 + d.ks0_qf3 + d.ks0_qf4)) + t53
+                    t106,
+                    t107,
+                    t58 * (t79 * (d.ks0_qf1 + d.ks0_qf2 + d.ks0_qf3 + d.ks0_qf4)) + t53
                         + t54 + t55 + t56,
                     0.0_f64,
                     0.0_f64,
@@ -3151,11 +3169,11 @@ impl Matrices {
                     0.0_f64,
                     0.0_f64,
                     t20,
-                    t115,
+                    t104,
                     0.0_f64,
-                    t119,
+                    t108,
                     0.0_f64,
-                    t52 * (t83 * (d.ks0_pf1 + d.ks0_pf2 + d.ks0_pf3 + d.ks0_pf4)) + t59
+                    t52 * (t79 * (d.ks0_pf1 + d.ks0_pf2 + d.ks0_pf3 + d.ks0_pf4)) + t59
                         + t60,
                     0.0_f64,
                     0.0_f64,
@@ -3174,12 +3192,12 @@ impl Matrices {
                     0.0_f64,
                     0.0_f64,
                     0.0_f64,
-                    t83 * (d.ks0_pb1 + d.ks0_pb2 + d.ks0_pb3 + d.ks0_pb4) + p.cd
+                    t79 * (d.ks0_pb1 + d.ks0_pb2 + d.ks0_pb3 + d.ks0_pb4) + p.cd
                         + 4.0_f64 * p.cq + 2.0_f64 * p.cr + 2.0_f64 * p.csy,
                     0.0_f64,
-                    t120,
+                    t109,
                     0.0_f64,
-                    t121,
+                    t110,
                 ],
                 [
                     0.0_f64,
@@ -3193,11 +3211,11 @@ impl Matrices {
                     0.0_f64,
                     0.0_f64,
                     0.0_f64,
-                    t83
+                    t79
                         * (d.ks0_qb1 + d.ks0_qb2 + d.ks0_qb3 + d.ks0_qb4 + d.ks0_rb1
                             + d.ks0_rb2) + 4.0_f64 * p.cp + 2.0_f64 * p.csz,
-                    t122,
-                    t123,
+                    t111,
+                    t112,
                     0.0_f64,
                 ],
                 [
@@ -3211,17 +3229,17 @@ impl Matrices {
                     0.0_f64,
                     0.0_f64,
                     0.0_f64,
-                    t120,
-                    t122,
-                    t83
-                        * (t105
+                    t109,
+                    t111,
+                    t79
+                        * (t94
                             * (d.ks0_qb1 + d.ks0_qb2 + d.ks0_qb3 + d.ks0_qb4 + d.ks0_rb1
                                 + d.ks0_rb2)
                             + t42 * (d.ks0_pb1 + d.ks0_pb2 + d.ks0_pb3 + d.ks0_pb4))
                         + t33 + t35 + t36 + t38 + t40 + t41 + t43 + t44 + t45 + t46 + t47
                         + t48 + t49 + t50,
-                    t124,
-                    t125,
+                    t113,
+                    t114,
                 ],
                 [
                     0.0_f64,
@@ -3235,9 +3253,9 @@ impl Matrices {
                     0.0_f64,
                     0.0_f64,
                     0.0_f64,
-                    t123,
-                    t124,
-                    t58 * (t83 * (d.ks0_qb1 + d.ks0_qb2 + d.ks0_qb3 + d.ks0_qb4)) + t53
+                    t112,
+                    t113,
+                    t58 * (t79 * (d.ks0_qb1 + d.ks0_qb2 + d.ks0_qb3 + d.ks0_qb4)) + t53
                         + t54 + t55 + t56,
                     0.0_f64,
                 ],
@@ -3252,11 +3270,11 @@ impl Matrices {
                     0.0_f64,
                     0.0_f64,
                     0.0_f64,
-                    t121,
+                    t110,
                     0.0_f64,
-                    t125,
+                    t114,
                     0.0_f64,
-                    t52 * (t83 * (d.ks0_pb1 + d.ks0_pb2 + d.ks0_pb3 + d.ks0_pb4)) + t59
+                    t52 * (t79 * (d.ks0_pb1 + d.ks0_pb2 + d.ks0_pb3 + d.ks0_pb4)) + t59
                         + t60,
                 ],
             ],
@@ -3277,18 +3295,6 @@ impl Matrices {
                     0.0_f64,
                     0.0_f64,
                     0.0_f64,
-                ],
-                [
-                    0.0_f64,
-                    0.0_f64,
-                    0.0_f64,
-                    0.0_f64,
-                    0.0_f64,
-                    0.0_f64,
-                    0.0_f64,
-                    0.0_f64,
-                    0.0_f64,
-                    0.0_f64,
                     0.0_f64,
                     0.0_f64,
                     0.0_f64,
@@ -3301,18 +3307,6 @@ impl Matrices {
                     0.0_f64,
                     0.0_f64,
                     0.0_f64,
-                    0.0_f64,
-                    0.0_f64,
-                    0.0_f64,
-                    0.0_f64,
-                    0.0_f64,
-                    0.0_f64,
-                    0.0_f64,
-                    0.0_f64,
-                    0.0_f64,
-                    0.0_f64,
-                ],
-                [
                     0.0_f64,
                     0.0_f64,
                     0.0_f64,
@@ -3345,6 +3339,11 @@ impl Matrices {
                     0.0_f64,
                     0.0_f64,
                     0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
                 ],
                 [
                     0.0_f64,
@@ -3352,9 +3351,456 @@ impl Matrices {
                     0.0_f64,
                     0.0_f64,
                     0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                ],
+                [
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                ],
+                [
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    -p.kq,
+                    p.kq,
+                    -p.kq,
+                    p.kq,
+                    -p.kr,
+                    p.kr,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                ],
+                [
+                    p.kp,
+                    p.kp,
+                    p.kp,
+                    p.kp,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                ],
+                [
+                    t115,
+                    p.b * p.kp,
+                    t115,
+                    p.b * p.kp,
+                    t116,
+                    t117,
+                    t116,
+                    t117,
+                    t118,
+                    t119,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                ],
+                [
+                    t120,
+                    t120,
+                    p.a * p.kp,
+                    p.a * p.kp,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                ],
+                [
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    t121,
+                    p.ag * p.kq,
+                    p.ag * p.kq,
+                    t121,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                ],
+                [
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    -p.kq,
+                    p.kq,
+                    -p.kq,
+                    p.kq,
+                    -p.kr,
+                    p.kr,
+                ],
+                [
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    p.kp,
+                    p.kp,
+                    p.kp,
+                    p.kp,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                ],
+                [
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    t115,
+                    p.b * p.kp,
+                    t115,
+                    p.b * p.kp,
+                    t116,
+                    t117,
+                    t116,
+                    t117,
+                    t118,
+                    t119,
+                ],
+                [
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    t120,
+                    t120,
+                    p.a * p.kp,
+                    p.a * p.kp,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                ],
+                [
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    t121,
+                    p.ag * p.kq,
+                    p.ag * p.kq,
+                    t121,
+                    0.0_f64,
+                    0.0_f64,
+                ],
+            ],
+            input_damping: [
+                [
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                ],
+                [
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                ],
+                [
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                ],
+                [
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                ],
+                [
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                ],
+                [
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    -p.cq,
+                    p.cq,
+                    -p.cq,
+                    p.cq,
+                    -p.cr,
+                    p.cr,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                ],
+                [
+                    p.cp,
+                    p.cp,
+                    p.cp,
+                    p.cp,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                ],
+                [
+                    t122,
+                    p.b * p.cp,
+                    t122,
+                    p.b * p.cp,
+                    t123,
+                    t124,
+                    t123,
+                    t124,
+                    t125,
                     t126,
                     0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                ],
+                [
                     t127,
+                    t127,
+                    p.a * p.cp,
+                    p.a * p.cp,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
                     0.0_f64,
                     0.0_f64,
                     0.0_f64,
@@ -3368,26 +3814,9 @@ impl Matrices {
                     0.0_f64,
                     0.0_f64,
                     0.0_f64,
-                    0.0_f64,
-                    0.0_f64,
-                    4.0_f64 * p.kp,
-                    0.0_f64,
-                    0.0_f64,
-                    0.0_f64,
-                    0.0_f64,
-                    0.0_f64,
-                    0.0_f64,
-                    0.0_f64,
-                    0.0_f64,
-                ],
-                [
-                    0.0_f64,
-                    0.0_f64,
-                    0.0_f64,
-                    0.0_f64,
-                    0.0_f64,
-                    t127,
-                    0.0_f64,
+                    t128,
+                    p.ag * p.cq,
+                    p.ag * p.cq,
                     t128,
                     0.0_f64,
                     0.0_f64,
@@ -3396,35 +3825,6 @@ impl Matrices {
                     0.0_f64,
                     0.0_f64,
                     0.0_f64,
-                ],
-                [
-                    0.0_f64,
-                    0.0_f64,
-                    0.0_f64,
-                    0.0_f64,
-                    0.0_f64,
-                    0.0_f64,
-                    0.0_f64,
-                    0.0_f64,
-                    t95,
-                    0.0_f64,
-                    0.0_f64,
-                    0.0_f64,
-                    0.0_f64,
-                    0.0_f64,
-                    0.0_f64,
-                ],
-                [
-                    0.0_f64,
-                    0.0_f64,
-                    0.0_f64,
-                    0.0_f64,
-                    0.0_f64,
-                    0.0_f64,
-                    0.0_f64,
-                    0.0_f64,
-                    0.0_f64,
-                    t99,
                     0.0_f64,
                     0.0_f64,
                     0.0_f64,
@@ -3442,9 +3842,80 @@ impl Matrices {
                     0.0_f64,
                     0.0_f64,
                     0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    -p.cq,
+                    p.cq,
+                    -p.cq,
+                    p.cq,
+                    -p.cr,
+                    p.cr,
+                ],
+                [
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    p.cp,
+                    p.cp,
+                    p.cp,
+                    p.cp,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                ],
+                [
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    t122,
+                    p.b * p.cp,
+                    t122,
+                    p.b * p.cp,
+                    t123,
+                    t124,
+                    t123,
+                    t124,
+                    t125,
                     t126,
+                ],
+                [
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
                     0.0_f64,
                     t127,
+                    t127,
+                    p.a * p.cp,
+                    p.a * p.cp,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
                     0.0_f64,
                     0.0_f64,
                 ],
@@ -3460,28 +3931,18 @@ impl Matrices {
                     0.0_f64,
                     0.0_f64,
                     0.0_f64,
-                    4.0_f64 * p.kp,
                     0.0_f64,
                     0.0_f64,
                     0.0_f64,
-                ],
-                [
-                    0.0_f64,
-                    0.0_f64,
-                    0.0_f64,
-                    0.0_f64,
-                    0.0_f64,
-                    0.0_f64,
-                    0.0_f64,
-                    0.0_f64,
-                    0.0_f64,
-                    0.0_f64,
-                    t127,
-                    0.0_f64,
+                    t128,
+                    p.ag * p.cq,
+                    p.ag * p.cq,
                     t128,
                     0.0_f64,
                     0.0_f64,
                 ],
+            ],
+            section_gain: [
                 [
                     0.0_f64,
                     0.0_f64,
@@ -3489,6 +3950,144 @@ impl Matrices {
                     0.0_f64,
                     0.0_f64,
                     0.0_f64,
+                    1.0_f64,
+                    -p.b,
+                    -p.a,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                ],
+                [
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    1.0_f64,
+                    p.b,
+                    -p.a,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                ],
+                [
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    1.0_f64,
+                    -p.b,
+                    p.a,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                ],
+                [
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    1.0_f64,
+                    p.b,
+                    p.a,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                ],
+                [
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    -1.0_f64,
+                    0.0_f64,
+                    t129,
+                    0.0_f64,
+                    -p.ag,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                ],
+                [
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    1.0_f64,
+                    0.0_f64,
+                    t130,
+                    0.0_f64,
+                    p.ag,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                ],
+                [
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    -1.0_f64,
+                    0.0_f64,
+                    t129,
+                    0.0_f64,
+                    p.ag,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                ],
+                [
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    1.0_f64,
+                    0.0_f64,
+                    t130,
+                    0.0_f64,
+                    -p.ag,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                ],
+                [
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    -1.0_f64,
+                    0.0_f64,
+                    t131,
                     0.0_f64,
                     0.0_f64,
                     0.0_f64,
@@ -3496,7 +4095,22 @@ impl Matrices {
                     0.0_f64,
                     0.0_f64,
                     0.0_f64,
-                    t95,
+                ],
+                [
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    1.0_f64,
+                    0.0_f64,
+                    t132,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
                     0.0_f64,
                 ],
                 [
@@ -3511,10 +4125,163 @@ impl Matrices {
                     0.0_f64,
                     0.0_f64,
                     0.0_f64,
+                    1.0_f64,
+                    -p.b,
+                    -p.a,
+                    0.0_f64,
+                ],
+                [
                     0.0_f64,
                     0.0_f64,
                     0.0_f64,
-                    t99,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    1.0_f64,
+                    p.b,
+                    -p.a,
+                    0.0_f64,
+                ],
+                [
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    1.0_f64,
+                    -p.b,
+                    p.a,
+                    0.0_f64,
+                ],
+                [
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    1.0_f64,
+                    p.b,
+                    p.a,
+                    0.0_f64,
+                ],
+                [
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    -1.0_f64,
+                    0.0_f64,
+                    t129,
+                    0.0_f64,
+                    -p.ag,
+                ],
+                [
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    1.0_f64,
+                    0.0_f64,
+                    t130,
+                    0.0_f64,
+                    p.ag,
+                ],
+                [
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    -1.0_f64,
+                    0.0_f64,
+                    t129,
+                    0.0_f64,
+                    p.ag,
+                ],
+                [
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    1.0_f64,
+                    0.0_f64,
+                    t130,
+                    0.0_f64,
+                    -p.ag,
+                ],
+                [
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    -1.0_f64,
+                    0.0_f64,
+                    t131,
+                    0.0_f64,
+                    0.0_f64,
+                ],
+                [
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    0.0_f64,
+                    1.0_f64,
+                    0.0_f64,
+                    t132,
+                    0.0_f64,
+                    0.0_f64,
                 ],
             ],
         };
@@ -3525,8 +4292,17 @@ impl Matrices {
             .chain(&m.stiffness)
             .chain(&m.slip_damping)
             .chain(&m.total_damping)
-            .chain(&m.input_stiffness)
         {
+            for &value in row {
+                finite("a model-1 matrix entry", value)?;
+            }
+        }
+        for row in m.input_stiffness.iter().chain(&m.input_damping) {
+            for &value in row {
+                finite("a model-1 matrix entry", value)?;
+            }
+        }
+        for row in &m.section_gain {
             for &value in row {
                 finite("a model-1 matrix entry", value)?;
             }
@@ -3546,8 +4322,8 @@ pub struct Model2 {
 impl Model2 {
     /// Length of the state `X = (qdot, q)`.
     pub const STATE_LEN: usize = 30;
-    /// Length of the forced input `x_r`.
-    pub const INPUT_LEN: usize = 15;
+    /// Length of the input `(w, wdot)`: two per tyre.
+    pub const INPUT_LEN: usize = 40;
     /// The model for a parameter set; parameter-only quantities are
     /// computed here, once, and must be finite.
     #[allow(non_snake_case, unused_variables, clippy::all)]
@@ -3559,8 +4335,8 @@ impl Model2 {
         let t1 = p.zd - p.hc;
         let t2 = p.zd - p.hb;
         let constants = [
-            finite("constant 0 of model 2", p.Hq + p.hb)?,
-            finite("constant 1 of model 2", -p.Hq - p.hb)?,
+            finite("constant 0 of model 2", -p.Hq - p.hb)?,
+            finite("constant 1 of model 2", p.Hq + p.hb)?,
             finite("constant 2 of model 2", -p.Hr - p.hb)?,
             finite("constant 3 of model 2", p.Hr + p.hb)?,
             finite("constant 4 of model 2", -p.B)?,
@@ -3626,10 +4402,10 @@ impl Model2 {
     pub fn derived(&self) -> &Derived {
         &self.derived
     }
-    /// Right-hand side `Xdot = f(t, X, x_r)`.
+    /// Right-hand side `Xdot = f(t, X, u)`, `u = x_r = (w, wdot)` the tyres' guideway inputs.
     #[allow(non_snake_case, unused_variables, clippy::all)]
     #[inline]
-    pub fn rhs(&self, t: f64, x: &[f64; 30], x_r: &[f64; 15]) -> [f64; 30] {
+    pub fn rhs(&self, t: f64, x: &[f64; 30], x_r: &[f64; 40]) -> [f64; 30] {
         let p = &self.params;
         let d = &self.derived;
         let k = &self.constants;
@@ -3637,366 +4413,353 @@ impl Model2 {
         theta_fbdot, phi_fbdot, psi_fbdot, y_rbdot, z_rbdot, theta_rbdot, phi_rbdot,
         psi_rbdot, y_cb, z_cb, theta_cb, phi_cb, psi_cb, y_fb, z_fb, theta_fb, phi_fb,
         psi_fb, y_rb, z_rb, theta_rb, phi_rb, psi_rb] = *x;
-        let [y_cb_r, z_cb_r, theta_cb_r, phi_cb_r, psi_cb_r, y_fb_r, z_fb_r, theta_fb_r,
-        phi_fb_r, psi_fb_r, y_rb_r, z_rb_r, theta_rb_r, phi_rb_r, psi_rb_r] = *x_r;
-        let s0 = z_fb_r - z_fb;
-        let s1 = z_rb_r - z_rb;
-        let s2 = y_fb - y_fb_r;
-        let s3 = y_fb_r - y_fb;
-        let s4 = y_rb - y_rb_r;
-        let s5 = y_rb_r - y_rb;
-        let s6 = theta_fbdot * k[0] + y_fbdot;
-        let s7 = theta_rbdot * k[0] + y_rbdot;
-        let s8 = p.b * theta_fbdot - z_fbdot;
-        let s9 = -p.b * theta_fbdot - z_fbdot;
-        let s10 = theta_fbdot * k[1] - y_fbdot;
-        let s11 = p.b * theta_rbdot - z_rbdot;
-        let s12 = -p.b * theta_rbdot - z_rbdot;
-        let s13 = theta_rbdot * k[1] - y_rbdot;
-        let t3 = theta_fb - theta_fb_r;
-        let t4 = theta_rb - theta_rb_r;
-        let s14 = s0 - p.b * t3;
-        let s15 = p.b * t3 + s0;
-        let s16 = s2 - t3 * k[1];
-        let s17 = s3 - k[0] * t3;
-        let s18 = s1 - p.b * t4;
-        let s19 = p.b * t4 + s1;
-        let s20 = s4 - t4 * k[1];
-        let s21 = s5 - k[0] * t4;
-        let t5 = phi_fb - phi_fb_r;
-        let t6 = p.a * t5;
-        let t7 = -(p.a * t5);
-        let t8 = -(p.a * phi_fbdot);
-        let t9 = psi_fb - psi_fb_r;
-        let t10 = p.ag * t9;
-        let t11 = -(p.ag * t9);
-        let t12 = -(p.ag * psi_fbdot);
-        let t13 = phi_rb - phi_rb_r;
-        let t14 = p.a * t13;
-        let t15 = -(p.a * t13);
-        let t16 = -(p.a * phi_rbdot);
-        let t17 = psi_rb - psi_rb_r;
-        let t18 = p.ag * t17;
-        let t19 = -(p.ag * t17);
-        let t20 = -(p.ag * psi_rbdot);
-        let dS_pf1 = t6 + s15;
-        let dSdot_pf1 = p.a * phi_fbdot + s8;
-        let dS_pf2 = t6 + s14;
-        let dSdot_pf2 = p.a * phi_fbdot + s9;
-        let dS_pf3 = t7 + s15;
-        let dSdot_pf3 = t8 + s8;
-        let dS_pf4 = t7 + s14;
-        let dSdot_pf4 = t8 + s9;
-        let dS_qf1 = t10 + s16;
-        let dSdot_qf1 = p.ag * psi_fbdot + s6;
-        let dS_qf2 = t11 + s17;
-        let dSdot_qf2 = t12 + s10;
-        let dS_qf3 = t11 + s16;
-        let dSdot_qf3 = t12 + s6;
-        let dS_qf4 = t10 + s17;
-        let dSdot_qf4 = p.ag * psi_fbdot + s10;
-        let dS_rf1 = s2 - t3 * k[2];
-        let dSdot_rf1 = theta_fbdot * k[3] + y_fbdot;
-        let dS_rf2 = s3 - k[3] * t3;
-        let dSdot_rf2 = theta_fbdot * k[2] - y_fbdot;
-        let dS_pb1 = t14 + s19;
-        let dSdot_pb1 = p.a * phi_rbdot + s11;
-        let dS_pb2 = t14 + s18;
-        let dSdot_pb2 = p.a * phi_rbdot + s12;
-        let dS_pb3 = t15 + s19;
-        let dSdot_pb3 = t16 + s11;
-        let dS_pb4 = t15 + s18;
-        let dSdot_pb4 = t16 + s12;
-        let dS_qb1 = t18 + s20;
-        let dSdot_qb1 = p.ag * psi_rbdot + s7;
-        let dS_qb2 = t19 + s21;
-        let dSdot_qb2 = t20 + s13;
-        let dS_qb3 = t19 + s20;
-        let dSdot_qb3 = t20 + s7;
-        let dS_qb4 = t18 + s21;
-        let dSdot_qb4 = p.ag * psi_rbdot + s13;
-        let dS_rb1 = s4 - t4 * k[2];
-        let dSdot_rb1 = theta_rbdot * k[3] + y_rbdot;
-        let dS_rb2 = s5 - k[3] * t4;
-        let dSdot_rb2 = theta_rbdot * k[2] - y_rbdot;
-        let t21 = phi_fb.sin();
-        let t22 = phi_fb.cos();
-        let t23 = t22.powi(2);
-        let t24 = psi_fb.cos();
-        let t25 = t23 * t24.powi(2);
-        let t26 = 1.0_f64 / (t21.powi(2) + t25).sqrt();
-        let t27 = phi_rb.sin();
-        let t28 = phi_rb.cos();
-        let t29 = t28.powi(2);
-        let t30 = psi_rb.cos();
-        let t31 = t29 * t30.powi(2);
-        let t32 = 1.0_f64 / (t27.powi(2) + t31).sqrt();
-        let t33 = psi_fb.sin();
-        let t34 = 1.0_f64 / (t33.powi(2) * t23 + t25).sqrt();
-        let t35 = psi_rb.sin();
-        let t36 = 1.0_f64 / (t35.powi(2) * t29 + t31).sqrt();
-        let t37 = theta_fb.cos();
-        let t38 = theta_fb.sin();
-        let t39 = t21 * t24 * t37 + t33 * t38;
-        let t40 = -(p.hb * t39);
-        let t41 = p.a * t33 * t22;
-        let t42 = t21 * t33 * t38 + t24 * t37;
-        let t43 = -(p.b * t42);
-        let t44 = p.b * t42;
-        let t45 = -(p.a * t33 * t22);
-        let t46 = k[1] * t39;
-        let t47 = t22 * t37 * k[1];
-        let t48 = theta_rb.cos();
-        let t49 = theta_rb.sin();
-        let t50 = t27 * t30 * t48 + t35 * t49;
-        let t51 = -(p.hb * t50);
-        let t52 = p.a * t35 * t28;
-        let t53 = t27 * t35 * t49 + t30 * t48;
-        let t54 = -(p.b * t53);
-        let t55 = p.b * t53;
-        let t56 = -(p.a * t35 * t28);
-        let t57 = k[1] * t50;
-        let t58 = t28 * t48 * k[1];
-        let s22 = t26 * (p.Vx * t21 + z_fbdot * t22 * t24);
-        let s23 = t32 * (p.Vx * t27 + z_rbdot * t28 * t30);
-        let s24 = t22 * (t34 * (y_fbdot * t24 - p.Vx * t33));
-        let s25 = t28 * (t36 * (y_rbdot * t30 - p.Vx * t35));
-        let s26 = p.a * t22 * t24 + t40;
-        let s27 = t40 - p.a * t22 * t24;
-        let s28 = t41 + t43;
-        let s29 = t41 + t44;
-        let s30 = t45 + t43;
-        let s31 = t45 + t44;
-        let s32 = p.ag * t22 * t24 + t46;
-        let s33 = t46 - p.ag * t22 * t24;
-        let s34 = t47 - p.ag * t21;
-        let s35 = p.ag * t21 + t47;
-        let s36 = p.a * t28 * t30 + t51;
-        let s37 = t51 - p.a * t28 * t30;
-        let s38 = t52 + t54;
-        let s39 = t52 + t55;
-        let s40 = t56 + t54;
-        let s41 = t56 + t55;
-        let s42 = p.ag * t28 * t30 + t57;
-        let s43 = t57 - p.ag * t28 * t30;
-        let s44 = t58 - p.ag * t27;
-        let s45 = p.ag * t27 + t58;
-        let s46 = psi_fbdot * t21 * (p.B + y_fb) * t26 + s22;
-        let s47 = psi_fbdot * t21 * t26 * (k[4] + y_fb) + s22;
-        let s48 = psi_rbdot * t27 * (p.B + y_rb) * t32 + s23;
-        let s49 = psi_rbdot * t27 * t32 * (k[4] + y_rb) + s23;
-        let t59 = t21 * t33 * t37 - t38 * t24;
-        let t60 = p.hb * t59;
-        let t61 = t21 * t38 * t24 - t33 * t37;
-        let t62 = -(p.b * t61);
-        let t63 = t62 + s26;
-        let t64 = -(p.hb * t59);
-        let t65 = k[5] - z_fb;
-        let t66 = t33 * t22 * t65;
-        let t67 = -(t22 * t24 * t65);
-        let t68 = p.b * t61;
-        let t69 = t68 + s26;
-        let t70 = t62 + s27;
-        let t71 = t68 + s27;
-        let t72 = -(p.B * t38 * t22);
-        let t73 = t72 + s34;
-        let t74 = k[4] - y_fb;
-        let t75 = -(t33 * t74);
-        let t76 = -(p.B * t61);
-        let t77 = t76 + s32;
-        let t78 = t21 * t74;
-        let t79 = t22 * t24 * t74;
-        let t80 = p.B * t38 * t22;
-        let t81 = t80 + s34;
-        let t82 = p.B - y_fb;
-        let t83 = -(t33 * t82);
-        let t84 = p.B * t61;
-        let t85 = t84 + s32;
-        let t86 = t21 * t82;
-        let t87 = t22 * t24 * t82;
-        let t88 = t72 + s35;
-        let t89 = t76 + s33;
-        let t90 = t80 + s35;
-        let t91 = t84 + s33;
-        let t92 = t22 * t37 * k[2];
-        let t93 = t72 + t92;
-        let t94 = k[2] * t39;
-        let t95 = t76 + t94;
-        let t96 = t80 + t92;
-        let t97 = t84 + t94;
-        let t98 = t27 * t35 * t48 - t49 * t30;
-        let t99 = p.hb * t98;
-        let t100 = t27 * t49 * t30 - t35 * t48;
-        let t101 = -(p.b * t100);
-        let t102 = t101 + s36;
-        let t103 = -(p.hb * t98);
-        let t104 = k[5] - z_rb;
-        let t105 = t35 * t28 * t104;
-        let t106 = -(t28 * t30 * t104);
-        let t107 = p.b * t100;
-        let t108 = t107 + s36;
-        let t109 = t101 + s37;
-        let t110 = t107 + s37;
-        let t111 = -(p.B * t49 * t28);
-        let t112 = t111 + s44;
-        let t113 = k[4] - y_rb;
-        let t114 = -(t35 * t113);
-        let t115 = -(p.B * t100);
-        let t116 = t115 + s42;
-        let t117 = t27 * t113;
-        let t118 = t28 * t30 * t113;
-        let t119 = p.B * t49 * t28;
-        let t120 = t119 + s44;
-        let t121 = p.B - y_rb;
-        let t122 = -(t35 * t121);
-        let t123 = p.B * t100;
-        let t124 = t123 + s42;
-        let t125 = t27 * t121;
-        let t126 = t28 * t30 * t121;
-        let t127 = t111 + s45;
-        let t128 = t115 + s43;
-        let t129 = t119 + s45;
-        let t130 = t123 + s43;
-        let t131 = t28 * t48 * k[2];
-        let t132 = t111 + t131;
-        let t133 = k[2] * t50;
-        let t134 = t115 + t133;
-        let t135 = t119 + t131;
-        let t136 = t123 + t133;
+        let [w_pf1, w_pf2, w_pf3, w_pf4, w_qf1, w_qf2, w_qf3, w_qf4, w_rf1, w_rf2, w_pb1,
+        w_pb2, w_pb3, w_pb4, w_qb1, w_qb2, w_qb3, w_qb4, w_rb1, w_rb2, wdot_pf1,
+        wdot_pf2, wdot_pf3, wdot_pf4, wdot_qf1, wdot_qf2, wdot_qf3, wdot_qf4, wdot_rf1,
+        wdot_rf2, wdot_pb1, wdot_pb2, wdot_pb3, wdot_pb4, wdot_qb1, wdot_qb2, wdot_qb3,
+        wdot_qb4, wdot_rb1, wdot_rb2] = *x_r;
+        let s0 = y_fb - theta_fb * k[0];
+        let s1 = theta_fbdot * k[1] + y_fbdot;
+        let s2 = y_rb - theta_rb * k[0];
+        let s3 = theta_rbdot * k[1] + y_rbdot;
+        let s4 = -p.b * theta_fb - z_fb;
+        let s5 = p.b * theta_fb - z_fb;
+        let s6 = p.b * theta_fbdot - z_fbdot;
+        let s7 = -p.b * theta_fbdot - z_fbdot;
+        let s8 = -theta_fb * k[1] - y_fb;
+        let s9 = theta_fbdot * k[0] - y_fbdot;
+        let s10 = -p.b * theta_rb - z_rb;
+        let s11 = p.b * theta_rb - z_rb;
+        let s12 = p.b * theta_rbdot - z_rbdot;
+        let s13 = -p.b * theta_rbdot - z_rbdot;
+        let s14 = -theta_rb * k[1] - y_rb;
+        let s15 = theta_rbdot * k[0] - y_rbdot;
+        let t3 = -(p.a * phi_fb);
+        let t4 = -(p.a * phi_fbdot);
+        let t5 = -(p.ag * psi_fb);
+        let t6 = -(p.ag * psi_fbdot);
+        let t7 = -(p.a * phi_rb);
+        let t8 = -(p.a * phi_rbdot);
+        let t9 = -(p.ag * psi_rb);
+        let t10 = -(p.ag * psi_rbdot);
+        let dS_pf1 = p.a * phi_fb + w_pf1 + s5;
+        let dSdot_pf1 = p.a * phi_fbdot + wdot_pf1 + s6;
+        let dS_pf2 = p.a * phi_fb + w_pf2 + s4;
+        let dSdot_pf2 = p.a * phi_fbdot + wdot_pf2 + s7;
+        let dS_pf3 = t3 + w_pf3 + s5;
+        let dSdot_pf3 = t4 + wdot_pf3 + s6;
+        let dS_pf4 = t3 + w_pf4 + s4;
+        let dSdot_pf4 = t4 + wdot_pf4 + s7;
+        let dS_qf1 = p.ag * psi_fb + w_qf1 + s0;
+        let dSdot_qf1 = p.ag * psi_fbdot + wdot_qf1 + s1;
+        let dS_qf2 = t5 + w_qf2 + s8;
+        let dSdot_qf2 = t6 + wdot_qf2 + s9;
+        let dS_qf3 = t5 + w_qf3 + s0;
+        let dSdot_qf3 = t6 + wdot_qf3 + s1;
+        let dS_qf4 = p.ag * psi_fb + w_qf4 + s8;
+        let dSdot_qf4 = p.ag * psi_fbdot + wdot_qf4 + s9;
+        let dS_rf1 = w_rf1 - theta_fb * k[2] + y_fb;
+        let dSdot_rf1 = theta_fbdot * k[3] + wdot_rf1 + y_fbdot;
+        let dS_rf2 = w_rf2 - theta_fb * k[3] - y_fb;
+        let dSdot_rf2 = theta_fbdot * k[2] + wdot_rf2 - y_fbdot;
+        let dS_pb1 = p.a * phi_rb + w_pb1 + s11;
+        let dSdot_pb1 = p.a * phi_rbdot + wdot_pb1 + s12;
+        let dS_pb2 = p.a * phi_rb + w_pb2 + s10;
+        let dSdot_pb2 = p.a * phi_rbdot + wdot_pb2 + s13;
+        let dS_pb3 = t7 + w_pb3 + s11;
+        let dSdot_pb3 = t8 + wdot_pb3 + s12;
+        let dS_pb4 = t7 + w_pb4 + s10;
+        let dSdot_pb4 = t8 + wdot_pb4 + s13;
+        let dS_qb1 = p.ag * psi_rb + w_qb1 + s2;
+        let dSdot_qb1 = p.ag * psi_rbdot + wdot_qb1 + s3;
+        let dS_qb2 = t9 + w_qb2 + s14;
+        let dSdot_qb2 = t10 + wdot_qb2 + s15;
+        let dS_qb3 = t9 + w_qb3 + s2;
+        let dSdot_qb3 = t10 + wdot_qb3 + s3;
+        let dS_qb4 = p.ag * psi_rb + w_qb4 + s14;
+        let dSdot_qb4 = p.ag * psi_rbdot + wdot_qb4 + s15;
+        let dS_rb1 = w_rb1 - theta_rb * k[2] + y_rb;
+        let dSdot_rb1 = theta_rbdot * k[3] + wdot_rb1 + y_rbdot;
+        let dS_rb2 = w_rb2 - theta_rb * k[3] - y_rb;
+        let dSdot_rb2 = theta_rbdot * k[2] + wdot_rb2 - y_rbdot;
+        let t11 = phi_fb.sin();
+        let t12 = phi_fb.cos();
+        let t13 = t12.powi(2);
+        let t14 = psi_fb.cos();
+        let t15 = t13 * t14.powi(2);
+        let t16 = 1.0_f64 / (t11.powi(2) + t15).sqrt();
+        let t17 = phi_rb.sin();
+        let t18 = phi_rb.cos();
+        let t19 = t18.powi(2);
+        let t20 = psi_rb.cos();
+        let t21 = t19 * t20.powi(2);
+        let t22 = 1.0_f64 / (t17.powi(2) + t21).sqrt();
+        let t23 = psi_fb.sin();
+        let t24 = 1.0_f64 / (t23.powi(2) * t13 + t15).sqrt();
+        let t25 = psi_rb.sin();
+        let t26 = 1.0_f64 / (t25.powi(2) * t19 + t21).sqrt();
+        let t27 = theta_fb.cos();
+        let t28 = theta_fb.sin();
+        let t29 = t11 * t14 * t27 + t23 * t28;
+        let t30 = -(p.hb * t29);
+        let t31 = p.a * t23 * t12;
+        let t32 = t11 * t23 * t28 + t14 * t27;
+        let t33 = -(p.b * t32);
+        let t34 = p.b * t32;
+        let t35 = -(p.a * t23 * t12);
+        let t36 = k[0] * t29;
+        let t37 = t12 * t27 * k[0];
+        let t38 = theta_rb.cos();
+        let t39 = theta_rb.sin();
+        let t40 = t17 * t20 * t38 + t25 * t39;
+        let t41 = -(p.hb * t40);
+        let t42 = p.a * t25 * t18;
+        let t43 = t17 * t25 * t39 + t20 * t38;
+        let t44 = -(p.b * t43);
+        let t45 = p.b * t43;
+        let t46 = -(p.a * t25 * t18);
+        let t47 = k[0] * t40;
+        let t48 = t18 * t38 * k[0];
+        let s16 = t16 * (p.Vx * t11 + z_fbdot * t12 * t14);
+        let s17 = t22 * (p.Vx * t17 + z_rbdot * t18 * t20);
+        let s18 = t12 * (t24 * (y_fbdot * t14 - p.Vx * t23));
+        let s19 = t18 * (t26 * (y_rbdot * t20 - p.Vx * t25));
+        let s20 = p.a * t12 * t14 + t30;
+        let s21 = t30 - p.a * t12 * t14;
+        let s22 = t31 + t33;
+        let s23 = t31 + t34;
+        let s24 = t35 + t33;
+        let s25 = t35 + t34;
+        let s26 = p.ag * t12 * t14 + t36;
+        let s27 = t36 - p.ag * t12 * t14;
+        let s28 = t37 - p.ag * t11;
+        let s29 = p.ag * t11 + t37;
+        let s30 = p.a * t18 * t20 + t41;
+        let s31 = t41 - p.a * t18 * t20;
+        let s32 = t42 + t44;
+        let s33 = t42 + t45;
+        let s34 = t46 + t44;
+        let s35 = t46 + t45;
+        let s36 = p.ag * t18 * t20 + t47;
+        let s37 = t47 - p.ag * t18 * t20;
+        let s38 = t48 - p.ag * t17;
+        let s39 = p.ag * t17 + t48;
+        let s40 = psi_fbdot * t11 * (p.B + y_fb) * t16 + s16;
+        let s41 = psi_fbdot * t11 * t16 * (k[4] + y_fb) + s16;
+        let s42 = psi_rbdot * t17 * (p.B + y_rb) * t22 + s17;
+        let s43 = psi_rbdot * t17 * t22 * (k[4] + y_rb) + s17;
+        let t49 = t11 * t23 * t27 - t28 * t14;
+        let t50 = p.hb * t49;
+        let t51 = t11 * t28 * t14 - t23 * t27;
+        let t52 = -(p.b * t51);
+        let t53 = t52 + s20;
+        let t54 = -(p.hb * t49);
+        let t55 = k[5] - z_fb;
+        let t56 = t23 * t12 * t55;
+        let t57 = -(t12 * t14 * t55);
+        let t58 = p.b * t51;
+        let t59 = t58 + s20;
+        let t60 = t52 + s21;
+        let t61 = t58 + s21;
+        let t62 = -(p.B * t28 * t12);
+        let t63 = t62 + s28;
+        let t64 = k[4] - y_fb;
+        let t65 = -(t23 * t64);
+        let t66 = -(p.B * t51);
+        let t67 = t66 + s26;
+        let t68 = t11 * t64;
+        let t69 = t12 * t14 * t64;
+        let t70 = p.B * t28 * t12;
+        let t71 = t70 + s28;
+        let t72 = p.B - y_fb;
+        let t73 = -(t23 * t72);
+        let t74 = p.B * t51;
+        let t75 = t74 + s26;
+        let t76 = t11 * t72;
+        let t77 = t12 * t14 * t72;
+        let t78 = t62 + s29;
+        let t79 = t66 + s27;
+        let t80 = t70 + s29;
+        let t81 = t74 + s27;
+        let t82 = t12 * t27 * k[2];
+        let t83 = t62 + t82;
+        let t84 = k[2] * t29;
+        let t85 = t66 + t84;
+        let t86 = t70 + t82;
+        let t87 = t74 + t84;
+        let t88 = t17 * t25 * t38 - t39 * t20;
+        let t89 = p.hb * t88;
+        let t90 = t17 * t39 * t20 - t25 * t38;
+        let t91 = -(p.b * t90);
+        let t92 = t91 + s30;
+        let t93 = -(p.hb * t88);
+        let t94 = k[5] - z_rb;
+        let t95 = t25 * t18 * t94;
+        let t96 = -(t18 * t20 * t94);
+        let t97 = p.b * t90;
+        let t98 = t97 + s30;
+        let t99 = t91 + s31;
+        let t100 = t97 + s31;
+        let t101 = -(p.B * t39 * t18);
+        let t102 = t101 + s38;
+        let t103 = k[4] - y_rb;
+        let t104 = -(t25 * t103);
+        let t105 = -(p.B * t90);
+        let t106 = t105 + s36;
+        let t107 = t17 * t103;
+        let t108 = t18 * t20 * t103;
+        let t109 = p.B * t39 * t18;
+        let t110 = t109 + s38;
+        let t111 = p.B - y_rb;
+        let t112 = -(t25 * t111);
+        let t113 = p.B * t90;
+        let t114 = t113 + s36;
+        let t115 = t17 * t111;
+        let t116 = t18 * t20 * t111;
+        let t117 = t101 + s39;
+        let t118 = t105 + s37;
+        let t119 = t109 + s39;
+        let t120 = t113 + s37;
+        let t121 = t18 * t38 * k[2];
+        let t122 = t101 + t121;
+        let t123 = k[2] * t40;
+        let t124 = t105 + t123;
+        let t125 = t109 + t121;
+        let t126 = t113 + t123;
         let F_r_pf1 = d.F0_p + p.cp * dSdot_pf1 + dS_pf1 * p.kp;
-        let V_s_pf1 = psi_fbdot * (t22 * (t34 * (t24 * t63 - t33 * (t60 + s31))))
+        let V_s_pf1 = psi_fbdot * (t12 * (t24 * (t14 * t53 - t23 * (t50 + s25))))
             + theta_fbdot
-                * (t22
-                    * (t34
-                        * (t24 * (t67 - t21 * t63) - t33 * (t21 * (t64 + s28) + t66))))
-            + s24;
+                * (t12
+                    * (t24
+                        * (t14 * (t57 - t11 * t53) - t23 * (t11 * (t54 + s22) + t56))))
+            + s18;
         let F_r_pf2 = d.F0_p + p.cp * dSdot_pf2 + dS_pf2 * p.kp;
-        let V_s_pf2 = psi_fbdot * (t22 * (t34 * (t24 * t69 - t33 * (t60 + s30))))
+        let V_s_pf2 = psi_fbdot * (t12 * (t24 * (t14 * t59 - t23 * (t50 + s24))))
             + theta_fbdot
-                * (t22
-                    * (t34
-                        * (t24 * (t67 - t21 * t69) - t33 * (t21 * (t64 + s29) + t66))))
-            + s24;
+                * (t12
+                    * (t24
+                        * (t14 * (t57 - t11 * t59) - t23 * (t11 * (t54 + s23) + t56))))
+            + s18;
         let F_r_pf3 = d.F0_p + p.cp * dSdot_pf3 + dS_pf3 * p.kp;
-        let V_s_pf3 = psi_fbdot * (t22 * (t34 * (t24 * t70 - t33 * (t60 + s29))))
+        let V_s_pf3 = psi_fbdot * (t12 * (t24 * (t14 * t60 - t23 * (t50 + s23))))
             + theta_fbdot
-                * (t22
-                    * (t34
-                        * (t24 * (t67 - t21 * t70) - t33 * (t21 * (t64 + s30) + t66))))
-            + s24;
+                * (t12
+                    * (t24
+                        * (t14 * (t57 - t11 * t60) - t23 * (t11 * (t54 + s24) + t56))))
+            + s18;
         let F_r_pf4 = d.F0_p + p.cp * dSdot_pf4 + dS_pf4 * p.kp;
-        let V_s_pf4 = psi_fbdot * (t22 * (t34 * (t24 * t71 - t33 * (t60 + s28))))
+        let V_s_pf4 = psi_fbdot * (t12 * (t24 * (t14 * t61 - t23 * (t50 + s22))))
             + theta_fbdot
-                * (t22
-                    * (t34
-                        * (t24 * (t67 - t21 * t71) - t33 * (t21 * (t64 + s31) + t66))))
-            + s24;
+                * (t12
+                    * (t24
+                        * (t14 * (t57 - t11 * t61) - t23 * (t11 * (t54 + s25) + t56))))
+            + s18;
         let F_r_qf1 = d.F0_q + p.cq * dSdot_qf1 + dS_qf1 * p.kq;
-        let V_s_qf1 = phi_fbdot * (t24 * (t26 * (t21 * t73 + t22 * (t75 - t24 * t77))))
+        let V_s_qf1 = phi_fbdot * (t14 * (t16 * (t11 * t63 + t12 * (t65 - t14 * t67))))
             + theta_fbdot
-                * (t26
-                    * (t21 * (t78 + t33 * t22 * t73)
-                        + t22 * t24 * (t79 - t33 * t22 * t77))) + s46;
+                * (t16
+                    * (t11 * (t68 + t23 * t12 * t63)
+                        + t12 * t14 * (t69 - t23 * t12 * t67))) + s40;
         let F_r_qf2 = d.F0_q + p.cq * dSdot_qf2 + dS_qf2 * p.kq;
-        let V_s_qf2 = phi_fbdot * (t24 * (t26 * (t21 * t81 + t22 * (t83 - t24 * t85))))
+        let V_s_qf2 = phi_fbdot * (t14 * (t16 * (t11 * t71 + t12 * (t73 - t14 * t75))))
             + theta_fbdot
-                * (t26
-                    * (t21 * (t86 + t33 * t22 * t81)
-                        + t22 * t24 * (t87 - t33 * t22 * t85))) + s47;
+                * (t16
+                    * (t11 * (t76 + t23 * t12 * t71)
+                        + t12 * t14 * (t77 - t23 * t12 * t75))) + s41;
         let F_r_qf3 = d.F0_q + p.cq * dSdot_qf3 + dS_qf3 * p.kq;
-        let V_s_qf3 = phi_fbdot * (t24 * (t26 * (t21 * t88 + t22 * (t75 - t24 * t89))))
+        let V_s_qf3 = phi_fbdot * (t14 * (t16 * (t11 * t78 + t12 * (t65 - t14 * t79))))
             + theta_fbdot
-                * (t26
-                    * (t21 * (t78 + t33 * t22 * t88)
-                        + t22 * t24 * (t79 - t33 * t22 * t89))) + s46;
+                * (t16
+                    * (t11 * (t68 + t23 * t12 * t78)
+                        + t12 * t14 * (t69 - t23 * t12 * t79))) + s40;
         let F_r_qf4 = d.F0_q + p.cq * dSdot_qf4 + dS_qf4 * p.kq;
-        let V_s_qf4 = phi_fbdot * (t24 * (t26 * (t21 * t90 + t22 * (t83 - t24 * t91))))
+        let V_s_qf4 = phi_fbdot * (t14 * (t16 * (t11 * t80 + t12 * (t73 - t14 * t81))))
             + theta_fbdot
-                * (t26
-                    * (t21 * (t86 + t33 * t22 * t90)
-                        + t22 * t24 * (t87 - t33 * t22 * t91))) + s47;
+                * (t16
+                    * (t11 * (t76 + t23 * t12 * t80)
+                        + t12 * t14 * (t77 - t23 * t12 * t81))) + s41;
         let F_r_rf1 = d.F0_r + p.cr * dSdot_rf1 + dS_rf1 * p.kr;
-        let V_s_rf1 = phi_fbdot * (t24 * (t26 * (t21 * t93 + t22 * (t75 - t24 * t95))))
+        let V_s_rf1 = phi_fbdot * (t14 * (t16 * (t11 * t83 + t12 * (t65 - t14 * t85))))
             + theta_fbdot
-                * (t26
-                    * (t21 * (t78 + t33 * t22 * t93)
-                        + t22 * t24 * (t79 - t33 * t22 * t95))) + s46;
+                * (t16
+                    * (t11 * (t68 + t23 * t12 * t83)
+                        + t12 * t14 * (t69 - t23 * t12 * t85))) + s40;
         let F_r_rf2 = d.F0_r + p.cr * dSdot_rf2 + dS_rf2 * p.kr;
-        let V_s_rf2 = phi_fbdot * (t24 * (t26 * (t21 * t96 + t22 * (t83 - t24 * t97))))
+        let V_s_rf2 = phi_fbdot * (t14 * (t16 * (t11 * t86 + t12 * (t73 - t14 * t87))))
             + theta_fbdot
-                * (t26
-                    * (t21 * (t86 + t33 * t22 * t96)
-                        + t22 * t24 * (t87 - t33 * t22 * t97))) + s47;
+                * (t16
+                    * (t11 * (t76 + t23 * t12 * t86)
+                        + t12 * t14 * (t77 - t23 * t12 * t87))) + s41;
         let F_r_pb1 = d.F0_p + p.cp * dSdot_pb1 + dS_pb1 * p.kp;
-        let V_s_pb1 = psi_rbdot * (t28 * (t36 * (t30 * t102 - t35 * (t99 + s41))))
+        let V_s_pb1 = psi_rbdot * (t18 * (t26 * (t20 * t92 - t25 * (t89 + s35))))
             + theta_rbdot
-                * (t28
-                    * (t36
-                        * (t30 * (t106 - t27 * t102)
-                            - t35 * (t27 * (t103 + s38) + t105)))) + s25;
+                * (t18
+                    * (t26
+                        * (t20 * (t96 - t17 * t92) - t25 * (t17 * (t93 + s32) + t95))))
+            + s19;
         let F_r_pb2 = d.F0_p + p.cp * dSdot_pb2 + dS_pb2 * p.kp;
-        let V_s_pb2 = psi_rbdot * (t28 * (t36 * (t30 * t108 - t35 * (t99 + s40))))
+        let V_s_pb2 = psi_rbdot * (t18 * (t26 * (t20 * t98 - t25 * (t89 + s34))))
             + theta_rbdot
-                * (t28
-                    * (t36
-                        * (t30 * (t106 - t27 * t108)
-                            - t35 * (t27 * (t103 + s39) + t105)))) + s25;
+                * (t18
+                    * (t26
+                        * (t20 * (t96 - t17 * t98) - t25 * (t17 * (t93 + s33) + t95))))
+            + s19;
         let F_r_pb3 = d.F0_p + p.cp * dSdot_pb3 + dS_pb3 * p.kp;
-        let V_s_pb3 = psi_rbdot * (t28 * (t36 * (t30 * t109 - t35 * (t99 + s39))))
+        let V_s_pb3 = psi_rbdot * (t18 * (t26 * (t20 * t99 - t25 * (t89 + s33))))
             + theta_rbdot
-                * (t28
-                    * (t36
-                        * (t30 * (t106 - t27 * t109)
-                            - t35 * (t27 * (t103 + s40) + t105)))) + s25;
+                * (t18
+                    * (t26
+                        * (t20 * (t96 - t17 * t99) - t25 * (t17 * (t93 + s34) + t95))))
+            + s19;
         let F_r_pb4 = d.F0_p + p.cp * dSdot_pb4 + dS_pb4 * p.kp;
-        let V_s_pb4 = psi_rbdot * (t28 * (t36 * (t30 * t110 - t35 * (t99 + s38))))
+        let V_s_pb4 = psi_rbdot * (t18 * (t26 * (t20 * t100 - t25 * (t89 + s32))))
             + theta_rbdot
-                * (t28
-                    * (t36
-                        * (t30 * (t106 - t27 * t110)
-                            - t35 * (t27 * (t103 + s41) + t105)))) + s25;
+                * (t18
+                    * (t26
+                        * (t20 * (t96 - t17 * t100) - t25 * (t17 * (t93 + s35) + t95))))
+            + s19;
         let F_r_qb1 = d.F0_q + p.cq * dSdot_qb1 + dS_qb1 * p.kq;
         let V_s_qb1 = phi_rbdot
-            * (t30 * (t32 * (t27 * t112 + t28 * (t114 - t30 * t116))))
+            * (t20 * (t22 * (t17 * t102 + t18 * (t104 - t20 * t106))))
             + theta_rbdot
-                * (t32
-                    * (t27 * (t117 + t35 * t28 * t112)
-                        + t28 * t30 * (t118 - t35 * t28 * t116))) + s48;
+                * (t22
+                    * (t17 * (t107 + t25 * t18 * t102)
+                        + t18 * t20 * (t108 - t25 * t18 * t106))) + s42;
         let F_r_qb2 = d.F0_q + p.cq * dSdot_qb2 + dS_qb2 * p.kq;
         let V_s_qb2 = phi_rbdot
-            * (t30 * (t32 * (t27 * t120 + t28 * (t122 - t30 * t124))))
+            * (t20 * (t22 * (t17 * t110 + t18 * (t112 - t20 * t114))))
             + theta_rbdot
-                * (t32
-                    * (t27 * (t125 + t35 * t28 * t120)
-                        + t28 * t30 * (t126 - t35 * t28 * t124))) + s49;
+                * (t22
+                    * (t17 * (t115 + t25 * t18 * t110)
+                        + t18 * t20 * (t116 - t25 * t18 * t114))) + s43;
         let F_r_qb3 = d.F0_q + p.cq * dSdot_qb3 + dS_qb3 * p.kq;
         let V_s_qb3 = phi_rbdot
-            * (t30 * (t32 * (t27 * t127 + t28 * (t114 - t30 * t128))))
+            * (t20 * (t22 * (t17 * t117 + t18 * (t104 - t20 * t118))))
             + theta_rbdot
-                * (t32
-                    * (t27 * (t117 + t35 * t28 * t127)
-                        + t28 * t30 * (t118 - t35 * t28 * t128))) + s48;
+                * (t22
+                    * (t17 * (t107 + t25 * t18 * t117)
+                        + t18 * t20 * (t108 - t25 * t18 * t118))) + s42;
         let F_r_qb4 = d.F0_q + p.cq * dSdot_qb4 + dS_qb4 * p.kq;
         let V_s_qb4 = phi_rbdot
-            * (t30 * (t32 * (t27 * t129 + t28 * (t122 - t30 * t130))))
+            * (t20 * (t22 * (t17 * t119 + t18 * (t112 - t20 * t120))))
             + theta_rbdot
-                * (t32
-                    * (t27 * (t125 + t35 * t28 * t129)
-                        + t28 * t30 * (t126 - t35 * t28 * t130))) + s49;
+                * (t22
+                    * (t17 * (t115 + t25 * t18 * t119)
+                        + t18 * t20 * (t116 - t25 * t18 * t120))) + s43;
         let F_r_rb1 = d.F0_r + p.cr * dSdot_rb1 + dS_rb1 * p.kr;
         let V_s_rb1 = phi_rbdot
-            * (t30 * (t32 * (t27 * t132 + t28 * (t114 - t30 * t134))))
+            * (t20 * (t22 * (t17 * t122 + t18 * (t104 - t20 * t124))))
             + theta_rbdot
-                * (t32
-                    * (t27 * (t117 + t35 * t28 * t132)
-                        + t28 * t30 * (t118 - t35 * t28 * t134))) + s48;
+                * (t22
+                    * (t17 * (t107 + t25 * t18 * t122)
+                        + t18 * t20 * (t108 - t25 * t18 * t124))) + s42;
         let F_r_rb2 = d.F0_r + p.cr * dSdot_rb2 + dS_rb2 * p.kr;
         let V_s_rb2 = phi_rbdot
-            * (t30 * (t32 * (t27 * t135 + t28 * (t122 - t30 * t136))))
+            * (t20 * (t22 * (t17 * t125 + t18 * (t112 - t20 * t126))))
             + theta_rbdot
-                * (t32
-                    * (t27 * (t125 + t35 * t28 * t135)
-                        + t28 * t30 * (t126 - t35 * t28 * t136))) + s49;
+                * (t22
+                    * (t17 * (t115 + t25 * t18 * t125)
+                        + t18 * t20 * (t116 - t25 * t18 * t126))) + s43;
         let F_s_pf1 = -(k[16] * V_s_pf1);
         let F_s_pf2 = -(k[17] * V_s_pf2);
         let F_s_pf3 = -(k[18] * V_s_pf3);
@@ -4017,601 +4780,597 @@ impl Model2 {
         let F_s_qb4 = -(k[33] * V_s_qb4);
         let F_s_rb1 = -(k[34] * V_s_rb1);
         let F_s_rb2 = -(k[35] * V_s_rb2);
-        let t137 = phi_cb.sin();
-        let t138 = psi_cb.sin();
-        let t139 = theta_cb.cos();
-        let t140 = theta_cb.sin();
-        let t141 = psi_cb.cos();
-        let t142 = phi_cb.cos();
-        let t143 = t137 * t141 * t139 + t138 * t140;
-        let t144 = k[7] * t143;
-        let t145 = p.lb * t138 * t142;
-        let t146 = -(p.lb * t138 * t142);
-        let t147 = t137 * t138 * t140 + t141 * t139;
-        let t148 = t140 * t141 - t137 * t138 * t139;
-        let t149 = k[7] * t148;
-        let t150 = t142 * t141 * t139 * k[7];
-        let t151 = t138 * t142 * t139 * k[7];
-        let t152 = -(t137 * t139 * k[7]);
-        let s50 = y_cb + k[7] * (t137 * t138 * t139 - t140 * t141);
-        let s51 = z_cb + t142 * t139 * k[7];
-        let s52 = p.lb * t142 * t141 + t144;
-        let s53 = t144 - p.lb * t142 * t141;
-        let s54 = p.yd * (t137 * t140 * t141 - t138 * t139) + k[8] * t143;
-        let s55 = -p.lb * t137 - z_fb;
-        let s56 = t145 - y_fb;
-        let s57 = p.lb * t137 - z_rb;
-        let s58 = t146 - y_rb;
-        let s59 = p.lb - k[9] * t50;
-        let s60 = k[10] - k[9] * t39;
-        let s61 = y_cb + p.yd * t147;
-        let s62 = y_cbdot - y_fbdot;
-        let s63 = y_cbdot - y_rbdot;
-        let s64 = p.yd * t140 * t142 + z_cb;
-        let s65 = z_cbdot - z_fbdot;
-        let s66 = z_cbdot - z_rbdot;
-        let s67 = t145 + t149;
-        let s68 = t150 - p.lb * t137 * t141;
-        let s69 = p.lb * t137 * t141 + t150;
-        let s70 = t146 + t149;
-        let s71 = p.lb * t137 * t138 + t151;
-        let s72 = t151 - p.lb * t137 * t138;
-        let s73 = t152 - p.lb * t142;
-        let s74 = p.lb * t142 + t152;
-        let s75 = p.yd * t61 - k[11] * t39;
-        let s76 = 2.0_f64 * y_cb + k[12] * t147;
-        let s77 = k[12] * t140 * t142 + 2.0_f64 * z_cb;
-        let s78 = t137 * (-p.yd * t140 - t139 * k[8]);
-        let s79 = t142 * (t141 * (p.yd * t140 + t139 * k[8]));
-        let s80 = t138 * (t142 * (p.yd * t140 + t139 * k[8]));
-        let s81 = p.yd * (-t137 * t138 * t140 - t141 * t139) + k[8] * t148;
-        let s82 = k[13] * t147 - 2.0_f64 * y_cb;
-        let s83 = k[13] * t140 * t142 - 2.0_f64 * z_cb;
-        let s84 = p.yd * t100 - k[11] * t50;
-        let t153 = t137 * t140 * t141 - t138 * t139;
-        let t154 = -(p.ys * t153);
-        let t155 = p.ys * t153;
-        let t156 = t137 * t138 * t139 - t140 * t141;
-        let s85 = p.lb * t142 * t141 + s54;
-        let s86 = t154 + s52;
-        let s87 = t154 + s53;
-        let s88 = t155 + s52;
-        let s89 = t155 + s53;
-        let s90 = s50 - p.ys * t147;
-        let s91 = p.ys * t147 + s50;
-        let s92 = s51 - p.ys * t140 * t142;
-        let s93 = p.ys * t140 * t142 + s51;
-        let s94 = s56 - k[9] * t59;
-        let s95 = s55 - t22 * t37 * k[9];
-        let s96 = s54 - p.lb * t142 * t141;
-        let s97 = s61 + k[8] * t156;
-        let s98 = s64 + t142 * t139 * k[8];
-        let s99 = s76 + k[14] * t156;
-        let s100 = s77 + k[14] * t142 * t139;
-        let s101 = s82 + k[15] * t156;
-        let s102 = s83 + k[15] * t142 * t139;
-        let s103 = s58 - k[9] * t98;
-        let s104 = s57 - t28 * t48 * k[9];
-        let t157 = -(p.ys * t138 * t140 * t142);
-        let t158 = -(t33 * t22 * t37 * k[9]);
-        let t159 = -(k[9] * t39);
-        let t160 = k[7] * (-t137 * t138 * t140 - t141 * t139);
-        let t161 = theta_cbdot * (t160 - p.ys * t156);
-        let t162 = -(k[9] * (-t21 * t33 * t38 - t24 * t37));
-        let t163 = p.ys * t137 * t140;
-        let t164 = t21 * t37 * k[9];
-        let t165 = -(t140 * t142 * k[7]);
-        let t166 = theta_cbdot * (t165 - p.ys * t142 * t139);
-        let t167 = t38 * t22 * k[9];
-        let t168 = p.ys * t138 * t140 * t142;
-        let t169 = theta_cbdot * (p.ys * t156 + t160);
-        let t170 = -(p.ys * t137 * t140);
-        let t171 = theta_cbdot * (p.ys * t142 * t139 + t165);
-        let t172 = -(t35 * t28 * t48 * k[9]);
-        let t173 = -(k[9] * t50);
-        let t174 = -(k[9] * (-t27 * t35 * t49 - t30 * t48));
-        let t175 = t27 * t48 * k[9];
-        let t176 = t49 * t28 * k[9];
+        let t127 = phi_cb.sin();
+        let t128 = psi_cb.sin();
+        let t129 = theta_cb.cos();
+        let t130 = theta_cb.sin();
+        let t131 = psi_cb.cos();
+        let t132 = phi_cb.cos();
+        let t133 = t127 * t131 * t129 + t128 * t130;
+        let t134 = k[7] * t133;
+        let t135 = p.lb * t128 * t132;
+        let t136 = -(p.lb * t128 * t132);
+        let t137 = t127 * t128 * t130 + t131 * t129;
+        let t138 = t130 * t131 - t127 * t128 * t129;
+        let t139 = k[7] * t138;
+        let t140 = t132 * t131 * t129 * k[7];
+        let t141 = t128 * t132 * t129 * k[7];
+        let t142 = -(t127 * t129 * k[7]);
+        let s44 = y_cb + k[7] * (t127 * t128 * t129 - t130 * t131);
+        let s45 = z_cb + t132 * t129 * k[7];
+        let s46 = p.lb * t132 * t131 + t134;
+        let s47 = t134 - p.lb * t132 * t131;
+        let s48 = p.yd * (t127 * t130 * t131 - t128 * t129) + k[8] * t133;
+        let s49 = -p.lb * t127 - z_fb;
+        let s50 = t135 - y_fb;
+        let s51 = p.lb * t127 - z_rb;
+        let s52 = t136 - y_rb;
+        let s53 = p.lb - k[9] * t40;
+        let s54 = k[10] - k[9] * t29;
+        let s55 = y_cb + p.yd * t137;
+        let s56 = y_cbdot - y_fbdot;
+        let s57 = y_cbdot - y_rbdot;
+        let s58 = p.yd * t130 * t132 + z_cb;
+        let s59 = z_cbdot - z_fbdot;
+        let s60 = z_cbdot - z_rbdot;
+        let s61 = t135 + t139;
+        let s62 = t140 - p.lb * t127 * t131;
+        let s63 = p.lb * t127 * t131 + t140;
+        let s64 = t136 + t139;
+        let s65 = p.lb * t127 * t128 + t141;
+        let s66 = t141 - p.lb * t127 * t128;
+        let s67 = t142 - p.lb * t132;
+        let s68 = p.lb * t132 + t142;
+        let s69 = p.yd * t51 - k[11] * t29;
+        let s70 = 2.0_f64 * y_cb + k[12] * t137;
+        let s71 = k[12] * t130 * t132 + 2.0_f64 * z_cb;
+        let s72 = t127 * (-p.yd * t130 - t129 * k[8]);
+        let s73 = t132 * (t131 * (p.yd * t130 + t129 * k[8]));
+        let s74 = t128 * (t132 * (p.yd * t130 + t129 * k[8]));
+        let s75 = p.yd * (-t127 * t128 * t130 - t131 * t129) + k[8] * t138;
+        let s76 = k[13] * t137 - 2.0_f64 * y_cb;
+        let s77 = k[13] * t130 * t132 - 2.0_f64 * z_cb;
+        let s78 = p.yd * t90 - k[11] * t40;
+        let t143 = t127 * t130 * t131 - t128 * t129;
+        let t144 = -(p.ys * t143);
+        let t145 = p.ys * t143;
+        let t146 = t127 * t128 * t129 - t130 * t131;
+        let s79 = p.lb * t132 * t131 + s48;
+        let s80 = t144 + s46;
+        let s81 = t144 + s47;
+        let s82 = t145 + s46;
+        let s83 = t145 + s47;
+        let s84 = s44 - p.ys * t137;
+        let s85 = p.ys * t137 + s44;
+        let s86 = s45 - p.ys * t130 * t132;
+        let s87 = p.ys * t130 * t132 + s45;
+        let s88 = s50 - k[9] * t49;
+        let s89 = s49 - t12 * t27 * k[9];
+        let s90 = s48 - p.lb * t132 * t131;
+        let s91 = s55 + k[8] * t146;
+        let s92 = s58 + t132 * t129 * k[8];
+        let s93 = s70 + k[14] * t146;
+        let s94 = s71 + k[14] * t132 * t129;
+        let s95 = s76 + k[15] * t146;
+        let s96 = s77 + k[15] * t132 * t129;
+        let s97 = s52 - k[9] * t88;
+        let s98 = s51 - t18 * t38 * k[9];
+        let t147 = -(p.ys * t128 * t130 * t132);
+        let t148 = -(t23 * t12 * t27 * k[9]);
+        let t149 = -(k[9] * t29);
+        let t150 = k[7] * (-t127 * t128 * t130 - t131 * t129);
+        let t151 = theta_cbdot * (t150 - p.ys * t146);
+        let t152 = -(k[9] * (-t11 * t23 * t28 - t14 * t27));
+        let t153 = p.ys * t127 * t130;
+        let t154 = t11 * t27 * k[9];
+        let t155 = -(t130 * t132 * k[7]);
+        let t156 = theta_cbdot * (t155 - p.ys * t132 * t129);
+        let t157 = t28 * t12 * k[9];
+        let t158 = p.ys * t128 * t130 * t132;
+        let t159 = theta_cbdot * (p.ys * t146 + t150);
+        let t160 = -(p.ys * t127 * t130);
+        let t161 = theta_cbdot * (p.ys * t132 * t129 + t155);
+        let t162 = -(t25 * t18 * t38 * k[9]);
+        let t163 = -(k[9] * t40);
+        let t164 = -(k[9] * (-t17 * t25 * t39 - t20 * t38));
+        let t165 = t17 * t38 * k[9];
+        let t166 = t39 * t18 * k[9];
+        let s99 = p.csy
+            * (phi_cbdot * (t147 + s66) + phi_fbdot * (p.ys * t23 * t28 * t12 + t148)
+                + psi_cbdot * s80 + psi_fbdot * (p.ys * t51 + t149) + t151
+                + theta_fbdot * (p.ys * t49 + t152) + s56)
+            + p.ksy * (p.ys * t32 + s84 + s88);
+        let s100 = p.csz
+            * (phi_cbdot * (t153 + s67) + phi_fbdot * (t154 - p.ys * t11 * t28) + t156
+                + theta_fbdot * (p.ys * t12 * t27 + t157) + s59)
+            + p.ksz * (k[36] + p.ys * t28 * t12 + s86 + s89);
+        let s101 = p.csy
+            * (phi_cbdot * (t158 + s66) + phi_fbdot * (t148 - p.ys * t23 * t28 * t12)
+                + psi_cbdot * s82 + psi_fbdot * (t149 - p.ys * t51) + t159
+                + theta_fbdot * (t152 - p.ys * t49) + s56)
+            + p.ksy * (s85 - p.ys * t32 + s88);
+        let s102 = p.csz
+            * (phi_cbdot * (t160 + s67) + phi_fbdot * (p.ys * t11 * t28 + t154) + t161
+                + theta_fbdot * (t157 - p.ys * t12 * t27) + s59)
+            + p.ksz * (k[36] - p.ys * t28 * t12 + s87 + s89);
+        let s103 = p.csy
+            * (phi_cbdot * (t147 + s65) + phi_rbdot * (p.ys * t25 * t39 * t18 + t162)
+                + psi_cbdot * s81 + psi_rbdot * (p.ys * t90 + t163) + t151
+                + theta_rbdot * (p.ys * t88 + t164) + s57)
+            + p.ksy * (p.ys * t43 + s97 + s84);
+        let s104 = p.csz
+            * (phi_cbdot * (t153 + s68) + phi_rbdot * (t165 - p.ys * t17 * t39) + t156
+                + theta_rbdot * (p.ys * t18 * t38 + t166) + s60)
+            + p.ksz * (k[36] + p.ys * t39 * t18 + s98 + s86);
         let s105 = p.csy
-            * (phi_cbdot * (t157 + s72) + phi_fbdot * (p.ys * t33 * t38 * t22 + t158)
-                + psi_cbdot * s86 + psi_fbdot * (p.ys * t61 + t159) + t161
-                + theta_fbdot * (p.ys * t59 + t162) + s62)
-            + p.ksy * (p.ys * t42 + s90 + s94);
+            * (phi_cbdot * (t158 + s65) + phi_rbdot * (t162 - p.ys * t25 * t39 * t18)
+                + psi_cbdot * s83 + psi_rbdot * (t163 - p.ys * t90) + t159
+                + theta_rbdot * (t164 - p.ys * t88) + s57)
+            + p.ksy * (s97 - p.ys * t43 + s85);
         let s106 = p.csz
-            * (phi_cbdot * (t163 + s73) + phi_fbdot * (t164 - p.ys * t21 * t38) + t166
-                + theta_fbdot * (p.ys * t22 * t37 + t167) + s65)
-            + p.ksz * (k[36] + p.ys * t38 * t22 + s92 + s95);
-        let s107 = p.csy
-            * (phi_cbdot * (t168 + s72) + phi_fbdot * (t158 - p.ys * t33 * t38 * t22)
-                + psi_cbdot * s88 + psi_fbdot * (t159 - p.ys * t61) + t169
-                + theta_fbdot * (t162 - p.ys * t59) + s62)
-            + p.ksy * (s91 - p.ys * t42 + s94);
-        let s108 = p.csz
-            * (phi_cbdot * (t170 + s73) + phi_fbdot * (p.ys * t21 * t38 + t164) + t171
-                + theta_fbdot * (t167 - p.ys * t22 * t37) + s65)
-            + p.ksz * (k[36] - p.ys * t38 * t22 + s93 + s95);
-        let s109 = p.csy
-            * (phi_cbdot * (t157 + s71) + phi_rbdot * (p.ys * t35 * t49 * t28 + t172)
-                + psi_cbdot * s87 + psi_rbdot * (p.ys * t100 + t173) + t161
-                + theta_rbdot * (p.ys * t98 + t174) + s63)
-            + p.ksy * (p.ys * t53 + s103 + s90);
-        let s110 = p.csz
-            * (phi_cbdot * (t163 + s74) + phi_rbdot * (t175 - p.ys * t27 * t49) + t166
-                + theta_rbdot * (p.ys * t28 * t48 + t176) + s66)
-            + p.ksz * (k[36] + p.ys * t49 * t28 + s104 + s92);
-        let s111 = p.csy
-            * (phi_cbdot * (t168 + s71) + phi_rbdot * (t172 - p.ys * t35 * t49 * t28)
-                + psi_cbdot * s89 + psi_rbdot * (t173 - p.ys * t100) + t169
-                + theta_rbdot * (t174 - p.ys * t98) + s63)
-            + p.ksy * (s103 - p.ys * t53 + s91);
-        let s112 = p.csz
-            * (phi_cbdot * (t170 + s74) + phi_rbdot * (p.ys * t27 * t49 + t175) + t171
-                + theta_rbdot * (t176 - p.ys * t28 * t48) + s66)
-            + p.ksz * (k[36] - p.ys * t49 * t28 + s104 + s93);
-        let t177 = k[37] * t138 * t142;
-        let t178 = t177 - 2.0_f64 * y_rb + k[12] * t53 + s99 + k[38] * t98;
-        let t179 = p.lb + s84 + s96;
-        let t180 = t28 * (p.yd * t49 - t48 * k[11]) + k[36] + s57 + s98;
-        let t181 = p.yd * t53 + s58 + s97 - k[11] * t98;
-        let t182 = 2.0_f64 * t179 * (p.lb * t137 * t141 + s79)
-            + 2.0_f64 * t180 * (p.lb * t142 + s78)
-            + 2.0_f64 * (p.lb * t137 * t138 + s80) * t181;
-        let t183 = 1.0_f64 / (t179.powi(2) + t180.powi(2) + t181.powi(2)).sqrt();
-        let t184 = 2.0_f64 * t179 * (t28 * (t30 * (p.yd * t49 - t48 * k[11])))
-            + 2.0_f64 * t180 * (t27 * (t48 * k[11] - p.yd * t49))
-            + 2.0_f64 * (t35 * (t28 * (p.yd * t49 - t48 * k[11]))) * t181;
-        let t185 = 2.0_f64 * s96 * t181 + 2.0_f64 * t179 * (t145 + s81);
-        let t186 = -t27 * t35 * t49 - t30 * t48;
-        let t187 = t49 * t30 - t27 * t35 * t48;
-        let t188 = 2.0_f64 * s84 * t181 + 2.0_f64 * t179 * (p.yd * t186 - k[11] * t187);
-        let t189 = t138 * t139 - t137 * t140 * t141;
-        let t190 = p.yd * t143 + k[8] * t189;
-        let t191 = t142 * (p.yd * t139 - t140 * k[8]);
-        let t192 = -t137 * t138 * t140 - t141 * t139;
-        let t193 = p.yd * t156 + k[8] * t192;
-        let t194 = 2.0_f64 * t179 * t190 + 2.0_f64 * t180 * t191 + 2.0_f64 * t193 * t181;
-        let t195 = t35 * t48 - t27 * t49 * t30;
-        let t196 = 2.0_f64 * t179 * (p.yd * t50 - k[11] * t195)
-            + 2.0_f64 * t180 * (t28 * (p.yd * t48 + t49 * k[11]))
-            + 2.0_f64 * t181 * (p.yd * t98 - k[11] * t186);
-        let t197 = k[39] * t138 * t142;
-        let t198 = t197 + 2.0_f64 * y_rb + k[13] * t53 + s101 + k[40] * t98;
-        let t199 = k[39] * t137;
-        let t200 = t28 * (k[12] * t49 + k[38] * t48) + k[41] + t199 - 2.0_f64 * z_rb
-            + s100;
-        let t201 = k[37] * t137;
-        let t202 = t28 * (k[13] * t49 + k[40] * t48) + k[42] + t201 + 2.0_f64 * z_rb
-            + s102;
-        let t203 = t183
-            * (-0.5_f64 * phi_cbdot * t182 - 0.5_f64 * phi_rbdot * t184
-                - 0.5_f64 * psi_cbdot * t185 - 0.5_f64 * psi_rbdot * t188
-                - 0.5_f64 * theta_cbdot * t194 - 0.5_f64 * theta_rbdot * t196
-                - 0.5_f64 * y_cbdot * t178 - 0.5_f64 * y_rbdot * t198
-                - 0.5_f64 * z_cbdot * t200 - 0.5_f64 * z_rbdot * t202);
-        let t204 = t22 * (p.yd * t38 - t37 * k[11]) + k[36] + s55 + s98;
-        let t205 = k[10] + s85 + s75;
-        let t206 = p.yd * t42 + s56 + s97 - k[11] * t59;
-        let t207 = 2.0_f64 * t204 * (s78 - p.lb * t142)
-            + 2.0_f64 * t205 * (s79 - p.lb * t137 * t141)
-            + 2.0_f64 * (s80 - p.lb * t137 * t138) * t206;
-        let t208 = 1.0_f64 / (t204.powi(2) + t205.powi(2) + t206.powi(2)).sqrt();
-        let t209 = 2.0_f64 * t204 * (t21 * (t37 * k[11] - p.yd * t38))
-            + 2.0_f64 * t205 * (t22 * (t24 * (p.yd * t38 - t37 * k[11])))
-            + 2.0_f64 * (t33 * (t22 * (p.yd * t38 - t37 * k[11]))) * t206;
-        let t210 = 2.0_f64 * s85 * t206 + 2.0_f64 * t205 * (t146 + s81);
-        let t211 = -t21 * t33 * t38 - t24 * t37;
-        let t212 = t38 * t24 - t21 * t33 * t37;
-        let t213 = 2.0_f64 * s75 * t206 + 2.0_f64 * t205 * (p.yd * t211 - k[11] * t212);
-        let t214 = 2.0_f64 * t204 * t191 + 2.0_f64 * t205 * t190 + 2.0_f64 * t193 * t206;
-        let t215 = t33 * t37 - t21 * t38 * t24;
-        let t216 = 2.0_f64 * t204 * (t22 * (p.yd * t37 + t38 * k[11]))
-            + 2.0_f64 * t205 * (p.yd * t39 - k[11] * t215)
-            + 2.0_f64 * t206 * (p.yd * t59 - k[11] * t211);
-        let t217 = t197 - 2.0_f64 * y_fb + k[12] * t42 + s99 + k[38] * t59;
-        let t218 = t177 + 2.0_f64 * y_fb + k[13] * t42 + s101 + k[40] * t59;
-        let t219 = t22 * (k[12] * t38 + k[38] * t37) + k[41] + t201 - 2.0_f64 * z_fb
-            + s100;
-        let t220 = t22 * (k[13] * t38 + k[40] * t37) + k[42] + t199 + 2.0_f64 * z_fb
-            + s102;
-        let t221 = t208
-            * (-0.5_f64 * phi_cbdot * t207 - 0.5_f64 * phi_fbdot * t209
-                - 0.5_f64 * psi_cbdot * t210 - 0.5_f64 * psi_fbdot * t213
-                - 0.5_f64 * theta_cbdot * t214 - 0.5_f64 * theta_fbdot * t216
-                - 0.5_f64 * y_cbdot * t217 - 0.5_f64 * y_fbdot * t218
-                - 0.5_f64 * z_cbdot * t219 - 0.5_f64 * z_fbdot * t220);
-        let t222 = t157 + s71;
-        let t223 = p.ys * t35 * t49 * t28 + t172;
-        let t224 = p.ys * t100;
-        let t225 = t224 + t173;
-        let t226 = t160 - p.ys * t156;
-        let t227 = p.ys * t98 + t174;
-        let t228 = t157 + s72;
-        let t229 = p.ys * t33 * t38 * t22 + t158;
-        let t230 = p.ys * t61;
-        let t231 = t230 + t159;
-        let t232 = p.ys * t59 + t162;
-        let t233 = t168 + s71;
-        let t234 = t172 - p.ys * t35 * t49 * t28;
-        let t235 = -(p.ys * t100);
-        let t236 = t235 + t173;
-        let t237 = p.ys * t156 + t160;
-        let t238 = t174 - p.ys * t98;
-        let t239 = t168 + s72;
-        let t240 = t158 - p.ys * t33 * t38 * t22;
-        let t241 = -(p.ys * t61);
-        let t242 = t241 + t159;
-        let t243 = t162 - p.ys * t59;
-        let t244 = t170 + s73;
-        let t245 = p.ys * t21 * t38 + t164;
-        let t246 = p.ys * t142 * t139 + t165;
-        let t247 = t167 - p.ys * t22 * t37;
-        let t248 = t170 + s74;
-        let t249 = p.ys * t27 * t49 + t175;
-        let t250 = t176 - p.ys * t28 * t48;
-        let t251 = t163 + s73;
-        let t252 = t164 - p.ys * t21 * t38;
-        let t253 = t165 - p.ys * t142 * t139;
-        let t254 = p.ys * t22 * t37 + t167;
-        let t255 = t163 + s74;
-        let t256 = t175 - p.ys * t27 * t49;
-        let t257 = p.ys * t28 * t48 + t176;
-        let t258 = theta_cbdot - psi_cbdot * t137;
-        let t259 = phi_cbdot * t139 + psi_cbdot * t140 * t142;
-        let t260 = psi_cbdot * t142 * t139 - phi_cbdot * t140;
-        let t261 = -phi_cbdot * t139 - psi_cbdot * t140 * t142;
-        let t262 = k[46] + s110;
-        let t263 = k[46] + s112;
-        let t264 = k[46] + s106;
-        let t265 = k[46] + s108;
-        let t266 = -(p.ys * t140 * t142 * t141);
-        let t267 = t266 + s68;
-        let t268 = -(t22 * t24 * t37 * k[9]);
-        let t269 = p.ys * t38 * t22 * t24 + t268;
-        let t270 = -(p.ys * t192);
-        let t271 = t270 + s70;
-        let t272 = -(k[9] * t212);
-        let t273 = p.ys * t211 + t272;
-        let t274 = k[7] * t189;
-        let t275 = t274 - p.ys * t143;
-        let t276 = theta_cbdot * t275;
-        let t277 = -(k[9] * t215);
-        let t278 = p.ys * t39 + t277;
-        let t279 = p.csx
-            * (phi_cbdot * t267 + phi_fbdot * t269 + psi_cbdot * t271 + psi_fbdot * t273
-                + t276 + theta_fbdot * t278) + p.ksx * (t230 + s60 + s86);
-        let t280 = t266 + s69;
-        let t281 = -(t28 * t30 * t48 * k[9]);
-        let t282 = p.ys * t49 * t28 * t30 + t281;
-        let t283 = t270 + s67;
-        let t284 = -(k[9] * t187);
-        let t285 = p.ys * t186 + t284;
-        let t286 = -(k[9] * t195);
-        let t287 = p.ys * t50 + t286;
+            * (phi_cbdot * (t160 + s68) + phi_rbdot * (p.ys * t17 * t39 + t165) + t161
+                + theta_rbdot * (t166 - p.ys * t18 * t38) + s60)
+            + p.ksz * (k[36] - p.ys * t39 * t18 + s98 + s87);
+        let t167 = k[37] * t128 * t132;
+        let t168 = t167 - 2.0_f64 * y_rb + k[12] * t43 + s93 + k[38] * t88;
+        let t169 = p.lb + s78 + s90;
+        let t170 = t18 * (p.yd * t39 - t38 * k[11]) + k[36] + s51 + s92;
+        let t171 = p.yd * t43 + s52 + s91 - k[11] * t88;
+        let t172 = 2.0_f64 * t169 * (p.lb * t127 * t131 + s73)
+            + 2.0_f64 * t170 * (p.lb * t132 + s72)
+            + 2.0_f64 * (p.lb * t127 * t128 + s74) * t171;
+        let t173 = 1.0_f64 / (t169.powi(2) + t170.powi(2) + t171.powi(2)).sqrt();
+        let t174 = 2.0_f64 * t169 * (t18 * (t20 * (p.yd * t39 - t38 * k[11])))
+            + 2.0_f64 * t170 * (t17 * (t38 * k[11] - p.yd * t39))
+            + 2.0_f64 * (t25 * (t18 * (p.yd * t39 - t38 * k[11]))) * t171;
+        let t175 = 2.0_f64 * s90 * t171 + 2.0_f64 * t169 * (t135 + s75);
+        let t176 = -t17 * t25 * t39 - t20 * t38;
+        let t177 = t39 * t20 - t17 * t25 * t38;
+        let t178 = 2.0_f64 * s78 * t171 + 2.0_f64 * t169 * (p.yd * t176 - k[11] * t177);
+        let t179 = t128 * t129 - t127 * t130 * t131;
+        let t180 = p.yd * t133 + k[8] * t179;
+        let t181 = t132 * (p.yd * t129 - t130 * k[8]);
+        let t182 = -t127 * t128 * t130 - t131 * t129;
+        let t183 = p.yd * t146 + k[8] * t182;
+        let t184 = 2.0_f64 * t169 * t180 + 2.0_f64 * t170 * t181 + 2.0_f64 * t183 * t171;
+        let t185 = t25 * t38 - t17 * t39 * t20;
+        let t186 = 2.0_f64 * t169 * (p.yd * t40 - k[11] * t185)
+            + 2.0_f64 * t170 * (t18 * (p.yd * t38 + t39 * k[11]))
+            + 2.0_f64 * t171 * (p.yd * t88 - k[11] * t176);
+        let t187 = k[39] * t128 * t132;
+        let t188 = t187 + 2.0_f64 * y_rb + k[13] * t43 + s95 + k[40] * t88;
+        let t189 = k[39] * t127;
+        let t190 = t18 * (k[12] * t39 + k[38] * t38) + k[41] + t189 - 2.0_f64 * z_rb
+            + s94;
+        let t191 = k[37] * t127;
+        let t192 = t18 * (k[13] * t39 + k[40] * t38) + k[42] + t191 + 2.0_f64 * z_rb
+            + s96;
+        let t193 = t173
+            * (-0.5_f64 * phi_cbdot * t172 - 0.5_f64 * phi_rbdot * t174
+                - 0.5_f64 * psi_cbdot * t175 - 0.5_f64 * psi_rbdot * t178
+                - 0.5_f64 * theta_cbdot * t184 - 0.5_f64 * theta_rbdot * t186
+                - 0.5_f64 * y_cbdot * t168 - 0.5_f64 * y_rbdot * t188
+                - 0.5_f64 * z_cbdot * t190 - 0.5_f64 * z_rbdot * t192);
+        let t194 = t12 * (p.yd * t28 - t27 * k[11]) + k[36] + s49 + s92;
+        let t195 = k[10] + s79 + s69;
+        let t196 = p.yd * t32 + s50 + s91 - k[11] * t49;
+        let t197 = 2.0_f64 * t194 * (s72 - p.lb * t132)
+            + 2.0_f64 * t195 * (s73 - p.lb * t127 * t131)
+            + 2.0_f64 * (s74 - p.lb * t127 * t128) * t196;
+        let t198 = 1.0_f64 / (t194.powi(2) + t195.powi(2) + t196.powi(2)).sqrt();
+        let t199 = 2.0_f64 * t194 * (t11 * (t27 * k[11] - p.yd * t28))
+            + 2.0_f64 * t195 * (t12 * (t14 * (p.yd * t28 - t27 * k[11])))
+            + 2.0_f64 * (t23 * (t12 * (p.yd * t28 - t27 * k[11]))) * t196;
+        let t200 = 2.0_f64 * s79 * t196 + 2.0_f64 * t195 * (t136 + s75);
+        let t201 = -t11 * t23 * t28 - t14 * t27;
+        let t202 = t28 * t14 - t11 * t23 * t27;
+        let t203 = 2.0_f64 * s69 * t196 + 2.0_f64 * t195 * (p.yd * t201 - k[11] * t202);
+        let t204 = 2.0_f64 * t194 * t181 + 2.0_f64 * t195 * t180 + 2.0_f64 * t183 * t196;
+        let t205 = t23 * t27 - t11 * t28 * t14;
+        let t206 = 2.0_f64 * t194 * (t12 * (p.yd * t27 + t28 * k[11]))
+            + 2.0_f64 * t195 * (p.yd * t29 - k[11] * t205)
+            + 2.0_f64 * t196 * (p.yd * t49 - k[11] * t201);
+        let t207 = t187 - 2.0_f64 * y_fb + k[12] * t32 + s93 + k[38] * t49;
+        let t208 = t167 + 2.0_f64 * y_fb + k[13] * t32 + s95 + k[40] * t49;
+        let t209 = t12 * (k[12] * t28 + k[38] * t27) + k[41] + t191 - 2.0_f64 * z_fb
+            + s94;
+        let t210 = t12 * (k[13] * t28 + k[40] * t27) + k[42] + t189 + 2.0_f64 * z_fb
+            + s96;
+        let t211 = t198
+            * (-0.5_f64 * phi_cbdot * t197 - 0.5_f64 * phi_fbdot * t199
+                - 0.5_f64 * psi_cbdot * t200 - 0.5_f64 * psi_fbdot * t203
+                - 0.5_f64 * theta_cbdot * t204 - 0.5_f64 * theta_fbdot * t206
+                - 0.5_f64 * y_cbdot * t207 - 0.5_f64 * y_fbdot * t208
+                - 0.5_f64 * z_cbdot * t209 - 0.5_f64 * z_fbdot * t210);
+        let t212 = t147 + s65;
+        let t213 = p.ys * t25 * t39 * t18 + t162;
+        let t214 = p.ys * t90;
+        let t215 = t214 + t163;
+        let t216 = t150 - p.ys * t146;
+        let t217 = p.ys * t88 + t164;
+        let t218 = t147 + s66;
+        let t219 = p.ys * t23 * t28 * t12 + t148;
+        let t220 = p.ys * t51;
+        let t221 = t220 + t149;
+        let t222 = p.ys * t49 + t152;
+        let t223 = t158 + s65;
+        let t224 = t162 - p.ys * t25 * t39 * t18;
+        let t225 = -(p.ys * t90);
+        let t226 = t225 + t163;
+        let t227 = p.ys * t146 + t150;
+        let t228 = t164 - p.ys * t88;
+        let t229 = t158 + s66;
+        let t230 = t148 - p.ys * t23 * t28 * t12;
+        let t231 = -(p.ys * t51);
+        let t232 = t231 + t149;
+        let t233 = t152 - p.ys * t49;
+        let t234 = t160 + s67;
+        let t235 = p.ys * t11 * t28 + t154;
+        let t236 = p.ys * t132 * t129 + t155;
+        let t237 = t157 - p.ys * t12 * t27;
+        let t238 = t160 + s68;
+        let t239 = p.ys * t17 * t39 + t165;
+        let t240 = t166 - p.ys * t18 * t38;
+        let t241 = t153 + s67;
+        let t242 = t154 - p.ys * t11 * t28;
+        let t243 = t155 - p.ys * t132 * t129;
+        let t244 = p.ys * t12 * t27 + t157;
+        let t245 = t153 + s68;
+        let t246 = t165 - p.ys * t17 * t39;
+        let t247 = p.ys * t18 * t38 + t166;
+        let t248 = theta_cbdot - psi_cbdot * t127;
+        let t249 = phi_cbdot * t129 + psi_cbdot * t130 * t132;
+        let t250 = psi_cbdot * t132 * t129 - phi_cbdot * t130;
+        let t251 = -phi_cbdot * t129 - psi_cbdot * t130 * t132;
+        let t252 = k[46] + s104;
+        let t253 = k[46] + s106;
+        let t254 = k[46] + s100;
+        let t255 = k[46] + s102;
+        let t256 = -(p.ys * t130 * t132 * t131);
+        let t257 = t256 + s62;
+        let t258 = -(t12 * t14 * t27 * k[9]);
+        let t259 = p.ys * t28 * t12 * t14 + t258;
+        let t260 = -(p.ys * t182);
+        let t261 = t260 + s64;
+        let t262 = -(k[9] * t202);
+        let t263 = p.ys * t201 + t262;
+        let t264 = k[7] * t179;
+        let t265 = t264 - p.ys * t133;
+        let t266 = theta_cbdot * t265;
+        let t267 = -(k[9] * t205);
+        let t268 = p.ys * t29 + t267;
+        let t269 = p.csx
+            * (phi_cbdot * t257 + phi_fbdot * t259 + psi_cbdot * t261 + psi_fbdot * t263
+                + t266 + theta_fbdot * t268) + p.ksx * (t220 + s54 + s80);
+        let t270 = t256 + s63;
+        let t271 = -(t18 * t20 * t38 * k[9]);
+        let t272 = p.ys * t39 * t18 * t20 + t271;
+        let t273 = t260 + s61;
+        let t274 = -(k[9] * t177);
+        let t275 = p.ys * t176 + t274;
+        let t276 = -(k[9] * t185);
+        let t277 = p.ys * t40 + t276;
+        let t278 = p.csx
+            * (phi_cbdot * t270 + phi_rbdot * t272 + psi_cbdot * t273 + psi_rbdot * t275
+                + t266 + theta_rbdot * t277) + p.ksx * (t214 + s53 + s81);
+        let t279 = p.ys * t130 * t132 * t131;
+        let t280 = t279 + s62;
+        let t281 = t258 - p.ys * t28 * t12 * t14;
+        let t282 = p.ys * t182;
+        let t283 = t282 + s64;
+        let t284 = t262 - p.ys * t201;
+        let t285 = p.ys * t133 + t264;
+        let t286 = theta_cbdot * t285;
+        let t287 = t267 - p.ys * t29;
         let t288 = p.csx
-            * (phi_cbdot * t280 + phi_rbdot * t282 + psi_cbdot * t283 + psi_rbdot * t285
-                + t276 + theta_rbdot * t287) + p.ksx * (t224 + s59 + s87);
-        let t289 = p.ys * t140 * t142 * t141;
-        let t290 = t289 + s68;
-        let t291 = t268 - p.ys * t38 * t22 * t24;
-        let t292 = p.ys * t192;
-        let t293 = t292 + s70;
-        let t294 = t272 - p.ys * t211;
-        let t295 = p.ys * t143 + t274;
-        let t296 = theta_cbdot * t295;
-        let t297 = t277 - p.ys * t39;
-        let t298 = p.csx
-            * (phi_cbdot * t290 + phi_fbdot * t291 + psi_cbdot * t293 + psi_fbdot * t294
-                + t296 + theta_fbdot * t297) + p.ksx * (t241 + s60 + s88);
-        let t299 = t289 + s69;
-        let t300 = t281 - p.ys * t49 * t28 * t30;
-        let t301 = t292 + s67;
-        let t302 = t284 - p.ys * t186;
-        let t303 = t286 - p.ys * t50;
-        let t304 = p.csx
-            * (phi_cbdot * t299 + phi_rbdot * t300 + psi_cbdot * t301 + psi_rbdot * t302
-                + t296 + theta_rbdot * t303) + p.ksx * (t235 + s59 + s89);
-        let t305 = psi_cbdot
-            * (t137 * (-p.Icy * t140 * t259 - p.Icz * t139 * t260)
-                + -p.Icx * t142 * t258)
-            + k[43] * (t203 * t182 * t183 + t221 * t207 * t208)
-            + -phi_cbdot * (psi_cbdot * (t137 * (t140 * (t139 * (p.Icz - p.Icy)))))
+            * (phi_cbdot * t280 + phi_fbdot * t281 + psi_cbdot * t283 + psi_fbdot * t284
+                + t286 + theta_fbdot * t287) + p.ksx * (t231 + s54 + s82);
+        let t289 = t279 + s63;
+        let t290 = t271 - p.ys * t39 * t18 * t20;
+        let t291 = t282 + s61;
+        let t292 = t274 - p.ys * t176;
+        let t293 = t276 - p.ys * t40;
+        let t294 = p.csx
+            * (phi_cbdot * t289 + phi_rbdot * t290 + psi_cbdot * t291 + psi_rbdot * t292
+                + t286 + theta_rbdot * t293) + p.ksx * (t225 + s53 + s83);
+        let t295 = psi_cbdot
+            * (t127 * (-p.Icy * t130 * t249 - p.Icz * t129 * t250)
+                + -p.Icx * t132 * t248)
+            + k[43] * (t193 * t172 * t173 + t211 * t197 * t198)
+            + -phi_cbdot * (psi_cbdot * (t127 * (t130 * (t129 * (p.Icz - p.Icy)))))
             - theta_cbdot
-                * (p.Icy * (t139 * t260 - t140 * t259)
-                    + p.Icz * (-t140 * t261 - t139 * t260)) - s109 * t222 - s111 * t233
-            - s105 * t228 - s107 * t239 - t262 * t255 - t263 * t248 - t264 * t251
-            - t265 * t244 - t267 * t279 - t280 * t288 - t298 * t290 - t304 * t299;
-        let t306 = t137.powi(2);
-        let t307 = t140.powi(2);
-        let t308 = t142.powi(2);
-        let t309 = t139.powi(2);
-        let t310 = t308 * (p.Icy * t307 + p.Icz * t309) + p.Icx * t306;
-        let t311 = p.Icy * t309 + p.Icz * t307;
-        let t312 = t140 * (t142 * (t139 * (p.Icy - p.Icz)));
-        let t313 = t310 * t311 - t312.powi(2);
-        let t314 = 1.0_f64 / (p.Icx * t313 - k[47] * t306 * t311);
-        let t315 = k[43] * (t203 * t185 * t183 + t221 * t210 * t208)
+                * (p.Icy * (t129 * t250 - t130 * t249)
+                    + p.Icz * (-t130 * t251 - t129 * t250)) - s103 * t212 - s105 * t223
+            - s99 * t218 - s101 * t229 - t252 * t245 - t253 * t238 - t254 * t241
+            - t255 * t234 - t257 * t269 - t270 * t278 - t288 * t280 - t294 * t289;
+        let t296 = t127.powi(2);
+        let t297 = t130.powi(2);
+        let t298 = t132.powi(2);
+        let t299 = t129.powi(2);
+        let t300 = t298 * (p.Icy * t297 + p.Icz * t299) + p.Icx * t296;
+        let t301 = p.Icy * t299 + p.Icz * t297;
+        let t302 = t130 * (t132 * (t129 * (p.Icy - p.Icz)));
+        let t303 = t300 * t301 - t302.powi(2);
+        let t304 = 1.0_f64 / (p.Icx * t303 - k[47] * t296 * t301);
+        let t305 = k[43] * (t193 * t175 * t173 + t211 * t200 * t198)
             + -phi_cbdot
-                * (t137
-                    * (psi_cbdot * (t142 * (p.Icx - p.Icy * t307 - p.Icz * t309))
-                        + -p.Icy * t140 * t259 - p.Icz * t139 * t260)
-                    + -p.Icx * t142 * t258)
+                * (t127
+                    * (psi_cbdot * (t132 * (p.Icx - p.Icy * t297 - p.Icz * t299))
+                        + -p.Icy * t130 * t249 - p.Icz * t129 * t250)
+                    + -p.Icx * t132 * t248)
             - theta_cbdot
-                * (t142
-                    * (p.Icy * (t140 * t260 + t139 * t259)
-                        + p.Icz * (t139 * t261 - t140 * t260))) - s109 * s87 - s111 * s89
-            - s86 * s105 - s88 * s107 - t283 * t288 - t271 * t279 - t298 * t293
-            - t304 * t301;
-        let t316 = t260 * (p.Icy * t259 + p.Icz * t261)
-            + k[43] * (t203 * t194 * t183 + t221 * t214 * t208) + t226 * (-s109 - s105)
-            + t237 * (-s111 - s107) + t253 * (-t262 - t264) + t246 * (-t263 - t265)
-            + t275 * (-t279 - t288) + t295 * (-t298 - t304)
-            + p.Icx * phi_cbdot * psi_cbdot * t142;
-        let t317 = t21.powi(2);
-        let t318 = theta_fbdot - psi_fbdot * t21;
-        let t319 = phi_fbdot * t37 + psi_fbdot * t38 * t22;
-        let t320 = psi_fbdot * t22 * t37 - phi_fbdot * t38;
-        let t321 = -phi_fbdot * t37 - psi_fbdot * t38 * t22;
-        let t322 = p.a * (F_r_pf3 - F_r_pf1 - F_r_pf2 + F_r_pf4)
+                * (t132
+                    * (p.Icy * (t130 * t250 + t129 * t249)
+                        + p.Icz * (t129 * t251 - t130 * t250))) - s103 * s81 - s105 * s83
+            - s80 * s99 - s82 * s101 - t273 * t278 - t261 * t269 - t288 * t283
+            - t294 * t291;
+        let t306 = t250 * (p.Icy * t249 + p.Icz * t251)
+            + k[43] * (t193 * t184 * t173 + t211 * t204 * t198) + t216 * (-s103 - s99)
+            + t227 * (-s105 - s101) + t243 * (-t252 - t254) + t236 * (-t253 - t255)
+            + t265 * (-t269 - t278) + t285 * (-t288 - t294)
+            + p.Icx * phi_cbdot * psi_cbdot * t132;
+        let t307 = t11.powi(2);
+        let t308 = theta_fbdot - psi_fbdot * t11;
+        let t309 = phi_fbdot * t27 + psi_fbdot * t28 * t12;
+        let t310 = psi_fbdot * t12 * t27 - phi_fbdot * t28;
+        let t311 = -phi_fbdot * t27 - psi_fbdot * t28 * t12;
+        let t312 = p.a * (F_r_pf3 - F_r_pf1 - F_r_pf2 + F_r_pf4)
             + psi_fbdot
-                * (t21 * (-p.Iby * t38 * t319 - p.Ibz * t37 * t320)
-                    + -p.Ibx * t22 * t318)
-            + F_s_qf1 * (t24 * (t26 * (t21 * t73 + t22 * (t75 - t24 * t77))))
-            + F_s_qf2 * (t24 * (t26 * (t21 * t81 + t22 * (t83 - t24 * t85))))
-            + F_s_qf3 * (t24 * (t26 * (t21 * t88 + t22 * (t75 - t24 * t89))))
-            + F_s_qf4 * (t24 * (t26 * (t21 * t90 + t22 * (t83 - t24 * t91))))
-            + F_s_rf1 * (t24 * (t26 * (t21 * t93 + t22 * (t75 - t24 * t95))))
-            + F_s_rf2 * (t24 * (t26 * (t21 * t96 + t22 * (t83 - t24 * t97))))
-            + k[43] * t221 * t209 * t208
-            - phi_fbdot * (psi_fbdot * (t21 * (t38 * (t37 * (p.Ibz - p.Iby)))))
+                * (t11 * (-p.Iby * t28 * t309 - p.Ibz * t27 * t310)
+                    + -p.Ibx * t12 * t308)
+            + F_s_qf1 * (t14 * (t16 * (t11 * t63 + t12 * (t65 - t14 * t67))))
+            + F_s_qf2 * (t14 * (t16 * (t11 * t71 + t12 * (t73 - t14 * t75))))
+            + F_s_qf3 * (t14 * (t16 * (t11 * t78 + t12 * (t65 - t14 * t79))))
+            + F_s_qf4 * (t14 * (t16 * (t11 * t80 + t12 * (t73 - t14 * t81))))
+            + F_s_rf1 * (t14 * (t16 * (t11 * t83 + t12 * (t65 - t14 * t85))))
+            + F_s_rf2 * (t14 * (t16 * (t11 * t86 + t12 * (t73 - t14 * t87))))
+            + k[43] * t211 * t199 * t198
+            - phi_fbdot * (psi_fbdot * (t11 * (t28 * (t27 * (p.Ibz - p.Iby)))))
             - theta_fbdot
-                * (p.Iby * (t37 * t320 - t38 * t319)
-                    + p.Ibz * (-t38 * t321 - t37 * t320)) - s105 * t229 - s107 * t240
-            - t264 * t252 - t265 * t245 - t291 * t298 - t279 * t269;
-        let t323 = t38.powi(2);
-        let t324 = t37.powi(2);
-        let t325 = t23 * (p.Iby * t323 + p.Ibz * t324) + p.Ibx * t317;
-        let t326 = p.Iby * t324 + p.Ibz * t323;
-        let t327 = t38 * (t22 * (t37 * (p.Iby - p.Ibz)));
-        let t328 = t325 * t326 - t327.powi(2);
-        let t329 = 1.0_f64 / (p.Ibx * t328 - k[50] * t317 * t326);
-        let t330 = p.B + y_fb;
-        let t331 = k[4] + y_fb;
-        let t332 = t21
-            * (t26
-                * (t330 * (F_s_qf1 + F_s_qf3 + F_s_rf1)
-                    + t331 * (F_s_qf2 + F_s_qf4 + F_s_rf2)))
+                * (p.Iby * (t27 * t310 - t28 * t309)
+                    + p.Ibz * (-t28 * t311 - t27 * t310)) - s99 * t219 - s101 * t230
+            - t254 * t242 - t255 * t235 - t281 * t288 - t269 * t259;
+        let t313 = t28.powi(2);
+        let t314 = t27.powi(2);
+        let t315 = t13 * (p.Iby * t313 + p.Ibz * t314) + p.Ibx * t307;
+        let t316 = p.Iby * t314 + p.Ibz * t313;
+        let t317 = t28 * (t12 * (t27 * (p.Iby - p.Ibz)));
+        let t318 = t315 * t316 - t317.powi(2);
+        let t319 = 1.0_f64 / (p.Ibx * t318 - k[50] * t307 * t316);
+        let t320 = p.B + y_fb;
+        let t321 = k[4] + y_fb;
+        let t322 = t11
+            * (t16
+                * (t320 * (F_s_qf1 + F_s_qf3 + F_s_rf1)
+                    + t321 * (F_s_qf2 + F_s_qf4 + F_s_rf2)))
             + p.ag * (F_r_qf2 - F_r_qf1 + F_r_qf3 - F_r_qf4)
-            + F_s_pf1 * (t22 * (t34 * (t24 * t63 - t33 * (t60 + s31))))
-            + F_s_pf2 * (t22 * (t34 * (t24 * t69 - t33 * (t60 + s30))))
-            + F_s_pf3 * (t22 * (t34 * (t24 * t70 - t33 * (t60 + s29))))
-            + F_s_pf4 * (t22 * (t34 * (t24 * t71 - t33 * (t60 + s28))))
-            + k[43] * t221 * t213 * t208
+            + F_s_pf1 * (t12 * (t24 * (t14 * t53 - t23 * (t50 + s25))))
+            + F_s_pf2 * (t12 * (t24 * (t14 * t59 - t23 * (t50 + s24))))
+            + F_s_pf3 * (t12 * (t24 * (t14 * t60 - t23 * (t50 + s23))))
+            + F_s_pf4 * (t12 * (t24 * (t14 * t61 - t23 * (t50 + s22))))
+            + k[43] * t211 * t203 * t198
             - phi_fbdot
-                * (t21
-                    * (psi_fbdot * (t22 * (p.Ibx - p.Iby * t323 - p.Ibz * t324))
-                        + -p.Iby * t38 * t319 - p.Ibz * t37 * t320)
-                    + -p.Ibx * t22 * t318)
+                * (t11
+                    * (psi_fbdot * (t12 * (p.Ibx - p.Iby * t313 - p.Ibz * t314))
+                        + -p.Iby * t28 * t309 - p.Ibz * t27 * t310)
+                    + -p.Ibx * t12 * t308)
             - theta_fbdot
-                * (t22
-                    * (p.Iby * (t38 * t320 + t37 * t319)
-                        + p.Ibz * (t37 * t321 - t38 * t320))) - s105 * t231 - s107 * t242
-            - t294 * t298 - t279 * t273;
-        let t333 = p.b * (F_r_pf2 - F_r_pf1 - F_r_pf3 + F_r_pf4)
-            + k[0] * (-F_r_qf1 - F_r_qf3) + k[1] * (-F_r_qf2 - F_r_qf4)
-            + t320 * (p.Iby * t319 + p.Ibz * t321)
+                * (t12
+                    * (p.Iby * (t28 * t310 + t27 * t309)
+                        + p.Ibz * (t27 * t311 - t28 * t310))) - s99 * t221 - s101 * t232
+            - t284 * t288 - t269 * t263;
+        let t323 = p.b * (F_r_pf2 - F_r_pf1 - F_r_pf3 + F_r_pf4)
+            + k[1] * (-F_r_qf1 - F_r_qf3) + k[0] * (-F_r_qf2 - F_r_qf4)
+            + t310 * (p.Iby * t309 + p.Ibz * t311)
             + F_s_pf1
-                * (t22
-                    * (t34
-                        * (t24 * (t67 - t21 * t63) - t33 * (t21 * (t64 + s28) + t66))))
+                * (t12
+                    * (t24
+                        * (t14 * (t57 - t11 * t53) - t23 * (t11 * (t54 + s22) + t56))))
             - F_r_rf1 * k[3] - F_r_rf2 * k[2]
             + F_s_pf2
-                * (t22
-                    * (t34
-                        * (t24 * (t67 - t21 * t69) - t33 * (t21 * (t64 + s29) + t66))))
+                * (t12
+                    * (t24
+                        * (t14 * (t57 - t11 * t59) - t23 * (t11 * (t54 + s23) + t56))))
             + F_s_pf3
-                * (t22
-                    * (t34
-                        * (t24 * (t67 - t21 * t70) - t33 * (t21 * (t64 + s30) + t66))))
+                * (t12
+                    * (t24
+                        * (t14 * (t57 - t11 * t60) - t23 * (t11 * (t54 + s24) + t56))))
             + F_s_pf4
-                * (t22
-                    * (t34
-                        * (t24 * (t67 - t21 * t71) - t33 * (t21 * (t64 + s31) + t66))))
+                * (t12
+                    * (t24
+                        * (t14 * (t57 - t11 * t61) - t23 * (t11 * (t54 + s25) + t56))))
             + F_s_qf1
-                * (t26
-                    * (t21 * (t78 + t33 * t22 * t73)
-                        + t22 * t24 * (t79 - t33 * t22 * t77)))
+                * (t16
+                    * (t11 * (t68 + t23 * t12 * t63)
+                        + t12 * t14 * (t69 - t23 * t12 * t67)))
             + F_s_qf2
-                * (t26
-                    * (t21 * (t86 + t33 * t22 * t81)
-                        + t22 * t24 * (t87 - t33 * t22 * t85)))
+                * (t16
+                    * (t11 * (t76 + t23 * t12 * t71)
+                        + t12 * t14 * (t77 - t23 * t12 * t75)))
             + F_s_qf3
-                * (t26
-                    * (t21 * (t78 + t33 * t22 * t88)
-                        + t22 * t24 * (t79 - t33 * t22 * t89)))
+                * (t16
+                    * (t11 * (t68 + t23 * t12 * t78)
+                        + t12 * t14 * (t69 - t23 * t12 * t79)))
             + F_s_qf4
-                * (t26
-                    * (t21 * (t86 + t33 * t22 * t90)
-                        + t22 * t24 * (t87 - t33 * t22 * t91)))
+                * (t16
+                    * (t11 * (t76 + t23 * t12 * t80)
+                        + t12 * t14 * (t77 - t23 * t12 * t81)))
             + F_s_rf1
-                * (t26
-                    * (t21 * (t78 + t33 * t22 * t93)
-                        + t22 * t24 * (t79 - t33 * t22 * t95)))
+                * (t16
+                    * (t11 * (t68 + t23 * t12 * t83)
+                        + t12 * t14 * (t69 - t23 * t12 * t85)))
             + F_s_rf2
-                * (t26
-                    * (t21 * (t86 + t33 * t22 * t96)
-                        + t22 * t24 * (t87 - t33 * t22 * t97)))
-            + p.Ibx * phi_fbdot * psi_fbdot * t22 + k[43] * t221 * t216 * t208
-            - s105 * t232 - s107 * t243 - t264 * t254 - t265 * t247 - t297 * t298
-            - t279 * t278;
-        let t334 = t27.powi(2);
-        let t335 = theta_rbdot - psi_rbdot * t27;
-        let t336 = phi_rbdot * t48 + psi_rbdot * t49 * t28;
-        let t337 = psi_rbdot * t28 * t48 - phi_rbdot * t49;
-        let t338 = -phi_rbdot * t48 - psi_rbdot * t49 * t28;
-        let t339 = p.a * (F_r_pb3 - F_r_pb1 - F_r_pb2 + F_r_pb4)
+                * (t16
+                    * (t11 * (t76 + t23 * t12 * t86)
+                        + t12 * t14 * (t77 - t23 * t12 * t87)))
+            + p.Ibx * phi_fbdot * psi_fbdot * t12 + k[43] * t211 * t206 * t198
+            - s99 * t222 - s101 * t233 - t254 * t244 - t255 * t237 - t287 * t288
+            - t269 * t268;
+        let t324 = t17.powi(2);
+        let t325 = theta_rbdot - psi_rbdot * t17;
+        let t326 = phi_rbdot * t38 + psi_rbdot * t39 * t18;
+        let t327 = psi_rbdot * t18 * t38 - phi_rbdot * t39;
+        let t328 = -phi_rbdot * t38 - psi_rbdot * t39 * t18;
+        let t329 = p.a * (F_r_pb3 - F_r_pb1 - F_r_pb2 + F_r_pb4)
             + psi_rbdot
-                * (t27 * (-p.Iby * t49 * t336 - p.Ibz * t48 * t337)
-                    + -p.Ibx * t28 * t335)
-            + F_s_qb1 * (t30 * (t32 * (t27 * t112 + t28 * (t114 - t30 * t116))))
-            + F_s_qb2 * (t30 * (t32 * (t27 * t120 + t28 * (t122 - t30 * t124))))
-            + F_s_qb3 * (t30 * (t32 * (t27 * t127 + t28 * (t114 - t30 * t128))))
-            + F_s_qb4 * (t30 * (t32 * (t27 * t129 + t28 * (t122 - t30 * t130))))
-            + F_s_rb1 * (t30 * (t32 * (t27 * t132 + t28 * (t114 - t30 * t134))))
-            + F_s_rb2 * (t30 * (t32 * (t27 * t135 + t28 * (t122 - t30 * t136))))
-            + k[43] * t203 * t184 * t183
-            - phi_rbdot * (psi_rbdot * (t27 * (t49 * (t48 * (p.Ibz - p.Iby)))))
+                * (t17 * (-p.Iby * t39 * t326 - p.Ibz * t38 * t327)
+                    + -p.Ibx * t18 * t325)
+            + F_s_qb1 * (t20 * (t22 * (t17 * t102 + t18 * (t104 - t20 * t106))))
+            + F_s_qb2 * (t20 * (t22 * (t17 * t110 + t18 * (t112 - t20 * t114))))
+            + F_s_qb3 * (t20 * (t22 * (t17 * t117 + t18 * (t104 - t20 * t118))))
+            + F_s_qb4 * (t20 * (t22 * (t17 * t119 + t18 * (t112 - t20 * t120))))
+            + F_s_rb1 * (t20 * (t22 * (t17 * t122 + t18 * (t104 - t20 * t124))))
+            + F_s_rb2 * (t20 * (t22 * (t17 * t125 + t18 * (t112 - t20 * t126))))
+            + k[43] * t193 * t174 * t173
+            - phi_rbdot * (psi_rbdot * (t17 * (t39 * (t38 * (p.Ibz - p.Iby)))))
             - theta_rbdot
-                * (p.Iby * (t48 * t337 - t49 * t336)
-                    + p.Ibz * (-t49 * t338 - t48 * t337)) - s109 * t223 - s111 * t234
-            - t262 * t256 - t263 * t249 - t300 * t304 - t288 * t282;
-        let t340 = t49.powi(2);
-        let t341 = t48.powi(2);
-        let t342 = t29 * (p.Iby * t340 + p.Ibz * t341) + p.Ibx * t334;
-        let t343 = p.Iby * t341 + p.Ibz * t340;
-        let t344 = t49 * (t28 * (t48 * (p.Iby - p.Ibz)));
-        let t345 = t342 * t343 - t344.powi(2);
-        let t346 = 1.0_f64 / (p.Ibx * t345 - k[50] * t334 * t343);
-        let t347 = p.B + y_rb;
-        let t348 = k[4] + y_rb;
-        let t349 = t27
-            * (t32
-                * (t347 * (F_s_qb1 + F_s_qb3 + F_s_rb1)
-                    + t348 * (F_s_qb2 + F_s_qb4 + F_s_rb2)))
+                * (p.Iby * (t38 * t327 - t39 * t326)
+                    + p.Ibz * (-t39 * t328 - t38 * t327)) - s103 * t213 - s105 * t224
+            - t252 * t246 - t253 * t239 - t290 * t294 - t278 * t272;
+        let t330 = t39.powi(2);
+        let t331 = t38.powi(2);
+        let t332 = t19 * (p.Iby * t330 + p.Ibz * t331) + p.Ibx * t324;
+        let t333 = p.Iby * t331 + p.Ibz * t330;
+        let t334 = t39 * (t18 * (t38 * (p.Iby - p.Ibz)));
+        let t335 = t332 * t333 - t334.powi(2);
+        let t336 = 1.0_f64 / (p.Ibx * t335 - k[50] * t324 * t333);
+        let t337 = p.B + y_rb;
+        let t338 = k[4] + y_rb;
+        let t339 = t17
+            * (t22
+                * (t337 * (F_s_qb1 + F_s_qb3 + F_s_rb1)
+                    + t338 * (F_s_qb2 + F_s_qb4 + F_s_rb2)))
             + p.ag * (F_r_qb2 - F_r_qb1 + F_r_qb3 - F_r_qb4)
-            + F_s_pb1 * (t28 * (t36 * (t30 * t102 - t35 * (t99 + s41))))
-            + F_s_pb2 * (t28 * (t36 * (t30 * t108 - t35 * (t99 + s40))))
-            + F_s_pb3 * (t28 * (t36 * (t30 * t109 - t35 * (t99 + s39))))
-            + F_s_pb4 * (t28 * (t36 * (t30 * t110 - t35 * (t99 + s38))))
-            + k[43] * t203 * t188 * t183
+            + F_s_pb1 * (t18 * (t26 * (t20 * t92 - t25 * (t89 + s35))))
+            + F_s_pb2 * (t18 * (t26 * (t20 * t98 - t25 * (t89 + s34))))
+            + F_s_pb3 * (t18 * (t26 * (t20 * t99 - t25 * (t89 + s33))))
+            + F_s_pb4 * (t18 * (t26 * (t20 * t100 - t25 * (t89 + s32))))
+            + k[43] * t193 * t178 * t173
             - phi_rbdot
-                * (t27
-                    * (psi_rbdot * (t28 * (p.Ibx - p.Iby * t340 - p.Ibz * t341))
-                        + -p.Iby * t49 * t336 - p.Ibz * t48 * t337)
-                    + -p.Ibx * t28 * t335)
+                * (t17
+                    * (psi_rbdot * (t18 * (p.Ibx - p.Iby * t330 - p.Ibz * t331))
+                        + -p.Iby * t39 * t326 - p.Ibz * t38 * t327)
+                    + -p.Ibx * t18 * t325)
             - theta_rbdot
-                * (t28
-                    * (p.Iby * (t49 * t337 + t48 * t336)
-                        + p.Ibz * (t48 * t338 - t49 * t337))) - s109 * t225 - s111 * t236
-            - t302 * t304 - t288 * t285;
-        let t350 = p.b * (F_r_pb2 - F_r_pb1 - F_r_pb3 + F_r_pb4)
-            + k[0] * (-F_r_qb1 - F_r_qb3) + k[1] * (-F_r_qb2 - F_r_qb4)
-            + t337 * (p.Iby * t336 + p.Ibz * t338)
+                * (t18
+                    * (p.Iby * (t39 * t327 + t38 * t326)
+                        + p.Ibz * (t38 * t328 - t39 * t327))) - s103 * t215 - s105 * t226
+            - t292 * t294 - t278 * t275;
+        let t340 = p.b * (F_r_pb2 - F_r_pb1 - F_r_pb3 + F_r_pb4)
+            + k[1] * (-F_r_qb1 - F_r_qb3) + k[0] * (-F_r_qb2 - F_r_qb4)
+            + t327 * (p.Iby * t326 + p.Ibz * t328)
             + F_s_pb1
-                * (t28
-                    * (t36
-                        * (t30 * (t106 - t27 * t102)
-                            - t35 * (t27 * (t103 + s38) + t105)))) - F_r_rb1 * k[3]
-            - F_r_rb2 * k[2]
+                * (t18
+                    * (t26
+                        * (t20 * (t96 - t17 * t92) - t25 * (t17 * (t93 + s32) + t95))))
+            - F_r_rb1 * k[3] - F_r_rb2 * k[2]
             + F_s_pb2
-                * (t28
-                    * (t36
-                        * (t30 * (t106 - t27 * t108)
-                            - t35 * (t27 * (t103 + s39) + t105))))
+                * (t18
+                    * (t26
+                        * (t20 * (t96 - t17 * t98) - t25 * (t17 * (t93 + s33) + t95))))
             + F_s_pb3
-                * (t28
-                    * (t36
-                        * (t30 * (t106 - t27 * t109)
-                            - t35 * (t27 * (t103 + s40) + t105))))
+                * (t18
+                    * (t26
+                        * (t20 * (t96 - t17 * t99) - t25 * (t17 * (t93 + s34) + t95))))
             + F_s_pb4
-                * (t28
-                    * (t36
-                        * (t30 * (t106 - t27 * t110)
-                            - t35 * (t27 * (t103 + s41) + t105))))
+                * (t18
+                    * (t26
+                        * (t20 * (t96 - t17 * t100) - t25 * (t17 * (t93 + s35) + t95))))
             + F_s_qb1
-                * (t32
-                    * (t27 * (t117 + t35 * t28 * t112)
-                        + t28 * t30 * (t118 - t35 * t28 * t116)))
+                * (t22
+                    * (t17 * (t107 + t25 * t18 * t102)
+                        + t18 * t20 * (t108 - t25 * t18 * t106)))
             + F_s_qb2
-                * (t32
-                    * (t27 * (t125 + t35 * t28 * t120)
-                        + t28 * t30 * (t126 - t35 * t28 * t124)))
+                * (t22
+                    * (t17 * (t115 + t25 * t18 * t110)
+                        + t18 * t20 * (t116 - t25 * t18 * t114)))
             + F_s_qb3
-                * (t32
-                    * (t27 * (t117 + t35 * t28 * t127)
-                        + t28 * t30 * (t118 - t35 * t28 * t128)))
+                * (t22
+                    * (t17 * (t107 + t25 * t18 * t117)
+                        + t18 * t20 * (t108 - t25 * t18 * t118)))
             + F_s_qb4
-                * (t32
-                    * (t27 * (t125 + t35 * t28 * t129)
-                        + t28 * t30 * (t126 - t35 * t28 * t130)))
+                * (t22
+                    * (t17 * (t115 + t25 * t18 * t119)
+                        + t18 * t20 * (t116 - t25 * t18 * t120)))
             + F_s_rb1
-                * (t32
-                    * (t27 * (t117 + t35 * t28 * t132)
-                        + t28 * t30 * (t118 - t35 * t28 * t134)))
+                * (t22
+                    * (t17 * (t107 + t25 * t18 * t122)
+                        + t18 * t20 * (t108 - t25 * t18 * t124)))
             + F_s_rb2
-                * (t32
-                    * (t27 * (t125 + t35 * t28 * t135)
-                        + t28 * t30 * (t126 - t35 * t28 * t136)))
-            + p.Ibx * phi_rbdot * psi_rbdot * t28 + k[43] * t203 * t196 * t183
-            - s109 * t227 - s111 * t238 - t262 * t257 - t263 * t250 - t303 * t304
-            - t288 * t287;
+                * (t22
+                    * (t17 * (t115 + t25 * t18 * t125)
+                        + t18 * t20 * (t116 - t25 * t18 * t126)))
+            + p.Ibx * phi_rbdot * psi_rbdot * t18 + k[43] * t193 * t186 * t173
+            - s103 * t217 - s105 * t228 - t252 * t247 - t253 * t240 - t293 * t294
+            - t278 * t277;
         [
             k[44]
                 * (p.csy
-                    * (-(phi_cbdot * t222 + phi_rbdot * t223 + psi_cbdot * s87
-                        + psi_rbdot * t225 + t161 + theta_rbdot * t227 + s63)
-                        - (phi_cbdot * t228 + phi_fbdot * t229 + psi_cbdot * s86
-                            + psi_fbdot * t231 + t161 + theta_fbdot * t232 + s62)
-                        - (phi_cbdot * t233 + phi_rbdot * t234 + psi_cbdot * s89
-                            + psi_rbdot * t236 + t169 + theta_rbdot * t238 + s63)
-                        - (phi_cbdot * t239 + phi_fbdot * t240 + psi_cbdot * s88
-                            + psi_fbdot * t242 + t169 + theta_fbdot * t243 + s62))
+                    * (-(phi_cbdot * t212 + phi_rbdot * t213 + psi_cbdot * s81
+                        + psi_rbdot * t215 + t151 + theta_rbdot * t217 + s57)
+                        - (phi_cbdot * t218 + phi_fbdot * t219 + psi_cbdot * s80
+                            + psi_fbdot * t221 + t151 + theta_fbdot * t222 + s56)
+                        - (phi_cbdot * t223 + phi_rbdot * t224 + psi_cbdot * s83
+                            + psi_rbdot * t226 + t159 + theta_rbdot * t228 + s57)
+                        - (phi_cbdot * t229 + phi_fbdot * t230 + psi_cbdot * s82
+                            + psi_fbdot * t232 + t159 + theta_fbdot * t233 + s56))
                     + p.ksy
-                        * (-(s91 - p.ys * t42 + s94) - (s103 - p.ys * t53 + s91)
-                            - (p.ys * t42 + s90 + s94) - (p.ys * t53 + s103 + s90))
-                    + k[43] * (t178 * t203 * t183 + t221 * t217 * t208)),
+                        * (-(s85 - p.ys * t32 + s88) - (s97 - p.ys * t43 + s85)
+                            - (p.ys * t32 + s84 + s88) - (p.ys * t43 + s97 + s84))
+                    + k[43] * (t168 * t193 * t173 + t211 * t207 * t198)),
             k[44]
                 * (p.csz
-                    * (-(phi_cbdot * t244 + phi_fbdot * t245 + t171 + theta_fbdot * t247
-                        + s65)
-                        - (phi_cbdot * t248 + phi_rbdot * t249 + t171
-                            + theta_rbdot * t250 + s66)
-                        - (phi_cbdot * t251 + phi_fbdot * t252 + t166
-                            + theta_fbdot * t254 + s65)
-                        - (phi_cbdot * t255 + phi_rbdot * t256 + t166
-                            + theta_rbdot * t257 + s66))
+                    * (-(phi_cbdot * t234 + phi_fbdot * t235 + t161 + theta_fbdot * t237
+                        + s59)
+                        - (phi_cbdot * t238 + phi_rbdot * t239 + t161
+                            + theta_rbdot * t240 + s60)
+                        - (phi_cbdot * t241 + phi_fbdot * t242 + t156
+                            + theta_fbdot * t244 + s59)
+                        - (phi_cbdot * t245 + phi_rbdot * t246 + t156
+                            + theta_rbdot * t247 + s60))
                     + p.ksz
-                        * (-(k[36] - p.ys * t38 * t22 + s93 + s95)
-                            - (k[36] - p.ys * t49 * t28 + s104 + s93)
-                            - (k[36] + p.ys * t38 * t22 + s92 + s95)
-                            - (k[36] + p.ys * t49 * t28 + s104 + s92))
-                    + k[43] * (t219 * t221 * t208 + t200 * t203 * t183) + k[45]),
-            t314 * (p.Icx * (t137 * (t315 * t311 - t305 * t312)) + t316 * t313),
-            t314
-                * (p.Icx * (t312 * (-t137 * t316 - t315))
-                    + t305 * (p.Icx * t310 - k[47] * t306)),
-            p.Icx * (t314 * (t311 * (t137 * t316 + t315) + -t305 * t312)),
+                        * (-(k[36] - p.ys * t28 * t12 + s87 + s89)
+                            - (k[36] - p.ys * t39 * t18 + s98 + s87)
+                            - (k[36] + p.ys * t28 * t12 + s86 + s89)
+                            - (k[36] + p.ys * t39 * t18 + s98 + s86))
+                    + k[43] * (t209 * t211 * t198 + t190 * t193 * t173) + k[45]),
+            t304 * (p.Icx * (t127 * (t305 * t301 - t295 * t302)) + t306 * t303),
+            t304
+                * (p.Icx * (t302 * (-t127 * t306 - t305))
+                    + t295 * (p.Icx * t300 - k[47] * t296)),
+            p.Icx * (t304 * (t301 * (t127 * t306 + t305) + -t295 * t302)),
             k[48]
-                * (t22 * (t24 * (t34 * (F_s_pf1 + F_s_pf2 + F_s_pf3 + F_s_pf4)))
+                * (t12 * (t14 * (t24 * (F_s_pf1 + F_s_pf2 + F_s_pf3 + F_s_pf4)))
                     + F_r_qf2 - F_r_qf1 - F_r_qf3 + F_r_qf4 - F_r_rf1 + F_r_rf2
-                    + k[43] * t218 * t221 * t208 + s105 + s107),
+                    + k[43] * t208 * t211 * t198 + s99 + s101),
             k[48]
-                * (t22
-                    * (t24
-                        * (t26
+                * (t12
+                    * (t14
+                        * (t16
                             * (F_s_qf1 + F_s_qf2 + F_s_qf3 + F_s_qf4 + F_s_rf1
                                 + F_s_rf2))) + k[49] + F_r_pf1 + F_r_pf2 + F_r_pf3 + F_r_pf4
-                    + k[43] * t221 * t220 * t208 + s106 + s108),
-            t329 * (p.Ibx * (t21 * (t332 * t326 - t322 * t327)) + t333 * t328),
-            t329
-                * (p.Ibx * (t327 * (-t21 * t333 - t332))
-                    + t322 * (p.Ibx * t325 - k[50] * t317)),
-            p.Ibx * (t329 * (t326 * (t21 * t333 + t332) + -t322 * t327)),
+                    + k[43] * t211 * t210 * t198 + s100 + s102),
+            t319 * (p.Ibx * (t11 * (t322 * t316 - t312 * t317)) + t323 * t318),
+            t319
+                * (p.Ibx * (t317 * (-t11 * t323 - t322))
+                    + t312 * (p.Ibx * t315 - k[50] * t307)),
+            p.Ibx * (t319 * (t316 * (t11 * t323 + t322) + -t312 * t317)),
             k[48]
-                * (t28 * (t30 * (t36 * (F_s_pb1 + F_s_pb2 + F_s_pb3 + F_s_pb4)))
+                * (t18 * (t20 * (t26 * (F_s_pb1 + F_s_pb2 + F_s_pb3 + F_s_pb4)))
                     + F_r_qb2 - F_r_qb1 - F_r_qb3 + F_r_qb4 - F_r_rb1 + F_r_rb2
-                    + k[43] * t203 * t198 * t183 + s109 + s111),
+                    + k[43] * t193 * t188 * t173 + s103 + s105),
             k[48]
-                * (t28
-                    * (t30
-                        * (t32
+                * (t18
+                    * (t20
+                        * (t22
                             * (F_s_qb1 + F_s_qb2 + F_s_qb3 + F_s_qb4 + F_s_rb1
                                 + F_s_rb2))) + k[49] + F_r_pb1 + F_r_pb2 + F_r_pb3 + F_r_pb4
-                    + k[43] * t203 * t202 * t183 + s110 + s112),
-            t346 * (p.Ibx * (t27 * (t349 * t343 - t339 * t344)) + t350 * t345),
-            t346
-                * (p.Ibx * (t344 * (-t27 * t350 - t349))
-                    + t339 * (p.Ibx * t342 - k[50] * t334)),
-            p.Ibx * (t346 * (t343 * (t27 * t350 + t349) + -t339 * t344)),
+                    + k[43] * t193 * t192 * t173 + s104 + s106),
+            t336 * (p.Ibx * (t17 * (t339 * t333 - t329 * t334)) + t340 * t335),
+            t336
+                * (p.Ibx * (t334 * (-t17 * t340 - t339))
+                    + t329 * (p.Ibx * t332 - k[50] * t324)),
+            p.Ibx * (t336 * (t333 * (t17 * t340 + t339) + -t329 * t334)),
             y_cbdot,
             z_cbdot,
             theta_cbdot,
@@ -4636,7 +5395,7 @@ impl Model2 {
         &self,
         t: f64,
         x: &[f64; 30],
-        x_r: &[f64; 15],
+        x_r: &[f64; 40],
     ) -> [::runtime::TyreOutput; 20] {
         let p = &self.params;
         let d = &self.derived;
@@ -4645,366 +5404,353 @@ impl Model2 {
         theta_fbdot, phi_fbdot, psi_fbdot, y_rbdot, z_rbdot, theta_rbdot, phi_rbdot,
         psi_rbdot, y_cb, z_cb, theta_cb, phi_cb, psi_cb, y_fb, z_fb, theta_fb, phi_fb,
         psi_fb, y_rb, z_rb, theta_rb, phi_rb, psi_rb] = *x;
-        let [y_cb_r, z_cb_r, theta_cb_r, phi_cb_r, psi_cb_r, y_fb_r, z_fb_r, theta_fb_r,
-        phi_fb_r, psi_fb_r, y_rb_r, z_rb_r, theta_rb_r, phi_rb_r, psi_rb_r] = *x_r;
-        let s0 = z_fb_r - z_fb;
-        let s1 = z_rb_r - z_rb;
-        let s2 = y_fb - y_fb_r;
-        let s3 = y_fb_r - y_fb;
-        let s4 = y_rb - y_rb_r;
-        let s5 = y_rb_r - y_rb;
-        let s6 = theta_fbdot * k[0] + y_fbdot;
-        let s7 = theta_rbdot * k[0] + y_rbdot;
-        let s8 = p.b * theta_fbdot - z_fbdot;
-        let s9 = -p.b * theta_fbdot - z_fbdot;
-        let s10 = theta_fbdot * k[1] - y_fbdot;
-        let s11 = p.b * theta_rbdot - z_rbdot;
-        let s12 = -p.b * theta_rbdot - z_rbdot;
-        let s13 = theta_rbdot * k[1] - y_rbdot;
-        let t3 = theta_fb - theta_fb_r;
-        let t4 = theta_rb - theta_rb_r;
-        let s14 = s0 - p.b * t3;
-        let s15 = p.b * t3 + s0;
-        let s16 = s2 - t3 * k[1];
-        let s17 = s3 - k[0] * t3;
-        let s18 = s1 - p.b * t4;
-        let s19 = p.b * t4 + s1;
-        let s20 = s4 - t4 * k[1];
-        let s21 = s5 - k[0] * t4;
-        let t5 = phi_fb - phi_fb_r;
-        let t6 = p.a * t5;
-        let t7 = -(p.a * t5);
-        let t8 = -(p.a * phi_fbdot);
-        let t9 = psi_fb - psi_fb_r;
-        let t10 = p.ag * t9;
-        let t11 = -(p.ag * t9);
-        let t12 = -(p.ag * psi_fbdot);
-        let t13 = phi_rb - phi_rb_r;
-        let t14 = p.a * t13;
-        let t15 = -(p.a * t13);
-        let t16 = -(p.a * phi_rbdot);
-        let t17 = psi_rb - psi_rb_r;
-        let t18 = p.ag * t17;
-        let t19 = -(p.ag * t17);
-        let t20 = -(p.ag * psi_rbdot);
-        let dS_pf1 = t6 + s15;
-        let dSdot_pf1 = p.a * phi_fbdot + s8;
-        let dS_pf2 = t6 + s14;
-        let dSdot_pf2 = p.a * phi_fbdot + s9;
-        let dS_pf3 = t7 + s15;
-        let dSdot_pf3 = t8 + s8;
-        let dS_pf4 = t7 + s14;
-        let dSdot_pf4 = t8 + s9;
-        let dS_qf1 = t10 + s16;
-        let dSdot_qf1 = p.ag * psi_fbdot + s6;
-        let dS_qf2 = t11 + s17;
-        let dSdot_qf2 = t12 + s10;
-        let dS_qf3 = t11 + s16;
-        let dSdot_qf3 = t12 + s6;
-        let dS_qf4 = t10 + s17;
-        let dSdot_qf4 = p.ag * psi_fbdot + s10;
-        let dS_rf1 = s2 - t3 * k[2];
-        let dSdot_rf1 = theta_fbdot * k[3] + y_fbdot;
-        let dS_rf2 = s3 - k[3] * t3;
-        let dSdot_rf2 = theta_fbdot * k[2] - y_fbdot;
-        let dS_pb1 = t14 + s19;
-        let dSdot_pb1 = p.a * phi_rbdot + s11;
-        let dS_pb2 = t14 + s18;
-        let dSdot_pb2 = p.a * phi_rbdot + s12;
-        let dS_pb3 = t15 + s19;
-        let dSdot_pb3 = t16 + s11;
-        let dS_pb4 = t15 + s18;
-        let dSdot_pb4 = t16 + s12;
-        let dS_qb1 = t18 + s20;
-        let dSdot_qb1 = p.ag * psi_rbdot + s7;
-        let dS_qb2 = t19 + s21;
-        let dSdot_qb2 = t20 + s13;
-        let dS_qb3 = t19 + s20;
-        let dSdot_qb3 = t20 + s7;
-        let dS_qb4 = t18 + s21;
-        let dSdot_qb4 = p.ag * psi_rbdot + s13;
-        let dS_rb1 = s4 - t4 * k[2];
-        let dSdot_rb1 = theta_rbdot * k[3] + y_rbdot;
-        let dS_rb2 = s5 - k[3] * t4;
-        let dSdot_rb2 = theta_rbdot * k[2] - y_rbdot;
-        let t21 = phi_fb.sin();
-        let t22 = phi_fb.cos();
-        let t23 = t22.powi(2);
-        let t24 = psi_fb.cos();
-        let t25 = t23 * t24.powi(2);
-        let t26 = 1.0_f64 / (t21.powi(2) + t25).sqrt();
-        let t27 = phi_rb.sin();
-        let t28 = phi_rb.cos();
-        let t29 = t28.powi(2);
-        let t30 = psi_rb.cos();
-        let t31 = t29 * t30.powi(2);
-        let t32 = 1.0_f64 / (t27.powi(2) + t31).sqrt();
-        let t33 = psi_fb.sin();
-        let t34 = 1.0_f64 / (t33.powi(2) * t23 + t25).sqrt();
-        let t35 = psi_rb.sin();
-        let t36 = 1.0_f64 / (t35.powi(2) * t29 + t31).sqrt();
-        let t37 = theta_fb.cos();
-        let t38 = theta_fb.sin();
-        let t39 = t21 * t24 * t37 + t33 * t38;
-        let t40 = -(p.hb * t39);
-        let t41 = p.a * t33 * t22;
-        let t42 = t21 * t33 * t38 + t24 * t37;
-        let t43 = -(p.b * t42);
-        let t44 = p.b * t42;
-        let t45 = -(p.a * t33 * t22);
-        let t46 = k[1] * t39;
-        let t47 = t22 * t37 * k[1];
-        let t48 = theta_rb.cos();
-        let t49 = theta_rb.sin();
-        let t50 = t27 * t30 * t48 + t35 * t49;
-        let t51 = -(p.hb * t50);
-        let t52 = p.a * t35 * t28;
-        let t53 = t27 * t35 * t49 + t30 * t48;
-        let t54 = -(p.b * t53);
-        let t55 = p.b * t53;
-        let t56 = -(p.a * t35 * t28);
-        let t57 = k[1] * t50;
-        let t58 = t28 * t48 * k[1];
-        let s22 = t26 * (p.Vx * t21 + z_fbdot * t22 * t24);
-        let s23 = t32 * (p.Vx * t27 + z_rbdot * t28 * t30);
-        let s24 = t22 * (t34 * (y_fbdot * t24 - p.Vx * t33));
-        let s25 = t28 * (t36 * (y_rbdot * t30 - p.Vx * t35));
-        let s26 = p.a * t22 * t24 + t40;
-        let s27 = t40 - p.a * t22 * t24;
-        let s28 = t41 + t43;
-        let s29 = t41 + t44;
-        let s30 = t45 + t43;
-        let s31 = t45 + t44;
-        let s32 = p.ag * t22 * t24 + t46;
-        let s33 = t46 - p.ag * t22 * t24;
-        let s34 = t47 - p.ag * t21;
-        let s35 = p.ag * t21 + t47;
-        let s36 = p.a * t28 * t30 + t51;
-        let s37 = t51 - p.a * t28 * t30;
-        let s38 = t52 + t54;
-        let s39 = t52 + t55;
-        let s40 = t56 + t54;
-        let s41 = t56 + t55;
-        let s42 = p.ag * t28 * t30 + t57;
-        let s43 = t57 - p.ag * t28 * t30;
-        let s44 = t58 - p.ag * t27;
-        let s45 = p.ag * t27 + t58;
-        let s46 = psi_fbdot * t21 * (p.B + y_fb) * t26 + s22;
-        let s47 = psi_fbdot * t21 * t26 * (k[4] + y_fb) + s22;
-        let s48 = psi_rbdot * t27 * (p.B + y_rb) * t32 + s23;
-        let s49 = psi_rbdot * t27 * t32 * (k[4] + y_rb) + s23;
-        let t59 = t21 * t33 * t37 - t38 * t24;
-        let t60 = p.hb * t59;
-        let t61 = t21 * t38 * t24 - t33 * t37;
-        let t62 = -(p.b * t61);
-        let t63 = t62 + s26;
-        let t64 = -(p.hb * t59);
-        let t65 = k[5] - z_fb;
-        let t66 = t33 * t22 * t65;
-        let t67 = -(t22 * t24 * t65);
-        let t68 = p.b * t61;
-        let t69 = t68 + s26;
-        let t70 = t62 + s27;
-        let t71 = t68 + s27;
-        let t72 = -(p.B * t38 * t22);
-        let t73 = t72 + s34;
-        let t74 = k[4] - y_fb;
-        let t75 = -(t33 * t74);
-        let t76 = -(p.B * t61);
-        let t77 = t76 + s32;
-        let t78 = t21 * t74;
-        let t79 = t22 * t24 * t74;
-        let t80 = p.B * t38 * t22;
-        let t81 = t80 + s34;
-        let t82 = p.B - y_fb;
-        let t83 = -(t33 * t82);
-        let t84 = p.B * t61;
-        let t85 = t84 + s32;
-        let t86 = t21 * t82;
-        let t87 = t22 * t24 * t82;
-        let t88 = t72 + s35;
-        let t89 = t76 + s33;
-        let t90 = t80 + s35;
-        let t91 = t84 + s33;
-        let t92 = t22 * t37 * k[2];
-        let t93 = t72 + t92;
-        let t94 = k[2] * t39;
-        let t95 = t76 + t94;
-        let t96 = t80 + t92;
-        let t97 = t84 + t94;
-        let t98 = t27 * t35 * t48 - t49 * t30;
-        let t99 = p.hb * t98;
-        let t100 = t27 * t49 * t30 - t35 * t48;
-        let t101 = -(p.b * t100);
-        let t102 = t101 + s36;
-        let t103 = -(p.hb * t98);
-        let t104 = k[5] - z_rb;
-        let t105 = t35 * t28 * t104;
-        let t106 = -(t28 * t30 * t104);
-        let t107 = p.b * t100;
-        let t108 = t107 + s36;
-        let t109 = t101 + s37;
-        let t110 = t107 + s37;
-        let t111 = -(p.B * t49 * t28);
-        let t112 = t111 + s44;
-        let t113 = k[4] - y_rb;
-        let t114 = -(t35 * t113);
-        let t115 = -(p.B * t100);
-        let t116 = t115 + s42;
-        let t117 = t27 * t113;
-        let t118 = t28 * t30 * t113;
-        let t119 = p.B * t49 * t28;
-        let t120 = t119 + s44;
-        let t121 = p.B - y_rb;
-        let t122 = -(t35 * t121);
-        let t123 = p.B * t100;
-        let t124 = t123 + s42;
-        let t125 = t27 * t121;
-        let t126 = t28 * t30 * t121;
-        let t127 = t111 + s45;
-        let t128 = t115 + s43;
-        let t129 = t119 + s45;
-        let t130 = t123 + s43;
-        let t131 = t28 * t48 * k[2];
-        let t132 = t111 + t131;
-        let t133 = k[2] * t50;
-        let t134 = t115 + t133;
-        let t135 = t119 + t131;
-        let t136 = t123 + t133;
+        let [w_pf1, w_pf2, w_pf3, w_pf4, w_qf1, w_qf2, w_qf3, w_qf4, w_rf1, w_rf2, w_pb1,
+        w_pb2, w_pb3, w_pb4, w_qb1, w_qb2, w_qb3, w_qb4, w_rb1, w_rb2, wdot_pf1,
+        wdot_pf2, wdot_pf3, wdot_pf4, wdot_qf1, wdot_qf2, wdot_qf3, wdot_qf4, wdot_rf1,
+        wdot_rf2, wdot_pb1, wdot_pb2, wdot_pb3, wdot_pb4, wdot_qb1, wdot_qb2, wdot_qb3,
+        wdot_qb4, wdot_rb1, wdot_rb2] = *x_r;
+        let s0 = y_fb - theta_fb * k[0];
+        let s1 = theta_fbdot * k[1] + y_fbdot;
+        let s2 = y_rb - theta_rb * k[0];
+        let s3 = theta_rbdot * k[1] + y_rbdot;
+        let s4 = -p.b * theta_fb - z_fb;
+        let s5 = p.b * theta_fb - z_fb;
+        let s6 = p.b * theta_fbdot - z_fbdot;
+        let s7 = -p.b * theta_fbdot - z_fbdot;
+        let s8 = -theta_fb * k[1] - y_fb;
+        let s9 = theta_fbdot * k[0] - y_fbdot;
+        let s10 = -p.b * theta_rb - z_rb;
+        let s11 = p.b * theta_rb - z_rb;
+        let s12 = p.b * theta_rbdot - z_rbdot;
+        let s13 = -p.b * theta_rbdot - z_rbdot;
+        let s14 = -theta_rb * k[1] - y_rb;
+        let s15 = theta_rbdot * k[0] - y_rbdot;
+        let t3 = -(p.a * phi_fb);
+        let t4 = -(p.a * phi_fbdot);
+        let t5 = -(p.ag * psi_fb);
+        let t6 = -(p.ag * psi_fbdot);
+        let t7 = -(p.a * phi_rb);
+        let t8 = -(p.a * phi_rbdot);
+        let t9 = -(p.ag * psi_rb);
+        let t10 = -(p.ag * psi_rbdot);
+        let dS_pf1 = p.a * phi_fb + w_pf1 + s5;
+        let dSdot_pf1 = p.a * phi_fbdot + wdot_pf1 + s6;
+        let dS_pf2 = p.a * phi_fb + w_pf2 + s4;
+        let dSdot_pf2 = p.a * phi_fbdot + wdot_pf2 + s7;
+        let dS_pf3 = t3 + w_pf3 + s5;
+        let dSdot_pf3 = t4 + wdot_pf3 + s6;
+        let dS_pf4 = t3 + w_pf4 + s4;
+        let dSdot_pf4 = t4 + wdot_pf4 + s7;
+        let dS_qf1 = p.ag * psi_fb + w_qf1 + s0;
+        let dSdot_qf1 = p.ag * psi_fbdot + wdot_qf1 + s1;
+        let dS_qf2 = t5 + w_qf2 + s8;
+        let dSdot_qf2 = t6 + wdot_qf2 + s9;
+        let dS_qf3 = t5 + w_qf3 + s0;
+        let dSdot_qf3 = t6 + wdot_qf3 + s1;
+        let dS_qf4 = p.ag * psi_fb + w_qf4 + s8;
+        let dSdot_qf4 = p.ag * psi_fbdot + wdot_qf4 + s9;
+        let dS_rf1 = w_rf1 - theta_fb * k[2] + y_fb;
+        let dSdot_rf1 = theta_fbdot * k[3] + wdot_rf1 + y_fbdot;
+        let dS_rf2 = w_rf2 - theta_fb * k[3] - y_fb;
+        let dSdot_rf2 = theta_fbdot * k[2] + wdot_rf2 - y_fbdot;
+        let dS_pb1 = p.a * phi_rb + w_pb1 + s11;
+        let dSdot_pb1 = p.a * phi_rbdot + wdot_pb1 + s12;
+        let dS_pb2 = p.a * phi_rb + w_pb2 + s10;
+        let dSdot_pb2 = p.a * phi_rbdot + wdot_pb2 + s13;
+        let dS_pb3 = t7 + w_pb3 + s11;
+        let dSdot_pb3 = t8 + wdot_pb3 + s12;
+        let dS_pb4 = t7 + w_pb4 + s10;
+        let dSdot_pb4 = t8 + wdot_pb4 + s13;
+        let dS_qb1 = p.ag * psi_rb + w_qb1 + s2;
+        let dSdot_qb1 = p.ag * psi_rbdot + wdot_qb1 + s3;
+        let dS_qb2 = t9 + w_qb2 + s14;
+        let dSdot_qb2 = t10 + wdot_qb2 + s15;
+        let dS_qb3 = t9 + w_qb3 + s2;
+        let dSdot_qb3 = t10 + wdot_qb3 + s3;
+        let dS_qb4 = p.ag * psi_rb + w_qb4 + s14;
+        let dSdot_qb4 = p.ag * psi_rbdot + wdot_qb4 + s15;
+        let dS_rb1 = w_rb1 - theta_rb * k[2] + y_rb;
+        let dSdot_rb1 = theta_rbdot * k[3] + wdot_rb1 + y_rbdot;
+        let dS_rb2 = w_rb2 - theta_rb * k[3] - y_rb;
+        let dSdot_rb2 = theta_rbdot * k[2] + wdot_rb2 - y_rbdot;
+        let t11 = phi_fb.sin();
+        let t12 = phi_fb.cos();
+        let t13 = t12.powi(2);
+        let t14 = psi_fb.cos();
+        let t15 = t13 * t14.powi(2);
+        let t16 = 1.0_f64 / (t11.powi(2) + t15).sqrt();
+        let t17 = phi_rb.sin();
+        let t18 = phi_rb.cos();
+        let t19 = t18.powi(2);
+        let t20 = psi_rb.cos();
+        let t21 = t19 * t20.powi(2);
+        let t22 = 1.0_f64 / (t17.powi(2) + t21).sqrt();
+        let t23 = psi_fb.sin();
+        let t24 = 1.0_f64 / (t23.powi(2) * t13 + t15).sqrt();
+        let t25 = psi_rb.sin();
+        let t26 = 1.0_f64 / (t25.powi(2) * t19 + t21).sqrt();
+        let t27 = theta_fb.cos();
+        let t28 = theta_fb.sin();
+        let t29 = t11 * t14 * t27 + t23 * t28;
+        let t30 = -(p.hb * t29);
+        let t31 = p.a * t23 * t12;
+        let t32 = t11 * t23 * t28 + t14 * t27;
+        let t33 = -(p.b * t32);
+        let t34 = p.b * t32;
+        let t35 = -(p.a * t23 * t12);
+        let t36 = k[0] * t29;
+        let t37 = t12 * t27 * k[0];
+        let t38 = theta_rb.cos();
+        let t39 = theta_rb.sin();
+        let t40 = t17 * t20 * t38 + t25 * t39;
+        let t41 = -(p.hb * t40);
+        let t42 = p.a * t25 * t18;
+        let t43 = t17 * t25 * t39 + t20 * t38;
+        let t44 = -(p.b * t43);
+        let t45 = p.b * t43;
+        let t46 = -(p.a * t25 * t18);
+        let t47 = k[0] * t40;
+        let t48 = t18 * t38 * k[0];
+        let s16 = t16 * (p.Vx * t11 + z_fbdot * t12 * t14);
+        let s17 = t22 * (p.Vx * t17 + z_rbdot * t18 * t20);
+        let s18 = t12 * (t24 * (y_fbdot * t14 - p.Vx * t23));
+        let s19 = t18 * (t26 * (y_rbdot * t20 - p.Vx * t25));
+        let s20 = p.a * t12 * t14 + t30;
+        let s21 = t30 - p.a * t12 * t14;
+        let s22 = t31 + t33;
+        let s23 = t31 + t34;
+        let s24 = t35 + t33;
+        let s25 = t35 + t34;
+        let s26 = p.ag * t12 * t14 + t36;
+        let s27 = t36 - p.ag * t12 * t14;
+        let s28 = t37 - p.ag * t11;
+        let s29 = p.ag * t11 + t37;
+        let s30 = p.a * t18 * t20 + t41;
+        let s31 = t41 - p.a * t18 * t20;
+        let s32 = t42 + t44;
+        let s33 = t42 + t45;
+        let s34 = t46 + t44;
+        let s35 = t46 + t45;
+        let s36 = p.ag * t18 * t20 + t47;
+        let s37 = t47 - p.ag * t18 * t20;
+        let s38 = t48 - p.ag * t17;
+        let s39 = p.ag * t17 + t48;
+        let s40 = psi_fbdot * t11 * (p.B + y_fb) * t16 + s16;
+        let s41 = psi_fbdot * t11 * t16 * (k[4] + y_fb) + s16;
+        let s42 = psi_rbdot * t17 * (p.B + y_rb) * t22 + s17;
+        let s43 = psi_rbdot * t17 * t22 * (k[4] + y_rb) + s17;
+        let t49 = t11 * t23 * t27 - t28 * t14;
+        let t50 = p.hb * t49;
+        let t51 = t11 * t28 * t14 - t23 * t27;
+        let t52 = -(p.b * t51);
+        let t53 = t52 + s20;
+        let t54 = -(p.hb * t49);
+        let t55 = k[5] - z_fb;
+        let t56 = t23 * t12 * t55;
+        let t57 = -(t12 * t14 * t55);
+        let t58 = p.b * t51;
+        let t59 = t58 + s20;
+        let t60 = t52 + s21;
+        let t61 = t58 + s21;
+        let t62 = -(p.B * t28 * t12);
+        let t63 = t62 + s28;
+        let t64 = k[4] - y_fb;
+        let t65 = -(t23 * t64);
+        let t66 = -(p.B * t51);
+        let t67 = t66 + s26;
+        let t68 = t11 * t64;
+        let t69 = t12 * t14 * t64;
+        let t70 = p.B * t28 * t12;
+        let t71 = t70 + s28;
+        let t72 = p.B - y_fb;
+        let t73 = -(t23 * t72);
+        let t74 = p.B * t51;
+        let t75 = t74 + s26;
+        let t76 = t11 * t72;
+        let t77 = t12 * t14 * t72;
+        let t78 = t62 + s29;
+        let t79 = t66 + s27;
+        let t80 = t70 + s29;
+        let t81 = t74 + s27;
+        let t82 = t12 * t27 * k[2];
+        let t83 = t62 + t82;
+        let t84 = k[2] * t29;
+        let t85 = t66 + t84;
+        let t86 = t70 + t82;
+        let t87 = t74 + t84;
+        let t88 = t17 * t25 * t38 - t39 * t20;
+        let t89 = p.hb * t88;
+        let t90 = t17 * t39 * t20 - t25 * t38;
+        let t91 = -(p.b * t90);
+        let t92 = t91 + s30;
+        let t93 = -(p.hb * t88);
+        let t94 = k[5] - z_rb;
+        let t95 = t25 * t18 * t94;
+        let t96 = -(t18 * t20 * t94);
+        let t97 = p.b * t90;
+        let t98 = t97 + s30;
+        let t99 = t91 + s31;
+        let t100 = t97 + s31;
+        let t101 = -(p.B * t39 * t18);
+        let t102 = t101 + s38;
+        let t103 = k[4] - y_rb;
+        let t104 = -(t25 * t103);
+        let t105 = -(p.B * t90);
+        let t106 = t105 + s36;
+        let t107 = t17 * t103;
+        let t108 = t18 * t20 * t103;
+        let t109 = p.B * t39 * t18;
+        let t110 = t109 + s38;
+        let t111 = p.B - y_rb;
+        let t112 = -(t25 * t111);
+        let t113 = p.B * t90;
+        let t114 = t113 + s36;
+        let t115 = t17 * t111;
+        let t116 = t18 * t20 * t111;
+        let t117 = t101 + s39;
+        let t118 = t105 + s37;
+        let t119 = t109 + s39;
+        let t120 = t113 + s37;
+        let t121 = t18 * t38 * k[2];
+        let t122 = t101 + t121;
+        let t123 = k[2] * t40;
+        let t124 = t105 + t123;
+        let t125 = t109 + t121;
+        let t126 = t113 + t123;
         let F_r_pf1 = d.F0_p + p.cp * dSdot_pf1 + dS_pf1 * p.kp;
-        let V_s_pf1 = psi_fbdot * (t22 * (t34 * (t24 * t63 - t33 * (t60 + s31))))
+        let V_s_pf1 = psi_fbdot * (t12 * (t24 * (t14 * t53 - t23 * (t50 + s25))))
             + theta_fbdot
-                * (t22
-                    * (t34
-                        * (t24 * (t67 - t21 * t63) - t33 * (t21 * (t64 + s28) + t66))))
-            + s24;
+                * (t12
+                    * (t24
+                        * (t14 * (t57 - t11 * t53) - t23 * (t11 * (t54 + s22) + t56))))
+            + s18;
         let F_r_pf2 = d.F0_p + p.cp * dSdot_pf2 + dS_pf2 * p.kp;
-        let V_s_pf2 = psi_fbdot * (t22 * (t34 * (t24 * t69 - t33 * (t60 + s30))))
+        let V_s_pf2 = psi_fbdot * (t12 * (t24 * (t14 * t59 - t23 * (t50 + s24))))
             + theta_fbdot
-                * (t22
-                    * (t34
-                        * (t24 * (t67 - t21 * t69) - t33 * (t21 * (t64 + s29) + t66))))
-            + s24;
+                * (t12
+                    * (t24
+                        * (t14 * (t57 - t11 * t59) - t23 * (t11 * (t54 + s23) + t56))))
+            + s18;
         let F_r_pf3 = d.F0_p + p.cp * dSdot_pf3 + dS_pf3 * p.kp;
-        let V_s_pf3 = psi_fbdot * (t22 * (t34 * (t24 * t70 - t33 * (t60 + s29))))
+        let V_s_pf3 = psi_fbdot * (t12 * (t24 * (t14 * t60 - t23 * (t50 + s23))))
             + theta_fbdot
-                * (t22
-                    * (t34
-                        * (t24 * (t67 - t21 * t70) - t33 * (t21 * (t64 + s30) + t66))))
-            + s24;
+                * (t12
+                    * (t24
+                        * (t14 * (t57 - t11 * t60) - t23 * (t11 * (t54 + s24) + t56))))
+            + s18;
         let F_r_pf4 = d.F0_p + p.cp * dSdot_pf4 + dS_pf4 * p.kp;
-        let V_s_pf4 = psi_fbdot * (t22 * (t34 * (t24 * t71 - t33 * (t60 + s28))))
+        let V_s_pf4 = psi_fbdot * (t12 * (t24 * (t14 * t61 - t23 * (t50 + s22))))
             + theta_fbdot
-                * (t22
-                    * (t34
-                        * (t24 * (t67 - t21 * t71) - t33 * (t21 * (t64 + s31) + t66))))
-            + s24;
+                * (t12
+                    * (t24
+                        * (t14 * (t57 - t11 * t61) - t23 * (t11 * (t54 + s25) + t56))))
+            + s18;
         let F_r_qf1 = d.F0_q + p.cq * dSdot_qf1 + dS_qf1 * p.kq;
-        let V_s_qf1 = phi_fbdot * (t24 * (t26 * (t21 * t73 + t22 * (t75 - t24 * t77))))
+        let V_s_qf1 = phi_fbdot * (t14 * (t16 * (t11 * t63 + t12 * (t65 - t14 * t67))))
             + theta_fbdot
-                * (t26
-                    * (t21 * (t78 + t33 * t22 * t73)
-                        + t22 * t24 * (t79 - t33 * t22 * t77))) + s46;
+                * (t16
+                    * (t11 * (t68 + t23 * t12 * t63)
+                        + t12 * t14 * (t69 - t23 * t12 * t67))) + s40;
         let F_r_qf2 = d.F0_q + p.cq * dSdot_qf2 + dS_qf2 * p.kq;
-        let V_s_qf2 = phi_fbdot * (t24 * (t26 * (t21 * t81 + t22 * (t83 - t24 * t85))))
+        let V_s_qf2 = phi_fbdot * (t14 * (t16 * (t11 * t71 + t12 * (t73 - t14 * t75))))
             + theta_fbdot
-                * (t26
-                    * (t21 * (t86 + t33 * t22 * t81)
-                        + t22 * t24 * (t87 - t33 * t22 * t85))) + s47;
+                * (t16
+                    * (t11 * (t76 + t23 * t12 * t71)
+                        + t12 * t14 * (t77 - t23 * t12 * t75))) + s41;
         let F_r_qf3 = d.F0_q + p.cq * dSdot_qf3 + dS_qf3 * p.kq;
-        let V_s_qf3 = phi_fbdot * (t24 * (t26 * (t21 * t88 + t22 * (t75 - t24 * t89))))
+        let V_s_qf3 = phi_fbdot * (t14 * (t16 * (t11 * t78 + t12 * (t65 - t14 * t79))))
             + theta_fbdot
-                * (t26
-                    * (t21 * (t78 + t33 * t22 * t88)
-                        + t22 * t24 * (t79 - t33 * t22 * t89))) + s46;
+                * (t16
+                    * (t11 * (t68 + t23 * t12 * t78)
+                        + t12 * t14 * (t69 - t23 * t12 * t79))) + s40;
         let F_r_qf4 = d.F0_q + p.cq * dSdot_qf4 + dS_qf4 * p.kq;
-        let V_s_qf4 = phi_fbdot * (t24 * (t26 * (t21 * t90 + t22 * (t83 - t24 * t91))))
+        let V_s_qf4 = phi_fbdot * (t14 * (t16 * (t11 * t80 + t12 * (t73 - t14 * t81))))
             + theta_fbdot
-                * (t26
-                    * (t21 * (t86 + t33 * t22 * t90)
-                        + t22 * t24 * (t87 - t33 * t22 * t91))) + s47;
+                * (t16
+                    * (t11 * (t76 + t23 * t12 * t80)
+                        + t12 * t14 * (t77 - t23 * t12 * t81))) + s41;
         let F_r_rf1 = d.F0_r + p.cr * dSdot_rf1 + dS_rf1 * p.kr;
-        let V_s_rf1 = phi_fbdot * (t24 * (t26 * (t21 * t93 + t22 * (t75 - t24 * t95))))
+        let V_s_rf1 = phi_fbdot * (t14 * (t16 * (t11 * t83 + t12 * (t65 - t14 * t85))))
             + theta_fbdot
-                * (t26
-                    * (t21 * (t78 + t33 * t22 * t93)
-                        + t22 * t24 * (t79 - t33 * t22 * t95))) + s46;
+                * (t16
+                    * (t11 * (t68 + t23 * t12 * t83)
+                        + t12 * t14 * (t69 - t23 * t12 * t85))) + s40;
         let F_r_rf2 = d.F0_r + p.cr * dSdot_rf2 + dS_rf2 * p.kr;
-        let V_s_rf2 = phi_fbdot * (t24 * (t26 * (t21 * t96 + t22 * (t83 - t24 * t97))))
+        let V_s_rf2 = phi_fbdot * (t14 * (t16 * (t11 * t86 + t12 * (t73 - t14 * t87))))
             + theta_fbdot
-                * (t26
-                    * (t21 * (t86 + t33 * t22 * t96)
-                        + t22 * t24 * (t87 - t33 * t22 * t97))) + s47;
+                * (t16
+                    * (t11 * (t76 + t23 * t12 * t86)
+                        + t12 * t14 * (t77 - t23 * t12 * t87))) + s41;
         let F_r_pb1 = d.F0_p + p.cp * dSdot_pb1 + dS_pb1 * p.kp;
-        let V_s_pb1 = psi_rbdot * (t28 * (t36 * (t30 * t102 - t35 * (t99 + s41))))
+        let V_s_pb1 = psi_rbdot * (t18 * (t26 * (t20 * t92 - t25 * (t89 + s35))))
             + theta_rbdot
-                * (t28
-                    * (t36
-                        * (t30 * (t106 - t27 * t102)
-                            - t35 * (t27 * (t103 + s38) + t105)))) + s25;
+                * (t18
+                    * (t26
+                        * (t20 * (t96 - t17 * t92) - t25 * (t17 * (t93 + s32) + t95))))
+            + s19;
         let F_r_pb2 = d.F0_p + p.cp * dSdot_pb2 + dS_pb2 * p.kp;
-        let V_s_pb2 = psi_rbdot * (t28 * (t36 * (t30 * t108 - t35 * (t99 + s40))))
+        let V_s_pb2 = psi_rbdot * (t18 * (t26 * (t20 * t98 - t25 * (t89 + s34))))
             + theta_rbdot
-                * (t28
-                    * (t36
-                        * (t30 * (t106 - t27 * t108)
-                            - t35 * (t27 * (t103 + s39) + t105)))) + s25;
+                * (t18
+                    * (t26
+                        * (t20 * (t96 - t17 * t98) - t25 * (t17 * (t93 + s33) + t95))))
+            + s19;
         let F_r_pb3 = d.F0_p + p.cp * dSdot_pb3 + dS_pb3 * p.kp;
-        let V_s_pb3 = psi_rbdot * (t28 * (t36 * (t30 * t109 - t35 * (t99 + s39))))
+        let V_s_pb3 = psi_rbdot * (t18 * (t26 * (t20 * t99 - t25 * (t89 + s33))))
             + theta_rbdot
-                * (t28
-                    * (t36
-                        * (t30 * (t106 - t27 * t109)
-                            - t35 * (t27 * (t103 + s40) + t105)))) + s25;
+                * (t18
+                    * (t26
+                        * (t20 * (t96 - t17 * t99) - t25 * (t17 * (t93 + s34) + t95))))
+            + s19;
         let F_r_pb4 = d.F0_p + p.cp * dSdot_pb4 + dS_pb4 * p.kp;
-        let V_s_pb4 = psi_rbdot * (t28 * (t36 * (t30 * t110 - t35 * (t99 + s38))))
+        let V_s_pb4 = psi_rbdot * (t18 * (t26 * (t20 * t100 - t25 * (t89 + s32))))
             + theta_rbdot
-                * (t28
-                    * (t36
-                        * (t30 * (t106 - t27 * t110)
-                            - t35 * (t27 * (t103 + s41) + t105)))) + s25;
+                * (t18
+                    * (t26
+                        * (t20 * (t96 - t17 * t100) - t25 * (t17 * (t93 + s35) + t95))))
+            + s19;
         let F_r_qb1 = d.F0_q + p.cq * dSdot_qb1 + dS_qb1 * p.kq;
         let V_s_qb1 = phi_rbdot
-            * (t30 * (t32 * (t27 * t112 + t28 * (t114 - t30 * t116))))
+            * (t20 * (t22 * (t17 * t102 + t18 * (t104 - t20 * t106))))
             + theta_rbdot
-                * (t32
-                    * (t27 * (t117 + t35 * t28 * t112)
-                        + t28 * t30 * (t118 - t35 * t28 * t116))) + s48;
+                * (t22
+                    * (t17 * (t107 + t25 * t18 * t102)
+                        + t18 * t20 * (t108 - t25 * t18 * t106))) + s42;
         let F_r_qb2 = d.F0_q + p.cq * dSdot_qb2 + dS_qb2 * p.kq;
         let V_s_qb2 = phi_rbdot
-            * (t30 * (t32 * (t27 * t120 + t28 * (t122 - t30 * t124))))
+            * (t20 * (t22 * (t17 * t110 + t18 * (t112 - t20 * t114))))
             + theta_rbdot
-                * (t32
-                    * (t27 * (t125 + t35 * t28 * t120)
-                        + t28 * t30 * (t126 - t35 * t28 * t124))) + s49;
+                * (t22
+                    * (t17 * (t115 + t25 * t18 * t110)
+                        + t18 * t20 * (t116 - t25 * t18 * t114))) + s43;
         let F_r_qb3 = d.F0_q + p.cq * dSdot_qb3 + dS_qb3 * p.kq;
         let V_s_qb3 = phi_rbdot
-            * (t30 * (t32 * (t27 * t127 + t28 * (t114 - t30 * t128))))
+            * (t20 * (t22 * (t17 * t117 + t18 * (t104 - t20 * t118))))
             + theta_rbdot
-                * (t32
-                    * (t27 * (t117 + t35 * t28 * t127)
-                        + t28 * t30 * (t118 - t35 * t28 * t128))) + s48;
+                * (t22
+                    * (t17 * (t107 + t25 * t18 * t117)
+                        + t18 * t20 * (t108 - t25 * t18 * t118))) + s42;
         let F_r_qb4 = d.F0_q + p.cq * dSdot_qb4 + dS_qb4 * p.kq;
         let V_s_qb4 = phi_rbdot
-            * (t30 * (t32 * (t27 * t129 + t28 * (t122 - t30 * t130))))
+            * (t20 * (t22 * (t17 * t119 + t18 * (t112 - t20 * t120))))
             + theta_rbdot
-                * (t32
-                    * (t27 * (t125 + t35 * t28 * t129)
-                        + t28 * t30 * (t126 - t35 * t28 * t130))) + s49;
+                * (t22
+                    * (t17 * (t115 + t25 * t18 * t119)
+                        + t18 * t20 * (t116 - t25 * t18 * t120))) + s43;
         let F_r_rb1 = d.F0_r + p.cr * dSdot_rb1 + dS_rb1 * p.kr;
         let V_s_rb1 = phi_rbdot
-            * (t30 * (t32 * (t27 * t132 + t28 * (t114 - t30 * t134))))
+            * (t20 * (t22 * (t17 * t122 + t18 * (t104 - t20 * t124))))
             + theta_rbdot
-                * (t32
-                    * (t27 * (t117 + t35 * t28 * t132)
-                        + t28 * t30 * (t118 - t35 * t28 * t134))) + s48;
+                * (t22
+                    * (t17 * (t107 + t25 * t18 * t122)
+                        + t18 * t20 * (t108 - t25 * t18 * t124))) + s42;
         let F_r_rb2 = d.F0_r + p.cr * dSdot_rb2 + dS_rb2 * p.kr;
         let V_s_rb2 = phi_rbdot
-            * (t30 * (t32 * (t27 * t135 + t28 * (t122 - t30 * t136))))
+            * (t20 * (t22 * (t17 * t125 + t18 * (t112 - t20 * t126))))
             + theta_rbdot
-                * (t32
-                    * (t27 * (t125 + t35 * t28 * t135)
-                        + t28 * t30 * (t126 - t35 * t28 * t136))) + s49;
+                * (t22
+                    * (t17 * (t115 + t25 * t18 * t125)
+                        + t18 * t20 * (t116 - t25 * t18 * t126))) + s43;
         let k_s_pf1 = d.ks0_pf1;
         let k_s_pf2 = d.ks0_pf2;
         let k_s_pf3 = d.ks0_pf3;
@@ -5045,249 +5791,249 @@ impl Model2 {
         let F_s_qb4 = -(V_s_qb4 * k_s_qb4 * k[6]);
         let F_s_rb1 = -(V_s_rb1 * k_s_rb1 * k[6]);
         let F_s_rb2 = -(V_s_rb2 * k_s_rb2 * k[6]);
-        let t137 = phi_cb.sin();
-        let t138 = psi_cb.sin();
-        let t139 = theta_cb.cos();
-        let t140 = theta_cb.sin();
-        let t141 = psi_cb.cos();
-        let t142 = phi_cb.cos();
-        let t143 = t137 * t141 * t139 + t138 * t140;
-        let t144 = k[7] * t143;
-        let t145 = p.lb * t138 * t142;
-        let t146 = -(p.lb * t138 * t142);
-        let t147 = t137 * t138 * t140 + t141 * t139;
-        let t148 = t140 * t141 - t137 * t138 * t139;
-        let t149 = k[7] * t148;
-        let t150 = t142 * t141 * t139 * k[7];
-        let t151 = t138 * t142 * t139 * k[7];
-        let t152 = -(t137 * t139 * k[7]);
-        let s50 = y_cb + k[7] * (t137 * t138 * t139 - t140 * t141);
-        let s51 = z_cb + t142 * t139 * k[7];
-        let s52 = p.lb * t142 * t141 + t144;
-        let s53 = t144 - p.lb * t142 * t141;
-        let s54 = p.yd * (t137 * t140 * t141 - t138 * t139) + k[8] * t143;
-        let s55 = -p.lb * t137 - z_fb;
-        let s56 = t145 - y_fb;
-        let s57 = p.lb * t137 - z_rb;
-        let s58 = t146 - y_rb;
-        let s59 = p.lb - k[9] * t50;
-        let s60 = k[10] - k[9] * t39;
-        let s61 = y_cb + p.yd * t147;
-        let s62 = y_cbdot - y_fbdot;
-        let s63 = y_cbdot - y_rbdot;
-        let s64 = p.yd * t140 * t142 + z_cb;
-        let s65 = z_cbdot - z_fbdot;
-        let s66 = z_cbdot - z_rbdot;
-        let s67 = t145 + t149;
-        let s68 = t150 - p.lb * t137 * t141;
-        let s69 = p.lb * t137 * t141 + t150;
-        let s70 = t146 + t149;
-        let s71 = p.lb * t137 * t138 + t151;
-        let s72 = t151 - p.lb * t137 * t138;
-        let s73 = t152 - p.lb * t142;
-        let s74 = p.lb * t142 + t152;
-        let s75 = p.yd * t61 - k[11] * t39;
-        let s76 = 2.0_f64 * y_cb + k[12] * t147;
-        let s77 = k[12] * t140 * t142 + 2.0_f64 * z_cb;
-        let s78 = t137 * (-p.yd * t140 - t139 * k[8]);
-        let s79 = t142 * (t141 * (p.yd * t140 + t139 * k[8]));
-        let s80 = t138 * (t142 * (p.yd * t140 + t139 * k[8]));
-        let s81 = p.yd * (-t137 * t138 * t140 - t141 * t139) + k[8] * t148;
-        let s82 = k[13] * t147 - 2.0_f64 * y_cb;
-        let s83 = k[13] * t140 * t142 - 2.0_f64 * z_cb;
-        let s84 = p.yd * t100 - k[11] * t50;
-        let t153 = t137 * t140 * t141 - t138 * t139;
-        let t154 = -(p.ys * t153);
-        let t155 = p.ys * t153;
-        let t156 = t137 * t138 * t139 - t140 * t141;
-        let s85 = p.lb * t142 * t141 + s54;
-        let s86 = t154 + s52;
-        let s87 = t154 + s53;
-        let s88 = t155 + s52;
-        let s89 = t155 + s53;
-        let s90 = s50 - p.ys * t147;
-        let s91 = p.ys * t147 + s50;
-        let s92 = s51 - p.ys * t140 * t142;
-        let s93 = p.ys * t140 * t142 + s51;
-        let s94 = s56 - k[9] * t59;
-        let s95 = s55 - t22 * t37 * k[9];
-        let s96 = s54 - p.lb * t142 * t141;
-        let s97 = s61 + k[8] * t156;
-        let s98 = s64 + t142 * t139 * k[8];
-        let s99 = s76 + k[14] * t156;
-        let s100 = s77 + k[14] * t142 * t139;
-        let s101 = s82 + k[15] * t156;
-        let s102 = s83 + k[15] * t142 * t139;
-        let s103 = s58 - k[9] * t98;
-        let s104 = s57 - t28 * t48 * k[9];
-        let t157 = p.ys * t61;
-        let t158 = t157 + s60 + s86;
-        let t159 = -(p.ys * t140 * t142 * t141);
-        let t160 = -(t22 * t24 * t37 * k[9]);
-        let t161 = -t137 * t138 * t140 - t141 * t139;
-        let t162 = -(p.ys * t161);
-        let t163 = -t21 * t33 * t38 - t24 * t37;
-        let t164 = t38 * t24 - t21 * t33 * t37;
-        let t165 = -(k[9] * t164);
-        let t166 = t138 * t139 - t137 * t140 * t141;
-        let t167 = k[7] * t166;
-        let t168 = theta_cbdot * (t167 - p.ys * t143);
-        let t169 = t33 * t37 - t21 * t38 * t24;
-        let t170 = -(k[9] * t169);
-        let t171 = phi_cbdot * (t159 + s68) + phi_fbdot * (p.ys * t38 * t22 * t24 + t160)
-            + psi_cbdot * (t162 + s70) + psi_fbdot * (p.ys * t163 + t165) + t168
-            + theta_fbdot * (p.ys * t39 + t170);
-        let t172 = p.ys * t42 + s90 + s94;
-        let t173 = -(p.ys * t138 * t140 * t142);
-        let t174 = -(t33 * t22 * t37 * k[9]);
-        let t175 = -(k[9] * t39);
-        let t176 = k[7] * t161;
-        let t177 = theta_cbdot * (t176 - p.ys * t156);
-        let t178 = -(k[9] * t163);
-        let t179 = phi_cbdot * (t173 + s72) + phi_fbdot * (p.ys * t33 * t38 * t22 + t174)
-            + psi_cbdot * s86 + psi_fbdot * (t157 + t175) + t177
-            + theta_fbdot * (p.ys * t59 + t178) + s62;
-        let t180 = k[36] + p.ys * t38 * t22 + s92 + s95;
-        let t181 = p.ys * t137 * t140;
-        let t182 = t21 * t37 * k[9];
-        let t183 = -(t140 * t142 * k[7]);
-        let t184 = theta_cbdot * (t183 - p.ys * t142 * t139);
-        let t185 = t38 * t22 * k[9];
-        let t186 = phi_cbdot * (t181 + s73) + phi_fbdot * (t182 - p.ys * t21 * t38)
-            + t184 + theta_fbdot * (p.ys * t22 * t37 + t185) + s65;
-        let t187 = -(p.ys * t61);
-        let t188 = t187 + s60 + s88;
-        let t189 = p.ys * t140 * t142 * t141;
-        let t190 = p.ys * t161;
-        let t191 = theta_cbdot * (p.ys * t143 + t167);
-        let t192 = phi_cbdot * (t189 + s68) + phi_fbdot * (t160 - p.ys * t38 * t22 * t24)
-            + psi_cbdot * (t190 + s70) + psi_fbdot * (t165 - p.ys * t163) + t191
-            + theta_fbdot * (t170 - p.ys * t39);
-        let t193 = s91 - p.ys * t42 + s94;
-        let t194 = p.ys * t138 * t140 * t142;
-        let t195 = theta_cbdot * (p.ys * t156 + t176);
-        let t196 = phi_cbdot * (t194 + s72) + phi_fbdot * (t174 - p.ys * t33 * t38 * t22)
-            + psi_cbdot * s88 + psi_fbdot * (t187 + t175) + t195
-            + theta_fbdot * (t178 - p.ys * t59) + s62;
-        let t197 = k[36] - p.ys * t38 * t22 + s93 + s95;
-        let t198 = -(p.ys * t137 * t140);
-        let t199 = theta_cbdot * (p.ys * t142 * t139 + t183);
-        let t200 = phi_cbdot * (t198 + s73) + phi_fbdot * (p.ys * t21 * t38 + t182)
-            + t199 + theta_fbdot * (t185 - p.ys * t22 * t37) + s65;
-        let t201 = t22 * (p.yd * t38 - t37 * k[11]) + k[36] + s55 + s98;
-        let t202 = k[10] + s85 + s75;
-        let t203 = p.yd * t42 + s56 + s97 - k[11] * t59;
-        let t204 = t201.powi(2) + t202.powi(2) + t203.powi(2);
-        let t205 = 1.0_f64 / t204.sqrt();
-        let t206 = t142 * (p.yd * t139 - t140 * k[8]);
-        let t207 = p.yd * t143 + k[8] * t166;
-        let t208 = p.yd * t156 + k[8] * t161;
-        let t209 = k[39] * t138 * t142;
-        let t210 = k[37] * t138 * t142;
-        let t211 = k[37] * t137;
-        let t212 = k[39] * t137;
-        let t213 = t205
+        let t127 = phi_cb.sin();
+        let t128 = psi_cb.sin();
+        let t129 = theta_cb.cos();
+        let t130 = theta_cb.sin();
+        let t131 = psi_cb.cos();
+        let t132 = phi_cb.cos();
+        let t133 = t127 * t131 * t129 + t128 * t130;
+        let t134 = k[7] * t133;
+        let t135 = p.lb * t128 * t132;
+        let t136 = -(p.lb * t128 * t132);
+        let t137 = t127 * t128 * t130 + t131 * t129;
+        let t138 = t130 * t131 - t127 * t128 * t129;
+        let t139 = k[7] * t138;
+        let t140 = t132 * t131 * t129 * k[7];
+        let t141 = t128 * t132 * t129 * k[7];
+        let t142 = -(t127 * t129 * k[7]);
+        let s44 = y_cb + k[7] * (t127 * t128 * t129 - t130 * t131);
+        let s45 = z_cb + t132 * t129 * k[7];
+        let s46 = p.lb * t132 * t131 + t134;
+        let s47 = t134 - p.lb * t132 * t131;
+        let s48 = p.yd * (t127 * t130 * t131 - t128 * t129) + k[8] * t133;
+        let s49 = -p.lb * t127 - z_fb;
+        let s50 = t135 - y_fb;
+        let s51 = p.lb * t127 - z_rb;
+        let s52 = t136 - y_rb;
+        let s53 = p.lb - k[9] * t40;
+        let s54 = k[10] - k[9] * t29;
+        let s55 = y_cb + p.yd * t137;
+        let s56 = y_cbdot - y_fbdot;
+        let s57 = y_cbdot - y_rbdot;
+        let s58 = p.yd * t130 * t132 + z_cb;
+        let s59 = z_cbdot - z_fbdot;
+        let s60 = z_cbdot - z_rbdot;
+        let s61 = t135 + t139;
+        let s62 = t140 - p.lb * t127 * t131;
+        let s63 = p.lb * t127 * t131 + t140;
+        let s64 = t136 + t139;
+        let s65 = p.lb * t127 * t128 + t141;
+        let s66 = t141 - p.lb * t127 * t128;
+        let s67 = t142 - p.lb * t132;
+        let s68 = p.lb * t132 + t142;
+        let s69 = p.yd * t51 - k[11] * t29;
+        let s70 = 2.0_f64 * y_cb + k[12] * t137;
+        let s71 = k[12] * t130 * t132 + 2.0_f64 * z_cb;
+        let s72 = t127 * (-p.yd * t130 - t129 * k[8]);
+        let s73 = t132 * (t131 * (p.yd * t130 + t129 * k[8]));
+        let s74 = t128 * (t132 * (p.yd * t130 + t129 * k[8]));
+        let s75 = p.yd * (-t127 * t128 * t130 - t131 * t129) + k[8] * t138;
+        let s76 = k[13] * t137 - 2.0_f64 * y_cb;
+        let s77 = k[13] * t130 * t132 - 2.0_f64 * z_cb;
+        let s78 = p.yd * t90 - k[11] * t40;
+        let t143 = t127 * t130 * t131 - t128 * t129;
+        let t144 = -(p.ys * t143);
+        let t145 = p.ys * t143;
+        let t146 = t127 * t128 * t129 - t130 * t131;
+        let s79 = p.lb * t132 * t131 + s48;
+        let s80 = t144 + s46;
+        let s81 = t144 + s47;
+        let s82 = t145 + s46;
+        let s83 = t145 + s47;
+        let s84 = s44 - p.ys * t137;
+        let s85 = p.ys * t137 + s44;
+        let s86 = s45 - p.ys * t130 * t132;
+        let s87 = p.ys * t130 * t132 + s45;
+        let s88 = s50 - k[9] * t49;
+        let s89 = s49 - t12 * t27 * k[9];
+        let s90 = s48 - p.lb * t132 * t131;
+        let s91 = s55 + k[8] * t146;
+        let s92 = s58 + t132 * t129 * k[8];
+        let s93 = s70 + k[14] * t146;
+        let s94 = s71 + k[14] * t132 * t129;
+        let s95 = s76 + k[15] * t146;
+        let s96 = s77 + k[15] * t132 * t129;
+        let s97 = s52 - k[9] * t88;
+        let s98 = s51 - t18 * t38 * k[9];
+        let t147 = p.ys * t51;
+        let t148 = t147 + s54 + s80;
+        let t149 = -(p.ys * t130 * t132 * t131);
+        let t150 = -(t12 * t14 * t27 * k[9]);
+        let t151 = -t127 * t128 * t130 - t131 * t129;
+        let t152 = -(p.ys * t151);
+        let t153 = -t11 * t23 * t28 - t14 * t27;
+        let t154 = t28 * t14 - t11 * t23 * t27;
+        let t155 = -(k[9] * t154);
+        let t156 = t128 * t129 - t127 * t130 * t131;
+        let t157 = k[7] * t156;
+        let t158 = theta_cbdot * (t157 - p.ys * t133);
+        let t159 = t23 * t27 - t11 * t28 * t14;
+        let t160 = -(k[9] * t159);
+        let t161 = phi_cbdot * (t149 + s62) + phi_fbdot * (p.ys * t28 * t12 * t14 + t150)
+            + psi_cbdot * (t152 + s64) + psi_fbdot * (p.ys * t153 + t155) + t158
+            + theta_fbdot * (p.ys * t29 + t160);
+        let t162 = p.ys * t32 + s84 + s88;
+        let t163 = -(p.ys * t128 * t130 * t132);
+        let t164 = -(t23 * t12 * t27 * k[9]);
+        let t165 = -(k[9] * t29);
+        let t166 = k[7] * t151;
+        let t167 = theta_cbdot * (t166 - p.ys * t146);
+        let t168 = -(k[9] * t153);
+        let t169 = phi_cbdot * (t163 + s66) + phi_fbdot * (p.ys * t23 * t28 * t12 + t164)
+            + psi_cbdot * s80 + psi_fbdot * (t147 + t165) + t167
+            + theta_fbdot * (p.ys * t49 + t168) + s56;
+        let t170 = k[36] + p.ys * t28 * t12 + s86 + s89;
+        let t171 = p.ys * t127 * t130;
+        let t172 = t11 * t27 * k[9];
+        let t173 = -(t130 * t132 * k[7]);
+        let t174 = theta_cbdot * (t173 - p.ys * t132 * t129);
+        let t175 = t28 * t12 * k[9];
+        let t176 = phi_cbdot * (t171 + s67) + phi_fbdot * (t172 - p.ys * t11 * t28)
+            + t174 + theta_fbdot * (p.ys * t12 * t27 + t175) + s59;
+        let t177 = -(p.ys * t51);
+        let t178 = t177 + s54 + s82;
+        let t179 = p.ys * t130 * t132 * t131;
+        let t180 = p.ys * t151;
+        let t181 = theta_cbdot * (p.ys * t133 + t157);
+        let t182 = phi_cbdot * (t179 + s62) + phi_fbdot * (t150 - p.ys * t28 * t12 * t14)
+            + psi_cbdot * (t180 + s64) + psi_fbdot * (t155 - p.ys * t153) + t181
+            + theta_fbdot * (t160 - p.ys * t29);
+        let t183 = s85 - p.ys * t32 + s88;
+        let t184 = p.ys * t128 * t130 * t132;
+        let t185 = theta_cbdot * (p.ys * t146 + t166);
+        let t186 = phi_cbdot * (t184 + s66) + phi_fbdot * (t164 - p.ys * t23 * t28 * t12)
+            + psi_cbdot * s82 + psi_fbdot * (t177 + t165) + t185
+            + theta_fbdot * (t168 - p.ys * t49) + s56;
+        let t187 = k[36] - p.ys * t28 * t12 + s87 + s89;
+        let t188 = -(p.ys * t127 * t130);
+        let t189 = theta_cbdot * (p.ys * t132 * t129 + t173);
+        let t190 = phi_cbdot * (t188 + s67) + phi_fbdot * (p.ys * t11 * t28 + t172)
+            + t189 + theta_fbdot * (t175 - p.ys * t12 * t27) + s59;
+        let t191 = t12 * (p.yd * t28 - t27 * k[11]) + k[36] + s49 + s92;
+        let t192 = k[10] + s79 + s69;
+        let t193 = p.yd * t32 + s50 + s91 - k[11] * t49;
+        let t194 = t191.powi(2) + t192.powi(2) + t193.powi(2);
+        let t195 = 1.0_f64 / t194.sqrt();
+        let t196 = t132 * (p.yd * t129 - t130 * k[8]);
+        let t197 = p.yd * t133 + k[8] * t156;
+        let t198 = p.yd * t146 + k[8] * t151;
+        let t199 = k[39] * t128 * t132;
+        let t200 = k[37] * t128 * t132;
+        let t201 = k[37] * t127;
+        let t202 = k[39] * t127;
+        let t203 = t195
             * (-0.5_f64 * phi_cbdot
-                * (2.0_f64 * t201 * (s78 - p.lb * t142)
-                    + 2.0_f64 * t202 * (s79 - p.lb * t137 * t141)
-                    + 2.0_f64 * (s80 - p.lb * t137 * t138) * t203)
+                * (2.0_f64 * t191 * (s72 - p.lb * t132)
+                    + 2.0_f64 * t192 * (s73 - p.lb * t127 * t131)
+                    + 2.0_f64 * (s74 - p.lb * t127 * t128) * t193)
                 - 0.5_f64 * phi_fbdot
-                    * (2.0_f64 * t201 * (t21 * (t37 * k[11] - p.yd * t38))
-                        + 2.0_f64 * t202 * (t22 * (t24 * (p.yd * t38 - t37 * k[11])))
-                        + 2.0_f64 * (t33 * (t22 * (p.yd * t38 - t37 * k[11]))) * t203)
+                    * (2.0_f64 * t191 * (t11 * (t27 * k[11] - p.yd * t28))
+                        + 2.0_f64 * t192 * (t12 * (t14 * (p.yd * t28 - t27 * k[11])))
+                        + 2.0_f64 * (t23 * (t12 * (p.yd * t28 - t27 * k[11]))) * t193)
                 - 0.5_f64 * psi_cbdot
-                    * (2.0_f64 * s85 * t203 + 2.0_f64 * t202 * (t146 + s81))
+                    * (2.0_f64 * s79 * t193 + 2.0_f64 * t192 * (t136 + s75))
                 - 0.5_f64 * psi_fbdot
-                    * (2.0_f64 * s75 * t203
-                        + 2.0_f64 * t202 * (p.yd * t163 - k[11] * t164))
+                    * (2.0_f64 * s69 * t193
+                        + 2.0_f64 * t192 * (p.yd * t153 - k[11] * t154))
                 - 0.5_f64 * theta_cbdot
-                    * (2.0_f64 * t201 * t206 + 2.0_f64 * t202 * t207
-                        + 2.0_f64 * t208 * t203)
+                    * (2.0_f64 * t191 * t196 + 2.0_f64 * t192 * t197
+                        + 2.0_f64 * t198 * t193)
                 - 0.5_f64 * theta_fbdot
-                    * (2.0_f64 * t201 * (t22 * (p.yd * t37 + t38 * k[11]))
-                        + 2.0_f64 * t202 * (p.yd * t39 - k[11] * t169)
-                        + 2.0_f64 * t203 * (p.yd * t59 - k[11] * t163))
+                    * (2.0_f64 * t191 * (t12 * (p.yd * t27 + t28 * k[11]))
+                        + 2.0_f64 * t192 * (p.yd * t29 - k[11] * t159)
+                        + 2.0_f64 * t193 * (p.yd * t49 - k[11] * t153))
                 - 0.5_f64 * y_cbdot
-                    * (t209 - 2.0_f64 * y_fb + k[12] * t42 + s99 + k[38] * t59)
+                    * (t199 - 2.0_f64 * y_fb + k[12] * t32 + s93 + k[38] * t49)
                 - 0.5_f64 * y_fbdot
-                    * (t210 + 2.0_f64 * y_fb + k[13] * t42 + s101 + k[40] * t59)
+                    * (t200 + 2.0_f64 * y_fb + k[13] * t32 + s95 + k[40] * t49)
                 - 0.5_f64 * z_cbdot
-                    * (t22 * (k[12] * t38 + k[38] * t37) + k[41] + t211 - 2.0_f64 * z_fb
-                        + s100)
+                    * (t12 * (k[12] * t28 + k[38] * t27) + k[41] + t201 - 2.0_f64 * z_fb
+                        + s94)
                 - 0.5_f64 * z_fbdot
-                    * (t22 * (k[13] * t38 + k[40] * t37) + k[42] + t212 + 2.0_f64 * z_fb
-                        + s102));
-        let t214 = p.ys * t100;
-        let t215 = t214 + s59 + s87;
-        let t216 = -(t28 * t30 * t48 * k[9]);
-        let t217 = -t27 * t35 * t49 - t30 * t48;
-        let t218 = t49 * t30 - t27 * t35 * t48;
-        let t219 = -(k[9] * t218);
-        let t220 = t35 * t48 - t27 * t49 * t30;
-        let t221 = -(k[9] * t220);
-        let t222 = phi_cbdot * (t159 + s69) + phi_rbdot * (p.ys * t49 * t28 * t30 + t216)
-            + psi_cbdot * (t162 + s67) + psi_rbdot * (p.ys * t217 + t219) + t168
-            + theta_rbdot * (p.ys * t50 + t221);
-        let t223 = p.ys * t53 + s90 + s103;
-        let t224 = -(t35 * t28 * t48 * k[9]);
-        let t225 = -(k[9] * t50);
-        let t226 = -(k[9] * t217);
-        let t227 = phi_cbdot * (t173 + s71) + phi_rbdot * (p.ys * t35 * t49 * t28 + t224)
-            + psi_cbdot * s87 + psi_rbdot * (t214 + t225) + t177
-            + theta_rbdot * (p.ys * t98 + t226) + s63;
-        let t228 = k[36] + p.ys * t49 * t28 + s92 + s104;
-        let t229 = t27 * t48 * k[9];
-        let t230 = t49 * t28 * k[9];
-        let t231 = phi_cbdot * (t181 + s74) + phi_rbdot * (t229 - p.ys * t27 * t49)
-            + t184 + theta_rbdot * (p.ys * t28 * t48 + t230) + s66;
-        let t232 = -(p.ys * t100);
-        let t233 = t232 + s59 + s89;
-        let t234 = phi_cbdot * (t189 + s69) + phi_rbdot * (t216 - p.ys * t49 * t28 * t30)
-            + psi_cbdot * (t190 + s67) + psi_rbdot * (t219 - p.ys * t217) + t191
-            + theta_rbdot * (t221 - p.ys * t50);
-        let t235 = s91 - p.ys * t53 + s103;
-        let t236 = phi_cbdot * (t194 + s71) + phi_rbdot * (t224 - p.ys * t35 * t49 * t28)
-            + psi_cbdot * s89 + psi_rbdot * (t232 + t225) + t195
-            + theta_rbdot * (t226 - p.ys * t98) + s63;
-        let t237 = k[36] - p.ys * t49 * t28 + s93 + s104;
-        let t238 = phi_cbdot * (t198 + s74) + phi_rbdot * (p.ys * t27 * t49 + t229)
-            + t199 + theta_rbdot * (t230 - p.ys * t28 * t48) + s66;
-        let t239 = p.lb + s96 + s84;
-        let t240 = t28 * (p.yd * t49 - t48 * k[11]) + k[36] + s57 + s98;
-        let t241 = p.yd * t53 + s58 + s97 - k[11] * t98;
-        let t242 = t239.powi(2) + t240.powi(2) + t241.powi(2);
-        let t243 = 1.0_f64 / t242.sqrt();
-        let t244 = t243
+                    * (t12 * (k[13] * t28 + k[40] * t27) + k[42] + t202 + 2.0_f64 * z_fb
+                        + s96));
+        let t204 = p.ys * t90;
+        let t205 = t204 + s53 + s81;
+        let t206 = -(t18 * t20 * t38 * k[9]);
+        let t207 = -t17 * t25 * t39 - t20 * t38;
+        let t208 = t39 * t20 - t17 * t25 * t38;
+        let t209 = -(k[9] * t208);
+        let t210 = t25 * t38 - t17 * t39 * t20;
+        let t211 = -(k[9] * t210);
+        let t212 = phi_cbdot * (t149 + s63) + phi_rbdot * (p.ys * t39 * t18 * t20 + t206)
+            + psi_cbdot * (t152 + s61) + psi_rbdot * (p.ys * t207 + t209) + t158
+            + theta_rbdot * (p.ys * t40 + t211);
+        let t213 = p.ys * t43 + s84 + s97;
+        let t214 = -(t25 * t18 * t38 * k[9]);
+        let t215 = -(k[9] * t40);
+        let t216 = -(k[9] * t207);
+        let t217 = phi_cbdot * (t163 + s65) + phi_rbdot * (p.ys * t25 * t39 * t18 + t214)
+            + psi_cbdot * s81 + psi_rbdot * (t204 + t215) + t167
+            + theta_rbdot * (p.ys * t88 + t216) + s57;
+        let t218 = k[36] + p.ys * t39 * t18 + s86 + s98;
+        let t219 = t17 * t38 * k[9];
+        let t220 = t39 * t18 * k[9];
+        let t221 = phi_cbdot * (t171 + s68) + phi_rbdot * (t219 - p.ys * t17 * t39)
+            + t174 + theta_rbdot * (p.ys * t18 * t38 + t220) + s60;
+        let t222 = -(p.ys * t90);
+        let t223 = t222 + s53 + s83;
+        let t224 = phi_cbdot * (t179 + s63) + phi_rbdot * (t206 - p.ys * t39 * t18 * t20)
+            + psi_cbdot * (t180 + s61) + psi_rbdot * (t209 - p.ys * t207) + t181
+            + theta_rbdot * (t211 - p.ys * t40);
+        let t225 = s85 - p.ys * t43 + s97;
+        let t226 = phi_cbdot * (t184 + s65) + phi_rbdot * (t214 - p.ys * t25 * t39 * t18)
+            + psi_cbdot * s83 + psi_rbdot * (t222 + t215) + t185
+            + theta_rbdot * (t216 - p.ys * t88) + s57;
+        let t227 = k[36] - p.ys * t39 * t18 + s87 + s98;
+        let t228 = phi_cbdot * (t188 + s68) + phi_rbdot * (p.ys * t17 * t39 + t219)
+            + t189 + theta_rbdot * (t220 - p.ys * t18 * t38) + s60;
+        let t229 = p.lb + s90 + s78;
+        let t230 = t18 * (p.yd * t39 - t38 * k[11]) + k[36] + s51 + s92;
+        let t231 = p.yd * t43 + s52 + s91 - k[11] * t88;
+        let t232 = t229.powi(2) + t230.powi(2) + t231.powi(2);
+        let t233 = 1.0_f64 / t232.sqrt();
+        let t234 = t233
             * (-0.5_f64 * phi_cbdot
-                * (2.0_f64 * t239 * (p.lb * t137 * t141 + s79)
-                    + 2.0_f64 * t240 * (p.lb * t142 + s78)
-                    + 2.0_f64 * (p.lb * t137 * t138 + s80) * t241)
+                * (2.0_f64 * t229 * (p.lb * t127 * t131 + s73)
+                    + 2.0_f64 * t230 * (p.lb * t132 + s72)
+                    + 2.0_f64 * (p.lb * t127 * t128 + s74) * t231)
                 - 0.5_f64 * phi_rbdot
-                    * (2.0_f64 * t239 * (t28 * (t30 * (p.yd * t49 - t48 * k[11])))
-                        + 2.0_f64 * t240 * (t27 * (t48 * k[11] - p.yd * t49))
-                        + 2.0_f64 * (t35 * (t28 * (p.yd * t49 - t48 * k[11]))) * t241)
+                    * (2.0_f64 * t229 * (t18 * (t20 * (p.yd * t39 - t38 * k[11])))
+                        + 2.0_f64 * t230 * (t17 * (t38 * k[11] - p.yd * t39))
+                        + 2.0_f64 * (t25 * (t18 * (p.yd * t39 - t38 * k[11]))) * t231)
                 - 0.5_f64 * psi_cbdot
-                    * (2.0_f64 * s96 * t241 + 2.0_f64 * t239 * (t145 + s81))
+                    * (2.0_f64 * s90 * t231 + 2.0_f64 * t229 * (t135 + s75))
                 - 0.5_f64 * psi_rbdot
-                    * (2.0_f64 * s84 * t241
-                        + 2.0_f64 * t239 * (p.yd * t217 - k[11] * t218))
+                    * (2.0_f64 * s78 * t231
+                        + 2.0_f64 * t229 * (p.yd * t207 - k[11] * t208))
                 - 0.5_f64 * theta_cbdot
-                    * (2.0_f64 * t239 * t207 + 2.0_f64 * t240 * t206
-                        + 2.0_f64 * t208 * t241)
+                    * (2.0_f64 * t229 * t197 + 2.0_f64 * t230 * t196
+                        + 2.0_f64 * t198 * t231)
                 - 0.5_f64 * theta_rbdot
-                    * (2.0_f64 * t239 * (p.yd * t50 - k[11] * t220)
-                        + 2.0_f64 * t240 * (t28 * (p.yd * t48 + t49 * k[11]))
-                        + 2.0_f64 * t241 * (p.yd * t98 - k[11] * t217))
+                    * (2.0_f64 * t229 * (p.yd * t40 - k[11] * t210)
+                        + 2.0_f64 * t230 * (t18 * (p.yd * t38 + t39 * k[11]))
+                        + 2.0_f64 * t231 * (p.yd * t88 - k[11] * t207))
                 - 0.5_f64 * y_cbdot
-                    * (t210 - 2.0_f64 * y_rb + k[12] * t53 + s99 + k[38] * t98)
+                    * (t200 - 2.0_f64 * y_rb + k[12] * t43 + s93 + k[38] * t88)
                 - 0.5_f64 * y_rbdot
-                    * (t209 + 2.0_f64 * y_rb + k[13] * t53 + s101 + k[40] * t98)
+                    * (t199 + 2.0_f64 * y_rb + k[13] * t43 + s95 + k[40] * t88)
                 - 0.5_f64 * z_cbdot
-                    * (t28 * (k[12] * t49 + k[38] * t48) + k[41] + t212 - 2.0_f64 * z_rb
-                        + s100)
+                    * (t18 * (k[12] * t39 + k[38] * t38) + k[41] + t202 - 2.0_f64 * z_rb
+                        + s94)
                 - 0.5_f64 * z_rbdot
-                    * (t28 * (k[13] * t49 + k[40] * t48) + k[42] + t211 + 2.0_f64 * z_rb
-                        + s102));
+                    * (t18 * (k[13] * t39 + k[40] * t38) + k[42] + t201 + 2.0_f64 * z_rb
+                        + s96));
         [
             ::runtime::TyreOutput {
                 radial_force: F_r_pf1,
@@ -5398,7 +6144,7 @@ impl Model2 {
         &self,
         t: f64,
         x: &[f64; 30],
-        x_r: &[f64; 15],
+        x_r: &[f64; 40],
     ) -> [::runtime::ElementOutput; 14] {
         let p = &self.params;
         let d = &self.derived;
@@ -5407,366 +6153,353 @@ impl Model2 {
         theta_fbdot, phi_fbdot, psi_fbdot, y_rbdot, z_rbdot, theta_rbdot, phi_rbdot,
         psi_rbdot, y_cb, z_cb, theta_cb, phi_cb, psi_cb, y_fb, z_fb, theta_fb, phi_fb,
         psi_fb, y_rb, z_rb, theta_rb, phi_rb, psi_rb] = *x;
-        let [y_cb_r, z_cb_r, theta_cb_r, phi_cb_r, psi_cb_r, y_fb_r, z_fb_r, theta_fb_r,
-        phi_fb_r, psi_fb_r, y_rb_r, z_rb_r, theta_rb_r, phi_rb_r, psi_rb_r] = *x_r;
-        let s0 = z_fb_r - z_fb;
-        let s1 = z_rb_r - z_rb;
-        let s2 = y_fb - y_fb_r;
-        let s3 = y_fb_r - y_fb;
-        let s4 = y_rb - y_rb_r;
-        let s5 = y_rb_r - y_rb;
-        let s6 = theta_fbdot * k[0] + y_fbdot;
-        let s7 = theta_rbdot * k[0] + y_rbdot;
-        let s8 = p.b * theta_fbdot - z_fbdot;
-        let s9 = -p.b * theta_fbdot - z_fbdot;
-        let s10 = theta_fbdot * k[1] - y_fbdot;
-        let s11 = p.b * theta_rbdot - z_rbdot;
-        let s12 = -p.b * theta_rbdot - z_rbdot;
-        let s13 = theta_rbdot * k[1] - y_rbdot;
-        let t3 = theta_fb - theta_fb_r;
-        let t4 = theta_rb - theta_rb_r;
-        let s14 = s0 - p.b * t3;
-        let s15 = p.b * t3 + s0;
-        let s16 = s2 - t3 * k[1];
-        let s17 = s3 - k[0] * t3;
-        let s18 = s1 - p.b * t4;
-        let s19 = p.b * t4 + s1;
-        let s20 = s4 - t4 * k[1];
-        let s21 = s5 - k[0] * t4;
-        let t5 = phi_fb - phi_fb_r;
-        let t6 = p.a * t5;
-        let t7 = -(p.a * t5);
-        let t8 = -(p.a * phi_fbdot);
-        let t9 = psi_fb - psi_fb_r;
-        let t10 = p.ag * t9;
-        let t11 = -(p.ag * t9);
-        let t12 = -(p.ag * psi_fbdot);
-        let t13 = phi_rb - phi_rb_r;
-        let t14 = p.a * t13;
-        let t15 = -(p.a * t13);
-        let t16 = -(p.a * phi_rbdot);
-        let t17 = psi_rb - psi_rb_r;
-        let t18 = p.ag * t17;
-        let t19 = -(p.ag * t17);
-        let t20 = -(p.ag * psi_rbdot);
-        let dS_pf1 = t6 + s15;
-        let dSdot_pf1 = p.a * phi_fbdot + s8;
-        let dS_pf2 = t6 + s14;
-        let dSdot_pf2 = p.a * phi_fbdot + s9;
-        let dS_pf3 = t7 + s15;
-        let dSdot_pf3 = t8 + s8;
-        let dS_pf4 = t7 + s14;
-        let dSdot_pf4 = t8 + s9;
-        let dS_qf1 = t10 + s16;
-        let dSdot_qf1 = p.ag * psi_fbdot + s6;
-        let dS_qf2 = t11 + s17;
-        let dSdot_qf2 = t12 + s10;
-        let dS_qf3 = t11 + s16;
-        let dSdot_qf3 = t12 + s6;
-        let dS_qf4 = t10 + s17;
-        let dSdot_qf4 = p.ag * psi_fbdot + s10;
-        let dS_rf1 = s2 - t3 * k[2];
-        let dSdot_rf1 = theta_fbdot * k[3] + y_fbdot;
-        let dS_rf2 = s3 - k[3] * t3;
-        let dSdot_rf2 = theta_fbdot * k[2] - y_fbdot;
-        let dS_pb1 = t14 + s19;
-        let dSdot_pb1 = p.a * phi_rbdot + s11;
-        let dS_pb2 = t14 + s18;
-        let dSdot_pb2 = p.a * phi_rbdot + s12;
-        let dS_pb3 = t15 + s19;
-        let dSdot_pb3 = t16 + s11;
-        let dS_pb4 = t15 + s18;
-        let dSdot_pb4 = t16 + s12;
-        let dS_qb1 = t18 + s20;
-        let dSdot_qb1 = p.ag * psi_rbdot + s7;
-        let dS_qb2 = t19 + s21;
-        let dSdot_qb2 = t20 + s13;
-        let dS_qb3 = t19 + s20;
-        let dSdot_qb3 = t20 + s7;
-        let dS_qb4 = t18 + s21;
-        let dSdot_qb4 = p.ag * psi_rbdot + s13;
-        let dS_rb1 = s4 - t4 * k[2];
-        let dSdot_rb1 = theta_rbdot * k[3] + y_rbdot;
-        let dS_rb2 = s5 - k[3] * t4;
-        let dSdot_rb2 = theta_rbdot * k[2] - y_rbdot;
-        let t21 = phi_fb.sin();
-        let t22 = phi_fb.cos();
-        let t23 = t22.powi(2);
-        let t24 = psi_fb.cos();
-        let t25 = t23 * t24.powi(2);
-        let t26 = 1.0_f64 / (t21.powi(2) + t25).sqrt();
-        let t27 = phi_rb.sin();
-        let t28 = phi_rb.cos();
-        let t29 = t28.powi(2);
-        let t30 = psi_rb.cos();
-        let t31 = t29 * t30.powi(2);
-        let t32 = 1.0_f64 / (t27.powi(2) + t31).sqrt();
-        let t33 = psi_fb.sin();
-        let t34 = 1.0_f64 / (t33.powi(2) * t23 + t25).sqrt();
-        let t35 = psi_rb.sin();
-        let t36 = 1.0_f64 / (t35.powi(2) * t29 + t31).sqrt();
-        let t37 = theta_fb.cos();
-        let t38 = theta_fb.sin();
-        let t39 = t21 * t24 * t37 + t33 * t38;
-        let t40 = -(p.hb * t39);
-        let t41 = p.a * t33 * t22;
-        let t42 = t21 * t33 * t38 + t24 * t37;
-        let t43 = -(p.b * t42);
-        let t44 = p.b * t42;
-        let t45 = -(p.a * t33 * t22);
-        let t46 = k[1] * t39;
-        let t47 = t22 * t37 * k[1];
-        let t48 = theta_rb.cos();
-        let t49 = theta_rb.sin();
-        let t50 = t27 * t30 * t48 + t35 * t49;
-        let t51 = -(p.hb * t50);
-        let t52 = p.a * t35 * t28;
-        let t53 = t27 * t35 * t49 + t30 * t48;
-        let t54 = -(p.b * t53);
-        let t55 = p.b * t53;
-        let t56 = -(p.a * t35 * t28);
-        let t57 = k[1] * t50;
-        let t58 = t28 * t48 * k[1];
-        let s22 = t26 * (p.Vx * t21 + z_fbdot * t22 * t24);
-        let s23 = t32 * (p.Vx * t27 + z_rbdot * t28 * t30);
-        let s24 = t22 * (t34 * (y_fbdot * t24 - p.Vx * t33));
-        let s25 = t28 * (t36 * (y_rbdot * t30 - p.Vx * t35));
-        let s26 = p.a * t22 * t24 + t40;
-        let s27 = t40 - p.a * t22 * t24;
-        let s28 = t41 + t43;
-        let s29 = t41 + t44;
-        let s30 = t45 + t43;
-        let s31 = t45 + t44;
-        let s32 = p.ag * t22 * t24 + t46;
-        let s33 = t46 - p.ag * t22 * t24;
-        let s34 = t47 - p.ag * t21;
-        let s35 = p.ag * t21 + t47;
-        let s36 = p.a * t28 * t30 + t51;
-        let s37 = t51 - p.a * t28 * t30;
-        let s38 = t52 + t54;
-        let s39 = t52 + t55;
-        let s40 = t56 + t54;
-        let s41 = t56 + t55;
-        let s42 = p.ag * t28 * t30 + t57;
-        let s43 = t57 - p.ag * t28 * t30;
-        let s44 = t58 - p.ag * t27;
-        let s45 = p.ag * t27 + t58;
-        let s46 = psi_fbdot * t21 * (p.B + y_fb) * t26 + s22;
-        let s47 = psi_fbdot * t21 * t26 * (k[4] + y_fb) + s22;
-        let s48 = psi_rbdot * t27 * (p.B + y_rb) * t32 + s23;
-        let s49 = psi_rbdot * t27 * t32 * (k[4] + y_rb) + s23;
-        let t59 = t21 * t33 * t37 - t38 * t24;
-        let t60 = p.hb * t59;
-        let t61 = t21 * t38 * t24 - t33 * t37;
-        let t62 = -(p.b * t61);
-        let t63 = t62 + s26;
-        let t64 = -(p.hb * t59);
-        let t65 = k[5] - z_fb;
-        let t66 = t33 * t22 * t65;
-        let t67 = -(t22 * t24 * t65);
-        let t68 = p.b * t61;
-        let t69 = t68 + s26;
-        let t70 = t62 + s27;
-        let t71 = t68 + s27;
-        let t72 = -(p.B * t38 * t22);
-        let t73 = t72 + s34;
-        let t74 = k[4] - y_fb;
-        let t75 = -(t33 * t74);
-        let t76 = -(p.B * t61);
-        let t77 = t76 + s32;
-        let t78 = t21 * t74;
-        let t79 = t22 * t24 * t74;
-        let t80 = p.B * t38 * t22;
-        let t81 = t80 + s34;
-        let t82 = p.B - y_fb;
-        let t83 = -(t33 * t82);
-        let t84 = p.B * t61;
-        let t85 = t84 + s32;
-        let t86 = t21 * t82;
-        let t87 = t22 * t24 * t82;
-        let t88 = t72 + s35;
-        let t89 = t76 + s33;
-        let t90 = t80 + s35;
-        let t91 = t84 + s33;
-        let t92 = t22 * t37 * k[2];
-        let t93 = t72 + t92;
-        let t94 = k[2] * t39;
-        let t95 = t76 + t94;
-        let t96 = t80 + t92;
-        let t97 = t84 + t94;
-        let t98 = t27 * t35 * t48 - t49 * t30;
-        let t99 = p.hb * t98;
-        let t100 = t27 * t49 * t30 - t35 * t48;
-        let t101 = -(p.b * t100);
-        let t102 = t101 + s36;
-        let t103 = -(p.hb * t98);
-        let t104 = k[5] - z_rb;
-        let t105 = t35 * t28 * t104;
-        let t106 = -(t28 * t30 * t104);
-        let t107 = p.b * t100;
-        let t108 = t107 + s36;
-        let t109 = t101 + s37;
-        let t110 = t107 + s37;
-        let t111 = -(p.B * t49 * t28);
-        let t112 = t111 + s44;
-        let t113 = k[4] - y_rb;
-        let t114 = -(t35 * t113);
-        let t115 = -(p.B * t100);
-        let t116 = t115 + s42;
-        let t117 = t27 * t113;
-        let t118 = t28 * t30 * t113;
-        let t119 = p.B * t49 * t28;
-        let t120 = t119 + s44;
-        let t121 = p.B - y_rb;
-        let t122 = -(t35 * t121);
-        let t123 = p.B * t100;
-        let t124 = t123 + s42;
-        let t125 = t27 * t121;
-        let t126 = t28 * t30 * t121;
-        let t127 = t111 + s45;
-        let t128 = t115 + s43;
-        let t129 = t119 + s45;
-        let t130 = t123 + s43;
-        let t131 = t28 * t48 * k[2];
-        let t132 = t111 + t131;
-        let t133 = k[2] * t50;
-        let t134 = t115 + t133;
-        let t135 = t119 + t131;
-        let t136 = t123 + t133;
+        let [w_pf1, w_pf2, w_pf3, w_pf4, w_qf1, w_qf2, w_qf3, w_qf4, w_rf1, w_rf2, w_pb1,
+        w_pb2, w_pb3, w_pb4, w_qb1, w_qb2, w_qb3, w_qb4, w_rb1, w_rb2, wdot_pf1,
+        wdot_pf2, wdot_pf3, wdot_pf4, wdot_qf1, wdot_qf2, wdot_qf3, wdot_qf4, wdot_rf1,
+        wdot_rf2, wdot_pb1, wdot_pb2, wdot_pb3, wdot_pb4, wdot_qb1, wdot_qb2, wdot_qb3,
+        wdot_qb4, wdot_rb1, wdot_rb2] = *x_r;
+        let s0 = y_fb - theta_fb * k[0];
+        let s1 = theta_fbdot * k[1] + y_fbdot;
+        let s2 = y_rb - theta_rb * k[0];
+        let s3 = theta_rbdot * k[1] + y_rbdot;
+        let s4 = -p.b * theta_fb - z_fb;
+        let s5 = p.b * theta_fb - z_fb;
+        let s6 = p.b * theta_fbdot - z_fbdot;
+        let s7 = -p.b * theta_fbdot - z_fbdot;
+        let s8 = -theta_fb * k[1] - y_fb;
+        let s9 = theta_fbdot * k[0] - y_fbdot;
+        let s10 = -p.b * theta_rb - z_rb;
+        let s11 = p.b * theta_rb - z_rb;
+        let s12 = p.b * theta_rbdot - z_rbdot;
+        let s13 = -p.b * theta_rbdot - z_rbdot;
+        let s14 = -theta_rb * k[1] - y_rb;
+        let s15 = theta_rbdot * k[0] - y_rbdot;
+        let t3 = -(p.a * phi_fb);
+        let t4 = -(p.a * phi_fbdot);
+        let t5 = -(p.ag * psi_fb);
+        let t6 = -(p.ag * psi_fbdot);
+        let t7 = -(p.a * phi_rb);
+        let t8 = -(p.a * phi_rbdot);
+        let t9 = -(p.ag * psi_rb);
+        let t10 = -(p.ag * psi_rbdot);
+        let dS_pf1 = p.a * phi_fb + w_pf1 + s5;
+        let dSdot_pf1 = p.a * phi_fbdot + wdot_pf1 + s6;
+        let dS_pf2 = p.a * phi_fb + w_pf2 + s4;
+        let dSdot_pf2 = p.a * phi_fbdot + wdot_pf2 + s7;
+        let dS_pf3 = t3 + w_pf3 + s5;
+        let dSdot_pf3 = t4 + wdot_pf3 + s6;
+        let dS_pf4 = t3 + w_pf4 + s4;
+        let dSdot_pf4 = t4 + wdot_pf4 + s7;
+        let dS_qf1 = p.ag * psi_fb + w_qf1 + s0;
+        let dSdot_qf1 = p.ag * psi_fbdot + wdot_qf1 + s1;
+        let dS_qf2 = t5 + w_qf2 + s8;
+        let dSdot_qf2 = t6 + wdot_qf2 + s9;
+        let dS_qf3 = t5 + w_qf3 + s0;
+        let dSdot_qf3 = t6 + wdot_qf3 + s1;
+        let dS_qf4 = p.ag * psi_fb + w_qf4 + s8;
+        let dSdot_qf4 = p.ag * psi_fbdot + wdot_qf4 + s9;
+        let dS_rf1 = w_rf1 - theta_fb * k[2] + y_fb;
+        let dSdot_rf1 = theta_fbdot * k[3] + wdot_rf1 + y_fbdot;
+        let dS_rf2 = w_rf2 - theta_fb * k[3] - y_fb;
+        let dSdot_rf2 = theta_fbdot * k[2] + wdot_rf2 - y_fbdot;
+        let dS_pb1 = p.a * phi_rb + w_pb1 + s11;
+        let dSdot_pb1 = p.a * phi_rbdot + wdot_pb1 + s12;
+        let dS_pb2 = p.a * phi_rb + w_pb2 + s10;
+        let dSdot_pb2 = p.a * phi_rbdot + wdot_pb2 + s13;
+        let dS_pb3 = t7 + w_pb3 + s11;
+        let dSdot_pb3 = t8 + wdot_pb3 + s12;
+        let dS_pb4 = t7 + w_pb4 + s10;
+        let dSdot_pb4 = t8 + wdot_pb4 + s13;
+        let dS_qb1 = p.ag * psi_rb + w_qb1 + s2;
+        let dSdot_qb1 = p.ag * psi_rbdot + wdot_qb1 + s3;
+        let dS_qb2 = t9 + w_qb2 + s14;
+        let dSdot_qb2 = t10 + wdot_qb2 + s15;
+        let dS_qb3 = t9 + w_qb3 + s2;
+        let dSdot_qb3 = t10 + wdot_qb3 + s3;
+        let dS_qb4 = p.ag * psi_rb + w_qb4 + s14;
+        let dSdot_qb4 = p.ag * psi_rbdot + wdot_qb4 + s15;
+        let dS_rb1 = w_rb1 - theta_rb * k[2] + y_rb;
+        let dSdot_rb1 = theta_rbdot * k[3] + wdot_rb1 + y_rbdot;
+        let dS_rb2 = w_rb2 - theta_rb * k[3] - y_rb;
+        let dSdot_rb2 = theta_rbdot * k[2] + wdot_rb2 - y_rbdot;
+        let t11 = phi_fb.sin();
+        let t12 = phi_fb.cos();
+        let t13 = t12.powi(2);
+        let t14 = psi_fb.cos();
+        let t15 = t13 * t14.powi(2);
+        let t16 = 1.0_f64 / (t11.powi(2) + t15).sqrt();
+        let t17 = phi_rb.sin();
+        let t18 = phi_rb.cos();
+        let t19 = t18.powi(2);
+        let t20 = psi_rb.cos();
+        let t21 = t19 * t20.powi(2);
+        let t22 = 1.0_f64 / (t17.powi(2) + t21).sqrt();
+        let t23 = psi_fb.sin();
+        let t24 = 1.0_f64 / (t23.powi(2) * t13 + t15).sqrt();
+        let t25 = psi_rb.sin();
+        let t26 = 1.0_f64 / (t25.powi(2) * t19 + t21).sqrt();
+        let t27 = theta_fb.cos();
+        let t28 = theta_fb.sin();
+        let t29 = t11 * t14 * t27 + t23 * t28;
+        let t30 = -(p.hb * t29);
+        let t31 = p.a * t23 * t12;
+        let t32 = t11 * t23 * t28 + t14 * t27;
+        let t33 = -(p.b * t32);
+        let t34 = p.b * t32;
+        let t35 = -(p.a * t23 * t12);
+        let t36 = k[0] * t29;
+        let t37 = t12 * t27 * k[0];
+        let t38 = theta_rb.cos();
+        let t39 = theta_rb.sin();
+        let t40 = t17 * t20 * t38 + t25 * t39;
+        let t41 = -(p.hb * t40);
+        let t42 = p.a * t25 * t18;
+        let t43 = t17 * t25 * t39 + t20 * t38;
+        let t44 = -(p.b * t43);
+        let t45 = p.b * t43;
+        let t46 = -(p.a * t25 * t18);
+        let t47 = k[0] * t40;
+        let t48 = t18 * t38 * k[0];
+        let s16 = t16 * (p.Vx * t11 + z_fbdot * t12 * t14);
+        let s17 = t22 * (p.Vx * t17 + z_rbdot * t18 * t20);
+        let s18 = t12 * (t24 * (y_fbdot * t14 - p.Vx * t23));
+        let s19 = t18 * (t26 * (y_rbdot * t20 - p.Vx * t25));
+        let s20 = p.a * t12 * t14 + t30;
+        let s21 = t30 - p.a * t12 * t14;
+        let s22 = t31 + t33;
+        let s23 = t31 + t34;
+        let s24 = t35 + t33;
+        let s25 = t35 + t34;
+        let s26 = p.ag * t12 * t14 + t36;
+        let s27 = t36 - p.ag * t12 * t14;
+        let s28 = t37 - p.ag * t11;
+        let s29 = p.ag * t11 + t37;
+        let s30 = p.a * t18 * t20 + t41;
+        let s31 = t41 - p.a * t18 * t20;
+        let s32 = t42 + t44;
+        let s33 = t42 + t45;
+        let s34 = t46 + t44;
+        let s35 = t46 + t45;
+        let s36 = p.ag * t18 * t20 + t47;
+        let s37 = t47 - p.ag * t18 * t20;
+        let s38 = t48 - p.ag * t17;
+        let s39 = p.ag * t17 + t48;
+        let s40 = psi_fbdot * t11 * (p.B + y_fb) * t16 + s16;
+        let s41 = psi_fbdot * t11 * t16 * (k[4] + y_fb) + s16;
+        let s42 = psi_rbdot * t17 * (p.B + y_rb) * t22 + s17;
+        let s43 = psi_rbdot * t17 * t22 * (k[4] + y_rb) + s17;
+        let t49 = t11 * t23 * t27 - t28 * t14;
+        let t50 = p.hb * t49;
+        let t51 = t11 * t28 * t14 - t23 * t27;
+        let t52 = -(p.b * t51);
+        let t53 = t52 + s20;
+        let t54 = -(p.hb * t49);
+        let t55 = k[5] - z_fb;
+        let t56 = t23 * t12 * t55;
+        let t57 = -(t12 * t14 * t55);
+        let t58 = p.b * t51;
+        let t59 = t58 + s20;
+        let t60 = t52 + s21;
+        let t61 = t58 + s21;
+        let t62 = -(p.B * t28 * t12);
+        let t63 = t62 + s28;
+        let t64 = k[4] - y_fb;
+        let t65 = -(t23 * t64);
+        let t66 = -(p.B * t51);
+        let t67 = t66 + s26;
+        let t68 = t11 * t64;
+        let t69 = t12 * t14 * t64;
+        let t70 = p.B * t28 * t12;
+        let t71 = t70 + s28;
+        let t72 = p.B - y_fb;
+        let t73 = -(t23 * t72);
+        let t74 = p.B * t51;
+        let t75 = t74 + s26;
+        let t76 = t11 * t72;
+        let t77 = t12 * t14 * t72;
+        let t78 = t62 + s29;
+        let t79 = t66 + s27;
+        let t80 = t70 + s29;
+        let t81 = t74 + s27;
+        let t82 = t12 * t27 * k[2];
+        let t83 = t62 + t82;
+        let t84 = k[2] * t29;
+        let t85 = t66 + t84;
+        let t86 = t70 + t82;
+        let t87 = t74 + t84;
+        let t88 = t17 * t25 * t38 - t39 * t20;
+        let t89 = p.hb * t88;
+        let t90 = t17 * t39 * t20 - t25 * t38;
+        let t91 = -(p.b * t90);
+        let t92 = t91 + s30;
+        let t93 = -(p.hb * t88);
+        let t94 = k[5] - z_rb;
+        let t95 = t25 * t18 * t94;
+        let t96 = -(t18 * t20 * t94);
+        let t97 = p.b * t90;
+        let t98 = t97 + s30;
+        let t99 = t91 + s31;
+        let t100 = t97 + s31;
+        let t101 = -(p.B * t39 * t18);
+        let t102 = t101 + s38;
+        let t103 = k[4] - y_rb;
+        let t104 = -(t25 * t103);
+        let t105 = -(p.B * t90);
+        let t106 = t105 + s36;
+        let t107 = t17 * t103;
+        let t108 = t18 * t20 * t103;
+        let t109 = p.B * t39 * t18;
+        let t110 = t109 + s38;
+        let t111 = p.B - y_rb;
+        let t112 = -(t25 * t111);
+        let t113 = p.B * t90;
+        let t114 = t113 + s36;
+        let t115 = t17 * t111;
+        let t116 = t18 * t20 * t111;
+        let t117 = t101 + s39;
+        let t118 = t105 + s37;
+        let t119 = t109 + s39;
+        let t120 = t113 + s37;
+        let t121 = t18 * t38 * k[2];
+        let t122 = t101 + t121;
+        let t123 = k[2] * t40;
+        let t124 = t105 + t123;
+        let t125 = t109 + t121;
+        let t126 = t113 + t123;
         let F_r_pf1 = d.F0_p + p.cp * dSdot_pf1 + dS_pf1 * p.kp;
-        let V_s_pf1 = psi_fbdot * (t22 * (t34 * (t24 * t63 - t33 * (t60 + s31))))
+        let V_s_pf1 = psi_fbdot * (t12 * (t24 * (t14 * t53 - t23 * (t50 + s25))))
             + theta_fbdot
-                * (t22
-                    * (t34
-                        * (t24 * (t67 - t21 * t63) - t33 * (t21 * (t64 + s28) + t66))))
-            + s24;
+                * (t12
+                    * (t24
+                        * (t14 * (t57 - t11 * t53) - t23 * (t11 * (t54 + s22) + t56))))
+            + s18;
         let F_r_pf2 = d.F0_p + p.cp * dSdot_pf2 + dS_pf2 * p.kp;
-        let V_s_pf2 = psi_fbdot * (t22 * (t34 * (t24 * t69 - t33 * (t60 + s30))))
+        let V_s_pf2 = psi_fbdot * (t12 * (t24 * (t14 * t59 - t23 * (t50 + s24))))
             + theta_fbdot
-                * (t22
-                    * (t34
-                        * (t24 * (t67 - t21 * t69) - t33 * (t21 * (t64 + s29) + t66))))
-            + s24;
+                * (t12
+                    * (t24
+                        * (t14 * (t57 - t11 * t59) - t23 * (t11 * (t54 + s23) + t56))))
+            + s18;
         let F_r_pf3 = d.F0_p + p.cp * dSdot_pf3 + dS_pf3 * p.kp;
-        let V_s_pf3 = psi_fbdot * (t22 * (t34 * (t24 * t70 - t33 * (t60 + s29))))
+        let V_s_pf3 = psi_fbdot * (t12 * (t24 * (t14 * t60 - t23 * (t50 + s23))))
             + theta_fbdot
-                * (t22
-                    * (t34
-                        * (t24 * (t67 - t21 * t70) - t33 * (t21 * (t64 + s30) + t66))))
-            + s24;
+                * (t12
+                    * (t24
+                        * (t14 * (t57 - t11 * t60) - t23 * (t11 * (t54 + s24) + t56))))
+            + s18;
         let F_r_pf4 = d.F0_p + p.cp * dSdot_pf4 + dS_pf4 * p.kp;
-        let V_s_pf4 = psi_fbdot * (t22 * (t34 * (t24 * t71 - t33 * (t60 + s28))))
+        let V_s_pf4 = psi_fbdot * (t12 * (t24 * (t14 * t61 - t23 * (t50 + s22))))
             + theta_fbdot
-                * (t22
-                    * (t34
-                        * (t24 * (t67 - t21 * t71) - t33 * (t21 * (t64 + s31) + t66))))
-            + s24;
+                * (t12
+                    * (t24
+                        * (t14 * (t57 - t11 * t61) - t23 * (t11 * (t54 + s25) + t56))))
+            + s18;
         let F_r_qf1 = d.F0_q + p.cq * dSdot_qf1 + dS_qf1 * p.kq;
-        let V_s_qf1 = phi_fbdot * (t24 * (t26 * (t21 * t73 + t22 * (t75 - t24 * t77))))
+        let V_s_qf1 = phi_fbdot * (t14 * (t16 * (t11 * t63 + t12 * (t65 - t14 * t67))))
             + theta_fbdot
-                * (t26
-                    * (t21 * (t78 + t33 * t22 * t73)
-                        + t22 * t24 * (t79 - t33 * t22 * t77))) + s46;
+                * (t16
+                    * (t11 * (t68 + t23 * t12 * t63)
+                        + t12 * t14 * (t69 - t23 * t12 * t67))) + s40;
         let F_r_qf2 = d.F0_q + p.cq * dSdot_qf2 + dS_qf2 * p.kq;
-        let V_s_qf2 = phi_fbdot * (t24 * (t26 * (t21 * t81 + t22 * (t83 - t24 * t85))))
+        let V_s_qf2 = phi_fbdot * (t14 * (t16 * (t11 * t71 + t12 * (t73 - t14 * t75))))
             + theta_fbdot
-                * (t26
-                    * (t21 * (t86 + t33 * t22 * t81)
-                        + t22 * t24 * (t87 - t33 * t22 * t85))) + s47;
+                * (t16
+                    * (t11 * (t76 + t23 * t12 * t71)
+                        + t12 * t14 * (t77 - t23 * t12 * t75))) + s41;
         let F_r_qf3 = d.F0_q + p.cq * dSdot_qf3 + dS_qf3 * p.kq;
-        let V_s_qf3 = phi_fbdot * (t24 * (t26 * (t21 * t88 + t22 * (t75 - t24 * t89))))
+        let V_s_qf3 = phi_fbdot * (t14 * (t16 * (t11 * t78 + t12 * (t65 - t14 * t79))))
             + theta_fbdot
-                * (t26
-                    * (t21 * (t78 + t33 * t22 * t88)
-                        + t22 * t24 * (t79 - t33 * t22 * t89))) + s46;
+                * (t16
+                    * (t11 * (t68 + t23 * t12 * t78)
+                        + t12 * t14 * (t69 - t23 * t12 * t79))) + s40;
         let F_r_qf4 = d.F0_q + p.cq * dSdot_qf4 + dS_qf4 * p.kq;
-        let V_s_qf4 = phi_fbdot * (t24 * (t26 * (t21 * t90 + t22 * (t83 - t24 * t91))))
+        let V_s_qf4 = phi_fbdot * (t14 * (t16 * (t11 * t80 + t12 * (t73 - t14 * t81))))
             + theta_fbdot
-                * (t26
-                    * (t21 * (t86 + t33 * t22 * t90)
-                        + t22 * t24 * (t87 - t33 * t22 * t91))) + s47;
+                * (t16
+                    * (t11 * (t76 + t23 * t12 * t80)
+                        + t12 * t14 * (t77 - t23 * t12 * t81))) + s41;
         let F_r_rf1 = d.F0_r + p.cr * dSdot_rf1 + dS_rf1 * p.kr;
-        let V_s_rf1 = phi_fbdot * (t24 * (t26 * (t21 * t93 + t22 * (t75 - t24 * t95))))
+        let V_s_rf1 = phi_fbdot * (t14 * (t16 * (t11 * t83 + t12 * (t65 - t14 * t85))))
             + theta_fbdot
-                * (t26
-                    * (t21 * (t78 + t33 * t22 * t93)
-                        + t22 * t24 * (t79 - t33 * t22 * t95))) + s46;
+                * (t16
+                    * (t11 * (t68 + t23 * t12 * t83)
+                        + t12 * t14 * (t69 - t23 * t12 * t85))) + s40;
         let F_r_rf2 = d.F0_r + p.cr * dSdot_rf2 + dS_rf2 * p.kr;
-        let V_s_rf2 = phi_fbdot * (t24 * (t26 * (t21 * t96 + t22 * (t83 - t24 * t97))))
+        let V_s_rf2 = phi_fbdot * (t14 * (t16 * (t11 * t86 + t12 * (t73 - t14 * t87))))
             + theta_fbdot
-                * (t26
-                    * (t21 * (t86 + t33 * t22 * t96)
-                        + t22 * t24 * (t87 - t33 * t22 * t97))) + s47;
+                * (t16
+                    * (t11 * (t76 + t23 * t12 * t86)
+                        + t12 * t14 * (t77 - t23 * t12 * t87))) + s41;
         let F_r_pb1 = d.F0_p + p.cp * dSdot_pb1 + dS_pb1 * p.kp;
-        let V_s_pb1 = psi_rbdot * (t28 * (t36 * (t30 * t102 - t35 * (t99 + s41))))
+        let V_s_pb1 = psi_rbdot * (t18 * (t26 * (t20 * t92 - t25 * (t89 + s35))))
             + theta_rbdot
-                * (t28
-                    * (t36
-                        * (t30 * (t106 - t27 * t102)
-                            - t35 * (t27 * (t103 + s38) + t105)))) + s25;
+                * (t18
+                    * (t26
+                        * (t20 * (t96 - t17 * t92) - t25 * (t17 * (t93 + s32) + t95))))
+            + s19;
         let F_r_pb2 = d.F0_p + p.cp * dSdot_pb2 + dS_pb2 * p.kp;
-        let V_s_pb2 = psi_rbdot * (t28 * (t36 * (t30 * t108 - t35 * (t99 + s40))))
+        let V_s_pb2 = psi_rbdot * (t18 * (t26 * (t20 * t98 - t25 * (t89 + s34))))
             + theta_rbdot
-                * (t28
-                    * (t36
-                        * (t30 * (t106 - t27 * t108)
-                            - t35 * (t27 * (t103 + s39) + t105)))) + s25;
+                * (t18
+                    * (t26
+                        * (t20 * (t96 - t17 * t98) - t25 * (t17 * (t93 + s33) + t95))))
+            + s19;
         let F_r_pb3 = d.F0_p + p.cp * dSdot_pb3 + dS_pb3 * p.kp;
-        let V_s_pb3 = psi_rbdot * (t28 * (t36 * (t30 * t109 - t35 * (t99 + s39))))
+        let V_s_pb3 = psi_rbdot * (t18 * (t26 * (t20 * t99 - t25 * (t89 + s33))))
             + theta_rbdot
-                * (t28
-                    * (t36
-                        * (t30 * (t106 - t27 * t109)
-                            - t35 * (t27 * (t103 + s40) + t105)))) + s25;
+                * (t18
+                    * (t26
+                        * (t20 * (t96 - t17 * t99) - t25 * (t17 * (t93 + s34) + t95))))
+            + s19;
         let F_r_pb4 = d.F0_p + p.cp * dSdot_pb4 + dS_pb4 * p.kp;
-        let V_s_pb4 = psi_rbdot * (t28 * (t36 * (t30 * t110 - t35 * (t99 + s38))))
+        let V_s_pb4 = psi_rbdot * (t18 * (t26 * (t20 * t100 - t25 * (t89 + s32))))
             + theta_rbdot
-                * (t28
-                    * (t36
-                        * (t30 * (t106 - t27 * t110)
-                            - t35 * (t27 * (t103 + s41) + t105)))) + s25;
+                * (t18
+                    * (t26
+                        * (t20 * (t96 - t17 * t100) - t25 * (t17 * (t93 + s35) + t95))))
+            + s19;
         let F_r_qb1 = d.F0_q + p.cq * dSdot_qb1 + dS_qb1 * p.kq;
         let V_s_qb1 = phi_rbdot
-            * (t30 * (t32 * (t27 * t112 + t28 * (t114 - t30 * t116))))
+            * (t20 * (t22 * (t17 * t102 + t18 * (t104 - t20 * t106))))
             + theta_rbdot
-                * (t32
-                    * (t27 * (t117 + t35 * t28 * t112)
-                        + t28 * t30 * (t118 - t35 * t28 * t116))) + s48;
+                * (t22
+                    * (t17 * (t107 + t25 * t18 * t102)
+                        + t18 * t20 * (t108 - t25 * t18 * t106))) + s42;
         let F_r_qb2 = d.F0_q + p.cq * dSdot_qb2 + dS_qb2 * p.kq;
         let V_s_qb2 = phi_rbdot
-            * (t30 * (t32 * (t27 * t120 + t28 * (t122 - t30 * t124))))
+            * (t20 * (t22 * (t17 * t110 + t18 * (t112 - t20 * t114))))
             + theta_rbdot
-                * (t32
-                    * (t27 * (t125 + t35 * t28 * t120)
-                        + t28 * t30 * (t126 - t35 * t28 * t124))) + s49;
+                * (t22
+                    * (t17 * (t115 + t25 * t18 * t110)
+                        + t18 * t20 * (t116 - t25 * t18 * t114))) + s43;
         let F_r_qb3 = d.F0_q + p.cq * dSdot_qb3 + dS_qb3 * p.kq;
         let V_s_qb3 = phi_rbdot
-            * (t30 * (t32 * (t27 * t127 + t28 * (t114 - t30 * t128))))
+            * (t20 * (t22 * (t17 * t117 + t18 * (t104 - t20 * t118))))
             + theta_rbdot
-                * (t32
-                    * (t27 * (t117 + t35 * t28 * t127)
-                        + t28 * t30 * (t118 - t35 * t28 * t128))) + s48;
+                * (t22
+                    * (t17 * (t107 + t25 * t18 * t117)
+                        + t18 * t20 * (t108 - t25 * t18 * t118))) + s42;
         let F_r_qb4 = d.F0_q + p.cq * dSdot_qb4 + dS_qb4 * p.kq;
         let V_s_qb4 = phi_rbdot
-            * (t30 * (t32 * (t27 * t129 + t28 * (t122 - t30 * t130))))
+            * (t20 * (t22 * (t17 * t119 + t18 * (t112 - t20 * t120))))
             + theta_rbdot
-                * (t32
-                    * (t27 * (t125 + t35 * t28 * t129)
-                        + t28 * t30 * (t126 - t35 * t28 * t130))) + s49;
+                * (t22
+                    * (t17 * (t115 + t25 * t18 * t119)
+                        + t18 * t20 * (t116 - t25 * t18 * t120))) + s43;
         let F_r_rb1 = d.F0_r + p.cr * dSdot_rb1 + dS_rb1 * p.kr;
         let V_s_rb1 = phi_rbdot
-            * (t30 * (t32 * (t27 * t132 + t28 * (t114 - t30 * t134))))
+            * (t20 * (t22 * (t17 * t122 + t18 * (t104 - t20 * t124))))
             + theta_rbdot
-                * (t32
-                    * (t27 * (t117 + t35 * t28 * t132)
-                        + t28 * t30 * (t118 - t35 * t28 * t134))) + s48;
+                * (t22
+                    * (t17 * (t107 + t25 * t18 * t122)
+                        + t18 * t20 * (t108 - t25 * t18 * t124))) + s42;
         let F_r_rb2 = d.F0_r + p.cr * dSdot_rb2 + dS_rb2 * p.kr;
         let V_s_rb2 = phi_rbdot
-            * (t30 * (t32 * (t27 * t135 + t28 * (t122 - t30 * t136))))
+            * (t20 * (t22 * (t17 * t125 + t18 * (t112 - t20 * t126))))
             + theta_rbdot
-                * (t32
-                    * (t27 * (t125 + t35 * t28 * t135)
-                        + t28 * t30 * (t126 - t35 * t28 * t136))) + s49;
+                * (t22
+                    * (t17 * (t115 + t25 * t18 * t125)
+                        + t18 * t20 * (t116 - t25 * t18 * t126))) + s43;
         let k_s_pf1 = d.ks0_pf1;
         let k_s_pf2 = d.ks0_pf2;
         let k_s_pf3 = d.ks0_pf3;
@@ -5807,319 +6540,319 @@ impl Model2 {
         let F_s_qb4 = -(V_s_qb4 * k_s_qb4 * k[6]);
         let F_s_rb1 = -(V_s_rb1 * k_s_rb1 * k[6]);
         let F_s_rb2 = -(V_s_rb2 * k_s_rb2 * k[6]);
-        let t137 = phi_cb.sin();
-        let t138 = psi_cb.sin();
-        let t139 = theta_cb.cos();
-        let t140 = theta_cb.sin();
-        let t141 = psi_cb.cos();
-        let t142 = phi_cb.cos();
-        let t143 = t137 * t141 * t139 + t138 * t140;
-        let t144 = k[7] * t143;
-        let t145 = p.lb * t138 * t142;
-        let t146 = -(p.lb * t138 * t142);
-        let t147 = t137 * t138 * t140 + t141 * t139;
-        let t148 = t140 * t141 - t137 * t138 * t139;
-        let t149 = k[7] * t148;
-        let t150 = t142 * t141 * t139 * k[7];
-        let t151 = t138 * t142 * t139 * k[7];
-        let t152 = -(t137 * t139 * k[7]);
-        let s50 = y_cb + k[7] * (t137 * t138 * t139 - t140 * t141);
-        let s51 = z_cb + t142 * t139 * k[7];
-        let s52 = p.lb * t142 * t141 + t144;
-        let s53 = t144 - p.lb * t142 * t141;
-        let s54 = p.yd * (t137 * t140 * t141 - t138 * t139) + k[8] * t143;
-        let s55 = -p.lb * t137 - z_fb;
-        let s56 = t145 - y_fb;
-        let s57 = p.lb * t137 - z_rb;
-        let s58 = t146 - y_rb;
-        let s59 = p.lb - k[9] * t50;
-        let s60 = k[10] - k[9] * t39;
-        let s61 = y_cb + p.yd * t147;
-        let s62 = y_cbdot - y_fbdot;
-        let s63 = y_cbdot - y_rbdot;
-        let s64 = p.yd * t140 * t142 + z_cb;
-        let s65 = z_cbdot - z_fbdot;
-        let s66 = z_cbdot - z_rbdot;
-        let s67 = t145 + t149;
-        let s68 = t150 - p.lb * t137 * t141;
-        let s69 = p.lb * t137 * t141 + t150;
-        let s70 = t146 + t149;
-        let s71 = p.lb * t137 * t138 + t151;
-        let s72 = t151 - p.lb * t137 * t138;
-        let s73 = t152 - p.lb * t142;
-        let s74 = p.lb * t142 + t152;
-        let s75 = p.yd * t61 - k[11] * t39;
-        let s76 = 2.0_f64 * y_cb + k[12] * t147;
-        let s77 = k[12] * t140 * t142 + 2.0_f64 * z_cb;
-        let s78 = t137 * (-p.yd * t140 - t139 * k[8]);
-        let s79 = t142 * (t141 * (p.yd * t140 + t139 * k[8]));
-        let s80 = t138 * (t142 * (p.yd * t140 + t139 * k[8]));
-        let s81 = p.yd * (-t137 * t138 * t140 - t141 * t139) + k[8] * t148;
-        let s82 = k[13] * t147 - 2.0_f64 * y_cb;
-        let s83 = k[13] * t140 * t142 - 2.0_f64 * z_cb;
-        let s84 = p.yd * t100 - k[11] * t50;
-        let t153 = t137 * t140 * t141 - t138 * t139;
-        let t154 = -(p.ys * t153);
-        let t155 = p.ys * t153;
-        let t156 = t137 * t138 * t139 - t140 * t141;
-        let s85 = p.lb * t142 * t141 + s54;
-        let s86 = t154 + s52;
-        let s87 = t154 + s53;
-        let s88 = t155 + s52;
-        let s89 = t155 + s53;
-        let s90 = s50 - p.ys * t147;
-        let s91 = p.ys * t147 + s50;
-        let s92 = s51 - p.ys * t140 * t142;
-        let s93 = p.ys * t140 * t142 + s51;
-        let s94 = s56 - k[9] * t59;
-        let s95 = s55 - t22 * t37 * k[9];
-        let s96 = s54 - p.lb * t142 * t141;
-        let s97 = s61 + k[8] * t156;
-        let s98 = s64 + t142 * t139 * k[8];
-        let s99 = s76 + k[14] * t156;
-        let s100 = s77 + k[14] * t142 * t139;
-        let s101 = s82 + k[15] * t156;
-        let s102 = s83 + k[15] * t142 * t139;
-        let s103 = s58 - k[9] * t98;
-        let s104 = s57 - t28 * t48 * k[9];
-        let t157 = p.ys * t61;
-        let t158 = t157 + s60 + s86;
-        let t159 = -(p.ys * t140 * t142 * t141);
-        let t160 = -(t22 * t24 * t37 * k[9]);
-        let t161 = -t137 * t138 * t140 - t141 * t139;
-        let t162 = -(p.ys * t161);
-        let t163 = -t21 * t33 * t38 - t24 * t37;
-        let t164 = t38 * t24 - t21 * t33 * t37;
-        let t165 = -(k[9] * t164);
-        let t166 = t138 * t139 - t137 * t140 * t141;
-        let t167 = k[7] * t166;
-        let t168 = theta_cbdot * (t167 - p.ys * t143);
-        let t169 = t33 * t37 - t21 * t38 * t24;
-        let t170 = -(k[9] * t169);
-        let t171 = phi_cbdot * (t159 + s68) + phi_fbdot * (p.ys * t38 * t22 * t24 + t160)
-            + psi_cbdot * (t162 + s70) + psi_fbdot * (p.ys * t163 + t165) + t168
-            + theta_fbdot * (p.ys * t39 + t170);
-        let t172 = p.ys * t42 + s90 + s94;
-        let t173 = -(p.ys * t138 * t140 * t142);
-        let t174 = -(t33 * t22 * t37 * k[9]);
-        let t175 = -(k[9] * t39);
-        let t176 = k[7] * t161;
-        let t177 = theta_cbdot * (t176 - p.ys * t156);
-        let t178 = -(k[9] * t163);
-        let t179 = phi_cbdot * (t173 + s72) + phi_fbdot * (p.ys * t33 * t38 * t22 + t174)
-            + psi_cbdot * s86 + psi_fbdot * (t157 + t175) + t177
-            + theta_fbdot * (p.ys * t59 + t178) + s62;
-        let t180 = k[36] + p.ys * t38 * t22 + s92 + s95;
-        let t181 = p.ys * t137 * t140;
-        let t182 = t21 * t37 * k[9];
-        let t183 = -(t140 * t142 * k[7]);
-        let t184 = theta_cbdot * (t183 - p.ys * t142 * t139);
-        let t185 = t38 * t22 * k[9];
-        let t186 = phi_cbdot * (t181 + s73) + phi_fbdot * (t182 - p.ys * t21 * t38)
-            + t184 + theta_fbdot * (p.ys * t22 * t37 + t185) + s65;
-        let t187 = -(p.ys * t61);
-        let t188 = t187 + s60 + s88;
-        let t189 = p.ys * t140 * t142 * t141;
-        let t190 = p.ys * t161;
-        let t191 = theta_cbdot * (p.ys * t143 + t167);
-        let t192 = phi_cbdot * (t189 + s68) + phi_fbdot * (t160 - p.ys * t38 * t22 * t24)
-            + psi_cbdot * (t190 + s70) + psi_fbdot * (t165 - p.ys * t163) + t191
-            + theta_fbdot * (t170 - p.ys * t39);
-        let t193 = s91 - p.ys * t42 + s94;
-        let t194 = p.ys * t138 * t140 * t142;
-        let t195 = theta_cbdot * (p.ys * t156 + t176);
-        let t196 = phi_cbdot * (t194 + s72) + phi_fbdot * (t174 - p.ys * t33 * t38 * t22)
-            + psi_cbdot * s88 + psi_fbdot * (t187 + t175) + t195
-            + theta_fbdot * (t178 - p.ys * t59) + s62;
-        let t197 = k[36] - p.ys * t38 * t22 + s93 + s95;
-        let t198 = -(p.ys * t137 * t140);
-        let t199 = theta_cbdot * (p.ys * t142 * t139 + t183);
-        let t200 = phi_cbdot * (t198 + s73) + phi_fbdot * (p.ys * t21 * t38 + t182)
-            + t199 + theta_fbdot * (t185 - p.ys * t22 * t37) + s65;
-        let t201 = t22 * (p.yd * t38 - t37 * k[11]) + k[36] + s55 + s98;
-        let t202 = k[10] + s85 + s75;
-        let t203 = p.yd * t42 + s56 + s97 - k[11] * t59;
-        let t204 = t201.powi(2) + t202.powi(2) + t203.powi(2);
-        let t205 = 1.0_f64 / t204.sqrt();
-        let t206 = t142 * (p.yd * t139 - t140 * k[8]);
-        let t207 = p.yd * t143 + k[8] * t166;
-        let t208 = p.yd * t156 + k[8] * t161;
-        let t209 = k[39] * t138 * t142;
-        let t210 = k[37] * t138 * t142;
-        let t211 = k[37] * t137;
-        let t212 = k[39] * t137;
-        let t213 = t205
+        let t127 = phi_cb.sin();
+        let t128 = psi_cb.sin();
+        let t129 = theta_cb.cos();
+        let t130 = theta_cb.sin();
+        let t131 = psi_cb.cos();
+        let t132 = phi_cb.cos();
+        let t133 = t127 * t131 * t129 + t128 * t130;
+        let t134 = k[7] * t133;
+        let t135 = p.lb * t128 * t132;
+        let t136 = -(p.lb * t128 * t132);
+        let t137 = t127 * t128 * t130 + t131 * t129;
+        let t138 = t130 * t131 - t127 * t128 * t129;
+        let t139 = k[7] * t138;
+        let t140 = t132 * t131 * t129 * k[7];
+        let t141 = t128 * t132 * t129 * k[7];
+        let t142 = -(t127 * t129 * k[7]);
+        let s44 = y_cb + k[7] * (t127 * t128 * t129 - t130 * t131);
+        let s45 = z_cb + t132 * t129 * k[7];
+        let s46 = p.lb * t132 * t131 + t134;
+        let s47 = t134 - p.lb * t132 * t131;
+        let s48 = p.yd * (t127 * t130 * t131 - t128 * t129) + k[8] * t133;
+        let s49 = -p.lb * t127 - z_fb;
+        let s50 = t135 - y_fb;
+        let s51 = p.lb * t127 - z_rb;
+        let s52 = t136 - y_rb;
+        let s53 = p.lb - k[9] * t40;
+        let s54 = k[10] - k[9] * t29;
+        let s55 = y_cb + p.yd * t137;
+        let s56 = y_cbdot - y_fbdot;
+        let s57 = y_cbdot - y_rbdot;
+        let s58 = p.yd * t130 * t132 + z_cb;
+        let s59 = z_cbdot - z_fbdot;
+        let s60 = z_cbdot - z_rbdot;
+        let s61 = t135 + t139;
+        let s62 = t140 - p.lb * t127 * t131;
+        let s63 = p.lb * t127 * t131 + t140;
+        let s64 = t136 + t139;
+        let s65 = p.lb * t127 * t128 + t141;
+        let s66 = t141 - p.lb * t127 * t128;
+        let s67 = t142 - p.lb * t132;
+        let s68 = p.lb * t132 + t142;
+        let s69 = p.yd * t51 - k[11] * t29;
+        let s70 = 2.0_f64 * y_cb + k[12] * t137;
+        let s71 = k[12] * t130 * t132 + 2.0_f64 * z_cb;
+        let s72 = t127 * (-p.yd * t130 - t129 * k[8]);
+        let s73 = t132 * (t131 * (p.yd * t130 + t129 * k[8]));
+        let s74 = t128 * (t132 * (p.yd * t130 + t129 * k[8]));
+        let s75 = p.yd * (-t127 * t128 * t130 - t131 * t129) + k[8] * t138;
+        let s76 = k[13] * t137 - 2.0_f64 * y_cb;
+        let s77 = k[13] * t130 * t132 - 2.0_f64 * z_cb;
+        let s78 = p.yd * t90 - k[11] * t40;
+        let t143 = t127 * t130 * t131 - t128 * t129;
+        let t144 = -(p.ys * t143);
+        let t145 = p.ys * t143;
+        let t146 = t127 * t128 * t129 - t130 * t131;
+        let s79 = p.lb * t132 * t131 + s48;
+        let s80 = t144 + s46;
+        let s81 = t144 + s47;
+        let s82 = t145 + s46;
+        let s83 = t145 + s47;
+        let s84 = s44 - p.ys * t137;
+        let s85 = p.ys * t137 + s44;
+        let s86 = s45 - p.ys * t130 * t132;
+        let s87 = p.ys * t130 * t132 + s45;
+        let s88 = s50 - k[9] * t49;
+        let s89 = s49 - t12 * t27 * k[9];
+        let s90 = s48 - p.lb * t132 * t131;
+        let s91 = s55 + k[8] * t146;
+        let s92 = s58 + t132 * t129 * k[8];
+        let s93 = s70 + k[14] * t146;
+        let s94 = s71 + k[14] * t132 * t129;
+        let s95 = s76 + k[15] * t146;
+        let s96 = s77 + k[15] * t132 * t129;
+        let s97 = s52 - k[9] * t88;
+        let s98 = s51 - t18 * t38 * k[9];
+        let t147 = p.ys * t51;
+        let t148 = t147 + s54 + s80;
+        let t149 = -(p.ys * t130 * t132 * t131);
+        let t150 = -(t12 * t14 * t27 * k[9]);
+        let t151 = -t127 * t128 * t130 - t131 * t129;
+        let t152 = -(p.ys * t151);
+        let t153 = -t11 * t23 * t28 - t14 * t27;
+        let t154 = t28 * t14 - t11 * t23 * t27;
+        let t155 = -(k[9] * t154);
+        let t156 = t128 * t129 - t127 * t130 * t131;
+        let t157 = k[7] * t156;
+        let t158 = theta_cbdot * (t157 - p.ys * t133);
+        let t159 = t23 * t27 - t11 * t28 * t14;
+        let t160 = -(k[9] * t159);
+        let t161 = phi_cbdot * (t149 + s62) + phi_fbdot * (p.ys * t28 * t12 * t14 + t150)
+            + psi_cbdot * (t152 + s64) + psi_fbdot * (p.ys * t153 + t155) + t158
+            + theta_fbdot * (p.ys * t29 + t160);
+        let t162 = p.ys * t32 + s84 + s88;
+        let t163 = -(p.ys * t128 * t130 * t132);
+        let t164 = -(t23 * t12 * t27 * k[9]);
+        let t165 = -(k[9] * t29);
+        let t166 = k[7] * t151;
+        let t167 = theta_cbdot * (t166 - p.ys * t146);
+        let t168 = -(k[9] * t153);
+        let t169 = phi_cbdot * (t163 + s66) + phi_fbdot * (p.ys * t23 * t28 * t12 + t164)
+            + psi_cbdot * s80 + psi_fbdot * (t147 + t165) + t167
+            + theta_fbdot * (p.ys * t49 + t168) + s56;
+        let t170 = k[36] + p.ys * t28 * t12 + s86 + s89;
+        let t171 = p.ys * t127 * t130;
+        let t172 = t11 * t27 * k[9];
+        let t173 = -(t130 * t132 * k[7]);
+        let t174 = theta_cbdot * (t173 - p.ys * t132 * t129);
+        let t175 = t28 * t12 * k[9];
+        let t176 = phi_cbdot * (t171 + s67) + phi_fbdot * (t172 - p.ys * t11 * t28)
+            + t174 + theta_fbdot * (p.ys * t12 * t27 + t175) + s59;
+        let t177 = -(p.ys * t51);
+        let t178 = t177 + s54 + s82;
+        let t179 = p.ys * t130 * t132 * t131;
+        let t180 = p.ys * t151;
+        let t181 = theta_cbdot * (p.ys * t133 + t157);
+        let t182 = phi_cbdot * (t179 + s62) + phi_fbdot * (t150 - p.ys * t28 * t12 * t14)
+            + psi_cbdot * (t180 + s64) + psi_fbdot * (t155 - p.ys * t153) + t181
+            + theta_fbdot * (t160 - p.ys * t29);
+        let t183 = s85 - p.ys * t32 + s88;
+        let t184 = p.ys * t128 * t130 * t132;
+        let t185 = theta_cbdot * (p.ys * t146 + t166);
+        let t186 = phi_cbdot * (t184 + s66) + phi_fbdot * (t164 - p.ys * t23 * t28 * t12)
+            + psi_cbdot * s82 + psi_fbdot * (t177 + t165) + t185
+            + theta_fbdot * (t168 - p.ys * t49) + s56;
+        let t187 = k[36] - p.ys * t28 * t12 + s87 + s89;
+        let t188 = -(p.ys * t127 * t130);
+        let t189 = theta_cbdot * (p.ys * t132 * t129 + t173);
+        let t190 = phi_cbdot * (t188 + s67) + phi_fbdot * (p.ys * t11 * t28 + t172)
+            + t189 + theta_fbdot * (t175 - p.ys * t12 * t27) + s59;
+        let t191 = t12 * (p.yd * t28 - t27 * k[11]) + k[36] + s49 + s92;
+        let t192 = k[10] + s79 + s69;
+        let t193 = p.yd * t32 + s50 + s91 - k[11] * t49;
+        let t194 = t191.powi(2) + t192.powi(2) + t193.powi(2);
+        let t195 = 1.0_f64 / t194.sqrt();
+        let t196 = t132 * (p.yd * t129 - t130 * k[8]);
+        let t197 = p.yd * t133 + k[8] * t156;
+        let t198 = p.yd * t146 + k[8] * t151;
+        let t199 = k[39] * t128 * t132;
+        let t200 = k[37] * t128 * t132;
+        let t201 = k[37] * t127;
+        let t202 = k[39] * t127;
+        let t203 = t195
             * (-0.5_f64 * phi_cbdot
-                * (2.0_f64 * t201 * (s78 - p.lb * t142)
-                    + 2.0_f64 * t202 * (s79 - p.lb * t137 * t141)
-                    + 2.0_f64 * (s80 - p.lb * t137 * t138) * t203)
+                * (2.0_f64 * t191 * (s72 - p.lb * t132)
+                    + 2.0_f64 * t192 * (s73 - p.lb * t127 * t131)
+                    + 2.0_f64 * (s74 - p.lb * t127 * t128) * t193)
                 - 0.5_f64 * phi_fbdot
-                    * (2.0_f64 * t201 * (t21 * (t37 * k[11] - p.yd * t38))
-                        + 2.0_f64 * t202 * (t22 * (t24 * (p.yd * t38 - t37 * k[11])))
-                        + 2.0_f64 * (t33 * (t22 * (p.yd * t38 - t37 * k[11]))) * t203)
+                    * (2.0_f64 * t191 * (t11 * (t27 * k[11] - p.yd * t28))
+                        + 2.0_f64 * t192 * (t12 * (t14 * (p.yd * t28 - t27 * k[11])))
+                        + 2.0_f64 * (t23 * (t12 * (p.yd * t28 - t27 * k[11]))) * t193)
                 - 0.5_f64 * psi_cbdot
-                    * (2.0_f64 * s85 * t203 + 2.0_f64 * t202 * (t146 + s81))
+                    * (2.0_f64 * s79 * t193 + 2.0_f64 * t192 * (t136 + s75))
                 - 0.5_f64 * psi_fbdot
-                    * (2.0_f64 * s75 * t203
-                        + 2.0_f64 * t202 * (p.yd * t163 - k[11] * t164))
+                    * (2.0_f64 * s69 * t193
+                        + 2.0_f64 * t192 * (p.yd * t153 - k[11] * t154))
                 - 0.5_f64 * theta_cbdot
-                    * (2.0_f64 * t201 * t206 + 2.0_f64 * t202 * t207
-                        + 2.0_f64 * t208 * t203)
+                    * (2.0_f64 * t191 * t196 + 2.0_f64 * t192 * t197
+                        + 2.0_f64 * t198 * t193)
                 - 0.5_f64 * theta_fbdot
-                    * (2.0_f64 * t201 * (t22 * (p.yd * t37 + t38 * k[11]))
-                        + 2.0_f64 * t202 * (p.yd * t39 - k[11] * t169)
-                        + 2.0_f64 * t203 * (p.yd * t59 - k[11] * t163))
+                    * (2.0_f64 * t191 * (t12 * (p.yd * t27 + t28 * k[11]))
+                        + 2.0_f64 * t192 * (p.yd * t29 - k[11] * t159)
+                        + 2.0_f64 * t193 * (p.yd * t49 - k[11] * t153))
                 - 0.5_f64 * y_cbdot
-                    * (t209 - 2.0_f64 * y_fb + k[12] * t42 + s99 + k[38] * t59)
+                    * (t199 - 2.0_f64 * y_fb + k[12] * t32 + s93 + k[38] * t49)
                 - 0.5_f64 * y_fbdot
-                    * (t210 + 2.0_f64 * y_fb + k[13] * t42 + s101 + k[40] * t59)
+                    * (t200 + 2.0_f64 * y_fb + k[13] * t32 + s95 + k[40] * t49)
                 - 0.5_f64 * z_cbdot
-                    * (t22 * (k[12] * t38 + k[38] * t37) + k[41] + t211 - 2.0_f64 * z_fb
-                        + s100)
+                    * (t12 * (k[12] * t28 + k[38] * t27) + k[41] + t201 - 2.0_f64 * z_fb
+                        + s94)
                 - 0.5_f64 * z_fbdot
-                    * (t22 * (k[13] * t38 + k[40] * t37) + k[42] + t212 + 2.0_f64 * z_fb
-                        + s102));
-        let t214 = p.ys * t100;
-        let t215 = t214 + s59 + s87;
-        let t216 = -(t28 * t30 * t48 * k[9]);
-        let t217 = -t27 * t35 * t49 - t30 * t48;
-        let t218 = t49 * t30 - t27 * t35 * t48;
-        let t219 = -(k[9] * t218);
-        let t220 = t35 * t48 - t27 * t49 * t30;
-        let t221 = -(k[9] * t220);
-        let t222 = phi_cbdot * (t159 + s69) + phi_rbdot * (p.ys * t49 * t28 * t30 + t216)
-            + psi_cbdot * (t162 + s67) + psi_rbdot * (p.ys * t217 + t219) + t168
-            + theta_rbdot * (p.ys * t50 + t221);
-        let t223 = p.ys * t53 + s90 + s103;
-        let t224 = -(t35 * t28 * t48 * k[9]);
-        let t225 = -(k[9] * t50);
-        let t226 = -(k[9] * t217);
-        let t227 = phi_cbdot * (t173 + s71) + phi_rbdot * (p.ys * t35 * t49 * t28 + t224)
-            + psi_cbdot * s87 + psi_rbdot * (t214 + t225) + t177
-            + theta_rbdot * (p.ys * t98 + t226) + s63;
-        let t228 = k[36] + p.ys * t49 * t28 + s92 + s104;
-        let t229 = t27 * t48 * k[9];
-        let t230 = t49 * t28 * k[9];
-        let t231 = phi_cbdot * (t181 + s74) + phi_rbdot * (t229 - p.ys * t27 * t49)
-            + t184 + theta_rbdot * (p.ys * t28 * t48 + t230) + s66;
-        let t232 = -(p.ys * t100);
-        let t233 = t232 + s59 + s89;
-        let t234 = phi_cbdot * (t189 + s69) + phi_rbdot * (t216 - p.ys * t49 * t28 * t30)
-            + psi_cbdot * (t190 + s67) + psi_rbdot * (t219 - p.ys * t217) + t191
-            + theta_rbdot * (t221 - p.ys * t50);
-        let t235 = s91 - p.ys * t53 + s103;
-        let t236 = phi_cbdot * (t194 + s71) + phi_rbdot * (t224 - p.ys * t35 * t49 * t28)
-            + psi_cbdot * s89 + psi_rbdot * (t232 + t225) + t195
-            + theta_rbdot * (t226 - p.ys * t98) + s63;
-        let t237 = k[36] - p.ys * t49 * t28 + s93 + s104;
-        let t238 = phi_cbdot * (t198 + s74) + phi_rbdot * (p.ys * t27 * t49 + t229)
-            + t199 + theta_rbdot * (t230 - p.ys * t28 * t48) + s66;
-        let t239 = p.lb + s96 + s84;
-        let t240 = t28 * (p.yd * t49 - t48 * k[11]) + k[36] + s57 + s98;
-        let t241 = p.yd * t53 + s58 + s97 - k[11] * t98;
-        let t242 = t239.powi(2) + t240.powi(2) + t241.powi(2);
-        let t243 = 1.0_f64 / t242.sqrt();
-        let t244 = t243
+                    * (t12 * (k[13] * t28 + k[40] * t27) + k[42] + t202 + 2.0_f64 * z_fb
+                        + s96));
+        let t204 = p.ys * t90;
+        let t205 = t204 + s53 + s81;
+        let t206 = -(t18 * t20 * t38 * k[9]);
+        let t207 = -t17 * t25 * t39 - t20 * t38;
+        let t208 = t39 * t20 - t17 * t25 * t38;
+        let t209 = -(k[9] * t208);
+        let t210 = t25 * t38 - t17 * t39 * t20;
+        let t211 = -(k[9] * t210);
+        let t212 = phi_cbdot * (t149 + s63) + phi_rbdot * (p.ys * t39 * t18 * t20 + t206)
+            + psi_cbdot * (t152 + s61) + psi_rbdot * (p.ys * t207 + t209) + t158
+            + theta_rbdot * (p.ys * t40 + t211);
+        let t213 = p.ys * t43 + s84 + s97;
+        let t214 = -(t25 * t18 * t38 * k[9]);
+        let t215 = -(k[9] * t40);
+        let t216 = -(k[9] * t207);
+        let t217 = phi_cbdot * (t163 + s65) + phi_rbdot * (p.ys * t25 * t39 * t18 + t214)
+            + psi_cbdot * s81 + psi_rbdot * (t204 + t215) + t167
+            + theta_rbdot * (p.ys * t88 + t216) + s57;
+        let t218 = k[36] + p.ys * t39 * t18 + s86 + s98;
+        let t219 = t17 * t38 * k[9];
+        let t220 = t39 * t18 * k[9];
+        let t221 = phi_cbdot * (t171 + s68) + phi_rbdot * (t219 - p.ys * t17 * t39)
+            + t174 + theta_rbdot * (p.ys * t18 * t38 + t220) + s60;
+        let t222 = -(p.ys * t90);
+        let t223 = t222 + s53 + s83;
+        let t224 = phi_cbdot * (t179 + s63) + phi_rbdot * (t206 - p.ys * t39 * t18 * t20)
+            + psi_cbdot * (t180 + s61) + psi_rbdot * (t209 - p.ys * t207) + t181
+            + theta_rbdot * (t211 - p.ys * t40);
+        let t225 = s85 - p.ys * t43 + s97;
+        let t226 = phi_cbdot * (t184 + s65) + phi_rbdot * (t214 - p.ys * t25 * t39 * t18)
+            + psi_cbdot * s83 + psi_rbdot * (t222 + t215) + t185
+            + theta_rbdot * (t216 - p.ys * t88) + s57;
+        let t227 = k[36] - p.ys * t39 * t18 + s87 + s98;
+        let t228 = phi_cbdot * (t188 + s68) + phi_rbdot * (p.ys * t17 * t39 + t219)
+            + t189 + theta_rbdot * (t220 - p.ys * t18 * t38) + s60;
+        let t229 = p.lb + s90 + s78;
+        let t230 = t18 * (p.yd * t39 - t38 * k[11]) + k[36] + s51 + s92;
+        let t231 = p.yd * t43 + s52 + s91 - k[11] * t88;
+        let t232 = t229.powi(2) + t230.powi(2) + t231.powi(2);
+        let t233 = 1.0_f64 / t232.sqrt();
+        let t234 = t233
             * (-0.5_f64 * phi_cbdot
-                * (2.0_f64 * t239 * (p.lb * t137 * t141 + s79)
-                    + 2.0_f64 * t240 * (p.lb * t142 + s78)
-                    + 2.0_f64 * (p.lb * t137 * t138 + s80) * t241)
+                * (2.0_f64 * t229 * (p.lb * t127 * t131 + s73)
+                    + 2.0_f64 * t230 * (p.lb * t132 + s72)
+                    + 2.0_f64 * (p.lb * t127 * t128 + s74) * t231)
                 - 0.5_f64 * phi_rbdot
-                    * (2.0_f64 * t239 * (t28 * (t30 * (p.yd * t49 - t48 * k[11])))
-                        + 2.0_f64 * t240 * (t27 * (t48 * k[11] - p.yd * t49))
-                        + 2.0_f64 * (t35 * (t28 * (p.yd * t49 - t48 * k[11]))) * t241)
+                    * (2.0_f64 * t229 * (t18 * (t20 * (p.yd * t39 - t38 * k[11])))
+                        + 2.0_f64 * t230 * (t17 * (t38 * k[11] - p.yd * t39))
+                        + 2.0_f64 * (t25 * (t18 * (p.yd * t39 - t38 * k[11]))) * t231)
                 - 0.5_f64 * psi_cbdot
-                    * (2.0_f64 * s96 * t241 + 2.0_f64 * t239 * (t145 + s81))
+                    * (2.0_f64 * s90 * t231 + 2.0_f64 * t229 * (t135 + s75))
                 - 0.5_f64 * psi_rbdot
-                    * (2.0_f64 * s84 * t241
-                        + 2.0_f64 * t239 * (p.yd * t217 - k[11] * t218))
+                    * (2.0_f64 * s78 * t231
+                        + 2.0_f64 * t229 * (p.yd * t207 - k[11] * t208))
                 - 0.5_f64 * theta_cbdot
-                    * (2.0_f64 * t239 * t207 + 2.0_f64 * t240 * t206
-                        + 2.0_f64 * t208 * t241)
+                    * (2.0_f64 * t229 * t197 + 2.0_f64 * t230 * t196
+                        + 2.0_f64 * t198 * t231)
                 - 0.5_f64 * theta_rbdot
-                    * (2.0_f64 * t239 * (p.yd * t50 - k[11] * t220)
-                        + 2.0_f64 * t240 * (t28 * (p.yd * t48 + t49 * k[11]))
-                        + 2.0_f64 * t241 * (p.yd * t98 - k[11] * t217))
+                    * (2.0_f64 * t229 * (p.yd * t40 - k[11] * t210)
+                        + 2.0_f64 * t230 * (t18 * (p.yd * t38 + t39 * k[11]))
+                        + 2.0_f64 * t231 * (p.yd * t88 - k[11] * t207))
                 - 0.5_f64 * y_cbdot
-                    * (t210 - 2.0_f64 * y_rb + k[12] * t53 + s99 + k[38] * t98)
+                    * (t200 - 2.0_f64 * y_rb + k[12] * t43 + s93 + k[38] * t88)
                 - 0.5_f64 * y_rbdot
-                    * (t209 + 2.0_f64 * y_rb + k[13] * t53 + s101 + k[40] * t98)
+                    * (t199 + 2.0_f64 * y_rb + k[13] * t43 + s95 + k[40] * t88)
                 - 0.5_f64 * z_cbdot
-                    * (t28 * (k[12] * t49 + k[38] * t48) + k[41] + t212 - 2.0_f64 * z_rb
-                        + s100)
+                    * (t18 * (k[12] * t39 + k[38] * t38) + k[41] + t202 - 2.0_f64 * z_rb
+                        + s94)
                 - 0.5_f64 * z_rbdot
-                    * (t28 * (k[13] * t49 + k[40] * t48) + k[42] + t211 + 2.0_f64 * z_rb
-                        + s102));
+                    * (t18 * (k[13] * t39 + k[40] * t38) + k[42] + t201 + 2.0_f64 * z_rb
+                        + s96));
         [
             ::runtime::ElementOutput {
-                deflection: t158,
-                rate: t171,
-                force: -(p.csx * t171 + p.ksx * t158),
+                deflection: t148,
+                rate: t161,
+                force: -(p.csx * t161 + p.ksx * t148),
             },
             ::runtime::ElementOutput {
-                deflection: t172,
-                rate: t179,
-                force: -(p.csy * t179 + p.ksy * t172),
+                deflection: t162,
+                rate: t169,
+                force: -(p.csy * t169 + p.ksy * t162),
             },
             ::runtime::ElementOutput {
-                deflection: t180,
+                deflection: t170,
+                rate: t176,
+                force: -(k[46] + p.csz * t176 + p.ksz * t170),
+            },
+            ::runtime::ElementOutput {
+                deflection: t178,
+                rate: t182,
+                force: -(p.csx * t182 + p.ksx * t178),
+            },
+            ::runtime::ElementOutput {
+                deflection: t183,
                 rate: t186,
-                force: -(k[46] + p.csz * t186 + p.ksz * t180),
+                force: -(p.csy * t186 + p.ksy * t183),
             },
             ::runtime::ElementOutput {
-                deflection: t188,
-                rate: t192,
-                force: -(p.csx * t192 + p.ksx * t188),
+                deflection: t187,
+                rate: t190,
+                force: -(k[46] + p.csz * t190 + p.ksz * t187),
             },
             ::runtime::ElementOutput {
-                deflection: t193,
-                rate: t196,
-                force: -(p.csy * t196 + p.ksy * t193),
+                deflection: k[51] - t194.sqrt(),
+                rate: t203,
+                force: p.cd * t203,
             },
             ::runtime::ElementOutput {
-                deflection: t197,
-                rate: t200,
-                force: -(k[46] + p.csz * t200 + p.ksz * t197),
+                deflection: t205,
+                rate: t212,
+                force: -(p.csx * t212 + p.ksx * t205),
             },
             ::runtime::ElementOutput {
-                deflection: k[51] - t204.sqrt(),
-                rate: t213,
-                force: p.cd * t213,
+                deflection: t213,
+                rate: t217,
+                force: -(p.csy * t217 + p.ksy * t213),
             },
             ::runtime::ElementOutput {
-                deflection: t215,
-                rate: t222,
-                force: -(p.csx * t222 + p.ksx * t215),
+                deflection: t218,
+                rate: t221,
+                force: -(k[46] + p.csz * t221 + p.ksz * t218),
             },
             ::runtime::ElementOutput {
                 deflection: t223,
-                rate: t227,
-                force: -(p.csy * t227 + p.ksy * t223),
+                rate: t224,
+                force: -(p.csx * t224 + p.ksx * t223),
             },
             ::runtime::ElementOutput {
-                deflection: t228,
-                rate: t231,
-                force: -(k[46] + p.csz * t231 + p.ksz * t228),
+                deflection: t225,
+                rate: t226,
+                force: -(p.csy * t226 + p.ksy * t225),
             },
             ::runtime::ElementOutput {
-                deflection: t233,
+                deflection: t227,
+                rate: t228,
+                force: -(k[46] + p.csz * t228 + p.ksz * t227),
+            },
+            ::runtime::ElementOutput {
+                deflection: k[51] - t232.sqrt(),
                 rate: t234,
-                force: -(p.csx * t234 + p.ksx * t233),
-            },
-            ::runtime::ElementOutput {
-                deflection: t235,
-                rate: t236,
-                force: -(p.csy * t236 + p.ksy * t235),
-            },
-            ::runtime::ElementOutput {
-                deflection: t237,
-                rate: t238,
-                force: -(k[46] + p.csz * t238 + p.ksz * t237),
-            },
-            ::runtime::ElementOutput {
-                deflection: k[51] - t242.sqrt(),
-                rate: t244,
-                force: p.cd * t244,
+                force: p.cd * t234,
             },
         ]
     }
@@ -6177,8 +6910,8 @@ pub struct Model3 {
 impl Model3 {
     /// Length of the state `X = (qdot, q)`.
     pub const STATE_LEN: usize = 30;
-    /// Length of the forced input `x_r`.
-    pub const INPUT_LEN: usize = 15;
+    /// Length of the input `(w, wdot)`: two per tyre.
+    pub const INPUT_LEN: usize = 40;
     /// The model for a parameter set; parameter-only quantities are
     /// computed here, once, and must be finite.
     #[allow(non_snake_case, unused_variables, clippy::all)]
@@ -6193,8 +6926,8 @@ impl Model3 {
         let t4 = p.zd - p.hc;
         let t5 = p.zd - p.hb;
         let constants = [
-            finite("constant 0 of model 3", p.Hq + p.hb)?,
-            finite("constant 1 of model 3", -p.Hq - p.hb)?,
+            finite("constant 0 of model 3", -p.Hq - p.hb)?,
+            finite("constant 1 of model 3", p.Hq + p.hb)?,
             finite("constant 2 of model 3", -p.Hr - p.hb)?,
             finite("constant 3 of model 3", p.Hr + p.hb)?,
             finite("constant 4 of model 3", 1.0_f64 / p.c2p.powi(2))?,
@@ -6247,10 +6980,10 @@ impl Model3 {
     pub fn derived(&self) -> &Derived {
         &self.derived
     }
-    /// Right-hand side `Xdot = f(t, X, x_r)`.
+    /// Right-hand side `Xdot = f(t, X, u)`, `u = x_r = (w, wdot)` the tyres' guideway inputs.
     #[allow(non_snake_case, unused_variables, clippy::all)]
     #[inline]
-    pub fn rhs(&self, t: f64, x: &[f64; 30], x_r: &[f64; 15]) -> [f64; 30] {
+    pub fn rhs(&self, t: f64, x: &[f64; 30], x_r: &[f64; 40]) -> [f64; 30] {
         let p = &self.params;
         let d = &self.derived;
         let k = &self.constants;
@@ -6258,136 +6991,123 @@ impl Model3 {
         theta_fbdot, phi_fbdot, psi_fbdot, y_rbdot, z_rbdot, theta_rbdot, phi_rbdot,
         psi_rbdot, y_cb, z_cb, theta_cb, phi_cb, psi_cb, y_fb, z_fb, theta_fb, phi_fb,
         psi_fb, y_rb, z_rb, theta_rb, phi_rb, psi_rb] = *x;
-        let [y_cb_r, z_cb_r, theta_cb_r, phi_cb_r, psi_cb_r, y_fb_r, z_fb_r, theta_fb_r,
-        phi_fb_r, psi_fb_r, y_rb_r, z_rb_r, theta_rb_r, phi_rb_r, psi_rb_r] = *x_r;
-        let s0 = z_fb_r - z_fb;
-        let s1 = z_rb_r - z_rb;
-        let s2 = y_fb - y_fb_r;
-        let s3 = y_fb_r - y_fb;
-        let s4 = y_rb - y_rb_r;
-        let s5 = y_rb_r - y_rb;
-        let s6 = theta_fbdot * k[0] + y_fbdot;
-        let s7 = theta_rbdot * k[0] + y_rbdot;
-        let s8 = p.b * theta_fbdot - z_fbdot;
-        let s9 = -p.b * theta_fbdot - z_fbdot;
-        let s10 = theta_fbdot * k[1] - y_fbdot;
-        let s11 = p.b * theta_rbdot - z_rbdot;
-        let s12 = -p.b * theta_rbdot - z_rbdot;
-        let s13 = theta_rbdot * k[1] - y_rbdot;
-        let t6 = theta_fb - theta_fb_r;
-        let t7 = theta_rb - theta_rb_r;
-        let s14 = s0 - p.b * t6;
-        let s15 = p.b * t6 + s0;
-        let s16 = s2 - t6 * k[1];
-        let s17 = s3 - k[0] * t6;
-        let s18 = s1 - p.b * t7;
-        let s19 = p.b * t7 + s1;
-        let s20 = s4 - t7 * k[1];
-        let s21 = s5 - k[0] * t7;
-        let t8 = phi_fb - phi_fb_r;
-        let t9 = p.a * t8;
-        let t10 = -(p.a * t8);
-        let t11 = -(p.a * phi_fbdot);
-        let t12 = psi_fb - psi_fb_r;
-        let t13 = p.ag * t12;
-        let t14 = -(p.ag * t12);
-        let t15 = -(p.ag * psi_fbdot);
-        let t16 = phi_rb - phi_rb_r;
-        let t17 = p.a * t16;
-        let t18 = -(p.a * t16);
-        let t19 = -(p.a * phi_rbdot);
-        let t20 = psi_rb - psi_rb_r;
-        let t21 = p.ag * t20;
-        let t22 = -(p.ag * t20);
-        let t23 = -(p.ag * psi_rbdot);
-        let dS_pf1 = t9 + s15;
-        let dSdot_pf1 = p.a * phi_fbdot + s8;
-        let dS_pf2 = t9 + s14;
-        let dSdot_pf2 = p.a * phi_fbdot + s9;
-        let dS_pf3 = t10 + s15;
-        let dSdot_pf3 = t11 + s8;
-        let dS_pf4 = t10 + s14;
-        let dSdot_pf4 = t11 + s9;
-        let dS_qf1 = t13 + s16;
-        let dSdot_qf1 = p.ag * psi_fbdot + s6;
-        let dS_qf2 = t14 + s17;
-        let dSdot_qf2 = t15 + s10;
-        let dS_qf3 = t14 + s16;
-        let dSdot_qf3 = t15 + s6;
-        let dS_qf4 = t13 + s17;
-        let dSdot_qf4 = p.ag * psi_fbdot + s10;
-        let dS_rf1 = s2 - t6 * k[2];
-        let dSdot_rf1 = theta_fbdot * k[3] + y_fbdot;
-        let dS_rf2 = s3 - k[3] * t6;
-        let dSdot_rf2 = theta_fbdot * k[2] - y_fbdot;
-        let dS_pb1 = t17 + s19;
-        let dSdot_pb1 = p.a * phi_rbdot + s11;
-        let dS_pb2 = t17 + s18;
-        let dSdot_pb2 = p.a * phi_rbdot + s12;
-        let dS_pb3 = t18 + s19;
-        let dSdot_pb3 = t19 + s11;
-        let dS_pb4 = t18 + s18;
-        let dSdot_pb4 = t19 + s12;
-        let dS_qb1 = t21 + s20;
-        let dSdot_qb1 = p.ag * psi_rbdot + s7;
-        let dS_qb2 = t22 + s21;
-        let dSdot_qb2 = t23 + s13;
-        let dS_qb3 = t22 + s20;
-        let dSdot_qb3 = t23 + s7;
-        let dS_qb4 = t21 + s21;
-        let dSdot_qb4 = p.ag * psi_rbdot + s13;
-        let dS_rb1 = s4 - t7 * k[2];
-        let dSdot_rb1 = theta_rbdot * k[3] + y_rbdot;
-        let dS_rb2 = s5 - k[3] * t7;
-        let dSdot_rb2 = theta_rbdot * k[2] - y_rbdot;
-        let s22 = p.Vx * phi_fb + z_fbdot;
-        let s23 = p.Vx * phi_rb + z_rbdot;
-        let s24 = p.hb * theta_fbdot + y_fbdot;
-        let s25 = p.hb * theta_rbdot + y_rbdot;
-        let s26 = s22 - p.B * theta_fbdot;
-        let s27 = p.B * theta_fbdot + s22;
-        let s28 = s23 - p.B * theta_rbdot;
-        let s29 = p.B * theta_rbdot + s23;
-        let s30 = s24 - p.Vx * psi_fb;
-        let s31 = s25 - p.Vx * psi_rb;
-        let t24 = -(p.ag * phi_fbdot);
-        let t25 = -(p.ag * phi_rbdot);
+        let [w_pf1, w_pf2, w_pf3, w_pf4, w_qf1, w_qf2, w_qf3, w_qf4, w_rf1, w_rf2, w_pb1,
+        w_pb2, w_pb3, w_pb4, w_qb1, w_qb2, w_qb3, w_qb4, w_rb1, w_rb2, wdot_pf1,
+        wdot_pf2, wdot_pf3, wdot_pf4, wdot_qf1, wdot_qf2, wdot_qf3, wdot_qf4, wdot_rf1,
+        wdot_rf2, wdot_pb1, wdot_pb2, wdot_pb3, wdot_pb4, wdot_qb1, wdot_qb2, wdot_qb3,
+        wdot_qb4, wdot_rb1, wdot_rb2] = *x_r;
+        let s0 = y_fb - theta_fb * k[0];
+        let s1 = theta_fbdot * k[1] + y_fbdot;
+        let s2 = y_rb - theta_rb * k[0];
+        let s3 = theta_rbdot * k[1] + y_rbdot;
+        let s4 = -p.b * theta_fb - z_fb;
+        let s5 = p.b * theta_fb - z_fb;
+        let s6 = p.b * theta_fbdot - z_fbdot;
+        let s7 = -p.b * theta_fbdot - z_fbdot;
+        let s8 = -theta_fb * k[1] - y_fb;
+        let s9 = theta_fbdot * k[0] - y_fbdot;
+        let s10 = -p.b * theta_rb - z_rb;
+        let s11 = p.b * theta_rb - z_rb;
+        let s12 = p.b * theta_rbdot - z_rbdot;
+        let s13 = -p.b * theta_rbdot - z_rbdot;
+        let s14 = -theta_rb * k[1] - y_rb;
+        let s15 = theta_rbdot * k[0] - y_rbdot;
+        let t6 = -(p.a * phi_fb);
+        let t7 = -(p.a * phi_fbdot);
+        let t8 = -(p.ag * psi_fb);
+        let t9 = -(p.ag * psi_fbdot);
+        let t10 = -(p.a * phi_rb);
+        let t11 = -(p.a * phi_rbdot);
+        let t12 = -(p.ag * psi_rb);
+        let t13 = -(p.ag * psi_rbdot);
+        let dS_pf1 = p.a * phi_fb + w_pf1 + s5;
+        let dSdot_pf1 = p.a * phi_fbdot + wdot_pf1 + s6;
+        let dS_pf2 = p.a * phi_fb + w_pf2 + s4;
+        let dSdot_pf2 = p.a * phi_fbdot + wdot_pf2 + s7;
+        let dS_pf3 = t6 + w_pf3 + s5;
+        let dSdot_pf3 = t7 + wdot_pf3 + s6;
+        let dS_pf4 = t6 + w_pf4 + s4;
+        let dSdot_pf4 = t7 + wdot_pf4 + s7;
+        let dS_qf1 = p.ag * psi_fb + w_qf1 + s0;
+        let dSdot_qf1 = p.ag * psi_fbdot + wdot_qf1 + s1;
+        let dS_qf2 = t8 + w_qf2 + s8;
+        let dSdot_qf2 = t9 + wdot_qf2 + s9;
+        let dS_qf3 = t8 + w_qf3 + s0;
+        let dSdot_qf3 = t9 + wdot_qf3 + s1;
+        let dS_qf4 = p.ag * psi_fb + w_qf4 + s8;
+        let dSdot_qf4 = p.ag * psi_fbdot + wdot_qf4 + s9;
+        let dS_rf1 = w_rf1 - theta_fb * k[2] + y_fb;
+        let dSdot_rf1 = theta_fbdot * k[3] + wdot_rf1 + y_fbdot;
+        let dS_rf2 = w_rf2 - theta_fb * k[3] - y_fb;
+        let dSdot_rf2 = theta_fbdot * k[2] + wdot_rf2 - y_fbdot;
+        let dS_pb1 = p.a * phi_rb + w_pb1 + s11;
+        let dSdot_pb1 = p.a * phi_rbdot + wdot_pb1 + s12;
+        let dS_pb2 = p.a * phi_rb + w_pb2 + s10;
+        let dSdot_pb2 = p.a * phi_rbdot + wdot_pb2 + s13;
+        let dS_pb3 = t10 + w_pb3 + s11;
+        let dSdot_pb3 = t11 + wdot_pb3 + s12;
+        let dS_pb4 = t10 + w_pb4 + s10;
+        let dSdot_pb4 = t11 + wdot_pb4 + s13;
+        let dS_qb1 = p.ag * psi_rb + w_qb1 + s2;
+        let dSdot_qb1 = p.ag * psi_rbdot + wdot_qb1 + s3;
+        let dS_qb2 = t12 + w_qb2 + s14;
+        let dSdot_qb2 = t13 + wdot_qb2 + s15;
+        let dS_qb3 = t12 + w_qb3 + s2;
+        let dSdot_qb3 = t13 + wdot_qb3 + s3;
+        let dS_qb4 = p.ag * psi_rb + w_qb4 + s14;
+        let dSdot_qb4 = p.ag * psi_rbdot + wdot_qb4 + s15;
+        let dS_rb1 = w_rb1 - theta_rb * k[2] + y_rb;
+        let dSdot_rb1 = theta_rbdot * k[3] + wdot_rb1 + y_rbdot;
+        let dS_rb2 = w_rb2 - theta_rb * k[3] - y_rb;
+        let dSdot_rb2 = theta_rbdot * k[2] + wdot_rb2 - y_rbdot;
+        let s16 = p.Vx * phi_fb + z_fbdot;
+        let s17 = p.Vx * phi_rb + z_rbdot;
+        let s18 = p.hb * theta_fbdot + y_fbdot;
+        let s19 = p.hb * theta_rbdot + y_rbdot;
+        let s20 = s16 - p.B * theta_fbdot;
+        let s21 = p.B * theta_fbdot + s16;
+        let s22 = s17 - p.B * theta_rbdot;
+        let s23 = p.B * theta_rbdot + s17;
+        let s24 = s18 - p.Vx * psi_fb;
+        let s25 = s19 - p.Vx * psi_rb;
+        let t14 = -(p.ag * phi_fbdot);
+        let t15 = -(p.ag * phi_rbdot);
         let F_r_pf1 = d.F0_p + p.cp * dSdot_pf1 + dS_pf1 * p.kp;
-        let V_s_pf1 = p.a * psi_fbdot + s30;
+        let V_s_pf1 = p.a * psi_fbdot + s24;
         let F_r_pf2 = d.F0_p + p.cp * dSdot_pf2 + dS_pf2 * p.kp;
         let F_r_pf3 = d.F0_p + p.cp * dSdot_pf3 + dS_pf3 * p.kp;
-        let V_s_pf3 = s30 - p.a * psi_fbdot;
+        let V_s_pf3 = s24 - p.a * psi_fbdot;
         let F_r_pf4 = d.F0_p + p.cp * dSdot_pf4 + dS_pf4 * p.kp;
         let F_r_qf1 = d.F0_q + p.cq * dSdot_qf1 + dS_qf1 * p.kq;
-        let V_s_qf1 = t24 + s26;
+        let V_s_qf1 = t14 + s20;
         let F_r_qf2 = d.F0_q + p.cq * dSdot_qf2 + dS_qf2 * p.kq;
-        let V_s_qf2 = t24 + s27;
+        let V_s_qf2 = t14 + s21;
         let F_r_qf3 = d.F0_q + p.cq * dSdot_qf3 + dS_qf3 * p.kq;
-        let V_s_qf3 = p.ag * phi_fbdot + s26;
+        let V_s_qf3 = p.ag * phi_fbdot + s20;
         let F_r_qf4 = d.F0_q + p.cq * dSdot_qf4 + dS_qf4 * p.kq;
-        let V_s_qf4 = p.ag * phi_fbdot + s27;
+        let V_s_qf4 = p.ag * phi_fbdot + s21;
         let F_r_rf1 = d.F0_r + p.cr * dSdot_rf1 + dS_rf1 * p.kr;
-        let V_s_rf1 = s26;
+        let V_s_rf1 = s20;
         let F_r_rf2 = d.F0_r + p.cr * dSdot_rf2 + dS_rf2 * p.kr;
-        let V_s_rf2 = s27;
+        let V_s_rf2 = s21;
         let F_r_pb1 = d.F0_p + p.cp * dSdot_pb1 + dS_pb1 * p.kp;
-        let V_s_pb1 = p.a * psi_rbdot + s31;
+        let V_s_pb1 = p.a * psi_rbdot + s25;
         let F_r_pb2 = d.F0_p + p.cp * dSdot_pb2 + dS_pb2 * p.kp;
         let F_r_pb3 = d.F0_p + p.cp * dSdot_pb3 + dS_pb3 * p.kp;
-        let V_s_pb3 = s31 - p.a * psi_rbdot;
+        let V_s_pb3 = s25 - p.a * psi_rbdot;
         let F_r_pb4 = d.F0_p + p.cp * dSdot_pb4 + dS_pb4 * p.kp;
         let F_r_qb1 = d.F0_q + p.cq * dSdot_qb1 + dS_qb1 * p.kq;
-        let V_s_qb1 = t25 + s28;
+        let V_s_qb1 = t15 + s22;
         let F_r_qb2 = d.F0_q + p.cq * dSdot_qb2 + dS_qb2 * p.kq;
-        let V_s_qb2 = t25 + s29;
+        let V_s_qb2 = t15 + s23;
         let F_r_qb3 = d.F0_q + p.cq * dSdot_qb3 + dS_qb3 * p.kq;
-        let V_s_qb3 = p.ag * phi_rbdot + s28;
+        let V_s_qb3 = p.ag * phi_rbdot + s22;
         let F_r_qb4 = d.F0_q + p.cq * dSdot_qb4 + dS_qb4 * p.kq;
-        let V_s_qb4 = p.ag * phi_rbdot + s29;
+        let V_s_qb4 = p.ag * phi_rbdot + s23;
         let F_r_rb1 = d.F0_r + p.cr * dSdot_rb1 + dS_rb1 * p.kr;
-        let V_s_rb1 = s28;
+        let V_s_rb1 = s22;
         let F_r_rb2 = d.F0_r + p.cr * dSdot_rb2 + dS_rb2 * p.kr;
-        let V_s_rb2 = s29;
+        let V_s_rb2 = s23;
         let V_s_pf2 = V_s_pf1;
         let V_s_pf4 = V_s_pf3;
         let V_s_pb2 = V_s_pb1;
@@ -6412,500 +7132,499 @@ impl Model3 {
         let F_s_qb4 = k[21] * F_r_qb4 * V_s_qb4 / (1.0_f64 + F_r_qb4.powi(2) * k[6]);
         let F_s_rb1 = k[22] * F_r_rb1 * V_s_rb1 / (1.0_f64 + F_r_rb1.powi(2) * k[8]);
         let F_s_rb2 = k[22] * F_r_rb2 * V_s_rb2 / (1.0_f64 + F_r_rb2.powi(2) * k[8]);
-        let t26 = phi_cb.sin();
-        let t27 = psi_cb.sin();
-        let t28 = theta_cb.cos();
-        let t29 = theta_cb.sin();
-        let t30 = psi_cb.cos();
-        let t31 = phi_cb.cos();
-        let t32 = t26 * t30 * t28 + t27 * t29;
-        let t33 = k[11] * t32;
-        let t34 = p.lb * t27 * t31;
-        let t35 = -(p.lb * t27 * t31);
-        let t36 = phi_rb.sin();
-        let t37 = psi_rb.cos();
-        let t38 = theta_rb.cos();
-        let t39 = psi_rb.sin();
-        let t40 = theta_rb.sin();
-        let t41 = t36 * t37 * t38 + t39 * t40;
-        let t42 = phi_fb.sin();
-        let t43 = psi_fb.cos();
-        let t44 = theta_fb.cos();
-        let t45 = psi_fb.sin();
-        let t46 = theta_fb.sin();
-        let t47 = t42 * t43 * t44 + t45 * t46;
-        let t48 = t26 * t27 * t29 + t30 * t28;
-        let t49 = t29 * t30 - t26 * t27 * t28;
-        let t50 = k[11] * t49;
-        let t51 = t31 * t30 * t28 * k[11];
-        let t52 = t27 * t31 * t28 * k[11];
-        let t53 = -(t26 * t28 * k[11]);
-        let s32 = y_cb + k[11] * (t26 * t27 * t28 - t29 * t30);
-        let s33 = z_cb + t31 * t28 * k[11];
-        let s34 = p.lb * t31 * t30 + t33;
-        let s35 = t33 - p.lb * t31 * t30;
-        let s36 = p.yd * (t26 * t29 * t30 - t27 * t28) + k[12] * t32;
-        let s37 = -p.lb * t26 - z_fb;
-        let s38 = t34 - y_fb;
-        let s39 = p.lb * t26 - z_rb;
-        let s40 = t35 - y_rb;
-        let s41 = p.lb - k[13] * t41;
-        let s42 = k[14] - k[13] * t47;
-        let s43 = y_cb + p.yd * t48;
-        let s44 = y_cbdot - y_fbdot;
-        let s45 = y_cbdot - y_rbdot;
-        let s46 = p.yd * t29 * t31 + z_cb;
-        let s47 = z_cbdot - z_fbdot;
-        let s48 = z_cbdot - z_rbdot;
-        let s49 = t34 + t50;
-        let s50 = t51 - p.lb * t26 * t30;
-        let s51 = p.lb * t26 * t30 + t51;
-        let s52 = t35 + t50;
-        let s53 = p.lb * t26 * t27 + t52;
-        let s54 = t52 - p.lb * t26 * t27;
-        let s55 = t53 - p.lb * t31;
-        let s56 = p.lb * t31 + t53;
-        let s57 = p.yd * (t42 * t46 * t43 - t45 * t44) - k[15] * t47;
-        let s58 = 2.0_f64 * y_cb + k[16] * t48;
-        let s59 = k[16] * t29 * t31 + 2.0_f64 * z_cb;
-        let s60 = t26 * (-p.yd * t29 - t28 * k[12]);
-        let s61 = t31 * (t30 * (p.yd * t29 + t28 * k[12]));
-        let s62 = t27 * (t31 * (p.yd * t29 + t28 * k[12]));
-        let s63 = p.yd * (-t26 * t27 * t29 - t30 * t28) + k[12] * t49;
-        let s64 = k[17] * t48 - 2.0_f64 * y_cb;
-        let s65 = k[17] * t29 * t31 - 2.0_f64 * z_cb;
-        let s66 = p.yd * (t36 * t40 * t37 - t39 * t38) - k[15] * t41;
-        let t54 = t26 * t29 * t30 - t27 * t28;
-        let t55 = -(p.ys * t54);
-        let t56 = p.ys * t54;
-        let t57 = t26 * t27 * t28 - t29 * t30;
-        let s67 = p.lb * t31 * t30 + s36;
-        let s68 = t55 + s34;
-        let s69 = t55 + s35;
-        let s70 = t56 + s34;
-        let s71 = t56 + s35;
-        let s72 = s32 - p.ys * t48;
-        let s73 = p.ys * t48 + s32;
-        let s74 = s33 - p.ys * t29 * t31;
-        let s75 = p.ys * t29 * t31 + s33;
-        let s76 = s38 - k[13] * (t42 * t45 * t44 - t46 * t43);
-        let s77 = s37 - phi_fb.cos() * t44 * k[13];
-        let s78 = s36 - p.lb * t31 * t30;
-        let s79 = s43 + k[12] * t57;
-        let s80 = s46 + t31 * t28 * k[12];
-        let s81 = s58 + k[18] * t57;
-        let s82 = s59 + k[18] * t31 * t28;
-        let s83 = s64 + k[19] * t57;
-        let s84 = s65 + k[19] * t31 * t28;
-        let s85 = s40 - k[13] * (t36 * t39 * t38 - t40 * t37);
-        let s86 = s39 - phi_rb.cos() * t38 * k[13];
-        let t58 = -(p.ys * t27 * t29 * t31);
-        let t59 = phi_fb.cos();
-        let t60 = -(t45 * t59 * t44 * k[13]);
-        let t61 = t42 * t46 * t43 - t45 * t44;
-        let t62 = -(k[13] * t47);
-        let t63 = k[11] * (-t26 * t27 * t29 - t30 * t28);
-        let t64 = theta_cbdot * (t63 - p.ys * t57);
-        let t65 = t42 * t45 * t44 - t46 * t43;
-        let t66 = -(k[13] * (-t42 * t45 * t46 - t43 * t44));
-        let t67 = t42 * t45 * t46 + t43 * t44;
-        let t68 = p.ys * t26 * t29;
-        let t69 = t42 * t44 * k[13];
-        let t70 = -(t29 * t31 * k[11]);
-        let t71 = theta_cbdot * (t70 - p.ys * t31 * t28);
-        let t72 = t46 * t59 * k[13];
-        let t73 = p.ys * t27 * t29 * t31;
-        let t74 = theta_cbdot * (p.ys * t57 + t63);
-        let t75 = -(p.ys * t26 * t29);
-        let t76 = theta_cbdot * (p.ys * t31 * t28 + t70);
-        let t77 = phi_rb.cos();
-        let t78 = -(t39 * t77 * t38 * k[13]);
-        let t79 = t36 * t40 * t37 - t39 * t38;
-        let t80 = -(k[13] * t41);
-        let t81 = t36 * t39 * t38 - t40 * t37;
-        let t82 = -(k[13] * (-t36 * t39 * t40 - t37 * t38));
-        let t83 = t36 * t39 * t40 + t37 * t38;
-        let t84 = t36 * t38 * k[13];
-        let t85 = t40 * t77 * k[13];
+        let t16 = phi_cb.sin();
+        let t17 = psi_cb.sin();
+        let t18 = theta_cb.cos();
+        let t19 = theta_cb.sin();
+        let t20 = psi_cb.cos();
+        let t21 = phi_cb.cos();
+        let t22 = t16 * t20 * t18 + t17 * t19;
+        let t23 = k[11] * t22;
+        let t24 = p.lb * t17 * t21;
+        let t25 = -(p.lb * t17 * t21);
+        let t26 = phi_rb.sin();
+        let t27 = psi_rb.cos();
+        let t28 = theta_rb.cos();
+        let t29 = psi_rb.sin();
+        let t30 = theta_rb.sin();
+        let t31 = t26 * t27 * t28 + t29 * t30;
+        let t32 = phi_fb.sin();
+        let t33 = psi_fb.cos();
+        let t34 = theta_fb.cos();
+        let t35 = psi_fb.sin();
+        let t36 = theta_fb.sin();
+        let t37 = t32 * t33 * t34 + t35 * t36;
+        let t38 = t16 * t17 * t19 + t20 * t18;
+        let t39 = t19 * t20 - t16 * t17 * t18;
+        let t40 = k[11] * t39;
+        let t41 = t21 * t20 * t18 * k[11];
+        let t42 = t17 * t21 * t18 * k[11];
+        let t43 = -(t16 * t18 * k[11]);
+        let s26 = y_cb + k[11] * (t16 * t17 * t18 - t19 * t20);
+        let s27 = z_cb + t21 * t18 * k[11];
+        let s28 = p.lb * t21 * t20 + t23;
+        let s29 = t23 - p.lb * t21 * t20;
+        let s30 = p.yd * (t16 * t19 * t20 - t17 * t18) + k[12] * t22;
+        let s31 = -p.lb * t16 - z_fb;
+        let s32 = t24 - y_fb;
+        let s33 = p.lb * t16 - z_rb;
+        let s34 = t25 - y_rb;
+        let s35 = p.lb - k[13] * t31;
+        let s36 = k[14] - k[13] * t37;
+        let s37 = y_cb + p.yd * t38;
+        let s38 = y_cbdot - y_fbdot;
+        let s39 = y_cbdot - y_rbdot;
+        let s40 = p.yd * t19 * t21 + z_cb;
+        let s41 = z_cbdot - z_fbdot;
+        let s42 = z_cbdot - z_rbdot;
+        let s43 = t24 + t40;
+        let s44 = t41 - p.lb * t16 * t20;
+        let s45 = p.lb * t16 * t20 + t41;
+        let s46 = t25 + t40;
+        let s47 = p.lb * t16 * t17 + t42;
+        let s48 = t42 - p.lb * t16 * t17;
+        let s49 = t43 - p.lb * t21;
+        let s50 = p.lb * t21 + t43;
+        let s51 = p.yd * (t32 * t36 * t33 - t35 * t34) - k[15] * t37;
+        let s52 = 2.0_f64 * y_cb + k[16] * t38;
+        let s53 = k[16] * t19 * t21 + 2.0_f64 * z_cb;
+        let s54 = t16 * (-p.yd * t19 - t18 * k[12]);
+        let s55 = t21 * (t20 * (p.yd * t19 + t18 * k[12]));
+        let s56 = t17 * (t21 * (p.yd * t19 + t18 * k[12]));
+        let s57 = p.yd * (-t16 * t17 * t19 - t20 * t18) + k[12] * t39;
+        let s58 = k[17] * t38 - 2.0_f64 * y_cb;
+        let s59 = k[17] * t19 * t21 - 2.0_f64 * z_cb;
+        let s60 = p.yd * (t26 * t30 * t27 - t29 * t28) - k[15] * t31;
+        let t44 = t16 * t19 * t20 - t17 * t18;
+        let t45 = -(p.ys * t44);
+        let t46 = p.ys * t44;
+        let t47 = t16 * t17 * t18 - t19 * t20;
+        let s61 = p.lb * t21 * t20 + s30;
+        let s62 = t45 + s28;
+        let s63 = t45 + s29;
+        let s64 = t46 + s28;
+        let s65 = t46 + s29;
+        let s66 = s26 - p.ys * t38;
+        let s67 = p.ys * t38 + s26;
+        let s68 = s27 - p.ys * t19 * t21;
+        let s69 = p.ys * t19 * t21 + s27;
+        let s70 = s32 - k[13] * (t32 * t35 * t34 - t36 * t33);
+        let s71 = s31 - phi_fb.cos() * t34 * k[13];
+        let s72 = s30 - p.lb * t21 * t20;
+        let s73 = s37 + k[12] * t47;
+        let s74 = s40 + t21 * t18 * k[12];
+        let s75 = s52 + k[18] * t47;
+        let s76 = s53 + k[18] * t21 * t18;
+        let s77 = s58 + k[19] * t47;
+        let s78 = s59 + k[19] * t21 * t18;
+        let s79 = s34 - k[13] * (t26 * t29 * t28 - t30 * t27);
+        let s80 = s33 - phi_rb.cos() * t28 * k[13];
+        let t48 = -(p.ys * t17 * t19 * t21);
+        let t49 = phi_fb.cos();
+        let t50 = -(t35 * t49 * t34 * k[13]);
+        let t51 = t32 * t36 * t33 - t35 * t34;
+        let t52 = -(k[13] * t37);
+        let t53 = k[11] * (-t16 * t17 * t19 - t20 * t18);
+        let t54 = theta_cbdot * (t53 - p.ys * t47);
+        let t55 = t32 * t35 * t34 - t36 * t33;
+        let t56 = -(k[13] * (-t32 * t35 * t36 - t33 * t34));
+        let t57 = t32 * t35 * t36 + t33 * t34;
+        let t58 = p.ys * t16 * t19;
+        let t59 = t32 * t34 * k[13];
+        let t60 = -(t19 * t21 * k[11]);
+        let t61 = theta_cbdot * (t60 - p.ys * t21 * t18);
+        let t62 = t36 * t49 * k[13];
+        let t63 = p.ys * t17 * t19 * t21;
+        let t64 = theta_cbdot * (p.ys * t47 + t53);
+        let t65 = -(p.ys * t16 * t19);
+        let t66 = theta_cbdot * (p.ys * t21 * t18 + t60);
+        let t67 = phi_rb.cos();
+        let t68 = -(t29 * t67 * t28 * k[13]);
+        let t69 = t26 * t30 * t27 - t29 * t28;
+        let t70 = -(k[13] * t31);
+        let t71 = t26 * t29 * t28 - t30 * t27;
+        let t72 = -(k[13] * (-t26 * t29 * t30 - t27 * t28));
+        let t73 = t26 * t29 * t30 + t27 * t28;
+        let t74 = t26 * t28 * k[13];
+        let t75 = t30 * t67 * k[13];
+        let s81 = p.csy
+            * (phi_cbdot * (t48 + s48) + phi_fbdot * (p.ys * t35 * t36 * t49 + t50)
+                + psi_cbdot * s62 + psi_fbdot * (p.ys * t51 + t52) + t54
+                + theta_fbdot * (p.ys * t55 + t56) + s38)
+            + p.ksy * (p.ys * t57 + s66 + s70);
+        let s82 = p.csz
+            * (phi_cbdot * (t58 + s49) + phi_fbdot * (t59 - p.ys * t32 * t36) + t61
+                + theta_fbdot * (p.ys * t49 * t34 + t62) + s41)
+            + p.ksz * (k[23] + p.ys * t36 * t49 + s68 + s71);
+        let s83 = p.csy
+            * (phi_cbdot * (t63 + s48) + phi_fbdot * (t50 - p.ys * t35 * t36 * t49)
+                + psi_cbdot * s64 + psi_fbdot * (t52 - p.ys * t51) + t64
+                + theta_fbdot * (t56 - p.ys * t55) + s38)
+            + p.ksy * (s67 - p.ys * t57 + s70);
+        let s84 = p.csz
+            * (phi_cbdot * (t65 + s49) + phi_fbdot * (p.ys * t32 * t36 + t59) + t66
+                + theta_fbdot * (t62 - p.ys * t49 * t34) + s41)
+            + p.ksz * (k[23] - p.ys * t36 * t49 + s69 + s71);
+        let s85 = p.csy
+            * (phi_cbdot * (t48 + s47) + phi_rbdot * (p.ys * t29 * t30 * t67 + t68)
+                + psi_cbdot * s63 + psi_rbdot * (p.ys * t69 + t70) + t54
+                + theta_rbdot * (p.ys * t71 + t72) + s39)
+            + p.ksy * (p.ys * t73 + s66 + s79);
+        let s86 = p.csz
+            * (phi_cbdot * (t58 + s50) + phi_rbdot * (t74 - p.ys * t26 * t30) + t61
+                + theta_rbdot * (p.ys * t67 * t28 + t75) + s42)
+            + p.ksz * (k[23] + p.ys * t30 * t67 + s68 + s80);
         let s87 = p.csy
-            * (phi_cbdot * (t58 + s54) + phi_fbdot * (p.ys * t45 * t46 * t59 + t60)
-                + psi_cbdot * s68 + psi_fbdot * (p.ys * t61 + t62) + t64
-                + theta_fbdot * (p.ys * t65 + t66) + s44)
-            + p.ksy * (p.ys * t67 + s72 + s76);
+            * (phi_cbdot * (t63 + s47) + phi_rbdot * (t68 - p.ys * t29 * t30 * t67)
+                + psi_cbdot * s65 + psi_rbdot * (t70 - p.ys * t69) + t64
+                + theta_rbdot * (t72 - p.ys * t71) + s39)
+            + p.ksy * (s67 - p.ys * t73 + s79);
         let s88 = p.csz
-            * (phi_cbdot * (t68 + s55) + phi_fbdot * (t69 - p.ys * t42 * t46) + t71
-                + theta_fbdot * (p.ys * t59 * t44 + t72) + s47)
-            + p.ksz * (k[23] + p.ys * t46 * t59 + s74 + s77);
-        let s89 = p.csy
-            * (phi_cbdot * (t73 + s54) + phi_fbdot * (t60 - p.ys * t45 * t46 * t59)
-                + psi_cbdot * s70 + psi_fbdot * (t62 - p.ys * t61) + t74
-                + theta_fbdot * (t66 - p.ys * t65) + s44)
-            + p.ksy * (s73 - p.ys * t67 + s76);
-        let s90 = p.csz
-            * (phi_cbdot * (t75 + s55) + phi_fbdot * (p.ys * t42 * t46 + t69) + t76
-                + theta_fbdot * (t72 - p.ys * t59 * t44) + s47)
-            + p.ksz * (k[23] - p.ys * t46 * t59 + s75 + s77);
-        let s91 = p.csy
-            * (phi_cbdot * (t58 + s53) + phi_rbdot * (p.ys * t39 * t40 * t77 + t78)
-                + psi_cbdot * s69 + psi_rbdot * (p.ys * t79 + t80) + t64
-                + theta_rbdot * (p.ys * t81 + t82) + s45)
-            + p.ksy * (p.ys * t83 + s72 + s85);
-        let s92 = p.csz
-            * (phi_cbdot * (t68 + s56) + phi_rbdot * (t84 - p.ys * t36 * t40) + t71
-                + theta_rbdot * (p.ys * t77 * t38 + t85) + s48)
-            + p.ksz * (k[23] + p.ys * t40 * t77 + s74 + s86);
-        let s93 = p.csy
-            * (phi_cbdot * (t73 + s53) + phi_rbdot * (t78 - p.ys * t39 * t40 * t77)
-                + psi_cbdot * s71 + psi_rbdot * (t80 - p.ys * t79) + t74
-                + theta_rbdot * (t82 - p.ys * t81) + s45)
-            + p.ksy * (s73 - p.ys * t83 + s85);
-        let s94 = p.csz
-            * (phi_cbdot * (t75 + s56) + phi_rbdot * (p.ys * t36 * t40 + t84) + t76
-                + theta_rbdot * (t85 - p.ys * t77 * t38) + s48)
-            + p.ksz * (k[23] - p.ys * t40 * t77 + s75 + s86);
-        let t86 = k[24] * t27 * t31;
-        let t87 = t86 - 2.0_f64 * y_rb + k[16] * t83 + s81 + k[25] * t81;
-        let t88 = p.lb + s78 + s66;
-        let t89 = t77 * (p.yd * t40 - t38 * k[15]) + k[23] + s39 + s80;
-        let t90 = p.yd * t83 + s40 + s79 - k[15] * t81;
-        let t91 = 2.0_f64 * t88 * (p.lb * t26 * t30 + s61)
-            + 2.0_f64 * t89 * (p.lb * t31 + s60)
-            + 2.0_f64 * (p.lb * t26 * t27 + s62) * t90;
-        let t92 = 1.0_f64 / (t88.powi(2) + t89.powi(2) + t90.powi(2)).sqrt();
-        let t93 = 2.0_f64 * t88 * (t77 * (t37 * (p.yd * t40 - t38 * k[15])))
-            + 2.0_f64 * t89 * (t36 * (t38 * k[15] - p.yd * t40))
-            + 2.0_f64 * (t39 * (t77 * (p.yd * t40 - t38 * k[15]))) * t90;
-        let t94 = 2.0_f64 * s78 * t90 + 2.0_f64 * t88 * (t34 + s63);
-        let t95 = -t36 * t39 * t40 - t37 * t38;
-        let t96 = t40 * t37 - t36 * t39 * t38;
-        let t97 = 2.0_f64 * s66 * t90 + 2.0_f64 * t88 * (p.yd * t95 - k[15] * t96);
-        let t98 = t27 * t28 - t26 * t29 * t30;
-        let t99 = p.yd * t32 + k[12] * t98;
-        let t100 = t31 * (p.yd * t28 - t29 * k[12]);
-        let t101 = -t26 * t27 * t29 - t30 * t28;
-        let t102 = p.yd * t57 + k[12] * t101;
-        let t103 = 2.0_f64 * t88 * t99 + 2.0_f64 * t89 * t100 + 2.0_f64 * t102 * t90;
-        let t104 = t39 * t38 - t36 * t40 * t37;
-        let t105 = 2.0_f64 * t88 * (p.yd * t41 - k[15] * t104)
-            + 2.0_f64 * t89 * (t77 * (p.yd * t38 + t40 * k[15]))
-            + 2.0_f64 * t90 * (p.yd * t81 - k[15] * t95);
-        let t106 = k[26] * t27 * t31;
-        let t107 = t106 + 2.0_f64 * y_rb + k[17] * t83 + s83 + k[27] * t81;
-        let t108 = k[26] * t26;
-        let t109 = t77 * (k[16] * t40 + k[25] * t38) + k[28] + t108 - 2.0_f64 * z_rb
-            + s82;
-        let t110 = k[24] * t26;
-        let t111 = t77 * (k[17] * t40 + k[27] * t38) + k[29] + t110 + 2.0_f64 * z_rb
-            + s84;
-        let t112 = t92
-            * (-0.5_f64 * phi_cbdot * t91 - 0.5_f64 * phi_rbdot * t93
-                - 0.5_f64 * psi_cbdot * t94 - 0.5_f64 * psi_rbdot * t97
-                - 0.5_f64 * theta_cbdot * t103 - 0.5_f64 * theta_rbdot * t105
-                - 0.5_f64 * y_cbdot * t87 - 0.5_f64 * y_rbdot * t107
-                - 0.5_f64 * z_cbdot * t109 - 0.5_f64 * z_rbdot * t111);
-        let t113 = t59 * (p.yd * t46 - t44 * k[15]) + k[23] + s37 + s80;
-        let t114 = k[14] + s67 + s57;
-        let t115 = p.yd * t67 + s38 + s79 - k[15] * t65;
-        let t116 = 2.0_f64 * t113 * (s60 - p.lb * t31)
-            + 2.0_f64 * t114 * (s61 - p.lb * t26 * t30)
-            + 2.0_f64 * (s62 - p.lb * t26 * t27) * t115;
-        let t117 = 1.0_f64 / (t113.powi(2) + t114.powi(2) + t115.powi(2)).sqrt();
-        let t118 = 2.0_f64 * t113 * (t42 * (t44 * k[15] - p.yd * t46))
-            + 2.0_f64 * t114 * (t59 * (t43 * (p.yd * t46 - t44 * k[15])))
-            + 2.0_f64 * (t45 * (t59 * (p.yd * t46 - t44 * k[15]))) * t115;
-        let t119 = 2.0_f64 * s67 * t115 + 2.0_f64 * t114 * (t35 + s63);
-        let t120 = -t42 * t45 * t46 - t43 * t44;
-        let t121 = t46 * t43 - t42 * t45 * t44;
-        let t122 = 2.0_f64 * s57 * t115 + 2.0_f64 * t114 * (p.yd * t120 - k[15] * t121);
-        let t123 = 2.0_f64 * t113 * t100 + 2.0_f64 * t114 * t99 + 2.0_f64 * t102 * t115;
-        let t124 = t45 * t44 - t42 * t46 * t43;
-        let t125 = 2.0_f64 * t113 * (t59 * (p.yd * t44 + t46 * k[15]))
-            + 2.0_f64 * t114 * (p.yd * t47 - k[15] * t124)
-            + 2.0_f64 * t115 * (p.yd * t65 - k[15] * t120);
-        let t126 = t106 - 2.0_f64 * y_fb + k[16] * t67 + s81 + k[25] * t65;
-        let t127 = t86 + 2.0_f64 * y_fb + k[17] * t67 + s83 + k[27] * t65;
-        let t128 = t59 * (k[16] * t46 + k[25] * t44) + k[28] + t110 - 2.0_f64 * z_fb
-            + s82;
-        let t129 = t59 * (k[17] * t46 + k[27] * t44) + k[29] + t108 + 2.0_f64 * z_fb
-            + s84;
-        let t130 = t117
-            * (-0.5_f64 * phi_cbdot * t116 - 0.5_f64 * phi_fbdot * t118
-                - 0.5_f64 * psi_cbdot * t119 - 0.5_f64 * psi_fbdot * t122
-                - 0.5_f64 * theta_cbdot * t123 - 0.5_f64 * theta_fbdot * t125
-                - 0.5_f64 * y_cbdot * t126 - 0.5_f64 * y_fbdot * t127
-                - 0.5_f64 * z_cbdot * t128 - 0.5_f64 * z_fbdot * t129);
-        let t131 = t58 + s53;
-        let t132 = p.ys * t39 * t40 * t77 + t78;
-        let t133 = p.ys * t79;
-        let t134 = t133 + t80;
-        let t135 = t63 - p.ys * t57;
-        let t136 = p.ys * t81 + t82;
-        let t137 = t58 + s54;
-        let t138 = p.ys * t45 * t46 * t59 + t60;
-        let t139 = p.ys * t61;
-        let t140 = t139 + t62;
-        let t141 = p.ys * t65 + t66;
-        let t142 = t73 + s53;
-        let t143 = t78 - p.ys * t39 * t40 * t77;
-        let t144 = -(p.ys * t79);
-        let t145 = t144 + t80;
-        let t146 = p.ys * t57 + t63;
-        let t147 = t82 - p.ys * t81;
-        let t148 = t73 + s54;
-        let t149 = t60 - p.ys * t45 * t46 * t59;
-        let t150 = -(p.ys * t61);
-        let t151 = t150 + t62;
-        let t152 = t66 - p.ys * t65;
-        let t153 = t75 + s55;
-        let t154 = p.ys * t42 * t46 + t69;
-        let t155 = p.ys * t31 * t28 + t70;
-        let t156 = t72 - p.ys * t59 * t44;
-        let t157 = t75 + s56;
-        let t158 = p.ys * t36 * t40 + t84;
-        let t159 = t85 - p.ys * t77 * t38;
-        let t160 = t68 + s55;
-        let t161 = t69 - p.ys * t42 * t46;
-        let t162 = t70 - p.ys * t31 * t28;
-        let t163 = p.ys * t59 * t44 + t72;
-        let t164 = t68 + s56;
-        let t165 = t84 - p.ys * t36 * t40;
-        let t166 = p.ys * t77 * t38 + t85;
-        let t167 = theta_cbdot - psi_cbdot * t26;
-        let t168 = phi_cbdot * t28 + psi_cbdot * t29 * t31;
-        let t169 = psi_cbdot * t31 * t28 - phi_cbdot * t29;
-        let t170 = -phi_cbdot * t28 - psi_cbdot * t29 * t31;
-        let t171 = k[33] + s88;
-        let t172 = k[33] + s90;
-        let t173 = k[33] + s92;
-        let t174 = k[33] + s94;
-        let t175 = -(p.ys * t29 * t31 * t30);
-        let t176 = t175 + s50;
-        let t177 = -(t59 * t43 * t44 * k[13]);
-        let t178 = p.ys * t46 * t59 * t43 + t177;
-        let t179 = -(p.ys * t101);
-        let t180 = t179 + s52;
-        let t181 = -(k[13] * t121);
-        let t182 = p.ys * t120 + t181;
-        let t183 = k[11] * t98;
-        let t184 = t183 - p.ys * t32;
-        let t185 = theta_cbdot * t184;
-        let t186 = -(k[13] * t124);
-        let t187 = p.ys * t47 + t186;
-        let t188 = p.csx
-            * (phi_cbdot * t176 + phi_fbdot * t178 + psi_cbdot * t180 + psi_fbdot * t182
-                + t185 + theta_fbdot * t187) + p.ksx * (t139 + s42 + s68);
-        let t189 = t175 + s51;
-        let t190 = -(t77 * t37 * t38 * k[13]);
-        let t191 = p.ys * t40 * t77 * t37 + t190;
-        let t192 = t179 + s49;
-        let t193 = -(k[13] * t96);
-        let t194 = p.ys * t95 + t193;
-        let t195 = -(k[13] * t104);
-        let t196 = p.ys * t41 + t195;
+            * (phi_cbdot * (t65 + s50) + phi_rbdot * (p.ys * t26 * t30 + t74) + t66
+                + theta_rbdot * (t75 - p.ys * t67 * t28) + s42)
+            + p.ksz * (k[23] - p.ys * t30 * t67 + s69 + s80);
+        let t76 = k[24] * t17 * t21;
+        let t77 = t76 - 2.0_f64 * y_rb + k[16] * t73 + s75 + k[25] * t71;
+        let t78 = p.lb + s72 + s60;
+        let t79 = t67 * (p.yd * t30 - t28 * k[15]) + k[23] + s33 + s74;
+        let t80 = p.yd * t73 + s34 + s73 - k[15] * t71;
+        let t81 = 2.0_f64 * t78 * (p.lb * t16 * t20 + s55)
+            + 2.0_f64 * t79 * (p.lb * t21 + s54)
+            + 2.0_f64 * (p.lb * t16 * t17 + s56) * t80;
+        let t82 = 1.0_f64 / (t78.powi(2) + t79.powi(2) + t80.powi(2)).sqrt();
+        let t83 = 2.0_f64 * t78 * (t67 * (t27 * (p.yd * t30 - t28 * k[15])))
+            + 2.0_f64 * t79 * (t26 * (t28 * k[15] - p.yd * t30))
+            + 2.0_f64 * (t29 * (t67 * (p.yd * t30 - t28 * k[15]))) * t80;
+        let t84 = 2.0_f64 * s72 * t80 + 2.0_f64 * t78 * (t24 + s57);
+        let t85 = -t26 * t29 * t30 - t27 * t28;
+        let t86 = t30 * t27 - t26 * t29 * t28;
+        let t87 = 2.0_f64 * s60 * t80 + 2.0_f64 * t78 * (p.yd * t85 - k[15] * t86);
+        let t88 = t17 * t18 - t16 * t19 * t20;
+        let t89 = p.yd * t22 + k[12] * t88;
+        let t90 = t21 * (p.yd * t18 - t19 * k[12]);
+        let t91 = -t16 * t17 * t19 - t20 * t18;
+        let t92 = p.yd * t47 + k[12] * t91;
+        let t93 = 2.0_f64 * t78 * t89 + 2.0_f64 * t79 * t90 + 2.0_f64 * t92 * t80;
+        let t94 = t29 * t28 - t26 * t30 * t27;
+        let t95 = 2.0_f64 * t78 * (p.yd * t31 - k[15] * t94)
+            + 2.0_f64 * t79 * (t67 * (p.yd * t28 + t30 * k[15]))
+            + 2.0_f64 * t80 * (p.yd * t71 - k[15] * t85);
+        let t96 = k[26] * t17 * t21;
+        let t97 = t96 + 2.0_f64 * y_rb + k[17] * t73 + s77 + k[27] * t71;
+        let t98 = k[26] * t16;
+        let t99 = t67 * (k[16] * t30 + k[25] * t28) + k[28] + t98 - 2.0_f64 * z_rb + s76;
+        let t100 = k[24] * t16;
+        let t101 = t67 * (k[17] * t30 + k[27] * t28) + k[29] + t100 + 2.0_f64 * z_rb
+            + s78;
+        let t102 = t82
+            * (-0.5_f64 * phi_cbdot * t81 - 0.5_f64 * phi_rbdot * t83
+                - 0.5_f64 * psi_cbdot * t84 - 0.5_f64 * psi_rbdot * t87
+                - 0.5_f64 * theta_cbdot * t93 - 0.5_f64 * theta_rbdot * t95
+                - 0.5_f64 * y_cbdot * t77 - 0.5_f64 * y_rbdot * t97
+                - 0.5_f64 * z_cbdot * t99 - 0.5_f64 * z_rbdot * t101);
+        let t103 = t49 * (p.yd * t36 - t34 * k[15]) + k[23] + s74 + s31;
+        let t104 = k[14] + s61 + s51;
+        let t105 = p.yd * t57 + s73 + s32 - k[15] * t55;
+        let t106 = 2.0_f64 * t103 * (s54 - p.lb * t21)
+            + 2.0_f64 * t104 * (s55 - p.lb * t16 * t20)
+            + 2.0_f64 * (s56 - p.lb * t16 * t17) * t105;
+        let t107 = 1.0_f64 / (t103.powi(2) + t104.powi(2) + t105.powi(2)).sqrt();
+        let t108 = 2.0_f64 * t103 * (t32 * (t34 * k[15] - p.yd * t36))
+            + 2.0_f64 * t104 * (t49 * (t33 * (p.yd * t36 - t34 * k[15])))
+            + 2.0_f64 * (t35 * (t49 * (p.yd * t36 - t34 * k[15]))) * t105;
+        let t109 = 2.0_f64 * s61 * t105 + 2.0_f64 * t104 * (t25 + s57);
+        let t110 = -t32 * t35 * t36 - t33 * t34;
+        let t111 = t36 * t33 - t32 * t35 * t34;
+        let t112 = 2.0_f64 * s51 * t105 + 2.0_f64 * t104 * (p.yd * t110 - k[15] * t111);
+        let t113 = 2.0_f64 * t103 * t90 + 2.0_f64 * t104 * t89 + 2.0_f64 * t92 * t105;
+        let t114 = t35 * t34 - t32 * t36 * t33;
+        let t115 = 2.0_f64 * t103 * (t49 * (p.yd * t34 + t36 * k[15]))
+            + 2.0_f64 * t104 * (p.yd * t37 - k[15] * t114)
+            + 2.0_f64 * t105 * (p.yd * t55 - k[15] * t110);
+        let t116 = t96 - 2.0_f64 * y_fb + k[16] * t57 + s75 + k[25] * t55;
+        let t117 = t76 + 2.0_f64 * y_fb + k[17] * t57 + s77 + k[27] * t55;
+        let t118 = t49 * (k[16] * t36 + k[25] * t34) + k[28] + t100 - 2.0_f64 * z_fb
+            + s76;
+        let t119 = t49 * (k[17] * t36 + k[27] * t34) + k[29] + t98 + 2.0_f64 * z_fb
+            + s78;
+        let t120 = t107
+            * (-0.5_f64 * phi_cbdot * t106 - 0.5_f64 * phi_fbdot * t108
+                - 0.5_f64 * psi_cbdot * t109 - 0.5_f64 * psi_fbdot * t112
+                - 0.5_f64 * theta_cbdot * t113 - 0.5_f64 * theta_fbdot * t115
+                - 0.5_f64 * y_cbdot * t116 - 0.5_f64 * y_fbdot * t117
+                - 0.5_f64 * z_cbdot * t118 - 0.5_f64 * z_fbdot * t119);
+        let t121 = t48 + s47;
+        let t122 = p.ys * t29 * t30 * t67 + t68;
+        let t123 = p.ys * t69;
+        let t124 = t123 + t70;
+        let t125 = t53 - p.ys * t47;
+        let t126 = p.ys * t71 + t72;
+        let t127 = t48 + s48;
+        let t128 = p.ys * t35 * t36 * t49 + t50;
+        let t129 = p.ys * t51;
+        let t130 = t129 + t52;
+        let t131 = p.ys * t55 + t56;
+        let t132 = t63 + s47;
+        let t133 = t68 - p.ys * t29 * t30 * t67;
+        let t134 = -(p.ys * t69);
+        let t135 = t134 + t70;
+        let t136 = p.ys * t47 + t53;
+        let t137 = t72 - p.ys * t71;
+        let t138 = t63 + s48;
+        let t139 = t50 - p.ys * t35 * t36 * t49;
+        let t140 = -(p.ys * t51);
+        let t141 = t140 + t52;
+        let t142 = t56 - p.ys * t55;
+        let t143 = t65 + s49;
+        let t144 = p.ys * t32 * t36 + t59;
+        let t145 = p.ys * t21 * t18 + t60;
+        let t146 = t62 - p.ys * t49 * t34;
+        let t147 = t65 + s50;
+        let t148 = p.ys * t26 * t30 + t74;
+        let t149 = t75 - p.ys * t67 * t28;
+        let t150 = t58 + s49;
+        let t151 = t59 - p.ys * t32 * t36;
+        let t152 = t60 - p.ys * t21 * t18;
+        let t153 = p.ys * t49 * t34 + t62;
+        let t154 = t58 + s50;
+        let t155 = t74 - p.ys * t26 * t30;
+        let t156 = p.ys * t67 * t28 + t75;
+        let t157 = theta_cbdot - psi_cbdot * t16;
+        let t158 = phi_cbdot * t18 + psi_cbdot * t19 * t21;
+        let t159 = psi_cbdot * t21 * t18 - phi_cbdot * t19;
+        let t160 = -phi_cbdot * t18 - psi_cbdot * t19 * t21;
+        let t161 = k[33] + s82;
+        let t162 = k[33] + s84;
+        let t163 = k[33] + s86;
+        let t164 = k[33] + s88;
+        let t165 = -(p.ys * t19 * t21 * t20);
+        let t166 = t165 + s44;
+        let t167 = -(t49 * t33 * t34 * k[13]);
+        let t168 = p.ys * t36 * t49 * t33 + t167;
+        let t169 = -(p.ys * t91);
+        let t170 = t169 + s46;
+        let t171 = -(k[13] * t111);
+        let t172 = p.ys * t110 + t171;
+        let t173 = k[11] * t88;
+        let t174 = t173 - p.ys * t22;
+        let t175 = theta_cbdot * t174;
+        let t176 = -(k[13] * t114);
+        let t177 = p.ys * t37 + t176;
+        let t178 = p.csx
+            * (phi_cbdot * t166 + phi_fbdot * t168 + psi_cbdot * t170 + psi_fbdot * t172
+                + t175 + theta_fbdot * t177) + p.ksx * (t129 + s36 + s62);
+        let t179 = t165 + s45;
+        let t180 = -(t67 * t27 * t28 * k[13]);
+        let t181 = p.ys * t30 * t67 * t27 + t180;
+        let t182 = t169 + s43;
+        let t183 = -(k[13] * t86);
+        let t184 = p.ys * t85 + t183;
+        let t185 = -(k[13] * t94);
+        let t186 = p.ys * t31 + t185;
+        let t187 = p.csx
+            * (phi_cbdot * t179 + phi_rbdot * t181 + psi_cbdot * t182 + psi_rbdot * t184
+                + t175 + theta_rbdot * t186) + p.ksx * (t123 + s35 + s63);
+        let t188 = p.ys * t19 * t21 * t20;
+        let t189 = t188 + s44;
+        let t190 = t167 - p.ys * t36 * t49 * t33;
+        let t191 = p.ys * t91;
+        let t192 = t191 + s46;
+        let t193 = t171 - p.ys * t110;
+        let t194 = p.ys * t22 + t173;
+        let t195 = theta_cbdot * t194;
+        let t196 = t176 - p.ys * t37;
         let t197 = p.csx
-            * (phi_cbdot * t189 + phi_rbdot * t191 + psi_cbdot * t192 + psi_rbdot * t194
-                + t185 + theta_rbdot * t196) + p.ksx * (t133 + s41 + s69);
-        let t198 = p.ys * t29 * t31 * t30;
-        let t199 = t198 + s50;
-        let t200 = t177 - p.ys * t46 * t59 * t43;
-        let t201 = p.ys * t101;
-        let t202 = t201 + s52;
-        let t203 = t181 - p.ys * t120;
-        let t204 = p.ys * t32 + t183;
-        let t205 = theta_cbdot * t204;
-        let t206 = t186 - p.ys * t47;
-        let t207 = p.csx
-            * (phi_cbdot * t199 + phi_fbdot * t200 + psi_cbdot * t202 + psi_fbdot * t203
-                + t205 + theta_fbdot * t206) + p.ksx * (t150 + s42 + s70);
-        let t208 = t198 + s51;
-        let t209 = t190 - p.ys * t40 * t77 * t37;
-        let t210 = t201 + s49;
-        let t211 = t193 - p.ys * t95;
-        let t212 = t195 - p.ys * t41;
-        let t213 = p.csx
-            * (phi_cbdot * t208 + phi_rbdot * t209 + psi_cbdot * t210 + psi_rbdot * t211
-                + t205 + theta_rbdot * t212) + p.ksx * (t144 + s41 + s71);
-        let t214 = psi_cbdot
-            * (t26 * (-p.Icy * t29 * t168 - p.Icz * t28 * t169) + -p.Icx * t31 * t167)
-            + k[30] * (t112 * t91 * t92 + t130 * t116 * t117)
-            + -phi_cbdot * (psi_cbdot * (t26 * (t29 * (t28 * (p.Icz - p.Icy)))))
+            * (phi_cbdot * t189 + phi_fbdot * t190 + psi_cbdot * t192 + psi_fbdot * t193
+                + t195 + theta_fbdot * t196) + p.ksx * (t140 + s36 + s64);
+        let t198 = t188 + s45;
+        let t199 = t180 - p.ys * t30 * t67 * t27;
+        let t200 = t191 + s43;
+        let t201 = t183 - p.ys * t85;
+        let t202 = t185 - p.ys * t31;
+        let t203 = p.csx
+            * (phi_cbdot * t198 + phi_rbdot * t199 + psi_cbdot * t200 + psi_rbdot * t201
+                + t195 + theta_rbdot * t202) + p.ksx * (t134 + s35 + s65);
+        let t204 = psi_cbdot
+            * (t16 * (-p.Icy * t19 * t158 - p.Icz * t18 * t159) + -p.Icx * t21 * t157)
+            + k[30] * (t102 * t81 * t82 + t120 * t106 * t107)
+            + -phi_cbdot * (psi_cbdot * (t16 * (t19 * (t18 * (p.Icz - p.Icy)))))
             - theta_cbdot
-                * (p.Icy * (t28 * t169 - t29 * t168)
-                    + p.Icz * (-t29 * t170 - t28 * t169)) - s87 * t137 - s89 * t148
-            - s91 * t131 - s93 * t142 - t171 * t160 - t172 * t153 - t173 * t164
-            - t174 * t157 - t176 * t188 - t189 * t197 - t207 * t199 - t213 * t208;
-        let t215 = t26.powi(2);
-        let t216 = t29.powi(2);
-        let t217 = t31.powi(2);
-        let t218 = t28.powi(2);
-        let t219 = t217 * (p.Icy * t216 + p.Icz * t218) + p.Icx * t215;
-        let t220 = p.Icy * t218 + p.Icz * t216;
-        let t221 = t29 * (t31 * (t28 * (p.Icy - p.Icz)));
-        let t222 = t219 * t220 - t221.powi(2);
-        let t223 = 1.0_f64 / (p.Icx * t222 - k[34] * t215 * t220);
-        let t224 = k[30] * (t112 * t94 * t92 + t130 * t119 * t117)
+                * (p.Icy * (t18 * t159 - t19 * t158)
+                    + p.Icz * (-t19 * t160 - t18 * t159)) - s81 * t127 - s83 * t138
+            - s85 * t121 - s87 * t132 - t161 * t150 - t162 * t143 - t163 * t154
+            - t164 * t147 - t166 * t178 - t179 * t187 - t197 * t189 - t203 * t198;
+        let t205 = t16.powi(2);
+        let t206 = t19.powi(2);
+        let t207 = t21.powi(2);
+        let t208 = t18.powi(2);
+        let t209 = t207 * (p.Icy * t206 + p.Icz * t208) + p.Icx * t205;
+        let t210 = p.Icy * t208 + p.Icz * t206;
+        let t211 = t19 * (t21 * (t18 * (p.Icy - p.Icz)));
+        let t212 = t209 * t210 - t211.powi(2);
+        let t213 = 1.0_f64 / (p.Icx * t212 - k[34] * t205 * t210);
+        let t214 = k[30] * (t102 * t84 * t82 + t120 * t109 * t107)
             + -phi_cbdot
-                * (t26
-                    * (psi_cbdot * (t31 * (p.Icx - p.Icy * t216 - p.Icz * t218))
-                        + -p.Icy * t29 * t168 - p.Icz * t28 * t169)
-                    + -p.Icx * t31 * t167)
+                * (t16
+                    * (psi_cbdot * (t21 * (p.Icx - p.Icy * t206 - p.Icz * t208))
+                        + -p.Icy * t19 * t158 - p.Icz * t18 * t159)
+                    + -p.Icx * t21 * t157)
             - theta_cbdot
-                * (t31
-                    * (p.Icy * (t29 * t169 + t28 * t168)
-                        + p.Icz * (t28 * t170 - t29 * t169))) - s68 * s87 - s69 * s91
-            - s70 * s89 - s71 * s93 - t192 * t197 - t180 * t188 - t207 * t202
-            - t213 * t210;
-        let t225 = t169 * (p.Icy * t168 + p.Icz * t170)
-            + k[30] * (t112 * t103 * t92 + t130 * t123 * t117) + t135 * (-s87 - s91)
-            + t146 * (-s89 - s93) + t162 * (-t171 - t173) + t155 * (-t172 - t174)
-            + t184 * (-t188 - t197) + t204 * (-t207 - t213)
-            + p.Icx * phi_cbdot * psi_cbdot * t31;
-        let t226 = theta_fbdot - psi_fbdot * t42;
-        let t227 = phi_fbdot * t44 + psi_fbdot * t46 * t59;
-        let t228 = psi_fbdot * t59 * t44 - phi_fbdot * t46;
-        let t229 = -phi_fbdot * t44 - psi_fbdot * t46 * t59;
-        let t230 = p.a * (F_r_pf3 - F_r_pf1 - F_r_pf2 + F_r_pf4)
+                * (t21
+                    * (p.Icy * (t19 * t159 + t18 * t158)
+                        + p.Icz * (t18 * t160 - t19 * t159))) - s62 * s81 - s63 * s85
+            - s64 * s83 - s65 * s87 - t182 * t187 - t170 * t178 - t197 * t192
+            - t203 * t200;
+        let t215 = t159 * (p.Icy * t158 + p.Icz * t160)
+            + k[30] * (t102 * t93 * t82 + t120 * t113 * t107) + t125 * (-s81 - s85)
+            + t136 * (-s83 - s87) + t152 * (-t161 - t163) + t145 * (-t162 - t164)
+            + t174 * (-t178 - t187) + t194 * (-t197 - t203)
+            + p.Icx * phi_cbdot * psi_cbdot * t21;
+        let t216 = theta_fbdot - psi_fbdot * t32;
+        let t217 = phi_fbdot * t34 + psi_fbdot * t36 * t49;
+        let t218 = psi_fbdot * t49 * t34 - phi_fbdot * t36;
+        let t219 = -phi_fbdot * t34 - psi_fbdot * t36 * t49;
+        let t220 = p.a * (F_r_pf3 - F_r_pf1 - F_r_pf2 + F_r_pf4)
             + p.ag * (F_s_qf3 - F_s_qf1 - F_s_qf2 + F_s_qf4)
             + psi_fbdot
-                * (t42 * (-p.Iby * t46 * t227 - p.Ibz * t44 * t228)
-                    + -p.Ibx * t59 * t226) + k[30] * t130 * t118 * t117
-            - phi_fbdot * (psi_fbdot * (t42 * (t46 * (t44 * (p.Ibz - p.Iby)))))
+                * (t32 * (-p.Iby * t36 * t217 - p.Ibz * t34 * t218)
+                    + -p.Ibx * t49 * t216) + k[30] * t120 * t108 * t107
+            - phi_fbdot * (psi_fbdot * (t32 * (t36 * (t34 * (p.Ibz - p.Iby)))))
             - theta_fbdot
-                * (p.Iby * (t44 * t228 - t46 * t227)
-                    + p.Ibz * (-t46 * t229 - t44 * t228)) - s87 * t138 - s89 * t149
-            - t171 * t161 - t172 * t154 - t200 * t207 - t188 * t178;
-        let t231 = t42.powi(2);
-        let t232 = t46.powi(2);
-        let t233 = t59.powi(2);
-        let t234 = t44.powi(2);
-        let t235 = t233 * (p.Iby * t232 + p.Ibz * t234) + p.Ibx * t231;
-        let t236 = p.Iby * t234 + p.Ibz * t232;
-        let t237 = t46 * (t59 * (t44 * (p.Iby - p.Ibz)));
-        let t238 = t235 * t236 - t237.powi(2);
-        let t239 = 1.0_f64 / (p.Ibx * t238 - k[37] * t231 * t236);
-        let t240 = p.ag * (F_r_qf2 - F_r_qf1 + F_r_qf3 - F_r_qf4)
-            + p.a * (F_s_pf1 + F_s_pf2 - F_s_pf3 - F_s_pf4) + k[30] * t130 * t122 * t117
+                * (p.Iby * (t34 * t218 - t36 * t217)
+                    + p.Ibz * (-t36 * t219 - t34 * t218)) - s81 * t128 - s83 * t139
+            - t161 * t151 - t162 * t144 - t190 * t197 - t178 * t168;
+        let t221 = t32.powi(2);
+        let t222 = t36.powi(2);
+        let t223 = t49.powi(2);
+        let t224 = t34.powi(2);
+        let t225 = t223 * (p.Iby * t222 + p.Ibz * t224) + p.Ibx * t221;
+        let t226 = p.Iby * t224 + p.Ibz * t222;
+        let t227 = t36 * (t49 * (t34 * (p.Iby - p.Ibz)));
+        let t228 = t225 * t226 - t227.powi(2);
+        let t229 = 1.0_f64 / (p.Ibx * t228 - k[37] * t221 * t226);
+        let t230 = p.ag * (F_r_qf2 - F_r_qf1 + F_r_qf3 - F_r_qf4)
+            + p.a * (F_s_pf1 + F_s_pf2 - F_s_pf3 - F_s_pf4) + k[30] * t120 * t112 * t107
             - phi_fbdot
-                * (t42
-                    * (psi_fbdot * (t59 * (p.Ibx - p.Iby * t232 - p.Ibz * t234))
-                        + -p.Iby * t46 * t227 - p.Ibz * t44 * t228)
-                    + -p.Ibx * t59 * t226)
+                * (t32
+                    * (psi_fbdot * (t49 * (p.Ibx - p.Iby * t222 - p.Ibz * t224))
+                        + -p.Iby * t36 * t217 - p.Ibz * t34 * t218)
+                    + -p.Ibx * t49 * t216)
             - theta_fbdot
-                * (t59
-                    * (p.Iby * (t46 * t228 + t44 * t227)
-                        + p.Ibz * (t44 * t229 - t46 * t228))) - s87 * t140 - s89 * t151
-            - t203 * t207 - t188 * t182;
-        let t241 = p.B * (F_s_qf2 - F_s_qf1 - F_s_qf3 + F_s_qf4 - F_s_rf1 + F_s_rf2)
+                * (t49
+                    * (p.Iby * (t36 * t218 + t34 * t217)
+                        + p.Ibz * (t34 * t219 - t36 * t218))) - s81 * t130 - s83 * t141
+            - t193 * t197 - t178 * t172;
+        let t231 = p.B * (F_s_qf2 - F_s_qf1 - F_s_qf3 + F_s_qf4 - F_s_rf1 + F_s_rf2)
             + p.b * (F_r_pf2 - F_r_pf1 - F_r_pf3 + F_r_pf4)
             + p.hb * (F_s_pf1 + F_s_pf2 + F_s_pf3 + F_s_pf4)
-            + k[0] * (-F_r_qf1 - F_r_qf3) + k[1] * (-F_r_qf2 - F_r_qf4)
-            + t228 * (p.Iby * t227 + p.Ibz * t229) + p.Ibx * phi_fbdot * psi_fbdot * t59
-            - F_r_rf1 * k[3] - F_r_rf2 * k[2] + k[30] * t130 * t125 * t117 - s87 * t141
-            - s89 * t152 - t171 * t163 - t172 * t156 - t206 * t207 - t188 * t187;
-        let t242 = theta_rbdot - psi_rbdot * t36;
-        let t243 = phi_rbdot * t38 + psi_rbdot * t40 * t77;
-        let t244 = psi_rbdot * t77 * t38 - phi_rbdot * t40;
-        let t245 = -phi_rbdot * t38 - psi_rbdot * t40 * t77;
-        let t246 = p.a * (F_r_pb3 - F_r_pb1 - F_r_pb2 + F_r_pb4)
+            + k[1] * (-F_r_qf1 - F_r_qf3) + k[0] * (-F_r_qf2 - F_r_qf4)
+            + t218 * (p.Iby * t217 + p.Ibz * t219) + p.Ibx * phi_fbdot * psi_fbdot * t49
+            - F_r_rf1 * k[3] - F_r_rf2 * k[2] + k[30] * t120 * t115 * t107 - s81 * t131
+            - s83 * t142 - t161 * t153 - t162 * t146 - t196 * t197 - t178 * t177;
+        let t232 = theta_rbdot - psi_rbdot * t26;
+        let t233 = phi_rbdot * t28 + psi_rbdot * t30 * t67;
+        let t234 = psi_rbdot * t67 * t28 - phi_rbdot * t30;
+        let t235 = -phi_rbdot * t28 - psi_rbdot * t30 * t67;
+        let t236 = p.a * (F_r_pb3 - F_r_pb1 - F_r_pb2 + F_r_pb4)
             + p.ag * (F_s_qb3 - F_s_qb1 - F_s_qb2 + F_s_qb4)
             + psi_rbdot
-                * (t36 * (-p.Iby * t40 * t243 - p.Ibz * t38 * t244)
-                    + -p.Ibx * t77 * t242) + k[30] * t112 * t93 * t92
-            - phi_rbdot * (psi_rbdot * (t36 * (t40 * (t38 * (p.Ibz - p.Iby)))))
+                * (t26 * (-p.Iby * t30 * t233 - p.Ibz * t28 * t234)
+                    + -p.Ibx * t67 * t232) + k[30] * t102 * t83 * t82
+            - phi_rbdot * (psi_rbdot * (t26 * (t30 * (t28 * (p.Ibz - p.Iby)))))
             - theta_rbdot
-                * (p.Iby * (t38 * t244 - t40 * t243)
-                    + p.Ibz * (-t40 * t245 - t38 * t244)) - s91 * t132 - s93 * t143
-            - t173 * t165 - t174 * t158 - t209 * t213 - t197 * t191;
-        let t247 = t36.powi(2);
-        let t248 = t40.powi(2);
-        let t249 = t77.powi(2);
-        let t250 = t38.powi(2);
-        let t251 = t249 * (p.Iby * t248 + p.Ibz * t250) + p.Ibx * t247;
-        let t252 = p.Iby * t250 + p.Ibz * t248;
-        let t253 = t40 * (t77 * (t38 * (p.Iby - p.Ibz)));
-        let t254 = t251 * t252 - t253.powi(2);
-        let t255 = 1.0_f64 / (p.Ibx * t254 - k[37] * t247 * t252);
-        let t256 = p.ag * (F_r_qb2 - F_r_qb1 + F_r_qb3 - F_r_qb4)
-            + p.a * (F_s_pb1 + F_s_pb2 - F_s_pb3 - F_s_pb4) + k[30] * t112 * t97 * t92
+                * (p.Iby * (t28 * t234 - t30 * t233)
+                    + p.Ibz * (-t30 * t235 - t28 * t234)) - s85 * t122 - s87 * t133
+            - t163 * t155 - t164 * t148 - t199 * t203 - t187 * t181;
+        let t237 = t26.powi(2);
+        let t238 = t30.powi(2);
+        let t239 = t67.powi(2);
+        let t240 = t28.powi(2);
+        let t241 = t239 * (p.Iby * t238 + p.Ibz * t240) + p.Ibx * t237;
+        let t242 = p.Iby * t240 + p.Ibz * t238;
+        let t243 = t30 * (t67 * (t28 * (p.Iby - p.Ibz)));
+        let t244 = t241 * t242 - t243.powi(2);
+        let t245 = 1.0_f64 / (p.Ibx * t244 - k[37] * t237 * t242);
+        let t246 = p.ag * (F_r_qb2 - F_r_qb1 + F_r_qb3 - F_r_qb4)
+            + p.a * (F_s_pb1 + F_s_pb2 - F_s_pb3 - F_s_pb4) + k[30] * t102 * t87 * t82
             - phi_rbdot
-                * (t36
-                    * (psi_rbdot * (t77 * (p.Ibx - p.Iby * t248 - p.Ibz * t250))
-                        + -p.Iby * t40 * t243 - p.Ibz * t38 * t244)
-                    + -p.Ibx * t77 * t242)
+                * (t26
+                    * (psi_rbdot * (t67 * (p.Ibx - p.Iby * t238 - p.Ibz * t240))
+                        + -p.Iby * t30 * t233 - p.Ibz * t28 * t234)
+                    + -p.Ibx * t67 * t232)
             - theta_rbdot
-                * (t77
-                    * (p.Iby * (t40 * t244 + t38 * t243)
-                        + p.Ibz * (t38 * t245 - t40 * t244))) - s91 * t134 - s93 * t145
-            - t211 * t213 - t197 * t194;
-        let t257 = p.B * (F_s_qb2 - F_s_qb1 - F_s_qb3 + F_s_qb4 - F_s_rb1 + F_s_rb2)
+                * (t67
+                    * (p.Iby * (t30 * t234 + t28 * t233)
+                        + p.Ibz * (t28 * t235 - t30 * t234))) - s85 * t124 - s87 * t135
+            - t201 * t203 - t187 * t184;
+        let t247 = p.B * (F_s_qb2 - F_s_qb1 - F_s_qb3 + F_s_qb4 - F_s_rb1 + F_s_rb2)
             + p.b * (F_r_pb2 - F_r_pb1 - F_r_pb3 + F_r_pb4)
             + p.hb * (F_s_pb1 + F_s_pb2 + F_s_pb3 + F_s_pb4)
-            + k[0] * (-F_r_qb1 - F_r_qb3) + k[1] * (-F_r_qb2 - F_r_qb4)
-            + t244 * (p.Iby * t243 + p.Ibz * t245) + p.Ibx * phi_rbdot * psi_rbdot * t77
-            - F_r_rb1 * k[3] - F_r_rb2 * k[2] + k[30] * t112 * t105 * t92 - s91 * t136
-            - s93 * t147 - t173 * t166 - t174 * t159 - t212 * t213 - t197 * t196;
+            + k[1] * (-F_r_qb1 - F_r_qb3) + k[0] * (-F_r_qb2 - F_r_qb4)
+            + t234 * (p.Iby * t233 + p.Ibz * t235) + p.Ibx * phi_rbdot * psi_rbdot * t67
+            - F_r_rb1 * k[3] - F_r_rb2 * k[2] + k[30] * t102 * t95 * t82 - s85 * t126
+            - s87 * t137 - t163 * t156 - t164 * t149 - t202 * t203 - t187 * t186;
         [
             k[31]
                 * (p.csy
-                    * (-(phi_cbdot * t131 + phi_rbdot * t132 + psi_cbdot * s69
-                        + psi_rbdot * t134 + t64 + theta_rbdot * t136 + s45)
-                        - (phi_cbdot * t137 + phi_fbdot * t138 + psi_cbdot * s68
-                            + psi_fbdot * t140 + t64 + theta_fbdot * t141 + s44)
-                        - (phi_cbdot * t142 + phi_rbdot * t143 + psi_cbdot * s71
-                            + psi_rbdot * t145 + t74 + theta_rbdot * t147 + s45)
-                        - (phi_cbdot * t148 + phi_fbdot * t149 + psi_cbdot * s70
-                            + psi_fbdot * t151 + t74 + theta_fbdot * t152 + s44))
+                    * (-(phi_cbdot * t121 + phi_rbdot * t122 + psi_cbdot * s63
+                        + psi_rbdot * t124 + t54 + theta_rbdot * t126 + s39)
+                        - (phi_cbdot * t127 + phi_fbdot * t128 + psi_cbdot * s62
+                            + psi_fbdot * t130 + t54 + theta_fbdot * t131 + s38)
+                        - (phi_cbdot * t132 + phi_rbdot * t133 + psi_cbdot * s65
+                            + psi_rbdot * t135 + t64 + theta_rbdot * t137 + s39)
+                        - (phi_cbdot * t138 + phi_fbdot * t139 + psi_cbdot * s64
+                            + psi_fbdot * t141 + t64 + theta_fbdot * t142 + s38))
                     + p.ksy
-                        * (-(s73 - p.ys * t67 + s76) - (s73 - p.ys * t83 + s85)
-                            - (p.ys * t67 + s72 + s76) - (p.ys * t83 + s72 + s85))
-                    + k[30] * (t87 * t112 * t92 + t130 * t126 * t117)),
+                        * (-(s67 - p.ys * t57 + s70) - (s67 - p.ys * t73 + s79)
+                            - (p.ys * t57 + s66 + s70) - (p.ys * t73 + s66 + s79))
+                    + k[30] * (t77 * t102 * t82 + t120 * t116 * t107)),
             k[31]
                 * (p.csz
-                    * (-(phi_cbdot * t153 + phi_fbdot * t154 + t76 + theta_fbdot * t156
-                        + s47)
-                        - (phi_cbdot * t157 + phi_rbdot * t158 + t76 + theta_rbdot * t159
-                            + s48)
-                        - (phi_cbdot * t160 + phi_fbdot * t161 + t71 + theta_fbdot * t163
-                            + s47)
-                        - (phi_cbdot * t164 + phi_rbdot * t165 + t71 + theta_rbdot * t166
-                            + s48))
+                    * (-(phi_cbdot * t143 + phi_fbdot * t144 + t66 + theta_fbdot * t146
+                        + s41)
+                        - (phi_cbdot * t147 + phi_rbdot * t148 + t66 + theta_rbdot * t149
+                            + s42)
+                        - (phi_cbdot * t150 + phi_fbdot * t151 + t61 + theta_fbdot * t153
+                            + s41)
+                        - (phi_cbdot * t154 + phi_rbdot * t155 + t61 + theta_rbdot * t156
+                            + s42))
                     + p.ksz
-                        * (-(k[23] - p.ys * t46 * t59 + s75 + s77)
-                            - (k[23] - p.ys * t40 * t77 + s75 + s86)
-                            - (k[23] + p.ys * t46 * t59 + s74 + s77)
-                            - (k[23] + p.ys * t40 * t77 + s74 + s86))
-                    + k[30] * (t128 * t130 * t117 + t109 * t112 * t92) + k[32]),
-            t223 * (p.Icx * (t26 * (t224 * t220 - t214 * t221)) + t225 * t222),
-            t223
-                * (p.Icx * (t221 * (-t26 * t225 - t224))
-                    + t214 * (p.Icx * t219 - k[34] * t215)),
-            p.Icx * (t223 * (t220 * (t26 * t225 + t224) + -t214 * t221)),
+                        * (-(k[23] - p.ys * t36 * t49 + s69 + s71)
+                            - (k[23] - p.ys * t30 * t67 + s69 + s80)
+                            - (k[23] + p.ys * t36 * t49 + s68 + s71)
+                            - (k[23] + p.ys * t30 * t67 + s68 + s80))
+                    + k[30] * (t118 * t120 * t107 + t99 * t102 * t82) + k[32]),
+            t213 * (p.Icx * (t16 * (t214 * t210 - t204 * t211)) + t215 * t212),
+            t213
+                * (p.Icx * (t211 * (-t16 * t215 - t214))
+                    + t204 * (p.Icx * t209 - k[34] * t205)),
+            p.Icx * (t213 * (t210 * (t16 * t215 + t214) + -t204 * t211)),
             k[35]
                 * (F_r_qf2 - F_r_qf1 - F_r_qf3 + F_r_qf4 - F_r_rf1 + F_r_rf2 + F_s_pf1
-                    + F_s_pf2 + F_s_pf3 + F_s_pf4 + k[30] * t127 * t130 * t117 + s87
-                    + s89),
+                    + F_s_pf2 + F_s_pf3 + F_s_pf4 + k[30] * t117 * t120 * t107 + s81
+                    + s83),
             k[35]
                 * (k[36] + F_r_pf1 + F_r_pf2 + F_r_pf3 + F_r_pf4 + F_s_qf1 + F_s_qf2
-                    + F_s_qf3 + F_s_qf4 + F_s_rf1 + F_s_rf2 + k[30] * t130 * t129 * t117
-                    + s88 + s90),
-            t239 * (p.Ibx * (t42 * (t240 * t236 - t230 * t237)) + t241 * t238),
-            t239
-                * (p.Ibx * (t237 * (-t42 * t241 - t240))
-                    + t230 * (p.Ibx * t235 - k[37] * t231)),
-            p.Ibx * (t239 * (t236 * (t42 * t241 + t240) + -t230 * t237)),
+                    + F_s_qf3 + F_s_qf4 + F_s_rf1 + F_s_rf2 + k[30] * t120 * t119 * t107
+                    + s82 + s84),
+            t229 * (p.Ibx * (t32 * (t230 * t226 - t220 * t227)) + t231 * t228),
+            t229
+                * (p.Ibx * (t227 * (-t32 * t231 - t230))
+                    + t220 * (p.Ibx * t225 - k[37] * t221)),
+            p.Ibx * (t229 * (t226 * (t32 * t231 + t230) + -t220 * t227)),
             k[35]
                 * (F_r_qb2 - F_r_qb1 - F_r_qb3 + F_r_qb4 - F_r_rb1 + F_r_rb2 + F_s_pb1
-                    + F_s_pb2 + F_s_pb3 + F_s_pb4 + k[30] * t112 * t107 * t92 + s91
-                    + s93),
+                    + F_s_pb2 + F_s_pb3 + F_s_pb4 + k[30] * t102 * t97 * t82 + s85
+                    + s87),
             k[35]
                 * (k[36] + F_r_pb1 + F_r_pb2 + F_r_pb3 + F_r_pb4 + F_s_qb1 + F_s_qb2
-                    + F_s_qb3 + F_s_qb4 + F_s_rb1 + F_s_rb2 + k[30] * t112 * t111 * t92
-                    + s92 + s94),
-            t255 * (p.Ibx * (t36 * (t256 * t252 - t246 * t253)) + t257 * t254),
-            t255
-                * (p.Ibx * (t253 * (-t36 * t257 - t256))
-                    + t246 * (p.Ibx * t251 - k[37] * t247)),
-            p.Ibx * (t255 * (t252 * (t36 * t257 + t256) + -t246 * t253)),
+                    + F_s_qb3 + F_s_qb4 + F_s_rb1 + F_s_rb2 + k[30] * t102 * t101 * t82
+                    + s86 + s88),
+            t245 * (p.Ibx * (t26 * (t246 * t242 - t236 * t243)) + t247 * t244),
+            t245
+                * (p.Ibx * (t243 * (-t26 * t247 - t246))
+                    + t236 * (p.Ibx * t241 - k[37] * t237)),
+            p.Ibx * (t245 * (t242 * (t26 * t247 + t246) + -t236 * t243)),
             y_cbdot,
             z_cbdot,
             theta_cbdot,
@@ -6930,7 +7649,7 @@ impl Model3 {
         &self,
         t: f64,
         x: &[f64; 30],
-        x_r: &[f64; 15],
+        x_r: &[f64; 40],
     ) -> [::runtime::TyreOutput; 20] {
         let p = &self.params;
         let d = &self.derived;
@@ -6939,136 +7658,123 @@ impl Model3 {
         theta_fbdot, phi_fbdot, psi_fbdot, y_rbdot, z_rbdot, theta_rbdot, phi_rbdot,
         psi_rbdot, y_cb, z_cb, theta_cb, phi_cb, psi_cb, y_fb, z_fb, theta_fb, phi_fb,
         psi_fb, y_rb, z_rb, theta_rb, phi_rb, psi_rb] = *x;
-        let [y_cb_r, z_cb_r, theta_cb_r, phi_cb_r, psi_cb_r, y_fb_r, z_fb_r, theta_fb_r,
-        phi_fb_r, psi_fb_r, y_rb_r, z_rb_r, theta_rb_r, phi_rb_r, psi_rb_r] = *x_r;
-        let s0 = z_fb_r - z_fb;
-        let s1 = z_rb_r - z_rb;
-        let s2 = y_fb - y_fb_r;
-        let s3 = y_fb_r - y_fb;
-        let s4 = y_rb - y_rb_r;
-        let s5 = y_rb_r - y_rb;
-        let s6 = theta_fbdot * k[0] + y_fbdot;
-        let s7 = theta_rbdot * k[0] + y_rbdot;
-        let s8 = p.b * theta_fbdot - z_fbdot;
-        let s9 = -p.b * theta_fbdot - z_fbdot;
-        let s10 = theta_fbdot * k[1] - y_fbdot;
-        let s11 = p.b * theta_rbdot - z_rbdot;
-        let s12 = -p.b * theta_rbdot - z_rbdot;
-        let s13 = theta_rbdot * k[1] - y_rbdot;
-        let t6 = theta_fb - theta_fb_r;
-        let t7 = theta_rb - theta_rb_r;
-        let s14 = s0 - p.b * t6;
-        let s15 = p.b * t6 + s0;
-        let s16 = s2 - t6 * k[1];
-        let s17 = s3 - k[0] * t6;
-        let s18 = s1 - p.b * t7;
-        let s19 = p.b * t7 + s1;
-        let s20 = s4 - t7 * k[1];
-        let s21 = s5 - k[0] * t7;
-        let t8 = phi_fb - phi_fb_r;
-        let t9 = p.a * t8;
-        let t10 = -(p.a * t8);
-        let t11 = -(p.a * phi_fbdot);
-        let t12 = psi_fb - psi_fb_r;
-        let t13 = p.ag * t12;
-        let t14 = -(p.ag * t12);
-        let t15 = -(p.ag * psi_fbdot);
-        let t16 = phi_rb - phi_rb_r;
-        let t17 = p.a * t16;
-        let t18 = -(p.a * t16);
-        let t19 = -(p.a * phi_rbdot);
-        let t20 = psi_rb - psi_rb_r;
-        let t21 = p.ag * t20;
-        let t22 = -(p.ag * t20);
-        let t23 = -(p.ag * psi_rbdot);
-        let dS_pf1 = t9 + s15;
-        let dSdot_pf1 = p.a * phi_fbdot + s8;
-        let dS_pf2 = t9 + s14;
-        let dSdot_pf2 = p.a * phi_fbdot + s9;
-        let dS_pf3 = t10 + s15;
-        let dSdot_pf3 = t11 + s8;
-        let dS_pf4 = t10 + s14;
-        let dSdot_pf4 = t11 + s9;
-        let dS_qf1 = t13 + s16;
-        let dSdot_qf1 = p.ag * psi_fbdot + s6;
-        let dS_qf2 = t14 + s17;
-        let dSdot_qf2 = t15 + s10;
-        let dS_qf3 = t14 + s16;
-        let dSdot_qf3 = t15 + s6;
-        let dS_qf4 = t13 + s17;
-        let dSdot_qf4 = p.ag * psi_fbdot + s10;
-        let dS_rf1 = s2 - t6 * k[2];
-        let dSdot_rf1 = theta_fbdot * k[3] + y_fbdot;
-        let dS_rf2 = s3 - k[3] * t6;
-        let dSdot_rf2 = theta_fbdot * k[2] - y_fbdot;
-        let dS_pb1 = t17 + s19;
-        let dSdot_pb1 = p.a * phi_rbdot + s11;
-        let dS_pb2 = t17 + s18;
-        let dSdot_pb2 = p.a * phi_rbdot + s12;
-        let dS_pb3 = t18 + s19;
-        let dSdot_pb3 = t19 + s11;
-        let dS_pb4 = t18 + s18;
-        let dSdot_pb4 = t19 + s12;
-        let dS_qb1 = t21 + s20;
-        let dSdot_qb1 = p.ag * psi_rbdot + s7;
-        let dS_qb2 = t22 + s21;
-        let dSdot_qb2 = t23 + s13;
-        let dS_qb3 = t22 + s20;
-        let dSdot_qb3 = t23 + s7;
-        let dS_qb4 = t21 + s21;
-        let dSdot_qb4 = p.ag * psi_rbdot + s13;
-        let dS_rb1 = s4 - t7 * k[2];
-        let dSdot_rb1 = theta_rbdot * k[3] + y_rbdot;
-        let dS_rb2 = s5 - k[3] * t7;
-        let dSdot_rb2 = theta_rbdot * k[2] - y_rbdot;
-        let s22 = p.Vx * phi_fb + z_fbdot;
-        let s23 = p.Vx * phi_rb + z_rbdot;
-        let s24 = p.hb * theta_fbdot + y_fbdot;
-        let s25 = p.hb * theta_rbdot + y_rbdot;
-        let s26 = s22 - p.B * theta_fbdot;
-        let s27 = p.B * theta_fbdot + s22;
-        let s28 = s23 - p.B * theta_rbdot;
-        let s29 = p.B * theta_rbdot + s23;
-        let s30 = s24 - p.Vx * psi_fb;
-        let s31 = s25 - p.Vx * psi_rb;
-        let t24 = -(p.ag * phi_fbdot);
-        let t25 = -(p.ag * phi_rbdot);
+        let [w_pf1, w_pf2, w_pf3, w_pf4, w_qf1, w_qf2, w_qf3, w_qf4, w_rf1, w_rf2, w_pb1,
+        w_pb2, w_pb3, w_pb4, w_qb1, w_qb2, w_qb3, w_qb4, w_rb1, w_rb2, wdot_pf1,
+        wdot_pf2, wdot_pf3, wdot_pf4, wdot_qf1, wdot_qf2, wdot_qf3, wdot_qf4, wdot_rf1,
+        wdot_rf2, wdot_pb1, wdot_pb2, wdot_pb3, wdot_pb4, wdot_qb1, wdot_qb2, wdot_qb3,
+        wdot_qb4, wdot_rb1, wdot_rb2] = *x_r;
+        let s0 = y_fb - theta_fb * k[0];
+        let s1 = theta_fbdot * k[1] + y_fbdot;
+        let s2 = y_rb - theta_rb * k[0];
+        let s3 = theta_rbdot * k[1] + y_rbdot;
+        let s4 = -p.b * theta_fb - z_fb;
+        let s5 = p.b * theta_fb - z_fb;
+        let s6 = p.b * theta_fbdot - z_fbdot;
+        let s7 = -p.b * theta_fbdot - z_fbdot;
+        let s8 = -theta_fb * k[1] - y_fb;
+        let s9 = theta_fbdot * k[0] - y_fbdot;
+        let s10 = -p.b * theta_rb - z_rb;
+        let s11 = p.b * theta_rb - z_rb;
+        let s12 = p.b * theta_rbdot - z_rbdot;
+        let s13 = -p.b * theta_rbdot - z_rbdot;
+        let s14 = -theta_rb * k[1] - y_rb;
+        let s15 = theta_rbdot * k[0] - y_rbdot;
+        let t6 = -(p.a * phi_fb);
+        let t7 = -(p.a * phi_fbdot);
+        let t8 = -(p.ag * psi_fb);
+        let t9 = -(p.ag * psi_fbdot);
+        let t10 = -(p.a * phi_rb);
+        let t11 = -(p.a * phi_rbdot);
+        let t12 = -(p.ag * psi_rb);
+        let t13 = -(p.ag * psi_rbdot);
+        let dS_pf1 = p.a * phi_fb + w_pf1 + s5;
+        let dSdot_pf1 = p.a * phi_fbdot + wdot_pf1 + s6;
+        let dS_pf2 = p.a * phi_fb + w_pf2 + s4;
+        let dSdot_pf2 = p.a * phi_fbdot + wdot_pf2 + s7;
+        let dS_pf3 = t6 + w_pf3 + s5;
+        let dSdot_pf3 = t7 + wdot_pf3 + s6;
+        let dS_pf4 = t6 + w_pf4 + s4;
+        let dSdot_pf4 = t7 + wdot_pf4 + s7;
+        let dS_qf1 = p.ag * psi_fb + w_qf1 + s0;
+        let dSdot_qf1 = p.ag * psi_fbdot + wdot_qf1 + s1;
+        let dS_qf2 = t8 + w_qf2 + s8;
+        let dSdot_qf2 = t9 + wdot_qf2 + s9;
+        let dS_qf3 = t8 + w_qf3 + s0;
+        let dSdot_qf3 = t9 + wdot_qf3 + s1;
+        let dS_qf4 = p.ag * psi_fb + w_qf4 + s8;
+        let dSdot_qf4 = p.ag * psi_fbdot + wdot_qf4 + s9;
+        let dS_rf1 = w_rf1 - theta_fb * k[2] + y_fb;
+        let dSdot_rf1 = theta_fbdot * k[3] + wdot_rf1 + y_fbdot;
+        let dS_rf2 = w_rf2 - theta_fb * k[3] - y_fb;
+        let dSdot_rf2 = theta_fbdot * k[2] + wdot_rf2 - y_fbdot;
+        let dS_pb1 = p.a * phi_rb + w_pb1 + s11;
+        let dSdot_pb1 = p.a * phi_rbdot + wdot_pb1 + s12;
+        let dS_pb2 = p.a * phi_rb + w_pb2 + s10;
+        let dSdot_pb2 = p.a * phi_rbdot + wdot_pb2 + s13;
+        let dS_pb3 = t10 + w_pb3 + s11;
+        let dSdot_pb3 = t11 + wdot_pb3 + s12;
+        let dS_pb4 = t10 + w_pb4 + s10;
+        let dSdot_pb4 = t11 + wdot_pb4 + s13;
+        let dS_qb1 = p.ag * psi_rb + w_qb1 + s2;
+        let dSdot_qb1 = p.ag * psi_rbdot + wdot_qb1 + s3;
+        let dS_qb2 = t12 + w_qb2 + s14;
+        let dSdot_qb2 = t13 + wdot_qb2 + s15;
+        let dS_qb3 = t12 + w_qb3 + s2;
+        let dSdot_qb3 = t13 + wdot_qb3 + s3;
+        let dS_qb4 = p.ag * psi_rb + w_qb4 + s14;
+        let dSdot_qb4 = p.ag * psi_rbdot + wdot_qb4 + s15;
+        let dS_rb1 = w_rb1 - theta_rb * k[2] + y_rb;
+        let dSdot_rb1 = theta_rbdot * k[3] + wdot_rb1 + y_rbdot;
+        let dS_rb2 = w_rb2 - theta_rb * k[3] - y_rb;
+        let dSdot_rb2 = theta_rbdot * k[2] + wdot_rb2 - y_rbdot;
+        let s16 = p.Vx * phi_fb + z_fbdot;
+        let s17 = p.Vx * phi_rb + z_rbdot;
+        let s18 = p.hb * theta_fbdot + y_fbdot;
+        let s19 = p.hb * theta_rbdot + y_rbdot;
+        let s20 = s16 - p.B * theta_fbdot;
+        let s21 = p.B * theta_fbdot + s16;
+        let s22 = s17 - p.B * theta_rbdot;
+        let s23 = p.B * theta_rbdot + s17;
+        let s24 = s18 - p.Vx * psi_fb;
+        let s25 = s19 - p.Vx * psi_rb;
+        let t14 = -(p.ag * phi_fbdot);
+        let t15 = -(p.ag * phi_rbdot);
         let F_r_pf1 = d.F0_p + p.cp * dSdot_pf1 + dS_pf1 * p.kp;
-        let V_s_pf1 = p.a * psi_fbdot + s30;
+        let V_s_pf1 = p.a * psi_fbdot + s24;
         let F_r_pf2 = d.F0_p + p.cp * dSdot_pf2 + dS_pf2 * p.kp;
         let F_r_pf3 = d.F0_p + p.cp * dSdot_pf3 + dS_pf3 * p.kp;
-        let V_s_pf3 = s30 - p.a * psi_fbdot;
+        let V_s_pf3 = s24 - p.a * psi_fbdot;
         let F_r_pf4 = d.F0_p + p.cp * dSdot_pf4 + dS_pf4 * p.kp;
         let F_r_qf1 = d.F0_q + p.cq * dSdot_qf1 + dS_qf1 * p.kq;
-        let V_s_qf1 = t24 + s26;
+        let V_s_qf1 = t14 + s20;
         let F_r_qf2 = d.F0_q + p.cq * dSdot_qf2 + dS_qf2 * p.kq;
-        let V_s_qf2 = t24 + s27;
+        let V_s_qf2 = t14 + s21;
         let F_r_qf3 = d.F0_q + p.cq * dSdot_qf3 + dS_qf3 * p.kq;
-        let V_s_qf3 = p.ag * phi_fbdot + s26;
+        let V_s_qf3 = p.ag * phi_fbdot + s20;
         let F_r_qf4 = d.F0_q + p.cq * dSdot_qf4 + dS_qf4 * p.kq;
-        let V_s_qf4 = p.ag * phi_fbdot + s27;
+        let V_s_qf4 = p.ag * phi_fbdot + s21;
         let F_r_rf1 = d.F0_r + p.cr * dSdot_rf1 + dS_rf1 * p.kr;
-        let V_s_rf1 = s26;
+        let V_s_rf1 = s20;
         let F_r_rf2 = d.F0_r + p.cr * dSdot_rf2 + dS_rf2 * p.kr;
-        let V_s_rf2 = s27;
+        let V_s_rf2 = s21;
         let F_r_pb1 = d.F0_p + p.cp * dSdot_pb1 + dS_pb1 * p.kp;
-        let V_s_pb1 = p.a * psi_rbdot + s31;
+        let V_s_pb1 = p.a * psi_rbdot + s25;
         let F_r_pb2 = d.F0_p + p.cp * dSdot_pb2 + dS_pb2 * p.kp;
         let F_r_pb3 = d.F0_p + p.cp * dSdot_pb3 + dS_pb3 * p.kp;
-        let V_s_pb3 = s31 - p.a * psi_rbdot;
+        let V_s_pb3 = s25 - p.a * psi_rbdot;
         let F_r_pb4 = d.F0_p + p.cp * dSdot_pb4 + dS_pb4 * p.kp;
         let F_r_qb1 = d.F0_q + p.cq * dSdot_qb1 + dS_qb1 * p.kq;
-        let V_s_qb1 = t25 + s28;
+        let V_s_qb1 = t15 + s22;
         let F_r_qb2 = d.F0_q + p.cq * dSdot_qb2 + dS_qb2 * p.kq;
-        let V_s_qb2 = t25 + s29;
+        let V_s_qb2 = t15 + s23;
         let F_r_qb3 = d.F0_q + p.cq * dSdot_qb3 + dS_qb3 * p.kq;
-        let V_s_qb3 = p.ag * phi_rbdot + s28;
+        let V_s_qb3 = p.ag * phi_rbdot + s22;
         let F_r_qb4 = d.F0_q + p.cq * dSdot_qb4 + dS_qb4 * p.kq;
-        let V_s_qb4 = p.ag * phi_rbdot + s29;
+        let V_s_qb4 = p.ag * phi_rbdot + s23;
         let F_r_rb1 = d.F0_r + p.cr * dSdot_rb1 + dS_rb1 * p.kr;
-        let V_s_rb1 = s28;
+        let V_s_rb1 = s22;
         let F_r_rb2 = d.F0_r + p.cr * dSdot_rb2 + dS_rb2 * p.kr;
-        let V_s_rb2 = s29;
+        let V_s_rb2 = s23;
         let V_s_pf2 = V_s_pf1;
         let V_s_pf4 = V_s_pf3;
         let V_s_pb2 = V_s_pb1;
@@ -7113,269 +7819,268 @@ impl Model3 {
         let F_s_qb4 = -(V_s_qb4 * k_s_qb4 * k[10]);
         let F_s_rb1 = -(V_s_rb1 * k_s_rb1 * k[10]);
         let F_s_rb2 = -(V_s_rb2 * k_s_rb2 * k[10]);
-        let t26 = phi_cb.sin();
-        let t27 = psi_cb.sin();
-        let t28 = theta_cb.cos();
-        let t29 = theta_cb.sin();
-        let t30 = psi_cb.cos();
-        let t31 = phi_cb.cos();
-        let t32 = t26 * t30 * t28 + t27 * t29;
-        let t33 = k[11] * t32;
-        let t34 = p.lb * t27 * t31;
-        let t35 = -(p.lb * t27 * t31);
-        let t36 = phi_rb.sin();
-        let t37 = psi_rb.cos();
-        let t38 = theta_rb.cos();
-        let t39 = psi_rb.sin();
-        let t40 = theta_rb.sin();
-        let t41 = t36 * t37 * t38 + t39 * t40;
-        let t42 = phi_fb.sin();
-        let t43 = psi_fb.cos();
-        let t44 = theta_fb.cos();
-        let t45 = psi_fb.sin();
-        let t46 = theta_fb.sin();
-        let t47 = t42 * t43 * t44 + t45 * t46;
-        let t48 = t26 * t27 * t29 + t30 * t28;
-        let t49 = t29 * t30 - t26 * t27 * t28;
-        let t50 = k[11] * t49;
-        let t51 = t31 * t30 * t28 * k[11];
-        let t52 = t27 * t31 * t28 * k[11];
-        let t53 = -(t26 * t28 * k[11]);
-        let s32 = y_cb + k[11] * (t26 * t27 * t28 - t29 * t30);
-        let s33 = z_cb + t31 * t28 * k[11];
-        let s34 = p.lb * t31 * t30 + t33;
-        let s35 = t33 - p.lb * t31 * t30;
-        let s36 = p.yd * (t26 * t29 * t30 - t27 * t28) + k[12] * t32;
-        let s37 = -p.lb * t26 - z_fb;
-        let s38 = t34 - y_fb;
-        let s39 = p.lb * t26 - z_rb;
-        let s40 = t35 - y_rb;
-        let s41 = p.lb - k[13] * t41;
-        let s42 = k[14] - k[13] * t47;
-        let s43 = y_cb + p.yd * t48;
-        let s44 = y_cbdot - y_fbdot;
-        let s45 = y_cbdot - y_rbdot;
-        let s46 = p.yd * t29 * t31 + z_cb;
-        let s47 = z_cbdot - z_fbdot;
-        let s48 = z_cbdot - z_rbdot;
-        let s49 = t34 + t50;
-        let s50 = t51 - p.lb * t26 * t30;
-        let s51 = p.lb * t26 * t30 + t51;
-        let s52 = t35 + t50;
-        let s53 = p.lb * t26 * t27 + t52;
-        let s54 = t52 - p.lb * t26 * t27;
-        let s55 = t53 - p.lb * t31;
-        let s56 = p.lb * t31 + t53;
-        let s57 = p.yd * (t42 * t46 * t43 - t45 * t44) - k[15] * t47;
-        let s58 = 2.0_f64 * y_cb + k[16] * t48;
-        let s59 = k[16] * t29 * t31 + 2.0_f64 * z_cb;
-        let s60 = t26 * (-p.yd * t29 - t28 * k[12]);
-        let s61 = t31 * (t30 * (p.yd * t29 + t28 * k[12]));
-        let s62 = t27 * (t31 * (p.yd * t29 + t28 * k[12]));
-        let s63 = p.yd * (-t26 * t27 * t29 - t30 * t28) + k[12] * t49;
-        let s64 = k[17] * t48 - 2.0_f64 * y_cb;
-        let s65 = k[17] * t29 * t31 - 2.0_f64 * z_cb;
-        let s66 = p.yd * (t36 * t40 * t37 - t39 * t38) - k[15] * t41;
-        let t54 = t26 * t29 * t30 - t27 * t28;
+        let t16 = phi_cb.sin();
+        let t17 = psi_cb.sin();
+        let t18 = theta_cb.cos();
+        let t19 = theta_cb.sin();
+        let t20 = psi_cb.cos();
+        let t21 = phi_cb.cos();
+        let t22 = t16 * t20 * t18 + t17 * t19;
+        let t23 = k[11] * t22;
+        let t24 = p.lb * t17 * t21;
+        let t25 = -(p.lb * t17 * t21);
+        let t26 = phi_rb.sin();
+        let t27 = psi_rb.cos();
+        let t28 = theta_rb.cos();
+        let t29 = psi_rb.sin();
+        let t30 = theta_rb.sin();
+        let t31 = t26 * t27 * t28 + t29 * t30;
+        let t32 = phi_fb.sin();
+        let t33 = psi_fb.cos();
+        let t34 = theta_fb.cos();
+        let t35 = psi_fb.sin();
+        let t36 = theta_fb.sin();
+        let t37 = t32 * t33 * t34 + t35 * t36;
+        let t38 = t16 * t17 * t19 + t20 * t18;
+        let t39 = t19 * t20 - t16 * t17 * t18;
+        let t40 = k[11] * t39;
+        let t41 = t21 * t20 * t18 * k[11];
+        let t42 = t17 * t21 * t18 * k[11];
+        let t43 = -(t16 * t18 * k[11]);
+        let s26 = y_cb + k[11] * (t16 * t17 * t18 - t19 * t20);
+        let s27 = z_cb + t21 * t18 * k[11];
+        let s28 = p.lb * t21 * t20 + t23;
+        let s29 = t23 - p.lb * t21 * t20;
+        let s30 = p.yd * (t16 * t19 * t20 - t17 * t18) + k[12] * t22;
+        let s31 = -p.lb * t16 - z_fb;
+        let s32 = t24 - y_fb;
+        let s33 = p.lb * t16 - z_rb;
+        let s34 = t25 - y_rb;
+        let s35 = p.lb - k[13] * t31;
+        let s36 = k[14] - k[13] * t37;
+        let s37 = y_cb + p.yd * t38;
+        let s38 = y_cbdot - y_fbdot;
+        let s39 = y_cbdot - y_rbdot;
+        let s40 = p.yd * t19 * t21 + z_cb;
+        let s41 = z_cbdot - z_fbdot;
+        let s42 = z_cbdot - z_rbdot;
+        let s43 = t24 + t40;
+        let s44 = t41 - p.lb * t16 * t20;
+        let s45 = p.lb * t16 * t20 + t41;
+        let s46 = t25 + t40;
+        let s47 = p.lb * t16 * t17 + t42;
+        let s48 = t42 - p.lb * t16 * t17;
+        let s49 = t43 - p.lb * t21;
+        let s50 = p.lb * t21 + t43;
+        let s51 = p.yd * (t32 * t36 * t33 - t35 * t34) - k[15] * t37;
+        let s52 = 2.0_f64 * y_cb + k[16] * t38;
+        let s53 = k[16] * t19 * t21 + 2.0_f64 * z_cb;
+        let s54 = t16 * (-p.yd * t19 - t18 * k[12]);
+        let s55 = t21 * (t20 * (p.yd * t19 + t18 * k[12]));
+        let s56 = t17 * (t21 * (p.yd * t19 + t18 * k[12]));
+        let s57 = p.yd * (-t16 * t17 * t19 - t20 * t18) + k[12] * t39;
+        let s58 = k[17] * t38 - 2.0_f64 * y_cb;
+        let s59 = k[17] * t19 * t21 - 2.0_f64 * z_cb;
+        let s60 = p.yd * (t26 * t30 * t27 - t29 * t28) - k[15] * t31;
+        let t44 = t16 * t19 * t20 - t17 * t18;
+        let t45 = -(p.ys * t44);
+        let t46 = p.ys * t44;
+        let t47 = t16 * t17 * t18 - t19 * t20;
+        let s61 = p.lb * t21 * t20 + s30;
+        let s62 = t45 + s28;
+        let s63 = t45 + s29;
+        let s64 = t46 + s28;
+        let s65 = t46 + s29;
+        let s66 = s26 - p.ys * t38;
+        let s67 = p.ys * t38 + s26;
+        let s68 = s27 - p.ys * t19 * t21;
+        let s69 = p.ys * t19 * t21 + s27;
+        let s70 = s32 - k[13] * (t32 * t35 * t34 - t36 * t33);
+        let s71 = s31 - phi_fb.cos() * t34 * k[13];
+        let s72 = s30 - p.lb * t21 * t20;
+        let s73 = s37 + k[12] * t47;
+        let s74 = s40 + t21 * t18 * k[12];
+        let s75 = s52 + k[18] * t47;
+        let s76 = s53 + k[18] * t21 * t18;
+        let s77 = s58 + k[19] * t47;
+        let s78 = s59 + k[19] * t21 * t18;
+        let s79 = s34 - k[13] * (t26 * t29 * t28 - t30 * t27);
+        let s80 = s33 - phi_rb.cos() * t28 * k[13];
+        let t48 = t32 * t36 * t33 - t35 * t34;
+        let t49 = p.ys * t48;
+        let t50 = t49 + s36 + s62;
+        let t51 = -(p.ys * t19 * t21 * t20);
+        let t52 = phi_fb.cos();
+        let t53 = -(t52 * t33 * t34 * k[13]);
+        let t54 = -t16 * t17 * t19 - t20 * t18;
         let t55 = -(p.ys * t54);
-        let t56 = p.ys * t54;
-        let t57 = t26 * t27 * t28 - t29 * t30;
-        let s67 = p.lb * t31 * t30 + s36;
-        let s68 = t55 + s34;
-        let s69 = t55 + s35;
-        let s70 = t56 + s34;
-        let s71 = t56 + s35;
-        let s72 = s32 - p.ys * t48;
-        let s73 = p.ys * t48 + s32;
-        let s74 = s33 - p.ys * t29 * t31;
-        let s75 = p.ys * t29 * t31 + s33;
-        let s76 = s38 - k[13] * (t42 * t45 * t44 - t46 * t43);
-        let s77 = s37 - phi_fb.cos() * t44 * k[13];
-        let s78 = s36 - p.lb * t31 * t30;
-        let s79 = s43 + k[12] * t57;
-        let s80 = s46 + t31 * t28 * k[12];
-        let s81 = s58 + k[18] * t57;
-        let s82 = s59 + k[18] * t31 * t28;
-        let s83 = s64 + k[19] * t57;
-        let s84 = s65 + k[19] * t31 * t28;
-        let s85 = s40 - k[13] * (t36 * t39 * t38 - t40 * t37);
-        let s86 = s39 - phi_rb.cos() * t38 * k[13];
-        let t58 = t42 * t46 * t43 - t45 * t44;
-        let t59 = p.ys * t58;
-        let t60 = t59 + s42 + s68;
-        let t61 = -(p.ys * t29 * t31 * t30);
-        let t62 = phi_fb.cos();
-        let t63 = -(t62 * t43 * t44 * k[13]);
-        let t64 = -t26 * t27 * t29 - t30 * t28;
-        let t65 = -(p.ys * t64);
-        let t66 = -t42 * t45 * t46 - t43 * t44;
-        let t67 = t46 * t43 - t42 * t45 * t44;
-        let t68 = -(k[13] * t67);
-        let t69 = t27 * t28 - t26 * t29 * t30;
-        let t70 = k[11] * t69;
-        let t71 = theta_cbdot * (t70 - p.ys * t32);
-        let t72 = t45 * t44 - t42 * t46 * t43;
-        let t73 = -(k[13] * t72);
-        let t74 = phi_cbdot * (t61 + s50) + phi_fbdot * (p.ys * t46 * t62 * t43 + t63)
-            + psi_cbdot * (t65 + s52) + psi_fbdot * (p.ys * t66 + t68) + t71
-            + theta_fbdot * (p.ys * t47 + t73);
-        let t75 = t42 * t45 * t46 + t43 * t44;
-        let t76 = p.ys * t75 + s72 + s76;
-        let t77 = -(p.ys * t27 * t29 * t31);
-        let t78 = -(t45 * t62 * t44 * k[13]);
-        let t79 = -(k[13] * t47);
-        let t80 = k[11] * t64;
-        let t81 = theta_cbdot * (t80 - p.ys * t57);
-        let t82 = t42 * t45 * t44 - t46 * t43;
-        let t83 = -(k[13] * t66);
-        let t84 = phi_cbdot * (t77 + s54) + phi_fbdot * (p.ys * t45 * t46 * t62 + t78)
-            + psi_cbdot * s68 + psi_fbdot * (t59 + t79) + t81
-            + theta_fbdot * (p.ys * t82 + t83) + s44;
-        let t85 = k[23] + p.ys * t46 * t62 + s74 + s77;
-        let t86 = p.ys * t26 * t29;
-        let t87 = t42 * t44 * k[13];
-        let t88 = -(t29 * t31 * k[11]);
-        let t89 = theta_cbdot * (t88 - p.ys * t31 * t28);
-        let t90 = t46 * t62 * k[13];
-        let t91 = phi_cbdot * (t86 + s55) + phi_fbdot * (t87 - p.ys * t42 * t46) + t89
-            + theta_fbdot * (p.ys * t62 * t44 + t90) + s47;
-        let t92 = -(p.ys * t58);
-        let t93 = t92 + s42 + s70;
-        let t94 = p.ys * t29 * t31 * t30;
-        let t95 = p.ys * t64;
-        let t96 = theta_cbdot * (p.ys * t32 + t70);
-        let t97 = phi_cbdot * (t94 + s50) + phi_fbdot * (t63 - p.ys * t46 * t62 * t43)
-            + psi_cbdot * (t95 + s52) + psi_fbdot * (t68 - p.ys * t66) + t96
-            + theta_fbdot * (t73 - p.ys * t47);
-        let t98 = s73 - p.ys * t75 + s76;
-        let t99 = p.ys * t27 * t29 * t31;
-        let t100 = theta_cbdot * (p.ys * t57 + t80);
-        let t101 = phi_cbdot * (t99 + s54) + phi_fbdot * (t78 - p.ys * t45 * t46 * t62)
-            + psi_cbdot * s70 + psi_fbdot * (t92 + t79) + t100
-            + theta_fbdot * (t83 - p.ys * t82) + s44;
-        let t102 = k[23] - p.ys * t46 * t62 + s75 + s77;
-        let t103 = -(p.ys * t26 * t29);
-        let t104 = theta_cbdot * (p.ys * t31 * t28 + t88);
-        let t105 = phi_cbdot * (t103 + s55) + phi_fbdot * (p.ys * t42 * t46 + t87) + t104
-            + theta_fbdot * (t90 - p.ys * t62 * t44) + s47;
-        let t106 = t62 * (p.yd * t46 - t44 * k[15]) + k[23] + s37 + s80;
-        let t107 = k[14] + s67 + s57;
-        let t108 = p.yd * t75 + s38 + s79 - k[15] * t82;
-        let t109 = t106.powi(2) + t107.powi(2) + t108.powi(2);
-        let t110 = 1.0_f64 / t109.sqrt();
-        let t111 = t31 * (p.yd * t28 - t29 * k[12]);
-        let t112 = p.yd * t32 + k[12] * t69;
-        let t113 = p.yd * t57 + k[12] * t64;
-        let t114 = k[26] * t27 * t31;
-        let t115 = k[24] * t27 * t31;
-        let t116 = k[24] * t26;
-        let t117 = k[26] * t26;
-        let t118 = t110
+        let t56 = -t32 * t35 * t36 - t33 * t34;
+        let t57 = t36 * t33 - t32 * t35 * t34;
+        let t58 = -(k[13] * t57);
+        let t59 = t17 * t18 - t16 * t19 * t20;
+        let t60 = k[11] * t59;
+        let t61 = theta_cbdot * (t60 - p.ys * t22);
+        let t62 = t35 * t34 - t32 * t36 * t33;
+        let t63 = -(k[13] * t62);
+        let t64 = phi_cbdot * (t51 + s44) + phi_fbdot * (p.ys * t36 * t52 * t33 + t53)
+            + psi_cbdot * (t55 + s46) + psi_fbdot * (p.ys * t56 + t58) + t61
+            + theta_fbdot * (p.ys * t37 + t63);
+        let t65 = t32 * t35 * t36 + t33 * t34;
+        let t66 = p.ys * t65 + s66 + s70;
+        let t67 = -(p.ys * t17 * t19 * t21);
+        let t68 = -(t35 * t52 * t34 * k[13]);
+        let t69 = -(k[13] * t37);
+        let t70 = k[11] * t54;
+        let t71 = theta_cbdot * (t70 - p.ys * t47);
+        let t72 = t32 * t35 * t34 - t36 * t33;
+        let t73 = -(k[13] * t56);
+        let t74 = phi_cbdot * (t67 + s48) + phi_fbdot * (p.ys * t35 * t36 * t52 + t68)
+            + psi_cbdot * s62 + psi_fbdot * (t49 + t69) + t71
+            + theta_fbdot * (p.ys * t72 + t73) + s38;
+        let t75 = k[23] + p.ys * t36 * t52 + s68 + s71;
+        let t76 = p.ys * t16 * t19;
+        let t77 = t32 * t34 * k[13];
+        let t78 = -(t19 * t21 * k[11]);
+        let t79 = theta_cbdot * (t78 - p.ys * t21 * t18);
+        let t80 = t36 * t52 * k[13];
+        let t81 = phi_cbdot * (t76 + s49) + phi_fbdot * (t77 - p.ys * t32 * t36) + t79
+            + theta_fbdot * (p.ys * t52 * t34 + t80) + s41;
+        let t82 = -(p.ys * t48);
+        let t83 = t82 + s36 + s64;
+        let t84 = p.ys * t19 * t21 * t20;
+        let t85 = p.ys * t54;
+        let t86 = theta_cbdot * (p.ys * t22 + t60);
+        let t87 = phi_cbdot * (t84 + s44) + phi_fbdot * (t53 - p.ys * t36 * t52 * t33)
+            + psi_cbdot * (t85 + s46) + psi_fbdot * (t58 - p.ys * t56) + t86
+            + theta_fbdot * (t63 - p.ys * t37);
+        let t88 = s67 - p.ys * t65 + s70;
+        let t89 = p.ys * t17 * t19 * t21;
+        let t90 = theta_cbdot * (p.ys * t47 + t70);
+        let t91 = phi_cbdot * (t89 + s48) + phi_fbdot * (t68 - p.ys * t35 * t36 * t52)
+            + psi_cbdot * s64 + psi_fbdot * (t82 + t69) + t90
+            + theta_fbdot * (t73 - p.ys * t72) + s38;
+        let t92 = k[23] - p.ys * t36 * t52 + s69 + s71;
+        let t93 = -(p.ys * t16 * t19);
+        let t94 = theta_cbdot * (p.ys * t21 * t18 + t78);
+        let t95 = phi_cbdot * (t93 + s49) + phi_fbdot * (p.ys * t32 * t36 + t77) + t94
+            + theta_fbdot * (t80 - p.ys * t52 * t34) + s41;
+        let t96 = t52 * (p.yd * t36 - t34 * k[15]) + k[23] + s74 + s31;
+        let t97 = k[14] + s61 + s51;
+        let t98 = p.yd * t65 + s73 + s32 - k[15] * t72;
+        let t99 = t96.powi(2) + t97.powi(2) + t98.powi(2);
+        let t100 = 1.0_f64 / t99.sqrt();
+        let t101 = t21 * (p.yd * t18 - t19 * k[12]);
+        let t102 = p.yd * t22 + k[12] * t59;
+        let t103 = p.yd * t47 + k[12] * t54;
+        let t104 = k[26] * t17 * t21;
+        let t105 = k[24] * t17 * t21;
+        let t106 = k[24] * t16;
+        let t107 = k[26] * t16;
+        let t108 = t100
             * (-0.5_f64 * phi_cbdot
-                * (2.0_f64 * t106 * (s60 - p.lb * t31)
-                    + 2.0_f64 * t107 * (s61 - p.lb * t26 * t30)
-                    + 2.0_f64 * (s62 - p.lb * t26 * t27) * t108)
+                * (2.0_f64 * t96 * (s54 - p.lb * t21)
+                    + 2.0_f64 * t97 * (s55 - p.lb * t16 * t20)
+                    + 2.0_f64 * (s56 - p.lb * t16 * t17) * t98)
                 - 0.5_f64 * phi_fbdot
-                    * (2.0_f64 * t106 * (t42 * (t44 * k[15] - p.yd * t46))
-                        + 2.0_f64 * t107 * (t62 * (t43 * (p.yd * t46 - t44 * k[15])))
-                        + 2.0_f64 * (t45 * (t62 * (p.yd * t46 - t44 * k[15]))) * t108)
+                    * (2.0_f64 * t96 * (t32 * (t34 * k[15] - p.yd * t36))
+                        + 2.0_f64 * t97 * (t52 * (t33 * (p.yd * t36 - t34 * k[15])))
+                        + 2.0_f64 * (t35 * (t52 * (p.yd * t36 - t34 * k[15]))) * t98)
                 - 0.5_f64 * psi_cbdot
-                    * (2.0_f64 * s67 * t108 + 2.0_f64 * t107 * (t35 + s63))
+                    * (2.0_f64 * s61 * t98 + 2.0_f64 * t97 * (t25 + s57))
                 - 0.5_f64 * psi_fbdot
-                    * (2.0_f64 * s57 * t108
-                        + 2.0_f64 * t107 * (p.yd * t66 - k[15] * t67))
+                    * (2.0_f64 * s51 * t98 + 2.0_f64 * t97 * (p.yd * t56 - k[15] * t57))
                 - 0.5_f64 * theta_cbdot
-                    * (2.0_f64 * t106 * t111 + 2.0_f64 * t107 * t112
-                        + 2.0_f64 * t113 * t108)
+                    * (2.0_f64 * t96 * t101 + 2.0_f64 * t97 * t102
+                        + 2.0_f64 * t103 * t98)
                 - 0.5_f64 * theta_fbdot
-                    * (2.0_f64 * t106 * (t62 * (p.yd * t44 + t46 * k[15]))
-                        + 2.0_f64 * t107 * (p.yd * t47 - k[15] * t72)
-                        + 2.0_f64 * t108 * (p.yd * t82 - k[15] * t66))
+                    * (2.0_f64 * t96 * (t52 * (p.yd * t34 + t36 * k[15]))
+                        + 2.0_f64 * t97 * (p.yd * t37 - k[15] * t62)
+                        + 2.0_f64 * t98 * (p.yd * t72 - k[15] * t56))
                 - 0.5_f64 * y_cbdot
-                    * (t114 - 2.0_f64 * y_fb + k[16] * t75 + s81 + k[25] * t82)
+                    * (t104 - 2.0_f64 * y_fb + k[16] * t65 + s75 + k[25] * t72)
                 - 0.5_f64 * y_fbdot
-                    * (t115 + 2.0_f64 * y_fb + k[17] * t75 + s83 + k[27] * t82)
+                    * (t105 + 2.0_f64 * y_fb + k[17] * t65 + s77 + k[27] * t72)
                 - 0.5_f64 * z_cbdot
-                    * (t62 * (k[16] * t46 + k[25] * t44) + k[28] + t116 - 2.0_f64 * z_fb
-                        + s82)
+                    * (t52 * (k[16] * t36 + k[25] * t34) + k[28] + t106 - 2.0_f64 * z_fb
+                        + s76)
                 - 0.5_f64 * z_fbdot
-                    * (t62 * (k[17] * t46 + k[27] * t44) + k[29] + t117 + 2.0_f64 * z_fb
-                        + s84));
-        let t119 = t36 * t40 * t37 - t39 * t38;
-        let t120 = p.ys * t119;
-        let t121 = t120 + s41 + s69;
-        let t122 = phi_rb.cos();
-        let t123 = -(t122 * t37 * t38 * k[13]);
-        let t124 = -t36 * t39 * t40 - t37 * t38;
-        let t125 = t40 * t37 - t36 * t39 * t38;
-        let t126 = -(k[13] * t125);
-        let t127 = t39 * t38 - t36 * t40 * t37;
-        let t128 = -(k[13] * t127);
-        let t129 = phi_cbdot * (t61 + s51) + phi_rbdot * (p.ys * t40 * t122 * t37 + t123)
-            + psi_cbdot * (t65 + s49) + psi_rbdot * (p.ys * t124 + t126) + t71
-            + theta_rbdot * (p.ys * t41 + t128);
-        let t130 = t36 * t39 * t40 + t37 * t38;
-        let t131 = p.ys * t130 + s72 + s85;
-        let t132 = -(t39 * t122 * t38 * k[13]);
-        let t133 = -(k[13] * t41);
-        let t134 = t36 * t39 * t38 - t40 * t37;
-        let t135 = -(k[13] * t124);
-        let t136 = phi_cbdot * (t77 + s53) + phi_rbdot * (p.ys * t39 * t40 * t122 + t132)
-            + psi_cbdot * s69 + psi_rbdot * (t120 + t133) + t81
-            + theta_rbdot * (p.ys * t134 + t135) + s45;
-        let t137 = k[23] + p.ys * t40 * t122 + s74 + s86;
-        let t138 = t36 * t38 * k[13];
-        let t139 = t40 * t122 * k[13];
-        let t140 = phi_cbdot * (t86 + s56) + phi_rbdot * (t138 - p.ys * t36 * t40) + t89
-            + theta_rbdot * (p.ys * t122 * t38 + t139) + s48;
-        let t141 = -(p.ys * t119);
-        let t142 = t141 + s41 + s71;
-        let t143 = phi_cbdot * (t94 + s51) + phi_rbdot * (t123 - p.ys * t40 * t122 * t37)
-            + psi_cbdot * (t95 + s49) + psi_rbdot * (t126 - p.ys * t124) + t96
-            + theta_rbdot * (t128 - p.ys * t41);
-        let t144 = s73 - p.ys * t130 + s85;
-        let t145 = phi_cbdot * (t99 + s53) + phi_rbdot * (t132 - p.ys * t39 * t40 * t122)
-            + psi_cbdot * s71 + psi_rbdot * (t141 + t133) + t100
-            + theta_rbdot * (t135 - p.ys * t134) + s45;
-        let t146 = k[23] - p.ys * t40 * t122 + s75 + s86;
-        let t147 = phi_cbdot * (t103 + s56) + phi_rbdot * (p.ys * t36 * t40 + t138)
-            + t104 + theta_rbdot * (t139 - p.ys * t122 * t38) + s48;
-        let t148 = p.lb + s78 + s66;
-        let t149 = t122 * (p.yd * t40 - t38 * k[15]) + k[23] + s39 + s80;
-        let t150 = p.yd * t130 + s40 + s79 - k[15] * t134;
-        let t151 = t148.powi(2) + t149.powi(2) + t150.powi(2);
-        let t152 = 1.0_f64 / t151.sqrt();
-        let t153 = t152
+                    * (t52 * (k[17] * t36 + k[27] * t34) + k[29] + t107 + 2.0_f64 * z_fb
+                        + s78));
+        let t109 = t26 * t30 * t27 - t29 * t28;
+        let t110 = p.ys * t109;
+        let t111 = t110 + s35 + s63;
+        let t112 = phi_rb.cos();
+        let t113 = -(t112 * t27 * t28 * k[13]);
+        let t114 = -t26 * t29 * t30 - t27 * t28;
+        let t115 = t30 * t27 - t26 * t29 * t28;
+        let t116 = -(k[13] * t115);
+        let t117 = t29 * t28 - t26 * t30 * t27;
+        let t118 = -(k[13] * t117);
+        let t119 = phi_cbdot * (t51 + s45) + phi_rbdot * (p.ys * t30 * t112 * t27 + t113)
+            + psi_cbdot * (t55 + s43) + psi_rbdot * (p.ys * t114 + t116) + t61
+            + theta_rbdot * (p.ys * t31 + t118);
+        let t120 = t26 * t29 * t30 + t27 * t28;
+        let t121 = p.ys * t120 + s66 + s79;
+        let t122 = -(t29 * t112 * t28 * k[13]);
+        let t123 = -(k[13] * t31);
+        let t124 = t26 * t29 * t28 - t30 * t27;
+        let t125 = -(k[13] * t114);
+        let t126 = phi_cbdot * (t67 + s47) + phi_rbdot * (p.ys * t29 * t30 * t112 + t122)
+            + psi_cbdot * s63 + psi_rbdot * (t110 + t123) + t71
+            + theta_rbdot * (p.ys * t124 + t125) + s39;
+        let t127 = k[23] + p.ys * t30 * t112 + s68 + s80;
+        let t128 = t26 * t28 * k[13];
+        let t129 = t30 * t112 * k[13];
+        let t130 = phi_cbdot * (t76 + s50) + phi_rbdot * (t128 - p.ys * t26 * t30) + t79
+            + theta_rbdot * (p.ys * t112 * t28 + t129) + s42;
+        let t131 = -(p.ys * t109);
+        let t132 = t131 + s35 + s65;
+        let t133 = phi_cbdot * (t84 + s45) + phi_rbdot * (t113 - p.ys * t30 * t112 * t27)
+            + psi_cbdot * (t85 + s43) + psi_rbdot * (t116 - p.ys * t114) + t86
+            + theta_rbdot * (t118 - p.ys * t31);
+        let t134 = s67 - p.ys * t120 + s79;
+        let t135 = phi_cbdot * (t89 + s47) + phi_rbdot * (t122 - p.ys * t29 * t30 * t112)
+            + psi_cbdot * s65 + psi_rbdot * (t131 + t123) + t90
+            + theta_rbdot * (t125 - p.ys * t124) + s39;
+        let t136 = k[23] - p.ys * t30 * t112 + s69 + s80;
+        let t137 = phi_cbdot * (t93 + s50) + phi_rbdot * (p.ys * t26 * t30 + t128) + t94
+            + theta_rbdot * (t129 - p.ys * t112 * t28) + s42;
+        let t138 = p.lb + s72 + s60;
+        let t139 = t112 * (p.yd * t30 - t28 * k[15]) + k[23] + s33 + s74;
+        let t140 = p.yd * t120 + s34 + s73 - k[15] * t124;
+        let t141 = t138.powi(2) + t139.powi(2) + t140.powi(2);
+        let t142 = 1.0_f64 / t141.sqrt();
+        let t143 = t142
             * (-0.5_f64 * phi_cbdot
-                * (2.0_f64 * t148 * (p.lb * t26 * t30 + s61)
-                    + 2.0_f64 * t149 * (p.lb * t31 + s60)
-                    + 2.0_f64 * (p.lb * t26 * t27 + s62) * t150)
+                * (2.0_f64 * t138 * (p.lb * t16 * t20 + s55)
+                    + 2.0_f64 * t139 * (p.lb * t21 + s54)
+                    + 2.0_f64 * (p.lb * t16 * t17 + s56) * t140)
                 - 0.5_f64 * phi_rbdot
-                    * (2.0_f64 * t148 * (t122 * (t37 * (p.yd * t40 - t38 * k[15])))
-                        + 2.0_f64 * t149 * (t36 * (t38 * k[15] - p.yd * t40))
-                        + 2.0_f64 * (t39 * (t122 * (p.yd * t40 - t38 * k[15]))) * t150)
+                    * (2.0_f64 * t138 * (t112 * (t27 * (p.yd * t30 - t28 * k[15])))
+                        + 2.0_f64 * t139 * (t26 * (t28 * k[15] - p.yd * t30))
+                        + 2.0_f64 * (t29 * (t112 * (p.yd * t30 - t28 * k[15]))) * t140)
                 - 0.5_f64 * psi_cbdot
-                    * (2.0_f64 * s78 * t150 + 2.0_f64 * t148 * (t34 + s63))
+                    * (2.0_f64 * s72 * t140 + 2.0_f64 * t138 * (t24 + s57))
                 - 0.5_f64 * psi_rbdot
-                    * (2.0_f64 * s66 * t150
-                        + 2.0_f64 * t148 * (p.yd * t124 - k[15] * t125))
+                    * (2.0_f64 * s60 * t140
+                        + 2.0_f64 * t138 * (p.yd * t114 - k[15] * t115))
                 - 0.5_f64 * theta_cbdot
-                    * (2.0_f64 * t148 * t112 + 2.0_f64 * t149 * t111
-                        + 2.0_f64 * t113 * t150)
+                    * (2.0_f64 * t138 * t102 + 2.0_f64 * t139 * t101
+                        + 2.0_f64 * t103 * t140)
                 - 0.5_f64 * theta_rbdot
-                    * (2.0_f64 * t148 * (p.yd * t41 - k[15] * t127)
-                        + 2.0_f64 * t149 * (t122 * (p.yd * t38 + t40 * k[15]))
-                        + 2.0_f64 * t150 * (p.yd * t134 - k[15] * t124))
+                    * (2.0_f64 * t138 * (p.yd * t31 - k[15] * t117)
+                        + 2.0_f64 * t139 * (t112 * (p.yd * t28 + t30 * k[15]))
+                        + 2.0_f64 * t140 * (p.yd * t124 - k[15] * t114))
                 - 0.5_f64 * y_cbdot
-                    * (t115 - 2.0_f64 * y_rb + k[16] * t130 + s81 + k[25] * t134)
+                    * (t105 - 2.0_f64 * y_rb + k[16] * t120 + s75 + k[25] * t124)
                 - 0.5_f64 * y_rbdot
-                    * (t114 + 2.0_f64 * y_rb + k[17] * t130 + s83 + k[27] * t134)
+                    * (t104 + 2.0_f64 * y_rb + k[17] * t120 + s77 + k[27] * t124)
                 - 0.5_f64 * z_cbdot
-                    * (t122 * (k[16] * t40 + k[25] * t38) + k[28] + t117 - 2.0_f64 * z_rb
-                        + s82)
+                    * (t112 * (k[16] * t30 + k[25] * t28) + k[28] + t107 - 2.0_f64 * z_rb
+                        + s76)
                 - 0.5_f64 * z_rbdot
-                    * (t122 * (k[17] * t40 + k[27] * t38) + k[29] + t116 + 2.0_f64 * z_rb
-                        + s84));
+                    * (t112 * (k[17] * t30 + k[27] * t28) + k[29] + t106 + 2.0_f64 * z_rb
+                        + s78));
         [
             ::runtime::TyreOutput {
                 radial_force: F_r_pf1,
@@ -7486,7 +8191,7 @@ impl Model3 {
         &self,
         t: f64,
         x: &[f64; 30],
-        x_r: &[f64; 15],
+        x_r: &[f64; 40],
     ) -> [::runtime::ElementOutput; 14] {
         let p = &self.params;
         let d = &self.derived;
@@ -7495,136 +8200,123 @@ impl Model3 {
         theta_fbdot, phi_fbdot, psi_fbdot, y_rbdot, z_rbdot, theta_rbdot, phi_rbdot,
         psi_rbdot, y_cb, z_cb, theta_cb, phi_cb, psi_cb, y_fb, z_fb, theta_fb, phi_fb,
         psi_fb, y_rb, z_rb, theta_rb, phi_rb, psi_rb] = *x;
-        let [y_cb_r, z_cb_r, theta_cb_r, phi_cb_r, psi_cb_r, y_fb_r, z_fb_r, theta_fb_r,
-        phi_fb_r, psi_fb_r, y_rb_r, z_rb_r, theta_rb_r, phi_rb_r, psi_rb_r] = *x_r;
-        let s0 = z_fb_r - z_fb;
-        let s1 = z_rb_r - z_rb;
-        let s2 = y_fb - y_fb_r;
-        let s3 = y_fb_r - y_fb;
-        let s4 = y_rb - y_rb_r;
-        let s5 = y_rb_r - y_rb;
-        let s6 = theta_fbdot * k[0] + y_fbdot;
-        let s7 = theta_rbdot * k[0] + y_rbdot;
-        let s8 = p.b * theta_fbdot - z_fbdot;
-        let s9 = -p.b * theta_fbdot - z_fbdot;
-        let s10 = theta_fbdot * k[1] - y_fbdot;
-        let s11 = p.b * theta_rbdot - z_rbdot;
-        let s12 = -p.b * theta_rbdot - z_rbdot;
-        let s13 = theta_rbdot * k[1] - y_rbdot;
-        let t6 = theta_fb - theta_fb_r;
-        let t7 = theta_rb - theta_rb_r;
-        let s14 = s0 - p.b * t6;
-        let s15 = p.b * t6 + s0;
-        let s16 = s2 - t6 * k[1];
-        let s17 = s3 - k[0] * t6;
-        let s18 = s1 - p.b * t7;
-        let s19 = p.b * t7 + s1;
-        let s20 = s4 - t7 * k[1];
-        let s21 = s5 - k[0] * t7;
-        let t8 = phi_fb - phi_fb_r;
-        let t9 = p.a * t8;
-        let t10 = -(p.a * t8);
-        let t11 = -(p.a * phi_fbdot);
-        let t12 = psi_fb - psi_fb_r;
-        let t13 = p.ag * t12;
-        let t14 = -(p.ag * t12);
-        let t15 = -(p.ag * psi_fbdot);
-        let t16 = phi_rb - phi_rb_r;
-        let t17 = p.a * t16;
-        let t18 = -(p.a * t16);
-        let t19 = -(p.a * phi_rbdot);
-        let t20 = psi_rb - psi_rb_r;
-        let t21 = p.ag * t20;
-        let t22 = -(p.ag * t20);
-        let t23 = -(p.ag * psi_rbdot);
-        let dS_pf1 = t9 + s15;
-        let dSdot_pf1 = p.a * phi_fbdot + s8;
-        let dS_pf2 = t9 + s14;
-        let dSdot_pf2 = p.a * phi_fbdot + s9;
-        let dS_pf3 = t10 + s15;
-        let dSdot_pf3 = t11 + s8;
-        let dS_pf4 = t10 + s14;
-        let dSdot_pf4 = t11 + s9;
-        let dS_qf1 = t13 + s16;
-        let dSdot_qf1 = p.ag * psi_fbdot + s6;
-        let dS_qf2 = t14 + s17;
-        let dSdot_qf2 = t15 + s10;
-        let dS_qf3 = t14 + s16;
-        let dSdot_qf3 = t15 + s6;
-        let dS_qf4 = t13 + s17;
-        let dSdot_qf4 = p.ag * psi_fbdot + s10;
-        let dS_rf1 = s2 - t6 * k[2];
-        let dSdot_rf1 = theta_fbdot * k[3] + y_fbdot;
-        let dS_rf2 = s3 - k[3] * t6;
-        let dSdot_rf2 = theta_fbdot * k[2] - y_fbdot;
-        let dS_pb1 = t17 + s19;
-        let dSdot_pb1 = p.a * phi_rbdot + s11;
-        let dS_pb2 = t17 + s18;
-        let dSdot_pb2 = p.a * phi_rbdot + s12;
-        let dS_pb3 = t18 + s19;
-        let dSdot_pb3 = t19 + s11;
-        let dS_pb4 = t18 + s18;
-        let dSdot_pb4 = t19 + s12;
-        let dS_qb1 = t21 + s20;
-        let dSdot_qb1 = p.ag * psi_rbdot + s7;
-        let dS_qb2 = t22 + s21;
-        let dSdot_qb2 = t23 + s13;
-        let dS_qb3 = t22 + s20;
-        let dSdot_qb3 = t23 + s7;
-        let dS_qb4 = t21 + s21;
-        let dSdot_qb4 = p.ag * psi_rbdot + s13;
-        let dS_rb1 = s4 - t7 * k[2];
-        let dSdot_rb1 = theta_rbdot * k[3] + y_rbdot;
-        let dS_rb2 = s5 - k[3] * t7;
-        let dSdot_rb2 = theta_rbdot * k[2] - y_rbdot;
-        let s22 = p.Vx * phi_fb + z_fbdot;
-        let s23 = p.Vx * phi_rb + z_rbdot;
-        let s24 = p.hb * theta_fbdot + y_fbdot;
-        let s25 = p.hb * theta_rbdot + y_rbdot;
-        let s26 = s22 - p.B * theta_fbdot;
-        let s27 = p.B * theta_fbdot + s22;
-        let s28 = s23 - p.B * theta_rbdot;
-        let s29 = p.B * theta_rbdot + s23;
-        let s30 = s24 - p.Vx * psi_fb;
-        let s31 = s25 - p.Vx * psi_rb;
-        let t24 = -(p.ag * phi_fbdot);
-        let t25 = -(p.ag * phi_rbdot);
+        let [w_pf1, w_pf2, w_pf3, w_pf4, w_qf1, w_qf2, w_qf3, w_qf4, w_rf1, w_rf2, w_pb1,
+        w_pb2, w_pb3, w_pb4, w_qb1, w_qb2, w_qb3, w_qb4, w_rb1, w_rb2, wdot_pf1,
+        wdot_pf2, wdot_pf3, wdot_pf4, wdot_qf1, wdot_qf2, wdot_qf3, wdot_qf4, wdot_rf1,
+        wdot_rf2, wdot_pb1, wdot_pb2, wdot_pb3, wdot_pb4, wdot_qb1, wdot_qb2, wdot_qb3,
+        wdot_qb4, wdot_rb1, wdot_rb2] = *x_r;
+        let s0 = y_fb - theta_fb * k[0];
+        let s1 = theta_fbdot * k[1] + y_fbdot;
+        let s2 = y_rb - theta_rb * k[0];
+        let s3 = theta_rbdot * k[1] + y_rbdot;
+        let s4 = -p.b * theta_fb - z_fb;
+        let s5 = p.b * theta_fb - z_fb;
+        let s6 = p.b * theta_fbdot - z_fbdot;
+        let s7 = -p.b * theta_fbdot - z_fbdot;
+        let s8 = -theta_fb * k[1] - y_fb;
+        let s9 = theta_fbdot * k[0] - y_fbdot;
+        let s10 = -p.b * theta_rb - z_rb;
+        let s11 = p.b * theta_rb - z_rb;
+        let s12 = p.b * theta_rbdot - z_rbdot;
+        let s13 = -p.b * theta_rbdot - z_rbdot;
+        let s14 = -theta_rb * k[1] - y_rb;
+        let s15 = theta_rbdot * k[0] - y_rbdot;
+        let t6 = -(p.a * phi_fb);
+        let t7 = -(p.a * phi_fbdot);
+        let t8 = -(p.ag * psi_fb);
+        let t9 = -(p.ag * psi_fbdot);
+        let t10 = -(p.a * phi_rb);
+        let t11 = -(p.a * phi_rbdot);
+        let t12 = -(p.ag * psi_rb);
+        let t13 = -(p.ag * psi_rbdot);
+        let dS_pf1 = p.a * phi_fb + w_pf1 + s5;
+        let dSdot_pf1 = p.a * phi_fbdot + wdot_pf1 + s6;
+        let dS_pf2 = p.a * phi_fb + w_pf2 + s4;
+        let dSdot_pf2 = p.a * phi_fbdot + wdot_pf2 + s7;
+        let dS_pf3 = t6 + w_pf3 + s5;
+        let dSdot_pf3 = t7 + wdot_pf3 + s6;
+        let dS_pf4 = t6 + w_pf4 + s4;
+        let dSdot_pf4 = t7 + wdot_pf4 + s7;
+        let dS_qf1 = p.ag * psi_fb + w_qf1 + s0;
+        let dSdot_qf1 = p.ag * psi_fbdot + wdot_qf1 + s1;
+        let dS_qf2 = t8 + w_qf2 + s8;
+        let dSdot_qf2 = t9 + wdot_qf2 + s9;
+        let dS_qf3 = t8 + w_qf3 + s0;
+        let dSdot_qf3 = t9 + wdot_qf3 + s1;
+        let dS_qf4 = p.ag * psi_fb + w_qf4 + s8;
+        let dSdot_qf4 = p.ag * psi_fbdot + wdot_qf4 + s9;
+        let dS_rf1 = w_rf1 - theta_fb * k[2] + y_fb;
+        let dSdot_rf1 = theta_fbdot * k[3] + wdot_rf1 + y_fbdot;
+        let dS_rf2 = w_rf2 - theta_fb * k[3] - y_fb;
+        let dSdot_rf2 = theta_fbdot * k[2] + wdot_rf2 - y_fbdot;
+        let dS_pb1 = p.a * phi_rb + w_pb1 + s11;
+        let dSdot_pb1 = p.a * phi_rbdot + wdot_pb1 + s12;
+        let dS_pb2 = p.a * phi_rb + w_pb2 + s10;
+        let dSdot_pb2 = p.a * phi_rbdot + wdot_pb2 + s13;
+        let dS_pb3 = t10 + w_pb3 + s11;
+        let dSdot_pb3 = t11 + wdot_pb3 + s12;
+        let dS_pb4 = t10 + w_pb4 + s10;
+        let dSdot_pb4 = t11 + wdot_pb4 + s13;
+        let dS_qb1 = p.ag * psi_rb + w_qb1 + s2;
+        let dSdot_qb1 = p.ag * psi_rbdot + wdot_qb1 + s3;
+        let dS_qb2 = t12 + w_qb2 + s14;
+        let dSdot_qb2 = t13 + wdot_qb2 + s15;
+        let dS_qb3 = t12 + w_qb3 + s2;
+        let dSdot_qb3 = t13 + wdot_qb3 + s3;
+        let dS_qb4 = p.ag * psi_rb + w_qb4 + s14;
+        let dSdot_qb4 = p.ag * psi_rbdot + wdot_qb4 + s15;
+        let dS_rb1 = w_rb1 - theta_rb * k[2] + y_rb;
+        let dSdot_rb1 = theta_rbdot * k[3] + wdot_rb1 + y_rbdot;
+        let dS_rb2 = w_rb2 - theta_rb * k[3] - y_rb;
+        let dSdot_rb2 = theta_rbdot * k[2] + wdot_rb2 - y_rbdot;
+        let s16 = p.Vx * phi_fb + z_fbdot;
+        let s17 = p.Vx * phi_rb + z_rbdot;
+        let s18 = p.hb * theta_fbdot + y_fbdot;
+        let s19 = p.hb * theta_rbdot + y_rbdot;
+        let s20 = s16 - p.B * theta_fbdot;
+        let s21 = p.B * theta_fbdot + s16;
+        let s22 = s17 - p.B * theta_rbdot;
+        let s23 = p.B * theta_rbdot + s17;
+        let s24 = s18 - p.Vx * psi_fb;
+        let s25 = s19 - p.Vx * psi_rb;
+        let t14 = -(p.ag * phi_fbdot);
+        let t15 = -(p.ag * phi_rbdot);
         let F_r_pf1 = d.F0_p + p.cp * dSdot_pf1 + dS_pf1 * p.kp;
-        let V_s_pf1 = p.a * psi_fbdot + s30;
+        let V_s_pf1 = p.a * psi_fbdot + s24;
         let F_r_pf2 = d.F0_p + p.cp * dSdot_pf2 + dS_pf2 * p.kp;
         let F_r_pf3 = d.F0_p + p.cp * dSdot_pf3 + dS_pf3 * p.kp;
-        let V_s_pf3 = s30 - p.a * psi_fbdot;
+        let V_s_pf3 = s24 - p.a * psi_fbdot;
         let F_r_pf4 = d.F0_p + p.cp * dSdot_pf4 + dS_pf4 * p.kp;
         let F_r_qf1 = d.F0_q + p.cq * dSdot_qf1 + dS_qf1 * p.kq;
-        let V_s_qf1 = t24 + s26;
+        let V_s_qf1 = t14 + s20;
         let F_r_qf2 = d.F0_q + p.cq * dSdot_qf2 + dS_qf2 * p.kq;
-        let V_s_qf2 = t24 + s27;
+        let V_s_qf2 = t14 + s21;
         let F_r_qf3 = d.F0_q + p.cq * dSdot_qf3 + dS_qf3 * p.kq;
-        let V_s_qf3 = p.ag * phi_fbdot + s26;
+        let V_s_qf3 = p.ag * phi_fbdot + s20;
         let F_r_qf4 = d.F0_q + p.cq * dSdot_qf4 + dS_qf4 * p.kq;
-        let V_s_qf4 = p.ag * phi_fbdot + s27;
+        let V_s_qf4 = p.ag * phi_fbdot + s21;
         let F_r_rf1 = d.F0_r + p.cr * dSdot_rf1 + dS_rf1 * p.kr;
-        let V_s_rf1 = s26;
+        let V_s_rf1 = s20;
         let F_r_rf2 = d.F0_r + p.cr * dSdot_rf2 + dS_rf2 * p.kr;
-        let V_s_rf2 = s27;
+        let V_s_rf2 = s21;
         let F_r_pb1 = d.F0_p + p.cp * dSdot_pb1 + dS_pb1 * p.kp;
-        let V_s_pb1 = p.a * psi_rbdot + s31;
+        let V_s_pb1 = p.a * psi_rbdot + s25;
         let F_r_pb2 = d.F0_p + p.cp * dSdot_pb2 + dS_pb2 * p.kp;
         let F_r_pb3 = d.F0_p + p.cp * dSdot_pb3 + dS_pb3 * p.kp;
-        let V_s_pb3 = s31 - p.a * psi_rbdot;
+        let V_s_pb3 = s25 - p.a * psi_rbdot;
         let F_r_pb4 = d.F0_p + p.cp * dSdot_pb4 + dS_pb4 * p.kp;
         let F_r_qb1 = d.F0_q + p.cq * dSdot_qb1 + dS_qb1 * p.kq;
-        let V_s_qb1 = t25 + s28;
+        let V_s_qb1 = t15 + s22;
         let F_r_qb2 = d.F0_q + p.cq * dSdot_qb2 + dS_qb2 * p.kq;
-        let V_s_qb2 = t25 + s29;
+        let V_s_qb2 = t15 + s23;
         let F_r_qb3 = d.F0_q + p.cq * dSdot_qb3 + dS_qb3 * p.kq;
-        let V_s_qb3 = p.ag * phi_rbdot + s28;
+        let V_s_qb3 = p.ag * phi_rbdot + s22;
         let F_r_qb4 = d.F0_q + p.cq * dSdot_qb4 + dS_qb4 * p.kq;
-        let V_s_qb4 = p.ag * phi_rbdot + s29;
+        let V_s_qb4 = p.ag * phi_rbdot + s23;
         let F_r_rb1 = d.F0_r + p.cr * dSdot_rb1 + dS_rb1 * p.kr;
-        let V_s_rb1 = s28;
+        let V_s_rb1 = s22;
         let F_r_rb2 = d.F0_r + p.cr * dSdot_rb2 + dS_rb2 * p.kr;
-        let V_s_rb2 = s29;
+        let V_s_rb2 = s23;
         let V_s_pf2 = V_s_pf1;
         let V_s_pf4 = V_s_pf3;
         let V_s_pb2 = V_s_pb1;
@@ -7669,339 +8361,338 @@ impl Model3 {
         let F_s_qb4 = -(V_s_qb4 * k_s_qb4 * k[10]);
         let F_s_rb1 = -(V_s_rb1 * k_s_rb1 * k[10]);
         let F_s_rb2 = -(V_s_rb2 * k_s_rb2 * k[10]);
-        let t26 = phi_cb.sin();
-        let t27 = psi_cb.sin();
-        let t28 = theta_cb.cos();
-        let t29 = theta_cb.sin();
-        let t30 = psi_cb.cos();
-        let t31 = phi_cb.cos();
-        let t32 = t26 * t30 * t28 + t27 * t29;
-        let t33 = k[11] * t32;
-        let t34 = p.lb * t27 * t31;
-        let t35 = -(p.lb * t27 * t31);
-        let t36 = phi_rb.sin();
-        let t37 = psi_rb.cos();
-        let t38 = theta_rb.cos();
-        let t39 = psi_rb.sin();
-        let t40 = theta_rb.sin();
-        let t41 = t36 * t37 * t38 + t39 * t40;
-        let t42 = phi_fb.sin();
-        let t43 = psi_fb.cos();
-        let t44 = theta_fb.cos();
-        let t45 = psi_fb.sin();
-        let t46 = theta_fb.sin();
-        let t47 = t42 * t43 * t44 + t45 * t46;
-        let t48 = t26 * t27 * t29 + t30 * t28;
-        let t49 = t29 * t30 - t26 * t27 * t28;
-        let t50 = k[11] * t49;
-        let t51 = t31 * t30 * t28 * k[11];
-        let t52 = t27 * t31 * t28 * k[11];
-        let t53 = -(t26 * t28 * k[11]);
-        let s32 = y_cb + k[11] * (t26 * t27 * t28 - t29 * t30);
-        let s33 = z_cb + t31 * t28 * k[11];
-        let s34 = p.lb * t31 * t30 + t33;
-        let s35 = t33 - p.lb * t31 * t30;
-        let s36 = p.yd * (t26 * t29 * t30 - t27 * t28) + k[12] * t32;
-        let s37 = -p.lb * t26 - z_fb;
-        let s38 = t34 - y_fb;
-        let s39 = p.lb * t26 - z_rb;
-        let s40 = t35 - y_rb;
-        let s41 = p.lb - k[13] * t41;
-        let s42 = k[14] - k[13] * t47;
-        let s43 = y_cb + p.yd * t48;
-        let s44 = y_cbdot - y_fbdot;
-        let s45 = y_cbdot - y_rbdot;
-        let s46 = p.yd * t29 * t31 + z_cb;
-        let s47 = z_cbdot - z_fbdot;
-        let s48 = z_cbdot - z_rbdot;
-        let s49 = t34 + t50;
-        let s50 = t51 - p.lb * t26 * t30;
-        let s51 = p.lb * t26 * t30 + t51;
-        let s52 = t35 + t50;
-        let s53 = p.lb * t26 * t27 + t52;
-        let s54 = t52 - p.lb * t26 * t27;
-        let s55 = t53 - p.lb * t31;
-        let s56 = p.lb * t31 + t53;
-        let s57 = p.yd * (t42 * t46 * t43 - t45 * t44) - k[15] * t47;
-        let s58 = 2.0_f64 * y_cb + k[16] * t48;
-        let s59 = k[16] * t29 * t31 + 2.0_f64 * z_cb;
-        let s60 = t26 * (-p.yd * t29 - t28 * k[12]);
-        let s61 = t31 * (t30 * (p.yd * t29 + t28 * k[12]));
-        let s62 = t27 * (t31 * (p.yd * t29 + t28 * k[12]));
-        let s63 = p.yd * (-t26 * t27 * t29 - t30 * t28) + k[12] * t49;
-        let s64 = k[17] * t48 - 2.0_f64 * y_cb;
-        let s65 = k[17] * t29 * t31 - 2.0_f64 * z_cb;
-        let s66 = p.yd * (t36 * t40 * t37 - t39 * t38) - k[15] * t41;
-        let t54 = t26 * t29 * t30 - t27 * t28;
+        let t16 = phi_cb.sin();
+        let t17 = psi_cb.sin();
+        let t18 = theta_cb.cos();
+        let t19 = theta_cb.sin();
+        let t20 = psi_cb.cos();
+        let t21 = phi_cb.cos();
+        let t22 = t16 * t20 * t18 + t17 * t19;
+        let t23 = k[11] * t22;
+        let t24 = p.lb * t17 * t21;
+        let t25 = -(p.lb * t17 * t21);
+        let t26 = phi_rb.sin();
+        let t27 = psi_rb.cos();
+        let t28 = theta_rb.cos();
+        let t29 = psi_rb.sin();
+        let t30 = theta_rb.sin();
+        let t31 = t26 * t27 * t28 + t29 * t30;
+        let t32 = phi_fb.sin();
+        let t33 = psi_fb.cos();
+        let t34 = theta_fb.cos();
+        let t35 = psi_fb.sin();
+        let t36 = theta_fb.sin();
+        let t37 = t32 * t33 * t34 + t35 * t36;
+        let t38 = t16 * t17 * t19 + t20 * t18;
+        let t39 = t19 * t20 - t16 * t17 * t18;
+        let t40 = k[11] * t39;
+        let t41 = t21 * t20 * t18 * k[11];
+        let t42 = t17 * t21 * t18 * k[11];
+        let t43 = -(t16 * t18 * k[11]);
+        let s26 = y_cb + k[11] * (t16 * t17 * t18 - t19 * t20);
+        let s27 = z_cb + t21 * t18 * k[11];
+        let s28 = p.lb * t21 * t20 + t23;
+        let s29 = t23 - p.lb * t21 * t20;
+        let s30 = p.yd * (t16 * t19 * t20 - t17 * t18) + k[12] * t22;
+        let s31 = -p.lb * t16 - z_fb;
+        let s32 = t24 - y_fb;
+        let s33 = p.lb * t16 - z_rb;
+        let s34 = t25 - y_rb;
+        let s35 = p.lb - k[13] * t31;
+        let s36 = k[14] - k[13] * t37;
+        let s37 = y_cb + p.yd * t38;
+        let s38 = y_cbdot - y_fbdot;
+        let s39 = y_cbdot - y_rbdot;
+        let s40 = p.yd * t19 * t21 + z_cb;
+        let s41 = z_cbdot - z_fbdot;
+        let s42 = z_cbdot - z_rbdot;
+        let s43 = t24 + t40;
+        let s44 = t41 - p.lb * t16 * t20;
+        let s45 = p.lb * t16 * t20 + t41;
+        let s46 = t25 + t40;
+        let s47 = p.lb * t16 * t17 + t42;
+        let s48 = t42 - p.lb * t16 * t17;
+        let s49 = t43 - p.lb * t21;
+        let s50 = p.lb * t21 + t43;
+        let s51 = p.yd * (t32 * t36 * t33 - t35 * t34) - k[15] * t37;
+        let s52 = 2.0_f64 * y_cb + k[16] * t38;
+        let s53 = k[16] * t19 * t21 + 2.0_f64 * z_cb;
+        let s54 = t16 * (-p.yd * t19 - t18 * k[12]);
+        let s55 = t21 * (t20 * (p.yd * t19 + t18 * k[12]));
+        let s56 = t17 * (t21 * (p.yd * t19 + t18 * k[12]));
+        let s57 = p.yd * (-t16 * t17 * t19 - t20 * t18) + k[12] * t39;
+        let s58 = k[17] * t38 - 2.0_f64 * y_cb;
+        let s59 = k[17] * t19 * t21 - 2.0_f64 * z_cb;
+        let s60 = p.yd * (t26 * t30 * t27 - t29 * t28) - k[15] * t31;
+        let t44 = t16 * t19 * t20 - t17 * t18;
+        let t45 = -(p.ys * t44);
+        let t46 = p.ys * t44;
+        let t47 = t16 * t17 * t18 - t19 * t20;
+        let s61 = p.lb * t21 * t20 + s30;
+        let s62 = t45 + s28;
+        let s63 = t45 + s29;
+        let s64 = t46 + s28;
+        let s65 = t46 + s29;
+        let s66 = s26 - p.ys * t38;
+        let s67 = p.ys * t38 + s26;
+        let s68 = s27 - p.ys * t19 * t21;
+        let s69 = p.ys * t19 * t21 + s27;
+        let s70 = s32 - k[13] * (t32 * t35 * t34 - t36 * t33);
+        let s71 = s31 - phi_fb.cos() * t34 * k[13];
+        let s72 = s30 - p.lb * t21 * t20;
+        let s73 = s37 + k[12] * t47;
+        let s74 = s40 + t21 * t18 * k[12];
+        let s75 = s52 + k[18] * t47;
+        let s76 = s53 + k[18] * t21 * t18;
+        let s77 = s58 + k[19] * t47;
+        let s78 = s59 + k[19] * t21 * t18;
+        let s79 = s34 - k[13] * (t26 * t29 * t28 - t30 * t27);
+        let s80 = s33 - phi_rb.cos() * t28 * k[13];
+        let t48 = t32 * t36 * t33 - t35 * t34;
+        let t49 = p.ys * t48;
+        let t50 = t49 + s36 + s62;
+        let t51 = -(p.ys * t19 * t21 * t20);
+        let t52 = phi_fb.cos();
+        let t53 = -(t52 * t33 * t34 * k[13]);
+        let t54 = -t16 * t17 * t19 - t20 * t18;
         let t55 = -(p.ys * t54);
-        let t56 = p.ys * t54;
-        let t57 = t26 * t27 * t28 - t29 * t30;
-        let s67 = p.lb * t31 * t30 + s36;
-        let s68 = t55 + s34;
-        let s69 = t55 + s35;
-        let s70 = t56 + s34;
-        let s71 = t56 + s35;
-        let s72 = s32 - p.ys * t48;
-        let s73 = p.ys * t48 + s32;
-        let s74 = s33 - p.ys * t29 * t31;
-        let s75 = p.ys * t29 * t31 + s33;
-        let s76 = s38 - k[13] * (t42 * t45 * t44 - t46 * t43);
-        let s77 = s37 - phi_fb.cos() * t44 * k[13];
-        let s78 = s36 - p.lb * t31 * t30;
-        let s79 = s43 + k[12] * t57;
-        let s80 = s46 + t31 * t28 * k[12];
-        let s81 = s58 + k[18] * t57;
-        let s82 = s59 + k[18] * t31 * t28;
-        let s83 = s64 + k[19] * t57;
-        let s84 = s65 + k[19] * t31 * t28;
-        let s85 = s40 - k[13] * (t36 * t39 * t38 - t40 * t37);
-        let s86 = s39 - phi_rb.cos() * t38 * k[13];
-        let t58 = t42 * t46 * t43 - t45 * t44;
-        let t59 = p.ys * t58;
-        let t60 = t59 + s42 + s68;
-        let t61 = -(p.ys * t29 * t31 * t30);
-        let t62 = phi_fb.cos();
-        let t63 = -(t62 * t43 * t44 * k[13]);
-        let t64 = -t26 * t27 * t29 - t30 * t28;
-        let t65 = -(p.ys * t64);
-        let t66 = -t42 * t45 * t46 - t43 * t44;
-        let t67 = t46 * t43 - t42 * t45 * t44;
-        let t68 = -(k[13] * t67);
-        let t69 = t27 * t28 - t26 * t29 * t30;
-        let t70 = k[11] * t69;
-        let t71 = theta_cbdot * (t70 - p.ys * t32);
-        let t72 = t45 * t44 - t42 * t46 * t43;
-        let t73 = -(k[13] * t72);
-        let t74 = phi_cbdot * (t61 + s50) + phi_fbdot * (p.ys * t46 * t62 * t43 + t63)
-            + psi_cbdot * (t65 + s52) + psi_fbdot * (p.ys * t66 + t68) + t71
-            + theta_fbdot * (p.ys * t47 + t73);
-        let t75 = t42 * t45 * t46 + t43 * t44;
-        let t76 = p.ys * t75 + s72 + s76;
-        let t77 = -(p.ys * t27 * t29 * t31);
-        let t78 = -(t45 * t62 * t44 * k[13]);
-        let t79 = -(k[13] * t47);
-        let t80 = k[11] * t64;
-        let t81 = theta_cbdot * (t80 - p.ys * t57);
-        let t82 = t42 * t45 * t44 - t46 * t43;
-        let t83 = -(k[13] * t66);
-        let t84 = phi_cbdot * (t77 + s54) + phi_fbdot * (p.ys * t45 * t46 * t62 + t78)
-            + psi_cbdot * s68 + psi_fbdot * (t59 + t79) + t81
-            + theta_fbdot * (p.ys * t82 + t83) + s44;
-        let t85 = k[23] + p.ys * t46 * t62 + s74 + s77;
-        let t86 = p.ys * t26 * t29;
-        let t87 = t42 * t44 * k[13];
-        let t88 = -(t29 * t31 * k[11]);
-        let t89 = theta_cbdot * (t88 - p.ys * t31 * t28);
-        let t90 = t46 * t62 * k[13];
-        let t91 = phi_cbdot * (t86 + s55) + phi_fbdot * (t87 - p.ys * t42 * t46) + t89
-            + theta_fbdot * (p.ys * t62 * t44 + t90) + s47;
-        let t92 = -(p.ys * t58);
-        let t93 = t92 + s42 + s70;
-        let t94 = p.ys * t29 * t31 * t30;
-        let t95 = p.ys * t64;
-        let t96 = theta_cbdot * (p.ys * t32 + t70);
-        let t97 = phi_cbdot * (t94 + s50) + phi_fbdot * (t63 - p.ys * t46 * t62 * t43)
-            + psi_cbdot * (t95 + s52) + psi_fbdot * (t68 - p.ys * t66) + t96
-            + theta_fbdot * (t73 - p.ys * t47);
-        let t98 = s73 - p.ys * t75 + s76;
-        let t99 = p.ys * t27 * t29 * t31;
-        let t100 = theta_cbdot * (p.ys * t57 + t80);
-        let t101 = phi_cbdot * (t99 + s54) + phi_fbdot * (t78 - p.ys * t45 * t46 * t62)
-            + psi_cbdot * s70 + psi_fbdot * (t92 + t79) + t100
-            + theta_fbdot * (t83 - p.ys * t82) + s44;
-        let t102 = k[23] - p.ys * t46 * t62 + s75 + s77;
-        let t103 = -(p.ys * t26 * t29);
-        let t104 = theta_cbdot * (p.ys * t31 * t28 + t88);
-        let t105 = phi_cbdot * (t103 + s55) + phi_fbdot * (p.ys * t42 * t46 + t87) + t104
-            + theta_fbdot * (t90 - p.ys * t62 * t44) + s47;
-        let t106 = t62 * (p.yd * t46 - t44 * k[15]) + k[23] + s37 + s80;
-        let t107 = k[14] + s67 + s57;
-        let t108 = p.yd * t75 + s38 + s79 - k[15] * t82;
-        let t109 = t106.powi(2) + t107.powi(2) + t108.powi(2);
-        let t110 = 1.0_f64 / t109.sqrt();
-        let t111 = t31 * (p.yd * t28 - t29 * k[12]);
-        let t112 = p.yd * t32 + k[12] * t69;
-        let t113 = p.yd * t57 + k[12] * t64;
-        let t114 = k[26] * t27 * t31;
-        let t115 = k[24] * t27 * t31;
-        let t116 = k[24] * t26;
-        let t117 = k[26] * t26;
-        let t118 = t110
+        let t56 = -t32 * t35 * t36 - t33 * t34;
+        let t57 = t36 * t33 - t32 * t35 * t34;
+        let t58 = -(k[13] * t57);
+        let t59 = t17 * t18 - t16 * t19 * t20;
+        let t60 = k[11] * t59;
+        let t61 = theta_cbdot * (t60 - p.ys * t22);
+        let t62 = t35 * t34 - t32 * t36 * t33;
+        let t63 = -(k[13] * t62);
+        let t64 = phi_cbdot * (t51 + s44) + phi_fbdot * (p.ys * t36 * t52 * t33 + t53)
+            + psi_cbdot * (t55 + s46) + psi_fbdot * (p.ys * t56 + t58) + t61
+            + theta_fbdot * (p.ys * t37 + t63);
+        let t65 = t32 * t35 * t36 + t33 * t34;
+        let t66 = p.ys * t65 + s66 + s70;
+        let t67 = -(p.ys * t17 * t19 * t21);
+        let t68 = -(t35 * t52 * t34 * k[13]);
+        let t69 = -(k[13] * t37);
+        let t70 = k[11] * t54;
+        let t71 = theta_cbdot * (t70 - p.ys * t47);
+        let t72 = t32 * t35 * t34 - t36 * t33;
+        let t73 = -(k[13] * t56);
+        let t74 = phi_cbdot * (t67 + s48) + phi_fbdot * (p.ys * t35 * t36 * t52 + t68)
+            + psi_cbdot * s62 + psi_fbdot * (t49 + t69) + t71
+            + theta_fbdot * (p.ys * t72 + t73) + s38;
+        let t75 = k[23] + p.ys * t36 * t52 + s68 + s71;
+        let t76 = p.ys * t16 * t19;
+        let t77 = t32 * t34 * k[13];
+        let t78 = -(t19 * t21 * k[11]);
+        let t79 = theta_cbdot * (t78 - p.ys * t21 * t18);
+        let t80 = t36 * t52 * k[13];
+        let t81 = phi_cbdot * (t76 + s49) + phi_fbdot * (t77 - p.ys * t32 * t36) + t79
+            + theta_fbdot * (p.ys * t52 * t34 + t80) + s41;
+        let t82 = -(p.ys * t48);
+        let t83 = t82 + s36 + s64;
+        let t84 = p.ys * t19 * t21 * t20;
+        let t85 = p.ys * t54;
+        let t86 = theta_cbdot * (p.ys * t22 + t60);
+        let t87 = phi_cbdot * (t84 + s44) + phi_fbdot * (t53 - p.ys * t36 * t52 * t33)
+            + psi_cbdot * (t85 + s46) + psi_fbdot * (t58 - p.ys * t56) + t86
+            + theta_fbdot * (t63 - p.ys * t37);
+        let t88 = s67 - p.ys * t65 + s70;
+        let t89 = p.ys * t17 * t19 * t21;
+        let t90 = theta_cbdot * (p.ys * t47 + t70);
+        let t91 = phi_cbdot * (t89 + s48) + phi_fbdot * (t68 - p.ys * t35 * t36 * t52)
+            + psi_cbdot * s64 + psi_fbdot * (t82 + t69) + t90
+            + theta_fbdot * (t73 - p.ys * t72) + s38;
+        let t92 = k[23] - p.ys * t36 * t52 + s69 + s71;
+        let t93 = -(p.ys * t16 * t19);
+        let t94 = theta_cbdot * (p.ys * t21 * t18 + t78);
+        let t95 = phi_cbdot * (t93 + s49) + phi_fbdot * (p.ys * t32 * t36 + t77) + t94
+            + theta_fbdot * (t80 - p.ys * t52 * t34) + s41;
+        let t96 = t52 * (p.yd * t36 - t34 * k[15]) + k[23] + s74 + s31;
+        let t97 = k[14] + s61 + s51;
+        let t98 = p.yd * t65 + s73 + s32 - k[15] * t72;
+        let t99 = t96.powi(2) + t97.powi(2) + t98.powi(2);
+        let t100 = 1.0_f64 / t99.sqrt();
+        let t101 = t21 * (p.yd * t18 - t19 * k[12]);
+        let t102 = p.yd * t22 + k[12] * t59;
+        let t103 = p.yd * t47 + k[12] * t54;
+        let t104 = k[26] * t17 * t21;
+        let t105 = k[24] * t17 * t21;
+        let t106 = k[24] * t16;
+        let t107 = k[26] * t16;
+        let t108 = t100
             * (-0.5_f64 * phi_cbdot
-                * (2.0_f64 * t106 * (s60 - p.lb * t31)
-                    + 2.0_f64 * t107 * (s61 - p.lb * t26 * t30)
-                    + 2.0_f64 * (s62 - p.lb * t26 * t27) * t108)
+                * (2.0_f64 * t96 * (s54 - p.lb * t21)
+                    + 2.0_f64 * t97 * (s55 - p.lb * t16 * t20)
+                    + 2.0_f64 * (s56 - p.lb * t16 * t17) * t98)
                 - 0.5_f64 * phi_fbdot
-                    * (2.0_f64 * t106 * (t42 * (t44 * k[15] - p.yd * t46))
-                        + 2.0_f64 * t107 * (t62 * (t43 * (p.yd * t46 - t44 * k[15])))
-                        + 2.0_f64 * (t45 * (t62 * (p.yd * t46 - t44 * k[15]))) * t108)
+                    * (2.0_f64 * t96 * (t32 * (t34 * k[15] - p.yd * t36))
+                        + 2.0_f64 * t97 * (t52 * (t33 * (p.yd * t36 - t34 * k[15])))
+                        + 2.0_f64 * (t35 * (t52 * (p.yd * t36 - t34 * k[15]))) * t98)
                 - 0.5_f64 * psi_cbdot
-                    * (2.0_f64 * s67 * t108 + 2.0_f64 * t107 * (t35 + s63))
+                    * (2.0_f64 * s61 * t98 + 2.0_f64 * t97 * (t25 + s57))
                 - 0.5_f64 * psi_fbdot
-                    * (2.0_f64 * s57 * t108
-                        + 2.0_f64 * t107 * (p.yd * t66 - k[15] * t67))
+                    * (2.0_f64 * s51 * t98 + 2.0_f64 * t97 * (p.yd * t56 - k[15] * t57))
                 - 0.5_f64 * theta_cbdot
-                    * (2.0_f64 * t106 * t111 + 2.0_f64 * t107 * t112
-                        + 2.0_f64 * t113 * t108)
+                    * (2.0_f64 * t96 * t101 + 2.0_f64 * t97 * t102
+                        + 2.0_f64 * t103 * t98)
                 - 0.5_f64 * theta_fbdot
-                    * (2.0_f64 * t106 * (t62 * (p.yd * t44 + t46 * k[15]))
-                        + 2.0_f64 * t107 * (p.yd * t47 - k[15] * t72)
-                        + 2.0_f64 * t108 * (p.yd * t82 - k[15] * t66))
+                    * (2.0_f64 * t96 * (t52 * (p.yd * t34 + t36 * k[15]))
+                        + 2.0_f64 * t97 * (p.yd * t37 - k[15] * t62)
+                        + 2.0_f64 * t98 * (p.yd * t72 - k[15] * t56))
                 - 0.5_f64 * y_cbdot
-                    * (t114 - 2.0_f64 * y_fb + k[16] * t75 + s81 + k[25] * t82)
+                    * (t104 - 2.0_f64 * y_fb + k[16] * t65 + s75 + k[25] * t72)
                 - 0.5_f64 * y_fbdot
-                    * (t115 + 2.0_f64 * y_fb + k[17] * t75 + s83 + k[27] * t82)
+                    * (t105 + 2.0_f64 * y_fb + k[17] * t65 + s77 + k[27] * t72)
                 - 0.5_f64 * z_cbdot
-                    * (t62 * (k[16] * t46 + k[25] * t44) + k[28] + t116 - 2.0_f64 * z_fb
-                        + s82)
+                    * (t52 * (k[16] * t36 + k[25] * t34) + k[28] + t106 - 2.0_f64 * z_fb
+                        + s76)
                 - 0.5_f64 * z_fbdot
-                    * (t62 * (k[17] * t46 + k[27] * t44) + k[29] + t117 + 2.0_f64 * z_fb
-                        + s84));
-        let t119 = t36 * t40 * t37 - t39 * t38;
-        let t120 = p.ys * t119;
-        let t121 = t120 + s41 + s69;
-        let t122 = phi_rb.cos();
-        let t123 = -(t122 * t37 * t38 * k[13]);
-        let t124 = -t36 * t39 * t40 - t37 * t38;
-        let t125 = t40 * t37 - t36 * t39 * t38;
-        let t126 = -(k[13] * t125);
-        let t127 = t39 * t38 - t36 * t40 * t37;
-        let t128 = -(k[13] * t127);
-        let t129 = phi_cbdot * (t61 + s51) + phi_rbdot * (p.ys * t40 * t122 * t37 + t123)
-            + psi_cbdot * (t65 + s49) + psi_rbdot * (p.ys * t124 + t126) + t71
-            + theta_rbdot * (p.ys * t41 + t128);
-        let t130 = t36 * t39 * t40 + t37 * t38;
-        let t131 = p.ys * t130 + s72 + s85;
-        let t132 = -(t39 * t122 * t38 * k[13]);
-        let t133 = -(k[13] * t41);
-        let t134 = t36 * t39 * t38 - t40 * t37;
-        let t135 = -(k[13] * t124);
-        let t136 = phi_cbdot * (t77 + s53) + phi_rbdot * (p.ys * t39 * t40 * t122 + t132)
-            + psi_cbdot * s69 + psi_rbdot * (t120 + t133) + t81
-            + theta_rbdot * (p.ys * t134 + t135) + s45;
-        let t137 = k[23] + p.ys * t40 * t122 + s74 + s86;
-        let t138 = t36 * t38 * k[13];
-        let t139 = t40 * t122 * k[13];
-        let t140 = phi_cbdot * (t86 + s56) + phi_rbdot * (t138 - p.ys * t36 * t40) + t89
-            + theta_rbdot * (p.ys * t122 * t38 + t139) + s48;
-        let t141 = -(p.ys * t119);
-        let t142 = t141 + s41 + s71;
-        let t143 = phi_cbdot * (t94 + s51) + phi_rbdot * (t123 - p.ys * t40 * t122 * t37)
-            + psi_cbdot * (t95 + s49) + psi_rbdot * (t126 - p.ys * t124) + t96
-            + theta_rbdot * (t128 - p.ys * t41);
-        let t144 = s73 - p.ys * t130 + s85;
-        let t145 = phi_cbdot * (t99 + s53) + phi_rbdot * (t132 - p.ys * t39 * t40 * t122)
-            + psi_cbdot * s71 + psi_rbdot * (t141 + t133) + t100
-            + theta_rbdot * (t135 - p.ys * t134) + s45;
-        let t146 = k[23] - p.ys * t40 * t122 + s75 + s86;
-        let t147 = phi_cbdot * (t103 + s56) + phi_rbdot * (p.ys * t36 * t40 + t138)
-            + t104 + theta_rbdot * (t139 - p.ys * t122 * t38) + s48;
-        let t148 = p.lb + s78 + s66;
-        let t149 = t122 * (p.yd * t40 - t38 * k[15]) + k[23] + s39 + s80;
-        let t150 = p.yd * t130 + s40 + s79 - k[15] * t134;
-        let t151 = t148.powi(2) + t149.powi(2) + t150.powi(2);
-        let t152 = 1.0_f64 / t151.sqrt();
-        let t153 = t152
+                    * (t52 * (k[17] * t36 + k[27] * t34) + k[29] + t107 + 2.0_f64 * z_fb
+                        + s78));
+        let t109 = t26 * t30 * t27 - t29 * t28;
+        let t110 = p.ys * t109;
+        let t111 = t110 + s35 + s63;
+        let t112 = phi_rb.cos();
+        let t113 = -(t112 * t27 * t28 * k[13]);
+        let t114 = -t26 * t29 * t30 - t27 * t28;
+        let t115 = t30 * t27 - t26 * t29 * t28;
+        let t116 = -(k[13] * t115);
+        let t117 = t29 * t28 - t26 * t30 * t27;
+        let t118 = -(k[13] * t117);
+        let t119 = phi_cbdot * (t51 + s45) + phi_rbdot * (p.ys * t30 * t112 * t27 + t113)
+            + psi_cbdot * (t55 + s43) + psi_rbdot * (p.ys * t114 + t116) + t61
+            + theta_rbdot * (p.ys * t31 + t118);
+        let t120 = t26 * t29 * t30 + t27 * t28;
+        let t121 = p.ys * t120 + s66 + s79;
+        let t122 = -(t29 * t112 * t28 * k[13]);
+        let t123 = -(k[13] * t31);
+        let t124 = t26 * t29 * t28 - t30 * t27;
+        let t125 = -(k[13] * t114);
+        let t126 = phi_cbdot * (t67 + s47) + phi_rbdot * (p.ys * t29 * t30 * t112 + t122)
+            + psi_cbdot * s63 + psi_rbdot * (t110 + t123) + t71
+            + theta_rbdot * (p.ys * t124 + t125) + s39;
+        let t127 = k[23] + p.ys * t30 * t112 + s68 + s80;
+        let t128 = t26 * t28 * k[13];
+        let t129 = t30 * t112 * k[13];
+        let t130 = phi_cbdot * (t76 + s50) + phi_rbdot * (t128 - p.ys * t26 * t30) + t79
+            + theta_rbdot * (p.ys * t112 * t28 + t129) + s42;
+        let t131 = -(p.ys * t109);
+        let t132 = t131 + s35 + s65;
+        let t133 = phi_cbdot * (t84 + s45) + phi_rbdot * (t113 - p.ys * t30 * t112 * t27)
+            + psi_cbdot * (t85 + s43) + psi_rbdot * (t116 - p.ys * t114) + t86
+            + theta_rbdot * (t118 - p.ys * t31);
+        let t134 = s67 - p.ys * t120 + s79;
+        let t135 = phi_cbdot * (t89 + s47) + phi_rbdot * (t122 - p.ys * t29 * t30 * t112)
+            + psi_cbdot * s65 + psi_rbdot * (t131 + t123) + t90
+            + theta_rbdot * (t125 - p.ys * t124) + s39;
+        let t136 = k[23] - p.ys * t30 * t112 + s69 + s80;
+        let t137 = phi_cbdot * (t93 + s50) + phi_rbdot * (p.ys * t26 * t30 + t128) + t94
+            + theta_rbdot * (t129 - p.ys * t112 * t28) + s42;
+        let t138 = p.lb + s72 + s60;
+        let t139 = t112 * (p.yd * t30 - t28 * k[15]) + k[23] + s33 + s74;
+        let t140 = p.yd * t120 + s34 + s73 - k[15] * t124;
+        let t141 = t138.powi(2) + t139.powi(2) + t140.powi(2);
+        let t142 = 1.0_f64 / t141.sqrt();
+        let t143 = t142
             * (-0.5_f64 * phi_cbdot
-                * (2.0_f64 * t148 * (p.lb * t26 * t30 + s61)
-                    + 2.0_f64 * t149 * (p.lb * t31 + s60)
-                    + 2.0_f64 * (p.lb * t26 * t27 + s62) * t150)
+                * (2.0_f64 * t138 * (p.lb * t16 * t20 + s55)
+                    + 2.0_f64 * t139 * (p.lb * t21 + s54)
+                    + 2.0_f64 * (p.lb * t16 * t17 + s56) * t140)
                 - 0.5_f64 * phi_rbdot
-                    * (2.0_f64 * t148 * (t122 * (t37 * (p.yd * t40 - t38 * k[15])))
-                        + 2.0_f64 * t149 * (t36 * (t38 * k[15] - p.yd * t40))
-                        + 2.0_f64 * (t39 * (t122 * (p.yd * t40 - t38 * k[15]))) * t150)
+                    * (2.0_f64 * t138 * (t112 * (t27 * (p.yd * t30 - t28 * k[15])))
+                        + 2.0_f64 * t139 * (t26 * (t28 * k[15] - p.yd * t30))
+                        + 2.0_f64 * (t29 * (t112 * (p.yd * t30 - t28 * k[15]))) * t140)
                 - 0.5_f64 * psi_cbdot
-                    * (2.0_f64 * s78 * t150 + 2.0_f64 * t148 * (t34 + s63))
+                    * (2.0_f64 * s72 * t140 + 2.0_f64 * t138 * (t24 + s57))
                 - 0.5_f64 * psi_rbdot
-                    * (2.0_f64 * s66 * t150
-                        + 2.0_f64 * t148 * (p.yd * t124 - k[15] * t125))
+                    * (2.0_f64 * s60 * t140
+                        + 2.0_f64 * t138 * (p.yd * t114 - k[15] * t115))
                 - 0.5_f64 * theta_cbdot
-                    * (2.0_f64 * t148 * t112 + 2.0_f64 * t149 * t111
-                        + 2.0_f64 * t113 * t150)
+                    * (2.0_f64 * t138 * t102 + 2.0_f64 * t139 * t101
+                        + 2.0_f64 * t103 * t140)
                 - 0.5_f64 * theta_rbdot
-                    * (2.0_f64 * t148 * (p.yd * t41 - k[15] * t127)
-                        + 2.0_f64 * t149 * (t122 * (p.yd * t38 + t40 * k[15]))
-                        + 2.0_f64 * t150 * (p.yd * t134 - k[15] * t124))
+                    * (2.0_f64 * t138 * (p.yd * t31 - k[15] * t117)
+                        + 2.0_f64 * t139 * (t112 * (p.yd * t28 + t30 * k[15]))
+                        + 2.0_f64 * t140 * (p.yd * t124 - k[15] * t114))
                 - 0.5_f64 * y_cbdot
-                    * (t115 - 2.0_f64 * y_rb + k[16] * t130 + s81 + k[25] * t134)
+                    * (t105 - 2.0_f64 * y_rb + k[16] * t120 + s75 + k[25] * t124)
                 - 0.5_f64 * y_rbdot
-                    * (t114 + 2.0_f64 * y_rb + k[17] * t130 + s83 + k[27] * t134)
+                    * (t104 + 2.0_f64 * y_rb + k[17] * t120 + s77 + k[27] * t124)
                 - 0.5_f64 * z_cbdot
-                    * (t122 * (k[16] * t40 + k[25] * t38) + k[28] + t117 - 2.0_f64 * z_rb
-                        + s82)
+                    * (t112 * (k[16] * t30 + k[25] * t28) + k[28] + t107 - 2.0_f64 * z_rb
+                        + s76)
                 - 0.5_f64 * z_rbdot
-                    * (t122 * (k[17] * t40 + k[27] * t38) + k[29] + t116 + 2.0_f64 * z_rb
-                        + s84));
+                    * (t112 * (k[17] * t30 + k[27] * t28) + k[29] + t106 + 2.0_f64 * z_rb
+                        + s78));
         [
             ::runtime::ElementOutput {
-                deflection: t60,
+                deflection: t50,
+                rate: t64,
+                force: -(p.csx * t64 + p.ksx * t50),
+            },
+            ::runtime::ElementOutput {
+                deflection: t66,
                 rate: t74,
-                force: -(p.csx * t74 + p.ksx * t60),
+                force: -(p.csy * t74 + p.ksy * t66),
             },
             ::runtime::ElementOutput {
-                deflection: t76,
-                rate: t84,
-                force: -(p.csy * t84 + p.ksy * t76),
+                deflection: t75,
+                rate: t81,
+                force: -(k[33] + p.csz * t81 + p.ksz * t75),
             },
             ::runtime::ElementOutput {
-                deflection: t85,
+                deflection: t83,
+                rate: t87,
+                force: -(p.csx * t87 + p.ksx * t83),
+            },
+            ::runtime::ElementOutput {
+                deflection: t88,
                 rate: t91,
-                force: -(k[33] + p.csz * t91 + p.ksz * t85),
+                force: -(p.csy * t91 + p.ksy * t88),
             },
             ::runtime::ElementOutput {
-                deflection: t93,
-                rate: t97,
-                force: -(p.csx * t97 + p.ksx * t93),
+                deflection: t92,
+                rate: t95,
+                force: -(k[33] + p.csz * t95 + p.ksz * t92),
             },
             ::runtime::ElementOutput {
-                deflection: t98,
-                rate: t101,
-                force: -(p.csy * t101 + p.ksy * t98),
+                deflection: k[38] - t99.sqrt(),
+                rate: t108,
+                force: p.cd * t108,
             },
             ::runtime::ElementOutput {
-                deflection: t102,
-                rate: t105,
-                force: -(k[33] + p.csz * t105 + p.ksz * t102),
-            },
-            ::runtime::ElementOutput {
-                deflection: k[38] - t109.sqrt(),
-                rate: t118,
-                force: p.cd * t118,
+                deflection: t111,
+                rate: t119,
+                force: -(p.csx * t119 + p.ksx * t111),
             },
             ::runtime::ElementOutput {
                 deflection: t121,
-                rate: t129,
-                force: -(p.csx * t129 + p.ksx * t121),
+                rate: t126,
+                force: -(p.csy * t126 + p.ksy * t121),
             },
             ::runtime::ElementOutput {
-                deflection: t131,
-                rate: t136,
-                force: -(p.csy * t136 + p.ksy * t131),
+                deflection: t127,
+                rate: t130,
+                force: -(k[33] + p.csz * t130 + p.ksz * t127),
             },
             ::runtime::ElementOutput {
-                deflection: t137,
-                rate: t140,
-                force: -(k[33] + p.csz * t140 + p.ksz * t137),
+                deflection: t132,
+                rate: t133,
+                force: -(p.csx * t133 + p.ksx * t132),
             },
             ::runtime::ElementOutput {
-                deflection: t142,
+                deflection: t134,
+                rate: t135,
+                force: -(p.csy * t135 + p.ksy * t134),
+            },
+            ::runtime::ElementOutput {
+                deflection: t136,
+                rate: t137,
+                force: -(k[33] + p.csz * t137 + p.ksz * t136),
+            },
+            ::runtime::ElementOutput {
+                deflection: k[38] - t141.sqrt(),
                 rate: t143,
-                force: -(p.csx * t143 + p.ksx * t142),
-            },
-            ::runtime::ElementOutput {
-                deflection: t144,
-                rate: t145,
-                force: -(p.csy * t145 + p.ksy * t144),
-            },
-            ::runtime::ElementOutput {
-                deflection: t146,
-                rate: t147,
-                force: -(k[33] + p.csz * t147 + p.ksz * t146),
-            },
-            ::runtime::ElementOutput {
-                deflection: k[38] - t151.sqrt(),
-                rate: t153,
-                force: p.cd * t153,
+                force: p.cd * t143,
             },
         ]
     }
@@ -8059,8 +8750,8 @@ pub struct Model4 {
 impl Model4 {
     /// Length of the state `X = (qdot, q)`.
     pub const STATE_LEN: usize = 30;
-    /// Length of the forced input `x_r`.
-    pub const INPUT_LEN: usize = 15;
+    /// Length of the input `(w, wdot)`: two per tyre.
+    pub const INPUT_LEN: usize = 40;
     /// The model for a parameter set; parameter-only quantities are
     /// computed here, once, and must be finite.
     #[allow(non_snake_case, unused_variables, clippy::all)]
@@ -8075,8 +8766,8 @@ impl Model4 {
         let t4 = p.zd - p.hc;
         let t5 = p.zd - p.hb;
         let constants = [
-            finite("constant 0 of model 4", p.Hq + p.hb)?,
-            finite("constant 1 of model 4", -p.Hq - p.hb)?,
+            finite("constant 0 of model 4", -p.Hq - p.hb)?,
+            finite("constant 1 of model 4", p.Hq + p.hb)?,
             finite("constant 2 of model 4", -p.Hr - p.hb)?,
             finite("constant 3 of model 4", p.Hr + p.hb)?,
             finite("constant 4 of model 4", -p.B)?,
@@ -8131,10 +8822,10 @@ impl Model4 {
     pub fn derived(&self) -> &Derived {
         &self.derived
     }
-    /// Right-hand side `Xdot = f(t, X, x_r)`.
+    /// Right-hand side `Xdot = f(t, X, u)`, `u = x_r = (w, wdot)` the tyres' guideway inputs.
     #[allow(non_snake_case, unused_variables, clippy::all)]
     #[inline]
-    pub fn rhs(&self, t: f64, x: &[f64; 30], x_r: &[f64; 15]) -> [f64; 30] {
+    pub fn rhs(&self, t: f64, x: &[f64; 30], x_r: &[f64; 40]) -> [f64; 30] {
         let p = &self.params;
         let d = &self.derived;
         let k = &self.constants;
@@ -8142,366 +8833,353 @@ impl Model4 {
         theta_fbdot, phi_fbdot, psi_fbdot, y_rbdot, z_rbdot, theta_rbdot, phi_rbdot,
         psi_rbdot, y_cb, z_cb, theta_cb, phi_cb, psi_cb, y_fb, z_fb, theta_fb, phi_fb,
         psi_fb, y_rb, z_rb, theta_rb, phi_rb, psi_rb] = *x;
-        let [y_cb_r, z_cb_r, theta_cb_r, phi_cb_r, psi_cb_r, y_fb_r, z_fb_r, theta_fb_r,
-        phi_fb_r, psi_fb_r, y_rb_r, z_rb_r, theta_rb_r, phi_rb_r, psi_rb_r] = *x_r;
-        let s0 = z_fb_r - z_fb;
-        let s1 = z_rb_r - z_rb;
-        let s2 = y_fb - y_fb_r;
-        let s3 = y_fb_r - y_fb;
-        let s4 = y_rb - y_rb_r;
-        let s5 = y_rb_r - y_rb;
-        let s6 = theta_fbdot * k[0] + y_fbdot;
-        let s7 = theta_rbdot * k[0] + y_rbdot;
-        let s8 = p.b * theta_fbdot - z_fbdot;
-        let s9 = -p.b * theta_fbdot - z_fbdot;
-        let s10 = theta_fbdot * k[1] - y_fbdot;
-        let s11 = p.b * theta_rbdot - z_rbdot;
-        let s12 = -p.b * theta_rbdot - z_rbdot;
-        let s13 = theta_rbdot * k[1] - y_rbdot;
-        let t6 = theta_fb - theta_fb_r;
-        let t7 = theta_rb - theta_rb_r;
-        let s14 = s0 - p.b * t6;
-        let s15 = p.b * t6 + s0;
-        let s16 = s2 - t6 * k[1];
-        let s17 = s3 - k[0] * t6;
-        let s18 = s1 - p.b * t7;
-        let s19 = p.b * t7 + s1;
-        let s20 = s4 - t7 * k[1];
-        let s21 = s5 - k[0] * t7;
-        let t8 = phi_fb - phi_fb_r;
-        let t9 = p.a * t8;
-        let t10 = -(p.a * t8);
-        let t11 = -(p.a * phi_fbdot);
-        let t12 = psi_fb - psi_fb_r;
-        let t13 = p.ag * t12;
-        let t14 = -(p.ag * t12);
-        let t15 = -(p.ag * psi_fbdot);
-        let t16 = phi_rb - phi_rb_r;
-        let t17 = p.a * t16;
-        let t18 = -(p.a * t16);
-        let t19 = -(p.a * phi_rbdot);
-        let t20 = psi_rb - psi_rb_r;
-        let t21 = p.ag * t20;
-        let t22 = -(p.ag * t20);
-        let t23 = -(p.ag * psi_rbdot);
-        let dS_pf1 = t9 + s15;
-        let dSdot_pf1 = p.a * phi_fbdot + s8;
-        let dS_pf2 = t9 + s14;
-        let dSdot_pf2 = p.a * phi_fbdot + s9;
-        let dS_pf3 = t10 + s15;
-        let dSdot_pf3 = t11 + s8;
-        let dS_pf4 = t10 + s14;
-        let dSdot_pf4 = t11 + s9;
-        let dS_qf1 = t13 + s16;
-        let dSdot_qf1 = p.ag * psi_fbdot + s6;
-        let dS_qf2 = t14 + s17;
-        let dSdot_qf2 = t15 + s10;
-        let dS_qf3 = t14 + s16;
-        let dSdot_qf3 = t15 + s6;
-        let dS_qf4 = t13 + s17;
-        let dSdot_qf4 = p.ag * psi_fbdot + s10;
-        let dS_rf1 = s2 - t6 * k[2];
-        let dSdot_rf1 = theta_fbdot * k[3] + y_fbdot;
-        let dS_rf2 = s3 - k[3] * t6;
-        let dSdot_rf2 = theta_fbdot * k[2] - y_fbdot;
-        let dS_pb1 = t17 + s19;
-        let dSdot_pb1 = p.a * phi_rbdot + s11;
-        let dS_pb2 = t17 + s18;
-        let dSdot_pb2 = p.a * phi_rbdot + s12;
-        let dS_pb3 = t18 + s19;
-        let dSdot_pb3 = t19 + s11;
-        let dS_pb4 = t18 + s18;
-        let dSdot_pb4 = t19 + s12;
-        let dS_qb1 = t21 + s20;
-        let dSdot_qb1 = p.ag * psi_rbdot + s7;
-        let dS_qb2 = t22 + s21;
-        let dSdot_qb2 = t23 + s13;
-        let dS_qb3 = t22 + s20;
-        let dSdot_qb3 = t23 + s7;
-        let dS_qb4 = t21 + s21;
-        let dSdot_qb4 = p.ag * psi_rbdot + s13;
-        let dS_rb1 = s4 - t7 * k[2];
-        let dSdot_rb1 = theta_rbdot * k[3] + y_rbdot;
-        let dS_rb2 = s5 - k[3] * t7;
-        let dSdot_rb2 = theta_rbdot * k[2] - y_rbdot;
-        let t24 = phi_fb.sin();
-        let t25 = phi_fb.cos();
-        let t26 = t25.powi(2);
-        let t27 = psi_fb.cos();
-        let t28 = t26 * t27.powi(2);
-        let t29 = 1.0_f64 / (t24.powi(2) + t28).sqrt();
-        let t30 = phi_rb.sin();
-        let t31 = phi_rb.cos();
-        let t32 = t31.powi(2);
-        let t33 = psi_rb.cos();
-        let t34 = t32 * t33.powi(2);
-        let t35 = 1.0_f64 / (t30.powi(2) + t34).sqrt();
-        let t36 = psi_fb.sin();
-        let t37 = 1.0_f64 / (t36.powi(2) * t26 + t28).sqrt();
-        let t38 = psi_rb.sin();
-        let t39 = 1.0_f64 / (t38.powi(2) * t32 + t34).sqrt();
-        let t40 = theta_fb.cos();
-        let t41 = theta_fb.sin();
-        let t42 = t24 * t27 * t40 + t36 * t41;
-        let t43 = -(p.hb * t42);
-        let t44 = p.a * t36 * t25;
-        let t45 = t24 * t36 * t41 + t27 * t40;
-        let t46 = -(p.b * t45);
-        let t47 = p.b * t45;
-        let t48 = -(p.a * t36 * t25);
-        let t49 = k[1] * t42;
-        let t50 = t25 * t40 * k[1];
-        let t51 = theta_rb.cos();
-        let t52 = theta_rb.sin();
-        let t53 = t30 * t33 * t51 + t38 * t52;
-        let t54 = -(p.hb * t53);
-        let t55 = p.a * t38 * t31;
-        let t56 = t30 * t38 * t52 + t33 * t51;
-        let t57 = -(p.b * t56);
-        let t58 = p.b * t56;
-        let t59 = -(p.a * t38 * t31);
-        let t60 = k[1] * t53;
-        let t61 = t31 * t51 * k[1];
-        let s22 = t29 * (p.Vx * t24 + z_fbdot * t25 * t27);
-        let s23 = t35 * (p.Vx * t30 + z_rbdot * t31 * t33);
-        let s24 = t25 * (t37 * (y_fbdot * t27 - p.Vx * t36));
-        let s25 = t31 * (t39 * (y_rbdot * t33 - p.Vx * t38));
-        let s26 = p.a * t25 * t27 + t43;
-        let s27 = t43 - p.a * t25 * t27;
-        let s28 = t44 + t46;
-        let s29 = t44 + t47;
-        let s30 = t48 + t46;
-        let s31 = t48 + t47;
-        let s32 = p.ag * t25 * t27 + t49;
-        let s33 = t49 - p.ag * t25 * t27;
-        let s34 = t50 - p.ag * t24;
-        let s35 = p.ag * t24 + t50;
-        let s36 = p.a * t31 * t33 + t54;
-        let s37 = t54 - p.a * t31 * t33;
-        let s38 = t55 + t57;
-        let s39 = t55 + t58;
-        let s40 = t59 + t57;
-        let s41 = t59 + t58;
-        let s42 = p.ag * t31 * t33 + t60;
-        let s43 = t60 - p.ag * t31 * t33;
-        let s44 = t61 - p.ag * t30;
-        let s45 = p.ag * t30 + t61;
-        let s46 = psi_fbdot * t24 * (p.B + y_fb) * t29 + s22;
-        let s47 = psi_fbdot * t24 * t29 * (k[4] + y_fb) + s22;
-        let s48 = psi_rbdot * t30 * (p.B + y_rb) * t35 + s23;
-        let s49 = psi_rbdot * t30 * t35 * (k[4] + y_rb) + s23;
-        let t62 = t24 * t36 * t40 - t41 * t27;
-        let t63 = p.hb * t62;
-        let t64 = t24 * t41 * t27 - t36 * t40;
-        let t65 = -(p.b * t64);
-        let t66 = t65 + s26;
-        let t67 = -(p.hb * t62);
-        let t68 = k[5] - z_fb;
-        let t69 = t36 * t25 * t68;
-        let t70 = -(t25 * t27 * t68);
-        let t71 = p.b * t64;
-        let t72 = t71 + s26;
-        let t73 = t65 + s27;
-        let t74 = t71 + s27;
-        let t75 = -(p.B * t41 * t25);
-        let t76 = t75 + s34;
-        let t77 = k[4] - y_fb;
-        let t78 = -(t36 * t77);
-        let t79 = -(p.B * t64);
-        let t80 = t79 + s32;
-        let t81 = t24 * t77;
-        let t82 = t25 * t27 * t77;
-        let t83 = p.B * t41 * t25;
-        let t84 = t83 + s34;
-        let t85 = p.B - y_fb;
-        let t86 = -(t36 * t85);
-        let t87 = p.B * t64;
-        let t88 = t87 + s32;
-        let t89 = t24 * t85;
-        let t90 = t25 * t27 * t85;
-        let t91 = t75 + s35;
-        let t92 = t79 + s33;
-        let t93 = t83 + s35;
-        let t94 = t87 + s33;
-        let t95 = t25 * t40 * k[2];
-        let t96 = t75 + t95;
-        let t97 = k[2] * t42;
-        let t98 = t79 + t97;
-        let t99 = t83 + t95;
-        let t100 = t87 + t97;
-        let t101 = t30 * t38 * t51 - t52 * t33;
-        let t102 = p.hb * t101;
-        let t103 = t30 * t52 * t33 - t38 * t51;
-        let t104 = -(p.b * t103);
-        let t105 = t104 + s36;
-        let t106 = -(p.hb * t101);
-        let t107 = k[5] - z_rb;
-        let t108 = t38 * t31 * t107;
-        let t109 = -(t31 * t33 * t107);
-        let t110 = p.b * t103;
-        let t111 = t110 + s36;
-        let t112 = t104 + s37;
-        let t113 = t110 + s37;
-        let t114 = -(p.B * t52 * t31);
-        let t115 = t114 + s44;
-        let t116 = k[4] - y_rb;
-        let t117 = -(t38 * t116);
-        let t118 = -(p.B * t103);
-        let t119 = t118 + s42;
-        let t120 = t30 * t116;
-        let t121 = t31 * t33 * t116;
-        let t122 = p.B * t52 * t31;
-        let t123 = t122 + s44;
-        let t124 = p.B - y_rb;
-        let t125 = -(t38 * t124);
-        let t126 = p.B * t103;
-        let t127 = t126 + s42;
-        let t128 = t30 * t124;
-        let t129 = t31 * t33 * t124;
-        let t130 = t114 + s45;
-        let t131 = t118 + s43;
-        let t132 = t122 + s45;
-        let t133 = t126 + s43;
-        let t134 = t31 * t51 * k[2];
-        let t135 = t114 + t134;
-        let t136 = k[2] * t53;
-        let t137 = t118 + t136;
-        let t138 = t122 + t134;
-        let t139 = t126 + t136;
+        let [w_pf1, w_pf2, w_pf3, w_pf4, w_qf1, w_qf2, w_qf3, w_qf4, w_rf1, w_rf2, w_pb1,
+        w_pb2, w_pb3, w_pb4, w_qb1, w_qb2, w_qb3, w_qb4, w_rb1, w_rb2, wdot_pf1,
+        wdot_pf2, wdot_pf3, wdot_pf4, wdot_qf1, wdot_qf2, wdot_qf3, wdot_qf4, wdot_rf1,
+        wdot_rf2, wdot_pb1, wdot_pb2, wdot_pb3, wdot_pb4, wdot_qb1, wdot_qb2, wdot_qb3,
+        wdot_qb4, wdot_rb1, wdot_rb2] = *x_r;
+        let s0 = y_fb - theta_fb * k[0];
+        let s1 = theta_fbdot * k[1] + y_fbdot;
+        let s2 = y_rb - theta_rb * k[0];
+        let s3 = theta_rbdot * k[1] + y_rbdot;
+        let s4 = -p.b * theta_fb - z_fb;
+        let s5 = p.b * theta_fb - z_fb;
+        let s6 = p.b * theta_fbdot - z_fbdot;
+        let s7 = -p.b * theta_fbdot - z_fbdot;
+        let s8 = -theta_fb * k[1] - y_fb;
+        let s9 = theta_fbdot * k[0] - y_fbdot;
+        let s10 = -p.b * theta_rb - z_rb;
+        let s11 = p.b * theta_rb - z_rb;
+        let s12 = p.b * theta_rbdot - z_rbdot;
+        let s13 = -p.b * theta_rbdot - z_rbdot;
+        let s14 = -theta_rb * k[1] - y_rb;
+        let s15 = theta_rbdot * k[0] - y_rbdot;
+        let t6 = -(p.a * phi_fb);
+        let t7 = -(p.a * phi_fbdot);
+        let t8 = -(p.ag * psi_fb);
+        let t9 = -(p.ag * psi_fbdot);
+        let t10 = -(p.a * phi_rb);
+        let t11 = -(p.a * phi_rbdot);
+        let t12 = -(p.ag * psi_rb);
+        let t13 = -(p.ag * psi_rbdot);
+        let dS_pf1 = p.a * phi_fb + w_pf1 + s5;
+        let dSdot_pf1 = p.a * phi_fbdot + wdot_pf1 + s6;
+        let dS_pf2 = p.a * phi_fb + w_pf2 + s4;
+        let dSdot_pf2 = p.a * phi_fbdot + wdot_pf2 + s7;
+        let dS_pf3 = t6 + w_pf3 + s5;
+        let dSdot_pf3 = t7 + wdot_pf3 + s6;
+        let dS_pf4 = t6 + w_pf4 + s4;
+        let dSdot_pf4 = t7 + wdot_pf4 + s7;
+        let dS_qf1 = p.ag * psi_fb + w_qf1 + s0;
+        let dSdot_qf1 = p.ag * psi_fbdot + wdot_qf1 + s1;
+        let dS_qf2 = t8 + w_qf2 + s8;
+        let dSdot_qf2 = t9 + wdot_qf2 + s9;
+        let dS_qf3 = t8 + w_qf3 + s0;
+        let dSdot_qf3 = t9 + wdot_qf3 + s1;
+        let dS_qf4 = p.ag * psi_fb + w_qf4 + s8;
+        let dSdot_qf4 = p.ag * psi_fbdot + wdot_qf4 + s9;
+        let dS_rf1 = w_rf1 - theta_fb * k[2] + y_fb;
+        let dSdot_rf1 = theta_fbdot * k[3] + wdot_rf1 + y_fbdot;
+        let dS_rf2 = w_rf2 - theta_fb * k[3] - y_fb;
+        let dSdot_rf2 = theta_fbdot * k[2] + wdot_rf2 - y_fbdot;
+        let dS_pb1 = p.a * phi_rb + w_pb1 + s11;
+        let dSdot_pb1 = p.a * phi_rbdot + wdot_pb1 + s12;
+        let dS_pb2 = p.a * phi_rb + w_pb2 + s10;
+        let dSdot_pb2 = p.a * phi_rbdot + wdot_pb2 + s13;
+        let dS_pb3 = t10 + w_pb3 + s11;
+        let dSdot_pb3 = t11 + wdot_pb3 + s12;
+        let dS_pb4 = t10 + w_pb4 + s10;
+        let dSdot_pb4 = t11 + wdot_pb4 + s13;
+        let dS_qb1 = p.ag * psi_rb + w_qb1 + s2;
+        let dSdot_qb1 = p.ag * psi_rbdot + wdot_qb1 + s3;
+        let dS_qb2 = t12 + w_qb2 + s14;
+        let dSdot_qb2 = t13 + wdot_qb2 + s15;
+        let dS_qb3 = t12 + w_qb3 + s2;
+        let dSdot_qb3 = t13 + wdot_qb3 + s3;
+        let dS_qb4 = p.ag * psi_rb + w_qb4 + s14;
+        let dSdot_qb4 = p.ag * psi_rbdot + wdot_qb4 + s15;
+        let dS_rb1 = w_rb1 - theta_rb * k[2] + y_rb;
+        let dSdot_rb1 = theta_rbdot * k[3] + wdot_rb1 + y_rbdot;
+        let dS_rb2 = w_rb2 - theta_rb * k[3] - y_rb;
+        let dSdot_rb2 = theta_rbdot * k[2] + wdot_rb2 - y_rbdot;
+        let t14 = phi_fb.sin();
+        let t15 = phi_fb.cos();
+        let t16 = t15.powi(2);
+        let t17 = psi_fb.cos();
+        let t18 = t16 * t17.powi(2);
+        let t19 = 1.0_f64 / (t14.powi(2) + t18).sqrt();
+        let t20 = phi_rb.sin();
+        let t21 = phi_rb.cos();
+        let t22 = t21.powi(2);
+        let t23 = psi_rb.cos();
+        let t24 = t22 * t23.powi(2);
+        let t25 = 1.0_f64 / (t20.powi(2) + t24).sqrt();
+        let t26 = psi_fb.sin();
+        let t27 = 1.0_f64 / (t26.powi(2) * t16 + t18).sqrt();
+        let t28 = psi_rb.sin();
+        let t29 = 1.0_f64 / (t28.powi(2) * t22 + t24).sqrt();
+        let t30 = theta_fb.cos();
+        let t31 = theta_fb.sin();
+        let t32 = t14 * t17 * t30 + t26 * t31;
+        let t33 = -(p.hb * t32);
+        let t34 = p.a * t26 * t15;
+        let t35 = t14 * t26 * t31 + t17 * t30;
+        let t36 = -(p.b * t35);
+        let t37 = p.b * t35;
+        let t38 = -(p.a * t26 * t15);
+        let t39 = k[0] * t32;
+        let t40 = t15 * t30 * k[0];
+        let t41 = theta_rb.cos();
+        let t42 = theta_rb.sin();
+        let t43 = t20 * t23 * t41 + t28 * t42;
+        let t44 = -(p.hb * t43);
+        let t45 = p.a * t28 * t21;
+        let t46 = t20 * t28 * t42 + t23 * t41;
+        let t47 = -(p.b * t46);
+        let t48 = p.b * t46;
+        let t49 = -(p.a * t28 * t21);
+        let t50 = k[0] * t43;
+        let t51 = t21 * t41 * k[0];
+        let s16 = t19 * (p.Vx * t14 + z_fbdot * t15 * t17);
+        let s17 = t25 * (p.Vx * t20 + z_rbdot * t21 * t23);
+        let s18 = t15 * (t27 * (y_fbdot * t17 - p.Vx * t26));
+        let s19 = t21 * (t29 * (y_rbdot * t23 - p.Vx * t28));
+        let s20 = p.a * t15 * t17 + t33;
+        let s21 = t33 - p.a * t15 * t17;
+        let s22 = t34 + t36;
+        let s23 = t34 + t37;
+        let s24 = t38 + t36;
+        let s25 = t38 + t37;
+        let s26 = p.ag * t15 * t17 + t39;
+        let s27 = t39 - p.ag * t15 * t17;
+        let s28 = t40 - p.ag * t14;
+        let s29 = p.ag * t14 + t40;
+        let s30 = p.a * t21 * t23 + t44;
+        let s31 = t44 - p.a * t21 * t23;
+        let s32 = t45 + t47;
+        let s33 = t45 + t48;
+        let s34 = t49 + t47;
+        let s35 = t49 + t48;
+        let s36 = p.ag * t21 * t23 + t50;
+        let s37 = t50 - p.ag * t21 * t23;
+        let s38 = t51 - p.ag * t20;
+        let s39 = p.ag * t20 + t51;
+        let s40 = psi_fbdot * t14 * (p.B + y_fb) * t19 + s16;
+        let s41 = psi_fbdot * t14 * t19 * (k[4] + y_fb) + s16;
+        let s42 = psi_rbdot * t20 * (p.B + y_rb) * t25 + s17;
+        let s43 = psi_rbdot * t20 * t25 * (k[4] + y_rb) + s17;
+        let t52 = t14 * t26 * t30 - t31 * t17;
+        let t53 = p.hb * t52;
+        let t54 = t14 * t31 * t17 - t26 * t30;
+        let t55 = -(p.b * t54);
+        let t56 = t55 + s20;
+        let t57 = -(p.hb * t52);
+        let t58 = k[5] - z_fb;
+        let t59 = t26 * t15 * t58;
+        let t60 = -(t15 * t17 * t58);
+        let t61 = p.b * t54;
+        let t62 = t61 + s20;
+        let t63 = t55 + s21;
+        let t64 = t61 + s21;
+        let t65 = -(p.B * t31 * t15);
+        let t66 = t65 + s28;
+        let t67 = k[4] - y_fb;
+        let t68 = -(t26 * t67);
+        let t69 = -(p.B * t54);
+        let t70 = t69 + s26;
+        let t71 = t14 * t67;
+        let t72 = t15 * t17 * t67;
+        let t73 = p.B * t31 * t15;
+        let t74 = t73 + s28;
+        let t75 = p.B - y_fb;
+        let t76 = -(t26 * t75);
+        let t77 = p.B * t54;
+        let t78 = t77 + s26;
+        let t79 = t14 * t75;
+        let t80 = t15 * t17 * t75;
+        let t81 = t65 + s29;
+        let t82 = t69 + s27;
+        let t83 = t73 + s29;
+        let t84 = t77 + s27;
+        let t85 = t15 * t30 * k[2];
+        let t86 = t65 + t85;
+        let t87 = k[2] * t32;
+        let t88 = t69 + t87;
+        let t89 = t73 + t85;
+        let t90 = t77 + t87;
+        let t91 = t20 * t28 * t41 - t42 * t23;
+        let t92 = p.hb * t91;
+        let t93 = t20 * t42 * t23 - t28 * t41;
+        let t94 = -(p.b * t93);
+        let t95 = t94 + s30;
+        let t96 = -(p.hb * t91);
+        let t97 = k[5] - z_rb;
+        let t98 = t28 * t21 * t97;
+        let t99 = -(t21 * t23 * t97);
+        let t100 = p.b * t93;
+        let t101 = t100 + s30;
+        let t102 = t94 + s31;
+        let t103 = t100 + s31;
+        let t104 = -(p.B * t42 * t21);
+        let t105 = t104 + s38;
+        let t106 = k[4] - y_rb;
+        let t107 = -(t28 * t106);
+        let t108 = -(p.B * t93);
+        let t109 = t108 + s36;
+        let t110 = t20 * t106;
+        let t111 = t21 * t23 * t106;
+        let t112 = p.B * t42 * t21;
+        let t113 = t112 + s38;
+        let t114 = p.B - y_rb;
+        let t115 = -(t28 * t114);
+        let t116 = p.B * t93;
+        let t117 = t116 + s36;
+        let t118 = t20 * t114;
+        let t119 = t21 * t23 * t114;
+        let t120 = t104 + s39;
+        let t121 = t108 + s37;
+        let t122 = t112 + s39;
+        let t123 = t116 + s37;
+        let t124 = t21 * t41 * k[2];
+        let t125 = t104 + t124;
+        let t126 = k[2] * t43;
+        let t127 = t108 + t126;
+        let t128 = t112 + t124;
+        let t129 = t116 + t126;
         let F_r_pf1 = d.F0_p + p.cp * dSdot_pf1 + dS_pf1 * p.kp;
-        let V_s_pf1 = psi_fbdot * (t25 * (t37 * (t27 * t66 - t36 * (t63 + s31))))
+        let V_s_pf1 = psi_fbdot * (t15 * (t27 * (t17 * t56 - t26 * (t53 + s25))))
             + theta_fbdot
-                * (t25
-                    * (t37
-                        * (t27 * (t70 - t24 * t66) - t36 * (t24 * (t67 + s28) + t69))))
-            + s24;
+                * (t15
+                    * (t27
+                        * (t17 * (t60 - t14 * t56) - t26 * (t14 * (t57 + s22) + t59))))
+            + s18;
         let F_r_pf2 = d.F0_p + p.cp * dSdot_pf2 + dS_pf2 * p.kp;
-        let V_s_pf2 = psi_fbdot * (t25 * (t37 * (t27 * t72 - t36 * (t63 + s30))))
+        let V_s_pf2 = psi_fbdot * (t15 * (t27 * (t17 * t62 - t26 * (t53 + s24))))
             + theta_fbdot
-                * (t25
-                    * (t37
-                        * (t27 * (t70 - t24 * t72) - t36 * (t24 * (t67 + s29) + t69))))
-            + s24;
+                * (t15
+                    * (t27
+                        * (t17 * (t60 - t14 * t62) - t26 * (t14 * (t57 + s23) + t59))))
+            + s18;
         let F_r_pf3 = d.F0_p + p.cp * dSdot_pf3 + dS_pf3 * p.kp;
-        let V_s_pf3 = psi_fbdot * (t25 * (t37 * (t27 * t73 - t36 * (t63 + s29))))
+        let V_s_pf3 = psi_fbdot * (t15 * (t27 * (t17 * t63 - t26 * (t53 + s23))))
             + theta_fbdot
-                * (t25
-                    * (t37
-                        * (t27 * (t70 - t24 * t73) - t36 * (t24 * (t67 + s30) + t69))))
-            + s24;
+                * (t15
+                    * (t27
+                        * (t17 * (t60 - t14 * t63) - t26 * (t14 * (t57 + s24) + t59))))
+            + s18;
         let F_r_pf4 = d.F0_p + p.cp * dSdot_pf4 + dS_pf4 * p.kp;
-        let V_s_pf4 = psi_fbdot * (t25 * (t37 * (t27 * t74 - t36 * (t63 + s28))))
+        let V_s_pf4 = psi_fbdot * (t15 * (t27 * (t17 * t64 - t26 * (t53 + s22))))
             + theta_fbdot
-                * (t25
-                    * (t37
-                        * (t27 * (t70 - t24 * t74) - t36 * (t24 * (t67 + s31) + t69))))
-            + s24;
+                * (t15
+                    * (t27
+                        * (t17 * (t60 - t14 * t64) - t26 * (t14 * (t57 + s25) + t59))))
+            + s18;
         let F_r_qf1 = d.F0_q + p.cq * dSdot_qf1 + dS_qf1 * p.kq;
-        let V_s_qf1 = phi_fbdot * (t27 * (t29 * (t24 * t76 + t25 * (t78 - t27 * t80))))
+        let V_s_qf1 = phi_fbdot * (t17 * (t19 * (t14 * t66 + t15 * (t68 - t17 * t70))))
             + theta_fbdot
-                * (t29
-                    * (t24 * (t81 + t36 * t25 * t76)
-                        + t25 * t27 * (t82 - t36 * t25 * t80))) + s46;
+                * (t19
+                    * (t14 * (t71 + t26 * t15 * t66)
+                        + t15 * t17 * (t72 - t26 * t15 * t70))) + s40;
         let F_r_qf2 = d.F0_q + p.cq * dSdot_qf2 + dS_qf2 * p.kq;
-        let V_s_qf2 = phi_fbdot * (t27 * (t29 * (t24 * t84 + t25 * (t86 - t27 * t88))))
+        let V_s_qf2 = phi_fbdot * (t17 * (t19 * (t14 * t74 + t15 * (t76 - t17 * t78))))
             + theta_fbdot
-                * (t29
-                    * (t24 * (t89 + t36 * t25 * t84)
-                        + t25 * t27 * (t90 - t36 * t25 * t88))) + s47;
+                * (t19
+                    * (t14 * (t79 + t26 * t15 * t74)
+                        + t15 * t17 * (t80 - t26 * t15 * t78))) + s41;
         let F_r_qf3 = d.F0_q + p.cq * dSdot_qf3 + dS_qf3 * p.kq;
-        let V_s_qf3 = phi_fbdot * (t27 * (t29 * (t24 * t91 + t25 * (t78 - t27 * t92))))
+        let V_s_qf3 = phi_fbdot * (t17 * (t19 * (t14 * t81 + t15 * (t68 - t17 * t82))))
             + theta_fbdot
-                * (t29
-                    * (t24 * (t81 + t36 * t25 * t91)
-                        + t25 * t27 * (t82 - t36 * t25 * t92))) + s46;
+                * (t19
+                    * (t14 * (t71 + t26 * t15 * t81)
+                        + t15 * t17 * (t72 - t26 * t15 * t82))) + s40;
         let F_r_qf4 = d.F0_q + p.cq * dSdot_qf4 + dS_qf4 * p.kq;
-        let V_s_qf4 = phi_fbdot * (t27 * (t29 * (t24 * t93 + t25 * (t86 - t27 * t94))))
+        let V_s_qf4 = phi_fbdot * (t17 * (t19 * (t14 * t83 + t15 * (t76 - t17 * t84))))
             + theta_fbdot
-                * (t29
-                    * (t24 * (t89 + t36 * t25 * t93)
-                        + t25 * t27 * (t90 - t36 * t25 * t94))) + s47;
+                * (t19
+                    * (t14 * (t79 + t26 * t15 * t83)
+                        + t15 * t17 * (t80 - t26 * t15 * t84))) + s41;
         let F_r_rf1 = d.F0_r + p.cr * dSdot_rf1 + dS_rf1 * p.kr;
-        let V_s_rf1 = phi_fbdot * (t27 * (t29 * (t24 * t96 + t25 * (t78 - t27 * t98))))
+        let V_s_rf1 = phi_fbdot * (t17 * (t19 * (t14 * t86 + t15 * (t68 - t17 * t88))))
             + theta_fbdot
-                * (t29
-                    * (t24 * (t81 + t36 * t25 * t96)
-                        + t25 * t27 * (t82 - t36 * t25 * t98))) + s46;
+                * (t19
+                    * (t14 * (t71 + t26 * t15 * t86)
+                        + t15 * t17 * (t72 - t26 * t15 * t88))) + s40;
         let F_r_rf2 = d.F0_r + p.cr * dSdot_rf2 + dS_rf2 * p.kr;
-        let V_s_rf2 = phi_fbdot * (t27 * (t29 * (t24 * t99 + t25 * (t86 - t27 * t100))))
+        let V_s_rf2 = phi_fbdot * (t17 * (t19 * (t14 * t89 + t15 * (t76 - t17 * t90))))
             + theta_fbdot
-                * (t29
-                    * (t24 * (t89 + t36 * t25 * t99)
-                        + t25 * t27 * (t90 - t36 * t25 * t100))) + s47;
+                * (t19
+                    * (t14 * (t79 + t26 * t15 * t89)
+                        + t15 * t17 * (t80 - t26 * t15 * t90))) + s41;
         let F_r_pb1 = d.F0_p + p.cp * dSdot_pb1 + dS_pb1 * p.kp;
-        let V_s_pb1 = psi_rbdot * (t31 * (t39 * (t33 * t105 - t38 * (t102 + s41))))
+        let V_s_pb1 = psi_rbdot * (t21 * (t29 * (t23 * t95 - t28 * (t92 + s35))))
             + theta_rbdot
-                * (t31
-                    * (t39
-                        * (t33 * (t109 - t30 * t105)
-                            - t38 * (t30 * (t106 + s38) + t108)))) + s25;
+                * (t21
+                    * (t29
+                        * (t23 * (t99 - t20 * t95) - t28 * (t20 * (t96 + s32) + t98))))
+            + s19;
         let F_r_pb2 = d.F0_p + p.cp * dSdot_pb2 + dS_pb2 * p.kp;
-        let V_s_pb2 = psi_rbdot * (t31 * (t39 * (t33 * t111 - t38 * (t102 + s40))))
+        let V_s_pb2 = psi_rbdot * (t21 * (t29 * (t23 * t101 - t28 * (t92 + s34))))
             + theta_rbdot
-                * (t31
-                    * (t39
-                        * (t33 * (t109 - t30 * t111)
-                            - t38 * (t30 * (t106 + s39) + t108)))) + s25;
+                * (t21
+                    * (t29
+                        * (t23 * (t99 - t20 * t101) - t28 * (t20 * (t96 + s33) + t98))))
+            + s19;
         let F_r_pb3 = d.F0_p + p.cp * dSdot_pb3 + dS_pb3 * p.kp;
-        let V_s_pb3 = psi_rbdot * (t31 * (t39 * (t33 * t112 - t38 * (t102 + s39))))
+        let V_s_pb3 = psi_rbdot * (t21 * (t29 * (t23 * t102 - t28 * (t92 + s33))))
             + theta_rbdot
-                * (t31
-                    * (t39
-                        * (t33 * (t109 - t30 * t112)
-                            - t38 * (t30 * (t106 + s40) + t108)))) + s25;
+                * (t21
+                    * (t29
+                        * (t23 * (t99 - t20 * t102) - t28 * (t20 * (t96 + s34) + t98))))
+            + s19;
         let F_r_pb4 = d.F0_p + p.cp * dSdot_pb4 + dS_pb4 * p.kp;
-        let V_s_pb4 = psi_rbdot * (t31 * (t39 * (t33 * t113 - t38 * (t102 + s38))))
+        let V_s_pb4 = psi_rbdot * (t21 * (t29 * (t23 * t103 - t28 * (t92 + s32))))
             + theta_rbdot
-                * (t31
-                    * (t39
-                        * (t33 * (t109 - t30 * t113)
-                            - t38 * (t30 * (t106 + s41) + t108)))) + s25;
+                * (t21
+                    * (t29
+                        * (t23 * (t99 - t20 * t103) - t28 * (t20 * (t96 + s35) + t98))))
+            + s19;
         let F_r_qb1 = d.F0_q + p.cq * dSdot_qb1 + dS_qb1 * p.kq;
         let V_s_qb1 = phi_rbdot
-            * (t33 * (t35 * (t30 * t115 + t31 * (t117 - t33 * t119))))
+            * (t23 * (t25 * (t20 * t105 + t21 * (t107 - t23 * t109))))
             + theta_rbdot
-                * (t35
-                    * (t30 * (t120 + t38 * t31 * t115)
-                        + t31 * t33 * (t121 - t38 * t31 * t119))) + s48;
+                * (t25
+                    * (t20 * (t110 + t28 * t21 * t105)
+                        + t21 * t23 * (t111 - t28 * t21 * t109))) + s42;
         let F_r_qb2 = d.F0_q + p.cq * dSdot_qb2 + dS_qb2 * p.kq;
         let V_s_qb2 = phi_rbdot
-            * (t33 * (t35 * (t30 * t123 + t31 * (t125 - t33 * t127))))
+            * (t23 * (t25 * (t20 * t113 + t21 * (t115 - t23 * t117))))
             + theta_rbdot
-                * (t35
-                    * (t30 * (t128 + t38 * t31 * t123)
-                        + t31 * t33 * (t129 - t38 * t31 * t127))) + s49;
+                * (t25
+                    * (t20 * (t118 + t28 * t21 * t113)
+                        + t21 * t23 * (t119 - t28 * t21 * t117))) + s43;
         let F_r_qb3 = d.F0_q + p.cq * dSdot_qb3 + dS_qb3 * p.kq;
         let V_s_qb3 = phi_rbdot
-            * (t33 * (t35 * (t30 * t130 + t31 * (t117 - t33 * t131))))
+            * (t23 * (t25 * (t20 * t120 + t21 * (t107 - t23 * t121))))
             + theta_rbdot
-                * (t35
-                    * (t30 * (t120 + t38 * t31 * t130)
-                        + t31 * t33 * (t121 - t38 * t31 * t131))) + s48;
+                * (t25
+                    * (t20 * (t110 + t28 * t21 * t120)
+                        + t21 * t23 * (t111 - t28 * t21 * t121))) + s42;
         let F_r_qb4 = d.F0_q + p.cq * dSdot_qb4 + dS_qb4 * p.kq;
         let V_s_qb4 = phi_rbdot
-            * (t33 * (t35 * (t30 * t132 + t31 * (t125 - t33 * t133))))
+            * (t23 * (t25 * (t20 * t122 + t21 * (t115 - t23 * t123))))
             + theta_rbdot
-                * (t35
-                    * (t30 * (t128 + t38 * t31 * t132)
-                        + t31 * t33 * (t129 - t38 * t31 * t133))) + s49;
+                * (t25
+                    * (t20 * (t118 + t28 * t21 * t122)
+                        + t21 * t23 * (t119 - t28 * t21 * t123))) + s43;
         let F_r_rb1 = d.F0_r + p.cr * dSdot_rb1 + dS_rb1 * p.kr;
         let V_s_rb1 = phi_rbdot
-            * (t33 * (t35 * (t30 * t135 + t31 * (t117 - t33 * t137))))
+            * (t23 * (t25 * (t20 * t125 + t21 * (t107 - t23 * t127))))
             + theta_rbdot
-                * (t35
-                    * (t30 * (t120 + t38 * t31 * t135)
-                        + t31 * t33 * (t121 - t38 * t31 * t137))) + s48;
+                * (t25
+                    * (t20 * (t110 + t28 * t21 * t125)
+                        + t21 * t23 * (t111 - t28 * t21 * t127))) + s42;
         let F_r_rb2 = d.F0_r + p.cr * dSdot_rb2 + dS_rb2 * p.kr;
         let V_s_rb2 = phi_rbdot
-            * (t33 * (t35 * (t30 * t138 + t31 * (t125 - t33 * t139))))
+            * (t23 * (t25 * (t20 * t128 + t21 * (t115 - t23 * t129))))
             + theta_rbdot
-                * (t35
-                    * (t30 * (t128 + t38 * t31 * t138)
-                        + t31 * t33 * (t129 - t38 * t31 * t139))) + s49;
+                * (t25
+                    * (t20 * (t118 + t28 * t21 * t128)
+                        + t21 * t23 * (t119 - t28 * t21 * t129))) + s43;
         let F_s_pf1 = k[22] * F_r_pf1 * V_s_pf1 / (1.0_f64 + F_r_pf1.powi(2) * k[6]);
         let F_s_pf2 = k[22] * F_r_pf2 * V_s_pf2 / (1.0_f64 + F_r_pf2.powi(2) * k[6]);
         let F_s_pf3 = k[22] * F_r_pf3 * V_s_pf3 / (1.0_f64 + F_r_pf3.powi(2) * k[6]);
@@ -8522,601 +9200,597 @@ impl Model4 {
         let F_s_qb4 = k[23] * F_r_qb4 * V_s_qb4 / (1.0_f64 + F_r_qb4.powi(2) * k[8]);
         let F_s_rb1 = k[24] * F_r_rb1 * V_s_rb1 / (1.0_f64 + F_r_rb1.powi(2) * k[10]);
         let F_s_rb2 = k[24] * F_r_rb2 * V_s_rb2 / (1.0_f64 + F_r_rb2.powi(2) * k[10]);
-        let t140 = phi_cb.sin();
-        let t141 = psi_cb.sin();
-        let t142 = theta_cb.cos();
-        let t143 = theta_cb.sin();
-        let t144 = psi_cb.cos();
-        let t145 = phi_cb.cos();
-        let t146 = t140 * t144 * t142 + t141 * t143;
-        let t147 = k[13] * t146;
-        let t148 = p.lb * t141 * t145;
-        let t149 = -(p.lb * t141 * t145);
-        let t150 = t140 * t141 * t143 + t144 * t142;
-        let t151 = t143 * t144 - t140 * t141 * t142;
-        let t152 = k[13] * t151;
-        let t153 = t145 * t144 * t142 * k[13];
-        let t154 = t141 * t145 * t142 * k[13];
-        let t155 = -(t140 * t142 * k[13]);
-        let s50 = y_cb + k[13] * (t140 * t141 * t142 - t143 * t144);
-        let s51 = z_cb + t145 * t142 * k[13];
-        let s52 = p.lb * t145 * t144 + t147;
-        let s53 = t147 - p.lb * t145 * t144;
-        let s54 = p.yd * (t140 * t143 * t144 - t141 * t142) + k[14] * t146;
-        let s55 = -p.lb * t140 - z_fb;
-        let s56 = t148 - y_fb;
-        let s57 = p.lb * t140 - z_rb;
-        let s58 = t149 - y_rb;
-        let s59 = p.lb - k[15] * t53;
-        let s60 = k[16] - k[15] * t42;
-        let s61 = y_cb + p.yd * t150;
-        let s62 = y_cbdot - y_fbdot;
-        let s63 = y_cbdot - y_rbdot;
-        let s64 = p.yd * t143 * t145 + z_cb;
-        let s65 = z_cbdot - z_fbdot;
-        let s66 = z_cbdot - z_rbdot;
-        let s67 = t148 + t152;
-        let s68 = t153 - p.lb * t140 * t144;
-        let s69 = p.lb * t140 * t144 + t153;
-        let s70 = t149 + t152;
-        let s71 = p.lb * t140 * t141 + t154;
-        let s72 = t154 - p.lb * t140 * t141;
-        let s73 = t155 - p.lb * t145;
-        let s74 = p.lb * t145 + t155;
-        let s75 = p.yd * t64 - k[17] * t42;
-        let s76 = 2.0_f64 * y_cb + k[18] * t150;
-        let s77 = k[18] * t143 * t145 + 2.0_f64 * z_cb;
-        let s78 = t140 * (-p.yd * t143 - t142 * k[14]);
-        let s79 = t145 * (t144 * (p.yd * t143 + t142 * k[14]));
-        let s80 = t141 * (t145 * (p.yd * t143 + t142 * k[14]));
-        let s81 = p.yd * (-t140 * t141 * t143 - t144 * t142) + k[14] * t151;
-        let s82 = k[19] * t150 - 2.0_f64 * y_cb;
-        let s83 = k[19] * t143 * t145 - 2.0_f64 * z_cb;
-        let s84 = p.yd * t103 - k[17] * t53;
-        let t156 = t140 * t143 * t144 - t141 * t142;
-        let t157 = -(p.ys * t156);
-        let t158 = p.ys * t156;
-        let t159 = t140 * t141 * t142 - t143 * t144;
-        let s85 = p.lb * t145 * t144 + s54;
-        let s86 = t157 + s52;
-        let s87 = t157 + s53;
-        let s88 = t158 + s52;
-        let s89 = t158 + s53;
-        let s90 = s50 - p.ys * t150;
-        let s91 = p.ys * t150 + s50;
-        let s92 = s51 - p.ys * t143 * t145;
-        let s93 = p.ys * t143 * t145 + s51;
-        let s94 = s56 - k[15] * t62;
-        let s95 = s55 - t25 * t40 * k[15];
-        let s96 = s54 - p.lb * t145 * t144;
-        let s97 = s61 + k[14] * t159;
-        let s98 = s64 + t145 * t142 * k[14];
-        let s99 = s76 + k[20] * t159;
-        let s100 = s77 + k[20] * t145 * t142;
-        let s101 = s82 + k[21] * t159;
-        let s102 = s83 + k[21] * t145 * t142;
-        let s103 = s58 - k[15] * t101;
-        let s104 = s57 - t31 * t51 * k[15];
-        let t160 = -(p.ys * t141 * t143 * t145);
-        let t161 = -(t36 * t25 * t40 * k[15]);
-        let t162 = -(k[15] * t42);
-        let t163 = k[13] * (-t140 * t141 * t143 - t144 * t142);
-        let t164 = theta_cbdot * (t163 - p.ys * t159);
-        let t165 = -(k[15] * (-t24 * t36 * t41 - t27 * t40));
-        let t166 = p.ys * t140 * t143;
-        let t167 = t24 * t40 * k[15];
-        let t168 = -(t143 * t145 * k[13]);
-        let t169 = theta_cbdot * (t168 - p.ys * t145 * t142);
-        let t170 = t41 * t25 * k[15];
-        let t171 = p.ys * t141 * t143 * t145;
-        let t172 = theta_cbdot * (p.ys * t159 + t163);
-        let t173 = -(p.ys * t140 * t143);
-        let t174 = theta_cbdot * (p.ys * t145 * t142 + t168);
-        let t175 = -(t38 * t31 * t51 * k[15]);
-        let t176 = -(k[15] * t53);
-        let t177 = -(k[15] * (-t30 * t38 * t52 - t33 * t51));
-        let t178 = t30 * t51 * k[15];
-        let t179 = t52 * t31 * k[15];
+        let t130 = phi_cb.sin();
+        let t131 = psi_cb.sin();
+        let t132 = theta_cb.cos();
+        let t133 = theta_cb.sin();
+        let t134 = psi_cb.cos();
+        let t135 = phi_cb.cos();
+        let t136 = t130 * t134 * t132 + t131 * t133;
+        let t137 = k[13] * t136;
+        let t138 = p.lb * t131 * t135;
+        let t139 = -(p.lb * t131 * t135);
+        let t140 = t130 * t131 * t133 + t134 * t132;
+        let t141 = t133 * t134 - t130 * t131 * t132;
+        let t142 = k[13] * t141;
+        let t143 = t135 * t134 * t132 * k[13];
+        let t144 = t131 * t135 * t132 * k[13];
+        let t145 = -(t130 * t132 * k[13]);
+        let s44 = y_cb + k[13] * (t130 * t131 * t132 - t133 * t134);
+        let s45 = z_cb + t135 * t132 * k[13];
+        let s46 = p.lb * t135 * t134 + t137;
+        let s47 = t137 - p.lb * t135 * t134;
+        let s48 = p.yd * (t130 * t133 * t134 - t131 * t132) + k[14] * t136;
+        let s49 = -p.lb * t130 - z_fb;
+        let s50 = t138 - y_fb;
+        let s51 = p.lb * t130 - z_rb;
+        let s52 = t139 - y_rb;
+        let s53 = p.lb - k[15] * t43;
+        let s54 = k[16] - k[15] * t32;
+        let s55 = y_cb + p.yd * t140;
+        let s56 = y_cbdot - y_fbdot;
+        let s57 = y_cbdot - y_rbdot;
+        let s58 = p.yd * t133 * t135 + z_cb;
+        let s59 = z_cbdot - z_fbdot;
+        let s60 = z_cbdot - z_rbdot;
+        let s61 = t138 + t142;
+        let s62 = t143 - p.lb * t130 * t134;
+        let s63 = p.lb * t130 * t134 + t143;
+        let s64 = t139 + t142;
+        let s65 = p.lb * t130 * t131 + t144;
+        let s66 = t144 - p.lb * t130 * t131;
+        let s67 = t145 - p.lb * t135;
+        let s68 = p.lb * t135 + t145;
+        let s69 = p.yd * t54 - k[17] * t32;
+        let s70 = 2.0_f64 * y_cb + k[18] * t140;
+        let s71 = k[18] * t133 * t135 + 2.0_f64 * z_cb;
+        let s72 = t130 * (-p.yd * t133 - t132 * k[14]);
+        let s73 = t135 * (t134 * (p.yd * t133 + t132 * k[14]));
+        let s74 = t131 * (t135 * (p.yd * t133 + t132 * k[14]));
+        let s75 = p.yd * (-t130 * t131 * t133 - t134 * t132) + k[14] * t141;
+        let s76 = k[19] * t140 - 2.0_f64 * y_cb;
+        let s77 = k[19] * t133 * t135 - 2.0_f64 * z_cb;
+        let s78 = p.yd * t93 - k[17] * t43;
+        let t146 = t130 * t133 * t134 - t131 * t132;
+        let t147 = -(p.ys * t146);
+        let t148 = p.ys * t146;
+        let t149 = t130 * t131 * t132 - t133 * t134;
+        let s79 = p.lb * t135 * t134 + s48;
+        let s80 = t147 + s46;
+        let s81 = t147 + s47;
+        let s82 = t148 + s46;
+        let s83 = t148 + s47;
+        let s84 = s44 - p.ys * t140;
+        let s85 = p.ys * t140 + s44;
+        let s86 = s45 - p.ys * t133 * t135;
+        let s87 = p.ys * t133 * t135 + s45;
+        let s88 = s50 - k[15] * t52;
+        let s89 = s49 - t15 * t30 * k[15];
+        let s90 = s48 - p.lb * t135 * t134;
+        let s91 = s55 + k[14] * t149;
+        let s92 = s58 + t135 * t132 * k[14];
+        let s93 = s70 + k[20] * t149;
+        let s94 = s71 + k[20] * t135 * t132;
+        let s95 = s76 + k[21] * t149;
+        let s96 = s77 + k[21] * t135 * t132;
+        let s97 = s52 - k[15] * t91;
+        let s98 = s51 - t21 * t41 * k[15];
+        let t150 = -(p.ys * t131 * t133 * t135);
+        let t151 = -(t26 * t15 * t30 * k[15]);
+        let t152 = -(k[15] * t32);
+        let t153 = k[13] * (-t130 * t131 * t133 - t134 * t132);
+        let t154 = theta_cbdot * (t153 - p.ys * t149);
+        let t155 = -(k[15] * (-t14 * t26 * t31 - t17 * t30));
+        let t156 = p.ys * t130 * t133;
+        let t157 = t14 * t30 * k[15];
+        let t158 = -(t133 * t135 * k[13]);
+        let t159 = theta_cbdot * (t158 - p.ys * t135 * t132);
+        let t160 = t31 * t15 * k[15];
+        let t161 = p.ys * t131 * t133 * t135;
+        let t162 = theta_cbdot * (p.ys * t149 + t153);
+        let t163 = -(p.ys * t130 * t133);
+        let t164 = theta_cbdot * (p.ys * t135 * t132 + t158);
+        let t165 = -(t28 * t21 * t41 * k[15]);
+        let t166 = -(k[15] * t43);
+        let t167 = -(k[15] * (-t20 * t28 * t42 - t23 * t41));
+        let t168 = t20 * t41 * k[15];
+        let t169 = t42 * t21 * k[15];
+        let s99 = p.csy
+            * (phi_cbdot * (t150 + s66) + phi_fbdot * (p.ys * t26 * t31 * t15 + t151)
+                + psi_cbdot * s80 + psi_fbdot * (p.ys * t54 + t152) + t154
+                + theta_fbdot * (p.ys * t52 + t155) + s56)
+            + p.ksy * (p.ys * t35 + s84 + s88);
+        let s100 = p.csz
+            * (phi_cbdot * (t156 + s67) + phi_fbdot * (t157 - p.ys * t14 * t31) + t159
+                + theta_fbdot * (p.ys * t15 * t30 + t160) + s59)
+            + p.ksz * (k[25] + p.ys * t31 * t15 + s86 + s89);
+        let s101 = p.csy
+            * (phi_cbdot * (t161 + s66) + phi_fbdot * (t151 - p.ys * t26 * t31 * t15)
+                + psi_cbdot * s82 + psi_fbdot * (t152 - p.ys * t54) + t162
+                + theta_fbdot * (t155 - p.ys * t52) + s56)
+            + p.ksy * (s85 - p.ys * t35 + s88);
+        let s102 = p.csz
+            * (phi_cbdot * (t163 + s67) + phi_fbdot * (p.ys * t14 * t31 + t157) + t164
+                + theta_fbdot * (t160 - p.ys * t15 * t30) + s59)
+            + p.ksz * (k[25] - p.ys * t31 * t15 + s87 + s89);
+        let s103 = p.csy
+            * (phi_cbdot * (t150 + s65) + phi_rbdot * (p.ys * t28 * t42 * t21 + t165)
+                + psi_cbdot * s81 + psi_rbdot * (p.ys * t93 + t166) + t154
+                + theta_rbdot * (p.ys * t91 + t167) + s57)
+            + p.ksy * (p.ys * t46 + s97 + s84);
+        let s104 = p.csz
+            * (phi_cbdot * (t156 + s68) + phi_rbdot * (t168 - p.ys * t20 * t42) + t159
+                + theta_rbdot * (p.ys * t21 * t41 + t169) + s60)
+            + p.ksz * (k[25] + p.ys * t42 * t21 + s98 + s86);
         let s105 = p.csy
-            * (phi_cbdot * (t160 + s72) + phi_fbdot * (p.ys * t36 * t41 * t25 + t161)
-                + psi_cbdot * s86 + psi_fbdot * (p.ys * t64 + t162) + t164
-                + theta_fbdot * (p.ys * t62 + t165) + s62)
-            + p.ksy * (p.ys * t45 + s90 + s94);
+            * (phi_cbdot * (t161 + s65) + phi_rbdot * (t165 - p.ys * t28 * t42 * t21)
+                + psi_cbdot * s83 + psi_rbdot * (t166 - p.ys * t93) + t162
+                + theta_rbdot * (t167 - p.ys * t91) + s57)
+            + p.ksy * (s97 - p.ys * t46 + s85);
         let s106 = p.csz
-            * (phi_cbdot * (t166 + s73) + phi_fbdot * (t167 - p.ys * t24 * t41) + t169
-                + theta_fbdot * (p.ys * t25 * t40 + t170) + s65)
-            + p.ksz * (k[25] + p.ys * t41 * t25 + s92 + s95);
-        let s107 = p.csy
-            * (phi_cbdot * (t171 + s72) + phi_fbdot * (t161 - p.ys * t36 * t41 * t25)
-                + psi_cbdot * s88 + psi_fbdot * (t162 - p.ys * t64) + t172
-                + theta_fbdot * (t165 - p.ys * t62) + s62)
-            + p.ksy * (s91 - p.ys * t45 + s94);
-        let s108 = p.csz
-            * (phi_cbdot * (t173 + s73) + phi_fbdot * (p.ys * t24 * t41 + t167) + t174
-                + theta_fbdot * (t170 - p.ys * t25 * t40) + s65)
-            + p.ksz * (k[25] - p.ys * t41 * t25 + s93 + s95);
-        let s109 = p.csy
-            * (phi_cbdot * (t160 + s71) + phi_rbdot * (p.ys * t38 * t52 * t31 + t175)
-                + psi_cbdot * s87 + psi_rbdot * (p.ys * t103 + t176) + t164
-                + theta_rbdot * (p.ys * t101 + t177) + s63)
-            + p.ksy * (p.ys * t56 + s103 + s90);
-        let s110 = p.csz
-            * (phi_cbdot * (t166 + s74) + phi_rbdot * (t178 - p.ys * t30 * t52) + t169
-                + theta_rbdot * (p.ys * t31 * t51 + t179) + s66)
-            + p.ksz * (k[25] + p.ys * t52 * t31 + s104 + s92);
-        let s111 = p.csy
-            * (phi_cbdot * (t171 + s71) + phi_rbdot * (t175 - p.ys * t38 * t52 * t31)
-                + psi_cbdot * s89 + psi_rbdot * (t176 - p.ys * t103) + t172
-                + theta_rbdot * (t177 - p.ys * t101) + s63)
-            + p.ksy * (s103 - p.ys * t56 + s91);
-        let s112 = p.csz
-            * (phi_cbdot * (t173 + s74) + phi_rbdot * (p.ys * t30 * t52 + t178) + t174
-                + theta_rbdot * (t179 - p.ys * t31 * t51) + s66)
-            + p.ksz * (k[25] - p.ys * t52 * t31 + s104 + s93);
-        let t180 = k[26] * t141 * t145;
-        let t181 = t180 - 2.0_f64 * y_rb + k[18] * t56 + s99 + k[27] * t101;
-        let t182 = p.lb + s84 + s96;
-        let t183 = t31 * (p.yd * t52 - t51 * k[17]) + k[25] + s57 + s98;
-        let t184 = p.yd * t56 + s58 + s97 - k[17] * t101;
-        let t185 = 2.0_f64 * t182 * (p.lb * t140 * t144 + s79)
-            + 2.0_f64 * t183 * (p.lb * t145 + s78)
-            + 2.0_f64 * (p.lb * t140 * t141 + s80) * t184;
-        let t186 = 1.0_f64 / (t182.powi(2) + t183.powi(2) + t184.powi(2)).sqrt();
-        let t187 = 2.0_f64 * t182 * (t31 * (t33 * (p.yd * t52 - t51 * k[17])))
-            + 2.0_f64 * t183 * (t30 * (t51 * k[17] - p.yd * t52))
-            + 2.0_f64 * (t38 * (t31 * (p.yd * t52 - t51 * k[17]))) * t184;
-        let t188 = 2.0_f64 * s96 * t184 + 2.0_f64 * t182 * (t148 + s81);
-        let t189 = -t30 * t38 * t52 - t33 * t51;
-        let t190 = t52 * t33 - t30 * t38 * t51;
-        let t191 = 2.0_f64 * s84 * t184 + 2.0_f64 * t182 * (p.yd * t189 - k[17] * t190);
-        let t192 = t141 * t142 - t140 * t143 * t144;
-        let t193 = p.yd * t146 + k[14] * t192;
-        let t194 = t145 * (p.yd * t142 - t143 * k[14]);
-        let t195 = -t140 * t141 * t143 - t144 * t142;
-        let t196 = p.yd * t159 + k[14] * t195;
-        let t197 = 2.0_f64 * t182 * t193 + 2.0_f64 * t183 * t194 + 2.0_f64 * t196 * t184;
-        let t198 = t38 * t51 - t30 * t52 * t33;
-        let t199 = 2.0_f64 * t182 * (p.yd * t53 - k[17] * t198)
-            + 2.0_f64 * t183 * (t31 * (p.yd * t51 + t52 * k[17]))
-            + 2.0_f64 * t184 * (p.yd * t101 - k[17] * t189);
-        let t200 = k[28] * t141 * t145;
-        let t201 = t200 + 2.0_f64 * y_rb + k[19] * t56 + s101 + k[29] * t101;
-        let t202 = k[28] * t140;
-        let t203 = t31 * (k[18] * t52 + k[27] * t51) + k[30] + t202 - 2.0_f64 * z_rb
-            + s100;
-        let t204 = k[26] * t140;
-        let t205 = t31 * (k[19] * t52 + k[29] * t51) + k[31] + t204 + 2.0_f64 * z_rb
-            + s102;
-        let t206 = t186
-            * (-0.5_f64 * phi_cbdot * t185 - 0.5_f64 * phi_rbdot * t187
-                - 0.5_f64 * psi_cbdot * t188 - 0.5_f64 * psi_rbdot * t191
-                - 0.5_f64 * theta_cbdot * t197 - 0.5_f64 * theta_rbdot * t199
-                - 0.5_f64 * y_cbdot * t181 - 0.5_f64 * y_rbdot * t201
-                - 0.5_f64 * z_cbdot * t203 - 0.5_f64 * z_rbdot * t205);
-        let t207 = t25 * (p.yd * t41 - t40 * k[17]) + k[25] + s55 + s98;
-        let t208 = k[16] + s85 + s75;
-        let t209 = p.yd * t45 + s56 + s97 - k[17] * t62;
-        let t210 = 2.0_f64 * t207 * (s78 - p.lb * t145)
-            + 2.0_f64 * t208 * (s79 - p.lb * t140 * t144)
-            + 2.0_f64 * (s80 - p.lb * t140 * t141) * t209;
-        let t211 = 1.0_f64 / (t207.powi(2) + t208.powi(2) + t209.powi(2)).sqrt();
-        let t212 = 2.0_f64 * t207 * (t24 * (t40 * k[17] - p.yd * t41))
-            + 2.0_f64 * t208 * (t25 * (t27 * (p.yd * t41 - t40 * k[17])))
-            + 2.0_f64 * (t36 * (t25 * (p.yd * t41 - t40 * k[17]))) * t209;
-        let t213 = 2.0_f64 * s85 * t209 + 2.0_f64 * t208 * (t149 + s81);
-        let t214 = -t24 * t36 * t41 - t27 * t40;
-        let t215 = t41 * t27 - t24 * t36 * t40;
-        let t216 = 2.0_f64 * s75 * t209 + 2.0_f64 * t208 * (p.yd * t214 - k[17] * t215);
-        let t217 = 2.0_f64 * t207 * t194 + 2.0_f64 * t208 * t193 + 2.0_f64 * t196 * t209;
-        let t218 = t36 * t40 - t24 * t41 * t27;
-        let t219 = 2.0_f64 * t207 * (t25 * (p.yd * t40 + t41 * k[17]))
-            + 2.0_f64 * t208 * (p.yd * t42 - k[17] * t218)
-            + 2.0_f64 * t209 * (p.yd * t62 - k[17] * t214);
-        let t220 = t200 - 2.0_f64 * y_fb + k[18] * t45 + s99 + k[27] * t62;
-        let t221 = t180 + 2.0_f64 * y_fb + k[19] * t45 + s101 + k[29] * t62;
-        let t222 = t25 * (k[18] * t41 + k[27] * t40) + k[30] + t204 - 2.0_f64 * z_fb
-            + s100;
-        let t223 = t25 * (k[19] * t41 + k[29] * t40) + k[31] + t202 + 2.0_f64 * z_fb
-            + s102;
-        let t224 = t211
-            * (-0.5_f64 * phi_cbdot * t210 - 0.5_f64 * phi_fbdot * t212
-                - 0.5_f64 * psi_cbdot * t213 - 0.5_f64 * psi_fbdot * t216
-                - 0.5_f64 * theta_cbdot * t217 - 0.5_f64 * theta_fbdot * t219
-                - 0.5_f64 * y_cbdot * t220 - 0.5_f64 * y_fbdot * t221
-                - 0.5_f64 * z_cbdot * t222 - 0.5_f64 * z_fbdot * t223);
-        let t225 = t160 + s71;
-        let t226 = p.ys * t38 * t52 * t31 + t175;
-        let t227 = p.ys * t103;
-        let t228 = t227 + t176;
-        let t229 = t163 - p.ys * t159;
-        let t230 = p.ys * t101 + t177;
-        let t231 = t160 + s72;
-        let t232 = p.ys * t36 * t41 * t25 + t161;
-        let t233 = p.ys * t64;
-        let t234 = t233 + t162;
-        let t235 = p.ys * t62 + t165;
-        let t236 = t171 + s71;
-        let t237 = t175 - p.ys * t38 * t52 * t31;
-        let t238 = -(p.ys * t103);
-        let t239 = t238 + t176;
-        let t240 = p.ys * t159 + t163;
-        let t241 = t177 - p.ys * t101;
-        let t242 = t171 + s72;
-        let t243 = t161 - p.ys * t36 * t41 * t25;
-        let t244 = -(p.ys * t64);
-        let t245 = t244 + t162;
-        let t246 = t165 - p.ys * t62;
-        let t247 = t173 + s73;
-        let t248 = p.ys * t24 * t41 + t167;
-        let t249 = p.ys * t145 * t142 + t168;
-        let t250 = t170 - p.ys * t25 * t40;
-        let t251 = t173 + s74;
-        let t252 = p.ys * t30 * t52 + t178;
-        let t253 = t179 - p.ys * t31 * t51;
-        let t254 = t166 + s73;
-        let t255 = t167 - p.ys * t24 * t41;
-        let t256 = t168 - p.ys * t145 * t142;
-        let t257 = p.ys * t25 * t40 + t170;
-        let t258 = t166 + s74;
-        let t259 = t178 - p.ys * t30 * t52;
-        let t260 = p.ys * t31 * t51 + t179;
-        let t261 = theta_cbdot - psi_cbdot * t140;
-        let t262 = phi_cbdot * t142 + psi_cbdot * t143 * t145;
-        let t263 = psi_cbdot * t145 * t142 - phi_cbdot * t143;
-        let t264 = -phi_cbdot * t142 - psi_cbdot * t143 * t145;
-        let t265 = k[35] + s110;
-        let t266 = k[35] + s112;
-        let t267 = k[35] + s106;
-        let t268 = k[35] + s108;
-        let t269 = -(p.ys * t143 * t145 * t144);
-        let t270 = t269 + s68;
-        let t271 = -(t25 * t27 * t40 * k[15]);
-        let t272 = p.ys * t41 * t25 * t27 + t271;
-        let t273 = -(p.ys * t195);
-        let t274 = t273 + s70;
-        let t275 = -(k[15] * t215);
-        let t276 = p.ys * t214 + t275;
-        let t277 = k[13] * t192;
-        let t278 = t277 - p.ys * t146;
-        let t279 = theta_cbdot * t278;
-        let t280 = -(k[15] * t218);
-        let t281 = p.ys * t42 + t280;
-        let t282 = p.csx
-            * (phi_cbdot * t270 + phi_fbdot * t272 + psi_cbdot * t274 + psi_fbdot * t276
-                + t279 + theta_fbdot * t281) + p.ksx * (t233 + s60 + s86);
-        let t283 = t269 + s69;
-        let t284 = -(t31 * t33 * t51 * k[15]);
-        let t285 = p.ys * t52 * t31 * t33 + t284;
-        let t286 = t273 + s67;
-        let t287 = -(k[15] * t190);
-        let t288 = p.ys * t189 + t287;
-        let t289 = -(k[15] * t198);
-        let t290 = p.ys * t53 + t289;
+            * (phi_cbdot * (t163 + s68) + phi_rbdot * (p.ys * t20 * t42 + t168) + t164
+                + theta_rbdot * (t169 - p.ys * t21 * t41) + s60)
+            + p.ksz * (k[25] - p.ys * t42 * t21 + s98 + s87);
+        let t170 = k[26] * t131 * t135;
+        let t171 = t170 - 2.0_f64 * y_rb + k[18] * t46 + s93 + k[27] * t91;
+        let t172 = p.lb + s78 + s90;
+        let t173 = t21 * (p.yd * t42 - t41 * k[17]) + k[25] + s51 + s92;
+        let t174 = p.yd * t46 + s52 + s91 - k[17] * t91;
+        let t175 = 2.0_f64 * t172 * (p.lb * t130 * t134 + s73)
+            + 2.0_f64 * t173 * (p.lb * t135 + s72)
+            + 2.0_f64 * (p.lb * t130 * t131 + s74) * t174;
+        let t176 = 1.0_f64 / (t172.powi(2) + t173.powi(2) + t174.powi(2)).sqrt();
+        let t177 = 2.0_f64 * t172 * (t21 * (t23 * (p.yd * t42 - t41 * k[17])))
+            + 2.0_f64 * t173 * (t20 * (t41 * k[17] - p.yd * t42))
+            + 2.0_f64 * (t28 * (t21 * (p.yd * t42 - t41 * k[17]))) * t174;
+        let t178 = 2.0_f64 * s90 * t174 + 2.0_f64 * t172 * (t138 + s75);
+        let t179 = -t20 * t28 * t42 - t23 * t41;
+        let t180 = t42 * t23 - t20 * t28 * t41;
+        let t181 = 2.0_f64 * s78 * t174 + 2.0_f64 * t172 * (p.yd * t179 - k[17] * t180);
+        let t182 = t131 * t132 - t130 * t133 * t134;
+        let t183 = p.yd * t136 + k[14] * t182;
+        let t184 = t135 * (p.yd * t132 - t133 * k[14]);
+        let t185 = -t130 * t131 * t133 - t134 * t132;
+        let t186 = p.yd * t149 + k[14] * t185;
+        let t187 = 2.0_f64 * t172 * t183 + 2.0_f64 * t173 * t184 + 2.0_f64 * t186 * t174;
+        let t188 = t28 * t41 - t20 * t42 * t23;
+        let t189 = 2.0_f64 * t172 * (p.yd * t43 - k[17] * t188)
+            + 2.0_f64 * t173 * (t21 * (p.yd * t41 + t42 * k[17]))
+            + 2.0_f64 * t174 * (p.yd * t91 - k[17] * t179);
+        let t190 = k[28] * t131 * t135;
+        let t191 = t190 + 2.0_f64 * y_rb + k[19] * t46 + s95 + k[29] * t91;
+        let t192 = k[28] * t130;
+        let t193 = t21 * (k[18] * t42 + k[27] * t41) + k[30] + t192 - 2.0_f64 * z_rb
+            + s94;
+        let t194 = k[26] * t130;
+        let t195 = t21 * (k[19] * t42 + k[29] * t41) + k[31] + t194 + 2.0_f64 * z_rb
+            + s96;
+        let t196 = t176
+            * (-0.5_f64 * phi_cbdot * t175 - 0.5_f64 * phi_rbdot * t177
+                - 0.5_f64 * psi_cbdot * t178 - 0.5_f64 * psi_rbdot * t181
+                - 0.5_f64 * theta_cbdot * t187 - 0.5_f64 * theta_rbdot * t189
+                - 0.5_f64 * y_cbdot * t171 - 0.5_f64 * y_rbdot * t191
+                - 0.5_f64 * z_cbdot * t193 - 0.5_f64 * z_rbdot * t195);
+        let t197 = t15 * (p.yd * t31 - t30 * k[17]) + k[25] + s49 + s92;
+        let t198 = k[16] + s79 + s69;
+        let t199 = p.yd * t35 + s50 + s91 - k[17] * t52;
+        let t200 = 2.0_f64 * t197 * (s72 - p.lb * t135)
+            + 2.0_f64 * t198 * (s73 - p.lb * t130 * t134)
+            + 2.0_f64 * (s74 - p.lb * t130 * t131) * t199;
+        let t201 = 1.0_f64 / (t197.powi(2) + t198.powi(2) + t199.powi(2)).sqrt();
+        let t202 = 2.0_f64 * t197 * (t14 * (t30 * k[17] - p.yd * t31))
+            + 2.0_f64 * t198 * (t15 * (t17 * (p.yd * t31 - t30 * k[17])))
+            + 2.0_f64 * (t26 * (t15 * (p.yd * t31 - t30 * k[17]))) * t199;
+        let t203 = 2.0_f64 * s79 * t199 + 2.0_f64 * t198 * (t139 + s75);
+        let t204 = -t14 * t26 * t31 - t17 * t30;
+        let t205 = t31 * t17 - t14 * t26 * t30;
+        let t206 = 2.0_f64 * s69 * t199 + 2.0_f64 * t198 * (p.yd * t204 - k[17] * t205);
+        let t207 = 2.0_f64 * t197 * t184 + 2.0_f64 * t198 * t183 + 2.0_f64 * t186 * t199;
+        let t208 = t26 * t30 - t14 * t31 * t17;
+        let t209 = 2.0_f64 * t197 * (t15 * (p.yd * t30 + t31 * k[17]))
+            + 2.0_f64 * t198 * (p.yd * t32 - k[17] * t208)
+            + 2.0_f64 * t199 * (p.yd * t52 - k[17] * t204);
+        let t210 = t190 - 2.0_f64 * y_fb + k[18] * t35 + s93 + k[27] * t52;
+        let t211 = t170 + 2.0_f64 * y_fb + k[19] * t35 + s95 + k[29] * t52;
+        let t212 = t15 * (k[18] * t31 + k[27] * t30) + k[30] + t194 - 2.0_f64 * z_fb
+            + s94;
+        let t213 = t15 * (k[19] * t31 + k[29] * t30) + k[31] + t192 + 2.0_f64 * z_fb
+            + s96;
+        let t214 = t201
+            * (-0.5_f64 * phi_cbdot * t200 - 0.5_f64 * phi_fbdot * t202
+                - 0.5_f64 * psi_cbdot * t203 - 0.5_f64 * psi_fbdot * t206
+                - 0.5_f64 * theta_cbdot * t207 - 0.5_f64 * theta_fbdot * t209
+                - 0.5_f64 * y_cbdot * t210 - 0.5_f64 * y_fbdot * t211
+                - 0.5_f64 * z_cbdot * t212 - 0.5_f64 * z_fbdot * t213);
+        let t215 = t150 + s65;
+        let t216 = p.ys * t28 * t42 * t21 + t165;
+        let t217 = p.ys * t93;
+        let t218 = t217 + t166;
+        let t219 = t153 - p.ys * t149;
+        let t220 = p.ys * t91 + t167;
+        let t221 = t150 + s66;
+        let t222 = p.ys * t26 * t31 * t15 + t151;
+        let t223 = p.ys * t54;
+        let t224 = t223 + t152;
+        let t225 = p.ys * t52 + t155;
+        let t226 = t161 + s65;
+        let t227 = t165 - p.ys * t28 * t42 * t21;
+        let t228 = -(p.ys * t93);
+        let t229 = t228 + t166;
+        let t230 = p.ys * t149 + t153;
+        let t231 = t167 - p.ys * t91;
+        let t232 = t161 + s66;
+        let t233 = t151 - p.ys * t26 * t31 * t15;
+        let t234 = -(p.ys * t54);
+        let t235 = t234 + t152;
+        let t236 = t155 - p.ys * t52;
+        let t237 = t163 + s67;
+        let t238 = p.ys * t14 * t31 + t157;
+        let t239 = p.ys * t135 * t132 + t158;
+        let t240 = t160 - p.ys * t15 * t30;
+        let t241 = t163 + s68;
+        let t242 = p.ys * t20 * t42 + t168;
+        let t243 = t169 - p.ys * t21 * t41;
+        let t244 = t156 + s67;
+        let t245 = t157 - p.ys * t14 * t31;
+        let t246 = t158 - p.ys * t135 * t132;
+        let t247 = p.ys * t15 * t30 + t160;
+        let t248 = t156 + s68;
+        let t249 = t168 - p.ys * t20 * t42;
+        let t250 = p.ys * t21 * t41 + t169;
+        let t251 = theta_cbdot - psi_cbdot * t130;
+        let t252 = phi_cbdot * t132 + psi_cbdot * t133 * t135;
+        let t253 = psi_cbdot * t135 * t132 - phi_cbdot * t133;
+        let t254 = -phi_cbdot * t132 - psi_cbdot * t133 * t135;
+        let t255 = k[35] + s104;
+        let t256 = k[35] + s106;
+        let t257 = k[35] + s100;
+        let t258 = k[35] + s102;
+        let t259 = -(p.ys * t133 * t135 * t134);
+        let t260 = t259 + s62;
+        let t261 = -(t15 * t17 * t30 * k[15]);
+        let t262 = p.ys * t31 * t15 * t17 + t261;
+        let t263 = -(p.ys * t185);
+        let t264 = t263 + s64;
+        let t265 = -(k[15] * t205);
+        let t266 = p.ys * t204 + t265;
+        let t267 = k[13] * t182;
+        let t268 = t267 - p.ys * t136;
+        let t269 = theta_cbdot * t268;
+        let t270 = -(k[15] * t208);
+        let t271 = p.ys * t32 + t270;
+        let t272 = p.csx
+            * (phi_cbdot * t260 + phi_fbdot * t262 + psi_cbdot * t264 + psi_fbdot * t266
+                + t269 + theta_fbdot * t271) + p.ksx * (t223 + s54 + s80);
+        let t273 = t259 + s63;
+        let t274 = -(t21 * t23 * t41 * k[15]);
+        let t275 = p.ys * t42 * t21 * t23 + t274;
+        let t276 = t263 + s61;
+        let t277 = -(k[15] * t180);
+        let t278 = p.ys * t179 + t277;
+        let t279 = -(k[15] * t188);
+        let t280 = p.ys * t43 + t279;
+        let t281 = p.csx
+            * (phi_cbdot * t273 + phi_rbdot * t275 + psi_cbdot * t276 + psi_rbdot * t278
+                + t269 + theta_rbdot * t280) + p.ksx * (t217 + s53 + s81);
+        let t282 = p.ys * t133 * t135 * t134;
+        let t283 = t282 + s62;
+        let t284 = t261 - p.ys * t31 * t15 * t17;
+        let t285 = p.ys * t185;
+        let t286 = t285 + s64;
+        let t287 = t265 - p.ys * t204;
+        let t288 = p.ys * t136 + t267;
+        let t289 = theta_cbdot * t288;
+        let t290 = t270 - p.ys * t32;
         let t291 = p.csx
-            * (phi_cbdot * t283 + phi_rbdot * t285 + psi_cbdot * t286 + psi_rbdot * t288
-                + t279 + theta_rbdot * t290) + p.ksx * (t227 + s59 + s87);
-        let t292 = p.ys * t143 * t145 * t144;
-        let t293 = t292 + s68;
-        let t294 = t271 - p.ys * t41 * t25 * t27;
-        let t295 = p.ys * t195;
-        let t296 = t295 + s70;
-        let t297 = t275 - p.ys * t214;
-        let t298 = p.ys * t146 + t277;
-        let t299 = theta_cbdot * t298;
-        let t300 = t280 - p.ys * t42;
-        let t301 = p.csx
-            * (phi_cbdot * t293 + phi_fbdot * t294 + psi_cbdot * t296 + psi_fbdot * t297
-                + t299 + theta_fbdot * t300) + p.ksx * (t244 + s60 + s88);
-        let t302 = t292 + s69;
-        let t303 = t284 - p.ys * t52 * t31 * t33;
-        let t304 = t295 + s67;
-        let t305 = t287 - p.ys * t189;
-        let t306 = t289 - p.ys * t53;
-        let t307 = p.csx
-            * (phi_cbdot * t302 + phi_rbdot * t303 + psi_cbdot * t304 + psi_rbdot * t305
-                + t299 + theta_rbdot * t306) + p.ksx * (t238 + s59 + s89);
-        let t308 = psi_cbdot
-            * (t140 * (-p.Icy * t143 * t262 - p.Icz * t142 * t263)
-                + -p.Icx * t145 * t261)
-            + k[32] * (t206 * t185 * t186 + t224 * t210 * t211)
-            + -phi_cbdot * (psi_cbdot * (t140 * (t143 * (t142 * (p.Icz - p.Icy)))))
+            * (phi_cbdot * t283 + phi_fbdot * t284 + psi_cbdot * t286 + psi_fbdot * t287
+                + t289 + theta_fbdot * t290) + p.ksx * (t234 + s54 + s82);
+        let t292 = t282 + s63;
+        let t293 = t274 - p.ys * t42 * t21 * t23;
+        let t294 = t285 + s61;
+        let t295 = t277 - p.ys * t179;
+        let t296 = t279 - p.ys * t43;
+        let t297 = p.csx
+            * (phi_cbdot * t292 + phi_rbdot * t293 + psi_cbdot * t294 + psi_rbdot * t295
+                + t289 + theta_rbdot * t296) + p.ksx * (t228 + s53 + s83);
+        let t298 = psi_cbdot
+            * (t130 * (-p.Icy * t133 * t252 - p.Icz * t132 * t253)
+                + -p.Icx * t135 * t251)
+            + k[32] * (t196 * t175 * t176 + t214 * t200 * t201)
+            + -phi_cbdot * (psi_cbdot * (t130 * (t133 * (t132 * (p.Icz - p.Icy)))))
             - theta_cbdot
-                * (p.Icy * (t142 * t263 - t143 * t262)
-                    + p.Icz * (-t143 * t264 - t142 * t263)) - s109 * t225 - s111 * t236
-            - s105 * t231 - s107 * t242 - t265 * t258 - t266 * t251 - t267 * t254
-            - t268 * t247 - t270 * t282 - t283 * t291 - t301 * t293 - t307 * t302;
-        let t309 = t140.powi(2);
-        let t310 = t143.powi(2);
-        let t311 = t145.powi(2);
-        let t312 = t142.powi(2);
-        let t313 = t311 * (p.Icy * t310 + p.Icz * t312) + p.Icx * t309;
-        let t314 = p.Icy * t312 + p.Icz * t310;
-        let t315 = t143 * (t145 * (t142 * (p.Icy - p.Icz)));
-        let t316 = t313 * t314 - t315.powi(2);
-        let t317 = 1.0_f64 / (p.Icx * t316 - k[36] * t309 * t314);
-        let t318 = k[32] * (t206 * t188 * t186 + t224 * t213 * t211)
+                * (p.Icy * (t132 * t253 - t133 * t252)
+                    + p.Icz * (-t133 * t254 - t132 * t253)) - s103 * t215 - s105 * t226
+            - s99 * t221 - s101 * t232 - t255 * t248 - t256 * t241 - t257 * t244
+            - t258 * t237 - t260 * t272 - t273 * t281 - t291 * t283 - t297 * t292;
+        let t299 = t130.powi(2);
+        let t300 = t133.powi(2);
+        let t301 = t135.powi(2);
+        let t302 = t132.powi(2);
+        let t303 = t301 * (p.Icy * t300 + p.Icz * t302) + p.Icx * t299;
+        let t304 = p.Icy * t302 + p.Icz * t300;
+        let t305 = t133 * (t135 * (t132 * (p.Icy - p.Icz)));
+        let t306 = t303 * t304 - t305.powi(2);
+        let t307 = 1.0_f64 / (p.Icx * t306 - k[36] * t299 * t304);
+        let t308 = k[32] * (t196 * t178 * t176 + t214 * t203 * t201)
             + -phi_cbdot
-                * (t140
-                    * (psi_cbdot * (t145 * (p.Icx - p.Icy * t310 - p.Icz * t312))
-                        + -p.Icy * t143 * t262 - p.Icz * t142 * t263)
-                    + -p.Icx * t145 * t261)
+                * (t130
+                    * (psi_cbdot * (t135 * (p.Icx - p.Icy * t300 - p.Icz * t302))
+                        + -p.Icy * t133 * t252 - p.Icz * t132 * t253)
+                    + -p.Icx * t135 * t251)
             - theta_cbdot
-                * (t145
-                    * (p.Icy * (t143 * t263 + t142 * t262)
-                        + p.Icz * (t142 * t264 - t143 * t263))) - s109 * s87 - s111 * s89
-            - s86 * s105 - s88 * s107 - t286 * t291 - t274 * t282 - t301 * t296
-            - t307 * t304;
-        let t319 = t263 * (p.Icy * t262 + p.Icz * t264)
-            + k[32] * (t206 * t197 * t186 + t224 * t217 * t211) + t229 * (-s109 - s105)
-            + t240 * (-s111 - s107) + t256 * (-t265 - t267) + t249 * (-t266 - t268)
-            + t278 * (-t282 - t291) + t298 * (-t301 - t307)
-            + p.Icx * phi_cbdot * psi_cbdot * t145;
-        let t320 = t24.powi(2);
-        let t321 = theta_fbdot - psi_fbdot * t24;
-        let t322 = phi_fbdot * t40 + psi_fbdot * t41 * t25;
-        let t323 = psi_fbdot * t25 * t40 - phi_fbdot * t41;
-        let t324 = -phi_fbdot * t40 - psi_fbdot * t41 * t25;
-        let t325 = p.a * (F_r_pf3 - F_r_pf1 - F_r_pf2 + F_r_pf4)
+                * (t135
+                    * (p.Icy * (t133 * t253 + t132 * t252)
+                        + p.Icz * (t132 * t254 - t133 * t253))) - s103 * s81 - s105 * s83
+            - s80 * s99 - s82 * s101 - t276 * t281 - t264 * t272 - t291 * t286
+            - t297 * t294;
+        let t309 = t253 * (p.Icy * t252 + p.Icz * t254)
+            + k[32] * (t196 * t187 * t176 + t214 * t207 * t201) + t219 * (-s103 - s99)
+            + t230 * (-s105 - s101) + t246 * (-t255 - t257) + t239 * (-t256 - t258)
+            + t268 * (-t272 - t281) + t288 * (-t291 - t297)
+            + p.Icx * phi_cbdot * psi_cbdot * t135;
+        let t310 = t14.powi(2);
+        let t311 = theta_fbdot - psi_fbdot * t14;
+        let t312 = phi_fbdot * t30 + psi_fbdot * t31 * t15;
+        let t313 = psi_fbdot * t15 * t30 - phi_fbdot * t31;
+        let t314 = -phi_fbdot * t30 - psi_fbdot * t31 * t15;
+        let t315 = p.a * (F_r_pf3 - F_r_pf1 - F_r_pf2 + F_r_pf4)
             + psi_fbdot
-                * (t24 * (-p.Iby * t41 * t322 - p.Ibz * t40 * t323)
-                    + -p.Ibx * t25 * t321)
-            + F_s_qf1 * (t27 * (t29 * (t24 * t76 + t25 * (t78 - t27 * t80))))
-            + F_s_qf2 * (t27 * (t29 * (t24 * t84 + t25 * (t86 - t27 * t88))))
-            + F_s_qf3 * (t27 * (t29 * (t24 * t91 + t25 * (t78 - t27 * t92))))
-            + F_s_qf4 * (t27 * (t29 * (t24 * t93 + t25 * (t86 - t27 * t94))))
-            + F_s_rf1 * (t27 * (t29 * (t24 * t96 + t25 * (t78 - t27 * t98))))
-            + F_s_rf2 * (t27 * (t29 * (t24 * t99 + t25 * (t86 - t27 * t100))))
-            + k[32] * t224 * t212 * t211
-            - phi_fbdot * (psi_fbdot * (t24 * (t41 * (t40 * (p.Ibz - p.Iby)))))
+                * (t14 * (-p.Iby * t31 * t312 - p.Ibz * t30 * t313)
+                    + -p.Ibx * t15 * t311)
+            + F_s_qf1 * (t17 * (t19 * (t14 * t66 + t15 * (t68 - t17 * t70))))
+            + F_s_qf2 * (t17 * (t19 * (t14 * t74 + t15 * (t76 - t17 * t78))))
+            + F_s_qf3 * (t17 * (t19 * (t14 * t81 + t15 * (t68 - t17 * t82))))
+            + F_s_qf4 * (t17 * (t19 * (t14 * t83 + t15 * (t76 - t17 * t84))))
+            + F_s_rf1 * (t17 * (t19 * (t14 * t86 + t15 * (t68 - t17 * t88))))
+            + F_s_rf2 * (t17 * (t19 * (t14 * t89 + t15 * (t76 - t17 * t90))))
+            + k[32] * t214 * t202 * t201
+            - phi_fbdot * (psi_fbdot * (t14 * (t31 * (t30 * (p.Ibz - p.Iby)))))
             - theta_fbdot
-                * (p.Iby * (t40 * t323 - t41 * t322)
-                    + p.Ibz * (-t41 * t324 - t40 * t323)) - s105 * t232 - s107 * t243
-            - t267 * t255 - t268 * t248 - t294 * t301 - t282 * t272;
-        let t326 = t41.powi(2);
-        let t327 = t40.powi(2);
-        let t328 = t26 * (p.Iby * t326 + p.Ibz * t327) + p.Ibx * t320;
-        let t329 = p.Iby * t327 + p.Ibz * t326;
-        let t330 = t41 * (t25 * (t40 * (p.Iby - p.Ibz)));
-        let t331 = t328 * t329 - t330.powi(2);
-        let t332 = 1.0_f64 / (p.Ibx * t331 - k[39] * t320 * t329);
-        let t333 = p.B + y_fb;
-        let t334 = k[4] + y_fb;
-        let t335 = t24
-            * (t29
-                * (t333 * (F_s_qf1 + F_s_qf3 + F_s_rf1)
-                    + t334 * (F_s_qf2 + F_s_qf4 + F_s_rf2)))
+                * (p.Iby * (t30 * t313 - t31 * t312)
+                    + p.Ibz * (-t31 * t314 - t30 * t313)) - s99 * t222 - s101 * t233
+            - t257 * t245 - t258 * t238 - t284 * t291 - t272 * t262;
+        let t316 = t31.powi(2);
+        let t317 = t30.powi(2);
+        let t318 = t16 * (p.Iby * t316 + p.Ibz * t317) + p.Ibx * t310;
+        let t319 = p.Iby * t317 + p.Ibz * t316;
+        let t320 = t31 * (t15 * (t30 * (p.Iby - p.Ibz)));
+        let t321 = t318 * t319 - t320.powi(2);
+        let t322 = 1.0_f64 / (p.Ibx * t321 - k[39] * t310 * t319);
+        let t323 = p.B + y_fb;
+        let t324 = k[4] + y_fb;
+        let t325 = t14
+            * (t19
+                * (t323 * (F_s_qf1 + F_s_qf3 + F_s_rf1)
+                    + t324 * (F_s_qf2 + F_s_qf4 + F_s_rf2)))
             + p.ag * (F_r_qf2 - F_r_qf1 + F_r_qf3 - F_r_qf4)
-            + F_s_pf1 * (t25 * (t37 * (t27 * t66 - t36 * (t63 + s31))))
-            + F_s_pf2 * (t25 * (t37 * (t27 * t72 - t36 * (t63 + s30))))
-            + F_s_pf3 * (t25 * (t37 * (t27 * t73 - t36 * (t63 + s29))))
-            + F_s_pf4 * (t25 * (t37 * (t27 * t74 - t36 * (t63 + s28))))
-            + k[32] * t224 * t216 * t211
+            + F_s_pf1 * (t15 * (t27 * (t17 * t56 - t26 * (t53 + s25))))
+            + F_s_pf2 * (t15 * (t27 * (t17 * t62 - t26 * (t53 + s24))))
+            + F_s_pf3 * (t15 * (t27 * (t17 * t63 - t26 * (t53 + s23))))
+            + F_s_pf4 * (t15 * (t27 * (t17 * t64 - t26 * (t53 + s22))))
+            + k[32] * t214 * t206 * t201
             - phi_fbdot
-                * (t24
-                    * (psi_fbdot * (t25 * (p.Ibx - p.Iby * t326 - p.Ibz * t327))
-                        + -p.Iby * t41 * t322 - p.Ibz * t40 * t323)
-                    + -p.Ibx * t25 * t321)
+                * (t14
+                    * (psi_fbdot * (t15 * (p.Ibx - p.Iby * t316 - p.Ibz * t317))
+                        + -p.Iby * t31 * t312 - p.Ibz * t30 * t313)
+                    + -p.Ibx * t15 * t311)
             - theta_fbdot
-                * (t25
-                    * (p.Iby * (t41 * t323 + t40 * t322)
-                        + p.Ibz * (t40 * t324 - t41 * t323))) - s105 * t234 - s107 * t245
-            - t297 * t301 - t282 * t276;
-        let t336 = p.b * (F_r_pf2 - F_r_pf1 - F_r_pf3 + F_r_pf4)
-            + k[0] * (-F_r_qf1 - F_r_qf3) + k[1] * (-F_r_qf2 - F_r_qf4)
-            + t323 * (p.Iby * t322 + p.Ibz * t324)
+                * (t15
+                    * (p.Iby * (t31 * t313 + t30 * t312)
+                        + p.Ibz * (t30 * t314 - t31 * t313))) - s99 * t224 - s101 * t235
+            - t287 * t291 - t272 * t266;
+        let t326 = p.b * (F_r_pf2 - F_r_pf1 - F_r_pf3 + F_r_pf4)
+            + k[1] * (-F_r_qf1 - F_r_qf3) + k[0] * (-F_r_qf2 - F_r_qf4)
+            + t313 * (p.Iby * t312 + p.Ibz * t314)
             + F_s_pf1
-                * (t25
-                    * (t37
-                        * (t27 * (t70 - t24 * t66) - t36 * (t24 * (t67 + s28) + t69))))
+                * (t15
+                    * (t27
+                        * (t17 * (t60 - t14 * t56) - t26 * (t14 * (t57 + s22) + t59))))
             - F_r_rf1 * k[3] - F_r_rf2 * k[2]
             + F_s_pf2
-                * (t25
-                    * (t37
-                        * (t27 * (t70 - t24 * t72) - t36 * (t24 * (t67 + s29) + t69))))
+                * (t15
+                    * (t27
+                        * (t17 * (t60 - t14 * t62) - t26 * (t14 * (t57 + s23) + t59))))
             + F_s_pf3
-                * (t25
-                    * (t37
-                        * (t27 * (t70 - t24 * t73) - t36 * (t24 * (t67 + s30) + t69))))
+                * (t15
+                    * (t27
+                        * (t17 * (t60 - t14 * t63) - t26 * (t14 * (t57 + s24) + t59))))
             + F_s_pf4
-                * (t25
-                    * (t37
-                        * (t27 * (t70 - t24 * t74) - t36 * (t24 * (t67 + s31) + t69))))
+                * (t15
+                    * (t27
+                        * (t17 * (t60 - t14 * t64) - t26 * (t14 * (t57 + s25) + t59))))
             + F_s_qf1
-                * (t29
-                    * (t24 * (t81 + t36 * t25 * t76)
-                        + t25 * t27 * (t82 - t36 * t25 * t80)))
+                * (t19
+                    * (t14 * (t71 + t26 * t15 * t66)
+                        + t15 * t17 * (t72 - t26 * t15 * t70)))
             + F_s_qf2
-                * (t29
-                    * (t24 * (t89 + t36 * t25 * t84)
-                        + t25 * t27 * (t90 - t36 * t25 * t88)))
+                * (t19
+                    * (t14 * (t79 + t26 * t15 * t74)
+                        + t15 * t17 * (t80 - t26 * t15 * t78)))
             + F_s_qf3
-                * (t29
-                    * (t24 * (t81 + t36 * t25 * t91)
-                        + t25 * t27 * (t82 - t36 * t25 * t92)))
+                * (t19
+                    * (t14 * (t71 + t26 * t15 * t81)
+                        + t15 * t17 * (t72 - t26 * t15 * t82)))
             + F_s_qf4
-                * (t29
-                    * (t24 * (t89 + t36 * t25 * t93)
-                        + t25 * t27 * (t90 - t36 * t25 * t94)))
+                * (t19
+                    * (t14 * (t79 + t26 * t15 * t83)
+                        + t15 * t17 * (t80 - t26 * t15 * t84)))
             + F_s_rf1
-                * (t29
-                    * (t24 * (t81 + t36 * t25 * t96)
-                        + t25 * t27 * (t82 - t36 * t25 * t98)))
+                * (t19
+                    * (t14 * (t71 + t26 * t15 * t86)
+                        + t15 * t17 * (t72 - t26 * t15 * t88)))
             + F_s_rf2
-                * (t29
-                    * (t24 * (t89 + t36 * t25 * t99)
-                        + t25 * t27 * (t90 - t36 * t25 * t100)))
-            + p.Ibx * phi_fbdot * psi_fbdot * t25 + k[32] * t224 * t219 * t211
-            - s105 * t235 - s107 * t246 - t267 * t257 - t268 * t250 - t300 * t301
-            - t282 * t281;
-        let t337 = t30.powi(2);
-        let t338 = theta_rbdot - psi_rbdot * t30;
-        let t339 = phi_rbdot * t51 + psi_rbdot * t52 * t31;
-        let t340 = psi_rbdot * t31 * t51 - phi_rbdot * t52;
-        let t341 = -phi_rbdot * t51 - psi_rbdot * t52 * t31;
-        let t342 = p.a * (F_r_pb3 - F_r_pb1 - F_r_pb2 + F_r_pb4)
+                * (t19
+                    * (t14 * (t79 + t26 * t15 * t89)
+                        + t15 * t17 * (t80 - t26 * t15 * t90)))
+            + p.Ibx * phi_fbdot * psi_fbdot * t15 + k[32] * t214 * t209 * t201
+            - s99 * t225 - s101 * t236 - t257 * t247 - t258 * t240 - t290 * t291
+            - t272 * t271;
+        let t327 = t20.powi(2);
+        let t328 = theta_rbdot - psi_rbdot * t20;
+        let t329 = phi_rbdot * t41 + psi_rbdot * t42 * t21;
+        let t330 = psi_rbdot * t21 * t41 - phi_rbdot * t42;
+        let t331 = -phi_rbdot * t41 - psi_rbdot * t42 * t21;
+        let t332 = p.a * (F_r_pb3 - F_r_pb1 - F_r_pb2 + F_r_pb4)
             + psi_rbdot
-                * (t30 * (-p.Iby * t52 * t339 - p.Ibz * t51 * t340)
-                    + -p.Ibx * t31 * t338)
-            + F_s_qb1 * (t33 * (t35 * (t30 * t115 + t31 * (t117 - t33 * t119))))
-            + F_s_qb2 * (t33 * (t35 * (t30 * t123 + t31 * (t125 - t33 * t127))))
-            + F_s_qb3 * (t33 * (t35 * (t30 * t130 + t31 * (t117 - t33 * t131))))
-            + F_s_qb4 * (t33 * (t35 * (t30 * t132 + t31 * (t125 - t33 * t133))))
-            + F_s_rb1 * (t33 * (t35 * (t30 * t135 + t31 * (t117 - t33 * t137))))
-            + F_s_rb2 * (t33 * (t35 * (t30 * t138 + t31 * (t125 - t33 * t139))))
-            + k[32] * t206 * t187 * t186
-            - phi_rbdot * (psi_rbdot * (t30 * (t52 * (t51 * (p.Ibz - p.Iby)))))
+                * (t20 * (-p.Iby * t42 * t329 - p.Ibz * t41 * t330)
+                    + -p.Ibx * t21 * t328)
+            + F_s_qb1 * (t23 * (t25 * (t20 * t105 + t21 * (t107 - t23 * t109))))
+            + F_s_qb2 * (t23 * (t25 * (t20 * t113 + t21 * (t115 - t23 * t117))))
+            + F_s_qb3 * (t23 * (t25 * (t20 * t120 + t21 * (t107 - t23 * t121))))
+            + F_s_qb4 * (t23 * (t25 * (t20 * t122 + t21 * (t115 - t23 * t123))))
+            + F_s_rb1 * (t23 * (t25 * (t20 * t125 + t21 * (t107 - t23 * t127))))
+            + F_s_rb2 * (t23 * (t25 * (t20 * t128 + t21 * (t115 - t23 * t129))))
+            + k[32] * t196 * t177 * t176
+            - phi_rbdot * (psi_rbdot * (t20 * (t42 * (t41 * (p.Ibz - p.Iby)))))
             - theta_rbdot
-                * (p.Iby * (t51 * t340 - t52 * t339)
-                    + p.Ibz * (-t52 * t341 - t51 * t340)) - s109 * t226 - s111 * t237
-            - t265 * t259 - t266 * t252 - t303 * t307 - t291 * t285;
-        let t343 = t52.powi(2);
-        let t344 = t51.powi(2);
-        let t345 = t32 * (p.Iby * t343 + p.Ibz * t344) + p.Ibx * t337;
-        let t346 = p.Iby * t344 + p.Ibz * t343;
-        let t347 = t52 * (t31 * (t51 * (p.Iby - p.Ibz)));
-        let t348 = t345 * t346 - t347.powi(2);
-        let t349 = 1.0_f64 / (p.Ibx * t348 - k[39] * t337 * t346);
-        let t350 = p.B + y_rb;
-        let t351 = k[4] + y_rb;
-        let t352 = t30
-            * (t35
-                * (t350 * (F_s_qb1 + F_s_qb3 + F_s_rb1)
-                    + t351 * (F_s_qb2 + F_s_qb4 + F_s_rb2)))
+                * (p.Iby * (t41 * t330 - t42 * t329)
+                    + p.Ibz * (-t42 * t331 - t41 * t330)) - s103 * t216 - s105 * t227
+            - t255 * t249 - t256 * t242 - t293 * t297 - t281 * t275;
+        let t333 = t42.powi(2);
+        let t334 = t41.powi(2);
+        let t335 = t22 * (p.Iby * t333 + p.Ibz * t334) + p.Ibx * t327;
+        let t336 = p.Iby * t334 + p.Ibz * t333;
+        let t337 = t42 * (t21 * (t41 * (p.Iby - p.Ibz)));
+        let t338 = t335 * t336 - t337.powi(2);
+        let t339 = 1.0_f64 / (p.Ibx * t338 - k[39] * t327 * t336);
+        let t340 = p.B + y_rb;
+        let t341 = k[4] + y_rb;
+        let t342 = t20
+            * (t25
+                * (t340 * (F_s_qb1 + F_s_qb3 + F_s_rb1)
+                    + t341 * (F_s_qb2 + F_s_qb4 + F_s_rb2)))
             + p.ag * (F_r_qb2 - F_r_qb1 + F_r_qb3 - F_r_qb4)
-            + F_s_pb1 * (t31 * (t39 * (t33 * t105 - t38 * (t102 + s41))))
-            + F_s_pb2 * (t31 * (t39 * (t33 * t111 - t38 * (t102 + s40))))
-            + F_s_pb3 * (t31 * (t39 * (t33 * t112 - t38 * (t102 + s39))))
-            + F_s_pb4 * (t31 * (t39 * (t33 * t113 - t38 * (t102 + s38))))
-            + k[32] * t206 * t191 * t186
+            + F_s_pb1 * (t21 * (t29 * (t23 * t95 - t28 * (t92 + s35))))
+            + F_s_pb2 * (t21 * (t29 * (t23 * t101 - t28 * (t92 + s34))))
+            + F_s_pb3 * (t21 * (t29 * (t23 * t102 - t28 * (t92 + s33))))
+            + F_s_pb4 * (t21 * (t29 * (t23 * t103 - t28 * (t92 + s32))))
+            + k[32] * t196 * t181 * t176
             - phi_rbdot
-                * (t30
-                    * (psi_rbdot * (t31 * (p.Ibx - p.Iby * t343 - p.Ibz * t344))
-                        + -p.Iby * t52 * t339 - p.Ibz * t51 * t340)
-                    + -p.Ibx * t31 * t338)
+                * (t20
+                    * (psi_rbdot * (t21 * (p.Ibx - p.Iby * t333 - p.Ibz * t334))
+                        + -p.Iby * t42 * t329 - p.Ibz * t41 * t330)
+                    + -p.Ibx * t21 * t328)
             - theta_rbdot
-                * (t31
-                    * (p.Iby * (t52 * t340 + t51 * t339)
-                        + p.Ibz * (t51 * t341 - t52 * t340))) - s109 * t228 - s111 * t239
-            - t305 * t307 - t291 * t288;
-        let t353 = p.b * (F_r_pb2 - F_r_pb1 - F_r_pb3 + F_r_pb4)
-            + k[0] * (-F_r_qb1 - F_r_qb3) + k[1] * (-F_r_qb2 - F_r_qb4)
-            + t340 * (p.Iby * t339 + p.Ibz * t341)
+                * (t21
+                    * (p.Iby * (t42 * t330 + t41 * t329)
+                        + p.Ibz * (t41 * t331 - t42 * t330))) - s103 * t218 - s105 * t229
+            - t295 * t297 - t281 * t278;
+        let t343 = p.b * (F_r_pb2 - F_r_pb1 - F_r_pb3 + F_r_pb4)
+            + k[1] * (-F_r_qb1 - F_r_qb3) + k[0] * (-F_r_qb2 - F_r_qb4)
+            + t330 * (p.Iby * t329 + p.Ibz * t331)
             + F_s_pb1
-                * (t31
-                    * (t39
-                        * (t33 * (t109 - t30 * t105)
-                            - t38 * (t30 * (t106 + s38) + t108)))) - F_r_rb1 * k[3]
-            - F_r_rb2 * k[2]
+                * (t21
+                    * (t29
+                        * (t23 * (t99 - t20 * t95) - t28 * (t20 * (t96 + s32) + t98))))
+            - F_r_rb1 * k[3] - F_r_rb2 * k[2]
             + F_s_pb2
-                * (t31
-                    * (t39
-                        * (t33 * (t109 - t30 * t111)
-                            - t38 * (t30 * (t106 + s39) + t108))))
+                * (t21
+                    * (t29
+                        * (t23 * (t99 - t20 * t101) - t28 * (t20 * (t96 + s33) + t98))))
             + F_s_pb3
-                * (t31
-                    * (t39
-                        * (t33 * (t109 - t30 * t112)
-                            - t38 * (t30 * (t106 + s40) + t108))))
+                * (t21
+                    * (t29
+                        * (t23 * (t99 - t20 * t102) - t28 * (t20 * (t96 + s34) + t98))))
             + F_s_pb4
-                * (t31
-                    * (t39
-                        * (t33 * (t109 - t30 * t113)
-                            - t38 * (t30 * (t106 + s41) + t108))))
+                * (t21
+                    * (t29
+                        * (t23 * (t99 - t20 * t103) - t28 * (t20 * (t96 + s35) + t98))))
             + F_s_qb1
-                * (t35
-                    * (t30 * (t120 + t38 * t31 * t115)
-                        + t31 * t33 * (t121 - t38 * t31 * t119)))
+                * (t25
+                    * (t20 * (t110 + t28 * t21 * t105)
+                        + t21 * t23 * (t111 - t28 * t21 * t109)))
             + F_s_qb2
-                * (t35
-                    * (t30 * (t128 + t38 * t31 * t123)
-                        + t31 * t33 * (t129 - t38 * t31 * t127)))
+                * (t25
+                    * (t20 * (t118 + t28 * t21 * t113)
+                        + t21 * t23 * (t119 - t28 * t21 * t117)))
             + F_s_qb3
-                * (t35
-                    * (t30 * (t120 + t38 * t31 * t130)
-                        + t31 * t33 * (t121 - t38 * t31 * t131)))
+                * (t25
+                    * (t20 * (t110 + t28 * t21 * t120)
+                        + t21 * t23 * (t111 - t28 * t21 * t121)))
             + F_s_qb4
-                * (t35
-                    * (t30 * (t128 + t38 * t31 * t132)
-                        + t31 * t33 * (t129 - t38 * t31 * t133)))
+                * (t25
+                    * (t20 * (t118 + t28 * t21 * t122)
+                        + t21 * t23 * (t119 - t28 * t21 * t123)))
             + F_s_rb1
-                * (t35
-                    * (t30 * (t120 + t38 * t31 * t135)
-                        + t31 * t33 * (t121 - t38 * t31 * t137)))
+                * (t25
+                    * (t20 * (t110 + t28 * t21 * t125)
+                        + t21 * t23 * (t111 - t28 * t21 * t127)))
             + F_s_rb2
-                * (t35
-                    * (t30 * (t128 + t38 * t31 * t138)
-                        + t31 * t33 * (t129 - t38 * t31 * t139)))
-            + p.Ibx * phi_rbdot * psi_rbdot * t31 + k[32] * t206 * t199 * t186
-            - s109 * t230 - s111 * t241 - t265 * t260 - t266 * t253 - t306 * t307
-            - t291 * t290;
+                * (t25
+                    * (t20 * (t118 + t28 * t21 * t128)
+                        + t21 * t23 * (t119 - t28 * t21 * t129)))
+            + p.Ibx * phi_rbdot * psi_rbdot * t21 + k[32] * t196 * t189 * t176
+            - s103 * t220 - s105 * t231 - t255 * t250 - t256 * t243 - t296 * t297
+            - t281 * t280;
         [
             k[33]
                 * (p.csy
-                    * (-(phi_cbdot * t225 + phi_rbdot * t226 + psi_cbdot * s87
-                        + psi_rbdot * t228 + t164 + theta_rbdot * t230 + s63)
-                        - (phi_cbdot * t231 + phi_fbdot * t232 + psi_cbdot * s86
-                            + psi_fbdot * t234 + t164 + theta_fbdot * t235 + s62)
-                        - (phi_cbdot * t236 + phi_rbdot * t237 + psi_cbdot * s89
-                            + psi_rbdot * t239 + t172 + theta_rbdot * t241 + s63)
-                        - (phi_cbdot * t242 + phi_fbdot * t243 + psi_cbdot * s88
-                            + psi_fbdot * t245 + t172 + theta_fbdot * t246 + s62))
+                    * (-(phi_cbdot * t215 + phi_rbdot * t216 + psi_cbdot * s81
+                        + psi_rbdot * t218 + t154 + theta_rbdot * t220 + s57)
+                        - (phi_cbdot * t221 + phi_fbdot * t222 + psi_cbdot * s80
+                            + psi_fbdot * t224 + t154 + theta_fbdot * t225 + s56)
+                        - (phi_cbdot * t226 + phi_rbdot * t227 + psi_cbdot * s83
+                            + psi_rbdot * t229 + t162 + theta_rbdot * t231 + s57)
+                        - (phi_cbdot * t232 + phi_fbdot * t233 + psi_cbdot * s82
+                            + psi_fbdot * t235 + t162 + theta_fbdot * t236 + s56))
                     + p.ksy
-                        * (-(s91 - p.ys * t45 + s94) - (s103 - p.ys * t56 + s91)
-                            - (p.ys * t45 + s90 + s94) - (p.ys * t56 + s103 + s90))
-                    + k[32] * (t181 * t206 * t186 + t224 * t220 * t211)),
+                        * (-(s85 - p.ys * t35 + s88) - (s97 - p.ys * t46 + s85)
+                            - (p.ys * t35 + s84 + s88) - (p.ys * t46 + s97 + s84))
+                    + k[32] * (t171 * t196 * t176 + t214 * t210 * t201)),
             k[33]
                 * (p.csz
-                    * (-(phi_cbdot * t247 + phi_fbdot * t248 + t174 + theta_fbdot * t250
-                        + s65)
-                        - (phi_cbdot * t251 + phi_rbdot * t252 + t174
-                            + theta_rbdot * t253 + s66)
-                        - (phi_cbdot * t254 + phi_fbdot * t255 + t169
-                            + theta_fbdot * t257 + s65)
-                        - (phi_cbdot * t258 + phi_rbdot * t259 + t169
-                            + theta_rbdot * t260 + s66))
+                    * (-(phi_cbdot * t237 + phi_fbdot * t238 + t164 + theta_fbdot * t240
+                        + s59)
+                        - (phi_cbdot * t241 + phi_rbdot * t242 + t164
+                            + theta_rbdot * t243 + s60)
+                        - (phi_cbdot * t244 + phi_fbdot * t245 + t159
+                            + theta_fbdot * t247 + s59)
+                        - (phi_cbdot * t248 + phi_rbdot * t249 + t159
+                            + theta_rbdot * t250 + s60))
                     + p.ksz
-                        * (-(k[25] - p.ys * t41 * t25 + s93 + s95)
-                            - (k[25] - p.ys * t52 * t31 + s104 + s93)
-                            - (k[25] + p.ys * t41 * t25 + s92 + s95)
-                            - (k[25] + p.ys * t52 * t31 + s104 + s92))
-                    + k[32] * (t222 * t224 * t211 + t203 * t206 * t186) + k[34]),
-            t317 * (p.Icx * (t140 * (t318 * t314 - t308 * t315)) + t319 * t316),
-            t317
-                * (p.Icx * (t315 * (-t140 * t319 - t318))
-                    + t308 * (p.Icx * t313 - k[36] * t309)),
-            p.Icx * (t317 * (t314 * (t140 * t319 + t318) + -t308 * t315)),
+                        * (-(k[25] - p.ys * t31 * t15 + s87 + s89)
+                            - (k[25] - p.ys * t42 * t21 + s98 + s87)
+                            - (k[25] + p.ys * t31 * t15 + s86 + s89)
+                            - (k[25] + p.ys * t42 * t21 + s98 + s86))
+                    + k[32] * (t212 * t214 * t201 + t193 * t196 * t176) + k[34]),
+            t307 * (p.Icx * (t130 * (t308 * t304 - t298 * t305)) + t309 * t306),
+            t307
+                * (p.Icx * (t305 * (-t130 * t309 - t308))
+                    + t298 * (p.Icx * t303 - k[36] * t299)),
+            p.Icx * (t307 * (t304 * (t130 * t309 + t308) + -t298 * t305)),
             k[37]
-                * (t25 * (t27 * (t37 * (F_s_pf1 + F_s_pf2 + F_s_pf3 + F_s_pf4)))
+                * (t15 * (t17 * (t27 * (F_s_pf1 + F_s_pf2 + F_s_pf3 + F_s_pf4)))
                     + F_r_qf2 - F_r_qf1 - F_r_qf3 + F_r_qf4 - F_r_rf1 + F_r_rf2
-                    + k[32] * t221 * t224 * t211 + s105 + s107),
+                    + k[32] * t211 * t214 * t201 + s99 + s101),
             k[37]
-                * (t25
-                    * (t27
-                        * (t29
+                * (t15
+                    * (t17
+                        * (t19
                             * (F_s_qf1 + F_s_qf2 + F_s_qf3 + F_s_qf4 + F_s_rf1
                                 + F_s_rf2))) + k[38] + F_r_pf1 + F_r_pf2 + F_r_pf3 + F_r_pf4
-                    + k[32] * t224 * t223 * t211 + s106 + s108),
-            t332 * (p.Ibx * (t24 * (t335 * t329 - t325 * t330)) + t336 * t331),
-            t332
-                * (p.Ibx * (t330 * (-t24 * t336 - t335))
-                    + t325 * (p.Ibx * t328 - k[39] * t320)),
-            p.Ibx * (t332 * (t329 * (t24 * t336 + t335) + -t325 * t330)),
+                    + k[32] * t214 * t213 * t201 + s100 + s102),
+            t322 * (p.Ibx * (t14 * (t325 * t319 - t315 * t320)) + t326 * t321),
+            t322
+                * (p.Ibx * (t320 * (-t14 * t326 - t325))
+                    + t315 * (p.Ibx * t318 - k[39] * t310)),
+            p.Ibx * (t322 * (t319 * (t14 * t326 + t325) + -t315 * t320)),
             k[37]
-                * (t31 * (t33 * (t39 * (F_s_pb1 + F_s_pb2 + F_s_pb3 + F_s_pb4)))
+                * (t21 * (t23 * (t29 * (F_s_pb1 + F_s_pb2 + F_s_pb3 + F_s_pb4)))
                     + F_r_qb2 - F_r_qb1 - F_r_qb3 + F_r_qb4 - F_r_rb1 + F_r_rb2
-                    + k[32] * t206 * t201 * t186 + s109 + s111),
+                    + k[32] * t196 * t191 * t176 + s103 + s105),
             k[37]
-                * (t31
-                    * (t33
-                        * (t35
+                * (t21
+                    * (t23
+                        * (t25
                             * (F_s_qb1 + F_s_qb2 + F_s_qb3 + F_s_qb4 + F_s_rb1
                                 + F_s_rb2))) + k[38] + F_r_pb1 + F_r_pb2 + F_r_pb3 + F_r_pb4
-                    + k[32] * t206 * t205 * t186 + s110 + s112),
-            t349 * (p.Ibx * (t30 * (t352 * t346 - t342 * t347)) + t353 * t348),
-            t349
-                * (p.Ibx * (t347 * (-t30 * t353 - t352))
-                    + t342 * (p.Ibx * t345 - k[39] * t337)),
-            p.Ibx * (t349 * (t346 * (t30 * t353 + t352) + -t342 * t347)),
+                    + k[32] * t196 * t195 * t176 + s104 + s106),
+            t339 * (p.Ibx * (t20 * (t342 * t336 - t332 * t337)) + t343 * t338),
+            t339
+                * (p.Ibx * (t337 * (-t20 * t343 - t342))
+                    + t332 * (p.Ibx * t335 - k[39] * t327)),
+            p.Ibx * (t339 * (t336 * (t20 * t343 + t342) + -t332 * t337)),
             y_cbdot,
             z_cbdot,
             theta_cbdot,
@@ -9141,7 +9815,7 @@ impl Model4 {
         &self,
         t: f64,
         x: &[f64; 30],
-        x_r: &[f64; 15],
+        x_r: &[f64; 40],
     ) -> [::runtime::TyreOutput; 20] {
         let p = &self.params;
         let d = &self.derived;
@@ -9150,366 +9824,353 @@ impl Model4 {
         theta_fbdot, phi_fbdot, psi_fbdot, y_rbdot, z_rbdot, theta_rbdot, phi_rbdot,
         psi_rbdot, y_cb, z_cb, theta_cb, phi_cb, psi_cb, y_fb, z_fb, theta_fb, phi_fb,
         psi_fb, y_rb, z_rb, theta_rb, phi_rb, psi_rb] = *x;
-        let [y_cb_r, z_cb_r, theta_cb_r, phi_cb_r, psi_cb_r, y_fb_r, z_fb_r, theta_fb_r,
-        phi_fb_r, psi_fb_r, y_rb_r, z_rb_r, theta_rb_r, phi_rb_r, psi_rb_r] = *x_r;
-        let s0 = z_fb_r - z_fb;
-        let s1 = z_rb_r - z_rb;
-        let s2 = y_fb - y_fb_r;
-        let s3 = y_fb_r - y_fb;
-        let s4 = y_rb - y_rb_r;
-        let s5 = y_rb_r - y_rb;
-        let s6 = theta_fbdot * k[0] + y_fbdot;
-        let s7 = theta_rbdot * k[0] + y_rbdot;
-        let s8 = p.b * theta_fbdot - z_fbdot;
-        let s9 = -p.b * theta_fbdot - z_fbdot;
-        let s10 = theta_fbdot * k[1] - y_fbdot;
-        let s11 = p.b * theta_rbdot - z_rbdot;
-        let s12 = -p.b * theta_rbdot - z_rbdot;
-        let s13 = theta_rbdot * k[1] - y_rbdot;
-        let t6 = theta_fb - theta_fb_r;
-        let t7 = theta_rb - theta_rb_r;
-        let s14 = s0 - p.b * t6;
-        let s15 = p.b * t6 + s0;
-        let s16 = s2 - t6 * k[1];
-        let s17 = s3 - k[0] * t6;
-        let s18 = s1 - p.b * t7;
-        let s19 = p.b * t7 + s1;
-        let s20 = s4 - t7 * k[1];
-        let s21 = s5 - k[0] * t7;
-        let t8 = phi_fb - phi_fb_r;
-        let t9 = p.a * t8;
-        let t10 = -(p.a * t8);
-        let t11 = -(p.a * phi_fbdot);
-        let t12 = psi_fb - psi_fb_r;
-        let t13 = p.ag * t12;
-        let t14 = -(p.ag * t12);
-        let t15 = -(p.ag * psi_fbdot);
-        let t16 = phi_rb - phi_rb_r;
-        let t17 = p.a * t16;
-        let t18 = -(p.a * t16);
-        let t19 = -(p.a * phi_rbdot);
-        let t20 = psi_rb - psi_rb_r;
-        let t21 = p.ag * t20;
-        let t22 = -(p.ag * t20);
-        let t23 = -(p.ag * psi_rbdot);
-        let dS_pf1 = t9 + s15;
-        let dSdot_pf1 = p.a * phi_fbdot + s8;
-        let dS_pf2 = t9 + s14;
-        let dSdot_pf2 = p.a * phi_fbdot + s9;
-        let dS_pf3 = t10 + s15;
-        let dSdot_pf3 = t11 + s8;
-        let dS_pf4 = t10 + s14;
-        let dSdot_pf4 = t11 + s9;
-        let dS_qf1 = t13 + s16;
-        let dSdot_qf1 = p.ag * psi_fbdot + s6;
-        let dS_qf2 = t14 + s17;
-        let dSdot_qf2 = t15 + s10;
-        let dS_qf3 = t14 + s16;
-        let dSdot_qf3 = t15 + s6;
-        let dS_qf4 = t13 + s17;
-        let dSdot_qf4 = p.ag * psi_fbdot + s10;
-        let dS_rf1 = s2 - t6 * k[2];
-        let dSdot_rf1 = theta_fbdot * k[3] + y_fbdot;
-        let dS_rf2 = s3 - k[3] * t6;
-        let dSdot_rf2 = theta_fbdot * k[2] - y_fbdot;
-        let dS_pb1 = t17 + s19;
-        let dSdot_pb1 = p.a * phi_rbdot + s11;
-        let dS_pb2 = t17 + s18;
-        let dSdot_pb2 = p.a * phi_rbdot + s12;
-        let dS_pb3 = t18 + s19;
-        let dSdot_pb3 = t19 + s11;
-        let dS_pb4 = t18 + s18;
-        let dSdot_pb4 = t19 + s12;
-        let dS_qb1 = t21 + s20;
-        let dSdot_qb1 = p.ag * psi_rbdot + s7;
-        let dS_qb2 = t22 + s21;
-        let dSdot_qb2 = t23 + s13;
-        let dS_qb3 = t22 + s20;
-        let dSdot_qb3 = t23 + s7;
-        let dS_qb4 = t21 + s21;
-        let dSdot_qb4 = p.ag * psi_rbdot + s13;
-        let dS_rb1 = s4 - t7 * k[2];
-        let dSdot_rb1 = theta_rbdot * k[3] + y_rbdot;
-        let dS_rb2 = s5 - k[3] * t7;
-        let dSdot_rb2 = theta_rbdot * k[2] - y_rbdot;
-        let t24 = phi_fb.sin();
-        let t25 = phi_fb.cos();
-        let t26 = t25.powi(2);
-        let t27 = psi_fb.cos();
-        let t28 = t26 * t27.powi(2);
-        let t29 = 1.0_f64 / (t24.powi(2) + t28).sqrt();
-        let t30 = phi_rb.sin();
-        let t31 = phi_rb.cos();
-        let t32 = t31.powi(2);
-        let t33 = psi_rb.cos();
-        let t34 = t32 * t33.powi(2);
-        let t35 = 1.0_f64 / (t30.powi(2) + t34).sqrt();
-        let t36 = psi_fb.sin();
-        let t37 = 1.0_f64 / (t36.powi(2) * t26 + t28).sqrt();
-        let t38 = psi_rb.sin();
-        let t39 = 1.0_f64 / (t38.powi(2) * t32 + t34).sqrt();
-        let t40 = theta_fb.cos();
-        let t41 = theta_fb.sin();
-        let t42 = t24 * t27 * t40 + t36 * t41;
-        let t43 = -(p.hb * t42);
-        let t44 = p.a * t36 * t25;
-        let t45 = t24 * t36 * t41 + t27 * t40;
-        let t46 = -(p.b * t45);
-        let t47 = p.b * t45;
-        let t48 = -(p.a * t36 * t25);
-        let t49 = k[1] * t42;
-        let t50 = t25 * t40 * k[1];
-        let t51 = theta_rb.cos();
-        let t52 = theta_rb.sin();
-        let t53 = t30 * t33 * t51 + t38 * t52;
-        let t54 = -(p.hb * t53);
-        let t55 = p.a * t38 * t31;
-        let t56 = t30 * t38 * t52 + t33 * t51;
-        let t57 = -(p.b * t56);
-        let t58 = p.b * t56;
-        let t59 = -(p.a * t38 * t31);
-        let t60 = k[1] * t53;
-        let t61 = t31 * t51 * k[1];
-        let s22 = t29 * (p.Vx * t24 + z_fbdot * t25 * t27);
-        let s23 = t35 * (p.Vx * t30 + z_rbdot * t31 * t33);
-        let s24 = t25 * (t37 * (y_fbdot * t27 - p.Vx * t36));
-        let s25 = t31 * (t39 * (y_rbdot * t33 - p.Vx * t38));
-        let s26 = p.a * t25 * t27 + t43;
-        let s27 = t43 - p.a * t25 * t27;
-        let s28 = t44 + t46;
-        let s29 = t44 + t47;
-        let s30 = t48 + t46;
-        let s31 = t48 + t47;
-        let s32 = p.ag * t25 * t27 + t49;
-        let s33 = t49 - p.ag * t25 * t27;
-        let s34 = t50 - p.ag * t24;
-        let s35 = p.ag * t24 + t50;
-        let s36 = p.a * t31 * t33 + t54;
-        let s37 = t54 - p.a * t31 * t33;
-        let s38 = t55 + t57;
-        let s39 = t55 + t58;
-        let s40 = t59 + t57;
-        let s41 = t59 + t58;
-        let s42 = p.ag * t31 * t33 + t60;
-        let s43 = t60 - p.ag * t31 * t33;
-        let s44 = t61 - p.ag * t30;
-        let s45 = p.ag * t30 + t61;
-        let s46 = psi_fbdot * t24 * (p.B + y_fb) * t29 + s22;
-        let s47 = psi_fbdot * t24 * t29 * (k[4] + y_fb) + s22;
-        let s48 = psi_rbdot * t30 * (p.B + y_rb) * t35 + s23;
-        let s49 = psi_rbdot * t30 * t35 * (k[4] + y_rb) + s23;
-        let t62 = t24 * t36 * t40 - t41 * t27;
-        let t63 = p.hb * t62;
-        let t64 = t24 * t41 * t27 - t36 * t40;
-        let t65 = -(p.b * t64);
-        let t66 = t65 + s26;
-        let t67 = -(p.hb * t62);
-        let t68 = k[5] - z_fb;
-        let t69 = t36 * t25 * t68;
-        let t70 = -(t25 * t27 * t68);
-        let t71 = p.b * t64;
-        let t72 = t71 + s26;
-        let t73 = t65 + s27;
-        let t74 = t71 + s27;
-        let t75 = -(p.B * t41 * t25);
-        let t76 = t75 + s34;
-        let t77 = k[4] - y_fb;
-        let t78 = -(t36 * t77);
-        let t79 = -(p.B * t64);
-        let t80 = t79 + s32;
-        let t81 = t24 * t77;
-        let t82 = t25 * t27 * t77;
-        let t83 = p.B * t41 * t25;
-        let t84 = t83 + s34;
-        let t85 = p.B - y_fb;
-        let t86 = -(t36 * t85);
-        let t87 = p.B * t64;
-        let t88 = t87 + s32;
-        let t89 = t24 * t85;
-        let t90 = t25 * t27 * t85;
-        let t91 = t75 + s35;
-        let t92 = t79 + s33;
-        let t93 = t83 + s35;
-        let t94 = t87 + s33;
-        let t95 = t25 * t40 * k[2];
-        let t96 = t75 + t95;
-        let t97 = k[2] * t42;
-        let t98 = t79 + t97;
-        let t99 = t83 + t95;
-        let t100 = t87 + t97;
-        let t101 = t30 * t38 * t51 - t52 * t33;
-        let t102 = p.hb * t101;
-        let t103 = t30 * t52 * t33 - t38 * t51;
-        let t104 = -(p.b * t103);
-        let t105 = t104 + s36;
-        let t106 = -(p.hb * t101);
-        let t107 = k[5] - z_rb;
-        let t108 = t38 * t31 * t107;
-        let t109 = -(t31 * t33 * t107);
-        let t110 = p.b * t103;
-        let t111 = t110 + s36;
-        let t112 = t104 + s37;
-        let t113 = t110 + s37;
-        let t114 = -(p.B * t52 * t31);
-        let t115 = t114 + s44;
-        let t116 = k[4] - y_rb;
-        let t117 = -(t38 * t116);
-        let t118 = -(p.B * t103);
-        let t119 = t118 + s42;
-        let t120 = t30 * t116;
-        let t121 = t31 * t33 * t116;
-        let t122 = p.B * t52 * t31;
-        let t123 = t122 + s44;
-        let t124 = p.B - y_rb;
-        let t125 = -(t38 * t124);
-        let t126 = p.B * t103;
-        let t127 = t126 + s42;
-        let t128 = t30 * t124;
-        let t129 = t31 * t33 * t124;
-        let t130 = t114 + s45;
-        let t131 = t118 + s43;
-        let t132 = t122 + s45;
-        let t133 = t126 + s43;
-        let t134 = t31 * t51 * k[2];
-        let t135 = t114 + t134;
-        let t136 = k[2] * t53;
-        let t137 = t118 + t136;
-        let t138 = t122 + t134;
-        let t139 = t126 + t136;
+        let [w_pf1, w_pf2, w_pf3, w_pf4, w_qf1, w_qf2, w_qf3, w_qf4, w_rf1, w_rf2, w_pb1,
+        w_pb2, w_pb3, w_pb4, w_qb1, w_qb2, w_qb3, w_qb4, w_rb1, w_rb2, wdot_pf1,
+        wdot_pf2, wdot_pf3, wdot_pf4, wdot_qf1, wdot_qf2, wdot_qf3, wdot_qf4, wdot_rf1,
+        wdot_rf2, wdot_pb1, wdot_pb2, wdot_pb3, wdot_pb4, wdot_qb1, wdot_qb2, wdot_qb3,
+        wdot_qb4, wdot_rb1, wdot_rb2] = *x_r;
+        let s0 = y_fb - theta_fb * k[0];
+        let s1 = theta_fbdot * k[1] + y_fbdot;
+        let s2 = y_rb - theta_rb * k[0];
+        let s3 = theta_rbdot * k[1] + y_rbdot;
+        let s4 = -p.b * theta_fb - z_fb;
+        let s5 = p.b * theta_fb - z_fb;
+        let s6 = p.b * theta_fbdot - z_fbdot;
+        let s7 = -p.b * theta_fbdot - z_fbdot;
+        let s8 = -theta_fb * k[1] - y_fb;
+        let s9 = theta_fbdot * k[0] - y_fbdot;
+        let s10 = -p.b * theta_rb - z_rb;
+        let s11 = p.b * theta_rb - z_rb;
+        let s12 = p.b * theta_rbdot - z_rbdot;
+        let s13 = -p.b * theta_rbdot - z_rbdot;
+        let s14 = -theta_rb * k[1] - y_rb;
+        let s15 = theta_rbdot * k[0] - y_rbdot;
+        let t6 = -(p.a * phi_fb);
+        let t7 = -(p.a * phi_fbdot);
+        let t8 = -(p.ag * psi_fb);
+        let t9 = -(p.ag * psi_fbdot);
+        let t10 = -(p.a * phi_rb);
+        let t11 = -(p.a * phi_rbdot);
+        let t12 = -(p.ag * psi_rb);
+        let t13 = -(p.ag * psi_rbdot);
+        let dS_pf1 = p.a * phi_fb + w_pf1 + s5;
+        let dSdot_pf1 = p.a * phi_fbdot + wdot_pf1 + s6;
+        let dS_pf2 = p.a * phi_fb + w_pf2 + s4;
+        let dSdot_pf2 = p.a * phi_fbdot + wdot_pf2 + s7;
+        let dS_pf3 = t6 + w_pf3 + s5;
+        let dSdot_pf3 = t7 + wdot_pf3 + s6;
+        let dS_pf4 = t6 + w_pf4 + s4;
+        let dSdot_pf4 = t7 + wdot_pf4 + s7;
+        let dS_qf1 = p.ag * psi_fb + w_qf1 + s0;
+        let dSdot_qf1 = p.ag * psi_fbdot + wdot_qf1 + s1;
+        let dS_qf2 = t8 + w_qf2 + s8;
+        let dSdot_qf2 = t9 + wdot_qf2 + s9;
+        let dS_qf3 = t8 + w_qf3 + s0;
+        let dSdot_qf3 = t9 + wdot_qf3 + s1;
+        let dS_qf4 = p.ag * psi_fb + w_qf4 + s8;
+        let dSdot_qf4 = p.ag * psi_fbdot + wdot_qf4 + s9;
+        let dS_rf1 = w_rf1 - theta_fb * k[2] + y_fb;
+        let dSdot_rf1 = theta_fbdot * k[3] + wdot_rf1 + y_fbdot;
+        let dS_rf2 = w_rf2 - theta_fb * k[3] - y_fb;
+        let dSdot_rf2 = theta_fbdot * k[2] + wdot_rf2 - y_fbdot;
+        let dS_pb1 = p.a * phi_rb + w_pb1 + s11;
+        let dSdot_pb1 = p.a * phi_rbdot + wdot_pb1 + s12;
+        let dS_pb2 = p.a * phi_rb + w_pb2 + s10;
+        let dSdot_pb2 = p.a * phi_rbdot + wdot_pb2 + s13;
+        let dS_pb3 = t10 + w_pb3 + s11;
+        let dSdot_pb3 = t11 + wdot_pb3 + s12;
+        let dS_pb4 = t10 + w_pb4 + s10;
+        let dSdot_pb4 = t11 + wdot_pb4 + s13;
+        let dS_qb1 = p.ag * psi_rb + w_qb1 + s2;
+        let dSdot_qb1 = p.ag * psi_rbdot + wdot_qb1 + s3;
+        let dS_qb2 = t12 + w_qb2 + s14;
+        let dSdot_qb2 = t13 + wdot_qb2 + s15;
+        let dS_qb3 = t12 + w_qb3 + s2;
+        let dSdot_qb3 = t13 + wdot_qb3 + s3;
+        let dS_qb4 = p.ag * psi_rb + w_qb4 + s14;
+        let dSdot_qb4 = p.ag * psi_rbdot + wdot_qb4 + s15;
+        let dS_rb1 = w_rb1 - theta_rb * k[2] + y_rb;
+        let dSdot_rb1 = theta_rbdot * k[3] + wdot_rb1 + y_rbdot;
+        let dS_rb2 = w_rb2 - theta_rb * k[3] - y_rb;
+        let dSdot_rb2 = theta_rbdot * k[2] + wdot_rb2 - y_rbdot;
+        let t14 = phi_fb.sin();
+        let t15 = phi_fb.cos();
+        let t16 = t15.powi(2);
+        let t17 = psi_fb.cos();
+        let t18 = t16 * t17.powi(2);
+        let t19 = 1.0_f64 / (t14.powi(2) + t18).sqrt();
+        let t20 = phi_rb.sin();
+        let t21 = phi_rb.cos();
+        let t22 = t21.powi(2);
+        let t23 = psi_rb.cos();
+        let t24 = t22 * t23.powi(2);
+        let t25 = 1.0_f64 / (t20.powi(2) + t24).sqrt();
+        let t26 = psi_fb.sin();
+        let t27 = 1.0_f64 / (t26.powi(2) * t16 + t18).sqrt();
+        let t28 = psi_rb.sin();
+        let t29 = 1.0_f64 / (t28.powi(2) * t22 + t24).sqrt();
+        let t30 = theta_fb.cos();
+        let t31 = theta_fb.sin();
+        let t32 = t14 * t17 * t30 + t26 * t31;
+        let t33 = -(p.hb * t32);
+        let t34 = p.a * t26 * t15;
+        let t35 = t14 * t26 * t31 + t17 * t30;
+        let t36 = -(p.b * t35);
+        let t37 = p.b * t35;
+        let t38 = -(p.a * t26 * t15);
+        let t39 = k[0] * t32;
+        let t40 = t15 * t30 * k[0];
+        let t41 = theta_rb.cos();
+        let t42 = theta_rb.sin();
+        let t43 = t20 * t23 * t41 + t28 * t42;
+        let t44 = -(p.hb * t43);
+        let t45 = p.a * t28 * t21;
+        let t46 = t20 * t28 * t42 + t23 * t41;
+        let t47 = -(p.b * t46);
+        let t48 = p.b * t46;
+        let t49 = -(p.a * t28 * t21);
+        let t50 = k[0] * t43;
+        let t51 = t21 * t41 * k[0];
+        let s16 = t19 * (p.Vx * t14 + z_fbdot * t15 * t17);
+        let s17 = t25 * (p.Vx * t20 + z_rbdot * t21 * t23);
+        let s18 = t15 * (t27 * (y_fbdot * t17 - p.Vx * t26));
+        let s19 = t21 * (t29 * (y_rbdot * t23 - p.Vx * t28));
+        let s20 = p.a * t15 * t17 + t33;
+        let s21 = t33 - p.a * t15 * t17;
+        let s22 = t34 + t36;
+        let s23 = t34 + t37;
+        let s24 = t38 + t36;
+        let s25 = t38 + t37;
+        let s26 = p.ag * t15 * t17 + t39;
+        let s27 = t39 - p.ag * t15 * t17;
+        let s28 = t40 - p.ag * t14;
+        let s29 = p.ag * t14 + t40;
+        let s30 = p.a * t21 * t23 + t44;
+        let s31 = t44 - p.a * t21 * t23;
+        let s32 = t45 + t47;
+        let s33 = t45 + t48;
+        let s34 = t49 + t47;
+        let s35 = t49 + t48;
+        let s36 = p.ag * t21 * t23 + t50;
+        let s37 = t50 - p.ag * t21 * t23;
+        let s38 = t51 - p.ag * t20;
+        let s39 = p.ag * t20 + t51;
+        let s40 = psi_fbdot * t14 * (p.B + y_fb) * t19 + s16;
+        let s41 = psi_fbdot * t14 * t19 * (k[4] + y_fb) + s16;
+        let s42 = psi_rbdot * t20 * (p.B + y_rb) * t25 + s17;
+        let s43 = psi_rbdot * t20 * t25 * (k[4] + y_rb) + s17;
+        let t52 = t14 * t26 * t30 - t31 * t17;
+        let t53 = p.hb * t52;
+        let t54 = t14 * t31 * t17 - t26 * t30;
+        let t55 = -(p.b * t54);
+        let t56 = t55 + s20;
+        let t57 = -(p.hb * t52);
+        let t58 = k[5] - z_fb;
+        let t59 = t26 * t15 * t58;
+        let t60 = -(t15 * t17 * t58);
+        let t61 = p.b * t54;
+        let t62 = t61 + s20;
+        let t63 = t55 + s21;
+        let t64 = t61 + s21;
+        let t65 = -(p.B * t31 * t15);
+        let t66 = t65 + s28;
+        let t67 = k[4] - y_fb;
+        let t68 = -(t26 * t67);
+        let t69 = -(p.B * t54);
+        let t70 = t69 + s26;
+        let t71 = t14 * t67;
+        let t72 = t15 * t17 * t67;
+        let t73 = p.B * t31 * t15;
+        let t74 = t73 + s28;
+        let t75 = p.B - y_fb;
+        let t76 = -(t26 * t75);
+        let t77 = p.B * t54;
+        let t78 = t77 + s26;
+        let t79 = t14 * t75;
+        let t80 = t15 * t17 * t75;
+        let t81 = t65 + s29;
+        let t82 = t69 + s27;
+        let t83 = t73 + s29;
+        let t84 = t77 + s27;
+        let t85 = t15 * t30 * k[2];
+        let t86 = t65 + t85;
+        let t87 = k[2] * t32;
+        let t88 = t69 + t87;
+        let t89 = t73 + t85;
+        let t90 = t77 + t87;
+        let t91 = t20 * t28 * t41 - t42 * t23;
+        let t92 = p.hb * t91;
+        let t93 = t20 * t42 * t23 - t28 * t41;
+        let t94 = -(p.b * t93);
+        let t95 = t94 + s30;
+        let t96 = -(p.hb * t91);
+        let t97 = k[5] - z_rb;
+        let t98 = t28 * t21 * t97;
+        let t99 = -(t21 * t23 * t97);
+        let t100 = p.b * t93;
+        let t101 = t100 + s30;
+        let t102 = t94 + s31;
+        let t103 = t100 + s31;
+        let t104 = -(p.B * t42 * t21);
+        let t105 = t104 + s38;
+        let t106 = k[4] - y_rb;
+        let t107 = -(t28 * t106);
+        let t108 = -(p.B * t93);
+        let t109 = t108 + s36;
+        let t110 = t20 * t106;
+        let t111 = t21 * t23 * t106;
+        let t112 = p.B * t42 * t21;
+        let t113 = t112 + s38;
+        let t114 = p.B - y_rb;
+        let t115 = -(t28 * t114);
+        let t116 = p.B * t93;
+        let t117 = t116 + s36;
+        let t118 = t20 * t114;
+        let t119 = t21 * t23 * t114;
+        let t120 = t104 + s39;
+        let t121 = t108 + s37;
+        let t122 = t112 + s39;
+        let t123 = t116 + s37;
+        let t124 = t21 * t41 * k[2];
+        let t125 = t104 + t124;
+        let t126 = k[2] * t43;
+        let t127 = t108 + t126;
+        let t128 = t112 + t124;
+        let t129 = t116 + t126;
         let F_r_pf1 = d.F0_p + p.cp * dSdot_pf1 + dS_pf1 * p.kp;
-        let V_s_pf1 = psi_fbdot * (t25 * (t37 * (t27 * t66 - t36 * (t63 + s31))))
+        let V_s_pf1 = psi_fbdot * (t15 * (t27 * (t17 * t56 - t26 * (t53 + s25))))
             + theta_fbdot
-                * (t25
-                    * (t37
-                        * (t27 * (t70 - t24 * t66) - t36 * (t24 * (t67 + s28) + t69))))
-            + s24;
+                * (t15
+                    * (t27
+                        * (t17 * (t60 - t14 * t56) - t26 * (t14 * (t57 + s22) + t59))))
+            + s18;
         let F_r_pf2 = d.F0_p + p.cp * dSdot_pf2 + dS_pf2 * p.kp;
-        let V_s_pf2 = psi_fbdot * (t25 * (t37 * (t27 * t72 - t36 * (t63 + s30))))
+        let V_s_pf2 = psi_fbdot * (t15 * (t27 * (t17 * t62 - t26 * (t53 + s24))))
             + theta_fbdot
-                * (t25
-                    * (t37
-                        * (t27 * (t70 - t24 * t72) - t36 * (t24 * (t67 + s29) + t69))))
-            + s24;
+                * (t15
+                    * (t27
+                        * (t17 * (t60 - t14 * t62) - t26 * (t14 * (t57 + s23) + t59))))
+            + s18;
         let F_r_pf3 = d.F0_p + p.cp * dSdot_pf3 + dS_pf3 * p.kp;
-        let V_s_pf3 = psi_fbdot * (t25 * (t37 * (t27 * t73 - t36 * (t63 + s29))))
+        let V_s_pf3 = psi_fbdot * (t15 * (t27 * (t17 * t63 - t26 * (t53 + s23))))
             + theta_fbdot
-                * (t25
-                    * (t37
-                        * (t27 * (t70 - t24 * t73) - t36 * (t24 * (t67 + s30) + t69))))
-            + s24;
+                * (t15
+                    * (t27
+                        * (t17 * (t60 - t14 * t63) - t26 * (t14 * (t57 + s24) + t59))))
+            + s18;
         let F_r_pf4 = d.F0_p + p.cp * dSdot_pf4 + dS_pf4 * p.kp;
-        let V_s_pf4 = psi_fbdot * (t25 * (t37 * (t27 * t74 - t36 * (t63 + s28))))
+        let V_s_pf4 = psi_fbdot * (t15 * (t27 * (t17 * t64 - t26 * (t53 + s22))))
             + theta_fbdot
-                * (t25
-                    * (t37
-                        * (t27 * (t70 - t24 * t74) - t36 * (t24 * (t67 + s31) + t69))))
-            + s24;
+                * (t15
+                    * (t27
+                        * (t17 * (t60 - t14 * t64) - t26 * (t14 * (t57 + s25) + t59))))
+            + s18;
         let F_r_qf1 = d.F0_q + p.cq * dSdot_qf1 + dS_qf1 * p.kq;
-        let V_s_qf1 = phi_fbdot * (t27 * (t29 * (t24 * t76 + t25 * (t78 - t27 * t80))))
+        let V_s_qf1 = phi_fbdot * (t17 * (t19 * (t14 * t66 + t15 * (t68 - t17 * t70))))
             + theta_fbdot
-                * (t29
-                    * (t24 * (t81 + t36 * t25 * t76)
-                        + t25 * t27 * (t82 - t36 * t25 * t80))) + s46;
+                * (t19
+                    * (t14 * (t71 + t26 * t15 * t66)
+                        + t15 * t17 * (t72 - t26 * t15 * t70))) + s40;
         let F_r_qf2 = d.F0_q + p.cq * dSdot_qf2 + dS_qf2 * p.kq;
-        let V_s_qf2 = phi_fbdot * (t27 * (t29 * (t24 * t84 + t25 * (t86 - t27 * t88))))
+        let V_s_qf2 = phi_fbdot * (t17 * (t19 * (t14 * t74 + t15 * (t76 - t17 * t78))))
             + theta_fbdot
-                * (t29
-                    * (t24 * (t89 + t36 * t25 * t84)
-                        + t25 * t27 * (t90 - t36 * t25 * t88))) + s47;
+                * (t19
+                    * (t14 * (t79 + t26 * t15 * t74)
+                        + t15 * t17 * (t80 - t26 * t15 * t78))) + s41;
         let F_r_qf3 = d.F0_q + p.cq * dSdot_qf3 + dS_qf3 * p.kq;
-        let V_s_qf3 = phi_fbdot * (t27 * (t29 * (t24 * t91 + t25 * (t78 - t27 * t92))))
+        let V_s_qf3 = phi_fbdot * (t17 * (t19 * (t14 * t81 + t15 * (t68 - t17 * t82))))
             + theta_fbdot
-                * (t29
-                    * (t24 * (t81 + t36 * t25 * t91)
-                        + t25 * t27 * (t82 - t36 * t25 * t92))) + s46;
+                * (t19
+                    * (t14 * (t71 + t26 * t15 * t81)
+                        + t15 * t17 * (t72 - t26 * t15 * t82))) + s40;
         let F_r_qf4 = d.F0_q + p.cq * dSdot_qf4 + dS_qf4 * p.kq;
-        let V_s_qf4 = phi_fbdot * (t27 * (t29 * (t24 * t93 + t25 * (t86 - t27 * t94))))
+        let V_s_qf4 = phi_fbdot * (t17 * (t19 * (t14 * t83 + t15 * (t76 - t17 * t84))))
             + theta_fbdot
-                * (t29
-                    * (t24 * (t89 + t36 * t25 * t93)
-                        + t25 * t27 * (t90 - t36 * t25 * t94))) + s47;
+                * (t19
+                    * (t14 * (t79 + t26 * t15 * t83)
+                        + t15 * t17 * (t80 - t26 * t15 * t84))) + s41;
         let F_r_rf1 = d.F0_r + p.cr * dSdot_rf1 + dS_rf1 * p.kr;
-        let V_s_rf1 = phi_fbdot * (t27 * (t29 * (t24 * t96 + t25 * (t78 - t27 * t98))))
+        let V_s_rf1 = phi_fbdot * (t17 * (t19 * (t14 * t86 + t15 * (t68 - t17 * t88))))
             + theta_fbdot
-                * (t29
-                    * (t24 * (t81 + t36 * t25 * t96)
-                        + t25 * t27 * (t82 - t36 * t25 * t98))) + s46;
+                * (t19
+                    * (t14 * (t71 + t26 * t15 * t86)
+                        + t15 * t17 * (t72 - t26 * t15 * t88))) + s40;
         let F_r_rf2 = d.F0_r + p.cr * dSdot_rf2 + dS_rf2 * p.kr;
-        let V_s_rf2 = phi_fbdot * (t27 * (t29 * (t24 * t99 + t25 * (t86 - t27 * t100))))
+        let V_s_rf2 = phi_fbdot * (t17 * (t19 * (t14 * t89 + t15 * (t76 - t17 * t90))))
             + theta_fbdot
-                * (t29
-                    * (t24 * (t89 + t36 * t25 * t99)
-                        + t25 * t27 * (t90 - t36 * t25 * t100))) + s47;
+                * (t19
+                    * (t14 * (t79 + t26 * t15 * t89)
+                        + t15 * t17 * (t80 - t26 * t15 * t90))) + s41;
         let F_r_pb1 = d.F0_p + p.cp * dSdot_pb1 + dS_pb1 * p.kp;
-        let V_s_pb1 = psi_rbdot * (t31 * (t39 * (t33 * t105 - t38 * (t102 + s41))))
+        let V_s_pb1 = psi_rbdot * (t21 * (t29 * (t23 * t95 - t28 * (t92 + s35))))
             + theta_rbdot
-                * (t31
-                    * (t39
-                        * (t33 * (t109 - t30 * t105)
-                            - t38 * (t30 * (t106 + s38) + t108)))) + s25;
+                * (t21
+                    * (t29
+                        * (t23 * (t99 - t20 * t95) - t28 * (t20 * (t96 + s32) + t98))))
+            + s19;
         let F_r_pb2 = d.F0_p + p.cp * dSdot_pb2 + dS_pb2 * p.kp;
-        let V_s_pb2 = psi_rbdot * (t31 * (t39 * (t33 * t111 - t38 * (t102 + s40))))
+        let V_s_pb2 = psi_rbdot * (t21 * (t29 * (t23 * t101 - t28 * (t92 + s34))))
             + theta_rbdot
-                * (t31
-                    * (t39
-                        * (t33 * (t109 - t30 * t111)
-                            - t38 * (t30 * (t106 + s39) + t108)))) + s25;
+                * (t21
+                    * (t29
+                        * (t23 * (t99 - t20 * t101) - t28 * (t20 * (t96 + s33) + t98))))
+            + s19;
         let F_r_pb3 = d.F0_p + p.cp * dSdot_pb3 + dS_pb3 * p.kp;
-        let V_s_pb3 = psi_rbdot * (t31 * (t39 * (t33 * t112 - t38 * (t102 + s39))))
+        let V_s_pb3 = psi_rbdot * (t21 * (t29 * (t23 * t102 - t28 * (t92 + s33))))
             + theta_rbdot
-                * (t31
-                    * (t39
-                        * (t33 * (t109 - t30 * t112)
-                            - t38 * (t30 * (t106 + s40) + t108)))) + s25;
+                * (t21
+                    * (t29
+                        * (t23 * (t99 - t20 * t102) - t28 * (t20 * (t96 + s34) + t98))))
+            + s19;
         let F_r_pb4 = d.F0_p + p.cp * dSdot_pb4 + dS_pb4 * p.kp;
-        let V_s_pb4 = psi_rbdot * (t31 * (t39 * (t33 * t113 - t38 * (t102 + s38))))
+        let V_s_pb4 = psi_rbdot * (t21 * (t29 * (t23 * t103 - t28 * (t92 + s32))))
             + theta_rbdot
-                * (t31
-                    * (t39
-                        * (t33 * (t109 - t30 * t113)
-                            - t38 * (t30 * (t106 + s41) + t108)))) + s25;
+                * (t21
+                    * (t29
+                        * (t23 * (t99 - t20 * t103) - t28 * (t20 * (t96 + s35) + t98))))
+            + s19;
         let F_r_qb1 = d.F0_q + p.cq * dSdot_qb1 + dS_qb1 * p.kq;
         let V_s_qb1 = phi_rbdot
-            * (t33 * (t35 * (t30 * t115 + t31 * (t117 - t33 * t119))))
+            * (t23 * (t25 * (t20 * t105 + t21 * (t107 - t23 * t109))))
             + theta_rbdot
-                * (t35
-                    * (t30 * (t120 + t38 * t31 * t115)
-                        + t31 * t33 * (t121 - t38 * t31 * t119))) + s48;
+                * (t25
+                    * (t20 * (t110 + t28 * t21 * t105)
+                        + t21 * t23 * (t111 - t28 * t21 * t109))) + s42;
         let F_r_qb2 = d.F0_q + p.cq * dSdot_qb2 + dS_qb2 * p.kq;
         let V_s_qb2 = phi_rbdot
-            * (t33 * (t35 * (t30 * t123 + t31 * (t125 - t33 * t127))))
+            * (t23 * (t25 * (t20 * t113 + t21 * (t115 - t23 * t117))))
             + theta_rbdot
-                * (t35
-                    * (t30 * (t128 + t38 * t31 * t123)
-                        + t31 * t33 * (t129 - t38 * t31 * t127))) + s49;
+                * (t25
+                    * (t20 * (t118 + t28 * t21 * t113)
+                        + t21 * t23 * (t119 - t28 * t21 * t117))) + s43;
         let F_r_qb3 = d.F0_q + p.cq * dSdot_qb3 + dS_qb3 * p.kq;
         let V_s_qb3 = phi_rbdot
-            * (t33 * (t35 * (t30 * t130 + t31 * (t117 - t33 * t131))))
+            * (t23 * (t25 * (t20 * t120 + t21 * (t107 - t23 * t121))))
             + theta_rbdot
-                * (t35
-                    * (t30 * (t120 + t38 * t31 * t130)
-                        + t31 * t33 * (t121 - t38 * t31 * t131))) + s48;
+                * (t25
+                    * (t20 * (t110 + t28 * t21 * t120)
+                        + t21 * t23 * (t111 - t28 * t21 * t121))) + s42;
         let F_r_qb4 = d.F0_q + p.cq * dSdot_qb4 + dS_qb4 * p.kq;
         let V_s_qb4 = phi_rbdot
-            * (t33 * (t35 * (t30 * t132 + t31 * (t125 - t33 * t133))))
+            * (t23 * (t25 * (t20 * t122 + t21 * (t115 - t23 * t123))))
             + theta_rbdot
-                * (t35
-                    * (t30 * (t128 + t38 * t31 * t132)
-                        + t31 * t33 * (t129 - t38 * t31 * t133))) + s49;
+                * (t25
+                    * (t20 * (t118 + t28 * t21 * t122)
+                        + t21 * t23 * (t119 - t28 * t21 * t123))) + s43;
         let F_r_rb1 = d.F0_r + p.cr * dSdot_rb1 + dS_rb1 * p.kr;
         let V_s_rb1 = phi_rbdot
-            * (t33 * (t35 * (t30 * t135 + t31 * (t117 - t33 * t137))))
+            * (t23 * (t25 * (t20 * t125 + t21 * (t107 - t23 * t127))))
             + theta_rbdot
-                * (t35
-                    * (t30 * (t120 + t38 * t31 * t135)
-                        + t31 * t33 * (t121 - t38 * t31 * t137))) + s48;
+                * (t25
+                    * (t20 * (t110 + t28 * t21 * t125)
+                        + t21 * t23 * (t111 - t28 * t21 * t127))) + s42;
         let F_r_rb2 = d.F0_r + p.cr * dSdot_rb2 + dS_rb2 * p.kr;
         let V_s_rb2 = phi_rbdot
-            * (t33 * (t35 * (t30 * t138 + t31 * (t125 - t33 * t139))))
+            * (t23 * (t25 * (t20 * t128 + t21 * (t115 - t23 * t129))))
             + theta_rbdot
-                * (t35
-                    * (t30 * (t128 + t38 * t31 * t138)
-                        + t31 * t33 * (t129 - t38 * t31 * t139))) + s49;
+                * (t25
+                    * (t20 * (t118 + t28 * t21 * t128)
+                        + t21 * t23 * (t119 - t28 * t21 * t129))) + s43;
         let k_s_pf1 = k[7] * F_r_pf1 / (1.0_f64 + F_r_pf1.powi(2) * k[6]);
         let k_s_pf2 = k[7] * F_r_pf2 / (1.0_f64 + F_r_pf2.powi(2) * k[6]);
         let k_s_pf3 = k[7] * F_r_pf3 / (1.0_f64 + F_r_pf3.powi(2) * k[6]);
@@ -9550,249 +10211,249 @@ impl Model4 {
         let F_s_qb4 = -(V_s_qb4 * k_s_qb4 * k[12]);
         let F_s_rb1 = -(V_s_rb1 * k_s_rb1 * k[12]);
         let F_s_rb2 = -(V_s_rb2 * k_s_rb2 * k[12]);
-        let t140 = phi_cb.sin();
-        let t141 = psi_cb.sin();
-        let t142 = theta_cb.cos();
-        let t143 = theta_cb.sin();
-        let t144 = psi_cb.cos();
-        let t145 = phi_cb.cos();
-        let t146 = t140 * t144 * t142 + t141 * t143;
-        let t147 = k[13] * t146;
-        let t148 = p.lb * t141 * t145;
-        let t149 = -(p.lb * t141 * t145);
-        let t150 = t140 * t141 * t143 + t144 * t142;
-        let t151 = t143 * t144 - t140 * t141 * t142;
-        let t152 = k[13] * t151;
-        let t153 = t145 * t144 * t142 * k[13];
-        let t154 = t141 * t145 * t142 * k[13];
-        let t155 = -(t140 * t142 * k[13]);
-        let s50 = y_cb + k[13] * (t140 * t141 * t142 - t143 * t144);
-        let s51 = z_cb + t145 * t142 * k[13];
-        let s52 = p.lb * t145 * t144 + t147;
-        let s53 = t147 - p.lb * t145 * t144;
-        let s54 = p.yd * (t140 * t143 * t144 - t141 * t142) + k[14] * t146;
-        let s55 = -p.lb * t140 - z_fb;
-        let s56 = t148 - y_fb;
-        let s57 = p.lb * t140 - z_rb;
-        let s58 = t149 - y_rb;
-        let s59 = p.lb - k[15] * t53;
-        let s60 = k[16] - k[15] * t42;
-        let s61 = y_cb + p.yd * t150;
-        let s62 = y_cbdot - y_fbdot;
-        let s63 = y_cbdot - y_rbdot;
-        let s64 = p.yd * t143 * t145 + z_cb;
-        let s65 = z_cbdot - z_fbdot;
-        let s66 = z_cbdot - z_rbdot;
-        let s67 = t148 + t152;
-        let s68 = t153 - p.lb * t140 * t144;
-        let s69 = p.lb * t140 * t144 + t153;
-        let s70 = t149 + t152;
-        let s71 = p.lb * t140 * t141 + t154;
-        let s72 = t154 - p.lb * t140 * t141;
-        let s73 = t155 - p.lb * t145;
-        let s74 = p.lb * t145 + t155;
-        let s75 = p.yd * t64 - k[17] * t42;
-        let s76 = 2.0_f64 * y_cb + k[18] * t150;
-        let s77 = k[18] * t143 * t145 + 2.0_f64 * z_cb;
-        let s78 = t140 * (-p.yd * t143 - t142 * k[14]);
-        let s79 = t145 * (t144 * (p.yd * t143 + t142 * k[14]));
-        let s80 = t141 * (t145 * (p.yd * t143 + t142 * k[14]));
-        let s81 = p.yd * (-t140 * t141 * t143 - t144 * t142) + k[14] * t151;
-        let s82 = k[19] * t150 - 2.0_f64 * y_cb;
-        let s83 = k[19] * t143 * t145 - 2.0_f64 * z_cb;
-        let s84 = p.yd * t103 - k[17] * t53;
-        let t156 = t140 * t143 * t144 - t141 * t142;
-        let t157 = -(p.ys * t156);
-        let t158 = p.ys * t156;
-        let t159 = t140 * t141 * t142 - t143 * t144;
-        let s85 = p.lb * t145 * t144 + s54;
-        let s86 = t157 + s52;
-        let s87 = t157 + s53;
-        let s88 = t158 + s52;
-        let s89 = t158 + s53;
-        let s90 = s50 - p.ys * t150;
-        let s91 = p.ys * t150 + s50;
-        let s92 = s51 - p.ys * t143 * t145;
-        let s93 = p.ys * t143 * t145 + s51;
-        let s94 = s56 - k[15] * t62;
-        let s95 = s55 - t25 * t40 * k[15];
-        let s96 = s54 - p.lb * t145 * t144;
-        let s97 = s61 + k[14] * t159;
-        let s98 = s64 + t145 * t142 * k[14];
-        let s99 = s76 + k[20] * t159;
-        let s100 = s77 + k[20] * t145 * t142;
-        let s101 = s82 + k[21] * t159;
-        let s102 = s83 + k[21] * t145 * t142;
-        let s103 = s58 - k[15] * t101;
-        let s104 = s57 - t31 * t51 * k[15];
-        let t160 = p.ys * t64;
-        let t161 = t160 + s60 + s86;
-        let t162 = -(p.ys * t143 * t145 * t144);
-        let t163 = -(t25 * t27 * t40 * k[15]);
-        let t164 = -t140 * t141 * t143 - t144 * t142;
-        let t165 = -(p.ys * t164);
-        let t166 = -t24 * t36 * t41 - t27 * t40;
-        let t167 = t41 * t27 - t24 * t36 * t40;
-        let t168 = -(k[15] * t167);
-        let t169 = t141 * t142 - t140 * t143 * t144;
-        let t170 = k[13] * t169;
-        let t171 = theta_cbdot * (t170 - p.ys * t146);
-        let t172 = t36 * t40 - t24 * t41 * t27;
-        let t173 = -(k[15] * t172);
-        let t174 = phi_cbdot * (t162 + s68) + phi_fbdot * (p.ys * t41 * t25 * t27 + t163)
-            + psi_cbdot * (t165 + s70) + psi_fbdot * (p.ys * t166 + t168) + t171
-            + theta_fbdot * (p.ys * t42 + t173);
-        let t175 = p.ys * t45 + s90 + s94;
-        let t176 = -(p.ys * t141 * t143 * t145);
-        let t177 = -(t36 * t25 * t40 * k[15]);
-        let t178 = -(k[15] * t42);
-        let t179 = k[13] * t164;
-        let t180 = theta_cbdot * (t179 - p.ys * t159);
-        let t181 = -(k[15] * t166);
-        let t182 = phi_cbdot * (t176 + s72) + phi_fbdot * (p.ys * t36 * t41 * t25 + t177)
-            + psi_cbdot * s86 + psi_fbdot * (t160 + t178) + t180
-            + theta_fbdot * (p.ys * t62 + t181) + s62;
-        let t183 = k[25] + p.ys * t41 * t25 + s92 + s95;
-        let t184 = p.ys * t140 * t143;
-        let t185 = t24 * t40 * k[15];
-        let t186 = -(t143 * t145 * k[13]);
-        let t187 = theta_cbdot * (t186 - p.ys * t145 * t142);
-        let t188 = t41 * t25 * k[15];
-        let t189 = phi_cbdot * (t184 + s73) + phi_fbdot * (t185 - p.ys * t24 * t41)
-            + t187 + theta_fbdot * (p.ys * t25 * t40 + t188) + s65;
-        let t190 = -(p.ys * t64);
-        let t191 = t190 + s60 + s88;
-        let t192 = p.ys * t143 * t145 * t144;
-        let t193 = p.ys * t164;
-        let t194 = theta_cbdot * (p.ys * t146 + t170);
-        let t195 = phi_cbdot * (t192 + s68) + phi_fbdot * (t163 - p.ys * t41 * t25 * t27)
-            + psi_cbdot * (t193 + s70) + psi_fbdot * (t168 - p.ys * t166) + t194
-            + theta_fbdot * (t173 - p.ys * t42);
-        let t196 = s91 - p.ys * t45 + s94;
-        let t197 = p.ys * t141 * t143 * t145;
-        let t198 = theta_cbdot * (p.ys * t159 + t179);
-        let t199 = phi_cbdot * (t197 + s72) + phi_fbdot * (t177 - p.ys * t36 * t41 * t25)
-            + psi_cbdot * s88 + psi_fbdot * (t190 + t178) + t198
-            + theta_fbdot * (t181 - p.ys * t62) + s62;
-        let t200 = k[25] - p.ys * t41 * t25 + s93 + s95;
-        let t201 = -(p.ys * t140 * t143);
-        let t202 = theta_cbdot * (p.ys * t145 * t142 + t186);
-        let t203 = phi_cbdot * (t201 + s73) + phi_fbdot * (p.ys * t24 * t41 + t185)
-            + t202 + theta_fbdot * (t188 - p.ys * t25 * t40) + s65;
-        let t204 = t25 * (p.yd * t41 - t40 * k[17]) + k[25] + s55 + s98;
-        let t205 = k[16] + s85 + s75;
-        let t206 = p.yd * t45 + s56 + s97 - k[17] * t62;
-        let t207 = t204.powi(2) + t205.powi(2) + t206.powi(2);
-        let t208 = 1.0_f64 / t207.sqrt();
-        let t209 = t145 * (p.yd * t142 - t143 * k[14]);
-        let t210 = p.yd * t146 + k[14] * t169;
-        let t211 = p.yd * t159 + k[14] * t164;
-        let t212 = k[28] * t141 * t145;
-        let t213 = k[26] * t141 * t145;
-        let t214 = k[26] * t140;
-        let t215 = k[28] * t140;
-        let t216 = t208
+        let t130 = phi_cb.sin();
+        let t131 = psi_cb.sin();
+        let t132 = theta_cb.cos();
+        let t133 = theta_cb.sin();
+        let t134 = psi_cb.cos();
+        let t135 = phi_cb.cos();
+        let t136 = t130 * t134 * t132 + t131 * t133;
+        let t137 = k[13] * t136;
+        let t138 = p.lb * t131 * t135;
+        let t139 = -(p.lb * t131 * t135);
+        let t140 = t130 * t131 * t133 + t134 * t132;
+        let t141 = t133 * t134 - t130 * t131 * t132;
+        let t142 = k[13] * t141;
+        let t143 = t135 * t134 * t132 * k[13];
+        let t144 = t131 * t135 * t132 * k[13];
+        let t145 = -(t130 * t132 * k[13]);
+        let s44 = y_cb + k[13] * (t130 * t131 * t132 - t133 * t134);
+        let s45 = z_cb + t135 * t132 * k[13];
+        let s46 = p.lb * t135 * t134 + t137;
+        let s47 = t137 - p.lb * t135 * t134;
+        let s48 = p.yd * (t130 * t133 * t134 - t131 * t132) + k[14] * t136;
+        let s49 = -p.lb * t130 - z_fb;
+        let s50 = t138 - y_fb;
+        let s51 = p.lb * t130 - z_rb;
+        let s52 = t139 - y_rb;
+        let s53 = p.lb - k[15] * t43;
+        let s54 = k[16] - k[15] * t32;
+        let s55 = y_cb + p.yd * t140;
+        let s56 = y_cbdot - y_fbdot;
+        let s57 = y_cbdot - y_rbdot;
+        let s58 = p.yd * t133 * t135 + z_cb;
+        let s59 = z_cbdot - z_fbdot;
+        let s60 = z_cbdot - z_rbdot;
+        let s61 = t138 + t142;
+        let s62 = t143 - p.lb * t130 * t134;
+        let s63 = p.lb * t130 * t134 + t143;
+        let s64 = t139 + t142;
+        let s65 = p.lb * t130 * t131 + t144;
+        let s66 = t144 - p.lb * t130 * t131;
+        let s67 = t145 - p.lb * t135;
+        let s68 = p.lb * t135 + t145;
+        let s69 = p.yd * t54 - k[17] * t32;
+        let s70 = 2.0_f64 * y_cb + k[18] * t140;
+        let s71 = k[18] * t133 * t135 + 2.0_f64 * z_cb;
+        let s72 = t130 * (-p.yd * t133 - t132 * k[14]);
+        let s73 = t135 * (t134 * (p.yd * t133 + t132 * k[14]));
+        let s74 = t131 * (t135 * (p.yd * t133 + t132 * k[14]));
+        let s75 = p.yd * (-t130 * t131 * t133 - t134 * t132) + k[14] * t141;
+        let s76 = k[19] * t140 - 2.0_f64 * y_cb;
+        let s77 = k[19] * t133 * t135 - 2.0_f64 * z_cb;
+        let s78 = p.yd * t93 - k[17] * t43;
+        let t146 = t130 * t133 * t134 - t131 * t132;
+        let t147 = -(p.ys * t146);
+        let t148 = p.ys * t146;
+        let t149 = t130 * t131 * t132 - t133 * t134;
+        let s79 = p.lb * t135 * t134 + s48;
+        let s80 = t147 + s46;
+        let s81 = t147 + s47;
+        let s82 = t148 + s46;
+        let s83 = t148 + s47;
+        let s84 = s44 - p.ys * t140;
+        let s85 = p.ys * t140 + s44;
+        let s86 = s45 - p.ys * t133 * t135;
+        let s87 = p.ys * t133 * t135 + s45;
+        let s88 = s50 - k[15] * t52;
+        let s89 = s49 - t15 * t30 * k[15];
+        let s90 = s48 - p.lb * t135 * t134;
+        let s91 = s55 + k[14] * t149;
+        let s92 = s58 + t135 * t132 * k[14];
+        let s93 = s70 + k[20] * t149;
+        let s94 = s71 + k[20] * t135 * t132;
+        let s95 = s76 + k[21] * t149;
+        let s96 = s77 + k[21] * t135 * t132;
+        let s97 = s52 - k[15] * t91;
+        let s98 = s51 - t21 * t41 * k[15];
+        let t150 = p.ys * t54;
+        let t151 = t150 + s54 + s80;
+        let t152 = -(p.ys * t133 * t135 * t134);
+        let t153 = -(t15 * t17 * t30 * k[15]);
+        let t154 = -t130 * t131 * t133 - t134 * t132;
+        let t155 = -(p.ys * t154);
+        let t156 = -t14 * t26 * t31 - t17 * t30;
+        let t157 = t31 * t17 - t14 * t26 * t30;
+        let t158 = -(k[15] * t157);
+        let t159 = t131 * t132 - t130 * t133 * t134;
+        let t160 = k[13] * t159;
+        let t161 = theta_cbdot * (t160 - p.ys * t136);
+        let t162 = t26 * t30 - t14 * t31 * t17;
+        let t163 = -(k[15] * t162);
+        let t164 = phi_cbdot * (t152 + s62) + phi_fbdot * (p.ys * t31 * t15 * t17 + t153)
+            + psi_cbdot * (t155 + s64) + psi_fbdot * (p.ys * t156 + t158) + t161
+            + theta_fbdot * (p.ys * t32 + t163);
+        let t165 = p.ys * t35 + s84 + s88;
+        let t166 = -(p.ys * t131 * t133 * t135);
+        let t167 = -(t26 * t15 * t30 * k[15]);
+        let t168 = -(k[15] * t32);
+        let t169 = k[13] * t154;
+        let t170 = theta_cbdot * (t169 - p.ys * t149);
+        let t171 = -(k[15] * t156);
+        let t172 = phi_cbdot * (t166 + s66) + phi_fbdot * (p.ys * t26 * t31 * t15 + t167)
+            + psi_cbdot * s80 + psi_fbdot * (t150 + t168) + t170
+            + theta_fbdot * (p.ys * t52 + t171) + s56;
+        let t173 = k[25] + p.ys * t31 * t15 + s86 + s89;
+        let t174 = p.ys * t130 * t133;
+        let t175 = t14 * t30 * k[15];
+        let t176 = -(t133 * t135 * k[13]);
+        let t177 = theta_cbdot * (t176 - p.ys * t135 * t132);
+        let t178 = t31 * t15 * k[15];
+        let t179 = phi_cbdot * (t174 + s67) + phi_fbdot * (t175 - p.ys * t14 * t31)
+            + t177 + theta_fbdot * (p.ys * t15 * t30 + t178) + s59;
+        let t180 = -(p.ys * t54);
+        let t181 = t180 + s54 + s82;
+        let t182 = p.ys * t133 * t135 * t134;
+        let t183 = p.ys * t154;
+        let t184 = theta_cbdot * (p.ys * t136 + t160);
+        let t185 = phi_cbdot * (t182 + s62) + phi_fbdot * (t153 - p.ys * t31 * t15 * t17)
+            + psi_cbdot * (t183 + s64) + psi_fbdot * (t158 - p.ys * t156) + t184
+            + theta_fbdot * (t163 - p.ys * t32);
+        let t186 = s85 - p.ys * t35 + s88;
+        let t187 = p.ys * t131 * t133 * t135;
+        let t188 = theta_cbdot * (p.ys * t149 + t169);
+        let t189 = phi_cbdot * (t187 + s66) + phi_fbdot * (t167 - p.ys * t26 * t31 * t15)
+            + psi_cbdot * s82 + psi_fbdot * (t180 + t168) + t188
+            + theta_fbdot * (t171 - p.ys * t52) + s56;
+        let t190 = k[25] - p.ys * t31 * t15 + s87 + s89;
+        let t191 = -(p.ys * t130 * t133);
+        let t192 = theta_cbdot * (p.ys * t135 * t132 + t176);
+        let t193 = phi_cbdot * (t191 + s67) + phi_fbdot * (p.ys * t14 * t31 + t175)
+            + t192 + theta_fbdot * (t178 - p.ys * t15 * t30) + s59;
+        let t194 = t15 * (p.yd * t31 - t30 * k[17]) + k[25] + s49 + s92;
+        let t195 = k[16] + s79 + s69;
+        let t196 = p.yd * t35 + s50 + s91 - k[17] * t52;
+        let t197 = t194.powi(2) + t195.powi(2) + t196.powi(2);
+        let t198 = 1.0_f64 / t197.sqrt();
+        let t199 = t135 * (p.yd * t132 - t133 * k[14]);
+        let t200 = p.yd * t136 + k[14] * t159;
+        let t201 = p.yd * t149 + k[14] * t154;
+        let t202 = k[28] * t131 * t135;
+        let t203 = k[26] * t131 * t135;
+        let t204 = k[26] * t130;
+        let t205 = k[28] * t130;
+        let t206 = t198
             * (-0.5_f64 * phi_cbdot
-                * (2.0_f64 * t204 * (s78 - p.lb * t145)
-                    + 2.0_f64 * t205 * (s79 - p.lb * t140 * t144)
-                    + 2.0_f64 * (s80 - p.lb * t140 * t141) * t206)
+                * (2.0_f64 * t194 * (s72 - p.lb * t135)
+                    + 2.0_f64 * t195 * (s73 - p.lb * t130 * t134)
+                    + 2.0_f64 * (s74 - p.lb * t130 * t131) * t196)
                 - 0.5_f64 * phi_fbdot
-                    * (2.0_f64 * t204 * (t24 * (t40 * k[17] - p.yd * t41))
-                        + 2.0_f64 * t205 * (t25 * (t27 * (p.yd * t41 - t40 * k[17])))
-                        + 2.0_f64 * (t36 * (t25 * (p.yd * t41 - t40 * k[17]))) * t206)
+                    * (2.0_f64 * t194 * (t14 * (t30 * k[17] - p.yd * t31))
+                        + 2.0_f64 * t195 * (t15 * (t17 * (p.yd * t31 - t30 * k[17])))
+                        + 2.0_f64 * (t26 * (t15 * (p.yd * t31 - t30 * k[17]))) * t196)
                 - 0.5_f64 * psi_cbdot
-                    * (2.0_f64 * s85 * t206 + 2.0_f64 * t205 * (t149 + s81))
+                    * (2.0_f64 * s79 * t196 + 2.0_f64 * t195 * (t139 + s75))
                 - 0.5_f64 * psi_fbdot
-                    * (2.0_f64 * s75 * t206
-                        + 2.0_f64 * t205 * (p.yd * t166 - k[17] * t167))
+                    * (2.0_f64 * s69 * t196
+                        + 2.0_f64 * t195 * (p.yd * t156 - k[17] * t157))
                 - 0.5_f64 * theta_cbdot
-                    * (2.0_f64 * t204 * t209 + 2.0_f64 * t205 * t210
-                        + 2.0_f64 * t211 * t206)
+                    * (2.0_f64 * t194 * t199 + 2.0_f64 * t195 * t200
+                        + 2.0_f64 * t201 * t196)
                 - 0.5_f64 * theta_fbdot
-                    * (2.0_f64 * t204 * (t25 * (p.yd * t40 + t41 * k[17]))
-                        + 2.0_f64 * t205 * (p.yd * t42 - k[17] * t172)
-                        + 2.0_f64 * t206 * (p.yd * t62 - k[17] * t166))
+                    * (2.0_f64 * t194 * (t15 * (p.yd * t30 + t31 * k[17]))
+                        + 2.0_f64 * t195 * (p.yd * t32 - k[17] * t162)
+                        + 2.0_f64 * t196 * (p.yd * t52 - k[17] * t156))
                 - 0.5_f64 * y_cbdot
-                    * (t212 - 2.0_f64 * y_fb + k[18] * t45 + s99 + k[27] * t62)
+                    * (t202 - 2.0_f64 * y_fb + k[18] * t35 + s93 + k[27] * t52)
                 - 0.5_f64 * y_fbdot
-                    * (t213 + 2.0_f64 * y_fb + k[19] * t45 + s101 + k[29] * t62)
+                    * (t203 + 2.0_f64 * y_fb + k[19] * t35 + s95 + k[29] * t52)
                 - 0.5_f64 * z_cbdot
-                    * (t25 * (k[18] * t41 + k[27] * t40) + k[30] + t214 - 2.0_f64 * z_fb
-                        + s100)
+                    * (t15 * (k[18] * t31 + k[27] * t30) + k[30] + t204 - 2.0_f64 * z_fb
+                        + s94)
                 - 0.5_f64 * z_fbdot
-                    * (t25 * (k[19] * t41 + k[29] * t40) + k[31] + t215 + 2.0_f64 * z_fb
-                        + s102));
-        let t217 = p.ys * t103;
-        let t218 = t217 + s59 + s87;
-        let t219 = -(t31 * t33 * t51 * k[15]);
-        let t220 = -t30 * t38 * t52 - t33 * t51;
-        let t221 = t52 * t33 - t30 * t38 * t51;
-        let t222 = -(k[15] * t221);
-        let t223 = t38 * t51 - t30 * t52 * t33;
-        let t224 = -(k[15] * t223);
-        let t225 = phi_cbdot * (t162 + s69) + phi_rbdot * (p.ys * t52 * t31 * t33 + t219)
-            + psi_cbdot * (t165 + s67) + psi_rbdot * (p.ys * t220 + t222) + t171
-            + theta_rbdot * (p.ys * t53 + t224);
-        let t226 = p.ys * t56 + s90 + s103;
-        let t227 = -(t38 * t31 * t51 * k[15]);
-        let t228 = -(k[15] * t53);
-        let t229 = -(k[15] * t220);
-        let t230 = phi_cbdot * (t176 + s71) + phi_rbdot * (p.ys * t38 * t52 * t31 + t227)
-            + psi_cbdot * s87 + psi_rbdot * (t217 + t228) + t180
-            + theta_rbdot * (p.ys * t101 + t229) + s63;
-        let t231 = k[25] + p.ys * t52 * t31 + s92 + s104;
-        let t232 = t30 * t51 * k[15];
-        let t233 = t52 * t31 * k[15];
-        let t234 = phi_cbdot * (t184 + s74) + phi_rbdot * (t232 - p.ys * t30 * t52)
-            + t187 + theta_rbdot * (p.ys * t31 * t51 + t233) + s66;
-        let t235 = -(p.ys * t103);
-        let t236 = t235 + s59 + s89;
-        let t237 = phi_cbdot * (t192 + s69) + phi_rbdot * (t219 - p.ys * t52 * t31 * t33)
-            + psi_cbdot * (t193 + s67) + psi_rbdot * (t222 - p.ys * t220) + t194
-            + theta_rbdot * (t224 - p.ys * t53);
-        let t238 = s91 - p.ys * t56 + s103;
-        let t239 = phi_cbdot * (t197 + s71) + phi_rbdot * (t227 - p.ys * t38 * t52 * t31)
-            + psi_cbdot * s89 + psi_rbdot * (t235 + t228) + t198
-            + theta_rbdot * (t229 - p.ys * t101) + s63;
-        let t240 = k[25] - p.ys * t52 * t31 + s93 + s104;
-        let t241 = phi_cbdot * (t201 + s74) + phi_rbdot * (p.ys * t30 * t52 + t232)
-            + t202 + theta_rbdot * (t233 - p.ys * t31 * t51) + s66;
-        let t242 = p.lb + s96 + s84;
-        let t243 = t31 * (p.yd * t52 - t51 * k[17]) + k[25] + s57 + s98;
-        let t244 = p.yd * t56 + s58 + s97 - k[17] * t101;
-        let t245 = t242.powi(2) + t243.powi(2) + t244.powi(2);
-        let t246 = 1.0_f64 / t245.sqrt();
-        let t247 = t246
+                    * (t15 * (k[19] * t31 + k[29] * t30) + k[31] + t205 + 2.0_f64 * z_fb
+                        + s96));
+        let t207 = p.ys * t93;
+        let t208 = t207 + s53 + s81;
+        let t209 = -(t21 * t23 * t41 * k[15]);
+        let t210 = -t20 * t28 * t42 - t23 * t41;
+        let t211 = t42 * t23 - t20 * t28 * t41;
+        let t212 = -(k[15] * t211);
+        let t213 = t28 * t41 - t20 * t42 * t23;
+        let t214 = -(k[15] * t213);
+        let t215 = phi_cbdot * (t152 + s63) + phi_rbdot * (p.ys * t42 * t21 * t23 + t209)
+            + psi_cbdot * (t155 + s61) + psi_rbdot * (p.ys * t210 + t212) + t161
+            + theta_rbdot * (p.ys * t43 + t214);
+        let t216 = p.ys * t46 + s84 + s97;
+        let t217 = -(t28 * t21 * t41 * k[15]);
+        let t218 = -(k[15] * t43);
+        let t219 = -(k[15] * t210);
+        let t220 = phi_cbdot * (t166 + s65) + phi_rbdot * (p.ys * t28 * t42 * t21 + t217)
+            + psi_cbdot * s81 + psi_rbdot * (t207 + t218) + t170
+            + theta_rbdot * (p.ys * t91 + t219) + s57;
+        let t221 = k[25] + p.ys * t42 * t21 + s86 + s98;
+        let t222 = t20 * t41 * k[15];
+        let t223 = t42 * t21 * k[15];
+        let t224 = phi_cbdot * (t174 + s68) + phi_rbdot * (t222 - p.ys * t20 * t42)
+            + t177 + theta_rbdot * (p.ys * t21 * t41 + t223) + s60;
+        let t225 = -(p.ys * t93);
+        let t226 = t225 + s53 + s83;
+        let t227 = phi_cbdot * (t182 + s63) + phi_rbdot * (t209 - p.ys * t42 * t21 * t23)
+            + psi_cbdot * (t183 + s61) + psi_rbdot * (t212 - p.ys * t210) + t184
+            + theta_rbdot * (t214 - p.ys * t43);
+        let t228 = s85 - p.ys * t46 + s97;
+        let t229 = phi_cbdot * (t187 + s65) + phi_rbdot * (t217 - p.ys * t28 * t42 * t21)
+            + psi_cbdot * s83 + psi_rbdot * (t225 + t218) + t188
+            + theta_rbdot * (t219 - p.ys * t91) + s57;
+        let t230 = k[25] - p.ys * t42 * t21 + s87 + s98;
+        let t231 = phi_cbdot * (t191 + s68) + phi_rbdot * (p.ys * t20 * t42 + t222)
+            + t192 + theta_rbdot * (t223 - p.ys * t21 * t41) + s60;
+        let t232 = p.lb + s90 + s78;
+        let t233 = t21 * (p.yd * t42 - t41 * k[17]) + k[25] + s51 + s92;
+        let t234 = p.yd * t46 + s52 + s91 - k[17] * t91;
+        let t235 = t232.powi(2) + t233.powi(2) + t234.powi(2);
+        let t236 = 1.0_f64 / t235.sqrt();
+        let t237 = t236
             * (-0.5_f64 * phi_cbdot
-                * (2.0_f64 * t242 * (p.lb * t140 * t144 + s79)
-                    + 2.0_f64 * t243 * (p.lb * t145 + s78)
-                    + 2.0_f64 * (p.lb * t140 * t141 + s80) * t244)
+                * (2.0_f64 * t232 * (p.lb * t130 * t134 + s73)
+                    + 2.0_f64 * t233 * (p.lb * t135 + s72)
+                    + 2.0_f64 * (p.lb * t130 * t131 + s74) * t234)
                 - 0.5_f64 * phi_rbdot
-                    * (2.0_f64 * t242 * (t31 * (t33 * (p.yd * t52 - t51 * k[17])))
-                        + 2.0_f64 * t243 * (t30 * (t51 * k[17] - p.yd * t52))
-                        + 2.0_f64 * (t38 * (t31 * (p.yd * t52 - t51 * k[17]))) * t244)
+                    * (2.0_f64 * t232 * (t21 * (t23 * (p.yd * t42 - t41 * k[17])))
+                        + 2.0_f64 * t233 * (t20 * (t41 * k[17] - p.yd * t42))
+                        + 2.0_f64 * (t28 * (t21 * (p.yd * t42 - t41 * k[17]))) * t234)
                 - 0.5_f64 * psi_cbdot
-                    * (2.0_f64 * s96 * t244 + 2.0_f64 * t242 * (t148 + s81))
+                    * (2.0_f64 * s90 * t234 + 2.0_f64 * t232 * (t138 + s75))
                 - 0.5_f64 * psi_rbdot
-                    * (2.0_f64 * s84 * t244
-                        + 2.0_f64 * t242 * (p.yd * t220 - k[17] * t221))
+                    * (2.0_f64 * s78 * t234
+                        + 2.0_f64 * t232 * (p.yd * t210 - k[17] * t211))
                 - 0.5_f64 * theta_cbdot
-                    * (2.0_f64 * t242 * t210 + 2.0_f64 * t243 * t209
-                        + 2.0_f64 * t211 * t244)
+                    * (2.0_f64 * t232 * t200 + 2.0_f64 * t233 * t199
+                        + 2.0_f64 * t201 * t234)
                 - 0.5_f64 * theta_rbdot
-                    * (2.0_f64 * t242 * (p.yd * t53 - k[17] * t223)
-                        + 2.0_f64 * t243 * (t31 * (p.yd * t51 + t52 * k[17]))
-                        + 2.0_f64 * t244 * (p.yd * t101 - k[17] * t220))
+                    * (2.0_f64 * t232 * (p.yd * t43 - k[17] * t213)
+                        + 2.0_f64 * t233 * (t21 * (p.yd * t41 + t42 * k[17]))
+                        + 2.0_f64 * t234 * (p.yd * t91 - k[17] * t210))
                 - 0.5_f64 * y_cbdot
-                    * (t213 - 2.0_f64 * y_rb + k[18] * t56 + s99 + k[27] * t101)
+                    * (t203 - 2.0_f64 * y_rb + k[18] * t46 + s93 + k[27] * t91)
                 - 0.5_f64 * y_rbdot
-                    * (t212 + 2.0_f64 * y_rb + k[19] * t56 + s101 + k[29] * t101)
+                    * (t202 + 2.0_f64 * y_rb + k[19] * t46 + s95 + k[29] * t91)
                 - 0.5_f64 * z_cbdot
-                    * (t31 * (k[18] * t52 + k[27] * t51) + k[30] + t215 - 2.0_f64 * z_rb
-                        + s100)
+                    * (t21 * (k[18] * t42 + k[27] * t41) + k[30] + t205 - 2.0_f64 * z_rb
+                        + s94)
                 - 0.5_f64 * z_rbdot
-                    * (t31 * (k[19] * t52 + k[29] * t51) + k[31] + t214 + 2.0_f64 * z_rb
-                        + s102));
+                    * (t21 * (k[19] * t42 + k[29] * t41) + k[31] + t204 + 2.0_f64 * z_rb
+                        + s96));
         [
             ::runtime::TyreOutput {
                 radial_force: F_r_pf1,
@@ -9903,7 +10564,7 @@ impl Model4 {
         &self,
         t: f64,
         x: &[f64; 30],
-        x_r: &[f64; 15],
+        x_r: &[f64; 40],
     ) -> [::runtime::ElementOutput; 14] {
         let p = &self.params;
         let d = &self.derived;
@@ -9912,366 +10573,353 @@ impl Model4 {
         theta_fbdot, phi_fbdot, psi_fbdot, y_rbdot, z_rbdot, theta_rbdot, phi_rbdot,
         psi_rbdot, y_cb, z_cb, theta_cb, phi_cb, psi_cb, y_fb, z_fb, theta_fb, phi_fb,
         psi_fb, y_rb, z_rb, theta_rb, phi_rb, psi_rb] = *x;
-        let [y_cb_r, z_cb_r, theta_cb_r, phi_cb_r, psi_cb_r, y_fb_r, z_fb_r, theta_fb_r,
-        phi_fb_r, psi_fb_r, y_rb_r, z_rb_r, theta_rb_r, phi_rb_r, psi_rb_r] = *x_r;
-        let s0 = z_fb_r - z_fb;
-        let s1 = z_rb_r - z_rb;
-        let s2 = y_fb - y_fb_r;
-        let s3 = y_fb_r - y_fb;
-        let s4 = y_rb - y_rb_r;
-        let s5 = y_rb_r - y_rb;
-        let s6 = theta_fbdot * k[0] + y_fbdot;
-        let s7 = theta_rbdot * k[0] + y_rbdot;
-        let s8 = p.b * theta_fbdot - z_fbdot;
-        let s9 = -p.b * theta_fbdot - z_fbdot;
-        let s10 = theta_fbdot * k[1] - y_fbdot;
-        let s11 = p.b * theta_rbdot - z_rbdot;
-        let s12 = -p.b * theta_rbdot - z_rbdot;
-        let s13 = theta_rbdot * k[1] - y_rbdot;
-        let t6 = theta_fb - theta_fb_r;
-        let t7 = theta_rb - theta_rb_r;
-        let s14 = s0 - p.b * t6;
-        let s15 = p.b * t6 + s0;
-        let s16 = s2 - t6 * k[1];
-        let s17 = s3 - k[0] * t6;
-        let s18 = s1 - p.b * t7;
-        let s19 = p.b * t7 + s1;
-        let s20 = s4 - t7 * k[1];
-        let s21 = s5 - k[0] * t7;
-        let t8 = phi_fb - phi_fb_r;
-        let t9 = p.a * t8;
-        let t10 = -(p.a * t8);
-        let t11 = -(p.a * phi_fbdot);
-        let t12 = psi_fb - psi_fb_r;
-        let t13 = p.ag * t12;
-        let t14 = -(p.ag * t12);
-        let t15 = -(p.ag * psi_fbdot);
-        let t16 = phi_rb - phi_rb_r;
-        let t17 = p.a * t16;
-        let t18 = -(p.a * t16);
-        let t19 = -(p.a * phi_rbdot);
-        let t20 = psi_rb - psi_rb_r;
-        let t21 = p.ag * t20;
-        let t22 = -(p.ag * t20);
-        let t23 = -(p.ag * psi_rbdot);
-        let dS_pf1 = t9 + s15;
-        let dSdot_pf1 = p.a * phi_fbdot + s8;
-        let dS_pf2 = t9 + s14;
-        let dSdot_pf2 = p.a * phi_fbdot + s9;
-        let dS_pf3 = t10 + s15;
-        let dSdot_pf3 = t11 + s8;
-        let dS_pf4 = t10 + s14;
-        let dSdot_pf4 = t11 + s9;
-        let dS_qf1 = t13 + s16;
-        let dSdot_qf1 = p.ag * psi_fbdot + s6;
-        let dS_qf2 = t14 + s17;
-        let dSdot_qf2 = t15 + s10;
-        let dS_qf3 = t14 + s16;
-        let dSdot_qf3 = t15 + s6;
-        let dS_qf4 = t13 + s17;
-        let dSdot_qf4 = p.ag * psi_fbdot + s10;
-        let dS_rf1 = s2 - t6 * k[2];
-        let dSdot_rf1 = theta_fbdot * k[3] + y_fbdot;
-        let dS_rf2 = s3 - k[3] * t6;
-        let dSdot_rf2 = theta_fbdot * k[2] - y_fbdot;
-        let dS_pb1 = t17 + s19;
-        let dSdot_pb1 = p.a * phi_rbdot + s11;
-        let dS_pb2 = t17 + s18;
-        let dSdot_pb2 = p.a * phi_rbdot + s12;
-        let dS_pb3 = t18 + s19;
-        let dSdot_pb3 = t19 + s11;
-        let dS_pb4 = t18 + s18;
-        let dSdot_pb4 = t19 + s12;
-        let dS_qb1 = t21 + s20;
-        let dSdot_qb1 = p.ag * psi_rbdot + s7;
-        let dS_qb2 = t22 + s21;
-        let dSdot_qb2 = t23 + s13;
-        let dS_qb3 = t22 + s20;
-        let dSdot_qb3 = t23 + s7;
-        let dS_qb4 = t21 + s21;
-        let dSdot_qb4 = p.ag * psi_rbdot + s13;
-        let dS_rb1 = s4 - t7 * k[2];
-        let dSdot_rb1 = theta_rbdot * k[3] + y_rbdot;
-        let dS_rb2 = s5 - k[3] * t7;
-        let dSdot_rb2 = theta_rbdot * k[2] - y_rbdot;
-        let t24 = phi_fb.sin();
-        let t25 = phi_fb.cos();
-        let t26 = t25.powi(2);
-        let t27 = psi_fb.cos();
-        let t28 = t26 * t27.powi(2);
-        let t29 = 1.0_f64 / (t24.powi(2) + t28).sqrt();
-        let t30 = phi_rb.sin();
-        let t31 = phi_rb.cos();
-        let t32 = t31.powi(2);
-        let t33 = psi_rb.cos();
-        let t34 = t32 * t33.powi(2);
-        let t35 = 1.0_f64 / (t30.powi(2) + t34).sqrt();
-        let t36 = psi_fb.sin();
-        let t37 = 1.0_f64 / (t36.powi(2) * t26 + t28).sqrt();
-        let t38 = psi_rb.sin();
-        let t39 = 1.0_f64 / (t38.powi(2) * t32 + t34).sqrt();
-        let t40 = theta_fb.cos();
-        let t41 = theta_fb.sin();
-        let t42 = t24 * t27 * t40 + t36 * t41;
-        let t43 = -(p.hb * t42);
-        let t44 = p.a * t36 * t25;
-        let t45 = t24 * t36 * t41 + t27 * t40;
-        let t46 = -(p.b * t45);
-        let t47 = p.b * t45;
-        let t48 = -(p.a * t36 * t25);
-        let t49 = k[1] * t42;
-        let t50 = t25 * t40 * k[1];
-        let t51 = theta_rb.cos();
-        let t52 = theta_rb.sin();
-        let t53 = t30 * t33 * t51 + t38 * t52;
-        let t54 = -(p.hb * t53);
-        let t55 = p.a * t38 * t31;
-        let t56 = t30 * t38 * t52 + t33 * t51;
-        let t57 = -(p.b * t56);
-        let t58 = p.b * t56;
-        let t59 = -(p.a * t38 * t31);
-        let t60 = k[1] * t53;
-        let t61 = t31 * t51 * k[1];
-        let s22 = t29 * (p.Vx * t24 + z_fbdot * t25 * t27);
-        let s23 = t35 * (p.Vx * t30 + z_rbdot * t31 * t33);
-        let s24 = t25 * (t37 * (y_fbdot * t27 - p.Vx * t36));
-        let s25 = t31 * (t39 * (y_rbdot * t33 - p.Vx * t38));
-        let s26 = p.a * t25 * t27 + t43;
-        let s27 = t43 - p.a * t25 * t27;
-        let s28 = t44 + t46;
-        let s29 = t44 + t47;
-        let s30 = t48 + t46;
-        let s31 = t48 + t47;
-        let s32 = p.ag * t25 * t27 + t49;
-        let s33 = t49 - p.ag * t25 * t27;
-        let s34 = t50 - p.ag * t24;
-        let s35 = p.ag * t24 + t50;
-        let s36 = p.a * t31 * t33 + t54;
-        let s37 = t54 - p.a * t31 * t33;
-        let s38 = t55 + t57;
-        let s39 = t55 + t58;
-        let s40 = t59 + t57;
-        let s41 = t59 + t58;
-        let s42 = p.ag * t31 * t33 + t60;
-        let s43 = t60 - p.ag * t31 * t33;
-        let s44 = t61 - p.ag * t30;
-        let s45 = p.ag * t30 + t61;
-        let s46 = psi_fbdot * t24 * (p.B + y_fb) * t29 + s22;
-        let s47 = psi_fbdot * t24 * t29 * (k[4] + y_fb) + s22;
-        let s48 = psi_rbdot * t30 * (p.B + y_rb) * t35 + s23;
-        let s49 = psi_rbdot * t30 * t35 * (k[4] + y_rb) + s23;
-        let t62 = t24 * t36 * t40 - t41 * t27;
-        let t63 = p.hb * t62;
-        let t64 = t24 * t41 * t27 - t36 * t40;
-        let t65 = -(p.b * t64);
-        let t66 = t65 + s26;
-        let t67 = -(p.hb * t62);
-        let t68 = k[5] - z_fb;
-        let t69 = t36 * t25 * t68;
-        let t70 = -(t25 * t27 * t68);
-        let t71 = p.b * t64;
-        let t72 = t71 + s26;
-        let t73 = t65 + s27;
-        let t74 = t71 + s27;
-        let t75 = -(p.B * t41 * t25);
-        let t76 = t75 + s34;
-        let t77 = k[4] - y_fb;
-        let t78 = -(t36 * t77);
-        let t79 = -(p.B * t64);
-        let t80 = t79 + s32;
-        let t81 = t24 * t77;
-        let t82 = t25 * t27 * t77;
-        let t83 = p.B * t41 * t25;
-        let t84 = t83 + s34;
-        let t85 = p.B - y_fb;
-        let t86 = -(t36 * t85);
-        let t87 = p.B * t64;
-        let t88 = t87 + s32;
-        let t89 = t24 * t85;
-        let t90 = t25 * t27 * t85;
-        let t91 = t75 + s35;
-        let t92 = t79 + s33;
-        let t93 = t83 + s35;
-        let t94 = t87 + s33;
-        let t95 = t25 * t40 * k[2];
-        let t96 = t75 + t95;
-        let t97 = k[2] * t42;
-        let t98 = t79 + t97;
-        let t99 = t83 + t95;
-        let t100 = t87 + t97;
-        let t101 = t30 * t38 * t51 - t52 * t33;
-        let t102 = p.hb * t101;
-        let t103 = t30 * t52 * t33 - t38 * t51;
-        let t104 = -(p.b * t103);
-        let t105 = t104 + s36;
-        let t106 = -(p.hb * t101);
-        let t107 = k[5] - z_rb;
-        let t108 = t38 * t31 * t107;
-        let t109 = -(t31 * t33 * t107);
-        let t110 = p.b * t103;
-        let t111 = t110 + s36;
-        let t112 = t104 + s37;
-        let t113 = t110 + s37;
-        let t114 = -(p.B * t52 * t31);
-        let t115 = t114 + s44;
-        let t116 = k[4] - y_rb;
-        let t117 = -(t38 * t116);
-        let t118 = -(p.B * t103);
-        let t119 = t118 + s42;
-        let t120 = t30 * t116;
-        let t121 = t31 * t33 * t116;
-        let t122 = p.B * t52 * t31;
-        let t123 = t122 + s44;
-        let t124 = p.B - y_rb;
-        let t125 = -(t38 * t124);
-        let t126 = p.B * t103;
-        let t127 = t126 + s42;
-        let t128 = t30 * t124;
-        let t129 = t31 * t33 * t124;
-        let t130 = t114 + s45;
-        let t131 = t118 + s43;
-        let t132 = t122 + s45;
-        let t133 = t126 + s43;
-        let t134 = t31 * t51 * k[2];
-        let t135 = t114 + t134;
-        let t136 = k[2] * t53;
-        let t137 = t118 + t136;
-        let t138 = t122 + t134;
-        let t139 = t126 + t136;
+        let [w_pf1, w_pf2, w_pf3, w_pf4, w_qf1, w_qf2, w_qf3, w_qf4, w_rf1, w_rf2, w_pb1,
+        w_pb2, w_pb3, w_pb4, w_qb1, w_qb2, w_qb3, w_qb4, w_rb1, w_rb2, wdot_pf1,
+        wdot_pf2, wdot_pf3, wdot_pf4, wdot_qf1, wdot_qf2, wdot_qf3, wdot_qf4, wdot_rf1,
+        wdot_rf2, wdot_pb1, wdot_pb2, wdot_pb3, wdot_pb4, wdot_qb1, wdot_qb2, wdot_qb3,
+        wdot_qb4, wdot_rb1, wdot_rb2] = *x_r;
+        let s0 = y_fb - theta_fb * k[0];
+        let s1 = theta_fbdot * k[1] + y_fbdot;
+        let s2 = y_rb - theta_rb * k[0];
+        let s3 = theta_rbdot * k[1] + y_rbdot;
+        let s4 = -p.b * theta_fb - z_fb;
+        let s5 = p.b * theta_fb - z_fb;
+        let s6 = p.b * theta_fbdot - z_fbdot;
+        let s7 = -p.b * theta_fbdot - z_fbdot;
+        let s8 = -theta_fb * k[1] - y_fb;
+        let s9 = theta_fbdot * k[0] - y_fbdot;
+        let s10 = -p.b * theta_rb - z_rb;
+        let s11 = p.b * theta_rb - z_rb;
+        let s12 = p.b * theta_rbdot - z_rbdot;
+        let s13 = -p.b * theta_rbdot - z_rbdot;
+        let s14 = -theta_rb * k[1] - y_rb;
+        let s15 = theta_rbdot * k[0] - y_rbdot;
+        let t6 = -(p.a * phi_fb);
+        let t7 = -(p.a * phi_fbdot);
+        let t8 = -(p.ag * psi_fb);
+        let t9 = -(p.ag * psi_fbdot);
+        let t10 = -(p.a * phi_rb);
+        let t11 = -(p.a * phi_rbdot);
+        let t12 = -(p.ag * psi_rb);
+        let t13 = -(p.ag * psi_rbdot);
+        let dS_pf1 = p.a * phi_fb + w_pf1 + s5;
+        let dSdot_pf1 = p.a * phi_fbdot + wdot_pf1 + s6;
+        let dS_pf2 = p.a * phi_fb + w_pf2 + s4;
+        let dSdot_pf2 = p.a * phi_fbdot + wdot_pf2 + s7;
+        let dS_pf3 = t6 + w_pf3 + s5;
+        let dSdot_pf3 = t7 + wdot_pf3 + s6;
+        let dS_pf4 = t6 + w_pf4 + s4;
+        let dSdot_pf4 = t7 + wdot_pf4 + s7;
+        let dS_qf1 = p.ag * psi_fb + w_qf1 + s0;
+        let dSdot_qf1 = p.ag * psi_fbdot + wdot_qf1 + s1;
+        let dS_qf2 = t8 + w_qf2 + s8;
+        let dSdot_qf2 = t9 + wdot_qf2 + s9;
+        let dS_qf3 = t8 + w_qf3 + s0;
+        let dSdot_qf3 = t9 + wdot_qf3 + s1;
+        let dS_qf4 = p.ag * psi_fb + w_qf4 + s8;
+        let dSdot_qf4 = p.ag * psi_fbdot + wdot_qf4 + s9;
+        let dS_rf1 = w_rf1 - theta_fb * k[2] + y_fb;
+        let dSdot_rf1 = theta_fbdot * k[3] + wdot_rf1 + y_fbdot;
+        let dS_rf2 = w_rf2 - theta_fb * k[3] - y_fb;
+        let dSdot_rf2 = theta_fbdot * k[2] + wdot_rf2 - y_fbdot;
+        let dS_pb1 = p.a * phi_rb + w_pb1 + s11;
+        let dSdot_pb1 = p.a * phi_rbdot + wdot_pb1 + s12;
+        let dS_pb2 = p.a * phi_rb + w_pb2 + s10;
+        let dSdot_pb2 = p.a * phi_rbdot + wdot_pb2 + s13;
+        let dS_pb3 = t10 + w_pb3 + s11;
+        let dSdot_pb3 = t11 + wdot_pb3 + s12;
+        let dS_pb4 = t10 + w_pb4 + s10;
+        let dSdot_pb4 = t11 + wdot_pb4 + s13;
+        let dS_qb1 = p.ag * psi_rb + w_qb1 + s2;
+        let dSdot_qb1 = p.ag * psi_rbdot + wdot_qb1 + s3;
+        let dS_qb2 = t12 + w_qb2 + s14;
+        let dSdot_qb2 = t13 + wdot_qb2 + s15;
+        let dS_qb3 = t12 + w_qb3 + s2;
+        let dSdot_qb3 = t13 + wdot_qb3 + s3;
+        let dS_qb4 = p.ag * psi_rb + w_qb4 + s14;
+        let dSdot_qb4 = p.ag * psi_rbdot + wdot_qb4 + s15;
+        let dS_rb1 = w_rb1 - theta_rb * k[2] + y_rb;
+        let dSdot_rb1 = theta_rbdot * k[3] + wdot_rb1 + y_rbdot;
+        let dS_rb2 = w_rb2 - theta_rb * k[3] - y_rb;
+        let dSdot_rb2 = theta_rbdot * k[2] + wdot_rb2 - y_rbdot;
+        let t14 = phi_fb.sin();
+        let t15 = phi_fb.cos();
+        let t16 = t15.powi(2);
+        let t17 = psi_fb.cos();
+        let t18 = t16 * t17.powi(2);
+        let t19 = 1.0_f64 / (t14.powi(2) + t18).sqrt();
+        let t20 = phi_rb.sin();
+        let t21 = phi_rb.cos();
+        let t22 = t21.powi(2);
+        let t23 = psi_rb.cos();
+        let t24 = t22 * t23.powi(2);
+        let t25 = 1.0_f64 / (t20.powi(2) + t24).sqrt();
+        let t26 = psi_fb.sin();
+        let t27 = 1.0_f64 / (t26.powi(2) * t16 + t18).sqrt();
+        let t28 = psi_rb.sin();
+        let t29 = 1.0_f64 / (t28.powi(2) * t22 + t24).sqrt();
+        let t30 = theta_fb.cos();
+        let t31 = theta_fb.sin();
+        let t32 = t14 * t17 * t30 + t26 * t31;
+        let t33 = -(p.hb * t32);
+        let t34 = p.a * t26 * t15;
+        let t35 = t14 * t26 * t31 + t17 * t30;
+        let t36 = -(p.b * t35);
+        let t37 = p.b * t35;
+        let t38 = -(p.a * t26 * t15);
+        let t39 = k[0] * t32;
+        let t40 = t15 * t30 * k[0];
+        let t41 = theta_rb.cos();
+        let t42 = theta_rb.sin();
+        let t43 = t20 * t23 * t41 + t28 * t42;
+        let t44 = -(p.hb * t43);
+        let t45 = p.a * t28 * t21;
+        let t46 = t20 * t28 * t42 + t23 * t41;
+        let t47 = -(p.b * t46);
+        let t48 = p.b * t46;
+        let t49 = -(p.a * t28 * t21);
+        let t50 = k[0] * t43;
+        let t51 = t21 * t41 * k[0];
+        let s16 = t19 * (p.Vx * t14 + z_fbdot * t15 * t17);
+        let s17 = t25 * (p.Vx * t20 + z_rbdot * t21 * t23);
+        let s18 = t15 * (t27 * (y_fbdot * t17 - p.Vx * t26));
+        let s19 = t21 * (t29 * (y_rbdot * t23 - p.Vx * t28));
+        let s20 = p.a * t15 * t17 + t33;
+        let s21 = t33 - p.a * t15 * t17;
+        let s22 = t34 + t36;
+        let s23 = t34 + t37;
+        let s24 = t38 + t36;
+        let s25 = t38 + t37;
+        let s26 = p.ag * t15 * t17 + t39;
+        let s27 = t39 - p.ag * t15 * t17;
+        let s28 = t40 - p.ag * t14;
+        let s29 = p.ag * t14 + t40;
+        let s30 = p.a * t21 * t23 + t44;
+        let s31 = t44 - p.a * t21 * t23;
+        let s32 = t45 + t47;
+        let s33 = t45 + t48;
+        let s34 = t49 + t47;
+        let s35 = t49 + t48;
+        let s36 = p.ag * t21 * t23 + t50;
+        let s37 = t50 - p.ag * t21 * t23;
+        let s38 = t51 - p.ag * t20;
+        let s39 = p.ag * t20 + t51;
+        let s40 = psi_fbdot * t14 * (p.B + y_fb) * t19 + s16;
+        let s41 = psi_fbdot * t14 * t19 * (k[4] + y_fb) + s16;
+        let s42 = psi_rbdot * t20 * (p.B + y_rb) * t25 + s17;
+        let s43 = psi_rbdot * t20 * t25 * (k[4] + y_rb) + s17;
+        let t52 = t14 * t26 * t30 - t31 * t17;
+        let t53 = p.hb * t52;
+        let t54 = t14 * t31 * t17 - t26 * t30;
+        let t55 = -(p.b * t54);
+        let t56 = t55 + s20;
+        let t57 = -(p.hb * t52);
+        let t58 = k[5] - z_fb;
+        let t59 = t26 * t15 * t58;
+        let t60 = -(t15 * t17 * t58);
+        let t61 = p.b * t54;
+        let t62 = t61 + s20;
+        let t63 = t55 + s21;
+        let t64 = t61 + s21;
+        let t65 = -(p.B * t31 * t15);
+        let t66 = t65 + s28;
+        let t67 = k[4] - y_fb;
+        let t68 = -(t26 * t67);
+        let t69 = -(p.B * t54);
+        let t70 = t69 + s26;
+        let t71 = t14 * t67;
+        let t72 = t15 * t17 * t67;
+        let t73 = p.B * t31 * t15;
+        let t74 = t73 + s28;
+        let t75 = p.B - y_fb;
+        let t76 = -(t26 * t75);
+        let t77 = p.B * t54;
+        let t78 = t77 + s26;
+        let t79 = t14 * t75;
+        let t80 = t15 * t17 * t75;
+        let t81 = t65 + s29;
+        let t82 = t69 + s27;
+        let t83 = t73 + s29;
+        let t84 = t77 + s27;
+        let t85 = t15 * t30 * k[2];
+        let t86 = t65 + t85;
+        let t87 = k[2] * t32;
+        let t88 = t69 + t87;
+        let t89 = t73 + t85;
+        let t90 = t77 + t87;
+        let t91 = t20 * t28 * t41 - t42 * t23;
+        let t92 = p.hb * t91;
+        let t93 = t20 * t42 * t23 - t28 * t41;
+        let t94 = -(p.b * t93);
+        let t95 = t94 + s30;
+        let t96 = -(p.hb * t91);
+        let t97 = k[5] - z_rb;
+        let t98 = t28 * t21 * t97;
+        let t99 = -(t21 * t23 * t97);
+        let t100 = p.b * t93;
+        let t101 = t100 + s30;
+        let t102 = t94 + s31;
+        let t103 = t100 + s31;
+        let t104 = -(p.B * t42 * t21);
+        let t105 = t104 + s38;
+        let t106 = k[4] - y_rb;
+        let t107 = -(t28 * t106);
+        let t108 = -(p.B * t93);
+        let t109 = t108 + s36;
+        let t110 = t20 * t106;
+        let t111 = t21 * t23 * t106;
+        let t112 = p.B * t42 * t21;
+        let t113 = t112 + s38;
+        let t114 = p.B - y_rb;
+        let t115 = -(t28 * t114);
+        let t116 = p.B * t93;
+        let t117 = t116 + s36;
+        let t118 = t20 * t114;
+        let t119 = t21 * t23 * t114;
+        let t120 = t104 + s39;
+        let t121 = t108 + s37;
+        let t122 = t112 + s39;
+        let t123 = t116 + s37;
+        let t124 = t21 * t41 * k[2];
+        let t125 = t104 + t124;
+        let t126 = k[2] * t43;
+        let t127 = t108 + t126;
+        let t128 = t112 + t124;
+        let t129 = t116 + t126;
         let F_r_pf1 = d.F0_p + p.cp * dSdot_pf1 + dS_pf1 * p.kp;
-        let V_s_pf1 = psi_fbdot * (t25 * (t37 * (t27 * t66 - t36 * (t63 + s31))))
+        let V_s_pf1 = psi_fbdot * (t15 * (t27 * (t17 * t56 - t26 * (t53 + s25))))
             + theta_fbdot
-                * (t25
-                    * (t37
-                        * (t27 * (t70 - t24 * t66) - t36 * (t24 * (t67 + s28) + t69))))
-            + s24;
+                * (t15
+                    * (t27
+                        * (t17 * (t60 - t14 * t56) - t26 * (t14 * (t57 + s22) + t59))))
+            + s18;
         let F_r_pf2 = d.F0_p + p.cp * dSdot_pf2 + dS_pf2 * p.kp;
-        let V_s_pf2 = psi_fbdot * (t25 * (t37 * (t27 * t72 - t36 * (t63 + s30))))
+        let V_s_pf2 = psi_fbdot * (t15 * (t27 * (t17 * t62 - t26 * (t53 + s24))))
             + theta_fbdot
-                * (t25
-                    * (t37
-                        * (t27 * (t70 - t24 * t72) - t36 * (t24 * (t67 + s29) + t69))))
-            + s24;
+                * (t15
+                    * (t27
+                        * (t17 * (t60 - t14 * t62) - t26 * (t14 * (t57 + s23) + t59))))
+            + s18;
         let F_r_pf3 = d.F0_p + p.cp * dSdot_pf3 + dS_pf3 * p.kp;
-        let V_s_pf3 = psi_fbdot * (t25 * (t37 * (t27 * t73 - t36 * (t63 + s29))))
+        let V_s_pf3 = psi_fbdot * (t15 * (t27 * (t17 * t63 - t26 * (t53 + s23))))
             + theta_fbdot
-                * (t25
-                    * (t37
-                        * (t27 * (t70 - t24 * t73) - t36 * (t24 * (t67 + s30) + t69))))
-            + s24;
+                * (t15
+                    * (t27
+                        * (t17 * (t60 - t14 * t63) - t26 * (t14 * (t57 + s24) + t59))))
+            + s18;
         let F_r_pf4 = d.F0_p + p.cp * dSdot_pf4 + dS_pf4 * p.kp;
-        let V_s_pf4 = psi_fbdot * (t25 * (t37 * (t27 * t74 - t36 * (t63 + s28))))
+        let V_s_pf4 = psi_fbdot * (t15 * (t27 * (t17 * t64 - t26 * (t53 + s22))))
             + theta_fbdot
-                * (t25
-                    * (t37
-                        * (t27 * (t70 - t24 * t74) - t36 * (t24 * (t67 + s31) + t69))))
-            + s24;
+                * (t15
+                    * (t27
+                        * (t17 * (t60 - t14 * t64) - t26 * (t14 * (t57 + s25) + t59))))
+            + s18;
         let F_r_qf1 = d.F0_q + p.cq * dSdot_qf1 + dS_qf1 * p.kq;
-        let V_s_qf1 = phi_fbdot * (t27 * (t29 * (t24 * t76 + t25 * (t78 - t27 * t80))))
+        let V_s_qf1 = phi_fbdot * (t17 * (t19 * (t14 * t66 + t15 * (t68 - t17 * t70))))
             + theta_fbdot
-                * (t29
-                    * (t24 * (t81 + t36 * t25 * t76)
-                        + t25 * t27 * (t82 - t36 * t25 * t80))) + s46;
+                * (t19
+                    * (t14 * (t71 + t26 * t15 * t66)
+                        + t15 * t17 * (t72 - t26 * t15 * t70))) + s40;
         let F_r_qf2 = d.F0_q + p.cq * dSdot_qf2 + dS_qf2 * p.kq;
-        let V_s_qf2 = phi_fbdot * (t27 * (t29 * (t24 * t84 + t25 * (t86 - t27 * t88))))
+        let V_s_qf2 = phi_fbdot * (t17 * (t19 * (t14 * t74 + t15 * (t76 - t17 * t78))))
             + theta_fbdot
-                * (t29
-                    * (t24 * (t89 + t36 * t25 * t84)
-                        + t25 * t27 * (t90 - t36 * t25 * t88))) + s47;
+                * (t19
+                    * (t14 * (t79 + t26 * t15 * t74)
+                        + t15 * t17 * (t80 - t26 * t15 * t78))) + s41;
         let F_r_qf3 = d.F0_q + p.cq * dSdot_qf3 + dS_qf3 * p.kq;
-        let V_s_qf3 = phi_fbdot * (t27 * (t29 * (t24 * t91 + t25 * (t78 - t27 * t92))))
+        let V_s_qf3 = phi_fbdot * (t17 * (t19 * (t14 * t81 + t15 * (t68 - t17 * t82))))
             + theta_fbdot
-                * (t29
-                    * (t24 * (t81 + t36 * t25 * t91)
-                        + t25 * t27 * (t82 - t36 * t25 * t92))) + s46;
+                * (t19
+                    * (t14 * (t71 + t26 * t15 * t81)
+                        + t15 * t17 * (t72 - t26 * t15 * t82))) + s40;
         let F_r_qf4 = d.F0_q + p.cq * dSdot_qf4 + dS_qf4 * p.kq;
-        let V_s_qf4 = phi_fbdot * (t27 * (t29 * (t24 * t93 + t25 * (t86 - t27 * t94))))
+        let V_s_qf4 = phi_fbdot * (t17 * (t19 * (t14 * t83 + t15 * (t76 - t17 * t84))))
             + theta_fbdot
-                * (t29
-                    * (t24 * (t89 + t36 * t25 * t93)
-                        + t25 * t27 * (t90 - t36 * t25 * t94))) + s47;
+                * (t19
+                    * (t14 * (t79 + t26 * t15 * t83)
+                        + t15 * t17 * (t80 - t26 * t15 * t84))) + s41;
         let F_r_rf1 = d.F0_r + p.cr * dSdot_rf1 + dS_rf1 * p.kr;
-        let V_s_rf1 = phi_fbdot * (t27 * (t29 * (t24 * t96 + t25 * (t78 - t27 * t98))))
+        let V_s_rf1 = phi_fbdot * (t17 * (t19 * (t14 * t86 + t15 * (t68 - t17 * t88))))
             + theta_fbdot
-                * (t29
-                    * (t24 * (t81 + t36 * t25 * t96)
-                        + t25 * t27 * (t82 - t36 * t25 * t98))) + s46;
+                * (t19
+                    * (t14 * (t71 + t26 * t15 * t86)
+                        + t15 * t17 * (t72 - t26 * t15 * t88))) + s40;
         let F_r_rf2 = d.F0_r + p.cr * dSdot_rf2 + dS_rf2 * p.kr;
-        let V_s_rf2 = phi_fbdot * (t27 * (t29 * (t24 * t99 + t25 * (t86 - t27 * t100))))
+        let V_s_rf2 = phi_fbdot * (t17 * (t19 * (t14 * t89 + t15 * (t76 - t17 * t90))))
             + theta_fbdot
-                * (t29
-                    * (t24 * (t89 + t36 * t25 * t99)
-                        + t25 * t27 * (t90 - t36 * t25 * t100))) + s47;
+                * (t19
+                    * (t14 * (t79 + t26 * t15 * t89)
+                        + t15 * t17 * (t80 - t26 * t15 * t90))) + s41;
         let F_r_pb1 = d.F0_p + p.cp * dSdot_pb1 + dS_pb1 * p.kp;
-        let V_s_pb1 = psi_rbdot * (t31 * (t39 * (t33 * t105 - t38 * (t102 + s41))))
+        let V_s_pb1 = psi_rbdot * (t21 * (t29 * (t23 * t95 - t28 * (t92 + s35))))
             + theta_rbdot
-                * (t31
-                    * (t39
-                        * (t33 * (t109 - t30 * t105)
-                            - t38 * (t30 * (t106 + s38) + t108)))) + s25;
+                * (t21
+                    * (t29
+                        * (t23 * (t99 - t20 * t95) - t28 * (t20 * (t96 + s32) + t98))))
+            + s19;
         let F_r_pb2 = d.F0_p + p.cp * dSdot_pb2 + dS_pb2 * p.kp;
-        let V_s_pb2 = psi_rbdot * (t31 * (t39 * (t33 * t111 - t38 * (t102 + s40))))
+        let V_s_pb2 = psi_rbdot * (t21 * (t29 * (t23 * t101 - t28 * (t92 + s34))))
             + theta_rbdot
-                * (t31
-                    * (t39
-                        * (t33 * (t109 - t30 * t111)
-                            - t38 * (t30 * (t106 + s39) + t108)))) + s25;
+                * (t21
+                    * (t29
+                        * (t23 * (t99 - t20 * t101) - t28 * (t20 * (t96 + s33) + t98))))
+            + s19;
         let F_r_pb3 = d.F0_p + p.cp * dSdot_pb3 + dS_pb3 * p.kp;
-        let V_s_pb3 = psi_rbdot * (t31 * (t39 * (t33 * t112 - t38 * (t102 + s39))))
+        let V_s_pb3 = psi_rbdot * (t21 * (t29 * (t23 * t102 - t28 * (t92 + s33))))
             + theta_rbdot
-                * (t31
-                    * (t39
-                        * (t33 * (t109 - t30 * t112)
-                            - t38 * (t30 * (t106 + s40) + t108)))) + s25;
+                * (t21
+                    * (t29
+                        * (t23 * (t99 - t20 * t102) - t28 * (t20 * (t96 + s34) + t98))))
+            + s19;
         let F_r_pb4 = d.F0_p + p.cp * dSdot_pb4 + dS_pb4 * p.kp;
-        let V_s_pb4 = psi_rbdot * (t31 * (t39 * (t33 * t113 - t38 * (t102 + s38))))
+        let V_s_pb4 = psi_rbdot * (t21 * (t29 * (t23 * t103 - t28 * (t92 + s32))))
             + theta_rbdot
-                * (t31
-                    * (t39
-                        * (t33 * (t109 - t30 * t113)
-                            - t38 * (t30 * (t106 + s41) + t108)))) + s25;
+                * (t21
+                    * (t29
+                        * (t23 * (t99 - t20 * t103) - t28 * (t20 * (t96 + s35) + t98))))
+            + s19;
         let F_r_qb1 = d.F0_q + p.cq * dSdot_qb1 + dS_qb1 * p.kq;
         let V_s_qb1 = phi_rbdot
-            * (t33 * (t35 * (t30 * t115 + t31 * (t117 - t33 * t119))))
+            * (t23 * (t25 * (t20 * t105 + t21 * (t107 - t23 * t109))))
             + theta_rbdot
-                * (t35
-                    * (t30 * (t120 + t38 * t31 * t115)
-                        + t31 * t33 * (t121 - t38 * t31 * t119))) + s48;
+                * (t25
+                    * (t20 * (t110 + t28 * t21 * t105)
+                        + t21 * t23 * (t111 - t28 * t21 * t109))) + s42;
         let F_r_qb2 = d.F0_q + p.cq * dSdot_qb2 + dS_qb2 * p.kq;
         let V_s_qb2 = phi_rbdot
-            * (t33 * (t35 * (t30 * t123 + t31 * (t125 - t33 * t127))))
+            * (t23 * (t25 * (t20 * t113 + t21 * (t115 - t23 * t117))))
             + theta_rbdot
-                * (t35
-                    * (t30 * (t128 + t38 * t31 * t123)
-                        + t31 * t33 * (t129 - t38 * t31 * t127))) + s49;
+                * (t25
+                    * (t20 * (t118 + t28 * t21 * t113)
+                        + t21 * t23 * (t119 - t28 * t21 * t117))) + s43;
         let F_r_qb3 = d.F0_q + p.cq * dSdot_qb3 + dS_qb3 * p.kq;
         let V_s_qb3 = phi_rbdot
-            * (t33 * (t35 * (t30 * t130 + t31 * (t117 - t33 * t131))))
+            * (t23 * (t25 * (t20 * t120 + t21 * (t107 - t23 * t121))))
             + theta_rbdot
-                * (t35
-                    * (t30 * (t120 + t38 * t31 * t130)
-                        + t31 * t33 * (t121 - t38 * t31 * t131))) + s48;
+                * (t25
+                    * (t20 * (t110 + t28 * t21 * t120)
+                        + t21 * t23 * (t111 - t28 * t21 * t121))) + s42;
         let F_r_qb4 = d.F0_q + p.cq * dSdot_qb4 + dS_qb4 * p.kq;
         let V_s_qb4 = phi_rbdot
-            * (t33 * (t35 * (t30 * t132 + t31 * (t125 - t33 * t133))))
+            * (t23 * (t25 * (t20 * t122 + t21 * (t115 - t23 * t123))))
             + theta_rbdot
-                * (t35
-                    * (t30 * (t128 + t38 * t31 * t132)
-                        + t31 * t33 * (t129 - t38 * t31 * t133))) + s49;
+                * (t25
+                    * (t20 * (t118 + t28 * t21 * t122)
+                        + t21 * t23 * (t119 - t28 * t21 * t123))) + s43;
         let F_r_rb1 = d.F0_r + p.cr * dSdot_rb1 + dS_rb1 * p.kr;
         let V_s_rb1 = phi_rbdot
-            * (t33 * (t35 * (t30 * t135 + t31 * (t117 - t33 * t137))))
+            * (t23 * (t25 * (t20 * t125 + t21 * (t107 - t23 * t127))))
             + theta_rbdot
-                * (t35
-                    * (t30 * (t120 + t38 * t31 * t135)
-                        + t31 * t33 * (t121 - t38 * t31 * t137))) + s48;
+                * (t25
+                    * (t20 * (t110 + t28 * t21 * t125)
+                        + t21 * t23 * (t111 - t28 * t21 * t127))) + s42;
         let F_r_rb2 = d.F0_r + p.cr * dSdot_rb2 + dS_rb2 * p.kr;
         let V_s_rb2 = phi_rbdot
-            * (t33 * (t35 * (t30 * t138 + t31 * (t125 - t33 * t139))))
+            * (t23 * (t25 * (t20 * t128 + t21 * (t115 - t23 * t129))))
             + theta_rbdot
-                * (t35
-                    * (t30 * (t128 + t38 * t31 * t138)
-                        + t31 * t33 * (t129 - t38 * t31 * t139))) + s49;
+                * (t25
+                    * (t20 * (t118 + t28 * t21 * t128)
+                        + t21 * t23 * (t119 - t28 * t21 * t129))) + s43;
         let k_s_pf1 = k[7] * F_r_pf1 / (1.0_f64 + F_r_pf1.powi(2) * k[6]);
         let k_s_pf2 = k[7] * F_r_pf2 / (1.0_f64 + F_r_pf2.powi(2) * k[6]);
         let k_s_pf3 = k[7] * F_r_pf3 / (1.0_f64 + F_r_pf3.powi(2) * k[6]);
@@ -10312,319 +10960,319 @@ impl Model4 {
         let F_s_qb4 = -(V_s_qb4 * k_s_qb4 * k[12]);
         let F_s_rb1 = -(V_s_rb1 * k_s_rb1 * k[12]);
         let F_s_rb2 = -(V_s_rb2 * k_s_rb2 * k[12]);
-        let t140 = phi_cb.sin();
-        let t141 = psi_cb.sin();
-        let t142 = theta_cb.cos();
-        let t143 = theta_cb.sin();
-        let t144 = psi_cb.cos();
-        let t145 = phi_cb.cos();
-        let t146 = t140 * t144 * t142 + t141 * t143;
-        let t147 = k[13] * t146;
-        let t148 = p.lb * t141 * t145;
-        let t149 = -(p.lb * t141 * t145);
-        let t150 = t140 * t141 * t143 + t144 * t142;
-        let t151 = t143 * t144 - t140 * t141 * t142;
-        let t152 = k[13] * t151;
-        let t153 = t145 * t144 * t142 * k[13];
-        let t154 = t141 * t145 * t142 * k[13];
-        let t155 = -(t140 * t142 * k[13]);
-        let s50 = y_cb + k[13] * (t140 * t141 * t142 - t143 * t144);
-        let s51 = z_cb + t145 * t142 * k[13];
-        let s52 = p.lb * t145 * t144 + t147;
-        let s53 = t147 - p.lb * t145 * t144;
-        let s54 = p.yd * (t140 * t143 * t144 - t141 * t142) + k[14] * t146;
-        let s55 = -p.lb * t140 - z_fb;
-        let s56 = t148 - y_fb;
-        let s57 = p.lb * t140 - z_rb;
-        let s58 = t149 - y_rb;
-        let s59 = p.lb - k[15] * t53;
-        let s60 = k[16] - k[15] * t42;
-        let s61 = y_cb + p.yd * t150;
-        let s62 = y_cbdot - y_fbdot;
-        let s63 = y_cbdot - y_rbdot;
-        let s64 = p.yd * t143 * t145 + z_cb;
-        let s65 = z_cbdot - z_fbdot;
-        let s66 = z_cbdot - z_rbdot;
-        let s67 = t148 + t152;
-        let s68 = t153 - p.lb * t140 * t144;
-        let s69 = p.lb * t140 * t144 + t153;
-        let s70 = t149 + t152;
-        let s71 = p.lb * t140 * t141 + t154;
-        let s72 = t154 - p.lb * t140 * t141;
-        let s73 = t155 - p.lb * t145;
-        let s74 = p.lb * t145 + t155;
-        let s75 = p.yd * t64 - k[17] * t42;
-        let s76 = 2.0_f64 * y_cb + k[18] * t150;
-        let s77 = k[18] * t143 * t145 + 2.0_f64 * z_cb;
-        let s78 = t140 * (-p.yd * t143 - t142 * k[14]);
-        let s79 = t145 * (t144 * (p.yd * t143 + t142 * k[14]));
-        let s80 = t141 * (t145 * (p.yd * t143 + t142 * k[14]));
-        let s81 = p.yd * (-t140 * t141 * t143 - t144 * t142) + k[14] * t151;
-        let s82 = k[19] * t150 - 2.0_f64 * y_cb;
-        let s83 = k[19] * t143 * t145 - 2.0_f64 * z_cb;
-        let s84 = p.yd * t103 - k[17] * t53;
-        let t156 = t140 * t143 * t144 - t141 * t142;
-        let t157 = -(p.ys * t156);
-        let t158 = p.ys * t156;
-        let t159 = t140 * t141 * t142 - t143 * t144;
-        let s85 = p.lb * t145 * t144 + s54;
-        let s86 = t157 + s52;
-        let s87 = t157 + s53;
-        let s88 = t158 + s52;
-        let s89 = t158 + s53;
-        let s90 = s50 - p.ys * t150;
-        let s91 = p.ys * t150 + s50;
-        let s92 = s51 - p.ys * t143 * t145;
-        let s93 = p.ys * t143 * t145 + s51;
-        let s94 = s56 - k[15] * t62;
-        let s95 = s55 - t25 * t40 * k[15];
-        let s96 = s54 - p.lb * t145 * t144;
-        let s97 = s61 + k[14] * t159;
-        let s98 = s64 + t145 * t142 * k[14];
-        let s99 = s76 + k[20] * t159;
-        let s100 = s77 + k[20] * t145 * t142;
-        let s101 = s82 + k[21] * t159;
-        let s102 = s83 + k[21] * t145 * t142;
-        let s103 = s58 - k[15] * t101;
-        let s104 = s57 - t31 * t51 * k[15];
-        let t160 = p.ys * t64;
-        let t161 = t160 + s60 + s86;
-        let t162 = -(p.ys * t143 * t145 * t144);
-        let t163 = -(t25 * t27 * t40 * k[15]);
-        let t164 = -t140 * t141 * t143 - t144 * t142;
-        let t165 = -(p.ys * t164);
-        let t166 = -t24 * t36 * t41 - t27 * t40;
-        let t167 = t41 * t27 - t24 * t36 * t40;
-        let t168 = -(k[15] * t167);
-        let t169 = t141 * t142 - t140 * t143 * t144;
-        let t170 = k[13] * t169;
-        let t171 = theta_cbdot * (t170 - p.ys * t146);
-        let t172 = t36 * t40 - t24 * t41 * t27;
-        let t173 = -(k[15] * t172);
-        let t174 = phi_cbdot * (t162 + s68) + phi_fbdot * (p.ys * t41 * t25 * t27 + t163)
-            + psi_cbdot * (t165 + s70) + psi_fbdot * (p.ys * t166 + t168) + t171
-            + theta_fbdot * (p.ys * t42 + t173);
-        let t175 = p.ys * t45 + s90 + s94;
-        let t176 = -(p.ys * t141 * t143 * t145);
-        let t177 = -(t36 * t25 * t40 * k[15]);
-        let t178 = -(k[15] * t42);
-        let t179 = k[13] * t164;
-        let t180 = theta_cbdot * (t179 - p.ys * t159);
-        let t181 = -(k[15] * t166);
-        let t182 = phi_cbdot * (t176 + s72) + phi_fbdot * (p.ys * t36 * t41 * t25 + t177)
-            + psi_cbdot * s86 + psi_fbdot * (t160 + t178) + t180
-            + theta_fbdot * (p.ys * t62 + t181) + s62;
-        let t183 = k[25] + p.ys * t41 * t25 + s92 + s95;
-        let t184 = p.ys * t140 * t143;
-        let t185 = t24 * t40 * k[15];
-        let t186 = -(t143 * t145 * k[13]);
-        let t187 = theta_cbdot * (t186 - p.ys * t145 * t142);
-        let t188 = t41 * t25 * k[15];
-        let t189 = phi_cbdot * (t184 + s73) + phi_fbdot * (t185 - p.ys * t24 * t41)
-            + t187 + theta_fbdot * (p.ys * t25 * t40 + t188) + s65;
-        let t190 = -(p.ys * t64);
-        let t191 = t190 + s60 + s88;
-        let t192 = p.ys * t143 * t145 * t144;
-        let t193 = p.ys * t164;
-        let t194 = theta_cbdot * (p.ys * t146 + t170);
-        let t195 = phi_cbdot * (t192 + s68) + phi_fbdot * (t163 - p.ys * t41 * t25 * t27)
-            + psi_cbdot * (t193 + s70) + psi_fbdot * (t168 - p.ys * t166) + t194
-            + theta_fbdot * (t173 - p.ys * t42);
-        let t196 = s91 - p.ys * t45 + s94;
-        let t197 = p.ys * t141 * t143 * t145;
-        let t198 = theta_cbdot * (p.ys * t159 + t179);
-        let t199 = phi_cbdot * (t197 + s72) + phi_fbdot * (t177 - p.ys * t36 * t41 * t25)
-            + psi_cbdot * s88 + psi_fbdot * (t190 + t178) + t198
-            + theta_fbdot * (t181 - p.ys * t62) + s62;
-        let t200 = k[25] - p.ys * t41 * t25 + s93 + s95;
-        let t201 = -(p.ys * t140 * t143);
-        let t202 = theta_cbdot * (p.ys * t145 * t142 + t186);
-        let t203 = phi_cbdot * (t201 + s73) + phi_fbdot * (p.ys * t24 * t41 + t185)
-            + t202 + theta_fbdot * (t188 - p.ys * t25 * t40) + s65;
-        let t204 = t25 * (p.yd * t41 - t40 * k[17]) + k[25] + s55 + s98;
-        let t205 = k[16] + s85 + s75;
-        let t206 = p.yd * t45 + s56 + s97 - k[17] * t62;
-        let t207 = t204.powi(2) + t205.powi(2) + t206.powi(2);
-        let t208 = 1.0_f64 / t207.sqrt();
-        let t209 = t145 * (p.yd * t142 - t143 * k[14]);
-        let t210 = p.yd * t146 + k[14] * t169;
-        let t211 = p.yd * t159 + k[14] * t164;
-        let t212 = k[28] * t141 * t145;
-        let t213 = k[26] * t141 * t145;
-        let t214 = k[26] * t140;
-        let t215 = k[28] * t140;
-        let t216 = t208
+        let t130 = phi_cb.sin();
+        let t131 = psi_cb.sin();
+        let t132 = theta_cb.cos();
+        let t133 = theta_cb.sin();
+        let t134 = psi_cb.cos();
+        let t135 = phi_cb.cos();
+        let t136 = t130 * t134 * t132 + t131 * t133;
+        let t137 = k[13] * t136;
+        let t138 = p.lb * t131 * t135;
+        let t139 = -(p.lb * t131 * t135);
+        let t140 = t130 * t131 * t133 + t134 * t132;
+        let t141 = t133 * t134 - t130 * t131 * t132;
+        let t142 = k[13] * t141;
+        let t143 = t135 * t134 * t132 * k[13];
+        let t144 = t131 * t135 * t132 * k[13];
+        let t145 = -(t130 * t132 * k[13]);
+        let s44 = y_cb + k[13] * (t130 * t131 * t132 - t133 * t134);
+        let s45 = z_cb + t135 * t132 * k[13];
+        let s46 = p.lb * t135 * t134 + t137;
+        let s47 = t137 - p.lb * t135 * t134;
+        let s48 = p.yd * (t130 * t133 * t134 - t131 * t132) + k[14] * t136;
+        let s49 = -p.lb * t130 - z_fb;
+        let s50 = t138 - y_fb;
+        let s51 = p.lb * t130 - z_rb;
+        let s52 = t139 - y_rb;
+        let s53 = p.lb - k[15] * t43;
+        let s54 = k[16] - k[15] * t32;
+        let s55 = y_cb + p.yd * t140;
+        let s56 = y_cbdot - y_fbdot;
+        let s57 = y_cbdot - y_rbdot;
+        let s58 = p.yd * t133 * t135 + z_cb;
+        let s59 = z_cbdot - z_fbdot;
+        let s60 = z_cbdot - z_rbdot;
+        let s61 = t138 + t142;
+        let s62 = t143 - p.lb * t130 * t134;
+        let s63 = p.lb * t130 * t134 + t143;
+        let s64 = t139 + t142;
+        let s65 = p.lb * t130 * t131 + t144;
+        let s66 = t144 - p.lb * t130 * t131;
+        let s67 = t145 - p.lb * t135;
+        let s68 = p.lb * t135 + t145;
+        let s69 = p.yd * t54 - k[17] * t32;
+        let s70 = 2.0_f64 * y_cb + k[18] * t140;
+        let s71 = k[18] * t133 * t135 + 2.0_f64 * z_cb;
+        let s72 = t130 * (-p.yd * t133 - t132 * k[14]);
+        let s73 = t135 * (t134 * (p.yd * t133 + t132 * k[14]));
+        let s74 = t131 * (t135 * (p.yd * t133 + t132 * k[14]));
+        let s75 = p.yd * (-t130 * t131 * t133 - t134 * t132) + k[14] * t141;
+        let s76 = k[19] * t140 - 2.0_f64 * y_cb;
+        let s77 = k[19] * t133 * t135 - 2.0_f64 * z_cb;
+        let s78 = p.yd * t93 - k[17] * t43;
+        let t146 = t130 * t133 * t134 - t131 * t132;
+        let t147 = -(p.ys * t146);
+        let t148 = p.ys * t146;
+        let t149 = t130 * t131 * t132 - t133 * t134;
+        let s79 = p.lb * t135 * t134 + s48;
+        let s80 = t147 + s46;
+        let s81 = t147 + s47;
+        let s82 = t148 + s46;
+        let s83 = t148 + s47;
+        let s84 = s44 - p.ys * t140;
+        let s85 = p.ys * t140 + s44;
+        let s86 = s45 - p.ys * t133 * t135;
+        let s87 = p.ys * t133 * t135 + s45;
+        let s88 = s50 - k[15] * t52;
+        let s89 = s49 - t15 * t30 * k[15];
+        let s90 = s48 - p.lb * t135 * t134;
+        let s91 = s55 + k[14] * t149;
+        let s92 = s58 + t135 * t132 * k[14];
+        let s93 = s70 + k[20] * t149;
+        let s94 = s71 + k[20] * t135 * t132;
+        let s95 = s76 + k[21] * t149;
+        let s96 = s77 + k[21] * t135 * t132;
+        let s97 = s52 - k[15] * t91;
+        let s98 = s51 - t21 * t41 * k[15];
+        let t150 = p.ys * t54;
+        let t151 = t150 + s54 + s80;
+        let t152 = -(p.ys * t133 * t135 * t134);
+        let t153 = -(t15 * t17 * t30 * k[15]);
+        let t154 = -t130 * t131 * t133 - t134 * t132;
+        let t155 = -(p.ys * t154);
+        let t156 = -t14 * t26 * t31 - t17 * t30;
+        let t157 = t31 * t17 - t14 * t26 * t30;
+        let t158 = -(k[15] * t157);
+        let t159 = t131 * t132 - t130 * t133 * t134;
+        let t160 = k[13] * t159;
+        let t161 = theta_cbdot * (t160 - p.ys * t136);
+        let t162 = t26 * t30 - t14 * t31 * t17;
+        let t163 = -(k[15] * t162);
+        let t164 = phi_cbdot * (t152 + s62) + phi_fbdot * (p.ys * t31 * t15 * t17 + t153)
+            + psi_cbdot * (t155 + s64) + psi_fbdot * (p.ys * t156 + t158) + t161
+            + theta_fbdot * (p.ys * t32 + t163);
+        let t165 = p.ys * t35 + s84 + s88;
+        let t166 = -(p.ys * t131 * t133 * t135);
+        let t167 = -(t26 * t15 * t30 * k[15]);
+        let t168 = -(k[15] * t32);
+        let t169 = k[13] * t154;
+        let t170 = theta_cbdot * (t169 - p.ys * t149);
+        let t171 = -(k[15] * t156);
+        let t172 = phi_cbdot * (t166 + s66) + phi_fbdot * (p.ys * t26 * t31 * t15 + t167)
+            + psi_cbdot * s80 + psi_fbdot * (t150 + t168) + t170
+            + theta_fbdot * (p.ys * t52 + t171) + s56;
+        let t173 = k[25] + p.ys * t31 * t15 + s86 + s89;
+        let t174 = p.ys * t130 * t133;
+        let t175 = t14 * t30 * k[15];
+        let t176 = -(t133 * t135 * k[13]);
+        let t177 = theta_cbdot * (t176 - p.ys * t135 * t132);
+        let t178 = t31 * t15 * k[15];
+        let t179 = phi_cbdot * (t174 + s67) + phi_fbdot * (t175 - p.ys * t14 * t31)
+            + t177 + theta_fbdot * (p.ys * t15 * t30 + t178) + s59;
+        let t180 = -(p.ys * t54);
+        let t181 = t180 + s54 + s82;
+        let t182 = p.ys * t133 * t135 * t134;
+        let t183 = p.ys * t154;
+        let t184 = theta_cbdot * (p.ys * t136 + t160);
+        let t185 = phi_cbdot * (t182 + s62) + phi_fbdot * (t153 - p.ys * t31 * t15 * t17)
+            + psi_cbdot * (t183 + s64) + psi_fbdot * (t158 - p.ys * t156) + t184
+            + theta_fbdot * (t163 - p.ys * t32);
+        let t186 = s85 - p.ys * t35 + s88;
+        let t187 = p.ys * t131 * t133 * t135;
+        let t188 = theta_cbdot * (p.ys * t149 + t169);
+        let t189 = phi_cbdot * (t187 + s66) + phi_fbdot * (t167 - p.ys * t26 * t31 * t15)
+            + psi_cbdot * s82 + psi_fbdot * (t180 + t168) + t188
+            + theta_fbdot * (t171 - p.ys * t52) + s56;
+        let t190 = k[25] - p.ys * t31 * t15 + s87 + s89;
+        let t191 = -(p.ys * t130 * t133);
+        let t192 = theta_cbdot * (p.ys * t135 * t132 + t176);
+        let t193 = phi_cbdot * (t191 + s67) + phi_fbdot * (p.ys * t14 * t31 + t175)
+            + t192 + theta_fbdot * (t178 - p.ys * t15 * t30) + s59;
+        let t194 = t15 * (p.yd * t31 - t30 * k[17]) + k[25] + s49 + s92;
+        let t195 = k[16] + s79 + s69;
+        let t196 = p.yd * t35 + s50 + s91 - k[17] * t52;
+        let t197 = t194.powi(2) + t195.powi(2) + t196.powi(2);
+        let t198 = 1.0_f64 / t197.sqrt();
+        let t199 = t135 * (p.yd * t132 - t133 * k[14]);
+        let t200 = p.yd * t136 + k[14] * t159;
+        let t201 = p.yd * t149 + k[14] * t154;
+        let t202 = k[28] * t131 * t135;
+        let t203 = k[26] * t131 * t135;
+        let t204 = k[26] * t130;
+        let t205 = k[28] * t130;
+        let t206 = t198
             * (-0.5_f64 * phi_cbdot
-                * (2.0_f64 * t204 * (s78 - p.lb * t145)
-                    + 2.0_f64 * t205 * (s79 - p.lb * t140 * t144)
-                    + 2.0_f64 * (s80 - p.lb * t140 * t141) * t206)
+                * (2.0_f64 * t194 * (s72 - p.lb * t135)
+                    + 2.0_f64 * t195 * (s73 - p.lb * t130 * t134)
+                    + 2.0_f64 * (s74 - p.lb * t130 * t131) * t196)
                 - 0.5_f64 * phi_fbdot
-                    * (2.0_f64 * t204 * (t24 * (t40 * k[17] - p.yd * t41))
-                        + 2.0_f64 * t205 * (t25 * (t27 * (p.yd * t41 - t40 * k[17])))
-                        + 2.0_f64 * (t36 * (t25 * (p.yd * t41 - t40 * k[17]))) * t206)
+                    * (2.0_f64 * t194 * (t14 * (t30 * k[17] - p.yd * t31))
+                        + 2.0_f64 * t195 * (t15 * (t17 * (p.yd * t31 - t30 * k[17])))
+                        + 2.0_f64 * (t26 * (t15 * (p.yd * t31 - t30 * k[17]))) * t196)
                 - 0.5_f64 * psi_cbdot
-                    * (2.0_f64 * s85 * t206 + 2.0_f64 * t205 * (t149 + s81))
+                    * (2.0_f64 * s79 * t196 + 2.0_f64 * t195 * (t139 + s75))
                 - 0.5_f64 * psi_fbdot
-                    * (2.0_f64 * s75 * t206
-                        + 2.0_f64 * t205 * (p.yd * t166 - k[17] * t167))
+                    * (2.0_f64 * s69 * t196
+                        + 2.0_f64 * t195 * (p.yd * t156 - k[17] * t157))
                 - 0.5_f64 * theta_cbdot
-                    * (2.0_f64 * t204 * t209 + 2.0_f64 * t205 * t210
-                        + 2.0_f64 * t211 * t206)
+                    * (2.0_f64 * t194 * t199 + 2.0_f64 * t195 * t200
+                        + 2.0_f64 * t201 * t196)
                 - 0.5_f64 * theta_fbdot
-                    * (2.0_f64 * t204 * (t25 * (p.yd * t40 + t41 * k[17]))
-                        + 2.0_f64 * t205 * (p.yd * t42 - k[17] * t172)
-                        + 2.0_f64 * t206 * (p.yd * t62 - k[17] * t166))
+                    * (2.0_f64 * t194 * (t15 * (p.yd * t30 + t31 * k[17]))
+                        + 2.0_f64 * t195 * (p.yd * t32 - k[17] * t162)
+                        + 2.0_f64 * t196 * (p.yd * t52 - k[17] * t156))
                 - 0.5_f64 * y_cbdot
-                    * (t212 - 2.0_f64 * y_fb + k[18] * t45 + s99 + k[27] * t62)
+                    * (t202 - 2.0_f64 * y_fb + k[18] * t35 + s93 + k[27] * t52)
                 - 0.5_f64 * y_fbdot
-                    * (t213 + 2.0_f64 * y_fb + k[19] * t45 + s101 + k[29] * t62)
+                    * (t203 + 2.0_f64 * y_fb + k[19] * t35 + s95 + k[29] * t52)
                 - 0.5_f64 * z_cbdot
-                    * (t25 * (k[18] * t41 + k[27] * t40) + k[30] + t214 - 2.0_f64 * z_fb
-                        + s100)
+                    * (t15 * (k[18] * t31 + k[27] * t30) + k[30] + t204 - 2.0_f64 * z_fb
+                        + s94)
                 - 0.5_f64 * z_fbdot
-                    * (t25 * (k[19] * t41 + k[29] * t40) + k[31] + t215 + 2.0_f64 * z_fb
-                        + s102));
-        let t217 = p.ys * t103;
-        let t218 = t217 + s59 + s87;
-        let t219 = -(t31 * t33 * t51 * k[15]);
-        let t220 = -t30 * t38 * t52 - t33 * t51;
-        let t221 = t52 * t33 - t30 * t38 * t51;
-        let t222 = -(k[15] * t221);
-        let t223 = t38 * t51 - t30 * t52 * t33;
-        let t224 = -(k[15] * t223);
-        let t225 = phi_cbdot * (t162 + s69) + phi_rbdot * (p.ys * t52 * t31 * t33 + t219)
-            + psi_cbdot * (t165 + s67) + psi_rbdot * (p.ys * t220 + t222) + t171
-            + theta_rbdot * (p.ys * t53 + t224);
-        let t226 = p.ys * t56 + s90 + s103;
-        let t227 = -(t38 * t31 * t51 * k[15]);
-        let t228 = -(k[15] * t53);
-        let t229 = -(k[15] * t220);
-        let t230 = phi_cbdot * (t176 + s71) + phi_rbdot * (p.ys * t38 * t52 * t31 + t227)
-            + psi_cbdot * s87 + psi_rbdot * (t217 + t228) + t180
-            + theta_rbdot * (p.ys * t101 + t229) + s63;
-        let t231 = k[25] + p.ys * t52 * t31 + s92 + s104;
-        let t232 = t30 * t51 * k[15];
-        let t233 = t52 * t31 * k[15];
-        let t234 = phi_cbdot * (t184 + s74) + phi_rbdot * (t232 - p.ys * t30 * t52)
-            + t187 + theta_rbdot * (p.ys * t31 * t51 + t233) + s66;
-        let t235 = -(p.ys * t103);
-        let t236 = t235 + s59 + s89;
-        let t237 = phi_cbdot * (t192 + s69) + phi_rbdot * (t219 - p.ys * t52 * t31 * t33)
-            + psi_cbdot * (t193 + s67) + psi_rbdot * (t222 - p.ys * t220) + t194
-            + theta_rbdot * (t224 - p.ys * t53);
-        let t238 = s91 - p.ys * t56 + s103;
-        let t239 = phi_cbdot * (t197 + s71) + phi_rbdot * (t227 - p.ys * t38 * t52 * t31)
-            + psi_cbdot * s89 + psi_rbdot * (t235 + t228) + t198
-            + theta_rbdot * (t229 - p.ys * t101) + s63;
-        let t240 = k[25] - p.ys * t52 * t31 + s93 + s104;
-        let t241 = phi_cbdot * (t201 + s74) + phi_rbdot * (p.ys * t30 * t52 + t232)
-            + t202 + theta_rbdot * (t233 - p.ys * t31 * t51) + s66;
-        let t242 = p.lb + s96 + s84;
-        let t243 = t31 * (p.yd * t52 - t51 * k[17]) + k[25] + s57 + s98;
-        let t244 = p.yd * t56 + s58 + s97 - k[17] * t101;
-        let t245 = t242.powi(2) + t243.powi(2) + t244.powi(2);
-        let t246 = 1.0_f64 / t245.sqrt();
-        let t247 = t246
+                    * (t15 * (k[19] * t31 + k[29] * t30) + k[31] + t205 + 2.0_f64 * z_fb
+                        + s96));
+        let t207 = p.ys * t93;
+        let t208 = t207 + s53 + s81;
+        let t209 = -(t21 * t23 * t41 * k[15]);
+        let t210 = -t20 * t28 * t42 - t23 * t41;
+        let t211 = t42 * t23 - t20 * t28 * t41;
+        let t212 = -(k[15] * t211);
+        let t213 = t28 * t41 - t20 * t42 * t23;
+        let t214 = -(k[15] * t213);
+        let t215 = phi_cbdot * (t152 + s63) + phi_rbdot * (p.ys * t42 * t21 * t23 + t209)
+            + psi_cbdot * (t155 + s61) + psi_rbdot * (p.ys * t210 + t212) + t161
+            + theta_rbdot * (p.ys * t43 + t214);
+        let t216 = p.ys * t46 + s84 + s97;
+        let t217 = -(t28 * t21 * t41 * k[15]);
+        let t218 = -(k[15] * t43);
+        let t219 = -(k[15] * t210);
+        let t220 = phi_cbdot * (t166 + s65) + phi_rbdot * (p.ys * t28 * t42 * t21 + t217)
+            + psi_cbdot * s81 + psi_rbdot * (t207 + t218) + t170
+            + theta_rbdot * (p.ys * t91 + t219) + s57;
+        let t221 = k[25] + p.ys * t42 * t21 + s86 + s98;
+        let t222 = t20 * t41 * k[15];
+        let t223 = t42 * t21 * k[15];
+        let t224 = phi_cbdot * (t174 + s68) + phi_rbdot * (t222 - p.ys * t20 * t42)
+            + t177 + theta_rbdot * (p.ys * t21 * t41 + t223) + s60;
+        let t225 = -(p.ys * t93);
+        let t226 = t225 + s53 + s83;
+        let t227 = phi_cbdot * (t182 + s63) + phi_rbdot * (t209 - p.ys * t42 * t21 * t23)
+            + psi_cbdot * (t183 + s61) + psi_rbdot * (t212 - p.ys * t210) + t184
+            + theta_rbdot * (t214 - p.ys * t43);
+        let t228 = s85 - p.ys * t46 + s97;
+        let t229 = phi_cbdot * (t187 + s65) + phi_rbdot * (t217 - p.ys * t28 * t42 * t21)
+            + psi_cbdot * s83 + psi_rbdot * (t225 + t218) + t188
+            + theta_rbdot * (t219 - p.ys * t91) + s57;
+        let t230 = k[25] - p.ys * t42 * t21 + s87 + s98;
+        let t231 = phi_cbdot * (t191 + s68) + phi_rbdot * (p.ys * t20 * t42 + t222)
+            + t192 + theta_rbdot * (t223 - p.ys * t21 * t41) + s60;
+        let t232 = p.lb + s90 + s78;
+        let t233 = t21 * (p.yd * t42 - t41 * k[17]) + k[25] + s51 + s92;
+        let t234 = p.yd * t46 + s52 + s91 - k[17] * t91;
+        let t235 = t232.powi(2) + t233.powi(2) + t234.powi(2);
+        let t236 = 1.0_f64 / t235.sqrt();
+        let t237 = t236
             * (-0.5_f64 * phi_cbdot
-                * (2.0_f64 * t242 * (p.lb * t140 * t144 + s79)
-                    + 2.0_f64 * t243 * (p.lb * t145 + s78)
-                    + 2.0_f64 * (p.lb * t140 * t141 + s80) * t244)
+                * (2.0_f64 * t232 * (p.lb * t130 * t134 + s73)
+                    + 2.0_f64 * t233 * (p.lb * t135 + s72)
+                    + 2.0_f64 * (p.lb * t130 * t131 + s74) * t234)
                 - 0.5_f64 * phi_rbdot
-                    * (2.0_f64 * t242 * (t31 * (t33 * (p.yd * t52 - t51 * k[17])))
-                        + 2.0_f64 * t243 * (t30 * (t51 * k[17] - p.yd * t52))
-                        + 2.0_f64 * (t38 * (t31 * (p.yd * t52 - t51 * k[17]))) * t244)
+                    * (2.0_f64 * t232 * (t21 * (t23 * (p.yd * t42 - t41 * k[17])))
+                        + 2.0_f64 * t233 * (t20 * (t41 * k[17] - p.yd * t42))
+                        + 2.0_f64 * (t28 * (t21 * (p.yd * t42 - t41 * k[17]))) * t234)
                 - 0.5_f64 * psi_cbdot
-                    * (2.0_f64 * s96 * t244 + 2.0_f64 * t242 * (t148 + s81))
+                    * (2.0_f64 * s90 * t234 + 2.0_f64 * t232 * (t138 + s75))
                 - 0.5_f64 * psi_rbdot
-                    * (2.0_f64 * s84 * t244
-                        + 2.0_f64 * t242 * (p.yd * t220 - k[17] * t221))
+                    * (2.0_f64 * s78 * t234
+                        + 2.0_f64 * t232 * (p.yd * t210 - k[17] * t211))
                 - 0.5_f64 * theta_cbdot
-                    * (2.0_f64 * t242 * t210 + 2.0_f64 * t243 * t209
-                        + 2.0_f64 * t211 * t244)
+                    * (2.0_f64 * t232 * t200 + 2.0_f64 * t233 * t199
+                        + 2.0_f64 * t201 * t234)
                 - 0.5_f64 * theta_rbdot
-                    * (2.0_f64 * t242 * (p.yd * t53 - k[17] * t223)
-                        + 2.0_f64 * t243 * (t31 * (p.yd * t51 + t52 * k[17]))
-                        + 2.0_f64 * t244 * (p.yd * t101 - k[17] * t220))
+                    * (2.0_f64 * t232 * (p.yd * t43 - k[17] * t213)
+                        + 2.0_f64 * t233 * (t21 * (p.yd * t41 + t42 * k[17]))
+                        + 2.0_f64 * t234 * (p.yd * t91 - k[17] * t210))
                 - 0.5_f64 * y_cbdot
-                    * (t213 - 2.0_f64 * y_rb + k[18] * t56 + s99 + k[27] * t101)
+                    * (t203 - 2.0_f64 * y_rb + k[18] * t46 + s93 + k[27] * t91)
                 - 0.5_f64 * y_rbdot
-                    * (t212 + 2.0_f64 * y_rb + k[19] * t56 + s101 + k[29] * t101)
+                    * (t202 + 2.0_f64 * y_rb + k[19] * t46 + s95 + k[29] * t91)
                 - 0.5_f64 * z_cbdot
-                    * (t31 * (k[18] * t52 + k[27] * t51) + k[30] + t215 - 2.0_f64 * z_rb
-                        + s100)
+                    * (t21 * (k[18] * t42 + k[27] * t41) + k[30] + t205 - 2.0_f64 * z_rb
+                        + s94)
                 - 0.5_f64 * z_rbdot
-                    * (t31 * (k[19] * t52 + k[29] * t51) + k[31] + t214 + 2.0_f64 * z_rb
-                        + s102));
+                    * (t21 * (k[19] * t42 + k[29] * t41) + k[31] + t204 + 2.0_f64 * z_rb
+                        + s96));
         [
             ::runtime::ElementOutput {
-                deflection: t161,
-                rate: t174,
-                force: -(p.csx * t174 + p.ksx * t161),
+                deflection: t151,
+                rate: t164,
+                force: -(p.csx * t164 + p.ksx * t151),
             },
             ::runtime::ElementOutput {
-                deflection: t175,
-                rate: t182,
-                force: -(p.csy * t182 + p.ksy * t175),
+                deflection: t165,
+                rate: t172,
+                force: -(p.csy * t172 + p.ksy * t165),
             },
             ::runtime::ElementOutput {
-                deflection: t183,
+                deflection: t173,
+                rate: t179,
+                force: -(k[35] + p.csz * t179 + p.ksz * t173),
+            },
+            ::runtime::ElementOutput {
+                deflection: t181,
+                rate: t185,
+                force: -(p.csx * t185 + p.ksx * t181),
+            },
+            ::runtime::ElementOutput {
+                deflection: t186,
                 rate: t189,
-                force: -(k[35] + p.csz * t189 + p.ksz * t183),
+                force: -(p.csy * t189 + p.ksy * t186),
             },
             ::runtime::ElementOutput {
-                deflection: t191,
-                rate: t195,
-                force: -(p.csx * t195 + p.ksx * t191),
+                deflection: t190,
+                rate: t193,
+                force: -(k[35] + p.csz * t193 + p.ksz * t190),
             },
             ::runtime::ElementOutput {
-                deflection: t196,
-                rate: t199,
-                force: -(p.csy * t199 + p.ksy * t196),
+                deflection: k[40] - t197.sqrt(),
+                rate: t206,
+                force: p.cd * t206,
             },
             ::runtime::ElementOutput {
-                deflection: t200,
-                rate: t203,
-                force: -(k[35] + p.csz * t203 + p.ksz * t200),
+                deflection: t208,
+                rate: t215,
+                force: -(p.csx * t215 + p.ksx * t208),
             },
             ::runtime::ElementOutput {
-                deflection: k[40] - t207.sqrt(),
-                rate: t216,
-                force: p.cd * t216,
+                deflection: t216,
+                rate: t220,
+                force: -(p.csy * t220 + p.ksy * t216),
             },
             ::runtime::ElementOutput {
-                deflection: t218,
-                rate: t225,
-                force: -(p.csx * t225 + p.ksx * t218),
+                deflection: t221,
+                rate: t224,
+                force: -(k[35] + p.csz * t224 + p.ksz * t221),
             },
             ::runtime::ElementOutput {
                 deflection: t226,
-                rate: t230,
-                force: -(p.csy * t230 + p.ksy * t226),
+                rate: t227,
+                force: -(p.csx * t227 + p.ksx * t226),
             },
             ::runtime::ElementOutput {
-                deflection: t231,
-                rate: t234,
-                force: -(k[35] + p.csz * t234 + p.ksz * t231),
+                deflection: t228,
+                rate: t229,
+                force: -(p.csy * t229 + p.ksy * t228),
             },
             ::runtime::ElementOutput {
-                deflection: t236,
+                deflection: t230,
+                rate: t231,
+                force: -(k[35] + p.csz * t231 + p.ksz * t230),
+            },
+            ::runtime::ElementOutput {
+                deflection: k[40] - t235.sqrt(),
                 rate: t237,
-                force: -(p.csx * t237 + p.ksx * t236),
-            },
-            ::runtime::ElementOutput {
-                deflection: t238,
-                rate: t239,
-                force: -(p.csy * t239 + p.ksy * t238),
-            },
-            ::runtime::ElementOutput {
-                deflection: t240,
-                rate: t241,
-                force: -(k[35] + p.csz * t241 + p.ksz * t240),
-            },
-            ::runtime::ElementOutput {
-                deflection: k[40] - t245.sqrt(),
-                rate: t247,
-                force: p.cd * t247,
+                force: p.cd * t237,
             },
         ]
     }

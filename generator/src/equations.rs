@@ -192,6 +192,16 @@ impl Listing<'_> {
             |q| q.lateral_force_law,
             |s| s.slip_force,
         );
+        if !m.elements.is_empty() {
+            // Deflection (shortening of a spring-damper, body 2 relative to
+            // body 1 otherwise), its rate and the force, per output.
+            self.heading(3, "Force elements (docs/spec.md section 9)");
+            for e in &m.elements {
+                self.line(&format!("delta_{}", e.name), e.deflection);
+                self.line(&format!("deltadot_{}", e.name), e.rate);
+                self.line(&format!("F_{}", e.name), e.force);
+            }
+        }
         self.sub_sums(&plan);
         self.heading(3, "Generalised forces");
         let coords = self.d.vehicle.coordinates.clone();
@@ -205,6 +215,9 @@ impl Listing<'_> {
                 &format!("Q_{}_gravity", c.name),
                 m.gravity_generalised_force[i],
             );
+            if !m.elements.is_empty() {
+                self.line(&format!("Q_{}_elements", c.name), m.element_q[i]);
+            }
         }
     }
 

@@ -542,7 +542,28 @@ fn hand_matrices(d: &mut Derivation) -> Vec<(&'static str, Vec<Vec<ExprId>>)> {
     ]
 }
 
-fn generated_matrices(d: &Derivation) -> Vec<(&'static str, Vec<Vec<ExprId>>)> {
+/// The generated model-1 matrices; `K_input` as the stiffness to the
+/// cross-section deviations, `dQ/dx_r = (dQ/dw) (dw/dx_r) = K_input G`, which
+/// is what the hand derivation writes (the model's inputs are the tyres').
+fn generated_matrices(d: &mut Derivation) -> Vec<(&'static str, Vec<Vec<ExprId>>)> {
+    let per_tyre = d.linear.input_stiffness.clone();
+    let gain = d.linear.section_gain.clone();
+    let ctx = &mut d.vehicle.ctx;
+    let section_stiffness: Vec<Vec<ExprId>> = per_tyre
+        .iter()
+        .map(|row| {
+            (0..N)
+                .map(|j| {
+                    let terms: Vec<ExprId> = row
+                        .iter()
+                        .zip(&gain)
+                        .map(|(&k, g)| ctx.mul(k, g[j]))
+                        .collect();
+                    ctx.sum(&terms)
+                })
+                .collect()
+        })
+        .collect();
     let l = &d.linear;
     vec![
         ("M", l.mass.clone()),
@@ -550,7 +571,7 @@ fn generated_matrices(d: &Derivation) -> Vec<(&'static str, Vec<Vec<ExprId>>)> {
         ("K", l.stiffness.clone()),
         ("C_nc", l.slip_damping.clone()),
         ("Cbar", l.total_damping.clone()),
-        ("K_input", l.input_stiffness.clone()),
+        ("K_input G", section_stiffness),
     ]
 }
 
@@ -580,7 +601,7 @@ fn two_body_coordinates_belong_to_their_bodies() {
 fn two_body_matrices_equal_the_hand_derived_ones_symbolically() {
     let mut d = derivation_of(&load(SPEC));
     let map = pair_stiffness_map(&mut d);
-    let generated = generated_matrices(&d);
+    let generated = generated_matrices(&mut d);
     let expected = hand_matrices(&mut d);
     for ((label, g), (_, h)) in generated.iter().zip(&expected) {
         assert_eq!(g.len(), N, "{label} rows");
@@ -627,7 +648,7 @@ fn two_body_matrices_equal_the_hand_derived_ones_at_random_parameters() {
         let mut env = values.clone();
         env.insert("P".into(), values["Mc"] * values["g"] / 2.0);
         let generated_env = d.values().expect("definitions evaluate");
-        let generated = generated_matrices(&d);
+        let generated = generated_matrices(&mut d);
         let expected = hand_matrices(&mut d);
         let ctx = &d.vehicle.ctx;
         for ((label, g), (_, h)) in generated.iter().zip(&expected) {

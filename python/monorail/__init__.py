@@ -140,6 +140,13 @@ class Simulation:
         """Per tyre: `radial_force`, `lateral_force`, `cornering_stiffness` (N, N/rad)."""
         return self.outputs["tyres"]
 
+    @property
+    def elements(self) -> dict[str, dict[str, np.ndarray]]:
+        """Per force-element output (`<element>`, or `<element>_<axis>` for a
+        bushing): `deflection`, `rate`, `force` (m, m/s, N; rad, rad/s, N m for
+        a torsion element). Empty for a vehicle without elements."""
+        return self.outputs["elements"]
+
     def coordinate(self, name: str) -> np.ndarray:
         """The series of coordinate `name` (m or rad)."""
         return self.state(name)

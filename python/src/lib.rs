@@ -319,7 +319,8 @@ impl Vehicle {
     /// `monorail simulate`: `time` (samples), `states` (samples x 2n, the
     /// rates then the coordinates, named by `state_names`), `outputs` by group
     /// (`tyres`: per tyre, `radial_force`, `lateral_force`,
-    /// `cornering_stiffness`), and the `summary`, `lift_off`, `stats`,
+    /// `cornering_stiffness`; `elements`: per force-element output,
+    /// `deflection`, `rate`, `force`), and the `summary`, `lift_off`, `stats`,
     /// `input` of `simulate --json`.
     #[pyo3(signature = (model, input = "lateral-step", speed = 20.0, t_end = 2.0, *, output_step = None, rtol = None, atol = None, max_steps = None, max_samples = None))]
     #[allow(clippy::too_many_arguments)] // the command line's options, one per keyword
@@ -400,8 +401,23 @@ impl Vehicle {
             )?;
             tyres.set_item(name, t)?;
         }
+        let elements = PyDict::new(py);
+        for (k, name) in r.description.elements.iter().enumerate() {
+            let series = |f: fn(&runtime::ElementOutput) -> f64| -> Vec<f64> {
+                r.elements
+                    .iter()
+                    .map(|sample| sample.get(k).map_or(f64::NAN, f))
+                    .collect()
+            };
+            let e = PyDict::new(py);
+            e.set_item("deflection", series(|o| o.deflection).into_pyarray(py))?;
+            e.set_item("rate", series(|o| o.rate).into_pyarray(py))?;
+            e.set_item("force", series(|o| o.force).into_pyarray(py))?;
+            elements.set_item(name, e)?;
+        }
         let outputs = PyDict::new(py);
         outputs.set_item("tyres", tyres)?;
+        outputs.set_item("elements", elements)?;
         out.set_item("outputs", outputs)?;
         Ok(out.into_any())
     }

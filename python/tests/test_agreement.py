@@ -78,7 +78,9 @@ def test_locus_agrees_with_the_cli(cli):
 
 
 @pytest.mark.parametrize(
-    "spec, model, input, speed", [("paper", 4, "lateral-step", 20.0), ("paper", 3, "combined-step", 15.0), ("suspended", 2, "lateral-step", 10.0)]
+    "spec, model, input, speed",
+    [("paper", 4, "lateral-step", 20.0), ("paper", 3, "combined-step", 15.0), ("suspended", 2, "lateral-step", 10.0),
+     ("full_vehicle", 4, "lateral-step", 15.0)],
 )
 def test_simulate_agrees_with_the_cli(cli, spec, model, input, speed):
     t_end = 0.6
@@ -93,6 +95,13 @@ def test_simulate_agrees_with_the_cli(cli, spec, model, input, speed):
     for tyre, series in js["tyres"].items():
         for what, values in series.items():
             assert_close_tree(sim.tyres[tyre][what].tolist(), values, f"{tyre}.{what}")
+    # Force elements (the full vehicle's air springs and dampers): the
+    # command leaves the key out for a vehicle without them.
+    assert set(sim.elements) == set(js.get("elements", {}))
+    for element, series in js.get("elements", {}).items():
+        assert set(series) == {"deflection", "rate", "force"}
+        for what, values in series.items():
+            assert_close_tree(sim.elements[element][what].tolist(), values, f"{element}.{what}")
     assert_close_tree(sim.summary, js["summary"], "summary")
     assert_close_tree(sim.lift_off, js["lift_off"], "lift_off")
     assert sim.stats == js["stats"]

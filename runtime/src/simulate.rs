@@ -14,7 +14,7 @@ use crate::input::GuidewayInput;
 use crate::integrate::{
     integrate, DenseStep, Dopri5Options, IntegrationError, IntegrationStats, Method,
 };
-use crate::model::{CoordinateMotion, Model, ModelDescription, TyreOutput};
+use crate::model::{CoordinateMotion, ElementOutput, Model, ModelDescription, TyreOutput};
 use serde::Serialize;
 use std::ops::ControlFlow;
 use thiserror::Error;
@@ -119,6 +119,10 @@ pub struct SimulationResult {
     pub states: Vec<Vec<f64>>,
     /// Every tyre's outputs at each output sample (per sample, per tyre).
     pub tyres: Vec<Vec<TyreOutput>>,
+    /// Every force element's outputs at each output sample (per sample, per
+    /// element output in [`ModelDescription::elements`] order; empty rows for
+    /// a model without elements).
+    pub elements: Vec<Vec<ElementOutput>>,
     /// Per-tyre extremes, in model tyre order.
     pub summary: Vec<TyreSummary>,
     /// Lift-off events in time order.
@@ -163,6 +167,14 @@ impl SimulationResult {
         self.tyres
             .iter()
             .map(|s| s.get(i).copied().unwrap_or_default())
+            .collect()
+    }
+
+    /// Time series of element output `i` (NaN outputs past the list).
+    pub fn element_series(&self, i: usize) -> Vec<ElementOutput> {
+        self.elements
+            .iter()
+            .map(|s| s.get(i).copied().unwrap_or(ElementOutput::NAN))
             .collect()
     }
 
@@ -517,6 +529,9 @@ struct Observer<'a, M: Model + ?Sized> {
     times: Vec<f64>,
     states: Vec<Vec<f64>>,
     tyres: Vec<Vec<TyreOutput>>,
+    /// Element outputs of the current output sample, and of every one.
+    element_out: Vec<ElementOutput>,
+    elements: Vec<Vec<ElementOutput>>,
     lift_off: Vec<LiftOff>,
     failure: Option<SimulationError>,
 }
@@ -807,9 +822,14 @@ impl<M: Model + ?Sized> Observer<'_, M> {
                 });
                 return ControlFlow::Break(());
             }
+            if !self.element_out.is_empty() {
+                self.model
+                    .element_outputs(s, &self.x, &self.u, &mut self.element_out);
+            }
             self.times.push(s);
             self.states.push(self.x.clone());
             self.tyres.push(self.out.clone());
+            self.elements.push(self.element_out.clone());
         }
         ControlFlow::Continue(())
     }
@@ -888,6 +908,8 @@ pub fn simulate<M: Model + ?Sized>(
         times: Vec::with_capacity(n_outputs),
         states: Vec::with_capacity(n_outputs),
         tyres: Vec::with_capacity(n_outputs),
+        element_out: vec![ElementOutput::default(); description.elements.len()],
+        elements: Vec::with_capacity(n_outputs),
         lift_off: Vec::new(),
         failure: None,
     };
@@ -928,6 +950,7 @@ pub fn simulate<M: Model + ?Sized>(
         times: observer.times,
         states: observer.states,
         tyres: observer.tyres,
+        elements: observer.elements,
         summary: observer
             .trackers
             .into_iter()

@@ -350,6 +350,7 @@ mod tests {
                 vec![out(-1.0), out(0.5)],
                 vec![out(1.5), out(2.5)],
             ],
+            elements: vec![Vec::new(); 3],
             summary: ["zeta", "alpha"]
                 .iter()
                 .map(|t| TyreSummary {

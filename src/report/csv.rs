@@ -121,7 +121,8 @@ pub fn modes(modes: &[NamedMode], names: &[String]) -> Result<String, CsvError> 
 }
 
 /// Columns `t`, every coordinate, then `F_r_<tyre>,F_s_<tyre>,k_s_<tyre>`
-/// per tyre; one row per output sample.
+/// per tyre, then `d_<element>,ddot_<element>,F_<element>` (deflection,
+/// rate, force) per force-element output; one row per output sample.
 pub fn simulation(r: &SimulationResult) -> Result<String, CsvError> {
     let d = &r.description;
     let mut header = vec!["t".to_string()];
@@ -131,22 +132,39 @@ pub fn simulation(r: &SimulationResult) -> Result<String, CsvError> {
         header.push(format!("F_s_{t}"));
         header.push(format!("k_s_{t}"));
     }
+    for e in &d.elements {
+        header.push(format!("d_{e}"));
+        header.push(format!("ddot_{e}"));
+        header.push(format!("F_{e}"));
+    }
     let n = d.coordinates.len();
-    let rows = r
-        .times
-        .iter()
-        .zip(&r.states)
-        .zip(&r.tyres)
-        .map(|((t, x), tyres)| {
-            let mut row = vec![number(*t)];
-            row.extend(x.iter().skip(n).take(n).map(|q| number(*q)));
-            for o in tyres {
-                row.push(number(o.radial_force));
-                row.push(number(o.lateral_force));
-                row.push(number(o.cornering_stiffness));
-            }
-            row
-        });
+    let rows =
+        r.times
+            .iter()
+            .zip(&r.states)
+            .zip(&r.tyres)
+            .enumerate()
+            .map(|(i, ((t, x), tyres))| {
+                let mut row = vec![number(*t)];
+                row.extend(x.iter().skip(n).take(n).map(|q| number(*q)));
+                for o in tyres {
+                    row.push(number(o.radial_force));
+                    row.push(number(o.lateral_force));
+                    row.push(number(o.cornering_stiffness));
+                }
+                for k in 0..d.elements.len() {
+                    let o = r
+                        .elements
+                        .get(i)
+                        .and_then(|s| s.get(k))
+                        .copied()
+                        .unwrap_or(runtime::ElementOutput::NAN);
+                    row.push(number(o.deflection));
+                    row.push(number(o.rate));
+                    row.push(number(o.force));
+                }
+                row
+            });
     table(&header, rows)
 }
 

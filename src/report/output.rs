@@ -35,6 +35,8 @@ pub struct CoordinateOut {
     /// The name of the paired cross-section deviation `x_r` (reports,
     /// profile columns).
     pub input: String,
+    /// The body it moves.
+    pub body: String,
 }
 
 impl CoordinateOut {
@@ -49,6 +51,7 @@ impl CoordinateOut {
             motion,
             axis: axis.to_string(),
             input: c.input.clone(),
+            body: c.body.clone(),
         }
     }
 }
@@ -303,6 +306,11 @@ pub fn to_json<T: Serialize>(document: &T) -> Result<String, crate::error::Comma
 /// straight from the result, without copying them (a long run is large).
 #[derive(serde::Serialize)]
 pub struct SimulationOut<'a> {
+    /// Per force-element output, by name (`<element>` or `<element>_<axis>`
+    /// for a bushing): deflection, its rate, force. Left out for a vehicle
+    /// without elements.
+    #[serde(skip_serializing_if = "std::collections::BTreeMap::is_empty")]
+    pub elements: std::collections::BTreeMap<&'a str, ElementSeriesOut<'a>>,
     /// The input, described (e.g. "step of y_r = 0.01 m at t = 0.1 s").
     pub input: &'a str,
     pub lift_off: &'a [runtime::simulate::LiftOff],
@@ -405,10 +413,44 @@ impl Serialize for TyreSeriesOut<'_> {
     }
 }
 
+/// One force element's output series.
+pub struct ElementSeriesOut<'a> {
+    result: &'a runtime::simulate::SimulationResult,
+    element: usize,
+}
+
+impl Serialize for ElementSeriesOut<'_> {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        let r = self.result;
+        let element = self.element;
+        let pick = |f: fn(&runtime::ElementOutput) -> f64| SeriesOut {
+            len: r.elements.len(),
+            at: move |i| {
+                r.elements
+                    .get(i)
+                    .and_then(|s| s.get(element))
+                    .map_or(f64::NAN, f)
+            },
+        };
+        let mut map = serializer.serialize_map(Some(3))?;
+        map.serialize_entry("deflection", &pick(|o| o.deflection))?;
+        map.serialize_entry("force", &pick(|o| o.force))?;
+        map.serialize_entry("rate", &pick(|o| o.rate))?;
+        map.end()
+    }
+}
+
 impl<'a> SimulationOut<'a> {
     /// The document of one run of `model` at `speed`.
     pub fn of(r: &'a runtime::simulate::SimulationResult, model: u8, speed: f64) -> Self {
         SimulationOut {
+            elements: r
+                .description
+                .elements
+                .iter()
+                .enumerate()
+                .map(|(element, name)| (name.as_str(), ElementSeriesOut { result: r, element }))
+                .collect(),
             input: &r.input,
             lift_off: &r.lift_off,
             model,
