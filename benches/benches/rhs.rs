@@ -4,11 +4,15 @@
 //! tyre outputs of the three likewise. Before timing anything, `main` checks
 //! that the three agree to 1e-12 relative at the fixed state and at random
 //! states, and refuses to run otherwise.
+//!
+//! The second vehicle, the suspended bogie (`suspended_rhs`,
+//! `suspended_tyre_outputs`): its generated model 4 against its hand-written
+//! baseline (`benchmarks::hand_suspended`), checked the same way first.
 
 // A benchmark is a test harness: a failed set-up should stop it loudly.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use benchmarks::{fixed_state, Implementations};
+use benchmarks::{fixed_state, Implementations, Suspended};
 use divan::black_box;
 use runtime::{Model, TyreOutput};
 
@@ -41,7 +45,31 @@ fn main() {
          hand-written: {}; tape: {}",
         worst[0], worst[1]
     );
+    let worst = suspended()
+        .check(100)
+        .expect("the suspended implementations must agree before they are timed");
+    println!(
+        "suspended: agreement with the generated code over the fixed state and 100 random \
+         states: hand-written: {worst}"
+    );
     divan::main();
+}
+
+/// The suspended bogie's generated and hand-written model 4 at the spec's
+/// reference parameters, warmed up like [`imps`].
+fn suspended() -> Suspended {
+    let pair = Suspended::new(Default::default()).expect("suspended model 4 builds");
+    let (x, x_r) = fixed_state();
+    for _ in 0..1000 {
+        black_box(pair.generated.rhs(0.0, black_box(&x), black_box(&x_r)));
+        black_box(pair.hand.rhs(0.0, black_box(&x), black_box(&x_r)));
+        black_box(
+            pair.generated
+                .tyre_outputs(0.0, black_box(&x), black_box(&x_r)),
+        );
+        black_box(pair.hand.tyre_outputs(0.0, black_box(&x), black_box(&x_r)));
+    }
+    pair
 }
 
 mod rhs {
@@ -128,5 +156,45 @@ mod tyre_outputs {
             m.tyre_outputs(black_box(0.0), black_box(&x), black_box(&x_r), &mut out);
             black_box(out)
         });
+    }
+}
+
+mod suspended_rhs {
+    use super::*;
+
+    #[divan::bench]
+    fn generated(b: divan::Bencher) {
+        let pair = suspended();
+        let m = &pair.generated;
+        let (x, x_r) = fixed_state();
+        b.bench(|| m.rhs(black_box(0.0), black_box(&x), black_box(&x_r)));
+    }
+
+    #[divan::bench]
+    fn hand_written(b: divan::Bencher) {
+        let pair = suspended();
+        let m = &pair.hand;
+        let (x, x_r) = fixed_state();
+        b.bench(|| m.rhs(black_box(0.0), black_box(&x), black_box(&x_r)));
+    }
+}
+
+mod suspended_tyre_outputs {
+    use super::*;
+
+    #[divan::bench]
+    fn generated(b: divan::Bencher) {
+        let pair = suspended();
+        let m = &pair.generated;
+        let (x, x_r) = fixed_state();
+        b.bench(|| m.tyre_outputs(black_box(0.0), black_box(&x), black_box(&x_r)));
+    }
+
+    #[divan::bench]
+    fn hand_written(b: divan::Bencher) {
+        let pair = suspended();
+        let m = &pair.hand;
+        let (x, x_r) = fixed_state();
+        b.bench(|| m.tyre_outputs(black_box(0.0), black_box(&x), black_box(&x_r)));
     }
 }

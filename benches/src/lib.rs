@@ -1,9 +1,11 @@
-//! Shared pieces of the benchmarks: the hand-written baseline of model 4
-//! ([`hand`]), the synthetic many-tyre specs ([`synthetic`]), the states the
+//! Shared pieces of the benchmarks: the hand-written baselines of model 4
+//! of the paper spec ([`hand`]) and of the suspended bogie
+//! ([`hand_suspended`]), the synthetic many-tyre specs ([`synthetic`]), the states the
 //! right-hand sides are compared and timed at, and the agreement check that
 //! every right-hand-side benchmark runs before it times anything.
 
 pub mod hand;
+pub mod hand_suspended;
 pub mod synthetic;
 
 use generated::paper::{Model4, Params};
@@ -209,6 +211,65 @@ impl Implementations {
                     "{name} model 4 disagrees with the generated code: {a}"
                 ));
             }
+        }
+        Ok(worst)
+    }
+}
+
+/// Model 4 of the second vehicle, the `suspended` spec: the checked-in
+/// generated code and the hand-written baseline at one parameter set.
+#[derive(Debug, Clone)]
+pub struct Suspended {
+    /// The checked-in generated code.
+    pub generated: generated::suspended::Model4,
+    /// The hand-written baseline.
+    pub hand: hand_suspended::HandSuspended,
+}
+
+impl Suspended {
+    /// Both at `params`; the error is the generated model's (a non-finite
+    /// parameter-only constant).
+    pub fn new(params: generated::suspended::Params) -> Result<Self, String> {
+        let generated = generated::suspended::Model4::new(params).map_err(|e| e.to_string())?;
+        Ok(Suspended {
+            generated,
+            hand: hand_suspended::HandSuspended::new(&params),
+        })
+    }
+
+    /// How far the hand-written model is from the generated code over
+    /// `states`.
+    pub fn difference(&self, states: &[([f64; 6], [f64; 12])]) -> Agreement {
+        let mut worst = Agreement::default();
+        for (x, u) in states {
+            let g_rhs = self.generated.rhs(0.0, x, u);
+            let h_rhs = self.hand.rhs(0.0, x, u);
+            let g_tyres = flatten(&self.generated.tyre_outputs(0.0, x, u));
+            let h_tyres = flatten(&self.hand.tyre_outputs(0.0, x, u));
+            worst.rhs_normwise = worst.rhs_normwise.max(normwise_difference(&g_rhs, &h_rhs));
+            worst.rhs_componentwise = worst
+                .rhs_componentwise
+                .max(relative_difference(&g_rhs, &h_rhs));
+            worst.tyres = worst.tyres.max(relative_difference(&g_tyres, &h_tyres));
+        }
+        worst
+    }
+
+    /// Checks agreement to [`TOLERANCE`] at the fixed state (componentwise)
+    /// and at `n_random` random states (see [`Agreement::within_tolerance`]);
+    /// the error names the disagreement.
+    pub fn check(&self, n_random: usize) -> Result<Agreement, String> {
+        let fixed = self.difference(&[fixed_state()]);
+        if !(fixed.rhs_componentwise <= TOLERANCE && fixed.tyres <= TOLERANCE) {
+            return Err(format!(
+                "hand-written suspended model 4 disagrees with the generated code at the fixed state: {fixed}"
+            ));
+        }
+        let worst = self.difference(&check_states(n_random));
+        if !worst.within_tolerance() {
+            return Err(format!(
+                "hand-written suspended model 4 disagrees with the generated code: {worst}"
+            ));
         }
         Ok(worst)
     }
