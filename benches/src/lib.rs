@@ -410,4 +410,25 @@ pub mod probes {
     pub fn hand_rhs(m: &crate::hand::Hand, x: &[f64; 6], x_r: &[f64; 12]) -> [f64; 6] {
         m.rhs(0.0, x, x_r)
     }
+
+    /// The suspended bogie's generated model 4 right-hand side, not inlined.
+    #[inline(never)]
+    pub fn suspended_generated_rhs(
+        m: &generated::suspended::Model4,
+        x: &[f64; 6],
+        x_r: &[f64; 12],
+    ) -> [f64; 6] {
+        m.rhs(0.0, x, x_r)
+    }
+
+    /// The suspended bogie's hand-written model 4 right-hand side, not
+    /// inlined.
+    #[inline(never)]
+    pub fn suspended_hand_rhs(
+        m: &crate::hand_suspended::HandSuspended,
+        x: &[f64; 6],
+        x_r: &[f64; 12],
+    ) -> [f64; 6] {
+        m.rhs(0.0, x, x_r)
+    }
 }
