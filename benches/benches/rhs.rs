@@ -8,6 +8,15 @@
 //! The second vehicle, the suspended bogie (`suspended_rhs`,
 //! `suspended_tyre_outputs`): its generated model 4 against its hand-written
 //! baseline (`benchmarks::hand_suspended`), checked the same way first.
+//!
+//! `*_batch`: the same right-hand sides over a batch of independent states
+//! (`BATCH` random states per iteration). One call at a time measures the
+//! latency of the longest dependency chain; a batch lets the processor
+//! overlap calls, so it measures throughput (the instruction count). They
+//! call the out-of-line copies of `benchmarks::probes`: left to itself the
+//! compiler inlined the paper's right-hand sides into the batch loop and
+//! called the suspended ones, which compared code generation decisions
+//! rather than the code.
 
 // A benchmark is a test harness: a failed set-up should stop it loudly.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
@@ -196,5 +205,76 @@ mod suspended_tyre_outputs {
         let m = &pair.hand;
         let (x, x_r) = fixed_state();
         b.bench(|| m.tyre_outputs(black_box(0.0), black_box(&x), black_box(&x_r)));
+    }
+}
+
+/// States per iteration of the `*_batch` benchmarks.
+const BATCH: usize = 64;
+
+/// `BATCH` random states and inputs, the same for every batch benchmark.
+fn batch() -> Vec<([f64; 6], [f64; 12])> {
+    benchmarks::random_states(BATCH, 0xBA7C)
+}
+
+/// Evaluates `rhs` at every state of `states` and returns the derivatives,
+/// so that no evaluation can be skipped.
+fn run_batch(
+    states: &[([f64; 6], [f64; 12])],
+    rhs: impl Fn(&[f64; 6], &[f64; 12]) -> [f64; 6],
+) -> [[f64; 6]; BATCH] {
+    let mut out = [[0.0; 6]; BATCH];
+    for (o, (x, u)) in out.iter_mut().zip(states) {
+        *o = rhs(x, u);
+    }
+    out
+}
+
+mod rhs_batch {
+    use super::*;
+    use benchmarks::probes;
+
+    #[divan::bench]
+    fn generated(b: divan::Bencher) {
+        let imps = imps();
+        let m = &imps.generated;
+        let states = batch();
+        b.bench(|| run_batch(black_box(&states), |x, u| probes::generated_rhs(m, x, u)));
+    }
+
+    #[divan::bench]
+    fn hand_written(b: divan::Bencher) {
+        let imps = imps();
+        let m = &imps.hand;
+        let states = batch();
+        b.bench(|| run_batch(black_box(&states), |x, u| probes::hand_rhs(m, x, u)));
+    }
+}
+
+mod suspended_rhs_batch {
+    use super::*;
+    use benchmarks::probes;
+
+    #[divan::bench]
+    fn generated(b: divan::Bencher) {
+        let pair = suspended();
+        let m = &pair.generated;
+        let states = batch();
+        b.bench(|| {
+            run_batch(black_box(&states), |x, u| {
+                probes::suspended_generated_rhs(m, x, u)
+            })
+        });
+    }
+
+    #[divan::bench]
+    fn hand_written(b: divan::Bencher) {
+        let pair = suspended();
+        let m = &pair.hand;
+        let states = batch();
+        b.bench(|| {
+            run_batch(black_box(&states), |x, u| {
+                probes::suspended_hand_rhs(m, x, u)
+            })
+        });
     }
 }
