@@ -123,6 +123,20 @@ mod rhs {
         });
     }
 
+    /// The hand-written model through the trait object, beside
+    /// `generated_dyn`.
+    #[divan::bench]
+    fn hand_written_dyn(b: divan::Bencher) {
+        let imps = imps();
+        let m: &dyn Model = &imps.hand;
+        let (x, x_r) = fixed_state();
+        let mut out = [0.0; 6];
+        b.bench_local(|| {
+            m.rhs(black_box(0.0), black_box(&x), black_box(&x_r), &mut out);
+            black_box(out)
+        });
+    }
+
     #[divan::bench]
     fn tape(b: divan::Bencher) {
         let imps = imps();
@@ -185,6 +199,31 @@ mod suspended_rhs {
         let m = &pair.hand;
         let (x, x_r) = fixed_state();
         b.bench(|| m.rhs(black_box(0.0), black_box(&x), black_box(&x_r)));
+    }
+
+    /// Through the `runtime::Model` trait object, as the integrator calls it.
+    #[divan::bench]
+    fn generated_dyn(b: divan::Bencher) {
+        let pair = suspended();
+        let m: &dyn Model = &pair.generated;
+        let (x, x_r) = fixed_state();
+        let mut out = [0.0; 6];
+        b.bench_local(|| {
+            m.rhs(black_box(0.0), black_box(&x), black_box(&x_r), &mut out);
+            black_box(out)
+        });
+    }
+
+    #[divan::bench]
+    fn hand_written_dyn(b: divan::Bencher) {
+        let pair = suspended();
+        let m: &dyn Model = &pair.hand;
+        let (x, x_r) = fixed_state();
+        let mut out = [0.0; 6];
+        b.bench_local(|| {
+            m.rhs(black_box(0.0), black_box(&x), black_box(&x_r), &mut out);
+            black_box(out)
+        });
     }
 }
 
