@@ -202,6 +202,15 @@ mod suspended_rhs {
     }
 
     /// Through the `runtime::Model` trait object, as the integrator calls it.
+    /// Hand-written tyre by tyre (`benchmarks::hand_suspended::DirectSuspended`).
+    #[divan::bench]
+    fn hand_tyre_by_tyre(b: divan::Bencher) {
+        let pair = suspended();
+        let m = benchmarks::hand_suspended::DirectSuspended(pair.hand);
+        let (x, x_r) = fixed_state();
+        b.bench(|| m.rhs(black_box(0.0), black_box(&x), black_box(&x_r)));
+    }
+
     #[divan::bench]
     fn generated_dyn(b: divan::Bencher) {
         let pair = suspended();
@@ -313,6 +322,19 @@ mod suspended_rhs_batch {
         b.bench(|| {
             run_batch(black_box(&states), |x, u| {
                 probes::suspended_hand_rhs(m, x, u)
+            })
+        });
+    }
+
+    /// Hand-written tyre by tyre (`benchmarks::hand_suspended::DirectSuspended`).
+    #[divan::bench]
+    fn hand_tyre_by_tyre(b: divan::Bencher) {
+        let pair = suspended();
+        let m = benchmarks::hand_suspended::DirectSuspended(pair.hand);
+        let states = batch();
+        b.bench(|| {
+            run_batch(black_box(&states), |x, u| {
+                probes::suspended_direct_rhs(&m, x, u)
             })
         });
     }

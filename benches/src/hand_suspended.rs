@@ -220,6 +220,70 @@ impl HandSuspended {
     }
 }
 
+/// The same model 4 written tyre by tyre, the way a generator with complete
+/// common-subexpression elimination but no pair algebra would emit it: each
+/// tyre's compression, radial force, slip velocity at its own contact point
+/// and slip force computed once, and the generalised forces summed over the
+/// tyres by their gradients and arms, without the shared `zdot - thetadot y`,
+/// the common `-y` of the side arms or the running pair's shared slip
+/// velocity factored out. It separates the cost of those symmetries from the
+/// rest (`benches/benches/rhs.rs`, `suspended_rhs_batch`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DirectSuspended(pub HandSuspended);
+
+impl DirectSuspended {
+    /// Right-hand side `Xdot = f(t, X, u)`, `u = (w, wdot)`.
+    #[inline]
+    pub fn rhs(&self, _t: f64, x: &[f64; 6], u: &[f64; 12]) -> [f64; 6] {
+        let h = &self.0;
+        let [ydot, zdot, thetadot, y, z, theta] = *x;
+        // Radial forces, each from its own compression and rate.
+        let fp1 = h.f0p + h.kp * (-z + h.b * theta + u[0]) + h.cp * (-zdot + h.b * thetadot + u[6]);
+        let fp2 = h.f0p + h.kp * (-z - h.b * theta + u[1]) + h.cp * (-zdot - h.b * thetadot + u[7]);
+        let fq1 =
+            h.f0q + h.kq * (-y + h.hq * theta + u[2]) + h.cq * (-ydot + h.hq * thetadot + u[8]);
+        let fq2 = h.f0q + h.kq * (y - h.hq * theta + u[3]) + h.cq * (ydot - h.hq * thetadot + u[9]);
+        let fr1 =
+            h.f0r + h.kr * (-y + h.hr * theta + u[4]) + h.cr * (-ydot + h.hr * thetadot + u[10]);
+        let fr2 =
+            h.f0r + h.kr * (y - h.hr * theta + u[5]) + h.cr * (ydot - h.hr * thetadot + u[11]);
+        // Contact points `r_y` of the side tyres and `r_z` of the running
+        // tyres, and each tyre's slip velocity there.
+        let hz = h.h0 - z;
+        let (rq1, rq2, rr1, rr2) = (-(h.bq + y), h.bq - y, -(h.br + y), h.br - y);
+        let vp1 = ydot - thetadot * hz;
+        let vp2 = ydot - thetadot * hz;
+        let vq1 = zdot + thetadot * rq1;
+        let vq2 = zdot + thetadot * rq2;
+        let vr1 = zdot + thetadot * rr1;
+        let vr2 = zdot + thetadot * rr2;
+        // Slip forces, once per tyre.
+        let fsp1 = -h.ap * vp1 * fp1 / (1.0 + fp1 * fp1 * h.icp);
+        let fsp2 = -h.ap * vp2 * fp2 / (1.0 + fp2 * fp2 * h.icp);
+        let fsq1 = -h.aq * vq1 * fq1 / (1.0 + fq1 * fq1 * h.icq);
+        let fsq2 = -h.aq * vq2 * fq2 / (1.0 + fq2 * fq2 * h.icq);
+        let fsr1 = -h.ar * vr1 * fr1 / (1.0 + fr1 * fr1 * h.icr);
+        let fsr2 = -h.ar * vr2 * fr2 / (1.0 + fr2 * fr2 * h.icr);
+        // Q = -F_r d(dS)/dq per tyre, gravity, slip forces at their arms.
+        let q_y = fq1 - fq2 + fr1 - fr2 + fsp1 + fsp2;
+        let q_z = fp1 + fp2 - h.weight + fsq1 + fsq2 + fsr1 + fsr2;
+        let q_theta = -h.b * fp1 + h.b * fp2 - h.hq * fq1 + h.hq * fq2 - h.hr * fr1 + h.hr * fr2
+            - hz * (fsp1 + fsp2)
+            + rq1 * fsq1
+            + rq2 * fsq2
+            + rr1 * fsr1
+            + rr2 * fsr2;
+        [
+            q_y * h.inv_m,
+            q_z * h.inv_m,
+            q_theta * h.inv_ix,
+            ydot,
+            zdot,
+            thetadot,
+        ]
+    }
+}
+
 impl runtime::Model for HandSuspended {
     fn description(&self) -> runtime::ModelDescription {
         use runtime::{CoordinateInfo, CoordinateMotion};

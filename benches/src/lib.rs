@@ -421,6 +421,17 @@ pub mod probes {
         m.rhs(0.0, x, x_r)
     }
 
+    /// The suspended bogie's tyre-by-tyre hand-written right-hand side, not
+    /// inlined.
+    #[inline(never)]
+    pub fn suspended_direct_rhs(
+        m: &crate::hand_suspended::DirectSuspended,
+        x: &[f64; 6],
+        x_r: &[f64; 12],
+    ) -> [f64; 6] {
+        m.rhs(0.0, x, x_r)
+    }
+
     /// The suspended bogie's hand-written model 4 right-hand side, not
     /// inlined.
     #[inline(never)]

@@ -4,7 +4,8 @@
 //! random states and inputs and at several parameter sets, and both agree
 //! with values worked out by hand from docs/new-layout.md sections 2-3.
 
-use benchmarks::hand_suspended::HandSuspended;
+use benchmarks::hand_suspended::{DirectSuspended, HandSuspended};
+use benchmarks::normwise_difference;
 use benchmarks::{check_states, random_states, Suspended, TOLERANCE};
 use generated::suspended::Params;
 
@@ -162,6 +163,19 @@ fn lateral_rate_by_hand() {
                 (a - e).abs() <= 1e-12 * e.abs().max(1.0),
                 "{xdot:?} {expected:?}"
             );
+        }
+    }
+}
+
+#[test]
+fn tyre_by_tyre_variant_agrees() {
+    for params in std::iter::once(Params::default()).chain(parameter_sets(3)) {
+        let pair = Suspended::new(params).unwrap();
+        let direct = DirectSuspended(pair.hand);
+        for (x, u) in check_states(500) {
+            let g = pair.generated.rhs(0.0, &x, &u);
+            let d = direct.rhs(0.0, &x, &u);
+            assert!(normwise_difference(&g, &d) <= TOLERANCE, "{g:?} {d:?}");
         }
     }
 }
