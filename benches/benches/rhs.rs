@@ -10,13 +10,13 @@
 //! baseline (`benchmarks::hand_suspended`), checked the same way first.
 //!
 //! `*_batch`: the same right-hand sides over a batch of independent states
-//! (`BATCH` random states per iteration). One call at a time measures the
-//! latency of the longest dependency chain; a batch lets the processor
-//! overlap calls, so it measures throughput (the instruction count). They
-//! call the out-of-line copies of `benchmarks::probes`: left to itself the
-//! compiler inlined the paper's right-hand sides into the batch loop and
-//! called the suspended ones, which compared code generation decisions
-//! rather than the code.
+//! (`BATCH` random states per iteration), each through its out-of-line copy
+//! in `benchmarks::probes`, so every implementation is timed as the same
+//! compiled function with the same call. The single-call benchmarks inline
+//! the right-hand side into divan's loop at one fixed state, where the
+//! compiler is free to schedule, spill and vectorise each implementation
+//! differently around the loop; left to itself it even inlined the paper's
+//! right-hand sides into a batch loop and called the suspended ones.
 
 // A benchmark is a test harness: a failed set-up should stop it loudly.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
