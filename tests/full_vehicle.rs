@@ -287,8 +287,8 @@ fn rigid_map(d: &Derivation) -> (nalgebra::DMatrix<f64>, [f64; 3]) {
     let total: f64 = masses.iter().sum();
     let mut com = [0.0; 3];
     for (b, m) in d.vehicle.bodies.iter().zip(&masses) {
-        for k in 0..3 {
-            com[k] += m * eval(b.position[k]) / total;
+        for (c, &p) in com.iter_mut().zip(&b.position) {
+            *c += m * eval(p) / total;
         }
     }
     let n = d.vehicle.coordinates.len();
