@@ -9,9 +9,10 @@ use crate::session::Session;
 use crate::study::modes::{name_modes, name_tracks, NamedMode, NamedTrack, TrackName};
 use generator::ModelKind;
 use nalgebra::DMatrix;
+use rayon::prelude::*;
 use runtime::input::GuidewayInput;
-use runtime::locus::{match_to_tracks, sweep};
-use runtime::modal::{modes, state_matrix, ModalError};
+use runtime::locus::{check_speeds, match_to_tracks, track, Locus};
+use runtime::modal::{modes, state_matrix, ModalError, Mode};
 use runtime::simulate::{equilibrium_state, simulate, SimulationOptions, SimulationResult};
 
 /// Largest number of speeds a sweep may have (a guard against `--step 1e-9`).
@@ -218,6 +219,35 @@ pub struct LocusAnalysis {
     pub limit: Vec<LimitPole>,
 }
 
+/// Speeds per parallel task of [`sweep_parallel`]: a mode analysis takes a
+/// few microseconds, so a task of fewer speeds would cost more in
+/// scheduling than it saves.
+const SPEEDS_PER_TASK: usize = 64;
+
+/// [`runtime::locus::sweep`] with the modes of the speeds computed on the
+/// machine's cores (rayon's global pool, at least [`SPEEDS_PER_TASK`] speeds
+/// a task) and the tracking stitched after, in the order of `speeds`: the
+/// modes of a speed depend only on its state matrix, and [`track`] only on
+/// the modes, so the locus is the serial one exactly. An error is the one
+/// of the first failing speed, as in the serial sweep.
+pub fn sweep_parallel<F>(
+    speeds: &[f64],
+    masses: &[f64],
+    state_matrix_at: F,
+) -> Result<Locus, ModalError>
+where
+    F: Fn(f64) -> Result<DMatrix<f64>, ModalError> + Sync,
+{
+    check_speeds(speeds)?;
+    let results: Vec<Result<Vec<Mode>, ModalError>> = speeds
+        .par_iter()
+        .with_min_len(SPEEDS_PER_TASK)
+        .map(|&v| modes(&state_matrix_at(v)?, masses))
+        .collect();
+    let per_speed = results.into_iter().collect::<Result<Vec<_>, _>>()?;
+    track(speeds, per_speed)
+}
+
 /// Sweeps `speeds` (paper Fig. 6) and adds the eq. (13) limit.
 pub fn locus_analysis(s: &Session, speeds: &[f64]) -> Result<LocusAnalysis, CommandError> {
     for &v in speeds {
@@ -229,7 +259,7 @@ pub fn locus_analysis(s: &Session, speeds: &[f64]) -> Result<LocusAnalysis, Comm
     let reference = linear_system(s, first)?;
     let coords = s.coordinates();
     let masses = reference.masses();
-    let locus = sweep(speeds, &masses, |v| {
+    let locus = sweep_parallel(speeds, &masses, |v| {
         linear_system(s, v)
             .map_err(|e| ModalError::StateMatrix {
                 speed: v,
@@ -287,4 +317,201 @@ pub fn run_model(
         ..*options
     };
     Ok(simulate(&model, input, &x0, &options)?)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::study::modes::NamedTrack;
+    use runtime::locus::sweep;
+    use runtime::modal::modes_full;
+
+    fn session(spec: &str) -> Session {
+        Session::open(Some(spec), &[]).unwrap()
+    }
+
+    fn state_matrix_at(s: &Session, v: f64) -> Result<DMatrix<f64>, ModalError> {
+        linear_system(s, v)
+            .map_err(|e| ModalError::StateMatrix {
+                speed: v,
+                message: e.to_string(),
+            })?
+            .state_matrix()
+    }
+
+    fn masses(s: &Session) -> Vec<f64> {
+        linear_system(s, 10.0).unwrap().masses()
+    }
+
+    /// The reference: every speed's modes by the full path, then tracked.
+    fn full_path_locus(s: &Session, speeds: &[f64]) -> Locus {
+        let m = masses(s);
+        let per_speed = speeds
+            .iter()
+            .map(|&v| modes_full(&state_matrix_at(s, v).unwrap(), &m).unwrap())
+            .collect();
+        track(speeds, per_speed).unwrap()
+    }
+
+    fn grid(step: f64) -> Vec<f64> {
+        speed_grid(4.0, 30.0, step).unwrap()
+    }
+
+    /// Whether the two bodies carrying most of a mode's kinetic energy carry
+    /// the same within rounding (1e-9 relative): by the full vehicle's
+    /// fore-aft symmetry the two bogies do in some modes, and which of them
+    /// names the mode is decided by the last bits of the shares, in either
+    /// path.
+    fn body_tie(coordinates: &[runtime::CoordinateInfo], mode: &Mode) -> bool {
+        let mut by_body: Vec<(&str, f64)> = Vec::new();
+        for (c, share) in coordinates.iter().zip(&mode.kinetic_energy_fractions) {
+            match by_body.iter_mut().find(|(b, _)| *b == c.body) {
+                Some(entry) => entry.1 += share,
+                None => by_body.push((&c.body, *share)),
+            }
+        }
+        by_body.sort_by(|x, y| y.1.total_cmp(&x.1));
+        match by_body.as_slice() {
+            [first, second, ..] => first.1 - second.1 <= 1e-9 * first.1,
+            _ => false,
+        }
+    }
+
+    /// The named tracks of the pencil path are those of the full path: the
+    /// same tracks and per-point names, the same eigenvalues (both take them
+    /// from the Schur form), the shapes, energy shares and rounding bounds to
+    /// rounding. At a rounding tie between two bodies ([`body_tie`]) the
+    /// names agree but for the body and the ordinal, and so do the names of
+    /// the tracks through such points. Returns the number of tie points.
+    fn assert_same_named_locus(
+        coordinates: &[runtime::CoordinateInfo],
+        full: &[NamedTrack],
+        fast: &[NamedTrack],
+    ) -> usize {
+        assert_eq!(full.len(), fast.len());
+        // A tie changes the body of a name and so the ordinals of the other
+        // names of its physics (at its speed, and among the tracks).
+        let mut tied: Vec<(f64, &crate::study::modes::Physics)> = Vec::new();
+        for t in full {
+            for (v, p) in t.speeds.iter().zip(&t.points) {
+                if body_tie(coordinates, &p.mode) {
+                    tied.push((*v, &p.name.physics));
+                }
+            }
+        }
+        let mut ties = 0;
+        for (tf, tp) in full.iter().zip(fast) {
+            if tied.iter().any(|(_, physics)| **physics == tf.name.physics) {
+                assert_eq!(
+                    (&tf.name.physics, tf.name.real_pole),
+                    (&tp.name.physics, tp.name.real_pole)
+                );
+            } else {
+                assert_eq!(tf.name, tp.name);
+            }
+            assert_eq!(tf.speeds, tp.speeds);
+            for (v, (pf, pp)) in tf.speeds.iter().zip(tf.points.iter().zip(&tp.points)) {
+                let (mf, mp) = (&pf.mode, &pp.mode);
+                if body_tie(coordinates, mf) {
+                    ties += 1;
+                    assert_eq!(
+                        (&pf.name.physics, pf.name.pole),
+                        (&pp.name.physics, pp.name.pole)
+                    );
+                } else if tied.contains(&(*v, &pf.name.physics)) {
+                    assert_eq!(
+                        (&pf.name.body, &pf.name.physics, pf.name.pole),
+                        (&pp.name.body, &pp.name.physics, pp.name.pole)
+                    );
+                } else {
+                    assert_eq!(pf.name, pp.name, "{} at {v} m/s", tf.name);
+                }
+                assert_eq!(mf.eigenvalue, mp.eigenvalue, "{} at {v} m/s", tf.name);
+                assert_eq!(mf.frequency_hz, mp.frequency_hz);
+                assert_eq!(mf.damping_ratio, mp.damping_ratio);
+                assert_eq!((mf.pole, mf.stability), (mp.pole, mp.stability));
+                let rel = (mf.error_bound - mp.error_bound).abs() / mf.error_bound;
+                assert!(rel < 1e-6, "bound {} vs {}", mf.error_bound, mp.error_bound);
+                for (a, b) in mf.shape.iter().zip(&mp.shape) {
+                    assert!((a - b).norm() < 1e-9, "shape {a} vs {b} at {v} m/s");
+                }
+                for (a, b) in mf
+                    .kinetic_energy_fractions
+                    .iter()
+                    .zip(&mp.kinetic_energy_fractions)
+                {
+                    assert!((a - b).abs() < 1e-9, "share {a} vs {b} at {v} m/s");
+                }
+                match (pf.roll_centre_height, pp.roll_centre_height) {
+                    (Some(a), Some(b)) => assert!((a - b).abs() < 1e-9 * a.abs().max(1.0)),
+                    (a, b) => assert_eq!(a, b),
+                }
+            }
+        }
+        ties
+    }
+
+    /// Returns the number of points at a rounding tie between bodies.
+    fn pencil_path_gives_the_full_paths_locus(spec: &str, step: f64) -> usize {
+        let s = session(spec);
+        let speeds = grid(step);
+        let coords = s.coordinates();
+        let fast = sweep(&speeds, &masses(&s), |v| state_matrix_at(&s, v)).unwrap();
+        let full = full_path_locus(&s, &speeds);
+        let ties = assert_same_named_locus(
+            &coords,
+            &name_tracks(&coords, full),
+            &name_tracks(&coords, fast.clone()),
+        );
+        // `monorail locus`'s analysis runs the parallel pencil path.
+        let analysis = locus_analysis(&s, &speeds).unwrap();
+        assert_eq!(analysis.tracks, name_tracks(&coords, fast));
+        ties
+    }
+
+    /// One body: every name is the full path's.
+    #[test]
+    fn pencil_path_gives_the_full_paths_locus_on_the_paper_spec() {
+        assert_eq!(pencil_path_gives_the_full_paths_locus("paper", 0.05), 0);
+    }
+
+    /// The 15-DOF full vehicle: the same up to the bogie ties of its
+    /// symmetry (the lower-sway pairs of the two bogies).
+    #[test]
+    fn pencil_path_gives_the_full_paths_locus_on_the_full_vehicle() {
+        let ties = pencil_path_gives_the_full_paths_locus("full_vehicle", 0.25);
+        assert!(ties > 0, "the bogies' symmetric modes are ties");
+    }
+
+    /// Spread over the cores in tasks of [`SPEEDS_PER_TASK`] speeds, the
+    /// sweep is the serial one exactly, and a failure is the first failing
+    /// speed's.
+    #[test]
+    fn parallel_sweep_equals_the_serial_one() {
+        for spec in ["paper", "full_vehicle"] {
+            let s = session(spec);
+            let speeds: Vec<f64> = (0..700)
+                .map(|i| 4.0 + 26.0 * f64::from(i) / 699.0)
+                .collect();
+            let m = masses(&s);
+            let serial = sweep(&speeds, &m, |v| state_matrix_at(&s, v)).unwrap();
+            let parallel = sweep_parallel(&speeds, &m, |v| state_matrix_at(&s, v)).unwrap();
+            assert_eq!(serial, parallel, "{spec}");
+        }
+        let failing = |v: f64| -> Result<DMatrix<f64>, ModalError> {
+            Err(ModalError::StateMatrix {
+                speed: v,
+                message: "no".into(),
+            })
+        };
+        let speeds: Vec<f64> = (1..=500).map(f64::from).collect();
+        assert!(matches!(
+            sweep_parallel(&speeds, &[1.0], failing),
+            Err(ModalError::StateMatrix { speed, .. }) if speed == 1.0
+        ));
+        assert!(matches!(
+            sweep_parallel(&[], &[1.0], failing),
+            Err(ModalError::Empty { .. })
+        ));
+    }
 }

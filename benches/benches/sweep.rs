@@ -1,9 +1,13 @@
-//! Eigenvalues (with their rounding bounds) and tracked modes of model 1 at
-//! 1000 speeds from 4 to 30 m/s (`runtime::locus::sweep`, tracking by an
-//! optimal assignment; naming the tracks is the CLI's and not timed), with the numeric matrices at each speed from
-//! the generated `Matrices::new` or from the symbolic
-//! `Derivation::linear_matrices_at`; and the matrices alone, to separate
-//! their cost from the eigen-analysis.
+//! The modes of model 1 at 1000 speeds from 4 to 30 m/s, tracked
+//! (`runtime::locus`) and named (`study::modes::name_tracks`, as `monorail
+//! locus` names them), with the numeric matrices at each speed from the
+//! generated `Matrices::new` or from the symbolic
+//! `Derivation::linear_matrices_at`; the matrices alone, to separate their
+//! cost from the eigen-analysis; `monorail locus`'s own analysis on a
+//! session; and a breakdown. Baseline in the same run: the full path
+//! (`modal::modes_full`: every eigenvector and condition number from the
+//! `2n x 2n` null vectors of `A - lambda I`), against the pencil path of
+//! `modal::modes`, serial and spread over the cores.
 
 // A benchmark is a test harness: a failed set-up should stop it loudly.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
@@ -11,9 +15,13 @@
 use divan::black_box;
 use generated::paper::{Matrices, Params};
 use generator::Derivation;
+use monorail::analysis::{locus_analysis, sweep_parallel};
+use monorail::session::Session;
+use monorail::study::modes::{name_tracks, NamedTrack};
 use nalgebra::DMatrix;
-use runtime::locus::{sweep, Locus};
-use runtime::modal::{state_matrix, ModalError};
+use runtime::locus::{sweep, track, Locus};
+use runtime::modal::{modes, modes_full, state_matrix, ModalError, Mode};
+use runtime::CoordinateInfo;
 use std::sync::OnceLock;
 
 const SPEEDS: usize = 1000;
@@ -74,6 +82,32 @@ fn generated_sweep(speeds: &[f64], masses: &[f64]) -> Locus {
     sweep(speeds, masses, |v| generated_state_matrix(&mut params, v)).unwrap()
 }
 
+/// The baseline: every speed's modes by the full path, then the tracking.
+fn generated_sweep_full(speeds: &[f64], masses: &[f64]) -> Locus {
+    let mut params = Params::default();
+    let per_speed: Vec<Vec<Mode>> = speeds
+        .iter()
+        .map(|&v| modes_full(&generated_state_matrix(&mut params, v).unwrap(), masses).unwrap())
+        .collect();
+    track(speeds, per_speed).unwrap()
+}
+
+/// The pencil path with the speeds spread over the cores.
+fn generated_sweep_parallel(speeds: &[f64], masses: &[f64]) -> Locus {
+    sweep_parallel(speeds, masses, |v| {
+        generated_state_matrix(&mut Params::default(), v)
+    })
+    .unwrap()
+}
+
+fn coordinates() -> Vec<CoordinateInfo> {
+    generator::tape::description(derivation(), 1).coordinates
+}
+
+fn named(coordinates: &[CoordinateInfo], locus: Locus) -> Vec<NamedTrack> {
+    name_tracks(coordinates, locus)
+}
+
 fn main() {
     let (speeds, masses) = (speeds(), masses());
     let a = generated_sweep(&speeds, &masses);
@@ -87,6 +121,21 @@ fn main() {
             assert!(d < 1e-9, "track {k}: {d:e}");
         }
     }
+    // The pencil path, serial and parallel, gives the full path's locus:
+    // the same tracks, names and eigenvalues, shapes to rounding.
+    let coords = coordinates();
+    let full = named(&coords, generated_sweep_full(&speeds, &masses));
+    let fast = named(&coords, a.clone());
+    assert_eq!(generated_sweep_parallel(&speeds, &masses), a);
+    assert_eq!(full.len(), fast.len());
+    for (tf, tp) in full.iter().zip(&fast) {
+        assert_eq!(tf.name, tp.name);
+        assert_eq!(tf.speeds, tp.speeds);
+        for (pf, pp) in tf.points.iter().zip(&tp.points) {
+            assert_eq!(pf.name, pp.name);
+            assert_eq!(pf.mode.eigenvalue, pp.mode.eigenvalue);
+        }
+    }
     let lengths: Vec<_> = a
         .tracks
         .iter()
@@ -98,6 +147,43 @@ fn main() {
 
 mod sweep_1000_speeds {
     use super::*;
+
+    /// Baseline: the full path (`modes_full`), tracked and named.
+    #[divan::bench]
+    fn full_path_named(b: divan::Bencher) {
+        let (speeds, masses, coords) = (speeds(), masses(), coordinates());
+        b.bench(|| named(&coords, generated_sweep_full(black_box(&speeds), &masses)));
+    }
+
+    /// The pencil path (`modes`), serial, tracked and named.
+    #[divan::bench]
+    fn pencil_path_named(b: divan::Bencher) {
+        let (speeds, masses, coords) = (speeds(), masses(), coordinates());
+        b.bench(|| named(&coords, generated_sweep(black_box(&speeds), &masses)));
+    }
+
+    /// The pencil path over the cores (`analysis::sweep_parallel`), tracked
+    /// and named.
+    #[divan::bench]
+    fn pencil_path_parallel_named(b: divan::Bencher) {
+        let (speeds, masses, coords) = (speeds(), masses(), coordinates());
+        b.bench(|| {
+            named(
+                &coords,
+                generated_sweep_parallel(black_box(&speeds), &masses),
+            )
+        });
+    }
+
+    /// `monorail locus --from 4 --to 30` at 1000 speeds without the output:
+    /// `analysis::locus_analysis` on a session (matrices from the compiled
+    /// tapes, the parallel pencil path, naming, the eq. (13) limit).
+    #[divan::bench]
+    fn monorail_locus_analysis(b: divan::Bencher) {
+        let speeds = speeds();
+        let session = Session::open(None, &[]).unwrap();
+        b.bench(|| locus_analysis(&session, black_box(&speeds)).unwrap());
+    }
 
     /// Matrices from the generated `Matrices::new` at each speed.
     #[divan::bench]
@@ -190,8 +276,67 @@ mod breakdown_1000_matrices {
         });
     }
 
-    /// Eigenvalues, right eigenvectors (SVD null vectors), condition numbers
-    /// (left eigenvectors) and rounding bounds.
+    /// The modes by the pencil path (`modal::modes`): eigenvalues, one
+    /// `n x n` pencil per mode for its shape and condition number.
+    #[divan::bench]
+    fn modes_pencil_path(b: divan::Bencher) {
+        let (ms, masses) = (matrices(), masses());
+        b.bench(|| {
+            let mut acc = 0.0;
+            for a in black_box(&ms) {
+                acc += modes(a, &masses).unwrap()[0].error_bound;
+            }
+            acc
+        });
+    }
+
+    /// The modes by the full path (`modal::modes_full`).
+    #[divan::bench]
+    fn modes_full_path(b: divan::Bencher) {
+        let (ms, masses) = (matrices(), masses());
+        b.bench(|| {
+            let mut acc = 0.0;
+            for a in black_box(&ms) {
+                acc += modes_full(a, &masses).unwrap()[0].error_bound;
+            }
+            acc
+        });
+    }
+
+    /// The tracking alone, on the 1000 speeds' modes computed once.
+    #[divan::bench]
+    fn tracking_only(b: divan::Bencher) {
+        let (speeds, masses) = (speeds(), masses());
+        let per_speed: Vec<Vec<Mode>> = matrices()
+            .iter()
+            .map(|a| modes(a, &masses).unwrap())
+            .collect();
+        b.bench(|| track(black_box(&speeds), per_speed.clone()).unwrap());
+    }
+
+    /// Cloning the 1000 speeds' modes (what `tracking_only` and
+    /// `naming_only` pay to own their input, to subtract).
+    #[divan::bench]
+    fn clone_of_the_modes(b: divan::Bencher) {
+        let masses = masses();
+        let per_speed: Vec<Vec<Mode>> = matrices()
+            .iter()
+            .map(|a| modes(a, &masses).unwrap())
+            .collect();
+        b.bench(|| black_box(&per_speed).clone());
+    }
+
+    /// The naming alone (`name_tracks`), on the tracked locus computed once.
+    #[divan::bench]
+    fn naming_only(b: divan::Bencher) {
+        let locus = generated_sweep(&speeds(), &masses());
+        let coords = coordinates();
+        b.bench(|| named(&coords, black_box(&locus).clone()));
+    }
+
+    /// Eigenvalues, right eigenvectors (null vectors of `A - lambda I`),
+    /// condition numbers (left eigenvectors) and rounding bounds: the full
+    /// path's `modal::eigen`.
     #[divan::bench]
     fn eigen_with_vectors_and_bounds(b: divan::Bencher) {
         let ms = matrices();

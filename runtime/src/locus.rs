@@ -154,25 +154,49 @@ fn assign(references: &[&Mode], new: &[Mode]) -> Vec<Option<usize>> {
 }
 
 /// Sweeps `speeds`: builds `A(Vx)` with `state_matrix_at`, computes its
-/// [`modes`] (with the kinetic-energy weights `masses`), and follows each mode
-/// from value to value by the assignment that maximises the summed similarity
-/// (MAC of the normalised shapes minus the relative eigenvalue distance) to
-/// each track's latest point. A mode left without a track starts a new one
-/// (when a mode turns overdamped its two real poles need two tracks).
+/// [`modes`] (with the kinetic-energy weights `masses`), and follows them
+/// from value to value with [`track`].
 pub fn sweep<F>(speeds: &[f64], masses: &[f64], mut state_matrix_at: F) -> Result<Locus, ModalError>
 where
     F: FnMut(f64) -> Result<DMatrix<f64>, ModalError>,
 {
+    check_speeds(speeds)?;
+    let per_speed = speeds
+        .iter()
+        .map(|&speed| modes(&state_matrix_at(speed)?, masses))
+        .collect::<Result<Vec<_>, _>>()?;
+    track(speeds, per_speed)
+}
+
+/// Refuses an empty speed list or a non-finite speed.
+pub fn check_speeds(speeds: &[f64]) -> Result<(), ModalError> {
     if speeds.is_empty() {
         return Err(ModalError::Empty { what: "speed list" });
     }
     if speeds.iter().any(|v| !v.is_finite()) {
         return Err(ModalError::NonFinite { what: "speed list" });
     }
+    Ok(())
+}
+
+/// Follows the modes `per_speed[k]` of each of `speeds[k]` from value to
+/// value by the assignment that maximises the summed similarity (MAC of the
+/// normalised shapes minus the relative eigenvalue distance) to each track's
+/// latest point. A mode left without a track starts a new one (when a mode
+/// turns overdamped its two real poles need two tracks). The modes of the
+/// speeds may be computed in any order (in parallel): the tracking depends
+/// only on their values, in the order of `speeds`.
+pub fn track(speeds: &[f64], per_speed: Vec<Vec<Mode>>) -> Result<Locus, ModalError> {
+    check_speeds(speeds)?;
+    if per_speed.len() != speeds.len() {
+        return Err(ModalError::DimensionMismatch {
+            what: "modes per speed",
+            expected: speeds.len(),
+            got: per_speed.len(),
+        });
+    }
     let mut tracks: Vec<Track> = Vec::new();
-    for &speed in speeds {
-        let a = state_matrix_at(speed)?;
-        let current = modes(&a, masses)?;
+    for (&speed, current) in speeds.iter().zip(per_speed) {
         let latest: Vec<&Mode> = tracks.iter().filter_map(|t| t.points.last()).collect();
         let assignment = assign(&latest, &current);
         for (mode, slot) in current.into_iter().zip(assignment) {

@@ -328,6 +328,39 @@ pub struct EigenPair {
     pub error_bound: f64,
 }
 
+/// The eigenvalues of the real matrix `a` from its real Schur form
+/// (nalgebra's implicit double-shift QR iteration; Golub and Van Loan,
+/// *Matrix Computations*, 4th ed., algorithm 7.5.2), complex ones in
+/// conjugate pairs; an error when the iteration does not converge to finite
+/// values.
+fn schur_eigenvalues(a: &DMatrix<f64>) -> Result<Vec<Complex<f64>>, ModalError> {
+    let n = check_square("state", a)?;
+    let schur = Schur::try_new(a.clone(), f64::EPSILON, MAX_ITERATIONS)
+        .ok_or(ModalError::SchurDidNotConverge { dim: n })?;
+    let values: Vec<Complex<f64>> = schur.complex_eigenvalues().iter().copied().collect();
+    if values.len() != n
+        || values
+            .iter()
+            .any(|l| !l.re.is_finite() || !l.im.is_finite())
+    {
+        return Err(ModalError::SchurDidNotConverge { dim: n });
+    }
+    Ok(values)
+}
+
+/// The rounding bound of [`EigenPair::error_bound`] of an eigenvalue with
+/// condition number `condition` of a `dim x dim` matrix of Frobenius norm
+/// `norm_a`: [`ROUNDING_SAFETY_FACTOR`] times the smaller of
+/// `dim eps |A|_F condition` and `sqrt(dim eps) |A|_F`. A (nearly)
+/// defective eigenvalue has a huge first-order condition number but moves by
+/// only about `sqrt(eps) |A|` (a double root splits as the square root of the
+/// perturbation): the bound never exceeds that.
+fn rounding_bound(dim: usize, norm_a: f64, condition: f64) -> f64 {
+    let unit_bound = ROUNDING_SAFETY_FACTOR * dim as f64 * f64::EPSILON * norm_a;
+    let defective_bound = ROUNDING_SAFETY_FACTOR * (dim as f64 * f64::EPSILON).sqrt() * norm_a;
+    (unit_bound * condition).min(defective_bound)
+}
+
 /// All eigenvalues of the real matrix `a` (from its real Schur form) with
 /// their right eigenvectors, each the null vector of `A - lambda I` computed
 /// in complex arithmetic and checked by its relative residual
@@ -341,24 +374,10 @@ pub struct EigenPair {
 /// keeps its own computed value.
 pub fn eigen(a: &DMatrix<f64>) -> Result<Vec<EigenPair>, ModalError> {
     let n = check_square("state", a)?;
-    let schur = Schur::try_new(a.clone(), f64::EPSILON, MAX_ITERATIONS)
-        .ok_or(ModalError::SchurDidNotConverge { dim: n })?;
-    let values: Vec<Complex<f64>> = schur.complex_eigenvalues().iter().copied().collect();
-    if values.len() != n
-        || values
-            .iter()
-            .any(|l| !l.re.is_finite() || !l.im.is_finite())
-    {
-        return Err(ModalError::SchurDidNotConverge { dim: n });
-    }
+    let values = schur_eigenvalues(a)?;
     let ac = complex_matrix(a);
     let norm_a = a.norm();
-    let unit_bound = ROUNDING_SAFETY_FACTOR * n as f64 * f64::EPSILON * norm_a;
-    // A (nearly) defective eigenvalue has a huge first-order condition number
-    // but moves by only about sqrt(eps) |A| (a double root splits as the
-    // square root of the perturbation): the bound never exceeds that.
-    let defective_bound = ROUNDING_SAFETY_FACTOR * (n as f64 * f64::EPSILON).sqrt() * norm_a;
-    let bound_of = |condition: f64| (unit_bound * condition).min(defective_bound);
+    let bound_of = |condition: f64| rounding_bound(n, norm_a, condition);
     // The null space at each computed value: its right vector is the
     // eigenvector of a simple eigenvalue, and with the left one it gives the
     // condition number, hence the rounding bound.
@@ -532,12 +551,9 @@ fn normalise(v: &[Complex<f64>]) -> Vec<Complex<f64>> {
     v.iter().map(|c| c / best).collect()
 }
 
-/// The modes of the state matrix `a` (`2n x 2n`, state `(qdot, q)`): one per
-/// complex-conjugate pair, one per real eigenvalue and one per eigenvalue
-/// within its rounding bound of zero, sorted by frequency (then real part).
-/// `masses` are the modal kinetic-energy weights (the diagonal of `M`), one
-/// per coordinate.
-pub fn modes(a: &DMatrix<f64>, masses: &[f64]) -> Result<Vec<Mode>, ModalError> {
+/// Checks the inputs of [`modes`]: `masses` non-empty, finite and positive,
+/// `a` square of twice their count. Returns the coordinate count `n`.
+fn check_modes_input(a: &DMatrix<f64>, masses: &[f64]) -> Result<usize, ModalError> {
     let n = masses.len();
     if n == 0 {
         return Err(ModalError::Empty {
@@ -559,64 +575,261 @@ pub fn modes(a: &DMatrix<f64>, masses: &[f64]) -> Result<Vec<Mode>, ModalError> 
     {
         return Err(ModalError::NonPositiveMass { index, value });
     }
-    let mut out = Vec::new();
-    for pair in eigen(a)? {
-        let (lambda, bound) = (pair.value, pair.error_bound);
-        let zero = lambda.norm() <= bound;
-        let real = zero || lambda.im.abs() <= REAL_EIGENVALUE_TOLERANCE * lambda.norm();
-        if !real && lambda.im < 0.0 {
-            continue; // the conjugate partner carries this mode
-        }
-        let (lambda, pole) = if zero {
-            (Complex::new(0.0, 0.0), Pole::Zero)
-        } else if real {
-            (Complex::new(lambda.re, 0.0), Pole::Real)
-        } else {
-            (lambda, Pole::Oscillatory)
-        };
-        let stability = if lambda.re < -bound {
-            Stability::Stable
-        } else if lambda.re > bound {
-            Stability::Unstable
-        } else {
-            Stability::Marginal
-        };
-        let magnitude = lambda.norm();
-        let q: Vec<Complex<f64>> = pair.vector.iter().skip(n).copied().collect();
-        let shape = normalise(&q);
-        let energies: Vec<f64> = shape
-            .iter()
-            .zip(masses)
-            .map(|(c, m)| m * c.norm_sqr())
-            .collect();
-        let total: f64 = energies.iter().sum();
-        let fractions: Vec<f64> = if total > 0.0 {
-            energies.iter().map(|e| e / total).collect()
-        } else {
-            vec![0.0; n]
-        };
-        let damping_ratio = if magnitude > 0.0 {
-            -lambda.re / magnitude
-        } else {
-            0.0
-        };
-        out.push(Mode {
-            eigenvalue: lambda,
-            error_bound: bound,
-            frequency_hz: magnitude / (2.0 * std::f64::consts::PI),
-            damping_ratio,
-            pole,
-            stability,
-            shape,
-            kinetic_energy_fractions: fractions,
-        });
+    Ok(n)
+}
+
+/// The mode of eigenvalue `lambda` (rounding bound `bound`) with
+/// displacement part `q` of its eigenvector (any scale), or `None` for the
+/// `Im < 0` member of a complex pair (its partner carries the mode).
+fn mode_of(lambda: Complex<f64>, bound: f64, q: &[Complex<f64>], masses: &[f64]) -> Option<Mode> {
+    let zero = lambda.norm() <= bound;
+    let real = zero || lambda.im.abs() <= REAL_EIGENVALUE_TOLERANCE * lambda.norm();
+    if !real && lambda.im < 0.0 {
+        return None; // the conjugate partner carries this mode
     }
+    let (lambda, pole) = if zero {
+        (Complex::new(0.0, 0.0), Pole::Zero)
+    } else if real {
+        (Complex::new(lambda.re, 0.0), Pole::Real)
+    } else {
+        (lambda, Pole::Oscillatory)
+    };
+    let stability = if lambda.re < -bound {
+        Stability::Stable
+    } else if lambda.re > bound {
+        Stability::Unstable
+    } else {
+        Stability::Marginal
+    };
+    let magnitude = lambda.norm();
+    let shape = normalise(q);
+    let energies: Vec<f64> = shape
+        .iter()
+        .zip(masses)
+        .map(|(c, m)| m * c.norm_sqr())
+        .collect();
+    let total: f64 = energies.iter().sum();
+    let fractions: Vec<f64> = if total > 0.0 {
+        energies.iter().map(|e| e / total).collect()
+    } else {
+        vec![0.0; masses.len()]
+    };
+    let damping_ratio = if magnitude > 0.0 {
+        -lambda.re / magnitude
+    } else {
+        0.0
+    };
+    Some(Mode {
+        eigenvalue: lambda,
+        error_bound: bound,
+        frequency_hz: magnitude / (2.0 * std::f64::consts::PI),
+        damping_ratio,
+        pole,
+        stability,
+        shape,
+        kinetic_energy_fractions: fractions,
+    })
+}
+
+/// Sorts modes by frequency, then real part.
+fn sort_modes(out: &mut [Mode]) {
     out.sort_by(|x, y| {
         x.frequency_hz
             .total_cmp(&y.frequency_hz)
             .then(x.eigenvalue.re.total_cmp(&y.eigenvalue.re))
     });
+}
+
+/// The modes of the state matrix `a` (`2n x 2n`, state `(qdot, q)`): one per
+/// complex-conjugate pair, one per real eigenvalue and one per eigenvalue
+/// within its rounding bound of zero, sorted by frequency (then real part).
+/// `masses` are the modal kinetic-energy weights (the diagonal of `M`), one
+/// per coordinate.
+///
+/// The eigenvalues are those of the real Schur form of `a`. When `a` has the
+/// layout of [`state_matrix`] (`[[A11, A12], [I, 0]]`) and its eigenvalues
+/// are simple, each mode's eigenvectors come from the `n x n` quadratic
+/// pencil `P(lambda) = lambda^2 I - lambda A11 - A12` ([`modes_by_pencil`]):
+/// one per mode (not per eigenvalue), at an eighth of the cost of the
+/// `2n x 2n` problem. Otherwise (another layout, repeated, defective,
+/// nearly real or zero complex eigenvalues, or a vector failing its residual
+/// check) they come from [`eigen`], as in [`modes_full`]. Both give the same
+/// modes to rounding.
+pub fn modes(a: &DMatrix<f64>, masses: &[f64]) -> Result<Vec<Mode>, ModalError> {
+    check_modes_input(a, masses)?;
+    match modes_by_pencil(a, masses)? {
+        Some(out) => Ok(out),
+        None => modes_full(a, masses),
+    }
+}
+
+/// [`modes`] with every eigenvector and condition number from [`eigen`]
+/// (`2n x 2n` null vectors of `A - lambda I`, right and left, for every
+/// eigenvalue): the reference the pencil path of [`modes`] is checked
+/// against, and its fallback.
+pub fn modes_full(a: &DMatrix<f64>, masses: &[f64]) -> Result<Vec<Mode>, ModalError> {
+    let n = check_modes_input(a, masses)?;
+    let mut out = Vec::new();
+    for pair in eigen(a)? {
+        let q: Vec<Complex<f64>> = pair.vector.iter().skip(n).copied().collect();
+        out.extend(mode_of(pair.value, pair.error_bound, &q, masses));
+    }
+    sort_modes(&mut out);
     Ok(out)
+}
+
+/// The blocks `A11` and `A12` of a state matrix `[[A11, A12], [I, 0]]`
+/// (`n x n` blocks, the lower ones exactly the identity and zero), or `None`
+/// for another layout.
+fn companion_blocks(a: &DMatrix<f64>, n: usize) -> Option<(DMatrix<f64>, DMatrix<f64>)> {
+    for i in 0..n {
+        for j in 0..n {
+            let identity = if i == j { 1.0 } else { 0.0 };
+            if a[(n + i, j)] != identity || a[(n + i, n + j)] != 0.0 {
+                return None;
+            }
+        }
+    }
+    Some((
+        a.view((0, 0), (n, n)).into_owned(),
+        a.view((0, n), (n, n)).into_owned(),
+    ))
+}
+
+/// A unit null vector of the square complex matrix `m` by two steps of
+/// inverse iteration from one LU factorisation (Golub and Van Loan, section
+/// 7.6.1), from the start vector of [`null_vectors_by_inverse_iteration`];
+/// `None` when the factor is exactly singular or the iterate not finite.
+fn null_vector_by_lu(m: DMatrix<Complex<f64>>) -> Option<DVector<Complex<f64>>> {
+    let n = m.nrows();
+    let lu = m.lu();
+    let mut v = DVector::from_fn(n, |i, _| {
+        Complex::new(1.0 + 0.31 * i as f64, 0.17 * i as f64)
+    });
+    for _ in 0..2 {
+        v = lu.solve(&v)?;
+        let norm = v.norm();
+        if !(norm.is_finite() && norm > 0.0) {
+            return None;
+        }
+        v /= Complex::new(norm, 0.0);
+    }
+    Some(v)
+}
+
+/// The eigenvectors of a simple eigenvalue `lambda` of `A = [[A11, A12],
+/// [I, 0]]` (`a11`, `a12` its blocks in complex form, `norm_a = |A|_F`) from
+/// the quadratic pencil `P(lambda) = lambda^2 I - lambda A11 - A12`: the
+/// right eigenvector is `x = (lambda q, q)` with `P q = 0`, the left one
+/// `y = (w, (conj(lambda) I - A11^H) w)` with `P^H w = 0`, and
+/// `y^H x = w^H P'(lambda) q` with `P' = 2 lambda I - A11` (Tisseur and
+/// Meerbergen, "The quadratic eigenvalue problem", SIAM Review 43(2), 2001,
+/// sections 3.4 and 3.1). Returns `q` and the condition number
+/// `|x| |y| / |y^H x|` (at least 1), or `None` when `P` is exactly singular
+/// or either vector fails [`EIGENVECTOR_RESIDUAL_TOLERANCE`] on `A`: the
+/// residual of `x` is `|P q| / (|A| |x|)` (the lower block of `A x -
+/// lambda x` vanishes), that of `y` is `|P^H w| / (|A| |y|)`.
+fn pencil_vectors(
+    a11: &DMatrix<Complex<f64>>,
+    a12: &DMatrix<Complex<f64>>,
+    norm_a: f64,
+    lambda: Complex<f64>,
+) -> Option<(DVector<Complex<f64>>, f64)> {
+    let n = a11.nrows();
+    let mut p = -(a11 * lambda) - a12;
+    for i in 0..n {
+        p[(i, i)] += lambda * lambda;
+    }
+    let p_adjoint = p.adjoint();
+    let q = null_vector_by_lu(p.clone())?;
+    let w = null_vector_by_lu(p_adjoint.clone())?;
+    let a11_adjoint = a11.adjoint();
+    let w2 = &w * lambda.conj() - &a11_adjoint * &w;
+    // Unit q and w: |x| = sqrt(1 + |lambda|^2), |y| = sqrt(1 + |w2|^2).
+    let norm_x = (1.0 + lambda.norm_sqr()).sqrt();
+    let norm_y = (1.0 + w2.norm_squared()).sqrt();
+    let scale = norm_a.max(f64::MIN_POSITIVE);
+    let right_residual = (&p * &q).norm() / (scale * norm_x);
+    let left_residual = (&p_adjoint * &w).norm() / (scale * norm_y);
+    let passes = |r: f64| r.is_finite() && r <= EIGENVECTOR_RESIDUAL_TOLERANCE;
+    if !(passes(right_residual) && passes(left_residual)) {
+        return None;
+    }
+    let derivative = &q * (lambda * 2.0) - a11 * &q;
+    let overlap = w.dotc(&derivative).norm() / (norm_x * norm_y);
+    let condition = if overlap > 0.0 {
+        (1.0 / overlap).max(1.0)
+    } else {
+        f64::INFINITY
+    };
+    Some((q, condition))
+}
+
+/// [`modes`] by the quadratic pencil ([`pencil_vectors`]), one pencil per
+/// mode: the eigenvalues of the real Schur form of `a`, then for each real
+/// eigenvalue and each complex pair (its `Im > 0` member; the `Im < 0` one
+/// has the conjugate vectors and the same condition number) the shape and
+/// condition number, hence the rounding bound of [`eigen`]. `None` when
+/// [`eigen`] must decide: `a` is not `[[A11, A12], [I, 0]]`, a complex
+/// eigenvalue lacks its exact conjugate, is nearly real or within its bound
+/// of zero, two eigenvalues are closer than the sum of their bounds (a
+/// repeated eigenvalue), or a vector fails its residual check.
+fn modes_by_pencil(a: &DMatrix<f64>, masses: &[f64]) -> Result<Option<Vec<Mode>>, ModalError> {
+    let n = masses.len();
+    let dim = 2 * n;
+    let Some((a11, a12)) = companion_blocks(a, n) else {
+        return Ok(None);
+    };
+    let values = schur_eigenvalues(a)?;
+    let norm_a = a.norm();
+    let (a11, a12) = (complex_matrix(&a11), complex_matrix(&a12));
+    // Condition number and displacement vector of each eigenvalue with
+    // Im >= 0; the Im < 0 members take their partner's condition number.
+    let mut conditions = vec![f64::NAN; dim];
+    let mut shapes: Vec<Option<DVector<Complex<f64>>>> = vec![None; dim];
+    for (i, &lambda) in values.iter().enumerate() {
+        if lambda.im != 0.0 && lambda.im.abs() <= REAL_EIGENVALUE_TOLERANCE * lambda.norm() {
+            return Ok(None);
+        }
+        if lambda.im >= 0.0 {
+            let Some((q, condition)) = pencil_vectors(&a11, &a12, norm_a, lambda) else {
+                return Ok(None);
+            };
+            conditions[i] = condition;
+            shapes[i] = Some(q);
+        }
+    }
+    for (i, &lambda) in values.iter().enumerate() {
+        if lambda.im < 0.0 {
+            let Some(j) = values.iter().position(|&m| m == lambda.conj()) else {
+                return Ok(None);
+            };
+            conditions[i] = conditions[j];
+        }
+    }
+    let bounds: Vec<f64> = conditions
+        .iter()
+        .map(|&k| rounding_bound(dim, norm_a, k))
+        .collect();
+    for i in 0..dim {
+        for j in 0..i {
+            if (values[j] - values[i]).norm() <= bounds[j] + bounds[i] {
+                return Ok(None); // a repeated eigenvalue: eigen() groups it
+            }
+        }
+        if values[i].im != 0.0 && values[i].norm() <= bounds[i] {
+            return Ok(None); // a complex pair at zero: two neutral modes
+        }
+    }
+    let mut out = Vec::with_capacity(dim);
+    for ((&lambda, &bound), q) in values.iter().zip(&bounds).zip(&shapes) {
+        if let Some(q) = q {
+            let q: Vec<Complex<f64>> = q.iter().copied().collect();
+            out.extend(mode_of(lambda, bound, &q, masses));
+        }
+    }
+    sort_modes(&mut out);
+    Ok(Some(out))
 }
 
 /// Modal assurance criterion `|a^H b|^2 / ((a^H a)(b^H b))` between two shapes
