@@ -12,8 +12,9 @@ use nalgebra::DMatrix;
 use rayon::prelude::*;
 use runtime::input::GuidewayInput;
 use runtime::locus::{check_speeds, match_to_tracks, track, Locus};
-use runtime::modal::{modes, state_matrix, ModalError, Mode};
+use runtime::modal::{modes, modes_full, state_matrix, ModalError, Mode};
 use runtime::simulate::{equilibrium_state, simulate, SimulationOptions, SimulationResult};
+use runtime::CoordinateInfo;
 
 /// Largest number of speeds a sweep may have (a guard against `--step 1e-9`).
 pub const MAX_SWEEP_POINTS: usize = 100_000;
@@ -129,7 +130,11 @@ pub struct ModalAnalysis {
 pub fn modal_analysis(s: &Session, speed: f64) -> Result<ModalAnalysis, CommandError> {
     let system = linear_system(s, speed)?;
     let a = system.state_matrix()?;
-    let modes = name_modes(&s.coordinates(), modes(&a, &system.masses())?);
+    let coordinates = s.coordinates();
+    let modes = name_modes(
+        &coordinates,
+        stable_modes(&coordinates, &a, &system.masses())?,
+    );
     Ok(ModalAnalysis {
         system,
         state_matrix: a,
@@ -219,19 +224,89 @@ pub struct LocusAnalysis {
     pub limit: Vec<LimitPole>,
 }
 
+/// Relative difference under which the kinetic energies of two bodies are
+/// a tie (see [`body_tie`]).
+const BODY_TIE_TOLERANCE: f64 = 1e-9;
+
+/// Whether the two bodies carrying most of a mode's kinetic energy carry
+/// the same within [`BODY_TIE_TOLERANCE`]: by a vehicle's fore-aft symmetry
+/// the two bogies do in some modes, and which of them names the mode
+/// (`study::modes::classify_on`) is then decided by the last bits of the
+/// energy shares, that is by the algorithm's rounding.
+pub fn body_tie(coordinates: &[CoordinateInfo], mode: &Mode) -> bool {
+    let mut by_body: Vec<(&str, f64)> = Vec::new();
+    for (c, share) in coordinates.iter().zip(&mode.kinetic_energy_fractions) {
+        match by_body.iter_mut().find(|(b, _)| *b == c.body) {
+            Some(entry) => entry.1 += share,
+            None => by_body.push((&c.body, *share)),
+        }
+    }
+    let mut first = 0.0f64;
+    let mut second = 0.0f64;
+    for &(_, e) in &by_body {
+        if e > first {
+            second = first;
+            first = e;
+        } else if e > second {
+            second = e;
+        }
+    }
+    by_body.len() > 1 && first - second <= BODY_TIE_TOLERANCE * first
+}
+
+/// The modes of the state matrix `a` as every analysis names them:
+/// [`modes`] (the quadratic-pencil path), unless one of them is a
+/// [`body_tie`]; then the whole speed's modes come from
+/// [`modes_full`], the reference algorithm, so that a name decided by
+/// rounding is the one the reference's rounding gives (on a one-body spec
+/// there are no ties).
+pub fn stable_modes(
+    coordinates: &[CoordinateInfo],
+    a: &DMatrix<f64>,
+    masses: &[f64],
+) -> Result<Vec<Mode>, ModalError> {
+    let fast = modes(a, masses)?;
+    if fast.iter().any(|m| body_tie(coordinates, m)) {
+        modes_full(a, masses)
+    } else {
+        Ok(fast)
+    }
+}
+
 /// Speeds per parallel task of [`sweep_parallel`]: a mode analysis takes a
 /// few microseconds, so a task of fewer speeds would cost more in
 /// scheduling than it saves.
 const SPEEDS_PER_TASK: usize = 64;
 
-/// [`runtime::locus::sweep`] with the modes of the speeds computed on the
-/// machine's cores (rayon's global pool, at least [`SPEEDS_PER_TASK`] speeds
-/// a task) and the tracking stitched after, in the order of `speeds`: the
-/// modes of a speed depend only on its state matrix, and [`track`] only on
-/// the modes, so the locus is the serial one exactly. An error is the one
-/// of the first failing speed, as in the serial sweep.
+/// The sweep of `speeds`: each speed's [`stable_modes`] of
+/// `state_matrix_at(speed)`, followed from speed to speed by [`track`], in
+/// order. An error is the one of the first failing speed.
+pub fn sweep_serial<F>(
+    speeds: &[f64],
+    coordinates: &[CoordinateInfo],
+    masses: &[f64],
+    state_matrix_at: F,
+) -> Result<Locus, ModalError>
+where
+    F: Fn(f64) -> Result<DMatrix<f64>, ModalError>,
+{
+    check_speeds(speeds)?;
+    let per_speed = speeds
+        .iter()
+        .map(|&v| stable_modes(coordinates, &state_matrix_at(v)?, masses))
+        .collect::<Result<Vec<_>, _>>()?;
+    track(speeds, per_speed)
+}
+
+/// [`sweep_serial`] with the modes of the speeds computed on the machine's
+/// cores (rayon's global pool, at least [`SPEEDS_PER_TASK`] speeds a task)
+/// and the tracking stitched after, in the order of `speeds`: the modes of a
+/// speed depend only on its state matrix, and [`track`] only on the modes,
+/// so the locus is the serial one exactly. An error is the one of the first
+/// failing speed, as in the serial sweep.
 pub fn sweep_parallel<F>(
     speeds: &[f64],
+    coordinates: &[CoordinateInfo],
     masses: &[f64],
     state_matrix_at: F,
 ) -> Result<Locus, ModalError>
@@ -242,7 +317,7 @@ where
     let results: Vec<Result<Vec<Mode>, ModalError>> = speeds
         .par_iter()
         .with_min_len(SPEEDS_PER_TASK)
-        .map(|&v| modes(&state_matrix_at(v)?, masses))
+        .map(|&v| stable_modes(coordinates, &state_matrix_at(v)?, masses))
         .collect();
     let per_speed = results.into_iter().collect::<Result<Vec<_>, _>>()?;
     track(speeds, per_speed)
@@ -259,7 +334,7 @@ pub fn locus_analysis(s: &Session, speeds: &[f64]) -> Result<LocusAnalysis, Comm
     let reference = linear_system(s, first)?;
     let coords = s.coordinates();
     let masses = reference.masses();
-    let locus = sweep_parallel(speeds, &masses, |v| {
+    let locus = sweep_parallel(speeds, &coords, &masses, |v| {
         linear_system(s, v)
             .map_err(|e| ModalError::StateMatrix {
                 speed: v,
@@ -267,7 +342,7 @@ pub fn locus_analysis(s: &Session, speeds: &[f64]) -> Result<LocusAnalysis, Comm
             })?
             .state_matrix()
     })?;
-    let limit_modes = modes(&reference.limit_state_matrix()?, &masses)?;
+    let limit_modes = stable_modes(&coords, &reference.limit_state_matrix()?, &masses)?;
     let matched = match_to_tracks(&locus, &limit_modes);
     let tracks = name_tracks(&coords, locus);
     let limit = matched
@@ -324,7 +399,6 @@ mod tests {
     use super::*;
     use crate::study::modes::NamedTrack;
     use runtime::locus::sweep;
-    use runtime::modal::modes_full;
 
     fn session(spec: &str) -> Session {
         Session::open(Some(spec), &[]).unwrap()
@@ -357,75 +431,19 @@ mod tests {
         speed_grid(4.0, 30.0, step).unwrap()
     }
 
-    /// Whether the two bodies carrying most of a mode's kinetic energy carry
-    /// the same within rounding (1e-9 relative): by the full vehicle's
-    /// fore-aft symmetry the two bogies do in some modes, and which of them
-    /// names the mode is decided by the last bits of the shares, in either
-    /// path.
-    fn body_tie(coordinates: &[runtime::CoordinateInfo], mode: &Mode) -> bool {
-        let mut by_body: Vec<(&str, f64)> = Vec::new();
-        for (c, share) in coordinates.iter().zip(&mode.kinetic_energy_fractions) {
-            match by_body.iter_mut().find(|(b, _)| *b == c.body) {
-                Some(entry) => entry.1 += share,
-                None => by_body.push((&c.body, *share)),
-            }
-        }
-        by_body.sort_by(|x, y| y.1.total_cmp(&x.1));
-        match by_body.as_slice() {
-            [first, second, ..] => first.1 - second.1 <= 1e-9 * first.1,
-            _ => false,
-        }
-    }
-
     /// The named tracks of the pencil path are those of the full path: the
     /// same tracks and per-point names, the same eigenvalues (both take them
     /// from the Schur form), the shapes, energy shares and rounding bounds to
-    /// rounding. At a rounding tie between two bodies ([`body_tie`]) the
-    /// names agree but for the body and the ordinal, and so do the names of
-    /// the tracks through such points. Returns the number of tie points.
-    fn assert_same_named_locus(
-        coordinates: &[runtime::CoordinateInfo],
-        full: &[NamedTrack],
-        fast: &[NamedTrack],
-    ) -> usize {
+    /// rounding (exactly at the speeds where a body tie sends
+    /// [`stable_modes`] to the full path).
+    fn assert_same_named_locus(full: &[NamedTrack], fast: &[NamedTrack]) {
         assert_eq!(full.len(), fast.len());
-        // A tie changes the body of a name and so the ordinals of the other
-        // names of its physics (at its speed, and among the tracks).
-        let mut tied: Vec<(f64, &crate::study::modes::Physics)> = Vec::new();
-        for t in full {
-            for (v, p) in t.speeds.iter().zip(&t.points) {
-                if body_tie(coordinates, &p.mode) {
-                    tied.push((*v, &p.name.physics));
-                }
-            }
-        }
-        let mut ties = 0;
         for (tf, tp) in full.iter().zip(fast) {
-            if tied.iter().any(|(_, physics)| **physics == tf.name.physics) {
-                assert_eq!(
-                    (&tf.name.physics, tf.name.real_pole),
-                    (&tp.name.physics, tp.name.real_pole)
-                );
-            } else {
-                assert_eq!(tf.name, tp.name);
-            }
+            assert_eq!(tf.name, tp.name);
             assert_eq!(tf.speeds, tp.speeds);
             for (v, (pf, pp)) in tf.speeds.iter().zip(tf.points.iter().zip(&tp.points)) {
                 let (mf, mp) = (&pf.mode, &pp.mode);
-                if body_tie(coordinates, mf) {
-                    ties += 1;
-                    assert_eq!(
-                        (&pf.name.physics, pf.name.pole),
-                        (&pp.name.physics, pp.name.pole)
-                    );
-                } else if tied.contains(&(*v, &pf.name.physics)) {
-                    assert_eq!(
-                        (&pf.name.body, &pf.name.physics, pf.name.pole),
-                        (&pp.name.body, &pp.name.physics, pp.name.pole)
-                    );
-                } else {
-                    assert_eq!(pf.name, pp.name, "{} at {v} m/s", tf.name);
-                }
+                assert_eq!(pf.name, pp.name, "{} at {v} m/s", tf.name);
                 assert_eq!(mf.eigenvalue, mp.eigenvalue, "{} at {v} m/s", tf.name);
                 assert_eq!(mf.frequency_hz, mp.frequency_hz);
                 assert_eq!(mf.damping_ratio, mp.damping_ratio);
@@ -448,39 +466,82 @@ mod tests {
                 }
             }
         }
-        ties
     }
 
-    /// Returns the number of points at a rounding tie between bodies.
+    /// Returns how many speeds the pencil path serves without a body tie.
     fn pencil_path_gives_the_full_paths_locus(spec: &str, step: f64) -> usize {
         let s = session(spec);
         let speeds = grid(step);
         let coords = s.coordinates();
-        let fast = sweep(&speeds, &masses(&s), |v| state_matrix_at(&s, v)).unwrap();
+        let m = masses(&s);
+        let fast = sweep_serial(&speeds, &coords, &m, |v| state_matrix_at(&s, v)).unwrap();
         let full = full_path_locus(&s, &speeds);
-        let ties = assert_same_named_locus(
-            &coords,
+        assert_same_named_locus(
             &name_tracks(&coords, full),
             &name_tracks(&coords, fast.clone()),
         );
+        let untied = speeds
+            .iter()
+            .filter(|&&v| {
+                let modes = modes(&state_matrix_at(&s, v).unwrap(), &m).unwrap();
+                !modes.iter().any(|mode| body_tie(&coords, mode))
+            })
+            .count();
         // `monorail locus`'s analysis runs the parallel pencil path.
         let analysis = locus_analysis(&s, &speeds).unwrap();
         assert_eq!(analysis.tracks, name_tracks(&coords, fast));
-        ties
+        untied
     }
 
-    /// One body: every name is the full path's.
+    /// One body: no ties, the pencil path serves every speed.
     #[test]
     fn pencil_path_gives_the_full_paths_locus_on_the_paper_spec() {
-        assert_eq!(pencil_path_gives_the_full_paths_locus("paper", 0.05), 0);
+        assert_eq!(pencil_path_gives_the_full_paths_locus("paper", 0.05), 521);
     }
 
-    /// The 15-DOF full vehicle: the same up to the bogie ties of its
-    /// symmetry (the lower-sway pairs of the two bogies).
+    /// The 15-DOF full vehicle: its two bogies carry equal energy in its
+    /// fore-aft symmetric modes, at every speed; the names are the full
+    /// path's all the same.
     #[test]
     fn pencil_path_gives_the_full_paths_locus_on_the_full_vehicle() {
-        let ties = pencil_path_gives_the_full_paths_locus("full_vehicle", 0.25);
-        assert!(ties > 0, "the bogies' symmetric modes are ties");
+        assert_eq!(
+            pencil_path_gives_the_full_paths_locus("full_vehicle", 0.25),
+            0
+        );
+    }
+
+    #[test]
+    fn a_tie_needs_two_bodies_with_equal_energy() {
+        let coordinate = |name: &str, body: &str| runtime::CoordinateInfo {
+            name: name.into(),
+            motion: runtime::CoordinateMotion::Translation('y'),
+            input: format!("{name}_r"),
+            body: body.into(),
+        };
+        let coords = [
+            coordinate("a", "front"),
+            coordinate("b", "rear"),
+            coordinate("c", "car"),
+        ];
+        let a = state_matrix(
+            &DMatrix::identity(3, 3),
+            &DMatrix::identity(3, 3),
+            &DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![1.0, 4.0, 9.0])),
+        )
+        .unwrap();
+        let mut mode = modes(&a, &[1.0, 1.0, 1.0]).unwrap()[0].clone();
+        mode.kinetic_energy_fractions = vec![0.4, 0.4, 0.2];
+        assert!(body_tie(&coords, &mode));
+        mode.kinetic_energy_fractions = vec![0.4, 0.2, 0.4];
+        assert!(body_tie(&coords, &mode));
+        mode.kinetic_energy_fractions = vec![0.4, 0.39, 0.21];
+        assert!(!body_tie(&coords, &mode));
+        let one_body = [
+            coordinate("a", "car"),
+            coordinate("b", "car"),
+            coordinate("c", "car"),
+        ];
+        assert!(!body_tie(&one_body, &mode));
     }
 
     /// Spread over the cores in tasks of [`SPEEDS_PER_TASK`] speeds, the
@@ -494,9 +555,16 @@ mod tests {
                 .map(|i| 4.0 + 26.0 * f64::from(i) / 699.0)
                 .collect();
             let m = masses(&s);
-            let serial = sweep(&speeds, &m, |v| state_matrix_at(&s, v)).unwrap();
-            let parallel = sweep_parallel(&speeds, &m, |v| state_matrix_at(&s, v)).unwrap();
+            let coords = s.coordinates();
+            let serial = sweep_serial(&speeds, &coords, &m, |v| state_matrix_at(&s, v)).unwrap();
+            let parallel =
+                sweep_parallel(&speeds, &coords, &m, |v| state_matrix_at(&s, v)).unwrap();
             assert_eq!(serial, parallel, "{spec}");
+            // Without ties (one body) the runtime's own serial sweep too.
+            if spec == "paper" {
+                let runtime = sweep(&speeds, &m, |v| state_matrix_at(&s, v)).unwrap();
+                assert_eq!(runtime, parallel);
+            }
         }
         let failing = |v: f64| -> Result<DMatrix<f64>, ModalError> {
             Err(ModalError::StateMatrix {
@@ -506,11 +574,11 @@ mod tests {
         };
         let speeds: Vec<f64> = (1..=500).map(f64::from).collect();
         assert!(matches!(
-            sweep_parallel(&speeds, &[1.0], failing),
+            sweep_parallel(&speeds, &[], &[1.0], failing),
             Err(ModalError::StateMatrix { speed, .. }) if speed == 1.0
         ));
         assert!(matches!(
-            sweep_parallel(&[], &[1.0], failing),
+            sweep_parallel(&[], &[], &[1.0], failing),
             Err(ModalError::Empty { .. })
         ));
     }

@@ -65,11 +65,13 @@ pub fn assignment(cost: &[Vec<f64>], cols: usize) -> Vec<usize> {
     let mut v = vec![0.0; cols + 1];
     let mut owner = vec![0usize; cols + 1]; // row assigned to each column
     let mut way = vec![0usize; cols + 1];
+    let mut min_to = vec![f64::INFINITY; cols + 1];
+    let mut used = vec![false; cols + 1];
     for row in 1..=rows {
         owner[0] = row;
         let mut j0 = 0;
-        let mut min_to = vec![f64::INFINITY; cols + 1];
-        let mut used = vec![false; cols + 1];
+        min_to.fill(f64::INFINITY);
+        used.fill(false);
         loop {
             used[j0] = true;
             let i0 = owner[j0];

@@ -698,8 +698,9 @@ fn companion_blocks(a: &DMatrix<f64>, n: usize) -> Option<(DMatrix<f64>, DMatrix
 
 /// A unit null vector of the square complex matrix `m` by two steps of
 /// inverse iteration from one LU factorisation (Golub and Van Loan, section
-/// 7.6.1), from the start vector of [`null_vectors_by_inverse_iteration`];
-/// `None` when the factor is exactly singular or the iterate not finite.
+/// 7.6.1), from the start vector of [`null_vectors_by_inverse_iteration`],
+/// solved in place; `None` when the factor is exactly singular or the
+/// iterate not finite.
 fn null_vector_by_lu(m: DMatrix<Complex<f64>>) -> Option<DVector<Complex<f64>>> {
     let n = m.nrows();
     let lu = m.lu();
@@ -707,7 +708,9 @@ fn null_vector_by_lu(m: DMatrix<Complex<f64>>) -> Option<DVector<Complex<f64>>> 
         Complex::new(1.0 + 0.31 * i as f64, 0.17 * i as f64)
     });
     for _ in 0..2 {
-        v = lu.solve(&v)?;
+        if !lu.solve_mut(&mut v) {
+            return None;
+        }
         let norm = v.norm();
         if !(norm.is_finite() && norm > 0.0) {
             return None;
@@ -736,15 +739,21 @@ fn pencil_vectors(
     lambda: Complex<f64>,
 ) -> Option<(DVector<Complex<f64>>, f64)> {
     let n = a11.nrows();
-    let mut p = -(a11 * lambda) - a12;
-    for i in 0..n {
-        p[(i, i)] += lambda * lambda;
-    }
+    let lambda2 = lambda * lambda;
+    let p = DMatrix::from_fn(n, n, |i, j| {
+        let e = -(a11[(i, j)] * lambda) - a12[(i, j)];
+        if i == j {
+            e + lambda2
+        } else {
+            e
+        }
+    });
     let p_adjoint = p.adjoint();
     let q = null_vector_by_lu(p.clone())?;
     let w = null_vector_by_lu(p_adjoint.clone())?;
-    let a11_adjoint = a11.adjoint();
-    let w2 = &w * lambda.conj() - &a11_adjoint * &w;
+    // w2 = conj(lambda) w - A11^H w.
+    let mut w2 = a11.ad_mul(&w);
+    w2.zip_apply(&w, |x, wi| *x = wi * lambda.conj() - *x);
     // Unit q and w: |x| = sqrt(1 + |lambda|^2), |y| = sqrt(1 + |w2|^2).
     let norm_x = (1.0 + lambda.norm_sqr()).sqrt();
     let norm_y = (1.0 + w2.norm_squared()).sqrt();
@@ -755,7 +764,9 @@ fn pencil_vectors(
     if !(passes(right_residual) && passes(left_residual)) {
         return None;
     }
-    let derivative = &q * (lambda * 2.0) - a11 * &q;
+    // P'(lambda) q = 2 lambda q - A11 q.
+    let mut derivative = a11 * &q;
+    derivative.zip_apply(&q, |x, qi| *x = qi * (lambda * 2.0) - *x);
     let overlap = w.dotc(&derivative).norm() / (norm_x * norm_y);
     let condition = if overlap > 0.0 {
         (1.0 / overlap).max(1.0)
@@ -824,8 +835,7 @@ fn modes_by_pencil(a: &DMatrix<f64>, masses: &[f64]) -> Result<Option<Vec<Mode>>
     let mut out = Vec::with_capacity(dim);
     for ((&lambda, &bound), q) in values.iter().zip(&bounds).zip(&shapes) {
         if let Some(q) = q {
-            let q: Vec<Complex<f64>> = q.iter().copied().collect();
-            out.extend(mode_of(lambda, bound, &q, masses));
+            out.extend(mode_of(lambda, bound, q.as_slice(), masses));
         }
     }
     sort_modes(&mut out);
