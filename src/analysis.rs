@@ -323,6 +323,28 @@ where
     track(speeds, per_speed)
 }
 
+/// `A(Vx)` of the session's spec at `speed` for a sweep: [`linear_system`]'s
+/// state matrix without the matrices a sweep does not use (the input
+/// matrices, the section gain, the tyres' names), from the same compiled
+/// matrices, so the same numbers. A failure to evaluate them is a
+/// [`ModalError::StateMatrix`] at `speed`.
+pub fn sweep_state_matrix(s: &Session, speed: f64) -> Result<DMatrix<f64>, ModalError> {
+    let blocks = || -> Result<_, CommandError> {
+        let params = s.params_at_speed(speed)?;
+        let m = s.compiled.linear_matrices(&params)?;
+        Ok((
+            to_matrix("mass", &m.mass)?,
+            to_matrix("total damping", &m.total_damping)?,
+            to_matrix("stiffness", &m.stiffness)?,
+        ))
+    };
+    let (mass, total_damping, stiffness) = blocks().map_err(|e| ModalError::StateMatrix {
+        speed,
+        message: e.to_string(),
+    })?;
+    state_matrix(&mass, &total_damping, &stiffness)
+}
+
 /// Sweeps `speeds` (paper Fig. 6) and adds the eq. (13) limit.
 pub fn locus_analysis(s: &Session, speeds: &[f64]) -> Result<LocusAnalysis, CommandError> {
     for &v in speeds {
@@ -334,14 +356,7 @@ pub fn locus_analysis(s: &Session, speeds: &[f64]) -> Result<LocusAnalysis, Comm
     let reference = linear_system(s, first)?;
     let coords = s.coordinates();
     let masses = reference.masses();
-    let locus = sweep_parallel(speeds, &coords, &masses, |v| {
-        linear_system(s, v)
-            .map_err(|e| ModalError::StateMatrix {
-                speed: v,
-                message: e.to_string(),
-            })?
-            .state_matrix()
-    })?;
+    let locus = sweep_parallel(speeds, &coords, &masses, |v| sweep_state_matrix(s, v))?;
     let limit_modes = stable_modes(&coords, &reference.limit_state_matrix()?, &masses)?;
     let matched = match_to_tracks(&locus, &limit_modes);
     let tracks = name_tracks(&coords, locus);
@@ -508,6 +523,19 @@ mod tests {
             pencil_path_gives_the_full_paths_locus("full_vehicle", 0.25),
             0
         );
+    }
+
+    #[test]
+    fn the_sweeps_state_matrix_is_the_linear_systems() {
+        for spec in ["paper", "full_vehicle"] {
+            let s = session(spec);
+            for v in [4.0, 17.5, -30.0] {
+                assert_eq!(
+                    sweep_state_matrix(&s, v).unwrap(),
+                    state_matrix_at(&s, v).unwrap()
+                );
+            }
+        }
     }
 
     #[test]

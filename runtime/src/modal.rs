@@ -679,9 +679,12 @@ pub fn modes_full(a: &DMatrix<f64>, masses: &[f64]) -> Result<Vec<Mode>, ModalEr
 }
 
 /// The blocks `A11` and `A12` of a state matrix `[[A11, A12], [I, 0]]`
-/// (`n x n` blocks, the lower ones exactly the identity and zero), or `None`
-/// for another layout.
-fn companion_blocks(a: &DMatrix<f64>, n: usize) -> Option<(DMatrix<f64>, DMatrix<f64>)> {
+/// (`n x n` blocks, the lower ones exactly the identity and zero), in
+/// complex form, or `None` for another layout.
+fn companion_blocks(
+    a: &DMatrix<f64>,
+    n: usize,
+) -> Option<(DMatrix<Complex<f64>>, DMatrix<Complex<f64>>)> {
     for i in 0..n {
         for j in 0..n {
             let identity = if i == j { 1.0 } else { 0.0 };
@@ -691,8 +694,8 @@ fn companion_blocks(a: &DMatrix<f64>, n: usize) -> Option<(DMatrix<f64>, DMatrix
         }
     }
     Some((
-        a.view((0, 0), (n, n)).into_owned(),
-        a.view((0, n), (n, n)).into_owned(),
+        DMatrix::from_fn(n, n, |i, j| Complex::new(a[(i, j)], 0.0)),
+        DMatrix::from_fn(n, n, |i, j| Complex::new(a[(i, n + j)], 0.0)),
     ))
 }
 
@@ -793,7 +796,6 @@ fn modes_by_pencil(a: &DMatrix<f64>, masses: &[f64]) -> Result<Option<Vec<Mode>>
     };
     let values = schur_eigenvalues(a)?;
     let norm_a = a.norm();
-    let (a11, a12) = (complex_matrix(&a11), complex_matrix(&a12));
     // Condition number and displacement vector of each eigenvalue with
     // Im >= 0; the Im < 0 members take their partner's condition number.
     let mut conditions = vec![f64::NAN; dim];
@@ -1244,6 +1246,51 @@ pub(crate) mod tests {
             "the Schur decomposition of the 6x6 state matrix did not converge to finite \
              eigenvalues within 10000 iterations (are its entries overflowing?)"
         );
+    }
+
+    /// The pencil path serves the paper's model at every speed of its
+    /// sweep and gives the full path's modes: the same eigenvalues (one
+    /// Schur form), shapes and shares to rounding, bounds to 1e-6.
+    #[test]
+    fn pencil_path_gives_the_full_paths_modes_on_the_paper_model() {
+        let masses = [MASS, MASS, IX];
+        for i in 0..=52 {
+            let a = paper_a(4.0 + 0.5 * f64::from(i));
+            let fast = modes_by_pencil(&a, &masses).unwrap().expect("pencil path");
+            let full = modes_full(&a, &masses).unwrap();
+            assert_eq!(fast.len(), full.len());
+            for (p, f) in fast.iter().zip(&full) {
+                assert_eq!(p.eigenvalue, f.eigenvalue);
+                assert_eq!((p.pole, p.stability), (f.pole, f.stability));
+                assert!((p.error_bound / f.error_bound - 1.0).abs() < 1e-6);
+                for (x, y) in p.shape.iter().zip(&f.shape) {
+                    assert!((x - y).norm() < 1e-10, "{x} vs {y}");
+                }
+            }
+        }
+    }
+
+    /// Repeated, defective and zero eigenvalues and another layout of `A`
+    /// go to the full path.
+    #[test]
+    fn the_pencil_path_leaves_hard_cases_to_the_full_path() {
+        let repeated =
+            state_matrix(&diag(&[1.0, 1.0]), &diag(&[0.2, 0.2]), &diag(&[4.0, 4.0])).unwrap();
+        let critical = state_matrix(&diag(&[1.0]), &diag(&[2.0]), &diag(&[1.0])).unwrap();
+        let free =
+            state_matrix(&diag(&[1.0, 2.0]), &diag(&[0.0, 3.0]), &diag(&[0.0, 4.0])).unwrap();
+        for a in [repeated, critical, free] {
+            let n = a.nrows() / 2;
+            let masses = vec![1.0; n];
+            assert_eq!(modes_by_pencil(&a, &masses).unwrap(), None);
+            assert_eq!(
+                modes(&a, &masses).unwrap(),
+                modes_full(&a, &masses).unwrap()
+            );
+        }
+        let mut other = two_oscillators();
+        other[(3, 3)] = 0.5;
+        assert_eq!(modes_by_pencil(&other, &[2.0, 1.0]).unwrap(), None);
     }
 
     #[test]
