@@ -678,13 +678,13 @@ pub fn modes_full(a: &DMatrix<f64>, masses: &[f64]) -> Result<Vec<Mode>, ModalEr
     Ok(out)
 }
 
+/// A complex matrix.
+type ComplexMatrix = DMatrix<Complex<f64>>;
+
 /// The blocks `A11` and `A12` of a state matrix `[[A11, A12], [I, 0]]`
 /// (`n x n` blocks, the lower ones exactly the identity and zero), in
 /// complex form, or `None` for another layout.
-fn companion_blocks(
-    a: &DMatrix<f64>,
-    n: usize,
-) -> Option<(DMatrix<Complex<f64>>, DMatrix<Complex<f64>>)> {
+fn companion_blocks(a: &DMatrix<f64>, n: usize) -> Option<(ComplexMatrix, ComplexMatrix)> {
     for i in 0..n {
         for j in 0..n {
             let identity = if i == j { 1.0 } else { 0.0 };
