@@ -330,7 +330,7 @@ pub struct EigenPair {
 
 /// The eigenvalues of the real matrix `a` from its real Schur form
 /// (nalgebra's implicit double-shift QR iteration; Golub and Van Loan,
-/// *Matrix Computations*, 4th ed., algorithm 7.5.2), complex ones in
+/// *Matrix Computations*, 4th ed., section 7.5), complex ones in
 /// conjugate pairs; an error when the iteration does not converge to finite
 /// values.
 fn schur_eigenvalues(a: &DMatrix<f64>) -> Result<Vec<Complex<f64>>, ModalError> {
@@ -729,10 +729,11 @@ fn null_vector_by_lu(m: DMatrix<Complex<f64>>) -> Option<DVector<Complex<f64>>> 
 /// right eigenvector is `x = (lambda q, q)` with `P q = 0`, the left one
 /// `y = (w, (conj(lambda) I - A11^H) w)` with `P^H w = 0`, and
 /// `y^H x = w^H P'(lambda) q` with `P' = 2 lambda I - A11` (Tisseur and
-/// Meerbergen, "The quadratic eigenvalue problem", SIAM Review 43(2), 2001,
-/// sections 3.4 and 3.1). Returns `q` and the condition number
-/// `|x| |y| / |y^H x|` (at least 1), or `None` when `P` is exactly singular
-/// or either vector fails [`EIGENVECTOR_RESIDUAL_TOLERANCE`] on `A`: the
+/// Meerbergen, "The quadratic eigenvalue problem", SIAM Review 43(2), 2001:
+/// the linearisation's eigenvectors and an eigenvalue's condition). Returns
+/// `q` and the condition number `|x| |y| / |y^H x|` (at least 1), or `None`
+/// when `P` is exactly singular or either vector fails
+/// [`EIGENVECTOR_RESIDUAL_TOLERANCE`] on `A`: the
 /// residual of `x` is `|P q| / (|A| |x|)` (the lower block of `A x -
 /// lambda x` vanishes), that of `y` is `|P^H w| / (|A| |y|)`.
 fn pencil_vectors(
