@@ -9,10 +9,12 @@ use crate::session::Session;
 use crate::study::modes::{name_modes, name_tracks, NamedMode, NamedTrack, TrackName};
 use generator::ModelKind;
 use nalgebra::DMatrix;
+use rayon::prelude::*;
 use runtime::input::GuidewayInput;
-use runtime::locus::{match_to_tracks, sweep};
-use runtime::modal::{modes, state_matrix, ModalError};
+use runtime::locus::{check_speeds, match_to_tracks, track, Locus};
+use runtime::modal::{modes, modes_full, state_matrix, ModalError, Mode};
 use runtime::simulate::{equilibrium_state, simulate, SimulationOptions, SimulationResult};
+use runtime::CoordinateInfo;
 
 /// Largest number of speeds a sweep may have (a guard against `--step 1e-9`).
 pub const MAX_SWEEP_POINTS: usize = 100_000;
@@ -128,7 +130,11 @@ pub struct ModalAnalysis {
 pub fn modal_analysis(s: &Session, speed: f64) -> Result<ModalAnalysis, CommandError> {
     let system = linear_system(s, speed)?;
     let a = system.state_matrix()?;
-    let modes = name_modes(&s.coordinates(), modes(&a, &system.masses())?);
+    let coordinates = s.coordinates();
+    let modes = name_modes(
+        &coordinates,
+        stable_modes(&coordinates, &a, &system.masses())?,
+    );
     Ok(ModalAnalysis {
         system,
         state_matrix: a,
@@ -218,6 +224,127 @@ pub struct LocusAnalysis {
     pub limit: Vec<LimitPole>,
 }
 
+/// Relative difference under which the kinetic energies of two bodies are
+/// a tie (see [`body_tie`]).
+const BODY_TIE_TOLERANCE: f64 = 1e-9;
+
+/// Whether the two bodies carrying most of a mode's kinetic energy carry
+/// the same within [`BODY_TIE_TOLERANCE`]: by a vehicle's fore-aft symmetry
+/// the two bogies do in some modes, and which of them names the mode
+/// (`study::modes::classify_on`) is then decided by the last bits of the
+/// energy shares, that is by the algorithm's rounding.
+pub fn body_tie(coordinates: &[CoordinateInfo], mode: &Mode) -> bool {
+    let mut by_body: Vec<(&str, f64)> = Vec::new();
+    for (c, share) in coordinates.iter().zip(&mode.kinetic_energy_fractions) {
+        match by_body.iter_mut().find(|(b, _)| *b == c.body) {
+            Some(entry) => entry.1 += share,
+            None => by_body.push((&c.body, *share)),
+        }
+    }
+    let mut first = 0.0f64;
+    let mut second = 0.0f64;
+    for &(_, e) in &by_body {
+        if e > first {
+            second = first;
+            first = e;
+        } else if e > second {
+            second = e;
+        }
+    }
+    by_body.len() > 1 && first - second <= BODY_TIE_TOLERANCE * first
+}
+
+/// The modes of the state matrix `a` as every analysis names them:
+/// [`modes`] (the quadratic-pencil path), unless one of them is a
+/// [`body_tie`]; then the whole speed's modes come from
+/// [`modes_full`], the reference algorithm, so that a name decided by
+/// rounding is the one the reference's rounding gives (on a one-body spec
+/// there are no ties).
+pub fn stable_modes(
+    coordinates: &[CoordinateInfo],
+    a: &DMatrix<f64>,
+    masses: &[f64],
+) -> Result<Vec<Mode>, ModalError> {
+    let fast = modes(a, masses)?;
+    if fast.iter().any(|m| body_tie(coordinates, m)) {
+        modes_full(a, masses)
+    } else {
+        Ok(fast)
+    }
+}
+
+/// Speeds per parallel task of [`sweep_parallel`]: a mode analysis takes a
+/// few microseconds, so a task of fewer speeds would cost more in
+/// scheduling than it saves.
+const SPEEDS_PER_TASK: usize = 64;
+
+/// The sweep of `speeds`: each speed's [`stable_modes`] of
+/// `state_matrix_at(speed)`, followed from speed to speed by [`track`], in
+/// order. An error is the one of the first failing speed.
+pub fn sweep_serial<F>(
+    speeds: &[f64],
+    coordinates: &[CoordinateInfo],
+    masses: &[f64],
+    state_matrix_at: F,
+) -> Result<Locus, ModalError>
+where
+    F: Fn(f64) -> Result<DMatrix<f64>, ModalError>,
+{
+    check_speeds(speeds)?;
+    let per_speed = speeds
+        .iter()
+        .map(|&v| stable_modes(coordinates, &state_matrix_at(v)?, masses))
+        .collect::<Result<Vec<_>, _>>()?;
+    track(speeds, per_speed)
+}
+
+/// [`sweep_serial`] with the modes of the speeds computed on the machine's
+/// cores (rayon's global pool, at least [`SPEEDS_PER_TASK`] speeds a task)
+/// and the tracking stitched after, in the order of `speeds`: the modes of a
+/// speed depend only on its state matrix, and [`track`] only on the modes,
+/// so the locus is the serial one exactly. An error is the one of the first
+/// failing speed, as in the serial sweep.
+pub fn sweep_parallel<F>(
+    speeds: &[f64],
+    coordinates: &[CoordinateInfo],
+    masses: &[f64],
+    state_matrix_at: F,
+) -> Result<Locus, ModalError>
+where
+    F: Fn(f64) -> Result<DMatrix<f64>, ModalError> + Sync,
+{
+    check_speeds(speeds)?;
+    let results: Vec<Result<Vec<Mode>, ModalError>> = speeds
+        .par_iter()
+        .with_min_len(SPEEDS_PER_TASK)
+        .map(|&v| stable_modes(coordinates, &state_matrix_at(v)?, masses))
+        .collect();
+    let per_speed = results.into_iter().collect::<Result<Vec<_>, _>>()?;
+    track(speeds, per_speed)
+}
+
+/// `A(Vx)` of the session's spec at `speed` for a sweep: [`linear_system`]'s
+/// state matrix without the matrices a sweep does not use (the input
+/// matrices, the section gain, the tyres' names), from the same compiled
+/// matrices, so the same numbers. A failure to evaluate them is a
+/// [`ModalError::StateMatrix`] at `speed`.
+pub fn sweep_state_matrix(s: &Session, speed: f64) -> Result<DMatrix<f64>, ModalError> {
+    let blocks = || -> Result<_, CommandError> {
+        let params = s.params_at_speed(speed)?;
+        let m = s.compiled.linear_matrices(&params)?;
+        Ok((
+            to_matrix("mass", &m.mass)?,
+            to_matrix("total damping", &m.total_damping)?,
+            to_matrix("stiffness", &m.stiffness)?,
+        ))
+    };
+    let (mass, total_damping, stiffness) = blocks().map_err(|e| ModalError::StateMatrix {
+        speed,
+        message: e.to_string(),
+    })?;
+    state_matrix(&mass, &total_damping, &stiffness)
+}
+
 /// Sweeps `speeds` (paper Fig. 6) and adds the eq. (13) limit.
 pub fn locus_analysis(s: &Session, speeds: &[f64]) -> Result<LocusAnalysis, CommandError> {
     for &v in speeds {
@@ -229,15 +356,8 @@ pub fn locus_analysis(s: &Session, speeds: &[f64]) -> Result<LocusAnalysis, Comm
     let reference = linear_system(s, first)?;
     let coords = s.coordinates();
     let masses = reference.masses();
-    let locus = sweep(speeds, &masses, |v| {
-        linear_system(s, v)
-            .map_err(|e| ModalError::StateMatrix {
-                speed: v,
-                message: e.to_string(),
-            })?
-            .state_matrix()
-    })?;
-    let limit_modes = modes(&reference.limit_state_matrix()?, &masses)?;
+    let locus = sweep_parallel(speeds, &coords, &masses, |v| sweep_state_matrix(s, v))?;
+    let limit_modes = stable_modes(&coords, &reference.limit_state_matrix()?, &masses)?;
     let matched = match_to_tracks(&locus, &limit_modes);
     let tracks = name_tracks(&coords, locus);
     let limit = matched
@@ -287,4 +407,207 @@ pub fn run_model(
         ..*options
     };
     Ok(simulate(&model, input, &x0, &options)?)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::study::modes::NamedTrack;
+    use runtime::locus::sweep;
+
+    fn session(spec: &str) -> Session {
+        Session::open(Some(spec), &[]).unwrap()
+    }
+
+    fn state_matrix_at(s: &Session, v: f64) -> Result<DMatrix<f64>, ModalError> {
+        linear_system(s, v)
+            .map_err(|e| ModalError::StateMatrix {
+                speed: v,
+                message: e.to_string(),
+            })?
+            .state_matrix()
+    }
+
+    fn masses(s: &Session) -> Vec<f64> {
+        linear_system(s, 10.0).unwrap().masses()
+    }
+
+    /// The reference: every speed's modes by the full path, then tracked.
+    fn full_path_locus(s: &Session, speeds: &[f64]) -> Locus {
+        let m = masses(s);
+        let per_speed = speeds
+            .iter()
+            .map(|&v| modes_full(&state_matrix_at(s, v).unwrap(), &m).unwrap())
+            .collect();
+        track(speeds, per_speed).unwrap()
+    }
+
+    fn grid(step: f64) -> Vec<f64> {
+        speed_grid(4.0, 30.0, step).unwrap()
+    }
+
+    /// The named tracks of the pencil path are those of the full path: the
+    /// same tracks and per-point names, the same eigenvalues (both take them
+    /// from the Schur form), the shapes, energy shares and rounding bounds to
+    /// rounding (exactly at the speeds where a body tie sends
+    /// [`stable_modes`] to the full path).
+    fn assert_same_named_locus(full: &[NamedTrack], fast: &[NamedTrack]) {
+        assert_eq!(full.len(), fast.len());
+        for (tf, tp) in full.iter().zip(fast) {
+            assert_eq!(tf.name, tp.name);
+            assert_eq!(tf.speeds, tp.speeds);
+            for (v, (pf, pp)) in tf.speeds.iter().zip(tf.points.iter().zip(&tp.points)) {
+                let (mf, mp) = (&pf.mode, &pp.mode);
+                assert_eq!(pf.name, pp.name, "{} at {v} m/s", tf.name);
+                assert_eq!(mf.eigenvalue, mp.eigenvalue, "{} at {v} m/s", tf.name);
+                assert_eq!(mf.frequency_hz, mp.frequency_hz);
+                assert_eq!(mf.damping_ratio, mp.damping_ratio);
+                assert_eq!((mf.pole, mf.stability), (mp.pole, mp.stability));
+                let rel = (mf.error_bound - mp.error_bound).abs() / mf.error_bound;
+                assert!(rel < 1e-6, "bound {} vs {}", mf.error_bound, mp.error_bound);
+                for (a, b) in mf.shape.iter().zip(&mp.shape) {
+                    assert!((a - b).norm() < 1e-9, "shape {a} vs {b} at {v} m/s");
+                }
+                for (a, b) in mf
+                    .kinetic_energy_fractions
+                    .iter()
+                    .zip(&mp.kinetic_energy_fractions)
+                {
+                    assert!((a - b).abs() < 1e-9, "share {a} vs {b} at {v} m/s");
+                }
+                match (pf.roll_centre_height, pp.roll_centre_height) {
+                    (Some(a), Some(b)) => assert!((a - b).abs() < 1e-9 * a.abs().max(1.0)),
+                    (a, b) => assert_eq!(a, b),
+                }
+            }
+        }
+    }
+
+    /// Returns how many speeds the pencil path serves without a body tie.
+    fn pencil_path_gives_the_full_paths_locus(spec: &str, step: f64) -> usize {
+        let s = session(spec);
+        let speeds = grid(step);
+        let coords = s.coordinates();
+        let m = masses(&s);
+        let fast = sweep_serial(&speeds, &coords, &m, |v| state_matrix_at(&s, v)).unwrap();
+        let full = full_path_locus(&s, &speeds);
+        assert_same_named_locus(
+            &name_tracks(&coords, full),
+            &name_tracks(&coords, fast.clone()),
+        );
+        let untied = speeds
+            .iter()
+            .filter(|&&v| {
+                let modes = modes(&state_matrix_at(&s, v).unwrap(), &m).unwrap();
+                !modes.iter().any(|mode| body_tie(&coords, mode))
+            })
+            .count();
+        // `monorail locus`'s analysis runs the parallel pencil path.
+        let analysis = locus_analysis(&s, &speeds).unwrap();
+        assert_eq!(analysis.tracks, name_tracks(&coords, fast));
+        untied
+    }
+
+    /// One body: no ties, the pencil path serves every speed.
+    #[test]
+    fn pencil_path_gives_the_full_paths_locus_on_the_paper_spec() {
+        assert_eq!(pencil_path_gives_the_full_paths_locus("paper", 0.05), 521);
+    }
+
+    /// The 15-DOF full vehicle: its two bogies carry equal energy in its
+    /// fore-aft symmetric modes, at every speed; the names are the full
+    /// path's all the same.
+    #[test]
+    fn pencil_path_gives_the_full_paths_locus_on_the_full_vehicle() {
+        assert_eq!(
+            pencil_path_gives_the_full_paths_locus("full_vehicle", 0.25),
+            0
+        );
+    }
+
+    #[test]
+    fn the_sweeps_state_matrix_is_the_linear_systems() {
+        for spec in ["paper", "full_vehicle"] {
+            let s = session(spec);
+            for v in [4.0, 17.5, -30.0] {
+                assert_eq!(
+                    sweep_state_matrix(&s, v).unwrap(),
+                    state_matrix_at(&s, v).unwrap()
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn a_tie_needs_two_bodies_with_equal_energy() {
+        let coordinate = |name: &str, body: &str| runtime::CoordinateInfo {
+            name: name.into(),
+            motion: runtime::CoordinateMotion::Translation('y'),
+            input: format!("{name}_r"),
+            body: body.into(),
+        };
+        let coords = [
+            coordinate("a", "front"),
+            coordinate("b", "rear"),
+            coordinate("c", "car"),
+        ];
+        let a = state_matrix(
+            &DMatrix::identity(3, 3),
+            &DMatrix::identity(3, 3),
+            &DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![1.0, 4.0, 9.0])),
+        )
+        .unwrap();
+        let mut mode = modes(&a, &[1.0, 1.0, 1.0]).unwrap()[0].clone();
+        mode.kinetic_energy_fractions = vec![0.4, 0.4, 0.2];
+        assert!(body_tie(&coords, &mode));
+        mode.kinetic_energy_fractions = vec![0.4, 0.2, 0.4];
+        assert!(body_tie(&coords, &mode));
+        mode.kinetic_energy_fractions = vec![0.4, 0.39, 0.21];
+        assert!(!body_tie(&coords, &mode));
+        let one_body = [
+            coordinate("a", "car"),
+            coordinate("b", "car"),
+            coordinate("c", "car"),
+        ];
+        assert!(!body_tie(&one_body, &mode));
+    }
+
+    /// Spread over the cores in tasks of [`SPEEDS_PER_TASK`] speeds, the
+    /// sweep is the serial one exactly, and a failure is the first failing
+    /// speed's.
+    #[test]
+    fn parallel_sweep_equals_the_serial_one() {
+        for spec in ["paper", "full_vehicle"] {
+            let s = session(spec);
+            let speeds: Vec<f64> = (0..700)
+                .map(|i| 4.0 + 26.0 * f64::from(i) / 699.0)
+                .collect();
+            let m = masses(&s);
+            let coords = s.coordinates();
+            let serial = sweep_serial(&speeds, &coords, &m, |v| state_matrix_at(&s, v)).unwrap();
+            let parallel =
+                sweep_parallel(&speeds, &coords, &m, |v| state_matrix_at(&s, v)).unwrap();
+            assert_eq!(serial, parallel, "{spec}");
+            // Without ties (one body) the runtime's own serial sweep too.
+            if spec == "paper" {
+                let runtime = sweep(&speeds, &m, |v| state_matrix_at(&s, v)).unwrap();
+                assert_eq!(runtime, parallel);
+            }
+        }
+        let failing = |v: f64| -> Result<DMatrix<f64>, ModalError> {
+            Err(ModalError::StateMatrix {
+                speed: v,
+                message: "no".into(),
+            })
+        };
+        let speeds: Vec<f64> = (1..=500).map(f64::from).collect();
+        assert!(matches!(
+            sweep_parallel(&speeds, &[], &[1.0], failing),
+            Err(ModalError::StateMatrix { speed, .. }) if speed == 1.0
+        ));
+        assert!(matches!(
+            sweep_parallel(&[], &[], &[1.0], failing),
+            Err(ModalError::Empty { .. })
+        ));
+    }
 }
