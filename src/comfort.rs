@@ -14,36 +14,158 @@ use runtime::comfort::{sperling_index, weighted_rms, welch, Irregularity, Random
 use runtime::frf::{acceleration, delayed_inputs, point_row, InputSystem};
 use runtime::guideway::{AlongTrack, Tabulated, TrackFeature};
 use runtime::simulate::SimulationOptions;
-use runtime::CoordinateMotion;
+use runtime::{CoordinateInfo, CoordinateMotion};
+use std::collections::BTreeMap;
 
-/// A named point of the body, at `r` from the CoM (m).
+/// A rigid body of the session's spec with its mass and equilibrium
+/// position, evaluated at the session's parameters (`--set` included).
+#[derive(Debug, Clone, PartialEq)]
+pub struct BodyInfo {
+    /// The body's name.
+    pub name: String,
+    /// Its mass (kg).
+    pub mass: f64,
+    /// The sum of its principal moments of inertia (kg m^2): the tie-break
+    /// of two equally heavy bodies.
+    pub inertia: f64,
+    /// Its CoM at equilibrium in the vehicle frame (m).
+    pub position: [f64; 3],
+}
+
+/// The bodies of the session's spec, in spec order, evaluated at the
+/// session's parameters; a value that does not evaluate is an error.
+pub fn bodies(s: &Session) -> Result<Vec<BodyInfo>, CommandError> {
+    let d = &s.derivation;
+    let v = &d.vehicle;
+    let mut values: BTreeMap<String, f64> = s
+        .compiled
+        .parameter_names()
+        .iter()
+        .cloned()
+        .zip(s.params.iter().copied())
+        .collect();
+    let failed = |what: &str, e: &dyn std::fmt::Display| {
+        CommandError::Failed(format!("cannot evaluate {what}: {e}"))
+    };
+    for def in &d.definitions {
+        let value = v
+            .ctx
+            .eval(def.expr, &|n| values.get(n).copied())
+            .map_err(|e| failed(&format!("the derived parameter `{}`", def.name), &e))?;
+        values.insert(def.name.clone(), value);
+    }
+    let env = |n: &str| values.get(n).copied();
+    v.bodies
+        .iter()
+        .map(|b| {
+            let eval = |e| {
+                v.ctx
+                    .eval(e, &env)
+                    .map_err(|err| failed(&format!("body `{}`", b.name), &err))
+            };
+            let position = [
+                eval(b.position[0])?,
+                eval(b.position[1])?,
+                eval(b.position[2])?,
+            ];
+            Ok(BodyInfo {
+                name: b.name.clone(),
+                mass: eval(b.mass)?,
+                inertia: eval(b.inertia[0][0])? + eval(b.inertia[1][1])? + eval(b.inertia[2][2])?,
+                position,
+            })
+        })
+        .collect()
+}
+
+/// The default body of a point: the spec's only body, or, with several, the
+/// heaviest (mass at the session's parameters; equal masses: the larger sum
+/// of principal moments of inertia). Chosen by a physical property, never
+/// by the body's place in the spec: on a car with bogies it is the car
+/// body, whose floor the passengers stand on.
+pub fn default_body(bodies: &[BodyInfo]) -> Result<&BodyInfo, CommandError> {
+    let key = |b: &BodyInfo| (b.mass, b.inertia);
+    let best = bodies
+        .iter()
+        .max_by(|a, b| {
+            key(a)
+                .partial_cmp(&key(b))
+                .unwrap_or(std::cmp::Ordering::Equal)
+        })
+        .ok_or_else(|| CommandError::Failed("the spec has no body".into()))?;
+    let tied: Vec<&str> = bodies
+        .iter()
+        .filter(|b| key(b) == key(best))
+        .map(|b| b.name.as_str())
+        .collect();
+    if tied.len() > 1 {
+        return Err(CommandError::usage(
+            format!(
+                "no default body: {} are equally heavy, with equal inertia",
+                tied.join(", ")
+            ),
+            "name the body of every point, `--point NAME@BODY=x,y,z`",
+        ));
+    }
+    Ok(best)
+}
+
+/// A named point of a body, at `r` from that body's CoM (m).
 #[derive(Debug, Clone, PartialEq)]
 pub struct BodyPoint {
     /// Its name, e.g. `floor_front`.
     pub name: String,
-    /// Position relative to the CoM, `[x, y, z]` (m).
+    /// The body it is fixed to.
+    pub body: String,
+    /// Position relative to the body's CoM, `[x, y, z]` (m).
     pub r: [f64; 3],
 }
 
 impl BodyPoint {
-    /// Parses `name=x,y,z` (m from the CoM).
-    pub fn parse(text: &str) -> Result<BodyPoint, CommandError> {
+    /// Parses `NAME=x,y,z` (a point of the default body `default`) or
+    /// `NAME@BODY=x,y,z` (m from that body's CoM); a body not in `bodies`
+    /// is a usage error naming the bodies.
+    pub fn parse(
+        text: &str,
+        bodies: &[BodyInfo],
+        default: &str,
+    ) -> Result<BodyPoint, CommandError> {
+        let names: Vec<&str> = bodies.iter().map(|b| b.name.as_str()).collect();
         let bad = || {
             CommandError::usage(
                 format!("`{text}` is not a point"),
-                "write `--point NAME=x,y,z` with the position in m from the CoM, e.g. `--point floor=0,0,1.0`",
+                format!(
+                    "write `--point NAME=x,y,z` (on the default body, {default}) or \
+                     `--point NAME@BODY=x,y,z` (BODY one of {}), the position in m from \
+                     the body's CoM, e.g. `--point floor=0,0,1.0`",
+                    names.join(", ")
+                ),
             )
         };
-        let (name, rest) = text.split_once('=').ok_or_else(bad)?;
+        let (label, rest) = text.split_once('=').ok_or_else(bad)?;
+        let (name, body) = match label.split_once('@') {
+            Some((name, body)) => (name.trim(), body.trim()),
+            None => (label.trim(), default),
+        };
+        if !names.contains(&body) {
+            return Err(CommandError::usage(
+                format!("the point `{text}` names the body `{body}`, which the spec does not have"),
+                format!(
+                    "the bodies are {}; write `--point NAME@BODY=x,y,z`",
+                    names.join(", ")
+                ),
+            ));
+        }
         let values: Vec<f64> = rest
             .split(',')
             .map(|v| v.trim().parse::<f64>())
             .collect::<Result<_, _>>()
             .map_err(|_| bad())?;
         match values.as_slice() {
-            [x, y, z] if !name.trim().is_empty() && [x, y, z].iter().all(|v| v.is_finite()) => {
+            [x, y, z] if !name.is_empty() && [x, y, z].iter().all(|v| v.is_finite()) => {
                 Ok(BodyPoint {
-                    name: name.trim().to_string(),
+                    name: name.to_string(),
+                    body: body.to_string(),
                     r: [*x, *y, *z],
                 })
             }
@@ -51,41 +173,172 @@ impl BodyPoint {
         }
     }
 
-    /// The CoM, the default point.
-    pub fn centre() -> BodyPoint {
+    /// The CoM of `body`.
+    pub fn centre(body: &str) -> BodyPoint {
         BodyPoint {
             name: "CoM".into(),
+            body: body.into(),
             r: [0.0; 3],
+        }
+    }
+
+    /// The acceleration row of this point along `dir` (1 = y, 2 = z).
+    pub fn row(&self, coordinates: &[CoordinateInfo], dir: usize) -> Vec<f64> {
+        point_row(coordinates, &self.body, self.r, dir)
+    }
+}
+
+/// Bodies whose CoM is within this (m) of the default body's along `x` give
+/// no point of their own (it would be the CoM again).
+const SAME_STATION: f64 = 1e-3;
+
+/// The default points: the default body's CoM and, for each other body at
+/// another station along the track (its CoM's `x` in the vehicle frame), the
+/// default body's point at that station, at the CoM's height and on its
+/// centre line (`over_<body>`; on a car with bogies: above each bogie
+/// centre). The floor height is not part of a spec, so the points are at
+/// the CoM height; name another with `--point`.
+pub fn default_points(s: &Session) -> Result<Vec<BodyPoint>, CommandError> {
+    let all = bodies(s)?;
+    let main = default_body(&all)?;
+    let mut points = vec![BodyPoint::centre(&main.name)];
+    for b in &all {
+        let dx = b.position[0] - main.position[0];
+        if b.name != main.name && dx.abs() > SAME_STATION {
+            points.push(BodyPoint {
+                name: format!("over_{}", b.name),
+                body: main.name.clone(),
+                r: [dx, 0.0, 0.0],
+            });
+        }
+    }
+    // Front to back: by station, never by the bodies' order in the spec.
+    points.sort_by(|a, b| b.r[0].total_cmp(&a.r[0]));
+    Ok(points)
+}
+
+/// The points of `--point` arguments, or the default points without any.
+pub fn points_of(s: &Session, args: &[String]) -> Result<Vec<BodyPoint>, CommandError> {
+    if args.is_empty() {
+        return default_points(s);
+    }
+    let all = bodies(s)?;
+    let default = default_body(&all).ok().map(|b| b.name.clone());
+    args.iter()
+        .map(|p| match &default {
+            Some(d) => BodyPoint::parse(p, &all, d),
+            // Without a default body, only `NAME@BODY=` points parse.
+            None if !p.split('=').next().unwrap_or("").contains('@') => Err(default_body(&all)
+                .err()
+                .unwrap_or_else(|| CommandError::Failed("the spec has no default body".into()))),
+            None => BodyPoint::parse(p, &all, ""),
+        })
+        .collect()
+}
+
+/// A guideway surface of the comfort analysis: the rigid lateral (`y`) or
+/// vertical (`z`) displacement of the beam cross-section, one surface
+/// however many bodies the spec has. Each tyre meets it through the section
+/// gain column of the coordinate that translates its own body along the
+/// axis (chosen by body and axis, never by position).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Surface {
+    /// The deviation's name: the paired deviation (`y_r`) of a one-body
+    /// spec, the paired deviations joined by `+` with several bodies
+    /// (`y_fb_r+y_rb_r`).
+    pub name: String,
+    /// `'y'` or `'z'`.
+    pub axis: char,
+    /// For each tyre, the section-gain column it meets the surface through
+    /// (`None`: the tyre does not feel this surface).
+    pub columns: Vec<Option<usize>>,
+}
+
+impl Surface {
+    /// Each tyre's gain from a unit surface amplitude, read from the section
+    /// gain `gain` (tyres x coordinates).
+    pub fn gains(&self, gain: &[Vec<f64>]) -> Vec<f64> {
+        self.columns
+            .iter()
+            .zip(gain)
+            .map(|(c, row)| c.and_then(|c| row.get(c).copied()).unwrap_or(0.0))
+            .collect()
+    }
+
+    /// "lateral" or "vertical".
+    pub fn direction(&self) -> &'static str {
+        if self.axis == 'y' {
+            "lateral"
+        } else {
+            "vertical"
         }
     }
 }
 
-/// A guideway surface of the comfort analysis: the cross-section deviation
-/// paired with a coordinate that translates along `y` (lateral) or `z`
-/// (vertical), chosen by axis, never by position.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Surface {
-    /// The deviation's name, e.g. `y_r`.
-    pub name: String,
-    /// `'y'` or `'z'`.
-    pub axis: char,
-    /// The index of its coordinate (the column of the section gain).
-    pub coordinate: usize,
+/// A radial direction component below this is perpendicular to the axis.
+const PERPENDICULAR: f64 = 1e-9;
+
+/// The lateral and vertical guideway surfaces of the session's spec (an axis
+/// along which no coordinate translates has none). A tyre whose radial
+/// direction has a component along the axis, on a body with no coordinate
+/// along it, makes that surface undefined: an error naming the tyre.
+pub fn surfaces(s: &Session) -> Result<Vec<Surface>, CommandError> {
+    let coordinates = s.coordinates();
+    let v = &s.derivation.vehicle;
+    let geometry = s.tyre_geometry();
+    let mut out = Vec::new();
+    for (axis, dir) in [('y', 1usize), ('z', 2usize)] {
+        let along = |i: &usize| coordinates[*i].motion == CoordinateMotion::Translation(axis);
+        if !(0..coordinates.len()).any(|i| along(&i)) {
+            continue;
+        }
+        let mut columns = Vec::with_capacity(v.tyres.len());
+        let mut used: Vec<usize> = Vec::new();
+        for t in &v.tyres {
+            let body = v.bodies.get(t.body).map_or("", |b| b.name.as_str());
+            let column = (0..coordinates.len()).find(|i| along(i) && coordinates[*i].body == body);
+            let radial = geometry
+                .iter()
+                .find(|g| g.name == t.name)
+                .map_or(0.0, |g| g.radial_direction[dir]);
+            if column.is_none() && radial.abs() > PERPENDICULAR {
+                return Err(CommandError::Failed(format!(
+                    "the {} guideway surface is undefined for tyre `{}`: its radial direction \
+                     has a {axis} component, but its body `{body}` has no coordinate \
+                     translating along {axis}, so the section gain cannot carry a {axis} \
+                     displacement of the beam to it",
+                    if axis == 'y' { "lateral" } else { "vertical" },
+                    t.name
+                )));
+            }
+            if let Some(c) = column {
+                if !used.contains(&c) {
+                    used.push(c);
+                }
+            }
+            columns.push(column);
+        }
+        used.sort_unstable();
+        let name = used
+            .iter()
+            .map(|&c| coordinates[c].input.clone())
+            .collect::<Vec<_>>()
+            .join("+");
+        out.push(Surface {
+            name,
+            axis,
+            columns,
+        });
+    }
+    Ok(out)
 }
 
-/// The lateral and vertical cross-section deviations of the session's spec.
-pub fn surfaces(s: &Session) -> Vec<Surface> {
-    s.coordinates()
-        .iter()
-        .enumerate()
-        .filter_map(|(i, c)| match c.motion {
-            CoordinateMotion::Translation(a @ ('y' | 'z')) => Some(Surface {
-                name: c.input.clone(),
-                axis: a,
-                coordinate: i,
-            }),
-            _ => None,
-        })
+/// The gain from the surfaces to the tyres (tyres x surfaces), the input
+/// matrix of a guideway along the track given one feature per surface.
+pub fn surface_gain(surfaces: &[Surface], gain: &[Vec<f64>]) -> Vec<Vec<f64>> {
+    let columns: Vec<Vec<f64>> = surfaces.iter().map(|x| x.gains(gain)).collect();
+    (0..gain.len())
+        .map(|t| columns.iter().map(|c| c[t]).collect())
         .collect()
 }
 
@@ -143,6 +396,34 @@ pub struct SpeedModel {
     pub speed: f64,
 }
 
+/// Each tyre's station along the track: its equilibrium contact's `x` in
+/// the vehicle frame (m), the body's CoM position plus the contact's arm
+/// from that CoM (a bogie's tyre is the bogie centre's distance ahead of the
+/// vehicle's origin plus its own arm), in tyre order. A tyre whose geometry
+/// does not evaluate is an error.
+pub fn tyre_stations(s: &Session) -> Result<Vec<f64>, CommandError> {
+    let all = bodies(s)?;
+    let geometry = s.tyre_geometry();
+    let v = &s.derivation.vehicle;
+    v.tyres
+        .iter()
+        .map(|t| {
+            let arm = geometry
+                .iter()
+                .find(|g| g.name == t.name)
+                .map(|g| g.contact[0])
+                .ok_or_else(|| {
+                    CommandError::Failed(format!(
+                        "the contact of tyre `{}` does not evaluate at equilibrium",
+                        t.name
+                    ))
+                })?;
+            let station = all.get(t.body).map_or(0.0, |b| b.position[0]);
+            Ok(station + arm)
+        })
+        .collect()
+}
+
 /// Model 1 of the session's spec at `speed`.
 pub fn speed_model(s: &Session, speed: f64) -> Result<SpeedModel, CommandError> {
     let l = linear_system(s, speed)?;
@@ -155,17 +436,7 @@ pub fn speed_model(s: &Session, speed: f64) -> Result<SpeedModel, CommandError> 
     )
     .map_err(|e| CommandError::Failed(e.to_string()))?;
     let gain = crate::analysis::to_rows(&l.section_gain);
-    let geometry = s.tyre_geometry();
-    let x = s
-        .tyres()
-        .iter()
-        .map(|t| {
-            geometry
-                .iter()
-                .find(|g| &g.name == t)
-                .map_or(0.0, |g| g.contact[0])
-        })
-        .collect();
+    let x = tyre_stations(s)?;
     Ok(SpeedModel {
         system,
         gain,
@@ -183,11 +454,7 @@ impl SpeedModel {
         f: f64,
     ) -> Result<(nalgebra::DVector<Complex<f64>>, f64), CommandError> {
         let omega = 2.0 * std::f64::consts::PI * f;
-        let gains: Vec<f64> = self
-            .gain
-            .iter()
-            .map(|r| r.get(surface.coordinate).copied().unwrap_or(0.0))
-            .collect();
+        let gains = surface.gains(&self.gain);
         let w = delayed_inputs(&gains, &self.x, omega, self.speed);
         let q = self
             .system
@@ -216,6 +483,8 @@ pub struct ComfortValues {
     pub speed: f64,
     /// The point's name.
     pub point: String,
+    /// The body it is fixed to.
+    pub body: String,
     /// ISO 2631-1 `a_w` of the vertical acceleration, `Wk` (m/s^2).
     pub a_w_vertical: f64,
     /// ISO 2631-1 `a_w` of the lateral acceleration, `Wd` (m/s^2).
@@ -227,10 +496,11 @@ pub struct ComfortValues {
 }
 
 /// The comfort numbers of the acceleration spectra `(f, lateral, vertical)`.
-fn values(speed: f64, point: &str, f: &[f64], lat: &[f64], vert: &[f64]) -> ComfortValues {
+fn values(speed: f64, point: &BodyPoint, f: &[f64], lat: &[f64], vert: &[f64]) -> ComfortValues {
     ComfortValues {
         speed,
-        point: point.to_string(),
+        point: point.name.clone(),
+        body: point.body.clone(),
         a_w_vertical: weighted_rms(&WK, f, vert),
         a_w_lateral: weighted_rms(&WD, f, lat),
         wz_vertical: sperling_index(f, vert, true),
@@ -249,7 +519,7 @@ pub fn spectral(
     inputs: &ComfortInputs,
 ) -> Result<Vec<ComfortValues>, CommandError> {
     let coordinates = s.coordinates();
-    let surfaces = surfaces(s);
+    let surfaces = surfaces(s)?;
     let mut out = Vec::new();
     for &speed in speeds {
         let m = speed_model(s, speed)?;
@@ -257,12 +527,7 @@ pub fn spectral(
         // Per point and direction (y, z): the acceleration spectrum.
         let rows: Vec<[Vec<f64>; 2]> = points
             .iter()
-            .map(|p| {
-                [
-                    point_row(&coordinates, p.r, 1),
-                    point_row(&coordinates, p.r, 2),
-                ]
-            })
+            .map(|p| [p.row(&coordinates, 1), p.row(&coordinates, 2)])
             .collect();
         let mut psd = vec![[vec![0.0; f.len()], vec![0.0; f.len()]]; points.len()];
         for surface in &surfaces {
@@ -279,7 +544,7 @@ pub fn spectral(
             }
         }
         for (p, [lat, vert]) in points.iter().zip(&psd) {
-            out.push(values(speed, &p.name, &f, lat, vert));
+            out.push(values(speed, p, &f, lat, vert));
         }
     }
     Ok(out)
@@ -317,9 +582,10 @@ pub fn time_domain(
     } = *realisation;
     let coordinates = s.coordinates();
     let m = speed_model(s, speed)?;
-    let mut features: Vec<Option<Box<dyn TrackFeature>>> =
-        (0..coordinates.len()).map(|_| None).collect();
-    for (k, surface) in surfaces(s).iter().enumerate() {
+    let surfaces = surfaces(s)?;
+    let reach = m.x.iter().fold(0.0f64, |a, x| a.max(x.abs())) + 1.0;
+    let mut features: Vec<Option<Box<dyn TrackFeature>>> = Vec::new();
+    for (k, surface) in surfaces.iter().enumerate() {
         let profile = RandomProfile::new(
             inputs.spectrum(surface),
             inputs.wavelengths.0,
@@ -329,16 +595,21 @@ pub fn time_domain(
         );
         // Tabulated over the distance every tyre covers, every twentieth of
         // the shortest wavelength (docs/comfort.md).
-        let reach = m.x.iter().fold(0.0f64, |a, x| a.max(x.abs())) + 1.0;
         let table = Tabulated::new(
             &profile,
             -reach,
             speed.abs() * duration + reach,
             inputs.wavelengths.0 / 20.0,
         );
-        features[surface.coordinate] = Some(Box::new(table));
+        features.push(Some(Box::new(table)));
     }
-    let input = AlongTrack::new(features, m.gain.clone(), m.x.clone(), speed, 0.0);
+    let input = AlongTrack::new(
+        features,
+        surface_gain(&surfaces, &m.gain),
+        m.x.clone(),
+        speed,
+        0.0,
+    );
     let dt = 2.5e-3;
     let options = SimulationOptions {
         t_end: duration,
@@ -366,7 +637,7 @@ pub fn time_domain(
     for p in points {
         let mut spectra = Vec::new();
         for dir in [1, 2] {
-            let row = point_row(&coordinates, p.r, dir);
+            let row = p.row(&coordinates, dir);
             // The first 2 s are the start-up transient from rest.
             let skip = (2.0 / dt) as usize;
             let a: Vec<f64> = acc
@@ -390,7 +661,7 @@ pub fn time_domain(
         let f: Vec<f64> = spectra[0].iter().map(|x| x.0).collect();
         let lat: Vec<f64> = spectra[0].iter().map(|x| x.1).collect();
         let vert: Vec<f64> = spectra[1].iter().map(|x| x.1).collect();
-        out.push(values(speed, &p.name, &f, &lat, &vert));
+        out.push(values(speed, p, &f, &lat, &vert));
     }
     Ok(out)
 }
@@ -409,10 +680,10 @@ pub fn effective_bandwidth(
     let coordinates = s.coordinates();
     let m = speed_model(s, speed)?;
     let f = inputs.grid(speed);
-    let row = point_row(&coordinates, point.r, if vertical { 2 } else { 1 });
+    let row = point.row(&coordinates, if vertical { 2 } else { 1 });
     let weighting = if vertical { WK } else { WD };
     let mut g = vec![0.0; f.len()];
-    for surface in surfaces(s) {
+    for surface in surfaces(s)? {
         for (k, &fk) in f.iter().enumerate() {
             let h = m.acceleration(&row, &surface, fk)?;
             g[k] += h.norm_sqr()
@@ -429,22 +700,110 @@ pub fn effective_bandwidth(
 mod tests {
     use super::*;
 
+    fn body(name: &str, mass: f64, x: f64) -> BodyInfo {
+        BodyInfo {
+            name: name.into(),
+            mass,
+            inertia: 1.0,
+            position: [x, 0.0, 0.0],
+        }
+    }
+
     #[test]
     fn points_parse_or_say_how() {
-        let p = BodyPoint::parse("floor=1.5, 0, 1.0").unwrap();
+        let bodies = [body("car", 2e4, 0.0), body("bogie", 4e3, 5.0)];
+        let p = BodyPoint::parse("floor=1.5, 0, 1.0", &bodies, "car").unwrap();
         assert_eq!(p.r, [1.5, 0.0, 1.0]);
         assert_eq!(p.name, "floor");
-        for bad in ["floor", "=1,2,3", "f=1,2", "f=1,x,3", "f=1,2,inf"] {
-            let e = BodyPoint::parse(bad).unwrap_err();
+        assert_eq!(p.body, "car");
+        let p = BodyPoint::parse("axle@bogie=0.75,0,0", &bodies, "car").unwrap();
+        assert_eq!((p.name.as_str(), p.body.as_str()), ("axle", "bogie"));
+        for bad in [
+            "floor",
+            "=1,2,3",
+            "f=1,2",
+            "f=1,x,3",
+            "f=1,2,inf",
+            "@car=1,2,3",
+        ] {
+            let e = BodyPoint::parse(bad, &bodies, "car").unwrap_err();
             assert!(e.to_string().contains("is not a point"), "{bad}: {e}");
+        }
+        let e = BodyPoint::parse("f@tender=1,2,3", &bodies, "car").unwrap_err();
+        let CommandError::Usage { message, help } = e else {
+            panic!("not a usage error");
+        };
+        assert!(message.contains("`tender`"), "{message}");
+        assert!(help.contains("car, bogie"), "{help}");
+    }
+
+    #[test]
+    fn the_default_body_is_the_heaviest() {
+        // The heavier body wins wherever it is listed; equal masses go to
+        // the larger inertia; a full tie has no default.
+        let light_first = [body("bogie", 4e3, 5.0), body("car", 2e4, 0.0)];
+        assert_eq!(default_body(&light_first).unwrap().name, "car");
+        let mut tie = [body("a", 1e3, 0.0), body("b", 1e3, 1.0)];
+        assert!(default_body(&tie).is_err());
+        tie[0].inertia = 2.0;
+        assert_eq!(default_body(&tie).unwrap().name, "a");
+    }
+
+    #[test]
+    fn the_full_vehicle_points_and_surfaces() {
+        let s = Session::open(Some("full_vehicle"), &[]).unwrap();
+        // Mc = 2e4 kg against Mb = 4.5e3 kg: the car body; the bogie
+        // centres at x = +-lb = +-4.8 m.
+        let points = default_points(&s).unwrap();
+        let got: Vec<(&str, &str, [f64; 3])> = points
+            .iter()
+            .map(|p| (p.name.as_str(), p.body.as_str(), p.r))
+            .collect();
+        assert_eq!(
+            got,
+            [
+                ("over_front_bogie", "car_body", [4.8, 0.0, 0.0]),
+                ("CoM", "car_body", [0.0, 0.0, 0.0]),
+                ("over_rear_bogie", "car_body", [-4.8, 0.0, 0.0]),
+            ]
+        );
+        // One lateral and one vertical surface, each tyre through its own
+        // bogie's column: y_fb (5), y_rb (10), z_fb (6), z_rb (11).
+        let surfaces = surfaces(&s).unwrap();
+        assert_eq!(surfaces.len(), 2);
+        assert_eq!(surfaces[0].name, "y_fb_r+y_rb_r");
+        assert_eq!(surfaces[1].name, "z_fb_r+z_rb_r");
+        // Front tyres by their station ahead of the vehicle's centre: the
+        // bogie centre +-4.8 m plus the arm, a = 0.75 m or ag = 1.25 m.
+        let stations = tyre_stations(&s).unwrap();
+        let geometry = s.tyre_geometry();
+        for (t, &x) in stations.iter().enumerate() {
+            let front = x > 0.0;
+            assert!((x.abs() - 4.8).abs() <= 1.25 + 1e-12, "{x}");
+            assert_eq!(surfaces[0].columns[t], Some(if front { 5 } else { 10 }));
+            assert_eq!(surfaces[1].columns[t], Some(if front { 6 } else { 11 }));
+        }
+        // The lateral surface reaches the guide and stabilising tyres
+        // (gain +-1), the vertical one the running tyres (gain 1).
+        let gain = s.section_gain(20.0).unwrap();
+        let lateral = surfaces[0].gains(&gain);
+        let vertical = surfaces[1].gains(&gain);
+        for (t, g) in geometry.iter().enumerate() {
+            let running = g.radial_direction[2].abs() > 0.5;
+            let name = &g.name;
+            assert_eq!(lateral[t].abs(), if running { 0.0 } else { 1.0 }, "{name}");
+            assert_eq!(vertical[t].abs(), if running { 1.0 } else { 0.0 }, "{name}");
         }
     }
 
     #[test]
     fn the_surfaces_are_chosen_by_axis() {
         let s = Session::open(Some("paper"), &[]).unwrap();
-        let names: Vec<(String, char)> =
-            surfaces(&s).into_iter().map(|x| (x.name, x.axis)).collect();
+        let names: Vec<(String, char)> = surfaces(&s)
+            .unwrap()
+            .into_iter()
+            .map(|x| (x.name, x.axis))
+            .collect();
         assert_eq!(names, [("y_r".to_string(), 'y'), ("z_r".to_string(), 'z')]);
     }
 }

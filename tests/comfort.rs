@@ -6,7 +6,8 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use monorail::comfort::{
-    effective_bandwidth, spectral, time_domain, BodyPoint, ComfortInputs, Realisation,
+    default_points, effective_bandwidth, points_of, spectral, time_domain, ComfortInputs,
+    Realisation,
 };
 use monorail::session::Session;
 use runtime::comfort::Irregularity;
@@ -40,10 +41,11 @@ fn inputs() -> ComfortInputs {
 #[test]
 fn spectral_and_time_domain_comfort_agree_on_model_1() {
     let s = Session::open(Some("paper"), &[]).unwrap();
-    let points = [
-        BodyPoint::centre(),
-        BodyPoint::parse("floor_side=0,1.0,0.8").unwrap(),
-    ];
+    let points = points_of(
+        &s,
+        &["CoM=0,0,0".to_string(), "floor_side=0,1.0,0.8".to_string()],
+    )
+    .unwrap();
     let speed = 20.0;
     let record = 60.0;
     let a = spectral(&s, &[speed], &points, &inputs()).unwrap();
@@ -87,7 +89,13 @@ fn comfort_gets_worse_with_speed_on_a_power_law_guideway() {
     // Phi ~ Omega^-2: the time spectrum S(f) = 2 pi Phi(2 pi f / V) / V
     // grows like V, so every a_w grows with the speed.
     let s = Session::open(Some("paper"), &[]).unwrap();
-    let values = spectral(&s, &[10.0, 20.0, 30.0], &[BodyPoint::centre()], &inputs()).unwrap();
+    let values = spectral(
+        &s,
+        &[10.0, 20.0, 30.0],
+        &default_points(&s).unwrap(),
+        &inputs(),
+    )
+    .unwrap();
     for pair in values.windows(2) {
         assert!(pair[1].a_w_vertical > pair[0].a_w_vertical, "{pair:?}");
         assert!(pair[1].a_w_lateral > pair[0].a_w_lateral, "{pair:?}");

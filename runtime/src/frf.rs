@@ -129,9 +129,12 @@ pub fn delayed_inputs(gains: &[f64], x: &[f64], omega: f64, speed: f64) -> Vec<C
 }
 
 /// The row `a_dir = sum_i row_i qdd_i` of the acceleration along axis `dir`
-/// (0, 1, 2 = x, y, z) of the body point at `r` from the CoM: a translation
-/// moves it along its axis, a rotation about `e` by `e x r` (linearised).
-pub fn point_row(coordinates: &[CoordinateInfo], r: [f64; 3], dir: usize) -> Vec<f64> {
+/// (0, 1, 2 = x, y, z) of the point at `r` from the CoM of the body named
+/// `body`: a translation of that body moves it along its axis, a rotation
+/// of that body about `e` by `e x r` (linearised); a coordinate of any other
+/// body does not move it (its entry is 0), so a point of a car body does
+/// not sum the bogies' motion.
+pub fn point_row(coordinates: &[CoordinateInfo], body: &str, r: [f64; 3], dir: usize) -> Vec<f64> {
     let axis = |a: char| match a {
         'x' => 0,
         'y' => 1,
@@ -139,17 +142,22 @@ pub fn point_row(coordinates: &[CoordinateInfo], r: [f64; 3], dir: usize) -> Vec
     };
     coordinates
         .iter()
-        .map(|c| match c.motion {
-            CoordinateMotion::Translation(a) => f64::from(u8::from(axis(a) == dir)),
-            CoordinateMotion::Rotation(a) => {
-                let mut e = [0.0; 3];
-                e[axis(a)] = 1.0;
-                let cross = [
-                    e[1] * r[2] - e[2] * r[1],
-                    e[2] * r[0] - e[0] * r[2],
-                    e[0] * r[1] - e[1] * r[0],
-                ];
-                cross[dir.min(2)]
+        .map(|c| {
+            if c.body != body {
+                return 0.0;
+            }
+            match c.motion {
+                CoordinateMotion::Translation(a) => f64::from(u8::from(axis(a) == dir)),
+                CoordinateMotion::Rotation(a) => {
+                    let mut e = [0.0; 3];
+                    e[axis(a)] = 1.0;
+                    let cross = [
+                        e[1] * r[2] - e[2] * r[1],
+                        e[2] * r[0] - e[0] * r[2],
+                        e[0] * r[1] - e[1] * r[0],
+                    ];
+                    cross[dir.min(2)]
+                }
             }
         })
         .collect()
@@ -191,7 +199,7 @@ mod tests {
             input: "z_r".into(),
             body: "body".into(),
         }];
-        let row = point_row(&coords, [0.0; 3], 2);
+        let row = point_row(&coords, "body", [0.0; 3], 2);
         assert_eq!(row, vec![1.0]);
         for omega in [
             0.5,
@@ -236,8 +244,14 @@ mod tests {
         ];
         // A point 1.2 m above the CoM moves by -1.2 theta along y; one at
         // y = 0.5 m moves by 0.5 theta along z.
-        assert_eq!(point_row(&coords, [0.0, 0.0, 1.2], 1), vec![1.0, -1.2]);
-        assert_eq!(point_row(&coords, [0.0, 0.5, 0.0], 2), vec![0.0, 0.5]);
+        assert_eq!(
+            point_row(&coords, "body", [0.0, 0.0, 1.2], 1),
+            vec![1.0, -1.2]
+        );
+        assert_eq!(
+            point_row(&coords, "body", [0.0, 0.5, 0.0], 2),
+            vec![0.0, 0.5]
+        );
         let bad = InputSystem::new(
             DMatrix::zeros(2, 2),
             DMatrix::zeros(2, 2),
@@ -246,5 +260,53 @@ mod tests {
             DMatrix::zeros(2, 2),
         );
         assert!(bad.is_err());
+    }
+
+    #[test]
+    fn a_point_moves_with_its_own_body_only() {
+        // Two bodies, each heaving, rolling and pitching: a car body and a
+        // bogie under it. The point 2 m ahead of and 0.5 m above the car
+        // body's CoM moves vertically by z_c - 2 phi_c (a pitch about +y by
+        // e_y x r = (r_z, 0, -r_x)), laterally by -0.5 theta_c
+        // (e_x x r = (0, -r_z, r_y)); the bogie's coordinates do not move it.
+        // The same point on the bogie moves by the bogie's coordinates alone.
+        let coordinate = |name: &str, motion, body: &str| CoordinateInfo {
+            name: name.into(),
+            motion,
+            input: format!("{name}_r"),
+            body: body.into(),
+        };
+        let coords = [
+            coordinate("z_c", CoordinateMotion::Translation('z'), "car"),
+            coordinate("theta_c", CoordinateMotion::Rotation('x'), "car"),
+            coordinate("phi_c", CoordinateMotion::Rotation('y'), "car"),
+            coordinate("y_b", CoordinateMotion::Translation('y'), "bogie"),
+            coordinate("z_b", CoordinateMotion::Translation('z'), "bogie"),
+            coordinate("phi_b", CoordinateMotion::Rotation('y'), "bogie"),
+        ];
+        let r = [2.0, 0.0, 0.5];
+        assert_eq!(
+            point_row(&coords, "car", r, 2),
+            vec![1.0, 0.0, -2.0, 0.0, 0.0, 0.0]
+        );
+        assert_eq!(
+            point_row(&coords, "car", r, 1),
+            vec![0.0, -0.5, 0.0, 0.0, 0.0, 0.0]
+        );
+        assert_eq!(
+            point_row(&coords, "bogie", r, 2),
+            vec![0.0, 0.0, 0.0, 0.0, 1.0, -2.0]
+        );
+        assert_eq!(
+            point_row(&coords, "bogie", r, 1),
+            vec![0.0, 0.0, 0.0, 1.0, 0.0, 0.0]
+        );
+        // Along x, the pitch moves it by r_z phi.
+        assert_eq!(
+            point_row(&coords, "car", r, 0),
+            vec![0.0, 0.0, 0.5, 0.0, 0.0, 0.0]
+        );
+        // A body without coordinates: the point does not move.
+        assert_eq!(point_row(&coords, "nothing", r, 2), vec![0.0; 6]);
     }
 }

@@ -5,7 +5,7 @@
 //! (`docs/comfort.md`).
 
 use super::CommandError;
-use crate::comfort::{spectral, time_domain, BodyPoint, ComfortInputs, ComfortValues, Realisation};
+use crate::comfort::{points_of, spectral, time_domain, ComfortInputs, ComfortValues, Realisation};
 use crate::report::output::to_json;
 use crate::report::write_file_noting;
 use crate::session::Session;
@@ -25,7 +25,12 @@ pub struct ComfortArgs {
     /// Speed step (m/s).
     #[arg(long, default_value_t = 0.5)]
     pub step: f64,
-    /// A point of the body, `NAME=x,y,z` (m from the CoM); repeatable; default the CoM.
+    /// A point, `NAME=x,y,z` on the default body or `NAME@BODY=x,y,z`, in m
+    /// from that body's CoM; repeatable. The default body is the spec's only
+    /// body or, with several, the heaviest (mass at the --set parameters).
+    /// Default points: its CoM and its points above every other body's
+    /// station (on a car with bogies: above each bogie centre), at the CoM
+    /// height.
     #[arg(long = "point")]
     pub points: Vec<String>,
     /// Vertical irregularity: `Phi(Omega0)` of `Phi0 (Omega/Omega0)^-w` (m^3/rad).
@@ -145,14 +150,7 @@ pub fn run(
     let inputs = args.inputs()?;
     let s = Session::open(spec, overrides)?;
     let speeds = crate::analysis::speed_grid(args.from, args.to, args.step)?;
-    let points: Vec<BodyPoint> = if args.points.is_empty() {
-        vec![BodyPoint::centre()]
-    } else {
-        args.points
-            .iter()
-            .map(|p| BodyPoint::parse(p))
-            .collect::<Result<_, _>>()?
-    };
+    let points = points_of(&s, &args.points)?;
     let sweep = spectral(&s, &speeds, &points, &inputs)?;
     let simulated = match args.model {
         None => None,
@@ -180,12 +178,19 @@ pub fn run(
     };
     let mut note = String::new();
     if let Some(path) = &args.csv {
-        let mut csv = String::from("speed,point,a_w_vertical,a_w_lateral,wz_vertical,wz_lateral\n");
+        let mut csv =
+            String::from("speed,point,body,a_w_vertical,a_w_lateral,wz_vertical,wz_lateral\n");
         for v in &sweep {
             let _ = writeln!(
                 csv,
-                "{},{},{},{},{},{}",
-                v.speed, v.point, v.a_w_vertical, v.a_w_lateral, v.wz_vertical, v.wz_lateral
+                "{},{},{},{},{},{},{}",
+                v.speed,
+                v.point,
+                v.body,
+                v.a_w_vertical,
+                v.a_w_lateral,
+                v.wz_vertical,
+                v.wz_lateral
             );
         }
         note = write_file_noting(path, &csv)? + "\n";
@@ -201,13 +206,18 @@ pub fn run(
         return to_json(&out);
     }
     let mut text = String::from(
-        "Ride comfort of model 1 (spectral): a_w (ISO 2631-1, m/s^2) and Sperling's Wz\n\n  speed  point            a_w z (Wk)  a_w y (Wd)  Wz z   Wz y\n",
+        "Ride comfort of model 1 (spectral): a_w (ISO 2631-1, m/s^2) and Sperling's Wz\n\n  speed  point@body                     a_w z (Wk)  a_w y (Wd)  Wz z   Wz y\n",
     );
     for v in &out.spectral {
         let _ = writeln!(
             text,
-            "  {:>5}  {:<16} {:>10.4}  {:>10.4}  {:>5.2}  {:>5.2}",
-            v.speed, v.point, v.a_w_vertical, v.a_w_lateral, v.wz_vertical, v.wz_lateral
+            "  {:>5}  {:<30} {:>10.4}  {:>10.4}  {:>5.2}  {:>5.2}",
+            v.speed,
+            format!("{}@{}", v.point, v.body),
+            v.a_w_vertical,
+            v.a_w_lateral,
+            v.wz_vertical,
+            v.wz_lateral
         );
     }
     if let Some(sim) = &out.simulated {
@@ -219,8 +229,13 @@ pub fn run(
         for v in &sim.values {
             let _ = writeln!(
                 text,
-                "  {:>5}  {:<16} {:>10.4}  {:>10.4}  {:>5.2}  {:>5.2}",
-                v.speed, v.point, v.a_w_vertical, v.a_w_lateral, v.wz_vertical, v.wz_lateral
+                "  {:>5}  {:<30} {:>10.4}  {:>10.4}  {:>5.2}  {:>5.2}",
+                v.speed,
+                format!("{}@{}", v.point, v.body),
+                v.a_w_vertical,
+                v.a_w_lateral,
+                v.wz_vertical,
+                v.wz_lateral
             );
         }
     }

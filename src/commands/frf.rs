@@ -4,12 +4,11 @@
 //! position (`exp(-i omega x / Vx)`); Bode plots as SVG, data as CSV/JSON.
 
 use super::CommandError;
-use crate::comfort::{speed_model, surfaces, BodyPoint};
+use crate::comfort::{points_of, speed_model, surfaces, BodyPoint};
 use crate::report::output::to_json;
 use crate::report::plot::{line_chart, LineChart, Series};
 use crate::report::write_file_noting;
 use crate::session::Session;
-use runtime::frf::point_row;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
@@ -19,7 +18,12 @@ pub struct FrfArgs {
     /// Forward speed (m/s).
     #[arg(long)]
     pub speed: f64,
-    /// A point of the body, `NAME=x,y,z` (m from the CoM); repeatable; default the CoM.
+    /// A point, `NAME=x,y,z` on the default body or `NAME@BODY=x,y,z`, in m
+    /// from that body's CoM; repeatable. The default body is the spec's only
+    /// body or, with several, the heaviest (mass at the --set parameters).
+    /// Default points: its CoM and its points above every other body's
+    /// station (on a car with bogies: above each bogie centre), at the CoM
+    /// height.
     #[arg(long = "point")]
     pub points: Vec<String>,
     /// Lowest frequency (Hz).
@@ -48,6 +52,8 @@ pub struct FrfArgs {
 pub struct ResponseOut {
     /// The point.
     pub point: String,
+    /// The body it is fixed to.
+    pub body: String,
     /// `y` or `z`.
     pub axis: char,
     /// The surface, e.g. `y_r`.
@@ -79,19 +85,21 @@ pub fn responses(
     let m = speed_model(s, speed)?;
     let coordinates = s.coordinates();
     let mut out = Vec::new();
+    let surfaces = surfaces(s)?;
     for p in points {
         for (axis, dir) in [('y', 1), ('z', 2)] {
-            let row = point_row(&coordinates, p.r, dir);
-            for surface in surfaces(s) {
+            let row = p.row(&coordinates, dir);
+            for surface in &surfaces {
                 let mut magnitude = Vec::with_capacity(f.len());
                 let mut phase = Vec::with_capacity(f.len());
                 for &fk in f {
-                    let h = m.acceleration(&row, &surface, fk)?;
+                    let h = m.acceleration(&row, surface, fk)?;
                     magnitude.push(h.norm());
                     phase.push(h.arg());
                 }
                 out.push(ResponseOut {
                     point: p.name.clone(),
+                    body: p.body.clone(),
                     axis,
                     surface: surface.name.clone(),
                     magnitude,
@@ -129,14 +137,7 @@ pub fn run(
         ));
     }
     let s = Session::open(spec, overrides)?;
-    let points: Vec<BodyPoint> = if args.points.is_empty() {
-        vec![BodyPoint::centre()]
-    } else {
-        args.points
-            .iter()
-            .map(|p| BodyPoint::parse(p))
-            .collect::<Result<_, _>>()?
-    };
+    let points = points_of(&s, &args.points)?;
     let n = args.frequencies;
     let f: Vec<f64> = (0..n)
         .map(|k| args.from_hz * (args.to_hz / args.from_hz).powf(k as f64 / (n - 1) as f64))
@@ -150,7 +151,11 @@ pub fn run(
     if let Some(path) = &args.csv {
         let mut csv = String::from("f");
         for r in &out.responses {
-            let _ = write!(csv, ",|a_{}_{}/{}|,phase", r.axis, r.point, r.surface);
+            let _ = write!(
+                csv,
+                ",|a_{}_{}@{}/{}|,phase",
+                r.axis, r.point, r.body, r.surface
+            );
         }
         csv.push('\n');
         for (k, fk) in out.frequencies.iter().enumerate() {
@@ -177,7 +182,7 @@ pub fn run(
                     .responses
                     .iter()
                     .map(|r| Series {
-                        label: format!("a_{} at {} from {}", r.axis, r.point, r.surface),
+                        label: format!("a_{} at {}@{} from {}", r.axis, r.point, r.body, r.surface),
                         points: out
                             .frequencies
                             .iter()
@@ -217,8 +222,12 @@ pub fn run(
             );
         let _ = writeln!(
             text,
-            "  a_{} at {:<12} from {:<8}: peak {:.4e} (m/s^2)/m at {:.3} Hz",
-            r.axis, r.point, r.surface, peak, out.frequencies[k]
+            "  a_{} at {:<28} from {:<14}: peak {:.4e} (m/s^2)/m at {:.3} Hz",
+            r.axis,
+            format!("{}@{}", r.point, r.body),
+            r.surface,
+            peak,
+            out.frequencies[k]
         );
     }
     Ok(text + &notes)

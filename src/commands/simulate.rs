@@ -215,7 +215,7 @@ pub fn simulate_session(
 ) -> Result<SimulationResult, CommandError> {
     validate(args)?;
     let description = generator::tape::description(&session.derivation, args.model);
-    let input = resolve_input(&session, &args.input, &description, args.speed)?;
+    let input = resolve_input(session, &args.input, &description, args.speed)?;
     let options = SimulationOptions {
         t_end: args.t_end,
         output_step: args.output_step,

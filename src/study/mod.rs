@@ -1,13 +1,17 @@
 //! The paper's study (its section 5), in one place, for any spec: modes at
 //! the reference speed (Fig. 5), the root locus and its limit (Figs. 6-7),
 //! both transients for the four models (Figs. 8-12), Tables 2 and 3, and the
-//! paper's qualitative findings checked against the data. The mode
+//! paper's qualitative findings checked against the data; beyond the paper,
+//! ride comfort on an irregular guideway ([`comfort`]) and the crossing of a
+//! train of beam joints ([`joints`]). The mode
 //! vocabulary is in [`modes`], the tyre roles in [`roles`], the deviation
 //! tables in [`deviation`], the findings in [`findings`]; [`report`] writes
 //! the report. This module computes.
 
+pub mod comfort;
 pub mod deviation;
 pub mod findings;
+pub mod joints;
 pub mod modes;
 pub mod report;
 pub mod roles;
@@ -138,6 +142,11 @@ pub struct StudyData {
     pub transients: Vec<Transient>,
     /// The paper's findings, checked.
     pub findings: Findings,
+    /// Ride comfort (spectral sweep and the four models), or why it could
+    /// not be computed for this spec.
+    pub comfort: Result<comfort::ComfortStudy, String>,
+    /// The joint crossing of model 4, or why not.
+    pub joints: Result<joints::JointStudy, String>,
 }
 
 impl StudyData {
@@ -247,8 +256,24 @@ pub fn findings(
 }
 
 /// Computes the whole study of the session's spec at its reference speed
-/// (the speed parameter's value, `--set` included).
+/// (the speed parameter's value, `--set` included), with the default
+/// comfort and joint settings.
 pub fn compute(s: &Session, options: &StudyOptions) -> Result<StudyData, CommandError> {
+    compute_with(
+        s,
+        options,
+        &comfort::ComfortOptions::default(),
+        &joints::JointOptions::default(),
+    )
+}
+
+/// [`compute`] with the comfort and joint-crossing settings given.
+pub fn compute_with(
+    s: &Session,
+    options: &StudyOptions,
+    comfort_options: &comfort::ComfortOptions,
+    joint_options: &joints::JointOptions,
+) -> Result<StudyData, CommandError> {
     let speed = s.speed();
     let d = &s.derivation;
     let speeds = speed_grid(options.from, options.to, options.step)?;
@@ -260,6 +285,11 @@ pub fn compute(s: &Session, options: &StudyOptions) -> Result<StudyData, Command
         .collect::<Result<Vec<_>, _>>()?;
     let roles = roles::roles(&s.tyre_geometry());
     let findings = findings(&locus, &transients, roles.followed_guide.as_deref());
+    // A spec the comfort analysis does not fit (no guideway surface, ...)
+    // still gets the paper's study; the report says why these are missing.
+    let comfort = comfort::compute(s, &speeds, speed, comfort_options).map_err(|e| e.to_string());
+    let joints =
+        joints::joint_crossing(s, REFERENCE_MODEL, speed, joint_options).map_err(|e| e.to_string());
     Ok(StudyData {
         spec: d.vehicle.name.clone(),
         description: d.vehicle.description.clone(),
@@ -272,5 +302,7 @@ pub fn compute(s: &Session, options: &StudyOptions) -> Result<StudyData, Command
         modal,
         transients,
         findings,
+        comfort,
+        joints,
     })
 }

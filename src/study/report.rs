@@ -33,15 +33,16 @@ pub struct StudyOutcome {
 }
 
 /// Collects the files written into the output directory.
-struct Writer {
+pub(super) struct Writer {
     dir: PathBuf,
     files: Vec<String>,
-    skipped: Vec<String>,
+    /// Figures and sections that could not be made, with the reason.
+    pub(super) skipped: Vec<String>,
     replaced: Vec<String>,
 }
 
 impl Writer {
-    fn path(&mut self, name: &str) -> PathBuf {
+    pub(super) fn path(&mut self, name: &str) -> PathBuf {
         self.files.push(name.to_string());
         let path = self.dir.join(name);
         if path.exists() {
@@ -50,12 +51,12 @@ impl Writer {
         path
     }
 
-    fn text(&mut self, name: &str, contents: &str) -> Result<(), CommandError> {
+    pub(super) fn text(&mut self, name: &str, contents: &str) -> Result<(), CommandError> {
         let path = self.path(name);
         write_file(&path, contents)
     }
 
-    fn chart(&mut self, name: &str, chart: &LineChart) -> Result<(), CommandError> {
+    pub(super) fn chart(&mut self, name: &str, chart: &LineChart) -> Result<(), CommandError> {
         let path = self.path(name);
         line_chart(&path, chart)
     }
@@ -820,6 +821,8 @@ pub fn write(data: &StudyData, out: &Path) -> Result<StudyOutcome, CommandError>
     for (t, number) in data.transients.iter().zip([2u8, 3]) {
         body.push_str(&transient_section(data, t, number, &mut w)?);
     }
+    body.push_str(&super::comfort::section(data, &mut w)?);
+    body.push_str(&super::joints::section(data, &mut w)?);
     body.push_str(&integration_section(data));
 
     let summary = summary(data);

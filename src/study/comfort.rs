@@ -1,0 +1,331 @@
+//! The study's ride-comfort section (issue 12, `docs/comfort.md`): ISO
+//! 2631-1 `a_w` (Wk vertical, Wd lateral) and Sperling's `Wz` against speed
+//! from the linear model by spectral integration at the default points
+//! ([`crate::comfort::default_points`]), and the four models compared on one
+//! realisation of the same irregularity at the reference speed.
+
+use super::report::Writer;
+use super::StudyData;
+use crate::comfort::{
+    default_points, spectral, surfaces, time_domain, BodyPoint, ComfortInputs, ComfortValues,
+    Realisation,
+};
+use crate::error::CommandError;
+use crate::report::format::{num, percent, sig};
+use crate::report::markdown::{figure, table};
+use crate::report::plot::{LineChart, Series};
+use crate::session::Session;
+use generator::MODELS;
+use runtime::comfort::Irregularity;
+use std::fmt::Write as _;
+
+/// The study's irregularity, record and grid.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ComfortOptions {
+    /// The lateral and vertical spectra and the wavelength band.
+    pub inputs: ComfortInputs,
+    /// Length of each model's record (s), after the 2 s start from rest.
+    pub record: f64,
+    /// Seed of the realisation.
+    pub seed: u64,
+    /// Cosines per surface of the realisation.
+    pub components: usize,
+}
+
+impl Default for ComfortOptions {
+    /// The `monorail comfort` defaults: `Phi(Omega) = Phi0 (Omega /
+    /// Omega0)^-2`, `Phi0 = 1e-6 m^3/rad` at `Omega0 = 1 rad/m` (ISO 8608's
+    /// class A mean, the smooth end of its road classes), both directions,
+    /// wavelengths 1-100 m, 400 frequencies per speed; a 20 s record per
+    /// model (two Welch segments of 10.24 s: enough to rank the models on
+    /// one shared realisation, not to estimate `a_w` to better than about
+    /// 10 %; `monorail comfort --model k --duration 60` for that).
+    fn default() -> Self {
+        let law = Irregularity::PowerLaw {
+            phi0: 1e-6,
+            omega0: 1.0,
+            waviness: 2.0,
+        };
+        ComfortOptions {
+            inputs: ComfortInputs {
+                lateral: law.clone(),
+                vertical: law,
+                wavelengths: (1.0, 100.0),
+                frequencies: 400,
+            },
+            record: 20.0,
+            seed: 1,
+            components: 300,
+        }
+    }
+}
+
+/// What the comfort section computed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ComfortStudy {
+    /// The options used.
+    pub options: ComfortOptions,
+    /// The points, the default ones.
+    pub points: Vec<BodyPoint>,
+    /// The guideway surfaces' names (lateral, vertical).
+    pub surfaces: Vec<String>,
+    /// Model 1 by spectral integration, per speed then per point.
+    pub spectral: Vec<ComfortValues>,
+    /// Each model's values at the reference speed on one realisation, per
+    /// point.
+    pub models: Vec<(u8, Vec<ComfortValues>)>,
+    /// The reference speed (m/s).
+    pub speed: f64,
+}
+
+impl ComfortStudy {
+    /// The spectral values at one point, in speed order.
+    pub fn at_point(&self, point: &str) -> Vec<&ComfortValues> {
+        self.spectral.iter().filter(|v| v.point == point).collect()
+    }
+}
+
+/// Computes the comfort section at `speeds` (spectral) and at `speed` (the
+/// four models).
+pub fn compute(
+    s: &Session,
+    speeds: &[f64],
+    speed: f64,
+    options: &ComfortOptions,
+) -> Result<ComfortStudy, CommandError> {
+    let points = default_points(s)?;
+    let surface_names = surfaces(s)?.into_iter().map(|x| x.name).collect();
+    let sweep = spectral(s, speeds, &points, &options.inputs)?;
+    let realisation = Realisation {
+        duration: options.record + 2.0,
+        seed: options.seed,
+        components: options.components,
+    };
+    let models = MODELS
+        .iter()
+        .map(|k| {
+            time_domain(s, k.number, speed, &points, &options.inputs, &realisation)
+                .map(|v| (k.number, v))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(ComfortStudy {
+        options: options.clone(),
+        points,
+        surfaces: surface_names,
+        spectral: sweep,
+        models,
+        speed,
+    })
+}
+
+/// `a_w` or `Wz` of one direction.
+type Pick = fn(&ComfortValues) -> f64;
+
+/// The four quantities, with their labels and file stems.
+const QUANTITIES: [(&str, &str, Pick); 4] = [
+    ("a_w lateral (Wd)", "m/s^2", |v| v.a_w_lateral),
+    ("a_w vertical (Wk)", "m/s^2", |v| v.a_w_vertical),
+    ("Wz lateral", "", |v| v.wz_lateral),
+    ("Wz vertical", "", |v| v.wz_vertical),
+];
+
+/// The points as "name (body, r = (x, y, z) m)".
+fn point_list(points: &[BodyPoint]) -> String {
+    points
+        .iter()
+        .map(|p| {
+            format!(
+                "`{}` ({}, r = ({}, {}, {}) m)",
+                p.name,
+                p.body,
+                num(p.r[0], 4),
+                num(p.r[1], 4),
+                num(p.r[2], 4)
+            )
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// The spectral sweep as CSV: one row per speed and point.
+fn sweep_csv(c: &ComfortStudy) -> String {
+    let mut out =
+        String::from("speed,point,body,a_w_lateral,a_w_vertical,wz_lateral,wz_vertical\n");
+    for v in &c.spectral {
+        let _ = writeln!(
+            out,
+            "{},{},{},{},{},{},{}",
+            v.speed, v.point, v.body, v.a_w_lateral, v.a_w_vertical, v.wz_lateral, v.wz_vertical
+        );
+    }
+    out
+}
+
+/// Writes the comfort section: the sweep's figures and CSV, and the
+/// four-model table.
+pub(super) fn section(data: &StudyData, w: &mut Writer) -> Result<String, CommandError> {
+    let mut out = String::from("## Ride comfort on an irregular guideway (beyond the paper)\n\n");
+    let c = match &data.comfort {
+        Ok(c) => c,
+        Err(reason) => {
+            w.skipped.push(format!("ride comfort: {reason}"));
+            let _ = write!(out, "Skipped: {reason}.\n\n");
+            return Ok(out);
+        }
+    };
+    let o = &c.options;
+    let law = |i: &Irregularity| match i {
+        Irregularity::PowerLaw {
+            phi0,
+            omega0,
+            waviness,
+        } => format!(
+            "Phi0 (Omega / Omega0)^-w with Phi0 = {} m^3/rad, Omega0 = {} rad/m, w = {}",
+            sig(*phi0, 4),
+            sig(*omega0, 4),
+            sig(*waviness, 4)
+        ),
+        other => format!("{other:?}"),
+    };
+    let _ = write!(
+        out,
+        "Guideway irregularity: lateral {}, vertical {} (displacement spectral densities \
+         Phi(Omega) in m^3/rad of the wavenumber Omega in rad/m), wavelengths {}-{} m, the two \
+         surfaces ({}) uncorrelated; every tyre meets them at its own position along the track. \
+         Points: {}. A point moves with its own body only. Method \
+         (docs/comfort.md): model 1's frequency response to each surface, with the delay \
+         exp(-i omega x_t / Vx) of every tyre, gives the acceleration spectrum \
+         sum |H(f)|^2 S(f), S(f) = 2 pi Phi(2 pi f / Vx) / Vx, on {} log-spaced frequencies \
+         within the band met at each speed and 0.5-80 Hz; a_w is the ISO 2631-1:1997 \
+         frequency-weighted rms acceleration (Wk vertical, Wd lateral), Wz Sperling's ride \
+         index (vertical and lateral corrections).\n\n",
+        law(&o.inputs.lateral),
+        law(&o.inputs.vertical),
+        num(o.inputs.wavelengths.0, 4),
+        num(o.inputs.wavelengths.1, 4),
+        c.surfaces.join(", "),
+        point_list(&c.points),
+        o.inputs.frequencies
+    );
+    w.text("comfort_spectral.csv", &sweep_csv(c))?;
+    for (file, title, pair) in [
+        (
+            "comfort_aw.svg",
+            "ISO 2631-1 a_w against speed, model 1 (spectral)",
+            [0, 1],
+        ),
+        (
+            "comfort_wz.svg",
+            "Sperling's Wz against speed, model 1 (spectral)",
+            [2, 3],
+        ),
+    ] {
+        let mut series = Vec::new();
+        for p in &c.points {
+            for &q in &pair {
+                let (label, _, pick) = QUANTITIES[q];
+                series.push(Series {
+                    label: format!("{label} at {}", p.name),
+                    points: c
+                        .at_point(&p.name)
+                        .iter()
+                        .map(|v| (v.speed, pick(v)))
+                        .collect(),
+                });
+            }
+        }
+        let unit = QUANTITIES[pair[0]].1;
+        w.chart(
+            file,
+            &LineChart {
+                title: title.into(),
+                x_label: "forward speed Vx (m/s)".into(),
+                y_label: if unit.is_empty() {
+                    "Wz".into()
+                } else {
+                    format!("a_w ({unit})")
+                },
+                series,
+                levels: Vec::new(),
+            },
+        )?;
+        out.push_str(&figure(title, file));
+    }
+    // The four models on one realisation.
+    let _ = write!(
+        out,
+        "### The four models on one realisation at {} m/s\n\n\
+         Each model simulated from rest for {} s on one realisation of the spectra \
+         (seed {}, {} cosines per surface, the same for every model), the first 2 s \
+         left out: a {} s record, two Welch segments of 10.24 s, so an estimate good to \
+         about 10 % against the spectral value but the same input for every model; \
+         model 1 (spectral) is the exact expectation of model 1.\n\n",
+        num(c.speed, 4),
+        num(o.record + 2.0, 4),
+        o.seed,
+        o.components,
+        num(o.record, 4)
+    );
+    let mut rows = Vec::new();
+    let at_speed = c
+        .spectral
+        .iter()
+        .filter(|v| (v.speed - c.speed).abs() < 1e-9);
+    for v in at_speed {
+        rows.push(row("model 1 (spectral)", v));
+    }
+    for (m, values) in &c.models {
+        for v in values {
+            rows.push(row(&format!("model {m}"), v));
+        }
+    }
+    let mut headers = vec!["Model", "Point"];
+    headers.extend(QUANTITIES.iter().map(|q| q.0));
+    out.push_str(&table(
+        &headers,
+        &[false, false, true, true, true, true],
+        &rows,
+    ));
+    out.push('\n');
+    out.push_str(&model_spread(c));
+    Ok(out)
+}
+
+/// A table row of one model's values at one point.
+fn row(model: &str, v: &ComfortValues) -> Vec<String> {
+    let mut r = vec![model.to_string(), format!("{}@{}", v.point, v.body)];
+    r.extend(QUANTITIES.iter().map(|q| sig((q.2)(v), 4)));
+    r
+}
+
+/// "Models 2-4 differ from model 1 on the same realisation by at most ...".
+fn model_spread(c: &ComfortStudy) -> String {
+    let Some((_, base)) = c.models.iter().find(|(m, _)| *m == 1) else {
+        return String::new();
+    };
+    let mut parts = Vec::new();
+    for (label, _, pick) in QUANTITIES.iter().take(2) {
+        let worst = c
+            .models
+            .iter()
+            .filter(|(m, _)| *m != 1)
+            .flat_map(|(m, values)| {
+                values.iter().zip(base).map(move |(v, b)| {
+                    let d = pick(v) / pick(b) - 1.0;
+                    (d, *m, v.point.clone())
+                })
+            })
+            .filter(|x| x.0.is_finite())
+            .max_by(|a, b| a.0.abs().total_cmp(&b.0.abs()));
+        if let Some((d, m, point)) = worst {
+            parts.push(format!("{label}: {} % (model {m} at {point})", percent(d)));
+        }
+    }
+    if parts.is_empty() {
+        return String::new();
+    }
+    format!(
+        "Largest difference from model 1 on the same realisation: {}.\n\n",
+        parts.join("; ")
+    )
+}
