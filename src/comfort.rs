@@ -453,9 +453,19 @@ impl SpeedModel {
         surface: &Surface,
         f: f64,
     ) -> Result<(nalgebra::DVector<Complex<f64>>, f64), CommandError> {
+        self.response(&surface.gains(&self.gain), f)
+    }
+
+    /// The coordinates' amplitudes when the tyres meet a unit surface
+    /// amplitude with the gains `gains` ([`Surface::gains`], computed once
+    /// per speed by a sweep), at `f` (Hz), and the angular frequency.
+    pub fn response(
+        &self,
+        gains: &[f64],
+        f: f64,
+    ) -> Result<(nalgebra::DVector<Complex<f64>>, f64), CommandError> {
         let omega = 2.0 * std::f64::consts::PI * f;
-        let gains = surface.gains(&self.gain);
-        let w = delayed_inputs(&gains, &self.x, omega, self.speed);
+        let w = delayed_inputs(gains, &self.x, omega, self.speed);
         let q = self
             .system
             .response(omega, &w)
@@ -532,10 +542,11 @@ pub fn spectral(
         let mut psd = vec![[vec![0.0; f.len()], vec![0.0; f.len()]]; points.len()];
         for surface in &surfaces {
             let spectrum = inputs.spectrum(surface);
+            let gains = surface.gains(&m.gain);
             for (k, &fk) in f.iter().enumerate() {
                 let input = spectrum.time_psd(fk, speed);
                 // One solve per surface and frequency, read at every point.
-                let (q, omega) = m.coordinates(surface, fk)?;
+                let (q, omega) = m.response(&gains, fk)?;
                 for (p, row) in rows.iter().enumerate() {
                     for d in 0..2 {
                         psd[p][d][k] += acceleration(&row[d], &q, omega).norm_sqr() * input;
@@ -595,7 +606,7 @@ pub fn time_domain(
         );
         // Tabulated over the distance every tyre covers, every twentieth of
         // the shortest wavelength (docs/comfort.md).
-        let table = Tabulated::new(
+        let table = Tabulated::of_profile(
             &profile,
             -reach,
             speed.abs() * duration + reach,
@@ -616,6 +627,12 @@ pub fn time_domain(
         output_step: dt,
         // The tyre summaries are not needed at their fine default grid.
         summary_step: dt,
+        // Accelerations read from rates ~1e-2 m/s by differences over
+        // 5 ms: a relative error of 1e-6 (absolute 1e-9) of the states
+        // moves them by about 2e-6 m/s^2, far below the a_w of interest
+        // (1e-2 to 1 m/s^2); tighter only costs steps.
+        rtol: 1e-6,
+        atol: 1e-9,
         ..SimulationOptions::default()
     };
     let r = run_model(s, number, speed, &input, &options)?;

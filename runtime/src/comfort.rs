@@ -307,6 +307,39 @@ impl RandomProfile {
         }
     }
 
+    /// The deviation and its slope at `from + k ds`, `k = 0..n`: the same
+    /// values as [`RandomProfile::at`], each component's phasor advanced by
+    /// one rotation `exp(i Omega ds)` per sample (a multiplication instead
+    /// of a sine and a cosine), restarted from the exact phase every 256
+    /// samples so the rounding of the recurrence stays near 1e-14 relative.
+    pub fn sample(&self, from: f64, ds: f64, n: usize) -> (Vec<f64>, Vec<f64>) {
+        const RESTART: usize = 256;
+        let mut z = vec![0.0; n];
+        let mut dz = vec![0.0; n];
+        for ((&o, &a), &p) in self
+            .wavenumbers
+            .iter()
+            .zip(&self.amplitudes)
+            .zip(&self.phases)
+        {
+            let (step_sin, step_cos) = (o * ds).sin_cos();
+            let (mut sin, mut cos) = (0.0, 0.0);
+            for k in 0..n {
+                if k % RESTART == 0 {
+                    (sin, cos) = (o * (from + k as f64 * ds) + p).sin_cos();
+                } else {
+                    (sin, cos) = (
+                        sin * step_cos + cos * step_sin,
+                        cos * step_cos - sin * step_sin,
+                    );
+                }
+                z[k] += a * cos;
+                dz[k] -= a * o * sin;
+            }
+        }
+        (z, dz)
+    }
+
     /// The deviation at `s` (m) and its slope `dz/ds`.
     pub fn at(&self, s: f64) -> (f64, f64) {
         let mut z = 0.0;

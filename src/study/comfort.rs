@@ -36,10 +36,12 @@ impl Default for ComfortOptions {
     /// The `monorail comfort` defaults: `Phi(Omega) = Phi0 (Omega /
     /// Omega0)^-2`, `Phi0 = 1e-6 m^3/rad` at `Omega0 = 1 rad/m` (ISO 8608's
     /// class A mean, the smooth end of its road classes), both directions,
-    /// wavelengths 1-100 m, 400 frequencies per speed; a 20 s record per
-    /// model (two Welch segments of 10.24 s: enough to rank the models on
-    /// one shared realisation, not to estimate `a_w` to better than about
-    /// 10 %; `monorail comfort --model k --duration 60` for that).
+    /// wavelengths 1-100 m, 400 frequencies per speed; a 30 s record per
+    /// model, half the `monorail comfort` default, to keep the study short
+    /// (four 50 %-overlapping Welch segments of 10.24 s: enough to compare
+    /// the models on one shared realisation; the estimate of `a_w` itself
+    /// scatters by several per cent about the spectral value, `monorail
+    /// comfort --model k --duration 60` halves that).
     fn default() -> Self {
         let law = Irregularity::PowerLaw {
             phi0: 1e-6,
@@ -53,7 +55,7 @@ impl Default for ComfortOptions {
                 wavelengths: (1.0, 100.0),
                 frequencies: 400,
             },
-            record: 20.0,
+            record: 30.0,
             seed: 1,
             components: 300,
         }
@@ -257,14 +259,17 @@ pub(super) fn section(data: &StudyData, w: &mut Writer) -> Result<String, Comman
         "### The four models on one realisation at {} m/s\n\n\
          Each model simulated from rest for {} s on one realisation of the spectra \
          (seed {}, {} cosines per surface, the same for every model), the first 2 s \
-         left out: a {} s record, two Welch segments of 10.24 s, so an estimate good to \
-         about 10 % against the spectral value but the same input for every model; \
-         model 1 (spectral) is the exact expectation of model 1.\n\n",
+         left out: a {} s record (shortened from the 60 s of `monorail comfort` to keep \
+         the study short), {} Welch segments of 10.24 s with 50 % overlap, so an \
+         estimate that scatters by several per cent about the spectral value, but the \
+         same input for every model; model 1 (spectral) is the expectation of model 1 \
+         (its rms over infinitely long records).\n\n",
         num(c.speed, 4),
         num(o.record + 2.0, 4),
         o.seed,
         o.components,
-        num(o.record, 4)
+        num(o.record, 4),
+        welch_segments(o.record)
     );
     let mut rows = Vec::new();
     let at_speed = c
@@ -289,6 +294,17 @@ pub(super) fn section(data: &StudyData, w: &mut Writer) -> Result<String, Comman
     out.push('\n');
     out.push_str(&model_spread(c));
     Ok(out)
+}
+
+/// The number of Welch segments of `time_domain` (4096 samples every
+/// 2.5 ms, 50 % overlap) in a record of `record` seconds.
+fn welch_segments(record: f64) -> usize {
+    let samples = (record / 2.5e-3) as usize;
+    if samples < 4096 {
+        0
+    } else {
+        (samples - 4096) / 2048 + 1
+    }
 }
 
 /// A table row of one model's values at one point.

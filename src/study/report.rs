@@ -798,6 +798,29 @@ fn summary(data: &StudyData) -> String {
         dev(2),
         dev(3)
     );
+    if let Ok(c) = &data.comfort {
+        let at: Vec<String> = c
+            .spectral
+            .iter()
+            .filter(|v| (v.speed - data.speed).abs() < 1e-9)
+            .map(|v| {
+                format!(
+                    "{} a_w {} / {} m/s^2",
+                    v.point,
+                    sig(v.a_w_lateral, 3),
+                    sig(v.a_w_vertical, 3)
+                )
+            })
+            .collect();
+        if !at.is_empty() {
+            let _ = write!(
+                s,
+                " Ride comfort at {} m/s (model 1, lateral / vertical): {}.",
+                num(data.speed, 4),
+                at.join(", ")
+            );
+        }
+    }
     s
 }
 

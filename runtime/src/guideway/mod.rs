@@ -207,6 +207,23 @@ impl Tabulated {
     }
 }
 
+impl Tabulated {
+    /// A random profile tabulated on `[from, to]` every `ds` (m), as
+    /// [`Tabulated::new`] gives, by [`RandomProfile::sample`]: about ten
+    /// times faster for a profile of many components.
+    pub fn of_profile(profile: &RandomProfile, from: f64, to: f64, ds: f64) -> Tabulated {
+        let n = (((to - from) / ds).ceil().max(1.0) as usize) + 1;
+        let (z, dz) = profile.sample(from, ds, n);
+        Tabulated {
+            start: from,
+            ds,
+            z,
+            dz,
+            source: TrackFeature::describe(profile),
+        }
+    }
+}
+
 impl TrackFeature for Tabulated {
     fn at(&self, s: f64) -> (f64, f64) {
         let n = self.z.len();
@@ -427,6 +444,31 @@ mod tests {
             let (a, b) = (sine.at(s), t.at(s));
             assert!((a.0 - b.0).abs() < 2.5e-5, "{s}");
             assert!((a.1 - b.1).abs() < 2e-3, "{s}: {} vs {}", a.1, b.1);
+        }
+    }
+
+    #[test]
+    fn a_profile_tabulated_by_rotation_matches_the_direct_sum() {
+        let profile = RandomProfile::new(
+            &crate::comfort::Irregularity::PowerLaw {
+                phi0: 1e-6,
+                omega0: 1.0,
+                waviness: 2.0,
+            },
+            1.0,
+            100.0,
+            300,
+            7,
+        );
+        let (from, to, ds) = (-7.0, 1300.0, 0.05);
+        let direct = Tabulated::new(&profile, from, to, ds);
+        let fast = Tabulated::of_profile(&profile, from, to, ds);
+        assert_eq!(direct.z.len(), fast.z.len());
+        let scale = direct.z.iter().fold(0.0f64, |m, z| m.max(z.abs()));
+        let slope = direct.dz.iter().fold(0.0f64, |m, z| m.max(z.abs()));
+        for k in 0..direct.z.len() {
+            assert!((direct.z[k] - fast.z[k]).abs() < 1e-12 * scale, "{k}");
+            assert!((direct.dz[k] - fast.dz[k]).abs() < 1e-12 * slope, "{k}");
         }
     }
 
