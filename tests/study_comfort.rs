@@ -200,3 +200,30 @@ fn the_study_report_has_the_comfort_and_joint_sections() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The full vehicle without the rear bogie's lateral coordinate: its guide
+/// and stabilising tyres press laterally on the beam, but no coordinate
+/// carries a lateral displacement of the beam to them: the lateral surface
+/// is undefined, an error naming the body; the study's comfort and joint
+/// sections give that reason instead of their figures.
+#[test]
+fn a_surface_a_body_cannot_feel_is_an_error() {
+    let text = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("model-spec/specs/full_vehicle.toml"),
+    )
+    .unwrap();
+    let start = text.find("[[coordinates]]\nname = \"y_rb\"").unwrap();
+    let end = text.find("[[coordinates]]\nname = \"z_rb\"").unwrap();
+    let path = std::env::temp_dir().join(format!("monorail-no-y-rb-{}.toml", std::process::id()));
+    std::fs::write(&path, format!("{}{}", &text[..start], &text[end..])).unwrap();
+    let s = Session::open(Some(path.to_str().unwrap()), &[]).unwrap();
+    let e = surfaces(&s).unwrap_err().to_string();
+    assert!(e.contains("lateral guideway surface is undefined"), "{e}");
+    assert!(e.contains("`rear_bogie`"), "{e}");
+    // The study's two sections fail with it (before any simulation).
+    let comfort = monorail::study::comfort::compute(&s, &[20.0], 20.0, &ComfortOptions::default());
+    assert!(comfort.unwrap_err().to_string().contains("undefined"));
+    let joints = joint_crossing(&s, 4, 20.0, &JointOptions::default());
+    assert!(joints.unwrap_err().to_string().contains("undefined"));
+    let _ = std::fs::remove_file(&path);
+}
