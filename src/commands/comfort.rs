@@ -1,5 +1,6 @@
 //! `monorail comfort`: ISO 2631-1 weighted rms accelerations and Sperling's
-//! ride index at named points of the body on an irregular guideway, from
+//! ride index at named points of a body (default: the heaviest body's CoM
+//! and its points above the other bodies) on an irregular guideway, from
 //! the linear model swept over speed (spectral integration) and, with
 //! `--model`, from a simulation on a realisation of the same spectra
 //! (`docs/comfort.md`).

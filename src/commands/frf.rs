@@ -1,7 +1,9 @@
 //! `monorail frf`: the frequency response of model 1 from the guideway's
-//! lateral and vertical cross-section deviations to the accelerations at
-//! named points of the body, each tyre meeting the guideway at its own
-//! position (`exp(-i omega x / Vx)`); Bode plots as SVG, data as CSV/JSON.
+//! lateral and vertical cross-section deviations (one surface per axis,
+//! whatever the number of bodies) to the accelerations at named points of
+//! a body (`NAME@BODY=x,y,z`; each point moves with its own body only),
+//! each tyre meeting the guideway at its own station (`exp(-i omega x /
+//! Vx)`); Bode plots as SVG, data as CSV/JSON (`docs/comfort.md`).
 
 use super::CommandError;
 use crate::comfort::{points_of, speed_model, surfaces, BodyPoint};
