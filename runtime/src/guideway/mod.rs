@@ -1,7 +1,8 @@
 //! The guideway along the track: deviations of the beam cross-section as
 //! functions of the distance `s` along the track, met by each tyre at
-//! `s = s0 + Vx t + x_tyre` (`x_tyre` its equilibrium contact's distance
-//! ahead of the CoM: front tyres meet a feature first). `docs/comfort.md`.
+//! `s = s0 + Vx t + x_tyre` (`x_tyre` its station, the equilibrium
+//! contact's `x` in the vehicle frame: front tyres meet a feature first).
+//! `docs/comfort.md`.
 
 use crate::comfort::RandomProfile;
 use crate::input::GuidewayInput;
