@@ -10,6 +10,7 @@ use crate::analysis::{linear_system, run_model};
 use crate::error::CommandError;
 use crate::session::Session;
 use nalgebra::Complex;
+use rayon::prelude::*;
 use runtime::comfort::{sperling_index, weighted_rms, welch, Irregularity, RandomProfile, WD, WK};
 use runtime::frf::{acceleration, delayed_inputs, point_row, InputSystem};
 use runtime::guideway::{AlongTrack, Tabulated, TrackFeature};
@@ -530,35 +531,56 @@ pub fn spectral(
 ) -> Result<Vec<ComfortValues>, CommandError> {
     let coordinates = s.coordinates();
     let surfaces = surfaces(s)?;
-    let mut out = Vec::new();
-    for &speed in speeds {
-        let m = speed_model(s, speed)?;
-        let f = inputs.grid(speed);
-        // Per point and direction (y, z): the acceleration spectrum.
-        let rows: Vec<[Vec<f64>; 2]> = points
-            .iter()
-            .map(|p| [p.row(&coordinates, 1), p.row(&coordinates, 2)])
-            .collect();
-        let mut psd = vec![[vec![0.0; f.len()], vec![0.0; f.len()]]; points.len()];
-        for surface in &surfaces {
-            let spectrum = inputs.spectrum(surface);
-            let gains = surface.gains(&m.gain);
-            for (k, &fk) in f.iter().enumerate() {
-                let input = spectrum.time_psd(fk, speed);
-                // One solve per surface and frequency, read at every point.
-                let (q, omega) = m.response(&gains, fk)?;
-                for (p, row) in rows.iter().enumerate() {
-                    for d in 0..2 {
-                        psd[p][d][k] += acceleration(&row[d], &q, omega).norm_sqr() * input;
-                    }
+    // Speeds are independent: spread over the cores, collected in speed
+    // order (the result is the serial one exactly; the first failing speed's
+    // error is reported, as a serial loop would).
+    let per_speed: Vec<Result<Vec<ComfortValues>, CommandError>> = speeds
+        .par_iter()
+        .map(|&speed| spectral_at(s, speed, &coordinates, &surfaces, points, inputs))
+        .collect();
+    let mut out = Vec::with_capacity(speeds.len() * points.len());
+    for values in per_speed {
+        out.extend(values?);
+    }
+    Ok(out)
+}
+
+/// The spectral comfort values of every point at one speed.
+fn spectral_at(
+    s: &Session,
+    speed: f64,
+    coordinates: &[CoordinateInfo],
+    surfaces: &[Surface],
+    points: &[BodyPoint],
+    inputs: &ComfortInputs,
+) -> Result<Vec<ComfortValues>, CommandError> {
+    let m = speed_model(s, speed)?;
+    let f = inputs.grid(speed);
+    // Per point and direction (y, z): the acceleration spectrum.
+    let rows: Vec<[Vec<f64>; 2]> = points
+        .iter()
+        .map(|p| [p.row(coordinates, 1), p.row(coordinates, 2)])
+        .collect();
+    let mut psd = vec![[vec![0.0; f.len()], vec![0.0; f.len()]]; points.len()];
+    for surface in surfaces {
+        let spectrum = inputs.spectrum(surface);
+        let gains = surface.gains(&m.gain);
+        for (k, &fk) in f.iter().enumerate() {
+            let input = spectrum.time_psd(fk, speed);
+            // One solve per surface and frequency, read at every point.
+            let (q, omega) = m.response(&gains, fk)?;
+            for (p, row) in rows.iter().enumerate() {
+                for d in 0..2 {
+                    psd[p][d][k] += acceleration(&row[d], &q, omega).norm_sqr() * input;
                 }
             }
         }
-        for (p, [lat, vert]) in points.iter().zip(&psd) {
-            out.push(values(speed, p, &f, lat, vert));
-        }
     }
-    Ok(out)
+    Ok(points
+        .iter()
+        .zip(&psd)
+        .map(|(p, [lat, vert])| values(speed, p, &f, lat, vert))
+        .collect())
 }
 
 /// A realisation of the irregularity spectra and the simulation's length.

@@ -16,6 +16,7 @@ use crate::report::markdown::{figure, table};
 use crate::report::plot::{LineChart, Series};
 use crate::session::Session;
 use generator::MODELS;
+use rayon::prelude::*;
 use runtime::comfort::Irregularity;
 use std::fmt::Write as _;
 
@@ -103,8 +104,9 @@ pub fn compute(
         seed: options.seed,
         components: options.components,
     };
+    // The four models' simulations are independent: one per core.
     let models = MODELS
-        .iter()
+        .par_iter()
         .map(|k| {
             time_domain(s, k.number, speed, &points, &options.inputs, &realisation)
                 .map(|v| (k.number, v))

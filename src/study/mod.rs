@@ -27,6 +27,7 @@ use findings::{
     z_response_finding, Finding,
 };
 use generator::MODELS;
+use rayon::prelude::*;
 use roles::TyreRoles;
 use runtime::input::{combined_step, lateral_step, InputError, Step};
 use runtime::simulate::{SimulationOptions, SimulationResult};
@@ -193,8 +194,9 @@ pub fn transient(
         rtol: options.rtol,
         ..SimulationOptions::default()
     };
+    // The four models' runs are independent: one per core, in model order.
     let results = MODELS
-        .iter()
+        .par_iter()
         .map(|k| run_model(s, k.number, s.speed(), &input, &sim))
         .collect::<Result<Vec<_>, _>>()?;
     let tyres = s.tyres();
