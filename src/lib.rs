@@ -10,3 +10,4 @@ pub mod session;
 pub mod spec_arg;
 pub mod study;
 pub mod sweep;
+pub mod tyre_response;

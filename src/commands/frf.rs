@@ -66,6 +66,22 @@ pub struct ResponseOut {
     pub phase: Vec<f64>,
 }
 
+/// One tyre-force curve: a tyre's radial or lateral force per unit
+/// amplitude of one surface.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct TyreResponseOut {
+    /// The tyre.
+    pub tyre: String,
+    /// `radial_force` or `lateral_force`.
+    pub quantity: &'static str,
+    /// The surface, e.g. `y_r`.
+    pub surface: String,
+    /// `|F| / amplitude` (N/m).
+    pub magnitude: Vec<f64>,
+    /// Phase (rad).
+    pub phase: Vec<f64>,
+}
+
 /// The command's document.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct FrfOut {
@@ -73,8 +89,51 @@ pub struct FrfOut {
     pub speed: f64,
     /// Frequencies (Hz).
     pub frequencies: Vec<f64>,
-    /// The curves.
+    /// The acceleration curves.
     pub responses: Vec<ResponseOut>,
+    /// The tyre-force curves.
+    pub tyres: Vec<TyreResponseOut>,
+}
+
+/// Every tyre's radial and lateral force per unit amplitude of each surface:
+/// model 1's forces to first order (`tyre_response`), with the coordinates'
+/// response and each tyre's own delayed input.
+pub fn tyre_responses(
+    s: &Session,
+    speed: f64,
+    f: &[f64],
+) -> Result<Vec<TyreResponseOut>, CommandError> {
+    let m = speed_model(s, speed)?;
+    let rows = crate::tyre_response::force_rows(s, speed)?;
+    let tyres = s.tyres();
+    let mut out = Vec::new();
+    for surface in &surfaces(s)? {
+        let gains = surface.gains(&m.gain);
+        let mut curves: Vec<(Vec<f64>, Vec<f64>)> =
+            vec![(Vec::with_capacity(f.len()), Vec::with_capacity(f.len())); 2 * rows.len()];
+        for &fk in f {
+            let (q, omega) = m.response(&gains, fk)?;
+            let w = runtime::frf::delayed_inputs(&gains, &m.x, omega, speed);
+            for (k, pair) in rows.iter().enumerate() {
+                for (j, row) in pair.iter().enumerate() {
+                    let h = row.amplitude(&q, &w, omega);
+                    let c = &mut curves[2 * k + j];
+                    c.0.push(h.norm());
+                    c.1.push(h.arg());
+                }
+            }
+        }
+        for (k, (magnitude, phase)) in curves.into_iter().enumerate() {
+            out.push(TyreResponseOut {
+                tyre: tyres.get(k / 2).cloned().unwrap_or_default(),
+                quantity: crate::tyre_response::QUANTITIES[k % 2],
+                surface: surface.name.clone(),
+                magnitude,
+                phase,
+            });
+        }
+    }
+    Ok(out)
 }
 
 /// The responses of the session's spec.
@@ -147,6 +206,7 @@ pub fn run(
     let out = FrfOut {
         speed: args.speed,
         responses: responses(&s, args.speed, &points, &f)?,
+        tyres: tyre_responses(&s, args.speed, &f)?,
         frequencies: f,
     };
     let mut notes = String::new();
@@ -159,10 +219,16 @@ pub fn run(
                 r.axis, r.point, r.body, r.surface
             );
         }
+        for r in &out.tyres {
+            let _ = write!(csv, ",|{}.{}/{}|,phase", r.tyre, r.quantity, r.surface);
+        }
         csv.push('\n');
         for (k, fk) in out.frequencies.iter().enumerate() {
             let _ = write!(csv, "{fk}");
             for r in &out.responses {
+                let _ = write!(csv, ",{},{}", r.magnitude[k], r.phase[k]);
+            }
+            for r in &out.tyres {
                 let _ = write!(csv, ",{},{}", r.magnitude[k], r.phase[k]);
             }
             csv.push('\n');
