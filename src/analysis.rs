@@ -12,7 +12,7 @@ use nalgebra::DMatrix;
 use rayon::prelude::*;
 use runtime::input::GuidewayInput;
 use runtime::locus::{check_speeds, match_to_tracks, track, Locus};
-use runtime::modal::{modes, modes_full, state_matrix, ModalError, Mode};
+use runtime::modal::{modes, state_matrix, ModalError, Mode};
 use runtime::simulate::{equilibrium_state, simulate, SimulationOptions, SimulationResult};
 use runtime::CoordinateInfo;
 
@@ -226,13 +226,13 @@ pub struct LocusAnalysis {
 
 /// Relative difference under which the kinetic energies of two bodies are
 /// a tie (see [`body_tie`]).
-const BODY_TIE_TOLERANCE: f64 = 1e-9;
+const BODY_TIE_TOLERANCE: f64 = 1e-6;
 
 /// Whether the two bodies carrying most of a mode's kinetic energy carry
 /// the same within [`BODY_TIE_TOLERANCE`]: by a vehicle's fore-aft symmetry
-/// the two bogies do in some modes, and which of them names the mode
-/// (`study::modes::classify_on`) is then decided by the last bits of the
-/// energy shares, that is by the algorithm's rounding.
+/// the two bogies do in some modes; the naming names both then
+/// (`study::modes::classify_on`, `SHARED_MODE_RATIO`), so that no name
+/// depends on the algorithm's rounding.
 pub fn body_tie(coordinates: &[CoordinateInfo], mode: &Mode) -> bool {
     let mut by_body: Vec<(&str, f64)> = Vec::new();
     for (c, share) in coordinates.iter().zip(&mode.kinetic_energy_fractions) {
@@ -254,23 +254,16 @@ pub fn body_tie(coordinates: &[CoordinateInfo], mode: &Mode) -> bool {
     by_body.len() > 1 && first - second <= BODY_TIE_TOLERANCE * first
 }
 
-/// The modes of the state matrix `a` as every analysis names them:
-/// [`modes`] (the quadratic-pencil path), unless one of them is a
-/// [`body_tie`]; then the whole speed's modes come from
-/// [`modes_full`], the reference algorithm, so that a name decided by
-/// rounding is the one the reference's rounding gives (on a one-body spec
-/// there are no ties).
+/// The modes of the state matrix `a` as every analysis names them: the
+/// quadratic-pencil path ([`modes`]). Its names equal the full path's
+/// ([`runtime::modal::modes_full`], tested on every shipped spec) because a
+/// mode shared by two bodies is named by both, not decided by rounding.
 pub fn stable_modes(
-    coordinates: &[CoordinateInfo],
+    _coordinates: &[CoordinateInfo],
     a: &DMatrix<f64>,
     masses: &[f64],
 ) -> Result<Vec<Mode>, ModalError> {
-    let fast = modes(a, masses)?;
-    if fast.iter().any(|m| body_tie(coordinates, m)) {
-        modes_full(a, masses)
-    } else {
-        Ok(fast)
-    }
+    modes(a, masses)
 }
 
 /// Speeds per parallel task of [`sweep_parallel`]: a mode analysis takes a
@@ -414,6 +407,7 @@ mod tests {
     use super::*;
     use crate::study::modes::NamedTrack;
     use runtime::locus::sweep;
+    use runtime::modal::modes_full;
 
     fn session(spec: &str) -> Session {
         Session::open(Some(spec), &[]).unwrap()
@@ -449,8 +443,7 @@ mod tests {
     /// The named tracks of the pencil path are those of the full path: the
     /// same tracks and per-point names, the same eigenvalues (both take them
     /// from the Schur form), the shapes, energy shares and rounding bounds to
-    /// rounding (exactly at the speeds where a body tie sends
-    /// [`stable_modes`] to the full path).
+    /// rounding.
     fn assert_same_named_locus(full: &[NamedTrack], fast: &[NamedTrack]) {
         assert_eq!(full.len(), fast.len());
         for (tf, tp) in full.iter().zip(fast) {
@@ -515,8 +508,8 @@ mod tests {
     }
 
     /// The 15-DOF full vehicle: its two bogies carry equal energy in its
-    /// fore-aft symmetric modes, at every speed; the names are the full
-    /// path's all the same.
+    /// fore-aft symmetric modes, at every speed (so no speed is untied); the
+    /// names, which give such a mode both bogies, are the full path's.
     #[test]
     fn pencil_path_gives_the_full_paths_locus_on_the_full_vehicle() {
         assert_eq!(

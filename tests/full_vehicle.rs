@@ -728,8 +728,14 @@ fn full_vehicle_modes_are_named_by_body_and_motion() {
         "car-body bounce",
         "car-body pitch",
         "car-body yaw",
-        "front-bogie bounce",
-        "rear-bogie bounce",
+        // Each bogie mode comes twice (the bogies in and out of phase),
+        // sharing its energy between the bogies: both name it.
+        "front-bogie and rear-bogie bounce",
+        "front-bogie and rear-bogie bounce 2",
+        "front-bogie and rear-bogie pitch",
+        "front-bogie and rear-bogie pitch 2",
+        "front-bogie and rear-bogie yaw",
+        "front-bogie and rear-bogie yaw 2",
     ] {
         assert!(
             names.iter().any(|n| n == expected),

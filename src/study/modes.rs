@@ -221,36 +221,60 @@ pub fn classify(coordinates: &[CoordinateInfo], mode: &Mode) -> Classification {
     classify_on(coordinates, &body_names(coordinates), mode)
 }
 
+/// A second body that carries at least this fraction of the first body's
+/// kinetic energy in a mode names the mode too: the mode is one of both
+/// (the two bogies of a car move together in and out of phase, with equal
+/// energy by the car's fore-aft symmetry, or with any split when their
+/// frequencies nearly coincide), and a name by one of them would say
+/// whichever the last bits or the split of a near-repeated pair favour.
+pub const SHARED_MODE_RATIO: f64 = 0.5;
+
 /// Classifies a mode from the energy shares: the body carrying most of the
-/// kinetic energy (summed over its coordinates; a tie goes to the body
-/// whose name sorts first, so that the declaration order never matters),
-/// then, within it, the motion carrying most (summed over its coordinates
-/// of that motion). Lateral motion or roll dominant in a body that has
-/// both, each non-negligible in the shape (they couple), is a sway mode,
-/// lower or upper by the roll centre `h = Re(y / theta)` of that body;
-/// vertical motion dominant is bounce; otherwise the dominant motion names
-/// the mode (e.g. "roll" for roll without lateral motion).
+/// kinetic energy (summed over its coordinates), then, within it, the
+/// motion carrying most (summed over its coordinates of that motion). When
+/// the second body carries at least [`SHARED_MODE_RATIO`] of the first's
+/// energy, both name the mode (`front-bogie and rear-bogie bounce`, in name
+/// order, so that the declaration order never matters; the physics is that
+/// of the one with more energy).
+/// Lateral motion or roll dominant in a body that has both, each
+/// non-negligible in the shape (they couple), is a sway mode, lower or
+/// upper by the roll centre `h = Re(y / theta)` of that body; vertical
+/// motion dominant is bounce; otherwise the dominant motion names the mode
+/// (e.g. "roll" for roll without lateral motion).
 /// `bodies[i]` is the body of coordinate `i`.
 pub fn classify_on(coordinates: &[CoordinateInfo], bodies: &[&str], mode: &Mode) -> Classification {
     let share = |i: usize| mode.kinetic_energy_fractions.get(i).copied().unwrap_or(0.0);
     let groups = groups(bodies);
     let several = groups.len() > 1;
-    let (body_name, body) = groups
+    let mut by_energy: Vec<(&str, Vec<usize>, f64)> = groups
         .into_iter()
         .map(|(name, list)| {
             let energy: f64 = list.iter().map(|&i| share(i)).sum();
             (name, list, energy)
         })
-        .fold(
-            None,
-            |best: Option<(&str, Vec<usize>, f64)>, e| match best {
-                Some(b) if b.2 > e.2 || (b.2 == e.2 && b.0 <= e.0) => Some(b),
-                _ => Some(e),
-            },
-        )
-        .map(|(name, list, _)| (name, list))
+        .collect();
+    // Most energy first; equal energies in name order.
+    by_energy.sort_by(|a, b| b.2.total_cmp(&a.2).then(a.0.cmp(b.0)));
+    let shared = by_energy.len() > 1
+        && by_energy[0].2 > 0.0
+        && by_energy[1].2 >= SHARED_MODE_RATIO * by_energy[0].2;
+    let label = several.then(|| {
+        if shared {
+            let (a, b) = if by_energy[0].0 <= by_energy[1].0 {
+                (by_energy[0].0, by_energy[1].0)
+            } else {
+                (by_energy[1].0, by_energy[0].0)
+            };
+            format!("{} and {}", body_label(a), body_label(b))
+        } else {
+            body_label(by_energy[0].0)
+        }
+    });
+    let body = by_energy
+        .into_iter()
+        .next()
+        .map(|(_, list, _)| list)
         .unwrap_or_default();
-    let label = several.then(|| body_label(body_name));
     let (physics, roll_centre_height) = physics_within(coordinates, &body, mode, &share);
     Classification {
         body: label,
@@ -855,8 +879,9 @@ mod tests {
         assert_eq!(named[0].roll_centre_height, None);
     }
 
-    /// A tie in energy between two bodies goes to the name that sorts first,
-    /// whatever the order of declaration.
+    /// Two bodies sharing a mode's energy (the second with at least half the
+    /// first's) both name it, in name order, whatever the order of
+    /// declaration; a body with less names nothing.
     #[test]
     fn a_tie_between_bodies_does_not_depend_on_the_declaration_order() {
         let m = mode6(
@@ -866,7 +891,16 @@ mod tests {
         let coords = two_bodies();
         assert_eq!(
             classify_on(&coords, &TWO_BODIES, &m).body.as_deref(),
-            Some("car-body")
+            Some("car-body and front-bogie")
+        );
+        // Rounding-level differences are still a tie.
+        let rounded = mode6(
+            [0.0, 0.0, 0.0, 0.0, 1.0, 1.0],
+            [0.0, 0.0, 0.0, 0.0, 0.5 + 1e-13, 0.5 - 1e-13],
+        );
+        assert_eq!(
+            classify_on(&coords, &TWO_BODIES, &rounded).body.as_deref(),
+            Some("car-body and front-bogie")
         );
         // Swap the two bodies' names: the same energies, now the first
         // declared coordinate belongs to car_body.
@@ -882,7 +916,25 @@ mod tests {
             .collect();
         assert_eq!(
             classify_on(&coords, &swapped, &m).body.as_deref(),
-            Some("car-body")
+            Some("car-body and front-bogie")
+        );
+        // 0.35 against 0.65 is still shared (0.54 of it); 0.3 against 0.7 is not.
+        let split = mode6(
+            [0.0, 0.0, 0.0, 0.0, 1.0, 1.0],
+            [0.0, 0.0, 0.0, 0.0, 0.35, 0.65],
+        );
+        assert_eq!(
+            classify_on(&coords, &TWO_BODIES, &split).body.as_deref(),
+            Some("car-body and front-bogie")
+        );
+        let unequal = mode6(
+            [0.0, 0.0, 0.0, 0.0, 1.0, 1.0],
+            [0.0, 0.0, 0.0, 0.0, 0.3, 0.7],
+        );
+        let alone = classify_on(&coords, &TWO_BODIES, &unequal).body;
+        assert!(
+            alone.as_deref().is_some_and(|b| !b.contains(" and ")),
+            "{alone:?}"
         );
     }
 
