@@ -21,7 +21,19 @@
 
 use super::{FunctionPlan, StageValue};
 use crate::symbolic::{Context, ExprId, Node};
+use std::cmp::Reverse;
 use std::collections::{BTreeMap, BTreeSet, HashMap};
+
+/// Two terms of a sum, the smaller first.
+type Pair = (ExprId, ExprId);
+
+fn pair(a: ExprId, b: ExprId) -> Pair {
+    if a <= b {
+        (a, b)
+    } else {
+        (b, a)
+    }
+}
 
 /// Sums with more state-dependent terms than this are left as they are (the
 /// pair count grows as the square of the number of terms).
@@ -100,35 +112,67 @@ pub(crate) fn extract(
         }
     }
 
-    // Greedy pair extraction.
+    // Greedy pair extraction. The pair counts are kept up to date as pairs
+    // are extracted (only the sums that hold both terms change), ranked by
+    // count and then by pair, so the pick is the same as a recount of every
+    // sum at every step: the most frequent pair, the smallest among equals.
     // (symbol, the pair, first group that reads it, dependency level)
     let mut made: Vec<(ExprId, [ExprId; 2], usize, usize)> = Vec::new();
     let mut level: HashMap<ExprId, usize> = HashMap::new();
-    loop {
-        let mut counts: BTreeMap<(ExprId, ExprId), usize> = BTreeMap::new();
-        for c in &candidates {
-            let terms: Vec<ExprId> = c.terms.iter().copied().collect();
-            for (i, &a) in terms.iter().enumerate() {
-                for &b in &terms[i + 1..] {
-                    *counts.entry((a, b)).or_insert(0) += 1;
-                }
+    let mut counts: HashMap<Pair, usize> = HashMap::new();
+    for c in &candidates {
+        let terms: Vec<ExprId> = c.terms.iter().copied().collect();
+        for (i, &a) in terms.iter().enumerate() {
+            for &b in &terms[i + 1..] {
+                *counts.entry(pair(a, b)).or_insert(0) += 1;
             }
         }
-        // The most frequent pair, the smallest one among equals.
-        let best = counts.iter().filter(|&(_, &n)| n >= 2).fold(
-            None,
-            |best: Option<((ExprId, ExprId), usize)>, (&pair, &n)| match best {
-                Some((_, m)) if m >= n => best,
-                _ => Some((pair, n)),
-            },
-        );
-        let Some(((a, b), _)) = best else {
+    }
+    let mut ranked: BTreeSet<(Reverse<usize>, Pair)> =
+        counts.iter().map(|(&p, &n)| (Reverse(n), p)).collect();
+    fn bump(
+        p: Pair,
+        up: bool,
+        counts: &mut HashMap<Pair, usize>,
+        ranked: &mut BTreeSet<(Reverse<usize>, Pair)>,
+    ) {
+        let old = counts.get(&p).copied().unwrap_or(0);
+        let new = if up { old + 1 } else { old.saturating_sub(1) };
+        if old > 0 {
+            ranked.remove(&(Reverse(old), p));
+        }
+        if new > 0 {
+            counts.insert(p, new);
+            ranked.insert((Reverse(new), p));
+        } else {
+            counts.remove(&p);
+        }
+    }
+    loop {
+        let best = ranked
+            .iter()
+            .next()
+            .filter(|(Reverse(n), _)| *n >= 2)
+            .map(|&(_, p)| p);
+        let Some((a, b)) = best else {
             break;
         };
         let symbol = fresh_symbol(ctx, counter);
         let mut first_use = usize::MAX;
         for c in &mut candidates {
             if c.terms.contains(&a) && c.terms.contains(&b) {
+                let others: Vec<ExprId> = c
+                    .terms
+                    .iter()
+                    .copied()
+                    .filter(|&t| t != a && t != b)
+                    .collect();
+                bump(pair(a, b), false, &mut counts, &mut ranked);
+                for &t in &others {
+                    bump(pair(a, t), false, &mut counts, &mut ranked);
+                    bump(pair(b, t), false, &mut counts, &mut ranked);
+                    bump(pair(symbol, t), true, &mut counts, &mut ranked);
+                }
                 c.terms.remove(&a);
                 c.terms.remove(&b);
                 c.terms.insert(symbol);

@@ -1,7 +1,6 @@
 //! The arena: node storage, hash-consing and the symbol table.
 
-use std::collections::hash_map::DefaultHasher;
-use std::collections::HashMap;
+use rustc_hash::{FxHashMap, FxHasher};
 use std::hash::{Hash, Hasher};
 
 use super::node::{ExprId, Node, SymbolId, Undefined};
@@ -27,10 +26,10 @@ pub struct Context {
     /// Hash-consing index: node hash to the first node with that hash, and
     /// the rare further nodes sharing a hash. Keyed by hash rather than by
     /// node so that each node (a 10^5-operand sum, say) is stored once.
-    index: HashMap<u64, ExprId>,
-    collisions: HashMap<u64, Vec<ExprId>>,
+    index: FxHashMap<u64, ExprId>,
+    collisions: FxHashMap<u64, Vec<ExprId>>,
     names: Vec<String>,
-    symbol_ids: HashMap<String, SymbolId>,
+    symbol_ids: FxHashMap<String, SymbolId>,
     /// The node of each symbol, indexed by id.
     symbol_nodes: Vec<ExprId>,
     pub(super) zero: ExprId,
@@ -49,10 +48,10 @@ impl Context {
         let mut ctx = Context {
             nodes: Vec::new(),
             pairs: Vec::new(),
-            index: HashMap::new(),
-            collisions: HashMap::new(),
+            index: FxHashMap::default(),
+            collisions: FxHashMap::default(),
             names: Vec::new(),
-            symbol_ids: HashMap::new(),
+            symbol_ids: FxHashMap::default(),
             symbol_nodes: Vec::new(),
             zero: ExprId(0),
             one: ExprId(0),
@@ -83,7 +82,9 @@ impl Context {
     /// The handle of `node`, adding it if it is new. Callers pass nodes in
     /// canonical form (the constructors guarantee it).
     pub(super) fn intern(&mut self, node: Node) -> ExprId {
-        let mut hasher = DefaultHasher::new();
+        // FxHash: hash-consing needs speed, not resistance to chosen keys
+        // (collisions are resolved by comparing the nodes).
+        let mut hasher = FxHasher::default();
         node.hash(&mut hasher);
         self.intern_hashed(node, hasher.finish())
     }

@@ -1,6 +1,6 @@
 //! Symbolic differentiation.
 
-use std::collections::HashMap;
+use rustc_hash::FxHashMap as HashMap;
 
 use super::arena::Context;
 use super::node::{ExprId, Func, Node};
@@ -14,7 +14,7 @@ impl Context {
     /// otherwise `d(b^e) = b^e (e' ln b + e b'/b)`; `d abs(x) = x/abs(x)`,
     /// `d ramp(x) = heaviside(x)`, `d heaviside(x) = 0` (away from the kinks).
     pub fn diff(&mut self, e: ExprId, var: ExprId) -> ExprId {
-        let mut memo = HashMap::new();
+        let mut memo = HashMap::default();
         self.diff_memo(e, var, &mut memo)
     }
 

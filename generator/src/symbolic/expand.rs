@@ -1,6 +1,6 @@
 //! Distribution of products over sums, within a size budget.
 
-use std::collections::HashMap;
+use rustc_hash::FxHashMap as HashMap;
 
 use super::arena::{as_int_exponent, Context};
 use super::node::{ExprId, Node};
@@ -53,7 +53,7 @@ impl Context {
     /// bounded; `(a + b + c + d + e + f)^30` stays a power.
     pub fn expand(&mut self, e: ExprId) -> ExprId {
         let mut state = Expansion {
-            memo: HashMap::new(),
+            memo: HashMap::default(),
             work: 0,
         };
         self.expand_memo(e, &mut state, 0)

@@ -2,7 +2,7 @@
 //! (`x^a * x^b = x^(a+b)`), coefficient folding with an exact carrier for
 //! overflow, and sorting.
 
-use std::collections::HashMap;
+use rustc_hash::FxHashMap as HashMap;
 
 use super::arena::{as_int_exponent, Context};
 use super::node::{ExprId, Node};
@@ -98,7 +98,7 @@ impl Context {
         let mut coeff = 1.0;
         let mut big = 0u32;
         let mut bases: Vec<ExprId> = Vec::new();
-        let mut exps: HashMap<ExprId, Vec<ExprId>> = HashMap::new();
+        let mut exps: HashMap<ExprId, Vec<ExprId>> = HashMap::default();
         let one = self.one;
         let mut push = |b: ExprId, e: ExprId, bases: &mut Vec<ExprId>| {
             let entry = exps.entry(b).or_default();

@@ -7,7 +7,7 @@
 //! quadratic, which is why the parser gathers a whole `a + b - c ...` chain
 //! into one [`Context::sum`].)
 
-use std::collections::HashMap;
+use rustc_hash::FxHashMap as HashMap;
 
 use super::arena::Context;
 use super::node::{ExprId, Node};
@@ -54,7 +54,7 @@ impl Context {
         }
         // Terms grouped by their non-constant part; constants use `one`.
         let mut order: Vec<ExprId> = Vec::new();
-        let mut coeffs: HashMap<ExprId, f64> = HashMap::new();
+        let mut coeffs: HashMap<ExprId, f64> = HashMap::default();
         for t in flat {
             let (c, rest) = self.split_term(t);
             self.add_coeff(&mut order, &mut coeffs, rest, c);

@@ -2,7 +2,8 @@
 //! substitution. The read-only passes allocate per call (a visited bitmap and
 //! a stack), never per node.
 
-use std::collections::{BTreeMap, BTreeSet, HashMap};
+use rustc_hash::FxHashMap as HashMap;
+use std::collections::{BTreeMap, BTreeSet};
 
 use super::arena::Context;
 use super::node::{ExprId, Node};
@@ -30,7 +31,7 @@ impl Context {
     /// a constant operation undefined (`1/x` with `x -> 0`) gives an
     /// undefined result (see [`Context::is_undefined`]).
     pub fn substitute(&mut self, e: ExprId, map: &BTreeMap<ExprId, ExprId>) -> ExprId {
-        let mut memo = HashMap::new();
+        let mut memo = HashMap::default();
         self.substitute_memo(e, map, &mut memo)
     }
 
@@ -119,7 +120,7 @@ mod tests {
         let e1 = p(&mut c, "sin(x + y)*(x + y)");
         let e2 = p(&mut c, "x + y + 1");
         let order = c.topo_order(&[e1, e2]);
-        let mut pos = HashMap::new();
+        let mut pos = HashMap::default();
         for (i, n) in order.iter().enumerate() {
             assert!(pos.insert(*n, i).is_none(), "node twice");
         }
