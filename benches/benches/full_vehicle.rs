@@ -193,4 +193,19 @@ mod locus_1000_speeds {
         let speeds = speeds();
         b.bench(|| paper_locus(black_box(&speeds)));
     }
+
+    /// What `monorail locus full_vehicle` computes after loading: the
+    /// session's compiled matrices, the speeds over the cores, tracking,
+    /// naming and the `Vx -> infinity` limit.
+    #[divan::bench(sample_count = 10)]
+    fn full_vehicle_as_monorail_locus(b: divan::Bencher) {
+        let s = monorail::session::Session::open(Some("full_vehicle"), &[]).unwrap();
+        let speeds = speeds();
+        b.bench(|| {
+            monorail::analysis::locus_analysis(&s, black_box(&speeds))
+                .unwrap()
+                .tracks
+                .len()
+        });
+    }
 }

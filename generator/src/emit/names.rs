@@ -88,22 +88,32 @@ pub(crate) fn ident(name: &str) -> Ident {
 #[derive(Clone)]
 pub(crate) struct Namer {
     taken: BTreeSet<String>,
+    /// Per prefix, a range `[lo, hi)` of numbers known to be taken (names
+    /// are never released), so that a long run of fresh names does not scan
+    /// from the start every time.
+    taken_runs: std::collections::HashMap<String, (usize, usize)>,
 }
 
 impl Namer {
     pub(crate) fn new<'a>(taken: impl IntoIterator<Item = &'a str>) -> Self {
         Namer {
             taken: taken.into_iter().map(|s| ident(s).to_string()).collect(),
+            taken_runs: std::collections::HashMap::new(),
         }
     }
 
-    /// `prefix` followed by the smallest free number, e.g. `t12`.
+    /// `prefix` followed by the smallest free number from `start`, e.g. `t12`.
     pub(crate) fn fresh(&mut self, prefix: &str, start: usize) -> Ident {
-        let mut n = start;
+        let run = self.taken_runs.get(prefix).copied();
+        let inside = run.filter(|&(lo, hi)| (lo..=hi).contains(&start));
+        let mut n = inside.map_or(start, |(_, hi)| hi);
         loop {
             let candidate = format!("{prefix}{n}");
             if !self.taken.contains(&candidate) {
                 self.taken.insert(candidate.clone());
+                // Every number from `start` (or the known run) to `n` is taken now.
+                let lo = inside.map_or(start, |(lo, _)| lo);
+                self.taken_runs.insert(prefix.to_string(), (lo, n + 1));
                 return Ident::new(&candidate, Span::call_site());
             }
             n += 1;

@@ -81,6 +81,13 @@ impl Context {
     /// parents; deterministic (depth-first, operands in order).
     pub fn topo_order(&self, roots: &[ExprId]) -> Vec<ExprId> {
         let mut seen = vec![false; self.len()];
+        self.topo_order_unseen(roots, &mut seen)
+    }
+
+    /// [`Context::topo_order`] of the nodes not yet marked in `seen` (one
+    /// flag per node of the arena, as long as [`Context::len`]), marking
+    /// them: successive calls with one `seen` visit every node once in all.
+    pub fn topo_order_unseen(&self, roots: &[ExprId], seen: &mut [bool]) -> Vec<ExprId> {
         let mut out = Vec::new();
         // (node, next operand to visit)
         let mut stack: Vec<(ExprId, usize)> = Vec::new();
