@@ -14,7 +14,6 @@ use runtime::input::GuidewayInput;
 use runtime::locus::{check_speeds, match_to_tracks, track, Locus};
 use runtime::modal::{modes, state_matrix, ModalError, Mode};
 use runtime::simulate::{equilibrium_state, simulate, SimulationOptions, SimulationResult};
-use runtime::CoordinateInfo;
 
 /// Largest number of speeds a sweep may have (a guard against `--step 1e-9`).
 pub const MAX_SWEEP_POINTS: usize = 100_000;
@@ -131,10 +130,7 @@ pub fn modal_analysis(s: &Session, speed: f64) -> Result<ModalAnalysis, CommandE
     let system = linear_system(s, speed)?;
     let a = system.state_matrix()?;
     let coordinates = s.coordinates();
-    let modes = name_modes(
-        &coordinates,
-        stable_modes(&coordinates, &a, &system.masses())?,
-    );
+    let modes = name_modes(&coordinates, modes(&a, &system.masses())?);
     Ok(ModalAnalysis {
         system,
         state_matrix: a,
@@ -224,59 +220,17 @@ pub struct LocusAnalysis {
     pub limit: Vec<LimitPole>,
 }
 
-/// Relative difference under which the kinetic energies of two bodies are
-/// a tie (see [`body_tie`]).
-const BODY_TIE_TOLERANCE: f64 = 1e-6;
-
-/// Whether the two bodies carrying most of a mode's kinetic energy carry
-/// the same within [`BODY_TIE_TOLERANCE`]: by a vehicle's fore-aft symmetry
-/// the two bogies do in some modes; the naming names both then
-/// (`study::modes::classify_on`, `SHARED_MODE_RATIO`), so that no name
-/// depends on the algorithm's rounding.
-pub fn body_tie(coordinates: &[CoordinateInfo], mode: &Mode) -> bool {
-    let mut by_body: Vec<(&str, f64)> = Vec::new();
-    for (c, share) in coordinates.iter().zip(&mode.kinetic_energy_fractions) {
-        match by_body.iter_mut().find(|(b, _)| *b == c.body) {
-            Some(entry) => entry.1 += share,
-            None => by_body.push((&c.body, *share)),
-        }
-    }
-    let mut first = 0.0f64;
-    let mut second = 0.0f64;
-    for &(_, e) in &by_body {
-        if e > first {
-            second = first;
-            first = e;
-        } else if e > second {
-            second = e;
-        }
-    }
-    by_body.len() > 1 && first - second <= BODY_TIE_TOLERANCE * first
-}
-
-/// The modes of the state matrix `a` as every analysis names them: the
-/// quadratic-pencil path ([`modes`]). Its names equal the full path's
-/// ([`runtime::modal::modes_full`], tested on every shipped spec) because a
-/// mode shared by two bodies is named by both, not decided by rounding.
-pub fn stable_modes(
-    _coordinates: &[CoordinateInfo],
-    a: &DMatrix<f64>,
-    masses: &[f64],
-) -> Result<Vec<Mode>, ModalError> {
-    modes(a, masses)
-}
-
 /// Speeds per parallel task of [`sweep_parallel`]: a mode analysis takes a
 /// few microseconds, so a task of fewer speeds would cost more in
 /// scheduling than it saves.
 const SPEEDS_PER_TASK: usize = 64;
 
-/// The sweep of `speeds`: each speed's [`stable_modes`] of
+/// The sweep of `speeds`: each speed's [`modes`] (the quadratic-pencil
+/// path; its names equal the full path's, tested on every shipped spec) of
 /// `state_matrix_at(speed)`, followed from speed to speed by [`track`], in
 /// order. An error is the one of the first failing speed.
 pub fn sweep_serial<F>(
     speeds: &[f64],
-    coordinates: &[CoordinateInfo],
     masses: &[f64],
     state_matrix_at: F,
 ) -> Result<Locus, ModalError>
@@ -286,7 +240,7 @@ where
     check_speeds(speeds)?;
     let per_speed = speeds
         .iter()
-        .map(|&v| stable_modes(coordinates, &state_matrix_at(v)?, masses))
+        .map(|&v| modes(&state_matrix_at(v)?, masses))
         .collect::<Result<Vec<_>, _>>()?;
     track(speeds, per_speed)
 }
@@ -299,7 +253,6 @@ where
 /// failing speed, as in the serial sweep.
 pub fn sweep_parallel<F>(
     speeds: &[f64],
-    coordinates: &[CoordinateInfo],
     masses: &[f64],
     state_matrix_at: F,
 ) -> Result<Locus, ModalError>
@@ -310,7 +263,7 @@ where
     let results: Vec<Result<Vec<Mode>, ModalError>> = speeds
         .par_iter()
         .with_min_len(SPEEDS_PER_TASK)
-        .map(|&v| stable_modes(coordinates, &state_matrix_at(v)?, masses))
+        .map(|&v| modes(&state_matrix_at(v)?, masses))
         .collect();
     let per_speed = results.into_iter().collect::<Result<Vec<_>, _>>()?;
     track(speeds, per_speed)
@@ -349,8 +302,8 @@ pub fn locus_analysis(s: &Session, speeds: &[f64]) -> Result<LocusAnalysis, Comm
     let reference = linear_system(s, first)?;
     let coords = s.coordinates();
     let masses = reference.masses();
-    let locus = sweep_parallel(speeds, &coords, &masses, |v| sweep_state_matrix(s, v))?;
-    let limit_modes = stable_modes(&coords, &reference.limit_state_matrix()?, &masses)?;
+    let locus = sweep_parallel(speeds, &masses, |v| sweep_state_matrix(s, v))?;
+    let limit_modes = modes(&reference.limit_state_matrix()?, &masses)?;
     let matched = match_to_tracks(&locus, &limit_modes);
     let tracks = name_tracks(&coords, locus);
     let limit = matched
@@ -408,6 +361,37 @@ mod tests {
     use crate::study::modes::NamedTrack;
     use runtime::locus::sweep;
     use runtime::modal::modes_full;
+    use runtime::CoordinateInfo;
+
+    /// Relative difference under which the kinetic energies of two bodies are
+    /// a tie (see [`body_tie`]).
+    const BODY_TIE_TOLERANCE: f64 = 1e-6;
+
+    /// Whether the two bodies carrying most of a mode's kinetic energy carry
+    /// the same within [`BODY_TIE_TOLERANCE`]: by a vehicle's fore-aft symmetry
+    /// the two bogies do in some modes; the naming names both then
+    /// (`study::modes::classify_on`, `SHARED_MODE_RATIO`), so that no name
+    /// depends on the algorithm's rounding.
+    fn body_tie(coordinates: &[CoordinateInfo], mode: &Mode) -> bool {
+        let mut by_body: Vec<(&str, f64)> = Vec::new();
+        for (c, share) in coordinates.iter().zip(&mode.kinetic_energy_fractions) {
+            match by_body.iter_mut().find(|(b, _)| *b == c.body) {
+                Some(entry) => entry.1 += share,
+                None => by_body.push((&c.body, *share)),
+            }
+        }
+        let mut first = 0.0f64;
+        let mut second = 0.0f64;
+        for &(_, e) in &by_body {
+            if e > first {
+                second = first;
+                first = e;
+            } else if e > second {
+                second = e;
+            }
+        }
+        by_body.len() > 1 && first - second <= BODY_TIE_TOLERANCE * first
+    }
 
     fn session(spec: &str) -> Session {
         Session::open(Some(spec), &[]).unwrap()
@@ -482,7 +466,7 @@ mod tests {
         let speeds = grid(step);
         let coords = s.coordinates();
         let m = masses(&s);
-        let fast = sweep_serial(&speeds, &coords, &m, |v| state_matrix_at(&s, v)).unwrap();
+        let fast = sweep_serial(&speeds, &m, |v| state_matrix_at(&s, v)).unwrap();
         let full = full_path_locus(&s, &speeds);
         assert_same_named_locus(
             &name_tracks(&coords, full),
@@ -576,10 +560,8 @@ mod tests {
                 .map(|i| 4.0 + 26.0 * f64::from(i) / 699.0)
                 .collect();
             let m = masses(&s);
-            let coords = s.coordinates();
-            let serial = sweep_serial(&speeds, &coords, &m, |v| state_matrix_at(&s, v)).unwrap();
-            let parallel =
-                sweep_parallel(&speeds, &coords, &m, |v| state_matrix_at(&s, v)).unwrap();
+            let serial = sweep_serial(&speeds, &m, |v| state_matrix_at(&s, v)).unwrap();
+            let parallel = sweep_parallel(&speeds, &m, |v| state_matrix_at(&s, v)).unwrap();
             assert_eq!(serial, parallel, "{spec}");
             // Without ties (one body) the runtime's own serial sweep too.
             if spec == "paper" {
@@ -595,11 +577,11 @@ mod tests {
         };
         let speeds: Vec<f64> = (1..=500).map(f64::from).collect();
         assert!(matches!(
-            sweep_parallel(&speeds, &[], &[1.0], failing),
+            sweep_parallel(&speeds, &[1.0], failing),
             Err(ModalError::StateMatrix { speed, .. }) if speed == 1.0
         ));
         assert!(matches!(
-            sweep_parallel(&[], &[], &[1.0], failing),
+            sweep_parallel(&[], &[1.0], failing),
             Err(ModalError::Empty { .. })
         ));
     }

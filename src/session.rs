@@ -117,6 +117,30 @@ impl Session {
             .collect()
     }
 
+    /// Every parameter of the spec at `params` (in
+    /// [`CompiledSpec::parameter_names`] order) and every derived definition
+    /// evaluated from them, by name; a definition that does not evaluate is
+    /// named in the error.
+    pub fn parameter_values(&self, params: &[f64]) -> Result<BTreeMap<String, f64>, String> {
+        let d = &self.derivation;
+        let mut values: BTreeMap<String, f64> = self
+            .compiled
+            .parameter_names()
+            .iter()
+            .cloned()
+            .zip(params.iter().copied())
+            .collect();
+        for def in &d.definitions {
+            let value = d
+                .vehicle
+                .ctx
+                .eval(def.expr, &|n| values.get(n).copied())
+                .map_err(|e| format!("{} does not evaluate: {e}", def.name))?;
+            values.insert(def.name.clone(), value);
+        }
+        Ok(values)
+    }
+
     /// The geometry of every tyre of the session's spec at equilibrium: contact
     /// and radial direction evaluated at the session's parameters (`--set`
     /// included) with every coordinate, rate and input at zero. A tyre whose
@@ -124,19 +148,9 @@ impl Session {
     pub fn tyre_geometry(&self) -> Vec<TyreGeometry> {
         let s = self;
         let d = &s.derivation;
-        let mut values: BTreeMap<String, f64> = s
-            .compiled
-            .parameter_names()
-            .iter()
-            .cloned()
-            .zip(s.params.iter().copied())
-            .collect();
-        for def in &d.definitions {
-            let Ok(value) = d.vehicle.ctx.eval(def.expr, &|n| values.get(n).copied()) else {
-                return Vec::new();
-            };
-            values.insert(def.name.clone(), value);
-        }
+        let Ok(values) = s.parameter_values(&s.params) else {
+            return Vec::new();
+        };
         let v = &d.vehicle;
         let at_rest = |n: &str| {
             v.coordinates

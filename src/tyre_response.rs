@@ -10,7 +10,6 @@
 use crate::error::CommandError;
 use crate::session::Session;
 use nalgebra::{Complex, DVector};
-use std::collections::BTreeMap;
 
 /// The two tyre forces a response is given for.
 pub const QUANTITIES: [&str; 2] = ["radial_force", "lateral_force"];
@@ -61,22 +60,8 @@ impl ForceRow {
 /// `rows[tyre][quantity]` with the quantities of [`QUANTITIES`].
 pub fn force_rows(s: &Session, speed: f64) -> Result<Vec<[ForceRow; 2]>, CommandError> {
     let params = s.params_at_speed(speed)?;
+    let mut values = s.parameter_values(&params).map_err(CommandError::Failed)?;
     let mut d = s.derivation.clone();
-    let mut values: BTreeMap<String, f64> = s
-        .compiled
-        .parameter_names()
-        .iter()
-        .cloned()
-        .zip(params.iter().copied())
-        .collect();
-    for def in &d.definitions {
-        let value = d
-            .vehicle
-            .ctx
-            .eval(def.expr, &|n| values.get(n).copied())
-            .map_err(|e| CommandError::Failed(format!("{} does not evaluate: {e}", def.name)))?;
-        values.insert(def.name.clone(), value);
-    }
     let model = d
         .model(1)
         .ok_or_else(|| CommandError::Failed("the spec has no model 1".into()))?;

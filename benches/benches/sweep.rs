@@ -93,14 +93,9 @@ fn generated_sweep_full(speeds: &[f64], masses: &[f64]) -> Locus {
 }
 
 /// The pencil path with the speeds spread over the cores.
-/// As `monorail locus` computes it (`analysis::sweep_parallel`, with its
-/// body-tie check; the paper spec has one body).
-fn generated_sweep_parallel(
-    speeds: &[f64],
-    coordinates: &[CoordinateInfo],
-    masses: &[f64],
-) -> Locus {
-    sweep_parallel(speeds, coordinates, masses, |v| {
+/// As `monorail locus` computes it (`analysis::sweep_parallel`).
+fn generated_sweep_parallel(speeds: &[f64], masses: &[f64]) -> Locus {
+    sweep_parallel(speeds, masses, |v| {
         generated_state_matrix(&mut Params::default(), v)
     })
     .unwrap()
@@ -132,7 +127,7 @@ fn main() {
     let coords = coordinates();
     let full = named(&coords, generated_sweep_full(&speeds, &masses));
     let fast = named(&coords, a.clone());
-    assert_eq!(generated_sweep_parallel(&speeds, &coords, &masses), a);
+    assert_eq!(generated_sweep_parallel(&speeds, &masses), a);
     assert_eq!(full.len(), fast.len());
     for (tf, tp) in full.iter().zip(&fast) {
         assert_eq!(tf.name, tp.name);
@@ -176,7 +171,7 @@ mod sweep_1000_speeds {
         b.bench(|| {
             named(
                 &coords,
-                generated_sweep_parallel(black_box(&speeds), &coords, &masses),
+                generated_sweep_parallel(black_box(&speeds), &masses),
             )
         });
     }
