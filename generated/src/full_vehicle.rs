@@ -1247,8 +1247,8 @@ impl Model1 {
         let s40 = p.csy * y_cbdot + p.ksy * y_cb;
         let s41 = k[14] * theta_cbdot + k[15] * theta_cb;
         let s42 = k[16] * theta_cbdot + k[17] * theta_cb;
-        let s43 = k[18] * phi_cbdot + k[19] * phi_cb;
-        let s44 = -k[16] * theta_cbdot - k[17] * theta_cb;
+        let s43 = -k[16] * theta_cbdot - k[17] * theta_cb;
+        let s44 = k[18] * phi_cbdot + k[19] * phi_cb;
         let s45 = -k[18] * phi_cbdot - k[19] * phi_cb;
         let s46 = -p.csz * z_fbdot - p.ksz * z_fb;
         let s47 = -k[10] * psi_cbdot - k[11] * psi_cb;
@@ -1259,16 +1259,16 @@ impl Model1 {
         let s52 = -p.csz * z_rbdot - p.ksz * z_rb;
         let s53 = p.csz * z_cbdot + s27;
         let s54 = s30 - p.lb * phi_cb;
-        let s55 = p.lb * phi_cb + s31;
-        let s56 = s32 - p.lb * phi_cbdot;
+        let s55 = s32 - p.lb * phi_cbdot;
+        let s56 = p.lb * phi_cb + s31;
         let s57 = p.lb * phi_cbdot + s33;
         let s58 = s26 + s38;
         let s59 = s26 + s47;
         let s60 = s40 + s41;
-        let s61 = s43 + s52;
+        let s61 = s44 + s52;
         let s62 = s45 + s46;
         let s63 = s53 + s42;
-        let s64 = s53 + s44;
+        let s64 = s53 + s43;
         let t28 = phi_fb * k[125];
         let t29 = phi_fbdot * k[125];
         let t30 = p.lb * psi_cb + theta_fb * k[126] - y_fb + s28;
@@ -1582,8 +1582,8 @@ impl Model1 {
         let s40 = p.csy * y_cbdot + p.ksy * y_cb;
         let s41 = k[14] * theta_cbdot + k[15] * theta_cb;
         let s42 = k[16] * theta_cbdot + k[17] * theta_cb;
-        let s43 = k[18] * phi_cbdot + k[19] * phi_cb;
-        let s44 = -k[16] * theta_cbdot - k[17] * theta_cb;
+        let s43 = -k[16] * theta_cbdot - k[17] * theta_cb;
+        let s44 = k[18] * phi_cbdot + k[19] * phi_cb;
         let s45 = -k[18] * phi_cbdot - k[19] * phi_cb;
         let s46 = -p.csz * z_fbdot - p.ksz * z_fb;
         let s47 = -k[10] * psi_cbdot - k[11] * psi_cb;
@@ -1594,16 +1594,16 @@ impl Model1 {
         let s52 = -p.csz * z_rbdot - p.ksz * z_rb;
         let s53 = p.csz * z_cbdot + s27;
         let s54 = s30 - p.lb * phi_cb;
-        let s55 = p.lb * phi_cb + s31;
-        let s56 = s32 - p.lb * phi_cbdot;
+        let s55 = s32 - p.lb * phi_cbdot;
+        let s56 = p.lb * phi_cb + s31;
         let s57 = p.lb * phi_cbdot + s33;
         let s58 = s26 + s38;
         let s59 = s26 + s47;
         let s60 = s40 + s41;
-        let s61 = s43 + s52;
+        let s61 = s44 + s52;
         let s62 = s45 + s46;
         let s63 = s53 + s42;
-        let s64 = s53 + s44;
+        let s64 = s53 + s43;
         let t28 = phi_fb * k[125];
         let t29 = phi_fbdot * k[125];
         let t30 = p.lb * psi_cb + theta_fb * k[126] - y_fb + s28;
@@ -1631,7 +1631,7 @@ impl Model1 {
             },
             ::runtime::ElementOutput {
                 deflection: t33 + theta_fb * p.ys + s54,
-                rate: t34 + theta_fbdot * p.ys + s56,
+                rate: t34 + theta_fbdot * p.ys + s55,
                 force: -(k[16] * theta_fbdot + k[17] * theta_fb + s64 + s62),
             },
             ::runtime::ElementOutput {
@@ -1646,7 +1646,7 @@ impl Model1 {
             },
             ::runtime::ElementOutput {
                 deflection: p.ys * (theta_cb - theta_fb) + s54,
-                rate: p.ys * (theta_cbdot - theta_fbdot) + s56,
+                rate: p.ys * (theta_cbdot - theta_fbdot) + s55,
                 force: -(s63 - k[16] * theta_fbdot - k[17] * theta_fb + s62),
             },
             ::runtime::ElementOutput {
@@ -1665,7 +1665,7 @@ impl Model1 {
                 force: t39,
             },
             ::runtime::ElementOutput {
-                deflection: t33 + theta_rb * p.ys + s55,
+                deflection: t33 + theta_rb * p.ys + s56,
                 rate: t34 + theta_rbdot * p.ys + s57,
                 force: -(k[16] * theta_rbdot + k[17] * theta_rb + s64 + s61),
             },
@@ -1680,7 +1680,7 @@ impl Model1 {
                 force: t39,
             },
             ::runtime::ElementOutput {
-                deflection: p.ys * (theta_cb - theta_rb) + s55,
+                deflection: p.ys * (theta_cb - theta_rb) + s56,
                 rate: p.ys * (theta_cbdot - theta_rbdot) + s57,
                 force: -(s63 - k[16] * theta_rbdot - k[17] * theta_rb + s61),
             },

@@ -155,13 +155,14 @@ pub(crate) fn derive_elements(
                     .iter()
                     .flat_map(|q| [(q.q, zero), (q.qdot, zero)])
                     .collect();
-                generalised_force = generalised_force
-                    .iter()
-                    .map(|&g| ctx.taylor1(g, &point))
-                    .collect();
-                deflection = ctx.taylor1(deflection, &point);
-                rate = ctx.taylor1(rate, &point);
-                resisting = ctx.taylor1(resisting, &point);
+                // One expansion of all of them: they share the element's force.
+                let mut all = generalised_force.clone();
+                all.extend([deflection, rate, resisting]);
+                let mut linear = ctx.taylor1_many(&all, &point);
+                resisting = linear.pop().unwrap_or(resisting);
+                rate = linear.pop().unwrap_or(rate);
+                deflection = linear.pop().unwrap_or(deflection);
+                generalised_force = linear;
             }
             let force = match e.kind {
                 ElementKind::SpringDamper => resisting,

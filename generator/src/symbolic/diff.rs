@@ -18,7 +18,12 @@ impl Context {
         self.diff_memo(e, var, &mut memo)
     }
 
-    fn diff_memo(&mut self, e: ExprId, var: ExprId, memo: &mut HashMap<ExprId, ExprId>) -> ExprId {
+    pub(super) fn diff_memo(
+        &mut self,
+        e: ExprId,
+        var: ExprId,
+        memo: &mut HashMap<ExprId, ExprId>,
+    ) -> ExprId {
         if let Some(&d) = memo.get(&e) {
             return d;
         }

@@ -35,7 +35,7 @@ impl Context {
         self.substitute_memo(e, map, &mut memo)
     }
 
-    fn substitute_memo(
+    pub(super) fn substitute_memo(
         &mut self,
         e: ExprId,
         map: &BTreeMap<ExprId, ExprId>,
