@@ -14,6 +14,7 @@
 // Test helpers outside test functions may unwrap: a failure is a test failure.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+use monorail::comfort::speed_model;
 use monorail::commands::frf::{tyre_responses, TyreResponseOut};
 use monorail::session::Session;
 
@@ -43,7 +44,8 @@ fn tyre_forces_vanish_quasi_statically_and_approach_the_tyre_alone_at_high_frequ
     let s = Session::open(Some("paper"), &[]).unwrap();
     let speed = 20.0;
     let f = [1e-4, 500.0];
-    let r = tyre_responses(&s, speed, &f).unwrap();
+    let m = speed_model(&s, speed).unwrap();
+    let r = tyre_responses(&s, &m, &f).unwrap();
     // Every tyre, both forces, each surface.
     assert_eq!(r.len(), 6 * 2 * 2);
     let (kq, cq) = (parameter(&s, "kq"), parameter(&s, "cq"));

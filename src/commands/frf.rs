@@ -6,7 +6,7 @@
 //! Vx)`); Bode plots as SVG, data as CSV/JSON (`docs/comfort.md`).
 
 use super::CommandError;
-use crate::comfort::{points_of, speed_model, surfaces, BodyPoint};
+use crate::comfort::{points_of, speed_model, surfaces, BodyPoint, SpeedModel};
 use crate::report::output::to_json;
 use crate::report::plot::{line_chart, LineChart, Series};
 use crate::report::write_file_noting;
@@ -100,10 +100,10 @@ pub struct FrfOut {
 /// response and each tyre's own delayed input.
 pub fn tyre_responses(
     s: &Session,
-    speed: f64,
+    m: &SpeedModel,
     f: &[f64],
 ) -> Result<Vec<TyreResponseOut>, CommandError> {
-    let m = speed_model(s, speed)?;
+    let speed = m.speed;
     let rows = crate::tyre_response::force_rows(s, speed)?;
     let tyres = s.tyres();
     let mut out = Vec::new();
@@ -139,11 +139,10 @@ pub fn tyre_responses(
 /// The responses of the session's spec.
 pub fn responses(
     s: &Session,
-    speed: f64,
+    m: &SpeedModel,
     points: &[BodyPoint],
     f: &[f64],
 ) -> Result<Vec<ResponseOut>, CommandError> {
-    let m = speed_model(s, speed)?;
     let coordinates = s.coordinates();
     let mut out = Vec::new();
     let surfaces = surfaces(s)?;
@@ -203,10 +202,12 @@ pub fn run(
     let f: Vec<f64> = (0..n)
         .map(|k| args.from_hz * (args.to_hz / args.from_hz).powf(k as f64 / (n - 1) as f64))
         .collect();
+    // Model 1 at the speed, built once for both kinds of curve.
+    let m = speed_model(&s, args.speed)?;
     let out = FrfOut {
         speed: args.speed,
-        responses: responses(&s, args.speed, &points, &f)?,
-        tyres: tyre_responses(&s, args.speed, &f)?,
+        responses: responses(&s, &m, &points, &f)?,
+        tyres: tyre_responses(&s, &m, &f)?,
         frequencies: f,
     };
     let mut notes = String::new();

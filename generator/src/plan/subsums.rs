@@ -77,17 +77,12 @@ pub(crate) fn extract(
 
     // Every state-dependent sum, in a deterministic order (children first).
     let mut candidates: Vec<Candidate> = Vec::new();
-    let mut index: HashMap<ExprId, usize> = HashMap::new();
     // The roots come in group order, so the first root to reach a node is
-    // the first group that reads it: each node is visited once, at that root.
+    // the first group that reads it: each node is visited once, at that root,
+    // and that group is its first use.
     let mut seen = vec![false; ctx.len()];
     for &(g, root) in &roots {
         for e in ctx.topo_order_unseen(&[root], &mut seen) {
-            if let Some(&i) = index.get(&e) {
-                let c: &mut Candidate = &mut candidates[i];
-                c.first_use = c.first_use.min(g);
-                continue;
-            }
             let Node::Add(children) = ctx.node(e) else {
                 continue;
             };
@@ -105,7 +100,6 @@ pub(crate) fn extract(
             if terms.len() < 2 || terms.len() > MAX_TERMS {
                 continue;
             }
-            index.insert(e, candidates.len());
             candidates.push(Candidate {
                 node: e,
                 constant,
