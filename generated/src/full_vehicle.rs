@@ -4339,8 +4339,8 @@ impl Model2 {
             finite("constant 1 of model 2", p.Hq + p.hb)?,
             finite("constant 2 of model 2", -p.Hr - p.hb)?,
             finite("constant 3 of model 2", p.Hr + p.hb)?,
-            finite("constant 4 of model 2", -p.B)?,
-            finite("constant 5 of model 2", -p.hb)?,
+            finite("constant 4 of model 2", -p.hb)?,
+            finite("constant 5 of model 2", -p.B)?,
             finite("constant 6 of model 2", t0)?,
             finite("constant 7 of model 2", p.zs - p.hc)?,
             finite("constant 8 of model 2", t1)?,
@@ -4498,268 +4498,142 @@ impl Model2 {
         let t24 = 1.0_f64 / (t23.powi(2) * t13 + t15).sqrt();
         let t25 = psi_rb.sin();
         let t26 = 1.0_f64 / (t25.powi(2) * t19 + t21).sqrt();
-        let t27 = theta_fb.cos();
-        let t28 = theta_fb.sin();
-        let t29 = t11 * t14 * t27 + t23 * t28;
-        let t30 = -(p.hb * t29);
-        let t31 = p.a * t23 * t12;
-        let t32 = t11 * t23 * t28 + t14 * t27;
-        let t33 = -(p.b * t32);
-        let t34 = p.b * t32;
-        let t35 = -(p.a * t23 * t12);
-        let t36 = k[0] * t29;
-        let t37 = t12 * t27 * k[0];
-        let t38 = theta_rb.cos();
-        let t39 = theta_rb.sin();
-        let t40 = t17 * t20 * t38 + t25 * t39;
-        let t41 = -(p.hb * t40);
-        let t42 = p.a * t25 * t18;
-        let t43 = t17 * t25 * t39 + t20 * t38;
-        let t44 = -(p.b * t43);
-        let t45 = p.b * t43;
-        let t46 = -(p.a * t25 * t18);
-        let t47 = k[0] * t40;
-        let t48 = t18 * t38 * k[0];
+        let t27 = k[4] - z_fb;
+        let t28 = theta_fbdot * t12 * t14 - phi_fbdot * t23;
+        let t29 = k[4] - z_rb;
+        let t30 = theta_rbdot * t18 * t20 - phi_rbdot * t25;
+        let t31 = psi_fbdot - theta_fbdot * t11;
+        let t32 = k[5] - y_fb;
+        let t33 = p.B - y_fb;
+        let t34 = psi_rbdot - theta_rbdot * t17;
+        let t35 = k[5] - y_rb;
+        let t36 = p.B - y_rb;
+        let t37 = theta_fb.cos();
+        let t38 = theta_fb.sin();
+        let t39 = t11 * t14 * t37 + t23 * t38;
+        let t40 = -(p.hb * t39);
+        let t41 = -(p.hb * (t11 * t23 * t37 - t38 * t14));
+        let t42 = k[0] * t39;
+        let t43 = t12 * t37 * k[0];
+        let t44 = theta_rb.cos();
+        let t45 = theta_rb.sin();
+        let t46 = t17 * t20 * t44 + t25 * t45;
+        let t47 = -(p.hb * t46);
+        let t48 = -(p.hb * (t17 * t25 * t44 - t45 * t20));
+        let t49 = k[0] * t46;
+        let t50 = t18 * t44 * k[0];
         let s16 = t16 * (p.Vx * t11 + z_fbdot * t12 * t14);
         let s17 = t22 * (p.Vx * t17 + z_rbdot * t18 * t20);
         let s18 = t12 * (t24 * (y_fbdot * t14 - p.Vx * t23));
         let s19 = t18 * (t26 * (y_rbdot * t20 - p.Vx * t25));
-        let s20 = p.a * t12 * t14 + t30;
-        let s21 = t30 - p.a * t12 * t14;
-        let s22 = t31 + t33;
-        let s23 = t31 + t34;
-        let s24 = t35 + t33;
-        let s25 = t35 + t34;
-        let s26 = p.ag * t12 * t14 + t36;
-        let s27 = t36 - p.ag * t12 * t14;
-        let s28 = t37 - p.ag * t11;
-        let s29 = p.ag * t11 + t37;
-        let s30 = p.a * t18 * t20 + t41;
-        let s31 = t41 - p.a * t18 * t20;
-        let s32 = t42 + t44;
-        let s33 = t42 + t45;
-        let s34 = t46 + t44;
-        let s35 = t46 + t45;
-        let s36 = p.ag * t18 * t20 + t47;
-        let s37 = t47 - p.ag * t18 * t20;
-        let s38 = t48 - p.ag * t17;
-        let s39 = p.ag * t17 + t48;
-        let s40 = psi_fbdot * t11 * (p.B + y_fb) * t16 + s16;
-        let s41 = psi_fbdot * t11 * t16 * (k[4] + y_fb) + s16;
-        let s42 = psi_rbdot * t17 * (p.B + y_rb) * t22 + s17;
-        let s43 = psi_rbdot * t17 * t22 * (k[4] + y_rb) + s17;
-        let t49 = t11 * t23 * t27 - t28 * t14;
-        let t50 = p.hb * t49;
-        let t51 = t11 * t28 * t14 - t23 * t27;
+        let s20 = t12
+            * (t27
+                * (t24
+                    * (-t23 * (phi_fbdot * t14 + theta_fbdot * t23 * t12) - t14 * t28)));
+        let s21 = t18
+            * (t29
+                * (t26
+                    * (-t25 * (phi_rbdot * t20 + theta_rbdot * t25 * t18) - t20 * t30)));
+        let s22 = t16 * (t32 * (t12 * t14 * t28 - t11 * t31));
+        let s23 = t33 * (t16 * (t12 * t14 * t28 - t11 * t31));
+        let s24 = t22 * (t35 * (t18 * t20 * t30 - t17 * t34));
+        let s25 = t36 * (t22 * (t18 * t20 * t30 - t17 * t34));
+        let s26 = p.a * t12 * t14 + t40;
+        let s27 = t40 - p.a * t12 * t14;
+        let s28 = p.a * t23 * t12 + t41;
+        let s29 = t41 - p.a * t23 * t12;
+        let s30 = p.ag * t12 * t14 + t42;
+        let s31 = t42 - p.ag * t12 * t14;
+        let s32 = t43 - p.ag * t11;
+        let s33 = p.ag * t11 + t43;
+        let s34 = p.a * t18 * t20 + t47;
+        let s35 = t47 - p.a * t18 * t20;
+        let s36 = p.a * t25 * t18 + t48;
+        let s37 = t48 - p.a * t25 * t18;
+        let s38 = p.ag * t18 * t20 + t49;
+        let s39 = t49 - p.ag * t18 * t20;
+        let s40 = t50 - p.ag * t17;
+        let s41 = p.ag * t17 + t50;
+        let s42 = s20 + s18;
+        let s43 = s21 + s19;
+        let s44 = s16 + s22;
+        let s45 = s16 + s23;
+        let s46 = s17 + s24;
+        let s47 = s17 + s25;
+        let t51 = t11 * t23 * t38 + t14 * t37;
         let t52 = -(p.b * t51);
-        let t53 = t52 + s20;
-        let t54 = -(p.hb * t49);
-        let t55 = k[5] - z_fb;
-        let t56 = t23 * t12 * t55;
-        let t57 = -(t12 * t14 * t55);
-        let t58 = p.b * t51;
-        let t59 = t58 + s20;
-        let t60 = t52 + s21;
-        let t61 = t58 + s21;
-        let t62 = -(p.B * t28 * t12);
-        let t63 = t62 + s28;
-        let t64 = k[4] - y_fb;
-        let t65 = -(t23 * t64);
-        let t66 = -(p.B * t51);
-        let t67 = t66 + s26;
-        let t68 = t11 * t64;
-        let t69 = t12 * t14 * t64;
-        let t70 = p.B * t28 * t12;
-        let t71 = t70 + s28;
-        let t72 = p.B - y_fb;
-        let t73 = -(t23 * t72);
-        let t74 = p.B * t51;
-        let t75 = t74 + s26;
-        let t76 = t11 * t72;
-        let t77 = t12 * t14 * t72;
-        let t78 = t62 + s29;
-        let t79 = t66 + s27;
-        let t80 = t70 + s29;
-        let t81 = t74 + s27;
-        let t82 = t12 * t27 * k[2];
-        let t83 = t62 + t82;
-        let t84 = k[2] * t29;
-        let t85 = t66 + t84;
-        let t86 = t70 + t82;
-        let t87 = t74 + t84;
-        let t88 = t17 * t25 * t38 - t39 * t20;
-        let t89 = p.hb * t88;
-        let t90 = t17 * t39 * t20 - t25 * t38;
-        let t91 = -(p.b * t90);
-        let t92 = t91 + s30;
-        let t93 = -(p.hb * t88);
-        let t94 = k[5] - z_rb;
-        let t95 = t25 * t18 * t94;
-        let t96 = -(t18 * t20 * t94);
-        let t97 = p.b * t90;
-        let t98 = t97 + s30;
-        let t99 = t91 + s31;
-        let t100 = t97 + s31;
-        let t101 = -(p.B * t39 * t18);
-        let t102 = t101 + s38;
-        let t103 = k[4] - y_rb;
-        let t104 = -(t25 * t103);
-        let t105 = -(p.B * t90);
-        let t106 = t105 + s36;
-        let t107 = t17 * t103;
-        let t108 = t18 * t20 * t103;
-        let t109 = p.B * t39 * t18;
-        let t110 = t109 + s38;
-        let t111 = p.B - y_rb;
-        let t112 = -(t25 * t111);
-        let t113 = p.B * t90;
-        let t114 = t113 + s36;
-        let t115 = t17 * t111;
-        let t116 = t18 * t20 * t111;
-        let t117 = t101 + s39;
-        let t118 = t105 + s37;
-        let t119 = t109 + s39;
-        let t120 = t113 + s37;
-        let t121 = t18 * t38 * k[2];
-        let t122 = t101 + t121;
-        let t123 = k[2] * t40;
-        let t124 = t105 + t123;
-        let t125 = t109 + t121;
-        let t126 = t113 + t123;
+        let t53 = t11 * t38 * t14 - t23 * t37;
+        let t54 = -(p.b * t53);
+        let t55 = p.b * t51;
+        let t56 = p.b * t53;
+        let t57 = phi_fbdot * t14 + theta_fbdot * t23 * t12;
+        let t58 = -(p.B * t38 * t12);
+        let t59 = -(p.B * t53);
+        let t60 = p.B * t38 * t12;
+        let t61 = p.B * t53;
+        let t62 = t12 * t37 * k[2];
+        let t63 = k[2] * t39;
+        let t64 = t17 * t25 * t45 + t20 * t44;
+        let t65 = -(p.b * t64);
+        let t66 = t17 * t45 * t20 - t25 * t44;
+        let t67 = -(p.b * t66);
+        let t68 = p.b * t64;
+        let t69 = p.b * t66;
+        let t70 = phi_rbdot * t20 + theta_rbdot * t25 * t18;
+        let t71 = -(p.B * t45 * t18);
+        let t72 = -(p.B * t66);
+        let t73 = p.B * t45 * t18;
+        let t74 = p.B * t66;
+        let t75 = t18 * t44 * k[2];
+        let t76 = k[2] * t46;
         let F_r_pf1 = d.F0_p + p.cp * dSdot_pf1 + dS_pf1 * p.kp;
-        let V_s_pf1 = psi_fbdot * (t12 * (t24 * (t14 * t53 - t23 * (t50 + s25))))
-            + theta_fbdot
-                * (t12
-                    * (t24
-                        * (t14 * (t57 - t11 * t53) - t23 * (t11 * (t54 + s22) + t56))))
-            + s18;
+        let V_s_pf1 = s42
+            + t31 * (t12 * (t24 * (t23 * (t52 + s28) + t14 * (t54 + s26))));
         let F_r_pf2 = d.F0_p + p.cp * dSdot_pf2 + dS_pf2 * p.kp;
-        let V_s_pf2 = psi_fbdot * (t12 * (t24 * (t14 * t59 - t23 * (t50 + s24))))
-            + theta_fbdot
-                * (t12
-                    * (t24
-                        * (t14 * (t57 - t11 * t59) - t23 * (t11 * (t54 + s23) + t56))))
-            + s18;
+        let V_s_pf2 = s42
+            + t31 * (t12 * (t24 * (t23 * (t55 + s28) + t14 * (t56 + s26))));
         let F_r_pf3 = d.F0_p + p.cp * dSdot_pf3 + dS_pf3 * p.kp;
-        let V_s_pf3 = psi_fbdot * (t12 * (t24 * (t14 * t60 - t23 * (t50 + s23))))
-            + theta_fbdot
-                * (t12
-                    * (t24
-                        * (t14 * (t57 - t11 * t60) - t23 * (t11 * (t54 + s24) + t56))))
-            + s18;
+        let V_s_pf3 = s42
+            + t31 * (t12 * (t24 * (t23 * (t52 + s29) + t14 * (t54 + s27))));
         let F_r_pf4 = d.F0_p + p.cp * dSdot_pf4 + dS_pf4 * p.kp;
-        let V_s_pf4 = psi_fbdot * (t12 * (t24 * (t14 * t61 - t23 * (t50 + s22))))
-            + theta_fbdot
-                * (t12
-                    * (t24
-                        * (t14 * (t57 - t11 * t61) - t23 * (t11 * (t54 + s25) + t56))))
-            + s18;
+        let V_s_pf4 = s42
+            + t31 * (t12 * (t24 * (t23 * (t55 + s29) + t14 * (t56 + s27))));
         let F_r_qf1 = d.F0_q + p.cq * dSdot_qf1 + dS_qf1 * p.kq;
-        let V_s_qf1 = phi_fbdot * (t14 * (t16 * (t11 * t63 + t12 * (t65 - t14 * t67))))
-            + theta_fbdot
-                * (t16
-                    * (t11 * (t68 + t23 * t12 * t63)
-                        + t12 * t14 * (t69 - t23 * t12 * t67))) + s40;
+        let V_s_qf1 = s44 + t57 * (t16 * (t11 * (t58 + s32) - t12 * t14 * (t59 + s30)));
         let F_r_qf2 = d.F0_q + p.cq * dSdot_qf2 + dS_qf2 * p.kq;
-        let V_s_qf2 = phi_fbdot * (t14 * (t16 * (t11 * t71 + t12 * (t73 - t14 * t75))))
-            + theta_fbdot
-                * (t16
-                    * (t11 * (t76 + t23 * t12 * t71)
-                        + t12 * t14 * (t77 - t23 * t12 * t75))) + s41;
+        let V_s_qf2 = s45 + t57 * (t16 * (t11 * (t60 + s32) - t12 * t14 * (t61 + s30)));
         let F_r_qf3 = d.F0_q + p.cq * dSdot_qf3 + dS_qf3 * p.kq;
-        let V_s_qf3 = phi_fbdot * (t14 * (t16 * (t11 * t78 + t12 * (t65 - t14 * t79))))
-            + theta_fbdot
-                * (t16
-                    * (t11 * (t68 + t23 * t12 * t78)
-                        + t12 * t14 * (t69 - t23 * t12 * t79))) + s40;
+        let V_s_qf3 = s44 + t57 * (t16 * (t11 * (t58 + s33) - t12 * t14 * (t59 + s31)));
         let F_r_qf4 = d.F0_q + p.cq * dSdot_qf4 + dS_qf4 * p.kq;
-        let V_s_qf4 = phi_fbdot * (t14 * (t16 * (t11 * t80 + t12 * (t73 - t14 * t81))))
-            + theta_fbdot
-                * (t16
-                    * (t11 * (t76 + t23 * t12 * t80)
-                        + t12 * t14 * (t77 - t23 * t12 * t81))) + s41;
+        let V_s_qf4 = s45 + t57 * (t16 * (t11 * (t60 + s33) - t12 * t14 * (t61 + s31)));
         let F_r_rf1 = d.F0_r + p.cr * dSdot_rf1 + dS_rf1 * p.kr;
-        let V_s_rf1 = phi_fbdot * (t14 * (t16 * (t11 * t83 + t12 * (t65 - t14 * t85))))
-            + theta_fbdot
-                * (t16
-                    * (t11 * (t68 + t23 * t12 * t83)
-                        + t12 * t14 * (t69 - t23 * t12 * t85))) + s40;
+        let V_s_rf1 = s44 + t57 * (t16 * (t11 * (t58 + t62) - t12 * t14 * (t59 + t63)));
         let F_r_rf2 = d.F0_r + p.cr * dSdot_rf2 + dS_rf2 * p.kr;
-        let V_s_rf2 = phi_fbdot * (t14 * (t16 * (t11 * t86 + t12 * (t73 - t14 * t87))))
-            + theta_fbdot
-                * (t16
-                    * (t11 * (t76 + t23 * t12 * t86)
-                        + t12 * t14 * (t77 - t23 * t12 * t87))) + s41;
+        let V_s_rf2 = s45 + t57 * (t16 * (t11 * (t60 + t62) - t12 * t14 * (t61 + t63)));
         let F_r_pb1 = d.F0_p + p.cp * dSdot_pb1 + dS_pb1 * p.kp;
-        let V_s_pb1 = psi_rbdot * (t18 * (t26 * (t20 * t92 - t25 * (t89 + s35))))
-            + theta_rbdot
-                * (t18
-                    * (t26
-                        * (t20 * (t96 - t17 * t92) - t25 * (t17 * (t93 + s32) + t95))))
-            + s19;
+        let V_s_pb1 = s43
+            + t34 * (t18 * (t26 * (t25 * (t65 + s36) + t20 * (t67 + s34))));
         let F_r_pb2 = d.F0_p + p.cp * dSdot_pb2 + dS_pb2 * p.kp;
-        let V_s_pb2 = psi_rbdot * (t18 * (t26 * (t20 * t98 - t25 * (t89 + s34))))
-            + theta_rbdot
-                * (t18
-                    * (t26
-                        * (t20 * (t96 - t17 * t98) - t25 * (t17 * (t93 + s33) + t95))))
-            + s19;
+        let V_s_pb2 = s43
+            + t34 * (t18 * (t26 * (t25 * (t68 + s36) + t20 * (t69 + s34))));
         let F_r_pb3 = d.F0_p + p.cp * dSdot_pb3 + dS_pb3 * p.kp;
-        let V_s_pb3 = psi_rbdot * (t18 * (t26 * (t20 * t99 - t25 * (t89 + s33))))
-            + theta_rbdot
-                * (t18
-                    * (t26
-                        * (t20 * (t96 - t17 * t99) - t25 * (t17 * (t93 + s34) + t95))))
-            + s19;
+        let V_s_pb3 = s43
+            + t34 * (t18 * (t26 * (t25 * (t65 + s37) + t20 * (t67 + s35))));
         let F_r_pb4 = d.F0_p + p.cp * dSdot_pb4 + dS_pb4 * p.kp;
-        let V_s_pb4 = psi_rbdot * (t18 * (t26 * (t20 * t100 - t25 * (t89 + s32))))
-            + theta_rbdot
-                * (t18
-                    * (t26
-                        * (t20 * (t96 - t17 * t100) - t25 * (t17 * (t93 + s35) + t95))))
-            + s19;
+        let V_s_pb4 = s43
+            + t34 * (t18 * (t26 * (t25 * (t68 + s37) + t20 * (t69 + s35))));
         let F_r_qb1 = d.F0_q + p.cq * dSdot_qb1 + dS_qb1 * p.kq;
-        let V_s_qb1 = phi_rbdot
-            * (t20 * (t22 * (t17 * t102 + t18 * (t104 - t20 * t106))))
-            + theta_rbdot
-                * (t22
-                    * (t17 * (t107 + t25 * t18 * t102)
-                        + t18 * t20 * (t108 - t25 * t18 * t106))) + s42;
+        let V_s_qb1 = s46 + t70 * (t22 * (t17 * (t71 + s40) - t18 * t20 * (t72 + s38)));
         let F_r_qb2 = d.F0_q + p.cq * dSdot_qb2 + dS_qb2 * p.kq;
-        let V_s_qb2 = phi_rbdot
-            * (t20 * (t22 * (t17 * t110 + t18 * (t112 - t20 * t114))))
-            + theta_rbdot
-                * (t22
-                    * (t17 * (t115 + t25 * t18 * t110)
-                        + t18 * t20 * (t116 - t25 * t18 * t114))) + s43;
+        let V_s_qb2 = s47 + t70 * (t22 * (t17 * (t73 + s40) - t18 * t20 * (t74 + s38)));
         let F_r_qb3 = d.F0_q + p.cq * dSdot_qb3 + dS_qb3 * p.kq;
-        let V_s_qb3 = phi_rbdot
-            * (t20 * (t22 * (t17 * t117 + t18 * (t104 - t20 * t118))))
-            + theta_rbdot
-                * (t22
-                    * (t17 * (t107 + t25 * t18 * t117)
-                        + t18 * t20 * (t108 - t25 * t18 * t118))) + s42;
+        let V_s_qb3 = s46 + t70 * (t22 * (t17 * (t71 + s41) - t18 * t20 * (t72 + s39)));
         let F_r_qb4 = d.F0_q + p.cq * dSdot_qb4 + dS_qb4 * p.kq;
-        let V_s_qb4 = phi_rbdot
-            * (t20 * (t22 * (t17 * t119 + t18 * (t112 - t20 * t120))))
-            + theta_rbdot
-                * (t22
-                    * (t17 * (t115 + t25 * t18 * t119)
-                        + t18 * t20 * (t116 - t25 * t18 * t120))) + s43;
+        let V_s_qb4 = s47 + t70 * (t22 * (t17 * (t73 + s41) - t18 * t20 * (t74 + s39)));
         let F_r_rb1 = d.F0_r + p.cr * dSdot_rb1 + dS_rb1 * p.kr;
-        let V_s_rb1 = phi_rbdot
-            * (t20 * (t22 * (t17 * t122 + t18 * (t104 - t20 * t124))))
-            + theta_rbdot
-                * (t22
-                    * (t17 * (t107 + t25 * t18 * t122)
-                        + t18 * t20 * (t108 - t25 * t18 * t124))) + s42;
+        let V_s_rb1 = s46 + t70 * (t22 * (t17 * (t71 + t75) - t18 * t20 * (t72 + t76)));
         let F_r_rb2 = d.F0_r + p.cr * dSdot_rb2 + dS_rb2 * p.kr;
-        let V_s_rb2 = phi_rbdot
-            * (t20 * (t22 * (t17 * t125 + t18 * (t112 - t20 * t126))))
-            + theta_rbdot
-                * (t22
-                    * (t17 * (t115 + t25 * t18 * t125)
-                        + t18 * t20 * (t116 - t25 * t18 * t126))) + s43;
+        let V_s_rb2 = s47 + t70 * (t22 * (t17 * (t73 + t75) - t18 * t20 * (t74 + t76)));
         let F_s_pf1 = -(k[16] * V_s_pf1);
         let F_s_pf2 = -(k[17] * V_s_pf2);
         let F_s_pf3 = -(k[18] * V_s_pf3);
@@ -4780,597 +4654,532 @@ impl Model2 {
         let F_s_qb4 = -(k[33] * V_s_qb4);
         let F_s_rb1 = -(k[34] * V_s_rb1);
         let F_s_rb2 = -(k[35] * V_s_rb2);
-        let t127 = phi_cb.sin();
-        let t128 = psi_cb.sin();
-        let t129 = theta_cb.cos();
-        let t130 = theta_cb.sin();
-        let t131 = psi_cb.cos();
-        let t132 = phi_cb.cos();
-        let t133 = t127 * t131 * t129 + t128 * t130;
-        let t134 = k[7] * t133;
-        let t135 = p.lb * t128 * t132;
-        let t136 = -(p.lb * t128 * t132);
-        let t137 = t127 * t128 * t130 + t131 * t129;
-        let t138 = t130 * t131 - t127 * t128 * t129;
-        let t139 = k[7] * t138;
-        let t140 = t132 * t131 * t129 * k[7];
-        let t141 = t128 * t132 * t129 * k[7];
-        let t142 = -(t127 * t129 * k[7]);
-        let s44 = y_cb + k[7] * (t127 * t128 * t129 - t130 * t131);
-        let s45 = z_cb + t132 * t129 * k[7];
-        let s46 = p.lb * t132 * t131 + t134;
-        let s47 = t134 - p.lb * t132 * t131;
-        let s48 = p.yd * (t127 * t130 * t131 - t128 * t129) + k[8] * t133;
-        let s49 = -p.lb * t127 - z_fb;
-        let s50 = t135 - y_fb;
-        let s51 = p.lb * t127 - z_rb;
-        let s52 = t136 - y_rb;
-        let s53 = p.lb - k[9] * t40;
-        let s54 = k[10] - k[9] * t29;
-        let s55 = y_cb + p.yd * t137;
-        let s56 = y_cbdot - y_fbdot;
-        let s57 = y_cbdot - y_rbdot;
-        let s58 = p.yd * t130 * t132 + z_cb;
-        let s59 = z_cbdot - z_fbdot;
-        let s60 = z_cbdot - z_rbdot;
-        let s61 = t135 + t139;
-        let s62 = t140 - p.lb * t127 * t131;
-        let s63 = p.lb * t127 * t131 + t140;
-        let s64 = t136 + t139;
-        let s65 = p.lb * t127 * t128 + t141;
-        let s66 = t141 - p.lb * t127 * t128;
-        let s67 = t142 - p.lb * t132;
-        let s68 = p.lb * t132 + t142;
-        let s69 = p.yd * t51 - k[11] * t29;
-        let s70 = 2.0_f64 * y_cb + k[12] * t137;
-        let s71 = k[12] * t130 * t132 + 2.0_f64 * z_cb;
-        let s72 = t127 * (-p.yd * t130 - t129 * k[8]);
-        let s73 = t132 * (t131 * (p.yd * t130 + t129 * k[8]));
-        let s74 = t128 * (t132 * (p.yd * t130 + t129 * k[8]));
-        let s75 = p.yd * (-t127 * t128 * t130 - t131 * t129) + k[8] * t138;
-        let s76 = k[13] * t137 - 2.0_f64 * y_cb;
-        let s77 = k[13] * t130 * t132 - 2.0_f64 * z_cb;
-        let s78 = p.yd * t90 - k[11] * t40;
-        let t143 = t127 * t130 * t131 - t128 * t129;
-        let t144 = -(p.ys * t143);
-        let t145 = p.ys * t143;
-        let t146 = t127 * t128 * t129 - t130 * t131;
-        let s79 = p.lb * t132 * t131 + s48;
-        let s80 = t144 + s46;
-        let s81 = t144 + s47;
-        let s82 = t145 + s46;
-        let s83 = t145 + s47;
-        let s84 = s44 - p.ys * t137;
-        let s85 = p.ys * t137 + s44;
-        let s86 = s45 - p.ys * t130 * t132;
-        let s87 = p.ys * t130 * t132 + s45;
-        let s88 = s50 - k[9] * t49;
-        let s89 = s49 - t12 * t27 * k[9];
-        let s90 = s48 - p.lb * t132 * t131;
-        let s91 = s55 + k[8] * t146;
-        let s92 = s58 + t132 * t129 * k[8];
-        let s93 = s70 + k[14] * t146;
-        let s94 = s71 + k[14] * t132 * t129;
-        let s95 = s76 + k[15] * t146;
-        let s96 = s77 + k[15] * t132 * t129;
-        let s97 = s52 - k[9] * t88;
-        let s98 = s51 - t18 * t38 * k[9];
-        let t147 = -(p.ys * t128 * t130 * t132);
-        let t148 = -(t23 * t12 * t27 * k[9]);
-        let t149 = -(k[9] * t29);
-        let t150 = k[7] * (-t127 * t128 * t130 - t131 * t129);
-        let t151 = theta_cbdot * (t150 - p.ys * t146);
-        let t152 = -(k[9] * (-t11 * t23 * t28 - t14 * t27));
-        let t153 = p.ys * t127 * t130;
-        let t154 = t11 * t27 * k[9];
-        let t155 = -(t130 * t132 * k[7]);
-        let t156 = theta_cbdot * (t155 - p.ys * t132 * t129);
-        let t157 = t28 * t12 * k[9];
-        let t158 = p.ys * t128 * t130 * t132;
-        let t159 = theta_cbdot * (p.ys * t146 + t150);
-        let t160 = -(p.ys * t127 * t130);
-        let t161 = theta_cbdot * (p.ys * t132 * t129 + t155);
-        let t162 = -(t25 * t18 * t38 * k[9]);
-        let t163 = -(k[9] * t40);
-        let t164 = -(k[9] * (-t17 * t25 * t39 - t20 * t38));
-        let t165 = t17 * t38 * k[9];
-        let t166 = t39 * t18 * k[9];
-        let s99 = p.csy
-            * (phi_cbdot * (t147 + s66) + phi_fbdot * (p.ys * t23 * t28 * t12 + t148)
-                + psi_cbdot * s80 + psi_fbdot * (p.ys * t51 + t149) + t151
-                + theta_fbdot * (p.ys * t49 + t152) + s56)
-            + p.ksy * (p.ys * t32 + s84 + s88);
-        let s100 = p.csz
-            * (phi_cbdot * (t153 + s67) + phi_fbdot * (t154 - p.ys * t11 * t28) + t156
-                + theta_fbdot * (p.ys * t12 * t27 + t157) + s59)
-            + p.ksz * (k[36] + p.ys * t28 * t12 + s86 + s89);
-        let s101 = p.csy
-            * (phi_cbdot * (t158 + s66) + phi_fbdot * (t148 - p.ys * t23 * t28 * t12)
-                + psi_cbdot * s82 + psi_fbdot * (t149 - p.ys * t51) + t159
-                + theta_fbdot * (t152 - p.ys * t49) + s56)
-            + p.ksy * (s85 - p.ys * t32 + s88);
-        let s102 = p.csz
-            * (phi_cbdot * (t160 + s67) + phi_fbdot * (p.ys * t11 * t28 + t154) + t161
-                + theta_fbdot * (t157 - p.ys * t12 * t27) + s59)
-            + p.ksz * (k[36] - p.ys * t28 * t12 + s87 + s89);
-        let s103 = p.csy
-            * (phi_cbdot * (t147 + s65) + phi_rbdot * (p.ys * t25 * t39 * t18 + t162)
-                + psi_cbdot * s81 + psi_rbdot * (p.ys * t90 + t163) + t151
-                + theta_rbdot * (p.ys * t88 + t164) + s57)
-            + p.ksy * (p.ys * t43 + s97 + s84);
-        let s104 = p.csz
-            * (phi_cbdot * (t153 + s68) + phi_rbdot * (t165 - p.ys * t17 * t39) + t156
-                + theta_rbdot * (p.ys * t18 * t38 + t166) + s60)
-            + p.ksz * (k[36] + p.ys * t39 * t18 + s98 + s86);
-        let s105 = p.csy
-            * (phi_cbdot * (t158 + s65) + phi_rbdot * (t162 - p.ys * t25 * t39 * t18)
-                + psi_cbdot * s83 + psi_rbdot * (t163 - p.ys * t90) + t159
-                + theta_rbdot * (t164 - p.ys * t88) + s57)
-            + p.ksy * (s97 - p.ys * t43 + s85);
-        let s106 = p.csz
-            * (phi_cbdot * (t160 + s68) + phi_rbdot * (p.ys * t17 * t39 + t165) + t161
-                + theta_rbdot * (t166 - p.ys * t18 * t38) + s60)
-            + p.ksz * (k[36] - p.ys * t39 * t18 + s98 + s87);
-        let t167 = k[37] * t128 * t132;
-        let t168 = t167 - 2.0_f64 * y_rb + k[12] * t43 + s93 + k[38] * t88;
-        let t169 = p.lb + s78 + s90;
-        let t170 = t18 * (p.yd * t39 - t38 * k[11]) + k[36] + s51 + s92;
-        let t171 = p.yd * t43 + s52 + s91 - k[11] * t88;
-        let t172 = 2.0_f64 * t169 * (p.lb * t127 * t131 + s73)
-            + 2.0_f64 * t170 * (p.lb * t132 + s72)
-            + 2.0_f64 * (p.lb * t127 * t128 + s74) * t171;
-        let t173 = 1.0_f64 / (t169.powi(2) + t170.powi(2) + t171.powi(2)).sqrt();
-        let t174 = 2.0_f64 * t169 * (t18 * (t20 * (p.yd * t39 - t38 * k[11])))
-            + 2.0_f64 * t170 * (t17 * (t38 * k[11] - p.yd * t39))
-            + 2.0_f64 * (t25 * (t18 * (p.yd * t39 - t38 * k[11]))) * t171;
-        let t175 = 2.0_f64 * s90 * t171 + 2.0_f64 * t169 * (t135 + s75);
-        let t176 = -t17 * t25 * t39 - t20 * t38;
-        let t177 = t39 * t20 - t17 * t25 * t38;
-        let t178 = 2.0_f64 * s78 * t171 + 2.0_f64 * t169 * (p.yd * t176 - k[11] * t177);
-        let t179 = t128 * t129 - t127 * t130 * t131;
-        let t180 = p.yd * t133 + k[8] * t179;
-        let t181 = t132 * (p.yd * t129 - t130 * k[8]);
-        let t182 = -t127 * t128 * t130 - t131 * t129;
-        let t183 = p.yd * t146 + k[8] * t182;
-        let t184 = 2.0_f64 * t169 * t180 + 2.0_f64 * t170 * t181 + 2.0_f64 * t183 * t171;
-        let t185 = t25 * t38 - t17 * t39 * t20;
-        let t186 = 2.0_f64 * t169 * (p.yd * t40 - k[11] * t185)
-            + 2.0_f64 * t170 * (t18 * (p.yd * t38 + t39 * k[11]))
-            + 2.0_f64 * t171 * (p.yd * t88 - k[11] * t176);
-        let t187 = k[39] * t128 * t132;
-        let t188 = t187 + 2.0_f64 * y_rb + k[13] * t43 + s95 + k[40] * t88;
-        let t189 = k[39] * t127;
-        let t190 = t18 * (k[12] * t39 + k[38] * t38) + k[41] + t189 - 2.0_f64 * z_rb
-            + s94;
-        let t191 = k[37] * t127;
-        let t192 = t18 * (k[13] * t39 + k[40] * t38) + k[42] + t191 + 2.0_f64 * z_rb
-            + s96;
-        let t193 = t173
-            * (-0.5_f64 * phi_cbdot * t172 - 0.5_f64 * phi_rbdot * t174
-                - 0.5_f64 * psi_cbdot * t175 - 0.5_f64 * psi_rbdot * t178
-                - 0.5_f64 * theta_cbdot * t184 - 0.5_f64 * theta_rbdot * t186
-                - 0.5_f64 * y_cbdot * t168 - 0.5_f64 * y_rbdot * t188
-                - 0.5_f64 * z_cbdot * t190 - 0.5_f64 * z_rbdot * t192);
-        let t194 = t12 * (p.yd * t28 - t27 * k[11]) + k[36] + s49 + s92;
-        let t195 = k[10] + s79 + s69;
-        let t196 = p.yd * t32 + s50 + s91 - k[11] * t49;
-        let t197 = 2.0_f64 * t194 * (s72 - p.lb * t132)
-            + 2.0_f64 * t195 * (s73 - p.lb * t127 * t131)
-            + 2.0_f64 * (s74 - p.lb * t127 * t128) * t196;
-        let t198 = 1.0_f64 / (t194.powi(2) + t195.powi(2) + t196.powi(2)).sqrt();
-        let t199 = 2.0_f64 * t194 * (t11 * (t27 * k[11] - p.yd * t28))
-            + 2.0_f64 * t195 * (t12 * (t14 * (p.yd * t28 - t27 * k[11])))
-            + 2.0_f64 * (t23 * (t12 * (p.yd * t28 - t27 * k[11]))) * t196;
-        let t200 = 2.0_f64 * s79 * t196 + 2.0_f64 * t195 * (t136 + s75);
-        let t201 = -t11 * t23 * t28 - t14 * t27;
-        let t202 = t28 * t14 - t11 * t23 * t27;
-        let t203 = 2.0_f64 * s69 * t196 + 2.0_f64 * t195 * (p.yd * t201 - k[11] * t202);
-        let t204 = 2.0_f64 * t194 * t181 + 2.0_f64 * t195 * t180 + 2.0_f64 * t183 * t196;
-        let t205 = t23 * t27 - t11 * t28 * t14;
-        let t206 = 2.0_f64 * t194 * (t12 * (p.yd * t27 + t28 * k[11]))
-            + 2.0_f64 * t195 * (p.yd * t29 - k[11] * t205)
-            + 2.0_f64 * t196 * (p.yd * t49 - k[11] * t201);
-        let t207 = t187 - 2.0_f64 * y_fb + k[12] * t32 + s93 + k[38] * t49;
-        let t208 = t167 + 2.0_f64 * y_fb + k[13] * t32 + s95 + k[40] * t49;
-        let t209 = t12 * (k[12] * t28 + k[38] * t27) + k[41] + t191 - 2.0_f64 * z_fb
-            + s94;
-        let t210 = t12 * (k[13] * t28 + k[40] * t27) + k[42] + t189 + 2.0_f64 * z_fb
-            + s96;
-        let t211 = t198
-            * (-0.5_f64 * phi_cbdot * t197 - 0.5_f64 * phi_fbdot * t199
-                - 0.5_f64 * psi_cbdot * t200 - 0.5_f64 * psi_fbdot * t203
-                - 0.5_f64 * theta_cbdot * t204 - 0.5_f64 * theta_fbdot * t206
-                - 0.5_f64 * y_cbdot * t207 - 0.5_f64 * y_fbdot * t208
-                - 0.5_f64 * z_cbdot * t209 - 0.5_f64 * z_fbdot * t210);
-        let t212 = t147 + s65;
-        let t213 = p.ys * t25 * t39 * t18 + t162;
-        let t214 = p.ys * t90;
-        let t215 = t214 + t163;
-        let t216 = t150 - p.ys * t146;
-        let t217 = p.ys * t88 + t164;
-        let t218 = t147 + s66;
-        let t219 = p.ys * t23 * t28 * t12 + t148;
-        let t220 = p.ys * t51;
-        let t221 = t220 + t149;
-        let t222 = p.ys * t49 + t152;
-        let t223 = t158 + s65;
-        let t224 = t162 - p.ys * t25 * t39 * t18;
-        let t225 = -(p.ys * t90);
-        let t226 = t225 + t163;
-        let t227 = p.ys * t146 + t150;
-        let t228 = t164 - p.ys * t88;
-        let t229 = t158 + s66;
-        let t230 = t148 - p.ys * t23 * t28 * t12;
-        let t231 = -(p.ys * t51);
-        let t232 = t231 + t149;
-        let t233 = t152 - p.ys * t49;
-        let t234 = t160 + s67;
-        let t235 = p.ys * t11 * t28 + t154;
-        let t236 = p.ys * t132 * t129 + t155;
-        let t237 = t157 - p.ys * t12 * t27;
-        let t238 = t160 + s68;
-        let t239 = p.ys * t17 * t39 + t165;
-        let t240 = t166 - p.ys * t18 * t38;
-        let t241 = t153 + s67;
-        let t242 = t154 - p.ys * t11 * t28;
-        let t243 = t155 - p.ys * t132 * t129;
-        let t244 = p.ys * t12 * t27 + t157;
-        let t245 = t153 + s68;
-        let t246 = t165 - p.ys * t17 * t39;
-        let t247 = p.ys * t18 * t38 + t166;
-        let t248 = theta_cbdot - psi_cbdot * t127;
-        let t249 = phi_cbdot * t129 + psi_cbdot * t130 * t132;
-        let t250 = psi_cbdot * t132 * t129 - phi_cbdot * t130;
-        let t251 = -phi_cbdot * t129 - psi_cbdot * t130 * t132;
-        let t252 = k[46] + s104;
-        let t253 = k[46] + s106;
-        let t254 = k[46] + s100;
-        let t255 = k[46] + s102;
-        let t256 = -(p.ys * t130 * t132 * t131);
-        let t257 = t256 + s62;
-        let t258 = -(t12 * t14 * t27 * k[9]);
-        let t259 = p.ys * t28 * t12 * t14 + t258;
-        let t260 = -(p.ys * t182);
-        let t261 = t260 + s64;
-        let t262 = -(k[9] * t202);
-        let t263 = p.ys * t201 + t262;
-        let t264 = k[7] * t179;
-        let t265 = t264 - p.ys * t133;
-        let t266 = theta_cbdot * t265;
-        let t267 = -(k[9] * t205);
-        let t268 = p.ys * t29 + t267;
-        let t269 = p.csx
-            * (phi_cbdot * t257 + phi_fbdot * t259 + psi_cbdot * t261 + psi_fbdot * t263
-                + t266 + theta_fbdot * t268) + p.ksx * (t220 + s54 + s80);
-        let t270 = t256 + s63;
-        let t271 = -(t18 * t20 * t38 * k[9]);
-        let t272 = p.ys * t39 * t18 * t20 + t271;
-        let t273 = t260 + s61;
-        let t274 = -(k[9] * t177);
-        let t275 = p.ys * t176 + t274;
-        let t276 = -(k[9] * t185);
-        let t277 = p.ys * t40 + t276;
-        let t278 = p.csx
-            * (phi_cbdot * t270 + phi_rbdot * t272 + psi_cbdot * t273 + psi_rbdot * t275
-                + t266 + theta_rbdot * t277) + p.ksx * (t214 + s53 + s81);
-        let t279 = p.ys * t130 * t132 * t131;
-        let t280 = t279 + s62;
-        let t281 = t258 - p.ys * t28 * t12 * t14;
-        let t282 = p.ys * t182;
-        let t283 = t282 + s64;
-        let t284 = t262 - p.ys * t201;
-        let t285 = p.ys * t133 + t264;
-        let t286 = theta_cbdot * t285;
-        let t287 = t267 - p.ys * t29;
-        let t288 = p.csx
-            * (phi_cbdot * t280 + phi_fbdot * t281 + psi_cbdot * t283 + psi_fbdot * t284
-                + t286 + theta_fbdot * t287) + p.ksx * (t231 + s54 + s82);
-        let t289 = t279 + s63;
-        let t290 = t271 - p.ys * t39 * t18 * t20;
-        let t291 = t282 + s61;
-        let t292 = t274 - p.ys * t176;
-        let t293 = t276 - p.ys * t40;
-        let t294 = p.csx
-            * (phi_cbdot * t289 + phi_rbdot * t290 + psi_cbdot * t291 + psi_rbdot * t292
-                + t286 + theta_rbdot * t293) + p.ksx * (t225 + s53 + s83);
-        let t295 = psi_cbdot
-            * (t127 * (-p.Icy * t130 * t249 - p.Icz * t129 * t250)
-                + -p.Icx * t132 * t248)
-            + k[43] * (t193 * t172 * t173 + t211 * t197 * t198)
-            + -phi_cbdot * (psi_cbdot * (t127 * (t130 * (t129 * (p.Icz - p.Icy)))))
+        let t77 = phi_cb.sin();
+        let t78 = psi_cb.sin();
+        let t79 = theta_cb.cos();
+        let t80 = theta_cb.sin();
+        let t81 = psi_cb.cos();
+        let t82 = phi_cb.cos();
+        let t83 = t77 * t81 * t79 + t78 * t80;
+        let t84 = k[7] * t83;
+        let t85 = p.lb * t78 * t82;
+        let t86 = -(p.lb * t78 * t82);
+        let t87 = t77 * t78 * t80 + t81 * t79;
+        let t88 = t80 * t81 - t77 * t78 * t79;
+        let t89 = k[7] * t88;
+        let t90 = t82 * t81 * t79 * k[7];
+        let t91 = t78 * t82 * t79 * k[7];
+        let t92 = -(t77 * t79 * k[7]);
+        let s48 = y_cb + k[7] * (t77 * t78 * t79 - t80 * t81);
+        let s49 = z_cb + t82 * t79 * k[7];
+        let s50 = p.lb * t82 * t81 + t84;
+        let s51 = t84 - p.lb * t82 * t81;
+        let s52 = p.yd * (t77 * t80 * t81 - t78 * t79) + k[8] * t83;
+        let s53 = -p.lb * t77 - z_fb;
+        let s54 = t85 - y_fb;
+        let s55 = p.lb * t77 - z_rb;
+        let s56 = t86 - y_rb;
+        let s57 = p.lb - k[9] * t46;
+        let s58 = k[10] - k[9] * t39;
+        let s59 = y_cb + p.yd * t87;
+        let s60 = y_cbdot - y_fbdot;
+        let s61 = y_cbdot - y_rbdot;
+        let s62 = p.yd * t80 * t82 + z_cb;
+        let s63 = z_cbdot - z_fbdot;
+        let s64 = z_cbdot - z_rbdot;
+        let s65 = t85 + t89;
+        let s66 = t90 - p.lb * t77 * t81;
+        let s67 = p.lb * t77 * t81 + t90;
+        let s68 = t86 + t89;
+        let s69 = p.lb * t77 * t78 + t91;
+        let s70 = t91 - p.lb * t77 * t78;
+        let s71 = t92 - p.lb * t82;
+        let s72 = p.lb * t82 + t92;
+        let s73 = p.yd * t53 - k[11] * t39;
+        let s74 = 2.0_f64 * y_cb + k[12] * t87;
+        let s75 = k[12] * t80 * t82 + 2.0_f64 * z_cb;
+        let s76 = t77 * (-p.yd * t80 - t79 * k[8]);
+        let s77 = t82 * (t81 * (p.yd * t80 + t79 * k[8]));
+        let s78 = t78 * (t82 * (p.yd * t80 + t79 * k[8]));
+        let s79 = p.yd * (-t77 * t78 * t80 - t81 * t79) + k[8] * t88;
+        let s80 = k[13] * t87 - 2.0_f64 * y_cb;
+        let s81 = k[13] * t80 * t82 - 2.0_f64 * z_cb;
+        let s82 = p.yd * t66 - k[11] * t46;
+        let s83 = t11 * (t16 * (-F_s_qf1 * t32 - F_s_qf2 * t33));
+        let s84 = t11 * (t16 * (-F_s_qf3 * t32 - F_s_qf4 * t33));
+        let s85 = t11 * (t16 * (-F_s_rf1 * t32 - F_s_rf2 * t33));
+        let s86 = t17 * (t22 * (-F_s_qb1 * t35 - F_s_qb2 * t36));
+        let s87 = t17 * (t22 * (-F_s_qb3 * t35 - F_s_qb4 * t36));
+        let s88 = t17 * (t22 * (-F_s_rb1 * t35 - F_s_rb2 * t36));
+        let t93 = t77 * t80 * t81 - t78 * t79;
+        let t94 = -(p.ys * t93);
+        let t95 = p.ys * t93;
+        let t96 = t77 * t78 * t79 - t80 * t81;
+        let s89 = p.lb * t82 * t81 + s52;
+        let s90 = t94 + s50;
+        let s91 = t94 + s51;
+        let s92 = t95 + s50;
+        let s93 = t95 + s51;
+        let s94 = s48 - p.ys * t87;
+        let s95 = p.ys * t87 + s48;
+        let s96 = s49 - p.ys * t80 * t82;
+        let s97 = p.ys * t80 * t82 + s49;
+        let s98 = s54 - k[9] * (t11 * t23 * t37 - t38 * t14);
+        let s99 = s53 - t12 * t37 * k[9];
+        let s100 = s52 - p.lb * t82 * t81;
+        let s101 = s59 + k[8] * t96;
+        let s102 = s62 + t82 * t79 * k[8];
+        let s103 = s74 + k[14] * t96;
+        let s104 = s75 + k[14] * t82 * t79;
+        let s105 = s80 + k[15] * t96;
+        let s106 = s81 + k[15] * t82 * t79;
+        let s107 = s56 - k[9] * (t17 * t25 * t44 - t45 * t20);
+        let s108 = s55 - t18 * t44 * k[9];
+        let s109 = F_s_pf1 * (t12 * (t24 * (t23 * (t52 + s28) + t14 * (t54 + s26))))
+            + F_s_pf2 * (t12 * (t24 * (t23 * (t55 + s28) + t14 * (t56 + s26))));
+        let s110 = F_s_pf3 * (t12 * (t24 * (t23 * (t52 + s29) + t14 * (t54 + s27))))
+            + F_s_pf4 * (t12 * (t24 * (t23 * (t55 + s29) + t14 * (t56 + s27))));
+        let s111 = F_s_pb1 * (t18 * (t26 * (t25 * (t65 + s36) + t20 * (t67 + s34))))
+            + F_s_pb2 * (t18 * (t26 * (t25 * (t68 + s36) + t20 * (t69 + s34))));
+        let s112 = F_s_pb3 * (t18 * (t26 * (t25 * (t65 + s37) + t20 * (t67 + s35))))
+            + F_s_pb4 * (t18 * (t26 * (t25 * (t68 + s37) + t20 * (t69 + s35))));
+        let s113 = s83 + s84;
+        let s114 = s86 + s87;
+        let t97 = -(p.ys * t78 * t80 * t82);
+        let t98 = -(t23 * t12 * t37 * k[9]);
+        let t99 = -(k[9] * t39);
+        let t100 = k[7] * (-t77 * t78 * t80 - t81 * t79);
+        let t101 = theta_cbdot * (t100 - p.ys * t96);
+        let t102 = t11 * t23 * t37 - t38 * t14;
+        let t103 = -(k[9] * (-t11 * t23 * t38 - t14 * t37));
+        let t104 = p.ys * t77 * t80;
+        let t105 = t11 * t37 * k[9];
+        let t106 = -(t80 * t82 * k[7]);
+        let t107 = theta_cbdot * (t106 - p.ys * t82 * t79);
+        let t108 = t38 * t12 * k[9];
+        let t109 = p.ys * t78 * t80 * t82;
+        let t110 = theta_cbdot * (p.ys * t96 + t100);
+        let t111 = -(p.ys * t77 * t80);
+        let t112 = theta_cbdot * (p.ys * t82 * t79 + t106);
+        let t113 = -(t25 * t18 * t44 * k[9]);
+        let t114 = -(k[9] * t46);
+        let t115 = t17 * t25 * t44 - t45 * t20;
+        let t116 = -(k[9] * (-t17 * t25 * t45 - t20 * t44));
+        let t117 = t17 * t44 * k[9];
+        let t118 = t45 * t18 * k[9];
+        let s115 = p.csy
+            * (phi_cbdot * (t97 + s70) + phi_fbdot * (p.ys * t23 * t38 * t12 + t98)
+                + psi_cbdot * s90 + psi_fbdot * (p.ys * t53 + t99) + t101
+                + theta_fbdot * (p.ys * t102 + t103) + s60)
+            + p.ksy * (p.ys * t51 + s94 + s98);
+        let s116 = p.csz
+            * (phi_cbdot * (t104 + s71) + phi_fbdot * (t105 - p.ys * t11 * t38) + t107
+                + theta_fbdot * (p.ys * t12 * t37 + t108) + s63)
+            + p.ksz * (k[36] + p.ys * t38 * t12 + s96 + s99);
+        let s117 = p.csy
+            * (phi_cbdot * (t109 + s70) + phi_fbdot * (t98 - p.ys * t23 * t38 * t12)
+                + psi_cbdot * s92 + psi_fbdot * (t99 - p.ys * t53) + t110
+                + theta_fbdot * (t103 - p.ys * t102) + s60)
+            + p.ksy * (s95 - p.ys * t51 + s98);
+        let s118 = p.csz
+            * (phi_cbdot * (t111 + s71) + phi_fbdot * (p.ys * t11 * t38 + t105) + t112
+                + theta_fbdot * (t108 - p.ys * t12 * t37) + s63)
+            + p.ksz * (k[36] - p.ys * t38 * t12 + s97 + s99);
+        let s119 = p.csy
+            * (phi_cbdot * (t97 + s69) + phi_rbdot * (p.ys * t25 * t45 * t18 + t113)
+                + psi_cbdot * s91 + psi_rbdot * (p.ys * t66 + t114) + t101
+                + theta_rbdot * (p.ys * t115 + t116) + s61)
+            + p.ksy * (p.ys * t64 + s107 + s94);
+        let s120 = p.csz
+            * (phi_cbdot * (t104 + s72) + phi_rbdot * (t117 - p.ys * t17 * t45) + t107
+                + theta_rbdot * (p.ys * t18 * t44 + t118) + s64)
+            + p.ksz * (k[36] + p.ys * t45 * t18 + s108 + s96);
+        let s121 = p.csy
+            * (phi_cbdot * (t109 + s69) + phi_rbdot * (t113 - p.ys * t25 * t45 * t18)
+                + psi_cbdot * s93 + psi_rbdot * (t114 - p.ys * t66) + t110
+                + theta_rbdot * (t116 - p.ys * t115) + s61)
+            + p.ksy * (s107 - p.ys * t64 + s95);
+        let s122 = p.csz
+            * (phi_cbdot * (t111 + s72) + phi_rbdot * (p.ys * t17 * t45 + t117) + t112
+                + theta_rbdot * (t118 - p.ys * t18 * t44) + s64)
+            + p.ksz * (k[36] - p.ys * t45 * t18 + s108 + s97);
+        let s123 = s109 + s110;
+        let s124 = s111 + s112;
+        let s125 = s85 + s123;
+        let s126 = s88 + s124;
+        let s127 = s113 + s125;
+        let s128 = s114 + s126;
+        let t119 = k[37] * t78 * t82;
+        let t120 = t119 - 2.0_f64 * y_rb + k[12] * t64 + s103 + k[38] * t115;
+        let t121 = p.lb + s82 + s100;
+        let t122 = t18 * (p.yd * t45 - t44 * k[11]) + k[36] + s55 + s102;
+        let t123 = p.yd * t64 + s56 + s101 - k[11] * t115;
+        let t124 = 2.0_f64 * t121 * (p.lb * t77 * t81 + s77)
+            + 2.0_f64 * t122 * (p.lb * t82 + s76)
+            + 2.0_f64 * (p.lb * t77 * t78 + s78) * t123;
+        let t125 = 1.0_f64 / (t121.powi(2) + t122.powi(2) + t123.powi(2)).sqrt();
+        let t126 = 2.0_f64 * t121 * (t18 * (t20 * (p.yd * t45 - t44 * k[11])))
+            + 2.0_f64 * t122 * (t17 * (t44 * k[11] - p.yd * t45))
+            + 2.0_f64 * (t25 * (t18 * (p.yd * t45 - t44 * k[11]))) * t123;
+        let t127 = 2.0_f64 * s100 * t123 + 2.0_f64 * t121 * (t85 + s79);
+        let t128 = -t17 * t25 * t45 - t20 * t44;
+        let t129 = t45 * t20 - t17 * t25 * t44;
+        let t130 = 2.0_f64 * s82 * t123 + 2.0_f64 * t121 * (p.yd * t128 - k[11] * t129);
+        let t131 = t78 * t79 - t77 * t80 * t81;
+        let t132 = p.yd * t83 + k[8] * t131;
+        let t133 = t82 * (p.yd * t79 - t80 * k[8]);
+        let t134 = -t77 * t78 * t80 - t81 * t79;
+        let t135 = p.yd * t96 + k[8] * t134;
+        let t136 = 2.0_f64 * t121 * t132 + 2.0_f64 * t122 * t133 + 2.0_f64 * t135 * t123;
+        let t137 = t25 * t44 - t17 * t45 * t20;
+        let t138 = 2.0_f64 * t121 * (p.yd * t46 - k[11] * t137)
+            + 2.0_f64 * t122 * (t18 * (p.yd * t44 + t45 * k[11]))
+            + 2.0_f64 * t123 * (p.yd * t115 - k[11] * t128);
+        let t139 = k[39] * t78 * t82;
+        let t140 = t139 + 2.0_f64 * y_rb + k[13] * t64 + s105 + k[40] * t115;
+        let t141 = k[39] * t77;
+        let t142 = t18 * (k[12] * t45 + k[38] * t44) + k[41] + t141 - 2.0_f64 * z_rb
+            + s104;
+        let t143 = k[37] * t77;
+        let t144 = t18 * (k[13] * t45 + k[40] * t44) + k[42] + t143 + 2.0_f64 * z_rb
+            + s106;
+        let t145 = t125
+            * (-0.5_f64 * phi_cbdot * t124 - 0.5_f64 * phi_rbdot * t126
+                - 0.5_f64 * psi_cbdot * t127 - 0.5_f64 * psi_rbdot * t130
+                - 0.5_f64 * theta_cbdot * t136 - 0.5_f64 * theta_rbdot * t138
+                - 0.5_f64 * y_cbdot * t120 - 0.5_f64 * y_rbdot * t140
+                - 0.5_f64 * z_cbdot * t142 - 0.5_f64 * z_rbdot * t144);
+        let t146 = t12 * (p.yd * t38 - t37 * k[11]) + k[36] + s53 + s102;
+        let t147 = k[10] + s89 + s73;
+        let t148 = p.yd * t51 + s54 + s101 - k[11] * t102;
+        let t149 = 2.0_f64 * t146 * (s76 - p.lb * t82)
+            + 2.0_f64 * t147 * (s77 - p.lb * t77 * t81)
+            + 2.0_f64 * (s78 - p.lb * t77 * t78) * t148;
+        let t150 = 1.0_f64 / (t146.powi(2) + t147.powi(2) + t148.powi(2)).sqrt();
+        let t151 = 2.0_f64 * t146 * (t11 * (t37 * k[11] - p.yd * t38))
+            + 2.0_f64 * t147 * (t12 * (t14 * (p.yd * t38 - t37 * k[11])))
+            + 2.0_f64 * (t23 * (t12 * (p.yd * t38 - t37 * k[11]))) * t148;
+        let t152 = 2.0_f64 * s89 * t148 + 2.0_f64 * t147 * (t86 + s79);
+        let t153 = -t11 * t23 * t38 - t14 * t37;
+        let t154 = t38 * t14 - t11 * t23 * t37;
+        let t155 = 2.0_f64 * s73 * t148 + 2.0_f64 * t147 * (p.yd * t153 - k[11] * t154);
+        let t156 = 2.0_f64 * t146 * t133 + 2.0_f64 * t147 * t132 + 2.0_f64 * t135 * t148;
+        let t157 = t23 * t37 - t11 * t38 * t14;
+        let t158 = 2.0_f64 * t146 * (t12 * (p.yd * t37 + t38 * k[11]))
+            + 2.0_f64 * t147 * (p.yd * t39 - k[11] * t157)
+            + 2.0_f64 * t148 * (p.yd * t102 - k[11] * t153);
+        let t159 = t139 - 2.0_f64 * y_fb + k[12] * t51 + s103 + k[38] * t102;
+        let t160 = t119 + 2.0_f64 * y_fb + k[13] * t51 + s105 + k[40] * t102;
+        let t161 = t12 * (k[12] * t38 + k[38] * t37) + k[41] + t143 - 2.0_f64 * z_fb
+            + s104;
+        let t162 = t12 * (k[13] * t38 + k[40] * t37) + k[42] + t141 + 2.0_f64 * z_fb
+            + s106;
+        let t163 = t150
+            * (-0.5_f64 * phi_cbdot * t149 - 0.5_f64 * phi_fbdot * t151
+                - 0.5_f64 * psi_cbdot * t152 - 0.5_f64 * psi_fbdot * t155
+                - 0.5_f64 * theta_cbdot * t156 - 0.5_f64 * theta_fbdot * t158
+                - 0.5_f64 * y_cbdot * t159 - 0.5_f64 * y_fbdot * t160
+                - 0.5_f64 * z_cbdot * t161 - 0.5_f64 * z_fbdot * t162);
+        let t164 = t97 + s69;
+        let t165 = p.ys * t25 * t45 * t18 + t113;
+        let t166 = p.ys * t66;
+        let t167 = t166 + t114;
+        let t168 = t100 - p.ys * t96;
+        let t169 = p.ys * t115 + t116;
+        let t170 = t97 + s70;
+        let t171 = p.ys * t23 * t38 * t12 + t98;
+        let t172 = p.ys * t53;
+        let t173 = t172 + t99;
+        let t174 = p.ys * t102 + t103;
+        let t175 = t109 + s69;
+        let t176 = t113 - p.ys * t25 * t45 * t18;
+        let t177 = -(p.ys * t66);
+        let t178 = t177 + t114;
+        let t179 = p.ys * t96 + t100;
+        let t180 = t116 - p.ys * t115;
+        let t181 = t109 + s70;
+        let t182 = t98 - p.ys * t23 * t38 * t12;
+        let t183 = -(p.ys * t53);
+        let t184 = t183 + t99;
+        let t185 = t103 - p.ys * t102;
+        let t186 = t111 + s71;
+        let t187 = p.ys * t11 * t38 + t105;
+        let t188 = p.ys * t82 * t79 + t106;
+        let t189 = t108 - p.ys * t12 * t37;
+        let t190 = t111 + s72;
+        let t191 = p.ys * t17 * t45 + t117;
+        let t192 = t118 - p.ys * t18 * t44;
+        let t193 = t104 + s71;
+        let t194 = t105 - p.ys * t11 * t38;
+        let t195 = t106 - p.ys * t82 * t79;
+        let t196 = p.ys * t12 * t37 + t108;
+        let t197 = t104 + s72;
+        let t198 = t117 - p.ys * t17 * t45;
+        let t199 = p.ys * t18 * t44 + t118;
+        let t200 = theta_cbdot - psi_cbdot * t77;
+        let t201 = phi_cbdot * t79 + psi_cbdot * t80 * t82;
+        let t202 = psi_cbdot * t82 * t79 - phi_cbdot * t80;
+        let t203 = -phi_cbdot * t79 - psi_cbdot * t80 * t82;
+        let t204 = k[46] + s120;
+        let t205 = k[46] + s122;
+        let t206 = k[46] + s116;
+        let t207 = k[46] + s118;
+        let t208 = -(p.ys * t80 * t82 * t81);
+        let t209 = t208 + s66;
+        let t210 = -(t12 * t14 * t37 * k[9]);
+        let t211 = p.ys * t38 * t12 * t14 + t210;
+        let t212 = -(p.ys * t134);
+        let t213 = t212 + s68;
+        let t214 = -(k[9] * t154);
+        let t215 = p.ys * t153 + t214;
+        let t216 = k[7] * t131;
+        let t217 = t216 - p.ys * t83;
+        let t218 = theta_cbdot * t217;
+        let t219 = -(k[9] * t157);
+        let t220 = p.ys * t39 + t219;
+        let t221 = p.csx
+            * (phi_cbdot * t209 + phi_fbdot * t211 + psi_cbdot * t213 + psi_fbdot * t215
+                + t218 + theta_fbdot * t220) + p.ksx * (t172 + s58 + s90);
+        let t222 = t208 + s67;
+        let t223 = -(t18 * t20 * t44 * k[9]);
+        let t224 = p.ys * t45 * t18 * t20 + t223;
+        let t225 = t212 + s65;
+        let t226 = -(k[9] * t129);
+        let t227 = p.ys * t128 + t226;
+        let t228 = -(k[9] * t137);
+        let t229 = p.ys * t46 + t228;
+        let t230 = p.csx
+            * (phi_cbdot * t222 + phi_rbdot * t224 + psi_cbdot * t225 + psi_rbdot * t227
+                + t218 + theta_rbdot * t229) + p.ksx * (t166 + s57 + s91);
+        let t231 = p.ys * t80 * t82 * t81;
+        let t232 = t231 + s66;
+        let t233 = t210 - p.ys * t38 * t12 * t14;
+        let t234 = p.ys * t134;
+        let t235 = t234 + s68;
+        let t236 = t214 - p.ys * t153;
+        let t237 = p.ys * t83 + t216;
+        let t238 = theta_cbdot * t237;
+        let t239 = t219 - p.ys * t39;
+        let t240 = p.csx
+            * (phi_cbdot * t232 + phi_fbdot * t233 + psi_cbdot * t235 + psi_fbdot * t236
+                + t238 + theta_fbdot * t239) + p.ksx * (t183 + s58 + s92);
+        let t241 = t231 + s67;
+        let t242 = t223 - p.ys * t45 * t18 * t20;
+        let t243 = t234 + s65;
+        let t244 = t226 - p.ys * t128;
+        let t245 = t228 - p.ys * t46;
+        let t246 = p.csx
+            * (phi_cbdot * t241 + phi_rbdot * t242 + psi_cbdot * t243 + psi_rbdot * t244
+                + t238 + theta_rbdot * t245) + p.ksx * (t177 + s57 + s93);
+        let t247 = psi_cbdot
+            * (t77 * (-p.Icy * t80 * t201 - p.Icz * t79 * t202) + -p.Icx * t82 * t200)
+            + k[43] * (t145 * t124 * t125 + t163 * t149 * t150)
+            + -phi_cbdot * (psi_cbdot * (t77 * (t80 * (t79 * (p.Icz - p.Icy)))))
             - theta_cbdot
-                * (p.Icy * (t129 * t250 - t130 * t249)
-                    + p.Icz * (-t130 * t251 - t129 * t250)) - s103 * t212 - s105 * t223
-            - s99 * t218 - s101 * t229 - t252 * t245 - t253 * t238 - t254 * t241
-            - t255 * t234 - t257 * t269 - t270 * t278 - t288 * t280 - t294 * t289;
-        let t296 = t127.powi(2);
-        let t297 = t130.powi(2);
-        let t298 = t132.powi(2);
-        let t299 = t129.powi(2);
-        let t300 = t298 * (p.Icy * t297 + p.Icz * t299) + p.Icx * t296;
-        let t301 = p.Icy * t299 + p.Icz * t297;
-        let t302 = t130 * (t132 * (t129 * (p.Icy - p.Icz)));
-        let t303 = t300 * t301 - t302.powi(2);
-        let t304 = 1.0_f64 / (p.Icx * t303 - k[47] * t296 * t301);
-        let t305 = k[43] * (t193 * t175 * t173 + t211 * t200 * t198)
+                * (p.Icy * (t79 * t202 - t80 * t201)
+                    + p.Icz * (-t80 * t203 - t79 * t202)) - s119 * t164 - s121 * t175
+            - s115 * t170 - s117 * t181 - t204 * t197 - t205 * t190 - t206 * t193
+            - t207 * t186 - t209 * t221 - t222 * t230 - t240 * t232 - t246 * t241;
+        let t248 = t77.powi(2);
+        let t249 = t80.powi(2);
+        let t250 = t82.powi(2);
+        let t251 = t79.powi(2);
+        let t252 = t250 * (p.Icy * t249 + p.Icz * t251) + p.Icx * t248;
+        let t253 = p.Icy * t251 + p.Icz * t249;
+        let t254 = t80 * (t82 * (t79 * (p.Icy - p.Icz)));
+        let t255 = t252 * t253 - t254.powi(2);
+        let t256 = 1.0_f64 / (p.Icx * t255 - k[47] * t248 * t253);
+        let t257 = k[43] * (t145 * t127 * t125 + t163 * t152 * t150)
             + -phi_cbdot
-                * (t127
-                    * (psi_cbdot * (t132 * (p.Icx - p.Icy * t297 - p.Icz * t299))
-                        + -p.Icy * t130 * t249 - p.Icz * t129 * t250)
-                    + -p.Icx * t132 * t248)
+                * (t77
+                    * (psi_cbdot * (t82 * (p.Icx - p.Icy * t249 - p.Icz * t251))
+                        + -p.Icy * t80 * t201 - p.Icz * t79 * t202)
+                    + -p.Icx * t82 * t200)
             - theta_cbdot
-                * (t132
-                    * (p.Icy * (t130 * t250 + t129 * t249)
-                        + p.Icz * (t129 * t251 - t130 * t250))) - s103 * s81 - s105 * s83
-            - s80 * s99 - s82 * s101 - t273 * t278 - t261 * t269 - t288 * t283
-            - t294 * t291;
-        let t306 = t250 * (p.Icy * t249 + p.Icz * t251)
-            + k[43] * (t193 * t184 * t173 + t211 * t204 * t198) + t216 * (-s103 - s99)
-            + t227 * (-s105 - s101) + t243 * (-t252 - t254) + t236 * (-t253 - t255)
-            + t265 * (-t269 - t278) + t285 * (-t288 - t294)
-            + p.Icx * phi_cbdot * psi_cbdot * t132;
-        let t307 = t11.powi(2);
-        let t308 = theta_fbdot - psi_fbdot * t11;
-        let t309 = phi_fbdot * t27 + psi_fbdot * t28 * t12;
-        let t310 = psi_fbdot * t12 * t27 - phi_fbdot * t28;
-        let t311 = -phi_fbdot * t27 - psi_fbdot * t28 * t12;
-        let t312 = p.a * (F_r_pf3 - F_r_pf1 - F_r_pf2 + F_r_pf4)
+                * (t82
+                    * (p.Icy * (t80 * t202 + t79 * t201)
+                        + p.Icz * (t79 * t203 - t80 * t202))) - s119 * s91 - s121 * s93
+            - s90 * s115 - s92 * s117 - t225 * t230 - t213 * t221 - t240 * t235
+            - t246 * t243;
+        let t258 = t202 * (p.Icy * t201 + p.Icz * t203)
+            + k[43] * (t145 * t136 * t125 + t163 * t156 * t150) + t168 * (-s119 - s115)
+            + t179 * (-s121 - s117) + t195 * (-t204 - t206) + t188 * (-t205 - t207)
+            + t217 * (-t221 - t230) + t237 * (-t240 - t246)
+            + p.Icx * phi_cbdot * psi_cbdot * t82;
+        let t259 = t11.powi(2);
+        let t260 = theta_fbdot - psi_fbdot * t11;
+        let t261 = phi_fbdot * t37 + psi_fbdot * t38 * t12;
+        let t262 = psi_fbdot * t12 * t37 - phi_fbdot * t38;
+        let t263 = -phi_fbdot * t37 - psi_fbdot * t38 * t12;
+        let t264 = t12
+            * (t14
+                * (t16
+                    * (t32 * (F_s_qf1 + F_s_qf3 + F_s_rf1)
+                        + t33 * (F_s_qf2 + F_s_qf4 + F_s_rf2))
+                    + t27 * (t24 * (-F_s_pf1 - F_s_pf2 - F_s_pf3 - F_s_pf4))));
+        let t265 = t23 * (t12 * (t27 * (t24 * (-F_s_pf1 - F_s_pf2 - F_s_pf3 - F_s_pf4))))
+            + F_s_qf1 * (t16 * (t11 * (t58 + s32) - t12 * t14 * (t59 + s30)))
+            + F_s_qf2 * (t16 * (t11 * (t60 + s32) - t12 * t14 * (t61 + s30)))
+            + F_s_qf3 * (t16 * (t11 * (t58 + s33) - t12 * t14 * (t59 + s31)))
+            + F_s_qf4 * (t16 * (t11 * (t60 + s33) - t12 * t14 * (t61 + s31)))
+            + F_s_rf1 * (t16 * (t11 * (t58 + t62) - t12 * t14 * (t59 + t63)))
+            + F_s_rf2 * (t16 * (t11 * (t60 + t62) - t12 * t14 * (t61 + t63)));
+        let t266 = p.a * (F_r_pf3 - F_r_pf1 - F_r_pf2 + F_r_pf4)
             + psi_fbdot
-                * (t11 * (-p.Iby * t28 * t309 - p.Ibz * t27 * t310)
-                    + -p.Ibx * t12 * t308)
-            + F_s_qf1 * (t14 * (t16 * (t11 * t63 + t12 * (t65 - t14 * t67))))
-            + F_s_qf2 * (t14 * (t16 * (t11 * t71 + t12 * (t73 - t14 * t75))))
-            + F_s_qf3 * (t14 * (t16 * (t11 * t78 + t12 * (t65 - t14 * t79))))
-            + F_s_qf4 * (t14 * (t16 * (t11 * t80 + t12 * (t73 - t14 * t81))))
-            + F_s_rf1 * (t14 * (t16 * (t11 * t83 + t12 * (t65 - t14 * t85))))
-            + F_s_rf2 * (t14 * (t16 * (t11 * t86 + t12 * (t73 - t14 * t87))))
-            + k[43] * t211 * t199 * t198
-            - phi_fbdot * (psi_fbdot * (t11 * (t28 * (t27 * (p.Ibz - p.Iby)))))
+                * (t11 * (-p.Iby * t38 * t261 - p.Ibz * t37 * t262)
+                    + -p.Ibx * t12 * t260) + k[43] * t163 * t151 * t150
+            - phi_fbdot * (psi_fbdot * (t11 * (t38 * (t37 * (p.Ibz - p.Iby)))))
             - theta_fbdot
-                * (p.Iby * (t27 * t310 - t28 * t309)
-                    + p.Ibz * (-t28 * t311 - t27 * t310)) - s99 * t219 - s101 * t230
-            - t254 * t242 - t255 * t235 - t281 * t288 - t269 * t259;
-        let t313 = t28.powi(2);
-        let t314 = t27.powi(2);
-        let t315 = t13 * (p.Iby * t313 + p.Ibz * t314) + p.Ibx * t307;
-        let t316 = p.Iby * t314 + p.Ibz * t313;
-        let t317 = t28 * (t12 * (t27 * (p.Iby - p.Ibz)));
-        let t318 = t315 * t316 - t317.powi(2);
-        let t319 = 1.0_f64 / (p.Ibx * t318 - k[50] * t307 * t316);
-        let t320 = p.B + y_fb;
-        let t321 = k[4] + y_fb;
-        let t322 = t11
-            * (t16
-                * (t320 * (F_s_qf1 + F_s_qf3 + F_s_rf1)
-                    + t321 * (F_s_qf2 + F_s_qf4 + F_s_rf2)))
-            + p.ag * (F_r_qf2 - F_r_qf1 + F_r_qf3 - F_r_qf4)
-            + F_s_pf1 * (t12 * (t24 * (t14 * t53 - t23 * (t50 + s25))))
-            + F_s_pf2 * (t12 * (t24 * (t14 * t59 - t23 * (t50 + s24))))
-            + F_s_pf3 * (t12 * (t24 * (t14 * t60 - t23 * (t50 + s23))))
-            + F_s_pf4 * (t12 * (t24 * (t14 * t61 - t23 * (t50 + s22))))
-            + k[43] * t211 * t203 * t198
+                * (p.Iby * (t37 * t262 - t38 * t261)
+                    + p.Ibz * (-t38 * t263 - t37 * t262)) - s115 * t171 - s117 * t182
+            - t23 * t264 + t14 * t265 - t206 * t194 - t207 * t187 - t233 * t240
+            - t221 * t211;
+        let t267 = t38.powi(2);
+        let t268 = t37.powi(2);
+        let t269 = t13 * (p.Iby * t267 + p.Ibz * t268) + p.Ibx * t259;
+        let t270 = p.Iby * t268 + p.Ibz * t267;
+        let t271 = t38 * (t12 * (t37 * (p.Iby - p.Ibz)));
+        let t272 = t269 * t270 - t271.powi(2);
+        let t273 = 1.0_f64 / (p.Ibx * t272 - k[50] * t259 * t270);
+        let t274 = p.ag * (F_r_qf2 - F_r_qf1 + F_r_qf3 - F_r_qf4)
+            + k[43] * t163 * t155 * t150
             - phi_fbdot
                 * (t11
-                    * (psi_fbdot * (t12 * (p.Ibx - p.Iby * t313 - p.Ibz * t314))
-                        + -p.Iby * t28 * t309 - p.Ibz * t27 * t310)
-                    + -p.Ibx * t12 * t308)
+                    * (psi_fbdot * (t12 * (p.Ibx - p.Iby * t267 - p.Ibz * t268))
+                        + -p.Iby * t38 * t261 - p.Ibz * t37 * t262)
+                    + -p.Ibx * t12 * t260)
             - theta_fbdot
                 * (t12
-                    * (p.Iby * (t28 * t310 + t27 * t309)
-                        + p.Ibz * (t27 * t311 - t28 * t310))) - s99 * t221 - s101 * t232
-            - t284 * t288 - t269 * t263;
-        let t323 = p.b * (F_r_pf2 - F_r_pf1 - F_r_pf3 + F_r_pf4)
+                    * (p.Iby * (t38 * t262 + t37 * t261)
+                        + p.Ibz * (t37 * t263 - t38 * t262))) + s127 - s115 * t173
+            - s117 * t184 - t236 * t240 - t221 * t215;
+        let t275 = p.b * (F_r_pf2 - F_r_pf1 - F_r_pf3 + F_r_pf4)
+            + t12 * (p.Ibx * phi_fbdot * psi_fbdot + t23 * t265 + t14 * t264)
             + k[1] * (-F_r_qf1 - F_r_qf3) + k[0] * (-F_r_qf2 - F_r_qf4)
-            + t310 * (p.Iby * t309 + p.Ibz * t311)
-            + F_s_pf1
-                * (t12
-                    * (t24
-                        * (t14 * (t57 - t11 * t53) - t23 * (t11 * (t54 + s22) + t56))))
-            - F_r_rf1 * k[3] - F_r_rf2 * k[2]
-            + F_s_pf2
-                * (t12
-                    * (t24
-                        * (t14 * (t57 - t11 * t59) - t23 * (t11 * (t54 + s23) + t56))))
-            + F_s_pf3
-                * (t12
-                    * (t24
-                        * (t14 * (t57 - t11 * t60) - t23 * (t11 * (t54 + s24) + t56))))
-            + F_s_pf4
-                * (t12
-                    * (t24
-                        * (t14 * (t57 - t11 * t61) - t23 * (t11 * (t54 + s25) + t56))))
-            + F_s_qf1
-                * (t16
-                    * (t11 * (t68 + t23 * t12 * t63)
-                        + t12 * t14 * (t69 - t23 * t12 * t67)))
-            + F_s_qf2
-                * (t16
-                    * (t11 * (t76 + t23 * t12 * t71)
-                        + t12 * t14 * (t77 - t23 * t12 * t75)))
-            + F_s_qf3
-                * (t16
-                    * (t11 * (t68 + t23 * t12 * t78)
-                        + t12 * t14 * (t69 - t23 * t12 * t79)))
-            + F_s_qf4
-                * (t16
-                    * (t11 * (t76 + t23 * t12 * t80)
-                        + t12 * t14 * (t77 - t23 * t12 * t81)))
-            + F_s_rf1
-                * (t16
-                    * (t11 * (t68 + t23 * t12 * t83)
-                        + t12 * t14 * (t69 - t23 * t12 * t85)))
-            + F_s_rf2
-                * (t16
-                    * (t11 * (t76 + t23 * t12 * t86)
-                        + t12 * t14 * (t77 - t23 * t12 * t87)))
-            + p.Ibx * phi_fbdot * psi_fbdot * t12 + k[43] * t211 * t206 * t198
-            - s99 * t222 - s101 * t233 - t254 * t244 - t255 * t237 - t287 * t288
-            - t269 * t268;
-        let t324 = t17.powi(2);
-        let t325 = theta_rbdot - psi_rbdot * t17;
-        let t326 = phi_rbdot * t38 + psi_rbdot * t39 * t18;
-        let t327 = psi_rbdot * t18 * t38 - phi_rbdot * t39;
-        let t328 = -phi_rbdot * t38 - psi_rbdot * t39 * t18;
-        let t329 = p.a * (F_r_pb3 - F_r_pb1 - F_r_pb2 + F_r_pb4)
+            + t262 * (p.Iby * t261 + p.Ibz * t263) + k[43] * t163 * t158 * t150
+            - F_r_rf1 * k[3] - F_r_rf2 * k[2] - s127 * t11 - s115 * t174 - s117 * t185
+            - t206 * t196 - t207 * t189 - t239 * t240 - t221 * t220;
+        let t276 = t17.powi(2);
+        let t277 = theta_rbdot - psi_rbdot * t17;
+        let t278 = phi_rbdot * t44 + psi_rbdot * t45 * t18;
+        let t279 = psi_rbdot * t18 * t44 - phi_rbdot * t45;
+        let t280 = -phi_rbdot * t44 - psi_rbdot * t45 * t18;
+        let t281 = t18
+            * (t20
+                * (t22
+                    * (t35 * (F_s_qb1 + F_s_qb3 + F_s_rb1)
+                        + t36 * (F_s_qb2 + F_s_qb4 + F_s_rb2))
+                    + t29 * (t26 * (-F_s_pb1 - F_s_pb2 - F_s_pb3 - F_s_pb4))));
+        let t282 = t25 * (t18 * (t29 * (t26 * (-F_s_pb1 - F_s_pb2 - F_s_pb3 - F_s_pb4))))
+            + F_s_qb1 * (t22 * (t17 * (t71 + s40) - t18 * t20 * (t72 + s38)))
+            + F_s_qb2 * (t22 * (t17 * (t73 + s40) - t18 * t20 * (t74 + s38)))
+            + F_s_qb3 * (t22 * (t17 * (t71 + s41) - t18 * t20 * (t72 + s39)))
+            + F_s_qb4 * (t22 * (t17 * (t73 + s41) - t18 * t20 * (t74 + s39)))
+            + F_s_rb1 * (t22 * (t17 * (t71 + t75) - t18 * t20 * (t72 + t76)))
+            + F_s_rb2 * (t22 * (t17 * (t73 + t75) - t18 * t20 * (t74 + t76)));
+        let t283 = p.a * (F_r_pb3 - F_r_pb1 - F_r_pb2 + F_r_pb4)
             + psi_rbdot
-                * (t17 * (-p.Iby * t39 * t326 - p.Ibz * t38 * t327)
-                    + -p.Ibx * t18 * t325)
-            + F_s_qb1 * (t20 * (t22 * (t17 * t102 + t18 * (t104 - t20 * t106))))
-            + F_s_qb2 * (t20 * (t22 * (t17 * t110 + t18 * (t112 - t20 * t114))))
-            + F_s_qb3 * (t20 * (t22 * (t17 * t117 + t18 * (t104 - t20 * t118))))
-            + F_s_qb4 * (t20 * (t22 * (t17 * t119 + t18 * (t112 - t20 * t120))))
-            + F_s_rb1 * (t20 * (t22 * (t17 * t122 + t18 * (t104 - t20 * t124))))
-            + F_s_rb2 * (t20 * (t22 * (t17 * t125 + t18 * (t112 - t20 * t126))))
-            + k[43] * t193 * t174 * t173
-            - phi_rbdot * (psi_rbdot * (t17 * (t39 * (t38 * (p.Ibz - p.Iby)))))
+                * (t17 * (-p.Iby * t45 * t278 - p.Ibz * t44 * t279)
+                    + -p.Ibx * t18 * t277) + k[43] * t145 * t126 * t125
+            - phi_rbdot * (psi_rbdot * (t17 * (t45 * (t44 * (p.Ibz - p.Iby)))))
             - theta_rbdot
-                * (p.Iby * (t38 * t327 - t39 * t326)
-                    + p.Ibz * (-t39 * t328 - t38 * t327)) - s103 * t213 - s105 * t224
-            - t252 * t246 - t253 * t239 - t290 * t294 - t278 * t272;
-        let t330 = t39.powi(2);
-        let t331 = t38.powi(2);
-        let t332 = t19 * (p.Iby * t330 + p.Ibz * t331) + p.Ibx * t324;
-        let t333 = p.Iby * t331 + p.Ibz * t330;
-        let t334 = t39 * (t18 * (t38 * (p.Iby - p.Ibz)));
-        let t335 = t332 * t333 - t334.powi(2);
-        let t336 = 1.0_f64 / (p.Ibx * t335 - k[50] * t324 * t333);
-        let t337 = p.B + y_rb;
-        let t338 = k[4] + y_rb;
-        let t339 = t17
-            * (t22
-                * (t337 * (F_s_qb1 + F_s_qb3 + F_s_rb1)
-                    + t338 * (F_s_qb2 + F_s_qb4 + F_s_rb2)))
-            + p.ag * (F_r_qb2 - F_r_qb1 + F_r_qb3 - F_r_qb4)
-            + F_s_pb1 * (t18 * (t26 * (t20 * t92 - t25 * (t89 + s35))))
-            + F_s_pb2 * (t18 * (t26 * (t20 * t98 - t25 * (t89 + s34))))
-            + F_s_pb3 * (t18 * (t26 * (t20 * t99 - t25 * (t89 + s33))))
-            + F_s_pb4 * (t18 * (t26 * (t20 * t100 - t25 * (t89 + s32))))
-            + k[43] * t193 * t178 * t173
+                * (p.Iby * (t44 * t279 - t45 * t278)
+                    + p.Ibz * (-t45 * t280 - t44 * t279)) - s119 * t165 - s121 * t176
+            - t25 * t281 + t20 * t282 - t204 * t198 - t205 * t191 - t242 * t246
+            - t230 * t224;
+        let t284 = t45.powi(2);
+        let t285 = t44.powi(2);
+        let t286 = t19 * (p.Iby * t284 + p.Ibz * t285) + p.Ibx * t276;
+        let t287 = p.Iby * t285 + p.Ibz * t284;
+        let t288 = t45 * (t18 * (t44 * (p.Iby - p.Ibz)));
+        let t289 = t286 * t287 - t288.powi(2);
+        let t290 = 1.0_f64 / (p.Ibx * t289 - k[50] * t276 * t287);
+        let t291 = p.ag * (F_r_qb2 - F_r_qb1 + F_r_qb3 - F_r_qb4)
+            + k[43] * t145 * t130 * t125
             - phi_rbdot
                 * (t17
-                    * (psi_rbdot * (t18 * (p.Ibx - p.Iby * t330 - p.Ibz * t331))
-                        + -p.Iby * t39 * t326 - p.Ibz * t38 * t327)
-                    + -p.Ibx * t18 * t325)
+                    * (psi_rbdot * (t18 * (p.Ibx - p.Iby * t284 - p.Ibz * t285))
+                        + -p.Iby * t45 * t278 - p.Ibz * t44 * t279)
+                    + -p.Ibx * t18 * t277)
             - theta_rbdot
                 * (t18
-                    * (p.Iby * (t39 * t327 + t38 * t326)
-                        + p.Ibz * (t38 * t328 - t39 * t327))) - s103 * t215 - s105 * t226
-            - t292 * t294 - t278 * t275;
-        let t340 = p.b * (F_r_pb2 - F_r_pb1 - F_r_pb3 + F_r_pb4)
+                    * (p.Iby * (t45 * t279 + t44 * t278)
+                        + p.Ibz * (t44 * t280 - t45 * t279))) - s119 * t167 - s121 * t178
+            + s128 - t244 * t246 - t230 * t227;
+        let t292 = p.b * (F_r_pb2 - F_r_pb1 - F_r_pb3 + F_r_pb4)
+            + t18 * (p.Ibx * phi_rbdot * psi_rbdot + t25 * t282 + t20 * t281)
             + k[1] * (-F_r_qb1 - F_r_qb3) + k[0] * (-F_r_qb2 - F_r_qb4)
-            + t327 * (p.Iby * t326 + p.Ibz * t328)
-            + F_s_pb1
-                * (t18
-                    * (t26
-                        * (t20 * (t96 - t17 * t92) - t25 * (t17 * (t93 + s32) + t95))))
-            - F_r_rb1 * k[3] - F_r_rb2 * k[2]
-            + F_s_pb2
-                * (t18
-                    * (t26
-                        * (t20 * (t96 - t17 * t98) - t25 * (t17 * (t93 + s33) + t95))))
-            + F_s_pb3
-                * (t18
-                    * (t26
-                        * (t20 * (t96 - t17 * t99) - t25 * (t17 * (t93 + s34) + t95))))
-            + F_s_pb4
-                * (t18
-                    * (t26
-                        * (t20 * (t96 - t17 * t100) - t25 * (t17 * (t93 + s35) + t95))))
-            + F_s_qb1
-                * (t22
-                    * (t17 * (t107 + t25 * t18 * t102)
-                        + t18 * t20 * (t108 - t25 * t18 * t106)))
-            + F_s_qb2
-                * (t22
-                    * (t17 * (t115 + t25 * t18 * t110)
-                        + t18 * t20 * (t116 - t25 * t18 * t114)))
-            + F_s_qb3
-                * (t22
-                    * (t17 * (t107 + t25 * t18 * t117)
-                        + t18 * t20 * (t108 - t25 * t18 * t118)))
-            + F_s_qb4
-                * (t22
-                    * (t17 * (t115 + t25 * t18 * t119)
-                        + t18 * t20 * (t116 - t25 * t18 * t120)))
-            + F_s_rb1
-                * (t22
-                    * (t17 * (t107 + t25 * t18 * t122)
-                        + t18 * t20 * (t108 - t25 * t18 * t124)))
-            + F_s_rb2
-                * (t22
-                    * (t17 * (t115 + t25 * t18 * t125)
-                        + t18 * t20 * (t116 - t25 * t18 * t126)))
-            + p.Ibx * phi_rbdot * psi_rbdot * t18 + k[43] * t193 * t186 * t173
-            - s103 * t217 - s105 * t228 - t252 * t247 - t253 * t240 - t293 * t294
-            - t278 * t277;
+            + t279 * (p.Iby * t278 + p.Ibz * t280) + k[43] * t145 * t138 * t125
+            - F_r_rb1 * k[3] - F_r_rb2 * k[2] - s119 * t169 - s121 * t180 - s128 * t17
+            - t204 * t199 - t205 * t192 - t245 * t246 - t230 * t229;
         [
             k[44]
                 * (p.csy
-                    * (-(phi_cbdot * t212 + phi_rbdot * t213 + psi_cbdot * s81
-                        + psi_rbdot * t215 + t151 + theta_rbdot * t217 + s57)
-                        - (phi_cbdot * t218 + phi_fbdot * t219 + psi_cbdot * s80
-                            + psi_fbdot * t221 + t151 + theta_fbdot * t222 + s56)
-                        - (phi_cbdot * t223 + phi_rbdot * t224 + psi_cbdot * s83
-                            + psi_rbdot * t226 + t159 + theta_rbdot * t228 + s57)
-                        - (phi_cbdot * t229 + phi_fbdot * t230 + psi_cbdot * s82
-                            + psi_fbdot * t232 + t159 + theta_fbdot * t233 + s56))
+                    * (-(phi_cbdot * t164 + phi_rbdot * t165 + psi_cbdot * s91
+                        + psi_rbdot * t167 + t101 + theta_rbdot * t169 + s61)
+                        - (phi_cbdot * t170 + phi_fbdot * t171 + psi_cbdot * s90
+                            + psi_fbdot * t173 + t101 + theta_fbdot * t174 + s60)
+                        - (phi_cbdot * t175 + phi_rbdot * t176 + psi_cbdot * s93
+                            + psi_rbdot * t178 + t110 + theta_rbdot * t180 + s61)
+                        - (phi_cbdot * t181 + phi_fbdot * t182 + psi_cbdot * s92
+                            + psi_fbdot * t184 + t110 + theta_fbdot * t185 + s60))
                     + p.ksy
-                        * (-(s85 - p.ys * t32 + s88) - (s97 - p.ys * t43 + s85)
-                            - (p.ys * t32 + s84 + s88) - (p.ys * t43 + s97 + s84))
-                    + k[43] * (t168 * t193 * t173 + t211 * t207 * t198)),
+                        * (-(s95 - p.ys * t51 + s98) - (s107 - p.ys * t64 + s95)
+                            - (p.ys * t51 + s94 + s98) - (p.ys * t64 + s107 + s94))
+                    + k[43] * (t120 * t145 * t125 + t163 * t159 * t150)),
             k[44]
                 * (p.csz
-                    * (-(phi_cbdot * t234 + phi_fbdot * t235 + t161 + theta_fbdot * t237
-                        + s59)
-                        - (phi_cbdot * t238 + phi_rbdot * t239 + t161
-                            + theta_rbdot * t240 + s60)
-                        - (phi_cbdot * t241 + phi_fbdot * t242 + t156
-                            + theta_fbdot * t244 + s59)
-                        - (phi_cbdot * t245 + phi_rbdot * t246 + t156
-                            + theta_rbdot * t247 + s60))
+                    * (-(phi_cbdot * t186 + phi_fbdot * t187 + t112 + theta_fbdot * t189
+                        + s63)
+                        - (phi_cbdot * t190 + phi_rbdot * t191 + t112
+                            + theta_rbdot * t192 + s64)
+                        - (phi_cbdot * t193 + phi_fbdot * t194 + t107
+                            + theta_fbdot * t196 + s63)
+                        - (phi_cbdot * t197 + phi_rbdot * t198 + t107
+                            + theta_rbdot * t199 + s64))
                     + p.ksz
-                        * (-(k[36] - p.ys * t28 * t12 + s87 + s89)
-                            - (k[36] - p.ys * t39 * t18 + s98 + s87)
-                            - (k[36] + p.ys * t28 * t12 + s86 + s89)
-                            - (k[36] + p.ys * t39 * t18 + s98 + s86))
-                    + k[43] * (t209 * t211 * t198 + t190 * t193 * t173) + k[45]),
-            t304 * (p.Icx * (t127 * (t305 * t301 - t295 * t302)) + t306 * t303),
-            t304
-                * (p.Icx * (t302 * (-t127 * t306 - t305))
-                    + t295 * (p.Icx * t300 - k[47] * t296)),
-            p.Icx * (t304 * (t301 * (t127 * t306 + t305) + -t295 * t302)),
+                        * (-(k[36] - p.ys * t38 * t12 + s97 + s99)
+                            - (k[36] - p.ys * t45 * t18 + s108 + s97)
+                            - (k[36] + p.ys * t38 * t12 + s96 + s99)
+                            - (k[36] + p.ys * t45 * t18 + s108 + s96))
+                    + k[43] * (t161 * t163 * t150 + t142 * t145 * t125) + k[45]),
+            t256 * (p.Icx * (t77 * (t257 * t253 - t247 * t254)) + t258 * t255),
+            t256
+                * (p.Icx * (t254 * (-t77 * t258 - t257))
+                    + t247 * (p.Icx * t252 - k[47] * t248)),
+            p.Icx * (t256 * (t253 * (t77 * t258 + t257) + -t247 * t254)),
             k[48]
                 * (t12 * (t14 * (t24 * (F_s_pf1 + F_s_pf2 + F_s_pf3 + F_s_pf4)))
                     + F_r_qf2 - F_r_qf1 - F_r_qf3 + F_r_qf4 - F_r_rf1 + F_r_rf2
-                    + k[43] * t208 * t211 * t198 + s99 + s101),
+                    + k[43] * t160 * t163 * t150 + s115 + s117),
             k[48]
                 * (t12
                     * (t14
                         * (t16
                             * (F_s_qf1 + F_s_qf2 + F_s_qf3 + F_s_qf4 + F_s_rf1
                                 + F_s_rf2))) + k[49] + F_r_pf1 + F_r_pf2 + F_r_pf3 + F_r_pf4
-                    + k[43] * t211 * t210 * t198 + s100 + s102),
-            t319 * (p.Ibx * (t11 * (t322 * t316 - t312 * t317)) + t323 * t318),
-            t319
-                * (p.Ibx * (t317 * (-t11 * t323 - t322))
-                    + t312 * (p.Ibx * t315 - k[50] * t307)),
-            p.Ibx * (t319 * (t316 * (t11 * t323 + t322) + -t312 * t317)),
+                    + k[43] * t163 * t162 * t150 + s116 + s118),
+            t273 * (p.Ibx * (t11 * (t274 * t270 - t266 * t271)) + t275 * t272),
+            t273
+                * (p.Ibx * (t271 * (-t11 * t275 - t274))
+                    + t266 * (p.Ibx * t269 - k[50] * t259)),
+            p.Ibx * (t273 * (t270 * (t11 * t275 + t274) + -t266 * t271)),
             k[48]
                 * (t18 * (t20 * (t26 * (F_s_pb1 + F_s_pb2 + F_s_pb3 + F_s_pb4)))
                     + F_r_qb2 - F_r_qb1 - F_r_qb3 + F_r_qb4 - F_r_rb1 + F_r_rb2
-                    + k[43] * t193 * t188 * t173 + s103 + s105),
+                    + k[43] * t145 * t140 * t125 + s119 + s121),
             k[48]
                 * (t18
                     * (t20
                         * (t22
                             * (F_s_qb1 + F_s_qb2 + F_s_qb3 + F_s_qb4 + F_s_rb1
                                 + F_s_rb2))) + k[49] + F_r_pb1 + F_r_pb2 + F_r_pb3 + F_r_pb4
-                    + k[43] * t193 * t192 * t173 + s104 + s106),
-            t336 * (p.Ibx * (t17 * (t339 * t333 - t329 * t334)) + t340 * t335),
-            t336
-                * (p.Ibx * (t334 * (-t17 * t340 - t339))
-                    + t329 * (p.Ibx * t332 - k[50] * t324)),
-            p.Ibx * (t336 * (t333 * (t17 * t340 + t339) + -t329 * t334)),
+                    + k[43] * t145 * t144 * t125 + s120 + s122),
+            t290 * (p.Ibx * (t17 * (t291 * t287 - t283 * t288)) + t292 * t289),
+            t290
+                * (p.Ibx * (t288 * (-t17 * t292 - t291))
+                    + t283 * (p.Ibx * t286 - k[50] * t276)),
+            p.Ibx * (t290 * (t287 * (t17 * t292 + t291) + -t283 * t288)),
             y_cbdot,
             z_cbdot,
             theta_cbdot,
@@ -5489,268 +5298,142 @@ impl Model2 {
         let t24 = 1.0_f64 / (t23.powi(2) * t13 + t15).sqrt();
         let t25 = psi_rb.sin();
         let t26 = 1.0_f64 / (t25.powi(2) * t19 + t21).sqrt();
-        let t27 = theta_fb.cos();
-        let t28 = theta_fb.sin();
-        let t29 = t11 * t14 * t27 + t23 * t28;
-        let t30 = -(p.hb * t29);
-        let t31 = p.a * t23 * t12;
-        let t32 = t11 * t23 * t28 + t14 * t27;
-        let t33 = -(p.b * t32);
-        let t34 = p.b * t32;
-        let t35 = -(p.a * t23 * t12);
-        let t36 = k[0] * t29;
-        let t37 = t12 * t27 * k[0];
-        let t38 = theta_rb.cos();
-        let t39 = theta_rb.sin();
-        let t40 = t17 * t20 * t38 + t25 * t39;
-        let t41 = -(p.hb * t40);
-        let t42 = p.a * t25 * t18;
-        let t43 = t17 * t25 * t39 + t20 * t38;
-        let t44 = -(p.b * t43);
-        let t45 = p.b * t43;
-        let t46 = -(p.a * t25 * t18);
-        let t47 = k[0] * t40;
-        let t48 = t18 * t38 * k[0];
+        let t27 = k[4] - z_fb;
+        let t28 = theta_fbdot * t12 * t14 - phi_fbdot * t23;
+        let t29 = k[4] - z_rb;
+        let t30 = theta_rbdot * t18 * t20 - phi_rbdot * t25;
+        let t31 = psi_fbdot - theta_fbdot * t11;
+        let t32 = k[5] - y_fb;
+        let t33 = p.B - y_fb;
+        let t34 = psi_rbdot - theta_rbdot * t17;
+        let t35 = k[5] - y_rb;
+        let t36 = p.B - y_rb;
+        let t37 = theta_fb.cos();
+        let t38 = theta_fb.sin();
+        let t39 = t11 * t14 * t37 + t23 * t38;
+        let t40 = -(p.hb * t39);
+        let t41 = -(p.hb * (t11 * t23 * t37 - t38 * t14));
+        let t42 = k[0] * t39;
+        let t43 = t12 * t37 * k[0];
+        let t44 = theta_rb.cos();
+        let t45 = theta_rb.sin();
+        let t46 = t17 * t20 * t44 + t25 * t45;
+        let t47 = -(p.hb * t46);
+        let t48 = -(p.hb * (t17 * t25 * t44 - t45 * t20));
+        let t49 = k[0] * t46;
+        let t50 = t18 * t44 * k[0];
         let s16 = t16 * (p.Vx * t11 + z_fbdot * t12 * t14);
         let s17 = t22 * (p.Vx * t17 + z_rbdot * t18 * t20);
         let s18 = t12 * (t24 * (y_fbdot * t14 - p.Vx * t23));
         let s19 = t18 * (t26 * (y_rbdot * t20 - p.Vx * t25));
-        let s20 = p.a * t12 * t14 + t30;
-        let s21 = t30 - p.a * t12 * t14;
-        let s22 = t31 + t33;
-        let s23 = t31 + t34;
-        let s24 = t35 + t33;
-        let s25 = t35 + t34;
-        let s26 = p.ag * t12 * t14 + t36;
-        let s27 = t36 - p.ag * t12 * t14;
-        let s28 = t37 - p.ag * t11;
-        let s29 = p.ag * t11 + t37;
-        let s30 = p.a * t18 * t20 + t41;
-        let s31 = t41 - p.a * t18 * t20;
-        let s32 = t42 + t44;
-        let s33 = t42 + t45;
-        let s34 = t46 + t44;
-        let s35 = t46 + t45;
-        let s36 = p.ag * t18 * t20 + t47;
-        let s37 = t47 - p.ag * t18 * t20;
-        let s38 = t48 - p.ag * t17;
-        let s39 = p.ag * t17 + t48;
-        let s40 = psi_fbdot * t11 * (p.B + y_fb) * t16 + s16;
-        let s41 = psi_fbdot * t11 * t16 * (k[4] + y_fb) + s16;
-        let s42 = psi_rbdot * t17 * (p.B + y_rb) * t22 + s17;
-        let s43 = psi_rbdot * t17 * t22 * (k[4] + y_rb) + s17;
-        let t49 = t11 * t23 * t27 - t28 * t14;
-        let t50 = p.hb * t49;
-        let t51 = t11 * t28 * t14 - t23 * t27;
+        let s20 = t12
+            * (t27
+                * (t24
+                    * (-t23 * (phi_fbdot * t14 + theta_fbdot * t23 * t12) - t14 * t28)));
+        let s21 = t18
+            * (t29
+                * (t26
+                    * (-t25 * (phi_rbdot * t20 + theta_rbdot * t25 * t18) - t20 * t30)));
+        let s22 = t16 * (t32 * (t12 * t14 * t28 - t11 * t31));
+        let s23 = t33 * (t16 * (t12 * t14 * t28 - t11 * t31));
+        let s24 = t22 * (t35 * (t18 * t20 * t30 - t17 * t34));
+        let s25 = t36 * (t22 * (t18 * t20 * t30 - t17 * t34));
+        let s26 = p.a * t12 * t14 + t40;
+        let s27 = t40 - p.a * t12 * t14;
+        let s28 = p.a * t23 * t12 + t41;
+        let s29 = t41 - p.a * t23 * t12;
+        let s30 = p.ag * t12 * t14 + t42;
+        let s31 = t42 - p.ag * t12 * t14;
+        let s32 = t43 - p.ag * t11;
+        let s33 = p.ag * t11 + t43;
+        let s34 = p.a * t18 * t20 + t47;
+        let s35 = t47 - p.a * t18 * t20;
+        let s36 = p.a * t25 * t18 + t48;
+        let s37 = t48 - p.a * t25 * t18;
+        let s38 = p.ag * t18 * t20 + t49;
+        let s39 = t49 - p.ag * t18 * t20;
+        let s40 = t50 - p.ag * t17;
+        let s41 = p.ag * t17 + t50;
+        let s42 = s18 + s20;
+        let s43 = s19 + s21;
+        let s44 = s16 + s22;
+        let s45 = s16 + s23;
+        let s46 = s17 + s24;
+        let s47 = s17 + s25;
+        let t51 = t11 * t23 * t38 + t14 * t37;
         let t52 = -(p.b * t51);
-        let t53 = t52 + s20;
-        let t54 = -(p.hb * t49);
-        let t55 = k[5] - z_fb;
-        let t56 = t23 * t12 * t55;
-        let t57 = -(t12 * t14 * t55);
-        let t58 = p.b * t51;
-        let t59 = t58 + s20;
-        let t60 = t52 + s21;
-        let t61 = t58 + s21;
-        let t62 = -(p.B * t28 * t12);
-        let t63 = t62 + s28;
-        let t64 = k[4] - y_fb;
-        let t65 = -(t23 * t64);
-        let t66 = -(p.B * t51);
-        let t67 = t66 + s26;
-        let t68 = t11 * t64;
-        let t69 = t12 * t14 * t64;
-        let t70 = p.B * t28 * t12;
-        let t71 = t70 + s28;
-        let t72 = p.B - y_fb;
-        let t73 = -(t23 * t72);
-        let t74 = p.B * t51;
-        let t75 = t74 + s26;
-        let t76 = t11 * t72;
-        let t77 = t12 * t14 * t72;
-        let t78 = t62 + s29;
-        let t79 = t66 + s27;
-        let t80 = t70 + s29;
-        let t81 = t74 + s27;
-        let t82 = t12 * t27 * k[2];
-        let t83 = t62 + t82;
-        let t84 = k[2] * t29;
-        let t85 = t66 + t84;
-        let t86 = t70 + t82;
-        let t87 = t74 + t84;
-        let t88 = t17 * t25 * t38 - t39 * t20;
-        let t89 = p.hb * t88;
-        let t90 = t17 * t39 * t20 - t25 * t38;
-        let t91 = -(p.b * t90);
-        let t92 = t91 + s30;
-        let t93 = -(p.hb * t88);
-        let t94 = k[5] - z_rb;
-        let t95 = t25 * t18 * t94;
-        let t96 = -(t18 * t20 * t94);
-        let t97 = p.b * t90;
-        let t98 = t97 + s30;
-        let t99 = t91 + s31;
-        let t100 = t97 + s31;
-        let t101 = -(p.B * t39 * t18);
-        let t102 = t101 + s38;
-        let t103 = k[4] - y_rb;
-        let t104 = -(t25 * t103);
-        let t105 = -(p.B * t90);
-        let t106 = t105 + s36;
-        let t107 = t17 * t103;
-        let t108 = t18 * t20 * t103;
-        let t109 = p.B * t39 * t18;
-        let t110 = t109 + s38;
-        let t111 = p.B - y_rb;
-        let t112 = -(t25 * t111);
-        let t113 = p.B * t90;
-        let t114 = t113 + s36;
-        let t115 = t17 * t111;
-        let t116 = t18 * t20 * t111;
-        let t117 = t101 + s39;
-        let t118 = t105 + s37;
-        let t119 = t109 + s39;
-        let t120 = t113 + s37;
-        let t121 = t18 * t38 * k[2];
-        let t122 = t101 + t121;
-        let t123 = k[2] * t40;
-        let t124 = t105 + t123;
-        let t125 = t109 + t121;
-        let t126 = t113 + t123;
+        let t53 = t11 * t38 * t14 - t23 * t37;
+        let t54 = -(p.b * t53);
+        let t55 = p.b * t51;
+        let t56 = p.b * t53;
+        let t57 = phi_fbdot * t14 + theta_fbdot * t23 * t12;
+        let t58 = -(p.B * t38 * t12);
+        let t59 = -(p.B * t53);
+        let t60 = p.B * t38 * t12;
+        let t61 = p.B * t53;
+        let t62 = t12 * t37 * k[2];
+        let t63 = k[2] * t39;
+        let t64 = t17 * t25 * t45 + t20 * t44;
+        let t65 = -(p.b * t64);
+        let t66 = t17 * t45 * t20 - t25 * t44;
+        let t67 = -(p.b * t66);
+        let t68 = p.b * t64;
+        let t69 = p.b * t66;
+        let t70 = phi_rbdot * t20 + theta_rbdot * t25 * t18;
+        let t71 = -(p.B * t45 * t18);
+        let t72 = -(p.B * t66);
+        let t73 = p.B * t45 * t18;
+        let t74 = p.B * t66;
+        let t75 = t18 * t44 * k[2];
+        let t76 = k[2] * t46;
         let F_r_pf1 = d.F0_p + p.cp * dSdot_pf1 + dS_pf1 * p.kp;
-        let V_s_pf1 = psi_fbdot * (t12 * (t24 * (t14 * t53 - t23 * (t50 + s25))))
-            + theta_fbdot
-                * (t12
-                    * (t24
-                        * (t14 * (t57 - t11 * t53) - t23 * (t11 * (t54 + s22) + t56))))
-            + s18;
+        let V_s_pf1 = s42
+            + t31 * (t12 * (t24 * (t23 * (t52 + s28) + t14 * (t54 + s26))));
         let F_r_pf2 = d.F0_p + p.cp * dSdot_pf2 + dS_pf2 * p.kp;
-        let V_s_pf2 = psi_fbdot * (t12 * (t24 * (t14 * t59 - t23 * (t50 + s24))))
-            + theta_fbdot
-                * (t12
-                    * (t24
-                        * (t14 * (t57 - t11 * t59) - t23 * (t11 * (t54 + s23) + t56))))
-            + s18;
+        let V_s_pf2 = s42
+            + t31 * (t12 * (t24 * (t23 * (t55 + s28) + t14 * (t56 + s26))));
         let F_r_pf3 = d.F0_p + p.cp * dSdot_pf3 + dS_pf3 * p.kp;
-        let V_s_pf3 = psi_fbdot * (t12 * (t24 * (t14 * t60 - t23 * (t50 + s23))))
-            + theta_fbdot
-                * (t12
-                    * (t24
-                        * (t14 * (t57 - t11 * t60) - t23 * (t11 * (t54 + s24) + t56))))
-            + s18;
+        let V_s_pf3 = s42
+            + t31 * (t12 * (t24 * (t23 * (t52 + s29) + t14 * (t54 + s27))));
         let F_r_pf4 = d.F0_p + p.cp * dSdot_pf4 + dS_pf4 * p.kp;
-        let V_s_pf4 = psi_fbdot * (t12 * (t24 * (t14 * t61 - t23 * (t50 + s22))))
-            + theta_fbdot
-                * (t12
-                    * (t24
-                        * (t14 * (t57 - t11 * t61) - t23 * (t11 * (t54 + s25) + t56))))
-            + s18;
+        let V_s_pf4 = s42
+            + t31 * (t12 * (t24 * (t23 * (t55 + s29) + t14 * (t56 + s27))));
         let F_r_qf1 = d.F0_q + p.cq * dSdot_qf1 + dS_qf1 * p.kq;
-        let V_s_qf1 = phi_fbdot * (t14 * (t16 * (t11 * t63 + t12 * (t65 - t14 * t67))))
-            + theta_fbdot
-                * (t16
-                    * (t11 * (t68 + t23 * t12 * t63)
-                        + t12 * t14 * (t69 - t23 * t12 * t67))) + s40;
+        let V_s_qf1 = s44 + t57 * (t16 * (t11 * (t58 + s32) - t12 * t14 * (t59 + s30)));
         let F_r_qf2 = d.F0_q + p.cq * dSdot_qf2 + dS_qf2 * p.kq;
-        let V_s_qf2 = phi_fbdot * (t14 * (t16 * (t11 * t71 + t12 * (t73 - t14 * t75))))
-            + theta_fbdot
-                * (t16
-                    * (t11 * (t76 + t23 * t12 * t71)
-                        + t12 * t14 * (t77 - t23 * t12 * t75))) + s41;
+        let V_s_qf2 = s45 + t57 * (t16 * (t11 * (t60 + s32) - t12 * t14 * (t61 + s30)));
         let F_r_qf3 = d.F0_q + p.cq * dSdot_qf3 + dS_qf3 * p.kq;
-        let V_s_qf3 = phi_fbdot * (t14 * (t16 * (t11 * t78 + t12 * (t65 - t14 * t79))))
-            + theta_fbdot
-                * (t16
-                    * (t11 * (t68 + t23 * t12 * t78)
-                        + t12 * t14 * (t69 - t23 * t12 * t79))) + s40;
+        let V_s_qf3 = s44 + t57 * (t16 * (t11 * (t58 + s33) - t12 * t14 * (t59 + s31)));
         let F_r_qf4 = d.F0_q + p.cq * dSdot_qf4 + dS_qf4 * p.kq;
-        let V_s_qf4 = phi_fbdot * (t14 * (t16 * (t11 * t80 + t12 * (t73 - t14 * t81))))
-            + theta_fbdot
-                * (t16
-                    * (t11 * (t76 + t23 * t12 * t80)
-                        + t12 * t14 * (t77 - t23 * t12 * t81))) + s41;
+        let V_s_qf4 = s45 + t57 * (t16 * (t11 * (t60 + s33) - t12 * t14 * (t61 + s31)));
         let F_r_rf1 = d.F0_r + p.cr * dSdot_rf1 + dS_rf1 * p.kr;
-        let V_s_rf1 = phi_fbdot * (t14 * (t16 * (t11 * t83 + t12 * (t65 - t14 * t85))))
-            + theta_fbdot
-                * (t16
-                    * (t11 * (t68 + t23 * t12 * t83)
-                        + t12 * t14 * (t69 - t23 * t12 * t85))) + s40;
+        let V_s_rf1 = s44 + t57 * (t16 * (t11 * (t58 + t62) - t12 * t14 * (t59 + t63)));
         let F_r_rf2 = d.F0_r + p.cr * dSdot_rf2 + dS_rf2 * p.kr;
-        let V_s_rf2 = phi_fbdot * (t14 * (t16 * (t11 * t86 + t12 * (t73 - t14 * t87))))
-            + theta_fbdot
-                * (t16
-                    * (t11 * (t76 + t23 * t12 * t86)
-                        + t12 * t14 * (t77 - t23 * t12 * t87))) + s41;
+        let V_s_rf2 = s45 + t57 * (t16 * (t11 * (t60 + t62) - t12 * t14 * (t61 + t63)));
         let F_r_pb1 = d.F0_p + p.cp * dSdot_pb1 + dS_pb1 * p.kp;
-        let V_s_pb1 = psi_rbdot * (t18 * (t26 * (t20 * t92 - t25 * (t89 + s35))))
-            + theta_rbdot
-                * (t18
-                    * (t26
-                        * (t20 * (t96 - t17 * t92) - t25 * (t17 * (t93 + s32) + t95))))
-            + s19;
+        let V_s_pb1 = s43
+            + t34 * (t18 * (t26 * (t25 * (t65 + s36) + t20 * (t67 + s34))));
         let F_r_pb2 = d.F0_p + p.cp * dSdot_pb2 + dS_pb2 * p.kp;
-        let V_s_pb2 = psi_rbdot * (t18 * (t26 * (t20 * t98 - t25 * (t89 + s34))))
-            + theta_rbdot
-                * (t18
-                    * (t26
-                        * (t20 * (t96 - t17 * t98) - t25 * (t17 * (t93 + s33) + t95))))
-            + s19;
+        let V_s_pb2 = s43
+            + t34 * (t18 * (t26 * (t25 * (t68 + s36) + t20 * (t69 + s34))));
         let F_r_pb3 = d.F0_p + p.cp * dSdot_pb3 + dS_pb3 * p.kp;
-        let V_s_pb3 = psi_rbdot * (t18 * (t26 * (t20 * t99 - t25 * (t89 + s33))))
-            + theta_rbdot
-                * (t18
-                    * (t26
-                        * (t20 * (t96 - t17 * t99) - t25 * (t17 * (t93 + s34) + t95))))
-            + s19;
+        let V_s_pb3 = s43
+            + t34 * (t18 * (t26 * (t25 * (t65 + s37) + t20 * (t67 + s35))));
         let F_r_pb4 = d.F0_p + p.cp * dSdot_pb4 + dS_pb4 * p.kp;
-        let V_s_pb4 = psi_rbdot * (t18 * (t26 * (t20 * t100 - t25 * (t89 + s32))))
-            + theta_rbdot
-                * (t18
-                    * (t26
-                        * (t20 * (t96 - t17 * t100) - t25 * (t17 * (t93 + s35) + t95))))
-            + s19;
+        let V_s_pb4 = s43
+            + t34 * (t18 * (t26 * (t25 * (t68 + s37) + t20 * (t69 + s35))));
         let F_r_qb1 = d.F0_q + p.cq * dSdot_qb1 + dS_qb1 * p.kq;
-        let V_s_qb1 = phi_rbdot
-            * (t20 * (t22 * (t17 * t102 + t18 * (t104 - t20 * t106))))
-            + theta_rbdot
-                * (t22
-                    * (t17 * (t107 + t25 * t18 * t102)
-                        + t18 * t20 * (t108 - t25 * t18 * t106))) + s42;
+        let V_s_qb1 = s46 + t70 * (t22 * (t17 * (t71 + s40) - t18 * t20 * (t72 + s38)));
         let F_r_qb2 = d.F0_q + p.cq * dSdot_qb2 + dS_qb2 * p.kq;
-        let V_s_qb2 = phi_rbdot
-            * (t20 * (t22 * (t17 * t110 + t18 * (t112 - t20 * t114))))
-            + theta_rbdot
-                * (t22
-                    * (t17 * (t115 + t25 * t18 * t110)
-                        + t18 * t20 * (t116 - t25 * t18 * t114))) + s43;
+        let V_s_qb2 = s47 + t70 * (t22 * (t17 * (t73 + s40) - t18 * t20 * (t74 + s38)));
         let F_r_qb3 = d.F0_q + p.cq * dSdot_qb3 + dS_qb3 * p.kq;
-        let V_s_qb3 = phi_rbdot
-            * (t20 * (t22 * (t17 * t117 + t18 * (t104 - t20 * t118))))
-            + theta_rbdot
-                * (t22
-                    * (t17 * (t107 + t25 * t18 * t117)
-                        + t18 * t20 * (t108 - t25 * t18 * t118))) + s42;
+        let V_s_qb3 = s46 + t70 * (t22 * (t17 * (t71 + s41) - t18 * t20 * (t72 + s39)));
         let F_r_qb4 = d.F0_q + p.cq * dSdot_qb4 + dS_qb4 * p.kq;
-        let V_s_qb4 = phi_rbdot
-            * (t20 * (t22 * (t17 * t119 + t18 * (t112 - t20 * t120))))
-            + theta_rbdot
-                * (t22
-                    * (t17 * (t115 + t25 * t18 * t119)
-                        + t18 * t20 * (t116 - t25 * t18 * t120))) + s43;
+        let V_s_qb4 = s47 + t70 * (t22 * (t17 * (t73 + s41) - t18 * t20 * (t74 + s39)));
         let F_r_rb1 = d.F0_r + p.cr * dSdot_rb1 + dS_rb1 * p.kr;
-        let V_s_rb1 = phi_rbdot
-            * (t20 * (t22 * (t17 * t122 + t18 * (t104 - t20 * t124))))
-            + theta_rbdot
-                * (t22
-                    * (t17 * (t107 + t25 * t18 * t122)
-                        + t18 * t20 * (t108 - t25 * t18 * t124))) + s42;
+        let V_s_rb1 = s46 + t70 * (t22 * (t17 * (t71 + t75) - t18 * t20 * (t72 + t76)));
         let F_r_rb2 = d.F0_r + p.cr * dSdot_rb2 + dS_rb2 * p.kr;
-        let V_s_rb2 = phi_rbdot
-            * (t20 * (t22 * (t17 * t125 + t18 * (t112 - t20 * t126))))
-            + theta_rbdot
-                * (t22
-                    * (t17 * (t115 + t25 * t18 * t125)
-                        + t18 * t20 * (t116 - t25 * t18 * t126))) + s43;
+        let V_s_rb2 = s47 + t70 * (t22 * (t17 * (t73 + t75) - t18 * t20 * (t74 + t76)));
         let k_s_pf1 = d.ks0_pf1;
         let k_s_pf2 = d.ks0_pf2;
         let k_s_pf3 = d.ks0_pf3;
@@ -5791,249 +5474,251 @@ impl Model2 {
         let F_s_qb4 = -(V_s_qb4 * k_s_qb4 * k[6]);
         let F_s_rb1 = -(V_s_rb1 * k_s_rb1 * k[6]);
         let F_s_rb2 = -(V_s_rb2 * k_s_rb2 * k[6]);
-        let t127 = phi_cb.sin();
-        let t128 = psi_cb.sin();
-        let t129 = theta_cb.cos();
-        let t130 = theta_cb.sin();
-        let t131 = psi_cb.cos();
-        let t132 = phi_cb.cos();
-        let t133 = t127 * t131 * t129 + t128 * t130;
-        let t134 = k[7] * t133;
-        let t135 = p.lb * t128 * t132;
-        let t136 = -(p.lb * t128 * t132);
-        let t137 = t127 * t128 * t130 + t131 * t129;
-        let t138 = t130 * t131 - t127 * t128 * t129;
-        let t139 = k[7] * t138;
-        let t140 = t132 * t131 * t129 * k[7];
-        let t141 = t128 * t132 * t129 * k[7];
-        let t142 = -(t127 * t129 * k[7]);
-        let s44 = y_cb + k[7] * (t127 * t128 * t129 - t130 * t131);
-        let s45 = z_cb + t132 * t129 * k[7];
-        let s46 = p.lb * t132 * t131 + t134;
-        let s47 = t134 - p.lb * t132 * t131;
-        let s48 = p.yd * (t127 * t130 * t131 - t128 * t129) + k[8] * t133;
-        let s49 = -p.lb * t127 - z_fb;
-        let s50 = t135 - y_fb;
-        let s51 = p.lb * t127 - z_rb;
-        let s52 = t136 - y_rb;
-        let s53 = p.lb - k[9] * t40;
-        let s54 = k[10] - k[9] * t29;
-        let s55 = y_cb + p.yd * t137;
-        let s56 = y_cbdot - y_fbdot;
-        let s57 = y_cbdot - y_rbdot;
-        let s58 = p.yd * t130 * t132 + z_cb;
-        let s59 = z_cbdot - z_fbdot;
-        let s60 = z_cbdot - z_rbdot;
-        let s61 = t135 + t139;
-        let s62 = t140 - p.lb * t127 * t131;
-        let s63 = p.lb * t127 * t131 + t140;
-        let s64 = t136 + t139;
-        let s65 = p.lb * t127 * t128 + t141;
-        let s66 = t141 - p.lb * t127 * t128;
-        let s67 = t142 - p.lb * t132;
-        let s68 = p.lb * t132 + t142;
-        let s69 = p.yd * t51 - k[11] * t29;
-        let s70 = 2.0_f64 * y_cb + k[12] * t137;
-        let s71 = k[12] * t130 * t132 + 2.0_f64 * z_cb;
-        let s72 = t127 * (-p.yd * t130 - t129 * k[8]);
-        let s73 = t132 * (t131 * (p.yd * t130 + t129 * k[8]));
-        let s74 = t128 * (t132 * (p.yd * t130 + t129 * k[8]));
-        let s75 = p.yd * (-t127 * t128 * t130 - t131 * t129) + k[8] * t138;
-        let s76 = k[13] * t137 - 2.0_f64 * y_cb;
-        let s77 = k[13] * t130 * t132 - 2.0_f64 * z_cb;
-        let s78 = p.yd * t90 - k[11] * t40;
-        let t143 = t127 * t130 * t131 - t128 * t129;
-        let t144 = -(p.ys * t143);
-        let t145 = p.ys * t143;
-        let t146 = t127 * t128 * t129 - t130 * t131;
-        let s79 = p.lb * t132 * t131 + s48;
-        let s80 = t144 + s46;
-        let s81 = t144 + s47;
-        let s82 = t145 + s46;
-        let s83 = t145 + s47;
-        let s84 = s44 - p.ys * t137;
-        let s85 = p.ys * t137 + s44;
-        let s86 = s45 - p.ys * t130 * t132;
-        let s87 = p.ys * t130 * t132 + s45;
-        let s88 = s50 - k[9] * t49;
-        let s89 = s49 - t12 * t27 * k[9];
-        let s90 = s48 - p.lb * t132 * t131;
-        let s91 = s55 + k[8] * t146;
-        let s92 = s58 + t132 * t129 * k[8];
-        let s93 = s70 + k[14] * t146;
-        let s94 = s71 + k[14] * t132 * t129;
-        let s95 = s76 + k[15] * t146;
-        let s96 = s77 + k[15] * t132 * t129;
-        let s97 = s52 - k[9] * t88;
-        let s98 = s51 - t18 * t38 * k[9];
-        let t147 = p.ys * t51;
-        let t148 = t147 + s54 + s80;
-        let t149 = -(p.ys * t130 * t132 * t131);
-        let t150 = -(t12 * t14 * t27 * k[9]);
-        let t151 = -t127 * t128 * t130 - t131 * t129;
-        let t152 = -(p.ys * t151);
-        let t153 = -t11 * t23 * t28 - t14 * t27;
-        let t154 = t28 * t14 - t11 * t23 * t27;
-        let t155 = -(k[9] * t154);
-        let t156 = t128 * t129 - t127 * t130 * t131;
-        let t157 = k[7] * t156;
-        let t158 = theta_cbdot * (t157 - p.ys * t133);
-        let t159 = t23 * t27 - t11 * t28 * t14;
-        let t160 = -(k[9] * t159);
-        let t161 = phi_cbdot * (t149 + s62) + phi_fbdot * (p.ys * t28 * t12 * t14 + t150)
-            + psi_cbdot * (t152 + s64) + psi_fbdot * (p.ys * t153 + t155) + t158
-            + theta_fbdot * (p.ys * t29 + t160);
-        let t162 = p.ys * t32 + s84 + s88;
-        let t163 = -(p.ys * t128 * t130 * t132);
-        let t164 = -(t23 * t12 * t27 * k[9]);
-        let t165 = -(k[9] * t29);
-        let t166 = k[7] * t151;
-        let t167 = theta_cbdot * (t166 - p.ys * t146);
-        let t168 = -(k[9] * t153);
-        let t169 = phi_cbdot * (t163 + s66) + phi_fbdot * (p.ys * t23 * t28 * t12 + t164)
-            + psi_cbdot * s80 + psi_fbdot * (t147 + t165) + t167
-            + theta_fbdot * (p.ys * t49 + t168) + s56;
-        let t170 = k[36] + p.ys * t28 * t12 + s86 + s89;
-        let t171 = p.ys * t127 * t130;
-        let t172 = t11 * t27 * k[9];
-        let t173 = -(t130 * t132 * k[7]);
-        let t174 = theta_cbdot * (t173 - p.ys * t132 * t129);
-        let t175 = t28 * t12 * k[9];
-        let t176 = phi_cbdot * (t171 + s67) + phi_fbdot * (t172 - p.ys * t11 * t28)
-            + t174 + theta_fbdot * (p.ys * t12 * t27 + t175) + s59;
-        let t177 = -(p.ys * t51);
-        let t178 = t177 + s54 + s82;
-        let t179 = p.ys * t130 * t132 * t131;
-        let t180 = p.ys * t151;
-        let t181 = theta_cbdot * (p.ys * t133 + t157);
-        let t182 = phi_cbdot * (t179 + s62) + phi_fbdot * (t150 - p.ys * t28 * t12 * t14)
-            + psi_cbdot * (t180 + s64) + psi_fbdot * (t155 - p.ys * t153) + t181
-            + theta_fbdot * (t160 - p.ys * t29);
-        let t183 = s85 - p.ys * t32 + s88;
-        let t184 = p.ys * t128 * t130 * t132;
-        let t185 = theta_cbdot * (p.ys * t146 + t166);
-        let t186 = phi_cbdot * (t184 + s66) + phi_fbdot * (t164 - p.ys * t23 * t28 * t12)
-            + psi_cbdot * s82 + psi_fbdot * (t177 + t165) + t185
-            + theta_fbdot * (t168 - p.ys * t49) + s56;
-        let t187 = k[36] - p.ys * t28 * t12 + s87 + s89;
-        let t188 = -(p.ys * t127 * t130);
-        let t189 = theta_cbdot * (p.ys * t132 * t129 + t173);
-        let t190 = phi_cbdot * (t188 + s67) + phi_fbdot * (p.ys * t11 * t28 + t172)
-            + t189 + theta_fbdot * (t175 - p.ys * t12 * t27) + s59;
-        let t191 = t12 * (p.yd * t28 - t27 * k[11]) + k[36] + s49 + s92;
-        let t192 = k[10] + s79 + s69;
-        let t193 = p.yd * t32 + s50 + s91 - k[11] * t49;
-        let t194 = t191.powi(2) + t192.powi(2) + t193.powi(2);
-        let t195 = 1.0_f64 / t194.sqrt();
-        let t196 = t132 * (p.yd * t129 - t130 * k[8]);
-        let t197 = p.yd * t133 + k[8] * t156;
-        let t198 = p.yd * t146 + k[8] * t151;
-        let t199 = k[39] * t128 * t132;
-        let t200 = k[37] * t128 * t132;
-        let t201 = k[37] * t127;
-        let t202 = k[39] * t127;
-        let t203 = t195
+        let t77 = phi_cb.sin();
+        let t78 = psi_cb.sin();
+        let t79 = theta_cb.cos();
+        let t80 = theta_cb.sin();
+        let t81 = psi_cb.cos();
+        let t82 = phi_cb.cos();
+        let t83 = t77 * t81 * t79 + t78 * t80;
+        let t84 = k[7] * t83;
+        let t85 = p.lb * t78 * t82;
+        let t86 = -(p.lb * t78 * t82);
+        let t87 = t77 * t78 * t80 + t81 * t79;
+        let t88 = t80 * t81 - t77 * t78 * t79;
+        let t89 = k[7] * t88;
+        let t90 = t82 * t81 * t79 * k[7];
+        let t91 = t78 * t82 * t79 * k[7];
+        let t92 = -(t77 * t79 * k[7]);
+        let s48 = y_cb + k[7] * (t77 * t78 * t79 - t80 * t81);
+        let s49 = z_cb + t82 * t79 * k[7];
+        let s50 = p.lb * t82 * t81 + t84;
+        let s51 = t84 - p.lb * t82 * t81;
+        let s52 = p.yd * (t77 * t80 * t81 - t78 * t79) + k[8] * t83;
+        let s53 = -p.lb * t77 - z_fb;
+        let s54 = t85 - y_fb;
+        let s55 = p.lb * t77 - z_rb;
+        let s56 = t86 - y_rb;
+        let s57 = p.lb - k[9] * t46;
+        let s58 = k[10] - k[9] * t39;
+        let s59 = y_cb + p.yd * t87;
+        let s60 = y_cbdot - y_fbdot;
+        let s61 = y_cbdot - y_rbdot;
+        let s62 = p.yd * t80 * t82 + z_cb;
+        let s63 = z_cbdot - z_fbdot;
+        let s64 = z_cbdot - z_rbdot;
+        let s65 = t85 + t89;
+        let s66 = t90 - p.lb * t77 * t81;
+        let s67 = p.lb * t77 * t81 + t90;
+        let s68 = t86 + t89;
+        let s69 = p.lb * t77 * t78 + t91;
+        let s70 = t91 - p.lb * t77 * t78;
+        let s71 = t92 - p.lb * t82;
+        let s72 = p.lb * t82 + t92;
+        let s73 = p.yd * t53 - k[11] * t39;
+        let s74 = 2.0_f64 * y_cb + k[12] * t87;
+        let s75 = k[12] * t80 * t82 + 2.0_f64 * z_cb;
+        let s76 = t77 * (-p.yd * t80 - t79 * k[8]);
+        let s77 = t82 * (t81 * (p.yd * t80 + t79 * k[8]));
+        let s78 = t78 * (t82 * (p.yd * t80 + t79 * k[8]));
+        let s79 = p.yd * (-t77 * t78 * t80 - t81 * t79) + k[8] * t88;
+        let s80 = k[13] * t87 - 2.0_f64 * y_cb;
+        let s81 = k[13] * t80 * t82 - 2.0_f64 * z_cb;
+        let s82 = p.yd * t66 - k[11] * t46;
+        let t93 = t77 * t80 * t81 - t78 * t79;
+        let t94 = -(p.ys * t93);
+        let t95 = p.ys * t93;
+        let t96 = t77 * t78 * t79 - t80 * t81;
+        let s83 = p.lb * t82 * t81 + s52;
+        let s84 = t94 + s50;
+        let s85 = t94 + s51;
+        let s86 = t95 + s50;
+        let s87 = t95 + s51;
+        let s88 = s48 - p.ys * t87;
+        let s89 = p.ys * t87 + s48;
+        let s90 = s49 - p.ys * t80 * t82;
+        let s91 = p.ys * t80 * t82 + s49;
+        let s92 = s54 - k[9] * (t11 * t23 * t37 - t38 * t14);
+        let s93 = s53 - t12 * t37 * k[9];
+        let s94 = s52 - p.lb * t82 * t81;
+        let s95 = s59 + k[8] * t96;
+        let s96 = s62 + t82 * t79 * k[8];
+        let s97 = s74 + k[14] * t96;
+        let s98 = s75 + k[14] * t82 * t79;
+        let s99 = s80 + k[15] * t96;
+        let s100 = s81 + k[15] * t82 * t79;
+        let s101 = s56 - k[9] * (t17 * t25 * t44 - t45 * t20);
+        let s102 = s55 - t18 * t44 * k[9];
+        let t97 = p.ys * t53;
+        let t98 = t97 + s58 + s84;
+        let t99 = -(p.ys * t80 * t82 * t81);
+        let t100 = -(t12 * t14 * t37 * k[9]);
+        let t101 = -t77 * t78 * t80 - t81 * t79;
+        let t102 = -(p.ys * t101);
+        let t103 = -t11 * t23 * t38 - t14 * t37;
+        let t104 = t38 * t14 - t11 * t23 * t37;
+        let t105 = -(k[9] * t104);
+        let t106 = t78 * t79 - t77 * t80 * t81;
+        let t107 = k[7] * t106;
+        let t108 = theta_cbdot * (t107 - p.ys * t83);
+        let t109 = t23 * t37 - t11 * t38 * t14;
+        let t110 = -(k[9] * t109);
+        let t111 = phi_cbdot * (t99 + s66) + phi_fbdot * (p.ys * t38 * t12 * t14 + t100)
+            + psi_cbdot * (t102 + s68) + psi_fbdot * (p.ys * t103 + t105) + t108
+            + theta_fbdot * (p.ys * t39 + t110);
+        let t112 = p.ys * t51 + s88 + s92;
+        let t113 = -(p.ys * t78 * t80 * t82);
+        let t114 = -(t23 * t12 * t37 * k[9]);
+        let t115 = -(k[9] * t39);
+        let t116 = k[7] * t101;
+        let t117 = theta_cbdot * (t116 - p.ys * t96);
+        let t118 = t11 * t23 * t37 - t38 * t14;
+        let t119 = -(k[9] * t103);
+        let t120 = phi_cbdot * (t113 + s70) + phi_fbdot * (p.ys * t23 * t38 * t12 + t114)
+            + psi_cbdot * s84 + psi_fbdot * (t97 + t115) + t117
+            + theta_fbdot * (p.ys * t118 + t119) + s60;
+        let t121 = k[36] + p.ys * t38 * t12 + s90 + s93;
+        let t122 = p.ys * t77 * t80;
+        let t123 = t11 * t37 * k[9];
+        let t124 = -(t80 * t82 * k[7]);
+        let t125 = theta_cbdot * (t124 - p.ys * t82 * t79);
+        let t126 = t38 * t12 * k[9];
+        let t127 = phi_cbdot * (t122 + s71) + phi_fbdot * (t123 - p.ys * t11 * t38)
+            + t125 + theta_fbdot * (p.ys * t12 * t37 + t126) + s63;
+        let t128 = -(p.ys * t53);
+        let t129 = t128 + s58 + s86;
+        let t130 = p.ys * t80 * t82 * t81;
+        let t131 = p.ys * t101;
+        let t132 = theta_cbdot * (p.ys * t83 + t107);
+        let t133 = phi_cbdot * (t130 + s66) + phi_fbdot * (t100 - p.ys * t38 * t12 * t14)
+            + psi_cbdot * (t131 + s68) + psi_fbdot * (t105 - p.ys * t103) + t132
+            + theta_fbdot * (t110 - p.ys * t39);
+        let t134 = s89 - p.ys * t51 + s92;
+        let t135 = p.ys * t78 * t80 * t82;
+        let t136 = theta_cbdot * (p.ys * t96 + t116);
+        let t137 = phi_cbdot * (t135 + s70) + phi_fbdot * (t114 - p.ys * t23 * t38 * t12)
+            + psi_cbdot * s86 + psi_fbdot * (t128 + t115) + t136
+            + theta_fbdot * (t119 - p.ys * t118) + s60;
+        let t138 = k[36] - p.ys * t38 * t12 + s91 + s93;
+        let t139 = -(p.ys * t77 * t80);
+        let t140 = theta_cbdot * (p.ys * t82 * t79 + t124);
+        let t141 = phi_cbdot * (t139 + s71) + phi_fbdot * (p.ys * t11 * t38 + t123)
+            + t140 + theta_fbdot * (t126 - p.ys * t12 * t37) + s63;
+        let t142 = t12 * (p.yd * t38 - t37 * k[11]) + k[36] + s53 + s96;
+        let t143 = k[10] + s83 + s73;
+        let t144 = p.yd * t51 + s54 + s95 - k[11] * t118;
+        let t145 = t142.powi(2) + t143.powi(2) + t144.powi(2);
+        let t146 = 1.0_f64 / t145.sqrt();
+        let t147 = t82 * (p.yd * t79 - t80 * k[8]);
+        let t148 = p.yd * t83 + k[8] * t106;
+        let t149 = p.yd * t96 + k[8] * t101;
+        let t150 = k[39] * t78 * t82;
+        let t151 = k[37] * t78 * t82;
+        let t152 = k[37] * t77;
+        let t153 = k[39] * t77;
+        let t154 = t146
             * (-0.5_f64 * phi_cbdot
-                * (2.0_f64 * t191 * (s72 - p.lb * t132)
-                    + 2.0_f64 * t192 * (s73 - p.lb * t127 * t131)
-                    + 2.0_f64 * (s74 - p.lb * t127 * t128) * t193)
+                * (2.0_f64 * t142 * (s76 - p.lb * t82)
+                    + 2.0_f64 * t143 * (s77 - p.lb * t77 * t81)
+                    + 2.0_f64 * (s78 - p.lb * t77 * t78) * t144)
                 - 0.5_f64 * phi_fbdot
-                    * (2.0_f64 * t191 * (t11 * (t27 * k[11] - p.yd * t28))
-                        + 2.0_f64 * t192 * (t12 * (t14 * (p.yd * t28 - t27 * k[11])))
-                        + 2.0_f64 * (t23 * (t12 * (p.yd * t28 - t27 * k[11]))) * t193)
+                    * (2.0_f64 * t142 * (t11 * (t37 * k[11] - p.yd * t38))
+                        + 2.0_f64 * t143 * (t12 * (t14 * (p.yd * t38 - t37 * k[11])))
+                        + 2.0_f64 * (t23 * (t12 * (p.yd * t38 - t37 * k[11]))) * t144)
                 - 0.5_f64 * psi_cbdot
-                    * (2.0_f64 * s79 * t193 + 2.0_f64 * t192 * (t136 + s75))
+                    * (2.0_f64 * s83 * t144 + 2.0_f64 * t143 * (t86 + s79))
                 - 0.5_f64 * psi_fbdot
-                    * (2.0_f64 * s69 * t193
-                        + 2.0_f64 * t192 * (p.yd * t153 - k[11] * t154))
+                    * (2.0_f64 * s73 * t144
+                        + 2.0_f64 * t143 * (p.yd * t103 - k[11] * t104))
                 - 0.5_f64 * theta_cbdot
-                    * (2.0_f64 * t191 * t196 + 2.0_f64 * t192 * t197
-                        + 2.0_f64 * t198 * t193)
+                    * (2.0_f64 * t142 * t147 + 2.0_f64 * t143 * t148
+                        + 2.0_f64 * t149 * t144)
                 - 0.5_f64 * theta_fbdot
-                    * (2.0_f64 * t191 * (t12 * (p.yd * t27 + t28 * k[11]))
-                        + 2.0_f64 * t192 * (p.yd * t29 - k[11] * t159)
-                        + 2.0_f64 * t193 * (p.yd * t49 - k[11] * t153))
+                    * (2.0_f64 * t142 * (t12 * (p.yd * t37 + t38 * k[11]))
+                        + 2.0_f64 * t143 * (p.yd * t39 - k[11] * t109)
+                        + 2.0_f64 * t144 * (p.yd * t118 - k[11] * t103))
                 - 0.5_f64 * y_cbdot
-                    * (t199 - 2.0_f64 * y_fb + k[12] * t32 + s93 + k[38] * t49)
+                    * (t150 - 2.0_f64 * y_fb + k[12] * t51 + s97 + k[38] * t118)
                 - 0.5_f64 * y_fbdot
-                    * (t200 + 2.0_f64 * y_fb + k[13] * t32 + s95 + k[40] * t49)
+                    * (t151 + 2.0_f64 * y_fb + k[13] * t51 + s99 + k[40] * t118)
                 - 0.5_f64 * z_cbdot
-                    * (t12 * (k[12] * t28 + k[38] * t27) + k[41] + t201 - 2.0_f64 * z_fb
-                        + s94)
+                    * (t12 * (k[12] * t38 + k[38] * t37) + k[41] + t152 - 2.0_f64 * z_fb
+                        + s98)
                 - 0.5_f64 * z_fbdot
-                    * (t12 * (k[13] * t28 + k[40] * t27) + k[42] + t202 + 2.0_f64 * z_fb
-                        + s96));
-        let t204 = p.ys * t90;
-        let t205 = t204 + s53 + s81;
-        let t206 = -(t18 * t20 * t38 * k[9]);
-        let t207 = -t17 * t25 * t39 - t20 * t38;
-        let t208 = t39 * t20 - t17 * t25 * t38;
-        let t209 = -(k[9] * t208);
-        let t210 = t25 * t38 - t17 * t39 * t20;
-        let t211 = -(k[9] * t210);
-        let t212 = phi_cbdot * (t149 + s63) + phi_rbdot * (p.ys * t39 * t18 * t20 + t206)
-            + psi_cbdot * (t152 + s61) + psi_rbdot * (p.ys * t207 + t209) + t158
-            + theta_rbdot * (p.ys * t40 + t211);
-        let t213 = p.ys * t43 + s84 + s97;
-        let t214 = -(t25 * t18 * t38 * k[9]);
-        let t215 = -(k[9] * t40);
-        let t216 = -(k[9] * t207);
-        let t217 = phi_cbdot * (t163 + s65) + phi_rbdot * (p.ys * t25 * t39 * t18 + t214)
-            + psi_cbdot * s81 + psi_rbdot * (t204 + t215) + t167
-            + theta_rbdot * (p.ys * t88 + t216) + s57;
-        let t218 = k[36] + p.ys * t39 * t18 + s86 + s98;
-        let t219 = t17 * t38 * k[9];
-        let t220 = t39 * t18 * k[9];
-        let t221 = phi_cbdot * (t171 + s68) + phi_rbdot * (t219 - p.ys * t17 * t39)
-            + t174 + theta_rbdot * (p.ys * t18 * t38 + t220) + s60;
-        let t222 = -(p.ys * t90);
-        let t223 = t222 + s53 + s83;
-        let t224 = phi_cbdot * (t179 + s63) + phi_rbdot * (t206 - p.ys * t39 * t18 * t20)
-            + psi_cbdot * (t180 + s61) + psi_rbdot * (t209 - p.ys * t207) + t181
-            + theta_rbdot * (t211 - p.ys * t40);
-        let t225 = s85 - p.ys * t43 + s97;
-        let t226 = phi_cbdot * (t184 + s65) + phi_rbdot * (t214 - p.ys * t25 * t39 * t18)
-            + psi_cbdot * s83 + psi_rbdot * (t222 + t215) + t185
-            + theta_rbdot * (t216 - p.ys * t88) + s57;
-        let t227 = k[36] - p.ys * t39 * t18 + s87 + s98;
-        let t228 = phi_cbdot * (t188 + s68) + phi_rbdot * (p.ys * t17 * t39 + t219)
-            + t189 + theta_rbdot * (t220 - p.ys * t18 * t38) + s60;
-        let t229 = p.lb + s90 + s78;
-        let t230 = t18 * (p.yd * t39 - t38 * k[11]) + k[36] + s51 + s92;
-        let t231 = p.yd * t43 + s52 + s91 - k[11] * t88;
-        let t232 = t229.powi(2) + t230.powi(2) + t231.powi(2);
-        let t233 = 1.0_f64 / t232.sqrt();
-        let t234 = t233
+                    * (t12 * (k[13] * t38 + k[40] * t37) + k[42] + t153 + 2.0_f64 * z_fb
+                        + s100));
+        let t155 = p.ys * t66;
+        let t156 = t155 + s57 + s85;
+        let t157 = -(t18 * t20 * t44 * k[9]);
+        let t158 = -t17 * t25 * t45 - t20 * t44;
+        let t159 = t45 * t20 - t17 * t25 * t44;
+        let t160 = -(k[9] * t159);
+        let t161 = t25 * t44 - t17 * t45 * t20;
+        let t162 = -(k[9] * t161);
+        let t163 = phi_cbdot * (t99 + s67) + phi_rbdot * (p.ys * t45 * t18 * t20 + t157)
+            + psi_cbdot * (t102 + s65) + psi_rbdot * (p.ys * t158 + t160) + t108
+            + theta_rbdot * (p.ys * t46 + t162);
+        let t164 = p.ys * t64 + s88 + s101;
+        let t165 = -(t25 * t18 * t44 * k[9]);
+        let t166 = -(k[9] * t46);
+        let t167 = t17 * t25 * t44 - t45 * t20;
+        let t168 = -(k[9] * t158);
+        let t169 = phi_cbdot * (t113 + s69) + phi_rbdot * (p.ys * t25 * t45 * t18 + t165)
+            + psi_cbdot * s85 + psi_rbdot * (t155 + t166) + t117
+            + theta_rbdot * (p.ys * t167 + t168) + s61;
+        let t170 = k[36] + p.ys * t45 * t18 + s90 + s102;
+        let t171 = t17 * t44 * k[9];
+        let t172 = t45 * t18 * k[9];
+        let t173 = phi_cbdot * (t122 + s72) + phi_rbdot * (t171 - p.ys * t17 * t45)
+            + t125 + theta_rbdot * (p.ys * t18 * t44 + t172) + s64;
+        let t174 = -(p.ys * t66);
+        let t175 = t174 + s57 + s87;
+        let t176 = phi_cbdot * (t130 + s67) + phi_rbdot * (t157 - p.ys * t45 * t18 * t20)
+            + psi_cbdot * (t131 + s65) + psi_rbdot * (t160 - p.ys * t158) + t132
+            + theta_rbdot * (t162 - p.ys * t46);
+        let t177 = s89 - p.ys * t64 + s101;
+        let t178 = phi_cbdot * (t135 + s69) + phi_rbdot * (t165 - p.ys * t25 * t45 * t18)
+            + psi_cbdot * s87 + psi_rbdot * (t174 + t166) + t136
+            + theta_rbdot * (t168 - p.ys * t167) + s61;
+        let t179 = k[36] - p.ys * t45 * t18 + s91 + s102;
+        let t180 = phi_cbdot * (t139 + s72) + phi_rbdot * (p.ys * t17 * t45 + t171)
+            + t140 + theta_rbdot * (t172 - p.ys * t18 * t44) + s64;
+        let t181 = p.lb + s94 + s82;
+        let t182 = t18 * (p.yd * t45 - t44 * k[11]) + k[36] + s55 + s96;
+        let t183 = p.yd * t64 + s56 + s95 - k[11] * t167;
+        let t184 = t181.powi(2) + t182.powi(2) + t183.powi(2);
+        let t185 = 1.0_f64 / t184.sqrt();
+        let t186 = t185
             * (-0.5_f64 * phi_cbdot
-                * (2.0_f64 * t229 * (p.lb * t127 * t131 + s73)
-                    + 2.0_f64 * t230 * (p.lb * t132 + s72)
-                    + 2.0_f64 * (p.lb * t127 * t128 + s74) * t231)
+                * (2.0_f64 * t181 * (p.lb * t77 * t81 + s77)
+                    + 2.0_f64 * t182 * (p.lb * t82 + s76)
+                    + 2.0_f64 * (p.lb * t77 * t78 + s78) * t183)
                 - 0.5_f64 * phi_rbdot
-                    * (2.0_f64 * t229 * (t18 * (t20 * (p.yd * t39 - t38 * k[11])))
-                        + 2.0_f64 * t230 * (t17 * (t38 * k[11] - p.yd * t39))
-                        + 2.0_f64 * (t25 * (t18 * (p.yd * t39 - t38 * k[11]))) * t231)
+                    * (2.0_f64 * t181 * (t18 * (t20 * (p.yd * t45 - t44 * k[11])))
+                        + 2.0_f64 * t182 * (t17 * (t44 * k[11] - p.yd * t45))
+                        + 2.0_f64 * (t25 * (t18 * (p.yd * t45 - t44 * k[11]))) * t183)
                 - 0.5_f64 * psi_cbdot
-                    * (2.0_f64 * s90 * t231 + 2.0_f64 * t229 * (t135 + s75))
+                    * (2.0_f64 * s94 * t183 + 2.0_f64 * t181 * (t85 + s79))
                 - 0.5_f64 * psi_rbdot
-                    * (2.0_f64 * s78 * t231
-                        + 2.0_f64 * t229 * (p.yd * t207 - k[11] * t208))
+                    * (2.0_f64 * s82 * t183
+                        + 2.0_f64 * t181 * (p.yd * t158 - k[11] * t159))
                 - 0.5_f64 * theta_cbdot
-                    * (2.0_f64 * t229 * t197 + 2.0_f64 * t230 * t196
-                        + 2.0_f64 * t198 * t231)
+                    * (2.0_f64 * t181 * t148 + 2.0_f64 * t182 * t147
+                        + 2.0_f64 * t149 * t183)
                 - 0.5_f64 * theta_rbdot
-                    * (2.0_f64 * t229 * (p.yd * t40 - k[11] * t210)
-                        + 2.0_f64 * t230 * (t18 * (p.yd * t38 + t39 * k[11]))
-                        + 2.0_f64 * t231 * (p.yd * t88 - k[11] * t207))
+                    * (2.0_f64 * t181 * (p.yd * t46 - k[11] * t161)
+                        + 2.0_f64 * t182 * (t18 * (p.yd * t44 + t45 * k[11]))
+                        + 2.0_f64 * t183 * (p.yd * t167 - k[11] * t158))
                 - 0.5_f64 * y_cbdot
-                    * (t200 - 2.0_f64 * y_rb + k[12] * t43 + s93 + k[38] * t88)
+                    * (t151 - 2.0_f64 * y_rb + k[12] * t64 + s97 + k[38] * t167)
                 - 0.5_f64 * y_rbdot
-                    * (t199 + 2.0_f64 * y_rb + k[13] * t43 + s95 + k[40] * t88)
+                    * (t150 + 2.0_f64 * y_rb + k[13] * t64 + s99 + k[40] * t167)
                 - 0.5_f64 * z_cbdot
-                    * (t18 * (k[12] * t39 + k[38] * t38) + k[41] + t202 - 2.0_f64 * z_rb
-                        + s94)
+                    * (t18 * (k[12] * t45 + k[38] * t44) + k[41] + t153 - 2.0_f64 * z_rb
+                        + s98)
                 - 0.5_f64 * z_rbdot
-                    * (t18 * (k[13] * t39 + k[40] * t38) + k[42] + t201 + 2.0_f64 * z_rb
-                        + s96));
+                    * (t18 * (k[13] * t45 + k[40] * t44) + k[42] + t152 + 2.0_f64 * z_rb
+                        + s100));
         [
             ::runtime::TyreOutput {
                 radial_force: F_r_pf1,
@@ -6238,268 +5923,142 @@ impl Model2 {
         let t24 = 1.0_f64 / (t23.powi(2) * t13 + t15).sqrt();
         let t25 = psi_rb.sin();
         let t26 = 1.0_f64 / (t25.powi(2) * t19 + t21).sqrt();
-        let t27 = theta_fb.cos();
-        let t28 = theta_fb.sin();
-        let t29 = t11 * t14 * t27 + t23 * t28;
-        let t30 = -(p.hb * t29);
-        let t31 = p.a * t23 * t12;
-        let t32 = t11 * t23 * t28 + t14 * t27;
-        let t33 = -(p.b * t32);
-        let t34 = p.b * t32;
-        let t35 = -(p.a * t23 * t12);
-        let t36 = k[0] * t29;
-        let t37 = t12 * t27 * k[0];
-        let t38 = theta_rb.cos();
-        let t39 = theta_rb.sin();
-        let t40 = t17 * t20 * t38 + t25 * t39;
-        let t41 = -(p.hb * t40);
-        let t42 = p.a * t25 * t18;
-        let t43 = t17 * t25 * t39 + t20 * t38;
-        let t44 = -(p.b * t43);
-        let t45 = p.b * t43;
-        let t46 = -(p.a * t25 * t18);
-        let t47 = k[0] * t40;
-        let t48 = t18 * t38 * k[0];
+        let t27 = k[4] - z_fb;
+        let t28 = theta_fbdot * t12 * t14 - phi_fbdot * t23;
+        let t29 = k[4] - z_rb;
+        let t30 = theta_rbdot * t18 * t20 - phi_rbdot * t25;
+        let t31 = psi_fbdot - theta_fbdot * t11;
+        let t32 = k[5] - y_fb;
+        let t33 = p.B - y_fb;
+        let t34 = psi_rbdot - theta_rbdot * t17;
+        let t35 = k[5] - y_rb;
+        let t36 = p.B - y_rb;
+        let t37 = theta_fb.cos();
+        let t38 = theta_fb.sin();
+        let t39 = t11 * t14 * t37 + t23 * t38;
+        let t40 = -(p.hb * t39);
+        let t41 = -(p.hb * (t11 * t23 * t37 - t38 * t14));
+        let t42 = k[0] * t39;
+        let t43 = t12 * t37 * k[0];
+        let t44 = theta_rb.cos();
+        let t45 = theta_rb.sin();
+        let t46 = t17 * t20 * t44 + t25 * t45;
+        let t47 = -(p.hb * t46);
+        let t48 = -(p.hb * (t17 * t25 * t44 - t45 * t20));
+        let t49 = k[0] * t46;
+        let t50 = t18 * t44 * k[0];
         let s16 = t16 * (p.Vx * t11 + z_fbdot * t12 * t14);
         let s17 = t22 * (p.Vx * t17 + z_rbdot * t18 * t20);
         let s18 = t12 * (t24 * (y_fbdot * t14 - p.Vx * t23));
         let s19 = t18 * (t26 * (y_rbdot * t20 - p.Vx * t25));
-        let s20 = p.a * t12 * t14 + t30;
-        let s21 = t30 - p.a * t12 * t14;
-        let s22 = t31 + t33;
-        let s23 = t31 + t34;
-        let s24 = t35 + t33;
-        let s25 = t35 + t34;
-        let s26 = p.ag * t12 * t14 + t36;
-        let s27 = t36 - p.ag * t12 * t14;
-        let s28 = t37 - p.ag * t11;
-        let s29 = p.ag * t11 + t37;
-        let s30 = p.a * t18 * t20 + t41;
-        let s31 = t41 - p.a * t18 * t20;
-        let s32 = t42 + t44;
-        let s33 = t42 + t45;
-        let s34 = t46 + t44;
-        let s35 = t46 + t45;
-        let s36 = p.ag * t18 * t20 + t47;
-        let s37 = t47 - p.ag * t18 * t20;
-        let s38 = t48 - p.ag * t17;
-        let s39 = p.ag * t17 + t48;
-        let s40 = psi_fbdot * t11 * (p.B + y_fb) * t16 + s16;
-        let s41 = psi_fbdot * t11 * t16 * (k[4] + y_fb) + s16;
-        let s42 = psi_rbdot * t17 * (p.B + y_rb) * t22 + s17;
-        let s43 = psi_rbdot * t17 * t22 * (k[4] + y_rb) + s17;
-        let t49 = t11 * t23 * t27 - t28 * t14;
-        let t50 = p.hb * t49;
-        let t51 = t11 * t28 * t14 - t23 * t27;
+        let s20 = t12
+            * (t27
+                * (t24
+                    * (-t23 * (phi_fbdot * t14 + theta_fbdot * t23 * t12) - t14 * t28)));
+        let s21 = t18
+            * (t29
+                * (t26
+                    * (-t25 * (phi_rbdot * t20 + theta_rbdot * t25 * t18) - t20 * t30)));
+        let s22 = t16 * (t32 * (t12 * t14 * t28 - t11 * t31));
+        let s23 = t33 * (t16 * (t12 * t14 * t28 - t11 * t31));
+        let s24 = t22 * (t35 * (t18 * t20 * t30 - t17 * t34));
+        let s25 = t36 * (t22 * (t18 * t20 * t30 - t17 * t34));
+        let s26 = p.a * t12 * t14 + t40;
+        let s27 = t40 - p.a * t12 * t14;
+        let s28 = p.a * t23 * t12 + t41;
+        let s29 = t41 - p.a * t23 * t12;
+        let s30 = p.ag * t12 * t14 + t42;
+        let s31 = t42 - p.ag * t12 * t14;
+        let s32 = t43 - p.ag * t11;
+        let s33 = p.ag * t11 + t43;
+        let s34 = p.a * t18 * t20 + t47;
+        let s35 = t47 - p.a * t18 * t20;
+        let s36 = p.a * t25 * t18 + t48;
+        let s37 = t48 - p.a * t25 * t18;
+        let s38 = p.ag * t18 * t20 + t49;
+        let s39 = t49 - p.ag * t18 * t20;
+        let s40 = t50 - p.ag * t17;
+        let s41 = p.ag * t17 + t50;
+        let s42 = s18 + s20;
+        let s43 = s19 + s21;
+        let s44 = s16 + s22;
+        let s45 = s16 + s23;
+        let s46 = s17 + s24;
+        let s47 = s17 + s25;
+        let t51 = t11 * t23 * t38 + t14 * t37;
         let t52 = -(p.b * t51);
-        let t53 = t52 + s20;
-        let t54 = -(p.hb * t49);
-        let t55 = k[5] - z_fb;
-        let t56 = t23 * t12 * t55;
-        let t57 = -(t12 * t14 * t55);
-        let t58 = p.b * t51;
-        let t59 = t58 + s20;
-        let t60 = t52 + s21;
-        let t61 = t58 + s21;
-        let t62 = -(p.B * t28 * t12);
-        let t63 = t62 + s28;
-        let t64 = k[4] - y_fb;
-        let t65 = -(t23 * t64);
-        let t66 = -(p.B * t51);
-        let t67 = t66 + s26;
-        let t68 = t11 * t64;
-        let t69 = t12 * t14 * t64;
-        let t70 = p.B * t28 * t12;
-        let t71 = t70 + s28;
-        let t72 = p.B - y_fb;
-        let t73 = -(t23 * t72);
-        let t74 = p.B * t51;
-        let t75 = t74 + s26;
-        let t76 = t11 * t72;
-        let t77 = t12 * t14 * t72;
-        let t78 = t62 + s29;
-        let t79 = t66 + s27;
-        let t80 = t70 + s29;
-        let t81 = t74 + s27;
-        let t82 = t12 * t27 * k[2];
-        let t83 = t62 + t82;
-        let t84 = k[2] * t29;
-        let t85 = t66 + t84;
-        let t86 = t70 + t82;
-        let t87 = t74 + t84;
-        let t88 = t17 * t25 * t38 - t39 * t20;
-        let t89 = p.hb * t88;
-        let t90 = t17 * t39 * t20 - t25 * t38;
-        let t91 = -(p.b * t90);
-        let t92 = t91 + s30;
-        let t93 = -(p.hb * t88);
-        let t94 = k[5] - z_rb;
-        let t95 = t25 * t18 * t94;
-        let t96 = -(t18 * t20 * t94);
-        let t97 = p.b * t90;
-        let t98 = t97 + s30;
-        let t99 = t91 + s31;
-        let t100 = t97 + s31;
-        let t101 = -(p.B * t39 * t18);
-        let t102 = t101 + s38;
-        let t103 = k[4] - y_rb;
-        let t104 = -(t25 * t103);
-        let t105 = -(p.B * t90);
-        let t106 = t105 + s36;
-        let t107 = t17 * t103;
-        let t108 = t18 * t20 * t103;
-        let t109 = p.B * t39 * t18;
-        let t110 = t109 + s38;
-        let t111 = p.B - y_rb;
-        let t112 = -(t25 * t111);
-        let t113 = p.B * t90;
-        let t114 = t113 + s36;
-        let t115 = t17 * t111;
-        let t116 = t18 * t20 * t111;
-        let t117 = t101 + s39;
-        let t118 = t105 + s37;
-        let t119 = t109 + s39;
-        let t120 = t113 + s37;
-        let t121 = t18 * t38 * k[2];
-        let t122 = t101 + t121;
-        let t123 = k[2] * t40;
-        let t124 = t105 + t123;
-        let t125 = t109 + t121;
-        let t126 = t113 + t123;
+        let t53 = t11 * t38 * t14 - t23 * t37;
+        let t54 = -(p.b * t53);
+        let t55 = p.b * t51;
+        let t56 = p.b * t53;
+        let t57 = phi_fbdot * t14 + theta_fbdot * t23 * t12;
+        let t58 = -(p.B * t38 * t12);
+        let t59 = -(p.B * t53);
+        let t60 = p.B * t38 * t12;
+        let t61 = p.B * t53;
+        let t62 = t12 * t37 * k[2];
+        let t63 = k[2] * t39;
+        let t64 = t17 * t25 * t45 + t20 * t44;
+        let t65 = -(p.b * t64);
+        let t66 = t17 * t45 * t20 - t25 * t44;
+        let t67 = -(p.b * t66);
+        let t68 = p.b * t64;
+        let t69 = p.b * t66;
+        let t70 = phi_rbdot * t20 + theta_rbdot * t25 * t18;
+        let t71 = -(p.B * t45 * t18);
+        let t72 = -(p.B * t66);
+        let t73 = p.B * t45 * t18;
+        let t74 = p.B * t66;
+        let t75 = t18 * t44 * k[2];
+        let t76 = k[2] * t46;
         let F_r_pf1 = d.F0_p + p.cp * dSdot_pf1 + dS_pf1 * p.kp;
-        let V_s_pf1 = psi_fbdot * (t12 * (t24 * (t14 * t53 - t23 * (t50 + s25))))
-            + theta_fbdot
-                * (t12
-                    * (t24
-                        * (t14 * (t57 - t11 * t53) - t23 * (t11 * (t54 + s22) + t56))))
-            + s18;
+        let V_s_pf1 = s42
+            + t31 * (t12 * (t24 * (t23 * (t52 + s28) + t14 * (t54 + s26))));
         let F_r_pf2 = d.F0_p + p.cp * dSdot_pf2 + dS_pf2 * p.kp;
-        let V_s_pf2 = psi_fbdot * (t12 * (t24 * (t14 * t59 - t23 * (t50 + s24))))
-            + theta_fbdot
-                * (t12
-                    * (t24
-                        * (t14 * (t57 - t11 * t59) - t23 * (t11 * (t54 + s23) + t56))))
-            + s18;
+        let V_s_pf2 = s42
+            + t31 * (t12 * (t24 * (t23 * (t55 + s28) + t14 * (t56 + s26))));
         let F_r_pf3 = d.F0_p + p.cp * dSdot_pf3 + dS_pf3 * p.kp;
-        let V_s_pf3 = psi_fbdot * (t12 * (t24 * (t14 * t60 - t23 * (t50 + s23))))
-            + theta_fbdot
-                * (t12
-                    * (t24
-                        * (t14 * (t57 - t11 * t60) - t23 * (t11 * (t54 + s24) + t56))))
-            + s18;
+        let V_s_pf3 = s42
+            + t31 * (t12 * (t24 * (t23 * (t52 + s29) + t14 * (t54 + s27))));
         let F_r_pf4 = d.F0_p + p.cp * dSdot_pf4 + dS_pf4 * p.kp;
-        let V_s_pf4 = psi_fbdot * (t12 * (t24 * (t14 * t61 - t23 * (t50 + s22))))
-            + theta_fbdot
-                * (t12
-                    * (t24
-                        * (t14 * (t57 - t11 * t61) - t23 * (t11 * (t54 + s25) + t56))))
-            + s18;
+        let V_s_pf4 = s42
+            + t31 * (t12 * (t24 * (t23 * (t55 + s29) + t14 * (t56 + s27))));
         let F_r_qf1 = d.F0_q + p.cq * dSdot_qf1 + dS_qf1 * p.kq;
-        let V_s_qf1 = phi_fbdot * (t14 * (t16 * (t11 * t63 + t12 * (t65 - t14 * t67))))
-            + theta_fbdot
-                * (t16
-                    * (t11 * (t68 + t23 * t12 * t63)
-                        + t12 * t14 * (t69 - t23 * t12 * t67))) + s40;
+        let V_s_qf1 = s44 + t57 * (t16 * (t11 * (t58 + s32) - t12 * t14 * (t59 + s30)));
         let F_r_qf2 = d.F0_q + p.cq * dSdot_qf2 + dS_qf2 * p.kq;
-        let V_s_qf2 = phi_fbdot * (t14 * (t16 * (t11 * t71 + t12 * (t73 - t14 * t75))))
-            + theta_fbdot
-                * (t16
-                    * (t11 * (t76 + t23 * t12 * t71)
-                        + t12 * t14 * (t77 - t23 * t12 * t75))) + s41;
+        let V_s_qf2 = s45 + t57 * (t16 * (t11 * (t60 + s32) - t12 * t14 * (t61 + s30)));
         let F_r_qf3 = d.F0_q + p.cq * dSdot_qf3 + dS_qf3 * p.kq;
-        let V_s_qf3 = phi_fbdot * (t14 * (t16 * (t11 * t78 + t12 * (t65 - t14 * t79))))
-            + theta_fbdot
-                * (t16
-                    * (t11 * (t68 + t23 * t12 * t78)
-                        + t12 * t14 * (t69 - t23 * t12 * t79))) + s40;
+        let V_s_qf3 = s44 + t57 * (t16 * (t11 * (t58 + s33) - t12 * t14 * (t59 + s31)));
         let F_r_qf4 = d.F0_q + p.cq * dSdot_qf4 + dS_qf4 * p.kq;
-        let V_s_qf4 = phi_fbdot * (t14 * (t16 * (t11 * t80 + t12 * (t73 - t14 * t81))))
-            + theta_fbdot
-                * (t16
-                    * (t11 * (t76 + t23 * t12 * t80)
-                        + t12 * t14 * (t77 - t23 * t12 * t81))) + s41;
+        let V_s_qf4 = s45 + t57 * (t16 * (t11 * (t60 + s33) - t12 * t14 * (t61 + s31)));
         let F_r_rf1 = d.F0_r + p.cr * dSdot_rf1 + dS_rf1 * p.kr;
-        let V_s_rf1 = phi_fbdot * (t14 * (t16 * (t11 * t83 + t12 * (t65 - t14 * t85))))
-            + theta_fbdot
-                * (t16
-                    * (t11 * (t68 + t23 * t12 * t83)
-                        + t12 * t14 * (t69 - t23 * t12 * t85))) + s40;
+        let V_s_rf1 = s44 + t57 * (t16 * (t11 * (t58 + t62) - t12 * t14 * (t59 + t63)));
         let F_r_rf2 = d.F0_r + p.cr * dSdot_rf2 + dS_rf2 * p.kr;
-        let V_s_rf2 = phi_fbdot * (t14 * (t16 * (t11 * t86 + t12 * (t73 - t14 * t87))))
-            + theta_fbdot
-                * (t16
-                    * (t11 * (t76 + t23 * t12 * t86)
-                        + t12 * t14 * (t77 - t23 * t12 * t87))) + s41;
+        let V_s_rf2 = s45 + t57 * (t16 * (t11 * (t60 + t62) - t12 * t14 * (t61 + t63)));
         let F_r_pb1 = d.F0_p + p.cp * dSdot_pb1 + dS_pb1 * p.kp;
-        let V_s_pb1 = psi_rbdot * (t18 * (t26 * (t20 * t92 - t25 * (t89 + s35))))
-            + theta_rbdot
-                * (t18
-                    * (t26
-                        * (t20 * (t96 - t17 * t92) - t25 * (t17 * (t93 + s32) + t95))))
-            + s19;
+        let V_s_pb1 = s43
+            + t34 * (t18 * (t26 * (t25 * (t65 + s36) + t20 * (t67 + s34))));
         let F_r_pb2 = d.F0_p + p.cp * dSdot_pb2 + dS_pb2 * p.kp;
-        let V_s_pb2 = psi_rbdot * (t18 * (t26 * (t20 * t98 - t25 * (t89 + s34))))
-            + theta_rbdot
-                * (t18
-                    * (t26
-                        * (t20 * (t96 - t17 * t98) - t25 * (t17 * (t93 + s33) + t95))))
-            + s19;
+        let V_s_pb2 = s43
+            + t34 * (t18 * (t26 * (t25 * (t68 + s36) + t20 * (t69 + s34))));
         let F_r_pb3 = d.F0_p + p.cp * dSdot_pb3 + dS_pb3 * p.kp;
-        let V_s_pb3 = psi_rbdot * (t18 * (t26 * (t20 * t99 - t25 * (t89 + s33))))
-            + theta_rbdot
-                * (t18
-                    * (t26
-                        * (t20 * (t96 - t17 * t99) - t25 * (t17 * (t93 + s34) + t95))))
-            + s19;
+        let V_s_pb3 = s43
+            + t34 * (t18 * (t26 * (t25 * (t65 + s37) + t20 * (t67 + s35))));
         let F_r_pb4 = d.F0_p + p.cp * dSdot_pb4 + dS_pb4 * p.kp;
-        let V_s_pb4 = psi_rbdot * (t18 * (t26 * (t20 * t100 - t25 * (t89 + s32))))
-            + theta_rbdot
-                * (t18
-                    * (t26
-                        * (t20 * (t96 - t17 * t100) - t25 * (t17 * (t93 + s35) + t95))))
-            + s19;
+        let V_s_pb4 = s43
+            + t34 * (t18 * (t26 * (t25 * (t68 + s37) + t20 * (t69 + s35))));
         let F_r_qb1 = d.F0_q + p.cq * dSdot_qb1 + dS_qb1 * p.kq;
-        let V_s_qb1 = phi_rbdot
-            * (t20 * (t22 * (t17 * t102 + t18 * (t104 - t20 * t106))))
-            + theta_rbdot
-                * (t22
-                    * (t17 * (t107 + t25 * t18 * t102)
-                        + t18 * t20 * (t108 - t25 * t18 * t106))) + s42;
+        let V_s_qb1 = s46 + t70 * (t22 * (t17 * (t71 + s40) - t18 * t20 * (t72 + s38)));
         let F_r_qb2 = d.F0_q + p.cq * dSdot_qb2 + dS_qb2 * p.kq;
-        let V_s_qb2 = phi_rbdot
-            * (t20 * (t22 * (t17 * t110 + t18 * (t112 - t20 * t114))))
-            + theta_rbdot
-                * (t22
-                    * (t17 * (t115 + t25 * t18 * t110)
-                        + t18 * t20 * (t116 - t25 * t18 * t114))) + s43;
+        let V_s_qb2 = s47 + t70 * (t22 * (t17 * (t73 + s40) - t18 * t20 * (t74 + s38)));
         let F_r_qb3 = d.F0_q + p.cq * dSdot_qb3 + dS_qb3 * p.kq;
-        let V_s_qb3 = phi_rbdot
-            * (t20 * (t22 * (t17 * t117 + t18 * (t104 - t20 * t118))))
-            + theta_rbdot
-                * (t22
-                    * (t17 * (t107 + t25 * t18 * t117)
-                        + t18 * t20 * (t108 - t25 * t18 * t118))) + s42;
+        let V_s_qb3 = s46 + t70 * (t22 * (t17 * (t71 + s41) - t18 * t20 * (t72 + s39)));
         let F_r_qb4 = d.F0_q + p.cq * dSdot_qb4 + dS_qb4 * p.kq;
-        let V_s_qb4 = phi_rbdot
-            * (t20 * (t22 * (t17 * t119 + t18 * (t112 - t20 * t120))))
-            + theta_rbdot
-                * (t22
-                    * (t17 * (t115 + t25 * t18 * t119)
-                        + t18 * t20 * (t116 - t25 * t18 * t120))) + s43;
+        let V_s_qb4 = s47 + t70 * (t22 * (t17 * (t73 + s41) - t18 * t20 * (t74 + s39)));
         let F_r_rb1 = d.F0_r + p.cr * dSdot_rb1 + dS_rb1 * p.kr;
-        let V_s_rb1 = phi_rbdot
-            * (t20 * (t22 * (t17 * t122 + t18 * (t104 - t20 * t124))))
-            + theta_rbdot
-                * (t22
-                    * (t17 * (t107 + t25 * t18 * t122)
-                        + t18 * t20 * (t108 - t25 * t18 * t124))) + s42;
+        let V_s_rb1 = s46 + t70 * (t22 * (t17 * (t71 + t75) - t18 * t20 * (t72 + t76)));
         let F_r_rb2 = d.F0_r + p.cr * dSdot_rb2 + dS_rb2 * p.kr;
-        let V_s_rb2 = phi_rbdot
-            * (t20 * (t22 * (t17 * t125 + t18 * (t112 - t20 * t126))))
-            + theta_rbdot
-                * (t22
-                    * (t17 * (t115 + t25 * t18 * t125)
-                        + t18 * t20 * (t116 - t25 * t18 * t126))) + s43;
+        let V_s_rb2 = s47 + t70 * (t22 * (t17 * (t73 + t75) - t18 * t20 * (t74 + t76)));
         let k_s_pf1 = d.ks0_pf1;
         let k_s_pf2 = d.ks0_pf2;
         let k_s_pf3 = d.ks0_pf3;
@@ -6540,319 +6099,321 @@ impl Model2 {
         let F_s_qb4 = -(V_s_qb4 * k_s_qb4 * k[6]);
         let F_s_rb1 = -(V_s_rb1 * k_s_rb1 * k[6]);
         let F_s_rb2 = -(V_s_rb2 * k_s_rb2 * k[6]);
-        let t127 = phi_cb.sin();
-        let t128 = psi_cb.sin();
-        let t129 = theta_cb.cos();
-        let t130 = theta_cb.sin();
-        let t131 = psi_cb.cos();
-        let t132 = phi_cb.cos();
-        let t133 = t127 * t131 * t129 + t128 * t130;
-        let t134 = k[7] * t133;
-        let t135 = p.lb * t128 * t132;
-        let t136 = -(p.lb * t128 * t132);
-        let t137 = t127 * t128 * t130 + t131 * t129;
-        let t138 = t130 * t131 - t127 * t128 * t129;
-        let t139 = k[7] * t138;
-        let t140 = t132 * t131 * t129 * k[7];
-        let t141 = t128 * t132 * t129 * k[7];
-        let t142 = -(t127 * t129 * k[7]);
-        let s44 = y_cb + k[7] * (t127 * t128 * t129 - t130 * t131);
-        let s45 = z_cb + t132 * t129 * k[7];
-        let s46 = p.lb * t132 * t131 + t134;
-        let s47 = t134 - p.lb * t132 * t131;
-        let s48 = p.yd * (t127 * t130 * t131 - t128 * t129) + k[8] * t133;
-        let s49 = -p.lb * t127 - z_fb;
-        let s50 = t135 - y_fb;
-        let s51 = p.lb * t127 - z_rb;
-        let s52 = t136 - y_rb;
-        let s53 = p.lb - k[9] * t40;
-        let s54 = k[10] - k[9] * t29;
-        let s55 = y_cb + p.yd * t137;
-        let s56 = y_cbdot - y_fbdot;
-        let s57 = y_cbdot - y_rbdot;
-        let s58 = p.yd * t130 * t132 + z_cb;
-        let s59 = z_cbdot - z_fbdot;
-        let s60 = z_cbdot - z_rbdot;
-        let s61 = t135 + t139;
-        let s62 = t140 - p.lb * t127 * t131;
-        let s63 = p.lb * t127 * t131 + t140;
-        let s64 = t136 + t139;
-        let s65 = p.lb * t127 * t128 + t141;
-        let s66 = t141 - p.lb * t127 * t128;
-        let s67 = t142 - p.lb * t132;
-        let s68 = p.lb * t132 + t142;
-        let s69 = p.yd * t51 - k[11] * t29;
-        let s70 = 2.0_f64 * y_cb + k[12] * t137;
-        let s71 = k[12] * t130 * t132 + 2.0_f64 * z_cb;
-        let s72 = t127 * (-p.yd * t130 - t129 * k[8]);
-        let s73 = t132 * (t131 * (p.yd * t130 + t129 * k[8]));
-        let s74 = t128 * (t132 * (p.yd * t130 + t129 * k[8]));
-        let s75 = p.yd * (-t127 * t128 * t130 - t131 * t129) + k[8] * t138;
-        let s76 = k[13] * t137 - 2.0_f64 * y_cb;
-        let s77 = k[13] * t130 * t132 - 2.0_f64 * z_cb;
-        let s78 = p.yd * t90 - k[11] * t40;
-        let t143 = t127 * t130 * t131 - t128 * t129;
-        let t144 = -(p.ys * t143);
-        let t145 = p.ys * t143;
-        let t146 = t127 * t128 * t129 - t130 * t131;
-        let s79 = p.lb * t132 * t131 + s48;
-        let s80 = t144 + s46;
-        let s81 = t144 + s47;
-        let s82 = t145 + s46;
-        let s83 = t145 + s47;
-        let s84 = s44 - p.ys * t137;
-        let s85 = p.ys * t137 + s44;
-        let s86 = s45 - p.ys * t130 * t132;
-        let s87 = p.ys * t130 * t132 + s45;
-        let s88 = s50 - k[9] * t49;
-        let s89 = s49 - t12 * t27 * k[9];
-        let s90 = s48 - p.lb * t132 * t131;
-        let s91 = s55 + k[8] * t146;
-        let s92 = s58 + t132 * t129 * k[8];
-        let s93 = s70 + k[14] * t146;
-        let s94 = s71 + k[14] * t132 * t129;
-        let s95 = s76 + k[15] * t146;
-        let s96 = s77 + k[15] * t132 * t129;
-        let s97 = s52 - k[9] * t88;
-        let s98 = s51 - t18 * t38 * k[9];
-        let t147 = p.ys * t51;
-        let t148 = t147 + s54 + s80;
-        let t149 = -(p.ys * t130 * t132 * t131);
-        let t150 = -(t12 * t14 * t27 * k[9]);
-        let t151 = -t127 * t128 * t130 - t131 * t129;
-        let t152 = -(p.ys * t151);
-        let t153 = -t11 * t23 * t28 - t14 * t27;
-        let t154 = t28 * t14 - t11 * t23 * t27;
-        let t155 = -(k[9] * t154);
-        let t156 = t128 * t129 - t127 * t130 * t131;
-        let t157 = k[7] * t156;
-        let t158 = theta_cbdot * (t157 - p.ys * t133);
-        let t159 = t23 * t27 - t11 * t28 * t14;
-        let t160 = -(k[9] * t159);
-        let t161 = phi_cbdot * (t149 + s62) + phi_fbdot * (p.ys * t28 * t12 * t14 + t150)
-            + psi_cbdot * (t152 + s64) + psi_fbdot * (p.ys * t153 + t155) + t158
-            + theta_fbdot * (p.ys * t29 + t160);
-        let t162 = p.ys * t32 + s84 + s88;
-        let t163 = -(p.ys * t128 * t130 * t132);
-        let t164 = -(t23 * t12 * t27 * k[9]);
-        let t165 = -(k[9] * t29);
-        let t166 = k[7] * t151;
-        let t167 = theta_cbdot * (t166 - p.ys * t146);
-        let t168 = -(k[9] * t153);
-        let t169 = phi_cbdot * (t163 + s66) + phi_fbdot * (p.ys * t23 * t28 * t12 + t164)
-            + psi_cbdot * s80 + psi_fbdot * (t147 + t165) + t167
-            + theta_fbdot * (p.ys * t49 + t168) + s56;
-        let t170 = k[36] + p.ys * t28 * t12 + s86 + s89;
-        let t171 = p.ys * t127 * t130;
-        let t172 = t11 * t27 * k[9];
-        let t173 = -(t130 * t132 * k[7]);
-        let t174 = theta_cbdot * (t173 - p.ys * t132 * t129);
-        let t175 = t28 * t12 * k[9];
-        let t176 = phi_cbdot * (t171 + s67) + phi_fbdot * (t172 - p.ys * t11 * t28)
-            + t174 + theta_fbdot * (p.ys * t12 * t27 + t175) + s59;
-        let t177 = -(p.ys * t51);
-        let t178 = t177 + s54 + s82;
-        let t179 = p.ys * t130 * t132 * t131;
-        let t180 = p.ys * t151;
-        let t181 = theta_cbdot * (p.ys * t133 + t157);
-        let t182 = phi_cbdot * (t179 + s62) + phi_fbdot * (t150 - p.ys * t28 * t12 * t14)
-            + psi_cbdot * (t180 + s64) + psi_fbdot * (t155 - p.ys * t153) + t181
-            + theta_fbdot * (t160 - p.ys * t29);
-        let t183 = s85 - p.ys * t32 + s88;
-        let t184 = p.ys * t128 * t130 * t132;
-        let t185 = theta_cbdot * (p.ys * t146 + t166);
-        let t186 = phi_cbdot * (t184 + s66) + phi_fbdot * (t164 - p.ys * t23 * t28 * t12)
-            + psi_cbdot * s82 + psi_fbdot * (t177 + t165) + t185
-            + theta_fbdot * (t168 - p.ys * t49) + s56;
-        let t187 = k[36] - p.ys * t28 * t12 + s87 + s89;
-        let t188 = -(p.ys * t127 * t130);
-        let t189 = theta_cbdot * (p.ys * t132 * t129 + t173);
-        let t190 = phi_cbdot * (t188 + s67) + phi_fbdot * (p.ys * t11 * t28 + t172)
-            + t189 + theta_fbdot * (t175 - p.ys * t12 * t27) + s59;
-        let t191 = t12 * (p.yd * t28 - t27 * k[11]) + k[36] + s49 + s92;
-        let t192 = k[10] + s79 + s69;
-        let t193 = p.yd * t32 + s50 + s91 - k[11] * t49;
-        let t194 = t191.powi(2) + t192.powi(2) + t193.powi(2);
-        let t195 = 1.0_f64 / t194.sqrt();
-        let t196 = t132 * (p.yd * t129 - t130 * k[8]);
-        let t197 = p.yd * t133 + k[8] * t156;
-        let t198 = p.yd * t146 + k[8] * t151;
-        let t199 = k[39] * t128 * t132;
-        let t200 = k[37] * t128 * t132;
-        let t201 = k[37] * t127;
-        let t202 = k[39] * t127;
-        let t203 = t195
+        let t77 = phi_cb.sin();
+        let t78 = psi_cb.sin();
+        let t79 = theta_cb.cos();
+        let t80 = theta_cb.sin();
+        let t81 = psi_cb.cos();
+        let t82 = phi_cb.cos();
+        let t83 = t77 * t81 * t79 + t78 * t80;
+        let t84 = k[7] * t83;
+        let t85 = p.lb * t78 * t82;
+        let t86 = -(p.lb * t78 * t82);
+        let t87 = t77 * t78 * t80 + t81 * t79;
+        let t88 = t80 * t81 - t77 * t78 * t79;
+        let t89 = k[7] * t88;
+        let t90 = t82 * t81 * t79 * k[7];
+        let t91 = t78 * t82 * t79 * k[7];
+        let t92 = -(t77 * t79 * k[7]);
+        let s48 = y_cb + k[7] * (t77 * t78 * t79 - t80 * t81);
+        let s49 = z_cb + t82 * t79 * k[7];
+        let s50 = p.lb * t82 * t81 + t84;
+        let s51 = t84 - p.lb * t82 * t81;
+        let s52 = p.yd * (t77 * t80 * t81 - t78 * t79) + k[8] * t83;
+        let s53 = -p.lb * t77 - z_fb;
+        let s54 = t85 - y_fb;
+        let s55 = p.lb * t77 - z_rb;
+        let s56 = t86 - y_rb;
+        let s57 = p.lb - k[9] * t46;
+        let s58 = k[10] - k[9] * t39;
+        let s59 = y_cb + p.yd * t87;
+        let s60 = y_cbdot - y_fbdot;
+        let s61 = y_cbdot - y_rbdot;
+        let s62 = p.yd * t80 * t82 + z_cb;
+        let s63 = z_cbdot - z_fbdot;
+        let s64 = z_cbdot - z_rbdot;
+        let s65 = t85 + t89;
+        let s66 = t90 - p.lb * t77 * t81;
+        let s67 = p.lb * t77 * t81 + t90;
+        let s68 = t86 + t89;
+        let s69 = p.lb * t77 * t78 + t91;
+        let s70 = t91 - p.lb * t77 * t78;
+        let s71 = t92 - p.lb * t82;
+        let s72 = p.lb * t82 + t92;
+        let s73 = p.yd * t53 - k[11] * t39;
+        let s74 = 2.0_f64 * y_cb + k[12] * t87;
+        let s75 = k[12] * t80 * t82 + 2.0_f64 * z_cb;
+        let s76 = t77 * (-p.yd * t80 - t79 * k[8]);
+        let s77 = t82 * (t81 * (p.yd * t80 + t79 * k[8]));
+        let s78 = t78 * (t82 * (p.yd * t80 + t79 * k[8]));
+        let s79 = p.yd * (-t77 * t78 * t80 - t81 * t79) + k[8] * t88;
+        let s80 = k[13] * t87 - 2.0_f64 * y_cb;
+        let s81 = k[13] * t80 * t82 - 2.0_f64 * z_cb;
+        let s82 = p.yd * t66 - k[11] * t46;
+        let t93 = t77 * t80 * t81 - t78 * t79;
+        let t94 = -(p.ys * t93);
+        let t95 = p.ys * t93;
+        let t96 = t77 * t78 * t79 - t80 * t81;
+        let s83 = p.lb * t82 * t81 + s52;
+        let s84 = t94 + s50;
+        let s85 = t94 + s51;
+        let s86 = t95 + s50;
+        let s87 = t95 + s51;
+        let s88 = s48 - p.ys * t87;
+        let s89 = p.ys * t87 + s48;
+        let s90 = s49 - p.ys * t80 * t82;
+        let s91 = p.ys * t80 * t82 + s49;
+        let s92 = s54 - k[9] * (t11 * t23 * t37 - t38 * t14);
+        let s93 = s53 - t12 * t37 * k[9];
+        let s94 = s52 - p.lb * t82 * t81;
+        let s95 = s59 + k[8] * t96;
+        let s96 = s62 + t82 * t79 * k[8];
+        let s97 = s74 + k[14] * t96;
+        let s98 = s75 + k[14] * t82 * t79;
+        let s99 = s80 + k[15] * t96;
+        let s100 = s81 + k[15] * t82 * t79;
+        let s101 = s56 - k[9] * (t17 * t25 * t44 - t45 * t20);
+        let s102 = s55 - t18 * t44 * k[9];
+        let t97 = p.ys * t53;
+        let t98 = t97 + s58 + s84;
+        let t99 = -(p.ys * t80 * t82 * t81);
+        let t100 = -(t12 * t14 * t37 * k[9]);
+        let t101 = -t77 * t78 * t80 - t81 * t79;
+        let t102 = -(p.ys * t101);
+        let t103 = -t11 * t23 * t38 - t14 * t37;
+        let t104 = t38 * t14 - t11 * t23 * t37;
+        let t105 = -(k[9] * t104);
+        let t106 = t78 * t79 - t77 * t80 * t81;
+        let t107 = k[7] * t106;
+        let t108 = theta_cbdot * (t107 - p.ys * t83);
+        let t109 = t23 * t37 - t11 * t38 * t14;
+        let t110 = -(k[9] * t109);
+        let t111 = phi_cbdot * (t99 + s66) + phi_fbdot * (p.ys * t38 * t12 * t14 + t100)
+            + psi_cbdot * (t102 + s68) + psi_fbdot * (p.ys * t103 + t105) + t108
+            + theta_fbdot * (p.ys * t39 + t110);
+        let t112 = p.ys * t51 + s88 + s92;
+        let t113 = -(p.ys * t78 * t80 * t82);
+        let t114 = -(t23 * t12 * t37 * k[9]);
+        let t115 = -(k[9] * t39);
+        let t116 = k[7] * t101;
+        let t117 = theta_cbdot * (t116 - p.ys * t96);
+        let t118 = t11 * t23 * t37 - t38 * t14;
+        let t119 = -(k[9] * t103);
+        let t120 = phi_cbdot * (t113 + s70) + phi_fbdot * (p.ys * t23 * t38 * t12 + t114)
+            + psi_cbdot * s84 + psi_fbdot * (t97 + t115) + t117
+            + theta_fbdot * (p.ys * t118 + t119) + s60;
+        let t121 = k[36] + p.ys * t38 * t12 + s90 + s93;
+        let t122 = p.ys * t77 * t80;
+        let t123 = t11 * t37 * k[9];
+        let t124 = -(t80 * t82 * k[7]);
+        let t125 = theta_cbdot * (t124 - p.ys * t82 * t79);
+        let t126 = t38 * t12 * k[9];
+        let t127 = phi_cbdot * (t122 + s71) + phi_fbdot * (t123 - p.ys * t11 * t38)
+            + t125 + theta_fbdot * (p.ys * t12 * t37 + t126) + s63;
+        let t128 = -(p.ys * t53);
+        let t129 = t128 + s58 + s86;
+        let t130 = p.ys * t80 * t82 * t81;
+        let t131 = p.ys * t101;
+        let t132 = theta_cbdot * (p.ys * t83 + t107);
+        let t133 = phi_cbdot * (t130 + s66) + phi_fbdot * (t100 - p.ys * t38 * t12 * t14)
+            + psi_cbdot * (t131 + s68) + psi_fbdot * (t105 - p.ys * t103) + t132
+            + theta_fbdot * (t110 - p.ys * t39);
+        let t134 = s89 - p.ys * t51 + s92;
+        let t135 = p.ys * t78 * t80 * t82;
+        let t136 = theta_cbdot * (p.ys * t96 + t116);
+        let t137 = phi_cbdot * (t135 + s70) + phi_fbdot * (t114 - p.ys * t23 * t38 * t12)
+            + psi_cbdot * s86 + psi_fbdot * (t128 + t115) + t136
+            + theta_fbdot * (t119 - p.ys * t118) + s60;
+        let t138 = k[36] - p.ys * t38 * t12 + s91 + s93;
+        let t139 = -(p.ys * t77 * t80);
+        let t140 = theta_cbdot * (p.ys * t82 * t79 + t124);
+        let t141 = phi_cbdot * (t139 + s71) + phi_fbdot * (p.ys * t11 * t38 + t123)
+            + t140 + theta_fbdot * (t126 - p.ys * t12 * t37) + s63;
+        let t142 = t12 * (p.yd * t38 - t37 * k[11]) + k[36] + s53 + s96;
+        let t143 = k[10] + s83 + s73;
+        let t144 = p.yd * t51 + s54 + s95 - k[11] * t118;
+        let t145 = t142.powi(2) + t143.powi(2) + t144.powi(2);
+        let t146 = 1.0_f64 / t145.sqrt();
+        let t147 = t82 * (p.yd * t79 - t80 * k[8]);
+        let t148 = p.yd * t83 + k[8] * t106;
+        let t149 = p.yd * t96 + k[8] * t101;
+        let t150 = k[39] * t78 * t82;
+        let t151 = k[37] * t78 * t82;
+        let t152 = k[37] * t77;
+        let t153 = k[39] * t77;
+        let t154 = t146
             * (-0.5_f64 * phi_cbdot
-                * (2.0_f64 * t191 * (s72 - p.lb * t132)
-                    + 2.0_f64 * t192 * (s73 - p.lb * t127 * t131)
-                    + 2.0_f64 * (s74 - p.lb * t127 * t128) * t193)
+                * (2.0_f64 * t142 * (s76 - p.lb * t82)
+                    + 2.0_f64 * t143 * (s77 - p.lb * t77 * t81)
+                    + 2.0_f64 * (s78 - p.lb * t77 * t78) * t144)
                 - 0.5_f64 * phi_fbdot
-                    * (2.0_f64 * t191 * (t11 * (t27 * k[11] - p.yd * t28))
-                        + 2.0_f64 * t192 * (t12 * (t14 * (p.yd * t28 - t27 * k[11])))
-                        + 2.0_f64 * (t23 * (t12 * (p.yd * t28 - t27 * k[11]))) * t193)
+                    * (2.0_f64 * t142 * (t11 * (t37 * k[11] - p.yd * t38))
+                        + 2.0_f64 * t143 * (t12 * (t14 * (p.yd * t38 - t37 * k[11])))
+                        + 2.0_f64 * (t23 * (t12 * (p.yd * t38 - t37 * k[11]))) * t144)
                 - 0.5_f64 * psi_cbdot
-                    * (2.0_f64 * s79 * t193 + 2.0_f64 * t192 * (t136 + s75))
+                    * (2.0_f64 * s83 * t144 + 2.0_f64 * t143 * (t86 + s79))
                 - 0.5_f64 * psi_fbdot
-                    * (2.0_f64 * s69 * t193
-                        + 2.0_f64 * t192 * (p.yd * t153 - k[11] * t154))
+                    * (2.0_f64 * s73 * t144
+                        + 2.0_f64 * t143 * (p.yd * t103 - k[11] * t104))
                 - 0.5_f64 * theta_cbdot
-                    * (2.0_f64 * t191 * t196 + 2.0_f64 * t192 * t197
-                        + 2.0_f64 * t198 * t193)
+                    * (2.0_f64 * t142 * t147 + 2.0_f64 * t143 * t148
+                        + 2.0_f64 * t149 * t144)
                 - 0.5_f64 * theta_fbdot
-                    * (2.0_f64 * t191 * (t12 * (p.yd * t27 + t28 * k[11]))
-                        + 2.0_f64 * t192 * (p.yd * t29 - k[11] * t159)
-                        + 2.0_f64 * t193 * (p.yd * t49 - k[11] * t153))
+                    * (2.0_f64 * t142 * (t12 * (p.yd * t37 + t38 * k[11]))
+                        + 2.0_f64 * t143 * (p.yd * t39 - k[11] * t109)
+                        + 2.0_f64 * t144 * (p.yd * t118 - k[11] * t103))
                 - 0.5_f64 * y_cbdot
-                    * (t199 - 2.0_f64 * y_fb + k[12] * t32 + s93 + k[38] * t49)
+                    * (t150 - 2.0_f64 * y_fb + k[12] * t51 + s97 + k[38] * t118)
                 - 0.5_f64 * y_fbdot
-                    * (t200 + 2.0_f64 * y_fb + k[13] * t32 + s95 + k[40] * t49)
+                    * (t151 + 2.0_f64 * y_fb + k[13] * t51 + s99 + k[40] * t118)
                 - 0.5_f64 * z_cbdot
-                    * (t12 * (k[12] * t28 + k[38] * t27) + k[41] + t201 - 2.0_f64 * z_fb
-                        + s94)
+                    * (t12 * (k[12] * t38 + k[38] * t37) + k[41] + t152 - 2.0_f64 * z_fb
+                        + s98)
                 - 0.5_f64 * z_fbdot
-                    * (t12 * (k[13] * t28 + k[40] * t27) + k[42] + t202 + 2.0_f64 * z_fb
-                        + s96));
-        let t204 = p.ys * t90;
-        let t205 = t204 + s53 + s81;
-        let t206 = -(t18 * t20 * t38 * k[9]);
-        let t207 = -t17 * t25 * t39 - t20 * t38;
-        let t208 = t39 * t20 - t17 * t25 * t38;
-        let t209 = -(k[9] * t208);
-        let t210 = t25 * t38 - t17 * t39 * t20;
-        let t211 = -(k[9] * t210);
-        let t212 = phi_cbdot * (t149 + s63) + phi_rbdot * (p.ys * t39 * t18 * t20 + t206)
-            + psi_cbdot * (t152 + s61) + psi_rbdot * (p.ys * t207 + t209) + t158
-            + theta_rbdot * (p.ys * t40 + t211);
-        let t213 = p.ys * t43 + s84 + s97;
-        let t214 = -(t25 * t18 * t38 * k[9]);
-        let t215 = -(k[9] * t40);
-        let t216 = -(k[9] * t207);
-        let t217 = phi_cbdot * (t163 + s65) + phi_rbdot * (p.ys * t25 * t39 * t18 + t214)
-            + psi_cbdot * s81 + psi_rbdot * (t204 + t215) + t167
-            + theta_rbdot * (p.ys * t88 + t216) + s57;
-        let t218 = k[36] + p.ys * t39 * t18 + s86 + s98;
-        let t219 = t17 * t38 * k[9];
-        let t220 = t39 * t18 * k[9];
-        let t221 = phi_cbdot * (t171 + s68) + phi_rbdot * (t219 - p.ys * t17 * t39)
-            + t174 + theta_rbdot * (p.ys * t18 * t38 + t220) + s60;
-        let t222 = -(p.ys * t90);
-        let t223 = t222 + s53 + s83;
-        let t224 = phi_cbdot * (t179 + s63) + phi_rbdot * (t206 - p.ys * t39 * t18 * t20)
-            + psi_cbdot * (t180 + s61) + psi_rbdot * (t209 - p.ys * t207) + t181
-            + theta_rbdot * (t211 - p.ys * t40);
-        let t225 = s85 - p.ys * t43 + s97;
-        let t226 = phi_cbdot * (t184 + s65) + phi_rbdot * (t214 - p.ys * t25 * t39 * t18)
-            + psi_cbdot * s83 + psi_rbdot * (t222 + t215) + t185
-            + theta_rbdot * (t216 - p.ys * t88) + s57;
-        let t227 = k[36] - p.ys * t39 * t18 + s87 + s98;
-        let t228 = phi_cbdot * (t188 + s68) + phi_rbdot * (p.ys * t17 * t39 + t219)
-            + t189 + theta_rbdot * (t220 - p.ys * t18 * t38) + s60;
-        let t229 = p.lb + s90 + s78;
-        let t230 = t18 * (p.yd * t39 - t38 * k[11]) + k[36] + s51 + s92;
-        let t231 = p.yd * t43 + s52 + s91 - k[11] * t88;
-        let t232 = t229.powi(2) + t230.powi(2) + t231.powi(2);
-        let t233 = 1.0_f64 / t232.sqrt();
-        let t234 = t233
+                    * (t12 * (k[13] * t38 + k[40] * t37) + k[42] + t153 + 2.0_f64 * z_fb
+                        + s100));
+        let t155 = p.ys * t66;
+        let t156 = t155 + s57 + s85;
+        let t157 = -(t18 * t20 * t44 * k[9]);
+        let t158 = -t17 * t25 * t45 - t20 * t44;
+        let t159 = t45 * t20 - t17 * t25 * t44;
+        let t160 = -(k[9] * t159);
+        let t161 = t25 * t44 - t17 * t45 * t20;
+        let t162 = -(k[9] * t161);
+        let t163 = phi_cbdot * (t99 + s67) + phi_rbdot * (p.ys * t45 * t18 * t20 + t157)
+            + psi_cbdot * (t102 + s65) + psi_rbdot * (p.ys * t158 + t160) + t108
+            + theta_rbdot * (p.ys * t46 + t162);
+        let t164 = p.ys * t64 + s88 + s101;
+        let t165 = -(t25 * t18 * t44 * k[9]);
+        let t166 = -(k[9] * t46);
+        let t167 = t17 * t25 * t44 - t45 * t20;
+        let t168 = -(k[9] * t158);
+        let t169 = phi_cbdot * (t113 + s69) + phi_rbdot * (p.ys * t25 * t45 * t18 + t165)
+            + psi_cbdot * s85 + psi_rbdot * (t155 + t166) + t117
+            + theta_rbdot * (p.ys * t167 + t168) + s61;
+        let t170 = k[36] + p.ys * t45 * t18 + s90 + s102;
+        let t171 = t17 * t44 * k[9];
+        let t172 = t45 * t18 * k[9];
+        let t173 = phi_cbdot * (t122 + s72) + phi_rbdot * (t171 - p.ys * t17 * t45)
+            + t125 + theta_rbdot * (p.ys * t18 * t44 + t172) + s64;
+        let t174 = -(p.ys * t66);
+        let t175 = t174 + s57 + s87;
+        let t176 = phi_cbdot * (t130 + s67) + phi_rbdot * (t157 - p.ys * t45 * t18 * t20)
+            + psi_cbdot * (t131 + s65) + psi_rbdot * (t160 - p.ys * t158) + t132
+            + theta_rbdot * (t162 - p.ys * t46);
+        let t177 = s89 - p.ys * t64 + s101;
+        let t178 = phi_cbdot * (t135 + s69) + phi_rbdot * (t165 - p.ys * t25 * t45 * t18)
+            + psi_cbdot * s87 + psi_rbdot * (t174 + t166) + t136
+            + theta_rbdot * (t168 - p.ys * t167) + s61;
+        let t179 = k[36] - p.ys * t45 * t18 + s91 + s102;
+        let t180 = phi_cbdot * (t139 + s72) + phi_rbdot * (p.ys * t17 * t45 + t171)
+            + t140 + theta_rbdot * (t172 - p.ys * t18 * t44) + s64;
+        let t181 = p.lb + s94 + s82;
+        let t182 = t18 * (p.yd * t45 - t44 * k[11]) + k[36] + s55 + s96;
+        let t183 = p.yd * t64 + s56 + s95 - k[11] * t167;
+        let t184 = t181.powi(2) + t182.powi(2) + t183.powi(2);
+        let t185 = 1.0_f64 / t184.sqrt();
+        let t186 = t185
             * (-0.5_f64 * phi_cbdot
-                * (2.0_f64 * t229 * (p.lb * t127 * t131 + s73)
-                    + 2.0_f64 * t230 * (p.lb * t132 + s72)
-                    + 2.0_f64 * (p.lb * t127 * t128 + s74) * t231)
+                * (2.0_f64 * t181 * (p.lb * t77 * t81 + s77)
+                    + 2.0_f64 * t182 * (p.lb * t82 + s76)
+                    + 2.0_f64 * (p.lb * t77 * t78 + s78) * t183)
                 - 0.5_f64 * phi_rbdot
-                    * (2.0_f64 * t229 * (t18 * (t20 * (p.yd * t39 - t38 * k[11])))
-                        + 2.0_f64 * t230 * (t17 * (t38 * k[11] - p.yd * t39))
-                        + 2.0_f64 * (t25 * (t18 * (p.yd * t39 - t38 * k[11]))) * t231)
+                    * (2.0_f64 * t181 * (t18 * (t20 * (p.yd * t45 - t44 * k[11])))
+                        + 2.0_f64 * t182 * (t17 * (t44 * k[11] - p.yd * t45))
+                        + 2.0_f64 * (t25 * (t18 * (p.yd * t45 - t44 * k[11]))) * t183)
                 - 0.5_f64 * psi_cbdot
-                    * (2.0_f64 * s90 * t231 + 2.0_f64 * t229 * (t135 + s75))
+                    * (2.0_f64 * s94 * t183 + 2.0_f64 * t181 * (t85 + s79))
                 - 0.5_f64 * psi_rbdot
-                    * (2.0_f64 * s78 * t231
-                        + 2.0_f64 * t229 * (p.yd * t207 - k[11] * t208))
+                    * (2.0_f64 * s82 * t183
+                        + 2.0_f64 * t181 * (p.yd * t158 - k[11] * t159))
                 - 0.5_f64 * theta_cbdot
-                    * (2.0_f64 * t229 * t197 + 2.0_f64 * t230 * t196
-                        + 2.0_f64 * t198 * t231)
+                    * (2.0_f64 * t181 * t148 + 2.0_f64 * t182 * t147
+                        + 2.0_f64 * t149 * t183)
                 - 0.5_f64 * theta_rbdot
-                    * (2.0_f64 * t229 * (p.yd * t40 - k[11] * t210)
-                        + 2.0_f64 * t230 * (t18 * (p.yd * t38 + t39 * k[11]))
-                        + 2.0_f64 * t231 * (p.yd * t88 - k[11] * t207))
+                    * (2.0_f64 * t181 * (p.yd * t46 - k[11] * t161)
+                        + 2.0_f64 * t182 * (t18 * (p.yd * t44 + t45 * k[11]))
+                        + 2.0_f64 * t183 * (p.yd * t167 - k[11] * t158))
                 - 0.5_f64 * y_cbdot
-                    * (t200 - 2.0_f64 * y_rb + k[12] * t43 + s93 + k[38] * t88)
+                    * (t151 - 2.0_f64 * y_rb + k[12] * t64 + s97 + k[38] * t167)
                 - 0.5_f64 * y_rbdot
-                    * (t199 + 2.0_f64 * y_rb + k[13] * t43 + s95 + k[40] * t88)
+                    * (t150 + 2.0_f64 * y_rb + k[13] * t64 + s99 + k[40] * t167)
                 - 0.5_f64 * z_cbdot
-                    * (t18 * (k[12] * t39 + k[38] * t38) + k[41] + t202 - 2.0_f64 * z_rb
-                        + s94)
+                    * (t18 * (k[12] * t45 + k[38] * t44) + k[41] + t153 - 2.0_f64 * z_rb
+                        + s98)
                 - 0.5_f64 * z_rbdot
-                    * (t18 * (k[13] * t39 + k[40] * t38) + k[42] + t201 + 2.0_f64 * z_rb
-                        + s96));
+                    * (t18 * (k[13] * t45 + k[40] * t44) + k[42] + t152 + 2.0_f64 * z_rb
+                        + s100));
         [
             ::runtime::ElementOutput {
-                deflection: t148,
-                rate: t161,
-                force: -(p.csx * t161 + p.ksx * t148),
+                deflection: t98,
+                rate: t111,
+                force: -(p.csx * t111 + p.ksx * t98),
             },
             ::runtime::ElementOutput {
-                deflection: t162,
+                deflection: t112,
+                rate: t120,
+                force: -(p.csy * t120 + p.ksy * t112),
+            },
+            ::runtime::ElementOutput {
+                deflection: t121,
+                rate: t127,
+                force: -(k[46] + p.csz * t127 + p.ksz * t121),
+            },
+            ::runtime::ElementOutput {
+                deflection: t129,
+                rate: t133,
+                force: -(p.csx * t133 + p.ksx * t129),
+            },
+            ::runtime::ElementOutput {
+                deflection: t134,
+                rate: t137,
+                force: -(p.csy * t137 + p.ksy * t134),
+            },
+            ::runtime::ElementOutput {
+                deflection: t138,
+                rate: t141,
+                force: -(k[46] + p.csz * t141 + p.ksz * t138),
+            },
+            ::runtime::ElementOutput {
+                deflection: k[51] - t145.sqrt(),
+                rate: t154,
+                force: p.cd * t154,
+            },
+            ::runtime::ElementOutput {
+                deflection: t156,
+                rate: t163,
+                force: -(p.csx * t163 + p.ksx * t156),
+            },
+            ::runtime::ElementOutput {
+                deflection: t164,
                 rate: t169,
-                force: -(p.csy * t169 + p.ksy * t162),
+                force: -(p.csy * t169 + p.ksy * t164),
             },
             ::runtime::ElementOutput {
                 deflection: t170,
+                rate: t173,
+                force: -(k[46] + p.csz * t173 + p.ksz * t170),
+            },
+            ::runtime::ElementOutput {
+                deflection: t175,
                 rate: t176,
-                force: -(k[46] + p.csz * t176 + p.ksz * t170),
+                force: -(p.csx * t176 + p.ksx * t175),
             },
             ::runtime::ElementOutput {
-                deflection: t178,
-                rate: t182,
-                force: -(p.csx * t182 + p.ksx * t178),
+                deflection: t177,
+                rate: t178,
+                force: -(p.csy * t178 + p.ksy * t177),
             },
             ::runtime::ElementOutput {
-                deflection: t183,
+                deflection: t179,
+                rate: t180,
+                force: -(k[46] + p.csz * t180 + p.ksz * t179),
+            },
+            ::runtime::ElementOutput {
+                deflection: k[51] - t184.sqrt(),
                 rate: t186,
-                force: -(p.csy * t186 + p.ksy * t183),
-            },
-            ::runtime::ElementOutput {
-                deflection: t187,
-                rate: t190,
-                force: -(k[46] + p.csz * t190 + p.ksz * t187),
-            },
-            ::runtime::ElementOutput {
-                deflection: k[51] - t194.sqrt(),
-                rate: t203,
-                force: p.cd * t203,
-            },
-            ::runtime::ElementOutput {
-                deflection: t205,
-                rate: t212,
-                force: -(p.csx * t212 + p.ksx * t205),
-            },
-            ::runtime::ElementOutput {
-                deflection: t213,
-                rate: t217,
-                force: -(p.csy * t217 + p.ksy * t213),
-            },
-            ::runtime::ElementOutput {
-                deflection: t218,
-                rate: t221,
-                force: -(k[46] + p.csz * t221 + p.ksz * t218),
-            },
-            ::runtime::ElementOutput {
-                deflection: t223,
-                rate: t224,
-                force: -(p.csx * t224 + p.ksx * t223),
-            },
-            ::runtime::ElementOutput {
-                deflection: t225,
-                rate: t226,
-                force: -(p.csy * t226 + p.ksy * t225),
-            },
-            ::runtime::ElementOutput {
-                deflection: t227,
-                rate: t228,
-                force: -(k[46] + p.csz * t228 + p.ksz * t227),
-            },
-            ::runtime::ElementOutput {
-                deflection: k[51] - t232.sqrt(),
-                rate: t234,
-                force: p.cd * t234,
+                force: p.cd * t186,
             },
         ]
     }
@@ -8770,8 +8331,8 @@ impl Model4 {
             finite("constant 1 of model 4", p.Hq + p.hb)?,
             finite("constant 2 of model 4", -p.Hr - p.hb)?,
             finite("constant 3 of model 4", p.Hr + p.hb)?,
-            finite("constant 4 of model 4", -p.B)?,
-            finite("constant 5 of model 4", -p.hb)?,
+            finite("constant 4 of model 4", -p.hb)?,
+            finite("constant 5 of model 4", -p.B)?,
             finite("constant 6 of model 4", 1.0_f64 / p.c2p.powi(2))?,
             finite("constant 7 of model 4", 2.0_f64 * p.c1p * t0)?,
             finite("constant 8 of model 4", 1.0_f64 / p.c2q.powi(2))?,
@@ -8918,268 +8479,142 @@ impl Model4 {
         let t27 = 1.0_f64 / (t26.powi(2) * t16 + t18).sqrt();
         let t28 = psi_rb.sin();
         let t29 = 1.0_f64 / (t28.powi(2) * t22 + t24).sqrt();
-        let t30 = theta_fb.cos();
-        let t31 = theta_fb.sin();
-        let t32 = t14 * t17 * t30 + t26 * t31;
-        let t33 = -(p.hb * t32);
-        let t34 = p.a * t26 * t15;
-        let t35 = t14 * t26 * t31 + t17 * t30;
-        let t36 = -(p.b * t35);
-        let t37 = p.b * t35;
-        let t38 = -(p.a * t26 * t15);
-        let t39 = k[0] * t32;
-        let t40 = t15 * t30 * k[0];
-        let t41 = theta_rb.cos();
-        let t42 = theta_rb.sin();
-        let t43 = t20 * t23 * t41 + t28 * t42;
-        let t44 = -(p.hb * t43);
-        let t45 = p.a * t28 * t21;
-        let t46 = t20 * t28 * t42 + t23 * t41;
-        let t47 = -(p.b * t46);
-        let t48 = p.b * t46;
-        let t49 = -(p.a * t28 * t21);
-        let t50 = k[0] * t43;
-        let t51 = t21 * t41 * k[0];
+        let t30 = k[4] - z_fb;
+        let t31 = theta_fbdot * t15 * t17 - phi_fbdot * t26;
+        let t32 = k[4] - z_rb;
+        let t33 = theta_rbdot * t21 * t23 - phi_rbdot * t28;
+        let t34 = psi_fbdot - theta_fbdot * t14;
+        let t35 = k[5] - y_fb;
+        let t36 = p.B - y_fb;
+        let t37 = psi_rbdot - theta_rbdot * t20;
+        let t38 = k[5] - y_rb;
+        let t39 = p.B - y_rb;
+        let t40 = theta_fb.cos();
+        let t41 = theta_fb.sin();
+        let t42 = t14 * t17 * t40 + t26 * t41;
+        let t43 = -(p.hb * t42);
+        let t44 = -(p.hb * (t14 * t26 * t40 - t41 * t17));
+        let t45 = k[0] * t42;
+        let t46 = t15 * t40 * k[0];
+        let t47 = theta_rb.cos();
+        let t48 = theta_rb.sin();
+        let t49 = t20 * t23 * t47 + t28 * t48;
+        let t50 = -(p.hb * t49);
+        let t51 = -(p.hb * (t20 * t28 * t47 - t48 * t23));
+        let t52 = k[0] * t49;
+        let t53 = t21 * t47 * k[0];
         let s16 = t19 * (p.Vx * t14 + z_fbdot * t15 * t17);
         let s17 = t25 * (p.Vx * t20 + z_rbdot * t21 * t23);
         let s18 = t15 * (t27 * (y_fbdot * t17 - p.Vx * t26));
         let s19 = t21 * (t29 * (y_rbdot * t23 - p.Vx * t28));
-        let s20 = p.a * t15 * t17 + t33;
-        let s21 = t33 - p.a * t15 * t17;
-        let s22 = t34 + t36;
-        let s23 = t34 + t37;
-        let s24 = t38 + t36;
-        let s25 = t38 + t37;
-        let s26 = p.ag * t15 * t17 + t39;
-        let s27 = t39 - p.ag * t15 * t17;
-        let s28 = t40 - p.ag * t14;
-        let s29 = p.ag * t14 + t40;
-        let s30 = p.a * t21 * t23 + t44;
-        let s31 = t44 - p.a * t21 * t23;
-        let s32 = t45 + t47;
-        let s33 = t45 + t48;
-        let s34 = t49 + t47;
-        let s35 = t49 + t48;
-        let s36 = p.ag * t21 * t23 + t50;
-        let s37 = t50 - p.ag * t21 * t23;
-        let s38 = t51 - p.ag * t20;
-        let s39 = p.ag * t20 + t51;
-        let s40 = psi_fbdot * t14 * (p.B + y_fb) * t19 + s16;
-        let s41 = psi_fbdot * t14 * t19 * (k[4] + y_fb) + s16;
-        let s42 = psi_rbdot * t20 * (p.B + y_rb) * t25 + s17;
-        let s43 = psi_rbdot * t20 * t25 * (k[4] + y_rb) + s17;
-        let t52 = t14 * t26 * t30 - t31 * t17;
-        let t53 = p.hb * t52;
-        let t54 = t14 * t31 * t17 - t26 * t30;
+        let s20 = t15
+            * (t30
+                * (t27
+                    * (-t26 * (phi_fbdot * t17 + theta_fbdot * t26 * t15) - t17 * t31)));
+        let s21 = t21
+            * (t32
+                * (t29
+                    * (-t28 * (phi_rbdot * t23 + theta_rbdot * t28 * t21) - t23 * t33)));
+        let s22 = t19 * (t35 * (t15 * t17 * t31 - t14 * t34));
+        let s23 = t36 * (t19 * (t15 * t17 * t31 - t14 * t34));
+        let s24 = t25 * (t38 * (t21 * t23 * t33 - t20 * t37));
+        let s25 = t39 * (t25 * (t21 * t23 * t33 - t20 * t37));
+        let s26 = p.a * t15 * t17 + t43;
+        let s27 = t43 - p.a * t15 * t17;
+        let s28 = p.a * t26 * t15 + t44;
+        let s29 = t44 - p.a * t26 * t15;
+        let s30 = p.ag * t15 * t17 + t45;
+        let s31 = t45 - p.ag * t15 * t17;
+        let s32 = t46 - p.ag * t14;
+        let s33 = p.ag * t14 + t46;
+        let s34 = p.a * t21 * t23 + t50;
+        let s35 = t50 - p.a * t21 * t23;
+        let s36 = p.a * t28 * t21 + t51;
+        let s37 = t51 - p.a * t28 * t21;
+        let s38 = p.ag * t21 * t23 + t52;
+        let s39 = t52 - p.ag * t21 * t23;
+        let s40 = t53 - p.ag * t20;
+        let s41 = p.ag * t20 + t53;
+        let s42 = s20 + s18;
+        let s43 = s21 + s19;
+        let s44 = s16 + s22;
+        let s45 = s16 + s23;
+        let s46 = s17 + s24;
+        let s47 = s17 + s25;
+        let t54 = t14 * t26 * t41 + t17 * t40;
         let t55 = -(p.b * t54);
-        let t56 = t55 + s20;
-        let t57 = -(p.hb * t52);
-        let t58 = k[5] - z_fb;
-        let t59 = t26 * t15 * t58;
-        let t60 = -(t15 * t17 * t58);
-        let t61 = p.b * t54;
-        let t62 = t61 + s20;
-        let t63 = t55 + s21;
-        let t64 = t61 + s21;
-        let t65 = -(p.B * t31 * t15);
-        let t66 = t65 + s28;
-        let t67 = k[4] - y_fb;
-        let t68 = -(t26 * t67);
-        let t69 = -(p.B * t54);
-        let t70 = t69 + s26;
-        let t71 = t14 * t67;
-        let t72 = t15 * t17 * t67;
-        let t73 = p.B * t31 * t15;
-        let t74 = t73 + s28;
-        let t75 = p.B - y_fb;
-        let t76 = -(t26 * t75);
-        let t77 = p.B * t54;
-        let t78 = t77 + s26;
-        let t79 = t14 * t75;
-        let t80 = t15 * t17 * t75;
-        let t81 = t65 + s29;
-        let t82 = t69 + s27;
-        let t83 = t73 + s29;
-        let t84 = t77 + s27;
-        let t85 = t15 * t30 * k[2];
-        let t86 = t65 + t85;
-        let t87 = k[2] * t32;
-        let t88 = t69 + t87;
-        let t89 = t73 + t85;
-        let t90 = t77 + t87;
-        let t91 = t20 * t28 * t41 - t42 * t23;
-        let t92 = p.hb * t91;
-        let t93 = t20 * t42 * t23 - t28 * t41;
-        let t94 = -(p.b * t93);
-        let t95 = t94 + s30;
-        let t96 = -(p.hb * t91);
-        let t97 = k[5] - z_rb;
-        let t98 = t28 * t21 * t97;
-        let t99 = -(t21 * t23 * t97);
-        let t100 = p.b * t93;
-        let t101 = t100 + s30;
-        let t102 = t94 + s31;
-        let t103 = t100 + s31;
-        let t104 = -(p.B * t42 * t21);
-        let t105 = t104 + s38;
-        let t106 = k[4] - y_rb;
-        let t107 = -(t28 * t106);
-        let t108 = -(p.B * t93);
-        let t109 = t108 + s36;
-        let t110 = t20 * t106;
-        let t111 = t21 * t23 * t106;
-        let t112 = p.B * t42 * t21;
-        let t113 = t112 + s38;
-        let t114 = p.B - y_rb;
-        let t115 = -(t28 * t114);
-        let t116 = p.B * t93;
-        let t117 = t116 + s36;
-        let t118 = t20 * t114;
-        let t119 = t21 * t23 * t114;
-        let t120 = t104 + s39;
-        let t121 = t108 + s37;
-        let t122 = t112 + s39;
-        let t123 = t116 + s37;
-        let t124 = t21 * t41 * k[2];
-        let t125 = t104 + t124;
-        let t126 = k[2] * t43;
-        let t127 = t108 + t126;
-        let t128 = t112 + t124;
-        let t129 = t116 + t126;
+        let t56 = t14 * t41 * t17 - t26 * t40;
+        let t57 = -(p.b * t56);
+        let t58 = p.b * t54;
+        let t59 = p.b * t56;
+        let t60 = phi_fbdot * t17 + theta_fbdot * t26 * t15;
+        let t61 = -(p.B * t41 * t15);
+        let t62 = -(p.B * t56);
+        let t63 = p.B * t41 * t15;
+        let t64 = p.B * t56;
+        let t65 = t15 * t40 * k[2];
+        let t66 = k[2] * t42;
+        let t67 = t20 * t28 * t48 + t23 * t47;
+        let t68 = -(p.b * t67);
+        let t69 = t20 * t48 * t23 - t28 * t47;
+        let t70 = -(p.b * t69);
+        let t71 = p.b * t67;
+        let t72 = p.b * t69;
+        let t73 = phi_rbdot * t23 + theta_rbdot * t28 * t21;
+        let t74 = -(p.B * t48 * t21);
+        let t75 = -(p.B * t69);
+        let t76 = p.B * t48 * t21;
+        let t77 = p.B * t69;
+        let t78 = t21 * t47 * k[2];
+        let t79 = k[2] * t49;
         let F_r_pf1 = d.F0_p + p.cp * dSdot_pf1 + dS_pf1 * p.kp;
-        let V_s_pf1 = psi_fbdot * (t15 * (t27 * (t17 * t56 - t26 * (t53 + s25))))
-            + theta_fbdot
-                * (t15
-                    * (t27
-                        * (t17 * (t60 - t14 * t56) - t26 * (t14 * (t57 + s22) + t59))))
-            + s18;
+        let V_s_pf1 = s42
+            + t34 * (t15 * (t27 * (t26 * (t55 + s28) + t17 * (t57 + s26))));
         let F_r_pf2 = d.F0_p + p.cp * dSdot_pf2 + dS_pf2 * p.kp;
-        let V_s_pf2 = psi_fbdot * (t15 * (t27 * (t17 * t62 - t26 * (t53 + s24))))
-            + theta_fbdot
-                * (t15
-                    * (t27
-                        * (t17 * (t60 - t14 * t62) - t26 * (t14 * (t57 + s23) + t59))))
-            + s18;
+        let V_s_pf2 = s42
+            + t34 * (t15 * (t27 * (t26 * (t58 + s28) + t17 * (t59 + s26))));
         let F_r_pf3 = d.F0_p + p.cp * dSdot_pf3 + dS_pf3 * p.kp;
-        let V_s_pf3 = psi_fbdot * (t15 * (t27 * (t17 * t63 - t26 * (t53 + s23))))
-            + theta_fbdot
-                * (t15
-                    * (t27
-                        * (t17 * (t60 - t14 * t63) - t26 * (t14 * (t57 + s24) + t59))))
-            + s18;
+        let V_s_pf3 = s42
+            + t34 * (t15 * (t27 * (t26 * (t55 + s29) + t17 * (t57 + s27))));
         let F_r_pf4 = d.F0_p + p.cp * dSdot_pf4 + dS_pf4 * p.kp;
-        let V_s_pf4 = psi_fbdot * (t15 * (t27 * (t17 * t64 - t26 * (t53 + s22))))
-            + theta_fbdot
-                * (t15
-                    * (t27
-                        * (t17 * (t60 - t14 * t64) - t26 * (t14 * (t57 + s25) + t59))))
-            + s18;
+        let V_s_pf4 = s42
+            + t34 * (t15 * (t27 * (t26 * (t58 + s29) + t17 * (t59 + s27))));
         let F_r_qf1 = d.F0_q + p.cq * dSdot_qf1 + dS_qf1 * p.kq;
-        let V_s_qf1 = phi_fbdot * (t17 * (t19 * (t14 * t66 + t15 * (t68 - t17 * t70))))
-            + theta_fbdot
-                * (t19
-                    * (t14 * (t71 + t26 * t15 * t66)
-                        + t15 * t17 * (t72 - t26 * t15 * t70))) + s40;
+        let V_s_qf1 = s44 + t60 * (t19 * (t14 * (t61 + s32) - t15 * t17 * (t62 + s30)));
         let F_r_qf2 = d.F0_q + p.cq * dSdot_qf2 + dS_qf2 * p.kq;
-        let V_s_qf2 = phi_fbdot * (t17 * (t19 * (t14 * t74 + t15 * (t76 - t17 * t78))))
-            + theta_fbdot
-                * (t19
-                    * (t14 * (t79 + t26 * t15 * t74)
-                        + t15 * t17 * (t80 - t26 * t15 * t78))) + s41;
+        let V_s_qf2 = s45 + t60 * (t19 * (t14 * (t63 + s32) - t15 * t17 * (t64 + s30)));
         let F_r_qf3 = d.F0_q + p.cq * dSdot_qf3 + dS_qf3 * p.kq;
-        let V_s_qf3 = phi_fbdot * (t17 * (t19 * (t14 * t81 + t15 * (t68 - t17 * t82))))
-            + theta_fbdot
-                * (t19
-                    * (t14 * (t71 + t26 * t15 * t81)
-                        + t15 * t17 * (t72 - t26 * t15 * t82))) + s40;
+        let V_s_qf3 = s44 + t60 * (t19 * (t14 * (t61 + s33) - t15 * t17 * (t62 + s31)));
         let F_r_qf4 = d.F0_q + p.cq * dSdot_qf4 + dS_qf4 * p.kq;
-        let V_s_qf4 = phi_fbdot * (t17 * (t19 * (t14 * t83 + t15 * (t76 - t17 * t84))))
-            + theta_fbdot
-                * (t19
-                    * (t14 * (t79 + t26 * t15 * t83)
-                        + t15 * t17 * (t80 - t26 * t15 * t84))) + s41;
+        let V_s_qf4 = s45 + t60 * (t19 * (t14 * (t63 + s33) - t15 * t17 * (t64 + s31)));
         let F_r_rf1 = d.F0_r + p.cr * dSdot_rf1 + dS_rf1 * p.kr;
-        let V_s_rf1 = phi_fbdot * (t17 * (t19 * (t14 * t86 + t15 * (t68 - t17 * t88))))
-            + theta_fbdot
-                * (t19
-                    * (t14 * (t71 + t26 * t15 * t86)
-                        + t15 * t17 * (t72 - t26 * t15 * t88))) + s40;
+        let V_s_rf1 = s44 + t60 * (t19 * (t14 * (t61 + t65) - t15 * t17 * (t62 + t66)));
         let F_r_rf2 = d.F0_r + p.cr * dSdot_rf2 + dS_rf2 * p.kr;
-        let V_s_rf2 = phi_fbdot * (t17 * (t19 * (t14 * t89 + t15 * (t76 - t17 * t90))))
-            + theta_fbdot
-                * (t19
-                    * (t14 * (t79 + t26 * t15 * t89)
-                        + t15 * t17 * (t80 - t26 * t15 * t90))) + s41;
+        let V_s_rf2 = s45 + t60 * (t19 * (t14 * (t63 + t65) - t15 * t17 * (t64 + t66)));
         let F_r_pb1 = d.F0_p + p.cp * dSdot_pb1 + dS_pb1 * p.kp;
-        let V_s_pb1 = psi_rbdot * (t21 * (t29 * (t23 * t95 - t28 * (t92 + s35))))
-            + theta_rbdot
-                * (t21
-                    * (t29
-                        * (t23 * (t99 - t20 * t95) - t28 * (t20 * (t96 + s32) + t98))))
-            + s19;
+        let V_s_pb1 = s43
+            + t37 * (t21 * (t29 * (t28 * (t68 + s36) + t23 * (t70 + s34))));
         let F_r_pb2 = d.F0_p + p.cp * dSdot_pb2 + dS_pb2 * p.kp;
-        let V_s_pb2 = psi_rbdot * (t21 * (t29 * (t23 * t101 - t28 * (t92 + s34))))
-            + theta_rbdot
-                * (t21
-                    * (t29
-                        * (t23 * (t99 - t20 * t101) - t28 * (t20 * (t96 + s33) + t98))))
-            + s19;
+        let V_s_pb2 = s43
+            + t37 * (t21 * (t29 * (t28 * (t71 + s36) + t23 * (t72 + s34))));
         let F_r_pb3 = d.F0_p + p.cp * dSdot_pb3 + dS_pb3 * p.kp;
-        let V_s_pb3 = psi_rbdot * (t21 * (t29 * (t23 * t102 - t28 * (t92 + s33))))
-            + theta_rbdot
-                * (t21
-                    * (t29
-                        * (t23 * (t99 - t20 * t102) - t28 * (t20 * (t96 + s34) + t98))))
-            + s19;
+        let V_s_pb3 = s43
+            + t37 * (t21 * (t29 * (t28 * (t68 + s37) + t23 * (t70 + s35))));
         let F_r_pb4 = d.F0_p + p.cp * dSdot_pb4 + dS_pb4 * p.kp;
-        let V_s_pb4 = psi_rbdot * (t21 * (t29 * (t23 * t103 - t28 * (t92 + s32))))
-            + theta_rbdot
-                * (t21
-                    * (t29
-                        * (t23 * (t99 - t20 * t103) - t28 * (t20 * (t96 + s35) + t98))))
-            + s19;
+        let V_s_pb4 = s43
+            + t37 * (t21 * (t29 * (t28 * (t71 + s37) + t23 * (t72 + s35))));
         let F_r_qb1 = d.F0_q + p.cq * dSdot_qb1 + dS_qb1 * p.kq;
-        let V_s_qb1 = phi_rbdot
-            * (t23 * (t25 * (t20 * t105 + t21 * (t107 - t23 * t109))))
-            + theta_rbdot
-                * (t25
-                    * (t20 * (t110 + t28 * t21 * t105)
-                        + t21 * t23 * (t111 - t28 * t21 * t109))) + s42;
+        let V_s_qb1 = s46 + t73 * (t25 * (t20 * (t74 + s40) - t21 * t23 * (t75 + s38)));
         let F_r_qb2 = d.F0_q + p.cq * dSdot_qb2 + dS_qb2 * p.kq;
-        let V_s_qb2 = phi_rbdot
-            * (t23 * (t25 * (t20 * t113 + t21 * (t115 - t23 * t117))))
-            + theta_rbdot
-                * (t25
-                    * (t20 * (t118 + t28 * t21 * t113)
-                        + t21 * t23 * (t119 - t28 * t21 * t117))) + s43;
+        let V_s_qb2 = s47 + t73 * (t25 * (t20 * (t76 + s40) - t21 * t23 * (t77 + s38)));
         let F_r_qb3 = d.F0_q + p.cq * dSdot_qb3 + dS_qb3 * p.kq;
-        let V_s_qb3 = phi_rbdot
-            * (t23 * (t25 * (t20 * t120 + t21 * (t107 - t23 * t121))))
-            + theta_rbdot
-                * (t25
-                    * (t20 * (t110 + t28 * t21 * t120)
-                        + t21 * t23 * (t111 - t28 * t21 * t121))) + s42;
+        let V_s_qb3 = s46 + t73 * (t25 * (t20 * (t74 + s41) - t21 * t23 * (t75 + s39)));
         let F_r_qb4 = d.F0_q + p.cq * dSdot_qb4 + dS_qb4 * p.kq;
-        let V_s_qb4 = phi_rbdot
-            * (t23 * (t25 * (t20 * t122 + t21 * (t115 - t23 * t123))))
-            + theta_rbdot
-                * (t25
-                    * (t20 * (t118 + t28 * t21 * t122)
-                        + t21 * t23 * (t119 - t28 * t21 * t123))) + s43;
+        let V_s_qb4 = s47 + t73 * (t25 * (t20 * (t76 + s41) - t21 * t23 * (t77 + s39)));
         let F_r_rb1 = d.F0_r + p.cr * dSdot_rb1 + dS_rb1 * p.kr;
-        let V_s_rb1 = phi_rbdot
-            * (t23 * (t25 * (t20 * t125 + t21 * (t107 - t23 * t127))))
-            + theta_rbdot
-                * (t25
-                    * (t20 * (t110 + t28 * t21 * t125)
-                        + t21 * t23 * (t111 - t28 * t21 * t127))) + s42;
+        let V_s_rb1 = s46 + t73 * (t25 * (t20 * (t74 + t78) - t21 * t23 * (t75 + t79)));
         let F_r_rb2 = d.F0_r + p.cr * dSdot_rb2 + dS_rb2 * p.kr;
-        let V_s_rb2 = phi_rbdot
-            * (t23 * (t25 * (t20 * t128 + t21 * (t115 - t23 * t129))))
-            + theta_rbdot
-                * (t25
-                    * (t20 * (t118 + t28 * t21 * t128)
-                        + t21 * t23 * (t119 - t28 * t21 * t129))) + s43;
+        let V_s_rb2 = s47 + t73 * (t25 * (t20 * (t76 + t78) - t21 * t23 * (t77 + t79)));
         let F_s_pf1 = k[22] * F_r_pf1 * V_s_pf1 / (1.0_f64 + F_r_pf1.powi(2) * k[6]);
         let F_s_pf2 = k[22] * F_r_pf2 * V_s_pf2 / (1.0_f64 + F_r_pf2.powi(2) * k[6]);
         let F_s_pf3 = k[22] * F_r_pf3 * V_s_pf3 / (1.0_f64 + F_r_pf3.powi(2) * k[6]);
@@ -9200,597 +8635,532 @@ impl Model4 {
         let F_s_qb4 = k[23] * F_r_qb4 * V_s_qb4 / (1.0_f64 + F_r_qb4.powi(2) * k[8]);
         let F_s_rb1 = k[24] * F_r_rb1 * V_s_rb1 / (1.0_f64 + F_r_rb1.powi(2) * k[10]);
         let F_s_rb2 = k[24] * F_r_rb2 * V_s_rb2 / (1.0_f64 + F_r_rb2.powi(2) * k[10]);
-        let t130 = phi_cb.sin();
-        let t131 = psi_cb.sin();
-        let t132 = theta_cb.cos();
-        let t133 = theta_cb.sin();
-        let t134 = psi_cb.cos();
-        let t135 = phi_cb.cos();
-        let t136 = t130 * t134 * t132 + t131 * t133;
-        let t137 = k[13] * t136;
-        let t138 = p.lb * t131 * t135;
-        let t139 = -(p.lb * t131 * t135);
-        let t140 = t130 * t131 * t133 + t134 * t132;
-        let t141 = t133 * t134 - t130 * t131 * t132;
-        let t142 = k[13] * t141;
-        let t143 = t135 * t134 * t132 * k[13];
-        let t144 = t131 * t135 * t132 * k[13];
-        let t145 = -(t130 * t132 * k[13]);
-        let s44 = y_cb + k[13] * (t130 * t131 * t132 - t133 * t134);
-        let s45 = z_cb + t135 * t132 * k[13];
-        let s46 = p.lb * t135 * t134 + t137;
-        let s47 = t137 - p.lb * t135 * t134;
-        let s48 = p.yd * (t130 * t133 * t134 - t131 * t132) + k[14] * t136;
-        let s49 = -p.lb * t130 - z_fb;
-        let s50 = t138 - y_fb;
-        let s51 = p.lb * t130 - z_rb;
-        let s52 = t139 - y_rb;
-        let s53 = p.lb - k[15] * t43;
-        let s54 = k[16] - k[15] * t32;
-        let s55 = y_cb + p.yd * t140;
-        let s56 = y_cbdot - y_fbdot;
-        let s57 = y_cbdot - y_rbdot;
-        let s58 = p.yd * t133 * t135 + z_cb;
-        let s59 = z_cbdot - z_fbdot;
-        let s60 = z_cbdot - z_rbdot;
-        let s61 = t138 + t142;
-        let s62 = t143 - p.lb * t130 * t134;
-        let s63 = p.lb * t130 * t134 + t143;
-        let s64 = t139 + t142;
-        let s65 = p.lb * t130 * t131 + t144;
-        let s66 = t144 - p.lb * t130 * t131;
-        let s67 = t145 - p.lb * t135;
-        let s68 = p.lb * t135 + t145;
-        let s69 = p.yd * t54 - k[17] * t32;
-        let s70 = 2.0_f64 * y_cb + k[18] * t140;
-        let s71 = k[18] * t133 * t135 + 2.0_f64 * z_cb;
-        let s72 = t130 * (-p.yd * t133 - t132 * k[14]);
-        let s73 = t135 * (t134 * (p.yd * t133 + t132 * k[14]));
-        let s74 = t131 * (t135 * (p.yd * t133 + t132 * k[14]));
-        let s75 = p.yd * (-t130 * t131 * t133 - t134 * t132) + k[14] * t141;
-        let s76 = k[19] * t140 - 2.0_f64 * y_cb;
-        let s77 = k[19] * t133 * t135 - 2.0_f64 * z_cb;
-        let s78 = p.yd * t93 - k[17] * t43;
-        let t146 = t130 * t133 * t134 - t131 * t132;
-        let t147 = -(p.ys * t146);
-        let t148 = p.ys * t146;
-        let t149 = t130 * t131 * t132 - t133 * t134;
-        let s79 = p.lb * t135 * t134 + s48;
-        let s80 = t147 + s46;
-        let s81 = t147 + s47;
-        let s82 = t148 + s46;
-        let s83 = t148 + s47;
-        let s84 = s44 - p.ys * t140;
-        let s85 = p.ys * t140 + s44;
-        let s86 = s45 - p.ys * t133 * t135;
-        let s87 = p.ys * t133 * t135 + s45;
-        let s88 = s50 - k[15] * t52;
-        let s89 = s49 - t15 * t30 * k[15];
-        let s90 = s48 - p.lb * t135 * t134;
-        let s91 = s55 + k[14] * t149;
-        let s92 = s58 + t135 * t132 * k[14];
-        let s93 = s70 + k[20] * t149;
-        let s94 = s71 + k[20] * t135 * t132;
-        let s95 = s76 + k[21] * t149;
-        let s96 = s77 + k[21] * t135 * t132;
-        let s97 = s52 - k[15] * t91;
-        let s98 = s51 - t21 * t41 * k[15];
-        let t150 = -(p.ys * t131 * t133 * t135);
-        let t151 = -(t26 * t15 * t30 * k[15]);
-        let t152 = -(k[15] * t32);
-        let t153 = k[13] * (-t130 * t131 * t133 - t134 * t132);
-        let t154 = theta_cbdot * (t153 - p.ys * t149);
-        let t155 = -(k[15] * (-t14 * t26 * t31 - t17 * t30));
-        let t156 = p.ys * t130 * t133;
-        let t157 = t14 * t30 * k[15];
-        let t158 = -(t133 * t135 * k[13]);
-        let t159 = theta_cbdot * (t158 - p.ys * t135 * t132);
-        let t160 = t31 * t15 * k[15];
-        let t161 = p.ys * t131 * t133 * t135;
-        let t162 = theta_cbdot * (p.ys * t149 + t153);
-        let t163 = -(p.ys * t130 * t133);
-        let t164 = theta_cbdot * (p.ys * t135 * t132 + t158);
-        let t165 = -(t28 * t21 * t41 * k[15]);
-        let t166 = -(k[15] * t43);
-        let t167 = -(k[15] * (-t20 * t28 * t42 - t23 * t41));
-        let t168 = t20 * t41 * k[15];
-        let t169 = t42 * t21 * k[15];
-        let s99 = p.csy
-            * (phi_cbdot * (t150 + s66) + phi_fbdot * (p.ys * t26 * t31 * t15 + t151)
-                + psi_cbdot * s80 + psi_fbdot * (p.ys * t54 + t152) + t154
-                + theta_fbdot * (p.ys * t52 + t155) + s56)
-            + p.ksy * (p.ys * t35 + s84 + s88);
-        let s100 = p.csz
-            * (phi_cbdot * (t156 + s67) + phi_fbdot * (t157 - p.ys * t14 * t31) + t159
-                + theta_fbdot * (p.ys * t15 * t30 + t160) + s59)
-            + p.ksz * (k[25] + p.ys * t31 * t15 + s86 + s89);
-        let s101 = p.csy
-            * (phi_cbdot * (t161 + s66) + phi_fbdot * (t151 - p.ys * t26 * t31 * t15)
-                + psi_cbdot * s82 + psi_fbdot * (t152 - p.ys * t54) + t162
-                + theta_fbdot * (t155 - p.ys * t52) + s56)
-            + p.ksy * (s85 - p.ys * t35 + s88);
-        let s102 = p.csz
-            * (phi_cbdot * (t163 + s67) + phi_fbdot * (p.ys * t14 * t31 + t157) + t164
-                + theta_fbdot * (t160 - p.ys * t15 * t30) + s59)
-            + p.ksz * (k[25] - p.ys * t31 * t15 + s87 + s89);
-        let s103 = p.csy
-            * (phi_cbdot * (t150 + s65) + phi_rbdot * (p.ys * t28 * t42 * t21 + t165)
-                + psi_cbdot * s81 + psi_rbdot * (p.ys * t93 + t166) + t154
-                + theta_rbdot * (p.ys * t91 + t167) + s57)
-            + p.ksy * (p.ys * t46 + s97 + s84);
-        let s104 = p.csz
-            * (phi_cbdot * (t156 + s68) + phi_rbdot * (t168 - p.ys * t20 * t42) + t159
-                + theta_rbdot * (p.ys * t21 * t41 + t169) + s60)
-            + p.ksz * (k[25] + p.ys * t42 * t21 + s98 + s86);
-        let s105 = p.csy
-            * (phi_cbdot * (t161 + s65) + phi_rbdot * (t165 - p.ys * t28 * t42 * t21)
-                + psi_cbdot * s83 + psi_rbdot * (t166 - p.ys * t93) + t162
-                + theta_rbdot * (t167 - p.ys * t91) + s57)
-            + p.ksy * (s97 - p.ys * t46 + s85);
-        let s106 = p.csz
-            * (phi_cbdot * (t163 + s68) + phi_rbdot * (p.ys * t20 * t42 + t168) + t164
-                + theta_rbdot * (t169 - p.ys * t21 * t41) + s60)
-            + p.ksz * (k[25] - p.ys * t42 * t21 + s98 + s87);
-        let t170 = k[26] * t131 * t135;
-        let t171 = t170 - 2.0_f64 * y_rb + k[18] * t46 + s93 + k[27] * t91;
-        let t172 = p.lb + s78 + s90;
-        let t173 = t21 * (p.yd * t42 - t41 * k[17]) + k[25] + s51 + s92;
-        let t174 = p.yd * t46 + s52 + s91 - k[17] * t91;
-        let t175 = 2.0_f64 * t172 * (p.lb * t130 * t134 + s73)
-            + 2.0_f64 * t173 * (p.lb * t135 + s72)
-            + 2.0_f64 * (p.lb * t130 * t131 + s74) * t174;
-        let t176 = 1.0_f64 / (t172.powi(2) + t173.powi(2) + t174.powi(2)).sqrt();
-        let t177 = 2.0_f64 * t172 * (t21 * (t23 * (p.yd * t42 - t41 * k[17])))
-            + 2.0_f64 * t173 * (t20 * (t41 * k[17] - p.yd * t42))
-            + 2.0_f64 * (t28 * (t21 * (p.yd * t42 - t41 * k[17]))) * t174;
-        let t178 = 2.0_f64 * s90 * t174 + 2.0_f64 * t172 * (t138 + s75);
-        let t179 = -t20 * t28 * t42 - t23 * t41;
-        let t180 = t42 * t23 - t20 * t28 * t41;
-        let t181 = 2.0_f64 * s78 * t174 + 2.0_f64 * t172 * (p.yd * t179 - k[17] * t180);
-        let t182 = t131 * t132 - t130 * t133 * t134;
-        let t183 = p.yd * t136 + k[14] * t182;
-        let t184 = t135 * (p.yd * t132 - t133 * k[14]);
-        let t185 = -t130 * t131 * t133 - t134 * t132;
-        let t186 = p.yd * t149 + k[14] * t185;
-        let t187 = 2.0_f64 * t172 * t183 + 2.0_f64 * t173 * t184 + 2.0_f64 * t186 * t174;
-        let t188 = t28 * t41 - t20 * t42 * t23;
-        let t189 = 2.0_f64 * t172 * (p.yd * t43 - k[17] * t188)
-            + 2.0_f64 * t173 * (t21 * (p.yd * t41 + t42 * k[17]))
-            + 2.0_f64 * t174 * (p.yd * t91 - k[17] * t179);
-        let t190 = k[28] * t131 * t135;
-        let t191 = t190 + 2.0_f64 * y_rb + k[19] * t46 + s95 + k[29] * t91;
-        let t192 = k[28] * t130;
-        let t193 = t21 * (k[18] * t42 + k[27] * t41) + k[30] + t192 - 2.0_f64 * z_rb
-            + s94;
-        let t194 = k[26] * t130;
-        let t195 = t21 * (k[19] * t42 + k[29] * t41) + k[31] + t194 + 2.0_f64 * z_rb
-            + s96;
-        let t196 = t176
-            * (-0.5_f64 * phi_cbdot * t175 - 0.5_f64 * phi_rbdot * t177
-                - 0.5_f64 * psi_cbdot * t178 - 0.5_f64 * psi_rbdot * t181
-                - 0.5_f64 * theta_cbdot * t187 - 0.5_f64 * theta_rbdot * t189
-                - 0.5_f64 * y_cbdot * t171 - 0.5_f64 * y_rbdot * t191
-                - 0.5_f64 * z_cbdot * t193 - 0.5_f64 * z_rbdot * t195);
-        let t197 = t15 * (p.yd * t31 - t30 * k[17]) + k[25] + s49 + s92;
-        let t198 = k[16] + s79 + s69;
-        let t199 = p.yd * t35 + s50 + s91 - k[17] * t52;
-        let t200 = 2.0_f64 * t197 * (s72 - p.lb * t135)
-            + 2.0_f64 * t198 * (s73 - p.lb * t130 * t134)
-            + 2.0_f64 * (s74 - p.lb * t130 * t131) * t199;
-        let t201 = 1.0_f64 / (t197.powi(2) + t198.powi(2) + t199.powi(2)).sqrt();
-        let t202 = 2.0_f64 * t197 * (t14 * (t30 * k[17] - p.yd * t31))
-            + 2.0_f64 * t198 * (t15 * (t17 * (p.yd * t31 - t30 * k[17])))
-            + 2.0_f64 * (t26 * (t15 * (p.yd * t31 - t30 * k[17]))) * t199;
-        let t203 = 2.0_f64 * s79 * t199 + 2.0_f64 * t198 * (t139 + s75);
-        let t204 = -t14 * t26 * t31 - t17 * t30;
-        let t205 = t31 * t17 - t14 * t26 * t30;
-        let t206 = 2.0_f64 * s69 * t199 + 2.0_f64 * t198 * (p.yd * t204 - k[17] * t205);
-        let t207 = 2.0_f64 * t197 * t184 + 2.0_f64 * t198 * t183 + 2.0_f64 * t186 * t199;
-        let t208 = t26 * t30 - t14 * t31 * t17;
-        let t209 = 2.0_f64 * t197 * (t15 * (p.yd * t30 + t31 * k[17]))
-            + 2.0_f64 * t198 * (p.yd * t32 - k[17] * t208)
-            + 2.0_f64 * t199 * (p.yd * t52 - k[17] * t204);
-        let t210 = t190 - 2.0_f64 * y_fb + k[18] * t35 + s93 + k[27] * t52;
-        let t211 = t170 + 2.0_f64 * y_fb + k[19] * t35 + s95 + k[29] * t52;
-        let t212 = t15 * (k[18] * t31 + k[27] * t30) + k[30] + t194 - 2.0_f64 * z_fb
-            + s94;
-        let t213 = t15 * (k[19] * t31 + k[29] * t30) + k[31] + t192 + 2.0_f64 * z_fb
-            + s96;
-        let t214 = t201
-            * (-0.5_f64 * phi_cbdot * t200 - 0.5_f64 * phi_fbdot * t202
-                - 0.5_f64 * psi_cbdot * t203 - 0.5_f64 * psi_fbdot * t206
-                - 0.5_f64 * theta_cbdot * t207 - 0.5_f64 * theta_fbdot * t209
-                - 0.5_f64 * y_cbdot * t210 - 0.5_f64 * y_fbdot * t211
-                - 0.5_f64 * z_cbdot * t212 - 0.5_f64 * z_fbdot * t213);
-        let t215 = t150 + s65;
-        let t216 = p.ys * t28 * t42 * t21 + t165;
-        let t217 = p.ys * t93;
-        let t218 = t217 + t166;
-        let t219 = t153 - p.ys * t149;
-        let t220 = p.ys * t91 + t167;
-        let t221 = t150 + s66;
-        let t222 = p.ys * t26 * t31 * t15 + t151;
-        let t223 = p.ys * t54;
-        let t224 = t223 + t152;
-        let t225 = p.ys * t52 + t155;
-        let t226 = t161 + s65;
-        let t227 = t165 - p.ys * t28 * t42 * t21;
-        let t228 = -(p.ys * t93);
-        let t229 = t228 + t166;
-        let t230 = p.ys * t149 + t153;
-        let t231 = t167 - p.ys * t91;
-        let t232 = t161 + s66;
-        let t233 = t151 - p.ys * t26 * t31 * t15;
-        let t234 = -(p.ys * t54);
-        let t235 = t234 + t152;
-        let t236 = t155 - p.ys * t52;
-        let t237 = t163 + s67;
-        let t238 = p.ys * t14 * t31 + t157;
-        let t239 = p.ys * t135 * t132 + t158;
-        let t240 = t160 - p.ys * t15 * t30;
-        let t241 = t163 + s68;
-        let t242 = p.ys * t20 * t42 + t168;
-        let t243 = t169 - p.ys * t21 * t41;
-        let t244 = t156 + s67;
-        let t245 = t157 - p.ys * t14 * t31;
-        let t246 = t158 - p.ys * t135 * t132;
-        let t247 = p.ys * t15 * t30 + t160;
-        let t248 = t156 + s68;
-        let t249 = t168 - p.ys * t20 * t42;
-        let t250 = p.ys * t21 * t41 + t169;
-        let t251 = theta_cbdot - psi_cbdot * t130;
-        let t252 = phi_cbdot * t132 + psi_cbdot * t133 * t135;
-        let t253 = psi_cbdot * t135 * t132 - phi_cbdot * t133;
-        let t254 = -phi_cbdot * t132 - psi_cbdot * t133 * t135;
-        let t255 = k[35] + s104;
-        let t256 = k[35] + s106;
-        let t257 = k[35] + s100;
-        let t258 = k[35] + s102;
-        let t259 = -(p.ys * t133 * t135 * t134);
-        let t260 = t259 + s62;
-        let t261 = -(t15 * t17 * t30 * k[15]);
-        let t262 = p.ys * t31 * t15 * t17 + t261;
-        let t263 = -(p.ys * t185);
-        let t264 = t263 + s64;
-        let t265 = -(k[15] * t205);
-        let t266 = p.ys * t204 + t265;
-        let t267 = k[13] * t182;
-        let t268 = t267 - p.ys * t136;
-        let t269 = theta_cbdot * t268;
-        let t270 = -(k[15] * t208);
-        let t271 = p.ys * t32 + t270;
-        let t272 = p.csx
-            * (phi_cbdot * t260 + phi_fbdot * t262 + psi_cbdot * t264 + psi_fbdot * t266
-                + t269 + theta_fbdot * t271) + p.ksx * (t223 + s54 + s80);
-        let t273 = t259 + s63;
-        let t274 = -(t21 * t23 * t41 * k[15]);
-        let t275 = p.ys * t42 * t21 * t23 + t274;
-        let t276 = t263 + s61;
-        let t277 = -(k[15] * t180);
-        let t278 = p.ys * t179 + t277;
-        let t279 = -(k[15] * t188);
-        let t280 = p.ys * t43 + t279;
-        let t281 = p.csx
-            * (phi_cbdot * t273 + phi_rbdot * t275 + psi_cbdot * t276 + psi_rbdot * t278
-                + t269 + theta_rbdot * t280) + p.ksx * (t217 + s53 + s81);
-        let t282 = p.ys * t133 * t135 * t134;
-        let t283 = t282 + s62;
-        let t284 = t261 - p.ys * t31 * t15 * t17;
-        let t285 = p.ys * t185;
-        let t286 = t285 + s64;
-        let t287 = t265 - p.ys * t204;
-        let t288 = p.ys * t136 + t267;
-        let t289 = theta_cbdot * t288;
-        let t290 = t270 - p.ys * t32;
-        let t291 = p.csx
-            * (phi_cbdot * t283 + phi_fbdot * t284 + psi_cbdot * t286 + psi_fbdot * t287
-                + t289 + theta_fbdot * t290) + p.ksx * (t234 + s54 + s82);
-        let t292 = t282 + s63;
-        let t293 = t274 - p.ys * t42 * t21 * t23;
-        let t294 = t285 + s61;
-        let t295 = t277 - p.ys * t179;
-        let t296 = t279 - p.ys * t43;
-        let t297 = p.csx
-            * (phi_cbdot * t292 + phi_rbdot * t293 + psi_cbdot * t294 + psi_rbdot * t295
-                + t289 + theta_rbdot * t296) + p.ksx * (t228 + s53 + s83);
-        let t298 = psi_cbdot
-            * (t130 * (-p.Icy * t133 * t252 - p.Icz * t132 * t253)
-                + -p.Icx * t135 * t251)
-            + k[32] * (t196 * t175 * t176 + t214 * t200 * t201)
-            + -phi_cbdot * (psi_cbdot * (t130 * (t133 * (t132 * (p.Icz - p.Icy)))))
+        let t80 = phi_cb.sin();
+        let t81 = psi_cb.sin();
+        let t82 = theta_cb.cos();
+        let t83 = theta_cb.sin();
+        let t84 = psi_cb.cos();
+        let t85 = phi_cb.cos();
+        let t86 = t80 * t84 * t82 + t81 * t83;
+        let t87 = k[13] * t86;
+        let t88 = p.lb * t81 * t85;
+        let t89 = -(p.lb * t81 * t85);
+        let t90 = t80 * t81 * t83 + t84 * t82;
+        let t91 = t83 * t84 - t80 * t81 * t82;
+        let t92 = k[13] * t91;
+        let t93 = t85 * t84 * t82 * k[13];
+        let t94 = t81 * t85 * t82 * k[13];
+        let t95 = -(t80 * t82 * k[13]);
+        let s48 = y_cb + k[13] * (t80 * t81 * t82 - t83 * t84);
+        let s49 = z_cb + t85 * t82 * k[13];
+        let s50 = p.lb * t85 * t84 + t87;
+        let s51 = t87 - p.lb * t85 * t84;
+        let s52 = p.yd * (t80 * t83 * t84 - t81 * t82) + k[14] * t86;
+        let s53 = -p.lb * t80 - z_fb;
+        let s54 = t88 - y_fb;
+        let s55 = p.lb * t80 - z_rb;
+        let s56 = t89 - y_rb;
+        let s57 = p.lb - k[15] * t49;
+        let s58 = k[16] - k[15] * t42;
+        let s59 = y_cb + p.yd * t90;
+        let s60 = y_cbdot - y_fbdot;
+        let s61 = y_cbdot - y_rbdot;
+        let s62 = p.yd * t83 * t85 + z_cb;
+        let s63 = z_cbdot - z_fbdot;
+        let s64 = z_cbdot - z_rbdot;
+        let s65 = t88 + t92;
+        let s66 = t93 - p.lb * t80 * t84;
+        let s67 = p.lb * t80 * t84 + t93;
+        let s68 = t89 + t92;
+        let s69 = p.lb * t80 * t81 + t94;
+        let s70 = t94 - p.lb * t80 * t81;
+        let s71 = t95 - p.lb * t85;
+        let s72 = p.lb * t85 + t95;
+        let s73 = p.yd * t56 - k[17] * t42;
+        let s74 = 2.0_f64 * y_cb + k[18] * t90;
+        let s75 = k[18] * t83 * t85 + 2.0_f64 * z_cb;
+        let s76 = t80 * (-p.yd * t83 - t82 * k[14]);
+        let s77 = t85 * (t84 * (p.yd * t83 + t82 * k[14]));
+        let s78 = t81 * (t85 * (p.yd * t83 + t82 * k[14]));
+        let s79 = p.yd * (-t80 * t81 * t83 - t84 * t82) + k[14] * t91;
+        let s80 = k[19] * t90 - 2.0_f64 * y_cb;
+        let s81 = k[19] * t83 * t85 - 2.0_f64 * z_cb;
+        let s82 = p.yd * t69 - k[17] * t49;
+        let s83 = t14 * (t19 * (-F_s_qf1 * t35 - F_s_qf2 * t36));
+        let s84 = t14 * (t19 * (-F_s_qf3 * t35 - F_s_qf4 * t36));
+        let s85 = t14 * (t19 * (-F_s_rf1 * t35 - F_s_rf2 * t36));
+        let s86 = t20 * (t25 * (-F_s_qb1 * t38 - F_s_qb2 * t39));
+        let s87 = t20 * (t25 * (-F_s_qb3 * t38 - F_s_qb4 * t39));
+        let s88 = t20 * (t25 * (-F_s_rb1 * t38 - F_s_rb2 * t39));
+        let t96 = t80 * t83 * t84 - t81 * t82;
+        let t97 = -(p.ys * t96);
+        let t98 = p.ys * t96;
+        let t99 = t80 * t81 * t82 - t83 * t84;
+        let s89 = p.lb * t85 * t84 + s52;
+        let s90 = t97 + s50;
+        let s91 = t97 + s51;
+        let s92 = t98 + s50;
+        let s93 = t98 + s51;
+        let s94 = s48 - p.ys * t90;
+        let s95 = p.ys * t90 + s48;
+        let s96 = s49 - p.ys * t83 * t85;
+        let s97 = p.ys * t83 * t85 + s49;
+        let s98 = s54 - k[15] * (t14 * t26 * t40 - t41 * t17);
+        let s99 = s53 - t15 * t40 * k[15];
+        let s100 = s52 - p.lb * t85 * t84;
+        let s101 = s59 + k[14] * t99;
+        let s102 = s62 + t85 * t82 * k[14];
+        let s103 = s74 + k[20] * t99;
+        let s104 = s75 + k[20] * t85 * t82;
+        let s105 = s80 + k[21] * t99;
+        let s106 = s81 + k[21] * t85 * t82;
+        let s107 = s56 - k[15] * (t20 * t28 * t47 - t48 * t23);
+        let s108 = s55 - t21 * t47 * k[15];
+        let s109 = F_s_pf1 * (t15 * (t27 * (t26 * (t55 + s28) + t17 * (t57 + s26))))
+            + F_s_pf2 * (t15 * (t27 * (t26 * (t58 + s28) + t17 * (t59 + s26))));
+        let s110 = F_s_pf3 * (t15 * (t27 * (t26 * (t55 + s29) + t17 * (t57 + s27))))
+            + F_s_pf4 * (t15 * (t27 * (t26 * (t58 + s29) + t17 * (t59 + s27))));
+        let s111 = F_s_pb1 * (t21 * (t29 * (t28 * (t68 + s36) + t23 * (t70 + s34))))
+            + F_s_pb2 * (t21 * (t29 * (t28 * (t71 + s36) + t23 * (t72 + s34))));
+        let s112 = F_s_pb3 * (t21 * (t29 * (t28 * (t68 + s37) + t23 * (t70 + s35))))
+            + F_s_pb4 * (t21 * (t29 * (t28 * (t71 + s37) + t23 * (t72 + s35))));
+        let s113 = s83 + s84;
+        let s114 = s86 + s87;
+        let t100 = -(p.ys * t81 * t83 * t85);
+        let t101 = -(t26 * t15 * t40 * k[15]);
+        let t102 = -(k[15] * t42);
+        let t103 = k[13] * (-t80 * t81 * t83 - t84 * t82);
+        let t104 = theta_cbdot * (t103 - p.ys * t99);
+        let t105 = t14 * t26 * t40 - t41 * t17;
+        let t106 = -(k[15] * (-t14 * t26 * t41 - t17 * t40));
+        let t107 = p.ys * t80 * t83;
+        let t108 = t14 * t40 * k[15];
+        let t109 = -(t83 * t85 * k[13]);
+        let t110 = theta_cbdot * (t109 - p.ys * t85 * t82);
+        let t111 = t41 * t15 * k[15];
+        let t112 = p.ys * t81 * t83 * t85;
+        let t113 = theta_cbdot * (p.ys * t99 + t103);
+        let t114 = -(p.ys * t80 * t83);
+        let t115 = theta_cbdot * (p.ys * t85 * t82 + t109);
+        let t116 = -(t28 * t21 * t47 * k[15]);
+        let t117 = -(k[15] * t49);
+        let t118 = t20 * t28 * t47 - t48 * t23;
+        let t119 = -(k[15] * (-t20 * t28 * t48 - t23 * t47));
+        let t120 = t20 * t47 * k[15];
+        let t121 = t48 * t21 * k[15];
+        let s115 = p.csy
+            * (phi_cbdot * (t100 + s70) + phi_fbdot * (p.ys * t26 * t41 * t15 + t101)
+                + psi_cbdot * s90 + psi_fbdot * (p.ys * t56 + t102) + t104
+                + theta_fbdot * (p.ys * t105 + t106) + s60)
+            + p.ksy * (p.ys * t54 + s94 + s98);
+        let s116 = p.csz
+            * (phi_cbdot * (t107 + s71) + phi_fbdot * (t108 - p.ys * t14 * t41) + t110
+                + theta_fbdot * (p.ys * t15 * t40 + t111) + s63)
+            + p.ksz * (k[25] + p.ys * t41 * t15 + s96 + s99);
+        let s117 = p.csy
+            * (phi_cbdot * (t112 + s70) + phi_fbdot * (t101 - p.ys * t26 * t41 * t15)
+                + psi_cbdot * s92 + psi_fbdot * (t102 - p.ys * t56) + t113
+                + theta_fbdot * (t106 - p.ys * t105) + s60)
+            + p.ksy * (s95 - p.ys * t54 + s98);
+        let s118 = p.csz
+            * (phi_cbdot * (t114 + s71) + phi_fbdot * (p.ys * t14 * t41 + t108) + t115
+                + theta_fbdot * (t111 - p.ys * t15 * t40) + s63)
+            + p.ksz * (k[25] - p.ys * t41 * t15 + s97 + s99);
+        let s119 = p.csy
+            * (phi_cbdot * (t100 + s69) + phi_rbdot * (p.ys * t28 * t48 * t21 + t116)
+                + psi_cbdot * s91 + psi_rbdot * (p.ys * t69 + t117) + t104
+                + theta_rbdot * (p.ys * t118 + t119) + s61)
+            + p.ksy * (p.ys * t67 + s107 + s94);
+        let s120 = p.csz
+            * (phi_cbdot * (t107 + s72) + phi_rbdot * (t120 - p.ys * t20 * t48) + t110
+                + theta_rbdot * (p.ys * t21 * t47 + t121) + s64)
+            + p.ksz * (k[25] + p.ys * t48 * t21 + s108 + s96);
+        let s121 = p.csy
+            * (phi_cbdot * (t112 + s69) + phi_rbdot * (t116 - p.ys * t28 * t48 * t21)
+                + psi_cbdot * s93 + psi_rbdot * (t117 - p.ys * t69) + t113
+                + theta_rbdot * (t119 - p.ys * t118) + s61)
+            + p.ksy * (s107 - p.ys * t67 + s95);
+        let s122 = p.csz
+            * (phi_cbdot * (t114 + s72) + phi_rbdot * (p.ys * t20 * t48 + t120) + t115
+                + theta_rbdot * (t121 - p.ys * t21 * t47) + s64)
+            + p.ksz * (k[25] - p.ys * t48 * t21 + s108 + s97);
+        let s123 = s109 + s110;
+        let s124 = s111 + s112;
+        let s125 = s85 + s123;
+        let s126 = s88 + s124;
+        let s127 = s113 + s125;
+        let s128 = s114 + s126;
+        let t122 = k[26] * t81 * t85;
+        let t123 = t122 - 2.0_f64 * y_rb + k[18] * t67 + s103 + k[27] * t118;
+        let t124 = p.lb + s82 + s100;
+        let t125 = t21 * (p.yd * t48 - t47 * k[17]) + k[25] + s55 + s102;
+        let t126 = p.yd * t67 + s56 + s101 - k[17] * t118;
+        let t127 = 2.0_f64 * t124 * (p.lb * t80 * t84 + s77)
+            + 2.0_f64 * t125 * (p.lb * t85 + s76)
+            + 2.0_f64 * (p.lb * t80 * t81 + s78) * t126;
+        let t128 = 1.0_f64 / (t124.powi(2) + t125.powi(2) + t126.powi(2)).sqrt();
+        let t129 = 2.0_f64 * t124 * (t21 * (t23 * (p.yd * t48 - t47 * k[17])))
+            + 2.0_f64 * t125 * (t20 * (t47 * k[17] - p.yd * t48))
+            + 2.0_f64 * (t28 * (t21 * (p.yd * t48 - t47 * k[17]))) * t126;
+        let t130 = 2.0_f64 * s100 * t126 + 2.0_f64 * t124 * (t88 + s79);
+        let t131 = -t20 * t28 * t48 - t23 * t47;
+        let t132 = t48 * t23 - t20 * t28 * t47;
+        let t133 = 2.0_f64 * s82 * t126 + 2.0_f64 * t124 * (p.yd * t131 - k[17] * t132);
+        let t134 = t81 * t82 - t80 * t83 * t84;
+        let t135 = p.yd * t86 + k[14] * t134;
+        let t136 = t85 * (p.yd * t82 - t83 * k[14]);
+        let t137 = -t80 * t81 * t83 - t84 * t82;
+        let t138 = p.yd * t99 + k[14] * t137;
+        let t139 = 2.0_f64 * t124 * t135 + 2.0_f64 * t125 * t136 + 2.0_f64 * t138 * t126;
+        let t140 = t28 * t47 - t20 * t48 * t23;
+        let t141 = 2.0_f64 * t124 * (p.yd * t49 - k[17] * t140)
+            + 2.0_f64 * t125 * (t21 * (p.yd * t47 + t48 * k[17]))
+            + 2.0_f64 * t126 * (p.yd * t118 - k[17] * t131);
+        let t142 = k[28] * t81 * t85;
+        let t143 = t142 + 2.0_f64 * y_rb + k[19] * t67 + s105 + k[29] * t118;
+        let t144 = k[28] * t80;
+        let t145 = t21 * (k[18] * t48 + k[27] * t47) + k[30] + t144 - 2.0_f64 * z_rb
+            + s104;
+        let t146 = k[26] * t80;
+        let t147 = t21 * (k[19] * t48 + k[29] * t47) + k[31] + t146 + 2.0_f64 * z_rb
+            + s106;
+        let t148 = t128
+            * (-0.5_f64 * phi_cbdot * t127 - 0.5_f64 * phi_rbdot * t129
+                - 0.5_f64 * psi_cbdot * t130 - 0.5_f64 * psi_rbdot * t133
+                - 0.5_f64 * theta_cbdot * t139 - 0.5_f64 * theta_rbdot * t141
+                - 0.5_f64 * y_cbdot * t123 - 0.5_f64 * y_rbdot * t143
+                - 0.5_f64 * z_cbdot * t145 - 0.5_f64 * z_rbdot * t147);
+        let t149 = t15 * (p.yd * t41 - t40 * k[17]) + k[25] + s53 + s102;
+        let t150 = k[16] + s89 + s73;
+        let t151 = p.yd * t54 + s54 + s101 - k[17] * t105;
+        let t152 = 2.0_f64 * t149 * (s76 - p.lb * t85)
+            + 2.0_f64 * t150 * (s77 - p.lb * t80 * t84)
+            + 2.0_f64 * (s78 - p.lb * t80 * t81) * t151;
+        let t153 = 1.0_f64 / (t149.powi(2) + t150.powi(2) + t151.powi(2)).sqrt();
+        let t154 = 2.0_f64 * t149 * (t14 * (t40 * k[17] - p.yd * t41))
+            + 2.0_f64 * t150 * (t15 * (t17 * (p.yd * t41 - t40 * k[17])))
+            + 2.0_f64 * (t26 * (t15 * (p.yd * t41 - t40 * k[17]))) * t151;
+        let t155 = 2.0_f64 * s89 * t151 + 2.0_f64 * t150 * (t89 + s79);
+        let t156 = -t14 * t26 * t41 - t17 * t40;
+        let t157 = t41 * t17 - t14 * t26 * t40;
+        let t158 = 2.0_f64 * s73 * t151 + 2.0_f64 * t150 * (p.yd * t156 - k[17] * t157);
+        let t159 = 2.0_f64 * t149 * t136 + 2.0_f64 * t150 * t135 + 2.0_f64 * t138 * t151;
+        let t160 = t26 * t40 - t14 * t41 * t17;
+        let t161 = 2.0_f64 * t149 * (t15 * (p.yd * t40 + t41 * k[17]))
+            + 2.0_f64 * t150 * (p.yd * t42 - k[17] * t160)
+            + 2.0_f64 * t151 * (p.yd * t105 - k[17] * t156);
+        let t162 = t142 - 2.0_f64 * y_fb + k[18] * t54 + s103 + k[27] * t105;
+        let t163 = t122 + 2.0_f64 * y_fb + k[19] * t54 + s105 + k[29] * t105;
+        let t164 = t15 * (k[18] * t41 + k[27] * t40) + k[30] + t146 - 2.0_f64 * z_fb
+            + s104;
+        let t165 = t15 * (k[19] * t41 + k[29] * t40) + k[31] + t144 + 2.0_f64 * z_fb
+            + s106;
+        let t166 = t153
+            * (-0.5_f64 * phi_cbdot * t152 - 0.5_f64 * phi_fbdot * t154
+                - 0.5_f64 * psi_cbdot * t155 - 0.5_f64 * psi_fbdot * t158
+                - 0.5_f64 * theta_cbdot * t159 - 0.5_f64 * theta_fbdot * t161
+                - 0.5_f64 * y_cbdot * t162 - 0.5_f64 * y_fbdot * t163
+                - 0.5_f64 * z_cbdot * t164 - 0.5_f64 * z_fbdot * t165);
+        let t167 = t100 + s69;
+        let t168 = p.ys * t28 * t48 * t21 + t116;
+        let t169 = p.ys * t69;
+        let t170 = t169 + t117;
+        let t171 = t103 - p.ys * t99;
+        let t172 = p.ys * t118 + t119;
+        let t173 = t100 + s70;
+        let t174 = p.ys * t26 * t41 * t15 + t101;
+        let t175 = p.ys * t56;
+        let t176 = t175 + t102;
+        let t177 = p.ys * t105 + t106;
+        let t178 = t112 + s69;
+        let t179 = t116 - p.ys * t28 * t48 * t21;
+        let t180 = -(p.ys * t69);
+        let t181 = t180 + t117;
+        let t182 = p.ys * t99 + t103;
+        let t183 = t119 - p.ys * t118;
+        let t184 = t112 + s70;
+        let t185 = t101 - p.ys * t26 * t41 * t15;
+        let t186 = -(p.ys * t56);
+        let t187 = t186 + t102;
+        let t188 = t106 - p.ys * t105;
+        let t189 = t114 + s71;
+        let t190 = p.ys * t14 * t41 + t108;
+        let t191 = p.ys * t85 * t82 + t109;
+        let t192 = t111 - p.ys * t15 * t40;
+        let t193 = t114 + s72;
+        let t194 = p.ys * t20 * t48 + t120;
+        let t195 = t121 - p.ys * t21 * t47;
+        let t196 = t107 + s71;
+        let t197 = t108 - p.ys * t14 * t41;
+        let t198 = t109 - p.ys * t85 * t82;
+        let t199 = p.ys * t15 * t40 + t111;
+        let t200 = t107 + s72;
+        let t201 = t120 - p.ys * t20 * t48;
+        let t202 = p.ys * t21 * t47 + t121;
+        let t203 = theta_cbdot - psi_cbdot * t80;
+        let t204 = phi_cbdot * t82 + psi_cbdot * t83 * t85;
+        let t205 = psi_cbdot * t85 * t82 - phi_cbdot * t83;
+        let t206 = -phi_cbdot * t82 - psi_cbdot * t83 * t85;
+        let t207 = k[35] + s120;
+        let t208 = k[35] + s122;
+        let t209 = k[35] + s116;
+        let t210 = k[35] + s118;
+        let t211 = -(p.ys * t83 * t85 * t84);
+        let t212 = t211 + s66;
+        let t213 = -(t15 * t17 * t40 * k[15]);
+        let t214 = p.ys * t41 * t15 * t17 + t213;
+        let t215 = -(p.ys * t137);
+        let t216 = t215 + s68;
+        let t217 = -(k[15] * t157);
+        let t218 = p.ys * t156 + t217;
+        let t219 = k[13] * t134;
+        let t220 = t219 - p.ys * t86;
+        let t221 = theta_cbdot * t220;
+        let t222 = -(k[15] * t160);
+        let t223 = p.ys * t42 + t222;
+        let t224 = p.csx
+            * (phi_cbdot * t212 + phi_fbdot * t214 + psi_cbdot * t216 + psi_fbdot * t218
+                + t221 + theta_fbdot * t223) + p.ksx * (t175 + s58 + s90);
+        let t225 = t211 + s67;
+        let t226 = -(t21 * t23 * t47 * k[15]);
+        let t227 = p.ys * t48 * t21 * t23 + t226;
+        let t228 = t215 + s65;
+        let t229 = -(k[15] * t132);
+        let t230 = p.ys * t131 + t229;
+        let t231 = -(k[15] * t140);
+        let t232 = p.ys * t49 + t231;
+        let t233 = p.csx
+            * (phi_cbdot * t225 + phi_rbdot * t227 + psi_cbdot * t228 + psi_rbdot * t230
+                + t221 + theta_rbdot * t232) + p.ksx * (t169 + s57 + s91);
+        let t234 = p.ys * t83 * t85 * t84;
+        let t235 = t234 + s66;
+        let t236 = t213 - p.ys * t41 * t15 * t17;
+        let t237 = p.ys * t137;
+        let t238 = t237 + s68;
+        let t239 = t217 - p.ys * t156;
+        let t240 = p.ys * t86 + t219;
+        let t241 = theta_cbdot * t240;
+        let t242 = t222 - p.ys * t42;
+        let t243 = p.csx
+            * (phi_cbdot * t235 + phi_fbdot * t236 + psi_cbdot * t238 + psi_fbdot * t239
+                + t241 + theta_fbdot * t242) + p.ksx * (t186 + s58 + s92);
+        let t244 = t234 + s67;
+        let t245 = t226 - p.ys * t48 * t21 * t23;
+        let t246 = t237 + s65;
+        let t247 = t229 - p.ys * t131;
+        let t248 = t231 - p.ys * t49;
+        let t249 = p.csx
+            * (phi_cbdot * t244 + phi_rbdot * t245 + psi_cbdot * t246 + psi_rbdot * t247
+                + t241 + theta_rbdot * t248) + p.ksx * (t180 + s57 + s93);
+        let t250 = psi_cbdot
+            * (t80 * (-p.Icy * t83 * t204 - p.Icz * t82 * t205) + -p.Icx * t85 * t203)
+            + k[32] * (t148 * t127 * t128 + t166 * t152 * t153)
+            + -phi_cbdot * (psi_cbdot * (t80 * (t83 * (t82 * (p.Icz - p.Icy)))))
             - theta_cbdot
-                * (p.Icy * (t132 * t253 - t133 * t252)
-                    + p.Icz * (-t133 * t254 - t132 * t253)) - s103 * t215 - s105 * t226
-            - s99 * t221 - s101 * t232 - t255 * t248 - t256 * t241 - t257 * t244
-            - t258 * t237 - t260 * t272 - t273 * t281 - t291 * t283 - t297 * t292;
-        let t299 = t130.powi(2);
-        let t300 = t133.powi(2);
-        let t301 = t135.powi(2);
-        let t302 = t132.powi(2);
-        let t303 = t301 * (p.Icy * t300 + p.Icz * t302) + p.Icx * t299;
-        let t304 = p.Icy * t302 + p.Icz * t300;
-        let t305 = t133 * (t135 * (t132 * (p.Icy - p.Icz)));
-        let t306 = t303 * t304 - t305.powi(2);
-        let t307 = 1.0_f64 / (p.Icx * t306 - k[36] * t299 * t304);
-        let t308 = k[32] * (t196 * t178 * t176 + t214 * t203 * t201)
+                * (p.Icy * (t82 * t205 - t83 * t204)
+                    + p.Icz * (-t83 * t206 - t82 * t205)) - s119 * t167 - s121 * t178
+            - s115 * t173 - s117 * t184 - t207 * t200 - t208 * t193 - t209 * t196
+            - t210 * t189 - t212 * t224 - t225 * t233 - t243 * t235 - t249 * t244;
+        let t251 = t80.powi(2);
+        let t252 = t83.powi(2);
+        let t253 = t85.powi(2);
+        let t254 = t82.powi(2);
+        let t255 = t253 * (p.Icy * t252 + p.Icz * t254) + p.Icx * t251;
+        let t256 = p.Icy * t254 + p.Icz * t252;
+        let t257 = t83 * (t85 * (t82 * (p.Icy - p.Icz)));
+        let t258 = t255 * t256 - t257.powi(2);
+        let t259 = 1.0_f64 / (p.Icx * t258 - k[36] * t251 * t256);
+        let t260 = k[32] * (t148 * t130 * t128 + t166 * t155 * t153)
             + -phi_cbdot
-                * (t130
-                    * (psi_cbdot * (t135 * (p.Icx - p.Icy * t300 - p.Icz * t302))
-                        + -p.Icy * t133 * t252 - p.Icz * t132 * t253)
-                    + -p.Icx * t135 * t251)
+                * (t80
+                    * (psi_cbdot * (t85 * (p.Icx - p.Icy * t252 - p.Icz * t254))
+                        + -p.Icy * t83 * t204 - p.Icz * t82 * t205)
+                    + -p.Icx * t85 * t203)
             - theta_cbdot
-                * (t135
-                    * (p.Icy * (t133 * t253 + t132 * t252)
-                        + p.Icz * (t132 * t254 - t133 * t253))) - s103 * s81 - s105 * s83
-            - s80 * s99 - s82 * s101 - t276 * t281 - t264 * t272 - t291 * t286
-            - t297 * t294;
-        let t309 = t253 * (p.Icy * t252 + p.Icz * t254)
-            + k[32] * (t196 * t187 * t176 + t214 * t207 * t201) + t219 * (-s103 - s99)
-            + t230 * (-s105 - s101) + t246 * (-t255 - t257) + t239 * (-t256 - t258)
-            + t268 * (-t272 - t281) + t288 * (-t291 - t297)
-            + p.Icx * phi_cbdot * psi_cbdot * t135;
-        let t310 = t14.powi(2);
-        let t311 = theta_fbdot - psi_fbdot * t14;
-        let t312 = phi_fbdot * t30 + psi_fbdot * t31 * t15;
-        let t313 = psi_fbdot * t15 * t30 - phi_fbdot * t31;
-        let t314 = -phi_fbdot * t30 - psi_fbdot * t31 * t15;
-        let t315 = p.a * (F_r_pf3 - F_r_pf1 - F_r_pf2 + F_r_pf4)
+                * (t85
+                    * (p.Icy * (t83 * t205 + t82 * t204)
+                        + p.Icz * (t82 * t206 - t83 * t205))) - s119 * s91 - s121 * s93
+            - s90 * s115 - s92 * s117 - t228 * t233 - t216 * t224 - t243 * t238
+            - t249 * t246;
+        let t261 = t205 * (p.Icy * t204 + p.Icz * t206)
+            + k[32] * (t148 * t139 * t128 + t166 * t159 * t153) + t171 * (-s119 - s115)
+            + t182 * (-s121 - s117) + t198 * (-t207 - t209) + t191 * (-t208 - t210)
+            + t220 * (-t224 - t233) + t240 * (-t243 - t249)
+            + p.Icx * phi_cbdot * psi_cbdot * t85;
+        let t262 = t14.powi(2);
+        let t263 = theta_fbdot - psi_fbdot * t14;
+        let t264 = phi_fbdot * t40 + psi_fbdot * t41 * t15;
+        let t265 = psi_fbdot * t15 * t40 - phi_fbdot * t41;
+        let t266 = -phi_fbdot * t40 - psi_fbdot * t41 * t15;
+        let t267 = t15
+            * (t17
+                * (t19
+                    * (t35 * (F_s_qf1 + F_s_qf3 + F_s_rf1)
+                        + t36 * (F_s_qf2 + F_s_qf4 + F_s_rf2))
+                    + t30 * (t27 * (-F_s_pf1 - F_s_pf2 - F_s_pf3 - F_s_pf4))));
+        let t268 = t26 * (t15 * (t30 * (t27 * (-F_s_pf1 - F_s_pf2 - F_s_pf3 - F_s_pf4))))
+            + F_s_qf1 * (t19 * (t14 * (t61 + s32) - t15 * t17 * (t62 + s30)))
+            + F_s_qf2 * (t19 * (t14 * (t63 + s32) - t15 * t17 * (t64 + s30)))
+            + F_s_qf3 * (t19 * (t14 * (t61 + s33) - t15 * t17 * (t62 + s31)))
+            + F_s_qf4 * (t19 * (t14 * (t63 + s33) - t15 * t17 * (t64 + s31)))
+            + F_s_rf1 * (t19 * (t14 * (t61 + t65) - t15 * t17 * (t62 + t66)))
+            + F_s_rf2 * (t19 * (t14 * (t63 + t65) - t15 * t17 * (t64 + t66)));
+        let t269 = p.a * (F_r_pf3 - F_r_pf1 - F_r_pf2 + F_r_pf4)
             + psi_fbdot
-                * (t14 * (-p.Iby * t31 * t312 - p.Ibz * t30 * t313)
-                    + -p.Ibx * t15 * t311)
-            + F_s_qf1 * (t17 * (t19 * (t14 * t66 + t15 * (t68 - t17 * t70))))
-            + F_s_qf2 * (t17 * (t19 * (t14 * t74 + t15 * (t76 - t17 * t78))))
-            + F_s_qf3 * (t17 * (t19 * (t14 * t81 + t15 * (t68 - t17 * t82))))
-            + F_s_qf4 * (t17 * (t19 * (t14 * t83 + t15 * (t76 - t17 * t84))))
-            + F_s_rf1 * (t17 * (t19 * (t14 * t86 + t15 * (t68 - t17 * t88))))
-            + F_s_rf2 * (t17 * (t19 * (t14 * t89 + t15 * (t76 - t17 * t90))))
-            + k[32] * t214 * t202 * t201
-            - phi_fbdot * (psi_fbdot * (t14 * (t31 * (t30 * (p.Ibz - p.Iby)))))
+                * (t14 * (-p.Iby * t41 * t264 - p.Ibz * t40 * t265)
+                    + -p.Ibx * t15 * t263) + k[32] * t166 * t154 * t153
+            - phi_fbdot * (psi_fbdot * (t14 * (t41 * (t40 * (p.Ibz - p.Iby)))))
             - theta_fbdot
-                * (p.Iby * (t30 * t313 - t31 * t312)
-                    + p.Ibz * (-t31 * t314 - t30 * t313)) - s99 * t222 - s101 * t233
-            - t257 * t245 - t258 * t238 - t284 * t291 - t272 * t262;
-        let t316 = t31.powi(2);
-        let t317 = t30.powi(2);
-        let t318 = t16 * (p.Iby * t316 + p.Ibz * t317) + p.Ibx * t310;
-        let t319 = p.Iby * t317 + p.Ibz * t316;
-        let t320 = t31 * (t15 * (t30 * (p.Iby - p.Ibz)));
-        let t321 = t318 * t319 - t320.powi(2);
-        let t322 = 1.0_f64 / (p.Ibx * t321 - k[39] * t310 * t319);
-        let t323 = p.B + y_fb;
-        let t324 = k[4] + y_fb;
-        let t325 = t14
-            * (t19
-                * (t323 * (F_s_qf1 + F_s_qf3 + F_s_rf1)
-                    + t324 * (F_s_qf2 + F_s_qf4 + F_s_rf2)))
-            + p.ag * (F_r_qf2 - F_r_qf1 + F_r_qf3 - F_r_qf4)
-            + F_s_pf1 * (t15 * (t27 * (t17 * t56 - t26 * (t53 + s25))))
-            + F_s_pf2 * (t15 * (t27 * (t17 * t62 - t26 * (t53 + s24))))
-            + F_s_pf3 * (t15 * (t27 * (t17 * t63 - t26 * (t53 + s23))))
-            + F_s_pf4 * (t15 * (t27 * (t17 * t64 - t26 * (t53 + s22))))
-            + k[32] * t214 * t206 * t201
+                * (p.Iby * (t40 * t265 - t41 * t264)
+                    + p.Ibz * (-t41 * t266 - t40 * t265)) - s115 * t174 - s117 * t185
+            - t26 * t267 + t17 * t268 - t209 * t197 - t210 * t190 - t236 * t243
+            - t224 * t214;
+        let t270 = t41.powi(2);
+        let t271 = t40.powi(2);
+        let t272 = t16 * (p.Iby * t270 + p.Ibz * t271) + p.Ibx * t262;
+        let t273 = p.Iby * t271 + p.Ibz * t270;
+        let t274 = t41 * (t15 * (t40 * (p.Iby - p.Ibz)));
+        let t275 = t272 * t273 - t274.powi(2);
+        let t276 = 1.0_f64 / (p.Ibx * t275 - k[39] * t262 * t273);
+        let t277 = p.ag * (F_r_qf2 - F_r_qf1 + F_r_qf3 - F_r_qf4)
+            + k[32] * t166 * t158 * t153
             - phi_fbdot
                 * (t14
-                    * (psi_fbdot * (t15 * (p.Ibx - p.Iby * t316 - p.Ibz * t317))
-                        + -p.Iby * t31 * t312 - p.Ibz * t30 * t313)
-                    + -p.Ibx * t15 * t311)
+                    * (psi_fbdot * (t15 * (p.Ibx - p.Iby * t270 - p.Ibz * t271))
+                        + -p.Iby * t41 * t264 - p.Ibz * t40 * t265)
+                    + -p.Ibx * t15 * t263)
             - theta_fbdot
                 * (t15
-                    * (p.Iby * (t31 * t313 + t30 * t312)
-                        + p.Ibz * (t30 * t314 - t31 * t313))) - s99 * t224 - s101 * t235
-            - t287 * t291 - t272 * t266;
-        let t326 = p.b * (F_r_pf2 - F_r_pf1 - F_r_pf3 + F_r_pf4)
+                    * (p.Iby * (t41 * t265 + t40 * t264)
+                        + p.Ibz * (t40 * t266 - t41 * t265))) + s127 - s115 * t176
+            - s117 * t187 - t239 * t243 - t224 * t218;
+        let t278 = p.b * (F_r_pf2 - F_r_pf1 - F_r_pf3 + F_r_pf4)
+            + t15 * (p.Ibx * phi_fbdot * psi_fbdot + t26 * t268 + t17 * t267)
             + k[1] * (-F_r_qf1 - F_r_qf3) + k[0] * (-F_r_qf2 - F_r_qf4)
-            + t313 * (p.Iby * t312 + p.Ibz * t314)
-            + F_s_pf1
-                * (t15
-                    * (t27
-                        * (t17 * (t60 - t14 * t56) - t26 * (t14 * (t57 + s22) + t59))))
-            - F_r_rf1 * k[3] - F_r_rf2 * k[2]
-            + F_s_pf2
-                * (t15
-                    * (t27
-                        * (t17 * (t60 - t14 * t62) - t26 * (t14 * (t57 + s23) + t59))))
-            + F_s_pf3
-                * (t15
-                    * (t27
-                        * (t17 * (t60 - t14 * t63) - t26 * (t14 * (t57 + s24) + t59))))
-            + F_s_pf4
-                * (t15
-                    * (t27
-                        * (t17 * (t60 - t14 * t64) - t26 * (t14 * (t57 + s25) + t59))))
-            + F_s_qf1
-                * (t19
-                    * (t14 * (t71 + t26 * t15 * t66)
-                        + t15 * t17 * (t72 - t26 * t15 * t70)))
-            + F_s_qf2
-                * (t19
-                    * (t14 * (t79 + t26 * t15 * t74)
-                        + t15 * t17 * (t80 - t26 * t15 * t78)))
-            + F_s_qf3
-                * (t19
-                    * (t14 * (t71 + t26 * t15 * t81)
-                        + t15 * t17 * (t72 - t26 * t15 * t82)))
-            + F_s_qf4
-                * (t19
-                    * (t14 * (t79 + t26 * t15 * t83)
-                        + t15 * t17 * (t80 - t26 * t15 * t84)))
-            + F_s_rf1
-                * (t19
-                    * (t14 * (t71 + t26 * t15 * t86)
-                        + t15 * t17 * (t72 - t26 * t15 * t88)))
-            + F_s_rf2
-                * (t19
-                    * (t14 * (t79 + t26 * t15 * t89)
-                        + t15 * t17 * (t80 - t26 * t15 * t90)))
-            + p.Ibx * phi_fbdot * psi_fbdot * t15 + k[32] * t214 * t209 * t201
-            - s99 * t225 - s101 * t236 - t257 * t247 - t258 * t240 - t290 * t291
-            - t272 * t271;
-        let t327 = t20.powi(2);
-        let t328 = theta_rbdot - psi_rbdot * t20;
-        let t329 = phi_rbdot * t41 + psi_rbdot * t42 * t21;
-        let t330 = psi_rbdot * t21 * t41 - phi_rbdot * t42;
-        let t331 = -phi_rbdot * t41 - psi_rbdot * t42 * t21;
-        let t332 = p.a * (F_r_pb3 - F_r_pb1 - F_r_pb2 + F_r_pb4)
+            + t265 * (p.Iby * t264 + p.Ibz * t266) + k[32] * t166 * t161 * t153
+            - F_r_rf1 * k[3] - F_r_rf2 * k[2] - s127 * t14 - s115 * t177 - s117 * t188
+            - t209 * t199 - t210 * t192 - t242 * t243 - t224 * t223;
+        let t279 = t20.powi(2);
+        let t280 = theta_rbdot - psi_rbdot * t20;
+        let t281 = phi_rbdot * t47 + psi_rbdot * t48 * t21;
+        let t282 = psi_rbdot * t21 * t47 - phi_rbdot * t48;
+        let t283 = -phi_rbdot * t47 - psi_rbdot * t48 * t21;
+        let t284 = t21
+            * (t23
+                * (t25
+                    * (t38 * (F_s_qb1 + F_s_qb3 + F_s_rb1)
+                        + t39 * (F_s_qb2 + F_s_qb4 + F_s_rb2))
+                    + t32 * (t29 * (-F_s_pb1 - F_s_pb2 - F_s_pb3 - F_s_pb4))));
+        let t285 = t28 * (t21 * (t32 * (t29 * (-F_s_pb1 - F_s_pb2 - F_s_pb3 - F_s_pb4))))
+            + F_s_qb1 * (t25 * (t20 * (t74 + s40) - t21 * t23 * (t75 + s38)))
+            + F_s_qb2 * (t25 * (t20 * (t76 + s40) - t21 * t23 * (t77 + s38)))
+            + F_s_qb3 * (t25 * (t20 * (t74 + s41) - t21 * t23 * (t75 + s39)))
+            + F_s_qb4 * (t25 * (t20 * (t76 + s41) - t21 * t23 * (t77 + s39)))
+            + F_s_rb1 * (t25 * (t20 * (t74 + t78) - t21 * t23 * (t75 + t79)))
+            + F_s_rb2 * (t25 * (t20 * (t76 + t78) - t21 * t23 * (t77 + t79)));
+        let t286 = p.a * (F_r_pb3 - F_r_pb1 - F_r_pb2 + F_r_pb4)
             + psi_rbdot
-                * (t20 * (-p.Iby * t42 * t329 - p.Ibz * t41 * t330)
-                    + -p.Ibx * t21 * t328)
-            + F_s_qb1 * (t23 * (t25 * (t20 * t105 + t21 * (t107 - t23 * t109))))
-            + F_s_qb2 * (t23 * (t25 * (t20 * t113 + t21 * (t115 - t23 * t117))))
-            + F_s_qb3 * (t23 * (t25 * (t20 * t120 + t21 * (t107 - t23 * t121))))
-            + F_s_qb4 * (t23 * (t25 * (t20 * t122 + t21 * (t115 - t23 * t123))))
-            + F_s_rb1 * (t23 * (t25 * (t20 * t125 + t21 * (t107 - t23 * t127))))
-            + F_s_rb2 * (t23 * (t25 * (t20 * t128 + t21 * (t115 - t23 * t129))))
-            + k[32] * t196 * t177 * t176
-            - phi_rbdot * (psi_rbdot * (t20 * (t42 * (t41 * (p.Ibz - p.Iby)))))
+                * (t20 * (-p.Iby * t48 * t281 - p.Ibz * t47 * t282)
+                    + -p.Ibx * t21 * t280) + k[32] * t148 * t129 * t128
+            - phi_rbdot * (psi_rbdot * (t20 * (t48 * (t47 * (p.Ibz - p.Iby)))))
             - theta_rbdot
-                * (p.Iby * (t41 * t330 - t42 * t329)
-                    + p.Ibz * (-t42 * t331 - t41 * t330)) - s103 * t216 - s105 * t227
-            - t255 * t249 - t256 * t242 - t293 * t297 - t281 * t275;
-        let t333 = t42.powi(2);
-        let t334 = t41.powi(2);
-        let t335 = t22 * (p.Iby * t333 + p.Ibz * t334) + p.Ibx * t327;
-        let t336 = p.Iby * t334 + p.Ibz * t333;
-        let t337 = t42 * (t21 * (t41 * (p.Iby - p.Ibz)));
-        let t338 = t335 * t336 - t337.powi(2);
-        let t339 = 1.0_f64 / (p.Ibx * t338 - k[39] * t327 * t336);
-        let t340 = p.B + y_rb;
-        let t341 = k[4] + y_rb;
-        let t342 = t20
-            * (t25
-                * (t340 * (F_s_qb1 + F_s_qb3 + F_s_rb1)
-                    + t341 * (F_s_qb2 + F_s_qb4 + F_s_rb2)))
-            + p.ag * (F_r_qb2 - F_r_qb1 + F_r_qb3 - F_r_qb4)
-            + F_s_pb1 * (t21 * (t29 * (t23 * t95 - t28 * (t92 + s35))))
-            + F_s_pb2 * (t21 * (t29 * (t23 * t101 - t28 * (t92 + s34))))
-            + F_s_pb3 * (t21 * (t29 * (t23 * t102 - t28 * (t92 + s33))))
-            + F_s_pb4 * (t21 * (t29 * (t23 * t103 - t28 * (t92 + s32))))
-            + k[32] * t196 * t181 * t176
+                * (p.Iby * (t47 * t282 - t48 * t281)
+                    + p.Ibz * (-t48 * t283 - t47 * t282)) - s119 * t168 - s121 * t179
+            - t28 * t284 + t23 * t285 - t207 * t201 - t208 * t194 - t245 * t249
+            - t233 * t227;
+        let t287 = t48.powi(2);
+        let t288 = t47.powi(2);
+        let t289 = t22 * (p.Iby * t287 + p.Ibz * t288) + p.Ibx * t279;
+        let t290 = p.Iby * t288 + p.Ibz * t287;
+        let t291 = t48 * (t21 * (t47 * (p.Iby - p.Ibz)));
+        let t292 = t289 * t290 - t291.powi(2);
+        let t293 = 1.0_f64 / (p.Ibx * t292 - k[39] * t279 * t290);
+        let t294 = p.ag * (F_r_qb2 - F_r_qb1 + F_r_qb3 - F_r_qb4)
+            + k[32] * t148 * t133 * t128
             - phi_rbdot
                 * (t20
-                    * (psi_rbdot * (t21 * (p.Ibx - p.Iby * t333 - p.Ibz * t334))
-                        + -p.Iby * t42 * t329 - p.Ibz * t41 * t330)
-                    + -p.Ibx * t21 * t328)
+                    * (psi_rbdot * (t21 * (p.Ibx - p.Iby * t287 - p.Ibz * t288))
+                        + -p.Iby * t48 * t281 - p.Ibz * t47 * t282)
+                    + -p.Ibx * t21 * t280)
             - theta_rbdot
                 * (t21
-                    * (p.Iby * (t42 * t330 + t41 * t329)
-                        + p.Ibz * (t41 * t331 - t42 * t330))) - s103 * t218 - s105 * t229
-            - t295 * t297 - t281 * t278;
-        let t343 = p.b * (F_r_pb2 - F_r_pb1 - F_r_pb3 + F_r_pb4)
+                    * (p.Iby * (t48 * t282 + t47 * t281)
+                        + p.Ibz * (t47 * t283 - t48 * t282))) - s119 * t170 - s121 * t181
+            + s128 - t247 * t249 - t233 * t230;
+        let t295 = p.b * (F_r_pb2 - F_r_pb1 - F_r_pb3 + F_r_pb4)
+            + t21 * (p.Ibx * phi_rbdot * psi_rbdot + t28 * t285 + t23 * t284)
             + k[1] * (-F_r_qb1 - F_r_qb3) + k[0] * (-F_r_qb2 - F_r_qb4)
-            + t330 * (p.Iby * t329 + p.Ibz * t331)
-            + F_s_pb1
-                * (t21
-                    * (t29
-                        * (t23 * (t99 - t20 * t95) - t28 * (t20 * (t96 + s32) + t98))))
-            - F_r_rb1 * k[3] - F_r_rb2 * k[2]
-            + F_s_pb2
-                * (t21
-                    * (t29
-                        * (t23 * (t99 - t20 * t101) - t28 * (t20 * (t96 + s33) + t98))))
-            + F_s_pb3
-                * (t21
-                    * (t29
-                        * (t23 * (t99 - t20 * t102) - t28 * (t20 * (t96 + s34) + t98))))
-            + F_s_pb4
-                * (t21
-                    * (t29
-                        * (t23 * (t99 - t20 * t103) - t28 * (t20 * (t96 + s35) + t98))))
-            + F_s_qb1
-                * (t25
-                    * (t20 * (t110 + t28 * t21 * t105)
-                        + t21 * t23 * (t111 - t28 * t21 * t109)))
-            + F_s_qb2
-                * (t25
-                    * (t20 * (t118 + t28 * t21 * t113)
-                        + t21 * t23 * (t119 - t28 * t21 * t117)))
-            + F_s_qb3
-                * (t25
-                    * (t20 * (t110 + t28 * t21 * t120)
-                        + t21 * t23 * (t111 - t28 * t21 * t121)))
-            + F_s_qb4
-                * (t25
-                    * (t20 * (t118 + t28 * t21 * t122)
-                        + t21 * t23 * (t119 - t28 * t21 * t123)))
-            + F_s_rb1
-                * (t25
-                    * (t20 * (t110 + t28 * t21 * t125)
-                        + t21 * t23 * (t111 - t28 * t21 * t127)))
-            + F_s_rb2
-                * (t25
-                    * (t20 * (t118 + t28 * t21 * t128)
-                        + t21 * t23 * (t119 - t28 * t21 * t129)))
-            + p.Ibx * phi_rbdot * psi_rbdot * t21 + k[32] * t196 * t189 * t176
-            - s103 * t220 - s105 * t231 - t255 * t250 - t256 * t243 - t296 * t297
-            - t281 * t280;
+            + t282 * (p.Iby * t281 + p.Ibz * t283) + k[32] * t148 * t141 * t128
+            - F_r_rb1 * k[3] - F_r_rb2 * k[2] - s119 * t172 - s121 * t183 - s128 * t20
+            - t207 * t202 - t208 * t195 - t248 * t249 - t233 * t232;
         [
             k[33]
                 * (p.csy
-                    * (-(phi_cbdot * t215 + phi_rbdot * t216 + psi_cbdot * s81
-                        + psi_rbdot * t218 + t154 + theta_rbdot * t220 + s57)
-                        - (phi_cbdot * t221 + phi_fbdot * t222 + psi_cbdot * s80
-                            + psi_fbdot * t224 + t154 + theta_fbdot * t225 + s56)
-                        - (phi_cbdot * t226 + phi_rbdot * t227 + psi_cbdot * s83
-                            + psi_rbdot * t229 + t162 + theta_rbdot * t231 + s57)
-                        - (phi_cbdot * t232 + phi_fbdot * t233 + psi_cbdot * s82
-                            + psi_fbdot * t235 + t162 + theta_fbdot * t236 + s56))
+                    * (-(phi_cbdot * t167 + phi_rbdot * t168 + psi_cbdot * s91
+                        + psi_rbdot * t170 + t104 + theta_rbdot * t172 + s61)
+                        - (phi_cbdot * t173 + phi_fbdot * t174 + psi_cbdot * s90
+                            + psi_fbdot * t176 + t104 + theta_fbdot * t177 + s60)
+                        - (phi_cbdot * t178 + phi_rbdot * t179 + psi_cbdot * s93
+                            + psi_rbdot * t181 + t113 + theta_rbdot * t183 + s61)
+                        - (phi_cbdot * t184 + phi_fbdot * t185 + psi_cbdot * s92
+                            + psi_fbdot * t187 + t113 + theta_fbdot * t188 + s60))
                     + p.ksy
-                        * (-(s85 - p.ys * t35 + s88) - (s97 - p.ys * t46 + s85)
-                            - (p.ys * t35 + s84 + s88) - (p.ys * t46 + s97 + s84))
-                    + k[32] * (t171 * t196 * t176 + t214 * t210 * t201)),
+                        * (-(s95 - p.ys * t54 + s98) - (s107 - p.ys * t67 + s95)
+                            - (p.ys * t54 + s94 + s98) - (p.ys * t67 + s107 + s94))
+                    + k[32] * (t123 * t148 * t128 + t166 * t162 * t153)),
             k[33]
                 * (p.csz
-                    * (-(phi_cbdot * t237 + phi_fbdot * t238 + t164 + theta_fbdot * t240
-                        + s59)
-                        - (phi_cbdot * t241 + phi_rbdot * t242 + t164
-                            + theta_rbdot * t243 + s60)
-                        - (phi_cbdot * t244 + phi_fbdot * t245 + t159
-                            + theta_fbdot * t247 + s59)
-                        - (phi_cbdot * t248 + phi_rbdot * t249 + t159
-                            + theta_rbdot * t250 + s60))
+                    * (-(phi_cbdot * t189 + phi_fbdot * t190 + t115 + theta_fbdot * t192
+                        + s63)
+                        - (phi_cbdot * t193 + phi_rbdot * t194 + t115
+                            + theta_rbdot * t195 + s64)
+                        - (phi_cbdot * t196 + phi_fbdot * t197 + t110
+                            + theta_fbdot * t199 + s63)
+                        - (phi_cbdot * t200 + phi_rbdot * t201 + t110
+                            + theta_rbdot * t202 + s64))
                     + p.ksz
-                        * (-(k[25] - p.ys * t31 * t15 + s87 + s89)
-                            - (k[25] - p.ys * t42 * t21 + s98 + s87)
-                            - (k[25] + p.ys * t31 * t15 + s86 + s89)
-                            - (k[25] + p.ys * t42 * t21 + s98 + s86))
-                    + k[32] * (t212 * t214 * t201 + t193 * t196 * t176) + k[34]),
-            t307 * (p.Icx * (t130 * (t308 * t304 - t298 * t305)) + t309 * t306),
-            t307
-                * (p.Icx * (t305 * (-t130 * t309 - t308))
-                    + t298 * (p.Icx * t303 - k[36] * t299)),
-            p.Icx * (t307 * (t304 * (t130 * t309 + t308) + -t298 * t305)),
+                        * (-(k[25] - p.ys * t41 * t15 + s97 + s99)
+                            - (k[25] - p.ys * t48 * t21 + s108 + s97)
+                            - (k[25] + p.ys * t41 * t15 + s96 + s99)
+                            - (k[25] + p.ys * t48 * t21 + s108 + s96))
+                    + k[32] * (t164 * t166 * t153 + t145 * t148 * t128) + k[34]),
+            t259 * (p.Icx * (t80 * (t260 * t256 - t250 * t257)) + t261 * t258),
+            t259
+                * (p.Icx * (t257 * (-t80 * t261 - t260))
+                    + t250 * (p.Icx * t255 - k[36] * t251)),
+            p.Icx * (t259 * (t256 * (t80 * t261 + t260) + -t250 * t257)),
             k[37]
                 * (t15 * (t17 * (t27 * (F_s_pf1 + F_s_pf2 + F_s_pf3 + F_s_pf4)))
                     + F_r_qf2 - F_r_qf1 - F_r_qf3 + F_r_qf4 - F_r_rf1 + F_r_rf2
-                    + k[32] * t211 * t214 * t201 + s99 + s101),
+                    + k[32] * t163 * t166 * t153 + s115 + s117),
             k[37]
                 * (t15
                     * (t17
                         * (t19
                             * (F_s_qf1 + F_s_qf2 + F_s_qf3 + F_s_qf4 + F_s_rf1
                                 + F_s_rf2))) + k[38] + F_r_pf1 + F_r_pf2 + F_r_pf3 + F_r_pf4
-                    + k[32] * t214 * t213 * t201 + s100 + s102),
-            t322 * (p.Ibx * (t14 * (t325 * t319 - t315 * t320)) + t326 * t321),
-            t322
-                * (p.Ibx * (t320 * (-t14 * t326 - t325))
-                    + t315 * (p.Ibx * t318 - k[39] * t310)),
-            p.Ibx * (t322 * (t319 * (t14 * t326 + t325) + -t315 * t320)),
+                    + k[32] * t166 * t165 * t153 + s116 + s118),
+            t276 * (p.Ibx * (t14 * (t277 * t273 - t269 * t274)) + t278 * t275),
+            t276
+                * (p.Ibx * (t274 * (-t14 * t278 - t277))
+                    + t269 * (p.Ibx * t272 - k[39] * t262)),
+            p.Ibx * (t276 * (t273 * (t14 * t278 + t277) + -t269 * t274)),
             k[37]
                 * (t21 * (t23 * (t29 * (F_s_pb1 + F_s_pb2 + F_s_pb3 + F_s_pb4)))
                     + F_r_qb2 - F_r_qb1 - F_r_qb3 + F_r_qb4 - F_r_rb1 + F_r_rb2
-                    + k[32] * t196 * t191 * t176 + s103 + s105),
+                    + k[32] * t148 * t143 * t128 + s119 + s121),
             k[37]
                 * (t21
                     * (t23
                         * (t25
                             * (F_s_qb1 + F_s_qb2 + F_s_qb3 + F_s_qb4 + F_s_rb1
                                 + F_s_rb2))) + k[38] + F_r_pb1 + F_r_pb2 + F_r_pb3 + F_r_pb4
-                    + k[32] * t196 * t195 * t176 + s104 + s106),
-            t339 * (p.Ibx * (t20 * (t342 * t336 - t332 * t337)) + t343 * t338),
-            t339
-                * (p.Ibx * (t337 * (-t20 * t343 - t342))
-                    + t332 * (p.Ibx * t335 - k[39] * t327)),
-            p.Ibx * (t339 * (t336 * (t20 * t343 + t342) + -t332 * t337)),
+                    + k[32] * t148 * t147 * t128 + s120 + s122),
+            t293 * (p.Ibx * (t20 * (t294 * t290 - t286 * t291)) + t295 * t292),
+            t293
+                * (p.Ibx * (t291 * (-t20 * t295 - t294))
+                    + t286 * (p.Ibx * t289 - k[39] * t279)),
+            p.Ibx * (t293 * (t290 * (t20 * t295 + t294) + -t286 * t291)),
             y_cbdot,
             z_cbdot,
             theta_cbdot,
@@ -9909,268 +9279,142 @@ impl Model4 {
         let t27 = 1.0_f64 / (t26.powi(2) * t16 + t18).sqrt();
         let t28 = psi_rb.sin();
         let t29 = 1.0_f64 / (t28.powi(2) * t22 + t24).sqrt();
-        let t30 = theta_fb.cos();
-        let t31 = theta_fb.sin();
-        let t32 = t14 * t17 * t30 + t26 * t31;
-        let t33 = -(p.hb * t32);
-        let t34 = p.a * t26 * t15;
-        let t35 = t14 * t26 * t31 + t17 * t30;
-        let t36 = -(p.b * t35);
-        let t37 = p.b * t35;
-        let t38 = -(p.a * t26 * t15);
-        let t39 = k[0] * t32;
-        let t40 = t15 * t30 * k[0];
-        let t41 = theta_rb.cos();
-        let t42 = theta_rb.sin();
-        let t43 = t20 * t23 * t41 + t28 * t42;
-        let t44 = -(p.hb * t43);
-        let t45 = p.a * t28 * t21;
-        let t46 = t20 * t28 * t42 + t23 * t41;
-        let t47 = -(p.b * t46);
-        let t48 = p.b * t46;
-        let t49 = -(p.a * t28 * t21);
-        let t50 = k[0] * t43;
-        let t51 = t21 * t41 * k[0];
+        let t30 = k[4] - z_fb;
+        let t31 = theta_fbdot * t15 * t17 - phi_fbdot * t26;
+        let t32 = k[4] - z_rb;
+        let t33 = theta_rbdot * t21 * t23 - phi_rbdot * t28;
+        let t34 = psi_fbdot - theta_fbdot * t14;
+        let t35 = k[5] - y_fb;
+        let t36 = p.B - y_fb;
+        let t37 = psi_rbdot - theta_rbdot * t20;
+        let t38 = k[5] - y_rb;
+        let t39 = p.B - y_rb;
+        let t40 = theta_fb.cos();
+        let t41 = theta_fb.sin();
+        let t42 = t14 * t17 * t40 + t26 * t41;
+        let t43 = -(p.hb * t42);
+        let t44 = -(p.hb * (t14 * t26 * t40 - t41 * t17));
+        let t45 = k[0] * t42;
+        let t46 = t15 * t40 * k[0];
+        let t47 = theta_rb.cos();
+        let t48 = theta_rb.sin();
+        let t49 = t20 * t23 * t47 + t28 * t48;
+        let t50 = -(p.hb * t49);
+        let t51 = -(p.hb * (t20 * t28 * t47 - t48 * t23));
+        let t52 = k[0] * t49;
+        let t53 = t21 * t47 * k[0];
         let s16 = t19 * (p.Vx * t14 + z_fbdot * t15 * t17);
         let s17 = t25 * (p.Vx * t20 + z_rbdot * t21 * t23);
         let s18 = t15 * (t27 * (y_fbdot * t17 - p.Vx * t26));
         let s19 = t21 * (t29 * (y_rbdot * t23 - p.Vx * t28));
-        let s20 = p.a * t15 * t17 + t33;
-        let s21 = t33 - p.a * t15 * t17;
-        let s22 = t34 + t36;
-        let s23 = t34 + t37;
-        let s24 = t38 + t36;
-        let s25 = t38 + t37;
-        let s26 = p.ag * t15 * t17 + t39;
-        let s27 = t39 - p.ag * t15 * t17;
-        let s28 = t40 - p.ag * t14;
-        let s29 = p.ag * t14 + t40;
-        let s30 = p.a * t21 * t23 + t44;
-        let s31 = t44 - p.a * t21 * t23;
-        let s32 = t45 + t47;
-        let s33 = t45 + t48;
-        let s34 = t49 + t47;
-        let s35 = t49 + t48;
-        let s36 = p.ag * t21 * t23 + t50;
-        let s37 = t50 - p.ag * t21 * t23;
-        let s38 = t51 - p.ag * t20;
-        let s39 = p.ag * t20 + t51;
-        let s40 = psi_fbdot * t14 * (p.B + y_fb) * t19 + s16;
-        let s41 = psi_fbdot * t14 * t19 * (k[4] + y_fb) + s16;
-        let s42 = psi_rbdot * t20 * (p.B + y_rb) * t25 + s17;
-        let s43 = psi_rbdot * t20 * t25 * (k[4] + y_rb) + s17;
-        let t52 = t14 * t26 * t30 - t31 * t17;
-        let t53 = p.hb * t52;
-        let t54 = t14 * t31 * t17 - t26 * t30;
+        let s20 = t15
+            * (t30
+                * (t27
+                    * (-t26 * (phi_fbdot * t17 + theta_fbdot * t26 * t15) - t17 * t31)));
+        let s21 = t21
+            * (t32
+                * (t29
+                    * (-t28 * (phi_rbdot * t23 + theta_rbdot * t28 * t21) - t23 * t33)));
+        let s22 = t19 * (t35 * (t15 * t17 * t31 - t14 * t34));
+        let s23 = t36 * (t19 * (t15 * t17 * t31 - t14 * t34));
+        let s24 = t25 * (t38 * (t21 * t23 * t33 - t20 * t37));
+        let s25 = t39 * (t25 * (t21 * t23 * t33 - t20 * t37));
+        let s26 = p.a * t15 * t17 + t43;
+        let s27 = t43 - p.a * t15 * t17;
+        let s28 = p.a * t26 * t15 + t44;
+        let s29 = t44 - p.a * t26 * t15;
+        let s30 = p.ag * t15 * t17 + t45;
+        let s31 = t45 - p.ag * t15 * t17;
+        let s32 = t46 - p.ag * t14;
+        let s33 = p.ag * t14 + t46;
+        let s34 = p.a * t21 * t23 + t50;
+        let s35 = t50 - p.a * t21 * t23;
+        let s36 = p.a * t28 * t21 + t51;
+        let s37 = t51 - p.a * t28 * t21;
+        let s38 = p.ag * t21 * t23 + t52;
+        let s39 = t52 - p.ag * t21 * t23;
+        let s40 = t53 - p.ag * t20;
+        let s41 = p.ag * t20 + t53;
+        let s42 = s18 + s20;
+        let s43 = s19 + s21;
+        let s44 = s16 + s22;
+        let s45 = s16 + s23;
+        let s46 = s17 + s24;
+        let s47 = s17 + s25;
+        let t54 = t14 * t26 * t41 + t17 * t40;
         let t55 = -(p.b * t54);
-        let t56 = t55 + s20;
-        let t57 = -(p.hb * t52);
-        let t58 = k[5] - z_fb;
-        let t59 = t26 * t15 * t58;
-        let t60 = -(t15 * t17 * t58);
-        let t61 = p.b * t54;
-        let t62 = t61 + s20;
-        let t63 = t55 + s21;
-        let t64 = t61 + s21;
-        let t65 = -(p.B * t31 * t15);
-        let t66 = t65 + s28;
-        let t67 = k[4] - y_fb;
-        let t68 = -(t26 * t67);
-        let t69 = -(p.B * t54);
-        let t70 = t69 + s26;
-        let t71 = t14 * t67;
-        let t72 = t15 * t17 * t67;
-        let t73 = p.B * t31 * t15;
-        let t74 = t73 + s28;
-        let t75 = p.B - y_fb;
-        let t76 = -(t26 * t75);
-        let t77 = p.B * t54;
-        let t78 = t77 + s26;
-        let t79 = t14 * t75;
-        let t80 = t15 * t17 * t75;
-        let t81 = t65 + s29;
-        let t82 = t69 + s27;
-        let t83 = t73 + s29;
-        let t84 = t77 + s27;
-        let t85 = t15 * t30 * k[2];
-        let t86 = t65 + t85;
-        let t87 = k[2] * t32;
-        let t88 = t69 + t87;
-        let t89 = t73 + t85;
-        let t90 = t77 + t87;
-        let t91 = t20 * t28 * t41 - t42 * t23;
-        let t92 = p.hb * t91;
-        let t93 = t20 * t42 * t23 - t28 * t41;
-        let t94 = -(p.b * t93);
-        let t95 = t94 + s30;
-        let t96 = -(p.hb * t91);
-        let t97 = k[5] - z_rb;
-        let t98 = t28 * t21 * t97;
-        let t99 = -(t21 * t23 * t97);
-        let t100 = p.b * t93;
-        let t101 = t100 + s30;
-        let t102 = t94 + s31;
-        let t103 = t100 + s31;
-        let t104 = -(p.B * t42 * t21);
-        let t105 = t104 + s38;
-        let t106 = k[4] - y_rb;
-        let t107 = -(t28 * t106);
-        let t108 = -(p.B * t93);
-        let t109 = t108 + s36;
-        let t110 = t20 * t106;
-        let t111 = t21 * t23 * t106;
-        let t112 = p.B * t42 * t21;
-        let t113 = t112 + s38;
-        let t114 = p.B - y_rb;
-        let t115 = -(t28 * t114);
-        let t116 = p.B * t93;
-        let t117 = t116 + s36;
-        let t118 = t20 * t114;
-        let t119 = t21 * t23 * t114;
-        let t120 = t104 + s39;
-        let t121 = t108 + s37;
-        let t122 = t112 + s39;
-        let t123 = t116 + s37;
-        let t124 = t21 * t41 * k[2];
-        let t125 = t104 + t124;
-        let t126 = k[2] * t43;
-        let t127 = t108 + t126;
-        let t128 = t112 + t124;
-        let t129 = t116 + t126;
+        let t56 = t14 * t41 * t17 - t26 * t40;
+        let t57 = -(p.b * t56);
+        let t58 = p.b * t54;
+        let t59 = p.b * t56;
+        let t60 = phi_fbdot * t17 + theta_fbdot * t26 * t15;
+        let t61 = -(p.B * t41 * t15);
+        let t62 = -(p.B * t56);
+        let t63 = p.B * t41 * t15;
+        let t64 = p.B * t56;
+        let t65 = t15 * t40 * k[2];
+        let t66 = k[2] * t42;
+        let t67 = t20 * t28 * t48 + t23 * t47;
+        let t68 = -(p.b * t67);
+        let t69 = t20 * t48 * t23 - t28 * t47;
+        let t70 = -(p.b * t69);
+        let t71 = p.b * t67;
+        let t72 = p.b * t69;
+        let t73 = phi_rbdot * t23 + theta_rbdot * t28 * t21;
+        let t74 = -(p.B * t48 * t21);
+        let t75 = -(p.B * t69);
+        let t76 = p.B * t48 * t21;
+        let t77 = p.B * t69;
+        let t78 = t21 * t47 * k[2];
+        let t79 = k[2] * t49;
         let F_r_pf1 = d.F0_p + p.cp * dSdot_pf1 + dS_pf1 * p.kp;
-        let V_s_pf1 = psi_fbdot * (t15 * (t27 * (t17 * t56 - t26 * (t53 + s25))))
-            + theta_fbdot
-                * (t15
-                    * (t27
-                        * (t17 * (t60 - t14 * t56) - t26 * (t14 * (t57 + s22) + t59))))
-            + s18;
+        let V_s_pf1 = s42
+            + t34 * (t15 * (t27 * (t26 * (t55 + s28) + t17 * (t57 + s26))));
         let F_r_pf2 = d.F0_p + p.cp * dSdot_pf2 + dS_pf2 * p.kp;
-        let V_s_pf2 = psi_fbdot * (t15 * (t27 * (t17 * t62 - t26 * (t53 + s24))))
-            + theta_fbdot
-                * (t15
-                    * (t27
-                        * (t17 * (t60 - t14 * t62) - t26 * (t14 * (t57 + s23) + t59))))
-            + s18;
+        let V_s_pf2 = s42
+            + t34 * (t15 * (t27 * (t26 * (t58 + s28) + t17 * (t59 + s26))));
         let F_r_pf3 = d.F0_p + p.cp * dSdot_pf3 + dS_pf3 * p.kp;
-        let V_s_pf3 = psi_fbdot * (t15 * (t27 * (t17 * t63 - t26 * (t53 + s23))))
-            + theta_fbdot
-                * (t15
-                    * (t27
-                        * (t17 * (t60 - t14 * t63) - t26 * (t14 * (t57 + s24) + t59))))
-            + s18;
+        let V_s_pf3 = s42
+            + t34 * (t15 * (t27 * (t26 * (t55 + s29) + t17 * (t57 + s27))));
         let F_r_pf4 = d.F0_p + p.cp * dSdot_pf4 + dS_pf4 * p.kp;
-        let V_s_pf4 = psi_fbdot * (t15 * (t27 * (t17 * t64 - t26 * (t53 + s22))))
-            + theta_fbdot
-                * (t15
-                    * (t27
-                        * (t17 * (t60 - t14 * t64) - t26 * (t14 * (t57 + s25) + t59))))
-            + s18;
+        let V_s_pf4 = s42
+            + t34 * (t15 * (t27 * (t26 * (t58 + s29) + t17 * (t59 + s27))));
         let F_r_qf1 = d.F0_q + p.cq * dSdot_qf1 + dS_qf1 * p.kq;
-        let V_s_qf1 = phi_fbdot * (t17 * (t19 * (t14 * t66 + t15 * (t68 - t17 * t70))))
-            + theta_fbdot
-                * (t19
-                    * (t14 * (t71 + t26 * t15 * t66)
-                        + t15 * t17 * (t72 - t26 * t15 * t70))) + s40;
+        let V_s_qf1 = s44 + t60 * (t19 * (t14 * (t61 + s32) - t15 * t17 * (t62 + s30)));
         let F_r_qf2 = d.F0_q + p.cq * dSdot_qf2 + dS_qf2 * p.kq;
-        let V_s_qf2 = phi_fbdot * (t17 * (t19 * (t14 * t74 + t15 * (t76 - t17 * t78))))
-            + theta_fbdot
-                * (t19
-                    * (t14 * (t79 + t26 * t15 * t74)
-                        + t15 * t17 * (t80 - t26 * t15 * t78))) + s41;
+        let V_s_qf2 = s45 + t60 * (t19 * (t14 * (t63 + s32) - t15 * t17 * (t64 + s30)));
         let F_r_qf3 = d.F0_q + p.cq * dSdot_qf3 + dS_qf3 * p.kq;
-        let V_s_qf3 = phi_fbdot * (t17 * (t19 * (t14 * t81 + t15 * (t68 - t17 * t82))))
-            + theta_fbdot
-                * (t19
-                    * (t14 * (t71 + t26 * t15 * t81)
-                        + t15 * t17 * (t72 - t26 * t15 * t82))) + s40;
+        let V_s_qf3 = s44 + t60 * (t19 * (t14 * (t61 + s33) - t15 * t17 * (t62 + s31)));
         let F_r_qf4 = d.F0_q + p.cq * dSdot_qf4 + dS_qf4 * p.kq;
-        let V_s_qf4 = phi_fbdot * (t17 * (t19 * (t14 * t83 + t15 * (t76 - t17 * t84))))
-            + theta_fbdot
-                * (t19
-                    * (t14 * (t79 + t26 * t15 * t83)
-                        + t15 * t17 * (t80 - t26 * t15 * t84))) + s41;
+        let V_s_qf4 = s45 + t60 * (t19 * (t14 * (t63 + s33) - t15 * t17 * (t64 + s31)));
         let F_r_rf1 = d.F0_r + p.cr * dSdot_rf1 + dS_rf1 * p.kr;
-        let V_s_rf1 = phi_fbdot * (t17 * (t19 * (t14 * t86 + t15 * (t68 - t17 * t88))))
-            + theta_fbdot
-                * (t19
-                    * (t14 * (t71 + t26 * t15 * t86)
-                        + t15 * t17 * (t72 - t26 * t15 * t88))) + s40;
+        let V_s_rf1 = s44 + t60 * (t19 * (t14 * (t61 + t65) - t15 * t17 * (t62 + t66)));
         let F_r_rf2 = d.F0_r + p.cr * dSdot_rf2 + dS_rf2 * p.kr;
-        let V_s_rf2 = phi_fbdot * (t17 * (t19 * (t14 * t89 + t15 * (t76 - t17 * t90))))
-            + theta_fbdot
-                * (t19
-                    * (t14 * (t79 + t26 * t15 * t89)
-                        + t15 * t17 * (t80 - t26 * t15 * t90))) + s41;
+        let V_s_rf2 = s45 + t60 * (t19 * (t14 * (t63 + t65) - t15 * t17 * (t64 + t66)));
         let F_r_pb1 = d.F0_p + p.cp * dSdot_pb1 + dS_pb1 * p.kp;
-        let V_s_pb1 = psi_rbdot * (t21 * (t29 * (t23 * t95 - t28 * (t92 + s35))))
-            + theta_rbdot
-                * (t21
-                    * (t29
-                        * (t23 * (t99 - t20 * t95) - t28 * (t20 * (t96 + s32) + t98))))
-            + s19;
+        let V_s_pb1 = s43
+            + t37 * (t21 * (t29 * (t28 * (t68 + s36) + t23 * (t70 + s34))));
         let F_r_pb2 = d.F0_p + p.cp * dSdot_pb2 + dS_pb2 * p.kp;
-        let V_s_pb2 = psi_rbdot * (t21 * (t29 * (t23 * t101 - t28 * (t92 + s34))))
-            + theta_rbdot
-                * (t21
-                    * (t29
-                        * (t23 * (t99 - t20 * t101) - t28 * (t20 * (t96 + s33) + t98))))
-            + s19;
+        let V_s_pb2 = s43
+            + t37 * (t21 * (t29 * (t28 * (t71 + s36) + t23 * (t72 + s34))));
         let F_r_pb3 = d.F0_p + p.cp * dSdot_pb3 + dS_pb3 * p.kp;
-        let V_s_pb3 = psi_rbdot * (t21 * (t29 * (t23 * t102 - t28 * (t92 + s33))))
-            + theta_rbdot
-                * (t21
-                    * (t29
-                        * (t23 * (t99 - t20 * t102) - t28 * (t20 * (t96 + s34) + t98))))
-            + s19;
+        let V_s_pb3 = s43
+            + t37 * (t21 * (t29 * (t28 * (t68 + s37) + t23 * (t70 + s35))));
         let F_r_pb4 = d.F0_p + p.cp * dSdot_pb4 + dS_pb4 * p.kp;
-        let V_s_pb4 = psi_rbdot * (t21 * (t29 * (t23 * t103 - t28 * (t92 + s32))))
-            + theta_rbdot
-                * (t21
-                    * (t29
-                        * (t23 * (t99 - t20 * t103) - t28 * (t20 * (t96 + s35) + t98))))
-            + s19;
+        let V_s_pb4 = s43
+            + t37 * (t21 * (t29 * (t28 * (t71 + s37) + t23 * (t72 + s35))));
         let F_r_qb1 = d.F0_q + p.cq * dSdot_qb1 + dS_qb1 * p.kq;
-        let V_s_qb1 = phi_rbdot
-            * (t23 * (t25 * (t20 * t105 + t21 * (t107 - t23 * t109))))
-            + theta_rbdot
-                * (t25
-                    * (t20 * (t110 + t28 * t21 * t105)
-                        + t21 * t23 * (t111 - t28 * t21 * t109))) + s42;
+        let V_s_qb1 = s46 + t73 * (t25 * (t20 * (t74 + s40) - t21 * t23 * (t75 + s38)));
         let F_r_qb2 = d.F0_q + p.cq * dSdot_qb2 + dS_qb2 * p.kq;
-        let V_s_qb2 = phi_rbdot
-            * (t23 * (t25 * (t20 * t113 + t21 * (t115 - t23 * t117))))
-            + theta_rbdot
-                * (t25
-                    * (t20 * (t118 + t28 * t21 * t113)
-                        + t21 * t23 * (t119 - t28 * t21 * t117))) + s43;
+        let V_s_qb2 = s47 + t73 * (t25 * (t20 * (t76 + s40) - t21 * t23 * (t77 + s38)));
         let F_r_qb3 = d.F0_q + p.cq * dSdot_qb3 + dS_qb3 * p.kq;
-        let V_s_qb3 = phi_rbdot
-            * (t23 * (t25 * (t20 * t120 + t21 * (t107 - t23 * t121))))
-            + theta_rbdot
-                * (t25
-                    * (t20 * (t110 + t28 * t21 * t120)
-                        + t21 * t23 * (t111 - t28 * t21 * t121))) + s42;
+        let V_s_qb3 = s46 + t73 * (t25 * (t20 * (t74 + s41) - t21 * t23 * (t75 + s39)));
         let F_r_qb4 = d.F0_q + p.cq * dSdot_qb4 + dS_qb4 * p.kq;
-        let V_s_qb4 = phi_rbdot
-            * (t23 * (t25 * (t20 * t122 + t21 * (t115 - t23 * t123))))
-            + theta_rbdot
-                * (t25
-                    * (t20 * (t118 + t28 * t21 * t122)
-                        + t21 * t23 * (t119 - t28 * t21 * t123))) + s43;
+        let V_s_qb4 = s47 + t73 * (t25 * (t20 * (t76 + s41) - t21 * t23 * (t77 + s39)));
         let F_r_rb1 = d.F0_r + p.cr * dSdot_rb1 + dS_rb1 * p.kr;
-        let V_s_rb1 = phi_rbdot
-            * (t23 * (t25 * (t20 * t125 + t21 * (t107 - t23 * t127))))
-            + theta_rbdot
-                * (t25
-                    * (t20 * (t110 + t28 * t21 * t125)
-                        + t21 * t23 * (t111 - t28 * t21 * t127))) + s42;
+        let V_s_rb1 = s46 + t73 * (t25 * (t20 * (t74 + t78) - t21 * t23 * (t75 + t79)));
         let F_r_rb2 = d.F0_r + p.cr * dSdot_rb2 + dS_rb2 * p.kr;
-        let V_s_rb2 = phi_rbdot
-            * (t23 * (t25 * (t20 * t128 + t21 * (t115 - t23 * t129))))
-            + theta_rbdot
-                * (t25
-                    * (t20 * (t118 + t28 * t21 * t128)
-                        + t21 * t23 * (t119 - t28 * t21 * t129))) + s43;
+        let V_s_rb2 = s47 + t73 * (t25 * (t20 * (t76 + t78) - t21 * t23 * (t77 + t79)));
         let k_s_pf1 = k[7] * F_r_pf1 / (1.0_f64 + F_r_pf1.powi(2) * k[6]);
         let k_s_pf2 = k[7] * F_r_pf2 / (1.0_f64 + F_r_pf2.powi(2) * k[6]);
         let k_s_pf3 = k[7] * F_r_pf3 / (1.0_f64 + F_r_pf3.powi(2) * k[6]);
@@ -10211,249 +9455,251 @@ impl Model4 {
         let F_s_qb4 = -(V_s_qb4 * k_s_qb4 * k[12]);
         let F_s_rb1 = -(V_s_rb1 * k_s_rb1 * k[12]);
         let F_s_rb2 = -(V_s_rb2 * k_s_rb2 * k[12]);
-        let t130 = phi_cb.sin();
-        let t131 = psi_cb.sin();
-        let t132 = theta_cb.cos();
-        let t133 = theta_cb.sin();
-        let t134 = psi_cb.cos();
-        let t135 = phi_cb.cos();
-        let t136 = t130 * t134 * t132 + t131 * t133;
-        let t137 = k[13] * t136;
-        let t138 = p.lb * t131 * t135;
-        let t139 = -(p.lb * t131 * t135);
-        let t140 = t130 * t131 * t133 + t134 * t132;
-        let t141 = t133 * t134 - t130 * t131 * t132;
-        let t142 = k[13] * t141;
-        let t143 = t135 * t134 * t132 * k[13];
-        let t144 = t131 * t135 * t132 * k[13];
-        let t145 = -(t130 * t132 * k[13]);
-        let s44 = y_cb + k[13] * (t130 * t131 * t132 - t133 * t134);
-        let s45 = z_cb + t135 * t132 * k[13];
-        let s46 = p.lb * t135 * t134 + t137;
-        let s47 = t137 - p.lb * t135 * t134;
-        let s48 = p.yd * (t130 * t133 * t134 - t131 * t132) + k[14] * t136;
-        let s49 = -p.lb * t130 - z_fb;
-        let s50 = t138 - y_fb;
-        let s51 = p.lb * t130 - z_rb;
-        let s52 = t139 - y_rb;
-        let s53 = p.lb - k[15] * t43;
-        let s54 = k[16] - k[15] * t32;
-        let s55 = y_cb + p.yd * t140;
-        let s56 = y_cbdot - y_fbdot;
-        let s57 = y_cbdot - y_rbdot;
-        let s58 = p.yd * t133 * t135 + z_cb;
-        let s59 = z_cbdot - z_fbdot;
-        let s60 = z_cbdot - z_rbdot;
-        let s61 = t138 + t142;
-        let s62 = t143 - p.lb * t130 * t134;
-        let s63 = p.lb * t130 * t134 + t143;
-        let s64 = t139 + t142;
-        let s65 = p.lb * t130 * t131 + t144;
-        let s66 = t144 - p.lb * t130 * t131;
-        let s67 = t145 - p.lb * t135;
-        let s68 = p.lb * t135 + t145;
-        let s69 = p.yd * t54 - k[17] * t32;
-        let s70 = 2.0_f64 * y_cb + k[18] * t140;
-        let s71 = k[18] * t133 * t135 + 2.0_f64 * z_cb;
-        let s72 = t130 * (-p.yd * t133 - t132 * k[14]);
-        let s73 = t135 * (t134 * (p.yd * t133 + t132 * k[14]));
-        let s74 = t131 * (t135 * (p.yd * t133 + t132 * k[14]));
-        let s75 = p.yd * (-t130 * t131 * t133 - t134 * t132) + k[14] * t141;
-        let s76 = k[19] * t140 - 2.0_f64 * y_cb;
-        let s77 = k[19] * t133 * t135 - 2.0_f64 * z_cb;
-        let s78 = p.yd * t93 - k[17] * t43;
-        let t146 = t130 * t133 * t134 - t131 * t132;
-        let t147 = -(p.ys * t146);
-        let t148 = p.ys * t146;
-        let t149 = t130 * t131 * t132 - t133 * t134;
-        let s79 = p.lb * t135 * t134 + s48;
-        let s80 = t147 + s46;
-        let s81 = t147 + s47;
-        let s82 = t148 + s46;
-        let s83 = t148 + s47;
-        let s84 = s44 - p.ys * t140;
-        let s85 = p.ys * t140 + s44;
-        let s86 = s45 - p.ys * t133 * t135;
-        let s87 = p.ys * t133 * t135 + s45;
-        let s88 = s50 - k[15] * t52;
-        let s89 = s49 - t15 * t30 * k[15];
-        let s90 = s48 - p.lb * t135 * t134;
-        let s91 = s55 + k[14] * t149;
-        let s92 = s58 + t135 * t132 * k[14];
-        let s93 = s70 + k[20] * t149;
-        let s94 = s71 + k[20] * t135 * t132;
-        let s95 = s76 + k[21] * t149;
-        let s96 = s77 + k[21] * t135 * t132;
-        let s97 = s52 - k[15] * t91;
-        let s98 = s51 - t21 * t41 * k[15];
-        let t150 = p.ys * t54;
-        let t151 = t150 + s54 + s80;
-        let t152 = -(p.ys * t133 * t135 * t134);
-        let t153 = -(t15 * t17 * t30 * k[15]);
-        let t154 = -t130 * t131 * t133 - t134 * t132;
-        let t155 = -(p.ys * t154);
-        let t156 = -t14 * t26 * t31 - t17 * t30;
-        let t157 = t31 * t17 - t14 * t26 * t30;
-        let t158 = -(k[15] * t157);
-        let t159 = t131 * t132 - t130 * t133 * t134;
-        let t160 = k[13] * t159;
-        let t161 = theta_cbdot * (t160 - p.ys * t136);
-        let t162 = t26 * t30 - t14 * t31 * t17;
-        let t163 = -(k[15] * t162);
-        let t164 = phi_cbdot * (t152 + s62) + phi_fbdot * (p.ys * t31 * t15 * t17 + t153)
-            + psi_cbdot * (t155 + s64) + psi_fbdot * (p.ys * t156 + t158) + t161
-            + theta_fbdot * (p.ys * t32 + t163);
-        let t165 = p.ys * t35 + s84 + s88;
-        let t166 = -(p.ys * t131 * t133 * t135);
-        let t167 = -(t26 * t15 * t30 * k[15]);
-        let t168 = -(k[15] * t32);
-        let t169 = k[13] * t154;
-        let t170 = theta_cbdot * (t169 - p.ys * t149);
-        let t171 = -(k[15] * t156);
-        let t172 = phi_cbdot * (t166 + s66) + phi_fbdot * (p.ys * t26 * t31 * t15 + t167)
-            + psi_cbdot * s80 + psi_fbdot * (t150 + t168) + t170
-            + theta_fbdot * (p.ys * t52 + t171) + s56;
-        let t173 = k[25] + p.ys * t31 * t15 + s86 + s89;
-        let t174 = p.ys * t130 * t133;
-        let t175 = t14 * t30 * k[15];
-        let t176 = -(t133 * t135 * k[13]);
-        let t177 = theta_cbdot * (t176 - p.ys * t135 * t132);
-        let t178 = t31 * t15 * k[15];
-        let t179 = phi_cbdot * (t174 + s67) + phi_fbdot * (t175 - p.ys * t14 * t31)
-            + t177 + theta_fbdot * (p.ys * t15 * t30 + t178) + s59;
-        let t180 = -(p.ys * t54);
-        let t181 = t180 + s54 + s82;
-        let t182 = p.ys * t133 * t135 * t134;
-        let t183 = p.ys * t154;
-        let t184 = theta_cbdot * (p.ys * t136 + t160);
-        let t185 = phi_cbdot * (t182 + s62) + phi_fbdot * (t153 - p.ys * t31 * t15 * t17)
-            + psi_cbdot * (t183 + s64) + psi_fbdot * (t158 - p.ys * t156) + t184
-            + theta_fbdot * (t163 - p.ys * t32);
-        let t186 = s85 - p.ys * t35 + s88;
-        let t187 = p.ys * t131 * t133 * t135;
-        let t188 = theta_cbdot * (p.ys * t149 + t169);
-        let t189 = phi_cbdot * (t187 + s66) + phi_fbdot * (t167 - p.ys * t26 * t31 * t15)
-            + psi_cbdot * s82 + psi_fbdot * (t180 + t168) + t188
-            + theta_fbdot * (t171 - p.ys * t52) + s56;
-        let t190 = k[25] - p.ys * t31 * t15 + s87 + s89;
-        let t191 = -(p.ys * t130 * t133);
-        let t192 = theta_cbdot * (p.ys * t135 * t132 + t176);
-        let t193 = phi_cbdot * (t191 + s67) + phi_fbdot * (p.ys * t14 * t31 + t175)
-            + t192 + theta_fbdot * (t178 - p.ys * t15 * t30) + s59;
-        let t194 = t15 * (p.yd * t31 - t30 * k[17]) + k[25] + s49 + s92;
-        let t195 = k[16] + s79 + s69;
-        let t196 = p.yd * t35 + s50 + s91 - k[17] * t52;
-        let t197 = t194.powi(2) + t195.powi(2) + t196.powi(2);
-        let t198 = 1.0_f64 / t197.sqrt();
-        let t199 = t135 * (p.yd * t132 - t133 * k[14]);
-        let t200 = p.yd * t136 + k[14] * t159;
-        let t201 = p.yd * t149 + k[14] * t154;
-        let t202 = k[28] * t131 * t135;
-        let t203 = k[26] * t131 * t135;
-        let t204 = k[26] * t130;
-        let t205 = k[28] * t130;
-        let t206 = t198
+        let t80 = phi_cb.sin();
+        let t81 = psi_cb.sin();
+        let t82 = theta_cb.cos();
+        let t83 = theta_cb.sin();
+        let t84 = psi_cb.cos();
+        let t85 = phi_cb.cos();
+        let t86 = t80 * t84 * t82 + t81 * t83;
+        let t87 = k[13] * t86;
+        let t88 = p.lb * t81 * t85;
+        let t89 = -(p.lb * t81 * t85);
+        let t90 = t80 * t81 * t83 + t84 * t82;
+        let t91 = t83 * t84 - t80 * t81 * t82;
+        let t92 = k[13] * t91;
+        let t93 = t85 * t84 * t82 * k[13];
+        let t94 = t81 * t85 * t82 * k[13];
+        let t95 = -(t80 * t82 * k[13]);
+        let s48 = y_cb + k[13] * (t80 * t81 * t82 - t83 * t84);
+        let s49 = z_cb + t85 * t82 * k[13];
+        let s50 = p.lb * t85 * t84 + t87;
+        let s51 = t87 - p.lb * t85 * t84;
+        let s52 = p.yd * (t80 * t83 * t84 - t81 * t82) + k[14] * t86;
+        let s53 = -p.lb * t80 - z_fb;
+        let s54 = t88 - y_fb;
+        let s55 = p.lb * t80 - z_rb;
+        let s56 = t89 - y_rb;
+        let s57 = p.lb - k[15] * t49;
+        let s58 = k[16] - k[15] * t42;
+        let s59 = y_cb + p.yd * t90;
+        let s60 = y_cbdot - y_fbdot;
+        let s61 = y_cbdot - y_rbdot;
+        let s62 = p.yd * t83 * t85 + z_cb;
+        let s63 = z_cbdot - z_fbdot;
+        let s64 = z_cbdot - z_rbdot;
+        let s65 = t88 + t92;
+        let s66 = t93 - p.lb * t80 * t84;
+        let s67 = p.lb * t80 * t84 + t93;
+        let s68 = t89 + t92;
+        let s69 = p.lb * t80 * t81 + t94;
+        let s70 = t94 - p.lb * t80 * t81;
+        let s71 = t95 - p.lb * t85;
+        let s72 = p.lb * t85 + t95;
+        let s73 = p.yd * t56 - k[17] * t42;
+        let s74 = 2.0_f64 * y_cb + k[18] * t90;
+        let s75 = k[18] * t83 * t85 + 2.0_f64 * z_cb;
+        let s76 = t80 * (-p.yd * t83 - t82 * k[14]);
+        let s77 = t85 * (t84 * (p.yd * t83 + t82 * k[14]));
+        let s78 = t81 * (t85 * (p.yd * t83 + t82 * k[14]));
+        let s79 = p.yd * (-t80 * t81 * t83 - t84 * t82) + k[14] * t91;
+        let s80 = k[19] * t90 - 2.0_f64 * y_cb;
+        let s81 = k[19] * t83 * t85 - 2.0_f64 * z_cb;
+        let s82 = p.yd * t69 - k[17] * t49;
+        let t96 = t80 * t83 * t84 - t81 * t82;
+        let t97 = -(p.ys * t96);
+        let t98 = p.ys * t96;
+        let t99 = t80 * t81 * t82 - t83 * t84;
+        let s83 = p.lb * t85 * t84 + s52;
+        let s84 = t97 + s50;
+        let s85 = t97 + s51;
+        let s86 = t98 + s50;
+        let s87 = t98 + s51;
+        let s88 = s48 - p.ys * t90;
+        let s89 = p.ys * t90 + s48;
+        let s90 = s49 - p.ys * t83 * t85;
+        let s91 = p.ys * t83 * t85 + s49;
+        let s92 = s54 - k[15] * (t14 * t26 * t40 - t41 * t17);
+        let s93 = s53 - t15 * t40 * k[15];
+        let s94 = s52 - p.lb * t85 * t84;
+        let s95 = s59 + k[14] * t99;
+        let s96 = s62 + t85 * t82 * k[14];
+        let s97 = s74 + k[20] * t99;
+        let s98 = s75 + k[20] * t85 * t82;
+        let s99 = s80 + k[21] * t99;
+        let s100 = s81 + k[21] * t85 * t82;
+        let s101 = s56 - k[15] * (t20 * t28 * t47 - t48 * t23);
+        let s102 = s55 - t21 * t47 * k[15];
+        let t100 = p.ys * t56;
+        let t101 = t100 + s58 + s84;
+        let t102 = -(p.ys * t83 * t85 * t84);
+        let t103 = -(t15 * t17 * t40 * k[15]);
+        let t104 = -t80 * t81 * t83 - t84 * t82;
+        let t105 = -(p.ys * t104);
+        let t106 = -t14 * t26 * t41 - t17 * t40;
+        let t107 = t41 * t17 - t14 * t26 * t40;
+        let t108 = -(k[15] * t107);
+        let t109 = t81 * t82 - t80 * t83 * t84;
+        let t110 = k[13] * t109;
+        let t111 = theta_cbdot * (t110 - p.ys * t86);
+        let t112 = t26 * t40 - t14 * t41 * t17;
+        let t113 = -(k[15] * t112);
+        let t114 = phi_cbdot * (t102 + s66) + phi_fbdot * (p.ys * t41 * t15 * t17 + t103)
+            + psi_cbdot * (t105 + s68) + psi_fbdot * (p.ys * t106 + t108) + t111
+            + theta_fbdot * (p.ys * t42 + t113);
+        let t115 = p.ys * t54 + s88 + s92;
+        let t116 = -(p.ys * t81 * t83 * t85);
+        let t117 = -(t26 * t15 * t40 * k[15]);
+        let t118 = -(k[15] * t42);
+        let t119 = k[13] * t104;
+        let t120 = theta_cbdot * (t119 - p.ys * t99);
+        let t121 = t14 * t26 * t40 - t41 * t17;
+        let t122 = -(k[15] * t106);
+        let t123 = phi_cbdot * (t116 + s70) + phi_fbdot * (p.ys * t26 * t41 * t15 + t117)
+            + psi_cbdot * s84 + psi_fbdot * (t100 + t118) + t120
+            + theta_fbdot * (p.ys * t121 + t122) + s60;
+        let t124 = k[25] + p.ys * t41 * t15 + s90 + s93;
+        let t125 = p.ys * t80 * t83;
+        let t126 = t14 * t40 * k[15];
+        let t127 = -(t83 * t85 * k[13]);
+        let t128 = theta_cbdot * (t127 - p.ys * t85 * t82);
+        let t129 = t41 * t15 * k[15];
+        let t130 = phi_cbdot * (t125 + s71) + phi_fbdot * (t126 - p.ys * t14 * t41)
+            + t128 + theta_fbdot * (p.ys * t15 * t40 + t129) + s63;
+        let t131 = -(p.ys * t56);
+        let t132 = t131 + s58 + s86;
+        let t133 = p.ys * t83 * t85 * t84;
+        let t134 = p.ys * t104;
+        let t135 = theta_cbdot * (p.ys * t86 + t110);
+        let t136 = phi_cbdot * (t133 + s66) + phi_fbdot * (t103 - p.ys * t41 * t15 * t17)
+            + psi_cbdot * (t134 + s68) + psi_fbdot * (t108 - p.ys * t106) + t135
+            + theta_fbdot * (t113 - p.ys * t42);
+        let t137 = s89 - p.ys * t54 + s92;
+        let t138 = p.ys * t81 * t83 * t85;
+        let t139 = theta_cbdot * (p.ys * t99 + t119);
+        let t140 = phi_cbdot * (t138 + s70) + phi_fbdot * (t117 - p.ys * t26 * t41 * t15)
+            + psi_cbdot * s86 + psi_fbdot * (t131 + t118) + t139
+            + theta_fbdot * (t122 - p.ys * t121) + s60;
+        let t141 = k[25] - p.ys * t41 * t15 + s91 + s93;
+        let t142 = -(p.ys * t80 * t83);
+        let t143 = theta_cbdot * (p.ys * t85 * t82 + t127);
+        let t144 = phi_cbdot * (t142 + s71) + phi_fbdot * (p.ys * t14 * t41 + t126)
+            + t143 + theta_fbdot * (t129 - p.ys * t15 * t40) + s63;
+        let t145 = t15 * (p.yd * t41 - t40 * k[17]) + k[25] + s53 + s96;
+        let t146 = k[16] + s83 + s73;
+        let t147 = p.yd * t54 + s54 + s95 - k[17] * t121;
+        let t148 = t145.powi(2) + t146.powi(2) + t147.powi(2);
+        let t149 = 1.0_f64 / t148.sqrt();
+        let t150 = t85 * (p.yd * t82 - t83 * k[14]);
+        let t151 = p.yd * t86 + k[14] * t109;
+        let t152 = p.yd * t99 + k[14] * t104;
+        let t153 = k[28] * t81 * t85;
+        let t154 = k[26] * t81 * t85;
+        let t155 = k[26] * t80;
+        let t156 = k[28] * t80;
+        let t157 = t149
             * (-0.5_f64 * phi_cbdot
-                * (2.0_f64 * t194 * (s72 - p.lb * t135)
-                    + 2.0_f64 * t195 * (s73 - p.lb * t130 * t134)
-                    + 2.0_f64 * (s74 - p.lb * t130 * t131) * t196)
+                * (2.0_f64 * t145 * (s76 - p.lb * t85)
+                    + 2.0_f64 * t146 * (s77 - p.lb * t80 * t84)
+                    + 2.0_f64 * (s78 - p.lb * t80 * t81) * t147)
                 - 0.5_f64 * phi_fbdot
-                    * (2.0_f64 * t194 * (t14 * (t30 * k[17] - p.yd * t31))
-                        + 2.0_f64 * t195 * (t15 * (t17 * (p.yd * t31 - t30 * k[17])))
-                        + 2.0_f64 * (t26 * (t15 * (p.yd * t31 - t30 * k[17]))) * t196)
+                    * (2.0_f64 * t145 * (t14 * (t40 * k[17] - p.yd * t41))
+                        + 2.0_f64 * t146 * (t15 * (t17 * (p.yd * t41 - t40 * k[17])))
+                        + 2.0_f64 * (t26 * (t15 * (p.yd * t41 - t40 * k[17]))) * t147)
                 - 0.5_f64 * psi_cbdot
-                    * (2.0_f64 * s79 * t196 + 2.0_f64 * t195 * (t139 + s75))
+                    * (2.0_f64 * s83 * t147 + 2.0_f64 * t146 * (t89 + s79))
                 - 0.5_f64 * psi_fbdot
-                    * (2.0_f64 * s69 * t196
-                        + 2.0_f64 * t195 * (p.yd * t156 - k[17] * t157))
+                    * (2.0_f64 * s73 * t147
+                        + 2.0_f64 * t146 * (p.yd * t106 - k[17] * t107))
                 - 0.5_f64 * theta_cbdot
-                    * (2.0_f64 * t194 * t199 + 2.0_f64 * t195 * t200
-                        + 2.0_f64 * t201 * t196)
+                    * (2.0_f64 * t145 * t150 + 2.0_f64 * t146 * t151
+                        + 2.0_f64 * t152 * t147)
                 - 0.5_f64 * theta_fbdot
-                    * (2.0_f64 * t194 * (t15 * (p.yd * t30 + t31 * k[17]))
-                        + 2.0_f64 * t195 * (p.yd * t32 - k[17] * t162)
-                        + 2.0_f64 * t196 * (p.yd * t52 - k[17] * t156))
+                    * (2.0_f64 * t145 * (t15 * (p.yd * t40 + t41 * k[17]))
+                        + 2.0_f64 * t146 * (p.yd * t42 - k[17] * t112)
+                        + 2.0_f64 * t147 * (p.yd * t121 - k[17] * t106))
                 - 0.5_f64 * y_cbdot
-                    * (t202 - 2.0_f64 * y_fb + k[18] * t35 + s93 + k[27] * t52)
+                    * (t153 - 2.0_f64 * y_fb + k[18] * t54 + s97 + k[27] * t121)
                 - 0.5_f64 * y_fbdot
-                    * (t203 + 2.0_f64 * y_fb + k[19] * t35 + s95 + k[29] * t52)
+                    * (t154 + 2.0_f64 * y_fb + k[19] * t54 + s99 + k[29] * t121)
                 - 0.5_f64 * z_cbdot
-                    * (t15 * (k[18] * t31 + k[27] * t30) + k[30] + t204 - 2.0_f64 * z_fb
-                        + s94)
+                    * (t15 * (k[18] * t41 + k[27] * t40) + k[30] + t155 - 2.0_f64 * z_fb
+                        + s98)
                 - 0.5_f64 * z_fbdot
-                    * (t15 * (k[19] * t31 + k[29] * t30) + k[31] + t205 + 2.0_f64 * z_fb
-                        + s96));
-        let t207 = p.ys * t93;
-        let t208 = t207 + s53 + s81;
-        let t209 = -(t21 * t23 * t41 * k[15]);
-        let t210 = -t20 * t28 * t42 - t23 * t41;
-        let t211 = t42 * t23 - t20 * t28 * t41;
-        let t212 = -(k[15] * t211);
-        let t213 = t28 * t41 - t20 * t42 * t23;
-        let t214 = -(k[15] * t213);
-        let t215 = phi_cbdot * (t152 + s63) + phi_rbdot * (p.ys * t42 * t21 * t23 + t209)
-            + psi_cbdot * (t155 + s61) + psi_rbdot * (p.ys * t210 + t212) + t161
-            + theta_rbdot * (p.ys * t43 + t214);
-        let t216 = p.ys * t46 + s84 + s97;
-        let t217 = -(t28 * t21 * t41 * k[15]);
-        let t218 = -(k[15] * t43);
-        let t219 = -(k[15] * t210);
-        let t220 = phi_cbdot * (t166 + s65) + phi_rbdot * (p.ys * t28 * t42 * t21 + t217)
-            + psi_cbdot * s81 + psi_rbdot * (t207 + t218) + t170
-            + theta_rbdot * (p.ys * t91 + t219) + s57;
-        let t221 = k[25] + p.ys * t42 * t21 + s86 + s98;
-        let t222 = t20 * t41 * k[15];
-        let t223 = t42 * t21 * k[15];
-        let t224 = phi_cbdot * (t174 + s68) + phi_rbdot * (t222 - p.ys * t20 * t42)
-            + t177 + theta_rbdot * (p.ys * t21 * t41 + t223) + s60;
-        let t225 = -(p.ys * t93);
-        let t226 = t225 + s53 + s83;
-        let t227 = phi_cbdot * (t182 + s63) + phi_rbdot * (t209 - p.ys * t42 * t21 * t23)
-            + psi_cbdot * (t183 + s61) + psi_rbdot * (t212 - p.ys * t210) + t184
-            + theta_rbdot * (t214 - p.ys * t43);
-        let t228 = s85 - p.ys * t46 + s97;
-        let t229 = phi_cbdot * (t187 + s65) + phi_rbdot * (t217 - p.ys * t28 * t42 * t21)
-            + psi_cbdot * s83 + psi_rbdot * (t225 + t218) + t188
-            + theta_rbdot * (t219 - p.ys * t91) + s57;
-        let t230 = k[25] - p.ys * t42 * t21 + s87 + s98;
-        let t231 = phi_cbdot * (t191 + s68) + phi_rbdot * (p.ys * t20 * t42 + t222)
-            + t192 + theta_rbdot * (t223 - p.ys * t21 * t41) + s60;
-        let t232 = p.lb + s90 + s78;
-        let t233 = t21 * (p.yd * t42 - t41 * k[17]) + k[25] + s51 + s92;
-        let t234 = p.yd * t46 + s52 + s91 - k[17] * t91;
-        let t235 = t232.powi(2) + t233.powi(2) + t234.powi(2);
-        let t236 = 1.0_f64 / t235.sqrt();
-        let t237 = t236
+                    * (t15 * (k[19] * t41 + k[29] * t40) + k[31] + t156 + 2.0_f64 * z_fb
+                        + s100));
+        let t158 = p.ys * t69;
+        let t159 = t158 + s57 + s85;
+        let t160 = -(t21 * t23 * t47 * k[15]);
+        let t161 = -t20 * t28 * t48 - t23 * t47;
+        let t162 = t48 * t23 - t20 * t28 * t47;
+        let t163 = -(k[15] * t162);
+        let t164 = t28 * t47 - t20 * t48 * t23;
+        let t165 = -(k[15] * t164);
+        let t166 = phi_cbdot * (t102 + s67) + phi_rbdot * (p.ys * t48 * t21 * t23 + t160)
+            + psi_cbdot * (t105 + s65) + psi_rbdot * (p.ys * t161 + t163) + t111
+            + theta_rbdot * (p.ys * t49 + t165);
+        let t167 = p.ys * t67 + s88 + s101;
+        let t168 = -(t28 * t21 * t47 * k[15]);
+        let t169 = -(k[15] * t49);
+        let t170 = t20 * t28 * t47 - t48 * t23;
+        let t171 = -(k[15] * t161);
+        let t172 = phi_cbdot * (t116 + s69) + phi_rbdot * (p.ys * t28 * t48 * t21 + t168)
+            + psi_cbdot * s85 + psi_rbdot * (t158 + t169) + t120
+            + theta_rbdot * (p.ys * t170 + t171) + s61;
+        let t173 = k[25] + p.ys * t48 * t21 + s90 + s102;
+        let t174 = t20 * t47 * k[15];
+        let t175 = t48 * t21 * k[15];
+        let t176 = phi_cbdot * (t125 + s72) + phi_rbdot * (t174 - p.ys * t20 * t48)
+            + t128 + theta_rbdot * (p.ys * t21 * t47 + t175) + s64;
+        let t177 = -(p.ys * t69);
+        let t178 = t177 + s57 + s87;
+        let t179 = phi_cbdot * (t133 + s67) + phi_rbdot * (t160 - p.ys * t48 * t21 * t23)
+            + psi_cbdot * (t134 + s65) + psi_rbdot * (t163 - p.ys * t161) + t135
+            + theta_rbdot * (t165 - p.ys * t49);
+        let t180 = s89 - p.ys * t67 + s101;
+        let t181 = phi_cbdot * (t138 + s69) + phi_rbdot * (t168 - p.ys * t28 * t48 * t21)
+            + psi_cbdot * s87 + psi_rbdot * (t177 + t169) + t139
+            + theta_rbdot * (t171 - p.ys * t170) + s61;
+        let t182 = k[25] - p.ys * t48 * t21 + s91 + s102;
+        let t183 = phi_cbdot * (t142 + s72) + phi_rbdot * (p.ys * t20 * t48 + t174)
+            + t143 + theta_rbdot * (t175 - p.ys * t21 * t47) + s64;
+        let t184 = p.lb + s94 + s82;
+        let t185 = t21 * (p.yd * t48 - t47 * k[17]) + k[25] + s55 + s96;
+        let t186 = p.yd * t67 + s56 + s95 - k[17] * t170;
+        let t187 = t184.powi(2) + t185.powi(2) + t186.powi(2);
+        let t188 = 1.0_f64 / t187.sqrt();
+        let t189 = t188
             * (-0.5_f64 * phi_cbdot
-                * (2.0_f64 * t232 * (p.lb * t130 * t134 + s73)
-                    + 2.0_f64 * t233 * (p.lb * t135 + s72)
-                    + 2.0_f64 * (p.lb * t130 * t131 + s74) * t234)
+                * (2.0_f64 * t184 * (p.lb * t80 * t84 + s77)
+                    + 2.0_f64 * t185 * (p.lb * t85 + s76)
+                    + 2.0_f64 * (p.lb * t80 * t81 + s78) * t186)
                 - 0.5_f64 * phi_rbdot
-                    * (2.0_f64 * t232 * (t21 * (t23 * (p.yd * t42 - t41 * k[17])))
-                        + 2.0_f64 * t233 * (t20 * (t41 * k[17] - p.yd * t42))
-                        + 2.0_f64 * (t28 * (t21 * (p.yd * t42 - t41 * k[17]))) * t234)
+                    * (2.0_f64 * t184 * (t21 * (t23 * (p.yd * t48 - t47 * k[17])))
+                        + 2.0_f64 * t185 * (t20 * (t47 * k[17] - p.yd * t48))
+                        + 2.0_f64 * (t28 * (t21 * (p.yd * t48 - t47 * k[17]))) * t186)
                 - 0.5_f64 * psi_cbdot
-                    * (2.0_f64 * s90 * t234 + 2.0_f64 * t232 * (t138 + s75))
+                    * (2.0_f64 * s94 * t186 + 2.0_f64 * t184 * (t88 + s79))
                 - 0.5_f64 * psi_rbdot
-                    * (2.0_f64 * s78 * t234
-                        + 2.0_f64 * t232 * (p.yd * t210 - k[17] * t211))
+                    * (2.0_f64 * s82 * t186
+                        + 2.0_f64 * t184 * (p.yd * t161 - k[17] * t162))
                 - 0.5_f64 * theta_cbdot
-                    * (2.0_f64 * t232 * t200 + 2.0_f64 * t233 * t199
-                        + 2.0_f64 * t201 * t234)
+                    * (2.0_f64 * t184 * t151 + 2.0_f64 * t185 * t150
+                        + 2.0_f64 * t152 * t186)
                 - 0.5_f64 * theta_rbdot
-                    * (2.0_f64 * t232 * (p.yd * t43 - k[17] * t213)
-                        + 2.0_f64 * t233 * (t21 * (p.yd * t41 + t42 * k[17]))
-                        + 2.0_f64 * t234 * (p.yd * t91 - k[17] * t210))
+                    * (2.0_f64 * t184 * (p.yd * t49 - k[17] * t164)
+                        + 2.0_f64 * t185 * (t21 * (p.yd * t47 + t48 * k[17]))
+                        + 2.0_f64 * t186 * (p.yd * t170 - k[17] * t161))
                 - 0.5_f64 * y_cbdot
-                    * (t203 - 2.0_f64 * y_rb + k[18] * t46 + s93 + k[27] * t91)
+                    * (t154 - 2.0_f64 * y_rb + k[18] * t67 + s97 + k[27] * t170)
                 - 0.5_f64 * y_rbdot
-                    * (t202 + 2.0_f64 * y_rb + k[19] * t46 + s95 + k[29] * t91)
+                    * (t153 + 2.0_f64 * y_rb + k[19] * t67 + s99 + k[29] * t170)
                 - 0.5_f64 * z_cbdot
-                    * (t21 * (k[18] * t42 + k[27] * t41) + k[30] + t205 - 2.0_f64 * z_rb
-                        + s94)
+                    * (t21 * (k[18] * t48 + k[27] * t47) + k[30] + t156 - 2.0_f64 * z_rb
+                        + s98)
                 - 0.5_f64 * z_rbdot
-                    * (t21 * (k[19] * t42 + k[29] * t41) + k[31] + t204 + 2.0_f64 * z_rb
-                        + s96));
+                    * (t21 * (k[19] * t48 + k[29] * t47) + k[31] + t155 + 2.0_f64 * z_rb
+                        + s100));
         [
             ::runtime::TyreOutput {
                 radial_force: F_r_pf1,
@@ -10658,268 +9904,142 @@ impl Model4 {
         let t27 = 1.0_f64 / (t26.powi(2) * t16 + t18).sqrt();
         let t28 = psi_rb.sin();
         let t29 = 1.0_f64 / (t28.powi(2) * t22 + t24).sqrt();
-        let t30 = theta_fb.cos();
-        let t31 = theta_fb.sin();
-        let t32 = t14 * t17 * t30 + t26 * t31;
-        let t33 = -(p.hb * t32);
-        let t34 = p.a * t26 * t15;
-        let t35 = t14 * t26 * t31 + t17 * t30;
-        let t36 = -(p.b * t35);
-        let t37 = p.b * t35;
-        let t38 = -(p.a * t26 * t15);
-        let t39 = k[0] * t32;
-        let t40 = t15 * t30 * k[0];
-        let t41 = theta_rb.cos();
-        let t42 = theta_rb.sin();
-        let t43 = t20 * t23 * t41 + t28 * t42;
-        let t44 = -(p.hb * t43);
-        let t45 = p.a * t28 * t21;
-        let t46 = t20 * t28 * t42 + t23 * t41;
-        let t47 = -(p.b * t46);
-        let t48 = p.b * t46;
-        let t49 = -(p.a * t28 * t21);
-        let t50 = k[0] * t43;
-        let t51 = t21 * t41 * k[0];
+        let t30 = k[4] - z_fb;
+        let t31 = theta_fbdot * t15 * t17 - phi_fbdot * t26;
+        let t32 = k[4] - z_rb;
+        let t33 = theta_rbdot * t21 * t23 - phi_rbdot * t28;
+        let t34 = psi_fbdot - theta_fbdot * t14;
+        let t35 = k[5] - y_fb;
+        let t36 = p.B - y_fb;
+        let t37 = psi_rbdot - theta_rbdot * t20;
+        let t38 = k[5] - y_rb;
+        let t39 = p.B - y_rb;
+        let t40 = theta_fb.cos();
+        let t41 = theta_fb.sin();
+        let t42 = t14 * t17 * t40 + t26 * t41;
+        let t43 = -(p.hb * t42);
+        let t44 = -(p.hb * (t14 * t26 * t40 - t41 * t17));
+        let t45 = k[0] * t42;
+        let t46 = t15 * t40 * k[0];
+        let t47 = theta_rb.cos();
+        let t48 = theta_rb.sin();
+        let t49 = t20 * t23 * t47 + t28 * t48;
+        let t50 = -(p.hb * t49);
+        let t51 = -(p.hb * (t20 * t28 * t47 - t48 * t23));
+        let t52 = k[0] * t49;
+        let t53 = t21 * t47 * k[0];
         let s16 = t19 * (p.Vx * t14 + z_fbdot * t15 * t17);
         let s17 = t25 * (p.Vx * t20 + z_rbdot * t21 * t23);
         let s18 = t15 * (t27 * (y_fbdot * t17 - p.Vx * t26));
         let s19 = t21 * (t29 * (y_rbdot * t23 - p.Vx * t28));
-        let s20 = p.a * t15 * t17 + t33;
-        let s21 = t33 - p.a * t15 * t17;
-        let s22 = t34 + t36;
-        let s23 = t34 + t37;
-        let s24 = t38 + t36;
-        let s25 = t38 + t37;
-        let s26 = p.ag * t15 * t17 + t39;
-        let s27 = t39 - p.ag * t15 * t17;
-        let s28 = t40 - p.ag * t14;
-        let s29 = p.ag * t14 + t40;
-        let s30 = p.a * t21 * t23 + t44;
-        let s31 = t44 - p.a * t21 * t23;
-        let s32 = t45 + t47;
-        let s33 = t45 + t48;
-        let s34 = t49 + t47;
-        let s35 = t49 + t48;
-        let s36 = p.ag * t21 * t23 + t50;
-        let s37 = t50 - p.ag * t21 * t23;
-        let s38 = t51 - p.ag * t20;
-        let s39 = p.ag * t20 + t51;
-        let s40 = psi_fbdot * t14 * (p.B + y_fb) * t19 + s16;
-        let s41 = psi_fbdot * t14 * t19 * (k[4] + y_fb) + s16;
-        let s42 = psi_rbdot * t20 * (p.B + y_rb) * t25 + s17;
-        let s43 = psi_rbdot * t20 * t25 * (k[4] + y_rb) + s17;
-        let t52 = t14 * t26 * t30 - t31 * t17;
-        let t53 = p.hb * t52;
-        let t54 = t14 * t31 * t17 - t26 * t30;
+        let s20 = t15
+            * (t30
+                * (t27
+                    * (-t26 * (phi_fbdot * t17 + theta_fbdot * t26 * t15) - t17 * t31)));
+        let s21 = t21
+            * (t32
+                * (t29
+                    * (-t28 * (phi_rbdot * t23 + theta_rbdot * t28 * t21) - t23 * t33)));
+        let s22 = t19 * (t35 * (t15 * t17 * t31 - t14 * t34));
+        let s23 = t36 * (t19 * (t15 * t17 * t31 - t14 * t34));
+        let s24 = t25 * (t38 * (t21 * t23 * t33 - t20 * t37));
+        let s25 = t39 * (t25 * (t21 * t23 * t33 - t20 * t37));
+        let s26 = p.a * t15 * t17 + t43;
+        let s27 = t43 - p.a * t15 * t17;
+        let s28 = p.a * t26 * t15 + t44;
+        let s29 = t44 - p.a * t26 * t15;
+        let s30 = p.ag * t15 * t17 + t45;
+        let s31 = t45 - p.ag * t15 * t17;
+        let s32 = t46 - p.ag * t14;
+        let s33 = p.ag * t14 + t46;
+        let s34 = p.a * t21 * t23 + t50;
+        let s35 = t50 - p.a * t21 * t23;
+        let s36 = p.a * t28 * t21 + t51;
+        let s37 = t51 - p.a * t28 * t21;
+        let s38 = p.ag * t21 * t23 + t52;
+        let s39 = t52 - p.ag * t21 * t23;
+        let s40 = t53 - p.ag * t20;
+        let s41 = p.ag * t20 + t53;
+        let s42 = s18 + s20;
+        let s43 = s19 + s21;
+        let s44 = s16 + s22;
+        let s45 = s16 + s23;
+        let s46 = s17 + s24;
+        let s47 = s17 + s25;
+        let t54 = t14 * t26 * t41 + t17 * t40;
         let t55 = -(p.b * t54);
-        let t56 = t55 + s20;
-        let t57 = -(p.hb * t52);
-        let t58 = k[5] - z_fb;
-        let t59 = t26 * t15 * t58;
-        let t60 = -(t15 * t17 * t58);
-        let t61 = p.b * t54;
-        let t62 = t61 + s20;
-        let t63 = t55 + s21;
-        let t64 = t61 + s21;
-        let t65 = -(p.B * t31 * t15);
-        let t66 = t65 + s28;
-        let t67 = k[4] - y_fb;
-        let t68 = -(t26 * t67);
-        let t69 = -(p.B * t54);
-        let t70 = t69 + s26;
-        let t71 = t14 * t67;
-        let t72 = t15 * t17 * t67;
-        let t73 = p.B * t31 * t15;
-        let t74 = t73 + s28;
-        let t75 = p.B - y_fb;
-        let t76 = -(t26 * t75);
-        let t77 = p.B * t54;
-        let t78 = t77 + s26;
-        let t79 = t14 * t75;
-        let t80 = t15 * t17 * t75;
-        let t81 = t65 + s29;
-        let t82 = t69 + s27;
-        let t83 = t73 + s29;
-        let t84 = t77 + s27;
-        let t85 = t15 * t30 * k[2];
-        let t86 = t65 + t85;
-        let t87 = k[2] * t32;
-        let t88 = t69 + t87;
-        let t89 = t73 + t85;
-        let t90 = t77 + t87;
-        let t91 = t20 * t28 * t41 - t42 * t23;
-        let t92 = p.hb * t91;
-        let t93 = t20 * t42 * t23 - t28 * t41;
-        let t94 = -(p.b * t93);
-        let t95 = t94 + s30;
-        let t96 = -(p.hb * t91);
-        let t97 = k[5] - z_rb;
-        let t98 = t28 * t21 * t97;
-        let t99 = -(t21 * t23 * t97);
-        let t100 = p.b * t93;
-        let t101 = t100 + s30;
-        let t102 = t94 + s31;
-        let t103 = t100 + s31;
-        let t104 = -(p.B * t42 * t21);
-        let t105 = t104 + s38;
-        let t106 = k[4] - y_rb;
-        let t107 = -(t28 * t106);
-        let t108 = -(p.B * t93);
-        let t109 = t108 + s36;
-        let t110 = t20 * t106;
-        let t111 = t21 * t23 * t106;
-        let t112 = p.B * t42 * t21;
-        let t113 = t112 + s38;
-        let t114 = p.B - y_rb;
-        let t115 = -(t28 * t114);
-        let t116 = p.B * t93;
-        let t117 = t116 + s36;
-        let t118 = t20 * t114;
-        let t119 = t21 * t23 * t114;
-        let t120 = t104 + s39;
-        let t121 = t108 + s37;
-        let t122 = t112 + s39;
-        let t123 = t116 + s37;
-        let t124 = t21 * t41 * k[2];
-        let t125 = t104 + t124;
-        let t126 = k[2] * t43;
-        let t127 = t108 + t126;
-        let t128 = t112 + t124;
-        let t129 = t116 + t126;
+        let t56 = t14 * t41 * t17 - t26 * t40;
+        let t57 = -(p.b * t56);
+        let t58 = p.b * t54;
+        let t59 = p.b * t56;
+        let t60 = phi_fbdot * t17 + theta_fbdot * t26 * t15;
+        let t61 = -(p.B * t41 * t15);
+        let t62 = -(p.B * t56);
+        let t63 = p.B * t41 * t15;
+        let t64 = p.B * t56;
+        let t65 = t15 * t40 * k[2];
+        let t66 = k[2] * t42;
+        let t67 = t20 * t28 * t48 + t23 * t47;
+        let t68 = -(p.b * t67);
+        let t69 = t20 * t48 * t23 - t28 * t47;
+        let t70 = -(p.b * t69);
+        let t71 = p.b * t67;
+        let t72 = p.b * t69;
+        let t73 = phi_rbdot * t23 + theta_rbdot * t28 * t21;
+        let t74 = -(p.B * t48 * t21);
+        let t75 = -(p.B * t69);
+        let t76 = p.B * t48 * t21;
+        let t77 = p.B * t69;
+        let t78 = t21 * t47 * k[2];
+        let t79 = k[2] * t49;
         let F_r_pf1 = d.F0_p + p.cp * dSdot_pf1 + dS_pf1 * p.kp;
-        let V_s_pf1 = psi_fbdot * (t15 * (t27 * (t17 * t56 - t26 * (t53 + s25))))
-            + theta_fbdot
-                * (t15
-                    * (t27
-                        * (t17 * (t60 - t14 * t56) - t26 * (t14 * (t57 + s22) + t59))))
-            + s18;
+        let V_s_pf1 = s42
+            + t34 * (t15 * (t27 * (t26 * (t55 + s28) + t17 * (t57 + s26))));
         let F_r_pf2 = d.F0_p + p.cp * dSdot_pf2 + dS_pf2 * p.kp;
-        let V_s_pf2 = psi_fbdot * (t15 * (t27 * (t17 * t62 - t26 * (t53 + s24))))
-            + theta_fbdot
-                * (t15
-                    * (t27
-                        * (t17 * (t60 - t14 * t62) - t26 * (t14 * (t57 + s23) + t59))))
-            + s18;
+        let V_s_pf2 = s42
+            + t34 * (t15 * (t27 * (t26 * (t58 + s28) + t17 * (t59 + s26))));
         let F_r_pf3 = d.F0_p + p.cp * dSdot_pf3 + dS_pf3 * p.kp;
-        let V_s_pf3 = psi_fbdot * (t15 * (t27 * (t17 * t63 - t26 * (t53 + s23))))
-            + theta_fbdot
-                * (t15
-                    * (t27
-                        * (t17 * (t60 - t14 * t63) - t26 * (t14 * (t57 + s24) + t59))))
-            + s18;
+        let V_s_pf3 = s42
+            + t34 * (t15 * (t27 * (t26 * (t55 + s29) + t17 * (t57 + s27))));
         let F_r_pf4 = d.F0_p + p.cp * dSdot_pf4 + dS_pf4 * p.kp;
-        let V_s_pf4 = psi_fbdot * (t15 * (t27 * (t17 * t64 - t26 * (t53 + s22))))
-            + theta_fbdot
-                * (t15
-                    * (t27
-                        * (t17 * (t60 - t14 * t64) - t26 * (t14 * (t57 + s25) + t59))))
-            + s18;
+        let V_s_pf4 = s42
+            + t34 * (t15 * (t27 * (t26 * (t58 + s29) + t17 * (t59 + s27))));
         let F_r_qf1 = d.F0_q + p.cq * dSdot_qf1 + dS_qf1 * p.kq;
-        let V_s_qf1 = phi_fbdot * (t17 * (t19 * (t14 * t66 + t15 * (t68 - t17 * t70))))
-            + theta_fbdot
-                * (t19
-                    * (t14 * (t71 + t26 * t15 * t66)
-                        + t15 * t17 * (t72 - t26 * t15 * t70))) + s40;
+        let V_s_qf1 = s44 + t60 * (t19 * (t14 * (t61 + s32) - t15 * t17 * (t62 + s30)));
         let F_r_qf2 = d.F0_q + p.cq * dSdot_qf2 + dS_qf2 * p.kq;
-        let V_s_qf2 = phi_fbdot * (t17 * (t19 * (t14 * t74 + t15 * (t76 - t17 * t78))))
-            + theta_fbdot
-                * (t19
-                    * (t14 * (t79 + t26 * t15 * t74)
-                        + t15 * t17 * (t80 - t26 * t15 * t78))) + s41;
+        let V_s_qf2 = s45 + t60 * (t19 * (t14 * (t63 + s32) - t15 * t17 * (t64 + s30)));
         let F_r_qf3 = d.F0_q + p.cq * dSdot_qf3 + dS_qf3 * p.kq;
-        let V_s_qf3 = phi_fbdot * (t17 * (t19 * (t14 * t81 + t15 * (t68 - t17 * t82))))
-            + theta_fbdot
-                * (t19
-                    * (t14 * (t71 + t26 * t15 * t81)
-                        + t15 * t17 * (t72 - t26 * t15 * t82))) + s40;
+        let V_s_qf3 = s44 + t60 * (t19 * (t14 * (t61 + s33) - t15 * t17 * (t62 + s31)));
         let F_r_qf4 = d.F0_q + p.cq * dSdot_qf4 + dS_qf4 * p.kq;
-        let V_s_qf4 = phi_fbdot * (t17 * (t19 * (t14 * t83 + t15 * (t76 - t17 * t84))))
-            + theta_fbdot
-                * (t19
-                    * (t14 * (t79 + t26 * t15 * t83)
-                        + t15 * t17 * (t80 - t26 * t15 * t84))) + s41;
+        let V_s_qf4 = s45 + t60 * (t19 * (t14 * (t63 + s33) - t15 * t17 * (t64 + s31)));
         let F_r_rf1 = d.F0_r + p.cr * dSdot_rf1 + dS_rf1 * p.kr;
-        let V_s_rf1 = phi_fbdot * (t17 * (t19 * (t14 * t86 + t15 * (t68 - t17 * t88))))
-            + theta_fbdot
-                * (t19
-                    * (t14 * (t71 + t26 * t15 * t86)
-                        + t15 * t17 * (t72 - t26 * t15 * t88))) + s40;
+        let V_s_rf1 = s44 + t60 * (t19 * (t14 * (t61 + t65) - t15 * t17 * (t62 + t66)));
         let F_r_rf2 = d.F0_r + p.cr * dSdot_rf2 + dS_rf2 * p.kr;
-        let V_s_rf2 = phi_fbdot * (t17 * (t19 * (t14 * t89 + t15 * (t76 - t17 * t90))))
-            + theta_fbdot
-                * (t19
-                    * (t14 * (t79 + t26 * t15 * t89)
-                        + t15 * t17 * (t80 - t26 * t15 * t90))) + s41;
+        let V_s_rf2 = s45 + t60 * (t19 * (t14 * (t63 + t65) - t15 * t17 * (t64 + t66)));
         let F_r_pb1 = d.F0_p + p.cp * dSdot_pb1 + dS_pb1 * p.kp;
-        let V_s_pb1 = psi_rbdot * (t21 * (t29 * (t23 * t95 - t28 * (t92 + s35))))
-            + theta_rbdot
-                * (t21
-                    * (t29
-                        * (t23 * (t99 - t20 * t95) - t28 * (t20 * (t96 + s32) + t98))))
-            + s19;
+        let V_s_pb1 = s43
+            + t37 * (t21 * (t29 * (t28 * (t68 + s36) + t23 * (t70 + s34))));
         let F_r_pb2 = d.F0_p + p.cp * dSdot_pb2 + dS_pb2 * p.kp;
-        let V_s_pb2 = psi_rbdot * (t21 * (t29 * (t23 * t101 - t28 * (t92 + s34))))
-            + theta_rbdot
-                * (t21
-                    * (t29
-                        * (t23 * (t99 - t20 * t101) - t28 * (t20 * (t96 + s33) + t98))))
-            + s19;
+        let V_s_pb2 = s43
+            + t37 * (t21 * (t29 * (t28 * (t71 + s36) + t23 * (t72 + s34))));
         let F_r_pb3 = d.F0_p + p.cp * dSdot_pb3 + dS_pb3 * p.kp;
-        let V_s_pb3 = psi_rbdot * (t21 * (t29 * (t23 * t102 - t28 * (t92 + s33))))
-            + theta_rbdot
-                * (t21
-                    * (t29
-                        * (t23 * (t99 - t20 * t102) - t28 * (t20 * (t96 + s34) + t98))))
-            + s19;
+        let V_s_pb3 = s43
+            + t37 * (t21 * (t29 * (t28 * (t68 + s37) + t23 * (t70 + s35))));
         let F_r_pb4 = d.F0_p + p.cp * dSdot_pb4 + dS_pb4 * p.kp;
-        let V_s_pb4 = psi_rbdot * (t21 * (t29 * (t23 * t103 - t28 * (t92 + s32))))
-            + theta_rbdot
-                * (t21
-                    * (t29
-                        * (t23 * (t99 - t20 * t103) - t28 * (t20 * (t96 + s35) + t98))))
-            + s19;
+        let V_s_pb4 = s43
+            + t37 * (t21 * (t29 * (t28 * (t71 + s37) + t23 * (t72 + s35))));
         let F_r_qb1 = d.F0_q + p.cq * dSdot_qb1 + dS_qb1 * p.kq;
-        let V_s_qb1 = phi_rbdot
-            * (t23 * (t25 * (t20 * t105 + t21 * (t107 - t23 * t109))))
-            + theta_rbdot
-                * (t25
-                    * (t20 * (t110 + t28 * t21 * t105)
-                        + t21 * t23 * (t111 - t28 * t21 * t109))) + s42;
+        let V_s_qb1 = s46 + t73 * (t25 * (t20 * (t74 + s40) - t21 * t23 * (t75 + s38)));
         let F_r_qb2 = d.F0_q + p.cq * dSdot_qb2 + dS_qb2 * p.kq;
-        let V_s_qb2 = phi_rbdot
-            * (t23 * (t25 * (t20 * t113 + t21 * (t115 - t23 * t117))))
-            + theta_rbdot
-                * (t25
-                    * (t20 * (t118 + t28 * t21 * t113)
-                        + t21 * t23 * (t119 - t28 * t21 * t117))) + s43;
+        let V_s_qb2 = s47 + t73 * (t25 * (t20 * (t76 + s40) - t21 * t23 * (t77 + s38)));
         let F_r_qb3 = d.F0_q + p.cq * dSdot_qb3 + dS_qb3 * p.kq;
-        let V_s_qb3 = phi_rbdot
-            * (t23 * (t25 * (t20 * t120 + t21 * (t107 - t23 * t121))))
-            + theta_rbdot
-                * (t25
-                    * (t20 * (t110 + t28 * t21 * t120)
-                        + t21 * t23 * (t111 - t28 * t21 * t121))) + s42;
+        let V_s_qb3 = s46 + t73 * (t25 * (t20 * (t74 + s41) - t21 * t23 * (t75 + s39)));
         let F_r_qb4 = d.F0_q + p.cq * dSdot_qb4 + dS_qb4 * p.kq;
-        let V_s_qb4 = phi_rbdot
-            * (t23 * (t25 * (t20 * t122 + t21 * (t115 - t23 * t123))))
-            + theta_rbdot
-                * (t25
-                    * (t20 * (t118 + t28 * t21 * t122)
-                        + t21 * t23 * (t119 - t28 * t21 * t123))) + s43;
+        let V_s_qb4 = s47 + t73 * (t25 * (t20 * (t76 + s41) - t21 * t23 * (t77 + s39)));
         let F_r_rb1 = d.F0_r + p.cr * dSdot_rb1 + dS_rb1 * p.kr;
-        let V_s_rb1 = phi_rbdot
-            * (t23 * (t25 * (t20 * t125 + t21 * (t107 - t23 * t127))))
-            + theta_rbdot
-                * (t25
-                    * (t20 * (t110 + t28 * t21 * t125)
-                        + t21 * t23 * (t111 - t28 * t21 * t127))) + s42;
+        let V_s_rb1 = s46 + t73 * (t25 * (t20 * (t74 + t78) - t21 * t23 * (t75 + t79)));
         let F_r_rb2 = d.F0_r + p.cr * dSdot_rb2 + dS_rb2 * p.kr;
-        let V_s_rb2 = phi_rbdot
-            * (t23 * (t25 * (t20 * t128 + t21 * (t115 - t23 * t129))))
-            + theta_rbdot
-                * (t25
-                    * (t20 * (t118 + t28 * t21 * t128)
-                        + t21 * t23 * (t119 - t28 * t21 * t129))) + s43;
+        let V_s_rb2 = s47 + t73 * (t25 * (t20 * (t76 + t78) - t21 * t23 * (t77 + t79)));
         let k_s_pf1 = k[7] * F_r_pf1 / (1.0_f64 + F_r_pf1.powi(2) * k[6]);
         let k_s_pf2 = k[7] * F_r_pf2 / (1.0_f64 + F_r_pf2.powi(2) * k[6]);
         let k_s_pf3 = k[7] * F_r_pf3 / (1.0_f64 + F_r_pf3.powi(2) * k[6]);
@@ -10960,319 +10080,321 @@ impl Model4 {
         let F_s_qb4 = -(V_s_qb4 * k_s_qb4 * k[12]);
         let F_s_rb1 = -(V_s_rb1 * k_s_rb1 * k[12]);
         let F_s_rb2 = -(V_s_rb2 * k_s_rb2 * k[12]);
-        let t130 = phi_cb.sin();
-        let t131 = psi_cb.sin();
-        let t132 = theta_cb.cos();
-        let t133 = theta_cb.sin();
-        let t134 = psi_cb.cos();
-        let t135 = phi_cb.cos();
-        let t136 = t130 * t134 * t132 + t131 * t133;
-        let t137 = k[13] * t136;
-        let t138 = p.lb * t131 * t135;
-        let t139 = -(p.lb * t131 * t135);
-        let t140 = t130 * t131 * t133 + t134 * t132;
-        let t141 = t133 * t134 - t130 * t131 * t132;
-        let t142 = k[13] * t141;
-        let t143 = t135 * t134 * t132 * k[13];
-        let t144 = t131 * t135 * t132 * k[13];
-        let t145 = -(t130 * t132 * k[13]);
-        let s44 = y_cb + k[13] * (t130 * t131 * t132 - t133 * t134);
-        let s45 = z_cb + t135 * t132 * k[13];
-        let s46 = p.lb * t135 * t134 + t137;
-        let s47 = t137 - p.lb * t135 * t134;
-        let s48 = p.yd * (t130 * t133 * t134 - t131 * t132) + k[14] * t136;
-        let s49 = -p.lb * t130 - z_fb;
-        let s50 = t138 - y_fb;
-        let s51 = p.lb * t130 - z_rb;
-        let s52 = t139 - y_rb;
-        let s53 = p.lb - k[15] * t43;
-        let s54 = k[16] - k[15] * t32;
-        let s55 = y_cb + p.yd * t140;
-        let s56 = y_cbdot - y_fbdot;
-        let s57 = y_cbdot - y_rbdot;
-        let s58 = p.yd * t133 * t135 + z_cb;
-        let s59 = z_cbdot - z_fbdot;
-        let s60 = z_cbdot - z_rbdot;
-        let s61 = t138 + t142;
-        let s62 = t143 - p.lb * t130 * t134;
-        let s63 = p.lb * t130 * t134 + t143;
-        let s64 = t139 + t142;
-        let s65 = p.lb * t130 * t131 + t144;
-        let s66 = t144 - p.lb * t130 * t131;
-        let s67 = t145 - p.lb * t135;
-        let s68 = p.lb * t135 + t145;
-        let s69 = p.yd * t54 - k[17] * t32;
-        let s70 = 2.0_f64 * y_cb + k[18] * t140;
-        let s71 = k[18] * t133 * t135 + 2.0_f64 * z_cb;
-        let s72 = t130 * (-p.yd * t133 - t132 * k[14]);
-        let s73 = t135 * (t134 * (p.yd * t133 + t132 * k[14]));
-        let s74 = t131 * (t135 * (p.yd * t133 + t132 * k[14]));
-        let s75 = p.yd * (-t130 * t131 * t133 - t134 * t132) + k[14] * t141;
-        let s76 = k[19] * t140 - 2.0_f64 * y_cb;
-        let s77 = k[19] * t133 * t135 - 2.0_f64 * z_cb;
-        let s78 = p.yd * t93 - k[17] * t43;
-        let t146 = t130 * t133 * t134 - t131 * t132;
-        let t147 = -(p.ys * t146);
-        let t148 = p.ys * t146;
-        let t149 = t130 * t131 * t132 - t133 * t134;
-        let s79 = p.lb * t135 * t134 + s48;
-        let s80 = t147 + s46;
-        let s81 = t147 + s47;
-        let s82 = t148 + s46;
-        let s83 = t148 + s47;
-        let s84 = s44 - p.ys * t140;
-        let s85 = p.ys * t140 + s44;
-        let s86 = s45 - p.ys * t133 * t135;
-        let s87 = p.ys * t133 * t135 + s45;
-        let s88 = s50 - k[15] * t52;
-        let s89 = s49 - t15 * t30 * k[15];
-        let s90 = s48 - p.lb * t135 * t134;
-        let s91 = s55 + k[14] * t149;
-        let s92 = s58 + t135 * t132 * k[14];
-        let s93 = s70 + k[20] * t149;
-        let s94 = s71 + k[20] * t135 * t132;
-        let s95 = s76 + k[21] * t149;
-        let s96 = s77 + k[21] * t135 * t132;
-        let s97 = s52 - k[15] * t91;
-        let s98 = s51 - t21 * t41 * k[15];
-        let t150 = p.ys * t54;
-        let t151 = t150 + s54 + s80;
-        let t152 = -(p.ys * t133 * t135 * t134);
-        let t153 = -(t15 * t17 * t30 * k[15]);
-        let t154 = -t130 * t131 * t133 - t134 * t132;
-        let t155 = -(p.ys * t154);
-        let t156 = -t14 * t26 * t31 - t17 * t30;
-        let t157 = t31 * t17 - t14 * t26 * t30;
-        let t158 = -(k[15] * t157);
-        let t159 = t131 * t132 - t130 * t133 * t134;
-        let t160 = k[13] * t159;
-        let t161 = theta_cbdot * (t160 - p.ys * t136);
-        let t162 = t26 * t30 - t14 * t31 * t17;
-        let t163 = -(k[15] * t162);
-        let t164 = phi_cbdot * (t152 + s62) + phi_fbdot * (p.ys * t31 * t15 * t17 + t153)
-            + psi_cbdot * (t155 + s64) + psi_fbdot * (p.ys * t156 + t158) + t161
-            + theta_fbdot * (p.ys * t32 + t163);
-        let t165 = p.ys * t35 + s84 + s88;
-        let t166 = -(p.ys * t131 * t133 * t135);
-        let t167 = -(t26 * t15 * t30 * k[15]);
-        let t168 = -(k[15] * t32);
-        let t169 = k[13] * t154;
-        let t170 = theta_cbdot * (t169 - p.ys * t149);
-        let t171 = -(k[15] * t156);
-        let t172 = phi_cbdot * (t166 + s66) + phi_fbdot * (p.ys * t26 * t31 * t15 + t167)
-            + psi_cbdot * s80 + psi_fbdot * (t150 + t168) + t170
-            + theta_fbdot * (p.ys * t52 + t171) + s56;
-        let t173 = k[25] + p.ys * t31 * t15 + s86 + s89;
-        let t174 = p.ys * t130 * t133;
-        let t175 = t14 * t30 * k[15];
-        let t176 = -(t133 * t135 * k[13]);
-        let t177 = theta_cbdot * (t176 - p.ys * t135 * t132);
-        let t178 = t31 * t15 * k[15];
-        let t179 = phi_cbdot * (t174 + s67) + phi_fbdot * (t175 - p.ys * t14 * t31)
-            + t177 + theta_fbdot * (p.ys * t15 * t30 + t178) + s59;
-        let t180 = -(p.ys * t54);
-        let t181 = t180 + s54 + s82;
-        let t182 = p.ys * t133 * t135 * t134;
-        let t183 = p.ys * t154;
-        let t184 = theta_cbdot * (p.ys * t136 + t160);
-        let t185 = phi_cbdot * (t182 + s62) + phi_fbdot * (t153 - p.ys * t31 * t15 * t17)
-            + psi_cbdot * (t183 + s64) + psi_fbdot * (t158 - p.ys * t156) + t184
-            + theta_fbdot * (t163 - p.ys * t32);
-        let t186 = s85 - p.ys * t35 + s88;
-        let t187 = p.ys * t131 * t133 * t135;
-        let t188 = theta_cbdot * (p.ys * t149 + t169);
-        let t189 = phi_cbdot * (t187 + s66) + phi_fbdot * (t167 - p.ys * t26 * t31 * t15)
-            + psi_cbdot * s82 + psi_fbdot * (t180 + t168) + t188
-            + theta_fbdot * (t171 - p.ys * t52) + s56;
-        let t190 = k[25] - p.ys * t31 * t15 + s87 + s89;
-        let t191 = -(p.ys * t130 * t133);
-        let t192 = theta_cbdot * (p.ys * t135 * t132 + t176);
-        let t193 = phi_cbdot * (t191 + s67) + phi_fbdot * (p.ys * t14 * t31 + t175)
-            + t192 + theta_fbdot * (t178 - p.ys * t15 * t30) + s59;
-        let t194 = t15 * (p.yd * t31 - t30 * k[17]) + k[25] + s49 + s92;
-        let t195 = k[16] + s79 + s69;
-        let t196 = p.yd * t35 + s50 + s91 - k[17] * t52;
-        let t197 = t194.powi(2) + t195.powi(2) + t196.powi(2);
-        let t198 = 1.0_f64 / t197.sqrt();
-        let t199 = t135 * (p.yd * t132 - t133 * k[14]);
-        let t200 = p.yd * t136 + k[14] * t159;
-        let t201 = p.yd * t149 + k[14] * t154;
-        let t202 = k[28] * t131 * t135;
-        let t203 = k[26] * t131 * t135;
-        let t204 = k[26] * t130;
-        let t205 = k[28] * t130;
-        let t206 = t198
+        let t80 = phi_cb.sin();
+        let t81 = psi_cb.sin();
+        let t82 = theta_cb.cos();
+        let t83 = theta_cb.sin();
+        let t84 = psi_cb.cos();
+        let t85 = phi_cb.cos();
+        let t86 = t80 * t84 * t82 + t81 * t83;
+        let t87 = k[13] * t86;
+        let t88 = p.lb * t81 * t85;
+        let t89 = -(p.lb * t81 * t85);
+        let t90 = t80 * t81 * t83 + t84 * t82;
+        let t91 = t83 * t84 - t80 * t81 * t82;
+        let t92 = k[13] * t91;
+        let t93 = t85 * t84 * t82 * k[13];
+        let t94 = t81 * t85 * t82 * k[13];
+        let t95 = -(t80 * t82 * k[13]);
+        let s48 = y_cb + k[13] * (t80 * t81 * t82 - t83 * t84);
+        let s49 = z_cb + t85 * t82 * k[13];
+        let s50 = p.lb * t85 * t84 + t87;
+        let s51 = t87 - p.lb * t85 * t84;
+        let s52 = p.yd * (t80 * t83 * t84 - t81 * t82) + k[14] * t86;
+        let s53 = -p.lb * t80 - z_fb;
+        let s54 = t88 - y_fb;
+        let s55 = p.lb * t80 - z_rb;
+        let s56 = t89 - y_rb;
+        let s57 = p.lb - k[15] * t49;
+        let s58 = k[16] - k[15] * t42;
+        let s59 = y_cb + p.yd * t90;
+        let s60 = y_cbdot - y_fbdot;
+        let s61 = y_cbdot - y_rbdot;
+        let s62 = p.yd * t83 * t85 + z_cb;
+        let s63 = z_cbdot - z_fbdot;
+        let s64 = z_cbdot - z_rbdot;
+        let s65 = t88 + t92;
+        let s66 = t93 - p.lb * t80 * t84;
+        let s67 = p.lb * t80 * t84 + t93;
+        let s68 = t89 + t92;
+        let s69 = p.lb * t80 * t81 + t94;
+        let s70 = t94 - p.lb * t80 * t81;
+        let s71 = t95 - p.lb * t85;
+        let s72 = p.lb * t85 + t95;
+        let s73 = p.yd * t56 - k[17] * t42;
+        let s74 = 2.0_f64 * y_cb + k[18] * t90;
+        let s75 = k[18] * t83 * t85 + 2.0_f64 * z_cb;
+        let s76 = t80 * (-p.yd * t83 - t82 * k[14]);
+        let s77 = t85 * (t84 * (p.yd * t83 + t82 * k[14]));
+        let s78 = t81 * (t85 * (p.yd * t83 + t82 * k[14]));
+        let s79 = p.yd * (-t80 * t81 * t83 - t84 * t82) + k[14] * t91;
+        let s80 = k[19] * t90 - 2.0_f64 * y_cb;
+        let s81 = k[19] * t83 * t85 - 2.0_f64 * z_cb;
+        let s82 = p.yd * t69 - k[17] * t49;
+        let t96 = t80 * t83 * t84 - t81 * t82;
+        let t97 = -(p.ys * t96);
+        let t98 = p.ys * t96;
+        let t99 = t80 * t81 * t82 - t83 * t84;
+        let s83 = p.lb * t85 * t84 + s52;
+        let s84 = t97 + s50;
+        let s85 = t97 + s51;
+        let s86 = t98 + s50;
+        let s87 = t98 + s51;
+        let s88 = s48 - p.ys * t90;
+        let s89 = p.ys * t90 + s48;
+        let s90 = s49 - p.ys * t83 * t85;
+        let s91 = p.ys * t83 * t85 + s49;
+        let s92 = s54 - k[15] * (t14 * t26 * t40 - t41 * t17);
+        let s93 = s53 - t15 * t40 * k[15];
+        let s94 = s52 - p.lb * t85 * t84;
+        let s95 = s59 + k[14] * t99;
+        let s96 = s62 + t85 * t82 * k[14];
+        let s97 = s74 + k[20] * t99;
+        let s98 = s75 + k[20] * t85 * t82;
+        let s99 = s80 + k[21] * t99;
+        let s100 = s81 + k[21] * t85 * t82;
+        let s101 = s56 - k[15] * (t20 * t28 * t47 - t48 * t23);
+        let s102 = s55 - t21 * t47 * k[15];
+        let t100 = p.ys * t56;
+        let t101 = t100 + s58 + s84;
+        let t102 = -(p.ys * t83 * t85 * t84);
+        let t103 = -(t15 * t17 * t40 * k[15]);
+        let t104 = -t80 * t81 * t83 - t84 * t82;
+        let t105 = -(p.ys * t104);
+        let t106 = -t14 * t26 * t41 - t17 * t40;
+        let t107 = t41 * t17 - t14 * t26 * t40;
+        let t108 = -(k[15] * t107);
+        let t109 = t81 * t82 - t80 * t83 * t84;
+        let t110 = k[13] * t109;
+        let t111 = theta_cbdot * (t110 - p.ys * t86);
+        let t112 = t26 * t40 - t14 * t41 * t17;
+        let t113 = -(k[15] * t112);
+        let t114 = phi_cbdot * (t102 + s66) + phi_fbdot * (p.ys * t41 * t15 * t17 + t103)
+            + psi_cbdot * (t105 + s68) + psi_fbdot * (p.ys * t106 + t108) + t111
+            + theta_fbdot * (p.ys * t42 + t113);
+        let t115 = p.ys * t54 + s88 + s92;
+        let t116 = -(p.ys * t81 * t83 * t85);
+        let t117 = -(t26 * t15 * t40 * k[15]);
+        let t118 = -(k[15] * t42);
+        let t119 = k[13] * t104;
+        let t120 = theta_cbdot * (t119 - p.ys * t99);
+        let t121 = t14 * t26 * t40 - t41 * t17;
+        let t122 = -(k[15] * t106);
+        let t123 = phi_cbdot * (t116 + s70) + phi_fbdot * (p.ys * t26 * t41 * t15 + t117)
+            + psi_cbdot * s84 + psi_fbdot * (t100 + t118) + t120
+            + theta_fbdot * (p.ys * t121 + t122) + s60;
+        let t124 = k[25] + p.ys * t41 * t15 + s90 + s93;
+        let t125 = p.ys * t80 * t83;
+        let t126 = t14 * t40 * k[15];
+        let t127 = -(t83 * t85 * k[13]);
+        let t128 = theta_cbdot * (t127 - p.ys * t85 * t82);
+        let t129 = t41 * t15 * k[15];
+        let t130 = phi_cbdot * (t125 + s71) + phi_fbdot * (t126 - p.ys * t14 * t41)
+            + t128 + theta_fbdot * (p.ys * t15 * t40 + t129) + s63;
+        let t131 = -(p.ys * t56);
+        let t132 = t131 + s58 + s86;
+        let t133 = p.ys * t83 * t85 * t84;
+        let t134 = p.ys * t104;
+        let t135 = theta_cbdot * (p.ys * t86 + t110);
+        let t136 = phi_cbdot * (t133 + s66) + phi_fbdot * (t103 - p.ys * t41 * t15 * t17)
+            + psi_cbdot * (t134 + s68) + psi_fbdot * (t108 - p.ys * t106) + t135
+            + theta_fbdot * (t113 - p.ys * t42);
+        let t137 = s89 - p.ys * t54 + s92;
+        let t138 = p.ys * t81 * t83 * t85;
+        let t139 = theta_cbdot * (p.ys * t99 + t119);
+        let t140 = phi_cbdot * (t138 + s70) + phi_fbdot * (t117 - p.ys * t26 * t41 * t15)
+            + psi_cbdot * s86 + psi_fbdot * (t131 + t118) + t139
+            + theta_fbdot * (t122 - p.ys * t121) + s60;
+        let t141 = k[25] - p.ys * t41 * t15 + s91 + s93;
+        let t142 = -(p.ys * t80 * t83);
+        let t143 = theta_cbdot * (p.ys * t85 * t82 + t127);
+        let t144 = phi_cbdot * (t142 + s71) + phi_fbdot * (p.ys * t14 * t41 + t126)
+            + t143 + theta_fbdot * (t129 - p.ys * t15 * t40) + s63;
+        let t145 = t15 * (p.yd * t41 - t40 * k[17]) + k[25] + s53 + s96;
+        let t146 = k[16] + s83 + s73;
+        let t147 = p.yd * t54 + s54 + s95 - k[17] * t121;
+        let t148 = t145.powi(2) + t146.powi(2) + t147.powi(2);
+        let t149 = 1.0_f64 / t148.sqrt();
+        let t150 = t85 * (p.yd * t82 - t83 * k[14]);
+        let t151 = p.yd * t86 + k[14] * t109;
+        let t152 = p.yd * t99 + k[14] * t104;
+        let t153 = k[28] * t81 * t85;
+        let t154 = k[26] * t81 * t85;
+        let t155 = k[26] * t80;
+        let t156 = k[28] * t80;
+        let t157 = t149
             * (-0.5_f64 * phi_cbdot
-                * (2.0_f64 * t194 * (s72 - p.lb * t135)
-                    + 2.0_f64 * t195 * (s73 - p.lb * t130 * t134)
-                    + 2.0_f64 * (s74 - p.lb * t130 * t131) * t196)
+                * (2.0_f64 * t145 * (s76 - p.lb * t85)
+                    + 2.0_f64 * t146 * (s77 - p.lb * t80 * t84)
+                    + 2.0_f64 * (s78 - p.lb * t80 * t81) * t147)
                 - 0.5_f64 * phi_fbdot
-                    * (2.0_f64 * t194 * (t14 * (t30 * k[17] - p.yd * t31))
-                        + 2.0_f64 * t195 * (t15 * (t17 * (p.yd * t31 - t30 * k[17])))
-                        + 2.0_f64 * (t26 * (t15 * (p.yd * t31 - t30 * k[17]))) * t196)
+                    * (2.0_f64 * t145 * (t14 * (t40 * k[17] - p.yd * t41))
+                        + 2.0_f64 * t146 * (t15 * (t17 * (p.yd * t41 - t40 * k[17])))
+                        + 2.0_f64 * (t26 * (t15 * (p.yd * t41 - t40 * k[17]))) * t147)
                 - 0.5_f64 * psi_cbdot
-                    * (2.0_f64 * s79 * t196 + 2.0_f64 * t195 * (t139 + s75))
+                    * (2.0_f64 * s83 * t147 + 2.0_f64 * t146 * (t89 + s79))
                 - 0.5_f64 * psi_fbdot
-                    * (2.0_f64 * s69 * t196
-                        + 2.0_f64 * t195 * (p.yd * t156 - k[17] * t157))
+                    * (2.0_f64 * s73 * t147
+                        + 2.0_f64 * t146 * (p.yd * t106 - k[17] * t107))
                 - 0.5_f64 * theta_cbdot
-                    * (2.0_f64 * t194 * t199 + 2.0_f64 * t195 * t200
-                        + 2.0_f64 * t201 * t196)
+                    * (2.0_f64 * t145 * t150 + 2.0_f64 * t146 * t151
+                        + 2.0_f64 * t152 * t147)
                 - 0.5_f64 * theta_fbdot
-                    * (2.0_f64 * t194 * (t15 * (p.yd * t30 + t31 * k[17]))
-                        + 2.0_f64 * t195 * (p.yd * t32 - k[17] * t162)
-                        + 2.0_f64 * t196 * (p.yd * t52 - k[17] * t156))
+                    * (2.0_f64 * t145 * (t15 * (p.yd * t40 + t41 * k[17]))
+                        + 2.0_f64 * t146 * (p.yd * t42 - k[17] * t112)
+                        + 2.0_f64 * t147 * (p.yd * t121 - k[17] * t106))
                 - 0.5_f64 * y_cbdot
-                    * (t202 - 2.0_f64 * y_fb + k[18] * t35 + s93 + k[27] * t52)
+                    * (t153 - 2.0_f64 * y_fb + k[18] * t54 + s97 + k[27] * t121)
                 - 0.5_f64 * y_fbdot
-                    * (t203 + 2.0_f64 * y_fb + k[19] * t35 + s95 + k[29] * t52)
+                    * (t154 + 2.0_f64 * y_fb + k[19] * t54 + s99 + k[29] * t121)
                 - 0.5_f64 * z_cbdot
-                    * (t15 * (k[18] * t31 + k[27] * t30) + k[30] + t204 - 2.0_f64 * z_fb
-                        + s94)
+                    * (t15 * (k[18] * t41 + k[27] * t40) + k[30] + t155 - 2.0_f64 * z_fb
+                        + s98)
                 - 0.5_f64 * z_fbdot
-                    * (t15 * (k[19] * t31 + k[29] * t30) + k[31] + t205 + 2.0_f64 * z_fb
-                        + s96));
-        let t207 = p.ys * t93;
-        let t208 = t207 + s53 + s81;
-        let t209 = -(t21 * t23 * t41 * k[15]);
-        let t210 = -t20 * t28 * t42 - t23 * t41;
-        let t211 = t42 * t23 - t20 * t28 * t41;
-        let t212 = -(k[15] * t211);
-        let t213 = t28 * t41 - t20 * t42 * t23;
-        let t214 = -(k[15] * t213);
-        let t215 = phi_cbdot * (t152 + s63) + phi_rbdot * (p.ys * t42 * t21 * t23 + t209)
-            + psi_cbdot * (t155 + s61) + psi_rbdot * (p.ys * t210 + t212) + t161
-            + theta_rbdot * (p.ys * t43 + t214);
-        let t216 = p.ys * t46 + s84 + s97;
-        let t217 = -(t28 * t21 * t41 * k[15]);
-        let t218 = -(k[15] * t43);
-        let t219 = -(k[15] * t210);
-        let t220 = phi_cbdot * (t166 + s65) + phi_rbdot * (p.ys * t28 * t42 * t21 + t217)
-            + psi_cbdot * s81 + psi_rbdot * (t207 + t218) + t170
-            + theta_rbdot * (p.ys * t91 + t219) + s57;
-        let t221 = k[25] + p.ys * t42 * t21 + s86 + s98;
-        let t222 = t20 * t41 * k[15];
-        let t223 = t42 * t21 * k[15];
-        let t224 = phi_cbdot * (t174 + s68) + phi_rbdot * (t222 - p.ys * t20 * t42)
-            + t177 + theta_rbdot * (p.ys * t21 * t41 + t223) + s60;
-        let t225 = -(p.ys * t93);
-        let t226 = t225 + s53 + s83;
-        let t227 = phi_cbdot * (t182 + s63) + phi_rbdot * (t209 - p.ys * t42 * t21 * t23)
-            + psi_cbdot * (t183 + s61) + psi_rbdot * (t212 - p.ys * t210) + t184
-            + theta_rbdot * (t214 - p.ys * t43);
-        let t228 = s85 - p.ys * t46 + s97;
-        let t229 = phi_cbdot * (t187 + s65) + phi_rbdot * (t217 - p.ys * t28 * t42 * t21)
-            + psi_cbdot * s83 + psi_rbdot * (t225 + t218) + t188
-            + theta_rbdot * (t219 - p.ys * t91) + s57;
-        let t230 = k[25] - p.ys * t42 * t21 + s87 + s98;
-        let t231 = phi_cbdot * (t191 + s68) + phi_rbdot * (p.ys * t20 * t42 + t222)
-            + t192 + theta_rbdot * (t223 - p.ys * t21 * t41) + s60;
-        let t232 = p.lb + s90 + s78;
-        let t233 = t21 * (p.yd * t42 - t41 * k[17]) + k[25] + s51 + s92;
-        let t234 = p.yd * t46 + s52 + s91 - k[17] * t91;
-        let t235 = t232.powi(2) + t233.powi(2) + t234.powi(2);
-        let t236 = 1.0_f64 / t235.sqrt();
-        let t237 = t236
+                    * (t15 * (k[19] * t41 + k[29] * t40) + k[31] + t156 + 2.0_f64 * z_fb
+                        + s100));
+        let t158 = p.ys * t69;
+        let t159 = t158 + s57 + s85;
+        let t160 = -(t21 * t23 * t47 * k[15]);
+        let t161 = -t20 * t28 * t48 - t23 * t47;
+        let t162 = t48 * t23 - t20 * t28 * t47;
+        let t163 = -(k[15] * t162);
+        let t164 = t28 * t47 - t20 * t48 * t23;
+        let t165 = -(k[15] * t164);
+        let t166 = phi_cbdot * (t102 + s67) + phi_rbdot * (p.ys * t48 * t21 * t23 + t160)
+            + psi_cbdot * (t105 + s65) + psi_rbdot * (p.ys * t161 + t163) + t111
+            + theta_rbdot * (p.ys * t49 + t165);
+        let t167 = p.ys * t67 + s88 + s101;
+        let t168 = -(t28 * t21 * t47 * k[15]);
+        let t169 = -(k[15] * t49);
+        let t170 = t20 * t28 * t47 - t48 * t23;
+        let t171 = -(k[15] * t161);
+        let t172 = phi_cbdot * (t116 + s69) + phi_rbdot * (p.ys * t28 * t48 * t21 + t168)
+            + psi_cbdot * s85 + psi_rbdot * (t158 + t169) + t120
+            + theta_rbdot * (p.ys * t170 + t171) + s61;
+        let t173 = k[25] + p.ys * t48 * t21 + s90 + s102;
+        let t174 = t20 * t47 * k[15];
+        let t175 = t48 * t21 * k[15];
+        let t176 = phi_cbdot * (t125 + s72) + phi_rbdot * (t174 - p.ys * t20 * t48)
+            + t128 + theta_rbdot * (p.ys * t21 * t47 + t175) + s64;
+        let t177 = -(p.ys * t69);
+        let t178 = t177 + s57 + s87;
+        let t179 = phi_cbdot * (t133 + s67) + phi_rbdot * (t160 - p.ys * t48 * t21 * t23)
+            + psi_cbdot * (t134 + s65) + psi_rbdot * (t163 - p.ys * t161) + t135
+            + theta_rbdot * (t165 - p.ys * t49);
+        let t180 = s89 - p.ys * t67 + s101;
+        let t181 = phi_cbdot * (t138 + s69) + phi_rbdot * (t168 - p.ys * t28 * t48 * t21)
+            + psi_cbdot * s87 + psi_rbdot * (t177 + t169) + t139
+            + theta_rbdot * (t171 - p.ys * t170) + s61;
+        let t182 = k[25] - p.ys * t48 * t21 + s91 + s102;
+        let t183 = phi_cbdot * (t142 + s72) + phi_rbdot * (p.ys * t20 * t48 + t174)
+            + t143 + theta_rbdot * (t175 - p.ys * t21 * t47) + s64;
+        let t184 = p.lb + s94 + s82;
+        let t185 = t21 * (p.yd * t48 - t47 * k[17]) + k[25] + s55 + s96;
+        let t186 = p.yd * t67 + s56 + s95 - k[17] * t170;
+        let t187 = t184.powi(2) + t185.powi(2) + t186.powi(2);
+        let t188 = 1.0_f64 / t187.sqrt();
+        let t189 = t188
             * (-0.5_f64 * phi_cbdot
-                * (2.0_f64 * t232 * (p.lb * t130 * t134 + s73)
-                    + 2.0_f64 * t233 * (p.lb * t135 + s72)
-                    + 2.0_f64 * (p.lb * t130 * t131 + s74) * t234)
+                * (2.0_f64 * t184 * (p.lb * t80 * t84 + s77)
+                    + 2.0_f64 * t185 * (p.lb * t85 + s76)
+                    + 2.0_f64 * (p.lb * t80 * t81 + s78) * t186)
                 - 0.5_f64 * phi_rbdot
-                    * (2.0_f64 * t232 * (t21 * (t23 * (p.yd * t42 - t41 * k[17])))
-                        + 2.0_f64 * t233 * (t20 * (t41 * k[17] - p.yd * t42))
-                        + 2.0_f64 * (t28 * (t21 * (p.yd * t42 - t41 * k[17]))) * t234)
+                    * (2.0_f64 * t184 * (t21 * (t23 * (p.yd * t48 - t47 * k[17])))
+                        + 2.0_f64 * t185 * (t20 * (t47 * k[17] - p.yd * t48))
+                        + 2.0_f64 * (t28 * (t21 * (p.yd * t48 - t47 * k[17]))) * t186)
                 - 0.5_f64 * psi_cbdot
-                    * (2.0_f64 * s90 * t234 + 2.0_f64 * t232 * (t138 + s75))
+                    * (2.0_f64 * s94 * t186 + 2.0_f64 * t184 * (t88 + s79))
                 - 0.5_f64 * psi_rbdot
-                    * (2.0_f64 * s78 * t234
-                        + 2.0_f64 * t232 * (p.yd * t210 - k[17] * t211))
+                    * (2.0_f64 * s82 * t186
+                        + 2.0_f64 * t184 * (p.yd * t161 - k[17] * t162))
                 - 0.5_f64 * theta_cbdot
-                    * (2.0_f64 * t232 * t200 + 2.0_f64 * t233 * t199
-                        + 2.0_f64 * t201 * t234)
+                    * (2.0_f64 * t184 * t151 + 2.0_f64 * t185 * t150
+                        + 2.0_f64 * t152 * t186)
                 - 0.5_f64 * theta_rbdot
-                    * (2.0_f64 * t232 * (p.yd * t43 - k[17] * t213)
-                        + 2.0_f64 * t233 * (t21 * (p.yd * t41 + t42 * k[17]))
-                        + 2.0_f64 * t234 * (p.yd * t91 - k[17] * t210))
+                    * (2.0_f64 * t184 * (p.yd * t49 - k[17] * t164)
+                        + 2.0_f64 * t185 * (t21 * (p.yd * t47 + t48 * k[17]))
+                        + 2.0_f64 * t186 * (p.yd * t170 - k[17] * t161))
                 - 0.5_f64 * y_cbdot
-                    * (t203 - 2.0_f64 * y_rb + k[18] * t46 + s93 + k[27] * t91)
+                    * (t154 - 2.0_f64 * y_rb + k[18] * t67 + s97 + k[27] * t170)
                 - 0.5_f64 * y_rbdot
-                    * (t202 + 2.0_f64 * y_rb + k[19] * t46 + s95 + k[29] * t91)
+                    * (t153 + 2.0_f64 * y_rb + k[19] * t67 + s99 + k[29] * t170)
                 - 0.5_f64 * z_cbdot
-                    * (t21 * (k[18] * t42 + k[27] * t41) + k[30] + t205 - 2.0_f64 * z_rb
-                        + s94)
+                    * (t21 * (k[18] * t48 + k[27] * t47) + k[30] + t156 - 2.0_f64 * z_rb
+                        + s98)
                 - 0.5_f64 * z_rbdot
-                    * (t21 * (k[19] * t42 + k[29] * t41) + k[31] + t204 + 2.0_f64 * z_rb
-                        + s96));
+                    * (t21 * (k[19] * t48 + k[29] * t47) + k[31] + t155 + 2.0_f64 * z_rb
+                        + s100));
         [
             ::runtime::ElementOutput {
-                deflection: t151,
-                rate: t164,
-                force: -(p.csx * t164 + p.ksx * t151),
+                deflection: t101,
+                rate: t114,
+                force: -(p.csx * t114 + p.ksx * t101),
             },
             ::runtime::ElementOutput {
-                deflection: t165,
+                deflection: t115,
+                rate: t123,
+                force: -(p.csy * t123 + p.ksy * t115),
+            },
+            ::runtime::ElementOutput {
+                deflection: t124,
+                rate: t130,
+                force: -(k[35] + p.csz * t130 + p.ksz * t124),
+            },
+            ::runtime::ElementOutput {
+                deflection: t132,
+                rate: t136,
+                force: -(p.csx * t136 + p.ksx * t132),
+            },
+            ::runtime::ElementOutput {
+                deflection: t137,
+                rate: t140,
+                force: -(p.csy * t140 + p.ksy * t137),
+            },
+            ::runtime::ElementOutput {
+                deflection: t141,
+                rate: t144,
+                force: -(k[35] + p.csz * t144 + p.ksz * t141),
+            },
+            ::runtime::ElementOutput {
+                deflection: k[40] - t148.sqrt(),
+                rate: t157,
+                force: p.cd * t157,
+            },
+            ::runtime::ElementOutput {
+                deflection: t159,
+                rate: t166,
+                force: -(p.csx * t166 + p.ksx * t159),
+            },
+            ::runtime::ElementOutput {
+                deflection: t167,
                 rate: t172,
-                force: -(p.csy * t172 + p.ksy * t165),
+                force: -(p.csy * t172 + p.ksy * t167),
             },
             ::runtime::ElementOutput {
                 deflection: t173,
+                rate: t176,
+                force: -(k[35] + p.csz * t176 + p.ksz * t173),
+            },
+            ::runtime::ElementOutput {
+                deflection: t178,
                 rate: t179,
-                force: -(k[35] + p.csz * t179 + p.ksz * t173),
+                force: -(p.csx * t179 + p.ksx * t178),
             },
             ::runtime::ElementOutput {
-                deflection: t181,
-                rate: t185,
-                force: -(p.csx * t185 + p.ksx * t181),
+                deflection: t180,
+                rate: t181,
+                force: -(p.csy * t181 + p.ksy * t180),
             },
             ::runtime::ElementOutput {
-                deflection: t186,
+                deflection: t182,
+                rate: t183,
+                force: -(k[35] + p.csz * t183 + p.ksz * t182),
+            },
+            ::runtime::ElementOutput {
+                deflection: k[40] - t187.sqrt(),
                 rate: t189,
-                force: -(p.csy * t189 + p.ksy * t186),
-            },
-            ::runtime::ElementOutput {
-                deflection: t190,
-                rate: t193,
-                force: -(k[35] + p.csz * t193 + p.ksz * t190),
-            },
-            ::runtime::ElementOutput {
-                deflection: k[40] - t197.sqrt(),
-                rate: t206,
-                force: p.cd * t206,
-            },
-            ::runtime::ElementOutput {
-                deflection: t208,
-                rate: t215,
-                force: -(p.csx * t215 + p.ksx * t208),
-            },
-            ::runtime::ElementOutput {
-                deflection: t216,
-                rate: t220,
-                force: -(p.csy * t220 + p.ksy * t216),
-            },
-            ::runtime::ElementOutput {
-                deflection: t221,
-                rate: t224,
-                force: -(k[35] + p.csz * t224 + p.ksz * t221),
-            },
-            ::runtime::ElementOutput {
-                deflection: t226,
-                rate: t227,
-                force: -(p.csx * t227 + p.ksx * t226),
-            },
-            ::runtime::ElementOutput {
-                deflection: t228,
-                rate: t229,
-                force: -(p.csy * t229 + p.ksy * t228),
-            },
-            ::runtime::ElementOutput {
-                deflection: t230,
-                rate: t231,
-                force: -(k[35] + p.csz * t231 + p.ksz * t230),
-            },
-            ::runtime::ElementOutput {
-                deflection: k[40] - t235.sqrt(),
-                rate: t237,
-                force: p.cd * t237,
+                force: p.cd * t189,
             },
         ]
     }

@@ -184,6 +184,18 @@ pub(crate) fn derive_model(
     let linear_model =
         kind.kinematics == KinematicsMethod::Linear && kind.stiffness == StiffnessMethod::Linear;
 
+    // Bodies with two or more rotations take their slip forces' generalised
+    // forces from the moment sum (one rotation has one arm: nothing to share).
+    let moment_bodies: Vec<bool> = (0..vehicle.bodies.len())
+        .map(|b| {
+            coordinates
+                .iter()
+                .filter(|c| c.body == b && c.motion == Motion::Rotation)
+                .count()
+                >= 2
+        })
+        .collect();
+    let mut moment_arms: Vec<Option<Vec3>> = Vec::new();
     let mut tyres = Vec::new();
     let mut radial_force_symbols = Vec::new();
     let mut lateral_force_symbols = Vec::new();
@@ -261,9 +273,28 @@ pub(crate) fn derive_model(
                 kinematics::dot(ctx, &direction, &column)
             })
             .collect();
-        let complete_slip = match t.given_slip_velocity {
-            Some(v) => v,
-            None => {
+        // On a body that turns about two or more axes the slip force acts
+        // through its moment `r x t` about the CoM: the rotations' arms are
+        // `dw/dqdot_i . (r x t)`, the slip velocity `t . u' + w . (r x t)`,
+        // and the body's generalised forces come from one moment sum.
+        let moment_arm = (kind.kinematics == KinematicsMethod::Complete && moment_bodies[t.body])
+            .then(|| kinematics::cross(ctx, &r, &direction));
+        let complete_slip = match (t.given_slip_velocity, moment_arm) {
+            (Some(v), _) => v,
+            (None, Some(c)) => {
+                let mut terms: Vec<ExprId> = coordinates
+                    .iter()
+                    .zip(&complete_arms)
+                    .filter(|(q, _)| q.body == t.body && q.motion == Motion::Translation)
+                    .map(|(q, &arm)| ctx.mul(arm, q.qdot))
+                    .collect();
+                terms.push(kinematics::dot(ctx, &motion.omega, &c));
+                if ctx.as_const(direction[0]) != Some(0.0) {
+                    terms.push(ctx.mul(direction[0], speed));
+                }
+                ctx.sum(&terms)
+            }
+            (None, None) => {
                 let mut terms: Vec<ExprId> = coordinates
                     .iter()
                     .zip(&complete_arms)
@@ -321,6 +352,7 @@ pub(crate) fn derive_model(
         let radial_symbol = symbols.radial_force;
         radial_force_symbols.push(radial_symbol);
         lateral_force_symbols.push(symbols.slip_force);
+        moment_arms.push(moment_arm);
         tyres.push(TyreQuantities {
             symbols,
             compression,
@@ -339,6 +371,24 @@ pub(crate) fn derive_model(
 
     let ctx = &mut vehicle.ctx;
     let n = coordinates.len();
+    // Each moment-form body's moment of its slip forces about its CoM.
+    let body_moments: Vec<Option<Vec3>> = (0..moment_bodies.len())
+        .map(|b| {
+            let arms: Vec<(ExprId, Vec3)> = tyres_in
+                .iter()
+                .zip(&moment_arms)
+                .zip(&lateral_force_symbols)
+                .filter(|((t, _), _)| t.body == b)
+                .filter_map(|((_, arm), &f)| arm.map(|a| (f, a)))
+                .collect();
+            (!arms.is_empty()).then(|| {
+                std::array::from_fn(|k| {
+                    let terms: Vec<ExprId> = arms.iter().map(|&(f, a)| ctx.mul(f, a[k])).collect();
+                    ctx.sum(&terms)
+                })
+            })
+        })
+        .collect();
     let mut radial_generalised_force = Vec::with_capacity(n);
     let mut slip_generalised_force = Vec::with_capacity(n);
     let mut gravity_generalised_force = Vec::with_capacity(n);
@@ -353,12 +403,22 @@ pub(crate) fn derive_model(
             })
             .collect();
         radial_generalised_force.push(ctx.sum(&radial));
-        let slip: Vec<ExprId> = tyres
-            .iter()
-            .zip(&lateral_force_symbols)
-            .map(|(q, &f)| ctx.mul(f, q.slip_arms[i]))
-            .collect();
-        slip_generalised_force.push(ctx.sum(&slip));
+        let slip = match (c.motion, body_moments[c.body]) {
+            // Q_i = dw/dqdot_i . sum_t F_s (r x t) (virtual work of the moment).
+            (Motion::Rotation, Some(m)) => {
+                let axis: Vec3 = dynamics.motions[c.body].omega.map(|w| ctx.diff(w, c.qdot));
+                kinematics::dot(ctx, &axis, &m)
+            }
+            _ => {
+                let terms: Vec<ExprId> = tyres
+                    .iter()
+                    .zip(&lateral_force_symbols)
+                    .map(|(q, &f)| ctx.mul(f, q.slip_arms[i]))
+                    .collect();
+                ctx.sum(&terms)
+            }
+        };
+        slip_generalised_force.push(slip);
         gravity_generalised_force.push(match c.motion {
             Motion::Translation => vehicle.bodies[c.body].gravity[axis_index(c.axis)],
             // Gravity acts at the CoM: no moment about it.
