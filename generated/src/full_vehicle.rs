@@ -4316,7 +4316,7 @@ impl Matrices {
 pub struct Model2 {
     params: Params,
     derived: Derived,
-    constants: [f64; 52],
+    constants: [f64; 41],
 }
 #[allow(dead_code)]
 impl Model2 {
@@ -4332,8 +4332,6 @@ impl Model2 {
         let derived = Derived::new(p)?;
         let d = &derived;
         let t0 = 1.0_f64 / p.Vx.abs();
-        let t1 = p.zd - p.hc;
-        let t2 = p.zd - p.hb;
         let constants = [
             finite("constant 0 of model 2", -p.Hq - p.hb)?,
             finite("constant 1 of model 2", p.Hq + p.hb)?,
@@ -4343,50 +4341,39 @@ impl Model2 {
             finite("constant 5 of model 2", -p.B)?,
             finite("constant 6 of model 2", t0)?,
             finite("constant 7 of model 2", p.zs - p.hc)?,
-            finite("constant 8 of model 2", t1)?,
+            finite("constant 8 of model 2", p.zd - p.hc)?,
             finite("constant 9 of model 2", p.zs - p.hb)?,
             finite("constant 10 of model 2", -p.lb)?,
-            finite("constant 11 of model 2", t2)?,
-            finite("constant 12 of model 2", 2.0_f64 * p.yd)?,
-            finite("constant 13 of model 2", -(2.0_f64 * p.yd))?,
-            finite("constant 14 of model 2", 2.0_f64 * t1)?,
-            finite("constant 15 of model 2", -(2.0_f64 * t1))?,
-            finite("constant 16 of model 2", d.ks0_pf1 * t0)?,
-            finite("constant 17 of model 2", d.ks0_pf2 * t0)?,
-            finite("constant 18 of model 2", d.ks0_pf3 * t0)?,
-            finite("constant 19 of model 2", d.ks0_pf4 * t0)?,
-            finite("constant 20 of model 2", d.ks0_qf1 * t0)?,
-            finite("constant 21 of model 2", d.ks0_qf2 * t0)?,
-            finite("constant 22 of model 2", d.ks0_qf3 * t0)?,
-            finite("constant 23 of model 2", d.ks0_qf4 * t0)?,
-            finite("constant 24 of model 2", d.ks0_rf1 * t0)?,
-            finite("constant 25 of model 2", d.ks0_rf2 * t0)?,
-            finite("constant 26 of model 2", d.ks0_pb1 * t0)?,
-            finite("constant 27 of model 2", d.ks0_pb2 * t0)?,
-            finite("constant 28 of model 2", d.ks0_pb3 * t0)?,
-            finite("constant 29 of model 2", d.ks0_pb4 * t0)?,
-            finite("constant 30 of model 2", d.ks0_qb1 * t0)?,
-            finite("constant 31 of model 2", d.ks0_qb2 * t0)?,
-            finite("constant 32 of model 2", d.ks0_qb3 * t0)?,
-            finite("constant 33 of model 2", d.ks0_qb4 * t0)?,
-            finite("constant 34 of model 2", d.ks0_rb1 * t0)?,
-            finite("constant 35 of model 2", d.ks0_rb2 * t0)?,
-            finite("constant 36 of model 2", p.hc - p.hb)?,
-            finite("constant 37 of model 2", -(2.0_f64 * p.lb))?,
-            finite("constant 38 of model 2", -(2.0_f64 * t2))?,
-            finite("constant 39 of model 2", 2.0_f64 * p.lb)?,
-            finite("constant 40 of model 2", 2.0_f64 * t2)?,
-            finite("constant 41 of model 2", 2.0_f64 * p.hc - 2.0_f64 * p.hb)?,
-            finite("constant 42 of model 2", 2.0_f64 * p.hb - 2.0_f64 * p.hc)?,
-            finite("constant 43 of model 2", 0.5_f64 * p.cd)?,
-            finite("constant 44 of model 2", 1.0_f64 / p.Mc)?,
-            finite("constant 45 of model 2", 4.0_f64 * d.F0_s - p.Mc * p.g)?,
-            finite("constant 46 of model 2", -d.F0_s)?,
-            finite("constant 47 of model 2", p.Icx.powi(2))?,
-            finite("constant 48 of model 2", 1.0_f64 / p.Mb)?,
-            finite("constant 49 of model 2", -2.0_f64 * d.F0_s - p.Mb * p.g)?,
-            finite("constant 50 of model 2", p.Ibx.powi(2))?,
-            finite("constant 51 of model 2", (4.0_f64 * p.yd.powi(2)).sqrt())?,
+            finite("constant 11 of model 2", d.ks0_pf1 * t0)?,
+            finite("constant 12 of model 2", d.ks0_pf2 * t0)?,
+            finite("constant 13 of model 2", d.ks0_pf3 * t0)?,
+            finite("constant 14 of model 2", d.ks0_pf4 * t0)?,
+            finite("constant 15 of model 2", d.ks0_qf1 * t0)?,
+            finite("constant 16 of model 2", d.ks0_qf2 * t0)?,
+            finite("constant 17 of model 2", d.ks0_qf3 * t0)?,
+            finite("constant 18 of model 2", d.ks0_qf4 * t0)?,
+            finite("constant 19 of model 2", d.ks0_rf1 * t0)?,
+            finite("constant 20 of model 2", d.ks0_rf2 * t0)?,
+            finite("constant 21 of model 2", d.ks0_pb1 * t0)?,
+            finite("constant 22 of model 2", d.ks0_pb2 * t0)?,
+            finite("constant 23 of model 2", d.ks0_pb3 * t0)?,
+            finite("constant 24 of model 2", d.ks0_pb4 * t0)?,
+            finite("constant 25 of model 2", d.ks0_qb1 * t0)?,
+            finite("constant 26 of model 2", d.ks0_qb2 * t0)?,
+            finite("constant 27 of model 2", d.ks0_qb3 * t0)?,
+            finite("constant 28 of model 2", d.ks0_qb4 * t0)?,
+            finite("constant 29 of model 2", d.ks0_rb1 * t0)?,
+            finite("constant 30 of model 2", d.ks0_rb2 * t0)?,
+            finite("constant 31 of model 2", p.hc - p.hb)?,
+            finite("constant 32 of model 2", p.zd - p.hb)?,
+            finite("constant 33 of model 2", 1.0_f64 / p.Mc)?,
+            finite("constant 34 of model 2", 4.0_f64 * d.F0_s - p.Mc * p.g)?,
+            finite("constant 35 of model 2", -d.F0_s)?,
+            finite("constant 36 of model 2", p.Icx.powi(2))?,
+            finite("constant 37 of model 2", 1.0_f64 / p.Mb)?,
+            finite("constant 38 of model 2", -2.0_f64 * d.F0_s - p.Mb * p.g)?,
+            finite("constant 39 of model 2", p.Ibx.powi(2))?,
+            finite("constant 40 of model 2", (4.0_f64 * p.yd.powi(2)).sqrt())?,
         ];
         Ok(Model2 {
             params,
@@ -4434,28 +4421,28 @@ impl Model2 {
         let s13 = -p.b * theta_rbdot - z_rbdot;
         let s14 = -theta_rb * k[1] - y_rb;
         let s15 = theta_rbdot * k[0] - y_rbdot;
-        let t3 = -(p.a * phi_fb);
-        let t4 = -(p.a * phi_fbdot);
-        let t5 = -(p.ag * psi_fb);
-        let t6 = -(p.ag * psi_fbdot);
-        let t7 = -(p.a * phi_rb);
-        let t8 = -(p.a * phi_rbdot);
-        let t9 = -(p.ag * psi_rb);
-        let t10 = -(p.ag * psi_rbdot);
+        let t1 = -(p.a * phi_fb);
+        let t2 = -(p.a * phi_fbdot);
+        let t3 = -(p.ag * psi_fb);
+        let t4 = -(p.ag * psi_fbdot);
+        let t5 = -(p.a * phi_rb);
+        let t6 = -(p.a * phi_rbdot);
+        let t7 = -(p.ag * psi_rb);
+        let t8 = -(p.ag * psi_rbdot);
         let dS_pf1 = p.a * phi_fb + w_pf1 + s5;
         let dSdot_pf1 = p.a * phi_fbdot + wdot_pf1 + s6;
         let dS_pf2 = p.a * phi_fb + w_pf2 + s4;
         let dSdot_pf2 = p.a * phi_fbdot + wdot_pf2 + s7;
-        let dS_pf3 = t3 + w_pf3 + s5;
-        let dSdot_pf3 = t4 + wdot_pf3 + s6;
-        let dS_pf4 = t3 + w_pf4 + s4;
-        let dSdot_pf4 = t4 + wdot_pf4 + s7;
+        let dS_pf3 = t1 + w_pf3 + s5;
+        let dSdot_pf3 = t2 + wdot_pf3 + s6;
+        let dS_pf4 = t1 + w_pf4 + s4;
+        let dSdot_pf4 = t2 + wdot_pf4 + s7;
         let dS_qf1 = p.ag * psi_fb + w_qf1 + s0;
         let dSdot_qf1 = p.ag * psi_fbdot + wdot_qf1 + s1;
-        let dS_qf2 = t5 + w_qf2 + s8;
-        let dSdot_qf2 = t6 + wdot_qf2 + s9;
-        let dS_qf3 = t5 + w_qf3 + s0;
-        let dSdot_qf3 = t6 + wdot_qf3 + s1;
+        let dS_qf2 = t3 + w_qf2 + s8;
+        let dSdot_qf2 = t4 + wdot_qf2 + s9;
+        let dS_qf3 = t3 + w_qf3 + s0;
+        let dSdot_qf3 = t4 + wdot_qf3 + s1;
         let dS_qf4 = p.ag * psi_fb + w_qf4 + s8;
         let dSdot_qf4 = p.ag * psi_fbdot + wdot_qf4 + s9;
         let dS_rf1 = w_rf1 - theta_fb * k[2] + y_fb;
@@ -4466,720 +4453,618 @@ impl Model2 {
         let dSdot_pb1 = p.a * phi_rbdot + wdot_pb1 + s12;
         let dS_pb2 = p.a * phi_rb + w_pb2 + s10;
         let dSdot_pb2 = p.a * phi_rbdot + wdot_pb2 + s13;
-        let dS_pb3 = t7 + w_pb3 + s11;
-        let dSdot_pb3 = t8 + wdot_pb3 + s12;
-        let dS_pb4 = t7 + w_pb4 + s10;
-        let dSdot_pb4 = t8 + wdot_pb4 + s13;
+        let dS_pb3 = t5 + w_pb3 + s11;
+        let dSdot_pb3 = t6 + wdot_pb3 + s12;
+        let dS_pb4 = t5 + w_pb4 + s10;
+        let dSdot_pb4 = t6 + wdot_pb4 + s13;
         let dS_qb1 = p.ag * psi_rb + w_qb1 + s2;
         let dSdot_qb1 = p.ag * psi_rbdot + wdot_qb1 + s3;
-        let dS_qb2 = t9 + w_qb2 + s14;
-        let dSdot_qb2 = t10 + wdot_qb2 + s15;
-        let dS_qb3 = t9 + w_qb3 + s2;
-        let dSdot_qb3 = t10 + wdot_qb3 + s3;
+        let dS_qb2 = t7 + w_qb2 + s14;
+        let dSdot_qb2 = t8 + wdot_qb2 + s15;
+        let dS_qb3 = t7 + w_qb3 + s2;
+        let dSdot_qb3 = t8 + wdot_qb3 + s3;
         let dS_qb4 = p.ag * psi_rb + w_qb4 + s14;
         let dSdot_qb4 = p.ag * psi_rbdot + wdot_qb4 + s15;
         let dS_rb1 = w_rb1 - theta_rb * k[2] + y_rb;
         let dSdot_rb1 = theta_rbdot * k[3] + wdot_rb1 + y_rbdot;
         let dS_rb2 = w_rb2 - theta_rb * k[3] - y_rb;
         let dSdot_rb2 = theta_rbdot * k[2] + wdot_rb2 - y_rbdot;
-        let t11 = phi_fb.sin();
-        let t12 = phi_fb.cos();
-        let t13 = t12.powi(2);
-        let t14 = psi_fb.cos();
-        let t15 = t13 * t14.powi(2);
-        let t16 = 1.0_f64 / (t11.powi(2) + t15).sqrt();
-        let t17 = phi_rb.sin();
-        let t18 = phi_rb.cos();
-        let t19 = t18.powi(2);
-        let t20 = psi_rb.cos();
-        let t21 = t19 * t20.powi(2);
-        let t22 = 1.0_f64 / (t17.powi(2) + t21).sqrt();
-        let t23 = psi_fb.sin();
-        let t24 = 1.0_f64 / (t23.powi(2) * t13 + t15).sqrt();
-        let t25 = psi_rb.sin();
-        let t26 = 1.0_f64 / (t25.powi(2) * t19 + t21).sqrt();
-        let t27 = k[4] - z_fb;
-        let t28 = theta_fbdot * t12 * t14 - phi_fbdot * t23;
-        let t29 = k[4] - z_rb;
-        let t30 = theta_rbdot * t18 * t20 - phi_rbdot * t25;
-        let t31 = psi_fbdot - theta_fbdot * t11;
-        let t32 = k[5] - y_fb;
-        let t33 = p.B - y_fb;
-        let t34 = psi_rbdot - theta_rbdot * t17;
-        let t35 = k[5] - y_rb;
-        let t36 = p.B - y_rb;
-        let t37 = theta_fb.cos();
-        let t38 = theta_fb.sin();
-        let t39 = t11 * t14 * t37 + t23 * t38;
-        let t40 = -(p.hb * t39);
-        let t41 = -(p.hb * (t11 * t23 * t37 - t38 * t14));
-        let t42 = k[0] * t39;
-        let t43 = t12 * t37 * k[0];
-        let t44 = theta_rb.cos();
-        let t45 = theta_rb.sin();
-        let t46 = t17 * t20 * t44 + t25 * t45;
-        let t47 = -(p.hb * t46);
-        let t48 = -(p.hb * (t17 * t25 * t44 - t45 * t20));
-        let t49 = k[0] * t46;
-        let t50 = t18 * t44 * k[0];
-        let s16 = t16 * (p.Vx * t11 + z_fbdot * t12 * t14);
-        let s17 = t22 * (p.Vx * t17 + z_rbdot * t18 * t20);
-        let s18 = t12 * (t24 * (y_fbdot * t14 - p.Vx * t23));
-        let s19 = t18 * (t26 * (y_rbdot * t20 - p.Vx * t25));
-        let s20 = t12
+        let t9 = phi_fb.sin();
+        let t10 = phi_fb.cos();
+        let t11 = t10.powi(2);
+        let t12 = psi_fb.cos();
+        let t13 = t11 * t12.powi(2);
+        let t14 = 1.0_f64 / (t9.powi(2) + t13).sqrt();
+        let t15 = phi_rb.sin();
+        let t16 = phi_rb.cos();
+        let t17 = t16.powi(2);
+        let t18 = psi_rb.cos();
+        let t19 = t17 * t18.powi(2);
+        let t20 = 1.0_f64 / (t15.powi(2) + t19).sqrt();
+        let t21 = psi_fb.sin();
+        let t22 = 1.0_f64 / (t21.powi(2) * t11 + t13).sqrt();
+        let t23 = psi_rb.sin();
+        let t24 = 1.0_f64 / (t23.powi(2) * t17 + t19).sqrt();
+        let t25 = k[4] - z_fb;
+        let t26 = theta_fbdot * t10 * t12 - phi_fbdot * t21;
+        let t27 = k[4] - z_rb;
+        let t28 = theta_rbdot * t16 * t18 - phi_rbdot * t23;
+        let t29 = psi_fbdot - theta_fbdot * t9;
+        let t30 = k[5] - y_fb;
+        let t31 = p.B - y_fb;
+        let t32 = psi_rbdot - theta_rbdot * t15;
+        let t33 = k[5] - y_rb;
+        let t34 = p.B - y_rb;
+        let t35 = theta_fb.cos();
+        let t36 = theta_fb.sin();
+        let t37 = t9 * t12 * t35 + t21 * t36;
+        let t38 = -(p.hb * t37);
+        let t39 = -(p.hb * (t9 * t21 * t35 - t36 * t12));
+        let t40 = k[0] * t37;
+        let t41 = t10 * t35 * k[0];
+        let t42 = theta_rb.cos();
+        let t43 = theta_rb.sin();
+        let t44 = t15 * t18 * t42 + t23 * t43;
+        let t45 = -(p.hb * t44);
+        let t46 = -(p.hb * (t15 * t23 * t42 - t43 * t18));
+        let t47 = k[0] * t44;
+        let t48 = t16 * t42 * k[0];
+        let s16 = t14 * (p.Vx * t9 + z_fbdot * t10 * t12);
+        let s17 = t20 * (p.Vx * t15 + z_rbdot * t16 * t18);
+        let s18 = t10 * (t22 * (y_fbdot * t12 - p.Vx * t21));
+        let s19 = t16 * (t24 * (y_rbdot * t18 - p.Vx * t23));
+        let s20 = t10
+            * (t25
+                * (t22
+                    * (-t21 * (phi_fbdot * t12 + theta_fbdot * t21 * t10) - t12 * t26)));
+        let s21 = t16
             * (t27
                 * (t24
-                    * (-t23 * (phi_fbdot * t14 + theta_fbdot * t23 * t12) - t14 * t28)));
-        let s21 = t18
-            * (t29
-                * (t26
-                    * (-t25 * (phi_rbdot * t20 + theta_rbdot * t25 * t18) - t20 * t30)));
-        let s22 = t16 * (t32 * (t12 * t14 * t28 - t11 * t31));
-        let s23 = t33 * (t16 * (t12 * t14 * t28 - t11 * t31));
-        let s24 = t22 * (t35 * (t18 * t20 * t30 - t17 * t34));
-        let s25 = t36 * (t22 * (t18 * t20 * t30 - t17 * t34));
-        let s26 = p.a * t12 * t14 + t40;
-        let s27 = t40 - p.a * t12 * t14;
-        let s28 = p.a * t23 * t12 + t41;
-        let s29 = t41 - p.a * t23 * t12;
-        let s30 = p.ag * t12 * t14 + t42;
-        let s31 = t42 - p.ag * t12 * t14;
-        let s32 = t43 - p.ag * t11;
-        let s33 = p.ag * t11 + t43;
-        let s34 = p.a * t18 * t20 + t47;
-        let s35 = t47 - p.a * t18 * t20;
-        let s36 = p.a * t25 * t18 + t48;
-        let s37 = t48 - p.a * t25 * t18;
-        let s38 = p.ag * t18 * t20 + t49;
-        let s39 = t49 - p.ag * t18 * t20;
-        let s40 = t50 - p.ag * t17;
-        let s41 = p.ag * t17 + t50;
+                    * (-t23 * (phi_rbdot * t18 + theta_rbdot * t23 * t16) - t18 * t28)));
+        let s22 = t14 * (t30 * (t10 * t12 * t26 - t9 * t29));
+        let s23 = t31 * (t14 * (t10 * t12 * t26 - t9 * t29));
+        let s24 = t20 * (t33 * (t16 * t18 * t28 - t15 * t32));
+        let s25 = t34 * (t20 * (t16 * t18 * t28 - t15 * t32));
+        let s26 = p.a * t10 * t12 + t38;
+        let s27 = t38 - p.a * t10 * t12;
+        let s28 = p.a * t21 * t10 + t39;
+        let s29 = t39 - p.a * t21 * t10;
+        let s30 = p.ag * t10 * t12 + t40;
+        let s31 = t40 - p.ag * t10 * t12;
+        let s32 = t41 - p.ag * t9;
+        let s33 = p.ag * t9 + t41;
+        let s34 = p.a * t16 * t18 + t45;
+        let s35 = t45 - p.a * t16 * t18;
+        let s36 = p.a * t23 * t16 + t46;
+        let s37 = t46 - p.a * t23 * t16;
+        let s38 = p.ag * t16 * t18 + t47;
+        let s39 = t47 - p.ag * t16 * t18;
+        let s40 = t48 - p.ag * t15;
+        let s41 = p.ag * t15 + t48;
         let s42 = s20 + s18;
         let s43 = s21 + s19;
         let s44 = s16 + s22;
         let s45 = s16 + s23;
         let s46 = s17 + s24;
         let s47 = s17 + s25;
-        let t51 = t11 * t23 * t38 + t14 * t37;
+        let t49 = t9 * t21 * t36 + t12 * t35;
+        let t50 = -(p.b * t49);
+        let t51 = t9 * t36 * t12 - t21 * t35;
         let t52 = -(p.b * t51);
-        let t53 = t11 * t38 * t14 - t23 * t37;
-        let t54 = -(p.b * t53);
-        let t55 = p.b * t51;
-        let t56 = p.b * t53;
-        let t57 = phi_fbdot * t14 + theta_fbdot * t23 * t12;
-        let t58 = -(p.B * t38 * t12);
-        let t59 = -(p.B * t53);
-        let t60 = p.B * t38 * t12;
-        let t61 = p.B * t53;
-        let t62 = t12 * t37 * k[2];
-        let t63 = k[2] * t39;
-        let t64 = t17 * t25 * t45 + t20 * t44;
+        let t53 = p.b * t49;
+        let t54 = p.b * t51;
+        let t55 = phi_fbdot * t12 + theta_fbdot * t21 * t10;
+        let t56 = -(p.B * t36 * t10);
+        let t57 = -(p.B * t51);
+        let t58 = p.B * t36 * t10;
+        let t59 = p.B * t51;
+        let t60 = t10 * t35 * k[2];
+        let t61 = k[2] * t37;
+        let t62 = t15 * t23 * t43 + t18 * t42;
+        let t63 = -(p.b * t62);
+        let t64 = t15 * t43 * t18 - t23 * t42;
         let t65 = -(p.b * t64);
-        let t66 = t17 * t45 * t20 - t25 * t44;
-        let t67 = -(p.b * t66);
-        let t68 = p.b * t64;
-        let t69 = p.b * t66;
-        let t70 = phi_rbdot * t20 + theta_rbdot * t25 * t18;
-        let t71 = -(p.B * t45 * t18);
-        let t72 = -(p.B * t66);
-        let t73 = p.B * t45 * t18;
-        let t74 = p.B * t66;
-        let t75 = t18 * t44 * k[2];
-        let t76 = k[2] * t46;
+        let t66 = p.b * t62;
+        let t67 = p.b * t64;
+        let t68 = phi_rbdot * t18 + theta_rbdot * t23 * t16;
+        let t69 = -(p.B * t43 * t16);
+        let t70 = -(p.B * t64);
+        let t71 = p.B * t43 * t16;
+        let t72 = p.B * t64;
+        let t73 = t16 * t42 * k[2];
+        let t74 = k[2] * t44;
         let F_r_pf1 = d.F0_p + p.cp * dSdot_pf1 + dS_pf1 * p.kp;
         let V_s_pf1 = s42
-            + t31 * (t12 * (t24 * (t23 * (t52 + s28) + t14 * (t54 + s26))));
+            + t29 * (t10 * (t22 * (t21 * (t50 + s28) + t12 * (t52 + s26))));
         let F_r_pf2 = d.F0_p + p.cp * dSdot_pf2 + dS_pf2 * p.kp;
         let V_s_pf2 = s42
-            + t31 * (t12 * (t24 * (t23 * (t55 + s28) + t14 * (t56 + s26))));
+            + t29 * (t10 * (t22 * (t21 * (t53 + s28) + t12 * (t54 + s26))));
         let F_r_pf3 = d.F0_p + p.cp * dSdot_pf3 + dS_pf3 * p.kp;
         let V_s_pf3 = s42
-            + t31 * (t12 * (t24 * (t23 * (t52 + s29) + t14 * (t54 + s27))));
+            + t29 * (t10 * (t22 * (t21 * (t50 + s29) + t12 * (t52 + s27))));
         let F_r_pf4 = d.F0_p + p.cp * dSdot_pf4 + dS_pf4 * p.kp;
         let V_s_pf4 = s42
-            + t31 * (t12 * (t24 * (t23 * (t55 + s29) + t14 * (t56 + s27))));
+            + t29 * (t10 * (t22 * (t21 * (t53 + s29) + t12 * (t54 + s27))));
         let F_r_qf1 = d.F0_q + p.cq * dSdot_qf1 + dS_qf1 * p.kq;
-        let V_s_qf1 = s44 + t57 * (t16 * (t11 * (t58 + s32) - t12 * t14 * (t59 + s30)));
+        let V_s_qf1 = s44 + t55 * (t14 * (t9 * (t56 + s32) - t10 * t12 * (t57 + s30)));
         let F_r_qf2 = d.F0_q + p.cq * dSdot_qf2 + dS_qf2 * p.kq;
-        let V_s_qf2 = s45 + t57 * (t16 * (t11 * (t60 + s32) - t12 * t14 * (t61 + s30)));
+        let V_s_qf2 = s45 + t55 * (t14 * (t9 * (t58 + s32) - t10 * t12 * (t59 + s30)));
         let F_r_qf3 = d.F0_q + p.cq * dSdot_qf3 + dS_qf3 * p.kq;
-        let V_s_qf3 = s44 + t57 * (t16 * (t11 * (t58 + s33) - t12 * t14 * (t59 + s31)));
+        let V_s_qf3 = s44 + t55 * (t14 * (t9 * (t56 + s33) - t10 * t12 * (t57 + s31)));
         let F_r_qf4 = d.F0_q + p.cq * dSdot_qf4 + dS_qf4 * p.kq;
-        let V_s_qf4 = s45 + t57 * (t16 * (t11 * (t60 + s33) - t12 * t14 * (t61 + s31)));
+        let V_s_qf4 = s45 + t55 * (t14 * (t9 * (t58 + s33) - t10 * t12 * (t59 + s31)));
         let F_r_rf1 = d.F0_r + p.cr * dSdot_rf1 + dS_rf1 * p.kr;
-        let V_s_rf1 = s44 + t57 * (t16 * (t11 * (t58 + t62) - t12 * t14 * (t59 + t63)));
+        let V_s_rf1 = s44 + t55 * (t14 * (t9 * (t56 + t60) - t10 * t12 * (t57 + t61)));
         let F_r_rf2 = d.F0_r + p.cr * dSdot_rf2 + dS_rf2 * p.kr;
-        let V_s_rf2 = s45 + t57 * (t16 * (t11 * (t60 + t62) - t12 * t14 * (t61 + t63)));
+        let V_s_rf2 = s45 + t55 * (t14 * (t9 * (t58 + t60) - t10 * t12 * (t59 + t61)));
         let F_r_pb1 = d.F0_p + p.cp * dSdot_pb1 + dS_pb1 * p.kp;
         let V_s_pb1 = s43
-            + t34 * (t18 * (t26 * (t25 * (t65 + s36) + t20 * (t67 + s34))));
+            + t32 * (t16 * (t24 * (t23 * (t63 + s36) + t18 * (t65 + s34))));
         let F_r_pb2 = d.F0_p + p.cp * dSdot_pb2 + dS_pb2 * p.kp;
         let V_s_pb2 = s43
-            + t34 * (t18 * (t26 * (t25 * (t68 + s36) + t20 * (t69 + s34))));
+            + t32 * (t16 * (t24 * (t23 * (t66 + s36) + t18 * (t67 + s34))));
         let F_r_pb3 = d.F0_p + p.cp * dSdot_pb3 + dS_pb3 * p.kp;
         let V_s_pb3 = s43
-            + t34 * (t18 * (t26 * (t25 * (t65 + s37) + t20 * (t67 + s35))));
+            + t32 * (t16 * (t24 * (t23 * (t63 + s37) + t18 * (t65 + s35))));
         let F_r_pb4 = d.F0_p + p.cp * dSdot_pb4 + dS_pb4 * p.kp;
         let V_s_pb4 = s43
-            + t34 * (t18 * (t26 * (t25 * (t68 + s37) + t20 * (t69 + s35))));
+            + t32 * (t16 * (t24 * (t23 * (t66 + s37) + t18 * (t67 + s35))));
         let F_r_qb1 = d.F0_q + p.cq * dSdot_qb1 + dS_qb1 * p.kq;
-        let V_s_qb1 = s46 + t70 * (t22 * (t17 * (t71 + s40) - t18 * t20 * (t72 + s38)));
+        let V_s_qb1 = s46 + t68 * (t20 * (t15 * (t69 + s40) - t16 * t18 * (t70 + s38)));
         let F_r_qb2 = d.F0_q + p.cq * dSdot_qb2 + dS_qb2 * p.kq;
-        let V_s_qb2 = s47 + t70 * (t22 * (t17 * (t73 + s40) - t18 * t20 * (t74 + s38)));
+        let V_s_qb2 = s47 + t68 * (t20 * (t15 * (t71 + s40) - t16 * t18 * (t72 + s38)));
         let F_r_qb3 = d.F0_q + p.cq * dSdot_qb3 + dS_qb3 * p.kq;
-        let V_s_qb3 = s46 + t70 * (t22 * (t17 * (t71 + s41) - t18 * t20 * (t72 + s39)));
+        let V_s_qb3 = s46 + t68 * (t20 * (t15 * (t69 + s41) - t16 * t18 * (t70 + s39)));
         let F_r_qb4 = d.F0_q + p.cq * dSdot_qb4 + dS_qb4 * p.kq;
-        let V_s_qb4 = s47 + t70 * (t22 * (t17 * (t73 + s41) - t18 * t20 * (t74 + s39)));
+        let V_s_qb4 = s47 + t68 * (t20 * (t15 * (t71 + s41) - t16 * t18 * (t72 + s39)));
         let F_r_rb1 = d.F0_r + p.cr * dSdot_rb1 + dS_rb1 * p.kr;
-        let V_s_rb1 = s46 + t70 * (t22 * (t17 * (t71 + t75) - t18 * t20 * (t72 + t76)));
+        let V_s_rb1 = s46 + t68 * (t20 * (t15 * (t69 + t73) - t16 * t18 * (t70 + t74)));
         let F_r_rb2 = d.F0_r + p.cr * dSdot_rb2 + dS_rb2 * p.kr;
-        let V_s_rb2 = s47 + t70 * (t22 * (t17 * (t73 + t75) - t18 * t20 * (t74 + t76)));
-        let F_s_pf1 = -(k[16] * V_s_pf1);
-        let F_s_pf2 = -(k[17] * V_s_pf2);
-        let F_s_pf3 = -(k[18] * V_s_pf3);
-        let F_s_pf4 = -(k[19] * V_s_pf4);
-        let F_s_qf1 = -(k[20] * V_s_qf1);
-        let F_s_qf2 = -(k[21] * V_s_qf2);
-        let F_s_qf3 = -(k[22] * V_s_qf3);
-        let F_s_qf4 = -(k[23] * V_s_qf4);
-        let F_s_rf1 = -(k[24] * V_s_rf1);
-        let F_s_rf2 = -(k[25] * V_s_rf2);
-        let F_s_pb1 = -(k[26] * V_s_pb1);
-        let F_s_pb2 = -(k[27] * V_s_pb2);
-        let F_s_pb3 = -(k[28] * V_s_pb3);
-        let F_s_pb4 = -(k[29] * V_s_pb4);
-        let F_s_qb1 = -(k[30] * V_s_qb1);
-        let F_s_qb2 = -(k[31] * V_s_qb2);
-        let F_s_qb3 = -(k[32] * V_s_qb3);
-        let F_s_qb4 = -(k[33] * V_s_qb4);
-        let F_s_rb1 = -(k[34] * V_s_rb1);
-        let F_s_rb2 = -(k[35] * V_s_rb2);
-        let t77 = phi_cb.sin();
-        let t78 = psi_cb.sin();
-        let t79 = theta_cb.cos();
-        let t80 = theta_cb.sin();
-        let t81 = psi_cb.cos();
+        let V_s_rb2 = s47 + t68 * (t20 * (t15 * (t71 + t73) - t16 * t18 * (t72 + t74)));
+        let F_s_pf1 = -(k[11] * V_s_pf1);
+        let F_s_pf2 = -(k[12] * V_s_pf2);
+        let F_s_pf3 = -(k[13] * V_s_pf3);
+        let F_s_pf4 = -(k[14] * V_s_pf4);
+        let F_s_qf1 = -(k[15] * V_s_qf1);
+        let F_s_qf2 = -(k[16] * V_s_qf2);
+        let F_s_qf3 = -(k[17] * V_s_qf3);
+        let F_s_qf4 = -(k[18] * V_s_qf4);
+        let F_s_rf1 = -(k[19] * V_s_rf1);
+        let F_s_rf2 = -(k[20] * V_s_rf2);
+        let F_s_pb1 = -(k[21] * V_s_pb1);
+        let F_s_pb2 = -(k[22] * V_s_pb2);
+        let F_s_pb3 = -(k[23] * V_s_pb3);
+        let F_s_pb4 = -(k[24] * V_s_pb4);
+        let F_s_qb1 = -(k[25] * V_s_qb1);
+        let F_s_qb2 = -(k[26] * V_s_qb2);
+        let F_s_qb3 = -(k[27] * V_s_qb3);
+        let F_s_qb4 = -(k[28] * V_s_qb4);
+        let F_s_rb1 = -(k[29] * V_s_rb1);
+        let F_s_rb2 = -(k[30] * V_s_rb2);
+        let t75 = phi_cb.sin();
+        let t76 = psi_cb.sin();
+        let t77 = theta_cb.cos();
+        let t78 = theta_cb.sin();
+        let t79 = psi_cb.cos();
+        let t80 = t75 * t76 * t77 - t78 * t79;
+        let t81 = k[7] * t80;
         let t82 = phi_cb.cos();
-        let t83 = t77 * t81 * t79 + t78 * t80;
-        let t84 = k[7] * t83;
-        let t85 = p.lb * t78 * t82;
-        let t86 = -(p.lb * t78 * t82);
-        let t87 = t77 * t78 * t80 + t81 * t79;
-        let t88 = t80 * t81 - t77 * t78 * t79;
-        let t89 = k[7] * t88;
-        let t90 = t82 * t81 * t79 * k[7];
-        let t91 = t78 * t82 * t79 * k[7];
-        let t92 = -(t77 * t79 * k[7]);
-        let s48 = y_cb + k[7] * (t77 * t78 * t79 - t80 * t81);
-        let s49 = z_cb + t82 * t79 * k[7];
-        let s50 = p.lb * t82 * t81 + t84;
-        let s51 = t84 - p.lb * t82 * t81;
-        let s52 = p.yd * (t77 * t80 * t81 - t78 * t79) + k[8] * t83;
-        let s53 = -p.lb * t77 - z_fb;
-        let s54 = t85 - y_fb;
-        let s55 = p.lb * t77 - z_rb;
-        let s56 = t86 - y_rb;
-        let s57 = p.lb - k[9] * t46;
-        let s58 = k[10] - k[9] * t39;
-        let s59 = y_cb + p.yd * t87;
-        let s60 = y_cbdot - y_fbdot;
-        let s61 = y_cbdot - y_rbdot;
-        let s62 = p.yd * t80 * t82 + z_cb;
+        let t83 = t82 * t77 * k[7];
+        let t84 = t75 * t79 * t77 + t76 * t78;
+        let t85 = k[7] * t84;
+        let t86 = -(p.lb * t75);
+        let t87 = p.lb * t76 * t82;
+        let t88 = p.lb * t75;
+        let t89 = -(p.lb * t76 * t82);
+        let s48 = y_cb + t81;
+        let s49 = z_cb + t83;
+        let s50 = p.lb * t82 * t79 + t85;
+        let s51 = t85 - p.lb * t82 * t79;
+        let s52 = p.yd * (t75 * t78 * t79 - t76 * t77) + k[8] * t84;
+        let s53 = p.yd * (t75 * t76 * t78 + t79 * t77) + k[8] * t80;
+        let s54 = t82 * (p.yd * t78 + t77 * k[8]);
+        let s55 = t86 - z_fb;
+        let s56 = t87 - y_fb;
+        let s57 = t88 - z_rb;
+        let s58 = t89 - y_rb;
+        let s59 = p.lb - k[9] * t44;
+        let s60 = k[10] - k[9] * t37;
+        let s61 = y_cbdot - y_fbdot;
+        let s62 = y_cbdot - y_rbdot;
         let s63 = z_cbdot - z_fbdot;
         let s64 = z_cbdot - z_rbdot;
-        let s65 = t85 + t89;
-        let s66 = t90 - p.lb * t77 * t81;
-        let s67 = p.lb * t77 * t81 + t90;
-        let s68 = t86 + t89;
-        let s69 = p.lb * t77 * t78 + t91;
-        let s70 = t91 - p.lb * t77 * t78;
-        let s71 = t92 - p.lb * t82;
-        let s72 = p.lb * t82 + t92;
-        let s73 = p.yd * t53 - k[11] * t39;
-        let s74 = 2.0_f64 * y_cb + k[12] * t87;
-        let s75 = k[12] * t80 * t82 + 2.0_f64 * z_cb;
-        let s76 = t77 * (-p.yd * t80 - t79 * k[8]);
-        let s77 = t82 * (t81 * (p.yd * t80 + t79 * k[8]));
-        let s78 = t78 * (t82 * (p.yd * t80 + t79 * k[8]));
-        let s79 = p.yd * (-t77 * t78 * t80 - t81 * t79) + k[8] * t88;
-        let s80 = k[13] * t87 - 2.0_f64 * y_cb;
-        let s81 = k[13] * t80 * t82 - 2.0_f64 * z_cb;
-        let s82 = p.yd * t66 - k[11] * t46;
-        let s83 = t11 * (t16 * (-F_s_qf1 * t32 - F_s_qf2 * t33));
-        let s84 = t11 * (t16 * (-F_s_qf3 * t32 - F_s_qf4 * t33));
-        let s85 = t11 * (t16 * (-F_s_rf1 * t32 - F_s_rf2 * t33));
-        let s86 = t17 * (t22 * (-F_s_qb1 * t35 - F_s_qb2 * t36));
-        let s87 = t17 * (t22 * (-F_s_qb3 * t35 - F_s_qb4 * t36));
-        let s88 = t17 * (t22 * (-F_s_rb1 * t35 - F_s_rb2 * t36));
-        let t93 = t77 * t80 * t81 - t78 * t79;
-        let t94 = -(p.ys * t93);
-        let t95 = p.ys * t93;
-        let t96 = t77 * t78 * t79 - t80 * t81;
-        let s89 = p.lb * t82 * t81 + s52;
-        let s90 = t94 + s50;
-        let s91 = t94 + s51;
-        let s92 = t95 + s50;
-        let s93 = t95 + s51;
-        let s94 = s48 - p.ys * t87;
-        let s95 = p.ys * t87 + s48;
-        let s96 = s49 - p.ys * t80 * t82;
-        let s97 = p.ys * t80 * t82 + s49;
-        let s98 = s54 - k[9] * (t11 * t23 * t37 - t38 * t14);
-        let s99 = s53 - t12 * t37 * k[9];
-        let s100 = s52 - p.lb * t82 * t81;
-        let s101 = s59 + k[8] * t96;
-        let s102 = s62 + t82 * t79 * k[8];
-        let s103 = s74 + k[14] * t96;
-        let s104 = s75 + k[14] * t82 * t79;
-        let s105 = s80 + k[15] * t96;
-        let s106 = s81 + k[15] * t82 * t79;
-        let s107 = s56 - k[9] * (t17 * t25 * t44 - t45 * t20);
-        let s108 = s55 - t18 * t44 * k[9];
-        let s109 = F_s_pf1 * (t12 * (t24 * (t23 * (t52 + s28) + t14 * (t54 + s26))))
-            + F_s_pf2 * (t12 * (t24 * (t23 * (t55 + s28) + t14 * (t56 + s26))));
-        let s110 = F_s_pf3 * (t12 * (t24 * (t23 * (t52 + s29) + t14 * (t54 + s27))))
-            + F_s_pf4 * (t12 * (t24 * (t23 * (t55 + s29) + t14 * (t56 + s27))));
-        let s111 = F_s_pb1 * (t18 * (t26 * (t25 * (t65 + s36) + t20 * (t67 + s34))))
-            + F_s_pb2 * (t18 * (t26 * (t25 * (t68 + s36) + t20 * (t69 + s34))));
-        let s112 = F_s_pb3 * (t18 * (t26 * (t25 * (t65 + s37) + t20 * (t67 + s35))))
-            + F_s_pb4 * (t18 * (t26 * (t25 * (t68 + s37) + t20 * (t69 + s35))));
-        let s113 = s83 + s84;
-        let s114 = s86 + s87;
-        let t97 = -(p.ys * t78 * t80 * t82);
-        let t98 = -(t23 * t12 * t37 * k[9]);
-        let t99 = -(k[9] * t39);
-        let t100 = k[7] * (-t77 * t78 * t80 - t81 * t79);
-        let t101 = theta_cbdot * (t100 - p.ys * t96);
-        let t102 = t11 * t23 * t37 - t38 * t14;
-        let t103 = -(k[9] * (-t11 * t23 * t38 - t14 * t37));
-        let t104 = p.ys * t77 * t80;
-        let t105 = t11 * t37 * k[9];
-        let t106 = -(t80 * t82 * k[7]);
-        let t107 = theta_cbdot * (t106 - p.ys * t82 * t79);
-        let t108 = t38 * t12 * k[9];
-        let t109 = p.ys * t78 * t80 * t82;
-        let t110 = theta_cbdot * (p.ys * t96 + t100);
-        let t111 = -(p.ys * t77 * t80);
-        let t112 = theta_cbdot * (p.ys * t82 * t79 + t106);
-        let t113 = -(t25 * t18 * t44 * k[9]);
-        let t114 = -(k[9] * t46);
-        let t115 = t17 * t25 * t44 - t45 * t20;
-        let t116 = -(k[9] * (-t17 * t25 * t45 - t20 * t44));
-        let t117 = t17 * t44 * k[9];
-        let t118 = t45 * t18 * k[9];
-        let s115 = p.csy
-            * (phi_cbdot * (t97 + s70) + phi_fbdot * (p.ys * t23 * t38 * t12 + t98)
-                + psi_cbdot * s90 + psi_fbdot * (p.ys * t53 + t99) + t101
-                + theta_fbdot * (p.ys * t102 + t103) + s60)
-            + p.ksy * (p.ys * t51 + s94 + s98);
-        let s116 = p.csz
-            * (phi_cbdot * (t104 + s71) + phi_fbdot * (t105 - p.ys * t11 * t38) + t107
-                + theta_fbdot * (p.ys * t12 * t37 + t108) + s63)
-            + p.ksz * (k[36] + p.ys * t38 * t12 + s96 + s99);
-        let s117 = p.csy
-            * (phi_cbdot * (t109 + s70) + phi_fbdot * (t98 - p.ys * t23 * t38 * t12)
-                + psi_cbdot * s92 + psi_fbdot * (t99 - p.ys * t53) + t110
-                + theta_fbdot * (t103 - p.ys * t102) + s60)
-            + p.ksy * (s95 - p.ys * t51 + s98);
-        let s118 = p.csz
-            * (phi_cbdot * (t111 + s71) + phi_fbdot * (p.ys * t11 * t38 + t105) + t112
-                + theta_fbdot * (t108 - p.ys * t12 * t37) + s63)
-            + p.ksz * (k[36] - p.ys * t38 * t12 + s97 + s99);
-        let s119 = p.csy
-            * (phi_cbdot * (t97 + s69) + phi_rbdot * (p.ys * t25 * t45 * t18 + t113)
-                + psi_cbdot * s91 + psi_rbdot * (p.ys * t66 + t114) + t101
-                + theta_rbdot * (p.ys * t115 + t116) + s61)
-            + p.ksy * (p.ys * t64 + s107 + s94);
-        let s120 = p.csz
-            * (phi_cbdot * (t104 + s72) + phi_rbdot * (t117 - p.ys * t17 * t45) + t107
-                + theta_rbdot * (p.ys * t18 * t44 + t118) + s64)
-            + p.ksz * (k[36] + p.ys * t45 * t18 + s108 + s96);
-        let s121 = p.csy
-            * (phi_cbdot * (t109 + s69) + phi_rbdot * (t113 - p.ys * t25 * t45 * t18)
-                + psi_cbdot * s93 + psi_rbdot * (t114 - p.ys * t66) + t110
-                + theta_rbdot * (t116 - p.ys * t115) + s61)
-            + p.ksy * (s107 - p.ys * t64 + s95);
-        let s122 = p.csz
-            * (phi_cbdot * (t111 + s72) + phi_rbdot * (p.ys * t17 * t45 + t117) + t112
-                + theta_rbdot * (t118 - p.ys * t18 * t44) + s64)
-            + p.ksz * (k[36] - p.ys * t45 * t18 + s108 + s97);
-        let s123 = s109 + s110;
-        let s124 = s111 + s112;
-        let s125 = s85 + s123;
-        let s126 = s88 + s124;
-        let s127 = s113 + s125;
-        let s128 = s114 + s126;
-        let t119 = k[37] * t78 * t82;
-        let t120 = t119 - 2.0_f64 * y_rb + k[12] * t64 + s103 + k[38] * t115;
-        let t121 = p.lb + s82 + s100;
-        let t122 = t18 * (p.yd * t45 - t44 * k[11]) + k[36] + s55 + s102;
-        let t123 = p.yd * t64 + s56 + s101 - k[11] * t115;
-        let t124 = 2.0_f64 * t121 * (p.lb * t77 * t81 + s77)
-            + 2.0_f64 * t122 * (p.lb * t82 + s76)
-            + 2.0_f64 * (p.lb * t77 * t78 + s78) * t123;
-        let t125 = 1.0_f64 / (t121.powi(2) + t122.powi(2) + t123.powi(2)).sqrt();
-        let t126 = 2.0_f64 * t121 * (t18 * (t20 * (p.yd * t45 - t44 * k[11])))
-            + 2.0_f64 * t122 * (t17 * (t44 * k[11] - p.yd * t45))
-            + 2.0_f64 * (t25 * (t18 * (p.yd * t45 - t44 * k[11]))) * t123;
-        let t127 = 2.0_f64 * s100 * t123 + 2.0_f64 * t121 * (t85 + s79);
-        let t128 = -t17 * t25 * t45 - t20 * t44;
-        let t129 = t45 * t20 - t17 * t25 * t44;
-        let t130 = 2.0_f64 * s82 * t123 + 2.0_f64 * t121 * (p.yd * t128 - k[11] * t129);
-        let t131 = t78 * t79 - t77 * t80 * t81;
-        let t132 = p.yd * t83 + k[8] * t131;
-        let t133 = t82 * (p.yd * t79 - t80 * k[8]);
-        let t134 = -t77 * t78 * t80 - t81 * t79;
-        let t135 = p.yd * t96 + k[8] * t134;
-        let t136 = 2.0_f64 * t121 * t132 + 2.0_f64 * t122 * t133 + 2.0_f64 * t135 * t123;
-        let t137 = t25 * t44 - t17 * t45 * t20;
-        let t138 = 2.0_f64 * t121 * (p.yd * t46 - k[11] * t137)
-            + 2.0_f64 * t122 * (t18 * (p.yd * t44 + t45 * k[11]))
-            + 2.0_f64 * t123 * (p.yd * t115 - k[11] * t128);
-        let t139 = k[39] * t78 * t82;
-        let t140 = t139 + 2.0_f64 * y_rb + k[13] * t64 + s105 + k[40] * t115;
-        let t141 = k[39] * t77;
-        let t142 = t18 * (k[12] * t45 + k[38] * t44) + k[41] + t141 - 2.0_f64 * z_rb
-            + s104;
-        let t143 = k[37] * t77;
-        let t144 = t18 * (k[13] * t45 + k[40] * t44) + k[42] + t143 + 2.0_f64 * z_rb
-            + s106;
-        let t145 = t125
-            * (-0.5_f64 * phi_cbdot * t124 - 0.5_f64 * phi_rbdot * t126
-                - 0.5_f64 * psi_cbdot * t127 - 0.5_f64 * psi_rbdot * t130
-                - 0.5_f64 * theta_cbdot * t136 - 0.5_f64 * theta_rbdot * t138
-                - 0.5_f64 * y_cbdot * t120 - 0.5_f64 * y_rbdot * t140
-                - 0.5_f64 * z_cbdot * t142 - 0.5_f64 * z_rbdot * t144);
-        let t146 = t12 * (p.yd * t38 - t37 * k[11]) + k[36] + s53 + s102;
-        let t147 = k[10] + s89 + s73;
-        let t148 = p.yd * t51 + s54 + s101 - k[11] * t102;
-        let t149 = 2.0_f64 * t146 * (s76 - p.lb * t82)
-            + 2.0_f64 * t147 * (s77 - p.lb * t77 * t81)
-            + 2.0_f64 * (s78 - p.lb * t77 * t78) * t148;
-        let t150 = 1.0_f64 / (t146.powi(2) + t147.powi(2) + t148.powi(2)).sqrt();
-        let t151 = 2.0_f64 * t146 * (t11 * (t37 * k[11] - p.yd * t38))
-            + 2.0_f64 * t147 * (t12 * (t14 * (p.yd * t38 - t37 * k[11])))
-            + 2.0_f64 * (t23 * (t12 * (p.yd * t38 - t37 * k[11]))) * t148;
-        let t152 = 2.0_f64 * s89 * t148 + 2.0_f64 * t147 * (t86 + s79);
-        let t153 = -t11 * t23 * t38 - t14 * t37;
-        let t154 = t38 * t14 - t11 * t23 * t37;
-        let t155 = 2.0_f64 * s73 * t148 + 2.0_f64 * t147 * (p.yd * t153 - k[11] * t154);
-        let t156 = 2.0_f64 * t146 * t133 + 2.0_f64 * t147 * t132 + 2.0_f64 * t135 * t148;
-        let t157 = t23 * t37 - t11 * t38 * t14;
-        let t158 = 2.0_f64 * t146 * (t12 * (p.yd * t37 + t38 * k[11]))
-            + 2.0_f64 * t147 * (p.yd * t39 - k[11] * t157)
-            + 2.0_f64 * t148 * (p.yd * t102 - k[11] * t153);
-        let t159 = t139 - 2.0_f64 * y_fb + k[12] * t51 + s103 + k[38] * t102;
-        let t160 = t119 + 2.0_f64 * y_fb + k[13] * t51 + s105 + k[40] * t102;
-        let t161 = t12 * (k[12] * t38 + k[38] * t37) + k[41] + t143 - 2.0_f64 * z_fb
-            + s104;
-        let t162 = t12 * (k[13] * t38 + k[40] * t37) + k[42] + t141 + 2.0_f64 * z_fb
-            + s106;
-        let t163 = t150
-            * (-0.5_f64 * phi_cbdot * t149 - 0.5_f64 * phi_fbdot * t151
-                - 0.5_f64 * psi_cbdot * t152 - 0.5_f64 * psi_fbdot * t155
-                - 0.5_f64 * theta_cbdot * t156 - 0.5_f64 * theta_fbdot * t158
-                - 0.5_f64 * y_cbdot * t159 - 0.5_f64 * y_fbdot * t160
-                - 0.5_f64 * z_cbdot * t161 - 0.5_f64 * z_fbdot * t162);
-        let t164 = t97 + s69;
-        let t165 = p.ys * t25 * t45 * t18 + t113;
-        let t166 = p.ys * t66;
-        let t167 = t166 + t114;
-        let t168 = t100 - p.ys * t96;
-        let t169 = p.ys * t115 + t116;
-        let t170 = t97 + s70;
-        let t171 = p.ys * t23 * t38 * t12 + t98;
-        let t172 = p.ys * t53;
-        let t173 = t172 + t99;
-        let t174 = p.ys * t102 + t103;
-        let t175 = t109 + s69;
-        let t176 = t113 - p.ys * t25 * t45 * t18;
-        let t177 = -(p.ys * t66);
-        let t178 = t177 + t114;
-        let t179 = p.ys * t96 + t100;
-        let t180 = t116 - p.ys * t115;
-        let t181 = t109 + s70;
-        let t182 = t98 - p.ys * t23 * t38 * t12;
-        let t183 = -(p.ys * t53);
-        let t184 = t183 + t99;
-        let t185 = t103 - p.ys * t102;
-        let t186 = t111 + s71;
-        let t187 = p.ys * t11 * t38 + t105;
-        let t188 = p.ys * t82 * t79 + t106;
-        let t189 = t108 - p.ys * t12 * t37;
-        let t190 = t111 + s72;
-        let t191 = p.ys * t17 * t45 + t117;
-        let t192 = t118 - p.ys * t18 * t44;
-        let t193 = t104 + s71;
-        let t194 = t105 - p.ys * t11 * t38;
-        let t195 = t106 - p.ys * t82 * t79;
-        let t196 = p.ys * t12 * t37 + t108;
-        let t197 = t104 + s72;
-        let t198 = t117 - p.ys * t17 * t45;
-        let t199 = p.ys * t18 * t44 + t118;
-        let t200 = theta_cbdot - psi_cbdot * t77;
-        let t201 = phi_cbdot * t79 + psi_cbdot * t80 * t82;
-        let t202 = psi_cbdot * t82 * t79 - phi_cbdot * t80;
-        let t203 = -phi_cbdot * t79 - psi_cbdot * t80 * t82;
-        let t204 = k[46] + s120;
-        let t205 = k[46] + s122;
-        let t206 = k[46] + s116;
-        let t207 = k[46] + s118;
-        let t208 = -(p.ys * t80 * t82 * t81);
-        let t209 = t208 + s66;
-        let t210 = -(t12 * t14 * t37 * k[9]);
-        let t211 = p.ys * t38 * t12 * t14 + t210;
-        let t212 = -(p.ys * t134);
-        let t213 = t212 + s68;
-        let t214 = -(k[9] * t154);
-        let t215 = p.ys * t153 + t214;
-        let t216 = k[7] * t131;
-        let t217 = t216 - p.ys * t83;
-        let t218 = theta_cbdot * t217;
-        let t219 = -(k[9] * t157);
-        let t220 = p.ys * t39 + t219;
-        let t221 = p.csx
-            * (phi_cbdot * t209 + phi_fbdot * t211 + psi_cbdot * t213 + psi_fbdot * t215
-                + t218 + theta_fbdot * t220) + p.ksx * (t172 + s58 + s90);
-        let t222 = t208 + s67;
-        let t223 = -(t18 * t20 * t44 * k[9]);
-        let t224 = p.ys * t45 * t18 * t20 + t223;
-        let t225 = t212 + s65;
-        let t226 = -(k[9] * t129);
-        let t227 = p.ys * t128 + t226;
-        let t228 = -(k[9] * t137);
-        let t229 = p.ys * t46 + t228;
-        let t230 = p.csx
-            * (phi_cbdot * t222 + phi_rbdot * t224 + psi_cbdot * t225 + psi_rbdot * t227
-                + t218 + theta_rbdot * t229) + p.ksx * (t166 + s57 + s91);
-        let t231 = p.ys * t80 * t82 * t81;
-        let t232 = t231 + s66;
-        let t233 = t210 - p.ys * t38 * t12 * t14;
-        let t234 = p.ys * t134;
-        let t235 = t234 + s68;
-        let t236 = t214 - p.ys * t153;
-        let t237 = p.ys * t83 + t216;
-        let t238 = theta_cbdot * t237;
-        let t239 = t219 - p.ys * t39;
-        let t240 = p.csx
-            * (phi_cbdot * t232 + phi_fbdot * t233 + psi_cbdot * t235 + psi_fbdot * t236
-                + t238 + theta_fbdot * t239) + p.ksx * (t183 + s58 + s92);
-        let t241 = t231 + s67;
-        let t242 = t223 - p.ys * t45 * t18 * t20;
-        let t243 = t234 + s65;
-        let t244 = t226 - p.ys * t128;
-        let t245 = t228 - p.ys * t46;
-        let t246 = p.csx
-            * (phi_cbdot * t241 + phi_rbdot * t242 + psi_cbdot * t243 + psi_rbdot * t244
-                + t238 + theta_rbdot * t245) + p.ksx * (t177 + s57 + s93);
-        let t247 = psi_cbdot
-            * (t77 * (-p.Icy * t80 * t201 - p.Icz * t79 * t202) + -p.Icx * t82 * t200)
-            + k[43] * (t145 * t124 * t125 + t163 * t149 * t150)
-            + -phi_cbdot * (psi_cbdot * (t77 * (t80 * (t79 * (p.Icz - p.Icy)))))
+        let s65 = t87 + t81;
+        let s66 = t89 + t81;
+        let s67 = t86 + t83;
+        let s68 = t88 + t83;
+        let s69 = t9 * (t14 * (-F_s_qf1 * t30 - F_s_qf2 * t31));
+        let s70 = t9 * (t14 * (-F_s_qf3 * t30 - F_s_qf4 * t31));
+        let s71 = t9 * (t14 * (-F_s_rf1 * t30 - F_s_rf2 * t31));
+        let s72 = t15 * (t20 * (-F_s_qb1 * t33 - F_s_qb2 * t34));
+        let s73 = t15 * (t20 * (-F_s_qb3 * t33 - F_s_qb4 * t34));
+        let s74 = t15 * (t20 * (-F_s_rb1 * t33 - F_s_rb2 * t34));
+        let t90 = t75 * t78 * t79 - t76 * t77;
+        let t91 = -(p.ys * t90);
+        let t92 = p.ys * t90;
+        let t93 = t75 * t76 * t78 + t79 * t77;
+        let s75 = y_cb + s53;
+        let s76 = z_cb + s54;
+        let s77 = p.lb * t82 * t79 + s52;
+        let s78 = t91 + s50;
+        let s79 = t91 + s51;
+        let s80 = t92 + s50;
+        let s81 = t92 + s51;
+        let s82 = s48 - p.ys * t93;
+        let s83 = p.ys * t93 + s48;
+        let s84 = s49 - p.ys * t78 * t82;
+        let s85 = p.ys * t78 * t82 + s49;
+        let s86 = s56 - k[9] * (t9 * t21 * t35 - t36 * t12);
+        let s87 = s55 - t10 * t35 * k[9];
+        let s88 = s52 - p.lb * t82 * t79;
+        let s89 = s58 - k[9] * (t15 * t23 * t42 - t43 * t18);
+        let s90 = s57 - t16 * t42 * k[9];
+        let s91 = F_s_pf1 * (t10 * (t22 * (t21 * (t50 + s28) + t12 * (t52 + s26))))
+            + F_s_pf2 * (t10 * (t22 * (t21 * (t53 + s28) + t12 * (t54 + s26))));
+        let s92 = F_s_pf3 * (t10 * (t22 * (t21 * (t50 + s29) + t12 * (t52 + s27))))
+            + F_s_pf4 * (t10 * (t22 * (t21 * (t53 + s29) + t12 * (t54 + s27))));
+        let s93 = F_s_pb1 * (t16 * (t24 * (t23 * (t63 + s36) + t18 * (t65 + s34))))
+            + F_s_pb2 * (t16 * (t24 * (t23 * (t66 + s36) + t18 * (t67 + s34))));
+        let s94 = F_s_pb3 * (t16 * (t24 * (t23 * (t63 + s37) + t18 * (t65 + s35))))
+            + F_s_pb4 * (t16 * (t24 * (t23 * (t66 + s37) + t18 * (t67 + s35))));
+        let s95 = s69 + s70;
+        let s96 = s72 + s73;
+        let t94 = psi_cbdot - theta_cbdot * t75;
+        let t95 = k[9] * t37;
+        let t96 = t95 - p.ys * t51;
+        let t97 = theta_cbdot * t82 * t79 - phi_cbdot * t76;
+        let t98 = -(p.ys * t78 * t82);
+        let t99 = -(p.ys * t36 * t10);
+        let t100 = t10 * t35 * k[9];
+        let t101 = p.ys * t49;
+        let t102 = phi_cbdot * t79 + theta_cbdot * t76 * t82;
+        let t103 = -(p.ys * t93);
+        let t104 = -(p.ys * t49);
+        let t105 = t9 * t21 * t35 - t36 * t12;
+        let t106 = k[9] * t105;
+        let t107 = p.ys * t36 * t10;
+        let t108 = p.ys * t51 + t95;
+        let t109 = p.ys * t78 * t82;
+        let t110 = p.ys * t93;
+        let t111 = k[9] * t44;
+        let t112 = t111 - p.ys * t64;
+        let t113 = -(p.ys * t43 * t16);
+        let t114 = t16 * t42 * k[9];
+        let t115 = p.ys * t62;
+        let t116 = -(p.ys * t62);
+        let t117 = t15 * t23 * t42 - t43 * t18;
+        let t118 = k[9] * t117;
+        let t119 = p.ys * t43 * t16;
+        let t120 = p.ys * t64 + t111;
+        let t121 = k[10] + p.yd * t51 + s77 - k[32] * t37;
+        let t122 = k[32] * t105 - p.yd * t49;
+        let t123 = t86 + s54;
+        let t124 = p.yd * t49 + s56 + s75 - k[32] * t105;
+        let t125 = t10 * (p.yd * t36 - t35 * k[32]) + k[31] + s55 + s76;
+        let t126 = 1.0_f64 / (t125.powi(2) + t121.powi(2) + t124.powi(2)).sqrt();
+        let t127 = k[32] * t37 - p.yd * t51;
+        let t128 = t10 * (t35 * k[32] - p.yd * t36);
+        let t129 = t87 + s53;
+        let t130 = t126
+            * (t124
+                * ((y_fbdot + t29 * t127 - t26 * t128)
+                    - (y_cbdot + s77 * t94 - t123 * t97))
+                + t125
+                    * ((z_fbdot + t26 * t122 - t127 * t55)
+                        - (z_cbdot - s77 * t102 + t97 * t129))
+                + t121 * ((t128 * t55 - t29 * t122) - (t123 * t102 - t94 * t129)));
+        let t131 = p.lb + p.yd * t64 + s88 - k[32] * t44;
+        let t132 = k[32] * t117 - p.yd * t62;
+        let t133 = t89 + s53;
+        let t134 = t88 + s54;
+        let t135 = t16 * (p.yd * t43 - t42 * k[32]) + k[31] + s57 + s76;
+        let t136 = p.yd * t62 + s58 + s75 - k[32] * t117;
+        let t137 = 1.0_f64 / (t131.powi(2) + t135.powi(2) + t136.powi(2)).sqrt();
+        let t138 = t16 * (t42 * k[32] - p.yd * t43);
+        let t139 = k[32] * t44 - p.yd * t64;
+        let t140 = t137
+            * (t131 * ((t138 * t68 - t32 * t132) - (t134 * t102 - t94 * t133))
+                + t136
+                    * ((y_rbdot + t32 * t139 - t28 * t138)
+                        - (y_cbdot + s88 * t94 - t97 * t134))
+                + t135
+                    * ((z_rbdot + t28 * t132 - t139 * t68)
+                        - (z_cbdot - s88 * t102 + t133 * t97)));
+        let s97 = p.csy
+            * (s61 + s78 * t94 - t29 * t96 - t97 * (t98 + s67) + t26 * (t99 + t100))
+            + p.ksy * (t101 + s82 + s86);
+        let s98 = p.csz
+            * (s63 - s78 * t102 + t97 * (t103 + s65) - t26 * (t104 + t106) + t96 * t55)
+            + p.ksz * (k[31] + t107 + s84 + s87);
+        let s99 = p.csy
+            * (s61 + s80 * t94 - t29 * t108 - t97 * (t109 + s67) + t26 * (t107 + t100))
+            + p.ksy * (t104 + s83 + s86);
+        let s100 = p.csz
+            * (s63 - s80 * t102 + t97 * (t110 + s65) - t26 * (t101 + t106) + t55 * t108)
+            + p.ksz * (k[31] + t99 + s85 + s87);
+        let s101 = p.csy
+            * (s62 + s79 * t94 - t32 * t112 - t97 * (t98 + s68) + t28 * (t113 + t114))
+            + p.ksy * (t115 + s82 + s89);
+        let s102 = p.csz
+            * (s64 - s79 * t102 + t97 * (t103 + s66) - t28 * (t116 + t118) + t112 * t68)
+            + p.ksz * (k[31] + t119 + s84 + s90);
+        let s103 = p.csy
+            * (s62 + s81 * t94 - t32 * t120 - t97 * (t109 + s68) + t28 * (t119 + t114))
+            + p.ksy * (t116 + s83 + s89);
+        let s104 = p.csz
+            * (s64 - s81 * t102 + t97 * (t110 + s66) - t28 * (t115 + t118) + t68 * t120)
+            + p.ksz * (k[31] + t113 + s85 + s90);
+        let s105 = p.cd * (t130 * (t126 * (t121 * t122 - t127 * t124)));
+        let s106 = p.cd * (t130 * (t126 * (s77 * t124 - t121 * t129)));
+        let s107 = p.cd * (t140 * (t137 * (t131 * t132 - t139 * t136)));
+        let s108 = p.cd * (t140 * (t137 * (s88 * t136 - t131 * t133)));
+        let s109 = s91 + s92;
+        let s110 = s94 + s93;
+        let t141 = -(p.ys * t51);
+        let t142 = t104 + t106;
+        let t143 = t103 + s65;
+        let t144 = p.ys * t51;
+        let t145 = p.csx
+            * (t29 * t142 - t94 * t143 + (t98 + s67) * t102 - (t99 + t100) * t55)
+            + p.ksx * (t144 + s60 + s78);
+        let t146 = t110 + s65;
+        let t147 = t101 + t106;
+        let t148 = p.csx
+            * (t29 * t147 - t94 * t146 + t102 * (t109 + s67) - t55 * (t107 + t100))
+            + p.ksx * (t141 + s60 + s80);
+        let t149 = -(p.ys * t64);
+        let t150 = t116 + t118;
+        let t151 = t103 + s66;
+        let t152 = p.ys * t64;
+        let t153 = p.csx
+            * (t32 * t150 - t94 * t151 + (t98 + s68) * t102 - (t113 + t114) * t68)
+            + p.ksx * (t152 + s59 + s79);
+        let t154 = t110 + s66;
+        let t155 = t115 + t118;
+        let t156 = p.csx
+            * (t32 * t155 - t94 * t154 + t102 * (t109 + s68) - t68 * (t119 + t114))
+            + p.ksx * (t149 + s59 + s81);
+        let s111 = s97 * t96 - t142 * t145;
+        let s112 = t143 * t145 - s78 * s97;
+        let s113 = s99 * t108 - t148 * t147;
+        let s114 = t148 * t146 - s80 * s99;
+        let s115 = s101 * t112 - t150 * t153;
+        let s116 = t151 * t153 - s79 * s101;
+        let s117 = s103 * t120 - t156 * t155;
+        let s118 = t156 * t154 - s81 * s103;
+        let s119 = s109 + s71;
+        let s120 = s74 + s110;
+        let s121 = s111 + s113;
+        let s122 = s112 + s114;
+        let s123 = s106 + s116;
+        let s124 = s115 + s117;
+        let s125 = s118 + s108;
+        let s126 = s95 + s119;
+        let s127 = s96 + s120;
+        let s128 = s105 + s121;
+        let s129 = s107 + s124;
+        let s130 = s122 + s123;
+        let s131 = s125 + s130;
+        let t157 = t98 + s67;
+        let t158 = t99 + t100;
+        let t159 = t109 + s67;
+        let t160 = t107 + t100;
+        let t161 = t98 + s68;
+        let t162 = t113 + t114;
+        let t163 = t109 + s68;
+        let t164 = t119 + t114;
+        let t165 = theta_cbdot - psi_cbdot * t75;
+        let t166 = phi_cbdot * t77 + psi_cbdot * t78 * t82;
+        let t167 = psi_cbdot * t82 * t77 - phi_cbdot * t78;
+        let t168 = -phi_cbdot * t77 - psi_cbdot * t78 * t82;
+        let t169 = k[35] + s98;
+        let t170 = k[35] + s100;
+        let t171 = k[35] + s102;
+        let t172 = k[35] + s104;
+        let t173 = p.cd
+            * (t130 * (t126 * (t125 * t129 - t123 * t124))
+                + t140 * (t137 * (t135 * t133 - t134 * t136))) + s97 * t157 + s99 * t159
+            + s101 * t161 + s103 * t163 - t169 * t143 - t170 * t146 - t171 * t151
+            - t172 * t154;
+        let t174 = p.cd
+            * (t130 * (t126 * (t121 * t123 - s77 * t125))
+                + t140 * (t137 * (t131 * t134 - s88 * t135))) + s78 * t169 + s79 * t171
+            + s80 * t170 + s81 * t172 - t157 * t145 - t161 * t153 - t148 * t159
+            - t156 * t163;
+        let t175 = psi_cbdot
+            * (t75 * (-p.Icy * t78 * t166 - p.Icz * t77 * t167) + -p.Icx * t82 * t165)
+            + t79 * t174
+            - phi_cbdot * (psi_cbdot * (t75 * (t78 * (t77 * (p.Icz - p.Icy)))))
             - theta_cbdot
-                * (p.Icy * (t79 * t202 - t80 * t201)
-                    + p.Icz * (-t80 * t203 - t79 * t202)) - s119 * t164 - s121 * t175
-            - s115 * t170 - s117 * t181 - t204 * t197 - t205 * t190 - t206 * t193
-            - t207 * t186 - t209 * t221 - t222 * t230 - t240 * t232 - t246 * t241;
-        let t248 = t77.powi(2);
-        let t249 = t80.powi(2);
-        let t250 = t82.powi(2);
-        let t251 = t79.powi(2);
-        let t252 = t250 * (p.Icy * t249 + p.Icz * t251) + p.Icx * t248;
-        let t253 = p.Icy * t251 + p.Icz * t249;
-        let t254 = t80 * (t82 * (t79 * (p.Icy - p.Icz)));
-        let t255 = t252 * t253 - t254.powi(2);
-        let t256 = 1.0_f64 / (p.Icx * t255 - k[47] * t248 * t253);
-        let t257 = k[43] * (t145 * t127 * t125 + t163 * t152 * t150)
-            + -phi_cbdot
-                * (t77
-                    * (psi_cbdot * (t82 * (p.Icx - p.Icy * t249 - p.Icz * t251))
-                        + -p.Icy * t80 * t201 - p.Icz * t79 * t202)
-                    + -p.Icx * t82 * t200)
+                * (p.Icy * (t77 * t167 - t78 * t166)
+                    + p.Icz * (-t78 * t168 - t77 * t167)) - t76 * t173;
+        let t176 = t75.powi(2);
+        let t177 = t78.powi(2);
+        let t178 = t82.powi(2);
+        let t179 = t77.powi(2);
+        let t180 = t178 * (p.Icy * t177 + p.Icz * t179) + p.Icx * t176;
+        let t181 = p.Icy * t179 + p.Icz * t177;
+        let t182 = t78 * (t82 * (t77 * (p.Icy - p.Icz)));
+        let t183 = t180 * t181 - t182.powi(2);
+        let t184 = 1.0_f64 / (p.Icx * t183 - k[36] * t176 * t181);
+        let t185 = s131
+            - phi_cbdot
+                * (t75
+                    * (psi_cbdot * (t82 * (p.Icx - p.Icy * t177 - p.Icz * t179))
+                        + -p.Icy * t78 * t166 - p.Icz * t77 * t167)
+                    + -p.Icx * t82 * t165)
             - theta_cbdot
                 * (t82
-                    * (p.Icy * (t80 * t202 + t79 * t201)
-                        + p.Icz * (t79 * t203 - t80 * t202))) - s119 * s91 - s121 * s93
-            - s90 * s115 - s92 * s117 - t225 * t230 - t213 * t221 - t240 * t235
-            - t246 * t243;
-        let t258 = t202 * (p.Icy * t201 + p.Icz * t203)
-            + k[43] * (t145 * t136 * t125 + t163 * t156 * t150) + t168 * (-s119 - s115)
-            + t179 * (-s121 - s117) + t195 * (-t204 - t206) + t188 * (-t205 - t207)
-            + t217 * (-t221 - t230) + t237 * (-t240 - t246)
-            + p.Icx * phi_cbdot * psi_cbdot * t82;
-        let t259 = t11.powi(2);
-        let t260 = theta_fbdot - psi_fbdot * t11;
-        let t261 = phi_fbdot * t37 + psi_fbdot * t38 * t12;
-        let t262 = psi_fbdot * t12 * t37 - phi_fbdot * t38;
-        let t263 = -phi_fbdot * t37 - psi_fbdot * t38 * t12;
-        let t264 = t12
-            * (t14
-                * (t16
-                    * (t32 * (F_s_qf1 + F_s_qf3 + F_s_rf1)
-                        + t33 * (F_s_qf2 + F_s_qf4 + F_s_rf2))
-                    + t27 * (t24 * (-F_s_pf1 - F_s_pf2 - F_s_pf3 - F_s_pf4))));
-        let t265 = t23 * (t12 * (t27 * (t24 * (-F_s_pf1 - F_s_pf2 - F_s_pf3 - F_s_pf4))))
-            + F_s_qf1 * (t16 * (t11 * (t58 + s32) - t12 * t14 * (t59 + s30)))
-            + F_s_qf2 * (t16 * (t11 * (t60 + s32) - t12 * t14 * (t61 + s30)))
-            + F_s_qf3 * (t16 * (t11 * (t58 + s33) - t12 * t14 * (t59 + s31)))
-            + F_s_qf4 * (t16 * (t11 * (t60 + s33) - t12 * t14 * (t61 + s31)))
-            + F_s_rf1 * (t16 * (t11 * (t58 + t62) - t12 * t14 * (t59 + t63)))
-            + F_s_rf2 * (t16 * (t11 * (t60 + t62) - t12 * t14 * (t61 + t63)));
-        let t266 = p.a * (F_r_pf3 - F_r_pf1 - F_r_pf2 + F_r_pf4)
+                    * (p.Icy * (t78 * t167 + t77 * t166)
+                        + p.Icz * (t77 * t168 - t78 * t167)));
+        let t186 = t82 * (p.Icx * phi_cbdot * psi_cbdot + t76 * t174 + t79 * t173)
+            + t167 * (p.Icy * t166 + p.Icz * t168) + -s131 * t75;
+        let t187 = t9.powi(2);
+        let t188 = theta_fbdot - psi_fbdot * t9;
+        let t189 = phi_fbdot * t35 + psi_fbdot * t36 * t10;
+        let t190 = psi_fbdot * t10 * t35 - phi_fbdot * t36;
+        let t191 = -phi_fbdot * t35 - psi_fbdot * t36 * t10;
+        let t192 = t10
+            * (t12
+                * (t14
+                    * (t30 * (F_s_qf1 + F_s_qf3 + F_s_rf1)
+                        + t31 * (F_s_qf2 + F_s_qf4 + F_s_rf2))
+                    + t25 * (t22 * (-F_s_pf1 - F_s_pf2 - F_s_pf3 - F_s_pf4))));
+        let t193 = p.cd * (t130 * (t126 * (t128 * t124 - t125 * t122))) + t169 * t142
+            - s97 * t158 - s99 * t160 + t170 * t147;
+        let t194 = t21 * (t10 * (t25 * (t22 * (-F_s_pf1 - F_s_pf2 - F_s_pf3 - F_s_pf4))))
+            + F_s_qf1 * (t14 * (t9 * (t56 + s32) - t10 * t12 * (t57 + s30)))
+            + F_s_qf2 * (t14 * (t9 * (t58 + s32) - t10 * t12 * (t59 + s30)))
+            + F_s_qf3 * (t14 * (t9 * (t56 + s33) - t10 * t12 * (t57 + s31)))
+            + F_s_qf4 * (t14 * (t9 * (t58 + s33) - t10 * t12 * (t59 + s31)))
+            + F_s_rf1 * (t14 * (t9 * (t56 + t60) - t10 * t12 * (t57 + t61)))
+            + F_s_rf2 * (t14 * (t9 * (t58 + t60) - t10 * t12 * (t59 + t61)));
+        let t195 = p.cd * (t130 * (t126 * (t125 * t127 - t121 * t128))) + t158 * t145
+            - t169 * t96 - t170 * t108 + t148 * t160;
+        let t196 = p.a * (F_r_pf3 - F_r_pf1 - F_r_pf2 + F_r_pf4)
             + psi_fbdot
-                * (t11 * (-p.Iby * t38 * t261 - p.Ibz * t37 * t262)
-                    + -p.Ibx * t12 * t260) + k[43] * t163 * t151 * t150
-            - phi_fbdot * (psi_fbdot * (t11 * (t38 * (t37 * (p.Ibz - p.Iby)))))
+                * (t9 * (-p.Iby * t36 * t189 - p.Ibz * t35 * t190) + -p.Ibx * t10 * t188)
+            + t21 * (-t192 - t193) + t12 * (t194 + t195)
+            + -phi_fbdot * (psi_fbdot * (t9 * (t36 * (t35 * (p.Ibz - p.Iby)))))
             - theta_fbdot
-                * (p.Iby * (t37 * t262 - t38 * t261)
-                    + p.Ibz * (-t38 * t263 - t37 * t262)) - s115 * t171 - s117 * t182
-            - t23 * t264 + t14 * t265 - t206 * t194 - t207 * t187 - t233 * t240
-            - t221 * t211;
-        let t267 = t38.powi(2);
-        let t268 = t37.powi(2);
-        let t269 = t13 * (p.Iby * t267 + p.Ibz * t268) + p.Ibx * t259;
-        let t270 = p.Iby * t268 + p.Ibz * t267;
-        let t271 = t38 * (t12 * (t37 * (p.Iby - p.Ibz)));
-        let t272 = t269 * t270 - t271.powi(2);
-        let t273 = 1.0_f64 / (p.Ibx * t272 - k[50] * t259 * t270);
-        let t274 = p.ag * (F_r_qf2 - F_r_qf1 + F_r_qf3 - F_r_qf4)
-            + k[43] * t163 * t155 * t150
+                * (p.Iby * (t35 * t190 - t36 * t189)
+                    + p.Ibz * (-t36 * t191 - t35 * t190));
+        let t197 = t36.powi(2);
+        let t198 = t35.powi(2);
+        let t199 = t11 * (p.Iby * t197 + p.Ibz * t198) + p.Ibx * t187;
+        let t200 = p.Iby * t198 + p.Ibz * t197;
+        let t201 = t36 * (t10 * (t35 * (p.Iby - p.Ibz)));
+        let t202 = t199 * t200 - t201.powi(2);
+        let t203 = 1.0_f64 / (p.Ibx * t202 - k[39] * t187 * t200);
+        let t204 = p.ag * (F_r_qf2 - F_r_qf1 + F_r_qf3 - F_r_qf4) + s128
             - phi_fbdot
-                * (t11
-                    * (psi_fbdot * (t12 * (p.Ibx - p.Iby * t267 - p.Ibz * t268))
-                        + -p.Iby * t38 * t261 - p.Ibz * t37 * t262)
-                    + -p.Ibx * t12 * t260)
+                * (t9
+                    * (psi_fbdot * (t10 * (p.Ibx - p.Iby * t197 - p.Ibz * t198))
+                        + -p.Iby * t36 * t189 - p.Ibz * t35 * t190)
+                    + -p.Ibx * t10 * t188)
             - theta_fbdot
-                * (t12
-                    * (p.Iby * (t38 * t262 + t37 * t261)
-                        + p.Ibz * (t37 * t263 - t38 * t262))) + s127 - s115 * t173
-            - s117 * t184 - t236 * t240 - t221 * t215;
-        let t275 = p.b * (F_r_pf2 - F_r_pf1 - F_r_pf3 + F_r_pf4)
-            + t12 * (p.Ibx * phi_fbdot * psi_fbdot + t23 * t265 + t14 * t264)
-            + k[1] * (-F_r_qf1 - F_r_qf3) + k[0] * (-F_r_qf2 - F_r_qf4)
-            + t262 * (p.Iby * t261 + p.Ibz * t263) + k[43] * t163 * t158 * t150
-            - F_r_rf1 * k[3] - F_r_rf2 * k[2] - s127 * t11 - s115 * t174 - s117 * t185
-            - t206 * t196 - t207 * t189 - t239 * t240 - t221 * t220;
-        let t276 = t17.powi(2);
-        let t277 = theta_rbdot - psi_rbdot * t17;
-        let t278 = phi_rbdot * t44 + psi_rbdot * t45 * t18;
-        let t279 = psi_rbdot * t18 * t44 - phi_rbdot * t45;
-        let t280 = -phi_rbdot * t44 - psi_rbdot * t45 * t18;
-        let t281 = t18
-            * (t20
-                * (t22
-                    * (t35 * (F_s_qb1 + F_s_qb3 + F_s_rb1)
-                        + t36 * (F_s_qb2 + F_s_qb4 + F_s_rb2))
-                    + t29 * (t26 * (-F_s_pb1 - F_s_pb2 - F_s_pb3 - F_s_pb4))));
-        let t282 = t25 * (t18 * (t29 * (t26 * (-F_s_pb1 - F_s_pb2 - F_s_pb3 - F_s_pb4))))
-            + F_s_qb1 * (t22 * (t17 * (t71 + s40) - t18 * t20 * (t72 + s38)))
-            + F_s_qb2 * (t22 * (t17 * (t73 + s40) - t18 * t20 * (t74 + s38)))
-            + F_s_qb3 * (t22 * (t17 * (t71 + s41) - t18 * t20 * (t72 + s39)))
-            + F_s_qb4 * (t22 * (t17 * (t73 + s41) - t18 * t20 * (t74 + s39)))
-            + F_s_rb1 * (t22 * (t17 * (t71 + t75) - t18 * t20 * (t72 + t76)))
-            + F_s_rb2 * (t22 * (t17 * (t73 + t75) - t18 * t20 * (t74 + t76)));
-        let t283 = p.a * (F_r_pb3 - F_r_pb1 - F_r_pb2 + F_r_pb4)
+                * (t10
+                    * (p.Iby * (t36 * t190 + t35 * t189)
+                        + p.Ibz * (t35 * t191 - t36 * t190))) + s126;
+        let t205 = t10
+            * (t21 * (t194 + t195) + t12 * (t192 + t193) + p.Ibx * phi_fbdot * psi_fbdot)
+            + p.b * (F_r_pf2 - F_r_pf1 - F_r_pf3 + F_r_pf4) + k[1] * (-F_r_qf1 - F_r_qf3)
+            + k[0] * (-F_r_qf2 - F_r_qf4) + t190 * (p.Iby * t189 + p.Ibz * t191)
+            + t9 * (-s128 - s126) + -F_r_rf1 * k[3] - F_r_rf2 * k[2];
+        let t206 = t15.powi(2);
+        let t207 = theta_rbdot - psi_rbdot * t15;
+        let t208 = phi_rbdot * t42 + psi_rbdot * t43 * t16;
+        let t209 = psi_rbdot * t16 * t42 - phi_rbdot * t43;
+        let t210 = -phi_rbdot * t42 - psi_rbdot * t43 * t16;
+        let t211 = t16
+            * (t18
+                * (t20
+                    * (t33 * (F_s_qb1 + F_s_qb3 + F_s_rb1)
+                        + t34 * (F_s_qb2 + F_s_qb4 + F_s_rb2))
+                    + t27 * (t24 * (-F_s_pb1 - F_s_pb2 - F_s_pb3 - F_s_pb4))));
+        let t212 = p.cd * (t140 * (t137 * (t138 * t136 - t135 * t132))) + t171 * t150
+            - s101 * t162 - s103 * t164 + t172 * t155;
+        let t213 = t23 * (t16 * (t27 * (t24 * (-F_s_pb1 - F_s_pb2 - F_s_pb3 - F_s_pb4))))
+            + F_s_qb1 * (t20 * (t15 * (t69 + s40) - t16 * t18 * (t70 + s38)))
+            + F_s_qb2 * (t20 * (t15 * (t71 + s40) - t16 * t18 * (t72 + s38)))
+            + F_s_qb3 * (t20 * (t15 * (t69 + s41) - t16 * t18 * (t70 + s39)))
+            + F_s_qb4 * (t20 * (t15 * (t71 + s41) - t16 * t18 * (t72 + s39)))
+            + F_s_rb1 * (t20 * (t15 * (t69 + t73) - t16 * t18 * (t70 + t74)))
+            + F_s_rb2 * (t20 * (t15 * (t71 + t73) - t16 * t18 * (t72 + t74)));
+        let t214 = p.cd * (t140 * (t137 * (t135 * t139 - t131 * t138))) + t162 * t153
+            - t171 * t112 - t172 * t120 + t156 * t164;
+        let t215 = p.a * (F_r_pb3 - F_r_pb1 - F_r_pb2 + F_r_pb4)
             + psi_rbdot
-                * (t17 * (-p.Iby * t45 * t278 - p.Ibz * t44 * t279)
-                    + -p.Ibx * t18 * t277) + k[43] * t145 * t126 * t125
-            - phi_rbdot * (psi_rbdot * (t17 * (t45 * (t44 * (p.Ibz - p.Iby)))))
+                * (t15 * (-p.Iby * t43 * t208 - p.Ibz * t42 * t209)
+                    + -p.Ibx * t16 * t207) + t23 * (-t211 - t212) + t18 * (t213 + t214)
+            + -phi_rbdot * (psi_rbdot * (t15 * (t43 * (t42 * (p.Ibz - p.Iby)))))
             - theta_rbdot
-                * (p.Iby * (t44 * t279 - t45 * t278)
-                    + p.Ibz * (-t45 * t280 - t44 * t279)) - s119 * t165 - s121 * t176
-            - t25 * t281 + t20 * t282 - t204 * t198 - t205 * t191 - t242 * t246
-            - t230 * t224;
-        let t284 = t45.powi(2);
-        let t285 = t44.powi(2);
-        let t286 = t19 * (p.Iby * t284 + p.Ibz * t285) + p.Ibx * t276;
-        let t287 = p.Iby * t285 + p.Ibz * t284;
-        let t288 = t45 * (t18 * (t44 * (p.Iby - p.Ibz)));
-        let t289 = t286 * t287 - t288.powi(2);
-        let t290 = 1.0_f64 / (p.Ibx * t289 - k[50] * t276 * t287);
-        let t291 = p.ag * (F_r_qb2 - F_r_qb1 + F_r_qb3 - F_r_qb4)
-            + k[43] * t145 * t130 * t125
+                * (p.Iby * (t42 * t209 - t43 * t208)
+                    + p.Ibz * (-t43 * t210 - t42 * t209));
+        let t216 = t43.powi(2);
+        let t217 = t42.powi(2);
+        let t218 = t17 * (p.Iby * t216 + p.Ibz * t217) + p.Ibx * t206;
+        let t219 = p.Iby * t217 + p.Ibz * t216;
+        let t220 = t43 * (t16 * (t42 * (p.Iby - p.Ibz)));
+        let t221 = t218 * t219 - t220.powi(2);
+        let t222 = 1.0_f64 / (p.Ibx * t221 - k[39] * t206 * t219);
+        let t223 = p.ag * (F_r_qb2 - F_r_qb1 + F_r_qb3 - F_r_qb4) + s129
             - phi_rbdot
-                * (t17
-                    * (psi_rbdot * (t18 * (p.Ibx - p.Iby * t284 - p.Ibz * t285))
-                        + -p.Iby * t45 * t278 - p.Ibz * t44 * t279)
-                    + -p.Ibx * t18 * t277)
+                * (t15
+                    * (psi_rbdot * (t16 * (p.Ibx - p.Iby * t216 - p.Ibz * t217))
+                        + -p.Iby * t43 * t208 - p.Ibz * t42 * t209)
+                    + -p.Ibx * t16 * t207)
             - theta_rbdot
-                * (t18
-                    * (p.Iby * (t45 * t279 + t44 * t278)
-                        + p.Ibz * (t44 * t280 - t45 * t279))) - s119 * t167 - s121 * t178
-            + s128 - t244 * t246 - t230 * t227;
-        let t292 = p.b * (F_r_pb2 - F_r_pb1 - F_r_pb3 + F_r_pb4)
-            + t18 * (p.Ibx * phi_rbdot * psi_rbdot + t25 * t282 + t20 * t281)
-            + k[1] * (-F_r_qb1 - F_r_qb3) + k[0] * (-F_r_qb2 - F_r_qb4)
-            + t279 * (p.Iby * t278 + p.Ibz * t280) + k[43] * t145 * t138 * t125
-            - F_r_rb1 * k[3] - F_r_rb2 * k[2] - s119 * t169 - s121 * t180 - s128 * t17
-            - t204 * t199 - t205 * t192 - t245 * t246 - t230 * t229;
+                * (t16
+                    * (p.Iby * (t43 * t209 + t42 * t208)
+                        + p.Ibz * (t42 * t210 - t43 * t209))) + s127;
+        let t224 = t16
+            * (t23 * (t213 + t214) + t18 * (t211 + t212) + p.Ibx * phi_rbdot * psi_rbdot)
+            + p.b * (F_r_pb2 - F_r_pb1 - F_r_pb3 + F_r_pb4) + k[1] * (-F_r_qb1 - F_r_qb3)
+            + k[0] * (-F_r_qb2 - F_r_qb4) + t209 * (p.Iby * t208 + p.Ibz * t210)
+            + t15 * (-s129 - s127) + -F_r_rb1 * k[3] - F_r_rb2 * k[2];
         [
-            k[44]
+            k[33]
                 * (p.csy
-                    * (-(phi_cbdot * t164 + phi_rbdot * t165 + psi_cbdot * s91
-                        + psi_rbdot * t167 + t101 + theta_rbdot * t169 + s61)
-                        - (phi_cbdot * t170 + phi_fbdot * t171 + psi_cbdot * s90
-                            + psi_fbdot * t173 + t101 + theta_fbdot * t174 + s60)
-                        - (phi_cbdot * t175 + phi_rbdot * t176 + psi_cbdot * s93
-                            + psi_rbdot * t178 + t110 + theta_rbdot * t180 + s61)
-                        - (phi_cbdot * t181 + phi_fbdot * t182 + psi_cbdot * s92
-                            + psi_fbdot * t184 + t110 + theta_fbdot * t185 + s60))
+                    * (-(s61 + s78 * t94 - t29 * t96 - t97 * t157 + t26 * t158)
+                        - (s61 + s80 * t94 - t29 * t108 - t97 * t159 + t26 * t160)
+                        - (s62 + s79 * t94 - t32 * t112 - t97 * t161 + t28 * t162)
+                        - (s62 + s81 * t94 - t32 * t120 - t97 * t163 + t28 * t164))
                     + p.ksy
-                        * (-(s95 - p.ys * t51 + s98) - (s107 - p.ys * t64 + s95)
-                            - (p.ys * t51 + s94 + s98) - (p.ys * t64 + s107 + s94))
-                    + k[43] * (t120 * t145 * t125 + t163 * t159 * t150)),
-            k[44]
+                        * (-(t104 + s83 + s86) - (t116 + s83 + s89) - (t101 + s82 + s86)
+                            - (t115 + s82 + s89))
+                    + p.cd * (t140 * t136 * t137 + t130 * t124 * t126)),
+            k[33]
                 * (p.csz
-                    * (-(phi_cbdot * t186 + phi_fbdot * t187 + t112 + theta_fbdot * t189
-                        + s63)
-                        - (phi_cbdot * t190 + phi_rbdot * t191 + t112
-                            + theta_rbdot * t192 + s64)
-                        - (phi_cbdot * t193 + phi_fbdot * t194 + t107
-                            + theta_fbdot * t196 + s63)
-                        - (phi_cbdot * t197 + phi_rbdot * t198 + t107
-                            + theta_rbdot * t199 + s64))
+                    * (-(s63 - s78 * t102 + t97 * t143 - t26 * t142 + t96 * t55)
+                        - (s63 - s80 * t102 + t97 * t146 - t26 * t147 + t55 * t108)
+                        - (s64 - s79 * t102 + t97 * t151 - t28 * t150 + t112 * t68)
+                        - (s64 - s81 * t102 + t97 * t154 - t28 * t155 + t68 * t120))
                     + p.ksz
-                        * (-(k[36] - p.ys * t38 * t12 + s97 + s99)
-                            - (k[36] - p.ys * t45 * t18 + s108 + s97)
-                            - (k[36] + p.ys * t38 * t12 + s96 + s99)
-                            - (k[36] + p.ys * t45 * t18 + s108 + s96))
-                    + k[43] * (t161 * t163 * t150 + t142 * t145 * t125) + k[45]),
-            t256 * (p.Icx * (t77 * (t257 * t253 - t247 * t254)) + t258 * t255),
-            t256
-                * (p.Icx * (t254 * (-t77 * t258 - t257))
-                    + t247 * (p.Icx * t252 - k[47] * t248)),
-            p.Icx * (t256 * (t253 * (t77 * t258 + t257) + -t247 * t254)),
-            k[48]
-                * (t12 * (t14 * (t24 * (F_s_pf1 + F_s_pf2 + F_s_pf3 + F_s_pf4)))
+                        * (-(k[31] + t99 + s85 + s87) - (k[31] + t113 + s85 + s90)
+                            - (k[31] + t107 + s84 + s87) - (k[31] + t119 + s84 + s90))
+                    + p.cd * (t125 * t130 * t126 + t135 * t140 * t137) + k[34]),
+            t184 * (p.Icx * (t75 * (t185 * t181 - t175 * t182)) + t186 * t183),
+            t184
+                * (p.Icx * (t182 * (-t75 * t186 - t185))
+                    + t175 * (p.Icx * t180 - k[36] * t176)),
+            p.Icx * (t184 * (t181 * (t75 * t186 + t185) + -t175 * t182)),
+            k[37]
+                * (t10 * (t12 * (t22 * (F_s_pf1 + F_s_pf2 + F_s_pf3 + F_s_pf4)))
                     + F_r_qf2 - F_r_qf1 - F_r_qf3 + F_r_qf4 - F_r_rf1 + F_r_rf2
-                    + k[43] * t160 * t163 * t150 + s115 + s117),
-            k[48]
-                * (t12
-                    * (t14
-                        * (t16
+                    - p.cd * t130 * t124 * t126 + s97 + s99),
+            k[37]
+                * (t10
+                    * (t12
+                        * (t14
                             * (F_s_qf1 + F_s_qf2 + F_s_qf3 + F_s_qf4 + F_s_rf1
-                                + F_s_rf2))) + k[49] + F_r_pf1 + F_r_pf2 + F_r_pf3 + F_r_pf4
-                    + k[43] * t163 * t162 * t150 + s116 + s118),
-            t273 * (p.Ibx * (t11 * (t274 * t270 - t266 * t271)) + t275 * t272),
-            t273
-                * (p.Ibx * (t271 * (-t11 * t275 - t274))
-                    + t266 * (p.Ibx * t269 - k[50] * t259)),
-            p.Ibx * (t273 * (t270 * (t11 * t275 + t274) + -t266 * t271)),
-            k[48]
-                * (t18 * (t20 * (t26 * (F_s_pb1 + F_s_pb2 + F_s_pb3 + F_s_pb4)))
+                                + F_s_rf2))) + k[38] + F_r_pf1 + F_r_pf2 + F_r_pf3 + F_r_pf4
+                    - p.cd * t125 * t130 * t126 + s98 + s100),
+            t203 * (p.Ibx * (t9 * (t204 * t200 - t196 * t201)) + t205 * t202),
+            t203
+                * (p.Ibx * (t201 * (-t9 * t205 - t204))
+                    + t196 * (p.Ibx * t199 - k[39] * t187)),
+            p.Ibx * (t203 * (t200 * (t9 * t205 + t204) + -t196 * t201)),
+            k[37]
+                * (t16 * (t18 * (t24 * (F_s_pb1 + F_s_pb2 + F_s_pb3 + F_s_pb4)))
                     + F_r_qb2 - F_r_qb1 - F_r_qb3 + F_r_qb4 - F_r_rb1 + F_r_rb2
-                    + k[43] * t145 * t140 * t125 + s119 + s121),
-            k[48]
-                * (t18
-                    * (t20
-                        * (t22
+                    - p.cd * t140 * t136 * t137 + s101 + s103),
+            k[37]
+                * (t16
+                    * (t18
+                        * (t20
                             * (F_s_qb1 + F_s_qb2 + F_s_qb3 + F_s_qb4 + F_s_rb1
-                                + F_s_rb2))) + k[49] + F_r_pb1 + F_r_pb2 + F_r_pb3 + F_r_pb4
-                    + k[43] * t145 * t144 * t125 + s120 + s122),
-            t290 * (p.Ibx * (t17 * (t291 * t287 - t283 * t288)) + t292 * t289),
-            t290
-                * (p.Ibx * (t288 * (-t17 * t292 - t291))
-                    + t283 * (p.Ibx * t286 - k[50] * t276)),
-            p.Ibx * (t290 * (t287 * (t17 * t292 + t291) + -t283 * t288)),
+                                + F_s_rb2))) + k[38] + F_r_pb1 + F_r_pb2 + F_r_pb3 + F_r_pb4
+                    - p.cd * t135 * t140 * t137 + s102 + s104),
+            t222 * (p.Ibx * (t15 * (t223 * t219 - t215 * t220)) + t224 * t221),
+            t222
+                * (p.Ibx * (t220 * (-t15 * t224 - t223))
+                    + t215 * (p.Ibx * t218 - k[39] * t206)),
+            p.Ibx * (t222 * (t219 * (t15 * t224 + t223) + -t215 * t220)),
             y_cbdot,
             z_cbdot,
             theta_cbdot,
@@ -5234,28 +5119,28 @@ impl Model2 {
         let s13 = -p.b * theta_rbdot - z_rbdot;
         let s14 = -theta_rb * k[1] - y_rb;
         let s15 = theta_rbdot * k[0] - y_rbdot;
-        let t3 = -(p.a * phi_fb);
-        let t4 = -(p.a * phi_fbdot);
-        let t5 = -(p.ag * psi_fb);
-        let t6 = -(p.ag * psi_fbdot);
-        let t7 = -(p.a * phi_rb);
-        let t8 = -(p.a * phi_rbdot);
-        let t9 = -(p.ag * psi_rb);
-        let t10 = -(p.ag * psi_rbdot);
+        let t1 = -(p.a * phi_fb);
+        let t2 = -(p.a * phi_fbdot);
+        let t3 = -(p.ag * psi_fb);
+        let t4 = -(p.ag * psi_fbdot);
+        let t5 = -(p.a * phi_rb);
+        let t6 = -(p.a * phi_rbdot);
+        let t7 = -(p.ag * psi_rb);
+        let t8 = -(p.ag * psi_rbdot);
         let dS_pf1 = p.a * phi_fb + w_pf1 + s5;
         let dSdot_pf1 = p.a * phi_fbdot + wdot_pf1 + s6;
         let dS_pf2 = p.a * phi_fb + w_pf2 + s4;
         let dSdot_pf2 = p.a * phi_fbdot + wdot_pf2 + s7;
-        let dS_pf3 = t3 + w_pf3 + s5;
-        let dSdot_pf3 = t4 + wdot_pf3 + s6;
-        let dS_pf4 = t3 + w_pf4 + s4;
-        let dSdot_pf4 = t4 + wdot_pf4 + s7;
+        let dS_pf3 = t1 + w_pf3 + s5;
+        let dSdot_pf3 = t2 + wdot_pf3 + s6;
+        let dS_pf4 = t1 + w_pf4 + s4;
+        let dSdot_pf4 = t2 + wdot_pf4 + s7;
         let dS_qf1 = p.ag * psi_fb + w_qf1 + s0;
         let dSdot_qf1 = p.ag * psi_fbdot + wdot_qf1 + s1;
-        let dS_qf2 = t5 + w_qf2 + s8;
-        let dSdot_qf2 = t6 + wdot_qf2 + s9;
-        let dS_qf3 = t5 + w_qf3 + s0;
-        let dSdot_qf3 = t6 + wdot_qf3 + s1;
+        let dS_qf2 = t3 + w_qf2 + s8;
+        let dSdot_qf2 = t4 + wdot_qf2 + s9;
+        let dS_qf3 = t3 + w_qf3 + s0;
+        let dSdot_qf3 = t4 + wdot_qf3 + s1;
         let dS_qf4 = p.ag * psi_fb + w_qf4 + s8;
         let dSdot_qf4 = p.ag * psi_fbdot + wdot_qf4 + s9;
         let dS_rf1 = w_rf1 - theta_fb * k[2] + y_fb;
@@ -5266,174 +5151,174 @@ impl Model2 {
         let dSdot_pb1 = p.a * phi_rbdot + wdot_pb1 + s12;
         let dS_pb2 = p.a * phi_rb + w_pb2 + s10;
         let dSdot_pb2 = p.a * phi_rbdot + wdot_pb2 + s13;
-        let dS_pb3 = t7 + w_pb3 + s11;
-        let dSdot_pb3 = t8 + wdot_pb3 + s12;
-        let dS_pb4 = t7 + w_pb4 + s10;
-        let dSdot_pb4 = t8 + wdot_pb4 + s13;
+        let dS_pb3 = t5 + w_pb3 + s11;
+        let dSdot_pb3 = t6 + wdot_pb3 + s12;
+        let dS_pb4 = t5 + w_pb4 + s10;
+        let dSdot_pb4 = t6 + wdot_pb4 + s13;
         let dS_qb1 = p.ag * psi_rb + w_qb1 + s2;
         let dSdot_qb1 = p.ag * psi_rbdot + wdot_qb1 + s3;
-        let dS_qb2 = t9 + w_qb2 + s14;
-        let dSdot_qb2 = t10 + wdot_qb2 + s15;
-        let dS_qb3 = t9 + w_qb3 + s2;
-        let dSdot_qb3 = t10 + wdot_qb3 + s3;
+        let dS_qb2 = t7 + w_qb2 + s14;
+        let dSdot_qb2 = t8 + wdot_qb2 + s15;
+        let dS_qb3 = t7 + w_qb3 + s2;
+        let dSdot_qb3 = t8 + wdot_qb3 + s3;
         let dS_qb4 = p.ag * psi_rb + w_qb4 + s14;
         let dSdot_qb4 = p.ag * psi_rbdot + wdot_qb4 + s15;
         let dS_rb1 = w_rb1 - theta_rb * k[2] + y_rb;
         let dSdot_rb1 = theta_rbdot * k[3] + wdot_rb1 + y_rbdot;
         let dS_rb2 = w_rb2 - theta_rb * k[3] - y_rb;
         let dSdot_rb2 = theta_rbdot * k[2] + wdot_rb2 - y_rbdot;
-        let t11 = phi_fb.sin();
-        let t12 = phi_fb.cos();
-        let t13 = t12.powi(2);
-        let t14 = psi_fb.cos();
-        let t15 = t13 * t14.powi(2);
-        let t16 = 1.0_f64 / (t11.powi(2) + t15).sqrt();
-        let t17 = phi_rb.sin();
-        let t18 = phi_rb.cos();
-        let t19 = t18.powi(2);
-        let t20 = psi_rb.cos();
-        let t21 = t19 * t20.powi(2);
-        let t22 = 1.0_f64 / (t17.powi(2) + t21).sqrt();
-        let t23 = psi_fb.sin();
-        let t24 = 1.0_f64 / (t23.powi(2) * t13 + t15).sqrt();
-        let t25 = psi_rb.sin();
-        let t26 = 1.0_f64 / (t25.powi(2) * t19 + t21).sqrt();
-        let t27 = k[4] - z_fb;
-        let t28 = theta_fbdot * t12 * t14 - phi_fbdot * t23;
-        let t29 = k[4] - z_rb;
-        let t30 = theta_rbdot * t18 * t20 - phi_rbdot * t25;
-        let t31 = psi_fbdot - theta_fbdot * t11;
-        let t32 = k[5] - y_fb;
-        let t33 = p.B - y_fb;
-        let t34 = psi_rbdot - theta_rbdot * t17;
-        let t35 = k[5] - y_rb;
-        let t36 = p.B - y_rb;
-        let t37 = theta_fb.cos();
-        let t38 = theta_fb.sin();
-        let t39 = t11 * t14 * t37 + t23 * t38;
-        let t40 = -(p.hb * t39);
-        let t41 = -(p.hb * (t11 * t23 * t37 - t38 * t14));
-        let t42 = k[0] * t39;
-        let t43 = t12 * t37 * k[0];
-        let t44 = theta_rb.cos();
-        let t45 = theta_rb.sin();
-        let t46 = t17 * t20 * t44 + t25 * t45;
-        let t47 = -(p.hb * t46);
-        let t48 = -(p.hb * (t17 * t25 * t44 - t45 * t20));
-        let t49 = k[0] * t46;
-        let t50 = t18 * t44 * k[0];
-        let s16 = t16 * (p.Vx * t11 + z_fbdot * t12 * t14);
-        let s17 = t22 * (p.Vx * t17 + z_rbdot * t18 * t20);
-        let s18 = t12 * (t24 * (y_fbdot * t14 - p.Vx * t23));
-        let s19 = t18 * (t26 * (y_rbdot * t20 - p.Vx * t25));
-        let s20 = t12
+        let t9 = phi_fb.sin();
+        let t10 = phi_fb.cos();
+        let t11 = t10.powi(2);
+        let t12 = psi_fb.cos();
+        let t13 = t11 * t12.powi(2);
+        let t14 = 1.0_f64 / (t9.powi(2) + t13).sqrt();
+        let t15 = phi_rb.sin();
+        let t16 = phi_rb.cos();
+        let t17 = t16.powi(2);
+        let t18 = psi_rb.cos();
+        let t19 = t17 * t18.powi(2);
+        let t20 = 1.0_f64 / (t15.powi(2) + t19).sqrt();
+        let t21 = psi_fb.sin();
+        let t22 = 1.0_f64 / (t21.powi(2) * t11 + t13).sqrt();
+        let t23 = psi_rb.sin();
+        let t24 = 1.0_f64 / (t23.powi(2) * t17 + t19).sqrt();
+        let t25 = k[4] - z_fb;
+        let t26 = theta_fbdot * t10 * t12 - phi_fbdot * t21;
+        let t27 = k[4] - z_rb;
+        let t28 = theta_rbdot * t16 * t18 - phi_rbdot * t23;
+        let t29 = psi_fbdot - theta_fbdot * t9;
+        let t30 = k[5] - y_fb;
+        let t31 = p.B - y_fb;
+        let t32 = psi_rbdot - theta_rbdot * t15;
+        let t33 = k[5] - y_rb;
+        let t34 = p.B - y_rb;
+        let t35 = theta_fb.cos();
+        let t36 = theta_fb.sin();
+        let t37 = t9 * t12 * t35 + t21 * t36;
+        let t38 = -(p.hb * t37);
+        let t39 = -(p.hb * (t9 * t21 * t35 - t36 * t12));
+        let t40 = k[0] * t37;
+        let t41 = t10 * t35 * k[0];
+        let t42 = theta_rb.cos();
+        let t43 = theta_rb.sin();
+        let t44 = t15 * t18 * t42 + t23 * t43;
+        let t45 = -(p.hb * t44);
+        let t46 = -(p.hb * (t15 * t23 * t42 - t43 * t18));
+        let t47 = k[0] * t44;
+        let t48 = t16 * t42 * k[0];
+        let s16 = t14 * (p.Vx * t9 + z_fbdot * t10 * t12);
+        let s17 = t20 * (p.Vx * t15 + z_rbdot * t16 * t18);
+        let s18 = t10 * (t22 * (y_fbdot * t12 - p.Vx * t21));
+        let s19 = t16 * (t24 * (y_rbdot * t18 - p.Vx * t23));
+        let s20 = t10
+            * (t25
+                * (t22
+                    * (-t21 * (phi_fbdot * t12 + theta_fbdot * t21 * t10) - t12 * t26)));
+        let s21 = t16
             * (t27
                 * (t24
-                    * (-t23 * (phi_fbdot * t14 + theta_fbdot * t23 * t12) - t14 * t28)));
-        let s21 = t18
-            * (t29
-                * (t26
-                    * (-t25 * (phi_rbdot * t20 + theta_rbdot * t25 * t18) - t20 * t30)));
-        let s22 = t16 * (t32 * (t12 * t14 * t28 - t11 * t31));
-        let s23 = t33 * (t16 * (t12 * t14 * t28 - t11 * t31));
-        let s24 = t22 * (t35 * (t18 * t20 * t30 - t17 * t34));
-        let s25 = t36 * (t22 * (t18 * t20 * t30 - t17 * t34));
-        let s26 = p.a * t12 * t14 + t40;
-        let s27 = t40 - p.a * t12 * t14;
-        let s28 = p.a * t23 * t12 + t41;
-        let s29 = t41 - p.a * t23 * t12;
-        let s30 = p.ag * t12 * t14 + t42;
-        let s31 = t42 - p.ag * t12 * t14;
-        let s32 = t43 - p.ag * t11;
-        let s33 = p.ag * t11 + t43;
-        let s34 = p.a * t18 * t20 + t47;
-        let s35 = t47 - p.a * t18 * t20;
-        let s36 = p.a * t25 * t18 + t48;
-        let s37 = t48 - p.a * t25 * t18;
-        let s38 = p.ag * t18 * t20 + t49;
-        let s39 = t49 - p.ag * t18 * t20;
-        let s40 = t50 - p.ag * t17;
-        let s41 = p.ag * t17 + t50;
+                    * (-t23 * (phi_rbdot * t18 + theta_rbdot * t23 * t16) - t18 * t28)));
+        let s22 = t14 * (t30 * (t10 * t12 * t26 - t9 * t29));
+        let s23 = t31 * (t14 * (t10 * t12 * t26 - t9 * t29));
+        let s24 = t20 * (t33 * (t16 * t18 * t28 - t15 * t32));
+        let s25 = t34 * (t20 * (t16 * t18 * t28 - t15 * t32));
+        let s26 = p.a * t10 * t12 + t38;
+        let s27 = t38 - p.a * t10 * t12;
+        let s28 = p.a * t21 * t10 + t39;
+        let s29 = t39 - p.a * t21 * t10;
+        let s30 = p.ag * t10 * t12 + t40;
+        let s31 = t40 - p.ag * t10 * t12;
+        let s32 = t41 - p.ag * t9;
+        let s33 = p.ag * t9 + t41;
+        let s34 = p.a * t16 * t18 + t45;
+        let s35 = t45 - p.a * t16 * t18;
+        let s36 = p.a * t23 * t16 + t46;
+        let s37 = t46 - p.a * t23 * t16;
+        let s38 = p.ag * t16 * t18 + t47;
+        let s39 = t47 - p.ag * t16 * t18;
+        let s40 = t48 - p.ag * t15;
+        let s41 = p.ag * t15 + t48;
         let s42 = s18 + s20;
         let s43 = s19 + s21;
         let s44 = s16 + s22;
         let s45 = s16 + s23;
         let s46 = s17 + s24;
         let s47 = s17 + s25;
-        let t51 = t11 * t23 * t38 + t14 * t37;
+        let t49 = t9 * t21 * t36 + t12 * t35;
+        let t50 = -(p.b * t49);
+        let t51 = t9 * t36 * t12 - t21 * t35;
         let t52 = -(p.b * t51);
-        let t53 = t11 * t38 * t14 - t23 * t37;
-        let t54 = -(p.b * t53);
-        let t55 = p.b * t51;
-        let t56 = p.b * t53;
-        let t57 = phi_fbdot * t14 + theta_fbdot * t23 * t12;
-        let t58 = -(p.B * t38 * t12);
-        let t59 = -(p.B * t53);
-        let t60 = p.B * t38 * t12;
-        let t61 = p.B * t53;
-        let t62 = t12 * t37 * k[2];
-        let t63 = k[2] * t39;
-        let t64 = t17 * t25 * t45 + t20 * t44;
+        let t53 = p.b * t49;
+        let t54 = p.b * t51;
+        let t55 = phi_fbdot * t12 + theta_fbdot * t21 * t10;
+        let t56 = -(p.B * t36 * t10);
+        let t57 = -(p.B * t51);
+        let t58 = p.B * t36 * t10;
+        let t59 = p.B * t51;
+        let t60 = t10 * t35 * k[2];
+        let t61 = k[2] * t37;
+        let t62 = t15 * t23 * t43 + t18 * t42;
+        let t63 = -(p.b * t62);
+        let t64 = t15 * t43 * t18 - t23 * t42;
         let t65 = -(p.b * t64);
-        let t66 = t17 * t45 * t20 - t25 * t44;
-        let t67 = -(p.b * t66);
-        let t68 = p.b * t64;
-        let t69 = p.b * t66;
-        let t70 = phi_rbdot * t20 + theta_rbdot * t25 * t18;
-        let t71 = -(p.B * t45 * t18);
-        let t72 = -(p.B * t66);
-        let t73 = p.B * t45 * t18;
-        let t74 = p.B * t66;
-        let t75 = t18 * t44 * k[2];
-        let t76 = k[2] * t46;
+        let t66 = p.b * t62;
+        let t67 = p.b * t64;
+        let t68 = phi_rbdot * t18 + theta_rbdot * t23 * t16;
+        let t69 = -(p.B * t43 * t16);
+        let t70 = -(p.B * t64);
+        let t71 = p.B * t43 * t16;
+        let t72 = p.B * t64;
+        let t73 = t16 * t42 * k[2];
+        let t74 = k[2] * t44;
         let F_r_pf1 = d.F0_p + p.cp * dSdot_pf1 + dS_pf1 * p.kp;
         let V_s_pf1 = s42
-            + t31 * (t12 * (t24 * (t23 * (t52 + s28) + t14 * (t54 + s26))));
+            + t29 * (t10 * (t22 * (t21 * (t50 + s28) + t12 * (t52 + s26))));
         let F_r_pf2 = d.F0_p + p.cp * dSdot_pf2 + dS_pf2 * p.kp;
         let V_s_pf2 = s42
-            + t31 * (t12 * (t24 * (t23 * (t55 + s28) + t14 * (t56 + s26))));
+            + t29 * (t10 * (t22 * (t21 * (t53 + s28) + t12 * (t54 + s26))));
         let F_r_pf3 = d.F0_p + p.cp * dSdot_pf3 + dS_pf3 * p.kp;
         let V_s_pf3 = s42
-            + t31 * (t12 * (t24 * (t23 * (t52 + s29) + t14 * (t54 + s27))));
+            + t29 * (t10 * (t22 * (t21 * (t50 + s29) + t12 * (t52 + s27))));
         let F_r_pf4 = d.F0_p + p.cp * dSdot_pf4 + dS_pf4 * p.kp;
         let V_s_pf4 = s42
-            + t31 * (t12 * (t24 * (t23 * (t55 + s29) + t14 * (t56 + s27))));
+            + t29 * (t10 * (t22 * (t21 * (t53 + s29) + t12 * (t54 + s27))));
         let F_r_qf1 = d.F0_q + p.cq * dSdot_qf1 + dS_qf1 * p.kq;
-        let V_s_qf1 = s44 + t57 * (t16 * (t11 * (t58 + s32) - t12 * t14 * (t59 + s30)));
+        let V_s_qf1 = s44 + t55 * (t14 * (t9 * (t56 + s32) - t10 * t12 * (t57 + s30)));
         let F_r_qf2 = d.F0_q + p.cq * dSdot_qf2 + dS_qf2 * p.kq;
-        let V_s_qf2 = s45 + t57 * (t16 * (t11 * (t60 + s32) - t12 * t14 * (t61 + s30)));
+        let V_s_qf2 = s45 + t55 * (t14 * (t9 * (t58 + s32) - t10 * t12 * (t59 + s30)));
         let F_r_qf3 = d.F0_q + p.cq * dSdot_qf3 + dS_qf3 * p.kq;
-        let V_s_qf3 = s44 + t57 * (t16 * (t11 * (t58 + s33) - t12 * t14 * (t59 + s31)));
+        let V_s_qf3 = s44 + t55 * (t14 * (t9 * (t56 + s33) - t10 * t12 * (t57 + s31)));
         let F_r_qf4 = d.F0_q + p.cq * dSdot_qf4 + dS_qf4 * p.kq;
-        let V_s_qf4 = s45 + t57 * (t16 * (t11 * (t60 + s33) - t12 * t14 * (t61 + s31)));
+        let V_s_qf4 = s45 + t55 * (t14 * (t9 * (t58 + s33) - t10 * t12 * (t59 + s31)));
         let F_r_rf1 = d.F0_r + p.cr * dSdot_rf1 + dS_rf1 * p.kr;
-        let V_s_rf1 = s44 + t57 * (t16 * (t11 * (t58 + t62) - t12 * t14 * (t59 + t63)));
+        let V_s_rf1 = s44 + t55 * (t14 * (t9 * (t56 + t60) - t10 * t12 * (t57 + t61)));
         let F_r_rf2 = d.F0_r + p.cr * dSdot_rf2 + dS_rf2 * p.kr;
-        let V_s_rf2 = s45 + t57 * (t16 * (t11 * (t60 + t62) - t12 * t14 * (t61 + t63)));
+        let V_s_rf2 = s45 + t55 * (t14 * (t9 * (t58 + t60) - t10 * t12 * (t59 + t61)));
         let F_r_pb1 = d.F0_p + p.cp * dSdot_pb1 + dS_pb1 * p.kp;
         let V_s_pb1 = s43
-            + t34 * (t18 * (t26 * (t25 * (t65 + s36) + t20 * (t67 + s34))));
+            + t32 * (t16 * (t24 * (t23 * (t63 + s36) + t18 * (t65 + s34))));
         let F_r_pb2 = d.F0_p + p.cp * dSdot_pb2 + dS_pb2 * p.kp;
         let V_s_pb2 = s43
-            + t34 * (t18 * (t26 * (t25 * (t68 + s36) + t20 * (t69 + s34))));
+            + t32 * (t16 * (t24 * (t23 * (t66 + s36) + t18 * (t67 + s34))));
         let F_r_pb3 = d.F0_p + p.cp * dSdot_pb3 + dS_pb3 * p.kp;
         let V_s_pb3 = s43
-            + t34 * (t18 * (t26 * (t25 * (t65 + s37) + t20 * (t67 + s35))));
+            + t32 * (t16 * (t24 * (t23 * (t63 + s37) + t18 * (t65 + s35))));
         let F_r_pb4 = d.F0_p + p.cp * dSdot_pb4 + dS_pb4 * p.kp;
         let V_s_pb4 = s43
-            + t34 * (t18 * (t26 * (t25 * (t68 + s37) + t20 * (t69 + s35))));
+            + t32 * (t16 * (t24 * (t23 * (t66 + s37) + t18 * (t67 + s35))));
         let F_r_qb1 = d.F0_q + p.cq * dSdot_qb1 + dS_qb1 * p.kq;
-        let V_s_qb1 = s46 + t70 * (t22 * (t17 * (t71 + s40) - t18 * t20 * (t72 + s38)));
+        let V_s_qb1 = s46 + t68 * (t20 * (t15 * (t69 + s40) - t16 * t18 * (t70 + s38)));
         let F_r_qb2 = d.F0_q + p.cq * dSdot_qb2 + dS_qb2 * p.kq;
-        let V_s_qb2 = s47 + t70 * (t22 * (t17 * (t73 + s40) - t18 * t20 * (t74 + s38)));
+        let V_s_qb2 = s47 + t68 * (t20 * (t15 * (t71 + s40) - t16 * t18 * (t72 + s38)));
         let F_r_qb3 = d.F0_q + p.cq * dSdot_qb3 + dS_qb3 * p.kq;
-        let V_s_qb3 = s46 + t70 * (t22 * (t17 * (t71 + s41) - t18 * t20 * (t72 + s39)));
+        let V_s_qb3 = s46 + t68 * (t20 * (t15 * (t69 + s41) - t16 * t18 * (t70 + s39)));
         let F_r_qb4 = d.F0_q + p.cq * dSdot_qb4 + dS_qb4 * p.kq;
-        let V_s_qb4 = s47 + t70 * (t22 * (t17 * (t73 + s41) - t18 * t20 * (t74 + s39)));
+        let V_s_qb4 = s47 + t68 * (t20 * (t15 * (t71 + s41) - t16 * t18 * (t72 + s39)));
         let F_r_rb1 = d.F0_r + p.cr * dSdot_rb1 + dS_rb1 * p.kr;
-        let V_s_rb1 = s46 + t70 * (t22 * (t17 * (t71 + t75) - t18 * t20 * (t72 + t76)));
+        let V_s_rb1 = s46 + t68 * (t20 * (t15 * (t69 + t73) - t16 * t18 * (t70 + t74)));
         let F_r_rb2 = d.F0_r + p.cr * dSdot_rb2 + dS_rb2 * p.kr;
-        let V_s_rb2 = s47 + t70 * (t22 * (t17 * (t73 + t75) - t18 * t20 * (t74 + t76)));
+        let V_s_rb2 = s47 + t68 * (t20 * (t15 * (t71 + t73) - t16 * t18 * (t72 + t74)));
         let k_s_pf1 = d.ks0_pf1;
         let k_s_pf2 = d.ks0_pf2;
         let k_s_pf3 = d.ks0_pf3;
@@ -5474,251 +5359,169 @@ impl Model2 {
         let F_s_qb4 = -(V_s_qb4 * k_s_qb4 * k[6]);
         let F_s_rb1 = -(V_s_rb1 * k_s_rb1 * k[6]);
         let F_s_rb2 = -(V_s_rb2 * k_s_rb2 * k[6]);
-        let t77 = phi_cb.sin();
-        let t78 = psi_cb.sin();
-        let t79 = theta_cb.cos();
-        let t80 = theta_cb.sin();
-        let t81 = psi_cb.cos();
+        let t75 = phi_cb.sin();
+        let t76 = psi_cb.sin();
+        let t77 = theta_cb.cos();
+        let t78 = theta_cb.sin();
+        let t79 = psi_cb.cos();
+        let t80 = t75 * t76 * t77 - t78 * t79;
+        let t81 = k[7] * t80;
         let t82 = phi_cb.cos();
-        let t83 = t77 * t81 * t79 + t78 * t80;
-        let t84 = k[7] * t83;
-        let t85 = p.lb * t78 * t82;
-        let t86 = -(p.lb * t78 * t82);
-        let t87 = t77 * t78 * t80 + t81 * t79;
-        let t88 = t80 * t81 - t77 * t78 * t79;
-        let t89 = k[7] * t88;
-        let t90 = t82 * t81 * t79 * k[7];
-        let t91 = t78 * t82 * t79 * k[7];
-        let t92 = -(t77 * t79 * k[7]);
-        let s48 = y_cb + k[7] * (t77 * t78 * t79 - t80 * t81);
-        let s49 = z_cb + t82 * t79 * k[7];
-        let s50 = p.lb * t82 * t81 + t84;
-        let s51 = t84 - p.lb * t82 * t81;
-        let s52 = p.yd * (t77 * t80 * t81 - t78 * t79) + k[8] * t83;
-        let s53 = -p.lb * t77 - z_fb;
-        let s54 = t85 - y_fb;
-        let s55 = p.lb * t77 - z_rb;
-        let s56 = t86 - y_rb;
-        let s57 = p.lb - k[9] * t46;
-        let s58 = k[10] - k[9] * t39;
-        let s59 = y_cb + p.yd * t87;
-        let s60 = y_cbdot - y_fbdot;
-        let s61 = y_cbdot - y_rbdot;
-        let s62 = p.yd * t80 * t82 + z_cb;
+        let t83 = t82 * t77 * k[7];
+        let t84 = t75 * t79 * t77 + t76 * t78;
+        let t85 = k[7] * t84;
+        let t86 = -(p.lb * t75);
+        let t87 = p.lb * t76 * t82;
+        let t88 = p.lb * t75;
+        let t89 = -(p.lb * t76 * t82);
+        let s48 = y_cb + t81;
+        let s49 = z_cb + t83;
+        let s50 = p.lb * t82 * t79 + t85;
+        let s51 = t85 - p.lb * t82 * t79;
+        let s52 = p.yd * (t75 * t78 * t79 - t76 * t77) + k[8] * t84;
+        let s53 = p.yd * (t75 * t76 * t78 + t79 * t77) + k[8] * t80;
+        let s54 = t82 * (p.yd * t78 + t77 * k[8]);
+        let s55 = t86 - z_fb;
+        let s56 = t87 - y_fb;
+        let s57 = t88 - z_rb;
+        let s58 = t89 - y_rb;
+        let s59 = p.lb - k[9] * t44;
+        let s60 = k[10] - k[9] * t37;
+        let s61 = y_cbdot - y_fbdot;
+        let s62 = y_cbdot - y_rbdot;
         let s63 = z_cbdot - z_fbdot;
         let s64 = z_cbdot - z_rbdot;
-        let s65 = t85 + t89;
-        let s66 = t90 - p.lb * t77 * t81;
-        let s67 = p.lb * t77 * t81 + t90;
-        let s68 = t86 + t89;
-        let s69 = p.lb * t77 * t78 + t91;
-        let s70 = t91 - p.lb * t77 * t78;
-        let s71 = t92 - p.lb * t82;
-        let s72 = p.lb * t82 + t92;
-        let s73 = p.yd * t53 - k[11] * t39;
-        let s74 = 2.0_f64 * y_cb + k[12] * t87;
-        let s75 = k[12] * t80 * t82 + 2.0_f64 * z_cb;
-        let s76 = t77 * (-p.yd * t80 - t79 * k[8]);
-        let s77 = t82 * (t81 * (p.yd * t80 + t79 * k[8]));
-        let s78 = t78 * (t82 * (p.yd * t80 + t79 * k[8]));
-        let s79 = p.yd * (-t77 * t78 * t80 - t81 * t79) + k[8] * t88;
-        let s80 = k[13] * t87 - 2.0_f64 * y_cb;
-        let s81 = k[13] * t80 * t82 - 2.0_f64 * z_cb;
-        let s82 = p.yd * t66 - k[11] * t46;
-        let t93 = t77 * t80 * t81 - t78 * t79;
-        let t94 = -(p.ys * t93);
-        let t95 = p.ys * t93;
-        let t96 = t77 * t78 * t79 - t80 * t81;
-        let s83 = p.lb * t82 * t81 + s52;
-        let s84 = t94 + s50;
-        let s85 = t94 + s51;
-        let s86 = t95 + s50;
-        let s87 = t95 + s51;
-        let s88 = s48 - p.ys * t87;
-        let s89 = p.ys * t87 + s48;
-        let s90 = s49 - p.ys * t80 * t82;
-        let s91 = p.ys * t80 * t82 + s49;
-        let s92 = s54 - k[9] * (t11 * t23 * t37 - t38 * t14);
-        let s93 = s53 - t12 * t37 * k[9];
-        let s94 = s52 - p.lb * t82 * t81;
-        let s95 = s59 + k[8] * t96;
-        let s96 = s62 + t82 * t79 * k[8];
-        let s97 = s74 + k[14] * t96;
-        let s98 = s75 + k[14] * t82 * t79;
-        let s99 = s80 + k[15] * t96;
-        let s100 = s81 + k[15] * t82 * t79;
-        let s101 = s56 - k[9] * (t17 * t25 * t44 - t45 * t20);
-        let s102 = s55 - t18 * t44 * k[9];
-        let t97 = p.ys * t53;
-        let t98 = t97 + s58 + s84;
-        let t99 = -(p.ys * t80 * t82 * t81);
-        let t100 = -(t12 * t14 * t37 * k[9]);
-        let t101 = -t77 * t78 * t80 - t81 * t79;
-        let t102 = -(p.ys * t101);
-        let t103 = -t11 * t23 * t38 - t14 * t37;
-        let t104 = t38 * t14 - t11 * t23 * t37;
-        let t105 = -(k[9] * t104);
-        let t106 = t78 * t79 - t77 * t80 * t81;
-        let t107 = k[7] * t106;
-        let t108 = theta_cbdot * (t107 - p.ys * t83);
-        let t109 = t23 * t37 - t11 * t38 * t14;
-        let t110 = -(k[9] * t109);
-        let t111 = phi_cbdot * (t99 + s66) + phi_fbdot * (p.ys * t38 * t12 * t14 + t100)
-            + psi_cbdot * (t102 + s68) + psi_fbdot * (p.ys * t103 + t105) + t108
-            + theta_fbdot * (p.ys * t39 + t110);
-        let t112 = p.ys * t51 + s88 + s92;
-        let t113 = -(p.ys * t78 * t80 * t82);
-        let t114 = -(t23 * t12 * t37 * k[9]);
-        let t115 = -(k[9] * t39);
-        let t116 = k[7] * t101;
-        let t117 = theta_cbdot * (t116 - p.ys * t96);
-        let t118 = t11 * t23 * t37 - t38 * t14;
-        let t119 = -(k[9] * t103);
-        let t120 = phi_cbdot * (t113 + s70) + phi_fbdot * (p.ys * t23 * t38 * t12 + t114)
-            + psi_cbdot * s84 + psi_fbdot * (t97 + t115) + t117
-            + theta_fbdot * (p.ys * t118 + t119) + s60;
-        let t121 = k[36] + p.ys * t38 * t12 + s90 + s93;
-        let t122 = p.ys * t77 * t80;
-        let t123 = t11 * t37 * k[9];
-        let t124 = -(t80 * t82 * k[7]);
-        let t125 = theta_cbdot * (t124 - p.ys * t82 * t79);
-        let t126 = t38 * t12 * k[9];
-        let t127 = phi_cbdot * (t122 + s71) + phi_fbdot * (t123 - p.ys * t11 * t38)
-            + t125 + theta_fbdot * (p.ys * t12 * t37 + t126) + s63;
-        let t128 = -(p.ys * t53);
-        let t129 = t128 + s58 + s86;
-        let t130 = p.ys * t80 * t82 * t81;
-        let t131 = p.ys * t101;
-        let t132 = theta_cbdot * (p.ys * t83 + t107);
-        let t133 = phi_cbdot * (t130 + s66) + phi_fbdot * (t100 - p.ys * t38 * t12 * t14)
-            + psi_cbdot * (t131 + s68) + psi_fbdot * (t105 - p.ys * t103) + t132
-            + theta_fbdot * (t110 - p.ys * t39);
-        let t134 = s89 - p.ys * t51 + s92;
-        let t135 = p.ys * t78 * t80 * t82;
-        let t136 = theta_cbdot * (p.ys * t96 + t116);
-        let t137 = phi_cbdot * (t135 + s70) + phi_fbdot * (t114 - p.ys * t23 * t38 * t12)
-            + psi_cbdot * s86 + psi_fbdot * (t128 + t115) + t136
-            + theta_fbdot * (t119 - p.ys * t118) + s60;
-        let t138 = k[36] - p.ys * t38 * t12 + s91 + s93;
-        let t139 = -(p.ys * t77 * t80);
-        let t140 = theta_cbdot * (p.ys * t82 * t79 + t124);
-        let t141 = phi_cbdot * (t139 + s71) + phi_fbdot * (p.ys * t11 * t38 + t123)
-            + t140 + theta_fbdot * (t126 - p.ys * t12 * t37) + s63;
-        let t142 = t12 * (p.yd * t38 - t37 * k[11]) + k[36] + s53 + s96;
-        let t143 = k[10] + s83 + s73;
-        let t144 = p.yd * t51 + s54 + s95 - k[11] * t118;
-        let t145 = t142.powi(2) + t143.powi(2) + t144.powi(2);
-        let t146 = 1.0_f64 / t145.sqrt();
-        let t147 = t82 * (p.yd * t79 - t80 * k[8]);
-        let t148 = p.yd * t83 + k[8] * t106;
-        let t149 = p.yd * t96 + k[8] * t101;
-        let t150 = k[39] * t78 * t82;
-        let t151 = k[37] * t78 * t82;
-        let t152 = k[37] * t77;
-        let t153 = k[39] * t77;
-        let t154 = t146
-            * (-0.5_f64 * phi_cbdot
-                * (2.0_f64 * t142 * (s76 - p.lb * t82)
-                    + 2.0_f64 * t143 * (s77 - p.lb * t77 * t81)
-                    + 2.0_f64 * (s78 - p.lb * t77 * t78) * t144)
-                - 0.5_f64 * phi_fbdot
-                    * (2.0_f64 * t142 * (t11 * (t37 * k[11] - p.yd * t38))
-                        + 2.0_f64 * t143 * (t12 * (t14 * (p.yd * t38 - t37 * k[11])))
-                        + 2.0_f64 * (t23 * (t12 * (p.yd * t38 - t37 * k[11]))) * t144)
-                - 0.5_f64 * psi_cbdot
-                    * (2.0_f64 * s83 * t144 + 2.0_f64 * t143 * (t86 + s79))
-                - 0.5_f64 * psi_fbdot
-                    * (2.0_f64 * s73 * t144
-                        + 2.0_f64 * t143 * (p.yd * t103 - k[11] * t104))
-                - 0.5_f64 * theta_cbdot
-                    * (2.0_f64 * t142 * t147 + 2.0_f64 * t143 * t148
-                        + 2.0_f64 * t149 * t144)
-                - 0.5_f64 * theta_fbdot
-                    * (2.0_f64 * t142 * (t12 * (p.yd * t37 + t38 * k[11]))
-                        + 2.0_f64 * t143 * (p.yd * t39 - k[11] * t109)
-                        + 2.0_f64 * t144 * (p.yd * t118 - k[11] * t103))
-                - 0.5_f64 * y_cbdot
-                    * (t150 - 2.0_f64 * y_fb + k[12] * t51 + s97 + k[38] * t118)
-                - 0.5_f64 * y_fbdot
-                    * (t151 + 2.0_f64 * y_fb + k[13] * t51 + s99 + k[40] * t118)
-                - 0.5_f64 * z_cbdot
-                    * (t12 * (k[12] * t38 + k[38] * t37) + k[41] + t152 - 2.0_f64 * z_fb
-                        + s98)
-                - 0.5_f64 * z_fbdot
-                    * (t12 * (k[13] * t38 + k[40] * t37) + k[42] + t153 + 2.0_f64 * z_fb
-                        + s100));
-        let t155 = p.ys * t66;
-        let t156 = t155 + s57 + s85;
-        let t157 = -(t18 * t20 * t44 * k[9]);
-        let t158 = -t17 * t25 * t45 - t20 * t44;
-        let t159 = t45 * t20 - t17 * t25 * t44;
-        let t160 = -(k[9] * t159);
-        let t161 = t25 * t44 - t17 * t45 * t20;
-        let t162 = -(k[9] * t161);
-        let t163 = phi_cbdot * (t99 + s67) + phi_rbdot * (p.ys * t45 * t18 * t20 + t157)
-            + psi_cbdot * (t102 + s65) + psi_rbdot * (p.ys * t158 + t160) + t108
-            + theta_rbdot * (p.ys * t46 + t162);
-        let t164 = p.ys * t64 + s88 + s101;
-        let t165 = -(t25 * t18 * t44 * k[9]);
-        let t166 = -(k[9] * t46);
-        let t167 = t17 * t25 * t44 - t45 * t20;
-        let t168 = -(k[9] * t158);
-        let t169 = phi_cbdot * (t113 + s69) + phi_rbdot * (p.ys * t25 * t45 * t18 + t165)
-            + psi_cbdot * s85 + psi_rbdot * (t155 + t166) + t117
-            + theta_rbdot * (p.ys * t167 + t168) + s61;
-        let t170 = k[36] + p.ys * t45 * t18 + s90 + s102;
-        let t171 = t17 * t44 * k[9];
-        let t172 = t45 * t18 * k[9];
-        let t173 = phi_cbdot * (t122 + s72) + phi_rbdot * (t171 - p.ys * t17 * t45)
-            + t125 + theta_rbdot * (p.ys * t18 * t44 + t172) + s64;
-        let t174 = -(p.ys * t66);
-        let t175 = t174 + s57 + s87;
-        let t176 = phi_cbdot * (t130 + s67) + phi_rbdot * (t157 - p.ys * t45 * t18 * t20)
-            + psi_cbdot * (t131 + s65) + psi_rbdot * (t160 - p.ys * t158) + t132
-            + theta_rbdot * (t162 - p.ys * t46);
-        let t177 = s89 - p.ys * t64 + s101;
-        let t178 = phi_cbdot * (t135 + s69) + phi_rbdot * (t165 - p.ys * t25 * t45 * t18)
-            + psi_cbdot * s87 + psi_rbdot * (t174 + t166) + t136
-            + theta_rbdot * (t168 - p.ys * t167) + s61;
-        let t179 = k[36] - p.ys * t45 * t18 + s91 + s102;
-        let t180 = phi_cbdot * (t139 + s72) + phi_rbdot * (p.ys * t17 * t45 + t171)
-            + t140 + theta_rbdot * (t172 - p.ys * t18 * t44) + s64;
-        let t181 = p.lb + s94 + s82;
-        let t182 = t18 * (p.yd * t45 - t44 * k[11]) + k[36] + s55 + s96;
-        let t183 = p.yd * t64 + s56 + s95 - k[11] * t167;
-        let t184 = t181.powi(2) + t182.powi(2) + t183.powi(2);
-        let t185 = 1.0_f64 / t184.sqrt();
-        let t186 = t185
-            * (-0.5_f64 * phi_cbdot
-                * (2.0_f64 * t181 * (p.lb * t77 * t81 + s77)
-                    + 2.0_f64 * t182 * (p.lb * t82 + s76)
-                    + 2.0_f64 * (p.lb * t77 * t78 + s78) * t183)
-                - 0.5_f64 * phi_rbdot
-                    * (2.0_f64 * t181 * (t18 * (t20 * (p.yd * t45 - t44 * k[11])))
-                        + 2.0_f64 * t182 * (t17 * (t44 * k[11] - p.yd * t45))
-                        + 2.0_f64 * (t25 * (t18 * (p.yd * t45 - t44 * k[11]))) * t183)
-                - 0.5_f64 * psi_cbdot
-                    * (2.0_f64 * s94 * t183 + 2.0_f64 * t181 * (t85 + s79))
-                - 0.5_f64 * psi_rbdot
-                    * (2.0_f64 * s82 * t183
-                        + 2.0_f64 * t181 * (p.yd * t158 - k[11] * t159))
-                - 0.5_f64 * theta_cbdot
-                    * (2.0_f64 * t181 * t148 + 2.0_f64 * t182 * t147
-                        + 2.0_f64 * t149 * t183)
-                - 0.5_f64 * theta_rbdot
-                    * (2.0_f64 * t181 * (p.yd * t46 - k[11] * t161)
-                        + 2.0_f64 * t182 * (t18 * (p.yd * t44 + t45 * k[11]))
-                        + 2.0_f64 * t183 * (p.yd * t167 - k[11] * t158))
-                - 0.5_f64 * y_cbdot
-                    * (t151 - 2.0_f64 * y_rb + k[12] * t64 + s97 + k[38] * t167)
-                - 0.5_f64 * y_rbdot
-                    * (t150 + 2.0_f64 * y_rb + k[13] * t64 + s99 + k[40] * t167)
-                - 0.5_f64 * z_cbdot
-                    * (t18 * (k[12] * t45 + k[38] * t44) + k[41] + t153 - 2.0_f64 * z_rb
-                        + s98)
-                - 0.5_f64 * z_rbdot
-                    * (t18 * (k[13] * t45 + k[40] * t44) + k[42] + t152 + 2.0_f64 * z_rb
-                        + s100));
+        let s65 = t87 + t81;
+        let s66 = t89 + t81;
+        let s67 = t86 + t83;
+        let s68 = t88 + t83;
+        let t90 = t75 * t78 * t79 - t76 * t77;
+        let t91 = -(p.ys * t90);
+        let t92 = p.ys * t90;
+        let t93 = t75 * t76 * t78 + t79 * t77;
+        let s69 = y_cb + s53;
+        let s70 = z_cb + s54;
+        let s71 = p.lb * t82 * t79 + s52;
+        let s72 = t91 + s50;
+        let s73 = t91 + s51;
+        let s74 = t92 + s50;
+        let s75 = t92 + s51;
+        let s76 = s48 - p.ys * t93;
+        let s77 = p.ys * t93 + s48;
+        let s78 = s49 - p.ys * t78 * t82;
+        let s79 = p.ys * t78 * t82 + s49;
+        let s80 = s56 - k[9] * (t9 * t21 * t35 - t36 * t12);
+        let s81 = s55 - t10 * t35 * k[9];
+        let s82 = s52 - p.lb * t82 * t79;
+        let s83 = s58 - k[9] * (t15 * t23 * t42 - t43 * t18);
+        let s84 = s57 - t16 * t42 * k[9];
+        let t94 = p.ys * t51;
+        let t95 = t94 + s60 + s72;
+        let t96 = psi_cbdot - theta_cbdot * t75;
+        let t97 = -(p.ys * t93);
+        let t98 = t97 + s65;
+        let t99 = -(p.ys * t49);
+        let t100 = t9 * t21 * t35 - t36 * t12;
+        let t101 = k[9] * t100;
+        let t102 = t99 + t101;
+        let t103 = -(p.ys * t78 * t82);
+        let t104 = t103 + s67;
+        let t105 = phi_cbdot * t79 + theta_cbdot * t76 * t82;
+        let t106 = -(p.ys * t36 * t10);
+        let t107 = t10 * t35 * k[9];
+        let t108 = t106 + t107;
+        let t109 = t29 * t102 - t96 * t98 + t104 * t105 - t108 * t55;
+        let t110 = p.ys * t49;
+        let t111 = t110 + s76 + s80;
+        let t112 = -(p.ys * t51);
+        let t113 = k[9] * t37;
+        let t114 = t112 + t113;
+        let t115 = theta_cbdot * t82 * t79 - phi_cbdot * t76;
+        let t116 = s61 + s72 * t96 - t29 * t114 - t115 * t104 + t26 * t108;
+        let t117 = p.ys * t36 * t10;
+        let t118 = k[31] + t117 + s78 + s81;
+        let t119 = s63 - s72 * t105 + t115 * t98 - t26 * t102 + t114 * t55;
+        let t120 = t112 + s60 + s74;
+        let t121 = p.ys * t93;
+        let t122 = t121 + s65;
+        let t123 = t110 + t101;
+        let t124 = p.ys * t78 * t82;
+        let t125 = t124 + s67;
+        let t126 = t117 + t107;
+        let t127 = t29 * t123 - t96 * t122 + t105 * t125 - t55 * t126;
+        let t128 = t99 + s77 + s80;
+        let t129 = t94 + t113;
+        let t130 = s61 + s74 * t96 - t29 * t129 - t115 * t125 + t26 * t126;
+        let t131 = k[31] + t106 + s79 + s81;
+        let t132 = s63 - s74 * t105 + t115 * t122 - t26 * t123 + t55 * t129;
+        let t133 = t10 * (p.yd * t36 - t35 * k[32]) + k[31] + s55 + s70;
+        let t134 = k[10] + p.yd * t51 + s71 - k[32] * t37;
+        let t135 = p.yd * t49 + s56 + s69 - k[32] * t100;
+        let t136 = t133.powi(2) + t134.powi(2) + t135.powi(2);
+        let t137 = t86 + s54;
+        let t138 = 1.0_f64 / t136.sqrt();
+        let t139 = k[32] * t37 - p.yd * t51;
+        let t140 = t10 * (t35 * k[32] - p.yd * t36);
+        let t141 = t87 + s53;
+        let t142 = k[32] * t100 - p.yd * t49;
+        let t143 = t138
+            * (t135
+                * ((y_fbdot + t29 * t139 - t26 * t140)
+                    - (y_cbdot + s71 * t96 - t137 * t115))
+                + t133
+                    * ((z_fbdot + t26 * t142 - t139 * t55)
+                        - (z_cbdot - s71 * t105 + t115 * t141))
+                + t134 * ((t140 * t55 - t29 * t142) - (t137 * t105 - t96 * t141)));
+        let t144 = p.ys * t64;
+        let t145 = t144 + s59 + s73;
+        let t146 = t97 + s66;
+        let t147 = -(p.ys * t62);
+        let t148 = t15 * t23 * t42 - t43 * t18;
+        let t149 = k[9] * t148;
+        let t150 = t147 + t149;
+        let t151 = t103 + s68;
+        let t152 = -(p.ys * t43 * t16);
+        let t153 = t16 * t42 * k[9];
+        let t154 = t152 + t153;
+        let t155 = t32 * t150 - t96 * t146 + t151 * t105 - t154 * t68;
+        let t156 = p.ys * t62;
+        let t157 = t156 + s76 + s83;
+        let t158 = -(p.ys * t64);
+        let t159 = k[9] * t44;
+        let t160 = t158 + t159;
+        let t161 = s62 + s73 * t96 - t32 * t160 - t115 * t151 + t28 * t154;
+        let t162 = p.ys * t43 * t16;
+        let t163 = k[31] + t162 + s78 + s84;
+        let t164 = s64 - s73 * t105 + t115 * t146 - t28 * t150 + t160 * t68;
+        let t165 = t158 + s59 + s75;
+        let t166 = t121 + s66;
+        let t167 = t156 + t149;
+        let t168 = t124 + s68;
+        let t169 = t162 + t153;
+        let t170 = t32 * t167 - t96 * t166 + t105 * t168 - t68 * t169;
+        let t171 = t147 + s77 + s83;
+        let t172 = t144 + t159;
+        let t173 = s62 + s75 * t96 - t32 * t172 - t115 * t168 + t28 * t169;
+        let t174 = k[31] + t152 + s79 + s84;
+        let t175 = s64 - s75 * t105 + t115 * t166 - t28 * t167 + t68 * t172;
+        let t176 = p.lb + p.yd * t64 + s82 - k[32] * t44;
+        let t177 = t16 * (p.yd * t43 - t42 * k[32]) + k[31] + s57 + s70;
+        let t178 = p.yd * t62 + s58 + s69 - k[32] * t148;
+        let t179 = t176.powi(2) + t177.powi(2) + t178.powi(2);
+        let t180 = t89 + s53;
+        let t181 = t88 + s54;
+        let t182 = 1.0_f64 / t179.sqrt();
+        let t183 = k[32] * t148 - p.yd * t62;
+        let t184 = t16 * (t42 * k[32] - p.yd * t43);
+        let t185 = k[32] * t44 - p.yd * t64;
+        let t186 = t182
+            * (t176 * ((t184 * t68 - t32 * t183) - (t181 * t105 - t96 * t180))
+                + t178
+                    * ((y_rbdot + t32 * t185 - t28 * t184)
+                        - (y_cbdot + s82 * t96 - t115 * t181))
+                + t177
+                    * ((z_rbdot + t28 * t183 - t185 * t68)
+                        - (z_cbdot - s82 * t105 + t180 * t115)));
         [
             ::runtime::TyreOutput {
                 radial_force: F_r_pf1,
@@ -5859,28 +5662,28 @@ impl Model2 {
         let s13 = -p.b * theta_rbdot - z_rbdot;
         let s14 = -theta_rb * k[1] - y_rb;
         let s15 = theta_rbdot * k[0] - y_rbdot;
-        let t3 = -(p.a * phi_fb);
-        let t4 = -(p.a * phi_fbdot);
-        let t5 = -(p.ag * psi_fb);
-        let t6 = -(p.ag * psi_fbdot);
-        let t7 = -(p.a * phi_rb);
-        let t8 = -(p.a * phi_rbdot);
-        let t9 = -(p.ag * psi_rb);
-        let t10 = -(p.ag * psi_rbdot);
+        let t1 = -(p.a * phi_fb);
+        let t2 = -(p.a * phi_fbdot);
+        let t3 = -(p.ag * psi_fb);
+        let t4 = -(p.ag * psi_fbdot);
+        let t5 = -(p.a * phi_rb);
+        let t6 = -(p.a * phi_rbdot);
+        let t7 = -(p.ag * psi_rb);
+        let t8 = -(p.ag * psi_rbdot);
         let dS_pf1 = p.a * phi_fb + w_pf1 + s5;
         let dSdot_pf1 = p.a * phi_fbdot + wdot_pf1 + s6;
         let dS_pf2 = p.a * phi_fb + w_pf2 + s4;
         let dSdot_pf2 = p.a * phi_fbdot + wdot_pf2 + s7;
-        let dS_pf3 = t3 + w_pf3 + s5;
-        let dSdot_pf3 = t4 + wdot_pf3 + s6;
-        let dS_pf4 = t3 + w_pf4 + s4;
-        let dSdot_pf4 = t4 + wdot_pf4 + s7;
+        let dS_pf3 = t1 + w_pf3 + s5;
+        let dSdot_pf3 = t2 + wdot_pf3 + s6;
+        let dS_pf4 = t1 + w_pf4 + s4;
+        let dSdot_pf4 = t2 + wdot_pf4 + s7;
         let dS_qf1 = p.ag * psi_fb + w_qf1 + s0;
         let dSdot_qf1 = p.ag * psi_fbdot + wdot_qf1 + s1;
-        let dS_qf2 = t5 + w_qf2 + s8;
-        let dSdot_qf2 = t6 + wdot_qf2 + s9;
-        let dS_qf3 = t5 + w_qf3 + s0;
-        let dSdot_qf3 = t6 + wdot_qf3 + s1;
+        let dS_qf2 = t3 + w_qf2 + s8;
+        let dSdot_qf2 = t4 + wdot_qf2 + s9;
+        let dS_qf3 = t3 + w_qf3 + s0;
+        let dSdot_qf3 = t4 + wdot_qf3 + s1;
         let dS_qf4 = p.ag * psi_fb + w_qf4 + s8;
         let dSdot_qf4 = p.ag * psi_fbdot + wdot_qf4 + s9;
         let dS_rf1 = w_rf1 - theta_fb * k[2] + y_fb;
@@ -5891,174 +5694,174 @@ impl Model2 {
         let dSdot_pb1 = p.a * phi_rbdot + wdot_pb1 + s12;
         let dS_pb2 = p.a * phi_rb + w_pb2 + s10;
         let dSdot_pb2 = p.a * phi_rbdot + wdot_pb2 + s13;
-        let dS_pb3 = t7 + w_pb3 + s11;
-        let dSdot_pb3 = t8 + wdot_pb3 + s12;
-        let dS_pb4 = t7 + w_pb4 + s10;
-        let dSdot_pb4 = t8 + wdot_pb4 + s13;
+        let dS_pb3 = t5 + w_pb3 + s11;
+        let dSdot_pb3 = t6 + wdot_pb3 + s12;
+        let dS_pb4 = t5 + w_pb4 + s10;
+        let dSdot_pb4 = t6 + wdot_pb4 + s13;
         let dS_qb1 = p.ag * psi_rb + w_qb1 + s2;
         let dSdot_qb1 = p.ag * psi_rbdot + wdot_qb1 + s3;
-        let dS_qb2 = t9 + w_qb2 + s14;
-        let dSdot_qb2 = t10 + wdot_qb2 + s15;
-        let dS_qb3 = t9 + w_qb3 + s2;
-        let dSdot_qb3 = t10 + wdot_qb3 + s3;
+        let dS_qb2 = t7 + w_qb2 + s14;
+        let dSdot_qb2 = t8 + wdot_qb2 + s15;
+        let dS_qb3 = t7 + w_qb3 + s2;
+        let dSdot_qb3 = t8 + wdot_qb3 + s3;
         let dS_qb4 = p.ag * psi_rb + w_qb4 + s14;
         let dSdot_qb4 = p.ag * psi_rbdot + wdot_qb4 + s15;
         let dS_rb1 = w_rb1 - theta_rb * k[2] + y_rb;
         let dSdot_rb1 = theta_rbdot * k[3] + wdot_rb1 + y_rbdot;
         let dS_rb2 = w_rb2 - theta_rb * k[3] - y_rb;
         let dSdot_rb2 = theta_rbdot * k[2] + wdot_rb2 - y_rbdot;
-        let t11 = phi_fb.sin();
-        let t12 = phi_fb.cos();
-        let t13 = t12.powi(2);
-        let t14 = psi_fb.cos();
-        let t15 = t13 * t14.powi(2);
-        let t16 = 1.0_f64 / (t11.powi(2) + t15).sqrt();
-        let t17 = phi_rb.sin();
-        let t18 = phi_rb.cos();
-        let t19 = t18.powi(2);
-        let t20 = psi_rb.cos();
-        let t21 = t19 * t20.powi(2);
-        let t22 = 1.0_f64 / (t17.powi(2) + t21).sqrt();
-        let t23 = psi_fb.sin();
-        let t24 = 1.0_f64 / (t23.powi(2) * t13 + t15).sqrt();
-        let t25 = psi_rb.sin();
-        let t26 = 1.0_f64 / (t25.powi(2) * t19 + t21).sqrt();
-        let t27 = k[4] - z_fb;
-        let t28 = theta_fbdot * t12 * t14 - phi_fbdot * t23;
-        let t29 = k[4] - z_rb;
-        let t30 = theta_rbdot * t18 * t20 - phi_rbdot * t25;
-        let t31 = psi_fbdot - theta_fbdot * t11;
-        let t32 = k[5] - y_fb;
-        let t33 = p.B - y_fb;
-        let t34 = psi_rbdot - theta_rbdot * t17;
-        let t35 = k[5] - y_rb;
-        let t36 = p.B - y_rb;
-        let t37 = theta_fb.cos();
-        let t38 = theta_fb.sin();
-        let t39 = t11 * t14 * t37 + t23 * t38;
-        let t40 = -(p.hb * t39);
-        let t41 = -(p.hb * (t11 * t23 * t37 - t38 * t14));
-        let t42 = k[0] * t39;
-        let t43 = t12 * t37 * k[0];
-        let t44 = theta_rb.cos();
-        let t45 = theta_rb.sin();
-        let t46 = t17 * t20 * t44 + t25 * t45;
-        let t47 = -(p.hb * t46);
-        let t48 = -(p.hb * (t17 * t25 * t44 - t45 * t20));
-        let t49 = k[0] * t46;
-        let t50 = t18 * t44 * k[0];
-        let s16 = t16 * (p.Vx * t11 + z_fbdot * t12 * t14);
-        let s17 = t22 * (p.Vx * t17 + z_rbdot * t18 * t20);
-        let s18 = t12 * (t24 * (y_fbdot * t14 - p.Vx * t23));
-        let s19 = t18 * (t26 * (y_rbdot * t20 - p.Vx * t25));
-        let s20 = t12
+        let t9 = phi_fb.sin();
+        let t10 = phi_fb.cos();
+        let t11 = t10.powi(2);
+        let t12 = psi_fb.cos();
+        let t13 = t11 * t12.powi(2);
+        let t14 = 1.0_f64 / (t9.powi(2) + t13).sqrt();
+        let t15 = phi_rb.sin();
+        let t16 = phi_rb.cos();
+        let t17 = t16.powi(2);
+        let t18 = psi_rb.cos();
+        let t19 = t17 * t18.powi(2);
+        let t20 = 1.0_f64 / (t15.powi(2) + t19).sqrt();
+        let t21 = psi_fb.sin();
+        let t22 = 1.0_f64 / (t21.powi(2) * t11 + t13).sqrt();
+        let t23 = psi_rb.sin();
+        let t24 = 1.0_f64 / (t23.powi(2) * t17 + t19).sqrt();
+        let t25 = k[4] - z_fb;
+        let t26 = theta_fbdot * t10 * t12 - phi_fbdot * t21;
+        let t27 = k[4] - z_rb;
+        let t28 = theta_rbdot * t16 * t18 - phi_rbdot * t23;
+        let t29 = psi_fbdot - theta_fbdot * t9;
+        let t30 = k[5] - y_fb;
+        let t31 = p.B - y_fb;
+        let t32 = psi_rbdot - theta_rbdot * t15;
+        let t33 = k[5] - y_rb;
+        let t34 = p.B - y_rb;
+        let t35 = theta_fb.cos();
+        let t36 = theta_fb.sin();
+        let t37 = t9 * t12 * t35 + t21 * t36;
+        let t38 = -(p.hb * t37);
+        let t39 = -(p.hb * (t9 * t21 * t35 - t36 * t12));
+        let t40 = k[0] * t37;
+        let t41 = t10 * t35 * k[0];
+        let t42 = theta_rb.cos();
+        let t43 = theta_rb.sin();
+        let t44 = t15 * t18 * t42 + t23 * t43;
+        let t45 = -(p.hb * t44);
+        let t46 = -(p.hb * (t15 * t23 * t42 - t43 * t18));
+        let t47 = k[0] * t44;
+        let t48 = t16 * t42 * k[0];
+        let s16 = t14 * (p.Vx * t9 + z_fbdot * t10 * t12);
+        let s17 = t20 * (p.Vx * t15 + z_rbdot * t16 * t18);
+        let s18 = t10 * (t22 * (y_fbdot * t12 - p.Vx * t21));
+        let s19 = t16 * (t24 * (y_rbdot * t18 - p.Vx * t23));
+        let s20 = t10
+            * (t25
+                * (t22
+                    * (-t21 * (phi_fbdot * t12 + theta_fbdot * t21 * t10) - t12 * t26)));
+        let s21 = t16
             * (t27
                 * (t24
-                    * (-t23 * (phi_fbdot * t14 + theta_fbdot * t23 * t12) - t14 * t28)));
-        let s21 = t18
-            * (t29
-                * (t26
-                    * (-t25 * (phi_rbdot * t20 + theta_rbdot * t25 * t18) - t20 * t30)));
-        let s22 = t16 * (t32 * (t12 * t14 * t28 - t11 * t31));
-        let s23 = t33 * (t16 * (t12 * t14 * t28 - t11 * t31));
-        let s24 = t22 * (t35 * (t18 * t20 * t30 - t17 * t34));
-        let s25 = t36 * (t22 * (t18 * t20 * t30 - t17 * t34));
-        let s26 = p.a * t12 * t14 + t40;
-        let s27 = t40 - p.a * t12 * t14;
-        let s28 = p.a * t23 * t12 + t41;
-        let s29 = t41 - p.a * t23 * t12;
-        let s30 = p.ag * t12 * t14 + t42;
-        let s31 = t42 - p.ag * t12 * t14;
-        let s32 = t43 - p.ag * t11;
-        let s33 = p.ag * t11 + t43;
-        let s34 = p.a * t18 * t20 + t47;
-        let s35 = t47 - p.a * t18 * t20;
-        let s36 = p.a * t25 * t18 + t48;
-        let s37 = t48 - p.a * t25 * t18;
-        let s38 = p.ag * t18 * t20 + t49;
-        let s39 = t49 - p.ag * t18 * t20;
-        let s40 = t50 - p.ag * t17;
-        let s41 = p.ag * t17 + t50;
+                    * (-t23 * (phi_rbdot * t18 + theta_rbdot * t23 * t16) - t18 * t28)));
+        let s22 = t14 * (t30 * (t10 * t12 * t26 - t9 * t29));
+        let s23 = t31 * (t14 * (t10 * t12 * t26 - t9 * t29));
+        let s24 = t20 * (t33 * (t16 * t18 * t28 - t15 * t32));
+        let s25 = t34 * (t20 * (t16 * t18 * t28 - t15 * t32));
+        let s26 = p.a * t10 * t12 + t38;
+        let s27 = t38 - p.a * t10 * t12;
+        let s28 = p.a * t21 * t10 + t39;
+        let s29 = t39 - p.a * t21 * t10;
+        let s30 = p.ag * t10 * t12 + t40;
+        let s31 = t40 - p.ag * t10 * t12;
+        let s32 = t41 - p.ag * t9;
+        let s33 = p.ag * t9 + t41;
+        let s34 = p.a * t16 * t18 + t45;
+        let s35 = t45 - p.a * t16 * t18;
+        let s36 = p.a * t23 * t16 + t46;
+        let s37 = t46 - p.a * t23 * t16;
+        let s38 = p.ag * t16 * t18 + t47;
+        let s39 = t47 - p.ag * t16 * t18;
+        let s40 = t48 - p.ag * t15;
+        let s41 = p.ag * t15 + t48;
         let s42 = s18 + s20;
         let s43 = s19 + s21;
         let s44 = s16 + s22;
         let s45 = s16 + s23;
         let s46 = s17 + s24;
         let s47 = s17 + s25;
-        let t51 = t11 * t23 * t38 + t14 * t37;
+        let t49 = t9 * t21 * t36 + t12 * t35;
+        let t50 = -(p.b * t49);
+        let t51 = t9 * t36 * t12 - t21 * t35;
         let t52 = -(p.b * t51);
-        let t53 = t11 * t38 * t14 - t23 * t37;
-        let t54 = -(p.b * t53);
-        let t55 = p.b * t51;
-        let t56 = p.b * t53;
-        let t57 = phi_fbdot * t14 + theta_fbdot * t23 * t12;
-        let t58 = -(p.B * t38 * t12);
-        let t59 = -(p.B * t53);
-        let t60 = p.B * t38 * t12;
-        let t61 = p.B * t53;
-        let t62 = t12 * t37 * k[2];
-        let t63 = k[2] * t39;
-        let t64 = t17 * t25 * t45 + t20 * t44;
+        let t53 = p.b * t49;
+        let t54 = p.b * t51;
+        let t55 = phi_fbdot * t12 + theta_fbdot * t21 * t10;
+        let t56 = -(p.B * t36 * t10);
+        let t57 = -(p.B * t51);
+        let t58 = p.B * t36 * t10;
+        let t59 = p.B * t51;
+        let t60 = t10 * t35 * k[2];
+        let t61 = k[2] * t37;
+        let t62 = t15 * t23 * t43 + t18 * t42;
+        let t63 = -(p.b * t62);
+        let t64 = t15 * t43 * t18 - t23 * t42;
         let t65 = -(p.b * t64);
-        let t66 = t17 * t45 * t20 - t25 * t44;
-        let t67 = -(p.b * t66);
-        let t68 = p.b * t64;
-        let t69 = p.b * t66;
-        let t70 = phi_rbdot * t20 + theta_rbdot * t25 * t18;
-        let t71 = -(p.B * t45 * t18);
-        let t72 = -(p.B * t66);
-        let t73 = p.B * t45 * t18;
-        let t74 = p.B * t66;
-        let t75 = t18 * t44 * k[2];
-        let t76 = k[2] * t46;
+        let t66 = p.b * t62;
+        let t67 = p.b * t64;
+        let t68 = phi_rbdot * t18 + theta_rbdot * t23 * t16;
+        let t69 = -(p.B * t43 * t16);
+        let t70 = -(p.B * t64);
+        let t71 = p.B * t43 * t16;
+        let t72 = p.B * t64;
+        let t73 = t16 * t42 * k[2];
+        let t74 = k[2] * t44;
         let F_r_pf1 = d.F0_p + p.cp * dSdot_pf1 + dS_pf1 * p.kp;
         let V_s_pf1 = s42
-            + t31 * (t12 * (t24 * (t23 * (t52 + s28) + t14 * (t54 + s26))));
+            + t29 * (t10 * (t22 * (t21 * (t50 + s28) + t12 * (t52 + s26))));
         let F_r_pf2 = d.F0_p + p.cp * dSdot_pf2 + dS_pf2 * p.kp;
         let V_s_pf2 = s42
-            + t31 * (t12 * (t24 * (t23 * (t55 + s28) + t14 * (t56 + s26))));
+            + t29 * (t10 * (t22 * (t21 * (t53 + s28) + t12 * (t54 + s26))));
         let F_r_pf3 = d.F0_p + p.cp * dSdot_pf3 + dS_pf3 * p.kp;
         let V_s_pf3 = s42
-            + t31 * (t12 * (t24 * (t23 * (t52 + s29) + t14 * (t54 + s27))));
+            + t29 * (t10 * (t22 * (t21 * (t50 + s29) + t12 * (t52 + s27))));
         let F_r_pf4 = d.F0_p + p.cp * dSdot_pf4 + dS_pf4 * p.kp;
         let V_s_pf4 = s42
-            + t31 * (t12 * (t24 * (t23 * (t55 + s29) + t14 * (t56 + s27))));
+            + t29 * (t10 * (t22 * (t21 * (t53 + s29) + t12 * (t54 + s27))));
         let F_r_qf1 = d.F0_q + p.cq * dSdot_qf1 + dS_qf1 * p.kq;
-        let V_s_qf1 = s44 + t57 * (t16 * (t11 * (t58 + s32) - t12 * t14 * (t59 + s30)));
+        let V_s_qf1 = s44 + t55 * (t14 * (t9 * (t56 + s32) - t10 * t12 * (t57 + s30)));
         let F_r_qf2 = d.F0_q + p.cq * dSdot_qf2 + dS_qf2 * p.kq;
-        let V_s_qf2 = s45 + t57 * (t16 * (t11 * (t60 + s32) - t12 * t14 * (t61 + s30)));
+        let V_s_qf2 = s45 + t55 * (t14 * (t9 * (t58 + s32) - t10 * t12 * (t59 + s30)));
         let F_r_qf3 = d.F0_q + p.cq * dSdot_qf3 + dS_qf3 * p.kq;
-        let V_s_qf3 = s44 + t57 * (t16 * (t11 * (t58 + s33) - t12 * t14 * (t59 + s31)));
+        let V_s_qf3 = s44 + t55 * (t14 * (t9 * (t56 + s33) - t10 * t12 * (t57 + s31)));
         let F_r_qf4 = d.F0_q + p.cq * dSdot_qf4 + dS_qf4 * p.kq;
-        let V_s_qf4 = s45 + t57 * (t16 * (t11 * (t60 + s33) - t12 * t14 * (t61 + s31)));
+        let V_s_qf4 = s45 + t55 * (t14 * (t9 * (t58 + s33) - t10 * t12 * (t59 + s31)));
         let F_r_rf1 = d.F0_r + p.cr * dSdot_rf1 + dS_rf1 * p.kr;
-        let V_s_rf1 = s44 + t57 * (t16 * (t11 * (t58 + t62) - t12 * t14 * (t59 + t63)));
+        let V_s_rf1 = s44 + t55 * (t14 * (t9 * (t56 + t60) - t10 * t12 * (t57 + t61)));
         let F_r_rf2 = d.F0_r + p.cr * dSdot_rf2 + dS_rf2 * p.kr;
-        let V_s_rf2 = s45 + t57 * (t16 * (t11 * (t60 + t62) - t12 * t14 * (t61 + t63)));
+        let V_s_rf2 = s45 + t55 * (t14 * (t9 * (t58 + t60) - t10 * t12 * (t59 + t61)));
         let F_r_pb1 = d.F0_p + p.cp * dSdot_pb1 + dS_pb1 * p.kp;
         let V_s_pb1 = s43
-            + t34 * (t18 * (t26 * (t25 * (t65 + s36) + t20 * (t67 + s34))));
+            + t32 * (t16 * (t24 * (t23 * (t63 + s36) + t18 * (t65 + s34))));
         let F_r_pb2 = d.F0_p + p.cp * dSdot_pb2 + dS_pb2 * p.kp;
         let V_s_pb2 = s43
-            + t34 * (t18 * (t26 * (t25 * (t68 + s36) + t20 * (t69 + s34))));
+            + t32 * (t16 * (t24 * (t23 * (t66 + s36) + t18 * (t67 + s34))));
         let F_r_pb3 = d.F0_p + p.cp * dSdot_pb3 + dS_pb3 * p.kp;
         let V_s_pb3 = s43
-            + t34 * (t18 * (t26 * (t25 * (t65 + s37) + t20 * (t67 + s35))));
+            + t32 * (t16 * (t24 * (t23 * (t63 + s37) + t18 * (t65 + s35))));
         let F_r_pb4 = d.F0_p + p.cp * dSdot_pb4 + dS_pb4 * p.kp;
         let V_s_pb4 = s43
-            + t34 * (t18 * (t26 * (t25 * (t68 + s37) + t20 * (t69 + s35))));
+            + t32 * (t16 * (t24 * (t23 * (t66 + s37) + t18 * (t67 + s35))));
         let F_r_qb1 = d.F0_q + p.cq * dSdot_qb1 + dS_qb1 * p.kq;
-        let V_s_qb1 = s46 + t70 * (t22 * (t17 * (t71 + s40) - t18 * t20 * (t72 + s38)));
+        let V_s_qb1 = s46 + t68 * (t20 * (t15 * (t69 + s40) - t16 * t18 * (t70 + s38)));
         let F_r_qb2 = d.F0_q + p.cq * dSdot_qb2 + dS_qb2 * p.kq;
-        let V_s_qb2 = s47 + t70 * (t22 * (t17 * (t73 + s40) - t18 * t20 * (t74 + s38)));
+        let V_s_qb2 = s47 + t68 * (t20 * (t15 * (t71 + s40) - t16 * t18 * (t72 + s38)));
         let F_r_qb3 = d.F0_q + p.cq * dSdot_qb3 + dS_qb3 * p.kq;
-        let V_s_qb3 = s46 + t70 * (t22 * (t17 * (t71 + s41) - t18 * t20 * (t72 + s39)));
+        let V_s_qb3 = s46 + t68 * (t20 * (t15 * (t69 + s41) - t16 * t18 * (t70 + s39)));
         let F_r_qb4 = d.F0_q + p.cq * dSdot_qb4 + dS_qb4 * p.kq;
-        let V_s_qb4 = s47 + t70 * (t22 * (t17 * (t73 + s41) - t18 * t20 * (t74 + s39)));
+        let V_s_qb4 = s47 + t68 * (t20 * (t15 * (t71 + s41) - t16 * t18 * (t72 + s39)));
         let F_r_rb1 = d.F0_r + p.cr * dSdot_rb1 + dS_rb1 * p.kr;
-        let V_s_rb1 = s46 + t70 * (t22 * (t17 * (t71 + t75) - t18 * t20 * (t72 + t76)));
+        let V_s_rb1 = s46 + t68 * (t20 * (t15 * (t69 + t73) - t16 * t18 * (t70 + t74)));
         let F_r_rb2 = d.F0_r + p.cr * dSdot_rb2 + dS_rb2 * p.kr;
-        let V_s_rb2 = s47 + t70 * (t22 * (t17 * (t73 + t75) - t18 * t20 * (t74 + t76)));
+        let V_s_rb2 = s47 + t68 * (t20 * (t15 * (t71 + t73) - t16 * t18 * (t72 + t74)));
         let k_s_pf1 = d.ks0_pf1;
         let k_s_pf2 = d.ks0_pf2;
         let k_s_pf3 = d.ks0_pf3;
@@ -6099,319 +5902,237 @@ impl Model2 {
         let F_s_qb4 = -(V_s_qb4 * k_s_qb4 * k[6]);
         let F_s_rb1 = -(V_s_rb1 * k_s_rb1 * k[6]);
         let F_s_rb2 = -(V_s_rb2 * k_s_rb2 * k[6]);
-        let t77 = phi_cb.sin();
-        let t78 = psi_cb.sin();
-        let t79 = theta_cb.cos();
-        let t80 = theta_cb.sin();
-        let t81 = psi_cb.cos();
+        let t75 = phi_cb.sin();
+        let t76 = psi_cb.sin();
+        let t77 = theta_cb.cos();
+        let t78 = theta_cb.sin();
+        let t79 = psi_cb.cos();
+        let t80 = t75 * t76 * t77 - t78 * t79;
+        let t81 = k[7] * t80;
         let t82 = phi_cb.cos();
-        let t83 = t77 * t81 * t79 + t78 * t80;
-        let t84 = k[7] * t83;
-        let t85 = p.lb * t78 * t82;
-        let t86 = -(p.lb * t78 * t82);
-        let t87 = t77 * t78 * t80 + t81 * t79;
-        let t88 = t80 * t81 - t77 * t78 * t79;
-        let t89 = k[7] * t88;
-        let t90 = t82 * t81 * t79 * k[7];
-        let t91 = t78 * t82 * t79 * k[7];
-        let t92 = -(t77 * t79 * k[7]);
-        let s48 = y_cb + k[7] * (t77 * t78 * t79 - t80 * t81);
-        let s49 = z_cb + t82 * t79 * k[7];
-        let s50 = p.lb * t82 * t81 + t84;
-        let s51 = t84 - p.lb * t82 * t81;
-        let s52 = p.yd * (t77 * t80 * t81 - t78 * t79) + k[8] * t83;
-        let s53 = -p.lb * t77 - z_fb;
-        let s54 = t85 - y_fb;
-        let s55 = p.lb * t77 - z_rb;
-        let s56 = t86 - y_rb;
-        let s57 = p.lb - k[9] * t46;
-        let s58 = k[10] - k[9] * t39;
-        let s59 = y_cb + p.yd * t87;
-        let s60 = y_cbdot - y_fbdot;
-        let s61 = y_cbdot - y_rbdot;
-        let s62 = p.yd * t80 * t82 + z_cb;
+        let t83 = t82 * t77 * k[7];
+        let t84 = t75 * t79 * t77 + t76 * t78;
+        let t85 = k[7] * t84;
+        let t86 = -(p.lb * t75);
+        let t87 = p.lb * t76 * t82;
+        let t88 = p.lb * t75;
+        let t89 = -(p.lb * t76 * t82);
+        let s48 = y_cb + t81;
+        let s49 = z_cb + t83;
+        let s50 = p.lb * t82 * t79 + t85;
+        let s51 = t85 - p.lb * t82 * t79;
+        let s52 = p.yd * (t75 * t78 * t79 - t76 * t77) + k[8] * t84;
+        let s53 = p.yd * (t75 * t76 * t78 + t79 * t77) + k[8] * t80;
+        let s54 = t82 * (p.yd * t78 + t77 * k[8]);
+        let s55 = t86 - z_fb;
+        let s56 = t87 - y_fb;
+        let s57 = t88 - z_rb;
+        let s58 = t89 - y_rb;
+        let s59 = p.lb - k[9] * t44;
+        let s60 = k[10] - k[9] * t37;
+        let s61 = y_cbdot - y_fbdot;
+        let s62 = y_cbdot - y_rbdot;
         let s63 = z_cbdot - z_fbdot;
         let s64 = z_cbdot - z_rbdot;
-        let s65 = t85 + t89;
-        let s66 = t90 - p.lb * t77 * t81;
-        let s67 = p.lb * t77 * t81 + t90;
-        let s68 = t86 + t89;
-        let s69 = p.lb * t77 * t78 + t91;
-        let s70 = t91 - p.lb * t77 * t78;
-        let s71 = t92 - p.lb * t82;
-        let s72 = p.lb * t82 + t92;
-        let s73 = p.yd * t53 - k[11] * t39;
-        let s74 = 2.0_f64 * y_cb + k[12] * t87;
-        let s75 = k[12] * t80 * t82 + 2.0_f64 * z_cb;
-        let s76 = t77 * (-p.yd * t80 - t79 * k[8]);
-        let s77 = t82 * (t81 * (p.yd * t80 + t79 * k[8]));
-        let s78 = t78 * (t82 * (p.yd * t80 + t79 * k[8]));
-        let s79 = p.yd * (-t77 * t78 * t80 - t81 * t79) + k[8] * t88;
-        let s80 = k[13] * t87 - 2.0_f64 * y_cb;
-        let s81 = k[13] * t80 * t82 - 2.0_f64 * z_cb;
-        let s82 = p.yd * t66 - k[11] * t46;
-        let t93 = t77 * t80 * t81 - t78 * t79;
-        let t94 = -(p.ys * t93);
-        let t95 = p.ys * t93;
-        let t96 = t77 * t78 * t79 - t80 * t81;
-        let s83 = p.lb * t82 * t81 + s52;
-        let s84 = t94 + s50;
-        let s85 = t94 + s51;
-        let s86 = t95 + s50;
-        let s87 = t95 + s51;
-        let s88 = s48 - p.ys * t87;
-        let s89 = p.ys * t87 + s48;
-        let s90 = s49 - p.ys * t80 * t82;
-        let s91 = p.ys * t80 * t82 + s49;
-        let s92 = s54 - k[9] * (t11 * t23 * t37 - t38 * t14);
-        let s93 = s53 - t12 * t37 * k[9];
-        let s94 = s52 - p.lb * t82 * t81;
-        let s95 = s59 + k[8] * t96;
-        let s96 = s62 + t82 * t79 * k[8];
-        let s97 = s74 + k[14] * t96;
-        let s98 = s75 + k[14] * t82 * t79;
-        let s99 = s80 + k[15] * t96;
-        let s100 = s81 + k[15] * t82 * t79;
-        let s101 = s56 - k[9] * (t17 * t25 * t44 - t45 * t20);
-        let s102 = s55 - t18 * t44 * k[9];
-        let t97 = p.ys * t53;
-        let t98 = t97 + s58 + s84;
-        let t99 = -(p.ys * t80 * t82 * t81);
-        let t100 = -(t12 * t14 * t37 * k[9]);
-        let t101 = -t77 * t78 * t80 - t81 * t79;
-        let t102 = -(p.ys * t101);
-        let t103 = -t11 * t23 * t38 - t14 * t37;
-        let t104 = t38 * t14 - t11 * t23 * t37;
-        let t105 = -(k[9] * t104);
-        let t106 = t78 * t79 - t77 * t80 * t81;
-        let t107 = k[7] * t106;
-        let t108 = theta_cbdot * (t107 - p.ys * t83);
-        let t109 = t23 * t37 - t11 * t38 * t14;
-        let t110 = -(k[9] * t109);
-        let t111 = phi_cbdot * (t99 + s66) + phi_fbdot * (p.ys * t38 * t12 * t14 + t100)
-            + psi_cbdot * (t102 + s68) + psi_fbdot * (p.ys * t103 + t105) + t108
-            + theta_fbdot * (p.ys * t39 + t110);
-        let t112 = p.ys * t51 + s88 + s92;
-        let t113 = -(p.ys * t78 * t80 * t82);
-        let t114 = -(t23 * t12 * t37 * k[9]);
-        let t115 = -(k[9] * t39);
-        let t116 = k[7] * t101;
-        let t117 = theta_cbdot * (t116 - p.ys * t96);
-        let t118 = t11 * t23 * t37 - t38 * t14;
-        let t119 = -(k[9] * t103);
-        let t120 = phi_cbdot * (t113 + s70) + phi_fbdot * (p.ys * t23 * t38 * t12 + t114)
-            + psi_cbdot * s84 + psi_fbdot * (t97 + t115) + t117
-            + theta_fbdot * (p.ys * t118 + t119) + s60;
-        let t121 = k[36] + p.ys * t38 * t12 + s90 + s93;
-        let t122 = p.ys * t77 * t80;
-        let t123 = t11 * t37 * k[9];
-        let t124 = -(t80 * t82 * k[7]);
-        let t125 = theta_cbdot * (t124 - p.ys * t82 * t79);
-        let t126 = t38 * t12 * k[9];
-        let t127 = phi_cbdot * (t122 + s71) + phi_fbdot * (t123 - p.ys * t11 * t38)
-            + t125 + theta_fbdot * (p.ys * t12 * t37 + t126) + s63;
-        let t128 = -(p.ys * t53);
-        let t129 = t128 + s58 + s86;
-        let t130 = p.ys * t80 * t82 * t81;
-        let t131 = p.ys * t101;
-        let t132 = theta_cbdot * (p.ys * t83 + t107);
-        let t133 = phi_cbdot * (t130 + s66) + phi_fbdot * (t100 - p.ys * t38 * t12 * t14)
-            + psi_cbdot * (t131 + s68) + psi_fbdot * (t105 - p.ys * t103) + t132
-            + theta_fbdot * (t110 - p.ys * t39);
-        let t134 = s89 - p.ys * t51 + s92;
-        let t135 = p.ys * t78 * t80 * t82;
-        let t136 = theta_cbdot * (p.ys * t96 + t116);
-        let t137 = phi_cbdot * (t135 + s70) + phi_fbdot * (t114 - p.ys * t23 * t38 * t12)
-            + psi_cbdot * s86 + psi_fbdot * (t128 + t115) + t136
-            + theta_fbdot * (t119 - p.ys * t118) + s60;
-        let t138 = k[36] - p.ys * t38 * t12 + s91 + s93;
-        let t139 = -(p.ys * t77 * t80);
-        let t140 = theta_cbdot * (p.ys * t82 * t79 + t124);
-        let t141 = phi_cbdot * (t139 + s71) + phi_fbdot * (p.ys * t11 * t38 + t123)
-            + t140 + theta_fbdot * (t126 - p.ys * t12 * t37) + s63;
-        let t142 = t12 * (p.yd * t38 - t37 * k[11]) + k[36] + s53 + s96;
-        let t143 = k[10] + s83 + s73;
-        let t144 = p.yd * t51 + s54 + s95 - k[11] * t118;
-        let t145 = t142.powi(2) + t143.powi(2) + t144.powi(2);
-        let t146 = 1.0_f64 / t145.sqrt();
-        let t147 = t82 * (p.yd * t79 - t80 * k[8]);
-        let t148 = p.yd * t83 + k[8] * t106;
-        let t149 = p.yd * t96 + k[8] * t101;
-        let t150 = k[39] * t78 * t82;
-        let t151 = k[37] * t78 * t82;
-        let t152 = k[37] * t77;
-        let t153 = k[39] * t77;
-        let t154 = t146
-            * (-0.5_f64 * phi_cbdot
-                * (2.0_f64 * t142 * (s76 - p.lb * t82)
-                    + 2.0_f64 * t143 * (s77 - p.lb * t77 * t81)
-                    + 2.0_f64 * (s78 - p.lb * t77 * t78) * t144)
-                - 0.5_f64 * phi_fbdot
-                    * (2.0_f64 * t142 * (t11 * (t37 * k[11] - p.yd * t38))
-                        + 2.0_f64 * t143 * (t12 * (t14 * (p.yd * t38 - t37 * k[11])))
-                        + 2.0_f64 * (t23 * (t12 * (p.yd * t38 - t37 * k[11]))) * t144)
-                - 0.5_f64 * psi_cbdot
-                    * (2.0_f64 * s83 * t144 + 2.0_f64 * t143 * (t86 + s79))
-                - 0.5_f64 * psi_fbdot
-                    * (2.0_f64 * s73 * t144
-                        + 2.0_f64 * t143 * (p.yd * t103 - k[11] * t104))
-                - 0.5_f64 * theta_cbdot
-                    * (2.0_f64 * t142 * t147 + 2.0_f64 * t143 * t148
-                        + 2.0_f64 * t149 * t144)
-                - 0.5_f64 * theta_fbdot
-                    * (2.0_f64 * t142 * (t12 * (p.yd * t37 + t38 * k[11]))
-                        + 2.0_f64 * t143 * (p.yd * t39 - k[11] * t109)
-                        + 2.0_f64 * t144 * (p.yd * t118 - k[11] * t103))
-                - 0.5_f64 * y_cbdot
-                    * (t150 - 2.0_f64 * y_fb + k[12] * t51 + s97 + k[38] * t118)
-                - 0.5_f64 * y_fbdot
-                    * (t151 + 2.0_f64 * y_fb + k[13] * t51 + s99 + k[40] * t118)
-                - 0.5_f64 * z_cbdot
-                    * (t12 * (k[12] * t38 + k[38] * t37) + k[41] + t152 - 2.0_f64 * z_fb
-                        + s98)
-                - 0.5_f64 * z_fbdot
-                    * (t12 * (k[13] * t38 + k[40] * t37) + k[42] + t153 + 2.0_f64 * z_fb
-                        + s100));
-        let t155 = p.ys * t66;
-        let t156 = t155 + s57 + s85;
-        let t157 = -(t18 * t20 * t44 * k[9]);
-        let t158 = -t17 * t25 * t45 - t20 * t44;
-        let t159 = t45 * t20 - t17 * t25 * t44;
-        let t160 = -(k[9] * t159);
-        let t161 = t25 * t44 - t17 * t45 * t20;
-        let t162 = -(k[9] * t161);
-        let t163 = phi_cbdot * (t99 + s67) + phi_rbdot * (p.ys * t45 * t18 * t20 + t157)
-            + psi_cbdot * (t102 + s65) + psi_rbdot * (p.ys * t158 + t160) + t108
-            + theta_rbdot * (p.ys * t46 + t162);
-        let t164 = p.ys * t64 + s88 + s101;
-        let t165 = -(t25 * t18 * t44 * k[9]);
-        let t166 = -(k[9] * t46);
-        let t167 = t17 * t25 * t44 - t45 * t20;
-        let t168 = -(k[9] * t158);
-        let t169 = phi_cbdot * (t113 + s69) + phi_rbdot * (p.ys * t25 * t45 * t18 + t165)
-            + psi_cbdot * s85 + psi_rbdot * (t155 + t166) + t117
-            + theta_rbdot * (p.ys * t167 + t168) + s61;
-        let t170 = k[36] + p.ys * t45 * t18 + s90 + s102;
-        let t171 = t17 * t44 * k[9];
-        let t172 = t45 * t18 * k[9];
-        let t173 = phi_cbdot * (t122 + s72) + phi_rbdot * (t171 - p.ys * t17 * t45)
-            + t125 + theta_rbdot * (p.ys * t18 * t44 + t172) + s64;
-        let t174 = -(p.ys * t66);
-        let t175 = t174 + s57 + s87;
-        let t176 = phi_cbdot * (t130 + s67) + phi_rbdot * (t157 - p.ys * t45 * t18 * t20)
-            + psi_cbdot * (t131 + s65) + psi_rbdot * (t160 - p.ys * t158) + t132
-            + theta_rbdot * (t162 - p.ys * t46);
-        let t177 = s89 - p.ys * t64 + s101;
-        let t178 = phi_cbdot * (t135 + s69) + phi_rbdot * (t165 - p.ys * t25 * t45 * t18)
-            + psi_cbdot * s87 + psi_rbdot * (t174 + t166) + t136
-            + theta_rbdot * (t168 - p.ys * t167) + s61;
-        let t179 = k[36] - p.ys * t45 * t18 + s91 + s102;
-        let t180 = phi_cbdot * (t139 + s72) + phi_rbdot * (p.ys * t17 * t45 + t171)
-            + t140 + theta_rbdot * (t172 - p.ys * t18 * t44) + s64;
-        let t181 = p.lb + s94 + s82;
-        let t182 = t18 * (p.yd * t45 - t44 * k[11]) + k[36] + s55 + s96;
-        let t183 = p.yd * t64 + s56 + s95 - k[11] * t167;
-        let t184 = t181.powi(2) + t182.powi(2) + t183.powi(2);
-        let t185 = 1.0_f64 / t184.sqrt();
-        let t186 = t185
-            * (-0.5_f64 * phi_cbdot
-                * (2.0_f64 * t181 * (p.lb * t77 * t81 + s77)
-                    + 2.0_f64 * t182 * (p.lb * t82 + s76)
-                    + 2.0_f64 * (p.lb * t77 * t78 + s78) * t183)
-                - 0.5_f64 * phi_rbdot
-                    * (2.0_f64 * t181 * (t18 * (t20 * (p.yd * t45 - t44 * k[11])))
-                        + 2.0_f64 * t182 * (t17 * (t44 * k[11] - p.yd * t45))
-                        + 2.0_f64 * (t25 * (t18 * (p.yd * t45 - t44 * k[11]))) * t183)
-                - 0.5_f64 * psi_cbdot
-                    * (2.0_f64 * s94 * t183 + 2.0_f64 * t181 * (t85 + s79))
-                - 0.5_f64 * psi_rbdot
-                    * (2.0_f64 * s82 * t183
-                        + 2.0_f64 * t181 * (p.yd * t158 - k[11] * t159))
-                - 0.5_f64 * theta_cbdot
-                    * (2.0_f64 * t181 * t148 + 2.0_f64 * t182 * t147
-                        + 2.0_f64 * t149 * t183)
-                - 0.5_f64 * theta_rbdot
-                    * (2.0_f64 * t181 * (p.yd * t46 - k[11] * t161)
-                        + 2.0_f64 * t182 * (t18 * (p.yd * t44 + t45 * k[11]))
-                        + 2.0_f64 * t183 * (p.yd * t167 - k[11] * t158))
-                - 0.5_f64 * y_cbdot
-                    * (t151 - 2.0_f64 * y_rb + k[12] * t64 + s97 + k[38] * t167)
-                - 0.5_f64 * y_rbdot
-                    * (t150 + 2.0_f64 * y_rb + k[13] * t64 + s99 + k[40] * t167)
-                - 0.5_f64 * z_cbdot
-                    * (t18 * (k[12] * t45 + k[38] * t44) + k[41] + t153 - 2.0_f64 * z_rb
-                        + s98)
-                - 0.5_f64 * z_rbdot
-                    * (t18 * (k[13] * t45 + k[40] * t44) + k[42] + t152 + 2.0_f64 * z_rb
-                        + s100));
+        let s65 = t87 + t81;
+        let s66 = t89 + t81;
+        let s67 = t86 + t83;
+        let s68 = t88 + t83;
+        let t90 = t75 * t78 * t79 - t76 * t77;
+        let t91 = -(p.ys * t90);
+        let t92 = p.ys * t90;
+        let t93 = t75 * t76 * t78 + t79 * t77;
+        let s69 = y_cb + s53;
+        let s70 = z_cb + s54;
+        let s71 = p.lb * t82 * t79 + s52;
+        let s72 = t91 + s50;
+        let s73 = t91 + s51;
+        let s74 = t92 + s50;
+        let s75 = t92 + s51;
+        let s76 = s48 - p.ys * t93;
+        let s77 = p.ys * t93 + s48;
+        let s78 = s49 - p.ys * t78 * t82;
+        let s79 = p.ys * t78 * t82 + s49;
+        let s80 = s56 - k[9] * (t9 * t21 * t35 - t36 * t12);
+        let s81 = s55 - t10 * t35 * k[9];
+        let s82 = s52 - p.lb * t82 * t79;
+        let s83 = s58 - k[9] * (t15 * t23 * t42 - t43 * t18);
+        let s84 = s57 - t16 * t42 * k[9];
+        let t94 = p.ys * t51;
+        let t95 = t94 + s60 + s72;
+        let t96 = psi_cbdot - theta_cbdot * t75;
+        let t97 = -(p.ys * t93);
+        let t98 = t97 + s65;
+        let t99 = -(p.ys * t49);
+        let t100 = t9 * t21 * t35 - t36 * t12;
+        let t101 = k[9] * t100;
+        let t102 = t99 + t101;
+        let t103 = -(p.ys * t78 * t82);
+        let t104 = t103 + s67;
+        let t105 = phi_cbdot * t79 + theta_cbdot * t76 * t82;
+        let t106 = -(p.ys * t36 * t10);
+        let t107 = t10 * t35 * k[9];
+        let t108 = t106 + t107;
+        let t109 = t29 * t102 - t96 * t98 + t104 * t105 - t108 * t55;
+        let t110 = p.ys * t49;
+        let t111 = t110 + s76 + s80;
+        let t112 = -(p.ys * t51);
+        let t113 = k[9] * t37;
+        let t114 = t112 + t113;
+        let t115 = theta_cbdot * t82 * t79 - phi_cbdot * t76;
+        let t116 = s61 + s72 * t96 - t29 * t114 - t115 * t104 + t26 * t108;
+        let t117 = p.ys * t36 * t10;
+        let t118 = k[31] + t117 + s78 + s81;
+        let t119 = s63 - s72 * t105 + t115 * t98 - t26 * t102 + t114 * t55;
+        let t120 = t112 + s60 + s74;
+        let t121 = p.ys * t93;
+        let t122 = t121 + s65;
+        let t123 = t110 + t101;
+        let t124 = p.ys * t78 * t82;
+        let t125 = t124 + s67;
+        let t126 = t117 + t107;
+        let t127 = t29 * t123 - t96 * t122 + t105 * t125 - t55 * t126;
+        let t128 = t99 + s77 + s80;
+        let t129 = t94 + t113;
+        let t130 = s61 + s74 * t96 - t29 * t129 - t115 * t125 + t26 * t126;
+        let t131 = k[31] + t106 + s79 + s81;
+        let t132 = s63 - s74 * t105 + t115 * t122 - t26 * t123 + t55 * t129;
+        let t133 = t10 * (p.yd * t36 - t35 * k[32]) + k[31] + s55 + s70;
+        let t134 = k[10] + p.yd * t51 + s71 - k[32] * t37;
+        let t135 = p.yd * t49 + s56 + s69 - k[32] * t100;
+        let t136 = t133.powi(2) + t134.powi(2) + t135.powi(2);
+        let t137 = t86 + s54;
+        let t138 = 1.0_f64 / t136.sqrt();
+        let t139 = k[32] * t37 - p.yd * t51;
+        let t140 = t10 * (t35 * k[32] - p.yd * t36);
+        let t141 = t87 + s53;
+        let t142 = k[32] * t100 - p.yd * t49;
+        let t143 = t138
+            * (t135
+                * ((y_fbdot + t29 * t139 - t26 * t140)
+                    - (y_cbdot + s71 * t96 - t137 * t115))
+                + t133
+                    * ((z_fbdot + t26 * t142 - t139 * t55)
+                        - (z_cbdot - s71 * t105 + t115 * t141))
+                + t134 * ((t140 * t55 - t29 * t142) - (t137 * t105 - t96 * t141)));
+        let t144 = p.ys * t64;
+        let t145 = t144 + s59 + s73;
+        let t146 = t97 + s66;
+        let t147 = -(p.ys * t62);
+        let t148 = t15 * t23 * t42 - t43 * t18;
+        let t149 = k[9] * t148;
+        let t150 = t147 + t149;
+        let t151 = t103 + s68;
+        let t152 = -(p.ys * t43 * t16);
+        let t153 = t16 * t42 * k[9];
+        let t154 = t152 + t153;
+        let t155 = t32 * t150 - t96 * t146 + t151 * t105 - t154 * t68;
+        let t156 = p.ys * t62;
+        let t157 = t156 + s76 + s83;
+        let t158 = -(p.ys * t64);
+        let t159 = k[9] * t44;
+        let t160 = t158 + t159;
+        let t161 = s62 + s73 * t96 - t32 * t160 - t115 * t151 + t28 * t154;
+        let t162 = p.ys * t43 * t16;
+        let t163 = k[31] + t162 + s78 + s84;
+        let t164 = s64 - s73 * t105 + t115 * t146 - t28 * t150 + t160 * t68;
+        let t165 = t158 + s59 + s75;
+        let t166 = t121 + s66;
+        let t167 = t156 + t149;
+        let t168 = t124 + s68;
+        let t169 = t162 + t153;
+        let t170 = t32 * t167 - t96 * t166 + t105 * t168 - t68 * t169;
+        let t171 = t147 + s77 + s83;
+        let t172 = t144 + t159;
+        let t173 = s62 + s75 * t96 - t32 * t172 - t115 * t168 + t28 * t169;
+        let t174 = k[31] + t152 + s79 + s84;
+        let t175 = s64 - s75 * t105 + t115 * t166 - t28 * t167 + t68 * t172;
+        let t176 = p.lb + p.yd * t64 + s82 - k[32] * t44;
+        let t177 = t16 * (p.yd * t43 - t42 * k[32]) + k[31] + s57 + s70;
+        let t178 = p.yd * t62 + s58 + s69 - k[32] * t148;
+        let t179 = t176.powi(2) + t177.powi(2) + t178.powi(2);
+        let t180 = t89 + s53;
+        let t181 = t88 + s54;
+        let t182 = 1.0_f64 / t179.sqrt();
+        let t183 = k[32] * t148 - p.yd * t62;
+        let t184 = t16 * (t42 * k[32] - p.yd * t43);
+        let t185 = k[32] * t44 - p.yd * t64;
+        let t186 = t182
+            * (t176 * ((t184 * t68 - t32 * t183) - (t181 * t105 - t96 * t180))
+                + t178
+                    * ((y_rbdot + t32 * t185 - t28 * t184)
+                        - (y_cbdot + s82 * t96 - t115 * t181))
+                + t177
+                    * ((z_rbdot + t28 * t183 - t185 * t68)
+                        - (z_cbdot - s82 * t105 + t180 * t115)));
         [
             ::runtime::ElementOutput {
-                deflection: t98,
-                rate: t111,
-                force: -(p.csx * t111 + p.ksx * t98),
+                deflection: t95,
+                rate: t109,
+                force: -(p.csx * t109 + p.ksx * t95),
             },
             ::runtime::ElementOutput {
-                deflection: t112,
-                rate: t120,
-                force: -(p.csy * t120 + p.ksy * t112),
+                deflection: t111,
+                rate: t116,
+                force: -(p.csy * t116 + p.ksy * t111),
             },
             ::runtime::ElementOutput {
-                deflection: t121,
+                deflection: t118,
+                rate: t119,
+                force: -(k[35] + p.csz * t119 + p.ksz * t118),
+            },
+            ::runtime::ElementOutput {
+                deflection: t120,
                 rate: t127,
-                force: -(k[46] + p.csz * t127 + p.ksz * t121),
+                force: -(p.csx * t127 + p.ksx * t120),
             },
             ::runtime::ElementOutput {
-                deflection: t129,
-                rate: t133,
-                force: -(p.csx * t133 + p.ksx * t129),
+                deflection: t128,
+                rate: t130,
+                force: -(p.csy * t130 + p.ksy * t128),
             },
             ::runtime::ElementOutput {
-                deflection: t134,
-                rate: t137,
-                force: -(p.csy * t137 + p.ksy * t134),
+                deflection: t131,
+                rate: t132,
+                force: -(k[35] + p.csz * t132 + p.ksz * t131),
             },
             ::runtime::ElementOutput {
-                deflection: t138,
-                rate: t141,
-                force: -(k[46] + p.csz * t141 + p.ksz * t138),
+                deflection: k[40] - t136.sqrt(),
+                rate: t143,
+                force: p.cd * t143,
             },
             ::runtime::ElementOutput {
-                deflection: k[51] - t145.sqrt(),
-                rate: t154,
-                force: p.cd * t154,
+                deflection: t145,
+                rate: t155,
+                force: -(p.csx * t155 + p.ksx * t145),
             },
             ::runtime::ElementOutput {
-                deflection: t156,
-                rate: t163,
-                force: -(p.csx * t163 + p.ksx * t156),
+                deflection: t157,
+                rate: t161,
+                force: -(p.csy * t161 + p.ksy * t157),
             },
             ::runtime::ElementOutput {
-                deflection: t164,
-                rate: t169,
-                force: -(p.csy * t169 + p.ksy * t164),
+                deflection: t163,
+                rate: t164,
+                force: -(k[35] + p.csz * t164 + p.ksz * t163),
             },
             ::runtime::ElementOutput {
-                deflection: t170,
+                deflection: t165,
+                rate: t170,
+                force: -(p.csx * t170 + p.ksx * t165),
+            },
+            ::runtime::ElementOutput {
+                deflection: t171,
                 rate: t173,
-                force: -(k[46] + p.csz * t173 + p.ksz * t170),
+                force: -(p.csy * t173 + p.ksy * t171),
             },
             ::runtime::ElementOutput {
-                deflection: t175,
-                rate: t176,
-                force: -(p.csx * t176 + p.ksx * t175),
+                deflection: t174,
+                rate: t175,
+                force: -(k[35] + p.csz * t175 + p.ksz * t174),
             },
             ::runtime::ElementOutput {
-                deflection: t177,
-                rate: t178,
-                force: -(p.csy * t178 + p.ksy * t177),
-            },
-            ::runtime::ElementOutput {
-                deflection: t179,
-                rate: t180,
-                force: -(k[46] + p.csz * t180 + p.ksz * t179),
-            },
-            ::runtime::ElementOutput {
-                deflection: k[51] - t184.sqrt(),
+                deflection: k[40] - t179.sqrt(),
                 rate: t186,
                 force: p.cd * t186,
             },
@@ -6465,7 +6186,7 @@ impl ::runtime::Model for Model2 {
 pub struct Model3 {
     params: Params,
     derived: Derived,
-    constants: [f64; 39],
+    constants: [f64; 28],
 }
 #[allow(dead_code)]
 impl Model3 {
@@ -6484,8 +6205,6 @@ impl Model3 {
         let t1 = 1.0_f64 / p.c2q;
         let t2 = 1.0_f64 / p.c2r;
         let t3 = 1.0_f64 / p.Vx.abs();
-        let t4 = p.zd - p.hc;
-        let t5 = p.zd - p.hb;
         let constants = [
             finite("constant 0 of model 3", -p.Hq - p.hb)?,
             finite("constant 1 of model 3", p.Hq + p.hb)?,
@@ -6499,33 +6218,22 @@ impl Model3 {
             finite("constant 9 of model 3", 2.0_f64 * p.c1r * t2)?,
             finite("constant 10 of model 3", t3)?,
             finite("constant 11 of model 3", p.zs - p.hc)?,
-            finite("constant 12 of model 3", t4)?,
+            finite("constant 12 of model 3", p.zd - p.hc)?,
             finite("constant 13 of model 3", p.zs - p.hb)?,
             finite("constant 14 of model 3", -p.lb)?,
-            finite("constant 15 of model 3", t5)?,
-            finite("constant 16 of model 3", 2.0_f64 * p.yd)?,
-            finite("constant 17 of model 3", -(2.0_f64 * p.yd))?,
-            finite("constant 18 of model 3", 2.0_f64 * t4)?,
-            finite("constant 19 of model 3", -(2.0_f64 * t4))?,
-            finite("constant 20 of model 3", -(2.0_f64 * p.c1p * t0 * t3))?,
-            finite("constant 21 of model 3", -(2.0_f64 * p.c1q * t1 * t3))?,
-            finite("constant 22 of model 3", -(2.0_f64 * p.c1r * t2 * t3))?,
-            finite("constant 23 of model 3", p.hc - p.hb)?,
-            finite("constant 24 of model 3", -(2.0_f64 * p.lb))?,
-            finite("constant 25 of model 3", -(2.0_f64 * t5))?,
-            finite("constant 26 of model 3", 2.0_f64 * p.lb)?,
-            finite("constant 27 of model 3", 2.0_f64 * t5)?,
-            finite("constant 28 of model 3", 2.0_f64 * p.hc - 2.0_f64 * p.hb)?,
-            finite("constant 29 of model 3", 2.0_f64 * p.hb - 2.0_f64 * p.hc)?,
-            finite("constant 30 of model 3", 0.5_f64 * p.cd)?,
-            finite("constant 31 of model 3", 1.0_f64 / p.Mc)?,
-            finite("constant 32 of model 3", 4.0_f64 * d.F0_s - p.Mc * p.g)?,
-            finite("constant 33 of model 3", -d.F0_s)?,
-            finite("constant 34 of model 3", p.Icx.powi(2))?,
-            finite("constant 35 of model 3", 1.0_f64 / p.Mb)?,
-            finite("constant 36 of model 3", -2.0_f64 * d.F0_s - p.Mb * p.g)?,
-            finite("constant 37 of model 3", p.Ibx.powi(2))?,
-            finite("constant 38 of model 3", (4.0_f64 * p.yd.powi(2)).sqrt())?,
+            finite("constant 15 of model 3", -(2.0_f64 * p.c1p * t0 * t3))?,
+            finite("constant 16 of model 3", -(2.0_f64 * p.c1q * t1 * t3))?,
+            finite("constant 17 of model 3", -(2.0_f64 * p.c1r * t2 * t3))?,
+            finite("constant 18 of model 3", p.hc - p.hb)?,
+            finite("constant 19 of model 3", p.zd - p.hb)?,
+            finite("constant 20 of model 3", 1.0_f64 / p.Mc)?,
+            finite("constant 21 of model 3", 4.0_f64 * d.F0_s - p.Mc * p.g)?,
+            finite("constant 22 of model 3", -d.F0_s)?,
+            finite("constant 23 of model 3", p.Icx.powi(2))?,
+            finite("constant 24 of model 3", 1.0_f64 / p.Mb)?,
+            finite("constant 25 of model 3", -2.0_f64 * d.F0_s - p.Mb * p.g)?,
+            finite("constant 26 of model 3", p.Ibx.powi(2))?,
+            finite("constant 27 of model 3", (4.0_f64 * p.yd.powi(2)).sqrt())?,
         ];
         Ok(Model3 {
             params,
@@ -6573,28 +6281,28 @@ impl Model3 {
         let s13 = -p.b * theta_rbdot - z_rbdot;
         let s14 = -theta_rb * k[1] - y_rb;
         let s15 = theta_rbdot * k[0] - y_rbdot;
-        let t6 = -(p.a * phi_fb);
-        let t7 = -(p.a * phi_fbdot);
-        let t8 = -(p.ag * psi_fb);
-        let t9 = -(p.ag * psi_fbdot);
-        let t10 = -(p.a * phi_rb);
-        let t11 = -(p.a * phi_rbdot);
-        let t12 = -(p.ag * psi_rb);
-        let t13 = -(p.ag * psi_rbdot);
+        let t4 = -(p.a * phi_fb);
+        let t5 = -(p.a * phi_fbdot);
+        let t6 = -(p.ag * psi_fb);
+        let t7 = -(p.ag * psi_fbdot);
+        let t8 = -(p.a * phi_rb);
+        let t9 = -(p.a * phi_rbdot);
+        let t10 = -(p.ag * psi_rb);
+        let t11 = -(p.ag * psi_rbdot);
         let dS_pf1 = p.a * phi_fb + w_pf1 + s5;
         let dSdot_pf1 = p.a * phi_fbdot + wdot_pf1 + s6;
         let dS_pf2 = p.a * phi_fb + w_pf2 + s4;
         let dSdot_pf2 = p.a * phi_fbdot + wdot_pf2 + s7;
-        let dS_pf3 = t6 + w_pf3 + s5;
-        let dSdot_pf3 = t7 + wdot_pf3 + s6;
-        let dS_pf4 = t6 + w_pf4 + s4;
-        let dSdot_pf4 = t7 + wdot_pf4 + s7;
+        let dS_pf3 = t4 + w_pf3 + s5;
+        let dSdot_pf3 = t5 + wdot_pf3 + s6;
+        let dS_pf4 = t4 + w_pf4 + s4;
+        let dSdot_pf4 = t5 + wdot_pf4 + s7;
         let dS_qf1 = p.ag * psi_fb + w_qf1 + s0;
         let dSdot_qf1 = p.ag * psi_fbdot + wdot_qf1 + s1;
-        let dS_qf2 = t8 + w_qf2 + s8;
-        let dSdot_qf2 = t9 + wdot_qf2 + s9;
-        let dS_qf3 = t8 + w_qf3 + s0;
-        let dSdot_qf3 = t9 + wdot_qf3 + s1;
+        let dS_qf2 = t6 + w_qf2 + s8;
+        let dSdot_qf2 = t7 + wdot_qf2 + s9;
+        let dS_qf3 = t6 + w_qf3 + s0;
+        let dSdot_qf3 = t7 + wdot_qf3 + s1;
         let dS_qf4 = p.ag * psi_fb + w_qf4 + s8;
         let dSdot_qf4 = p.ag * psi_fbdot + wdot_qf4 + s9;
         let dS_rf1 = w_rf1 - theta_fb * k[2] + y_fb;
@@ -6605,16 +6313,16 @@ impl Model3 {
         let dSdot_pb1 = p.a * phi_rbdot + wdot_pb1 + s12;
         let dS_pb2 = p.a * phi_rb + w_pb2 + s10;
         let dSdot_pb2 = p.a * phi_rbdot + wdot_pb2 + s13;
-        let dS_pb3 = t10 + w_pb3 + s11;
-        let dSdot_pb3 = t11 + wdot_pb3 + s12;
-        let dS_pb4 = t10 + w_pb4 + s10;
-        let dSdot_pb4 = t11 + wdot_pb4 + s13;
+        let dS_pb3 = t8 + w_pb3 + s11;
+        let dSdot_pb3 = t9 + wdot_pb3 + s12;
+        let dS_pb4 = t8 + w_pb4 + s10;
+        let dSdot_pb4 = t9 + wdot_pb4 + s13;
         let dS_qb1 = p.ag * psi_rb + w_qb1 + s2;
         let dSdot_qb1 = p.ag * psi_rbdot + wdot_qb1 + s3;
-        let dS_qb2 = t12 + w_qb2 + s14;
-        let dSdot_qb2 = t13 + wdot_qb2 + s15;
-        let dS_qb3 = t12 + w_qb3 + s2;
-        let dSdot_qb3 = t13 + wdot_qb3 + s3;
+        let dS_qb2 = t10 + w_qb2 + s14;
+        let dSdot_qb2 = t11 + wdot_qb2 + s15;
+        let dS_qb3 = t10 + w_qb3 + s2;
+        let dSdot_qb3 = t11 + wdot_qb3 + s3;
         let dS_qb4 = p.ag * psi_rb + w_qb4 + s14;
         let dSdot_qb4 = p.ag * psi_rbdot + wdot_qb4 + s15;
         let dS_rb1 = w_rb1 - theta_rb * k[2] + y_rb;
@@ -6631,8 +6339,8 @@ impl Model3 {
         let s23 = p.B * theta_rbdot + s17;
         let s24 = s18 - p.Vx * psi_fb;
         let s25 = s19 - p.Vx * psi_rb;
-        let t14 = -(p.ag * phi_fbdot);
-        let t15 = -(p.ag * phi_rbdot);
+        let t12 = -(p.ag * phi_fbdot);
+        let t13 = -(p.ag * phi_rbdot);
         let F_r_pf1 = d.F0_p + p.cp * dSdot_pf1 + dS_pf1 * p.kp;
         let V_s_pf1 = p.a * psi_fbdot + s24;
         let F_r_pf2 = d.F0_p + p.cp * dSdot_pf2 + dS_pf2 * p.kp;
@@ -6640,9 +6348,9 @@ impl Model3 {
         let V_s_pf3 = s24 - p.a * psi_fbdot;
         let F_r_pf4 = d.F0_p + p.cp * dSdot_pf4 + dS_pf4 * p.kp;
         let F_r_qf1 = d.F0_q + p.cq * dSdot_qf1 + dS_qf1 * p.kq;
-        let V_s_qf1 = t14 + s20;
+        let V_s_qf1 = t12 + s20;
         let F_r_qf2 = d.F0_q + p.cq * dSdot_qf2 + dS_qf2 * p.kq;
-        let V_s_qf2 = t14 + s21;
+        let V_s_qf2 = t12 + s21;
         let F_r_qf3 = d.F0_q + p.cq * dSdot_qf3 + dS_qf3 * p.kq;
         let V_s_qf3 = p.ag * phi_fbdot + s20;
         let F_r_qf4 = d.F0_q + p.cq * dSdot_qf4 + dS_qf4 * p.kq;
@@ -6658,9 +6366,9 @@ impl Model3 {
         let V_s_pb3 = s25 - p.a * psi_rbdot;
         let F_r_pb4 = d.F0_p + p.cp * dSdot_pb4 + dS_pb4 * p.kp;
         let F_r_qb1 = d.F0_q + p.cq * dSdot_qb1 + dS_qb1 * p.kq;
-        let V_s_qb1 = t15 + s22;
+        let V_s_qb1 = t13 + s22;
         let F_r_qb2 = d.F0_q + p.cq * dSdot_qb2 + dS_qb2 * p.kq;
-        let V_s_qb2 = t15 + s23;
+        let V_s_qb2 = t13 + s23;
         let F_r_qb3 = d.F0_q + p.cq * dSdot_qb3 + dS_qb3 * p.kq;
         let V_s_qb3 = p.ag * phi_rbdot + s22;
         let F_r_qb4 = d.F0_q + p.cq * dSdot_qb4 + dS_qb4 * p.kq;
@@ -6673,519 +6381,438 @@ impl Model3 {
         let V_s_pf4 = V_s_pf3;
         let V_s_pb2 = V_s_pb1;
         let V_s_pb4 = V_s_pb3;
-        let F_s_pf1 = k[20] * F_r_pf1 * V_s_pf1 / (1.0_f64 + F_r_pf1.powi(2) * k[4]);
-        let F_s_pf2 = k[20] * F_r_pf2 * V_s_pf2 / (1.0_f64 + F_r_pf2.powi(2) * k[4]);
-        let F_s_pf3 = k[20] * F_r_pf3 * V_s_pf3 / (1.0_f64 + F_r_pf3.powi(2) * k[4]);
-        let F_s_pf4 = k[20] * F_r_pf4 * V_s_pf4 / (1.0_f64 + F_r_pf4.powi(2) * k[4]);
-        let F_s_qf1 = k[21] * F_r_qf1 * V_s_qf1 / (1.0_f64 + F_r_qf1.powi(2) * k[6]);
-        let F_s_qf2 = k[21] * F_r_qf2 * V_s_qf2 / (1.0_f64 + F_r_qf2.powi(2) * k[6]);
-        let F_s_qf3 = k[21] * F_r_qf3 * V_s_qf3 / (1.0_f64 + F_r_qf3.powi(2) * k[6]);
-        let F_s_qf4 = k[21] * F_r_qf4 * V_s_qf4 / (1.0_f64 + F_r_qf4.powi(2) * k[6]);
-        let F_s_rf1 = k[22] * F_r_rf1 * V_s_rf1 / (1.0_f64 + F_r_rf1.powi(2) * k[8]);
-        let F_s_rf2 = k[22] * F_r_rf2 * V_s_rf2 / (1.0_f64 + F_r_rf2.powi(2) * k[8]);
-        let F_s_pb1 = k[20] * F_r_pb1 * V_s_pb1 / (1.0_f64 + F_r_pb1.powi(2) * k[4]);
-        let F_s_pb2 = k[20] * F_r_pb2 * V_s_pb2 / (1.0_f64 + F_r_pb2.powi(2) * k[4]);
-        let F_s_pb3 = k[20] * F_r_pb3 * V_s_pb3 / (1.0_f64 + F_r_pb3.powi(2) * k[4]);
-        let F_s_pb4 = k[20] * F_r_pb4 * V_s_pb4 / (1.0_f64 + F_r_pb4.powi(2) * k[4]);
-        let F_s_qb1 = k[21] * F_r_qb1 * V_s_qb1 / (1.0_f64 + F_r_qb1.powi(2) * k[6]);
-        let F_s_qb2 = k[21] * F_r_qb2 * V_s_qb2 / (1.0_f64 + F_r_qb2.powi(2) * k[6]);
-        let F_s_qb3 = k[21] * F_r_qb3 * V_s_qb3 / (1.0_f64 + F_r_qb3.powi(2) * k[6]);
-        let F_s_qb4 = k[21] * F_r_qb4 * V_s_qb4 / (1.0_f64 + F_r_qb4.powi(2) * k[6]);
-        let F_s_rb1 = k[22] * F_r_rb1 * V_s_rb1 / (1.0_f64 + F_r_rb1.powi(2) * k[8]);
-        let F_s_rb2 = k[22] * F_r_rb2 * V_s_rb2 / (1.0_f64 + F_r_rb2.powi(2) * k[8]);
-        let t16 = phi_cb.sin();
-        let t17 = psi_cb.sin();
-        let t18 = theta_cb.cos();
-        let t19 = theta_cb.sin();
-        let t20 = psi_cb.cos();
+        let F_s_pf1 = k[15] * F_r_pf1 * V_s_pf1 / (1.0_f64 + F_r_pf1.powi(2) * k[4]);
+        let F_s_pf2 = k[15] * F_r_pf2 * V_s_pf2 / (1.0_f64 + F_r_pf2.powi(2) * k[4]);
+        let F_s_pf3 = k[15] * F_r_pf3 * V_s_pf3 / (1.0_f64 + F_r_pf3.powi(2) * k[4]);
+        let F_s_pf4 = k[15] * F_r_pf4 * V_s_pf4 / (1.0_f64 + F_r_pf4.powi(2) * k[4]);
+        let F_s_qf1 = k[16] * F_r_qf1 * V_s_qf1 / (1.0_f64 + F_r_qf1.powi(2) * k[6]);
+        let F_s_qf2 = k[16] * F_r_qf2 * V_s_qf2 / (1.0_f64 + F_r_qf2.powi(2) * k[6]);
+        let F_s_qf3 = k[16] * F_r_qf3 * V_s_qf3 / (1.0_f64 + F_r_qf3.powi(2) * k[6]);
+        let F_s_qf4 = k[16] * F_r_qf4 * V_s_qf4 / (1.0_f64 + F_r_qf4.powi(2) * k[6]);
+        let F_s_rf1 = k[17] * F_r_rf1 * V_s_rf1 / (1.0_f64 + F_r_rf1.powi(2) * k[8]);
+        let F_s_rf2 = k[17] * F_r_rf2 * V_s_rf2 / (1.0_f64 + F_r_rf2.powi(2) * k[8]);
+        let F_s_pb1 = k[15] * F_r_pb1 * V_s_pb1 / (1.0_f64 + F_r_pb1.powi(2) * k[4]);
+        let F_s_pb2 = k[15] * F_r_pb2 * V_s_pb2 / (1.0_f64 + F_r_pb2.powi(2) * k[4]);
+        let F_s_pb3 = k[15] * F_r_pb3 * V_s_pb3 / (1.0_f64 + F_r_pb3.powi(2) * k[4]);
+        let F_s_pb4 = k[15] * F_r_pb4 * V_s_pb4 / (1.0_f64 + F_r_pb4.powi(2) * k[4]);
+        let F_s_qb1 = k[16] * F_r_qb1 * V_s_qb1 / (1.0_f64 + F_r_qb1.powi(2) * k[6]);
+        let F_s_qb2 = k[16] * F_r_qb2 * V_s_qb2 / (1.0_f64 + F_r_qb2.powi(2) * k[6]);
+        let F_s_qb3 = k[16] * F_r_qb3 * V_s_qb3 / (1.0_f64 + F_r_qb3.powi(2) * k[6]);
+        let F_s_qb4 = k[16] * F_r_qb4 * V_s_qb4 / (1.0_f64 + F_r_qb4.powi(2) * k[6]);
+        let F_s_rb1 = k[17] * F_r_rb1 * V_s_rb1 / (1.0_f64 + F_r_rb1.powi(2) * k[8]);
+        let F_s_rb2 = k[17] * F_r_rb2 * V_s_rb2 / (1.0_f64 + F_r_rb2.powi(2) * k[8]);
+        let t14 = phi_cb.sin();
+        let t15 = psi_cb.sin();
+        let t16 = theta_cb.cos();
+        let t17 = theta_cb.sin();
+        let t18 = psi_cb.cos();
+        let t19 = t14 * t15 * t16 - t17 * t18;
+        let t20 = k[11] * t19;
         let t21 = phi_cb.cos();
-        let t22 = t16 * t20 * t18 + t17 * t19;
-        let t23 = k[11] * t22;
-        let t24 = p.lb * t17 * t21;
-        let t25 = -(p.lb * t17 * t21);
-        let t26 = phi_rb.sin();
-        let t27 = psi_rb.cos();
-        let t28 = theta_rb.cos();
-        let t29 = psi_rb.sin();
-        let t30 = theta_rb.sin();
-        let t31 = t26 * t27 * t28 + t29 * t30;
-        let t32 = phi_fb.sin();
-        let t33 = psi_fb.cos();
-        let t34 = theta_fb.cos();
-        let t35 = psi_fb.sin();
-        let t36 = theta_fb.sin();
-        let t37 = t32 * t33 * t34 + t35 * t36;
-        let t38 = t16 * t17 * t19 + t20 * t18;
-        let t39 = t19 * t20 - t16 * t17 * t18;
-        let t40 = k[11] * t39;
-        let t41 = t21 * t20 * t18 * k[11];
-        let t42 = t17 * t21 * t18 * k[11];
-        let t43 = -(t16 * t18 * k[11]);
-        let s26 = y_cb + k[11] * (t16 * t17 * t18 - t19 * t20);
-        let s27 = z_cb + t21 * t18 * k[11];
-        let s28 = p.lb * t21 * t20 + t23;
-        let s29 = t23 - p.lb * t21 * t20;
-        let s30 = p.yd * (t16 * t19 * t20 - t17 * t18) + k[12] * t22;
-        let s31 = -p.lb * t16 - z_fb;
-        let s32 = t24 - y_fb;
-        let s33 = p.lb * t16 - z_rb;
-        let s34 = t25 - y_rb;
-        let s35 = p.lb - k[13] * t31;
-        let s36 = k[14] - k[13] * t37;
-        let s37 = y_cb + p.yd * t38;
-        let s38 = y_cbdot - y_fbdot;
-        let s39 = y_cbdot - y_rbdot;
-        let s40 = p.yd * t19 * t21 + z_cb;
+        let t22 = t21 * t16 * k[11];
+        let t23 = t14 * t18 * t16 + t15 * t17;
+        let t24 = k[11] * t23;
+        let t25 = -(p.lb * t14);
+        let t26 = p.lb * t15 * t21;
+        let t27 = p.lb * t14;
+        let t28 = -(p.lb * t15 * t21);
+        let s26 = y_cb + t20;
+        let s27 = z_cb + t22;
+        let s28 = p.lb * t21 * t18 + t24;
+        let s29 = t24 - p.lb * t21 * t18;
+        let s30 = p.yd * (t14 * t17 * t18 - t15 * t16) + k[12] * t23;
+        let s31 = p.yd * (t14 * t15 * t17 + t18 * t16) + k[12] * t19;
+        let s32 = t21 * (p.yd * t17 + t16 * k[12]);
+        let s33 = t25 - z_fb;
+        let s34 = t26 - y_fb;
+        let s35 = t27 - z_rb;
+        let s36 = t28 - y_rb;
+        let s37 = p.lb
+            - k[13]
+                * (phi_rb.sin() * psi_rb.cos() * theta_rb.cos()
+                    + psi_rb.sin() * theta_rb.sin());
+        let s38 = k[14]
+            - k[13]
+                * (phi_fb.sin() * psi_fb.cos() * theta_fb.cos()
+                    + psi_fb.sin() * theta_fb.sin());
+        let s39 = y_cbdot - y_fbdot;
+        let s40 = y_cbdot - y_rbdot;
         let s41 = z_cbdot - z_fbdot;
         let s42 = z_cbdot - z_rbdot;
-        let s43 = t24 + t40;
-        let s44 = t41 - p.lb * t16 * t20;
-        let s45 = p.lb * t16 * t20 + t41;
-        let s46 = t25 + t40;
-        let s47 = p.lb * t16 * t17 + t42;
-        let s48 = t42 - p.lb * t16 * t17;
-        let s49 = t43 - p.lb * t21;
-        let s50 = p.lb * t21 + t43;
-        let s51 = p.yd * (t32 * t36 * t33 - t35 * t34) - k[15] * t37;
-        let s52 = 2.0_f64 * y_cb + k[16] * t38;
-        let s53 = k[16] * t19 * t21 + 2.0_f64 * z_cb;
-        let s54 = t16 * (-p.yd * t19 - t18 * k[12]);
-        let s55 = t21 * (t20 * (p.yd * t19 + t18 * k[12]));
-        let s56 = t17 * (t21 * (p.yd * t19 + t18 * k[12]));
-        let s57 = p.yd * (-t16 * t17 * t19 - t20 * t18) + k[12] * t39;
-        let s58 = k[17] * t38 - 2.0_f64 * y_cb;
-        let s59 = k[17] * t19 * t21 - 2.0_f64 * z_cb;
-        let s60 = p.yd * (t26 * t30 * t27 - t29 * t28) - k[15] * t31;
-        let t44 = t16 * t19 * t20 - t17 * t18;
-        let t45 = -(p.ys * t44);
-        let t46 = p.ys * t44;
-        let t47 = t16 * t17 * t18 - t19 * t20;
-        let s61 = p.lb * t21 * t20 + s30;
-        let s62 = t45 + s28;
-        let s63 = t45 + s29;
-        let s64 = t46 + s28;
-        let s65 = t46 + s29;
-        let s66 = s26 - p.ys * t38;
-        let s67 = p.ys * t38 + s26;
-        let s68 = s27 - p.ys * t19 * t21;
-        let s69 = p.ys * t19 * t21 + s27;
-        let s70 = s32 - k[13] * (t32 * t35 * t34 - t36 * t33);
-        let s71 = s31 - phi_fb.cos() * t34 * k[13];
-        let s72 = s30 - p.lb * t21 * t20;
-        let s73 = s37 + k[12] * t47;
-        let s74 = s40 + t21 * t18 * k[12];
-        let s75 = s52 + k[18] * t47;
-        let s76 = s53 + k[18] * t21 * t18;
-        let s77 = s58 + k[19] * t47;
-        let s78 = s59 + k[19] * t21 * t18;
-        let s79 = s34 - k[13] * (t26 * t29 * t28 - t30 * t27);
-        let s80 = s33 - phi_rb.cos() * t28 * k[13];
-        let t48 = -(p.ys * t17 * t19 * t21);
-        let t49 = phi_fb.cos();
-        let t50 = -(t35 * t49 * t34 * k[13]);
-        let t51 = t32 * t36 * t33 - t35 * t34;
-        let t52 = -(k[13] * t37);
-        let t53 = k[11] * (-t16 * t17 * t19 - t20 * t18);
-        let t54 = theta_cbdot * (t53 - p.ys * t47);
-        let t55 = t32 * t35 * t34 - t36 * t33;
-        let t56 = -(k[13] * (-t32 * t35 * t36 - t33 * t34));
-        let t57 = t32 * t35 * t36 + t33 * t34;
-        let t58 = p.ys * t16 * t19;
-        let t59 = t32 * t34 * k[13];
-        let t60 = -(t19 * t21 * k[11]);
-        let t61 = theta_cbdot * (t60 - p.ys * t21 * t18);
-        let t62 = t36 * t49 * k[13];
-        let t63 = p.ys * t17 * t19 * t21;
-        let t64 = theta_cbdot * (p.ys * t47 + t53);
-        let t65 = -(p.ys * t16 * t19);
-        let t66 = theta_cbdot * (p.ys * t21 * t18 + t60);
-        let t67 = phi_rb.cos();
-        let t68 = -(t29 * t67 * t28 * k[13]);
-        let t69 = t26 * t30 * t27 - t29 * t28;
-        let t70 = -(k[13] * t31);
-        let t71 = t26 * t29 * t28 - t30 * t27;
-        let t72 = -(k[13] * (-t26 * t29 * t30 - t27 * t28));
-        let t73 = t26 * t29 * t30 + t27 * t28;
-        let t74 = t26 * t28 * k[13];
-        let t75 = t30 * t67 * k[13];
-        let s81 = p.csy
-            * (phi_cbdot * (t48 + s48) + phi_fbdot * (p.ys * t35 * t36 * t49 + t50)
-                + psi_cbdot * s62 + psi_fbdot * (p.ys * t51 + t52) + t54
-                + theta_fbdot * (p.ys * t55 + t56) + s38)
-            + p.ksy * (p.ys * t57 + s66 + s70);
-        let s82 = p.csz
-            * (phi_cbdot * (t58 + s49) + phi_fbdot * (t59 - p.ys * t32 * t36) + t61
-                + theta_fbdot * (p.ys * t49 * t34 + t62) + s41)
-            + p.ksz * (k[23] + p.ys * t36 * t49 + s68 + s71);
-        let s83 = p.csy
-            * (phi_cbdot * (t63 + s48) + phi_fbdot * (t50 - p.ys * t35 * t36 * t49)
-                + psi_cbdot * s64 + psi_fbdot * (t52 - p.ys * t51) + t64
-                + theta_fbdot * (t56 - p.ys * t55) + s38)
-            + p.ksy * (s67 - p.ys * t57 + s70);
-        let s84 = p.csz
-            * (phi_cbdot * (t65 + s49) + phi_fbdot * (p.ys * t32 * t36 + t59) + t66
-                + theta_fbdot * (t62 - p.ys * t49 * t34) + s41)
-            + p.ksz * (k[23] - p.ys * t36 * t49 + s69 + s71);
-        let s85 = p.csy
-            * (phi_cbdot * (t48 + s47) + phi_rbdot * (p.ys * t29 * t30 * t67 + t68)
-                + psi_cbdot * s63 + psi_rbdot * (p.ys * t69 + t70) + t54
-                + theta_rbdot * (p.ys * t71 + t72) + s39)
-            + p.ksy * (p.ys * t73 + s66 + s79);
-        let s86 = p.csz
-            * (phi_cbdot * (t58 + s50) + phi_rbdot * (t74 - p.ys * t26 * t30) + t61
-                + theta_rbdot * (p.ys * t67 * t28 + t75) + s42)
-            + p.ksz * (k[23] + p.ys * t30 * t67 + s68 + s80);
-        let s87 = p.csy
-            * (phi_cbdot * (t63 + s47) + phi_rbdot * (t68 - p.ys * t29 * t30 * t67)
-                + psi_cbdot * s65 + psi_rbdot * (t70 - p.ys * t69) + t64
-                + theta_rbdot * (t72 - p.ys * t71) + s39)
-            + p.ksy * (s67 - p.ys * t73 + s79);
-        let s88 = p.csz
-            * (phi_cbdot * (t65 + s50) + phi_rbdot * (p.ys * t26 * t30 + t74) + t66
-                + theta_rbdot * (t75 - p.ys * t67 * t28) + s42)
-            + p.ksz * (k[23] - p.ys * t30 * t67 + s69 + s80);
-        let t76 = k[24] * t17 * t21;
-        let t77 = t76 - 2.0_f64 * y_rb + k[16] * t73 + s75 + k[25] * t71;
-        let t78 = p.lb + s72 + s60;
-        let t79 = t67 * (p.yd * t30 - t28 * k[15]) + k[23] + s33 + s74;
-        let t80 = p.yd * t73 + s34 + s73 - k[15] * t71;
-        let t81 = 2.0_f64 * t78 * (p.lb * t16 * t20 + s55)
-            + 2.0_f64 * t79 * (p.lb * t21 + s54)
-            + 2.0_f64 * (p.lb * t16 * t17 + s56) * t80;
-        let t82 = 1.0_f64 / (t78.powi(2) + t79.powi(2) + t80.powi(2)).sqrt();
-        let t83 = 2.0_f64 * t78 * (t67 * (t27 * (p.yd * t30 - t28 * k[15])))
-            + 2.0_f64 * t79 * (t26 * (t28 * k[15] - p.yd * t30))
-            + 2.0_f64 * (t29 * (t67 * (p.yd * t30 - t28 * k[15]))) * t80;
-        let t84 = 2.0_f64 * s72 * t80 + 2.0_f64 * t78 * (t24 + s57);
-        let t85 = -t26 * t29 * t30 - t27 * t28;
-        let t86 = t30 * t27 - t26 * t29 * t28;
-        let t87 = 2.0_f64 * s60 * t80 + 2.0_f64 * t78 * (p.yd * t85 - k[15] * t86);
-        let t88 = t17 * t18 - t16 * t19 * t20;
-        let t89 = p.yd * t22 + k[12] * t88;
-        let t90 = t21 * (p.yd * t18 - t19 * k[12]);
-        let t91 = -t16 * t17 * t19 - t20 * t18;
-        let t92 = p.yd * t47 + k[12] * t91;
-        let t93 = 2.0_f64 * t78 * t89 + 2.0_f64 * t79 * t90 + 2.0_f64 * t92 * t80;
-        let t94 = t29 * t28 - t26 * t30 * t27;
-        let t95 = 2.0_f64 * t78 * (p.yd * t31 - k[15] * t94)
-            + 2.0_f64 * t79 * (t67 * (p.yd * t28 + t30 * k[15]))
-            + 2.0_f64 * t80 * (p.yd * t71 - k[15] * t85);
-        let t96 = k[26] * t17 * t21;
-        let t97 = t96 + 2.0_f64 * y_rb + k[17] * t73 + s77 + k[27] * t71;
-        let t98 = k[26] * t16;
-        let t99 = t67 * (k[16] * t30 + k[25] * t28) + k[28] + t98 - 2.0_f64 * z_rb + s76;
-        let t100 = k[24] * t16;
-        let t101 = t67 * (k[17] * t30 + k[27] * t28) + k[29] + t100 + 2.0_f64 * z_rb
-            + s78;
-        let t102 = t82
-            * (-0.5_f64 * phi_cbdot * t81 - 0.5_f64 * phi_rbdot * t83
-                - 0.5_f64 * psi_cbdot * t84 - 0.5_f64 * psi_rbdot * t87
-                - 0.5_f64 * theta_cbdot * t93 - 0.5_f64 * theta_rbdot * t95
-                - 0.5_f64 * y_cbdot * t77 - 0.5_f64 * y_rbdot * t97
-                - 0.5_f64 * z_cbdot * t99 - 0.5_f64 * z_rbdot * t101);
-        let t103 = t49 * (p.yd * t36 - t34 * k[15]) + k[23] + s74 + s31;
-        let t104 = k[14] + s61 + s51;
-        let t105 = p.yd * t57 + s73 + s32 - k[15] * t55;
-        let t106 = 2.0_f64 * t103 * (s54 - p.lb * t21)
-            + 2.0_f64 * t104 * (s55 - p.lb * t16 * t20)
-            + 2.0_f64 * (s56 - p.lb * t16 * t17) * t105;
-        let t107 = 1.0_f64 / (t103.powi(2) + t104.powi(2) + t105.powi(2)).sqrt();
-        let t108 = 2.0_f64 * t103 * (t32 * (t34 * k[15] - p.yd * t36))
-            + 2.0_f64 * t104 * (t49 * (t33 * (p.yd * t36 - t34 * k[15])))
-            + 2.0_f64 * (t35 * (t49 * (p.yd * t36 - t34 * k[15]))) * t105;
-        let t109 = 2.0_f64 * s61 * t105 + 2.0_f64 * t104 * (t25 + s57);
-        let t110 = -t32 * t35 * t36 - t33 * t34;
-        let t111 = t36 * t33 - t32 * t35 * t34;
-        let t112 = 2.0_f64 * s51 * t105 + 2.0_f64 * t104 * (p.yd * t110 - k[15] * t111);
-        let t113 = 2.0_f64 * t103 * t90 + 2.0_f64 * t104 * t89 + 2.0_f64 * t92 * t105;
-        let t114 = t35 * t34 - t32 * t36 * t33;
-        let t115 = 2.0_f64 * t103 * (t49 * (p.yd * t34 + t36 * k[15]))
-            + 2.0_f64 * t104 * (p.yd * t37 - k[15] * t114)
-            + 2.0_f64 * t105 * (p.yd * t55 - k[15] * t110);
-        let t116 = t96 - 2.0_f64 * y_fb + k[16] * t57 + s75 + k[25] * t55;
-        let t117 = t76 + 2.0_f64 * y_fb + k[17] * t57 + s77 + k[27] * t55;
-        let t118 = t49 * (k[16] * t36 + k[25] * t34) + k[28] + t100 - 2.0_f64 * z_fb
-            + s76;
-        let t119 = t49 * (k[17] * t36 + k[27] * t34) + k[29] + t98 + 2.0_f64 * z_fb
-            + s78;
-        let t120 = t107
-            * (-0.5_f64 * phi_cbdot * t106 - 0.5_f64 * phi_fbdot * t108
-                - 0.5_f64 * psi_cbdot * t109 - 0.5_f64 * psi_fbdot * t112
-                - 0.5_f64 * theta_cbdot * t113 - 0.5_f64 * theta_fbdot * t115
-                - 0.5_f64 * y_cbdot * t116 - 0.5_f64 * y_fbdot * t117
-                - 0.5_f64 * z_cbdot * t118 - 0.5_f64 * z_fbdot * t119);
-        let t121 = t48 + s47;
-        let t122 = p.ys * t29 * t30 * t67 + t68;
-        let t123 = p.ys * t69;
-        let t124 = t123 + t70;
-        let t125 = t53 - p.ys * t47;
-        let t126 = p.ys * t71 + t72;
-        let t127 = t48 + s48;
-        let t128 = p.ys * t35 * t36 * t49 + t50;
-        let t129 = p.ys * t51;
-        let t130 = t129 + t52;
-        let t131 = p.ys * t55 + t56;
-        let t132 = t63 + s47;
-        let t133 = t68 - p.ys * t29 * t30 * t67;
-        let t134 = -(p.ys * t69);
-        let t135 = t134 + t70;
-        let t136 = p.ys * t47 + t53;
-        let t137 = t72 - p.ys * t71;
-        let t138 = t63 + s48;
-        let t139 = t50 - p.ys * t35 * t36 * t49;
-        let t140 = -(p.ys * t51);
-        let t141 = t140 + t52;
-        let t142 = t56 - p.ys * t55;
-        let t143 = t65 + s49;
-        let t144 = p.ys * t32 * t36 + t59;
-        let t145 = p.ys * t21 * t18 + t60;
-        let t146 = t62 - p.ys * t49 * t34;
-        let t147 = t65 + s50;
-        let t148 = p.ys * t26 * t30 + t74;
-        let t149 = t75 - p.ys * t67 * t28;
-        let t150 = t58 + s49;
-        let t151 = t59 - p.ys * t32 * t36;
-        let t152 = t60 - p.ys * t21 * t18;
-        let t153 = p.ys * t49 * t34 + t62;
-        let t154 = t58 + s50;
-        let t155 = t74 - p.ys * t26 * t30;
-        let t156 = p.ys * t67 * t28 + t75;
-        let t157 = theta_cbdot - psi_cbdot * t16;
-        let t158 = phi_cbdot * t18 + psi_cbdot * t19 * t21;
-        let t159 = psi_cbdot * t21 * t18 - phi_cbdot * t19;
-        let t160 = -phi_cbdot * t18 - psi_cbdot * t19 * t21;
-        let t161 = k[33] + s82;
-        let t162 = k[33] + s84;
-        let t163 = k[33] + s86;
-        let t164 = k[33] + s88;
-        let t165 = -(p.ys * t19 * t21 * t20);
-        let t166 = t165 + s44;
-        let t167 = -(t49 * t33 * t34 * k[13]);
-        let t168 = p.ys * t36 * t49 * t33 + t167;
-        let t169 = -(p.ys * t91);
-        let t170 = t169 + s46;
-        let t171 = -(k[13] * t111);
-        let t172 = p.ys * t110 + t171;
-        let t173 = k[11] * t88;
-        let t174 = t173 - p.ys * t22;
-        let t175 = theta_cbdot * t174;
-        let t176 = -(k[13] * t114);
-        let t177 = p.ys * t37 + t176;
-        let t178 = p.csx
-            * (phi_cbdot * t166 + phi_fbdot * t168 + psi_cbdot * t170 + psi_fbdot * t172
-                + t175 + theta_fbdot * t177) + p.ksx * (t129 + s36 + s62);
-        let t179 = t165 + s45;
-        let t180 = -(t67 * t27 * t28 * k[13]);
-        let t181 = p.ys * t30 * t67 * t27 + t180;
-        let t182 = t169 + s43;
-        let t183 = -(k[13] * t86);
-        let t184 = p.ys * t85 + t183;
-        let t185 = -(k[13] * t94);
-        let t186 = p.ys * t31 + t185;
-        let t187 = p.csx
-            * (phi_cbdot * t179 + phi_rbdot * t181 + psi_cbdot * t182 + psi_rbdot * t184
-                + t175 + theta_rbdot * t186) + p.ksx * (t123 + s35 + s63);
-        let t188 = p.ys * t19 * t21 * t20;
-        let t189 = t188 + s44;
-        let t190 = t167 - p.ys * t36 * t49 * t33;
-        let t191 = p.ys * t91;
-        let t192 = t191 + s46;
-        let t193 = t171 - p.ys * t110;
-        let t194 = p.ys * t22 + t173;
-        let t195 = theta_cbdot * t194;
-        let t196 = t176 - p.ys * t37;
-        let t197 = p.csx
-            * (phi_cbdot * t189 + phi_fbdot * t190 + psi_cbdot * t192 + psi_fbdot * t193
-                + t195 + theta_fbdot * t196) + p.ksx * (t140 + s36 + s64);
-        let t198 = t188 + s45;
-        let t199 = t180 - p.ys * t30 * t67 * t27;
-        let t200 = t191 + s43;
-        let t201 = t183 - p.ys * t85;
-        let t202 = t185 - p.ys * t31;
-        let t203 = p.csx
-            * (phi_cbdot * t198 + phi_rbdot * t199 + psi_cbdot * t200 + psi_rbdot * t201
-                + t195 + theta_rbdot * t202) + p.ksx * (t134 + s35 + s65);
-        let t204 = psi_cbdot
-            * (t16 * (-p.Icy * t19 * t158 - p.Icz * t18 * t159) + -p.Icx * t21 * t157)
-            + k[30] * (t102 * t81 * t82 + t120 * t106 * t107)
-            + -phi_cbdot * (psi_cbdot * (t16 * (t19 * (t18 * (p.Icz - p.Icy)))))
+        let s43 = t26 + t20;
+        let s44 = t28 + t20;
+        let s45 = t25 + t22;
+        let s46 = t27 + t22;
+        let t29 = t14 * t17 * t18 - t15 * t16;
+        let t30 = -(p.ys * t29);
+        let t31 = p.ys * t29;
+        let t32 = t14 * t15 * t17 + t18 * t16;
+        let t33 = theta_fb.cos();
+        let t34 = theta_rb.cos();
+        let s47 = y_cb + s31;
+        let s48 = z_cb + s32;
+        let s49 = p.lb * t21 * t18 + s30;
+        let s50 = t30 + s28;
+        let s51 = t30 + s29;
+        let s52 = t31 + s28;
+        let s53 = t31 + s29;
+        let s54 = s26 - p.ys * t32;
+        let s55 = p.ys * t32 + s26;
+        let s56 = s27 - p.ys * t17 * t21;
+        let s57 = p.ys * t17 * t21 + s27;
+        let s58 = s34
+            - k[13]
+                * (phi_fb.sin() * psi_fb.sin() * t33 - theta_fb.sin() * psi_fb.cos());
+        let s59 = s33 - phi_fb.cos() * t33 * k[13];
+        let s60 = s30 - p.lb * t21 * t18;
+        let s61 = s36
+            - k[13]
+                * (phi_rb.sin() * psi_rb.sin() * t34 - theta_rb.sin() * psi_rb.cos());
+        let s62 = s35 - phi_rb.cos() * t34 * k[13];
+        let t35 = psi_cbdot - theta_cbdot * t14;
+        let t36 = phi_fb.sin();
+        let t37 = psi_fbdot - theta_fbdot * t36;
+        let t38 = theta_fb.sin();
+        let t39 = psi_fb.cos();
+        let t40 = psi_fb.sin();
+        let t41 = t36 * t38 * t39 - t40 * t33;
+        let t42 = t36 * t39 * t33 + t40 * t38;
+        let t43 = k[13] * t42;
+        let t44 = t43 - p.ys * t41;
+        let t45 = theta_cbdot * t21 * t18 - phi_cbdot * t15;
+        let t46 = -(p.ys * t17 * t21);
+        let t47 = phi_fb.cos();
+        let t48 = theta_fbdot * t47 * t39 - phi_fbdot * t40;
+        let t49 = -(p.ys * t38 * t47);
+        let t50 = t47 * t33 * k[13];
+        let t51 = t36 * t40 * t38 + t39 * t33;
+        let t52 = p.ys * t51;
+        let t53 = phi_cbdot * t18 + theta_cbdot * t15 * t21;
+        let t54 = -(p.ys * t32);
+        let t55 = -(p.ys * t51);
+        let t56 = t36 * t40 * t33 - t38 * t39;
+        let t57 = k[13] * t56;
+        let t58 = phi_fbdot * t39 + theta_fbdot * t40 * t47;
+        let t59 = p.ys * t38 * t47;
+        let t60 = p.ys * t41 + t43;
+        let t61 = p.ys * t17 * t21;
+        let t62 = p.ys * t32;
+        let t63 = phi_rb.sin();
+        let t64 = psi_rbdot - theta_rbdot * t63;
+        let t65 = theta_rb.sin();
+        let t66 = psi_rb.cos();
+        let t67 = psi_rb.sin();
+        let t68 = t63 * t65 * t66 - t67 * t34;
+        let t69 = t63 * t66 * t34 + t67 * t65;
+        let t70 = k[13] * t69;
+        let t71 = t70 - p.ys * t68;
+        let t72 = phi_rb.cos();
+        let t73 = theta_rbdot * t72 * t66 - phi_rbdot * t67;
+        let t74 = -(p.ys * t65 * t72);
+        let t75 = t72 * t34 * k[13];
+        let t76 = t63 * t67 * t65 + t66 * t34;
+        let t77 = p.ys * t76;
+        let t78 = -(p.ys * t76);
+        let t79 = t63 * t67 * t34 - t65 * t66;
+        let t80 = k[13] * t79;
+        let t81 = phi_rbdot * t66 + theta_rbdot * t67 * t72;
+        let t82 = p.ys * t65 * t72;
+        let t83 = p.ys * t68 + t70;
+        let t84 = k[14] + p.yd * t41 + s49 - k[19] * t42;
+        let t85 = k[19] * t56 - p.yd * t51;
+        let t86 = t25 + s32;
+        let t87 = p.yd * t51 + s34 + s47 - k[19] * t56;
+        let t88 = t47 * (p.yd * t38 - t33 * k[19]) + k[18] + s33 + s48;
+        let t89 = 1.0_f64 / (t88.powi(2) + t84.powi(2) + t87.powi(2)).sqrt();
+        let t90 = k[19] * t42 - p.yd * t41;
+        let t91 = t47 * (t33 * k[19] - p.yd * t38);
+        let t92 = t26 + s31;
+        let t93 = t89
+            * (t87
+                * ((y_fbdot + t37 * t90 - t48 * t91) - (y_cbdot + s49 * t35 - t86 * t45))
+                + t88
+                    * ((z_fbdot + t48 * t85 - t90 * t58)
+                        - (z_cbdot - s49 * t53 + t45 * t92))
+                + t84 * ((t91 * t58 - t37 * t85) - (t86 * t53 - t35 * t92)));
+        let t94 = p.lb + p.yd * t68 + s60 - k[19] * t69;
+        let t95 = k[19] * t79 - p.yd * t76;
+        let t96 = t28 + s31;
+        let t97 = t27 + s32;
+        let t98 = t72 * (p.yd * t65 - t34 * k[19]) + k[18] + s35 + s48;
+        let t99 = p.yd * t76 + s36 + s47 - k[19] * t79;
+        let t100 = 1.0_f64 / (t94.powi(2) + t98.powi(2) + t99.powi(2)).sqrt();
+        let t101 = t72 * (t34 * k[19] - p.yd * t65);
+        let t102 = k[19] * t69 - p.yd * t68;
+        let t103 = t100
+            * (t94 * ((t101 * t81 - t64 * t95) - (t97 * t53 - t35 * t96))
+                + t99
+                    * ((y_rbdot + t64 * t102 - t73 * t101)
+                        - (y_cbdot + s60 * t35 - t45 * t97))
+                + t98
+                    * ((z_rbdot + t73 * t95 - t102 * t81)
+                        - (z_cbdot - s60 * t53 + t96 * t45)));
+        let s63 = p.csy
+            * (s39 + s50 * t35 - t37 * t44 - t45 * (t46 + s45) + t48 * (t49 + t50))
+            + p.ksy * (t52 + s54 + s58);
+        let s64 = p.csz
+            * (s41 - s50 * t53 + t45 * (t54 + s43) - t48 * (t55 + t57) + t44 * t58)
+            + p.ksz * (k[18] + t59 + s56 + s59);
+        let s65 = p.csy
+            * (s39 + s52 * t35 - t37 * t60 - t45 * (t61 + s45) + t48 * (t59 + t50))
+            + p.ksy * (t55 + s55 + s58);
+        let s66 = p.csz
+            * (s41 - s52 * t53 + t45 * (t62 + s43) - t48 * (t52 + t57) + t58 * t60)
+            + p.ksz * (k[18] + t49 + s57 + s59);
+        let s67 = p.csy
+            * (s40 + s51 * t35 - t64 * t71 - t45 * (t46 + s46) + t73 * (t74 + t75))
+            + p.ksy * (t77 + s54 + s61);
+        let s68 = p.csz
+            * (s42 - s51 * t53 + t45 * (t54 + s44) - t73 * (t78 + t80) + t71 * t81)
+            + p.ksz * (k[18] + t82 + s56 + s62);
+        let s69 = p.csy
+            * (s40 + s53 * t35 - t64 * t83 - t45 * (t61 + s46) + t73 * (t82 + t75))
+            + p.ksy * (t78 + s55 + s61);
+        let s70 = p.csz
+            * (s42 - s53 * t53 + t45 * (t62 + s44) - t73 * (t77 + t80) + t81 * t83)
+            + p.ksz * (k[18] + t74 + s57 + s62);
+        let s71 = p.cd * (t93 * (t89 * (t84 * t85 - t90 * t87)));
+        let s72 = p.cd * (t93 * (t89 * (s49 * t87 - t84 * t92)));
+        let s73 = p.cd * (t103 * (t100 * (t94 * t95 - t102 * t99)));
+        let s74 = p.cd * (t103 * (t100 * (s60 * t99 - t94 * t96)));
+        let t104 = -(p.ys * t41);
+        let t105 = t55 + t57;
+        let t106 = t54 + s43;
+        let t107 = p.ys * t41;
+        let t108 = p.csx
+            * (t37 * t105 - t35 * t106 + (t46 + s45) * t53 - (t49 + t50) * t58)
+            + p.ksx * (t107 + s38 + s50);
+        let t109 = t62 + s43;
+        let t110 = t52 + t57;
+        let t111 = p.csx
+            * (t37 * t110 - t35 * t109 + t53 * (t61 + s45) - t58 * (t59 + t50))
+            + p.ksx * (t104 + s38 + s52);
+        let t112 = -(p.ys * t68);
+        let t113 = t78 + t80;
+        let t114 = t54 + s44;
+        let t115 = p.ys * t68;
+        let t116 = p.csx
+            * (t64 * t113 - t35 * t114 + (t46 + s46) * t53 - (t74 + t75) * t81)
+            + p.ksx * (t115 + s37 + s51);
+        let t117 = t62 + s44;
+        let t118 = t77 + t80;
+        let t119 = p.csx
+            * (t64 * t118 - t35 * t117 + t53 * (t61 + s46) - t81 * (t82 + t75))
+            + p.ksx * (t112 + s37 + s53);
+        let s75 = s63 * t44 - t105 * t108;
+        let s76 = t106 * t108 - s50 * s63;
+        let s77 = s65 * t60 - t111 * t110;
+        let s78 = t111 * t109 - s52 * s65;
+        let s79 = s67 * t71 - t113 * t116;
+        let s80 = t114 * t116 - s51 * s67;
+        let s81 = s69 * t83 - t119 * t118;
+        let s82 = t119 * t117 - s53 * s69;
+        let s83 = s75 + s77;
+        let s84 = s76 + s78;
+        let s85 = s72 + s80;
+        let s86 = s79 + s81;
+        let s87 = s82 + s74;
+        let s88 = s71 + s83;
+        let s89 = s73 + s86;
+        let s90 = s84 + s85;
+        let s91 = s87 + s90;
+        let t120 = t46 + s45;
+        let t121 = t49 + t50;
+        let t122 = t61 + s45;
+        let t123 = t59 + t50;
+        let t124 = t46 + s46;
+        let t125 = t74 + t75;
+        let t126 = t61 + s46;
+        let t127 = t82 + t75;
+        let t128 = theta_cbdot - psi_cbdot * t14;
+        let t129 = phi_cbdot * t16 + psi_cbdot * t17 * t21;
+        let t130 = psi_cbdot * t21 * t16 - phi_cbdot * t17;
+        let t131 = -phi_cbdot * t16 - psi_cbdot * t17 * t21;
+        let t132 = k[22] + s64;
+        let t133 = k[22] + s66;
+        let t134 = k[22] + s68;
+        let t135 = k[22] + s70;
+        let t136 = p.cd
+            * (t93 * (t89 * (t88 * t92 - t86 * t87))
+                + t103 * (t100 * (t98 * t96 - t97 * t99))) + s63 * t120 + s65 * t122
+            + s67 * t124 + s69 * t126 - t132 * t106 - t133 * t109 - t134 * t114
+            - t135 * t117;
+        let t137 = p.cd
+            * (t93 * (t89 * (t84 * t86 - s49 * t88))
+                + t103 * (t100 * (t94 * t97 - s60 * t98))) + s50 * t132 + s51 * t134
+            + s52 * t133 + s53 * t135 - t120 * t108 - t124 * t116 - t111 * t122
+            - t119 * t126;
+        let t138 = psi_cbdot
+            * (t14 * (-p.Icy * t17 * t129 - p.Icz * t16 * t130) + -p.Icx * t21 * t128)
+            + t18 * t137
+            - phi_cbdot * (psi_cbdot * (t14 * (t17 * (t16 * (p.Icz - p.Icy)))))
             - theta_cbdot
-                * (p.Icy * (t18 * t159 - t19 * t158)
-                    + p.Icz * (-t19 * t160 - t18 * t159)) - s81 * t127 - s83 * t138
-            - s85 * t121 - s87 * t132 - t161 * t150 - t162 * t143 - t163 * t154
-            - t164 * t147 - t166 * t178 - t179 * t187 - t197 * t189 - t203 * t198;
-        let t205 = t16.powi(2);
-        let t206 = t19.powi(2);
-        let t207 = t21.powi(2);
-        let t208 = t18.powi(2);
-        let t209 = t207 * (p.Icy * t206 + p.Icz * t208) + p.Icx * t205;
-        let t210 = p.Icy * t208 + p.Icz * t206;
-        let t211 = t19 * (t21 * (t18 * (p.Icy - p.Icz)));
-        let t212 = t209 * t210 - t211.powi(2);
-        let t213 = 1.0_f64 / (p.Icx * t212 - k[34] * t205 * t210);
-        let t214 = k[30] * (t102 * t84 * t82 + t120 * t109 * t107)
-            + -phi_cbdot
-                * (t16
-                    * (psi_cbdot * (t21 * (p.Icx - p.Icy * t206 - p.Icz * t208))
-                        + -p.Icy * t19 * t158 - p.Icz * t18 * t159)
-                    + -p.Icx * t21 * t157)
+                * (p.Icy * (t16 * t130 - t17 * t129)
+                    + p.Icz * (-t17 * t131 - t16 * t130)) - t15 * t136;
+        let t139 = t14.powi(2);
+        let t140 = t17.powi(2);
+        let t141 = t21.powi(2);
+        let t142 = t16.powi(2);
+        let t143 = t141 * (p.Icy * t140 + p.Icz * t142) + p.Icx * t139;
+        let t144 = p.Icy * t142 + p.Icz * t140;
+        let t145 = t17 * (t21 * (t16 * (p.Icy - p.Icz)));
+        let t146 = t143 * t144 - t145.powi(2);
+        let t147 = 1.0_f64 / (p.Icx * t146 - k[23] * t139 * t144);
+        let t148 = s91
+            - phi_cbdot
+                * (t14
+                    * (psi_cbdot * (t21 * (p.Icx - p.Icy * t140 - p.Icz * t142))
+                        + -p.Icy * t17 * t129 - p.Icz * t16 * t130)
+                    + -p.Icx * t21 * t128)
             - theta_cbdot
                 * (t21
-                    * (p.Icy * (t19 * t159 + t18 * t158)
-                        + p.Icz * (t18 * t160 - t19 * t159))) - s62 * s81 - s63 * s85
-            - s64 * s83 - s65 * s87 - t182 * t187 - t170 * t178 - t197 * t192
-            - t203 * t200;
-        let t215 = t159 * (p.Icy * t158 + p.Icz * t160)
-            + k[30] * (t102 * t93 * t82 + t120 * t113 * t107) + t125 * (-s81 - s85)
-            + t136 * (-s83 - s87) + t152 * (-t161 - t163) + t145 * (-t162 - t164)
-            + t174 * (-t178 - t187) + t194 * (-t197 - t203)
-            + p.Icx * phi_cbdot * psi_cbdot * t21;
-        let t216 = theta_fbdot - psi_fbdot * t32;
-        let t217 = phi_fbdot * t34 + psi_fbdot * t36 * t49;
-        let t218 = psi_fbdot * t49 * t34 - phi_fbdot * t36;
-        let t219 = -phi_fbdot * t34 - psi_fbdot * t36 * t49;
-        let t220 = p.a * (F_r_pf3 - F_r_pf1 - F_r_pf2 + F_r_pf4)
+                    * (p.Icy * (t17 * t130 + t16 * t129)
+                        + p.Icz * (t16 * t131 - t17 * t130)));
+        let t149 = t21 * (p.Icx * phi_cbdot * psi_cbdot + t15 * t137 + t18 * t136)
+            + t130 * (p.Icy * t129 + p.Icz * t131) + -s91 * t14;
+        let t150 = theta_fbdot - psi_fbdot * t36;
+        let t151 = phi_fbdot * t33 + psi_fbdot * t38 * t47;
+        let t152 = psi_fbdot * t47 * t33 - phi_fbdot * t38;
+        let t153 = -phi_fbdot * t33 - psi_fbdot * t38 * t47;
+        let t154 = p.cd * (t93 * (t89 * (t91 * t87 - t88 * t85))) + t132 * t105
+            - s63 * t121 - s65 * t123 + t133 * t110;
+        let t155 = p.cd * (t93 * (t89 * (t88 * t90 - t84 * t91))) + t121 * t108
+            - t132 * t44 - t133 * t60 + t111 * t123;
+        let t156 = p.a * (F_r_pf3 - F_r_pf1 - F_r_pf2 + F_r_pf4)
             + p.ag * (F_s_qf3 - F_s_qf1 - F_s_qf2 + F_s_qf4)
             + psi_fbdot
-                * (t32 * (-p.Iby * t36 * t217 - p.Ibz * t34 * t218)
-                    + -p.Ibx * t49 * t216) + k[30] * t120 * t108 * t107
-            - phi_fbdot * (psi_fbdot * (t32 * (t36 * (t34 * (p.Ibz - p.Iby)))))
+                * (t36 * (-p.Iby * t38 * t151 - p.Ibz * t33 * t152)
+                    + -p.Ibx * t47 * t150) + t39 * t155
+            - phi_fbdot * (psi_fbdot * (t36 * (t38 * (t33 * (p.Ibz - p.Iby)))))
             - theta_fbdot
-                * (p.Iby * (t34 * t218 - t36 * t217)
-                    + p.Ibz * (-t36 * t219 - t34 * t218)) - s81 * t128 - s83 * t139
-            - t161 * t151 - t162 * t144 - t190 * t197 - t178 * t168;
-        let t221 = t32.powi(2);
-        let t222 = t36.powi(2);
-        let t223 = t49.powi(2);
-        let t224 = t34.powi(2);
-        let t225 = t223 * (p.Iby * t222 + p.Ibz * t224) + p.Ibx * t221;
-        let t226 = p.Iby * t224 + p.Ibz * t222;
-        let t227 = t36 * (t49 * (t34 * (p.Iby - p.Ibz)));
-        let t228 = t225 * t226 - t227.powi(2);
-        let t229 = 1.0_f64 / (p.Ibx * t228 - k[37] * t221 * t226);
-        let t230 = p.ag * (F_r_qf2 - F_r_qf1 + F_r_qf3 - F_r_qf4)
-            + p.a * (F_s_pf1 + F_s_pf2 - F_s_pf3 - F_s_pf4) + k[30] * t120 * t112 * t107
+                * (p.Iby * (t33 * t152 - t38 * t151)
+                    + p.Ibz * (-t38 * t153 - t33 * t152)) - t40 * t154;
+        let t157 = t36.powi(2);
+        let t158 = t38.powi(2);
+        let t159 = t47.powi(2);
+        let t160 = t33.powi(2);
+        let t161 = t159 * (p.Iby * t158 + p.Ibz * t160) + p.Ibx * t157;
+        let t162 = p.Iby * t160 + p.Ibz * t158;
+        let t163 = t38 * (t47 * (t33 * (p.Iby - p.Ibz)));
+        let t164 = t161 * t162 - t163.powi(2);
+        let t165 = 1.0_f64 / (p.Ibx * t164 - k[26] * t157 * t162);
+        let t166 = p.ag * (F_r_qf2 - F_r_qf1 + F_r_qf3 - F_r_qf4)
+            + p.a * (F_s_pf1 + F_s_pf2 - F_s_pf3 - F_s_pf4) + s88
             - phi_fbdot
-                * (t32
-                    * (psi_fbdot * (t49 * (p.Ibx - p.Iby * t222 - p.Ibz * t224))
-                        + -p.Iby * t36 * t217 - p.Ibz * t34 * t218)
-                    + -p.Ibx * t49 * t216)
+                * (t36
+                    * (psi_fbdot * (t47 * (p.Ibx - p.Iby * t158 - p.Ibz * t160))
+                        + -p.Iby * t38 * t151 - p.Ibz * t33 * t152)
+                    + -p.Ibx * t47 * t150)
             - theta_fbdot
-                * (t49
-                    * (p.Iby * (t36 * t218 + t34 * t217)
-                        + p.Ibz * (t34 * t219 - t36 * t218))) - s81 * t130 - s83 * t141
-            - t193 * t197 - t178 * t172;
-        let t231 = p.B * (F_s_qf2 - F_s_qf1 - F_s_qf3 + F_s_qf4 - F_s_rf1 + F_s_rf2)
+                * (t47
+                    * (p.Iby * (t38 * t152 + t33 * t151)
+                        + p.Ibz * (t33 * t153 - t38 * t152)));
+        let t167 = p.B * (F_s_qf2 - F_s_qf1 - F_s_qf3 + F_s_qf4 - F_s_rf1 + F_s_rf2)
             + p.b * (F_r_pf2 - F_r_pf1 - F_r_pf3 + F_r_pf4)
             + p.hb * (F_s_pf1 + F_s_pf2 + F_s_pf3 + F_s_pf4)
+            + t47 * (p.Ibx * phi_fbdot * psi_fbdot + t40 * t155 + t39 * t154)
             + k[1] * (-F_r_qf1 - F_r_qf3) + k[0] * (-F_r_qf2 - F_r_qf4)
-            + t218 * (p.Iby * t217 + p.Ibz * t219) + p.Ibx * phi_fbdot * psi_fbdot * t49
-            - F_r_rf1 * k[3] - F_r_rf2 * k[2] + k[30] * t120 * t115 * t107 - s81 * t131
-            - s83 * t142 - t161 * t153 - t162 * t146 - t196 * t197 - t178 * t177;
-        let t232 = theta_rbdot - psi_rbdot * t26;
-        let t233 = phi_rbdot * t28 + psi_rbdot * t30 * t67;
-        let t234 = psi_rbdot * t67 * t28 - phi_rbdot * t30;
-        let t235 = -phi_rbdot * t28 - psi_rbdot * t30 * t67;
-        let t236 = p.a * (F_r_pb3 - F_r_pb1 - F_r_pb2 + F_r_pb4)
+            + t152 * (p.Iby * t151 + p.Ibz * t153) + -F_r_rf1 * k[3] - F_r_rf2 * k[2]
+            - s88 * t36;
+        let t168 = theta_rbdot - psi_rbdot * t63;
+        let t169 = phi_rbdot * t34 + psi_rbdot * t65 * t72;
+        let t170 = psi_rbdot * t72 * t34 - phi_rbdot * t65;
+        let t171 = -phi_rbdot * t34 - psi_rbdot * t65 * t72;
+        let t172 = p.cd * (t103 * (t100 * (t101 * t99 - t98 * t95))) + t134 * t113
+            - s67 * t125 - s69 * t127 + t135 * t118;
+        let t173 = p.cd * (t103 * (t100 * (t98 * t102 - t94 * t101))) + t125 * t116
+            - t134 * t71 - t135 * t83 + t119 * t127;
+        let t174 = p.a * (F_r_pb3 - F_r_pb1 - F_r_pb2 + F_r_pb4)
             + p.ag * (F_s_qb3 - F_s_qb1 - F_s_qb2 + F_s_qb4)
             + psi_rbdot
-                * (t26 * (-p.Iby * t30 * t233 - p.Ibz * t28 * t234)
-                    + -p.Ibx * t67 * t232) + k[30] * t102 * t83 * t82
-            - phi_rbdot * (psi_rbdot * (t26 * (t30 * (t28 * (p.Ibz - p.Iby)))))
+                * (t63 * (-p.Iby * t65 * t169 - p.Ibz * t34 * t170)
+                    + -p.Ibx * t72 * t168) + t66 * t173
+            - phi_rbdot * (psi_rbdot * (t63 * (t65 * (t34 * (p.Ibz - p.Iby)))))
             - theta_rbdot
-                * (p.Iby * (t28 * t234 - t30 * t233)
-                    + p.Ibz * (-t30 * t235 - t28 * t234)) - s85 * t122 - s87 * t133
-            - t163 * t155 - t164 * t148 - t199 * t203 - t187 * t181;
-        let t237 = t26.powi(2);
-        let t238 = t30.powi(2);
-        let t239 = t67.powi(2);
-        let t240 = t28.powi(2);
-        let t241 = t239 * (p.Iby * t238 + p.Ibz * t240) + p.Ibx * t237;
-        let t242 = p.Iby * t240 + p.Ibz * t238;
-        let t243 = t30 * (t67 * (t28 * (p.Iby - p.Ibz)));
-        let t244 = t241 * t242 - t243.powi(2);
-        let t245 = 1.0_f64 / (p.Ibx * t244 - k[37] * t237 * t242);
-        let t246 = p.ag * (F_r_qb2 - F_r_qb1 + F_r_qb3 - F_r_qb4)
-            + p.a * (F_s_pb1 + F_s_pb2 - F_s_pb3 - F_s_pb4) + k[30] * t102 * t87 * t82
+                * (p.Iby * (t34 * t170 - t65 * t169)
+                    + p.Ibz * (-t65 * t171 - t34 * t170)) - t67 * t172;
+        let t175 = t63.powi(2);
+        let t176 = t65.powi(2);
+        let t177 = t72.powi(2);
+        let t178 = t34.powi(2);
+        let t179 = t177 * (p.Iby * t176 + p.Ibz * t178) + p.Ibx * t175;
+        let t180 = p.Iby * t178 + p.Ibz * t176;
+        let t181 = t65 * (t72 * (t34 * (p.Iby - p.Ibz)));
+        let t182 = t179 * t180 - t181.powi(2);
+        let t183 = 1.0_f64 / (p.Ibx * t182 - k[26] * t175 * t180);
+        let t184 = p.ag * (F_r_qb2 - F_r_qb1 + F_r_qb3 - F_r_qb4)
+            + p.a * (F_s_pb1 + F_s_pb2 - F_s_pb3 - F_s_pb4) + s89
             - phi_rbdot
-                * (t26
-                    * (psi_rbdot * (t67 * (p.Ibx - p.Iby * t238 - p.Ibz * t240))
-                        + -p.Iby * t30 * t233 - p.Ibz * t28 * t234)
-                    + -p.Ibx * t67 * t232)
+                * (t63
+                    * (psi_rbdot * (t72 * (p.Ibx - p.Iby * t176 - p.Ibz * t178))
+                        + -p.Iby * t65 * t169 - p.Ibz * t34 * t170)
+                    + -p.Ibx * t72 * t168)
             - theta_rbdot
-                * (t67
-                    * (p.Iby * (t30 * t234 + t28 * t233)
-                        + p.Ibz * (t28 * t235 - t30 * t234))) - s85 * t124 - s87 * t135
-            - t201 * t203 - t187 * t184;
-        let t247 = p.B * (F_s_qb2 - F_s_qb1 - F_s_qb3 + F_s_qb4 - F_s_rb1 + F_s_rb2)
+                * (t72
+                    * (p.Iby * (t65 * t170 + t34 * t169)
+                        + p.Ibz * (t34 * t171 - t65 * t170)));
+        let t185 = p.B * (F_s_qb2 - F_s_qb1 - F_s_qb3 + F_s_qb4 - F_s_rb1 + F_s_rb2)
             + p.b * (F_r_pb2 - F_r_pb1 - F_r_pb3 + F_r_pb4)
             + p.hb * (F_s_pb1 + F_s_pb2 + F_s_pb3 + F_s_pb4)
+            + t72 * (p.Ibx * phi_rbdot * psi_rbdot + t67 * t173 + t66 * t172)
             + k[1] * (-F_r_qb1 - F_r_qb3) + k[0] * (-F_r_qb2 - F_r_qb4)
-            + t234 * (p.Iby * t233 + p.Ibz * t235) + p.Ibx * phi_rbdot * psi_rbdot * t67
-            - F_r_rb1 * k[3] - F_r_rb2 * k[2] + k[30] * t102 * t95 * t82 - s85 * t126
-            - s87 * t137 - t163 * t156 - t164 * t149 - t202 * t203 - t187 * t186;
+            + t170 * (p.Iby * t169 + p.Ibz * t171) + -F_r_rb1 * k[3] - F_r_rb2 * k[2]
+            - s89 * t63;
         [
-            k[31]
+            k[20]
                 * (p.csy
-                    * (-(phi_cbdot * t121 + phi_rbdot * t122 + psi_cbdot * s63
-                        + psi_rbdot * t124 + t54 + theta_rbdot * t126 + s39)
-                        - (phi_cbdot * t127 + phi_fbdot * t128 + psi_cbdot * s62
-                            + psi_fbdot * t130 + t54 + theta_fbdot * t131 + s38)
-                        - (phi_cbdot * t132 + phi_rbdot * t133 + psi_cbdot * s65
-                            + psi_rbdot * t135 + t64 + theta_rbdot * t137 + s39)
-                        - (phi_cbdot * t138 + phi_fbdot * t139 + psi_cbdot * s64
-                            + psi_fbdot * t141 + t64 + theta_fbdot * t142 + s38))
+                    * (-(s39 + s50 * t35 - t37 * t44 - t45 * t120 + t48 * t121)
+                        - (s39 + s52 * t35 - t37 * t60 - t45 * t122 + t48 * t123)
+                        - (s40 + s51 * t35 - t64 * t71 - t45 * t124 + t73 * t125)
+                        - (s40 + s53 * t35 - t64 * t83 - t45 * t126 + t73 * t127))
                     + p.ksy
-                        * (-(s67 - p.ys * t57 + s70) - (s67 - p.ys * t73 + s79)
-                            - (p.ys * t57 + s66 + s70) - (p.ys * t73 + s66 + s79))
-                    + k[30] * (t77 * t102 * t82 + t120 * t116 * t107)),
-            k[31]
+                        * (-(t55 + s55 + s58) - (t78 + s55 + s61) - (t52 + s54 + s58)
+                            - (t77 + s54 + s61))
+                    + p.cd * (t103 * t99 * t100 + t93 * t87 * t89)),
+            k[20]
                 * (p.csz
-                    * (-(phi_cbdot * t143 + phi_fbdot * t144 + t66 + theta_fbdot * t146
-                        + s41)
-                        - (phi_cbdot * t147 + phi_rbdot * t148 + t66 + theta_rbdot * t149
-                            + s42)
-                        - (phi_cbdot * t150 + phi_fbdot * t151 + t61 + theta_fbdot * t153
-                            + s41)
-                        - (phi_cbdot * t154 + phi_rbdot * t155 + t61 + theta_rbdot * t156
-                            + s42))
+                    * (-(s41 - s50 * t53 + t45 * t106 - t48 * t105 + t44 * t58)
+                        - (s41 - s52 * t53 + t45 * t109 - t48 * t110 + t58 * t60)
+                        - (s42 - s51 * t53 + t45 * t114 - t73 * t113 + t71 * t81)
+                        - (s42 - s53 * t53 + t45 * t117 - t73 * t118 + t81 * t83))
                     + p.ksz
-                        * (-(k[23] - p.ys * t36 * t49 + s69 + s71)
-                            - (k[23] - p.ys * t30 * t67 + s69 + s80)
-                            - (k[23] + p.ys * t36 * t49 + s68 + s71)
-                            - (k[23] + p.ys * t30 * t67 + s68 + s80))
-                    + k[30] * (t118 * t120 * t107 + t99 * t102 * t82) + k[32]),
-            t213 * (p.Icx * (t16 * (t214 * t210 - t204 * t211)) + t215 * t212),
-            t213
-                * (p.Icx * (t211 * (-t16 * t215 - t214))
-                    + t204 * (p.Icx * t209 - k[34] * t205)),
-            p.Icx * (t213 * (t210 * (t16 * t215 + t214) + -t204 * t211)),
-            k[35]
+                        * (-(k[18] + t49 + s57 + s59) - (k[18] + t74 + s57 + s62)
+                            - (k[18] + t59 + s56 + s59) - (k[18] + t82 + s56 + s62))
+                    + p.cd * (t88 * t93 * t89 + t98 * t103 * t100) + k[21]),
+            t147 * (p.Icx * (t14 * (t148 * t144 - t138 * t145)) + t149 * t146),
+            t147
+                * (p.Icx * (t145 * (-t14 * t149 - t148))
+                    + t138 * (p.Icx * t143 - k[23] * t139)),
+            p.Icx * (t147 * (t144 * (t14 * t149 + t148) + -t138 * t145)),
+            k[24]
                 * (F_r_qf2 - F_r_qf1 - F_r_qf3 + F_r_qf4 - F_r_rf1 + F_r_rf2 + F_s_pf1
-                    + F_s_pf2 + F_s_pf3 + F_s_pf4 + k[30] * t117 * t120 * t107 + s81
-                    + s83),
-            k[35]
-                * (k[36] + F_r_pf1 + F_r_pf2 + F_r_pf3 + F_r_pf4 + F_s_qf1 + F_s_qf2
-                    + F_s_qf3 + F_s_qf4 + F_s_rf1 + F_s_rf2 + k[30] * t120 * t119 * t107
-                    + s82 + s84),
-            t229 * (p.Ibx * (t32 * (t230 * t226 - t220 * t227)) + t231 * t228),
-            t229
-                * (p.Ibx * (t227 * (-t32 * t231 - t230))
-                    + t220 * (p.Ibx * t225 - k[37] * t221)),
-            p.Ibx * (t229 * (t226 * (t32 * t231 + t230) + -t220 * t227)),
-            k[35]
+                    + F_s_pf2 + F_s_pf3 + F_s_pf4 - p.cd * t93 * t87 * t89 + s63 + s65),
+            k[24]
+                * (k[25] + F_r_pf1 + F_r_pf2 + F_r_pf3 + F_r_pf4 + F_s_qf1 + F_s_qf2
+                    + F_s_qf3 + F_s_qf4 + F_s_rf1 + F_s_rf2 - p.cd * t88 * t93 * t89
+                    + s64 + s66),
+            t165 * (p.Ibx * (t36 * (t166 * t162 - t156 * t163)) + t167 * t164),
+            t165
+                * (p.Ibx * (t163 * (-t36 * t167 - t166))
+                    + t156 * (p.Ibx * t161 - k[26] * t157)),
+            p.Ibx * (t165 * (t162 * (t36 * t167 + t166) + -t156 * t163)),
+            k[24]
                 * (F_r_qb2 - F_r_qb1 - F_r_qb3 + F_r_qb4 - F_r_rb1 + F_r_rb2 + F_s_pb1
-                    + F_s_pb2 + F_s_pb3 + F_s_pb4 + k[30] * t102 * t97 * t82 + s85
-                    + s87),
-            k[35]
-                * (k[36] + F_r_pb1 + F_r_pb2 + F_r_pb3 + F_r_pb4 + F_s_qb1 + F_s_qb2
-                    + F_s_qb3 + F_s_qb4 + F_s_rb1 + F_s_rb2 + k[30] * t102 * t101 * t82
-                    + s86 + s88),
-            t245 * (p.Ibx * (t26 * (t246 * t242 - t236 * t243)) + t247 * t244),
-            t245
-                * (p.Ibx * (t243 * (-t26 * t247 - t246))
-                    + t236 * (p.Ibx * t241 - k[37] * t237)),
-            p.Ibx * (t245 * (t242 * (t26 * t247 + t246) + -t236 * t243)),
+                    + F_s_pb2 + F_s_pb3 + F_s_pb4 - p.cd * t103 * t99 * t100 + s67
+                    + s69),
+            k[24]
+                * (k[25] + F_r_pb1 + F_r_pb2 + F_r_pb3 + F_r_pb4 + F_s_qb1 + F_s_qb2
+                    + F_s_qb3 + F_s_qb4 + F_s_rb1 + F_s_rb2 - p.cd * t98 * t103 * t100
+                    + s68 + s70),
+            t183 * (p.Ibx * (t63 * (t184 * t180 - t174 * t181)) + t185 * t182),
+            t183
+                * (p.Ibx * (t181 * (-t63 * t185 - t184))
+                    + t174 * (p.Ibx * t179 - k[26] * t175)),
+            p.Ibx * (t183 * (t180 * (t63 * t185 + t184) + -t174 * t181)),
             y_cbdot,
             z_cbdot,
             theta_cbdot,
@@ -7240,28 +6867,28 @@ impl Model3 {
         let s13 = -p.b * theta_rbdot - z_rbdot;
         let s14 = -theta_rb * k[1] - y_rb;
         let s15 = theta_rbdot * k[0] - y_rbdot;
-        let t6 = -(p.a * phi_fb);
-        let t7 = -(p.a * phi_fbdot);
-        let t8 = -(p.ag * psi_fb);
-        let t9 = -(p.ag * psi_fbdot);
-        let t10 = -(p.a * phi_rb);
-        let t11 = -(p.a * phi_rbdot);
-        let t12 = -(p.ag * psi_rb);
-        let t13 = -(p.ag * psi_rbdot);
+        let t4 = -(p.a * phi_fb);
+        let t5 = -(p.a * phi_fbdot);
+        let t6 = -(p.ag * psi_fb);
+        let t7 = -(p.ag * psi_fbdot);
+        let t8 = -(p.a * phi_rb);
+        let t9 = -(p.a * phi_rbdot);
+        let t10 = -(p.ag * psi_rb);
+        let t11 = -(p.ag * psi_rbdot);
         let dS_pf1 = p.a * phi_fb + w_pf1 + s5;
         let dSdot_pf1 = p.a * phi_fbdot + wdot_pf1 + s6;
         let dS_pf2 = p.a * phi_fb + w_pf2 + s4;
         let dSdot_pf2 = p.a * phi_fbdot + wdot_pf2 + s7;
-        let dS_pf3 = t6 + w_pf3 + s5;
-        let dSdot_pf3 = t7 + wdot_pf3 + s6;
-        let dS_pf4 = t6 + w_pf4 + s4;
-        let dSdot_pf4 = t7 + wdot_pf4 + s7;
+        let dS_pf3 = t4 + w_pf3 + s5;
+        let dSdot_pf3 = t5 + wdot_pf3 + s6;
+        let dS_pf4 = t4 + w_pf4 + s4;
+        let dSdot_pf4 = t5 + wdot_pf4 + s7;
         let dS_qf1 = p.ag * psi_fb + w_qf1 + s0;
         let dSdot_qf1 = p.ag * psi_fbdot + wdot_qf1 + s1;
-        let dS_qf2 = t8 + w_qf2 + s8;
-        let dSdot_qf2 = t9 + wdot_qf2 + s9;
-        let dS_qf3 = t8 + w_qf3 + s0;
-        let dSdot_qf3 = t9 + wdot_qf3 + s1;
+        let dS_qf2 = t6 + w_qf2 + s8;
+        let dSdot_qf2 = t7 + wdot_qf2 + s9;
+        let dS_qf3 = t6 + w_qf3 + s0;
+        let dSdot_qf3 = t7 + wdot_qf3 + s1;
         let dS_qf4 = p.ag * psi_fb + w_qf4 + s8;
         let dSdot_qf4 = p.ag * psi_fbdot + wdot_qf4 + s9;
         let dS_rf1 = w_rf1 - theta_fb * k[2] + y_fb;
@@ -7272,16 +6899,16 @@ impl Model3 {
         let dSdot_pb1 = p.a * phi_rbdot + wdot_pb1 + s12;
         let dS_pb2 = p.a * phi_rb + w_pb2 + s10;
         let dSdot_pb2 = p.a * phi_rbdot + wdot_pb2 + s13;
-        let dS_pb3 = t10 + w_pb3 + s11;
-        let dSdot_pb3 = t11 + wdot_pb3 + s12;
-        let dS_pb4 = t10 + w_pb4 + s10;
-        let dSdot_pb4 = t11 + wdot_pb4 + s13;
+        let dS_pb3 = t8 + w_pb3 + s11;
+        let dSdot_pb3 = t9 + wdot_pb3 + s12;
+        let dS_pb4 = t8 + w_pb4 + s10;
+        let dSdot_pb4 = t9 + wdot_pb4 + s13;
         let dS_qb1 = p.ag * psi_rb + w_qb1 + s2;
         let dSdot_qb1 = p.ag * psi_rbdot + wdot_qb1 + s3;
-        let dS_qb2 = t12 + w_qb2 + s14;
-        let dSdot_qb2 = t13 + wdot_qb2 + s15;
-        let dS_qb3 = t12 + w_qb3 + s2;
-        let dSdot_qb3 = t13 + wdot_qb3 + s3;
+        let dS_qb2 = t10 + w_qb2 + s14;
+        let dSdot_qb2 = t11 + wdot_qb2 + s15;
+        let dS_qb3 = t10 + w_qb3 + s2;
+        let dSdot_qb3 = t11 + wdot_qb3 + s3;
         let dS_qb4 = p.ag * psi_rb + w_qb4 + s14;
         let dSdot_qb4 = p.ag * psi_rbdot + wdot_qb4 + s15;
         let dS_rb1 = w_rb1 - theta_rb * k[2] + y_rb;
@@ -7298,8 +6925,8 @@ impl Model3 {
         let s23 = p.B * theta_rbdot + s17;
         let s24 = s18 - p.Vx * psi_fb;
         let s25 = s19 - p.Vx * psi_rb;
-        let t14 = -(p.ag * phi_fbdot);
-        let t15 = -(p.ag * phi_rbdot);
+        let t12 = -(p.ag * phi_fbdot);
+        let t13 = -(p.ag * phi_rbdot);
         let F_r_pf1 = d.F0_p + p.cp * dSdot_pf1 + dS_pf1 * p.kp;
         let V_s_pf1 = p.a * psi_fbdot + s24;
         let F_r_pf2 = d.F0_p + p.cp * dSdot_pf2 + dS_pf2 * p.kp;
@@ -7307,9 +6934,9 @@ impl Model3 {
         let V_s_pf3 = s24 - p.a * psi_fbdot;
         let F_r_pf4 = d.F0_p + p.cp * dSdot_pf4 + dS_pf4 * p.kp;
         let F_r_qf1 = d.F0_q + p.cq * dSdot_qf1 + dS_qf1 * p.kq;
-        let V_s_qf1 = t14 + s20;
+        let V_s_qf1 = t12 + s20;
         let F_r_qf2 = d.F0_q + p.cq * dSdot_qf2 + dS_qf2 * p.kq;
-        let V_s_qf2 = t14 + s21;
+        let V_s_qf2 = t12 + s21;
         let F_r_qf3 = d.F0_q + p.cq * dSdot_qf3 + dS_qf3 * p.kq;
         let V_s_qf3 = p.ag * phi_fbdot + s20;
         let F_r_qf4 = d.F0_q + p.cq * dSdot_qf4 + dS_qf4 * p.kq;
@@ -7325,9 +6952,9 @@ impl Model3 {
         let V_s_pb3 = s25 - p.a * psi_rbdot;
         let F_r_pb4 = d.F0_p + p.cp * dSdot_pb4 + dS_pb4 * p.kp;
         let F_r_qb1 = d.F0_q + p.cq * dSdot_qb1 + dS_qb1 * p.kq;
-        let V_s_qb1 = t15 + s22;
+        let V_s_qb1 = t13 + s22;
         let F_r_qb2 = d.F0_q + p.cq * dSdot_qb2 + dS_qb2 * p.kq;
-        let V_s_qb2 = t15 + s23;
+        let V_s_qb2 = t13 + s23;
         let F_r_qb3 = d.F0_q + p.cq * dSdot_qb3 + dS_qb3 * p.kq;
         let V_s_qb3 = p.ag * phi_rbdot + s22;
         let F_r_qb4 = d.F0_q + p.cq * dSdot_qb4 + dS_qb4 * p.kq;
@@ -7380,268 +7007,202 @@ impl Model3 {
         let F_s_qb4 = -(V_s_qb4 * k_s_qb4 * k[10]);
         let F_s_rb1 = -(V_s_rb1 * k_s_rb1 * k[10]);
         let F_s_rb2 = -(V_s_rb2 * k_s_rb2 * k[10]);
-        let t16 = phi_cb.sin();
-        let t17 = psi_cb.sin();
-        let t18 = theta_cb.cos();
-        let t19 = theta_cb.sin();
-        let t20 = psi_cb.cos();
+        let t14 = phi_cb.sin();
+        let t15 = psi_cb.sin();
+        let t16 = theta_cb.cos();
+        let t17 = theta_cb.sin();
+        let t18 = psi_cb.cos();
+        let t19 = t14 * t15 * t16 - t17 * t18;
+        let t20 = k[11] * t19;
         let t21 = phi_cb.cos();
-        let t22 = t16 * t20 * t18 + t17 * t19;
-        let t23 = k[11] * t22;
-        let t24 = p.lb * t17 * t21;
-        let t25 = -(p.lb * t17 * t21);
-        let t26 = phi_rb.sin();
-        let t27 = psi_rb.cos();
-        let t28 = theta_rb.cos();
-        let t29 = psi_rb.sin();
-        let t30 = theta_rb.sin();
-        let t31 = t26 * t27 * t28 + t29 * t30;
-        let t32 = phi_fb.sin();
-        let t33 = psi_fb.cos();
-        let t34 = theta_fb.cos();
-        let t35 = psi_fb.sin();
-        let t36 = theta_fb.sin();
-        let t37 = t32 * t33 * t34 + t35 * t36;
-        let t38 = t16 * t17 * t19 + t20 * t18;
-        let t39 = t19 * t20 - t16 * t17 * t18;
-        let t40 = k[11] * t39;
-        let t41 = t21 * t20 * t18 * k[11];
-        let t42 = t17 * t21 * t18 * k[11];
-        let t43 = -(t16 * t18 * k[11]);
-        let s26 = y_cb + k[11] * (t16 * t17 * t18 - t19 * t20);
-        let s27 = z_cb + t21 * t18 * k[11];
-        let s28 = p.lb * t21 * t20 + t23;
-        let s29 = t23 - p.lb * t21 * t20;
-        let s30 = p.yd * (t16 * t19 * t20 - t17 * t18) + k[12] * t22;
-        let s31 = -p.lb * t16 - z_fb;
-        let s32 = t24 - y_fb;
-        let s33 = p.lb * t16 - z_rb;
-        let s34 = t25 - y_rb;
-        let s35 = p.lb - k[13] * t31;
-        let s36 = k[14] - k[13] * t37;
-        let s37 = y_cb + p.yd * t38;
-        let s38 = y_cbdot - y_fbdot;
-        let s39 = y_cbdot - y_rbdot;
-        let s40 = p.yd * t19 * t21 + z_cb;
+        let t22 = t21 * t16 * k[11];
+        let t23 = t14 * t18 * t16 + t15 * t17;
+        let t24 = k[11] * t23;
+        let t25 = -(p.lb * t14);
+        let t26 = p.lb * t15 * t21;
+        let t27 = p.lb * t14;
+        let t28 = -(p.lb * t15 * t21);
+        let s26 = y_cb + t20;
+        let s27 = z_cb + t22;
+        let s28 = p.lb * t21 * t18 + t24;
+        let s29 = t24 - p.lb * t21 * t18;
+        let s30 = p.yd * (t14 * t17 * t18 - t15 * t16) + k[12] * t23;
+        let s31 = p.yd * (t14 * t15 * t17 + t18 * t16) + k[12] * t19;
+        let s32 = t21 * (p.yd * t17 + t16 * k[12]);
+        let s33 = t25 - z_fb;
+        let s34 = t26 - y_fb;
+        let s35 = t27 - z_rb;
+        let s36 = t28 - y_rb;
+        let s37 = p.lb
+            - k[13]
+                * (phi_rb.sin() * psi_rb.cos() * theta_rb.cos()
+                    + psi_rb.sin() * theta_rb.sin());
+        let s38 = k[14]
+            - k[13]
+                * (phi_fb.sin() * psi_fb.cos() * theta_fb.cos()
+                    + psi_fb.sin() * theta_fb.sin());
+        let s39 = y_cbdot - y_fbdot;
+        let s40 = y_cbdot - y_rbdot;
         let s41 = z_cbdot - z_fbdot;
         let s42 = z_cbdot - z_rbdot;
-        let s43 = t24 + t40;
-        let s44 = t41 - p.lb * t16 * t20;
-        let s45 = p.lb * t16 * t20 + t41;
-        let s46 = t25 + t40;
-        let s47 = p.lb * t16 * t17 + t42;
-        let s48 = t42 - p.lb * t16 * t17;
-        let s49 = t43 - p.lb * t21;
-        let s50 = p.lb * t21 + t43;
-        let s51 = p.yd * (t32 * t36 * t33 - t35 * t34) - k[15] * t37;
-        let s52 = 2.0_f64 * y_cb + k[16] * t38;
-        let s53 = k[16] * t19 * t21 + 2.0_f64 * z_cb;
-        let s54 = t16 * (-p.yd * t19 - t18 * k[12]);
-        let s55 = t21 * (t20 * (p.yd * t19 + t18 * k[12]));
-        let s56 = t17 * (t21 * (p.yd * t19 + t18 * k[12]));
-        let s57 = p.yd * (-t16 * t17 * t19 - t20 * t18) + k[12] * t39;
-        let s58 = k[17] * t38 - 2.0_f64 * y_cb;
-        let s59 = k[17] * t19 * t21 - 2.0_f64 * z_cb;
-        let s60 = p.yd * (t26 * t30 * t27 - t29 * t28) - k[15] * t31;
-        let t44 = t16 * t19 * t20 - t17 * t18;
-        let t45 = -(p.ys * t44);
-        let t46 = p.ys * t44;
-        let t47 = t16 * t17 * t18 - t19 * t20;
-        let s61 = p.lb * t21 * t20 + s30;
-        let s62 = t45 + s28;
-        let s63 = t45 + s29;
-        let s64 = t46 + s28;
-        let s65 = t46 + s29;
-        let s66 = s26 - p.ys * t38;
-        let s67 = p.ys * t38 + s26;
-        let s68 = s27 - p.ys * t19 * t21;
-        let s69 = p.ys * t19 * t21 + s27;
-        let s70 = s32 - k[13] * (t32 * t35 * t34 - t36 * t33);
-        let s71 = s31 - phi_fb.cos() * t34 * k[13];
-        let s72 = s30 - p.lb * t21 * t20;
-        let s73 = s37 + k[12] * t47;
-        let s74 = s40 + t21 * t18 * k[12];
-        let s75 = s52 + k[18] * t47;
-        let s76 = s53 + k[18] * t21 * t18;
-        let s77 = s58 + k[19] * t47;
-        let s78 = s59 + k[19] * t21 * t18;
-        let s79 = s34 - k[13] * (t26 * t29 * t28 - t30 * t27);
-        let s80 = s33 - phi_rb.cos() * t28 * k[13];
-        let t48 = t32 * t36 * t33 - t35 * t34;
-        let t49 = p.ys * t48;
-        let t50 = t49 + s36 + s62;
-        let t51 = -(p.ys * t19 * t21 * t20);
-        let t52 = phi_fb.cos();
-        let t53 = -(t52 * t33 * t34 * k[13]);
-        let t54 = -t16 * t17 * t19 - t20 * t18;
-        let t55 = -(p.ys * t54);
-        let t56 = -t32 * t35 * t36 - t33 * t34;
-        let t57 = t36 * t33 - t32 * t35 * t34;
-        let t58 = -(k[13] * t57);
-        let t59 = t17 * t18 - t16 * t19 * t20;
-        let t60 = k[11] * t59;
-        let t61 = theta_cbdot * (t60 - p.ys * t22);
-        let t62 = t35 * t34 - t32 * t36 * t33;
-        let t63 = -(k[13] * t62);
-        let t64 = phi_cbdot * (t51 + s44) + phi_fbdot * (p.ys * t36 * t52 * t33 + t53)
-            + psi_cbdot * (t55 + s46) + psi_fbdot * (p.ys * t56 + t58) + t61
-            + theta_fbdot * (p.ys * t37 + t63);
-        let t65 = t32 * t35 * t36 + t33 * t34;
-        let t66 = p.ys * t65 + s66 + s70;
-        let t67 = -(p.ys * t17 * t19 * t21);
-        let t68 = -(t35 * t52 * t34 * k[13]);
-        let t69 = -(k[13] * t37);
-        let t70 = k[11] * t54;
-        let t71 = theta_cbdot * (t70 - p.ys * t47);
-        let t72 = t32 * t35 * t34 - t36 * t33;
-        let t73 = -(k[13] * t56);
-        let t74 = phi_cbdot * (t67 + s48) + phi_fbdot * (p.ys * t35 * t36 * t52 + t68)
-            + psi_cbdot * s62 + psi_fbdot * (t49 + t69) + t71
-            + theta_fbdot * (p.ys * t72 + t73) + s38;
-        let t75 = k[23] + p.ys * t36 * t52 + s68 + s71;
-        let t76 = p.ys * t16 * t19;
-        let t77 = t32 * t34 * k[13];
-        let t78 = -(t19 * t21 * k[11]);
-        let t79 = theta_cbdot * (t78 - p.ys * t21 * t18);
-        let t80 = t36 * t52 * k[13];
-        let t81 = phi_cbdot * (t76 + s49) + phi_fbdot * (t77 - p.ys * t32 * t36) + t79
-            + theta_fbdot * (p.ys * t52 * t34 + t80) + s41;
-        let t82 = -(p.ys * t48);
-        let t83 = t82 + s36 + s64;
-        let t84 = p.ys * t19 * t21 * t20;
-        let t85 = p.ys * t54;
-        let t86 = theta_cbdot * (p.ys * t22 + t60);
-        let t87 = phi_cbdot * (t84 + s44) + phi_fbdot * (t53 - p.ys * t36 * t52 * t33)
-            + psi_cbdot * (t85 + s46) + psi_fbdot * (t58 - p.ys * t56) + t86
-            + theta_fbdot * (t63 - p.ys * t37);
-        let t88 = s67 - p.ys * t65 + s70;
-        let t89 = p.ys * t17 * t19 * t21;
-        let t90 = theta_cbdot * (p.ys * t47 + t70);
-        let t91 = phi_cbdot * (t89 + s48) + phi_fbdot * (t68 - p.ys * t35 * t36 * t52)
-            + psi_cbdot * s64 + psi_fbdot * (t82 + t69) + t90
-            + theta_fbdot * (t73 - p.ys * t72) + s38;
-        let t92 = k[23] - p.ys * t36 * t52 + s69 + s71;
-        let t93 = -(p.ys * t16 * t19);
-        let t94 = theta_cbdot * (p.ys * t21 * t18 + t78);
-        let t95 = phi_cbdot * (t93 + s49) + phi_fbdot * (p.ys * t32 * t36 + t77) + t94
-            + theta_fbdot * (t80 - p.ys * t52 * t34) + s41;
-        let t96 = t52 * (p.yd * t36 - t34 * k[15]) + k[23] + s74 + s31;
-        let t97 = k[14] + s61 + s51;
-        let t98 = p.yd * t65 + s73 + s32 - k[15] * t72;
-        let t99 = t96.powi(2) + t97.powi(2) + t98.powi(2);
-        let t100 = 1.0_f64 / t99.sqrt();
-        let t101 = t21 * (p.yd * t18 - t19 * k[12]);
-        let t102 = p.yd * t22 + k[12] * t59;
-        let t103 = p.yd * t47 + k[12] * t54;
-        let t104 = k[26] * t17 * t21;
-        let t105 = k[24] * t17 * t21;
-        let t106 = k[24] * t16;
-        let t107 = k[26] * t16;
-        let t108 = t100
-            * (-0.5_f64 * phi_cbdot
-                * (2.0_f64 * t96 * (s54 - p.lb * t21)
-                    + 2.0_f64 * t97 * (s55 - p.lb * t16 * t20)
-                    + 2.0_f64 * (s56 - p.lb * t16 * t17) * t98)
-                - 0.5_f64 * phi_fbdot
-                    * (2.0_f64 * t96 * (t32 * (t34 * k[15] - p.yd * t36))
-                        + 2.0_f64 * t97 * (t52 * (t33 * (p.yd * t36 - t34 * k[15])))
-                        + 2.0_f64 * (t35 * (t52 * (p.yd * t36 - t34 * k[15]))) * t98)
-                - 0.5_f64 * psi_cbdot
-                    * (2.0_f64 * s61 * t98 + 2.0_f64 * t97 * (t25 + s57))
-                - 0.5_f64 * psi_fbdot
-                    * (2.0_f64 * s51 * t98 + 2.0_f64 * t97 * (p.yd * t56 - k[15] * t57))
-                - 0.5_f64 * theta_cbdot
-                    * (2.0_f64 * t96 * t101 + 2.0_f64 * t97 * t102
-                        + 2.0_f64 * t103 * t98)
-                - 0.5_f64 * theta_fbdot
-                    * (2.0_f64 * t96 * (t52 * (p.yd * t34 + t36 * k[15]))
-                        + 2.0_f64 * t97 * (p.yd * t37 - k[15] * t62)
-                        + 2.0_f64 * t98 * (p.yd * t72 - k[15] * t56))
-                - 0.5_f64 * y_cbdot
-                    * (t104 - 2.0_f64 * y_fb + k[16] * t65 + s75 + k[25] * t72)
-                - 0.5_f64 * y_fbdot
-                    * (t105 + 2.0_f64 * y_fb + k[17] * t65 + s77 + k[27] * t72)
-                - 0.5_f64 * z_cbdot
-                    * (t52 * (k[16] * t36 + k[25] * t34) + k[28] + t106 - 2.0_f64 * z_fb
-                        + s76)
-                - 0.5_f64 * z_fbdot
-                    * (t52 * (k[17] * t36 + k[27] * t34) + k[29] + t107 + 2.0_f64 * z_fb
-                        + s78));
-        let t109 = t26 * t30 * t27 - t29 * t28;
-        let t110 = p.ys * t109;
-        let t111 = t110 + s35 + s63;
-        let t112 = phi_rb.cos();
-        let t113 = -(t112 * t27 * t28 * k[13]);
-        let t114 = -t26 * t29 * t30 - t27 * t28;
-        let t115 = t30 * t27 - t26 * t29 * t28;
-        let t116 = -(k[13] * t115);
-        let t117 = t29 * t28 - t26 * t30 * t27;
-        let t118 = -(k[13] * t117);
-        let t119 = phi_cbdot * (t51 + s45) + phi_rbdot * (p.ys * t30 * t112 * t27 + t113)
-            + psi_cbdot * (t55 + s43) + psi_rbdot * (p.ys * t114 + t116) + t61
-            + theta_rbdot * (p.ys * t31 + t118);
-        let t120 = t26 * t29 * t30 + t27 * t28;
-        let t121 = p.ys * t120 + s66 + s79;
-        let t122 = -(t29 * t112 * t28 * k[13]);
-        let t123 = -(k[13] * t31);
-        let t124 = t26 * t29 * t28 - t30 * t27;
-        let t125 = -(k[13] * t114);
-        let t126 = phi_cbdot * (t67 + s47) + phi_rbdot * (p.ys * t29 * t30 * t112 + t122)
-            + psi_cbdot * s63 + psi_rbdot * (t110 + t123) + t71
-            + theta_rbdot * (p.ys * t124 + t125) + s39;
-        let t127 = k[23] + p.ys * t30 * t112 + s68 + s80;
-        let t128 = t26 * t28 * k[13];
-        let t129 = t30 * t112 * k[13];
-        let t130 = phi_cbdot * (t76 + s50) + phi_rbdot * (t128 - p.ys * t26 * t30) + t79
-            + theta_rbdot * (p.ys * t112 * t28 + t129) + s42;
-        let t131 = -(p.ys * t109);
-        let t132 = t131 + s35 + s65;
-        let t133 = phi_cbdot * (t84 + s45) + phi_rbdot * (t113 - p.ys * t30 * t112 * t27)
-            + psi_cbdot * (t85 + s43) + psi_rbdot * (t116 - p.ys * t114) + t86
-            + theta_rbdot * (t118 - p.ys * t31);
-        let t134 = s67 - p.ys * t120 + s79;
-        let t135 = phi_cbdot * (t89 + s47) + phi_rbdot * (t122 - p.ys * t29 * t30 * t112)
-            + psi_cbdot * s65 + psi_rbdot * (t131 + t123) + t90
-            + theta_rbdot * (t125 - p.ys * t124) + s39;
-        let t136 = k[23] - p.ys * t30 * t112 + s69 + s80;
-        let t137 = phi_cbdot * (t93 + s50) + phi_rbdot * (p.ys * t26 * t30 + t128) + t94
-            + theta_rbdot * (t129 - p.ys * t112 * t28) + s42;
-        let t138 = p.lb + s72 + s60;
-        let t139 = t112 * (p.yd * t30 - t28 * k[15]) + k[23] + s33 + s74;
-        let t140 = p.yd * t120 + s34 + s73 - k[15] * t124;
-        let t141 = t138.powi(2) + t139.powi(2) + t140.powi(2);
-        let t142 = 1.0_f64 / t141.sqrt();
-        let t143 = t142
-            * (-0.5_f64 * phi_cbdot
-                * (2.0_f64 * t138 * (p.lb * t16 * t20 + s55)
-                    + 2.0_f64 * t139 * (p.lb * t21 + s54)
-                    + 2.0_f64 * (p.lb * t16 * t17 + s56) * t140)
-                - 0.5_f64 * phi_rbdot
-                    * (2.0_f64 * t138 * (t112 * (t27 * (p.yd * t30 - t28 * k[15])))
-                        + 2.0_f64 * t139 * (t26 * (t28 * k[15] - p.yd * t30))
-                        + 2.0_f64 * (t29 * (t112 * (p.yd * t30 - t28 * k[15]))) * t140)
-                - 0.5_f64 * psi_cbdot
-                    * (2.0_f64 * s72 * t140 + 2.0_f64 * t138 * (t24 + s57))
-                - 0.5_f64 * psi_rbdot
-                    * (2.0_f64 * s60 * t140
-                        + 2.0_f64 * t138 * (p.yd * t114 - k[15] * t115))
-                - 0.5_f64 * theta_cbdot
-                    * (2.0_f64 * t138 * t102 + 2.0_f64 * t139 * t101
-                        + 2.0_f64 * t103 * t140)
-                - 0.5_f64 * theta_rbdot
-                    * (2.0_f64 * t138 * (p.yd * t31 - k[15] * t117)
-                        + 2.0_f64 * t139 * (t112 * (p.yd * t28 + t30 * k[15]))
-                        + 2.0_f64 * t140 * (p.yd * t124 - k[15] * t114))
-                - 0.5_f64 * y_cbdot
-                    * (t105 - 2.0_f64 * y_rb + k[16] * t120 + s75 + k[25] * t124)
-                - 0.5_f64 * y_rbdot
-                    * (t104 + 2.0_f64 * y_rb + k[17] * t120 + s77 + k[27] * t124)
-                - 0.5_f64 * z_cbdot
-                    * (t112 * (k[16] * t30 + k[25] * t28) + k[28] + t107 - 2.0_f64 * z_rb
-                        + s76)
-                - 0.5_f64 * z_rbdot
-                    * (t112 * (k[17] * t30 + k[27] * t28) + k[29] + t106 + 2.0_f64 * z_rb
-                        + s78));
+        let s43 = t26 + t20;
+        let s44 = t28 + t20;
+        let s45 = t25 + t22;
+        let s46 = t27 + t22;
+        let t29 = t14 * t17 * t18 - t15 * t16;
+        let t30 = -(p.ys * t29);
+        let t31 = p.ys * t29;
+        let t32 = t14 * t15 * t17 + t18 * t16;
+        let t33 = theta_fb.cos();
+        let t34 = theta_rb.cos();
+        let s47 = y_cb + s31;
+        let s48 = z_cb + s32;
+        let s49 = p.lb * t21 * t18 + s30;
+        let s50 = t30 + s28;
+        let s51 = t30 + s29;
+        let s52 = t31 + s28;
+        let s53 = t31 + s29;
+        let s54 = s26 - p.ys * t32;
+        let s55 = p.ys * t32 + s26;
+        let s56 = s27 - p.ys * t17 * t21;
+        let s57 = p.ys * t17 * t21 + s27;
+        let s58 = s34
+            - k[13]
+                * (phi_fb.sin() * psi_fb.sin() * t33 - theta_fb.sin() * psi_fb.cos());
+        let s59 = s33 - phi_fb.cos() * t33 * k[13];
+        let s60 = s30 - p.lb * t21 * t18;
+        let s61 = s36
+            - k[13]
+                * (phi_rb.sin() * psi_rb.sin() * t34 - theta_rb.sin() * psi_rb.cos());
+        let s62 = s35 - phi_rb.cos() * t34 * k[13];
+        let t35 = phi_fb.sin();
+        let t36 = theta_fb.sin();
+        let t37 = psi_fb.cos();
+        let t38 = psi_fb.sin();
+        let t39 = t35 * t36 * t37 - t38 * t33;
+        let t40 = p.ys * t39;
+        let t41 = t40 + s38 + s50;
+        let t42 = psi_cbdot - theta_cbdot * t14;
+        let t43 = -(p.ys * t32);
+        let t44 = t43 + s43;
+        let t45 = psi_fbdot - theta_fbdot * t35;
+        let t46 = t35 * t38 * t36 + t37 * t33;
+        let t47 = -(p.ys * t46);
+        let t48 = t35 * t38 * t33 - t36 * t37;
+        let t49 = k[13] * t48;
+        let t50 = t47 + t49;
+        let t51 = -(p.ys * t17 * t21);
+        let t52 = t51 + s45;
+        let t53 = phi_cbdot * t18 + theta_cbdot * t15 * t21;
+        let t54 = phi_fb.cos();
+        let t55 = -(p.ys * t36 * t54);
+        let t56 = t54 * t33 * k[13];
+        let t57 = t55 + t56;
+        let t58 = phi_fbdot * t37 + theta_fbdot * t38 * t54;
+        let t59 = t45 * t50 - t42 * t44 + t52 * t53 - t57 * t58;
+        let t60 = p.ys * t46;
+        let t61 = t60 + s54 + s58;
+        let t62 = -(p.ys * t39);
+        let t63 = t35 * t37 * t33 + t38 * t36;
+        let t64 = k[13] * t63;
+        let t65 = t62 + t64;
+        let t66 = theta_cbdot * t21 * t18 - phi_cbdot * t15;
+        let t67 = theta_fbdot * t54 * t37 - phi_fbdot * t38;
+        let t68 = s39 + s50 * t42 - t45 * t65 - t66 * t52 + t67 * t57;
+        let t69 = p.ys * t36 * t54;
+        let t70 = k[18] + t69 + s56 + s59;
+        let t71 = s41 - s50 * t53 + t66 * t44 - t67 * t50 + t65 * t58;
+        let t72 = t62 + s38 + s52;
+        let t73 = p.ys * t32;
+        let t74 = t73 + s43;
+        let t75 = t60 + t49;
+        let t76 = p.ys * t17 * t21;
+        let t77 = t76 + s45;
+        let t78 = t69 + t56;
+        let t79 = t45 * t75 - t42 * t74 + t53 * t77 - t58 * t78;
+        let t80 = t47 + s55 + s58;
+        let t81 = t40 + t64;
+        let t82 = s39 + s52 * t42 - t45 * t81 - t66 * t77 + t67 * t78;
+        let t83 = k[18] + t55 + s57 + s59;
+        let t84 = s41 - s52 * t53 + t66 * t74 - t67 * t75 + t58 * t81;
+        let t85 = t54 * (p.yd * t36 - t33 * k[19]) + k[18] + s33 + s48;
+        let t86 = k[14] + p.yd * t39 + s49 - k[19] * t63;
+        let t87 = p.yd * t46 + s34 + s47 - k[19] * t48;
+        let t88 = t85.powi(2) + t86.powi(2) + t87.powi(2);
+        let t89 = t25 + s32;
+        let t90 = 1.0_f64 / t88.sqrt();
+        let t91 = k[19] * t63 - p.yd * t39;
+        let t92 = t54 * (t33 * k[19] - p.yd * t36);
+        let t93 = t26 + s31;
+        let t94 = k[19] * t48 - p.yd * t46;
+        let t95 = t90
+            * (t87
+                * ((y_fbdot + t45 * t91 - t67 * t92) - (y_cbdot + s49 * t42 - t89 * t66))
+                + t85
+                    * ((z_fbdot + t67 * t94 - t91 * t58)
+                        - (z_cbdot - s49 * t53 + t66 * t93))
+                + t86 * ((t92 * t58 - t45 * t94) - (t89 * t53 - t42 * t93)));
+        let t96 = phi_rb.sin();
+        let t97 = theta_rb.sin();
+        let t98 = psi_rb.cos();
+        let t99 = psi_rb.sin();
+        let t100 = t96 * t97 * t98 - t99 * t34;
+        let t101 = p.ys * t100;
+        let t102 = t101 + s37 + s51;
+        let t103 = t43 + s44;
+        let t104 = psi_rbdot - theta_rbdot * t96;
+        let t105 = t96 * t99 * t97 + t98 * t34;
+        let t106 = -(p.ys * t105);
+        let t107 = t96 * t99 * t34 - t97 * t98;
+        let t108 = k[13] * t107;
+        let t109 = t106 + t108;
+        let t110 = t51 + s46;
+        let t111 = phi_rb.cos();
+        let t112 = -(p.ys * t97 * t111);
+        let t113 = t111 * t34 * k[13];
+        let t114 = t112 + t113;
+        let t115 = phi_rbdot * t98 + theta_rbdot * t99 * t111;
+        let t116 = t104 * t109 - t42 * t103 + t110 * t53 - t114 * t115;
+        let t117 = p.ys * t105;
+        let t118 = t117 + s54 + s61;
+        let t119 = -(p.ys * t100);
+        let t120 = t96 * t98 * t34 + t99 * t97;
+        let t121 = k[13] * t120;
+        let t122 = t119 + t121;
+        let t123 = theta_rbdot * t111 * t98 - phi_rbdot * t99;
+        let t124 = s40 + s51 * t42 - t104 * t122 - t66 * t110 + t123 * t114;
+        let t125 = p.ys * t97 * t111;
+        let t126 = k[18] + t125 + s56 + s62;
+        let t127 = s42 - s51 * t53 + t66 * t103 - t123 * t109 + t122 * t115;
+        let t128 = t119 + s37 + s53;
+        let t129 = t73 + s44;
+        let t130 = t117 + t108;
+        let t131 = t76 + s46;
+        let t132 = t125 + t113;
+        let t133 = t104 * t130 - t42 * t129 + t53 * t131 - t115 * t132;
+        let t134 = t106 + s55 + s61;
+        let t135 = t101 + t121;
+        let t136 = s40 + s53 * t42 - t104 * t135 - t66 * t131 + t123 * t132;
+        let t137 = k[18] + t112 + s57 + s62;
+        let t138 = s42 - s53 * t53 + t66 * t129 - t123 * t130 + t115 * t135;
+        let t139 = p.lb + p.yd * t100 + s60 - k[19] * t120;
+        let t140 = t111 * (p.yd * t97 - t34 * k[19]) + k[18] + s35 + s48;
+        let t141 = p.yd * t105 + s36 + s47 - k[19] * t107;
+        let t142 = t139.powi(2) + t140.powi(2) + t141.powi(2);
+        let t143 = t28 + s31;
+        let t144 = t27 + s32;
+        let t145 = 1.0_f64 / t142.sqrt();
+        let t146 = k[19] * t107 - p.yd * t105;
+        let t147 = t111 * (t34 * k[19] - p.yd * t97);
+        let t148 = k[19] * t120 - p.yd * t100;
+        let t149 = t145
+            * (t139 * ((t147 * t115 - t104 * t146) - (t144 * t53 - t42 * t143))
+                + t141
+                    * ((y_rbdot + t104 * t148 - t123 * t147)
+                        - (y_cbdot + s60 * t42 - t66 * t144))
+                + t140
+                    * ((z_rbdot + t123 * t146 - t148 * t115)
+                        - (z_cbdot - s60 * t53 + t143 * t66)));
         [
             ::runtime::TyreOutput {
                 radial_force: F_r_pf1,
@@ -7782,28 +7343,28 @@ impl Model3 {
         let s13 = -p.b * theta_rbdot - z_rbdot;
         let s14 = -theta_rb * k[1] - y_rb;
         let s15 = theta_rbdot * k[0] - y_rbdot;
-        let t6 = -(p.a * phi_fb);
-        let t7 = -(p.a * phi_fbdot);
-        let t8 = -(p.ag * psi_fb);
-        let t9 = -(p.ag * psi_fbdot);
-        let t10 = -(p.a * phi_rb);
-        let t11 = -(p.a * phi_rbdot);
-        let t12 = -(p.ag * psi_rb);
-        let t13 = -(p.ag * psi_rbdot);
+        let t4 = -(p.a * phi_fb);
+        let t5 = -(p.a * phi_fbdot);
+        let t6 = -(p.ag * psi_fb);
+        let t7 = -(p.ag * psi_fbdot);
+        let t8 = -(p.a * phi_rb);
+        let t9 = -(p.a * phi_rbdot);
+        let t10 = -(p.ag * psi_rb);
+        let t11 = -(p.ag * psi_rbdot);
         let dS_pf1 = p.a * phi_fb + w_pf1 + s5;
         let dSdot_pf1 = p.a * phi_fbdot + wdot_pf1 + s6;
         let dS_pf2 = p.a * phi_fb + w_pf2 + s4;
         let dSdot_pf2 = p.a * phi_fbdot + wdot_pf2 + s7;
-        let dS_pf3 = t6 + w_pf3 + s5;
-        let dSdot_pf3 = t7 + wdot_pf3 + s6;
-        let dS_pf4 = t6 + w_pf4 + s4;
-        let dSdot_pf4 = t7 + wdot_pf4 + s7;
+        let dS_pf3 = t4 + w_pf3 + s5;
+        let dSdot_pf3 = t5 + wdot_pf3 + s6;
+        let dS_pf4 = t4 + w_pf4 + s4;
+        let dSdot_pf4 = t5 + wdot_pf4 + s7;
         let dS_qf1 = p.ag * psi_fb + w_qf1 + s0;
         let dSdot_qf1 = p.ag * psi_fbdot + wdot_qf1 + s1;
-        let dS_qf2 = t8 + w_qf2 + s8;
-        let dSdot_qf2 = t9 + wdot_qf2 + s9;
-        let dS_qf3 = t8 + w_qf3 + s0;
-        let dSdot_qf3 = t9 + wdot_qf3 + s1;
+        let dS_qf2 = t6 + w_qf2 + s8;
+        let dSdot_qf2 = t7 + wdot_qf2 + s9;
+        let dS_qf3 = t6 + w_qf3 + s0;
+        let dSdot_qf3 = t7 + wdot_qf3 + s1;
         let dS_qf4 = p.ag * psi_fb + w_qf4 + s8;
         let dSdot_qf4 = p.ag * psi_fbdot + wdot_qf4 + s9;
         let dS_rf1 = w_rf1 - theta_fb * k[2] + y_fb;
@@ -7814,16 +7375,16 @@ impl Model3 {
         let dSdot_pb1 = p.a * phi_rbdot + wdot_pb1 + s12;
         let dS_pb2 = p.a * phi_rb + w_pb2 + s10;
         let dSdot_pb2 = p.a * phi_rbdot + wdot_pb2 + s13;
-        let dS_pb3 = t10 + w_pb3 + s11;
-        let dSdot_pb3 = t11 + wdot_pb3 + s12;
-        let dS_pb4 = t10 + w_pb4 + s10;
-        let dSdot_pb4 = t11 + wdot_pb4 + s13;
+        let dS_pb3 = t8 + w_pb3 + s11;
+        let dSdot_pb3 = t9 + wdot_pb3 + s12;
+        let dS_pb4 = t8 + w_pb4 + s10;
+        let dSdot_pb4 = t9 + wdot_pb4 + s13;
         let dS_qb1 = p.ag * psi_rb + w_qb1 + s2;
         let dSdot_qb1 = p.ag * psi_rbdot + wdot_qb1 + s3;
-        let dS_qb2 = t12 + w_qb2 + s14;
-        let dSdot_qb2 = t13 + wdot_qb2 + s15;
-        let dS_qb3 = t12 + w_qb3 + s2;
-        let dSdot_qb3 = t13 + wdot_qb3 + s3;
+        let dS_qb2 = t10 + w_qb2 + s14;
+        let dSdot_qb2 = t11 + wdot_qb2 + s15;
+        let dS_qb3 = t10 + w_qb3 + s2;
+        let dSdot_qb3 = t11 + wdot_qb3 + s3;
         let dS_qb4 = p.ag * psi_rb + w_qb4 + s14;
         let dSdot_qb4 = p.ag * psi_rbdot + wdot_qb4 + s15;
         let dS_rb1 = w_rb1 - theta_rb * k[2] + y_rb;
@@ -7840,8 +7401,8 @@ impl Model3 {
         let s23 = p.B * theta_rbdot + s17;
         let s24 = s18 - p.Vx * psi_fb;
         let s25 = s19 - p.Vx * psi_rb;
-        let t14 = -(p.ag * phi_fbdot);
-        let t15 = -(p.ag * phi_rbdot);
+        let t12 = -(p.ag * phi_fbdot);
+        let t13 = -(p.ag * phi_rbdot);
         let F_r_pf1 = d.F0_p + p.cp * dSdot_pf1 + dS_pf1 * p.kp;
         let V_s_pf1 = p.a * psi_fbdot + s24;
         let F_r_pf2 = d.F0_p + p.cp * dSdot_pf2 + dS_pf2 * p.kp;
@@ -7849,9 +7410,9 @@ impl Model3 {
         let V_s_pf3 = s24 - p.a * psi_fbdot;
         let F_r_pf4 = d.F0_p + p.cp * dSdot_pf4 + dS_pf4 * p.kp;
         let F_r_qf1 = d.F0_q + p.cq * dSdot_qf1 + dS_qf1 * p.kq;
-        let V_s_qf1 = t14 + s20;
+        let V_s_qf1 = t12 + s20;
         let F_r_qf2 = d.F0_q + p.cq * dSdot_qf2 + dS_qf2 * p.kq;
-        let V_s_qf2 = t14 + s21;
+        let V_s_qf2 = t12 + s21;
         let F_r_qf3 = d.F0_q + p.cq * dSdot_qf3 + dS_qf3 * p.kq;
         let V_s_qf3 = p.ag * phi_fbdot + s20;
         let F_r_qf4 = d.F0_q + p.cq * dSdot_qf4 + dS_qf4 * p.kq;
@@ -7867,9 +7428,9 @@ impl Model3 {
         let V_s_pb3 = s25 - p.a * psi_rbdot;
         let F_r_pb4 = d.F0_p + p.cp * dSdot_pb4 + dS_pb4 * p.kp;
         let F_r_qb1 = d.F0_q + p.cq * dSdot_qb1 + dS_qb1 * p.kq;
-        let V_s_qb1 = t15 + s22;
+        let V_s_qb1 = t13 + s22;
         let F_r_qb2 = d.F0_q + p.cq * dSdot_qb2 + dS_qb2 * p.kq;
-        let V_s_qb2 = t15 + s23;
+        let V_s_qb2 = t13 + s23;
         let F_r_qb3 = d.F0_q + p.cq * dSdot_qb3 + dS_qb3 * p.kq;
         let V_s_qb3 = p.ag * phi_rbdot + s22;
         let F_r_qb4 = d.F0_q + p.cq * dSdot_qb4 + dS_qb4 * p.kq;
@@ -7922,338 +7483,272 @@ impl Model3 {
         let F_s_qb4 = -(V_s_qb4 * k_s_qb4 * k[10]);
         let F_s_rb1 = -(V_s_rb1 * k_s_rb1 * k[10]);
         let F_s_rb2 = -(V_s_rb2 * k_s_rb2 * k[10]);
-        let t16 = phi_cb.sin();
-        let t17 = psi_cb.sin();
-        let t18 = theta_cb.cos();
-        let t19 = theta_cb.sin();
-        let t20 = psi_cb.cos();
+        let t14 = phi_cb.sin();
+        let t15 = psi_cb.sin();
+        let t16 = theta_cb.cos();
+        let t17 = theta_cb.sin();
+        let t18 = psi_cb.cos();
+        let t19 = t14 * t15 * t16 - t17 * t18;
+        let t20 = k[11] * t19;
         let t21 = phi_cb.cos();
-        let t22 = t16 * t20 * t18 + t17 * t19;
-        let t23 = k[11] * t22;
-        let t24 = p.lb * t17 * t21;
-        let t25 = -(p.lb * t17 * t21);
-        let t26 = phi_rb.sin();
-        let t27 = psi_rb.cos();
-        let t28 = theta_rb.cos();
-        let t29 = psi_rb.sin();
-        let t30 = theta_rb.sin();
-        let t31 = t26 * t27 * t28 + t29 * t30;
-        let t32 = phi_fb.sin();
-        let t33 = psi_fb.cos();
-        let t34 = theta_fb.cos();
-        let t35 = psi_fb.sin();
-        let t36 = theta_fb.sin();
-        let t37 = t32 * t33 * t34 + t35 * t36;
-        let t38 = t16 * t17 * t19 + t20 * t18;
-        let t39 = t19 * t20 - t16 * t17 * t18;
-        let t40 = k[11] * t39;
-        let t41 = t21 * t20 * t18 * k[11];
-        let t42 = t17 * t21 * t18 * k[11];
-        let t43 = -(t16 * t18 * k[11]);
-        let s26 = y_cb + k[11] * (t16 * t17 * t18 - t19 * t20);
-        let s27 = z_cb + t21 * t18 * k[11];
-        let s28 = p.lb * t21 * t20 + t23;
-        let s29 = t23 - p.lb * t21 * t20;
-        let s30 = p.yd * (t16 * t19 * t20 - t17 * t18) + k[12] * t22;
-        let s31 = -p.lb * t16 - z_fb;
-        let s32 = t24 - y_fb;
-        let s33 = p.lb * t16 - z_rb;
-        let s34 = t25 - y_rb;
-        let s35 = p.lb - k[13] * t31;
-        let s36 = k[14] - k[13] * t37;
-        let s37 = y_cb + p.yd * t38;
-        let s38 = y_cbdot - y_fbdot;
-        let s39 = y_cbdot - y_rbdot;
-        let s40 = p.yd * t19 * t21 + z_cb;
+        let t22 = t21 * t16 * k[11];
+        let t23 = t14 * t18 * t16 + t15 * t17;
+        let t24 = k[11] * t23;
+        let t25 = -(p.lb * t14);
+        let t26 = p.lb * t15 * t21;
+        let t27 = p.lb * t14;
+        let t28 = -(p.lb * t15 * t21);
+        let s26 = y_cb + t20;
+        let s27 = z_cb + t22;
+        let s28 = p.lb * t21 * t18 + t24;
+        let s29 = t24 - p.lb * t21 * t18;
+        let s30 = p.yd * (t14 * t17 * t18 - t15 * t16) + k[12] * t23;
+        let s31 = p.yd * (t14 * t15 * t17 + t18 * t16) + k[12] * t19;
+        let s32 = t21 * (p.yd * t17 + t16 * k[12]);
+        let s33 = t25 - z_fb;
+        let s34 = t26 - y_fb;
+        let s35 = t27 - z_rb;
+        let s36 = t28 - y_rb;
+        let s37 = p.lb
+            - k[13]
+                * (phi_rb.sin() * psi_rb.cos() * theta_rb.cos()
+                    + psi_rb.sin() * theta_rb.sin());
+        let s38 = k[14]
+            - k[13]
+                * (phi_fb.sin() * psi_fb.cos() * theta_fb.cos()
+                    + psi_fb.sin() * theta_fb.sin());
+        let s39 = y_cbdot - y_fbdot;
+        let s40 = y_cbdot - y_rbdot;
         let s41 = z_cbdot - z_fbdot;
         let s42 = z_cbdot - z_rbdot;
-        let s43 = t24 + t40;
-        let s44 = t41 - p.lb * t16 * t20;
-        let s45 = p.lb * t16 * t20 + t41;
-        let s46 = t25 + t40;
-        let s47 = p.lb * t16 * t17 + t42;
-        let s48 = t42 - p.lb * t16 * t17;
-        let s49 = t43 - p.lb * t21;
-        let s50 = p.lb * t21 + t43;
-        let s51 = p.yd * (t32 * t36 * t33 - t35 * t34) - k[15] * t37;
-        let s52 = 2.0_f64 * y_cb + k[16] * t38;
-        let s53 = k[16] * t19 * t21 + 2.0_f64 * z_cb;
-        let s54 = t16 * (-p.yd * t19 - t18 * k[12]);
-        let s55 = t21 * (t20 * (p.yd * t19 + t18 * k[12]));
-        let s56 = t17 * (t21 * (p.yd * t19 + t18 * k[12]));
-        let s57 = p.yd * (-t16 * t17 * t19 - t20 * t18) + k[12] * t39;
-        let s58 = k[17] * t38 - 2.0_f64 * y_cb;
-        let s59 = k[17] * t19 * t21 - 2.0_f64 * z_cb;
-        let s60 = p.yd * (t26 * t30 * t27 - t29 * t28) - k[15] * t31;
-        let t44 = t16 * t19 * t20 - t17 * t18;
-        let t45 = -(p.ys * t44);
-        let t46 = p.ys * t44;
-        let t47 = t16 * t17 * t18 - t19 * t20;
-        let s61 = p.lb * t21 * t20 + s30;
-        let s62 = t45 + s28;
-        let s63 = t45 + s29;
-        let s64 = t46 + s28;
-        let s65 = t46 + s29;
-        let s66 = s26 - p.ys * t38;
-        let s67 = p.ys * t38 + s26;
-        let s68 = s27 - p.ys * t19 * t21;
-        let s69 = p.ys * t19 * t21 + s27;
-        let s70 = s32 - k[13] * (t32 * t35 * t34 - t36 * t33);
-        let s71 = s31 - phi_fb.cos() * t34 * k[13];
-        let s72 = s30 - p.lb * t21 * t20;
-        let s73 = s37 + k[12] * t47;
-        let s74 = s40 + t21 * t18 * k[12];
-        let s75 = s52 + k[18] * t47;
-        let s76 = s53 + k[18] * t21 * t18;
-        let s77 = s58 + k[19] * t47;
-        let s78 = s59 + k[19] * t21 * t18;
-        let s79 = s34 - k[13] * (t26 * t29 * t28 - t30 * t27);
-        let s80 = s33 - phi_rb.cos() * t28 * k[13];
-        let t48 = t32 * t36 * t33 - t35 * t34;
-        let t49 = p.ys * t48;
-        let t50 = t49 + s36 + s62;
-        let t51 = -(p.ys * t19 * t21 * t20);
-        let t52 = phi_fb.cos();
-        let t53 = -(t52 * t33 * t34 * k[13]);
-        let t54 = -t16 * t17 * t19 - t20 * t18;
-        let t55 = -(p.ys * t54);
-        let t56 = -t32 * t35 * t36 - t33 * t34;
-        let t57 = t36 * t33 - t32 * t35 * t34;
-        let t58 = -(k[13] * t57);
-        let t59 = t17 * t18 - t16 * t19 * t20;
-        let t60 = k[11] * t59;
-        let t61 = theta_cbdot * (t60 - p.ys * t22);
-        let t62 = t35 * t34 - t32 * t36 * t33;
-        let t63 = -(k[13] * t62);
-        let t64 = phi_cbdot * (t51 + s44) + phi_fbdot * (p.ys * t36 * t52 * t33 + t53)
-            + psi_cbdot * (t55 + s46) + psi_fbdot * (p.ys * t56 + t58) + t61
-            + theta_fbdot * (p.ys * t37 + t63);
-        let t65 = t32 * t35 * t36 + t33 * t34;
-        let t66 = p.ys * t65 + s66 + s70;
-        let t67 = -(p.ys * t17 * t19 * t21);
-        let t68 = -(t35 * t52 * t34 * k[13]);
-        let t69 = -(k[13] * t37);
-        let t70 = k[11] * t54;
-        let t71 = theta_cbdot * (t70 - p.ys * t47);
-        let t72 = t32 * t35 * t34 - t36 * t33;
-        let t73 = -(k[13] * t56);
-        let t74 = phi_cbdot * (t67 + s48) + phi_fbdot * (p.ys * t35 * t36 * t52 + t68)
-            + psi_cbdot * s62 + psi_fbdot * (t49 + t69) + t71
-            + theta_fbdot * (p.ys * t72 + t73) + s38;
-        let t75 = k[23] + p.ys * t36 * t52 + s68 + s71;
-        let t76 = p.ys * t16 * t19;
-        let t77 = t32 * t34 * k[13];
-        let t78 = -(t19 * t21 * k[11]);
-        let t79 = theta_cbdot * (t78 - p.ys * t21 * t18);
-        let t80 = t36 * t52 * k[13];
-        let t81 = phi_cbdot * (t76 + s49) + phi_fbdot * (t77 - p.ys * t32 * t36) + t79
-            + theta_fbdot * (p.ys * t52 * t34 + t80) + s41;
-        let t82 = -(p.ys * t48);
-        let t83 = t82 + s36 + s64;
-        let t84 = p.ys * t19 * t21 * t20;
-        let t85 = p.ys * t54;
-        let t86 = theta_cbdot * (p.ys * t22 + t60);
-        let t87 = phi_cbdot * (t84 + s44) + phi_fbdot * (t53 - p.ys * t36 * t52 * t33)
-            + psi_cbdot * (t85 + s46) + psi_fbdot * (t58 - p.ys * t56) + t86
-            + theta_fbdot * (t63 - p.ys * t37);
-        let t88 = s67 - p.ys * t65 + s70;
-        let t89 = p.ys * t17 * t19 * t21;
-        let t90 = theta_cbdot * (p.ys * t47 + t70);
-        let t91 = phi_cbdot * (t89 + s48) + phi_fbdot * (t68 - p.ys * t35 * t36 * t52)
-            + psi_cbdot * s64 + psi_fbdot * (t82 + t69) + t90
-            + theta_fbdot * (t73 - p.ys * t72) + s38;
-        let t92 = k[23] - p.ys * t36 * t52 + s69 + s71;
-        let t93 = -(p.ys * t16 * t19);
-        let t94 = theta_cbdot * (p.ys * t21 * t18 + t78);
-        let t95 = phi_cbdot * (t93 + s49) + phi_fbdot * (p.ys * t32 * t36 + t77) + t94
-            + theta_fbdot * (t80 - p.ys * t52 * t34) + s41;
-        let t96 = t52 * (p.yd * t36 - t34 * k[15]) + k[23] + s74 + s31;
-        let t97 = k[14] + s61 + s51;
-        let t98 = p.yd * t65 + s73 + s32 - k[15] * t72;
-        let t99 = t96.powi(2) + t97.powi(2) + t98.powi(2);
-        let t100 = 1.0_f64 / t99.sqrt();
-        let t101 = t21 * (p.yd * t18 - t19 * k[12]);
-        let t102 = p.yd * t22 + k[12] * t59;
-        let t103 = p.yd * t47 + k[12] * t54;
-        let t104 = k[26] * t17 * t21;
-        let t105 = k[24] * t17 * t21;
-        let t106 = k[24] * t16;
-        let t107 = k[26] * t16;
-        let t108 = t100
-            * (-0.5_f64 * phi_cbdot
-                * (2.0_f64 * t96 * (s54 - p.lb * t21)
-                    + 2.0_f64 * t97 * (s55 - p.lb * t16 * t20)
-                    + 2.0_f64 * (s56 - p.lb * t16 * t17) * t98)
-                - 0.5_f64 * phi_fbdot
-                    * (2.0_f64 * t96 * (t32 * (t34 * k[15] - p.yd * t36))
-                        + 2.0_f64 * t97 * (t52 * (t33 * (p.yd * t36 - t34 * k[15])))
-                        + 2.0_f64 * (t35 * (t52 * (p.yd * t36 - t34 * k[15]))) * t98)
-                - 0.5_f64 * psi_cbdot
-                    * (2.0_f64 * s61 * t98 + 2.0_f64 * t97 * (t25 + s57))
-                - 0.5_f64 * psi_fbdot
-                    * (2.0_f64 * s51 * t98 + 2.0_f64 * t97 * (p.yd * t56 - k[15] * t57))
-                - 0.5_f64 * theta_cbdot
-                    * (2.0_f64 * t96 * t101 + 2.0_f64 * t97 * t102
-                        + 2.0_f64 * t103 * t98)
-                - 0.5_f64 * theta_fbdot
-                    * (2.0_f64 * t96 * (t52 * (p.yd * t34 + t36 * k[15]))
-                        + 2.0_f64 * t97 * (p.yd * t37 - k[15] * t62)
-                        + 2.0_f64 * t98 * (p.yd * t72 - k[15] * t56))
-                - 0.5_f64 * y_cbdot
-                    * (t104 - 2.0_f64 * y_fb + k[16] * t65 + s75 + k[25] * t72)
-                - 0.5_f64 * y_fbdot
-                    * (t105 + 2.0_f64 * y_fb + k[17] * t65 + s77 + k[27] * t72)
-                - 0.5_f64 * z_cbdot
-                    * (t52 * (k[16] * t36 + k[25] * t34) + k[28] + t106 - 2.0_f64 * z_fb
-                        + s76)
-                - 0.5_f64 * z_fbdot
-                    * (t52 * (k[17] * t36 + k[27] * t34) + k[29] + t107 + 2.0_f64 * z_fb
-                        + s78));
-        let t109 = t26 * t30 * t27 - t29 * t28;
-        let t110 = p.ys * t109;
-        let t111 = t110 + s35 + s63;
-        let t112 = phi_rb.cos();
-        let t113 = -(t112 * t27 * t28 * k[13]);
-        let t114 = -t26 * t29 * t30 - t27 * t28;
-        let t115 = t30 * t27 - t26 * t29 * t28;
-        let t116 = -(k[13] * t115);
-        let t117 = t29 * t28 - t26 * t30 * t27;
-        let t118 = -(k[13] * t117);
-        let t119 = phi_cbdot * (t51 + s45) + phi_rbdot * (p.ys * t30 * t112 * t27 + t113)
-            + psi_cbdot * (t55 + s43) + psi_rbdot * (p.ys * t114 + t116) + t61
-            + theta_rbdot * (p.ys * t31 + t118);
-        let t120 = t26 * t29 * t30 + t27 * t28;
-        let t121 = p.ys * t120 + s66 + s79;
-        let t122 = -(t29 * t112 * t28 * k[13]);
-        let t123 = -(k[13] * t31);
-        let t124 = t26 * t29 * t28 - t30 * t27;
-        let t125 = -(k[13] * t114);
-        let t126 = phi_cbdot * (t67 + s47) + phi_rbdot * (p.ys * t29 * t30 * t112 + t122)
-            + psi_cbdot * s63 + psi_rbdot * (t110 + t123) + t71
-            + theta_rbdot * (p.ys * t124 + t125) + s39;
-        let t127 = k[23] + p.ys * t30 * t112 + s68 + s80;
-        let t128 = t26 * t28 * k[13];
-        let t129 = t30 * t112 * k[13];
-        let t130 = phi_cbdot * (t76 + s50) + phi_rbdot * (t128 - p.ys * t26 * t30) + t79
-            + theta_rbdot * (p.ys * t112 * t28 + t129) + s42;
-        let t131 = -(p.ys * t109);
-        let t132 = t131 + s35 + s65;
-        let t133 = phi_cbdot * (t84 + s45) + phi_rbdot * (t113 - p.ys * t30 * t112 * t27)
-            + psi_cbdot * (t85 + s43) + psi_rbdot * (t116 - p.ys * t114) + t86
-            + theta_rbdot * (t118 - p.ys * t31);
-        let t134 = s67 - p.ys * t120 + s79;
-        let t135 = phi_cbdot * (t89 + s47) + phi_rbdot * (t122 - p.ys * t29 * t30 * t112)
-            + psi_cbdot * s65 + psi_rbdot * (t131 + t123) + t90
-            + theta_rbdot * (t125 - p.ys * t124) + s39;
-        let t136 = k[23] - p.ys * t30 * t112 + s69 + s80;
-        let t137 = phi_cbdot * (t93 + s50) + phi_rbdot * (p.ys * t26 * t30 + t128) + t94
-            + theta_rbdot * (t129 - p.ys * t112 * t28) + s42;
-        let t138 = p.lb + s72 + s60;
-        let t139 = t112 * (p.yd * t30 - t28 * k[15]) + k[23] + s33 + s74;
-        let t140 = p.yd * t120 + s34 + s73 - k[15] * t124;
-        let t141 = t138.powi(2) + t139.powi(2) + t140.powi(2);
-        let t142 = 1.0_f64 / t141.sqrt();
-        let t143 = t142
-            * (-0.5_f64 * phi_cbdot
-                * (2.0_f64 * t138 * (p.lb * t16 * t20 + s55)
-                    + 2.0_f64 * t139 * (p.lb * t21 + s54)
-                    + 2.0_f64 * (p.lb * t16 * t17 + s56) * t140)
-                - 0.5_f64 * phi_rbdot
-                    * (2.0_f64 * t138 * (t112 * (t27 * (p.yd * t30 - t28 * k[15])))
-                        + 2.0_f64 * t139 * (t26 * (t28 * k[15] - p.yd * t30))
-                        + 2.0_f64 * (t29 * (t112 * (p.yd * t30 - t28 * k[15]))) * t140)
-                - 0.5_f64 * psi_cbdot
-                    * (2.0_f64 * s72 * t140 + 2.0_f64 * t138 * (t24 + s57))
-                - 0.5_f64 * psi_rbdot
-                    * (2.0_f64 * s60 * t140
-                        + 2.0_f64 * t138 * (p.yd * t114 - k[15] * t115))
-                - 0.5_f64 * theta_cbdot
-                    * (2.0_f64 * t138 * t102 + 2.0_f64 * t139 * t101
-                        + 2.0_f64 * t103 * t140)
-                - 0.5_f64 * theta_rbdot
-                    * (2.0_f64 * t138 * (p.yd * t31 - k[15] * t117)
-                        + 2.0_f64 * t139 * (t112 * (p.yd * t28 + t30 * k[15]))
-                        + 2.0_f64 * t140 * (p.yd * t124 - k[15] * t114))
-                - 0.5_f64 * y_cbdot
-                    * (t105 - 2.0_f64 * y_rb + k[16] * t120 + s75 + k[25] * t124)
-                - 0.5_f64 * y_rbdot
-                    * (t104 + 2.0_f64 * y_rb + k[17] * t120 + s77 + k[27] * t124)
-                - 0.5_f64 * z_cbdot
-                    * (t112 * (k[16] * t30 + k[25] * t28) + k[28] + t107 - 2.0_f64 * z_rb
-                        + s76)
-                - 0.5_f64 * z_rbdot
-                    * (t112 * (k[17] * t30 + k[27] * t28) + k[29] + t106 + 2.0_f64 * z_rb
-                        + s78));
+        let s43 = t26 + t20;
+        let s44 = t28 + t20;
+        let s45 = t25 + t22;
+        let s46 = t27 + t22;
+        let t29 = t14 * t17 * t18 - t15 * t16;
+        let t30 = -(p.ys * t29);
+        let t31 = p.ys * t29;
+        let t32 = t14 * t15 * t17 + t18 * t16;
+        let t33 = theta_fb.cos();
+        let t34 = theta_rb.cos();
+        let s47 = y_cb + s31;
+        let s48 = z_cb + s32;
+        let s49 = p.lb * t21 * t18 + s30;
+        let s50 = t30 + s28;
+        let s51 = t30 + s29;
+        let s52 = t31 + s28;
+        let s53 = t31 + s29;
+        let s54 = s26 - p.ys * t32;
+        let s55 = p.ys * t32 + s26;
+        let s56 = s27 - p.ys * t17 * t21;
+        let s57 = p.ys * t17 * t21 + s27;
+        let s58 = s34
+            - k[13]
+                * (phi_fb.sin() * psi_fb.sin() * t33 - theta_fb.sin() * psi_fb.cos());
+        let s59 = s33 - phi_fb.cos() * t33 * k[13];
+        let s60 = s30 - p.lb * t21 * t18;
+        let s61 = s36
+            - k[13]
+                * (phi_rb.sin() * psi_rb.sin() * t34 - theta_rb.sin() * psi_rb.cos());
+        let s62 = s35 - phi_rb.cos() * t34 * k[13];
+        let t35 = phi_fb.sin();
+        let t36 = theta_fb.sin();
+        let t37 = psi_fb.cos();
+        let t38 = psi_fb.sin();
+        let t39 = t35 * t36 * t37 - t38 * t33;
+        let t40 = p.ys * t39;
+        let t41 = t40 + s38 + s50;
+        let t42 = psi_cbdot - theta_cbdot * t14;
+        let t43 = -(p.ys * t32);
+        let t44 = t43 + s43;
+        let t45 = psi_fbdot - theta_fbdot * t35;
+        let t46 = t35 * t38 * t36 + t37 * t33;
+        let t47 = -(p.ys * t46);
+        let t48 = t35 * t38 * t33 - t36 * t37;
+        let t49 = k[13] * t48;
+        let t50 = t47 + t49;
+        let t51 = -(p.ys * t17 * t21);
+        let t52 = t51 + s45;
+        let t53 = phi_cbdot * t18 + theta_cbdot * t15 * t21;
+        let t54 = phi_fb.cos();
+        let t55 = -(p.ys * t36 * t54);
+        let t56 = t54 * t33 * k[13];
+        let t57 = t55 + t56;
+        let t58 = phi_fbdot * t37 + theta_fbdot * t38 * t54;
+        let t59 = t45 * t50 - t42 * t44 + t52 * t53 - t57 * t58;
+        let t60 = p.ys * t46;
+        let t61 = t60 + s54 + s58;
+        let t62 = -(p.ys * t39);
+        let t63 = t35 * t37 * t33 + t38 * t36;
+        let t64 = k[13] * t63;
+        let t65 = t62 + t64;
+        let t66 = theta_cbdot * t21 * t18 - phi_cbdot * t15;
+        let t67 = theta_fbdot * t54 * t37 - phi_fbdot * t38;
+        let t68 = s39 + s50 * t42 - t45 * t65 - t66 * t52 + t67 * t57;
+        let t69 = p.ys * t36 * t54;
+        let t70 = k[18] + t69 + s56 + s59;
+        let t71 = s41 - s50 * t53 + t66 * t44 - t67 * t50 + t65 * t58;
+        let t72 = t62 + s38 + s52;
+        let t73 = p.ys * t32;
+        let t74 = t73 + s43;
+        let t75 = t60 + t49;
+        let t76 = p.ys * t17 * t21;
+        let t77 = t76 + s45;
+        let t78 = t69 + t56;
+        let t79 = t45 * t75 - t42 * t74 + t53 * t77 - t58 * t78;
+        let t80 = t47 + s55 + s58;
+        let t81 = t40 + t64;
+        let t82 = s39 + s52 * t42 - t45 * t81 - t66 * t77 + t67 * t78;
+        let t83 = k[18] + t55 + s57 + s59;
+        let t84 = s41 - s52 * t53 + t66 * t74 - t67 * t75 + t58 * t81;
+        let t85 = t54 * (p.yd * t36 - t33 * k[19]) + k[18] + s33 + s48;
+        let t86 = k[14] + p.yd * t39 + s49 - k[19] * t63;
+        let t87 = p.yd * t46 + s34 + s47 - k[19] * t48;
+        let t88 = t85.powi(2) + t86.powi(2) + t87.powi(2);
+        let t89 = t25 + s32;
+        let t90 = 1.0_f64 / t88.sqrt();
+        let t91 = k[19] * t63 - p.yd * t39;
+        let t92 = t54 * (t33 * k[19] - p.yd * t36);
+        let t93 = t26 + s31;
+        let t94 = k[19] * t48 - p.yd * t46;
+        let t95 = t90
+            * (t87
+                * ((y_fbdot + t45 * t91 - t67 * t92) - (y_cbdot + s49 * t42 - t89 * t66))
+                + t85
+                    * ((z_fbdot + t67 * t94 - t91 * t58)
+                        - (z_cbdot - s49 * t53 + t66 * t93))
+                + t86 * ((t92 * t58 - t45 * t94) - (t89 * t53 - t42 * t93)));
+        let t96 = phi_rb.sin();
+        let t97 = theta_rb.sin();
+        let t98 = psi_rb.cos();
+        let t99 = psi_rb.sin();
+        let t100 = t96 * t97 * t98 - t99 * t34;
+        let t101 = p.ys * t100;
+        let t102 = t101 + s37 + s51;
+        let t103 = t43 + s44;
+        let t104 = psi_rbdot - theta_rbdot * t96;
+        let t105 = t96 * t99 * t97 + t98 * t34;
+        let t106 = -(p.ys * t105);
+        let t107 = t96 * t99 * t34 - t97 * t98;
+        let t108 = k[13] * t107;
+        let t109 = t106 + t108;
+        let t110 = t51 + s46;
+        let t111 = phi_rb.cos();
+        let t112 = -(p.ys * t97 * t111);
+        let t113 = t111 * t34 * k[13];
+        let t114 = t112 + t113;
+        let t115 = phi_rbdot * t98 + theta_rbdot * t99 * t111;
+        let t116 = t104 * t109 - t42 * t103 + t110 * t53 - t114 * t115;
+        let t117 = p.ys * t105;
+        let t118 = t117 + s54 + s61;
+        let t119 = -(p.ys * t100);
+        let t120 = t96 * t98 * t34 + t99 * t97;
+        let t121 = k[13] * t120;
+        let t122 = t119 + t121;
+        let t123 = theta_rbdot * t111 * t98 - phi_rbdot * t99;
+        let t124 = s40 + s51 * t42 - t104 * t122 - t66 * t110 + t123 * t114;
+        let t125 = p.ys * t97 * t111;
+        let t126 = k[18] + t125 + s56 + s62;
+        let t127 = s42 - s51 * t53 + t66 * t103 - t123 * t109 + t122 * t115;
+        let t128 = t119 + s37 + s53;
+        let t129 = t73 + s44;
+        let t130 = t117 + t108;
+        let t131 = t76 + s46;
+        let t132 = t125 + t113;
+        let t133 = t104 * t130 - t42 * t129 + t53 * t131 - t115 * t132;
+        let t134 = t106 + s55 + s61;
+        let t135 = t101 + t121;
+        let t136 = s40 + s53 * t42 - t104 * t135 - t66 * t131 + t123 * t132;
+        let t137 = k[18] + t112 + s57 + s62;
+        let t138 = s42 - s53 * t53 + t66 * t129 - t123 * t130 + t115 * t135;
+        let t139 = p.lb + p.yd * t100 + s60 - k[19] * t120;
+        let t140 = t111 * (p.yd * t97 - t34 * k[19]) + k[18] + s35 + s48;
+        let t141 = p.yd * t105 + s36 + s47 - k[19] * t107;
+        let t142 = t139.powi(2) + t140.powi(2) + t141.powi(2);
+        let t143 = t28 + s31;
+        let t144 = t27 + s32;
+        let t145 = 1.0_f64 / t142.sqrt();
+        let t146 = k[19] * t107 - p.yd * t105;
+        let t147 = t111 * (t34 * k[19] - p.yd * t97);
+        let t148 = k[19] * t120 - p.yd * t100;
+        let t149 = t145
+            * (t139 * ((t147 * t115 - t104 * t146) - (t144 * t53 - t42 * t143))
+                + t141
+                    * ((y_rbdot + t104 * t148 - t123 * t147)
+                        - (y_cbdot + s60 * t42 - t66 * t144))
+                + t140
+                    * ((z_rbdot + t123 * t146 - t148 * t115)
+                        - (z_cbdot - s60 * t53 + t143 * t66)));
         [
             ::runtime::ElementOutput {
-                deflection: t50,
-                rate: t64,
-                force: -(p.csx * t64 + p.ksx * t50),
+                deflection: t41,
+                rate: t59,
+                force: -(p.csx * t59 + p.ksx * t41),
             },
             ::runtime::ElementOutput {
-                deflection: t66,
-                rate: t74,
-                force: -(p.csy * t74 + p.ksy * t66),
+                deflection: t61,
+                rate: t68,
+                force: -(p.csy * t68 + p.ksy * t61),
             },
             ::runtime::ElementOutput {
-                deflection: t75,
-                rate: t81,
-                force: -(k[33] + p.csz * t81 + p.ksz * t75),
+                deflection: t70,
+                rate: t71,
+                force: -(k[22] + p.csz * t71 + p.ksz * t70),
+            },
+            ::runtime::ElementOutput {
+                deflection: t72,
+                rate: t79,
+                force: -(p.csx * t79 + p.ksx * t72),
+            },
+            ::runtime::ElementOutput {
+                deflection: t80,
+                rate: t82,
+                force: -(p.csy * t82 + p.ksy * t80),
             },
             ::runtime::ElementOutput {
                 deflection: t83,
-                rate: t87,
-                force: -(p.csx * t87 + p.ksx * t83),
+                rate: t84,
+                force: -(k[22] + p.csz * t84 + p.ksz * t83),
             },
             ::runtime::ElementOutput {
-                deflection: t88,
-                rate: t91,
-                force: -(p.csy * t91 + p.ksy * t88),
-            },
-            ::runtime::ElementOutput {
-                deflection: t92,
+                deflection: k[27] - t88.sqrt(),
                 rate: t95,
-                force: -(k[33] + p.csz * t95 + p.ksz * t92),
+                force: p.cd * t95,
             },
             ::runtime::ElementOutput {
-                deflection: k[38] - t99.sqrt(),
-                rate: t108,
-                force: p.cd * t108,
+                deflection: t102,
+                rate: t116,
+                force: -(p.csx * t116 + p.ksx * t102),
             },
             ::runtime::ElementOutput {
-                deflection: t111,
-                rate: t119,
-                force: -(p.csx * t119 + p.ksx * t111),
+                deflection: t118,
+                rate: t124,
+                force: -(p.csy * t124 + p.ksy * t118),
             },
             ::runtime::ElementOutput {
-                deflection: t121,
-                rate: t126,
-                force: -(p.csy * t126 + p.ksy * t121),
+                deflection: t126,
+                rate: t127,
+                force: -(k[22] + p.csz * t127 + p.ksz * t126),
             },
             ::runtime::ElementOutput {
-                deflection: t127,
-                rate: t130,
-                force: -(k[33] + p.csz * t130 + p.ksz * t127),
-            },
-            ::runtime::ElementOutput {
-                deflection: t132,
+                deflection: t128,
                 rate: t133,
-                force: -(p.csx * t133 + p.ksx * t132),
+                force: -(p.csx * t133 + p.ksx * t128),
             },
             ::runtime::ElementOutput {
                 deflection: t134,
-                rate: t135,
-                force: -(p.csy * t135 + p.ksy * t134),
+                rate: t136,
+                force: -(p.csy * t136 + p.ksy * t134),
             },
             ::runtime::ElementOutput {
-                deflection: t136,
-                rate: t137,
-                force: -(k[33] + p.csz * t137 + p.ksz * t136),
+                deflection: t137,
+                rate: t138,
+                force: -(k[22] + p.csz * t138 + p.ksz * t137),
             },
             ::runtime::ElementOutput {
-                deflection: k[38] - t141.sqrt(),
-                rate: t143,
-                force: p.cd * t143,
+                deflection: k[27] - t142.sqrt(),
+                rate: t149,
+                force: p.cd * t149,
             },
         ]
     }
@@ -8305,7 +7800,7 @@ impl ::runtime::Model for Model3 {
 pub struct Model4 {
     params: Params,
     derived: Derived,
-    constants: [f64; 41],
+    constants: [f64; 30],
 }
 #[allow(dead_code)]
 impl Model4 {
@@ -8324,8 +7819,6 @@ impl Model4 {
         let t1 = 1.0_f64 / p.c2q;
         let t2 = 1.0_f64 / p.c2r;
         let t3 = 1.0_f64 / p.Vx.abs();
-        let t4 = p.zd - p.hc;
-        let t5 = p.zd - p.hb;
         let constants = [
             finite("constant 0 of model 4", -p.Hq - p.hb)?,
             finite("constant 1 of model 4", p.Hq + p.hb)?,
@@ -8341,33 +7834,22 @@ impl Model4 {
             finite("constant 11 of model 4", 2.0_f64 * p.c1r * t2)?,
             finite("constant 12 of model 4", t3)?,
             finite("constant 13 of model 4", p.zs - p.hc)?,
-            finite("constant 14 of model 4", t4)?,
+            finite("constant 14 of model 4", p.zd - p.hc)?,
             finite("constant 15 of model 4", p.zs - p.hb)?,
             finite("constant 16 of model 4", -p.lb)?,
-            finite("constant 17 of model 4", t5)?,
-            finite("constant 18 of model 4", 2.0_f64 * p.yd)?,
-            finite("constant 19 of model 4", -(2.0_f64 * p.yd))?,
-            finite("constant 20 of model 4", 2.0_f64 * t4)?,
-            finite("constant 21 of model 4", -(2.0_f64 * t4))?,
-            finite("constant 22 of model 4", -(2.0_f64 * p.c1p * t0 * t3))?,
-            finite("constant 23 of model 4", -(2.0_f64 * p.c1q * t1 * t3))?,
-            finite("constant 24 of model 4", -(2.0_f64 * p.c1r * t2 * t3))?,
-            finite("constant 25 of model 4", p.hc - p.hb)?,
-            finite("constant 26 of model 4", -(2.0_f64 * p.lb))?,
-            finite("constant 27 of model 4", -(2.0_f64 * t5))?,
-            finite("constant 28 of model 4", 2.0_f64 * p.lb)?,
-            finite("constant 29 of model 4", 2.0_f64 * t5)?,
-            finite("constant 30 of model 4", 2.0_f64 * p.hc - 2.0_f64 * p.hb)?,
-            finite("constant 31 of model 4", 2.0_f64 * p.hb - 2.0_f64 * p.hc)?,
-            finite("constant 32 of model 4", 0.5_f64 * p.cd)?,
-            finite("constant 33 of model 4", 1.0_f64 / p.Mc)?,
-            finite("constant 34 of model 4", 4.0_f64 * d.F0_s - p.Mc * p.g)?,
-            finite("constant 35 of model 4", -d.F0_s)?,
-            finite("constant 36 of model 4", p.Icx.powi(2))?,
-            finite("constant 37 of model 4", 1.0_f64 / p.Mb)?,
-            finite("constant 38 of model 4", -2.0_f64 * d.F0_s - p.Mb * p.g)?,
-            finite("constant 39 of model 4", p.Ibx.powi(2))?,
-            finite("constant 40 of model 4", (4.0_f64 * p.yd.powi(2)).sqrt())?,
+            finite("constant 17 of model 4", -(2.0_f64 * p.c1p * t0 * t3))?,
+            finite("constant 18 of model 4", -(2.0_f64 * p.c1q * t1 * t3))?,
+            finite("constant 19 of model 4", -(2.0_f64 * p.c1r * t2 * t3))?,
+            finite("constant 20 of model 4", p.hc - p.hb)?,
+            finite("constant 21 of model 4", p.zd - p.hb)?,
+            finite("constant 22 of model 4", 1.0_f64 / p.Mc)?,
+            finite("constant 23 of model 4", 4.0_f64 * d.F0_s - p.Mc * p.g)?,
+            finite("constant 24 of model 4", -d.F0_s)?,
+            finite("constant 25 of model 4", p.Icx.powi(2))?,
+            finite("constant 26 of model 4", 1.0_f64 / p.Mb)?,
+            finite("constant 27 of model 4", -2.0_f64 * d.F0_s - p.Mb * p.g)?,
+            finite("constant 28 of model 4", p.Ibx.powi(2))?,
+            finite("constant 29 of model 4", (4.0_f64 * p.yd.powi(2)).sqrt())?,
         ];
         Ok(Model4 {
             params,
@@ -8415,28 +7897,28 @@ impl Model4 {
         let s13 = -p.b * theta_rbdot - z_rbdot;
         let s14 = -theta_rb * k[1] - y_rb;
         let s15 = theta_rbdot * k[0] - y_rbdot;
-        let t6 = -(p.a * phi_fb);
-        let t7 = -(p.a * phi_fbdot);
-        let t8 = -(p.ag * psi_fb);
-        let t9 = -(p.ag * psi_fbdot);
-        let t10 = -(p.a * phi_rb);
-        let t11 = -(p.a * phi_rbdot);
-        let t12 = -(p.ag * psi_rb);
-        let t13 = -(p.ag * psi_rbdot);
+        let t4 = -(p.a * phi_fb);
+        let t5 = -(p.a * phi_fbdot);
+        let t6 = -(p.ag * psi_fb);
+        let t7 = -(p.ag * psi_fbdot);
+        let t8 = -(p.a * phi_rb);
+        let t9 = -(p.a * phi_rbdot);
+        let t10 = -(p.ag * psi_rb);
+        let t11 = -(p.ag * psi_rbdot);
         let dS_pf1 = p.a * phi_fb + w_pf1 + s5;
         let dSdot_pf1 = p.a * phi_fbdot + wdot_pf1 + s6;
         let dS_pf2 = p.a * phi_fb + w_pf2 + s4;
         let dSdot_pf2 = p.a * phi_fbdot + wdot_pf2 + s7;
-        let dS_pf3 = t6 + w_pf3 + s5;
-        let dSdot_pf3 = t7 + wdot_pf3 + s6;
-        let dS_pf4 = t6 + w_pf4 + s4;
-        let dSdot_pf4 = t7 + wdot_pf4 + s7;
+        let dS_pf3 = t4 + w_pf3 + s5;
+        let dSdot_pf3 = t5 + wdot_pf3 + s6;
+        let dS_pf4 = t4 + w_pf4 + s4;
+        let dSdot_pf4 = t5 + wdot_pf4 + s7;
         let dS_qf1 = p.ag * psi_fb + w_qf1 + s0;
         let dSdot_qf1 = p.ag * psi_fbdot + wdot_qf1 + s1;
-        let dS_qf2 = t8 + w_qf2 + s8;
-        let dSdot_qf2 = t9 + wdot_qf2 + s9;
-        let dS_qf3 = t8 + w_qf3 + s0;
-        let dSdot_qf3 = t9 + wdot_qf3 + s1;
+        let dS_qf2 = t6 + w_qf2 + s8;
+        let dSdot_qf2 = t7 + wdot_qf2 + s9;
+        let dS_qf3 = t6 + w_qf3 + s0;
+        let dSdot_qf3 = t7 + wdot_qf3 + s1;
         let dS_qf4 = p.ag * psi_fb + w_qf4 + s8;
         let dSdot_qf4 = p.ag * psi_fbdot + wdot_qf4 + s9;
         let dS_rf1 = w_rf1 - theta_fb * k[2] + y_fb;
@@ -8447,720 +7929,618 @@ impl Model4 {
         let dSdot_pb1 = p.a * phi_rbdot + wdot_pb1 + s12;
         let dS_pb2 = p.a * phi_rb + w_pb2 + s10;
         let dSdot_pb2 = p.a * phi_rbdot + wdot_pb2 + s13;
-        let dS_pb3 = t10 + w_pb3 + s11;
-        let dSdot_pb3 = t11 + wdot_pb3 + s12;
-        let dS_pb4 = t10 + w_pb4 + s10;
-        let dSdot_pb4 = t11 + wdot_pb4 + s13;
+        let dS_pb3 = t8 + w_pb3 + s11;
+        let dSdot_pb3 = t9 + wdot_pb3 + s12;
+        let dS_pb4 = t8 + w_pb4 + s10;
+        let dSdot_pb4 = t9 + wdot_pb4 + s13;
         let dS_qb1 = p.ag * psi_rb + w_qb1 + s2;
         let dSdot_qb1 = p.ag * psi_rbdot + wdot_qb1 + s3;
-        let dS_qb2 = t12 + w_qb2 + s14;
-        let dSdot_qb2 = t13 + wdot_qb2 + s15;
-        let dS_qb3 = t12 + w_qb3 + s2;
-        let dSdot_qb3 = t13 + wdot_qb3 + s3;
+        let dS_qb2 = t10 + w_qb2 + s14;
+        let dSdot_qb2 = t11 + wdot_qb2 + s15;
+        let dS_qb3 = t10 + w_qb3 + s2;
+        let dSdot_qb3 = t11 + wdot_qb3 + s3;
         let dS_qb4 = p.ag * psi_rb + w_qb4 + s14;
         let dSdot_qb4 = p.ag * psi_rbdot + wdot_qb4 + s15;
         let dS_rb1 = w_rb1 - theta_rb * k[2] + y_rb;
         let dSdot_rb1 = theta_rbdot * k[3] + wdot_rb1 + y_rbdot;
         let dS_rb2 = w_rb2 - theta_rb * k[3] - y_rb;
         let dSdot_rb2 = theta_rbdot * k[2] + wdot_rb2 - y_rbdot;
-        let t14 = phi_fb.sin();
-        let t15 = phi_fb.cos();
-        let t16 = t15.powi(2);
-        let t17 = psi_fb.cos();
-        let t18 = t16 * t17.powi(2);
-        let t19 = 1.0_f64 / (t14.powi(2) + t18).sqrt();
-        let t20 = phi_rb.sin();
-        let t21 = phi_rb.cos();
-        let t22 = t21.powi(2);
-        let t23 = psi_rb.cos();
-        let t24 = t22 * t23.powi(2);
-        let t25 = 1.0_f64 / (t20.powi(2) + t24).sqrt();
-        let t26 = psi_fb.sin();
-        let t27 = 1.0_f64 / (t26.powi(2) * t16 + t18).sqrt();
-        let t28 = psi_rb.sin();
-        let t29 = 1.0_f64 / (t28.powi(2) * t22 + t24).sqrt();
-        let t30 = k[4] - z_fb;
-        let t31 = theta_fbdot * t15 * t17 - phi_fbdot * t26;
-        let t32 = k[4] - z_rb;
-        let t33 = theta_rbdot * t21 * t23 - phi_rbdot * t28;
-        let t34 = psi_fbdot - theta_fbdot * t14;
-        let t35 = k[5] - y_fb;
-        let t36 = p.B - y_fb;
-        let t37 = psi_rbdot - theta_rbdot * t20;
-        let t38 = k[5] - y_rb;
-        let t39 = p.B - y_rb;
-        let t40 = theta_fb.cos();
-        let t41 = theta_fb.sin();
-        let t42 = t14 * t17 * t40 + t26 * t41;
-        let t43 = -(p.hb * t42);
-        let t44 = -(p.hb * (t14 * t26 * t40 - t41 * t17));
-        let t45 = k[0] * t42;
-        let t46 = t15 * t40 * k[0];
-        let t47 = theta_rb.cos();
-        let t48 = theta_rb.sin();
-        let t49 = t20 * t23 * t47 + t28 * t48;
-        let t50 = -(p.hb * t49);
-        let t51 = -(p.hb * (t20 * t28 * t47 - t48 * t23));
-        let t52 = k[0] * t49;
-        let t53 = t21 * t47 * k[0];
-        let s16 = t19 * (p.Vx * t14 + z_fbdot * t15 * t17);
-        let s17 = t25 * (p.Vx * t20 + z_rbdot * t21 * t23);
-        let s18 = t15 * (t27 * (y_fbdot * t17 - p.Vx * t26));
-        let s19 = t21 * (t29 * (y_rbdot * t23 - p.Vx * t28));
-        let s20 = t15
+        let t12 = phi_fb.sin();
+        let t13 = phi_fb.cos();
+        let t14 = t13.powi(2);
+        let t15 = psi_fb.cos();
+        let t16 = t14 * t15.powi(2);
+        let t17 = 1.0_f64 / (t12.powi(2) + t16).sqrt();
+        let t18 = phi_rb.sin();
+        let t19 = phi_rb.cos();
+        let t20 = t19.powi(2);
+        let t21 = psi_rb.cos();
+        let t22 = t20 * t21.powi(2);
+        let t23 = 1.0_f64 / (t18.powi(2) + t22).sqrt();
+        let t24 = psi_fb.sin();
+        let t25 = 1.0_f64 / (t24.powi(2) * t14 + t16).sqrt();
+        let t26 = psi_rb.sin();
+        let t27 = 1.0_f64 / (t26.powi(2) * t20 + t22).sqrt();
+        let t28 = k[4] - z_fb;
+        let t29 = theta_fbdot * t13 * t15 - phi_fbdot * t24;
+        let t30 = k[4] - z_rb;
+        let t31 = theta_rbdot * t19 * t21 - phi_rbdot * t26;
+        let t32 = psi_fbdot - theta_fbdot * t12;
+        let t33 = k[5] - y_fb;
+        let t34 = p.B - y_fb;
+        let t35 = psi_rbdot - theta_rbdot * t18;
+        let t36 = k[5] - y_rb;
+        let t37 = p.B - y_rb;
+        let t38 = theta_fb.cos();
+        let t39 = theta_fb.sin();
+        let t40 = t12 * t15 * t38 + t24 * t39;
+        let t41 = -(p.hb * t40);
+        let t42 = -(p.hb * (t12 * t24 * t38 - t39 * t15));
+        let t43 = k[0] * t40;
+        let t44 = t13 * t38 * k[0];
+        let t45 = theta_rb.cos();
+        let t46 = theta_rb.sin();
+        let t47 = t18 * t21 * t45 + t26 * t46;
+        let t48 = -(p.hb * t47);
+        let t49 = -(p.hb * (t18 * t26 * t45 - t46 * t21));
+        let t50 = k[0] * t47;
+        let t51 = t19 * t45 * k[0];
+        let s16 = t17 * (p.Vx * t12 + z_fbdot * t13 * t15);
+        let s17 = t23 * (p.Vx * t18 + z_rbdot * t19 * t21);
+        let s18 = t13 * (t25 * (y_fbdot * t15 - p.Vx * t24));
+        let s19 = t19 * (t27 * (y_rbdot * t21 - p.Vx * t26));
+        let s20 = t13
+            * (t28
+                * (t25
+                    * (-t24 * (phi_fbdot * t15 + theta_fbdot * t24 * t13) - t15 * t29)));
+        let s21 = t19
             * (t30
                 * (t27
-                    * (-t26 * (phi_fbdot * t17 + theta_fbdot * t26 * t15) - t17 * t31)));
-        let s21 = t21
-            * (t32
-                * (t29
-                    * (-t28 * (phi_rbdot * t23 + theta_rbdot * t28 * t21) - t23 * t33)));
-        let s22 = t19 * (t35 * (t15 * t17 * t31 - t14 * t34));
-        let s23 = t36 * (t19 * (t15 * t17 * t31 - t14 * t34));
-        let s24 = t25 * (t38 * (t21 * t23 * t33 - t20 * t37));
-        let s25 = t39 * (t25 * (t21 * t23 * t33 - t20 * t37));
-        let s26 = p.a * t15 * t17 + t43;
-        let s27 = t43 - p.a * t15 * t17;
-        let s28 = p.a * t26 * t15 + t44;
-        let s29 = t44 - p.a * t26 * t15;
-        let s30 = p.ag * t15 * t17 + t45;
-        let s31 = t45 - p.ag * t15 * t17;
-        let s32 = t46 - p.ag * t14;
-        let s33 = p.ag * t14 + t46;
-        let s34 = p.a * t21 * t23 + t50;
-        let s35 = t50 - p.a * t21 * t23;
-        let s36 = p.a * t28 * t21 + t51;
-        let s37 = t51 - p.a * t28 * t21;
-        let s38 = p.ag * t21 * t23 + t52;
-        let s39 = t52 - p.ag * t21 * t23;
-        let s40 = t53 - p.ag * t20;
-        let s41 = p.ag * t20 + t53;
+                    * (-t26 * (phi_rbdot * t21 + theta_rbdot * t26 * t19) - t21 * t31)));
+        let s22 = t17 * (t33 * (t13 * t15 * t29 - t12 * t32));
+        let s23 = t34 * (t17 * (t13 * t15 * t29 - t12 * t32));
+        let s24 = t23 * (t36 * (t19 * t21 * t31 - t18 * t35));
+        let s25 = t37 * (t23 * (t19 * t21 * t31 - t18 * t35));
+        let s26 = p.a * t13 * t15 + t41;
+        let s27 = t41 - p.a * t13 * t15;
+        let s28 = p.a * t24 * t13 + t42;
+        let s29 = t42 - p.a * t24 * t13;
+        let s30 = p.ag * t13 * t15 + t43;
+        let s31 = t43 - p.ag * t13 * t15;
+        let s32 = t44 - p.ag * t12;
+        let s33 = p.ag * t12 + t44;
+        let s34 = p.a * t19 * t21 + t48;
+        let s35 = t48 - p.a * t19 * t21;
+        let s36 = p.a * t26 * t19 + t49;
+        let s37 = t49 - p.a * t26 * t19;
+        let s38 = p.ag * t19 * t21 + t50;
+        let s39 = t50 - p.ag * t19 * t21;
+        let s40 = t51 - p.ag * t18;
+        let s41 = p.ag * t18 + t51;
         let s42 = s20 + s18;
         let s43 = s21 + s19;
         let s44 = s16 + s22;
         let s45 = s16 + s23;
         let s46 = s17 + s24;
         let s47 = s17 + s25;
-        let t54 = t14 * t26 * t41 + t17 * t40;
+        let t52 = t12 * t24 * t39 + t15 * t38;
+        let t53 = -(p.b * t52);
+        let t54 = t12 * t39 * t15 - t24 * t38;
         let t55 = -(p.b * t54);
-        let t56 = t14 * t41 * t17 - t26 * t40;
-        let t57 = -(p.b * t56);
-        let t58 = p.b * t54;
-        let t59 = p.b * t56;
-        let t60 = phi_fbdot * t17 + theta_fbdot * t26 * t15;
-        let t61 = -(p.B * t41 * t15);
-        let t62 = -(p.B * t56);
-        let t63 = p.B * t41 * t15;
-        let t64 = p.B * t56;
-        let t65 = t15 * t40 * k[2];
-        let t66 = k[2] * t42;
-        let t67 = t20 * t28 * t48 + t23 * t47;
+        let t56 = p.b * t52;
+        let t57 = p.b * t54;
+        let t58 = phi_fbdot * t15 + theta_fbdot * t24 * t13;
+        let t59 = -(p.B * t39 * t13);
+        let t60 = -(p.B * t54);
+        let t61 = p.B * t39 * t13;
+        let t62 = p.B * t54;
+        let t63 = t13 * t38 * k[2];
+        let t64 = k[2] * t40;
+        let t65 = t18 * t26 * t46 + t21 * t45;
+        let t66 = -(p.b * t65);
+        let t67 = t18 * t46 * t21 - t26 * t45;
         let t68 = -(p.b * t67);
-        let t69 = t20 * t48 * t23 - t28 * t47;
-        let t70 = -(p.b * t69);
-        let t71 = p.b * t67;
-        let t72 = p.b * t69;
-        let t73 = phi_rbdot * t23 + theta_rbdot * t28 * t21;
-        let t74 = -(p.B * t48 * t21);
-        let t75 = -(p.B * t69);
-        let t76 = p.B * t48 * t21;
-        let t77 = p.B * t69;
-        let t78 = t21 * t47 * k[2];
-        let t79 = k[2] * t49;
+        let t69 = p.b * t65;
+        let t70 = p.b * t67;
+        let t71 = phi_rbdot * t21 + theta_rbdot * t26 * t19;
+        let t72 = -(p.B * t46 * t19);
+        let t73 = -(p.B * t67);
+        let t74 = p.B * t46 * t19;
+        let t75 = p.B * t67;
+        let t76 = t19 * t45 * k[2];
+        let t77 = k[2] * t47;
         let F_r_pf1 = d.F0_p + p.cp * dSdot_pf1 + dS_pf1 * p.kp;
         let V_s_pf1 = s42
-            + t34 * (t15 * (t27 * (t26 * (t55 + s28) + t17 * (t57 + s26))));
+            + t32 * (t13 * (t25 * (t24 * (t53 + s28) + t15 * (t55 + s26))));
         let F_r_pf2 = d.F0_p + p.cp * dSdot_pf2 + dS_pf2 * p.kp;
         let V_s_pf2 = s42
-            + t34 * (t15 * (t27 * (t26 * (t58 + s28) + t17 * (t59 + s26))));
+            + t32 * (t13 * (t25 * (t24 * (t56 + s28) + t15 * (t57 + s26))));
         let F_r_pf3 = d.F0_p + p.cp * dSdot_pf3 + dS_pf3 * p.kp;
         let V_s_pf3 = s42
-            + t34 * (t15 * (t27 * (t26 * (t55 + s29) + t17 * (t57 + s27))));
+            + t32 * (t13 * (t25 * (t24 * (t53 + s29) + t15 * (t55 + s27))));
         let F_r_pf4 = d.F0_p + p.cp * dSdot_pf4 + dS_pf4 * p.kp;
         let V_s_pf4 = s42
-            + t34 * (t15 * (t27 * (t26 * (t58 + s29) + t17 * (t59 + s27))));
+            + t32 * (t13 * (t25 * (t24 * (t56 + s29) + t15 * (t57 + s27))));
         let F_r_qf1 = d.F0_q + p.cq * dSdot_qf1 + dS_qf1 * p.kq;
-        let V_s_qf1 = s44 + t60 * (t19 * (t14 * (t61 + s32) - t15 * t17 * (t62 + s30)));
+        let V_s_qf1 = s44 + t58 * (t17 * (t12 * (t59 + s32) - t13 * t15 * (t60 + s30)));
         let F_r_qf2 = d.F0_q + p.cq * dSdot_qf2 + dS_qf2 * p.kq;
-        let V_s_qf2 = s45 + t60 * (t19 * (t14 * (t63 + s32) - t15 * t17 * (t64 + s30)));
+        let V_s_qf2 = s45 + t58 * (t17 * (t12 * (t61 + s32) - t13 * t15 * (t62 + s30)));
         let F_r_qf3 = d.F0_q + p.cq * dSdot_qf3 + dS_qf3 * p.kq;
-        let V_s_qf3 = s44 + t60 * (t19 * (t14 * (t61 + s33) - t15 * t17 * (t62 + s31)));
+        let V_s_qf3 = s44 + t58 * (t17 * (t12 * (t59 + s33) - t13 * t15 * (t60 + s31)));
         let F_r_qf4 = d.F0_q + p.cq * dSdot_qf4 + dS_qf4 * p.kq;
-        let V_s_qf4 = s45 + t60 * (t19 * (t14 * (t63 + s33) - t15 * t17 * (t64 + s31)));
+        let V_s_qf4 = s45 + t58 * (t17 * (t12 * (t61 + s33) - t13 * t15 * (t62 + s31)));
         let F_r_rf1 = d.F0_r + p.cr * dSdot_rf1 + dS_rf1 * p.kr;
-        let V_s_rf1 = s44 + t60 * (t19 * (t14 * (t61 + t65) - t15 * t17 * (t62 + t66)));
+        let V_s_rf1 = s44 + t58 * (t17 * (t12 * (t59 + t63) - t13 * t15 * (t60 + t64)));
         let F_r_rf2 = d.F0_r + p.cr * dSdot_rf2 + dS_rf2 * p.kr;
-        let V_s_rf2 = s45 + t60 * (t19 * (t14 * (t63 + t65) - t15 * t17 * (t64 + t66)));
+        let V_s_rf2 = s45 + t58 * (t17 * (t12 * (t61 + t63) - t13 * t15 * (t62 + t64)));
         let F_r_pb1 = d.F0_p + p.cp * dSdot_pb1 + dS_pb1 * p.kp;
         let V_s_pb1 = s43
-            + t37 * (t21 * (t29 * (t28 * (t68 + s36) + t23 * (t70 + s34))));
+            + t35 * (t19 * (t27 * (t26 * (t66 + s36) + t21 * (t68 + s34))));
         let F_r_pb2 = d.F0_p + p.cp * dSdot_pb2 + dS_pb2 * p.kp;
         let V_s_pb2 = s43
-            + t37 * (t21 * (t29 * (t28 * (t71 + s36) + t23 * (t72 + s34))));
+            + t35 * (t19 * (t27 * (t26 * (t69 + s36) + t21 * (t70 + s34))));
         let F_r_pb3 = d.F0_p + p.cp * dSdot_pb3 + dS_pb3 * p.kp;
         let V_s_pb3 = s43
-            + t37 * (t21 * (t29 * (t28 * (t68 + s37) + t23 * (t70 + s35))));
+            + t35 * (t19 * (t27 * (t26 * (t66 + s37) + t21 * (t68 + s35))));
         let F_r_pb4 = d.F0_p + p.cp * dSdot_pb4 + dS_pb4 * p.kp;
         let V_s_pb4 = s43
-            + t37 * (t21 * (t29 * (t28 * (t71 + s37) + t23 * (t72 + s35))));
+            + t35 * (t19 * (t27 * (t26 * (t69 + s37) + t21 * (t70 + s35))));
         let F_r_qb1 = d.F0_q + p.cq * dSdot_qb1 + dS_qb1 * p.kq;
-        let V_s_qb1 = s46 + t73 * (t25 * (t20 * (t74 + s40) - t21 * t23 * (t75 + s38)));
+        let V_s_qb1 = s46 + t71 * (t23 * (t18 * (t72 + s40) - t19 * t21 * (t73 + s38)));
         let F_r_qb2 = d.F0_q + p.cq * dSdot_qb2 + dS_qb2 * p.kq;
-        let V_s_qb2 = s47 + t73 * (t25 * (t20 * (t76 + s40) - t21 * t23 * (t77 + s38)));
+        let V_s_qb2 = s47 + t71 * (t23 * (t18 * (t74 + s40) - t19 * t21 * (t75 + s38)));
         let F_r_qb3 = d.F0_q + p.cq * dSdot_qb3 + dS_qb3 * p.kq;
-        let V_s_qb3 = s46 + t73 * (t25 * (t20 * (t74 + s41) - t21 * t23 * (t75 + s39)));
+        let V_s_qb3 = s46 + t71 * (t23 * (t18 * (t72 + s41) - t19 * t21 * (t73 + s39)));
         let F_r_qb4 = d.F0_q + p.cq * dSdot_qb4 + dS_qb4 * p.kq;
-        let V_s_qb4 = s47 + t73 * (t25 * (t20 * (t76 + s41) - t21 * t23 * (t77 + s39)));
+        let V_s_qb4 = s47 + t71 * (t23 * (t18 * (t74 + s41) - t19 * t21 * (t75 + s39)));
         let F_r_rb1 = d.F0_r + p.cr * dSdot_rb1 + dS_rb1 * p.kr;
-        let V_s_rb1 = s46 + t73 * (t25 * (t20 * (t74 + t78) - t21 * t23 * (t75 + t79)));
+        let V_s_rb1 = s46 + t71 * (t23 * (t18 * (t72 + t76) - t19 * t21 * (t73 + t77)));
         let F_r_rb2 = d.F0_r + p.cr * dSdot_rb2 + dS_rb2 * p.kr;
-        let V_s_rb2 = s47 + t73 * (t25 * (t20 * (t76 + t78) - t21 * t23 * (t77 + t79)));
-        let F_s_pf1 = k[22] * F_r_pf1 * V_s_pf1 / (1.0_f64 + F_r_pf1.powi(2) * k[6]);
-        let F_s_pf2 = k[22] * F_r_pf2 * V_s_pf2 / (1.0_f64 + F_r_pf2.powi(2) * k[6]);
-        let F_s_pf3 = k[22] * F_r_pf3 * V_s_pf3 / (1.0_f64 + F_r_pf3.powi(2) * k[6]);
-        let F_s_pf4 = k[22] * F_r_pf4 * V_s_pf4 / (1.0_f64 + F_r_pf4.powi(2) * k[6]);
-        let F_s_qf1 = k[23] * F_r_qf1 * V_s_qf1 / (1.0_f64 + F_r_qf1.powi(2) * k[8]);
-        let F_s_qf2 = k[23] * F_r_qf2 * V_s_qf2 / (1.0_f64 + F_r_qf2.powi(2) * k[8]);
-        let F_s_qf3 = k[23] * F_r_qf3 * V_s_qf3 / (1.0_f64 + F_r_qf3.powi(2) * k[8]);
-        let F_s_qf4 = k[23] * F_r_qf4 * V_s_qf4 / (1.0_f64 + F_r_qf4.powi(2) * k[8]);
-        let F_s_rf1 = k[24] * F_r_rf1 * V_s_rf1 / (1.0_f64 + F_r_rf1.powi(2) * k[10]);
-        let F_s_rf2 = k[24] * F_r_rf2 * V_s_rf2 / (1.0_f64 + F_r_rf2.powi(2) * k[10]);
-        let F_s_pb1 = k[22] * F_r_pb1 * V_s_pb1 / (1.0_f64 + F_r_pb1.powi(2) * k[6]);
-        let F_s_pb2 = k[22] * F_r_pb2 * V_s_pb2 / (1.0_f64 + F_r_pb2.powi(2) * k[6]);
-        let F_s_pb3 = k[22] * F_r_pb3 * V_s_pb3 / (1.0_f64 + F_r_pb3.powi(2) * k[6]);
-        let F_s_pb4 = k[22] * F_r_pb4 * V_s_pb4 / (1.0_f64 + F_r_pb4.powi(2) * k[6]);
-        let F_s_qb1 = k[23] * F_r_qb1 * V_s_qb1 / (1.0_f64 + F_r_qb1.powi(2) * k[8]);
-        let F_s_qb2 = k[23] * F_r_qb2 * V_s_qb2 / (1.0_f64 + F_r_qb2.powi(2) * k[8]);
-        let F_s_qb3 = k[23] * F_r_qb3 * V_s_qb3 / (1.0_f64 + F_r_qb3.powi(2) * k[8]);
-        let F_s_qb4 = k[23] * F_r_qb4 * V_s_qb4 / (1.0_f64 + F_r_qb4.powi(2) * k[8]);
-        let F_s_rb1 = k[24] * F_r_rb1 * V_s_rb1 / (1.0_f64 + F_r_rb1.powi(2) * k[10]);
-        let F_s_rb2 = k[24] * F_r_rb2 * V_s_rb2 / (1.0_f64 + F_r_rb2.powi(2) * k[10]);
-        let t80 = phi_cb.sin();
-        let t81 = psi_cb.sin();
-        let t82 = theta_cb.cos();
-        let t83 = theta_cb.sin();
-        let t84 = psi_cb.cos();
+        let V_s_rb2 = s47 + t71 * (t23 * (t18 * (t74 + t76) - t19 * t21 * (t75 + t77)));
+        let F_s_pf1 = k[17] * F_r_pf1 * V_s_pf1 / (1.0_f64 + F_r_pf1.powi(2) * k[6]);
+        let F_s_pf2 = k[17] * F_r_pf2 * V_s_pf2 / (1.0_f64 + F_r_pf2.powi(2) * k[6]);
+        let F_s_pf3 = k[17] * F_r_pf3 * V_s_pf3 / (1.0_f64 + F_r_pf3.powi(2) * k[6]);
+        let F_s_pf4 = k[17] * F_r_pf4 * V_s_pf4 / (1.0_f64 + F_r_pf4.powi(2) * k[6]);
+        let F_s_qf1 = k[18] * F_r_qf1 * V_s_qf1 / (1.0_f64 + F_r_qf1.powi(2) * k[8]);
+        let F_s_qf2 = k[18] * F_r_qf2 * V_s_qf2 / (1.0_f64 + F_r_qf2.powi(2) * k[8]);
+        let F_s_qf3 = k[18] * F_r_qf3 * V_s_qf3 / (1.0_f64 + F_r_qf3.powi(2) * k[8]);
+        let F_s_qf4 = k[18] * F_r_qf4 * V_s_qf4 / (1.0_f64 + F_r_qf4.powi(2) * k[8]);
+        let F_s_rf1 = k[19] * F_r_rf1 * V_s_rf1 / (1.0_f64 + F_r_rf1.powi(2) * k[10]);
+        let F_s_rf2 = k[19] * F_r_rf2 * V_s_rf2 / (1.0_f64 + F_r_rf2.powi(2) * k[10]);
+        let F_s_pb1 = k[17] * F_r_pb1 * V_s_pb1 / (1.0_f64 + F_r_pb1.powi(2) * k[6]);
+        let F_s_pb2 = k[17] * F_r_pb2 * V_s_pb2 / (1.0_f64 + F_r_pb2.powi(2) * k[6]);
+        let F_s_pb3 = k[17] * F_r_pb3 * V_s_pb3 / (1.0_f64 + F_r_pb3.powi(2) * k[6]);
+        let F_s_pb4 = k[17] * F_r_pb4 * V_s_pb4 / (1.0_f64 + F_r_pb4.powi(2) * k[6]);
+        let F_s_qb1 = k[18] * F_r_qb1 * V_s_qb1 / (1.0_f64 + F_r_qb1.powi(2) * k[8]);
+        let F_s_qb2 = k[18] * F_r_qb2 * V_s_qb2 / (1.0_f64 + F_r_qb2.powi(2) * k[8]);
+        let F_s_qb3 = k[18] * F_r_qb3 * V_s_qb3 / (1.0_f64 + F_r_qb3.powi(2) * k[8]);
+        let F_s_qb4 = k[18] * F_r_qb4 * V_s_qb4 / (1.0_f64 + F_r_qb4.powi(2) * k[8]);
+        let F_s_rb1 = k[19] * F_r_rb1 * V_s_rb1 / (1.0_f64 + F_r_rb1.powi(2) * k[10]);
+        let F_s_rb2 = k[19] * F_r_rb2 * V_s_rb2 / (1.0_f64 + F_r_rb2.powi(2) * k[10]);
+        let t78 = phi_cb.sin();
+        let t79 = psi_cb.sin();
+        let t80 = theta_cb.cos();
+        let t81 = theta_cb.sin();
+        let t82 = psi_cb.cos();
+        let t83 = t78 * t79 * t80 - t81 * t82;
+        let t84 = k[13] * t83;
         let t85 = phi_cb.cos();
-        let t86 = t80 * t84 * t82 + t81 * t83;
-        let t87 = k[13] * t86;
-        let t88 = p.lb * t81 * t85;
-        let t89 = -(p.lb * t81 * t85);
-        let t90 = t80 * t81 * t83 + t84 * t82;
-        let t91 = t83 * t84 - t80 * t81 * t82;
-        let t92 = k[13] * t91;
-        let t93 = t85 * t84 * t82 * k[13];
-        let t94 = t81 * t85 * t82 * k[13];
-        let t95 = -(t80 * t82 * k[13]);
-        let s48 = y_cb + k[13] * (t80 * t81 * t82 - t83 * t84);
-        let s49 = z_cb + t85 * t82 * k[13];
-        let s50 = p.lb * t85 * t84 + t87;
-        let s51 = t87 - p.lb * t85 * t84;
-        let s52 = p.yd * (t80 * t83 * t84 - t81 * t82) + k[14] * t86;
-        let s53 = -p.lb * t80 - z_fb;
-        let s54 = t88 - y_fb;
-        let s55 = p.lb * t80 - z_rb;
-        let s56 = t89 - y_rb;
-        let s57 = p.lb - k[15] * t49;
-        let s58 = k[16] - k[15] * t42;
-        let s59 = y_cb + p.yd * t90;
-        let s60 = y_cbdot - y_fbdot;
-        let s61 = y_cbdot - y_rbdot;
-        let s62 = p.yd * t83 * t85 + z_cb;
+        let t86 = t85 * t80 * k[13];
+        let t87 = t78 * t82 * t80 + t79 * t81;
+        let t88 = k[13] * t87;
+        let t89 = -(p.lb * t78);
+        let t90 = p.lb * t79 * t85;
+        let t91 = p.lb * t78;
+        let t92 = -(p.lb * t79 * t85);
+        let s48 = y_cb + t84;
+        let s49 = z_cb + t86;
+        let s50 = p.lb * t85 * t82 + t88;
+        let s51 = t88 - p.lb * t85 * t82;
+        let s52 = p.yd * (t78 * t81 * t82 - t79 * t80) + k[14] * t87;
+        let s53 = p.yd * (t78 * t79 * t81 + t82 * t80) + k[14] * t83;
+        let s54 = t85 * (p.yd * t81 + t80 * k[14]);
+        let s55 = t89 - z_fb;
+        let s56 = t90 - y_fb;
+        let s57 = t91 - z_rb;
+        let s58 = t92 - y_rb;
+        let s59 = p.lb - k[15] * t47;
+        let s60 = k[16] - k[15] * t40;
+        let s61 = y_cbdot - y_fbdot;
+        let s62 = y_cbdot - y_rbdot;
         let s63 = z_cbdot - z_fbdot;
         let s64 = z_cbdot - z_rbdot;
-        let s65 = t88 + t92;
-        let s66 = t93 - p.lb * t80 * t84;
-        let s67 = p.lb * t80 * t84 + t93;
-        let s68 = t89 + t92;
-        let s69 = p.lb * t80 * t81 + t94;
-        let s70 = t94 - p.lb * t80 * t81;
-        let s71 = t95 - p.lb * t85;
-        let s72 = p.lb * t85 + t95;
-        let s73 = p.yd * t56 - k[17] * t42;
-        let s74 = 2.0_f64 * y_cb + k[18] * t90;
-        let s75 = k[18] * t83 * t85 + 2.0_f64 * z_cb;
-        let s76 = t80 * (-p.yd * t83 - t82 * k[14]);
-        let s77 = t85 * (t84 * (p.yd * t83 + t82 * k[14]));
-        let s78 = t81 * (t85 * (p.yd * t83 + t82 * k[14]));
-        let s79 = p.yd * (-t80 * t81 * t83 - t84 * t82) + k[14] * t91;
-        let s80 = k[19] * t90 - 2.0_f64 * y_cb;
-        let s81 = k[19] * t83 * t85 - 2.0_f64 * z_cb;
-        let s82 = p.yd * t69 - k[17] * t49;
-        let s83 = t14 * (t19 * (-F_s_qf1 * t35 - F_s_qf2 * t36));
-        let s84 = t14 * (t19 * (-F_s_qf3 * t35 - F_s_qf4 * t36));
-        let s85 = t14 * (t19 * (-F_s_rf1 * t35 - F_s_rf2 * t36));
-        let s86 = t20 * (t25 * (-F_s_qb1 * t38 - F_s_qb2 * t39));
-        let s87 = t20 * (t25 * (-F_s_qb3 * t38 - F_s_qb4 * t39));
-        let s88 = t20 * (t25 * (-F_s_rb1 * t38 - F_s_rb2 * t39));
-        let t96 = t80 * t83 * t84 - t81 * t82;
-        let t97 = -(p.ys * t96);
-        let t98 = p.ys * t96;
-        let t99 = t80 * t81 * t82 - t83 * t84;
-        let s89 = p.lb * t85 * t84 + s52;
-        let s90 = t97 + s50;
-        let s91 = t97 + s51;
-        let s92 = t98 + s50;
-        let s93 = t98 + s51;
-        let s94 = s48 - p.ys * t90;
-        let s95 = p.ys * t90 + s48;
-        let s96 = s49 - p.ys * t83 * t85;
-        let s97 = p.ys * t83 * t85 + s49;
-        let s98 = s54 - k[15] * (t14 * t26 * t40 - t41 * t17);
-        let s99 = s53 - t15 * t40 * k[15];
-        let s100 = s52 - p.lb * t85 * t84;
-        let s101 = s59 + k[14] * t99;
-        let s102 = s62 + t85 * t82 * k[14];
-        let s103 = s74 + k[20] * t99;
-        let s104 = s75 + k[20] * t85 * t82;
-        let s105 = s80 + k[21] * t99;
-        let s106 = s81 + k[21] * t85 * t82;
-        let s107 = s56 - k[15] * (t20 * t28 * t47 - t48 * t23);
-        let s108 = s55 - t21 * t47 * k[15];
-        let s109 = F_s_pf1 * (t15 * (t27 * (t26 * (t55 + s28) + t17 * (t57 + s26))))
-            + F_s_pf2 * (t15 * (t27 * (t26 * (t58 + s28) + t17 * (t59 + s26))));
-        let s110 = F_s_pf3 * (t15 * (t27 * (t26 * (t55 + s29) + t17 * (t57 + s27))))
-            + F_s_pf4 * (t15 * (t27 * (t26 * (t58 + s29) + t17 * (t59 + s27))));
-        let s111 = F_s_pb1 * (t21 * (t29 * (t28 * (t68 + s36) + t23 * (t70 + s34))))
-            + F_s_pb2 * (t21 * (t29 * (t28 * (t71 + s36) + t23 * (t72 + s34))));
-        let s112 = F_s_pb3 * (t21 * (t29 * (t28 * (t68 + s37) + t23 * (t70 + s35))))
-            + F_s_pb4 * (t21 * (t29 * (t28 * (t71 + s37) + t23 * (t72 + s35))));
-        let s113 = s83 + s84;
-        let s114 = s86 + s87;
-        let t100 = -(p.ys * t81 * t83 * t85);
-        let t101 = -(t26 * t15 * t40 * k[15]);
-        let t102 = -(k[15] * t42);
-        let t103 = k[13] * (-t80 * t81 * t83 - t84 * t82);
-        let t104 = theta_cbdot * (t103 - p.ys * t99);
-        let t105 = t14 * t26 * t40 - t41 * t17;
-        let t106 = -(k[15] * (-t14 * t26 * t41 - t17 * t40));
-        let t107 = p.ys * t80 * t83;
-        let t108 = t14 * t40 * k[15];
-        let t109 = -(t83 * t85 * k[13]);
-        let t110 = theta_cbdot * (t109 - p.ys * t85 * t82);
-        let t111 = t41 * t15 * k[15];
-        let t112 = p.ys * t81 * t83 * t85;
-        let t113 = theta_cbdot * (p.ys * t99 + t103);
-        let t114 = -(p.ys * t80 * t83);
-        let t115 = theta_cbdot * (p.ys * t85 * t82 + t109);
-        let t116 = -(t28 * t21 * t47 * k[15]);
-        let t117 = -(k[15] * t49);
-        let t118 = t20 * t28 * t47 - t48 * t23;
-        let t119 = -(k[15] * (-t20 * t28 * t48 - t23 * t47));
-        let t120 = t20 * t47 * k[15];
-        let t121 = t48 * t21 * k[15];
-        let s115 = p.csy
-            * (phi_cbdot * (t100 + s70) + phi_fbdot * (p.ys * t26 * t41 * t15 + t101)
-                + psi_cbdot * s90 + psi_fbdot * (p.ys * t56 + t102) + t104
-                + theta_fbdot * (p.ys * t105 + t106) + s60)
-            + p.ksy * (p.ys * t54 + s94 + s98);
-        let s116 = p.csz
-            * (phi_cbdot * (t107 + s71) + phi_fbdot * (t108 - p.ys * t14 * t41) + t110
-                + theta_fbdot * (p.ys * t15 * t40 + t111) + s63)
-            + p.ksz * (k[25] + p.ys * t41 * t15 + s96 + s99);
-        let s117 = p.csy
-            * (phi_cbdot * (t112 + s70) + phi_fbdot * (t101 - p.ys * t26 * t41 * t15)
-                + psi_cbdot * s92 + psi_fbdot * (t102 - p.ys * t56) + t113
-                + theta_fbdot * (t106 - p.ys * t105) + s60)
-            + p.ksy * (s95 - p.ys * t54 + s98);
-        let s118 = p.csz
-            * (phi_cbdot * (t114 + s71) + phi_fbdot * (p.ys * t14 * t41 + t108) + t115
-                + theta_fbdot * (t111 - p.ys * t15 * t40) + s63)
-            + p.ksz * (k[25] - p.ys * t41 * t15 + s97 + s99);
-        let s119 = p.csy
-            * (phi_cbdot * (t100 + s69) + phi_rbdot * (p.ys * t28 * t48 * t21 + t116)
-                + psi_cbdot * s91 + psi_rbdot * (p.ys * t69 + t117) + t104
-                + theta_rbdot * (p.ys * t118 + t119) + s61)
-            + p.ksy * (p.ys * t67 + s107 + s94);
-        let s120 = p.csz
-            * (phi_cbdot * (t107 + s72) + phi_rbdot * (t120 - p.ys * t20 * t48) + t110
-                + theta_rbdot * (p.ys * t21 * t47 + t121) + s64)
-            + p.ksz * (k[25] + p.ys * t48 * t21 + s108 + s96);
-        let s121 = p.csy
-            * (phi_cbdot * (t112 + s69) + phi_rbdot * (t116 - p.ys * t28 * t48 * t21)
-                + psi_cbdot * s93 + psi_rbdot * (t117 - p.ys * t69) + t113
-                + theta_rbdot * (t119 - p.ys * t118) + s61)
-            + p.ksy * (s107 - p.ys * t67 + s95);
-        let s122 = p.csz
-            * (phi_cbdot * (t114 + s72) + phi_rbdot * (p.ys * t20 * t48 + t120) + t115
-                + theta_rbdot * (t121 - p.ys * t21 * t47) + s64)
-            + p.ksz * (k[25] - p.ys * t48 * t21 + s108 + s97);
-        let s123 = s109 + s110;
-        let s124 = s111 + s112;
-        let s125 = s85 + s123;
-        let s126 = s88 + s124;
-        let s127 = s113 + s125;
-        let s128 = s114 + s126;
-        let t122 = k[26] * t81 * t85;
-        let t123 = t122 - 2.0_f64 * y_rb + k[18] * t67 + s103 + k[27] * t118;
-        let t124 = p.lb + s82 + s100;
-        let t125 = t21 * (p.yd * t48 - t47 * k[17]) + k[25] + s55 + s102;
-        let t126 = p.yd * t67 + s56 + s101 - k[17] * t118;
-        let t127 = 2.0_f64 * t124 * (p.lb * t80 * t84 + s77)
-            + 2.0_f64 * t125 * (p.lb * t85 + s76)
-            + 2.0_f64 * (p.lb * t80 * t81 + s78) * t126;
-        let t128 = 1.0_f64 / (t124.powi(2) + t125.powi(2) + t126.powi(2)).sqrt();
-        let t129 = 2.0_f64 * t124 * (t21 * (t23 * (p.yd * t48 - t47 * k[17])))
-            + 2.0_f64 * t125 * (t20 * (t47 * k[17] - p.yd * t48))
-            + 2.0_f64 * (t28 * (t21 * (p.yd * t48 - t47 * k[17]))) * t126;
-        let t130 = 2.0_f64 * s100 * t126 + 2.0_f64 * t124 * (t88 + s79);
-        let t131 = -t20 * t28 * t48 - t23 * t47;
-        let t132 = t48 * t23 - t20 * t28 * t47;
-        let t133 = 2.0_f64 * s82 * t126 + 2.0_f64 * t124 * (p.yd * t131 - k[17] * t132);
-        let t134 = t81 * t82 - t80 * t83 * t84;
-        let t135 = p.yd * t86 + k[14] * t134;
-        let t136 = t85 * (p.yd * t82 - t83 * k[14]);
-        let t137 = -t80 * t81 * t83 - t84 * t82;
-        let t138 = p.yd * t99 + k[14] * t137;
-        let t139 = 2.0_f64 * t124 * t135 + 2.0_f64 * t125 * t136 + 2.0_f64 * t138 * t126;
-        let t140 = t28 * t47 - t20 * t48 * t23;
-        let t141 = 2.0_f64 * t124 * (p.yd * t49 - k[17] * t140)
-            + 2.0_f64 * t125 * (t21 * (p.yd * t47 + t48 * k[17]))
-            + 2.0_f64 * t126 * (p.yd * t118 - k[17] * t131);
-        let t142 = k[28] * t81 * t85;
-        let t143 = t142 + 2.0_f64 * y_rb + k[19] * t67 + s105 + k[29] * t118;
-        let t144 = k[28] * t80;
-        let t145 = t21 * (k[18] * t48 + k[27] * t47) + k[30] + t144 - 2.0_f64 * z_rb
-            + s104;
-        let t146 = k[26] * t80;
-        let t147 = t21 * (k[19] * t48 + k[29] * t47) + k[31] + t146 + 2.0_f64 * z_rb
-            + s106;
-        let t148 = t128
-            * (-0.5_f64 * phi_cbdot * t127 - 0.5_f64 * phi_rbdot * t129
-                - 0.5_f64 * psi_cbdot * t130 - 0.5_f64 * psi_rbdot * t133
-                - 0.5_f64 * theta_cbdot * t139 - 0.5_f64 * theta_rbdot * t141
-                - 0.5_f64 * y_cbdot * t123 - 0.5_f64 * y_rbdot * t143
-                - 0.5_f64 * z_cbdot * t145 - 0.5_f64 * z_rbdot * t147);
-        let t149 = t15 * (p.yd * t41 - t40 * k[17]) + k[25] + s53 + s102;
-        let t150 = k[16] + s89 + s73;
-        let t151 = p.yd * t54 + s54 + s101 - k[17] * t105;
-        let t152 = 2.0_f64 * t149 * (s76 - p.lb * t85)
-            + 2.0_f64 * t150 * (s77 - p.lb * t80 * t84)
-            + 2.0_f64 * (s78 - p.lb * t80 * t81) * t151;
-        let t153 = 1.0_f64 / (t149.powi(2) + t150.powi(2) + t151.powi(2)).sqrt();
-        let t154 = 2.0_f64 * t149 * (t14 * (t40 * k[17] - p.yd * t41))
-            + 2.0_f64 * t150 * (t15 * (t17 * (p.yd * t41 - t40 * k[17])))
-            + 2.0_f64 * (t26 * (t15 * (p.yd * t41 - t40 * k[17]))) * t151;
-        let t155 = 2.0_f64 * s89 * t151 + 2.0_f64 * t150 * (t89 + s79);
-        let t156 = -t14 * t26 * t41 - t17 * t40;
-        let t157 = t41 * t17 - t14 * t26 * t40;
-        let t158 = 2.0_f64 * s73 * t151 + 2.0_f64 * t150 * (p.yd * t156 - k[17] * t157);
-        let t159 = 2.0_f64 * t149 * t136 + 2.0_f64 * t150 * t135 + 2.0_f64 * t138 * t151;
-        let t160 = t26 * t40 - t14 * t41 * t17;
-        let t161 = 2.0_f64 * t149 * (t15 * (p.yd * t40 + t41 * k[17]))
-            + 2.0_f64 * t150 * (p.yd * t42 - k[17] * t160)
-            + 2.0_f64 * t151 * (p.yd * t105 - k[17] * t156);
-        let t162 = t142 - 2.0_f64 * y_fb + k[18] * t54 + s103 + k[27] * t105;
-        let t163 = t122 + 2.0_f64 * y_fb + k[19] * t54 + s105 + k[29] * t105;
-        let t164 = t15 * (k[18] * t41 + k[27] * t40) + k[30] + t146 - 2.0_f64 * z_fb
-            + s104;
-        let t165 = t15 * (k[19] * t41 + k[29] * t40) + k[31] + t144 + 2.0_f64 * z_fb
-            + s106;
-        let t166 = t153
-            * (-0.5_f64 * phi_cbdot * t152 - 0.5_f64 * phi_fbdot * t154
-                - 0.5_f64 * psi_cbdot * t155 - 0.5_f64 * psi_fbdot * t158
-                - 0.5_f64 * theta_cbdot * t159 - 0.5_f64 * theta_fbdot * t161
-                - 0.5_f64 * y_cbdot * t162 - 0.5_f64 * y_fbdot * t163
-                - 0.5_f64 * z_cbdot * t164 - 0.5_f64 * z_fbdot * t165);
-        let t167 = t100 + s69;
-        let t168 = p.ys * t28 * t48 * t21 + t116;
-        let t169 = p.ys * t69;
-        let t170 = t169 + t117;
-        let t171 = t103 - p.ys * t99;
-        let t172 = p.ys * t118 + t119;
-        let t173 = t100 + s70;
-        let t174 = p.ys * t26 * t41 * t15 + t101;
-        let t175 = p.ys * t56;
-        let t176 = t175 + t102;
-        let t177 = p.ys * t105 + t106;
-        let t178 = t112 + s69;
-        let t179 = t116 - p.ys * t28 * t48 * t21;
-        let t180 = -(p.ys * t69);
-        let t181 = t180 + t117;
-        let t182 = p.ys * t99 + t103;
-        let t183 = t119 - p.ys * t118;
-        let t184 = t112 + s70;
-        let t185 = t101 - p.ys * t26 * t41 * t15;
-        let t186 = -(p.ys * t56);
-        let t187 = t186 + t102;
-        let t188 = t106 - p.ys * t105;
-        let t189 = t114 + s71;
-        let t190 = p.ys * t14 * t41 + t108;
-        let t191 = p.ys * t85 * t82 + t109;
-        let t192 = t111 - p.ys * t15 * t40;
-        let t193 = t114 + s72;
-        let t194 = p.ys * t20 * t48 + t120;
-        let t195 = t121 - p.ys * t21 * t47;
-        let t196 = t107 + s71;
-        let t197 = t108 - p.ys * t14 * t41;
-        let t198 = t109 - p.ys * t85 * t82;
-        let t199 = p.ys * t15 * t40 + t111;
-        let t200 = t107 + s72;
-        let t201 = t120 - p.ys * t20 * t48;
-        let t202 = p.ys * t21 * t47 + t121;
-        let t203 = theta_cbdot - psi_cbdot * t80;
-        let t204 = phi_cbdot * t82 + psi_cbdot * t83 * t85;
-        let t205 = psi_cbdot * t85 * t82 - phi_cbdot * t83;
-        let t206 = -phi_cbdot * t82 - psi_cbdot * t83 * t85;
-        let t207 = k[35] + s120;
-        let t208 = k[35] + s122;
-        let t209 = k[35] + s116;
-        let t210 = k[35] + s118;
-        let t211 = -(p.ys * t83 * t85 * t84);
-        let t212 = t211 + s66;
-        let t213 = -(t15 * t17 * t40 * k[15]);
-        let t214 = p.ys * t41 * t15 * t17 + t213;
-        let t215 = -(p.ys * t137);
-        let t216 = t215 + s68;
-        let t217 = -(k[15] * t157);
-        let t218 = p.ys * t156 + t217;
-        let t219 = k[13] * t134;
-        let t220 = t219 - p.ys * t86;
-        let t221 = theta_cbdot * t220;
-        let t222 = -(k[15] * t160);
-        let t223 = p.ys * t42 + t222;
-        let t224 = p.csx
-            * (phi_cbdot * t212 + phi_fbdot * t214 + psi_cbdot * t216 + psi_fbdot * t218
-                + t221 + theta_fbdot * t223) + p.ksx * (t175 + s58 + s90);
-        let t225 = t211 + s67;
-        let t226 = -(t21 * t23 * t47 * k[15]);
-        let t227 = p.ys * t48 * t21 * t23 + t226;
-        let t228 = t215 + s65;
-        let t229 = -(k[15] * t132);
-        let t230 = p.ys * t131 + t229;
-        let t231 = -(k[15] * t140);
-        let t232 = p.ys * t49 + t231;
-        let t233 = p.csx
-            * (phi_cbdot * t225 + phi_rbdot * t227 + psi_cbdot * t228 + psi_rbdot * t230
-                + t221 + theta_rbdot * t232) + p.ksx * (t169 + s57 + s91);
-        let t234 = p.ys * t83 * t85 * t84;
-        let t235 = t234 + s66;
-        let t236 = t213 - p.ys * t41 * t15 * t17;
-        let t237 = p.ys * t137;
-        let t238 = t237 + s68;
-        let t239 = t217 - p.ys * t156;
-        let t240 = p.ys * t86 + t219;
-        let t241 = theta_cbdot * t240;
-        let t242 = t222 - p.ys * t42;
-        let t243 = p.csx
-            * (phi_cbdot * t235 + phi_fbdot * t236 + psi_cbdot * t238 + psi_fbdot * t239
-                + t241 + theta_fbdot * t242) + p.ksx * (t186 + s58 + s92);
-        let t244 = t234 + s67;
-        let t245 = t226 - p.ys * t48 * t21 * t23;
-        let t246 = t237 + s65;
-        let t247 = t229 - p.ys * t131;
-        let t248 = t231 - p.ys * t49;
-        let t249 = p.csx
-            * (phi_cbdot * t244 + phi_rbdot * t245 + psi_cbdot * t246 + psi_rbdot * t247
-                + t241 + theta_rbdot * t248) + p.ksx * (t180 + s57 + s93);
-        let t250 = psi_cbdot
-            * (t80 * (-p.Icy * t83 * t204 - p.Icz * t82 * t205) + -p.Icx * t85 * t203)
-            + k[32] * (t148 * t127 * t128 + t166 * t152 * t153)
-            + -phi_cbdot * (psi_cbdot * (t80 * (t83 * (t82 * (p.Icz - p.Icy)))))
+        let s65 = t90 + t84;
+        let s66 = t92 + t84;
+        let s67 = t89 + t86;
+        let s68 = t91 + t86;
+        let s69 = t12 * (t17 * (-F_s_qf1 * t33 - F_s_qf2 * t34));
+        let s70 = t12 * (t17 * (-F_s_qf3 * t33 - F_s_qf4 * t34));
+        let s71 = t12 * (t17 * (-F_s_rf1 * t33 - F_s_rf2 * t34));
+        let s72 = t18 * (t23 * (-F_s_qb1 * t36 - F_s_qb2 * t37));
+        let s73 = t18 * (t23 * (-F_s_qb3 * t36 - F_s_qb4 * t37));
+        let s74 = t18 * (t23 * (-F_s_rb1 * t36 - F_s_rb2 * t37));
+        let t93 = t78 * t81 * t82 - t79 * t80;
+        let t94 = -(p.ys * t93);
+        let t95 = p.ys * t93;
+        let t96 = t78 * t79 * t81 + t82 * t80;
+        let s75 = y_cb + s53;
+        let s76 = z_cb + s54;
+        let s77 = p.lb * t85 * t82 + s52;
+        let s78 = t94 + s50;
+        let s79 = t94 + s51;
+        let s80 = t95 + s50;
+        let s81 = t95 + s51;
+        let s82 = s48 - p.ys * t96;
+        let s83 = p.ys * t96 + s48;
+        let s84 = s49 - p.ys * t81 * t85;
+        let s85 = p.ys * t81 * t85 + s49;
+        let s86 = s56 - k[15] * (t12 * t24 * t38 - t39 * t15);
+        let s87 = s55 - t13 * t38 * k[15];
+        let s88 = s52 - p.lb * t85 * t82;
+        let s89 = s58 - k[15] * (t18 * t26 * t45 - t46 * t21);
+        let s90 = s57 - t19 * t45 * k[15];
+        let s91 = F_s_pf1 * (t13 * (t25 * (t24 * (t53 + s28) + t15 * (t55 + s26))))
+            + F_s_pf2 * (t13 * (t25 * (t24 * (t56 + s28) + t15 * (t57 + s26))));
+        let s92 = F_s_pf3 * (t13 * (t25 * (t24 * (t53 + s29) + t15 * (t55 + s27))))
+            + F_s_pf4 * (t13 * (t25 * (t24 * (t56 + s29) + t15 * (t57 + s27))));
+        let s93 = F_s_pb1 * (t19 * (t27 * (t26 * (t66 + s36) + t21 * (t68 + s34))))
+            + F_s_pb2 * (t19 * (t27 * (t26 * (t69 + s36) + t21 * (t70 + s34))));
+        let s94 = F_s_pb3 * (t19 * (t27 * (t26 * (t66 + s37) + t21 * (t68 + s35))))
+            + F_s_pb4 * (t19 * (t27 * (t26 * (t69 + s37) + t21 * (t70 + s35))));
+        let s95 = s69 + s70;
+        let s96 = s72 + s73;
+        let t97 = psi_cbdot - theta_cbdot * t78;
+        let t98 = k[15] * t40;
+        let t99 = t98 - p.ys * t54;
+        let t100 = theta_cbdot * t85 * t82 - phi_cbdot * t79;
+        let t101 = -(p.ys * t81 * t85);
+        let t102 = -(p.ys * t39 * t13);
+        let t103 = t13 * t38 * k[15];
+        let t104 = p.ys * t52;
+        let t105 = phi_cbdot * t82 + theta_cbdot * t79 * t85;
+        let t106 = -(p.ys * t96);
+        let t107 = -(p.ys * t52);
+        let t108 = t12 * t24 * t38 - t39 * t15;
+        let t109 = k[15] * t108;
+        let t110 = p.ys * t39 * t13;
+        let t111 = p.ys * t54 + t98;
+        let t112 = p.ys * t81 * t85;
+        let t113 = p.ys * t96;
+        let t114 = k[15] * t47;
+        let t115 = t114 - p.ys * t67;
+        let t116 = -(p.ys * t46 * t19);
+        let t117 = t19 * t45 * k[15];
+        let t118 = p.ys * t65;
+        let t119 = -(p.ys * t65);
+        let t120 = t18 * t26 * t45 - t46 * t21;
+        let t121 = k[15] * t120;
+        let t122 = p.ys * t46 * t19;
+        let t123 = p.ys * t67 + t114;
+        let t124 = k[16] + p.yd * t54 + s77 - k[21] * t40;
+        let t125 = k[21] * t108 - p.yd * t52;
+        let t126 = t89 + s54;
+        let t127 = p.yd * t52 + s56 + s75 - k[21] * t108;
+        let t128 = t13 * (p.yd * t39 - t38 * k[21]) + k[20] + s55 + s76;
+        let t129 = 1.0_f64 / (t128.powi(2) + t124.powi(2) + t127.powi(2)).sqrt();
+        let t130 = k[21] * t40 - p.yd * t54;
+        let t131 = t13 * (t38 * k[21] - p.yd * t39);
+        let t132 = t90 + s53;
+        let t133 = t129
+            * (t127
+                * ((y_fbdot + t32 * t130 - t29 * t131)
+                    - (y_cbdot + s77 * t97 - t126 * t100))
+                + t128
+                    * ((z_fbdot + t29 * t125 - t130 * t58)
+                        - (z_cbdot - s77 * t105 + t100 * t132))
+                + t124 * ((t131 * t58 - t32 * t125) - (t126 * t105 - t97 * t132)));
+        let t134 = p.lb + p.yd * t67 + s88 - k[21] * t47;
+        let t135 = k[21] * t120 - p.yd * t65;
+        let t136 = t92 + s53;
+        let t137 = t91 + s54;
+        let t138 = t19 * (p.yd * t46 - t45 * k[21]) + k[20] + s57 + s76;
+        let t139 = p.yd * t65 + s58 + s75 - k[21] * t120;
+        let t140 = 1.0_f64 / (t134.powi(2) + t138.powi(2) + t139.powi(2)).sqrt();
+        let t141 = t19 * (t45 * k[21] - p.yd * t46);
+        let t142 = k[21] * t47 - p.yd * t67;
+        let t143 = t140
+            * (t134 * ((t141 * t71 - t35 * t135) - (t137 * t105 - t97 * t136))
+                + t139
+                    * ((y_rbdot + t35 * t142 - t31 * t141)
+                        - (y_cbdot + s88 * t97 - t100 * t137))
+                + t138
+                    * ((z_rbdot + t31 * t135 - t142 * t71)
+                        - (z_cbdot - s88 * t105 + t136 * t100)));
+        let s97 = p.csy
+            * (s61 + s78 * t97 - t32 * t99 - t100 * (t101 + s67) + t29 * (t102 + t103))
+            + p.ksy * (t104 + s82 + s86);
+        let s98 = p.csz
+            * (s63 - s78 * t105 + t100 * (t106 + s65) - t29 * (t107 + t109) + t99 * t58)
+            + p.ksz * (k[20] + t110 + s84 + s87);
+        let s99 = p.csy
+            * (s61 + s80 * t97 - t32 * t111 - t100 * (t112 + s67) + t29 * (t110 + t103))
+            + p.ksy * (t107 + s83 + s86);
+        let s100 = p.csz
+            * (s63 - s80 * t105 + t100 * (t113 + s65) - t29 * (t104 + t109) + t58 * t111)
+            + p.ksz * (k[20] + t102 + s85 + s87);
+        let s101 = p.csy
+            * (s62 + s79 * t97 - t35 * t115 - t100 * (t101 + s68) + t31 * (t116 + t117))
+            + p.ksy * (t118 + s82 + s89);
+        let s102 = p.csz
+            * (s64 - s79 * t105 + t100 * (t106 + s66) - t31 * (t119 + t121) + t115 * t71)
+            + p.ksz * (k[20] + t122 + s84 + s90);
+        let s103 = p.csy
+            * (s62 + s81 * t97 - t35 * t123 - t100 * (t112 + s68) + t31 * (t122 + t117))
+            + p.ksy * (t119 + s83 + s89);
+        let s104 = p.csz
+            * (s64 - s81 * t105 + t100 * (t113 + s66) - t31 * (t118 + t121) + t71 * t123)
+            + p.ksz * (k[20] + t116 + s85 + s90);
+        let s105 = p.cd * (t133 * (t129 * (t124 * t125 - t130 * t127)));
+        let s106 = p.cd * (t133 * (t129 * (s77 * t127 - t124 * t132)));
+        let s107 = p.cd * (t143 * (t140 * (t134 * t135 - t142 * t139)));
+        let s108 = p.cd * (t143 * (t140 * (s88 * t139 - t134 * t136)));
+        let s109 = s91 + s92;
+        let s110 = s94 + s93;
+        let t144 = -(p.ys * t54);
+        let t145 = t107 + t109;
+        let t146 = t106 + s65;
+        let t147 = p.ys * t54;
+        let t148 = p.csx
+            * (t32 * t145 - t97 * t146 + (t101 + s67) * t105 - (t102 + t103) * t58)
+            + p.ksx * (t147 + s60 + s78);
+        let t149 = t113 + s65;
+        let t150 = t104 + t109;
+        let t151 = p.csx
+            * (t32 * t150 - t97 * t149 + t105 * (t112 + s67) - t58 * (t110 + t103))
+            + p.ksx * (t144 + s60 + s80);
+        let t152 = -(p.ys * t67);
+        let t153 = t119 + t121;
+        let t154 = t106 + s66;
+        let t155 = p.ys * t67;
+        let t156 = p.csx
+            * (t35 * t153 - t97 * t154 + (t101 + s68) * t105 - (t116 + t117) * t71)
+            + p.ksx * (t155 + s59 + s79);
+        let t157 = t113 + s66;
+        let t158 = t118 + t121;
+        let t159 = p.csx
+            * (t35 * t158 - t97 * t157 + t105 * (t112 + s68) - t71 * (t122 + t117))
+            + p.ksx * (t152 + s59 + s81);
+        let s111 = s97 * t99 - t145 * t148;
+        let s112 = t146 * t148 - s78 * s97;
+        let s113 = s99 * t111 - t151 * t150;
+        let s114 = t151 * t149 - s80 * s99;
+        let s115 = s101 * t115 - t153 * t156;
+        let s116 = t154 * t156 - s79 * s101;
+        let s117 = s103 * t123 - t159 * t158;
+        let s118 = t159 * t157 - s81 * s103;
+        let s119 = s109 + s71;
+        let s120 = s74 + s110;
+        let s121 = s111 + s113;
+        let s122 = s112 + s114;
+        let s123 = s106 + s116;
+        let s124 = s115 + s117;
+        let s125 = s118 + s108;
+        let s126 = s95 + s119;
+        let s127 = s96 + s120;
+        let s128 = s105 + s121;
+        let s129 = s107 + s124;
+        let s130 = s122 + s123;
+        let s131 = s125 + s130;
+        let t160 = t101 + s67;
+        let t161 = t102 + t103;
+        let t162 = t112 + s67;
+        let t163 = t110 + t103;
+        let t164 = t101 + s68;
+        let t165 = t116 + t117;
+        let t166 = t112 + s68;
+        let t167 = t122 + t117;
+        let t168 = theta_cbdot - psi_cbdot * t78;
+        let t169 = phi_cbdot * t80 + psi_cbdot * t81 * t85;
+        let t170 = psi_cbdot * t85 * t80 - phi_cbdot * t81;
+        let t171 = -phi_cbdot * t80 - psi_cbdot * t81 * t85;
+        let t172 = k[24] + s98;
+        let t173 = k[24] + s100;
+        let t174 = k[24] + s102;
+        let t175 = k[24] + s104;
+        let t176 = p.cd
+            * (t133 * (t129 * (t128 * t132 - t126 * t127))
+                + t143 * (t140 * (t138 * t136 - t137 * t139))) + s97 * t160 + s99 * t162
+            + s101 * t164 + s103 * t166 - t172 * t146 - t173 * t149 - t174 * t154
+            - t175 * t157;
+        let t177 = p.cd
+            * (t133 * (t129 * (t124 * t126 - s77 * t128))
+                + t143 * (t140 * (t134 * t137 - s88 * t138))) + s78 * t172 + s79 * t174
+            + s80 * t173 + s81 * t175 - t160 * t148 - t164 * t156 - t151 * t162
+            - t159 * t166;
+        let t178 = psi_cbdot
+            * (t78 * (-p.Icy * t81 * t169 - p.Icz * t80 * t170) + -p.Icx * t85 * t168)
+            + t82 * t177
+            - phi_cbdot * (psi_cbdot * (t78 * (t81 * (t80 * (p.Icz - p.Icy)))))
             - theta_cbdot
-                * (p.Icy * (t82 * t205 - t83 * t204)
-                    + p.Icz * (-t83 * t206 - t82 * t205)) - s119 * t167 - s121 * t178
-            - s115 * t173 - s117 * t184 - t207 * t200 - t208 * t193 - t209 * t196
-            - t210 * t189 - t212 * t224 - t225 * t233 - t243 * t235 - t249 * t244;
-        let t251 = t80.powi(2);
-        let t252 = t83.powi(2);
-        let t253 = t85.powi(2);
-        let t254 = t82.powi(2);
-        let t255 = t253 * (p.Icy * t252 + p.Icz * t254) + p.Icx * t251;
-        let t256 = p.Icy * t254 + p.Icz * t252;
-        let t257 = t83 * (t85 * (t82 * (p.Icy - p.Icz)));
-        let t258 = t255 * t256 - t257.powi(2);
-        let t259 = 1.0_f64 / (p.Icx * t258 - k[36] * t251 * t256);
-        let t260 = k[32] * (t148 * t130 * t128 + t166 * t155 * t153)
-            + -phi_cbdot
-                * (t80
-                    * (psi_cbdot * (t85 * (p.Icx - p.Icy * t252 - p.Icz * t254))
-                        + -p.Icy * t83 * t204 - p.Icz * t82 * t205)
-                    + -p.Icx * t85 * t203)
+                * (p.Icy * (t80 * t170 - t81 * t169)
+                    + p.Icz * (-t81 * t171 - t80 * t170)) - t79 * t176;
+        let t179 = t78.powi(2);
+        let t180 = t81.powi(2);
+        let t181 = t85.powi(2);
+        let t182 = t80.powi(2);
+        let t183 = t181 * (p.Icy * t180 + p.Icz * t182) + p.Icx * t179;
+        let t184 = p.Icy * t182 + p.Icz * t180;
+        let t185 = t81 * (t85 * (t80 * (p.Icy - p.Icz)));
+        let t186 = t183 * t184 - t185.powi(2);
+        let t187 = 1.0_f64 / (p.Icx * t186 - k[25] * t179 * t184);
+        let t188 = s131
+            - phi_cbdot
+                * (t78
+                    * (psi_cbdot * (t85 * (p.Icx - p.Icy * t180 - p.Icz * t182))
+                        + -p.Icy * t81 * t169 - p.Icz * t80 * t170)
+                    + -p.Icx * t85 * t168)
             - theta_cbdot
                 * (t85
-                    * (p.Icy * (t83 * t205 + t82 * t204)
-                        + p.Icz * (t82 * t206 - t83 * t205))) - s119 * s91 - s121 * s93
-            - s90 * s115 - s92 * s117 - t228 * t233 - t216 * t224 - t243 * t238
-            - t249 * t246;
-        let t261 = t205 * (p.Icy * t204 + p.Icz * t206)
-            + k[32] * (t148 * t139 * t128 + t166 * t159 * t153) + t171 * (-s119 - s115)
-            + t182 * (-s121 - s117) + t198 * (-t207 - t209) + t191 * (-t208 - t210)
-            + t220 * (-t224 - t233) + t240 * (-t243 - t249)
-            + p.Icx * phi_cbdot * psi_cbdot * t85;
-        let t262 = t14.powi(2);
-        let t263 = theta_fbdot - psi_fbdot * t14;
-        let t264 = phi_fbdot * t40 + psi_fbdot * t41 * t15;
-        let t265 = psi_fbdot * t15 * t40 - phi_fbdot * t41;
-        let t266 = -phi_fbdot * t40 - psi_fbdot * t41 * t15;
-        let t267 = t15
-            * (t17
-                * (t19
-                    * (t35 * (F_s_qf1 + F_s_qf3 + F_s_rf1)
-                        + t36 * (F_s_qf2 + F_s_qf4 + F_s_rf2))
-                    + t30 * (t27 * (-F_s_pf1 - F_s_pf2 - F_s_pf3 - F_s_pf4))));
-        let t268 = t26 * (t15 * (t30 * (t27 * (-F_s_pf1 - F_s_pf2 - F_s_pf3 - F_s_pf4))))
-            + F_s_qf1 * (t19 * (t14 * (t61 + s32) - t15 * t17 * (t62 + s30)))
-            + F_s_qf2 * (t19 * (t14 * (t63 + s32) - t15 * t17 * (t64 + s30)))
-            + F_s_qf3 * (t19 * (t14 * (t61 + s33) - t15 * t17 * (t62 + s31)))
-            + F_s_qf4 * (t19 * (t14 * (t63 + s33) - t15 * t17 * (t64 + s31)))
-            + F_s_rf1 * (t19 * (t14 * (t61 + t65) - t15 * t17 * (t62 + t66)))
-            + F_s_rf2 * (t19 * (t14 * (t63 + t65) - t15 * t17 * (t64 + t66)));
-        let t269 = p.a * (F_r_pf3 - F_r_pf1 - F_r_pf2 + F_r_pf4)
+                    * (p.Icy * (t81 * t170 + t80 * t169)
+                        + p.Icz * (t80 * t171 - t81 * t170)));
+        let t189 = t85 * (p.Icx * phi_cbdot * psi_cbdot + t79 * t177 + t82 * t176)
+            + t170 * (p.Icy * t169 + p.Icz * t171) + -s131 * t78;
+        let t190 = t12.powi(2);
+        let t191 = theta_fbdot - psi_fbdot * t12;
+        let t192 = phi_fbdot * t38 + psi_fbdot * t39 * t13;
+        let t193 = psi_fbdot * t13 * t38 - phi_fbdot * t39;
+        let t194 = -phi_fbdot * t38 - psi_fbdot * t39 * t13;
+        let t195 = t13
+            * (t15
+                * (t17
+                    * (t33 * (F_s_qf1 + F_s_qf3 + F_s_rf1)
+                        + t34 * (F_s_qf2 + F_s_qf4 + F_s_rf2))
+                    + t28 * (t25 * (-F_s_pf1 - F_s_pf2 - F_s_pf3 - F_s_pf4))));
+        let t196 = p.cd * (t133 * (t129 * (t131 * t127 - t128 * t125))) + t172 * t145
+            - s97 * t161 - s99 * t163 + t173 * t150;
+        let t197 = t24 * (t13 * (t28 * (t25 * (-F_s_pf1 - F_s_pf2 - F_s_pf3 - F_s_pf4))))
+            + F_s_qf1 * (t17 * (t12 * (t59 + s32) - t13 * t15 * (t60 + s30)))
+            + F_s_qf2 * (t17 * (t12 * (t61 + s32) - t13 * t15 * (t62 + s30)))
+            + F_s_qf3 * (t17 * (t12 * (t59 + s33) - t13 * t15 * (t60 + s31)))
+            + F_s_qf4 * (t17 * (t12 * (t61 + s33) - t13 * t15 * (t62 + s31)))
+            + F_s_rf1 * (t17 * (t12 * (t59 + t63) - t13 * t15 * (t60 + t64)))
+            + F_s_rf2 * (t17 * (t12 * (t61 + t63) - t13 * t15 * (t62 + t64)));
+        let t198 = p.cd * (t133 * (t129 * (t128 * t130 - t124 * t131))) + t161 * t148
+            - t172 * t99 - t173 * t111 + t151 * t163;
+        let t199 = p.a * (F_r_pf3 - F_r_pf1 - F_r_pf2 + F_r_pf4)
             + psi_fbdot
-                * (t14 * (-p.Iby * t41 * t264 - p.Ibz * t40 * t265)
-                    + -p.Ibx * t15 * t263) + k[32] * t166 * t154 * t153
-            - phi_fbdot * (psi_fbdot * (t14 * (t41 * (t40 * (p.Ibz - p.Iby)))))
+                * (t12 * (-p.Iby * t39 * t192 - p.Ibz * t38 * t193)
+                    + -p.Ibx * t13 * t191) + t24 * (-t195 - t196) + t15 * (t197 + t198)
+            + -phi_fbdot * (psi_fbdot * (t12 * (t39 * (t38 * (p.Ibz - p.Iby)))))
             - theta_fbdot
-                * (p.Iby * (t40 * t265 - t41 * t264)
-                    + p.Ibz * (-t41 * t266 - t40 * t265)) - s115 * t174 - s117 * t185
-            - t26 * t267 + t17 * t268 - t209 * t197 - t210 * t190 - t236 * t243
-            - t224 * t214;
-        let t270 = t41.powi(2);
-        let t271 = t40.powi(2);
-        let t272 = t16 * (p.Iby * t270 + p.Ibz * t271) + p.Ibx * t262;
-        let t273 = p.Iby * t271 + p.Ibz * t270;
-        let t274 = t41 * (t15 * (t40 * (p.Iby - p.Ibz)));
-        let t275 = t272 * t273 - t274.powi(2);
-        let t276 = 1.0_f64 / (p.Ibx * t275 - k[39] * t262 * t273);
-        let t277 = p.ag * (F_r_qf2 - F_r_qf1 + F_r_qf3 - F_r_qf4)
-            + k[32] * t166 * t158 * t153
+                * (p.Iby * (t38 * t193 - t39 * t192)
+                    + p.Ibz * (-t39 * t194 - t38 * t193));
+        let t200 = t39.powi(2);
+        let t201 = t38.powi(2);
+        let t202 = t14 * (p.Iby * t200 + p.Ibz * t201) + p.Ibx * t190;
+        let t203 = p.Iby * t201 + p.Ibz * t200;
+        let t204 = t39 * (t13 * (t38 * (p.Iby - p.Ibz)));
+        let t205 = t202 * t203 - t204.powi(2);
+        let t206 = 1.0_f64 / (p.Ibx * t205 - k[28] * t190 * t203);
+        let t207 = p.ag * (F_r_qf2 - F_r_qf1 + F_r_qf3 - F_r_qf4) + s128
             - phi_fbdot
-                * (t14
-                    * (psi_fbdot * (t15 * (p.Ibx - p.Iby * t270 - p.Ibz * t271))
-                        + -p.Iby * t41 * t264 - p.Ibz * t40 * t265)
-                    + -p.Ibx * t15 * t263)
+                * (t12
+                    * (psi_fbdot * (t13 * (p.Ibx - p.Iby * t200 - p.Ibz * t201))
+                        + -p.Iby * t39 * t192 - p.Ibz * t38 * t193)
+                    + -p.Ibx * t13 * t191)
             - theta_fbdot
-                * (t15
-                    * (p.Iby * (t41 * t265 + t40 * t264)
-                        + p.Ibz * (t40 * t266 - t41 * t265))) + s127 - s115 * t176
-            - s117 * t187 - t239 * t243 - t224 * t218;
-        let t278 = p.b * (F_r_pf2 - F_r_pf1 - F_r_pf3 + F_r_pf4)
-            + t15 * (p.Ibx * phi_fbdot * psi_fbdot + t26 * t268 + t17 * t267)
-            + k[1] * (-F_r_qf1 - F_r_qf3) + k[0] * (-F_r_qf2 - F_r_qf4)
-            + t265 * (p.Iby * t264 + p.Ibz * t266) + k[32] * t166 * t161 * t153
-            - F_r_rf1 * k[3] - F_r_rf2 * k[2] - s127 * t14 - s115 * t177 - s117 * t188
-            - t209 * t199 - t210 * t192 - t242 * t243 - t224 * t223;
-        let t279 = t20.powi(2);
-        let t280 = theta_rbdot - psi_rbdot * t20;
-        let t281 = phi_rbdot * t47 + psi_rbdot * t48 * t21;
-        let t282 = psi_rbdot * t21 * t47 - phi_rbdot * t48;
-        let t283 = -phi_rbdot * t47 - psi_rbdot * t48 * t21;
-        let t284 = t21
-            * (t23
-                * (t25
-                    * (t38 * (F_s_qb1 + F_s_qb3 + F_s_rb1)
-                        + t39 * (F_s_qb2 + F_s_qb4 + F_s_rb2))
-                    + t32 * (t29 * (-F_s_pb1 - F_s_pb2 - F_s_pb3 - F_s_pb4))));
-        let t285 = t28 * (t21 * (t32 * (t29 * (-F_s_pb1 - F_s_pb2 - F_s_pb3 - F_s_pb4))))
-            + F_s_qb1 * (t25 * (t20 * (t74 + s40) - t21 * t23 * (t75 + s38)))
-            + F_s_qb2 * (t25 * (t20 * (t76 + s40) - t21 * t23 * (t77 + s38)))
-            + F_s_qb3 * (t25 * (t20 * (t74 + s41) - t21 * t23 * (t75 + s39)))
-            + F_s_qb4 * (t25 * (t20 * (t76 + s41) - t21 * t23 * (t77 + s39)))
-            + F_s_rb1 * (t25 * (t20 * (t74 + t78) - t21 * t23 * (t75 + t79)))
-            + F_s_rb2 * (t25 * (t20 * (t76 + t78) - t21 * t23 * (t77 + t79)));
-        let t286 = p.a * (F_r_pb3 - F_r_pb1 - F_r_pb2 + F_r_pb4)
+                * (t13
+                    * (p.Iby * (t39 * t193 + t38 * t192)
+                        + p.Ibz * (t38 * t194 - t39 * t193))) + s126;
+        let t208 = t13
+            * (t24 * (t197 + t198) + t15 * (t195 + t196) + p.Ibx * phi_fbdot * psi_fbdot)
+            + p.b * (F_r_pf2 - F_r_pf1 - F_r_pf3 + F_r_pf4) + k[1] * (-F_r_qf1 - F_r_qf3)
+            + k[0] * (-F_r_qf2 - F_r_qf4) + t193 * (p.Iby * t192 + p.Ibz * t194)
+            + t12 * (-s128 - s126) + -F_r_rf1 * k[3] - F_r_rf2 * k[2];
+        let t209 = t18.powi(2);
+        let t210 = theta_rbdot - psi_rbdot * t18;
+        let t211 = phi_rbdot * t45 + psi_rbdot * t46 * t19;
+        let t212 = psi_rbdot * t19 * t45 - phi_rbdot * t46;
+        let t213 = -phi_rbdot * t45 - psi_rbdot * t46 * t19;
+        let t214 = t19
+            * (t21
+                * (t23
+                    * (t36 * (F_s_qb1 + F_s_qb3 + F_s_rb1)
+                        + t37 * (F_s_qb2 + F_s_qb4 + F_s_rb2))
+                    + t30 * (t27 * (-F_s_pb1 - F_s_pb2 - F_s_pb3 - F_s_pb4))));
+        let t215 = p.cd * (t143 * (t140 * (t141 * t139 - t138 * t135))) + t174 * t153
+            - s101 * t165 - s103 * t167 + t175 * t158;
+        let t216 = t26 * (t19 * (t30 * (t27 * (-F_s_pb1 - F_s_pb2 - F_s_pb3 - F_s_pb4))))
+            + F_s_qb1 * (t23 * (t18 * (t72 + s40) - t19 * t21 * (t73 + s38)))
+            + F_s_qb2 * (t23 * (t18 * (t74 + s40) - t19 * t21 * (t75 + s38)))
+            + F_s_qb3 * (t23 * (t18 * (t72 + s41) - t19 * t21 * (t73 + s39)))
+            + F_s_qb4 * (t23 * (t18 * (t74 + s41) - t19 * t21 * (t75 + s39)))
+            + F_s_rb1 * (t23 * (t18 * (t72 + t76) - t19 * t21 * (t73 + t77)))
+            + F_s_rb2 * (t23 * (t18 * (t74 + t76) - t19 * t21 * (t75 + t77)));
+        let t217 = p.cd * (t143 * (t140 * (t138 * t142 - t134 * t141))) + t165 * t156
+            - t174 * t115 - t175 * t123 + t159 * t167;
+        let t218 = p.a * (F_r_pb3 - F_r_pb1 - F_r_pb2 + F_r_pb4)
             + psi_rbdot
-                * (t20 * (-p.Iby * t48 * t281 - p.Ibz * t47 * t282)
-                    + -p.Ibx * t21 * t280) + k[32] * t148 * t129 * t128
-            - phi_rbdot * (psi_rbdot * (t20 * (t48 * (t47 * (p.Ibz - p.Iby)))))
+                * (t18 * (-p.Iby * t46 * t211 - p.Ibz * t45 * t212)
+                    + -p.Ibx * t19 * t210) + t26 * (-t214 - t215) + t21 * (t216 + t217)
+            + -phi_rbdot * (psi_rbdot * (t18 * (t46 * (t45 * (p.Ibz - p.Iby)))))
             - theta_rbdot
-                * (p.Iby * (t47 * t282 - t48 * t281)
-                    + p.Ibz * (-t48 * t283 - t47 * t282)) - s119 * t168 - s121 * t179
-            - t28 * t284 + t23 * t285 - t207 * t201 - t208 * t194 - t245 * t249
-            - t233 * t227;
-        let t287 = t48.powi(2);
-        let t288 = t47.powi(2);
-        let t289 = t22 * (p.Iby * t287 + p.Ibz * t288) + p.Ibx * t279;
-        let t290 = p.Iby * t288 + p.Ibz * t287;
-        let t291 = t48 * (t21 * (t47 * (p.Iby - p.Ibz)));
-        let t292 = t289 * t290 - t291.powi(2);
-        let t293 = 1.0_f64 / (p.Ibx * t292 - k[39] * t279 * t290);
-        let t294 = p.ag * (F_r_qb2 - F_r_qb1 + F_r_qb3 - F_r_qb4)
-            + k[32] * t148 * t133 * t128
+                * (p.Iby * (t45 * t212 - t46 * t211)
+                    + p.Ibz * (-t46 * t213 - t45 * t212));
+        let t219 = t46.powi(2);
+        let t220 = t45.powi(2);
+        let t221 = t20 * (p.Iby * t219 + p.Ibz * t220) + p.Ibx * t209;
+        let t222 = p.Iby * t220 + p.Ibz * t219;
+        let t223 = t46 * (t19 * (t45 * (p.Iby - p.Ibz)));
+        let t224 = t221 * t222 - t223.powi(2);
+        let t225 = 1.0_f64 / (p.Ibx * t224 - k[28] * t209 * t222);
+        let t226 = p.ag * (F_r_qb2 - F_r_qb1 + F_r_qb3 - F_r_qb4) + s129
             - phi_rbdot
-                * (t20
-                    * (psi_rbdot * (t21 * (p.Ibx - p.Iby * t287 - p.Ibz * t288))
-                        + -p.Iby * t48 * t281 - p.Ibz * t47 * t282)
-                    + -p.Ibx * t21 * t280)
+                * (t18
+                    * (psi_rbdot * (t19 * (p.Ibx - p.Iby * t219 - p.Ibz * t220))
+                        + -p.Iby * t46 * t211 - p.Ibz * t45 * t212)
+                    + -p.Ibx * t19 * t210)
             - theta_rbdot
-                * (t21
-                    * (p.Iby * (t48 * t282 + t47 * t281)
-                        + p.Ibz * (t47 * t283 - t48 * t282))) - s119 * t170 - s121 * t181
-            + s128 - t247 * t249 - t233 * t230;
-        let t295 = p.b * (F_r_pb2 - F_r_pb1 - F_r_pb3 + F_r_pb4)
-            + t21 * (p.Ibx * phi_rbdot * psi_rbdot + t28 * t285 + t23 * t284)
-            + k[1] * (-F_r_qb1 - F_r_qb3) + k[0] * (-F_r_qb2 - F_r_qb4)
-            + t282 * (p.Iby * t281 + p.Ibz * t283) + k[32] * t148 * t141 * t128
-            - F_r_rb1 * k[3] - F_r_rb2 * k[2] - s119 * t172 - s121 * t183 - s128 * t20
-            - t207 * t202 - t208 * t195 - t248 * t249 - t233 * t232;
+                * (t19
+                    * (p.Iby * (t46 * t212 + t45 * t211)
+                        + p.Ibz * (t45 * t213 - t46 * t212))) + s127;
+        let t227 = t19
+            * (t26 * (t216 + t217) + t21 * (t214 + t215) + p.Ibx * phi_rbdot * psi_rbdot)
+            + p.b * (F_r_pb2 - F_r_pb1 - F_r_pb3 + F_r_pb4) + k[1] * (-F_r_qb1 - F_r_qb3)
+            + k[0] * (-F_r_qb2 - F_r_qb4) + t212 * (p.Iby * t211 + p.Ibz * t213)
+            + t18 * (-s129 - s127) + -F_r_rb1 * k[3] - F_r_rb2 * k[2];
         [
-            k[33]
+            k[22]
                 * (p.csy
-                    * (-(phi_cbdot * t167 + phi_rbdot * t168 + psi_cbdot * s91
-                        + psi_rbdot * t170 + t104 + theta_rbdot * t172 + s61)
-                        - (phi_cbdot * t173 + phi_fbdot * t174 + psi_cbdot * s90
-                            + psi_fbdot * t176 + t104 + theta_fbdot * t177 + s60)
-                        - (phi_cbdot * t178 + phi_rbdot * t179 + psi_cbdot * s93
-                            + psi_rbdot * t181 + t113 + theta_rbdot * t183 + s61)
-                        - (phi_cbdot * t184 + phi_fbdot * t185 + psi_cbdot * s92
-                            + psi_fbdot * t187 + t113 + theta_fbdot * t188 + s60))
+                    * (-(s61 + s78 * t97 - t32 * t99 - t100 * t160 + t29 * t161)
+                        - (s61 + s80 * t97 - t32 * t111 - t100 * t162 + t29 * t163)
+                        - (s62 + s79 * t97 - t35 * t115 - t100 * t164 + t31 * t165)
+                        - (s62 + s81 * t97 - t35 * t123 - t100 * t166 + t31 * t167))
                     + p.ksy
-                        * (-(s95 - p.ys * t54 + s98) - (s107 - p.ys * t67 + s95)
-                            - (p.ys * t54 + s94 + s98) - (p.ys * t67 + s107 + s94))
-                    + k[32] * (t123 * t148 * t128 + t166 * t162 * t153)),
-            k[33]
+                        * (-(t107 + s83 + s86) - (t119 + s83 + s89) - (t104 + s82 + s86)
+                            - (t118 + s82 + s89))
+                    + p.cd * (t143 * t139 * t140 + t133 * t127 * t129)),
+            k[22]
                 * (p.csz
-                    * (-(phi_cbdot * t189 + phi_fbdot * t190 + t115 + theta_fbdot * t192
-                        + s63)
-                        - (phi_cbdot * t193 + phi_rbdot * t194 + t115
-                            + theta_rbdot * t195 + s64)
-                        - (phi_cbdot * t196 + phi_fbdot * t197 + t110
-                            + theta_fbdot * t199 + s63)
-                        - (phi_cbdot * t200 + phi_rbdot * t201 + t110
-                            + theta_rbdot * t202 + s64))
+                    * (-(s63 - s78 * t105 + t100 * t146 - t29 * t145 + t99 * t58)
+                        - (s63 - s80 * t105 + t100 * t149 - t29 * t150 + t58 * t111)
+                        - (s64 - s79 * t105 + t100 * t154 - t31 * t153 + t115 * t71)
+                        - (s64 - s81 * t105 + t100 * t157 - t31 * t158 + t71 * t123))
                     + p.ksz
-                        * (-(k[25] - p.ys * t41 * t15 + s97 + s99)
-                            - (k[25] - p.ys * t48 * t21 + s108 + s97)
-                            - (k[25] + p.ys * t41 * t15 + s96 + s99)
-                            - (k[25] + p.ys * t48 * t21 + s108 + s96))
-                    + k[32] * (t164 * t166 * t153 + t145 * t148 * t128) + k[34]),
-            t259 * (p.Icx * (t80 * (t260 * t256 - t250 * t257)) + t261 * t258),
-            t259
-                * (p.Icx * (t257 * (-t80 * t261 - t260))
-                    + t250 * (p.Icx * t255 - k[36] * t251)),
-            p.Icx * (t259 * (t256 * (t80 * t261 + t260) + -t250 * t257)),
-            k[37]
-                * (t15 * (t17 * (t27 * (F_s_pf1 + F_s_pf2 + F_s_pf3 + F_s_pf4)))
+                        * (-(k[20] + t102 + s85 + s87) - (k[20] + t116 + s85 + s90)
+                            - (k[20] + t110 + s84 + s87) - (k[20] + t122 + s84 + s90))
+                    + p.cd * (t128 * t133 * t129 + t138 * t143 * t140) + k[23]),
+            t187 * (p.Icx * (t78 * (t188 * t184 - t178 * t185)) + t189 * t186),
+            t187
+                * (p.Icx * (t185 * (-t78 * t189 - t188))
+                    + t178 * (p.Icx * t183 - k[25] * t179)),
+            p.Icx * (t187 * (t184 * (t78 * t189 + t188) + -t178 * t185)),
+            k[26]
+                * (t13 * (t15 * (t25 * (F_s_pf1 + F_s_pf2 + F_s_pf3 + F_s_pf4)))
                     + F_r_qf2 - F_r_qf1 - F_r_qf3 + F_r_qf4 - F_r_rf1 + F_r_rf2
-                    + k[32] * t163 * t166 * t153 + s115 + s117),
-            k[37]
-                * (t15
-                    * (t17
-                        * (t19
+                    - p.cd * t133 * t127 * t129 + s97 + s99),
+            k[26]
+                * (t13
+                    * (t15
+                        * (t17
                             * (F_s_qf1 + F_s_qf2 + F_s_qf3 + F_s_qf4 + F_s_rf1
-                                + F_s_rf2))) + k[38] + F_r_pf1 + F_r_pf2 + F_r_pf3 + F_r_pf4
-                    + k[32] * t166 * t165 * t153 + s116 + s118),
-            t276 * (p.Ibx * (t14 * (t277 * t273 - t269 * t274)) + t278 * t275),
-            t276
-                * (p.Ibx * (t274 * (-t14 * t278 - t277))
-                    + t269 * (p.Ibx * t272 - k[39] * t262)),
-            p.Ibx * (t276 * (t273 * (t14 * t278 + t277) + -t269 * t274)),
-            k[37]
-                * (t21 * (t23 * (t29 * (F_s_pb1 + F_s_pb2 + F_s_pb3 + F_s_pb4)))
+                                + F_s_rf2))) + k[27] + F_r_pf1 + F_r_pf2 + F_r_pf3 + F_r_pf4
+                    - p.cd * t128 * t133 * t129 + s98 + s100),
+            t206 * (p.Ibx * (t12 * (t207 * t203 - t199 * t204)) + t208 * t205),
+            t206
+                * (p.Ibx * (t204 * (-t12 * t208 - t207))
+                    + t199 * (p.Ibx * t202 - k[28] * t190)),
+            p.Ibx * (t206 * (t203 * (t12 * t208 + t207) + -t199 * t204)),
+            k[26]
+                * (t19 * (t21 * (t27 * (F_s_pb1 + F_s_pb2 + F_s_pb3 + F_s_pb4)))
                     + F_r_qb2 - F_r_qb1 - F_r_qb3 + F_r_qb4 - F_r_rb1 + F_r_rb2
-                    + k[32] * t148 * t143 * t128 + s119 + s121),
-            k[37]
-                * (t21
-                    * (t23
-                        * (t25
+                    - p.cd * t143 * t139 * t140 + s101 + s103),
+            k[26]
+                * (t19
+                    * (t21
+                        * (t23
                             * (F_s_qb1 + F_s_qb2 + F_s_qb3 + F_s_qb4 + F_s_rb1
-                                + F_s_rb2))) + k[38] + F_r_pb1 + F_r_pb2 + F_r_pb3 + F_r_pb4
-                    + k[32] * t148 * t147 * t128 + s120 + s122),
-            t293 * (p.Ibx * (t20 * (t294 * t290 - t286 * t291)) + t295 * t292),
-            t293
-                * (p.Ibx * (t291 * (-t20 * t295 - t294))
-                    + t286 * (p.Ibx * t289 - k[39] * t279)),
-            p.Ibx * (t293 * (t290 * (t20 * t295 + t294) + -t286 * t291)),
+                                + F_s_rb2))) + k[27] + F_r_pb1 + F_r_pb2 + F_r_pb3 + F_r_pb4
+                    - p.cd * t138 * t143 * t140 + s102 + s104),
+            t225 * (p.Ibx * (t18 * (t226 * t222 - t218 * t223)) + t227 * t224),
+            t225
+                * (p.Ibx * (t223 * (-t18 * t227 - t226))
+                    + t218 * (p.Ibx * t221 - k[28] * t209)),
+            p.Ibx * (t225 * (t222 * (t18 * t227 + t226) + -t218 * t223)),
             y_cbdot,
             z_cbdot,
             theta_cbdot,
@@ -9215,28 +8595,28 @@ impl Model4 {
         let s13 = -p.b * theta_rbdot - z_rbdot;
         let s14 = -theta_rb * k[1] - y_rb;
         let s15 = theta_rbdot * k[0] - y_rbdot;
-        let t6 = -(p.a * phi_fb);
-        let t7 = -(p.a * phi_fbdot);
-        let t8 = -(p.ag * psi_fb);
-        let t9 = -(p.ag * psi_fbdot);
-        let t10 = -(p.a * phi_rb);
-        let t11 = -(p.a * phi_rbdot);
-        let t12 = -(p.ag * psi_rb);
-        let t13 = -(p.ag * psi_rbdot);
+        let t4 = -(p.a * phi_fb);
+        let t5 = -(p.a * phi_fbdot);
+        let t6 = -(p.ag * psi_fb);
+        let t7 = -(p.ag * psi_fbdot);
+        let t8 = -(p.a * phi_rb);
+        let t9 = -(p.a * phi_rbdot);
+        let t10 = -(p.ag * psi_rb);
+        let t11 = -(p.ag * psi_rbdot);
         let dS_pf1 = p.a * phi_fb + w_pf1 + s5;
         let dSdot_pf1 = p.a * phi_fbdot + wdot_pf1 + s6;
         let dS_pf2 = p.a * phi_fb + w_pf2 + s4;
         let dSdot_pf2 = p.a * phi_fbdot + wdot_pf2 + s7;
-        let dS_pf3 = t6 + w_pf3 + s5;
-        let dSdot_pf3 = t7 + wdot_pf3 + s6;
-        let dS_pf4 = t6 + w_pf4 + s4;
-        let dSdot_pf4 = t7 + wdot_pf4 + s7;
+        let dS_pf3 = t4 + w_pf3 + s5;
+        let dSdot_pf3 = t5 + wdot_pf3 + s6;
+        let dS_pf4 = t4 + w_pf4 + s4;
+        let dSdot_pf4 = t5 + wdot_pf4 + s7;
         let dS_qf1 = p.ag * psi_fb + w_qf1 + s0;
         let dSdot_qf1 = p.ag * psi_fbdot + wdot_qf1 + s1;
-        let dS_qf2 = t8 + w_qf2 + s8;
-        let dSdot_qf2 = t9 + wdot_qf2 + s9;
-        let dS_qf3 = t8 + w_qf3 + s0;
-        let dSdot_qf3 = t9 + wdot_qf3 + s1;
+        let dS_qf2 = t6 + w_qf2 + s8;
+        let dSdot_qf2 = t7 + wdot_qf2 + s9;
+        let dS_qf3 = t6 + w_qf3 + s0;
+        let dSdot_qf3 = t7 + wdot_qf3 + s1;
         let dS_qf4 = p.ag * psi_fb + w_qf4 + s8;
         let dSdot_qf4 = p.ag * psi_fbdot + wdot_qf4 + s9;
         let dS_rf1 = w_rf1 - theta_fb * k[2] + y_fb;
@@ -9247,174 +8627,174 @@ impl Model4 {
         let dSdot_pb1 = p.a * phi_rbdot + wdot_pb1 + s12;
         let dS_pb2 = p.a * phi_rb + w_pb2 + s10;
         let dSdot_pb2 = p.a * phi_rbdot + wdot_pb2 + s13;
-        let dS_pb3 = t10 + w_pb3 + s11;
-        let dSdot_pb3 = t11 + wdot_pb3 + s12;
-        let dS_pb4 = t10 + w_pb4 + s10;
-        let dSdot_pb4 = t11 + wdot_pb4 + s13;
+        let dS_pb3 = t8 + w_pb3 + s11;
+        let dSdot_pb3 = t9 + wdot_pb3 + s12;
+        let dS_pb4 = t8 + w_pb4 + s10;
+        let dSdot_pb4 = t9 + wdot_pb4 + s13;
         let dS_qb1 = p.ag * psi_rb + w_qb1 + s2;
         let dSdot_qb1 = p.ag * psi_rbdot + wdot_qb1 + s3;
-        let dS_qb2 = t12 + w_qb2 + s14;
-        let dSdot_qb2 = t13 + wdot_qb2 + s15;
-        let dS_qb3 = t12 + w_qb3 + s2;
-        let dSdot_qb3 = t13 + wdot_qb3 + s3;
+        let dS_qb2 = t10 + w_qb2 + s14;
+        let dSdot_qb2 = t11 + wdot_qb2 + s15;
+        let dS_qb3 = t10 + w_qb3 + s2;
+        let dSdot_qb3 = t11 + wdot_qb3 + s3;
         let dS_qb4 = p.ag * psi_rb + w_qb4 + s14;
         let dSdot_qb4 = p.ag * psi_rbdot + wdot_qb4 + s15;
         let dS_rb1 = w_rb1 - theta_rb * k[2] + y_rb;
         let dSdot_rb1 = theta_rbdot * k[3] + wdot_rb1 + y_rbdot;
         let dS_rb2 = w_rb2 - theta_rb * k[3] - y_rb;
         let dSdot_rb2 = theta_rbdot * k[2] + wdot_rb2 - y_rbdot;
-        let t14 = phi_fb.sin();
-        let t15 = phi_fb.cos();
-        let t16 = t15.powi(2);
-        let t17 = psi_fb.cos();
-        let t18 = t16 * t17.powi(2);
-        let t19 = 1.0_f64 / (t14.powi(2) + t18).sqrt();
-        let t20 = phi_rb.sin();
-        let t21 = phi_rb.cos();
-        let t22 = t21.powi(2);
-        let t23 = psi_rb.cos();
-        let t24 = t22 * t23.powi(2);
-        let t25 = 1.0_f64 / (t20.powi(2) + t24).sqrt();
-        let t26 = psi_fb.sin();
-        let t27 = 1.0_f64 / (t26.powi(2) * t16 + t18).sqrt();
-        let t28 = psi_rb.sin();
-        let t29 = 1.0_f64 / (t28.powi(2) * t22 + t24).sqrt();
-        let t30 = k[4] - z_fb;
-        let t31 = theta_fbdot * t15 * t17 - phi_fbdot * t26;
-        let t32 = k[4] - z_rb;
-        let t33 = theta_rbdot * t21 * t23 - phi_rbdot * t28;
-        let t34 = psi_fbdot - theta_fbdot * t14;
-        let t35 = k[5] - y_fb;
-        let t36 = p.B - y_fb;
-        let t37 = psi_rbdot - theta_rbdot * t20;
-        let t38 = k[5] - y_rb;
-        let t39 = p.B - y_rb;
-        let t40 = theta_fb.cos();
-        let t41 = theta_fb.sin();
-        let t42 = t14 * t17 * t40 + t26 * t41;
-        let t43 = -(p.hb * t42);
-        let t44 = -(p.hb * (t14 * t26 * t40 - t41 * t17));
-        let t45 = k[0] * t42;
-        let t46 = t15 * t40 * k[0];
-        let t47 = theta_rb.cos();
-        let t48 = theta_rb.sin();
-        let t49 = t20 * t23 * t47 + t28 * t48;
-        let t50 = -(p.hb * t49);
-        let t51 = -(p.hb * (t20 * t28 * t47 - t48 * t23));
-        let t52 = k[0] * t49;
-        let t53 = t21 * t47 * k[0];
-        let s16 = t19 * (p.Vx * t14 + z_fbdot * t15 * t17);
-        let s17 = t25 * (p.Vx * t20 + z_rbdot * t21 * t23);
-        let s18 = t15 * (t27 * (y_fbdot * t17 - p.Vx * t26));
-        let s19 = t21 * (t29 * (y_rbdot * t23 - p.Vx * t28));
-        let s20 = t15
+        let t12 = phi_fb.sin();
+        let t13 = phi_fb.cos();
+        let t14 = t13.powi(2);
+        let t15 = psi_fb.cos();
+        let t16 = t14 * t15.powi(2);
+        let t17 = 1.0_f64 / (t12.powi(2) + t16).sqrt();
+        let t18 = phi_rb.sin();
+        let t19 = phi_rb.cos();
+        let t20 = t19.powi(2);
+        let t21 = psi_rb.cos();
+        let t22 = t20 * t21.powi(2);
+        let t23 = 1.0_f64 / (t18.powi(2) + t22).sqrt();
+        let t24 = psi_fb.sin();
+        let t25 = 1.0_f64 / (t24.powi(2) * t14 + t16).sqrt();
+        let t26 = psi_rb.sin();
+        let t27 = 1.0_f64 / (t26.powi(2) * t20 + t22).sqrt();
+        let t28 = k[4] - z_fb;
+        let t29 = theta_fbdot * t13 * t15 - phi_fbdot * t24;
+        let t30 = k[4] - z_rb;
+        let t31 = theta_rbdot * t19 * t21 - phi_rbdot * t26;
+        let t32 = psi_fbdot - theta_fbdot * t12;
+        let t33 = k[5] - y_fb;
+        let t34 = p.B - y_fb;
+        let t35 = psi_rbdot - theta_rbdot * t18;
+        let t36 = k[5] - y_rb;
+        let t37 = p.B - y_rb;
+        let t38 = theta_fb.cos();
+        let t39 = theta_fb.sin();
+        let t40 = t12 * t15 * t38 + t24 * t39;
+        let t41 = -(p.hb * t40);
+        let t42 = -(p.hb * (t12 * t24 * t38 - t39 * t15));
+        let t43 = k[0] * t40;
+        let t44 = t13 * t38 * k[0];
+        let t45 = theta_rb.cos();
+        let t46 = theta_rb.sin();
+        let t47 = t18 * t21 * t45 + t26 * t46;
+        let t48 = -(p.hb * t47);
+        let t49 = -(p.hb * (t18 * t26 * t45 - t46 * t21));
+        let t50 = k[0] * t47;
+        let t51 = t19 * t45 * k[0];
+        let s16 = t17 * (p.Vx * t12 + z_fbdot * t13 * t15);
+        let s17 = t23 * (p.Vx * t18 + z_rbdot * t19 * t21);
+        let s18 = t13 * (t25 * (y_fbdot * t15 - p.Vx * t24));
+        let s19 = t19 * (t27 * (y_rbdot * t21 - p.Vx * t26));
+        let s20 = t13
+            * (t28
+                * (t25
+                    * (-t24 * (phi_fbdot * t15 + theta_fbdot * t24 * t13) - t15 * t29)));
+        let s21 = t19
             * (t30
                 * (t27
-                    * (-t26 * (phi_fbdot * t17 + theta_fbdot * t26 * t15) - t17 * t31)));
-        let s21 = t21
-            * (t32
-                * (t29
-                    * (-t28 * (phi_rbdot * t23 + theta_rbdot * t28 * t21) - t23 * t33)));
-        let s22 = t19 * (t35 * (t15 * t17 * t31 - t14 * t34));
-        let s23 = t36 * (t19 * (t15 * t17 * t31 - t14 * t34));
-        let s24 = t25 * (t38 * (t21 * t23 * t33 - t20 * t37));
-        let s25 = t39 * (t25 * (t21 * t23 * t33 - t20 * t37));
-        let s26 = p.a * t15 * t17 + t43;
-        let s27 = t43 - p.a * t15 * t17;
-        let s28 = p.a * t26 * t15 + t44;
-        let s29 = t44 - p.a * t26 * t15;
-        let s30 = p.ag * t15 * t17 + t45;
-        let s31 = t45 - p.ag * t15 * t17;
-        let s32 = t46 - p.ag * t14;
-        let s33 = p.ag * t14 + t46;
-        let s34 = p.a * t21 * t23 + t50;
-        let s35 = t50 - p.a * t21 * t23;
-        let s36 = p.a * t28 * t21 + t51;
-        let s37 = t51 - p.a * t28 * t21;
-        let s38 = p.ag * t21 * t23 + t52;
-        let s39 = t52 - p.ag * t21 * t23;
-        let s40 = t53 - p.ag * t20;
-        let s41 = p.ag * t20 + t53;
+                    * (-t26 * (phi_rbdot * t21 + theta_rbdot * t26 * t19) - t21 * t31)));
+        let s22 = t17 * (t33 * (t13 * t15 * t29 - t12 * t32));
+        let s23 = t34 * (t17 * (t13 * t15 * t29 - t12 * t32));
+        let s24 = t23 * (t36 * (t19 * t21 * t31 - t18 * t35));
+        let s25 = t37 * (t23 * (t19 * t21 * t31 - t18 * t35));
+        let s26 = p.a * t13 * t15 + t41;
+        let s27 = t41 - p.a * t13 * t15;
+        let s28 = p.a * t24 * t13 + t42;
+        let s29 = t42 - p.a * t24 * t13;
+        let s30 = p.ag * t13 * t15 + t43;
+        let s31 = t43 - p.ag * t13 * t15;
+        let s32 = t44 - p.ag * t12;
+        let s33 = p.ag * t12 + t44;
+        let s34 = p.a * t19 * t21 + t48;
+        let s35 = t48 - p.a * t19 * t21;
+        let s36 = p.a * t26 * t19 + t49;
+        let s37 = t49 - p.a * t26 * t19;
+        let s38 = p.ag * t19 * t21 + t50;
+        let s39 = t50 - p.ag * t19 * t21;
+        let s40 = t51 - p.ag * t18;
+        let s41 = p.ag * t18 + t51;
         let s42 = s18 + s20;
         let s43 = s19 + s21;
         let s44 = s16 + s22;
         let s45 = s16 + s23;
         let s46 = s17 + s24;
         let s47 = s17 + s25;
-        let t54 = t14 * t26 * t41 + t17 * t40;
+        let t52 = t12 * t24 * t39 + t15 * t38;
+        let t53 = -(p.b * t52);
+        let t54 = t12 * t39 * t15 - t24 * t38;
         let t55 = -(p.b * t54);
-        let t56 = t14 * t41 * t17 - t26 * t40;
-        let t57 = -(p.b * t56);
-        let t58 = p.b * t54;
-        let t59 = p.b * t56;
-        let t60 = phi_fbdot * t17 + theta_fbdot * t26 * t15;
-        let t61 = -(p.B * t41 * t15);
-        let t62 = -(p.B * t56);
-        let t63 = p.B * t41 * t15;
-        let t64 = p.B * t56;
-        let t65 = t15 * t40 * k[2];
-        let t66 = k[2] * t42;
-        let t67 = t20 * t28 * t48 + t23 * t47;
+        let t56 = p.b * t52;
+        let t57 = p.b * t54;
+        let t58 = phi_fbdot * t15 + theta_fbdot * t24 * t13;
+        let t59 = -(p.B * t39 * t13);
+        let t60 = -(p.B * t54);
+        let t61 = p.B * t39 * t13;
+        let t62 = p.B * t54;
+        let t63 = t13 * t38 * k[2];
+        let t64 = k[2] * t40;
+        let t65 = t18 * t26 * t46 + t21 * t45;
+        let t66 = -(p.b * t65);
+        let t67 = t18 * t46 * t21 - t26 * t45;
         let t68 = -(p.b * t67);
-        let t69 = t20 * t48 * t23 - t28 * t47;
-        let t70 = -(p.b * t69);
-        let t71 = p.b * t67;
-        let t72 = p.b * t69;
-        let t73 = phi_rbdot * t23 + theta_rbdot * t28 * t21;
-        let t74 = -(p.B * t48 * t21);
-        let t75 = -(p.B * t69);
-        let t76 = p.B * t48 * t21;
-        let t77 = p.B * t69;
-        let t78 = t21 * t47 * k[2];
-        let t79 = k[2] * t49;
+        let t69 = p.b * t65;
+        let t70 = p.b * t67;
+        let t71 = phi_rbdot * t21 + theta_rbdot * t26 * t19;
+        let t72 = -(p.B * t46 * t19);
+        let t73 = -(p.B * t67);
+        let t74 = p.B * t46 * t19;
+        let t75 = p.B * t67;
+        let t76 = t19 * t45 * k[2];
+        let t77 = k[2] * t47;
         let F_r_pf1 = d.F0_p + p.cp * dSdot_pf1 + dS_pf1 * p.kp;
         let V_s_pf1 = s42
-            + t34 * (t15 * (t27 * (t26 * (t55 + s28) + t17 * (t57 + s26))));
+            + t32 * (t13 * (t25 * (t24 * (t53 + s28) + t15 * (t55 + s26))));
         let F_r_pf2 = d.F0_p + p.cp * dSdot_pf2 + dS_pf2 * p.kp;
         let V_s_pf2 = s42
-            + t34 * (t15 * (t27 * (t26 * (t58 + s28) + t17 * (t59 + s26))));
+            + t32 * (t13 * (t25 * (t24 * (t56 + s28) + t15 * (t57 + s26))));
         let F_r_pf3 = d.F0_p + p.cp * dSdot_pf3 + dS_pf3 * p.kp;
         let V_s_pf3 = s42
-            + t34 * (t15 * (t27 * (t26 * (t55 + s29) + t17 * (t57 + s27))));
+            + t32 * (t13 * (t25 * (t24 * (t53 + s29) + t15 * (t55 + s27))));
         let F_r_pf4 = d.F0_p + p.cp * dSdot_pf4 + dS_pf4 * p.kp;
         let V_s_pf4 = s42
-            + t34 * (t15 * (t27 * (t26 * (t58 + s29) + t17 * (t59 + s27))));
+            + t32 * (t13 * (t25 * (t24 * (t56 + s29) + t15 * (t57 + s27))));
         let F_r_qf1 = d.F0_q + p.cq * dSdot_qf1 + dS_qf1 * p.kq;
-        let V_s_qf1 = s44 + t60 * (t19 * (t14 * (t61 + s32) - t15 * t17 * (t62 + s30)));
+        let V_s_qf1 = s44 + t58 * (t17 * (t12 * (t59 + s32) - t13 * t15 * (t60 + s30)));
         let F_r_qf2 = d.F0_q + p.cq * dSdot_qf2 + dS_qf2 * p.kq;
-        let V_s_qf2 = s45 + t60 * (t19 * (t14 * (t63 + s32) - t15 * t17 * (t64 + s30)));
+        let V_s_qf2 = s45 + t58 * (t17 * (t12 * (t61 + s32) - t13 * t15 * (t62 + s30)));
         let F_r_qf3 = d.F0_q + p.cq * dSdot_qf3 + dS_qf3 * p.kq;
-        let V_s_qf3 = s44 + t60 * (t19 * (t14 * (t61 + s33) - t15 * t17 * (t62 + s31)));
+        let V_s_qf3 = s44 + t58 * (t17 * (t12 * (t59 + s33) - t13 * t15 * (t60 + s31)));
         let F_r_qf4 = d.F0_q + p.cq * dSdot_qf4 + dS_qf4 * p.kq;
-        let V_s_qf4 = s45 + t60 * (t19 * (t14 * (t63 + s33) - t15 * t17 * (t64 + s31)));
+        let V_s_qf4 = s45 + t58 * (t17 * (t12 * (t61 + s33) - t13 * t15 * (t62 + s31)));
         let F_r_rf1 = d.F0_r + p.cr * dSdot_rf1 + dS_rf1 * p.kr;
-        let V_s_rf1 = s44 + t60 * (t19 * (t14 * (t61 + t65) - t15 * t17 * (t62 + t66)));
+        let V_s_rf1 = s44 + t58 * (t17 * (t12 * (t59 + t63) - t13 * t15 * (t60 + t64)));
         let F_r_rf2 = d.F0_r + p.cr * dSdot_rf2 + dS_rf2 * p.kr;
-        let V_s_rf2 = s45 + t60 * (t19 * (t14 * (t63 + t65) - t15 * t17 * (t64 + t66)));
+        let V_s_rf2 = s45 + t58 * (t17 * (t12 * (t61 + t63) - t13 * t15 * (t62 + t64)));
         let F_r_pb1 = d.F0_p + p.cp * dSdot_pb1 + dS_pb1 * p.kp;
         let V_s_pb1 = s43
-            + t37 * (t21 * (t29 * (t28 * (t68 + s36) + t23 * (t70 + s34))));
+            + t35 * (t19 * (t27 * (t26 * (t66 + s36) + t21 * (t68 + s34))));
         let F_r_pb2 = d.F0_p + p.cp * dSdot_pb2 + dS_pb2 * p.kp;
         let V_s_pb2 = s43
-            + t37 * (t21 * (t29 * (t28 * (t71 + s36) + t23 * (t72 + s34))));
+            + t35 * (t19 * (t27 * (t26 * (t69 + s36) + t21 * (t70 + s34))));
         let F_r_pb3 = d.F0_p + p.cp * dSdot_pb3 + dS_pb3 * p.kp;
         let V_s_pb3 = s43
-            + t37 * (t21 * (t29 * (t28 * (t68 + s37) + t23 * (t70 + s35))));
+            + t35 * (t19 * (t27 * (t26 * (t66 + s37) + t21 * (t68 + s35))));
         let F_r_pb4 = d.F0_p + p.cp * dSdot_pb4 + dS_pb4 * p.kp;
         let V_s_pb4 = s43
-            + t37 * (t21 * (t29 * (t28 * (t71 + s37) + t23 * (t72 + s35))));
+            + t35 * (t19 * (t27 * (t26 * (t69 + s37) + t21 * (t70 + s35))));
         let F_r_qb1 = d.F0_q + p.cq * dSdot_qb1 + dS_qb1 * p.kq;
-        let V_s_qb1 = s46 + t73 * (t25 * (t20 * (t74 + s40) - t21 * t23 * (t75 + s38)));
+        let V_s_qb1 = s46 + t71 * (t23 * (t18 * (t72 + s40) - t19 * t21 * (t73 + s38)));
         let F_r_qb2 = d.F0_q + p.cq * dSdot_qb2 + dS_qb2 * p.kq;
-        let V_s_qb2 = s47 + t73 * (t25 * (t20 * (t76 + s40) - t21 * t23 * (t77 + s38)));
+        let V_s_qb2 = s47 + t71 * (t23 * (t18 * (t74 + s40) - t19 * t21 * (t75 + s38)));
         let F_r_qb3 = d.F0_q + p.cq * dSdot_qb3 + dS_qb3 * p.kq;
-        let V_s_qb3 = s46 + t73 * (t25 * (t20 * (t74 + s41) - t21 * t23 * (t75 + s39)));
+        let V_s_qb3 = s46 + t71 * (t23 * (t18 * (t72 + s41) - t19 * t21 * (t73 + s39)));
         let F_r_qb4 = d.F0_q + p.cq * dSdot_qb4 + dS_qb4 * p.kq;
-        let V_s_qb4 = s47 + t73 * (t25 * (t20 * (t76 + s41) - t21 * t23 * (t77 + s39)));
+        let V_s_qb4 = s47 + t71 * (t23 * (t18 * (t74 + s41) - t19 * t21 * (t75 + s39)));
         let F_r_rb1 = d.F0_r + p.cr * dSdot_rb1 + dS_rb1 * p.kr;
-        let V_s_rb1 = s46 + t73 * (t25 * (t20 * (t74 + t78) - t21 * t23 * (t75 + t79)));
+        let V_s_rb1 = s46 + t71 * (t23 * (t18 * (t72 + t76) - t19 * t21 * (t73 + t77)));
         let F_r_rb2 = d.F0_r + p.cr * dSdot_rb2 + dS_rb2 * p.kr;
-        let V_s_rb2 = s47 + t73 * (t25 * (t20 * (t76 + t78) - t21 * t23 * (t77 + t79)));
+        let V_s_rb2 = s47 + t71 * (t23 * (t18 * (t74 + t76) - t19 * t21 * (t75 + t77)));
         let k_s_pf1 = k[7] * F_r_pf1 / (1.0_f64 + F_r_pf1.powi(2) * k[6]);
         let k_s_pf2 = k[7] * F_r_pf2 / (1.0_f64 + F_r_pf2.powi(2) * k[6]);
         let k_s_pf3 = k[7] * F_r_pf3 / (1.0_f64 + F_r_pf3.powi(2) * k[6]);
@@ -9455,251 +8835,169 @@ impl Model4 {
         let F_s_qb4 = -(V_s_qb4 * k_s_qb4 * k[12]);
         let F_s_rb1 = -(V_s_rb1 * k_s_rb1 * k[12]);
         let F_s_rb2 = -(V_s_rb2 * k_s_rb2 * k[12]);
-        let t80 = phi_cb.sin();
-        let t81 = psi_cb.sin();
-        let t82 = theta_cb.cos();
-        let t83 = theta_cb.sin();
-        let t84 = psi_cb.cos();
+        let t78 = phi_cb.sin();
+        let t79 = psi_cb.sin();
+        let t80 = theta_cb.cos();
+        let t81 = theta_cb.sin();
+        let t82 = psi_cb.cos();
+        let t83 = t78 * t79 * t80 - t81 * t82;
+        let t84 = k[13] * t83;
         let t85 = phi_cb.cos();
-        let t86 = t80 * t84 * t82 + t81 * t83;
-        let t87 = k[13] * t86;
-        let t88 = p.lb * t81 * t85;
-        let t89 = -(p.lb * t81 * t85);
-        let t90 = t80 * t81 * t83 + t84 * t82;
-        let t91 = t83 * t84 - t80 * t81 * t82;
-        let t92 = k[13] * t91;
-        let t93 = t85 * t84 * t82 * k[13];
-        let t94 = t81 * t85 * t82 * k[13];
-        let t95 = -(t80 * t82 * k[13]);
-        let s48 = y_cb + k[13] * (t80 * t81 * t82 - t83 * t84);
-        let s49 = z_cb + t85 * t82 * k[13];
-        let s50 = p.lb * t85 * t84 + t87;
-        let s51 = t87 - p.lb * t85 * t84;
-        let s52 = p.yd * (t80 * t83 * t84 - t81 * t82) + k[14] * t86;
-        let s53 = -p.lb * t80 - z_fb;
-        let s54 = t88 - y_fb;
-        let s55 = p.lb * t80 - z_rb;
-        let s56 = t89 - y_rb;
-        let s57 = p.lb - k[15] * t49;
-        let s58 = k[16] - k[15] * t42;
-        let s59 = y_cb + p.yd * t90;
-        let s60 = y_cbdot - y_fbdot;
-        let s61 = y_cbdot - y_rbdot;
-        let s62 = p.yd * t83 * t85 + z_cb;
+        let t86 = t85 * t80 * k[13];
+        let t87 = t78 * t82 * t80 + t79 * t81;
+        let t88 = k[13] * t87;
+        let t89 = -(p.lb * t78);
+        let t90 = p.lb * t79 * t85;
+        let t91 = p.lb * t78;
+        let t92 = -(p.lb * t79 * t85);
+        let s48 = y_cb + t84;
+        let s49 = z_cb + t86;
+        let s50 = p.lb * t85 * t82 + t88;
+        let s51 = t88 - p.lb * t85 * t82;
+        let s52 = p.yd * (t78 * t81 * t82 - t79 * t80) + k[14] * t87;
+        let s53 = p.yd * (t78 * t79 * t81 + t82 * t80) + k[14] * t83;
+        let s54 = t85 * (p.yd * t81 + t80 * k[14]);
+        let s55 = t89 - z_fb;
+        let s56 = t90 - y_fb;
+        let s57 = t91 - z_rb;
+        let s58 = t92 - y_rb;
+        let s59 = p.lb - k[15] * t47;
+        let s60 = k[16] - k[15] * t40;
+        let s61 = y_cbdot - y_fbdot;
+        let s62 = y_cbdot - y_rbdot;
         let s63 = z_cbdot - z_fbdot;
         let s64 = z_cbdot - z_rbdot;
-        let s65 = t88 + t92;
-        let s66 = t93 - p.lb * t80 * t84;
-        let s67 = p.lb * t80 * t84 + t93;
-        let s68 = t89 + t92;
-        let s69 = p.lb * t80 * t81 + t94;
-        let s70 = t94 - p.lb * t80 * t81;
-        let s71 = t95 - p.lb * t85;
-        let s72 = p.lb * t85 + t95;
-        let s73 = p.yd * t56 - k[17] * t42;
-        let s74 = 2.0_f64 * y_cb + k[18] * t90;
-        let s75 = k[18] * t83 * t85 + 2.0_f64 * z_cb;
-        let s76 = t80 * (-p.yd * t83 - t82 * k[14]);
-        let s77 = t85 * (t84 * (p.yd * t83 + t82 * k[14]));
-        let s78 = t81 * (t85 * (p.yd * t83 + t82 * k[14]));
-        let s79 = p.yd * (-t80 * t81 * t83 - t84 * t82) + k[14] * t91;
-        let s80 = k[19] * t90 - 2.0_f64 * y_cb;
-        let s81 = k[19] * t83 * t85 - 2.0_f64 * z_cb;
-        let s82 = p.yd * t69 - k[17] * t49;
-        let t96 = t80 * t83 * t84 - t81 * t82;
-        let t97 = -(p.ys * t96);
-        let t98 = p.ys * t96;
-        let t99 = t80 * t81 * t82 - t83 * t84;
-        let s83 = p.lb * t85 * t84 + s52;
-        let s84 = t97 + s50;
-        let s85 = t97 + s51;
-        let s86 = t98 + s50;
-        let s87 = t98 + s51;
-        let s88 = s48 - p.ys * t90;
-        let s89 = p.ys * t90 + s48;
-        let s90 = s49 - p.ys * t83 * t85;
-        let s91 = p.ys * t83 * t85 + s49;
-        let s92 = s54 - k[15] * (t14 * t26 * t40 - t41 * t17);
-        let s93 = s53 - t15 * t40 * k[15];
-        let s94 = s52 - p.lb * t85 * t84;
-        let s95 = s59 + k[14] * t99;
-        let s96 = s62 + t85 * t82 * k[14];
-        let s97 = s74 + k[20] * t99;
-        let s98 = s75 + k[20] * t85 * t82;
-        let s99 = s80 + k[21] * t99;
-        let s100 = s81 + k[21] * t85 * t82;
-        let s101 = s56 - k[15] * (t20 * t28 * t47 - t48 * t23);
-        let s102 = s55 - t21 * t47 * k[15];
-        let t100 = p.ys * t56;
-        let t101 = t100 + s58 + s84;
-        let t102 = -(p.ys * t83 * t85 * t84);
-        let t103 = -(t15 * t17 * t40 * k[15]);
-        let t104 = -t80 * t81 * t83 - t84 * t82;
-        let t105 = -(p.ys * t104);
-        let t106 = -t14 * t26 * t41 - t17 * t40;
-        let t107 = t41 * t17 - t14 * t26 * t40;
-        let t108 = -(k[15] * t107);
-        let t109 = t81 * t82 - t80 * t83 * t84;
-        let t110 = k[13] * t109;
-        let t111 = theta_cbdot * (t110 - p.ys * t86);
-        let t112 = t26 * t40 - t14 * t41 * t17;
-        let t113 = -(k[15] * t112);
-        let t114 = phi_cbdot * (t102 + s66) + phi_fbdot * (p.ys * t41 * t15 * t17 + t103)
-            + psi_cbdot * (t105 + s68) + psi_fbdot * (p.ys * t106 + t108) + t111
-            + theta_fbdot * (p.ys * t42 + t113);
-        let t115 = p.ys * t54 + s88 + s92;
-        let t116 = -(p.ys * t81 * t83 * t85);
-        let t117 = -(t26 * t15 * t40 * k[15]);
-        let t118 = -(k[15] * t42);
-        let t119 = k[13] * t104;
-        let t120 = theta_cbdot * (t119 - p.ys * t99);
-        let t121 = t14 * t26 * t40 - t41 * t17;
-        let t122 = -(k[15] * t106);
-        let t123 = phi_cbdot * (t116 + s70) + phi_fbdot * (p.ys * t26 * t41 * t15 + t117)
-            + psi_cbdot * s84 + psi_fbdot * (t100 + t118) + t120
-            + theta_fbdot * (p.ys * t121 + t122) + s60;
-        let t124 = k[25] + p.ys * t41 * t15 + s90 + s93;
-        let t125 = p.ys * t80 * t83;
-        let t126 = t14 * t40 * k[15];
-        let t127 = -(t83 * t85 * k[13]);
-        let t128 = theta_cbdot * (t127 - p.ys * t85 * t82);
-        let t129 = t41 * t15 * k[15];
-        let t130 = phi_cbdot * (t125 + s71) + phi_fbdot * (t126 - p.ys * t14 * t41)
-            + t128 + theta_fbdot * (p.ys * t15 * t40 + t129) + s63;
-        let t131 = -(p.ys * t56);
-        let t132 = t131 + s58 + s86;
-        let t133 = p.ys * t83 * t85 * t84;
-        let t134 = p.ys * t104;
-        let t135 = theta_cbdot * (p.ys * t86 + t110);
-        let t136 = phi_cbdot * (t133 + s66) + phi_fbdot * (t103 - p.ys * t41 * t15 * t17)
-            + psi_cbdot * (t134 + s68) + psi_fbdot * (t108 - p.ys * t106) + t135
-            + theta_fbdot * (t113 - p.ys * t42);
-        let t137 = s89 - p.ys * t54 + s92;
-        let t138 = p.ys * t81 * t83 * t85;
-        let t139 = theta_cbdot * (p.ys * t99 + t119);
-        let t140 = phi_cbdot * (t138 + s70) + phi_fbdot * (t117 - p.ys * t26 * t41 * t15)
-            + psi_cbdot * s86 + psi_fbdot * (t131 + t118) + t139
-            + theta_fbdot * (t122 - p.ys * t121) + s60;
-        let t141 = k[25] - p.ys * t41 * t15 + s91 + s93;
-        let t142 = -(p.ys * t80 * t83);
-        let t143 = theta_cbdot * (p.ys * t85 * t82 + t127);
-        let t144 = phi_cbdot * (t142 + s71) + phi_fbdot * (p.ys * t14 * t41 + t126)
-            + t143 + theta_fbdot * (t129 - p.ys * t15 * t40) + s63;
-        let t145 = t15 * (p.yd * t41 - t40 * k[17]) + k[25] + s53 + s96;
-        let t146 = k[16] + s83 + s73;
-        let t147 = p.yd * t54 + s54 + s95 - k[17] * t121;
-        let t148 = t145.powi(2) + t146.powi(2) + t147.powi(2);
-        let t149 = 1.0_f64 / t148.sqrt();
-        let t150 = t85 * (p.yd * t82 - t83 * k[14]);
-        let t151 = p.yd * t86 + k[14] * t109;
-        let t152 = p.yd * t99 + k[14] * t104;
-        let t153 = k[28] * t81 * t85;
-        let t154 = k[26] * t81 * t85;
-        let t155 = k[26] * t80;
-        let t156 = k[28] * t80;
-        let t157 = t149
-            * (-0.5_f64 * phi_cbdot
-                * (2.0_f64 * t145 * (s76 - p.lb * t85)
-                    + 2.0_f64 * t146 * (s77 - p.lb * t80 * t84)
-                    + 2.0_f64 * (s78 - p.lb * t80 * t81) * t147)
-                - 0.5_f64 * phi_fbdot
-                    * (2.0_f64 * t145 * (t14 * (t40 * k[17] - p.yd * t41))
-                        + 2.0_f64 * t146 * (t15 * (t17 * (p.yd * t41 - t40 * k[17])))
-                        + 2.0_f64 * (t26 * (t15 * (p.yd * t41 - t40 * k[17]))) * t147)
-                - 0.5_f64 * psi_cbdot
-                    * (2.0_f64 * s83 * t147 + 2.0_f64 * t146 * (t89 + s79))
-                - 0.5_f64 * psi_fbdot
-                    * (2.0_f64 * s73 * t147
-                        + 2.0_f64 * t146 * (p.yd * t106 - k[17] * t107))
-                - 0.5_f64 * theta_cbdot
-                    * (2.0_f64 * t145 * t150 + 2.0_f64 * t146 * t151
-                        + 2.0_f64 * t152 * t147)
-                - 0.5_f64 * theta_fbdot
-                    * (2.0_f64 * t145 * (t15 * (p.yd * t40 + t41 * k[17]))
-                        + 2.0_f64 * t146 * (p.yd * t42 - k[17] * t112)
-                        + 2.0_f64 * t147 * (p.yd * t121 - k[17] * t106))
-                - 0.5_f64 * y_cbdot
-                    * (t153 - 2.0_f64 * y_fb + k[18] * t54 + s97 + k[27] * t121)
-                - 0.5_f64 * y_fbdot
-                    * (t154 + 2.0_f64 * y_fb + k[19] * t54 + s99 + k[29] * t121)
-                - 0.5_f64 * z_cbdot
-                    * (t15 * (k[18] * t41 + k[27] * t40) + k[30] + t155 - 2.0_f64 * z_fb
-                        + s98)
-                - 0.5_f64 * z_fbdot
-                    * (t15 * (k[19] * t41 + k[29] * t40) + k[31] + t156 + 2.0_f64 * z_fb
-                        + s100));
-        let t158 = p.ys * t69;
-        let t159 = t158 + s57 + s85;
-        let t160 = -(t21 * t23 * t47 * k[15]);
-        let t161 = -t20 * t28 * t48 - t23 * t47;
-        let t162 = t48 * t23 - t20 * t28 * t47;
-        let t163 = -(k[15] * t162);
-        let t164 = t28 * t47 - t20 * t48 * t23;
-        let t165 = -(k[15] * t164);
-        let t166 = phi_cbdot * (t102 + s67) + phi_rbdot * (p.ys * t48 * t21 * t23 + t160)
-            + psi_cbdot * (t105 + s65) + psi_rbdot * (p.ys * t161 + t163) + t111
-            + theta_rbdot * (p.ys * t49 + t165);
-        let t167 = p.ys * t67 + s88 + s101;
-        let t168 = -(t28 * t21 * t47 * k[15]);
-        let t169 = -(k[15] * t49);
-        let t170 = t20 * t28 * t47 - t48 * t23;
-        let t171 = -(k[15] * t161);
-        let t172 = phi_cbdot * (t116 + s69) + phi_rbdot * (p.ys * t28 * t48 * t21 + t168)
-            + psi_cbdot * s85 + psi_rbdot * (t158 + t169) + t120
-            + theta_rbdot * (p.ys * t170 + t171) + s61;
-        let t173 = k[25] + p.ys * t48 * t21 + s90 + s102;
-        let t174 = t20 * t47 * k[15];
-        let t175 = t48 * t21 * k[15];
-        let t176 = phi_cbdot * (t125 + s72) + phi_rbdot * (t174 - p.ys * t20 * t48)
-            + t128 + theta_rbdot * (p.ys * t21 * t47 + t175) + s64;
-        let t177 = -(p.ys * t69);
-        let t178 = t177 + s57 + s87;
-        let t179 = phi_cbdot * (t133 + s67) + phi_rbdot * (t160 - p.ys * t48 * t21 * t23)
-            + psi_cbdot * (t134 + s65) + psi_rbdot * (t163 - p.ys * t161) + t135
-            + theta_rbdot * (t165 - p.ys * t49);
-        let t180 = s89 - p.ys * t67 + s101;
-        let t181 = phi_cbdot * (t138 + s69) + phi_rbdot * (t168 - p.ys * t28 * t48 * t21)
-            + psi_cbdot * s87 + psi_rbdot * (t177 + t169) + t139
-            + theta_rbdot * (t171 - p.ys * t170) + s61;
-        let t182 = k[25] - p.ys * t48 * t21 + s91 + s102;
-        let t183 = phi_cbdot * (t142 + s72) + phi_rbdot * (p.ys * t20 * t48 + t174)
-            + t143 + theta_rbdot * (t175 - p.ys * t21 * t47) + s64;
-        let t184 = p.lb + s94 + s82;
-        let t185 = t21 * (p.yd * t48 - t47 * k[17]) + k[25] + s55 + s96;
-        let t186 = p.yd * t67 + s56 + s95 - k[17] * t170;
-        let t187 = t184.powi(2) + t185.powi(2) + t186.powi(2);
-        let t188 = 1.0_f64 / t187.sqrt();
-        let t189 = t188
-            * (-0.5_f64 * phi_cbdot
-                * (2.0_f64 * t184 * (p.lb * t80 * t84 + s77)
-                    + 2.0_f64 * t185 * (p.lb * t85 + s76)
-                    + 2.0_f64 * (p.lb * t80 * t81 + s78) * t186)
-                - 0.5_f64 * phi_rbdot
-                    * (2.0_f64 * t184 * (t21 * (t23 * (p.yd * t48 - t47 * k[17])))
-                        + 2.0_f64 * t185 * (t20 * (t47 * k[17] - p.yd * t48))
-                        + 2.0_f64 * (t28 * (t21 * (p.yd * t48 - t47 * k[17]))) * t186)
-                - 0.5_f64 * psi_cbdot
-                    * (2.0_f64 * s94 * t186 + 2.0_f64 * t184 * (t88 + s79))
-                - 0.5_f64 * psi_rbdot
-                    * (2.0_f64 * s82 * t186
-                        + 2.0_f64 * t184 * (p.yd * t161 - k[17] * t162))
-                - 0.5_f64 * theta_cbdot
-                    * (2.0_f64 * t184 * t151 + 2.0_f64 * t185 * t150
-                        + 2.0_f64 * t152 * t186)
-                - 0.5_f64 * theta_rbdot
-                    * (2.0_f64 * t184 * (p.yd * t49 - k[17] * t164)
-                        + 2.0_f64 * t185 * (t21 * (p.yd * t47 + t48 * k[17]))
-                        + 2.0_f64 * t186 * (p.yd * t170 - k[17] * t161))
-                - 0.5_f64 * y_cbdot
-                    * (t154 - 2.0_f64 * y_rb + k[18] * t67 + s97 + k[27] * t170)
-                - 0.5_f64 * y_rbdot
-                    * (t153 + 2.0_f64 * y_rb + k[19] * t67 + s99 + k[29] * t170)
-                - 0.5_f64 * z_cbdot
-                    * (t21 * (k[18] * t48 + k[27] * t47) + k[30] + t156 - 2.0_f64 * z_rb
-                        + s98)
-                - 0.5_f64 * z_rbdot
-                    * (t21 * (k[19] * t48 + k[29] * t47) + k[31] + t155 + 2.0_f64 * z_rb
-                        + s100));
+        let s65 = t90 + t84;
+        let s66 = t92 + t84;
+        let s67 = t89 + t86;
+        let s68 = t91 + t86;
+        let t93 = t78 * t81 * t82 - t79 * t80;
+        let t94 = -(p.ys * t93);
+        let t95 = p.ys * t93;
+        let t96 = t78 * t79 * t81 + t82 * t80;
+        let s69 = y_cb + s53;
+        let s70 = z_cb + s54;
+        let s71 = p.lb * t85 * t82 + s52;
+        let s72 = t94 + s50;
+        let s73 = t94 + s51;
+        let s74 = t95 + s50;
+        let s75 = t95 + s51;
+        let s76 = s48 - p.ys * t96;
+        let s77 = p.ys * t96 + s48;
+        let s78 = s49 - p.ys * t81 * t85;
+        let s79 = p.ys * t81 * t85 + s49;
+        let s80 = s56 - k[15] * (t12 * t24 * t38 - t39 * t15);
+        let s81 = s55 - t13 * t38 * k[15];
+        let s82 = s52 - p.lb * t85 * t82;
+        let s83 = s58 - k[15] * (t18 * t26 * t45 - t46 * t21);
+        let s84 = s57 - t19 * t45 * k[15];
+        let t97 = p.ys * t54;
+        let t98 = t97 + s60 + s72;
+        let t99 = psi_cbdot - theta_cbdot * t78;
+        let t100 = -(p.ys * t96);
+        let t101 = t100 + s65;
+        let t102 = -(p.ys * t52);
+        let t103 = t12 * t24 * t38 - t39 * t15;
+        let t104 = k[15] * t103;
+        let t105 = t102 + t104;
+        let t106 = -(p.ys * t81 * t85);
+        let t107 = t106 + s67;
+        let t108 = phi_cbdot * t82 + theta_cbdot * t79 * t85;
+        let t109 = -(p.ys * t39 * t13);
+        let t110 = t13 * t38 * k[15];
+        let t111 = t109 + t110;
+        let t112 = t32 * t105 - t99 * t101 + t107 * t108 - t111 * t58;
+        let t113 = p.ys * t52;
+        let t114 = t113 + s76 + s80;
+        let t115 = -(p.ys * t54);
+        let t116 = k[15] * t40;
+        let t117 = t115 + t116;
+        let t118 = theta_cbdot * t85 * t82 - phi_cbdot * t79;
+        let t119 = s61 + s72 * t99 - t32 * t117 - t118 * t107 + t29 * t111;
+        let t120 = p.ys * t39 * t13;
+        let t121 = k[20] + t120 + s78 + s81;
+        let t122 = s63 - s72 * t108 + t118 * t101 - t29 * t105 + t117 * t58;
+        let t123 = t115 + s60 + s74;
+        let t124 = p.ys * t96;
+        let t125 = t124 + s65;
+        let t126 = t113 + t104;
+        let t127 = p.ys * t81 * t85;
+        let t128 = t127 + s67;
+        let t129 = t120 + t110;
+        let t130 = t32 * t126 - t99 * t125 + t108 * t128 - t58 * t129;
+        let t131 = t102 + s77 + s80;
+        let t132 = t97 + t116;
+        let t133 = s61 + s74 * t99 - t32 * t132 - t118 * t128 + t29 * t129;
+        let t134 = k[20] + t109 + s79 + s81;
+        let t135 = s63 - s74 * t108 + t118 * t125 - t29 * t126 + t58 * t132;
+        let t136 = t13 * (p.yd * t39 - t38 * k[21]) + k[20] + s55 + s70;
+        let t137 = k[16] + p.yd * t54 + s71 - k[21] * t40;
+        let t138 = p.yd * t52 + s56 + s69 - k[21] * t103;
+        let t139 = t136.powi(2) + t137.powi(2) + t138.powi(2);
+        let t140 = t89 + s54;
+        let t141 = 1.0_f64 / t139.sqrt();
+        let t142 = k[21] * t40 - p.yd * t54;
+        let t143 = t13 * (t38 * k[21] - p.yd * t39);
+        let t144 = t90 + s53;
+        let t145 = k[21] * t103 - p.yd * t52;
+        let t146 = t141
+            * (t138
+                * ((y_fbdot + t32 * t142 - t29 * t143)
+                    - (y_cbdot + s71 * t99 - t140 * t118))
+                + t136
+                    * ((z_fbdot + t29 * t145 - t142 * t58)
+                        - (z_cbdot - s71 * t108 + t118 * t144))
+                + t137 * ((t143 * t58 - t32 * t145) - (t140 * t108 - t99 * t144)));
+        let t147 = p.ys * t67;
+        let t148 = t147 + s59 + s73;
+        let t149 = t100 + s66;
+        let t150 = -(p.ys * t65);
+        let t151 = t18 * t26 * t45 - t46 * t21;
+        let t152 = k[15] * t151;
+        let t153 = t150 + t152;
+        let t154 = t106 + s68;
+        let t155 = -(p.ys * t46 * t19);
+        let t156 = t19 * t45 * k[15];
+        let t157 = t155 + t156;
+        let t158 = t35 * t153 - t99 * t149 + t154 * t108 - t157 * t71;
+        let t159 = p.ys * t65;
+        let t160 = t159 + s76 + s83;
+        let t161 = -(p.ys * t67);
+        let t162 = k[15] * t47;
+        let t163 = t161 + t162;
+        let t164 = s62 + s73 * t99 - t35 * t163 - t118 * t154 + t31 * t157;
+        let t165 = p.ys * t46 * t19;
+        let t166 = k[20] + t165 + s78 + s84;
+        let t167 = s64 - s73 * t108 + t118 * t149 - t31 * t153 + t163 * t71;
+        let t168 = t161 + s59 + s75;
+        let t169 = t124 + s66;
+        let t170 = t159 + t152;
+        let t171 = t127 + s68;
+        let t172 = t165 + t156;
+        let t173 = t35 * t170 - t99 * t169 + t108 * t171 - t71 * t172;
+        let t174 = t150 + s77 + s83;
+        let t175 = t147 + t162;
+        let t176 = s62 + s75 * t99 - t35 * t175 - t118 * t171 + t31 * t172;
+        let t177 = k[20] + t155 + s79 + s84;
+        let t178 = s64 - s75 * t108 + t118 * t169 - t31 * t170 + t71 * t175;
+        let t179 = p.lb + p.yd * t67 + s82 - k[21] * t47;
+        let t180 = t19 * (p.yd * t46 - t45 * k[21]) + k[20] + s57 + s70;
+        let t181 = p.yd * t65 + s58 + s69 - k[21] * t151;
+        let t182 = t179.powi(2) + t180.powi(2) + t181.powi(2);
+        let t183 = t92 + s53;
+        let t184 = t91 + s54;
+        let t185 = 1.0_f64 / t182.sqrt();
+        let t186 = k[21] * t151 - p.yd * t65;
+        let t187 = t19 * (t45 * k[21] - p.yd * t46);
+        let t188 = k[21] * t47 - p.yd * t67;
+        let t189 = t185
+            * (t179 * ((t187 * t71 - t35 * t186) - (t184 * t108 - t99 * t183))
+                + t181
+                    * ((y_rbdot + t35 * t188 - t31 * t187)
+                        - (y_cbdot + s82 * t99 - t118 * t184))
+                + t180
+                    * ((z_rbdot + t31 * t186 - t188 * t71)
+                        - (z_cbdot - s82 * t108 + t183 * t118)));
         [
             ::runtime::TyreOutput {
                 radial_force: F_r_pf1,
@@ -9840,28 +9138,28 @@ impl Model4 {
         let s13 = -p.b * theta_rbdot - z_rbdot;
         let s14 = -theta_rb * k[1] - y_rb;
         let s15 = theta_rbdot * k[0] - y_rbdot;
-        let t6 = -(p.a * phi_fb);
-        let t7 = -(p.a * phi_fbdot);
-        let t8 = -(p.ag * psi_fb);
-        let t9 = -(p.ag * psi_fbdot);
-        let t10 = -(p.a * phi_rb);
-        let t11 = -(p.a * phi_rbdot);
-        let t12 = -(p.ag * psi_rb);
-        let t13 = -(p.ag * psi_rbdot);
+        let t4 = -(p.a * phi_fb);
+        let t5 = -(p.a * phi_fbdot);
+        let t6 = -(p.ag * psi_fb);
+        let t7 = -(p.ag * psi_fbdot);
+        let t8 = -(p.a * phi_rb);
+        let t9 = -(p.a * phi_rbdot);
+        let t10 = -(p.ag * psi_rb);
+        let t11 = -(p.ag * psi_rbdot);
         let dS_pf1 = p.a * phi_fb + w_pf1 + s5;
         let dSdot_pf1 = p.a * phi_fbdot + wdot_pf1 + s6;
         let dS_pf2 = p.a * phi_fb + w_pf2 + s4;
         let dSdot_pf2 = p.a * phi_fbdot + wdot_pf2 + s7;
-        let dS_pf3 = t6 + w_pf3 + s5;
-        let dSdot_pf3 = t7 + wdot_pf3 + s6;
-        let dS_pf4 = t6 + w_pf4 + s4;
-        let dSdot_pf4 = t7 + wdot_pf4 + s7;
+        let dS_pf3 = t4 + w_pf3 + s5;
+        let dSdot_pf3 = t5 + wdot_pf3 + s6;
+        let dS_pf4 = t4 + w_pf4 + s4;
+        let dSdot_pf4 = t5 + wdot_pf4 + s7;
         let dS_qf1 = p.ag * psi_fb + w_qf1 + s0;
         let dSdot_qf1 = p.ag * psi_fbdot + wdot_qf1 + s1;
-        let dS_qf2 = t8 + w_qf2 + s8;
-        let dSdot_qf2 = t9 + wdot_qf2 + s9;
-        let dS_qf3 = t8 + w_qf3 + s0;
-        let dSdot_qf3 = t9 + wdot_qf3 + s1;
+        let dS_qf2 = t6 + w_qf2 + s8;
+        let dSdot_qf2 = t7 + wdot_qf2 + s9;
+        let dS_qf3 = t6 + w_qf3 + s0;
+        let dSdot_qf3 = t7 + wdot_qf3 + s1;
         let dS_qf4 = p.ag * psi_fb + w_qf4 + s8;
         let dSdot_qf4 = p.ag * psi_fbdot + wdot_qf4 + s9;
         let dS_rf1 = w_rf1 - theta_fb * k[2] + y_fb;
@@ -9872,174 +9170,174 @@ impl Model4 {
         let dSdot_pb1 = p.a * phi_rbdot + wdot_pb1 + s12;
         let dS_pb2 = p.a * phi_rb + w_pb2 + s10;
         let dSdot_pb2 = p.a * phi_rbdot + wdot_pb2 + s13;
-        let dS_pb3 = t10 + w_pb3 + s11;
-        let dSdot_pb3 = t11 + wdot_pb3 + s12;
-        let dS_pb4 = t10 + w_pb4 + s10;
-        let dSdot_pb4 = t11 + wdot_pb4 + s13;
+        let dS_pb3 = t8 + w_pb3 + s11;
+        let dSdot_pb3 = t9 + wdot_pb3 + s12;
+        let dS_pb4 = t8 + w_pb4 + s10;
+        let dSdot_pb4 = t9 + wdot_pb4 + s13;
         let dS_qb1 = p.ag * psi_rb + w_qb1 + s2;
         let dSdot_qb1 = p.ag * psi_rbdot + wdot_qb1 + s3;
-        let dS_qb2 = t12 + w_qb2 + s14;
-        let dSdot_qb2 = t13 + wdot_qb2 + s15;
-        let dS_qb3 = t12 + w_qb3 + s2;
-        let dSdot_qb3 = t13 + wdot_qb3 + s3;
+        let dS_qb2 = t10 + w_qb2 + s14;
+        let dSdot_qb2 = t11 + wdot_qb2 + s15;
+        let dS_qb3 = t10 + w_qb3 + s2;
+        let dSdot_qb3 = t11 + wdot_qb3 + s3;
         let dS_qb4 = p.ag * psi_rb + w_qb4 + s14;
         let dSdot_qb4 = p.ag * psi_rbdot + wdot_qb4 + s15;
         let dS_rb1 = w_rb1 - theta_rb * k[2] + y_rb;
         let dSdot_rb1 = theta_rbdot * k[3] + wdot_rb1 + y_rbdot;
         let dS_rb2 = w_rb2 - theta_rb * k[3] - y_rb;
         let dSdot_rb2 = theta_rbdot * k[2] + wdot_rb2 - y_rbdot;
-        let t14 = phi_fb.sin();
-        let t15 = phi_fb.cos();
-        let t16 = t15.powi(2);
-        let t17 = psi_fb.cos();
-        let t18 = t16 * t17.powi(2);
-        let t19 = 1.0_f64 / (t14.powi(2) + t18).sqrt();
-        let t20 = phi_rb.sin();
-        let t21 = phi_rb.cos();
-        let t22 = t21.powi(2);
-        let t23 = psi_rb.cos();
-        let t24 = t22 * t23.powi(2);
-        let t25 = 1.0_f64 / (t20.powi(2) + t24).sqrt();
-        let t26 = psi_fb.sin();
-        let t27 = 1.0_f64 / (t26.powi(2) * t16 + t18).sqrt();
-        let t28 = psi_rb.sin();
-        let t29 = 1.0_f64 / (t28.powi(2) * t22 + t24).sqrt();
-        let t30 = k[4] - z_fb;
-        let t31 = theta_fbdot * t15 * t17 - phi_fbdot * t26;
-        let t32 = k[4] - z_rb;
-        let t33 = theta_rbdot * t21 * t23 - phi_rbdot * t28;
-        let t34 = psi_fbdot - theta_fbdot * t14;
-        let t35 = k[5] - y_fb;
-        let t36 = p.B - y_fb;
-        let t37 = psi_rbdot - theta_rbdot * t20;
-        let t38 = k[5] - y_rb;
-        let t39 = p.B - y_rb;
-        let t40 = theta_fb.cos();
-        let t41 = theta_fb.sin();
-        let t42 = t14 * t17 * t40 + t26 * t41;
-        let t43 = -(p.hb * t42);
-        let t44 = -(p.hb * (t14 * t26 * t40 - t41 * t17));
-        let t45 = k[0] * t42;
-        let t46 = t15 * t40 * k[0];
-        let t47 = theta_rb.cos();
-        let t48 = theta_rb.sin();
-        let t49 = t20 * t23 * t47 + t28 * t48;
-        let t50 = -(p.hb * t49);
-        let t51 = -(p.hb * (t20 * t28 * t47 - t48 * t23));
-        let t52 = k[0] * t49;
-        let t53 = t21 * t47 * k[0];
-        let s16 = t19 * (p.Vx * t14 + z_fbdot * t15 * t17);
-        let s17 = t25 * (p.Vx * t20 + z_rbdot * t21 * t23);
-        let s18 = t15 * (t27 * (y_fbdot * t17 - p.Vx * t26));
-        let s19 = t21 * (t29 * (y_rbdot * t23 - p.Vx * t28));
-        let s20 = t15
+        let t12 = phi_fb.sin();
+        let t13 = phi_fb.cos();
+        let t14 = t13.powi(2);
+        let t15 = psi_fb.cos();
+        let t16 = t14 * t15.powi(2);
+        let t17 = 1.0_f64 / (t12.powi(2) + t16).sqrt();
+        let t18 = phi_rb.sin();
+        let t19 = phi_rb.cos();
+        let t20 = t19.powi(2);
+        let t21 = psi_rb.cos();
+        let t22 = t20 * t21.powi(2);
+        let t23 = 1.0_f64 / (t18.powi(2) + t22).sqrt();
+        let t24 = psi_fb.sin();
+        let t25 = 1.0_f64 / (t24.powi(2) * t14 + t16).sqrt();
+        let t26 = psi_rb.sin();
+        let t27 = 1.0_f64 / (t26.powi(2) * t20 + t22).sqrt();
+        let t28 = k[4] - z_fb;
+        let t29 = theta_fbdot * t13 * t15 - phi_fbdot * t24;
+        let t30 = k[4] - z_rb;
+        let t31 = theta_rbdot * t19 * t21 - phi_rbdot * t26;
+        let t32 = psi_fbdot - theta_fbdot * t12;
+        let t33 = k[5] - y_fb;
+        let t34 = p.B - y_fb;
+        let t35 = psi_rbdot - theta_rbdot * t18;
+        let t36 = k[5] - y_rb;
+        let t37 = p.B - y_rb;
+        let t38 = theta_fb.cos();
+        let t39 = theta_fb.sin();
+        let t40 = t12 * t15 * t38 + t24 * t39;
+        let t41 = -(p.hb * t40);
+        let t42 = -(p.hb * (t12 * t24 * t38 - t39 * t15));
+        let t43 = k[0] * t40;
+        let t44 = t13 * t38 * k[0];
+        let t45 = theta_rb.cos();
+        let t46 = theta_rb.sin();
+        let t47 = t18 * t21 * t45 + t26 * t46;
+        let t48 = -(p.hb * t47);
+        let t49 = -(p.hb * (t18 * t26 * t45 - t46 * t21));
+        let t50 = k[0] * t47;
+        let t51 = t19 * t45 * k[0];
+        let s16 = t17 * (p.Vx * t12 + z_fbdot * t13 * t15);
+        let s17 = t23 * (p.Vx * t18 + z_rbdot * t19 * t21);
+        let s18 = t13 * (t25 * (y_fbdot * t15 - p.Vx * t24));
+        let s19 = t19 * (t27 * (y_rbdot * t21 - p.Vx * t26));
+        let s20 = t13
+            * (t28
+                * (t25
+                    * (-t24 * (phi_fbdot * t15 + theta_fbdot * t24 * t13) - t15 * t29)));
+        let s21 = t19
             * (t30
                 * (t27
-                    * (-t26 * (phi_fbdot * t17 + theta_fbdot * t26 * t15) - t17 * t31)));
-        let s21 = t21
-            * (t32
-                * (t29
-                    * (-t28 * (phi_rbdot * t23 + theta_rbdot * t28 * t21) - t23 * t33)));
-        let s22 = t19 * (t35 * (t15 * t17 * t31 - t14 * t34));
-        let s23 = t36 * (t19 * (t15 * t17 * t31 - t14 * t34));
-        let s24 = t25 * (t38 * (t21 * t23 * t33 - t20 * t37));
-        let s25 = t39 * (t25 * (t21 * t23 * t33 - t20 * t37));
-        let s26 = p.a * t15 * t17 + t43;
-        let s27 = t43 - p.a * t15 * t17;
-        let s28 = p.a * t26 * t15 + t44;
-        let s29 = t44 - p.a * t26 * t15;
-        let s30 = p.ag * t15 * t17 + t45;
-        let s31 = t45 - p.ag * t15 * t17;
-        let s32 = t46 - p.ag * t14;
-        let s33 = p.ag * t14 + t46;
-        let s34 = p.a * t21 * t23 + t50;
-        let s35 = t50 - p.a * t21 * t23;
-        let s36 = p.a * t28 * t21 + t51;
-        let s37 = t51 - p.a * t28 * t21;
-        let s38 = p.ag * t21 * t23 + t52;
-        let s39 = t52 - p.ag * t21 * t23;
-        let s40 = t53 - p.ag * t20;
-        let s41 = p.ag * t20 + t53;
+                    * (-t26 * (phi_rbdot * t21 + theta_rbdot * t26 * t19) - t21 * t31)));
+        let s22 = t17 * (t33 * (t13 * t15 * t29 - t12 * t32));
+        let s23 = t34 * (t17 * (t13 * t15 * t29 - t12 * t32));
+        let s24 = t23 * (t36 * (t19 * t21 * t31 - t18 * t35));
+        let s25 = t37 * (t23 * (t19 * t21 * t31 - t18 * t35));
+        let s26 = p.a * t13 * t15 + t41;
+        let s27 = t41 - p.a * t13 * t15;
+        let s28 = p.a * t24 * t13 + t42;
+        let s29 = t42 - p.a * t24 * t13;
+        let s30 = p.ag * t13 * t15 + t43;
+        let s31 = t43 - p.ag * t13 * t15;
+        let s32 = t44 - p.ag * t12;
+        let s33 = p.ag * t12 + t44;
+        let s34 = p.a * t19 * t21 + t48;
+        let s35 = t48 - p.a * t19 * t21;
+        let s36 = p.a * t26 * t19 + t49;
+        let s37 = t49 - p.a * t26 * t19;
+        let s38 = p.ag * t19 * t21 + t50;
+        let s39 = t50 - p.ag * t19 * t21;
+        let s40 = t51 - p.ag * t18;
+        let s41 = p.ag * t18 + t51;
         let s42 = s18 + s20;
         let s43 = s19 + s21;
         let s44 = s16 + s22;
         let s45 = s16 + s23;
         let s46 = s17 + s24;
         let s47 = s17 + s25;
-        let t54 = t14 * t26 * t41 + t17 * t40;
+        let t52 = t12 * t24 * t39 + t15 * t38;
+        let t53 = -(p.b * t52);
+        let t54 = t12 * t39 * t15 - t24 * t38;
         let t55 = -(p.b * t54);
-        let t56 = t14 * t41 * t17 - t26 * t40;
-        let t57 = -(p.b * t56);
-        let t58 = p.b * t54;
-        let t59 = p.b * t56;
-        let t60 = phi_fbdot * t17 + theta_fbdot * t26 * t15;
-        let t61 = -(p.B * t41 * t15);
-        let t62 = -(p.B * t56);
-        let t63 = p.B * t41 * t15;
-        let t64 = p.B * t56;
-        let t65 = t15 * t40 * k[2];
-        let t66 = k[2] * t42;
-        let t67 = t20 * t28 * t48 + t23 * t47;
+        let t56 = p.b * t52;
+        let t57 = p.b * t54;
+        let t58 = phi_fbdot * t15 + theta_fbdot * t24 * t13;
+        let t59 = -(p.B * t39 * t13);
+        let t60 = -(p.B * t54);
+        let t61 = p.B * t39 * t13;
+        let t62 = p.B * t54;
+        let t63 = t13 * t38 * k[2];
+        let t64 = k[2] * t40;
+        let t65 = t18 * t26 * t46 + t21 * t45;
+        let t66 = -(p.b * t65);
+        let t67 = t18 * t46 * t21 - t26 * t45;
         let t68 = -(p.b * t67);
-        let t69 = t20 * t48 * t23 - t28 * t47;
-        let t70 = -(p.b * t69);
-        let t71 = p.b * t67;
-        let t72 = p.b * t69;
-        let t73 = phi_rbdot * t23 + theta_rbdot * t28 * t21;
-        let t74 = -(p.B * t48 * t21);
-        let t75 = -(p.B * t69);
-        let t76 = p.B * t48 * t21;
-        let t77 = p.B * t69;
-        let t78 = t21 * t47 * k[2];
-        let t79 = k[2] * t49;
+        let t69 = p.b * t65;
+        let t70 = p.b * t67;
+        let t71 = phi_rbdot * t21 + theta_rbdot * t26 * t19;
+        let t72 = -(p.B * t46 * t19);
+        let t73 = -(p.B * t67);
+        let t74 = p.B * t46 * t19;
+        let t75 = p.B * t67;
+        let t76 = t19 * t45 * k[2];
+        let t77 = k[2] * t47;
         let F_r_pf1 = d.F0_p + p.cp * dSdot_pf1 + dS_pf1 * p.kp;
         let V_s_pf1 = s42
-            + t34 * (t15 * (t27 * (t26 * (t55 + s28) + t17 * (t57 + s26))));
+            + t32 * (t13 * (t25 * (t24 * (t53 + s28) + t15 * (t55 + s26))));
         let F_r_pf2 = d.F0_p + p.cp * dSdot_pf2 + dS_pf2 * p.kp;
         let V_s_pf2 = s42
-            + t34 * (t15 * (t27 * (t26 * (t58 + s28) + t17 * (t59 + s26))));
+            + t32 * (t13 * (t25 * (t24 * (t56 + s28) + t15 * (t57 + s26))));
         let F_r_pf3 = d.F0_p + p.cp * dSdot_pf3 + dS_pf3 * p.kp;
         let V_s_pf3 = s42
-            + t34 * (t15 * (t27 * (t26 * (t55 + s29) + t17 * (t57 + s27))));
+            + t32 * (t13 * (t25 * (t24 * (t53 + s29) + t15 * (t55 + s27))));
         let F_r_pf4 = d.F0_p + p.cp * dSdot_pf4 + dS_pf4 * p.kp;
         let V_s_pf4 = s42
-            + t34 * (t15 * (t27 * (t26 * (t58 + s29) + t17 * (t59 + s27))));
+            + t32 * (t13 * (t25 * (t24 * (t56 + s29) + t15 * (t57 + s27))));
         let F_r_qf1 = d.F0_q + p.cq * dSdot_qf1 + dS_qf1 * p.kq;
-        let V_s_qf1 = s44 + t60 * (t19 * (t14 * (t61 + s32) - t15 * t17 * (t62 + s30)));
+        let V_s_qf1 = s44 + t58 * (t17 * (t12 * (t59 + s32) - t13 * t15 * (t60 + s30)));
         let F_r_qf2 = d.F0_q + p.cq * dSdot_qf2 + dS_qf2 * p.kq;
-        let V_s_qf2 = s45 + t60 * (t19 * (t14 * (t63 + s32) - t15 * t17 * (t64 + s30)));
+        let V_s_qf2 = s45 + t58 * (t17 * (t12 * (t61 + s32) - t13 * t15 * (t62 + s30)));
         let F_r_qf3 = d.F0_q + p.cq * dSdot_qf3 + dS_qf3 * p.kq;
-        let V_s_qf3 = s44 + t60 * (t19 * (t14 * (t61 + s33) - t15 * t17 * (t62 + s31)));
+        let V_s_qf3 = s44 + t58 * (t17 * (t12 * (t59 + s33) - t13 * t15 * (t60 + s31)));
         let F_r_qf4 = d.F0_q + p.cq * dSdot_qf4 + dS_qf4 * p.kq;
-        let V_s_qf4 = s45 + t60 * (t19 * (t14 * (t63 + s33) - t15 * t17 * (t64 + s31)));
+        let V_s_qf4 = s45 + t58 * (t17 * (t12 * (t61 + s33) - t13 * t15 * (t62 + s31)));
         let F_r_rf1 = d.F0_r + p.cr * dSdot_rf1 + dS_rf1 * p.kr;
-        let V_s_rf1 = s44 + t60 * (t19 * (t14 * (t61 + t65) - t15 * t17 * (t62 + t66)));
+        let V_s_rf1 = s44 + t58 * (t17 * (t12 * (t59 + t63) - t13 * t15 * (t60 + t64)));
         let F_r_rf2 = d.F0_r + p.cr * dSdot_rf2 + dS_rf2 * p.kr;
-        let V_s_rf2 = s45 + t60 * (t19 * (t14 * (t63 + t65) - t15 * t17 * (t64 + t66)));
+        let V_s_rf2 = s45 + t58 * (t17 * (t12 * (t61 + t63) - t13 * t15 * (t62 + t64)));
         let F_r_pb1 = d.F0_p + p.cp * dSdot_pb1 + dS_pb1 * p.kp;
         let V_s_pb1 = s43
-            + t37 * (t21 * (t29 * (t28 * (t68 + s36) + t23 * (t70 + s34))));
+            + t35 * (t19 * (t27 * (t26 * (t66 + s36) + t21 * (t68 + s34))));
         let F_r_pb2 = d.F0_p + p.cp * dSdot_pb2 + dS_pb2 * p.kp;
         let V_s_pb2 = s43
-            + t37 * (t21 * (t29 * (t28 * (t71 + s36) + t23 * (t72 + s34))));
+            + t35 * (t19 * (t27 * (t26 * (t69 + s36) + t21 * (t70 + s34))));
         let F_r_pb3 = d.F0_p + p.cp * dSdot_pb3 + dS_pb3 * p.kp;
         let V_s_pb3 = s43
-            + t37 * (t21 * (t29 * (t28 * (t68 + s37) + t23 * (t70 + s35))));
+            + t35 * (t19 * (t27 * (t26 * (t66 + s37) + t21 * (t68 + s35))));
         let F_r_pb4 = d.F0_p + p.cp * dSdot_pb4 + dS_pb4 * p.kp;
         let V_s_pb4 = s43
-            + t37 * (t21 * (t29 * (t28 * (t71 + s37) + t23 * (t72 + s35))));
+            + t35 * (t19 * (t27 * (t26 * (t69 + s37) + t21 * (t70 + s35))));
         let F_r_qb1 = d.F0_q + p.cq * dSdot_qb1 + dS_qb1 * p.kq;
-        let V_s_qb1 = s46 + t73 * (t25 * (t20 * (t74 + s40) - t21 * t23 * (t75 + s38)));
+        let V_s_qb1 = s46 + t71 * (t23 * (t18 * (t72 + s40) - t19 * t21 * (t73 + s38)));
         let F_r_qb2 = d.F0_q + p.cq * dSdot_qb2 + dS_qb2 * p.kq;
-        let V_s_qb2 = s47 + t73 * (t25 * (t20 * (t76 + s40) - t21 * t23 * (t77 + s38)));
+        let V_s_qb2 = s47 + t71 * (t23 * (t18 * (t74 + s40) - t19 * t21 * (t75 + s38)));
         let F_r_qb3 = d.F0_q + p.cq * dSdot_qb3 + dS_qb3 * p.kq;
-        let V_s_qb3 = s46 + t73 * (t25 * (t20 * (t74 + s41) - t21 * t23 * (t75 + s39)));
+        let V_s_qb3 = s46 + t71 * (t23 * (t18 * (t72 + s41) - t19 * t21 * (t73 + s39)));
         let F_r_qb4 = d.F0_q + p.cq * dSdot_qb4 + dS_qb4 * p.kq;
-        let V_s_qb4 = s47 + t73 * (t25 * (t20 * (t76 + s41) - t21 * t23 * (t77 + s39)));
+        let V_s_qb4 = s47 + t71 * (t23 * (t18 * (t74 + s41) - t19 * t21 * (t75 + s39)));
         let F_r_rb1 = d.F0_r + p.cr * dSdot_rb1 + dS_rb1 * p.kr;
-        let V_s_rb1 = s46 + t73 * (t25 * (t20 * (t74 + t78) - t21 * t23 * (t75 + t79)));
+        let V_s_rb1 = s46 + t71 * (t23 * (t18 * (t72 + t76) - t19 * t21 * (t73 + t77)));
         let F_r_rb2 = d.F0_r + p.cr * dSdot_rb2 + dS_rb2 * p.kr;
-        let V_s_rb2 = s47 + t73 * (t25 * (t20 * (t76 + t78) - t21 * t23 * (t77 + t79)));
+        let V_s_rb2 = s47 + t71 * (t23 * (t18 * (t74 + t76) - t19 * t21 * (t75 + t77)));
         let k_s_pf1 = k[7] * F_r_pf1 / (1.0_f64 + F_r_pf1.powi(2) * k[6]);
         let k_s_pf2 = k[7] * F_r_pf2 / (1.0_f64 + F_r_pf2.powi(2) * k[6]);
         let k_s_pf3 = k[7] * F_r_pf3 / (1.0_f64 + F_r_pf3.powi(2) * k[6]);
@@ -10080,319 +9378,237 @@ impl Model4 {
         let F_s_qb4 = -(V_s_qb4 * k_s_qb4 * k[12]);
         let F_s_rb1 = -(V_s_rb1 * k_s_rb1 * k[12]);
         let F_s_rb2 = -(V_s_rb2 * k_s_rb2 * k[12]);
-        let t80 = phi_cb.sin();
-        let t81 = psi_cb.sin();
-        let t82 = theta_cb.cos();
-        let t83 = theta_cb.sin();
-        let t84 = psi_cb.cos();
+        let t78 = phi_cb.sin();
+        let t79 = psi_cb.sin();
+        let t80 = theta_cb.cos();
+        let t81 = theta_cb.sin();
+        let t82 = psi_cb.cos();
+        let t83 = t78 * t79 * t80 - t81 * t82;
+        let t84 = k[13] * t83;
         let t85 = phi_cb.cos();
-        let t86 = t80 * t84 * t82 + t81 * t83;
-        let t87 = k[13] * t86;
-        let t88 = p.lb * t81 * t85;
-        let t89 = -(p.lb * t81 * t85);
-        let t90 = t80 * t81 * t83 + t84 * t82;
-        let t91 = t83 * t84 - t80 * t81 * t82;
-        let t92 = k[13] * t91;
-        let t93 = t85 * t84 * t82 * k[13];
-        let t94 = t81 * t85 * t82 * k[13];
-        let t95 = -(t80 * t82 * k[13]);
-        let s48 = y_cb + k[13] * (t80 * t81 * t82 - t83 * t84);
-        let s49 = z_cb + t85 * t82 * k[13];
-        let s50 = p.lb * t85 * t84 + t87;
-        let s51 = t87 - p.lb * t85 * t84;
-        let s52 = p.yd * (t80 * t83 * t84 - t81 * t82) + k[14] * t86;
-        let s53 = -p.lb * t80 - z_fb;
-        let s54 = t88 - y_fb;
-        let s55 = p.lb * t80 - z_rb;
-        let s56 = t89 - y_rb;
-        let s57 = p.lb - k[15] * t49;
-        let s58 = k[16] - k[15] * t42;
-        let s59 = y_cb + p.yd * t90;
-        let s60 = y_cbdot - y_fbdot;
-        let s61 = y_cbdot - y_rbdot;
-        let s62 = p.yd * t83 * t85 + z_cb;
+        let t86 = t85 * t80 * k[13];
+        let t87 = t78 * t82 * t80 + t79 * t81;
+        let t88 = k[13] * t87;
+        let t89 = -(p.lb * t78);
+        let t90 = p.lb * t79 * t85;
+        let t91 = p.lb * t78;
+        let t92 = -(p.lb * t79 * t85);
+        let s48 = y_cb + t84;
+        let s49 = z_cb + t86;
+        let s50 = p.lb * t85 * t82 + t88;
+        let s51 = t88 - p.lb * t85 * t82;
+        let s52 = p.yd * (t78 * t81 * t82 - t79 * t80) + k[14] * t87;
+        let s53 = p.yd * (t78 * t79 * t81 + t82 * t80) + k[14] * t83;
+        let s54 = t85 * (p.yd * t81 + t80 * k[14]);
+        let s55 = t89 - z_fb;
+        let s56 = t90 - y_fb;
+        let s57 = t91 - z_rb;
+        let s58 = t92 - y_rb;
+        let s59 = p.lb - k[15] * t47;
+        let s60 = k[16] - k[15] * t40;
+        let s61 = y_cbdot - y_fbdot;
+        let s62 = y_cbdot - y_rbdot;
         let s63 = z_cbdot - z_fbdot;
         let s64 = z_cbdot - z_rbdot;
-        let s65 = t88 + t92;
-        let s66 = t93 - p.lb * t80 * t84;
-        let s67 = p.lb * t80 * t84 + t93;
-        let s68 = t89 + t92;
-        let s69 = p.lb * t80 * t81 + t94;
-        let s70 = t94 - p.lb * t80 * t81;
-        let s71 = t95 - p.lb * t85;
-        let s72 = p.lb * t85 + t95;
-        let s73 = p.yd * t56 - k[17] * t42;
-        let s74 = 2.0_f64 * y_cb + k[18] * t90;
-        let s75 = k[18] * t83 * t85 + 2.0_f64 * z_cb;
-        let s76 = t80 * (-p.yd * t83 - t82 * k[14]);
-        let s77 = t85 * (t84 * (p.yd * t83 + t82 * k[14]));
-        let s78 = t81 * (t85 * (p.yd * t83 + t82 * k[14]));
-        let s79 = p.yd * (-t80 * t81 * t83 - t84 * t82) + k[14] * t91;
-        let s80 = k[19] * t90 - 2.0_f64 * y_cb;
-        let s81 = k[19] * t83 * t85 - 2.0_f64 * z_cb;
-        let s82 = p.yd * t69 - k[17] * t49;
-        let t96 = t80 * t83 * t84 - t81 * t82;
-        let t97 = -(p.ys * t96);
-        let t98 = p.ys * t96;
-        let t99 = t80 * t81 * t82 - t83 * t84;
-        let s83 = p.lb * t85 * t84 + s52;
-        let s84 = t97 + s50;
-        let s85 = t97 + s51;
-        let s86 = t98 + s50;
-        let s87 = t98 + s51;
-        let s88 = s48 - p.ys * t90;
-        let s89 = p.ys * t90 + s48;
-        let s90 = s49 - p.ys * t83 * t85;
-        let s91 = p.ys * t83 * t85 + s49;
-        let s92 = s54 - k[15] * (t14 * t26 * t40 - t41 * t17);
-        let s93 = s53 - t15 * t40 * k[15];
-        let s94 = s52 - p.lb * t85 * t84;
-        let s95 = s59 + k[14] * t99;
-        let s96 = s62 + t85 * t82 * k[14];
-        let s97 = s74 + k[20] * t99;
-        let s98 = s75 + k[20] * t85 * t82;
-        let s99 = s80 + k[21] * t99;
-        let s100 = s81 + k[21] * t85 * t82;
-        let s101 = s56 - k[15] * (t20 * t28 * t47 - t48 * t23);
-        let s102 = s55 - t21 * t47 * k[15];
-        let t100 = p.ys * t56;
-        let t101 = t100 + s58 + s84;
-        let t102 = -(p.ys * t83 * t85 * t84);
-        let t103 = -(t15 * t17 * t40 * k[15]);
-        let t104 = -t80 * t81 * t83 - t84 * t82;
-        let t105 = -(p.ys * t104);
-        let t106 = -t14 * t26 * t41 - t17 * t40;
-        let t107 = t41 * t17 - t14 * t26 * t40;
-        let t108 = -(k[15] * t107);
-        let t109 = t81 * t82 - t80 * t83 * t84;
-        let t110 = k[13] * t109;
-        let t111 = theta_cbdot * (t110 - p.ys * t86);
-        let t112 = t26 * t40 - t14 * t41 * t17;
-        let t113 = -(k[15] * t112);
-        let t114 = phi_cbdot * (t102 + s66) + phi_fbdot * (p.ys * t41 * t15 * t17 + t103)
-            + psi_cbdot * (t105 + s68) + psi_fbdot * (p.ys * t106 + t108) + t111
-            + theta_fbdot * (p.ys * t42 + t113);
-        let t115 = p.ys * t54 + s88 + s92;
-        let t116 = -(p.ys * t81 * t83 * t85);
-        let t117 = -(t26 * t15 * t40 * k[15]);
-        let t118 = -(k[15] * t42);
-        let t119 = k[13] * t104;
-        let t120 = theta_cbdot * (t119 - p.ys * t99);
-        let t121 = t14 * t26 * t40 - t41 * t17;
-        let t122 = -(k[15] * t106);
-        let t123 = phi_cbdot * (t116 + s70) + phi_fbdot * (p.ys * t26 * t41 * t15 + t117)
-            + psi_cbdot * s84 + psi_fbdot * (t100 + t118) + t120
-            + theta_fbdot * (p.ys * t121 + t122) + s60;
-        let t124 = k[25] + p.ys * t41 * t15 + s90 + s93;
-        let t125 = p.ys * t80 * t83;
-        let t126 = t14 * t40 * k[15];
-        let t127 = -(t83 * t85 * k[13]);
-        let t128 = theta_cbdot * (t127 - p.ys * t85 * t82);
-        let t129 = t41 * t15 * k[15];
-        let t130 = phi_cbdot * (t125 + s71) + phi_fbdot * (t126 - p.ys * t14 * t41)
-            + t128 + theta_fbdot * (p.ys * t15 * t40 + t129) + s63;
-        let t131 = -(p.ys * t56);
-        let t132 = t131 + s58 + s86;
-        let t133 = p.ys * t83 * t85 * t84;
-        let t134 = p.ys * t104;
-        let t135 = theta_cbdot * (p.ys * t86 + t110);
-        let t136 = phi_cbdot * (t133 + s66) + phi_fbdot * (t103 - p.ys * t41 * t15 * t17)
-            + psi_cbdot * (t134 + s68) + psi_fbdot * (t108 - p.ys * t106) + t135
-            + theta_fbdot * (t113 - p.ys * t42);
-        let t137 = s89 - p.ys * t54 + s92;
-        let t138 = p.ys * t81 * t83 * t85;
-        let t139 = theta_cbdot * (p.ys * t99 + t119);
-        let t140 = phi_cbdot * (t138 + s70) + phi_fbdot * (t117 - p.ys * t26 * t41 * t15)
-            + psi_cbdot * s86 + psi_fbdot * (t131 + t118) + t139
-            + theta_fbdot * (t122 - p.ys * t121) + s60;
-        let t141 = k[25] - p.ys * t41 * t15 + s91 + s93;
-        let t142 = -(p.ys * t80 * t83);
-        let t143 = theta_cbdot * (p.ys * t85 * t82 + t127);
-        let t144 = phi_cbdot * (t142 + s71) + phi_fbdot * (p.ys * t14 * t41 + t126)
-            + t143 + theta_fbdot * (t129 - p.ys * t15 * t40) + s63;
-        let t145 = t15 * (p.yd * t41 - t40 * k[17]) + k[25] + s53 + s96;
-        let t146 = k[16] + s83 + s73;
-        let t147 = p.yd * t54 + s54 + s95 - k[17] * t121;
-        let t148 = t145.powi(2) + t146.powi(2) + t147.powi(2);
-        let t149 = 1.0_f64 / t148.sqrt();
-        let t150 = t85 * (p.yd * t82 - t83 * k[14]);
-        let t151 = p.yd * t86 + k[14] * t109;
-        let t152 = p.yd * t99 + k[14] * t104;
-        let t153 = k[28] * t81 * t85;
-        let t154 = k[26] * t81 * t85;
-        let t155 = k[26] * t80;
-        let t156 = k[28] * t80;
-        let t157 = t149
-            * (-0.5_f64 * phi_cbdot
-                * (2.0_f64 * t145 * (s76 - p.lb * t85)
-                    + 2.0_f64 * t146 * (s77 - p.lb * t80 * t84)
-                    + 2.0_f64 * (s78 - p.lb * t80 * t81) * t147)
-                - 0.5_f64 * phi_fbdot
-                    * (2.0_f64 * t145 * (t14 * (t40 * k[17] - p.yd * t41))
-                        + 2.0_f64 * t146 * (t15 * (t17 * (p.yd * t41 - t40 * k[17])))
-                        + 2.0_f64 * (t26 * (t15 * (p.yd * t41 - t40 * k[17]))) * t147)
-                - 0.5_f64 * psi_cbdot
-                    * (2.0_f64 * s83 * t147 + 2.0_f64 * t146 * (t89 + s79))
-                - 0.5_f64 * psi_fbdot
-                    * (2.0_f64 * s73 * t147
-                        + 2.0_f64 * t146 * (p.yd * t106 - k[17] * t107))
-                - 0.5_f64 * theta_cbdot
-                    * (2.0_f64 * t145 * t150 + 2.0_f64 * t146 * t151
-                        + 2.0_f64 * t152 * t147)
-                - 0.5_f64 * theta_fbdot
-                    * (2.0_f64 * t145 * (t15 * (p.yd * t40 + t41 * k[17]))
-                        + 2.0_f64 * t146 * (p.yd * t42 - k[17] * t112)
-                        + 2.0_f64 * t147 * (p.yd * t121 - k[17] * t106))
-                - 0.5_f64 * y_cbdot
-                    * (t153 - 2.0_f64 * y_fb + k[18] * t54 + s97 + k[27] * t121)
-                - 0.5_f64 * y_fbdot
-                    * (t154 + 2.0_f64 * y_fb + k[19] * t54 + s99 + k[29] * t121)
-                - 0.5_f64 * z_cbdot
-                    * (t15 * (k[18] * t41 + k[27] * t40) + k[30] + t155 - 2.0_f64 * z_fb
-                        + s98)
-                - 0.5_f64 * z_fbdot
-                    * (t15 * (k[19] * t41 + k[29] * t40) + k[31] + t156 + 2.0_f64 * z_fb
-                        + s100));
-        let t158 = p.ys * t69;
-        let t159 = t158 + s57 + s85;
-        let t160 = -(t21 * t23 * t47 * k[15]);
-        let t161 = -t20 * t28 * t48 - t23 * t47;
-        let t162 = t48 * t23 - t20 * t28 * t47;
-        let t163 = -(k[15] * t162);
-        let t164 = t28 * t47 - t20 * t48 * t23;
-        let t165 = -(k[15] * t164);
-        let t166 = phi_cbdot * (t102 + s67) + phi_rbdot * (p.ys * t48 * t21 * t23 + t160)
-            + psi_cbdot * (t105 + s65) + psi_rbdot * (p.ys * t161 + t163) + t111
-            + theta_rbdot * (p.ys * t49 + t165);
-        let t167 = p.ys * t67 + s88 + s101;
-        let t168 = -(t28 * t21 * t47 * k[15]);
-        let t169 = -(k[15] * t49);
-        let t170 = t20 * t28 * t47 - t48 * t23;
-        let t171 = -(k[15] * t161);
-        let t172 = phi_cbdot * (t116 + s69) + phi_rbdot * (p.ys * t28 * t48 * t21 + t168)
-            + psi_cbdot * s85 + psi_rbdot * (t158 + t169) + t120
-            + theta_rbdot * (p.ys * t170 + t171) + s61;
-        let t173 = k[25] + p.ys * t48 * t21 + s90 + s102;
-        let t174 = t20 * t47 * k[15];
-        let t175 = t48 * t21 * k[15];
-        let t176 = phi_cbdot * (t125 + s72) + phi_rbdot * (t174 - p.ys * t20 * t48)
-            + t128 + theta_rbdot * (p.ys * t21 * t47 + t175) + s64;
-        let t177 = -(p.ys * t69);
-        let t178 = t177 + s57 + s87;
-        let t179 = phi_cbdot * (t133 + s67) + phi_rbdot * (t160 - p.ys * t48 * t21 * t23)
-            + psi_cbdot * (t134 + s65) + psi_rbdot * (t163 - p.ys * t161) + t135
-            + theta_rbdot * (t165 - p.ys * t49);
-        let t180 = s89 - p.ys * t67 + s101;
-        let t181 = phi_cbdot * (t138 + s69) + phi_rbdot * (t168 - p.ys * t28 * t48 * t21)
-            + psi_cbdot * s87 + psi_rbdot * (t177 + t169) + t139
-            + theta_rbdot * (t171 - p.ys * t170) + s61;
-        let t182 = k[25] - p.ys * t48 * t21 + s91 + s102;
-        let t183 = phi_cbdot * (t142 + s72) + phi_rbdot * (p.ys * t20 * t48 + t174)
-            + t143 + theta_rbdot * (t175 - p.ys * t21 * t47) + s64;
-        let t184 = p.lb + s94 + s82;
-        let t185 = t21 * (p.yd * t48 - t47 * k[17]) + k[25] + s55 + s96;
-        let t186 = p.yd * t67 + s56 + s95 - k[17] * t170;
-        let t187 = t184.powi(2) + t185.powi(2) + t186.powi(2);
-        let t188 = 1.0_f64 / t187.sqrt();
-        let t189 = t188
-            * (-0.5_f64 * phi_cbdot
-                * (2.0_f64 * t184 * (p.lb * t80 * t84 + s77)
-                    + 2.0_f64 * t185 * (p.lb * t85 + s76)
-                    + 2.0_f64 * (p.lb * t80 * t81 + s78) * t186)
-                - 0.5_f64 * phi_rbdot
-                    * (2.0_f64 * t184 * (t21 * (t23 * (p.yd * t48 - t47 * k[17])))
-                        + 2.0_f64 * t185 * (t20 * (t47 * k[17] - p.yd * t48))
-                        + 2.0_f64 * (t28 * (t21 * (p.yd * t48 - t47 * k[17]))) * t186)
-                - 0.5_f64 * psi_cbdot
-                    * (2.0_f64 * s94 * t186 + 2.0_f64 * t184 * (t88 + s79))
-                - 0.5_f64 * psi_rbdot
-                    * (2.0_f64 * s82 * t186
-                        + 2.0_f64 * t184 * (p.yd * t161 - k[17] * t162))
-                - 0.5_f64 * theta_cbdot
-                    * (2.0_f64 * t184 * t151 + 2.0_f64 * t185 * t150
-                        + 2.0_f64 * t152 * t186)
-                - 0.5_f64 * theta_rbdot
-                    * (2.0_f64 * t184 * (p.yd * t49 - k[17] * t164)
-                        + 2.0_f64 * t185 * (t21 * (p.yd * t47 + t48 * k[17]))
-                        + 2.0_f64 * t186 * (p.yd * t170 - k[17] * t161))
-                - 0.5_f64 * y_cbdot
-                    * (t154 - 2.0_f64 * y_rb + k[18] * t67 + s97 + k[27] * t170)
-                - 0.5_f64 * y_rbdot
-                    * (t153 + 2.0_f64 * y_rb + k[19] * t67 + s99 + k[29] * t170)
-                - 0.5_f64 * z_cbdot
-                    * (t21 * (k[18] * t48 + k[27] * t47) + k[30] + t156 - 2.0_f64 * z_rb
-                        + s98)
-                - 0.5_f64 * z_rbdot
-                    * (t21 * (k[19] * t48 + k[29] * t47) + k[31] + t155 + 2.0_f64 * z_rb
-                        + s100));
+        let s65 = t90 + t84;
+        let s66 = t92 + t84;
+        let s67 = t89 + t86;
+        let s68 = t91 + t86;
+        let t93 = t78 * t81 * t82 - t79 * t80;
+        let t94 = -(p.ys * t93);
+        let t95 = p.ys * t93;
+        let t96 = t78 * t79 * t81 + t82 * t80;
+        let s69 = y_cb + s53;
+        let s70 = z_cb + s54;
+        let s71 = p.lb * t85 * t82 + s52;
+        let s72 = t94 + s50;
+        let s73 = t94 + s51;
+        let s74 = t95 + s50;
+        let s75 = t95 + s51;
+        let s76 = s48 - p.ys * t96;
+        let s77 = p.ys * t96 + s48;
+        let s78 = s49 - p.ys * t81 * t85;
+        let s79 = p.ys * t81 * t85 + s49;
+        let s80 = s56 - k[15] * (t12 * t24 * t38 - t39 * t15);
+        let s81 = s55 - t13 * t38 * k[15];
+        let s82 = s52 - p.lb * t85 * t82;
+        let s83 = s58 - k[15] * (t18 * t26 * t45 - t46 * t21);
+        let s84 = s57 - t19 * t45 * k[15];
+        let t97 = p.ys * t54;
+        let t98 = t97 + s60 + s72;
+        let t99 = psi_cbdot - theta_cbdot * t78;
+        let t100 = -(p.ys * t96);
+        let t101 = t100 + s65;
+        let t102 = -(p.ys * t52);
+        let t103 = t12 * t24 * t38 - t39 * t15;
+        let t104 = k[15] * t103;
+        let t105 = t102 + t104;
+        let t106 = -(p.ys * t81 * t85);
+        let t107 = t106 + s67;
+        let t108 = phi_cbdot * t82 + theta_cbdot * t79 * t85;
+        let t109 = -(p.ys * t39 * t13);
+        let t110 = t13 * t38 * k[15];
+        let t111 = t109 + t110;
+        let t112 = t32 * t105 - t99 * t101 + t107 * t108 - t111 * t58;
+        let t113 = p.ys * t52;
+        let t114 = t113 + s76 + s80;
+        let t115 = -(p.ys * t54);
+        let t116 = k[15] * t40;
+        let t117 = t115 + t116;
+        let t118 = theta_cbdot * t85 * t82 - phi_cbdot * t79;
+        let t119 = s61 + s72 * t99 - t32 * t117 - t118 * t107 + t29 * t111;
+        let t120 = p.ys * t39 * t13;
+        let t121 = k[20] + t120 + s78 + s81;
+        let t122 = s63 - s72 * t108 + t118 * t101 - t29 * t105 + t117 * t58;
+        let t123 = t115 + s60 + s74;
+        let t124 = p.ys * t96;
+        let t125 = t124 + s65;
+        let t126 = t113 + t104;
+        let t127 = p.ys * t81 * t85;
+        let t128 = t127 + s67;
+        let t129 = t120 + t110;
+        let t130 = t32 * t126 - t99 * t125 + t108 * t128 - t58 * t129;
+        let t131 = t102 + s77 + s80;
+        let t132 = t97 + t116;
+        let t133 = s61 + s74 * t99 - t32 * t132 - t118 * t128 + t29 * t129;
+        let t134 = k[20] + t109 + s79 + s81;
+        let t135 = s63 - s74 * t108 + t118 * t125 - t29 * t126 + t58 * t132;
+        let t136 = t13 * (p.yd * t39 - t38 * k[21]) + k[20] + s55 + s70;
+        let t137 = k[16] + p.yd * t54 + s71 - k[21] * t40;
+        let t138 = p.yd * t52 + s56 + s69 - k[21] * t103;
+        let t139 = t136.powi(2) + t137.powi(2) + t138.powi(2);
+        let t140 = t89 + s54;
+        let t141 = 1.0_f64 / t139.sqrt();
+        let t142 = k[21] * t40 - p.yd * t54;
+        let t143 = t13 * (t38 * k[21] - p.yd * t39);
+        let t144 = t90 + s53;
+        let t145 = k[21] * t103 - p.yd * t52;
+        let t146 = t141
+            * (t138
+                * ((y_fbdot + t32 * t142 - t29 * t143)
+                    - (y_cbdot + s71 * t99 - t140 * t118))
+                + t136
+                    * ((z_fbdot + t29 * t145 - t142 * t58)
+                        - (z_cbdot - s71 * t108 + t118 * t144))
+                + t137 * ((t143 * t58 - t32 * t145) - (t140 * t108 - t99 * t144)));
+        let t147 = p.ys * t67;
+        let t148 = t147 + s59 + s73;
+        let t149 = t100 + s66;
+        let t150 = -(p.ys * t65);
+        let t151 = t18 * t26 * t45 - t46 * t21;
+        let t152 = k[15] * t151;
+        let t153 = t150 + t152;
+        let t154 = t106 + s68;
+        let t155 = -(p.ys * t46 * t19);
+        let t156 = t19 * t45 * k[15];
+        let t157 = t155 + t156;
+        let t158 = t35 * t153 - t99 * t149 + t154 * t108 - t157 * t71;
+        let t159 = p.ys * t65;
+        let t160 = t159 + s76 + s83;
+        let t161 = -(p.ys * t67);
+        let t162 = k[15] * t47;
+        let t163 = t161 + t162;
+        let t164 = s62 + s73 * t99 - t35 * t163 - t118 * t154 + t31 * t157;
+        let t165 = p.ys * t46 * t19;
+        let t166 = k[20] + t165 + s78 + s84;
+        let t167 = s64 - s73 * t108 + t118 * t149 - t31 * t153 + t163 * t71;
+        let t168 = t161 + s59 + s75;
+        let t169 = t124 + s66;
+        let t170 = t159 + t152;
+        let t171 = t127 + s68;
+        let t172 = t165 + t156;
+        let t173 = t35 * t170 - t99 * t169 + t108 * t171 - t71 * t172;
+        let t174 = t150 + s77 + s83;
+        let t175 = t147 + t162;
+        let t176 = s62 + s75 * t99 - t35 * t175 - t118 * t171 + t31 * t172;
+        let t177 = k[20] + t155 + s79 + s84;
+        let t178 = s64 - s75 * t108 + t118 * t169 - t31 * t170 + t71 * t175;
+        let t179 = p.lb + p.yd * t67 + s82 - k[21] * t47;
+        let t180 = t19 * (p.yd * t46 - t45 * k[21]) + k[20] + s57 + s70;
+        let t181 = p.yd * t65 + s58 + s69 - k[21] * t151;
+        let t182 = t179.powi(2) + t180.powi(2) + t181.powi(2);
+        let t183 = t92 + s53;
+        let t184 = t91 + s54;
+        let t185 = 1.0_f64 / t182.sqrt();
+        let t186 = k[21] * t151 - p.yd * t65;
+        let t187 = t19 * (t45 * k[21] - p.yd * t46);
+        let t188 = k[21] * t47 - p.yd * t67;
+        let t189 = t185
+            * (t179 * ((t187 * t71 - t35 * t186) - (t184 * t108 - t99 * t183))
+                + t181
+                    * ((y_rbdot + t35 * t188 - t31 * t187)
+                        - (y_cbdot + s82 * t99 - t118 * t184))
+                + t180
+                    * ((z_rbdot + t31 * t186 - t188 * t71)
+                        - (z_cbdot - s82 * t108 + t183 * t118)));
         [
             ::runtime::ElementOutput {
-                deflection: t101,
-                rate: t114,
-                force: -(p.csx * t114 + p.ksx * t101),
+                deflection: t98,
+                rate: t112,
+                force: -(p.csx * t112 + p.ksx * t98),
             },
             ::runtime::ElementOutput {
-                deflection: t115,
-                rate: t123,
-                force: -(p.csy * t123 + p.ksy * t115),
+                deflection: t114,
+                rate: t119,
+                force: -(p.csy * t119 + p.ksy * t114),
             },
             ::runtime::ElementOutput {
-                deflection: t124,
+                deflection: t121,
+                rate: t122,
+                force: -(k[24] + p.csz * t122 + p.ksz * t121),
+            },
+            ::runtime::ElementOutput {
+                deflection: t123,
                 rate: t130,
-                force: -(k[35] + p.csz * t130 + p.ksz * t124),
+                force: -(p.csx * t130 + p.ksx * t123),
             },
             ::runtime::ElementOutput {
-                deflection: t132,
-                rate: t136,
-                force: -(p.csx * t136 + p.ksx * t132),
+                deflection: t131,
+                rate: t133,
+                force: -(p.csy * t133 + p.ksy * t131),
             },
             ::runtime::ElementOutput {
-                deflection: t137,
-                rate: t140,
-                force: -(p.csy * t140 + p.ksy * t137),
+                deflection: t134,
+                rate: t135,
+                force: -(k[24] + p.csz * t135 + p.ksz * t134),
             },
             ::runtime::ElementOutput {
-                deflection: t141,
-                rate: t144,
-                force: -(k[35] + p.csz * t144 + p.ksz * t141),
+                deflection: k[29] - t139.sqrt(),
+                rate: t146,
+                force: p.cd * t146,
             },
             ::runtime::ElementOutput {
-                deflection: k[40] - t148.sqrt(),
-                rate: t157,
-                force: p.cd * t157,
+                deflection: t148,
+                rate: t158,
+                force: -(p.csx * t158 + p.ksx * t148),
             },
             ::runtime::ElementOutput {
-                deflection: t159,
-                rate: t166,
-                force: -(p.csx * t166 + p.ksx * t159),
+                deflection: t160,
+                rate: t164,
+                force: -(p.csy * t164 + p.ksy * t160),
             },
             ::runtime::ElementOutput {
-                deflection: t167,
-                rate: t172,
-                force: -(p.csy * t172 + p.ksy * t167),
+                deflection: t166,
+                rate: t167,
+                force: -(k[24] + p.csz * t167 + p.ksz * t166),
             },
             ::runtime::ElementOutput {
-                deflection: t173,
+                deflection: t168,
+                rate: t173,
+                force: -(p.csx * t173 + p.ksx * t168),
+            },
+            ::runtime::ElementOutput {
+                deflection: t174,
                 rate: t176,
-                force: -(k[35] + p.csz * t176 + p.ksz * t173),
+                force: -(p.csy * t176 + p.ksy * t174),
             },
             ::runtime::ElementOutput {
-                deflection: t178,
-                rate: t179,
-                force: -(p.csx * t179 + p.ksx * t178),
+                deflection: t177,
+                rate: t178,
+                force: -(k[24] + p.csz * t178 + p.ksz * t177),
             },
             ::runtime::ElementOutput {
-                deflection: t180,
-                rate: t181,
-                force: -(p.csy * t181 + p.ksy * t180),
-            },
-            ::runtime::ElementOutput {
-                deflection: t182,
-                rate: t183,
-                force: -(k[35] + p.csz * t183 + p.ksz * t182),
-            },
-            ::runtime::ElementOutput {
-                deflection: k[40] - t187.sqrt(),
+                deflection: k[29] - t182.sqrt(),
                 rate: t189,
                 force: p.cd * t189,
             },

@@ -5,11 +5,16 @@
 //! replace, `Q_i = sum_t F_s t . (dw/dqdot_i x r)` and `V_s = sum_i
 //! arm_i qdot_i + Vx t_x`, at any state: checked on the full vehicle's
 //! complete-kinematics models at random states far from equilibrium and
-//! random slip forces.
+//! random slip forces. The force elements' rates and generalised forces,
+//! written through the attachment points' velocities and the forces'
+//! moments, must equal the derivatives of their deflections,
+//! `ddelta/dt = sum_i ddelta/dq_i qdot_i` and `Q_i = -F_resisting ddelta/dq_i`,
+//! in every exact model.
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use generator::derive::Derivation;
+use model_spec::ElementKind;
 use std::collections::BTreeMap;
 
 fn full_vehicle() -> Derivation {
@@ -94,6 +99,90 @@ fn moment_sums_equal_the_partial_velocity_forms_at_random_states() {
                     (moving - want).abs() <= 1e-12 * (1.0 + want.abs()),
                     "model {number}, tyre {}: slip velocity {moving}, partial velocities {want}",
                     t.name
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn element_rates_and_moments_equal_the_derivatives_of_the_deflections() {
+    let mut d = full_vehicle();
+    let base = d.values().unwrap();
+    let coordinates = d.vehicle.coordinates.clone();
+    // Per element component, in the order of the models' element lists:
+    // +1 when the force is the resisting force (spring-damper), -1 otherwise.
+    let signs: Vec<f64> = d
+        .vehicle
+        .elements
+        .iter()
+        .flat_map(|e| {
+            let s = if e.kind == ElementKind::SpringDamper {
+                1.0
+            } else {
+                -1.0
+            };
+            std::iter::repeat_n(s, e.components.len())
+        })
+        .collect();
+    let mut seed = 11;
+    for number in [2u8, 3, 4] {
+        let index = d
+            .models
+            .iter()
+            .position(|m| m.kind.number == number)
+            .unwrap();
+        let elements = d.models[index].elements.clone();
+        let element_q = d.models[index].element_q.clone();
+        assert_eq!(elements.len(), signs.len());
+        // ddelta/dq_i of every component, symbolically.
+        let gradients: Vec<Vec<_>> = elements
+            .iter()
+            .map(|e| {
+                coordinates
+                    .iter()
+                    .map(|c| d.vehicle.ctx.diff(e.deflection, c.q))
+                    .collect()
+            })
+            .collect();
+        let ctx = &d.vehicle.ctx;
+        for _ in 0..20 {
+            let mut values: BTreeMap<String, f64> = base.clone();
+            for c in &coordinates {
+                values.insert(c.name.clone(), 0.3 * next(&mut seed));
+                values.insert(format!("{}dot", c.name), 2.0 * next(&mut seed));
+            }
+            for t in &d.vehicle.tyres {
+                values.insert(format!("w_{}", t.name), 0.0);
+                values.insert(format!("wdot_{}", t.name), 0.0);
+            }
+            let env = |n: &str| values.get(n).copied();
+            let eval = |e| ctx.eval(e, &env).unwrap();
+            for (e, g) in elements.iter().zip(&gradients) {
+                let want: f64 = coordinates
+                    .iter()
+                    .zip(g)
+                    .map(|(c, &gi)| eval(gi) * values[&format!("{}dot", c.name)])
+                    .sum();
+                let got = eval(e.rate);
+                assert!(
+                    (got - want).abs() <= 1e-12 * (1.0 + want.abs()),
+                    "model {number}, {}: rate {got}, from the deflection {want}",
+                    e.name
+                );
+            }
+            for (i, c) in coordinates.iter().enumerate() {
+                let want: f64 = elements
+                    .iter()
+                    .zip(&gradients)
+                    .zip(&signs)
+                    .map(|((e, g), s)| -(s * eval(e.force)) * eval(g[i]))
+                    .sum();
+                let got = eval(element_q[i]);
+                assert!(
+                    (got - want).abs() <= 1e-10 * (1.0 + want.abs()),
+                    "model {number}, Q_{}_elements: {got}, from the deflections {want}",
+                    c.name
                 );
             }
         }

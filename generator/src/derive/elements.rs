@@ -6,7 +6,7 @@
 use super::bodies::BodyMotion;
 use super::kinematics::{dot, Vec3};
 use crate::symbolic::{ExprId, Func};
-use crate::vehicle::{axis_index, ElementSymbols, Vehicle};
+use crate::vehicle::{axis_index, ElementComponent, ElementSymbols, Vehicle};
 use model_spec::{Axis, ElementKind, Motion};
 use std::collections::BTreeMap;
 
@@ -25,6 +25,11 @@ pub struct ElementQuantities {
     pub force: ExprId,
     /// The generalised force per coordinate.
     pub generalised_force: Vec<ExprId>,
+    /// For each moment-form body it acts on (docs/spec.md section 9): the
+    /// body and the moment `r x f` about its CoM of the force `f` on it. A
+    /// rotation's generalised force is `dw/dqdot_i` dotted with the sum of
+    /// these over the elements (the model sums them once per body).
+    pub moments: Vec<(usize, Vec3)>,
 }
 
 fn unit(vehicle: &mut Vehicle, axis: Axis) -> Vec3 {
@@ -104,28 +109,109 @@ fn deflections(vehicle: &mut Vehicle, motions: &[BodyMotion], e: &ElementSymbols
     }
 }
 
+/// The arm `R a` (guideway frame) of the attachment `at` of body `b` from
+/// its CoM.
+fn turned_arm(vehicle: &mut Vehicle, motions: &[BodyMotion], b: usize, at: &Vec3) -> Vec3 {
+    let p = vehicle.bodies[b].position;
+    let ctx = &mut vehicle.ctx;
+    let arm: Vec3 = std::array::from_fn(|k| ctx.sub(at[k], p[k]));
+    motions[b].rotated(ctx, &arm)
+}
+
+/// The gradient of a spring-damper's or bushing component's deflection with
+/// respect to the positions of its two attachment points, `(d delta/d p1,
+/// d delta/d p2)`: `-+ e_axis` for a bushing axis, `+- (p2 - p1)/|p2 - p1|` for
+/// a spring-damper (its deflection is the shortening). `None` for a torsion
+/// element, whose deflection is an angle.
+fn point_gradients(
+    vehicle: &mut Vehicle,
+    motions: &[BodyMotion],
+    e: &ElementSymbols,
+    c: &ElementComponent,
+) -> Option<(Vec3, Vec3)> {
+    match e.kind {
+        ElementKind::Torsion => None,
+        ElementKind::Bushing => {
+            let a = unit(vehicle, c.axis.unwrap_or(Axis::X));
+            let ctx = &mut vehicle.ctx;
+            Some((a.map(|x| ctx.neg(x)), a))
+        }
+        ElementKind::SpringDamper => {
+            let d1 = displacement(vehicle, motions, e.body1, &e.at1);
+            let d2 = displacement(vehicle, motions, e.body2, &e.at2);
+            let ctx = &mut vehicle.ctx;
+            let now: Vec3 = std::array::from_fn(|k| {
+                let rest = ctx.sub(e.at2[k], e.at1[k]);
+                let moved = ctx.sub(d2[k], d1[k]);
+                ctx.add(rest, moved)
+            });
+            let l = dot(ctx, &now, &now);
+            let l = ctx.func(Func::Sqrt, l);
+            let along = now.map(|x| ctx.div(x, l));
+            Some((along, along.map(|x| ctx.neg(x))))
+        }
+    }
+}
+
 /// Every element's quantities, exact (`linear = false`) or expanded to first
-/// order about the equilibrium (model 1).
+/// order about the equilibrium (model 1). On a moment-form body
+/// (`moment_bodies`, exact models only) a spring-damper's or bushing's rate is
+/// `sum_b d delta/d p_b . (u_b' + w_b x r_b)` and its generalised forces come
+/// from the force `f_b = -F d delta/d p_b` at the arm `r_b`: `f_b . e_k` for a
+/// translation, `dw/dqdot_i . (r_b x f_b)` for a rotation; the same
+/// quantities as the derivatives of the deflection.
 pub(crate) fn derive_elements(
     vehicle: &mut Vehicle,
     motions: &[BodyMotion],
     linear: bool,
+    moment_bodies: &[bool],
 ) -> Vec<ElementQuantities> {
     let coordinates = vehicle.coordinates.clone();
     let elements = vehicle.elements.clone();
     let mut out = Vec::new();
     for e in &elements {
         let deltas = deflections(vehicle, motions, e);
+        let moment_form = !linear
+            && [e.body1, e.body2]
+                .iter()
+                .any(|b| b.is_some_and(|b| moment_bodies.get(b).copied().unwrap_or(false)));
         for (c, &delta) in e.components.iter().zip(&deltas) {
+            // The attached bodies with the gradient of the deflection at their
+            // attachment point and the point's arm, for the moment form.
+            let attached: Vec<(usize, Vec3, Vec3)> = match moment_form
+                .then(|| point_gradients(vehicle, motions, e, c))
+                .flatten()
+            {
+                Some((g1, g2)) => [(e.body1, e.at1, g1), (e.body2, e.at2, g2)]
+                    .into_iter()
+                    .filter_map(|(b, at, g)| {
+                        b.map(|b| (b, turned_arm(vehicle, motions, b, &at), g))
+                    })
+                    .collect(),
+                None => Vec::new(),
+            };
             let ctx = &mut vehicle.ctx;
             let zero = ctx.zero();
             let gradient: Vec<ExprId> = coordinates.iter().map(|q| ctx.diff(delta, q.q)).collect();
-            let rate_terms: Vec<ExprId> = coordinates
-                .iter()
-                .zip(&gradient)
-                .map(|(q, &g)| ctx.mul(g, q.qdot))
-                .collect();
-            let rate = ctx.sum(&rate_terms);
+            let rate = if attached.is_empty() {
+                let rate_terms: Vec<ExprId> = coordinates
+                    .iter()
+                    .zip(&gradient)
+                    .map(|(q, &g)| ctx.mul(g, q.qdot))
+                    .collect();
+                ctx.sum(&rate_terms)
+            } else {
+                let terms: Vec<ExprId> = attached
+                    .iter()
+                    .map(|(b, r, g)| {
+                        let m = &motions[*b];
+                        let turning = super::kinematics::cross(ctx, &m.omega, r);
+                        let v: Vec3 = std::array::from_fn(|k| ctx.add(m.velocity[k], turning[k]));
+                        dot(ctx, g, &v)
+                    })
+                    .collect();
+                ctx.sum(&terms)
+            };
             let elastic = match c.force {
                 Some(f) => {
                     let map: BTreeMap<ExprId, ExprId> = [(vehicle.deflection, delta)].into();
@@ -149,6 +235,22 @@ pub(crate) fn derive_elements(
                     ctx.neg(w)
                 })
                 .collect();
+            let mut moments = Vec::new();
+            for (b, r, g) in &attached {
+                let minus = ctx.neg(resisting);
+                let f: Vec3 = g.map(|x| ctx.mul(minus, x));
+                let moment = super::kinematics::cross(ctx, r, &f);
+                for (i, q) in coordinates.iter().enumerate().filter(|(_, q)| q.body == *b) {
+                    generalised_force[i] = match q.motion {
+                        Motion::Translation => f[axis_index(q.axis)],
+                        Motion::Rotation => {
+                            let axis: Vec3 = motions[*b].omega.map(|w| ctx.diff(w, q.qdot));
+                            dot(ctx, &axis, &moment)
+                        }
+                    };
+                }
+                moments.push((*b, moment));
+            }
             let (mut deflection, mut rate, mut resisting) = (delta, rate, resisting);
             if linear {
                 let point: Vec<(ExprId, ExprId)> = coordinates
@@ -186,6 +288,7 @@ pub(crate) fn derive_elements(
                 rate,
                 force,
                 generalised_force,
+                moments,
             });
         }
     }

@@ -439,11 +439,39 @@ pub(crate) fn derive_model(
         .iter()
         .map(|&e| ctx.substitute(e, &forces))
         .collect();
-    let elements = elements::derive_elements(vehicle, &dynamics.motions, linear_model);
+    // The elements are exact in every model but the first (model 3's
+    // kinematics is linear for the tyres only).
+    let elements =
+        elements::derive_elements(vehicle, &dynamics.motions, linear_model, &moment_bodies);
     let ctx = &mut vehicle.ctx;
-    let element_q: Vec<ExprId> = (0..n)
-        .map(|i| {
-            let terms: Vec<ExprId> = elements.iter().map(|e| e.generalised_force[i]).collect();
+    let element_q: Vec<ExprId> = coordinates
+        .iter()
+        .enumerate()
+        .map(|(i, c)| {
+            // A rotation of a moment-form body: one dot product with the sum
+            // of the moments on it; the other elements by their own arms.
+            let on_body = |e: &ElementQuantities| e.moments.iter().any(|(b, _)| *b == c.body);
+            let mut terms: Vec<ExprId> = elements
+                .iter()
+                .filter(|e| c.motion == Motion::Translation || !on_body(e))
+                .map(|e| e.generalised_force[i])
+                .collect();
+            if c.motion == Motion::Rotation {
+                let moments: Vec<Vec3> = elements
+                    .iter()
+                    .flat_map(|e| e.moments.iter())
+                    .filter(|(b, _)| *b == c.body)
+                    .map(|(_, m)| *m)
+                    .collect();
+                if !moments.is_empty() {
+                    let total: Vec3 = std::array::from_fn(|k| {
+                        let parts: Vec<ExprId> = moments.iter().map(|m| m[k]).collect();
+                        ctx.sum(&parts)
+                    });
+                    let axis: Vec3 = dynamics.motions[c.body].omega.map(|w| ctx.diff(w, c.qdot));
+                    terms.push(kinematics::dot(ctx, &axis, &total));
+                }
+            }
             ctx.sum(&terms)
         })
         .collect();
