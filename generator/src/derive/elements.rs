@@ -58,18 +58,25 @@ fn displacement(
     }
 }
 
+/// The vector from attachment 1 to attachment 2 now, `p2 - p1`.
+fn span(vehicle: &mut Vehicle, motions: &[BodyMotion], e: &ElementSymbols) -> Vec3 {
+    let d1 = displacement(vehicle, motions, e.body1, &e.at1);
+    let d2 = displacement(vehicle, motions, e.body2, &e.at2);
+    let ctx = &mut vehicle.ctx;
+    std::array::from_fn(|k| {
+        let rest = ctx.sub(e.at2[k], e.at1[k]);
+        let moved = ctx.sub(d2[k], d1[k]);
+        ctx.add(rest, moved)
+    })
+}
+
 /// The exact deflections of one element, one per component.
 fn deflections(vehicle: &mut Vehicle, motions: &[BodyMotion], e: &ElementSymbols) -> Vec<ExprId> {
     match e.kind {
         ElementKind::SpringDamper => {
-            let d1 = displacement(vehicle, motions, e.body1, &e.at1);
-            let d2 = displacement(vehicle, motions, e.body2, &e.at2);
+            let now = span(vehicle, motions, e);
             let ctx = &mut vehicle.ctx;
             let rest: Vec3 = std::array::from_fn(|k| ctx.sub(e.at2[k], e.at1[k]));
-            let now: Vec3 = std::array::from_fn(|k| {
-                let moved = ctx.sub(d2[k], d1[k]);
-                ctx.add(rest[k], moved)
-            });
             let l0 = dot(ctx, &rest, &rest);
             let l0 = ctx.func(Func::Sqrt, l0);
             let l = dot(ctx, &now, &now);
@@ -137,14 +144,8 @@ fn point_gradients(
             Some((a.map(|x| ctx.neg(x)), a))
         }
         ElementKind::SpringDamper => {
-            let d1 = displacement(vehicle, motions, e.body1, &e.at1);
-            let d2 = displacement(vehicle, motions, e.body2, &e.at2);
+            let now = span(vehicle, motions, e);
             let ctx = &mut vehicle.ctx;
-            let now: Vec3 = std::array::from_fn(|k| {
-                let rest = ctx.sub(e.at2[k], e.at1[k]);
-                let moved = ctx.sub(d2[k], d1[k]);
-                ctx.add(rest, moved)
-            });
             let l = dot(ctx, &now, &now);
             let l = ctx.func(Func::Sqrt, l);
             let along = now.map(|x| ctx.div(x, l));
