@@ -239,7 +239,7 @@ pub fn parse_csv_plan(text: &str, path: &str) -> Result<Plan, CommandError> {
 /// A TOML plan: exactly one of `[grid]` (values per parameter, every
 /// combination), `[[points]]` (a list of points) or `[sample]` (`count`,
 /// `seed` and `[sample.uniform]` ranges); optionally `[simulate]` (`model`,
-/// `input`, `t_end`, `output_step`, `rtol`, `atol`) and `[linear]`.
+/// `input`, `t_end`, `output_step`, `rtol`, `atol`, `method`) and `[linear]`.
 pub fn parse_toml_plan(text: &str, path: &str) -> Result<Plan, CommandError> {
     let table: toml::Table = toml::from_str(text).map_err(|e| {
         let at = e.span().map(|s| line_col(text, s.start));
@@ -449,11 +449,16 @@ fn simulate_settings(
             "output_step" => args.output_step = number(key, v)?,
             "rtol" => args.rtol = number(key, v)?,
             "atol" => args.atol = number(key, v)?,
+            "method" => match v.as_str().map(str::parse) {
+                Some(Ok(m)) => args.method = m,
+                Some(Err(e)) => return Err(plan_error(path, at(key), e)),
+                None => return Err(plan_error(path, at(key), "`method` is a string: dopri5 or dop853")),
+            },
             other => {
                 return Err(plan_error(
                     path,
                     at(other),
-                    format!("unknown key `{other}` in [simulate] (model, input, t_end, output_step, rtol, atol)"),
+                    format!("unknown key `{other}` in [simulate] (model, input, t_end, output_step, rtol, atol, method)"),
                 ))
             }
         }

@@ -197,6 +197,53 @@ fn simulate_csv_profile_and_summary() {
     let _ = std::fs::remove_file(csv);
 }
 
+#[test]
+fn simulate_method_dop853_agrees_with_dopri5_on_other_work() {
+    let run = |method: &str| {
+        json(&[
+            "simulate",
+            "--model",
+            "4",
+            "--input",
+            "lateral-step",
+            "--speed",
+            "20",
+            "--t-end",
+            "0.5",
+            "--method",
+            method,
+            "--json",
+        ])
+    };
+    let (a, b) = (run("dopri5"), run("dop853"));
+    let y = |v: &Value| -> Vec<f64> {
+        v["samples"]["y"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect()
+    };
+    let (ya, yb) = (y(&a), y(&b));
+    let scale = ya.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+    assert!(scale > 1e-3, "the step moves the body: {scale}");
+    // Both at rtol 1e-8: the two methods' responses agree far below 1e-6 of it.
+    for (p, q) in ya.iter().zip(&yb) {
+        assert!((p - q).abs() <= 1e-6 * scale, "dopri5 {p}, dop853 {q}");
+    }
+    // They are different integrators: different right-hand-side counts.
+    assert_ne!(a["stats"]["rhs_calls"], b["stats"]["rhs_calls"]);
+}
+
+#[test]
+fn unknown_method() {
+    let mut args = with(&[]);
+    args.extend(["--method".to_string(), "rk4".to_string()]);
+    let err = failure_of(&args);
+    assert!(err.contains("unknown integration method `rk4`"), "{err}");
+    assert!(err.contains("dop853"), "{err}");
+}
+
 const SIM: [&str; 9] = [
     "simulate",
     "--model",

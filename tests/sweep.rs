@@ -214,6 +214,22 @@ fn bad_plans_are_refused_with_their_place() {
         e.to_string().starts_with("m.toml:4:1: `model` must be"),
         "{e}"
     );
+    let e =
+        parse_toml_plan("[grid]\nM = [1]\n[simulate]\nmethod = \"rk4\"\n", "i.toml").unwrap_err();
+    assert!(
+        e.to_string()
+            .starts_with("i.toml:4:1: unknown integration method `rk4`"),
+        "{e}"
+    );
+    let p = parse_toml_plan(
+        "[grid]\nM = [1]\n[simulate]\nmethod = \"dop853\"\n",
+        "ok.toml",
+    )
+    .unwrap();
+    assert_eq!(
+        p.analyses.simulate.map(|s| s.method),
+        Some(runtime::integrate::Method::Dop853)
+    );
 }
 
 #[test]

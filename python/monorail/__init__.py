@@ -238,7 +238,8 @@ class Vehicle:
     ) -> Simulation:
         """Model `model` (1-4) from rest under `input` (lateral-step,
         combined-step or a CSV profile) at `speed` for `t_end` s; `options`:
-        output_step, rtol, atol, max_steps, max_samples (the CLI's defaults)."""
+        output_step, rtol, atol, max_steps, max_samples, method ("dopri5" or
+        "dop853"; the CLI's defaults)."""
         d = self._native.simulate(model, os.fspath(input), speed, t_end, **options)
         return Simulation(**d)
 

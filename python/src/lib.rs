@@ -322,7 +322,7 @@ impl Vehicle {
     /// `cornering_stiffness`; `elements`: per force-element output,
     /// `deflection`, `rate`, `force`), and the `summary`, `lift_off`, `stats`,
     /// `input` of `simulate --json`.
-    #[pyo3(signature = (model, input = "lateral-step", speed = 20.0, t_end = 2.0, *, output_step = None, rtol = None, atol = None, max_steps = None, max_samples = None))]
+    #[pyo3(signature = (model, input = "lateral-step", speed = 20.0, t_end = 2.0, *, output_step = None, rtol = None, atol = None, max_steps = None, max_samples = None, method = None))]
     #[allow(clippy::too_many_arguments)] // the command line's options, one per keyword
     fn simulate<'py>(
         &self,
@@ -336,6 +336,7 @@ impl Vehicle {
         atol: Option<f64>,
         max_steps: Option<usize>,
         max_samples: Option<usize>,
+        method: Option<&str>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let d = SimulateArgs::default();
         let args = SimulateArgs {
@@ -348,6 +349,10 @@ impl Vehicle {
             atol: atol.unwrap_or(d.atol),
             max_steps: max_steps.unwrap_or(d.max_steps),
             max_samples: max_samples.unwrap_or(d.max_samples),
+            method: match method {
+                Some(m) => m.parse().map_err(UsageError::new_err)?,
+                None => d.method,
+            },
         };
         let s = &self.session;
         let r = py
@@ -518,9 +523,13 @@ impl Vehicle {
                         "output_step" => args.output_step = v.extract()?,
                         "rtol" => args.rtol = v.extract()?,
                         "atol" => args.atol = v.extract()?,
+                        "method" => {
+                            let m: String = v.extract()?;
+                            args.method = m.parse().map_err(UsageError::new_err)?;
+                        }
                         other => {
                             return Err(UsageError::new_err(format!(
-                                "unknown simulation setting `{other}` (model, input, t_end, output_step, rtol, atol)"
+                                "unknown simulation setting `{other}` (model, input, t_end, output_step, rtol, atol, method)"
                             )))
                         }
                     }

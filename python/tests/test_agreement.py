@@ -111,6 +111,16 @@ def test_simulate_agrees_with_the_cli(cli, spec, model, input, speed):
     assert sim.state_names[n:] == sim.coordinates
 
 
+def test_the_method_reaches_the_integrator_as_on_the_cli(cli):
+    js = cli_json(cli, "simulate", "paper", "--model", "4", "--input", "lateral-step", "--speed", "20",
+                  "--t-end", "0.4", "--method", "dop853")
+    sim = monorail.Vehicle("paper").simulate(4, "lateral-step", 20.0, 0.4, method="dop853")
+    assert sim.stats == js["stats"]
+    assert_close_tree(sim.coordinate("y").tolist(), js["samples"]["y"], "y")
+    default = monorail.Vehicle("paper").simulate(4, "lateral-step", 20.0, 0.4)
+    assert default.stats != sim.stats
+
+
 def test_study_and_generate_write_what_the_cli_writes(cli, tmp_path):
     v = monorail.Vehicle("paper_rigid")
     outcome = v.study(tmp_path / "study")

@@ -54,6 +54,8 @@ def test_bad_arguments_are_usage_errors_with_help():
         v.simulate(4, t_end=-1.0)
     with pytest.raises(monorail.UsageError, match="unknown input"):
         v.simulate(4, "sideways")
+    with pytest.raises(monorail.UsageError, match="unknown integration method `rk4`"):
+        v.simulate(4, t_end=0.2, method="rk4")
 
 
 def test_a_divergent_run_is_a_simulation_error():

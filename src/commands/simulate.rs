@@ -9,6 +9,7 @@ use crate::report::output::{to_json, SimulationOut};
 use crate::report::{csv, write_file};
 use crate::session::Session;
 use runtime::input::{combined_step, lateral_step, GuidewayInput, Profile};
+use runtime::integrate::Method;
 use runtime::simulate::{SimulationOptions, SimulationResult};
 use runtime::ModelDescription;
 use std::fmt::Write as _;
@@ -55,6 +56,15 @@ pub struct SimulateArgs {
     /// Most output samples (`t_end / output-step + 1`) a run may store.
     #[arg(long = "max-samples", default_value_t = runtime::simulate::DEFAULT_MAX_OUTPUT_SAMPLES)]
     pub max_samples: usize,
+    /// Integration method: `dopri5` (Dormand-Prince 5(4)) or `dop853`
+    /// (Dormand-Prince 8(5,3), fewer right-hand sides at tight tolerances).
+    #[arg(long, default_value = "dopri5", value_parser = parse_method)]
+    pub method: Method,
+}
+
+/// `--method`, by the runtime's names.
+fn parse_method(s: &str) -> Result<Method, String> {
+    s.parse()
 }
 
 impl Default for SimulateArgs {
@@ -72,6 +82,7 @@ impl Default for SimulateArgs {
             atol: o.atol,
             max_steps: o.max_steps,
             max_samples: o.max_output_samples,
+            method: o.method,
         }
     }
 }
@@ -223,6 +234,7 @@ pub fn simulate_session(
         atol: args.atol,
         max_steps: args.max_steps,
         max_output_samples: args.max_samples,
+        method: args.method,
         ..SimulationOptions::default()
     };
     run_model(session, args.model, args.speed, &input, &options)
