@@ -76,6 +76,22 @@ def test_parallel_equals_serial_and_a_failing_point_keeps_its_row():
         v.sweep_points([{"M": 1.0}, {"Vx": 2.0}], linear=True)
 
 
+def test_sweep_points_take_the_integration_method():
+    v = monorail.Vehicle("paper")
+    points = [{"Vx": 20.0}]
+    dop853 = v.sweep_points(points, simulate={"model": 4, "t_end": 0.3, "method": "dop853"}, jobs=1)
+    dopri5 = v.sweep_points(points, simulate={"model": 4, "t_end": 0.3}, jobs=1)
+    assert dop853[0]["error"] is None and dopri5[0]["error"] is None
+    # The same transient by another integrator: its maxima agree closely, not bit for bit.
+    keys = [k for k, x in dopri5[0].items() if ".max_" in k and isinstance(x, float)]
+    assert keys
+    for k in keys:
+        assert dop853[0][k] == pytest.approx(dopri5[0][k], rel=1e-6), k
+    assert not same_rows(dop853, dopri5)
+    with pytest.raises(monorail.UsageError, match="unknown integration method `rk4`"):
+        v.sweep_points(points, simulate={"method": "rk4"})
+
+
 def test_a_dask_cluster_of_processes_returns_the_serial_rows(tmp_path):
     distributed = pytest.importorskip("dask.distributed")
     from monorail.distributed import sweep_plan
