@@ -188,3 +188,129 @@ fn element_rates_and_moments_equal_the_derivatives_of_the_deflections() {
         }
     }
 }
+
+/// A body with lateral motion, pitch and yaw (two rotations: the moment form),
+/// one running tyre and one vertical bushing to the guideway, derived by hand.
+const PITCH_YAW: &str = r#"
+name = "pitch_yaw"
+speed = "Vx"
+[[parameters]]
+name = "Vx"
+value = 15
+[[parameters]]
+name = "k"
+value = 4e4
+[[parameters]]
+name = "c"
+value = 3e3
+[[bodies]]
+name = "b"
+mass = "1000"
+inertia = { x = "500", y = "800", z = "900" }
+[[coordinates]]
+name = "y"
+body = "b"
+motion = "translation"
+axis = "y"
+input = "y_r"
+[[coordinates]]
+name = "ph"
+body = "b"
+motion = "rotation"
+axis = "y"
+input = "ph_r"
+[[coordinates]]
+name = "ps"
+body = "b"
+motion = "rotation"
+axis = "z"
+input = "ps_r"
+[[tyres]]
+name = "p"
+body = "b"
+pair = "p"
+contact = { x = 1.5, z = -0.5 }
+radial_direction = { z = 1 }
+slip_direction = { y = 1 }
+stiffness = "1e6"
+damping = "0"
+preload = "0"
+cornering = { kind = "constant", value = "2e5" }
+[[elements]]
+name = "front"
+kind = "bushing"
+body1 = "guideway"
+body2 = "b"
+at = { x = 2 }
+stiffness = { z = "k" }
+damping = { z = "c" }
+preload = { z = "0" }
+"#;
+
+#[test]
+fn a_pitching_and_yawing_body_by_hand() {
+    let spec = model_spec::load_str("pitch_yaw.toml", PITCH_YAW).expect("the spec loads");
+    let d = generator::derive(&spec).expect("it derives");
+    let m = d.model(4).unwrap();
+    let ctx = &d.vehicle.ctx;
+    // R = Rz(ps) Ry(ph); R e_x = (cps cph, sps cph, -sph), so t = e_z x R e_x
+    // normalised = (-sps, cps, 0). The arm projected on the surface:
+    // r = (cps A, sps A, -0.5) with A = 1.5 cph - 0.5 sph. w = (-phdot sps,
+    // phdot cps, psdot), and t . (w x r) = psdot A, so
+    // V_s = -Vx sps + ydot cps + psdot A; by Kane, Q = F_s (cps, 0, A).
+    let (y, ph, ps, yd, phd, psd): (f64, f64, f64, f64, f64, f64) =
+        (0.02, 0.3, -0.4, 0.5, -0.7, 1.1);
+    let fs = 1234.5;
+    let values: BTreeMap<String, f64> = [
+        ("y", y),
+        ("ph", ph),
+        ("ps", ps),
+        ("ydot", yd),
+        ("phdot", phd),
+        ("psdot", psd),
+        ("Vx", 15.0),
+        ("k", 4e4),
+        ("c", 3e3),
+        ("w_p", 0.0),
+        ("wdot_p", 0.0),
+    ]
+    .into_iter()
+    .map(|(k, v)| (k.to_string(), v))
+    .chain(std::iter::once((
+        ctx.display(m.lateral_force_symbols[0]),
+        fs,
+    )))
+    .collect();
+    let env = |n: &str| values.get(n).copied();
+    let eval = |e| ctx.eval(e, &env).unwrap();
+    let a = 1.5 * ph.cos() - 0.5 * ph.sin();
+    let close = |got: f64, want: f64, what: &str| {
+        assert!(
+            (got - want).abs() <= 1e-12 * (1.0 + want.abs()),
+            "{what}: {got}, by hand {want}"
+        );
+    };
+    close(
+        eval(m.tyres[0].slip_velocity),
+        -15.0 * ps.sin() + yd * ps.cos() + psd * a,
+        "V_s",
+    );
+    let q_hand = [fs * ps.cos(), 0.0, fs * a];
+    for (i, want) in q_hand.iter().enumerate() {
+        close(eval(m.slip_generalised_force[i]), *want, "Q slip");
+    }
+    // The bushing at x = 2: R (2, 0, 0) - (2, 0, 0) has z component -2 sph, so
+    // delta = -2 sph, rate = -2 cph phdot, the force on the body
+    // F = -k delta - c rate, and Q = F d(delta)/dq = (0, -2 cph F, 0).
+    let e = &m.elements[0];
+    let delta = -2.0 * ph.sin();
+    let rate = -2.0 * ph.cos() * phd;
+    let f = -4e4 * delta - 3e3 * rate;
+    close(eval(e.deflection), delta, "deflection");
+    close(eval(e.rate), rate, "rate");
+    close(eval(e.force), f, "force");
+    let q_hand = [0.0, -2.0 * ph.cos() * f, 0.0];
+    for (i, want) in q_hand.iter().enumerate() {
+        close(eval(m.element_q[i]), *want, "Q element");
+    }
+}
