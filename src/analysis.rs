@@ -225,27 +225,8 @@ pub struct LocusAnalysis {
 /// scheduling than it saves.
 const SPEEDS_PER_TASK: usize = 64;
 
-/// The sweep of `speeds`: each speed's [`modes`] (the quadratic-pencil
-/// path; its names equal the full path's, tested on every shipped spec) of
-/// `state_matrix_at(speed)`, followed from speed to speed by [`track`], in
-/// order. An error is the one of the first failing speed.
-pub fn sweep_serial<F>(
-    speeds: &[f64],
-    masses: &[f64],
-    state_matrix_at: F,
-) -> Result<Locus, ModalError>
-where
-    F: Fn(f64) -> Result<DMatrix<f64>, ModalError>,
-{
-    check_speeds(speeds)?;
-    let per_speed = speeds
-        .iter()
-        .map(|&v| modes(&state_matrix_at(v)?, masses))
-        .collect::<Result<Vec<_>, _>>()?;
-    track(speeds, per_speed)
-}
-
-/// [`sweep_serial`] with the modes of the speeds computed on the machine's
+/// [`runtime::locus::sweep`] (each speed's [`modes`] by the quadratic-pencil
+/// path, followed by [`track`]) with the modes of the speeds computed on the machine's
 /// cores (rayon's global pool, at least [`SPEEDS_PER_TASK`] speeds a task)
 /// and the tracking stitched after, in the order of `speeds`: the modes of a
 /// speed depend only on its state matrix, and [`track`] only on the modes,
@@ -466,7 +447,7 @@ mod tests {
         let speeds = grid(step);
         let coords = s.coordinates();
         let m = masses(&s);
-        let fast = sweep_serial(&speeds, &m, |v| state_matrix_at(&s, v)).unwrap();
+        let fast = sweep(&speeds, &m, |v| state_matrix_at(&s, v)).unwrap();
         let full = full_path_locus(&s, &speeds);
         assert_same_named_locus(
             &name_tracks(&coords, full),
@@ -560,14 +541,9 @@ mod tests {
                 .map(|i| 4.0 + 26.0 * f64::from(i) / 699.0)
                 .collect();
             let m = masses(&s);
-            let serial = sweep_serial(&speeds, &m, |v| state_matrix_at(&s, v)).unwrap();
+            let serial = sweep(&speeds, &m, |v| state_matrix_at(&s, v)).unwrap();
             let parallel = sweep_parallel(&speeds, &m, |v| state_matrix_at(&s, v)).unwrap();
             assert_eq!(serial, parallel, "{spec}");
-            // Without ties (one body) the runtime's own serial sweep too.
-            if spec == "paper" {
-                let runtime = sweep(&speeds, &m, |v| state_matrix_at(&s, v)).unwrap();
-                assert_eq!(runtime, parallel);
-            }
         }
         let failing = |v: f64| -> Result<DMatrix<f64>, ModalError> {
             Err(ModalError::StateMatrix {

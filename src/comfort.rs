@@ -360,6 +360,22 @@ pub struct ComfortInputs {
 pub const COMFORT_BAND: (f64, f64) = (0.5, 80.0);
 
 impl ComfortInputs {
+    /// ISO 8608's class-A mean (`Phi(1 rad/m) = 1e-6 m^3`, waviness 2) in
+    /// both directions, wavelengths 1-100 m, `frequencies` log-spaced.
+    pub fn iso8608_class_a(frequencies: usize) -> ComfortInputs {
+        let law = Irregularity::PowerLaw {
+            phi0: 1e-6,
+            omega0: 1.0,
+            waviness: 2.0,
+        };
+        ComfortInputs {
+            lateral: law.clone(),
+            vertical: law,
+            wavelengths: (1.0, 100.0),
+            frequencies,
+        }
+    }
+
     /// The spectrum of a surface.
     pub fn spectrum(&self, surface: &Surface) -> &Irregularity {
         if surface.axis == 'y' {

@@ -200,20 +200,9 @@ fn simulate_csv_profile_and_summary() {
 #[test]
 fn simulate_method_dop853_agrees_with_dopri5_on_other_work() {
     let run = |method: &str| {
-        json(&[
-            "simulate",
-            "--model",
-            "4",
-            "--input",
-            "lateral-step",
-            "--speed",
-            "20",
-            "--t-end",
-            "0.5",
-            "--method",
-            method,
-            "--json",
-        ])
+        let mut args = SIM.to_vec();
+        args.extend(["--method", method, "--json"]);
+        json(&args)
     };
     let (a, b) = (run("dopri5"), run("dop853"));
     let y = |v: &Value| -> Vec<f64> {

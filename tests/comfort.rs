@@ -10,22 +10,10 @@ use monorail::comfort::{
     Realisation,
 };
 use monorail::session::Session;
-use runtime::comfort::Irregularity;
 
-/// ISO 8608's class-A mean (`Phi(1 rad/m) = 1e-6 m^3`, waviness 2) in both
-/// directions, wavelengths 1-100 m.
+/// The class-A inputs of these tests, 400 frequencies.
 fn inputs() -> ComfortInputs {
-    let law = Irregularity::PowerLaw {
-        phi0: 1e-6,
-        omega0: 1.0,
-        waviness: 2.0,
-    };
-    ComfortInputs {
-        lateral: law.clone(),
-        vertical: law,
-        wavelengths: (1.0, 100.0),
-        frequencies: 400,
-    }
+    ComfortInputs::iso8608_class_a(400)
 }
 
 /// Model 1 of the paper at 20 m/s, at the CoM and at a floor point off the

@@ -12,20 +12,9 @@ use monorail::session::Session;
 use monorail::study::comfort::ComfortOptions;
 use monorail::study::joints::{joint_crossing, JointOptions};
 use monorail::study::{compute_with, StudyOptions};
-use runtime::comfort::Irregularity;
 
 fn inputs() -> ComfortInputs {
-    let law = Irregularity::PowerLaw {
-        phi0: 1e-6,
-        omega0: 1.0,
-        waviness: 2.0,
-    };
-    ComfortInputs {
-        lateral: law.clone(),
-        vertical: law,
-        wavelengths: (1.0, 100.0),
-        frequencies: 300,
-    }
+    ComfortInputs::iso8608_class_a(300)
 }
 
 /// On the full vehicle the bogies ride on stiff tyres (4 x 1.2 MN/m under

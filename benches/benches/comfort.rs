@@ -12,24 +12,13 @@ use divan::black_box;
 use monorail::analysis::modal_analysis;
 use monorail::comfort::{default_points, spectral, time_domain, ComfortInputs, Realisation};
 use monorail::session::Session;
-use runtime::comfort::Irregularity;
 
 fn main() {
     divan::main();
 }
 
 fn inputs() -> ComfortInputs {
-    let law = Irregularity::PowerLaw {
-        phi0: 1e-6,
-        omega0: 1.0,
-        waviness: 2.0,
-    };
-    ComfortInputs {
-        lateral: law.clone(),
-        vertical: law,
-        wavelengths: (1.0, 100.0),
-        frequencies: 1000,
-    }
+    ComfortInputs::iso8608_class_a(1000)
 }
 
 fn speeds() -> Vec<f64> {

@@ -416,3 +416,114 @@ fn element_and_body_mistakes_are_clear_errors() {
         }
     }
 }
+
+/// A body with lateral motion, pitch and yaw (two rotations: the moment form),
+/// one running tyre and one vertical bushing to the guideway: the moment
+/// form of docs/spec.md section 9 on two rotations, derived by hand.
+const PITCH_YAW: &str = r#"
+name = "pitch_yaw"
+speed = "Vx"
+[[parameters]]
+name = "Vx"
+value = 15
+[[parameters]]
+name = "k"
+value = 4e4
+[[parameters]]
+name = "c"
+value = 3e3
+[[bodies]]
+name = "b"
+mass = "1000"
+inertia = { x = "500", y = "800", z = "900" }
+[[coordinates]]
+name = "y"
+body = "b"
+motion = "translation"
+axis = "y"
+input = "y_r"
+[[coordinates]]
+name = "ph"
+body = "b"
+motion = "rotation"
+axis = "y"
+input = "ph_r"
+[[coordinates]]
+name = "ps"
+body = "b"
+motion = "rotation"
+axis = "z"
+input = "ps_r"
+[[tyres]]
+name = "p"
+body = "b"
+pair = "p"
+contact = { x = 1.5, z = -0.5 }
+radial_direction = { z = 1 }
+slip_direction = { y = 1 }
+stiffness = "1e6"
+damping = "0"
+preload = "0"
+cornering = { kind = "constant", value = "2e5" }
+[[elements]]
+name = "front"
+kind = "bushing"
+body1 = "guideway"
+body2 = "b"
+at = { x = 2 }
+stiffness = { z = "k" }
+damping = { z = "c" }
+preload = { z = "0" }
+"#;
+
+#[test]
+fn a_pitching_and_yawing_body_by_hand() {
+    let d = derived(PITCH_YAW);
+    let m = d.model(4).unwrap();
+    // R = Rz(ps) Ry(ph); R e_x = (cps cph, sps cph, -sph), so t = e_z x R e_x
+    // normalised = (-sps, cps, 0). The arm projected on the surface:
+    // r = (cps A, sps A, -0.5) with A = 1.5 cph - 0.5 sph. w = (-phdot sps,
+    // phdot cps, psdot), and t . (w x r) = psdot A, so
+    // V_s = -Vx sps + ydot cps + psdot A; by Kane, Q = F_s (cps, 0, A).
+    let (y, ph, ps, yd, phd, psd): (f64, f64, f64, f64, f64, f64) =
+        (0.02, 0.3, -0.4, 0.5, -0.7, 1.1);
+    let fs = 1234.5;
+    let slip_force = d.vehicle.ctx.display(m.lateral_force_symbols[0]);
+    let state = [
+        ("y", y),
+        ("ph", ph),
+        ("ps", ps),
+        ("ydot", yd),
+        ("phdot", phd),
+        ("psdot", psd),
+        (slip_force.as_str(), fs),
+    ];
+    let a = 1.5 * ph.cos() - 0.5 * ph.sin();
+    close(
+        eval(&d, m.tyres[0].slip_velocity, &state),
+        -15.0 * ps.sin() + yd * ps.cos() + psd * a,
+        "V_s",
+    );
+    let q_hand = [fs * ps.cos(), 0.0, fs * a];
+    for (i, want) in q_hand.iter().enumerate() {
+        close(
+            eval(&d, m.slip_generalised_force[i], &state),
+            *want,
+            "Q slip",
+        );
+    }
+    // The bushing at x = 2: R (2, 0, 0) - (2, 0, 0) has z component -2 sph, so
+    // delta = -2 sph, rate = -2 cph phdot, the force on the body
+    // F = -k delta - c rate, and Q = F d(delta)/dq = (0, -2 cph F, 0).
+    let e = &m.elements[0];
+    let delta = -2.0 * ph.sin();
+    let rate = -2.0 * ph.cos() * phd;
+    let f = -4e4 * delta - 3e3 * rate;
+    close(eval(&d, e.deflection, &state), delta, "deflection");
+    close(eval(&d, e.rate, &state), rate, "rate");
+    close(eval(&d, e.force, &state), f, "force");
+    let q_hand = [0.0, -2.0 * ph.cos() * f, 0.0];
+    for (i, want) in q_hand.iter().enumerate() {
+        close(eval(&d, m.element_q[i], &state), *want, "Q element");
+    }
+}

@@ -44,18 +44,8 @@ impl Default for ComfortOptions {
     /// scatters by several per cent about the spectral value, `monorail
     /// comfort --model k --duration 60` halves that).
     fn default() -> Self {
-        let law = Irregularity::PowerLaw {
-            phi0: 1e-6,
-            omega0: 1.0,
-            waviness: 2.0,
-        };
         ComfortOptions {
-            inputs: ComfortInputs {
-                lateral: law.clone(),
-                vertical: law,
-                wavelengths: (1.0, 100.0),
-                frequencies: 400,
-            },
+            inputs: ComfortInputs::iso8608_class_a(400),
             record: 30.0,
             seed: 1,
             components: 300,

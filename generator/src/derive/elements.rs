@@ -47,15 +47,21 @@ fn displacement(
     b: Option<usize>,
     at: &Vec3,
 ) -> Vec3 {
-    let ctx = &mut vehicle.ctx;
     match b {
-        None => [ctx.zero(); 3],
+        None => [vehicle.ctx.zero(); 3],
         Some(b) => {
-            let p = vehicle.bodies[b].position;
-            let arm: Vec3 = std::array::from_fn(|k| ctx.sub(at[k], p[k]));
-            motions[b].point_displacement(ctx, &arm)
+            let arm = body_arm(vehicle, b, at);
+            motions[b].point_displacement(&mut vehicle.ctx, &arm)
         }
     }
+}
+
+/// The arm of the point `at` (vehicle frame) from body `b`'s CoM, in the
+/// body frame.
+fn body_arm(vehicle: &mut Vehicle, b: usize, at: &Vec3) -> Vec3 {
+    let p = vehicle.bodies[b].position;
+    let ctx = &mut vehicle.ctx;
+    std::array::from_fn(|k| ctx.sub(at[k], p[k]))
 }
 
 /// The vector from attachment 1 to attachment 2 now, `p2 - p1`.
@@ -119,10 +125,8 @@ fn deflections(vehicle: &mut Vehicle, motions: &[BodyMotion], e: &ElementSymbols
 /// The arm `R a` (guideway frame) of the attachment `at` of body `b` from
 /// its CoM.
 fn turned_arm(vehicle: &mut Vehicle, motions: &[BodyMotion], b: usize, at: &Vec3) -> Vec3 {
-    let p = vehicle.bodies[b].position;
-    let ctx = &mut vehicle.ctx;
-    let arm: Vec3 = std::array::from_fn(|k| ctx.sub(at[k], p[k]));
-    motions[b].rotated(ctx, &arm)
+    let arm = body_arm(vehicle, b, at);
+    motions[b].rotated(&mut vehicle.ctx, &arm)
 }
 
 /// The gradient of a spring-damper's or bushing component's deflection with
@@ -245,7 +249,7 @@ pub(crate) fn derive_elements(
                     generalised_force[i] = match q.motion {
                         Motion::Translation => f[axis_index(q.axis)],
                         Motion::Rotation => {
-                            let axis: Vec3 = motions[*b].omega.map(|w| ctx.diff(w, q.qdot));
+                            let axis = super::kinematics::rotation_axis(ctx, q, &motions[*b].omega);
                             dot(ctx, &axis, &moment)
                         }
                     };

@@ -41,6 +41,12 @@ pub(crate) fn jacobian_column(ctx: &mut Context, c: &CoordinateSymbols, r: &Vec3
     }
 }
 
+/// The axis `d omega / d qdot_c` of rotation coordinate `c` (guideway frame):
+/// the angular velocity per unit rate of that angle.
+pub(crate) fn rotation_axis(ctx: &mut Context, c: &CoordinateSymbols, omega: &Vec3) -> Vec3 {
+    omega.map(|w| ctx.diff(w, c.qdot))
+}
+
 /// Velocity of the body point at `r` per unit rate of coordinate `c` of its
 /// body, with the body's exact angular velocity `omega`: the unit vector of a
 /// translation, `(d omega / d qdot_c) x r` for a rotation.
@@ -53,7 +59,7 @@ pub(crate) fn partial_velocity(
     match c.motion {
         Motion::Translation => unit(ctx, axis_index(c.axis)),
         Motion::Rotation => {
-            let axis: Vec3 = omega.map(|w| ctx.diff(w, c.qdot));
+            let axis = rotation_axis(ctx, c, omega);
             cross(ctx, &axis, r)
         }
     }

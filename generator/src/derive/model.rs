@@ -406,7 +406,7 @@ pub(crate) fn derive_model(
         let slip = match (c.motion, body_moments[c.body]) {
             // Q_i = dw/dqdot_i . sum_t F_s (r x t) (virtual work of the moment).
             (Motion::Rotation, Some(m)) => {
-                let axis: Vec3 = dynamics.motions[c.body].omega.map(|w| ctx.diff(w, c.qdot));
+                let axis = kinematics::rotation_axis(ctx, c, &dynamics.motions[c.body].omega);
                 kinematics::dot(ctx, &axis, &m)
             }
             _ => {
@@ -468,7 +468,7 @@ pub(crate) fn derive_model(
                         let parts: Vec<ExprId> = moments.iter().map(|m| m[k]).collect();
                         ctx.sum(&parts)
                     });
-                    let axis: Vec3 = dynamics.motions[c.body].omega.map(|w| ctx.diff(w, c.qdot));
+                    let axis = kinematics::rotation_axis(ctx, c, &dynamics.motions[c.body].omega);
                     terms.push(kinematics::dot(ctx, &axis, &total));
                 }
             }
