@@ -786,7 +786,7 @@ impl Model1 {
         &self.derived
     }
     /// Right-hand side `Xdot = f(t, X, u)`, `u = x_r = (w, wdot)` the tyres' guideway inputs.
-    #[allow(non_snake_case, unused_variables, clippy::all)]
+    #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
     #[inline]
     pub fn rhs(&self, t: f64, x: &[f64; 30], x_r: &[f64; 40]) -> [f64; 30] {
         let p = &self.params;
@@ -801,157 +801,214 @@ impl Model1 {
         wdot_pf2, wdot_pf3, wdot_pf4, wdot_qf1, wdot_qf2, wdot_qf3, wdot_qf4, wdot_rf1,
         wdot_rf2, wdot_pb1, wdot_pb2, wdot_pb3, wdot_pb4, wdot_qb1, wdot_qb2, wdot_qb3,
         wdot_qb4, wdot_rb1, wdot_rb2] = *x_r;
-        let s0 = y_fb - theta_fb * k[0];
-        let s1 = theta_fbdot * k[1] + y_fbdot;
-        let s2 = y_rb - theta_rb * k[0];
-        let s3 = theta_rbdot * k[1] + y_rbdot;
-        let s4 = -p.b * theta_fb - z_fb;
-        let s5 = p.b * theta_fb - z_fb;
-        let s6 = p.b * theta_fbdot - z_fbdot;
-        let s7 = -p.b * theta_fbdot - z_fbdot;
-        let s8 = -theta_fb * k[1] - y_fb;
-        let s9 = theta_fbdot * k[0] - y_fbdot;
-        let s10 = -p.b * theta_rb - z_rb;
-        let s11 = p.b * theta_rb - z_rb;
-        let s12 = p.b * theta_rbdot - z_rbdot;
-        let s13 = -p.b * theta_rbdot - z_rbdot;
-        let s14 = -theta_rb * k[1] - y_rb;
-        let s15 = theta_rbdot * k[0] - y_rbdot;
-        let t16 = -(p.a * phi_fb);
-        let t17 = -(p.a * phi_fbdot);
-        let t18 = -(p.ag * psi_fb);
-        let t19 = -(p.ag * psi_fbdot);
-        let t20 = -(p.a * phi_rb);
-        let t21 = -(p.a * phi_rbdot);
-        let t22 = -(p.ag * psi_rb);
-        let t23 = -(p.ag * psi_rbdot);
-        let dS_pf1 = p.a * phi_fb + w_pf1 + s5;
-        let dSdot_pf1 = p.a * phi_fbdot + wdot_pf1 + s6;
-        let dS_pf2 = p.a * phi_fb + w_pf2 + s4;
-        let dSdot_pf2 = p.a * phi_fbdot + wdot_pf2 + s7;
-        let dS_pf3 = t16 + w_pf3 + s5;
-        let dSdot_pf3 = t17 + wdot_pf3 + s6;
-        let dS_pf4 = t16 + w_pf4 + s4;
-        let dSdot_pf4 = t17 + wdot_pf4 + s7;
-        let dS_qf1 = p.ag * psi_fb + w_qf1 + s0;
-        let dSdot_qf1 = p.ag * psi_fbdot + wdot_qf1 + s1;
-        let dS_qf2 = t18 + w_qf2 + s8;
-        let dSdot_qf2 = t19 + wdot_qf2 + s9;
-        let dS_qf3 = t18 + w_qf3 + s0;
-        let dSdot_qf3 = t19 + wdot_qf3 + s1;
-        let dS_qf4 = p.ag * psi_fb + w_qf4 + s8;
-        let dSdot_qf4 = p.ag * psi_fbdot + wdot_qf4 + s9;
-        let dS_rf1 = w_rf1 - theta_fb * k[2] + y_fb;
-        let dSdot_rf1 = theta_fbdot * k[3] + wdot_rf1 + y_fbdot;
-        let dS_rf2 = w_rf2 - theta_fb * k[3] - y_fb;
-        let dSdot_rf2 = theta_fbdot * k[2] + wdot_rf2 - y_fbdot;
-        let dS_pb1 = p.a * phi_rb + w_pb1 + s11;
-        let dSdot_pb1 = p.a * phi_rbdot + wdot_pb1 + s12;
-        let dS_pb2 = p.a * phi_rb + w_pb2 + s10;
-        let dSdot_pb2 = p.a * phi_rbdot + wdot_pb2 + s13;
-        let dS_pb3 = t20 + w_pb3 + s11;
-        let dSdot_pb3 = t21 + wdot_pb3 + s12;
-        let dS_pb4 = t20 + w_pb4 + s10;
-        let dSdot_pb4 = t21 + wdot_pb4 + s13;
-        let dS_qb1 = p.ag * psi_rb + w_qb1 + s2;
-        let dSdot_qb1 = p.ag * psi_rbdot + wdot_qb1 + s3;
-        let dS_qb2 = t22 + w_qb2 + s14;
-        let dSdot_qb2 = t23 + wdot_qb2 + s15;
-        let dS_qb3 = t22 + w_qb3 + s2;
-        let dSdot_qb3 = t23 + wdot_qb3 + s3;
-        let dS_qb4 = p.ag * psi_rb + w_qb4 + s14;
-        let dSdot_qb4 = p.ag * psi_rbdot + wdot_qb4 + s15;
-        let dS_rb1 = w_rb1 - theta_rb * k[2] + y_rb;
-        let dSdot_rb1 = theta_rbdot * k[3] + wdot_rb1 + y_rbdot;
-        let dS_rb2 = w_rb2 - theta_rb * k[3] - y_rb;
-        let dSdot_rb2 = theta_rbdot * k[2] + wdot_rb2 - y_rbdot;
-        let s16 = p.Vx * phi_fb + z_fbdot;
-        let s17 = p.Vx * phi_rb + z_rbdot;
-        let s18 = p.hb * theta_fbdot + y_fbdot;
-        let s19 = p.hb * theta_rbdot + y_rbdot;
-        let s20 = s16 - p.B * theta_fbdot;
-        let s21 = p.B * theta_fbdot + s16;
-        let s22 = s17 - p.B * theta_rbdot;
-        let s23 = p.B * theta_rbdot + s17;
-        let s24 = s18 - p.Vx * psi_fb;
-        let s25 = s19 - p.Vx * psi_rb;
-        let t24 = -(p.ag * phi_fbdot);
-        let t25 = -(p.ag * phi_rbdot);
-        let F_r_pf1 = d.F0_p + p.cp * dSdot_pf1 + dS_pf1 * p.kp;
-        let V_s_pf1 = p.a * psi_fbdot + s24;
-        let F_r_pf2 = d.F0_p + p.cp * dSdot_pf2 + dS_pf2 * p.kp;
-        let F_r_pf3 = d.F0_p + p.cp * dSdot_pf3 + dS_pf3 * p.kp;
-        let V_s_pf3 = s24 - p.a * psi_fbdot;
-        let F_r_pf4 = d.F0_p + p.cp * dSdot_pf4 + dS_pf4 * p.kp;
-        let F_r_qf1 = d.F0_q + p.cq * dSdot_qf1 + dS_qf1 * p.kq;
-        let V_s_qf1 = t24 + s20;
-        let F_r_qf2 = d.F0_q + p.cq * dSdot_qf2 + dS_qf2 * p.kq;
-        let V_s_qf2 = t24 + s21;
-        let F_r_qf3 = d.F0_q + p.cq * dSdot_qf3 + dS_qf3 * p.kq;
-        let V_s_qf3 = p.ag * phi_fbdot + s20;
-        let F_r_qf4 = d.F0_q + p.cq * dSdot_qf4 + dS_qf4 * p.kq;
-        let V_s_qf4 = p.ag * phi_fbdot + s21;
-        let F_r_rf1 = d.F0_r + p.cr * dSdot_rf1 + dS_rf1 * p.kr;
-        let V_s_rf1 = s20;
-        let F_r_rf2 = d.F0_r + p.cr * dSdot_rf2 + dS_rf2 * p.kr;
-        let V_s_rf2 = s21;
-        let F_r_pb1 = d.F0_p + p.cp * dSdot_pb1 + dS_pb1 * p.kp;
-        let V_s_pb1 = p.a * psi_rbdot + s25;
-        let F_r_pb2 = d.F0_p + p.cp * dSdot_pb2 + dS_pb2 * p.kp;
-        let F_r_pb3 = d.F0_p + p.cp * dSdot_pb3 + dS_pb3 * p.kp;
-        let V_s_pb3 = s25 - p.a * psi_rbdot;
-        let F_r_pb4 = d.F0_p + p.cp * dSdot_pb4 + dS_pb4 * p.kp;
-        let F_r_qb1 = d.F0_q + p.cq * dSdot_qb1 + dS_qb1 * p.kq;
-        let V_s_qb1 = t25 + s22;
-        let F_r_qb2 = d.F0_q + p.cq * dSdot_qb2 + dS_qb2 * p.kq;
-        let V_s_qb2 = t25 + s23;
-        let F_r_qb3 = d.F0_q + p.cq * dSdot_qb3 + dS_qb3 * p.kq;
-        let V_s_qb3 = p.ag * phi_rbdot + s22;
-        let F_r_qb4 = d.F0_q + p.cq * dSdot_qb4 + dS_qb4 * p.kq;
-        let V_s_qb4 = p.ag * phi_rbdot + s23;
-        let F_r_rb1 = d.F0_r + p.cr * dSdot_rb1 + dS_rb1 * p.kr;
-        let V_s_rb1 = s22;
-        let F_r_rb2 = d.F0_r + p.cr * dSdot_rb2 + dS_rb2 * p.kr;
-        let V_s_rb2 = s23;
+        let l0 = ::runtime::lanes::pair(theta_fbdot, theta_rbdot);
+        let l1 = ::runtime::lanes::pair(y_fbdot, y_rbdot);
+        let l2 = ((p.hb * l0) + l1);
+        let [s18, s19] = ::runtime::lanes::split(l2);
+        let l3 = ::runtime::lanes::pair(psi_fb, psi_rb);
+        let l4 = (l2 - (p.Vx * l3));
+        let [s24, s25] = ::runtime::lanes::split(l4);
+        let l5 = ::runtime::lanes::pair(psi_fbdot, psi_rbdot);
+        let l6 = ((p.a * l5) + l4);
+        let [V_s_pf1, V_s_pb1] = ::runtime::lanes::split(l6);
         let V_s_pf2 = V_s_pf1;
-        let V_s_pf4 = V_s_pf3;
-        let V_s_pb2 = V_s_pb1;
-        let V_s_pb4 = V_s_pb3;
-        let F_s_pf1 = -(k[24] * V_s_pf1);
         let F_s_pf2 = -(k[25] * V_s_pf2);
-        let F_s_pf3 = -(k[26] * V_s_pf3);
+        let l7 = (l4 - (p.a * l5));
+        let [V_s_pf3, V_s_pb3] = ::runtime::lanes::split(l7);
+        let V_s_pf4 = V_s_pf3;
         let F_s_pf4 = -(k[27] * V_s_pf4);
-        let F_s_qf1 = -(k[28] * V_s_qf1);
-        let F_s_qf2 = -(k[29] * V_s_qf2);
-        let F_s_qf3 = -(k[30] * V_s_qf3);
-        let F_s_qf4 = -(k[31] * V_s_qf4);
-        let F_s_rf1 = -(k[32] * V_s_rf1);
-        let F_s_rf2 = -(k[33] * V_s_rf2);
-        let F_s_pb1 = -(k[34] * V_s_pb1);
-        let F_s_pb2 = -(k[35] * V_s_pb2);
-        let F_s_pb3 = -(k[36] * V_s_pb3);
-        let F_s_pb4 = -(k[37] * V_s_pb4);
-        let F_s_qb1 = -(k[38] * V_s_qb1);
-        let F_s_qb2 = -(k[39] * V_s_qb2);
-        let F_s_qb3 = -(k[40] * V_s_qb3);
-        let F_s_qb4 = -(k[41] * V_s_qb4);
-        let F_s_rb1 = -(k[42] * V_s_rb1);
-        let F_s_rb2 = -(k[43] * V_s_rb2);
-        let s26 = k[44] * theta_cbdot + p.cd * y_cbdot;
-        let s27 = -k[45] * theta_cbdot - k[46] * y_cbdot;
-        let s28 = k[47] * theta_cbdot + k[48] * y_cbdot;
         let s29 = k[49] * theta_cb + k[50] * y_cb;
-        let s30 = k[51] * z_cbdot + k[52] * z_cb;
+        let s26 = k[44] * theta_cbdot + p.cd * y_cbdot;
+        let s28 = k[47] * theta_cbdot + k[48] * y_cbdot;
+        let s36 = s26 + s28;
+        let s39 = s29 + s36;
+        let l8 = ::runtime::lanes::pair(y_fb, y_rb);
+        let l9 = ::runtime::lanes::pair(theta_fb, theta_rb);
+        let l10 = (l8 - (l9 * k[0]));
+        let [s0, s2] = ::runtime::lanes::split(l10);
+        let l11 = ::runtime::lanes::pair(w_qf1, w_qb1);
+        let l12 = (((p.ag * l3) + l11) + l10);
+        let [dS_qf1, dS_qb1] = ::runtime::lanes::split(l12);
+        let l13 = ((l0 * k[1]) + l1);
+        let [s1, s3] = ::runtime::lanes::split(l13);
+        let l14 = ::runtime::lanes::pair(wdot_qf1, wdot_qb1);
+        let l15 = (((p.ag * l5) + l14) + l13);
+        let [dSdot_qf1, dSdot_qb1] = ::runtime::lanes::split(l15);
+        let l16 = ((d.F0_q + (p.cq * l15)) + (l12 * p.kq));
+        let [F_r_qf1, F_r_qb1] = ::runtime::lanes::split(l16);
+        let l17 = (((-l9) * k[1]) - l8);
+        let [s8, s14] = ::runtime::lanes::split(l17);
+        let l18 = (-(p.ag * l3));
+        let [t18, t22] = ::runtime::lanes::split(l18);
+        let l19 = ::runtime::lanes::pair(w_qf2, w_qb2);
+        let l20 = ((l18 + l19) + l17);
+        let [dS_qf2, dS_qb2] = ::runtime::lanes::split(l20);
+        let l21 = ((l0 * k[0]) - l1);
+        let [s9, s15] = ::runtime::lanes::split(l21);
+        let l22 = (-(p.ag * l5));
+        let [t19, t23] = ::runtime::lanes::split(l22);
+        let l23 = ::runtime::lanes::pair(wdot_qf2, wdot_qb2);
+        let l24 = ((l22 + l23) + l21);
+        let [dSdot_qf2, dSdot_qb2] = ::runtime::lanes::split(l24);
+        let l25 = ((d.F0_q + (p.cq * l24)) + (l20 * p.kq));
+        let [F_r_qf2, F_r_qb2] = ::runtime::lanes::split(l25);
+        let l26 = ::runtime::lanes::pair(w_qf3, w_qb3);
+        let l27 = ((l18 + l26) + l10);
+        let [dS_qf3, dS_qb3] = ::runtime::lanes::split(l27);
+        let l28 = ::runtime::lanes::pair(wdot_qf3, wdot_qb3);
+        let l29 = ((l22 + l28) + l13);
+        let [dSdot_qf3, dSdot_qb3] = ::runtime::lanes::split(l29);
+        let l30 = ((d.F0_q + (p.cq * l29)) + (l27 * p.kq));
+        let [F_r_qf3, F_r_qb3] = ::runtime::lanes::split(l30);
+        let l31 = ::runtime::lanes::pair(w_qf4, w_qb4);
+        let l32 = (((p.ag * l3) + l31) + l17);
+        let [dS_qf4, dS_qb4] = ::runtime::lanes::split(l32);
+        let l33 = ::runtime::lanes::pair(wdot_qf4, wdot_qb4);
+        let l34 = (((p.ag * l5) + l33) + l21);
+        let [dSdot_qf4, dSdot_qb4] = ::runtime::lanes::split(l34);
+        let l35 = ((d.F0_q + (p.cq * l34)) + (l32 * p.kq));
+        let [F_r_qf4, F_r_qb4] = ::runtime::lanes::split(l35);
+        let l36 = ::runtime::lanes::pair(w_rf1, w_rb1);
+        let l37 = ((l36 - (l9 * k[2])) + l8);
+        let [dS_rf1, dS_rb1] = ::runtime::lanes::split(l37);
+        let l38 = ::runtime::lanes::pair(wdot_rf1, wdot_rb1);
+        let l39 = (((l0 * k[3]) + l38) + l1);
+        let [dSdot_rf1, dSdot_rb1] = ::runtime::lanes::split(l39);
+        let l40 = ((d.F0_r + (p.cr * l39)) + (l37 * p.kr));
+        let [F_r_rf1, F_r_rb1] = ::runtime::lanes::split(l40);
+        let l41 = ::runtime::lanes::pair(w_rf2, w_rb2);
+        let l42 = ((l41 - (l9 * k[3])) - l8);
+        let [dS_rf2, dS_rb2] = ::runtime::lanes::split(l42);
+        let l43 = ::runtime::lanes::pair(wdot_rf2, wdot_rb2);
+        let l44 = (((l0 * k[2]) + l43) - l1);
+        let [dSdot_rf2, dSdot_rb2] = ::runtime::lanes::split(l44);
+        let l45 = ((d.F0_r + (p.cr * l44)) + (l42 * p.kr));
+        let [F_r_rf2, F_r_rb2] = ::runtime::lanes::split(l45);
+        let l46 = ::runtime::lanes::pair(k[24], k[34]);
+        let l47 = (-(l46 * l6));
+        let [F_s_pf1, F_s_pb1] = ::runtime::lanes::split(l47);
+        let l48 = ::runtime::lanes::pair(k[26], k[36]);
+        let l49 = (-(l48 * l7));
+        let [F_s_pf3, F_s_pb3] = ::runtime::lanes::split(l49);
+        let l50 = ::runtime::lanes::pair(phi_fb, phi_rb);
+        let l51 = ::runtime::lanes::pair(z_fbdot, z_rbdot);
+        let l52 = ((p.Vx * l50) + l51);
+        let [s16, s17] = ::runtime::lanes::split(l52);
+        let l53 = (l52 - (p.B * l0));
+        let [s20, s22] = ::runtime::lanes::split(l53);
+        let V_s_rf1 = s20;
+        let F_s_rf1 = -(k[32] * V_s_rf1);
+        let l54 = ((p.B * l0) + l52);
+        let [s21, s23] = ::runtime::lanes::split(l54);
+        let V_s_rf2 = s21;
+        let F_s_rf2 = -(k[33] * V_s_rf2);
+        let s27 = -k[45] * theta_cbdot - k[46] * y_cbdot;
         let s31 = k[53] * theta_cbdot + k[54] * y_cbdot;
+        let s37 = s27 + s31;
         let s32 = k[55] * theta_cb + k[56] * y_cb;
         let s33 = k[57] * theta_cbdot + k[58] * theta_cb;
-        let s34 = k[59] * phi_cbdot + k[60] * phi_cb;
-        let s35 = k[61] * psi_cbdot + k[62] * psi_cb;
-        let s36 = s26 + s28;
-        let s37 = s27 + s31;
         let s38 = s32 + s33;
-        let s39 = s29 + s36;
         let s40 = s37 + s38;
+        let l55 = ::runtime::lanes::pair(z_fb, z_rb);
+        let l56 = ((p.b * l9) - l55);
+        let [s5, s11] = ::runtime::lanes::split(l56);
+        let l57 = ::runtime::lanes::pair(w_pf1, w_pb1);
+        let l58 = (((p.a * l50) + l57) + l56);
+        let [dS_pf1, dS_pb1] = ::runtime::lanes::split(l58);
+        let l59 = ((p.b * l0) - l51);
+        let [s6, s12] = ::runtime::lanes::split(l59);
+        let l60 = ::runtime::lanes::pair(phi_fbdot, phi_rbdot);
+        let l61 = ::runtime::lanes::pair(wdot_pf1, wdot_pb1);
+        let l62 = (((p.a * l60) + l61) + l59);
+        let [dSdot_pf1, dSdot_pb1] = ::runtime::lanes::split(l62);
+        let l63 = ((d.F0_p + (p.cp * l62)) + (l58 * p.kp));
+        let [F_r_pf1, F_r_pb1] = ::runtime::lanes::split(l63);
+        let l64 = (((-p.b) * l9) - l55);
+        let [s4, s10] = ::runtime::lanes::split(l64);
+        let l65 = ::runtime::lanes::pair(w_pf2, w_pb2);
+        let l66 = (((p.a * l50) + l65) + l64);
+        let [dS_pf2, dS_pb2] = ::runtime::lanes::split(l66);
+        let l67 = (((-p.b) * l0) - l51);
+        let [s7, s13] = ::runtime::lanes::split(l67);
+        let l68 = ::runtime::lanes::pair(wdot_pf2, wdot_pb2);
+        let l69 = (((p.a * l60) + l68) + l67);
+        let [dSdot_pf2, dSdot_pb2] = ::runtime::lanes::split(l69);
+        let l70 = ((d.F0_p + (p.cp * l69)) + (l66 * p.kp));
+        let [F_r_pf2, F_r_pb2] = ::runtime::lanes::split(l70);
+        let l71 = (-(p.a * l50));
+        let [t16, t20] = ::runtime::lanes::split(l71);
+        let l72 = ::runtime::lanes::pair(w_pf3, w_pb3);
+        let l73 = ((l71 + l72) + l56);
+        let [dS_pf3, dS_pb3] = ::runtime::lanes::split(l73);
+        let l74 = (-(p.a * l60));
+        let [t17, t21] = ::runtime::lanes::split(l74);
+        let l75 = ::runtime::lanes::pair(wdot_pf3, wdot_pb3);
+        let l76 = ((l74 + l75) + l59);
+        let [dSdot_pf3, dSdot_pb3] = ::runtime::lanes::split(l76);
+        let l77 = ((d.F0_p + (p.cp * l76)) + (l73 * p.kp));
+        let [F_r_pf3, F_r_pb3] = ::runtime::lanes::split(l77);
+        let l78 = ::runtime::lanes::pair(w_pf4, w_pb4);
+        let l79 = ((l71 + l78) + l64);
+        let [dS_pf4, dS_pb4] = ::runtime::lanes::split(l79);
+        let l80 = ::runtime::lanes::pair(wdot_pf4, wdot_pb4);
+        let l81 = ((l74 + l80) + l67);
+        let [dSdot_pf4, dSdot_pb4] = ::runtime::lanes::split(l81);
+        let l82 = ((d.F0_p + (p.cp * l81)) + (l79 * p.kp));
+        let [F_r_pf4, F_r_pb4] = ::runtime::lanes::split(l82);
+        let l83 = (-(p.ag * l60));
+        let [t24, t25] = ::runtime::lanes::split(l83);
+        let l84 = (l83 + l53);
+        let [V_s_qf1, V_s_qb1] = ::runtime::lanes::split(l84);
+        let l85 = ::runtime::lanes::pair(k[28], k[38]);
+        let l86 = (-(l85 * l84));
+        let [F_s_qf1, F_s_qb1] = ::runtime::lanes::split(l86);
+        let l87 = (l83 + l54);
+        let [V_s_qf2, V_s_qb2] = ::runtime::lanes::split(l87);
+        let l88 = ::runtime::lanes::pair(k[29], k[39]);
+        let l89 = (-(l88 * l87));
+        let [F_s_qf2, F_s_qb2] = ::runtime::lanes::split(l89);
+        let l90 = ((p.ag * l60) + l53);
+        let [V_s_qf3, V_s_qb3] = ::runtime::lanes::split(l90);
+        let l91 = ::runtime::lanes::pair(k[30], k[40]);
+        let l92 = (-(l91 * l90));
+        let [F_s_qf3, F_s_qb3] = ::runtime::lanes::split(l92);
+        let l93 = ((p.ag * l60) + l54);
+        let [V_s_qf4, V_s_qb4] = ::runtime::lanes::split(l93);
+        let l94 = ::runtime::lanes::pair(k[31], k[41]);
+        let l95 = (-(l94 * l93));
+        let [F_s_qf4, F_s_qb4] = ::runtime::lanes::split(l95);
+        let V_s_pb2 = V_s_pb1;
+        let F_s_pb2 = -(k[35] * V_s_pb2);
+        let V_s_pb4 = V_s_pb3;
+        let F_s_pb4 = -(k[37] * V_s_pb4);
+        let V_s_rb1 = s22;
+        let F_s_rb1 = -(k[42] * V_s_rb1);
+        let V_s_rb2 = s23;
+        let F_s_rb2 = -(k[43] * V_s_rb2);
+        let s30 = k[51] * z_cbdot + k[52] * z_cb;
+        let l96 = ::runtime::lanes::pair(F_s_rf1, F_s_rb1);
+        let l97 = ::runtime::lanes::pair(F_s_rf2, F_s_rb2);
+        let l98 = ::runtime::lanes::pair(k[80], k[81]);
+        let l99 = ::runtime::lanes::pair(k[84], k[85]);
+        let l100 = (k[108]
+            * (((((((((((((((k[111] + l63) + l70) + l77) + l82) + l86) + l89) + l92)
+                + l95) + l96) + l97) + (l98 * phi_cbdot)) + (k[109] * l51))
+                + (l99 * phi_cb)) + (k[110] * l55)) + s30));
+        let [r0, r1] = ::runtime::lanes::split(l100);
+        let s34 = k[59] * phi_cbdot + k[60] * phi_cb;
+        let l101 = (k[121]
+            * (((((p.a * (((l77 - l63) - l70) + l82))
+                + (p.ag * (((l92 - l86) - l89) + l95))) + (l50 * (k[118] + k[120])))
+                + (k[119] * l60)) + s34));
+        let [r2, r3] = ::runtime::lanes::split(l101);
+        let s35 = k[61] * psi_cbdot + k[62] * psi_cb;
+        let l102 = ::runtime::lanes::pair(F_s_pf2, F_s_pb2);
+        let l103 = ::runtime::lanes::pair(F_s_pf4, F_s_pb4);
+        let l104 = (k[124]
+            * (((((p.ag * (((l25 - l16) + l30) - l35))
+                + (p.a * (((l47 + l102) - l49) - l103))) + (k[122] * l5))
+                + (k[123] * l3)) + s35));
+        let [r4, r5] = ::runtime::lanes::split(l104);
         [
             k[69]
                 * (theta_cbdot * (k[63] + k[65]) + k[46] * (-theta_fbdot - theta_rbdot)
@@ -987,10 +1044,7 @@ impl Model1 {
                     + y_fbdot * (k[105] - p.cd) + F_r_qf2 - F_r_qf1 - F_r_qf3 + F_r_qf4
                     - F_r_rf1 + F_r_rf2 + F_s_pf1 + F_s_pf2 + F_s_pf3 + F_s_pf4
                     + k[100] * psi_cb + k[106] * theta_fb + k[107] * y_fb + s39),
-            k[108]
-                * (k[111] + F_r_pf1 + F_r_pf2 + F_r_pf3 + F_r_pf4 + F_s_qf1 + F_s_qf2
-                    + F_s_qf3 + F_s_qf4 + F_s_rf1 + F_s_rf2 + k[80] * phi_cbdot
-                    + k[109] * z_fbdot + k[84] * phi_cb + k[110] * z_fb + s30),
+            r0,
             k[117]
                 * (p.B * (F_s_qf2 - F_s_qf1 - F_s_qf3 + F_s_qf4 - F_s_rf1 + F_s_rf2)
                     + p.b * (F_r_pf2 - F_r_pf1 - F_r_pf3 + F_r_pf4)
@@ -1000,23 +1054,14 @@ impl Model1 {
                     + psi_cbdot * (k[92] - k[88]) + y_fbdot * (k[46] + k[104])
                     + theta_fb * (k[115] + k[116]) + k[98] * psi_cb - F_r_rf1 * k[3]
                     - F_r_rf2 * k[2] + k[106] * y_fb + s40),
-            k[121]
-                * (p.a * (F_r_pf3 - F_r_pf1 - F_r_pf2 + F_r_pf4)
-                    + p.ag * (F_s_qf3 - F_s_qf1 - F_s_qf2 + F_s_qf4)
-                    + phi_fb * (k[118] + k[120]) + k[119] * phi_fbdot + s34),
-            k[124]
-                * (p.ag * (F_r_qf2 - F_r_qf1 + F_r_qf3 - F_r_qf4)
-                    + p.a * (F_s_pf1 + F_s_pf2 - F_s_pf3 - F_s_pf4) + k[122] * psi_fbdot
-                    + k[123] * psi_fb + s35),
+            r2,
+            r4,
             k[108]
                 * (psi_cbdot * (k[95] - k[89]) + theta_rbdot * (k[46] + k[104])
                     + y_rbdot * (k[105] - p.cd) + F_r_qb2 - F_r_qb1 - F_r_qb3 + F_r_qb4
                     - F_r_rb1 + F_r_rb2 + F_s_pb1 + F_s_pb2 + F_s_pb3 + F_s_pb4
                     + k[101] * psi_cb + k[106] * theta_rb + k[107] * y_rb + s39),
-            k[108]
-                * (k[111] + F_r_pb1 + F_r_pb2 + F_r_pb3 + F_r_pb4 + F_s_qb1 + F_s_qb2
-                    + F_s_qb3 + F_s_qb4 + F_s_rb1 + F_s_rb2 + k[81] * phi_cbdot
-                    + k[109] * z_rbdot + k[85] * phi_cb + k[110] * z_rb + s30),
+            r1,
             k[117]
                 * (p.B * (F_s_qb2 - F_s_qb1 - F_s_qb3 + F_s_qb4 - F_s_rb1 + F_s_rb2)
                     + p.b * (F_r_pb2 - F_r_pb1 - F_r_pb3 + F_r_pb4)
@@ -1026,14 +1071,8 @@ impl Model1 {
                     + psi_cbdot * (k[88] + k[93]) + y_rbdot * (k[46] + k[104])
                     + theta_rb * (k[115] + k[116]) + k[99] * psi_cb - F_r_rb1 * k[3]
                     - F_r_rb2 * k[2] + k[106] * y_rb + s40),
-            k[121]
-                * (p.a * (F_r_pb3 - F_r_pb1 - F_r_pb2 + F_r_pb4)
-                    + p.ag * (F_s_qb3 - F_s_qb1 - F_s_qb2 + F_s_qb4)
-                    + phi_rb * (k[118] + k[120]) + k[119] * phi_rbdot + s34),
-            k[124]
-                * (p.ag * (F_r_qb2 - F_r_qb1 + F_r_qb3 - F_r_qb4)
-                    + p.a * (F_s_pb1 + F_s_pb2 - F_s_pb3 - F_s_pb4) + k[122] * psi_rbdot
-                    + k[123] * psi_rb + s35),
+            r3,
+            r5,
             y_cbdot,
             z_cbdot,
             theta_cbdot,
@@ -4390,8 +4429,8 @@ impl Model2 {
         &self.derived
     }
     /// Right-hand side `Xdot = f(t, X, u)`, `u = x_r = (w, wdot)` the tyres' guideway inputs.
-    #[allow(non_snake_case, unused_variables, clippy::all)]
-    #[inline]
+    #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
+    #[inline(never)]
     pub fn rhs(&self, t: f64, x: &[f64; 30], x_r: &[f64; 40]) -> [f64; 30] {
         let p = &self.params;
         let d = &self.derived;
@@ -4405,350 +4444,104 @@ impl Model2 {
         wdot_pf2, wdot_pf3, wdot_pf4, wdot_qf1, wdot_qf2, wdot_qf3, wdot_qf4, wdot_rf1,
         wdot_rf2, wdot_pb1, wdot_pb2, wdot_pb3, wdot_pb4, wdot_qb1, wdot_qb2, wdot_qb3,
         wdot_qb4, wdot_rb1, wdot_rb2] = *x_r;
-        let s0 = y_fb - theta_fb * k[0];
-        let s1 = theta_fbdot * k[1] + y_fbdot;
-        let s2 = y_rb - theta_rb * k[0];
-        let s3 = theta_rbdot * k[1] + y_rbdot;
-        let s4 = -p.b * theta_fb - z_fb;
-        let s5 = p.b * theta_fb - z_fb;
-        let s6 = p.b * theta_fbdot - z_fbdot;
-        let s7 = -p.b * theta_fbdot - z_fbdot;
-        let s8 = -theta_fb * k[1] - y_fb;
-        let s9 = theta_fbdot * k[0] - y_fbdot;
-        let s10 = -p.b * theta_rb - z_rb;
-        let s11 = p.b * theta_rb - z_rb;
-        let s12 = p.b * theta_rbdot - z_rbdot;
-        let s13 = -p.b * theta_rbdot - z_rbdot;
-        let s14 = -theta_rb * k[1] - y_rb;
-        let s15 = theta_rbdot * k[0] - y_rbdot;
-        let t1 = -(p.a * phi_fb);
-        let t2 = -(p.a * phi_fbdot);
-        let t3 = -(p.ag * psi_fb);
-        let t4 = -(p.ag * psi_fbdot);
-        let t5 = -(p.a * phi_rb);
-        let t6 = -(p.a * phi_rbdot);
-        let t7 = -(p.ag * psi_rb);
-        let t8 = -(p.ag * psi_rbdot);
-        let dS_pf1 = p.a * phi_fb + w_pf1 + s5;
-        let dSdot_pf1 = p.a * phi_fbdot + wdot_pf1 + s6;
-        let dS_pf2 = p.a * phi_fb + w_pf2 + s4;
-        let dSdot_pf2 = p.a * phi_fbdot + wdot_pf2 + s7;
-        let dS_pf3 = t1 + w_pf3 + s5;
-        let dSdot_pf3 = t2 + wdot_pf3 + s6;
-        let dS_pf4 = t1 + w_pf4 + s4;
-        let dSdot_pf4 = t2 + wdot_pf4 + s7;
-        let dS_qf1 = p.ag * psi_fb + w_qf1 + s0;
-        let dSdot_qf1 = p.ag * psi_fbdot + wdot_qf1 + s1;
-        let dS_qf2 = t3 + w_qf2 + s8;
-        let dSdot_qf2 = t4 + wdot_qf2 + s9;
-        let dS_qf3 = t3 + w_qf3 + s0;
-        let dSdot_qf3 = t4 + wdot_qf3 + s1;
-        let dS_qf4 = p.ag * psi_fb + w_qf4 + s8;
-        let dSdot_qf4 = p.ag * psi_fbdot + wdot_qf4 + s9;
-        let dS_rf1 = w_rf1 - theta_fb * k[2] + y_fb;
-        let dSdot_rf1 = theta_fbdot * k[3] + wdot_rf1 + y_fbdot;
-        let dS_rf2 = w_rf2 - theta_fb * k[3] - y_fb;
-        let dSdot_rf2 = theta_fbdot * k[2] + wdot_rf2 - y_fbdot;
-        let dS_pb1 = p.a * phi_rb + w_pb1 + s11;
-        let dSdot_pb1 = p.a * phi_rbdot + wdot_pb1 + s12;
-        let dS_pb2 = p.a * phi_rb + w_pb2 + s10;
-        let dSdot_pb2 = p.a * phi_rbdot + wdot_pb2 + s13;
-        let dS_pb3 = t5 + w_pb3 + s11;
-        let dSdot_pb3 = t6 + wdot_pb3 + s12;
-        let dS_pb4 = t5 + w_pb4 + s10;
-        let dSdot_pb4 = t6 + wdot_pb4 + s13;
-        let dS_qb1 = p.ag * psi_rb + w_qb1 + s2;
-        let dSdot_qb1 = p.ag * psi_rbdot + wdot_qb1 + s3;
-        let dS_qb2 = t7 + w_qb2 + s14;
-        let dSdot_qb2 = t8 + wdot_qb2 + s15;
-        let dS_qb3 = t7 + w_qb3 + s2;
-        let dSdot_qb3 = t8 + wdot_qb3 + s3;
-        let dS_qb4 = p.ag * psi_rb + w_qb4 + s14;
-        let dSdot_qb4 = p.ag * psi_rbdot + wdot_qb4 + s15;
-        let dS_rb1 = w_rb1 - theta_rb * k[2] + y_rb;
-        let dSdot_rb1 = theta_rbdot * k[3] + wdot_rb1 + y_rbdot;
-        let dS_rb2 = w_rb2 - theta_rb * k[3] - y_rb;
-        let dSdot_rb2 = theta_rbdot * k[2] + wdot_rb2 - y_rbdot;
-        let t9 = phi_fb.sin();
-        let t10 = phi_fb.cos();
-        let t11 = t10.powi(2);
-        let t12 = psi_fb.cos();
-        let t13 = t11 * t12.powi(2);
-        let t14 = 1.0_f64 / (t9.powi(2) + t13).sqrt();
-        let t15 = phi_rb.sin();
-        let t16 = phi_rb.cos();
-        let t17 = t16.powi(2);
-        let t18 = psi_rb.cos();
-        let t19 = t17 * t18.powi(2);
-        let t20 = 1.0_f64 / (t15.powi(2) + t19).sqrt();
-        let t21 = psi_fb.sin();
-        let t22 = 1.0_f64 / (t21.powi(2) * t11 + t13).sqrt();
-        let t23 = psi_rb.sin();
-        let t24 = 1.0_f64 / (t23.powi(2) * t17 + t19).sqrt();
-        let t25 = k[4] - z_fb;
-        let t26 = theta_fbdot * t10 * t12 - phi_fbdot * t21;
-        let t27 = k[4] - z_rb;
-        let t28 = theta_rbdot * t16 * t18 - phi_rbdot * t23;
-        let t29 = psi_fbdot - theta_fbdot * t9;
-        let t30 = k[5] - y_fb;
-        let t31 = p.B - y_fb;
-        let t32 = psi_rbdot - theta_rbdot * t15;
-        let t33 = k[5] - y_rb;
-        let t34 = p.B - y_rb;
-        let t35 = theta_fb.cos();
-        let t36 = theta_fb.sin();
-        let t37 = t9 * t12 * t35 + t21 * t36;
-        let t38 = -(p.hb * t37);
-        let t39 = -(p.hb * (t9 * t21 * t35 - t36 * t12));
-        let t40 = k[0] * t37;
-        let t41 = t10 * t35 * k[0];
-        let t42 = theta_rb.cos();
-        let t43 = theta_rb.sin();
-        let t44 = t15 * t18 * t42 + t23 * t43;
-        let t45 = -(p.hb * t44);
-        let t46 = -(p.hb * (t15 * t23 * t42 - t43 * t18));
-        let t47 = k[0] * t44;
-        let t48 = t16 * t42 * k[0];
-        let s16 = t14 * (p.Vx * t9 + z_fbdot * t10 * t12);
-        let s17 = t20 * (p.Vx * t15 + z_rbdot * t16 * t18);
-        let s18 = t10 * (t22 * (y_fbdot * t12 - p.Vx * t21));
-        let s19 = t16 * (t24 * (y_rbdot * t18 - p.Vx * t23));
-        let s20 = t10
-            * (t25
-                * (t22
-                    * (-t21 * (phi_fbdot * t12 + theta_fbdot * t21 * t10) - t12 * t26)));
-        let s21 = t16
-            * (t27
-                * (t24
-                    * (-t23 * (phi_rbdot * t18 + theta_rbdot * t23 * t16) - t18 * t28)));
-        let s22 = t14 * (t30 * (t10 * t12 * t26 - t9 * t29));
-        let s23 = t31 * (t14 * (t10 * t12 * t26 - t9 * t29));
-        let s24 = t20 * (t33 * (t16 * t18 * t28 - t15 * t32));
-        let s25 = t34 * (t20 * (t16 * t18 * t28 - t15 * t32));
-        let s26 = p.a * t10 * t12 + t38;
-        let s27 = t38 - p.a * t10 * t12;
-        let s28 = p.a * t21 * t10 + t39;
-        let s29 = t39 - p.a * t21 * t10;
-        let s30 = p.ag * t10 * t12 + t40;
-        let s31 = t40 - p.ag * t10 * t12;
-        let s32 = t41 - p.ag * t9;
-        let s33 = p.ag * t9 + t41;
-        let s34 = p.a * t16 * t18 + t45;
-        let s35 = t45 - p.a * t16 * t18;
-        let s36 = p.a * t23 * t16 + t46;
-        let s37 = t46 - p.a * t23 * t16;
-        let s38 = p.ag * t16 * t18 + t47;
-        let s39 = t47 - p.ag * t16 * t18;
-        let s40 = t48 - p.ag * t15;
-        let s41 = p.ag * t15 + t48;
-        let s42 = s20 + s18;
-        let s43 = s21 + s19;
-        let s44 = s16 + s22;
-        let s45 = s16 + s23;
-        let s46 = s17 + s24;
-        let s47 = s17 + s25;
-        let t49 = t9 * t21 * t36 + t12 * t35;
-        let t50 = -(p.b * t49);
-        let t51 = t9 * t36 * t12 - t21 * t35;
-        let t52 = -(p.b * t51);
-        let t53 = p.b * t49;
-        let t54 = p.b * t51;
-        let t55 = phi_fbdot * t12 + theta_fbdot * t21 * t10;
-        let t56 = -(p.B * t36 * t10);
-        let t57 = -(p.B * t51);
-        let t58 = p.B * t36 * t10;
-        let t59 = p.B * t51;
-        let t60 = t10 * t35 * k[2];
-        let t61 = k[2] * t37;
-        let t62 = t15 * t23 * t43 + t18 * t42;
-        let t63 = -(p.b * t62);
-        let t64 = t15 * t43 * t18 - t23 * t42;
-        let t65 = -(p.b * t64);
-        let t66 = p.b * t62;
-        let t67 = p.b * t64;
-        let t68 = phi_rbdot * t18 + theta_rbdot * t23 * t16;
-        let t69 = -(p.B * t43 * t16);
-        let t70 = -(p.B * t64);
-        let t71 = p.B * t43 * t16;
-        let t72 = p.B * t64;
-        let t73 = t16 * t42 * k[2];
-        let t74 = k[2] * t44;
-        let F_r_pf1 = d.F0_p + p.cp * dSdot_pf1 + dS_pf1 * p.kp;
-        let V_s_pf1 = s42
-            + t29 * (t10 * (t22 * (t21 * (t50 + s28) + t12 * (t52 + s26))));
-        let F_r_pf2 = d.F0_p + p.cp * dSdot_pf2 + dS_pf2 * p.kp;
-        let V_s_pf2 = s42
-            + t29 * (t10 * (t22 * (t21 * (t53 + s28) + t12 * (t54 + s26))));
-        let F_r_pf3 = d.F0_p + p.cp * dSdot_pf3 + dS_pf3 * p.kp;
-        let V_s_pf3 = s42
-            + t29 * (t10 * (t22 * (t21 * (t50 + s29) + t12 * (t52 + s27))));
-        let F_r_pf4 = d.F0_p + p.cp * dSdot_pf4 + dS_pf4 * p.kp;
-        let V_s_pf4 = s42
-            + t29 * (t10 * (t22 * (t21 * (t53 + s29) + t12 * (t54 + s27))));
-        let F_r_qf1 = d.F0_q + p.cq * dSdot_qf1 + dS_qf1 * p.kq;
-        let V_s_qf1 = s44 + t55 * (t14 * (t9 * (t56 + s32) - t10 * t12 * (t57 + s30)));
-        let F_r_qf2 = d.F0_q + p.cq * dSdot_qf2 + dS_qf2 * p.kq;
-        let V_s_qf2 = s45 + t55 * (t14 * (t9 * (t58 + s32) - t10 * t12 * (t59 + s30)));
-        let F_r_qf3 = d.F0_q + p.cq * dSdot_qf3 + dS_qf3 * p.kq;
-        let V_s_qf3 = s44 + t55 * (t14 * (t9 * (t56 + s33) - t10 * t12 * (t57 + s31)));
-        let F_r_qf4 = d.F0_q + p.cq * dSdot_qf4 + dS_qf4 * p.kq;
-        let V_s_qf4 = s45 + t55 * (t14 * (t9 * (t58 + s33) - t10 * t12 * (t59 + s31)));
-        let F_r_rf1 = d.F0_r + p.cr * dSdot_rf1 + dS_rf1 * p.kr;
-        let V_s_rf1 = s44 + t55 * (t14 * (t9 * (t56 + t60) - t10 * t12 * (t57 + t61)));
-        let F_r_rf2 = d.F0_r + p.cr * dSdot_rf2 + dS_rf2 * p.kr;
-        let V_s_rf2 = s45 + t55 * (t14 * (t9 * (t58 + t60) - t10 * t12 * (t59 + t61)));
-        let F_r_pb1 = d.F0_p + p.cp * dSdot_pb1 + dS_pb1 * p.kp;
-        let V_s_pb1 = s43
-            + t32 * (t16 * (t24 * (t23 * (t63 + s36) + t18 * (t65 + s34))));
-        let F_r_pb2 = d.F0_p + p.cp * dSdot_pb2 + dS_pb2 * p.kp;
-        let V_s_pb2 = s43
-            + t32 * (t16 * (t24 * (t23 * (t66 + s36) + t18 * (t67 + s34))));
-        let F_r_pb3 = d.F0_p + p.cp * dSdot_pb3 + dS_pb3 * p.kp;
-        let V_s_pb3 = s43
-            + t32 * (t16 * (t24 * (t23 * (t63 + s37) + t18 * (t65 + s35))));
-        let F_r_pb4 = d.F0_p + p.cp * dSdot_pb4 + dS_pb4 * p.kp;
-        let V_s_pb4 = s43
-            + t32 * (t16 * (t24 * (t23 * (t66 + s37) + t18 * (t67 + s35))));
-        let F_r_qb1 = d.F0_q + p.cq * dSdot_qb1 + dS_qb1 * p.kq;
-        let V_s_qb1 = s46 + t68 * (t20 * (t15 * (t69 + s40) - t16 * t18 * (t70 + s38)));
-        let F_r_qb2 = d.F0_q + p.cq * dSdot_qb2 + dS_qb2 * p.kq;
-        let V_s_qb2 = s47 + t68 * (t20 * (t15 * (t71 + s40) - t16 * t18 * (t72 + s38)));
-        let F_r_qb3 = d.F0_q + p.cq * dSdot_qb3 + dS_qb3 * p.kq;
-        let V_s_qb3 = s46 + t68 * (t20 * (t15 * (t69 + s41) - t16 * t18 * (t70 + s39)));
-        let F_r_qb4 = d.F0_q + p.cq * dSdot_qb4 + dS_qb4 * p.kq;
-        let V_s_qb4 = s47 + t68 * (t20 * (t15 * (t71 + s41) - t16 * t18 * (t72 + s39)));
-        let F_r_rb1 = d.F0_r + p.cr * dSdot_rb1 + dS_rb1 * p.kr;
-        let V_s_rb1 = s46 + t68 * (t20 * (t15 * (t69 + t73) - t16 * t18 * (t70 + t74)));
-        let F_r_rb2 = d.F0_r + p.cr * dSdot_rb2 + dS_rb2 * p.kr;
-        let V_s_rb2 = s47 + t68 * (t20 * (t15 * (t71 + t73) - t16 * t18 * (t72 + t74)));
-        let F_s_pf1 = -(k[11] * V_s_pf1);
-        let F_s_pf2 = -(k[12] * V_s_pf2);
-        let F_s_pf3 = -(k[13] * V_s_pf3);
-        let F_s_pf4 = -(k[14] * V_s_pf4);
-        let F_s_qf1 = -(k[15] * V_s_qf1);
-        let F_s_qf2 = -(k[16] * V_s_qf2);
-        let F_s_qf3 = -(k[17] * V_s_qf3);
-        let F_s_qf4 = -(k[18] * V_s_qf4);
-        let F_s_rf1 = -(k[19] * V_s_rf1);
-        let F_s_rf2 = -(k[20] * V_s_rf2);
-        let F_s_pb1 = -(k[21] * V_s_pb1);
-        let F_s_pb2 = -(k[22] * V_s_pb2);
-        let F_s_pb3 = -(k[23] * V_s_pb3);
-        let F_s_pb4 = -(k[24] * V_s_pb4);
-        let F_s_qb1 = -(k[25] * V_s_qb1);
-        let F_s_qb2 = -(k[26] * V_s_qb2);
-        let F_s_qb3 = -(k[27] * V_s_qb3);
-        let F_s_qb4 = -(k[28] * V_s_qb4);
-        let F_s_rb1 = -(k[29] * V_s_rb1);
-        let F_s_rb2 = -(k[30] * V_s_rb2);
+        let t79 = psi_cb.cos();
+        let t82 = phi_cb.cos();
         let t75 = phi_cb.sin();
         let t76 = psi_cb.sin();
         let t77 = theta_cb.cos();
         let t78 = theta_cb.sin();
-        let t79 = psi_cb.cos();
-        let t80 = t75 * t76 * t77 - t78 * t79;
-        let t81 = k[7] * t80;
-        let t82 = phi_cb.cos();
-        let t83 = t82 * t77 * k[7];
         let t84 = t75 * t79 * t77 + t76 * t78;
         let t85 = k[7] * t84;
-        let t86 = -(p.lb * t75);
-        let t87 = p.lb * t76 * t82;
-        let t88 = p.lb * t75;
-        let t89 = -(p.lb * t76 * t82);
-        let s48 = y_cb + t81;
-        let s49 = z_cb + t83;
         let s50 = p.lb * t82 * t79 + t85;
-        let s51 = t85 - p.lb * t82 * t79;
-        let s52 = p.yd * (t75 * t78 * t79 - t76 * t77) + k[8] * t84;
-        let s53 = p.yd * (t75 * t76 * t78 + t79 * t77) + k[8] * t80;
-        let s54 = t82 * (p.yd * t78 + t77 * k[8]);
-        let s55 = t86 - z_fb;
-        let s56 = t87 - y_fb;
-        let s57 = t88 - z_rb;
-        let s58 = t89 - y_rb;
-        let s59 = p.lb - k[9] * t44;
-        let s60 = k[10] - k[9] * t37;
-        let s61 = y_cbdot - y_fbdot;
-        let s62 = y_cbdot - y_rbdot;
-        let s63 = z_cbdot - z_fbdot;
-        let s64 = z_cbdot - z_rbdot;
-        let s65 = t87 + t81;
-        let s66 = t89 + t81;
-        let s67 = t86 + t83;
-        let s68 = t88 + t83;
-        let s69 = t9 * (t14 * (-F_s_qf1 * t30 - F_s_qf2 * t31));
-        let s70 = t9 * (t14 * (-F_s_qf3 * t30 - F_s_qf4 * t31));
-        let s71 = t9 * (t14 * (-F_s_rf1 * t30 - F_s_rf2 * t31));
-        let s72 = t15 * (t20 * (-F_s_qb1 * t33 - F_s_qb2 * t34));
-        let s73 = t15 * (t20 * (-F_s_qb3 * t33 - F_s_qb4 * t34));
-        let s74 = t15 * (t20 * (-F_s_rb1 * t33 - F_s_rb2 * t34));
         let t90 = t75 * t78 * t79 - t76 * t77;
         let t91 = -(p.ys * t90);
-        let t92 = p.ys * t90;
-        let t93 = t75 * t76 * t78 + t79 * t77;
-        let s75 = y_cb + s53;
-        let s76 = z_cb + s54;
-        let s77 = p.lb * t82 * t79 + s52;
         let s78 = t91 + s50;
+        let s51 = t85 - p.lb * t82 * t79;
         let s79 = t91 + s51;
+        let t92 = p.ys * t90;
         let s80 = t92 + s50;
         let s81 = t92 + s51;
+        let t80 = t75 * t76 * t77 - t78 * t79;
+        let t81 = k[7] * t80;
+        let s48 = y_cb + t81;
+        let t93 = t75 * t76 * t78 + t79 * t77;
         let s82 = s48 - p.ys * t93;
         let s83 = p.ys * t93 + s48;
-        let s84 = s49 - p.ys * t78 * t82;
-        let s85 = p.ys * t78 * t82 + s49;
-        let s86 = s56 - k[9] * (t9 * t21 * t35 - t36 * t12);
-        let s87 = s55 - t10 * t35 * k[9];
-        let s88 = s52 - p.lb * t82 * t79;
-        let s89 = s58 - k[9] * (t15 * t23 * t42 - t43 * t18);
-        let s90 = s57 - t16 * t42 * k[9];
-        let s91 = F_s_pf1 * (t10 * (t22 * (t21 * (t50 + s28) + t12 * (t52 + s26))))
-            + F_s_pf2 * (t10 * (t22 * (t21 * (t53 + s28) + t12 * (t54 + s26))));
-        let s92 = F_s_pf3 * (t10 * (t22 * (t21 * (t50 + s29) + t12 * (t52 + s27))))
-            + F_s_pf4 * (t10 * (t22 * (t21 * (t53 + s29) + t12 * (t54 + s27))));
-        let s93 = F_s_pb1 * (t16 * (t24 * (t23 * (t63 + s36) + t18 * (t65 + s34))))
-            + F_s_pb2 * (t16 * (t24 * (t23 * (t66 + s36) + t18 * (t67 + s34))));
-        let s94 = F_s_pb3 * (t16 * (t24 * (t23 * (t63 + s37) + t18 * (t65 + s35))))
-            + F_s_pb4 * (t16 * (t24 * (t23 * (t66 + s37) + t18 * (t67 + s35))));
-        let s95 = s69 + s70;
-        let s96 = s72 + s73;
         let t94 = psi_cbdot - theta_cbdot * t75;
-        let t95 = k[9] * t37;
-        let t96 = t95 - p.ys * t51;
         let t97 = theta_cbdot * t82 * t79 - phi_cbdot * t76;
-        let t98 = -(p.ys * t78 * t82);
-        let t99 = -(p.ys * t36 * t10);
-        let t100 = t10 * t35 * k[9];
-        let t101 = p.ys * t49;
+        let s52 = p.yd * (t75 * t78 * t79 - t76 * t77) + k[8] * t84;
+        let s77 = p.lb * t82 * t79 + s52;
         let t102 = phi_cbdot * t79 + theta_cbdot * t76 * t82;
-        let t103 = -(p.ys * t93);
-        let t104 = -(p.ys * t49);
-        let t105 = t9 * t21 * t35 - t36 * t12;
-        let t106 = k[9] * t105;
-        let t107 = p.ys * t36 * t10;
-        let t108 = p.ys * t51 + t95;
-        let t109 = p.ys * t78 * t82;
-        let t110 = p.ys * t93;
-        let t111 = k[9] * t44;
-        let t112 = t111 - p.ys * t64;
-        let t113 = -(p.ys * t43 * t16);
-        let t114 = t16 * t42 * k[9];
-        let t115 = p.ys * t62;
-        let t116 = -(p.ys * t62);
-        let t117 = t15 * t23 * t42 - t43 * t18;
-        let t118 = k[9] * t117;
-        let t119 = p.ys * t43 * t16;
-        let t120 = p.ys * t64 + t111;
-        let t121 = k[10] + p.yd * t51 + s77 - k[32] * t37;
-        let t122 = k[32] * t105 - p.yd * t49;
+        let t86 = -(p.lb * t75);
+        let s54 = t82 * (p.yd * t78 + t77 * k[8]);
         let t123 = t86 + s54;
-        let t124 = p.yd * t49 + s56 + s75 - k[32] * t105;
-        let t125 = t10 * (p.yd * t36 - t35 * k[32]) + k[31] + s55 + s76;
-        let t126 = 1.0_f64 / (t125.powi(2) + t121.powi(2) + t124.powi(2)).sqrt();
-        let t127 = k[32] * t37 - p.yd * t51;
-        let t128 = t10 * (t35 * k[32] - p.yd * t36);
+        let t87 = p.lb * t76 * t82;
+        let s53 = p.yd * (t75 * t76 * t78 + t79 * t77) + k[8] * t80;
         let t129 = t87 + s53;
+        let l0 = ::runtime::lanes::pair(phi_fb, phi_rb);
+        let l1 = ::runtime::lanes::map(l0, f64::cos);
+        let [t10, t16] = ::runtime::lanes::split(l1);
+        let l2 = ::runtime::lanes::pair(psi_fb, psi_rb);
+        let l3 = ::runtime::lanes::map(l2, f64::cos);
+        let [t12, t18] = ::runtime::lanes::split(l3);
+        let l4 = ::runtime::lanes::map(l2, f64::sin);
+        let [t21, t23] = ::runtime::lanes::split(l4);
+        let l5 = ::runtime::lanes::pair(theta_fbdot, theta_rbdot);
+        let l6 = ::runtime::lanes::pair(phi_fbdot, phi_rbdot);
+        let l7 = (((l5 * l1) * l3) - (l6 * l4));
+        let [t26, t28] = ::runtime::lanes::split(l7);
+        let l8 = ::runtime::lanes::map(l0, f64::sin);
+        let [t9, t15] = ::runtime::lanes::split(l8);
+        let l9 = ::runtime::lanes::pair(psi_fbdot, psi_rbdot);
+        let l10 = (l9 - (l5 * l8));
+        let [t29, t32] = ::runtime::lanes::split(l10);
+        let l11 = ((l6 * l3) + ((l5 * l4) * l1));
+        let [t55, t68] = ::runtime::lanes::split(l11);
+        let s88 = s52 - p.lb * t82 * t79;
+        let l12 = ::runtime::lanes::pair(theta_fb, theta_rb);
+        let l13 = ::runtime::lanes::map(l12, f64::cos);
+        let [t35, t42] = ::runtime::lanes::split(l13);
+        let l14 = ::runtime::lanes::map(l12, f64::sin);
+        let [t36, t43] = ::runtime::lanes::split(l14);
+        let l15 = (((l8 * l3) * l13) + (l4 * l14));
+        let [t37, t44] = ::runtime::lanes::split(l15);
+        let l16 = (((l8 * l14) * l3) - (l4 * l13));
+        let [t51, t64] = ::runtime::lanes::split(l16);
+        let l17 = ::runtime::lanes::pair(k[10], p.lb);
+        let l18 = ::runtime::lanes::pair(s77, s88);
+        let l19 = (((l17 + (p.yd * l16)) + l18) - (k[32] * l15));
+        let [t121, t131] = ::runtime::lanes::split(l19);
+        let l20 = (((l8 * l4) * l14) + (l3 * l13));
+        let [t49, t62] = ::runtime::lanes::split(l20);
+        let l21 = (((l8 * l4) * l13) - (l14 * l3));
+        let [t105, t117] = ::runtime::lanes::split(l21);
+        let l22 = ((k[32] * l21) - (p.yd * l20));
+        let [t122, t132] = ::runtime::lanes::split(l22);
+        let s75 = y_cb + s53;
+        let t89 = -(p.lb * t76 * t82);
+        let l23 = ::runtime::lanes::pair(t87, t89);
+        let l24 = ::runtime::lanes::pair(y_fb, y_rb);
+        let l25 = (l23 - l24);
+        let [s56, s58] = ::runtime::lanes::split(l25);
+        let l26 = ((((p.yd * l20) + l25) + s75) - (k[32] * l21));
+        let [t124, t136] = ::runtime::lanes::split(l26);
+        let s76 = z_cb + s54;
+        let t88 = p.lb * t75;
+        let l27 = ::runtime::lanes::pair(t86, t88);
+        let l28 = ::runtime::lanes::pair(z_fb, z_rb);
+        let l29 = (l27 - l28);
+        let [s55, s57] = ::runtime::lanes::split(l29);
+        let l30 = ((((l1 * ((p.yd * l14) - (l13 * k[32]))) + k[31]) + l29) + s76);
+        let [t125, t135] = ::runtime::lanes::split(l30);
+        let l31 = (1.0_f64
+            / (((::runtime::lanes::square(l30) + ::runtime::lanes::square(l19))
+                + ::runtime::lanes::square(l26)))
+                .sqrt());
+        let [t126, t137] = ::runtime::lanes::split(l31);
+        let l32 = ((k[32] * l15) - (p.yd * l16));
+        let [t127, t139] = ::runtime::lanes::split(l32);
+        let l33 = (l1 * ((l13 * k[32]) - (p.yd * l14)));
+        let [t128, t138] = ::runtime::lanes::split(l33);
         let t130 = t126
             * (t124
                 * ((y_fbdot + t29 * t127 - t26 * t128)
@@ -4757,15 +4550,8 @@ impl Model2 {
                     * ((z_fbdot + t26 * t122 - t127 * t55)
                         - (z_cbdot - s77 * t102 + t97 * t129))
                 + t121 * ((t128 * t55 - t29 * t122) - (t123 * t102 - t94 * t129)));
-        let t131 = p.lb + p.yd * t64 + s88 - k[32] * t44;
-        let t132 = k[32] * t117 - p.yd * t62;
         let t133 = t89 + s53;
         let t134 = t88 + s54;
-        let t135 = t16 * (p.yd * t43 - t42 * k[32]) + k[31] + s57 + s76;
-        let t136 = p.yd * t62 + s58 + s75 - k[32] * t117;
-        let t137 = 1.0_f64 / (t131.powi(2) + t135.powi(2) + t136.powi(2)).sqrt();
-        let t138 = t16 * (t42 * k[32] - p.yd * t43);
-        let t139 = k[32] * t44 - p.yd * t64;
         let t140 = t137
             * (t131 * ((t138 * t68 - t32 * t132) - (t134 * t102 - t94 * t133))
                 + t136
@@ -4774,102 +4560,111 @@ impl Model2 {
                 + t135
                     * ((z_rbdot + t28 * t132 - t139 * t68)
                         - (z_cbdot - s88 * t102 + t133 * t97)));
-        let s97 = p.csy
-            * (s61 + s78 * t94 - t29 * t96 - t97 * (t98 + s67) + t26 * (t99 + t100))
-            + p.ksy * (t101 + s82 + s86);
-        let s98 = p.csz
-            * (s63 - s78 * t102 + t97 * (t103 + s65) - t26 * (t104 + t106) + t96 * t55)
-            + p.ksz * (k[31] + t107 + s84 + s87);
-        let s99 = p.csy
-            * (s61 + s80 * t94 - t29 * t108 - t97 * (t109 + s67) + t26 * (t107 + t100))
-            + p.ksy * (t104 + s83 + s86);
-        let s100 = p.csz
-            * (s63 - s80 * t102 + t97 * (t110 + s65) - t26 * (t101 + t106) + t55 * t108)
-            + p.ksz * (k[31] + t99 + s85 + s87);
-        let s101 = p.csy
-            * (s62 + s79 * t94 - t32 * t112 - t97 * (t98 + s68) + t28 * (t113 + t114))
-            + p.ksy * (t115 + s82 + s89);
-        let s102 = p.csz
-            * (s64 - s79 * t102 + t97 * (t103 + s66) - t28 * (t116 + t118) + t112 * t68)
-            + p.ksz * (k[31] + t119 + s84 + s90);
-        let s103 = p.csy
-            * (s62 + s81 * t94 - t32 * t120 - t97 * (t109 + s68) + t28 * (t119 + t114))
-            + p.ksy * (t116 + s83 + s89);
-        let s104 = p.csz
-            * (s64 - s81 * t102 + t97 * (t110 + s66) - t28 * (t115 + t118) + t68 * t120)
-            + p.ksz * (k[31] + t113 + s85 + s90);
-        let s105 = p.cd * (t130 * (t126 * (t121 * t122 - t127 * t124)));
-        let s106 = p.cd * (t130 * (t126 * (s77 * t124 - t121 * t129)));
-        let s107 = p.cd * (t140 * (t137 * (t131 * t132 - t139 * t136)));
-        let s108 = p.cd * (t140 * (t137 * (s88 * t136 - t131 * t133)));
-        let s109 = s91 + s92;
-        let s110 = s94 + s93;
-        let t141 = -(p.ys * t51);
-        let t142 = t104 + t106;
-        let t143 = t103 + s65;
-        let t144 = p.ys * t51;
-        let t145 = p.csx
-            * (t29 * t142 - t94 * t143 + (t98 + s67) * t102 - (t99 + t100) * t55)
-            + p.ksx * (t144 + s60 + s78);
-        let t146 = t110 + s65;
-        let t147 = t101 + t106;
-        let t148 = p.csx
-            * (t29 * t147 - t94 * t146 + t102 * (t109 + s67) - t55 * (t107 + t100))
-            + p.ksx * (t141 + s60 + s80);
-        let t149 = -(p.ys * t64);
-        let t150 = t116 + t118;
-        let t151 = t103 + s66;
-        let t152 = p.ys * t64;
-        let t153 = p.csx
-            * (t32 * t150 - t94 * t151 + (t98 + s68) * t102 - (t113 + t114) * t68)
-            + p.ksx * (t152 + s59 + s79);
-        let t154 = t110 + s66;
-        let t155 = t115 + t118;
-        let t156 = p.csx
-            * (t32 * t155 - t94 * t154 + t102 * (t109 + s68) - t68 * (t119 + t114))
-            + p.ksx * (t149 + s59 + s81);
-        let s111 = s97 * t96 - t142 * t145;
-        let s112 = t143 * t145 - s78 * s97;
-        let s113 = s99 * t108 - t148 * t147;
-        let s114 = t148 * t146 - s80 * s99;
-        let s115 = s101 * t112 - t150 * t153;
-        let s116 = t151 * t153 - s79 * s101;
-        let s117 = s103 * t120 - t156 * t155;
-        let s118 = t156 * t154 - s81 * s103;
-        let s119 = s109 + s71;
-        let s120 = s74 + s110;
-        let s121 = s111 + s113;
-        let s122 = s112 + s114;
-        let s123 = s106 + s116;
-        let s124 = s115 + s117;
-        let s125 = s118 + s108;
-        let s126 = s95 + s119;
-        let s127 = s96 + s120;
-        let s128 = s105 + s121;
-        let s129 = s107 + s124;
-        let s130 = s122 + s123;
-        let s131 = s125 + s130;
+        let t83 = t82 * t77 * k[7];
+        let s67 = t86 + t83;
+        let t98 = -(p.ys * t78 * t82);
         let t157 = t98 + s67;
-        let t158 = t99 + t100;
+        let t109 = p.ys * t78 * t82;
         let t159 = t109 + s67;
-        let t160 = t107 + t100;
+        let s68 = t88 + t83;
         let t161 = t98 + s68;
-        let t162 = t113 + t114;
         let t163 = t109 + s68;
-        let t164 = t119 + t114;
+        let l34 = ::runtime::lanes::pair(y_fbdot, y_rbdot);
+        let l35 = (y_cbdot - l34);
+        let [s61, s62] = ::runtime::lanes::split(l35);
+        let l36 = (l25 - (k[9] * (((l8 * l4) * l13) - (l14 * l3))));
+        let [s86, s89] = ::runtime::lanes::split(l36);
+        let l37 = (k[9] * l15);
+        let [t95, t111] = ::runtime::lanes::split(l37);
+        let l38 = (l37 - (p.ys * l16));
+        let [t96, t112] = ::runtime::lanes::split(l38);
+        let l39 = (p.ys * l20);
+        let [t101, t115] = ::runtime::lanes::split(l39);
+        let l40 = (-(p.ys * l20));
+        let [t104, t116] = ::runtime::lanes::split(l40);
+        let l41 = ((p.ys * l16) + l37);
+        let [t108, t120] = ::runtime::lanes::split(l41);
+        let l42 = (-((p.ys * l14) * l1));
+        let [t99, t113] = ::runtime::lanes::split(l42);
+        let l43 = ((l1 * l13) * k[9]);
+        let [t100, t114] = ::runtime::lanes::split(l43);
+        let l44 = (l42 + l43);
+        let [t158, t162] = ::runtime::lanes::split(l44);
+        let l45 = ((p.ys * l14) * l1);
+        let [t107, t119] = ::runtime::lanes::split(l45);
+        let l46 = (l45 + l43);
+        let [t160, t164] = ::runtime::lanes::split(l46);
+        let s49 = z_cb + t83;
+        let s84 = s49 - p.ys * t78 * t82;
+        let s85 = p.ys * t78 * t82 + s49;
+        let s65 = t87 + t81;
+        let t103 = -(p.ys * t93);
+        let t143 = t103 + s65;
+        let t110 = p.ys * t93;
+        let t146 = t110 + s65;
+        let s66 = t89 + t81;
+        let t151 = t103 + s66;
+        let t154 = t110 + s66;
+        let l47 = ::runtime::lanes::pair(z_fbdot, z_rbdot);
+        let l48 = (z_cbdot - l47);
+        let [s63, s64] = ::runtime::lanes::split(l48);
+        let l49 = (l29 - ((l1 * l13) * k[9]));
+        let [s87, s90] = ::runtime::lanes::split(l49);
+        let l50 = (k[9] * l21);
+        let [t106, t118] = ::runtime::lanes::split(l50);
+        let l51 = (l40 + l50);
+        let [t142, t150] = ::runtime::lanes::split(l51);
+        let l52 = (l39 + l50);
+        let [t147, t155] = ::runtime::lanes::split(l52);
         let t165 = theta_cbdot - psi_cbdot * t75;
         let t166 = phi_cbdot * t77 + psi_cbdot * t78 * t82;
         let t167 = psi_cbdot * t82 * t77 - phi_cbdot * t78;
         let t168 = -phi_cbdot * t77 - psi_cbdot * t78 * t82;
-        let t169 = k[35] + s98;
-        let t170 = k[35] + s100;
-        let t171 = k[35] + s102;
-        let t172 = k[35] + s104;
+        let l53 = ::runtime::lanes::pair(s78, s79);
+        let l54 = ::runtime::lanes::pair(s67, s68);
+        let l55 = ((p.csy
+            * ((((l35 + (l53 * t94)) - (l10 * l38)) - (t97 * (t98 + l54)))
+                + (l7 * (l42 + l43)))) + (p.ksy * ((l39 + s82) + l36)));
+        let [s97, s101] = ::runtime::lanes::split(l55);
+        let l56 = ::runtime::lanes::pair(s80, s81);
+        let l57 = ((p.csy
+            * ((((l35 + (l56 * t94)) - (l10 * l41)) - (t97 * (t109 + l54)))
+                + (l7 * (l45 + l43)))) + (p.ksy * ((l40 + s83) + l36)));
+        let [s99, s103] = ::runtime::lanes::split(l57);
+        let l58 = ::runtime::lanes::pair(s65, s66);
+        let l59 = ((p.csz
+            * ((((l48 - (l53 * t102)) + (t97 * (t103 + l58))) - (l7 * (l40 + l50)))
+                + (l38 * l11))) + (p.ksz * (((k[31] + l45) + s84) + l49)));
+        let [s98, s102] = ::runtime::lanes::split(l59);
+        let l60 = (k[35] + l59);
+        let [t169, t171] = ::runtime::lanes::split(l60);
+        let l61 = ((p.csz
+            * ((((l48 - (l56 * t102)) + (t97 * (t110 + l58))) - (l7 * (l39 + l50)))
+                + (l11 * l41))) + (p.ksz * (((k[31] + l42) + s85) + l49)));
+        let [s100, s104] = ::runtime::lanes::split(l61);
+        let l62 = (k[35] + l61);
+        let [t170, t172] = ::runtime::lanes::split(l62);
         let t173 = p.cd
             * (t130 * (t126 * (t125 * t129 - t123 * t124))
                 + t140 * (t137 * (t135 * t133 - t134 * t136))) + s97 * t157 + s99 * t159
             + s101 * t161 + s103 * t163 - t169 * t143 - t170 * t146 - t171 * t151
             - t172 * t154;
+        let l63 = (l17 - (k[9] * l15));
+        let [s60, s59] = ::runtime::lanes::split(l63);
+        let l64 = (p.ys * l16);
+        let [t144, t152] = ::runtime::lanes::split(l64);
+        let l65 = ::runtime::lanes::pair(t143, t151);
+        let l66 = ((p.csx
+            * ((((l10 * l51) - (t94 * l65)) + ((t98 + l54) * t102))
+                - ((l42 + l43) * l11))) + (p.ksx * ((l64 + l63) + l53)));
+        let [t145, t153] = ::runtime::lanes::split(l66);
+        let l67 = (-(p.ys * l16));
+        let [t141, t149] = ::runtime::lanes::split(l67);
+        let l68 = ::runtime::lanes::pair(t146, t154);
+        let l69 = ((p.csx
+            * ((((l10 * l52) - (t94 * l68)) + (t102 * (t109 + l54)))
+                - (l11 * (l45 + l43)))) + (p.ksx * ((l67 + l63) + l56)));
+        let [t148, t156] = ::runtime::lanes::split(l69);
         let t174 = p.cd
             * (t130 * (t126 * (t121 * t123 - s77 * t125))
                 + t140 * (t137 * (t131 * t134 - s88 * t135))) + s78 * t169 + s79 * t171
@@ -4882,15 +4677,28 @@ impl Model2 {
             - theta_cbdot
                 * (p.Icy * (t77 * t167 - t78 * t166)
                     + p.Icz * (-t78 * t168 - t77 * t167)) - t76 * t173;
-        let t176 = t75.powi(2);
         let t177 = t78.powi(2);
-        let t178 = t82.powi(2);
         let t179 = t77.powi(2);
-        let t180 = t178 * (p.Icy * t177 + p.Icz * t179) + p.Icx * t176;
         let t181 = p.Icy * t179 + p.Icz * t177;
         let t182 = t78 * (t82 * (t77 * (p.Icy - p.Icz)));
+        let t176 = t75.powi(2);
+        let t178 = t82.powi(2);
+        let t180 = t178 * (p.Icy * t177 + p.Icz * t179) + p.Icx * t176;
         let t183 = t180 * t181 - t182.powi(2);
         let t184 = 1.0_f64 / (p.Icx * t183 - k[36] * t176 * t181);
+        let l70 = ::runtime::lanes::pair(t130, t140);
+        let l71 = ::runtime::lanes::pair(t129, t133);
+        let l72 = (p.cd * (l70 * (l31 * ((l18 * l26) - (l19 * l71)))));
+        let [s106, s108] = ::runtime::lanes::split(l72);
+        let l73 = ((l69 * l68) - (l56 * l57));
+        let [s114, s118] = ::runtime::lanes::split(l73);
+        let s125 = s118 + s108;
+        let l74 = ((l65 * l66) - (l53 * l55));
+        let [s112, s116] = ::runtime::lanes::split(l74);
+        let s122 = s112 + s114;
+        let s123 = s106 + s116;
+        let s130 = s122 + s123;
+        let s131 = s125 + s130;
         let t185 = s131
             - phi_cbdot
                 * (t75
@@ -4903,110 +4711,368 @@ impl Model2 {
                         + p.Icz * (t77 * t168 - t78 * t167)));
         let t186 = t82 * (p.Icx * phi_cbdot * psi_cbdot + t76 * t174 + t79 * t173)
             + t167 * (p.Icy * t166 + p.Icz * t168) + -s131 * t75;
-        let t187 = t9.powi(2);
-        let t188 = theta_fbdot - psi_fbdot * t9;
-        let t189 = phi_fbdot * t35 + psi_fbdot * t36 * t10;
-        let t190 = psi_fbdot * t10 * t35 - phi_fbdot * t36;
-        let t191 = -phi_fbdot * t35 - psi_fbdot * t36 * t10;
-        let t192 = t10
-            * (t12
-                * (t14
-                    * (t30 * (F_s_qf1 + F_s_qf3 + F_s_rf1)
-                        + t31 * (F_s_qf2 + F_s_qf4 + F_s_rf2))
-                    + t25 * (t22 * (-F_s_pf1 - F_s_pf2 - F_s_pf3 - F_s_pf4))));
-        let t193 = p.cd * (t130 * (t126 * (t128 * t124 - t125 * t122))) + t169 * t142
-            - s97 * t158 - s99 * t160 + t170 * t147;
-        let t194 = t21 * (t10 * (t25 * (t22 * (-F_s_pf1 - F_s_pf2 - F_s_pf3 - F_s_pf4))))
-            + F_s_qf1 * (t14 * (t9 * (t56 + s32) - t10 * t12 * (t57 + s30)))
-            + F_s_qf2 * (t14 * (t9 * (t58 + s32) - t10 * t12 * (t59 + s30)))
-            + F_s_qf3 * (t14 * (t9 * (t56 + s33) - t10 * t12 * (t57 + s31)))
-            + F_s_qf4 * (t14 * (t9 * (t58 + s33) - t10 * t12 * (t59 + s31)))
-            + F_s_rf1 * (t14 * (t9 * (t56 + t60) - t10 * t12 * (t57 + t61)))
-            + F_s_rf2 * (t14 * (t9 * (t58 + t60) - t10 * t12 * (t59 + t61)));
-        let t195 = p.cd * (t130 * (t126 * (t125 * t127 - t121 * t128))) + t158 * t145
-            - t169 * t96 - t170 * t108 + t148 * t160;
-        let t196 = p.a * (F_r_pf3 - F_r_pf1 - F_r_pf2 + F_r_pf4)
-            + psi_fbdot
-                * (t9 * (-p.Iby * t36 * t189 - p.Ibz * t35 * t190) + -p.Ibx * t10 * t188)
-            + t21 * (-t192 - t193) + t12 * (t194 + t195)
-            + -phi_fbdot * (psi_fbdot * (t9 * (t36 * (t35 * (p.Ibz - p.Iby)))))
-            - theta_fbdot
-                * (p.Iby * (t35 * t190 - t36 * t189)
-                    + p.Ibz * (-t36 * t191 - t35 * t190));
-        let t197 = t36.powi(2);
-        let t198 = t35.powi(2);
-        let t199 = t11 * (p.Iby * t197 + p.Ibz * t198) + p.Ibx * t187;
-        let t200 = p.Iby * t198 + p.Ibz * t197;
-        let t201 = t36 * (t10 * (t35 * (p.Iby - p.Ibz)));
-        let t202 = t199 * t200 - t201.powi(2);
-        let t203 = 1.0_f64 / (p.Ibx * t202 - k[39] * t187 * t200);
-        let t204 = p.ag * (F_r_qf2 - F_r_qf1 + F_r_qf3 - F_r_qf4) + s128
-            - phi_fbdot
-                * (t9
-                    * (psi_fbdot * (t10 * (p.Ibx - p.Iby * t197 - p.Ibz * t198))
-                        + -p.Iby * t36 * t189 - p.Ibz * t35 * t190)
-                    + -p.Ibx * t10 * t188)
-            - theta_fbdot
-                * (t10
-                    * (p.Iby * (t36 * t190 + t35 * t189)
-                        + p.Ibz * (t35 * t191 - t36 * t190))) + s126;
-        let t205 = t10
-            * (t21 * (t194 + t195) + t12 * (t192 + t193) + p.Ibx * phi_fbdot * psi_fbdot)
-            + p.b * (F_r_pf2 - F_r_pf1 - F_r_pf3 + F_r_pf4) + k[1] * (-F_r_qf1 - F_r_qf3)
-            + k[0] * (-F_r_qf2 - F_r_qf4) + t190 * (p.Iby * t189 + p.Ibz * t191)
-            + t9 * (-s128 - s126) + -F_r_rf1 * k[3] - F_r_rf2 * k[2];
-        let t206 = t15.powi(2);
-        let t207 = theta_rbdot - psi_rbdot * t15;
-        let t208 = phi_rbdot * t42 + psi_rbdot * t43 * t16;
-        let t209 = psi_rbdot * t16 * t42 - phi_rbdot * t43;
-        let t210 = -phi_rbdot * t42 - psi_rbdot * t43 * t16;
-        let t211 = t16
-            * (t18
-                * (t20
-                    * (t33 * (F_s_qb1 + F_s_qb3 + F_s_rb1)
-                        + t34 * (F_s_qb2 + F_s_qb4 + F_s_rb2))
-                    + t27 * (t24 * (-F_s_pb1 - F_s_pb2 - F_s_pb3 - F_s_pb4))));
-        let t212 = p.cd * (t140 * (t137 * (t138 * t136 - t135 * t132))) + t171 * t150
-            - s101 * t162 - s103 * t164 + t172 * t155;
-        let t213 = t23 * (t16 * (t27 * (t24 * (-F_s_pb1 - F_s_pb2 - F_s_pb3 - F_s_pb4))))
-            + F_s_qb1 * (t20 * (t15 * (t69 + s40) - t16 * t18 * (t70 + s38)))
-            + F_s_qb2 * (t20 * (t15 * (t71 + s40) - t16 * t18 * (t72 + s38)))
-            + F_s_qb3 * (t20 * (t15 * (t69 + s41) - t16 * t18 * (t70 + s39)))
-            + F_s_qb4 * (t20 * (t15 * (t71 + s41) - t16 * t18 * (t72 + s39)))
-            + F_s_rb1 * (t20 * (t15 * (t69 + t73) - t16 * t18 * (t70 + t74)))
-            + F_s_rb2 * (t20 * (t15 * (t71 + t73) - t16 * t18 * (t72 + t74)));
-        let t214 = p.cd * (t140 * (t137 * (t135 * t139 - t131 * t138))) + t162 * t153
-            - t171 * t112 - t172 * t120 + t156 * t164;
-        let t215 = p.a * (F_r_pb3 - F_r_pb1 - F_r_pb2 + F_r_pb4)
-            + psi_rbdot
-                * (t15 * (-p.Iby * t43 * t208 - p.Ibz * t42 * t209)
-                    + -p.Ibx * t16 * t207) + t23 * (-t211 - t212) + t18 * (t213 + t214)
-            + -phi_rbdot * (psi_rbdot * (t15 * (t43 * (t42 * (p.Ibz - p.Iby)))))
-            - theta_rbdot
-                * (p.Iby * (t42 * t209 - t43 * t208)
-                    + p.Ibz * (-t43 * t210 - t42 * t209));
-        let t216 = t43.powi(2);
-        let t217 = t42.powi(2);
-        let t218 = t17 * (p.Iby * t216 + p.Ibz * t217) + p.Ibx * t206;
-        let t219 = p.Iby * t217 + p.Ibz * t216;
-        let t220 = t43 * (t16 * (t42 * (p.Iby - p.Ibz)));
-        let t221 = t218 * t219 - t220.powi(2);
-        let t222 = 1.0_f64 / (p.Ibx * t221 - k[39] * t206 * t219);
-        let t223 = p.ag * (F_r_qb2 - F_r_qb1 + F_r_qb3 - F_r_qb4) + s129
-            - phi_rbdot
-                * (t15
-                    * (psi_rbdot * (t16 * (p.Ibx - p.Iby * t216 - p.Ibz * t217))
-                        + -p.Iby * t43 * t208 - p.Ibz * t42 * t209)
-                    + -p.Ibx * t16 * t207)
-            - theta_rbdot
-                * (t16
-                    * (p.Iby * (t43 * t209 + t42 * t208)
-                        + p.Ibz * (t42 * t210 - t43 * t209))) + s127;
-        let t224 = t16
-            * (t23 * (t213 + t214) + t18 * (t211 + t212) + p.Ibx * phi_rbdot * psi_rbdot)
-            + p.b * (F_r_pb2 - F_r_pb1 - F_r_pb3 + F_r_pb4) + k[1] * (-F_r_qb1 - F_r_qb3)
-            + k[0] * (-F_r_qb2 - F_r_qb4) + t209 * (p.Iby * t208 + p.Ibz * t210)
-            + t15 * (-s129 - s127) + -F_r_rb1 * k[3] - F_r_rb2 * k[2];
+        let l75 = ::runtime::lanes::square(l1);
+        let [t11, t17] = ::runtime::lanes::split(l75);
+        let l76 = (l75 * ::runtime::lanes::square(l3));
+        let [t13, t19] = ::runtime::lanes::split(l76);
+        let l77 = (1.0_f64 / (((::runtime::lanes::square(l4) * l75) + l76)).sqrt());
+        let [t22, t24] = ::runtime::lanes::split(l77);
+        let l78 = (l24 - (l12 * k[0]));
+        let [s0, s2] = ::runtime::lanes::split(l78);
+        let l79 = ::runtime::lanes::pair(w_qf1, w_qb1);
+        let l80 = (((p.ag * l2) + l79) + l78);
+        let [dS_qf1, dS_qb1] = ::runtime::lanes::split(l80);
+        let l81 = ((l5 * k[1]) + l34);
+        let [s1, s3] = ::runtime::lanes::split(l81);
+        let l82 = ::runtime::lanes::pair(wdot_qf1, wdot_qb1);
+        let l83 = (((p.ag * l9) + l82) + l81);
+        let [dSdot_qf1, dSdot_qb1] = ::runtime::lanes::split(l83);
+        let l84 = ((d.F0_q + (p.cq * l83)) + (l80 * p.kq));
+        let [F_r_qf1, F_r_qb1] = ::runtime::lanes::split(l84);
+        let l85 = (((-l12) * k[1]) - l24);
+        let [s8, s14] = ::runtime::lanes::split(l85);
+        let l86 = (-(p.ag * l2));
+        let [t3, t7] = ::runtime::lanes::split(l86);
+        let l87 = ::runtime::lanes::pair(w_qf2, w_qb2);
+        let l88 = ((l86 + l87) + l85);
+        let [dS_qf2, dS_qb2] = ::runtime::lanes::split(l88);
+        let l89 = ((l5 * k[0]) - l34);
+        let [s9, s15] = ::runtime::lanes::split(l89);
+        let l90 = (-(p.ag * l9));
+        let [t4, t8] = ::runtime::lanes::split(l90);
+        let l91 = ::runtime::lanes::pair(wdot_qf2, wdot_qb2);
+        let l92 = ((l90 + l91) + l89);
+        let [dSdot_qf2, dSdot_qb2] = ::runtime::lanes::split(l92);
+        let l93 = ((d.F0_q + (p.cq * l92)) + (l88 * p.kq));
+        let [F_r_qf2, F_r_qb2] = ::runtime::lanes::split(l93);
+        let l94 = ::runtime::lanes::pair(w_qf3, w_qb3);
+        let l95 = ((l86 + l94) + l78);
+        let [dS_qf3, dS_qb3] = ::runtime::lanes::split(l95);
+        let l96 = ::runtime::lanes::pair(wdot_qf3, wdot_qb3);
+        let l97 = ((l90 + l96) + l81);
+        let [dSdot_qf3, dSdot_qb3] = ::runtime::lanes::split(l97);
+        let l98 = ((d.F0_q + (p.cq * l97)) + (l95 * p.kq));
+        let [F_r_qf3, F_r_qb3] = ::runtime::lanes::split(l98);
+        let l99 = ::runtime::lanes::pair(w_qf4, w_qb4);
+        let l100 = (((p.ag * l2) + l99) + l85);
+        let [dS_qf4, dS_qb4] = ::runtime::lanes::split(l100);
+        let l101 = ::runtime::lanes::pair(wdot_qf4, wdot_qb4);
+        let l102 = (((p.ag * l9) + l101) + l89);
+        let [dSdot_qf4, dSdot_qb4] = ::runtime::lanes::split(l102);
+        let l103 = ((d.F0_q + (p.cq * l102)) + (l100 * p.kq));
+        let [F_r_qf4, F_r_qb4] = ::runtime::lanes::split(l103);
+        let l104 = ::runtime::lanes::pair(w_rf1, w_rb1);
+        let l105 = ((l104 - (l12 * k[2])) + l24);
+        let [dS_rf1, dS_rb1] = ::runtime::lanes::split(l105);
+        let l106 = ::runtime::lanes::pair(wdot_rf1, wdot_rb1);
+        let l107 = (((l5 * k[3]) + l106) + l34);
+        let [dSdot_rf1, dSdot_rb1] = ::runtime::lanes::split(l107);
+        let l108 = ((d.F0_r + (p.cr * l107)) + (l105 * p.kr));
+        let [F_r_rf1, F_r_rb1] = ::runtime::lanes::split(l108);
+        let l109 = ::runtime::lanes::pair(w_rf2, w_rb2);
+        let l110 = ((l109 - (l12 * k[3])) - l24);
+        let [dS_rf2, dS_rb2] = ::runtime::lanes::split(l110);
+        let l111 = ::runtime::lanes::pair(wdot_rf2, wdot_rb2);
+        let l112 = (((l5 * k[2]) + l111) - l34);
+        let [dSdot_rf2, dSdot_rb2] = ::runtime::lanes::split(l112);
+        let l113 = ((d.F0_r + (p.cr * l112)) + (l110 * p.kr));
+        let [F_r_rf2, F_r_rb2] = ::runtime::lanes::split(l113);
+        let l114 = (-(p.hb * l15));
+        let [t38, t45] = ::runtime::lanes::split(l114);
+        let l115 = (((p.a * l1) * l3) + l114);
+        let [s26, s34] = ::runtime::lanes::split(l115);
+        let l116 = (-(p.hb * (((l8 * l4) * l13) - (l14 * l3))));
+        let [t39, t46] = ::runtime::lanes::split(l116);
+        let l117 = (((p.a * l4) * l1) + l116);
+        let [s28, s36] = ::runtime::lanes::split(l117);
+        let l118 = (l1 * (l77 * ((l34 * l3) - (p.Vx * l4))));
+        let [s18, s19] = ::runtime::lanes::split(l118);
+        let l119 = (k[4] - l28);
+        let [t25, t27] = ::runtime::lanes::split(l119);
+        let l120 = (l1
+            * (l119 * (l77 * (((-l4) * ((l6 * l3) + ((l5 * l4) * l1))) - (l3 * l7)))));
+        let [s20, s21] = ::runtime::lanes::split(l120);
+        let l121 = (l120 + l118);
+        let [s42, s43] = ::runtime::lanes::split(l121);
+        let l122 = (-(p.b * l20));
+        let [t50, t63] = ::runtime::lanes::split(l122);
+        let l123 = (-(p.b * l16));
+        let [t52, t65] = ::runtime::lanes::split(l123);
+        let l124 = (l121
+            + (l10 * (l1 * (l77 * ((l4 * (l122 + l117)) + (l3 * (l123 + l115)))))));
+        let [V_s_pf1, V_s_pb1] = ::runtime::lanes::split(l124);
+        let l125 = ::runtime::lanes::pair(k[11], k[21]);
+        let l126 = (-(l125 * l124));
+        let [F_s_pf1, F_s_pb1] = ::runtime::lanes::split(l126);
+        let l127 = (p.b * l20);
+        let [t53, t66] = ::runtime::lanes::split(l127);
+        let l128 = (p.b * l16);
+        let [t54, t67] = ::runtime::lanes::split(l128);
+        let l129 = (l121
+            + (l10 * (l1 * (l77 * ((l4 * (l127 + l117)) + (l3 * (l128 + l115)))))));
+        let [V_s_pf2, V_s_pb2] = ::runtime::lanes::split(l129);
+        let l130 = ::runtime::lanes::pair(k[12], k[22]);
+        let l131 = (-(l130 * l129));
+        let [F_s_pf2, F_s_pb2] = ::runtime::lanes::split(l131);
+        let l132 = (l114 - ((p.a * l1) * l3));
+        let [s27, s35] = ::runtime::lanes::split(l132);
+        let l133 = (l116 - ((p.a * l4) * l1));
+        let [s29, s37] = ::runtime::lanes::split(l133);
+        let l134 = (l121
+            + (l10 * (l1 * (l77 * ((l4 * (l122 + l133)) + (l3 * (l123 + l132)))))));
+        let [V_s_pf3, V_s_pb3] = ::runtime::lanes::split(l134);
+        let l135 = ::runtime::lanes::pair(k[13], k[23]);
+        let l136 = (-(l135 * l134));
+        let [F_s_pf3, F_s_pb3] = ::runtime::lanes::split(l136);
+        let l137 = (l121
+            + (l10 * (l1 * (l77 * ((l4 * (l127 + l133)) + (l3 * (l128 + l132)))))));
+        let [V_s_pf4, V_s_pb4] = ::runtime::lanes::split(l137);
+        let l138 = ::runtime::lanes::pair(k[14], k[24]);
+        let l139 = (-(l138 * l137));
+        let [F_s_pf4, F_s_pb4] = ::runtime::lanes::split(l139);
+        let l140 = (k[37]
+            * ((((((((((l1 * (l3 * (l77 * (((l126 + l131) + l136) + l139)))) + l93)
+                - l84) - l98) + l103) - l108) + l113) - (((p.cd * l70) * l26) * l31))
+                + l55) + l57));
+        let [r0, r1] = ::runtime::lanes::split(l140);
+        let l141 = (1.0_f64 / ((::runtime::lanes::square(l8) + l76)).sqrt());
+        let [t14, t20] = ::runtime::lanes::split(l141);
+        let l142 = ((p.b * l12) - l28);
+        let [s5, s11] = ::runtime::lanes::split(l142);
+        let l143 = ::runtime::lanes::pair(w_pf1, w_pb1);
+        let l144 = (((p.a * l0) + l143) + l142);
+        let [dS_pf1, dS_pb1] = ::runtime::lanes::split(l144);
+        let l145 = ((p.b * l5) - l47);
+        let [s6, s12] = ::runtime::lanes::split(l145);
+        let l146 = ::runtime::lanes::pair(wdot_pf1, wdot_pb1);
+        let l147 = (((p.a * l6) + l146) + l145);
+        let [dSdot_pf1, dSdot_pb1] = ::runtime::lanes::split(l147);
+        let l148 = ((d.F0_p + (p.cp * l147)) + (l144 * p.kp));
+        let [F_r_pf1, F_r_pb1] = ::runtime::lanes::split(l148);
+        let l149 = (((-p.b) * l12) - l28);
+        let [s4, s10] = ::runtime::lanes::split(l149);
+        let l150 = ::runtime::lanes::pair(w_pf2, w_pb2);
+        let l151 = (((p.a * l0) + l150) + l149);
+        let [dS_pf2, dS_pb2] = ::runtime::lanes::split(l151);
+        let l152 = (((-p.b) * l5) - l47);
+        let [s7, s13] = ::runtime::lanes::split(l152);
+        let l153 = ::runtime::lanes::pair(wdot_pf2, wdot_pb2);
+        let l154 = (((p.a * l6) + l153) + l152);
+        let [dSdot_pf2, dSdot_pb2] = ::runtime::lanes::split(l154);
+        let l155 = ((d.F0_p + (p.cp * l154)) + (l151 * p.kp));
+        let [F_r_pf2, F_r_pb2] = ::runtime::lanes::split(l155);
+        let l156 = (-(p.a * l0));
+        let [t1, t5] = ::runtime::lanes::split(l156);
+        let l157 = ::runtime::lanes::pair(w_pf3, w_pb3);
+        let l158 = ((l156 + l157) + l142);
+        let [dS_pf3, dS_pb3] = ::runtime::lanes::split(l158);
+        let l159 = (-(p.a * l6));
+        let [t2, t6] = ::runtime::lanes::split(l159);
+        let l160 = ::runtime::lanes::pair(wdot_pf3, wdot_pb3);
+        let l161 = ((l159 + l160) + l145);
+        let [dSdot_pf3, dSdot_pb3] = ::runtime::lanes::split(l161);
+        let l162 = ((d.F0_p + (p.cp * l161)) + (l158 * p.kp));
+        let [F_r_pf3, F_r_pb3] = ::runtime::lanes::split(l162);
+        let l163 = ::runtime::lanes::pair(w_pf4, w_pb4);
+        let l164 = ((l156 + l163) + l149);
+        let [dS_pf4, dS_pb4] = ::runtime::lanes::split(l164);
+        let l165 = ::runtime::lanes::pair(wdot_pf4, wdot_pb4);
+        let l166 = ((l159 + l165) + l152);
+        let [dSdot_pf4, dSdot_pb4] = ::runtime::lanes::split(l166);
+        let l167 = ((d.F0_p + (p.cp * l166)) + (l164 * p.kp));
+        let [F_r_pf4, F_r_pb4] = ::runtime::lanes::split(l167);
+        let l168 = (k[0] * l15);
+        let [t40, t47] = ::runtime::lanes::split(l168);
+        let l169 = (((p.ag * l1) * l3) + l168);
+        let [s30, s38] = ::runtime::lanes::split(l169);
+        let l170 = ((l1 * l13) * k[0]);
+        let [t41, t48] = ::runtime::lanes::split(l170);
+        let l171 = (l170 - (p.ag * l8));
+        let [s32, s40] = ::runtime::lanes::split(l171);
+        let l172 = (l141 * ((p.Vx * l8) + ((l47 * l1) * l3)));
+        let [s16, s17] = ::runtime::lanes::split(l172);
+        let l173 = (k[5] - l24);
+        let [t30, t33] = ::runtime::lanes::split(l173);
+        let l174 = (l141 * (l173 * (((l1 * l3) * l7) - (l8 * l10))));
+        let [s22, s24] = ::runtime::lanes::split(l174);
+        let l175 = (l172 + l174);
+        let [s44, s46] = ::runtime::lanes::split(l175);
+        let l176 = (-((p.B * l14) * l1));
+        let [t56, t69] = ::runtime::lanes::split(l176);
+        let l177 = (-(p.B * l16));
+        let [t57, t70] = ::runtime::lanes::split(l177);
+        let l178 = (l175
+            + (l11 * (l141 * ((l8 * (l176 + l171)) - ((l1 * l3) * (l177 + l169))))));
+        let [V_s_qf1, V_s_qb1] = ::runtime::lanes::split(l178);
+        let l179 = ::runtime::lanes::pair(k[15], k[25]);
+        let l180 = (-(l179 * l178));
+        let [F_s_qf1, F_s_qb1] = ::runtime::lanes::split(l180);
+        let l181 = (p.B - l24);
+        let [t31, t34] = ::runtime::lanes::split(l181);
+        let l182 = (l181 * (l141 * (((l1 * l3) * l7) - (l8 * l10))));
+        let [s23, s25] = ::runtime::lanes::split(l182);
+        let l183 = (l172 + l182);
+        let [s45, s47] = ::runtime::lanes::split(l183);
+        let l184 = ((p.B * l14) * l1);
+        let [t58, t71] = ::runtime::lanes::split(l184);
+        let l185 = (p.B * l16);
+        let [t59, t72] = ::runtime::lanes::split(l185);
+        let l186 = (l183
+            + (l11 * (l141 * ((l8 * (l184 + l171)) - ((l1 * l3) * (l185 + l169))))));
+        let [V_s_qf2, V_s_qb2] = ::runtime::lanes::split(l186);
+        let l187 = ::runtime::lanes::pair(k[16], k[26]);
+        let l188 = (-(l187 * l186));
+        let [F_s_qf2, F_s_qb2] = ::runtime::lanes::split(l188);
+        let l189 = (l168 - ((p.ag * l1) * l3));
+        let [s31, s39] = ::runtime::lanes::split(l189);
+        let l190 = ((p.ag * l8) + l170);
+        let [s33, s41] = ::runtime::lanes::split(l190);
+        let l191 = (l175
+            + (l11 * (l141 * ((l8 * (l176 + l190)) - ((l1 * l3) * (l177 + l189))))));
+        let [V_s_qf3, V_s_qb3] = ::runtime::lanes::split(l191);
+        let l192 = ::runtime::lanes::pair(k[17], k[27]);
+        let l193 = (-(l192 * l191));
+        let [F_s_qf3, F_s_qb3] = ::runtime::lanes::split(l193);
+        let l194 = (l183
+            + (l11 * (l141 * ((l8 * (l184 + l190)) - ((l1 * l3) * (l185 + l189))))));
+        let [V_s_qf4, V_s_qb4] = ::runtime::lanes::split(l194);
+        let l195 = ::runtime::lanes::pair(k[18], k[28]);
+        let l196 = (-(l195 * l194));
+        let [F_s_qf4, F_s_qb4] = ::runtime::lanes::split(l196);
+        let l197 = ((l1 * l13) * k[2]);
+        let [t60, t73] = ::runtime::lanes::split(l197);
+        let l198 = (k[2] * l15);
+        let [t61, t74] = ::runtime::lanes::split(l198);
+        let l199 = (l175
+            + (l11 * (l141 * ((l8 * (l176 + l197)) - ((l1 * l3) * (l177 + l198))))));
+        let [V_s_rf1, V_s_rb1] = ::runtime::lanes::split(l199);
+        let l200 = ::runtime::lanes::pair(k[19], k[29]);
+        let l201 = (-(l200 * l199));
+        let [F_s_rf1, F_s_rb1] = ::runtime::lanes::split(l201);
+        let l202 = (l183
+            + (l11 * (l141 * ((l8 * (l184 + l197)) - ((l1 * l3) * (l185 + l198))))));
+        let [V_s_rf2, V_s_rb2] = ::runtime::lanes::split(l202);
+        let l203 = ::runtime::lanes::pair(k[20], k[30]);
+        let l204 = (-(l203 * l202));
+        let [F_s_rf2, F_s_rb2] = ::runtime::lanes::split(l204);
+        let l205 = (k[37]
+            * (((((((((l1
+                * (l3 * (l141 * (((((l180 + l188) + l193) + l196) + l201) + l204))))
+                + k[38]) + l148) + l155) + l162) + l167) - (((p.cd * l30) * l70) * l31))
+                + l59) + l61));
+        let [r2, r3] = ::runtime::lanes::split(l205);
+        let l206 = (l5 - (l9 * l8));
+        let [t188, t207] = ::runtime::lanes::split(l206);
+        let l207 = ((l6 * l13) + ((l9 * l14) * l1));
+        let [t189, t208] = ::runtime::lanes::split(l207);
+        let l208 = (((l9 * l1) * l13) - (l6 * l14));
+        let [t190, t209] = ::runtime::lanes::split(l208);
+        let l209 = (((-l6) * l13) - ((l9 * l14) * l1));
+        let [t191, t210] = ::runtime::lanes::split(l209);
+        let l210 = (l1
+            * (l3
+                * ((l141
+                    * ((l173 * ((l180 + l193) + l201))
+                        + (l181 * ((l188 + l196) + l204))))
+                    + (l119 * (l77 * ((((-l126) - l131) - l136) - l139))))));
+        let [t192, t211] = ::runtime::lanes::split(l210);
+        let l211 = (((((p.cd * (l70 * (l31 * ((l33 * l26) - (l30 * l22)))))
+            + (l60 * l51)) - (l55 * l44)) - (l57 * l46)) + (l62 * l52));
+        let [t193, t212] = ::runtime::lanes::split(l211);
+        let l212 = (((((((l4
+            * (l1 * (l119 * (l77 * ((((-l126) - l131) - l136) - l139)))))
+            + (l180 * (l141 * ((l8 * (l176 + l171)) - ((l1 * l3) * (l177 + l169))))))
+            + (l188 * (l141 * ((l8 * (l184 + l171)) - ((l1 * l3) * (l185 + l169))))))
+            + (l193 * (l141 * ((l8 * (l176 + l190)) - ((l1 * l3) * (l177 + l189))))))
+            + (l196 * (l141 * ((l8 * (l184 + l190)) - ((l1 * l3) * (l185 + l189))))))
+            + (l201 * (l141 * ((l8 * (l176 + l197)) - ((l1 * l3) * (l177 + l198))))))
+            + (l204 * (l141 * ((l8 * (l184 + l197)) - ((l1 * l3) * (l185 + l198))))));
+        let [t194, t213] = ::runtime::lanes::split(l212);
+        let l213 = (((((p.cd * (l70 * (l31 * ((l30 * l32) - (l19 * l33)))))
+            + (l44 * l66)) - (l60 * l38)) - (l62 * l41)) + (l69 * l46));
+        let [t195, t214] = ::runtime::lanes::split(l213);
+        let l214 = ((((((p.a * (((l162 - l148) - l155) + l167))
+            + (l9
+                * ((l8 * ((((-p.Iby) * l14) * l207) - ((p.Ibz * l13) * l208)))
+                    + (((-p.Ibx) * l1) * l206)))) + (l4 * ((-l210) - l211)))
+            + (l3 * (l212 + l213)))
+            + ((-l6) * (l9 * (l8 * (l14 * (l13 * (p.Ibz - p.Iby)))))))
+            - (l5
+                * ((p.Iby * ((l13 * l208) - (l14 * l207)))
+                    + (p.Ibz * (((-l14) * l209) - (l13 * l208))))));
+        let [t196, t215] = ::runtime::lanes::split(l214);
+        let l215 = ::runtime::lanes::square(l14);
+        let [t197, t216] = ::runtime::lanes::split(l215);
+        let l216 = ::runtime::lanes::square(l13);
+        let [t198, t217] = ::runtime::lanes::split(l216);
+        let l217 = ((p.Iby * l216) + (p.Ibz * l215));
+        let [t200, t219] = ::runtime::lanes::split(l217);
+        let l218 = (l14 * (l1 * (l13 * (p.Iby - p.Ibz))));
+        let [t201, t220] = ::runtime::lanes::split(l218);
+        let l219 = ::runtime::lanes::square(l8);
+        let [t187, t206] = ::runtime::lanes::split(l219);
+        let l220 = ((l75 * ((p.Iby * l215) + (p.Ibz * l216))) + (p.Ibx * l219));
+        let [t199, t218] = ::runtime::lanes::split(l220);
+        let l221 = ((l220 * l217) - ::runtime::lanes::square(l218));
+        let [t202, t221] = ::runtime::lanes::split(l221);
+        let l222 = (1.0_f64 / ((p.Ibx * l221) - ((k[39] * l219) * l217)));
+        let [t203, t222] = ::runtime::lanes::split(l222);
+        let l223 = (l8 * (l141 * (((-l180) * l173) - (l188 * l181))));
+        let [s69, s72] = ::runtime::lanes::split(l223);
+        let l224 = (l8 * (l141 * (((-l193) * l173) - (l196 * l181))));
+        let [s70, s73] = ::runtime::lanes::split(l224);
+        let l225 = (l223 + l224);
+        let [s95, s96] = ::runtime::lanes::split(l225);
+        let l226 = (l8 * (l141 * (((-l201) * l173) - (l204 * l181))));
+        let [s71, s74] = ::runtime::lanes::split(l226);
+        let l227 = ((l126 * (l1 * (l77 * ((l4 * (l122 + l117)) + (l3 * (l123 + l115))))))
+            + (l131 * (l1 * (l77 * ((l4 * (l127 + l117)) + (l3 * (l128 + l115)))))));
+        let [s91, s93] = ::runtime::lanes::split(l227);
+        let l228 = ((l136 * (l1 * (l77 * ((l4 * (l122 + l133)) + (l3 * (l123 + l132))))))
+            + (l139 * (l1 * (l77 * ((l4 * (l127 + l133)) + (l3 * (l128 + l132)))))));
+        let [s92, s94] = ::runtime::lanes::split(l228);
+        let l229 = (l227 + l228);
+        let [s109, s110] = ::runtime::lanes::split(l229);
+        let l230 = (l229 + l226);
+        let [s119, s120] = ::runtime::lanes::split(l230);
+        let l231 = (l225 + l230);
+        let [s126, s127] = ::runtime::lanes::split(l231);
+        let l232 = (p.cd * (l70 * (l31 * ((l19 * l22) - (l32 * l26)))));
+        let [s105, s107] = ::runtime::lanes::split(l232);
+        let l233 = ((l55 * l38) - (l51 * l66));
+        let [s111, s115] = ::runtime::lanes::split(l233);
+        let l234 = ((l57 * l41) - (l69 * l52));
+        let [s113, s117] = ::runtime::lanes::split(l234);
+        let l235 = (l233 + l234);
+        let [s121, s124] = ::runtime::lanes::split(l235);
+        let l236 = (l232 + l235);
+        let [s128, s129] = ::runtime::lanes::split(l236);
+        let l237 = (((((p.ag * (((l93 - l84) + l98) - l103)) + l236)
+            - (l6
+                * ((l8
+                    * (((l9 * (l1 * ((p.Ibx - (p.Iby * l215)) - (p.Ibz * l216))))
+                        + (((-p.Iby) * l14) * l207)) - ((p.Ibz * l13) * l208)))
+                    + (((-p.Ibx) * l1) * l206))))
+            - (l5
+                * (l1
+                    * ((p.Iby * ((l14 * l208) + (l13 * l207)))
+                        + (p.Ibz * ((l13 * l209) - (l14 * l208))))))) + l231);
+        let [t204, t223] = ::runtime::lanes::split(l237);
+        let l238 = ((((((((l1
+            * (((l4 * (l212 + l213)) + (l3 * (l210 + l211))) + ((p.Ibx * l6) * l9)))
+            + (p.b * (((l155 - l148) - l162) + l167))) + (k[1] * ((-l84) - l98)))
+            + (k[0] * ((-l93) - l103))) + (l208 * ((p.Iby * l207) + (p.Ibz * l209))))
+            + (l8 * ((-l236) - l231))) + ((-l108) * k[3])) - (l113 * k[2]));
+        let [t205, t224] = ::runtime::lanes::split(l238);
+        let l239 = (l222
+            * ((p.Ibx * (l8 * ((l237 * l217) - (l214 * l218)))) + (l238 * l221)));
+        let [r4, r5] = ::runtime::lanes::split(l239);
+        let l240 = (l222
+            * ((p.Ibx * (l218 * (((-l8) * l238) - l237)))
+                + (l214 * ((p.Ibx * l220) - (k[39] * l219)))));
+        let [r6, r7] = ::runtime::lanes::split(l240);
+        let l241 = (p.Ibx * (l222 * ((l217 * ((l8 * l238) + l237)) + ((-l214) * l218))));
+        let [r8, r9] = ::runtime::lanes::split(l241);
         [
             k[33]
                 * (p.csy
@@ -5033,38 +5099,16 @@ impl Model2 {
                 * (p.Icx * (t182 * (-t75 * t186 - t185))
                     + t175 * (p.Icx * t180 - k[36] * t176)),
             p.Icx * (t184 * (t181 * (t75 * t186 + t185) + -t175 * t182)),
-            k[37]
-                * (t10 * (t12 * (t22 * (F_s_pf1 + F_s_pf2 + F_s_pf3 + F_s_pf4)))
-                    + F_r_qf2 - F_r_qf1 - F_r_qf3 + F_r_qf4 - F_r_rf1 + F_r_rf2
-                    - p.cd * t130 * t124 * t126 + s97 + s99),
-            k[37]
-                * (t10
-                    * (t12
-                        * (t14
-                            * (F_s_qf1 + F_s_qf2 + F_s_qf3 + F_s_qf4 + F_s_rf1
-                                + F_s_rf2))) + k[38] + F_r_pf1 + F_r_pf2 + F_r_pf3 + F_r_pf4
-                    - p.cd * t125 * t130 * t126 + s98 + s100),
-            t203 * (p.Ibx * (t9 * (t204 * t200 - t196 * t201)) + t205 * t202),
-            t203
-                * (p.Ibx * (t201 * (-t9 * t205 - t204))
-                    + t196 * (p.Ibx * t199 - k[39] * t187)),
-            p.Ibx * (t203 * (t200 * (t9 * t205 + t204) + -t196 * t201)),
-            k[37]
-                * (t16 * (t18 * (t24 * (F_s_pb1 + F_s_pb2 + F_s_pb3 + F_s_pb4)))
-                    + F_r_qb2 - F_r_qb1 - F_r_qb3 + F_r_qb4 - F_r_rb1 + F_r_rb2
-                    - p.cd * t140 * t136 * t137 + s101 + s103),
-            k[37]
-                * (t16
-                    * (t18
-                        * (t20
-                            * (F_s_qb1 + F_s_qb2 + F_s_qb3 + F_s_qb4 + F_s_rb1
-                                + F_s_rb2))) + k[38] + F_r_pb1 + F_r_pb2 + F_r_pb3 + F_r_pb4
-                    - p.cd * t135 * t140 * t137 + s102 + s104),
-            t222 * (p.Ibx * (t15 * (t223 * t219 - t215 * t220)) + t224 * t221),
-            t222
-                * (p.Ibx * (t220 * (-t15 * t224 - t223))
-                    + t215 * (p.Ibx * t218 - k[39] * t206)),
-            p.Ibx * (t222 * (t219 * (t15 * t224 + t223) + -t215 * t220)),
+            r0,
+            r2,
+            r4,
+            r6,
+            r8,
+            r1,
+            r3,
+            r5,
+            r7,
+            r9,
             y_cbdot,
             z_cbdot,
             theta_cbdot,
@@ -6250,8 +6294,8 @@ impl Model3 {
         &self.derived
     }
     /// Right-hand side `Xdot = f(t, X, u)`, `u = x_r = (w, wdot)` the tyres' guideway inputs.
-    #[allow(non_snake_case, unused_variables, clippy::all)]
-    #[inline]
+    #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
+    #[inline(never)]
     pub fn rhs(&self, t: f64, x: &[f64; 30], x_r: &[f64; 40]) -> [f64; 30] {
         let p = &self.params;
         let d = &self.derived;
@@ -6265,268 +6309,104 @@ impl Model3 {
         wdot_pf2, wdot_pf3, wdot_pf4, wdot_qf1, wdot_qf2, wdot_qf3, wdot_qf4, wdot_rf1,
         wdot_rf2, wdot_pb1, wdot_pb2, wdot_pb3, wdot_pb4, wdot_qb1, wdot_qb2, wdot_qb3,
         wdot_qb4, wdot_rb1, wdot_rb2] = *x_r;
-        let s0 = y_fb - theta_fb * k[0];
-        let s1 = theta_fbdot * k[1] + y_fbdot;
-        let s2 = y_rb - theta_rb * k[0];
-        let s3 = theta_rbdot * k[1] + y_rbdot;
-        let s4 = -p.b * theta_fb - z_fb;
-        let s5 = p.b * theta_fb - z_fb;
-        let s6 = p.b * theta_fbdot - z_fbdot;
-        let s7 = -p.b * theta_fbdot - z_fbdot;
-        let s8 = -theta_fb * k[1] - y_fb;
-        let s9 = theta_fbdot * k[0] - y_fbdot;
-        let s10 = -p.b * theta_rb - z_rb;
-        let s11 = p.b * theta_rb - z_rb;
-        let s12 = p.b * theta_rbdot - z_rbdot;
-        let s13 = -p.b * theta_rbdot - z_rbdot;
-        let s14 = -theta_rb * k[1] - y_rb;
-        let s15 = theta_rbdot * k[0] - y_rbdot;
-        let t4 = -(p.a * phi_fb);
-        let t5 = -(p.a * phi_fbdot);
-        let t6 = -(p.ag * psi_fb);
-        let t7 = -(p.ag * psi_fbdot);
-        let t8 = -(p.a * phi_rb);
-        let t9 = -(p.a * phi_rbdot);
-        let t10 = -(p.ag * psi_rb);
-        let t11 = -(p.ag * psi_rbdot);
-        let dS_pf1 = p.a * phi_fb + w_pf1 + s5;
-        let dSdot_pf1 = p.a * phi_fbdot + wdot_pf1 + s6;
-        let dS_pf2 = p.a * phi_fb + w_pf2 + s4;
-        let dSdot_pf2 = p.a * phi_fbdot + wdot_pf2 + s7;
-        let dS_pf3 = t4 + w_pf3 + s5;
-        let dSdot_pf3 = t5 + wdot_pf3 + s6;
-        let dS_pf4 = t4 + w_pf4 + s4;
-        let dSdot_pf4 = t5 + wdot_pf4 + s7;
-        let dS_qf1 = p.ag * psi_fb + w_qf1 + s0;
-        let dSdot_qf1 = p.ag * psi_fbdot + wdot_qf1 + s1;
-        let dS_qf2 = t6 + w_qf2 + s8;
-        let dSdot_qf2 = t7 + wdot_qf2 + s9;
-        let dS_qf3 = t6 + w_qf3 + s0;
-        let dSdot_qf3 = t7 + wdot_qf3 + s1;
-        let dS_qf4 = p.ag * psi_fb + w_qf4 + s8;
-        let dSdot_qf4 = p.ag * psi_fbdot + wdot_qf4 + s9;
-        let dS_rf1 = w_rf1 - theta_fb * k[2] + y_fb;
-        let dSdot_rf1 = theta_fbdot * k[3] + wdot_rf1 + y_fbdot;
-        let dS_rf2 = w_rf2 - theta_fb * k[3] - y_fb;
-        let dSdot_rf2 = theta_fbdot * k[2] + wdot_rf2 - y_fbdot;
-        let dS_pb1 = p.a * phi_rb + w_pb1 + s11;
-        let dSdot_pb1 = p.a * phi_rbdot + wdot_pb1 + s12;
-        let dS_pb2 = p.a * phi_rb + w_pb2 + s10;
-        let dSdot_pb2 = p.a * phi_rbdot + wdot_pb2 + s13;
-        let dS_pb3 = t8 + w_pb3 + s11;
-        let dSdot_pb3 = t9 + wdot_pb3 + s12;
-        let dS_pb4 = t8 + w_pb4 + s10;
-        let dSdot_pb4 = t9 + wdot_pb4 + s13;
-        let dS_qb1 = p.ag * psi_rb + w_qb1 + s2;
-        let dSdot_qb1 = p.ag * psi_rbdot + wdot_qb1 + s3;
-        let dS_qb2 = t10 + w_qb2 + s14;
-        let dSdot_qb2 = t11 + wdot_qb2 + s15;
-        let dS_qb3 = t10 + w_qb3 + s2;
-        let dSdot_qb3 = t11 + wdot_qb3 + s3;
-        let dS_qb4 = p.ag * psi_rb + w_qb4 + s14;
-        let dSdot_qb4 = p.ag * psi_rbdot + wdot_qb4 + s15;
-        let dS_rb1 = w_rb1 - theta_rb * k[2] + y_rb;
-        let dSdot_rb1 = theta_rbdot * k[3] + wdot_rb1 + y_rbdot;
-        let dS_rb2 = w_rb2 - theta_rb * k[3] - y_rb;
-        let dSdot_rb2 = theta_rbdot * k[2] + wdot_rb2 - y_rbdot;
-        let s16 = p.Vx * phi_fb + z_fbdot;
-        let s17 = p.Vx * phi_rb + z_rbdot;
-        let s18 = p.hb * theta_fbdot + y_fbdot;
-        let s19 = p.hb * theta_rbdot + y_rbdot;
-        let s20 = s16 - p.B * theta_fbdot;
-        let s21 = p.B * theta_fbdot + s16;
-        let s22 = s17 - p.B * theta_rbdot;
-        let s23 = p.B * theta_rbdot + s17;
-        let s24 = s18 - p.Vx * psi_fb;
-        let s25 = s19 - p.Vx * psi_rb;
-        let t12 = -(p.ag * phi_fbdot);
-        let t13 = -(p.ag * phi_rbdot);
-        let F_r_pf1 = d.F0_p + p.cp * dSdot_pf1 + dS_pf1 * p.kp;
-        let V_s_pf1 = p.a * psi_fbdot + s24;
-        let F_r_pf2 = d.F0_p + p.cp * dSdot_pf2 + dS_pf2 * p.kp;
-        let F_r_pf3 = d.F0_p + p.cp * dSdot_pf3 + dS_pf3 * p.kp;
-        let V_s_pf3 = s24 - p.a * psi_fbdot;
-        let F_r_pf4 = d.F0_p + p.cp * dSdot_pf4 + dS_pf4 * p.kp;
-        let F_r_qf1 = d.F0_q + p.cq * dSdot_qf1 + dS_qf1 * p.kq;
-        let V_s_qf1 = t12 + s20;
-        let F_r_qf2 = d.F0_q + p.cq * dSdot_qf2 + dS_qf2 * p.kq;
-        let V_s_qf2 = t12 + s21;
-        let F_r_qf3 = d.F0_q + p.cq * dSdot_qf3 + dS_qf3 * p.kq;
-        let V_s_qf3 = p.ag * phi_fbdot + s20;
-        let F_r_qf4 = d.F0_q + p.cq * dSdot_qf4 + dS_qf4 * p.kq;
-        let V_s_qf4 = p.ag * phi_fbdot + s21;
-        let F_r_rf1 = d.F0_r + p.cr * dSdot_rf1 + dS_rf1 * p.kr;
-        let V_s_rf1 = s20;
-        let F_r_rf2 = d.F0_r + p.cr * dSdot_rf2 + dS_rf2 * p.kr;
-        let V_s_rf2 = s21;
-        let F_r_pb1 = d.F0_p + p.cp * dSdot_pb1 + dS_pb1 * p.kp;
-        let V_s_pb1 = p.a * psi_rbdot + s25;
-        let F_r_pb2 = d.F0_p + p.cp * dSdot_pb2 + dS_pb2 * p.kp;
-        let F_r_pb3 = d.F0_p + p.cp * dSdot_pb3 + dS_pb3 * p.kp;
-        let V_s_pb3 = s25 - p.a * psi_rbdot;
-        let F_r_pb4 = d.F0_p + p.cp * dSdot_pb4 + dS_pb4 * p.kp;
-        let F_r_qb1 = d.F0_q + p.cq * dSdot_qb1 + dS_qb1 * p.kq;
-        let V_s_qb1 = t13 + s22;
-        let F_r_qb2 = d.F0_q + p.cq * dSdot_qb2 + dS_qb2 * p.kq;
-        let V_s_qb2 = t13 + s23;
-        let F_r_qb3 = d.F0_q + p.cq * dSdot_qb3 + dS_qb3 * p.kq;
-        let V_s_qb3 = p.ag * phi_rbdot + s22;
-        let F_r_qb4 = d.F0_q + p.cq * dSdot_qb4 + dS_qb4 * p.kq;
-        let V_s_qb4 = p.ag * phi_rbdot + s23;
-        let F_r_rb1 = d.F0_r + p.cr * dSdot_rb1 + dS_rb1 * p.kr;
-        let V_s_rb1 = s22;
-        let F_r_rb2 = d.F0_r + p.cr * dSdot_rb2 + dS_rb2 * p.kr;
-        let V_s_rb2 = s23;
-        let V_s_pf2 = V_s_pf1;
-        let V_s_pf4 = V_s_pf3;
-        let V_s_pb2 = V_s_pb1;
-        let V_s_pb4 = V_s_pb3;
-        let F_s_pf1 = k[15] * F_r_pf1 * V_s_pf1 / (1.0_f64 + F_r_pf1.powi(2) * k[4]);
-        let F_s_pf2 = k[15] * F_r_pf2 * V_s_pf2 / (1.0_f64 + F_r_pf2.powi(2) * k[4]);
-        let F_s_pf3 = k[15] * F_r_pf3 * V_s_pf3 / (1.0_f64 + F_r_pf3.powi(2) * k[4]);
-        let F_s_pf4 = k[15] * F_r_pf4 * V_s_pf4 / (1.0_f64 + F_r_pf4.powi(2) * k[4]);
-        let F_s_qf1 = k[16] * F_r_qf1 * V_s_qf1 / (1.0_f64 + F_r_qf1.powi(2) * k[6]);
-        let F_s_qf2 = k[16] * F_r_qf2 * V_s_qf2 / (1.0_f64 + F_r_qf2.powi(2) * k[6]);
-        let F_s_qf3 = k[16] * F_r_qf3 * V_s_qf3 / (1.0_f64 + F_r_qf3.powi(2) * k[6]);
-        let F_s_qf4 = k[16] * F_r_qf4 * V_s_qf4 / (1.0_f64 + F_r_qf4.powi(2) * k[6]);
-        let F_s_rf1 = k[17] * F_r_rf1 * V_s_rf1 / (1.0_f64 + F_r_rf1.powi(2) * k[8]);
-        let F_s_rf2 = k[17] * F_r_rf2 * V_s_rf2 / (1.0_f64 + F_r_rf2.powi(2) * k[8]);
-        let F_s_pb1 = k[15] * F_r_pb1 * V_s_pb1 / (1.0_f64 + F_r_pb1.powi(2) * k[4]);
-        let F_s_pb2 = k[15] * F_r_pb2 * V_s_pb2 / (1.0_f64 + F_r_pb2.powi(2) * k[4]);
-        let F_s_pb3 = k[15] * F_r_pb3 * V_s_pb3 / (1.0_f64 + F_r_pb3.powi(2) * k[4]);
-        let F_s_pb4 = k[15] * F_r_pb4 * V_s_pb4 / (1.0_f64 + F_r_pb4.powi(2) * k[4]);
-        let F_s_qb1 = k[16] * F_r_qb1 * V_s_qb1 / (1.0_f64 + F_r_qb1.powi(2) * k[6]);
-        let F_s_qb2 = k[16] * F_r_qb2 * V_s_qb2 / (1.0_f64 + F_r_qb2.powi(2) * k[6]);
-        let F_s_qb3 = k[16] * F_r_qb3 * V_s_qb3 / (1.0_f64 + F_r_qb3.powi(2) * k[6]);
-        let F_s_qb4 = k[16] * F_r_qb4 * V_s_qb4 / (1.0_f64 + F_r_qb4.powi(2) * k[6]);
-        let F_s_rb1 = k[17] * F_r_rb1 * V_s_rb1 / (1.0_f64 + F_r_rb1.powi(2) * k[8]);
-        let F_s_rb2 = k[17] * F_r_rb2 * V_s_rb2 / (1.0_f64 + F_r_rb2.powi(2) * k[8]);
+        let t18 = psi_cb.cos();
+        let t21 = phi_cb.cos();
         let t14 = phi_cb.sin();
         let t15 = psi_cb.sin();
         let t16 = theta_cb.cos();
         let t17 = theta_cb.sin();
-        let t18 = psi_cb.cos();
-        let t19 = t14 * t15 * t16 - t17 * t18;
-        let t20 = k[11] * t19;
-        let t21 = phi_cb.cos();
-        let t22 = t21 * t16 * k[11];
         let t23 = t14 * t18 * t16 + t15 * t17;
         let t24 = k[11] * t23;
-        let t25 = -(p.lb * t14);
-        let t26 = p.lb * t15 * t21;
-        let t27 = p.lb * t14;
-        let t28 = -(p.lb * t15 * t21);
-        let s26 = y_cb + t20;
-        let s27 = z_cb + t22;
         let s28 = p.lb * t21 * t18 + t24;
-        let s29 = t24 - p.lb * t21 * t18;
-        let s30 = p.yd * (t14 * t17 * t18 - t15 * t16) + k[12] * t23;
-        let s31 = p.yd * (t14 * t15 * t17 + t18 * t16) + k[12] * t19;
-        let s32 = t21 * (p.yd * t17 + t16 * k[12]);
-        let s33 = t25 - z_fb;
-        let s34 = t26 - y_fb;
-        let s35 = t27 - z_rb;
-        let s36 = t28 - y_rb;
-        let s37 = p.lb
-            - k[13]
-                * (phi_rb.sin() * psi_rb.cos() * theta_rb.cos()
-                    + psi_rb.sin() * theta_rb.sin());
-        let s38 = k[14]
-            - k[13]
-                * (phi_fb.sin() * psi_fb.cos() * theta_fb.cos()
-                    + psi_fb.sin() * theta_fb.sin());
-        let s39 = y_cbdot - y_fbdot;
-        let s40 = y_cbdot - y_rbdot;
-        let s41 = z_cbdot - z_fbdot;
-        let s42 = z_cbdot - z_rbdot;
-        let s43 = t26 + t20;
-        let s44 = t28 + t20;
-        let s45 = t25 + t22;
-        let s46 = t27 + t22;
         let t29 = t14 * t17 * t18 - t15 * t16;
         let t30 = -(p.ys * t29);
-        let t31 = p.ys * t29;
-        let t32 = t14 * t15 * t17 + t18 * t16;
-        let t33 = theta_fb.cos();
-        let t34 = theta_rb.cos();
-        let s47 = y_cb + s31;
-        let s48 = z_cb + s32;
-        let s49 = p.lb * t21 * t18 + s30;
         let s50 = t30 + s28;
+        let s29 = t24 - p.lb * t21 * t18;
         let s51 = t30 + s29;
+        let t31 = p.ys * t29;
         let s52 = t31 + s28;
         let s53 = t31 + s29;
+        let t19 = t14 * t15 * t16 - t17 * t18;
+        let t20 = k[11] * t19;
+        let s26 = y_cb + t20;
+        let t32 = t14 * t15 * t17 + t18 * t16;
         let s54 = s26 - p.ys * t32;
         let s55 = p.ys * t32 + s26;
-        let s56 = s27 - p.ys * t17 * t21;
-        let s57 = p.ys * t17 * t21 + s27;
-        let s58 = s34
-            - k[13]
-                * (phi_fb.sin() * psi_fb.sin() * t33 - theta_fb.sin() * psi_fb.cos());
-        let s59 = s33 - phi_fb.cos() * t33 * k[13];
-        let s60 = s30 - p.lb * t21 * t18;
-        let s61 = s36
-            - k[13]
-                * (phi_rb.sin() * psi_rb.sin() * t34 - theta_rb.sin() * psi_rb.cos());
-        let s62 = s35 - phi_rb.cos() * t34 * k[13];
         let t35 = psi_cbdot - theta_cbdot * t14;
-        let t36 = phi_fb.sin();
-        let t37 = psi_fbdot - theta_fbdot * t36;
-        let t38 = theta_fb.sin();
-        let t39 = psi_fb.cos();
-        let t40 = psi_fb.sin();
-        let t41 = t36 * t38 * t39 - t40 * t33;
-        let t42 = t36 * t39 * t33 + t40 * t38;
-        let t43 = k[13] * t42;
-        let t44 = t43 - p.ys * t41;
         let t45 = theta_cbdot * t21 * t18 - phi_cbdot * t15;
-        let t46 = -(p.ys * t17 * t21);
-        let t47 = phi_fb.cos();
-        let t48 = theta_fbdot * t47 * t39 - phi_fbdot * t40;
-        let t49 = -(p.ys * t38 * t47);
-        let t50 = t47 * t33 * k[13];
-        let t51 = t36 * t40 * t38 + t39 * t33;
-        let t52 = p.ys * t51;
+        let s30 = p.yd * (t14 * t17 * t18 - t15 * t16) + k[12] * t23;
+        let s49 = p.lb * t21 * t18 + s30;
         let t53 = phi_cbdot * t18 + theta_cbdot * t15 * t21;
-        let t54 = -(p.ys * t32);
-        let t55 = -(p.ys * t51);
-        let t56 = t36 * t40 * t33 - t38 * t39;
-        let t57 = k[13] * t56;
-        let t58 = phi_fbdot * t39 + theta_fbdot * t40 * t47;
-        let t59 = p.ys * t38 * t47;
-        let t60 = p.ys * t41 + t43;
-        let t61 = p.ys * t17 * t21;
-        let t62 = p.ys * t32;
-        let t63 = phi_rb.sin();
-        let t64 = psi_rbdot - theta_rbdot * t63;
-        let t65 = theta_rb.sin();
-        let t66 = psi_rb.cos();
-        let t67 = psi_rb.sin();
-        let t68 = t63 * t65 * t66 - t67 * t34;
-        let t69 = t63 * t66 * t34 + t67 * t65;
-        let t70 = k[13] * t69;
-        let t71 = t70 - p.ys * t68;
-        let t72 = phi_rb.cos();
-        let t73 = theta_rbdot * t72 * t66 - phi_rbdot * t67;
-        let t74 = -(p.ys * t65 * t72);
-        let t75 = t72 * t34 * k[13];
-        let t76 = t63 * t67 * t65 + t66 * t34;
-        let t77 = p.ys * t76;
-        let t78 = -(p.ys * t76);
-        let t79 = t63 * t67 * t34 - t65 * t66;
-        let t80 = k[13] * t79;
-        let t81 = phi_rbdot * t66 + theta_rbdot * t67 * t72;
-        let t82 = p.ys * t65 * t72;
-        let t83 = p.ys * t68 + t70;
-        let t84 = k[14] + p.yd * t41 + s49 - k[19] * t42;
-        let t85 = k[19] * t56 - p.yd * t51;
+        let t25 = -(p.lb * t14);
+        let s32 = t21 * (p.yd * t17 + t16 * k[12]);
         let t86 = t25 + s32;
-        let t87 = p.yd * t51 + s34 + s47 - k[19] * t56;
-        let t88 = t47 * (p.yd * t38 - t33 * k[19]) + k[18] + s33 + s48;
-        let t89 = 1.0_f64 / (t88.powi(2) + t84.powi(2) + t87.powi(2)).sqrt();
-        let t90 = k[19] * t42 - p.yd * t41;
-        let t91 = t47 * (t33 * k[19] - p.yd * t38);
+        let t26 = p.lb * t15 * t21;
+        let s31 = p.yd * (t14 * t15 * t17 + t18 * t16) + k[12] * t19;
         let t92 = t26 + s31;
+        let l0 = ::runtime::lanes::pair(phi_fb, phi_rb);
+        let l1 = ::runtime::lanes::map(l0, f64::sin);
+        let [t36, t63] = ::runtime::lanes::split(l1);
+        let l2 = ::runtime::lanes::pair(psi_fbdot, psi_rbdot);
+        let l3 = ::runtime::lanes::pair(theta_fbdot, theta_rbdot);
+        let l4 = (l2 - (l3 * l1));
+        let [t37, t64] = ::runtime::lanes::split(l4);
+        let l5 = ::runtime::lanes::pair(psi_fb, psi_rb);
+        let l6 = ::runtime::lanes::map(l5, f64::cos);
+        let [t39, t66] = ::runtime::lanes::split(l6);
+        let l7 = ::runtime::lanes::map(l5, f64::sin);
+        let [t40, t67] = ::runtime::lanes::split(l7);
+        let l8 = ::runtime::lanes::map(l0, f64::cos);
+        let [t47, t72] = ::runtime::lanes::split(l8);
+        let l9 = ::runtime::lanes::pair(phi_fbdot, phi_rbdot);
+        let l10 = (((l3 * l8) * l6) - (l9 * l7));
+        let [t48, t73] = ::runtime::lanes::split(l10);
+        let l11 = ((l9 * l6) + ((l3 * l7) * l8));
+        let [t58, t81] = ::runtime::lanes::split(l11);
+        let s60 = s30 - p.lb * t21 * t18;
+        let l12 = ::runtime::lanes::pair(theta_fb, theta_rb);
+        let l13 = ::runtime::lanes::map(l12, f64::cos);
+        let [t33, t34] = ::runtime::lanes::split(l13);
+        let l14 = ::runtime::lanes::map(l12, f64::sin);
+        let [t38, t65] = ::runtime::lanes::split(l14);
+        let l15 = (((l1 * l14) * l6) - (l7 * l13));
+        let [t41, t68] = ::runtime::lanes::split(l15);
+        let l16 = (((l1 * l6) * l13) + (l7 * l14));
+        let [t42, t69] = ::runtime::lanes::split(l16);
+        let l17 = ::runtime::lanes::pair(k[14], p.lb);
+        let l18 = ::runtime::lanes::pair(s49, s60);
+        let l19 = (((l17 + (p.yd * l15)) + l18) - (k[19] * l16));
+        let [t84, t94] = ::runtime::lanes::split(l19);
+        let l20 = (((l1 * l7) * l14) + (l6 * l13));
+        let [t51, t76] = ::runtime::lanes::split(l20);
+        let l21 = (((l1 * l7) * l13) - (l14 * l6));
+        let [t56, t79] = ::runtime::lanes::split(l21);
+        let l22 = ((k[19] * l21) - (p.yd * l20));
+        let [t85, t95] = ::runtime::lanes::split(l22);
+        let s47 = y_cb + s31;
+        let t28 = -(p.lb * t15 * t21);
+        let l23 = ::runtime::lanes::pair(t26, t28);
+        let l24 = ::runtime::lanes::pair(y_fb, y_rb);
+        let l25 = (l23 - l24);
+        let [s34, s36] = ::runtime::lanes::split(l25);
+        let l26 = ((((p.yd * l20) + l25) + s47) - (k[19] * l21));
+        let [t87, t99] = ::runtime::lanes::split(l26);
+        let s48 = z_cb + s32;
+        let t27 = p.lb * t14;
+        let l27 = ::runtime::lanes::pair(t25, t27);
+        let l28 = ::runtime::lanes::pair(z_fb, z_rb);
+        let l29 = (l27 - l28);
+        let [s33, s35] = ::runtime::lanes::split(l29);
+        let l30 = ((((l8 * ((p.yd * l14) - (l13 * k[19]))) + k[18]) + l29) + s48);
+        let [t88, t98] = ::runtime::lanes::split(l30);
+        let l31 = (1.0_f64
+            / (((::runtime::lanes::square(l30) + ::runtime::lanes::square(l19))
+                + ::runtime::lanes::square(l26)))
+                .sqrt());
+        let [t89, t100] = ::runtime::lanes::split(l31);
+        let l32 = ((k[19] * l16) - (p.yd * l15));
+        let [t90, t102] = ::runtime::lanes::split(l32);
+        let l33 = (l8 * ((l13 * k[19]) - (p.yd * l14)));
+        let [t91, t101] = ::runtime::lanes::split(l33);
         let t93 = t89
             * (t87
                 * ((y_fbdot + t37 * t90 - t48 * t91) - (y_cbdot + s49 * t35 - t86 * t45))
@@ -6534,15 +6414,8 @@ impl Model3 {
                     * ((z_fbdot + t48 * t85 - t90 * t58)
                         - (z_cbdot - s49 * t53 + t45 * t92))
                 + t84 * ((t91 * t58 - t37 * t85) - (t86 * t53 - t35 * t92)));
-        let t94 = p.lb + p.yd * t68 + s60 - k[19] * t69;
-        let t95 = k[19] * t79 - p.yd * t76;
         let t96 = t28 + s31;
         let t97 = t27 + s32;
-        let t98 = t72 * (p.yd * t65 - t34 * k[19]) + k[18] + s35 + s48;
-        let t99 = p.yd * t76 + s36 + s47 - k[19] * t79;
-        let t100 = 1.0_f64 / (t94.powi(2) + t98.powi(2) + t99.powi(2)).sqrt();
-        let t101 = t72 * (t34 * k[19] - p.yd * t65);
-        let t102 = k[19] * t69 - p.yd * t68;
         let t103 = t100
             * (t94 * ((t101 * t81 - t64 * t95) - (t97 * t53 - t35 * t96))
                 + t99
@@ -6551,96 +6424,122 @@ impl Model3 {
                 + t98
                     * ((z_rbdot + t73 * t95 - t102 * t81)
                         - (z_cbdot - s60 * t53 + t96 * t45)));
-        let s63 = p.csy
-            * (s39 + s50 * t35 - t37 * t44 - t45 * (t46 + s45) + t48 * (t49 + t50))
-            + p.ksy * (t52 + s54 + s58);
-        let s64 = p.csz
-            * (s41 - s50 * t53 + t45 * (t54 + s43) - t48 * (t55 + t57) + t44 * t58)
-            + p.ksz * (k[18] + t59 + s56 + s59);
-        let s65 = p.csy
-            * (s39 + s52 * t35 - t37 * t60 - t45 * (t61 + s45) + t48 * (t59 + t50))
-            + p.ksy * (t55 + s55 + s58);
-        let s66 = p.csz
-            * (s41 - s52 * t53 + t45 * (t62 + s43) - t48 * (t52 + t57) + t58 * t60)
-            + p.ksz * (k[18] + t49 + s57 + s59);
-        let s67 = p.csy
-            * (s40 + s51 * t35 - t64 * t71 - t45 * (t46 + s46) + t73 * (t74 + t75))
-            + p.ksy * (t77 + s54 + s61);
-        let s68 = p.csz
-            * (s42 - s51 * t53 + t45 * (t54 + s44) - t73 * (t78 + t80) + t71 * t81)
-            + p.ksz * (k[18] + t82 + s56 + s62);
-        let s69 = p.csy
-            * (s40 + s53 * t35 - t64 * t83 - t45 * (t61 + s46) + t73 * (t82 + t75))
-            + p.ksy * (t78 + s55 + s61);
-        let s70 = p.csz
-            * (s42 - s53 * t53 + t45 * (t62 + s44) - t73 * (t77 + t80) + t81 * t83)
-            + p.ksz * (k[18] + t74 + s57 + s62);
-        let s71 = p.cd * (t93 * (t89 * (t84 * t85 - t90 * t87)));
-        let s72 = p.cd * (t93 * (t89 * (s49 * t87 - t84 * t92)));
-        let s73 = p.cd * (t103 * (t100 * (t94 * t95 - t102 * t99)));
-        let s74 = p.cd * (t103 * (t100 * (s60 * t99 - t94 * t96)));
-        let t104 = -(p.ys * t41);
-        let t105 = t55 + t57;
-        let t106 = t54 + s43;
-        let t107 = p.ys * t41;
-        let t108 = p.csx
-            * (t37 * t105 - t35 * t106 + (t46 + s45) * t53 - (t49 + t50) * t58)
-            + p.ksx * (t107 + s38 + s50);
-        let t109 = t62 + s43;
-        let t110 = t52 + t57;
-        let t111 = p.csx
-            * (t37 * t110 - t35 * t109 + t53 * (t61 + s45) - t58 * (t59 + t50))
-            + p.ksx * (t104 + s38 + s52);
-        let t112 = -(p.ys * t68);
-        let t113 = t78 + t80;
-        let t114 = t54 + s44;
-        let t115 = p.ys * t68;
-        let t116 = p.csx
-            * (t64 * t113 - t35 * t114 + (t46 + s46) * t53 - (t74 + t75) * t81)
-            + p.ksx * (t115 + s37 + s51);
-        let t117 = t62 + s44;
-        let t118 = t77 + t80;
-        let t119 = p.csx
-            * (t64 * t118 - t35 * t117 + t53 * (t61 + s46) - t81 * (t82 + t75))
-            + p.ksx * (t112 + s37 + s53);
-        let s75 = s63 * t44 - t105 * t108;
-        let s76 = t106 * t108 - s50 * s63;
-        let s77 = s65 * t60 - t111 * t110;
-        let s78 = t111 * t109 - s52 * s65;
-        let s79 = s67 * t71 - t113 * t116;
-        let s80 = t114 * t116 - s51 * s67;
-        let s81 = s69 * t83 - t119 * t118;
-        let s82 = t119 * t117 - s53 * s69;
-        let s83 = s75 + s77;
-        let s84 = s76 + s78;
-        let s85 = s72 + s80;
-        let s86 = s79 + s81;
-        let s87 = s82 + s74;
-        let s88 = s71 + s83;
-        let s89 = s73 + s86;
-        let s90 = s84 + s85;
-        let s91 = s87 + s90;
+        let t22 = t21 * t16 * k[11];
+        let s45 = t25 + t22;
+        let t46 = -(p.ys * t17 * t21);
         let t120 = t46 + s45;
-        let t121 = t49 + t50;
+        let t61 = p.ys * t17 * t21;
         let t122 = t61 + s45;
-        let t123 = t59 + t50;
+        let s46 = t27 + t22;
         let t124 = t46 + s46;
-        let t125 = t74 + t75;
         let t126 = t61 + s46;
-        let t127 = t82 + t75;
+        let l34 = ::runtime::lanes::pair(y_fbdot, y_rbdot);
+        let l35 = (y_cbdot - l34);
+        let [s39, s40] = ::runtime::lanes::split(l35);
+        let l36 = (l25
+            - (k[13]
+                * (((::runtime::lanes::map(l0, f64::sin)
+                    * ::runtime::lanes::map(l5, f64::sin)) * l13)
+                    - (::runtime::lanes::map(l12, f64::sin)
+                        * ::runtime::lanes::map(l5, f64::cos)))));
+        let [s58, s61] = ::runtime::lanes::split(l36);
+        let l37 = (k[13] * l16);
+        let [t43, t70] = ::runtime::lanes::split(l37);
+        let l38 = (l37 - (p.ys * l15));
+        let [t44, t71] = ::runtime::lanes::split(l38);
+        let l39 = (p.ys * l20);
+        let [t52, t77] = ::runtime::lanes::split(l39);
+        let l40 = (-(p.ys * l20));
+        let [t55, t78] = ::runtime::lanes::split(l40);
+        let l41 = ((p.ys * l15) + l37);
+        let [t60, t83] = ::runtime::lanes::split(l41);
+        let l42 = (-((p.ys * l14) * l8));
+        let [t49, t74] = ::runtime::lanes::split(l42);
+        let l43 = ((l8 * l13) * k[13]);
+        let [t50, t75] = ::runtime::lanes::split(l43);
+        let l44 = (l42 + l43);
+        let [t121, t125] = ::runtime::lanes::split(l44);
+        let l45 = ((p.ys * l14) * l8);
+        let [t59, t82] = ::runtime::lanes::split(l45);
+        let l46 = (l45 + l43);
+        let [t123, t127] = ::runtime::lanes::split(l46);
+        let s27 = z_cb + t22;
+        let s56 = s27 - p.ys * t17 * t21;
+        let s57 = p.ys * t17 * t21 + s27;
+        let s43 = t26 + t20;
+        let t54 = -(p.ys * t32);
+        let t106 = t54 + s43;
+        let t62 = p.ys * t32;
+        let t109 = t62 + s43;
+        let s44 = t28 + t20;
+        let t114 = t54 + s44;
+        let t117 = t62 + s44;
+        let l47 = ::runtime::lanes::pair(z_fbdot, z_rbdot);
+        let l48 = (z_cbdot - l47);
+        let [s41, s42] = ::runtime::lanes::split(l48);
+        let l49 = (l29 - ((::runtime::lanes::map(l0, f64::cos) * l13) * k[13]));
+        let [s59, s62] = ::runtime::lanes::split(l49);
+        let l50 = (k[13] * l21);
+        let [t57, t80] = ::runtime::lanes::split(l50);
+        let l51 = (l40 + l50);
+        let [t105, t113] = ::runtime::lanes::split(l51);
+        let l52 = (l39 + l50);
+        let [t110, t118] = ::runtime::lanes::split(l52);
         let t128 = theta_cbdot - psi_cbdot * t14;
         let t129 = phi_cbdot * t16 + psi_cbdot * t17 * t21;
         let t130 = psi_cbdot * t21 * t16 - phi_cbdot * t17;
         let t131 = -phi_cbdot * t16 - psi_cbdot * t17 * t21;
-        let t132 = k[22] + s64;
-        let t133 = k[22] + s66;
-        let t134 = k[22] + s68;
-        let t135 = k[22] + s70;
+        let l53 = ::runtime::lanes::pair(s50, s51);
+        let l54 = ::runtime::lanes::pair(s45, s46);
+        let l55 = ((p.csy
+            * ((((l35 + (l53 * t35)) - (l4 * l38)) - (t45 * (t46 + l54)))
+                + (l10 * (l42 + l43)))) + (p.ksy * ((l39 + s54) + l36)));
+        let [s63, s67] = ::runtime::lanes::split(l55);
+        let l56 = ::runtime::lanes::pair(s52, s53);
+        let l57 = ((p.csy
+            * ((((l35 + (l56 * t35)) - (l4 * l41)) - (t45 * (t61 + l54)))
+                + (l10 * (l45 + l43)))) + (p.ksy * ((l40 + s55) + l36)));
+        let [s65, s69] = ::runtime::lanes::split(l57);
+        let l58 = ::runtime::lanes::pair(s43, s44);
+        let l59 = ((p.csz
+            * ((((l48 - (l53 * t53)) + (t45 * (t54 + l58))) - (l10 * (l40 + l50)))
+                + (l38 * l11))) + (p.ksz * (((k[18] + l45) + s56) + l49)));
+        let [s64, s68] = ::runtime::lanes::split(l59);
+        let l60 = (k[22] + l59);
+        let [t132, t134] = ::runtime::lanes::split(l60);
+        let l61 = ((p.csz
+            * ((((l48 - (l56 * t53)) + (t45 * (t62 + l58))) - (l10 * (l39 + l50)))
+                + (l11 * l41))) + (p.ksz * (((k[18] + l42) + s57) + l49)));
+        let [s66, s70] = ::runtime::lanes::split(l61);
+        let l62 = (k[22] + l61);
+        let [t133, t135] = ::runtime::lanes::split(l62);
         let t136 = p.cd
             * (t93 * (t89 * (t88 * t92 - t86 * t87))
                 + t103 * (t100 * (t98 * t96 - t97 * t99))) + s63 * t120 + s65 * t122
             + s67 * t124 + s69 * t126 - t132 * t106 - t133 * t109 - t134 * t114
             - t135 * t117;
+        let l63 = (l17
+            - (k[13]
+                * (((::runtime::lanes::map(l0, f64::sin)
+                    * ::runtime::lanes::map(l5, f64::cos))
+                    * ::runtime::lanes::map(l12, f64::cos))
+                    + (::runtime::lanes::map(l5, f64::sin)
+                        * ::runtime::lanes::map(l12, f64::sin)))));
+        let [s38, s37] = ::runtime::lanes::split(l63);
+        let l64 = (p.ys * l15);
+        let [t107, t115] = ::runtime::lanes::split(l64);
+        let l65 = ::runtime::lanes::pair(t106, t114);
+        let l66 = ((p.csx
+            * ((((l4 * l51) - (t35 * l65)) + ((t46 + l54) * t53)) - ((l42 + l43) * l11)))
+            + (p.ksx * ((l64 + l63) + l53)));
+        let [t108, t116] = ::runtime::lanes::split(l66);
+        let l67 = (-(p.ys * l15));
+        let [t104, t112] = ::runtime::lanes::split(l67);
+        let l68 = ::runtime::lanes::pair(t109, t117);
+        let l69 = ((p.csx
+            * ((((l4 * l52) - (t35 * l68)) + (t53 * (t61 + l54))) - (l11 * (l45 + l43))))
+            + (p.ksx * ((l67 + l63) + l56)));
+        let [t111, t119] = ::runtime::lanes::split(l69);
         let t137 = p.cd
             * (t93 * (t89 * (t84 * t86 - s49 * t88))
                 + t103 * (t100 * (t94 * t97 - s60 * t98))) + s50 * t132 + s51 * t134
@@ -6653,15 +6552,28 @@ impl Model3 {
             - theta_cbdot
                 * (p.Icy * (t16 * t130 - t17 * t129)
                     + p.Icz * (-t17 * t131 - t16 * t130)) - t15 * t136;
-        let t139 = t14.powi(2);
         let t140 = t17.powi(2);
-        let t141 = t21.powi(2);
         let t142 = t16.powi(2);
-        let t143 = t141 * (p.Icy * t140 + p.Icz * t142) + p.Icx * t139;
         let t144 = p.Icy * t142 + p.Icz * t140;
         let t145 = t17 * (t21 * (t16 * (p.Icy - p.Icz)));
+        let t139 = t14.powi(2);
+        let t141 = t21.powi(2);
+        let t143 = t141 * (p.Icy * t140 + p.Icz * t142) + p.Icx * t139;
         let t146 = t143 * t144 - t145.powi(2);
         let t147 = 1.0_f64 / (p.Icx * t146 - k[23] * t139 * t144);
+        let l70 = ::runtime::lanes::pair(t93, t103);
+        let l71 = ::runtime::lanes::pair(t92, t96);
+        let l72 = (p.cd * (l70 * (l31 * ((l18 * l26) - (l19 * l71)))));
+        let [s72, s74] = ::runtime::lanes::split(l72);
+        let l73 = ((l69 * l68) - (l56 * l57));
+        let [s78, s82] = ::runtime::lanes::split(l73);
+        let s87 = s82 + s74;
+        let l74 = ((l65 * l66) - (l53 * l55));
+        let [s76, s80] = ::runtime::lanes::split(l74);
+        let s84 = s76 + s78;
+        let s85 = s72 + s80;
+        let s90 = s84 + s85;
+        let s91 = s87 + s90;
         let t148 = s91
             - phi_cbdot
                 * (t14
@@ -6674,94 +6586,265 @@ impl Model3 {
                         + p.Icz * (t16 * t131 - t17 * t130)));
         let t149 = t21 * (p.Icx * phi_cbdot * psi_cbdot + t15 * t137 + t18 * t136)
             + t130 * (p.Icy * t129 + p.Icz * t131) + -s91 * t14;
-        let t150 = theta_fbdot - psi_fbdot * t36;
-        let t151 = phi_fbdot * t33 + psi_fbdot * t38 * t47;
-        let t152 = psi_fbdot * t47 * t33 - phi_fbdot * t38;
-        let t153 = -phi_fbdot * t33 - psi_fbdot * t38 * t47;
-        let t154 = p.cd * (t93 * (t89 * (t91 * t87 - t88 * t85))) + t132 * t105
-            - s63 * t121 - s65 * t123 + t133 * t110;
-        let t155 = p.cd * (t93 * (t89 * (t88 * t90 - t84 * t91))) + t121 * t108
-            - t132 * t44 - t133 * t60 + t111 * t123;
-        let t156 = p.a * (F_r_pf3 - F_r_pf1 - F_r_pf2 + F_r_pf4)
-            + p.ag * (F_s_qf3 - F_s_qf1 - F_s_qf2 + F_s_qf4)
-            + psi_fbdot
-                * (t36 * (-p.Iby * t38 * t151 - p.Ibz * t33 * t152)
-                    + -p.Ibx * t47 * t150) + t39 * t155
-            - phi_fbdot * (psi_fbdot * (t36 * (t38 * (t33 * (p.Ibz - p.Iby)))))
-            - theta_fbdot
-                * (p.Iby * (t33 * t152 - t38 * t151)
-                    + p.Ibz * (-t38 * t153 - t33 * t152)) - t40 * t154;
-        let t157 = t36.powi(2);
-        let t158 = t38.powi(2);
-        let t159 = t47.powi(2);
-        let t160 = t33.powi(2);
-        let t161 = t159 * (p.Iby * t158 + p.Ibz * t160) + p.Ibx * t157;
-        let t162 = p.Iby * t160 + p.Ibz * t158;
-        let t163 = t38 * (t47 * (t33 * (p.Iby - p.Ibz)));
-        let t164 = t161 * t162 - t163.powi(2);
-        let t165 = 1.0_f64 / (p.Ibx * t164 - k[26] * t157 * t162);
-        let t166 = p.ag * (F_r_qf2 - F_r_qf1 + F_r_qf3 - F_r_qf4)
-            + p.a * (F_s_pf1 + F_s_pf2 - F_s_pf3 - F_s_pf4) + s88
-            - phi_fbdot
-                * (t36
-                    * (psi_fbdot * (t47 * (p.Ibx - p.Iby * t158 - p.Ibz * t160))
-                        + -p.Iby * t38 * t151 - p.Ibz * t33 * t152)
-                    + -p.Ibx * t47 * t150)
-            - theta_fbdot
-                * (t47
-                    * (p.Iby * (t38 * t152 + t33 * t151)
-                        + p.Ibz * (t33 * t153 - t38 * t152)));
-        let t167 = p.B * (F_s_qf2 - F_s_qf1 - F_s_qf3 + F_s_qf4 - F_s_rf1 + F_s_rf2)
-            + p.b * (F_r_pf2 - F_r_pf1 - F_r_pf3 + F_r_pf4)
-            + p.hb * (F_s_pf1 + F_s_pf2 + F_s_pf3 + F_s_pf4)
-            + t47 * (p.Ibx * phi_fbdot * psi_fbdot + t40 * t155 + t39 * t154)
-            + k[1] * (-F_r_qf1 - F_r_qf3) + k[0] * (-F_r_qf2 - F_r_qf4)
-            + t152 * (p.Iby * t151 + p.Ibz * t153) + -F_r_rf1 * k[3] - F_r_rf2 * k[2]
-            - s88 * t36;
-        let t168 = theta_rbdot - psi_rbdot * t63;
-        let t169 = phi_rbdot * t34 + psi_rbdot * t65 * t72;
-        let t170 = psi_rbdot * t72 * t34 - phi_rbdot * t65;
-        let t171 = -phi_rbdot * t34 - psi_rbdot * t65 * t72;
-        let t172 = p.cd * (t103 * (t100 * (t101 * t99 - t98 * t95))) + t134 * t113
-            - s67 * t125 - s69 * t127 + t135 * t118;
-        let t173 = p.cd * (t103 * (t100 * (t98 * t102 - t94 * t101))) + t125 * t116
-            - t134 * t71 - t135 * t83 + t119 * t127;
-        let t174 = p.a * (F_r_pb3 - F_r_pb1 - F_r_pb2 + F_r_pb4)
-            + p.ag * (F_s_qb3 - F_s_qb1 - F_s_qb2 + F_s_qb4)
-            + psi_rbdot
-                * (t63 * (-p.Iby * t65 * t169 - p.Ibz * t34 * t170)
-                    + -p.Ibx * t72 * t168) + t66 * t173
-            - phi_rbdot * (psi_rbdot * (t63 * (t65 * (t34 * (p.Ibz - p.Iby)))))
-            - theta_rbdot
-                * (p.Iby * (t34 * t170 - t65 * t169)
-                    + p.Ibz * (-t65 * t171 - t34 * t170)) - t67 * t172;
-        let t175 = t63.powi(2);
-        let t176 = t65.powi(2);
-        let t177 = t72.powi(2);
-        let t178 = t34.powi(2);
-        let t179 = t177 * (p.Iby * t176 + p.Ibz * t178) + p.Ibx * t175;
-        let t180 = p.Iby * t178 + p.Ibz * t176;
-        let t181 = t65 * (t72 * (t34 * (p.Iby - p.Ibz)));
-        let t182 = t179 * t180 - t181.powi(2);
-        let t183 = 1.0_f64 / (p.Ibx * t182 - k[26] * t175 * t180);
-        let t184 = p.ag * (F_r_qb2 - F_r_qb1 + F_r_qb3 - F_r_qb4)
-            + p.a * (F_s_pb1 + F_s_pb2 - F_s_pb3 - F_s_pb4) + s89
-            - phi_rbdot
-                * (t63
-                    * (psi_rbdot * (t72 * (p.Ibx - p.Iby * t176 - p.Ibz * t178))
-                        + -p.Iby * t65 * t169 - p.Ibz * t34 * t170)
-                    + -p.Ibx * t72 * t168)
-            - theta_rbdot
-                * (t72
-                    * (p.Iby * (t65 * t170 + t34 * t169)
-                        + p.Ibz * (t34 * t171 - t65 * t170)));
-        let t185 = p.B * (F_s_qb2 - F_s_qb1 - F_s_qb3 + F_s_qb4 - F_s_rb1 + F_s_rb2)
-            + p.b * (F_r_pb2 - F_r_pb1 - F_r_pb3 + F_r_pb4)
-            + p.hb * (F_s_pb1 + F_s_pb2 + F_s_pb3 + F_s_pb4)
-            + t72 * (p.Ibx * phi_rbdot * psi_rbdot + t67 * t173 + t66 * t172)
-            + k[1] * (-F_r_qb1 - F_r_qb3) + k[0] * (-F_r_qb2 - F_r_qb4)
-            + t170 * (p.Iby * t169 + p.Ibz * t171) + -F_r_rb1 * k[3] - F_r_rb2 * k[2]
-            - s89 * t63;
+        let l75 = (l24 - (l12 * k[0]));
+        let [s0, s2] = ::runtime::lanes::split(l75);
+        let l76 = ::runtime::lanes::pair(w_qf1, w_qb1);
+        let l77 = (((p.ag * l5) + l76) + l75);
+        let [dS_qf1, dS_qb1] = ::runtime::lanes::split(l77);
+        let l78 = ((l3 * k[1]) + l34);
+        let [s1, s3] = ::runtime::lanes::split(l78);
+        let l79 = ::runtime::lanes::pair(wdot_qf1, wdot_qb1);
+        let l80 = (((p.ag * l2) + l79) + l78);
+        let [dSdot_qf1, dSdot_qb1] = ::runtime::lanes::split(l80);
+        let l81 = ((d.F0_q + (p.cq * l80)) + (l77 * p.kq));
+        let [F_r_qf1, F_r_qb1] = ::runtime::lanes::split(l81);
+        let l82 = (((-l12) * k[1]) - l24);
+        let [s8, s14] = ::runtime::lanes::split(l82);
+        let l83 = (-(p.ag * l5));
+        let [t6, t10] = ::runtime::lanes::split(l83);
+        let l84 = ::runtime::lanes::pair(w_qf2, w_qb2);
+        let l85 = ((l83 + l84) + l82);
+        let [dS_qf2, dS_qb2] = ::runtime::lanes::split(l85);
+        let l86 = ((l3 * k[0]) - l34);
+        let [s9, s15] = ::runtime::lanes::split(l86);
+        let l87 = (-(p.ag * l2));
+        let [t7, t11] = ::runtime::lanes::split(l87);
+        let l88 = ::runtime::lanes::pair(wdot_qf2, wdot_qb2);
+        let l89 = ((l87 + l88) + l86);
+        let [dSdot_qf2, dSdot_qb2] = ::runtime::lanes::split(l89);
+        let l90 = ((d.F0_q + (p.cq * l89)) + (l85 * p.kq));
+        let [F_r_qf2, F_r_qb2] = ::runtime::lanes::split(l90);
+        let l91 = ::runtime::lanes::pair(w_qf3, w_qb3);
+        let l92 = ((l83 + l91) + l75);
+        let [dS_qf3, dS_qb3] = ::runtime::lanes::split(l92);
+        let l93 = ::runtime::lanes::pair(wdot_qf3, wdot_qb3);
+        let l94 = ((l87 + l93) + l78);
+        let [dSdot_qf3, dSdot_qb3] = ::runtime::lanes::split(l94);
+        let l95 = ((d.F0_q + (p.cq * l94)) + (l92 * p.kq));
+        let [F_r_qf3, F_r_qb3] = ::runtime::lanes::split(l95);
+        let l96 = ::runtime::lanes::pair(w_qf4, w_qb4);
+        let l97 = (((p.ag * l5) + l96) + l82);
+        let [dS_qf4, dS_qb4] = ::runtime::lanes::split(l97);
+        let l98 = ::runtime::lanes::pair(wdot_qf4, wdot_qb4);
+        let l99 = (((p.ag * l2) + l98) + l86);
+        let [dSdot_qf4, dSdot_qb4] = ::runtime::lanes::split(l99);
+        let l100 = ((d.F0_q + (p.cq * l99)) + (l97 * p.kq));
+        let [F_r_qf4, F_r_qb4] = ::runtime::lanes::split(l100);
+        let l101 = ::runtime::lanes::pair(w_rf1, w_rb1);
+        let l102 = ((l101 - (l12 * k[2])) + l24);
+        let [dS_rf1, dS_rb1] = ::runtime::lanes::split(l102);
+        let l103 = ::runtime::lanes::pair(wdot_rf1, wdot_rb1);
+        let l104 = (((l3 * k[3]) + l103) + l34);
+        let [dSdot_rf1, dSdot_rb1] = ::runtime::lanes::split(l104);
+        let l105 = ((d.F0_r + (p.cr * l104)) + (l102 * p.kr));
+        let [F_r_rf1, F_r_rb1] = ::runtime::lanes::split(l105);
+        let l106 = ::runtime::lanes::pair(w_rf2, w_rb2);
+        let l107 = ((l106 - (l12 * k[3])) - l24);
+        let [dS_rf2, dS_rb2] = ::runtime::lanes::split(l107);
+        let l108 = ::runtime::lanes::pair(wdot_rf2, wdot_rb2);
+        let l109 = (((l3 * k[2]) + l108) - l34);
+        let [dSdot_rf2, dSdot_rb2] = ::runtime::lanes::split(l109);
+        let l110 = ((d.F0_r + (p.cr * l109)) + (l107 * p.kr));
+        let [F_r_rf2, F_r_rb2] = ::runtime::lanes::split(l110);
+        let l111 = ((p.b * l12) - l28);
+        let [s5, s11] = ::runtime::lanes::split(l111);
+        let l112 = ::runtime::lanes::pair(w_pf1, w_pb1);
+        let l113 = (((p.a * l0) + l112) + l111);
+        let [dS_pf1, dS_pb1] = ::runtime::lanes::split(l113);
+        let l114 = ((p.b * l3) - l47);
+        let [s6, s12] = ::runtime::lanes::split(l114);
+        let l115 = ::runtime::lanes::pair(wdot_pf1, wdot_pb1);
+        let l116 = (((p.a * l9) + l115) + l114);
+        let [dSdot_pf1, dSdot_pb1] = ::runtime::lanes::split(l116);
+        let l117 = ((d.F0_p + (p.cp * l116)) + (l113 * p.kp));
+        let [F_r_pf1, F_r_pb1] = ::runtime::lanes::split(l117);
+        let l118 = ((p.hb * l3) + l34);
+        let [s18, s19] = ::runtime::lanes::split(l118);
+        let l119 = (l118 - (p.Vx * l5));
+        let [s24, s25] = ::runtime::lanes::split(l119);
+        let l120 = ((p.a * l2) + l119);
+        let [V_s_pf1, V_s_pb1] = ::runtime::lanes::split(l120);
+        let l121 = (((k[15] * l117) * l120)
+            / (1.0_f64 + (::runtime::lanes::square(l117) * k[4])));
+        let [F_s_pf1, F_s_pb1] = ::runtime::lanes::split(l121);
+        let V_s_pf2 = V_s_pf1;
+        let V_s_pb2 = V_s_pb1;
+        let l122 = (((-p.b) * l12) - l28);
+        let [s4, s10] = ::runtime::lanes::split(l122);
+        let l123 = ::runtime::lanes::pair(w_pf2, w_pb2);
+        let l124 = (((p.a * l0) + l123) + l122);
+        let [dS_pf2, dS_pb2] = ::runtime::lanes::split(l124);
+        let l125 = (((-p.b) * l3) - l47);
+        let [s7, s13] = ::runtime::lanes::split(l125);
+        let l126 = ::runtime::lanes::pair(wdot_pf2, wdot_pb2);
+        let l127 = (((p.a * l9) + l126) + l125);
+        let [dSdot_pf2, dSdot_pb2] = ::runtime::lanes::split(l127);
+        let l128 = ((d.F0_p + (p.cp * l127)) + (l124 * p.kp));
+        let [F_r_pf2, F_r_pb2] = ::runtime::lanes::split(l128);
+        let l129 = ::runtime::lanes::pair(V_s_pf2, V_s_pb2);
+        let l130 = (((k[15] * l128) * l129)
+            / (1.0_f64 + (::runtime::lanes::square(l128) * k[4])));
+        let [F_s_pf2, F_s_pb2] = ::runtime::lanes::split(l130);
+        let l131 = (-(p.a * l0));
+        let [t4, t8] = ::runtime::lanes::split(l131);
+        let l132 = ::runtime::lanes::pair(w_pf3, w_pb3);
+        let l133 = ((l131 + l132) + l111);
+        let [dS_pf3, dS_pb3] = ::runtime::lanes::split(l133);
+        let l134 = (-(p.a * l9));
+        let [t5, t9] = ::runtime::lanes::split(l134);
+        let l135 = ::runtime::lanes::pair(wdot_pf3, wdot_pb3);
+        let l136 = ((l134 + l135) + l114);
+        let [dSdot_pf3, dSdot_pb3] = ::runtime::lanes::split(l136);
+        let l137 = ((d.F0_p + (p.cp * l136)) + (l133 * p.kp));
+        let [F_r_pf3, F_r_pb3] = ::runtime::lanes::split(l137);
+        let l138 = (l119 - (p.a * l2));
+        let [V_s_pf3, V_s_pb3] = ::runtime::lanes::split(l138);
+        let l139 = (((k[15] * l137) * l138)
+            / (1.0_f64 + (::runtime::lanes::square(l137) * k[4])));
+        let [F_s_pf3, F_s_pb3] = ::runtime::lanes::split(l139);
+        let V_s_pf4 = V_s_pf3;
+        let V_s_pb4 = V_s_pb3;
+        let l140 = ::runtime::lanes::pair(w_pf4, w_pb4);
+        let l141 = ((l131 + l140) + l122);
+        let [dS_pf4, dS_pb4] = ::runtime::lanes::split(l141);
+        let l142 = ::runtime::lanes::pair(wdot_pf4, wdot_pb4);
+        let l143 = ((l134 + l142) + l125);
+        let [dSdot_pf4, dSdot_pb4] = ::runtime::lanes::split(l143);
+        let l144 = ((d.F0_p + (p.cp * l143)) + (l141 * p.kp));
+        let [F_r_pf4, F_r_pb4] = ::runtime::lanes::split(l144);
+        let l145 = ::runtime::lanes::pair(V_s_pf4, V_s_pb4);
+        let l146 = (((k[15] * l144) * l145)
+            / (1.0_f64 + (::runtime::lanes::square(l144) * k[4])));
+        let [F_s_pf4, F_s_pb4] = ::runtime::lanes::split(l146);
+        let l147 = (k[24]
+            * ((((((((((((l90 - l81) - l95) + l100) - l105) + l110) + l121) + l130)
+                + l139) + l146) - (((p.cd * l70) * l26) * l31)) + l55) + l57));
+        let [r0, r1] = ::runtime::lanes::split(l147);
+        let l148 = ((p.Vx * l0) + l47);
+        let [s16, s17] = ::runtime::lanes::split(l148);
+        let l149 = (l148 - (p.B * l3));
+        let [s20, s22] = ::runtime::lanes::split(l149);
+        let l150 = (-(p.ag * l9));
+        let [t12, t13] = ::runtime::lanes::split(l150);
+        let l151 = (l150 + l149);
+        let [V_s_qf1, V_s_qb1] = ::runtime::lanes::split(l151);
+        let l152 = (((k[16] * l81) * l151)
+            / (1.0_f64 + (::runtime::lanes::square(l81) * k[6])));
+        let [F_s_qf1, F_s_qb1] = ::runtime::lanes::split(l152);
+        let l153 = ((p.B * l3) + l148);
+        let [s21, s23] = ::runtime::lanes::split(l153);
+        let l154 = (l150 + l153);
+        let [V_s_qf2, V_s_qb2] = ::runtime::lanes::split(l154);
+        let l155 = (((k[16] * l90) * l154)
+            / (1.0_f64 + (::runtime::lanes::square(l90) * k[6])));
+        let [F_s_qf2, F_s_qb2] = ::runtime::lanes::split(l155);
+        let l156 = ((p.ag * l9) + l149);
+        let [V_s_qf3, V_s_qb3] = ::runtime::lanes::split(l156);
+        let l157 = (((k[16] * l95) * l156)
+            / (1.0_f64 + (::runtime::lanes::square(l95) * k[6])));
+        let [F_s_qf3, F_s_qb3] = ::runtime::lanes::split(l157);
+        let l158 = ((p.ag * l9) + l153);
+        let [V_s_qf4, V_s_qb4] = ::runtime::lanes::split(l158);
+        let l159 = (((k[16] * l100) * l158)
+            / (1.0_f64 + (::runtime::lanes::square(l100) * k[6])));
+        let [F_s_qf4, F_s_qb4] = ::runtime::lanes::split(l159);
+        let V_s_rf1 = s20;
+        let V_s_rb1 = s22;
+        let l160 = ::runtime::lanes::pair(V_s_rf1, V_s_rb1);
+        let l161 = (((k[17] * l105) * l160)
+            / (1.0_f64 + (::runtime::lanes::square(l105) * k[8])));
+        let [F_s_rf1, F_s_rb1] = ::runtime::lanes::split(l161);
+        let V_s_rf2 = s21;
+        let V_s_rb2 = s23;
+        let l162 = ::runtime::lanes::pair(V_s_rf2, V_s_rb2);
+        let l163 = (((k[17] * l110) * l162)
+            / (1.0_f64 + (::runtime::lanes::square(l110) * k[8])));
+        let [F_s_rf2, F_s_rb2] = ::runtime::lanes::split(l163);
+        let l164 = (k[24]
+            * (((((((((((((k[25] + l117) + l128) + l137) + l144) + l152) + l155) + l157)
+                + l159) + l161) + l163) - (((p.cd * l30) * l70) * l31)) + l59) + l61));
+        let [r2, r3] = ::runtime::lanes::split(l164);
+        let l165 = (l3 - (l2 * l1));
+        let [t150, t168] = ::runtime::lanes::split(l165);
+        let l166 = ((l9 * l13) + ((l2 * l14) * l8));
+        let [t151, t169] = ::runtime::lanes::split(l166);
+        let l167 = (((l2 * l8) * l13) - (l9 * l14));
+        let [t152, t170] = ::runtime::lanes::split(l167);
+        let l168 = (((-l9) * l13) - ((l2 * l14) * l8));
+        let [t153, t171] = ::runtime::lanes::split(l168);
+        let l169 = (((((p.cd * (l70 * (l31 * ((l33 * l26) - (l30 * l22)))))
+            + (l60 * l51)) - (l55 * l44)) - (l57 * l46)) + (l62 * l52));
+        let [t154, t172] = ::runtime::lanes::split(l169);
+        let l170 = (((((p.cd * (l70 * (l31 * ((l30 * l32) - (l19 * l33)))))
+            + (l44 * l66)) - (l60 * l38)) - (l62 * l41)) + (l69 * l46));
+        let [t155, t173] = ::runtime::lanes::split(l170);
+        let l171 = (((((((p.a * (((l137 - l117) - l128) + l144))
+            + (p.ag * (((l157 - l152) - l155) + l159)))
+            + (l2
+                * ((l1 * ((((-p.Iby) * l14) * l166) - ((p.Ibz * l13) * l167)))
+                    + (((-p.Ibx) * l8) * l165)))) + (l6 * l170))
+            - (l9 * (l2 * (l1 * (l14 * (l13 * (p.Ibz - p.Iby)))))))
+            - (l3
+                * ((p.Iby * ((l13 * l167) - (l14 * l166)))
+                    + (p.Ibz * (((-l14) * l168) - (l13 * l167)))))) - (l7 * l169));
+        let [t156, t174] = ::runtime::lanes::split(l171);
+        let l172 = ::runtime::lanes::square(l14);
+        let [t158, t176] = ::runtime::lanes::split(l172);
+        let l173 = ::runtime::lanes::square(l13);
+        let [t160, t178] = ::runtime::lanes::split(l173);
+        let l174 = ((p.Iby * l173) + (p.Ibz * l172));
+        let [t162, t180] = ::runtime::lanes::split(l174);
+        let l175 = (l14 * (l8 * (l13 * (p.Iby - p.Ibz))));
+        let [t163, t181] = ::runtime::lanes::split(l175);
+        let l176 = ::runtime::lanes::square(l1);
+        let [t157, t175] = ::runtime::lanes::split(l176);
+        let l177 = ::runtime::lanes::square(l8);
+        let [t159, t177] = ::runtime::lanes::split(l177);
+        let l178 = ((l177 * ((p.Iby * l172) + (p.Ibz * l173))) + (p.Ibx * l176));
+        let [t161, t179] = ::runtime::lanes::split(l178);
+        let l179 = ((l178 * l174) - ::runtime::lanes::square(l175));
+        let [t164, t182] = ::runtime::lanes::split(l179);
+        let l180 = (1.0_f64 / ((p.Ibx * l179) - ((k[26] * l176) * l174)));
+        let [t165, t183] = ::runtime::lanes::split(l180);
+        let l181 = (p.cd * (l70 * (l31 * ((l19 * l22) - (l32 * l26)))));
+        let [s71, s73] = ::runtime::lanes::split(l181);
+        let l182 = ((l55 * l38) - (l51 * l66));
+        let [s75, s79] = ::runtime::lanes::split(l182);
+        let l183 = ((l57 * l41) - (l69 * l52));
+        let [s77, s81] = ::runtime::lanes::split(l183);
+        let l184 = (l182 + l183);
+        let [s83, s86] = ::runtime::lanes::split(l184);
+        let l185 = (l181 + l184);
+        let [s88, s89] = ::runtime::lanes::split(l185);
+        let l186 = (((((p.ag * (((l90 - l81) + l95) - l100))
+            + (p.a * (((l121 + l130) - l139) - l146))) + l185)
+            - (l9
+                * ((l1
+                    * (((l2 * (l8 * ((p.Ibx - (p.Iby * l172)) - (p.Ibz * l173))))
+                        + (((-p.Iby) * l14) * l166)) - ((p.Ibz * l13) * l167)))
+                    + (((-p.Ibx) * l8) * l165))))
+            - (l3
+                * (l8
+                    * ((p.Iby * ((l14 * l167) + (l13 * l166)))
+                        + (p.Ibz * ((l13 * l168) - (l14 * l167)))))));
+        let [t166, t184] = ::runtime::lanes::split(l186);
+        let l187 = ((((((((((p.B * (((((l155 - l152) - l157) + l159) - l161) + l163))
+            + (p.b * (((l128 - l117) - l137) + l144)))
+            + (p.hb * (((l121 + l130) + l139) + l146)))
+            + (l8 * ((((p.Ibx * l9) * l2) + (l7 * l170)) + (l6 * l169))))
+            + (k[1] * ((-l81) - l95))) + (k[0] * ((-l90) - l100)))
+            + (l167 * ((p.Iby * l166) + (p.Ibz * l168)))) + ((-l105) * k[3]))
+            - (l110 * k[2])) - (l185 * l1));
+        let [t167, t185] = ::runtime::lanes::split(l187);
+        let l188 = (l180
+            * ((p.Ibx * (l1 * ((l186 * l174) - (l171 * l175)))) + (l187 * l179)));
+        let [r4, r5] = ::runtime::lanes::split(l188);
+        let l189 = (l180
+            * ((p.Ibx * (l175 * (((-l1) * l187) - l186)))
+                + (l171 * ((p.Ibx * l178) - (k[26] * l176)))));
+        let [r6, r7] = ::runtime::lanes::split(l189);
+        let l190 = (p.Ibx * (l180 * ((l174 * ((l1 * l187) + l186)) + ((-l171) * l175))));
+        let [r8, r9] = ::runtime::lanes::split(l190);
         [
             k[20]
                 * (p.csy
@@ -6788,31 +6871,16 @@ impl Model3 {
                 * (p.Icx * (t145 * (-t14 * t149 - t148))
                     + t138 * (p.Icx * t143 - k[23] * t139)),
             p.Icx * (t147 * (t144 * (t14 * t149 + t148) + -t138 * t145)),
-            k[24]
-                * (F_r_qf2 - F_r_qf1 - F_r_qf3 + F_r_qf4 - F_r_rf1 + F_r_rf2 + F_s_pf1
-                    + F_s_pf2 + F_s_pf3 + F_s_pf4 - p.cd * t93 * t87 * t89 + s63 + s65),
-            k[24]
-                * (k[25] + F_r_pf1 + F_r_pf2 + F_r_pf3 + F_r_pf4 + F_s_qf1 + F_s_qf2
-                    + F_s_qf3 + F_s_qf4 + F_s_rf1 + F_s_rf2 - p.cd * t88 * t93 * t89
-                    + s64 + s66),
-            t165 * (p.Ibx * (t36 * (t166 * t162 - t156 * t163)) + t167 * t164),
-            t165
-                * (p.Ibx * (t163 * (-t36 * t167 - t166))
-                    + t156 * (p.Ibx * t161 - k[26] * t157)),
-            p.Ibx * (t165 * (t162 * (t36 * t167 + t166) + -t156 * t163)),
-            k[24]
-                * (F_r_qb2 - F_r_qb1 - F_r_qb3 + F_r_qb4 - F_r_rb1 + F_r_rb2 + F_s_pb1
-                    + F_s_pb2 + F_s_pb3 + F_s_pb4 - p.cd * t103 * t99 * t100 + s67
-                    + s69),
-            k[24]
-                * (k[25] + F_r_pb1 + F_r_pb2 + F_r_pb3 + F_r_pb4 + F_s_qb1 + F_s_qb2
-                    + F_s_qb3 + F_s_qb4 + F_s_rb1 + F_s_rb2 - p.cd * t98 * t103 * t100
-                    + s68 + s70),
-            t183 * (p.Ibx * (t63 * (t184 * t180 - t174 * t181)) + t185 * t182),
-            t183
-                * (p.Ibx * (t181 * (-t63 * t185 - t184))
-                    + t174 * (p.Ibx * t179 - k[26] * t175)),
-            p.Ibx * (t183 * (t180 * (t63 * t185 + t184) + -t174 * t181)),
+            r0,
+            r2,
+            r4,
+            r6,
+            r8,
+            r1,
+            r3,
+            r5,
+            r7,
+            r9,
             y_cbdot,
             z_cbdot,
             theta_cbdot,
@@ -7866,8 +7934,8 @@ impl Model4 {
         &self.derived
     }
     /// Right-hand side `Xdot = f(t, X, u)`, `u = x_r = (w, wdot)` the tyres' guideway inputs.
-    #[allow(non_snake_case, unused_variables, clippy::all)]
-    #[inline]
+    #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
+    #[inline(never)]
     pub fn rhs(&self, t: f64, x: &[f64; 30], x_r: &[f64; 40]) -> [f64; 30] {
         let p = &self.params;
         let d = &self.derived;
@@ -7881,350 +7949,104 @@ impl Model4 {
         wdot_pf2, wdot_pf3, wdot_pf4, wdot_qf1, wdot_qf2, wdot_qf3, wdot_qf4, wdot_rf1,
         wdot_rf2, wdot_pb1, wdot_pb2, wdot_pb3, wdot_pb4, wdot_qb1, wdot_qb2, wdot_qb3,
         wdot_qb4, wdot_rb1, wdot_rb2] = *x_r;
-        let s0 = y_fb - theta_fb * k[0];
-        let s1 = theta_fbdot * k[1] + y_fbdot;
-        let s2 = y_rb - theta_rb * k[0];
-        let s3 = theta_rbdot * k[1] + y_rbdot;
-        let s4 = -p.b * theta_fb - z_fb;
-        let s5 = p.b * theta_fb - z_fb;
-        let s6 = p.b * theta_fbdot - z_fbdot;
-        let s7 = -p.b * theta_fbdot - z_fbdot;
-        let s8 = -theta_fb * k[1] - y_fb;
-        let s9 = theta_fbdot * k[0] - y_fbdot;
-        let s10 = -p.b * theta_rb - z_rb;
-        let s11 = p.b * theta_rb - z_rb;
-        let s12 = p.b * theta_rbdot - z_rbdot;
-        let s13 = -p.b * theta_rbdot - z_rbdot;
-        let s14 = -theta_rb * k[1] - y_rb;
-        let s15 = theta_rbdot * k[0] - y_rbdot;
-        let t4 = -(p.a * phi_fb);
-        let t5 = -(p.a * phi_fbdot);
-        let t6 = -(p.ag * psi_fb);
-        let t7 = -(p.ag * psi_fbdot);
-        let t8 = -(p.a * phi_rb);
-        let t9 = -(p.a * phi_rbdot);
-        let t10 = -(p.ag * psi_rb);
-        let t11 = -(p.ag * psi_rbdot);
-        let dS_pf1 = p.a * phi_fb + w_pf1 + s5;
-        let dSdot_pf1 = p.a * phi_fbdot + wdot_pf1 + s6;
-        let dS_pf2 = p.a * phi_fb + w_pf2 + s4;
-        let dSdot_pf2 = p.a * phi_fbdot + wdot_pf2 + s7;
-        let dS_pf3 = t4 + w_pf3 + s5;
-        let dSdot_pf3 = t5 + wdot_pf3 + s6;
-        let dS_pf4 = t4 + w_pf4 + s4;
-        let dSdot_pf4 = t5 + wdot_pf4 + s7;
-        let dS_qf1 = p.ag * psi_fb + w_qf1 + s0;
-        let dSdot_qf1 = p.ag * psi_fbdot + wdot_qf1 + s1;
-        let dS_qf2 = t6 + w_qf2 + s8;
-        let dSdot_qf2 = t7 + wdot_qf2 + s9;
-        let dS_qf3 = t6 + w_qf3 + s0;
-        let dSdot_qf3 = t7 + wdot_qf3 + s1;
-        let dS_qf4 = p.ag * psi_fb + w_qf4 + s8;
-        let dSdot_qf4 = p.ag * psi_fbdot + wdot_qf4 + s9;
-        let dS_rf1 = w_rf1 - theta_fb * k[2] + y_fb;
-        let dSdot_rf1 = theta_fbdot * k[3] + wdot_rf1 + y_fbdot;
-        let dS_rf2 = w_rf2 - theta_fb * k[3] - y_fb;
-        let dSdot_rf2 = theta_fbdot * k[2] + wdot_rf2 - y_fbdot;
-        let dS_pb1 = p.a * phi_rb + w_pb1 + s11;
-        let dSdot_pb1 = p.a * phi_rbdot + wdot_pb1 + s12;
-        let dS_pb2 = p.a * phi_rb + w_pb2 + s10;
-        let dSdot_pb2 = p.a * phi_rbdot + wdot_pb2 + s13;
-        let dS_pb3 = t8 + w_pb3 + s11;
-        let dSdot_pb3 = t9 + wdot_pb3 + s12;
-        let dS_pb4 = t8 + w_pb4 + s10;
-        let dSdot_pb4 = t9 + wdot_pb4 + s13;
-        let dS_qb1 = p.ag * psi_rb + w_qb1 + s2;
-        let dSdot_qb1 = p.ag * psi_rbdot + wdot_qb1 + s3;
-        let dS_qb2 = t10 + w_qb2 + s14;
-        let dSdot_qb2 = t11 + wdot_qb2 + s15;
-        let dS_qb3 = t10 + w_qb3 + s2;
-        let dSdot_qb3 = t11 + wdot_qb3 + s3;
-        let dS_qb4 = p.ag * psi_rb + w_qb4 + s14;
-        let dSdot_qb4 = p.ag * psi_rbdot + wdot_qb4 + s15;
-        let dS_rb1 = w_rb1 - theta_rb * k[2] + y_rb;
-        let dSdot_rb1 = theta_rbdot * k[3] + wdot_rb1 + y_rbdot;
-        let dS_rb2 = w_rb2 - theta_rb * k[3] - y_rb;
-        let dSdot_rb2 = theta_rbdot * k[2] + wdot_rb2 - y_rbdot;
-        let t12 = phi_fb.sin();
-        let t13 = phi_fb.cos();
-        let t14 = t13.powi(2);
-        let t15 = psi_fb.cos();
-        let t16 = t14 * t15.powi(2);
-        let t17 = 1.0_f64 / (t12.powi(2) + t16).sqrt();
-        let t18 = phi_rb.sin();
-        let t19 = phi_rb.cos();
-        let t20 = t19.powi(2);
-        let t21 = psi_rb.cos();
-        let t22 = t20 * t21.powi(2);
-        let t23 = 1.0_f64 / (t18.powi(2) + t22).sqrt();
-        let t24 = psi_fb.sin();
-        let t25 = 1.0_f64 / (t24.powi(2) * t14 + t16).sqrt();
-        let t26 = psi_rb.sin();
-        let t27 = 1.0_f64 / (t26.powi(2) * t20 + t22).sqrt();
-        let t28 = k[4] - z_fb;
-        let t29 = theta_fbdot * t13 * t15 - phi_fbdot * t24;
-        let t30 = k[4] - z_rb;
-        let t31 = theta_rbdot * t19 * t21 - phi_rbdot * t26;
-        let t32 = psi_fbdot - theta_fbdot * t12;
-        let t33 = k[5] - y_fb;
-        let t34 = p.B - y_fb;
-        let t35 = psi_rbdot - theta_rbdot * t18;
-        let t36 = k[5] - y_rb;
-        let t37 = p.B - y_rb;
-        let t38 = theta_fb.cos();
-        let t39 = theta_fb.sin();
-        let t40 = t12 * t15 * t38 + t24 * t39;
-        let t41 = -(p.hb * t40);
-        let t42 = -(p.hb * (t12 * t24 * t38 - t39 * t15));
-        let t43 = k[0] * t40;
-        let t44 = t13 * t38 * k[0];
-        let t45 = theta_rb.cos();
-        let t46 = theta_rb.sin();
-        let t47 = t18 * t21 * t45 + t26 * t46;
-        let t48 = -(p.hb * t47);
-        let t49 = -(p.hb * (t18 * t26 * t45 - t46 * t21));
-        let t50 = k[0] * t47;
-        let t51 = t19 * t45 * k[0];
-        let s16 = t17 * (p.Vx * t12 + z_fbdot * t13 * t15);
-        let s17 = t23 * (p.Vx * t18 + z_rbdot * t19 * t21);
-        let s18 = t13 * (t25 * (y_fbdot * t15 - p.Vx * t24));
-        let s19 = t19 * (t27 * (y_rbdot * t21 - p.Vx * t26));
-        let s20 = t13
-            * (t28
-                * (t25
-                    * (-t24 * (phi_fbdot * t15 + theta_fbdot * t24 * t13) - t15 * t29)));
-        let s21 = t19
-            * (t30
-                * (t27
-                    * (-t26 * (phi_rbdot * t21 + theta_rbdot * t26 * t19) - t21 * t31)));
-        let s22 = t17 * (t33 * (t13 * t15 * t29 - t12 * t32));
-        let s23 = t34 * (t17 * (t13 * t15 * t29 - t12 * t32));
-        let s24 = t23 * (t36 * (t19 * t21 * t31 - t18 * t35));
-        let s25 = t37 * (t23 * (t19 * t21 * t31 - t18 * t35));
-        let s26 = p.a * t13 * t15 + t41;
-        let s27 = t41 - p.a * t13 * t15;
-        let s28 = p.a * t24 * t13 + t42;
-        let s29 = t42 - p.a * t24 * t13;
-        let s30 = p.ag * t13 * t15 + t43;
-        let s31 = t43 - p.ag * t13 * t15;
-        let s32 = t44 - p.ag * t12;
-        let s33 = p.ag * t12 + t44;
-        let s34 = p.a * t19 * t21 + t48;
-        let s35 = t48 - p.a * t19 * t21;
-        let s36 = p.a * t26 * t19 + t49;
-        let s37 = t49 - p.a * t26 * t19;
-        let s38 = p.ag * t19 * t21 + t50;
-        let s39 = t50 - p.ag * t19 * t21;
-        let s40 = t51 - p.ag * t18;
-        let s41 = p.ag * t18 + t51;
-        let s42 = s20 + s18;
-        let s43 = s21 + s19;
-        let s44 = s16 + s22;
-        let s45 = s16 + s23;
-        let s46 = s17 + s24;
-        let s47 = s17 + s25;
-        let t52 = t12 * t24 * t39 + t15 * t38;
-        let t53 = -(p.b * t52);
-        let t54 = t12 * t39 * t15 - t24 * t38;
-        let t55 = -(p.b * t54);
-        let t56 = p.b * t52;
-        let t57 = p.b * t54;
-        let t58 = phi_fbdot * t15 + theta_fbdot * t24 * t13;
-        let t59 = -(p.B * t39 * t13);
-        let t60 = -(p.B * t54);
-        let t61 = p.B * t39 * t13;
-        let t62 = p.B * t54;
-        let t63 = t13 * t38 * k[2];
-        let t64 = k[2] * t40;
-        let t65 = t18 * t26 * t46 + t21 * t45;
-        let t66 = -(p.b * t65);
-        let t67 = t18 * t46 * t21 - t26 * t45;
-        let t68 = -(p.b * t67);
-        let t69 = p.b * t65;
-        let t70 = p.b * t67;
-        let t71 = phi_rbdot * t21 + theta_rbdot * t26 * t19;
-        let t72 = -(p.B * t46 * t19);
-        let t73 = -(p.B * t67);
-        let t74 = p.B * t46 * t19;
-        let t75 = p.B * t67;
-        let t76 = t19 * t45 * k[2];
-        let t77 = k[2] * t47;
-        let F_r_pf1 = d.F0_p + p.cp * dSdot_pf1 + dS_pf1 * p.kp;
-        let V_s_pf1 = s42
-            + t32 * (t13 * (t25 * (t24 * (t53 + s28) + t15 * (t55 + s26))));
-        let F_r_pf2 = d.F0_p + p.cp * dSdot_pf2 + dS_pf2 * p.kp;
-        let V_s_pf2 = s42
-            + t32 * (t13 * (t25 * (t24 * (t56 + s28) + t15 * (t57 + s26))));
-        let F_r_pf3 = d.F0_p + p.cp * dSdot_pf3 + dS_pf3 * p.kp;
-        let V_s_pf3 = s42
-            + t32 * (t13 * (t25 * (t24 * (t53 + s29) + t15 * (t55 + s27))));
-        let F_r_pf4 = d.F0_p + p.cp * dSdot_pf4 + dS_pf4 * p.kp;
-        let V_s_pf4 = s42
-            + t32 * (t13 * (t25 * (t24 * (t56 + s29) + t15 * (t57 + s27))));
-        let F_r_qf1 = d.F0_q + p.cq * dSdot_qf1 + dS_qf1 * p.kq;
-        let V_s_qf1 = s44 + t58 * (t17 * (t12 * (t59 + s32) - t13 * t15 * (t60 + s30)));
-        let F_r_qf2 = d.F0_q + p.cq * dSdot_qf2 + dS_qf2 * p.kq;
-        let V_s_qf2 = s45 + t58 * (t17 * (t12 * (t61 + s32) - t13 * t15 * (t62 + s30)));
-        let F_r_qf3 = d.F0_q + p.cq * dSdot_qf3 + dS_qf3 * p.kq;
-        let V_s_qf3 = s44 + t58 * (t17 * (t12 * (t59 + s33) - t13 * t15 * (t60 + s31)));
-        let F_r_qf4 = d.F0_q + p.cq * dSdot_qf4 + dS_qf4 * p.kq;
-        let V_s_qf4 = s45 + t58 * (t17 * (t12 * (t61 + s33) - t13 * t15 * (t62 + s31)));
-        let F_r_rf1 = d.F0_r + p.cr * dSdot_rf1 + dS_rf1 * p.kr;
-        let V_s_rf1 = s44 + t58 * (t17 * (t12 * (t59 + t63) - t13 * t15 * (t60 + t64)));
-        let F_r_rf2 = d.F0_r + p.cr * dSdot_rf2 + dS_rf2 * p.kr;
-        let V_s_rf2 = s45 + t58 * (t17 * (t12 * (t61 + t63) - t13 * t15 * (t62 + t64)));
-        let F_r_pb1 = d.F0_p + p.cp * dSdot_pb1 + dS_pb1 * p.kp;
-        let V_s_pb1 = s43
-            + t35 * (t19 * (t27 * (t26 * (t66 + s36) + t21 * (t68 + s34))));
-        let F_r_pb2 = d.F0_p + p.cp * dSdot_pb2 + dS_pb2 * p.kp;
-        let V_s_pb2 = s43
-            + t35 * (t19 * (t27 * (t26 * (t69 + s36) + t21 * (t70 + s34))));
-        let F_r_pb3 = d.F0_p + p.cp * dSdot_pb3 + dS_pb3 * p.kp;
-        let V_s_pb3 = s43
-            + t35 * (t19 * (t27 * (t26 * (t66 + s37) + t21 * (t68 + s35))));
-        let F_r_pb4 = d.F0_p + p.cp * dSdot_pb4 + dS_pb4 * p.kp;
-        let V_s_pb4 = s43
-            + t35 * (t19 * (t27 * (t26 * (t69 + s37) + t21 * (t70 + s35))));
-        let F_r_qb1 = d.F0_q + p.cq * dSdot_qb1 + dS_qb1 * p.kq;
-        let V_s_qb1 = s46 + t71 * (t23 * (t18 * (t72 + s40) - t19 * t21 * (t73 + s38)));
-        let F_r_qb2 = d.F0_q + p.cq * dSdot_qb2 + dS_qb2 * p.kq;
-        let V_s_qb2 = s47 + t71 * (t23 * (t18 * (t74 + s40) - t19 * t21 * (t75 + s38)));
-        let F_r_qb3 = d.F0_q + p.cq * dSdot_qb3 + dS_qb3 * p.kq;
-        let V_s_qb3 = s46 + t71 * (t23 * (t18 * (t72 + s41) - t19 * t21 * (t73 + s39)));
-        let F_r_qb4 = d.F0_q + p.cq * dSdot_qb4 + dS_qb4 * p.kq;
-        let V_s_qb4 = s47 + t71 * (t23 * (t18 * (t74 + s41) - t19 * t21 * (t75 + s39)));
-        let F_r_rb1 = d.F0_r + p.cr * dSdot_rb1 + dS_rb1 * p.kr;
-        let V_s_rb1 = s46 + t71 * (t23 * (t18 * (t72 + t76) - t19 * t21 * (t73 + t77)));
-        let F_r_rb2 = d.F0_r + p.cr * dSdot_rb2 + dS_rb2 * p.kr;
-        let V_s_rb2 = s47 + t71 * (t23 * (t18 * (t74 + t76) - t19 * t21 * (t75 + t77)));
-        let F_s_pf1 = k[17] * F_r_pf1 * V_s_pf1 / (1.0_f64 + F_r_pf1.powi(2) * k[6]);
-        let F_s_pf2 = k[17] * F_r_pf2 * V_s_pf2 / (1.0_f64 + F_r_pf2.powi(2) * k[6]);
-        let F_s_pf3 = k[17] * F_r_pf3 * V_s_pf3 / (1.0_f64 + F_r_pf3.powi(2) * k[6]);
-        let F_s_pf4 = k[17] * F_r_pf4 * V_s_pf4 / (1.0_f64 + F_r_pf4.powi(2) * k[6]);
-        let F_s_qf1 = k[18] * F_r_qf1 * V_s_qf1 / (1.0_f64 + F_r_qf1.powi(2) * k[8]);
-        let F_s_qf2 = k[18] * F_r_qf2 * V_s_qf2 / (1.0_f64 + F_r_qf2.powi(2) * k[8]);
-        let F_s_qf3 = k[18] * F_r_qf3 * V_s_qf3 / (1.0_f64 + F_r_qf3.powi(2) * k[8]);
-        let F_s_qf4 = k[18] * F_r_qf4 * V_s_qf4 / (1.0_f64 + F_r_qf4.powi(2) * k[8]);
-        let F_s_rf1 = k[19] * F_r_rf1 * V_s_rf1 / (1.0_f64 + F_r_rf1.powi(2) * k[10]);
-        let F_s_rf2 = k[19] * F_r_rf2 * V_s_rf2 / (1.0_f64 + F_r_rf2.powi(2) * k[10]);
-        let F_s_pb1 = k[17] * F_r_pb1 * V_s_pb1 / (1.0_f64 + F_r_pb1.powi(2) * k[6]);
-        let F_s_pb2 = k[17] * F_r_pb2 * V_s_pb2 / (1.0_f64 + F_r_pb2.powi(2) * k[6]);
-        let F_s_pb3 = k[17] * F_r_pb3 * V_s_pb3 / (1.0_f64 + F_r_pb3.powi(2) * k[6]);
-        let F_s_pb4 = k[17] * F_r_pb4 * V_s_pb4 / (1.0_f64 + F_r_pb4.powi(2) * k[6]);
-        let F_s_qb1 = k[18] * F_r_qb1 * V_s_qb1 / (1.0_f64 + F_r_qb1.powi(2) * k[8]);
-        let F_s_qb2 = k[18] * F_r_qb2 * V_s_qb2 / (1.0_f64 + F_r_qb2.powi(2) * k[8]);
-        let F_s_qb3 = k[18] * F_r_qb3 * V_s_qb3 / (1.0_f64 + F_r_qb3.powi(2) * k[8]);
-        let F_s_qb4 = k[18] * F_r_qb4 * V_s_qb4 / (1.0_f64 + F_r_qb4.powi(2) * k[8]);
-        let F_s_rb1 = k[19] * F_r_rb1 * V_s_rb1 / (1.0_f64 + F_r_rb1.powi(2) * k[10]);
-        let F_s_rb2 = k[19] * F_r_rb2 * V_s_rb2 / (1.0_f64 + F_r_rb2.powi(2) * k[10]);
+        let t82 = psi_cb.cos();
+        let t85 = phi_cb.cos();
         let t78 = phi_cb.sin();
         let t79 = psi_cb.sin();
         let t80 = theta_cb.cos();
         let t81 = theta_cb.sin();
-        let t82 = psi_cb.cos();
-        let t83 = t78 * t79 * t80 - t81 * t82;
-        let t84 = k[13] * t83;
-        let t85 = phi_cb.cos();
-        let t86 = t85 * t80 * k[13];
         let t87 = t78 * t82 * t80 + t79 * t81;
         let t88 = k[13] * t87;
-        let t89 = -(p.lb * t78);
-        let t90 = p.lb * t79 * t85;
-        let t91 = p.lb * t78;
-        let t92 = -(p.lb * t79 * t85);
-        let s48 = y_cb + t84;
-        let s49 = z_cb + t86;
         let s50 = p.lb * t85 * t82 + t88;
-        let s51 = t88 - p.lb * t85 * t82;
-        let s52 = p.yd * (t78 * t81 * t82 - t79 * t80) + k[14] * t87;
-        let s53 = p.yd * (t78 * t79 * t81 + t82 * t80) + k[14] * t83;
-        let s54 = t85 * (p.yd * t81 + t80 * k[14]);
-        let s55 = t89 - z_fb;
-        let s56 = t90 - y_fb;
-        let s57 = t91 - z_rb;
-        let s58 = t92 - y_rb;
-        let s59 = p.lb - k[15] * t47;
-        let s60 = k[16] - k[15] * t40;
-        let s61 = y_cbdot - y_fbdot;
-        let s62 = y_cbdot - y_rbdot;
-        let s63 = z_cbdot - z_fbdot;
-        let s64 = z_cbdot - z_rbdot;
-        let s65 = t90 + t84;
-        let s66 = t92 + t84;
-        let s67 = t89 + t86;
-        let s68 = t91 + t86;
-        let s69 = t12 * (t17 * (-F_s_qf1 * t33 - F_s_qf2 * t34));
-        let s70 = t12 * (t17 * (-F_s_qf3 * t33 - F_s_qf4 * t34));
-        let s71 = t12 * (t17 * (-F_s_rf1 * t33 - F_s_rf2 * t34));
-        let s72 = t18 * (t23 * (-F_s_qb1 * t36 - F_s_qb2 * t37));
-        let s73 = t18 * (t23 * (-F_s_qb3 * t36 - F_s_qb4 * t37));
-        let s74 = t18 * (t23 * (-F_s_rb1 * t36 - F_s_rb2 * t37));
         let t93 = t78 * t81 * t82 - t79 * t80;
         let t94 = -(p.ys * t93);
-        let t95 = p.ys * t93;
-        let t96 = t78 * t79 * t81 + t82 * t80;
-        let s75 = y_cb + s53;
-        let s76 = z_cb + s54;
-        let s77 = p.lb * t85 * t82 + s52;
         let s78 = t94 + s50;
+        let s51 = t88 - p.lb * t85 * t82;
         let s79 = t94 + s51;
+        let t95 = p.ys * t93;
         let s80 = t95 + s50;
         let s81 = t95 + s51;
+        let t83 = t78 * t79 * t80 - t81 * t82;
+        let t84 = k[13] * t83;
+        let s48 = y_cb + t84;
+        let t96 = t78 * t79 * t81 + t82 * t80;
         let s82 = s48 - p.ys * t96;
         let s83 = p.ys * t96 + s48;
-        let s84 = s49 - p.ys * t81 * t85;
-        let s85 = p.ys * t81 * t85 + s49;
-        let s86 = s56 - k[15] * (t12 * t24 * t38 - t39 * t15);
-        let s87 = s55 - t13 * t38 * k[15];
-        let s88 = s52 - p.lb * t85 * t82;
-        let s89 = s58 - k[15] * (t18 * t26 * t45 - t46 * t21);
-        let s90 = s57 - t19 * t45 * k[15];
-        let s91 = F_s_pf1 * (t13 * (t25 * (t24 * (t53 + s28) + t15 * (t55 + s26))))
-            + F_s_pf2 * (t13 * (t25 * (t24 * (t56 + s28) + t15 * (t57 + s26))));
-        let s92 = F_s_pf3 * (t13 * (t25 * (t24 * (t53 + s29) + t15 * (t55 + s27))))
-            + F_s_pf4 * (t13 * (t25 * (t24 * (t56 + s29) + t15 * (t57 + s27))));
-        let s93 = F_s_pb1 * (t19 * (t27 * (t26 * (t66 + s36) + t21 * (t68 + s34))))
-            + F_s_pb2 * (t19 * (t27 * (t26 * (t69 + s36) + t21 * (t70 + s34))));
-        let s94 = F_s_pb3 * (t19 * (t27 * (t26 * (t66 + s37) + t21 * (t68 + s35))))
-            + F_s_pb4 * (t19 * (t27 * (t26 * (t69 + s37) + t21 * (t70 + s35))));
-        let s95 = s69 + s70;
-        let s96 = s72 + s73;
         let t97 = psi_cbdot - theta_cbdot * t78;
-        let t98 = k[15] * t40;
-        let t99 = t98 - p.ys * t54;
         let t100 = theta_cbdot * t85 * t82 - phi_cbdot * t79;
-        let t101 = -(p.ys * t81 * t85);
-        let t102 = -(p.ys * t39 * t13);
-        let t103 = t13 * t38 * k[15];
-        let t104 = p.ys * t52;
+        let s52 = p.yd * (t78 * t81 * t82 - t79 * t80) + k[14] * t87;
+        let s77 = p.lb * t85 * t82 + s52;
         let t105 = phi_cbdot * t82 + theta_cbdot * t79 * t85;
-        let t106 = -(p.ys * t96);
-        let t107 = -(p.ys * t52);
-        let t108 = t12 * t24 * t38 - t39 * t15;
-        let t109 = k[15] * t108;
-        let t110 = p.ys * t39 * t13;
-        let t111 = p.ys * t54 + t98;
-        let t112 = p.ys * t81 * t85;
-        let t113 = p.ys * t96;
-        let t114 = k[15] * t47;
-        let t115 = t114 - p.ys * t67;
-        let t116 = -(p.ys * t46 * t19);
-        let t117 = t19 * t45 * k[15];
-        let t118 = p.ys * t65;
-        let t119 = -(p.ys * t65);
-        let t120 = t18 * t26 * t45 - t46 * t21;
-        let t121 = k[15] * t120;
-        let t122 = p.ys * t46 * t19;
-        let t123 = p.ys * t67 + t114;
-        let t124 = k[16] + p.yd * t54 + s77 - k[21] * t40;
-        let t125 = k[21] * t108 - p.yd * t52;
+        let t89 = -(p.lb * t78);
+        let s54 = t85 * (p.yd * t81 + t80 * k[14]);
         let t126 = t89 + s54;
-        let t127 = p.yd * t52 + s56 + s75 - k[21] * t108;
-        let t128 = t13 * (p.yd * t39 - t38 * k[21]) + k[20] + s55 + s76;
-        let t129 = 1.0_f64 / (t128.powi(2) + t124.powi(2) + t127.powi(2)).sqrt();
-        let t130 = k[21] * t40 - p.yd * t54;
-        let t131 = t13 * (t38 * k[21] - p.yd * t39);
+        let t90 = p.lb * t79 * t85;
+        let s53 = p.yd * (t78 * t79 * t81 + t82 * t80) + k[14] * t83;
         let t132 = t90 + s53;
+        let l0 = ::runtime::lanes::pair(phi_fb, phi_rb);
+        let l1 = ::runtime::lanes::map(l0, f64::cos);
+        let [t13, t19] = ::runtime::lanes::split(l1);
+        let l2 = ::runtime::lanes::pair(psi_fb, psi_rb);
+        let l3 = ::runtime::lanes::map(l2, f64::cos);
+        let [t15, t21] = ::runtime::lanes::split(l3);
+        let l4 = ::runtime::lanes::map(l2, f64::sin);
+        let [t24, t26] = ::runtime::lanes::split(l4);
+        let l5 = ::runtime::lanes::pair(theta_fbdot, theta_rbdot);
+        let l6 = ::runtime::lanes::pair(phi_fbdot, phi_rbdot);
+        let l7 = (((l5 * l1) * l3) - (l6 * l4));
+        let [t29, t31] = ::runtime::lanes::split(l7);
+        let l8 = ::runtime::lanes::map(l0, f64::sin);
+        let [t12, t18] = ::runtime::lanes::split(l8);
+        let l9 = ::runtime::lanes::pair(psi_fbdot, psi_rbdot);
+        let l10 = (l9 - (l5 * l8));
+        let [t32, t35] = ::runtime::lanes::split(l10);
+        let l11 = ((l6 * l3) + ((l5 * l4) * l1));
+        let [t58, t71] = ::runtime::lanes::split(l11);
+        let s88 = s52 - p.lb * t85 * t82;
+        let l12 = ::runtime::lanes::pair(theta_fb, theta_rb);
+        let l13 = ::runtime::lanes::map(l12, f64::cos);
+        let [t38, t45] = ::runtime::lanes::split(l13);
+        let l14 = ::runtime::lanes::map(l12, f64::sin);
+        let [t39, t46] = ::runtime::lanes::split(l14);
+        let l15 = (((l8 * l3) * l13) + (l4 * l14));
+        let [t40, t47] = ::runtime::lanes::split(l15);
+        let l16 = (((l8 * l14) * l3) - (l4 * l13));
+        let [t54, t67] = ::runtime::lanes::split(l16);
+        let l17 = ::runtime::lanes::pair(k[16], p.lb);
+        let l18 = ::runtime::lanes::pair(s77, s88);
+        let l19 = (((l17 + (p.yd * l16)) + l18) - (k[21] * l15));
+        let [t124, t134] = ::runtime::lanes::split(l19);
+        let l20 = (((l8 * l4) * l14) + (l3 * l13));
+        let [t52, t65] = ::runtime::lanes::split(l20);
+        let l21 = (((l8 * l4) * l13) - (l14 * l3));
+        let [t108, t120] = ::runtime::lanes::split(l21);
+        let l22 = ((k[21] * l21) - (p.yd * l20));
+        let [t125, t135] = ::runtime::lanes::split(l22);
+        let s75 = y_cb + s53;
+        let t92 = -(p.lb * t79 * t85);
+        let l23 = ::runtime::lanes::pair(t90, t92);
+        let l24 = ::runtime::lanes::pair(y_fb, y_rb);
+        let l25 = (l23 - l24);
+        let [s56, s58] = ::runtime::lanes::split(l25);
+        let l26 = ((((p.yd * l20) + l25) + s75) - (k[21] * l21));
+        let [t127, t139] = ::runtime::lanes::split(l26);
+        let s76 = z_cb + s54;
+        let t91 = p.lb * t78;
+        let l27 = ::runtime::lanes::pair(t89, t91);
+        let l28 = ::runtime::lanes::pair(z_fb, z_rb);
+        let l29 = (l27 - l28);
+        let [s55, s57] = ::runtime::lanes::split(l29);
+        let l30 = ((((l1 * ((p.yd * l14) - (l13 * k[21]))) + k[20]) + l29) + s76);
+        let [t128, t138] = ::runtime::lanes::split(l30);
+        let l31 = (1.0_f64
+            / (((::runtime::lanes::square(l30) + ::runtime::lanes::square(l19))
+                + ::runtime::lanes::square(l26)))
+                .sqrt());
+        let [t129, t140] = ::runtime::lanes::split(l31);
+        let l32 = ((k[21] * l15) - (p.yd * l16));
+        let [t130, t142] = ::runtime::lanes::split(l32);
+        let l33 = (l1 * ((l13 * k[21]) - (p.yd * l14)));
+        let [t131, t141] = ::runtime::lanes::split(l33);
         let t133 = t129
             * (t127
                 * ((y_fbdot + t32 * t130 - t29 * t131)
@@ -8233,15 +8055,8 @@ impl Model4 {
                     * ((z_fbdot + t29 * t125 - t130 * t58)
                         - (z_cbdot - s77 * t105 + t100 * t132))
                 + t124 * ((t131 * t58 - t32 * t125) - (t126 * t105 - t97 * t132)));
-        let t134 = p.lb + p.yd * t67 + s88 - k[21] * t47;
-        let t135 = k[21] * t120 - p.yd * t65;
         let t136 = t92 + s53;
         let t137 = t91 + s54;
-        let t138 = t19 * (p.yd * t46 - t45 * k[21]) + k[20] + s57 + s76;
-        let t139 = p.yd * t65 + s58 + s75 - k[21] * t120;
-        let t140 = 1.0_f64 / (t134.powi(2) + t138.powi(2) + t139.powi(2)).sqrt();
-        let t141 = t19 * (t45 * k[21] - p.yd * t46);
-        let t142 = k[21] * t47 - p.yd * t67;
         let t143 = t140
             * (t134 * ((t141 * t71 - t35 * t135) - (t137 * t105 - t97 * t136))
                 + t139
@@ -8250,102 +8065,111 @@ impl Model4 {
                 + t138
                     * ((z_rbdot + t31 * t135 - t142 * t71)
                         - (z_cbdot - s88 * t105 + t136 * t100)));
-        let s97 = p.csy
-            * (s61 + s78 * t97 - t32 * t99 - t100 * (t101 + s67) + t29 * (t102 + t103))
-            + p.ksy * (t104 + s82 + s86);
-        let s98 = p.csz
-            * (s63 - s78 * t105 + t100 * (t106 + s65) - t29 * (t107 + t109) + t99 * t58)
-            + p.ksz * (k[20] + t110 + s84 + s87);
-        let s99 = p.csy
-            * (s61 + s80 * t97 - t32 * t111 - t100 * (t112 + s67) + t29 * (t110 + t103))
-            + p.ksy * (t107 + s83 + s86);
-        let s100 = p.csz
-            * (s63 - s80 * t105 + t100 * (t113 + s65) - t29 * (t104 + t109) + t58 * t111)
-            + p.ksz * (k[20] + t102 + s85 + s87);
-        let s101 = p.csy
-            * (s62 + s79 * t97 - t35 * t115 - t100 * (t101 + s68) + t31 * (t116 + t117))
-            + p.ksy * (t118 + s82 + s89);
-        let s102 = p.csz
-            * (s64 - s79 * t105 + t100 * (t106 + s66) - t31 * (t119 + t121) + t115 * t71)
-            + p.ksz * (k[20] + t122 + s84 + s90);
-        let s103 = p.csy
-            * (s62 + s81 * t97 - t35 * t123 - t100 * (t112 + s68) + t31 * (t122 + t117))
-            + p.ksy * (t119 + s83 + s89);
-        let s104 = p.csz
-            * (s64 - s81 * t105 + t100 * (t113 + s66) - t31 * (t118 + t121) + t71 * t123)
-            + p.ksz * (k[20] + t116 + s85 + s90);
-        let s105 = p.cd * (t133 * (t129 * (t124 * t125 - t130 * t127)));
-        let s106 = p.cd * (t133 * (t129 * (s77 * t127 - t124 * t132)));
-        let s107 = p.cd * (t143 * (t140 * (t134 * t135 - t142 * t139)));
-        let s108 = p.cd * (t143 * (t140 * (s88 * t139 - t134 * t136)));
-        let s109 = s91 + s92;
-        let s110 = s94 + s93;
-        let t144 = -(p.ys * t54);
-        let t145 = t107 + t109;
-        let t146 = t106 + s65;
-        let t147 = p.ys * t54;
-        let t148 = p.csx
-            * (t32 * t145 - t97 * t146 + (t101 + s67) * t105 - (t102 + t103) * t58)
-            + p.ksx * (t147 + s60 + s78);
-        let t149 = t113 + s65;
-        let t150 = t104 + t109;
-        let t151 = p.csx
-            * (t32 * t150 - t97 * t149 + t105 * (t112 + s67) - t58 * (t110 + t103))
-            + p.ksx * (t144 + s60 + s80);
-        let t152 = -(p.ys * t67);
-        let t153 = t119 + t121;
-        let t154 = t106 + s66;
-        let t155 = p.ys * t67;
-        let t156 = p.csx
-            * (t35 * t153 - t97 * t154 + (t101 + s68) * t105 - (t116 + t117) * t71)
-            + p.ksx * (t155 + s59 + s79);
-        let t157 = t113 + s66;
-        let t158 = t118 + t121;
-        let t159 = p.csx
-            * (t35 * t158 - t97 * t157 + t105 * (t112 + s68) - t71 * (t122 + t117))
-            + p.ksx * (t152 + s59 + s81);
-        let s111 = s97 * t99 - t145 * t148;
-        let s112 = t146 * t148 - s78 * s97;
-        let s113 = s99 * t111 - t151 * t150;
-        let s114 = t151 * t149 - s80 * s99;
-        let s115 = s101 * t115 - t153 * t156;
-        let s116 = t154 * t156 - s79 * s101;
-        let s117 = s103 * t123 - t159 * t158;
-        let s118 = t159 * t157 - s81 * s103;
-        let s119 = s109 + s71;
-        let s120 = s74 + s110;
-        let s121 = s111 + s113;
-        let s122 = s112 + s114;
-        let s123 = s106 + s116;
-        let s124 = s115 + s117;
-        let s125 = s118 + s108;
-        let s126 = s95 + s119;
-        let s127 = s96 + s120;
-        let s128 = s105 + s121;
-        let s129 = s107 + s124;
-        let s130 = s122 + s123;
-        let s131 = s125 + s130;
+        let t86 = t85 * t80 * k[13];
+        let s67 = t89 + t86;
+        let t101 = -(p.ys * t81 * t85);
         let t160 = t101 + s67;
-        let t161 = t102 + t103;
+        let t112 = p.ys * t81 * t85;
         let t162 = t112 + s67;
-        let t163 = t110 + t103;
+        let s68 = t91 + t86;
         let t164 = t101 + s68;
-        let t165 = t116 + t117;
         let t166 = t112 + s68;
-        let t167 = t122 + t117;
+        let l34 = ::runtime::lanes::pair(y_fbdot, y_rbdot);
+        let l35 = (y_cbdot - l34);
+        let [s61, s62] = ::runtime::lanes::split(l35);
+        let l36 = (l25 - (k[15] * (((l8 * l4) * l13) - (l14 * l3))));
+        let [s86, s89] = ::runtime::lanes::split(l36);
+        let l37 = (k[15] * l15);
+        let [t98, t114] = ::runtime::lanes::split(l37);
+        let l38 = (l37 - (p.ys * l16));
+        let [t99, t115] = ::runtime::lanes::split(l38);
+        let l39 = (p.ys * l20);
+        let [t104, t118] = ::runtime::lanes::split(l39);
+        let l40 = (-(p.ys * l20));
+        let [t107, t119] = ::runtime::lanes::split(l40);
+        let l41 = ((p.ys * l16) + l37);
+        let [t111, t123] = ::runtime::lanes::split(l41);
+        let l42 = (-((p.ys * l14) * l1));
+        let [t102, t116] = ::runtime::lanes::split(l42);
+        let l43 = ((l1 * l13) * k[15]);
+        let [t103, t117] = ::runtime::lanes::split(l43);
+        let l44 = (l42 + l43);
+        let [t161, t165] = ::runtime::lanes::split(l44);
+        let l45 = ((p.ys * l14) * l1);
+        let [t110, t122] = ::runtime::lanes::split(l45);
+        let l46 = (l45 + l43);
+        let [t163, t167] = ::runtime::lanes::split(l46);
+        let s49 = z_cb + t86;
+        let s84 = s49 - p.ys * t81 * t85;
+        let s85 = p.ys * t81 * t85 + s49;
+        let s65 = t90 + t84;
+        let t106 = -(p.ys * t96);
+        let t146 = t106 + s65;
+        let t113 = p.ys * t96;
+        let t149 = t113 + s65;
+        let s66 = t92 + t84;
+        let t154 = t106 + s66;
+        let t157 = t113 + s66;
+        let l47 = ::runtime::lanes::pair(z_fbdot, z_rbdot);
+        let l48 = (z_cbdot - l47);
+        let [s63, s64] = ::runtime::lanes::split(l48);
+        let l49 = (l29 - ((l1 * l13) * k[15]));
+        let [s87, s90] = ::runtime::lanes::split(l49);
+        let l50 = (k[15] * l21);
+        let [t109, t121] = ::runtime::lanes::split(l50);
+        let l51 = (l40 + l50);
+        let [t145, t153] = ::runtime::lanes::split(l51);
+        let l52 = (l39 + l50);
+        let [t150, t158] = ::runtime::lanes::split(l52);
         let t168 = theta_cbdot - psi_cbdot * t78;
         let t169 = phi_cbdot * t80 + psi_cbdot * t81 * t85;
         let t170 = psi_cbdot * t85 * t80 - phi_cbdot * t81;
         let t171 = -phi_cbdot * t80 - psi_cbdot * t81 * t85;
-        let t172 = k[24] + s98;
-        let t173 = k[24] + s100;
-        let t174 = k[24] + s102;
-        let t175 = k[24] + s104;
+        let l53 = ::runtime::lanes::pair(s78, s79);
+        let l54 = ::runtime::lanes::pair(s67, s68);
+        let l55 = ((p.csy
+            * ((((l35 + (l53 * t97)) - (l10 * l38)) - (t100 * (t101 + l54)))
+                + (l7 * (l42 + l43)))) + (p.ksy * ((l39 + s82) + l36)));
+        let [s97, s101] = ::runtime::lanes::split(l55);
+        let l56 = ::runtime::lanes::pair(s80, s81);
+        let l57 = ((p.csy
+            * ((((l35 + (l56 * t97)) - (l10 * l41)) - (t100 * (t112 + l54)))
+                + (l7 * (l45 + l43)))) + (p.ksy * ((l40 + s83) + l36)));
+        let [s99, s103] = ::runtime::lanes::split(l57);
+        let l58 = ::runtime::lanes::pair(s65, s66);
+        let l59 = ((p.csz
+            * ((((l48 - (l53 * t105)) + (t100 * (t106 + l58))) - (l7 * (l40 + l50)))
+                + (l38 * l11))) + (p.ksz * (((k[20] + l45) + s84) + l49)));
+        let [s98, s102] = ::runtime::lanes::split(l59);
+        let l60 = (k[24] + l59);
+        let [t172, t174] = ::runtime::lanes::split(l60);
+        let l61 = ((p.csz
+            * ((((l48 - (l56 * t105)) + (t100 * (t113 + l58))) - (l7 * (l39 + l50)))
+                + (l11 * l41))) + (p.ksz * (((k[20] + l42) + s85) + l49)));
+        let [s100, s104] = ::runtime::lanes::split(l61);
+        let l62 = (k[24] + l61);
+        let [t173, t175] = ::runtime::lanes::split(l62);
         let t176 = p.cd
             * (t133 * (t129 * (t128 * t132 - t126 * t127))
                 + t143 * (t140 * (t138 * t136 - t137 * t139))) + s97 * t160 + s99 * t162
             + s101 * t164 + s103 * t166 - t172 * t146 - t173 * t149 - t174 * t154
             - t175 * t157;
+        let l63 = (l17 - (k[15] * l15));
+        let [s60, s59] = ::runtime::lanes::split(l63);
+        let l64 = (p.ys * l16);
+        let [t147, t155] = ::runtime::lanes::split(l64);
+        let l65 = ::runtime::lanes::pair(t146, t154);
+        let l66 = ((p.csx
+            * ((((l10 * l51) - (t97 * l65)) + ((t101 + l54) * t105))
+                - ((l42 + l43) * l11))) + (p.ksx * ((l64 + l63) + l53)));
+        let [t148, t156] = ::runtime::lanes::split(l66);
+        let l67 = (-(p.ys * l16));
+        let [t144, t152] = ::runtime::lanes::split(l67);
+        let l68 = ::runtime::lanes::pair(t149, t157);
+        let l69 = ((p.csx
+            * ((((l10 * l52) - (t97 * l68)) + (t105 * (t112 + l54)))
+                - (l11 * (l45 + l43)))) + (p.ksx * ((l67 + l63) + l56)));
+        let [t151, t159] = ::runtime::lanes::split(l69);
         let t177 = p.cd
             * (t133 * (t129 * (t124 * t126 - s77 * t128))
                 + t143 * (t140 * (t134 * t137 - s88 * t138))) + s78 * t172 + s79 * t174
@@ -8358,15 +8182,28 @@ impl Model4 {
             - theta_cbdot
                 * (p.Icy * (t80 * t170 - t81 * t169)
                     + p.Icz * (-t81 * t171 - t80 * t170)) - t79 * t176;
-        let t179 = t78.powi(2);
         let t180 = t81.powi(2);
-        let t181 = t85.powi(2);
         let t182 = t80.powi(2);
-        let t183 = t181 * (p.Icy * t180 + p.Icz * t182) + p.Icx * t179;
         let t184 = p.Icy * t182 + p.Icz * t180;
         let t185 = t81 * (t85 * (t80 * (p.Icy - p.Icz)));
+        let t179 = t78.powi(2);
+        let t181 = t85.powi(2);
+        let t183 = t181 * (p.Icy * t180 + p.Icz * t182) + p.Icx * t179;
         let t186 = t183 * t184 - t185.powi(2);
         let t187 = 1.0_f64 / (p.Icx * t186 - k[25] * t179 * t184);
+        let l70 = ::runtime::lanes::pair(t133, t143);
+        let l71 = ::runtime::lanes::pair(t132, t136);
+        let l72 = (p.cd * (l70 * (l31 * ((l18 * l26) - (l19 * l71)))));
+        let [s106, s108] = ::runtime::lanes::split(l72);
+        let l73 = ((l69 * l68) - (l56 * l57));
+        let [s114, s118] = ::runtime::lanes::split(l73);
+        let s125 = s118 + s108;
+        let l74 = ((l65 * l66) - (l53 * l55));
+        let [s112, s116] = ::runtime::lanes::split(l74);
+        let s122 = s112 + s114;
+        let s123 = s106 + s116;
+        let s130 = s122 + s123;
+        let s131 = s125 + s130;
         let t188 = s131
             - phi_cbdot
                 * (t78
@@ -8379,110 +8216,368 @@ impl Model4 {
                         + p.Icz * (t80 * t171 - t81 * t170)));
         let t189 = t85 * (p.Icx * phi_cbdot * psi_cbdot + t79 * t177 + t82 * t176)
             + t170 * (p.Icy * t169 + p.Icz * t171) + -s131 * t78;
-        let t190 = t12.powi(2);
-        let t191 = theta_fbdot - psi_fbdot * t12;
-        let t192 = phi_fbdot * t38 + psi_fbdot * t39 * t13;
-        let t193 = psi_fbdot * t13 * t38 - phi_fbdot * t39;
-        let t194 = -phi_fbdot * t38 - psi_fbdot * t39 * t13;
-        let t195 = t13
-            * (t15
-                * (t17
-                    * (t33 * (F_s_qf1 + F_s_qf3 + F_s_rf1)
-                        + t34 * (F_s_qf2 + F_s_qf4 + F_s_rf2))
-                    + t28 * (t25 * (-F_s_pf1 - F_s_pf2 - F_s_pf3 - F_s_pf4))));
-        let t196 = p.cd * (t133 * (t129 * (t131 * t127 - t128 * t125))) + t172 * t145
-            - s97 * t161 - s99 * t163 + t173 * t150;
-        let t197 = t24 * (t13 * (t28 * (t25 * (-F_s_pf1 - F_s_pf2 - F_s_pf3 - F_s_pf4))))
-            + F_s_qf1 * (t17 * (t12 * (t59 + s32) - t13 * t15 * (t60 + s30)))
-            + F_s_qf2 * (t17 * (t12 * (t61 + s32) - t13 * t15 * (t62 + s30)))
-            + F_s_qf3 * (t17 * (t12 * (t59 + s33) - t13 * t15 * (t60 + s31)))
-            + F_s_qf4 * (t17 * (t12 * (t61 + s33) - t13 * t15 * (t62 + s31)))
-            + F_s_rf1 * (t17 * (t12 * (t59 + t63) - t13 * t15 * (t60 + t64)))
-            + F_s_rf2 * (t17 * (t12 * (t61 + t63) - t13 * t15 * (t62 + t64)));
-        let t198 = p.cd * (t133 * (t129 * (t128 * t130 - t124 * t131))) + t161 * t148
-            - t172 * t99 - t173 * t111 + t151 * t163;
-        let t199 = p.a * (F_r_pf3 - F_r_pf1 - F_r_pf2 + F_r_pf4)
-            + psi_fbdot
-                * (t12 * (-p.Iby * t39 * t192 - p.Ibz * t38 * t193)
-                    + -p.Ibx * t13 * t191) + t24 * (-t195 - t196) + t15 * (t197 + t198)
-            + -phi_fbdot * (psi_fbdot * (t12 * (t39 * (t38 * (p.Ibz - p.Iby)))))
-            - theta_fbdot
-                * (p.Iby * (t38 * t193 - t39 * t192)
-                    + p.Ibz * (-t39 * t194 - t38 * t193));
-        let t200 = t39.powi(2);
-        let t201 = t38.powi(2);
-        let t202 = t14 * (p.Iby * t200 + p.Ibz * t201) + p.Ibx * t190;
-        let t203 = p.Iby * t201 + p.Ibz * t200;
-        let t204 = t39 * (t13 * (t38 * (p.Iby - p.Ibz)));
-        let t205 = t202 * t203 - t204.powi(2);
-        let t206 = 1.0_f64 / (p.Ibx * t205 - k[28] * t190 * t203);
-        let t207 = p.ag * (F_r_qf2 - F_r_qf1 + F_r_qf3 - F_r_qf4) + s128
-            - phi_fbdot
-                * (t12
-                    * (psi_fbdot * (t13 * (p.Ibx - p.Iby * t200 - p.Ibz * t201))
-                        + -p.Iby * t39 * t192 - p.Ibz * t38 * t193)
-                    + -p.Ibx * t13 * t191)
-            - theta_fbdot
-                * (t13
-                    * (p.Iby * (t39 * t193 + t38 * t192)
-                        + p.Ibz * (t38 * t194 - t39 * t193))) + s126;
-        let t208 = t13
-            * (t24 * (t197 + t198) + t15 * (t195 + t196) + p.Ibx * phi_fbdot * psi_fbdot)
-            + p.b * (F_r_pf2 - F_r_pf1 - F_r_pf3 + F_r_pf4) + k[1] * (-F_r_qf1 - F_r_qf3)
-            + k[0] * (-F_r_qf2 - F_r_qf4) + t193 * (p.Iby * t192 + p.Ibz * t194)
-            + t12 * (-s128 - s126) + -F_r_rf1 * k[3] - F_r_rf2 * k[2];
-        let t209 = t18.powi(2);
-        let t210 = theta_rbdot - psi_rbdot * t18;
-        let t211 = phi_rbdot * t45 + psi_rbdot * t46 * t19;
-        let t212 = psi_rbdot * t19 * t45 - phi_rbdot * t46;
-        let t213 = -phi_rbdot * t45 - psi_rbdot * t46 * t19;
-        let t214 = t19
-            * (t21
-                * (t23
-                    * (t36 * (F_s_qb1 + F_s_qb3 + F_s_rb1)
-                        + t37 * (F_s_qb2 + F_s_qb4 + F_s_rb2))
-                    + t30 * (t27 * (-F_s_pb1 - F_s_pb2 - F_s_pb3 - F_s_pb4))));
-        let t215 = p.cd * (t143 * (t140 * (t141 * t139 - t138 * t135))) + t174 * t153
-            - s101 * t165 - s103 * t167 + t175 * t158;
-        let t216 = t26 * (t19 * (t30 * (t27 * (-F_s_pb1 - F_s_pb2 - F_s_pb3 - F_s_pb4))))
-            + F_s_qb1 * (t23 * (t18 * (t72 + s40) - t19 * t21 * (t73 + s38)))
-            + F_s_qb2 * (t23 * (t18 * (t74 + s40) - t19 * t21 * (t75 + s38)))
-            + F_s_qb3 * (t23 * (t18 * (t72 + s41) - t19 * t21 * (t73 + s39)))
-            + F_s_qb4 * (t23 * (t18 * (t74 + s41) - t19 * t21 * (t75 + s39)))
-            + F_s_rb1 * (t23 * (t18 * (t72 + t76) - t19 * t21 * (t73 + t77)))
-            + F_s_rb2 * (t23 * (t18 * (t74 + t76) - t19 * t21 * (t75 + t77)));
-        let t217 = p.cd * (t143 * (t140 * (t138 * t142 - t134 * t141))) + t165 * t156
-            - t174 * t115 - t175 * t123 + t159 * t167;
-        let t218 = p.a * (F_r_pb3 - F_r_pb1 - F_r_pb2 + F_r_pb4)
-            + psi_rbdot
-                * (t18 * (-p.Iby * t46 * t211 - p.Ibz * t45 * t212)
-                    + -p.Ibx * t19 * t210) + t26 * (-t214 - t215) + t21 * (t216 + t217)
-            + -phi_rbdot * (psi_rbdot * (t18 * (t46 * (t45 * (p.Ibz - p.Iby)))))
-            - theta_rbdot
-                * (p.Iby * (t45 * t212 - t46 * t211)
-                    + p.Ibz * (-t46 * t213 - t45 * t212));
-        let t219 = t46.powi(2);
-        let t220 = t45.powi(2);
-        let t221 = t20 * (p.Iby * t219 + p.Ibz * t220) + p.Ibx * t209;
-        let t222 = p.Iby * t220 + p.Ibz * t219;
-        let t223 = t46 * (t19 * (t45 * (p.Iby - p.Ibz)));
-        let t224 = t221 * t222 - t223.powi(2);
-        let t225 = 1.0_f64 / (p.Ibx * t224 - k[28] * t209 * t222);
-        let t226 = p.ag * (F_r_qb2 - F_r_qb1 + F_r_qb3 - F_r_qb4) + s129
-            - phi_rbdot
-                * (t18
-                    * (psi_rbdot * (t19 * (p.Ibx - p.Iby * t219 - p.Ibz * t220))
-                        + -p.Iby * t46 * t211 - p.Ibz * t45 * t212)
-                    + -p.Ibx * t19 * t210)
-            - theta_rbdot
-                * (t19
-                    * (p.Iby * (t46 * t212 + t45 * t211)
-                        + p.Ibz * (t45 * t213 - t46 * t212))) + s127;
-        let t227 = t19
-            * (t26 * (t216 + t217) + t21 * (t214 + t215) + p.Ibx * phi_rbdot * psi_rbdot)
-            + p.b * (F_r_pb2 - F_r_pb1 - F_r_pb3 + F_r_pb4) + k[1] * (-F_r_qb1 - F_r_qb3)
-            + k[0] * (-F_r_qb2 - F_r_qb4) + t212 * (p.Iby * t211 + p.Ibz * t213)
-            + t18 * (-s129 - s127) + -F_r_rb1 * k[3] - F_r_rb2 * k[2];
+        let l75 = ::runtime::lanes::square(l1);
+        let [t14, t20] = ::runtime::lanes::split(l75);
+        let l76 = (l75 * ::runtime::lanes::square(l3));
+        let [t16, t22] = ::runtime::lanes::split(l76);
+        let l77 = (1.0_f64 / (((::runtime::lanes::square(l4) * l75) + l76)).sqrt());
+        let [t25, t27] = ::runtime::lanes::split(l77);
+        let l78 = (l24 - (l12 * k[0]));
+        let [s0, s2] = ::runtime::lanes::split(l78);
+        let l79 = ::runtime::lanes::pair(w_qf1, w_qb1);
+        let l80 = (((p.ag * l2) + l79) + l78);
+        let [dS_qf1, dS_qb1] = ::runtime::lanes::split(l80);
+        let l81 = ((l5 * k[1]) + l34);
+        let [s1, s3] = ::runtime::lanes::split(l81);
+        let l82 = ::runtime::lanes::pair(wdot_qf1, wdot_qb1);
+        let l83 = (((p.ag * l9) + l82) + l81);
+        let [dSdot_qf1, dSdot_qb1] = ::runtime::lanes::split(l83);
+        let l84 = ((d.F0_q + (p.cq * l83)) + (l80 * p.kq));
+        let [F_r_qf1, F_r_qb1] = ::runtime::lanes::split(l84);
+        let l85 = (((-l12) * k[1]) - l24);
+        let [s8, s14] = ::runtime::lanes::split(l85);
+        let l86 = (-(p.ag * l2));
+        let [t6, t10] = ::runtime::lanes::split(l86);
+        let l87 = ::runtime::lanes::pair(w_qf2, w_qb2);
+        let l88 = ((l86 + l87) + l85);
+        let [dS_qf2, dS_qb2] = ::runtime::lanes::split(l88);
+        let l89 = ((l5 * k[0]) - l34);
+        let [s9, s15] = ::runtime::lanes::split(l89);
+        let l90 = (-(p.ag * l9));
+        let [t7, t11] = ::runtime::lanes::split(l90);
+        let l91 = ::runtime::lanes::pair(wdot_qf2, wdot_qb2);
+        let l92 = ((l90 + l91) + l89);
+        let [dSdot_qf2, dSdot_qb2] = ::runtime::lanes::split(l92);
+        let l93 = ((d.F0_q + (p.cq * l92)) + (l88 * p.kq));
+        let [F_r_qf2, F_r_qb2] = ::runtime::lanes::split(l93);
+        let l94 = ::runtime::lanes::pair(w_qf3, w_qb3);
+        let l95 = ((l86 + l94) + l78);
+        let [dS_qf3, dS_qb3] = ::runtime::lanes::split(l95);
+        let l96 = ::runtime::lanes::pair(wdot_qf3, wdot_qb3);
+        let l97 = ((l90 + l96) + l81);
+        let [dSdot_qf3, dSdot_qb3] = ::runtime::lanes::split(l97);
+        let l98 = ((d.F0_q + (p.cq * l97)) + (l95 * p.kq));
+        let [F_r_qf3, F_r_qb3] = ::runtime::lanes::split(l98);
+        let l99 = ::runtime::lanes::pair(w_qf4, w_qb4);
+        let l100 = (((p.ag * l2) + l99) + l85);
+        let [dS_qf4, dS_qb4] = ::runtime::lanes::split(l100);
+        let l101 = ::runtime::lanes::pair(wdot_qf4, wdot_qb4);
+        let l102 = (((p.ag * l9) + l101) + l89);
+        let [dSdot_qf4, dSdot_qb4] = ::runtime::lanes::split(l102);
+        let l103 = ((d.F0_q + (p.cq * l102)) + (l100 * p.kq));
+        let [F_r_qf4, F_r_qb4] = ::runtime::lanes::split(l103);
+        let l104 = ::runtime::lanes::pair(w_rf1, w_rb1);
+        let l105 = ((l104 - (l12 * k[2])) + l24);
+        let [dS_rf1, dS_rb1] = ::runtime::lanes::split(l105);
+        let l106 = ::runtime::lanes::pair(wdot_rf1, wdot_rb1);
+        let l107 = (((l5 * k[3]) + l106) + l34);
+        let [dSdot_rf1, dSdot_rb1] = ::runtime::lanes::split(l107);
+        let l108 = ((d.F0_r + (p.cr * l107)) + (l105 * p.kr));
+        let [F_r_rf1, F_r_rb1] = ::runtime::lanes::split(l108);
+        let l109 = ::runtime::lanes::pair(w_rf2, w_rb2);
+        let l110 = ((l109 - (l12 * k[3])) - l24);
+        let [dS_rf2, dS_rb2] = ::runtime::lanes::split(l110);
+        let l111 = ::runtime::lanes::pair(wdot_rf2, wdot_rb2);
+        let l112 = (((l5 * k[2]) + l111) - l34);
+        let [dSdot_rf2, dSdot_rb2] = ::runtime::lanes::split(l112);
+        let l113 = ((d.F0_r + (p.cr * l112)) + (l110 * p.kr));
+        let [F_r_rf2, F_r_rb2] = ::runtime::lanes::split(l113);
+        let l114 = ((p.b * l12) - l28);
+        let [s5, s11] = ::runtime::lanes::split(l114);
+        let l115 = ::runtime::lanes::pair(w_pf1, w_pb1);
+        let l116 = (((p.a * l0) + l115) + l114);
+        let [dS_pf1, dS_pb1] = ::runtime::lanes::split(l116);
+        let l117 = ((p.b * l5) - l47);
+        let [s6, s12] = ::runtime::lanes::split(l117);
+        let l118 = ::runtime::lanes::pair(wdot_pf1, wdot_pb1);
+        let l119 = (((p.a * l6) + l118) + l117);
+        let [dSdot_pf1, dSdot_pb1] = ::runtime::lanes::split(l119);
+        let l120 = ((d.F0_p + (p.cp * l119)) + (l116 * p.kp));
+        let [F_r_pf1, F_r_pb1] = ::runtime::lanes::split(l120);
+        let l121 = (-(p.hb * l15));
+        let [t41, t48] = ::runtime::lanes::split(l121);
+        let l122 = (((p.a * l1) * l3) + l121);
+        let [s26, s34] = ::runtime::lanes::split(l122);
+        let l123 = (-(p.hb * (((l8 * l4) * l13) - (l14 * l3))));
+        let [t42, t49] = ::runtime::lanes::split(l123);
+        let l124 = (((p.a * l4) * l1) + l123);
+        let [s28, s36] = ::runtime::lanes::split(l124);
+        let l125 = (l1 * (l77 * ((l34 * l3) - (p.Vx * l4))));
+        let [s18, s19] = ::runtime::lanes::split(l125);
+        let l126 = (k[4] - l28);
+        let [t28, t30] = ::runtime::lanes::split(l126);
+        let l127 = (l1
+            * (l126 * (l77 * (((-l4) * ((l6 * l3) + ((l5 * l4) * l1))) - (l3 * l7)))));
+        let [s20, s21] = ::runtime::lanes::split(l127);
+        let l128 = (l127 + l125);
+        let [s42, s43] = ::runtime::lanes::split(l128);
+        let l129 = (-(p.b * l20));
+        let [t53, t66] = ::runtime::lanes::split(l129);
+        let l130 = (-(p.b * l16));
+        let [t55, t68] = ::runtime::lanes::split(l130);
+        let l131 = (l128
+            + (l10 * (l1 * (l77 * ((l4 * (l129 + l124)) + (l3 * (l130 + l122)))))));
+        let [V_s_pf1, V_s_pb1] = ::runtime::lanes::split(l131);
+        let l132 = (((k[17] * l120) * l131)
+            / (1.0_f64 + (::runtime::lanes::square(l120) * k[6])));
+        let [F_s_pf1, F_s_pb1] = ::runtime::lanes::split(l132);
+        let l133 = (((-p.b) * l12) - l28);
+        let [s4, s10] = ::runtime::lanes::split(l133);
+        let l134 = ::runtime::lanes::pair(w_pf2, w_pb2);
+        let l135 = (((p.a * l0) + l134) + l133);
+        let [dS_pf2, dS_pb2] = ::runtime::lanes::split(l135);
+        let l136 = (((-p.b) * l5) - l47);
+        let [s7, s13] = ::runtime::lanes::split(l136);
+        let l137 = ::runtime::lanes::pair(wdot_pf2, wdot_pb2);
+        let l138 = (((p.a * l6) + l137) + l136);
+        let [dSdot_pf2, dSdot_pb2] = ::runtime::lanes::split(l138);
+        let l139 = ((d.F0_p + (p.cp * l138)) + (l135 * p.kp));
+        let [F_r_pf2, F_r_pb2] = ::runtime::lanes::split(l139);
+        let l140 = (p.b * l20);
+        let [t56, t69] = ::runtime::lanes::split(l140);
+        let l141 = (p.b * l16);
+        let [t57, t70] = ::runtime::lanes::split(l141);
+        let l142 = (l128
+            + (l10 * (l1 * (l77 * ((l4 * (l140 + l124)) + (l3 * (l141 + l122)))))));
+        let [V_s_pf2, V_s_pb2] = ::runtime::lanes::split(l142);
+        let l143 = (((k[17] * l139) * l142)
+            / (1.0_f64 + (::runtime::lanes::square(l139) * k[6])));
+        let [F_s_pf2, F_s_pb2] = ::runtime::lanes::split(l143);
+        let l144 = (-(p.a * l0));
+        let [t4, t8] = ::runtime::lanes::split(l144);
+        let l145 = ::runtime::lanes::pair(w_pf3, w_pb3);
+        let l146 = ((l144 + l145) + l114);
+        let [dS_pf3, dS_pb3] = ::runtime::lanes::split(l146);
+        let l147 = (-(p.a * l6));
+        let [t5, t9] = ::runtime::lanes::split(l147);
+        let l148 = ::runtime::lanes::pair(wdot_pf3, wdot_pb3);
+        let l149 = ((l147 + l148) + l117);
+        let [dSdot_pf3, dSdot_pb3] = ::runtime::lanes::split(l149);
+        let l150 = ((d.F0_p + (p.cp * l149)) + (l146 * p.kp));
+        let [F_r_pf3, F_r_pb3] = ::runtime::lanes::split(l150);
+        let l151 = (l121 - ((p.a * l1) * l3));
+        let [s27, s35] = ::runtime::lanes::split(l151);
+        let l152 = (l123 - ((p.a * l4) * l1));
+        let [s29, s37] = ::runtime::lanes::split(l152);
+        let l153 = (l128
+            + (l10 * (l1 * (l77 * ((l4 * (l129 + l152)) + (l3 * (l130 + l151)))))));
+        let [V_s_pf3, V_s_pb3] = ::runtime::lanes::split(l153);
+        let l154 = (((k[17] * l150) * l153)
+            / (1.0_f64 + (::runtime::lanes::square(l150) * k[6])));
+        let [F_s_pf3, F_s_pb3] = ::runtime::lanes::split(l154);
+        let l155 = ::runtime::lanes::pair(w_pf4, w_pb4);
+        let l156 = ((l144 + l155) + l133);
+        let [dS_pf4, dS_pb4] = ::runtime::lanes::split(l156);
+        let l157 = ::runtime::lanes::pair(wdot_pf4, wdot_pb4);
+        let l158 = ((l147 + l157) + l136);
+        let [dSdot_pf4, dSdot_pb4] = ::runtime::lanes::split(l158);
+        let l159 = ((d.F0_p + (p.cp * l158)) + (l156 * p.kp));
+        let [F_r_pf4, F_r_pb4] = ::runtime::lanes::split(l159);
+        let l160 = (l128
+            + (l10 * (l1 * (l77 * ((l4 * (l140 + l152)) + (l3 * (l141 + l151)))))));
+        let [V_s_pf4, V_s_pb4] = ::runtime::lanes::split(l160);
+        let l161 = (((k[17] * l159) * l160)
+            / (1.0_f64 + (::runtime::lanes::square(l159) * k[6])));
+        let [F_s_pf4, F_s_pb4] = ::runtime::lanes::split(l161);
+        let l162 = (k[26]
+            * ((((((((((l1 * (l3 * (l77 * (((l132 + l143) + l154) + l161)))) + l93)
+                - l84) - l98) + l103) - l108) + l113) - (((p.cd * l70) * l26) * l31))
+                + l55) + l57));
+        let [r0, r1] = ::runtime::lanes::split(l162);
+        let l163 = (1.0_f64 / ((::runtime::lanes::square(l8) + l76)).sqrt());
+        let [t17, t23] = ::runtime::lanes::split(l163);
+        let l164 = (k[0] * l15);
+        let [t43, t50] = ::runtime::lanes::split(l164);
+        let l165 = (((p.ag * l1) * l3) + l164);
+        let [s30, s38] = ::runtime::lanes::split(l165);
+        let l166 = ((l1 * l13) * k[0]);
+        let [t44, t51] = ::runtime::lanes::split(l166);
+        let l167 = (l166 - (p.ag * l8));
+        let [s32, s40] = ::runtime::lanes::split(l167);
+        let l168 = (l163 * ((p.Vx * l8) + ((l47 * l1) * l3)));
+        let [s16, s17] = ::runtime::lanes::split(l168);
+        let l169 = (k[5] - l24);
+        let [t33, t36] = ::runtime::lanes::split(l169);
+        let l170 = (l163 * (l169 * (((l1 * l3) * l7) - (l8 * l10))));
+        let [s22, s24] = ::runtime::lanes::split(l170);
+        let l171 = (l168 + l170);
+        let [s44, s46] = ::runtime::lanes::split(l171);
+        let l172 = (-((p.B * l14) * l1));
+        let [t59, t72] = ::runtime::lanes::split(l172);
+        let l173 = (-(p.B * l16));
+        let [t60, t73] = ::runtime::lanes::split(l173);
+        let l174 = (l171
+            + (l11 * (l163 * ((l8 * (l172 + l167)) - ((l1 * l3) * (l173 + l165))))));
+        let [V_s_qf1, V_s_qb1] = ::runtime::lanes::split(l174);
+        let l175 = (((k[18] * l84) * l174)
+            / (1.0_f64 + (::runtime::lanes::square(l84) * k[8])));
+        let [F_s_qf1, F_s_qb1] = ::runtime::lanes::split(l175);
+        let l176 = (p.B - l24);
+        let [t34, t37] = ::runtime::lanes::split(l176);
+        let l177 = (l176 * (l163 * (((l1 * l3) * l7) - (l8 * l10))));
+        let [s23, s25] = ::runtime::lanes::split(l177);
+        let l178 = (l168 + l177);
+        let [s45, s47] = ::runtime::lanes::split(l178);
+        let l179 = ((p.B * l14) * l1);
+        let [t61, t74] = ::runtime::lanes::split(l179);
+        let l180 = (p.B * l16);
+        let [t62, t75] = ::runtime::lanes::split(l180);
+        let l181 = (l178
+            + (l11 * (l163 * ((l8 * (l179 + l167)) - ((l1 * l3) * (l180 + l165))))));
+        let [V_s_qf2, V_s_qb2] = ::runtime::lanes::split(l181);
+        let l182 = (((k[18] * l93) * l181)
+            / (1.0_f64 + (::runtime::lanes::square(l93) * k[8])));
+        let [F_s_qf2, F_s_qb2] = ::runtime::lanes::split(l182);
+        let l183 = (l164 - ((p.ag * l1) * l3));
+        let [s31, s39] = ::runtime::lanes::split(l183);
+        let l184 = ((p.ag * l8) + l166);
+        let [s33, s41] = ::runtime::lanes::split(l184);
+        let l185 = (l171
+            + (l11 * (l163 * ((l8 * (l172 + l184)) - ((l1 * l3) * (l173 + l183))))));
+        let [V_s_qf3, V_s_qb3] = ::runtime::lanes::split(l185);
+        let l186 = (((k[18] * l98) * l185)
+            / (1.0_f64 + (::runtime::lanes::square(l98) * k[8])));
+        let [F_s_qf3, F_s_qb3] = ::runtime::lanes::split(l186);
+        let l187 = (l178
+            + (l11 * (l163 * ((l8 * (l179 + l184)) - ((l1 * l3) * (l180 + l183))))));
+        let [V_s_qf4, V_s_qb4] = ::runtime::lanes::split(l187);
+        let l188 = (((k[18] * l103) * l187)
+            / (1.0_f64 + (::runtime::lanes::square(l103) * k[8])));
+        let [F_s_qf4, F_s_qb4] = ::runtime::lanes::split(l188);
+        let l189 = ((l1 * l13) * k[2]);
+        let [t63, t76] = ::runtime::lanes::split(l189);
+        let l190 = (k[2] * l15);
+        let [t64, t77] = ::runtime::lanes::split(l190);
+        let l191 = (l171
+            + (l11 * (l163 * ((l8 * (l172 + l189)) - ((l1 * l3) * (l173 + l190))))));
+        let [V_s_rf1, V_s_rb1] = ::runtime::lanes::split(l191);
+        let l192 = (((k[19] * l108) * l191)
+            / (1.0_f64 + (::runtime::lanes::square(l108) * k[10])));
+        let [F_s_rf1, F_s_rb1] = ::runtime::lanes::split(l192);
+        let l193 = (l178
+            + (l11 * (l163 * ((l8 * (l179 + l189)) - ((l1 * l3) * (l180 + l190))))));
+        let [V_s_rf2, V_s_rb2] = ::runtime::lanes::split(l193);
+        let l194 = (((k[19] * l113) * l193)
+            / (1.0_f64 + (::runtime::lanes::square(l113) * k[10])));
+        let [F_s_rf2, F_s_rb2] = ::runtime::lanes::split(l194);
+        let l195 = (k[26]
+            * (((((((((l1
+                * (l3 * (l163 * (((((l175 + l182) + l186) + l188) + l192) + l194))))
+                + k[27]) + l120) + l139) + l150) + l159) - (((p.cd * l30) * l70) * l31))
+                + l59) + l61));
+        let [r2, r3] = ::runtime::lanes::split(l195);
+        let l196 = (l5 - (l9 * l8));
+        let [t191, t210] = ::runtime::lanes::split(l196);
+        let l197 = ((l6 * l13) + ((l9 * l14) * l1));
+        let [t192, t211] = ::runtime::lanes::split(l197);
+        let l198 = (((l9 * l1) * l13) - (l6 * l14));
+        let [t193, t212] = ::runtime::lanes::split(l198);
+        let l199 = (((-l6) * l13) - ((l9 * l14) * l1));
+        let [t194, t213] = ::runtime::lanes::split(l199);
+        let l200 = (l1
+            * (l3
+                * ((l163
+                    * ((l169 * ((l175 + l186) + l192))
+                        + (l176 * ((l182 + l188) + l194))))
+                    + (l126 * (l77 * ((((-l132) - l143) - l154) - l161))))));
+        let [t195, t214] = ::runtime::lanes::split(l200);
+        let l201 = (((((p.cd * (l70 * (l31 * ((l33 * l26) - (l30 * l22)))))
+            + (l60 * l51)) - (l55 * l44)) - (l57 * l46)) + (l62 * l52));
+        let [t196, t215] = ::runtime::lanes::split(l201);
+        let l202 = (((((((l4
+            * (l1 * (l126 * (l77 * ((((-l132) - l143) - l154) - l161)))))
+            + (l175 * (l163 * ((l8 * (l172 + l167)) - ((l1 * l3) * (l173 + l165))))))
+            + (l182 * (l163 * ((l8 * (l179 + l167)) - ((l1 * l3) * (l180 + l165))))))
+            + (l186 * (l163 * ((l8 * (l172 + l184)) - ((l1 * l3) * (l173 + l183))))))
+            + (l188 * (l163 * ((l8 * (l179 + l184)) - ((l1 * l3) * (l180 + l183))))))
+            + (l192 * (l163 * ((l8 * (l172 + l189)) - ((l1 * l3) * (l173 + l190))))))
+            + (l194 * (l163 * ((l8 * (l179 + l189)) - ((l1 * l3) * (l180 + l190))))));
+        let [t197, t216] = ::runtime::lanes::split(l202);
+        let l203 = (((((p.cd * (l70 * (l31 * ((l30 * l32) - (l19 * l33)))))
+            + (l44 * l66)) - (l60 * l38)) - (l62 * l41)) + (l69 * l46));
+        let [t198, t217] = ::runtime::lanes::split(l203);
+        let l204 = ((((((p.a * (((l150 - l120) - l139) + l159))
+            + (l9
+                * ((l8 * ((((-p.Iby) * l14) * l197) - ((p.Ibz * l13) * l198)))
+                    + (((-p.Ibx) * l1) * l196)))) + (l4 * ((-l200) - l201)))
+            + (l3 * (l202 + l203)))
+            + ((-l6) * (l9 * (l8 * (l14 * (l13 * (p.Ibz - p.Iby)))))))
+            - (l5
+                * ((p.Iby * ((l13 * l198) - (l14 * l197)))
+                    + (p.Ibz * (((-l14) * l199) - (l13 * l198))))));
+        let [t199, t218] = ::runtime::lanes::split(l204);
+        let l205 = ::runtime::lanes::square(l14);
+        let [t200, t219] = ::runtime::lanes::split(l205);
+        let l206 = ::runtime::lanes::square(l13);
+        let [t201, t220] = ::runtime::lanes::split(l206);
+        let l207 = ((p.Iby * l206) + (p.Ibz * l205));
+        let [t203, t222] = ::runtime::lanes::split(l207);
+        let l208 = (l14 * (l1 * (l13 * (p.Iby - p.Ibz))));
+        let [t204, t223] = ::runtime::lanes::split(l208);
+        let l209 = ::runtime::lanes::square(l8);
+        let [t190, t209] = ::runtime::lanes::split(l209);
+        let l210 = ((l75 * ((p.Iby * l205) + (p.Ibz * l206))) + (p.Ibx * l209));
+        let [t202, t221] = ::runtime::lanes::split(l210);
+        let l211 = ((l210 * l207) - ::runtime::lanes::square(l208));
+        let [t205, t224] = ::runtime::lanes::split(l211);
+        let l212 = (1.0_f64 / ((p.Ibx * l211) - ((k[28] * l209) * l207)));
+        let [t206, t225] = ::runtime::lanes::split(l212);
+        let l213 = (l8 * (l163 * (((-l175) * l169) - (l182 * l176))));
+        let [s69, s72] = ::runtime::lanes::split(l213);
+        let l214 = (l8 * (l163 * (((-l186) * l169) - (l188 * l176))));
+        let [s70, s73] = ::runtime::lanes::split(l214);
+        let l215 = (l213 + l214);
+        let [s95, s96] = ::runtime::lanes::split(l215);
+        let l216 = (l8 * (l163 * (((-l192) * l169) - (l194 * l176))));
+        let [s71, s74] = ::runtime::lanes::split(l216);
+        let l217 = ((l132 * (l1 * (l77 * ((l4 * (l129 + l124)) + (l3 * (l130 + l122))))))
+            + (l143 * (l1 * (l77 * ((l4 * (l140 + l124)) + (l3 * (l141 + l122)))))));
+        let [s91, s93] = ::runtime::lanes::split(l217);
+        let l218 = ((l154 * (l1 * (l77 * ((l4 * (l129 + l152)) + (l3 * (l130 + l151))))))
+            + (l161 * (l1 * (l77 * ((l4 * (l140 + l152)) + (l3 * (l141 + l151)))))));
+        let [s92, s94] = ::runtime::lanes::split(l218);
+        let l219 = (l217 + l218);
+        let [s109, s110] = ::runtime::lanes::split(l219);
+        let l220 = (l219 + l216);
+        let [s119, s120] = ::runtime::lanes::split(l220);
+        let l221 = (l215 + l220);
+        let [s126, s127] = ::runtime::lanes::split(l221);
+        let l222 = (p.cd * (l70 * (l31 * ((l19 * l22) - (l32 * l26)))));
+        let [s105, s107] = ::runtime::lanes::split(l222);
+        let l223 = ((l55 * l38) - (l51 * l66));
+        let [s111, s115] = ::runtime::lanes::split(l223);
+        let l224 = ((l57 * l41) - (l69 * l52));
+        let [s113, s117] = ::runtime::lanes::split(l224);
+        let l225 = (l223 + l224);
+        let [s121, s124] = ::runtime::lanes::split(l225);
+        let l226 = (l222 + l225);
+        let [s128, s129] = ::runtime::lanes::split(l226);
+        let l227 = (((((p.ag * (((l93 - l84) + l98) - l103)) + l226)
+            - (l6
+                * ((l8
+                    * (((l9 * (l1 * ((p.Ibx - (p.Iby * l205)) - (p.Ibz * l206))))
+                        + (((-p.Iby) * l14) * l197)) - ((p.Ibz * l13) * l198)))
+                    + (((-p.Ibx) * l1) * l196))))
+            - (l5
+                * (l1
+                    * ((p.Iby * ((l14 * l198) + (l13 * l197)))
+                        + (p.Ibz * ((l13 * l199) - (l14 * l198))))))) + l221);
+        let [t207, t226] = ::runtime::lanes::split(l227);
+        let l228 = ((((((((l1
+            * (((l4 * (l202 + l203)) + (l3 * (l200 + l201))) + ((p.Ibx * l6) * l9)))
+            + (p.b * (((l139 - l120) - l150) + l159))) + (k[1] * ((-l84) - l98)))
+            + (k[0] * ((-l93) - l103))) + (l198 * ((p.Iby * l197) + (p.Ibz * l199))))
+            + (l8 * ((-l226) - l221))) + ((-l108) * k[3])) - (l113 * k[2]));
+        let [t208, t227] = ::runtime::lanes::split(l228);
+        let l229 = (l212
+            * ((p.Ibx * (l8 * ((l227 * l207) - (l204 * l208)))) + (l228 * l211)));
+        let [r4, r5] = ::runtime::lanes::split(l229);
+        let l230 = (l212
+            * ((p.Ibx * (l208 * (((-l8) * l228) - l227)))
+                + (l204 * ((p.Ibx * l210) - (k[28] * l209)))));
+        let [r6, r7] = ::runtime::lanes::split(l230);
+        let l231 = (p.Ibx * (l212 * ((l207 * ((l8 * l228) + l227)) + ((-l204) * l208))));
+        let [r8, r9] = ::runtime::lanes::split(l231);
         [
             k[22]
                 * (p.csy
@@ -8509,38 +8604,16 @@ impl Model4 {
                 * (p.Icx * (t185 * (-t78 * t189 - t188))
                     + t178 * (p.Icx * t183 - k[25] * t179)),
             p.Icx * (t187 * (t184 * (t78 * t189 + t188) + -t178 * t185)),
-            k[26]
-                * (t13 * (t15 * (t25 * (F_s_pf1 + F_s_pf2 + F_s_pf3 + F_s_pf4)))
-                    + F_r_qf2 - F_r_qf1 - F_r_qf3 + F_r_qf4 - F_r_rf1 + F_r_rf2
-                    - p.cd * t133 * t127 * t129 + s97 + s99),
-            k[26]
-                * (t13
-                    * (t15
-                        * (t17
-                            * (F_s_qf1 + F_s_qf2 + F_s_qf3 + F_s_qf4 + F_s_rf1
-                                + F_s_rf2))) + k[27] + F_r_pf1 + F_r_pf2 + F_r_pf3 + F_r_pf4
-                    - p.cd * t128 * t133 * t129 + s98 + s100),
-            t206 * (p.Ibx * (t12 * (t207 * t203 - t199 * t204)) + t208 * t205),
-            t206
-                * (p.Ibx * (t204 * (-t12 * t208 - t207))
-                    + t199 * (p.Ibx * t202 - k[28] * t190)),
-            p.Ibx * (t206 * (t203 * (t12 * t208 + t207) + -t199 * t204)),
-            k[26]
-                * (t19 * (t21 * (t27 * (F_s_pb1 + F_s_pb2 + F_s_pb3 + F_s_pb4)))
-                    + F_r_qb2 - F_r_qb1 - F_r_qb3 + F_r_qb4 - F_r_rb1 + F_r_rb2
-                    - p.cd * t143 * t139 * t140 + s101 + s103),
-            k[26]
-                * (t19
-                    * (t21
-                        * (t23
-                            * (F_s_qb1 + F_s_qb2 + F_s_qb3 + F_s_qb4 + F_s_rb1
-                                + F_s_rb2))) + k[27] + F_r_pb1 + F_r_pb2 + F_r_pb3 + F_r_pb4
-                    - p.cd * t138 * t143 * t140 + s102 + s104),
-            t225 * (p.Ibx * (t18 * (t226 * t222 - t218 * t223)) + t227 * t224),
-            t225
-                * (p.Ibx * (t223 * (-t18 * t227 - t226))
-                    + t218 * (p.Ibx * t221 - k[28] * t209)),
-            p.Ibx * (t225 * (t222 * (t18 * t227 + t226) + -t218 * t223)),
+            r0,
+            r2,
+            r4,
+            r6,
+            r8,
+            r1,
+            r3,
+            r5,
+            r7,
+            r9,
             y_cbdot,
             z_cbdot,
             theta_cbdot,

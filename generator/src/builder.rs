@@ -85,6 +85,7 @@ pub struct Builder {
     overrides: Vec<(String, f64)>,
     regenerate_command: String,
     module_files: bool,
+    lanes: bool,
 }
 
 impl Default for Builder {
@@ -291,6 +292,7 @@ impl Builder {
             overrides: Vec::new(),
             regenerate_command: REGENERATE.into(),
             module_files: false,
+            lanes: true,
         }
     }
 
@@ -345,6 +347,14 @@ impl Builder {
         self
     }
 
+    /// Whether right-hand sides compute two bodies of the same make side by
+    /// side on two-lane vectors (default `true`; the values are the same bit
+    /// for bit, docs/architecture.md "Lanes"). `false` writes scalar code only.
+    pub fn lanes(mut self, lanes: bool) -> Builder {
+        self.lanes = lanes;
+        self
+    }
+
     /// The path of the runtime crate in the emitted code (default
     /// `::runtime`), for a crate that renames or re-exports it.
     pub fn runtime_path(mut self, path: impl Into<String>) -> Builder {
@@ -383,6 +393,7 @@ impl Builder {
             runtime_path: self.runtime_path.clone(),
             models: self.model_list()?,
             regenerate_command: self.regenerate_command.clone(),
+            lanes: self.lanes,
         };
         let mut claimed: BTreeMap<String, PathBuf> = BTreeMap::new();
         let mut modules = Vec::with_capacity(self.specs.len());
@@ -597,6 +608,7 @@ mod tests {
                 runtime_path: "::my_runtime".into(),
                 models: vec![1, 4],
                 regenerate_command: REGENERATE.into(),
+                lanes: true,
             },
         )
         .expect("emits");

@@ -13,6 +13,7 @@ pub mod frf;
 pub mod guideway;
 pub mod input;
 pub mod integrate;
+pub mod lanes;
 #[cfg(feature = "analysis")]
 pub mod locus;
 #[cfg(feature = "analysis")]

@@ -3,6 +3,7 @@
 //! `prettyplease`. The same derivation always gives the same bytes.
 
 mod expr;
+mod lanes;
 mod names;
 
 use crate::derive::{Derivation, ModelEquations};
@@ -14,6 +15,9 @@ use proc_macro2::TokenStream;
 use quote::{format_ident, quote};
 use std::collections::HashMap;
 
+/// The most statements of a right-hand side marked `#[inline]`.
+const INLINE_STATEMENTS: usize = 256;
+
 /// Settings of one emission.
 #[derive(Debug, Clone)]
 pub struct EmitOptions {
@@ -23,6 +27,9 @@ pub struct EmitOptions {
     pub models: Vec<u8>,
     /// The command a reader runs to regenerate the file, for its header.
     pub regenerate_command: String,
+    /// Partner bodies side by side on two-lane vectors in the right-hand
+    /// sides (same values bit for bit; docs/architecture.md "Lanes").
+    pub lanes: bool,
 }
 
 impl Default for EmitOptions {
@@ -31,6 +38,7 @@ impl Default for EmitOptions {
             runtime_path: "::runtime".into(),
             models: vec![1, 2, 3, 4],
             regenerate_command: "cargo run -- generate".into(),
+            lanes: true,
         }
     }
 }
@@ -83,6 +91,7 @@ struct Emitter<'a> {
     /// Parameter symbols -> `p.name`; definition symbols -> `d.name`.
     parameter_bindings: HashMap<ExprId, TokenStream>,
     spec_names: Vec<String>,
+    lanes: bool,
 }
 
 fn spec_tokens(d: &Derivation, options: &EmitOptions) -> Result<TokenStream, String> {
@@ -129,6 +138,7 @@ fn spec_tokens(d: &Derivation, options: &EmitOptions) -> Result<TokenStream, Str
         runtime,
         parameter_bindings,
         spec_names,
+        lanes: options.lanes,
     };
 
     let mut items = vec![e.preamble()?, e.params()?, e.derived()?];
@@ -507,6 +517,34 @@ impl Emitter<'_> {
             &mut rhs_namer,
         )?;
         rhs_lets.extend(shared);
+        let lets_before_lanes = rhs_lets.len();
+        // Partner bodies (two bogies of one make) side by side in two lanes.
+        let partners = if self.lanes {
+            lanes::partners(&self.d.vehicle)
+        } else {
+            Vec::new()
+        };
+        let (rhs_lets, rhs_values) = lanes::pair_statements(
+            rhs_lets,
+            rhs_values,
+            &partners,
+            &self.runtime,
+            &mut rhs_namer,
+        );
+        // A long right-hand side gains nothing from being inlined into its
+        // caller, whose registers it would share: measured on the full
+        // vehicle's (BENCHMARKS.md section 11).
+        let rhs_inline = if rhs_lets.len() <= INLINE_STATEMENTS {
+            quote!(#[inline])
+        } else {
+            quote!(#[inline(never)])
+        };
+        // The lane expressions parenthesise every operation.
+        let rhs_allow = if rhs_lets.len() > lets_before_lanes {
+            quote!(#[allow(non_snake_case, unused_variables, unused_parens, clippy::all)])
+        } else {
+            quote!(#[allow(non_snake_case, unused_variables, clippy::all)])
+        };
         let mut out_bound = bound;
         let mut out_namer = namer.clone();
         let mut out_lets = Self::stages(&plan, &plan.outputs, &mut out_bound, &mut out_namer)?;
@@ -587,8 +625,8 @@ impl Emitter<'_> {
                 pub fn derived(&self) -> &Derived { &self.derived }
 
                 /// Right-hand side `Xdot = f(t, X, u)`, `u = x_r = (w, wdot)` the tyres' guideway inputs.
-                #[allow(non_snake_case, unused_variables, clippy::all)]
-                #[inline]
+                #rhs_allow
+                #rhs_inline
                 pub fn rhs(&self, t: f64, x: &[f64; #state_len], x_r: &[f64; #input_len]) -> [f64; #state_len] {
                     let p = &self.params;
                     let d = &self.derived;
