@@ -8,6 +8,7 @@
 // A benchmark is a test harness: a failed set-up should stop it loudly.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+use benchmarks::hand_full_vehicle::{DirectFullVehicle, HandFullVehicle, PairedHandFullVehicle};
 use divan::black_box;
 use nalgebra::DMatrix;
 use runtime::locus::{sweep, Locus};
@@ -113,6 +114,21 @@ fn check_agreement() -> f64 {
         worst <= benchmarks::TOLERANCE,
         "generated and tape differ: {worst:e}"
     );
+    // The hand-written baselines time the same quantity.
+    let hand = HandFullVehicle::new(m.params(), m.derived()).rhs(&x, &x_r);
+    let direct = DirectFullVehicle::new(m.params(), m.derived()).rhs(&x, &x_r);
+    let paired = PairedHandFullVehicle::new(m.params(), m.derived()).rhs(&x, &x_r);
+    for (name, other) in [
+        ("hand-written", hand),
+        ("direct", direct),
+        ("paired", paired),
+    ] {
+        let diff = benchmarks::normwise_difference(&generated, &other);
+        assert!(
+            diff <= benchmarks::TOLERANCE,
+            "generated and {name} differ: {diff:e}"
+        );
+    }
     worst
 }
 
@@ -161,6 +177,61 @@ mod model_4_rhs {
             black_box(m.rhs(0.0, black_box(&x), black_box(&x_r)));
         }
         b.bench(|| m.rhs(black_box(0.0), black_box(&x), black_box(&x_r)));
+    }
+
+    /// The same right-hand side written by hand in the Newton-Euler form
+    /// with each tyre group's geometry specialised (the floor under the
+    /// generated code: `benchmarks::hand_full_vehicle`).
+    #[divan::bench]
+    fn hand_written(b: divan::Bencher) {
+        use generated::full_vehicle::{Model4, Params};
+        let g = Model4::new(Params::default()).unwrap();
+        let m = HandFullVehicle::new(g.params(), g.derived());
+        let (x, x_r) = full_state();
+        for _ in 0..1000 {
+            black_box(m.rhs(black_box(&x), black_box(&x_r)));
+        }
+        b.bench(|| m.rhs(black_box(&x), black_box(&x_r)));
+    }
+
+    /// The same generated without lanes (`Builder::lanes(false)`, the
+    /// values bit for bit the same: `examples/lanes-identity`).
+    #[divan::bench]
+    fn full_vehicle_scalar(b: divan::Bencher) {
+        use lanes_identity::scalar::{Model4, Params};
+        let m = Model4::new(Params::default()).unwrap();
+        let (x, x_r) = full_state();
+        for _ in 0..1000 {
+            black_box(m.rhs(0.0, black_box(&x), black_box(&x_r)));
+        }
+        b.bench(|| m.rhs(black_box(0.0), black_box(&x), black_box(&x_r)));
+    }
+
+    /// The hand-written form with both bogies side by side on two lanes.
+    #[divan::bench]
+    fn paired_hand_written(b: divan::Bencher) {
+        use generated::full_vehicle::{Model4, Params};
+        let g = Model4::new(Params::default()).unwrap();
+        let m = PairedHandFullVehicle::new(g.params(), g.derived());
+        let (x, x_r) = full_state();
+        for _ in 0..1000 {
+            black_box(m.rhs(black_box(&x), black_box(&x_r)));
+        }
+        b.bench(|| m.rhs(black_box(&x), black_box(&x_r)));
+    }
+
+    /// The Newton-Euler form tyre by tyre and element by element, without
+    /// the group algebra.
+    #[divan::bench]
+    fn direct(b: divan::Bencher) {
+        use generated::full_vehicle::{Model4, Params};
+        let g = Model4::new(Params::default()).unwrap();
+        let m = DirectFullVehicle::new(g.params(), g.derived());
+        let (x, x_r) = full_state();
+        for _ in 0..1000 {
+            black_box(m.rhs(black_box(&x), black_box(&x_r)));
+        }
+        b.bench(|| m.rhs(black_box(&x), black_box(&x_r)));
     }
 
     /// The paper spec's model 4 (the baseline).

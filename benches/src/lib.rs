@@ -5,6 +5,7 @@
 //! every right-hand-side benchmark runs before it times anything.
 
 pub mod hand;
+pub mod hand_full_vehicle;
 pub mod hand_suspended;
 pub mod synthetic;
 
@@ -27,20 +28,25 @@ pub fn fixed_state() -> ([f64; 6], [f64; 12]) {
     )
 }
 
-/// `n` pseudo-random states and inputs of the size of the paper's transients
-/// (displacements up to 10 mm / 10 mrad, rates up to 0.1 m/s / 0.1 rad/s),
-/// from a fixed seed (splitmix64), so every run checks the same states.
-pub fn random_states(n: usize, seed: u64) -> Vec<([f64; 6], [f64; 12])> {
+/// A splitmix64 stream of numbers in `[-1, 1)` from a fixed seed, so every
+/// run checks the same states.
+pub fn uniform_stream(seed: u64) -> impl FnMut() -> f64 {
     let mut s = seed;
-    let mut uniform = move || {
+    move || {
         s = s.wrapping_add(0x9E37_79B9_7F4A_7C15);
         let mut z = s;
         z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
         z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
         z ^= z >> 31;
-        // In [-1, 1).
         (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-    };
+    }
+}
+
+/// `n` pseudo-random states and inputs of the size of the paper's transients
+/// (displacements up to 10 mm / 10 mrad, rates up to 0.1 m/s / 0.1 rad/s),
+/// from a fixed seed ([`uniform_stream`]), so every run checks the same states.
+pub fn random_states(n: usize, seed: u64) -> Vec<([f64; 6], [f64; 12])> {
+    let mut uniform = uniform_stream(seed);
     (0..n)
         .map(|_| {
             let x = [
