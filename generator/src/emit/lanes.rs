@@ -265,6 +265,23 @@ impl Bodies {
     }
 }
 
+/// The text of every leaf of `e` (names, fields, indexings, literals), in
+/// order, as [`Bodies::compatible`] compares them.
+fn leaf_texts(e: &Expr, out: &mut Vec<String>) {
+    match strip(e) {
+        Expr::Binary(b) => {
+            leaf_texts(&b.left, out);
+            leaf_texts(&b.right, out);
+        }
+        Expr::Unary(u) => leaf_texts(&u.expr, out),
+        Expr::MethodCall(m) => leaf_texts(&m.receiver, out),
+        e @ (Expr::Path(_) | Expr::Field(_) | Expr::Index(_) | Expr::Lit(_)) => {
+            out.push(e.to_token_stream().to_string())
+        }
+        _ => {}
+    }
+}
+
 /// The identifiers of `e` (its leaves that are plain names).
 fn names(e: &Expr, out: &mut Vec<String>) {
     match e {
@@ -386,6 +403,30 @@ impl Pairing {
         let mut bodies = Bodies::new(partners);
         let mut pairs = Vec::new();
         let mut pair_of = HashMap::new();
+        // Every statement's leaves as text, once: a candidate's body leaves
+        // must be the images of this statement's (as multisets) before the
+        // full comparison is worth making.
+        let leaves: Vec<Vec<String>> = statements
+            .iter()
+            .map(|s| {
+                let mut out = Vec::new();
+                leaf_texts(&s.expr, &mut out);
+                out
+            })
+            .collect();
+        let signature = |bodies: &Bodies, k: usize, image: bool| -> Vec<String> {
+            let mut sig: Vec<String> = leaves[k]
+                .iter()
+                .filter_map(|l| {
+                    bodies
+                        .partner
+                        .get(l)
+                        .map(|(p, _)| if image { p.clone() } else { l.clone() })
+                })
+                .collect();
+            sig.sort_unstable();
+            sig
+        };
         for i in 0..n {
             let Some(shape_i) = shapes[i].as_deref() else {
                 continue;
@@ -402,6 +443,7 @@ impl Pairing {
                 continue;
             };
             let mut best: Option<(usize, usize)> = None;
+            let wanted = signature(&bodies, i, true);
             let candidates = by_shape[shape_i]
                 .iter()
                 .copied()
@@ -409,6 +451,7 @@ impl Pairing {
                 .take(MAX_CANDIDATES);
             for j in candidates {
                 if statements[i].name.is_some() != statements[j].name.is_some()
+                    || signature(&bodies, j, false) != wanted
                     || reads(i, j)
                     || reads(j, i)
                 {
