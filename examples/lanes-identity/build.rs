@@ -1,16 +1,17 @@
-//! Generates the four models of the shipped full vehicle twice into `OUT_DIR`: with
-//! the bogies side by side on two-lane vectors (`lanes/`, what `monorail
-//! generate` writes) and as scalar code only (`scalar/`).
+//! Generates the four models of the shipped full vehicle and of `twin.toml`
+//! twice into `OUT_DIR`: with the bogies side by side on two-lane vectors
+//! (`lanes/`, what `monorail generate` writes) and as scalar code only
+//! (`scalar/`).
 
 use generator::builder::Builder;
 use std::path::PathBuf;
 
 fn main() {
     let out = PathBuf::from(std::env::var_os("OUT_DIR").unwrap_or_default());
-    let spec = "../../model-spec/specs/full_vehicle.toml";
+    let specs = ["../../model-spec/specs/full_vehicle.toml", "twin.toml"];
     for (dir, lanes) in [("lanes", true), ("scalar", false)] {
         let result = Builder::new()
-            .spec(spec)
+            .specs(specs)
             .lanes(lanes)
             .out_dir(out.join(dir))
             .compile();

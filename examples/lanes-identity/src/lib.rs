@@ -1,18 +1,30 @@
-//! The four models of the full vehicle, generated with lanes (the two bogies side by
-//! side on two-lane vectors) and without: the tests check that both
-//! right-hand sides give the same values bit for bit at random states far
-//! from equilibrium, so the lane pass changes the speed and nothing else.
+//! The four models of the full vehicle and of `twin.toml` (two
+//! three-coordinate bogies, a bump stop between them, bushings to the
+//! guideway), generated with lanes (the two bogies side by side on two-lane
+//! vectors) and without: the tests check that both right-hand sides give
+//! the same values bit for bit at random states far from equilibrium, so the
+//! lane pass changes the speed and nothing else.
 
 /// With the bogies in two lanes.
 #[allow(clippy::all, dead_code)]
 pub mod lanes {
     include!(concat!(env!("OUT_DIR"), "/lanes/full_vehicle.rs"));
+
+    /// `twin.toml` with lanes.
+    pub mod twin {
+        include!(concat!(env!("OUT_DIR"), "/lanes/twin.rs"));
+    }
 }
 
 /// Scalar code only.
 #[allow(clippy::all, dead_code)]
 pub mod scalar {
     include!(concat!(env!("OUT_DIR"), "/scalar/full_vehicle.rs"));
+
+    /// `twin.toml` without lanes.
+    pub mod twin {
+        include!(concat!(env!("OUT_DIR"), "/scalar/twin.rs"));
+    }
 }
 
 #[cfg(test)]
@@ -32,11 +44,12 @@ mod tests {
         }
     }
 
-    /// Both forms of one model at the same 2 000 states.
+    /// Both forms of one model at the same 2 000 states, `$n` coordinates
+    /// and `$t` tyres.
     macro_rules! same_bits {
-        ($model:ident) => {{
-            let with_lanes = lanes::$model::new(lanes::Params::default());
-            let without = scalar::$model::new(scalar::Params::default());
+        ($a:path, $b:path, $params_a:path, $params_b:path, $n:literal, $t:literal) => {{
+            let with_lanes = <$a>::new(<$params_a>::default());
+            let without = <$b>::new(<$params_b>::default());
             let (Ok(a), Ok(b)) = (with_lanes, without) else {
                 panic!("the reference parameters build both models");
             };
@@ -45,15 +58,16 @@ mod tests {
                 // Angles up to 0.3 rad and rates up to 2 (m or rad)/s,
                 // inputs up to 1 cm and 10 cm/s.
                 let scale = if n % 2 == 0 { 1.0 } else { 30.0 };
-                let x: [f64; 30] =
-                    std::array::from_fn(|k| if k < 15 { 0.07 } else { 0.01 } * scale * u());
-                let w: [f64; 40] = std::array::from_fn(|k| if k < 20 { 0.01 } else { 0.1 } * u());
+                let x: [f64; 2 * $n] =
+                    std::array::from_fn(|k| if k < $n { 0.07 } else { 0.01 } * scale * u());
+                let w: [f64; 2 * $t] =
+                    std::array::from_fn(|k| if k < $t { 0.01 } else { 0.1 } * u());
                 let (xa, xb) = (a.rhs(0.0, &x, &w), b.rhs(0.0, &x, &w));
                 assert_eq!(
                     xa.map(f64::to_bits),
                     xb.map(f64::to_bits),
                     "{} state {n}: {xa:?} against {xb:?}",
-                    stringify!($model)
+                    stringify!($a)
                 );
             }
         }};
@@ -61,10 +75,22 @@ mod tests {
 
     #[test]
     fn the_lanes_give_the_scalar_codes_bits() {
-        same_bits!(Model1);
-        same_bits!(Model2);
-        same_bits!(Model3);
-        same_bits!(Model4);
+        use lanes::Params as A;
+        use scalar::Params as B;
+        same_bits!(lanes::Model1, scalar::Model1, A, B, 15, 20);
+        same_bits!(lanes::Model2, scalar::Model2, A, B, 15, 20);
+        same_bits!(lanes::Model3, scalar::Model3, A, B, 15, 20);
+        same_bits!(lanes::Model4, scalar::Model4, A, B, 15, 20);
+    }
+
+    #[test]
+    fn the_lanes_give_the_scalar_codes_bits_on_a_second_layout() {
+        use lanes::twin::Params as A;
+        use scalar::twin::Params as B;
+        same_bits!(lanes::twin::Model1, scalar::twin::Model1, A, B, 6, 8);
+        same_bits!(lanes::twin::Model2, scalar::twin::Model2, A, B, 6, 8);
+        same_bits!(lanes::twin::Model3, scalar::twin::Model3, A, B, 6, 8);
+        same_bits!(lanes::twin::Model4, scalar::twin::Model4, A, B, 6, 8);
     }
 
     /// The lane code is what it says: the shipped full vehicle's bogies do
@@ -77,5 +103,11 @@ mod tests {
         // Model 4's right-hand side alone pairs about 200 statements.
         assert!(count(source) > 400, "{} lane statements", count(source));
         assert_eq!(count(scalar), 0);
+        let twin = include_str!(concat!(env!("OUT_DIR"), "/lanes/twin.rs"));
+        assert!(
+            count(twin) > 40,
+            "{} lane statements in the twin",
+            count(twin)
+        );
     }
 }
