@@ -804,10 +804,8 @@ impl Model1 {
         let l0 = ::runtime::lanes::pair(theta_fbdot, theta_rbdot);
         let l1 = ::runtime::lanes::pair(y_fbdot, y_rbdot);
         let l2 = ((p.hb * l0) + l1);
-        let [s18, s19] = ::runtime::lanes::split(l2);
         let l3 = ::runtime::lanes::pair(psi_fb, psi_rb);
         let l4 = (l2 - (p.Vx * l3));
-        let [s24, s25] = ::runtime::lanes::split(l4);
         let l5 = ::runtime::lanes::pair(psi_fbdot, psi_rbdot);
         let l6 = ((p.a * l5) + l4);
         let [V_s_pf1, V_s_pb1] = ::runtime::lanes::split(l6);
@@ -825,63 +823,45 @@ impl Model1 {
         let l8 = ::runtime::lanes::pair(y_fb, y_rb);
         let l9 = ::runtime::lanes::pair(theta_fb, theta_rb);
         let l10 = (l8 - (l9 * k[0]));
-        let [s0, s2] = ::runtime::lanes::split(l10);
         let l11 = ::runtime::lanes::pair(w_qf1, w_qb1);
         let l12 = (((p.ag * l3) + l11) + l10);
-        let [dS_qf1, dS_qb1] = ::runtime::lanes::split(l12);
         let l13 = ((l0 * k[1]) + l1);
-        let [s1, s3] = ::runtime::lanes::split(l13);
         let l14 = ::runtime::lanes::pair(wdot_qf1, wdot_qb1);
         let l15 = (((p.ag * l5) + l14) + l13);
-        let [dSdot_qf1, dSdot_qb1] = ::runtime::lanes::split(l15);
         let l16 = ((d.F0_q + (p.cq * l15)) + (l12 * p.kq));
         let [F_r_qf1, F_r_qb1] = ::runtime::lanes::split(l16);
         let l17 = (((-l9) * k[1]) - l8);
-        let [s8, s14] = ::runtime::lanes::split(l17);
         let l18 = (-(p.ag * l3));
-        let [t18, t22] = ::runtime::lanes::split(l18);
         let l19 = ::runtime::lanes::pair(w_qf2, w_qb2);
         let l20 = ((l18 + l19) + l17);
-        let [dS_qf2, dS_qb2] = ::runtime::lanes::split(l20);
         let l21 = ((l0 * k[0]) - l1);
-        let [s9, s15] = ::runtime::lanes::split(l21);
         let l22 = (-(p.ag * l5));
-        let [t19, t23] = ::runtime::lanes::split(l22);
         let l23 = ::runtime::lanes::pair(wdot_qf2, wdot_qb2);
         let l24 = ((l22 + l23) + l21);
-        let [dSdot_qf2, dSdot_qb2] = ::runtime::lanes::split(l24);
         let l25 = ((d.F0_q + (p.cq * l24)) + (l20 * p.kq));
         let [F_r_qf2, F_r_qb2] = ::runtime::lanes::split(l25);
         let l26 = ::runtime::lanes::pair(w_qf3, w_qb3);
         let l27 = ((l18 + l26) + l10);
-        let [dS_qf3, dS_qb3] = ::runtime::lanes::split(l27);
         let l28 = ::runtime::lanes::pair(wdot_qf3, wdot_qb3);
         let l29 = ((l22 + l28) + l13);
-        let [dSdot_qf3, dSdot_qb3] = ::runtime::lanes::split(l29);
         let l30 = ((d.F0_q + (p.cq * l29)) + (l27 * p.kq));
         let [F_r_qf3, F_r_qb3] = ::runtime::lanes::split(l30);
         let l31 = ::runtime::lanes::pair(w_qf4, w_qb4);
         let l32 = (((p.ag * l3) + l31) + l17);
-        let [dS_qf4, dS_qb4] = ::runtime::lanes::split(l32);
         let l33 = ::runtime::lanes::pair(wdot_qf4, wdot_qb4);
         let l34 = (((p.ag * l5) + l33) + l21);
-        let [dSdot_qf4, dSdot_qb4] = ::runtime::lanes::split(l34);
         let l35 = ((d.F0_q + (p.cq * l34)) + (l32 * p.kq));
         let [F_r_qf4, F_r_qb4] = ::runtime::lanes::split(l35);
         let l36 = ::runtime::lanes::pair(w_rf1, w_rb1);
         let l37 = ((l36 - (l9 * k[2])) + l8);
-        let [dS_rf1, dS_rb1] = ::runtime::lanes::split(l37);
         let l38 = ::runtime::lanes::pair(wdot_rf1, wdot_rb1);
         let l39 = (((l0 * k[3]) + l38) + l1);
-        let [dSdot_rf1, dSdot_rb1] = ::runtime::lanes::split(l39);
         let l40 = ((d.F0_r + (p.cr * l39)) + (l37 * p.kr));
         let [F_r_rf1, F_r_rb1] = ::runtime::lanes::split(l40);
         let l41 = ::runtime::lanes::pair(w_rf2, w_rb2);
         let l42 = ((l41 - (l9 * k[3])) - l8);
-        let [dS_rf2, dS_rb2] = ::runtime::lanes::split(l42);
         let l43 = ::runtime::lanes::pair(wdot_rf2, wdot_rb2);
         let l44 = (((l0 * k[2]) + l43) - l1);
-        let [dSdot_rf2, dSdot_rb2] = ::runtime::lanes::split(l44);
         let l45 = ((d.F0_r + (p.cr * l44)) + (l42 * p.kr));
         let [F_r_rf2, F_r_rb2] = ::runtime::lanes::split(l45);
         let l46 = ::runtime::lanes::pair(k[24], k[34]);
@@ -893,7 +873,6 @@ impl Model1 {
         let l50 = ::runtime::lanes::pair(phi_fb, phi_rb);
         let l51 = ::runtime::lanes::pair(z_fbdot, z_rbdot);
         let l52 = ((p.Vx * l50) + l51);
-        let [s16, s17] = ::runtime::lanes::split(l52);
         let l53 = (l52 - (p.B * l0));
         let [s20, s22] = ::runtime::lanes::split(l53);
         let V_s_rf1 = s20;
@@ -911,69 +890,50 @@ impl Model1 {
         let s40 = s37 + s38;
         let l55 = ::runtime::lanes::pair(z_fb, z_rb);
         let l56 = ((p.b * l9) - l55);
-        let [s5, s11] = ::runtime::lanes::split(l56);
         let l57 = ::runtime::lanes::pair(w_pf1, w_pb1);
         let l58 = (((p.a * l50) + l57) + l56);
-        let [dS_pf1, dS_pb1] = ::runtime::lanes::split(l58);
         let l59 = ((p.b * l0) - l51);
-        let [s6, s12] = ::runtime::lanes::split(l59);
         let l60 = ::runtime::lanes::pair(phi_fbdot, phi_rbdot);
         let l61 = ::runtime::lanes::pair(wdot_pf1, wdot_pb1);
         let l62 = (((p.a * l60) + l61) + l59);
-        let [dSdot_pf1, dSdot_pb1] = ::runtime::lanes::split(l62);
         let l63 = ((d.F0_p + (p.cp * l62)) + (l58 * p.kp));
         let [F_r_pf1, F_r_pb1] = ::runtime::lanes::split(l63);
         let l64 = (((-p.b) * l9) - l55);
-        let [s4, s10] = ::runtime::lanes::split(l64);
         let l65 = ::runtime::lanes::pair(w_pf2, w_pb2);
         let l66 = (((p.a * l50) + l65) + l64);
-        let [dS_pf2, dS_pb2] = ::runtime::lanes::split(l66);
         let l67 = (((-p.b) * l0) - l51);
-        let [s7, s13] = ::runtime::lanes::split(l67);
         let l68 = ::runtime::lanes::pair(wdot_pf2, wdot_pb2);
         let l69 = (((p.a * l60) + l68) + l67);
-        let [dSdot_pf2, dSdot_pb2] = ::runtime::lanes::split(l69);
         let l70 = ((d.F0_p + (p.cp * l69)) + (l66 * p.kp));
         let [F_r_pf2, F_r_pb2] = ::runtime::lanes::split(l70);
         let l71 = (-(p.a * l50));
-        let [t16, t20] = ::runtime::lanes::split(l71);
         let l72 = ::runtime::lanes::pair(w_pf3, w_pb3);
         let l73 = ((l71 + l72) + l56);
-        let [dS_pf3, dS_pb3] = ::runtime::lanes::split(l73);
         let l74 = (-(p.a * l60));
-        let [t17, t21] = ::runtime::lanes::split(l74);
         let l75 = ::runtime::lanes::pair(wdot_pf3, wdot_pb3);
         let l76 = ((l74 + l75) + l59);
-        let [dSdot_pf3, dSdot_pb3] = ::runtime::lanes::split(l76);
         let l77 = ((d.F0_p + (p.cp * l76)) + (l73 * p.kp));
         let [F_r_pf3, F_r_pb3] = ::runtime::lanes::split(l77);
         let l78 = ::runtime::lanes::pair(w_pf4, w_pb4);
         let l79 = ((l71 + l78) + l64);
-        let [dS_pf4, dS_pb4] = ::runtime::lanes::split(l79);
         let l80 = ::runtime::lanes::pair(wdot_pf4, wdot_pb4);
         let l81 = ((l74 + l80) + l67);
-        let [dSdot_pf4, dSdot_pb4] = ::runtime::lanes::split(l81);
         let l82 = ((d.F0_p + (p.cp * l81)) + (l79 * p.kp));
         let [F_r_pf4, F_r_pb4] = ::runtime::lanes::split(l82);
         let l83 = (-(p.ag * l60));
-        let [t24, t25] = ::runtime::lanes::split(l83);
         let l84 = (l83 + l53);
-        let [V_s_qf1, V_s_qb1] = ::runtime::lanes::split(l84);
         let l85 = ::runtime::lanes::pair(k[28], k[38]);
         let l86 = (-(l85 * l84));
         let [F_s_qf1, F_s_qb1] = ::runtime::lanes::split(l86);
         let l87 = (l83 + l54);
-        let [V_s_qf2, V_s_qb2] = ::runtime::lanes::split(l87);
         let l88 = ::runtime::lanes::pair(k[29], k[39]);
         let l89 = (-(l88 * l87));
         let [F_s_qf2, F_s_qb2] = ::runtime::lanes::split(l89);
         let l90 = ((p.ag * l60) + l53);
-        let [V_s_qf3, V_s_qb3] = ::runtime::lanes::split(l90);
         let l91 = ::runtime::lanes::pair(k[30], k[40]);
         let l92 = (-(l91 * l90));
         let [F_s_qf3, F_s_qb3] = ::runtime::lanes::split(l92);
         let l93 = ((p.ag * l60) + l54);
-        let [V_s_qf4, V_s_qb4] = ::runtime::lanes::split(l93);
         let l94 = ::runtime::lanes::pair(k[31], k[41]);
         let l95 = (-(l94 * l93));
         let [F_s_qf4, F_s_qb4] = ::runtime::lanes::split(l95);
@@ -4480,18 +4440,14 @@ impl Model2 {
         let t129 = t87 + s53;
         let l0 = ::runtime::lanes::pair(phi_fb, phi_rb);
         let l1 = ::runtime::lanes::map(l0, f64::cos);
-        let [t10, t16] = ::runtime::lanes::split(l1);
         let l2 = ::runtime::lanes::pair(psi_fb, psi_rb);
         let l3 = ::runtime::lanes::map(l2, f64::cos);
-        let [t12, t18] = ::runtime::lanes::split(l3);
         let l4 = ::runtime::lanes::map(l2, f64::sin);
-        let [t21, t23] = ::runtime::lanes::split(l4);
         let l5 = ::runtime::lanes::pair(theta_fbdot, theta_rbdot);
         let l6 = ::runtime::lanes::pair(phi_fbdot, phi_rbdot);
         let l7 = (((l5 * l1) * l3) - (l6 * l4));
         let [t26, t28] = ::runtime::lanes::split(l7);
         let l8 = ::runtime::lanes::map(l0, f64::sin);
-        let [t9, t15] = ::runtime::lanes::split(l8);
         let l9 = ::runtime::lanes::pair(psi_fbdot, psi_rbdot);
         let l10 = (l9 - (l5 * l8));
         let [t29, t32] = ::runtime::lanes::split(l10);
@@ -4500,21 +4456,15 @@ impl Model2 {
         let s88 = s52 - p.lb * t82 * t79;
         let l12 = ::runtime::lanes::pair(theta_fb, theta_rb);
         let l13 = ::runtime::lanes::map(l12, f64::cos);
-        let [t35, t42] = ::runtime::lanes::split(l13);
         let l14 = ::runtime::lanes::map(l12, f64::sin);
-        let [t36, t43] = ::runtime::lanes::split(l14);
         let l15 = (((l8 * l3) * l13) + (l4 * l14));
-        let [t37, t44] = ::runtime::lanes::split(l15);
         let l16 = (((l8 * l14) * l3) - (l4 * l13));
-        let [t51, t64] = ::runtime::lanes::split(l16);
         let l17 = ::runtime::lanes::pair(k[10], p.lb);
         let l18 = ::runtime::lanes::pair(s77, s88);
         let l19 = (((l17 + (p.yd * l16)) + l18) - (k[32] * l15));
         let [t121, t131] = ::runtime::lanes::split(l19);
         let l20 = (((l8 * l4) * l14) + (l3 * l13));
-        let [t49, t62] = ::runtime::lanes::split(l20);
         let l21 = (((l8 * l4) * l13) - (l14 * l3));
-        let [t105, t117] = ::runtime::lanes::split(l21);
         let l22 = ((k[32] * l21) - (p.yd * l20));
         let [t122, t132] = ::runtime::lanes::split(l22);
         let s75 = y_cb + s53;
@@ -4522,7 +4472,6 @@ impl Model2 {
         let l23 = ::runtime::lanes::pair(t87, t89);
         let l24 = ::runtime::lanes::pair(y_fb, y_rb);
         let l25 = (l23 - l24);
-        let [s56, s58] = ::runtime::lanes::split(l25);
         let l26 = ((((p.yd * l20) + l25) + s75) - (k[32] * l21));
         let [t124, t136] = ::runtime::lanes::split(l26);
         let s76 = z_cb + s54;
@@ -4530,7 +4479,6 @@ impl Model2 {
         let l27 = ::runtime::lanes::pair(t86, t88);
         let l28 = ::runtime::lanes::pair(z_fb, z_rb);
         let l29 = (l27 - l28);
-        let [s55, s57] = ::runtime::lanes::split(l29);
         let l30 = ((((l1 * ((p.yd * l14) - (l13 * k[32]))) + k[31]) + l29) + s76);
         let [t125, t135] = ::runtime::lanes::split(l30);
         let l31 = (1.0_f64
@@ -4575,7 +4523,6 @@ impl Model2 {
         let l36 = (l25 - (k[9] * (((l8 * l4) * l13) - (l14 * l3))));
         let [s86, s89] = ::runtime::lanes::split(l36);
         let l37 = (k[9] * l15);
-        let [t95, t111] = ::runtime::lanes::split(l37);
         let l38 = (l37 - (p.ys * l16));
         let [t96, t112] = ::runtime::lanes::split(l38);
         let l39 = (p.ys * l20);
@@ -4587,7 +4534,6 @@ impl Model2 {
         let l42 = (-((p.ys * l14) * l1));
         let [t99, t113] = ::runtime::lanes::split(l42);
         let l43 = ((l1 * l13) * k[9]);
-        let [t100, t114] = ::runtime::lanes::split(l43);
         let l44 = (l42 + l43);
         let [t158, t162] = ::runtime::lanes::split(l44);
         let l45 = ((p.ys * l14) * l1);
@@ -4611,7 +4557,6 @@ impl Model2 {
         let l49 = (l29 - ((l1 * l13) * k[9]));
         let [s87, s90] = ::runtime::lanes::split(l49);
         let l50 = (k[9] * l21);
-        let [t106, t118] = ::runtime::lanes::split(l50);
         let l51 = (l40 + l50);
         let [t142, t150] = ::runtime::lanes::split(l51);
         let l52 = (l39 + l50);
@@ -4635,13 +4580,11 @@ impl Model2 {
         let l59 = ((p.csz
             * ((((l48 - (l53 * t102)) + (t97 * (t103 + l58))) - (l7 * (l40 + l50)))
                 + (l38 * l11))) + (p.ksz * (((k[31] + l45) + s84) + l49)));
-        let [s98, s102] = ::runtime::lanes::split(l59);
         let l60 = (k[35] + l59);
         let [t169, t171] = ::runtime::lanes::split(l60);
         let l61 = ((p.csz
             * ((((l48 - (l56 * t102)) + (t97 * (t110 + l58))) - (l7 * (l39 + l50)))
                 + (l11 * l41))) + (p.ksz * (((k[31] + l42) + s85) + l49)));
-        let [s100, s104] = ::runtime::lanes::split(l61);
         let l62 = (k[35] + l61);
         let [t170, t172] = ::runtime::lanes::split(l62);
         let t173 = p.cd
@@ -4650,16 +4593,13 @@ impl Model2 {
             + s101 * t161 + s103 * t163 - t169 * t143 - t170 * t146 - t171 * t151
             - t172 * t154;
         let l63 = (l17 - (k[9] * l15));
-        let [s60, s59] = ::runtime::lanes::split(l63);
         let l64 = (p.ys * l16);
-        let [t144, t152] = ::runtime::lanes::split(l64);
         let l65 = ::runtime::lanes::pair(t143, t151);
         let l66 = ((p.csx
             * ((((l10 * l51) - (t94 * l65)) + ((t98 + l54) * t102))
                 - ((l42 + l43) * l11))) + (p.ksx * ((l64 + l63) + l53)));
         let [t145, t153] = ::runtime::lanes::split(l66);
         let l67 = (-(p.ys * l16));
-        let [t141, t149] = ::runtime::lanes::split(l67);
         let l68 = ::runtime::lanes::pair(t146, t154);
         let l69 = ((p.csx
             * ((((l10 * l52) - (t94 * l68)) + (t102 * (t109 + l54)))
@@ -4712,249 +4652,150 @@ impl Model2 {
         let t186 = t82 * (p.Icx * phi_cbdot * psi_cbdot + t76 * t174 + t79 * t173)
             + t167 * (p.Icy * t166 + p.Icz * t168) + -s131 * t75;
         let l75 = ::runtime::lanes::square(l1);
-        let [t11, t17] = ::runtime::lanes::split(l75);
         let l76 = (l75 * ::runtime::lanes::square(l3));
-        let [t13, t19] = ::runtime::lanes::split(l76);
         let l77 = (1.0_f64 / (((::runtime::lanes::square(l4) * l75) + l76)).sqrt());
-        let [t22, t24] = ::runtime::lanes::split(l77);
         let l78 = (l24 - (l12 * k[0]));
-        let [s0, s2] = ::runtime::lanes::split(l78);
         let l79 = ::runtime::lanes::pair(w_qf1, w_qb1);
         let l80 = (((p.ag * l2) + l79) + l78);
-        let [dS_qf1, dS_qb1] = ::runtime::lanes::split(l80);
         let l81 = ((l5 * k[1]) + l34);
-        let [s1, s3] = ::runtime::lanes::split(l81);
         let l82 = ::runtime::lanes::pair(wdot_qf1, wdot_qb1);
         let l83 = (((p.ag * l9) + l82) + l81);
-        let [dSdot_qf1, dSdot_qb1] = ::runtime::lanes::split(l83);
         let l84 = ((d.F0_q + (p.cq * l83)) + (l80 * p.kq));
-        let [F_r_qf1, F_r_qb1] = ::runtime::lanes::split(l84);
         let l85 = (((-l12) * k[1]) - l24);
-        let [s8, s14] = ::runtime::lanes::split(l85);
         let l86 = (-(p.ag * l2));
-        let [t3, t7] = ::runtime::lanes::split(l86);
         let l87 = ::runtime::lanes::pair(w_qf2, w_qb2);
         let l88 = ((l86 + l87) + l85);
-        let [dS_qf2, dS_qb2] = ::runtime::lanes::split(l88);
         let l89 = ((l5 * k[0]) - l34);
-        let [s9, s15] = ::runtime::lanes::split(l89);
         let l90 = (-(p.ag * l9));
-        let [t4, t8] = ::runtime::lanes::split(l90);
         let l91 = ::runtime::lanes::pair(wdot_qf2, wdot_qb2);
         let l92 = ((l90 + l91) + l89);
-        let [dSdot_qf2, dSdot_qb2] = ::runtime::lanes::split(l92);
         let l93 = ((d.F0_q + (p.cq * l92)) + (l88 * p.kq));
-        let [F_r_qf2, F_r_qb2] = ::runtime::lanes::split(l93);
         let l94 = ::runtime::lanes::pair(w_qf3, w_qb3);
         let l95 = ((l86 + l94) + l78);
-        let [dS_qf3, dS_qb3] = ::runtime::lanes::split(l95);
         let l96 = ::runtime::lanes::pair(wdot_qf3, wdot_qb3);
         let l97 = ((l90 + l96) + l81);
-        let [dSdot_qf3, dSdot_qb3] = ::runtime::lanes::split(l97);
         let l98 = ((d.F0_q + (p.cq * l97)) + (l95 * p.kq));
-        let [F_r_qf3, F_r_qb3] = ::runtime::lanes::split(l98);
         let l99 = ::runtime::lanes::pair(w_qf4, w_qb4);
         let l100 = (((p.ag * l2) + l99) + l85);
-        let [dS_qf4, dS_qb4] = ::runtime::lanes::split(l100);
         let l101 = ::runtime::lanes::pair(wdot_qf4, wdot_qb4);
         let l102 = (((p.ag * l9) + l101) + l89);
-        let [dSdot_qf4, dSdot_qb4] = ::runtime::lanes::split(l102);
         let l103 = ((d.F0_q + (p.cq * l102)) + (l100 * p.kq));
-        let [F_r_qf4, F_r_qb4] = ::runtime::lanes::split(l103);
         let l104 = ::runtime::lanes::pair(w_rf1, w_rb1);
         let l105 = ((l104 - (l12 * k[2])) + l24);
-        let [dS_rf1, dS_rb1] = ::runtime::lanes::split(l105);
         let l106 = ::runtime::lanes::pair(wdot_rf1, wdot_rb1);
         let l107 = (((l5 * k[3]) + l106) + l34);
-        let [dSdot_rf1, dSdot_rb1] = ::runtime::lanes::split(l107);
         let l108 = ((d.F0_r + (p.cr * l107)) + (l105 * p.kr));
-        let [F_r_rf1, F_r_rb1] = ::runtime::lanes::split(l108);
         let l109 = ::runtime::lanes::pair(w_rf2, w_rb2);
         let l110 = ((l109 - (l12 * k[3])) - l24);
-        let [dS_rf2, dS_rb2] = ::runtime::lanes::split(l110);
         let l111 = ::runtime::lanes::pair(wdot_rf2, wdot_rb2);
         let l112 = (((l5 * k[2]) + l111) - l34);
-        let [dSdot_rf2, dSdot_rb2] = ::runtime::lanes::split(l112);
         let l113 = ((d.F0_r + (p.cr * l112)) + (l110 * p.kr));
-        let [F_r_rf2, F_r_rb2] = ::runtime::lanes::split(l113);
         let l114 = (-(p.hb * l15));
-        let [t38, t45] = ::runtime::lanes::split(l114);
         let l115 = (((p.a * l1) * l3) + l114);
-        let [s26, s34] = ::runtime::lanes::split(l115);
         let l116 = (-(p.hb * (((l8 * l4) * l13) - (l14 * l3))));
-        let [t39, t46] = ::runtime::lanes::split(l116);
         let l117 = (((p.a * l4) * l1) + l116);
-        let [s28, s36] = ::runtime::lanes::split(l117);
         let l118 = (l1 * (l77 * ((l34 * l3) - (p.Vx * l4))));
-        let [s18, s19] = ::runtime::lanes::split(l118);
         let l119 = (k[4] - l28);
-        let [t25, t27] = ::runtime::lanes::split(l119);
         let l120 = (l1
             * (l119 * (l77 * (((-l4) * ((l6 * l3) + ((l5 * l4) * l1))) - (l3 * l7)))));
-        let [s20, s21] = ::runtime::lanes::split(l120);
         let l121 = (l120 + l118);
-        let [s42, s43] = ::runtime::lanes::split(l121);
         let l122 = (-(p.b * l20));
-        let [t50, t63] = ::runtime::lanes::split(l122);
         let l123 = (-(p.b * l16));
-        let [t52, t65] = ::runtime::lanes::split(l123);
         let l124 = (l121
             + (l10 * (l1 * (l77 * ((l4 * (l122 + l117)) + (l3 * (l123 + l115)))))));
-        let [V_s_pf1, V_s_pb1] = ::runtime::lanes::split(l124);
         let l125 = ::runtime::lanes::pair(k[11], k[21]);
         let l126 = (-(l125 * l124));
-        let [F_s_pf1, F_s_pb1] = ::runtime::lanes::split(l126);
         let l127 = (p.b * l20);
-        let [t53, t66] = ::runtime::lanes::split(l127);
         let l128 = (p.b * l16);
-        let [t54, t67] = ::runtime::lanes::split(l128);
         let l129 = (l121
             + (l10 * (l1 * (l77 * ((l4 * (l127 + l117)) + (l3 * (l128 + l115)))))));
-        let [V_s_pf2, V_s_pb2] = ::runtime::lanes::split(l129);
         let l130 = ::runtime::lanes::pair(k[12], k[22]);
         let l131 = (-(l130 * l129));
-        let [F_s_pf2, F_s_pb2] = ::runtime::lanes::split(l131);
         let l132 = (l114 - ((p.a * l1) * l3));
-        let [s27, s35] = ::runtime::lanes::split(l132);
         let l133 = (l116 - ((p.a * l4) * l1));
-        let [s29, s37] = ::runtime::lanes::split(l133);
         let l134 = (l121
             + (l10 * (l1 * (l77 * ((l4 * (l122 + l133)) + (l3 * (l123 + l132)))))));
-        let [V_s_pf3, V_s_pb3] = ::runtime::lanes::split(l134);
         let l135 = ::runtime::lanes::pair(k[13], k[23]);
         let l136 = (-(l135 * l134));
-        let [F_s_pf3, F_s_pb3] = ::runtime::lanes::split(l136);
         let l137 = (l121
             + (l10 * (l1 * (l77 * ((l4 * (l127 + l133)) + (l3 * (l128 + l132)))))));
-        let [V_s_pf4, V_s_pb4] = ::runtime::lanes::split(l137);
         let l138 = ::runtime::lanes::pair(k[14], k[24]);
         let l139 = (-(l138 * l137));
-        let [F_s_pf4, F_s_pb4] = ::runtime::lanes::split(l139);
         let l140 = (k[37]
             * ((((((((((l1 * (l3 * (l77 * (((l126 + l131) + l136) + l139)))) + l93)
                 - l84) - l98) + l103) - l108) + l113) - (((p.cd * l70) * l26) * l31))
                 + l55) + l57));
         let [r0, r1] = ::runtime::lanes::split(l140);
         let l141 = (1.0_f64 / ((::runtime::lanes::square(l8) + l76)).sqrt());
-        let [t14, t20] = ::runtime::lanes::split(l141);
         let l142 = ((p.b * l12) - l28);
-        let [s5, s11] = ::runtime::lanes::split(l142);
         let l143 = ::runtime::lanes::pair(w_pf1, w_pb1);
         let l144 = (((p.a * l0) + l143) + l142);
-        let [dS_pf1, dS_pb1] = ::runtime::lanes::split(l144);
         let l145 = ((p.b * l5) - l47);
-        let [s6, s12] = ::runtime::lanes::split(l145);
         let l146 = ::runtime::lanes::pair(wdot_pf1, wdot_pb1);
         let l147 = (((p.a * l6) + l146) + l145);
-        let [dSdot_pf1, dSdot_pb1] = ::runtime::lanes::split(l147);
         let l148 = ((d.F0_p + (p.cp * l147)) + (l144 * p.kp));
-        let [F_r_pf1, F_r_pb1] = ::runtime::lanes::split(l148);
         let l149 = (((-p.b) * l12) - l28);
-        let [s4, s10] = ::runtime::lanes::split(l149);
         let l150 = ::runtime::lanes::pair(w_pf2, w_pb2);
         let l151 = (((p.a * l0) + l150) + l149);
-        let [dS_pf2, dS_pb2] = ::runtime::lanes::split(l151);
         let l152 = (((-p.b) * l5) - l47);
-        let [s7, s13] = ::runtime::lanes::split(l152);
         let l153 = ::runtime::lanes::pair(wdot_pf2, wdot_pb2);
         let l154 = (((p.a * l6) + l153) + l152);
-        let [dSdot_pf2, dSdot_pb2] = ::runtime::lanes::split(l154);
         let l155 = ((d.F0_p + (p.cp * l154)) + (l151 * p.kp));
-        let [F_r_pf2, F_r_pb2] = ::runtime::lanes::split(l155);
         let l156 = (-(p.a * l0));
-        let [t1, t5] = ::runtime::lanes::split(l156);
         let l157 = ::runtime::lanes::pair(w_pf3, w_pb3);
         let l158 = ((l156 + l157) + l142);
-        let [dS_pf3, dS_pb3] = ::runtime::lanes::split(l158);
         let l159 = (-(p.a * l6));
-        let [t2, t6] = ::runtime::lanes::split(l159);
         let l160 = ::runtime::lanes::pair(wdot_pf3, wdot_pb3);
         let l161 = ((l159 + l160) + l145);
-        let [dSdot_pf3, dSdot_pb3] = ::runtime::lanes::split(l161);
         let l162 = ((d.F0_p + (p.cp * l161)) + (l158 * p.kp));
-        let [F_r_pf3, F_r_pb3] = ::runtime::lanes::split(l162);
         let l163 = ::runtime::lanes::pair(w_pf4, w_pb4);
         let l164 = ((l156 + l163) + l149);
-        let [dS_pf4, dS_pb4] = ::runtime::lanes::split(l164);
         let l165 = ::runtime::lanes::pair(wdot_pf4, wdot_pb4);
         let l166 = ((l159 + l165) + l152);
-        let [dSdot_pf4, dSdot_pb4] = ::runtime::lanes::split(l166);
         let l167 = ((d.F0_p + (p.cp * l166)) + (l164 * p.kp));
-        let [F_r_pf4, F_r_pb4] = ::runtime::lanes::split(l167);
         let l168 = (k[0] * l15);
-        let [t40, t47] = ::runtime::lanes::split(l168);
         let l169 = (((p.ag * l1) * l3) + l168);
-        let [s30, s38] = ::runtime::lanes::split(l169);
         let l170 = ((l1 * l13) * k[0]);
-        let [t41, t48] = ::runtime::lanes::split(l170);
         let l171 = (l170 - (p.ag * l8));
-        let [s32, s40] = ::runtime::lanes::split(l171);
         let l172 = (l141 * ((p.Vx * l8) + ((l47 * l1) * l3)));
-        let [s16, s17] = ::runtime::lanes::split(l172);
         let l173 = (k[5] - l24);
-        let [t30, t33] = ::runtime::lanes::split(l173);
         let l174 = (l141 * (l173 * (((l1 * l3) * l7) - (l8 * l10))));
-        let [s22, s24] = ::runtime::lanes::split(l174);
         let l175 = (l172 + l174);
-        let [s44, s46] = ::runtime::lanes::split(l175);
         let l176 = (-((p.B * l14) * l1));
-        let [t56, t69] = ::runtime::lanes::split(l176);
         let l177 = (-(p.B * l16));
-        let [t57, t70] = ::runtime::lanes::split(l177);
         let l178 = (l175
             + (l11 * (l141 * ((l8 * (l176 + l171)) - ((l1 * l3) * (l177 + l169))))));
-        let [V_s_qf1, V_s_qb1] = ::runtime::lanes::split(l178);
         let l179 = ::runtime::lanes::pair(k[15], k[25]);
         let l180 = (-(l179 * l178));
-        let [F_s_qf1, F_s_qb1] = ::runtime::lanes::split(l180);
         let l181 = (p.B - l24);
-        let [t31, t34] = ::runtime::lanes::split(l181);
         let l182 = (l181 * (l141 * (((l1 * l3) * l7) - (l8 * l10))));
-        let [s23, s25] = ::runtime::lanes::split(l182);
         let l183 = (l172 + l182);
-        let [s45, s47] = ::runtime::lanes::split(l183);
         let l184 = ((p.B * l14) * l1);
-        let [t58, t71] = ::runtime::lanes::split(l184);
         let l185 = (p.B * l16);
-        let [t59, t72] = ::runtime::lanes::split(l185);
         let l186 = (l183
             + (l11 * (l141 * ((l8 * (l184 + l171)) - ((l1 * l3) * (l185 + l169))))));
-        let [V_s_qf2, V_s_qb2] = ::runtime::lanes::split(l186);
         let l187 = ::runtime::lanes::pair(k[16], k[26]);
         let l188 = (-(l187 * l186));
-        let [F_s_qf2, F_s_qb2] = ::runtime::lanes::split(l188);
         let l189 = (l168 - ((p.ag * l1) * l3));
-        let [s31, s39] = ::runtime::lanes::split(l189);
         let l190 = ((p.ag * l8) + l170);
-        let [s33, s41] = ::runtime::lanes::split(l190);
         let l191 = (l175
             + (l11 * (l141 * ((l8 * (l176 + l190)) - ((l1 * l3) * (l177 + l189))))));
-        let [V_s_qf3, V_s_qb3] = ::runtime::lanes::split(l191);
         let l192 = ::runtime::lanes::pair(k[17], k[27]);
         let l193 = (-(l192 * l191));
-        let [F_s_qf3, F_s_qb3] = ::runtime::lanes::split(l193);
         let l194 = (l183
             + (l11 * (l141 * ((l8 * (l184 + l190)) - ((l1 * l3) * (l185 + l189))))));
-        let [V_s_qf4, V_s_qb4] = ::runtime::lanes::split(l194);
         let l195 = ::runtime::lanes::pair(k[18], k[28]);
         let l196 = (-(l195 * l194));
-        let [F_s_qf4, F_s_qb4] = ::runtime::lanes::split(l196);
         let l197 = ((l1 * l13) * k[2]);
-        let [t60, t73] = ::runtime::lanes::split(l197);
         let l198 = (k[2] * l15);
-        let [t61, t74] = ::runtime::lanes::split(l198);
         let l199 = (l175
             + (l11 * (l141 * ((l8 * (l176 + l197)) - ((l1 * l3) * (l177 + l198))))));
-        let [V_s_rf1, V_s_rb1] = ::runtime::lanes::split(l199);
         let l200 = ::runtime::lanes::pair(k[19], k[29]);
         let l201 = (-(l200 * l199));
-        let [F_s_rf1, F_s_rb1] = ::runtime::lanes::split(l201);
         let l202 = (l183
             + (l11 * (l141 * ((l8 * (l184 + l197)) - ((l1 * l3) * (l185 + l198))))));
-        let [V_s_rf2, V_s_rb2] = ::runtime::lanes::split(l202);
         let l203 = ::runtime::lanes::pair(k[20], k[30]);
         let l204 = (-(l203 * l202));
-        let [F_s_rf2, F_s_rb2] = ::runtime::lanes::split(l204);
         let l205 = (k[37]
             * (((((((((l1
                 * (l3 * (l141 * (((((l180 + l188) + l193) + l196) + l201) + l204))))
@@ -4962,23 +4803,17 @@ impl Model2 {
                 + l59) + l61));
         let [r2, r3] = ::runtime::lanes::split(l205);
         let l206 = (l5 - (l9 * l8));
-        let [t188, t207] = ::runtime::lanes::split(l206);
         let l207 = ((l6 * l13) + ((l9 * l14) * l1));
-        let [t189, t208] = ::runtime::lanes::split(l207);
         let l208 = (((l9 * l1) * l13) - (l6 * l14));
-        let [t190, t209] = ::runtime::lanes::split(l208);
         let l209 = (((-l6) * l13) - ((l9 * l14) * l1));
-        let [t191, t210] = ::runtime::lanes::split(l209);
         let l210 = (l1
             * (l3
                 * ((l141
                     * ((l173 * ((l180 + l193) + l201))
                         + (l181 * ((l188 + l196) + l204))))
                     + (l119 * (l77 * ((((-l126) - l131) - l136) - l139))))));
-        let [t192, t211] = ::runtime::lanes::split(l210);
         let l211 = (((((p.cd * (l70 * (l31 * ((l33 * l26) - (l30 * l22)))))
             + (l60 * l51)) - (l55 * l44)) - (l57 * l46)) + (l62 * l52));
-        let [t193, t212] = ::runtime::lanes::split(l211);
         let l212 = (((((((l4
             * (l1 * (l119 * (l77 * ((((-l126) - l131) - l136) - l139)))))
             + (l180 * (l141 * ((l8 * (l176 + l171)) - ((l1 * l3) * (l177 + l169))))))
@@ -4987,10 +4822,8 @@ impl Model2 {
             + (l196 * (l141 * ((l8 * (l184 + l190)) - ((l1 * l3) * (l185 + l189))))))
             + (l201 * (l141 * ((l8 * (l176 + l197)) - ((l1 * l3) * (l177 + l198))))))
             + (l204 * (l141 * ((l8 * (l184 + l197)) - ((l1 * l3) * (l185 + l198))))));
-        let [t194, t213] = ::runtime::lanes::split(l212);
         let l213 = (((((p.cd * (l70 * (l31 * ((l30 * l32) - (l19 * l33)))))
             + (l44 * l66)) - (l60 * l38)) - (l62 * l41)) + (l69 * l46));
-        let [t195, t214] = ::runtime::lanes::split(l213);
         let l214 = ((((((p.a * (((l162 - l148) - l155) + l167))
             + (l9
                 * ((l8 * ((((-p.Iby) * l14) * l207) - ((p.Ibz * l13) * l208)))
@@ -5000,53 +4833,30 @@ impl Model2 {
             - (l5
                 * ((p.Iby * ((l13 * l208) - (l14 * l207)))
                     + (p.Ibz * (((-l14) * l209) - (l13 * l208))))));
-        let [t196, t215] = ::runtime::lanes::split(l214);
         let l215 = ::runtime::lanes::square(l14);
-        let [t197, t216] = ::runtime::lanes::split(l215);
         let l216 = ::runtime::lanes::square(l13);
-        let [t198, t217] = ::runtime::lanes::split(l216);
         let l217 = ((p.Iby * l216) + (p.Ibz * l215));
-        let [t200, t219] = ::runtime::lanes::split(l217);
         let l218 = (l14 * (l1 * (l13 * (p.Iby - p.Ibz))));
-        let [t201, t220] = ::runtime::lanes::split(l218);
         let l219 = ::runtime::lanes::square(l8);
-        let [t187, t206] = ::runtime::lanes::split(l219);
         let l220 = ((l75 * ((p.Iby * l215) + (p.Ibz * l216))) + (p.Ibx * l219));
-        let [t199, t218] = ::runtime::lanes::split(l220);
         let l221 = ((l220 * l217) - ::runtime::lanes::square(l218));
-        let [t202, t221] = ::runtime::lanes::split(l221);
         let l222 = (1.0_f64 / ((p.Ibx * l221) - ((k[39] * l219) * l217)));
-        let [t203, t222] = ::runtime::lanes::split(l222);
         let l223 = (l8 * (l141 * (((-l180) * l173) - (l188 * l181))));
-        let [s69, s72] = ::runtime::lanes::split(l223);
         let l224 = (l8 * (l141 * (((-l193) * l173) - (l196 * l181))));
-        let [s70, s73] = ::runtime::lanes::split(l224);
         let l225 = (l223 + l224);
-        let [s95, s96] = ::runtime::lanes::split(l225);
         let l226 = (l8 * (l141 * (((-l201) * l173) - (l204 * l181))));
-        let [s71, s74] = ::runtime::lanes::split(l226);
         let l227 = ((l126 * (l1 * (l77 * ((l4 * (l122 + l117)) + (l3 * (l123 + l115))))))
             + (l131 * (l1 * (l77 * ((l4 * (l127 + l117)) + (l3 * (l128 + l115)))))));
-        let [s91, s93] = ::runtime::lanes::split(l227);
         let l228 = ((l136 * (l1 * (l77 * ((l4 * (l122 + l133)) + (l3 * (l123 + l132))))))
             + (l139 * (l1 * (l77 * ((l4 * (l127 + l133)) + (l3 * (l128 + l132)))))));
-        let [s92, s94] = ::runtime::lanes::split(l228);
         let l229 = (l227 + l228);
-        let [s109, s110] = ::runtime::lanes::split(l229);
         let l230 = (l229 + l226);
-        let [s119, s120] = ::runtime::lanes::split(l230);
         let l231 = (l225 + l230);
-        let [s126, s127] = ::runtime::lanes::split(l231);
         let l232 = (p.cd * (l70 * (l31 * ((l19 * l22) - (l32 * l26)))));
-        let [s105, s107] = ::runtime::lanes::split(l232);
         let l233 = ((l55 * l38) - (l51 * l66));
-        let [s111, s115] = ::runtime::lanes::split(l233);
         let l234 = ((l57 * l41) - (l69 * l52));
-        let [s113, s117] = ::runtime::lanes::split(l234);
         let l235 = (l233 + l234);
-        let [s121, s124] = ::runtime::lanes::split(l235);
         let l236 = (l232 + l235);
-        let [s128, s129] = ::runtime::lanes::split(l236);
         let l237 = (((((p.ag * (((l93 - l84) + l98) - l103)) + l236)
             - (l6
                 * ((l8
@@ -5057,13 +4867,11 @@ impl Model2 {
                 * (l1
                     * ((p.Iby * ((l14 * l208) + (l13 * l207)))
                         + (p.Ibz * ((l13 * l209) - (l14 * l208))))))) + l231);
-        let [t204, t223] = ::runtime::lanes::split(l237);
         let l238 = ((((((((l1
             * (((l4 * (l212 + l213)) + (l3 * (l210 + l211))) + ((p.Ibx * l6) * l9)))
             + (p.b * (((l155 - l148) - l162) + l167))) + (k[1] * ((-l84) - l98)))
             + (k[0] * ((-l93) - l103))) + (l208 * ((p.Iby * l207) + (p.Ibz * l209))))
             + (l8 * ((-l236) - l231))) + ((-l108) * k[3])) - (l113 * k[2]));
-        let [t205, t224] = ::runtime::lanes::split(l238);
         let l239 = (l222
             * ((p.Ibx * (l8 * ((l237 * l217) - (l214 * l218)))) + (l238 * l221)));
         let [r4, r5] = ::runtime::lanes::split(l239);
@@ -6345,18 +6153,14 @@ impl Model3 {
         let t92 = t26 + s31;
         let l0 = ::runtime::lanes::pair(phi_fb, phi_rb);
         let l1 = ::runtime::lanes::map(l0, f64::sin);
-        let [t36, t63] = ::runtime::lanes::split(l1);
         let l2 = ::runtime::lanes::pair(psi_fbdot, psi_rbdot);
         let l3 = ::runtime::lanes::pair(theta_fbdot, theta_rbdot);
         let l4 = (l2 - (l3 * l1));
         let [t37, t64] = ::runtime::lanes::split(l4);
         let l5 = ::runtime::lanes::pair(psi_fb, psi_rb);
         let l6 = ::runtime::lanes::map(l5, f64::cos);
-        let [t39, t66] = ::runtime::lanes::split(l6);
         let l7 = ::runtime::lanes::map(l5, f64::sin);
-        let [t40, t67] = ::runtime::lanes::split(l7);
         let l8 = ::runtime::lanes::map(l0, f64::cos);
-        let [t47, t72] = ::runtime::lanes::split(l8);
         let l9 = ::runtime::lanes::pair(phi_fbdot, phi_rbdot);
         let l10 = (((l3 * l8) * l6) - (l9 * l7));
         let [t48, t73] = ::runtime::lanes::split(l10);
@@ -6365,21 +6169,15 @@ impl Model3 {
         let s60 = s30 - p.lb * t21 * t18;
         let l12 = ::runtime::lanes::pair(theta_fb, theta_rb);
         let l13 = ::runtime::lanes::map(l12, f64::cos);
-        let [t33, t34] = ::runtime::lanes::split(l13);
         let l14 = ::runtime::lanes::map(l12, f64::sin);
-        let [t38, t65] = ::runtime::lanes::split(l14);
         let l15 = (((l1 * l14) * l6) - (l7 * l13));
-        let [t41, t68] = ::runtime::lanes::split(l15);
         let l16 = (((l1 * l6) * l13) + (l7 * l14));
-        let [t42, t69] = ::runtime::lanes::split(l16);
         let l17 = ::runtime::lanes::pair(k[14], p.lb);
         let l18 = ::runtime::lanes::pair(s49, s60);
         let l19 = (((l17 + (p.yd * l15)) + l18) - (k[19] * l16));
         let [t84, t94] = ::runtime::lanes::split(l19);
         let l20 = (((l1 * l7) * l14) + (l6 * l13));
-        let [t51, t76] = ::runtime::lanes::split(l20);
         let l21 = (((l1 * l7) * l13) - (l14 * l6));
-        let [t56, t79] = ::runtime::lanes::split(l21);
         let l22 = ((k[19] * l21) - (p.yd * l20));
         let [t85, t95] = ::runtime::lanes::split(l22);
         let s47 = y_cb + s31;
@@ -6387,7 +6185,6 @@ impl Model3 {
         let l23 = ::runtime::lanes::pair(t26, t28);
         let l24 = ::runtime::lanes::pair(y_fb, y_rb);
         let l25 = (l23 - l24);
-        let [s34, s36] = ::runtime::lanes::split(l25);
         let l26 = ((((p.yd * l20) + l25) + s47) - (k[19] * l21));
         let [t87, t99] = ::runtime::lanes::split(l26);
         let s48 = z_cb + s32;
@@ -6395,7 +6192,6 @@ impl Model3 {
         let l27 = ::runtime::lanes::pair(t25, t27);
         let l28 = ::runtime::lanes::pair(z_fb, z_rb);
         let l29 = (l27 - l28);
-        let [s33, s35] = ::runtime::lanes::split(l29);
         let l30 = ((((l8 * ((p.yd * l14) - (l13 * k[19]))) + k[18]) + l29) + s48);
         let [t88, t98] = ::runtime::lanes::split(l30);
         let l31 = (1.0_f64
@@ -6444,7 +6240,6 @@ impl Model3 {
                         * ::runtime::lanes::map(l5, f64::cos)))));
         let [s58, s61] = ::runtime::lanes::split(l36);
         let l37 = (k[13] * l16);
-        let [t43, t70] = ::runtime::lanes::split(l37);
         let l38 = (l37 - (p.ys * l15));
         let [t44, t71] = ::runtime::lanes::split(l38);
         let l39 = (p.ys * l20);
@@ -6456,7 +6251,6 @@ impl Model3 {
         let l42 = (-((p.ys * l14) * l8));
         let [t49, t74] = ::runtime::lanes::split(l42);
         let l43 = ((l8 * l13) * k[13]);
-        let [t50, t75] = ::runtime::lanes::split(l43);
         let l44 = (l42 + l43);
         let [t121, t125] = ::runtime::lanes::split(l44);
         let l45 = ((p.ys * l14) * l8);
@@ -6480,7 +6274,6 @@ impl Model3 {
         let l49 = (l29 - ((::runtime::lanes::map(l0, f64::cos) * l13) * k[13]));
         let [s59, s62] = ::runtime::lanes::split(l49);
         let l50 = (k[13] * l21);
-        let [t57, t80] = ::runtime::lanes::split(l50);
         let l51 = (l40 + l50);
         let [t105, t113] = ::runtime::lanes::split(l51);
         let l52 = (l39 + l50);
@@ -6504,13 +6297,11 @@ impl Model3 {
         let l59 = ((p.csz
             * ((((l48 - (l53 * t53)) + (t45 * (t54 + l58))) - (l10 * (l40 + l50)))
                 + (l38 * l11))) + (p.ksz * (((k[18] + l45) + s56) + l49)));
-        let [s64, s68] = ::runtime::lanes::split(l59);
         let l60 = (k[22] + l59);
         let [t132, t134] = ::runtime::lanes::split(l60);
         let l61 = ((p.csz
             * ((((l48 - (l56 * t53)) + (t45 * (t62 + l58))) - (l10 * (l39 + l50)))
                 + (l11 * l41))) + (p.ksz * (((k[18] + l42) + s57) + l49)));
-        let [s66, s70] = ::runtime::lanes::split(l61);
         let l62 = (k[22] + l61);
         let [t133, t135] = ::runtime::lanes::split(l62);
         let t136 = p.cd
@@ -6525,16 +6316,13 @@ impl Model3 {
                     * ::runtime::lanes::map(l12, f64::cos))
                     + (::runtime::lanes::map(l5, f64::sin)
                         * ::runtime::lanes::map(l12, f64::sin)))));
-        let [s38, s37] = ::runtime::lanes::split(l63);
         let l64 = (p.ys * l15);
-        let [t107, t115] = ::runtime::lanes::split(l64);
         let l65 = ::runtime::lanes::pair(t106, t114);
         let l66 = ((p.csx
             * ((((l4 * l51) - (t35 * l65)) + ((t46 + l54) * t53)) - ((l42 + l43) * l11)))
             + (p.ksx * ((l64 + l63) + l53)));
         let [t108, t116] = ::runtime::lanes::split(l66);
         let l67 = (-(p.ys * l15));
-        let [t104, t112] = ::runtime::lanes::split(l67);
         let l68 = ::runtime::lanes::pair(t109, t117);
         let l69 = ((p.csx
             * ((((l4 * l52) - (t35 * l68)) + (t53 * (t61 + l54))) - (l11 * (l45 + l43))))
@@ -6587,197 +6375,131 @@ impl Model3 {
         let t149 = t21 * (p.Icx * phi_cbdot * psi_cbdot + t15 * t137 + t18 * t136)
             + t130 * (p.Icy * t129 + p.Icz * t131) + -s91 * t14;
         let l75 = (l24 - (l12 * k[0]));
-        let [s0, s2] = ::runtime::lanes::split(l75);
         let l76 = ::runtime::lanes::pair(w_qf1, w_qb1);
         let l77 = (((p.ag * l5) + l76) + l75);
-        let [dS_qf1, dS_qb1] = ::runtime::lanes::split(l77);
         let l78 = ((l3 * k[1]) + l34);
-        let [s1, s3] = ::runtime::lanes::split(l78);
         let l79 = ::runtime::lanes::pair(wdot_qf1, wdot_qb1);
         let l80 = (((p.ag * l2) + l79) + l78);
-        let [dSdot_qf1, dSdot_qb1] = ::runtime::lanes::split(l80);
         let l81 = ((d.F0_q + (p.cq * l80)) + (l77 * p.kq));
-        let [F_r_qf1, F_r_qb1] = ::runtime::lanes::split(l81);
         let l82 = (((-l12) * k[1]) - l24);
-        let [s8, s14] = ::runtime::lanes::split(l82);
         let l83 = (-(p.ag * l5));
-        let [t6, t10] = ::runtime::lanes::split(l83);
         let l84 = ::runtime::lanes::pair(w_qf2, w_qb2);
         let l85 = ((l83 + l84) + l82);
-        let [dS_qf2, dS_qb2] = ::runtime::lanes::split(l85);
         let l86 = ((l3 * k[0]) - l34);
-        let [s9, s15] = ::runtime::lanes::split(l86);
         let l87 = (-(p.ag * l2));
-        let [t7, t11] = ::runtime::lanes::split(l87);
         let l88 = ::runtime::lanes::pair(wdot_qf2, wdot_qb2);
         let l89 = ((l87 + l88) + l86);
-        let [dSdot_qf2, dSdot_qb2] = ::runtime::lanes::split(l89);
         let l90 = ((d.F0_q + (p.cq * l89)) + (l85 * p.kq));
-        let [F_r_qf2, F_r_qb2] = ::runtime::lanes::split(l90);
         let l91 = ::runtime::lanes::pair(w_qf3, w_qb3);
         let l92 = ((l83 + l91) + l75);
-        let [dS_qf3, dS_qb3] = ::runtime::lanes::split(l92);
         let l93 = ::runtime::lanes::pair(wdot_qf3, wdot_qb3);
         let l94 = ((l87 + l93) + l78);
-        let [dSdot_qf3, dSdot_qb3] = ::runtime::lanes::split(l94);
         let l95 = ((d.F0_q + (p.cq * l94)) + (l92 * p.kq));
-        let [F_r_qf3, F_r_qb3] = ::runtime::lanes::split(l95);
         let l96 = ::runtime::lanes::pair(w_qf4, w_qb4);
         let l97 = (((p.ag * l5) + l96) + l82);
-        let [dS_qf4, dS_qb4] = ::runtime::lanes::split(l97);
         let l98 = ::runtime::lanes::pair(wdot_qf4, wdot_qb4);
         let l99 = (((p.ag * l2) + l98) + l86);
-        let [dSdot_qf4, dSdot_qb4] = ::runtime::lanes::split(l99);
         let l100 = ((d.F0_q + (p.cq * l99)) + (l97 * p.kq));
-        let [F_r_qf4, F_r_qb4] = ::runtime::lanes::split(l100);
         let l101 = ::runtime::lanes::pair(w_rf1, w_rb1);
         let l102 = ((l101 - (l12 * k[2])) + l24);
-        let [dS_rf1, dS_rb1] = ::runtime::lanes::split(l102);
         let l103 = ::runtime::lanes::pair(wdot_rf1, wdot_rb1);
         let l104 = (((l3 * k[3]) + l103) + l34);
-        let [dSdot_rf1, dSdot_rb1] = ::runtime::lanes::split(l104);
         let l105 = ((d.F0_r + (p.cr * l104)) + (l102 * p.kr));
-        let [F_r_rf1, F_r_rb1] = ::runtime::lanes::split(l105);
         let l106 = ::runtime::lanes::pair(w_rf2, w_rb2);
         let l107 = ((l106 - (l12 * k[3])) - l24);
-        let [dS_rf2, dS_rb2] = ::runtime::lanes::split(l107);
         let l108 = ::runtime::lanes::pair(wdot_rf2, wdot_rb2);
         let l109 = (((l3 * k[2]) + l108) - l34);
-        let [dSdot_rf2, dSdot_rb2] = ::runtime::lanes::split(l109);
         let l110 = ((d.F0_r + (p.cr * l109)) + (l107 * p.kr));
-        let [F_r_rf2, F_r_rb2] = ::runtime::lanes::split(l110);
         let l111 = ((p.b * l12) - l28);
-        let [s5, s11] = ::runtime::lanes::split(l111);
         let l112 = ::runtime::lanes::pair(w_pf1, w_pb1);
         let l113 = (((p.a * l0) + l112) + l111);
-        let [dS_pf1, dS_pb1] = ::runtime::lanes::split(l113);
         let l114 = ((p.b * l3) - l47);
-        let [s6, s12] = ::runtime::lanes::split(l114);
         let l115 = ::runtime::lanes::pair(wdot_pf1, wdot_pb1);
         let l116 = (((p.a * l9) + l115) + l114);
-        let [dSdot_pf1, dSdot_pb1] = ::runtime::lanes::split(l116);
         let l117 = ((d.F0_p + (p.cp * l116)) + (l113 * p.kp));
-        let [F_r_pf1, F_r_pb1] = ::runtime::lanes::split(l117);
         let l118 = ((p.hb * l3) + l34);
-        let [s18, s19] = ::runtime::lanes::split(l118);
         let l119 = (l118 - (p.Vx * l5));
-        let [s24, s25] = ::runtime::lanes::split(l119);
         let l120 = ((p.a * l2) + l119);
         let [V_s_pf1, V_s_pb1] = ::runtime::lanes::split(l120);
         let l121 = (((k[15] * l117) * l120)
             / (1.0_f64 + (::runtime::lanes::square(l117) * k[4])));
-        let [F_s_pf1, F_s_pb1] = ::runtime::lanes::split(l121);
         let V_s_pf2 = V_s_pf1;
         let V_s_pb2 = V_s_pb1;
         let l122 = (((-p.b) * l12) - l28);
-        let [s4, s10] = ::runtime::lanes::split(l122);
         let l123 = ::runtime::lanes::pair(w_pf2, w_pb2);
         let l124 = (((p.a * l0) + l123) + l122);
-        let [dS_pf2, dS_pb2] = ::runtime::lanes::split(l124);
         let l125 = (((-p.b) * l3) - l47);
-        let [s7, s13] = ::runtime::lanes::split(l125);
         let l126 = ::runtime::lanes::pair(wdot_pf2, wdot_pb2);
         let l127 = (((p.a * l9) + l126) + l125);
-        let [dSdot_pf2, dSdot_pb2] = ::runtime::lanes::split(l127);
         let l128 = ((d.F0_p + (p.cp * l127)) + (l124 * p.kp));
-        let [F_r_pf2, F_r_pb2] = ::runtime::lanes::split(l128);
         let l129 = ::runtime::lanes::pair(V_s_pf2, V_s_pb2);
         let l130 = (((k[15] * l128) * l129)
             / (1.0_f64 + (::runtime::lanes::square(l128) * k[4])));
-        let [F_s_pf2, F_s_pb2] = ::runtime::lanes::split(l130);
         let l131 = (-(p.a * l0));
-        let [t4, t8] = ::runtime::lanes::split(l131);
         let l132 = ::runtime::lanes::pair(w_pf3, w_pb3);
         let l133 = ((l131 + l132) + l111);
-        let [dS_pf3, dS_pb3] = ::runtime::lanes::split(l133);
         let l134 = (-(p.a * l9));
-        let [t5, t9] = ::runtime::lanes::split(l134);
         let l135 = ::runtime::lanes::pair(wdot_pf3, wdot_pb3);
         let l136 = ((l134 + l135) + l114);
-        let [dSdot_pf3, dSdot_pb3] = ::runtime::lanes::split(l136);
         let l137 = ((d.F0_p + (p.cp * l136)) + (l133 * p.kp));
-        let [F_r_pf3, F_r_pb3] = ::runtime::lanes::split(l137);
         let l138 = (l119 - (p.a * l2));
         let [V_s_pf3, V_s_pb3] = ::runtime::lanes::split(l138);
         let l139 = (((k[15] * l137) * l138)
             / (1.0_f64 + (::runtime::lanes::square(l137) * k[4])));
-        let [F_s_pf3, F_s_pb3] = ::runtime::lanes::split(l139);
         let V_s_pf4 = V_s_pf3;
         let V_s_pb4 = V_s_pb3;
         let l140 = ::runtime::lanes::pair(w_pf4, w_pb4);
         let l141 = ((l131 + l140) + l122);
-        let [dS_pf4, dS_pb4] = ::runtime::lanes::split(l141);
         let l142 = ::runtime::lanes::pair(wdot_pf4, wdot_pb4);
         let l143 = ((l134 + l142) + l125);
-        let [dSdot_pf4, dSdot_pb4] = ::runtime::lanes::split(l143);
         let l144 = ((d.F0_p + (p.cp * l143)) + (l141 * p.kp));
-        let [F_r_pf4, F_r_pb4] = ::runtime::lanes::split(l144);
         let l145 = ::runtime::lanes::pair(V_s_pf4, V_s_pb4);
         let l146 = (((k[15] * l144) * l145)
             / (1.0_f64 + (::runtime::lanes::square(l144) * k[4])));
-        let [F_s_pf4, F_s_pb4] = ::runtime::lanes::split(l146);
         let l147 = (k[24]
             * ((((((((((((l90 - l81) - l95) + l100) - l105) + l110) + l121) + l130)
                 + l139) + l146) - (((p.cd * l70) * l26) * l31)) + l55) + l57));
         let [r0, r1] = ::runtime::lanes::split(l147);
         let l148 = ((p.Vx * l0) + l47);
-        let [s16, s17] = ::runtime::lanes::split(l148);
         let l149 = (l148 - (p.B * l3));
         let [s20, s22] = ::runtime::lanes::split(l149);
         let l150 = (-(p.ag * l9));
-        let [t12, t13] = ::runtime::lanes::split(l150);
         let l151 = (l150 + l149);
-        let [V_s_qf1, V_s_qb1] = ::runtime::lanes::split(l151);
         let l152 = (((k[16] * l81) * l151)
             / (1.0_f64 + (::runtime::lanes::square(l81) * k[6])));
-        let [F_s_qf1, F_s_qb1] = ::runtime::lanes::split(l152);
         let l153 = ((p.B * l3) + l148);
         let [s21, s23] = ::runtime::lanes::split(l153);
         let l154 = (l150 + l153);
-        let [V_s_qf2, V_s_qb2] = ::runtime::lanes::split(l154);
         let l155 = (((k[16] * l90) * l154)
             / (1.0_f64 + (::runtime::lanes::square(l90) * k[6])));
-        let [F_s_qf2, F_s_qb2] = ::runtime::lanes::split(l155);
         let l156 = ((p.ag * l9) + l149);
-        let [V_s_qf3, V_s_qb3] = ::runtime::lanes::split(l156);
         let l157 = (((k[16] * l95) * l156)
             / (1.0_f64 + (::runtime::lanes::square(l95) * k[6])));
-        let [F_s_qf3, F_s_qb3] = ::runtime::lanes::split(l157);
         let l158 = ((p.ag * l9) + l153);
-        let [V_s_qf4, V_s_qb4] = ::runtime::lanes::split(l158);
         let l159 = (((k[16] * l100) * l158)
             / (1.0_f64 + (::runtime::lanes::square(l100) * k[6])));
-        let [F_s_qf4, F_s_qb4] = ::runtime::lanes::split(l159);
         let V_s_rf1 = s20;
         let V_s_rb1 = s22;
         let l160 = ::runtime::lanes::pair(V_s_rf1, V_s_rb1);
         let l161 = (((k[17] * l105) * l160)
             / (1.0_f64 + (::runtime::lanes::square(l105) * k[8])));
-        let [F_s_rf1, F_s_rb1] = ::runtime::lanes::split(l161);
         let V_s_rf2 = s21;
         let V_s_rb2 = s23;
         let l162 = ::runtime::lanes::pair(V_s_rf2, V_s_rb2);
         let l163 = (((k[17] * l110) * l162)
             / (1.0_f64 + (::runtime::lanes::square(l110) * k[8])));
-        let [F_s_rf2, F_s_rb2] = ::runtime::lanes::split(l163);
         let l164 = (k[24]
             * (((((((((((((k[25] + l117) + l128) + l137) + l144) + l152) + l155) + l157)
                 + l159) + l161) + l163) - (((p.cd * l30) * l70) * l31)) + l59) + l61));
         let [r2, r3] = ::runtime::lanes::split(l164);
         let l165 = (l3 - (l2 * l1));
-        let [t150, t168] = ::runtime::lanes::split(l165);
         let l166 = ((l9 * l13) + ((l2 * l14) * l8));
-        let [t151, t169] = ::runtime::lanes::split(l166);
         let l167 = (((l2 * l8) * l13) - (l9 * l14));
-        let [t152, t170] = ::runtime::lanes::split(l167);
         let l168 = (((-l9) * l13) - ((l2 * l14) * l8));
-        let [t153, t171] = ::runtime::lanes::split(l168);
         let l169 = (((((p.cd * (l70 * (l31 * ((l33 * l26) - (l30 * l22)))))
             + (l60 * l51)) - (l55 * l44)) - (l57 * l46)) + (l62 * l52));
-        let [t154, t172] = ::runtime::lanes::split(l169);
         let l170 = (((((p.cd * (l70 * (l31 * ((l30 * l32) - (l19 * l33)))))
             + (l44 * l66)) - (l60 * l38)) - (l62 * l41)) + (l69 * l46));
-        let [t155, t173] = ::runtime::lanes::split(l170);
         let l171 = (((((((p.a * (((l137 - l117) - l128) + l144))
             + (p.ag * (((l157 - l152) - l155) + l159)))
             + (l2
@@ -6787,35 +6509,20 @@ impl Model3 {
             - (l3
                 * ((p.Iby * ((l13 * l167) - (l14 * l166)))
                     + (p.Ibz * (((-l14) * l168) - (l13 * l167)))))) - (l7 * l169));
-        let [t156, t174] = ::runtime::lanes::split(l171);
         let l172 = ::runtime::lanes::square(l14);
-        let [t158, t176] = ::runtime::lanes::split(l172);
         let l173 = ::runtime::lanes::square(l13);
-        let [t160, t178] = ::runtime::lanes::split(l173);
         let l174 = ((p.Iby * l173) + (p.Ibz * l172));
-        let [t162, t180] = ::runtime::lanes::split(l174);
         let l175 = (l14 * (l8 * (l13 * (p.Iby - p.Ibz))));
-        let [t163, t181] = ::runtime::lanes::split(l175);
         let l176 = ::runtime::lanes::square(l1);
-        let [t157, t175] = ::runtime::lanes::split(l176);
         let l177 = ::runtime::lanes::square(l8);
-        let [t159, t177] = ::runtime::lanes::split(l177);
         let l178 = ((l177 * ((p.Iby * l172) + (p.Ibz * l173))) + (p.Ibx * l176));
-        let [t161, t179] = ::runtime::lanes::split(l178);
         let l179 = ((l178 * l174) - ::runtime::lanes::square(l175));
-        let [t164, t182] = ::runtime::lanes::split(l179);
         let l180 = (1.0_f64 / ((p.Ibx * l179) - ((k[26] * l176) * l174)));
-        let [t165, t183] = ::runtime::lanes::split(l180);
         let l181 = (p.cd * (l70 * (l31 * ((l19 * l22) - (l32 * l26)))));
-        let [s71, s73] = ::runtime::lanes::split(l181);
         let l182 = ((l55 * l38) - (l51 * l66));
-        let [s75, s79] = ::runtime::lanes::split(l182);
         let l183 = ((l57 * l41) - (l69 * l52));
-        let [s77, s81] = ::runtime::lanes::split(l183);
         let l184 = (l182 + l183);
-        let [s83, s86] = ::runtime::lanes::split(l184);
         let l185 = (l181 + l184);
-        let [s88, s89] = ::runtime::lanes::split(l185);
         let l186 = (((((p.ag * (((l90 - l81) + l95) - l100))
             + (p.a * (((l121 + l130) - l139) - l146))) + l185)
             - (l9
@@ -6827,7 +6534,6 @@ impl Model3 {
                 * (l8
                     * ((p.Iby * ((l14 * l167) + (l13 * l166)))
                         + (p.Ibz * ((l13 * l168) - (l14 * l167)))))));
-        let [t166, t184] = ::runtime::lanes::split(l186);
         let l187 = ((((((((((p.B * (((((l155 - l152) - l157) + l159) - l161) + l163))
             + (p.b * (((l128 - l117) - l137) + l144)))
             + (p.hb * (((l121 + l130) + l139) + l146)))
@@ -6835,7 +6541,6 @@ impl Model3 {
             + (k[1] * ((-l81) - l95))) + (k[0] * ((-l90) - l100)))
             + (l167 * ((p.Iby * l166) + (p.Ibz * l168)))) + ((-l105) * k[3]))
             - (l110 * k[2])) - (l185 * l1));
-        let [t167, t185] = ::runtime::lanes::split(l187);
         let l188 = (l180
             * ((p.Ibx * (l1 * ((l186 * l174) - (l171 * l175)))) + (l187 * l179)));
         let [r4, r5] = ::runtime::lanes::split(l188);
@@ -7985,18 +7690,14 @@ impl Model4 {
         let t132 = t90 + s53;
         let l0 = ::runtime::lanes::pair(phi_fb, phi_rb);
         let l1 = ::runtime::lanes::map(l0, f64::cos);
-        let [t13, t19] = ::runtime::lanes::split(l1);
         let l2 = ::runtime::lanes::pair(psi_fb, psi_rb);
         let l3 = ::runtime::lanes::map(l2, f64::cos);
-        let [t15, t21] = ::runtime::lanes::split(l3);
         let l4 = ::runtime::lanes::map(l2, f64::sin);
-        let [t24, t26] = ::runtime::lanes::split(l4);
         let l5 = ::runtime::lanes::pair(theta_fbdot, theta_rbdot);
         let l6 = ::runtime::lanes::pair(phi_fbdot, phi_rbdot);
         let l7 = (((l5 * l1) * l3) - (l6 * l4));
         let [t29, t31] = ::runtime::lanes::split(l7);
         let l8 = ::runtime::lanes::map(l0, f64::sin);
-        let [t12, t18] = ::runtime::lanes::split(l8);
         let l9 = ::runtime::lanes::pair(psi_fbdot, psi_rbdot);
         let l10 = (l9 - (l5 * l8));
         let [t32, t35] = ::runtime::lanes::split(l10);
@@ -8005,21 +7706,15 @@ impl Model4 {
         let s88 = s52 - p.lb * t85 * t82;
         let l12 = ::runtime::lanes::pair(theta_fb, theta_rb);
         let l13 = ::runtime::lanes::map(l12, f64::cos);
-        let [t38, t45] = ::runtime::lanes::split(l13);
         let l14 = ::runtime::lanes::map(l12, f64::sin);
-        let [t39, t46] = ::runtime::lanes::split(l14);
         let l15 = (((l8 * l3) * l13) + (l4 * l14));
-        let [t40, t47] = ::runtime::lanes::split(l15);
         let l16 = (((l8 * l14) * l3) - (l4 * l13));
-        let [t54, t67] = ::runtime::lanes::split(l16);
         let l17 = ::runtime::lanes::pair(k[16], p.lb);
         let l18 = ::runtime::lanes::pair(s77, s88);
         let l19 = (((l17 + (p.yd * l16)) + l18) - (k[21] * l15));
         let [t124, t134] = ::runtime::lanes::split(l19);
         let l20 = (((l8 * l4) * l14) + (l3 * l13));
-        let [t52, t65] = ::runtime::lanes::split(l20);
         let l21 = (((l8 * l4) * l13) - (l14 * l3));
-        let [t108, t120] = ::runtime::lanes::split(l21);
         let l22 = ((k[21] * l21) - (p.yd * l20));
         let [t125, t135] = ::runtime::lanes::split(l22);
         let s75 = y_cb + s53;
@@ -8027,7 +7722,6 @@ impl Model4 {
         let l23 = ::runtime::lanes::pair(t90, t92);
         let l24 = ::runtime::lanes::pair(y_fb, y_rb);
         let l25 = (l23 - l24);
-        let [s56, s58] = ::runtime::lanes::split(l25);
         let l26 = ((((p.yd * l20) + l25) + s75) - (k[21] * l21));
         let [t127, t139] = ::runtime::lanes::split(l26);
         let s76 = z_cb + s54;
@@ -8035,7 +7729,6 @@ impl Model4 {
         let l27 = ::runtime::lanes::pair(t89, t91);
         let l28 = ::runtime::lanes::pair(z_fb, z_rb);
         let l29 = (l27 - l28);
-        let [s55, s57] = ::runtime::lanes::split(l29);
         let l30 = ((((l1 * ((p.yd * l14) - (l13 * k[21]))) + k[20]) + l29) + s76);
         let [t128, t138] = ::runtime::lanes::split(l30);
         let l31 = (1.0_f64
@@ -8080,7 +7773,6 @@ impl Model4 {
         let l36 = (l25 - (k[15] * (((l8 * l4) * l13) - (l14 * l3))));
         let [s86, s89] = ::runtime::lanes::split(l36);
         let l37 = (k[15] * l15);
-        let [t98, t114] = ::runtime::lanes::split(l37);
         let l38 = (l37 - (p.ys * l16));
         let [t99, t115] = ::runtime::lanes::split(l38);
         let l39 = (p.ys * l20);
@@ -8092,7 +7784,6 @@ impl Model4 {
         let l42 = (-((p.ys * l14) * l1));
         let [t102, t116] = ::runtime::lanes::split(l42);
         let l43 = ((l1 * l13) * k[15]);
-        let [t103, t117] = ::runtime::lanes::split(l43);
         let l44 = (l42 + l43);
         let [t161, t165] = ::runtime::lanes::split(l44);
         let l45 = ((p.ys * l14) * l1);
@@ -8116,7 +7807,6 @@ impl Model4 {
         let l49 = (l29 - ((l1 * l13) * k[15]));
         let [s87, s90] = ::runtime::lanes::split(l49);
         let l50 = (k[15] * l21);
-        let [t109, t121] = ::runtime::lanes::split(l50);
         let l51 = (l40 + l50);
         let [t145, t153] = ::runtime::lanes::split(l51);
         let l52 = (l39 + l50);
@@ -8140,13 +7830,11 @@ impl Model4 {
         let l59 = ((p.csz
             * ((((l48 - (l53 * t105)) + (t100 * (t106 + l58))) - (l7 * (l40 + l50)))
                 + (l38 * l11))) + (p.ksz * (((k[20] + l45) + s84) + l49)));
-        let [s98, s102] = ::runtime::lanes::split(l59);
         let l60 = (k[24] + l59);
         let [t172, t174] = ::runtime::lanes::split(l60);
         let l61 = ((p.csz
             * ((((l48 - (l56 * t105)) + (t100 * (t113 + l58))) - (l7 * (l39 + l50)))
                 + (l11 * l41))) + (p.ksz * (((k[20] + l42) + s85) + l49)));
-        let [s100, s104] = ::runtime::lanes::split(l61);
         let l62 = (k[24] + l61);
         let [t173, t175] = ::runtime::lanes::split(l62);
         let t176 = p.cd
@@ -8155,16 +7843,13 @@ impl Model4 {
             + s101 * t164 + s103 * t166 - t172 * t146 - t173 * t149 - t174 * t154
             - t175 * t157;
         let l63 = (l17 - (k[15] * l15));
-        let [s60, s59] = ::runtime::lanes::split(l63);
         let l64 = (p.ys * l16);
-        let [t147, t155] = ::runtime::lanes::split(l64);
         let l65 = ::runtime::lanes::pair(t146, t154);
         let l66 = ((p.csx
             * ((((l10 * l51) - (t97 * l65)) + ((t101 + l54) * t105))
                 - ((l42 + l43) * l11))) + (p.ksx * ((l64 + l63) + l53)));
         let [t148, t156] = ::runtime::lanes::split(l66);
         let l67 = (-(p.ys * l16));
-        let [t144, t152] = ::runtime::lanes::split(l67);
         let l68 = ::runtime::lanes::pair(t149, t157);
         let l69 = ((p.csx
             * ((((l10 * l52) - (t97 * l68)) + (t105 * (t112 + l54)))
@@ -8217,249 +7902,150 @@ impl Model4 {
         let t189 = t85 * (p.Icx * phi_cbdot * psi_cbdot + t79 * t177 + t82 * t176)
             + t170 * (p.Icy * t169 + p.Icz * t171) + -s131 * t78;
         let l75 = ::runtime::lanes::square(l1);
-        let [t14, t20] = ::runtime::lanes::split(l75);
         let l76 = (l75 * ::runtime::lanes::square(l3));
-        let [t16, t22] = ::runtime::lanes::split(l76);
         let l77 = (1.0_f64 / (((::runtime::lanes::square(l4) * l75) + l76)).sqrt());
-        let [t25, t27] = ::runtime::lanes::split(l77);
         let l78 = (l24 - (l12 * k[0]));
-        let [s0, s2] = ::runtime::lanes::split(l78);
         let l79 = ::runtime::lanes::pair(w_qf1, w_qb1);
         let l80 = (((p.ag * l2) + l79) + l78);
-        let [dS_qf1, dS_qb1] = ::runtime::lanes::split(l80);
         let l81 = ((l5 * k[1]) + l34);
-        let [s1, s3] = ::runtime::lanes::split(l81);
         let l82 = ::runtime::lanes::pair(wdot_qf1, wdot_qb1);
         let l83 = (((p.ag * l9) + l82) + l81);
-        let [dSdot_qf1, dSdot_qb1] = ::runtime::lanes::split(l83);
         let l84 = ((d.F0_q + (p.cq * l83)) + (l80 * p.kq));
-        let [F_r_qf1, F_r_qb1] = ::runtime::lanes::split(l84);
         let l85 = (((-l12) * k[1]) - l24);
-        let [s8, s14] = ::runtime::lanes::split(l85);
         let l86 = (-(p.ag * l2));
-        let [t6, t10] = ::runtime::lanes::split(l86);
         let l87 = ::runtime::lanes::pair(w_qf2, w_qb2);
         let l88 = ((l86 + l87) + l85);
-        let [dS_qf2, dS_qb2] = ::runtime::lanes::split(l88);
         let l89 = ((l5 * k[0]) - l34);
-        let [s9, s15] = ::runtime::lanes::split(l89);
         let l90 = (-(p.ag * l9));
-        let [t7, t11] = ::runtime::lanes::split(l90);
         let l91 = ::runtime::lanes::pair(wdot_qf2, wdot_qb2);
         let l92 = ((l90 + l91) + l89);
-        let [dSdot_qf2, dSdot_qb2] = ::runtime::lanes::split(l92);
         let l93 = ((d.F0_q + (p.cq * l92)) + (l88 * p.kq));
-        let [F_r_qf2, F_r_qb2] = ::runtime::lanes::split(l93);
         let l94 = ::runtime::lanes::pair(w_qf3, w_qb3);
         let l95 = ((l86 + l94) + l78);
-        let [dS_qf3, dS_qb3] = ::runtime::lanes::split(l95);
         let l96 = ::runtime::lanes::pair(wdot_qf3, wdot_qb3);
         let l97 = ((l90 + l96) + l81);
-        let [dSdot_qf3, dSdot_qb3] = ::runtime::lanes::split(l97);
         let l98 = ((d.F0_q + (p.cq * l97)) + (l95 * p.kq));
-        let [F_r_qf3, F_r_qb3] = ::runtime::lanes::split(l98);
         let l99 = ::runtime::lanes::pair(w_qf4, w_qb4);
         let l100 = (((p.ag * l2) + l99) + l85);
-        let [dS_qf4, dS_qb4] = ::runtime::lanes::split(l100);
         let l101 = ::runtime::lanes::pair(wdot_qf4, wdot_qb4);
         let l102 = (((p.ag * l9) + l101) + l89);
-        let [dSdot_qf4, dSdot_qb4] = ::runtime::lanes::split(l102);
         let l103 = ((d.F0_q + (p.cq * l102)) + (l100 * p.kq));
-        let [F_r_qf4, F_r_qb4] = ::runtime::lanes::split(l103);
         let l104 = ::runtime::lanes::pair(w_rf1, w_rb1);
         let l105 = ((l104 - (l12 * k[2])) + l24);
-        let [dS_rf1, dS_rb1] = ::runtime::lanes::split(l105);
         let l106 = ::runtime::lanes::pair(wdot_rf1, wdot_rb1);
         let l107 = (((l5 * k[3]) + l106) + l34);
-        let [dSdot_rf1, dSdot_rb1] = ::runtime::lanes::split(l107);
         let l108 = ((d.F0_r + (p.cr * l107)) + (l105 * p.kr));
-        let [F_r_rf1, F_r_rb1] = ::runtime::lanes::split(l108);
         let l109 = ::runtime::lanes::pair(w_rf2, w_rb2);
         let l110 = ((l109 - (l12 * k[3])) - l24);
-        let [dS_rf2, dS_rb2] = ::runtime::lanes::split(l110);
         let l111 = ::runtime::lanes::pair(wdot_rf2, wdot_rb2);
         let l112 = (((l5 * k[2]) + l111) - l34);
-        let [dSdot_rf2, dSdot_rb2] = ::runtime::lanes::split(l112);
         let l113 = ((d.F0_r + (p.cr * l112)) + (l110 * p.kr));
-        let [F_r_rf2, F_r_rb2] = ::runtime::lanes::split(l113);
         let l114 = ((p.b * l12) - l28);
-        let [s5, s11] = ::runtime::lanes::split(l114);
         let l115 = ::runtime::lanes::pair(w_pf1, w_pb1);
         let l116 = (((p.a * l0) + l115) + l114);
-        let [dS_pf1, dS_pb1] = ::runtime::lanes::split(l116);
         let l117 = ((p.b * l5) - l47);
-        let [s6, s12] = ::runtime::lanes::split(l117);
         let l118 = ::runtime::lanes::pair(wdot_pf1, wdot_pb1);
         let l119 = (((p.a * l6) + l118) + l117);
-        let [dSdot_pf1, dSdot_pb1] = ::runtime::lanes::split(l119);
         let l120 = ((d.F0_p + (p.cp * l119)) + (l116 * p.kp));
-        let [F_r_pf1, F_r_pb1] = ::runtime::lanes::split(l120);
         let l121 = (-(p.hb * l15));
-        let [t41, t48] = ::runtime::lanes::split(l121);
         let l122 = (((p.a * l1) * l3) + l121);
-        let [s26, s34] = ::runtime::lanes::split(l122);
         let l123 = (-(p.hb * (((l8 * l4) * l13) - (l14 * l3))));
-        let [t42, t49] = ::runtime::lanes::split(l123);
         let l124 = (((p.a * l4) * l1) + l123);
-        let [s28, s36] = ::runtime::lanes::split(l124);
         let l125 = (l1 * (l77 * ((l34 * l3) - (p.Vx * l4))));
-        let [s18, s19] = ::runtime::lanes::split(l125);
         let l126 = (k[4] - l28);
-        let [t28, t30] = ::runtime::lanes::split(l126);
         let l127 = (l1
             * (l126 * (l77 * (((-l4) * ((l6 * l3) + ((l5 * l4) * l1))) - (l3 * l7)))));
-        let [s20, s21] = ::runtime::lanes::split(l127);
         let l128 = (l127 + l125);
-        let [s42, s43] = ::runtime::lanes::split(l128);
         let l129 = (-(p.b * l20));
-        let [t53, t66] = ::runtime::lanes::split(l129);
         let l130 = (-(p.b * l16));
-        let [t55, t68] = ::runtime::lanes::split(l130);
         let l131 = (l128
             + (l10 * (l1 * (l77 * ((l4 * (l129 + l124)) + (l3 * (l130 + l122)))))));
-        let [V_s_pf1, V_s_pb1] = ::runtime::lanes::split(l131);
         let l132 = (((k[17] * l120) * l131)
             / (1.0_f64 + (::runtime::lanes::square(l120) * k[6])));
-        let [F_s_pf1, F_s_pb1] = ::runtime::lanes::split(l132);
         let l133 = (((-p.b) * l12) - l28);
-        let [s4, s10] = ::runtime::lanes::split(l133);
         let l134 = ::runtime::lanes::pair(w_pf2, w_pb2);
         let l135 = (((p.a * l0) + l134) + l133);
-        let [dS_pf2, dS_pb2] = ::runtime::lanes::split(l135);
         let l136 = (((-p.b) * l5) - l47);
-        let [s7, s13] = ::runtime::lanes::split(l136);
         let l137 = ::runtime::lanes::pair(wdot_pf2, wdot_pb2);
         let l138 = (((p.a * l6) + l137) + l136);
-        let [dSdot_pf2, dSdot_pb2] = ::runtime::lanes::split(l138);
         let l139 = ((d.F0_p + (p.cp * l138)) + (l135 * p.kp));
-        let [F_r_pf2, F_r_pb2] = ::runtime::lanes::split(l139);
         let l140 = (p.b * l20);
-        let [t56, t69] = ::runtime::lanes::split(l140);
         let l141 = (p.b * l16);
-        let [t57, t70] = ::runtime::lanes::split(l141);
         let l142 = (l128
             + (l10 * (l1 * (l77 * ((l4 * (l140 + l124)) + (l3 * (l141 + l122)))))));
-        let [V_s_pf2, V_s_pb2] = ::runtime::lanes::split(l142);
         let l143 = (((k[17] * l139) * l142)
             / (1.0_f64 + (::runtime::lanes::square(l139) * k[6])));
-        let [F_s_pf2, F_s_pb2] = ::runtime::lanes::split(l143);
         let l144 = (-(p.a * l0));
-        let [t4, t8] = ::runtime::lanes::split(l144);
         let l145 = ::runtime::lanes::pair(w_pf3, w_pb3);
         let l146 = ((l144 + l145) + l114);
-        let [dS_pf3, dS_pb3] = ::runtime::lanes::split(l146);
         let l147 = (-(p.a * l6));
-        let [t5, t9] = ::runtime::lanes::split(l147);
         let l148 = ::runtime::lanes::pair(wdot_pf3, wdot_pb3);
         let l149 = ((l147 + l148) + l117);
-        let [dSdot_pf3, dSdot_pb3] = ::runtime::lanes::split(l149);
         let l150 = ((d.F0_p + (p.cp * l149)) + (l146 * p.kp));
-        let [F_r_pf3, F_r_pb3] = ::runtime::lanes::split(l150);
         let l151 = (l121 - ((p.a * l1) * l3));
-        let [s27, s35] = ::runtime::lanes::split(l151);
         let l152 = (l123 - ((p.a * l4) * l1));
-        let [s29, s37] = ::runtime::lanes::split(l152);
         let l153 = (l128
             + (l10 * (l1 * (l77 * ((l4 * (l129 + l152)) + (l3 * (l130 + l151)))))));
-        let [V_s_pf3, V_s_pb3] = ::runtime::lanes::split(l153);
         let l154 = (((k[17] * l150) * l153)
             / (1.0_f64 + (::runtime::lanes::square(l150) * k[6])));
-        let [F_s_pf3, F_s_pb3] = ::runtime::lanes::split(l154);
         let l155 = ::runtime::lanes::pair(w_pf4, w_pb4);
         let l156 = ((l144 + l155) + l133);
-        let [dS_pf4, dS_pb4] = ::runtime::lanes::split(l156);
         let l157 = ::runtime::lanes::pair(wdot_pf4, wdot_pb4);
         let l158 = ((l147 + l157) + l136);
-        let [dSdot_pf4, dSdot_pb4] = ::runtime::lanes::split(l158);
         let l159 = ((d.F0_p + (p.cp * l158)) + (l156 * p.kp));
-        let [F_r_pf4, F_r_pb4] = ::runtime::lanes::split(l159);
         let l160 = (l128
             + (l10 * (l1 * (l77 * ((l4 * (l140 + l152)) + (l3 * (l141 + l151)))))));
-        let [V_s_pf4, V_s_pb4] = ::runtime::lanes::split(l160);
         let l161 = (((k[17] * l159) * l160)
             / (1.0_f64 + (::runtime::lanes::square(l159) * k[6])));
-        let [F_s_pf4, F_s_pb4] = ::runtime::lanes::split(l161);
         let l162 = (k[26]
             * ((((((((((l1 * (l3 * (l77 * (((l132 + l143) + l154) + l161)))) + l93)
                 - l84) - l98) + l103) - l108) + l113) - (((p.cd * l70) * l26) * l31))
                 + l55) + l57));
         let [r0, r1] = ::runtime::lanes::split(l162);
         let l163 = (1.0_f64 / ((::runtime::lanes::square(l8) + l76)).sqrt());
-        let [t17, t23] = ::runtime::lanes::split(l163);
         let l164 = (k[0] * l15);
-        let [t43, t50] = ::runtime::lanes::split(l164);
         let l165 = (((p.ag * l1) * l3) + l164);
-        let [s30, s38] = ::runtime::lanes::split(l165);
         let l166 = ((l1 * l13) * k[0]);
-        let [t44, t51] = ::runtime::lanes::split(l166);
         let l167 = (l166 - (p.ag * l8));
-        let [s32, s40] = ::runtime::lanes::split(l167);
         let l168 = (l163 * ((p.Vx * l8) + ((l47 * l1) * l3)));
-        let [s16, s17] = ::runtime::lanes::split(l168);
         let l169 = (k[5] - l24);
-        let [t33, t36] = ::runtime::lanes::split(l169);
         let l170 = (l163 * (l169 * (((l1 * l3) * l7) - (l8 * l10))));
-        let [s22, s24] = ::runtime::lanes::split(l170);
         let l171 = (l168 + l170);
-        let [s44, s46] = ::runtime::lanes::split(l171);
         let l172 = (-((p.B * l14) * l1));
-        let [t59, t72] = ::runtime::lanes::split(l172);
         let l173 = (-(p.B * l16));
-        let [t60, t73] = ::runtime::lanes::split(l173);
         let l174 = (l171
             + (l11 * (l163 * ((l8 * (l172 + l167)) - ((l1 * l3) * (l173 + l165))))));
-        let [V_s_qf1, V_s_qb1] = ::runtime::lanes::split(l174);
         let l175 = (((k[18] * l84) * l174)
             / (1.0_f64 + (::runtime::lanes::square(l84) * k[8])));
-        let [F_s_qf1, F_s_qb1] = ::runtime::lanes::split(l175);
         let l176 = (p.B - l24);
-        let [t34, t37] = ::runtime::lanes::split(l176);
         let l177 = (l176 * (l163 * (((l1 * l3) * l7) - (l8 * l10))));
-        let [s23, s25] = ::runtime::lanes::split(l177);
         let l178 = (l168 + l177);
-        let [s45, s47] = ::runtime::lanes::split(l178);
         let l179 = ((p.B * l14) * l1);
-        let [t61, t74] = ::runtime::lanes::split(l179);
         let l180 = (p.B * l16);
-        let [t62, t75] = ::runtime::lanes::split(l180);
         let l181 = (l178
             + (l11 * (l163 * ((l8 * (l179 + l167)) - ((l1 * l3) * (l180 + l165))))));
-        let [V_s_qf2, V_s_qb2] = ::runtime::lanes::split(l181);
         let l182 = (((k[18] * l93) * l181)
             / (1.0_f64 + (::runtime::lanes::square(l93) * k[8])));
-        let [F_s_qf2, F_s_qb2] = ::runtime::lanes::split(l182);
         let l183 = (l164 - ((p.ag * l1) * l3));
-        let [s31, s39] = ::runtime::lanes::split(l183);
         let l184 = ((p.ag * l8) + l166);
-        let [s33, s41] = ::runtime::lanes::split(l184);
         let l185 = (l171
             + (l11 * (l163 * ((l8 * (l172 + l184)) - ((l1 * l3) * (l173 + l183))))));
-        let [V_s_qf3, V_s_qb3] = ::runtime::lanes::split(l185);
         let l186 = (((k[18] * l98) * l185)
             / (1.0_f64 + (::runtime::lanes::square(l98) * k[8])));
-        let [F_s_qf3, F_s_qb3] = ::runtime::lanes::split(l186);
         let l187 = (l178
             + (l11 * (l163 * ((l8 * (l179 + l184)) - ((l1 * l3) * (l180 + l183))))));
-        let [V_s_qf4, V_s_qb4] = ::runtime::lanes::split(l187);
         let l188 = (((k[18] * l103) * l187)
             / (1.0_f64 + (::runtime::lanes::square(l103) * k[8])));
-        let [F_s_qf4, F_s_qb4] = ::runtime::lanes::split(l188);
         let l189 = ((l1 * l13) * k[2]);
-        let [t63, t76] = ::runtime::lanes::split(l189);
         let l190 = (k[2] * l15);
-        let [t64, t77] = ::runtime::lanes::split(l190);
         let l191 = (l171
             + (l11 * (l163 * ((l8 * (l172 + l189)) - ((l1 * l3) * (l173 + l190))))));
-        let [V_s_rf1, V_s_rb1] = ::runtime::lanes::split(l191);
         let l192 = (((k[19] * l108) * l191)
             / (1.0_f64 + (::runtime::lanes::square(l108) * k[10])));
-        let [F_s_rf1, F_s_rb1] = ::runtime::lanes::split(l192);
         let l193 = (l178
             + (l11 * (l163 * ((l8 * (l179 + l189)) - ((l1 * l3) * (l180 + l190))))));
-        let [V_s_rf2, V_s_rb2] = ::runtime::lanes::split(l193);
         let l194 = (((k[19] * l113) * l193)
             / (1.0_f64 + (::runtime::lanes::square(l113) * k[10])));
-        let [F_s_rf2, F_s_rb2] = ::runtime::lanes::split(l194);
         let l195 = (k[26]
             * (((((((((l1
                 * (l3 * (l163 * (((((l175 + l182) + l186) + l188) + l192) + l194))))
@@ -8467,23 +8053,17 @@ impl Model4 {
                 + l59) + l61));
         let [r2, r3] = ::runtime::lanes::split(l195);
         let l196 = (l5 - (l9 * l8));
-        let [t191, t210] = ::runtime::lanes::split(l196);
         let l197 = ((l6 * l13) + ((l9 * l14) * l1));
-        let [t192, t211] = ::runtime::lanes::split(l197);
         let l198 = (((l9 * l1) * l13) - (l6 * l14));
-        let [t193, t212] = ::runtime::lanes::split(l198);
         let l199 = (((-l6) * l13) - ((l9 * l14) * l1));
-        let [t194, t213] = ::runtime::lanes::split(l199);
         let l200 = (l1
             * (l3
                 * ((l163
                     * ((l169 * ((l175 + l186) + l192))
                         + (l176 * ((l182 + l188) + l194))))
                     + (l126 * (l77 * ((((-l132) - l143) - l154) - l161))))));
-        let [t195, t214] = ::runtime::lanes::split(l200);
         let l201 = (((((p.cd * (l70 * (l31 * ((l33 * l26) - (l30 * l22)))))
             + (l60 * l51)) - (l55 * l44)) - (l57 * l46)) + (l62 * l52));
-        let [t196, t215] = ::runtime::lanes::split(l201);
         let l202 = (((((((l4
             * (l1 * (l126 * (l77 * ((((-l132) - l143) - l154) - l161)))))
             + (l175 * (l163 * ((l8 * (l172 + l167)) - ((l1 * l3) * (l173 + l165))))))
@@ -8492,10 +8072,8 @@ impl Model4 {
             + (l188 * (l163 * ((l8 * (l179 + l184)) - ((l1 * l3) * (l180 + l183))))))
             + (l192 * (l163 * ((l8 * (l172 + l189)) - ((l1 * l3) * (l173 + l190))))))
             + (l194 * (l163 * ((l8 * (l179 + l189)) - ((l1 * l3) * (l180 + l190))))));
-        let [t197, t216] = ::runtime::lanes::split(l202);
         let l203 = (((((p.cd * (l70 * (l31 * ((l30 * l32) - (l19 * l33)))))
             + (l44 * l66)) - (l60 * l38)) - (l62 * l41)) + (l69 * l46));
-        let [t198, t217] = ::runtime::lanes::split(l203);
         let l204 = ((((((p.a * (((l150 - l120) - l139) + l159))
             + (l9
                 * ((l8 * ((((-p.Iby) * l14) * l197) - ((p.Ibz * l13) * l198)))
@@ -8505,53 +8083,30 @@ impl Model4 {
             - (l5
                 * ((p.Iby * ((l13 * l198) - (l14 * l197)))
                     + (p.Ibz * (((-l14) * l199) - (l13 * l198))))));
-        let [t199, t218] = ::runtime::lanes::split(l204);
         let l205 = ::runtime::lanes::square(l14);
-        let [t200, t219] = ::runtime::lanes::split(l205);
         let l206 = ::runtime::lanes::square(l13);
-        let [t201, t220] = ::runtime::lanes::split(l206);
         let l207 = ((p.Iby * l206) + (p.Ibz * l205));
-        let [t203, t222] = ::runtime::lanes::split(l207);
         let l208 = (l14 * (l1 * (l13 * (p.Iby - p.Ibz))));
-        let [t204, t223] = ::runtime::lanes::split(l208);
         let l209 = ::runtime::lanes::square(l8);
-        let [t190, t209] = ::runtime::lanes::split(l209);
         let l210 = ((l75 * ((p.Iby * l205) + (p.Ibz * l206))) + (p.Ibx * l209));
-        let [t202, t221] = ::runtime::lanes::split(l210);
         let l211 = ((l210 * l207) - ::runtime::lanes::square(l208));
-        let [t205, t224] = ::runtime::lanes::split(l211);
         let l212 = (1.0_f64 / ((p.Ibx * l211) - ((k[28] * l209) * l207)));
-        let [t206, t225] = ::runtime::lanes::split(l212);
         let l213 = (l8 * (l163 * (((-l175) * l169) - (l182 * l176))));
-        let [s69, s72] = ::runtime::lanes::split(l213);
         let l214 = (l8 * (l163 * (((-l186) * l169) - (l188 * l176))));
-        let [s70, s73] = ::runtime::lanes::split(l214);
         let l215 = (l213 + l214);
-        let [s95, s96] = ::runtime::lanes::split(l215);
         let l216 = (l8 * (l163 * (((-l192) * l169) - (l194 * l176))));
-        let [s71, s74] = ::runtime::lanes::split(l216);
         let l217 = ((l132 * (l1 * (l77 * ((l4 * (l129 + l124)) + (l3 * (l130 + l122))))))
             + (l143 * (l1 * (l77 * ((l4 * (l140 + l124)) + (l3 * (l141 + l122)))))));
-        let [s91, s93] = ::runtime::lanes::split(l217);
         let l218 = ((l154 * (l1 * (l77 * ((l4 * (l129 + l152)) + (l3 * (l130 + l151))))))
             + (l161 * (l1 * (l77 * ((l4 * (l140 + l152)) + (l3 * (l141 + l151)))))));
-        let [s92, s94] = ::runtime::lanes::split(l218);
         let l219 = (l217 + l218);
-        let [s109, s110] = ::runtime::lanes::split(l219);
         let l220 = (l219 + l216);
-        let [s119, s120] = ::runtime::lanes::split(l220);
         let l221 = (l215 + l220);
-        let [s126, s127] = ::runtime::lanes::split(l221);
         let l222 = (p.cd * (l70 * (l31 * ((l19 * l22) - (l32 * l26)))));
-        let [s105, s107] = ::runtime::lanes::split(l222);
         let l223 = ((l55 * l38) - (l51 * l66));
-        let [s111, s115] = ::runtime::lanes::split(l223);
         let l224 = ((l57 * l41) - (l69 * l52));
-        let [s113, s117] = ::runtime::lanes::split(l224);
         let l225 = (l223 + l224);
-        let [s121, s124] = ::runtime::lanes::split(l225);
         let l226 = (l222 + l225);
-        let [s128, s129] = ::runtime::lanes::split(l226);
         let l227 = (((((p.ag * (((l93 - l84) + l98) - l103)) + l226)
             - (l6
                 * ((l8
@@ -8562,13 +8117,11 @@ impl Model4 {
                 * (l1
                     * ((p.Iby * ((l14 * l198) + (l13 * l197)))
                         + (p.Ibz * ((l13 * l199) - (l14 * l198))))))) + l221);
-        let [t207, t226] = ::runtime::lanes::split(l227);
         let l228 = ((((((((l1
             * (((l4 * (l202 + l203)) + (l3 * (l200 + l201))) + ((p.Ibx * l6) * l9)))
             + (p.b * (((l139 - l120) - l150) + l159))) + (k[1] * ((-l84) - l98)))
             + (k[0] * ((-l93) - l103))) + (l198 * ((p.Iby * l197) + (p.Ibz * l199))))
             + (l8 * ((-l226) - l221))) + ((-l108) * k[3])) - (l113 * k[2]));
-        let [t208, t227] = ::runtime::lanes::split(l228);
         let l229 = (l212
             * ((p.Ibx * (l8 * ((l227 * l207) - (l204 * l208)))) + (l228 * l211)));
         let [r4, r5] = ::runtime::lanes::split(l229);

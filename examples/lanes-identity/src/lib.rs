@@ -99,8 +99,16 @@ mod tests {
     fn the_bogies_share_lanes() {
         let source = include_str!(concat!(env!("OUT_DIR"), "/lanes/full_vehicle.rs"));
         let scalar = include_str!(concat!(env!("OUT_DIR"), "/scalar/full_vehicle.rs"));
-        let count = |s: &str| s.matches("lanes::split(").count();
-        // Model 4's right-hand side alone pairs about 200 statements.
+        // Lane vectors are the `let lN = ...` statements.
+        let count = |s: &str| {
+            s.lines()
+                .filter(|line| {
+                    let rest = line.trim_start().strip_prefix("let l").unwrap_or("");
+                    rest.starts_with(|c: char| c.is_ascii_digit())
+                })
+                .count()
+        };
+        // Model 4's right-hand side alone has about 230.
         assert!(count(source) > 400, "{} lane statements", count(source));
         assert_eq!(count(scalar), 0);
         let twin = include_str!(concat!(env!("OUT_DIR"), "/lanes/twin.rs"));

@@ -80,25 +80,26 @@ struct Statement {
     tokens: TokenStream,
 }
 
-/// The paired form of a function body: the `let` statements and the result
-/// values, or the input unchanged when nothing pairs (or the statements are
-/// not of the form the emitter writes).
+/// The paired form of a function body: the `let` statements, the result
+/// values and whether any statement was paired; the input unchanged (and
+/// `false`) when nothing pairs or the statements are not of the form the
+/// emitter writes.
 pub(crate) fn pair_statements(
     lets: Vec<TokenStream>,
     results: Vec<TokenStream>,
     partners: &[(String, String)],
     runtime: &syn::Path,
     namer: &mut Namer,
-) -> (Vec<TokenStream>, Vec<TokenStream>) {
+) -> (Vec<TokenStream>, Vec<TokenStream>, bool) {
     if partners.is_empty() {
-        return (lets, results);
+        return (lets, results, false);
     }
     match Pairing::new(&lets, &results, partners) {
         Some(pairing) if !pairing.pairs.is_empty() => match pairing.emit(runtime, namer) {
-            Some(emitted) => emitted,
-            None => (lets, results),
+            Some((lets, results)) => (lets, results, true),
+            None => (lets, results, false),
         },
-        _ => (lets, results),
+        _ => (lets, results, false),
     }
 }
 
@@ -590,6 +591,8 @@ impl Pairing {
         // gathered once where first read.
         let lanes: RefCell<HashMap<(String, String), proc_macro2::Ident>> = RefCell::default();
         let namer = RefCell::new(namer);
+        // Positions in `lets` of the `let [a, b] = split(l)` statements.
+        let mut splits: HashMap<usize, [String; 2]> = HashMap::new();
         let mut lets = Vec::new();
         let mut results: Vec<Option<TokenStream>> = vec![None; self.statements.len()];
         for node in order {
@@ -629,6 +632,7 @@ impl Pairing {
                         }
                     };
                     let (xi, yi) = (ident_tokens(&x), ident_tokens(&y));
+                    splits.insert(lets.len(), [x.clone(), y.clone()]);
                     lets.push(quote!(let [#xi, #yi] = #runtime::lanes::split(#lane);));
                     lanes.borrow_mut().insert((x, y), lane);
                 }
@@ -640,7 +644,40 @@ impl Pairing {
             .filter(|(_, s)| s.name.is_none())
             .map(|(r, _)| r)
             .collect::<Option<Vec<_>>>()?;
+        // A pair's scalars are split out only where a scalar statement, a
+        // gathered pair or a result reads one of them.
+        let mut read: HashSet<String> = HashSet::new();
+        for (k, statement) in lets.iter().enumerate() {
+            if !splits.contains_key(&k) {
+                identifiers(statement.clone(), &mut read);
+            }
+        }
+        for r in &results {
+            identifiers(r.clone(), &mut read);
+        }
+        let lets = lets
+            .into_iter()
+            .enumerate()
+            .filter(|(k, _)| match splits.get(k) {
+                Some([x, y]) => read.contains(x) || read.contains(y),
+                None => true,
+            })
+            .map(|(_, statement)| statement)
+            .collect();
         Some((lets, results))
+    }
+}
+
+/// Every identifier in `tokens`.
+fn identifiers(tokens: TokenStream, out: &mut HashSet<String>) {
+    for tree in tokens {
+        match tree {
+            proc_macro2::TokenTree::Ident(id) => {
+                out.insert(id.to_string());
+            }
+            proc_macro2::TokenTree::Group(g) => identifiers(g.stream(), out),
+            _ => {}
+        }
     }
 }
 
@@ -774,7 +811,7 @@ mod tests {
     fn run(lets: Vec<TokenStream>, results: Vec<TokenStream>) -> String {
         let rt: syn::Path = syn::parse_str("::runtime").unwrap_or_else(|_| unreachable!());
         let mut namer = Namer::new(["y_f", "y_r", "w_f", "w_r"]);
-        let (lets, results) = pair_statements(lets, results, &partners(), &rt, &mut namer);
+        let (lets, results, _) = pair_statements(lets, results, &partners(), &rt, &mut namer);
         let body = quote!(fn f() { #(#lets)* [#(#results),*] });
         let file: syn::File = syn::parse2(body).unwrap_or_else(|e| panic!("{e}"));
         prettyplease::unparse(&file)
@@ -795,12 +832,12 @@ mod tests {
         ];
         let results = vec![quote!(b_f * 2.0_f64), quote!(c), quote!(2.0_f64 * b_r)];
         let text = run(lets, results);
-        // Each pair of leaves is gathered into a lane once, where first read.
+        // Each pair of leaves is gathered into a lane once, where first
+        // read; `a_f` and `a_r` are read by lanes only, so never split out.
         let want = "\
 fn f() {
     let l0 = ::runtime::lanes::pair(y_f, y_r);
     let l1 = (p.k * l0);
-    let [a_f, a_r] = ::runtime::lanes::split(l1);
     let l2 = ::runtime::lanes::pair(w_f, w_r);
     let l3 = ::runtime::lanes::map((l1 + l2), f64::sin);
     let [b_f, b_r] = ::runtime::lanes::split(l3);
@@ -864,7 +901,9 @@ fn f() {
         let rt: syn::Path = syn::parse_str("::runtime").unwrap_or_else(|_| unreachable!());
         let mut namer = Namer::new(["y_f"]);
         let lets = vec![quote!(let a = y_f * 2.0_f64;)];
-        let (out, results) = pair_statements(lets.clone(), vec![quote!(a)], &[], &rt, &mut namer);
+        let (out, results, paired) =
+            pair_statements(lets.clone(), vec![quote!(a)], &[], &rt, &mut namer);
+        assert!(!paired);
         assert_eq!(out.len(), 1);
         assert_eq!(out[0].to_string(), lets[0].to_string());
         assert_eq!(results[0].to_string(), "a");

@@ -517,14 +517,13 @@ impl Emitter<'_> {
             &mut rhs_namer,
         )?;
         rhs_lets.extend(shared);
-        let lets_before_lanes = rhs_lets.len();
         // Partner bodies (two bogies of one make) side by side in two lanes.
         let partners = if self.lanes {
             lanes::partners(&self.d.vehicle)
         } else {
             Vec::new()
         };
-        let (rhs_lets, rhs_values) = lanes::pair_statements(
+        let (rhs_lets, rhs_values, paired) = lanes::pair_statements(
             rhs_lets,
             rhs_values,
             &partners,
@@ -533,14 +532,14 @@ impl Emitter<'_> {
         );
         // A long right-hand side gains nothing from being inlined into its
         // caller, whose registers it would share: measured on the full
-        // vehicle's (BENCHMARKS.md section 11).
+        // vehicle's (BENCHMARKS.md section 12).
         let rhs_inline = if rhs_lets.len() <= INLINE_STATEMENTS {
             quote!(#[inline])
         } else {
             quote!(#[inline(never)])
         };
         // The lane expressions parenthesise every operation.
-        let rhs_allow = if rhs_lets.len() > lets_before_lanes {
+        let rhs_allow = if paired {
             quote!(#[allow(non_snake_case, unused_variables, unused_parens, clippy::all)])
         } else {
             quote!(#[allow(non_snake_case, unused_variables, clippy::all)])
