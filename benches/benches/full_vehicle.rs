@@ -168,15 +168,23 @@ mod generation {
 mod model_4_rhs {
     use super::*;
 
+    /// Times one right-hand side at a state after 1000 warm-up calls.
+    fn time_rhs<const N: usize, const U: usize>(
+        b: divan::Bencher,
+        (x, x_r): ([f64; N], [f64; U]),
+        rhs: impl Fn(&[f64; N], &[f64; U]) -> [f64; N] + Sync,
+    ) {
+        for _ in 0..1000 {
+            black_box(rhs(black_box(&x), black_box(&x_r)));
+        }
+        b.bench(|| rhs(black_box(&x), black_box(&x_r)));
+    }
+
     #[divan::bench]
     fn full_vehicle(b: divan::Bencher) {
         use generated::full_vehicle::{Model4, Params};
         let m = Model4::new(Params::default()).unwrap();
-        let (x, x_r) = full_state();
-        for _ in 0..1000 {
-            black_box(m.rhs(0.0, black_box(&x), black_box(&x_r)));
-        }
-        b.bench(|| m.rhs(black_box(0.0), black_box(&x), black_box(&x_r)));
+        time_rhs(b, full_state(), |x, u| m.rhs(black_box(0.0), x, u));
     }
 
     /// The same right-hand side written by hand in the Newton-Euler form
@@ -187,11 +195,7 @@ mod model_4_rhs {
         use generated::full_vehicle::{Model4, Params};
         let g = Model4::new(Params::default()).unwrap();
         let m = HandFullVehicle::new(g.params(), g.derived());
-        let (x, x_r) = full_state();
-        for _ in 0..1000 {
-            black_box(m.rhs(black_box(&x), black_box(&x_r)));
-        }
-        b.bench(|| m.rhs(black_box(&x), black_box(&x_r)));
+        time_rhs(b, full_state(), |x, u| m.rhs(x, u));
     }
 
     /// The same generated without lanes (`Builder::lanes(false)`, the
@@ -200,11 +204,7 @@ mod model_4_rhs {
     fn full_vehicle_scalar(b: divan::Bencher) {
         use lanes_identity::scalar::{Model4, Params};
         let m = Model4::new(Params::default()).unwrap();
-        let (x, x_r) = full_state();
-        for _ in 0..1000 {
-            black_box(m.rhs(0.0, black_box(&x), black_box(&x_r)));
-        }
-        b.bench(|| m.rhs(black_box(0.0), black_box(&x), black_box(&x_r)));
+        time_rhs(b, full_state(), |x, u| m.rhs(black_box(0.0), x, u));
     }
 
     /// The hand-written form with both bogies side by side on two lanes.
@@ -213,11 +213,7 @@ mod model_4_rhs {
         use generated::full_vehicle::{Model4, Params};
         let g = Model4::new(Params::default()).unwrap();
         let m = PairedHandFullVehicle::new(g.params(), g.derived());
-        let (x, x_r) = full_state();
-        for _ in 0..1000 {
-            black_box(m.rhs(black_box(&x), black_box(&x_r)));
-        }
-        b.bench(|| m.rhs(black_box(&x), black_box(&x_r)));
+        time_rhs(b, full_state(), |x, u| m.rhs(x, u));
     }
 
     /// The Newton-Euler form tyre by tyre and element by element, without
@@ -227,11 +223,7 @@ mod model_4_rhs {
         use generated::full_vehicle::{Model4, Params};
         let g = Model4::new(Params::default()).unwrap();
         let m = DirectFullVehicle::new(g.params(), g.derived());
-        let (x, x_r) = full_state();
-        for _ in 0..1000 {
-            black_box(m.rhs(black_box(&x), black_box(&x_r)));
-        }
-        b.bench(|| m.rhs(black_box(&x), black_box(&x_r)));
+        time_rhs(b, full_state(), |x, u| m.rhs(x, u));
     }
 
     /// The paper spec's model 4 (the baseline).
@@ -239,11 +231,9 @@ mod model_4_rhs {
     fn paper(b: divan::Bencher) {
         use generated::paper::{Model4, Params};
         let m = Model4::new(Params::default()).unwrap();
-        let (x, x_r) = benchmarks::fixed_state();
-        for _ in 0..1000 {
-            black_box(m.rhs(0.0, black_box(&x), black_box(&x_r)));
-        }
-        b.bench(|| m.rhs(black_box(0.0), black_box(&x), black_box(&x_r)));
+        time_rhs(b, benchmarks::fixed_state(), |x, u| {
+            m.rhs(black_box(0.0), x, u)
+        });
     }
 }
 
