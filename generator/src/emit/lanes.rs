@@ -23,7 +23,7 @@ use crate::vehicle::{guideway_name, guideway_rate_name, rate_name, Vehicle};
 use proc_macro2::TokenStream;
 use quote::{quote, ToTokens};
 use std::cell::RefCell;
-use std::collections::{BTreeMap, BinaryHeap, HashMap, HashSet};
+use std::collections::{BTreeMap, HashMap, HashSet};
 use syn::{BinOp, Expr, Pat, Stmt, UnOp};
 
 /// The identifiers of partner bodies, the first body's first: bodies with
@@ -223,7 +223,7 @@ impl Bodies {
         *budget -= 1;
         match (strip(a), strip(b)) {
             (Expr::Binary(x), Expr::Binary(y))
-                if x.op.to_token_stream().to_string() == y.op.to_token_stream().to_string() =>
+                if std::mem::discriminant(&x.op) == std::mem::discriminant(&y.op) =>
             {
                 let straight = self
                     .compatible(&x.left, &y.left, budget)
@@ -489,7 +489,7 @@ impl Pairing {
 
     /// The statements in an order that computes each pair after everything
     /// either of its statements reads (a topological order of the graph in
-    /// which a pair is one node, keeping the original order where it can).
+    /// which a pair is one node), or `None` if pairing made a cycle.
     fn order(&self) -> Option<Vec<Node>> {
         let n = self.statements.len();
         let node_of = |i: usize| match self.pair_of.get(&i) {
@@ -507,8 +507,6 @@ impl Pairing {
                 .filter(|node| seen.insert(*node))
                 .collect()
         };
-        let mut waiting: HashMap<Node, usize> = HashMap::new();
-        let mut readers: HashMap<Node, Vec<Node>> = HashMap::new();
         let mut sources_of: HashMap<Node, Vec<Node>> = HashMap::new();
         for &node in &nodes {
             let mut sources: Vec<Node> = members(node)
@@ -518,59 +516,45 @@ impl Pairing {
                 .collect();
             sources.sort_unstable();
             sources.dedup();
-            waiting.insert(node, sources.len());
-            for &s in &sources {
-                readers.entry(s).or_default().push(node);
-            }
             sources_of.insert(node, sources);
         }
-        // Ready nodes by the position of their last statement, earliest first.
+        // Each statement as late as its first reader allows: a depth-first
+        // walk from the results (their reads in order), then from whatever
+        // no result reads, so that values live briefly and the compiler
+        // spills fewer registers. A pair that reads itself through another
+        // statement (a cycle) leaves the code scalar.
         let last = |node: Node| members(node).into_iter().max().unwrap_or(0);
-        let mut ready: BinaryHeap<std::cmp::Reverse<(usize, Node)>> = nodes
-            .iter()
-            .filter(|node| waiting[node] == 0)
-            .map(|&node| std::cmp::Reverse((last(node), node)))
-            .collect();
-        let mut order = Vec::with_capacity(nodes.len());
-        while let Some(std::cmp::Reverse((_, node))) = ready.pop() {
-            order.push(node);
-            for &r in readers.get(&node).map(Vec::as_slice).unwrap_or(&[]) {
-                let w = waiting.get_mut(&r)?;
-                *w -= 1;
-                if *w == 0 {
-                    ready.push(std::cmp::Reverse((last(r), r)));
-                }
-            }
-        }
-        if order.len() != nodes.len() {
-            return None;
-        }
-        // Acyclic: now each statement as late as its first reader allows, a
-        // depth-first walk from the results (their reads in order), so that
-        // values live briefly and the compiler spills fewer registers.
-        let mut placed: HashSet<Node> = HashSet::new();
-        let mut late = Vec::with_capacity(order.len());
-        let results = order.iter().copied().filter(|&node| {
-            members(node)
+        let mut roots = nodes.clone();
+        roots.sort_by_key(|&node| {
+            let result = members(node)
                 .into_iter()
-                .all(|i| self.statements[i].name.is_none())
+                .all(|i| self.statements[i].name.is_none());
+            (!result, last(node))
         });
-        let roots: Vec<Node> = results.chain(order.iter().copied()).collect();
+        let mut placed: HashSet<Node> = HashSet::new();
+        let mut on_stack: HashSet<Node> = HashSet::new();
+        let mut late = Vec::with_capacity(nodes.len());
         for root in roots {
             if placed.contains(&root) {
                 continue;
             }
             // (node, index of the next source to visit)
             let mut stack = vec![(root, 0usize)];
+            on_stack.insert(root);
             while let Some(&mut (node, ref mut next)) = stack.last_mut() {
                 let sources = &sources_of[&node];
                 if let Some(&s) = sources.get(*next) {
                     *next += 1;
+                    if on_stack.contains(&s) {
+                        return None;
+                    }
                     if !placed.contains(&s) {
                         stack.push((s, 0));
+                        on_stack.insert(s);
                     }
                 } else {
                     stack.pop();
+                    on_stack.remove(&node);
                     if placed.insert(node) {
                         late.push(node);
                     }
@@ -712,7 +696,7 @@ impl LaneWriter<'_> {
         let (a, b) = (strip(a), strip(b));
         match (a, b) {
             (Expr::Binary(x), Expr::Binary(y))
-                if x.op.to_token_stream().to_string() == y.op.to_token_stream().to_string() =>
+                if std::mem::discriminant(&x.op) == std::mem::discriminant(&y.op) =>
             {
                 // The operands' order the pairing matched.
                 let mut budget = COMPATIBILITY_BUDGET;
