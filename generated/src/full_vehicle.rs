@@ -4404,12 +4404,22 @@ impl Model2 {
         wdot_pf2, wdot_pf3, wdot_pf4, wdot_qf1, wdot_qf2, wdot_qf3, wdot_qf4, wdot_rf1,
         wdot_rf2, wdot_pb1, wdot_pb2, wdot_pb3, wdot_pb4, wdot_qb1, wdot_qb2, wdot_qb3,
         wdot_qb4, wdot_rb1, wdot_rb2] = *x_r;
-        let t79 = psi_cb.cos();
-        let t82 = phi_cb.cos();
-        let t75 = phi_cb.sin();
-        let t76 = psi_cb.sin();
-        let t77 = theta_cb.cos();
-        let t78 = theta_cb.sin();
+        let l0 = ::runtime::lanes::pair(phi_fb, phi_rb);
+        let l2 = ::runtime::lanes::pair(psi_fb, psi_rb);
+        let l12 = ::runtime::lanes::pair(theta_fb, theta_rb);
+        let (sines0, cosines0) = ::runtime::trig::sin_cos_batch([
+            ::runtime::lanes::pair(psi_cb, phi_cb),
+            ::runtime::lanes::pair(theta_cb, theta_cb),
+            l0,
+            l2,
+            l12,
+        ]);
+        let t79 = ::runtime::lanes::split(cosines0[0])[0];
+        let t82 = ::runtime::lanes::split(cosines0[0])[1];
+        let t75 = ::runtime::lanes::split(sines0[0])[1];
+        let t76 = ::runtime::lanes::split(sines0[0])[0];
+        let t77 = ::runtime::lanes::split(cosines0[1])[0];
+        let t78 = ::runtime::lanes::split(sines0[1])[0];
         let t84 = t75 * t79 * t77 + t76 * t78;
         let t85 = k[7] * t84;
         let s50 = p.lb * t82 * t79 + t85;
@@ -4438,25 +4448,22 @@ impl Model2 {
         let t87 = p.lb * t76 * t82;
         let s53 = p.yd * (t75 * t76 * t78 + t79 * t77) + k[8] * t80;
         let t129 = t87 + s53;
-        let l0 = ::runtime::lanes::pair(phi_fb, phi_rb);
-        let l1 = ::runtime::lanes::map(l0, f64::cos);
-        let l2 = ::runtime::lanes::pair(psi_fb, psi_rb);
-        let l3 = ::runtime::lanes::map(l2, f64::cos);
-        let l4 = ::runtime::lanes::map(l2, f64::sin);
+        let l1 = cosines0[2];
+        let l3 = cosines0[3];
+        let l4 = sines0[3];
         let l5 = ::runtime::lanes::pair(theta_fbdot, theta_rbdot);
         let l6 = ::runtime::lanes::pair(phi_fbdot, phi_rbdot);
         let l7 = (((l5 * l1) * l3) - (l6 * l4));
         let [t26, t28] = ::runtime::lanes::split(l7);
-        let l8 = ::runtime::lanes::map(l0, f64::sin);
+        let l8 = sines0[2];
         let l9 = ::runtime::lanes::pair(psi_fbdot, psi_rbdot);
         let l10 = (l9 - (l5 * l8));
         let [t29, t32] = ::runtime::lanes::split(l10);
         let l11 = ((l6 * l3) + ((l5 * l4) * l1));
         let [t55, t68] = ::runtime::lanes::split(l11);
         let s88 = s52 - p.lb * t82 * t79;
-        let l12 = ::runtime::lanes::pair(theta_fb, theta_rb);
-        let l13 = ::runtime::lanes::map(l12, f64::cos);
-        let l14 = ::runtime::lanes::map(l12, f64::sin);
+        let l13 = cosines0[4];
+        let l14 = sines0[4];
         let l15 = (((l8 * l3) * l13) + (l4 * l14));
         let l16 = (((l8 * l14) * l3) - (l4 * l13));
         let l17 = ::runtime::lanes::pair(k[10], p.lb);
@@ -4955,6 +4962,13 @@ impl Model2 {
         wdot_pf2, wdot_pf3, wdot_pf4, wdot_qf1, wdot_qf2, wdot_qf3, wdot_qf4, wdot_rf1,
         wdot_rf2, wdot_pb1, wdot_pb2, wdot_pb3, wdot_pb4, wdot_qb1, wdot_qb2, wdot_qb3,
         wdot_qb4, wdot_rb1, wdot_rb2] = *x_r;
+        let (sines0, cosines0) = ::runtime::trig::sin_cos_batch([
+            ::runtime::lanes::pair(phi_fb, psi_fb),
+            ::runtime::lanes::pair(phi_rb, psi_rb),
+            ::runtime::lanes::pair(theta_fb, theta_rb),
+            ::runtime::lanes::pair(phi_cb, psi_cb),
+            ::runtime::lanes::pair(theta_cb, theta_cb),
+        ]);
         let s0 = y_fb - theta_fb * k[0];
         let s1 = theta_fbdot * k[1] + y_fbdot;
         let s2 = y_rb - theta_rb * k[0];
@@ -5019,21 +5033,21 @@ impl Model2 {
         let dSdot_rb1 = theta_rbdot * k[3] + wdot_rb1 + y_rbdot;
         let dS_rb2 = w_rb2 - theta_rb * k[3] - y_rb;
         let dSdot_rb2 = theta_rbdot * k[2] + wdot_rb2 - y_rbdot;
-        let t9 = phi_fb.sin();
-        let t10 = phi_fb.cos();
+        let t9 = ::runtime::lanes::split(sines0[0])[0];
+        let t10 = ::runtime::lanes::split(cosines0[0])[0];
         let t11 = t10.powi(2);
-        let t12 = psi_fb.cos();
+        let t12 = ::runtime::lanes::split(cosines0[0])[1];
         let t13 = t11 * t12.powi(2);
         let t14 = 1.0_f64 / (t9.powi(2) + t13).sqrt();
-        let t15 = phi_rb.sin();
-        let t16 = phi_rb.cos();
+        let t15 = ::runtime::lanes::split(sines0[1])[0];
+        let t16 = ::runtime::lanes::split(cosines0[1])[0];
         let t17 = t16.powi(2);
-        let t18 = psi_rb.cos();
+        let t18 = ::runtime::lanes::split(cosines0[1])[1];
         let t19 = t17 * t18.powi(2);
         let t20 = 1.0_f64 / (t15.powi(2) + t19).sqrt();
-        let t21 = psi_fb.sin();
+        let t21 = ::runtime::lanes::split(sines0[0])[1];
         let t22 = 1.0_f64 / (t21.powi(2) * t11 + t13).sqrt();
-        let t23 = psi_rb.sin();
+        let t23 = ::runtime::lanes::split(sines0[1])[1];
         let t24 = 1.0_f64 / (t23.powi(2) * t17 + t19).sqrt();
         let t25 = k[4] - z_fb;
         let t26 = theta_fbdot * t10 * t12 - phi_fbdot * t21;
@@ -5045,15 +5059,15 @@ impl Model2 {
         let t32 = psi_rbdot - theta_rbdot * t15;
         let t33 = k[5] - y_rb;
         let t34 = p.B - y_rb;
-        let t35 = theta_fb.cos();
-        let t36 = theta_fb.sin();
+        let t35 = ::runtime::lanes::split(cosines0[2])[0];
+        let t36 = ::runtime::lanes::split(sines0[2])[0];
         let t37 = t9 * t12 * t35 + t21 * t36;
         let t38 = -(p.hb * t37);
         let t39 = -(p.hb * (t9 * t21 * t35 - t36 * t12));
         let t40 = k[0] * t37;
         let t41 = t10 * t35 * k[0];
-        let t42 = theta_rb.cos();
-        let t43 = theta_rb.sin();
+        let t42 = ::runtime::lanes::split(cosines0[2])[1];
+        let t43 = ::runtime::lanes::split(sines0[2])[1];
         let t44 = t15 * t18 * t42 + t23 * t43;
         let t45 = -(p.hb * t44);
         let t46 = -(p.hb * (t15 * t23 * t42 - t43 * t18));
@@ -5211,14 +5225,14 @@ impl Model2 {
         let F_s_qb4 = -(V_s_qb4 * k_s_qb4 * k[6]);
         let F_s_rb1 = -(V_s_rb1 * k_s_rb1 * k[6]);
         let F_s_rb2 = -(V_s_rb2 * k_s_rb2 * k[6]);
-        let t75 = phi_cb.sin();
-        let t76 = psi_cb.sin();
-        let t77 = theta_cb.cos();
-        let t78 = theta_cb.sin();
-        let t79 = psi_cb.cos();
+        let t75 = ::runtime::lanes::split(sines0[3])[0];
+        let t76 = ::runtime::lanes::split(sines0[3])[1];
+        let t77 = ::runtime::lanes::split(cosines0[4])[0];
+        let t78 = ::runtime::lanes::split(sines0[4])[0];
+        let t79 = ::runtime::lanes::split(cosines0[3])[1];
         let t80 = t75 * t76 * t77 - t78 * t79;
         let t81 = k[7] * t80;
-        let t82 = phi_cb.cos();
+        let t82 = ::runtime::lanes::split(cosines0[3])[0];
         let t83 = t82 * t77 * k[7];
         let t84 = t75 * t79 * t77 + t76 * t78;
         let t85 = k[7] * t84;
@@ -5498,6 +5512,13 @@ impl Model2 {
         wdot_pf2, wdot_pf3, wdot_pf4, wdot_qf1, wdot_qf2, wdot_qf3, wdot_qf4, wdot_rf1,
         wdot_rf2, wdot_pb1, wdot_pb2, wdot_pb3, wdot_pb4, wdot_qb1, wdot_qb2, wdot_qb3,
         wdot_qb4, wdot_rb1, wdot_rb2] = *x_r;
+        let (sines0, cosines0) = ::runtime::trig::sin_cos_batch([
+            ::runtime::lanes::pair(phi_fb, psi_fb),
+            ::runtime::lanes::pair(phi_rb, psi_rb),
+            ::runtime::lanes::pair(theta_fb, theta_rb),
+            ::runtime::lanes::pair(phi_cb, psi_cb),
+            ::runtime::lanes::pair(theta_cb, theta_cb),
+        ]);
         let s0 = y_fb - theta_fb * k[0];
         let s1 = theta_fbdot * k[1] + y_fbdot;
         let s2 = y_rb - theta_rb * k[0];
@@ -5562,21 +5583,21 @@ impl Model2 {
         let dSdot_rb1 = theta_rbdot * k[3] + wdot_rb1 + y_rbdot;
         let dS_rb2 = w_rb2 - theta_rb * k[3] - y_rb;
         let dSdot_rb2 = theta_rbdot * k[2] + wdot_rb2 - y_rbdot;
-        let t9 = phi_fb.sin();
-        let t10 = phi_fb.cos();
+        let t9 = ::runtime::lanes::split(sines0[0])[0];
+        let t10 = ::runtime::lanes::split(cosines0[0])[0];
         let t11 = t10.powi(2);
-        let t12 = psi_fb.cos();
+        let t12 = ::runtime::lanes::split(cosines0[0])[1];
         let t13 = t11 * t12.powi(2);
         let t14 = 1.0_f64 / (t9.powi(2) + t13).sqrt();
-        let t15 = phi_rb.sin();
-        let t16 = phi_rb.cos();
+        let t15 = ::runtime::lanes::split(sines0[1])[0];
+        let t16 = ::runtime::lanes::split(cosines0[1])[0];
         let t17 = t16.powi(2);
-        let t18 = psi_rb.cos();
+        let t18 = ::runtime::lanes::split(cosines0[1])[1];
         let t19 = t17 * t18.powi(2);
         let t20 = 1.0_f64 / (t15.powi(2) + t19).sqrt();
-        let t21 = psi_fb.sin();
+        let t21 = ::runtime::lanes::split(sines0[0])[1];
         let t22 = 1.0_f64 / (t21.powi(2) * t11 + t13).sqrt();
-        let t23 = psi_rb.sin();
+        let t23 = ::runtime::lanes::split(sines0[1])[1];
         let t24 = 1.0_f64 / (t23.powi(2) * t17 + t19).sqrt();
         let t25 = k[4] - z_fb;
         let t26 = theta_fbdot * t10 * t12 - phi_fbdot * t21;
@@ -5588,15 +5609,15 @@ impl Model2 {
         let t32 = psi_rbdot - theta_rbdot * t15;
         let t33 = k[5] - y_rb;
         let t34 = p.B - y_rb;
-        let t35 = theta_fb.cos();
-        let t36 = theta_fb.sin();
+        let t35 = ::runtime::lanes::split(cosines0[2])[0];
+        let t36 = ::runtime::lanes::split(sines0[2])[0];
         let t37 = t9 * t12 * t35 + t21 * t36;
         let t38 = -(p.hb * t37);
         let t39 = -(p.hb * (t9 * t21 * t35 - t36 * t12));
         let t40 = k[0] * t37;
         let t41 = t10 * t35 * k[0];
-        let t42 = theta_rb.cos();
-        let t43 = theta_rb.sin();
+        let t42 = ::runtime::lanes::split(cosines0[2])[1];
+        let t43 = ::runtime::lanes::split(sines0[2])[1];
         let t44 = t15 * t18 * t42 + t23 * t43;
         let t45 = -(p.hb * t44);
         let t46 = -(p.hb * (t15 * t23 * t42 - t43 * t18));
@@ -5754,14 +5775,14 @@ impl Model2 {
         let F_s_qb4 = -(V_s_qb4 * k_s_qb4 * k[6]);
         let F_s_rb1 = -(V_s_rb1 * k_s_rb1 * k[6]);
         let F_s_rb2 = -(V_s_rb2 * k_s_rb2 * k[6]);
-        let t75 = phi_cb.sin();
-        let t76 = psi_cb.sin();
-        let t77 = theta_cb.cos();
-        let t78 = theta_cb.sin();
-        let t79 = psi_cb.cos();
+        let t75 = ::runtime::lanes::split(sines0[3])[0];
+        let t76 = ::runtime::lanes::split(sines0[3])[1];
+        let t77 = ::runtime::lanes::split(cosines0[4])[0];
+        let t78 = ::runtime::lanes::split(sines0[4])[0];
+        let t79 = ::runtime::lanes::split(cosines0[3])[1];
         let t80 = t75 * t76 * t77 - t78 * t79;
         let t81 = k[7] * t80;
-        let t82 = phi_cb.cos();
+        let t82 = ::runtime::lanes::split(cosines0[3])[0];
         let t83 = t82 * t77 * k[7];
         let t84 = t75 * t79 * t77 + t76 * t78;
         let t85 = k[7] * t84;
@@ -6117,12 +6138,22 @@ impl Model3 {
         wdot_pf2, wdot_pf3, wdot_pf4, wdot_qf1, wdot_qf2, wdot_qf3, wdot_qf4, wdot_rf1,
         wdot_rf2, wdot_pb1, wdot_pb2, wdot_pb3, wdot_pb4, wdot_qb1, wdot_qb2, wdot_qb3,
         wdot_qb4, wdot_rb1, wdot_rb2] = *x_r;
-        let t18 = psi_cb.cos();
-        let t21 = phi_cb.cos();
-        let t14 = phi_cb.sin();
-        let t15 = psi_cb.sin();
-        let t16 = theta_cb.cos();
-        let t17 = theta_cb.sin();
+        let l0 = ::runtime::lanes::pair(phi_fb, phi_rb);
+        let l5 = ::runtime::lanes::pair(psi_fb, psi_rb);
+        let l12 = ::runtime::lanes::pair(theta_fb, theta_rb);
+        let (sines0, cosines0) = ::runtime::trig::sin_cos_batch([
+            ::runtime::lanes::pair(psi_cb, phi_cb),
+            ::runtime::lanes::pair(theta_cb, theta_cb),
+            l0,
+            l5,
+            l12,
+        ]);
+        let t18 = ::runtime::lanes::split(cosines0[0])[0];
+        let t21 = ::runtime::lanes::split(cosines0[0])[1];
+        let t14 = ::runtime::lanes::split(sines0[0])[1];
+        let t15 = ::runtime::lanes::split(sines0[0])[0];
+        let t16 = ::runtime::lanes::split(cosines0[1])[0];
+        let t17 = ::runtime::lanes::split(sines0[1])[0];
         let t23 = t14 * t18 * t16 + t15 * t17;
         let t24 = k[11] * t23;
         let s28 = p.lb * t21 * t18 + t24;
@@ -6151,25 +6182,22 @@ impl Model3 {
         let t26 = p.lb * t15 * t21;
         let s31 = p.yd * (t14 * t15 * t17 + t18 * t16) + k[12] * t19;
         let t92 = t26 + s31;
-        let l0 = ::runtime::lanes::pair(phi_fb, phi_rb);
-        let l1 = ::runtime::lanes::map(l0, f64::sin);
+        let l1 = sines0[2];
         let l2 = ::runtime::lanes::pair(psi_fbdot, psi_rbdot);
         let l3 = ::runtime::lanes::pair(theta_fbdot, theta_rbdot);
         let l4 = (l2 - (l3 * l1));
         let [t37, t64] = ::runtime::lanes::split(l4);
-        let l5 = ::runtime::lanes::pair(psi_fb, psi_rb);
-        let l6 = ::runtime::lanes::map(l5, f64::cos);
-        let l7 = ::runtime::lanes::map(l5, f64::sin);
-        let l8 = ::runtime::lanes::map(l0, f64::cos);
+        let l6 = cosines0[3];
+        let l7 = sines0[3];
+        let l8 = cosines0[2];
         let l9 = ::runtime::lanes::pair(phi_fbdot, phi_rbdot);
         let l10 = (((l3 * l8) * l6) - (l9 * l7));
         let [t48, t73] = ::runtime::lanes::split(l10);
         let l11 = ((l9 * l6) + ((l3 * l7) * l8));
         let [t58, t81] = ::runtime::lanes::split(l11);
         let s60 = s30 - p.lb * t21 * t18;
-        let l12 = ::runtime::lanes::pair(theta_fb, theta_rb);
-        let l13 = ::runtime::lanes::map(l12, f64::cos);
-        let l14 = ::runtime::lanes::map(l12, f64::sin);
+        let l13 = cosines0[4];
+        let l14 = sines0[4];
         let l15 = (((l1 * l14) * l6) - (l7 * l13));
         let l16 = (((l1 * l6) * l13) + (l7 * l14));
         let l17 = ::runtime::lanes::pair(k[14], p.lb);
@@ -6624,6 +6652,13 @@ impl Model3 {
         wdot_pf2, wdot_pf3, wdot_pf4, wdot_qf1, wdot_qf2, wdot_qf3, wdot_qf4, wdot_rf1,
         wdot_rf2, wdot_pb1, wdot_pb2, wdot_pb3, wdot_pb4, wdot_qb1, wdot_qb2, wdot_qb3,
         wdot_qb4, wdot_rb1, wdot_rb2] = *x_r;
+        let (sines0, cosines0) = ::runtime::trig::sin_cos_batch([
+            ::runtime::lanes::pair(phi_cb, psi_cb),
+            ::runtime::lanes::pair(theta_cb, theta_fb),
+            ::runtime::lanes::pair(theta_rb, phi_fb),
+            ::runtime::lanes::pair(psi_fb, phi_rb),
+            ::runtime::lanes::pair(psi_rb, psi_rb),
+        ]);
         let s0 = y_fb - theta_fb * k[0];
         let s1 = theta_fbdot * k[1] + y_fbdot;
         let s2 = y_rb - theta_rb * k[0];
@@ -6780,14 +6815,14 @@ impl Model3 {
         let F_s_qb4 = -(V_s_qb4 * k_s_qb4 * k[10]);
         let F_s_rb1 = -(V_s_rb1 * k_s_rb1 * k[10]);
         let F_s_rb2 = -(V_s_rb2 * k_s_rb2 * k[10]);
-        let t14 = phi_cb.sin();
-        let t15 = psi_cb.sin();
-        let t16 = theta_cb.cos();
-        let t17 = theta_cb.sin();
-        let t18 = psi_cb.cos();
+        let t14 = ::runtime::lanes::split(sines0[0])[0];
+        let t15 = ::runtime::lanes::split(sines0[0])[1];
+        let t16 = ::runtime::lanes::split(cosines0[1])[0];
+        let t17 = ::runtime::lanes::split(sines0[1])[0];
+        let t18 = ::runtime::lanes::split(cosines0[0])[1];
         let t19 = t14 * t15 * t16 - t17 * t18;
         let t20 = k[11] * t19;
-        let t21 = phi_cb.cos();
+        let t21 = ::runtime::lanes::split(cosines0[0])[0];
         let t22 = t21 * t16 * k[11];
         let t23 = t14 * t18 * t16 + t15 * t17;
         let t24 = k[11] * t23;
@@ -6826,8 +6861,8 @@ impl Model3 {
         let t30 = -(p.ys * t29);
         let t31 = p.ys * t29;
         let t32 = t14 * t15 * t17 + t18 * t16;
-        let t33 = theta_fb.cos();
-        let t34 = theta_rb.cos();
+        let t33 = ::runtime::lanes::split(cosines0[1])[1];
+        let t34 = ::runtime::lanes::split(cosines0[2])[0];
         let s47 = y_cb + s31;
         let s48 = z_cb + s32;
         let s49 = p.lb * t21 * t18 + s30;
@@ -6848,10 +6883,10 @@ impl Model3 {
             - k[13]
                 * (phi_rb.sin() * psi_rb.sin() * t34 - theta_rb.sin() * psi_rb.cos());
         let s62 = s35 - phi_rb.cos() * t34 * k[13];
-        let t35 = phi_fb.sin();
-        let t36 = theta_fb.sin();
-        let t37 = psi_fb.cos();
-        let t38 = psi_fb.sin();
+        let t35 = ::runtime::lanes::split(sines0[2])[1];
+        let t36 = ::runtime::lanes::split(sines0[1])[1];
+        let t37 = ::runtime::lanes::split(cosines0[3])[0];
+        let t38 = ::runtime::lanes::split(sines0[3])[0];
         let t39 = t35 * t36 * t37 - t38 * t33;
         let t40 = p.ys * t39;
         let t41 = t40 + s38 + s50;
@@ -6867,7 +6902,7 @@ impl Model3 {
         let t51 = -(p.ys * t17 * t21);
         let t52 = t51 + s45;
         let t53 = phi_cbdot * t18 + theta_cbdot * t15 * t21;
-        let t54 = phi_fb.cos();
+        let t54 = ::runtime::lanes::split(cosines0[2])[1];
         let t55 = -(p.ys * t36 * t54);
         let t56 = t54 * t33 * k[13];
         let t57 = t55 + t56;
@@ -6915,10 +6950,10 @@ impl Model3 {
                     * ((z_fbdot + t67 * t94 - t91 * t58)
                         - (z_cbdot - s49 * t53 + t66 * t93))
                 + t86 * ((t92 * t58 - t45 * t94) - (t89 * t53 - t42 * t93)));
-        let t96 = phi_rb.sin();
-        let t97 = theta_rb.sin();
-        let t98 = psi_rb.cos();
-        let t99 = psi_rb.sin();
+        let t96 = ::runtime::lanes::split(sines0[3])[1];
+        let t97 = ::runtime::lanes::split(sines0[2])[0];
+        let t98 = ::runtime::lanes::split(cosines0[4])[0];
+        let t99 = ::runtime::lanes::split(sines0[4])[0];
         let t100 = t96 * t97 * t98 - t99 * t34;
         let t101 = p.ys * t100;
         let t102 = t101 + s37 + s51;
@@ -6930,7 +6965,7 @@ impl Model3 {
         let t108 = k[13] * t107;
         let t109 = t106 + t108;
         let t110 = t51 + s46;
-        let t111 = phi_rb.cos();
+        let t111 = ::runtime::lanes::split(cosines0[3])[1];
         let t112 = -(p.ys * t97 * t111);
         let t113 = t111 * t34 * k[13];
         let t114 = t112 + t113;
@@ -7100,6 +7135,13 @@ impl Model3 {
         wdot_pf2, wdot_pf3, wdot_pf4, wdot_qf1, wdot_qf2, wdot_qf3, wdot_qf4, wdot_rf1,
         wdot_rf2, wdot_pb1, wdot_pb2, wdot_pb3, wdot_pb4, wdot_qb1, wdot_qb2, wdot_qb3,
         wdot_qb4, wdot_rb1, wdot_rb2] = *x_r;
+        let (sines0, cosines0) = ::runtime::trig::sin_cos_batch([
+            ::runtime::lanes::pair(phi_cb, psi_cb),
+            ::runtime::lanes::pair(theta_cb, theta_fb),
+            ::runtime::lanes::pair(theta_rb, phi_fb),
+            ::runtime::lanes::pair(psi_fb, phi_rb),
+            ::runtime::lanes::pair(psi_rb, psi_rb),
+        ]);
         let s0 = y_fb - theta_fb * k[0];
         let s1 = theta_fbdot * k[1] + y_fbdot;
         let s2 = y_rb - theta_rb * k[0];
@@ -7256,14 +7298,14 @@ impl Model3 {
         let F_s_qb4 = -(V_s_qb4 * k_s_qb4 * k[10]);
         let F_s_rb1 = -(V_s_rb1 * k_s_rb1 * k[10]);
         let F_s_rb2 = -(V_s_rb2 * k_s_rb2 * k[10]);
-        let t14 = phi_cb.sin();
-        let t15 = psi_cb.sin();
-        let t16 = theta_cb.cos();
-        let t17 = theta_cb.sin();
-        let t18 = psi_cb.cos();
+        let t14 = ::runtime::lanes::split(sines0[0])[0];
+        let t15 = ::runtime::lanes::split(sines0[0])[1];
+        let t16 = ::runtime::lanes::split(cosines0[1])[0];
+        let t17 = ::runtime::lanes::split(sines0[1])[0];
+        let t18 = ::runtime::lanes::split(cosines0[0])[1];
         let t19 = t14 * t15 * t16 - t17 * t18;
         let t20 = k[11] * t19;
-        let t21 = phi_cb.cos();
+        let t21 = ::runtime::lanes::split(cosines0[0])[0];
         let t22 = t21 * t16 * k[11];
         let t23 = t14 * t18 * t16 + t15 * t17;
         let t24 = k[11] * t23;
@@ -7302,8 +7344,8 @@ impl Model3 {
         let t30 = -(p.ys * t29);
         let t31 = p.ys * t29;
         let t32 = t14 * t15 * t17 + t18 * t16;
-        let t33 = theta_fb.cos();
-        let t34 = theta_rb.cos();
+        let t33 = ::runtime::lanes::split(cosines0[1])[1];
+        let t34 = ::runtime::lanes::split(cosines0[2])[0];
         let s47 = y_cb + s31;
         let s48 = z_cb + s32;
         let s49 = p.lb * t21 * t18 + s30;
@@ -7324,10 +7366,10 @@ impl Model3 {
             - k[13]
                 * (phi_rb.sin() * psi_rb.sin() * t34 - theta_rb.sin() * psi_rb.cos());
         let s62 = s35 - phi_rb.cos() * t34 * k[13];
-        let t35 = phi_fb.sin();
-        let t36 = theta_fb.sin();
-        let t37 = psi_fb.cos();
-        let t38 = psi_fb.sin();
+        let t35 = ::runtime::lanes::split(sines0[2])[1];
+        let t36 = ::runtime::lanes::split(sines0[1])[1];
+        let t37 = ::runtime::lanes::split(cosines0[3])[0];
+        let t38 = ::runtime::lanes::split(sines0[3])[0];
         let t39 = t35 * t36 * t37 - t38 * t33;
         let t40 = p.ys * t39;
         let t41 = t40 + s38 + s50;
@@ -7343,7 +7385,7 @@ impl Model3 {
         let t51 = -(p.ys * t17 * t21);
         let t52 = t51 + s45;
         let t53 = phi_cbdot * t18 + theta_cbdot * t15 * t21;
-        let t54 = phi_fb.cos();
+        let t54 = ::runtime::lanes::split(cosines0[2])[1];
         let t55 = -(p.ys * t36 * t54);
         let t56 = t54 * t33 * k[13];
         let t57 = t55 + t56;
@@ -7391,10 +7433,10 @@ impl Model3 {
                     * ((z_fbdot + t67 * t94 - t91 * t58)
                         - (z_cbdot - s49 * t53 + t66 * t93))
                 + t86 * ((t92 * t58 - t45 * t94) - (t89 * t53 - t42 * t93)));
-        let t96 = phi_rb.sin();
-        let t97 = theta_rb.sin();
-        let t98 = psi_rb.cos();
-        let t99 = psi_rb.sin();
+        let t96 = ::runtime::lanes::split(sines0[3])[1];
+        let t97 = ::runtime::lanes::split(sines0[2])[0];
+        let t98 = ::runtime::lanes::split(cosines0[4])[0];
+        let t99 = ::runtime::lanes::split(sines0[4])[0];
         let t100 = t96 * t97 * t98 - t99 * t34;
         let t101 = p.ys * t100;
         let t102 = t101 + s37 + s51;
@@ -7406,7 +7448,7 @@ impl Model3 {
         let t108 = k[13] * t107;
         let t109 = t106 + t108;
         let t110 = t51 + s46;
-        let t111 = phi_rb.cos();
+        let t111 = ::runtime::lanes::split(cosines0[3])[1];
         let t112 = -(p.ys * t97 * t111);
         let t113 = t111 * t34 * k[13];
         let t114 = t112 + t113;
@@ -7654,12 +7696,22 @@ impl Model4 {
         wdot_pf2, wdot_pf3, wdot_pf4, wdot_qf1, wdot_qf2, wdot_qf3, wdot_qf4, wdot_rf1,
         wdot_rf2, wdot_pb1, wdot_pb2, wdot_pb3, wdot_pb4, wdot_qb1, wdot_qb2, wdot_qb3,
         wdot_qb4, wdot_rb1, wdot_rb2] = *x_r;
-        let t82 = psi_cb.cos();
-        let t85 = phi_cb.cos();
-        let t78 = phi_cb.sin();
-        let t79 = psi_cb.sin();
-        let t80 = theta_cb.cos();
-        let t81 = theta_cb.sin();
+        let l0 = ::runtime::lanes::pair(phi_fb, phi_rb);
+        let l2 = ::runtime::lanes::pair(psi_fb, psi_rb);
+        let l12 = ::runtime::lanes::pair(theta_fb, theta_rb);
+        let (sines0, cosines0) = ::runtime::trig::sin_cos_batch([
+            ::runtime::lanes::pair(psi_cb, phi_cb),
+            ::runtime::lanes::pair(theta_cb, theta_cb),
+            l0,
+            l2,
+            l12,
+        ]);
+        let t82 = ::runtime::lanes::split(cosines0[0])[0];
+        let t85 = ::runtime::lanes::split(cosines0[0])[1];
+        let t78 = ::runtime::lanes::split(sines0[0])[1];
+        let t79 = ::runtime::lanes::split(sines0[0])[0];
+        let t80 = ::runtime::lanes::split(cosines0[1])[0];
+        let t81 = ::runtime::lanes::split(sines0[1])[0];
         let t87 = t78 * t82 * t80 + t79 * t81;
         let t88 = k[13] * t87;
         let s50 = p.lb * t85 * t82 + t88;
@@ -7688,25 +7740,22 @@ impl Model4 {
         let t90 = p.lb * t79 * t85;
         let s53 = p.yd * (t78 * t79 * t81 + t82 * t80) + k[14] * t83;
         let t132 = t90 + s53;
-        let l0 = ::runtime::lanes::pair(phi_fb, phi_rb);
-        let l1 = ::runtime::lanes::map(l0, f64::cos);
-        let l2 = ::runtime::lanes::pair(psi_fb, psi_rb);
-        let l3 = ::runtime::lanes::map(l2, f64::cos);
-        let l4 = ::runtime::lanes::map(l2, f64::sin);
+        let l1 = cosines0[2];
+        let l3 = cosines0[3];
+        let l4 = sines0[3];
         let l5 = ::runtime::lanes::pair(theta_fbdot, theta_rbdot);
         let l6 = ::runtime::lanes::pair(phi_fbdot, phi_rbdot);
         let l7 = (((l5 * l1) * l3) - (l6 * l4));
         let [t29, t31] = ::runtime::lanes::split(l7);
-        let l8 = ::runtime::lanes::map(l0, f64::sin);
+        let l8 = sines0[2];
         let l9 = ::runtime::lanes::pair(psi_fbdot, psi_rbdot);
         let l10 = (l9 - (l5 * l8));
         let [t32, t35] = ::runtime::lanes::split(l10);
         let l11 = ((l6 * l3) + ((l5 * l4) * l1));
         let [t58, t71] = ::runtime::lanes::split(l11);
         let s88 = s52 - p.lb * t85 * t82;
-        let l12 = ::runtime::lanes::pair(theta_fb, theta_rb);
-        let l13 = ::runtime::lanes::map(l12, f64::cos);
-        let l14 = ::runtime::lanes::map(l12, f64::sin);
+        let l13 = cosines0[4];
+        let l14 = sines0[4];
         let l15 = (((l8 * l3) * l13) + (l4 * l14));
         let l16 = (((l8 * l14) * l3) - (l4 * l13));
         let l17 = ::runtime::lanes::pair(k[16], p.lb);
@@ -8205,6 +8254,13 @@ impl Model4 {
         wdot_pf2, wdot_pf3, wdot_pf4, wdot_qf1, wdot_qf2, wdot_qf3, wdot_qf4, wdot_rf1,
         wdot_rf2, wdot_pb1, wdot_pb2, wdot_pb3, wdot_pb4, wdot_qb1, wdot_qb2, wdot_qb3,
         wdot_qb4, wdot_rb1, wdot_rb2] = *x_r;
+        let (sines0, cosines0) = ::runtime::trig::sin_cos_batch([
+            ::runtime::lanes::pair(phi_fb, psi_fb),
+            ::runtime::lanes::pair(phi_rb, psi_rb),
+            ::runtime::lanes::pair(theta_fb, theta_rb),
+            ::runtime::lanes::pair(phi_cb, psi_cb),
+            ::runtime::lanes::pair(theta_cb, theta_cb),
+        ]);
         let s0 = y_fb - theta_fb * k[0];
         let s1 = theta_fbdot * k[1] + y_fbdot;
         let s2 = y_rb - theta_rb * k[0];
@@ -8269,21 +8325,21 @@ impl Model4 {
         let dSdot_rb1 = theta_rbdot * k[3] + wdot_rb1 + y_rbdot;
         let dS_rb2 = w_rb2 - theta_rb * k[3] - y_rb;
         let dSdot_rb2 = theta_rbdot * k[2] + wdot_rb2 - y_rbdot;
-        let t12 = phi_fb.sin();
-        let t13 = phi_fb.cos();
+        let t12 = ::runtime::lanes::split(sines0[0])[0];
+        let t13 = ::runtime::lanes::split(cosines0[0])[0];
         let t14 = t13.powi(2);
-        let t15 = psi_fb.cos();
+        let t15 = ::runtime::lanes::split(cosines0[0])[1];
         let t16 = t14 * t15.powi(2);
         let t17 = 1.0_f64 / (t12.powi(2) + t16).sqrt();
-        let t18 = phi_rb.sin();
-        let t19 = phi_rb.cos();
+        let t18 = ::runtime::lanes::split(sines0[1])[0];
+        let t19 = ::runtime::lanes::split(cosines0[1])[0];
         let t20 = t19.powi(2);
-        let t21 = psi_rb.cos();
+        let t21 = ::runtime::lanes::split(cosines0[1])[1];
         let t22 = t20 * t21.powi(2);
         let t23 = 1.0_f64 / (t18.powi(2) + t22).sqrt();
-        let t24 = psi_fb.sin();
+        let t24 = ::runtime::lanes::split(sines0[0])[1];
         let t25 = 1.0_f64 / (t24.powi(2) * t14 + t16).sqrt();
-        let t26 = psi_rb.sin();
+        let t26 = ::runtime::lanes::split(sines0[1])[1];
         let t27 = 1.0_f64 / (t26.powi(2) * t20 + t22).sqrt();
         let t28 = k[4] - z_fb;
         let t29 = theta_fbdot * t13 * t15 - phi_fbdot * t24;
@@ -8295,15 +8351,15 @@ impl Model4 {
         let t35 = psi_rbdot - theta_rbdot * t18;
         let t36 = k[5] - y_rb;
         let t37 = p.B - y_rb;
-        let t38 = theta_fb.cos();
-        let t39 = theta_fb.sin();
+        let t38 = ::runtime::lanes::split(cosines0[2])[0];
+        let t39 = ::runtime::lanes::split(sines0[2])[0];
         let t40 = t12 * t15 * t38 + t24 * t39;
         let t41 = -(p.hb * t40);
         let t42 = -(p.hb * (t12 * t24 * t38 - t39 * t15));
         let t43 = k[0] * t40;
         let t44 = t13 * t38 * k[0];
-        let t45 = theta_rb.cos();
-        let t46 = theta_rb.sin();
+        let t45 = ::runtime::lanes::split(cosines0[2])[1];
+        let t46 = ::runtime::lanes::split(sines0[2])[1];
         let t47 = t18 * t21 * t45 + t26 * t46;
         let t48 = -(p.hb * t47);
         let t49 = -(p.hb * (t18 * t26 * t45 - t46 * t21));
@@ -8461,14 +8517,14 @@ impl Model4 {
         let F_s_qb4 = -(V_s_qb4 * k_s_qb4 * k[12]);
         let F_s_rb1 = -(V_s_rb1 * k_s_rb1 * k[12]);
         let F_s_rb2 = -(V_s_rb2 * k_s_rb2 * k[12]);
-        let t78 = phi_cb.sin();
-        let t79 = psi_cb.sin();
-        let t80 = theta_cb.cos();
-        let t81 = theta_cb.sin();
-        let t82 = psi_cb.cos();
+        let t78 = ::runtime::lanes::split(sines0[3])[0];
+        let t79 = ::runtime::lanes::split(sines0[3])[1];
+        let t80 = ::runtime::lanes::split(cosines0[4])[0];
+        let t81 = ::runtime::lanes::split(sines0[4])[0];
+        let t82 = ::runtime::lanes::split(cosines0[3])[1];
         let t83 = t78 * t79 * t80 - t81 * t82;
         let t84 = k[13] * t83;
-        let t85 = phi_cb.cos();
+        let t85 = ::runtime::lanes::split(cosines0[3])[0];
         let t86 = t85 * t80 * k[13];
         let t87 = t78 * t82 * t80 + t79 * t81;
         let t88 = k[13] * t87;
@@ -8748,6 +8804,13 @@ impl Model4 {
         wdot_pf2, wdot_pf3, wdot_pf4, wdot_qf1, wdot_qf2, wdot_qf3, wdot_qf4, wdot_rf1,
         wdot_rf2, wdot_pb1, wdot_pb2, wdot_pb3, wdot_pb4, wdot_qb1, wdot_qb2, wdot_qb3,
         wdot_qb4, wdot_rb1, wdot_rb2] = *x_r;
+        let (sines0, cosines0) = ::runtime::trig::sin_cos_batch([
+            ::runtime::lanes::pair(phi_fb, psi_fb),
+            ::runtime::lanes::pair(phi_rb, psi_rb),
+            ::runtime::lanes::pair(theta_fb, theta_rb),
+            ::runtime::lanes::pair(phi_cb, psi_cb),
+            ::runtime::lanes::pair(theta_cb, theta_cb),
+        ]);
         let s0 = y_fb - theta_fb * k[0];
         let s1 = theta_fbdot * k[1] + y_fbdot;
         let s2 = y_rb - theta_rb * k[0];
@@ -8812,21 +8875,21 @@ impl Model4 {
         let dSdot_rb1 = theta_rbdot * k[3] + wdot_rb1 + y_rbdot;
         let dS_rb2 = w_rb2 - theta_rb * k[3] - y_rb;
         let dSdot_rb2 = theta_rbdot * k[2] + wdot_rb2 - y_rbdot;
-        let t12 = phi_fb.sin();
-        let t13 = phi_fb.cos();
+        let t12 = ::runtime::lanes::split(sines0[0])[0];
+        let t13 = ::runtime::lanes::split(cosines0[0])[0];
         let t14 = t13.powi(2);
-        let t15 = psi_fb.cos();
+        let t15 = ::runtime::lanes::split(cosines0[0])[1];
         let t16 = t14 * t15.powi(2);
         let t17 = 1.0_f64 / (t12.powi(2) + t16).sqrt();
-        let t18 = phi_rb.sin();
-        let t19 = phi_rb.cos();
+        let t18 = ::runtime::lanes::split(sines0[1])[0];
+        let t19 = ::runtime::lanes::split(cosines0[1])[0];
         let t20 = t19.powi(2);
-        let t21 = psi_rb.cos();
+        let t21 = ::runtime::lanes::split(cosines0[1])[1];
         let t22 = t20 * t21.powi(2);
         let t23 = 1.0_f64 / (t18.powi(2) + t22).sqrt();
-        let t24 = psi_fb.sin();
+        let t24 = ::runtime::lanes::split(sines0[0])[1];
         let t25 = 1.0_f64 / (t24.powi(2) * t14 + t16).sqrt();
-        let t26 = psi_rb.sin();
+        let t26 = ::runtime::lanes::split(sines0[1])[1];
         let t27 = 1.0_f64 / (t26.powi(2) * t20 + t22).sqrt();
         let t28 = k[4] - z_fb;
         let t29 = theta_fbdot * t13 * t15 - phi_fbdot * t24;
@@ -8838,15 +8901,15 @@ impl Model4 {
         let t35 = psi_rbdot - theta_rbdot * t18;
         let t36 = k[5] - y_rb;
         let t37 = p.B - y_rb;
-        let t38 = theta_fb.cos();
-        let t39 = theta_fb.sin();
+        let t38 = ::runtime::lanes::split(cosines0[2])[0];
+        let t39 = ::runtime::lanes::split(sines0[2])[0];
         let t40 = t12 * t15 * t38 + t24 * t39;
         let t41 = -(p.hb * t40);
         let t42 = -(p.hb * (t12 * t24 * t38 - t39 * t15));
         let t43 = k[0] * t40;
         let t44 = t13 * t38 * k[0];
-        let t45 = theta_rb.cos();
-        let t46 = theta_rb.sin();
+        let t45 = ::runtime::lanes::split(cosines0[2])[1];
+        let t46 = ::runtime::lanes::split(sines0[2])[1];
         let t47 = t18 * t21 * t45 + t26 * t46;
         let t48 = -(p.hb * t47);
         let t49 = -(p.hb * (t18 * t26 * t45 - t46 * t21));
@@ -9004,14 +9067,14 @@ impl Model4 {
         let F_s_qb4 = -(V_s_qb4 * k_s_qb4 * k[12]);
         let F_s_rb1 = -(V_s_rb1 * k_s_rb1 * k[12]);
         let F_s_rb2 = -(V_s_rb2 * k_s_rb2 * k[12]);
-        let t78 = phi_cb.sin();
-        let t79 = psi_cb.sin();
-        let t80 = theta_cb.cos();
-        let t81 = theta_cb.sin();
-        let t82 = psi_cb.cos();
+        let t78 = ::runtime::lanes::split(sines0[3])[0];
+        let t79 = ::runtime::lanes::split(sines0[3])[1];
+        let t80 = ::runtime::lanes::split(cosines0[4])[0];
+        let t81 = ::runtime::lanes::split(sines0[4])[0];
+        let t82 = ::runtime::lanes::split(cosines0[3])[1];
         let t83 = t78 * t79 * t80 - t81 * t82;
         let t84 = k[13] * t83;
-        let t85 = phi_cb.cos();
+        let t85 = ::runtime::lanes::split(cosines0[3])[0];
         let t86 = t85 * t80 * k[13];
         let t87 = t78 * t82 * t80 + t79 * t81;
         let t88 = k[13] * t87;

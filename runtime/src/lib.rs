@@ -22,6 +22,7 @@ pub mod model;
 pub mod simulate;
 pub mod support;
 pub mod tape;
+pub mod trig;
 
 pub use model::{
     CoordinateInfo, CoordinateMotion, ElementOutput, Model, ModelDescription, TyreOutput,

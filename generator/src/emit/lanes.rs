@@ -103,7 +103,8 @@ pub(crate) fn pair_statements(
     }
 }
 
-fn parse_let(tokens: &TokenStream) -> Option<(String, Expr)> {
+/// `let name = expr;` of a statement the emitter wrote.
+pub(super) fn parse_let(tokens: &TokenStream) -> Option<(String, Expr)> {
     match syn::parse2::<Stmt>(tokens.clone()).ok()? {
         Stmt::Local(local) => {
             let Pat::Ident(p) = &local.pat else {

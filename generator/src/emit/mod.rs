@@ -5,6 +5,7 @@
 mod expr;
 mod lanes;
 mod names;
+mod trig;
 
 use crate::derive::{Derivation, ModelEquations};
 use crate::plan::{self, FunctionPlan, ModelPlan, StageValue};
@@ -530,6 +531,15 @@ impl Emitter<'_> {
             &self.runtime,
             &mut rhs_namer,
         );
+        let coordinates: Vec<String> = self
+            .d
+            .vehicle
+            .coordinates
+            .iter()
+            .map(|c| ident(&c.name).to_string())
+            .collect();
+        let rhs_lets =
+            trig::batch_statements(rhs_lets, &coordinates, &self.runtime, &mut rhs_namer);
         // A long right-hand side gains nothing from being inlined into its
         // caller, whose registers it would share: measured on the full
         // vehicle's (BENCHMARKS.md section 12).
@@ -556,6 +566,8 @@ impl Emitter<'_> {
             &mut out_namer,
         )?;
         out_lets.extend(shared);
+        let out_lets =
+            trig::batch_statements(out_lets, &coordinates, &self.runtime, &mut out_namer);
         let (tyre_values, element_values) =
             out_values.split_at((3 * n_tyres_count).min(out_values.len()));
         let outputs: Vec<TokenStream> = tyre_values
