@@ -3,25 +3,27 @@
 //! the scalar one's values bit for bit.
 //!
 //! Why not libm: a body's rotation needs the sine and cosine of each of its
-//! angles, and the platform's `sincos` (glibc: about 11 ns a value on the
-//! reference machine) was a quarter of the full vehicle's right-hand side;
+//! angles, and in the full vehicle's right-hand side the platform's
+//! `sincos` calls (glibc: about 11 ns a value alone) cost far more, since a
+//! call spills the live vector registers (BENCHMARKS.md section 13);
 //! `wide`'s vector `sin_cos` rounds through scalar code without SSE4.1 and
 //! took 15 ns a pair. This one is branch-free arithmetic on both lanes
 //! (docs/architecture.md, "Trigonometry"):
 //!
-//! - range reduction `x = n pi/2 + r`, `|r| <= pi/4`, with `pi/2` in the
-//!   three parts of fdlibm's `__ieee754_rem_pio2` (33-bit leading parts, so
-//!   `n p` is exact for `|n| < 2^20`) and its second and third Cody-Waite
-//!   iterations, which keep `r` and its tail to about 150 bits;
+//! - range reduction `|x| = n pi/2 + r`, `|r| <= pi/4`, with `pi/2` in the
+//!   parts of fdlibm's `__ieee754_rem_pio2` (`pio2_1`, `pio2_2`, `pio2_3`
+//!   of 33 bits, so `n p` is exact for `n < 2^20`, and the tail `pio2_3t`),
+//!   subtracted in turn (Cody-Waite);
 //! - the kernels of fdlibm's `k_sin.c` and `k_cos.c` (Sun Microsystems,
 //!   FreeBSD msun: minimax polynomials on `[-pi/4, pi/4]`, error below one
-//!   ulp), evaluated with the tail of `r`;
-//! - the quadrant `n mod 4` swaps and negates them.
+//!   ulp), with a zero tail;
+//! - the quadrant `n mod 4` swaps and negates them, and the sign of `x`
+//!   goes to the sine.
 //!
 //! For `|x| <= pi/4` no reduction happens (`n = 0`) and the result is the
 //! fdlibm kernel's. Beyond [`REDUCTION_LIMIT`], and for NaN and infinities,
-//! the lane falls back to the platform's `sin` and `cos`. The test below
-//! bounds the difference from libm.
+//! the values are the platform's `sin` and `cos`. The tests below bound the
+//! difference from libm: 1 ulp for `|x| <= pi/4`, 2 ulp up to the limit.
 
 // fdlibm's constants as it publishes them; each literal rounds to its double.
 #![allow(clippy::excessive_precision)]
