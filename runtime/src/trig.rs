@@ -228,15 +228,14 @@ mod tests {
         (a - b).abs() / ulp
     }
 
-    /// A deterministic stream in [0, 1) (splitmix64).
-    fn stream(seed: u64) -> impl FnMut() -> f64 {
-        let mut s = seed;
+    /// A deterministic, evenly spread stream in [0, 1): the additive
+    /// recurrence of an irrational step (Weyl), offset by `start`.
+    fn stream(start: f64) -> impl FnMut() -> f64 {
+        let step = std::f64::consts::SQRT_2 - 1.0;
+        let mut u = start;
         move || {
-            s = s.wrapping_add(0x9E37_79B9_7F4A_7C15);
-            let mut z = s;
-            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-            ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+            u = (u + step).fract();
+            u
         }
     }
 
@@ -261,12 +260,11 @@ mod tests {
             check(x);
             x += 1.0e-4;
         }
-        let mut u = stream(7);
-        for _ in 0..200_000 {
+        let mut u = stream(0.7);
+        for k in 0..400_000 {
             let magnitude = (u() * (REDUCTION_LIMIT.ln() + 20.0) - 20.0).exp();
-            check(if u() < 0.5 { -magnitude } else { magnitude });
+            check(if k % 2 == 0 { -magnitude } else { magnitude });
         }
-        eprintln!("worst {worst_small} ulp for |x| <= pi/4, {worst} beyond");
         assert!(worst_small <= 1.0, "{worst_small} ulp for |x| <= pi/4");
         assert!(worst <= 2.0, "{worst} ulp for reduced arguments");
     }
@@ -304,7 +302,7 @@ mod tests {
     /// lane takes libm's path.
     #[test]
     fn lanes_give_the_scalar_bits() {
-        let mut u = stream(11);
+        let mut u = stream(0.11);
         let mut xs: Vec<f64> = (0..20_000).map(|_| (u() - 0.5) * 40.0).collect();
         xs.extend([0.0, -0.0, 1.0e7, f64::NAN, 0.3, -0.2]);
         for w in xs.windows(2) {
