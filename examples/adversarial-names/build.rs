@@ -1,7 +1,8 @@
 //! Writes specs whose names collide with the generated code's own names
 //! (coordinates `p`, `k`, `x_r`, inputs `d`, `x`, `t`; parameters `type` and
 //! `type_`, `_` and `__`, `self`, `Ok`; derived parameters `finite`, `v`,
-//! `description`; a description and a file name with newlines in them) into
+//! `description`; a description and a file name with newlines in them; two
+//! bogies whose rotations are `loop`, `match`, `fn` and `impl`) into
 //! `OUT_DIR`, and generates their Rust with the builder. `src/lib.rs`
 //! includes the modules, so this crate compiling is the test that every one
 //! of them is valid Rust; its unit tests run each model once.
@@ -123,6 +124,9 @@ cornering = { kind = "load-dependent", c1 = "Ok", c2 = "3.0e4" }
 contact_model = "unilateral"
 "#;
 
+/// `examples/lanes-identity`'s two-bogie layout.
+const TWIN: &str = include_str!("../lanes-identity/twin.toml");
+
 /// Writes `text` to `path` unless it is already there, so that the file's
 /// modification time (which cargo compares for `rerun-if-changed`) stays.
 fn write_if_changed(path: &Path, text: &str) -> std::io::Result<()> {
@@ -134,6 +138,7 @@ fn write_if_changed(path: &Path, text: &str) -> std::io::Result<()> {
 
 fn main() {
     println!("cargo::rerun-if-changed=build.rs");
+    println!("cargo::rerun-if-changed=../lanes-identity/twin.toml");
     let Some(out) = std::env::var_os("OUT_DIR").map(PathBuf::from) else {
         eprintln!("OUT_DIR is not set: run through cargo");
         std::process::exit(1);
@@ -148,9 +153,25 @@ fn main() {
             "description = \"first line\\n}\\nfn injected() {}\\r\\n*/ // \\\\ \\\"quoted\\\"\"",
             1,
         );
+    // Two bogies of one make whose rotations (roll and, added here, yaw) are
+    // named after keywords (raw identifiers in the code): the lane pass pairs
+    // them and the trigonometry pass batches their angles.
+    let yaws = "[[coordinates]]\nname = \"fn\"\nbody = \"front\"\nmotion = \"rotation\"\naxis = \"z\"\ninput = \"psi_f_r\"\n\n\
+                [[coordinates]]\nname = \"impl\"\nbody = \"rear\"\nmotion = \"rotation\"\naxis = \"z\"\ninput = \"psi_r_r\"\n\n\
+                [[parameters]]";
+    let keywords = TWIN
+        .replacen("name = \"twin\"", "name = \"keyword_twin\"", 1)
+        .replacen("name = \"theta_f\"", "name = \"loop\"", 1)
+        .replacen("name = \"theta_r\"", "name = \"match\"", 1)
+        .replacen("[[parameters]]", yaws, 1)
+        .replace(
+            "inertia = { x = \"Ibx\" }",
+            "inertia = { x = \"Ibx\", z = \"Ibx\" }",
+        );
     let specs = [
         (out.join("shadowing.toml"), SHADOWING.to_string()),
         (out.join("header\nwith newline.toml"), headers),
+        (out.join("keyword_twin.toml"), keywords),
     ];
     for (path, text) in &specs {
         if let Err(e) = write_if_changed(path, text) {

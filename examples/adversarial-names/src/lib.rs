@@ -14,6 +14,12 @@ pub mod header {
     include!(concat!(env!("OUT_DIR"), "/lib.rs"));
 }
 
+/// Two bogies of one make whose rotations are named `loop`, `match`, `fn`
+/// and `impl`.
+pub mod keyword_twin {
+    include!(concat!(env!("OUT_DIR"), "/keyword_twin.rs"));
+}
+
 #[cfg(test)]
 mod tests {
     #![allow(clippy::unwrap_used)]
@@ -61,6 +67,36 @@ mod tests {
         assert_eq!(params.get("__"), Some(0.425));
         assert_eq!(super::shadowing::COORDINATES, ["p", "k", "x_r"]);
         assert_eq!(super::shadowing::SECTION_INPUTS, ["d", "x", "t"]);
+    }
+
+    /// Paired and batched code with raw identifiers runs: every model's
+    /// right-hand side is finite at rest and at a rolled and yawed state.
+    #[test]
+    fn keyword_named_rotations_pair_and_batch() {
+        use super::keyword_twin::*;
+        let n = COORDINATES.len();
+        let at = |name: &str| COORDINATES.iter().position(|&c| c == name).unwrap();
+        let params = Params::default();
+        let models: [Box<dyn Model>; 4] = [
+            Box::new(Model1::new(params).unwrap()),
+            Box::new(Model2::new(params).unwrap()),
+            Box::new(Model3::new(params).unwrap()),
+            Box::new(Model4::new(params).unwrap()),
+        ];
+        let x_r = vec![0.0; INPUTS.len()];
+        for m in &models {
+            for angle in [0.0, 0.02] {
+                let mut x = vec![0.0; 2 * n];
+                // The rotations, after the rates.
+                x[n + at("loop")] = angle;
+                x[n + at("match")] = -angle;
+                x[n + at("fn")] = 0.5 * angle;
+                x[n + at("impl")] = angle;
+                let mut dx = vec![f64::NAN; 2 * n];
+                m.rhs(0.0, &x, &x_r, &mut dx);
+                assert!(dx.iter().all(|v| v.is_finite()), "{dx:?}");
+            }
+        }
     }
 
     #[test]

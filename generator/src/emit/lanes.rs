@@ -667,7 +667,7 @@ fn identifiers(tokens: TokenStream, out: &mut HashSet<String>) {
 }
 
 fn ident_tokens(name: &str) -> TokenStream {
-    let id = proc_macro2::Ident::new(name, proc_macro2::Span::call_site());
+    let id = super::names::printed_ident(name);
     quote!(#id)
 }
 
@@ -867,6 +867,29 @@ fn f() {
         let lets = vec![quote!(let a_f = y_f - w_f;), quote!(let a_r = w_r - y_r;)];
         let text = run(lets, vec![quote!(a_f), quote!(a_r)]);
         assert!(!text.contains("lanes"), "{text}");
+    }
+
+    /// Bodies whose coordinates are named after keywords (raw identifiers)
+    /// pair as any others.
+    #[test]
+    fn raw_identifiers_pair() {
+        let rt: syn::Path = syn::parse_str("::runtime").unwrap_or_else(|_| unreachable!());
+        let partners = vec![("r#type".to_string(), "r#loop".to_string())];
+        let mut namer = Namer::new(["type", "loop"]);
+        let lets = vec![
+            quote!(let a_f = p.k * r#type;),
+            quote!(let a_r = p.k * r#loop;),
+        ];
+        let (lets, _, paired) = pair_statements(
+            lets,
+            vec![quote!(a_f), quote!(a_r)],
+            &partners,
+            &rt,
+            &mut namer,
+        );
+        assert!(paired);
+        let text = quote!(#(#lets)*).to_string();
+        assert!(text.contains("pair (r#type , r#loop)"), "{text}");
     }
 
     /// A form the lanes do not compute (a block) leaves the code as written.

@@ -84,6 +84,14 @@ pub(crate) fn ident(name: &str) -> Ident {
     }
 }
 
+/// The identifier an emitted name prints as (`t12`, or a raw `r#type`).
+pub(crate) fn printed_ident(printed: &str) -> Ident {
+    match printed.strip_prefix("r#") {
+        Some(raw) => Ident::new_raw(raw, Span::call_site()),
+        None => Ident::new(printed, Span::call_site()),
+    }
+}
+
 /// Fresh names for temporaries that never collide with the spec's names.
 #[derive(Clone)]
 pub(crate) struct Namer {

@@ -160,7 +160,7 @@ pub(crate) fn batch_statements(
         return lets;
     }
     let rt = runtime;
-    let id = |s: &str| syn::Ident::new(s, proc_macro2::Span::call_site());
+    let id = super::names::printed_ident;
     let inputs: Vec<TokenStream> = vectors
         .iter()
         .map(|v| match v.as_slice() {
@@ -183,25 +183,12 @@ pub(crate) fn batch_statements(
     let sines = namer.fresh("sines", 0);
     let cosines = namer.fresh("cosines", 0);
     // The pairs the batch reads come first: they read only coordinates.
-    let mut out: Vec<TokenStream> = pairs
-        .values()
-        .copied()
-        .collect::<BTreeSet<_>>()
-        .into_iter()
-        .filter(|&i| {
-            let name = parsed[i]
-                .as_ref()
-                .map(|(n, _)| n.clone())
-                .unwrap_or_default();
-            slot_of_pair.contains_key(&name)
-        })
-        .map(|i| lets[i].clone())
-        .collect();
     let moved: BTreeSet<usize> = pairs
         .iter()
-        .filter(|(n, _)| slot_of_pair.contains_key(*n))
+        .filter(|(name, _)| slot_of_pair.contains_key(*name))
         .map(|(_, &i)| i)
         .collect();
+    let mut out: Vec<TokenStream> = moved.iter().map(|&i| lets[i].clone()).collect();
     out.push(quote!(let (#sines, #cosines) = #rt::trig::sin_cos_batch([#(#inputs),*]);));
     for (i, tokens) in lets.into_iter().enumerate() {
         if moved.contains(&i) {
@@ -299,6 +286,19 @@ mod tests {
                 "lett2=::runtime::lanes::split(sines0[0])[1];",
                 "lett3=::runtime::lanes::split(sines0[0])[0];",
             ]
+        );
+    }
+
+    /// Coordinates named after keywords are raw identifiers (`r#type`).
+    #[test]
+    fn raw_identifiers_survive() {
+        let out = run(
+            &["let t1 = r#type.sin();", "let t2 = r#loop.cos();"],
+            &["r#type", "r#loop"],
+        );
+        assert_eq!(
+            out[0],
+            "let(sines0,cosines0)=::runtime::trig::sin_cos_batch([::runtime::lanes::pair(r#type,r#loop)]);"
         );
     }
 
