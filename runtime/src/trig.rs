@@ -162,14 +162,12 @@ fn kernel<T: Real>(x: T) -> (T, T) {
     T::quadrant(x, rounded, sin, cos)
 }
 
-/// `(sin x, cos x)`.
-#[inline(always)]
+/// `(sin x, cos x)` of one angle: what each lane of [`sin_cos_batch`] gives.
+#[inline]
 pub fn sin_cos(x: f64) -> (f64, f64) {
-    // The kernel runs before the test, so that the sine and the cosine of
-    // one angle share it once inlined. NaN fails the comparison: libm's too.
-    let fast = kernel(x);
+    // NaN fails the comparison: libm's path too.
     if x.abs() <= REDUCTION_LIMIT {
-        fast
+        kernel(x)
     } else {
         platform(x)
     }
@@ -196,13 +194,10 @@ pub fn sin_cos_batch<const N: usize>(v: [F64x2; N]) -> ([F64x2; N], [F64x2; N]) 
     // The same steps as `kernel`, each over all vectors before the next.
     let reduced = v.map(reduce);
     let values = reduced.map(|(_, r)| polynomials(r));
-    let sines = std::array::from_fn(|k| {
-        <F64x2 as Real>::quadrant(v[k], reduced[k].0, values[k].0, values[k].1).0
+    let both: [(F64x2, F64x2); N] = std::array::from_fn(|k| {
+        <F64x2 as Real>::quadrant(v[k], reduced[k].0, values[k].0, values[k].1)
     });
-    let cosines = std::array::from_fn(|k| {
-        <F64x2 as Real>::quadrant(v[k], reduced[k].0, values[k].0, values[k].1).1
-    });
-    (sines, cosines)
+    (both.map(|b| b.0), both.map(|b| b.1))
 }
 
 /// [`sin_cos_batch`]'s path for an angle beyond the reduction limit or NaN.

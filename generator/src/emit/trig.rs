@@ -62,15 +62,22 @@ fn callee(e: &Expr) -> Option<(String, String)> {
     Some((module, last))
 }
 
-/// `pair(q1, q2)` of two coordinates: the lane vector's two angles.
-fn coordinate_pair(e: &Expr, coordinates: &BTreeSet<String>) -> Option<[String; 2]> {
-    let Expr::Call(c) = e else { return None };
-    if callee(&c.func)? != ("lanes".to_string(), "pair".to_string()) || c.args.len() != 2 {
-        return None;
-    }
-    let a = ident_of(&c.args[0])?;
-    let b = ident_of(&c.args[1])?;
-    (coordinates.contains(&a) && coordinates.contains(&b)).then_some([a, b])
+/// Whether `e` is `pair(q1, q2)` of two coordinates (a lane vector of angles).
+fn coordinate_pair(e: &Expr, coordinates: &BTreeSet<String>) -> bool {
+    let Expr::Call(c) = e else { return false };
+    let is_pair = callee(&c.func).is_some_and(|f| f == ("lanes".to_string(), "pair".to_string()));
+    is_pair
+        && c.args.len() == 2
+        && c.args
+            .iter()
+            .all(|a| ident_of(a).is_some_and(|q| coordinates.contains(&q)))
+}
+
+/// One vector of the batch: a lane vector as it is, or one or two scalar
+/// angles (one fills both lanes).
+enum Slot {
+    Lanes(String),
+    Scalars(String, Option<String>),
 }
 
 fn angle(
@@ -114,7 +121,7 @@ pub(crate) fn batch_statements(
     let mut pairs: HashMap<String, usize> = HashMap::new();
     for (i, p) in parsed.iter().enumerate() {
         if let Some((name, e)) = p {
-            if coordinate_pair(e, &coordinates).is_some() {
+            if coordinate_pair(e, &coordinates) {
                 pairs.insert(name.clone(), i);
             }
         }
@@ -127,29 +134,30 @@ pub(crate) fn batch_statements(
     // scalar angles two by two.
     let mut slot_of_pair: HashMap<String, usize> = HashMap::new();
     let mut lane_of_scalar: HashMap<String, (usize, usize)> = HashMap::new();
-    let mut vectors: Vec<Vec<String>> = Vec::new();
+    let mut vectors: Vec<Slot> = Vec::new();
     let mut open_scalar: Option<usize> = None;
     for a in angles.iter().flatten() {
         match a {
             Angle::Lanes(l, _) => {
                 if !slot_of_pair.contains_key(l) {
                     slot_of_pair.insert(l.clone(), vectors.len());
-                    vectors.push(vec![l.clone()]);
+                    vectors.push(Slot::Lanes(l.clone()));
                 }
             }
             Angle::Scalar(q, _) => {
                 if lane_of_scalar.contains_key(q) {
                     continue;
                 }
-                match open_scalar.take() {
-                    Some(slot) => {
-                        vectors[slot].push(q.clone());
+                let open = open_scalar.take().map(|slot| (slot, &mut vectors[slot]));
+                match open {
+                    Some((slot, Slot::Scalars(_, second @ None))) => {
+                        *second = Some(q.clone());
                         lane_of_scalar.insert(q.clone(), (slot, 1));
                     }
-                    None => {
+                    _ => {
                         open_scalar = Some(vectors.len());
                         lane_of_scalar.insert(q.clone(), (vectors.len(), 0));
-                        vectors.push(vec![q.clone()]);
+                        vectors.push(Slot::Scalars(q.clone(), None));
                     }
                 }
             }
@@ -163,21 +171,16 @@ pub(crate) fn batch_statements(
     let id = super::names::printed_ident;
     let inputs: Vec<TokenStream> = vectors
         .iter()
-        .map(|v| match v.as_slice() {
-            [l] if slot_of_pair.contains_key(l) => {
+        .map(|v| match v {
+            Slot::Lanes(l) => {
                 let l = id(l);
                 quote!(#l)
             }
-            // An odd scalar angle out fills both lanes.
-            [q] => {
-                let q = id(q);
-                quote!(#rt::lanes::pair(#q, #q))
-            }
-            [a, b] => {
-                let (a, b) = (id(a), id(b));
+            Slot::Scalars(a, b) => {
+                let a = id(a);
+                let b = b.as_deref().map_or_else(|| a.clone(), id);
                 quote!(#rt::lanes::pair(#a, #b))
             }
-            _ => quote!(),
         })
         .collect();
     let sines = namer.fresh("sines", 0);
