@@ -4315,7 +4315,7 @@ impl Matrices {
 pub struct Model2 {
     params: Params,
     derived: Derived,
-    constants: [f64; 41],
+    constants: [f64; 45],
 }
 #[allow(dead_code)]
 impl Model2 {
@@ -4365,14 +4365,18 @@ impl Model2 {
             finite("constant 30 of model 2", d.ks0_rb2 * t0)?,
             finite("constant 31 of model 2", p.hc - p.hb)?,
             finite("constant 32 of model 2", p.zd - p.hb)?,
-            finite("constant 33 of model 2", 1.0_f64 / p.Mc)?,
-            finite("constant 34 of model 2", 4.0_f64 * d.F0_s - p.Mc * p.g)?,
-            finite("constant 35 of model 2", -d.F0_s)?,
-            finite("constant 36 of model 2", p.Icx.powi(2))?,
-            finite("constant 37 of model 2", 1.0_f64 / p.Mb)?,
-            finite("constant 38 of model 2", -2.0_f64 * d.F0_s - p.Mb * p.g)?,
-            finite("constant 39 of model 2", p.Ibx.powi(2))?,
-            finite("constant 40 of model 2", (4.0_f64 * p.yd.powi(2)).sqrt())?,
+            finite("constant 33 of model 2", -d.F0_s)?,
+            finite("constant 34 of model 2", 1.0_f64 / p.Mc)?,
+            finite("constant 35 of model 2", 4.0_f64 * d.F0_s - p.Mc * p.g)?,
+            finite("constant 36 of model 2", 1.0_f64 / p.Icx)?,
+            finite("constant 37 of model 2", 1.0_f64 / p.Icy)?,
+            finite("constant 38 of model 2", 1.0_f64 / p.Icz)?,
+            finite("constant 39 of model 2", 1.0_f64 / p.Mb)?,
+            finite("constant 40 of model 2", -2.0_f64 * d.F0_s - p.Mb * p.g)?,
+            finite("constant 41 of model 2", 1.0_f64 / p.Ibx)?,
+            finite("constant 42 of model 2", 1.0_f64 / p.Iby)?,
+            finite("constant 43 of model 2", 1.0_f64 / p.Ibz)?,
+            finite("constant 44 of model 2", (4.0_f64 * p.yd.powi(2)).sqrt())?,
         ];
         Ok(Model2 {
             params,
@@ -4425,22 +4429,22 @@ impl Model2 {
         let s50 = p.lb * t82 * t79 + t85;
         let t90 = t75 * t78 * t79 - t76 * t77;
         let t91 = -(p.ys * t90);
-        let s78 = t91 + s50;
+        let s88 = t91 + s50;
         let s51 = t85 - p.lb * t82 * t79;
-        let s79 = t91 + s51;
+        let s89 = t91 + s51;
         let t92 = p.ys * t90;
-        let s80 = t92 + s50;
-        let s81 = t92 + s51;
+        let s90 = t92 + s50;
+        let s91 = t92 + s51;
         let t80 = t75 * t76 * t77 - t78 * t79;
         let t81 = k[7] * t80;
         let s48 = y_cb + t81;
         let t93 = t75 * t76 * t78 + t79 * t77;
-        let s82 = s48 - p.ys * t93;
-        let s83 = p.ys * t93 + s48;
+        let s92 = s48 - p.ys * t93;
+        let s93 = p.ys * t93 + s48;
         let t94 = psi_cbdot - theta_cbdot * t75;
         let t97 = theta_cbdot * t82 * t79 - phi_cbdot * t76;
         let s52 = p.yd * (t75 * t78 * t79 - t76 * t77) + k[8] * t84;
-        let s77 = p.lb * t82 * t79 + s52;
+        let s87 = p.lb * t82 * t79 + s52;
         let t102 = phi_cbdot * t79 + theta_cbdot * t76 * t82;
         let t86 = -(p.lb * t75);
         let s54 = t82 * (p.yd * t78 + t77 * k[8]);
@@ -4461,32 +4465,32 @@ impl Model2 {
         let [t29, t32] = ::runtime::lanes::split(l10);
         let l11 = ((l6 * l3) + ((l5 * l4) * l1));
         let [t55, t68] = ::runtime::lanes::split(l11);
-        let s88 = s52 - p.lb * t82 * t79;
+        let s98 = s52 - p.lb * t82 * t79;
         let l13 = cosines0[4];
         let l14 = sines0[4];
         let l15 = (((l8 * l3) * l13) + (l4 * l14));
         let l16 = (((l8 * l14) * l3) - (l4 * l13));
         let l17 = ::runtime::lanes::pair(k[10], p.lb);
-        let l18 = ::runtime::lanes::pair(s77, s88);
+        let l18 = ::runtime::lanes::pair(s87, s98);
         let l19 = (((l17 + (p.yd * l16)) + l18) - (k[32] * l15));
         let [t121, t131] = ::runtime::lanes::split(l19);
         let l20 = (((l8 * l4) * l14) + (l3 * l13));
         let l21 = (((l8 * l4) * l13) - (l14 * l3));
         let l22 = ((k[32] * l21) - (p.yd * l20));
         let [t122, t132] = ::runtime::lanes::split(l22);
-        let s75 = y_cb + s53;
+        let s85 = y_cb + s53;
         let t89 = -(p.lb * t76 * t82);
         let l23 = ::runtime::lanes::pair(t87, t89);
         let l24 = ::runtime::lanes::pair(y_fb, y_rb);
         let l25 = (l23 - l24);
-        let l26 = ((((p.yd * l20) + l25) + s75) - (k[32] * l21));
+        let l26 = ((((p.yd * l20) + l25) + s85) - (k[32] * l21));
         let [t124, t136] = ::runtime::lanes::split(l26);
-        let s76 = z_cb + s54;
+        let s86 = z_cb + s54;
         let t88 = p.lb * t75;
         let l27 = ::runtime::lanes::pair(t86, t88);
         let l28 = ::runtime::lanes::pair(z_fb, z_rb);
         let l29 = (l27 - l28);
-        let l30 = ((((l1 * ((p.yd * l14) - (l13 * k[32]))) + k[31]) + l29) + s76);
+        let l30 = ((((l1 * ((p.yd * l14) - (l13 * k[32]))) + k[31]) + l29) + s86);
         let [t125, t135] = ::runtime::lanes::split(l30);
         let l31 = (1.0_f64
             / (((::runtime::lanes::square(l30) + ::runtime::lanes::square(l19))
@@ -4500,10 +4504,10 @@ impl Model2 {
         let t130 = t126
             * (t124
                 * ((y_fbdot + t29 * t127 - t26 * t128)
-                    - (y_cbdot + s77 * t94 - t123 * t97))
+                    - (y_cbdot + s87 * t94 - t123 * t97))
                 + t125
                     * ((z_fbdot + t26 * t122 - t127 * t55)
-                        - (z_cbdot - s77 * t102 + t97 * t129))
+                        - (z_cbdot - s87 * t102 + t97 * t129))
                 + t121 * ((t128 * t55 - t29 * t122) - (t123 * t102 - t94 * t129)));
         let t133 = t89 + s53;
         let t134 = t88 + s54;
@@ -4511,24 +4515,24 @@ impl Model2 {
             * (t131 * ((t138 * t68 - t32 * t132) - (t134 * t102 - t94 * t133))
                 + t136
                     * ((y_rbdot + t32 * t139 - t28 * t138)
-                        - (y_cbdot + s88 * t94 - t97 * t134))
+                        - (y_cbdot + s98 * t94 - t97 * t134))
                 + t135
                     * ((z_rbdot + t28 * t132 - t139 * t68)
-                        - (z_cbdot - s88 * t102 + t133 * t97)));
+                        - (z_cbdot - s98 * t102 + t133 * t97)));
         let t83 = t82 * t77 * k[7];
-        let s67 = t86 + t83;
+        let s77 = t86 + t83;
         let t98 = -(p.ys * t78 * t82);
-        let t157 = t98 + s67;
+        let t144 = t98 + s77;
         let t109 = p.ys * t78 * t82;
-        let t159 = t109 + s67;
-        let s68 = t88 + t83;
-        let t161 = t98 + s68;
-        let t163 = t109 + s68;
+        let t149 = t109 + s77;
+        let s78 = t88 + t83;
+        let t154 = t98 + s78;
+        let t159 = t109 + s78;
         let l34 = ::runtime::lanes::pair(y_fbdot, y_rbdot);
         let l35 = (y_cbdot - l34);
         let [s61, s62] = ::runtime::lanes::split(l35);
         let l36 = (l25 - (k[9] * (((l8 * l4) * l13) - (l14 * l3))));
-        let [s86, s89] = ::runtime::lanes::split(l36);
+        let [s96, s99] = ::runtime::lanes::split(l36);
         let l37 = (k[9] * l15);
         let l38 = (l37 - (p.ys * l16));
         let [t96, t112] = ::runtime::lanes::split(l38);
@@ -4542,378 +4546,402 @@ impl Model2 {
         let [t99, t113] = ::runtime::lanes::split(l42);
         let l43 = ((l1 * l13) * k[9]);
         let l44 = (l42 + l43);
-        let [t158, t162] = ::runtime::lanes::split(l44);
+        let [t165, t167] = ::runtime::lanes::split(l44);
         let l45 = ((p.ys * l14) * l1);
         let [t107, t119] = ::runtime::lanes::split(l45);
         let l46 = (l45 + l43);
-        let [t160, t164] = ::runtime::lanes::split(l46);
+        let [t166, t168] = ::runtime::lanes::split(l46);
         let s49 = z_cb + t83;
-        let s84 = s49 - p.ys * t78 * t82;
-        let s85 = p.ys * t78 * t82 + s49;
-        let s65 = t87 + t81;
+        let s94 = s49 - p.ys * t78 * t82;
+        let s95 = p.ys * t78 * t82 + s49;
+        let s75 = t87 + t81;
         let t103 = -(p.ys * t93);
-        let t143 = t103 + s65;
+        let t143 = t103 + s75;
         let t110 = p.ys * t93;
-        let t146 = t110 + s65;
-        let s66 = t89 + t81;
-        let t151 = t103 + s66;
-        let t154 = t110 + s66;
+        let t147 = t110 + s75;
+        let s76 = t89 + t81;
+        let t153 = t103 + s76;
+        let t157 = t110 + s76;
         let l47 = ::runtime::lanes::pair(z_fbdot, z_rbdot);
         let l48 = (z_cbdot - l47);
         let [s63, s64] = ::runtime::lanes::split(l48);
         let l49 = (l29 - ((l1 * l13) * k[9]));
-        let [s87, s90] = ::runtime::lanes::split(l49);
+        let [s97, s100] = ::runtime::lanes::split(l49);
         let l50 = (k[9] * l21);
         let l51 = (l40 + l50);
-        let [t142, t150] = ::runtime::lanes::split(l51);
+        let [t142, t152] = ::runtime::lanes::split(l51);
         let l52 = (l39 + l50);
-        let [t147, t155] = ::runtime::lanes::split(l52);
-        let t165 = theta_cbdot - psi_cbdot * t75;
-        let t166 = phi_cbdot * t77 + psi_cbdot * t78 * t82;
-        let t167 = psi_cbdot * t82 * t77 - phi_cbdot * t78;
-        let t168 = -phi_cbdot * t77 - psi_cbdot * t78 * t82;
-        let l53 = ::runtime::lanes::pair(s78, s79);
-        let l54 = ::runtime::lanes::pair(s67, s68);
+        let [t148, t158] = ::runtime::lanes::split(l52);
+        let l53 = ::runtime::lanes::pair(s88, s89);
+        let l54 = ::runtime::lanes::pair(s77, s78);
         let l55 = ((p.csy
             * ((((l35 + (l53 * t94)) - (l10 * l38)) - (t97 * (t98 + l54)))
-                + (l7 * (l42 + l43)))) + (p.ksy * ((l39 + s82) + l36)));
-        let [s97, s101] = ::runtime::lanes::split(l55);
-        let l56 = ::runtime::lanes::pair(s80, s81);
+                + (l7 * (l42 + l43)))) + (p.ksy * ((l39 + s92) + l36)));
+        let [s113, s117] = ::runtime::lanes::split(l55);
+        let l56 = ::runtime::lanes::pair(s90, s91);
         let l57 = ((p.csy
             * ((((l35 + (l56 * t94)) - (l10 * l41)) - (t97 * (t109 + l54)))
-                + (l7 * (l45 + l43)))) + (p.ksy * ((l40 + s83) + l36)));
-        let [s99, s103] = ::runtime::lanes::split(l57);
-        let l58 = ::runtime::lanes::pair(s65, s66);
-        let l59 = ((p.csz
-            * ((((l48 - (l53 * t102)) + (t97 * (t103 + l58))) - (l7 * (l40 + l50)))
-                + (l38 * l11))) + (p.ksz * (((k[31] + l45) + s84) + l49)));
-        let l60 = (k[35] + l59);
-        let [t169, t171] = ::runtime::lanes::split(l60);
-        let l61 = ((p.csz
-            * ((((l48 - (l56 * t102)) + (t97 * (t110 + l58))) - (l7 * (l39 + l50)))
-                + (l11 * l41))) + (p.ksz * (((k[31] + l42) + s85) + l49)));
-        let l62 = (k[35] + l61);
-        let [t170, t172] = ::runtime::lanes::split(l62);
-        let t173 = p.cd
-            * (t130 * (t126 * (t125 * t129 - t123 * t124))
-                + t140 * (t137 * (t135 * t133 - t134 * t136))) + s97 * t157 + s99 * t159
-            + s101 * t161 + s103 * t163 - t169 * t143 - t170 * t146 - t171 * t151
-            - t172 * t154;
-        let l63 = (l17 - (k[9] * l15));
-        let l64 = (p.ys * l16);
-        let l65 = ::runtime::lanes::pair(t143, t151);
+                + (l7 * (l45 + l43)))) + (p.ksy * ((l40 + s93) + l36)));
+        let [s115, s119] = ::runtime::lanes::split(l57);
+        let l58 = (l17 - (k[9] * l15));
+        let l59 = (p.ys * l16);
+        let l60 = ::runtime::lanes::pair(t143, t153);
+        let l61 = ::runtime::lanes::pair(t144, t154);
+        let l62 = ((p.csx
+            * ((((l10 * l51) - (t94 * l60)) + (l61 * t102)) - ((l42 + l43) * l11)))
+            + (p.ksx * ((l59 + l58) + l53)));
+        let [t146, t156] = ::runtime::lanes::split(l62);
+        let l63 = (-(p.ys * l16));
+        let l64 = ::runtime::lanes::pair(t147, t157);
+        let l65 = ::runtime::lanes::pair(t149, t159);
         let l66 = ((p.csx
-            * ((((l10 * l51) - (t94 * l65)) + ((t98 + l54) * t102))
-                - ((l42 + l43) * l11))) + (p.ksx * ((l64 + l63) + l53)));
-        let [t145, t153] = ::runtime::lanes::split(l66);
-        let l67 = (-(p.ys * l16));
-        let l68 = ::runtime::lanes::pair(t146, t154);
-        let l69 = ((p.csx
-            * ((((l10 * l52) - (t94 * l68)) + (t102 * (t109 + l54)))
-                - (l11 * (l45 + l43)))) + (p.ksx * ((l67 + l63) + l56)));
-        let [t148, t156] = ::runtime::lanes::split(l69);
-        let t174 = p.cd
-            * (t130 * (t126 * (t121 * t123 - s77 * t125))
-                + t140 * (t137 * (t131 * t134 - s88 * t135))) + s78 * t169 + s79 * t171
-            + s80 * t170 + s81 * t172 - t157 * t145 - t161 * t153 - t148 * t159
-            - t156 * t163;
-        let t175 = psi_cbdot
-            * (t75 * (-p.Icy * t78 * t166 - p.Icz * t77 * t167) + -p.Icx * t82 * t165)
-            + t79 * t174
-            - phi_cbdot * (psi_cbdot * (t75 * (t78 * (t77 * (p.Icz - p.Icy)))))
-            - theta_cbdot
-                * (p.Icy * (t77 * t167 - t78 * t166)
-                    + p.Icz * (-t78 * t168 - t77 * t167)) - t76 * t173;
-        let t177 = t78.powi(2);
-        let t179 = t77.powi(2);
-        let t181 = p.Icy * t179 + p.Icz * t177;
-        let t182 = t78 * (t82 * (t77 * (p.Icy - p.Icz)));
-        let t176 = t75.powi(2);
-        let t178 = t82.powi(2);
-        let t180 = t178 * (p.Icy * t177 + p.Icz * t179) + p.Icx * t176;
-        let t183 = t180 * t181 - t182.powi(2);
-        let t184 = 1.0_f64 / (p.Icx * t183 - k[36] * t176 * t181);
-        let l70 = ::runtime::lanes::pair(t130, t140);
-        let l71 = ::runtime::lanes::pair(t129, t133);
-        let l72 = (p.cd * (l70 * (l31 * ((l18 * l26) - (l19 * l71)))));
-        let [s106, s108] = ::runtime::lanes::split(l72);
-        let l73 = ((l69 * l68) - (l56 * l57));
-        let [s114, s118] = ::runtime::lanes::split(l73);
-        let s125 = s118 + s108;
-        let l74 = ((l65 * l66) - (l53 * l55));
-        let [s112, s116] = ::runtime::lanes::split(l74);
-        let s122 = s112 + s114;
-        let s123 = s106 + s116;
-        let s130 = s122 + s123;
-        let s131 = s125 + s130;
-        let t185 = s131
-            - phi_cbdot
-                * (t75
-                    * (psi_cbdot * (t82 * (p.Icx - p.Icy * t177 - p.Icz * t179))
-                        + -p.Icy * t78 * t166 - p.Icz * t77 * t167)
-                    + -p.Icx * t82 * t165)
-            - theta_cbdot
-                * (t82
-                    * (p.Icy * (t78 * t167 + t77 * t166)
-                        + p.Icz * (t77 * t168 - t78 * t167)));
-        let t186 = t82 * (p.Icx * phi_cbdot * psi_cbdot + t76 * t174 + t79 * t173)
-            + t167 * (p.Icy * t166 + p.Icz * t168) + -s131 * t75;
-        let l75 = ::runtime::lanes::square(l1);
-        let l76 = (l75 * ::runtime::lanes::square(l3));
-        let l77 = (1.0_f64 / (((::runtime::lanes::square(l4) * l75) + l76)).sqrt());
-        let l78 = (l24 - (l12 * k[0]));
-        let l79 = ::runtime::lanes::pair(w_qf1, w_qb1);
-        let l80 = (((p.ag * l2) + l79) + l78);
-        let l81 = ((l5 * k[1]) + l34);
-        let l82 = ::runtime::lanes::pair(wdot_qf1, wdot_qb1);
-        let l83 = (((p.ag * l9) + l82) + l81);
-        let l84 = ((d.F0_q + (p.cq * l83)) + (l80 * p.kq));
-        let l85 = (((-l12) * k[1]) - l24);
-        let l86 = (-(p.ag * l2));
-        let l87 = ::runtime::lanes::pair(w_qf2, w_qb2);
-        let l88 = ((l86 + l87) + l85);
-        let l89 = ((l5 * k[0]) - l34);
-        let l90 = (-(p.ag * l9));
-        let l91 = ::runtime::lanes::pair(wdot_qf2, wdot_qb2);
-        let l92 = ((l90 + l91) + l89);
-        let l93 = ((d.F0_q + (p.cq * l92)) + (l88 * p.kq));
-        let l94 = ::runtime::lanes::pair(w_qf3, w_qb3);
-        let l95 = ((l86 + l94) + l78);
-        let l96 = ::runtime::lanes::pair(wdot_qf3, wdot_qb3);
-        let l97 = ((l90 + l96) + l81);
-        let l98 = ((d.F0_q + (p.cq * l97)) + (l95 * p.kq));
-        let l99 = ::runtime::lanes::pair(w_qf4, w_qb4);
-        let l100 = (((p.ag * l2) + l99) + l85);
-        let l101 = ::runtime::lanes::pair(wdot_qf4, wdot_qb4);
-        let l102 = (((p.ag * l9) + l101) + l89);
-        let l103 = ((d.F0_q + (p.cq * l102)) + (l100 * p.kq));
-        let l104 = ::runtime::lanes::pair(w_rf1, w_rb1);
-        let l105 = ((l104 - (l12 * k[2])) + l24);
-        let l106 = ::runtime::lanes::pair(wdot_rf1, wdot_rb1);
-        let l107 = (((l5 * k[3]) + l106) + l34);
-        let l108 = ((d.F0_r + (p.cr * l107)) + (l105 * p.kr));
-        let l109 = ::runtime::lanes::pair(w_rf2, w_rb2);
-        let l110 = ((l109 - (l12 * k[3])) - l24);
-        let l111 = ::runtime::lanes::pair(wdot_rf2, wdot_rb2);
-        let l112 = (((l5 * k[2]) + l111) - l34);
-        let l113 = ((d.F0_r + (p.cr * l112)) + (l110 * p.kr));
-        let l114 = (-(p.hb * l15));
-        let l115 = (((p.a * l1) * l3) + l114);
-        let l116 = (-(p.hb * (((l8 * l4) * l13) - (l14 * l3))));
-        let l117 = (((p.a * l4) * l1) + l116);
-        let l118 = (l1 * (l77 * ((l34 * l3) - (p.Vx * l4))));
-        let l119 = (k[4] - l28);
-        let l120 = (l1
-            * (l119 * (l77 * (((-l4) * ((l6 * l3) + ((l5 * l4) * l1))) - (l3 * l7)))));
-        let l121 = (l120 + l118);
-        let l122 = (-(p.b * l20));
-        let l123 = (-(p.b * l16));
-        let l124 = (l121
-            + (l10 * (l1 * (l77 * ((l4 * (l122 + l117)) + (l3 * (l123 + l115)))))));
-        let l125 = ::runtime::lanes::pair(k[11], k[21]);
-        let l126 = (-(l125 * l124));
-        let l127 = (p.b * l20);
-        let l128 = (p.b * l16);
-        let l129 = (l121
-            + (l10 * (l1 * (l77 * ((l4 * (l127 + l117)) + (l3 * (l128 + l115)))))));
-        let l130 = ::runtime::lanes::pair(k[12], k[22]);
-        let l131 = (-(l130 * l129));
-        let l132 = (l114 - ((p.a * l1) * l3));
-        let l133 = (l116 - ((p.a * l4) * l1));
-        let l134 = (l121
-            + (l10 * (l1 * (l77 * ((l4 * (l122 + l133)) + (l3 * (l123 + l132)))))));
-        let l135 = ::runtime::lanes::pair(k[13], k[23]);
+            * ((((l10 * l52) - (t94 * l64)) + (t102 * l65)) - (l11 * (l45 + l43))))
+            + (p.ksx * ((l63 + l58) + l56)));
+        let [t150, t160] = ::runtime::lanes::split(l66);
+        let l67 = ::runtime::lanes::pair(s75, s76);
+        let l68 = ((p.csz
+            * ((((l48 - (l53 * t102)) + (t97 * (t103 + l67))) - (l7 * (l40 + l50)))
+                + (l38 * l11))) + (p.ksz * (((k[31] + l45) + s94) + l49)));
+        let l69 = (k[33] + l68);
+        let [t161, t162] = ::runtime::lanes::split(l69);
+        let l70 = ((p.csz
+            * ((((l48 - (l56 * t102)) + (t97 * (t110 + l67))) - (l7 * (l39 + l50)))
+                + (l11 * l41))) + (p.ksz * (((k[31] + l42) + s95) + l49)));
+        let l71 = (k[33] + l70);
+        let [t163, t164] = ::runtime::lanes::split(l71);
+        let s133 = t82
+            * (t76
+                * (p.cd
+                    * (t130 * (t126 * (t121 * t123 - s87 * t125))
+                        + t140 * (t137 * (t131 * t134 - s98 * t135))) + s88 * t161
+                    + s89 * t162 + s90 * t163 + s91 * t164 - t144 * t146 - t154 * t156
+                    - t150 * t149 - t160 * t159)
+                + t79
+                    * (p.cd
+                        * (t130 * (t126 * (t125 * t129 - t123 * t124))
+                            + t140 * (t137 * (t135 * t133 - t134 * t136))) + s117 * t154
+                        + s119 * t159 + s113 * t144 + s115 * t149 - t162 * t153
+                        - t164 * t157 - t161 * t143 - t163 * t147));
+        let s136 = s133
+            - t75
+                * (p.cd
+                    * (t130 * (t126 * (s87 * t124 - t121 * t129))
+                        + t140 * (t137 * (s98 * t136 - t131 * t133))) + t143 * t146
+                    - s117 * s89 - s119 * s91 - s88 * s113 - s90 * s115 + t153 * t156
+                    + t150 * t147 + t160 * t157);
+        let t169 = psi_cbdot * t82 * t77 - phi_cbdot * t78;
+        let t170 = phi_cbdot * t77 + psi_cbdot * t78 * t82;
+        let t172 = 1.0_f64 / (t82 * (t78.powi(2) + t77.powi(2)));
+        let t171 = theta_cbdot - psi_cbdot * t75;
+        let t173 = p.cd
+            * (t130 * (t126 * (s87 * t124 - t121 * t129))
+                + t140 * (t137 * (s98 * t136 - t131 * t133))) + t143 * t146 - s117 * s89
+            - s119 * s91 - s88 * s113 - s90 * s115 + t153 * t156 + t150 * t147
+            + t160 * t157;
+        let t174 = t79
+            * (p.cd
+                * (t130 * (t126 * (t121 * t123 - s87 * t125))
+                    + t140 * (t137 * (t131 * t134 - s98 * t135))) + s88 * t161
+                + s89 * t162 + s90 * t163 + s91 * t164 - t144 * t146 - t154 * t156
+                - t150 * t149 - t160 * t159)
+            - t76
+                * (p.cd
+                    * (t130 * (t126 * (t125 * t129 - t123 * t124))
+                        + t140 * (t137 * (t135 * t133 - t134 * t136))) + s117 * t154
+                    + s119 * t159 + s113 * t144 + s115 * t149 - t162 * t153 - t164 * t157
+                    - t161 * t143 - t163 * t147);
+        let t175 = k[37]
+            * (t172 * (t78 * (s136 * t75 + t173) + t82 * t77 * t174)
+                + t169 * (t171 * (p.Icz - p.Icx))) + phi_cbdot * psi_cbdot * t75 * t78
+            - theta_cbdot * t169;
+        let t176 = k[38]
+            * (t172 * (t77 * (s136 * t75 + t173) + -t78 * t82 * t174)
+                + t171 * (t170 * (p.Icx - p.Icy))) + phi_cbdot * psi_cbdot * t75 * t77
+            - theta_cbdot * (-phi_cbdot * t77 - psi_cbdot * t78 * t82);
+        let l72 = ::runtime::lanes::square(l1);
+        let l73 = (l72 * ::runtime::lanes::square(l3));
+        let l74 = (1.0_f64 / (((::runtime::lanes::square(l4) * l72) + l73)).sqrt());
+        let l75 = (l24 - (l12 * k[0]));
+        let l76 = ::runtime::lanes::pair(w_qf1, w_qb1);
+        let l77 = (((p.ag * l2) + l76) + l75);
+        let l78 = ((l5 * k[1]) + l34);
+        let l79 = ::runtime::lanes::pair(wdot_qf1, wdot_qb1);
+        let l80 = (((p.ag * l9) + l79) + l78);
+        let l81 = ((d.F0_q + (p.cq * l80)) + (l77 * p.kq));
+        let l82 = (((-l12) * k[1]) - l24);
+        let l83 = (-(p.ag * l2));
+        let l84 = ::runtime::lanes::pair(w_qf2, w_qb2);
+        let l85 = ((l83 + l84) + l82);
+        let l86 = ((l5 * k[0]) - l34);
+        let l87 = (-(p.ag * l9));
+        let l88 = ::runtime::lanes::pair(wdot_qf2, wdot_qb2);
+        let l89 = ((l87 + l88) + l86);
+        let l90 = ((d.F0_q + (p.cq * l89)) + (l85 * p.kq));
+        let l91 = ::runtime::lanes::pair(w_qf3, w_qb3);
+        let l92 = ((l83 + l91) + l75);
+        let l93 = ::runtime::lanes::pair(wdot_qf3, wdot_qb3);
+        let l94 = ((l87 + l93) + l78);
+        let l95 = ((d.F0_q + (p.cq * l94)) + (l92 * p.kq));
+        let l96 = ::runtime::lanes::pair(w_qf4, w_qb4);
+        let l97 = (((p.ag * l2) + l96) + l82);
+        let l98 = ::runtime::lanes::pair(wdot_qf4, wdot_qb4);
+        let l99 = (((p.ag * l9) + l98) + l86);
+        let l100 = ((d.F0_q + (p.cq * l99)) + (l97 * p.kq));
+        let l101 = ::runtime::lanes::pair(w_rf1, w_rb1);
+        let l102 = ((l101 - (l12 * k[2])) + l24);
+        let l103 = ::runtime::lanes::pair(wdot_rf1, wdot_rb1);
+        let l104 = (((l5 * k[3]) + l103) + l34);
+        let l105 = ((d.F0_r + (p.cr * l104)) + (l102 * p.kr));
+        let l106 = ::runtime::lanes::pair(w_rf2, w_rb2);
+        let l107 = ((l106 - (l12 * k[3])) - l24);
+        let l108 = ::runtime::lanes::pair(wdot_rf2, wdot_rb2);
+        let l109 = (((l5 * k[2]) + l108) - l34);
+        let l110 = ((d.F0_r + (p.cr * l109)) + (l107 * p.kr));
+        let l111 = (-(p.hb * l15));
+        let l112 = (((p.a * l1) * l3) + l111);
+        let l113 = (-(p.hb * (((l8 * l4) * l13) - (l14 * l3))));
+        let l114 = (((p.a * l4) * l1) + l113);
+        let l115 = (l1 * (l74 * ((l34 * l3) - (p.Vx * l4))));
+        let l116 = (k[4] - l28);
+        let l117 = (l1
+            * (l116 * (l74 * (((-l4) * ((l6 * l3) + ((l5 * l4) * l1))) - (l3 * l7)))));
+        let l118 = (l117 + l115);
+        let l119 = (-(p.b * l20));
+        let l120 = (-(p.b * l16));
+        let l121 = (l118
+            + (l10 * (l1 * (l74 * ((l4 * (l119 + l114)) + (l3 * (l120 + l112)))))));
+        let l122 = ::runtime::lanes::pair(k[11], k[21]);
+        let l123 = (-(l122 * l121));
+        let l124 = (p.b * l20);
+        let l125 = (p.b * l16);
+        let l126 = (l118
+            + (l10 * (l1 * (l74 * ((l4 * (l124 + l114)) + (l3 * (l125 + l112)))))));
+        let l127 = ::runtime::lanes::pair(k[12], k[22]);
+        let l128 = (-(l127 * l126));
+        let l129 = (l111 - ((p.a * l1) * l3));
+        let l130 = (l113 - ((p.a * l4) * l1));
+        let l131 = (l118
+            + (l10 * (l1 * (l74 * ((l4 * (l119 + l130)) + (l3 * (l120 + l129)))))));
+        let l132 = ::runtime::lanes::pair(k[13], k[23]);
+        let l133 = (-(l132 * l131));
+        let l134 = (l118
+            + (l10 * (l1 * (l74 * ((l4 * (l124 + l130)) + (l3 * (l125 + l129)))))));
+        let l135 = ::runtime::lanes::pair(k[14], k[24]);
         let l136 = (-(l135 * l134));
-        let l137 = (l121
-            + (l10 * (l1 * (l77 * ((l4 * (l127 + l133)) + (l3 * (l128 + l132)))))));
-        let l138 = ::runtime::lanes::pair(k[14], k[24]);
-        let l139 = (-(l138 * l137));
-        let l140 = (k[37]
-            * ((((((((((l1 * (l3 * (l77 * (((l126 + l131) + l136) + l139)))) + l93)
-                - l84) - l98) + l103) - l108) + l113) - (((p.cd * l70) * l26) * l31))
+        let l137 = ::runtime::lanes::pair(t130, t140);
+        let l138 = (k[39]
+            * ((((((((((l1 * (l3 * (l74 * (((l123 + l128) + l133) + l136)))) + l90)
+                - l81) - l95) + l100) - l105) + l110) - (((p.cd * l137) * l26) * l31))
                 + l55) + l57));
-        let [r0, r1] = ::runtime::lanes::split(l140);
-        let l141 = (1.0_f64 / ((::runtime::lanes::square(l8) + l76)).sqrt());
-        let l142 = ((p.b * l12) - l28);
-        let l143 = ::runtime::lanes::pair(w_pf1, w_pb1);
-        let l144 = (((p.a * l0) + l143) + l142);
-        let l145 = ((p.b * l5) - l47);
-        let l146 = ::runtime::lanes::pair(wdot_pf1, wdot_pb1);
-        let l147 = (((p.a * l6) + l146) + l145);
-        let l148 = ((d.F0_p + (p.cp * l147)) + (l144 * p.kp));
-        let l149 = (((-p.b) * l12) - l28);
-        let l150 = ::runtime::lanes::pair(w_pf2, w_pb2);
-        let l151 = (((p.a * l0) + l150) + l149);
-        let l152 = (((-p.b) * l5) - l47);
-        let l153 = ::runtime::lanes::pair(wdot_pf2, wdot_pb2);
-        let l154 = (((p.a * l6) + l153) + l152);
-        let l155 = ((d.F0_p + (p.cp * l154)) + (l151 * p.kp));
-        let l156 = (-(p.a * l0));
-        let l157 = ::runtime::lanes::pair(w_pf3, w_pb3);
-        let l158 = ((l156 + l157) + l142);
-        let l159 = (-(p.a * l6));
-        let l160 = ::runtime::lanes::pair(wdot_pf3, wdot_pb3);
-        let l161 = ((l159 + l160) + l145);
-        let l162 = ((d.F0_p + (p.cp * l161)) + (l158 * p.kp));
-        let l163 = ::runtime::lanes::pair(w_pf4, w_pb4);
-        let l164 = ((l156 + l163) + l149);
-        let l165 = ::runtime::lanes::pair(wdot_pf4, wdot_pb4);
-        let l166 = ((l159 + l165) + l152);
-        let l167 = ((d.F0_p + (p.cp * l166)) + (l164 * p.kp));
-        let l168 = (k[0] * l15);
-        let l169 = (((p.ag * l1) * l3) + l168);
-        let l170 = ((l1 * l13) * k[0]);
-        let l171 = (l170 - (p.ag * l8));
-        let l172 = (l141 * ((p.Vx * l8) + ((l47 * l1) * l3)));
-        let l173 = (k[5] - l24);
-        let l174 = (l141 * (l173 * (((l1 * l3) * l7) - (l8 * l10))));
-        let l175 = (l172 + l174);
-        let l176 = (-((p.B * l14) * l1));
-        let l177 = (-(p.B * l16));
-        let l178 = (l175
-            + (l11 * (l141 * ((l8 * (l176 + l171)) - ((l1 * l3) * (l177 + l169))))));
-        let l179 = ::runtime::lanes::pair(k[15], k[25]);
-        let l180 = (-(l179 * l178));
-        let l181 = (p.B - l24);
-        let l182 = (l181 * (l141 * (((l1 * l3) * l7) - (l8 * l10))));
-        let l183 = (l172 + l182);
-        let l184 = ((p.B * l14) * l1);
-        let l185 = (p.B * l16);
-        let l186 = (l183
-            + (l11 * (l141 * ((l8 * (l184 + l171)) - ((l1 * l3) * (l185 + l169))))));
-        let l187 = ::runtime::lanes::pair(k[16], k[26]);
-        let l188 = (-(l187 * l186));
-        let l189 = (l168 - ((p.ag * l1) * l3));
-        let l190 = ((p.ag * l8) + l170);
-        let l191 = (l175
-            + (l11 * (l141 * ((l8 * (l176 + l190)) - ((l1 * l3) * (l177 + l189))))));
-        let l192 = ::runtime::lanes::pair(k[17], k[27]);
-        let l193 = (-(l192 * l191));
-        let l194 = (l183
-            + (l11 * (l141 * ((l8 * (l184 + l190)) - ((l1 * l3) * (l185 + l189))))));
-        let l195 = ::runtime::lanes::pair(k[18], k[28]);
-        let l196 = (-(l195 * l194));
-        let l197 = ((l1 * l13) * k[2]);
-        let l198 = (k[2] * l15);
-        let l199 = (l175
-            + (l11 * (l141 * ((l8 * (l176 + l197)) - ((l1 * l3) * (l177 + l198))))));
-        let l200 = ::runtime::lanes::pair(k[19], k[29]);
-        let l201 = (-(l200 * l199));
-        let l202 = (l183
-            + (l11 * (l141 * ((l8 * (l184 + l197)) - ((l1 * l3) * (l185 + l198))))));
-        let l203 = ::runtime::lanes::pair(k[20], k[30]);
-        let l204 = (-(l203 * l202));
-        let l205 = (k[37]
+        let [r0, r1] = ::runtime::lanes::split(l138);
+        let l139 = (1.0_f64 / ((::runtime::lanes::square(l8) + l73)).sqrt());
+        let l140 = ((p.b * l12) - l28);
+        let l141 = ::runtime::lanes::pair(w_pf1, w_pb1);
+        let l142 = (((p.a * l0) + l141) + l140);
+        let l143 = ((p.b * l5) - l47);
+        let l144 = ::runtime::lanes::pair(wdot_pf1, wdot_pb1);
+        let l145 = (((p.a * l6) + l144) + l143);
+        let l146 = ((d.F0_p + (p.cp * l145)) + (l142 * p.kp));
+        let l147 = (((-p.b) * l12) - l28);
+        let l148 = ::runtime::lanes::pair(w_pf2, w_pb2);
+        let l149 = (((p.a * l0) + l148) + l147);
+        let l150 = (((-p.b) * l5) - l47);
+        let l151 = ::runtime::lanes::pair(wdot_pf2, wdot_pb2);
+        let l152 = (((p.a * l6) + l151) + l150);
+        let l153 = ((d.F0_p + (p.cp * l152)) + (l149 * p.kp));
+        let l154 = (-(p.a * l0));
+        let l155 = ::runtime::lanes::pair(w_pf3, w_pb3);
+        let l156 = ((l154 + l155) + l140);
+        let l157 = (-(p.a * l6));
+        let l158 = ::runtime::lanes::pair(wdot_pf3, wdot_pb3);
+        let l159 = ((l157 + l158) + l143);
+        let l160 = ((d.F0_p + (p.cp * l159)) + (l156 * p.kp));
+        let l161 = ::runtime::lanes::pair(w_pf4, w_pb4);
+        let l162 = ((l154 + l161) + l147);
+        let l163 = ::runtime::lanes::pair(wdot_pf4, wdot_pb4);
+        let l164 = ((l157 + l163) + l150);
+        let l165 = ((d.F0_p + (p.cp * l164)) + (l162 * p.kp));
+        let l166 = (k[0] * l15);
+        let l167 = (((p.ag * l1) * l3) + l166);
+        let l168 = ((l1 * l13) * k[0]);
+        let l169 = (l168 - (p.ag * l8));
+        let l170 = (l139 * ((p.Vx * l8) + ((l47 * l1) * l3)));
+        let l171 = (k[5] - l24);
+        let l172 = (l139 * (l171 * (((l1 * l3) * l7) - (l8 * l10))));
+        let l173 = (l170 + l172);
+        let l174 = (-((p.B * l14) * l1));
+        let l175 = (-(p.B * l16));
+        let l176 = (l173
+            + (l11 * (l139 * ((l8 * (l174 + l169)) - ((l1 * l3) * (l175 + l167))))));
+        let l177 = ::runtime::lanes::pair(k[15], k[25]);
+        let l178 = (-(l177 * l176));
+        let l179 = (p.B - l24);
+        let l180 = (l179 * (l139 * (((l1 * l3) * l7) - (l8 * l10))));
+        let l181 = (l170 + l180);
+        let l182 = ((p.B * l14) * l1);
+        let l183 = (p.B * l16);
+        let l184 = (l181
+            + (l11 * (l139 * ((l8 * (l182 + l169)) - ((l1 * l3) * (l183 + l167))))));
+        let l185 = ::runtime::lanes::pair(k[16], k[26]);
+        let l186 = (-(l185 * l184));
+        let l187 = (l166 - ((p.ag * l1) * l3));
+        let l188 = ((p.ag * l8) + l168);
+        let l189 = (l173
+            + (l11 * (l139 * ((l8 * (l174 + l188)) - ((l1 * l3) * (l175 + l187))))));
+        let l190 = ::runtime::lanes::pair(k[17], k[27]);
+        let l191 = (-(l190 * l189));
+        let l192 = (l181
+            + (l11 * (l139 * ((l8 * (l182 + l188)) - ((l1 * l3) * (l183 + l187))))));
+        let l193 = ::runtime::lanes::pair(k[18], k[28]);
+        let l194 = (-(l193 * l192));
+        let l195 = ((l1 * l13) * k[2]);
+        let l196 = (k[2] * l15);
+        let l197 = (l173
+            + (l11 * (l139 * ((l8 * (l174 + l195)) - ((l1 * l3) * (l175 + l196))))));
+        let l198 = ::runtime::lanes::pair(k[19], k[29]);
+        let l199 = (-(l198 * l197));
+        let l200 = (l181
+            + (l11 * (l139 * ((l8 * (l182 + l195)) - ((l1 * l3) * (l183 + l196))))));
+        let l201 = ::runtime::lanes::pair(k[20], k[30]);
+        let l202 = (-(l201 * l200));
+        let l203 = (k[39]
             * (((((((((l1
-                * (l3 * (l141 * (((((l180 + l188) + l193) + l196) + l201) + l204))))
-                + k[38]) + l148) + l155) + l162) + l167) - (((p.cd * l30) * l70) * l31))
-                + l59) + l61));
-        let [r2, r3] = ::runtime::lanes::split(l205);
-        let l206 = (l5 - (l9 * l8));
-        let l207 = ((l6 * l13) + ((l9 * l14) * l1));
-        let l208 = (((l9 * l1) * l13) - (l6 * l14));
-        let l209 = (((-l6) * l13) - ((l9 * l14) * l1));
-        let l210 = (l1
-            * (l3
-                * ((l141
-                    * ((l173 * ((l180 + l193) + l201))
-                        + (l181 * ((l188 + l196) + l204))))
-                    + (l119 * (l77 * ((((-l126) - l131) - l136) - l139))))));
-        let l211 = (((((p.cd * (l70 * (l31 * ((l33 * l26) - (l30 * l22)))))
-            + (l60 * l51)) - (l55 * l44)) - (l57 * l46)) + (l62 * l52));
-        let l212 = (((((((l4
-            * (l1 * (l119 * (l77 * ((((-l126) - l131) - l136) - l139)))))
-            + (l180 * (l141 * ((l8 * (l176 + l171)) - ((l1 * l3) * (l177 + l169))))))
-            + (l188 * (l141 * ((l8 * (l184 + l171)) - ((l1 * l3) * (l185 + l169))))))
-            + (l193 * (l141 * ((l8 * (l176 + l190)) - ((l1 * l3) * (l177 + l189))))))
-            + (l196 * (l141 * ((l8 * (l184 + l190)) - ((l1 * l3) * (l185 + l189))))))
-            + (l201 * (l141 * ((l8 * (l176 + l197)) - ((l1 * l3) * (l177 + l198))))))
-            + (l204 * (l141 * ((l8 * (l184 + l197)) - ((l1 * l3) * (l185 + l198))))));
-        let l213 = (((((p.cd * (l70 * (l31 * ((l30 * l32) - (l19 * l33)))))
-            + (l44 * l66)) - (l60 * l38)) - (l62 * l41)) + (l69 * l46));
-        let l214 = ((((((p.a * (((l162 - l148) - l155) + l167))
-            + (l9
-                * ((l8 * ((((-p.Iby) * l14) * l207) - ((p.Ibz * l13) * l208)))
-                    + (((-p.Ibx) * l1) * l206)))) + (l4 * ((-l210) - l211)))
-            + (l3 * (l212 + l213)))
-            + ((-l6) * (l9 * (l8 * (l14 * (l13 * (p.Ibz - p.Iby)))))))
-            - (l5
-                * ((p.Iby * ((l13 * l208) - (l14 * l207)))
-                    + (p.Ibz * (((-l14) * l209) - (l13 * l208))))));
-        let l215 = ::runtime::lanes::square(l14);
-        let l216 = ::runtime::lanes::square(l13);
-        let l217 = ((p.Iby * l216) + (p.Ibz * l215));
-        let l218 = (l14 * (l1 * (l13 * (p.Iby - p.Ibz))));
-        let l219 = ::runtime::lanes::square(l8);
-        let l220 = ((l75 * ((p.Iby * l215) + (p.Ibz * l216))) + (p.Ibx * l219));
-        let l221 = ((l220 * l217) - ::runtime::lanes::square(l218));
-        let l222 = (1.0_f64 / ((p.Ibx * l221) - ((k[39] * l219) * l217)));
-        let l223 = (l8 * (l141 * (((-l180) * l173) - (l188 * l181))));
-        let l224 = (l8 * (l141 * (((-l193) * l173) - (l196 * l181))));
-        let l225 = (l223 + l224);
-        let l226 = (l8 * (l141 * (((-l201) * l173) - (l204 * l181))));
-        let l227 = ((l126 * (l1 * (l77 * ((l4 * (l122 + l117)) + (l3 * (l123 + l115))))))
-            + (l131 * (l1 * (l77 * ((l4 * (l127 + l117)) + (l3 * (l128 + l115)))))));
-        let l228 = ((l136 * (l1 * (l77 * ((l4 * (l122 + l133)) + (l3 * (l123 + l132))))))
-            + (l139 * (l1 * (l77 * ((l4 * (l127 + l133)) + (l3 * (l128 + l132)))))));
-        let l229 = (l227 + l228);
-        let l230 = (l229 + l226);
-        let l231 = (l225 + l230);
-        let l232 = (p.cd * (l70 * (l31 * ((l19 * l22) - (l32 * l26)))));
-        let l233 = ((l55 * l38) - (l51 * l66));
-        let l234 = ((l57 * l41) - (l69 * l52));
-        let l235 = (l233 + l234);
-        let l236 = (l232 + l235);
-        let l237 = (((((p.ag * (((l93 - l84) + l98) - l103)) + l236)
-            - (l6
-                * ((l8
-                    * (((l9 * (l1 * ((p.Ibx - (p.Iby * l215)) - (p.Ibz * l216))))
-                        + (((-p.Iby) * l14) * l207)) - ((p.Ibz * l13) * l208)))
-                    + (((-p.Ibx) * l1) * l206))))
-            - (l5
-                * (l1
-                    * ((p.Iby * ((l14 * l208) + (l13 * l207)))
-                        + (p.Ibz * ((l13 * l209) - (l14 * l208))))))) + l231);
-        let l238 = ((((((((l1
-            * (((l4 * (l212 + l213)) + (l3 * (l210 + l211))) + ((p.Ibx * l6) * l9)))
-            + (p.b * (((l155 - l148) - l162) + l167))) + (k[1] * ((-l84) - l98)))
-            + (k[0] * ((-l93) - l103))) + (l208 * ((p.Iby * l207) + (p.Ibz * l209))))
-            + (l8 * ((-l236) - l231))) + ((-l108) * k[3])) - (l113 * k[2]));
-        let l239 = (l222
-            * ((p.Ibx * (l8 * ((l237 * l217) - (l214 * l218)))) + (l238 * l221)));
-        let [r4, r5] = ::runtime::lanes::split(l239);
-        let l240 = (l222
-            * ((p.Ibx * (l218 * (((-l8) * l238) - l237)))
-                + (l214 * ((p.Ibx * l220) - (k[39] * l219)))));
-        let [r6, r7] = ::runtime::lanes::split(l240);
-        let l241 = (p.Ibx * (l222 * ((l217 * ((l8 * l238) + l237)) + ((-l214) * l218))));
-        let [r8, r9] = ::runtime::lanes::split(l241);
+                * (l3 * (l139 * (((((l178 + l186) + l191) + l194) + l199) + l202))))
+                + k[40]) + l146) + l153) + l160) + l165) - (((p.cd * l30) * l137) * l31))
+                + l68) + l70));
+        let [r2, r3] = ::runtime::lanes::split(l203);
+        let l204 = (p.b * (l153 - l146));
+        let l205 = (p.b * (l165 - l160));
+        let l206 = (l204 + l205);
+        let l207 = (((-l81) * k[1]) - (l90 * k[0]));
+        let l208 = (((-l95) * k[1]) - (l100 * k[0]));
+        let l209 = (l207 + l208);
+        let l210 = (l206 + l209);
+        let l211 = (((-l105) * k[3]) - (l110 * k[2]));
+        let l212 = (l1
+            * ((l4
+                * (((((((l4 * (l1 * (l116 * (l74 * ((((-l123) - l128) - l133) - l136)))))
+                    + (l178
+                        * (l139 * ((l8 * (l174 + l169)) - ((l1 * l3) * (l175 + l167))))))
+                    + (l186
+                        * (l139 * ((l8 * (l182 + l169)) - ((l1 * l3) * (l183 + l167))))))
+                    + (l191
+                        * (l139 * ((l8 * (l174 + l188)) - ((l1 * l3) * (l175 + l187))))))
+                    + (l194
+                        * (l139 * ((l8 * (l182 + l188)) - ((l1 * l3) * (l183 + l187))))))
+                    + (l199
+                        * (l139 * ((l8 * (l174 + l195)) - ((l1 * l3) * (l175 + l196))))))
+                    + (l202
+                        * (l139
+                            * ((l8 * (l182 + l195)) - ((l1 * l3) * (l183 + l196)))))))
+                + (l3
+                    * (l1
+                        * (l3
+                            * ((l139
+                                * ((l171 * ((l178 + l191) + l199))
+                                    + (l179 * ((l186 + l194) + l202))))
+                                + (l116 * (l74 * ((((-l123) - l128) - l133) - l136)))))))));
+        let l213 = (l212 + l211);
+        let l214 = (l8 * (l139 * (((-l178) * l171) - (l186 * l179))));
+        let l215 = (l8 * (l139 * (((-l191) * l171) - (l194 * l179))));
+        let l216 = (l214 + l215);
+        let l217 = (l8 * (l139 * (((-l199) * l171) - (l202 * l179))));
+        let l218 = ((l123 * (l1 * (l74 * ((l4 * (l119 + l114)) + (l3 * (l120 + l112))))))
+            + (l128 * (l1 * (l74 * ((l4 * (l124 + l114)) + (l3 * (l125 + l112)))))));
+        let l219 = ((l133 * (l1 * (l74 * ((l4 * (l119 + l130)) + (l3 * (l120 + l129))))))
+            + (l136 * (l1 * (l74 * ((l4 * (l124 + l130)) + (l3 * (l125 + l129)))))));
+        let l220 = (l218 + l219);
+        let l221 = (l217 + l220);
+        let l222 = (l216 + l221);
+        let l223 = (((l1 * l3)
+            * (((((p.cd * (l137 * (l31 * ((l33 * l26) - (l30 * l22))))) + (l69 * l51))
+                - (l55 * (l42 + l43))) - (l57 * (l45 + l43))) + (l71 * l52)))
+            - (l222 * l8));
+        let l224 = (p.cd * (l137 * (l31 * ((l19 * l22) - (l32 * l26)))));
+        let l225 = ((l55 * l38) - (l51 * l62));
+        let l226 = ((l57 * l41) - (l66 * l52));
+        let l227 = (l225 + l226);
+        let l228 = (l224 + l227);
+        let l229 = (((l4 * l1)
+            * (((((p.cd * (l137 * (l31 * ((l30 * l32) - (l19 * l33))))) + (l44 * l62))
+                - (l69 * l38)) - (l71 * l41)) + (l66 * l46))) - (l228 * l8));
+        let l230 = (l223 + l229);
+        let l231 = (l213 + l230);
+        let l232 = (l210 + l231);
+        let l233 = (((l9 * l1) * l13) - (l6 * l14));
+        let l234 = ((l6 * l13) + ((l9 * l14) * l1));
+        let l235 = (1.0_f64
+            / (l1 * (::runtime::lanes::square(l14) + ::runtime::lanes::square(l13))));
+        let l236 = (l5 - (l9 * l8));
+        let l237 = (((p.ag * (((l90 - l81) + l95) - l100)) + l228) + l222);
+        let l238 = (((p.a * (((l160 - l146) - l153) + l165))
+            + (l4
+                * ((-(l1
+                    * (l3
+                        * ((l139
+                            * ((l171 * ((l178 + l191) + l199))
+                                + (l179 * ((l186 + l194) + l202))))
+                            + (l116 * (l74 * ((((-l123) - l128) - l133) - l136)))))))
+                    - (((((p.cd * (l137 * (l31 * ((l33 * l26) - (l30 * l22)))))
+                        + (l69 * l51)) - (l55 * l44)) - (l57 * l46)) + (l71 * l52)))))
+            + (l3
+                * ((((((((l4
+                    * (l1 * (l116 * (l74 * ((((-l123) - l128) - l133) - l136)))))
+                    + (l178
+                        * (l139 * ((l8 * (l174 + l169)) - ((l1 * l3) * (l175 + l167))))))
+                    + (l186
+                        * (l139 * ((l8 * (l182 + l169)) - ((l1 * l3) * (l183 + l167))))))
+                    + (l191
+                        * (l139 * ((l8 * (l174 + l188)) - ((l1 * l3) * (l175 + l187))))))
+                    + (l194
+                        * (l139 * ((l8 * (l182 + l188)) - ((l1 * l3) * (l183 + l187))))))
+                    + (l199
+                        * (l139 * ((l8 * (l174 + l195)) - ((l1 * l3) * (l175 + l196))))))
+                    + (l202
+                        * (l139 * ((l8 * (l182 + l195)) - ((l1 * l3) * (l183 + l196))))))
+                    + (((((p.cd * (l137 * (l31 * ((l30 * l32) - (l19 * l33)))))
+                        + (l44 * l62)) - (l69 * l38)) - (l71 * l41)) + (l66 * l46)))));
+        let l239 = (((k[42]
+            * ((l235 * ((l14 * ((l232 * l8) + l237)) + ((l1 * l13) * l238)))
+                + (l233 * (l236 * (p.Ibz - p.Ibx))))) + (((l6 * l9) * l8) * l14))
+            - (l5 * l233));
+        let l240 = (((k[43]
+            * ((l235 * ((l13 * ((l232 * l8) + l237)) + (((-l14) * l1) * l238)))
+                + (l236 * (l234 * (p.Ibx - p.Iby))))) + (((l6 * l9) * l8) * l13))
+            - (l5 * (((-l6) * l13) - ((l9 * l14) * l1))));
+        let l241 = (((l8 * (l235 * ((l14 * l239) + (l13 * l240))))
+            + (k[41] * ((l233 * (l234 * (p.Iby - p.Ibz))) + l232))) + ((l6 * l9) * l1));
+        let [r4, r5] = ::runtime::lanes::split(l241);
+        let l242 = (l1 * (l235 * ((l13 * l239) - (l14 * l240))));
+        let [r6, r7] = ::runtime::lanes::split(l242);
+        let l243 = (l235 * ((l14 * l239) + (l13 * l240)));
+        let [r8, r9] = ::runtime::lanes::split(l243);
         [
-            k[33]
+            k[34]
                 * (p.csy
-                    * (-(s61 + s78 * t94 - t29 * t96 - t97 * t157 + t26 * t158)
-                        - (s61 + s80 * t94 - t29 * t108 - t97 * t159 + t26 * t160)
-                        - (s62 + s79 * t94 - t32 * t112 - t97 * t161 + t28 * t162)
-                        - (s62 + s81 * t94 - t32 * t120 - t97 * t163 + t28 * t164))
+                    * (-(s61 + s88 * t94 - t29 * t96 - t97 * t144 + t26 * t165)
+                        - (s61 + s90 * t94 - t29 * t108 - t97 * t149 + t26 * t166)
+                        - (s62 + s89 * t94 - t32 * t112 - t97 * t154 + t28 * t167)
+                        - (s62 + s91 * t94 - t32 * t120 - t97 * t159 + t28 * t168))
                     + p.ksy
-                        * (-(t104 + s83 + s86) - (t116 + s83 + s89) - (t101 + s82 + s86)
-                            - (t115 + s82 + s89))
+                        * (-(t104 + s93 + s96) - (t116 + s93 + s99) - (t101 + s92 + s96)
+                            - (t115 + s92 + s99))
                     + p.cd * (t140 * t136 * t137 + t130 * t124 * t126)),
-            k[33]
+            k[34]
                 * (p.csz
-                    * (-(s63 - s78 * t102 + t97 * t143 - t26 * t142 + t96 * t55)
-                        - (s63 - s80 * t102 + t97 * t146 - t26 * t147 + t55 * t108)
-                        - (s64 - s79 * t102 + t97 * t151 - t28 * t150 + t112 * t68)
-                        - (s64 - s81 * t102 + t97 * t154 - t28 * t155 + t68 * t120))
+                    * (-(s63 - s88 * t102 + t97 * t143 - t26 * t142 + t96 * t55)
+                        - (s63 - s90 * t102 + t97 * t147 - t26 * t148 + t55 * t108)
+                        - (s64 - s89 * t102 + t97 * t153 - t28 * t152 + t112 * t68)
+                        - (s64 - s91 * t102 + t97 * t157 - t28 * t158 + t68 * t120))
                     + p.ksz
-                        * (-(k[31] + t99 + s85 + s87) - (k[31] + t113 + s85 + s90)
-                            - (k[31] + t107 + s84 + s87) - (k[31] + t119 + s84 + s90))
-                    + p.cd * (t125 * t130 * t126 + t135 * t140 * t137) + k[34]),
-            t184 * (p.Icx * (t75 * (t185 * t181 - t175 * t182)) + t186 * t183),
-            t184
-                * (p.Icx * (t182 * (-t75 * t186 - t185))
-                    + t175 * (p.Icx * t180 - k[36] * t176)),
-            p.Icx * (t184 * (t181 * (t75 * t186 + t185) + -t175 * t182)),
+                        * (-(k[31] + t99 + s95 + s97) - (k[31] + t113 + s95 + s100)
+                            - (k[31] + t107 + s94 + s97) - (k[31] + t119 + s94 + s100))
+                    + p.cd * (t125 * t130 * t126 + t135 * t140 * t137) + k[35]),
+            t75 * (t172 * (t78 * t175 + t77 * t176))
+                + k[36] * (t169 * (t170 * (p.Icy - p.Icz)) + s136)
+                + phi_cbdot * psi_cbdot * t82,
+            t82 * (t172 * (t77 * t175 - t78 * t176)),
+            t172 * (t78 * t175 + t77 * t176),
             r0,
             r2,
             r4,
@@ -5952,7 +5980,7 @@ impl Model2 {
             ::runtime::ElementOutput {
                 deflection: t118,
                 rate: t119,
-                force: -(k[35] + p.csz * t119 + p.ksz * t118),
+                force: -(k[33] + p.csz * t119 + p.ksz * t118),
             },
             ::runtime::ElementOutput {
                 deflection: t120,
@@ -5967,10 +5995,10 @@ impl Model2 {
             ::runtime::ElementOutput {
                 deflection: t131,
                 rate: t132,
-                force: -(k[35] + p.csz * t132 + p.ksz * t131),
+                force: -(k[33] + p.csz * t132 + p.ksz * t131),
             },
             ::runtime::ElementOutput {
-                deflection: k[40] - t136.sqrt(),
+                deflection: k[44] - t136.sqrt(),
                 rate: t143,
                 force: p.cd * t143,
             },
@@ -5987,7 +6015,7 @@ impl Model2 {
             ::runtime::ElementOutput {
                 deflection: t163,
                 rate: t164,
-                force: -(k[35] + p.csz * t164 + p.ksz * t163),
+                force: -(k[33] + p.csz * t164 + p.ksz * t163),
             },
             ::runtime::ElementOutput {
                 deflection: t165,
@@ -6002,10 +6030,10 @@ impl Model2 {
             ::runtime::ElementOutput {
                 deflection: t174,
                 rate: t175,
-                force: -(k[35] + p.csz * t175 + p.ksz * t174),
+                force: -(k[33] + p.csz * t175 + p.ksz * t174),
             },
             ::runtime::ElementOutput {
-                deflection: k[40] - t179.sqrt(),
+                deflection: k[44] - t179.sqrt(),
                 rate: t186,
                 force: p.cd * t186,
             },
@@ -6059,7 +6087,7 @@ impl ::runtime::Model for Model2 {
 pub struct Model3 {
     params: Params,
     derived: Derived,
-    constants: [f64; 28],
+    constants: [f64; 32],
 }
 #[allow(dead_code)]
 impl Model3 {
@@ -6099,14 +6127,18 @@ impl Model3 {
             finite("constant 17 of model 3", -(2.0_f64 * p.c1r * t2 * t3))?,
             finite("constant 18 of model 3", p.hc - p.hb)?,
             finite("constant 19 of model 3", p.zd - p.hb)?,
-            finite("constant 20 of model 3", 1.0_f64 / p.Mc)?,
-            finite("constant 21 of model 3", 4.0_f64 * d.F0_s - p.Mc * p.g)?,
-            finite("constant 22 of model 3", -d.F0_s)?,
-            finite("constant 23 of model 3", p.Icx.powi(2))?,
-            finite("constant 24 of model 3", 1.0_f64 / p.Mb)?,
-            finite("constant 25 of model 3", -2.0_f64 * d.F0_s - p.Mb * p.g)?,
-            finite("constant 26 of model 3", p.Ibx.powi(2))?,
-            finite("constant 27 of model 3", (4.0_f64 * p.yd.powi(2)).sqrt())?,
+            finite("constant 20 of model 3", -d.F0_s)?,
+            finite("constant 21 of model 3", 1.0_f64 / p.Mc)?,
+            finite("constant 22 of model 3", 4.0_f64 * d.F0_s - p.Mc * p.g)?,
+            finite("constant 23 of model 3", 1.0_f64 / p.Icx)?,
+            finite("constant 24 of model 3", 1.0_f64 / p.Icy)?,
+            finite("constant 25 of model 3", 1.0_f64 / p.Icz)?,
+            finite("constant 26 of model 3", 1.0_f64 / p.Mb)?,
+            finite("constant 27 of model 3", -2.0_f64 * d.F0_s - p.Mb * p.g)?,
+            finite("constant 28 of model 3", 1.0_f64 / p.Ibx)?,
+            finite("constant 29 of model 3", 1.0_f64 / p.Iby)?,
+            finite("constant 30 of model 3", 1.0_f64 / p.Ibz)?,
+            finite("constant 31 of model 3", (4.0_f64 * p.yd.powi(2)).sqrt())?,
         ];
         Ok(Model3 {
             params,
@@ -6159,22 +6191,22 @@ impl Model3 {
         let s28 = p.lb * t21 * t18 + t24;
         let t29 = t14 * t17 * t18 - t15 * t16;
         let t30 = -(p.ys * t29);
-        let s50 = t30 + s28;
+        let s70 = t30 + s28;
         let s29 = t24 - p.lb * t21 * t18;
-        let s51 = t30 + s29;
+        let s71 = t30 + s29;
         let t31 = p.ys * t29;
-        let s52 = t31 + s28;
-        let s53 = t31 + s29;
+        let s72 = t31 + s28;
+        let s73 = t31 + s29;
         let t19 = t14 * t15 * t16 - t17 * t18;
         let t20 = k[11] * t19;
         let s26 = y_cb + t20;
         let t32 = t14 * t15 * t17 + t18 * t16;
-        let s54 = s26 - p.ys * t32;
-        let s55 = p.ys * t32 + s26;
+        let s74 = s26 - p.ys * t32;
+        let s75 = p.ys * t32 + s26;
         let t35 = psi_cbdot - theta_cbdot * t14;
         let t45 = theta_cbdot * t21 * t18 - phi_cbdot * t15;
         let s30 = p.yd * (t14 * t17 * t18 - t15 * t16) + k[12] * t23;
-        let s49 = p.lb * t21 * t18 + s30;
+        let s69 = p.lb * t21 * t18 + s30;
         let t53 = phi_cbdot * t18 + theta_cbdot * t15 * t21;
         let t25 = -(p.lb * t14);
         let s32 = t21 * (p.yd * t17 + t16 * k[12]);
@@ -6195,32 +6227,32 @@ impl Model3 {
         let [t48, t73] = ::runtime::lanes::split(l10);
         let l11 = ((l9 * l6) + ((l3 * l7) * l8));
         let [t58, t81] = ::runtime::lanes::split(l11);
-        let s60 = s30 - p.lb * t21 * t18;
+        let s80 = s30 - p.lb * t21 * t18;
         let l13 = cosines0[4];
         let l14 = sines0[4];
         let l15 = (((l1 * l14) * l6) - (l7 * l13));
         let l16 = (((l1 * l6) * l13) + (l7 * l14));
         let l17 = ::runtime::lanes::pair(k[14], p.lb);
-        let l18 = ::runtime::lanes::pair(s49, s60);
+        let l18 = ::runtime::lanes::pair(s69, s80);
         let l19 = (((l17 + (p.yd * l15)) + l18) - (k[19] * l16));
         let [t84, t94] = ::runtime::lanes::split(l19);
         let l20 = (((l1 * l7) * l14) + (l6 * l13));
         let l21 = (((l1 * l7) * l13) - (l14 * l6));
         let l22 = ((k[19] * l21) - (p.yd * l20));
         let [t85, t95] = ::runtime::lanes::split(l22);
-        let s47 = y_cb + s31;
+        let s67 = y_cb + s31;
         let t28 = -(p.lb * t15 * t21);
         let l23 = ::runtime::lanes::pair(t26, t28);
         let l24 = ::runtime::lanes::pair(y_fb, y_rb);
         let l25 = (l23 - l24);
-        let l26 = ((((p.yd * l20) + l25) + s47) - (k[19] * l21));
+        let l26 = ((((p.yd * l20) + l25) + s67) - (k[19] * l21));
         let [t87, t99] = ::runtime::lanes::split(l26);
-        let s48 = z_cb + s32;
+        let s68 = z_cb + s32;
         let t27 = p.lb * t14;
         let l27 = ::runtime::lanes::pair(t25, t27);
         let l28 = ::runtime::lanes::pair(z_fb, z_rb);
         let l29 = (l27 - l28);
-        let l30 = ((((l8 * ((p.yd * l14) - (l13 * k[19]))) + k[18]) + l29) + s48);
+        let l30 = ((((l8 * ((p.yd * l14) - (l13 * k[19]))) + k[18]) + l29) + s68);
         let [t88, t98] = ::runtime::lanes::split(l30);
         let l31 = (1.0_f64
             / (((::runtime::lanes::square(l30) + ::runtime::lanes::square(l19))
@@ -6233,10 +6265,10 @@ impl Model3 {
         let [t91, t101] = ::runtime::lanes::split(l33);
         let t93 = t89
             * (t87
-                * ((y_fbdot + t37 * t90 - t48 * t91) - (y_cbdot + s49 * t35 - t86 * t45))
+                * ((y_fbdot + t37 * t90 - t48 * t91) - (y_cbdot + s69 * t35 - t86 * t45))
                 + t88
                     * ((z_fbdot + t48 * t85 - t90 * t58)
-                        - (z_cbdot - s49 * t53 + t45 * t92))
+                        - (z_cbdot - s69 * t53 + t45 * t92))
                 + t84 * ((t91 * t58 - t37 * t85) - (t86 * t53 - t35 * t92)));
         let t96 = t28 + s31;
         let t97 = t27 + s32;
@@ -6244,19 +6276,19 @@ impl Model3 {
             * (t94 * ((t101 * t81 - t64 * t95) - (t97 * t53 - t35 * t96))
                 + t99
                     * ((y_rbdot + t64 * t102 - t73 * t101)
-                        - (y_cbdot + s60 * t35 - t45 * t97))
+                        - (y_cbdot + s80 * t35 - t45 * t97))
                 + t98
                     * ((z_rbdot + t73 * t95 - t102 * t81)
-                        - (z_cbdot - s60 * t53 + t96 * t45)));
+                        - (z_cbdot - s80 * t53 + t96 * t45)));
         let t22 = t21 * t16 * k[11];
-        let s45 = t25 + t22;
+        let s65 = t25 + t22;
         let t46 = -(p.ys * t17 * t21);
-        let t120 = t46 + s45;
+        let t107 = t46 + s65;
         let t61 = p.ys * t17 * t21;
-        let t122 = t61 + s45;
-        let s46 = t27 + t22;
-        let t124 = t46 + s46;
-        let t126 = t61 + s46;
+        let t113 = t61 + s65;
+        let s66 = t27 + t22;
+        let t119 = t46 + s66;
+        let t125 = t61 + s66;
         let l34 = ::runtime::lanes::pair(y_fbdot, y_rbdot);
         let l35 = (y_cbdot - l34);
         let [s39, s40] = ::runtime::lanes::split(l35);
@@ -6266,7 +6298,7 @@ impl Model3 {
                     * ::runtime::lanes::map(l5, f64::sin)) * l13)
                     - (::runtime::lanes::map(l12, f64::sin)
                         * ::runtime::lanes::map(l5, f64::cos)))));
-        let [s58, s61] = ::runtime::lanes::split(l36);
+        let [s78, s81] = ::runtime::lanes::split(l36);
         let l37 = (k[13] * l16);
         let l38 = (l37 - (p.ys * l15));
         let [t44, t71] = ::runtime::lanes::split(l38);
@@ -6280,330 +6312,330 @@ impl Model3 {
         let [t49, t74] = ::runtime::lanes::split(l42);
         let l43 = ((l8 * l13) * k[13]);
         let l44 = (l42 + l43);
-        let [t121, t125] = ::runtime::lanes::split(l44);
+        let [t108, t120] = ::runtime::lanes::split(l44);
         let l45 = ((p.ys * l14) * l8);
         let [t59, t82] = ::runtime::lanes::split(l45);
         let l46 = (l45 + l43);
-        let [t123, t127] = ::runtime::lanes::split(l46);
+        let [t114, t126] = ::runtime::lanes::split(l46);
         let s27 = z_cb + t22;
-        let s56 = s27 - p.ys * t17 * t21;
-        let s57 = p.ys * t17 * t21 + s27;
-        let s43 = t26 + t20;
+        let s76 = s27 - p.ys * t17 * t21;
+        let s77 = p.ys * t17 * t21 + s27;
+        let s63 = t26 + t20;
         let t54 = -(p.ys * t32);
-        let t106 = t54 + s43;
+        let t106 = t54 + s63;
         let t62 = p.ys * t32;
-        let t109 = t62 + s43;
-        let s44 = t28 + t20;
-        let t114 = t54 + s44;
-        let t117 = t62 + s44;
+        let t111 = t62 + s63;
+        let s64 = t28 + t20;
+        let t118 = t54 + s64;
+        let t123 = t62 + s64;
         let l47 = ::runtime::lanes::pair(z_fbdot, z_rbdot);
         let l48 = (z_cbdot - l47);
         let [s41, s42] = ::runtime::lanes::split(l48);
         let l49 = (l29 - ((::runtime::lanes::map(l0, f64::cos) * l13) * k[13]));
-        let [s59, s62] = ::runtime::lanes::split(l49);
+        let [s79, s82] = ::runtime::lanes::split(l49);
         let l50 = (k[13] * l21);
         let l51 = (l40 + l50);
-        let [t105, t113] = ::runtime::lanes::split(l51);
+        let [t105, t117] = ::runtime::lanes::split(l51);
         let l52 = (l39 + l50);
-        let [t110, t118] = ::runtime::lanes::split(l52);
-        let t128 = theta_cbdot - psi_cbdot * t14;
-        let t129 = phi_cbdot * t16 + psi_cbdot * t17 * t21;
-        let t130 = psi_cbdot * t21 * t16 - phi_cbdot * t17;
-        let t131 = -phi_cbdot * t16 - psi_cbdot * t17 * t21;
-        let l53 = ::runtime::lanes::pair(s50, s51);
-        let l54 = ::runtime::lanes::pair(s45, s46);
+        let [t112, t124] = ::runtime::lanes::split(l52);
+        let l53 = ::runtime::lanes::pair(s70, s71);
+        let l54 = ::runtime::lanes::pair(s65, s66);
         let l55 = ((p.csy
             * ((((l35 + (l53 * t35)) - (l4 * l38)) - (t45 * (t46 + l54)))
-                + (l10 * (l42 + l43)))) + (p.ksy * ((l39 + s54) + l36)));
-        let [s63, s67] = ::runtime::lanes::split(l55);
-        let l56 = ::runtime::lanes::pair(s52, s53);
+                + (l10 * (l42 + l43)))) + (p.ksy * ((l39 + s74) + l36)));
+        let [s91, s95] = ::runtime::lanes::split(l55);
+        let l56 = ::runtime::lanes::pair(s72, s73);
         let l57 = ((p.csy
             * ((((l35 + (l56 * t35)) - (l4 * l41)) - (t45 * (t61 + l54)))
-                + (l10 * (l45 + l43)))) + (p.ksy * ((l40 + s55) + l36)));
-        let [s65, s69] = ::runtime::lanes::split(l57);
-        let l58 = ::runtime::lanes::pair(s43, s44);
-        let l59 = ((p.csz
-            * ((((l48 - (l53 * t53)) + (t45 * (t54 + l58))) - (l10 * (l40 + l50)))
-                + (l38 * l11))) + (p.ksz * (((k[18] + l45) + s56) + l49)));
-        let l60 = (k[22] + l59);
-        let [t132, t134] = ::runtime::lanes::split(l60);
-        let l61 = ((p.csz
-            * ((((l48 - (l56 * t53)) + (t45 * (t62 + l58))) - (l10 * (l39 + l50)))
-                + (l11 * l41))) + (p.ksz * (((k[18] + l42) + s57) + l49)));
-        let l62 = (k[22] + l61);
-        let [t133, t135] = ::runtime::lanes::split(l62);
-        let t136 = p.cd
-            * (t93 * (t89 * (t88 * t92 - t86 * t87))
-                + t103 * (t100 * (t98 * t96 - t97 * t99))) + s63 * t120 + s65 * t122
-            + s67 * t124 + s69 * t126 - t132 * t106 - t133 * t109 - t134 * t114
-            - t135 * t117;
-        let l63 = (l17
+                + (l10 * (l45 + l43)))) + (p.ksy * ((l40 + s75) + l36)));
+        let [s93, s97] = ::runtime::lanes::split(l57);
+        let l58 = (l17
             - (k[13]
                 * (((::runtime::lanes::map(l0, f64::sin)
                     * ::runtime::lanes::map(l5, f64::cos))
                     * ::runtime::lanes::map(l12, f64::cos))
                     + (::runtime::lanes::map(l5, f64::sin)
                         * ::runtime::lanes::map(l12, f64::sin)))));
-        let l64 = (p.ys * l15);
-        let l65 = ::runtime::lanes::pair(t106, t114);
-        let l66 = ((p.csx
-            * ((((l4 * l51) - (t35 * l65)) + ((t46 + l54) * t53)) - ((l42 + l43) * l11)))
-            + (p.ksx * ((l64 + l63) + l53)));
-        let [t108, t116] = ::runtime::lanes::split(l66);
-        let l67 = (-(p.ys * l15));
-        let l68 = ::runtime::lanes::pair(t109, t117);
-        let l69 = ((p.csx
-            * ((((l4 * l52) - (t35 * l68)) + (t53 * (t61 + l54))) - (l11 * (l45 + l43))))
-            + (p.ksx * ((l67 + l63) + l56)));
-        let [t111, t119] = ::runtime::lanes::split(l69);
-        let t137 = p.cd
-            * (t93 * (t89 * (t84 * t86 - s49 * t88))
-                + t103 * (t100 * (t94 * t97 - s60 * t98))) + s50 * t132 + s51 * t134
-            + s52 * t133 + s53 * t135 - t120 * t108 - t124 * t116 - t111 * t122
-            - t119 * t126;
-        let t138 = psi_cbdot
-            * (t14 * (-p.Icy * t17 * t129 - p.Icz * t16 * t130) + -p.Icx * t21 * t128)
-            + t18 * t137
-            - phi_cbdot * (psi_cbdot * (t14 * (t17 * (t16 * (p.Icz - p.Icy)))))
-            - theta_cbdot
-                * (p.Icy * (t16 * t130 - t17 * t129)
-                    + p.Icz * (-t17 * t131 - t16 * t130)) - t15 * t136;
-        let t140 = t17.powi(2);
-        let t142 = t16.powi(2);
-        let t144 = p.Icy * t142 + p.Icz * t140;
-        let t145 = t17 * (t21 * (t16 * (p.Icy - p.Icz)));
-        let t139 = t14.powi(2);
-        let t141 = t21.powi(2);
-        let t143 = t141 * (p.Icy * t140 + p.Icz * t142) + p.Icx * t139;
-        let t146 = t143 * t144 - t145.powi(2);
-        let t147 = 1.0_f64 / (p.Icx * t146 - k[23] * t139 * t144);
-        let l70 = ::runtime::lanes::pair(t93, t103);
-        let l71 = ::runtime::lanes::pair(t92, t96);
-        let l72 = (p.cd * (l70 * (l31 * ((l18 * l26) - (l19 * l71)))));
-        let [s72, s74] = ::runtime::lanes::split(l72);
-        let l73 = ((l69 * l68) - (l56 * l57));
-        let [s78, s82] = ::runtime::lanes::split(l73);
-        let s87 = s82 + s74;
-        let l74 = ((l65 * l66) - (l53 * l55));
-        let [s76, s80] = ::runtime::lanes::split(l74);
-        let s84 = s76 + s78;
-        let s85 = s72 + s80;
-        let s90 = s84 + s85;
-        let s91 = s87 + s90;
-        let t148 = s91
-            - phi_cbdot
-                * (t14
-                    * (psi_cbdot * (t21 * (p.Icx - p.Icy * t140 - p.Icz * t142))
-                        + -p.Icy * t17 * t129 - p.Icz * t16 * t130)
-                    + -p.Icx * t21 * t128)
-            - theta_cbdot
-                * (t21
-                    * (p.Icy * (t17 * t130 + t16 * t129)
-                        + p.Icz * (t16 * t131 - t17 * t130)));
-        let t149 = t21 * (p.Icx * phi_cbdot * psi_cbdot + t15 * t137 + t18 * t136)
-            + t130 * (p.Icy * t129 + p.Icz * t131) + -s91 * t14;
-        let l75 = (l24 - (l12 * k[0]));
-        let l76 = ::runtime::lanes::pair(w_qf1, w_qb1);
-        let l77 = (((p.ag * l5) + l76) + l75);
-        let l78 = ((l3 * k[1]) + l34);
-        let l79 = ::runtime::lanes::pair(wdot_qf1, wdot_qb1);
-        let l80 = (((p.ag * l2) + l79) + l78);
-        let l81 = ((d.F0_q + (p.cq * l80)) + (l77 * p.kq));
-        let l82 = (((-l12) * k[1]) - l24);
-        let l83 = (-(p.ag * l5));
-        let l84 = ::runtime::lanes::pair(w_qf2, w_qb2);
-        let l85 = ((l83 + l84) + l82);
-        let l86 = ((l3 * k[0]) - l34);
-        let l87 = (-(p.ag * l2));
-        let l88 = ::runtime::lanes::pair(wdot_qf2, wdot_qb2);
-        let l89 = ((l87 + l88) + l86);
-        let l90 = ((d.F0_q + (p.cq * l89)) + (l85 * p.kq));
-        let l91 = ::runtime::lanes::pair(w_qf3, w_qb3);
-        let l92 = ((l83 + l91) + l75);
-        let l93 = ::runtime::lanes::pair(wdot_qf3, wdot_qb3);
-        let l94 = ((l87 + l93) + l78);
-        let l95 = ((d.F0_q + (p.cq * l94)) + (l92 * p.kq));
-        let l96 = ::runtime::lanes::pair(w_qf4, w_qb4);
-        let l97 = (((p.ag * l5) + l96) + l82);
-        let l98 = ::runtime::lanes::pair(wdot_qf4, wdot_qb4);
-        let l99 = (((p.ag * l2) + l98) + l86);
-        let l100 = ((d.F0_q + (p.cq * l99)) + (l97 * p.kq));
-        let l101 = ::runtime::lanes::pair(w_rf1, w_rb1);
-        let l102 = ((l101 - (l12 * k[2])) + l24);
-        let l103 = ::runtime::lanes::pair(wdot_rf1, wdot_rb1);
-        let l104 = (((l3 * k[3]) + l103) + l34);
-        let l105 = ((d.F0_r + (p.cr * l104)) + (l102 * p.kr));
-        let l106 = ::runtime::lanes::pair(w_rf2, w_rb2);
-        let l107 = ((l106 - (l12 * k[3])) - l24);
-        let l108 = ::runtime::lanes::pair(wdot_rf2, wdot_rb2);
-        let l109 = (((l3 * k[2]) + l108) - l34);
-        let l110 = ((d.F0_r + (p.cr * l109)) + (l107 * p.kr));
-        let l111 = ((p.b * l12) - l28);
-        let l112 = ::runtime::lanes::pair(w_pf1, w_pb1);
-        let l113 = (((p.a * l0) + l112) + l111);
-        let l114 = ((p.b * l3) - l47);
-        let l115 = ::runtime::lanes::pair(wdot_pf1, wdot_pb1);
-        let l116 = (((p.a * l9) + l115) + l114);
-        let l117 = ((d.F0_p + (p.cp * l116)) + (l113 * p.kp));
-        let l118 = ((p.hb * l3) + l34);
-        let l119 = (l118 - (p.Vx * l5));
-        let l120 = ((p.a * l2) + l119);
-        let [V_s_pf1, V_s_pb1] = ::runtime::lanes::split(l120);
-        let l121 = (((k[15] * l117) * l120)
-            / (1.0_f64 + (::runtime::lanes::square(l117) * k[4])));
+        let l59 = (p.ys * l15);
+        let l60 = ::runtime::lanes::pair(t106, t118);
+        let l61 = ::runtime::lanes::pair(t107, t119);
+        let l62 = ((p.csx * ((((l4 * l51) - (t35 * l60)) + (l61 * t53)) - (l44 * l11)))
+            + (p.ksx * ((l59 + l58) + l53)));
+        let [t110, t122] = ::runtime::lanes::split(l62);
+        let l63 = (-(p.ys * l15));
+        let l64 = ::runtime::lanes::pair(t111, t123);
+        let l65 = ::runtime::lanes::pair(t113, t125);
+        let l66 = ((p.csx * ((((l4 * l52) - (t35 * l64)) + (t53 * l65)) - (l11 * l46)))
+            + (p.ksx * ((l63 + l58) + l56)));
+        let [t115, t127] = ::runtime::lanes::split(l66);
+        let l67 = ::runtime::lanes::pair(s63, s64);
+        let l68 = ((p.csz
+            * ((((l48 - (l53 * t53)) + (t45 * (t54 + l67))) - (l10 * (l40 + l50)))
+                + (l38 * l11))) + (p.ksz * (((k[18] + l45) + s76) + l49)));
+        let l69 = (k[20] + l68);
+        let [t128, t129] = ::runtime::lanes::split(l69);
+        let l70 = ((p.csz
+            * ((((l48 - (l56 * t53)) + (t45 * (t62 + l67))) - (l10 * (l39 + l50)))
+                + (l11 * l41))) + (p.ksz * (((k[18] + l42) + s77) + l49)));
+        let l71 = (k[20] + l70);
+        let [t130, t131] = ::runtime::lanes::split(l71);
+        let s107 = t21
+            * (t15
+                * (p.cd
+                    * (t93 * (t89 * (t84 * t86 - s69 * t88))
+                        + t103 * (t100 * (t94 * t97 - s80 * t98))) + s70 * t128
+                    + s71 * t129 + s72 * t130 + s73 * t131 - t107 * t110 - t119 * t122
+                    - t115 * t113 - t127 * t125)
+                + t18
+                    * (p.cd
+                        * (t93 * (t89 * (t88 * t92 - t86 * t87))
+                            + t103 * (t100 * (t98 * t96 - t97 * t99))) + s91 * t107
+                        + s93 * t113 + s95 * t119 + s97 * t125 - t128 * t106
+                        - t130 * t111 - t129 * t118 - t131 * t123));
+        let s110 = s107
+            - t14
+                * (p.cd
+                    * (t93 * (t89 * (s69 * t87 - t84 * t92))
+                        + t103 * (t100 * (s80 * t99 - t94 * t96))) + t106 * t110
+                    - s70 * s91 - s71 * s95 - s72 * s93 - s73 * s97 + t118 * t122
+                    + t115 * t111 + t127 * t123);
+        let t132 = psi_cbdot * t21 * t16 - phi_cbdot * t17;
+        let t133 = phi_cbdot * t16 + psi_cbdot * t17 * t21;
+        let t135 = 1.0_f64 / (t21 * (t17.powi(2) + t16.powi(2)));
+        let t134 = theta_cbdot - psi_cbdot * t14;
+        let t136 = p.cd
+            * (t93 * (t89 * (s69 * t87 - t84 * t92))
+                + t103 * (t100 * (s80 * t99 - t94 * t96))) + t106 * t110 - s70 * s91
+            - s71 * s95 - s72 * s93 - s73 * s97 + t118 * t122 + t115 * t111
+            + t127 * t123;
+        let t137 = t18
+            * (p.cd
+                * (t93 * (t89 * (t84 * t86 - s69 * t88))
+                    + t103 * (t100 * (t94 * t97 - s80 * t98))) + s70 * t128 + s71 * t129
+                + s72 * t130 + s73 * t131 - t107 * t110 - t119 * t122 - t115 * t113
+                - t127 * t125)
+            - t15
+                * (p.cd
+                    * (t93 * (t89 * (t88 * t92 - t86 * t87))
+                        + t103 * (t100 * (t98 * t96 - t97 * t99))) + s91 * t107
+                    + s93 * t113 + s95 * t119 + s97 * t125 - t128 * t106 - t130 * t111
+                    - t129 * t118 - t131 * t123);
+        let t138 = k[24]
+            * (t135 * (t17 * (s110 * t14 + t136) + t21 * t16 * t137)
+                + t132 * (t134 * (p.Icz - p.Icx))) + phi_cbdot * psi_cbdot * t14 * t17
+            - theta_cbdot * t132;
+        let t139 = k[25]
+            * (t135 * (t16 * (s110 * t14 + t136) + -t17 * t21 * t137)
+                + t134 * (t133 * (p.Icx - p.Icy))) + phi_cbdot * psi_cbdot * t14 * t16
+            - theta_cbdot * (-phi_cbdot * t16 - psi_cbdot * t17 * t21);
+        let l72 = (l24 - (l12 * k[0]));
+        let l73 = ::runtime::lanes::pair(w_qf1, w_qb1);
+        let l74 = (((p.ag * l5) + l73) + l72);
+        let l75 = ((l3 * k[1]) + l34);
+        let l76 = ::runtime::lanes::pair(wdot_qf1, wdot_qb1);
+        let l77 = (((p.ag * l2) + l76) + l75);
+        let l78 = ((d.F0_q + (p.cq * l77)) + (l74 * p.kq));
+        let l79 = (((-l12) * k[1]) - l24);
+        let l80 = (-(p.ag * l5));
+        let l81 = ::runtime::lanes::pair(w_qf2, w_qb2);
+        let l82 = ((l80 + l81) + l79);
+        let l83 = ((l3 * k[0]) - l34);
+        let l84 = (-(p.ag * l2));
+        let l85 = ::runtime::lanes::pair(wdot_qf2, wdot_qb2);
+        let l86 = ((l84 + l85) + l83);
+        let l87 = ((d.F0_q + (p.cq * l86)) + (l82 * p.kq));
+        let l88 = ::runtime::lanes::pair(w_qf3, w_qb3);
+        let l89 = ((l80 + l88) + l72);
+        let l90 = ::runtime::lanes::pair(wdot_qf3, wdot_qb3);
+        let l91 = ((l84 + l90) + l75);
+        let l92 = ((d.F0_q + (p.cq * l91)) + (l89 * p.kq));
+        let l93 = ::runtime::lanes::pair(w_qf4, w_qb4);
+        let l94 = (((p.ag * l5) + l93) + l79);
+        let l95 = ::runtime::lanes::pair(wdot_qf4, wdot_qb4);
+        let l96 = (((p.ag * l2) + l95) + l83);
+        let l97 = ((d.F0_q + (p.cq * l96)) + (l94 * p.kq));
+        let l98 = ::runtime::lanes::pair(w_rf1, w_rb1);
+        let l99 = ((l98 - (l12 * k[2])) + l24);
+        let l100 = ::runtime::lanes::pair(wdot_rf1, wdot_rb1);
+        let l101 = (((l3 * k[3]) + l100) + l34);
+        let l102 = ((d.F0_r + (p.cr * l101)) + (l99 * p.kr));
+        let l103 = ::runtime::lanes::pair(w_rf2, w_rb2);
+        let l104 = ((l103 - (l12 * k[3])) - l24);
+        let l105 = ::runtime::lanes::pair(wdot_rf2, wdot_rb2);
+        let l106 = (((l3 * k[2]) + l105) - l34);
+        let l107 = ((d.F0_r + (p.cr * l106)) + (l104 * p.kr));
+        let l108 = ((p.b * l12) - l28);
+        let l109 = ::runtime::lanes::pair(w_pf1, w_pb1);
+        let l110 = (((p.a * l0) + l109) + l108);
+        let l111 = ((p.b * l3) - l47);
+        let l112 = ::runtime::lanes::pair(wdot_pf1, wdot_pb1);
+        let l113 = (((p.a * l9) + l112) + l111);
+        let l114 = ((d.F0_p + (p.cp * l113)) + (l110 * p.kp));
+        let l115 = ((p.hb * l3) + l34);
+        let l116 = (l115 - (p.Vx * l5));
+        let l117 = ((p.a * l2) + l116);
+        let [V_s_pf1, V_s_pb1] = ::runtime::lanes::split(l117);
+        let l118 = (((k[15] * l114) * l117)
+            / (1.0_f64 + (::runtime::lanes::square(l114) * k[4])));
         let V_s_pf2 = V_s_pf1;
         let V_s_pb2 = V_s_pb1;
-        let l122 = (((-p.b) * l12) - l28);
-        let l123 = ::runtime::lanes::pair(w_pf2, w_pb2);
-        let l124 = (((p.a * l0) + l123) + l122);
-        let l125 = (((-p.b) * l3) - l47);
-        let l126 = ::runtime::lanes::pair(wdot_pf2, wdot_pb2);
-        let l127 = (((p.a * l9) + l126) + l125);
-        let l128 = ((d.F0_p + (p.cp * l127)) + (l124 * p.kp));
-        let l129 = ::runtime::lanes::pair(V_s_pf2, V_s_pb2);
-        let l130 = (((k[15] * l128) * l129)
-            / (1.0_f64 + (::runtime::lanes::square(l128) * k[4])));
-        let l131 = (-(p.a * l0));
-        let l132 = ::runtime::lanes::pair(w_pf3, w_pb3);
+        let l119 = (((-p.b) * l12) - l28);
+        let l120 = ::runtime::lanes::pair(w_pf2, w_pb2);
+        let l121 = (((p.a * l0) + l120) + l119);
+        let l122 = (((-p.b) * l3) - l47);
+        let l123 = ::runtime::lanes::pair(wdot_pf2, wdot_pb2);
+        let l124 = (((p.a * l9) + l123) + l122);
+        let l125 = ((d.F0_p + (p.cp * l124)) + (l121 * p.kp));
+        let l126 = ::runtime::lanes::pair(V_s_pf2, V_s_pb2);
+        let l127 = (((k[15] * l125) * l126)
+            / (1.0_f64 + (::runtime::lanes::square(l125) * k[4])));
+        let l128 = (-(p.a * l0));
+        let l129 = ::runtime::lanes::pair(w_pf3, w_pb3);
+        let l130 = ((l128 + l129) + l108);
+        let l131 = (-(p.a * l9));
+        let l132 = ::runtime::lanes::pair(wdot_pf3, wdot_pb3);
         let l133 = ((l131 + l132) + l111);
-        let l134 = (-(p.a * l9));
-        let l135 = ::runtime::lanes::pair(wdot_pf3, wdot_pb3);
-        let l136 = ((l134 + l135) + l114);
-        let l137 = ((d.F0_p + (p.cp * l136)) + (l133 * p.kp));
-        let l138 = (l119 - (p.a * l2));
-        let [V_s_pf3, V_s_pb3] = ::runtime::lanes::split(l138);
-        let l139 = (((k[15] * l137) * l138)
-            / (1.0_f64 + (::runtime::lanes::square(l137) * k[4])));
+        let l134 = ((d.F0_p + (p.cp * l133)) + (l130 * p.kp));
+        let l135 = (l116 - (p.a * l2));
+        let [V_s_pf3, V_s_pb3] = ::runtime::lanes::split(l135);
+        let l136 = (((k[15] * l134) * l135)
+            / (1.0_f64 + (::runtime::lanes::square(l134) * k[4])));
         let V_s_pf4 = V_s_pf3;
         let V_s_pb4 = V_s_pb3;
-        let l140 = ::runtime::lanes::pair(w_pf4, w_pb4);
-        let l141 = ((l131 + l140) + l122);
-        let l142 = ::runtime::lanes::pair(wdot_pf4, wdot_pb4);
-        let l143 = ((l134 + l142) + l125);
-        let l144 = ((d.F0_p + (p.cp * l143)) + (l141 * p.kp));
-        let l145 = ::runtime::lanes::pair(V_s_pf4, V_s_pb4);
-        let l146 = (((k[15] * l144) * l145)
-            / (1.0_f64 + (::runtime::lanes::square(l144) * k[4])));
-        let l147 = (k[24]
-            * ((((((((((((l90 - l81) - l95) + l100) - l105) + l110) + l121) + l130)
-                + l139) + l146) - (((p.cd * l70) * l26) * l31)) + l55) + l57));
-        let [r0, r1] = ::runtime::lanes::split(l147);
-        let l148 = ((p.Vx * l0) + l47);
-        let l149 = (l148 - (p.B * l3));
-        let [s20, s22] = ::runtime::lanes::split(l149);
-        let l150 = (-(p.ag * l9));
-        let l151 = (l150 + l149);
-        let l152 = (((k[16] * l81) * l151)
-            / (1.0_f64 + (::runtime::lanes::square(l81) * k[6])));
-        let l153 = ((p.B * l3) + l148);
-        let [s21, s23] = ::runtime::lanes::split(l153);
-        let l154 = (l150 + l153);
-        let l155 = (((k[16] * l90) * l154)
-            / (1.0_f64 + (::runtime::lanes::square(l90) * k[6])));
-        let l156 = ((p.ag * l9) + l149);
-        let l157 = (((k[16] * l95) * l156)
-            / (1.0_f64 + (::runtime::lanes::square(l95) * k[6])));
-        let l158 = ((p.ag * l9) + l153);
-        let l159 = (((k[16] * l100) * l158)
-            / (1.0_f64 + (::runtime::lanes::square(l100) * k[6])));
+        let l137 = ::runtime::lanes::pair(w_pf4, w_pb4);
+        let l138 = ((l128 + l137) + l119);
+        let l139 = ::runtime::lanes::pair(wdot_pf4, wdot_pb4);
+        let l140 = ((l131 + l139) + l122);
+        let l141 = ((d.F0_p + (p.cp * l140)) + (l138 * p.kp));
+        let l142 = ::runtime::lanes::pair(V_s_pf4, V_s_pb4);
+        let l143 = (((k[15] * l141) * l142)
+            / (1.0_f64 + (::runtime::lanes::square(l141) * k[4])));
+        let l144 = ::runtime::lanes::pair(t93, t103);
+        let l145 = (k[26]
+            * ((((((((((((l87 - l78) - l92) + l97) - l102) + l107) + l118) + l127)
+                + l136) + l143) - (((p.cd * l144) * l26) * l31)) + l55) + l57));
+        let [r0, r1] = ::runtime::lanes::split(l145);
+        let l146 = ((p.Vx * l0) + l47);
+        let l147 = (l146 - (p.B * l3));
+        let [s20, s22] = ::runtime::lanes::split(l147);
+        let l148 = (-(p.ag * l9));
+        let l149 = (l148 + l147);
+        let l150 = (((k[16] * l78) * l149)
+            / (1.0_f64 + (::runtime::lanes::square(l78) * k[6])));
+        let l151 = ((p.B * l3) + l146);
+        let [s21, s23] = ::runtime::lanes::split(l151);
+        let l152 = (l148 + l151);
+        let l153 = (((k[16] * l87) * l152)
+            / (1.0_f64 + (::runtime::lanes::square(l87) * k[6])));
+        let l154 = ((p.ag * l9) + l147);
+        let l155 = (((k[16] * l92) * l154)
+            / (1.0_f64 + (::runtime::lanes::square(l92) * k[6])));
+        let l156 = ((p.ag * l9) + l151);
+        let l157 = (((k[16] * l97) * l156)
+            / (1.0_f64 + (::runtime::lanes::square(l97) * k[6])));
         let V_s_rf1 = s20;
         let V_s_rb1 = s22;
-        let l160 = ::runtime::lanes::pair(V_s_rf1, V_s_rb1);
-        let l161 = (((k[17] * l105) * l160)
-            / (1.0_f64 + (::runtime::lanes::square(l105) * k[8])));
+        let l158 = ::runtime::lanes::pair(V_s_rf1, V_s_rb1);
+        let l159 = (((k[17] * l102) * l158)
+            / (1.0_f64 + (::runtime::lanes::square(l102) * k[8])));
         let V_s_rf2 = s21;
         let V_s_rb2 = s23;
-        let l162 = ::runtime::lanes::pair(V_s_rf2, V_s_rb2);
-        let l163 = (((k[17] * l110) * l162)
-            / (1.0_f64 + (::runtime::lanes::square(l110) * k[8])));
-        let l164 = (k[24]
-            * (((((((((((((k[25] + l117) + l128) + l137) + l144) + l152) + l155) + l157)
-                + l159) + l161) + l163) - (((p.cd * l30) * l70) * l31)) + l59) + l61));
-        let [r2, r3] = ::runtime::lanes::split(l164);
-        let l165 = (l3 - (l2 * l1));
-        let l166 = ((l9 * l13) + ((l2 * l14) * l8));
-        let l167 = (((l2 * l8) * l13) - (l9 * l14));
-        let l168 = (((-l9) * l13) - ((l2 * l14) * l8));
-        let l169 = (((((p.cd * (l70 * (l31 * ((l33 * l26) - (l30 * l22)))))
-            + (l60 * l51)) - (l55 * l44)) - (l57 * l46)) + (l62 * l52));
-        let l170 = (((((p.cd * (l70 * (l31 * ((l30 * l32) - (l19 * l33)))))
-            + (l44 * l66)) - (l60 * l38)) - (l62 * l41)) + (l69 * l46));
-        let l171 = (((((((p.a * (((l137 - l117) - l128) + l144))
-            + (p.ag * (((l157 - l152) - l155) + l159)))
-            + (l2
-                * ((l1 * ((((-p.Iby) * l14) * l166) - ((p.Ibz * l13) * l167)))
-                    + (((-p.Ibx) * l8) * l165)))) + (l6 * l170))
-            - (l9 * (l2 * (l1 * (l14 * (l13 * (p.Ibz - p.Iby)))))))
-            - (l3
-                * ((p.Iby * ((l13 * l167) - (l14 * l166)))
-                    + (p.Ibz * (((-l14) * l168) - (l13 * l167)))))) - (l7 * l169));
-        let l172 = ::runtime::lanes::square(l14);
-        let l173 = ::runtime::lanes::square(l13);
-        let l174 = ((p.Iby * l173) + (p.Ibz * l172));
-        let l175 = (l14 * (l8 * (l13 * (p.Iby - p.Ibz))));
-        let l176 = ::runtime::lanes::square(l1);
-        let l177 = ::runtime::lanes::square(l8);
-        let l178 = ((l177 * ((p.Iby * l172) + (p.Ibz * l173))) + (p.Ibx * l176));
-        let l179 = ((l178 * l174) - ::runtime::lanes::square(l175));
-        let l180 = (1.0_f64 / ((p.Ibx * l179) - ((k[26] * l176) * l174)));
-        let l181 = (p.cd * (l70 * (l31 * ((l19 * l22) - (l32 * l26)))));
-        let l182 = ((l55 * l38) - (l51 * l66));
-        let l183 = ((l57 * l41) - (l69 * l52));
+        let l160 = ::runtime::lanes::pair(V_s_rf2, V_s_rb2);
+        let l161 = (((k[17] * l107) * l160)
+            / (1.0_f64 + (::runtime::lanes::square(l107) * k[8])));
+        let l162 = (k[26]
+            * (((((((((((((k[27] + l114) + l125) + l134) + l141) + l150) + l153) + l155)
+                + l157) + l159) + l161) - (((p.cd * l30) * l144) * l31)) + l68) + l70));
+        let [r2, r3] = ::runtime::lanes::split(l162);
+        let l163 = (p.B * (l153 - l150));
+        let l164 = (p.B * (l157 - l155));
+        let l165 = (l163 + l164);
+        let l166 = (p.B * (l161 - l159));
+        let l167 = (l8
+            * ((l7
+                * (((((p.cd * (l144 * (l31 * ((l30 * l32) - (l19 * l33)))))
+                    + (l44 * l62)) - (l69 * l38)) - (l71 * l41)) + (l66 * l46)))
+                + (l6
+                    * (((((p.cd * (l144 * (l31 * ((l33 * l26) - (l30 * l22)))))
+                        + (l69 * l51)) - (l55 * l44)) - (l57 * l46)) + (l71 * l52)))));
+        let l168 = (l167 + l166);
+        let l169 = (l165 + l168);
+        let l170 = (((-l92) * k[1]) - (l97 * k[0]));
+        let l171 = (((-l102) * k[3]) - (l107 * k[2]));
+        let l172 = (l170 + l171);
+        let l173 = (p.hb * (l118 + l127));
+        let l174 = (p.hb * (l136 + l143));
+        let l175 = (l173 + l174);
+        let l176 = (l172 + l175);
+        let l177 = (p.b * (l141 - l134));
+        let l178 = (((-l78) * k[1]) - (l87 * k[0]));
+        let l179 = (l177 + l178);
+        let l180 = (p.b * (l125 - l114));
+        let l181 = (p.cd * (l144 * (l31 * ((l19 * l22) - (l32 * l26)))));
+        let l182 = ((l55 * l38) - (l51 * l62));
+        let l183 = ((l57 * l41) - (l66 * l52));
         let l184 = (l182 + l183);
-        let l185 = (l181 + l184);
-        let l186 = (((((p.ag * (((l90 - l81) + l95) - l100))
-            + (p.a * (((l121 + l130) - l139) - l146))) + l185)
-            - (l9
-                * ((l1
-                    * (((l2 * (l8 * ((p.Ibx - (p.Iby * l172)) - (p.Ibz * l173))))
-                        + (((-p.Iby) * l14) * l166)) - ((p.Ibz * l13) * l167)))
-                    + (((-p.Ibx) * l8) * l165))))
-            - (l3
-                * (l8
-                    * ((p.Iby * ((l14 * l167) + (l13 * l166)))
-                        + (p.Ibz * ((l13 * l168) - (l14 * l167)))))));
-        let l187 = ((((((((((p.B * (((((l155 - l152) - l157) + l159) - l161) + l163))
-            + (p.b * (((l128 - l117) - l137) + l144)))
-            + (p.hb * (((l121 + l130) + l139) + l146)))
-            + (l8 * ((((p.Ibx * l9) * l2) + (l7 * l170)) + (l6 * l169))))
-            + (k[1] * ((-l81) - l95))) + (k[0] * ((-l90) - l100)))
-            + (l167 * ((p.Iby * l166) + (p.Ibz * l168)))) + ((-l105) * k[3]))
-            - (l110 * k[2])) - (l185 * l1));
-        let l188 = (l180
-            * ((p.Ibx * (l1 * ((l186 * l174) - (l171 * l175)))) + (l187 * l179)));
-        let [r4, r5] = ::runtime::lanes::split(l188);
-        let l189 = (l180
-            * ((p.Ibx * (l175 * (((-l1) * l187) - l186)))
-                + (l171 * ((p.Ibx * l178) - (k[26] * l176)))));
-        let [r6, r7] = ::runtime::lanes::split(l189);
-        let l190 = (p.Ibx * (l180 * ((l174 * ((l1 * l187) + l186)) + ((-l171) * l175))));
-        let [r8, r9] = ::runtime::lanes::split(l190);
+        let l185 = (l184 + l181);
+        let l186 = (l180 - (l185 * l1));
+        let l187 = (l186 + l179);
+        let l188 = (l187 + l176);
+        let l189 = (l169 + l188);
+        let l190 = (((l2 * l8) * l13) - (l9 * l14));
+        let l191 = ((l9 * l13) + ((l2 * l14) * l8));
+        let l192 = (1.0_f64
+            / (l8 * (::runtime::lanes::square(l14) + ::runtime::lanes::square(l13))));
+        let l193 = (l3 - (l2 * l1));
+        let l194 = (((p.ag * (((l87 - l78) + l92) - l97))
+            + (p.a * (((l118 + l127) - l136) - l143))) + l185);
+        let l195 = ((((p.a * (((l134 - l114) - l125) + l141))
+            + (p.ag * (((l155 - l150) - l153) + l157)))
+            + (l6
+                * (((((p.cd * (l144 * (l31 * ((l30 * l32) - (l19 * l33)))))
+                    + (l44 * l62)) - (l69 * l38)) - (l71 * l41)) + (l66 * l46))))
+            - (l7
+                * (((((p.cd * (l144 * (l31 * ((l33 * l26) - (l30 * l22)))))
+                    + (l69 * l51)) - (l55 * l44)) - (l57 * l46)) + (l71 * l52))));
+        let l196 = (((k[29]
+            * ((l192 * ((l14 * ((l189 * l1) + l194)) + ((l8 * l13) * l195)))
+                + (l190 * (l193 * (p.Ibz - p.Ibx))))) + (((l9 * l2) * l1) * l14))
+            - (l3 * l190));
+        let l197 = (((k[30]
+            * ((l192 * ((l13 * ((l189 * l1) + l194)) + (((-l14) * l8) * l195)))
+                + (l193 * (l191 * (p.Ibx - p.Iby))))) + (((l9 * l2) * l1) * l13))
+            - (l3 * (((-l9) * l13) - ((l2 * l14) * l8))));
+        let l198 = (((l1 * (l192 * ((l14 * l196) + (l13 * l197))))
+            + (k[28] * ((l190 * (l191 * (p.Iby - p.Ibz))) + l189))) + ((l9 * l2) * l8));
+        let [r4, r5] = ::runtime::lanes::split(l198);
+        let l199 = (l8 * (l192 * ((l13 * l196) - (l14 * l197))));
+        let [r6, r7] = ::runtime::lanes::split(l199);
+        let l200 = (l192 * ((l14 * l196) + (l13 * l197)));
+        let [r8, r9] = ::runtime::lanes::split(l200);
         [
-            k[20]
+            k[21]
                 * (p.csy
-                    * (-(s39 + s50 * t35 - t37 * t44 - t45 * t120 + t48 * t121)
-                        - (s39 + s52 * t35 - t37 * t60 - t45 * t122 + t48 * t123)
-                        - (s40 + s51 * t35 - t64 * t71 - t45 * t124 + t73 * t125)
-                        - (s40 + s53 * t35 - t64 * t83 - t45 * t126 + t73 * t127))
+                    * (-(s39 + s70 * t35 - t37 * t44 - t45 * t107 + t48 * t108)
+                        - (s39 + s72 * t35 - t37 * t60 - t45 * t113 + t48 * t114)
+                        - (s40 + s71 * t35 - t64 * t71 - t45 * t119 + t73 * t120)
+                        - (s40 + s73 * t35 - t64 * t83 - t45 * t125 + t73 * t126))
                     + p.ksy
-                        * (-(t55 + s55 + s58) - (t78 + s55 + s61) - (t52 + s54 + s58)
-                            - (t77 + s54 + s61))
+                        * (-(t55 + s75 + s78) - (t78 + s75 + s81) - (t52 + s74 + s78)
+                            - (t77 + s74 + s81))
                     + p.cd * (t103 * t99 * t100 + t93 * t87 * t89)),
-            k[20]
+            k[21]
                 * (p.csz
-                    * (-(s41 - s50 * t53 + t45 * t106 - t48 * t105 + t44 * t58)
-                        - (s41 - s52 * t53 + t45 * t109 - t48 * t110 + t58 * t60)
-                        - (s42 - s51 * t53 + t45 * t114 - t73 * t113 + t71 * t81)
-                        - (s42 - s53 * t53 + t45 * t117 - t73 * t118 + t81 * t83))
+                    * (-(s41 - s70 * t53 + t45 * t106 - t48 * t105 + t44 * t58)
+                        - (s41 - s72 * t53 + t45 * t111 - t48 * t112 + t58 * t60)
+                        - (s42 - s71 * t53 + t45 * t118 - t73 * t117 + t71 * t81)
+                        - (s42 - s73 * t53 + t45 * t123 - t73 * t124 + t81 * t83))
                     + p.ksz
-                        * (-(k[18] + t49 + s57 + s59) - (k[18] + t74 + s57 + s62)
-                            - (k[18] + t59 + s56 + s59) - (k[18] + t82 + s56 + s62))
-                    + p.cd * (t88 * t93 * t89 + t98 * t103 * t100) + k[21]),
-            t147 * (p.Icx * (t14 * (t148 * t144 - t138 * t145)) + t149 * t146),
-            t147
-                * (p.Icx * (t145 * (-t14 * t149 - t148))
-                    + t138 * (p.Icx * t143 - k[23] * t139)),
-            p.Icx * (t147 * (t144 * (t14 * t149 + t148) + -t138 * t145)),
+                        * (-(k[18] + t49 + s77 + s79) - (k[18] + t74 + s77 + s82)
+                            - (k[18] + t59 + s76 + s79) - (k[18] + t82 + s76 + s82))
+                    + p.cd * (t88 * t93 * t89 + t98 * t103 * t100) + k[22]),
+            t14 * (t135 * (t17 * t138 + t16 * t139))
+                + k[23] * (t132 * (t133 * (p.Icy - p.Icz)) + s110)
+                + phi_cbdot * psi_cbdot * t21,
+            t21 * (t135 * (t16 * t138 - t17 * t139)),
+            t135 * (t17 * t138 + t16 * t139),
             r0,
             r2,
             r4,
@@ -7508,7 +7540,7 @@ impl Model3 {
             ::runtime::ElementOutput {
                 deflection: t70,
                 rate: t71,
-                force: -(k[22] + p.csz * t71 + p.ksz * t70),
+                force: -(k[20] + p.csz * t71 + p.ksz * t70),
             },
             ::runtime::ElementOutput {
                 deflection: t72,
@@ -7523,10 +7555,10 @@ impl Model3 {
             ::runtime::ElementOutput {
                 deflection: t83,
                 rate: t84,
-                force: -(k[22] + p.csz * t84 + p.ksz * t83),
+                force: -(k[20] + p.csz * t84 + p.ksz * t83),
             },
             ::runtime::ElementOutput {
-                deflection: k[27] - t88.sqrt(),
+                deflection: k[31] - t88.sqrt(),
                 rate: t95,
                 force: p.cd * t95,
             },
@@ -7543,7 +7575,7 @@ impl Model3 {
             ::runtime::ElementOutput {
                 deflection: t126,
                 rate: t127,
-                force: -(k[22] + p.csz * t127 + p.ksz * t126),
+                force: -(k[20] + p.csz * t127 + p.ksz * t126),
             },
             ::runtime::ElementOutput {
                 deflection: t128,
@@ -7558,10 +7590,10 @@ impl Model3 {
             ::runtime::ElementOutput {
                 deflection: t137,
                 rate: t138,
-                force: -(k[22] + p.csz * t138 + p.ksz * t137),
+                force: -(k[20] + p.csz * t138 + p.ksz * t137),
             },
             ::runtime::ElementOutput {
-                deflection: k[27] - t142.sqrt(),
+                deflection: k[31] - t142.sqrt(),
                 rate: t149,
                 force: p.cd * t149,
             },
@@ -7615,7 +7647,7 @@ impl ::runtime::Model for Model3 {
 pub struct Model4 {
     params: Params,
     derived: Derived,
-    constants: [f64; 30],
+    constants: [f64; 34],
 }
 #[allow(dead_code)]
 impl Model4 {
@@ -7657,14 +7689,18 @@ impl Model4 {
             finite("constant 19 of model 4", -(2.0_f64 * p.c1r * t2 * t3))?,
             finite("constant 20 of model 4", p.hc - p.hb)?,
             finite("constant 21 of model 4", p.zd - p.hb)?,
-            finite("constant 22 of model 4", 1.0_f64 / p.Mc)?,
-            finite("constant 23 of model 4", 4.0_f64 * d.F0_s - p.Mc * p.g)?,
-            finite("constant 24 of model 4", -d.F0_s)?,
-            finite("constant 25 of model 4", p.Icx.powi(2))?,
-            finite("constant 26 of model 4", 1.0_f64 / p.Mb)?,
-            finite("constant 27 of model 4", -2.0_f64 * d.F0_s - p.Mb * p.g)?,
-            finite("constant 28 of model 4", p.Ibx.powi(2))?,
-            finite("constant 29 of model 4", (4.0_f64 * p.yd.powi(2)).sqrt())?,
+            finite("constant 22 of model 4", -d.F0_s)?,
+            finite("constant 23 of model 4", 1.0_f64 / p.Mc)?,
+            finite("constant 24 of model 4", 4.0_f64 * d.F0_s - p.Mc * p.g)?,
+            finite("constant 25 of model 4", 1.0_f64 / p.Icx)?,
+            finite("constant 26 of model 4", 1.0_f64 / p.Icy)?,
+            finite("constant 27 of model 4", 1.0_f64 / p.Icz)?,
+            finite("constant 28 of model 4", 1.0_f64 / p.Mb)?,
+            finite("constant 29 of model 4", -2.0_f64 * d.F0_s - p.Mb * p.g)?,
+            finite("constant 30 of model 4", 1.0_f64 / p.Ibx)?,
+            finite("constant 31 of model 4", 1.0_f64 / p.Iby)?,
+            finite("constant 32 of model 4", 1.0_f64 / p.Ibz)?,
+            finite("constant 33 of model 4", (4.0_f64 * p.yd.powi(2)).sqrt())?,
         ];
         Ok(Model4 {
             params,
@@ -7717,22 +7753,22 @@ impl Model4 {
         let s50 = p.lb * t85 * t82 + t88;
         let t93 = t78 * t81 * t82 - t79 * t80;
         let t94 = -(p.ys * t93);
-        let s78 = t94 + s50;
+        let s88 = t94 + s50;
         let s51 = t88 - p.lb * t85 * t82;
-        let s79 = t94 + s51;
+        let s89 = t94 + s51;
         let t95 = p.ys * t93;
-        let s80 = t95 + s50;
-        let s81 = t95 + s51;
+        let s90 = t95 + s50;
+        let s91 = t95 + s51;
         let t83 = t78 * t79 * t80 - t81 * t82;
         let t84 = k[13] * t83;
         let s48 = y_cb + t84;
         let t96 = t78 * t79 * t81 + t82 * t80;
-        let s82 = s48 - p.ys * t96;
-        let s83 = p.ys * t96 + s48;
+        let s92 = s48 - p.ys * t96;
+        let s93 = p.ys * t96 + s48;
         let t97 = psi_cbdot - theta_cbdot * t78;
         let t100 = theta_cbdot * t85 * t82 - phi_cbdot * t79;
         let s52 = p.yd * (t78 * t81 * t82 - t79 * t80) + k[14] * t87;
-        let s77 = p.lb * t85 * t82 + s52;
+        let s87 = p.lb * t85 * t82 + s52;
         let t105 = phi_cbdot * t82 + theta_cbdot * t79 * t85;
         let t89 = -(p.lb * t78);
         let s54 = t85 * (p.yd * t81 + t80 * k[14]);
@@ -7753,32 +7789,32 @@ impl Model4 {
         let [t32, t35] = ::runtime::lanes::split(l10);
         let l11 = ((l6 * l3) + ((l5 * l4) * l1));
         let [t58, t71] = ::runtime::lanes::split(l11);
-        let s88 = s52 - p.lb * t85 * t82;
+        let s98 = s52 - p.lb * t85 * t82;
         let l13 = cosines0[4];
         let l14 = sines0[4];
         let l15 = (((l8 * l3) * l13) + (l4 * l14));
         let l16 = (((l8 * l14) * l3) - (l4 * l13));
         let l17 = ::runtime::lanes::pair(k[16], p.lb);
-        let l18 = ::runtime::lanes::pair(s77, s88);
+        let l18 = ::runtime::lanes::pair(s87, s98);
         let l19 = (((l17 + (p.yd * l16)) + l18) - (k[21] * l15));
         let [t124, t134] = ::runtime::lanes::split(l19);
         let l20 = (((l8 * l4) * l14) + (l3 * l13));
         let l21 = (((l8 * l4) * l13) - (l14 * l3));
         let l22 = ((k[21] * l21) - (p.yd * l20));
         let [t125, t135] = ::runtime::lanes::split(l22);
-        let s75 = y_cb + s53;
+        let s85 = y_cb + s53;
         let t92 = -(p.lb * t79 * t85);
         let l23 = ::runtime::lanes::pair(t90, t92);
         let l24 = ::runtime::lanes::pair(y_fb, y_rb);
         let l25 = (l23 - l24);
-        let l26 = ((((p.yd * l20) + l25) + s75) - (k[21] * l21));
+        let l26 = ((((p.yd * l20) + l25) + s85) - (k[21] * l21));
         let [t127, t139] = ::runtime::lanes::split(l26);
-        let s76 = z_cb + s54;
+        let s86 = z_cb + s54;
         let t91 = p.lb * t78;
         let l27 = ::runtime::lanes::pair(t89, t91);
         let l28 = ::runtime::lanes::pair(z_fb, z_rb);
         let l29 = (l27 - l28);
-        let l30 = ((((l1 * ((p.yd * l14) - (l13 * k[21]))) + k[20]) + l29) + s76);
+        let l30 = ((((l1 * ((p.yd * l14) - (l13 * k[21]))) + k[20]) + l29) + s86);
         let [t128, t138] = ::runtime::lanes::split(l30);
         let l31 = (1.0_f64
             / (((::runtime::lanes::square(l30) + ::runtime::lanes::square(l19))
@@ -7792,10 +7828,10 @@ impl Model4 {
         let t133 = t129
             * (t127
                 * ((y_fbdot + t32 * t130 - t29 * t131)
-                    - (y_cbdot + s77 * t97 - t126 * t100))
+                    - (y_cbdot + s87 * t97 - t126 * t100))
                 + t128
                     * ((z_fbdot + t29 * t125 - t130 * t58)
-                        - (z_cbdot - s77 * t105 + t100 * t132))
+                        - (z_cbdot - s87 * t105 + t100 * t132))
                 + t124 * ((t131 * t58 - t32 * t125) - (t126 * t105 - t97 * t132)));
         let t136 = t92 + s53;
         let t137 = t91 + s54;
@@ -7803,24 +7839,24 @@ impl Model4 {
             * (t134 * ((t141 * t71 - t35 * t135) - (t137 * t105 - t97 * t136))
                 + t139
                     * ((y_rbdot + t35 * t142 - t31 * t141)
-                        - (y_cbdot + s88 * t97 - t100 * t137))
+                        - (y_cbdot + s98 * t97 - t100 * t137))
                 + t138
                     * ((z_rbdot + t31 * t135 - t142 * t71)
-                        - (z_cbdot - s88 * t105 + t136 * t100)));
+                        - (z_cbdot - s98 * t105 + t136 * t100)));
         let t86 = t85 * t80 * k[13];
-        let s67 = t89 + t86;
+        let s77 = t89 + t86;
         let t101 = -(p.ys * t81 * t85);
-        let t160 = t101 + s67;
+        let t147 = t101 + s77;
         let t112 = p.ys * t81 * t85;
-        let t162 = t112 + s67;
-        let s68 = t91 + t86;
-        let t164 = t101 + s68;
-        let t166 = t112 + s68;
+        let t152 = t112 + s77;
+        let s78 = t91 + t86;
+        let t157 = t101 + s78;
+        let t162 = t112 + s78;
         let l34 = ::runtime::lanes::pair(y_fbdot, y_rbdot);
         let l35 = (y_cbdot - l34);
         let [s61, s62] = ::runtime::lanes::split(l35);
         let l36 = (l25 - (k[15] * (((l8 * l4) * l13) - (l14 * l3))));
-        let [s86, s89] = ::runtime::lanes::split(l36);
+        let [s96, s99] = ::runtime::lanes::split(l36);
         let l37 = (k[15] * l15);
         let l38 = (l37 - (p.ys * l16));
         let [t99, t115] = ::runtime::lanes::split(l38);
@@ -7834,378 +7870,402 @@ impl Model4 {
         let [t102, t116] = ::runtime::lanes::split(l42);
         let l43 = ((l1 * l13) * k[15]);
         let l44 = (l42 + l43);
-        let [t161, t165] = ::runtime::lanes::split(l44);
+        let [t168, t170] = ::runtime::lanes::split(l44);
         let l45 = ((p.ys * l14) * l1);
         let [t110, t122] = ::runtime::lanes::split(l45);
         let l46 = (l45 + l43);
-        let [t163, t167] = ::runtime::lanes::split(l46);
+        let [t169, t171] = ::runtime::lanes::split(l46);
         let s49 = z_cb + t86;
-        let s84 = s49 - p.ys * t81 * t85;
-        let s85 = p.ys * t81 * t85 + s49;
-        let s65 = t90 + t84;
+        let s94 = s49 - p.ys * t81 * t85;
+        let s95 = p.ys * t81 * t85 + s49;
+        let s75 = t90 + t84;
         let t106 = -(p.ys * t96);
-        let t146 = t106 + s65;
+        let t146 = t106 + s75;
         let t113 = p.ys * t96;
-        let t149 = t113 + s65;
-        let s66 = t92 + t84;
-        let t154 = t106 + s66;
-        let t157 = t113 + s66;
+        let t150 = t113 + s75;
+        let s76 = t92 + t84;
+        let t156 = t106 + s76;
+        let t160 = t113 + s76;
         let l47 = ::runtime::lanes::pair(z_fbdot, z_rbdot);
         let l48 = (z_cbdot - l47);
         let [s63, s64] = ::runtime::lanes::split(l48);
         let l49 = (l29 - ((l1 * l13) * k[15]));
-        let [s87, s90] = ::runtime::lanes::split(l49);
+        let [s97, s100] = ::runtime::lanes::split(l49);
         let l50 = (k[15] * l21);
         let l51 = (l40 + l50);
-        let [t145, t153] = ::runtime::lanes::split(l51);
+        let [t145, t155] = ::runtime::lanes::split(l51);
         let l52 = (l39 + l50);
-        let [t150, t158] = ::runtime::lanes::split(l52);
-        let t168 = theta_cbdot - psi_cbdot * t78;
-        let t169 = phi_cbdot * t80 + psi_cbdot * t81 * t85;
-        let t170 = psi_cbdot * t85 * t80 - phi_cbdot * t81;
-        let t171 = -phi_cbdot * t80 - psi_cbdot * t81 * t85;
-        let l53 = ::runtime::lanes::pair(s78, s79);
-        let l54 = ::runtime::lanes::pair(s67, s68);
+        let [t151, t161] = ::runtime::lanes::split(l52);
+        let l53 = ::runtime::lanes::pair(s88, s89);
+        let l54 = ::runtime::lanes::pair(s77, s78);
         let l55 = ((p.csy
             * ((((l35 + (l53 * t97)) - (l10 * l38)) - (t100 * (t101 + l54)))
-                + (l7 * (l42 + l43)))) + (p.ksy * ((l39 + s82) + l36)));
-        let [s97, s101] = ::runtime::lanes::split(l55);
-        let l56 = ::runtime::lanes::pair(s80, s81);
+                + (l7 * (l42 + l43)))) + (p.ksy * ((l39 + s92) + l36)));
+        let [s113, s117] = ::runtime::lanes::split(l55);
+        let l56 = ::runtime::lanes::pair(s90, s91);
         let l57 = ((p.csy
             * ((((l35 + (l56 * t97)) - (l10 * l41)) - (t100 * (t112 + l54)))
-                + (l7 * (l45 + l43)))) + (p.ksy * ((l40 + s83) + l36)));
-        let [s99, s103] = ::runtime::lanes::split(l57);
-        let l58 = ::runtime::lanes::pair(s65, s66);
-        let l59 = ((p.csz
-            * ((((l48 - (l53 * t105)) + (t100 * (t106 + l58))) - (l7 * (l40 + l50)))
-                + (l38 * l11))) + (p.ksz * (((k[20] + l45) + s84) + l49)));
-        let l60 = (k[24] + l59);
-        let [t172, t174] = ::runtime::lanes::split(l60);
-        let l61 = ((p.csz
-            * ((((l48 - (l56 * t105)) + (t100 * (t113 + l58))) - (l7 * (l39 + l50)))
-                + (l11 * l41))) + (p.ksz * (((k[20] + l42) + s85) + l49)));
-        let l62 = (k[24] + l61);
-        let [t173, t175] = ::runtime::lanes::split(l62);
-        let t176 = p.cd
-            * (t133 * (t129 * (t128 * t132 - t126 * t127))
-                + t143 * (t140 * (t138 * t136 - t137 * t139))) + s97 * t160 + s99 * t162
-            + s101 * t164 + s103 * t166 - t172 * t146 - t173 * t149 - t174 * t154
-            - t175 * t157;
-        let l63 = (l17 - (k[15] * l15));
-        let l64 = (p.ys * l16);
-        let l65 = ::runtime::lanes::pair(t146, t154);
+                + (l7 * (l45 + l43)))) + (p.ksy * ((l40 + s93) + l36)));
+        let [s115, s119] = ::runtime::lanes::split(l57);
+        let l58 = (l17 - (k[15] * l15));
+        let l59 = (p.ys * l16);
+        let l60 = ::runtime::lanes::pair(t146, t156);
+        let l61 = ::runtime::lanes::pair(t147, t157);
+        let l62 = ((p.csx
+            * ((((l10 * l51) - (t97 * l60)) + (l61 * t105)) - ((l42 + l43) * l11)))
+            + (p.ksx * ((l59 + l58) + l53)));
+        let [t149, t159] = ::runtime::lanes::split(l62);
+        let l63 = (-(p.ys * l16));
+        let l64 = ::runtime::lanes::pair(t150, t160);
+        let l65 = ::runtime::lanes::pair(t152, t162);
         let l66 = ((p.csx
-            * ((((l10 * l51) - (t97 * l65)) + ((t101 + l54) * t105))
-                - ((l42 + l43) * l11))) + (p.ksx * ((l64 + l63) + l53)));
-        let [t148, t156] = ::runtime::lanes::split(l66);
-        let l67 = (-(p.ys * l16));
-        let l68 = ::runtime::lanes::pair(t149, t157);
-        let l69 = ((p.csx
-            * ((((l10 * l52) - (t97 * l68)) + (t105 * (t112 + l54)))
-                - (l11 * (l45 + l43)))) + (p.ksx * ((l67 + l63) + l56)));
-        let [t151, t159] = ::runtime::lanes::split(l69);
-        let t177 = p.cd
-            * (t133 * (t129 * (t124 * t126 - s77 * t128))
-                + t143 * (t140 * (t134 * t137 - s88 * t138))) + s78 * t172 + s79 * t174
-            + s80 * t173 + s81 * t175 - t160 * t148 - t164 * t156 - t151 * t162
-            - t159 * t166;
-        let t178 = psi_cbdot
-            * (t78 * (-p.Icy * t81 * t169 - p.Icz * t80 * t170) + -p.Icx * t85 * t168)
-            + t82 * t177
-            - phi_cbdot * (psi_cbdot * (t78 * (t81 * (t80 * (p.Icz - p.Icy)))))
-            - theta_cbdot
-                * (p.Icy * (t80 * t170 - t81 * t169)
-                    + p.Icz * (-t81 * t171 - t80 * t170)) - t79 * t176;
-        let t180 = t81.powi(2);
-        let t182 = t80.powi(2);
-        let t184 = p.Icy * t182 + p.Icz * t180;
-        let t185 = t81 * (t85 * (t80 * (p.Icy - p.Icz)));
-        let t179 = t78.powi(2);
-        let t181 = t85.powi(2);
-        let t183 = t181 * (p.Icy * t180 + p.Icz * t182) + p.Icx * t179;
-        let t186 = t183 * t184 - t185.powi(2);
-        let t187 = 1.0_f64 / (p.Icx * t186 - k[25] * t179 * t184);
-        let l70 = ::runtime::lanes::pair(t133, t143);
-        let l71 = ::runtime::lanes::pair(t132, t136);
-        let l72 = (p.cd * (l70 * (l31 * ((l18 * l26) - (l19 * l71)))));
-        let [s106, s108] = ::runtime::lanes::split(l72);
-        let l73 = ((l69 * l68) - (l56 * l57));
-        let [s114, s118] = ::runtime::lanes::split(l73);
-        let s125 = s118 + s108;
-        let l74 = ((l65 * l66) - (l53 * l55));
-        let [s112, s116] = ::runtime::lanes::split(l74);
-        let s122 = s112 + s114;
-        let s123 = s106 + s116;
-        let s130 = s122 + s123;
-        let s131 = s125 + s130;
-        let t188 = s131
-            - phi_cbdot
-                * (t78
-                    * (psi_cbdot * (t85 * (p.Icx - p.Icy * t180 - p.Icz * t182))
-                        + -p.Icy * t81 * t169 - p.Icz * t80 * t170)
-                    + -p.Icx * t85 * t168)
-            - theta_cbdot
-                * (t85
-                    * (p.Icy * (t81 * t170 + t80 * t169)
-                        + p.Icz * (t80 * t171 - t81 * t170)));
-        let t189 = t85 * (p.Icx * phi_cbdot * psi_cbdot + t79 * t177 + t82 * t176)
-            + t170 * (p.Icy * t169 + p.Icz * t171) + -s131 * t78;
-        let l75 = ::runtime::lanes::square(l1);
-        let l76 = (l75 * ::runtime::lanes::square(l3));
-        let l77 = (1.0_f64 / (((::runtime::lanes::square(l4) * l75) + l76)).sqrt());
-        let l78 = (l24 - (l12 * k[0]));
-        let l79 = ::runtime::lanes::pair(w_qf1, w_qb1);
-        let l80 = (((p.ag * l2) + l79) + l78);
-        let l81 = ((l5 * k[1]) + l34);
-        let l82 = ::runtime::lanes::pair(wdot_qf1, wdot_qb1);
-        let l83 = (((p.ag * l9) + l82) + l81);
-        let l84 = ((d.F0_q + (p.cq * l83)) + (l80 * p.kq));
-        let l85 = (((-l12) * k[1]) - l24);
-        let l86 = (-(p.ag * l2));
-        let l87 = ::runtime::lanes::pair(w_qf2, w_qb2);
-        let l88 = ((l86 + l87) + l85);
-        let l89 = ((l5 * k[0]) - l34);
-        let l90 = (-(p.ag * l9));
-        let l91 = ::runtime::lanes::pair(wdot_qf2, wdot_qb2);
-        let l92 = ((l90 + l91) + l89);
-        let l93 = ((d.F0_q + (p.cq * l92)) + (l88 * p.kq));
-        let l94 = ::runtime::lanes::pair(w_qf3, w_qb3);
-        let l95 = ((l86 + l94) + l78);
-        let l96 = ::runtime::lanes::pair(wdot_qf3, wdot_qb3);
-        let l97 = ((l90 + l96) + l81);
-        let l98 = ((d.F0_q + (p.cq * l97)) + (l95 * p.kq));
-        let l99 = ::runtime::lanes::pair(w_qf4, w_qb4);
-        let l100 = (((p.ag * l2) + l99) + l85);
-        let l101 = ::runtime::lanes::pair(wdot_qf4, wdot_qb4);
-        let l102 = (((p.ag * l9) + l101) + l89);
-        let l103 = ((d.F0_q + (p.cq * l102)) + (l100 * p.kq));
-        let l104 = ::runtime::lanes::pair(w_rf1, w_rb1);
-        let l105 = ((l104 - (l12 * k[2])) + l24);
-        let l106 = ::runtime::lanes::pair(wdot_rf1, wdot_rb1);
-        let l107 = (((l5 * k[3]) + l106) + l34);
-        let l108 = ((d.F0_r + (p.cr * l107)) + (l105 * p.kr));
-        let l109 = ::runtime::lanes::pair(w_rf2, w_rb2);
-        let l110 = ((l109 - (l12 * k[3])) - l24);
-        let l111 = ::runtime::lanes::pair(wdot_rf2, wdot_rb2);
-        let l112 = (((l5 * k[2]) + l111) - l34);
-        let l113 = ((d.F0_r + (p.cr * l112)) + (l110 * p.kr));
-        let l114 = ((p.b * l12) - l28);
-        let l115 = ::runtime::lanes::pair(w_pf1, w_pb1);
-        let l116 = (((p.a * l0) + l115) + l114);
-        let l117 = ((p.b * l5) - l47);
-        let l118 = ::runtime::lanes::pair(wdot_pf1, wdot_pb1);
-        let l119 = (((p.a * l6) + l118) + l117);
-        let l120 = ((d.F0_p + (p.cp * l119)) + (l116 * p.kp));
-        let l121 = (-(p.hb * l15));
-        let l122 = (((p.a * l1) * l3) + l121);
-        let l123 = (-(p.hb * (((l8 * l4) * l13) - (l14 * l3))));
-        let l124 = (((p.a * l4) * l1) + l123);
-        let l125 = (l1 * (l77 * ((l34 * l3) - (p.Vx * l4))));
-        let l126 = (k[4] - l28);
-        let l127 = (l1
-            * (l126 * (l77 * (((-l4) * ((l6 * l3) + ((l5 * l4) * l1))) - (l3 * l7)))));
-        let l128 = (l127 + l125);
-        let l129 = (-(p.b * l20));
-        let l130 = (-(p.b * l16));
-        let l131 = (l128
-            + (l10 * (l1 * (l77 * ((l4 * (l129 + l124)) + (l3 * (l130 + l122)))))));
-        let l132 = (((k[17] * l120) * l131)
-            / (1.0_f64 + (::runtime::lanes::square(l120) * k[6])));
-        let l133 = (((-p.b) * l12) - l28);
-        let l134 = ::runtime::lanes::pair(w_pf2, w_pb2);
-        let l135 = (((p.a * l0) + l134) + l133);
-        let l136 = (((-p.b) * l5) - l47);
-        let l137 = ::runtime::lanes::pair(wdot_pf2, wdot_pb2);
-        let l138 = (((p.a * l6) + l137) + l136);
-        let l139 = ((d.F0_p + (p.cp * l138)) + (l135 * p.kp));
-        let l140 = (p.b * l20);
-        let l141 = (p.b * l16);
-        let l142 = (l128
-            + (l10 * (l1 * (l77 * ((l4 * (l140 + l124)) + (l3 * (l141 + l122)))))));
-        let l143 = (((k[17] * l139) * l142)
-            / (1.0_f64 + (::runtime::lanes::square(l139) * k[6])));
-        let l144 = (-(p.a * l0));
-        let l145 = ::runtime::lanes::pair(w_pf3, w_pb3);
+            * ((((l10 * l52) - (t97 * l64)) + (t105 * l65)) - (l11 * (l45 + l43))))
+            + (p.ksx * ((l63 + l58) + l56)));
+        let [t153, t163] = ::runtime::lanes::split(l66);
+        let l67 = ::runtime::lanes::pair(s75, s76);
+        let l68 = ((p.csz
+            * ((((l48 - (l53 * t105)) + (t100 * (t106 + l67))) - (l7 * (l40 + l50)))
+                + (l38 * l11))) + (p.ksz * (((k[20] + l45) + s94) + l49)));
+        let l69 = (k[22] + l68);
+        let [t164, t165] = ::runtime::lanes::split(l69);
+        let l70 = ((p.csz
+            * ((((l48 - (l56 * t105)) + (t100 * (t113 + l67))) - (l7 * (l39 + l50)))
+                + (l11 * l41))) + (p.ksz * (((k[20] + l42) + s95) + l49)));
+        let l71 = (k[22] + l70);
+        let [t166, t167] = ::runtime::lanes::split(l71);
+        let s133 = t85
+            * (t79
+                * (p.cd
+                    * (t133 * (t129 * (t124 * t126 - s87 * t128))
+                        + t143 * (t140 * (t134 * t137 - s98 * t138))) + s88 * t164
+                    + s89 * t165 + s90 * t166 + s91 * t167 - t147 * t149 - t157 * t159
+                    - t153 * t152 - t163 * t162)
+                + t82
+                    * (p.cd
+                        * (t133 * (t129 * (t128 * t132 - t126 * t127))
+                            + t143 * (t140 * (t138 * t136 - t137 * t139))) + s117 * t157
+                        + s119 * t162 + s113 * t147 + s115 * t152 - t165 * t156
+                        - t167 * t160 - t164 * t146 - t166 * t150));
+        let s136 = s133
+            - t78
+                * (p.cd
+                    * (t133 * (t129 * (s87 * t127 - t124 * t132))
+                        + t143 * (t140 * (s98 * t139 - t134 * t136))) + t146 * t149
+                    - s117 * s89 - s119 * s91 - s88 * s113 - s90 * s115 + t156 * t159
+                    + t153 * t150 + t163 * t160);
+        let t172 = psi_cbdot * t85 * t80 - phi_cbdot * t81;
+        let t173 = phi_cbdot * t80 + psi_cbdot * t81 * t85;
+        let t175 = 1.0_f64 / (t85 * (t81.powi(2) + t80.powi(2)));
+        let t174 = theta_cbdot - psi_cbdot * t78;
+        let t176 = p.cd
+            * (t133 * (t129 * (s87 * t127 - t124 * t132))
+                + t143 * (t140 * (s98 * t139 - t134 * t136))) + t146 * t149 - s117 * s89
+            - s119 * s91 - s88 * s113 - s90 * s115 + t156 * t159 + t153 * t150
+            + t163 * t160;
+        let t177 = t82
+            * (p.cd
+                * (t133 * (t129 * (t124 * t126 - s87 * t128))
+                    + t143 * (t140 * (t134 * t137 - s98 * t138))) + s88 * t164
+                + s89 * t165 + s90 * t166 + s91 * t167 - t147 * t149 - t157 * t159
+                - t153 * t152 - t163 * t162)
+            - t79
+                * (p.cd
+                    * (t133 * (t129 * (t128 * t132 - t126 * t127))
+                        + t143 * (t140 * (t138 * t136 - t137 * t139))) + s117 * t157
+                    + s119 * t162 + s113 * t147 + s115 * t152 - t165 * t156 - t167 * t160
+                    - t164 * t146 - t166 * t150);
+        let t178 = k[26]
+            * (t175 * (t81 * (s136 * t78 + t176) + t85 * t80 * t177)
+                + t172 * (t174 * (p.Icz - p.Icx))) + phi_cbdot * psi_cbdot * t78 * t81
+            - theta_cbdot * t172;
+        let t179 = k[27]
+            * (t175 * (t80 * (s136 * t78 + t176) + -t81 * t85 * t177)
+                + t174 * (t173 * (p.Icx - p.Icy))) + phi_cbdot * psi_cbdot * t78 * t80
+            - theta_cbdot * (-phi_cbdot * t80 - psi_cbdot * t81 * t85);
+        let l72 = ::runtime::lanes::square(l1);
+        let l73 = (l72 * ::runtime::lanes::square(l3));
+        let l74 = (1.0_f64 / (((::runtime::lanes::square(l4) * l72) + l73)).sqrt());
+        let l75 = (l24 - (l12 * k[0]));
+        let l76 = ::runtime::lanes::pair(w_qf1, w_qb1);
+        let l77 = (((p.ag * l2) + l76) + l75);
+        let l78 = ((l5 * k[1]) + l34);
+        let l79 = ::runtime::lanes::pair(wdot_qf1, wdot_qb1);
+        let l80 = (((p.ag * l9) + l79) + l78);
+        let l81 = ((d.F0_q + (p.cq * l80)) + (l77 * p.kq));
+        let l82 = (((-l12) * k[1]) - l24);
+        let l83 = (-(p.ag * l2));
+        let l84 = ::runtime::lanes::pair(w_qf2, w_qb2);
+        let l85 = ((l83 + l84) + l82);
+        let l86 = ((l5 * k[0]) - l34);
+        let l87 = (-(p.ag * l9));
+        let l88 = ::runtime::lanes::pair(wdot_qf2, wdot_qb2);
+        let l89 = ((l87 + l88) + l86);
+        let l90 = ((d.F0_q + (p.cq * l89)) + (l85 * p.kq));
+        let l91 = ::runtime::lanes::pair(w_qf3, w_qb3);
+        let l92 = ((l83 + l91) + l75);
+        let l93 = ::runtime::lanes::pair(wdot_qf3, wdot_qb3);
+        let l94 = ((l87 + l93) + l78);
+        let l95 = ((d.F0_q + (p.cq * l94)) + (l92 * p.kq));
+        let l96 = ::runtime::lanes::pair(w_qf4, w_qb4);
+        let l97 = (((p.ag * l2) + l96) + l82);
+        let l98 = ::runtime::lanes::pair(wdot_qf4, wdot_qb4);
+        let l99 = (((p.ag * l9) + l98) + l86);
+        let l100 = ((d.F0_q + (p.cq * l99)) + (l97 * p.kq));
+        let l101 = ::runtime::lanes::pair(w_rf1, w_rb1);
+        let l102 = ((l101 - (l12 * k[2])) + l24);
+        let l103 = ::runtime::lanes::pair(wdot_rf1, wdot_rb1);
+        let l104 = (((l5 * k[3]) + l103) + l34);
+        let l105 = ((d.F0_r + (p.cr * l104)) + (l102 * p.kr));
+        let l106 = ::runtime::lanes::pair(w_rf2, w_rb2);
+        let l107 = ((l106 - (l12 * k[3])) - l24);
+        let l108 = ::runtime::lanes::pair(wdot_rf2, wdot_rb2);
+        let l109 = (((l5 * k[2]) + l108) - l34);
+        let l110 = ((d.F0_r + (p.cr * l109)) + (l107 * p.kr));
+        let l111 = ((p.b * l12) - l28);
+        let l112 = ::runtime::lanes::pair(w_pf1, w_pb1);
+        let l113 = (((p.a * l0) + l112) + l111);
+        let l114 = ((p.b * l5) - l47);
+        let l115 = ::runtime::lanes::pair(wdot_pf1, wdot_pb1);
+        let l116 = (((p.a * l6) + l115) + l114);
+        let l117 = ((d.F0_p + (p.cp * l116)) + (l113 * p.kp));
+        let l118 = (-(p.hb * l15));
+        let l119 = (((p.a * l1) * l3) + l118);
+        let l120 = (-(p.hb * (((l8 * l4) * l13) - (l14 * l3))));
+        let l121 = (((p.a * l4) * l1) + l120);
+        let l122 = (l1 * (l74 * ((l34 * l3) - (p.Vx * l4))));
+        let l123 = (k[4] - l28);
+        let l124 = (l1
+            * (l123 * (l74 * (((-l4) * ((l6 * l3) + ((l5 * l4) * l1))) - (l3 * l7)))));
+        let l125 = (l124 + l122);
+        let l126 = (-(p.b * l20));
+        let l127 = (-(p.b * l16));
+        let l128 = (l125
+            + (l10 * (l1 * (l74 * ((l4 * (l126 + l121)) + (l3 * (l127 + l119)))))));
+        let l129 = (((k[17] * l117) * l128)
+            / (1.0_f64 + (::runtime::lanes::square(l117) * k[6])));
+        let l130 = (((-p.b) * l12) - l28);
+        let l131 = ::runtime::lanes::pair(w_pf2, w_pb2);
+        let l132 = (((p.a * l0) + l131) + l130);
+        let l133 = (((-p.b) * l5) - l47);
+        let l134 = ::runtime::lanes::pair(wdot_pf2, wdot_pb2);
+        let l135 = (((p.a * l6) + l134) + l133);
+        let l136 = ((d.F0_p + (p.cp * l135)) + (l132 * p.kp));
+        let l137 = (p.b * l20);
+        let l138 = (p.b * l16);
+        let l139 = (l125
+            + (l10 * (l1 * (l74 * ((l4 * (l137 + l121)) + (l3 * (l138 + l119)))))));
+        let l140 = (((k[17] * l136) * l139)
+            / (1.0_f64 + (::runtime::lanes::square(l136) * k[6])));
+        let l141 = (-(p.a * l0));
+        let l142 = ::runtime::lanes::pair(w_pf3, w_pb3);
+        let l143 = ((l141 + l142) + l111);
+        let l144 = (-(p.a * l6));
+        let l145 = ::runtime::lanes::pair(wdot_pf3, wdot_pb3);
         let l146 = ((l144 + l145) + l114);
-        let l147 = (-(p.a * l6));
-        let l148 = ::runtime::lanes::pair(wdot_pf3, wdot_pb3);
-        let l149 = ((l147 + l148) + l117);
-        let l150 = ((d.F0_p + (p.cp * l149)) + (l146 * p.kp));
-        let l151 = (l121 - ((p.a * l1) * l3));
-        let l152 = (l123 - ((p.a * l4) * l1));
-        let l153 = (l128
-            + (l10 * (l1 * (l77 * ((l4 * (l129 + l152)) + (l3 * (l130 + l151)))))));
-        let l154 = (((k[17] * l150) * l153)
-            / (1.0_f64 + (::runtime::lanes::square(l150) * k[6])));
-        let l155 = ::runtime::lanes::pair(w_pf4, w_pb4);
-        let l156 = ((l144 + l155) + l133);
-        let l157 = ::runtime::lanes::pair(wdot_pf4, wdot_pb4);
-        let l158 = ((l147 + l157) + l136);
-        let l159 = ((d.F0_p + (p.cp * l158)) + (l156 * p.kp));
-        let l160 = (l128
-            + (l10 * (l1 * (l77 * ((l4 * (l140 + l152)) + (l3 * (l141 + l151)))))));
-        let l161 = (((k[17] * l159) * l160)
-            / (1.0_f64 + (::runtime::lanes::square(l159) * k[6])));
-        let l162 = (k[26]
-            * ((((((((((l1 * (l3 * (l77 * (((l132 + l143) + l154) + l161)))) + l93)
-                - l84) - l98) + l103) - l108) + l113) - (((p.cd * l70) * l26) * l31))
+        let l147 = ((d.F0_p + (p.cp * l146)) + (l143 * p.kp));
+        let l148 = (l118 - ((p.a * l1) * l3));
+        let l149 = (l120 - ((p.a * l4) * l1));
+        let l150 = (l125
+            + (l10 * (l1 * (l74 * ((l4 * (l126 + l149)) + (l3 * (l127 + l148)))))));
+        let l151 = (((k[17] * l147) * l150)
+            / (1.0_f64 + (::runtime::lanes::square(l147) * k[6])));
+        let l152 = ::runtime::lanes::pair(w_pf4, w_pb4);
+        let l153 = ((l141 + l152) + l130);
+        let l154 = ::runtime::lanes::pair(wdot_pf4, wdot_pb4);
+        let l155 = ((l144 + l154) + l133);
+        let l156 = ((d.F0_p + (p.cp * l155)) + (l153 * p.kp));
+        let l157 = (l125
+            + (l10 * (l1 * (l74 * ((l4 * (l137 + l149)) + (l3 * (l138 + l148)))))));
+        let l158 = (((k[17] * l156) * l157)
+            / (1.0_f64 + (::runtime::lanes::square(l156) * k[6])));
+        let l159 = ::runtime::lanes::pair(t133, t143);
+        let l160 = (k[28]
+            * ((((((((((l1 * (l3 * (l74 * (((l129 + l140) + l151) + l158)))) + l90)
+                - l81) - l95) + l100) - l105) + l110) - (((p.cd * l159) * l26) * l31))
                 + l55) + l57));
-        let [r0, r1] = ::runtime::lanes::split(l162);
-        let l163 = (1.0_f64 / ((::runtime::lanes::square(l8) + l76)).sqrt());
-        let l164 = (k[0] * l15);
-        let l165 = (((p.ag * l1) * l3) + l164);
-        let l166 = ((l1 * l13) * k[0]);
-        let l167 = (l166 - (p.ag * l8));
-        let l168 = (l163 * ((p.Vx * l8) + ((l47 * l1) * l3)));
-        let l169 = (k[5] - l24);
-        let l170 = (l163 * (l169 * (((l1 * l3) * l7) - (l8 * l10))));
-        let l171 = (l168 + l170);
-        let l172 = (-((p.B * l14) * l1));
-        let l173 = (-(p.B * l16));
-        let l174 = (l171
-            + (l11 * (l163 * ((l8 * (l172 + l167)) - ((l1 * l3) * (l173 + l165))))));
-        let l175 = (((k[18] * l84) * l174)
-            / (1.0_f64 + (::runtime::lanes::square(l84) * k[8])));
-        let l176 = (p.B - l24);
-        let l177 = (l176 * (l163 * (((l1 * l3) * l7) - (l8 * l10))));
-        let l178 = (l168 + l177);
-        let l179 = ((p.B * l14) * l1);
-        let l180 = (p.B * l16);
-        let l181 = (l178
-            + (l11 * (l163 * ((l8 * (l179 + l167)) - ((l1 * l3) * (l180 + l165))))));
-        let l182 = (((k[18] * l93) * l181)
-            / (1.0_f64 + (::runtime::lanes::square(l93) * k[8])));
-        let l183 = (l164 - ((p.ag * l1) * l3));
-        let l184 = ((p.ag * l8) + l166);
-        let l185 = (l171
-            + (l11 * (l163 * ((l8 * (l172 + l184)) - ((l1 * l3) * (l173 + l183))))));
-        let l186 = (((k[18] * l98) * l185)
-            / (1.0_f64 + (::runtime::lanes::square(l98) * k[8])));
-        let l187 = (l178
-            + (l11 * (l163 * ((l8 * (l179 + l184)) - ((l1 * l3) * (l180 + l183))))));
-        let l188 = (((k[18] * l103) * l187)
-            / (1.0_f64 + (::runtime::lanes::square(l103) * k[8])));
-        let l189 = ((l1 * l13) * k[2]);
-        let l190 = (k[2] * l15);
-        let l191 = (l171
-            + (l11 * (l163 * ((l8 * (l172 + l189)) - ((l1 * l3) * (l173 + l190))))));
-        let l192 = (((k[19] * l108) * l191)
-            / (1.0_f64 + (::runtime::lanes::square(l108) * k[10])));
-        let l193 = (l178
-            + (l11 * (l163 * ((l8 * (l179 + l189)) - ((l1 * l3) * (l180 + l190))))));
-        let l194 = (((k[19] * l113) * l193)
-            / (1.0_f64 + (::runtime::lanes::square(l113) * k[10])));
-        let l195 = (k[26]
+        let [r0, r1] = ::runtime::lanes::split(l160);
+        let l161 = (1.0_f64 / ((::runtime::lanes::square(l8) + l73)).sqrt());
+        let l162 = (k[0] * l15);
+        let l163 = (((p.ag * l1) * l3) + l162);
+        let l164 = ((l1 * l13) * k[0]);
+        let l165 = (l164 - (p.ag * l8));
+        let l166 = (l161 * ((p.Vx * l8) + ((l47 * l1) * l3)));
+        let l167 = (k[5] - l24);
+        let l168 = (l161 * (l167 * (((l1 * l3) * l7) - (l8 * l10))));
+        let l169 = (l166 + l168);
+        let l170 = (-((p.B * l14) * l1));
+        let l171 = (-(p.B * l16));
+        let l172 = (l169
+            + (l11 * (l161 * ((l8 * (l170 + l165)) - ((l1 * l3) * (l171 + l163))))));
+        let l173 = (((k[18] * l81) * l172)
+            / (1.0_f64 + (::runtime::lanes::square(l81) * k[8])));
+        let l174 = (p.B - l24);
+        let l175 = (l174 * (l161 * (((l1 * l3) * l7) - (l8 * l10))));
+        let l176 = (l166 + l175);
+        let l177 = ((p.B * l14) * l1);
+        let l178 = (p.B * l16);
+        let l179 = (l176
+            + (l11 * (l161 * ((l8 * (l177 + l165)) - ((l1 * l3) * (l178 + l163))))));
+        let l180 = (((k[18] * l90) * l179)
+            / (1.0_f64 + (::runtime::lanes::square(l90) * k[8])));
+        let l181 = (l162 - ((p.ag * l1) * l3));
+        let l182 = ((p.ag * l8) + l164);
+        let l183 = (l169
+            + (l11 * (l161 * ((l8 * (l170 + l182)) - ((l1 * l3) * (l171 + l181))))));
+        let l184 = (((k[18] * l95) * l183)
+            / (1.0_f64 + (::runtime::lanes::square(l95) * k[8])));
+        let l185 = (l176
+            + (l11 * (l161 * ((l8 * (l177 + l182)) - ((l1 * l3) * (l178 + l181))))));
+        let l186 = (((k[18] * l100) * l185)
+            / (1.0_f64 + (::runtime::lanes::square(l100) * k[8])));
+        let l187 = ((l1 * l13) * k[2]);
+        let l188 = (k[2] * l15);
+        let l189 = (l169
+            + (l11 * (l161 * ((l8 * (l170 + l187)) - ((l1 * l3) * (l171 + l188))))));
+        let l190 = (((k[19] * l105) * l189)
+            / (1.0_f64 + (::runtime::lanes::square(l105) * k[10])));
+        let l191 = (l176
+            + (l11 * (l161 * ((l8 * (l177 + l187)) - ((l1 * l3) * (l178 + l188))))));
+        let l192 = (((k[19] * l110) * l191)
+            / (1.0_f64 + (::runtime::lanes::square(l110) * k[10])));
+        let l193 = (k[28]
             * (((((((((l1
-                * (l3 * (l163 * (((((l175 + l182) + l186) + l188) + l192) + l194))))
-                + k[27]) + l120) + l139) + l150) + l159) - (((p.cd * l30) * l70) * l31))
-                + l59) + l61));
-        let [r2, r3] = ::runtime::lanes::split(l195);
-        let l196 = (l5 - (l9 * l8));
-        let l197 = ((l6 * l13) + ((l9 * l14) * l1));
-        let l198 = (((l9 * l1) * l13) - (l6 * l14));
-        let l199 = (((-l6) * l13) - ((l9 * l14) * l1));
-        let l200 = (l1
-            * (l3
-                * ((l163
-                    * ((l169 * ((l175 + l186) + l192))
-                        + (l176 * ((l182 + l188) + l194))))
-                    + (l126 * (l77 * ((((-l132) - l143) - l154) - l161))))));
-        let l201 = (((((p.cd * (l70 * (l31 * ((l33 * l26) - (l30 * l22)))))
-            + (l60 * l51)) - (l55 * l44)) - (l57 * l46)) + (l62 * l52));
-        let l202 = (((((((l4
-            * (l1 * (l126 * (l77 * ((((-l132) - l143) - l154) - l161)))))
-            + (l175 * (l163 * ((l8 * (l172 + l167)) - ((l1 * l3) * (l173 + l165))))))
-            + (l182 * (l163 * ((l8 * (l179 + l167)) - ((l1 * l3) * (l180 + l165))))))
-            + (l186 * (l163 * ((l8 * (l172 + l184)) - ((l1 * l3) * (l173 + l183))))))
-            + (l188 * (l163 * ((l8 * (l179 + l184)) - ((l1 * l3) * (l180 + l183))))))
-            + (l192 * (l163 * ((l8 * (l172 + l189)) - ((l1 * l3) * (l173 + l190))))))
-            + (l194 * (l163 * ((l8 * (l179 + l189)) - ((l1 * l3) * (l180 + l190))))));
-        let l203 = (((((p.cd * (l70 * (l31 * ((l30 * l32) - (l19 * l33)))))
-            + (l44 * l66)) - (l60 * l38)) - (l62 * l41)) + (l69 * l46));
-        let l204 = ((((((p.a * (((l150 - l120) - l139) + l159))
-            + (l9
-                * ((l8 * ((((-p.Iby) * l14) * l197) - ((p.Ibz * l13) * l198)))
-                    + (((-p.Ibx) * l1) * l196)))) + (l4 * ((-l200) - l201)))
-            + (l3 * (l202 + l203)))
-            + ((-l6) * (l9 * (l8 * (l14 * (l13 * (p.Ibz - p.Iby)))))))
-            - (l5
-                * ((p.Iby * ((l13 * l198) - (l14 * l197)))
-                    + (p.Ibz * (((-l14) * l199) - (l13 * l198))))));
-        let l205 = ::runtime::lanes::square(l14);
-        let l206 = ::runtime::lanes::square(l13);
-        let l207 = ((p.Iby * l206) + (p.Ibz * l205));
-        let l208 = (l14 * (l1 * (l13 * (p.Iby - p.Ibz))));
-        let l209 = ::runtime::lanes::square(l8);
-        let l210 = ((l75 * ((p.Iby * l205) + (p.Ibz * l206))) + (p.Ibx * l209));
-        let l211 = ((l210 * l207) - ::runtime::lanes::square(l208));
-        let l212 = (1.0_f64 / ((p.Ibx * l211) - ((k[28] * l209) * l207)));
-        let l213 = (l8 * (l163 * (((-l175) * l169) - (l182 * l176))));
-        let l214 = (l8 * (l163 * (((-l186) * l169) - (l188 * l176))));
-        let l215 = (l213 + l214);
-        let l216 = (l8 * (l163 * (((-l192) * l169) - (l194 * l176))));
-        let l217 = ((l132 * (l1 * (l77 * ((l4 * (l129 + l124)) + (l3 * (l130 + l122))))))
-            + (l143 * (l1 * (l77 * ((l4 * (l140 + l124)) + (l3 * (l141 + l122)))))));
-        let l218 = ((l154 * (l1 * (l77 * ((l4 * (l129 + l152)) + (l3 * (l130 + l151))))))
-            + (l161 * (l1 * (l77 * ((l4 * (l140 + l152)) + (l3 * (l141 + l151)))))));
-        let l219 = (l217 + l218);
-        let l220 = (l219 + l216);
-        let l221 = (l215 + l220);
-        let l222 = (p.cd * (l70 * (l31 * ((l19 * l22) - (l32 * l26)))));
-        let l223 = ((l55 * l38) - (l51 * l66));
-        let l224 = ((l57 * l41) - (l69 * l52));
-        let l225 = (l223 + l224);
-        let l226 = (l222 + l225);
-        let l227 = (((((p.ag * (((l93 - l84) + l98) - l103)) + l226)
-            - (l6
-                * ((l8
-                    * (((l9 * (l1 * ((p.Ibx - (p.Iby * l205)) - (p.Ibz * l206))))
-                        + (((-p.Iby) * l14) * l197)) - ((p.Ibz * l13) * l198)))
-                    + (((-p.Ibx) * l1) * l196))))
-            - (l5
-                * (l1
-                    * ((p.Iby * ((l14 * l198) + (l13 * l197)))
-                        + (p.Ibz * ((l13 * l199) - (l14 * l198))))))) + l221);
-        let l228 = ((((((((l1
-            * (((l4 * (l202 + l203)) + (l3 * (l200 + l201))) + ((p.Ibx * l6) * l9)))
-            + (p.b * (((l139 - l120) - l150) + l159))) + (k[1] * ((-l84) - l98)))
-            + (k[0] * ((-l93) - l103))) + (l198 * ((p.Iby * l197) + (p.Ibz * l199))))
-            + (l8 * ((-l226) - l221))) + ((-l108) * k[3])) - (l113 * k[2]));
-        let l229 = (l212
-            * ((p.Ibx * (l8 * ((l227 * l207) - (l204 * l208)))) + (l228 * l211)));
-        let [r4, r5] = ::runtime::lanes::split(l229);
-        let l230 = (l212
-            * ((p.Ibx * (l208 * (((-l8) * l228) - l227)))
-                + (l204 * ((p.Ibx * l210) - (k[28] * l209)))));
-        let [r6, r7] = ::runtime::lanes::split(l230);
-        let l231 = (p.Ibx * (l212 * ((l207 * ((l8 * l228) + l227)) + ((-l204) * l208))));
-        let [r8, r9] = ::runtime::lanes::split(l231);
+                * (l3 * (l161 * (((((l173 + l180) + l184) + l186) + l190) + l192))))
+                + k[29]) + l117) + l136) + l147) + l156) - (((p.cd * l30) * l159) * l31))
+                + l68) + l70));
+        let [r2, r3] = ::runtime::lanes::split(l193);
+        let l194 = (p.b * (l136 - l117));
+        let l195 = (p.b * (l156 - l147));
+        let l196 = (l194 + l195);
+        let l197 = (((-l81) * k[1]) - (l90 * k[0]));
+        let l198 = (((-l95) * k[1]) - (l100 * k[0]));
+        let l199 = (l197 + l198);
+        let l200 = (l196 + l199);
+        let l201 = (((-l105) * k[3]) - (l110 * k[2]));
+        let l202 = (l1
+            * ((l4
+                * (((((((l4 * (l1 * (l123 * (l74 * ((((-l129) - l140) - l151) - l158)))))
+                    + (l173
+                        * (l161 * ((l8 * (l170 + l165)) - ((l1 * l3) * (l171 + l163))))))
+                    + (l180
+                        * (l161 * ((l8 * (l177 + l165)) - ((l1 * l3) * (l178 + l163))))))
+                    + (l184
+                        * (l161 * ((l8 * (l170 + l182)) - ((l1 * l3) * (l171 + l181))))))
+                    + (l186
+                        * (l161 * ((l8 * (l177 + l182)) - ((l1 * l3) * (l178 + l181))))))
+                    + (l190
+                        * (l161 * ((l8 * (l170 + l187)) - ((l1 * l3) * (l171 + l188))))))
+                    + (l192
+                        * (l161
+                            * ((l8 * (l177 + l187)) - ((l1 * l3) * (l178 + l188)))))))
+                + (l3
+                    * (l1
+                        * (l3
+                            * ((l161
+                                * ((l167 * ((l173 + l184) + l190))
+                                    + (l174 * ((l180 + l186) + l192))))
+                                + (l123 * (l74 * ((((-l129) - l140) - l151) - l158)))))))));
+        let l203 = (l202 + l201);
+        let l204 = (l8 * (l161 * (((-l173) * l167) - (l180 * l174))));
+        let l205 = (l8 * (l161 * (((-l184) * l167) - (l186 * l174))));
+        let l206 = (l204 + l205);
+        let l207 = (l8 * (l161 * (((-l190) * l167) - (l192 * l174))));
+        let l208 = ((l129 * (l1 * (l74 * ((l4 * (l126 + l121)) + (l3 * (l127 + l119))))))
+            + (l140 * (l1 * (l74 * ((l4 * (l137 + l121)) + (l3 * (l138 + l119)))))));
+        let l209 = ((l151 * (l1 * (l74 * ((l4 * (l126 + l149)) + (l3 * (l127 + l148))))))
+            + (l158 * (l1 * (l74 * ((l4 * (l137 + l149)) + (l3 * (l138 + l148)))))));
+        let l210 = (l208 + l209);
+        let l211 = (l207 + l210);
+        let l212 = (l206 + l211);
+        let l213 = (((l1 * l3)
+            * (((((p.cd * (l159 * (l31 * ((l33 * l26) - (l30 * l22))))) + (l69 * l51))
+                - (l55 * (l42 + l43))) - (l57 * (l45 + l43))) + (l71 * l52)))
+            - (l212 * l8));
+        let l214 = (p.cd * (l159 * (l31 * ((l19 * l22) - (l32 * l26)))));
+        let l215 = ((l55 * l38) - (l51 * l62));
+        let l216 = ((l57 * l41) - (l66 * l52));
+        let l217 = (l215 + l216);
+        let l218 = (l214 + l217);
+        let l219 = (((l4 * l1)
+            * (((((p.cd * (l159 * (l31 * ((l30 * l32) - (l19 * l33))))) + (l44 * l62))
+                - (l69 * l38)) - (l71 * l41)) + (l66 * l46))) - (l218 * l8));
+        let l220 = (l213 + l219);
+        let l221 = (l203 + l220);
+        let l222 = (l200 + l221);
+        let l223 = (((l9 * l1) * l13) - (l6 * l14));
+        let l224 = ((l6 * l13) + ((l9 * l14) * l1));
+        let l225 = (1.0_f64
+            / (l1 * (::runtime::lanes::square(l14) + ::runtime::lanes::square(l13))));
+        let l226 = (l5 - (l9 * l8));
+        let l227 = (((p.ag * (((l90 - l81) + l95) - l100)) + l218) + l212);
+        let l228 = (((p.a * (((l147 - l117) - l136) + l156))
+            + (l4
+                * ((-(l1
+                    * (l3
+                        * ((l161
+                            * ((l167 * ((l173 + l184) + l190))
+                                + (l174 * ((l180 + l186) + l192))))
+                            + (l123 * (l74 * ((((-l129) - l140) - l151) - l158)))))))
+                    - (((((p.cd * (l159 * (l31 * ((l33 * l26) - (l30 * l22)))))
+                        + (l69 * l51)) - (l55 * l44)) - (l57 * l46)) + (l71 * l52)))))
+            + (l3
+                * ((((((((l4
+                    * (l1 * (l123 * (l74 * ((((-l129) - l140) - l151) - l158)))))
+                    + (l173
+                        * (l161 * ((l8 * (l170 + l165)) - ((l1 * l3) * (l171 + l163))))))
+                    + (l180
+                        * (l161 * ((l8 * (l177 + l165)) - ((l1 * l3) * (l178 + l163))))))
+                    + (l184
+                        * (l161 * ((l8 * (l170 + l182)) - ((l1 * l3) * (l171 + l181))))))
+                    + (l186
+                        * (l161 * ((l8 * (l177 + l182)) - ((l1 * l3) * (l178 + l181))))))
+                    + (l190
+                        * (l161 * ((l8 * (l170 + l187)) - ((l1 * l3) * (l171 + l188))))))
+                    + (l192
+                        * (l161 * ((l8 * (l177 + l187)) - ((l1 * l3) * (l178 + l188))))))
+                    + (((((p.cd * (l159 * (l31 * ((l30 * l32) - (l19 * l33)))))
+                        + (l44 * l62)) - (l69 * l38)) - (l71 * l41)) + (l66 * l46)))));
+        let l229 = (((k[31]
+            * ((l225 * ((l14 * ((l222 * l8) + l227)) + ((l1 * l13) * l228)))
+                + (l223 * (l226 * (p.Ibz - p.Ibx))))) + (((l6 * l9) * l8) * l14))
+            - (l5 * l223));
+        let l230 = (((k[32]
+            * ((l225 * ((l13 * ((l222 * l8) + l227)) + (((-l14) * l1) * l228)))
+                + (l226 * (l224 * (p.Ibx - p.Iby))))) + (((l6 * l9) * l8) * l13))
+            - (l5 * (((-l6) * l13) - ((l9 * l14) * l1))));
+        let l231 = (((l8 * (l225 * ((l14 * l229) + (l13 * l230))))
+            + (k[30] * ((l223 * (l224 * (p.Iby - p.Ibz))) + l222))) + ((l6 * l9) * l1));
+        let [r4, r5] = ::runtime::lanes::split(l231);
+        let l232 = (l1 * (l225 * ((l13 * l229) - (l14 * l230))));
+        let [r6, r7] = ::runtime::lanes::split(l232);
+        let l233 = (l225 * ((l14 * l229) + (l13 * l230)));
+        let [r8, r9] = ::runtime::lanes::split(l233);
         [
-            k[22]
+            k[23]
                 * (p.csy
-                    * (-(s61 + s78 * t97 - t32 * t99 - t100 * t160 + t29 * t161)
-                        - (s61 + s80 * t97 - t32 * t111 - t100 * t162 + t29 * t163)
-                        - (s62 + s79 * t97 - t35 * t115 - t100 * t164 + t31 * t165)
-                        - (s62 + s81 * t97 - t35 * t123 - t100 * t166 + t31 * t167))
+                    * (-(s61 + s88 * t97 - t32 * t99 - t100 * t147 + t29 * t168)
+                        - (s61 + s90 * t97 - t32 * t111 - t100 * t152 + t29 * t169)
+                        - (s62 + s89 * t97 - t35 * t115 - t100 * t157 + t31 * t170)
+                        - (s62 + s91 * t97 - t35 * t123 - t100 * t162 + t31 * t171))
                     + p.ksy
-                        * (-(t107 + s83 + s86) - (t119 + s83 + s89) - (t104 + s82 + s86)
-                            - (t118 + s82 + s89))
+                        * (-(t107 + s93 + s96) - (t119 + s93 + s99) - (t104 + s92 + s96)
+                            - (t118 + s92 + s99))
                     + p.cd * (t143 * t139 * t140 + t133 * t127 * t129)),
-            k[22]
+            k[23]
                 * (p.csz
-                    * (-(s63 - s78 * t105 + t100 * t146 - t29 * t145 + t99 * t58)
-                        - (s63 - s80 * t105 + t100 * t149 - t29 * t150 + t58 * t111)
-                        - (s64 - s79 * t105 + t100 * t154 - t31 * t153 + t115 * t71)
-                        - (s64 - s81 * t105 + t100 * t157 - t31 * t158 + t71 * t123))
+                    * (-(s63 - s88 * t105 + t100 * t146 - t29 * t145 + t99 * t58)
+                        - (s63 - s90 * t105 + t100 * t150 - t29 * t151 + t58 * t111)
+                        - (s64 - s89 * t105 + t100 * t156 - t31 * t155 + t115 * t71)
+                        - (s64 - s91 * t105 + t100 * t160 - t31 * t161 + t71 * t123))
                     + p.ksz
-                        * (-(k[20] + t102 + s85 + s87) - (k[20] + t116 + s85 + s90)
-                            - (k[20] + t110 + s84 + s87) - (k[20] + t122 + s84 + s90))
-                    + p.cd * (t128 * t133 * t129 + t138 * t143 * t140) + k[23]),
-            t187 * (p.Icx * (t78 * (t188 * t184 - t178 * t185)) + t189 * t186),
-            t187
-                * (p.Icx * (t185 * (-t78 * t189 - t188))
-                    + t178 * (p.Icx * t183 - k[25] * t179)),
-            p.Icx * (t187 * (t184 * (t78 * t189 + t188) + -t178 * t185)),
+                        * (-(k[20] + t102 + s95 + s97) - (k[20] + t116 + s95 + s100)
+                            - (k[20] + t110 + s94 + s97) - (k[20] + t122 + s94 + s100))
+                    + p.cd * (t128 * t133 * t129 + t138 * t143 * t140) + k[24]),
+            t78 * (t175 * (t81 * t178 + t80 * t179))
+                + k[25] * (t172 * (t173 * (p.Icy - p.Icz)) + s136)
+                + phi_cbdot * psi_cbdot * t85,
+            t85 * (t175 * (t80 * t178 - t81 * t179)),
+            t175 * (t81 * t178 + t80 * t179),
             r0,
             r2,
             r4,
@@ -9244,7 +9304,7 @@ impl Model4 {
             ::runtime::ElementOutput {
                 deflection: t121,
                 rate: t122,
-                force: -(k[24] + p.csz * t122 + p.ksz * t121),
+                force: -(k[22] + p.csz * t122 + p.ksz * t121),
             },
             ::runtime::ElementOutput {
                 deflection: t123,
@@ -9259,10 +9319,10 @@ impl Model4 {
             ::runtime::ElementOutput {
                 deflection: t134,
                 rate: t135,
-                force: -(k[24] + p.csz * t135 + p.ksz * t134),
+                force: -(k[22] + p.csz * t135 + p.ksz * t134),
             },
             ::runtime::ElementOutput {
-                deflection: k[29] - t139.sqrt(),
+                deflection: k[33] - t139.sqrt(),
                 rate: t146,
                 force: p.cd * t146,
             },
@@ -9279,7 +9339,7 @@ impl Model4 {
             ::runtime::ElementOutput {
                 deflection: t166,
                 rate: t167,
-                force: -(k[24] + p.csz * t167 + p.ksz * t166),
+                force: -(k[22] + p.csz * t167 + p.ksz * t166),
             },
             ::runtime::ElementOutput {
                 deflection: t168,
@@ -9294,10 +9354,10 @@ impl Model4 {
             ::runtime::ElementOutput {
                 deflection: t177,
                 rate: t178,
-                force: -(k[24] + p.csz * t178 + p.ksz * t177),
+                force: -(k[22] + p.csz * t178 + p.ksz * t177),
             },
             ::runtime::ElementOutput {
-                deflection: k[29] - t182.sqrt(),
+                deflection: k[33] - t182.sqrt(),
                 rate: t189,
                 force: p.cd * t189,
             },

@@ -284,26 +284,10 @@ pub(crate) fn solve(
                     .collect::<Vec<_>>()
             }
             3 => {
-                let minor = |ctx: &mut Context, r: [usize; 2], c: [usize; 2]| {
-                    let p = ctx.mul(a[r[0]][c[0]], a[r[1]][c[1]]);
-                    let q = ctx.mul(a[r[0]][c[1]], a[r[1]][c[0]]);
-                    ctx.sub(p, q)
-                };
-                // Cofactor C_ij = (-1)^(i+j) det(minor without row i, column j);
-                // with cyclic indices the sign is built in.
-                let mut cof = [[zero; 3]; 3];
-                for (i, row) in cof.iter_mut().enumerate() {
-                    for (j, slot) in row.iter_mut().enumerate() {
-                        let r = [(i + 1) % 3, (i + 2) % 3];
-                        let c = [(j + 1) % 3, (j + 2) % 3];
-                        *slot = minor(ctx, r, c);
-                    }
-                }
-                let det_terms: Vec<ExprId> = (0..3).map(|j| ctx.mul(a[0][j], cof[0][j])).collect();
-                let det = ctx.sum(&det_terms);
-                // inverse = adjugate / det, adjugate = cofactor transposed.
-                (0..3)
-                    .map(|i| (0..3).map(|j| ctx.div(cof[j][i], det)).collect::<Vec<_>>())
+                let a3: [Vec3; 3] = std::array::from_fn(|i| std::array::from_fn(|j| a[i][j]));
+                inverse3(ctx, &a3)
+                    .iter()
+                    .map(|row| row.to_vec())
                     .collect::<Vec<_>>()
             }
             k => return Err(k),
@@ -320,6 +304,79 @@ pub(crate) fn solve(
         }
     }
     Ok(out)
+}
+
+/// The inverse of a 3x3 matrix by its adjugate, `adj(A) / det(A)`.
+fn inverse3(ctx: &mut Context, a: &[Vec3; 3]) -> [Vec3; 3] {
+    let zero = ctx.zero();
+    let minor = |ctx: &mut Context, r: [usize; 2], c: [usize; 2]| {
+        let p = ctx.mul(a[r[0]][c[0]], a[r[1]][c[1]]);
+        let q = ctx.mul(a[r[0]][c[1]], a[r[1]][c[0]]);
+        ctx.sub(p, q)
+    };
+    // Cofactor C_ij = (-1)^(i+j) det(minor without row i, column j); with
+    // cyclic indices the sign is built in.
+    let mut cof = [[zero; 3]; 3];
+    for (i, row) in cof.iter_mut().enumerate() {
+        for (j, slot) in row.iter_mut().enumerate() {
+            let r = [(i + 1) % 3, (i + 2) % 3];
+            let c = [(j + 1) % 3, (j + 2) % 3];
+            *slot = minor(ctx, r, c);
+        }
+    }
+    let det_terms: Vec<ExprId> = (0..3).map(|j| ctx.mul(a[0][j], cof[0][j])).collect();
+    let det = ctx.sum(&det_terms);
+    // inverse = adjugate / det, adjugate = cofactor transposed.
+    std::array::from_fn(|i| std::array::from_fn(|j| ctx.div(cof[j][i], det)))
+}
+
+/// The rotational accelerations of a body with all three rotations, in the
+/// Newton-Euler form of Lagrange's equations: with `w = E(q) qdot` the
+/// angular velocity in the body frame, Lagrange's equations of the rotations
+/// are `E^T (I w' + w x I w) = Q` (Euler's equations carried to the angles by
+/// the quasi-velocity transformation; Greenwood, "Advanced Dynamics",
+/// section 3.2, and Shabana, "Dynamics of Multibody Systems", section 3.8),
+/// so `qddot = E^-1 (I^-1 (E^-T Q - w x I w) - Edot qdot)` with
+/// `Edot qdot = sum_j dw/dq_j qdot_j`. The same accelerations as solving
+/// `M qddot = Q - h` with `M = E^T I E`, in fewer operations: no mass matrix
+/// to invert at each call, `I^-1` is a constant. (The step from Lagrange to
+/// Euler: `dT/dqdot = E^T I w`, and `Edot^T I w - (dw/dq)^T I w = E^T (w x I w)`
+/// for the body-frame angular velocity; this is Euler's equations in the
+/// Boltzmann-Hamel form, with `w` as quasi-velocities.) `angles` are the roll, pitch
+/// and yaw coordinates (`q`, `qdot`), `q` their generalised forces.
+pub(crate) fn euler_accelerations(
+    ctx: &mut Context,
+    motion: &BodyMotion,
+    inertia: &[Vec3; 3],
+    angles: [(ExprId, ExprId); 3],
+    q: [ExprId; 3],
+) -> Vec3 {
+    let w = motion.omega_body;
+    let e: [Vec3; 3] =
+        std::array::from_fn(|i| std::array::from_fn(|j| ctx.diff(w[i], angles[j].1)));
+    let e_dot_rates: Vec3 = std::array::from_fn(|i| {
+        let terms: Vec<ExprId> = angles
+            .iter()
+            .map(|&(angle, rate)| {
+                let d = ctx.diff(w[i], angle);
+                ctx.mul(d, rate)
+            })
+            .collect();
+        ctx.sum(&terms)
+    });
+    let e_inv = inverse3(ctx, &e);
+    // tau = E^-T Q: the moment about the CoM in the body frame.
+    let tau: Vec3 = std::array::from_fn(|i| {
+        let terms: Vec<ExprId> = (0..3).map(|j| ctx.mul(e_inv[j][i], q[j])).collect();
+        ctx.sum(&terms)
+    });
+    let iw = mat_vec(ctx, inertia, &w);
+    let gyroscopic = super::kinematics::cross(ctx, &w, &iw);
+    let net: Vec3 = std::array::from_fn(|i| ctx.sub(tau[i], gyroscopic[i]));
+    let i_inv = inverse3(ctx, inertia);
+    let w_dot = mat_vec(ctx, &i_inv, &net);
+    let c: Vec3 = std::array::from_fn(|i| ctx.sub(w_dot[i], e_dot_rates[i]));
+    mat_vec(ctx, &e_inv, &c)
 }
 
 #[cfg(test)]
@@ -550,5 +607,66 @@ cornering = { kind = "constant", value = "1" }
         let four = vec![vec![a; 4]; 4];
         let b0 = vec![vec![a; 4]];
         assert_eq!(solve(&mut ctx, &four, &b0), Err(4));
+    }
+
+    /// The Newton-Euler form gives the accelerations of solving Lagrange's
+    /// `M qddot = Q - h` (a body with products of inertia, at states far
+    /// from equilibrium, with generalised forces of every sign): both forms
+    /// evaluated at the same numbers agree to rounding.
+    #[test]
+    fn euler_form_equals_the_lagrange_solve() {
+        let mut v = vehicle();
+        let motions = vec![body_motion(&mut v, 0)];
+        let t = kinetic_energy(&mut v, &motions);
+        let (mass, h) = lagrange(&mut v, t);
+        let coordinates = v.coordinates.clone();
+        let forces: Vec<ExprId> = ["Qz", "Qth", "Qph", "Qps"]
+            .iter()
+            .map(|n| v.ctx.symbol(n))
+            .collect();
+        let rhs: Vec<ExprId> = (0..4).map(|i| v.ctx.sub(forces[i], h[i])).collect();
+        let solved = solve(&mut v.ctx, &mass, &[rhs]).unwrap();
+        let angles = [1, 2, 3].map(|i| (coordinates[i].q, coordinates[i].qdot));
+        let inertia = v.bodies[0].inertia;
+        let euler = euler_accelerations(
+            &mut v.ctx,
+            &motions[0],
+            &inertia,
+            angles,
+            [forces[1], forces[2], forces[3]],
+        );
+        for (k, state) in [
+            [0.3, -0.2, 0.5, 0.7, -1.1, 0.4, 2.0, -3.0, 5.0],
+            [-1.2, 1.1, 2.9, -2.5, 0.3, 1.7, -40.0, 7.5, 0.0],
+            [0.0, 0.0, 0.0, 3.0, 2.0, -1.0, 1.0, 1.0, 1.0],
+        ]
+        .iter()
+        .enumerate()
+        {
+            let values: BTreeMap<&str, f64> = [
+                ("th", state[0]),
+                ("ph", state[1]),
+                ("ps", state[2]),
+                ("thdot", state[3]),
+                ("phdot", state[4]),
+                ("psdot", state[5]),
+                ("Qth", state[6]),
+                ("Qph", state[7]),
+                ("Qps", state[8]),
+                ("z", 0.0),
+                ("zdot", 0.0),
+                ("Qz", 0.0),
+            ]
+            .into();
+            let e = env(&values);
+            for r in 0..3 {
+                let lagrange = v.ctx.eval(solved[0][r + 1], &e).unwrap();
+                let newton_euler = v.ctx.eval(euler[r], &e).unwrap();
+                assert!(
+                    (lagrange - newton_euler).abs() <= 1e-12 * lagrange.abs().max(1.0),
+                    "state {k}, angle {r}: Lagrange {lagrange}, Newton-Euler {newton_euler}"
+                );
+            }
+        }
     }
 }

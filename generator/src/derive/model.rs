@@ -443,6 +443,7 @@ pub(crate) fn derive_model(
     // kinematics is linear for the tyres only).
     let elements =
         elements::derive_elements(vehicle, &dynamics.motions, linear_model, &moment_bodies);
+    let body_inertia: Vec<[Vec3; 3]> = vehicle.bodies.iter().map(|b| b.inertia).collect();
     let ctx = &mut vehicle.ctx;
     let element_q: Vec<ExprId> = coordinates
         .iter()
@@ -499,18 +500,56 @@ pub(crate) fn derive_model(
     let state_side: Vec<ExprId> = (0..n)
         .map(|i| ctx.sub(generalised_force[i], velocity_terms[i]))
         .collect();
-    let law_side: Vec<ExprId> = (0..n)
+    let law_force: Vec<ExprId> = (0..n)
         .map(|i| {
-            let q = ctx.sum(&[
+            ctx.sum(&[
                 radial_generalised_force[i],
                 slip_generalised_force[i],
                 gravity_generalised_force[i],
                 element_q[i],
-            ]);
-            ctx.sub(q, velocity_terms[i])
+            ])
         })
         .collect();
-    let solved = bodies::solve(ctx, &mass, &[state_side, law_side])?;
+    let law_side: Vec<ExprId> = (0..n)
+        .map(|i| ctx.sub(law_force[i], velocity_terms[i]))
+        .collect();
+    let mut solved = bodies::solve(ctx, &mass, &[state_side, law_side])?;
+    if !linear_model {
+        // A body with all three rotations, coupled to nothing else in the
+        // mass matrix: its angular accelerations in the Newton-Euler form
+        // (the same values as the solve above, in fewer operations).
+        for (b, motion) in dynamics.motions.iter().enumerate() {
+            let mut rotation = [None; 3];
+            for (i, c) in coordinates.iter().enumerate() {
+                if c.body == b && c.motion == Motion::Rotation {
+                    rotation[axis_index(c.axis)] = Some(i);
+                }
+            }
+            let [Some(x), Some(y), Some(z)] = rotation else {
+                continue;
+            };
+            let rows = [x, y, z];
+            let coupled = rows.iter().any(|&i| {
+                (0..n).any(|j| !rows.contains(&j) && ctx.as_const(mass[i][j]) != Some(0.0))
+            });
+            if coupled {
+                continue;
+            }
+            let angles = rows.map(|i| (coordinates[i].q, coordinates[i].qdot));
+            for (side, forces) in [&generalised_force, &law_force].into_iter().enumerate() {
+                let accelerations = bodies::euler_accelerations(
+                    ctx,
+                    motion,
+                    &body_inertia[b],
+                    angles,
+                    rows.map(|i| forces[i]),
+                );
+                for (k, &i) in rows.iter().enumerate() {
+                    solved[side][i] = accelerations[k];
+                }
+            }
+        }
+    }
     let mut rhs = solved[0].clone();
     rhs.extend(coordinates.iter().map(|c| c.qdot));
     let mut rhs_law = solved[1].clone();
