@@ -106,6 +106,15 @@ fn angle(
     }
 }
 
+/// Whether `tokens` hold one of `idents` anywhere (a scan, no parse).
+fn names_any(tokens: &TokenStream, idents: &[&str]) -> bool {
+    tokens.clone().into_iter().any(|tree| match tree {
+        proc_macro2::TokenTree::Ident(id) => idents.iter().any(|name| id == name),
+        proc_macro2::TokenTree::Group(g) => names_any(&g.stream(), idents),
+        _ => false,
+    })
+}
+
 /// `lets` with the coordinates' sines and cosines computed by one batch at
 /// the top; unchanged when fewer than two angles are read (nothing to
 /// interleave) or a statement is not of the form the emitter writes.
@@ -116,7 +125,18 @@ pub(crate) fn batch_statements(
     namer: &mut Namer,
 ) -> Vec<TokenStream> {
     let coordinates: BTreeSet<String> = coordinates.iter().cloned().collect();
-    let parsed: Vec<Option<(String, Expr)>> = lets.iter().map(parse_let).collect();
+    // Only a statement that names `sin`, `cos` or `pair` can be an angle or a
+    // coordinate pair: the others (most of a long function) are not parsed.
+    let parsed: Vec<Option<(String, Expr)>> = lets
+        .iter()
+        .map(|s| {
+            if names_any(s, &["sin", "cos", "pair"]) {
+                parse_let(s)
+            } else {
+                None
+            }
+        })
+        .collect();
     // The lane vectors of two coordinates, by name: their statement.
     let mut pairs: HashMap<String, usize> = HashMap::new();
     for (i, p) in parsed.iter().enumerate() {
