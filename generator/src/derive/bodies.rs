@@ -251,17 +251,22 @@ fn blocks(ctx: &Context, m: &[Vec<ExprId>]) -> Vec<Vec<usize>> {
 pub const MAX_MASS_BLOCK: usize = 3;
 
 /// The solution `x` of `M x = b`, block by block, each block by its adjugate
-/// (closed form, so generated code allocates nothing). `Err` names the size
-/// of a block larger than [`MAX_MASS_BLOCK`].
+/// (closed form, so generated code allocates nothing); a block whose rows are
+/// all in `elsewhere` is left at zero (its caller solves it another way).
+/// `Err` names the size of a block larger than [`MAX_MASS_BLOCK`].
 pub(crate) fn solve(
     ctx: &mut Context,
     m: &[Vec<ExprId>],
     rhs: &[Vec<ExprId>],
+    elsewhere: &[usize],
 ) -> Result<Vec<Vec<ExprId>>, usize> {
     let n = m.len();
     let zero = ctx.zero();
     let mut out: Vec<Vec<ExprId>> = rhs.iter().map(|_| vec![zero; n]).collect();
     for block in blocks(ctx, m) {
+        if block.iter().all(|i| elsewhere.contains(i)) {
+            continue;
+        }
         let a: Vec<Vec<ExprId>> = block
             .iter()
             .map(|&i| block.iter().map(|&j| m[i][j]).collect())
@@ -589,7 +594,7 @@ cornering = { kind = "constant", value = "1" }
             vec![zero, zero, zero, a],
         ];
         let rhs: Vec<ExprId> = [1.0, -2.0, 0.5, 3.0].iter().map(|&x| ctx.num(x)).collect();
-        let x = solve(&mut ctx, &m, &[rhs]).unwrap();
+        let x = solve(&mut ctx, &m, &[rhs], &[]).unwrap();
         let values: BTreeMap<&str, f64> = [("a", 4.0), ("b", 1.0), ("c", 3.0), ("d", -0.5)].into();
         let e = env(&values);
         let xs: Vec<f64> = x[0].iter().map(|&k| ctx.eval(k, &e).unwrap()).collect();
@@ -606,7 +611,7 @@ cornering = { kind = "constant", value = "1" }
         }
         let four = vec![vec![a; 4]; 4];
         let b0 = vec![vec![a; 4]];
-        assert_eq!(solve(&mut ctx, &four, &b0), Err(4));
+        assert_eq!(solve(&mut ctx, &four, &b0, &[]), Err(4));
     }
 
     /// The Newton-Euler form gives the accelerations of solving Lagrange's
@@ -625,7 +630,7 @@ cornering = { kind = "constant", value = "1" }
             .map(|n| v.ctx.symbol(n))
             .collect();
         let rhs: Vec<ExprId> = (0..4).map(|i| v.ctx.sub(forces[i], h[i])).collect();
-        let solved = solve(&mut v.ctx, &mass, &[rhs]).unwrap();
+        let solved = solve(&mut v.ctx, &mass, &[rhs], &[]).unwrap();
         let angles = [1, 2, 3].map(|i| (coordinates[i].q, coordinates[i].qdot));
         let inertia = v.bodies[0].inertia;
         let euler = euler_accelerations(

@@ -513,40 +513,45 @@ pub(crate) fn derive_model(
     let law_side: Vec<ExprId> = (0..n)
         .map(|i| ctx.sub(law_force[i], velocity_terms[i]))
         .collect();
-    let mut solved = bodies::solve(ctx, &mass, &[state_side, law_side])?;
-    if !linear_model {
-        // A body with all three rotations, coupled to nothing else in the
-        // mass matrix: its angular accelerations in the Newton-Euler form
-        // (the same values as the solve above, in fewer operations).
-        for (b, motion) in dynamics.motions.iter().enumerate() {
-            let mut rotation = [None; 3];
-            for (i, c) in coordinates.iter().enumerate() {
-                if c.body == b && c.motion == Motion::Rotation {
-                    rotation[axis_index(c.axis)] = Some(i);
+    // A body with all three rotations, coupled to nothing else in the mass
+    // matrix, takes its angular accelerations in the Newton-Euler form (the
+    // solve's values in fewer operations); the solve takes the other blocks.
+    let euler_bodies: Vec<(usize, [usize; 3])> = if linear_model {
+        Vec::new()
+    } else {
+        (0..dynamics.motions.len())
+            .filter_map(|b| {
+                let mut rotation = [None; 3];
+                for (i, c) in coordinates.iter().enumerate() {
+                    if c.body == b && c.motion == Motion::Rotation {
+                        rotation[axis_index(c.axis)] = Some(i);
+                    }
                 }
-            }
-            let [Some(x), Some(y), Some(z)] = rotation else {
-                continue;
-            };
-            let rows = [x, y, z];
-            let coupled = rows.iter().any(|&i| {
-                (0..n).any(|j| !rows.contains(&j) && ctx.as_const(mass[i][j]) != Some(0.0))
-            });
-            if coupled {
-                continue;
-            }
-            let angles = rows.map(|i| (coordinates[i].q, coordinates[i].qdot));
-            for (side, forces) in [&generalised_force, &law_force].into_iter().enumerate() {
-                let accelerations = bodies::euler_accelerations(
-                    ctx,
-                    motion,
-                    &body_inertia[b],
-                    angles,
-                    rows.map(|i| forces[i]),
-                );
-                for (k, &i) in rows.iter().enumerate() {
-                    solved[side][i] = accelerations[k];
-                }
+                let [Some(x), Some(y), Some(z)] = rotation else {
+                    return None;
+                };
+                let rows = [x, y, z];
+                let coupled = rows.iter().any(|&i| {
+                    (0..n).any(|j| !rows.contains(&j) && ctx.as_const(mass[i][j]) != Some(0.0))
+                });
+                (!coupled).then_some((b, rows))
+            })
+            .collect()
+    };
+    let elsewhere: Vec<usize> = euler_bodies.iter().flat_map(|(_, rows)| *rows).collect();
+    let mut solved = bodies::solve(ctx, &mass, &[state_side, law_side], &elsewhere)?;
+    for &(b, rows) in &euler_bodies {
+        let angles = rows.map(|i| (coordinates[i].q, coordinates[i].qdot));
+        for (side, forces) in [&generalised_force, &law_force].into_iter().enumerate() {
+            let accelerations = bodies::euler_accelerations(
+                ctx,
+                &dynamics.motions[b],
+                &body_inertia[b],
+                angles,
+                rows.map(|i| forces[i]),
+            );
+            for (k, &i) in rows.iter().enumerate() {
+                solved[side][i] = accelerations[k];
             }
         }
     }
