@@ -802,17 +802,33 @@ impl Model1 {
         wdot_rf2, wdot_pb1, wdot_pb2, wdot_pb3, wdot_pb4, wdot_qb1, wdot_qb2, wdot_qb3,
         wdot_qb4, wdot_rb1, wdot_rb2] = *x_r;
         let l0 = ::runtime::lanes::pair(theta_fbdot, theta_rbdot);
-        let l1 = ::runtime::lanes::pair(y_fbdot, y_rbdot);
-        let l2 = ((p.hb * l0) + l1);
-        let l3 = ::runtime::lanes::pair(psi_fb, psi_rb);
-        let l4 = (l2 - (p.Vx * l3));
-        let l5 = ::runtime::lanes::pair(psi_fbdot, psi_rbdot);
-        let l6 = ((p.a * l5) + l4);
-        let [V_s_pf1, V_s_pb1] = ::runtime::lanes::split(l6);
+        let l1 = (l0 * ((k[53] - k[45]) + k[57]));
+        let [m0, m1] = ::runtime::lanes::split(l1);
+        let l2 = ::runtime::lanes::pair(k[80], k[81]);
+        let l3 = ::runtime::lanes::pair(z_fbdot, z_rbdot);
+        let l4 = ::runtime::lanes::pair(k[84], k[85]);
+        let l5 = ::runtime::lanes::pair(z_fb, z_rb);
+        let l6 = ((l2 * l3) + (l4 * l5));
+        let [m2, m3] = ::runtime::lanes::split(l6);
+        let l7 = ::runtime::lanes::pair(k[92], k[93]);
+        let l8 = ::runtime::lanes::pair(k[94], k[95]);
+        let l9 = ::runtime::lanes::pair(y_fbdot, y_rbdot);
+        let l10 = ::runtime::lanes::pair(k[98], k[99]);
+        let l11 = ::runtime::lanes::pair(theta_fb, theta_rb);
+        let l12 = ::runtime::lanes::pair(k[100], k[101]);
+        let l13 = ::runtime::lanes::pair(y_fb, y_rb);
+        let l14 = ((((l7 * l0) + (l8 * l9)) + (l10 * l11)) + (l12 * l13));
+        let [m4, m5] = ::runtime::lanes::split(l14);
+        let l15 = ((p.hb * l0) + l9);
+        let l16 = ::runtime::lanes::pair(psi_fb, psi_rb);
+        let l17 = (l15 - (p.Vx * l16));
+        let l18 = ::runtime::lanes::pair(psi_fbdot, psi_rbdot);
+        let l19 = ((p.a * l18) + l17);
+        let [V_s_pf1, V_s_pb1] = ::runtime::lanes::split(l19);
         let V_s_pf2 = V_s_pf1;
         let F_s_pf2 = -(k[25] * V_s_pf2);
-        let l7 = (l4 - (p.a * l5));
-        let [V_s_pf3, V_s_pb3] = ::runtime::lanes::split(l7);
+        let l20 = (l17 - (p.a * l18));
+        let [V_s_pf3, V_s_pb3] = ::runtime::lanes::split(l20);
         let V_s_pf4 = V_s_pf3;
         let F_s_pf4 = -(k[27] * V_s_pf4);
         let s29 = k[49] * theta_cb + k[50] * y_cb;
@@ -820,65 +836,62 @@ impl Model1 {
         let s28 = k[47] * theta_cbdot + k[48] * y_cbdot;
         let s36 = s26 + s28;
         let s39 = s29 + s36;
-        let l8 = ::runtime::lanes::pair(y_fb, y_rb);
-        let l9 = ::runtime::lanes::pair(theta_fb, theta_rb);
-        let l10 = (l8 - (l9 * k[0]));
-        let l11 = ::runtime::lanes::pair(w_qf1, w_qb1);
-        let l12 = (((p.ag * l3) + l11) + l10);
-        let l13 = ((l0 * k[1]) + l1);
-        let l14 = ::runtime::lanes::pair(wdot_qf1, wdot_qb1);
-        let l15 = (((p.ag * l5) + l14) + l13);
-        let l16 = ((d.F0_q + (p.cq * l15)) + (l12 * p.kq));
-        let [F_r_qf1, F_r_qb1] = ::runtime::lanes::split(l16);
-        let l17 = (((-l9) * k[1]) - l8);
-        let l18 = (-(p.ag * l3));
-        let l19 = ::runtime::lanes::pair(w_qf2, w_qb2);
-        let l20 = ((l18 + l19) + l17);
-        let l21 = ((l0 * k[0]) - l1);
-        let l22 = (-(p.ag * l5));
-        let l23 = ::runtime::lanes::pair(wdot_qf2, wdot_qb2);
-        let l24 = ((l22 + l23) + l21);
-        let l25 = ((d.F0_q + (p.cq * l24)) + (l20 * p.kq));
-        let [F_r_qf2, F_r_qb2] = ::runtime::lanes::split(l25);
-        let l26 = ::runtime::lanes::pair(w_qf3, w_qb3);
-        let l27 = ((l18 + l26) + l10);
-        let l28 = ::runtime::lanes::pair(wdot_qf3, wdot_qb3);
-        let l29 = ((l22 + l28) + l13);
-        let l30 = ((d.F0_q + (p.cq * l29)) + (l27 * p.kq));
-        let [F_r_qf3, F_r_qb3] = ::runtime::lanes::split(l30);
-        let l31 = ::runtime::lanes::pair(w_qf4, w_qb4);
-        let l32 = (((p.ag * l3) + l31) + l17);
-        let l33 = ::runtime::lanes::pair(wdot_qf4, wdot_qb4);
-        let l34 = (((p.ag * l5) + l33) + l21);
-        let l35 = ((d.F0_q + (p.cq * l34)) + (l32 * p.kq));
-        let [F_r_qf4, F_r_qb4] = ::runtime::lanes::split(l35);
-        let l36 = ::runtime::lanes::pair(w_rf1, w_rb1);
-        let l37 = ((l36 - (l9 * k[2])) + l8);
-        let l38 = ::runtime::lanes::pair(wdot_rf1, wdot_rb1);
-        let l39 = (((l0 * k[3]) + l38) + l1);
-        let l40 = ((d.F0_r + (p.cr * l39)) + (l37 * p.kr));
-        let [F_r_rf1, F_r_rb1] = ::runtime::lanes::split(l40);
-        let l41 = ::runtime::lanes::pair(w_rf2, w_rb2);
-        let l42 = ((l41 - (l9 * k[3])) - l8);
-        let l43 = ::runtime::lanes::pair(wdot_rf2, wdot_rb2);
-        let l44 = (((l0 * k[2]) + l43) - l1);
-        let l45 = ((d.F0_r + (p.cr * l44)) + (l42 * p.kr));
-        let [F_r_rf2, F_r_rb2] = ::runtime::lanes::split(l45);
-        let l46 = ::runtime::lanes::pair(k[24], k[34]);
-        let l47 = (-(l46 * l6));
-        let [F_s_pf1, F_s_pb1] = ::runtime::lanes::split(l47);
-        let l48 = ::runtime::lanes::pair(k[26], k[36]);
-        let l49 = (-(l48 * l7));
-        let [F_s_pf3, F_s_pb3] = ::runtime::lanes::split(l49);
-        let l50 = ::runtime::lanes::pair(phi_fb, phi_rb);
-        let l51 = ::runtime::lanes::pair(z_fbdot, z_rbdot);
-        let l52 = ((p.Vx * l50) + l51);
-        let l53 = (l52 - (p.B * l0));
-        let [s20, s22] = ::runtime::lanes::split(l53);
+        let l21 = (l13 - (l11 * k[0]));
+        let l22 = ::runtime::lanes::pair(w_qf1, w_qb1);
+        let l23 = (((p.ag * l16) + l22) + l21);
+        let l24 = ((l0 * k[1]) + l9);
+        let l25 = ::runtime::lanes::pair(wdot_qf1, wdot_qb1);
+        let l26 = (((p.ag * l18) + l25) + l24);
+        let l27 = ((d.F0_q + (p.cq * l26)) + (l23 * p.kq));
+        let [F_r_qf1, F_r_qb1] = ::runtime::lanes::split(l27);
+        let l28 = (((-l11) * k[1]) - l13);
+        let l29 = (-(p.ag * l16));
+        let l30 = ::runtime::lanes::pair(w_qf2, w_qb2);
+        let l31 = ((l29 + l30) + l28);
+        let l32 = ((l0 * k[0]) - l9);
+        let l33 = (-(p.ag * l18));
+        let l34 = ::runtime::lanes::pair(wdot_qf2, wdot_qb2);
+        let l35 = ((l33 + l34) + l32);
+        let l36 = ((d.F0_q + (p.cq * l35)) + (l31 * p.kq));
+        let [F_r_qf2, F_r_qb2] = ::runtime::lanes::split(l36);
+        let l37 = ::runtime::lanes::pair(w_qf3, w_qb3);
+        let l38 = ((l29 + l37) + l21);
+        let l39 = ::runtime::lanes::pair(wdot_qf3, wdot_qb3);
+        let l40 = ((l33 + l39) + l24);
+        let l41 = ((d.F0_q + (p.cq * l40)) + (l38 * p.kq));
+        let [F_r_qf3, F_r_qb3] = ::runtime::lanes::split(l41);
+        let l42 = ::runtime::lanes::pair(w_qf4, w_qb4);
+        let l43 = (((p.ag * l16) + l42) + l28);
+        let l44 = ::runtime::lanes::pair(wdot_qf4, wdot_qb4);
+        let l45 = (((p.ag * l18) + l44) + l32);
+        let l46 = ((d.F0_q + (p.cq * l45)) + (l43 * p.kq));
+        let [F_r_qf4, F_r_qb4] = ::runtime::lanes::split(l46);
+        let l47 = ::runtime::lanes::pair(w_rf1, w_rb1);
+        let l48 = ((l47 - (l11 * k[2])) + l13);
+        let l49 = ::runtime::lanes::pair(wdot_rf1, wdot_rb1);
+        let l50 = (((l0 * k[3]) + l49) + l9);
+        let l51 = ((d.F0_r + (p.cr * l50)) + (l48 * p.kr));
+        let [F_r_rf1, F_r_rb1] = ::runtime::lanes::split(l51);
+        let l52 = ::runtime::lanes::pair(w_rf2, w_rb2);
+        let l53 = ((l52 - (l11 * k[3])) - l13);
+        let l54 = ::runtime::lanes::pair(wdot_rf2, wdot_rb2);
+        let l55 = (((l0 * k[2]) + l54) - l9);
+        let l56 = ((d.F0_r + (p.cr * l55)) + (l53 * p.kr));
+        let [F_r_rf2, F_r_rb2] = ::runtime::lanes::split(l56);
+        let l57 = ::runtime::lanes::pair(k[24], k[34]);
+        let l58 = (-(l57 * l19));
+        let [F_s_pf1, F_s_pb1] = ::runtime::lanes::split(l58);
+        let l59 = ::runtime::lanes::pair(k[26], k[36]);
+        let l60 = (-(l59 * l20));
+        let [F_s_pf3, F_s_pb3] = ::runtime::lanes::split(l60);
+        let l61 = ::runtime::lanes::pair(phi_fb, phi_rb);
+        let l62 = ((p.Vx * l61) + l3);
+        let l63 = (l62 - (p.B * l0));
+        let [s20, s22] = ::runtime::lanes::split(l63);
         let V_s_rf1 = s20;
         let F_s_rf1 = -(k[32] * V_s_rf1);
-        let l54 = ((p.B * l0) + l52);
-        let [s21, s23] = ::runtime::lanes::split(l54);
+        let l64 = ((p.B * l0) + l62);
+        let [s21, s23] = ::runtime::lanes::split(l64);
         let V_s_rf2 = s21;
         let F_s_rf2 = -(k[33] * V_s_rf2);
         let s27 = -k[45] * theta_cbdot - k[46] * y_cbdot;
@@ -888,55 +901,54 @@ impl Model1 {
         let s33 = k[57] * theta_cbdot + k[58] * theta_cb;
         let s38 = s32 + s33;
         let s40 = s37 + s38;
-        let l55 = ::runtime::lanes::pair(z_fb, z_rb);
-        let l56 = ((p.b * l9) - l55);
-        let l57 = ::runtime::lanes::pair(w_pf1, w_pb1);
-        let l58 = (((p.a * l50) + l57) + l56);
-        let l59 = ((p.b * l0) - l51);
-        let l60 = ::runtime::lanes::pair(phi_fbdot, phi_rbdot);
-        let l61 = ::runtime::lanes::pair(wdot_pf1, wdot_pb1);
-        let l62 = (((p.a * l60) + l61) + l59);
-        let l63 = ((d.F0_p + (p.cp * l62)) + (l58 * p.kp));
-        let [F_r_pf1, F_r_pb1] = ::runtime::lanes::split(l63);
-        let l64 = (((-p.b) * l9) - l55);
-        let l65 = ::runtime::lanes::pair(w_pf2, w_pb2);
-        let l66 = (((p.a * l50) + l65) + l64);
-        let l67 = (((-p.b) * l0) - l51);
-        let l68 = ::runtime::lanes::pair(wdot_pf2, wdot_pb2);
-        let l69 = (((p.a * l60) + l68) + l67);
-        let l70 = ((d.F0_p + (p.cp * l69)) + (l66 * p.kp));
-        let [F_r_pf2, F_r_pb2] = ::runtime::lanes::split(l70);
-        let l71 = (-(p.a * l50));
-        let l72 = ::runtime::lanes::pair(w_pf3, w_pb3);
-        let l73 = ((l71 + l72) + l56);
-        let l74 = (-(p.a * l60));
-        let l75 = ::runtime::lanes::pair(wdot_pf3, wdot_pb3);
-        let l76 = ((l74 + l75) + l59);
-        let l77 = ((d.F0_p + (p.cp * l76)) + (l73 * p.kp));
-        let [F_r_pf3, F_r_pb3] = ::runtime::lanes::split(l77);
-        let l78 = ::runtime::lanes::pair(w_pf4, w_pb4);
-        let l79 = ((l71 + l78) + l64);
-        let l80 = ::runtime::lanes::pair(wdot_pf4, wdot_pb4);
-        let l81 = ((l74 + l80) + l67);
-        let l82 = ((d.F0_p + (p.cp * l81)) + (l79 * p.kp));
-        let [F_r_pf4, F_r_pb4] = ::runtime::lanes::split(l82);
-        let l83 = (-(p.ag * l60));
-        let l84 = (l83 + l53);
-        let l85 = ::runtime::lanes::pair(k[28], k[38]);
-        let l86 = (-(l85 * l84));
-        let [F_s_qf1, F_s_qb1] = ::runtime::lanes::split(l86);
-        let l87 = (l83 + l54);
-        let l88 = ::runtime::lanes::pair(k[29], k[39]);
-        let l89 = (-(l88 * l87));
-        let [F_s_qf2, F_s_qb2] = ::runtime::lanes::split(l89);
-        let l90 = ((p.ag * l60) + l53);
-        let l91 = ::runtime::lanes::pair(k[30], k[40]);
-        let l92 = (-(l91 * l90));
-        let [F_s_qf3, F_s_qb3] = ::runtime::lanes::split(l92);
-        let l93 = ((p.ag * l60) + l54);
-        let l94 = ::runtime::lanes::pair(k[31], k[41]);
+        let l65 = ((p.b * l11) - l5);
+        let l66 = ::runtime::lanes::pair(w_pf1, w_pb1);
+        let l67 = (((p.a * l61) + l66) + l65);
+        let l68 = ((p.b * l0) - l3);
+        let l69 = ::runtime::lanes::pair(phi_fbdot, phi_rbdot);
+        let l70 = ::runtime::lanes::pair(wdot_pf1, wdot_pb1);
+        let l71 = (((p.a * l69) + l70) + l68);
+        let l72 = ((d.F0_p + (p.cp * l71)) + (l67 * p.kp));
+        let [F_r_pf1, F_r_pb1] = ::runtime::lanes::split(l72);
+        let l73 = (((-p.b) * l11) - l5);
+        let l74 = ::runtime::lanes::pair(w_pf2, w_pb2);
+        let l75 = (((p.a * l61) + l74) + l73);
+        let l76 = (((-p.b) * l0) - l3);
+        let l77 = ::runtime::lanes::pair(wdot_pf2, wdot_pb2);
+        let l78 = (((p.a * l69) + l77) + l76);
+        let l79 = ((d.F0_p + (p.cp * l78)) + (l75 * p.kp));
+        let [F_r_pf2, F_r_pb2] = ::runtime::lanes::split(l79);
+        let l80 = (-(p.a * l61));
+        let l81 = ::runtime::lanes::pair(w_pf3, w_pb3);
+        let l82 = ((l80 + l81) + l65);
+        let l83 = (-(p.a * l69));
+        let l84 = ::runtime::lanes::pair(wdot_pf3, wdot_pb3);
+        let l85 = ((l83 + l84) + l68);
+        let l86 = ((d.F0_p + (p.cp * l85)) + (l82 * p.kp));
+        let [F_r_pf3, F_r_pb3] = ::runtime::lanes::split(l86);
+        let l87 = ::runtime::lanes::pair(w_pf4, w_pb4);
+        let l88 = ((l80 + l87) + l73);
+        let l89 = ::runtime::lanes::pair(wdot_pf4, wdot_pb4);
+        let l90 = ((l83 + l89) + l76);
+        let l91 = ((d.F0_p + (p.cp * l90)) + (l88 * p.kp));
+        let [F_r_pf4, F_r_pb4] = ::runtime::lanes::split(l91);
+        let l92 = (-(p.ag * l69));
+        let l93 = (l92 + l63);
+        let l94 = ::runtime::lanes::pair(k[28], k[38]);
         let l95 = (-(l94 * l93));
-        let [F_s_qf4, F_s_qb4] = ::runtime::lanes::split(l95);
+        let [F_s_qf1, F_s_qb1] = ::runtime::lanes::split(l95);
+        let l96 = (l92 + l64);
+        let l97 = ::runtime::lanes::pair(k[29], k[39]);
+        let l98 = (-(l97 * l96));
+        let [F_s_qf2, F_s_qb2] = ::runtime::lanes::split(l98);
+        let l99 = ((p.ag * l69) + l63);
+        let l100 = ::runtime::lanes::pair(k[30], k[40]);
+        let l101 = (-(l100 * l99));
+        let [F_s_qf3, F_s_qb3] = ::runtime::lanes::split(l101);
+        let l102 = ((p.ag * l69) + l64);
+        let l103 = ::runtime::lanes::pair(k[31], k[41]);
+        let l104 = (-(l103 * l102));
+        let [F_s_qf4, F_s_qb4] = ::runtime::lanes::split(l104);
         let V_s_pb2 = V_s_pb1;
         let F_s_pb2 = -(k[35] * V_s_pb2);
         let V_s_pb4 = V_s_pb3;
@@ -946,29 +958,27 @@ impl Model1 {
         let V_s_rb2 = s23;
         let F_s_rb2 = -(k[43] * V_s_rb2);
         let s30 = k[51] * z_cbdot + k[52] * z_cb;
-        let l96 = ::runtime::lanes::pair(F_s_rf1, F_s_rb1);
-        let l97 = ::runtime::lanes::pair(F_s_rf2, F_s_rb2);
-        let l98 = ::runtime::lanes::pair(k[80], k[81]);
-        let l99 = ::runtime::lanes::pair(k[84], k[85]);
-        let l100 = (k[108]
-            * (((((((((((((((k[111] + l63) + l70) + l77) + l82) + l86) + l89) + l92)
-                + l95) + l96) + l97) + (l98 * phi_cbdot)) + (k[109] * l51))
-                + (l99 * phi_cb)) + (k[110] * l55)) + s30));
-        let [r0, r1] = ::runtime::lanes::split(l100);
+        let l105 = ::runtime::lanes::pair(F_s_rf1, F_s_rb1);
+        let l106 = ::runtime::lanes::pair(F_s_rf2, F_s_rb2);
+        let l107 = (k[108]
+            * (((((((((((((((k[111] + l72) + l79) + l86) + l91) + l95) + l98) + l101)
+                + l104) + l105) + l106) + (l2 * phi_cbdot)) + (k[109] * l3))
+                + (l4 * phi_cb)) + (k[110] * l5)) + s30));
+        let [r0, r1] = ::runtime::lanes::split(l107);
         let s34 = k[59] * phi_cbdot + k[60] * phi_cb;
-        let l101 = (k[121]
-            * (((((p.a * (((l77 - l63) - l70) + l82))
-                + (p.ag * (((l92 - l86) - l89) + l95))) + (l50 * (k[118] + k[120])))
-                + (k[119] * l60)) + s34));
-        let [r2, r3] = ::runtime::lanes::split(l101);
+        let l108 = (k[121]
+            * (((((p.a * (((l86 - l72) - l79) + l91))
+                + (p.ag * (((l101 - l95) - l98) + l104))) + (l61 * (k[118] + k[120])))
+                + (k[119] * l69)) + s34));
+        let [r2, r3] = ::runtime::lanes::split(l108);
         let s35 = k[61] * psi_cbdot + k[62] * psi_cb;
-        let l102 = ::runtime::lanes::pair(F_s_pf2, F_s_pb2);
-        let l103 = ::runtime::lanes::pair(F_s_pf4, F_s_pb4);
-        let l104 = (k[124]
-            * (((((p.ag * (((l25 - l16) + l30) - l35))
-                + (p.a * (((l47 + l102) - l49) - l103))) + (k[122] * l5))
-                + (k[123] * l3)) + s35));
-        let [r4, r5] = ::runtime::lanes::split(l104);
+        let l109 = ::runtime::lanes::pair(F_s_pf2, F_s_pb2);
+        let l110 = ::runtime::lanes::pair(F_s_pf4, F_s_pb4);
+        let l111 = (k[124]
+            * (((((p.ag * (((l36 - l27) + l41) - l46))
+                + (p.a * (((l58 + l109) - l60) - l110))) + (k[122] * l18))
+                + (k[123] * l16)) + s35));
+        let [r4, r5] = ::runtime::lanes::split(l111);
         [
             k[69]
                 * (theta_cbdot * (k[63] + k[65]) + k[46] * (-theta_fbdot - theta_rbdot)
@@ -980,25 +990,19 @@ impl Model1 {
                 * (k[51] * (z_fbdot + z_rbdot) + k[52] * (z_fb + z_rb) + k[72]
                     + k[70] * z_cbdot + k[71] * z_cb),
             k[78]
-                * (theta_cbdot * (k[73] + k[74] + k[75])
-                    + theta_fbdot * (k[53] - k[45] + k[57])
-                    + theta_rbdot * (k[53] - k[45] + k[57]) + y_cbdot * (k[63] + k[65])
+                * (theta_cbdot * (k[73] + k[74] + k[75]) + y_cbdot * (k[63] + k[65])
                     + k[44] * (y_fbdot + y_rbdot) + k[47] * (y_fbdot + y_rbdot)
                     + theta_cb * (k[76] + k[77]) + k[55] * (theta_fb + theta_rb)
                     + k[49] * (y_fb + y_rb) + k[58] * (theta_fb + theta_rb)
-                    + k[67] * y_cb),
+                    + k[67] * y_cb + m0 + m1),
             k[87]
                 * (phi_cbdot * (k[79] + k[82]) + k[59] * (phi_fbdot + phi_rbdot)
-                    + phi_cb * (k[83] + k[86]) + k[60] * (phi_fb + phi_rb)
-                    + k[80] * z_fbdot + k[81] * z_rbdot + k[84] * z_fb + k[85] * z_rb),
+                    + phi_cb * (k[83] + k[86]) + k[60] * (phi_fb + phi_rb) + m2 + m3),
             k[103]
                 * (psi_cbdot * (k[90] + k[91] + k[96])
                     + k[88] * (theta_rbdot - theta_fbdot) + k[89] * (y_fbdot - y_rbdot)
                     + k[61] * (psi_fbdot + psi_rbdot) + psi_cb * (k[97] + k[102])
-                    + k[62] * (psi_fb + psi_rb) + k[92] * theta_fbdot
-                    + k[93] * theta_rbdot + k[94] * y_fbdot + k[95] * y_rbdot
-                    + k[98] * theta_fb + k[99] * theta_rb + k[100] * y_fb
-                    + k[101] * y_rb),
+                    + k[62] * (psi_fb + psi_rb) + m4 + m5),
             k[108]
                 * (psi_cbdot * (k[89] + k[94]) + theta_fbdot * (k[46] + k[104])
                     + y_fbdot * (k[105] - p.cd) + F_r_qf2 - F_r_qf1 - F_r_qf3 + F_r_qf4
@@ -4410,13 +4414,13 @@ impl Model2 {
         wdot_qb4, wdot_rb1, wdot_rb2] = *x_r;
         let l0 = ::runtime::lanes::pair(phi_fb, phi_rb);
         let l2 = ::runtime::lanes::pair(psi_fb, psi_rb);
-        let l12 = ::runtime::lanes::pair(theta_fb, theta_rb);
+        let l13 = ::runtime::lanes::pair(theta_fb, theta_rb);
         let (sines0, cosines0) = ::runtime::trig::sin_cos_batch([
             ::runtime::lanes::pair(psi_cb, phi_cb),
             ::runtime::lanes::pair(theta_cb, theta_cb),
             l0,
             l2,
-            l12,
+            l13,
         ]);
         let t79 = ::runtime::lanes::split(cosines0[0])[0];
         let t82 = ::runtime::lanes::split(cosines0[0])[1];
@@ -4435,23 +4439,19 @@ impl Model2 {
         let t92 = p.ys * t90;
         let s90 = t92 + s50;
         let s91 = t92 + s51;
-        let t80 = t75 * t76 * t77 - t78 * t79;
-        let t81 = k[7] * t80;
-        let s48 = y_cb + t81;
-        let t93 = t75 * t76 * t78 + t79 * t77;
-        let s92 = s48 - p.ys * t93;
-        let s93 = p.ys * t93 + s48;
         let t94 = psi_cbdot - theta_cbdot * t75;
         let t97 = theta_cbdot * t82 * t79 - phi_cbdot * t76;
-        let s52 = p.yd * (t75 * t78 * t79 - t76 * t77) + k[8] * t84;
-        let s87 = p.lb * t82 * t79 + s52;
-        let t102 = phi_cbdot * t79 + theta_cbdot * t76 * t82;
+        let t83 = t82 * t77 * k[7];
         let t86 = -(p.lb * t75);
-        let s54 = t82 * (p.yd * t78 + t77 * k[8]);
-        let t123 = t86 + s54;
-        let t87 = p.lb * t76 * t82;
-        let s53 = p.yd * (t75 * t76 * t78 + t79 * t77) + k[8] * t80;
-        let t129 = t87 + s53;
+        let s77 = t86 + t83;
+        let t98 = -(p.ys * t78 * t82);
+        let t144 = t98 + s77;
+        let t109 = p.ys * t78 * t82;
+        let t149 = t109 + s77;
+        let t88 = p.lb * t75;
+        let s78 = t88 + t83;
+        let t154 = t98 + s78;
+        let t159 = t109 + s78;
         let l1 = cosines0[2];
         let l3 = cosines0[3];
         let l4 = sines0[3];
@@ -4463,44 +4463,79 @@ impl Model2 {
         let l9 = ::runtime::lanes::pair(psi_fbdot, psi_rbdot);
         let l10 = (l9 - (l5 * l8));
         let [t29, t32] = ::runtime::lanes::split(l10);
-        let l11 = ((l6 * l3) + ((l5 * l4) * l1));
-        let [t55, t68] = ::runtime::lanes::split(l11);
-        let s98 = s52 - p.lb * t82 * t79;
-        let l13 = cosines0[4];
-        let l14 = sines0[4];
-        let l15 = (((l8 * l3) * l13) + (l4 * l14));
-        let l16 = (((l8 * l14) * l3) - (l4 * l13));
-        let l17 = ::runtime::lanes::pair(k[10], p.lb);
-        let l18 = ::runtime::lanes::pair(s87, s98);
-        let l19 = (((l17 + (p.yd * l16)) + l18) - (k[32] * l15));
-        let [t121, t131] = ::runtime::lanes::split(l19);
-        let l20 = (((l8 * l4) * l14) + (l3 * l13));
-        let l21 = (((l8 * l4) * l13) - (l14 * l3));
-        let l22 = ((k[32] * l21) - (p.yd * l20));
-        let [t122, t132] = ::runtime::lanes::split(l22);
-        let s85 = y_cb + s53;
+        let l11 = ::runtime::lanes::pair(y_fbdot, y_rbdot);
+        let l12 = (y_cbdot - l11);
+        let l14 = cosines0[4];
+        let l15 = sines0[4];
+        let l16 = (((l8 * l15) * l3) - (l4 * l14));
+        let l17 = (((l8 * l3) * l14) + (l4 * l15));
+        let l18 = (k[9] * l17);
+        let l19 = (l18 - (p.ys * l16));
+        let l20 = ((p.ys * l16) + l18);
+        let l21 = (-((p.ys * l15) * l1));
+        let l22 = ((l1 * l14) * k[9]);
+        let l23 = (l21 + l22);
+        let l24 = ((p.ys * l15) * l1);
+        let l25 = (l24 + l22);
+        let l26 = ::runtime::lanes::pair(s88, s89);
+        let l27 = ::runtime::lanes::pair(t144, t154);
+        let l28 = ::runtime::lanes::pair(s90, s91);
+        let l29 = ::runtime::lanes::pair(t149, t159);
+        let l30 = ((-((((l12 + (l26 * t94)) - (l10 * l19)) - (t97 * l27)) + (l7 * l23)))
+            - ((((l12 + (l28 * t94)) - (l10 * l20)) - (t97 * l29)) + (l7 * l25)));
+        let [m24, m25] = ::runtime::lanes::split(l30);
+        let t80 = t75 * t76 * t77 - t78 * t79;
+        let t81 = k[7] * t80;
+        let s48 = y_cb + t81;
+        let t93 = t75 * t76 * t78 + t79 * t77;
+        let s92 = s48 - p.ys * t93;
+        let s93 = p.ys * t93 + s48;
+        let t87 = p.lb * t76 * t82;
         let t89 = -(p.lb * t76 * t82);
-        let l23 = ::runtime::lanes::pair(t87, t89);
-        let l24 = ::runtime::lanes::pair(y_fb, y_rb);
-        let l25 = (l23 - l24);
-        let l26 = ((((p.yd * l20) + l25) + s85) - (k[32] * l21));
-        let [t124, t136] = ::runtime::lanes::split(l26);
+        let l31 = ::runtime::lanes::pair(t87, t89);
+        let l32 = ::runtime::lanes::pair(y_fb, y_rb);
+        let l33 = (l31 - l32);
+        let l34 = (l33 - (k[9] * (((l8 * l4) * l14) - (l15 * l3))));
+        let l35 = (((l8 * l4) * l15) + (l3 * l14));
+        let l36 = (p.ys * l35);
+        let l37 = (-(p.ys * l35));
+        let l38 = ((-((l37 + s93) + l34)) - ((l36 + s92) + l34));
+        let [m26, m27] = ::runtime::lanes::split(l38);
+        let s52 = p.yd * (t75 * t78 * t79 - t76 * t77) + k[8] * t84;
+        let s87 = p.lb * t82 * t79 + s52;
+        let t102 = phi_cbdot * t79 + theta_cbdot * t76 * t82;
+        let s54 = t82 * (p.yd * t78 + t77 * k[8]);
+        let t123 = t86 + s54;
+        let s53 = p.yd * (t75 * t76 * t78 + t79 * t77) + k[8] * t80;
+        let t129 = t87 + s53;
+        let l39 = ((l6 * l3) + ((l5 * l4) * l1));
+        let [t55, t68] = ::runtime::lanes::split(l39);
+        let s98 = s52 - p.lb * t82 * t79;
+        let l40 = ::runtime::lanes::pair(k[10], p.lb);
+        let l41 = ::runtime::lanes::pair(s87, s98);
+        let l42 = (((l40 + (p.yd * l16)) + l41) - (k[32] * l17));
+        let [t121, t131] = ::runtime::lanes::split(l42);
+        let l43 = (((l8 * l4) * l14) - (l15 * l3));
+        let l44 = ((k[32] * l43) - (p.yd * l35));
+        let [t122, t132] = ::runtime::lanes::split(l44);
+        let s85 = y_cb + s53;
+        let l45 = ((((p.yd * l35) + l33) + s85) - (k[32] * l43));
+        let [t124, t136] = ::runtime::lanes::split(l45);
         let s86 = z_cb + s54;
-        let t88 = p.lb * t75;
-        let l27 = ::runtime::lanes::pair(t86, t88);
-        let l28 = ::runtime::lanes::pair(z_fb, z_rb);
-        let l29 = (l27 - l28);
-        let l30 = ((((l1 * ((p.yd * l14) - (l13 * k[32]))) + k[31]) + l29) + s86);
-        let [t125, t135] = ::runtime::lanes::split(l30);
-        let l31 = (1.0_f64
-            / (((::runtime::lanes::square(l30) + ::runtime::lanes::square(l19))
-                + ::runtime::lanes::square(l26)))
+        let l46 = ::runtime::lanes::pair(t86, t88);
+        let l47 = ::runtime::lanes::pair(z_fb, z_rb);
+        let l48 = (l46 - l47);
+        let l49 = ((((l1 * ((p.yd * l15) - (l14 * k[32]))) + k[31]) + l48) + s86);
+        let [t125, t135] = ::runtime::lanes::split(l49);
+        let l50 = (1.0_f64
+            / (((::runtime::lanes::square(l49) + ::runtime::lanes::square(l42))
+                + ::runtime::lanes::square(l45)))
                 .sqrt());
-        let [t126, t137] = ::runtime::lanes::split(l31);
-        let l32 = ((k[32] * l15) - (p.yd * l16));
-        let [t127, t139] = ::runtime::lanes::split(l32);
-        let l33 = (l1 * ((l13 * k[32]) - (p.yd * l14)));
-        let [t128, t138] = ::runtime::lanes::split(l33);
+        let [t126, t137] = ::runtime::lanes::split(l50);
+        let l51 = ((k[32] * l17) - (p.yd * l16));
+        let [t127, t139] = ::runtime::lanes::split(l51);
+        let l52 = (l1 * ((l14 * k[32]) - (p.yd * l15)));
+        let [t128, t138] = ::runtime::lanes::split(l52);
         let t130 = t126
             * (t124
                 * ((y_fbdot + t29 * t127 - t26 * t128)
@@ -4519,41 +4554,9 @@ impl Model2 {
                 + t135
                     * ((z_rbdot + t28 * t132 - t139 * t68)
                         - (z_cbdot - s98 * t102 + t133 * t97)));
-        let t83 = t82 * t77 * k[7];
-        let s77 = t86 + t83;
-        let t98 = -(p.ys * t78 * t82);
-        let t144 = t98 + s77;
-        let t109 = p.ys * t78 * t82;
-        let t149 = t109 + s77;
-        let s78 = t88 + t83;
-        let t154 = t98 + s78;
-        let t159 = t109 + s78;
-        let l34 = ::runtime::lanes::pair(y_fbdot, y_rbdot);
-        let l35 = (y_cbdot - l34);
-        let [s61, s62] = ::runtime::lanes::split(l35);
-        let l36 = (l25 - (k[9] * (((l8 * l4) * l13) - (l14 * l3))));
-        let [s96, s99] = ::runtime::lanes::split(l36);
-        let l37 = (k[9] * l15);
-        let l38 = (l37 - (p.ys * l16));
-        let [t96, t112] = ::runtime::lanes::split(l38);
-        let l39 = (p.ys * l20);
-        let [t101, t115] = ::runtime::lanes::split(l39);
-        let l40 = (-(p.ys * l20));
-        let [t104, t116] = ::runtime::lanes::split(l40);
-        let l41 = ((p.ys * l16) + l37);
-        let [t108, t120] = ::runtime::lanes::split(l41);
-        let l42 = (-((p.ys * l14) * l1));
-        let [t99, t113] = ::runtime::lanes::split(l42);
-        let l43 = ((l1 * l13) * k[9]);
-        let l44 = (l42 + l43);
-        let [t165, t167] = ::runtime::lanes::split(l44);
-        let l45 = ((p.ys * l14) * l1);
-        let [t107, t119] = ::runtime::lanes::split(l45);
-        let l46 = (l45 + l43);
-        let [t166, t168] = ::runtime::lanes::split(l46);
-        let s49 = z_cb + t83;
-        let s94 = s49 - p.ys * t78 * t82;
-        let s95 = p.ys * t78 * t82 + s49;
+        let l53 = ::runtime::lanes::pair(t130, t140);
+        let l54 = ((l53 * l45) * l50);
+        let [m28, m29] = ::runtime::lanes::split(l54);
         let s75 = t87 + t81;
         let t103 = -(p.ys * t93);
         let t143 = t103 + s75;
@@ -4562,94 +4565,85 @@ impl Model2 {
         let s76 = t89 + t81;
         let t153 = t103 + s76;
         let t157 = t110 + s76;
-        let l47 = ::runtime::lanes::pair(z_fbdot, z_rbdot);
-        let l48 = (z_cbdot - l47);
-        let [s63, s64] = ::runtime::lanes::split(l48);
-        let l49 = (l29 - ((l1 * l13) * k[9]));
-        let [s97, s100] = ::runtime::lanes::split(l49);
-        let l50 = (k[9] * l21);
-        let l51 = (l40 + l50);
-        let [t142, t152] = ::runtime::lanes::split(l51);
-        let l52 = (l39 + l50);
-        let [t148, t158] = ::runtime::lanes::split(l52);
-        let l53 = ::runtime::lanes::pair(s88, s89);
-        let l54 = ::runtime::lanes::pair(s77, s78);
-        let l55 = ((p.csy
-            * ((((l35 + (l53 * t94)) - (l10 * l38)) - (t97 * (t98 + l54)))
-                + (l7 * (l42 + l43)))) + (p.ksy * ((l39 + s92) + l36)));
-        let [s113, s117] = ::runtime::lanes::split(l55);
-        let l56 = ::runtime::lanes::pair(s90, s91);
-        let l57 = ((p.csy
-            * ((((l35 + (l56 * t94)) - (l10 * l41)) - (t97 * (t109 + l54)))
-                + (l7 * (l45 + l43)))) + (p.ksy * ((l40 + s93) + l36)));
-        let [s115, s119] = ::runtime::lanes::split(l57);
-        let l58 = (l17 - (k[9] * l15));
-        let l59 = (p.ys * l16);
+        let l55 = ::runtime::lanes::pair(z_fbdot, z_rbdot);
+        let l56 = (z_cbdot - l55);
+        let l57 = (k[9] * l43);
+        let l58 = (l37 + l57);
+        let l59 = (l36 + l57);
         let l60 = ::runtime::lanes::pair(t143, t153);
-        let l61 = ::runtime::lanes::pair(t144, t154);
-        let l62 = ((p.csx
-            * ((((l10 * l51) - (t94 * l60)) + (l61 * t102)) - ((l42 + l43) * l11)))
-            + (p.ksx * ((l59 + l58) + l53)));
-        let [t146, t156] = ::runtime::lanes::split(l62);
-        let l63 = (-(p.ys * l16));
-        let l64 = ::runtime::lanes::pair(t147, t157);
-        let l65 = ::runtime::lanes::pair(t149, t159);
-        let l66 = ((p.csx
-            * ((((l10 * l52) - (t94 * l64)) + (t102 * l65)) - (l11 * (l45 + l43))))
-            + (p.ksx * ((l63 + l58) + l56)));
-        let [t150, t160] = ::runtime::lanes::split(l66);
-        let l67 = ::runtime::lanes::pair(s75, s76);
-        let l68 = ((p.csz
-            * ((((l48 - (l53 * t102)) + (t97 * (t103 + l67))) - (l7 * (l40 + l50)))
-                + (l38 * l11))) + (p.ksz * (((k[31] + l45) + s94) + l49)));
-        let l69 = (k[33] + l68);
-        let [t161, t162] = ::runtime::lanes::split(l69);
-        let l70 = ((p.csz
-            * ((((l48 - (l56 * t102)) + (t97 * (t110 + l67))) - (l7 * (l39 + l50)))
-                + (l11 * l41))) + (p.ksz * (((k[31] + l42) + s95) + l49)));
-        let l71 = (k[33] + l70);
-        let [t163, t164] = ::runtime::lanes::split(l71);
+        let l61 = ::runtime::lanes::pair(t147, t157);
+        let l62 = ((-((((l56 - (l26 * t102)) + (t97 * l60)) - (l7 * l58)) + (l19 * l39)))
+            - ((((l56 - (l28 * t102)) + (t97 * l61)) - (l7 * l59)) + (l39 * l20)));
+        let [m30, m31] = ::runtime::lanes::split(l62);
+        let s49 = z_cb + t83;
+        let s94 = s49 - p.ys * t78 * t82;
+        let s95 = p.ys * t78 * t82 + s49;
+        let l63 = (l48 - ((l1 * l14) * k[9]));
+        let l64 = ((-(((k[31] + l21) + s95) + l63)) - (((k[31] + l24) + s94) + l63));
+        let [m32, m33] = ::runtime::lanes::split(l64);
+        let l65 = ((l49 * l53) * l50);
+        let [m34, m35] = ::runtime::lanes::split(l65);
+        let l66 = ::runtime::lanes::pair(t123, t134);
+        let l67 = (l53 * (l50 * ((l42 * l66) - (l41 * l49))));
+        let [m0, m1] = ::runtime::lanes::split(l67);
+        let l68 = (l40 - (k[9] * l17));
+        let l69 = (p.ys * l16);
+        let l70 = ((p.csx
+            * ((((l10 * l58) - (t94 * l60)) + (l27 * t102)) - ((l21 + l22) * l39)))
+            + (p.ksx * ((l69 + l68) + l26)));
+        let l71 = (-(p.ys * l16));
+        let l72 = ((p.csx
+            * ((((l10 * l59) - (t94 * l61)) + (t102 * l29)) - (l39 * (l24 + l22))))
+            + (p.ksx * ((l71 + l68) + l28)));
+        let l73 = ::runtime::lanes::pair(s75, s76);
+        let l74 = ((p.csz
+            * ((((l56 - (l26 * t102)) + (t97 * (t103 + l73))) - (l7 * (l37 + l57)))
+                + (l19 * l39))) + (p.ksz * (((k[31] + l24) + s94) + l63)));
+        let l75 = (k[33] + l74);
+        let l76 = ((p.csz
+            * ((((l56 - (l28 * t102)) + (t97 * (t110 + l73))) - (l7 * (l36 + l57)))
+                + (l39 * l20))) + (p.ksz * (((k[31] + l21) + s95) + l63)));
+        let l77 = (k[33] + l76);
+        let l78 = ((((l26 * l75) + (l28 * l77)) - (l27 * l70)) - (l72 * l29));
+        let [m2, m3] = ::runtime::lanes::split(l78);
+        let l79 = ::runtime::lanes::pair(t129, t133);
+        let l80 = (l53 * (l50 * ((l49 * l79) - (l66 * l45))));
+        let [m4, m5] = ::runtime::lanes::split(l80);
+        let l81 = ::runtime::lanes::pair(s77, s78);
+        let l82 = ((p.csy
+            * ((((l12 + (l26 * t94)) - (l10 * l19)) - (t97 * (t98 + l81)))
+                + (l7 * (l21 + l22)))) + (p.ksy * ((l36 + s92) + l34)));
+        let l83 = ((p.csy
+            * ((((l12 + (l28 * t94)) - (l10 * l20)) - (t97 * (t109 + l81)))
+                + (l7 * (l24 + l22)))) + (p.ksy * ((l37 + s93) + l34)));
+        let l84 = ((((l82 * l27) + (l83 * l29)) - (l75 * l60)) - (l77 * l61));
+        let [m6, m7] = ::runtime::lanes::split(l84);
         let s133 = t82
-            * (t76
-                * (p.cd
-                    * (t130 * (t126 * (t121 * t123 - s87 * t125))
-                        + t140 * (t137 * (t131 * t134 - s98 * t135))) + s88 * t161
-                    + s89 * t162 + s90 * t163 + s91 * t164 - t144 * t146 - t154 * t156
-                    - t150 * t149 - t160 * t159)
-                + t79
-                    * (p.cd
-                        * (t130 * (t126 * (t125 * t129 - t123 * t124))
-                            + t140 * (t137 * (t135 * t133 - t134 * t136))) + s117 * t154
-                        + s119 * t159 + s113 * t144 + s115 * t149 - t162 * t153
-                        - t164 * t157 - t161 * t143 - t163 * t147));
-        let s136 = s133
-            - t75
-                * (p.cd
-                    * (t130 * (t126 * (s87 * t124 - t121 * t129))
-                        + t140 * (t137 * (s98 * t136 - t131 * t133))) + t143 * t146
-                    - s117 * s89 - s119 * s91 - s88 * s113 - s90 * s115 + t153 * t156
-                    + t150 * t147 + t160 * t157);
+            * (t76 * (p.cd * (m0 + m1) + m2 + m3) + t79 * (p.cd * (m4 + m5) + m6 + m7));
+        let l85 = (l53 * (l50 * ((l41 * l45) - (l42 * l79))));
+        let [m8, m9] = ::runtime::lanes::split(l85);
+        let l86 = ((((l60 * l70) - (l26 * l82)) - (l28 * l83)) + (l72 * l61));
+        let [m10, m11] = ::runtime::lanes::split(l86);
+        let s136 = s133 - t75 * (p.cd * (m8 + m9) + m10 + m11);
         let t169 = psi_cbdot * t82 * t77 - phi_cbdot * t78;
         let t170 = phi_cbdot * t77 + psi_cbdot * t78 * t82;
         let t172 = 1.0_f64 / (t82 * (t78.powi(2) + t77.powi(2)));
         let t171 = theta_cbdot - psi_cbdot * t75;
-        let t173 = p.cd
-            * (t130 * (t126 * (s87 * t124 - t121 * t129))
-                + t140 * (t137 * (s98 * t136 - t131 * t133))) + t143 * t146 - s117 * s89
-            - s119 * s91 - s88 * s113 - s90 * s115 + t153 * t156 + t150 * t147
-            + t160 * t157;
-        let t174 = t79
-            * (p.cd
-                * (t130 * (t126 * (t121 * t123 - s87 * t125))
-                    + t140 * (t137 * (t131 * t134 - s98 * t135))) + s88 * t161
-                + s89 * t162 + s90 * t163 + s91 * t164 - t144 * t146 - t154 * t156
-                - t150 * t149 - t160 * t159)
-            - t76
-                * (p.cd
-                    * (t130 * (t126 * (t125 * t129 - t123 * t124))
-                        + t140 * (t137 * (t135 * t133 - t134 * t136))) + s117 * t154
-                    + s119 * t159 + s113 * t144 + s115 * t149 - t162 * t153 - t164 * t157
-                    - t161 * t143 - t163 * t147);
+        let l87 = (l53 * (l50 * ((l41 * l45) - (l42 * l79))));
+        let [m12, m13] = ::runtime::lanes::split(l87);
+        let l88 = ((((l60 * l70) - (l26 * l82)) - (l28 * l83)) + (l72 * l61));
+        let [m14, m15] = ::runtime::lanes::split(l88);
+        let t173 = p.cd * (m12 + m13) + m14 + m15;
+        let l89 = (l53 * (l50 * ((l42 * l66) - (l41 * l49))));
+        let [m16, m17] = ::runtime::lanes::split(l89);
+        let l90 = ((((l26 * l75) + (l28 * l77)) - (l27 * l70)) - (l72 * l29));
+        let [m18, m19] = ::runtime::lanes::split(l90);
+        let l91 = (l53 * (l50 * ((l49 * l79) - (l66 * l45))));
+        let [m20, m21] = ::runtime::lanes::split(l91);
+        let l92 = ((((l82 * l27) + (l83 * l29)) - (l75 * l60)) - (l77 * l61));
+        let [m22, m23] = ::runtime::lanes::split(l92);
+        let t174 = t79 * (p.cd * (m16 + m17) + m18 + m19)
+            - t76 * (p.cd * (m20 + m21) + m22 + m23);
         let t175 = k[37]
             * (t172 * (t78 * (s136 * t75 + t173) + t82 * t77 * t174)
                 + t169 * (t171 * (p.Icz - p.Icx))) + phi_cbdot * psi_cbdot * t75 * t78
@@ -4658,285 +4652,268 @@ impl Model2 {
             * (t172 * (t77 * (s136 * t75 + t173) + -t78 * t82 * t174)
                 + t171 * (t170 * (p.Icx - p.Icy))) + phi_cbdot * psi_cbdot * t75 * t77
             - theta_cbdot * (-phi_cbdot * t77 - psi_cbdot * t78 * t82);
-        let l72 = ::runtime::lanes::square(l1);
-        let l73 = (l72 * ::runtime::lanes::square(l3));
-        let l74 = (1.0_f64 / (((::runtime::lanes::square(l4) * l72) + l73)).sqrt());
-        let l75 = (l24 - (l12 * k[0]));
-        let l76 = ::runtime::lanes::pair(w_qf1, w_qb1);
-        let l77 = (((p.ag * l2) + l76) + l75);
-        let l78 = ((l5 * k[1]) + l34);
-        let l79 = ::runtime::lanes::pair(wdot_qf1, wdot_qb1);
-        let l80 = (((p.ag * l9) + l79) + l78);
-        let l81 = ((d.F0_q + (p.cq * l80)) + (l77 * p.kq));
-        let l82 = (((-l12) * k[1]) - l24);
-        let l83 = (-(p.ag * l2));
-        let l84 = ::runtime::lanes::pair(w_qf2, w_qb2);
-        let l85 = ((l83 + l84) + l82);
-        let l86 = ((l5 * k[0]) - l34);
-        let l87 = (-(p.ag * l9));
-        let l88 = ::runtime::lanes::pair(wdot_qf2, wdot_qb2);
-        let l89 = ((l87 + l88) + l86);
-        let l90 = ((d.F0_q + (p.cq * l89)) + (l85 * p.kq));
-        let l91 = ::runtime::lanes::pair(w_qf3, w_qb3);
-        let l92 = ((l83 + l91) + l75);
-        let l93 = ::runtime::lanes::pair(wdot_qf3, wdot_qb3);
-        let l94 = ((l87 + l93) + l78);
-        let l95 = ((d.F0_q + (p.cq * l94)) + (l92 * p.kq));
-        let l96 = ::runtime::lanes::pair(w_qf4, w_qb4);
-        let l97 = (((p.ag * l2) + l96) + l82);
-        let l98 = ::runtime::lanes::pair(wdot_qf4, wdot_qb4);
-        let l99 = (((p.ag * l9) + l98) + l86);
-        let l100 = ((d.F0_q + (p.cq * l99)) + (l97 * p.kq));
-        let l101 = ::runtime::lanes::pair(w_rf1, w_rb1);
-        let l102 = ((l101 - (l12 * k[2])) + l24);
-        let l103 = ::runtime::lanes::pair(wdot_rf1, wdot_rb1);
-        let l104 = (((l5 * k[3]) + l103) + l34);
-        let l105 = ((d.F0_r + (p.cr * l104)) + (l102 * p.kr));
-        let l106 = ::runtime::lanes::pair(w_rf2, w_rb2);
-        let l107 = ((l106 - (l12 * k[3])) - l24);
-        let l108 = ::runtime::lanes::pair(wdot_rf2, wdot_rb2);
-        let l109 = (((l5 * k[2]) + l108) - l34);
-        let l110 = ((d.F0_r + (p.cr * l109)) + (l107 * p.kr));
-        let l111 = (-(p.hb * l15));
-        let l112 = (((p.a * l1) * l3) + l111);
-        let l113 = (-(p.hb * (((l8 * l4) * l13) - (l14 * l3))));
-        let l114 = (((p.a * l4) * l1) + l113);
-        let l115 = (l1 * (l74 * ((l34 * l3) - (p.Vx * l4))));
-        let l116 = (k[4] - l28);
-        let l117 = (l1
-            * (l116 * (l74 * (((-l4) * ((l6 * l3) + ((l5 * l4) * l1))) - (l3 * l7)))));
-        let l118 = (l117 + l115);
-        let l119 = (-(p.b * l20));
-        let l120 = (-(p.b * l16));
-        let l121 = (l118
-            + (l10 * (l1 * (l74 * ((l4 * (l119 + l114)) + (l3 * (l120 + l112)))))));
-        let l122 = ::runtime::lanes::pair(k[11], k[21]);
-        let l123 = (-(l122 * l121));
-        let l124 = (p.b * l20);
-        let l125 = (p.b * l16);
-        let l126 = (l118
-            + (l10 * (l1 * (l74 * ((l4 * (l124 + l114)) + (l3 * (l125 + l112)))))));
-        let l127 = ::runtime::lanes::pair(k[12], k[22]);
-        let l128 = (-(l127 * l126));
-        let l129 = (l111 - ((p.a * l1) * l3));
-        let l130 = (l113 - ((p.a * l4) * l1));
-        let l131 = (l118
-            + (l10 * (l1 * (l74 * ((l4 * (l119 + l130)) + (l3 * (l120 + l129)))))));
-        let l132 = ::runtime::lanes::pair(k[13], k[23]);
-        let l133 = (-(l132 * l131));
-        let l134 = (l118
-            + (l10 * (l1 * (l74 * ((l4 * (l124 + l130)) + (l3 * (l125 + l129)))))));
-        let l135 = ::runtime::lanes::pair(k[14], k[24]);
-        let l136 = (-(l135 * l134));
-        let l137 = ::runtime::lanes::pair(t130, t140);
-        let l138 = (k[39]
-            * ((((((((((l1 * (l3 * (l74 * (((l123 + l128) + l133) + l136)))) + l90)
-                - l81) - l95) + l100) - l105) + l110) - (((p.cd * l137) * l26) * l31))
-                + l55) + l57));
-        let [r0, r1] = ::runtime::lanes::split(l138);
-        let l139 = (1.0_f64 / ((::runtime::lanes::square(l8) + l73)).sqrt());
-        let l140 = ((p.b * l12) - l28);
-        let l141 = ::runtime::lanes::pair(w_pf1, w_pb1);
-        let l142 = (((p.a * l0) + l141) + l140);
-        let l143 = ((p.b * l5) - l47);
-        let l144 = ::runtime::lanes::pair(wdot_pf1, wdot_pb1);
-        let l145 = (((p.a * l6) + l144) + l143);
-        let l146 = ((d.F0_p + (p.cp * l145)) + (l142 * p.kp));
-        let l147 = (((-p.b) * l12) - l28);
-        let l148 = ::runtime::lanes::pair(w_pf2, w_pb2);
-        let l149 = (((p.a * l0) + l148) + l147);
-        let l150 = (((-p.b) * l5) - l47);
-        let l151 = ::runtime::lanes::pair(wdot_pf2, wdot_pb2);
-        let l152 = (((p.a * l6) + l151) + l150);
-        let l153 = ((d.F0_p + (p.cp * l152)) + (l149 * p.kp));
-        let l154 = (-(p.a * l0));
-        let l155 = ::runtime::lanes::pair(w_pf3, w_pb3);
-        let l156 = ((l154 + l155) + l140);
-        let l157 = (-(p.a * l6));
-        let l158 = ::runtime::lanes::pair(wdot_pf3, wdot_pb3);
-        let l159 = ((l157 + l158) + l143);
-        let l160 = ((d.F0_p + (p.cp * l159)) + (l156 * p.kp));
-        let l161 = ::runtime::lanes::pair(w_pf4, w_pb4);
-        let l162 = ((l154 + l161) + l147);
-        let l163 = ::runtime::lanes::pair(wdot_pf4, wdot_pb4);
-        let l164 = ((l157 + l163) + l150);
-        let l165 = ((d.F0_p + (p.cp * l164)) + (l162 * p.kp));
-        let l166 = (k[0] * l15);
-        let l167 = (((p.ag * l1) * l3) + l166);
-        let l168 = ((l1 * l13) * k[0]);
-        let l169 = (l168 - (p.ag * l8));
-        let l170 = (l139 * ((p.Vx * l8) + ((l47 * l1) * l3)));
-        let l171 = (k[5] - l24);
-        let l172 = (l139 * (l171 * (((l1 * l3) * l7) - (l8 * l10))));
-        let l173 = (l170 + l172);
-        let l174 = (-((p.B * l14) * l1));
-        let l175 = (-(p.B * l16));
-        let l176 = (l173
-            + (l11 * (l139 * ((l8 * (l174 + l169)) - ((l1 * l3) * (l175 + l167))))));
-        let l177 = ::runtime::lanes::pair(k[15], k[25]);
-        let l178 = (-(l177 * l176));
-        let l179 = (p.B - l24);
-        let l180 = (l179 * (l139 * (((l1 * l3) * l7) - (l8 * l10))));
-        let l181 = (l170 + l180);
-        let l182 = ((p.B * l14) * l1);
-        let l183 = (p.B * l16);
-        let l184 = (l181
-            + (l11 * (l139 * ((l8 * (l182 + l169)) - ((l1 * l3) * (l183 + l167))))));
-        let l185 = ::runtime::lanes::pair(k[16], k[26]);
-        let l186 = (-(l185 * l184));
-        let l187 = (l166 - ((p.ag * l1) * l3));
-        let l188 = ((p.ag * l8) + l168);
-        let l189 = (l173
-            + (l11 * (l139 * ((l8 * (l174 + l188)) - ((l1 * l3) * (l175 + l187))))));
-        let l190 = ::runtime::lanes::pair(k[17], k[27]);
-        let l191 = (-(l190 * l189));
-        let l192 = (l181
-            + (l11 * (l139 * ((l8 * (l182 + l188)) - ((l1 * l3) * (l183 + l187))))));
-        let l193 = ::runtime::lanes::pair(k[18], k[28]);
-        let l194 = (-(l193 * l192));
-        let l195 = ((l1 * l13) * k[2]);
-        let l196 = (k[2] * l15);
-        let l197 = (l173
-            + (l11 * (l139 * ((l8 * (l174 + l195)) - ((l1 * l3) * (l175 + l196))))));
-        let l198 = ::runtime::lanes::pair(k[19], k[29]);
-        let l199 = (-(l198 * l197));
-        let l200 = (l181
-            + (l11 * (l139 * ((l8 * (l182 + l195)) - ((l1 * l3) * (l183 + l196))))));
-        let l201 = ::runtime::lanes::pair(k[20], k[30]);
-        let l202 = (-(l201 * l200));
-        let l203 = (k[39]
+        let l93 = ::runtime::lanes::square(l1);
+        let l94 = (l93 * ::runtime::lanes::square(l3));
+        let l95 = (1.0_f64 / (((::runtime::lanes::square(l4) * l93) + l94)).sqrt());
+        let l96 = (l32 - (l13 * k[0]));
+        let l97 = ::runtime::lanes::pair(w_qf1, w_qb1);
+        let l98 = (((p.ag * l2) + l97) + l96);
+        let l99 = ((l5 * k[1]) + l11);
+        let l100 = ::runtime::lanes::pair(wdot_qf1, wdot_qb1);
+        let l101 = (((p.ag * l9) + l100) + l99);
+        let l102 = ((d.F0_q + (p.cq * l101)) + (l98 * p.kq));
+        let l103 = (((-l13) * k[1]) - l32);
+        let l104 = (-(p.ag * l2));
+        let l105 = ::runtime::lanes::pair(w_qf2, w_qb2);
+        let l106 = ((l104 + l105) + l103);
+        let l107 = ((l5 * k[0]) - l11);
+        let l108 = (-(p.ag * l9));
+        let l109 = ::runtime::lanes::pair(wdot_qf2, wdot_qb2);
+        let l110 = ((l108 + l109) + l107);
+        let l111 = ((d.F0_q + (p.cq * l110)) + (l106 * p.kq));
+        let l112 = ::runtime::lanes::pair(w_qf3, w_qb3);
+        let l113 = ((l104 + l112) + l96);
+        let l114 = ::runtime::lanes::pair(wdot_qf3, wdot_qb3);
+        let l115 = ((l108 + l114) + l99);
+        let l116 = ((d.F0_q + (p.cq * l115)) + (l113 * p.kq));
+        let l117 = ::runtime::lanes::pair(w_qf4, w_qb4);
+        let l118 = (((p.ag * l2) + l117) + l103);
+        let l119 = ::runtime::lanes::pair(wdot_qf4, wdot_qb4);
+        let l120 = (((p.ag * l9) + l119) + l107);
+        let l121 = ((d.F0_q + (p.cq * l120)) + (l118 * p.kq));
+        let l122 = ::runtime::lanes::pair(w_rf1, w_rb1);
+        let l123 = ((l122 - (l13 * k[2])) + l32);
+        let l124 = ::runtime::lanes::pair(wdot_rf1, wdot_rb1);
+        let l125 = (((l5 * k[3]) + l124) + l11);
+        let l126 = ((d.F0_r + (p.cr * l125)) + (l123 * p.kr));
+        let l127 = ::runtime::lanes::pair(w_rf2, w_rb2);
+        let l128 = ((l127 - (l13 * k[3])) - l32);
+        let l129 = ::runtime::lanes::pair(wdot_rf2, wdot_rb2);
+        let l130 = (((l5 * k[2]) + l129) - l11);
+        let l131 = ((d.F0_r + (p.cr * l130)) + (l128 * p.kr));
+        let l132 = (-(p.hb * l17));
+        let l133 = (((p.a * l1) * l3) + l132);
+        let l134 = (-(p.hb * (((l8 * l4) * l14) - (l15 * l3))));
+        let l135 = (((p.a * l4) * l1) + l134);
+        let l136 = (l1 * (l95 * ((l11 * l3) - (p.Vx * l4))));
+        let l137 = (k[4] - l47);
+        let l138 = (l1
+            * (l137 * (l95 * (((-l4) * ((l6 * l3) + ((l5 * l4) * l1))) - (l3 * l7)))));
+        let l139 = (l138 + l136);
+        let l140 = (-(p.b * l35));
+        let l141 = (-(p.b * l16));
+        let l142 = (l139
+            + (l10 * (l1 * (l95 * ((l4 * (l140 + l135)) + (l3 * (l141 + l133)))))));
+        let l143 = ::runtime::lanes::pair(k[11], k[21]);
+        let l144 = (-(l143 * l142));
+        let l145 = (p.b * l35);
+        let l146 = (p.b * l16);
+        let l147 = (l139
+            + (l10 * (l1 * (l95 * ((l4 * (l145 + l135)) + (l3 * (l146 + l133)))))));
+        let l148 = ::runtime::lanes::pair(k[12], k[22]);
+        let l149 = (-(l148 * l147));
+        let l150 = (l132 - ((p.a * l1) * l3));
+        let l151 = (l134 - ((p.a * l4) * l1));
+        let l152 = (l139
+            + (l10 * (l1 * (l95 * ((l4 * (l140 + l151)) + (l3 * (l141 + l150)))))));
+        let l153 = ::runtime::lanes::pair(k[13], k[23]);
+        let l154 = (-(l153 * l152));
+        let l155 = (l139
+            + (l10 * (l1 * (l95 * ((l4 * (l145 + l151)) + (l3 * (l146 + l150)))))));
+        let l156 = ::runtime::lanes::pair(k[14], k[24]);
+        let l157 = (-(l156 * l155));
+        let l158 = (k[39]
+            * ((((((((((l1 * (l3 * (l95 * (((l144 + l149) + l154) + l157)))) + l111)
+                - l102) - l116) + l121) - l126) + l131) - (((p.cd * l53) * l45) * l50))
+                + l82) + l83));
+        let [r0, r1] = ::runtime::lanes::split(l158);
+        let l159 = (1.0_f64 / ((::runtime::lanes::square(l8) + l94)).sqrt());
+        let l160 = ((p.b * l13) - l47);
+        let l161 = ::runtime::lanes::pair(w_pf1, w_pb1);
+        let l162 = (((p.a * l0) + l161) + l160);
+        let l163 = ((p.b * l5) - l55);
+        let l164 = ::runtime::lanes::pair(wdot_pf1, wdot_pb1);
+        let l165 = (((p.a * l6) + l164) + l163);
+        let l166 = ((d.F0_p + (p.cp * l165)) + (l162 * p.kp));
+        let l167 = (((-p.b) * l13) - l47);
+        let l168 = ::runtime::lanes::pair(w_pf2, w_pb2);
+        let l169 = (((p.a * l0) + l168) + l167);
+        let l170 = (((-p.b) * l5) - l55);
+        let l171 = ::runtime::lanes::pair(wdot_pf2, wdot_pb2);
+        let l172 = (((p.a * l6) + l171) + l170);
+        let l173 = ((d.F0_p + (p.cp * l172)) + (l169 * p.kp));
+        let l174 = (-(p.a * l0));
+        let l175 = ::runtime::lanes::pair(w_pf3, w_pb3);
+        let l176 = ((l174 + l175) + l160);
+        let l177 = (-(p.a * l6));
+        let l178 = ::runtime::lanes::pair(wdot_pf3, wdot_pb3);
+        let l179 = ((l177 + l178) + l163);
+        let l180 = ((d.F0_p + (p.cp * l179)) + (l176 * p.kp));
+        let l181 = ::runtime::lanes::pair(w_pf4, w_pb4);
+        let l182 = ((l174 + l181) + l167);
+        let l183 = ::runtime::lanes::pair(wdot_pf4, wdot_pb4);
+        let l184 = ((l177 + l183) + l170);
+        let l185 = ((d.F0_p + (p.cp * l184)) + (l182 * p.kp));
+        let l186 = (k[0] * l17);
+        let l187 = (((p.ag * l1) * l3) + l186);
+        let l188 = ((l1 * l14) * k[0]);
+        let l189 = (l188 - (p.ag * l8));
+        let l190 = (l159 * ((p.Vx * l8) + ((l55 * l1) * l3)));
+        let l191 = (k[5] - l32);
+        let l192 = (l159 * (l191 * (((l1 * l3) * l7) - (l8 * l10))));
+        let l193 = (l190 + l192);
+        let l194 = (-((p.B * l15) * l1));
+        let l195 = (-(p.B * l16));
+        let l196 = (l193
+            + (l39 * (l159 * ((l8 * (l194 + l189)) - ((l1 * l3) * (l195 + l187))))));
+        let l197 = ::runtime::lanes::pair(k[15], k[25]);
+        let l198 = (-(l197 * l196));
+        let l199 = (p.B - l32);
+        let l200 = (l199 * (l159 * (((l1 * l3) * l7) - (l8 * l10))));
+        let l201 = (l190 + l200);
+        let l202 = ((p.B * l15) * l1);
+        let l203 = (p.B * l16);
+        let l204 = (l201
+            + (l39 * (l159 * ((l8 * (l202 + l189)) - ((l1 * l3) * (l203 + l187))))));
+        let l205 = ::runtime::lanes::pair(k[16], k[26]);
+        let l206 = (-(l205 * l204));
+        let l207 = (l186 - ((p.ag * l1) * l3));
+        let l208 = ((p.ag * l8) + l188);
+        let l209 = (l193
+            + (l39 * (l159 * ((l8 * (l194 + l208)) - ((l1 * l3) * (l195 + l207))))));
+        let l210 = ::runtime::lanes::pair(k[17], k[27]);
+        let l211 = (-(l210 * l209));
+        let l212 = (l201
+            + (l39 * (l159 * ((l8 * (l202 + l208)) - ((l1 * l3) * (l203 + l207))))));
+        let l213 = ::runtime::lanes::pair(k[18], k[28]);
+        let l214 = (-(l213 * l212));
+        let l215 = ((l1 * l14) * k[2]);
+        let l216 = (k[2] * l17);
+        let l217 = (l193
+            + (l39 * (l159 * ((l8 * (l194 + l215)) - ((l1 * l3) * (l195 + l216))))));
+        let l218 = ::runtime::lanes::pair(k[19], k[29]);
+        let l219 = (-(l218 * l217));
+        let l220 = (l201
+            + (l39 * (l159 * ((l8 * (l202 + l215)) - ((l1 * l3) * (l203 + l216))))));
+        let l221 = ::runtime::lanes::pair(k[20], k[30]);
+        let l222 = (-(l221 * l220));
+        let l223 = (k[39]
             * (((((((((l1
-                * (l3 * (l139 * (((((l178 + l186) + l191) + l194) + l199) + l202))))
-                + k[40]) + l146) + l153) + l160) + l165) - (((p.cd * l30) * l137) * l31))
-                + l68) + l70));
-        let [r2, r3] = ::runtime::lanes::split(l203);
-        let l204 = (p.b * (l153 - l146));
-        let l205 = (p.b * (l165 - l160));
-        let l206 = (l204 + l205);
-        let l207 = (((-l81) * k[1]) - (l90 * k[0]));
-        let l208 = (((-l95) * k[1]) - (l100 * k[0]));
-        let l209 = (l207 + l208);
-        let l210 = (l206 + l209);
-        let l211 = (((-l105) * k[3]) - (l110 * k[2]));
-        let l212 = (l1
+                * (l3 * (l159 * (((((l198 + l206) + l211) + l214) + l219) + l222))))
+                + k[40]) + l166) + l173) + l180) + l185) - (((p.cd * l49) * l53) * l50))
+                + l74) + l76));
+        let [r2, r3] = ::runtime::lanes::split(l223);
+        let l224 = (p.b * (l173 - l166));
+        let l225 = (p.b * (l185 - l180));
+        let l226 = (l224 + l225);
+        let l227 = (((-l102) * k[1]) - (l111 * k[0]));
+        let l228 = (((-l116) * k[1]) - (l121 * k[0]));
+        let l229 = (l227 + l228);
+        let l230 = (l226 + l229);
+        let l231 = (((-l126) * k[3]) - (l131 * k[2]));
+        let l232 = (l1
             * ((l4
-                * (((((((l4 * (l1 * (l116 * (l74 * ((((-l123) - l128) - l133) - l136)))))
-                    + (l178
-                        * (l139 * ((l8 * (l174 + l169)) - ((l1 * l3) * (l175 + l167))))))
-                    + (l186
-                        * (l139 * ((l8 * (l182 + l169)) - ((l1 * l3) * (l183 + l167))))))
-                    + (l191
-                        * (l139 * ((l8 * (l174 + l188)) - ((l1 * l3) * (l175 + l187))))))
-                    + (l194
-                        * (l139 * ((l8 * (l182 + l188)) - ((l1 * l3) * (l183 + l187))))))
-                    + (l199
-                        * (l139 * ((l8 * (l174 + l195)) - ((l1 * l3) * (l175 + l196))))))
-                    + (l202
-                        * (l139
-                            * ((l8 * (l182 + l195)) - ((l1 * l3) * (l183 + l196)))))))
+                * (((((((l4 * (l1 * (l137 * (l95 * ((((-l144) - l149) - l154) - l157)))))
+                    + (l198
+                        * (l159 * ((l8 * (l194 + l189)) - ((l1 * l3) * (l195 + l187))))))
+                    + (l206
+                        * (l159 * ((l8 * (l202 + l189)) - ((l1 * l3) * (l203 + l187))))))
+                    + (l211
+                        * (l159 * ((l8 * (l194 + l208)) - ((l1 * l3) * (l195 + l207))))))
+                    + (l214
+                        * (l159 * ((l8 * (l202 + l208)) - ((l1 * l3) * (l203 + l207))))))
+                    + (l219
+                        * (l159 * ((l8 * (l194 + l215)) - ((l1 * l3) * (l195 + l216))))))
+                    + (l222
+                        * (l159
+                            * ((l8 * (l202 + l215)) - ((l1 * l3) * (l203 + l216)))))))
                 + (l3
                     * (l1
                         * (l3
-                            * ((l139
-                                * ((l171 * ((l178 + l191) + l199))
-                                    + (l179 * ((l186 + l194) + l202))))
-                                + (l116 * (l74 * ((((-l123) - l128) - l133) - l136)))))))));
-        let l213 = (l212 + l211);
-        let l214 = (l8 * (l139 * (((-l178) * l171) - (l186 * l179))));
-        let l215 = (l8 * (l139 * (((-l191) * l171) - (l194 * l179))));
-        let l216 = (l214 + l215);
-        let l217 = (l8 * (l139 * (((-l199) * l171) - (l202 * l179))));
-        let l218 = ((l123 * (l1 * (l74 * ((l4 * (l119 + l114)) + (l3 * (l120 + l112))))))
-            + (l128 * (l1 * (l74 * ((l4 * (l124 + l114)) + (l3 * (l125 + l112)))))));
-        let l219 = ((l133 * (l1 * (l74 * ((l4 * (l119 + l130)) + (l3 * (l120 + l129))))))
-            + (l136 * (l1 * (l74 * ((l4 * (l124 + l130)) + (l3 * (l125 + l129)))))));
-        let l220 = (l218 + l219);
-        let l221 = (l217 + l220);
-        let l222 = (l216 + l221);
-        let l223 = (((l1 * l3)
-            * (((((p.cd * (l137 * (l31 * ((l33 * l26) - (l30 * l22))))) + (l69 * l51))
-                - (l55 * (l42 + l43))) - (l57 * (l45 + l43))) + (l71 * l52)))
-            - (l222 * l8));
-        let l224 = (p.cd * (l137 * (l31 * ((l19 * l22) - (l32 * l26)))));
-        let l225 = ((l55 * l38) - (l51 * l62));
-        let l226 = ((l57 * l41) - (l66 * l52));
-        let l227 = (l225 + l226);
-        let l228 = (l224 + l227);
-        let l229 = (((l4 * l1)
-            * (((((p.cd * (l137 * (l31 * ((l30 * l32) - (l19 * l33))))) + (l44 * l62))
-                - (l69 * l38)) - (l71 * l41)) + (l66 * l46))) - (l228 * l8));
-        let l230 = (l223 + l229);
-        let l231 = (l213 + l230);
-        let l232 = (l210 + l231);
-        let l233 = (((l9 * l1) * l13) - (l6 * l14));
-        let l234 = ((l6 * l13) + ((l9 * l14) * l1));
-        let l235 = (1.0_f64
-            / (l1 * (::runtime::lanes::square(l14) + ::runtime::lanes::square(l13))));
-        let l236 = (l5 - (l9 * l8));
-        let l237 = (((p.ag * (((l90 - l81) + l95) - l100)) + l228) + l222);
-        let l238 = (((p.a * (((l160 - l146) - l153) + l165))
+                            * ((l159
+                                * ((l191 * ((l198 + l211) + l219))
+                                    + (l199 * ((l206 + l214) + l222))))
+                                + (l137 * (l95 * ((((-l144) - l149) - l154) - l157)))))))));
+        let l233 = (l232 + l231);
+        let l234 = (l8 * (l159 * (((-l198) * l191) - (l206 * l199))));
+        let l235 = (l8 * (l159 * (((-l211) * l191) - (l214 * l199))));
+        let l236 = (l234 + l235);
+        let l237 = (l8 * (l159 * (((-l219) * l191) - (l222 * l199))));
+        let l238 = ((l144 * (l1 * (l95 * ((l4 * (l140 + l135)) + (l3 * (l141 + l133))))))
+            + (l149 * (l1 * (l95 * ((l4 * (l145 + l135)) + (l3 * (l146 + l133)))))));
+        let l239 = ((l154 * (l1 * (l95 * ((l4 * (l140 + l151)) + (l3 * (l141 + l150))))))
+            + (l157 * (l1 * (l95 * ((l4 * (l145 + l151)) + (l3 * (l146 + l150)))))));
+        let l240 = (l238 + l239);
+        let l241 = (l237 + l240);
+        let l242 = (l236 + l241);
+        let l243 = (((l1 * l3)
+            * (((((p.cd * (l53 * (l50 * ((l52 * l45) - (l49 * l44))))) + (l75 * l58))
+                - (l82 * (l21 + l22))) - (l83 * (l24 + l22))) + (l77 * l59)))
+            - (l242 * l8));
+        let l244 = (p.cd * (l53 * (l50 * ((l42 * l44) - (l51 * l45)))));
+        let l245 = ((l82 * l19) - (l58 * l70));
+        let l246 = ((l83 * l20) - (l72 * l59));
+        let l247 = (l245 + l246);
+        let l248 = (l244 + l247);
+        let l249 = (((l4 * l1)
+            * (((((p.cd * (l53 * (l50 * ((l49 * l51) - (l42 * l52))))) + (l23 * l70))
+                - (l75 * l19)) - (l77 * l20)) + (l72 * l25))) - (l248 * l8));
+        let l250 = (l243 + l249);
+        let l251 = (l233 + l250);
+        let l252 = (l230 + l251);
+        let l253 = (((l9 * l1) * l14) - (l6 * l15));
+        let l254 = ((l6 * l14) + ((l9 * l15) * l1));
+        let l255 = (1.0_f64
+            / (l1 * (::runtime::lanes::square(l15) + ::runtime::lanes::square(l14))));
+        let l256 = (l5 - (l9 * l8));
+        let l257 = (((p.ag * (((l111 - l102) + l116) - l121)) + l248) + l242);
+        let l258 = (((p.a * (((l180 - l166) - l173) + l185))
             + (l4
                 * ((-(l1
                     * (l3
-                        * ((l139
-                            * ((l171 * ((l178 + l191) + l199))
-                                + (l179 * ((l186 + l194) + l202))))
-                            + (l116 * (l74 * ((((-l123) - l128) - l133) - l136)))))))
-                    - (((((p.cd * (l137 * (l31 * ((l33 * l26) - (l30 * l22)))))
-                        + (l69 * l51)) - (l55 * l44)) - (l57 * l46)) + (l71 * l52)))))
+                        * ((l159
+                            * ((l191 * ((l198 + l211) + l219))
+                                + (l199 * ((l206 + l214) + l222))))
+                            + (l137 * (l95 * ((((-l144) - l149) - l154) - l157)))))))
+                    - (((((p.cd * (l53 * (l50 * ((l52 * l45) - (l49 * l44)))))
+                        + (l75 * l58)) - (l82 * l23)) - (l83 * l25)) + (l77 * l59)))))
             + (l3
                 * ((((((((l4
-                    * (l1 * (l116 * (l74 * ((((-l123) - l128) - l133) - l136)))))
-                    + (l178
-                        * (l139 * ((l8 * (l174 + l169)) - ((l1 * l3) * (l175 + l167))))))
-                    + (l186
-                        * (l139 * ((l8 * (l182 + l169)) - ((l1 * l3) * (l183 + l167))))))
-                    + (l191
-                        * (l139 * ((l8 * (l174 + l188)) - ((l1 * l3) * (l175 + l187))))))
-                    + (l194
-                        * (l139 * ((l8 * (l182 + l188)) - ((l1 * l3) * (l183 + l187))))))
-                    + (l199
-                        * (l139 * ((l8 * (l174 + l195)) - ((l1 * l3) * (l175 + l196))))))
-                    + (l202
-                        * (l139 * ((l8 * (l182 + l195)) - ((l1 * l3) * (l183 + l196))))))
-                    + (((((p.cd * (l137 * (l31 * ((l30 * l32) - (l19 * l33)))))
-                        + (l44 * l62)) - (l69 * l38)) - (l71 * l41)) + (l66 * l46)))));
-        let l239 = (((k[42]
-            * ((l235 * ((l14 * ((l232 * l8) + l237)) + ((l1 * l13) * l238)))
-                + (l233 * (l236 * (p.Ibz - p.Ibx))))) + (((l6 * l9) * l8) * l14))
-            - (l5 * l233));
-        let l240 = (((k[43]
-            * ((l235 * ((l13 * ((l232 * l8) + l237)) + (((-l14) * l1) * l238)))
-                + (l236 * (l234 * (p.Ibx - p.Iby))))) + (((l6 * l9) * l8) * l13))
-            - (l5 * (((-l6) * l13) - ((l9 * l14) * l1))));
-        let l241 = (((l8 * (l235 * ((l14 * l239) + (l13 * l240))))
-            + (k[41] * ((l233 * (l234 * (p.Iby - p.Ibz))) + l232))) + ((l6 * l9) * l1));
-        let [r4, r5] = ::runtime::lanes::split(l241);
-        let l242 = (l1 * (l235 * ((l13 * l239) - (l14 * l240))));
-        let [r6, r7] = ::runtime::lanes::split(l242);
-        let l243 = (l235 * ((l14 * l239) + (l13 * l240)));
-        let [r8, r9] = ::runtime::lanes::split(l243);
+                    * (l1 * (l137 * (l95 * ((((-l144) - l149) - l154) - l157)))))
+                    + (l198
+                        * (l159 * ((l8 * (l194 + l189)) - ((l1 * l3) * (l195 + l187))))))
+                    + (l206
+                        * (l159 * ((l8 * (l202 + l189)) - ((l1 * l3) * (l203 + l187))))))
+                    + (l211
+                        * (l159 * ((l8 * (l194 + l208)) - ((l1 * l3) * (l195 + l207))))))
+                    + (l214
+                        * (l159 * ((l8 * (l202 + l208)) - ((l1 * l3) * (l203 + l207))))))
+                    + (l219
+                        * (l159 * ((l8 * (l194 + l215)) - ((l1 * l3) * (l195 + l216))))))
+                    + (l222
+                        * (l159 * ((l8 * (l202 + l215)) - ((l1 * l3) * (l203 + l216))))))
+                    + (((((p.cd * (l53 * (l50 * ((l49 * l51) - (l42 * l52)))))
+                        + (l23 * l70)) - (l75 * l19)) - (l77 * l20)) + (l72 * l25)))));
+        let l259 = (((k[42]
+            * ((l255 * ((l15 * ((l252 * l8) + l257)) + ((l1 * l14) * l258)))
+                + (l253 * (l256 * (p.Ibz - p.Ibx))))) + (((l6 * l9) * l8) * l15))
+            - (l5 * l253));
+        let l260 = (((k[43]
+            * ((l255 * ((l14 * ((l252 * l8) + l257)) + (((-l15) * l1) * l258)))
+                + (l256 * (l254 * (p.Ibx - p.Iby))))) + (((l6 * l9) * l8) * l14))
+            - (l5 * (((-l6) * l14) - ((l9 * l15) * l1))));
+        let l261 = (((l8 * (l255 * ((l15 * l259) + (l14 * l260))))
+            + (k[41] * ((l253 * (l254 * (p.Iby - p.Ibz))) + l252))) + ((l6 * l9) * l1));
+        let [r4, r5] = ::runtime::lanes::split(l261);
+        let l262 = (l1 * (l255 * ((l14 * l259) - (l15 * l260))));
+        let [r6, r7] = ::runtime::lanes::split(l262);
+        let l263 = (l255 * ((l15 * l259) + (l14 * l260)));
+        let [r8, r9] = ::runtime::lanes::split(l263);
         [
+            k[34] * (p.csy * (m24 + m25) + p.ksy * (m26 + m27) + p.cd * (m28 + m29)),
             k[34]
-                * (p.csy
-                    * (-(s61 + s88 * t94 - t29 * t96 - t97 * t144 + t26 * t165)
-                        - (s61 + s90 * t94 - t29 * t108 - t97 * t149 + t26 * t166)
-                        - (s62 + s89 * t94 - t32 * t112 - t97 * t154 + t28 * t167)
-                        - (s62 + s91 * t94 - t32 * t120 - t97 * t159 + t28 * t168))
-                    + p.ksy
-                        * (-(t104 + s93 + s96) - (t116 + s93 + s99) - (t101 + s92 + s96)
-                            - (t115 + s92 + s99))
-                    + p.cd * (t140 * t136 * t137 + t130 * t124 * t126)),
-            k[34]
-                * (p.csz
-                    * (-(s63 - s88 * t102 + t97 * t143 - t26 * t142 + t96 * t55)
-                        - (s63 - s90 * t102 + t97 * t147 - t26 * t148 + t55 * t108)
-                        - (s64 - s89 * t102 + t97 * t153 - t28 * t152 + t112 * t68)
-                        - (s64 - s91 * t102 + t97 * t157 - t28 * t158 + t68 * t120))
-                    + p.ksz
-                        * (-(k[31] + t99 + s95 + s97) - (k[31] + t113 + s95 + s100)
-                            - (k[31] + t107 + s94 + s97) - (k[31] + t119 + s94 + s100))
-                    + p.cd * (t125 * t130 * t126 + t135 * t140 * t137) + k[35]),
+                * (p.csz * (m30 + m31) + p.ksz * (m32 + m33) + p.cd * (m34 + m35)
+                    + k[35]),
             t75 * (t172 * (t78 * t175 + t77 * t176))
                 + k[36] * (t169 * (t170 * (p.Icy - p.Icz)) + s136)
                 + phi_cbdot * psi_cbdot * t82,
@@ -6170,15 +6147,15 @@ impl Model3 {
         wdot_pf2, wdot_pf3, wdot_pf4, wdot_qf1, wdot_qf2, wdot_qf3, wdot_qf4, wdot_rf1,
         wdot_rf2, wdot_pb1, wdot_pb2, wdot_pb3, wdot_pb4, wdot_qb1, wdot_qb2, wdot_qb3,
         wdot_qb4, wdot_rb1, wdot_rb2] = *x_r;
-        let l0 = ::runtime::lanes::pair(phi_fb, phi_rb);
-        let l5 = ::runtime::lanes::pair(psi_fb, psi_rb);
-        let l12 = ::runtime::lanes::pair(theta_fb, theta_rb);
+        let l2 = ::runtime::lanes::pair(phi_fb, phi_rb);
+        let l7 = ::runtime::lanes::pair(theta_fb, theta_rb);
+        let l10 = ::runtime::lanes::pair(psi_fb, psi_rb);
         let (sines0, cosines0) = ::runtime::trig::sin_cos_batch([
             ::runtime::lanes::pair(psi_cb, phi_cb),
             ::runtime::lanes::pair(theta_cb, theta_cb),
-            l0,
-            l5,
-            l12,
+            l2,
+            l7,
+            l10,
         ]);
         let t18 = ::runtime::lanes::split(cosines0[0])[0];
         let t21 = ::runtime::lanes::split(cosines0[0])[1];
@@ -6197,72 +6174,108 @@ impl Model3 {
         let t31 = p.ys * t29;
         let s72 = t31 + s28;
         let s73 = t31 + s29;
+        let t35 = psi_cbdot - theta_cbdot * t14;
+        let t45 = theta_cbdot * t21 * t18 - phi_cbdot * t15;
+        let t22 = t21 * t16 * k[11];
+        let t25 = -(p.lb * t14);
+        let s65 = t25 + t22;
+        let t46 = -(p.ys * t17 * t21);
+        let t107 = t46 + s65;
+        let t61 = p.ys * t17 * t21;
+        let t113 = t61 + s65;
+        let t27 = p.lb * t14;
+        let s66 = t27 + t22;
+        let t119 = t46 + s66;
+        let t125 = t61 + s66;
+        let l0 = ::runtime::lanes::pair(y_fbdot, y_rbdot);
+        let l1 = (y_cbdot - l0);
+        let l3 = sines0[2];
+        let l4 = ::runtime::lanes::pair(psi_fbdot, psi_rbdot);
+        let l5 = ::runtime::lanes::pair(theta_fbdot, theta_rbdot);
+        let l6 = (l4 - (l5 * l3));
+        let [t37, t64] = ::runtime::lanes::split(l6);
+        let l8 = cosines0[3];
+        let l9 = sines0[3];
+        let l11 = cosines0[4];
+        let l12 = sines0[4];
+        let l13 = (((l3 * l9) * l11) - (l12 * l8));
+        let l14 = (((l3 * l11) * l8) + (l12 * l9));
+        let l15 = (k[13] * l14);
+        let l16 = (l15 - (p.ys * l13));
+        let l17 = cosines0[2];
+        let l18 = ::runtime::lanes::pair(phi_fbdot, phi_rbdot);
+        let l19 = (((l5 * l17) * l11) - (l18 * l12));
+        let [t48, t73] = ::runtime::lanes::split(l19);
+        let l20 = ((p.ys * l13) + l15);
+        let l21 = (-((p.ys * l9) * l17));
+        let l22 = ((l17 * l8) * k[13]);
+        let l23 = (l21 + l22);
+        let l24 = ((p.ys * l9) * l17);
+        let l25 = (l24 + l22);
+        let l26 = ::runtime::lanes::pair(s70, s71);
+        let l27 = ::runtime::lanes::pair(t107, t119);
+        let l28 = ::runtime::lanes::pair(s72, s73);
+        let l29 = ::runtime::lanes::pair(t113, t125);
+        let l30 = ((-((((l1 + (l26 * t35)) - (l6 * l16)) - (t45 * l27)) + (l19 * l23)))
+            - ((((l1 + (l28 * t35)) - (l6 * l20)) - (t45 * l29)) + (l19 * l25)));
+        let [m24, m25] = ::runtime::lanes::split(l30);
         let t19 = t14 * t15 * t16 - t17 * t18;
         let t20 = k[11] * t19;
         let s26 = y_cb + t20;
         let t32 = t14 * t15 * t17 + t18 * t16;
         let s74 = s26 - p.ys * t32;
         let s75 = p.ys * t32 + s26;
-        let t35 = psi_cbdot - theta_cbdot * t14;
-        let t45 = theta_cbdot * t21 * t18 - phi_cbdot * t15;
+        let t26 = p.lb * t15 * t21;
+        let t28 = -(p.lb * t15 * t21);
+        let l31 = ::runtime::lanes::pair(t26, t28);
+        let l32 = ::runtime::lanes::pair(y_fb, y_rb);
+        let l33 = (l31 - l32);
+        let l34 = (l33
+            - (k[13]
+                * (((::runtime::lanes::map(l2, f64::sin)
+                    * ::runtime::lanes::map(l10, f64::sin)) * l8)
+                    - (::runtime::lanes::map(l7, f64::sin)
+                        * ::runtime::lanes::map(l10, f64::cos)))));
+        let l35 = (((l3 * l12) * l9) + (l11 * l8));
+        let l36 = (p.ys * l35);
+        let l37 = (-(p.ys * l35));
+        let l38 = ((-((l37 + s75) + l34)) - ((l36 + s74) + l34));
+        let [m26, m27] = ::runtime::lanes::split(l38);
         let s30 = p.yd * (t14 * t17 * t18 - t15 * t16) + k[12] * t23;
         let s69 = p.lb * t21 * t18 + s30;
         let t53 = phi_cbdot * t18 + theta_cbdot * t15 * t21;
-        let t25 = -(p.lb * t14);
         let s32 = t21 * (p.yd * t17 + t16 * k[12]);
         let t86 = t25 + s32;
-        let t26 = p.lb * t15 * t21;
         let s31 = p.yd * (t14 * t15 * t17 + t18 * t16) + k[12] * t19;
         let t92 = t26 + s31;
-        let l1 = sines0[2];
-        let l2 = ::runtime::lanes::pair(psi_fbdot, psi_rbdot);
-        let l3 = ::runtime::lanes::pair(theta_fbdot, theta_rbdot);
-        let l4 = (l2 - (l3 * l1));
-        let [t37, t64] = ::runtime::lanes::split(l4);
-        let l6 = cosines0[3];
-        let l7 = sines0[3];
-        let l8 = cosines0[2];
-        let l9 = ::runtime::lanes::pair(phi_fbdot, phi_rbdot);
-        let l10 = (((l3 * l8) * l6) - (l9 * l7));
-        let [t48, t73] = ::runtime::lanes::split(l10);
-        let l11 = ((l9 * l6) + ((l3 * l7) * l8));
-        let [t58, t81] = ::runtime::lanes::split(l11);
+        let l39 = ((l18 * l11) + ((l5 * l12) * l17));
+        let [t58, t81] = ::runtime::lanes::split(l39);
         let s80 = s30 - p.lb * t21 * t18;
-        let l13 = cosines0[4];
-        let l14 = sines0[4];
-        let l15 = (((l1 * l14) * l6) - (l7 * l13));
-        let l16 = (((l1 * l6) * l13) + (l7 * l14));
-        let l17 = ::runtime::lanes::pair(k[14], p.lb);
-        let l18 = ::runtime::lanes::pair(s69, s80);
-        let l19 = (((l17 + (p.yd * l15)) + l18) - (k[19] * l16));
-        let [t84, t94] = ::runtime::lanes::split(l19);
-        let l20 = (((l1 * l7) * l14) + (l6 * l13));
-        let l21 = (((l1 * l7) * l13) - (l14 * l6));
-        let l22 = ((k[19] * l21) - (p.yd * l20));
-        let [t85, t95] = ::runtime::lanes::split(l22);
+        let l40 = ::runtime::lanes::pair(k[14], p.lb);
+        let l41 = ::runtime::lanes::pair(s69, s80);
+        let l42 = (((l40 + (p.yd * l13)) + l41) - (k[19] * l14));
+        let [t84, t94] = ::runtime::lanes::split(l42);
+        let l43 = (((l3 * l12) * l8) - (l9 * l11));
+        let l44 = ((k[19] * l43) - (p.yd * l35));
+        let [t85, t95] = ::runtime::lanes::split(l44);
         let s67 = y_cb + s31;
-        let t28 = -(p.lb * t15 * t21);
-        let l23 = ::runtime::lanes::pair(t26, t28);
-        let l24 = ::runtime::lanes::pair(y_fb, y_rb);
-        let l25 = (l23 - l24);
-        let l26 = ((((p.yd * l20) + l25) + s67) - (k[19] * l21));
-        let [t87, t99] = ::runtime::lanes::split(l26);
+        let l45 = ((((p.yd * l35) + l33) + s67) - (k[19] * l43));
+        let [t87, t99] = ::runtime::lanes::split(l45);
         let s68 = z_cb + s32;
-        let t27 = p.lb * t14;
-        let l27 = ::runtime::lanes::pair(t25, t27);
-        let l28 = ::runtime::lanes::pair(z_fb, z_rb);
-        let l29 = (l27 - l28);
-        let l30 = ((((l8 * ((p.yd * l14) - (l13 * k[19]))) + k[18]) + l29) + s68);
-        let [t88, t98] = ::runtime::lanes::split(l30);
-        let l31 = (1.0_f64
-            / (((::runtime::lanes::square(l30) + ::runtime::lanes::square(l19))
-                + ::runtime::lanes::square(l26)))
+        let l46 = ::runtime::lanes::pair(t25, t27);
+        let l47 = ::runtime::lanes::pair(z_fb, z_rb);
+        let l48 = (l46 - l47);
+        let l49 = ((((l17 * ((p.yd * l9) - (l8 * k[19]))) + k[18]) + l48) + s68);
+        let [t88, t98] = ::runtime::lanes::split(l49);
+        let l50 = (1.0_f64
+            / (((::runtime::lanes::square(l49) + ::runtime::lanes::square(l42))
+                + ::runtime::lanes::square(l45)))
                 .sqrt());
-        let [t89, t100] = ::runtime::lanes::split(l31);
-        let l32 = ((k[19] * l16) - (p.yd * l15));
-        let [t90, t102] = ::runtime::lanes::split(l32);
-        let l33 = (l8 * ((l13 * k[19]) - (p.yd * l14)));
-        let [t91, t101] = ::runtime::lanes::split(l33);
+        let [t89, t100] = ::runtime::lanes::split(l50);
+        let l51 = ((k[19] * l14) - (p.yd * l13));
+        let [t90, t102] = ::runtime::lanes::split(l51);
+        let l52 = (l17 * ((l8 * k[19]) - (p.yd * l9)));
+        let [t91, t101] = ::runtime::lanes::split(l52);
         let t93 = t89
             * (t87
                 * ((y_fbdot + t37 * t90 - t48 * t91) - (y_cbdot + s69 * t35 - t86 * t45))
@@ -6280,46 +6293,9 @@ impl Model3 {
                 + t98
                     * ((z_rbdot + t73 * t95 - t102 * t81)
                         - (z_cbdot - s80 * t53 + t96 * t45)));
-        let t22 = t21 * t16 * k[11];
-        let s65 = t25 + t22;
-        let t46 = -(p.ys * t17 * t21);
-        let t107 = t46 + s65;
-        let t61 = p.ys * t17 * t21;
-        let t113 = t61 + s65;
-        let s66 = t27 + t22;
-        let t119 = t46 + s66;
-        let t125 = t61 + s66;
-        let l34 = ::runtime::lanes::pair(y_fbdot, y_rbdot);
-        let l35 = (y_cbdot - l34);
-        let [s39, s40] = ::runtime::lanes::split(l35);
-        let l36 = (l25
-            - (k[13]
-                * (((::runtime::lanes::map(l0, f64::sin)
-                    * ::runtime::lanes::map(l5, f64::sin)) * l13)
-                    - (::runtime::lanes::map(l12, f64::sin)
-                        * ::runtime::lanes::map(l5, f64::cos)))));
-        let [s78, s81] = ::runtime::lanes::split(l36);
-        let l37 = (k[13] * l16);
-        let l38 = (l37 - (p.ys * l15));
-        let [t44, t71] = ::runtime::lanes::split(l38);
-        let l39 = (p.ys * l20);
-        let [t52, t77] = ::runtime::lanes::split(l39);
-        let l40 = (-(p.ys * l20));
-        let [t55, t78] = ::runtime::lanes::split(l40);
-        let l41 = ((p.ys * l15) + l37);
-        let [t60, t83] = ::runtime::lanes::split(l41);
-        let l42 = (-((p.ys * l14) * l8));
-        let [t49, t74] = ::runtime::lanes::split(l42);
-        let l43 = ((l8 * l13) * k[13]);
-        let l44 = (l42 + l43);
-        let [t108, t120] = ::runtime::lanes::split(l44);
-        let l45 = ((p.ys * l14) * l8);
-        let [t59, t82] = ::runtime::lanes::split(l45);
-        let l46 = (l45 + l43);
-        let [t114, t126] = ::runtime::lanes::split(l46);
-        let s27 = z_cb + t22;
-        let s76 = s27 - p.ys * t17 * t21;
-        let s77 = p.ys * t17 * t21 + s27;
+        let l53 = ::runtime::lanes::pair(t93, t103);
+        let l54 = ((l53 * l45) * l50);
+        let [m28, m29] = ::runtime::lanes::split(l54);
         let s63 = t26 + t20;
         let t54 = -(p.ys * t32);
         let t106 = t54 + s63;
@@ -6328,98 +6304,89 @@ impl Model3 {
         let s64 = t28 + t20;
         let t118 = t54 + s64;
         let t123 = t62 + s64;
-        let l47 = ::runtime::lanes::pair(z_fbdot, z_rbdot);
-        let l48 = (z_cbdot - l47);
-        let [s41, s42] = ::runtime::lanes::split(l48);
-        let l49 = (l29 - ((::runtime::lanes::map(l0, f64::cos) * l13) * k[13]));
-        let [s79, s82] = ::runtime::lanes::split(l49);
-        let l50 = (k[13] * l21);
-        let l51 = (l40 + l50);
-        let [t105, t117] = ::runtime::lanes::split(l51);
-        let l52 = (l39 + l50);
-        let [t112, t124] = ::runtime::lanes::split(l52);
-        let l53 = ::runtime::lanes::pair(s70, s71);
-        let l54 = ::runtime::lanes::pair(s65, s66);
-        let l55 = ((p.csy
-            * ((((l35 + (l53 * t35)) - (l4 * l38)) - (t45 * (t46 + l54)))
-                + (l10 * (l42 + l43)))) + (p.ksy * ((l39 + s74) + l36)));
-        let [s91, s95] = ::runtime::lanes::split(l55);
-        let l56 = ::runtime::lanes::pair(s72, s73);
-        let l57 = ((p.csy
-            * ((((l35 + (l56 * t35)) - (l4 * l41)) - (t45 * (t61 + l54)))
-                + (l10 * (l45 + l43)))) + (p.ksy * ((l40 + s75) + l36)));
-        let [s93, s97] = ::runtime::lanes::split(l57);
-        let l58 = (l17
-            - (k[13]
-                * (((::runtime::lanes::map(l0, f64::sin)
-                    * ::runtime::lanes::map(l5, f64::cos))
-                    * ::runtime::lanes::map(l12, f64::cos))
-                    + (::runtime::lanes::map(l5, f64::sin)
-                        * ::runtime::lanes::map(l12, f64::sin)))));
-        let l59 = (p.ys * l15);
+        let l55 = ::runtime::lanes::pair(z_fbdot, z_rbdot);
+        let l56 = (z_cbdot - l55);
+        let l57 = (k[13] * l43);
+        let l58 = (l37 + l57);
+        let l59 = (l36 + l57);
         let l60 = ::runtime::lanes::pair(t106, t118);
-        let l61 = ::runtime::lanes::pair(t107, t119);
-        let l62 = ((p.csx * ((((l4 * l51) - (t35 * l60)) + (l61 * t53)) - (l44 * l11)))
-            + (p.ksx * ((l59 + l58) + l53)));
-        let [t110, t122] = ::runtime::lanes::split(l62);
-        let l63 = (-(p.ys * l15));
-        let l64 = ::runtime::lanes::pair(t111, t123);
-        let l65 = ::runtime::lanes::pair(t113, t125);
-        let l66 = ((p.csx * ((((l4 * l52) - (t35 * l64)) + (t53 * l65)) - (l11 * l46)))
-            + (p.ksx * ((l63 + l58) + l56)));
-        let [t115, t127] = ::runtime::lanes::split(l66);
-        let l67 = ::runtime::lanes::pair(s63, s64);
-        let l68 = ((p.csz
-            * ((((l48 - (l53 * t53)) + (t45 * (t54 + l67))) - (l10 * (l40 + l50)))
-                + (l38 * l11))) + (p.ksz * (((k[18] + l45) + s76) + l49)));
-        let l69 = (k[20] + l68);
-        let [t128, t129] = ::runtime::lanes::split(l69);
-        let l70 = ((p.csz
-            * ((((l48 - (l56 * t53)) + (t45 * (t62 + l67))) - (l10 * (l39 + l50)))
-                + (l11 * l41))) + (p.ksz * (((k[18] + l42) + s77) + l49)));
-        let l71 = (k[20] + l70);
-        let [t130, t131] = ::runtime::lanes::split(l71);
+        let l61 = ::runtime::lanes::pair(t111, t123);
+        let l62 = ((-((((l56 - (l26 * t53)) + (t45 * l60)) - (l19 * l58)) + (l16 * l39)))
+            - ((((l56 - (l28 * t53)) + (t45 * l61)) - (l19 * l59)) + (l39 * l20)));
+        let [m30, m31] = ::runtime::lanes::split(l62);
+        let s27 = z_cb + t22;
+        let s76 = s27 - p.ys * t17 * t21;
+        let s77 = p.ys * t17 * t21 + s27;
+        let l63 = (l48 - ((::runtime::lanes::map(l2, f64::cos) * l8) * k[13]));
+        let l64 = ((-(((k[18] + l21) + s77) + l63)) - (((k[18] + l24) + s76) + l63));
+        let [m32, m33] = ::runtime::lanes::split(l64);
+        let l65 = ((l49 * l53) * l50);
+        let [m34, m35] = ::runtime::lanes::split(l65);
+        let l66 = ::runtime::lanes::pair(t86, t97);
+        let l67 = (l53 * (l50 * ((l42 * l66) - (l41 * l49))));
+        let [m0, m1] = ::runtime::lanes::split(l67);
+        let l68 = (l40
+            - (k[13]
+                * (((::runtime::lanes::map(l2, f64::sin)
+                    * ::runtime::lanes::map(l10, f64::cos))
+                    * ::runtime::lanes::map(l7, f64::cos))
+                    + (::runtime::lanes::map(l10, f64::sin)
+                        * ::runtime::lanes::map(l7, f64::sin)))));
+        let l69 = (p.ys * l13);
+        let l70 = ((p.csx * ((((l6 * l58) - (t35 * l60)) + (l27 * t53)) - (l23 * l39)))
+            + (p.ksx * ((l69 + l68) + l26)));
+        let l71 = (-(p.ys * l13));
+        let l72 = ((p.csx * ((((l6 * l59) - (t35 * l61)) + (t53 * l29)) - (l39 * l25)))
+            + (p.ksx * ((l71 + l68) + l28)));
+        let l73 = ::runtime::lanes::pair(s63, s64);
+        let l74 = ((p.csz
+            * ((((l56 - (l26 * t53)) + (t45 * (t54 + l73))) - (l19 * (l37 + l57)))
+                + (l16 * l39))) + (p.ksz * (((k[18] + l24) + s76) + l63)));
+        let l75 = (k[20] + l74);
+        let l76 = ((p.csz
+            * ((((l56 - (l28 * t53)) + (t45 * (t62 + l73))) - (l19 * (l36 + l57)))
+                + (l39 * l20))) + (p.ksz * (((k[18] + l21) + s77) + l63)));
+        let l77 = (k[20] + l76);
+        let l78 = ((((l26 * l75) + (l28 * l77)) - (l27 * l70)) - (l72 * l29));
+        let [m2, m3] = ::runtime::lanes::split(l78);
+        let l79 = ::runtime::lanes::pair(t92, t96);
+        let l80 = (l53 * (l50 * ((l49 * l79) - (l66 * l45))));
+        let [m4, m5] = ::runtime::lanes::split(l80);
+        let l81 = ::runtime::lanes::pair(s65, s66);
+        let l82 = ((p.csy
+            * ((((l1 + (l26 * t35)) - (l6 * l16)) - (t45 * (t46 + l81)))
+                + (l19 * (l21 + l22)))) + (p.ksy * ((l36 + s74) + l34)));
+        let l83 = ((p.csy
+            * ((((l1 + (l28 * t35)) - (l6 * l20)) - (t45 * (t61 + l81)))
+                + (l19 * (l24 + l22)))) + (p.ksy * ((l37 + s75) + l34)));
+        let l84 = ((((l82 * l27) + (l83 * l29)) - (l75 * l60)) - (l77 * l61));
+        let [m6, m7] = ::runtime::lanes::split(l84);
         let s107 = t21
-            * (t15
-                * (p.cd
-                    * (t93 * (t89 * (t84 * t86 - s69 * t88))
-                        + t103 * (t100 * (t94 * t97 - s80 * t98))) + s70 * t128
-                    + s71 * t129 + s72 * t130 + s73 * t131 - t107 * t110 - t119 * t122
-                    - t115 * t113 - t127 * t125)
-                + t18
-                    * (p.cd
-                        * (t93 * (t89 * (t88 * t92 - t86 * t87))
-                            + t103 * (t100 * (t98 * t96 - t97 * t99))) + s91 * t107
-                        + s93 * t113 + s95 * t119 + s97 * t125 - t128 * t106
-                        - t130 * t111 - t129 * t118 - t131 * t123));
-        let s110 = s107
-            - t14
-                * (p.cd
-                    * (t93 * (t89 * (s69 * t87 - t84 * t92))
-                        + t103 * (t100 * (s80 * t99 - t94 * t96))) + t106 * t110
-                    - s70 * s91 - s71 * s95 - s72 * s93 - s73 * s97 + t118 * t122
-                    + t115 * t111 + t127 * t123);
+            * (t15 * (p.cd * (m0 + m1) + m2 + m3) + t18 * (p.cd * (m4 + m5) + m6 + m7));
+        let l85 = (l53 * (l50 * ((l41 * l45) - (l42 * l79))));
+        let [m8, m9] = ::runtime::lanes::split(l85);
+        let l86 = ((((l60 * l70) - (l26 * l82)) - (l28 * l83)) + (l72 * l61));
+        let [m10, m11] = ::runtime::lanes::split(l86);
+        let s110 = s107 - t14 * (p.cd * (m8 + m9) + m10 + m11);
         let t132 = psi_cbdot * t21 * t16 - phi_cbdot * t17;
         let t133 = phi_cbdot * t16 + psi_cbdot * t17 * t21;
         let t135 = 1.0_f64 / (t21 * (t17.powi(2) + t16.powi(2)));
         let t134 = theta_cbdot - psi_cbdot * t14;
-        let t136 = p.cd
-            * (t93 * (t89 * (s69 * t87 - t84 * t92))
-                + t103 * (t100 * (s80 * t99 - t94 * t96))) + t106 * t110 - s70 * s91
-            - s71 * s95 - s72 * s93 - s73 * s97 + t118 * t122 + t115 * t111
-            + t127 * t123;
-        let t137 = t18
-            * (p.cd
-                * (t93 * (t89 * (t84 * t86 - s69 * t88))
-                    + t103 * (t100 * (t94 * t97 - s80 * t98))) + s70 * t128 + s71 * t129
-                + s72 * t130 + s73 * t131 - t107 * t110 - t119 * t122 - t115 * t113
-                - t127 * t125)
-            - t15
-                * (p.cd
-                    * (t93 * (t89 * (t88 * t92 - t86 * t87))
-                        + t103 * (t100 * (t98 * t96 - t97 * t99))) + s91 * t107
-                    + s93 * t113 + s95 * t119 + s97 * t125 - t128 * t106 - t130 * t111
-                    - t129 * t118 - t131 * t123);
+        let l87 = (l53 * (l50 * ((l41 * l45) - (l42 * l79))));
+        let [m12, m13] = ::runtime::lanes::split(l87);
+        let l88 = ((((l60 * l70) - (l26 * l82)) - (l28 * l83)) + (l72 * l61));
+        let [m14, m15] = ::runtime::lanes::split(l88);
+        let t136 = p.cd * (m12 + m13) + m14 + m15;
+        let l89 = (l53 * (l50 * ((l42 * l66) - (l41 * l49))));
+        let [m16, m17] = ::runtime::lanes::split(l89);
+        let l90 = ((((l26 * l75) + (l28 * l77)) - (l27 * l70)) - (l72 * l29));
+        let [m18, m19] = ::runtime::lanes::split(l90);
+        let l91 = (l53 * (l50 * ((l49 * l79) - (l66 * l45))));
+        let [m20, m21] = ::runtime::lanes::split(l91);
+        let l92 = ((((l82 * l27) + (l83 * l29)) - (l75 * l60)) - (l77 * l61));
+        let [m22, m23] = ::runtime::lanes::split(l92);
+        let t137 = t18 * (p.cd * (m16 + m17) + m18 + m19)
+            - t15 * (p.cd * (m20 + m21) + m22 + m23);
         let t138 = k[24]
             * (t135 * (t17 * (s110 * t14 + t136) + t21 * t16 * t137)
                 + t132 * (t134 * (p.Icz - p.Icx))) + phi_cbdot * psi_cbdot * t14 * t17
@@ -6428,209 +6395,193 @@ impl Model3 {
             * (t135 * (t16 * (s110 * t14 + t136) + -t17 * t21 * t137)
                 + t134 * (t133 * (p.Icx - p.Icy))) + phi_cbdot * psi_cbdot * t14 * t16
             - theta_cbdot * (-phi_cbdot * t16 - psi_cbdot * t17 * t21);
-        let l72 = (l24 - (l12 * k[0]));
-        let l73 = ::runtime::lanes::pair(w_qf1, w_qb1);
-        let l74 = (((p.ag * l5) + l73) + l72);
-        let l75 = ((l3 * k[1]) + l34);
-        let l76 = ::runtime::lanes::pair(wdot_qf1, wdot_qb1);
-        let l77 = (((p.ag * l2) + l76) + l75);
-        let l78 = ((d.F0_q + (p.cq * l77)) + (l74 * p.kq));
-        let l79 = (((-l12) * k[1]) - l24);
-        let l80 = (-(p.ag * l5));
-        let l81 = ::runtime::lanes::pair(w_qf2, w_qb2);
-        let l82 = ((l80 + l81) + l79);
-        let l83 = ((l3 * k[0]) - l34);
-        let l84 = (-(p.ag * l2));
-        let l85 = ::runtime::lanes::pair(wdot_qf2, wdot_qb2);
-        let l86 = ((l84 + l85) + l83);
-        let l87 = ((d.F0_q + (p.cq * l86)) + (l82 * p.kq));
-        let l88 = ::runtime::lanes::pair(w_qf3, w_qb3);
-        let l89 = ((l80 + l88) + l72);
-        let l90 = ::runtime::lanes::pair(wdot_qf3, wdot_qb3);
-        let l91 = ((l84 + l90) + l75);
-        let l92 = ((d.F0_q + (p.cq * l91)) + (l89 * p.kq));
-        let l93 = ::runtime::lanes::pair(w_qf4, w_qb4);
-        let l94 = (((p.ag * l5) + l93) + l79);
-        let l95 = ::runtime::lanes::pair(wdot_qf4, wdot_qb4);
-        let l96 = (((p.ag * l2) + l95) + l83);
-        let l97 = ((d.F0_q + (p.cq * l96)) + (l94 * p.kq));
-        let l98 = ::runtime::lanes::pair(w_rf1, w_rb1);
-        let l99 = ((l98 - (l12 * k[2])) + l24);
-        let l100 = ::runtime::lanes::pair(wdot_rf1, wdot_rb1);
-        let l101 = (((l3 * k[3]) + l100) + l34);
-        let l102 = ((d.F0_r + (p.cr * l101)) + (l99 * p.kr));
-        let l103 = ::runtime::lanes::pair(w_rf2, w_rb2);
-        let l104 = ((l103 - (l12 * k[3])) - l24);
-        let l105 = ::runtime::lanes::pair(wdot_rf2, wdot_rb2);
-        let l106 = (((l3 * k[2]) + l105) - l34);
-        let l107 = ((d.F0_r + (p.cr * l106)) + (l104 * p.kr));
-        let l108 = ((p.b * l12) - l28);
-        let l109 = ::runtime::lanes::pair(w_pf1, w_pb1);
-        let l110 = (((p.a * l0) + l109) + l108);
-        let l111 = ((p.b * l3) - l47);
-        let l112 = ::runtime::lanes::pair(wdot_pf1, wdot_pb1);
-        let l113 = (((p.a * l9) + l112) + l111);
-        let l114 = ((d.F0_p + (p.cp * l113)) + (l110 * p.kp));
-        let l115 = ((p.hb * l3) + l34);
-        let l116 = (l115 - (p.Vx * l5));
-        let l117 = ((p.a * l2) + l116);
-        let [V_s_pf1, V_s_pb1] = ::runtime::lanes::split(l117);
-        let l118 = (((k[15] * l114) * l117)
-            / (1.0_f64 + (::runtime::lanes::square(l114) * k[4])));
+        let l93 = (l32 - (l7 * k[0]));
+        let l94 = ::runtime::lanes::pair(w_qf1, w_qb1);
+        let l95 = (((p.ag * l10) + l94) + l93);
+        let l96 = ((l5 * k[1]) + l0);
+        let l97 = ::runtime::lanes::pair(wdot_qf1, wdot_qb1);
+        let l98 = (((p.ag * l4) + l97) + l96);
+        let l99 = ((d.F0_q + (p.cq * l98)) + (l95 * p.kq));
+        let l100 = (((-l7) * k[1]) - l32);
+        let l101 = (-(p.ag * l10));
+        let l102 = ::runtime::lanes::pair(w_qf2, w_qb2);
+        let l103 = ((l101 + l102) + l100);
+        let l104 = ((l5 * k[0]) - l0);
+        let l105 = (-(p.ag * l4));
+        let l106 = ::runtime::lanes::pair(wdot_qf2, wdot_qb2);
+        let l107 = ((l105 + l106) + l104);
+        let l108 = ((d.F0_q + (p.cq * l107)) + (l103 * p.kq));
+        let l109 = ::runtime::lanes::pair(w_qf3, w_qb3);
+        let l110 = ((l101 + l109) + l93);
+        let l111 = ::runtime::lanes::pair(wdot_qf3, wdot_qb3);
+        let l112 = ((l105 + l111) + l96);
+        let l113 = ((d.F0_q + (p.cq * l112)) + (l110 * p.kq));
+        let l114 = ::runtime::lanes::pair(w_qf4, w_qb4);
+        let l115 = (((p.ag * l10) + l114) + l100);
+        let l116 = ::runtime::lanes::pair(wdot_qf4, wdot_qb4);
+        let l117 = (((p.ag * l4) + l116) + l104);
+        let l118 = ((d.F0_q + (p.cq * l117)) + (l115 * p.kq));
+        let l119 = ::runtime::lanes::pair(w_rf1, w_rb1);
+        let l120 = ((l119 - (l7 * k[2])) + l32);
+        let l121 = ::runtime::lanes::pair(wdot_rf1, wdot_rb1);
+        let l122 = (((l5 * k[3]) + l121) + l0);
+        let l123 = ((d.F0_r + (p.cr * l122)) + (l120 * p.kr));
+        let l124 = ::runtime::lanes::pair(w_rf2, w_rb2);
+        let l125 = ((l124 - (l7 * k[3])) - l32);
+        let l126 = ::runtime::lanes::pair(wdot_rf2, wdot_rb2);
+        let l127 = (((l5 * k[2]) + l126) - l0);
+        let l128 = ((d.F0_r + (p.cr * l127)) + (l125 * p.kr));
+        let l129 = ((p.b * l7) - l47);
+        let l130 = ::runtime::lanes::pair(w_pf1, w_pb1);
+        let l131 = (((p.a * l2) + l130) + l129);
+        let l132 = ((p.b * l5) - l55);
+        let l133 = ::runtime::lanes::pair(wdot_pf1, wdot_pb1);
+        let l134 = (((p.a * l18) + l133) + l132);
+        let l135 = ((d.F0_p + (p.cp * l134)) + (l131 * p.kp));
+        let l136 = ((p.hb * l5) + l0);
+        let l137 = (l136 - (p.Vx * l10));
+        let l138 = ((p.a * l4) + l137);
+        let [V_s_pf1, V_s_pb1] = ::runtime::lanes::split(l138);
+        let l139 = (((k[15] * l135) * l138)
+            / (1.0_f64 + (::runtime::lanes::square(l135) * k[4])));
         let V_s_pf2 = V_s_pf1;
         let V_s_pb2 = V_s_pb1;
-        let l119 = (((-p.b) * l12) - l28);
-        let l120 = ::runtime::lanes::pair(w_pf2, w_pb2);
-        let l121 = (((p.a * l0) + l120) + l119);
-        let l122 = (((-p.b) * l3) - l47);
-        let l123 = ::runtime::lanes::pair(wdot_pf2, wdot_pb2);
-        let l124 = (((p.a * l9) + l123) + l122);
-        let l125 = ((d.F0_p + (p.cp * l124)) + (l121 * p.kp));
-        let l126 = ::runtime::lanes::pair(V_s_pf2, V_s_pb2);
-        let l127 = (((k[15] * l125) * l126)
-            / (1.0_f64 + (::runtime::lanes::square(l125) * k[4])));
-        let l128 = (-(p.a * l0));
-        let l129 = ::runtime::lanes::pair(w_pf3, w_pb3);
-        let l130 = ((l128 + l129) + l108);
-        let l131 = (-(p.a * l9));
-        let l132 = ::runtime::lanes::pair(wdot_pf3, wdot_pb3);
-        let l133 = ((l131 + l132) + l111);
-        let l134 = ((d.F0_p + (p.cp * l133)) + (l130 * p.kp));
-        let l135 = (l116 - (p.a * l2));
-        let [V_s_pf3, V_s_pb3] = ::runtime::lanes::split(l135);
-        let l136 = (((k[15] * l134) * l135)
-            / (1.0_f64 + (::runtime::lanes::square(l134) * k[4])));
+        let l140 = (((-p.b) * l7) - l47);
+        let l141 = ::runtime::lanes::pair(w_pf2, w_pb2);
+        let l142 = (((p.a * l2) + l141) + l140);
+        let l143 = (((-p.b) * l5) - l55);
+        let l144 = ::runtime::lanes::pair(wdot_pf2, wdot_pb2);
+        let l145 = (((p.a * l18) + l144) + l143);
+        let l146 = ((d.F0_p + (p.cp * l145)) + (l142 * p.kp));
+        let l147 = ::runtime::lanes::pair(V_s_pf2, V_s_pb2);
+        let l148 = (((k[15] * l146) * l147)
+            / (1.0_f64 + (::runtime::lanes::square(l146) * k[4])));
+        let l149 = (-(p.a * l2));
+        let l150 = ::runtime::lanes::pair(w_pf3, w_pb3);
+        let l151 = ((l149 + l150) + l129);
+        let l152 = (-(p.a * l18));
+        let l153 = ::runtime::lanes::pair(wdot_pf3, wdot_pb3);
+        let l154 = ((l152 + l153) + l132);
+        let l155 = ((d.F0_p + (p.cp * l154)) + (l151 * p.kp));
+        let l156 = (l137 - (p.a * l4));
+        let [V_s_pf3, V_s_pb3] = ::runtime::lanes::split(l156);
+        let l157 = (((k[15] * l155) * l156)
+            / (1.0_f64 + (::runtime::lanes::square(l155) * k[4])));
         let V_s_pf4 = V_s_pf3;
         let V_s_pb4 = V_s_pb3;
-        let l137 = ::runtime::lanes::pair(w_pf4, w_pb4);
-        let l138 = ((l128 + l137) + l119);
-        let l139 = ::runtime::lanes::pair(wdot_pf4, wdot_pb4);
-        let l140 = ((l131 + l139) + l122);
-        let l141 = ((d.F0_p + (p.cp * l140)) + (l138 * p.kp));
-        let l142 = ::runtime::lanes::pair(V_s_pf4, V_s_pb4);
-        let l143 = (((k[15] * l141) * l142)
-            / (1.0_f64 + (::runtime::lanes::square(l141) * k[4])));
-        let l144 = ::runtime::lanes::pair(t93, t103);
-        let l145 = (k[26]
-            * ((((((((((((l87 - l78) - l92) + l97) - l102) + l107) + l118) + l127)
-                + l136) + l143) - (((p.cd * l144) * l26) * l31)) + l55) + l57));
-        let [r0, r1] = ::runtime::lanes::split(l145);
-        let l146 = ((p.Vx * l0) + l47);
-        let l147 = (l146 - (p.B * l3));
-        let [s20, s22] = ::runtime::lanes::split(l147);
-        let l148 = (-(p.ag * l9));
-        let l149 = (l148 + l147);
-        let l150 = (((k[16] * l78) * l149)
-            / (1.0_f64 + (::runtime::lanes::square(l78) * k[6])));
-        let l151 = ((p.B * l3) + l146);
-        let [s21, s23] = ::runtime::lanes::split(l151);
-        let l152 = (l148 + l151);
-        let l153 = (((k[16] * l87) * l152)
-            / (1.0_f64 + (::runtime::lanes::square(l87) * k[6])));
-        let l154 = ((p.ag * l9) + l147);
-        let l155 = (((k[16] * l92) * l154)
-            / (1.0_f64 + (::runtime::lanes::square(l92) * k[6])));
-        let l156 = ((p.ag * l9) + l151);
-        let l157 = (((k[16] * l97) * l156)
-            / (1.0_f64 + (::runtime::lanes::square(l97) * k[6])));
+        let l158 = ::runtime::lanes::pair(w_pf4, w_pb4);
+        let l159 = ((l149 + l158) + l140);
+        let l160 = ::runtime::lanes::pair(wdot_pf4, wdot_pb4);
+        let l161 = ((l152 + l160) + l143);
+        let l162 = ((d.F0_p + (p.cp * l161)) + (l159 * p.kp));
+        let l163 = ::runtime::lanes::pair(V_s_pf4, V_s_pb4);
+        let l164 = (((k[15] * l162) * l163)
+            / (1.0_f64 + (::runtime::lanes::square(l162) * k[4])));
+        let l165 = (k[26]
+            * ((((((((((((l108 - l99) - l113) + l118) - l123) + l128) + l139) + l148)
+                + l157) + l164) - (((p.cd * l53) * l45) * l50)) + l82) + l83));
+        let [r0, r1] = ::runtime::lanes::split(l165);
+        let l166 = ((p.Vx * l2) + l55);
+        let l167 = (l166 - (p.B * l5));
+        let [s20, s22] = ::runtime::lanes::split(l167);
+        let l168 = (-(p.ag * l18));
+        let l169 = (l168 + l167);
+        let l170 = (((k[16] * l99) * l169)
+            / (1.0_f64 + (::runtime::lanes::square(l99) * k[6])));
+        let l171 = ((p.B * l5) + l166);
+        let [s21, s23] = ::runtime::lanes::split(l171);
+        let l172 = (l168 + l171);
+        let l173 = (((k[16] * l108) * l172)
+            / (1.0_f64 + (::runtime::lanes::square(l108) * k[6])));
+        let l174 = ((p.ag * l18) + l167);
+        let l175 = (((k[16] * l113) * l174)
+            / (1.0_f64 + (::runtime::lanes::square(l113) * k[6])));
+        let l176 = ((p.ag * l18) + l171);
+        let l177 = (((k[16] * l118) * l176)
+            / (1.0_f64 + (::runtime::lanes::square(l118) * k[6])));
         let V_s_rf1 = s20;
         let V_s_rb1 = s22;
-        let l158 = ::runtime::lanes::pair(V_s_rf1, V_s_rb1);
-        let l159 = (((k[17] * l102) * l158)
-            / (1.0_f64 + (::runtime::lanes::square(l102) * k[8])));
+        let l178 = ::runtime::lanes::pair(V_s_rf1, V_s_rb1);
+        let l179 = (((k[17] * l123) * l178)
+            / (1.0_f64 + (::runtime::lanes::square(l123) * k[8])));
         let V_s_rf2 = s21;
         let V_s_rb2 = s23;
-        let l160 = ::runtime::lanes::pair(V_s_rf2, V_s_rb2);
-        let l161 = (((k[17] * l107) * l160)
-            / (1.0_f64 + (::runtime::lanes::square(l107) * k[8])));
-        let l162 = (k[26]
-            * (((((((((((((k[27] + l114) + l125) + l134) + l141) + l150) + l153) + l155)
-                + l157) + l159) + l161) - (((p.cd * l30) * l144) * l31)) + l68) + l70));
-        let [r2, r3] = ::runtime::lanes::split(l162);
-        let l163 = (p.B * (l153 - l150));
-        let l164 = (p.B * (l157 - l155));
-        let l165 = (l163 + l164);
-        let l166 = (p.B * (l161 - l159));
-        let l167 = (l8
-            * ((l7
-                * (((((p.cd * (l144 * (l31 * ((l30 * l32) - (l19 * l33)))))
-                    + (l44 * l62)) - (l69 * l38)) - (l71 * l41)) + (l66 * l46)))
-                + (l6
-                    * (((((p.cd * (l144 * (l31 * ((l33 * l26) - (l30 * l22)))))
-                        + (l69 * l51)) - (l55 * l44)) - (l57 * l46)) + (l71 * l52)))));
-        let l168 = (l167 + l166);
-        let l169 = (l165 + l168);
-        let l170 = (((-l92) * k[1]) - (l97 * k[0]));
-        let l171 = (((-l102) * k[3]) - (l107 * k[2]));
-        let l172 = (l170 + l171);
-        let l173 = (p.hb * (l118 + l127));
-        let l174 = (p.hb * (l136 + l143));
-        let l175 = (l173 + l174);
-        let l176 = (l172 + l175);
-        let l177 = (p.b * (l141 - l134));
-        let l178 = (((-l78) * k[1]) - (l87 * k[0]));
-        let l179 = (l177 + l178);
-        let l180 = (p.b * (l125 - l114));
-        let l181 = (p.cd * (l144 * (l31 * ((l19 * l22) - (l32 * l26)))));
-        let l182 = ((l55 * l38) - (l51 * l62));
-        let l183 = ((l57 * l41) - (l66 * l52));
-        let l184 = (l182 + l183);
-        let l185 = (l184 + l181);
-        let l186 = (l180 - (l185 * l1));
-        let l187 = (l186 + l179);
-        let l188 = (l187 + l176);
-        let l189 = (l169 + l188);
-        let l190 = (((l2 * l8) * l13) - (l9 * l14));
-        let l191 = ((l9 * l13) + ((l2 * l14) * l8));
-        let l192 = (1.0_f64
-            / (l8 * (::runtime::lanes::square(l14) + ::runtime::lanes::square(l13))));
-        let l193 = (l3 - (l2 * l1));
-        let l194 = (((p.ag * (((l87 - l78) + l92) - l97))
-            + (p.a * (((l118 + l127) - l136) - l143))) + l185);
-        let l195 = ((((p.a * (((l134 - l114) - l125) + l141))
-            + (p.ag * (((l155 - l150) - l153) + l157)))
-            + (l6
-                * (((((p.cd * (l144 * (l31 * ((l30 * l32) - (l19 * l33)))))
-                    + (l44 * l62)) - (l69 * l38)) - (l71 * l41)) + (l66 * l46))))
-            - (l7
-                * (((((p.cd * (l144 * (l31 * ((l33 * l26) - (l30 * l22)))))
-                    + (l69 * l51)) - (l55 * l44)) - (l57 * l46)) + (l71 * l52))));
-        let l196 = (((k[29]
-            * ((l192 * ((l14 * ((l189 * l1) + l194)) + ((l8 * l13) * l195)))
-                + (l190 * (l193 * (p.Ibz - p.Ibx))))) + (((l9 * l2) * l1) * l14))
-            - (l3 * l190));
-        let l197 = (((k[30]
-            * ((l192 * ((l13 * ((l189 * l1) + l194)) + (((-l14) * l8) * l195)))
-                + (l193 * (l191 * (p.Ibx - p.Iby))))) + (((l9 * l2) * l1) * l13))
-            - (l3 * (((-l9) * l13) - ((l2 * l14) * l8))));
-        let l198 = (((l1 * (l192 * ((l14 * l196) + (l13 * l197))))
-            + (k[28] * ((l190 * (l191 * (p.Iby - p.Ibz))) + l189))) + ((l9 * l2) * l8));
-        let [r4, r5] = ::runtime::lanes::split(l198);
-        let l199 = (l8 * (l192 * ((l13 * l196) - (l14 * l197))));
-        let [r6, r7] = ::runtime::lanes::split(l199);
-        let l200 = (l192 * ((l14 * l196) + (l13 * l197)));
-        let [r8, r9] = ::runtime::lanes::split(l200);
+        let l180 = ::runtime::lanes::pair(V_s_rf2, V_s_rb2);
+        let l181 = (((k[17] * l128) * l180)
+            / (1.0_f64 + (::runtime::lanes::square(l128) * k[8])));
+        let l182 = (k[26]
+            * (((((((((((((k[27] + l135) + l146) + l155) + l162) + l170) + l173) + l175)
+                + l177) + l179) + l181) - (((p.cd * l49) * l53) * l50)) + l74) + l76));
+        let [r2, r3] = ::runtime::lanes::split(l182);
+        let l183 = (p.B * (l173 - l170));
+        let l184 = (p.B * (l177 - l175));
+        let l185 = (l183 + l184);
+        let l186 = (p.B * (l181 - l179));
+        let l187 = (l17
+            * ((l12
+                * (((((p.cd * (l53 * (l50 * ((l49 * l51) - (l42 * l52))))) + (l23 * l70))
+                    - (l75 * l16)) - (l77 * l20)) + (l72 * l25)))
+                + (l11
+                    * (((((p.cd * (l53 * (l50 * ((l52 * l45) - (l49 * l44)))))
+                        + (l75 * l58)) - (l82 * l23)) - (l83 * l25)) + (l77 * l59)))));
+        let l188 = (l187 + l186);
+        let l189 = (l185 + l188);
+        let l190 = (((-l113) * k[1]) - (l118 * k[0]));
+        let l191 = (((-l123) * k[3]) - (l128 * k[2]));
+        let l192 = (l190 + l191);
+        let l193 = (p.hb * (l139 + l148));
+        let l194 = (p.hb * (l157 + l164));
+        let l195 = (l193 + l194);
+        let l196 = (l192 + l195);
+        let l197 = (p.b * (l162 - l155));
+        let l198 = (((-l99) * k[1]) - (l108 * k[0]));
+        let l199 = (l197 + l198);
+        let l200 = (p.b * (l146 - l135));
+        let l201 = (p.cd * (l53 * (l50 * ((l42 * l44) - (l51 * l45)))));
+        let l202 = ((l82 * l16) - (l58 * l70));
+        let l203 = ((l83 * l20) - (l72 * l59));
+        let l204 = (l202 + l203);
+        let l205 = (l204 + l201);
+        let l206 = (l200 - (l205 * l3));
+        let l207 = (l206 + l199);
+        let l208 = (l207 + l196);
+        let l209 = (l189 + l208);
+        let l210 = (((l4 * l17) * l8) - (l18 * l9));
+        let l211 = ((l18 * l8) + ((l4 * l9) * l17));
+        let l212 = (1.0_f64
+            / (l17 * (::runtime::lanes::square(l9) + ::runtime::lanes::square(l8))));
+        let l213 = (l5 - (l4 * l3));
+        let l214 = (((p.ag * (((l108 - l99) + l113) - l118))
+            + (p.a * (((l139 + l148) - l157) - l164))) + l205);
+        let l215 = ((((p.a * (((l155 - l135) - l146) + l162))
+            + (p.ag * (((l175 - l170) - l173) + l177)))
+            + (l11
+                * (((((p.cd * (l53 * (l50 * ((l49 * l51) - (l42 * l52))))) + (l23 * l70))
+                    - (l75 * l16)) - (l77 * l20)) + (l72 * l25))))
+            - (l12
+                * (((((p.cd * (l53 * (l50 * ((l52 * l45) - (l49 * l44))))) + (l75 * l58))
+                    - (l82 * l23)) - (l83 * l25)) + (l77 * l59))));
+        let l216 = (((k[29]
+            * ((l212 * ((l9 * ((l209 * l3) + l214)) + ((l17 * l8) * l215)))
+                + (l210 * (l213 * (p.Ibz - p.Ibx))))) + (((l18 * l4) * l3) * l9))
+            - (l5 * l210));
+        let l217 = (((k[30]
+            * ((l212 * ((l8 * ((l209 * l3) + l214)) + (((-l9) * l17) * l215)))
+                + (l213 * (l211 * (p.Ibx - p.Iby))))) + (((l18 * l4) * l3) * l8))
+            - (l5 * (((-l18) * l8) - ((l4 * l9) * l17))));
+        let l218 = (((l3 * (l212 * ((l9 * l216) + (l8 * l217))))
+            + (k[28] * ((l210 * (l211 * (p.Iby - p.Ibz))) + l209)))
+            + ((l18 * l4) * l17));
+        let [r4, r5] = ::runtime::lanes::split(l218);
+        let l219 = (l17 * (l212 * ((l8 * l216) - (l9 * l217))));
+        let [r6, r7] = ::runtime::lanes::split(l219);
+        let l220 = (l212 * ((l9 * l216) + (l8 * l217)));
+        let [r8, r9] = ::runtime::lanes::split(l220);
         [
+            k[21] * (p.csy * (m24 + m25) + p.ksy * (m26 + m27) + p.cd * (m28 + m29)),
             k[21]
-                * (p.csy
-                    * (-(s39 + s70 * t35 - t37 * t44 - t45 * t107 + t48 * t108)
-                        - (s39 + s72 * t35 - t37 * t60 - t45 * t113 + t48 * t114)
-                        - (s40 + s71 * t35 - t64 * t71 - t45 * t119 + t73 * t120)
-                        - (s40 + s73 * t35 - t64 * t83 - t45 * t125 + t73 * t126))
-                    + p.ksy
-                        * (-(t55 + s75 + s78) - (t78 + s75 + s81) - (t52 + s74 + s78)
-                            - (t77 + s74 + s81))
-                    + p.cd * (t103 * t99 * t100 + t93 * t87 * t89)),
-            k[21]
-                * (p.csz
-                    * (-(s41 - s70 * t53 + t45 * t106 - t48 * t105 + t44 * t58)
-                        - (s41 - s72 * t53 + t45 * t111 - t48 * t112 + t58 * t60)
-                        - (s42 - s71 * t53 + t45 * t118 - t73 * t117 + t71 * t81)
-                        - (s42 - s73 * t53 + t45 * t123 - t73 * t124 + t81 * t83))
-                    + p.ksz
-                        * (-(k[18] + t49 + s77 + s79) - (k[18] + t74 + s77 + s82)
-                            - (k[18] + t59 + s76 + s79) - (k[18] + t82 + s76 + s82))
-                    + p.cd * (t88 * t93 * t89 + t98 * t103 * t100) + k[22]),
+                * (p.csz * (m30 + m31) + p.ksz * (m32 + m33) + p.cd * (m34 + m35)
+                    + k[22]),
             t14 * (t135 * (t17 * t138 + t16 * t139))
                 + k[23] * (t132 * (t133 * (p.Icy - p.Icz)) + s110)
                 + phi_cbdot * psi_cbdot * t21,
@@ -7734,13 +7685,13 @@ impl Model4 {
         wdot_qb4, wdot_rb1, wdot_rb2] = *x_r;
         let l0 = ::runtime::lanes::pair(phi_fb, phi_rb);
         let l2 = ::runtime::lanes::pair(psi_fb, psi_rb);
-        let l12 = ::runtime::lanes::pair(theta_fb, theta_rb);
+        let l13 = ::runtime::lanes::pair(theta_fb, theta_rb);
         let (sines0, cosines0) = ::runtime::trig::sin_cos_batch([
             ::runtime::lanes::pair(psi_cb, phi_cb),
             ::runtime::lanes::pair(theta_cb, theta_cb),
             l0,
             l2,
-            l12,
+            l13,
         ]);
         let t82 = ::runtime::lanes::split(cosines0[0])[0];
         let t85 = ::runtime::lanes::split(cosines0[0])[1];
@@ -7759,23 +7710,19 @@ impl Model4 {
         let t95 = p.ys * t93;
         let s90 = t95 + s50;
         let s91 = t95 + s51;
-        let t83 = t78 * t79 * t80 - t81 * t82;
-        let t84 = k[13] * t83;
-        let s48 = y_cb + t84;
-        let t96 = t78 * t79 * t81 + t82 * t80;
-        let s92 = s48 - p.ys * t96;
-        let s93 = p.ys * t96 + s48;
         let t97 = psi_cbdot - theta_cbdot * t78;
         let t100 = theta_cbdot * t85 * t82 - phi_cbdot * t79;
-        let s52 = p.yd * (t78 * t81 * t82 - t79 * t80) + k[14] * t87;
-        let s87 = p.lb * t85 * t82 + s52;
-        let t105 = phi_cbdot * t82 + theta_cbdot * t79 * t85;
+        let t86 = t85 * t80 * k[13];
         let t89 = -(p.lb * t78);
-        let s54 = t85 * (p.yd * t81 + t80 * k[14]);
-        let t126 = t89 + s54;
-        let t90 = p.lb * t79 * t85;
-        let s53 = p.yd * (t78 * t79 * t81 + t82 * t80) + k[14] * t83;
-        let t132 = t90 + s53;
+        let s77 = t89 + t86;
+        let t101 = -(p.ys * t81 * t85);
+        let t147 = t101 + s77;
+        let t112 = p.ys * t81 * t85;
+        let t152 = t112 + s77;
+        let t91 = p.lb * t78;
+        let s78 = t91 + t86;
+        let t157 = t101 + s78;
+        let t162 = t112 + s78;
         let l1 = cosines0[2];
         let l3 = cosines0[3];
         let l4 = sines0[3];
@@ -7787,44 +7734,79 @@ impl Model4 {
         let l9 = ::runtime::lanes::pair(psi_fbdot, psi_rbdot);
         let l10 = (l9 - (l5 * l8));
         let [t32, t35] = ::runtime::lanes::split(l10);
-        let l11 = ((l6 * l3) + ((l5 * l4) * l1));
-        let [t58, t71] = ::runtime::lanes::split(l11);
-        let s98 = s52 - p.lb * t85 * t82;
-        let l13 = cosines0[4];
-        let l14 = sines0[4];
-        let l15 = (((l8 * l3) * l13) + (l4 * l14));
-        let l16 = (((l8 * l14) * l3) - (l4 * l13));
-        let l17 = ::runtime::lanes::pair(k[16], p.lb);
-        let l18 = ::runtime::lanes::pair(s87, s98);
-        let l19 = (((l17 + (p.yd * l16)) + l18) - (k[21] * l15));
-        let [t124, t134] = ::runtime::lanes::split(l19);
-        let l20 = (((l8 * l4) * l14) + (l3 * l13));
-        let l21 = (((l8 * l4) * l13) - (l14 * l3));
-        let l22 = ((k[21] * l21) - (p.yd * l20));
-        let [t125, t135] = ::runtime::lanes::split(l22);
-        let s85 = y_cb + s53;
+        let l11 = ::runtime::lanes::pair(y_fbdot, y_rbdot);
+        let l12 = (y_cbdot - l11);
+        let l14 = cosines0[4];
+        let l15 = sines0[4];
+        let l16 = (((l8 * l15) * l3) - (l4 * l14));
+        let l17 = (((l8 * l3) * l14) + (l4 * l15));
+        let l18 = (k[15] * l17);
+        let l19 = (l18 - (p.ys * l16));
+        let l20 = ((p.ys * l16) + l18);
+        let l21 = (-((p.ys * l15) * l1));
+        let l22 = ((l1 * l14) * k[15]);
+        let l23 = (l21 + l22);
+        let l24 = ((p.ys * l15) * l1);
+        let l25 = (l24 + l22);
+        let l26 = ::runtime::lanes::pair(s88, s89);
+        let l27 = ::runtime::lanes::pair(t147, t157);
+        let l28 = ::runtime::lanes::pair(s90, s91);
+        let l29 = ::runtime::lanes::pair(t152, t162);
+        let l30 = ((-((((l12 + (l26 * t97)) - (l10 * l19)) - (t100 * l27)) + (l7 * l23)))
+            - ((((l12 + (l28 * t97)) - (l10 * l20)) - (t100 * l29)) + (l7 * l25)));
+        let [m24, m25] = ::runtime::lanes::split(l30);
+        let t83 = t78 * t79 * t80 - t81 * t82;
+        let t84 = k[13] * t83;
+        let s48 = y_cb + t84;
+        let t96 = t78 * t79 * t81 + t82 * t80;
+        let s92 = s48 - p.ys * t96;
+        let s93 = p.ys * t96 + s48;
+        let t90 = p.lb * t79 * t85;
         let t92 = -(p.lb * t79 * t85);
-        let l23 = ::runtime::lanes::pair(t90, t92);
-        let l24 = ::runtime::lanes::pair(y_fb, y_rb);
-        let l25 = (l23 - l24);
-        let l26 = ((((p.yd * l20) + l25) + s85) - (k[21] * l21));
-        let [t127, t139] = ::runtime::lanes::split(l26);
+        let l31 = ::runtime::lanes::pair(t90, t92);
+        let l32 = ::runtime::lanes::pair(y_fb, y_rb);
+        let l33 = (l31 - l32);
+        let l34 = (l33 - (k[15] * (((l8 * l4) * l14) - (l15 * l3))));
+        let l35 = (((l8 * l4) * l15) + (l3 * l14));
+        let l36 = (p.ys * l35);
+        let l37 = (-(p.ys * l35));
+        let l38 = ((-((l37 + s93) + l34)) - ((l36 + s92) + l34));
+        let [m26, m27] = ::runtime::lanes::split(l38);
+        let s52 = p.yd * (t78 * t81 * t82 - t79 * t80) + k[14] * t87;
+        let s87 = p.lb * t85 * t82 + s52;
+        let t105 = phi_cbdot * t82 + theta_cbdot * t79 * t85;
+        let s54 = t85 * (p.yd * t81 + t80 * k[14]);
+        let t126 = t89 + s54;
+        let s53 = p.yd * (t78 * t79 * t81 + t82 * t80) + k[14] * t83;
+        let t132 = t90 + s53;
+        let l39 = ((l6 * l3) + ((l5 * l4) * l1));
+        let [t58, t71] = ::runtime::lanes::split(l39);
+        let s98 = s52 - p.lb * t85 * t82;
+        let l40 = ::runtime::lanes::pair(k[16], p.lb);
+        let l41 = ::runtime::lanes::pair(s87, s98);
+        let l42 = (((l40 + (p.yd * l16)) + l41) - (k[21] * l17));
+        let [t124, t134] = ::runtime::lanes::split(l42);
+        let l43 = (((l8 * l4) * l14) - (l15 * l3));
+        let l44 = ((k[21] * l43) - (p.yd * l35));
+        let [t125, t135] = ::runtime::lanes::split(l44);
+        let s85 = y_cb + s53;
+        let l45 = ((((p.yd * l35) + l33) + s85) - (k[21] * l43));
+        let [t127, t139] = ::runtime::lanes::split(l45);
         let s86 = z_cb + s54;
-        let t91 = p.lb * t78;
-        let l27 = ::runtime::lanes::pair(t89, t91);
-        let l28 = ::runtime::lanes::pair(z_fb, z_rb);
-        let l29 = (l27 - l28);
-        let l30 = ((((l1 * ((p.yd * l14) - (l13 * k[21]))) + k[20]) + l29) + s86);
-        let [t128, t138] = ::runtime::lanes::split(l30);
-        let l31 = (1.0_f64
-            / (((::runtime::lanes::square(l30) + ::runtime::lanes::square(l19))
-                + ::runtime::lanes::square(l26)))
+        let l46 = ::runtime::lanes::pair(t89, t91);
+        let l47 = ::runtime::lanes::pair(z_fb, z_rb);
+        let l48 = (l46 - l47);
+        let l49 = ((((l1 * ((p.yd * l15) - (l14 * k[21]))) + k[20]) + l48) + s86);
+        let [t128, t138] = ::runtime::lanes::split(l49);
+        let l50 = (1.0_f64
+            / (((::runtime::lanes::square(l49) + ::runtime::lanes::square(l42))
+                + ::runtime::lanes::square(l45)))
                 .sqrt());
-        let [t129, t140] = ::runtime::lanes::split(l31);
-        let l32 = ((k[21] * l15) - (p.yd * l16));
-        let [t130, t142] = ::runtime::lanes::split(l32);
-        let l33 = (l1 * ((l13 * k[21]) - (p.yd * l14)));
-        let [t131, t141] = ::runtime::lanes::split(l33);
+        let [t129, t140] = ::runtime::lanes::split(l50);
+        let l51 = ((k[21] * l17) - (p.yd * l16));
+        let [t130, t142] = ::runtime::lanes::split(l51);
+        let l52 = (l1 * ((l14 * k[21]) - (p.yd * l15)));
+        let [t131, t141] = ::runtime::lanes::split(l52);
         let t133 = t129
             * (t127
                 * ((y_fbdot + t32 * t130 - t29 * t131)
@@ -7843,41 +7825,9 @@ impl Model4 {
                 + t138
                     * ((z_rbdot + t31 * t135 - t142 * t71)
                         - (z_cbdot - s98 * t105 + t136 * t100)));
-        let t86 = t85 * t80 * k[13];
-        let s77 = t89 + t86;
-        let t101 = -(p.ys * t81 * t85);
-        let t147 = t101 + s77;
-        let t112 = p.ys * t81 * t85;
-        let t152 = t112 + s77;
-        let s78 = t91 + t86;
-        let t157 = t101 + s78;
-        let t162 = t112 + s78;
-        let l34 = ::runtime::lanes::pair(y_fbdot, y_rbdot);
-        let l35 = (y_cbdot - l34);
-        let [s61, s62] = ::runtime::lanes::split(l35);
-        let l36 = (l25 - (k[15] * (((l8 * l4) * l13) - (l14 * l3))));
-        let [s96, s99] = ::runtime::lanes::split(l36);
-        let l37 = (k[15] * l15);
-        let l38 = (l37 - (p.ys * l16));
-        let [t99, t115] = ::runtime::lanes::split(l38);
-        let l39 = (p.ys * l20);
-        let [t104, t118] = ::runtime::lanes::split(l39);
-        let l40 = (-(p.ys * l20));
-        let [t107, t119] = ::runtime::lanes::split(l40);
-        let l41 = ((p.ys * l16) + l37);
-        let [t111, t123] = ::runtime::lanes::split(l41);
-        let l42 = (-((p.ys * l14) * l1));
-        let [t102, t116] = ::runtime::lanes::split(l42);
-        let l43 = ((l1 * l13) * k[15]);
-        let l44 = (l42 + l43);
-        let [t168, t170] = ::runtime::lanes::split(l44);
-        let l45 = ((p.ys * l14) * l1);
-        let [t110, t122] = ::runtime::lanes::split(l45);
-        let l46 = (l45 + l43);
-        let [t169, t171] = ::runtime::lanes::split(l46);
-        let s49 = z_cb + t86;
-        let s94 = s49 - p.ys * t81 * t85;
-        let s95 = p.ys * t81 * t85 + s49;
+        let l53 = ::runtime::lanes::pair(t133, t143);
+        let l54 = ((l53 * l45) * l50);
+        let [m28, m29] = ::runtime::lanes::split(l54);
         let s75 = t90 + t84;
         let t106 = -(p.ys * t96);
         let t146 = t106 + s75;
@@ -7886,94 +7836,86 @@ impl Model4 {
         let s76 = t92 + t84;
         let t156 = t106 + s76;
         let t160 = t113 + s76;
-        let l47 = ::runtime::lanes::pair(z_fbdot, z_rbdot);
-        let l48 = (z_cbdot - l47);
-        let [s63, s64] = ::runtime::lanes::split(l48);
-        let l49 = (l29 - ((l1 * l13) * k[15]));
-        let [s97, s100] = ::runtime::lanes::split(l49);
-        let l50 = (k[15] * l21);
-        let l51 = (l40 + l50);
-        let [t145, t155] = ::runtime::lanes::split(l51);
-        let l52 = (l39 + l50);
-        let [t151, t161] = ::runtime::lanes::split(l52);
-        let l53 = ::runtime::lanes::pair(s88, s89);
-        let l54 = ::runtime::lanes::pair(s77, s78);
-        let l55 = ((p.csy
-            * ((((l35 + (l53 * t97)) - (l10 * l38)) - (t100 * (t101 + l54)))
-                + (l7 * (l42 + l43)))) + (p.ksy * ((l39 + s92) + l36)));
-        let [s113, s117] = ::runtime::lanes::split(l55);
-        let l56 = ::runtime::lanes::pair(s90, s91);
-        let l57 = ((p.csy
-            * ((((l35 + (l56 * t97)) - (l10 * l41)) - (t100 * (t112 + l54)))
-                + (l7 * (l45 + l43)))) + (p.ksy * ((l40 + s93) + l36)));
-        let [s115, s119] = ::runtime::lanes::split(l57);
-        let l58 = (l17 - (k[15] * l15));
-        let l59 = (p.ys * l16);
+        let l55 = ::runtime::lanes::pair(z_fbdot, z_rbdot);
+        let l56 = (z_cbdot - l55);
+        let l57 = (k[15] * l43);
+        let l58 = (l37 + l57);
+        let l59 = (l36 + l57);
         let l60 = ::runtime::lanes::pair(t146, t156);
-        let l61 = ::runtime::lanes::pair(t147, t157);
-        let l62 = ((p.csx
-            * ((((l10 * l51) - (t97 * l60)) + (l61 * t105)) - ((l42 + l43) * l11)))
-            + (p.ksx * ((l59 + l58) + l53)));
-        let [t149, t159] = ::runtime::lanes::split(l62);
-        let l63 = (-(p.ys * l16));
-        let l64 = ::runtime::lanes::pair(t150, t160);
-        let l65 = ::runtime::lanes::pair(t152, t162);
-        let l66 = ((p.csx
-            * ((((l10 * l52) - (t97 * l64)) + (t105 * l65)) - (l11 * (l45 + l43))))
-            + (p.ksx * ((l63 + l58) + l56)));
-        let [t153, t163] = ::runtime::lanes::split(l66);
-        let l67 = ::runtime::lanes::pair(s75, s76);
-        let l68 = ((p.csz
-            * ((((l48 - (l53 * t105)) + (t100 * (t106 + l67))) - (l7 * (l40 + l50)))
-                + (l38 * l11))) + (p.ksz * (((k[20] + l45) + s94) + l49)));
-        let l69 = (k[22] + l68);
-        let [t164, t165] = ::runtime::lanes::split(l69);
-        let l70 = ((p.csz
-            * ((((l48 - (l56 * t105)) + (t100 * (t113 + l67))) - (l7 * (l39 + l50)))
-                + (l11 * l41))) + (p.ksz * (((k[20] + l42) + s95) + l49)));
-        let l71 = (k[22] + l70);
-        let [t166, t167] = ::runtime::lanes::split(l71);
+        let l61 = ::runtime::lanes::pair(t150, t160);
+        let l62 = ((-((((l56 - (l26 * t105)) + (t100 * l60)) - (l7 * l58))
+            + (l19 * l39)))
+            - ((((l56 - (l28 * t105)) + (t100 * l61)) - (l7 * l59)) + (l39 * l20)));
+        let [m30, m31] = ::runtime::lanes::split(l62);
+        let s49 = z_cb + t86;
+        let s94 = s49 - p.ys * t81 * t85;
+        let s95 = p.ys * t81 * t85 + s49;
+        let l63 = (l48 - ((l1 * l14) * k[15]));
+        let l64 = ((-(((k[20] + l21) + s95) + l63)) - (((k[20] + l24) + s94) + l63));
+        let [m32, m33] = ::runtime::lanes::split(l64);
+        let l65 = ((l49 * l53) * l50);
+        let [m34, m35] = ::runtime::lanes::split(l65);
+        let l66 = ::runtime::lanes::pair(t126, t137);
+        let l67 = (l53 * (l50 * ((l42 * l66) - (l41 * l49))));
+        let [m0, m1] = ::runtime::lanes::split(l67);
+        let l68 = (l40 - (k[15] * l17));
+        let l69 = (p.ys * l16);
+        let l70 = ((p.csx
+            * ((((l10 * l58) - (t97 * l60)) + (l27 * t105)) - ((l21 + l22) * l39)))
+            + (p.ksx * ((l69 + l68) + l26)));
+        let l71 = (-(p.ys * l16));
+        let l72 = ((p.csx
+            * ((((l10 * l59) - (t97 * l61)) + (t105 * l29)) - (l39 * (l24 + l22))))
+            + (p.ksx * ((l71 + l68) + l28)));
+        let l73 = ::runtime::lanes::pair(s75, s76);
+        let l74 = ((p.csz
+            * ((((l56 - (l26 * t105)) + (t100 * (t106 + l73))) - (l7 * (l37 + l57)))
+                + (l19 * l39))) + (p.ksz * (((k[20] + l24) + s94) + l63)));
+        let l75 = (k[22] + l74);
+        let l76 = ((p.csz
+            * ((((l56 - (l28 * t105)) + (t100 * (t113 + l73))) - (l7 * (l36 + l57)))
+                + (l39 * l20))) + (p.ksz * (((k[20] + l21) + s95) + l63)));
+        let l77 = (k[22] + l76);
+        let l78 = ((((l26 * l75) + (l28 * l77)) - (l27 * l70)) - (l72 * l29));
+        let [m2, m3] = ::runtime::lanes::split(l78);
+        let l79 = ::runtime::lanes::pair(t132, t136);
+        let l80 = (l53 * (l50 * ((l49 * l79) - (l66 * l45))));
+        let [m4, m5] = ::runtime::lanes::split(l80);
+        let l81 = ::runtime::lanes::pair(s77, s78);
+        let l82 = ((p.csy
+            * ((((l12 + (l26 * t97)) - (l10 * l19)) - (t100 * (t101 + l81)))
+                + (l7 * (l21 + l22)))) + (p.ksy * ((l36 + s92) + l34)));
+        let l83 = ((p.csy
+            * ((((l12 + (l28 * t97)) - (l10 * l20)) - (t100 * (t112 + l81)))
+                + (l7 * (l24 + l22)))) + (p.ksy * ((l37 + s93) + l34)));
+        let l84 = ((((l82 * l27) + (l83 * l29)) - (l75 * l60)) - (l77 * l61));
+        let [m6, m7] = ::runtime::lanes::split(l84);
         let s133 = t85
-            * (t79
-                * (p.cd
-                    * (t133 * (t129 * (t124 * t126 - s87 * t128))
-                        + t143 * (t140 * (t134 * t137 - s98 * t138))) + s88 * t164
-                    + s89 * t165 + s90 * t166 + s91 * t167 - t147 * t149 - t157 * t159
-                    - t153 * t152 - t163 * t162)
-                + t82
-                    * (p.cd
-                        * (t133 * (t129 * (t128 * t132 - t126 * t127))
-                            + t143 * (t140 * (t138 * t136 - t137 * t139))) + s117 * t157
-                        + s119 * t162 + s113 * t147 + s115 * t152 - t165 * t156
-                        - t167 * t160 - t164 * t146 - t166 * t150));
-        let s136 = s133
-            - t78
-                * (p.cd
-                    * (t133 * (t129 * (s87 * t127 - t124 * t132))
-                        + t143 * (t140 * (s98 * t139 - t134 * t136))) + t146 * t149
-                    - s117 * s89 - s119 * s91 - s88 * s113 - s90 * s115 + t156 * t159
-                    + t153 * t150 + t163 * t160);
+            * (t79 * (p.cd * (m0 + m1) + m2 + m3) + t82 * (p.cd * (m4 + m5) + m6 + m7));
+        let l85 = (l53 * (l50 * ((l41 * l45) - (l42 * l79))));
+        let [m8, m9] = ::runtime::lanes::split(l85);
+        let l86 = ((((l60 * l70) - (l26 * l82)) - (l28 * l83)) + (l72 * l61));
+        let [m10, m11] = ::runtime::lanes::split(l86);
+        let s136 = s133 - t78 * (p.cd * (m8 + m9) + m10 + m11);
         let t172 = psi_cbdot * t85 * t80 - phi_cbdot * t81;
         let t173 = phi_cbdot * t80 + psi_cbdot * t81 * t85;
         let t175 = 1.0_f64 / (t85 * (t81.powi(2) + t80.powi(2)));
         let t174 = theta_cbdot - psi_cbdot * t78;
-        let t176 = p.cd
-            * (t133 * (t129 * (s87 * t127 - t124 * t132))
-                + t143 * (t140 * (s98 * t139 - t134 * t136))) + t146 * t149 - s117 * s89
-            - s119 * s91 - s88 * s113 - s90 * s115 + t156 * t159 + t153 * t150
-            + t163 * t160;
-        let t177 = t82
-            * (p.cd
-                * (t133 * (t129 * (t124 * t126 - s87 * t128))
-                    + t143 * (t140 * (t134 * t137 - s98 * t138))) + s88 * t164
-                + s89 * t165 + s90 * t166 + s91 * t167 - t147 * t149 - t157 * t159
-                - t153 * t152 - t163 * t162)
-            - t79
-                * (p.cd
-                    * (t133 * (t129 * (t128 * t132 - t126 * t127))
-                        + t143 * (t140 * (t138 * t136 - t137 * t139))) + s117 * t157
-                    + s119 * t162 + s113 * t147 + s115 * t152 - t165 * t156 - t167 * t160
-                    - t164 * t146 - t166 * t150);
+        let l87 = (l53 * (l50 * ((l41 * l45) - (l42 * l79))));
+        let [m12, m13] = ::runtime::lanes::split(l87);
+        let l88 = ((((l60 * l70) - (l26 * l82)) - (l28 * l83)) + (l72 * l61));
+        let [m14, m15] = ::runtime::lanes::split(l88);
+        let t176 = p.cd * (m12 + m13) + m14 + m15;
+        let l89 = (l53 * (l50 * ((l42 * l66) - (l41 * l49))));
+        let [m16, m17] = ::runtime::lanes::split(l89);
+        let l90 = ((((l26 * l75) + (l28 * l77)) - (l27 * l70)) - (l72 * l29));
+        let [m18, m19] = ::runtime::lanes::split(l90);
+        let l91 = (l53 * (l50 * ((l49 * l79) - (l66 * l45))));
+        let [m20, m21] = ::runtime::lanes::split(l91);
+        let l92 = ((((l82 * l27) + (l83 * l29)) - (l75 * l60)) - (l77 * l61));
+        let [m22, m23] = ::runtime::lanes::split(l92);
+        let t177 = t82 * (p.cd * (m16 + m17) + m18 + m19)
+            - t79 * (p.cd * (m20 + m21) + m22 + m23);
         let t178 = k[26]
             * (t175 * (t81 * (s136 * t78 + t176) + t85 * t80 * t177)
                 + t172 * (t174 * (p.Icz - p.Icx))) + phi_cbdot * psi_cbdot * t78 * t81
@@ -7982,285 +7924,268 @@ impl Model4 {
             * (t175 * (t80 * (s136 * t78 + t176) + -t81 * t85 * t177)
                 + t174 * (t173 * (p.Icx - p.Icy))) + phi_cbdot * psi_cbdot * t78 * t80
             - theta_cbdot * (-phi_cbdot * t80 - psi_cbdot * t81 * t85);
-        let l72 = ::runtime::lanes::square(l1);
-        let l73 = (l72 * ::runtime::lanes::square(l3));
-        let l74 = (1.0_f64 / (((::runtime::lanes::square(l4) * l72) + l73)).sqrt());
-        let l75 = (l24 - (l12 * k[0]));
-        let l76 = ::runtime::lanes::pair(w_qf1, w_qb1);
-        let l77 = (((p.ag * l2) + l76) + l75);
-        let l78 = ((l5 * k[1]) + l34);
-        let l79 = ::runtime::lanes::pair(wdot_qf1, wdot_qb1);
-        let l80 = (((p.ag * l9) + l79) + l78);
-        let l81 = ((d.F0_q + (p.cq * l80)) + (l77 * p.kq));
-        let l82 = (((-l12) * k[1]) - l24);
-        let l83 = (-(p.ag * l2));
-        let l84 = ::runtime::lanes::pair(w_qf2, w_qb2);
-        let l85 = ((l83 + l84) + l82);
-        let l86 = ((l5 * k[0]) - l34);
-        let l87 = (-(p.ag * l9));
-        let l88 = ::runtime::lanes::pair(wdot_qf2, wdot_qb2);
-        let l89 = ((l87 + l88) + l86);
-        let l90 = ((d.F0_q + (p.cq * l89)) + (l85 * p.kq));
-        let l91 = ::runtime::lanes::pair(w_qf3, w_qb3);
-        let l92 = ((l83 + l91) + l75);
-        let l93 = ::runtime::lanes::pair(wdot_qf3, wdot_qb3);
-        let l94 = ((l87 + l93) + l78);
-        let l95 = ((d.F0_q + (p.cq * l94)) + (l92 * p.kq));
-        let l96 = ::runtime::lanes::pair(w_qf4, w_qb4);
-        let l97 = (((p.ag * l2) + l96) + l82);
-        let l98 = ::runtime::lanes::pair(wdot_qf4, wdot_qb4);
-        let l99 = (((p.ag * l9) + l98) + l86);
-        let l100 = ((d.F0_q + (p.cq * l99)) + (l97 * p.kq));
-        let l101 = ::runtime::lanes::pair(w_rf1, w_rb1);
-        let l102 = ((l101 - (l12 * k[2])) + l24);
-        let l103 = ::runtime::lanes::pair(wdot_rf1, wdot_rb1);
-        let l104 = (((l5 * k[3]) + l103) + l34);
-        let l105 = ((d.F0_r + (p.cr * l104)) + (l102 * p.kr));
-        let l106 = ::runtime::lanes::pair(w_rf2, w_rb2);
-        let l107 = ((l106 - (l12 * k[3])) - l24);
-        let l108 = ::runtime::lanes::pair(wdot_rf2, wdot_rb2);
-        let l109 = (((l5 * k[2]) + l108) - l34);
-        let l110 = ((d.F0_r + (p.cr * l109)) + (l107 * p.kr));
-        let l111 = ((p.b * l12) - l28);
-        let l112 = ::runtime::lanes::pair(w_pf1, w_pb1);
-        let l113 = (((p.a * l0) + l112) + l111);
-        let l114 = ((p.b * l5) - l47);
-        let l115 = ::runtime::lanes::pair(wdot_pf1, wdot_pb1);
-        let l116 = (((p.a * l6) + l115) + l114);
-        let l117 = ((d.F0_p + (p.cp * l116)) + (l113 * p.kp));
-        let l118 = (-(p.hb * l15));
-        let l119 = (((p.a * l1) * l3) + l118);
-        let l120 = (-(p.hb * (((l8 * l4) * l13) - (l14 * l3))));
-        let l121 = (((p.a * l4) * l1) + l120);
-        let l122 = (l1 * (l74 * ((l34 * l3) - (p.Vx * l4))));
-        let l123 = (k[4] - l28);
-        let l124 = (l1
-            * (l123 * (l74 * (((-l4) * ((l6 * l3) + ((l5 * l4) * l1))) - (l3 * l7)))));
-        let l125 = (l124 + l122);
-        let l126 = (-(p.b * l20));
-        let l127 = (-(p.b * l16));
-        let l128 = (l125
-            + (l10 * (l1 * (l74 * ((l4 * (l126 + l121)) + (l3 * (l127 + l119)))))));
-        let l129 = (((k[17] * l117) * l128)
-            / (1.0_f64 + (::runtime::lanes::square(l117) * k[6])));
-        let l130 = (((-p.b) * l12) - l28);
-        let l131 = ::runtime::lanes::pair(w_pf2, w_pb2);
-        let l132 = (((p.a * l0) + l131) + l130);
-        let l133 = (((-p.b) * l5) - l47);
-        let l134 = ::runtime::lanes::pair(wdot_pf2, wdot_pb2);
-        let l135 = (((p.a * l6) + l134) + l133);
-        let l136 = ((d.F0_p + (p.cp * l135)) + (l132 * p.kp));
-        let l137 = (p.b * l20);
-        let l138 = (p.b * l16);
-        let l139 = (l125
-            + (l10 * (l1 * (l74 * ((l4 * (l137 + l121)) + (l3 * (l138 + l119)))))));
-        let l140 = (((k[17] * l136) * l139)
-            / (1.0_f64 + (::runtime::lanes::square(l136) * k[6])));
-        let l141 = (-(p.a * l0));
-        let l142 = ::runtime::lanes::pair(w_pf3, w_pb3);
-        let l143 = ((l141 + l142) + l111);
-        let l144 = (-(p.a * l6));
-        let l145 = ::runtime::lanes::pair(wdot_pf3, wdot_pb3);
-        let l146 = ((l144 + l145) + l114);
-        let l147 = ((d.F0_p + (p.cp * l146)) + (l143 * p.kp));
-        let l148 = (l118 - ((p.a * l1) * l3));
-        let l149 = (l120 - ((p.a * l4) * l1));
-        let l150 = (l125
-            + (l10 * (l1 * (l74 * ((l4 * (l126 + l149)) + (l3 * (l127 + l148)))))));
-        let l151 = (((k[17] * l147) * l150)
-            / (1.0_f64 + (::runtime::lanes::square(l147) * k[6])));
-        let l152 = ::runtime::lanes::pair(w_pf4, w_pb4);
-        let l153 = ((l141 + l152) + l130);
-        let l154 = ::runtime::lanes::pair(wdot_pf4, wdot_pb4);
-        let l155 = ((l144 + l154) + l133);
-        let l156 = ((d.F0_p + (p.cp * l155)) + (l153 * p.kp));
-        let l157 = (l125
-            + (l10 * (l1 * (l74 * ((l4 * (l137 + l149)) + (l3 * (l138 + l148)))))));
-        let l158 = (((k[17] * l156) * l157)
-            / (1.0_f64 + (::runtime::lanes::square(l156) * k[6])));
-        let l159 = ::runtime::lanes::pair(t133, t143);
-        let l160 = (k[28]
-            * ((((((((((l1 * (l3 * (l74 * (((l129 + l140) + l151) + l158)))) + l90)
-                - l81) - l95) + l100) - l105) + l110) - (((p.cd * l159) * l26) * l31))
-                + l55) + l57));
-        let [r0, r1] = ::runtime::lanes::split(l160);
-        let l161 = (1.0_f64 / ((::runtime::lanes::square(l8) + l73)).sqrt());
-        let l162 = (k[0] * l15);
-        let l163 = (((p.ag * l1) * l3) + l162);
-        let l164 = ((l1 * l13) * k[0]);
-        let l165 = (l164 - (p.ag * l8));
-        let l166 = (l161 * ((p.Vx * l8) + ((l47 * l1) * l3)));
-        let l167 = (k[5] - l24);
-        let l168 = (l161 * (l167 * (((l1 * l3) * l7) - (l8 * l10))));
-        let l169 = (l166 + l168);
-        let l170 = (-((p.B * l14) * l1));
-        let l171 = (-(p.B * l16));
-        let l172 = (l169
-            + (l11 * (l161 * ((l8 * (l170 + l165)) - ((l1 * l3) * (l171 + l163))))));
-        let l173 = (((k[18] * l81) * l172)
-            / (1.0_f64 + (::runtime::lanes::square(l81) * k[8])));
-        let l174 = (p.B - l24);
-        let l175 = (l174 * (l161 * (((l1 * l3) * l7) - (l8 * l10))));
-        let l176 = (l166 + l175);
-        let l177 = ((p.B * l14) * l1);
-        let l178 = (p.B * l16);
-        let l179 = (l176
-            + (l11 * (l161 * ((l8 * (l177 + l165)) - ((l1 * l3) * (l178 + l163))))));
-        let l180 = (((k[18] * l90) * l179)
-            / (1.0_f64 + (::runtime::lanes::square(l90) * k[8])));
-        let l181 = (l162 - ((p.ag * l1) * l3));
-        let l182 = ((p.ag * l8) + l164);
-        let l183 = (l169
-            + (l11 * (l161 * ((l8 * (l170 + l182)) - ((l1 * l3) * (l171 + l181))))));
-        let l184 = (((k[18] * l95) * l183)
-            / (1.0_f64 + (::runtime::lanes::square(l95) * k[8])));
-        let l185 = (l176
-            + (l11 * (l161 * ((l8 * (l177 + l182)) - ((l1 * l3) * (l178 + l181))))));
-        let l186 = (((k[18] * l100) * l185)
-            / (1.0_f64 + (::runtime::lanes::square(l100) * k[8])));
-        let l187 = ((l1 * l13) * k[2]);
-        let l188 = (k[2] * l15);
-        let l189 = (l169
-            + (l11 * (l161 * ((l8 * (l170 + l187)) - ((l1 * l3) * (l171 + l188))))));
-        let l190 = (((k[19] * l105) * l189)
-            / (1.0_f64 + (::runtime::lanes::square(l105) * k[10])));
-        let l191 = (l176
-            + (l11 * (l161 * ((l8 * (l177 + l187)) - ((l1 * l3) * (l178 + l188))))));
-        let l192 = (((k[19] * l110) * l191)
-            / (1.0_f64 + (::runtime::lanes::square(l110) * k[10])));
-        let l193 = (k[28]
+        let l93 = ::runtime::lanes::square(l1);
+        let l94 = (l93 * ::runtime::lanes::square(l3));
+        let l95 = (1.0_f64 / (((::runtime::lanes::square(l4) * l93) + l94)).sqrt());
+        let l96 = (l32 - (l13 * k[0]));
+        let l97 = ::runtime::lanes::pair(w_qf1, w_qb1);
+        let l98 = (((p.ag * l2) + l97) + l96);
+        let l99 = ((l5 * k[1]) + l11);
+        let l100 = ::runtime::lanes::pair(wdot_qf1, wdot_qb1);
+        let l101 = (((p.ag * l9) + l100) + l99);
+        let l102 = ((d.F0_q + (p.cq * l101)) + (l98 * p.kq));
+        let l103 = (((-l13) * k[1]) - l32);
+        let l104 = (-(p.ag * l2));
+        let l105 = ::runtime::lanes::pair(w_qf2, w_qb2);
+        let l106 = ((l104 + l105) + l103);
+        let l107 = ((l5 * k[0]) - l11);
+        let l108 = (-(p.ag * l9));
+        let l109 = ::runtime::lanes::pair(wdot_qf2, wdot_qb2);
+        let l110 = ((l108 + l109) + l107);
+        let l111 = ((d.F0_q + (p.cq * l110)) + (l106 * p.kq));
+        let l112 = ::runtime::lanes::pair(w_qf3, w_qb3);
+        let l113 = ((l104 + l112) + l96);
+        let l114 = ::runtime::lanes::pair(wdot_qf3, wdot_qb3);
+        let l115 = ((l108 + l114) + l99);
+        let l116 = ((d.F0_q + (p.cq * l115)) + (l113 * p.kq));
+        let l117 = ::runtime::lanes::pair(w_qf4, w_qb4);
+        let l118 = (((p.ag * l2) + l117) + l103);
+        let l119 = ::runtime::lanes::pair(wdot_qf4, wdot_qb4);
+        let l120 = (((p.ag * l9) + l119) + l107);
+        let l121 = ((d.F0_q + (p.cq * l120)) + (l118 * p.kq));
+        let l122 = ::runtime::lanes::pair(w_rf1, w_rb1);
+        let l123 = ((l122 - (l13 * k[2])) + l32);
+        let l124 = ::runtime::lanes::pair(wdot_rf1, wdot_rb1);
+        let l125 = (((l5 * k[3]) + l124) + l11);
+        let l126 = ((d.F0_r + (p.cr * l125)) + (l123 * p.kr));
+        let l127 = ::runtime::lanes::pair(w_rf2, w_rb2);
+        let l128 = ((l127 - (l13 * k[3])) - l32);
+        let l129 = ::runtime::lanes::pair(wdot_rf2, wdot_rb2);
+        let l130 = (((l5 * k[2]) + l129) - l11);
+        let l131 = ((d.F0_r + (p.cr * l130)) + (l128 * p.kr));
+        let l132 = ((p.b * l13) - l47);
+        let l133 = ::runtime::lanes::pair(w_pf1, w_pb1);
+        let l134 = (((p.a * l0) + l133) + l132);
+        let l135 = ((p.b * l5) - l55);
+        let l136 = ::runtime::lanes::pair(wdot_pf1, wdot_pb1);
+        let l137 = (((p.a * l6) + l136) + l135);
+        let l138 = ((d.F0_p + (p.cp * l137)) + (l134 * p.kp));
+        let l139 = (-(p.hb * l17));
+        let l140 = (((p.a * l1) * l3) + l139);
+        let l141 = (-(p.hb * (((l8 * l4) * l14) - (l15 * l3))));
+        let l142 = (((p.a * l4) * l1) + l141);
+        let l143 = (l1 * (l95 * ((l11 * l3) - (p.Vx * l4))));
+        let l144 = (k[4] - l47);
+        let l145 = (l1
+            * (l144 * (l95 * (((-l4) * ((l6 * l3) + ((l5 * l4) * l1))) - (l3 * l7)))));
+        let l146 = (l145 + l143);
+        let l147 = (-(p.b * l35));
+        let l148 = (-(p.b * l16));
+        let l149 = (l146
+            + (l10 * (l1 * (l95 * ((l4 * (l147 + l142)) + (l3 * (l148 + l140)))))));
+        let l150 = (((k[17] * l138) * l149)
+            / (1.0_f64 + (::runtime::lanes::square(l138) * k[6])));
+        let l151 = (((-p.b) * l13) - l47);
+        let l152 = ::runtime::lanes::pair(w_pf2, w_pb2);
+        let l153 = (((p.a * l0) + l152) + l151);
+        let l154 = (((-p.b) * l5) - l55);
+        let l155 = ::runtime::lanes::pair(wdot_pf2, wdot_pb2);
+        let l156 = (((p.a * l6) + l155) + l154);
+        let l157 = ((d.F0_p + (p.cp * l156)) + (l153 * p.kp));
+        let l158 = (p.b * l35);
+        let l159 = (p.b * l16);
+        let l160 = (l146
+            + (l10 * (l1 * (l95 * ((l4 * (l158 + l142)) + (l3 * (l159 + l140)))))));
+        let l161 = (((k[17] * l157) * l160)
+            / (1.0_f64 + (::runtime::lanes::square(l157) * k[6])));
+        let l162 = (-(p.a * l0));
+        let l163 = ::runtime::lanes::pair(w_pf3, w_pb3);
+        let l164 = ((l162 + l163) + l132);
+        let l165 = (-(p.a * l6));
+        let l166 = ::runtime::lanes::pair(wdot_pf3, wdot_pb3);
+        let l167 = ((l165 + l166) + l135);
+        let l168 = ((d.F0_p + (p.cp * l167)) + (l164 * p.kp));
+        let l169 = (l139 - ((p.a * l1) * l3));
+        let l170 = (l141 - ((p.a * l4) * l1));
+        let l171 = (l146
+            + (l10 * (l1 * (l95 * ((l4 * (l147 + l170)) + (l3 * (l148 + l169)))))));
+        let l172 = (((k[17] * l168) * l171)
+            / (1.0_f64 + (::runtime::lanes::square(l168) * k[6])));
+        let l173 = ::runtime::lanes::pair(w_pf4, w_pb4);
+        let l174 = ((l162 + l173) + l151);
+        let l175 = ::runtime::lanes::pair(wdot_pf4, wdot_pb4);
+        let l176 = ((l165 + l175) + l154);
+        let l177 = ((d.F0_p + (p.cp * l176)) + (l174 * p.kp));
+        let l178 = (l146
+            + (l10 * (l1 * (l95 * ((l4 * (l158 + l170)) + (l3 * (l159 + l169)))))));
+        let l179 = (((k[17] * l177) * l178)
+            / (1.0_f64 + (::runtime::lanes::square(l177) * k[6])));
+        let l180 = (k[28]
+            * ((((((((((l1 * (l3 * (l95 * (((l150 + l161) + l172) + l179)))) + l111)
+                - l102) - l116) + l121) - l126) + l131) - (((p.cd * l53) * l45) * l50))
+                + l82) + l83));
+        let [r0, r1] = ::runtime::lanes::split(l180);
+        let l181 = (1.0_f64 / ((::runtime::lanes::square(l8) + l94)).sqrt());
+        let l182 = (k[0] * l17);
+        let l183 = (((p.ag * l1) * l3) + l182);
+        let l184 = ((l1 * l14) * k[0]);
+        let l185 = (l184 - (p.ag * l8));
+        let l186 = (l181 * ((p.Vx * l8) + ((l55 * l1) * l3)));
+        let l187 = (k[5] - l32);
+        let l188 = (l181 * (l187 * (((l1 * l3) * l7) - (l8 * l10))));
+        let l189 = (l186 + l188);
+        let l190 = (-((p.B * l15) * l1));
+        let l191 = (-(p.B * l16));
+        let l192 = (l189
+            + (l39 * (l181 * ((l8 * (l190 + l185)) - ((l1 * l3) * (l191 + l183))))));
+        let l193 = (((k[18] * l102) * l192)
+            / (1.0_f64 + (::runtime::lanes::square(l102) * k[8])));
+        let l194 = (p.B - l32);
+        let l195 = (l194 * (l181 * (((l1 * l3) * l7) - (l8 * l10))));
+        let l196 = (l186 + l195);
+        let l197 = ((p.B * l15) * l1);
+        let l198 = (p.B * l16);
+        let l199 = (l196
+            + (l39 * (l181 * ((l8 * (l197 + l185)) - ((l1 * l3) * (l198 + l183))))));
+        let l200 = (((k[18] * l111) * l199)
+            / (1.0_f64 + (::runtime::lanes::square(l111) * k[8])));
+        let l201 = (l182 - ((p.ag * l1) * l3));
+        let l202 = ((p.ag * l8) + l184);
+        let l203 = (l189
+            + (l39 * (l181 * ((l8 * (l190 + l202)) - ((l1 * l3) * (l191 + l201))))));
+        let l204 = (((k[18] * l116) * l203)
+            / (1.0_f64 + (::runtime::lanes::square(l116) * k[8])));
+        let l205 = (l196
+            + (l39 * (l181 * ((l8 * (l197 + l202)) - ((l1 * l3) * (l198 + l201))))));
+        let l206 = (((k[18] * l121) * l205)
+            / (1.0_f64 + (::runtime::lanes::square(l121) * k[8])));
+        let l207 = ((l1 * l14) * k[2]);
+        let l208 = (k[2] * l17);
+        let l209 = (l189
+            + (l39 * (l181 * ((l8 * (l190 + l207)) - ((l1 * l3) * (l191 + l208))))));
+        let l210 = (((k[19] * l126) * l209)
+            / (1.0_f64 + (::runtime::lanes::square(l126) * k[10])));
+        let l211 = (l196
+            + (l39 * (l181 * ((l8 * (l197 + l207)) - ((l1 * l3) * (l198 + l208))))));
+        let l212 = (((k[19] * l131) * l211)
+            / (1.0_f64 + (::runtime::lanes::square(l131) * k[10])));
+        let l213 = (k[28]
             * (((((((((l1
-                * (l3 * (l161 * (((((l173 + l180) + l184) + l186) + l190) + l192))))
-                + k[29]) + l117) + l136) + l147) + l156) - (((p.cd * l30) * l159) * l31))
-                + l68) + l70));
-        let [r2, r3] = ::runtime::lanes::split(l193);
-        let l194 = (p.b * (l136 - l117));
-        let l195 = (p.b * (l156 - l147));
-        let l196 = (l194 + l195);
-        let l197 = (((-l81) * k[1]) - (l90 * k[0]));
-        let l198 = (((-l95) * k[1]) - (l100 * k[0]));
-        let l199 = (l197 + l198);
-        let l200 = (l196 + l199);
-        let l201 = (((-l105) * k[3]) - (l110 * k[2]));
-        let l202 = (l1
+                * (l3 * (l181 * (((((l193 + l200) + l204) + l206) + l210) + l212))))
+                + k[29]) + l138) + l157) + l168) + l177) - (((p.cd * l49) * l53) * l50))
+                + l74) + l76));
+        let [r2, r3] = ::runtime::lanes::split(l213);
+        let l214 = (p.b * (l157 - l138));
+        let l215 = (p.b * (l177 - l168));
+        let l216 = (l214 + l215);
+        let l217 = (((-l102) * k[1]) - (l111 * k[0]));
+        let l218 = (((-l116) * k[1]) - (l121 * k[0]));
+        let l219 = (l217 + l218);
+        let l220 = (l216 + l219);
+        let l221 = (((-l126) * k[3]) - (l131 * k[2]));
+        let l222 = (l1
             * ((l4
-                * (((((((l4 * (l1 * (l123 * (l74 * ((((-l129) - l140) - l151) - l158)))))
-                    + (l173
-                        * (l161 * ((l8 * (l170 + l165)) - ((l1 * l3) * (l171 + l163))))))
-                    + (l180
-                        * (l161 * ((l8 * (l177 + l165)) - ((l1 * l3) * (l178 + l163))))))
-                    + (l184
-                        * (l161 * ((l8 * (l170 + l182)) - ((l1 * l3) * (l171 + l181))))))
-                    + (l186
-                        * (l161 * ((l8 * (l177 + l182)) - ((l1 * l3) * (l178 + l181))))))
-                    + (l190
-                        * (l161 * ((l8 * (l170 + l187)) - ((l1 * l3) * (l171 + l188))))))
-                    + (l192
-                        * (l161
-                            * ((l8 * (l177 + l187)) - ((l1 * l3) * (l178 + l188)))))))
+                * (((((((l4 * (l1 * (l144 * (l95 * ((((-l150) - l161) - l172) - l179)))))
+                    + (l193
+                        * (l181 * ((l8 * (l190 + l185)) - ((l1 * l3) * (l191 + l183))))))
+                    + (l200
+                        * (l181 * ((l8 * (l197 + l185)) - ((l1 * l3) * (l198 + l183))))))
+                    + (l204
+                        * (l181 * ((l8 * (l190 + l202)) - ((l1 * l3) * (l191 + l201))))))
+                    + (l206
+                        * (l181 * ((l8 * (l197 + l202)) - ((l1 * l3) * (l198 + l201))))))
+                    + (l210
+                        * (l181 * ((l8 * (l190 + l207)) - ((l1 * l3) * (l191 + l208))))))
+                    + (l212
+                        * (l181
+                            * ((l8 * (l197 + l207)) - ((l1 * l3) * (l198 + l208)))))))
                 + (l3
                     * (l1
                         * (l3
-                            * ((l161
-                                * ((l167 * ((l173 + l184) + l190))
-                                    + (l174 * ((l180 + l186) + l192))))
-                                + (l123 * (l74 * ((((-l129) - l140) - l151) - l158)))))))));
-        let l203 = (l202 + l201);
-        let l204 = (l8 * (l161 * (((-l173) * l167) - (l180 * l174))));
-        let l205 = (l8 * (l161 * (((-l184) * l167) - (l186 * l174))));
-        let l206 = (l204 + l205);
-        let l207 = (l8 * (l161 * (((-l190) * l167) - (l192 * l174))));
-        let l208 = ((l129 * (l1 * (l74 * ((l4 * (l126 + l121)) + (l3 * (l127 + l119))))))
-            + (l140 * (l1 * (l74 * ((l4 * (l137 + l121)) + (l3 * (l138 + l119)))))));
-        let l209 = ((l151 * (l1 * (l74 * ((l4 * (l126 + l149)) + (l3 * (l127 + l148))))))
-            + (l158 * (l1 * (l74 * ((l4 * (l137 + l149)) + (l3 * (l138 + l148)))))));
-        let l210 = (l208 + l209);
-        let l211 = (l207 + l210);
-        let l212 = (l206 + l211);
-        let l213 = (((l1 * l3)
-            * (((((p.cd * (l159 * (l31 * ((l33 * l26) - (l30 * l22))))) + (l69 * l51))
-                - (l55 * (l42 + l43))) - (l57 * (l45 + l43))) + (l71 * l52)))
-            - (l212 * l8));
-        let l214 = (p.cd * (l159 * (l31 * ((l19 * l22) - (l32 * l26)))));
-        let l215 = ((l55 * l38) - (l51 * l62));
-        let l216 = ((l57 * l41) - (l66 * l52));
-        let l217 = (l215 + l216);
-        let l218 = (l214 + l217);
-        let l219 = (((l4 * l1)
-            * (((((p.cd * (l159 * (l31 * ((l30 * l32) - (l19 * l33))))) + (l44 * l62))
-                - (l69 * l38)) - (l71 * l41)) + (l66 * l46))) - (l218 * l8));
-        let l220 = (l213 + l219);
-        let l221 = (l203 + l220);
-        let l222 = (l200 + l221);
-        let l223 = (((l9 * l1) * l13) - (l6 * l14));
-        let l224 = ((l6 * l13) + ((l9 * l14) * l1));
-        let l225 = (1.0_f64
-            / (l1 * (::runtime::lanes::square(l14) + ::runtime::lanes::square(l13))));
-        let l226 = (l5 - (l9 * l8));
-        let l227 = (((p.ag * (((l90 - l81) + l95) - l100)) + l218) + l212);
-        let l228 = (((p.a * (((l147 - l117) - l136) + l156))
+                            * ((l181
+                                * ((l187 * ((l193 + l204) + l210))
+                                    + (l194 * ((l200 + l206) + l212))))
+                                + (l144 * (l95 * ((((-l150) - l161) - l172) - l179)))))))));
+        let l223 = (l222 + l221);
+        let l224 = (l8 * (l181 * (((-l193) * l187) - (l200 * l194))));
+        let l225 = (l8 * (l181 * (((-l204) * l187) - (l206 * l194))));
+        let l226 = (l224 + l225);
+        let l227 = (l8 * (l181 * (((-l210) * l187) - (l212 * l194))));
+        let l228 = ((l150 * (l1 * (l95 * ((l4 * (l147 + l142)) + (l3 * (l148 + l140))))))
+            + (l161 * (l1 * (l95 * ((l4 * (l158 + l142)) + (l3 * (l159 + l140)))))));
+        let l229 = ((l172 * (l1 * (l95 * ((l4 * (l147 + l170)) + (l3 * (l148 + l169))))))
+            + (l179 * (l1 * (l95 * ((l4 * (l158 + l170)) + (l3 * (l159 + l169)))))));
+        let l230 = (l228 + l229);
+        let l231 = (l227 + l230);
+        let l232 = (l226 + l231);
+        let l233 = (((l1 * l3)
+            * (((((p.cd * (l53 * (l50 * ((l52 * l45) - (l49 * l44))))) + (l75 * l58))
+                - (l82 * (l21 + l22))) - (l83 * (l24 + l22))) + (l77 * l59)))
+            - (l232 * l8));
+        let l234 = (p.cd * (l53 * (l50 * ((l42 * l44) - (l51 * l45)))));
+        let l235 = ((l82 * l19) - (l58 * l70));
+        let l236 = ((l83 * l20) - (l72 * l59));
+        let l237 = (l235 + l236);
+        let l238 = (l234 + l237);
+        let l239 = (((l4 * l1)
+            * (((((p.cd * (l53 * (l50 * ((l49 * l51) - (l42 * l52))))) + (l23 * l70))
+                - (l75 * l19)) - (l77 * l20)) + (l72 * l25))) - (l238 * l8));
+        let l240 = (l233 + l239);
+        let l241 = (l223 + l240);
+        let l242 = (l220 + l241);
+        let l243 = (((l9 * l1) * l14) - (l6 * l15));
+        let l244 = ((l6 * l14) + ((l9 * l15) * l1));
+        let l245 = (1.0_f64
+            / (l1 * (::runtime::lanes::square(l15) + ::runtime::lanes::square(l14))));
+        let l246 = (l5 - (l9 * l8));
+        let l247 = (((p.ag * (((l111 - l102) + l116) - l121)) + l238) + l232);
+        let l248 = (((p.a * (((l168 - l138) - l157) + l177))
             + (l4
                 * ((-(l1
                     * (l3
-                        * ((l161
-                            * ((l167 * ((l173 + l184) + l190))
-                                + (l174 * ((l180 + l186) + l192))))
-                            + (l123 * (l74 * ((((-l129) - l140) - l151) - l158)))))))
-                    - (((((p.cd * (l159 * (l31 * ((l33 * l26) - (l30 * l22)))))
-                        + (l69 * l51)) - (l55 * l44)) - (l57 * l46)) + (l71 * l52)))))
+                        * ((l181
+                            * ((l187 * ((l193 + l204) + l210))
+                                + (l194 * ((l200 + l206) + l212))))
+                            + (l144 * (l95 * ((((-l150) - l161) - l172) - l179)))))))
+                    - (((((p.cd * (l53 * (l50 * ((l52 * l45) - (l49 * l44)))))
+                        + (l75 * l58)) - (l82 * l23)) - (l83 * l25)) + (l77 * l59)))))
             + (l3
                 * ((((((((l4
-                    * (l1 * (l123 * (l74 * ((((-l129) - l140) - l151) - l158)))))
-                    + (l173
-                        * (l161 * ((l8 * (l170 + l165)) - ((l1 * l3) * (l171 + l163))))))
-                    + (l180
-                        * (l161 * ((l8 * (l177 + l165)) - ((l1 * l3) * (l178 + l163))))))
-                    + (l184
-                        * (l161 * ((l8 * (l170 + l182)) - ((l1 * l3) * (l171 + l181))))))
-                    + (l186
-                        * (l161 * ((l8 * (l177 + l182)) - ((l1 * l3) * (l178 + l181))))))
-                    + (l190
-                        * (l161 * ((l8 * (l170 + l187)) - ((l1 * l3) * (l171 + l188))))))
-                    + (l192
-                        * (l161 * ((l8 * (l177 + l187)) - ((l1 * l3) * (l178 + l188))))))
-                    + (((((p.cd * (l159 * (l31 * ((l30 * l32) - (l19 * l33)))))
-                        + (l44 * l62)) - (l69 * l38)) - (l71 * l41)) + (l66 * l46)))));
-        let l229 = (((k[31]
-            * ((l225 * ((l14 * ((l222 * l8) + l227)) + ((l1 * l13) * l228)))
-                + (l223 * (l226 * (p.Ibz - p.Ibx))))) + (((l6 * l9) * l8) * l14))
-            - (l5 * l223));
-        let l230 = (((k[32]
-            * ((l225 * ((l13 * ((l222 * l8) + l227)) + (((-l14) * l1) * l228)))
-                + (l226 * (l224 * (p.Ibx - p.Iby))))) + (((l6 * l9) * l8) * l13))
-            - (l5 * (((-l6) * l13) - ((l9 * l14) * l1))));
-        let l231 = (((l8 * (l225 * ((l14 * l229) + (l13 * l230))))
-            + (k[30] * ((l223 * (l224 * (p.Iby - p.Ibz))) + l222))) + ((l6 * l9) * l1));
-        let [r4, r5] = ::runtime::lanes::split(l231);
-        let l232 = (l1 * (l225 * ((l13 * l229) - (l14 * l230))));
-        let [r6, r7] = ::runtime::lanes::split(l232);
-        let l233 = (l225 * ((l14 * l229) + (l13 * l230)));
-        let [r8, r9] = ::runtime::lanes::split(l233);
+                    * (l1 * (l144 * (l95 * ((((-l150) - l161) - l172) - l179)))))
+                    + (l193
+                        * (l181 * ((l8 * (l190 + l185)) - ((l1 * l3) * (l191 + l183))))))
+                    + (l200
+                        * (l181 * ((l8 * (l197 + l185)) - ((l1 * l3) * (l198 + l183))))))
+                    + (l204
+                        * (l181 * ((l8 * (l190 + l202)) - ((l1 * l3) * (l191 + l201))))))
+                    + (l206
+                        * (l181 * ((l8 * (l197 + l202)) - ((l1 * l3) * (l198 + l201))))))
+                    + (l210
+                        * (l181 * ((l8 * (l190 + l207)) - ((l1 * l3) * (l191 + l208))))))
+                    + (l212
+                        * (l181 * ((l8 * (l197 + l207)) - ((l1 * l3) * (l198 + l208))))))
+                    + (((((p.cd * (l53 * (l50 * ((l49 * l51) - (l42 * l52)))))
+                        + (l23 * l70)) - (l75 * l19)) - (l77 * l20)) + (l72 * l25)))));
+        let l249 = (((k[31]
+            * ((l245 * ((l15 * ((l242 * l8) + l247)) + ((l1 * l14) * l248)))
+                + (l243 * (l246 * (p.Ibz - p.Ibx))))) + (((l6 * l9) * l8) * l15))
+            - (l5 * l243));
+        let l250 = (((k[32]
+            * ((l245 * ((l14 * ((l242 * l8) + l247)) + (((-l15) * l1) * l248)))
+                + (l246 * (l244 * (p.Ibx - p.Iby))))) + (((l6 * l9) * l8) * l14))
+            - (l5 * (((-l6) * l14) - ((l9 * l15) * l1))));
+        let l251 = (((l8 * (l245 * ((l15 * l249) + (l14 * l250))))
+            + (k[30] * ((l243 * (l244 * (p.Iby - p.Ibz))) + l242))) + ((l6 * l9) * l1));
+        let [r4, r5] = ::runtime::lanes::split(l251);
+        let l252 = (l1 * (l245 * ((l14 * l249) - (l15 * l250))));
+        let [r6, r7] = ::runtime::lanes::split(l252);
+        let l253 = (l245 * ((l15 * l249) + (l14 * l250)));
+        let [r8, r9] = ::runtime::lanes::split(l253);
         [
+            k[23] * (p.csy * (m24 + m25) + p.ksy * (m26 + m27) + p.cd * (m28 + m29)),
             k[23]
-                * (p.csy
-                    * (-(s61 + s88 * t97 - t32 * t99 - t100 * t147 + t29 * t168)
-                        - (s61 + s90 * t97 - t32 * t111 - t100 * t152 + t29 * t169)
-                        - (s62 + s89 * t97 - t35 * t115 - t100 * t157 + t31 * t170)
-                        - (s62 + s91 * t97 - t35 * t123 - t100 * t162 + t31 * t171))
-                    + p.ksy
-                        * (-(t107 + s93 + s96) - (t119 + s93 + s99) - (t104 + s92 + s96)
-                            - (t118 + s92 + s99))
-                    + p.cd * (t143 * t139 * t140 + t133 * t127 * t129)),
-            k[23]
-                * (p.csz
-                    * (-(s63 - s88 * t105 + t100 * t146 - t29 * t145 + t99 * t58)
-                        - (s63 - s90 * t105 + t100 * t150 - t29 * t151 + t58 * t111)
-                        - (s64 - s89 * t105 + t100 * t156 - t31 * t155 + t115 * t71)
-                        - (s64 - s91 * t105 + t100 * t160 - t31 * t161 + t71 * t123))
-                    + p.ksz
-                        * (-(k[20] + t102 + s95 + s97) - (k[20] + t116 + s95 + s100)
-                            - (k[20] + t110 + s94 + s97) - (k[20] + t122 + s94 + s100))
-                    + p.cd * (t128 * t133 * t129 + t138 * t143 * t140) + k[24]),
+                * (p.csz * (m30 + m31) + p.ksz * (m32 + m33) + p.cd * (m34 + m35)
+                    + k[24]),
             t78 * (t175 * (t81 * t178 + t80 * t179))
                 + k[25] * (t172 * (t173 * (p.Icy - p.Icz)) + s136)
                 + phi_cbdot * psi_cbdot * t85,

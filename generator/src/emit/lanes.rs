@@ -74,27 +74,93 @@ pub(crate) fn partners(v: &Vehicle) -> Vec<(String, String)> {
 }
 
 /// One statement: its name (for a result, none) and value.
-struct Statement {
-    name: Option<String>,
-    expr: Expr,
-    tokens: TokenStream,
+pub(super) struct Statement {
+    pub(super) name: Option<String>,
+    pub(super) expr: Expr,
+    pub(super) tokens: TokenStream,
+}
+
+impl Statement {
+    /// `let name = expr;`, or the result `expr` without a name.
+    pub(super) fn new(name: Option<String>, expr: Expr) -> Self {
+        let tokens = match &name {
+            Some(n) => {
+                let id = ident_tokens(n);
+                quote!(let #id = #expr;)
+            }
+            None => quote!(#expr),
+        };
+        Statement { name, expr, tokens }
+    }
+}
+
+/// The statements the emitter wrote, the `let`s first, then the results;
+/// `None` if one is not of the form it writes.
+pub(super) fn parse_statements(
+    lets: &[TokenStream],
+    results: &[TokenStream],
+) -> Option<Vec<Statement>> {
+    let mut statements = Vec::with_capacity(lets.len() + results.len());
+    for tokens in lets {
+        let (name, expr) = parse_let(tokens)?;
+        statements.push(Statement {
+            name: Some(name),
+            expr,
+            tokens: tokens.clone(),
+        });
+    }
+    for tokens in results {
+        let expr = syn::parse2::<Expr>(tokens.clone()).ok()?;
+        statements.push(Statement {
+            name: None,
+            expr,
+            tokens: tokens.clone(),
+        });
+    }
+    Some(statements)
+}
+
+/// The `let`s and the results of `statements`, each in order.
+fn token_lists(statements: &[Statement]) -> (Vec<TokenStream>, Vec<TokenStream>) {
+    let (lets, results): (Vec<&Statement>, Vec<&Statement>) =
+        statements.iter().partition(|s| s.name.is_some());
+    (
+        lets.into_iter().map(|s| s.tokens.clone()).collect(),
+        results.into_iter().map(|s| s.tokens.clone()).collect(),
+    )
 }
 
 /// The paired form of a function body: the `let` statements, the result
 /// values and whether any statement was paired; the input unchanged (and
 /// `false`) when nothing pairs or the statements are not of the form the
 /// emitter writes.
+///
+/// Sums over both partner bodies are regrouped by body first
+/// ([`super::mirror`]), with `pair` or without, so that the scalar code
+/// (`pair` false) computes what the paired code computes.
 pub(crate) fn pair_statements(
     lets: Vec<TokenStream>,
     results: Vec<TokenStream>,
     partners: &[(String, String)],
+    pair: bool,
     runtime: &syn::Path,
     namer: &mut Namer,
 ) -> (Vec<TokenStream>, Vec<TokenStream>, bool) {
     if partners.is_empty() {
         return (lets, results, false);
     }
-    match Pairing::new(&lets, &results, partners) {
+    let Some(mut statements) = parse_statements(&lets, &results) else {
+        return (lets, results, false);
+    };
+    let (lets, results) = if super::mirror::group_partner_sums(&mut statements, partners, namer) {
+        token_lists(&statements)
+    } else {
+        (lets, results)
+    };
+    if !pair {
+        return (lets, results, false);
+    }
+    match Pairing::new(statements, partners) {
         Some(pairing) if !pairing.pairs.is_empty() => match pairing.emit(runtime, namer) {
             Some((lets, results)) => (lets, results, true),
             None => (lets, results, false),
@@ -155,7 +221,7 @@ const COMPATIBILITY_BUDGET: usize = 4096;
 /// The shape of `e`: its operations with every leaf a wildcard, the
 /// operands of `+` and `*` in sorted order; `None` for a form the lanes do
 /// not compute.
-fn shape(e: &Expr) -> Option<String> {
+pub(super) fn shape(e: &Expr) -> Option<String> {
     Some(match strip(e) {
         Expr::Binary(b) => {
             let (l, r) = (shape(&b.left)?, shape(&b.right)?);
@@ -285,7 +351,7 @@ fn leaf_texts(e: &Expr, out: &mut Vec<String>) {
 }
 
 /// The identifiers of `e` (its leaves that are plain names).
-fn names(e: &Expr, out: &mut Vec<String>) {
+pub(super) fn names(e: &Expr, out: &mut Vec<String>) {
     match e {
         Expr::Paren(p) => names(&p.expr, out),
         Expr::Binary(b) => {
@@ -329,28 +395,7 @@ struct Pairing {
 }
 
 impl Pairing {
-    fn new(
-        lets: &[TokenStream],
-        results: &[TokenStream],
-        partners: &[(String, String)],
-    ) -> Option<Pairing> {
-        let mut statements = Vec::with_capacity(lets.len() + results.len());
-        for tokens in lets {
-            let (name, expr) = parse_let(tokens)?;
-            statements.push(Statement {
-                name: Some(name),
-                expr,
-                tokens: tokens.clone(),
-            });
-        }
-        for tokens in results {
-            let expr = syn::parse2::<Expr>(tokens.clone()).ok()?;
-            statements.push(Statement {
-                name: None,
-                expr,
-                tokens: tokens.clone(),
-            });
-        }
+    fn new(statements: Vec<Statement>, partners: &[(String, String)]) -> Option<Pairing> {
         let n = statements.len();
         if n > MAX_STATEMENTS {
             return None;
@@ -796,7 +841,7 @@ mod tests {
     fn run(lets: Vec<TokenStream>, results: Vec<TokenStream>) -> String {
         let rt: syn::Path = syn::parse_str("::runtime").unwrap_or_else(|_| unreachable!());
         let mut namer = Namer::new(["y_f", "y_r", "w_f", "w_r"]);
-        let (lets, results, _) = pair_statements(lets, results, &partners(), &rt, &mut namer);
+        let (lets, results, _) = pair_statements(lets, results, &partners(), true, &rt, &mut namer);
         let body = quote!(fn f() { #(#lets)* [#(#results),*] });
         let file: syn::File = syn::parse2(body).unwrap_or_else(|e| panic!("{e}"));
         prettyplease::unparse(&file)
@@ -884,6 +929,7 @@ fn f() {
             lets,
             vec![quote!(a_f), quote!(a_r)],
             &partners,
+            true,
             &rt,
             &mut namer,
         );
@@ -910,7 +956,7 @@ fn f() {
         let mut namer = Namer::new(["y_f"]);
         let lets = vec![quote!(let a = y_f * 2.0_f64;)];
         let (out, results, paired) =
-            pair_statements(lets.clone(), vec![quote!(a)], &[], &rt, &mut namer);
+            pair_statements(lets.clone(), vec![quote!(a)], &[], true, &rt, &mut namer);
         assert!(!paired);
         assert_eq!(out.len(), 1);
         assert_eq!(out[0].to_string(), lets[0].to_string());

@@ -4,6 +4,7 @@
 
 mod expr;
 mod lanes;
+mod mirror;
 mod names;
 mod trig;
 
@@ -519,15 +520,14 @@ impl Emitter<'_> {
         )?;
         rhs_lets.extend(shared);
         // Partner bodies (two bogies of one make) side by side in two lanes.
-        let partners = if self.lanes {
-            lanes::partners(&self.d.vehicle)
-        } else {
-            Vec::new()
-        };
+        // Their sums are regrouped by body with lanes or without (the two
+        // forms give the same bits).
+        let partners = lanes::partners(&self.d.vehicle);
         let (rhs_lets, rhs_values, paired) = lanes::pair_statements(
             rhs_lets,
             rhs_values,
             &partners,
+            self.lanes,
             &self.runtime,
             &mut rhs_namer,
         );

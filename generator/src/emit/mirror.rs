@@ -1,0 +1,328 @@
+//! Sums over two partner bodies regrouped by body (docs/architecture.md,
+//! "Lanes"): a sum whose terms each read one of two partner bodies (a car
+//! body's load from its front and its rear bogie) is rewritten as
+//! `(the other terms) + F + R`, `F` the first body's terms and `R` its
+//! partner's, each bound as a statement of its own, so that the lane pass
+//! can compute `F` and `R` side by side.
+//!
+//! Only the order of the sum's additions changes (each term is rounded as
+//! before); the pass runs whether or not lanes are written, so the scalar
+//! and the paired code keep giving the same bits. A sum is regrouped only
+//! where `F` and `R` have the same shape, as pairing needs.
+
+use super::lanes::{names, shape, Statement};
+use super::names::Namer;
+use std::collections::HashMap;
+use syn::{parse_quote, BinOp, Expr};
+
+/// The partner bodies a value reads, as bits: 1 the first body of a pair,
+/// 2 the second.
+type Reads = u8;
+
+/// Regroups the sums of `statements` in place; `true` if any changed.
+pub(super) fn group_partner_sums(
+    statements: &mut Vec<Statement>,
+    partners: &[(String, String)],
+    namer: &mut Namer,
+) -> bool {
+    let mut reads: HashMap<String, Reads> = HashMap::new();
+    for (first, second) in partners {
+        reads.insert(first.clone(), 1);
+        reads.insert(second.clone(), 2);
+    }
+    let mut changed = false;
+    let mut out = Vec::with_capacity(statements.len());
+    for s in statements.drain(..) {
+        let mut grouper = Grouper {
+            reads: &mut reads,
+            namer,
+            bound: Vec::new(),
+        };
+        let rewritten = grouper.regroup(&s.expr);
+        let bound = grouper.bound;
+        let s = match rewritten {
+            Some(expr) => {
+                changed = true;
+                out.extend(
+                    bound
+                        .into_iter()
+                        .map(|(name, e)| Statement::new(Some(name), e)),
+                );
+                Statement::new(s.name, expr)
+            }
+            None => s,
+        };
+        if let Some(name) = &s.name {
+            let r = reads_of(&s.expr, &reads);
+            reads.insert(name.clone(), r);
+        }
+        out.push(s);
+    }
+    *statements = out;
+    changed
+}
+
+fn reads_of(e: &Expr, reads: &HashMap<String, Reads>) -> Reads {
+    let mut read = Vec::new();
+    names(e, &mut read);
+    read.iter()
+        .fold(0, |r, n| r | reads.get(n).copied().unwrap_or(0))
+}
+
+fn additive(op: &BinOp) -> Option<bool> {
+    match op {
+        BinOp::Add(_) => Some(false),
+        BinOp::Sub(_) => Some(true),
+        _ => None,
+    }
+}
+
+/// The terms of the sum `e` with their signs (`true`: subtracted), as the
+/// left-to-right chain `t0 +- t1 +- ...` the emitter writes.
+fn terms(e: &Expr, out: &mut Vec<(bool, Expr)>) {
+    match e {
+        Expr::Binary(b) if additive(&b.op).is_some() => {
+            terms(&b.left, out);
+            out.push((additive(&b.op) == Some(true), (*b.right).clone()));
+        }
+        e => out.push((false, e.clone())),
+    }
+}
+
+/// `t0 +- t1 +- ...`, added left to right; a subtracted first term is
+/// negated (exact, as `0 - t` is not for `t = 0`).
+fn chain(terms: Vec<(bool, Expr)>) -> Option<Expr> {
+    let mut it = terms.into_iter();
+    let (negative, first) = it.next()?;
+    let mut sum: Expr = if negative {
+        match first {
+            e @ (Expr::Path(_)
+            | Expr::Lit(_)
+            | Expr::Paren(_)
+            | Expr::Field(_)
+            | Expr::Index(_)
+            | Expr::MethodCall(_)) => parse_quote!(-#e),
+            e => parse_quote!(-(#e)),
+        }
+    } else {
+        first
+    };
+    for (negative, t) in it {
+        // A sum as a term keeps its parentheses (it is one term).
+        let t: Expr = match &t {
+            Expr::Binary(b) if additive(&b.op).is_some() => parse_quote!((#t)),
+            _ => t,
+        };
+        sum = if negative {
+            parse_quote!(#sum - #t)
+        } else {
+            parse_quote!(#sum + #t)
+        };
+    }
+    Some(sum)
+}
+
+/// Whether `e` has a binary operation: a leaf or a negated one is nothing
+/// to compute side by side (the sum subtracts it as it adds it).
+fn computes(e: &Expr) -> bool {
+    match e {
+        Expr::Binary(_) => true,
+        Expr::Unary(u) => computes(&u.expr),
+        Expr::Paren(p) => computes(&p.expr),
+        Expr::MethodCall(m) => computes(&m.receiver),
+        _ => false,
+    }
+}
+
+/// The partner body's terms in the order of the first body's: each term of
+/// `first` takes the first unused one of `second` with its sign and shape
+/// (the plan may order the two bodies' terms differently); `second` as it
+/// is if some term has no such match.
+fn corresponding(first: &[(bool, Expr)], second: Vec<(bool, Expr)>) -> Vec<(bool, Expr)> {
+    let key = |(negative, t): &(bool, Expr)| (*negative, shape(t));
+    let keys: Vec<_> = second.iter().map(key).collect();
+    let mut used = vec![false; second.len()];
+    let mut order = Vec::with_capacity(second.len());
+    for term in first {
+        let k = key(term);
+        let Some(j) = (0..second.len()).find(|&j| !used[j] && keys[j] == k) else {
+            return second;
+        };
+        used[j] = true;
+        order.push(j);
+    }
+    let mut slots: Vec<Option<(bool, Expr)>> = second.into_iter().map(Some).collect();
+    order.into_iter().filter_map(|j| slots[j].take()).collect()
+}
+
+struct Grouper<'g> {
+    reads: &'g mut HashMap<String, Reads>,
+    namer: &'g mut Namer,
+    /// Statements the regrouping bound, in order, for the statement at hand.
+    bound: Vec<(String, Expr)>,
+}
+
+impl Grouper<'_> {
+    /// `e` with its sums regrouped, or `None` if none changed.
+    fn regroup(&mut self, e: &Expr) -> Option<Expr> {
+        match e {
+            Expr::Binary(b) if additive(&b.op).is_some() => self.sum(e),
+            Expr::Binary(b) => {
+                let (l, r) = (self.regroup(&b.left), self.regroup(&b.right));
+                if l.is_none() && r.is_none() {
+                    return None;
+                }
+                let mut b = b.clone();
+                if let Some(l) = l {
+                    *b.left = l;
+                }
+                if let Some(r) = r {
+                    *b.right = r;
+                }
+                Some(Expr::Binary(b))
+            }
+            Expr::Unary(u) => {
+                let mut u = u.clone();
+                *u.expr = self.regroup(&u.expr)?;
+                Some(Expr::Unary(u))
+            }
+            Expr::Paren(p) => {
+                let mut p = p.clone();
+                *p.expr = self.regroup(&p.expr)?;
+                Some(Expr::Paren(p))
+            }
+            Expr::MethodCall(m) => {
+                let mut m = m.clone();
+                *m.receiver = self.regroup(&m.receiver)?;
+                Some(Expr::MethodCall(m))
+            }
+            _ => None,
+        }
+    }
+
+    fn sum(&mut self, e: &Expr) -> Option<Expr> {
+        let mut parts = Vec::new();
+        terms(e, &mut parts);
+        let mut inner = false;
+        for (_, t) in &mut parts {
+            if let Some(r) = self.regroup(t) {
+                *t = r;
+                inner = true;
+            }
+        }
+        let mut other = Vec::new();
+        let (mut first, mut second) = (Vec::new(), Vec::new());
+        for (negative, t) in &parts {
+            match reads_of(t, self.reads) {
+                1 => first.push((*negative, t.clone())),
+                2 => second.push((*negative, t.clone())),
+                _ => other.push((*negative, t.clone())),
+            }
+        }
+        if !first.is_empty() && first.len() == second.len() {
+            let second = corresponding(&first, second);
+            let (f, r) = (chain(first)?, chain(second)?);
+            let fs = shape(&f);
+            if fs.is_some() && computes(&f) && fs == shape(&r) {
+                other.push((false, self.bind(f, 1)));
+                other.push((false, self.bind(r, 2)));
+                return chain(other);
+            }
+        }
+        if inner {
+            chain(parts)
+        } else {
+            None
+        }
+    }
+
+    /// `e` bound as a fresh statement that reads the bodies `reads`.
+    fn bind(&mut self, e: Expr, reads: Reads) -> Expr {
+        let name = self.namer.fresh("m", 0);
+        self.reads.insert(name.to_string(), reads);
+        self.bound.push((name.to_string(), e));
+        parse_quote!(#name)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proc_macro2::TokenStream;
+    use quote::quote;
+
+    fn run(lets: Vec<TokenStream>, result: TokenStream) -> (bool, String) {
+        let partners = vec![
+            ("y_f".to_string(), "y_r".to_string()),
+            ("z_f".to_string(), "z_r".to_string()),
+        ];
+        let mut namer = Namer::new(["y_f", "y_r", "z_f", "z_r"]);
+        let mut statements = super::super::lanes::parse_statements(&lets, &[result])
+            .unwrap_or_else(|| panic!("parses"));
+        let changed = group_partner_sums(&mut statements, &partners, &mut namer);
+        let text: Vec<String> = statements.iter().map(|s| s.tokens.to_string()).collect();
+        (changed, text.join("\n"))
+    }
+
+    /// The car body's sum of its two bogies' terms, interleaved as the plan
+    /// wrote it, becomes the other terms, then the front's, then the rear's.
+    #[test]
+    fn a_sum_over_both_bodies_is_split_by_body() {
+        let lets = vec![quote!(let a = p.k * y_f;), quote!(let b = p.k * y_r;)];
+        let (changed, text) = run(
+            lets,
+            quote!(c * d + a * p.u + b * p.v - z_f * p.w - z_r * p.x),
+        );
+        assert!(changed);
+        let want = "let a = p . k * y_f ;\n\
+                    let b = p . k * y_r ;\n\
+                    let m0 = a * p . u - z_f * p . w ;\n\
+                    let m1 = b * p . v - z_r * p . x ;\n\
+                    c * d + m0 + m1";
+        assert_eq!(text, want);
+    }
+
+    /// A subtracted first term is negated; sums inside terms are regrouped
+    /// too, inner first.
+    #[test]
+    fn signs_and_nested_sums() {
+        let (changed, text) = run(
+            vec![],
+            quote!(p.k * (-(y_f * p.a) - y_r * p.a - z_f * p.b - z_r * p.b)),
+        );
+        assert!(changed);
+        let want = "let m0 = - (y_f * p . a) - z_f * p . b ;\n\
+                    let m1 = - (y_r * p . a) - z_r * p . b ;\n\
+                    p . k * (m0 + m1)";
+        assert_eq!(text.replace("-(", "- ("), want);
+    }
+
+    /// The partner's terms are matched by sign and shape when the plan
+    /// wrote them in another order.
+    #[test]
+    fn the_partners_terms_follow_the_first_bodys_order() {
+        let (changed, text) = run(
+            vec![],
+            quote!(y_f * p.a - y_r * p.c - z_f * p.b + y_r * p.d),
+        );
+        assert!(changed);
+        let want = "let m0 = y_f * p . a - z_f * p . b ;\n\
+                    let m1 = y_r * p . d - y_r * p . c ;\n\
+                    m0 + m1";
+        assert_eq!(text, want);
+    }
+
+    /// Terms of different shapes, or of one body only, are left as written.
+    #[test]
+    fn unequal_groups_stay() {
+        let (changed, _) = run(vec![], quote!(y_f * p.a + y_r - z_f * p.b));
+        assert!(!changed);
+        let (changed, _) = run(vec![], quote!(y_f * p.a + z_f * p.b));
+        assert!(!changed);
+        // A bare or negated name per body: nothing to compute side by side.
+        let (changed, _) = run(vec![], quote!(c + y_f + y_r));
+        assert!(!changed);
+        let (changed, _) = run(vec![], quote!(c - y_f - y_r));
+        assert!(!changed);
+    }
+}
