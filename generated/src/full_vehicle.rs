@@ -792,36 +792,43 @@ impl Model1 {
         let p = &self.params;
         let d = &self.derived;
         let k = &self.constants;
-        let [y_cbdot, z_cbdot, theta_cbdot, phi_cbdot, psi_cbdot, y_fbdot, z_fbdot,
-        theta_fbdot, phi_fbdot, psi_fbdot, y_rbdot, z_rbdot, theta_rbdot, phi_rbdot,
-        psi_rbdot, y_cb, z_cb, theta_cb, phi_cb, psi_cb, y_fb, z_fb, theta_fb, phi_fb,
-        psi_fb, y_rb, z_rb, theta_rb, phi_rb, psi_rb] = *x;
-        let [w_pf1, w_pf2, w_pf3, w_pf4, w_qf1, w_qf2, w_qf3, w_qf4, w_rf1, w_rf2, w_pb1,
-        w_pb2, w_pb3, w_pb4, w_qb1, w_qb2, w_qb3, w_qb4, w_rb1, w_rb2, wdot_pf1,
-        wdot_pf2, wdot_pf3, wdot_pf4, wdot_qf1, wdot_qf2, wdot_qf3, wdot_qf4, wdot_rf1,
-        wdot_rf2, wdot_pb1, wdot_pb2, wdot_pb3, wdot_pb4, wdot_qb1, wdot_qb2, wdot_qb3,
-        wdot_qb4, wdot_rb1, wdot_rb2] = *x_r;
+        let theta_fbdot = x[7];
+        let theta_rbdot = x[12];
         let l0 = ::runtime::lanes::pair(theta_fbdot, theta_rbdot);
         let l1 = (l0 * ((k[53] - k[45]) + k[57]));
         let [m0, m1] = ::runtime::lanes::split(l1);
         let l2 = ::runtime::lanes::pair(k[80], k[81]);
+        let z_fbdot = x[6];
+        let z_rbdot = x[11];
         let l3 = ::runtime::lanes::pair(z_fbdot, z_rbdot);
         let l4 = ::runtime::lanes::pair(k[84], k[85]);
+        let z_fb = x[21];
+        let z_rb = x[26];
         let l5 = ::runtime::lanes::pair(z_fb, z_rb);
         let l6 = ((l2 * l3) + (l4 * l5));
         let [m2, m3] = ::runtime::lanes::split(l6);
         let l7 = ::runtime::lanes::pair(k[92], k[93]);
         let l8 = ::runtime::lanes::pair(k[94], k[95]);
+        let y_fbdot = x[5];
+        let y_rbdot = x[10];
         let l9 = ::runtime::lanes::pair(y_fbdot, y_rbdot);
         let l10 = ::runtime::lanes::pair(k[98], k[99]);
+        let theta_fb = x[22];
+        let theta_rb = x[27];
         let l11 = ::runtime::lanes::pair(theta_fb, theta_rb);
         let l12 = ::runtime::lanes::pair(k[100], k[101]);
+        let y_fb = x[20];
+        let y_rb = x[25];
         let l13 = ::runtime::lanes::pair(y_fb, y_rb);
         let l14 = ((((l7 * l0) + (l8 * l9)) + (l10 * l11)) + (l12 * l13));
         let [m4, m5] = ::runtime::lanes::split(l14);
         let l15 = ((p.hb * l0) + l9);
+        let psi_fb = x[24];
+        let psi_rb = x[29];
         let l16 = ::runtime::lanes::pair(psi_fb, psi_rb);
         let l17 = (l15 - (p.Vx * l16));
+        let psi_fbdot = x[9];
+        let psi_rbdot = x[14];
         let l18 = ::runtime::lanes::pair(psi_fbdot, psi_rbdot);
         let l19 = ((p.a * l18) + l17);
         let [V_s_pf1, V_s_pb1] = ::runtime::lanes::split(l19);
@@ -831,49 +838,77 @@ impl Model1 {
         let [V_s_pf3, V_s_pb3] = ::runtime::lanes::split(l20);
         let V_s_pf4 = V_s_pf3;
         let F_s_pf4 = -(k[27] * V_s_pf4);
+        let theta_cb = x[17];
+        let y_cb = x[15];
         let s29 = k[49] * theta_cb + k[50] * y_cb;
+        let theta_cbdot = x[2];
+        let y_cbdot = x[0];
         let s26 = k[44] * theta_cbdot + p.cd * y_cbdot;
         let s28 = k[47] * theta_cbdot + k[48] * y_cbdot;
         let s36 = s26 + s28;
         let s39 = s29 + s36;
         let l21 = (l13 - (l11 * k[0]));
+        let w_qf1 = x_r[4];
+        let w_qb1 = x_r[14];
         let l22 = ::runtime::lanes::pair(w_qf1, w_qb1);
         let l23 = (((p.ag * l16) + l22) + l21);
         let l24 = ((l0 * k[1]) + l9);
+        let wdot_qf1 = x_r[24];
+        let wdot_qb1 = x_r[34];
         let l25 = ::runtime::lanes::pair(wdot_qf1, wdot_qb1);
         let l26 = (((p.ag * l18) + l25) + l24);
         let l27 = ((d.F0_q + (p.cq * l26)) + (l23 * p.kq));
         let [F_r_qf1, F_r_qb1] = ::runtime::lanes::split(l27);
         let l28 = (((-l11) * k[1]) - l13);
         let l29 = (-(p.ag * l16));
+        let w_qf2 = x_r[5];
+        let w_qb2 = x_r[15];
         let l30 = ::runtime::lanes::pair(w_qf2, w_qb2);
         let l31 = ((l29 + l30) + l28);
         let l32 = ((l0 * k[0]) - l9);
         let l33 = (-(p.ag * l18));
+        let wdot_qf2 = x_r[25];
+        let wdot_qb2 = x_r[35];
         let l34 = ::runtime::lanes::pair(wdot_qf2, wdot_qb2);
         let l35 = ((l33 + l34) + l32);
         let l36 = ((d.F0_q + (p.cq * l35)) + (l31 * p.kq));
         let [F_r_qf2, F_r_qb2] = ::runtime::lanes::split(l36);
+        let w_qf3 = x_r[6];
+        let w_qb3 = x_r[16];
         let l37 = ::runtime::lanes::pair(w_qf3, w_qb3);
         let l38 = ((l29 + l37) + l21);
+        let wdot_qf3 = x_r[26];
+        let wdot_qb3 = x_r[36];
         let l39 = ::runtime::lanes::pair(wdot_qf3, wdot_qb3);
         let l40 = ((l33 + l39) + l24);
         let l41 = ((d.F0_q + (p.cq * l40)) + (l38 * p.kq));
         let [F_r_qf3, F_r_qb3] = ::runtime::lanes::split(l41);
+        let w_qf4 = x_r[7];
+        let w_qb4 = x_r[17];
         let l42 = ::runtime::lanes::pair(w_qf4, w_qb4);
         let l43 = (((p.ag * l16) + l42) + l28);
+        let wdot_qf4 = x_r[27];
+        let wdot_qb4 = x_r[37];
         let l44 = ::runtime::lanes::pair(wdot_qf4, wdot_qb4);
         let l45 = (((p.ag * l18) + l44) + l32);
         let l46 = ((d.F0_q + (p.cq * l45)) + (l43 * p.kq));
         let [F_r_qf4, F_r_qb4] = ::runtime::lanes::split(l46);
+        let w_rf1 = x_r[8];
+        let w_rb1 = x_r[18];
         let l47 = ::runtime::lanes::pair(w_rf1, w_rb1);
         let l48 = ((l47 - (l11 * k[2])) + l13);
+        let wdot_rf1 = x_r[28];
+        let wdot_rb1 = x_r[38];
         let l49 = ::runtime::lanes::pair(wdot_rf1, wdot_rb1);
         let l50 = (((l0 * k[3]) + l49) + l9);
         let l51 = ((d.F0_r + (p.cr * l50)) + (l48 * p.kr));
         let [F_r_rf1, F_r_rb1] = ::runtime::lanes::split(l51);
+        let w_rf2 = x_r[9];
+        let w_rb2 = x_r[19];
         let l52 = ::runtime::lanes::pair(w_rf2, w_rb2);
         let l53 = ((l52 - (l11 * k[3])) - l13);
+        let wdot_rf2 = x_r[29];
+        let wdot_rb2 = x_r[39];
         let l54 = ::runtime::lanes::pair(wdot_rf2, wdot_rb2);
         let l55 = (((l0 * k[2]) + l54) - l9);
         let l56 = ((d.F0_r + (p.cr * l55)) + (l53 * p.kr));
@@ -884,6 +919,8 @@ impl Model1 {
         let l59 = ::runtime::lanes::pair(k[26], k[36]);
         let l60 = (-(l59 * l20));
         let [F_s_pf3, F_s_pb3] = ::runtime::lanes::split(l60);
+        let phi_fb = x[23];
+        let phi_rb = x[28];
         let l61 = ::runtime::lanes::pair(phi_fb, phi_rb);
         let l62 = ((p.Vx * l61) + l3);
         let l63 = (l62 - (p.B * l0));
@@ -902,32 +939,50 @@ impl Model1 {
         let s38 = s32 + s33;
         let s40 = s37 + s38;
         let l65 = ((p.b * l11) - l5);
+        let w_pf1 = x_r[0];
+        let w_pb1 = x_r[10];
         let l66 = ::runtime::lanes::pair(w_pf1, w_pb1);
         let l67 = (((p.a * l61) + l66) + l65);
         let l68 = ((p.b * l0) - l3);
+        let phi_fbdot = x[8];
+        let phi_rbdot = x[13];
         let l69 = ::runtime::lanes::pair(phi_fbdot, phi_rbdot);
+        let wdot_pf1 = x_r[20];
+        let wdot_pb1 = x_r[30];
         let l70 = ::runtime::lanes::pair(wdot_pf1, wdot_pb1);
         let l71 = (((p.a * l69) + l70) + l68);
         let l72 = ((d.F0_p + (p.cp * l71)) + (l67 * p.kp));
         let [F_r_pf1, F_r_pb1] = ::runtime::lanes::split(l72);
         let l73 = (((-p.b) * l11) - l5);
+        let w_pf2 = x_r[1];
+        let w_pb2 = x_r[11];
         let l74 = ::runtime::lanes::pair(w_pf2, w_pb2);
         let l75 = (((p.a * l61) + l74) + l73);
         let l76 = (((-p.b) * l0) - l3);
+        let wdot_pf2 = x_r[21];
+        let wdot_pb2 = x_r[31];
         let l77 = ::runtime::lanes::pair(wdot_pf2, wdot_pb2);
         let l78 = (((p.a * l69) + l77) + l76);
         let l79 = ((d.F0_p + (p.cp * l78)) + (l75 * p.kp));
         let [F_r_pf2, F_r_pb2] = ::runtime::lanes::split(l79);
         let l80 = (-(p.a * l61));
+        let w_pf3 = x_r[2];
+        let w_pb3 = x_r[12];
         let l81 = ::runtime::lanes::pair(w_pf3, w_pb3);
         let l82 = ((l80 + l81) + l65);
         let l83 = (-(p.a * l69));
+        let wdot_pf3 = x_r[22];
+        let wdot_pb3 = x_r[32];
         let l84 = ::runtime::lanes::pair(wdot_pf3, wdot_pb3);
         let l85 = ((l83 + l84) + l68);
         let l86 = ((d.F0_p + (p.cp * l85)) + (l82 * p.kp));
         let [F_r_pf3, F_r_pb3] = ::runtime::lanes::split(l86);
+        let w_pf4 = x_r[3];
+        let w_pb4 = x_r[13];
         let l87 = ::runtime::lanes::pair(w_pf4, w_pb4);
         let l88 = ((l80 + l87) + l73);
+        let wdot_pf4 = x_r[23];
+        let wdot_pb4 = x_r[33];
         let l89 = ::runtime::lanes::pair(wdot_pf4, wdot_pb4);
         let l90 = ((l83 + l89) + l76);
         let l91 = ((d.F0_p + (p.cp * l90)) + (l88 * p.kp));
@@ -957,9 +1012,13 @@ impl Model1 {
         let F_s_rb1 = -(k[42] * V_s_rb1);
         let V_s_rb2 = s23;
         let F_s_rb2 = -(k[43] * V_s_rb2);
+        let z_cbdot = x[1];
+        let z_cb = x[16];
         let s30 = k[51] * z_cbdot + k[52] * z_cb;
         let l105 = ::runtime::lanes::pair(F_s_rf1, F_s_rb1);
         let l106 = ::runtime::lanes::pair(F_s_rf2, F_s_rb2);
+        let phi_cbdot = x[3];
+        let phi_cb = x[18];
         let l107 = (k[108]
             * (((((((((((((((k[111] + l72) + l79) + l86) + l91) + l95) + l98) + l101)
                 + l104) + l105) + l106) + (l2 * phi_cbdot)) + (k[109] * l3))
@@ -971,6 +1030,8 @@ impl Model1 {
                 + (p.ag * (((l101 - l95) - l98) + l104))) + (l61 * (k[118] + k[120])))
                 + (k[119] * l69)) + s34));
         let [r2, r3] = ::runtime::lanes::split(l108);
+        let psi_cbdot = x[4];
+        let psi_cb = x[19];
         let s35 = k[61] * psi_cbdot + k[62] * psi_cb;
         let l109 = ::runtime::lanes::pair(F_s_pf2, F_s_pb2);
         let l110 = ::runtime::lanes::pair(F_s_pf4, F_s_pb4);
@@ -4403,18 +4464,18 @@ impl Model2 {
         let p = &self.params;
         let d = &self.derived;
         let k = &self.constants;
-        let [y_cbdot, z_cbdot, theta_cbdot, phi_cbdot, psi_cbdot, y_fbdot, z_fbdot,
-        theta_fbdot, phi_fbdot, psi_fbdot, y_rbdot, z_rbdot, theta_rbdot, phi_rbdot,
-        psi_rbdot, y_cb, z_cb, theta_cb, phi_cb, psi_cb, y_fb, z_fb, theta_fb, phi_fb,
-        psi_fb, y_rb, z_rb, theta_rb, phi_rb, psi_rb] = *x;
-        let [w_pf1, w_pf2, w_pf3, w_pf4, w_qf1, w_qf2, w_qf3, w_qf4, w_rf1, w_rf2, w_pb1,
-        w_pb2, w_pb3, w_pb4, w_qb1, w_qb2, w_qb3, w_qb4, w_rb1, w_rb2, wdot_pf1,
-        wdot_pf2, wdot_pf3, wdot_pf4, wdot_qf1, wdot_qf2, wdot_qf3, wdot_qf4, wdot_rf1,
-        wdot_rf2, wdot_pb1, wdot_pb2, wdot_pb3, wdot_pb4, wdot_qb1, wdot_qb2, wdot_qb3,
-        wdot_qb4, wdot_rb1, wdot_rb2] = *x_r;
+        let phi_fb = x[23];
+        let phi_rb = x[28];
         let l0 = ::runtime::lanes::pair(phi_fb, phi_rb);
+        let psi_fb = x[24];
+        let psi_rb = x[29];
         let l2 = ::runtime::lanes::pair(psi_fb, psi_rb);
+        let theta_fb = x[22];
+        let theta_rb = x[27];
         let l13 = ::runtime::lanes::pair(theta_fb, theta_rb);
+        let psi_cb = x[19];
+        let phi_cb = x[18];
+        let theta_cb = x[17];
         let (sines0, cosines0) = ::runtime::trig::sin_cos_batch([
             ::runtime::lanes::pair(psi_cb, phi_cb),
             ::runtime::lanes::pair(theta_cb, theta_cb),
@@ -4422,503 +4483,509 @@ impl Model2 {
             l2,
             l13,
         ]);
-        let t79 = ::runtime::lanes::split(cosines0[0])[0];
-        let t82 = ::runtime::lanes::split(cosines0[0])[1];
-        let t75 = ::runtime::lanes::split(sines0[0])[1];
-        let t76 = ::runtime::lanes::split(sines0[0])[0];
-        let t77 = ::runtime::lanes::split(cosines0[1])[0];
-        let t78 = ::runtime::lanes::split(sines0[1])[0];
-        let t84 = t75 * t79 * t77 + t76 * t78;
-        let t85 = k[7] * t84;
-        let s50 = p.lb * t82 * t79 + t85;
-        let t90 = t75 * t78 * t79 - t76 * t77;
-        let t91 = -(p.ys * t90);
-        let s88 = t91 + s50;
-        let s51 = t85 - p.lb * t82 * t79;
-        let s89 = t91 + s51;
-        let t92 = p.ys * t90;
-        let s90 = t92 + s50;
-        let s91 = t92 + s51;
-        let t94 = psi_cbdot - theta_cbdot * t75;
-        let t97 = theta_cbdot * t82 * t79 - phi_cbdot * t76;
-        let t83 = t82 * t77 * k[7];
-        let t86 = -(p.lb * t75);
-        let s77 = t86 + t83;
-        let t98 = -(p.ys * t78 * t82);
-        let t144 = t98 + s77;
-        let t109 = p.ys * t78 * t82;
-        let t149 = t109 + s77;
-        let t88 = p.lb * t75;
-        let s78 = t88 + t83;
-        let t154 = t98 + s78;
-        let t159 = t109 + s78;
+        let t101 = ::runtime::lanes::split(cosines0[0])[0];
+        let t104 = ::runtime::lanes::split(cosines0[0])[1];
+        let t106 = p.lb * t104 * t101;
+        let t97 = ::runtime::lanes::split(sines0[0])[1];
+        let t98 = ::runtime::lanes::split(sines0[0])[0];
+        let t99 = ::runtime::lanes::split(cosines0[1])[0];
+        let t100 = ::runtime::lanes::split(sines0[1])[0];
+        let t107 = t97 * t101 * t99 + t98 * t100;
+        let t108 = k[7] * t107;
+        let s50 = t106 + t108;
+        let t110 = t97 * t100 * t101 - t98 * t99;
+        let t116 = -(p.ys * t110);
+        let s88 = t116 + s50;
+        let t109 = -(p.lb * t104 * t101);
+        let s51 = t109 + t108;
+        let s89 = t116 + s51;
+        let psi_cbdot = x[4];
+        let theta_cbdot = x[2];
+        let t126 = psi_cbdot - theta_cbdot * t97;
+        let phi_cbdot = x[3];
+        let t130 = theta_cbdot * t104 * t101 - phi_cbdot * t98;
+        let t105 = t104 * t99 * k[7];
+        let t112 = -(p.lb * t97);
+        let s77 = t112 + t105;
+        let t120 = -(p.ys * t100 * t104);
+        let t131 = t120 + s77;
+        let t114 = p.lb * t97;
+        let s78 = t114 + t105;
+        let t159 = t120 + s78;
         let l1 = cosines0[2];
         let l3 = cosines0[3];
         let l4 = sines0[3];
+        let theta_fbdot = x[7];
+        let theta_rbdot = x[12];
         let l5 = ::runtime::lanes::pair(theta_fbdot, theta_rbdot);
+        let phi_fbdot = x[8];
+        let phi_rbdot = x[13];
         let l6 = ::runtime::lanes::pair(phi_fbdot, phi_rbdot);
         let l7 = (((l5 * l1) * l3) - (l6 * l4));
-        let [t26, t28] = ::runtime::lanes::split(l7);
+        let [t27, t30] = ::runtime::lanes::split(l7);
         let l8 = sines0[2];
+        let psi_fbdot = x[9];
+        let psi_rbdot = x[14];
         let l9 = ::runtime::lanes::pair(psi_fbdot, psi_rbdot);
         let l10 = (l9 - (l5 * l8));
-        let [t29, t32] = ::runtime::lanes::split(l10);
+        let [t31, t34] = ::runtime::lanes::split(l10);
+        let y_fbdot = x[5];
+        let y_rbdot = x[10];
         let l11 = ::runtime::lanes::pair(y_fbdot, y_rbdot);
+        let y_cbdot = x[0];
         let l12 = (y_cbdot - l11);
         let l14 = cosines0[4];
         let l15 = sines0[4];
         let l16 = (((l8 * l15) * l3) - (l4 * l14));
-        let l17 = (((l8 * l3) * l14) + (l4 * l15));
-        let l18 = (k[9] * l17);
-        let l19 = (l18 - (p.ys * l16));
-        let l20 = ((p.ys * l16) + l18);
+        let l17 = (-(p.ys * l16));
+        let l18 = (((l8 * l3) * l14) + (l4 * l15));
+        let l19 = (k[9] * l18);
+        let l20 = (l17 + l19);
         let l21 = (-((p.ys * l15) * l1));
         let l22 = ((l1 * l14) * k[9]);
         let l23 = (l21 + l22);
-        let l24 = ((p.ys * l15) * l1);
-        let l25 = (l24 + l22);
-        let l26 = ::runtime::lanes::pair(s88, s89);
-        let l27 = ::runtime::lanes::pair(t144, t154);
-        let l28 = ::runtime::lanes::pair(s90, s91);
-        let l29 = ::runtime::lanes::pair(t149, t159);
-        let l30 = ((-((((l12 + (l26 * t94)) - (l10 * l19)) - (t97 * l27)) + (l7 * l23)))
-            - ((((l12 + (l28 * t94)) - (l10 * l20)) - (t97 * l29)) + (l7 * l25)));
-        let [m24, m25] = ::runtime::lanes::split(l30);
-        let t80 = t75 * t76 * t77 - t78 * t79;
-        let t81 = k[7] * t80;
-        let s48 = y_cb + t81;
-        let t93 = t75 * t76 * t78 + t79 * t77;
-        let s92 = s48 - p.ys * t93;
-        let s93 = p.ys * t93 + s48;
-        let t87 = p.lb * t76 * t82;
-        let t89 = -(p.lb * t76 * t82);
-        let l31 = ::runtime::lanes::pair(t87, t89);
-        let l32 = ::runtime::lanes::pair(y_fb, y_rb);
-        let l33 = (l31 - l32);
-        let l34 = (l33 - (k[9] * (((l8 * l4) * l14) - (l15 * l3))));
-        let l35 = (((l8 * l4) * l15) + (l3 * l14));
-        let l36 = (p.ys * l35);
-        let l37 = (-(p.ys * l35));
-        let l38 = ((-((l37 + s93) + l34)) - ((l36 + s92) + l34));
-        let [m26, m27] = ::runtime::lanes::split(l38);
-        let s52 = p.yd * (t75 * t78 * t79 - t76 * t77) + k[8] * t84;
-        let s87 = p.lb * t82 * t79 + s52;
-        let t102 = phi_cbdot * t79 + theta_cbdot * t76 * t82;
-        let s54 = t82 * (p.yd * t78 + t77 * k[8]);
-        let t123 = t86 + s54;
-        let s53 = p.yd * (t75 * t76 * t78 + t79 * t77) + k[8] * t80;
-        let t129 = t87 + s53;
-        let l39 = ((l6 * l3) + ((l5 * l4) * l1));
-        let [t55, t68] = ::runtime::lanes::split(l39);
-        let s98 = s52 - p.lb * t82 * t79;
-        let l40 = ::runtime::lanes::pair(k[10], p.lb);
-        let l41 = ::runtime::lanes::pair(s87, s98);
-        let l42 = (((l40 + (p.yd * l16)) + l41) - (k[32] * l17));
-        let [t121, t131] = ::runtime::lanes::split(l42);
-        let l43 = (((l8 * l4) * l14) - (l15 * l3));
-        let l44 = ((k[32] * l43) - (p.yd * l35));
-        let [t122, t132] = ::runtime::lanes::split(l44);
+        let l24 = ::runtime::lanes::pair(s88, s89);
+        let l25 = ::runtime::lanes::pair(t131, t159);
+        let l26 = ((((l12 + (l24 * t126)) - (l10 * l20)) - (t130 * l25)) + (l7 * l23));
+        let t117 = p.ys * t110;
+        let s90 = t117 + s50;
+        let s91 = t117 + s51;
+        let t121 = p.ys * t100 * t104;
+        let t148 = t121 + s77;
+        let t175 = t121 + s78;
+        let l27 = (p.ys * l16);
+        let l28 = (l27 + l19);
+        let l29 = ((p.ys * l15) * l1);
+        let l30 = (l29 + l22);
+        let l31 = ::runtime::lanes::pair(s90, s91);
+        let l32 = ::runtime::lanes::pair(t148, t175);
+        let l33 = ((((l12 + (l31 * t126)) - (l10 * l28)) - (t130 * l32)) + (l7 * l30));
+        let l34 = ((-l26) - l33);
+        let [m12, m13] = ::runtime::lanes::split(l34);
+        let t102 = t97 * t98 * t99 - t100 * t101;
+        let t103 = k[7] * t102;
+        let y_cb = x[15];
+        let s48 = y_cb + t103;
+        let t111 = t97 * t98 * t100 + t101 * t99;
+        let t118 = -(p.ys * t111);
+        let s92 = t118 + s48;
+        let l35 = (((l8 * l4) * l14) - (l15 * l3));
+        let t113 = p.lb * t98 * t104;
+        let t115 = -(p.lb * t98 * t104);
+        let l36 = ::runtime::lanes::pair(t113, t115);
+        let y_fb = x[20];
+        let y_rb = x[25];
+        let l37 = ::runtime::lanes::pair(y_fb, y_rb);
+        let l38 = (l36 - l37);
+        let l39 = (l38 - (k[9] * l35));
+        let l40 = (((l8 * l4) * l15) + (l3 * l14));
+        let l41 = (p.ys * l40);
+        let l42 = ((l41 + s92) + l39);
+        let t119 = p.ys * t111;
+        let s93 = t119 + s48;
+        let l43 = (-(p.ys * l40));
+        let l44 = ((l43 + s93) + l39);
+        let l45 = ((-l44) - l42);
+        let [m14, m15] = ::runtime::lanes::split(l45);
+        let s52 = p.yd * t110 + k[8] * t107;
+        let s87 = t106 + s52;
+        let t138 = phi_cbdot * t101 + theta_cbdot * t98 * t104;
+        let s54 = t104 * (p.yd * t100 + t99 * k[8]);
+        let t185 = t112 + s54;
+        let s53 = p.yd * t111 + k[8] * t102;
+        let t191 = t113 + s53;
+        let l46 = ((l6 * l3) + ((l5 * l4) * l1));
+        let [t26, t29] = ::runtime::lanes::split(l46);
+        let s98 = t109 + s52;
+        let l47 = ::runtime::lanes::pair(k[10], p.lb);
+        let l48 = ::runtime::lanes::pair(s87, s98);
+        let l49 = (((l47 + (p.yd * l16)) + l48) - (k[32] * l18));
+        let [t183, t193] = ::runtime::lanes::split(l49);
+        let l50 = ((k[32] * l35) - (p.yd * l40));
+        let [t184, t194] = ::runtime::lanes::split(l50);
         let s85 = y_cb + s53;
-        let l45 = ((((p.yd * l35) + l33) + s85) - (k[32] * l43));
-        let [t124, t136] = ::runtime::lanes::split(l45);
+        let l51 = ((((p.yd * l40) + l38) + s85) - (k[32] * l35));
+        let [t186, t198] = ::runtime::lanes::split(l51);
+        let z_cb = x[16];
         let s86 = z_cb + s54;
-        let l46 = ::runtime::lanes::pair(t86, t88);
-        let l47 = ::runtime::lanes::pair(z_fb, z_rb);
-        let l48 = (l46 - l47);
-        let l49 = ((((l1 * ((p.yd * l15) - (l14 * k[32]))) + k[31]) + l48) + s86);
-        let [t125, t135] = ::runtime::lanes::split(l49);
-        let l50 = (1.0_f64
-            / (((::runtime::lanes::square(l49) + ::runtime::lanes::square(l42))
-                + ::runtime::lanes::square(l45)))
+        let l52 = ::runtime::lanes::pair(t112, t114);
+        let z_fb = x[21];
+        let z_rb = x[26];
+        let l53 = ::runtime::lanes::pair(z_fb, z_rb);
+        let l54 = (l52 - l53);
+        let l55 = ((((l1 * ((p.yd * l15) - (l14 * k[32]))) + k[31]) + l54) + s86);
+        let [t187, t197] = ::runtime::lanes::split(l55);
+        let l56 = (1.0_f64
+            / (((::runtime::lanes::square(l55) + ::runtime::lanes::square(l49))
+                + ::runtime::lanes::square(l51)))
                 .sqrt());
-        let [t126, t137] = ::runtime::lanes::split(l50);
-        let l51 = ((k[32] * l17) - (p.yd * l16));
-        let [t127, t139] = ::runtime::lanes::split(l51);
-        let l52 = (l1 * ((l14 * k[32]) - (p.yd * l15)));
-        let [t128, t138] = ::runtime::lanes::split(l52);
-        let t130 = t126
-            * (t124
-                * ((y_fbdot + t29 * t127 - t26 * t128)
-                    - (y_cbdot + s87 * t94 - t123 * t97))
-                + t125
-                    * ((z_fbdot + t26 * t122 - t127 * t55)
-                        - (z_cbdot - s87 * t102 + t97 * t129))
-                + t121 * ((t128 * t55 - t29 * t122) - (t123 * t102 - t94 * t129)));
-        let t133 = t89 + s53;
-        let t134 = t88 + s54;
-        let t140 = t137
-            * (t131 * ((t138 * t68 - t32 * t132) - (t134 * t102 - t94 * t133))
-                + t136
-                    * ((y_rbdot + t32 * t139 - t28 * t138)
-                        - (y_cbdot + s98 * t94 - t97 * t134))
-                + t135
-                    * ((z_rbdot + t28 * t132 - t139 * t68)
-                        - (z_cbdot - s98 * t102 + t133 * t97)));
-        let l53 = ::runtime::lanes::pair(t130, t140);
-        let l54 = ((l53 * l45) * l50);
-        let [m28, m29] = ::runtime::lanes::split(l54);
-        let s75 = t87 + t81;
-        let t103 = -(p.ys * t93);
-        let t143 = t103 + s75;
-        let t110 = p.ys * t93;
-        let t147 = t110 + s75;
-        let s76 = t89 + t81;
-        let t153 = t103 + s76;
-        let t157 = t110 + s76;
-        let l55 = ::runtime::lanes::pair(z_fbdot, z_rbdot);
-        let l56 = (z_cbdot - l55);
-        let l57 = (k[9] * l43);
-        let l58 = (l37 + l57);
-        let l59 = (l36 + l57);
-        let l60 = ::runtime::lanes::pair(t143, t153);
-        let l61 = ::runtime::lanes::pair(t147, t157);
-        let l62 = ((-((((l56 - (l26 * t102)) + (t97 * l60)) - (l7 * l58)) + (l19 * l39)))
-            - ((((l56 - (l28 * t102)) + (t97 * l61)) - (l7 * l59)) + (l39 * l20)));
-        let [m30, m31] = ::runtime::lanes::split(l62);
-        let s49 = z_cb + t83;
-        let s94 = s49 - p.ys * t78 * t82;
-        let s95 = p.ys * t78 * t82 + s49;
-        let l63 = (l48 - ((l1 * l14) * k[9]));
-        let l64 = ((-(((k[31] + l21) + s95) + l63)) - (((k[31] + l24) + s94) + l63));
-        let [m32, m33] = ::runtime::lanes::split(l64);
-        let l65 = ((l49 * l53) * l50);
-        let [m34, m35] = ::runtime::lanes::split(l65);
-        let l66 = ::runtime::lanes::pair(t123, t134);
-        let l67 = (l53 * (l50 * ((l42 * l66) - (l41 * l49))));
-        let [m0, m1] = ::runtime::lanes::split(l67);
-        let l68 = (l40 - (k[9] * l17));
-        let l69 = (p.ys * l16);
-        let l70 = ((p.csx
-            * ((((l10 * l58) - (t94 * l60)) + (l27 * t102)) - ((l21 + l22) * l39)))
-            + (p.ksx * ((l69 + l68) + l26)));
-        let l71 = (-(p.ys * l16));
-        let l72 = ((p.csx
-            * ((((l10 * l59) - (t94 * l61)) + (t102 * l29)) - (l39 * (l24 + l22))))
-            + (p.ksx * ((l71 + l68) + l28)));
-        let l73 = ::runtime::lanes::pair(s75, s76);
-        let l74 = ((p.csz
-            * ((((l56 - (l26 * t102)) + (t97 * (t103 + l73))) - (l7 * (l37 + l57)))
-                + (l19 * l39))) + (p.ksz * (((k[31] + l24) + s94) + l63)));
-        let l75 = (k[33] + l74);
-        let l76 = ((p.csz
-            * ((((l56 - (l28 * t102)) + (t97 * (t110 + l73))) - (l7 * (l36 + l57)))
-                + (l39 * l20))) + (p.ksz * (((k[31] + l21) + s95) + l63)));
-        let l77 = (k[33] + l76);
-        let l78 = ((((l26 * l75) + (l28 * l77)) - (l27 * l70)) - (l72 * l29));
-        let [m2, m3] = ::runtime::lanes::split(l78);
-        let l79 = ::runtime::lanes::pair(t129, t133);
-        let l80 = (l53 * (l50 * ((l49 * l79) - (l66 * l45))));
-        let [m4, m5] = ::runtime::lanes::split(l80);
-        let l81 = ::runtime::lanes::pair(s77, s78);
-        let l82 = ((p.csy
-            * ((((l12 + (l26 * t94)) - (l10 * l19)) - (t97 * (t98 + l81)))
-                + (l7 * (l21 + l22)))) + (p.ksy * ((l36 + s92) + l34)));
-        let l83 = ((p.csy
-            * ((((l12 + (l28 * t94)) - (l10 * l20)) - (t97 * (t109 + l81)))
-                + (l7 * (l24 + l22)))) + (p.ksy * ((l37 + s93) + l34)));
-        let l84 = ((((l82 * l27) + (l83 * l29)) - (l75 * l60)) - (l77 * l61));
-        let [m6, m7] = ::runtime::lanes::split(l84);
-        let s133 = t82
-            * (t76 * (p.cd * (m0 + m1) + m2 + m3) + t79 * (p.cd * (m4 + m5) + m6 + m7));
-        let l85 = (l53 * (l50 * ((l41 * l45) - (l42 * l79))));
-        let [m8, m9] = ::runtime::lanes::split(l85);
-        let l86 = ((((l60 * l70) - (l26 * l82)) - (l28 * l83)) + (l72 * l61));
-        let [m10, m11] = ::runtime::lanes::split(l86);
-        let s136 = s133 - t75 * (p.cd * (m8 + m9) + m10 + m11);
-        let t169 = psi_cbdot * t82 * t77 - phi_cbdot * t78;
-        let t170 = phi_cbdot * t77 + psi_cbdot * t78 * t82;
-        let t172 = 1.0_f64 / (t82 * (t78.powi(2) + t77.powi(2)));
-        let t171 = theta_cbdot - psi_cbdot * t75;
-        let l87 = (l53 * (l50 * ((l41 * l45) - (l42 * l79))));
-        let [m12, m13] = ::runtime::lanes::split(l87);
-        let l88 = ((((l60 * l70) - (l26 * l82)) - (l28 * l83)) + (l72 * l61));
-        let [m14, m15] = ::runtime::lanes::split(l88);
-        let t173 = p.cd * (m12 + m13) + m14 + m15;
-        let l89 = (l53 * (l50 * ((l42 * l66) - (l41 * l49))));
-        let [m16, m17] = ::runtime::lanes::split(l89);
-        let l90 = ((((l26 * l75) + (l28 * l77)) - (l27 * l70)) - (l72 * l29));
-        let [m18, m19] = ::runtime::lanes::split(l90);
-        let l91 = (l53 * (l50 * ((l49 * l79) - (l66 * l45))));
-        let [m20, m21] = ::runtime::lanes::split(l91);
-        let l92 = ((((l82 * l27) + (l83 * l29)) - (l75 * l60)) - (l77 * l61));
-        let [m22, m23] = ::runtime::lanes::split(l92);
-        let t174 = t79 * (p.cd * (m16 + m17) + m18 + m19)
-            - t76 * (p.cd * (m20 + m21) + m22 + m23);
-        let t175 = k[37]
-            * (t172 * (t78 * (s136 * t75 + t173) + t82 * t77 * t174)
-                + t169 * (t171 * (p.Icz - p.Icx))) + phi_cbdot * psi_cbdot * t75 * t78
-            - theta_cbdot * t169;
-        let t176 = k[38]
-            * (t172 * (t77 * (s136 * t75 + t173) + -t78 * t82 * t174)
-                + t171 * (t170 * (p.Icx - p.Icy))) + phi_cbdot * psi_cbdot * t75 * t77
-            - theta_cbdot * (-phi_cbdot * t77 - psi_cbdot * t78 * t82);
+        let [t188, t199] = ::runtime::lanes::split(l56);
+        let l57 = ((k[32] * l18) - (p.yd * l16));
+        let [t189, t201] = ::runtime::lanes::split(l57);
+        let l58 = (l1 * ((l14 * k[32]) - (p.yd * l15)));
+        let [t190, t200] = ::runtime::lanes::split(l58);
+        let z_fbdot = x[6];
+        let z_cbdot = x[1];
+        let t192 = t188
+            * (t186
+                * ((y_fbdot + t31 * t189 - t27 * t190)
+                    - (y_cbdot + s87 * t126 - t185 * t130))
+                + t187
+                    * ((z_fbdot + t27 * t184 - t189 * t26)
+                        - (z_cbdot - s87 * t138 + t130 * t191))
+                + t183 * ((t190 * t26 - t31 * t184) - (t185 * t138 - t126 * t191)));
+        let t195 = t115 + s53;
+        let t196 = t114 + s54;
+        let z_rbdot = x[11];
+        let t202 = t199
+            * (t193 * ((t200 * t29 - t34 * t194) - (t196 * t138 - t126 * t195))
+                + t198
+                    * ((y_rbdot + t34 * t201 - t30 * t200)
+                        - (y_cbdot + s98 * t126 - t130 * t196))
+                + t197
+                    * ((z_rbdot + t30 * t194 - t201 * t29)
+                        - (z_cbdot - s98 * t138 + t195 * t130)));
+        let l59 = ::runtime::lanes::pair(t192, t202);
+        let l60 = ((l59 * l51) * l56);
+        let [m16, m17] = ::runtime::lanes::split(l60);
+        let s75 = t113 + t103;
+        let t139 = t118 + s75;
+        let s76 = t115 + t103;
+        let t166 = t118 + s76;
+        let l61 = ::runtime::lanes::pair(z_fbdot, z_rbdot);
+        let l62 = (z_cbdot - l61);
+        let l63 = (k[9] * l35);
+        let l64 = (l43 + l63);
+        let l65 = ::runtime::lanes::pair(t139, t166);
+        let l66 = ((((l62 - (l24 * t138)) + (t130 * l65)) - (l7 * l64)) + (l20 * l46));
+        let t152 = t119 + s75;
+        let t179 = t119 + s76;
+        let l67 = (l41 + l63);
+        let l68 = ::runtime::lanes::pair(t152, t179);
+        let l69 = ((((l62 - (l31 * t138)) + (t130 * l68)) - (l7 * l67)) + (l46 * l28));
+        let l70 = ((-l66) - l69);
+        let [m18, m19] = ::runtime::lanes::split(l70);
+        let s49 = z_cb + t105;
+        let s94 = t120 + s49;
+        let l71 = (l54 - ((l1 * l14) * k[9]));
+        let l72 = (((k[31] + l29) + s94) + l71);
+        let s95 = t121 + s49;
+        let l73 = (((k[31] + l21) + s95) + l71);
+        let l74 = ((-l73) - l72);
+        let [m20, m21] = ::runtime::lanes::split(l74);
+        let l75 = ((l55 * l59) * l56);
+        let [m22, m23] = ::runtime::lanes::split(l75);
+        let l76 = ::runtime::lanes::pair(t185, t196);
+        let l77 = (l59 * (l56 * ((l49 * l76) - (l48 * l55))));
+        let [m0, m1] = ::runtime::lanes::split(l77);
+        let l78 = (l47 - (k[9] * l18));
+        let l79 = ((p.csx
+            * ((((l10 * l64) - (t126 * l65)) + (l25 * t138)) - (l23 * l46)))
+            + (p.ksx * ((l27 + l78) + l24)));
+        let l80 = ((p.csx
+            * ((((l10 * l67) - (t126 * l68)) + (t138 * l32)) - (l46 * l30)))
+            + (p.ksx * ((l17 + l78) + l31)));
+        let l81 = ((p.csz * l66) + (p.ksz * l72));
+        let l82 = (k[33] + l81);
+        let l83 = ((p.csz * l69) + (p.ksz * l73));
+        let l84 = (k[33] + l83);
+        let l85 = ((((l24 * l82) + (l31 * l84)) - (l25 * l79)) - (l80 * l32));
+        let [m2, m3] = ::runtime::lanes::split(l85);
+        let t211 = p.cd * (m0 + m1) + m2 + m3;
+        let l86 = ::runtime::lanes::pair(t191, t195);
+        let l87 = (l59 * (l56 * ((l55 * l86) - (l76 * l51))));
+        let [m4, m5] = ::runtime::lanes::split(l87);
+        let l88 = ((p.csy * l26) + (p.ksy * l42));
+        let l89 = ((p.csy * l33) + (p.ksy * l44));
+        let l90 = ((((l88 * l25) + (l89 * l32)) - (l82 * l65)) - (l84 * l68));
+        let [m6, m7] = ::runtime::lanes::split(l90);
+        let t212 = p.cd * (m4 + m5) + m6 + m7;
+        let s133 = t104 * (t98 * t211 + t101 * t212);
+        let l91 = (l59 * (l56 * ((l48 * l51) - (l49 * l86))));
+        let [m8, m9] = ::runtime::lanes::split(l91);
+        let l92 = ((((l65 * l79) - (l24 * l88)) - (l31 * l89)) + (l80 * l68));
+        let [m10, m11] = ::runtime::lanes::split(l92);
+        let t213 = p.cd * (m8 + m9) + m10 + m11;
+        let s136 = s133 - t97 * t213;
+        let t218 = psi_cbdot * t104 * t99 - phi_cbdot * t100;
+        let t219 = phi_cbdot * t99 + psi_cbdot * t100 * t104;
+        let t221 = 1.0_f64 / (t104 * (t100.powi(2) + t99.powi(2)));
+        let t220 = theta_cbdot - psi_cbdot * t97;
+        let t222 = t101 * t211 - t98 * t212;
+        let t223 = k[37]
+            * (t221 * (t100 * (s136 * t97 + t213) + t104 * t99 * t222)
+                + t218 * (t220 * (p.Icz - p.Icx))) + phi_cbdot * psi_cbdot * t97 * t100
+            - theta_cbdot * t218;
+        let t224 = k[38]
+            * (t221 * (t99 * (s136 * t97 + t213) + -t100 * t104 * t222)
+                + t220 * (t219 * (p.Icx - p.Icy))) + phi_cbdot * psi_cbdot * t97 * t99
+            - theta_cbdot * (-phi_cbdot * t99 - psi_cbdot * t100 * t104);
         let l93 = ::runtime::lanes::square(l1);
         let l94 = (l93 * ::runtime::lanes::square(l3));
         let l95 = (1.0_f64 / (((::runtime::lanes::square(l4) * l93) + l94)).sqrt());
-        let l96 = (l32 - (l13 * k[0]));
+        let l96 = (l37 - (l13 * k[0]));
+        let w_qf1 = x_r[4];
+        let w_qb1 = x_r[14];
         let l97 = ::runtime::lanes::pair(w_qf1, w_qb1);
         let l98 = (((p.ag * l2) + l97) + l96);
         let l99 = ((l5 * k[1]) + l11);
+        let wdot_qf1 = x_r[24];
+        let wdot_qb1 = x_r[34];
         let l100 = ::runtime::lanes::pair(wdot_qf1, wdot_qb1);
         let l101 = (((p.ag * l9) + l100) + l99);
         let l102 = ((d.F0_q + (p.cq * l101)) + (l98 * p.kq));
-        let l103 = (((-l13) * k[1]) - l32);
+        let l103 = (((-l13) * k[1]) - l37);
         let l104 = (-(p.ag * l2));
+        let w_qf2 = x_r[5];
+        let w_qb2 = x_r[15];
         let l105 = ::runtime::lanes::pair(w_qf2, w_qb2);
         let l106 = ((l104 + l105) + l103);
         let l107 = ((l5 * k[0]) - l11);
         let l108 = (-(p.ag * l9));
+        let wdot_qf2 = x_r[25];
+        let wdot_qb2 = x_r[35];
         let l109 = ::runtime::lanes::pair(wdot_qf2, wdot_qb2);
         let l110 = ((l108 + l109) + l107);
         let l111 = ((d.F0_q + (p.cq * l110)) + (l106 * p.kq));
+        let w_qf3 = x_r[6];
+        let w_qb3 = x_r[16];
         let l112 = ::runtime::lanes::pair(w_qf3, w_qb3);
         let l113 = ((l104 + l112) + l96);
+        let wdot_qf3 = x_r[26];
+        let wdot_qb3 = x_r[36];
         let l114 = ::runtime::lanes::pair(wdot_qf3, wdot_qb3);
         let l115 = ((l108 + l114) + l99);
         let l116 = ((d.F0_q + (p.cq * l115)) + (l113 * p.kq));
+        let w_qf4 = x_r[7];
+        let w_qb4 = x_r[17];
         let l117 = ::runtime::lanes::pair(w_qf4, w_qb4);
         let l118 = (((p.ag * l2) + l117) + l103);
+        let wdot_qf4 = x_r[27];
+        let wdot_qb4 = x_r[37];
         let l119 = ::runtime::lanes::pair(wdot_qf4, wdot_qb4);
         let l120 = (((p.ag * l9) + l119) + l107);
         let l121 = ((d.F0_q + (p.cq * l120)) + (l118 * p.kq));
+        let w_rf1 = x_r[8];
+        let w_rb1 = x_r[18];
         let l122 = ::runtime::lanes::pair(w_rf1, w_rb1);
-        let l123 = ((l122 - (l13 * k[2])) + l32);
+        let l123 = ((l122 - (l13 * k[2])) + l37);
+        let wdot_rf1 = x_r[28];
+        let wdot_rb1 = x_r[38];
         let l124 = ::runtime::lanes::pair(wdot_rf1, wdot_rb1);
         let l125 = (((l5 * k[3]) + l124) + l11);
         let l126 = ((d.F0_r + (p.cr * l125)) + (l123 * p.kr));
+        let w_rf2 = x_r[9];
+        let w_rb2 = x_r[19];
         let l127 = ::runtime::lanes::pair(w_rf2, w_rb2);
-        let l128 = ((l127 - (l13 * k[3])) - l32);
+        let l128 = ((l127 - (l13 * k[3])) - l37);
+        let wdot_rf2 = x_r[29];
+        let wdot_rb2 = x_r[39];
         let l129 = ::runtime::lanes::pair(wdot_rf2, wdot_rb2);
         let l130 = (((l5 * k[2]) + l129) - l11);
         let l131 = ((d.F0_r + (p.cr * l130)) + (l128 * p.kr));
-        let l132 = (-(p.hb * l17));
-        let l133 = (((p.a * l1) * l3) + l132);
-        let l134 = (-(p.hb * (((l8 * l4) * l14) - (l15 * l3))));
-        let l135 = (((p.a * l4) * l1) + l134);
-        let l136 = (l1 * (l95 * ((l11 * l3) - (p.Vx * l4))));
-        let l137 = (k[4] - l47);
-        let l138 = (l1
-            * (l137 * (l95 * (((-l4) * ((l6 * l3) + ((l5 * l4) * l1))) - (l3 * l7)))));
-        let l139 = (l138 + l136);
-        let l140 = (-(p.b * l35));
+        let l132 = (l1 * (l95 * ((l11 * l3) - (p.Vx * l4))));
+        let l133 = (k[4] - l53);
+        let l134 = (l1 * (l133 * (l95 * (((-l4) * l46) - (l3 * l7)))));
+        let l135 = (l134 + l132);
+        let l136 = (-(p.hb * l18));
+        let l137 = (((p.a * l1) * l3) + l136);
+        let l138 = (-(p.hb * l35));
+        let l139 = (((p.a * l4) * l1) + l138);
+        let l140 = (-(p.b * l40));
         let l141 = (-(p.b * l16));
-        let l142 = (l139
-            + (l10 * (l1 * (l95 * ((l4 * (l140 + l135)) + (l3 * (l141 + l133)))))));
-        let l143 = ::runtime::lanes::pair(k[11], k[21]);
-        let l144 = (-(l143 * l142));
-        let l145 = (p.b * l35);
-        let l146 = (p.b * l16);
-        let l147 = (l139
-            + (l10 * (l1 * (l95 * ((l4 * (l145 + l135)) + (l3 * (l146 + l133)))))));
-        let l148 = ::runtime::lanes::pair(k[12], k[22]);
-        let l149 = (-(l148 * l147));
-        let l150 = (l132 - ((p.a * l1) * l3));
-        let l151 = (l134 - ((p.a * l4) * l1));
-        let l152 = (l139
-            + (l10 * (l1 * (l95 * ((l4 * (l140 + l151)) + (l3 * (l141 + l150)))))));
-        let l153 = ::runtime::lanes::pair(k[13], k[23]);
-        let l154 = (-(l153 * l152));
-        let l155 = (l139
-            + (l10 * (l1 * (l95 * ((l4 * (l145 + l151)) + (l3 * (l146 + l150)))))));
-        let l156 = ::runtime::lanes::pair(k[14], k[24]);
+        let l142 = (l1 * (l95 * ((l4 * (l140 + l139)) + (l3 * (l141 + l137)))));
+        let l143 = (l135 + (l10 * l142));
+        let l144 = ::runtime::lanes::pair(k[11], k[21]);
+        let l145 = (-(l144 * l143));
+        let l146 = (p.b * l40);
+        let l147 = (p.b * l16);
+        let l148 = (l1 * (l95 * ((l4 * (l146 + l139)) + (l3 * (l147 + l137)))));
+        let l149 = (l135 + (l10 * l148));
+        let l150 = ::runtime::lanes::pair(k[12], k[22]);
+        let l151 = (-(l150 * l149));
+        let l152 = (l136 - ((p.a * l1) * l3));
+        let l153 = (l138 - ((p.a * l4) * l1));
+        let l154 = (l1 * (l95 * ((l4 * (l140 + l153)) + (l3 * (l141 + l152)))));
+        let l155 = (l135 + (l10 * l154));
+        let l156 = ::runtime::lanes::pair(k[13], k[23]);
         let l157 = (-(l156 * l155));
-        let l158 = (k[39]
-            * ((((((((((l1 * (l3 * (l95 * (((l144 + l149) + l154) + l157)))) + l111)
-                - l102) - l116) + l121) - l126) + l131) - (((p.cd * l53) * l45) * l50))
-                + l82) + l83));
-        let [r0, r1] = ::runtime::lanes::split(l158);
-        let l159 = (1.0_f64 / ((::runtime::lanes::square(l8) + l94)).sqrt());
-        let l160 = ((p.b * l13) - l47);
-        let l161 = ::runtime::lanes::pair(w_pf1, w_pb1);
-        let l162 = (((p.a * l0) + l161) + l160);
-        let l163 = ((p.b * l5) - l55);
-        let l164 = ::runtime::lanes::pair(wdot_pf1, wdot_pb1);
-        let l165 = (((p.a * l6) + l164) + l163);
-        let l166 = ((d.F0_p + (p.cp * l165)) + (l162 * p.kp));
-        let l167 = (((-p.b) * l13) - l47);
-        let l168 = ::runtime::lanes::pair(w_pf2, w_pb2);
-        let l169 = (((p.a * l0) + l168) + l167);
-        let l170 = (((-p.b) * l5) - l55);
-        let l171 = ::runtime::lanes::pair(wdot_pf2, wdot_pb2);
-        let l172 = (((p.a * l6) + l171) + l170);
-        let l173 = ((d.F0_p + (p.cp * l172)) + (l169 * p.kp));
-        let l174 = (-(p.a * l0));
-        let l175 = ::runtime::lanes::pair(w_pf3, w_pb3);
-        let l176 = ((l174 + l175) + l160);
-        let l177 = (-(p.a * l6));
-        let l178 = ::runtime::lanes::pair(wdot_pf3, wdot_pb3);
-        let l179 = ((l177 + l178) + l163);
-        let l180 = ((d.F0_p + (p.cp * l179)) + (l176 * p.kp));
-        let l181 = ::runtime::lanes::pair(w_pf4, w_pb4);
-        let l182 = ((l174 + l181) + l167);
-        let l183 = ::runtime::lanes::pair(wdot_pf4, wdot_pb4);
-        let l184 = ((l177 + l183) + l170);
-        let l185 = ((d.F0_p + (p.cp * l184)) + (l182 * p.kp));
-        let l186 = (k[0] * l17);
-        let l187 = (((p.ag * l1) * l3) + l186);
-        let l188 = ((l1 * l14) * k[0]);
-        let l189 = (l188 - (p.ag * l8));
-        let l190 = (l159 * ((p.Vx * l8) + ((l55 * l1) * l3)));
-        let l191 = (k[5] - l32);
-        let l192 = (l159 * (l191 * (((l1 * l3) * l7) - (l8 * l10))));
+        let l158 = (l1 * (l95 * ((l4 * (l146 + l153)) + (l3 * (l147 + l152)))));
+        let l159 = (l135 + (l10 * l158));
+        let l160 = ::runtime::lanes::pair(k[14], k[24]);
+        let l161 = (-(l160 * l159));
+        let l162 = (k[39]
+            * ((((((((((l1 * (l3 * (l95 * (((l145 + l151) + l157) + l161)))) + l111)
+                - l102) - l116) + l121) - l126) + l131) - (((p.cd * l59) * l51) * l56))
+                + l88) + l89));
+        let [r0, r1] = ::runtime::lanes::split(l162);
+        let l163 = (1.0_f64 / ((::runtime::lanes::square(l8) + l94)).sqrt());
+        let l164 = ((p.b * l13) - l53);
+        let w_pf1 = x_r[0];
+        let w_pb1 = x_r[10];
+        let l165 = ::runtime::lanes::pair(w_pf1, w_pb1);
+        let l166 = (((p.a * l0) + l165) + l164);
+        let l167 = ((p.b * l5) - l61);
+        let wdot_pf1 = x_r[20];
+        let wdot_pb1 = x_r[30];
+        let l168 = ::runtime::lanes::pair(wdot_pf1, wdot_pb1);
+        let l169 = (((p.a * l6) + l168) + l167);
+        let l170 = ((d.F0_p + (p.cp * l169)) + (l166 * p.kp));
+        let l171 = (((-p.b) * l13) - l53);
+        let w_pf2 = x_r[1];
+        let w_pb2 = x_r[11];
+        let l172 = ::runtime::lanes::pair(w_pf2, w_pb2);
+        let l173 = (((p.a * l0) + l172) + l171);
+        let l174 = (((-p.b) * l5) - l61);
+        let wdot_pf2 = x_r[21];
+        let wdot_pb2 = x_r[31];
+        let l175 = ::runtime::lanes::pair(wdot_pf2, wdot_pb2);
+        let l176 = (((p.a * l6) + l175) + l174);
+        let l177 = ((d.F0_p + (p.cp * l176)) + (l173 * p.kp));
+        let l178 = (-(p.a * l0));
+        let w_pf3 = x_r[2];
+        let w_pb3 = x_r[12];
+        let l179 = ::runtime::lanes::pair(w_pf3, w_pb3);
+        let l180 = ((l178 + l179) + l164);
+        let l181 = (-(p.a * l6));
+        let wdot_pf3 = x_r[22];
+        let wdot_pb3 = x_r[32];
+        let l182 = ::runtime::lanes::pair(wdot_pf3, wdot_pb3);
+        let l183 = ((l181 + l182) + l167);
+        let l184 = ((d.F0_p + (p.cp * l183)) + (l180 * p.kp));
+        let w_pf4 = x_r[3];
+        let w_pb4 = x_r[13];
+        let l185 = ::runtime::lanes::pair(w_pf4, w_pb4);
+        let l186 = ((l178 + l185) + l171);
+        let wdot_pf4 = x_r[23];
+        let wdot_pb4 = x_r[33];
+        let l187 = ::runtime::lanes::pair(wdot_pf4, wdot_pb4);
+        let l188 = ((l181 + l187) + l174);
+        let l189 = ((d.F0_p + (p.cp * l188)) + (l186 * p.kp));
+        let l190 = (l163 * ((p.Vx * l8) + ((l61 * l1) * l3)));
+        let l191 = (k[5] - l37);
+        let l192 = (l163 * (l191 * (((l1 * l3) * l7) - (l8 * l10))));
         let l193 = (l190 + l192);
-        let l194 = (-((p.B * l15) * l1));
-        let l195 = (-(p.B * l16));
-        let l196 = (l193
-            + (l39 * (l159 * ((l8 * (l194 + l189)) - ((l1 * l3) * (l195 + l187))))));
-        let l197 = ::runtime::lanes::pair(k[15], k[25]);
-        let l198 = (-(l197 * l196));
-        let l199 = (p.B - l32);
-        let l200 = (l199 * (l159 * (((l1 * l3) * l7) - (l8 * l10))));
-        let l201 = (l190 + l200);
-        let l202 = ((p.B * l15) * l1);
-        let l203 = (p.B * l16);
-        let l204 = (l201
-            + (l39 * (l159 * ((l8 * (l202 + l189)) - ((l1 * l3) * (l203 + l187))))));
-        let l205 = ::runtime::lanes::pair(k[16], k[26]);
-        let l206 = (-(l205 * l204));
-        let l207 = (l186 - ((p.ag * l1) * l3));
-        let l208 = ((p.ag * l8) + l188);
-        let l209 = (l193
-            + (l39 * (l159 * ((l8 * (l194 + l208)) - ((l1 * l3) * (l195 + l207))))));
-        let l210 = ::runtime::lanes::pair(k[17], k[27]);
-        let l211 = (-(l210 * l209));
-        let l212 = (l201
-            + (l39 * (l159 * ((l8 * (l202 + l208)) - ((l1 * l3) * (l203 + l207))))));
-        let l213 = ::runtime::lanes::pair(k[18], k[28]);
-        let l214 = (-(l213 * l212));
-        let l215 = ((l1 * l14) * k[2]);
-        let l216 = (k[2] * l17);
-        let l217 = (l193
-            + (l39 * (l159 * ((l8 * (l194 + l215)) - ((l1 * l3) * (l195 + l216))))));
-        let l218 = ::runtime::lanes::pair(k[19], k[29]);
-        let l219 = (-(l218 * l217));
-        let l220 = (l201
-            + (l39 * (l159 * ((l8 * (l202 + l215)) - ((l1 * l3) * (l203 + l216))))));
-        let l221 = ::runtime::lanes::pair(k[20], k[30]);
+        let l194 = (k[0] * l18);
+        let l195 = (((p.ag * l1) * l3) + l194);
+        let l196 = ((l1 * l14) * k[0]);
+        let l197 = (l196 - (p.ag * l8));
+        let l198 = (-((p.B * l15) * l1));
+        let l199 = (-(p.B * l16));
+        let l200 = (l163 * ((l8 * (l198 + l197)) - ((l1 * l3) * (l199 + l195))));
+        let l201 = (l193 + (l46 * l200));
+        let l202 = ::runtime::lanes::pair(k[15], k[25]);
+        let l203 = (-(l202 * l201));
+        let l204 = (p.B - l37);
+        let l205 = (l204 * (l163 * (((l1 * l3) * l7) - (l8 * l10))));
+        let l206 = (l190 + l205);
+        let l207 = ((p.B * l15) * l1);
+        let l208 = (p.B * l16);
+        let l209 = (l163 * ((l8 * (l207 + l197)) - ((l1 * l3) * (l208 + l195))));
+        let l210 = (l206 + (l46 * l209));
+        let l211 = ::runtime::lanes::pair(k[16], k[26]);
+        let l212 = (-(l211 * l210));
+        let l213 = (l194 - ((p.ag * l1) * l3));
+        let l214 = ((p.ag * l8) + l196);
+        let l215 = (l163 * ((l8 * (l198 + l214)) - ((l1 * l3) * (l199 + l213))));
+        let l216 = (l193 + (l46 * l215));
+        let l217 = ::runtime::lanes::pair(k[17], k[27]);
+        let l218 = (-(l217 * l216));
+        let l219 = (l163 * ((l8 * (l207 + l214)) - ((l1 * l3) * (l208 + l213))));
+        let l220 = (l206 + (l46 * l219));
+        let l221 = ::runtime::lanes::pair(k[18], k[28]);
         let l222 = (-(l221 * l220));
-        let l223 = (k[39]
+        let l223 = ((l1 * l14) * k[2]);
+        let l224 = (k[2] * l18);
+        let l225 = (l163 * ((l8 * (l198 + l223)) - ((l1 * l3) * (l199 + l224))));
+        let l226 = (l193 + (l46 * l225));
+        let l227 = ::runtime::lanes::pair(k[19], k[29]);
+        let l228 = (-(l227 * l226));
+        let l229 = (l163 * ((l8 * (l207 + l223)) - ((l1 * l3) * (l208 + l224))));
+        let l230 = (l206 + (l46 * l229));
+        let l231 = ::runtime::lanes::pair(k[20], k[30]);
+        let l232 = (-(l231 * l230));
+        let l233 = (k[39]
             * (((((((((l1
-                * (l3 * (l159 * (((((l198 + l206) + l211) + l214) + l219) + l222))))
-                + k[40]) + l166) + l173) + l180) + l185) - (((p.cd * l49) * l53) * l50))
-                + l74) + l76));
-        let [r2, r3] = ::runtime::lanes::split(l223);
-        let l224 = (p.b * (l173 - l166));
-        let l225 = (p.b * (l185 - l180));
-        let l226 = (l224 + l225);
-        let l227 = (((-l102) * k[1]) - (l111 * k[0]));
-        let l228 = (((-l116) * k[1]) - (l121 * k[0]));
-        let l229 = (l227 + l228);
-        let l230 = (l226 + l229);
-        let l231 = (((-l126) * k[3]) - (l131 * k[2]));
-        let l232 = (l1
-            * ((l4
-                * (((((((l4 * (l1 * (l137 * (l95 * ((((-l144) - l149) - l154) - l157)))))
-                    + (l198
-                        * (l159 * ((l8 * (l194 + l189)) - ((l1 * l3) * (l195 + l187))))))
-                    + (l206
-                        * (l159 * ((l8 * (l202 + l189)) - ((l1 * l3) * (l203 + l187))))))
-                    + (l211
-                        * (l159 * ((l8 * (l194 + l208)) - ((l1 * l3) * (l195 + l207))))))
-                    + (l214
-                        * (l159 * ((l8 * (l202 + l208)) - ((l1 * l3) * (l203 + l207))))))
-                    + (l219
-                        * (l159 * ((l8 * (l194 + l215)) - ((l1 * l3) * (l195 + l216))))))
-                    + (l222
-                        * (l159
-                            * ((l8 * (l202 + l215)) - ((l1 * l3) * (l203 + l216)))))))
-                + (l3
-                    * (l1
-                        * (l3
-                            * ((l159
-                                * ((l191 * ((l198 + l211) + l219))
-                                    + (l199 * ((l206 + l214) + l222))))
-                                + (l137 * (l95 * ((((-l144) - l149) - l154) - l157)))))))));
-        let l233 = (l232 + l231);
-        let l234 = (l8 * (l159 * (((-l198) * l191) - (l206 * l199))));
-        let l235 = (l8 * (l159 * (((-l211) * l191) - (l214 * l199))));
+                * (l3 * (l163 * (((((l203 + l212) + l218) + l222) + l228) + l232))))
+                + k[40]) + l170) + l177) + l184) + l189) - (((p.cd * l55) * l59) * l56))
+                + l81) + l83));
+        let [r2, r3] = ::runtime::lanes::split(l233);
+        let l234 = (p.b * (l177 - l170));
+        let l235 = (p.b * (l189 - l184));
         let l236 = (l234 + l235);
-        let l237 = (l8 * (l159 * (((-l219) * l191) - (l222 * l199))));
-        let l238 = ((l144 * (l1 * (l95 * ((l4 * (l140 + l135)) + (l3 * (l141 + l133))))))
-            + (l149 * (l1 * (l95 * ((l4 * (l145 + l135)) + (l3 * (l146 + l133)))))));
-        let l239 = ((l154 * (l1 * (l95 * ((l4 * (l140 + l151)) + (l3 * (l141 + l150))))))
-            + (l157 * (l1 * (l95 * ((l4 * (l145 + l151)) + (l3 * (l146 + l150)))))));
-        let l240 = (l238 + l239);
-        let l241 = (l237 + l240);
-        let l242 = (l236 + l241);
-        let l243 = (((l1 * l3)
-            * (((((p.cd * (l53 * (l50 * ((l52 * l45) - (l49 * l44))))) + (l75 * l58))
-                - (l82 * (l21 + l22))) - (l83 * (l24 + l22))) + (l77 * l59)))
-            - (l242 * l8));
-        let l244 = (p.cd * (l53 * (l50 * ((l42 * l44) - (l51 * l45)))));
-        let l245 = ((l82 * l19) - (l58 * l70));
-        let l246 = ((l83 * l20) - (l72 * l59));
-        let l247 = (l245 + l246);
-        let l248 = (l244 + l247);
-        let l249 = (((l4 * l1)
-            * (((((p.cd * (l53 * (l50 * ((l49 * l51) - (l42 * l52))))) + (l23 * l70))
-                - (l75 * l19)) - (l77 * l20)) + (l72 * l25))) - (l248 * l8));
-        let l250 = (l243 + l249);
-        let l251 = (l233 + l250);
-        let l252 = (l230 + l251);
-        let l253 = (((l9 * l1) * l14) - (l6 * l15));
-        let l254 = ((l6 * l14) + ((l9 * l15) * l1));
-        let l255 = (1.0_f64
+        let l237 = (((-l102) * k[1]) - (l111 * k[0]));
+        let l238 = (((-l116) * k[1]) - (l121 * k[0]));
+        let l239 = (l237 + l238);
+        let l240 = (l236 + l239);
+        let l241 = (((-l126) * k[3]) - (l131 * k[2]));
+        let l242 = (((((((l4
+            * (l1 * (l133 * (l95 * ((((-l145) - l151) - l157) - l161)))))
+            + (l203 * l200)) + (l212 * l209)) + (l218 * l215)) + (l222 * l219))
+            + (l228 * l225)) + (l232 * l229));
+        let l243 = (l1
+            * (l3
+                * ((l163
+                    * ((l191 * ((l203 + l218) + l228))
+                        + (l204 * ((l212 + l222) + l232))))
+                    + (l133 * (l95 * ((((-l145) - l151) - l157) - l161))))));
+        let l244 = (l1 * ((l4 * l242) + (l3 * l243)));
+        let l245 = (l244 + l241);
+        let l246 = (l8 * (l163 * (((-l203) * l191) - (l212 * l204))));
+        let l247 = (l8 * (l163 * (((-l218) * l191) - (l222 * l204))));
+        let l248 = (l246 + l247);
+        let l249 = (l8 * (l163 * (((-l228) * l191) - (l232 * l204))));
+        let l250 = ((l145 * l142) + (l151 * l148));
+        let l251 = ((l157 * l154) + (l161 * l158));
+        let l252 = (l250 + l251);
+        let l253 = (l249 + l252);
+        let l254 = (l248 + l253);
+        let l255 = (((((p.cd * (l59 * (l56 * ((l58 * l51) - (l55 * l50)))))
+            + (l82 * l64)) - (l88 * l23)) - (l89 * l30)) + (l84 * l67));
+        let l256 = (((l1 * l3) * l255) - (l254 * l8));
+        let l257 = (p.cd * (l59 * (l56 * ((l49 * l50) - (l57 * l51)))));
+        let l258 = ((l88 * l20) - (l64 * l79));
+        let l259 = ((l89 * l28) - (l80 * l67));
+        let l260 = (l258 + l259);
+        let l261 = (l257 + l260);
+        let l262 = (((((p.cd * (l59 * (l56 * ((l55 * l57) - (l49 * l58)))))
+            + (l23 * l79)) - (l82 * l20)) - (l84 * l28)) + (l80 * l30));
+        let l263 = (((l4 * l1) * l262) - (l261 * l8));
+        let l264 = (l256 + l263);
+        let l265 = (l245 + l264);
+        let l266 = (l240 + l265);
+        let l267 = (((l9 * l1) * l14) - (l6 * l15));
+        let l268 = ((l6 * l14) + ((l9 * l15) * l1));
+        let l269 = (1.0_f64
             / (l1 * (::runtime::lanes::square(l15) + ::runtime::lanes::square(l14))));
-        let l256 = (l5 - (l9 * l8));
-        let l257 = (((p.ag * (((l111 - l102) + l116) - l121)) + l248) + l242);
-        let l258 = (((p.a * (((l180 - l166) - l173) + l185))
-            + (l4
-                * ((-(l1
-                    * (l3
-                        * ((l159
-                            * ((l191 * ((l198 + l211) + l219))
-                                + (l199 * ((l206 + l214) + l222))))
-                            + (l137 * (l95 * ((((-l144) - l149) - l154) - l157)))))))
-                    - (((((p.cd * (l53 * (l50 * ((l52 * l45) - (l49 * l44)))))
-                        + (l75 * l58)) - (l82 * l23)) - (l83 * l25)) + (l77 * l59)))))
-            + (l3
-                * ((((((((l4
-                    * (l1 * (l137 * (l95 * ((((-l144) - l149) - l154) - l157)))))
-                    + (l198
-                        * (l159 * ((l8 * (l194 + l189)) - ((l1 * l3) * (l195 + l187))))))
-                    + (l206
-                        * (l159 * ((l8 * (l202 + l189)) - ((l1 * l3) * (l203 + l187))))))
-                    + (l211
-                        * (l159 * ((l8 * (l194 + l208)) - ((l1 * l3) * (l195 + l207))))))
-                    + (l214
-                        * (l159 * ((l8 * (l202 + l208)) - ((l1 * l3) * (l203 + l207))))))
-                    + (l219
-                        * (l159 * ((l8 * (l194 + l215)) - ((l1 * l3) * (l195 + l216))))))
-                    + (l222
-                        * (l159 * ((l8 * (l202 + l215)) - ((l1 * l3) * (l203 + l216))))))
-                    + (((((p.cd * (l53 * (l50 * ((l49 * l51) - (l42 * l52)))))
-                        + (l23 * l70)) - (l75 * l19)) - (l77 * l20)) + (l72 * l25)))));
-        let l259 = (((k[42]
-            * ((l255 * ((l15 * ((l252 * l8) + l257)) + ((l1 * l14) * l258)))
-                + (l253 * (l256 * (p.Ibz - p.Ibx))))) + (((l6 * l9) * l8) * l15))
-            - (l5 * l253));
-        let l260 = (((k[43]
-            * ((l255 * ((l14 * ((l252 * l8) + l257)) + (((-l15) * l1) * l258)))
-                + (l256 * (l254 * (p.Ibx - p.Iby))))) + (((l6 * l9) * l8) * l14))
+        let l270 = (l5 - (l9 * l8));
+        let l271 = (((p.ag * (((l111 - l102) + l116) - l121)) + l261) + l254);
+        let l272 = (((p.a * (((l184 - l170) - l177) + l189)) + (l4 * ((-l243) - l255)))
+            + (l3 * (l242 + l262)));
+        let l273 = (((k[42]
+            * ((l269 * ((l15 * ((l266 * l8) + l271)) + ((l1 * l14) * l272)))
+                + (l267 * (l270 * (p.Ibz - p.Ibx))))) + (((l6 * l9) * l8) * l15))
+            - (l5 * l267));
+        let l274 = (((k[43]
+            * ((l269 * ((l14 * ((l266 * l8) + l271)) + (((-l15) * l1) * l272)))
+                + (l270 * (l268 * (p.Ibx - p.Iby))))) + (((l6 * l9) * l8) * l14))
             - (l5 * (((-l6) * l14) - ((l9 * l15) * l1))));
-        let l261 = (((l8 * (l255 * ((l15 * l259) + (l14 * l260))))
-            + (k[41] * ((l253 * (l254 * (p.Iby - p.Ibz))) + l252))) + ((l6 * l9) * l1));
-        let [r4, r5] = ::runtime::lanes::split(l261);
-        let l262 = (l1 * (l255 * ((l14 * l259) - (l15 * l260))));
-        let [r6, r7] = ::runtime::lanes::split(l262);
-        let l263 = (l255 * ((l15 * l259) + (l14 * l260)));
-        let [r8, r9] = ::runtime::lanes::split(l263);
+        let l275 = (((l8 * (l269 * ((l15 * l273) + (l14 * l274))))
+            + (k[41] * ((l267 * (l268 * (p.Iby - p.Ibz))) + l266))) + ((l6 * l9) * l1));
+        let [r4, r5] = ::runtime::lanes::split(l275);
+        let l276 = (l1 * (l269 * ((l14 * l273) - (l15 * l274))));
+        let [r6, r7] = ::runtime::lanes::split(l276);
+        let l277 = (l269 * ((l15 * l273) + (l14 * l274)));
+        let [r8, r9] = ::runtime::lanes::split(l277);
         [
-            k[34] * (p.csy * (m24 + m25) + p.ksy * (m26 + m27) + p.cd * (m28 + m29)),
+            k[34] * (p.csy * (m12 + m13) + p.ksy * (m14 + m15) + p.cd * (m16 + m17)),
             k[34]
-                * (p.csz * (m30 + m31) + p.ksz * (m32 + m33) + p.cd * (m34 + m35)
+                * (p.csz * (m18 + m19) + p.ksz * (m20 + m21) + p.cd * (m22 + m23)
                     + k[35]),
-            t75 * (t172 * (t78 * t175 + t77 * t176))
-                + k[36] * (t169 * (t170 * (p.Icy - p.Icz)) + s136)
-                + phi_cbdot * psi_cbdot * t82,
-            t82 * (t172 * (t77 * t175 - t78 * t176)),
-            t172 * (t78 * t175 + t77 * t176),
+            t97 * (t221 * (t100 * t223 + t99 * t224))
+                + k[36] * (t218 * (t219 * (p.Icy - p.Icz)) + s136)
+                + phi_cbdot * psi_cbdot * t104,
+            t104 * (t221 * (t99 * t223 - t100 * t224)),
+            t221 * (t100 * t223 + t99 * t224),
             r0,
             r2,
             r4,
@@ -5055,141 +5122,137 @@ impl Model2 {
         let t23 = ::runtime::lanes::split(sines0[1])[1];
         let t24 = 1.0_f64 / (t23.powi(2) * t17 + t19).sqrt();
         let t25 = k[4] - z_fb;
-        let t26 = theta_fbdot * t10 * t12 - phi_fbdot * t21;
-        let t27 = k[4] - z_rb;
-        let t28 = theta_rbdot * t16 * t18 - phi_rbdot * t23;
-        let t29 = psi_fbdot - theta_fbdot * t9;
-        let t30 = k[5] - y_fb;
-        let t31 = p.B - y_fb;
-        let t32 = psi_rbdot - theta_rbdot * t15;
-        let t33 = k[5] - y_rb;
-        let t34 = p.B - y_rb;
-        let t35 = ::runtime::lanes::split(cosines0[2])[0];
-        let t36 = ::runtime::lanes::split(sines0[2])[0];
-        let t37 = t9 * t12 * t35 + t21 * t36;
-        let t38 = -(p.hb * t37);
-        let t39 = -(p.hb * (t9 * t21 * t35 - t36 * t12));
-        let t40 = k[0] * t37;
-        let t41 = t10 * t35 * k[0];
-        let t42 = ::runtime::lanes::split(cosines0[2])[1];
-        let t43 = ::runtime::lanes::split(sines0[2])[1];
-        let t44 = t15 * t18 * t42 + t23 * t43;
-        let t45 = -(p.hb * t44);
-        let t46 = -(p.hb * (t15 * t23 * t42 - t43 * t18));
-        let t47 = k[0] * t44;
-        let t48 = t16 * t42 * k[0];
+        let t26 = phi_fbdot * t12 + theta_fbdot * t21 * t10;
+        let t27 = theta_fbdot * t10 * t12 - phi_fbdot * t21;
+        let t28 = k[4] - z_rb;
+        let t29 = phi_rbdot * t18 + theta_rbdot * t23 * t16;
+        let t30 = theta_rbdot * t16 * t18 - phi_rbdot * t23;
+        let t31 = psi_fbdot - theta_fbdot * t9;
+        let t32 = k[5] - y_fb;
+        let t33 = p.B - y_fb;
+        let t34 = psi_rbdot - theta_rbdot * t15;
+        let t35 = k[5] - y_rb;
+        let t36 = p.B - y_rb;
+        let t37 = ::runtime::lanes::split(cosines0[2])[0];
+        let t38 = ::runtime::lanes::split(sines0[2])[0];
+        let t39 = t9 * t12 * t37 + t21 * t38;
+        let t40 = -(p.hb * t39);
+        let t41 = t9 * t21 * t37 - t38 * t12;
+        let t42 = -(p.hb * t41);
+        let t43 = k[0] * t39;
+        let t44 = t10 * t37 * k[0];
+        let t45 = ::runtime::lanes::split(cosines0[2])[1];
+        let t46 = ::runtime::lanes::split(sines0[2])[1];
+        let t47 = t15 * t18 * t45 + t23 * t46;
+        let t48 = -(p.hb * t47);
+        let t49 = t15 * t23 * t45 - t46 * t18;
+        let t50 = -(p.hb * t49);
+        let t51 = k[0] * t47;
+        let t52 = t16 * t45 * k[0];
         let s16 = t14 * (p.Vx * t9 + z_fbdot * t10 * t12);
         let s17 = t20 * (p.Vx * t15 + z_rbdot * t16 * t18);
         let s18 = t10 * (t22 * (y_fbdot * t12 - p.Vx * t21));
         let s19 = t16 * (t24 * (y_rbdot * t18 - p.Vx * t23));
-        let s20 = t10
-            * (t25
-                * (t22
-                    * (-t21 * (phi_fbdot * t12 + theta_fbdot * t21 * t10) - t12 * t26)));
-        let s21 = t16
-            * (t27
-                * (t24
-                    * (-t23 * (phi_rbdot * t18 + theta_rbdot * t23 * t16) - t18 * t28)));
-        let s22 = t14 * (t30 * (t10 * t12 * t26 - t9 * t29));
-        let s23 = t31 * (t14 * (t10 * t12 * t26 - t9 * t29));
-        let s24 = t20 * (t33 * (t16 * t18 * t28 - t15 * t32));
-        let s25 = t34 * (t20 * (t16 * t18 * t28 - t15 * t32));
-        let s26 = p.a * t10 * t12 + t38;
-        let s27 = t38 - p.a * t10 * t12;
-        let s28 = p.a * t21 * t10 + t39;
-        let s29 = t39 - p.a * t21 * t10;
-        let s30 = p.ag * t10 * t12 + t40;
-        let s31 = t40 - p.ag * t10 * t12;
-        let s32 = t41 - p.ag * t9;
-        let s33 = p.ag * t9 + t41;
-        let s34 = p.a * t16 * t18 + t45;
-        let s35 = t45 - p.a * t16 * t18;
-        let s36 = p.a * t23 * t16 + t46;
-        let s37 = t46 - p.a * t23 * t16;
-        let s38 = p.ag * t16 * t18 + t47;
-        let s39 = t47 - p.ag * t16 * t18;
-        let s40 = t48 - p.ag * t15;
-        let s41 = p.ag * t15 + t48;
+        let s20 = t10 * (t25 * (t22 * (-t21 * t26 - t12 * t27)));
+        let s21 = t16 * (t28 * (t24 * (-t23 * t29 - t18 * t30)));
+        let s22 = t14 * (t32 * (t10 * t12 * t27 - t9 * t31));
+        let s23 = t33 * (t14 * (t10 * t12 * t27 - t9 * t31));
+        let s24 = t20 * (t35 * (t16 * t18 * t30 - t15 * t34));
+        let s25 = t36 * (t20 * (t16 * t18 * t30 - t15 * t34));
+        let s26 = p.a * t10 * t12 + t40;
+        let s27 = t40 - p.a * t10 * t12;
+        let s28 = p.a * t21 * t10 + t42;
+        let s29 = t42 - p.a * t21 * t10;
+        let s30 = p.ag * t10 * t12 + t43;
+        let s31 = t43 - p.ag * t10 * t12;
+        let s32 = t44 - p.ag * t9;
+        let s33 = p.ag * t9 + t44;
+        let s34 = p.a * t16 * t18 + t48;
+        let s35 = t48 - p.a * t16 * t18;
+        let s36 = p.a * t23 * t16 + t50;
+        let s37 = t50 - p.a * t23 * t16;
+        let s38 = p.ag * t16 * t18 + t51;
+        let s39 = t51 - p.ag * t16 * t18;
+        let s40 = t52 - p.ag * t15;
+        let s41 = p.ag * t15 + t52;
         let s42 = s18 + s20;
         let s43 = s19 + s21;
         let s44 = s16 + s22;
         let s45 = s16 + s23;
         let s46 = s17 + s24;
         let s47 = s17 + s25;
-        let t49 = t9 * t21 * t36 + t12 * t35;
-        let t50 = -(p.b * t49);
-        let t51 = t9 * t36 * t12 - t21 * t35;
-        let t52 = -(p.b * t51);
-        let t53 = p.b * t49;
-        let t54 = p.b * t51;
-        let t55 = phi_fbdot * t12 + theta_fbdot * t21 * t10;
-        let t56 = -(p.B * t36 * t10);
-        let t57 = -(p.B * t51);
-        let t58 = p.B * t36 * t10;
-        let t59 = p.B * t51;
-        let t60 = t10 * t35 * k[2];
-        let t61 = k[2] * t37;
-        let t62 = t15 * t23 * t43 + t18 * t42;
-        let t63 = -(p.b * t62);
-        let t64 = t15 * t43 * t18 - t23 * t42;
-        let t65 = -(p.b * t64);
-        let t66 = p.b * t62;
-        let t67 = p.b * t64;
-        let t68 = phi_rbdot * t18 + theta_rbdot * t23 * t16;
-        let t69 = -(p.B * t43 * t16);
-        let t70 = -(p.B * t64);
-        let t71 = p.B * t43 * t16;
-        let t72 = p.B * t64;
-        let t73 = t16 * t42 * k[2];
-        let t74 = k[2] * t44;
+        let t53 = t9 * t21 * t38 + t12 * t37;
+        let t54 = -(p.b * t53);
+        let t55 = t9 * t38 * t12 - t21 * t37;
+        let t56 = -(p.b * t55);
+        let t57 = p.b * t53;
+        let t58 = p.b * t55;
+        let t59 = -(p.B * t38 * t10);
+        let t60 = -(p.B * t55);
+        let t61 = p.B * t38 * t10;
+        let t62 = p.B * t55;
+        let t63 = t10 * t37 * k[2];
+        let t64 = k[2] * t39;
+        let t65 = t15 * t23 * t46 + t18 * t45;
+        let t66 = -(p.b * t65);
+        let t67 = t15 * t46 * t18 - t23 * t45;
+        let t68 = -(p.b * t67);
+        let t69 = p.b * t65;
+        let t70 = p.b * t67;
+        let t71 = -(p.B * t46 * t16);
+        let t72 = -(p.B * t67);
+        let t73 = p.B * t46 * t16;
+        let t74 = p.B * t67;
+        let t75 = t16 * t45 * k[2];
+        let t76 = k[2] * t47;
         let F_r_pf1 = d.F0_p + p.cp * dSdot_pf1 + dS_pf1 * p.kp;
         let V_s_pf1 = s42
-            + t29 * (t10 * (t22 * (t21 * (t50 + s28) + t12 * (t52 + s26))));
+            + t31 * (t10 * (t22 * (t21 * (t54 + s28) + t12 * (t56 + s26))));
         let F_r_pf2 = d.F0_p + p.cp * dSdot_pf2 + dS_pf2 * p.kp;
         let V_s_pf2 = s42
-            + t29 * (t10 * (t22 * (t21 * (t53 + s28) + t12 * (t54 + s26))));
+            + t31 * (t10 * (t22 * (t21 * (t57 + s28) + t12 * (t58 + s26))));
         let F_r_pf3 = d.F0_p + p.cp * dSdot_pf3 + dS_pf3 * p.kp;
         let V_s_pf3 = s42
-            + t29 * (t10 * (t22 * (t21 * (t50 + s29) + t12 * (t52 + s27))));
+            + t31 * (t10 * (t22 * (t21 * (t54 + s29) + t12 * (t56 + s27))));
         let F_r_pf4 = d.F0_p + p.cp * dSdot_pf4 + dS_pf4 * p.kp;
         let V_s_pf4 = s42
-            + t29 * (t10 * (t22 * (t21 * (t53 + s29) + t12 * (t54 + s27))));
+            + t31 * (t10 * (t22 * (t21 * (t57 + s29) + t12 * (t58 + s27))));
         let F_r_qf1 = d.F0_q + p.cq * dSdot_qf1 + dS_qf1 * p.kq;
-        let V_s_qf1 = s44 + t55 * (t14 * (t9 * (t56 + s32) - t10 * t12 * (t57 + s30)));
+        let V_s_qf1 = s44 + t26 * (t14 * (t9 * (t59 + s32) - t10 * t12 * (t60 + s30)));
         let F_r_qf2 = d.F0_q + p.cq * dSdot_qf2 + dS_qf2 * p.kq;
-        let V_s_qf2 = s45 + t55 * (t14 * (t9 * (t58 + s32) - t10 * t12 * (t59 + s30)));
+        let V_s_qf2 = s45 + t26 * (t14 * (t9 * (t61 + s32) - t10 * t12 * (t62 + s30)));
         let F_r_qf3 = d.F0_q + p.cq * dSdot_qf3 + dS_qf3 * p.kq;
-        let V_s_qf3 = s44 + t55 * (t14 * (t9 * (t56 + s33) - t10 * t12 * (t57 + s31)));
+        let V_s_qf3 = s44 + t26 * (t14 * (t9 * (t59 + s33) - t10 * t12 * (t60 + s31)));
         let F_r_qf4 = d.F0_q + p.cq * dSdot_qf4 + dS_qf4 * p.kq;
-        let V_s_qf4 = s45 + t55 * (t14 * (t9 * (t58 + s33) - t10 * t12 * (t59 + s31)));
+        let V_s_qf4 = s45 + t26 * (t14 * (t9 * (t61 + s33) - t10 * t12 * (t62 + s31)));
         let F_r_rf1 = d.F0_r + p.cr * dSdot_rf1 + dS_rf1 * p.kr;
-        let V_s_rf1 = s44 + t55 * (t14 * (t9 * (t56 + t60) - t10 * t12 * (t57 + t61)));
+        let V_s_rf1 = s44 + t26 * (t14 * (t9 * (t59 + t63) - t10 * t12 * (t60 + t64)));
         let F_r_rf2 = d.F0_r + p.cr * dSdot_rf2 + dS_rf2 * p.kr;
-        let V_s_rf2 = s45 + t55 * (t14 * (t9 * (t58 + t60) - t10 * t12 * (t59 + t61)));
+        let V_s_rf2 = s45 + t26 * (t14 * (t9 * (t61 + t63) - t10 * t12 * (t62 + t64)));
         let F_r_pb1 = d.F0_p + p.cp * dSdot_pb1 + dS_pb1 * p.kp;
         let V_s_pb1 = s43
-            + t32 * (t16 * (t24 * (t23 * (t63 + s36) + t18 * (t65 + s34))));
+            + t34 * (t16 * (t24 * (t23 * (t66 + s36) + t18 * (t68 + s34))));
         let F_r_pb2 = d.F0_p + p.cp * dSdot_pb2 + dS_pb2 * p.kp;
         let V_s_pb2 = s43
-            + t32 * (t16 * (t24 * (t23 * (t66 + s36) + t18 * (t67 + s34))));
+            + t34 * (t16 * (t24 * (t23 * (t69 + s36) + t18 * (t70 + s34))));
         let F_r_pb3 = d.F0_p + p.cp * dSdot_pb3 + dS_pb3 * p.kp;
         let V_s_pb3 = s43
-            + t32 * (t16 * (t24 * (t23 * (t63 + s37) + t18 * (t65 + s35))));
+            + t34 * (t16 * (t24 * (t23 * (t66 + s37) + t18 * (t68 + s35))));
         let F_r_pb4 = d.F0_p + p.cp * dSdot_pb4 + dS_pb4 * p.kp;
         let V_s_pb4 = s43
-            + t32 * (t16 * (t24 * (t23 * (t66 + s37) + t18 * (t67 + s35))));
+            + t34 * (t16 * (t24 * (t23 * (t69 + s37) + t18 * (t70 + s35))));
         let F_r_qb1 = d.F0_q + p.cq * dSdot_qb1 + dS_qb1 * p.kq;
-        let V_s_qb1 = s46 + t68 * (t20 * (t15 * (t69 + s40) - t16 * t18 * (t70 + s38)));
+        let V_s_qb1 = s46 + t29 * (t20 * (t15 * (t71 + s40) - t16 * t18 * (t72 + s38)));
         let F_r_qb2 = d.F0_q + p.cq * dSdot_qb2 + dS_qb2 * p.kq;
-        let V_s_qb2 = s47 + t68 * (t20 * (t15 * (t71 + s40) - t16 * t18 * (t72 + s38)));
+        let V_s_qb2 = s47 + t29 * (t20 * (t15 * (t73 + s40) - t16 * t18 * (t74 + s38)));
         let F_r_qb3 = d.F0_q + p.cq * dSdot_qb3 + dS_qb3 * p.kq;
-        let V_s_qb3 = s46 + t68 * (t20 * (t15 * (t69 + s41) - t16 * t18 * (t70 + s39)));
+        let V_s_qb3 = s46 + t29 * (t20 * (t15 * (t71 + s41) - t16 * t18 * (t72 + s39)));
         let F_r_qb4 = d.F0_q + p.cq * dSdot_qb4 + dS_qb4 * p.kq;
-        let V_s_qb4 = s47 + t68 * (t20 * (t15 * (t71 + s41) - t16 * t18 * (t72 + s39)));
+        let V_s_qb4 = s47 + t29 * (t20 * (t15 * (t73 + s41) - t16 * t18 * (t74 + s39)));
         let F_r_rb1 = d.F0_r + p.cr * dSdot_rb1 + dS_rb1 * p.kr;
-        let V_s_rb1 = s46 + t68 * (t20 * (t15 * (t69 + t73) - t16 * t18 * (t70 + t74)));
+        let V_s_rb1 = s46 + t29 * (t20 * (t15 * (t71 + t75) - t16 * t18 * (t72 + t76)));
         let F_r_rb2 = d.F0_r + p.cr * dSdot_rb2 + dS_rb2 * p.kr;
-        let V_s_rb2 = s47 + t68 * (t20 * (t15 * (t71 + t73) - t16 * t18 * (t72 + t74)));
+        let V_s_rb2 = s47 + t29 * (t20 * (t15 * (t73 + t75) - t16 * t18 * (t74 + t76)));
         let k_s_pf1 = d.ks0_pf1;
         let k_s_pf2 = d.ks0_pf2;
         let k_s_pf3 = d.ks0_pf3;
@@ -5230,169 +5293,169 @@ impl Model2 {
         let F_s_qb4 = -(V_s_qb4 * k_s_qb4 * k[6]);
         let F_s_rb1 = -(V_s_rb1 * k_s_rb1 * k[6]);
         let F_s_rb2 = -(V_s_rb2 * k_s_rb2 * k[6]);
-        let t75 = ::runtime::lanes::split(sines0[3])[0];
-        let t76 = ::runtime::lanes::split(sines0[3])[1];
-        let t77 = ::runtime::lanes::split(cosines0[4])[0];
-        let t78 = ::runtime::lanes::split(sines0[4])[0];
-        let t79 = ::runtime::lanes::split(cosines0[3])[1];
-        let t80 = t75 * t76 * t77 - t78 * t79;
-        let t81 = k[7] * t80;
-        let t82 = ::runtime::lanes::split(cosines0[3])[0];
-        let t83 = t82 * t77 * k[7];
-        let t84 = t75 * t79 * t77 + t76 * t78;
-        let t85 = k[7] * t84;
-        let t86 = -(p.lb * t75);
-        let t87 = p.lb * t76 * t82;
-        let t88 = p.lb * t75;
-        let t89 = -(p.lb * t76 * t82);
-        let s48 = y_cb + t81;
-        let s49 = z_cb + t83;
-        let s50 = p.lb * t82 * t79 + t85;
-        let s51 = t85 - p.lb * t82 * t79;
-        let s52 = p.yd * (t75 * t78 * t79 - t76 * t77) + k[8] * t84;
-        let s53 = p.yd * (t75 * t76 * t78 + t79 * t77) + k[8] * t80;
-        let s54 = t82 * (p.yd * t78 + t77 * k[8]);
-        let s55 = t86 - z_fb;
-        let s56 = t87 - y_fb;
-        let s57 = t88 - z_rb;
-        let s58 = t89 - y_rb;
-        let s59 = p.lb - k[9] * t44;
-        let s60 = k[10] - k[9] * t37;
+        let t77 = ::runtime::lanes::split(sines0[3])[0];
+        let t78 = ::runtime::lanes::split(sines0[3])[1];
+        let t79 = ::runtime::lanes::split(cosines0[4])[0];
+        let t80 = ::runtime::lanes::split(sines0[4])[0];
+        let t81 = ::runtime::lanes::split(cosines0[3])[1];
+        let t82 = t77 * t78 * t79 - t80 * t81;
+        let t83 = k[7] * t82;
+        let t84 = ::runtime::lanes::split(cosines0[3])[0];
+        let t85 = t84 * t79 * k[7];
+        let t86 = p.lb * t84 * t81;
+        let t87 = t77 * t81 * t79 + t78 * t80;
+        let t88 = k[7] * t87;
+        let t89 = -(p.lb * t84 * t81);
+        let t90 = t77 * t80 * t81 - t78 * t79;
+        let t91 = t77 * t78 * t80 + t81 * t79;
+        let t92 = -(p.lb * t77);
+        let t93 = p.lb * t78 * t84;
+        let t94 = p.lb * t77;
+        let t95 = -(p.lb * t78 * t84);
+        let s48 = y_cb + t83;
+        let s49 = z_cb + t85;
+        let s50 = t86 + t88;
+        let s51 = t89 + t88;
+        let s52 = p.yd * t90 + k[8] * t87;
+        let s53 = p.yd * t91 + k[8] * t82;
+        let s54 = t84 * (p.yd * t80 + t79 * k[8]);
+        let s55 = t92 - z_fb;
+        let s56 = t93 - y_fb;
+        let s57 = t94 - z_rb;
+        let s58 = t95 - y_rb;
+        let s59 = p.lb - k[9] * t47;
+        let s60 = k[10] - k[9] * t39;
         let s61 = y_cbdot - y_fbdot;
         let s62 = y_cbdot - y_rbdot;
         let s63 = z_cbdot - z_fbdot;
         let s64 = z_cbdot - z_rbdot;
-        let s65 = t87 + t81;
-        let s66 = t89 + t81;
-        let s67 = t86 + t83;
-        let s68 = t88 + t83;
-        let t90 = t75 * t78 * t79 - t76 * t77;
-        let t91 = -(p.ys * t90);
-        let t92 = p.ys * t90;
-        let t93 = t75 * t76 * t78 + t79 * t77;
+        let s65 = t93 + t83;
+        let s66 = t95 + t83;
+        let s67 = t92 + t85;
+        let s68 = t94 + t85;
+        let t96 = -(p.ys * t90);
+        let t97 = p.ys * t90;
+        let t98 = -(p.ys * t91);
+        let t99 = p.ys * t91;
+        let t100 = -(p.ys * t80 * t84);
+        let t101 = p.ys * t80 * t84;
         let s69 = y_cb + s53;
         let s70 = z_cb + s54;
-        let s71 = p.lb * t82 * t79 + s52;
-        let s72 = t91 + s50;
-        let s73 = t91 + s51;
-        let s74 = t92 + s50;
-        let s75 = t92 + s51;
-        let s76 = s48 - p.ys * t93;
-        let s77 = p.ys * t93 + s48;
-        let s78 = s49 - p.ys * t78 * t82;
-        let s79 = p.ys * t78 * t82 + s49;
-        let s80 = s56 - k[9] * (t9 * t21 * t35 - t36 * t12);
-        let s81 = s55 - t10 * t35 * k[9];
-        let s82 = s52 - p.lb * t82 * t79;
-        let s83 = s58 - k[9] * (t15 * t23 * t42 - t43 * t18);
-        let s84 = s57 - t16 * t42 * k[9];
-        let t94 = p.ys * t51;
-        let t95 = t94 + s60 + s72;
-        let t96 = psi_cbdot - theta_cbdot * t75;
-        let t97 = -(p.ys * t93);
-        let t98 = t97 + s65;
-        let t99 = -(p.ys * t49);
-        let t100 = t9 * t21 * t35 - t36 * t12;
-        let t101 = k[9] * t100;
-        let t102 = t99 + t101;
-        let t103 = -(p.ys * t78 * t82);
-        let t104 = t103 + s67;
-        let t105 = phi_cbdot * t79 + theta_cbdot * t76 * t82;
-        let t106 = -(p.ys * t36 * t10);
-        let t107 = t10 * t35 * k[9];
+        let s71 = t86 + s52;
+        let s72 = t96 + s50;
+        let s73 = t96 + s51;
+        let s74 = t97 + s50;
+        let s75 = t97 + s51;
+        let s76 = t98 + s48;
+        let s77 = t99 + s48;
+        let s78 = t100 + s49;
+        let s79 = t101 + s49;
+        let s80 = s56 - k[9] * t41;
+        let s81 = s55 - t10 * t37 * k[9];
+        let s82 = t89 + s52;
+        let s83 = s58 - k[9] * t49;
+        let s84 = s57 - t16 * t45 * k[9];
+        let t102 = p.ys * t55;
+        let t103 = t102 + s60 + s72;
+        let t104 = psi_cbdot - theta_cbdot * t77;
+        let t105 = t98 + s65;
+        let t106 = -(p.ys * t53);
+        let t107 = k[9] * t41;
         let t108 = t106 + t107;
-        let t109 = t29 * t102 - t96 * t98 + t104 * t105 - t108 * t55;
-        let t110 = p.ys * t49;
-        let t111 = t110 + s76 + s80;
-        let t112 = -(p.ys * t51);
-        let t113 = k[9] * t37;
-        let t114 = t112 + t113;
-        let t115 = theta_cbdot * t82 * t79 - phi_cbdot * t76;
-        let t116 = s61 + s72 * t96 - t29 * t114 - t115 * t104 + t26 * t108;
-        let t117 = p.ys * t36 * t10;
-        let t118 = k[31] + t117 + s78 + s81;
-        let t119 = s63 - s72 * t105 + t115 * t98 - t26 * t102 + t114 * t55;
-        let t120 = t112 + s60 + s74;
-        let t121 = p.ys * t93;
-        let t122 = t121 + s65;
-        let t123 = t110 + t101;
-        let t124 = p.ys * t78 * t82;
-        let t125 = t124 + s67;
-        let t126 = t117 + t107;
-        let t127 = t29 * t123 - t96 * t122 + t105 * t125 - t55 * t126;
-        let t128 = t99 + s77 + s80;
-        let t129 = t94 + t113;
-        let t130 = s61 + s74 * t96 - t29 * t129 - t115 * t125 + t26 * t126;
-        let t131 = k[31] + t106 + s79 + s81;
-        let t132 = s63 - s74 * t105 + t115 * t122 - t26 * t123 + t55 * t129;
-        let t133 = t10 * (p.yd * t36 - t35 * k[32]) + k[31] + s55 + s70;
-        let t134 = k[10] + p.yd * t51 + s71 - k[32] * t37;
-        let t135 = p.yd * t49 + s56 + s69 - k[32] * t100;
-        let t136 = t133.powi(2) + t134.powi(2) + t135.powi(2);
-        let t137 = t86 + s54;
-        let t138 = 1.0_f64 / t136.sqrt();
-        let t139 = k[32] * t37 - p.yd * t51;
-        let t140 = t10 * (t35 * k[32] - p.yd * t36);
-        let t141 = t87 + s53;
-        let t142 = k[32] * t100 - p.yd * t49;
-        let t143 = t138
-            * (t135
-                * ((y_fbdot + t29 * t139 - t26 * t140)
-                    - (y_cbdot + s71 * t96 - t137 * t115))
-                + t133
-                    * ((z_fbdot + t26 * t142 - t139 * t55)
-                        - (z_cbdot - s71 * t105 + t115 * t141))
-                + t134 * ((t140 * t55 - t29 * t142) - (t137 * t105 - t96 * t141)));
-        let t144 = p.ys * t64;
-        let t145 = t144 + s59 + s73;
-        let t146 = t97 + s66;
-        let t147 = -(p.ys * t62);
-        let t148 = t15 * t23 * t42 - t43 * t18;
-        let t149 = k[9] * t148;
-        let t150 = t147 + t149;
-        let t151 = t103 + s68;
-        let t152 = -(p.ys * t43 * t16);
-        let t153 = t16 * t42 * k[9];
-        let t154 = t152 + t153;
-        let t155 = t32 * t150 - t96 * t146 + t151 * t105 - t154 * t68;
-        let t156 = p.ys * t62;
-        let t157 = t156 + s76 + s83;
-        let t158 = -(p.ys * t64);
-        let t159 = k[9] * t44;
-        let t160 = t158 + t159;
-        let t161 = s62 + s73 * t96 - t32 * t160 - t115 * t151 + t28 * t154;
-        let t162 = p.ys * t43 * t16;
-        let t163 = k[31] + t162 + s78 + s84;
-        let t164 = s64 - s73 * t105 + t115 * t146 - t28 * t150 + t160 * t68;
-        let t165 = t158 + s59 + s75;
-        let t166 = t121 + s66;
-        let t167 = t156 + t149;
-        let t168 = t124 + s68;
-        let t169 = t162 + t153;
-        let t170 = t32 * t167 - t96 * t166 + t105 * t168 - t68 * t169;
-        let t171 = t147 + s77 + s83;
-        let t172 = t144 + t159;
-        let t173 = s62 + s75 * t96 - t32 * t172 - t115 * t168 + t28 * t169;
-        let t174 = k[31] + t152 + s79 + s84;
-        let t175 = s64 - s75 * t105 + t115 * t166 - t28 * t167 + t68 * t172;
-        let t176 = p.lb + p.yd * t64 + s82 - k[32] * t44;
-        let t177 = t16 * (p.yd * t43 - t42 * k[32]) + k[31] + s57 + s70;
-        let t178 = p.yd * t62 + s58 + s69 - k[32] * t148;
-        let t179 = t176.powi(2) + t177.powi(2) + t178.powi(2);
-        let t180 = t89 + s53;
-        let t181 = t88 + s54;
-        let t182 = 1.0_f64 / t179.sqrt();
-        let t183 = k[32] * t148 - p.yd * t62;
-        let t184 = t16 * (t42 * k[32] - p.yd * t43);
-        let t185 = k[32] * t44 - p.yd * t64;
-        let t186 = t182
-            * (t176 * ((t184 * t68 - t32 * t183) - (t181 * t105 - t96 * t180))
-                + t178
-                    * ((y_rbdot + t32 * t185 - t28 * t184)
-                        - (y_cbdot + s82 * t96 - t115 * t181))
-                + t177
-                    * ((z_rbdot + t28 * t183 - t185 * t68)
-                        - (z_cbdot - s82 * t105 + t180 * t115)));
+        let t109 = t100 + s67;
+        let t110 = phi_cbdot * t81 + theta_cbdot * t78 * t84;
+        let t111 = -(p.ys * t38 * t10);
+        let t112 = t10 * t37 * k[9];
+        let t113 = t111 + t112;
+        let t114 = t31 * t108 - t104 * t105 + t109 * t110 - t113 * t26;
+        let t115 = p.ys * t53;
+        let t116 = t115 + s76 + s80;
+        let t117 = -(p.ys * t55);
+        let t118 = k[9] * t39;
+        let t119 = t117 + t118;
+        let t120 = theta_cbdot * t84 * t81 - phi_cbdot * t78;
+        let t121 = s61 + s72 * t104 - t31 * t119 - t120 * t109 + t27 * t113;
+        let t122 = p.ys * t38 * t10;
+        let t123 = k[31] + t122 + s78 + s81;
+        let t124 = s63 - s72 * t110 + t120 * t105 - t27 * t108 + t119 * t26;
+        let t125 = t117 + s60 + s74;
+        let t126 = t99 + s65;
+        let t127 = t115 + t107;
+        let t128 = t101 + s67;
+        let t129 = t122 + t112;
+        let t130 = t31 * t127 - t104 * t126 + t110 * t128 - t26 * t129;
+        let t131 = t106 + s77 + s80;
+        let t132 = t102 + t118;
+        let t133 = s61 + s74 * t104 - t31 * t132 - t120 * t128 + t27 * t129;
+        let t134 = k[31] + t111 + s79 + s81;
+        let t135 = s63 - s74 * t110 + t120 * t126 - t27 * t127 + t26 * t132;
+        let t136 = t10 * (p.yd * t38 - t37 * k[32]) + k[31] + s55 + s70;
+        let t137 = k[10] + p.yd * t55 + s71 - k[32] * t39;
+        let t138 = p.yd * t53 + s56 + s69 - k[32] * t41;
+        let t139 = t136.powi(2) + t137.powi(2) + t138.powi(2);
+        let t140 = t92 + s54;
+        let t141 = 1.0_f64 / t139.sqrt();
+        let t142 = k[32] * t39 - p.yd * t55;
+        let t143 = t10 * (t37 * k[32] - p.yd * t38);
+        let t144 = t93 + s53;
+        let t145 = k[32] * t41 - p.yd * t53;
+        let t146 = t141
+            * (t138
+                * ((y_fbdot + t31 * t142 - t27 * t143)
+                    - (y_cbdot + s71 * t104 - t140 * t120))
+                + t136
+                    * ((z_fbdot + t27 * t145 - t142 * t26)
+                        - (z_cbdot - s71 * t110 + t120 * t144))
+                + t137 * ((t143 * t26 - t31 * t145) - (t140 * t110 - t104 * t144)));
+        let t147 = p.ys * t67;
+        let t148 = t147 + s59 + s73;
+        let t149 = t98 + s66;
+        let t150 = -(p.ys * t65);
+        let t151 = k[9] * t49;
+        let t152 = t150 + t151;
+        let t153 = t100 + s68;
+        let t154 = -(p.ys * t46 * t16);
+        let t155 = t16 * t45 * k[9];
+        let t156 = t154 + t155;
+        let t157 = t34 * t152 - t104 * t149 + t153 * t110 - t156 * t29;
+        let t158 = p.ys * t65;
+        let t159 = t158 + s76 + s83;
+        let t160 = -(p.ys * t67);
+        let t161 = k[9] * t47;
+        let t162 = t160 + t161;
+        let t163 = s62 + s73 * t104 - t34 * t162 - t120 * t153 + t30 * t156;
+        let t164 = p.ys * t46 * t16;
+        let t165 = k[31] + t164 + s78 + s84;
+        let t166 = s64 - s73 * t110 + t120 * t149 - t30 * t152 + t162 * t29;
+        let t167 = t160 + s59 + s75;
+        let t168 = t99 + s66;
+        let t169 = t158 + t151;
+        let t170 = t101 + s68;
+        let t171 = t164 + t155;
+        let t172 = t34 * t169 - t104 * t168 + t110 * t170 - t29 * t171;
+        let t173 = t150 + s77 + s83;
+        let t174 = t147 + t161;
+        let t175 = s62 + s75 * t104 - t34 * t174 - t120 * t170 + t30 * t171;
+        let t176 = k[31] + t154 + s79 + s84;
+        let t177 = s64 - s75 * t110 + t120 * t168 - t30 * t169 + t29 * t174;
+        let t178 = p.lb + p.yd * t67 + s82 - k[32] * t47;
+        let t179 = t16 * (p.yd * t46 - t45 * k[32]) + k[31] + s57 + s70;
+        let t180 = p.yd * t65 + s58 + s69 - k[32] * t49;
+        let t181 = t178.powi(2) + t179.powi(2) + t180.powi(2);
+        let t182 = t95 + s53;
+        let t183 = t94 + s54;
+        let t184 = 1.0_f64 / t181.sqrt();
+        let t185 = k[32] * t49 - p.yd * t65;
+        let t186 = t16 * (t45 * k[32] - p.yd * t46);
+        let t187 = k[32] * t47 - p.yd * t67;
+        let t188 = t184
+            * (t178 * ((t186 * t29 - t34 * t185) - (t183 * t110 - t104 * t182))
+                + t180
+                    * ((y_rbdot + t34 * t187 - t30 * t186)
+                        - (y_cbdot + s82 * t104 - t120 * t183))
+                + t179
+                    * ((z_rbdot + t30 * t185 - t187 * t29)
+                        - (z_cbdot - s82 * t110 + t182 * t120)));
         [
             ::runtime::TyreOutput {
                 radial_force: F_r_pf1,
@@ -5605,141 +5668,137 @@ impl Model2 {
         let t23 = ::runtime::lanes::split(sines0[1])[1];
         let t24 = 1.0_f64 / (t23.powi(2) * t17 + t19).sqrt();
         let t25 = k[4] - z_fb;
-        let t26 = theta_fbdot * t10 * t12 - phi_fbdot * t21;
-        let t27 = k[4] - z_rb;
-        let t28 = theta_rbdot * t16 * t18 - phi_rbdot * t23;
-        let t29 = psi_fbdot - theta_fbdot * t9;
-        let t30 = k[5] - y_fb;
-        let t31 = p.B - y_fb;
-        let t32 = psi_rbdot - theta_rbdot * t15;
-        let t33 = k[5] - y_rb;
-        let t34 = p.B - y_rb;
-        let t35 = ::runtime::lanes::split(cosines0[2])[0];
-        let t36 = ::runtime::lanes::split(sines0[2])[0];
-        let t37 = t9 * t12 * t35 + t21 * t36;
-        let t38 = -(p.hb * t37);
-        let t39 = -(p.hb * (t9 * t21 * t35 - t36 * t12));
-        let t40 = k[0] * t37;
-        let t41 = t10 * t35 * k[0];
-        let t42 = ::runtime::lanes::split(cosines0[2])[1];
-        let t43 = ::runtime::lanes::split(sines0[2])[1];
-        let t44 = t15 * t18 * t42 + t23 * t43;
-        let t45 = -(p.hb * t44);
-        let t46 = -(p.hb * (t15 * t23 * t42 - t43 * t18));
-        let t47 = k[0] * t44;
-        let t48 = t16 * t42 * k[0];
+        let t26 = phi_fbdot * t12 + theta_fbdot * t21 * t10;
+        let t27 = theta_fbdot * t10 * t12 - phi_fbdot * t21;
+        let t28 = k[4] - z_rb;
+        let t29 = phi_rbdot * t18 + theta_rbdot * t23 * t16;
+        let t30 = theta_rbdot * t16 * t18 - phi_rbdot * t23;
+        let t31 = psi_fbdot - theta_fbdot * t9;
+        let t32 = k[5] - y_fb;
+        let t33 = p.B - y_fb;
+        let t34 = psi_rbdot - theta_rbdot * t15;
+        let t35 = k[5] - y_rb;
+        let t36 = p.B - y_rb;
+        let t37 = ::runtime::lanes::split(cosines0[2])[0];
+        let t38 = ::runtime::lanes::split(sines0[2])[0];
+        let t39 = t9 * t12 * t37 + t21 * t38;
+        let t40 = -(p.hb * t39);
+        let t41 = t9 * t21 * t37 - t38 * t12;
+        let t42 = -(p.hb * t41);
+        let t43 = k[0] * t39;
+        let t44 = t10 * t37 * k[0];
+        let t45 = ::runtime::lanes::split(cosines0[2])[1];
+        let t46 = ::runtime::lanes::split(sines0[2])[1];
+        let t47 = t15 * t18 * t45 + t23 * t46;
+        let t48 = -(p.hb * t47);
+        let t49 = t15 * t23 * t45 - t46 * t18;
+        let t50 = -(p.hb * t49);
+        let t51 = k[0] * t47;
+        let t52 = t16 * t45 * k[0];
         let s16 = t14 * (p.Vx * t9 + z_fbdot * t10 * t12);
         let s17 = t20 * (p.Vx * t15 + z_rbdot * t16 * t18);
         let s18 = t10 * (t22 * (y_fbdot * t12 - p.Vx * t21));
         let s19 = t16 * (t24 * (y_rbdot * t18 - p.Vx * t23));
-        let s20 = t10
-            * (t25
-                * (t22
-                    * (-t21 * (phi_fbdot * t12 + theta_fbdot * t21 * t10) - t12 * t26)));
-        let s21 = t16
-            * (t27
-                * (t24
-                    * (-t23 * (phi_rbdot * t18 + theta_rbdot * t23 * t16) - t18 * t28)));
-        let s22 = t14 * (t30 * (t10 * t12 * t26 - t9 * t29));
-        let s23 = t31 * (t14 * (t10 * t12 * t26 - t9 * t29));
-        let s24 = t20 * (t33 * (t16 * t18 * t28 - t15 * t32));
-        let s25 = t34 * (t20 * (t16 * t18 * t28 - t15 * t32));
-        let s26 = p.a * t10 * t12 + t38;
-        let s27 = t38 - p.a * t10 * t12;
-        let s28 = p.a * t21 * t10 + t39;
-        let s29 = t39 - p.a * t21 * t10;
-        let s30 = p.ag * t10 * t12 + t40;
-        let s31 = t40 - p.ag * t10 * t12;
-        let s32 = t41 - p.ag * t9;
-        let s33 = p.ag * t9 + t41;
-        let s34 = p.a * t16 * t18 + t45;
-        let s35 = t45 - p.a * t16 * t18;
-        let s36 = p.a * t23 * t16 + t46;
-        let s37 = t46 - p.a * t23 * t16;
-        let s38 = p.ag * t16 * t18 + t47;
-        let s39 = t47 - p.ag * t16 * t18;
-        let s40 = t48 - p.ag * t15;
-        let s41 = p.ag * t15 + t48;
+        let s20 = t10 * (t25 * (t22 * (-t21 * t26 - t12 * t27)));
+        let s21 = t16 * (t28 * (t24 * (-t23 * t29 - t18 * t30)));
+        let s22 = t14 * (t32 * (t10 * t12 * t27 - t9 * t31));
+        let s23 = t33 * (t14 * (t10 * t12 * t27 - t9 * t31));
+        let s24 = t20 * (t35 * (t16 * t18 * t30 - t15 * t34));
+        let s25 = t36 * (t20 * (t16 * t18 * t30 - t15 * t34));
+        let s26 = p.a * t10 * t12 + t40;
+        let s27 = t40 - p.a * t10 * t12;
+        let s28 = p.a * t21 * t10 + t42;
+        let s29 = t42 - p.a * t21 * t10;
+        let s30 = p.ag * t10 * t12 + t43;
+        let s31 = t43 - p.ag * t10 * t12;
+        let s32 = t44 - p.ag * t9;
+        let s33 = p.ag * t9 + t44;
+        let s34 = p.a * t16 * t18 + t48;
+        let s35 = t48 - p.a * t16 * t18;
+        let s36 = p.a * t23 * t16 + t50;
+        let s37 = t50 - p.a * t23 * t16;
+        let s38 = p.ag * t16 * t18 + t51;
+        let s39 = t51 - p.ag * t16 * t18;
+        let s40 = t52 - p.ag * t15;
+        let s41 = p.ag * t15 + t52;
         let s42 = s18 + s20;
         let s43 = s19 + s21;
         let s44 = s16 + s22;
         let s45 = s16 + s23;
         let s46 = s17 + s24;
         let s47 = s17 + s25;
-        let t49 = t9 * t21 * t36 + t12 * t35;
-        let t50 = -(p.b * t49);
-        let t51 = t9 * t36 * t12 - t21 * t35;
-        let t52 = -(p.b * t51);
-        let t53 = p.b * t49;
-        let t54 = p.b * t51;
-        let t55 = phi_fbdot * t12 + theta_fbdot * t21 * t10;
-        let t56 = -(p.B * t36 * t10);
-        let t57 = -(p.B * t51);
-        let t58 = p.B * t36 * t10;
-        let t59 = p.B * t51;
-        let t60 = t10 * t35 * k[2];
-        let t61 = k[2] * t37;
-        let t62 = t15 * t23 * t43 + t18 * t42;
-        let t63 = -(p.b * t62);
-        let t64 = t15 * t43 * t18 - t23 * t42;
-        let t65 = -(p.b * t64);
-        let t66 = p.b * t62;
-        let t67 = p.b * t64;
-        let t68 = phi_rbdot * t18 + theta_rbdot * t23 * t16;
-        let t69 = -(p.B * t43 * t16);
-        let t70 = -(p.B * t64);
-        let t71 = p.B * t43 * t16;
-        let t72 = p.B * t64;
-        let t73 = t16 * t42 * k[2];
-        let t74 = k[2] * t44;
+        let t53 = t9 * t21 * t38 + t12 * t37;
+        let t54 = -(p.b * t53);
+        let t55 = t9 * t38 * t12 - t21 * t37;
+        let t56 = -(p.b * t55);
+        let t57 = p.b * t53;
+        let t58 = p.b * t55;
+        let t59 = -(p.B * t38 * t10);
+        let t60 = -(p.B * t55);
+        let t61 = p.B * t38 * t10;
+        let t62 = p.B * t55;
+        let t63 = t10 * t37 * k[2];
+        let t64 = k[2] * t39;
+        let t65 = t15 * t23 * t46 + t18 * t45;
+        let t66 = -(p.b * t65);
+        let t67 = t15 * t46 * t18 - t23 * t45;
+        let t68 = -(p.b * t67);
+        let t69 = p.b * t65;
+        let t70 = p.b * t67;
+        let t71 = -(p.B * t46 * t16);
+        let t72 = -(p.B * t67);
+        let t73 = p.B * t46 * t16;
+        let t74 = p.B * t67;
+        let t75 = t16 * t45 * k[2];
+        let t76 = k[2] * t47;
         let F_r_pf1 = d.F0_p + p.cp * dSdot_pf1 + dS_pf1 * p.kp;
         let V_s_pf1 = s42
-            + t29 * (t10 * (t22 * (t21 * (t50 + s28) + t12 * (t52 + s26))));
+            + t31 * (t10 * (t22 * (t21 * (t54 + s28) + t12 * (t56 + s26))));
         let F_r_pf2 = d.F0_p + p.cp * dSdot_pf2 + dS_pf2 * p.kp;
         let V_s_pf2 = s42
-            + t29 * (t10 * (t22 * (t21 * (t53 + s28) + t12 * (t54 + s26))));
+            + t31 * (t10 * (t22 * (t21 * (t57 + s28) + t12 * (t58 + s26))));
         let F_r_pf3 = d.F0_p + p.cp * dSdot_pf3 + dS_pf3 * p.kp;
         let V_s_pf3 = s42
-            + t29 * (t10 * (t22 * (t21 * (t50 + s29) + t12 * (t52 + s27))));
+            + t31 * (t10 * (t22 * (t21 * (t54 + s29) + t12 * (t56 + s27))));
         let F_r_pf4 = d.F0_p + p.cp * dSdot_pf4 + dS_pf4 * p.kp;
         let V_s_pf4 = s42
-            + t29 * (t10 * (t22 * (t21 * (t53 + s29) + t12 * (t54 + s27))));
+            + t31 * (t10 * (t22 * (t21 * (t57 + s29) + t12 * (t58 + s27))));
         let F_r_qf1 = d.F0_q + p.cq * dSdot_qf1 + dS_qf1 * p.kq;
-        let V_s_qf1 = s44 + t55 * (t14 * (t9 * (t56 + s32) - t10 * t12 * (t57 + s30)));
+        let V_s_qf1 = s44 + t26 * (t14 * (t9 * (t59 + s32) - t10 * t12 * (t60 + s30)));
         let F_r_qf2 = d.F0_q + p.cq * dSdot_qf2 + dS_qf2 * p.kq;
-        let V_s_qf2 = s45 + t55 * (t14 * (t9 * (t58 + s32) - t10 * t12 * (t59 + s30)));
+        let V_s_qf2 = s45 + t26 * (t14 * (t9 * (t61 + s32) - t10 * t12 * (t62 + s30)));
         let F_r_qf3 = d.F0_q + p.cq * dSdot_qf3 + dS_qf3 * p.kq;
-        let V_s_qf3 = s44 + t55 * (t14 * (t9 * (t56 + s33) - t10 * t12 * (t57 + s31)));
+        let V_s_qf3 = s44 + t26 * (t14 * (t9 * (t59 + s33) - t10 * t12 * (t60 + s31)));
         let F_r_qf4 = d.F0_q + p.cq * dSdot_qf4 + dS_qf4 * p.kq;
-        let V_s_qf4 = s45 + t55 * (t14 * (t9 * (t58 + s33) - t10 * t12 * (t59 + s31)));
+        let V_s_qf4 = s45 + t26 * (t14 * (t9 * (t61 + s33) - t10 * t12 * (t62 + s31)));
         let F_r_rf1 = d.F0_r + p.cr * dSdot_rf1 + dS_rf1 * p.kr;
-        let V_s_rf1 = s44 + t55 * (t14 * (t9 * (t56 + t60) - t10 * t12 * (t57 + t61)));
+        let V_s_rf1 = s44 + t26 * (t14 * (t9 * (t59 + t63) - t10 * t12 * (t60 + t64)));
         let F_r_rf2 = d.F0_r + p.cr * dSdot_rf2 + dS_rf2 * p.kr;
-        let V_s_rf2 = s45 + t55 * (t14 * (t9 * (t58 + t60) - t10 * t12 * (t59 + t61)));
+        let V_s_rf2 = s45 + t26 * (t14 * (t9 * (t61 + t63) - t10 * t12 * (t62 + t64)));
         let F_r_pb1 = d.F0_p + p.cp * dSdot_pb1 + dS_pb1 * p.kp;
         let V_s_pb1 = s43
-            + t32 * (t16 * (t24 * (t23 * (t63 + s36) + t18 * (t65 + s34))));
+            + t34 * (t16 * (t24 * (t23 * (t66 + s36) + t18 * (t68 + s34))));
         let F_r_pb2 = d.F0_p + p.cp * dSdot_pb2 + dS_pb2 * p.kp;
         let V_s_pb2 = s43
-            + t32 * (t16 * (t24 * (t23 * (t66 + s36) + t18 * (t67 + s34))));
+            + t34 * (t16 * (t24 * (t23 * (t69 + s36) + t18 * (t70 + s34))));
         let F_r_pb3 = d.F0_p + p.cp * dSdot_pb3 + dS_pb3 * p.kp;
         let V_s_pb3 = s43
-            + t32 * (t16 * (t24 * (t23 * (t63 + s37) + t18 * (t65 + s35))));
+            + t34 * (t16 * (t24 * (t23 * (t66 + s37) + t18 * (t68 + s35))));
         let F_r_pb4 = d.F0_p + p.cp * dSdot_pb4 + dS_pb4 * p.kp;
         let V_s_pb4 = s43
-            + t32 * (t16 * (t24 * (t23 * (t66 + s37) + t18 * (t67 + s35))));
+            + t34 * (t16 * (t24 * (t23 * (t69 + s37) + t18 * (t70 + s35))));
         let F_r_qb1 = d.F0_q + p.cq * dSdot_qb1 + dS_qb1 * p.kq;
-        let V_s_qb1 = s46 + t68 * (t20 * (t15 * (t69 + s40) - t16 * t18 * (t70 + s38)));
+        let V_s_qb1 = s46 + t29 * (t20 * (t15 * (t71 + s40) - t16 * t18 * (t72 + s38)));
         let F_r_qb2 = d.F0_q + p.cq * dSdot_qb2 + dS_qb2 * p.kq;
-        let V_s_qb2 = s47 + t68 * (t20 * (t15 * (t71 + s40) - t16 * t18 * (t72 + s38)));
+        let V_s_qb2 = s47 + t29 * (t20 * (t15 * (t73 + s40) - t16 * t18 * (t74 + s38)));
         let F_r_qb3 = d.F0_q + p.cq * dSdot_qb3 + dS_qb3 * p.kq;
-        let V_s_qb3 = s46 + t68 * (t20 * (t15 * (t69 + s41) - t16 * t18 * (t70 + s39)));
+        let V_s_qb3 = s46 + t29 * (t20 * (t15 * (t71 + s41) - t16 * t18 * (t72 + s39)));
         let F_r_qb4 = d.F0_q + p.cq * dSdot_qb4 + dS_qb4 * p.kq;
-        let V_s_qb4 = s47 + t68 * (t20 * (t15 * (t71 + s41) - t16 * t18 * (t72 + s39)));
+        let V_s_qb4 = s47 + t29 * (t20 * (t15 * (t73 + s41) - t16 * t18 * (t74 + s39)));
         let F_r_rb1 = d.F0_r + p.cr * dSdot_rb1 + dS_rb1 * p.kr;
-        let V_s_rb1 = s46 + t68 * (t20 * (t15 * (t69 + t73) - t16 * t18 * (t70 + t74)));
+        let V_s_rb1 = s46 + t29 * (t20 * (t15 * (t71 + t75) - t16 * t18 * (t72 + t76)));
         let F_r_rb2 = d.F0_r + p.cr * dSdot_rb2 + dS_rb2 * p.kr;
-        let V_s_rb2 = s47 + t68 * (t20 * (t15 * (t71 + t73) - t16 * t18 * (t72 + t74)));
+        let V_s_rb2 = s47 + t29 * (t20 * (t15 * (t73 + t75) - t16 * t18 * (t74 + t76)));
         let k_s_pf1 = d.ks0_pf1;
         let k_s_pf2 = d.ks0_pf2;
         let k_s_pf3 = d.ks0_pf3;
@@ -5780,239 +5839,239 @@ impl Model2 {
         let F_s_qb4 = -(V_s_qb4 * k_s_qb4 * k[6]);
         let F_s_rb1 = -(V_s_rb1 * k_s_rb1 * k[6]);
         let F_s_rb2 = -(V_s_rb2 * k_s_rb2 * k[6]);
-        let t75 = ::runtime::lanes::split(sines0[3])[0];
-        let t76 = ::runtime::lanes::split(sines0[3])[1];
-        let t77 = ::runtime::lanes::split(cosines0[4])[0];
-        let t78 = ::runtime::lanes::split(sines0[4])[0];
-        let t79 = ::runtime::lanes::split(cosines0[3])[1];
-        let t80 = t75 * t76 * t77 - t78 * t79;
-        let t81 = k[7] * t80;
-        let t82 = ::runtime::lanes::split(cosines0[3])[0];
-        let t83 = t82 * t77 * k[7];
-        let t84 = t75 * t79 * t77 + t76 * t78;
-        let t85 = k[7] * t84;
-        let t86 = -(p.lb * t75);
-        let t87 = p.lb * t76 * t82;
-        let t88 = p.lb * t75;
-        let t89 = -(p.lb * t76 * t82);
-        let s48 = y_cb + t81;
-        let s49 = z_cb + t83;
-        let s50 = p.lb * t82 * t79 + t85;
-        let s51 = t85 - p.lb * t82 * t79;
-        let s52 = p.yd * (t75 * t78 * t79 - t76 * t77) + k[8] * t84;
-        let s53 = p.yd * (t75 * t76 * t78 + t79 * t77) + k[8] * t80;
-        let s54 = t82 * (p.yd * t78 + t77 * k[8]);
-        let s55 = t86 - z_fb;
-        let s56 = t87 - y_fb;
-        let s57 = t88 - z_rb;
-        let s58 = t89 - y_rb;
-        let s59 = p.lb - k[9] * t44;
-        let s60 = k[10] - k[9] * t37;
+        let t77 = ::runtime::lanes::split(sines0[3])[0];
+        let t78 = ::runtime::lanes::split(sines0[3])[1];
+        let t79 = ::runtime::lanes::split(cosines0[4])[0];
+        let t80 = ::runtime::lanes::split(sines0[4])[0];
+        let t81 = ::runtime::lanes::split(cosines0[3])[1];
+        let t82 = t77 * t78 * t79 - t80 * t81;
+        let t83 = k[7] * t82;
+        let t84 = ::runtime::lanes::split(cosines0[3])[0];
+        let t85 = t84 * t79 * k[7];
+        let t86 = p.lb * t84 * t81;
+        let t87 = t77 * t81 * t79 + t78 * t80;
+        let t88 = k[7] * t87;
+        let t89 = -(p.lb * t84 * t81);
+        let t90 = t77 * t80 * t81 - t78 * t79;
+        let t91 = t77 * t78 * t80 + t81 * t79;
+        let t92 = -(p.lb * t77);
+        let t93 = p.lb * t78 * t84;
+        let t94 = p.lb * t77;
+        let t95 = -(p.lb * t78 * t84);
+        let s48 = y_cb + t83;
+        let s49 = z_cb + t85;
+        let s50 = t86 + t88;
+        let s51 = t89 + t88;
+        let s52 = p.yd * t90 + k[8] * t87;
+        let s53 = p.yd * t91 + k[8] * t82;
+        let s54 = t84 * (p.yd * t80 + t79 * k[8]);
+        let s55 = t92 - z_fb;
+        let s56 = t93 - y_fb;
+        let s57 = t94 - z_rb;
+        let s58 = t95 - y_rb;
+        let s59 = p.lb - k[9] * t47;
+        let s60 = k[10] - k[9] * t39;
         let s61 = y_cbdot - y_fbdot;
         let s62 = y_cbdot - y_rbdot;
         let s63 = z_cbdot - z_fbdot;
         let s64 = z_cbdot - z_rbdot;
-        let s65 = t87 + t81;
-        let s66 = t89 + t81;
-        let s67 = t86 + t83;
-        let s68 = t88 + t83;
-        let t90 = t75 * t78 * t79 - t76 * t77;
-        let t91 = -(p.ys * t90);
-        let t92 = p.ys * t90;
-        let t93 = t75 * t76 * t78 + t79 * t77;
+        let s65 = t93 + t83;
+        let s66 = t95 + t83;
+        let s67 = t92 + t85;
+        let s68 = t94 + t85;
+        let t96 = -(p.ys * t90);
+        let t97 = p.ys * t90;
+        let t98 = -(p.ys * t91);
+        let t99 = p.ys * t91;
+        let t100 = -(p.ys * t80 * t84);
+        let t101 = p.ys * t80 * t84;
         let s69 = y_cb + s53;
         let s70 = z_cb + s54;
-        let s71 = p.lb * t82 * t79 + s52;
-        let s72 = t91 + s50;
-        let s73 = t91 + s51;
-        let s74 = t92 + s50;
-        let s75 = t92 + s51;
-        let s76 = s48 - p.ys * t93;
-        let s77 = p.ys * t93 + s48;
-        let s78 = s49 - p.ys * t78 * t82;
-        let s79 = p.ys * t78 * t82 + s49;
-        let s80 = s56 - k[9] * (t9 * t21 * t35 - t36 * t12);
-        let s81 = s55 - t10 * t35 * k[9];
-        let s82 = s52 - p.lb * t82 * t79;
-        let s83 = s58 - k[9] * (t15 * t23 * t42 - t43 * t18);
-        let s84 = s57 - t16 * t42 * k[9];
-        let t94 = p.ys * t51;
-        let t95 = t94 + s60 + s72;
-        let t96 = psi_cbdot - theta_cbdot * t75;
-        let t97 = -(p.ys * t93);
-        let t98 = t97 + s65;
-        let t99 = -(p.ys * t49);
-        let t100 = t9 * t21 * t35 - t36 * t12;
-        let t101 = k[9] * t100;
-        let t102 = t99 + t101;
-        let t103 = -(p.ys * t78 * t82);
-        let t104 = t103 + s67;
-        let t105 = phi_cbdot * t79 + theta_cbdot * t76 * t82;
-        let t106 = -(p.ys * t36 * t10);
-        let t107 = t10 * t35 * k[9];
+        let s71 = t86 + s52;
+        let s72 = t96 + s50;
+        let s73 = t96 + s51;
+        let s74 = t97 + s50;
+        let s75 = t97 + s51;
+        let s76 = t98 + s48;
+        let s77 = t99 + s48;
+        let s78 = t100 + s49;
+        let s79 = t101 + s49;
+        let s80 = s56 - k[9] * t41;
+        let s81 = s55 - t10 * t37 * k[9];
+        let s82 = t89 + s52;
+        let s83 = s58 - k[9] * t49;
+        let s84 = s57 - t16 * t45 * k[9];
+        let t102 = p.ys * t55;
+        let t103 = t102 + s60 + s72;
+        let t104 = psi_cbdot - theta_cbdot * t77;
+        let t105 = t98 + s65;
+        let t106 = -(p.ys * t53);
+        let t107 = k[9] * t41;
         let t108 = t106 + t107;
-        let t109 = t29 * t102 - t96 * t98 + t104 * t105 - t108 * t55;
-        let t110 = p.ys * t49;
-        let t111 = t110 + s76 + s80;
-        let t112 = -(p.ys * t51);
-        let t113 = k[9] * t37;
-        let t114 = t112 + t113;
-        let t115 = theta_cbdot * t82 * t79 - phi_cbdot * t76;
-        let t116 = s61 + s72 * t96 - t29 * t114 - t115 * t104 + t26 * t108;
-        let t117 = p.ys * t36 * t10;
-        let t118 = k[31] + t117 + s78 + s81;
-        let t119 = s63 - s72 * t105 + t115 * t98 - t26 * t102 + t114 * t55;
-        let t120 = t112 + s60 + s74;
-        let t121 = p.ys * t93;
-        let t122 = t121 + s65;
-        let t123 = t110 + t101;
-        let t124 = p.ys * t78 * t82;
-        let t125 = t124 + s67;
-        let t126 = t117 + t107;
-        let t127 = t29 * t123 - t96 * t122 + t105 * t125 - t55 * t126;
-        let t128 = t99 + s77 + s80;
-        let t129 = t94 + t113;
-        let t130 = s61 + s74 * t96 - t29 * t129 - t115 * t125 + t26 * t126;
-        let t131 = k[31] + t106 + s79 + s81;
-        let t132 = s63 - s74 * t105 + t115 * t122 - t26 * t123 + t55 * t129;
-        let t133 = t10 * (p.yd * t36 - t35 * k[32]) + k[31] + s55 + s70;
-        let t134 = k[10] + p.yd * t51 + s71 - k[32] * t37;
-        let t135 = p.yd * t49 + s56 + s69 - k[32] * t100;
-        let t136 = t133.powi(2) + t134.powi(2) + t135.powi(2);
-        let t137 = t86 + s54;
-        let t138 = 1.0_f64 / t136.sqrt();
-        let t139 = k[32] * t37 - p.yd * t51;
-        let t140 = t10 * (t35 * k[32] - p.yd * t36);
-        let t141 = t87 + s53;
-        let t142 = k[32] * t100 - p.yd * t49;
-        let t143 = t138
-            * (t135
-                * ((y_fbdot + t29 * t139 - t26 * t140)
-                    - (y_cbdot + s71 * t96 - t137 * t115))
-                + t133
-                    * ((z_fbdot + t26 * t142 - t139 * t55)
-                        - (z_cbdot - s71 * t105 + t115 * t141))
-                + t134 * ((t140 * t55 - t29 * t142) - (t137 * t105 - t96 * t141)));
-        let t144 = p.ys * t64;
-        let t145 = t144 + s59 + s73;
-        let t146 = t97 + s66;
-        let t147 = -(p.ys * t62);
-        let t148 = t15 * t23 * t42 - t43 * t18;
-        let t149 = k[9] * t148;
-        let t150 = t147 + t149;
-        let t151 = t103 + s68;
-        let t152 = -(p.ys * t43 * t16);
-        let t153 = t16 * t42 * k[9];
-        let t154 = t152 + t153;
-        let t155 = t32 * t150 - t96 * t146 + t151 * t105 - t154 * t68;
-        let t156 = p.ys * t62;
-        let t157 = t156 + s76 + s83;
-        let t158 = -(p.ys * t64);
-        let t159 = k[9] * t44;
-        let t160 = t158 + t159;
-        let t161 = s62 + s73 * t96 - t32 * t160 - t115 * t151 + t28 * t154;
-        let t162 = p.ys * t43 * t16;
-        let t163 = k[31] + t162 + s78 + s84;
-        let t164 = s64 - s73 * t105 + t115 * t146 - t28 * t150 + t160 * t68;
-        let t165 = t158 + s59 + s75;
-        let t166 = t121 + s66;
-        let t167 = t156 + t149;
-        let t168 = t124 + s68;
-        let t169 = t162 + t153;
-        let t170 = t32 * t167 - t96 * t166 + t105 * t168 - t68 * t169;
-        let t171 = t147 + s77 + s83;
-        let t172 = t144 + t159;
-        let t173 = s62 + s75 * t96 - t32 * t172 - t115 * t168 + t28 * t169;
-        let t174 = k[31] + t152 + s79 + s84;
-        let t175 = s64 - s75 * t105 + t115 * t166 - t28 * t167 + t68 * t172;
-        let t176 = p.lb + p.yd * t64 + s82 - k[32] * t44;
-        let t177 = t16 * (p.yd * t43 - t42 * k[32]) + k[31] + s57 + s70;
-        let t178 = p.yd * t62 + s58 + s69 - k[32] * t148;
-        let t179 = t176.powi(2) + t177.powi(2) + t178.powi(2);
-        let t180 = t89 + s53;
-        let t181 = t88 + s54;
-        let t182 = 1.0_f64 / t179.sqrt();
-        let t183 = k[32] * t148 - p.yd * t62;
-        let t184 = t16 * (t42 * k[32] - p.yd * t43);
-        let t185 = k[32] * t44 - p.yd * t64;
-        let t186 = t182
-            * (t176 * ((t184 * t68 - t32 * t183) - (t181 * t105 - t96 * t180))
-                + t178
-                    * ((y_rbdot + t32 * t185 - t28 * t184)
-                        - (y_cbdot + s82 * t96 - t115 * t181))
-                + t177
-                    * ((z_rbdot + t28 * t183 - t185 * t68)
-                        - (z_cbdot - s82 * t105 + t180 * t115)));
+        let t109 = t100 + s67;
+        let t110 = phi_cbdot * t81 + theta_cbdot * t78 * t84;
+        let t111 = -(p.ys * t38 * t10);
+        let t112 = t10 * t37 * k[9];
+        let t113 = t111 + t112;
+        let t114 = t31 * t108 - t104 * t105 + t109 * t110 - t113 * t26;
+        let t115 = p.ys * t53;
+        let t116 = t115 + s76 + s80;
+        let t117 = -(p.ys * t55);
+        let t118 = k[9] * t39;
+        let t119 = t117 + t118;
+        let t120 = theta_cbdot * t84 * t81 - phi_cbdot * t78;
+        let t121 = s61 + s72 * t104 - t31 * t119 - t120 * t109 + t27 * t113;
+        let t122 = p.ys * t38 * t10;
+        let t123 = k[31] + t122 + s78 + s81;
+        let t124 = s63 - s72 * t110 + t120 * t105 - t27 * t108 + t119 * t26;
+        let t125 = t117 + s60 + s74;
+        let t126 = t99 + s65;
+        let t127 = t115 + t107;
+        let t128 = t101 + s67;
+        let t129 = t122 + t112;
+        let t130 = t31 * t127 - t104 * t126 + t110 * t128 - t26 * t129;
+        let t131 = t106 + s77 + s80;
+        let t132 = t102 + t118;
+        let t133 = s61 + s74 * t104 - t31 * t132 - t120 * t128 + t27 * t129;
+        let t134 = k[31] + t111 + s79 + s81;
+        let t135 = s63 - s74 * t110 + t120 * t126 - t27 * t127 + t26 * t132;
+        let t136 = t10 * (p.yd * t38 - t37 * k[32]) + k[31] + s55 + s70;
+        let t137 = k[10] + p.yd * t55 + s71 - k[32] * t39;
+        let t138 = p.yd * t53 + s56 + s69 - k[32] * t41;
+        let t139 = t136.powi(2) + t137.powi(2) + t138.powi(2);
+        let t140 = t92 + s54;
+        let t141 = 1.0_f64 / t139.sqrt();
+        let t142 = k[32] * t39 - p.yd * t55;
+        let t143 = t10 * (t37 * k[32] - p.yd * t38);
+        let t144 = t93 + s53;
+        let t145 = k[32] * t41 - p.yd * t53;
+        let t146 = t141
+            * (t138
+                * ((y_fbdot + t31 * t142 - t27 * t143)
+                    - (y_cbdot + s71 * t104 - t140 * t120))
+                + t136
+                    * ((z_fbdot + t27 * t145 - t142 * t26)
+                        - (z_cbdot - s71 * t110 + t120 * t144))
+                + t137 * ((t143 * t26 - t31 * t145) - (t140 * t110 - t104 * t144)));
+        let t147 = p.ys * t67;
+        let t148 = t147 + s59 + s73;
+        let t149 = t98 + s66;
+        let t150 = -(p.ys * t65);
+        let t151 = k[9] * t49;
+        let t152 = t150 + t151;
+        let t153 = t100 + s68;
+        let t154 = -(p.ys * t46 * t16);
+        let t155 = t16 * t45 * k[9];
+        let t156 = t154 + t155;
+        let t157 = t34 * t152 - t104 * t149 + t153 * t110 - t156 * t29;
+        let t158 = p.ys * t65;
+        let t159 = t158 + s76 + s83;
+        let t160 = -(p.ys * t67);
+        let t161 = k[9] * t47;
+        let t162 = t160 + t161;
+        let t163 = s62 + s73 * t104 - t34 * t162 - t120 * t153 + t30 * t156;
+        let t164 = p.ys * t46 * t16;
+        let t165 = k[31] + t164 + s78 + s84;
+        let t166 = s64 - s73 * t110 + t120 * t149 - t30 * t152 + t162 * t29;
+        let t167 = t160 + s59 + s75;
+        let t168 = t99 + s66;
+        let t169 = t158 + t151;
+        let t170 = t101 + s68;
+        let t171 = t164 + t155;
+        let t172 = t34 * t169 - t104 * t168 + t110 * t170 - t29 * t171;
+        let t173 = t150 + s77 + s83;
+        let t174 = t147 + t161;
+        let t175 = s62 + s75 * t104 - t34 * t174 - t120 * t170 + t30 * t171;
+        let t176 = k[31] + t154 + s79 + s84;
+        let t177 = s64 - s75 * t110 + t120 * t168 - t30 * t169 + t29 * t174;
+        let t178 = p.lb + p.yd * t67 + s82 - k[32] * t47;
+        let t179 = t16 * (p.yd * t46 - t45 * k[32]) + k[31] + s57 + s70;
+        let t180 = p.yd * t65 + s58 + s69 - k[32] * t49;
+        let t181 = t178.powi(2) + t179.powi(2) + t180.powi(2);
+        let t182 = t95 + s53;
+        let t183 = t94 + s54;
+        let t184 = 1.0_f64 / t181.sqrt();
+        let t185 = k[32] * t49 - p.yd * t65;
+        let t186 = t16 * (t45 * k[32] - p.yd * t46);
+        let t187 = k[32] * t47 - p.yd * t67;
+        let t188 = t184
+            * (t178 * ((t186 * t29 - t34 * t185) - (t183 * t110 - t104 * t182))
+                + t180
+                    * ((y_rbdot + t34 * t187 - t30 * t186)
+                        - (y_cbdot + s82 * t104 - t120 * t183))
+                + t179
+                    * ((z_rbdot + t30 * t185 - t187 * t29)
+                        - (z_cbdot - s82 * t110 + t182 * t120)));
         [
             ::runtime::ElementOutput {
-                deflection: t95,
-                rate: t109,
-                force: -(p.csx * t109 + p.ksx * t95),
+                deflection: t103,
+                rate: t114,
+                force: -(p.csx * t114 + p.ksx * t103),
             },
             ::runtime::ElementOutput {
-                deflection: t111,
-                rate: t116,
-                force: -(p.csy * t116 + p.ksy * t111),
+                deflection: t116,
+                rate: t121,
+                force: -(p.csy * t121 + p.ksy * t116),
             },
             ::runtime::ElementOutput {
-                deflection: t118,
-                rate: t119,
-                force: -(k[33] + p.csz * t119 + p.ksz * t118),
+                deflection: t123,
+                rate: t124,
+                force: -(k[33] + p.csz * t124 + p.ksz * t123),
             },
             ::runtime::ElementOutput {
-                deflection: t120,
-                rate: t127,
-                force: -(p.csx * t127 + p.ksx * t120),
-            },
-            ::runtime::ElementOutput {
-                deflection: t128,
+                deflection: t125,
                 rate: t130,
-                force: -(p.csy * t130 + p.ksy * t128),
+                force: -(p.csx * t130 + p.ksx * t125),
             },
             ::runtime::ElementOutput {
                 deflection: t131,
-                rate: t132,
-                force: -(k[33] + p.csz * t132 + p.ksz * t131),
+                rate: t133,
+                force: -(p.csy * t133 + p.ksy * t131),
             },
             ::runtime::ElementOutput {
-                deflection: k[44] - t136.sqrt(),
-                rate: t143,
-                force: p.cd * t143,
+                deflection: t134,
+                rate: t135,
+                force: -(k[33] + p.csz * t135 + p.ksz * t134),
             },
             ::runtime::ElementOutput {
-                deflection: t145,
-                rate: t155,
-                force: -(p.csx * t155 + p.ksx * t145),
+                deflection: k[44] - t139.sqrt(),
+                rate: t146,
+                force: p.cd * t146,
             },
             ::runtime::ElementOutput {
-                deflection: t157,
-                rate: t161,
-                force: -(p.csy * t161 + p.ksy * t157),
+                deflection: t148,
+                rate: t157,
+                force: -(p.csx * t157 + p.ksx * t148),
             },
             ::runtime::ElementOutput {
-                deflection: t163,
-                rate: t164,
-                force: -(k[33] + p.csz * t164 + p.ksz * t163),
+                deflection: t159,
+                rate: t163,
+                force: -(p.csy * t163 + p.ksy * t159),
             },
             ::runtime::ElementOutput {
                 deflection: t165,
-                rate: t170,
-                force: -(p.csx * t170 + p.ksx * t165),
+                rate: t166,
+                force: -(k[33] + p.csz * t166 + p.ksz * t165),
             },
             ::runtime::ElementOutput {
-                deflection: t171,
-                rate: t173,
-                force: -(p.csy * t173 + p.ksy * t171),
+                deflection: t167,
+                rate: t172,
+                force: -(p.csx * t172 + p.ksx * t167),
             },
             ::runtime::ElementOutput {
-                deflection: t174,
+                deflection: t173,
                 rate: t175,
-                force: -(k[33] + p.csz * t175 + p.ksz * t174),
+                force: -(p.csy * t175 + p.ksy * t173),
             },
             ::runtime::ElementOutput {
-                deflection: k[44] - t179.sqrt(),
-                rate: t186,
-                force: p.cd * t186,
+                deflection: t176,
+                rate: t177,
+                force: -(k[33] + p.csz * t177 + p.ksz * t176),
+            },
+            ::runtime::ElementOutput {
+                deflection: k[44] - t181.sqrt(),
+                rate: t188,
+                force: p.cd * t188,
             },
         ]
     }
@@ -6138,328 +6197,361 @@ impl Model3 {
         let p = &self.params;
         let d = &self.derived;
         let k = &self.constants;
-        let [y_cbdot, z_cbdot, theta_cbdot, phi_cbdot, psi_cbdot, y_fbdot, z_fbdot,
-        theta_fbdot, phi_fbdot, psi_fbdot, y_rbdot, z_rbdot, theta_rbdot, phi_rbdot,
-        psi_rbdot, y_cb, z_cb, theta_cb, phi_cb, psi_cb, y_fb, z_fb, theta_fb, phi_fb,
-        psi_fb, y_rb, z_rb, theta_rb, phi_rb, psi_rb] = *x;
-        let [w_pf1, w_pf2, w_pf3, w_pf4, w_qf1, w_qf2, w_qf3, w_qf4, w_rf1, w_rf2, w_pb1,
-        w_pb2, w_pb3, w_pb4, w_qb1, w_qb2, w_qb3, w_qb4, w_rb1, w_rb2, wdot_pf1,
-        wdot_pf2, wdot_pf3, wdot_pf4, wdot_qf1, wdot_qf2, wdot_qf3, wdot_qf4, wdot_rf1,
-        wdot_rf2, wdot_pb1, wdot_pb2, wdot_pb3, wdot_pb4, wdot_qb1, wdot_qb2, wdot_qb3,
-        wdot_qb4, wdot_rb1, wdot_rb2] = *x_r;
+        let phi_fb = x[23];
+        let phi_rb = x[28];
         let l2 = ::runtime::lanes::pair(phi_fb, phi_rb);
-        let l7 = ::runtime::lanes::pair(theta_fb, theta_rb);
-        let l10 = ::runtime::lanes::pair(psi_fb, psi_rb);
+        let psi_fb = x[24];
+        let psi_rb = x[29];
+        let l7 = ::runtime::lanes::pair(psi_fb, psi_rb);
+        let theta_fb = x[22];
+        let theta_rb = x[27];
+        let l9 = ::runtime::lanes::pair(theta_fb, theta_rb);
+        let psi_cb = x[19];
+        let phi_cb = x[18];
+        let theta_cb = x[17];
         let (sines0, cosines0) = ::runtime::trig::sin_cos_batch([
             ::runtime::lanes::pair(psi_cb, phi_cb),
             ::runtime::lanes::pair(theta_cb, theta_cb),
             l2,
             l7,
-            l10,
+            l9,
         ]);
         let t18 = ::runtime::lanes::split(cosines0[0])[0];
         let t21 = ::runtime::lanes::split(cosines0[0])[1];
+        let t23 = p.lb * t21 * t18;
         let t14 = ::runtime::lanes::split(sines0[0])[1];
         let t15 = ::runtime::lanes::split(sines0[0])[0];
         let t16 = ::runtime::lanes::split(cosines0[1])[0];
         let t17 = ::runtime::lanes::split(sines0[1])[0];
-        let t23 = t14 * t18 * t16 + t15 * t17;
-        let t24 = k[11] * t23;
-        let s28 = p.lb * t21 * t18 + t24;
-        let t29 = t14 * t17 * t18 - t15 * t16;
-        let t30 = -(p.ys * t29);
-        let s70 = t30 + s28;
-        let s29 = t24 - p.lb * t21 * t18;
-        let s71 = t30 + s29;
-        let t31 = p.ys * t29;
-        let s72 = t31 + s28;
-        let s73 = t31 + s29;
-        let t35 = psi_cbdot - theta_cbdot * t14;
-        let t45 = theta_cbdot * t21 * t18 - phi_cbdot * t15;
+        let t24 = t14 * t18 * t16 + t15 * t17;
+        let t25 = k[11] * t24;
+        let s28 = t23 + t25;
+        let t27 = t14 * t17 * t18 - t15 * t16;
+        let t45 = -(p.ys * t27);
+        let s70 = t45 + s28;
+        let t26 = -(p.lb * t21 * t18);
+        let s29 = t26 + t25;
+        let s71 = t45 + s29;
+        let psi_cbdot = x[4];
+        let theta_cbdot = x[2];
+        let t55 = psi_cbdot - theta_cbdot * t14;
+        let phi_cbdot = x[3];
+        let t61 = theta_cbdot * t21 * t18 - phi_cbdot * t15;
         let t22 = t21 * t16 * k[11];
-        let t25 = -(p.lb * t14);
-        let s65 = t25 + t22;
-        let t46 = -(p.ys * t17 * t21);
-        let t107 = t46 + s65;
-        let t61 = p.ys * t17 * t21;
-        let t113 = t61 + s65;
-        let t27 = p.lb * t14;
-        let s66 = t27 + t22;
-        let t119 = t46 + s66;
-        let t125 = t61 + s66;
+        let t29 = -(p.lb * t14);
+        let s65 = t29 + t22;
+        let t49 = -(p.ys * t17 * t21);
+        let t62 = t49 + s65;
+        let t31 = p.lb * t14;
+        let s66 = t31 + t22;
+        let t95 = t49 + s66;
+        let y_fbdot = x[5];
+        let y_rbdot = x[10];
         let l0 = ::runtime::lanes::pair(y_fbdot, y_rbdot);
+        let y_cbdot = x[0];
         let l1 = (y_cbdot - l0);
         let l3 = sines0[2];
+        let psi_fbdot = x[9];
+        let psi_rbdot = x[14];
         let l4 = ::runtime::lanes::pair(psi_fbdot, psi_rbdot);
+        let theta_fbdot = x[7];
+        let theta_rbdot = x[12];
         let l5 = ::runtime::lanes::pair(theta_fbdot, theta_rbdot);
         let l6 = (l4 - (l5 * l3));
-        let [t37, t64] = ::runtime::lanes::split(l6);
+        let [t56, t90] = ::runtime::lanes::split(l6);
         let l8 = cosines0[3];
-        let l9 = sines0[3];
-        let l11 = cosines0[4];
+        let l10 = cosines0[4];
+        let l11 = sines0[3];
         let l12 = sines0[4];
-        let l13 = (((l3 * l9) * l11) - (l12 * l8));
-        let l14 = (((l3 * l11) * l8) + (l12 * l9));
-        let l15 = (k[13] * l14);
-        let l16 = (l15 - (p.ys * l13));
-        let l17 = cosines0[2];
-        let l18 = ::runtime::lanes::pair(phi_fbdot, phi_rbdot);
-        let l19 = (((l5 * l17) * l11) - (l18 * l12));
-        let [t48, t73] = ::runtime::lanes::split(l19);
-        let l20 = ((p.ys * l13) + l15);
-        let l21 = (-((p.ys * l9) * l17));
-        let l22 = ((l17 * l8) * k[13]);
+        let l13 = (((l3 * l12) * l8) - (l11 * l10));
+        let l14 = (-(p.ys * l13));
+        let l15 = (((l3 * l8) * l10) + (l11 * l12));
+        let l16 = (k[13] * l15);
+        let l17 = (l14 + l16);
+        let l18 = cosines0[2];
+        let phi_fbdot = x[8];
+        let phi_rbdot = x[13];
+        let l19 = ::runtime::lanes::pair(phi_fbdot, phi_rbdot);
+        let l20 = (((l5 * l18) * l8) - (l19 * l11));
+        let [t63, t96] = ::runtime::lanes::split(l20);
+        let l21 = (-((p.ys * l12) * l18));
+        let l22 = ((l18 * l10) * k[13]);
         let l23 = (l21 + l22);
-        let l24 = ((p.ys * l9) * l17);
-        let l25 = (l24 + l22);
-        let l26 = ::runtime::lanes::pair(s70, s71);
-        let l27 = ::runtime::lanes::pair(t107, t119);
-        let l28 = ::runtime::lanes::pair(s72, s73);
-        let l29 = ::runtime::lanes::pair(t113, t125);
-        let l30 = ((-((((l1 + (l26 * t35)) - (l6 * l16)) - (t45 * l27)) + (l19 * l23)))
-            - ((((l1 + (l28 * t35)) - (l6 * l20)) - (t45 * l29)) + (l19 * l25)));
-        let [m24, m25] = ::runtime::lanes::split(l30);
+        let l24 = ::runtime::lanes::pair(s70, s71);
+        let l25 = ::runtime::lanes::pair(t62, t95);
+        let l26 = ((((l1 + (l24 * t55)) - (l6 * l17)) - (t61 * l25)) + (l20 * l23));
+        let t46 = p.ys * t27;
+        let s72 = t46 + s28;
+        let s73 = t46 + s29;
+        let t50 = p.ys * t17 * t21;
+        let t82 = t50 + s65;
+        let t114 = t50 + s66;
+        let l27 = (p.ys * l13);
+        let l28 = (l27 + l16);
+        let l29 = ((p.ys * l12) * l18);
+        let l30 = (l29 + l22);
+        let l31 = ::runtime::lanes::pair(s72, s73);
+        let l32 = ::runtime::lanes::pair(t82, t114);
+        let l33 = ((((l1 + (l31 * t55)) - (l6 * l28)) - (t61 * l32)) + (l20 * l30));
+        let l34 = ((-l26) - l33);
+        let [m12, m13] = ::runtime::lanes::split(l34);
         let t19 = t14 * t15 * t16 - t17 * t18;
         let t20 = k[11] * t19;
+        let y_cb = x[15];
         let s26 = y_cb + t20;
-        let t32 = t14 * t15 * t17 + t18 * t16;
-        let s74 = s26 - p.ys * t32;
-        let s75 = p.ys * t32 + s26;
-        let t26 = p.lb * t15 * t21;
-        let t28 = -(p.lb * t15 * t21);
-        let l31 = ::runtime::lanes::pair(t26, t28);
-        let l32 = ::runtime::lanes::pair(y_fb, y_rb);
-        let l33 = (l31 - l32);
-        let l34 = (l33
-            - (k[13]
-                * (((::runtime::lanes::map(l2, f64::sin)
-                    * ::runtime::lanes::map(l10, f64::sin)) * l8)
-                    - (::runtime::lanes::map(l7, f64::sin)
-                        * ::runtime::lanes::map(l10, f64::cos)))));
-        let l35 = (((l3 * l12) * l9) + (l11 * l8));
-        let l36 = (p.ys * l35);
-        let l37 = (-(p.ys * l35));
-        let l38 = ((-((l37 + s75) + l34)) - ((l36 + s74) + l34));
-        let [m26, m27] = ::runtime::lanes::split(l38);
-        let s30 = p.yd * (t14 * t17 * t18 - t15 * t16) + k[12] * t23;
-        let s69 = p.lb * t21 * t18 + s30;
-        let t53 = phi_cbdot * t18 + theta_cbdot * t15 * t21;
+        let t28 = t14 * t15 * t17 + t18 * t16;
+        let t47 = -(p.ys * t28);
+        let s74 = t47 + s26;
+        let t30 = p.lb * t15 * t21;
+        let t32 = -(p.lb * t15 * t21);
+        let l35 = ::runtime::lanes::pair(t30, t32);
+        let y_fb = x[20];
+        let y_rb = x[25];
+        let l36 = ::runtime::lanes::pair(y_fb, y_rb);
+        let l37 = (l35 - l36);
+        let l38 = (((l3 * l11) * l10) - (l12 * l8));
+        let l39 = (l37 - (k[13] * l38));
+        let l40 = (((l3 * l11) * l12) + (l8 * l10));
+        let l41 = (p.ys * l40);
+        let l42 = ((l41 + s74) + l39);
+        let t48 = p.ys * t28;
+        let s75 = t48 + s26;
+        let l43 = (-(p.ys * l40));
+        let l44 = ((l43 + s75) + l39);
+        let l45 = ((-l44) - l42);
+        let [m14, m15] = ::runtime::lanes::split(l45);
+        let s30 = p.yd * t27 + k[12] * t24;
+        let s69 = t23 + s30;
+        let t71 = phi_cbdot * t18 + theta_cbdot * t15 * t21;
         let s32 = t21 * (p.yd * t17 + t16 * k[12]);
-        let t86 = t25 + s32;
-        let s31 = p.yd * (t14 * t15 * t17 + t18 * t16) + k[12] * t19;
-        let t92 = t26 + s31;
-        let l39 = ((l18 * l11) + ((l5 * l12) * l17));
-        let [t58, t81] = ::runtime::lanes::split(l39);
-        let s80 = s30 - p.lb * t21 * t18;
-        let l40 = ::runtime::lanes::pair(k[14], p.lb);
-        let l41 = ::runtime::lanes::pair(s69, s80);
-        let l42 = (((l40 + (p.yd * l13)) + l41) - (k[19] * l14));
-        let [t84, t94] = ::runtime::lanes::split(l42);
-        let l43 = (((l3 * l12) * l8) - (l9 * l11));
-        let l44 = ((k[19] * l43) - (p.yd * l35));
-        let [t85, t95] = ::runtime::lanes::split(l44);
+        let t124 = t29 + s32;
+        let s31 = p.yd * t28 + k[12] * t19;
+        let t130 = t30 + s31;
+        let l46 = ((l19 * l8) + ((l5 * l11) * l18));
+        let [t76, t108] = ::runtime::lanes::split(l46);
+        let s80 = t26 + s30;
+        let l47 = ::runtime::lanes::pair(k[14], p.lb);
+        let l48 = ::runtime::lanes::pair(s69, s80);
+        let l49 = (((l47 + (p.yd * l13)) + l48) - (k[19] * l15));
+        let [t122, t132] = ::runtime::lanes::split(l49);
+        let l50 = ((k[19] * l38) - (p.yd * l40));
+        let [t123, t133] = ::runtime::lanes::split(l50);
         let s67 = y_cb + s31;
-        let l45 = ((((p.yd * l35) + l33) + s67) - (k[19] * l43));
-        let [t87, t99] = ::runtime::lanes::split(l45);
+        let l51 = ((((p.yd * l40) + l37) + s67) - (k[19] * l38));
+        let [t125, t137] = ::runtime::lanes::split(l51);
+        let z_cb = x[16];
         let s68 = z_cb + s32;
-        let l46 = ::runtime::lanes::pair(t25, t27);
-        let l47 = ::runtime::lanes::pair(z_fb, z_rb);
-        let l48 = (l46 - l47);
-        let l49 = ((((l17 * ((p.yd * l9) - (l8 * k[19]))) + k[18]) + l48) + s68);
-        let [t88, t98] = ::runtime::lanes::split(l49);
-        let l50 = (1.0_f64
-            / (((::runtime::lanes::square(l49) + ::runtime::lanes::square(l42))
-                + ::runtime::lanes::square(l45)))
+        let l52 = ::runtime::lanes::pair(t29, t31);
+        let z_fb = x[21];
+        let z_rb = x[26];
+        let l53 = ::runtime::lanes::pair(z_fb, z_rb);
+        let l54 = (l52 - l53);
+        let l55 = ((((l18 * ((p.yd * l12) - (l10 * k[19]))) + k[18]) + l54) + s68);
+        let [t126, t136] = ::runtime::lanes::split(l55);
+        let l56 = (1.0_f64
+            / (((::runtime::lanes::square(l55) + ::runtime::lanes::square(l49))
+                + ::runtime::lanes::square(l51)))
                 .sqrt());
-        let [t89, t100] = ::runtime::lanes::split(l50);
-        let l51 = ((k[19] * l14) - (p.yd * l13));
-        let [t90, t102] = ::runtime::lanes::split(l51);
-        let l52 = (l17 * ((l8 * k[19]) - (p.yd * l9)));
-        let [t91, t101] = ::runtime::lanes::split(l52);
-        let t93 = t89
-            * (t87
-                * ((y_fbdot + t37 * t90 - t48 * t91) - (y_cbdot + s69 * t35 - t86 * t45))
-                + t88
-                    * ((z_fbdot + t48 * t85 - t90 * t58)
-                        - (z_cbdot - s69 * t53 + t45 * t92))
-                + t84 * ((t91 * t58 - t37 * t85) - (t86 * t53 - t35 * t92)));
-        let t96 = t28 + s31;
-        let t97 = t27 + s32;
-        let t103 = t100
-            * (t94 * ((t101 * t81 - t64 * t95) - (t97 * t53 - t35 * t96))
-                + t99
-                    * ((y_rbdot + t64 * t102 - t73 * t101)
-                        - (y_cbdot + s80 * t35 - t45 * t97))
-                + t98
-                    * ((z_rbdot + t73 * t95 - t102 * t81)
-                        - (z_cbdot - s80 * t53 + t96 * t45)));
-        let l53 = ::runtime::lanes::pair(t93, t103);
-        let l54 = ((l53 * l45) * l50);
-        let [m28, m29] = ::runtime::lanes::split(l54);
-        let s63 = t26 + t20;
-        let t54 = -(p.ys * t32);
-        let t106 = t54 + s63;
-        let t62 = p.ys * t32;
-        let t111 = t62 + s63;
-        let s64 = t28 + t20;
-        let t118 = t54 + s64;
-        let t123 = t62 + s64;
-        let l55 = ::runtime::lanes::pair(z_fbdot, z_rbdot);
-        let l56 = (z_cbdot - l55);
-        let l57 = (k[13] * l43);
-        let l58 = (l37 + l57);
-        let l59 = (l36 + l57);
-        let l60 = ::runtime::lanes::pair(t106, t118);
-        let l61 = ::runtime::lanes::pair(t111, t123);
-        let l62 = ((-((((l56 - (l26 * t53)) + (t45 * l60)) - (l19 * l58)) + (l16 * l39)))
-            - ((((l56 - (l28 * t53)) + (t45 * l61)) - (l19 * l59)) + (l39 * l20)));
-        let [m30, m31] = ::runtime::lanes::split(l62);
+        let [t127, t138] = ::runtime::lanes::split(l56);
+        let l57 = ((k[19] * l15) - (p.yd * l13));
+        let [t128, t140] = ::runtime::lanes::split(l57);
+        let l58 = (l18 * ((l10 * k[19]) - (p.yd * l12)));
+        let [t129, t139] = ::runtime::lanes::split(l58);
+        let z_fbdot = x[6];
+        let z_cbdot = x[1];
+        let t131 = t127
+            * (t125
+                * ((y_fbdot + t56 * t128 - t63 * t129)
+                    - (y_cbdot + s69 * t55 - t124 * t61))
+                + t126
+                    * ((z_fbdot + t63 * t123 - t128 * t76)
+                        - (z_cbdot - s69 * t71 + t61 * t130))
+                + t122 * ((t129 * t76 - t56 * t123) - (t124 * t71 - t55 * t130)));
+        let t134 = t32 + s31;
+        let t135 = t31 + s32;
+        let z_rbdot = x[11];
+        let t141 = t138
+            * (t132 * ((t139 * t108 - t90 * t133) - (t135 * t71 - t55 * t134))
+                + t137
+                    * ((y_rbdot + t90 * t140 - t96 * t139)
+                        - (y_cbdot + s80 * t55 - t61 * t135))
+                + t136
+                    * ((z_rbdot + t96 * t133 - t140 * t108)
+                        - (z_cbdot - s80 * t71 + t134 * t61)));
+        let l59 = ::runtime::lanes::pair(t131, t141);
+        let l60 = ((l59 * l51) * l56);
+        let [m16, m17] = ::runtime::lanes::split(l60);
+        let s63 = t30 + t20;
+        let t72 = t47 + s63;
+        let s64 = t32 + t20;
+        let t104 = t47 + s64;
+        let l61 = ::runtime::lanes::pair(z_fbdot, z_rbdot);
+        let l62 = (z_cbdot - l61);
+        let l63 = (k[13] * l38);
+        let l64 = (l43 + l63);
+        let l65 = ::runtime::lanes::pair(t72, t104);
+        let l66 = ((((l62 - (l24 * t71)) + (t61 * l65)) - (l20 * l64)) + (l17 * l46));
+        let t86 = t48 + s63;
+        let t118 = t48 + s64;
+        let l67 = (l41 + l63);
+        let l68 = ::runtime::lanes::pair(t86, t118);
+        let l69 = ((((l62 - (l31 * t71)) + (t61 * l68)) - (l20 * l67)) + (l46 * l28));
+        let l70 = ((-l66) - l69);
+        let [m18, m19] = ::runtime::lanes::split(l70);
         let s27 = z_cb + t22;
-        let s76 = s27 - p.ys * t17 * t21;
-        let s77 = p.ys * t17 * t21 + s27;
-        let l63 = (l48 - ((::runtime::lanes::map(l2, f64::cos) * l8) * k[13]));
-        let l64 = ((-(((k[18] + l21) + s77) + l63)) - (((k[18] + l24) + s76) + l63));
-        let [m32, m33] = ::runtime::lanes::split(l64);
-        let l65 = ((l49 * l53) * l50);
-        let [m34, m35] = ::runtime::lanes::split(l65);
-        let l66 = ::runtime::lanes::pair(t86, t97);
-        let l67 = (l53 * (l50 * ((l42 * l66) - (l41 * l49))));
-        let [m0, m1] = ::runtime::lanes::split(l67);
-        let l68 = (l40
-            - (k[13]
-                * (((::runtime::lanes::map(l2, f64::sin)
-                    * ::runtime::lanes::map(l10, f64::cos))
-                    * ::runtime::lanes::map(l7, f64::cos))
-                    + (::runtime::lanes::map(l10, f64::sin)
-                        * ::runtime::lanes::map(l7, f64::sin)))));
-        let l69 = (p.ys * l13);
-        let l70 = ((p.csx * ((((l6 * l58) - (t35 * l60)) + (l27 * t53)) - (l23 * l39)))
-            + (p.ksx * ((l69 + l68) + l26)));
-        let l71 = (-(p.ys * l13));
-        let l72 = ((p.csx * ((((l6 * l59) - (t35 * l61)) + (t53 * l29)) - (l39 * l25)))
-            + (p.ksx * ((l71 + l68) + l28)));
-        let l73 = ::runtime::lanes::pair(s63, s64);
-        let l74 = ((p.csz
-            * ((((l56 - (l26 * t53)) + (t45 * (t54 + l73))) - (l19 * (l37 + l57)))
-                + (l16 * l39))) + (p.ksz * (((k[18] + l24) + s76) + l63)));
-        let l75 = (k[20] + l74);
-        let l76 = ((p.csz
-            * ((((l56 - (l28 * t53)) + (t45 * (t62 + l73))) - (l19 * (l36 + l57)))
-                + (l39 * l20))) + (p.ksz * (((k[18] + l21) + s77) + l63)));
-        let l77 = (k[20] + l76);
-        let l78 = ((((l26 * l75) + (l28 * l77)) - (l27 * l70)) - (l72 * l29));
-        let [m2, m3] = ::runtime::lanes::split(l78);
-        let l79 = ::runtime::lanes::pair(t92, t96);
-        let l80 = (l53 * (l50 * ((l49 * l79) - (l66 * l45))));
-        let [m4, m5] = ::runtime::lanes::split(l80);
-        let l81 = ::runtime::lanes::pair(s65, s66);
-        let l82 = ((p.csy
-            * ((((l1 + (l26 * t35)) - (l6 * l16)) - (t45 * (t46 + l81)))
-                + (l19 * (l21 + l22)))) + (p.ksy * ((l36 + s74) + l34)));
-        let l83 = ((p.csy
-            * ((((l1 + (l28 * t35)) - (l6 * l20)) - (t45 * (t61 + l81)))
-                + (l19 * (l24 + l22)))) + (p.ksy * ((l37 + s75) + l34)));
-        let l84 = ((((l82 * l27) + (l83 * l29)) - (l75 * l60)) - (l77 * l61));
-        let [m6, m7] = ::runtime::lanes::split(l84);
-        let s107 = t21
-            * (t15 * (p.cd * (m0 + m1) + m2 + m3) + t18 * (p.cd * (m4 + m5) + m6 + m7));
-        let l85 = (l53 * (l50 * ((l41 * l45) - (l42 * l79))));
-        let [m8, m9] = ::runtime::lanes::split(l85);
-        let l86 = ((((l60 * l70) - (l26 * l82)) - (l28 * l83)) + (l72 * l61));
-        let [m10, m11] = ::runtime::lanes::split(l86);
-        let s110 = s107 - t14 * (p.cd * (m8 + m9) + m10 + m11);
-        let t132 = psi_cbdot * t21 * t16 - phi_cbdot * t17;
-        let t133 = phi_cbdot * t16 + psi_cbdot * t17 * t21;
-        let t135 = 1.0_f64 / (t21 * (t17.powi(2) + t16.powi(2)));
-        let t134 = theta_cbdot - psi_cbdot * t14;
-        let l87 = (l53 * (l50 * ((l41 * l45) - (l42 * l79))));
-        let [m12, m13] = ::runtime::lanes::split(l87);
-        let l88 = ((((l60 * l70) - (l26 * l82)) - (l28 * l83)) + (l72 * l61));
-        let [m14, m15] = ::runtime::lanes::split(l88);
-        let t136 = p.cd * (m12 + m13) + m14 + m15;
-        let l89 = (l53 * (l50 * ((l42 * l66) - (l41 * l49))));
-        let [m16, m17] = ::runtime::lanes::split(l89);
-        let l90 = ((((l26 * l75) + (l28 * l77)) - (l27 * l70)) - (l72 * l29));
-        let [m18, m19] = ::runtime::lanes::split(l90);
-        let l91 = (l53 * (l50 * ((l49 * l79) - (l66 * l45))));
-        let [m20, m21] = ::runtime::lanes::split(l91);
-        let l92 = ((((l82 * l27) + (l83 * l29)) - (l75 * l60)) - (l77 * l61));
-        let [m22, m23] = ::runtime::lanes::split(l92);
-        let t137 = t18 * (p.cd * (m16 + m17) + m18 + m19)
-            - t15 * (p.cd * (m20 + m21) + m22 + m23);
-        let t138 = k[24]
-            * (t135 * (t17 * (s110 * t14 + t136) + t21 * t16 * t137)
-                + t132 * (t134 * (p.Icz - p.Icx))) + phi_cbdot * psi_cbdot * t14 * t17
-            - theta_cbdot * t132;
-        let t139 = k[25]
-            * (t135 * (t16 * (s110 * t14 + t136) + -t17 * t21 * t137)
-                + t134 * (t133 * (p.Icx - p.Icy))) + phi_cbdot * psi_cbdot * t14 * t16
+        let s76 = t49 + s27;
+        let l71 = (l54 - ((l18 * l10) * k[13]));
+        let l72 = (((k[18] + l29) + s76) + l71);
+        let s77 = t50 + s27;
+        let l73 = (((k[18] + l21) + s77) + l71);
+        let l74 = ((-l73) - l72);
+        let [m20, m21] = ::runtime::lanes::split(l74);
+        let l75 = ((l55 * l59) * l56);
+        let [m22, m23] = ::runtime::lanes::split(l75);
+        let l76 = ::runtime::lanes::pair(t124, t135);
+        let l77 = (l59 * (l56 * ((l49 * l76) - (l48 * l55))));
+        let [m0, m1] = ::runtime::lanes::split(l77);
+        let l78 = (l47 - (k[13] * l15));
+        let l79 = ((p.csx * ((((l6 * l64) - (t55 * l65)) + (l25 * t71)) - (l23 * l46)))
+            + (p.ksx * ((l27 + l78) + l24)));
+        let l80 = ((p.csx * ((((l6 * l67) - (t55 * l68)) + (t71 * l32)) - (l46 * l30)))
+            + (p.ksx * ((l14 + l78) + l31)));
+        let l81 = ((p.csz * l66) + (p.ksz * l72));
+        let l82 = (k[20] + l81);
+        let l83 = ((p.csz * l69) + (p.ksz * l73));
+        let l84 = (k[20] + l83);
+        let l85 = ((((l24 * l82) + (l31 * l84)) - (l25 * l79)) - (l80 * l32));
+        let [m2, m3] = ::runtime::lanes::split(l85);
+        let t150 = p.cd * (m0 + m1) + m2 + m3;
+        let l86 = ::runtime::lanes::pair(t130, t134);
+        let l87 = (l59 * (l56 * ((l55 * l86) - (l76 * l51))));
+        let [m4, m5] = ::runtime::lanes::split(l87);
+        let l88 = ((p.csy * l26) + (p.ksy * l42));
+        let l89 = ((p.csy * l33) + (p.ksy * l44));
+        let l90 = ((((l88 * l25) + (l89 * l32)) - (l82 * l65)) - (l84 * l68));
+        let [m6, m7] = ::runtime::lanes::split(l90);
+        let t151 = p.cd * (m4 + m5) + m6 + m7;
+        let s107 = t21 * (t15 * t150 + t18 * t151);
+        let l91 = (l59 * (l56 * ((l48 * l51) - (l49 * l86))));
+        let [m8, m9] = ::runtime::lanes::split(l91);
+        let l92 = ((((l65 * l79) - (l24 * l88)) - (l31 * l89)) + (l80 * l68));
+        let [m10, m11] = ::runtime::lanes::split(l92);
+        let t156 = p.cd * (m8 + m9) + m10 + m11;
+        let s110 = s107 - t14 * t156;
+        let t157 = psi_cbdot * t21 * t16 - phi_cbdot * t17;
+        let t158 = phi_cbdot * t16 + psi_cbdot * t17 * t21;
+        let t160 = 1.0_f64 / (t21 * (t17.powi(2) + t16.powi(2)));
+        let t159 = theta_cbdot - psi_cbdot * t14;
+        let t161 = t18 * t150 - t15 * t151;
+        let t162 = k[24]
+            * (t160 * (t17 * (s110 * t14 + t156) + t21 * t16 * t161)
+                + t157 * (t159 * (p.Icz - p.Icx))) + phi_cbdot * psi_cbdot * t14 * t17
+            - theta_cbdot * t157;
+        let t163 = k[25]
+            * (t160 * (t16 * (s110 * t14 + t156) + -t17 * t21 * t161)
+                + t159 * (t158 * (p.Icx - p.Icy))) + phi_cbdot * psi_cbdot * t14 * t16
             - theta_cbdot * (-phi_cbdot * t16 - psi_cbdot * t17 * t21);
-        let l93 = (l32 - (l7 * k[0]));
+        let l93 = (l36 - (l9 * k[0]));
+        let w_qf1 = x_r[4];
+        let w_qb1 = x_r[14];
         let l94 = ::runtime::lanes::pair(w_qf1, w_qb1);
-        let l95 = (((p.ag * l10) + l94) + l93);
+        let l95 = (((p.ag * l7) + l94) + l93);
         let l96 = ((l5 * k[1]) + l0);
+        let wdot_qf1 = x_r[24];
+        let wdot_qb1 = x_r[34];
         let l97 = ::runtime::lanes::pair(wdot_qf1, wdot_qb1);
         let l98 = (((p.ag * l4) + l97) + l96);
         let l99 = ((d.F0_q + (p.cq * l98)) + (l95 * p.kq));
-        let l100 = (((-l7) * k[1]) - l32);
-        let l101 = (-(p.ag * l10));
+        let l100 = (((-l9) * k[1]) - l36);
+        let l101 = (-(p.ag * l7));
+        let w_qf2 = x_r[5];
+        let w_qb2 = x_r[15];
         let l102 = ::runtime::lanes::pair(w_qf2, w_qb2);
         let l103 = ((l101 + l102) + l100);
         let l104 = ((l5 * k[0]) - l0);
         let l105 = (-(p.ag * l4));
+        let wdot_qf2 = x_r[25];
+        let wdot_qb2 = x_r[35];
         let l106 = ::runtime::lanes::pair(wdot_qf2, wdot_qb2);
         let l107 = ((l105 + l106) + l104);
         let l108 = ((d.F0_q + (p.cq * l107)) + (l103 * p.kq));
+        let w_qf3 = x_r[6];
+        let w_qb3 = x_r[16];
         let l109 = ::runtime::lanes::pair(w_qf3, w_qb3);
         let l110 = ((l101 + l109) + l93);
+        let wdot_qf3 = x_r[26];
+        let wdot_qb3 = x_r[36];
         let l111 = ::runtime::lanes::pair(wdot_qf3, wdot_qb3);
         let l112 = ((l105 + l111) + l96);
         let l113 = ((d.F0_q + (p.cq * l112)) + (l110 * p.kq));
+        let w_qf4 = x_r[7];
+        let w_qb4 = x_r[17];
         let l114 = ::runtime::lanes::pair(w_qf4, w_qb4);
-        let l115 = (((p.ag * l10) + l114) + l100);
+        let l115 = (((p.ag * l7) + l114) + l100);
+        let wdot_qf4 = x_r[27];
+        let wdot_qb4 = x_r[37];
         let l116 = ::runtime::lanes::pair(wdot_qf4, wdot_qb4);
         let l117 = (((p.ag * l4) + l116) + l104);
         let l118 = ((d.F0_q + (p.cq * l117)) + (l115 * p.kq));
+        let w_rf1 = x_r[8];
+        let w_rb1 = x_r[18];
         let l119 = ::runtime::lanes::pair(w_rf1, w_rb1);
-        let l120 = ((l119 - (l7 * k[2])) + l32);
+        let l120 = ((l119 - (l9 * k[2])) + l36);
+        let wdot_rf1 = x_r[28];
+        let wdot_rb1 = x_r[38];
         let l121 = ::runtime::lanes::pair(wdot_rf1, wdot_rb1);
         let l122 = (((l5 * k[3]) + l121) + l0);
         let l123 = ((d.F0_r + (p.cr * l122)) + (l120 * p.kr));
+        let w_rf2 = x_r[9];
+        let w_rb2 = x_r[19];
         let l124 = ::runtime::lanes::pair(w_rf2, w_rb2);
-        let l125 = ((l124 - (l7 * k[3])) - l32);
+        let l125 = ((l124 - (l9 * k[3])) - l36);
+        let wdot_rf2 = x_r[29];
+        let wdot_rb2 = x_r[39];
         let l126 = ::runtime::lanes::pair(wdot_rf2, wdot_rb2);
         let l127 = (((l5 * k[2]) + l126) - l0);
         let l128 = ((d.F0_r + (p.cr * l127)) + (l125 * p.kr));
-        let l129 = ((p.b * l7) - l47);
+        let l129 = ((p.b * l9) - l53);
+        let w_pf1 = x_r[0];
+        let w_pb1 = x_r[10];
         let l130 = ::runtime::lanes::pair(w_pf1, w_pb1);
         let l131 = (((p.a * l2) + l130) + l129);
-        let l132 = ((p.b * l5) - l55);
+        let l132 = ((p.b * l5) - l61);
+        let wdot_pf1 = x_r[20];
+        let wdot_pb1 = x_r[30];
         let l133 = ::runtime::lanes::pair(wdot_pf1, wdot_pb1);
-        let l134 = (((p.a * l18) + l133) + l132);
+        let l134 = (((p.a * l19) + l133) + l132);
         let l135 = ((d.F0_p + (p.cp * l134)) + (l131 * p.kp));
         let l136 = ((p.hb * l5) + l0);
-        let l137 = (l136 - (p.Vx * l10));
+        let l137 = (l136 - (p.Vx * l7));
         let l138 = ((p.a * l4) + l137);
         let [V_s_pf1, V_s_pb1] = ::runtime::lanes::split(l138);
         let l139 = (((k[15] * l135) * l138)
             / (1.0_f64 + (::runtime::lanes::square(l135) * k[4])));
         let V_s_pf2 = V_s_pf1;
         let V_s_pb2 = V_s_pb1;
-        let l140 = (((-p.b) * l7) - l47);
+        let l140 = (((-p.b) * l9) - l53);
+        let w_pf2 = x_r[1];
+        let w_pb2 = x_r[11];
         let l141 = ::runtime::lanes::pair(w_pf2, w_pb2);
         let l142 = (((p.a * l2) + l141) + l140);
-        let l143 = (((-p.b) * l5) - l55);
+        let l143 = (((-p.b) * l5) - l61);
+        let wdot_pf2 = x_r[21];
+        let wdot_pb2 = x_r[31];
         let l144 = ::runtime::lanes::pair(wdot_pf2, wdot_pb2);
-        let l145 = (((p.a * l18) + l144) + l143);
+        let l145 = (((p.a * l19) + l144) + l143);
         let l146 = ((d.F0_p + (p.cp * l145)) + (l142 * p.kp));
         let l147 = ::runtime::lanes::pair(V_s_pf2, V_s_pb2);
         let l148 = (((k[15] * l146) * l147)
             / (1.0_f64 + (::runtime::lanes::square(l146) * k[4])));
         let l149 = (-(p.a * l2));
+        let w_pf3 = x_r[2];
+        let w_pb3 = x_r[12];
         let l150 = ::runtime::lanes::pair(w_pf3, w_pb3);
         let l151 = ((l149 + l150) + l129);
-        let l152 = (-(p.a * l18));
+        let l152 = (-(p.a * l19));
+        let wdot_pf3 = x_r[22];
+        let wdot_pb3 = x_r[32];
         let l153 = ::runtime::lanes::pair(wdot_pf3, wdot_pb3);
         let l154 = ((l152 + l153) + l132);
         let l155 = ((d.F0_p + (p.cp * l154)) + (l151 * p.kp));
@@ -6469,8 +6561,12 @@ impl Model3 {
             / (1.0_f64 + (::runtime::lanes::square(l155) * k[4])));
         let V_s_pf4 = V_s_pf3;
         let V_s_pb4 = V_s_pb3;
+        let w_pf4 = x_r[3];
+        let w_pb4 = x_r[13];
         let l158 = ::runtime::lanes::pair(w_pf4, w_pb4);
         let l159 = ((l149 + l158) + l140);
+        let wdot_pf4 = x_r[23];
+        let wdot_pb4 = x_r[33];
         let l160 = ::runtime::lanes::pair(wdot_pf4, wdot_pb4);
         let l161 = ((l152 + l160) + l143);
         let l162 = ((d.F0_p + (p.cp * l161)) + (l159 * p.kp));
@@ -6479,12 +6575,12 @@ impl Model3 {
             / (1.0_f64 + (::runtime::lanes::square(l162) * k[4])));
         let l165 = (k[26]
             * ((((((((((((l108 - l99) - l113) + l118) - l123) + l128) + l139) + l148)
-                + l157) + l164) - (((p.cd * l53) * l45) * l50)) + l82) + l83));
+                + l157) + l164) - (((p.cd * l59) * l51) * l56)) + l88) + l89));
         let [r0, r1] = ::runtime::lanes::split(l165);
-        let l166 = ((p.Vx * l2) + l55);
+        let l166 = ((p.Vx * l2) + l61);
         let l167 = (l166 - (p.B * l5));
         let [s20, s22] = ::runtime::lanes::split(l167);
-        let l168 = (-(p.ag * l18));
+        let l168 = (-(p.ag * l19));
         let l169 = (l168 + l167);
         let l170 = (((k[16] * l99) * l169)
             / (1.0_f64 + (::runtime::lanes::square(l99) * k[6])));
@@ -6493,10 +6589,10 @@ impl Model3 {
         let l172 = (l168 + l171);
         let l173 = (((k[16] * l108) * l172)
             / (1.0_f64 + (::runtime::lanes::square(l108) * k[6])));
-        let l174 = ((p.ag * l18) + l167);
+        let l174 = ((p.ag * l19) + l167);
         let l175 = (((k[16] * l113) * l174)
             / (1.0_f64 + (::runtime::lanes::square(l113) * k[6])));
-        let l176 = ((p.ag * l18) + l171);
+        let l176 = ((p.ag * l19) + l171);
         let l177 = (((k[16] * l118) * l176)
             / (1.0_f64 + (::runtime::lanes::square(l118) * k[6])));
         let V_s_rf1 = s20;
@@ -6511,82 +6607,74 @@ impl Model3 {
             / (1.0_f64 + (::runtime::lanes::square(l128) * k[8])));
         let l182 = (k[26]
             * (((((((((((((k[27] + l135) + l146) + l155) + l162) + l170) + l173) + l175)
-                + l177) + l179) + l181) - (((p.cd * l49) * l53) * l50)) + l74) + l76));
+                + l177) + l179) + l181) - (((p.cd * l55) * l59) * l56)) + l81) + l83));
         let [r2, r3] = ::runtime::lanes::split(l182);
         let l183 = (p.B * (l173 - l170));
         let l184 = (p.B * (l177 - l175));
         let l185 = (l183 + l184);
         let l186 = (p.B * (l181 - l179));
-        let l187 = (l17
-            * ((l12
-                * (((((p.cd * (l53 * (l50 * ((l49 * l51) - (l42 * l52))))) + (l23 * l70))
-                    - (l75 * l16)) - (l77 * l20)) + (l72 * l25)))
-                + (l11
-                    * (((((p.cd * (l53 * (l50 * ((l52 * l45) - (l49 * l44)))))
-                        + (l75 * l58)) - (l82 * l23)) - (l83 * l25)) + (l77 * l59)))));
-        let l188 = (l187 + l186);
-        let l189 = (l185 + l188);
-        let l190 = (((-l113) * k[1]) - (l118 * k[0]));
-        let l191 = (((-l123) * k[3]) - (l128 * k[2]));
-        let l192 = (l190 + l191);
-        let l193 = (p.hb * (l139 + l148));
-        let l194 = (p.hb * (l157 + l164));
-        let l195 = (l193 + l194);
-        let l196 = (l192 + l195);
-        let l197 = (p.b * (l162 - l155));
-        let l198 = (((-l99) * k[1]) - (l108 * k[0]));
-        let l199 = (l197 + l198);
-        let l200 = (p.b * (l146 - l135));
-        let l201 = (p.cd * (l53 * (l50 * ((l42 * l44) - (l51 * l45)))));
-        let l202 = ((l82 * l16) - (l58 * l70));
-        let l203 = ((l83 * l20) - (l72 * l59));
-        let l204 = (l202 + l203);
-        let l205 = (l204 + l201);
-        let l206 = (l200 - (l205 * l3));
-        let l207 = (l206 + l199);
-        let l208 = (l207 + l196);
-        let l209 = (l189 + l208);
-        let l210 = (((l4 * l17) * l8) - (l18 * l9));
-        let l211 = ((l18 * l8) + ((l4 * l9) * l17));
-        let l212 = (1.0_f64
-            / (l17 * (::runtime::lanes::square(l9) + ::runtime::lanes::square(l8))));
-        let l213 = (l5 - (l4 * l3));
-        let l214 = (((p.ag * (((l108 - l99) + l113) - l118))
-            + (p.a * (((l139 + l148) - l157) - l164))) + l205);
-        let l215 = ((((p.a * (((l155 - l135) - l146) + l162))
-            + (p.ag * (((l175 - l170) - l173) + l177)))
-            + (l11
-                * (((((p.cd * (l53 * (l50 * ((l49 * l51) - (l42 * l52))))) + (l23 * l70))
-                    - (l75 * l16)) - (l77 * l20)) + (l72 * l25))))
-            - (l12
-                * (((((p.cd * (l53 * (l50 * ((l52 * l45) - (l49 * l44))))) + (l75 * l58))
-                    - (l82 * l23)) - (l83 * l25)) + (l77 * l59))));
-        let l216 = (((k[29]
-            * ((l212 * ((l9 * ((l209 * l3) + l214)) + ((l17 * l8) * l215)))
-                + (l210 * (l213 * (p.Ibz - p.Ibx))))) + (((l18 * l4) * l3) * l9))
-            - (l5 * l210));
-        let l217 = (((k[30]
-            * ((l212 * ((l8 * ((l209 * l3) + l214)) + (((-l9) * l17) * l215)))
-                + (l213 * (l211 * (p.Ibx - p.Iby))))) + (((l18 * l4) * l3) * l8))
-            - (l5 * (((-l18) * l8) - ((l4 * l9) * l17))));
-        let l218 = (((l3 * (l212 * ((l9 * l216) + (l8 * l217))))
-            + (k[28] * ((l210 * (l211 * (p.Iby - p.Ibz))) + l209)))
-            + ((l18 * l4) * l17));
-        let [r4, r5] = ::runtime::lanes::split(l218);
-        let l219 = (l17 * (l212 * ((l8 * l216) - (l9 * l217))));
-        let [r6, r7] = ::runtime::lanes::split(l219);
-        let l220 = (l212 * ((l9 * l216) + (l8 * l217)));
-        let [r8, r9] = ::runtime::lanes::split(l220);
+        let l187 = (((((p.cd * (l59 * (l56 * ((l55 * l57) - (l49 * l58)))))
+            + (l23 * l79)) - (l82 * l17)) - (l84 * l28)) + (l80 * l30));
+        let l188 = (((((p.cd * (l59 * (l56 * ((l58 * l51) - (l55 * l50)))))
+            + (l82 * l64)) - (l88 * l23)) - (l89 * l30)) + (l84 * l67));
+        let l189 = (l18 * ((l11 * l187) + (l8 * l188)));
+        let l190 = (l189 + l186);
+        let l191 = (l185 + l190);
+        let l192 = (((-l113) * k[1]) - (l118 * k[0]));
+        let l193 = (((-l123) * k[3]) - (l128 * k[2]));
+        let l194 = (l192 + l193);
+        let l195 = (p.hb * (l139 + l148));
+        let l196 = (p.hb * (l157 + l164));
+        let l197 = (l195 + l196);
+        let l198 = (l194 + l197);
+        let l199 = (p.b * (l162 - l155));
+        let l200 = (((-l99) * k[1]) - (l108 * k[0]));
+        let l201 = (l199 + l200);
+        let l202 = (p.b * (l146 - l135));
+        let l203 = (p.cd * (l59 * (l56 * ((l49 * l50) - (l57 * l51)))));
+        let l204 = ((l88 * l17) - (l64 * l79));
+        let l205 = ((l89 * l28) - (l80 * l67));
+        let l206 = (l204 + l205);
+        let l207 = (l206 + l203);
+        let l208 = (l202 - (l207 * l3));
+        let l209 = (l208 + l201);
+        let l210 = (l209 + l198);
+        let l211 = (l191 + l210);
+        let l212 = (((l4 * l18) * l10) - (l19 * l12));
+        let l213 = ((l19 * l10) + ((l4 * l12) * l18));
+        let l214 = (1.0_f64
+            / (l18 * (::runtime::lanes::square(l12) + ::runtime::lanes::square(l10))));
+        let l215 = (l5 - (l4 * l3));
+        let l216 = (((p.ag * (((l108 - l99) + l113) - l118))
+            + (p.a * (((l139 + l148) - l157) - l164))) + l207);
+        let l217 = ((((p.a * (((l155 - l135) - l146) + l162))
+            + (p.ag * (((l175 - l170) - l173) + l177))) + (l8 * l187)) - (l11 * l188));
+        let l218 = (((k[29]
+            * ((l214 * ((l12 * ((l211 * l3) + l216)) + ((l18 * l10) * l217)))
+                + (l212 * (l215 * (p.Ibz - p.Ibx))))) + (((l19 * l4) * l3) * l12))
+            - (l5 * l212));
+        let l219 = (((k[30]
+            * ((l214 * ((l10 * ((l211 * l3) + l216)) + (((-l12) * l18) * l217)))
+                + (l215 * (l213 * (p.Ibx - p.Iby))))) + (((l19 * l4) * l3) * l10))
+            - (l5 * (((-l19) * l10) - ((l4 * l12) * l18))));
+        let l220 = (((l3 * (l214 * ((l12 * l218) + (l10 * l219))))
+            + (k[28] * ((l212 * (l213 * (p.Iby - p.Ibz))) + l211)))
+            + ((l19 * l4) * l18));
+        let [r4, r5] = ::runtime::lanes::split(l220);
+        let l221 = (l18 * (l214 * ((l10 * l218) - (l12 * l219))));
+        let [r6, r7] = ::runtime::lanes::split(l221);
+        let l222 = (l214 * ((l12 * l218) + (l10 * l219)));
+        let [r8, r9] = ::runtime::lanes::split(l222);
         [
-            k[21] * (p.csy * (m24 + m25) + p.ksy * (m26 + m27) + p.cd * (m28 + m29)),
+            k[21] * (p.csy * (m12 + m13) + p.ksy * (m14 + m15) + p.cd * (m16 + m17)),
             k[21]
-                * (p.csz * (m30 + m31) + p.ksz * (m32 + m33) + p.cd * (m34 + m35)
+                * (p.csz * (m18 + m19) + p.ksz * (m20 + m21) + p.cd * (m22 + m23)
                     + k[22]),
-            t14 * (t135 * (t17 * t138 + t16 * t139))
-                + k[23] * (t132 * (t133 * (p.Icy - p.Icz)) + s110)
+            t14 * (t160 * (t17 * t162 + t16 * t163))
+                + k[23] * (t157 * (t158 * (p.Icy - p.Icz)) + s110)
                 + phi_cbdot * psi_cbdot * t21,
-            t21 * (t135 * (t16 * t138 - t17 * t139)),
-            t135 * (t17 * t138 + t16 * t139),
+            t21 * (t160 * (t16 * t162 - t17 * t163)),
+            t160 * (t17 * t162 + t16 * t163),
             r0,
             r2,
             r4,
@@ -6637,10 +6725,10 @@ impl Model3 {
         wdot_qb4, wdot_rb1, wdot_rb2] = *x_r;
         let (sines0, cosines0) = ::runtime::trig::sin_cos_batch([
             ::runtime::lanes::pair(phi_cb, psi_cb),
-            ::runtime::lanes::pair(theta_cb, theta_fb),
-            ::runtime::lanes::pair(theta_rb, phi_fb),
-            ::runtime::lanes::pair(psi_fb, phi_rb),
-            ::runtime::lanes::pair(psi_rb, psi_rb),
+            ::runtime::lanes::pair(theta_cb, phi_rb),
+            ::runtime::lanes::pair(psi_rb, theta_rb),
+            ::runtime::lanes::pair(phi_fb, psi_fb),
+            ::runtime::lanes::pair(theta_fb, theta_fb),
         ]);
         let s0 = y_fb - theta_fb * k[0];
         let s1 = theta_fbdot * k[1] + y_fbdot;
@@ -6807,193 +6895,186 @@ impl Model3 {
         let t20 = k[11] * t19;
         let t21 = ::runtime::lanes::split(cosines0[0])[0];
         let t22 = t21 * t16 * k[11];
-        let t23 = t14 * t18 * t16 + t15 * t17;
-        let t24 = k[11] * t23;
-        let t25 = -(p.lb * t14);
-        let t26 = p.lb * t15 * t21;
-        let t27 = p.lb * t14;
-        let t28 = -(p.lb * t15 * t21);
+        let t23 = p.lb * t21 * t18;
+        let t24 = t14 * t18 * t16 + t15 * t17;
+        let t25 = k[11] * t24;
+        let t26 = -(p.lb * t21 * t18);
+        let t27 = t14 * t17 * t18 - t15 * t16;
+        let t28 = t14 * t15 * t17 + t18 * t16;
+        let t29 = -(p.lb * t14);
+        let t30 = p.lb * t15 * t21;
+        let t31 = p.lb * t14;
+        let t32 = -(p.lb * t15 * t21);
+        let t33 = ::runtime::lanes::split(sines0[1])[1];
+        let t34 = ::runtime::lanes::split(cosines0[2])[0];
+        let t35 = ::runtime::lanes::split(cosines0[2])[1];
+        let t36 = ::runtime::lanes::split(sines0[2])[0];
+        let t37 = ::runtime::lanes::split(sines0[2])[1];
+        let t38 = t33 * t34 * t35 + t36 * t37;
+        let t39 = ::runtime::lanes::split(sines0[3])[0];
+        let t40 = ::runtime::lanes::split(cosines0[3])[1];
+        let t41 = ::runtime::lanes::split(cosines0[4])[0];
+        let t42 = ::runtime::lanes::split(sines0[3])[1];
+        let t43 = ::runtime::lanes::split(sines0[4])[0];
+        let t44 = t39 * t40 * t41 + t42 * t43;
         let s26 = y_cb + t20;
         let s27 = z_cb + t22;
-        let s28 = p.lb * t21 * t18 + t24;
-        let s29 = t24 - p.lb * t21 * t18;
-        let s30 = p.yd * (t14 * t17 * t18 - t15 * t16) + k[12] * t23;
-        let s31 = p.yd * (t14 * t15 * t17 + t18 * t16) + k[12] * t19;
+        let s28 = t23 + t25;
+        let s29 = t26 + t25;
+        let s30 = p.yd * t27 + k[12] * t24;
+        let s31 = p.yd * t28 + k[12] * t19;
         let s32 = t21 * (p.yd * t17 + t16 * k[12]);
-        let s33 = t25 - z_fb;
-        let s34 = t26 - y_fb;
-        let s35 = t27 - z_rb;
-        let s36 = t28 - y_rb;
-        let s37 = p.lb
-            - k[13]
-                * (phi_rb.sin() * psi_rb.cos() * theta_rb.cos()
-                    + psi_rb.sin() * theta_rb.sin());
-        let s38 = k[14]
-            - k[13]
-                * (phi_fb.sin() * psi_fb.cos() * theta_fb.cos()
-                    + psi_fb.sin() * theta_fb.sin());
+        let s33 = t29 - z_fb;
+        let s34 = t30 - y_fb;
+        let s35 = t31 - z_rb;
+        let s36 = t32 - y_rb;
+        let s37 = p.lb - k[13] * t38;
+        let s38 = k[14] - k[13] * t44;
         let s39 = y_cbdot - y_fbdot;
         let s40 = y_cbdot - y_rbdot;
         let s41 = z_cbdot - z_fbdot;
         let s42 = z_cbdot - z_rbdot;
-        let s43 = t26 + t20;
-        let s44 = t28 + t20;
-        let s45 = t25 + t22;
-        let s46 = t27 + t22;
-        let t29 = t14 * t17 * t18 - t15 * t16;
-        let t30 = -(p.ys * t29);
-        let t31 = p.ys * t29;
-        let t32 = t14 * t15 * t17 + t18 * t16;
-        let t33 = ::runtime::lanes::split(cosines0[1])[1];
-        let t34 = ::runtime::lanes::split(cosines0[2])[0];
+        let s43 = t30 + t20;
+        let s44 = t32 + t20;
+        let s45 = t29 + t22;
+        let s46 = t31 + t22;
+        let t45 = -(p.ys * t27);
+        let t46 = p.ys * t27;
+        let t47 = -(p.ys * t28);
+        let t48 = p.ys * t28;
+        let t49 = -(p.ys * t17 * t21);
+        let t50 = p.ys * t17 * t21;
+        let t51 = t39 * t42 * t41 - t43 * t40;
+        let t52 = ::runtime::lanes::split(cosines0[3])[0];
+        let t53 = t33 * t36 * t35 - t37 * t34;
+        let t54 = ::runtime::lanes::split(cosines0[1])[1];
         let s47 = y_cb + s31;
         let s48 = z_cb + s32;
-        let s49 = p.lb * t21 * t18 + s30;
-        let s50 = t30 + s28;
-        let s51 = t30 + s29;
-        let s52 = t31 + s28;
-        let s53 = t31 + s29;
-        let s54 = s26 - p.ys * t32;
-        let s55 = p.ys * t32 + s26;
-        let s56 = s27 - p.ys * t17 * t21;
-        let s57 = p.ys * t17 * t21 + s27;
-        let s58 = s34
-            - k[13]
-                * (phi_fb.sin() * psi_fb.sin() * t33 - theta_fb.sin() * psi_fb.cos());
-        let s59 = s33 - phi_fb.cos() * t33 * k[13];
-        let s60 = s30 - p.lb * t21 * t18;
-        let s61 = s36
-            - k[13]
-                * (phi_rb.sin() * psi_rb.sin() * t34 - theta_rb.sin() * psi_rb.cos());
-        let s62 = s35 - phi_rb.cos() * t34 * k[13];
-        let t35 = ::runtime::lanes::split(sines0[2])[1];
-        let t36 = ::runtime::lanes::split(sines0[1])[1];
-        let t37 = ::runtime::lanes::split(cosines0[3])[0];
-        let t38 = ::runtime::lanes::split(sines0[3])[0];
-        let t39 = t35 * t36 * t37 - t38 * t33;
-        let t40 = p.ys * t39;
-        let t41 = t40 + s38 + s50;
-        let t42 = psi_cbdot - theta_cbdot * t14;
-        let t43 = -(p.ys * t32);
-        let t44 = t43 + s43;
-        let t45 = psi_fbdot - theta_fbdot * t35;
-        let t46 = t35 * t38 * t36 + t37 * t33;
-        let t47 = -(p.ys * t46);
-        let t48 = t35 * t38 * t33 - t36 * t37;
-        let t49 = k[13] * t48;
-        let t50 = t47 + t49;
-        let t51 = -(p.ys * t17 * t21);
-        let t52 = t51 + s45;
-        let t53 = phi_cbdot * t18 + theta_cbdot * t15 * t21;
-        let t54 = ::runtime::lanes::split(cosines0[2])[1];
-        let t55 = -(p.ys * t36 * t54);
-        let t56 = t54 * t33 * k[13];
-        let t57 = t55 + t56;
-        let t58 = phi_fbdot * t37 + theta_fbdot * t38 * t54;
-        let t59 = t45 * t50 - t42 * t44 + t52 * t53 - t57 * t58;
-        let t60 = p.ys * t46;
-        let t61 = t60 + s54 + s58;
-        let t62 = -(p.ys * t39);
-        let t63 = t35 * t37 * t33 + t38 * t36;
-        let t64 = k[13] * t63;
-        let t65 = t62 + t64;
-        let t66 = theta_cbdot * t21 * t18 - phi_cbdot * t15;
-        let t67 = theta_fbdot * t54 * t37 - phi_fbdot * t38;
-        let t68 = s39 + s50 * t42 - t45 * t65 - t66 * t52 + t67 * t57;
-        let t69 = p.ys * t36 * t54;
-        let t70 = k[18] + t69 + s56 + s59;
-        let t71 = s41 - s50 * t53 + t66 * t44 - t67 * t50 + t65 * t58;
-        let t72 = t62 + s38 + s52;
-        let t73 = p.ys * t32;
-        let t74 = t73 + s43;
-        let t75 = t60 + t49;
-        let t76 = p.ys * t17 * t21;
-        let t77 = t76 + s45;
-        let t78 = t69 + t56;
-        let t79 = t45 * t75 - t42 * t74 + t53 * t77 - t58 * t78;
-        let t80 = t47 + s55 + s58;
-        let t81 = t40 + t64;
-        let t82 = s39 + s52 * t42 - t45 * t81 - t66 * t77 + t67 * t78;
-        let t83 = k[18] + t55 + s57 + s59;
-        let t84 = s41 - s52 * t53 + t66 * t74 - t67 * t75 + t58 * t81;
-        let t85 = t54 * (p.yd * t36 - t33 * k[19]) + k[18] + s33 + s48;
-        let t86 = k[14] + p.yd * t39 + s49 - k[19] * t63;
-        let t87 = p.yd * t46 + s34 + s47 - k[19] * t48;
-        let t88 = t85.powi(2) + t86.powi(2) + t87.powi(2);
-        let t89 = t25 + s32;
-        let t90 = 1.0_f64 / t88.sqrt();
-        let t91 = k[19] * t63 - p.yd * t39;
-        let t92 = t54 * (t33 * k[19] - p.yd * t36);
-        let t93 = t26 + s31;
-        let t94 = k[19] * t48 - p.yd * t46;
-        let t95 = t90
-            * (t87
-                * ((y_fbdot + t45 * t91 - t67 * t92) - (y_cbdot + s49 * t42 - t89 * t66))
-                + t85
-                    * ((z_fbdot + t67 * t94 - t91 * t58)
-                        - (z_cbdot - s49 * t53 + t66 * t93))
-                + t86 * ((t92 * t58 - t45 * t94) - (t89 * t53 - t42 * t93)));
-        let t96 = ::runtime::lanes::split(sines0[3])[1];
-        let t97 = ::runtime::lanes::split(sines0[2])[0];
-        let t98 = ::runtime::lanes::split(cosines0[4])[0];
-        let t99 = ::runtime::lanes::split(sines0[4])[0];
-        let t100 = t96 * t97 * t98 - t99 * t34;
-        let t101 = p.ys * t100;
-        let t102 = t101 + s37 + s51;
-        let t103 = t43 + s44;
-        let t104 = psi_rbdot - theta_rbdot * t96;
-        let t105 = t96 * t99 * t97 + t98 * t34;
-        let t106 = -(p.ys * t105);
-        let t107 = t96 * t99 * t34 - t97 * t98;
-        let t108 = k[13] * t107;
-        let t109 = t106 + t108;
-        let t110 = t51 + s46;
-        let t111 = ::runtime::lanes::split(cosines0[3])[1];
-        let t112 = -(p.ys * t97 * t111);
-        let t113 = t111 * t34 * k[13];
-        let t114 = t112 + t113;
-        let t115 = phi_rbdot * t98 + theta_rbdot * t99 * t111;
-        let t116 = t104 * t109 - t42 * t103 + t110 * t53 - t114 * t115;
-        let t117 = p.ys * t105;
-        let t118 = t117 + s54 + s61;
-        let t119 = -(p.ys * t100);
-        let t120 = t96 * t98 * t34 + t99 * t97;
-        let t121 = k[13] * t120;
-        let t122 = t119 + t121;
-        let t123 = theta_rbdot * t111 * t98 - phi_rbdot * t99;
-        let t124 = s40 + s51 * t42 - t104 * t122 - t66 * t110 + t123 * t114;
-        let t125 = p.ys * t97 * t111;
-        let t126 = k[18] + t125 + s56 + s62;
-        let t127 = s42 - s51 * t53 + t66 * t103 - t123 * t109 + t122 * t115;
-        let t128 = t119 + s37 + s53;
-        let t129 = t73 + s44;
-        let t130 = t117 + t108;
-        let t131 = t76 + s46;
-        let t132 = t125 + t113;
-        let t133 = t104 * t130 - t42 * t129 + t53 * t131 - t115 * t132;
-        let t134 = t106 + s55 + s61;
-        let t135 = t101 + t121;
-        let t136 = s40 + s53 * t42 - t104 * t135 - t66 * t131 + t123 * t132;
-        let t137 = k[18] + t112 + s57 + s62;
-        let t138 = s42 - s53 * t53 + t66 * t129 - t123 * t130 + t115 * t135;
-        let t139 = p.lb + p.yd * t100 + s60 - k[19] * t120;
-        let t140 = t111 * (p.yd * t97 - t34 * k[19]) + k[18] + s35 + s48;
-        let t141 = p.yd * t105 + s36 + s47 - k[19] * t107;
-        let t142 = t139.powi(2) + t140.powi(2) + t141.powi(2);
-        let t143 = t28 + s31;
-        let t144 = t27 + s32;
-        let t145 = 1.0_f64 / t142.sqrt();
-        let t146 = k[19] * t107 - p.yd * t105;
-        let t147 = t111 * (t34 * k[19] - p.yd * t97);
-        let t148 = k[19] * t120 - p.yd * t100;
-        let t149 = t145
-            * (t139 * ((t147 * t115 - t104 * t146) - (t144 * t53 - t42 * t143))
-                + t141
-                    * ((y_rbdot + t104 * t148 - t123 * t147)
-                        - (y_cbdot + s60 * t42 - t66 * t144))
-                + t140
-                    * ((z_rbdot + t123 * t146 - t148 * t115)
-                        - (z_cbdot - s60 * t53 + t143 * t66)));
+        let s49 = t23 + s30;
+        let s50 = t45 + s28;
+        let s51 = t45 + s29;
+        let s52 = t46 + s28;
+        let s53 = t46 + s29;
+        let s54 = t47 + s26;
+        let s55 = t48 + s26;
+        let s56 = t49 + s27;
+        let s57 = t50 + s27;
+        let s58 = s34 - k[13] * t51;
+        let s59 = s33 - t52 * t41 * k[13];
+        let s60 = t26 + s30;
+        let s61 = s36 - k[13] * t53;
+        let s62 = s35 - t54 * t35 * k[13];
+        let t55 = t39 * t43 * t40 - t42 * t41;
+        let t56 = p.ys * t55;
+        let t57 = t56 + s38 + s50;
+        let t58 = psi_cbdot - theta_cbdot * t14;
+        let t59 = t47 + s43;
+        let t60 = psi_fbdot - theta_fbdot * t39;
+        let t61 = t39 * t42 * t43 + t40 * t41;
+        let t62 = -(p.ys * t61);
+        let t63 = k[13] * t51;
+        let t64 = t62 + t63;
+        let t65 = t49 + s45;
+        let t66 = phi_cbdot * t18 + theta_cbdot * t15 * t21;
+        let t67 = -(p.ys * t43 * t52);
+        let t68 = t52 * t41 * k[13];
+        let t69 = t67 + t68;
+        let t70 = phi_fbdot * t40 + theta_fbdot * t42 * t52;
+        let t71 = t60 * t64 - t58 * t59 + t65 * t66 - t69 * t70;
+        let t72 = p.ys * t61;
+        let t73 = t72 + s54 + s58;
+        let t74 = -(p.ys * t55);
+        let t75 = k[13] * t44;
+        let t76 = t74 + t75;
+        let t77 = theta_cbdot * t21 * t18 - phi_cbdot * t15;
+        let t78 = theta_fbdot * t52 * t40 - phi_fbdot * t42;
+        let t79 = s39 + s50 * t58 - t60 * t76 - t77 * t65 + t78 * t69;
+        let t80 = p.ys * t43 * t52;
+        let t81 = k[18] + t80 + s56 + s59;
+        let t82 = s41 - s50 * t66 + t77 * t59 - t78 * t64 + t76 * t70;
+        let t83 = t74 + s38 + s52;
+        let t84 = t48 + s43;
+        let t85 = t72 + t63;
+        let t86 = t50 + s45;
+        let t87 = t80 + t68;
+        let t88 = t60 * t85 - t58 * t84 + t66 * t86 - t70 * t87;
+        let t89 = t62 + s55 + s58;
+        let t90 = t56 + t75;
+        let t91 = s39 + s52 * t58 - t60 * t90 - t77 * t86 + t78 * t87;
+        let t92 = k[18] + t67 + s57 + s59;
+        let t93 = s41 - s52 * t66 + t77 * t84 - t78 * t85 + t70 * t90;
+        let t94 = t52 * (p.yd * t43 - t41 * k[19]) + k[18] + s33 + s48;
+        let t95 = k[14] + p.yd * t55 + s49 - k[19] * t44;
+        let t96 = p.yd * t61 + s34 + s47 - k[19] * t51;
+        let t97 = t94.powi(2) + t95.powi(2) + t96.powi(2);
+        let t98 = t29 + s32;
+        let t99 = 1.0_f64 / t97.sqrt();
+        let t100 = k[19] * t44 - p.yd * t55;
+        let t101 = t52 * (t41 * k[19] - p.yd * t43);
+        let t102 = t30 + s31;
+        let t103 = k[19] * t51 - p.yd * t61;
+        let t104 = t99
+            * (t96
+                * ((y_fbdot + t60 * t100 - t78 * t101)
+                    - (y_cbdot + s49 * t58 - t98 * t77))
+                + t94
+                    * ((z_fbdot + t78 * t103 - t100 * t70)
+                        - (z_cbdot - s49 * t66 + t77 * t102))
+                + t95 * ((t101 * t70 - t60 * t103) - (t98 * t66 - t58 * t102)));
+        let t105 = t33 * t37 * t34 - t36 * t35;
+        let t106 = p.ys * t105;
+        let t107 = t106 + s37 + s51;
+        let t108 = t47 + s44;
+        let t109 = psi_rbdot - theta_rbdot * t33;
+        let t110 = t33 * t36 * t37 + t34 * t35;
+        let t111 = -(p.ys * t110);
+        let t112 = k[13] * t53;
+        let t113 = t111 + t112;
+        let t114 = t49 + s46;
+        let t115 = -(p.ys * t37 * t54);
+        let t116 = t54 * t35 * k[13];
+        let t117 = t115 + t116;
+        let t118 = phi_rbdot * t34 + theta_rbdot * t36 * t54;
+        let t119 = t109 * t113 - t58 * t108 + t114 * t66 - t117 * t118;
+        let t120 = p.ys * t110;
+        let t121 = t120 + s54 + s61;
+        let t122 = -(p.ys * t105);
+        let t123 = k[13] * t38;
+        let t124 = t122 + t123;
+        let t125 = theta_rbdot * t54 * t34 - phi_rbdot * t36;
+        let t126 = s40 + s51 * t58 - t109 * t124 - t77 * t114 + t125 * t117;
+        let t127 = p.ys * t37 * t54;
+        let t128 = k[18] + t127 + s56 + s62;
+        let t129 = s42 - s51 * t66 + t77 * t108 - t125 * t113 + t124 * t118;
+        let t130 = t122 + s37 + s53;
+        let t131 = t48 + s44;
+        let t132 = t120 + t112;
+        let t133 = t50 + s46;
+        let t134 = t127 + t116;
+        let t135 = t109 * t132 - t58 * t131 + t66 * t133 - t118 * t134;
+        let t136 = t111 + s55 + s61;
+        let t137 = t106 + t123;
+        let t138 = s40 + s53 * t58 - t109 * t137 - t77 * t133 + t125 * t134;
+        let t139 = k[18] + t115 + s57 + s62;
+        let t140 = s42 - s53 * t66 + t77 * t131 - t125 * t132 + t118 * t137;
+        let t141 = p.lb + p.yd * t105 + s60 - k[19] * t38;
+        let t142 = t54 * (p.yd * t37 - t35 * k[19]) + k[18] + s35 + s48;
+        let t143 = p.yd * t110 + s36 + s47 - k[19] * t53;
+        let t144 = t141.powi(2) + t142.powi(2) + t143.powi(2);
+        let t145 = t32 + s31;
+        let t146 = t31 + s32;
+        let t147 = 1.0_f64 / t144.sqrt();
+        let t148 = k[19] * t53 - p.yd * t110;
+        let t149 = t54 * (t35 * k[19] - p.yd * t37);
+        let t150 = k[19] * t38 - p.yd * t105;
+        let t151 = t147
+            * (t141 * ((t149 * t118 - t109 * t148) - (t146 * t66 - t58 * t145))
+                + t143
+                    * ((y_rbdot + t109 * t150 - t125 * t149)
+                        - (y_cbdot + s60 * t58 - t77 * t146))
+                + t142
+                    * ((z_rbdot + t125 * t148 - t150 * t118)
+                        - (z_cbdot - s60 * t66 + t145 * t77)));
         [
             ::runtime::TyreOutput {
                 radial_force: F_r_pf1,
@@ -7120,10 +7201,10 @@ impl Model3 {
         wdot_qb4, wdot_rb1, wdot_rb2] = *x_r;
         let (sines0, cosines0) = ::runtime::trig::sin_cos_batch([
             ::runtime::lanes::pair(phi_cb, psi_cb),
-            ::runtime::lanes::pair(theta_cb, theta_fb),
-            ::runtime::lanes::pair(theta_rb, phi_fb),
-            ::runtime::lanes::pair(psi_fb, phi_rb),
-            ::runtime::lanes::pair(psi_rb, psi_rb),
+            ::runtime::lanes::pair(theta_cb, phi_rb),
+            ::runtime::lanes::pair(psi_rb, theta_rb),
+            ::runtime::lanes::pair(phi_fb, psi_fb),
+            ::runtime::lanes::pair(theta_fb, theta_fb),
         ]);
         let s0 = y_fb - theta_fb * k[0];
         let s1 = theta_fbdot * k[1] + y_fbdot;
@@ -7290,263 +7371,256 @@ impl Model3 {
         let t20 = k[11] * t19;
         let t21 = ::runtime::lanes::split(cosines0[0])[0];
         let t22 = t21 * t16 * k[11];
-        let t23 = t14 * t18 * t16 + t15 * t17;
-        let t24 = k[11] * t23;
-        let t25 = -(p.lb * t14);
-        let t26 = p.lb * t15 * t21;
-        let t27 = p.lb * t14;
-        let t28 = -(p.lb * t15 * t21);
+        let t23 = p.lb * t21 * t18;
+        let t24 = t14 * t18 * t16 + t15 * t17;
+        let t25 = k[11] * t24;
+        let t26 = -(p.lb * t21 * t18);
+        let t27 = t14 * t17 * t18 - t15 * t16;
+        let t28 = t14 * t15 * t17 + t18 * t16;
+        let t29 = -(p.lb * t14);
+        let t30 = p.lb * t15 * t21;
+        let t31 = p.lb * t14;
+        let t32 = -(p.lb * t15 * t21);
+        let t33 = ::runtime::lanes::split(sines0[1])[1];
+        let t34 = ::runtime::lanes::split(cosines0[2])[0];
+        let t35 = ::runtime::lanes::split(cosines0[2])[1];
+        let t36 = ::runtime::lanes::split(sines0[2])[0];
+        let t37 = ::runtime::lanes::split(sines0[2])[1];
+        let t38 = t33 * t34 * t35 + t36 * t37;
+        let t39 = ::runtime::lanes::split(sines0[3])[0];
+        let t40 = ::runtime::lanes::split(cosines0[3])[1];
+        let t41 = ::runtime::lanes::split(cosines0[4])[0];
+        let t42 = ::runtime::lanes::split(sines0[3])[1];
+        let t43 = ::runtime::lanes::split(sines0[4])[0];
+        let t44 = t39 * t40 * t41 + t42 * t43;
         let s26 = y_cb + t20;
         let s27 = z_cb + t22;
-        let s28 = p.lb * t21 * t18 + t24;
-        let s29 = t24 - p.lb * t21 * t18;
-        let s30 = p.yd * (t14 * t17 * t18 - t15 * t16) + k[12] * t23;
-        let s31 = p.yd * (t14 * t15 * t17 + t18 * t16) + k[12] * t19;
+        let s28 = t23 + t25;
+        let s29 = t26 + t25;
+        let s30 = p.yd * t27 + k[12] * t24;
+        let s31 = p.yd * t28 + k[12] * t19;
         let s32 = t21 * (p.yd * t17 + t16 * k[12]);
-        let s33 = t25 - z_fb;
-        let s34 = t26 - y_fb;
-        let s35 = t27 - z_rb;
-        let s36 = t28 - y_rb;
-        let s37 = p.lb
-            - k[13]
-                * (phi_rb.sin() * psi_rb.cos() * theta_rb.cos()
-                    + psi_rb.sin() * theta_rb.sin());
-        let s38 = k[14]
-            - k[13]
-                * (phi_fb.sin() * psi_fb.cos() * theta_fb.cos()
-                    + psi_fb.sin() * theta_fb.sin());
+        let s33 = t29 - z_fb;
+        let s34 = t30 - y_fb;
+        let s35 = t31 - z_rb;
+        let s36 = t32 - y_rb;
+        let s37 = p.lb - k[13] * t38;
+        let s38 = k[14] - k[13] * t44;
         let s39 = y_cbdot - y_fbdot;
         let s40 = y_cbdot - y_rbdot;
         let s41 = z_cbdot - z_fbdot;
         let s42 = z_cbdot - z_rbdot;
-        let s43 = t26 + t20;
-        let s44 = t28 + t20;
-        let s45 = t25 + t22;
-        let s46 = t27 + t22;
-        let t29 = t14 * t17 * t18 - t15 * t16;
-        let t30 = -(p.ys * t29);
-        let t31 = p.ys * t29;
-        let t32 = t14 * t15 * t17 + t18 * t16;
-        let t33 = ::runtime::lanes::split(cosines0[1])[1];
-        let t34 = ::runtime::lanes::split(cosines0[2])[0];
+        let s43 = t30 + t20;
+        let s44 = t32 + t20;
+        let s45 = t29 + t22;
+        let s46 = t31 + t22;
+        let t45 = -(p.ys * t27);
+        let t46 = p.ys * t27;
+        let t47 = -(p.ys * t28);
+        let t48 = p.ys * t28;
+        let t49 = -(p.ys * t17 * t21);
+        let t50 = p.ys * t17 * t21;
+        let t51 = t39 * t42 * t41 - t43 * t40;
+        let t52 = ::runtime::lanes::split(cosines0[3])[0];
+        let t53 = t33 * t36 * t35 - t37 * t34;
+        let t54 = ::runtime::lanes::split(cosines0[1])[1];
         let s47 = y_cb + s31;
         let s48 = z_cb + s32;
-        let s49 = p.lb * t21 * t18 + s30;
-        let s50 = t30 + s28;
-        let s51 = t30 + s29;
-        let s52 = t31 + s28;
-        let s53 = t31 + s29;
-        let s54 = s26 - p.ys * t32;
-        let s55 = p.ys * t32 + s26;
-        let s56 = s27 - p.ys * t17 * t21;
-        let s57 = p.ys * t17 * t21 + s27;
-        let s58 = s34
-            - k[13]
-                * (phi_fb.sin() * psi_fb.sin() * t33 - theta_fb.sin() * psi_fb.cos());
-        let s59 = s33 - phi_fb.cos() * t33 * k[13];
-        let s60 = s30 - p.lb * t21 * t18;
-        let s61 = s36
-            - k[13]
-                * (phi_rb.sin() * psi_rb.sin() * t34 - theta_rb.sin() * psi_rb.cos());
-        let s62 = s35 - phi_rb.cos() * t34 * k[13];
-        let t35 = ::runtime::lanes::split(sines0[2])[1];
-        let t36 = ::runtime::lanes::split(sines0[1])[1];
-        let t37 = ::runtime::lanes::split(cosines0[3])[0];
-        let t38 = ::runtime::lanes::split(sines0[3])[0];
-        let t39 = t35 * t36 * t37 - t38 * t33;
-        let t40 = p.ys * t39;
-        let t41 = t40 + s38 + s50;
-        let t42 = psi_cbdot - theta_cbdot * t14;
-        let t43 = -(p.ys * t32);
-        let t44 = t43 + s43;
-        let t45 = psi_fbdot - theta_fbdot * t35;
-        let t46 = t35 * t38 * t36 + t37 * t33;
-        let t47 = -(p.ys * t46);
-        let t48 = t35 * t38 * t33 - t36 * t37;
-        let t49 = k[13] * t48;
-        let t50 = t47 + t49;
-        let t51 = -(p.ys * t17 * t21);
-        let t52 = t51 + s45;
-        let t53 = phi_cbdot * t18 + theta_cbdot * t15 * t21;
-        let t54 = ::runtime::lanes::split(cosines0[2])[1];
-        let t55 = -(p.ys * t36 * t54);
-        let t56 = t54 * t33 * k[13];
-        let t57 = t55 + t56;
-        let t58 = phi_fbdot * t37 + theta_fbdot * t38 * t54;
-        let t59 = t45 * t50 - t42 * t44 + t52 * t53 - t57 * t58;
-        let t60 = p.ys * t46;
-        let t61 = t60 + s54 + s58;
-        let t62 = -(p.ys * t39);
-        let t63 = t35 * t37 * t33 + t38 * t36;
-        let t64 = k[13] * t63;
-        let t65 = t62 + t64;
-        let t66 = theta_cbdot * t21 * t18 - phi_cbdot * t15;
-        let t67 = theta_fbdot * t54 * t37 - phi_fbdot * t38;
-        let t68 = s39 + s50 * t42 - t45 * t65 - t66 * t52 + t67 * t57;
-        let t69 = p.ys * t36 * t54;
-        let t70 = k[18] + t69 + s56 + s59;
-        let t71 = s41 - s50 * t53 + t66 * t44 - t67 * t50 + t65 * t58;
-        let t72 = t62 + s38 + s52;
-        let t73 = p.ys * t32;
-        let t74 = t73 + s43;
-        let t75 = t60 + t49;
-        let t76 = p.ys * t17 * t21;
-        let t77 = t76 + s45;
-        let t78 = t69 + t56;
-        let t79 = t45 * t75 - t42 * t74 + t53 * t77 - t58 * t78;
-        let t80 = t47 + s55 + s58;
-        let t81 = t40 + t64;
-        let t82 = s39 + s52 * t42 - t45 * t81 - t66 * t77 + t67 * t78;
-        let t83 = k[18] + t55 + s57 + s59;
-        let t84 = s41 - s52 * t53 + t66 * t74 - t67 * t75 + t58 * t81;
-        let t85 = t54 * (p.yd * t36 - t33 * k[19]) + k[18] + s33 + s48;
-        let t86 = k[14] + p.yd * t39 + s49 - k[19] * t63;
-        let t87 = p.yd * t46 + s34 + s47 - k[19] * t48;
-        let t88 = t85.powi(2) + t86.powi(2) + t87.powi(2);
-        let t89 = t25 + s32;
-        let t90 = 1.0_f64 / t88.sqrt();
-        let t91 = k[19] * t63 - p.yd * t39;
-        let t92 = t54 * (t33 * k[19] - p.yd * t36);
-        let t93 = t26 + s31;
-        let t94 = k[19] * t48 - p.yd * t46;
-        let t95 = t90
-            * (t87
-                * ((y_fbdot + t45 * t91 - t67 * t92) - (y_cbdot + s49 * t42 - t89 * t66))
-                + t85
-                    * ((z_fbdot + t67 * t94 - t91 * t58)
-                        - (z_cbdot - s49 * t53 + t66 * t93))
-                + t86 * ((t92 * t58 - t45 * t94) - (t89 * t53 - t42 * t93)));
-        let t96 = ::runtime::lanes::split(sines0[3])[1];
-        let t97 = ::runtime::lanes::split(sines0[2])[0];
-        let t98 = ::runtime::lanes::split(cosines0[4])[0];
-        let t99 = ::runtime::lanes::split(sines0[4])[0];
-        let t100 = t96 * t97 * t98 - t99 * t34;
-        let t101 = p.ys * t100;
-        let t102 = t101 + s37 + s51;
-        let t103 = t43 + s44;
-        let t104 = psi_rbdot - theta_rbdot * t96;
-        let t105 = t96 * t99 * t97 + t98 * t34;
-        let t106 = -(p.ys * t105);
-        let t107 = t96 * t99 * t34 - t97 * t98;
-        let t108 = k[13] * t107;
-        let t109 = t106 + t108;
-        let t110 = t51 + s46;
-        let t111 = ::runtime::lanes::split(cosines0[3])[1];
-        let t112 = -(p.ys * t97 * t111);
-        let t113 = t111 * t34 * k[13];
-        let t114 = t112 + t113;
-        let t115 = phi_rbdot * t98 + theta_rbdot * t99 * t111;
-        let t116 = t104 * t109 - t42 * t103 + t110 * t53 - t114 * t115;
-        let t117 = p.ys * t105;
-        let t118 = t117 + s54 + s61;
-        let t119 = -(p.ys * t100);
-        let t120 = t96 * t98 * t34 + t99 * t97;
-        let t121 = k[13] * t120;
-        let t122 = t119 + t121;
-        let t123 = theta_rbdot * t111 * t98 - phi_rbdot * t99;
-        let t124 = s40 + s51 * t42 - t104 * t122 - t66 * t110 + t123 * t114;
-        let t125 = p.ys * t97 * t111;
-        let t126 = k[18] + t125 + s56 + s62;
-        let t127 = s42 - s51 * t53 + t66 * t103 - t123 * t109 + t122 * t115;
-        let t128 = t119 + s37 + s53;
-        let t129 = t73 + s44;
-        let t130 = t117 + t108;
-        let t131 = t76 + s46;
-        let t132 = t125 + t113;
-        let t133 = t104 * t130 - t42 * t129 + t53 * t131 - t115 * t132;
-        let t134 = t106 + s55 + s61;
-        let t135 = t101 + t121;
-        let t136 = s40 + s53 * t42 - t104 * t135 - t66 * t131 + t123 * t132;
-        let t137 = k[18] + t112 + s57 + s62;
-        let t138 = s42 - s53 * t53 + t66 * t129 - t123 * t130 + t115 * t135;
-        let t139 = p.lb + p.yd * t100 + s60 - k[19] * t120;
-        let t140 = t111 * (p.yd * t97 - t34 * k[19]) + k[18] + s35 + s48;
-        let t141 = p.yd * t105 + s36 + s47 - k[19] * t107;
-        let t142 = t139.powi(2) + t140.powi(2) + t141.powi(2);
-        let t143 = t28 + s31;
-        let t144 = t27 + s32;
-        let t145 = 1.0_f64 / t142.sqrt();
-        let t146 = k[19] * t107 - p.yd * t105;
-        let t147 = t111 * (t34 * k[19] - p.yd * t97);
-        let t148 = k[19] * t120 - p.yd * t100;
-        let t149 = t145
-            * (t139 * ((t147 * t115 - t104 * t146) - (t144 * t53 - t42 * t143))
-                + t141
-                    * ((y_rbdot + t104 * t148 - t123 * t147)
-                        - (y_cbdot + s60 * t42 - t66 * t144))
-                + t140
-                    * ((z_rbdot + t123 * t146 - t148 * t115)
-                        - (z_cbdot - s60 * t53 + t143 * t66)));
+        let s49 = t23 + s30;
+        let s50 = t45 + s28;
+        let s51 = t45 + s29;
+        let s52 = t46 + s28;
+        let s53 = t46 + s29;
+        let s54 = t47 + s26;
+        let s55 = t48 + s26;
+        let s56 = t49 + s27;
+        let s57 = t50 + s27;
+        let s58 = s34 - k[13] * t51;
+        let s59 = s33 - t52 * t41 * k[13];
+        let s60 = t26 + s30;
+        let s61 = s36 - k[13] * t53;
+        let s62 = s35 - t54 * t35 * k[13];
+        let t55 = t39 * t43 * t40 - t42 * t41;
+        let t56 = p.ys * t55;
+        let t57 = t56 + s38 + s50;
+        let t58 = psi_cbdot - theta_cbdot * t14;
+        let t59 = t47 + s43;
+        let t60 = psi_fbdot - theta_fbdot * t39;
+        let t61 = t39 * t42 * t43 + t40 * t41;
+        let t62 = -(p.ys * t61);
+        let t63 = k[13] * t51;
+        let t64 = t62 + t63;
+        let t65 = t49 + s45;
+        let t66 = phi_cbdot * t18 + theta_cbdot * t15 * t21;
+        let t67 = -(p.ys * t43 * t52);
+        let t68 = t52 * t41 * k[13];
+        let t69 = t67 + t68;
+        let t70 = phi_fbdot * t40 + theta_fbdot * t42 * t52;
+        let t71 = t60 * t64 - t58 * t59 + t65 * t66 - t69 * t70;
+        let t72 = p.ys * t61;
+        let t73 = t72 + s54 + s58;
+        let t74 = -(p.ys * t55);
+        let t75 = k[13] * t44;
+        let t76 = t74 + t75;
+        let t77 = theta_cbdot * t21 * t18 - phi_cbdot * t15;
+        let t78 = theta_fbdot * t52 * t40 - phi_fbdot * t42;
+        let t79 = s39 + s50 * t58 - t60 * t76 - t77 * t65 + t78 * t69;
+        let t80 = p.ys * t43 * t52;
+        let t81 = k[18] + t80 + s56 + s59;
+        let t82 = s41 - s50 * t66 + t77 * t59 - t78 * t64 + t76 * t70;
+        let t83 = t74 + s38 + s52;
+        let t84 = t48 + s43;
+        let t85 = t72 + t63;
+        let t86 = t50 + s45;
+        let t87 = t80 + t68;
+        let t88 = t60 * t85 - t58 * t84 + t66 * t86 - t70 * t87;
+        let t89 = t62 + s55 + s58;
+        let t90 = t56 + t75;
+        let t91 = s39 + s52 * t58 - t60 * t90 - t77 * t86 + t78 * t87;
+        let t92 = k[18] + t67 + s57 + s59;
+        let t93 = s41 - s52 * t66 + t77 * t84 - t78 * t85 + t70 * t90;
+        let t94 = t52 * (p.yd * t43 - t41 * k[19]) + k[18] + s33 + s48;
+        let t95 = k[14] + p.yd * t55 + s49 - k[19] * t44;
+        let t96 = p.yd * t61 + s34 + s47 - k[19] * t51;
+        let t97 = t94.powi(2) + t95.powi(2) + t96.powi(2);
+        let t98 = t29 + s32;
+        let t99 = 1.0_f64 / t97.sqrt();
+        let t100 = k[19] * t44 - p.yd * t55;
+        let t101 = t52 * (t41 * k[19] - p.yd * t43);
+        let t102 = t30 + s31;
+        let t103 = k[19] * t51 - p.yd * t61;
+        let t104 = t99
+            * (t96
+                * ((y_fbdot + t60 * t100 - t78 * t101)
+                    - (y_cbdot + s49 * t58 - t98 * t77))
+                + t94
+                    * ((z_fbdot + t78 * t103 - t100 * t70)
+                        - (z_cbdot - s49 * t66 + t77 * t102))
+                + t95 * ((t101 * t70 - t60 * t103) - (t98 * t66 - t58 * t102)));
+        let t105 = t33 * t37 * t34 - t36 * t35;
+        let t106 = p.ys * t105;
+        let t107 = t106 + s37 + s51;
+        let t108 = t47 + s44;
+        let t109 = psi_rbdot - theta_rbdot * t33;
+        let t110 = t33 * t36 * t37 + t34 * t35;
+        let t111 = -(p.ys * t110);
+        let t112 = k[13] * t53;
+        let t113 = t111 + t112;
+        let t114 = t49 + s46;
+        let t115 = -(p.ys * t37 * t54);
+        let t116 = t54 * t35 * k[13];
+        let t117 = t115 + t116;
+        let t118 = phi_rbdot * t34 + theta_rbdot * t36 * t54;
+        let t119 = t109 * t113 - t58 * t108 + t114 * t66 - t117 * t118;
+        let t120 = p.ys * t110;
+        let t121 = t120 + s54 + s61;
+        let t122 = -(p.ys * t105);
+        let t123 = k[13] * t38;
+        let t124 = t122 + t123;
+        let t125 = theta_rbdot * t54 * t34 - phi_rbdot * t36;
+        let t126 = s40 + s51 * t58 - t109 * t124 - t77 * t114 + t125 * t117;
+        let t127 = p.ys * t37 * t54;
+        let t128 = k[18] + t127 + s56 + s62;
+        let t129 = s42 - s51 * t66 + t77 * t108 - t125 * t113 + t124 * t118;
+        let t130 = t122 + s37 + s53;
+        let t131 = t48 + s44;
+        let t132 = t120 + t112;
+        let t133 = t50 + s46;
+        let t134 = t127 + t116;
+        let t135 = t109 * t132 - t58 * t131 + t66 * t133 - t118 * t134;
+        let t136 = t111 + s55 + s61;
+        let t137 = t106 + t123;
+        let t138 = s40 + s53 * t58 - t109 * t137 - t77 * t133 + t125 * t134;
+        let t139 = k[18] + t115 + s57 + s62;
+        let t140 = s42 - s53 * t66 + t77 * t131 - t125 * t132 + t118 * t137;
+        let t141 = p.lb + p.yd * t105 + s60 - k[19] * t38;
+        let t142 = t54 * (p.yd * t37 - t35 * k[19]) + k[18] + s35 + s48;
+        let t143 = p.yd * t110 + s36 + s47 - k[19] * t53;
+        let t144 = t141.powi(2) + t142.powi(2) + t143.powi(2);
+        let t145 = t32 + s31;
+        let t146 = t31 + s32;
+        let t147 = 1.0_f64 / t144.sqrt();
+        let t148 = k[19] * t53 - p.yd * t110;
+        let t149 = t54 * (t35 * k[19] - p.yd * t37);
+        let t150 = k[19] * t38 - p.yd * t105;
+        let t151 = t147
+            * (t141 * ((t149 * t118 - t109 * t148) - (t146 * t66 - t58 * t145))
+                + t143
+                    * ((y_rbdot + t109 * t150 - t125 * t149)
+                        - (y_cbdot + s60 * t58 - t77 * t146))
+                + t142
+                    * ((z_rbdot + t125 * t148 - t150 * t118)
+                        - (z_cbdot - s60 * t66 + t145 * t77)));
         [
             ::runtime::ElementOutput {
-                deflection: t41,
-                rate: t59,
-                force: -(p.csx * t59 + p.ksx * t41),
-            },
-            ::runtime::ElementOutput {
-                deflection: t61,
-                rate: t68,
-                force: -(p.csy * t68 + p.ksy * t61),
-            },
-            ::runtime::ElementOutput {
-                deflection: t70,
+                deflection: t57,
                 rate: t71,
-                force: -(k[20] + p.csz * t71 + p.ksz * t70),
+                force: -(p.csx * t71 + p.ksx * t57),
             },
             ::runtime::ElementOutput {
-                deflection: t72,
+                deflection: t73,
                 rate: t79,
-                force: -(p.csx * t79 + p.ksx * t72),
+                force: -(p.csy * t79 + p.ksy * t73),
             },
             ::runtime::ElementOutput {
-                deflection: t80,
+                deflection: t81,
                 rate: t82,
-                force: -(p.csy * t82 + p.ksy * t80),
+                force: -(k[20] + p.csz * t82 + p.ksz * t81),
             },
             ::runtime::ElementOutput {
                 deflection: t83,
-                rate: t84,
-                force: -(k[20] + p.csz * t84 + p.ksz * t83),
+                rate: t88,
+                force: -(p.csx * t88 + p.ksx * t83),
             },
             ::runtime::ElementOutput {
-                deflection: k[31] - t88.sqrt(),
-                rate: t95,
-                force: p.cd * t95,
+                deflection: t89,
+                rate: t91,
+                force: -(p.csy * t91 + p.ksy * t89),
             },
             ::runtime::ElementOutput {
-                deflection: t102,
-                rate: t116,
-                force: -(p.csx * t116 + p.ksx * t102),
+                deflection: t92,
+                rate: t93,
+                force: -(k[20] + p.csz * t93 + p.ksz * t92),
             },
             ::runtime::ElementOutput {
-                deflection: t118,
-                rate: t124,
-                force: -(p.csy * t124 + p.ksy * t118),
+                deflection: k[31] - t97.sqrt(),
+                rate: t104,
+                force: p.cd * t104,
             },
             ::runtime::ElementOutput {
-                deflection: t126,
-                rate: t127,
-                force: -(k[20] + p.csz * t127 + p.ksz * t126),
+                deflection: t107,
+                rate: t119,
+                force: -(p.csx * t119 + p.ksx * t107),
+            },
+            ::runtime::ElementOutput {
+                deflection: t121,
+                rate: t126,
+                force: -(p.csy * t126 + p.ksy * t121),
             },
             ::runtime::ElementOutput {
                 deflection: t128,
-                rate: t133,
-                force: -(p.csx * t133 + p.ksx * t128),
+                rate: t129,
+                force: -(k[20] + p.csz * t129 + p.ksz * t128),
             },
             ::runtime::ElementOutput {
-                deflection: t134,
-                rate: t136,
-                force: -(p.csy * t136 + p.ksy * t134),
+                deflection: t130,
+                rate: t135,
+                force: -(p.csx * t135 + p.ksx * t130),
             },
             ::runtime::ElementOutput {
-                deflection: t137,
+                deflection: t136,
                 rate: t138,
-                force: -(k[20] + p.csz * t138 + p.ksz * t137),
+                force: -(p.csy * t138 + p.ksy * t136),
             },
             ::runtime::ElementOutput {
-                deflection: k[31] - t142.sqrt(),
-                rate: t149,
-                force: p.cd * t149,
+                deflection: t139,
+                rate: t140,
+                force: -(k[20] + p.csz * t140 + p.ksz * t139),
+            },
+            ::runtime::ElementOutput {
+                deflection: k[31] - t144.sqrt(),
+                rate: t151,
+                force: p.cd * t151,
             },
         ]
     }
@@ -7674,18 +7748,18 @@ impl Model4 {
         let p = &self.params;
         let d = &self.derived;
         let k = &self.constants;
-        let [y_cbdot, z_cbdot, theta_cbdot, phi_cbdot, psi_cbdot, y_fbdot, z_fbdot,
-        theta_fbdot, phi_fbdot, psi_fbdot, y_rbdot, z_rbdot, theta_rbdot, phi_rbdot,
-        psi_rbdot, y_cb, z_cb, theta_cb, phi_cb, psi_cb, y_fb, z_fb, theta_fb, phi_fb,
-        psi_fb, y_rb, z_rb, theta_rb, phi_rb, psi_rb] = *x;
-        let [w_pf1, w_pf2, w_pf3, w_pf4, w_qf1, w_qf2, w_qf3, w_qf4, w_rf1, w_rf2, w_pb1,
-        w_pb2, w_pb3, w_pb4, w_qb1, w_qb2, w_qb3, w_qb4, w_rb1, w_rb2, wdot_pf1,
-        wdot_pf2, wdot_pf3, wdot_pf4, wdot_qf1, wdot_qf2, wdot_qf3, wdot_qf4, wdot_rf1,
-        wdot_rf2, wdot_pb1, wdot_pb2, wdot_pb3, wdot_pb4, wdot_qb1, wdot_qb2, wdot_qb3,
-        wdot_qb4, wdot_rb1, wdot_rb2] = *x_r;
+        let phi_fb = x[23];
+        let phi_rb = x[28];
         let l0 = ::runtime::lanes::pair(phi_fb, phi_rb);
+        let psi_fb = x[24];
+        let psi_rb = x[29];
         let l2 = ::runtime::lanes::pair(psi_fb, psi_rb);
+        let theta_fb = x[22];
+        let theta_rb = x[27];
         let l13 = ::runtime::lanes::pair(theta_fb, theta_rb);
+        let psi_cb = x[19];
+        let phi_cb = x[18];
+        let theta_cb = x[17];
         let (sines0, cosines0) = ::runtime::trig::sin_cos_batch([
             ::runtime::lanes::pair(psi_cb, phi_cb),
             ::runtime::lanes::pair(theta_cb, theta_cb),
@@ -7693,504 +7767,509 @@ impl Model4 {
             l2,
             l13,
         ]);
-        let t82 = ::runtime::lanes::split(cosines0[0])[0];
-        let t85 = ::runtime::lanes::split(cosines0[0])[1];
-        let t78 = ::runtime::lanes::split(sines0[0])[1];
-        let t79 = ::runtime::lanes::split(sines0[0])[0];
-        let t80 = ::runtime::lanes::split(cosines0[1])[0];
-        let t81 = ::runtime::lanes::split(sines0[1])[0];
-        let t87 = t78 * t82 * t80 + t79 * t81;
-        let t88 = k[13] * t87;
-        let s50 = p.lb * t85 * t82 + t88;
-        let t93 = t78 * t81 * t82 - t79 * t80;
-        let t94 = -(p.ys * t93);
-        let s88 = t94 + s50;
-        let s51 = t88 - p.lb * t85 * t82;
-        let s89 = t94 + s51;
-        let t95 = p.ys * t93;
-        let s90 = t95 + s50;
-        let s91 = t95 + s51;
-        let t97 = psi_cbdot - theta_cbdot * t78;
-        let t100 = theta_cbdot * t85 * t82 - phi_cbdot * t79;
-        let t86 = t85 * t80 * k[13];
-        let t89 = -(p.lb * t78);
-        let s77 = t89 + t86;
-        let t101 = -(p.ys * t81 * t85);
-        let t147 = t101 + s77;
-        let t112 = p.ys * t81 * t85;
-        let t152 = t112 + s77;
-        let t91 = p.lb * t78;
-        let s78 = t91 + t86;
-        let t157 = t101 + s78;
-        let t162 = t112 + s78;
+        let t104 = ::runtime::lanes::split(cosines0[0])[0];
+        let t107 = ::runtime::lanes::split(cosines0[0])[1];
+        let t109 = p.lb * t107 * t104;
+        let t100 = ::runtime::lanes::split(sines0[0])[1];
+        let t101 = ::runtime::lanes::split(sines0[0])[0];
+        let t102 = ::runtime::lanes::split(cosines0[1])[0];
+        let t103 = ::runtime::lanes::split(sines0[1])[0];
+        let t110 = t100 * t104 * t102 + t101 * t103;
+        let t111 = k[13] * t110;
+        let s50 = t109 + t111;
+        let t113 = t100 * t103 * t104 - t101 * t102;
+        let t119 = -(p.ys * t113);
+        let s88 = t119 + s50;
+        let t112 = -(p.lb * t107 * t104);
+        let s51 = t112 + t111;
+        let s89 = t119 + s51;
+        let psi_cbdot = x[4];
+        let theta_cbdot = x[2];
+        let t129 = psi_cbdot - theta_cbdot * t100;
+        let phi_cbdot = x[3];
+        let t133 = theta_cbdot * t107 * t104 - phi_cbdot * t101;
+        let t108 = t107 * t102 * k[13];
+        let t115 = -(p.lb * t100);
+        let s77 = t115 + t108;
+        let t123 = -(p.ys * t103 * t107);
+        let t134 = t123 + s77;
+        let t117 = p.lb * t100;
+        let s78 = t117 + t108;
+        let t162 = t123 + s78;
         let l1 = cosines0[2];
         let l3 = cosines0[3];
         let l4 = sines0[3];
+        let theta_fbdot = x[7];
+        let theta_rbdot = x[12];
         let l5 = ::runtime::lanes::pair(theta_fbdot, theta_rbdot);
+        let phi_fbdot = x[8];
+        let phi_rbdot = x[13];
         let l6 = ::runtime::lanes::pair(phi_fbdot, phi_rbdot);
         let l7 = (((l5 * l1) * l3) - (l6 * l4));
-        let [t29, t31] = ::runtime::lanes::split(l7);
+        let [t30, t33] = ::runtime::lanes::split(l7);
         let l8 = sines0[2];
+        let psi_fbdot = x[9];
+        let psi_rbdot = x[14];
         let l9 = ::runtime::lanes::pair(psi_fbdot, psi_rbdot);
         let l10 = (l9 - (l5 * l8));
-        let [t32, t35] = ::runtime::lanes::split(l10);
+        let [t34, t37] = ::runtime::lanes::split(l10);
+        let y_fbdot = x[5];
+        let y_rbdot = x[10];
         let l11 = ::runtime::lanes::pair(y_fbdot, y_rbdot);
+        let y_cbdot = x[0];
         let l12 = (y_cbdot - l11);
         let l14 = cosines0[4];
         let l15 = sines0[4];
         let l16 = (((l8 * l15) * l3) - (l4 * l14));
-        let l17 = (((l8 * l3) * l14) + (l4 * l15));
-        let l18 = (k[15] * l17);
-        let l19 = (l18 - (p.ys * l16));
-        let l20 = ((p.ys * l16) + l18);
+        let l17 = (-(p.ys * l16));
+        let l18 = (((l8 * l3) * l14) + (l4 * l15));
+        let l19 = (k[15] * l18);
+        let l20 = (l17 + l19);
         let l21 = (-((p.ys * l15) * l1));
         let l22 = ((l1 * l14) * k[15]);
         let l23 = (l21 + l22);
-        let l24 = ((p.ys * l15) * l1);
-        let l25 = (l24 + l22);
-        let l26 = ::runtime::lanes::pair(s88, s89);
-        let l27 = ::runtime::lanes::pair(t147, t157);
-        let l28 = ::runtime::lanes::pair(s90, s91);
-        let l29 = ::runtime::lanes::pair(t152, t162);
-        let l30 = ((-((((l12 + (l26 * t97)) - (l10 * l19)) - (t100 * l27)) + (l7 * l23)))
-            - ((((l12 + (l28 * t97)) - (l10 * l20)) - (t100 * l29)) + (l7 * l25)));
-        let [m24, m25] = ::runtime::lanes::split(l30);
-        let t83 = t78 * t79 * t80 - t81 * t82;
-        let t84 = k[13] * t83;
-        let s48 = y_cb + t84;
-        let t96 = t78 * t79 * t81 + t82 * t80;
-        let s92 = s48 - p.ys * t96;
-        let s93 = p.ys * t96 + s48;
-        let t90 = p.lb * t79 * t85;
-        let t92 = -(p.lb * t79 * t85);
-        let l31 = ::runtime::lanes::pair(t90, t92);
-        let l32 = ::runtime::lanes::pair(y_fb, y_rb);
-        let l33 = (l31 - l32);
-        let l34 = (l33 - (k[15] * (((l8 * l4) * l14) - (l15 * l3))));
-        let l35 = (((l8 * l4) * l15) + (l3 * l14));
-        let l36 = (p.ys * l35);
-        let l37 = (-(p.ys * l35));
-        let l38 = ((-((l37 + s93) + l34)) - ((l36 + s92) + l34));
-        let [m26, m27] = ::runtime::lanes::split(l38);
-        let s52 = p.yd * (t78 * t81 * t82 - t79 * t80) + k[14] * t87;
-        let s87 = p.lb * t85 * t82 + s52;
-        let t105 = phi_cbdot * t82 + theta_cbdot * t79 * t85;
-        let s54 = t85 * (p.yd * t81 + t80 * k[14]);
-        let t126 = t89 + s54;
-        let s53 = p.yd * (t78 * t79 * t81 + t82 * t80) + k[14] * t83;
-        let t132 = t90 + s53;
-        let l39 = ((l6 * l3) + ((l5 * l4) * l1));
-        let [t58, t71] = ::runtime::lanes::split(l39);
-        let s98 = s52 - p.lb * t85 * t82;
-        let l40 = ::runtime::lanes::pair(k[16], p.lb);
-        let l41 = ::runtime::lanes::pair(s87, s98);
-        let l42 = (((l40 + (p.yd * l16)) + l41) - (k[21] * l17));
-        let [t124, t134] = ::runtime::lanes::split(l42);
-        let l43 = (((l8 * l4) * l14) - (l15 * l3));
-        let l44 = ((k[21] * l43) - (p.yd * l35));
-        let [t125, t135] = ::runtime::lanes::split(l44);
+        let l24 = ::runtime::lanes::pair(s88, s89);
+        let l25 = ::runtime::lanes::pair(t134, t162);
+        let l26 = ((((l12 + (l24 * t129)) - (l10 * l20)) - (t133 * l25)) + (l7 * l23));
+        let t120 = p.ys * t113;
+        let s90 = t120 + s50;
+        let s91 = t120 + s51;
+        let t124 = p.ys * t103 * t107;
+        let t151 = t124 + s77;
+        let t178 = t124 + s78;
+        let l27 = (p.ys * l16);
+        let l28 = (l27 + l19);
+        let l29 = ((p.ys * l15) * l1);
+        let l30 = (l29 + l22);
+        let l31 = ::runtime::lanes::pair(s90, s91);
+        let l32 = ::runtime::lanes::pair(t151, t178);
+        let l33 = ((((l12 + (l31 * t129)) - (l10 * l28)) - (t133 * l32)) + (l7 * l30));
+        let l34 = ((-l26) - l33);
+        let [m12, m13] = ::runtime::lanes::split(l34);
+        let t105 = t100 * t101 * t102 - t103 * t104;
+        let t106 = k[13] * t105;
+        let y_cb = x[15];
+        let s48 = y_cb + t106;
+        let t114 = t100 * t101 * t103 + t104 * t102;
+        let t121 = -(p.ys * t114);
+        let s92 = t121 + s48;
+        let l35 = (((l8 * l4) * l14) - (l15 * l3));
+        let t116 = p.lb * t101 * t107;
+        let t118 = -(p.lb * t101 * t107);
+        let l36 = ::runtime::lanes::pair(t116, t118);
+        let y_fb = x[20];
+        let y_rb = x[25];
+        let l37 = ::runtime::lanes::pair(y_fb, y_rb);
+        let l38 = (l36 - l37);
+        let l39 = (l38 - (k[15] * l35));
+        let l40 = (((l8 * l4) * l15) + (l3 * l14));
+        let l41 = (p.ys * l40);
+        let l42 = ((l41 + s92) + l39);
+        let t122 = p.ys * t114;
+        let s93 = t122 + s48;
+        let l43 = (-(p.ys * l40));
+        let l44 = ((l43 + s93) + l39);
+        let l45 = ((-l44) - l42);
+        let [m14, m15] = ::runtime::lanes::split(l45);
+        let s52 = p.yd * t113 + k[14] * t110;
+        let s87 = t109 + s52;
+        let t141 = phi_cbdot * t104 + theta_cbdot * t101 * t107;
+        let s54 = t107 * (p.yd * t103 + t102 * k[14]);
+        let t188 = t115 + s54;
+        let s53 = p.yd * t114 + k[14] * t105;
+        let t194 = t116 + s53;
+        let l46 = ((l6 * l3) + ((l5 * l4) * l1));
+        let [t29, t32] = ::runtime::lanes::split(l46);
+        let s98 = t112 + s52;
+        let l47 = ::runtime::lanes::pair(k[16], p.lb);
+        let l48 = ::runtime::lanes::pair(s87, s98);
+        let l49 = (((l47 + (p.yd * l16)) + l48) - (k[21] * l18));
+        let [t186, t196] = ::runtime::lanes::split(l49);
+        let l50 = ((k[21] * l35) - (p.yd * l40));
+        let [t187, t197] = ::runtime::lanes::split(l50);
         let s85 = y_cb + s53;
-        let l45 = ((((p.yd * l35) + l33) + s85) - (k[21] * l43));
-        let [t127, t139] = ::runtime::lanes::split(l45);
+        let l51 = ((((p.yd * l40) + l38) + s85) - (k[21] * l35));
+        let [t189, t201] = ::runtime::lanes::split(l51);
+        let z_cb = x[16];
         let s86 = z_cb + s54;
-        let l46 = ::runtime::lanes::pair(t89, t91);
-        let l47 = ::runtime::lanes::pair(z_fb, z_rb);
-        let l48 = (l46 - l47);
-        let l49 = ((((l1 * ((p.yd * l15) - (l14 * k[21]))) + k[20]) + l48) + s86);
-        let [t128, t138] = ::runtime::lanes::split(l49);
-        let l50 = (1.0_f64
-            / (((::runtime::lanes::square(l49) + ::runtime::lanes::square(l42))
-                + ::runtime::lanes::square(l45)))
+        let l52 = ::runtime::lanes::pair(t115, t117);
+        let z_fb = x[21];
+        let z_rb = x[26];
+        let l53 = ::runtime::lanes::pair(z_fb, z_rb);
+        let l54 = (l52 - l53);
+        let l55 = ((((l1 * ((p.yd * l15) - (l14 * k[21]))) + k[20]) + l54) + s86);
+        let [t190, t200] = ::runtime::lanes::split(l55);
+        let l56 = (1.0_f64
+            / (((::runtime::lanes::square(l55) + ::runtime::lanes::square(l49))
+                + ::runtime::lanes::square(l51)))
                 .sqrt());
-        let [t129, t140] = ::runtime::lanes::split(l50);
-        let l51 = ((k[21] * l17) - (p.yd * l16));
-        let [t130, t142] = ::runtime::lanes::split(l51);
-        let l52 = (l1 * ((l14 * k[21]) - (p.yd * l15)));
-        let [t131, t141] = ::runtime::lanes::split(l52);
-        let t133 = t129
-            * (t127
-                * ((y_fbdot + t32 * t130 - t29 * t131)
-                    - (y_cbdot + s87 * t97 - t126 * t100))
-                + t128
-                    * ((z_fbdot + t29 * t125 - t130 * t58)
-                        - (z_cbdot - s87 * t105 + t100 * t132))
-                + t124 * ((t131 * t58 - t32 * t125) - (t126 * t105 - t97 * t132)));
-        let t136 = t92 + s53;
-        let t137 = t91 + s54;
-        let t143 = t140
-            * (t134 * ((t141 * t71 - t35 * t135) - (t137 * t105 - t97 * t136))
-                + t139
-                    * ((y_rbdot + t35 * t142 - t31 * t141)
-                        - (y_cbdot + s98 * t97 - t100 * t137))
-                + t138
-                    * ((z_rbdot + t31 * t135 - t142 * t71)
-                        - (z_cbdot - s98 * t105 + t136 * t100)));
-        let l53 = ::runtime::lanes::pair(t133, t143);
-        let l54 = ((l53 * l45) * l50);
-        let [m28, m29] = ::runtime::lanes::split(l54);
-        let s75 = t90 + t84;
-        let t106 = -(p.ys * t96);
-        let t146 = t106 + s75;
-        let t113 = p.ys * t96;
-        let t150 = t113 + s75;
-        let s76 = t92 + t84;
-        let t156 = t106 + s76;
-        let t160 = t113 + s76;
-        let l55 = ::runtime::lanes::pair(z_fbdot, z_rbdot);
-        let l56 = (z_cbdot - l55);
-        let l57 = (k[15] * l43);
-        let l58 = (l37 + l57);
-        let l59 = (l36 + l57);
-        let l60 = ::runtime::lanes::pair(t146, t156);
-        let l61 = ::runtime::lanes::pair(t150, t160);
-        let l62 = ((-((((l56 - (l26 * t105)) + (t100 * l60)) - (l7 * l58))
-            + (l19 * l39)))
-            - ((((l56 - (l28 * t105)) + (t100 * l61)) - (l7 * l59)) + (l39 * l20)));
-        let [m30, m31] = ::runtime::lanes::split(l62);
-        let s49 = z_cb + t86;
-        let s94 = s49 - p.ys * t81 * t85;
-        let s95 = p.ys * t81 * t85 + s49;
-        let l63 = (l48 - ((l1 * l14) * k[15]));
-        let l64 = ((-(((k[20] + l21) + s95) + l63)) - (((k[20] + l24) + s94) + l63));
-        let [m32, m33] = ::runtime::lanes::split(l64);
-        let l65 = ((l49 * l53) * l50);
-        let [m34, m35] = ::runtime::lanes::split(l65);
-        let l66 = ::runtime::lanes::pair(t126, t137);
-        let l67 = (l53 * (l50 * ((l42 * l66) - (l41 * l49))));
-        let [m0, m1] = ::runtime::lanes::split(l67);
-        let l68 = (l40 - (k[15] * l17));
-        let l69 = (p.ys * l16);
-        let l70 = ((p.csx
-            * ((((l10 * l58) - (t97 * l60)) + (l27 * t105)) - ((l21 + l22) * l39)))
-            + (p.ksx * ((l69 + l68) + l26)));
-        let l71 = (-(p.ys * l16));
-        let l72 = ((p.csx
-            * ((((l10 * l59) - (t97 * l61)) + (t105 * l29)) - (l39 * (l24 + l22))))
-            + (p.ksx * ((l71 + l68) + l28)));
-        let l73 = ::runtime::lanes::pair(s75, s76);
-        let l74 = ((p.csz
-            * ((((l56 - (l26 * t105)) + (t100 * (t106 + l73))) - (l7 * (l37 + l57)))
-                + (l19 * l39))) + (p.ksz * (((k[20] + l24) + s94) + l63)));
-        let l75 = (k[22] + l74);
-        let l76 = ((p.csz
-            * ((((l56 - (l28 * t105)) + (t100 * (t113 + l73))) - (l7 * (l36 + l57)))
-                + (l39 * l20))) + (p.ksz * (((k[20] + l21) + s95) + l63)));
-        let l77 = (k[22] + l76);
-        let l78 = ((((l26 * l75) + (l28 * l77)) - (l27 * l70)) - (l72 * l29));
-        let [m2, m3] = ::runtime::lanes::split(l78);
-        let l79 = ::runtime::lanes::pair(t132, t136);
-        let l80 = (l53 * (l50 * ((l49 * l79) - (l66 * l45))));
-        let [m4, m5] = ::runtime::lanes::split(l80);
-        let l81 = ::runtime::lanes::pair(s77, s78);
-        let l82 = ((p.csy
-            * ((((l12 + (l26 * t97)) - (l10 * l19)) - (t100 * (t101 + l81)))
-                + (l7 * (l21 + l22)))) + (p.ksy * ((l36 + s92) + l34)));
-        let l83 = ((p.csy
-            * ((((l12 + (l28 * t97)) - (l10 * l20)) - (t100 * (t112 + l81)))
-                + (l7 * (l24 + l22)))) + (p.ksy * ((l37 + s93) + l34)));
-        let l84 = ((((l82 * l27) + (l83 * l29)) - (l75 * l60)) - (l77 * l61));
-        let [m6, m7] = ::runtime::lanes::split(l84);
-        let s133 = t85
-            * (t79 * (p.cd * (m0 + m1) + m2 + m3) + t82 * (p.cd * (m4 + m5) + m6 + m7));
-        let l85 = (l53 * (l50 * ((l41 * l45) - (l42 * l79))));
-        let [m8, m9] = ::runtime::lanes::split(l85);
-        let l86 = ((((l60 * l70) - (l26 * l82)) - (l28 * l83)) + (l72 * l61));
-        let [m10, m11] = ::runtime::lanes::split(l86);
-        let s136 = s133 - t78 * (p.cd * (m8 + m9) + m10 + m11);
-        let t172 = psi_cbdot * t85 * t80 - phi_cbdot * t81;
-        let t173 = phi_cbdot * t80 + psi_cbdot * t81 * t85;
-        let t175 = 1.0_f64 / (t85 * (t81.powi(2) + t80.powi(2)));
-        let t174 = theta_cbdot - psi_cbdot * t78;
-        let l87 = (l53 * (l50 * ((l41 * l45) - (l42 * l79))));
-        let [m12, m13] = ::runtime::lanes::split(l87);
-        let l88 = ((((l60 * l70) - (l26 * l82)) - (l28 * l83)) + (l72 * l61));
-        let [m14, m15] = ::runtime::lanes::split(l88);
-        let t176 = p.cd * (m12 + m13) + m14 + m15;
-        let l89 = (l53 * (l50 * ((l42 * l66) - (l41 * l49))));
-        let [m16, m17] = ::runtime::lanes::split(l89);
-        let l90 = ((((l26 * l75) + (l28 * l77)) - (l27 * l70)) - (l72 * l29));
-        let [m18, m19] = ::runtime::lanes::split(l90);
-        let l91 = (l53 * (l50 * ((l49 * l79) - (l66 * l45))));
-        let [m20, m21] = ::runtime::lanes::split(l91);
-        let l92 = ((((l82 * l27) + (l83 * l29)) - (l75 * l60)) - (l77 * l61));
-        let [m22, m23] = ::runtime::lanes::split(l92);
-        let t177 = t82 * (p.cd * (m16 + m17) + m18 + m19)
-            - t79 * (p.cd * (m20 + m21) + m22 + m23);
-        let t178 = k[26]
-            * (t175 * (t81 * (s136 * t78 + t176) + t85 * t80 * t177)
-                + t172 * (t174 * (p.Icz - p.Icx))) + phi_cbdot * psi_cbdot * t78 * t81
-            - theta_cbdot * t172;
-        let t179 = k[27]
-            * (t175 * (t80 * (s136 * t78 + t176) + -t81 * t85 * t177)
-                + t174 * (t173 * (p.Icx - p.Icy))) + phi_cbdot * psi_cbdot * t78 * t80
-            - theta_cbdot * (-phi_cbdot * t80 - psi_cbdot * t81 * t85);
+        let [t191, t202] = ::runtime::lanes::split(l56);
+        let l57 = ((k[21] * l18) - (p.yd * l16));
+        let [t192, t204] = ::runtime::lanes::split(l57);
+        let l58 = (l1 * ((l14 * k[21]) - (p.yd * l15)));
+        let [t193, t203] = ::runtime::lanes::split(l58);
+        let z_fbdot = x[6];
+        let z_cbdot = x[1];
+        let t195 = t191
+            * (t189
+                * ((y_fbdot + t34 * t192 - t30 * t193)
+                    - (y_cbdot + s87 * t129 - t188 * t133))
+                + t190
+                    * ((z_fbdot + t30 * t187 - t192 * t29)
+                        - (z_cbdot - s87 * t141 + t133 * t194))
+                + t186 * ((t193 * t29 - t34 * t187) - (t188 * t141 - t129 * t194)));
+        let t198 = t118 + s53;
+        let t199 = t117 + s54;
+        let z_rbdot = x[11];
+        let t205 = t202
+            * (t196 * ((t203 * t32 - t37 * t197) - (t199 * t141 - t129 * t198))
+                + t201
+                    * ((y_rbdot + t37 * t204 - t33 * t203)
+                        - (y_cbdot + s98 * t129 - t133 * t199))
+                + t200
+                    * ((z_rbdot + t33 * t197 - t204 * t32)
+                        - (z_cbdot - s98 * t141 + t198 * t133)));
+        let l59 = ::runtime::lanes::pair(t195, t205);
+        let l60 = ((l59 * l51) * l56);
+        let [m16, m17] = ::runtime::lanes::split(l60);
+        let s75 = t116 + t106;
+        let t142 = t121 + s75;
+        let s76 = t118 + t106;
+        let t169 = t121 + s76;
+        let l61 = ::runtime::lanes::pair(z_fbdot, z_rbdot);
+        let l62 = (z_cbdot - l61);
+        let l63 = (k[15] * l35);
+        let l64 = (l43 + l63);
+        let l65 = ::runtime::lanes::pair(t142, t169);
+        let l66 = ((((l62 - (l24 * t141)) + (t133 * l65)) - (l7 * l64)) + (l20 * l46));
+        let t155 = t122 + s75;
+        let t182 = t122 + s76;
+        let l67 = (l41 + l63);
+        let l68 = ::runtime::lanes::pair(t155, t182);
+        let l69 = ((((l62 - (l31 * t141)) + (t133 * l68)) - (l7 * l67)) + (l46 * l28));
+        let l70 = ((-l66) - l69);
+        let [m18, m19] = ::runtime::lanes::split(l70);
+        let s49 = z_cb + t108;
+        let s94 = t123 + s49;
+        let l71 = (l54 - ((l1 * l14) * k[15]));
+        let l72 = (((k[20] + l29) + s94) + l71);
+        let s95 = t124 + s49;
+        let l73 = (((k[20] + l21) + s95) + l71);
+        let l74 = ((-l73) - l72);
+        let [m20, m21] = ::runtime::lanes::split(l74);
+        let l75 = ((l55 * l59) * l56);
+        let [m22, m23] = ::runtime::lanes::split(l75);
+        let l76 = ::runtime::lanes::pair(t188, t199);
+        let l77 = (l59 * (l56 * ((l49 * l76) - (l48 * l55))));
+        let [m0, m1] = ::runtime::lanes::split(l77);
+        let l78 = (l47 - (k[15] * l18));
+        let l79 = ((p.csx
+            * ((((l10 * l64) - (t129 * l65)) + (l25 * t141)) - (l23 * l46)))
+            + (p.ksx * ((l27 + l78) + l24)));
+        let l80 = ((p.csx
+            * ((((l10 * l67) - (t129 * l68)) + (t141 * l32)) - (l46 * l30)))
+            + (p.ksx * ((l17 + l78) + l31)));
+        let l81 = ((p.csz * l66) + (p.ksz * l72));
+        let l82 = (k[22] + l81);
+        let l83 = ((p.csz * l69) + (p.ksz * l73));
+        let l84 = (k[22] + l83);
+        let l85 = ((((l24 * l82) + (l31 * l84)) - (l25 * l79)) - (l80 * l32));
+        let [m2, m3] = ::runtime::lanes::split(l85);
+        let t214 = p.cd * (m0 + m1) + m2 + m3;
+        let l86 = ::runtime::lanes::pair(t194, t198);
+        let l87 = (l59 * (l56 * ((l55 * l86) - (l76 * l51))));
+        let [m4, m5] = ::runtime::lanes::split(l87);
+        let l88 = ((p.csy * l26) + (p.ksy * l42));
+        let l89 = ((p.csy * l33) + (p.ksy * l44));
+        let l90 = ((((l88 * l25) + (l89 * l32)) - (l82 * l65)) - (l84 * l68));
+        let [m6, m7] = ::runtime::lanes::split(l90);
+        let t215 = p.cd * (m4 + m5) + m6 + m7;
+        let s133 = t107 * (t101 * t214 + t104 * t215);
+        let l91 = (l59 * (l56 * ((l48 * l51) - (l49 * l86))));
+        let [m8, m9] = ::runtime::lanes::split(l91);
+        let l92 = ((((l65 * l79) - (l24 * l88)) - (l31 * l89)) + (l80 * l68));
+        let [m10, m11] = ::runtime::lanes::split(l92);
+        let t216 = p.cd * (m8 + m9) + m10 + m11;
+        let s136 = s133 - t100 * t216;
+        let t221 = psi_cbdot * t107 * t102 - phi_cbdot * t103;
+        let t222 = phi_cbdot * t102 + psi_cbdot * t103 * t107;
+        let t224 = 1.0_f64 / (t107 * (t103.powi(2) + t102.powi(2)));
+        let t223 = theta_cbdot - psi_cbdot * t100;
+        let t225 = t104 * t214 - t101 * t215;
+        let t226 = k[26]
+            * (t224 * (t103 * (s136 * t100 + t216) + t107 * t102 * t225)
+                + t221 * (t223 * (p.Icz - p.Icx))) + phi_cbdot * psi_cbdot * t100 * t103
+            - theta_cbdot * t221;
+        let t227 = k[27]
+            * (t224 * (t102 * (s136 * t100 + t216) + -t103 * t107 * t225)
+                + t223 * (t222 * (p.Icx - p.Icy))) + phi_cbdot * psi_cbdot * t100 * t102
+            - theta_cbdot * (-phi_cbdot * t102 - psi_cbdot * t103 * t107);
         let l93 = ::runtime::lanes::square(l1);
         let l94 = (l93 * ::runtime::lanes::square(l3));
         let l95 = (1.0_f64 / (((::runtime::lanes::square(l4) * l93) + l94)).sqrt());
-        let l96 = (l32 - (l13 * k[0]));
+        let l96 = (l37 - (l13 * k[0]));
+        let w_qf1 = x_r[4];
+        let w_qb1 = x_r[14];
         let l97 = ::runtime::lanes::pair(w_qf1, w_qb1);
         let l98 = (((p.ag * l2) + l97) + l96);
         let l99 = ((l5 * k[1]) + l11);
+        let wdot_qf1 = x_r[24];
+        let wdot_qb1 = x_r[34];
         let l100 = ::runtime::lanes::pair(wdot_qf1, wdot_qb1);
         let l101 = (((p.ag * l9) + l100) + l99);
         let l102 = ((d.F0_q + (p.cq * l101)) + (l98 * p.kq));
-        let l103 = (((-l13) * k[1]) - l32);
+        let l103 = (((-l13) * k[1]) - l37);
         let l104 = (-(p.ag * l2));
+        let w_qf2 = x_r[5];
+        let w_qb2 = x_r[15];
         let l105 = ::runtime::lanes::pair(w_qf2, w_qb2);
         let l106 = ((l104 + l105) + l103);
         let l107 = ((l5 * k[0]) - l11);
         let l108 = (-(p.ag * l9));
+        let wdot_qf2 = x_r[25];
+        let wdot_qb2 = x_r[35];
         let l109 = ::runtime::lanes::pair(wdot_qf2, wdot_qb2);
         let l110 = ((l108 + l109) + l107);
         let l111 = ((d.F0_q + (p.cq * l110)) + (l106 * p.kq));
+        let w_qf3 = x_r[6];
+        let w_qb3 = x_r[16];
         let l112 = ::runtime::lanes::pair(w_qf3, w_qb3);
         let l113 = ((l104 + l112) + l96);
+        let wdot_qf3 = x_r[26];
+        let wdot_qb3 = x_r[36];
         let l114 = ::runtime::lanes::pair(wdot_qf3, wdot_qb3);
         let l115 = ((l108 + l114) + l99);
         let l116 = ((d.F0_q + (p.cq * l115)) + (l113 * p.kq));
+        let w_qf4 = x_r[7];
+        let w_qb4 = x_r[17];
         let l117 = ::runtime::lanes::pair(w_qf4, w_qb4);
         let l118 = (((p.ag * l2) + l117) + l103);
+        let wdot_qf4 = x_r[27];
+        let wdot_qb4 = x_r[37];
         let l119 = ::runtime::lanes::pair(wdot_qf4, wdot_qb4);
         let l120 = (((p.ag * l9) + l119) + l107);
         let l121 = ((d.F0_q + (p.cq * l120)) + (l118 * p.kq));
+        let w_rf1 = x_r[8];
+        let w_rb1 = x_r[18];
         let l122 = ::runtime::lanes::pair(w_rf1, w_rb1);
-        let l123 = ((l122 - (l13 * k[2])) + l32);
+        let l123 = ((l122 - (l13 * k[2])) + l37);
+        let wdot_rf1 = x_r[28];
+        let wdot_rb1 = x_r[38];
         let l124 = ::runtime::lanes::pair(wdot_rf1, wdot_rb1);
         let l125 = (((l5 * k[3]) + l124) + l11);
         let l126 = ((d.F0_r + (p.cr * l125)) + (l123 * p.kr));
+        let w_rf2 = x_r[9];
+        let w_rb2 = x_r[19];
         let l127 = ::runtime::lanes::pair(w_rf2, w_rb2);
-        let l128 = ((l127 - (l13 * k[3])) - l32);
+        let l128 = ((l127 - (l13 * k[3])) - l37);
+        let wdot_rf2 = x_r[29];
+        let wdot_rb2 = x_r[39];
         let l129 = ::runtime::lanes::pair(wdot_rf2, wdot_rb2);
         let l130 = (((l5 * k[2]) + l129) - l11);
         let l131 = ((d.F0_r + (p.cr * l130)) + (l128 * p.kr));
-        let l132 = ((p.b * l13) - l47);
+        let l132 = ((p.b * l13) - l53);
+        let w_pf1 = x_r[0];
+        let w_pb1 = x_r[10];
         let l133 = ::runtime::lanes::pair(w_pf1, w_pb1);
         let l134 = (((p.a * l0) + l133) + l132);
-        let l135 = ((p.b * l5) - l55);
+        let l135 = ((p.b * l5) - l61);
+        let wdot_pf1 = x_r[20];
+        let wdot_pb1 = x_r[30];
         let l136 = ::runtime::lanes::pair(wdot_pf1, wdot_pb1);
         let l137 = (((p.a * l6) + l136) + l135);
         let l138 = ((d.F0_p + (p.cp * l137)) + (l134 * p.kp));
-        let l139 = (-(p.hb * l17));
-        let l140 = (((p.a * l1) * l3) + l139);
-        let l141 = (-(p.hb * (((l8 * l4) * l14) - (l15 * l3))));
-        let l142 = (((p.a * l4) * l1) + l141);
-        let l143 = (l1 * (l95 * ((l11 * l3) - (p.Vx * l4))));
-        let l144 = (k[4] - l47);
-        let l145 = (l1
-            * (l144 * (l95 * (((-l4) * ((l6 * l3) + ((l5 * l4) * l1))) - (l3 * l7)))));
-        let l146 = (l145 + l143);
-        let l147 = (-(p.b * l35));
+        let l139 = (l1 * (l95 * ((l11 * l3) - (p.Vx * l4))));
+        let l140 = (k[4] - l53);
+        let l141 = (l1 * (l140 * (l95 * (((-l4) * l46) - (l3 * l7)))));
+        let l142 = (l141 + l139);
+        let l143 = (-(p.hb * l18));
+        let l144 = (((p.a * l1) * l3) + l143);
+        let l145 = (-(p.hb * l35));
+        let l146 = (((p.a * l4) * l1) + l145);
+        let l147 = (-(p.b * l40));
         let l148 = (-(p.b * l16));
-        let l149 = (l146
-            + (l10 * (l1 * (l95 * ((l4 * (l147 + l142)) + (l3 * (l148 + l140)))))));
-        let l150 = (((k[17] * l138) * l149)
+        let l149 = (l1 * (l95 * ((l4 * (l147 + l146)) + (l3 * (l148 + l144)))));
+        let l150 = (l142 + (l10 * l149));
+        let l151 = (((k[17] * l138) * l150)
             / (1.0_f64 + (::runtime::lanes::square(l138) * k[6])));
-        let l151 = (((-p.b) * l13) - l47);
-        let l152 = ::runtime::lanes::pair(w_pf2, w_pb2);
-        let l153 = (((p.a * l0) + l152) + l151);
-        let l154 = (((-p.b) * l5) - l55);
-        let l155 = ::runtime::lanes::pair(wdot_pf2, wdot_pb2);
-        let l156 = (((p.a * l6) + l155) + l154);
-        let l157 = ((d.F0_p + (p.cp * l156)) + (l153 * p.kp));
-        let l158 = (p.b * l35);
-        let l159 = (p.b * l16);
-        let l160 = (l146
-            + (l10 * (l1 * (l95 * ((l4 * (l158 + l142)) + (l3 * (l159 + l140)))))));
-        let l161 = (((k[17] * l157) * l160)
-            / (1.0_f64 + (::runtime::lanes::square(l157) * k[6])));
-        let l162 = (-(p.a * l0));
-        let l163 = ::runtime::lanes::pair(w_pf3, w_pb3);
-        let l164 = ((l162 + l163) + l132);
-        let l165 = (-(p.a * l6));
-        let l166 = ::runtime::lanes::pair(wdot_pf3, wdot_pb3);
-        let l167 = ((l165 + l166) + l135);
-        let l168 = ((d.F0_p + (p.cp * l167)) + (l164 * p.kp));
-        let l169 = (l139 - ((p.a * l1) * l3));
-        let l170 = (l141 - ((p.a * l4) * l1));
-        let l171 = (l146
-            + (l10 * (l1 * (l95 * ((l4 * (l147 + l170)) + (l3 * (l148 + l169)))))));
-        let l172 = (((k[17] * l168) * l171)
-            / (1.0_f64 + (::runtime::lanes::square(l168) * k[6])));
-        let l173 = ::runtime::lanes::pair(w_pf4, w_pb4);
-        let l174 = ((l162 + l173) + l151);
-        let l175 = ::runtime::lanes::pair(wdot_pf4, wdot_pb4);
-        let l176 = ((l165 + l175) + l154);
-        let l177 = ((d.F0_p + (p.cp * l176)) + (l174 * p.kp));
-        let l178 = (l146
-            + (l10 * (l1 * (l95 * ((l4 * (l158 + l170)) + (l3 * (l159 + l169)))))));
-        let l179 = (((k[17] * l177) * l178)
-            / (1.0_f64 + (::runtime::lanes::square(l177) * k[6])));
-        let l180 = (k[28]
-            * ((((((((((l1 * (l3 * (l95 * (((l150 + l161) + l172) + l179)))) + l111)
-                - l102) - l116) + l121) - l126) + l131) - (((p.cd * l53) * l45) * l50))
-                + l82) + l83));
-        let [r0, r1] = ::runtime::lanes::split(l180);
-        let l181 = (1.0_f64 / ((::runtime::lanes::square(l8) + l94)).sqrt());
-        let l182 = (k[0] * l17);
-        let l183 = (((p.ag * l1) * l3) + l182);
-        let l184 = ((l1 * l14) * k[0]);
-        let l185 = (l184 - (p.ag * l8));
-        let l186 = (l181 * ((p.Vx * l8) + ((l55 * l1) * l3)));
-        let l187 = (k[5] - l32);
-        let l188 = (l181 * (l187 * (((l1 * l3) * l7) - (l8 * l10))));
+        let l152 = (((-p.b) * l13) - l53);
+        let w_pf2 = x_r[1];
+        let w_pb2 = x_r[11];
+        let l153 = ::runtime::lanes::pair(w_pf2, w_pb2);
+        let l154 = (((p.a * l0) + l153) + l152);
+        let l155 = (((-p.b) * l5) - l61);
+        let wdot_pf2 = x_r[21];
+        let wdot_pb2 = x_r[31];
+        let l156 = ::runtime::lanes::pair(wdot_pf2, wdot_pb2);
+        let l157 = (((p.a * l6) + l156) + l155);
+        let l158 = ((d.F0_p + (p.cp * l157)) + (l154 * p.kp));
+        let l159 = (p.b * l40);
+        let l160 = (p.b * l16);
+        let l161 = (l1 * (l95 * ((l4 * (l159 + l146)) + (l3 * (l160 + l144)))));
+        let l162 = (l142 + (l10 * l161));
+        let l163 = (((k[17] * l158) * l162)
+            / (1.0_f64 + (::runtime::lanes::square(l158) * k[6])));
+        let l164 = (-(p.a * l0));
+        let w_pf3 = x_r[2];
+        let w_pb3 = x_r[12];
+        let l165 = ::runtime::lanes::pair(w_pf3, w_pb3);
+        let l166 = ((l164 + l165) + l132);
+        let l167 = (-(p.a * l6));
+        let wdot_pf3 = x_r[22];
+        let wdot_pb3 = x_r[32];
+        let l168 = ::runtime::lanes::pair(wdot_pf3, wdot_pb3);
+        let l169 = ((l167 + l168) + l135);
+        let l170 = ((d.F0_p + (p.cp * l169)) + (l166 * p.kp));
+        let l171 = (l143 - ((p.a * l1) * l3));
+        let l172 = (l145 - ((p.a * l4) * l1));
+        let l173 = (l1 * (l95 * ((l4 * (l147 + l172)) + (l3 * (l148 + l171)))));
+        let l174 = (l142 + (l10 * l173));
+        let l175 = (((k[17] * l170) * l174)
+            / (1.0_f64 + (::runtime::lanes::square(l170) * k[6])));
+        let w_pf4 = x_r[3];
+        let w_pb4 = x_r[13];
+        let l176 = ::runtime::lanes::pair(w_pf4, w_pb4);
+        let l177 = ((l164 + l176) + l152);
+        let wdot_pf4 = x_r[23];
+        let wdot_pb4 = x_r[33];
+        let l178 = ::runtime::lanes::pair(wdot_pf4, wdot_pb4);
+        let l179 = ((l167 + l178) + l155);
+        let l180 = ((d.F0_p + (p.cp * l179)) + (l177 * p.kp));
+        let l181 = (l1 * (l95 * ((l4 * (l159 + l172)) + (l3 * (l160 + l171)))));
+        let l182 = (l142 + (l10 * l181));
+        let l183 = (((k[17] * l180) * l182)
+            / (1.0_f64 + (::runtime::lanes::square(l180) * k[6])));
+        let l184 = (k[28]
+            * ((((((((((l1 * (l3 * (l95 * (((l151 + l163) + l175) + l183)))) + l111)
+                - l102) - l116) + l121) - l126) + l131) - (((p.cd * l59) * l51) * l56))
+                + l88) + l89));
+        let [r0, r1] = ::runtime::lanes::split(l184);
+        let l185 = (1.0_f64 / ((::runtime::lanes::square(l8) + l94)).sqrt());
+        let l186 = (l185 * ((p.Vx * l8) + ((l61 * l1) * l3)));
+        let l187 = (k[5] - l37);
+        let l188 = (l185 * (l187 * (((l1 * l3) * l7) - (l8 * l10))));
         let l189 = (l186 + l188);
-        let l190 = (-((p.B * l15) * l1));
-        let l191 = (-(p.B * l16));
-        let l192 = (l189
-            + (l39 * (l181 * ((l8 * (l190 + l185)) - ((l1 * l3) * (l191 + l183))))));
-        let l193 = (((k[18] * l102) * l192)
+        let l190 = (k[0] * l18);
+        let l191 = (((p.ag * l1) * l3) + l190);
+        let l192 = ((l1 * l14) * k[0]);
+        let l193 = (l192 - (p.ag * l8));
+        let l194 = (-((p.B * l15) * l1));
+        let l195 = (-(p.B * l16));
+        let l196 = (l185 * ((l8 * (l194 + l193)) - ((l1 * l3) * (l195 + l191))));
+        let l197 = (l189 + (l46 * l196));
+        let l198 = (((k[18] * l102) * l197)
             / (1.0_f64 + (::runtime::lanes::square(l102) * k[8])));
-        let l194 = (p.B - l32);
-        let l195 = (l194 * (l181 * (((l1 * l3) * l7) - (l8 * l10))));
-        let l196 = (l186 + l195);
-        let l197 = ((p.B * l15) * l1);
-        let l198 = (p.B * l16);
-        let l199 = (l196
-            + (l39 * (l181 * ((l8 * (l197 + l185)) - ((l1 * l3) * (l198 + l183))))));
-        let l200 = (((k[18] * l111) * l199)
+        let l199 = (p.B - l37);
+        let l200 = (l199 * (l185 * (((l1 * l3) * l7) - (l8 * l10))));
+        let l201 = (l186 + l200);
+        let l202 = ((p.B * l15) * l1);
+        let l203 = (p.B * l16);
+        let l204 = (l185 * ((l8 * (l202 + l193)) - ((l1 * l3) * (l203 + l191))));
+        let l205 = (l201 + (l46 * l204));
+        let l206 = (((k[18] * l111) * l205)
             / (1.0_f64 + (::runtime::lanes::square(l111) * k[8])));
-        let l201 = (l182 - ((p.ag * l1) * l3));
-        let l202 = ((p.ag * l8) + l184);
-        let l203 = (l189
-            + (l39 * (l181 * ((l8 * (l190 + l202)) - ((l1 * l3) * (l191 + l201))))));
-        let l204 = (((k[18] * l116) * l203)
+        let l207 = (l190 - ((p.ag * l1) * l3));
+        let l208 = ((p.ag * l8) + l192);
+        let l209 = (l185 * ((l8 * (l194 + l208)) - ((l1 * l3) * (l195 + l207))));
+        let l210 = (l189 + (l46 * l209));
+        let l211 = (((k[18] * l116) * l210)
             / (1.0_f64 + (::runtime::lanes::square(l116) * k[8])));
-        let l205 = (l196
-            + (l39 * (l181 * ((l8 * (l197 + l202)) - ((l1 * l3) * (l198 + l201))))));
-        let l206 = (((k[18] * l121) * l205)
+        let l212 = (l185 * ((l8 * (l202 + l208)) - ((l1 * l3) * (l203 + l207))));
+        let l213 = (l201 + (l46 * l212));
+        let l214 = (((k[18] * l121) * l213)
             / (1.0_f64 + (::runtime::lanes::square(l121) * k[8])));
-        let l207 = ((l1 * l14) * k[2]);
-        let l208 = (k[2] * l17);
-        let l209 = (l189
-            + (l39 * (l181 * ((l8 * (l190 + l207)) - ((l1 * l3) * (l191 + l208))))));
-        let l210 = (((k[19] * l126) * l209)
+        let l215 = ((l1 * l14) * k[2]);
+        let l216 = (k[2] * l18);
+        let l217 = (l185 * ((l8 * (l194 + l215)) - ((l1 * l3) * (l195 + l216))));
+        let l218 = (l189 + (l46 * l217));
+        let l219 = (((k[19] * l126) * l218)
             / (1.0_f64 + (::runtime::lanes::square(l126) * k[10])));
-        let l211 = (l196
-            + (l39 * (l181 * ((l8 * (l197 + l207)) - ((l1 * l3) * (l198 + l208))))));
-        let l212 = (((k[19] * l131) * l211)
+        let l220 = (l185 * ((l8 * (l202 + l215)) - ((l1 * l3) * (l203 + l216))));
+        let l221 = (l201 + (l46 * l220));
+        let l222 = (((k[19] * l131) * l221)
             / (1.0_f64 + (::runtime::lanes::square(l131) * k[10])));
-        let l213 = (k[28]
+        let l223 = (k[28]
             * (((((((((l1
-                * (l3 * (l181 * (((((l193 + l200) + l204) + l206) + l210) + l212))))
-                + k[29]) + l138) + l157) + l168) + l177) - (((p.cd * l49) * l53) * l50))
-                + l74) + l76));
-        let [r2, r3] = ::runtime::lanes::split(l213);
-        let l214 = (p.b * (l157 - l138));
-        let l215 = (p.b * (l177 - l168));
-        let l216 = (l214 + l215);
-        let l217 = (((-l102) * k[1]) - (l111 * k[0]));
-        let l218 = (((-l116) * k[1]) - (l121 * k[0]));
-        let l219 = (l217 + l218);
-        let l220 = (l216 + l219);
-        let l221 = (((-l126) * k[3]) - (l131 * k[2]));
-        let l222 = (l1
-            * ((l4
-                * (((((((l4 * (l1 * (l144 * (l95 * ((((-l150) - l161) - l172) - l179)))))
-                    + (l193
-                        * (l181 * ((l8 * (l190 + l185)) - ((l1 * l3) * (l191 + l183))))))
-                    + (l200
-                        * (l181 * ((l8 * (l197 + l185)) - ((l1 * l3) * (l198 + l183))))))
-                    + (l204
-                        * (l181 * ((l8 * (l190 + l202)) - ((l1 * l3) * (l191 + l201))))))
-                    + (l206
-                        * (l181 * ((l8 * (l197 + l202)) - ((l1 * l3) * (l198 + l201))))))
-                    + (l210
-                        * (l181 * ((l8 * (l190 + l207)) - ((l1 * l3) * (l191 + l208))))))
-                    + (l212
-                        * (l181
-                            * ((l8 * (l197 + l207)) - ((l1 * l3) * (l198 + l208)))))))
-                + (l3
-                    * (l1
-                        * (l3
-                            * ((l181
-                                * ((l187 * ((l193 + l204) + l210))
-                                    + (l194 * ((l200 + l206) + l212))))
-                                + (l144 * (l95 * ((((-l150) - l161) - l172) - l179)))))))));
-        let l223 = (l222 + l221);
-        let l224 = (l8 * (l181 * (((-l193) * l187) - (l200 * l194))));
-        let l225 = (l8 * (l181 * (((-l204) * l187) - (l206 * l194))));
+                * (l3 * (l185 * (((((l198 + l206) + l211) + l214) + l219) + l222))))
+                + k[29]) + l138) + l158) + l170) + l180) - (((p.cd * l55) * l59) * l56))
+                + l81) + l83));
+        let [r2, r3] = ::runtime::lanes::split(l223);
+        let l224 = (p.b * (l158 - l138));
+        let l225 = (p.b * (l180 - l170));
         let l226 = (l224 + l225);
-        let l227 = (l8 * (l181 * (((-l210) * l187) - (l212 * l194))));
-        let l228 = ((l150 * (l1 * (l95 * ((l4 * (l147 + l142)) + (l3 * (l148 + l140))))))
-            + (l161 * (l1 * (l95 * ((l4 * (l158 + l142)) + (l3 * (l159 + l140)))))));
-        let l229 = ((l172 * (l1 * (l95 * ((l4 * (l147 + l170)) + (l3 * (l148 + l169))))))
-            + (l179 * (l1 * (l95 * ((l4 * (l158 + l170)) + (l3 * (l159 + l169)))))));
-        let l230 = (l228 + l229);
-        let l231 = (l227 + l230);
-        let l232 = (l226 + l231);
-        let l233 = (((l1 * l3)
-            * (((((p.cd * (l53 * (l50 * ((l52 * l45) - (l49 * l44))))) + (l75 * l58))
-                - (l82 * (l21 + l22))) - (l83 * (l24 + l22))) + (l77 * l59)))
-            - (l232 * l8));
-        let l234 = (p.cd * (l53 * (l50 * ((l42 * l44) - (l51 * l45)))));
-        let l235 = ((l82 * l19) - (l58 * l70));
-        let l236 = ((l83 * l20) - (l72 * l59));
-        let l237 = (l235 + l236);
-        let l238 = (l234 + l237);
-        let l239 = (((l4 * l1)
-            * (((((p.cd * (l53 * (l50 * ((l49 * l51) - (l42 * l52))))) + (l23 * l70))
-                - (l75 * l19)) - (l77 * l20)) + (l72 * l25))) - (l238 * l8));
-        let l240 = (l233 + l239);
-        let l241 = (l223 + l240);
-        let l242 = (l220 + l241);
-        let l243 = (((l9 * l1) * l14) - (l6 * l15));
-        let l244 = ((l6 * l14) + ((l9 * l15) * l1));
-        let l245 = (1.0_f64
+        let l227 = (((-l102) * k[1]) - (l111 * k[0]));
+        let l228 = (((-l116) * k[1]) - (l121 * k[0]));
+        let l229 = (l227 + l228);
+        let l230 = (l226 + l229);
+        let l231 = (((-l126) * k[3]) - (l131 * k[2]));
+        let l232 = (((((((l4
+            * (l1 * (l140 * (l95 * ((((-l151) - l163) - l175) - l183)))))
+            + (l198 * l196)) + (l206 * l204)) + (l211 * l209)) + (l214 * l212))
+            + (l219 * l217)) + (l222 * l220));
+        let l233 = (l1
+            * (l3
+                * ((l185
+                    * ((l187 * ((l198 + l211) + l219))
+                        + (l199 * ((l206 + l214) + l222))))
+                    + (l140 * (l95 * ((((-l151) - l163) - l175) - l183))))));
+        let l234 = (l1 * ((l4 * l232) + (l3 * l233)));
+        let l235 = (l234 + l231);
+        let l236 = (l8 * (l185 * (((-l198) * l187) - (l206 * l199))));
+        let l237 = (l8 * (l185 * (((-l211) * l187) - (l214 * l199))));
+        let l238 = (l236 + l237);
+        let l239 = (l8 * (l185 * (((-l219) * l187) - (l222 * l199))));
+        let l240 = ((l151 * l149) + (l163 * l161));
+        let l241 = ((l175 * l173) + (l183 * l181));
+        let l242 = (l240 + l241);
+        let l243 = (l239 + l242);
+        let l244 = (l238 + l243);
+        let l245 = (((((p.cd * (l59 * (l56 * ((l58 * l51) - (l55 * l50)))))
+            + (l82 * l64)) - (l88 * l23)) - (l89 * l30)) + (l84 * l67));
+        let l246 = (((l1 * l3) * l245) - (l244 * l8));
+        let l247 = (p.cd * (l59 * (l56 * ((l49 * l50) - (l57 * l51)))));
+        let l248 = ((l88 * l20) - (l64 * l79));
+        let l249 = ((l89 * l28) - (l80 * l67));
+        let l250 = (l248 + l249);
+        let l251 = (l247 + l250);
+        let l252 = (((((p.cd * (l59 * (l56 * ((l55 * l57) - (l49 * l58)))))
+            + (l23 * l79)) - (l82 * l20)) - (l84 * l28)) + (l80 * l30));
+        let l253 = (((l4 * l1) * l252) - (l251 * l8));
+        let l254 = (l246 + l253);
+        let l255 = (l235 + l254);
+        let l256 = (l230 + l255);
+        let l257 = (((l9 * l1) * l14) - (l6 * l15));
+        let l258 = ((l6 * l14) + ((l9 * l15) * l1));
+        let l259 = (1.0_f64
             / (l1 * (::runtime::lanes::square(l15) + ::runtime::lanes::square(l14))));
-        let l246 = (l5 - (l9 * l8));
-        let l247 = (((p.ag * (((l111 - l102) + l116) - l121)) + l238) + l232);
-        let l248 = (((p.a * (((l168 - l138) - l157) + l177))
-            + (l4
-                * ((-(l1
-                    * (l3
-                        * ((l181
-                            * ((l187 * ((l193 + l204) + l210))
-                                + (l194 * ((l200 + l206) + l212))))
-                            + (l144 * (l95 * ((((-l150) - l161) - l172) - l179)))))))
-                    - (((((p.cd * (l53 * (l50 * ((l52 * l45) - (l49 * l44)))))
-                        + (l75 * l58)) - (l82 * l23)) - (l83 * l25)) + (l77 * l59)))))
-            + (l3
-                * ((((((((l4
-                    * (l1 * (l144 * (l95 * ((((-l150) - l161) - l172) - l179)))))
-                    + (l193
-                        * (l181 * ((l8 * (l190 + l185)) - ((l1 * l3) * (l191 + l183))))))
-                    + (l200
-                        * (l181 * ((l8 * (l197 + l185)) - ((l1 * l3) * (l198 + l183))))))
-                    + (l204
-                        * (l181 * ((l8 * (l190 + l202)) - ((l1 * l3) * (l191 + l201))))))
-                    + (l206
-                        * (l181 * ((l8 * (l197 + l202)) - ((l1 * l3) * (l198 + l201))))))
-                    + (l210
-                        * (l181 * ((l8 * (l190 + l207)) - ((l1 * l3) * (l191 + l208))))))
-                    + (l212
-                        * (l181 * ((l8 * (l197 + l207)) - ((l1 * l3) * (l198 + l208))))))
-                    + (((((p.cd * (l53 * (l50 * ((l49 * l51) - (l42 * l52)))))
-                        + (l23 * l70)) - (l75 * l19)) - (l77 * l20)) + (l72 * l25)))));
-        let l249 = (((k[31]
-            * ((l245 * ((l15 * ((l242 * l8) + l247)) + ((l1 * l14) * l248)))
-                + (l243 * (l246 * (p.Ibz - p.Ibx))))) + (((l6 * l9) * l8) * l15))
-            - (l5 * l243));
-        let l250 = (((k[32]
-            * ((l245 * ((l14 * ((l242 * l8) + l247)) + (((-l15) * l1) * l248)))
-                + (l246 * (l244 * (p.Ibx - p.Iby))))) + (((l6 * l9) * l8) * l14))
+        let l260 = (l5 - (l9 * l8));
+        let l261 = (((p.ag * (((l111 - l102) + l116) - l121)) + l251) + l244);
+        let l262 = (((p.a * (((l170 - l138) - l158) + l180)) + (l4 * ((-l233) - l245)))
+            + (l3 * (l232 + l252)));
+        let l263 = (((k[31]
+            * ((l259 * ((l15 * ((l256 * l8) + l261)) + ((l1 * l14) * l262)))
+                + (l257 * (l260 * (p.Ibz - p.Ibx))))) + (((l6 * l9) * l8) * l15))
+            - (l5 * l257));
+        let l264 = (((k[32]
+            * ((l259 * ((l14 * ((l256 * l8) + l261)) + (((-l15) * l1) * l262)))
+                + (l260 * (l258 * (p.Ibx - p.Iby))))) + (((l6 * l9) * l8) * l14))
             - (l5 * (((-l6) * l14) - ((l9 * l15) * l1))));
-        let l251 = (((l8 * (l245 * ((l15 * l249) + (l14 * l250))))
-            + (k[30] * ((l243 * (l244 * (p.Iby - p.Ibz))) + l242))) + ((l6 * l9) * l1));
-        let [r4, r5] = ::runtime::lanes::split(l251);
-        let l252 = (l1 * (l245 * ((l14 * l249) - (l15 * l250))));
-        let [r6, r7] = ::runtime::lanes::split(l252);
-        let l253 = (l245 * ((l15 * l249) + (l14 * l250)));
-        let [r8, r9] = ::runtime::lanes::split(l253);
+        let l265 = (((l8 * (l259 * ((l15 * l263) + (l14 * l264))))
+            + (k[30] * ((l257 * (l258 * (p.Iby - p.Ibz))) + l256))) + ((l6 * l9) * l1));
+        let [r4, r5] = ::runtime::lanes::split(l265);
+        let l266 = (l1 * (l259 * ((l14 * l263) - (l15 * l264))));
+        let [r6, r7] = ::runtime::lanes::split(l266);
+        let l267 = (l259 * ((l15 * l263) + (l14 * l264)));
+        let [r8, r9] = ::runtime::lanes::split(l267);
         [
-            k[23] * (p.csy * (m24 + m25) + p.ksy * (m26 + m27) + p.cd * (m28 + m29)),
+            k[23] * (p.csy * (m12 + m13) + p.ksy * (m14 + m15) + p.cd * (m16 + m17)),
             k[23]
-                * (p.csz * (m30 + m31) + p.ksz * (m32 + m33) + p.cd * (m34 + m35)
+                * (p.csz * (m18 + m19) + p.ksz * (m20 + m21) + p.cd * (m22 + m23)
                     + k[24]),
-            t78 * (t175 * (t81 * t178 + t80 * t179))
-                + k[25] * (t172 * (t173 * (p.Icy - p.Icz)) + s136)
-                + phi_cbdot * psi_cbdot * t85,
-            t85 * (t175 * (t80 * t178 - t81 * t179)),
-            t175 * (t81 * t178 + t80 * t179),
+            t100 * (t224 * (t103 * t226 + t102 * t227))
+                + k[25] * (t221 * (t222 * (p.Icy - p.Icz)) + s136)
+                + phi_cbdot * psi_cbdot * t107,
+            t107 * (t224 * (t102 * t226 - t103 * t227)),
+            t224 * (t103 * t226 + t102 * t227),
             r0,
             r2,
             r4,
@@ -8327,141 +8406,137 @@ impl Model4 {
         let t26 = ::runtime::lanes::split(sines0[1])[1];
         let t27 = 1.0_f64 / (t26.powi(2) * t20 + t22).sqrt();
         let t28 = k[4] - z_fb;
-        let t29 = theta_fbdot * t13 * t15 - phi_fbdot * t24;
-        let t30 = k[4] - z_rb;
-        let t31 = theta_rbdot * t19 * t21 - phi_rbdot * t26;
-        let t32 = psi_fbdot - theta_fbdot * t12;
-        let t33 = k[5] - y_fb;
-        let t34 = p.B - y_fb;
-        let t35 = psi_rbdot - theta_rbdot * t18;
-        let t36 = k[5] - y_rb;
-        let t37 = p.B - y_rb;
-        let t38 = ::runtime::lanes::split(cosines0[2])[0];
-        let t39 = ::runtime::lanes::split(sines0[2])[0];
-        let t40 = t12 * t15 * t38 + t24 * t39;
-        let t41 = -(p.hb * t40);
-        let t42 = -(p.hb * (t12 * t24 * t38 - t39 * t15));
-        let t43 = k[0] * t40;
-        let t44 = t13 * t38 * k[0];
-        let t45 = ::runtime::lanes::split(cosines0[2])[1];
-        let t46 = ::runtime::lanes::split(sines0[2])[1];
-        let t47 = t18 * t21 * t45 + t26 * t46;
-        let t48 = -(p.hb * t47);
-        let t49 = -(p.hb * (t18 * t26 * t45 - t46 * t21));
-        let t50 = k[0] * t47;
-        let t51 = t19 * t45 * k[0];
+        let t29 = phi_fbdot * t15 + theta_fbdot * t24 * t13;
+        let t30 = theta_fbdot * t13 * t15 - phi_fbdot * t24;
+        let t31 = k[4] - z_rb;
+        let t32 = phi_rbdot * t21 + theta_rbdot * t26 * t19;
+        let t33 = theta_rbdot * t19 * t21 - phi_rbdot * t26;
+        let t34 = psi_fbdot - theta_fbdot * t12;
+        let t35 = k[5] - y_fb;
+        let t36 = p.B - y_fb;
+        let t37 = psi_rbdot - theta_rbdot * t18;
+        let t38 = k[5] - y_rb;
+        let t39 = p.B - y_rb;
+        let t40 = ::runtime::lanes::split(cosines0[2])[0];
+        let t41 = ::runtime::lanes::split(sines0[2])[0];
+        let t42 = t12 * t15 * t40 + t24 * t41;
+        let t43 = -(p.hb * t42);
+        let t44 = t12 * t24 * t40 - t41 * t15;
+        let t45 = -(p.hb * t44);
+        let t46 = k[0] * t42;
+        let t47 = t13 * t40 * k[0];
+        let t48 = ::runtime::lanes::split(cosines0[2])[1];
+        let t49 = ::runtime::lanes::split(sines0[2])[1];
+        let t50 = t18 * t21 * t48 + t26 * t49;
+        let t51 = -(p.hb * t50);
+        let t52 = t18 * t26 * t48 - t49 * t21;
+        let t53 = -(p.hb * t52);
+        let t54 = k[0] * t50;
+        let t55 = t19 * t48 * k[0];
         let s16 = t17 * (p.Vx * t12 + z_fbdot * t13 * t15);
         let s17 = t23 * (p.Vx * t18 + z_rbdot * t19 * t21);
         let s18 = t13 * (t25 * (y_fbdot * t15 - p.Vx * t24));
         let s19 = t19 * (t27 * (y_rbdot * t21 - p.Vx * t26));
-        let s20 = t13
-            * (t28
-                * (t25
-                    * (-t24 * (phi_fbdot * t15 + theta_fbdot * t24 * t13) - t15 * t29)));
-        let s21 = t19
-            * (t30
-                * (t27
-                    * (-t26 * (phi_rbdot * t21 + theta_rbdot * t26 * t19) - t21 * t31)));
-        let s22 = t17 * (t33 * (t13 * t15 * t29 - t12 * t32));
-        let s23 = t34 * (t17 * (t13 * t15 * t29 - t12 * t32));
-        let s24 = t23 * (t36 * (t19 * t21 * t31 - t18 * t35));
-        let s25 = t37 * (t23 * (t19 * t21 * t31 - t18 * t35));
-        let s26 = p.a * t13 * t15 + t41;
-        let s27 = t41 - p.a * t13 * t15;
-        let s28 = p.a * t24 * t13 + t42;
-        let s29 = t42 - p.a * t24 * t13;
-        let s30 = p.ag * t13 * t15 + t43;
-        let s31 = t43 - p.ag * t13 * t15;
-        let s32 = t44 - p.ag * t12;
-        let s33 = p.ag * t12 + t44;
-        let s34 = p.a * t19 * t21 + t48;
-        let s35 = t48 - p.a * t19 * t21;
-        let s36 = p.a * t26 * t19 + t49;
-        let s37 = t49 - p.a * t26 * t19;
-        let s38 = p.ag * t19 * t21 + t50;
-        let s39 = t50 - p.ag * t19 * t21;
-        let s40 = t51 - p.ag * t18;
-        let s41 = p.ag * t18 + t51;
+        let s20 = t13 * (t28 * (t25 * (-t24 * t29 - t15 * t30)));
+        let s21 = t19 * (t31 * (t27 * (-t26 * t32 - t21 * t33)));
+        let s22 = t17 * (t35 * (t13 * t15 * t30 - t12 * t34));
+        let s23 = t36 * (t17 * (t13 * t15 * t30 - t12 * t34));
+        let s24 = t23 * (t38 * (t19 * t21 * t33 - t18 * t37));
+        let s25 = t39 * (t23 * (t19 * t21 * t33 - t18 * t37));
+        let s26 = p.a * t13 * t15 + t43;
+        let s27 = t43 - p.a * t13 * t15;
+        let s28 = p.a * t24 * t13 + t45;
+        let s29 = t45 - p.a * t24 * t13;
+        let s30 = p.ag * t13 * t15 + t46;
+        let s31 = t46 - p.ag * t13 * t15;
+        let s32 = t47 - p.ag * t12;
+        let s33 = p.ag * t12 + t47;
+        let s34 = p.a * t19 * t21 + t51;
+        let s35 = t51 - p.a * t19 * t21;
+        let s36 = p.a * t26 * t19 + t53;
+        let s37 = t53 - p.a * t26 * t19;
+        let s38 = p.ag * t19 * t21 + t54;
+        let s39 = t54 - p.ag * t19 * t21;
+        let s40 = t55 - p.ag * t18;
+        let s41 = p.ag * t18 + t55;
         let s42 = s18 + s20;
         let s43 = s19 + s21;
         let s44 = s16 + s22;
         let s45 = s16 + s23;
         let s46 = s17 + s24;
         let s47 = s17 + s25;
-        let t52 = t12 * t24 * t39 + t15 * t38;
-        let t53 = -(p.b * t52);
-        let t54 = t12 * t39 * t15 - t24 * t38;
-        let t55 = -(p.b * t54);
-        let t56 = p.b * t52;
-        let t57 = p.b * t54;
-        let t58 = phi_fbdot * t15 + theta_fbdot * t24 * t13;
-        let t59 = -(p.B * t39 * t13);
-        let t60 = -(p.B * t54);
-        let t61 = p.B * t39 * t13;
-        let t62 = p.B * t54;
-        let t63 = t13 * t38 * k[2];
-        let t64 = k[2] * t40;
-        let t65 = t18 * t26 * t46 + t21 * t45;
-        let t66 = -(p.b * t65);
-        let t67 = t18 * t46 * t21 - t26 * t45;
-        let t68 = -(p.b * t67);
-        let t69 = p.b * t65;
-        let t70 = p.b * t67;
-        let t71 = phi_rbdot * t21 + theta_rbdot * t26 * t19;
-        let t72 = -(p.B * t46 * t19);
-        let t73 = -(p.B * t67);
-        let t74 = p.B * t46 * t19;
-        let t75 = p.B * t67;
-        let t76 = t19 * t45 * k[2];
-        let t77 = k[2] * t47;
+        let t56 = t12 * t24 * t41 + t15 * t40;
+        let t57 = -(p.b * t56);
+        let t58 = t12 * t41 * t15 - t24 * t40;
+        let t59 = -(p.b * t58);
+        let t60 = p.b * t56;
+        let t61 = p.b * t58;
+        let t62 = -(p.B * t41 * t13);
+        let t63 = -(p.B * t58);
+        let t64 = p.B * t41 * t13;
+        let t65 = p.B * t58;
+        let t66 = t13 * t40 * k[2];
+        let t67 = k[2] * t42;
+        let t68 = t18 * t26 * t49 + t21 * t48;
+        let t69 = -(p.b * t68);
+        let t70 = t18 * t49 * t21 - t26 * t48;
+        let t71 = -(p.b * t70);
+        let t72 = p.b * t68;
+        let t73 = p.b * t70;
+        let t74 = -(p.B * t49 * t19);
+        let t75 = -(p.B * t70);
+        let t76 = p.B * t49 * t19;
+        let t77 = p.B * t70;
+        let t78 = t19 * t48 * k[2];
+        let t79 = k[2] * t50;
         let F_r_pf1 = d.F0_p + p.cp * dSdot_pf1 + dS_pf1 * p.kp;
         let V_s_pf1 = s42
-            + t32 * (t13 * (t25 * (t24 * (t53 + s28) + t15 * (t55 + s26))));
+            + t34 * (t13 * (t25 * (t24 * (t57 + s28) + t15 * (t59 + s26))));
         let F_r_pf2 = d.F0_p + p.cp * dSdot_pf2 + dS_pf2 * p.kp;
         let V_s_pf2 = s42
-            + t32 * (t13 * (t25 * (t24 * (t56 + s28) + t15 * (t57 + s26))));
+            + t34 * (t13 * (t25 * (t24 * (t60 + s28) + t15 * (t61 + s26))));
         let F_r_pf3 = d.F0_p + p.cp * dSdot_pf3 + dS_pf3 * p.kp;
         let V_s_pf3 = s42
-            + t32 * (t13 * (t25 * (t24 * (t53 + s29) + t15 * (t55 + s27))));
+            + t34 * (t13 * (t25 * (t24 * (t57 + s29) + t15 * (t59 + s27))));
         let F_r_pf4 = d.F0_p + p.cp * dSdot_pf4 + dS_pf4 * p.kp;
         let V_s_pf4 = s42
-            + t32 * (t13 * (t25 * (t24 * (t56 + s29) + t15 * (t57 + s27))));
+            + t34 * (t13 * (t25 * (t24 * (t60 + s29) + t15 * (t61 + s27))));
         let F_r_qf1 = d.F0_q + p.cq * dSdot_qf1 + dS_qf1 * p.kq;
-        let V_s_qf1 = s44 + t58 * (t17 * (t12 * (t59 + s32) - t13 * t15 * (t60 + s30)));
+        let V_s_qf1 = s44 + t29 * (t17 * (t12 * (t62 + s32) - t13 * t15 * (t63 + s30)));
         let F_r_qf2 = d.F0_q + p.cq * dSdot_qf2 + dS_qf2 * p.kq;
-        let V_s_qf2 = s45 + t58 * (t17 * (t12 * (t61 + s32) - t13 * t15 * (t62 + s30)));
+        let V_s_qf2 = s45 + t29 * (t17 * (t12 * (t64 + s32) - t13 * t15 * (t65 + s30)));
         let F_r_qf3 = d.F0_q + p.cq * dSdot_qf3 + dS_qf3 * p.kq;
-        let V_s_qf3 = s44 + t58 * (t17 * (t12 * (t59 + s33) - t13 * t15 * (t60 + s31)));
+        let V_s_qf3 = s44 + t29 * (t17 * (t12 * (t62 + s33) - t13 * t15 * (t63 + s31)));
         let F_r_qf4 = d.F0_q + p.cq * dSdot_qf4 + dS_qf4 * p.kq;
-        let V_s_qf4 = s45 + t58 * (t17 * (t12 * (t61 + s33) - t13 * t15 * (t62 + s31)));
+        let V_s_qf4 = s45 + t29 * (t17 * (t12 * (t64 + s33) - t13 * t15 * (t65 + s31)));
         let F_r_rf1 = d.F0_r + p.cr * dSdot_rf1 + dS_rf1 * p.kr;
-        let V_s_rf1 = s44 + t58 * (t17 * (t12 * (t59 + t63) - t13 * t15 * (t60 + t64)));
+        let V_s_rf1 = s44 + t29 * (t17 * (t12 * (t62 + t66) - t13 * t15 * (t63 + t67)));
         let F_r_rf2 = d.F0_r + p.cr * dSdot_rf2 + dS_rf2 * p.kr;
-        let V_s_rf2 = s45 + t58 * (t17 * (t12 * (t61 + t63) - t13 * t15 * (t62 + t64)));
+        let V_s_rf2 = s45 + t29 * (t17 * (t12 * (t64 + t66) - t13 * t15 * (t65 + t67)));
         let F_r_pb1 = d.F0_p + p.cp * dSdot_pb1 + dS_pb1 * p.kp;
         let V_s_pb1 = s43
-            + t35 * (t19 * (t27 * (t26 * (t66 + s36) + t21 * (t68 + s34))));
+            + t37 * (t19 * (t27 * (t26 * (t69 + s36) + t21 * (t71 + s34))));
         let F_r_pb2 = d.F0_p + p.cp * dSdot_pb2 + dS_pb2 * p.kp;
         let V_s_pb2 = s43
-            + t35 * (t19 * (t27 * (t26 * (t69 + s36) + t21 * (t70 + s34))));
+            + t37 * (t19 * (t27 * (t26 * (t72 + s36) + t21 * (t73 + s34))));
         let F_r_pb3 = d.F0_p + p.cp * dSdot_pb3 + dS_pb3 * p.kp;
         let V_s_pb3 = s43
-            + t35 * (t19 * (t27 * (t26 * (t66 + s37) + t21 * (t68 + s35))));
+            + t37 * (t19 * (t27 * (t26 * (t69 + s37) + t21 * (t71 + s35))));
         let F_r_pb4 = d.F0_p + p.cp * dSdot_pb4 + dS_pb4 * p.kp;
         let V_s_pb4 = s43
-            + t35 * (t19 * (t27 * (t26 * (t69 + s37) + t21 * (t70 + s35))));
+            + t37 * (t19 * (t27 * (t26 * (t72 + s37) + t21 * (t73 + s35))));
         let F_r_qb1 = d.F0_q + p.cq * dSdot_qb1 + dS_qb1 * p.kq;
-        let V_s_qb1 = s46 + t71 * (t23 * (t18 * (t72 + s40) - t19 * t21 * (t73 + s38)));
+        let V_s_qb1 = s46 + t32 * (t23 * (t18 * (t74 + s40) - t19 * t21 * (t75 + s38)));
         let F_r_qb2 = d.F0_q + p.cq * dSdot_qb2 + dS_qb2 * p.kq;
-        let V_s_qb2 = s47 + t71 * (t23 * (t18 * (t74 + s40) - t19 * t21 * (t75 + s38)));
+        let V_s_qb2 = s47 + t32 * (t23 * (t18 * (t76 + s40) - t19 * t21 * (t77 + s38)));
         let F_r_qb3 = d.F0_q + p.cq * dSdot_qb3 + dS_qb3 * p.kq;
-        let V_s_qb3 = s46 + t71 * (t23 * (t18 * (t72 + s41) - t19 * t21 * (t73 + s39)));
+        let V_s_qb3 = s46 + t32 * (t23 * (t18 * (t74 + s41) - t19 * t21 * (t75 + s39)));
         let F_r_qb4 = d.F0_q + p.cq * dSdot_qb4 + dS_qb4 * p.kq;
-        let V_s_qb4 = s47 + t71 * (t23 * (t18 * (t74 + s41) - t19 * t21 * (t75 + s39)));
+        let V_s_qb4 = s47 + t32 * (t23 * (t18 * (t76 + s41) - t19 * t21 * (t77 + s39)));
         let F_r_rb1 = d.F0_r + p.cr * dSdot_rb1 + dS_rb1 * p.kr;
-        let V_s_rb1 = s46 + t71 * (t23 * (t18 * (t72 + t76) - t19 * t21 * (t73 + t77)));
+        let V_s_rb1 = s46 + t32 * (t23 * (t18 * (t74 + t78) - t19 * t21 * (t75 + t79)));
         let F_r_rb2 = d.F0_r + p.cr * dSdot_rb2 + dS_rb2 * p.kr;
-        let V_s_rb2 = s47 + t71 * (t23 * (t18 * (t74 + t76) - t19 * t21 * (t75 + t77)));
+        let V_s_rb2 = s47 + t32 * (t23 * (t18 * (t76 + t78) - t19 * t21 * (t77 + t79)));
         let k_s_pf1 = k[7] * F_r_pf1 / (1.0_f64 + F_r_pf1.powi(2) * k[6]);
         let k_s_pf2 = k[7] * F_r_pf2 / (1.0_f64 + F_r_pf2.powi(2) * k[6]);
         let k_s_pf3 = k[7] * F_r_pf3 / (1.0_f64 + F_r_pf3.powi(2) * k[6]);
@@ -8502,169 +8577,169 @@ impl Model4 {
         let F_s_qb4 = -(V_s_qb4 * k_s_qb4 * k[12]);
         let F_s_rb1 = -(V_s_rb1 * k_s_rb1 * k[12]);
         let F_s_rb2 = -(V_s_rb2 * k_s_rb2 * k[12]);
-        let t78 = ::runtime::lanes::split(sines0[3])[0];
-        let t79 = ::runtime::lanes::split(sines0[3])[1];
-        let t80 = ::runtime::lanes::split(cosines0[4])[0];
-        let t81 = ::runtime::lanes::split(sines0[4])[0];
-        let t82 = ::runtime::lanes::split(cosines0[3])[1];
-        let t83 = t78 * t79 * t80 - t81 * t82;
-        let t84 = k[13] * t83;
-        let t85 = ::runtime::lanes::split(cosines0[3])[0];
-        let t86 = t85 * t80 * k[13];
-        let t87 = t78 * t82 * t80 + t79 * t81;
-        let t88 = k[13] * t87;
-        let t89 = -(p.lb * t78);
-        let t90 = p.lb * t79 * t85;
-        let t91 = p.lb * t78;
-        let t92 = -(p.lb * t79 * t85);
-        let s48 = y_cb + t84;
-        let s49 = z_cb + t86;
-        let s50 = p.lb * t85 * t82 + t88;
-        let s51 = t88 - p.lb * t85 * t82;
-        let s52 = p.yd * (t78 * t81 * t82 - t79 * t80) + k[14] * t87;
-        let s53 = p.yd * (t78 * t79 * t81 + t82 * t80) + k[14] * t83;
-        let s54 = t85 * (p.yd * t81 + t80 * k[14]);
-        let s55 = t89 - z_fb;
-        let s56 = t90 - y_fb;
-        let s57 = t91 - z_rb;
-        let s58 = t92 - y_rb;
-        let s59 = p.lb - k[15] * t47;
-        let s60 = k[16] - k[15] * t40;
+        let t80 = ::runtime::lanes::split(sines0[3])[0];
+        let t81 = ::runtime::lanes::split(sines0[3])[1];
+        let t82 = ::runtime::lanes::split(cosines0[4])[0];
+        let t83 = ::runtime::lanes::split(sines0[4])[0];
+        let t84 = ::runtime::lanes::split(cosines0[3])[1];
+        let t85 = t80 * t81 * t82 - t83 * t84;
+        let t86 = k[13] * t85;
+        let t87 = ::runtime::lanes::split(cosines0[3])[0];
+        let t88 = t87 * t82 * k[13];
+        let t89 = p.lb * t87 * t84;
+        let t90 = t80 * t84 * t82 + t81 * t83;
+        let t91 = k[13] * t90;
+        let t92 = -(p.lb * t87 * t84);
+        let t93 = t80 * t83 * t84 - t81 * t82;
+        let t94 = t80 * t81 * t83 + t84 * t82;
+        let t95 = -(p.lb * t80);
+        let t96 = p.lb * t81 * t87;
+        let t97 = p.lb * t80;
+        let t98 = -(p.lb * t81 * t87);
+        let s48 = y_cb + t86;
+        let s49 = z_cb + t88;
+        let s50 = t89 + t91;
+        let s51 = t92 + t91;
+        let s52 = p.yd * t93 + k[14] * t90;
+        let s53 = p.yd * t94 + k[14] * t85;
+        let s54 = t87 * (p.yd * t83 + t82 * k[14]);
+        let s55 = t95 - z_fb;
+        let s56 = t96 - y_fb;
+        let s57 = t97 - z_rb;
+        let s58 = t98 - y_rb;
+        let s59 = p.lb - k[15] * t50;
+        let s60 = k[16] - k[15] * t42;
         let s61 = y_cbdot - y_fbdot;
         let s62 = y_cbdot - y_rbdot;
         let s63 = z_cbdot - z_fbdot;
         let s64 = z_cbdot - z_rbdot;
-        let s65 = t90 + t84;
-        let s66 = t92 + t84;
-        let s67 = t89 + t86;
-        let s68 = t91 + t86;
-        let t93 = t78 * t81 * t82 - t79 * t80;
-        let t94 = -(p.ys * t93);
-        let t95 = p.ys * t93;
-        let t96 = t78 * t79 * t81 + t82 * t80;
+        let s65 = t96 + t86;
+        let s66 = t98 + t86;
+        let s67 = t95 + t88;
+        let s68 = t97 + t88;
+        let t99 = -(p.ys * t93);
+        let t100 = p.ys * t93;
+        let t101 = -(p.ys * t94);
+        let t102 = p.ys * t94;
+        let t103 = -(p.ys * t83 * t87);
+        let t104 = p.ys * t83 * t87;
         let s69 = y_cb + s53;
         let s70 = z_cb + s54;
-        let s71 = p.lb * t85 * t82 + s52;
-        let s72 = t94 + s50;
-        let s73 = t94 + s51;
-        let s74 = t95 + s50;
-        let s75 = t95 + s51;
-        let s76 = s48 - p.ys * t96;
-        let s77 = p.ys * t96 + s48;
-        let s78 = s49 - p.ys * t81 * t85;
-        let s79 = p.ys * t81 * t85 + s49;
-        let s80 = s56 - k[15] * (t12 * t24 * t38 - t39 * t15);
-        let s81 = s55 - t13 * t38 * k[15];
-        let s82 = s52 - p.lb * t85 * t82;
-        let s83 = s58 - k[15] * (t18 * t26 * t45 - t46 * t21);
-        let s84 = s57 - t19 * t45 * k[15];
-        let t97 = p.ys * t54;
-        let t98 = t97 + s60 + s72;
-        let t99 = psi_cbdot - theta_cbdot * t78;
-        let t100 = -(p.ys * t96);
-        let t101 = t100 + s65;
-        let t102 = -(p.ys * t52);
-        let t103 = t12 * t24 * t38 - t39 * t15;
-        let t104 = k[15] * t103;
-        let t105 = t102 + t104;
-        let t106 = -(p.ys * t81 * t85);
-        let t107 = t106 + s67;
-        let t108 = phi_cbdot * t82 + theta_cbdot * t79 * t85;
-        let t109 = -(p.ys * t39 * t13);
-        let t110 = t13 * t38 * k[15];
+        let s71 = t89 + s52;
+        let s72 = t99 + s50;
+        let s73 = t99 + s51;
+        let s74 = t100 + s50;
+        let s75 = t100 + s51;
+        let s76 = t101 + s48;
+        let s77 = t102 + s48;
+        let s78 = t103 + s49;
+        let s79 = t104 + s49;
+        let s80 = s56 - k[15] * t44;
+        let s81 = s55 - t13 * t40 * k[15];
+        let s82 = t92 + s52;
+        let s83 = s58 - k[15] * t52;
+        let s84 = s57 - t19 * t48 * k[15];
+        let t105 = p.ys * t58;
+        let t106 = t105 + s60 + s72;
+        let t107 = psi_cbdot - theta_cbdot * t80;
+        let t108 = t101 + s65;
+        let t109 = -(p.ys * t56);
+        let t110 = k[15] * t44;
         let t111 = t109 + t110;
-        let t112 = t32 * t105 - t99 * t101 + t107 * t108 - t111 * t58;
-        let t113 = p.ys * t52;
-        let t114 = t113 + s76 + s80;
-        let t115 = -(p.ys * t54);
-        let t116 = k[15] * t40;
-        let t117 = t115 + t116;
-        let t118 = theta_cbdot * t85 * t82 - phi_cbdot * t79;
-        let t119 = s61 + s72 * t99 - t32 * t117 - t118 * t107 + t29 * t111;
-        let t120 = p.ys * t39 * t13;
-        let t121 = k[20] + t120 + s78 + s81;
-        let t122 = s63 - s72 * t108 + t118 * t101 - t29 * t105 + t117 * t58;
-        let t123 = t115 + s60 + s74;
-        let t124 = p.ys * t96;
-        let t125 = t124 + s65;
-        let t126 = t113 + t104;
-        let t127 = p.ys * t81 * t85;
-        let t128 = t127 + s67;
-        let t129 = t120 + t110;
-        let t130 = t32 * t126 - t99 * t125 + t108 * t128 - t58 * t129;
-        let t131 = t102 + s77 + s80;
-        let t132 = t97 + t116;
-        let t133 = s61 + s74 * t99 - t32 * t132 - t118 * t128 + t29 * t129;
-        let t134 = k[20] + t109 + s79 + s81;
-        let t135 = s63 - s74 * t108 + t118 * t125 - t29 * t126 + t58 * t132;
-        let t136 = t13 * (p.yd * t39 - t38 * k[21]) + k[20] + s55 + s70;
-        let t137 = k[16] + p.yd * t54 + s71 - k[21] * t40;
-        let t138 = p.yd * t52 + s56 + s69 - k[21] * t103;
-        let t139 = t136.powi(2) + t137.powi(2) + t138.powi(2);
-        let t140 = t89 + s54;
-        let t141 = 1.0_f64 / t139.sqrt();
-        let t142 = k[21] * t40 - p.yd * t54;
-        let t143 = t13 * (t38 * k[21] - p.yd * t39);
-        let t144 = t90 + s53;
-        let t145 = k[21] * t103 - p.yd * t52;
-        let t146 = t141
-            * (t138
-                * ((y_fbdot + t32 * t142 - t29 * t143)
-                    - (y_cbdot + s71 * t99 - t140 * t118))
-                + t136
-                    * ((z_fbdot + t29 * t145 - t142 * t58)
-                        - (z_cbdot - s71 * t108 + t118 * t144))
-                + t137 * ((t143 * t58 - t32 * t145) - (t140 * t108 - t99 * t144)));
-        let t147 = p.ys * t67;
-        let t148 = t147 + s59 + s73;
-        let t149 = t100 + s66;
-        let t150 = -(p.ys * t65);
-        let t151 = t18 * t26 * t45 - t46 * t21;
-        let t152 = k[15] * t151;
-        let t153 = t150 + t152;
-        let t154 = t106 + s68;
-        let t155 = -(p.ys * t46 * t19);
-        let t156 = t19 * t45 * k[15];
-        let t157 = t155 + t156;
-        let t158 = t35 * t153 - t99 * t149 + t154 * t108 - t157 * t71;
-        let t159 = p.ys * t65;
-        let t160 = t159 + s76 + s83;
-        let t161 = -(p.ys * t67);
-        let t162 = k[15] * t47;
-        let t163 = t161 + t162;
-        let t164 = s62 + s73 * t99 - t35 * t163 - t118 * t154 + t31 * t157;
-        let t165 = p.ys * t46 * t19;
-        let t166 = k[20] + t165 + s78 + s84;
-        let t167 = s64 - s73 * t108 + t118 * t149 - t31 * t153 + t163 * t71;
-        let t168 = t161 + s59 + s75;
-        let t169 = t124 + s66;
-        let t170 = t159 + t152;
-        let t171 = t127 + s68;
-        let t172 = t165 + t156;
-        let t173 = t35 * t170 - t99 * t169 + t108 * t171 - t71 * t172;
-        let t174 = t150 + s77 + s83;
-        let t175 = t147 + t162;
-        let t176 = s62 + s75 * t99 - t35 * t175 - t118 * t171 + t31 * t172;
-        let t177 = k[20] + t155 + s79 + s84;
-        let t178 = s64 - s75 * t108 + t118 * t169 - t31 * t170 + t71 * t175;
-        let t179 = p.lb + p.yd * t67 + s82 - k[21] * t47;
-        let t180 = t19 * (p.yd * t46 - t45 * k[21]) + k[20] + s57 + s70;
-        let t181 = p.yd * t65 + s58 + s69 - k[21] * t151;
-        let t182 = t179.powi(2) + t180.powi(2) + t181.powi(2);
-        let t183 = t92 + s53;
-        let t184 = t91 + s54;
-        let t185 = 1.0_f64 / t182.sqrt();
-        let t186 = k[21] * t151 - p.yd * t65;
-        let t187 = t19 * (t45 * k[21] - p.yd * t46);
-        let t188 = k[21] * t47 - p.yd * t67;
-        let t189 = t185
-            * (t179 * ((t187 * t71 - t35 * t186) - (t184 * t108 - t99 * t183))
-                + t181
-                    * ((y_rbdot + t35 * t188 - t31 * t187)
-                        - (y_cbdot + s82 * t99 - t118 * t184))
-                + t180
-                    * ((z_rbdot + t31 * t186 - t188 * t71)
-                        - (z_cbdot - s82 * t108 + t183 * t118)));
+        let t112 = t103 + s67;
+        let t113 = phi_cbdot * t84 + theta_cbdot * t81 * t87;
+        let t114 = -(p.ys * t41 * t13);
+        let t115 = t13 * t40 * k[15];
+        let t116 = t114 + t115;
+        let t117 = t34 * t111 - t107 * t108 + t112 * t113 - t116 * t29;
+        let t118 = p.ys * t56;
+        let t119 = t118 + s76 + s80;
+        let t120 = -(p.ys * t58);
+        let t121 = k[15] * t42;
+        let t122 = t120 + t121;
+        let t123 = theta_cbdot * t87 * t84 - phi_cbdot * t81;
+        let t124 = s61 + s72 * t107 - t34 * t122 - t123 * t112 + t30 * t116;
+        let t125 = p.ys * t41 * t13;
+        let t126 = k[20] + t125 + s78 + s81;
+        let t127 = s63 - s72 * t113 + t123 * t108 - t30 * t111 + t122 * t29;
+        let t128 = t120 + s60 + s74;
+        let t129 = t102 + s65;
+        let t130 = t118 + t110;
+        let t131 = t104 + s67;
+        let t132 = t125 + t115;
+        let t133 = t34 * t130 - t107 * t129 + t113 * t131 - t29 * t132;
+        let t134 = t109 + s77 + s80;
+        let t135 = t105 + t121;
+        let t136 = s61 + s74 * t107 - t34 * t135 - t123 * t131 + t30 * t132;
+        let t137 = k[20] + t114 + s79 + s81;
+        let t138 = s63 - s74 * t113 + t123 * t129 - t30 * t130 + t29 * t135;
+        let t139 = t13 * (p.yd * t41 - t40 * k[21]) + k[20] + s55 + s70;
+        let t140 = k[16] + p.yd * t58 + s71 - k[21] * t42;
+        let t141 = p.yd * t56 + s56 + s69 - k[21] * t44;
+        let t142 = t139.powi(2) + t140.powi(2) + t141.powi(2);
+        let t143 = t95 + s54;
+        let t144 = 1.0_f64 / t142.sqrt();
+        let t145 = k[21] * t42 - p.yd * t58;
+        let t146 = t13 * (t40 * k[21] - p.yd * t41);
+        let t147 = t96 + s53;
+        let t148 = k[21] * t44 - p.yd * t56;
+        let t149 = t144
+            * (t141
+                * ((y_fbdot + t34 * t145 - t30 * t146)
+                    - (y_cbdot + s71 * t107 - t143 * t123))
+                + t139
+                    * ((z_fbdot + t30 * t148 - t145 * t29)
+                        - (z_cbdot - s71 * t113 + t123 * t147))
+                + t140 * ((t146 * t29 - t34 * t148) - (t143 * t113 - t107 * t147)));
+        let t150 = p.ys * t70;
+        let t151 = t150 + s59 + s73;
+        let t152 = t101 + s66;
+        let t153 = -(p.ys * t68);
+        let t154 = k[15] * t52;
+        let t155 = t153 + t154;
+        let t156 = t103 + s68;
+        let t157 = -(p.ys * t49 * t19);
+        let t158 = t19 * t48 * k[15];
+        let t159 = t157 + t158;
+        let t160 = t37 * t155 - t107 * t152 + t156 * t113 - t159 * t32;
+        let t161 = p.ys * t68;
+        let t162 = t161 + s76 + s83;
+        let t163 = -(p.ys * t70);
+        let t164 = k[15] * t50;
+        let t165 = t163 + t164;
+        let t166 = s62 + s73 * t107 - t37 * t165 - t123 * t156 + t33 * t159;
+        let t167 = p.ys * t49 * t19;
+        let t168 = k[20] + t167 + s78 + s84;
+        let t169 = s64 - s73 * t113 + t123 * t152 - t33 * t155 + t165 * t32;
+        let t170 = t163 + s59 + s75;
+        let t171 = t102 + s66;
+        let t172 = t161 + t154;
+        let t173 = t104 + s68;
+        let t174 = t167 + t158;
+        let t175 = t37 * t172 - t107 * t171 + t113 * t173 - t32 * t174;
+        let t176 = t153 + s77 + s83;
+        let t177 = t150 + t164;
+        let t178 = s62 + s75 * t107 - t37 * t177 - t123 * t173 + t33 * t174;
+        let t179 = k[20] + t157 + s79 + s84;
+        let t180 = s64 - s75 * t113 + t123 * t171 - t33 * t172 + t32 * t177;
+        let t181 = p.lb + p.yd * t70 + s82 - k[21] * t50;
+        let t182 = t19 * (p.yd * t49 - t48 * k[21]) + k[20] + s57 + s70;
+        let t183 = p.yd * t68 + s58 + s69 - k[21] * t52;
+        let t184 = t181.powi(2) + t182.powi(2) + t183.powi(2);
+        let t185 = t98 + s53;
+        let t186 = t97 + s54;
+        let t187 = 1.0_f64 / t184.sqrt();
+        let t188 = k[21] * t52 - p.yd * t68;
+        let t189 = t19 * (t48 * k[21] - p.yd * t49);
+        let t190 = k[21] * t50 - p.yd * t70;
+        let t191 = t187
+            * (t181 * ((t189 * t32 - t37 * t188) - (t186 * t113 - t107 * t185))
+                + t183
+                    * ((y_rbdot + t37 * t190 - t33 * t189)
+                        - (y_cbdot + s82 * t107 - t123 * t186))
+                + t182
+                    * ((z_rbdot + t33 * t188 - t190 * t32)
+                        - (z_cbdot - s82 * t113 + t185 * t123)));
         [
             ::runtime::TyreOutput {
                 radial_force: F_r_pf1,
@@ -8877,141 +8952,137 @@ impl Model4 {
         let t26 = ::runtime::lanes::split(sines0[1])[1];
         let t27 = 1.0_f64 / (t26.powi(2) * t20 + t22).sqrt();
         let t28 = k[4] - z_fb;
-        let t29 = theta_fbdot * t13 * t15 - phi_fbdot * t24;
-        let t30 = k[4] - z_rb;
-        let t31 = theta_rbdot * t19 * t21 - phi_rbdot * t26;
-        let t32 = psi_fbdot - theta_fbdot * t12;
-        let t33 = k[5] - y_fb;
-        let t34 = p.B - y_fb;
-        let t35 = psi_rbdot - theta_rbdot * t18;
-        let t36 = k[5] - y_rb;
-        let t37 = p.B - y_rb;
-        let t38 = ::runtime::lanes::split(cosines0[2])[0];
-        let t39 = ::runtime::lanes::split(sines0[2])[0];
-        let t40 = t12 * t15 * t38 + t24 * t39;
-        let t41 = -(p.hb * t40);
-        let t42 = -(p.hb * (t12 * t24 * t38 - t39 * t15));
-        let t43 = k[0] * t40;
-        let t44 = t13 * t38 * k[0];
-        let t45 = ::runtime::lanes::split(cosines0[2])[1];
-        let t46 = ::runtime::lanes::split(sines0[2])[1];
-        let t47 = t18 * t21 * t45 + t26 * t46;
-        let t48 = -(p.hb * t47);
-        let t49 = -(p.hb * (t18 * t26 * t45 - t46 * t21));
-        let t50 = k[0] * t47;
-        let t51 = t19 * t45 * k[0];
+        let t29 = phi_fbdot * t15 + theta_fbdot * t24 * t13;
+        let t30 = theta_fbdot * t13 * t15 - phi_fbdot * t24;
+        let t31 = k[4] - z_rb;
+        let t32 = phi_rbdot * t21 + theta_rbdot * t26 * t19;
+        let t33 = theta_rbdot * t19 * t21 - phi_rbdot * t26;
+        let t34 = psi_fbdot - theta_fbdot * t12;
+        let t35 = k[5] - y_fb;
+        let t36 = p.B - y_fb;
+        let t37 = psi_rbdot - theta_rbdot * t18;
+        let t38 = k[5] - y_rb;
+        let t39 = p.B - y_rb;
+        let t40 = ::runtime::lanes::split(cosines0[2])[0];
+        let t41 = ::runtime::lanes::split(sines0[2])[0];
+        let t42 = t12 * t15 * t40 + t24 * t41;
+        let t43 = -(p.hb * t42);
+        let t44 = t12 * t24 * t40 - t41 * t15;
+        let t45 = -(p.hb * t44);
+        let t46 = k[0] * t42;
+        let t47 = t13 * t40 * k[0];
+        let t48 = ::runtime::lanes::split(cosines0[2])[1];
+        let t49 = ::runtime::lanes::split(sines0[2])[1];
+        let t50 = t18 * t21 * t48 + t26 * t49;
+        let t51 = -(p.hb * t50);
+        let t52 = t18 * t26 * t48 - t49 * t21;
+        let t53 = -(p.hb * t52);
+        let t54 = k[0] * t50;
+        let t55 = t19 * t48 * k[0];
         let s16 = t17 * (p.Vx * t12 + z_fbdot * t13 * t15);
         let s17 = t23 * (p.Vx * t18 + z_rbdot * t19 * t21);
         let s18 = t13 * (t25 * (y_fbdot * t15 - p.Vx * t24));
         let s19 = t19 * (t27 * (y_rbdot * t21 - p.Vx * t26));
-        let s20 = t13
-            * (t28
-                * (t25
-                    * (-t24 * (phi_fbdot * t15 + theta_fbdot * t24 * t13) - t15 * t29)));
-        let s21 = t19
-            * (t30
-                * (t27
-                    * (-t26 * (phi_rbdot * t21 + theta_rbdot * t26 * t19) - t21 * t31)));
-        let s22 = t17 * (t33 * (t13 * t15 * t29 - t12 * t32));
-        let s23 = t34 * (t17 * (t13 * t15 * t29 - t12 * t32));
-        let s24 = t23 * (t36 * (t19 * t21 * t31 - t18 * t35));
-        let s25 = t37 * (t23 * (t19 * t21 * t31 - t18 * t35));
-        let s26 = p.a * t13 * t15 + t41;
-        let s27 = t41 - p.a * t13 * t15;
-        let s28 = p.a * t24 * t13 + t42;
-        let s29 = t42 - p.a * t24 * t13;
-        let s30 = p.ag * t13 * t15 + t43;
-        let s31 = t43 - p.ag * t13 * t15;
-        let s32 = t44 - p.ag * t12;
-        let s33 = p.ag * t12 + t44;
-        let s34 = p.a * t19 * t21 + t48;
-        let s35 = t48 - p.a * t19 * t21;
-        let s36 = p.a * t26 * t19 + t49;
-        let s37 = t49 - p.a * t26 * t19;
-        let s38 = p.ag * t19 * t21 + t50;
-        let s39 = t50 - p.ag * t19 * t21;
-        let s40 = t51 - p.ag * t18;
-        let s41 = p.ag * t18 + t51;
+        let s20 = t13 * (t28 * (t25 * (-t24 * t29 - t15 * t30)));
+        let s21 = t19 * (t31 * (t27 * (-t26 * t32 - t21 * t33)));
+        let s22 = t17 * (t35 * (t13 * t15 * t30 - t12 * t34));
+        let s23 = t36 * (t17 * (t13 * t15 * t30 - t12 * t34));
+        let s24 = t23 * (t38 * (t19 * t21 * t33 - t18 * t37));
+        let s25 = t39 * (t23 * (t19 * t21 * t33 - t18 * t37));
+        let s26 = p.a * t13 * t15 + t43;
+        let s27 = t43 - p.a * t13 * t15;
+        let s28 = p.a * t24 * t13 + t45;
+        let s29 = t45 - p.a * t24 * t13;
+        let s30 = p.ag * t13 * t15 + t46;
+        let s31 = t46 - p.ag * t13 * t15;
+        let s32 = t47 - p.ag * t12;
+        let s33 = p.ag * t12 + t47;
+        let s34 = p.a * t19 * t21 + t51;
+        let s35 = t51 - p.a * t19 * t21;
+        let s36 = p.a * t26 * t19 + t53;
+        let s37 = t53 - p.a * t26 * t19;
+        let s38 = p.ag * t19 * t21 + t54;
+        let s39 = t54 - p.ag * t19 * t21;
+        let s40 = t55 - p.ag * t18;
+        let s41 = p.ag * t18 + t55;
         let s42 = s18 + s20;
         let s43 = s19 + s21;
         let s44 = s16 + s22;
         let s45 = s16 + s23;
         let s46 = s17 + s24;
         let s47 = s17 + s25;
-        let t52 = t12 * t24 * t39 + t15 * t38;
-        let t53 = -(p.b * t52);
-        let t54 = t12 * t39 * t15 - t24 * t38;
-        let t55 = -(p.b * t54);
-        let t56 = p.b * t52;
-        let t57 = p.b * t54;
-        let t58 = phi_fbdot * t15 + theta_fbdot * t24 * t13;
-        let t59 = -(p.B * t39 * t13);
-        let t60 = -(p.B * t54);
-        let t61 = p.B * t39 * t13;
-        let t62 = p.B * t54;
-        let t63 = t13 * t38 * k[2];
-        let t64 = k[2] * t40;
-        let t65 = t18 * t26 * t46 + t21 * t45;
-        let t66 = -(p.b * t65);
-        let t67 = t18 * t46 * t21 - t26 * t45;
-        let t68 = -(p.b * t67);
-        let t69 = p.b * t65;
-        let t70 = p.b * t67;
-        let t71 = phi_rbdot * t21 + theta_rbdot * t26 * t19;
-        let t72 = -(p.B * t46 * t19);
-        let t73 = -(p.B * t67);
-        let t74 = p.B * t46 * t19;
-        let t75 = p.B * t67;
-        let t76 = t19 * t45 * k[2];
-        let t77 = k[2] * t47;
+        let t56 = t12 * t24 * t41 + t15 * t40;
+        let t57 = -(p.b * t56);
+        let t58 = t12 * t41 * t15 - t24 * t40;
+        let t59 = -(p.b * t58);
+        let t60 = p.b * t56;
+        let t61 = p.b * t58;
+        let t62 = -(p.B * t41 * t13);
+        let t63 = -(p.B * t58);
+        let t64 = p.B * t41 * t13;
+        let t65 = p.B * t58;
+        let t66 = t13 * t40 * k[2];
+        let t67 = k[2] * t42;
+        let t68 = t18 * t26 * t49 + t21 * t48;
+        let t69 = -(p.b * t68);
+        let t70 = t18 * t49 * t21 - t26 * t48;
+        let t71 = -(p.b * t70);
+        let t72 = p.b * t68;
+        let t73 = p.b * t70;
+        let t74 = -(p.B * t49 * t19);
+        let t75 = -(p.B * t70);
+        let t76 = p.B * t49 * t19;
+        let t77 = p.B * t70;
+        let t78 = t19 * t48 * k[2];
+        let t79 = k[2] * t50;
         let F_r_pf1 = d.F0_p + p.cp * dSdot_pf1 + dS_pf1 * p.kp;
         let V_s_pf1 = s42
-            + t32 * (t13 * (t25 * (t24 * (t53 + s28) + t15 * (t55 + s26))));
+            + t34 * (t13 * (t25 * (t24 * (t57 + s28) + t15 * (t59 + s26))));
         let F_r_pf2 = d.F0_p + p.cp * dSdot_pf2 + dS_pf2 * p.kp;
         let V_s_pf2 = s42
-            + t32 * (t13 * (t25 * (t24 * (t56 + s28) + t15 * (t57 + s26))));
+            + t34 * (t13 * (t25 * (t24 * (t60 + s28) + t15 * (t61 + s26))));
         let F_r_pf3 = d.F0_p + p.cp * dSdot_pf3 + dS_pf3 * p.kp;
         let V_s_pf3 = s42
-            + t32 * (t13 * (t25 * (t24 * (t53 + s29) + t15 * (t55 + s27))));
+            + t34 * (t13 * (t25 * (t24 * (t57 + s29) + t15 * (t59 + s27))));
         let F_r_pf4 = d.F0_p + p.cp * dSdot_pf4 + dS_pf4 * p.kp;
         let V_s_pf4 = s42
-            + t32 * (t13 * (t25 * (t24 * (t56 + s29) + t15 * (t57 + s27))));
+            + t34 * (t13 * (t25 * (t24 * (t60 + s29) + t15 * (t61 + s27))));
         let F_r_qf1 = d.F0_q + p.cq * dSdot_qf1 + dS_qf1 * p.kq;
-        let V_s_qf1 = s44 + t58 * (t17 * (t12 * (t59 + s32) - t13 * t15 * (t60 + s30)));
+        let V_s_qf1 = s44 + t29 * (t17 * (t12 * (t62 + s32) - t13 * t15 * (t63 + s30)));
         let F_r_qf2 = d.F0_q + p.cq * dSdot_qf2 + dS_qf2 * p.kq;
-        let V_s_qf2 = s45 + t58 * (t17 * (t12 * (t61 + s32) - t13 * t15 * (t62 + s30)));
+        let V_s_qf2 = s45 + t29 * (t17 * (t12 * (t64 + s32) - t13 * t15 * (t65 + s30)));
         let F_r_qf3 = d.F0_q + p.cq * dSdot_qf3 + dS_qf3 * p.kq;
-        let V_s_qf3 = s44 + t58 * (t17 * (t12 * (t59 + s33) - t13 * t15 * (t60 + s31)));
+        let V_s_qf3 = s44 + t29 * (t17 * (t12 * (t62 + s33) - t13 * t15 * (t63 + s31)));
         let F_r_qf4 = d.F0_q + p.cq * dSdot_qf4 + dS_qf4 * p.kq;
-        let V_s_qf4 = s45 + t58 * (t17 * (t12 * (t61 + s33) - t13 * t15 * (t62 + s31)));
+        let V_s_qf4 = s45 + t29 * (t17 * (t12 * (t64 + s33) - t13 * t15 * (t65 + s31)));
         let F_r_rf1 = d.F0_r + p.cr * dSdot_rf1 + dS_rf1 * p.kr;
-        let V_s_rf1 = s44 + t58 * (t17 * (t12 * (t59 + t63) - t13 * t15 * (t60 + t64)));
+        let V_s_rf1 = s44 + t29 * (t17 * (t12 * (t62 + t66) - t13 * t15 * (t63 + t67)));
         let F_r_rf2 = d.F0_r + p.cr * dSdot_rf2 + dS_rf2 * p.kr;
-        let V_s_rf2 = s45 + t58 * (t17 * (t12 * (t61 + t63) - t13 * t15 * (t62 + t64)));
+        let V_s_rf2 = s45 + t29 * (t17 * (t12 * (t64 + t66) - t13 * t15 * (t65 + t67)));
         let F_r_pb1 = d.F0_p + p.cp * dSdot_pb1 + dS_pb1 * p.kp;
         let V_s_pb1 = s43
-            + t35 * (t19 * (t27 * (t26 * (t66 + s36) + t21 * (t68 + s34))));
+            + t37 * (t19 * (t27 * (t26 * (t69 + s36) + t21 * (t71 + s34))));
         let F_r_pb2 = d.F0_p + p.cp * dSdot_pb2 + dS_pb2 * p.kp;
         let V_s_pb2 = s43
-            + t35 * (t19 * (t27 * (t26 * (t69 + s36) + t21 * (t70 + s34))));
+            + t37 * (t19 * (t27 * (t26 * (t72 + s36) + t21 * (t73 + s34))));
         let F_r_pb3 = d.F0_p + p.cp * dSdot_pb3 + dS_pb3 * p.kp;
         let V_s_pb3 = s43
-            + t35 * (t19 * (t27 * (t26 * (t66 + s37) + t21 * (t68 + s35))));
+            + t37 * (t19 * (t27 * (t26 * (t69 + s37) + t21 * (t71 + s35))));
         let F_r_pb4 = d.F0_p + p.cp * dSdot_pb4 + dS_pb4 * p.kp;
         let V_s_pb4 = s43
-            + t35 * (t19 * (t27 * (t26 * (t69 + s37) + t21 * (t70 + s35))));
+            + t37 * (t19 * (t27 * (t26 * (t72 + s37) + t21 * (t73 + s35))));
         let F_r_qb1 = d.F0_q + p.cq * dSdot_qb1 + dS_qb1 * p.kq;
-        let V_s_qb1 = s46 + t71 * (t23 * (t18 * (t72 + s40) - t19 * t21 * (t73 + s38)));
+        let V_s_qb1 = s46 + t32 * (t23 * (t18 * (t74 + s40) - t19 * t21 * (t75 + s38)));
         let F_r_qb2 = d.F0_q + p.cq * dSdot_qb2 + dS_qb2 * p.kq;
-        let V_s_qb2 = s47 + t71 * (t23 * (t18 * (t74 + s40) - t19 * t21 * (t75 + s38)));
+        let V_s_qb2 = s47 + t32 * (t23 * (t18 * (t76 + s40) - t19 * t21 * (t77 + s38)));
         let F_r_qb3 = d.F0_q + p.cq * dSdot_qb3 + dS_qb3 * p.kq;
-        let V_s_qb3 = s46 + t71 * (t23 * (t18 * (t72 + s41) - t19 * t21 * (t73 + s39)));
+        let V_s_qb3 = s46 + t32 * (t23 * (t18 * (t74 + s41) - t19 * t21 * (t75 + s39)));
         let F_r_qb4 = d.F0_q + p.cq * dSdot_qb4 + dS_qb4 * p.kq;
-        let V_s_qb4 = s47 + t71 * (t23 * (t18 * (t74 + s41) - t19 * t21 * (t75 + s39)));
+        let V_s_qb4 = s47 + t32 * (t23 * (t18 * (t76 + s41) - t19 * t21 * (t77 + s39)));
         let F_r_rb1 = d.F0_r + p.cr * dSdot_rb1 + dS_rb1 * p.kr;
-        let V_s_rb1 = s46 + t71 * (t23 * (t18 * (t72 + t76) - t19 * t21 * (t73 + t77)));
+        let V_s_rb1 = s46 + t32 * (t23 * (t18 * (t74 + t78) - t19 * t21 * (t75 + t79)));
         let F_r_rb2 = d.F0_r + p.cr * dSdot_rb2 + dS_rb2 * p.kr;
-        let V_s_rb2 = s47 + t71 * (t23 * (t18 * (t74 + t76) - t19 * t21 * (t75 + t77)));
+        let V_s_rb2 = s47 + t32 * (t23 * (t18 * (t76 + t78) - t19 * t21 * (t77 + t79)));
         let k_s_pf1 = k[7] * F_r_pf1 / (1.0_f64 + F_r_pf1.powi(2) * k[6]);
         let k_s_pf2 = k[7] * F_r_pf2 / (1.0_f64 + F_r_pf2.powi(2) * k[6]);
         let k_s_pf3 = k[7] * F_r_pf3 / (1.0_f64 + F_r_pf3.powi(2) * k[6]);
@@ -9052,239 +9123,239 @@ impl Model4 {
         let F_s_qb4 = -(V_s_qb4 * k_s_qb4 * k[12]);
         let F_s_rb1 = -(V_s_rb1 * k_s_rb1 * k[12]);
         let F_s_rb2 = -(V_s_rb2 * k_s_rb2 * k[12]);
-        let t78 = ::runtime::lanes::split(sines0[3])[0];
-        let t79 = ::runtime::lanes::split(sines0[3])[1];
-        let t80 = ::runtime::lanes::split(cosines0[4])[0];
-        let t81 = ::runtime::lanes::split(sines0[4])[0];
-        let t82 = ::runtime::lanes::split(cosines0[3])[1];
-        let t83 = t78 * t79 * t80 - t81 * t82;
-        let t84 = k[13] * t83;
-        let t85 = ::runtime::lanes::split(cosines0[3])[0];
-        let t86 = t85 * t80 * k[13];
-        let t87 = t78 * t82 * t80 + t79 * t81;
-        let t88 = k[13] * t87;
-        let t89 = -(p.lb * t78);
-        let t90 = p.lb * t79 * t85;
-        let t91 = p.lb * t78;
-        let t92 = -(p.lb * t79 * t85);
-        let s48 = y_cb + t84;
-        let s49 = z_cb + t86;
-        let s50 = p.lb * t85 * t82 + t88;
-        let s51 = t88 - p.lb * t85 * t82;
-        let s52 = p.yd * (t78 * t81 * t82 - t79 * t80) + k[14] * t87;
-        let s53 = p.yd * (t78 * t79 * t81 + t82 * t80) + k[14] * t83;
-        let s54 = t85 * (p.yd * t81 + t80 * k[14]);
-        let s55 = t89 - z_fb;
-        let s56 = t90 - y_fb;
-        let s57 = t91 - z_rb;
-        let s58 = t92 - y_rb;
-        let s59 = p.lb - k[15] * t47;
-        let s60 = k[16] - k[15] * t40;
+        let t80 = ::runtime::lanes::split(sines0[3])[0];
+        let t81 = ::runtime::lanes::split(sines0[3])[1];
+        let t82 = ::runtime::lanes::split(cosines0[4])[0];
+        let t83 = ::runtime::lanes::split(sines0[4])[0];
+        let t84 = ::runtime::lanes::split(cosines0[3])[1];
+        let t85 = t80 * t81 * t82 - t83 * t84;
+        let t86 = k[13] * t85;
+        let t87 = ::runtime::lanes::split(cosines0[3])[0];
+        let t88 = t87 * t82 * k[13];
+        let t89 = p.lb * t87 * t84;
+        let t90 = t80 * t84 * t82 + t81 * t83;
+        let t91 = k[13] * t90;
+        let t92 = -(p.lb * t87 * t84);
+        let t93 = t80 * t83 * t84 - t81 * t82;
+        let t94 = t80 * t81 * t83 + t84 * t82;
+        let t95 = -(p.lb * t80);
+        let t96 = p.lb * t81 * t87;
+        let t97 = p.lb * t80;
+        let t98 = -(p.lb * t81 * t87);
+        let s48 = y_cb + t86;
+        let s49 = z_cb + t88;
+        let s50 = t89 + t91;
+        let s51 = t92 + t91;
+        let s52 = p.yd * t93 + k[14] * t90;
+        let s53 = p.yd * t94 + k[14] * t85;
+        let s54 = t87 * (p.yd * t83 + t82 * k[14]);
+        let s55 = t95 - z_fb;
+        let s56 = t96 - y_fb;
+        let s57 = t97 - z_rb;
+        let s58 = t98 - y_rb;
+        let s59 = p.lb - k[15] * t50;
+        let s60 = k[16] - k[15] * t42;
         let s61 = y_cbdot - y_fbdot;
         let s62 = y_cbdot - y_rbdot;
         let s63 = z_cbdot - z_fbdot;
         let s64 = z_cbdot - z_rbdot;
-        let s65 = t90 + t84;
-        let s66 = t92 + t84;
-        let s67 = t89 + t86;
-        let s68 = t91 + t86;
-        let t93 = t78 * t81 * t82 - t79 * t80;
-        let t94 = -(p.ys * t93);
-        let t95 = p.ys * t93;
-        let t96 = t78 * t79 * t81 + t82 * t80;
+        let s65 = t96 + t86;
+        let s66 = t98 + t86;
+        let s67 = t95 + t88;
+        let s68 = t97 + t88;
+        let t99 = -(p.ys * t93);
+        let t100 = p.ys * t93;
+        let t101 = -(p.ys * t94);
+        let t102 = p.ys * t94;
+        let t103 = -(p.ys * t83 * t87);
+        let t104 = p.ys * t83 * t87;
         let s69 = y_cb + s53;
         let s70 = z_cb + s54;
-        let s71 = p.lb * t85 * t82 + s52;
-        let s72 = t94 + s50;
-        let s73 = t94 + s51;
-        let s74 = t95 + s50;
-        let s75 = t95 + s51;
-        let s76 = s48 - p.ys * t96;
-        let s77 = p.ys * t96 + s48;
-        let s78 = s49 - p.ys * t81 * t85;
-        let s79 = p.ys * t81 * t85 + s49;
-        let s80 = s56 - k[15] * (t12 * t24 * t38 - t39 * t15);
-        let s81 = s55 - t13 * t38 * k[15];
-        let s82 = s52 - p.lb * t85 * t82;
-        let s83 = s58 - k[15] * (t18 * t26 * t45 - t46 * t21);
-        let s84 = s57 - t19 * t45 * k[15];
-        let t97 = p.ys * t54;
-        let t98 = t97 + s60 + s72;
-        let t99 = psi_cbdot - theta_cbdot * t78;
-        let t100 = -(p.ys * t96);
-        let t101 = t100 + s65;
-        let t102 = -(p.ys * t52);
-        let t103 = t12 * t24 * t38 - t39 * t15;
-        let t104 = k[15] * t103;
-        let t105 = t102 + t104;
-        let t106 = -(p.ys * t81 * t85);
-        let t107 = t106 + s67;
-        let t108 = phi_cbdot * t82 + theta_cbdot * t79 * t85;
-        let t109 = -(p.ys * t39 * t13);
-        let t110 = t13 * t38 * k[15];
+        let s71 = t89 + s52;
+        let s72 = t99 + s50;
+        let s73 = t99 + s51;
+        let s74 = t100 + s50;
+        let s75 = t100 + s51;
+        let s76 = t101 + s48;
+        let s77 = t102 + s48;
+        let s78 = t103 + s49;
+        let s79 = t104 + s49;
+        let s80 = s56 - k[15] * t44;
+        let s81 = s55 - t13 * t40 * k[15];
+        let s82 = t92 + s52;
+        let s83 = s58 - k[15] * t52;
+        let s84 = s57 - t19 * t48 * k[15];
+        let t105 = p.ys * t58;
+        let t106 = t105 + s60 + s72;
+        let t107 = psi_cbdot - theta_cbdot * t80;
+        let t108 = t101 + s65;
+        let t109 = -(p.ys * t56);
+        let t110 = k[15] * t44;
         let t111 = t109 + t110;
-        let t112 = t32 * t105 - t99 * t101 + t107 * t108 - t111 * t58;
-        let t113 = p.ys * t52;
-        let t114 = t113 + s76 + s80;
-        let t115 = -(p.ys * t54);
-        let t116 = k[15] * t40;
-        let t117 = t115 + t116;
-        let t118 = theta_cbdot * t85 * t82 - phi_cbdot * t79;
-        let t119 = s61 + s72 * t99 - t32 * t117 - t118 * t107 + t29 * t111;
-        let t120 = p.ys * t39 * t13;
-        let t121 = k[20] + t120 + s78 + s81;
-        let t122 = s63 - s72 * t108 + t118 * t101 - t29 * t105 + t117 * t58;
-        let t123 = t115 + s60 + s74;
-        let t124 = p.ys * t96;
-        let t125 = t124 + s65;
-        let t126 = t113 + t104;
-        let t127 = p.ys * t81 * t85;
-        let t128 = t127 + s67;
-        let t129 = t120 + t110;
-        let t130 = t32 * t126 - t99 * t125 + t108 * t128 - t58 * t129;
-        let t131 = t102 + s77 + s80;
-        let t132 = t97 + t116;
-        let t133 = s61 + s74 * t99 - t32 * t132 - t118 * t128 + t29 * t129;
-        let t134 = k[20] + t109 + s79 + s81;
-        let t135 = s63 - s74 * t108 + t118 * t125 - t29 * t126 + t58 * t132;
-        let t136 = t13 * (p.yd * t39 - t38 * k[21]) + k[20] + s55 + s70;
-        let t137 = k[16] + p.yd * t54 + s71 - k[21] * t40;
-        let t138 = p.yd * t52 + s56 + s69 - k[21] * t103;
-        let t139 = t136.powi(2) + t137.powi(2) + t138.powi(2);
-        let t140 = t89 + s54;
-        let t141 = 1.0_f64 / t139.sqrt();
-        let t142 = k[21] * t40 - p.yd * t54;
-        let t143 = t13 * (t38 * k[21] - p.yd * t39);
-        let t144 = t90 + s53;
-        let t145 = k[21] * t103 - p.yd * t52;
-        let t146 = t141
-            * (t138
-                * ((y_fbdot + t32 * t142 - t29 * t143)
-                    - (y_cbdot + s71 * t99 - t140 * t118))
-                + t136
-                    * ((z_fbdot + t29 * t145 - t142 * t58)
-                        - (z_cbdot - s71 * t108 + t118 * t144))
-                + t137 * ((t143 * t58 - t32 * t145) - (t140 * t108 - t99 * t144)));
-        let t147 = p.ys * t67;
-        let t148 = t147 + s59 + s73;
-        let t149 = t100 + s66;
-        let t150 = -(p.ys * t65);
-        let t151 = t18 * t26 * t45 - t46 * t21;
-        let t152 = k[15] * t151;
-        let t153 = t150 + t152;
-        let t154 = t106 + s68;
-        let t155 = -(p.ys * t46 * t19);
-        let t156 = t19 * t45 * k[15];
-        let t157 = t155 + t156;
-        let t158 = t35 * t153 - t99 * t149 + t154 * t108 - t157 * t71;
-        let t159 = p.ys * t65;
-        let t160 = t159 + s76 + s83;
-        let t161 = -(p.ys * t67);
-        let t162 = k[15] * t47;
-        let t163 = t161 + t162;
-        let t164 = s62 + s73 * t99 - t35 * t163 - t118 * t154 + t31 * t157;
-        let t165 = p.ys * t46 * t19;
-        let t166 = k[20] + t165 + s78 + s84;
-        let t167 = s64 - s73 * t108 + t118 * t149 - t31 * t153 + t163 * t71;
-        let t168 = t161 + s59 + s75;
-        let t169 = t124 + s66;
-        let t170 = t159 + t152;
-        let t171 = t127 + s68;
-        let t172 = t165 + t156;
-        let t173 = t35 * t170 - t99 * t169 + t108 * t171 - t71 * t172;
-        let t174 = t150 + s77 + s83;
-        let t175 = t147 + t162;
-        let t176 = s62 + s75 * t99 - t35 * t175 - t118 * t171 + t31 * t172;
-        let t177 = k[20] + t155 + s79 + s84;
-        let t178 = s64 - s75 * t108 + t118 * t169 - t31 * t170 + t71 * t175;
-        let t179 = p.lb + p.yd * t67 + s82 - k[21] * t47;
-        let t180 = t19 * (p.yd * t46 - t45 * k[21]) + k[20] + s57 + s70;
-        let t181 = p.yd * t65 + s58 + s69 - k[21] * t151;
-        let t182 = t179.powi(2) + t180.powi(2) + t181.powi(2);
-        let t183 = t92 + s53;
-        let t184 = t91 + s54;
-        let t185 = 1.0_f64 / t182.sqrt();
-        let t186 = k[21] * t151 - p.yd * t65;
-        let t187 = t19 * (t45 * k[21] - p.yd * t46);
-        let t188 = k[21] * t47 - p.yd * t67;
-        let t189 = t185
-            * (t179 * ((t187 * t71 - t35 * t186) - (t184 * t108 - t99 * t183))
-                + t181
-                    * ((y_rbdot + t35 * t188 - t31 * t187)
-                        - (y_cbdot + s82 * t99 - t118 * t184))
-                + t180
-                    * ((z_rbdot + t31 * t186 - t188 * t71)
-                        - (z_cbdot - s82 * t108 + t183 * t118)));
+        let t112 = t103 + s67;
+        let t113 = phi_cbdot * t84 + theta_cbdot * t81 * t87;
+        let t114 = -(p.ys * t41 * t13);
+        let t115 = t13 * t40 * k[15];
+        let t116 = t114 + t115;
+        let t117 = t34 * t111 - t107 * t108 + t112 * t113 - t116 * t29;
+        let t118 = p.ys * t56;
+        let t119 = t118 + s76 + s80;
+        let t120 = -(p.ys * t58);
+        let t121 = k[15] * t42;
+        let t122 = t120 + t121;
+        let t123 = theta_cbdot * t87 * t84 - phi_cbdot * t81;
+        let t124 = s61 + s72 * t107 - t34 * t122 - t123 * t112 + t30 * t116;
+        let t125 = p.ys * t41 * t13;
+        let t126 = k[20] + t125 + s78 + s81;
+        let t127 = s63 - s72 * t113 + t123 * t108 - t30 * t111 + t122 * t29;
+        let t128 = t120 + s60 + s74;
+        let t129 = t102 + s65;
+        let t130 = t118 + t110;
+        let t131 = t104 + s67;
+        let t132 = t125 + t115;
+        let t133 = t34 * t130 - t107 * t129 + t113 * t131 - t29 * t132;
+        let t134 = t109 + s77 + s80;
+        let t135 = t105 + t121;
+        let t136 = s61 + s74 * t107 - t34 * t135 - t123 * t131 + t30 * t132;
+        let t137 = k[20] + t114 + s79 + s81;
+        let t138 = s63 - s74 * t113 + t123 * t129 - t30 * t130 + t29 * t135;
+        let t139 = t13 * (p.yd * t41 - t40 * k[21]) + k[20] + s55 + s70;
+        let t140 = k[16] + p.yd * t58 + s71 - k[21] * t42;
+        let t141 = p.yd * t56 + s56 + s69 - k[21] * t44;
+        let t142 = t139.powi(2) + t140.powi(2) + t141.powi(2);
+        let t143 = t95 + s54;
+        let t144 = 1.0_f64 / t142.sqrt();
+        let t145 = k[21] * t42 - p.yd * t58;
+        let t146 = t13 * (t40 * k[21] - p.yd * t41);
+        let t147 = t96 + s53;
+        let t148 = k[21] * t44 - p.yd * t56;
+        let t149 = t144
+            * (t141
+                * ((y_fbdot + t34 * t145 - t30 * t146)
+                    - (y_cbdot + s71 * t107 - t143 * t123))
+                + t139
+                    * ((z_fbdot + t30 * t148 - t145 * t29)
+                        - (z_cbdot - s71 * t113 + t123 * t147))
+                + t140 * ((t146 * t29 - t34 * t148) - (t143 * t113 - t107 * t147)));
+        let t150 = p.ys * t70;
+        let t151 = t150 + s59 + s73;
+        let t152 = t101 + s66;
+        let t153 = -(p.ys * t68);
+        let t154 = k[15] * t52;
+        let t155 = t153 + t154;
+        let t156 = t103 + s68;
+        let t157 = -(p.ys * t49 * t19);
+        let t158 = t19 * t48 * k[15];
+        let t159 = t157 + t158;
+        let t160 = t37 * t155 - t107 * t152 + t156 * t113 - t159 * t32;
+        let t161 = p.ys * t68;
+        let t162 = t161 + s76 + s83;
+        let t163 = -(p.ys * t70);
+        let t164 = k[15] * t50;
+        let t165 = t163 + t164;
+        let t166 = s62 + s73 * t107 - t37 * t165 - t123 * t156 + t33 * t159;
+        let t167 = p.ys * t49 * t19;
+        let t168 = k[20] + t167 + s78 + s84;
+        let t169 = s64 - s73 * t113 + t123 * t152 - t33 * t155 + t165 * t32;
+        let t170 = t163 + s59 + s75;
+        let t171 = t102 + s66;
+        let t172 = t161 + t154;
+        let t173 = t104 + s68;
+        let t174 = t167 + t158;
+        let t175 = t37 * t172 - t107 * t171 + t113 * t173 - t32 * t174;
+        let t176 = t153 + s77 + s83;
+        let t177 = t150 + t164;
+        let t178 = s62 + s75 * t107 - t37 * t177 - t123 * t173 + t33 * t174;
+        let t179 = k[20] + t157 + s79 + s84;
+        let t180 = s64 - s75 * t113 + t123 * t171 - t33 * t172 + t32 * t177;
+        let t181 = p.lb + p.yd * t70 + s82 - k[21] * t50;
+        let t182 = t19 * (p.yd * t49 - t48 * k[21]) + k[20] + s57 + s70;
+        let t183 = p.yd * t68 + s58 + s69 - k[21] * t52;
+        let t184 = t181.powi(2) + t182.powi(2) + t183.powi(2);
+        let t185 = t98 + s53;
+        let t186 = t97 + s54;
+        let t187 = 1.0_f64 / t184.sqrt();
+        let t188 = k[21] * t52 - p.yd * t68;
+        let t189 = t19 * (t48 * k[21] - p.yd * t49);
+        let t190 = k[21] * t50 - p.yd * t70;
+        let t191 = t187
+            * (t181 * ((t189 * t32 - t37 * t188) - (t186 * t113 - t107 * t185))
+                + t183
+                    * ((y_rbdot + t37 * t190 - t33 * t189)
+                        - (y_cbdot + s82 * t107 - t123 * t186))
+                + t182
+                    * ((z_rbdot + t33 * t188 - t190 * t32)
+                        - (z_cbdot - s82 * t113 + t185 * t123)));
         [
             ::runtime::ElementOutput {
-                deflection: t98,
-                rate: t112,
-                force: -(p.csx * t112 + p.ksx * t98),
+                deflection: t106,
+                rate: t117,
+                force: -(p.csx * t117 + p.ksx * t106),
             },
             ::runtime::ElementOutput {
-                deflection: t114,
-                rate: t119,
-                force: -(p.csy * t119 + p.ksy * t114),
+                deflection: t119,
+                rate: t124,
+                force: -(p.csy * t124 + p.ksy * t119),
             },
             ::runtime::ElementOutput {
-                deflection: t121,
-                rate: t122,
-                force: -(k[22] + p.csz * t122 + p.ksz * t121),
+                deflection: t126,
+                rate: t127,
+                force: -(k[22] + p.csz * t127 + p.ksz * t126),
             },
             ::runtime::ElementOutput {
-                deflection: t123,
-                rate: t130,
-                force: -(p.csx * t130 + p.ksx * t123),
-            },
-            ::runtime::ElementOutput {
-                deflection: t131,
+                deflection: t128,
                 rate: t133,
-                force: -(p.csy * t133 + p.ksy * t131),
+                force: -(p.csx * t133 + p.ksx * t128),
             },
             ::runtime::ElementOutput {
                 deflection: t134,
-                rate: t135,
-                force: -(k[22] + p.csz * t135 + p.ksz * t134),
+                rate: t136,
+                force: -(p.csy * t136 + p.ksy * t134),
             },
             ::runtime::ElementOutput {
-                deflection: k[33] - t139.sqrt(),
-                rate: t146,
-                force: p.cd * t146,
+                deflection: t137,
+                rate: t138,
+                force: -(k[22] + p.csz * t138 + p.ksz * t137),
             },
             ::runtime::ElementOutput {
-                deflection: t148,
-                rate: t158,
-                force: -(p.csx * t158 + p.ksx * t148),
+                deflection: k[33] - t142.sqrt(),
+                rate: t149,
+                force: p.cd * t149,
             },
             ::runtime::ElementOutput {
-                deflection: t160,
-                rate: t164,
-                force: -(p.csy * t164 + p.ksy * t160),
+                deflection: t151,
+                rate: t160,
+                force: -(p.csx * t160 + p.ksx * t151),
             },
             ::runtime::ElementOutput {
-                deflection: t166,
-                rate: t167,
-                force: -(k[22] + p.csz * t167 + p.ksz * t166),
+                deflection: t162,
+                rate: t166,
+                force: -(p.csy * t166 + p.ksy * t162),
             },
             ::runtime::ElementOutput {
                 deflection: t168,
-                rate: t173,
-                force: -(p.csx * t173 + p.ksx * t168),
+                rate: t169,
+                force: -(k[22] + p.csz * t169 + p.ksz * t168),
             },
             ::runtime::ElementOutput {
-                deflection: t174,
-                rate: t176,
-                force: -(p.csy * t176 + p.ksy * t174),
+                deflection: t170,
+                rate: t175,
+                force: -(p.csx * t175 + p.ksx * t170),
             },
             ::runtime::ElementOutput {
-                deflection: t177,
+                deflection: t176,
                 rate: t178,
-                force: -(k[22] + p.csz * t178 + p.ksz * t177),
+                force: -(p.csy * t178 + p.ksy * t176),
             },
             ::runtime::ElementOutput {
-                deflection: k[33] - t182.sqrt(),
-                rate: t189,
-                force: p.cd * t189,
+                deflection: t179,
+                rate: t180,
+                force: -(k[22] + p.csz * t180 + p.ksz * t179),
+            },
+            ::runtime::ElementOutput {
+                deflection: k[33] - t184.sqrt(),
+                rate: t191,
+                force: p.cd * t191,
             },
         ]
     }

@@ -338,20 +338,35 @@ impl Model1 {
         let p = &self.params;
         let d = &self.derived;
         let k = &self.constants;
-        let [ydot, zdot, thetadot, y, z, theta] = *x;
-        let [w_p1, w_p2, w_q1, w_q2, w_r1, w_r2, wdot_p1, wdot_p2, wdot_q1, wdot_q2,
-        wdot_r1, wdot_r2] = *x_r;
+        let theta = x[5];
+        let w_p1 = x_r[0];
+        let z = x[4];
         let dS_p1 = p.b * theta + w_p1 - z;
+        let thetadot = x[2];
+        let wdot_p1 = x_r[6];
+        let zdot = x[1];
         let dSdot_p1 = p.b * thetadot + wdot_p1 - zdot;
+        let w_p2 = x_r[1];
         let dS_p2 = w_p2 - p.b * theta - z;
+        let wdot_p2 = x_r[7];
         let dSdot_p2 = wdot_p2 - p.b * thetadot - zdot;
+        let w_q1 = x_r[2];
+        let y = x[3];
         let dS_q1 = p.Hq * theta + w_q1 - y;
+        let wdot_q1 = x_r[8];
+        let ydot = x[0];
         let dSdot_q1 = p.Hq * thetadot + wdot_q1 - ydot;
+        let w_q2 = x_r[3];
         let dS_q2 = w_q2 - p.Hq * theta + y;
+        let wdot_q2 = x_r[9];
         let dSdot_q2 = wdot_q2 - p.Hq * thetadot + ydot;
+        let w_r1 = x_r[4];
         let dS_r1 = p.Hr * theta + w_r1 - y;
+        let wdot_r1 = x_r[10];
         let dSdot_r1 = p.Hr * thetadot + wdot_r1 - ydot;
+        let w_r2 = x_r[5];
         let dS_r2 = w_r2 - p.Hr * theta + y;
+        let wdot_r2 = x_r[11];
         let dSdot_r2 = wdot_r2 - p.Hr * thetadot + ydot;
         let F_r_p1 = d.F0_p + p.cp * dSdot_p1 + dS_p1 * p.kp;
         let V_s_p1 = ydot - p.h0 * thetadot;
@@ -734,32 +749,52 @@ impl Model2 {
         let p = &self.params;
         let d = &self.derived;
         let k = &self.constants;
-        let [ydot, zdot, thetadot, y, z, theta] = *x;
-        let [w_p1, w_p2, w_q1, w_q2, w_r1, w_r2, wdot_p1, wdot_p2, wdot_q1, wdot_q2,
-        wdot_r1, wdot_r2] = *x_r;
+        let theta = x[5];
+        let w_p1 = x_r[0];
+        let z = x[4];
         let dS_p1 = p.b * theta + w_p1 - z;
+        let thetadot = x[2];
+        let wdot_p1 = x_r[6];
+        let zdot = x[1];
         let dSdot_p1 = p.b * thetadot + wdot_p1 - zdot;
+        let w_p2 = x_r[1];
         let dS_p2 = w_p2 - p.b * theta - z;
+        let wdot_p2 = x_r[7];
         let dSdot_p2 = wdot_p2 - p.b * thetadot - zdot;
+        let w_q1 = x_r[2];
+        let y = x[3];
         let dS_q1 = p.Hq * theta + w_q1 - y;
+        let wdot_q1 = x_r[8];
+        let ydot = x[0];
         let dSdot_q1 = p.Hq * thetadot + wdot_q1 - ydot;
+        let w_q2 = x_r[3];
         let dS_q2 = w_q2 - p.Hq * theta + y;
+        let wdot_q2 = x_r[9];
         let dSdot_q2 = wdot_q2 - p.Hq * thetadot + ydot;
+        let w_r1 = x_r[4];
         let dS_r1 = p.Hr * theta + w_r1 - y;
+        let wdot_r1 = x_r[10];
         let dSdot_r1 = p.Hr * thetadot + wdot_r1 - ydot;
+        let w_r2 = x_r[5];
         let dS_r2 = w_r2 - p.Hr * theta + y;
+        let wdot_r2 = x_r[11];
         let dSdot_r2 = wdot_r2 - p.Hr * thetadot + ydot;
+        let t1 = k[0] + z;
+        let t2 = k[1] - y;
+        let t3 = p.Bq - y;
+        let t4 = k[2] - y;
+        let t5 = p.Br - y;
         let F_r_p1 = d.F0_p + p.cp * dSdot_p1 + dS_p1 * p.kp;
-        let V_s_p1 = thetadot * (k[0] + z) + ydot;
+        let V_s_p1 = thetadot * t1 + ydot;
         let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
         let F_r_q1 = d.F0_q + p.cq * dSdot_q1 + dS_q1 * p.kq;
-        let V_s_q1 = thetadot * (k[1] - y) + zdot;
+        let V_s_q1 = thetadot * t2 + zdot;
         let F_r_q2 = d.F0_q + p.cq * dSdot_q2 + dS_q2 * p.kq;
-        let V_s_q2 = thetadot * (p.Bq - y) + zdot;
+        let V_s_q2 = thetadot * t3 + zdot;
         let F_r_r1 = d.F0_r + p.cr * dSdot_r1 + dS_r1 * p.kr;
-        let V_s_r1 = thetadot * (k[2] - y) + zdot;
+        let V_s_r1 = thetadot * t4 + zdot;
         let F_r_r2 = d.F0_r + p.cr * dSdot_r2 + dS_r2 * p.kr;
-        let V_s_r2 = thetadot * (p.Br - y) + zdot;
+        let V_s_r2 = thetadot * t5 + zdot;
         let V_s_p2 = V_s_p1;
         let F_s_p1 = -(k[4] * V_s_p1);
         let F_s_p2 = -(k[5] * V_s_p2);
@@ -767,15 +802,13 @@ impl Model2 {
         let F_s_q2 = -(k[7] * V_s_q2);
         let F_s_r1 = -(k[8] * V_s_r1);
         let F_s_r2 = -(k[9] * V_s_r2);
-        let t1 = k[0] + z;
         [
             k[10] * (F_r_q1 - F_r_q2 + F_r_r1 - F_r_r2 + F_s_p1 + F_s_p2),
             k[10] * (F_r_p1 + F_r_p2 + F_s_q1 + F_s_q2 + F_s_r1 + F_s_r2 + k[11]),
             k[12]
                 * (p.b * (F_r_p2 - F_r_p1) + p.Hq * (F_r_q2 - F_r_q1)
-                    + p.Hr * (F_r_r2 - F_r_r1) + t1 * (F_s_p1 + F_s_p2)
-                    + F_s_q1 * (k[1] - y) + F_s_q2 * (p.Bq - y) + F_s_r1 * (k[2] - y)
-                    + F_s_r2 * (p.Br - y)),
+                    + p.Hr * (F_r_r2 - F_r_r1) + t1 * (F_s_p1 + F_s_p2) + F_s_q1 * t2
+                    + F_s_q2 * t3 + F_s_r1 * t4 + F_s_r2 * t5),
             ydot,
             zdot,
             thetadot,
@@ -979,20 +1012,35 @@ impl Model3 {
         let p = &self.params;
         let d = &self.derived;
         let k = &self.constants;
-        let [ydot, zdot, thetadot, y, z, theta] = *x;
-        let [w_p1, w_p2, w_q1, w_q2, w_r1, w_r2, wdot_p1, wdot_p2, wdot_q1, wdot_q2,
-        wdot_r1, wdot_r2] = *x_r;
+        let theta = x[5];
+        let w_p1 = x_r[0];
+        let z = x[4];
         let dS_p1 = p.b * theta + w_p1 - z;
+        let thetadot = x[2];
+        let wdot_p1 = x_r[6];
+        let zdot = x[1];
         let dSdot_p1 = p.b * thetadot + wdot_p1 - zdot;
+        let w_p2 = x_r[1];
         let dS_p2 = w_p2 - p.b * theta - z;
+        let wdot_p2 = x_r[7];
         let dSdot_p2 = wdot_p2 - p.b * thetadot - zdot;
+        let w_q1 = x_r[2];
+        let y = x[3];
         let dS_q1 = p.Hq * theta + w_q1 - y;
+        let wdot_q1 = x_r[8];
+        let ydot = x[0];
         let dSdot_q1 = p.Hq * thetadot + wdot_q1 - ydot;
+        let w_q2 = x_r[3];
         let dS_q2 = w_q2 - p.Hq * theta + y;
+        let wdot_q2 = x_r[9];
         let dSdot_q2 = wdot_q2 - p.Hq * thetadot + ydot;
+        let w_r1 = x_r[4];
         let dS_r1 = p.Hr * theta + w_r1 - y;
+        let wdot_r1 = x_r[10];
         let dSdot_r1 = p.Hr * thetadot + wdot_r1 - ydot;
+        let w_r2 = x_r[5];
         let dS_r2 = w_r2 - p.Hr * theta + y;
+        let wdot_r2 = x_r[11];
         let dSdot_r2 = wdot_r2 - p.Hr * thetadot + ydot;
         let F_r_p1 = d.F0_p + p.cp * dSdot_p1 + dS_p1 * p.kp;
         let V_s_p1 = ydot - p.h0 * thetadot;
@@ -1225,32 +1273,52 @@ impl Model4 {
         let p = &self.params;
         let d = &self.derived;
         let k = &self.constants;
-        let [ydot, zdot, thetadot, y, z, theta] = *x;
-        let [w_p1, w_p2, w_q1, w_q2, w_r1, w_r2, wdot_p1, wdot_p2, wdot_q1, wdot_q2,
-        wdot_r1, wdot_r2] = *x_r;
+        let theta = x[5];
+        let w_p1 = x_r[0];
+        let z = x[4];
         let dS_p1 = p.b * theta + w_p1 - z;
+        let thetadot = x[2];
+        let wdot_p1 = x_r[6];
+        let zdot = x[1];
         let dSdot_p1 = p.b * thetadot + wdot_p1 - zdot;
+        let w_p2 = x_r[1];
         let dS_p2 = w_p2 - p.b * theta - z;
+        let wdot_p2 = x_r[7];
         let dSdot_p2 = wdot_p2 - p.b * thetadot - zdot;
+        let w_q1 = x_r[2];
+        let y = x[3];
         let dS_q1 = p.Hq * theta + w_q1 - y;
+        let wdot_q1 = x_r[8];
+        let ydot = x[0];
         let dSdot_q1 = p.Hq * thetadot + wdot_q1 - ydot;
+        let w_q2 = x_r[3];
         let dS_q2 = w_q2 - p.Hq * theta + y;
+        let wdot_q2 = x_r[9];
         let dSdot_q2 = wdot_q2 - p.Hq * thetadot + ydot;
+        let w_r1 = x_r[4];
         let dS_r1 = p.Hr * theta + w_r1 - y;
+        let wdot_r1 = x_r[10];
         let dSdot_r1 = p.Hr * thetadot + wdot_r1 - ydot;
+        let w_r2 = x_r[5];
         let dS_r2 = w_r2 - p.Hr * theta + y;
+        let wdot_r2 = x_r[11];
         let dSdot_r2 = wdot_r2 - p.Hr * thetadot + ydot;
+        let t4 = k[0] + z;
+        let t5 = k[1] - y;
+        let t6 = p.Bq - y;
+        let t7 = k[2] - y;
+        let t8 = p.Br - y;
         let F_r_p1 = d.F0_p + p.cp * dSdot_p1 + dS_p1 * p.kp;
-        let V_s_p1 = thetadot * (k[0] + z) + ydot;
+        let V_s_p1 = thetadot * t4 + ydot;
         let F_r_p2 = d.F0_p + p.cp * dSdot_p2 + dS_p2 * p.kp;
         let F_r_q1 = d.F0_q + p.cq * dSdot_q1 + dS_q1 * p.kq;
-        let V_s_q1 = thetadot * (k[1] - y) + zdot;
+        let V_s_q1 = thetadot * t5 + zdot;
         let F_r_q2 = d.F0_q + p.cq * dSdot_q2 + dS_q2 * p.kq;
-        let V_s_q2 = thetadot * (p.Bq - y) + zdot;
+        let V_s_q2 = thetadot * t6 + zdot;
         let F_r_r1 = d.F0_r + p.cr * dSdot_r1 + dS_r1 * p.kr;
-        let V_s_r1 = thetadot * (k[2] - y) + zdot;
+        let V_s_r1 = thetadot * t7 + zdot;
         let F_r_r2 = d.F0_r + p.cr * dSdot_r2 + dS_r2 * p.kr;
-        let V_s_r2 = thetadot * (p.Br - y) + zdot;
+        let V_s_r2 = thetadot * t8 + zdot;
         let V_s_p2 = V_s_p1;
         let F_s_p1 = k[10] * F_r_p1 * V_s_p1 / (1.0_f64 + F_r_p1.powi(2) * k[3]);
         let F_s_p2 = k[10] * F_r_p2 * V_s_p2 / (1.0_f64 + F_r_p2.powi(2) * k[3]);
@@ -1258,15 +1326,13 @@ impl Model4 {
         let F_s_q2 = k[11] * F_r_q2 * V_s_q2 / (1.0_f64 + F_r_q2.powi(2) * k[5]);
         let F_s_r1 = k[12] * F_r_r1 * V_s_r1 / (1.0_f64 + F_r_r1.powi(2) * k[7]);
         let F_s_r2 = k[12] * F_r_r2 * V_s_r2 / (1.0_f64 + F_r_r2.powi(2) * k[7]);
-        let t4 = k[0] + z;
         [
             k[13] * (F_r_q1 - F_r_q2 + F_r_r1 - F_r_r2 + F_s_p1 + F_s_p2),
             k[13] * (F_r_p1 + F_r_p2 + F_s_q1 + F_s_q2 + F_s_r1 + F_s_r2 + k[14]),
             k[15]
                 * (p.b * (F_r_p2 - F_r_p1) + p.Hq * (F_r_q2 - F_r_q1)
-                    + p.Hr * (F_r_r2 - F_r_r1) + t4 * (F_s_p1 + F_s_p2)
-                    + F_s_q1 * (k[1] - y) + F_s_q2 * (p.Bq - y) + F_s_r1 * (k[2] - y)
-                    + F_s_r2 * (p.Br - y)),
+                    + p.Hr * (F_r_r2 - F_r_r1) + t4 * (F_s_p1 + F_s_p2) + F_s_q1 * t5
+                    + F_s_q2 * t6 + F_s_r1 * t7 + F_s_r2 * t8),
             ydot,
             zdot,
             thetadot,

@@ -7,6 +7,7 @@ mod lanes;
 mod mirror;
 mod names;
 mod trig;
+mod unpack;
 
 use crate::derive::{Derivation, ModelEquations};
 use crate::plan::{self, FunctionPlan, ModelPlan, StageValue};
@@ -15,7 +16,7 @@ use expr::ExprWriter;
 use names::{float, ident, index, Namer};
 use proc_macro2::TokenStream;
 use quote::{format_ident, quote};
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 
 /// The most statements of a right-hand side marked `#[inline]`.
 const INLINE_STATEMENTS: usize = 256;
@@ -345,7 +346,17 @@ impl Emitter<'_> {
         })
     }
 
-    fn locals(&self) -> (TokenStream, HashMap<ExprId, TokenStream>) {
+    /// The unpacking of the state and the inputs into their names, the
+    /// names bound for the writer, and each name with where it is read from
+    /// (`x[3]`) for a function that reads them late ([`unpack`]).
+    #[allow(clippy::type_complexity)]
+    fn locals(
+        &self,
+    ) -> (
+        TokenStream,
+        HashMap<ExprId, TokenStream>,
+        Vec<(proc_macro2::Ident, TokenStream)>,
+    ) {
         let v = &self.d.vehicle;
         let mut bound = self.parameter_bindings.clone();
         let rates: Vec<_> = v
@@ -366,22 +377,50 @@ impl Emitter<'_> {
             let [#(#rates,)* #(#coords,)*] = *x;
             let [#(#inputs,)*] = *x_r;
         };
-        (unpack, bound)
+        let sources = rates
+            .iter()
+            .chain(&coords)
+            .enumerate()
+            .map(|(k, name)| {
+                let k = index(k);
+                (name.clone(), quote!(x[#k]))
+            })
+            .chain(inputs.iter().enumerate().map(|(k, name)| {
+                let k = index(k);
+                (name.clone(), quote!(x_r[#k]))
+            }))
+            .collect();
+        (unpack, bound, sources)
     }
 
-    /// Body of a function of the state: `let`s for shared subexpressions, then `result`.
+    /// Body of a function of the state: `roots` written on the state, each node they share bound to a `let`
+    /// first, and each node of `across` (shared with a later part of the
+    /// function) as well, so that the later part reads it instead of
+    /// computing it again.
     fn state_function(
         ctx: &Context,
         splits: &HashMap<ExprId, plan::Split>,
         roots: &[ExprId],
+        across: &HashSet<ExprId>,
         bound: &mut HashMap<ExprId, TokenStream>,
         dep: &HashMap<ExprId, bool>,
         namer: &mut Namer,
     ) -> Result<(Vec<TokenStream>, Vec<TokenStream>), String> {
         let mut lets = Vec::new();
-        let shared = plan::shared(ctx, roots, |e| {
+        let wanted = |e: ExprId, bound: &HashMap<ExprId, TokenStream>| {
             dep.get(&e).copied().unwrap_or(false) && !bound.contains_key(&e)
-        });
+        };
+        let local: HashSet<ExprId> = plan::shared(ctx, roots, |e| wanted(e, bound))
+            .into_iter()
+            .collect();
+        let own: HashSet<ExprId> = roots.iter().copied().collect();
+        let shared: Vec<ExprId> = ctx
+            .topo_order(roots)
+            .into_iter()
+            .filter(|e| {
+                local.contains(e) || (across.contains(e) && !own.contains(e) && wanted(*e, bound))
+            })
+            .collect();
         for e in shared {
             let name = namer.fresh("t", 0);
             let value = ExprWriter { ctx, bound, splits }.write_definition(e)?;
@@ -411,6 +450,12 @@ impl Emitter<'_> {
             Some(s) => Ok(ident(s)),
             None => Err("internal error: a stage binds a non-symbol".to_string()),
         };
+        // Nodes shared anywhere in the function: one group computes them
+        // for every later group and the results.
+        let roots: Vec<ExprId> = function.roots().collect();
+        let across: HashSet<ExprId> = plan::shared(ctx, &roots, |e| plan.depends(e))
+            .into_iter()
+            .collect();
         let mut lets = Vec::new();
         for group in &function.stages {
             let mut fresh = Vec::new();
@@ -436,11 +481,15 @@ impl Emitter<'_> {
             }
             let exprs: Vec<ExprId> = fresh.iter().map(|&(_, e, _)| e).collect();
             let (shared, values) =
-                Self::state_function(ctx, &plan.splits, &exprs, bound, &plan.dep, namer)?;
+                Self::state_function(ctx, &plan.splits, &exprs, &across, bound, &plan.dep, namer)?;
             lets.extend(shared);
-            for ((symbol, _, name), value) in fresh.into_iter().zip(values) {
+            for ((symbol, e, name), value) in fresh.into_iter().zip(values) {
                 lets.push(quote!(let #name = #value;));
                 bound.insert(symbol, quote!(#name));
+                // Read where the same value occurs again outside the stages.
+                if across.contains(&e) {
+                    bound.entry(e).or_insert_with(|| quote!(#name));
+                }
             }
             for (symbol, statement, name) in reused {
                 lets.push(statement);
@@ -502,7 +551,7 @@ impl Emitter<'_> {
             .collect::<Result<_, String>>()?;
         let n_constants = index(constants.len());
 
-        let (unpack, mut bound) = self.locals();
+        let (unpack, mut bound, sources) = self.locals();
         for (i, &e) in constants.iter().enumerate() {
             let i = index(i);
             bound.insert(e, quote!(k[#i]));
@@ -514,6 +563,7 @@ impl Emitter<'_> {
             ctx,
             &plan.splits,
             &plan.rhs.results,
+            &HashSet::new(),
             &mut rhs_bound,
             dep,
             &mut rhs_namer,
@@ -540,6 +590,7 @@ impl Emitter<'_> {
             .collect();
         let rhs_lets =
             trig::batch_statements(rhs_lets, &coordinates, &self.runtime, &mut rhs_namer);
+        let rhs_lets = unpack::bind_inputs_late(rhs_lets, &rhs_values, &sources);
         // A long right-hand side gains nothing from being inlined into its
         // caller, whose registers it would share: measured on the full
         // vehicle's (BENCHMARKS.md section 12).
@@ -561,6 +612,7 @@ impl Emitter<'_> {
             ctx,
             &plan.splits,
             &plan.outputs.results,
+            &HashSet::new(),
             &mut out_bound,
             dep,
             &mut out_namer,
@@ -642,7 +694,6 @@ impl Emitter<'_> {
                     let p = &self.params;
                     let d = &self.derived;
                     let k = &self.constants;
-                    #unpack
                     #(#rhs_lets)*
                     [#(#rhs_values),*]
                 }
