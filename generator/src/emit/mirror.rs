@@ -62,11 +62,30 @@ pub(super) fn group_partner_sums(
     changed
 }
 
+/// The bodies `e` reads through its names (a field such as `p.a` or an
+/// index such as `k[3]` reads none; another form, anything).
 fn reads_of(e: &Expr, reads: &HashMap<String, Reads>) -> Reads {
-    let mut read = Vec::new();
-    names(e, &mut read);
-    read.iter()
-        .fold(0, |r, n| r | reads.get(n).copied().unwrap_or(0))
+    match e {
+        Expr::Path(p) => p
+            .path
+            .get_ident()
+            .and_then(|id| reads.get(&id.to_string()).copied())
+            .unwrap_or(0),
+        Expr::Binary(b) => reads_of(&b.left, reads) | reads_of(&b.right, reads),
+        Expr::Unary(u) => reads_of(&u.expr, reads),
+        Expr::Paren(p) => reads_of(&p.expr, reads),
+        Expr::MethodCall(m) => m
+            .args
+            .iter()
+            .fold(reads_of(&m.receiver, reads), |r, a| r | reads_of(a, reads)),
+        Expr::Field(_) | Expr::Index(_) | Expr::Lit(_) => 0,
+        other => {
+            let mut read = Vec::new();
+            names(other, &mut read);
+            read.iter()
+                .fold(0, |r, n| r | reads.get(n).copied().unwrap_or(0))
+        }
+    }
 }
 
 fn additive(op: &BinOp) -> Option<bool> {
@@ -79,13 +98,13 @@ fn additive(op: &BinOp) -> Option<bool> {
 
 /// The terms of the sum `e` with their signs (`true`: subtracted), as the
 /// left-to-right chain `t0 +- t1 +- ...` the emitter writes.
-fn terms(e: &Expr, out: &mut Vec<(bool, Expr)>) {
+fn terms<'e>(e: &'e Expr, out: &mut Vec<(bool, &'e Expr)>) {
     match e {
         Expr::Binary(b) if additive(&b.op).is_some() => {
             terms(&b.left, out);
-            out.push((additive(&b.op) == Some(true), (*b.right).clone()));
+            out.push((additive(&b.op) == Some(true), &*b.right));
         }
-        e => out.push((false, e.clone())),
+        e => out.push((false, e)),
     }
 }
 
@@ -201,19 +220,30 @@ impl Grouper<'_> {
     }
 
     fn sum(&mut self, e: &Expr) -> Option<Expr> {
-        let mut parts = Vec::new();
-        terms(e, &mut parts);
-        let mut inner = false;
-        for (_, t) in &mut parts {
-            if let Some(r) = self.regroup(t) {
-                *t = r;
-                inner = true;
-            }
+        let mut refs = Vec::new();
+        terms(e, &mut refs);
+        let rewritten: Vec<Option<Expr>> = refs.iter().map(|(_, t)| self.regroup(t)).collect();
+        let inner = rewritten.iter().any(Option::is_some);
+        let reads: Vec<Reads> = refs
+            .iter()
+            .zip(&rewritten)
+            .map(|((_, t), r)| reads_of(r.as_ref().unwrap_or(t), self.reads))
+            .collect();
+        let count = |b: Reads| reads.iter().filter(|&&r| r == b).count();
+        let (firsts, seconds) = (count(1), count(2));
+        if !inner && (firsts == 0 || firsts != seconds) {
+            // Nothing to regroup and nothing regrouped inside: no copies.
+            return None;
         }
+        let parts: Vec<(bool, Expr)> = refs
+            .into_iter()
+            .zip(rewritten)
+            .map(|((negative, t), r)| (negative, r.unwrap_or_else(|| t.clone())))
+            .collect();
         let mut other = Vec::new();
         let (mut first, mut second) = (Vec::new(), Vec::new());
-        for (negative, t) in &parts {
-            match reads_of(t, self.reads) {
+        for ((negative, t), r) in parts.iter().zip(&reads) {
+            match r {
                 1 => first.push((*negative, t.clone())),
                 2 => second.push((*negative, t.clone())),
                 _ => other.push((*negative, t.clone())),

@@ -410,17 +410,20 @@ impl Emitter<'_> {
         let wanted = |e: ExprId, bound: &HashMap<ExprId, TokenStream>| {
             dep.get(&e).copied().unwrap_or(false) && !bound.contains_key(&e)
         };
-        let local: HashSet<ExprId> = plan::shared(ctx, roots, |e| wanted(e, bound))
-            .into_iter()
-            .collect();
-        let own: HashSet<ExprId> = roots.iter().copied().collect();
-        let shared: Vec<ExprId> = ctx
-            .topo_order(roots)
-            .into_iter()
-            .filter(|e| {
-                local.contains(e) || (across.contains(e) && !own.contains(e) && wanted(*e, bound))
-            })
-            .collect();
+        let local = plan::shared(ctx, roots, |e| wanted(e, bound));
+        let shared: Vec<ExprId> = if across.is_empty() {
+            local
+        } else {
+            let local: HashSet<ExprId> = local.into_iter().collect();
+            let own: HashSet<ExprId> = roots.iter().copied().collect();
+            ctx.topo_order(roots)
+                .into_iter()
+                .filter(|e| {
+                    local.contains(e)
+                        || (across.contains(e) && !own.contains(e) && wanted(*e, bound))
+                })
+                .collect()
+        };
         for e in shared {
             let name = namer.fresh("t", 0);
             let value = ExprWriter { ctx, bound, splits }.write_definition(e)?;
