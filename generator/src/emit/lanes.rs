@@ -131,9 +131,9 @@ fn token_lists(statements: &[Statement]) -> (Vec<TokenStream>, Vec<TokenStream>)
 }
 
 /// The paired form of a function body: the `let` statements, the result
-/// values and whether any statement was paired; the input unchanged (and
-/// `false`) when nothing pairs or the statements are not of the form the
-/// emitter writes.
+/// values and whether any statement was paired (`false` when `pair` is
+/// off, nothing pairs or the statements are not of the form the emitter
+/// writes; then the statements come back unpaired).
 ///
 /// Sums over both partner bodies are regrouped by body first
 /// ([`super::mirror`]), with `pair` or without, so that the scalar code

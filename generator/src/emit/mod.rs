@@ -393,10 +393,10 @@ impl Emitter<'_> {
         (unpack, bound, sources)
     }
 
-    /// Body of a function of the state: `roots` written on the state, each node they share bound to a `let`
-    /// first, and each node of `across` (shared with a later part of the
-    /// function) as well, so that the later part reads it instead of
-    /// computing it again.
+    /// Body of a function of the state: `roots` written on the state, each
+    /// node they share bound to a `let` first, and each node of `across`
+    /// (shared with a later part of the function) as well, so that the
+    /// later part reads it instead of computing it again.
     fn state_function(
         ctx: &Context,
         splits: &HashMap<ExprId, plan::Split>,
