@@ -63,7 +63,7 @@ pub(super) fn group_partner_sums(
 }
 
 /// The bodies `e` reads through its names (a field such as `p.a` or an
-/// index such as `k[3]` reads none; another form, anything).
+/// index such as `k[3]` reads none).
 fn reads_of(e: &Expr, reads: &HashMap<String, Reads>) -> Reads {
     match e {
         Expr::Path(p) => p
