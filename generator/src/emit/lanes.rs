@@ -18,12 +18,13 @@
 //! Statements that have no partner (the car body's, the sums over both
 //! bogies) stay scalar and read the lanes through `let [a, b] = split(l)`.
 
-use super::names::{ident, Namer};
+use super::names::{ident, visit_idents, Namer};
 use crate::vehicle::{guideway_name, guideway_rate_name, rate_name, Vehicle};
 use proc_macro2::TokenStream;
 use quote::{quote, ToTokens};
 use std::cell::RefCell;
 use std::collections::{BTreeMap, HashMap, HashSet};
+use std::ops::ControlFlow;
 use syn::{BinOp, Expr, Pat, Stmt, UnOp};
 
 /// The identifiers of partner bodies, the first body's first: bodies with
@@ -679,11 +680,11 @@ impl Pairing {
         let mut read: HashSet<String> = HashSet::new();
         for (k, statement) in lets.iter().enumerate() {
             if !splits.contains_key(&k) {
-                identifiers(statement.clone(), &mut read);
+                identifiers(statement, &mut read);
             }
         }
         for r in &results {
-            identifiers(r.clone(), &mut read);
+            identifiers(r, &mut read);
         }
         let lets = lets
             .into_iter()
@@ -699,16 +700,11 @@ impl Pairing {
 }
 
 /// Every identifier in `tokens`.
-fn identifiers(tokens: TokenStream, out: &mut HashSet<String>) {
-    for tree in tokens {
-        match tree {
-            proc_macro2::TokenTree::Ident(id) => {
-                out.insert(id.to_string());
-            }
-            proc_macro2::TokenTree::Group(g) => identifiers(g.stream(), out),
-            _ => {}
-        }
-    }
+fn identifiers(tokens: &TokenStream, out: &mut HashSet<String>) {
+    let _ = visit_idents(tokens, &mut |id, _| {
+        out.insert(id.to_string());
+        ControlFlow::Continue(())
+    });
 }
 
 fn ident_tokens(name: &str) -> TokenStream {

@@ -12,10 +12,11 @@
 //! the scalar right-hand sides still agree bit for bit.
 
 use super::lanes::parse_let;
-use super::names::Namer;
+use super::names::{visit_idents, Namer};
 use proc_macro2::TokenStream;
 use quote::quote;
 use std::collections::{BTreeSet, HashMap};
+use std::ops::ControlFlow;
 use syn::Expr;
 
 /// Which of the pair a statement takes.
@@ -108,11 +109,14 @@ fn angle(
 
 /// Whether `tokens` hold one of `idents` anywhere (a scan, no parse).
 fn names_any(tokens: &TokenStream, idents: &[&str]) -> bool {
-    tokens.clone().into_iter().any(|tree| match tree {
-        proc_macro2::TokenTree::Ident(id) => idents.iter().any(|name| id == name),
-        proc_macro2::TokenTree::Group(g) => names_any(&g.stream(), idents),
-        _ => false,
+    visit_idents(tokens, &mut |id, _| {
+        if idents.iter().any(|name| id == name) {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        }
     })
+    .is_break()
 }
 
 /// `lets` with the coordinates' sines and cosines computed by one batch at

@@ -5,9 +5,11 @@
 //! the full vehicle's model 4 the compiler copied every input to the stack
 //! first (BENCHMARKS.md section 15).
 
-use proc_macro2::{Ident, TokenStream, TokenTree};
+use super::names::visit_idents;
+use proc_macro2::{Ident, TokenStream};
 use quote::quote;
-use std::collections::{HashMap, HashSet};
+use std::collections::HashMap;
+use std::ops::ControlFlow;
 
 /// `lets` with each of `inputs` (a name and where it is read from, `x[3]`)
 /// bound before the first statement that reads it, or before the results
@@ -25,15 +27,17 @@ pub(super) fn bind_inputs_late(
     let mut bound = vec![false; inputs.len()];
     let mut out = Vec::with_capacity(lets.len() + inputs.len());
     let mut bind = |statement: &TokenStream, out: &mut Vec<TokenStream>| {
-        let mut read = Vec::new();
-        reads(statement.clone(), &index, &mut read);
-        for k in read {
-            if !bound[k] {
-                bound[k] = true;
-                let (name, source) = &inputs[k];
-                out.push(quote!(let #name = #source;));
+        // A variable, not a field: `p.y` is a parameter.
+        let _ = visit_idents(statement, &mut |id, field| {
+            if let Some(&k) = (!field).then(|| index.get(&id.to_string())).flatten() {
+                if !bound[k] {
+                    bound[k] = true;
+                    let (name, source) = &inputs[k];
+                    out.push(quote!(let #name = #source;));
+                }
             }
-        }
+            ControlFlow::Continue(())
+        });
     };
     for statement in lets {
         bind(&statement, &mut out);
@@ -43,30 +47,6 @@ pub(super) fn bind_inputs_late(
         bind(r, &mut out);
     }
     out
-}
-
-/// The inputs `tokens` reads, in order of first reading, each once: an
-/// identifier among `index` that is not a field (`p.y` is a parameter).
-fn reads(tokens: TokenStream, index: &HashMap<String, usize>, out: &mut Vec<usize>) {
-    let mut seen: HashSet<usize> = out.iter().copied().collect();
-    let mut after_dot = false;
-    for tree in tokens {
-        match &tree {
-            TokenTree::Ident(id) if !after_dot => {
-                if let Some(&k) = index.get(&id.to_string()) {
-                    if seen.insert(k) {
-                        out.push(k);
-                    }
-                }
-            }
-            TokenTree::Group(g) => {
-                reads(g.stream(), index, out);
-                seen.extend(out.iter().copied());
-            }
-            _ => {}
-        }
-        after_dot = matches!(&tree, TokenTree::Punct(p) if p.as_char() == '.');
-    }
 }
 
 #[cfg(test)]
