@@ -107,6 +107,9 @@ pub struct GeneratedModule {
     /// `mod`: its header is plain `//` comments, since `include!` does not
     /// accept inner doc comments (`//!`).
     pub code: String,
+    /// The template files its instances were read from (docs/spec.md
+    /// section 10), besides `spec_path`; embedded templates are not files.
+    pub templates: Vec<PathBuf>,
 }
 
 impl GeneratedModule {
@@ -429,10 +432,18 @@ impl Builder {
                 });
             }
             claimed.insert(module_name.clone(), path.clone());
+            let templates = spec
+                .files()
+                .into_iter()
+                .skip(1)
+                .filter(|f| !f.starts_with("<embedded>/"))
+                .map(PathBuf::from)
+                .collect();
             modules.push(GeneratedModule {
                 spec_path: path.clone(),
                 module_name,
                 code,
+                templates,
             });
         }
         Ok(modules)
@@ -470,6 +481,14 @@ impl Builder {
             })?;
         }
         let modules = self.generate()?;
+        for template in modules.iter().flat_map(|m| &m.templates) {
+            writeln!(directives, "cargo::rerun-if-changed={}", template.display()).map_err(
+                |source| BuildError::Io {
+                    path: PathBuf::from("<stdout>"),
+                    source,
+                },
+            )?;
+        }
         let written = write_modules(&modules, &out_dir, false)?;
         Ok(written
             .into_iter()

@@ -260,7 +260,20 @@ impl<'a> Resolver<'a> {
                 ),
             ));
         }
-        for (name, range) in &parsed.symbols {
+        // An instance's expression is written in its template's names: read
+        // each identifier through the instance's renames (docs/spec.md
+        // section 10), substituting the renamed symbols in the parsed tree.
+        let mut renamed = BTreeMap::new();
+        for (written, _) in &parsed.symbols {
+            let name = self.spec.resolved_name(e.span(), written);
+            if name != written {
+                let from = self.ctx.symbol(written);
+                let to = self.ctx.symbol(name);
+                renamed.insert(from, to);
+            }
+        }
+        for (written, range) in &parsed.symbols {
+            let name = &self.spec.resolved_name(e.span(), written).to_string();
             // Located only on error: mapping an offset into the file walks
             // the string, and a long expression has many symbols.
             let span = || self.spec.expr_offset(e, range.start, range.len());
@@ -287,13 +300,50 @@ impl<'a> Resolver<'a> {
                     );
                     return Err(self.spec.error_at(
                         span(),
-                        format!("unknown symbol `{name}`"),
+                        format!("unknown symbol `{written}`"),
                         Some(help),
                     ));
                 }
             }
         }
-        Ok(parsed.expr)
+        if renamed.is_empty() {
+            Ok(parsed.expr)
+        } else {
+            Ok(self.ctx.substitute(parsed.expr, &renamed))
+        }
+    }
+
+    /// A point in the vehicle frame (a body position, a contact point, an
+    /// attachment point): the vector as written, moved along x by the
+    /// station of the instance it belongs to (docs/spec.md section 10).
+    fn point(&mut self, v: &Vector, scope: Scope) -> Result<[ExprId; 3], SpecError> {
+        let mut p = self.vector(v, scope)?;
+        if let Some(offset) = self.station(v.span())? {
+            p[0] = self.ctx.add(p[0], offset);
+        }
+        Ok(p)
+    }
+
+    /// The station of the instance the item at `span` belongs to, if any.
+    fn station(&mut self, span: std::ops::Range<usize>) -> Result<Option<ExprId>, SpecError> {
+        Ok(match self.spec.station_at(span) {
+            None => None,
+            Some(Component::Number(n)) => {
+                let value = *n.get_ref();
+                if !value.is_finite() {
+                    return Err(self.spec.error_at(
+                        n.span(),
+                        "non-finite station",
+                        Some("write a finite number".into()),
+                    ));
+                }
+                Some(self.ctx.num(value))
+            }
+            Some(Component::Expr(e)) => {
+                let e = e.clone();
+                Some(self.expr(&e, Scope::Parameters)?)
+            }
+        })
     }
 
     fn nearest(&self, name: &str, scope: Scope) -> Option<&str> {
@@ -498,9 +548,7 @@ pub fn resolve(spec: &LoadedSpec) -> Result<Vehicle, SpecError> {
             .and_then(|p| p.value.as_ref())
             .map(|v| v.span())
             .filter(|span| {
-                spec.source
-                    .text
-                    .get(span.clone())
+                spec.text_at(span.clone())
                     .and_then(|t| t.trim().replace('_', "").parse::<f64>().ok())
                     == Some(speed_value)
             });
@@ -551,8 +599,12 @@ pub fn resolve(spec: &LoadedSpec) -> Result<Vehicle, SpecError> {
             gravity[axis_index(*axis)] = r.expr(e, Scope::Parameters)?;
         }
         let position = match &b.position {
-            Some(p) => r.vector(p, Scope::Parameters)?,
-            None => [zero; 3],
+            Some(p) => r.point(p, Scope::Parameters)?,
+            // An instance's body at the origin sits at its station.
+            None => match r.station(b.mass.span())? {
+                Some(x) => [x, zero, zero],
+                None => [zero; 3],
+            },
         };
         bodies.push(BodySymbols {
             name: name.to_string(),
@@ -620,12 +672,14 @@ pub fn resolve(spec: &LoadedSpec) -> Result<Vehicle, SpecError> {
                 .any(|q| r.ctx.free_symbols(c).contains(&q.name))
         });
         // The equilibrium arm from the body's CoM (the vehicle frame's origin
-        // is the single body's CoM unless the body has a `position`).
+        // is the single body's CoM unless the body has a `position`); a given
+        // contact is relative to the CoM already, so no station moves it.
         let contact = if contact_given {
             written
         } else {
+            let at = r.point(&t.contact, Scope::Geometry)?;
             let p = bodies[body].position;
-            std::array::from_fn(|k| r.ctx.sub(written[k], p[k]))
+            std::array::from_fn(|k| r.ctx.sub(at[k], p[k]))
         };
         let heading = match &t.heading {
             Some(h) => r.direction(h, &format!("`heading` of tyre `{}`", t.name.get_ref()))?,
@@ -690,7 +744,7 @@ pub fn resolve(spec: &LoadedSpec) -> Result<Vehicle, SpecError> {
         let point =
             |r: &mut Resolver, v: &Option<Vector>| -> Result<Option<[ExprId; 3]>, SpecError> {
                 v.as_ref()
-                    .map(|v| r.vector(v, Scope::Parameters))
+                    .map(|v| r.point(v, Scope::Parameters))
                     .transpose()
             };
         let at = point(&mut r, &e.at)?;

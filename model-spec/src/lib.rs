@@ -11,10 +11,12 @@
 //! adds to `load`'s `LoadedSpec`.
 
 mod checks;
+mod compose;
 mod diagnostic;
 mod embedded;
 mod load;
 mod parameters;
+mod relocate;
 mod reserved;
 mod source;
 mod suggest;
@@ -26,6 +28,7 @@ mod types;
 mod validate;
 
 pub use checks::{direction_fault, is_positive, DirectionFault, UNIT_LENGTH_TOLERANCE};
+pub use compose::{prefixed, InstanceRegion};
 pub use diagnostic::{Location, SpecError};
 pub use embedded::{embedded_spec, EMBEDDED_SPECS};
 pub use load::{load_file, load_str, LoadedSpec};

@@ -1,10 +1,11 @@
 //! Loading a spec from TOML text or a file: parse, deserialize, validate;
 //! and mapping positions in an expression string back into the file.
 
+use crate::compose::{compose, error_in, locate, InstanceRegion};
 use crate::diagnostic::SpecError;
 use crate::source::SourceFile;
 use crate::toml_error::toml_error;
-use crate::types::{Expr, Spec};
+use crate::types::{Component, Expr, Spec};
 use crate::validate;
 use std::ops::Range;
 use std::path::Path;
@@ -16,8 +17,13 @@ use std::sync::Arc;
 pub struct LoadedSpec {
     /// The file the spec was read from.
     pub source: Arc<SourceFile>,
-    /// The spec; every span in it indexes into `source.text`.
+    /// The spec; every span in it indexes into `source.text`, or, for the
+    /// items an instance brought, into that instance's range of the span
+    /// space (see [`LoadedSpec::instances`]).
     pub spec: Spec,
+    /// The instances flattened into `spec` (docs/spec.md section 10), in
+    /// order; empty for a spec without `[[instances]]`.
+    pub instances: Vec<InstanceRegion>,
 }
 
 impl LoadedSpec {
@@ -31,7 +37,52 @@ impl LoadedSpec {
         message: impl Into<String>,
         help: Option<String>,
     ) -> SpecError {
-        SpecError::at(&self.source, span, message, help)
+        error_in(&self.source, &self.instances, span, message, help)
+    }
+
+    /// The text a span of the spec covers (in its template for an instance's
+    /// item), if the span is within its file.
+    pub fn text_at(&self, span: Range<usize>) -> Option<&str> {
+        let (file, local, _) = locate(&self.source, &self.instances, span);
+        file.text.get(local)
+    }
+
+    /// The instance a span belongs to, `None` for the spec's own items.
+    pub fn instance_at(&self, span: Range<usize>) -> Option<&InstanceRegion> {
+        locate(&self.source, &self.instances, span).2
+    }
+
+    /// How an identifier written at `span` is named in the flattened spec:
+    /// through its instance's renames, or as written.
+    pub fn resolved_name<'a>(&'a self, span: Range<usize>, name: &'a str) -> &'a str {
+        match self.instance_at(span) {
+            Some(r) => r.renames.get(name).map_or(name, String::as_str),
+            None => name,
+        }
+    }
+
+    /// The station (x offset) of the instance a span belongs to.
+    pub fn station_at(&self, span: Range<usize>) -> Option<&Component> {
+        self.instance_at(span).and_then(|r| r.station.as_ref())
+    }
+
+    /// The instance that brought body `name`, if any.
+    pub fn instance_of_body(&self, name: &str) -> Option<&InstanceRegion> {
+        self.instances
+            .iter()
+            .find(|r| r.bodies.iter().any(|b| b == name))
+    }
+
+    /// Every file the spec was read from: its own, then each template once
+    /// (a build script reruns when any of them changes).
+    pub fn files(&self) -> Vec<&str> {
+        let mut out = vec![self.source.name.as_str()];
+        for r in &self.instances {
+            if !out.contains(&r.template.name.as_str()) {
+                out.push(r.template.name.as_str());
+            }
+        }
+        out
     }
 
     /// Maps the byte range `offset_in_string .. offset_in_string + len` of an
@@ -45,8 +96,7 @@ impl LoadedSpec {
     /// the mapping approximate. The result never leaves the expression's span.
     pub fn expr_offset(&self, expr: &Expr, offset_in_string: usize, len: usize) -> Range<usize> {
         let span = expr.span();
-        let text = &self.source.text;
-        let Some(raw) = text.get(span.clone()) else {
+        let Some(raw) = self.text_at(span.clone()) else {
             return span;
         };
         let (open, basic) = if raw.starts_with("\"\"\"") {
@@ -136,17 +186,100 @@ fn escape_len(body: &str, at: usize, digits: usize) -> (usize, usize) {
 
 /// Parses, deserializes and validates a spec given as text; `name` is the
 /// file name diagnostics report.
+///
+/// A spec with `[[instances]]` (a train) has its templates loaded and
+/// flattened into it (docs/spec.md section 10): a template named like an
+/// embedded spec (`full_vehicle`) is that spec, a path (containing `/` or
+/// ending in `.toml`) is read relative to the directory of `name` (for an
+/// embedded assembly, `<embedded>/`, from the embedded specs).
 pub fn load_str(name: &str, text: &str) -> Result<LoadedSpec, SpecError> {
     let source = Arc::new(SourceFile {
         name: name.to_string(),
         text: text.to_string(),
     });
-    let spec = match toml::from_str::<Spec>(text) {
-        Ok(spec) => spec,
-        Err(e) => return Err(toml_error(&source, &e)),
+    let spec = parse(&source)?;
+    let mut load_template = |template: &toml::Spanned<String>| load_template(&source, template);
+    let (spec, instances) = compose(&source, spec, &mut load_template)?;
+    validate::validate(&source, &instances, &spec)?;
+    Ok(LoadedSpec {
+        source,
+        spec,
+        instances,
+    })
+}
+
+/// The TOML of a spec file, deserialized.
+fn parse(source: &Arc<SourceFile>) -> Result<Spec, SpecError> {
+    toml::from_str::<Spec>(&source.text).map_err(|e| toml_error(source, &e))
+}
+
+/// The template an instance of the spec in `including` names, loaded and
+/// validated as a spec of its own; a template with instances of its own is
+/// refused (so loading never recurses).
+fn load_template(
+    including: &Arc<SourceFile>,
+    template: &toml::Spanned<String>,
+) -> Result<LoadedSpec, SpecError> {
+    let named = template.get_ref();
+    let refuse = |message: String, help: String| {
+        SpecError::at(including, template.span(), message, Some(help))
     };
-    validate::validate(&source, &spec)?;
-    Ok(LoadedSpec { source, spec })
+    let is_path = named.contains('/') || named.ends_with(".toml");
+    let embedded_dir = including.name.starts_with("<embedded>/");
+    let (file_name, text) = if !is_path || embedded_dir {
+        let stem = named.trim_start_matches("./").trim_end_matches(".toml");
+        match crate::embedded::EMBEDDED_SPECS
+            .iter()
+            .find(|(n, _)| *n == stem)
+        {
+            Some((n, text)) => (format!("<embedded>/{n}.toml"), text.to_string()),
+            None => {
+                let names: Vec<&str> = crate::embedded::EMBEDDED_SPECS
+                    .iter()
+                    .map(|(n, _)| *n)
+                    .collect();
+                return Err(refuse(
+                    format!("there is no embedded spec `{stem}` to use as a template"),
+                    format!(
+                        "the embedded specs are {}; a template file is named by a path (`./car.toml`)",
+                        crate::suggest::list(&names)
+                    ),
+                ));
+            }
+        }
+    } else {
+        let dir = Path::new(&including.name)
+            .parent()
+            .unwrap_or_else(|| Path::new(""));
+        let path = dir.join(named);
+        match std::fs::read_to_string(&path) {
+            Ok(text) => (path.display().to_string(), text),
+            Err(e) => {
+                return Err(refuse(
+                    format!("cannot read the template `{}`: {e}", path.display()),
+                    "a template's path is relative to the file that names it".to_string(),
+                ))
+            }
+        }
+    };
+    let source = Arc::new(SourceFile {
+        name: file_name,
+        text,
+    });
+    let spec = parse(&source)?;
+    if !spec.instances.is_empty() {
+        return Err(refuse(
+            format!("the template `{named}` has instances of its own"),
+            "a template is one sub-assembly (a car); instance every car in the train itself"
+                .to_string(),
+        ));
+    }
+    validate::validate(&source, &[], &spec)?;
+    Ok(LoadedSpec {
+        source,
+        spec,
+        instances: Vec::new(),
+    })
 }
 
 /// Reads, parses and validates a spec file. An IO error becomes a

@@ -25,9 +25,12 @@ pub struct Spec {
     /// Name of the parameter that is the constant forward speed `Vx`;
     /// slip forces divide by its absolute value.
     pub speed: Spanned<String>,
-    /// Generalised coordinates, in state-vector order.
+    /// Generalised coordinates, in state-vector order (an assembly's own
+    /// come after its instances').
+    #[serde(default)]
     pub coordinates: Vec<Coordinate>,
     /// Numeric parameters (the reference parameter set).
+    #[serde(default)]
     pub parameters: Vec<Parameter>,
     /// Parameters defined by expressions of other parameters (e.g. preloads).
     #[serde(default)]
@@ -39,10 +42,41 @@ pub struct Spec {
     #[serde(default)]
     pub bodies: Vec<Body>,
     /// The tyres, each a contact point with a radial and a lateral force.
+    #[serde(default)]
     pub tyres: Vec<Tyre>,
     /// Force elements between two bodies or a body and the guideway.
     #[serde(default)]
     pub elements: Vec<Element>,
+    /// Sub-assemblies (cars) instanced from template specs; loading
+    /// flattens them into the lists above (docs/spec.md section 10), so a
+    /// loaded spec's `instances` are only a record of what was written.
+    #[serde(default)]
+    pub instances: Vec<Instance>,
+}
+
+/// One instance of a template spec (a car of a train): every name of the
+/// template prefixed by `<name>_`, its x positions moved by `station`, and
+/// the parameters of `set` its own (docs/spec.md section 10).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Instance {
+    /// Identifier; the prefix of every name the instance brings.
+    pub name: Spanned<String>,
+    /// The template: an embedded spec's name, or a path relative to the
+    /// file that names it (it contains `/` or ends in `.toml`).
+    pub template: Spanned<String>,
+    /// Offset along the guideway (x, vehicle frame) of every body position,
+    /// contact point and attachment point: a number or an expression of the
+    /// assembly's parameters (default 0).
+    #[serde(default)]
+    pub station: Option<Component>,
+    /// Parameter values of this instance only (a loaded car): each named
+    /// parameter becomes `<name>_<parameter>` within the instance.
+    #[serde(default)]
+    pub set: Option<Spanned<BTreeMap<String, Spanned<f64>>>>,
+    /// Meaning, for documentation.
+    #[serde(default)]
+    pub meaning: String,
 }
 
 /// The name a one-body spec's `[body]` has.
@@ -246,7 +280,7 @@ impl InertiaEntry {
 ///
 /// Deserialized by hand (see `serde_support`): serde's `untagged` buffers the
 /// value and would lose the span that `Spanned` needs.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum Component {
     /// A plain TOML number (integer or float).
     Number(Spanned<f64>),

@@ -7,6 +7,7 @@
 //! components are expression strings, or a mass given as an expression).
 
 use crate::checks::{direction_fault, is_positive, DirectionFault};
+use crate::compose::{error_in, locate, InstanceRegion};
 use crate::diagnostic::SpecError;
 use crate::reserved::{reservation, Reservation, FUNCTION_NAMES};
 use crate::source::SourceFile;
@@ -22,8 +23,12 @@ use std::sync::Arc;
 use toml::Spanned;
 
 /// Checks the spec; the first problem found is returned as an error.
-pub(crate) fn validate(source: &Arc<SourceFile>, spec: &Spec) -> Result<(), SpecError> {
-    let v = Validator { source };
+pub(crate) fn validate(
+    source: &Arc<SourceFile>,
+    instances: &[InstanceRegion],
+    spec: &Spec,
+) -> Result<(), SpecError> {
+    let v = Validator { source, instances };
     v.spec_name(spec)?;
     v.names(spec)?;
     v.parameter_values(spec)?;
@@ -77,21 +82,36 @@ struct Declared<'a> {
 
 struct Validator<'a> {
     source: &'a Arc<SourceFile>,
+    /// The instances flattened into the spec (their spans point into their
+    /// templates).
+    instances: &'a [InstanceRegion],
 }
 
 impl Validator<'_> {
     fn err(&self, span: Range<usize>, message: String, help: impl Into<String>) -> SpecError {
-        SpecError::at(self.source, span, message, Some(help.into()))
+        error_in(
+            self.source,
+            self.instances,
+            span,
+            message,
+            Some(help.into()),
+        )
     }
 
-    /// 1-based line of a byte offset.
-    fn line(&self, offset: usize) -> usize {
-        let end = offset.min(self.source.text.len());
-        self.source.text.as_bytes()[..end]
+    /// The 1-based line of a byte offset, with the file and instance when
+    /// it lies in an instance's template.
+    fn line(&self, offset: usize) -> String {
+        let (file, local, instance) = locate(self.source, self.instances, offset..offset);
+        let end = local.start.min(file.text.len());
+        let line = file.text.as_bytes()[..end]
             .iter()
             .filter(|&&b| b == b'\n')
             .count()
-            + 1
+            + 1;
+        match instance {
+            Some(r) => format!("{line} of `{}` (instance `{}`)", file.name, r.name),
+            None => line.to_string(),
+        }
     }
 
     /// Span of the first top-level `key = ...` or `[[key]]` in the file, for

@@ -1,0 +1,475 @@
+//! Spec composition: an assembly (a train) whose `[[instances]]` each bring
+//! a template spec (a car) under a name prefix, at a station along the
+//! guideway and with parameter values of their own, flattened into one spec
+//! (docs/spec.md section 10).
+//!
+//! The flattened items keep the template's text: their spans are moved into
+//! the instance's own range of the assembly's span space ([`InstanceRegion`]),
+//! so a diagnostic points into the template file and names the instance, and
+//! the generator reads each expression through its instance's renames (an
+//! identifier as written in the template, `Mc`, means `car2_Mc` where `car2`
+//! overrides it). Nothing is printed and parsed back.
+
+use crate::diagnostic::SpecError;
+use crate::load::LoadedSpec;
+use crate::relocate::Relocate;
+use crate::source::SourceFile;
+use crate::suggest::{list, nearest};
+use crate::types::{Component, Spec, GUIDEWAY, SINGLE_BODY_NAME};
+use std::collections::{BTreeMap, BTreeSet};
+use std::ops::Range;
+use std::sync::Arc;
+use toml::Spanned;
+
+/// What one instance brought into a flattened spec, and how to read it.
+#[derive(Debug, Clone)]
+pub struct InstanceRegion {
+    /// The instance's name, the prefix of its names.
+    pub name: String,
+    /// The template's file; the instance's spans index into its text after
+    /// subtracting `base`.
+    pub template: Arc<SourceFile>,
+    /// Where the instance's range starts in the assembly's span space.
+    pub base: usize,
+    /// Identifiers as the template writes them and what they are in the
+    /// assembly (coordinates, rates, tyre inputs, overridden parameters and
+    /// the derived parameters computed from them); absent names are shared.
+    pub renames: BTreeMap<String, String>,
+    /// The instance's station, as written in the assembly's file.
+    pub station: Option<Component>,
+    /// The flattened names of its bodies, coordinates, tyres and elements.
+    pub bodies: Vec<String>,
+    /// See `bodies`.
+    pub coordinates: Vec<String>,
+    /// See `bodies`.
+    pub tyres: Vec<String>,
+    /// See `bodies`.
+    pub elements: Vec<String>,
+    /// The parameters this instance overrides, by their template names.
+    pub overrides: Vec<String>,
+}
+
+impl InstanceRegion {
+    /// Whether the byte `offset` of the span space lies in this instance.
+    pub(crate) fn contains(&self, offset: usize) -> bool {
+        offset >= self.base && offset <= self.base + self.template.text.len()
+    }
+}
+
+/// Where a span of a loaded spec points: its file, the span in that file,
+/// and the instance it belongs to (`None` for the spec's own file).
+pub(crate) fn locate<'a>(
+    main: &'a Arc<SourceFile>,
+    instances: &'a [InstanceRegion],
+    span: Range<usize>,
+) -> (
+    &'a Arc<SourceFile>,
+    Range<usize>,
+    Option<&'a InstanceRegion>,
+) {
+    match instances.iter().find(|r| r.contains(span.start)) {
+        Some(r) => (
+            &r.template,
+            span.start - r.base..span.end.saturating_sub(r.base),
+            Some(r),
+        ),
+        None => (main, span, None),
+    }
+}
+
+/// A diagnostic at `span` of the span space: in an instance, it points into
+/// the template and names the instance.
+pub(crate) fn error_in(
+    main: &Arc<SourceFile>,
+    instances: &[InstanceRegion],
+    span: Range<usize>,
+    message: impl Into<String>,
+    help: Option<String>,
+) -> SpecError {
+    let (file, local, instance) = locate(main, instances, span);
+    let message = message.into();
+    match instance {
+        Some(r) => SpecError::at(
+            file,
+            local,
+            format!("in instance `{}`: {message}", r.name),
+            help,
+        ),
+        None => SpecError::at(file, local, message, help),
+    }
+}
+
+/// The name an instance gives a template's name.
+pub fn prefixed(instance: &str, name: &str) -> String {
+    format!("{instance}_{name}")
+}
+
+/// The identifiers of an expression string, for the dependencies of derived
+/// parameters (a number's exponent, `1e3`, is not one).
+fn identifiers(text: &str) -> BTreeSet<&str> {
+    let bytes = text.as_bytes();
+    let mut out = BTreeSet::new();
+    let mut i = 0;
+    while i < bytes.len() {
+        let c = bytes[i];
+        if c.is_ascii_alphabetic() || c == b'_' {
+            let start = i;
+            while i < bytes.len() && (bytes[i].is_ascii_alphanumeric() || bytes[i] == b'_') {
+                i += 1;
+            }
+            out.insert(&text[start..i]);
+        } else if c.is_ascii_digit() || c == b'.' {
+            while i < bytes.len() && (bytes[i].is_ascii_digit() || bytes[i] == b'.') {
+                i += 1;
+            }
+            if i < bytes.len() && (bytes[i] == b'e' || bytes[i] == b'E') {
+                i += 1;
+                if i < bytes.len() && (bytes[i] == b'+' || bytes[i] == b'-') {
+                    i += 1;
+                }
+                while i < bytes.len() && bytes[i].is_ascii_digit() {
+                    i += 1;
+                }
+            }
+        } else {
+            i += 1;
+        }
+    }
+    out
+}
+
+fn is_identifier(s: &str) -> bool {
+    let mut chars = s.chars();
+    matches!(chars.next(), Some(c) if c.is_ascii_alphabetic() || c == '_')
+        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
+}
+
+/// Who declared a shared parameter first: the assembly itself, or a
+/// template file (with the value or expression it gave).
+enum Origin {
+    Assembly,
+    Template { file: String, value: String },
+}
+
+/// Flattens the instances of `spec` (read from `main`) into one spec;
+/// `load_template` loads a template named by an instance. A spec without
+/// instances comes back as it is.
+pub(crate) fn compose(
+    main: &Arc<SourceFile>,
+    mut spec: Spec,
+    load_template: &mut dyn FnMut(&Spanned<String>) -> Result<LoadedSpec, SpecError>,
+) -> Result<(Spec, Vec<InstanceRegion>), SpecError> {
+    if spec.instances.is_empty() {
+        return Ok((spec, Vec::new()));
+    }
+    let err = |span: Range<usize>, message: String, help: &str| {
+        SpecError::at(main, span, message, Some(help.to_string()))
+    };
+    if let Some(body) = &spec.body {
+        return Err(err(
+            body.mass.span(),
+            "a spec with instances cannot have a one-body `[body]`".into(),
+            "declare the assembly's own bodies in `[[bodies]]` with a name each",
+        ));
+    }
+    let mut seen: BTreeMap<&str, Range<usize>> = BTreeMap::new();
+    for inst in &spec.instances {
+        let name = inst.name.get_ref();
+        if !is_identifier(name) {
+            return Err(err(
+                inst.name.span(),
+                format!("the instance name `{name}` is not an identifier"),
+                "use letters, digits and `_`, not starting with a digit (it prefixes every name of the instance)",
+            ));
+        }
+        if seen.insert(name, inst.name.span()).is_some() {
+            return Err(err(
+                inst.name.span(),
+                format!("two instances are named `{name}`"),
+                "give each instance its own name",
+            ));
+        }
+    }
+
+    let speed = spec.speed.get_ref().clone();
+    let own_parameters = std::mem::take(&mut spec.parameters);
+    let own_derived = std::mem::take(&mut spec.derived);
+    let own_coordinates = std::mem::take(&mut spec.coordinates);
+    let own_bodies = std::mem::take(&mut spec.bodies);
+    let own_tyres = std::mem::take(&mut spec.tyres);
+    let own_elements = std::mem::take(&mut spec.elements);
+    let mut origins: BTreeMap<String, Origin> = own_parameters
+        .iter()
+        .map(|p| (p.name.get_ref().clone(), Origin::Assembly))
+        .collect();
+    let own_derived_names: BTreeSet<String> = own_derived
+        .iter()
+        .map(|d| d.name.get_ref().clone())
+        .collect();
+    spec.parameters = own_parameters;
+
+    let mut regions = Vec::new();
+    let mut next_base = main.text.len() + 1;
+    let instances = std::mem::take(&mut spec.instances);
+    for inst in &instances {
+        let name = inst.name.get_ref().as_str();
+        // The loader refuses a template with instances of its own.
+        let template = load_template(&inst.template)?;
+        let base = next_base;
+        next_base += template.source.text.len() + 1;
+        let t = template.spec;
+        let template_speed = t.speed.get_ref().clone();
+        let file = template.source.name.clone();
+
+        // Overrides: parameters of the template, never its speed.
+        let mut overrides = Vec::new();
+        if let Some(set) = &inst.set {
+            let names: Vec<&str> = t
+                .parameters
+                .iter()
+                .map(|p| p.name.get_ref().as_str())
+                .collect();
+            for key in set.get_ref().keys() {
+                if !names.contains(&key.as_str()) {
+                    let derived = t.derived.iter().any(|d| d.name.get_ref() == key);
+                    let help = if derived {
+                        "a derived parameter follows from the parameters it is computed from: override those".to_string()
+                    } else {
+                        match nearest(key, &names) {
+                            Some(n) => format!("did you mean `{n}`?"),
+                            None => format!("the template's parameters are {}", list(&names)),
+                        }
+                    };
+                    return Err(SpecError::at(
+                        main,
+                        set.span(),
+                        format!(
+                            "instance `{name}` sets `{key}`, which is not a parameter of its template `{}`",
+                            inst.template.get_ref()
+                        ),
+                        Some(help),
+                    ));
+                }
+                if *key == template_speed {
+                    return Err(err(
+                        set.span(),
+                        format!("instance `{name}` sets the forward speed `{key}`"),
+                        "the train has one forward speed: set it in the train's own parameters",
+                    ));
+                }
+                overrides.push(key.clone());
+            }
+        }
+
+        // The renames: what is the instance's own, and the speed.
+        let mut renames = BTreeMap::new();
+        for key in &overrides {
+            renames.insert(key.clone(), prefixed(name, key));
+        }
+        for d in &t.derived {
+            let depends = identifiers(d.value.get_ref())
+                .iter()
+                .any(|id| renames.contains_key(*id));
+            if depends {
+                let n = d.name.get_ref();
+                renames.insert(n.clone(), prefixed(name, n));
+            }
+        }
+        if template_speed != speed {
+            renames.insert(template_speed.clone(), speed.clone());
+        }
+        for c in &t.coordinates {
+            let n = c.name.get_ref();
+            renames.insert(n.clone(), prefixed(name, n));
+            let rate = format!("{n}dot");
+            renames.insert(rate.clone(), prefixed(name, &rate));
+            let input = c.input_name();
+            renames.insert(input.clone(), prefixed(name, &input));
+        }
+        for tyre in &t.tyres {
+            let n = tyre.name.get_ref();
+            renames.insert(format!("w_{n}"), format!("w_{}", prefixed(name, n)));
+            renames.insert(format!("wdot_{n}"), format!("wdot_{}", prefixed(name, n)));
+        }
+
+        // Parameters: shared unless overridden.
+        for p in t.parameters {
+            let pname = p.name.get_ref().clone();
+            if pname == template_speed && template_speed != speed {
+                continue;
+            }
+            if let Some(flat) = renames.get(&pname) {
+                let value = inst
+                    .set
+                    .as_ref()
+                    .and_then(|s| s.get_ref().get(&pname))
+                    .cloned();
+                let mut p = p.relocated(base);
+                p.name = Spanned::new(p.name.span(), flat.clone());
+                p.value = value;
+                spec.parameters.push(p);
+                continue;
+            }
+            let value = p
+                .value
+                .as_ref()
+                .map_or(String::new(), |v| v.get_ref().to_string());
+            match origins.get(&pname) {
+                Some(Origin::Assembly) => {}
+                Some(Origin::Template { file: f, value: v }) => {
+                    if *f != file && *v != value {
+                        return Err(err(
+                            inst.template.span(),
+                            format!(
+                                "the parameter `{pname}` is {value} in the template `{file}` and {v} in `{f}`"
+                            ),
+                            "declare it in the train to choose its value, or override it per instance with `set`",
+                        ));
+                    }
+                }
+                None => {
+                    origins.insert(
+                        pname,
+                        Origin::Template {
+                            file: file.clone(),
+                            value,
+                        },
+                    );
+                    spec.parameters.push(p.relocated(base));
+                }
+            }
+        }
+        // Derived parameters: shared unless computed from an override.
+        for d in t.derived {
+            let dname = d.name.get_ref().clone();
+            if let Some(flat) = renames.get(&dname) {
+                let mut d = d.relocated(base);
+                d.name = Spanned::new(d.name.span(), flat.clone());
+                spec.derived.push(d);
+                continue;
+            }
+            if own_derived_names.contains(&dname)
+                || matches!(origins.get(&dname), Some(Origin::Assembly))
+            {
+                return Err(err(
+                    inst.template.span(),
+                    format!(
+                        "`{dname}` is a derived parameter of the template `{file}` and is declared by the train too"
+                    ),
+                    "rename the train's own parameter",
+                ));
+            }
+            let value = d.value.get_ref().clone();
+            match origins.get(&dname) {
+                Some(Origin::Template { file: f, value: v }) => {
+                    if *f != file && *v != value {
+                        return Err(err(
+                            inst.template.span(),
+                            format!(
+                                "the derived parameter `{dname}` is `{value}` in the template `{file}` and `{v}` in `{f}`"
+                            ),
+                            "give one of them another name",
+                        ));
+                    }
+                }
+                _ => {
+                    origins.insert(
+                        dname,
+                        Origin::Template {
+                            file: file.clone(),
+                            value,
+                        },
+                    );
+                    spec.derived.push(d.relocated(base));
+                }
+            }
+        }
+
+        // Bodies, coordinates, tyres and elements: the instance's own.
+        let body_name = |b: Option<&Spanned<String>>, fallback: Range<usize>| -> Spanned<String> {
+            match b {
+                Some(b) => Spanned::new(b.span(), prefixed(name, b.get_ref())),
+                None => Spanned::new(fallback, prefixed(name, SINGLE_BODY_NAME)),
+            }
+        };
+        let mut region = InstanceRegion {
+            name: name.to_string(),
+            template: Arc::clone(&template.source),
+            base,
+            renames: renames.clone(),
+            station: inst.station.clone(),
+            bodies: Vec::new(),
+            coordinates: Vec::new(),
+            tyres: Vec::new(),
+            elements: Vec::new(),
+            overrides: overrides.clone(),
+        };
+        for b in t.body.into_iter().chain(t.bodies) {
+            let mut b = b.relocated(base);
+            let fallback = b.mass.span();
+            b.name = Some(body_name(b.name.as_ref(), fallback));
+            region
+                .bodies
+                .extend(b.name.as_ref().map(|n| n.get_ref().clone()));
+            spec.bodies.push(b);
+        }
+        for c in t.coordinates {
+            let mut c = c.relocated(base);
+            let input = c.input_name();
+            let span = c.name.span();
+            c.name = Spanned::new(span.clone(), prefixed(name, c.name.get_ref()));
+            c.input = Some(Spanned::new(
+                c.input.as_ref().map_or(span.clone(), Spanned::span),
+                prefixed(name, &input),
+            ));
+            c.body = Some(body_name(c.body.as_ref(), span));
+            region.coordinates.push(c.name.get_ref().clone());
+            spec.coordinates.push(c);
+        }
+        for tyre in t.tyres {
+            let mut tyre = tyre.relocated(base);
+            let span = tyre.name.span();
+            tyre.name = Spanned::new(span.clone(), prefixed(name, tyre.name.get_ref()));
+            tyre.body = Some(body_name(tyre.body.as_ref(), span));
+            region.tyres.push(tyre.name.get_ref().clone());
+            spec.tyres.push(tyre);
+        }
+        for e in t.elements {
+            let mut e = e.relocated(base);
+            e.name = Spanned::new(e.name.span(), prefixed(name, e.name.get_ref()));
+            for end in [&mut e.body1, &mut e.body2] {
+                if end.get_ref() != GUIDEWAY {
+                    *end = Spanned::new(end.span(), prefixed(name, end.get_ref()));
+                }
+            }
+            region.elements.push(e.name.get_ref().clone());
+            spec.elements.push(e);
+        }
+        regions.push(region);
+    }
+    spec.derived.extend(own_derived);
+    spec.coordinates.extend(own_coordinates);
+    spec.bodies.extend(own_bodies);
+    spec.tyres.extend(own_tyres);
+    spec.elements.extend(own_elements);
+    spec.instances = instances;
+    Ok((spec, regions))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn identifiers_skip_numbers_and_their_exponents() {
+        let ids: Vec<&str> = identifiers("2.5e-3*Mc + k_2*sin(x1) - 1E4/e")
+            .into_iter()
+            .collect();
+        assert_eq!(ids, vec!["Mc", "e", "k_2", "sin", "x1"]);
+    }
+
+    #[test]
+    fn instance_prefixes() {
+        assert_eq!(prefixed("car2", "front_bogie"), "car2_front_bogie");
+    }
+}
