@@ -6,7 +6,7 @@
 
 use crate::error::CommandError;
 use crate::session::Session;
-use crate::study::modes::{name_modes, name_tracks, NamedMode, NamedTrack, TrackName};
+use crate::study::modes::{name_modes_in, name_tracks_in, NamedMode, NamedTrack, TrackName};
 use generator::ModelKind;
 use nalgebra::DMatrix;
 use rayon::prelude::*;
@@ -130,7 +130,7 @@ pub fn modal_analysis(s: &Session, speed: f64) -> Result<ModalAnalysis, CommandE
     let system = linear_system(s, speed)?;
     let a = system.state_matrix()?;
     let coordinates = s.coordinates();
-    let modes = name_modes(&coordinates, modes(&a, &system.masses())?);
+    let modes = name_modes_in(&coordinates, &s.body_parts(), modes(&a, &system.masses())?);
     Ok(ModalAnalysis {
         system,
         state_matrix: a,
@@ -286,10 +286,11 @@ pub fn locus_analysis(s: &Session, speeds: &[f64]) -> Result<LocusAnalysis, Comm
     let locus = sweep_parallel(speeds, &masses, |v| sweep_state_matrix(s, v))?;
     let limit_modes = modes(&reference.limit_state_matrix()?, &masses)?;
     let matched = match_to_tracks(&locus, &limit_modes);
-    let tracks = name_tracks(&coords, locus);
+    let parts = s.body_parts();
+    let tracks = name_tracks_in(&coords, &parts, locus);
     let limit = matched
         .into_iter()
-        .zip(name_modes(&coords, limit_modes))
+        .zip(name_modes_in(&coords, &parts, limit_modes))
         .map(|(track, mode)| LimitPole {
             track: track.and_then(|i| tracks.get(i)).map(|t| t.name.clone()),
             mode,

@@ -25,7 +25,7 @@ enum EquationFormat {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Write the generated Rust of a spec (default: every embedded spec into generated/src).
+    /// Write the generated Rust of a spec (default: every embedded spec but the train into generated/src).
     ///
     /// Never overwrites a file it did not write: an existing file without the
     /// generator's preamble is refused.

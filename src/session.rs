@@ -90,6 +90,12 @@ impl Session {
         generator::tape::description(&self.derivation, 1).coordinates
     }
 
+    /// The instance (car) and template body of each body of a composed
+    /// spec, for mode names (docs/spec.md section 10).
+    pub fn body_parts(&self) -> crate::study::modes::BodyParts {
+        crate::study::modes::BodyParts::of_spec(&self.derivation.spec)
+    }
+
     /// The section gain `G = dw/dx_r` at `speed` (tyres x coordinates): how
     /// a rigid motion of the beam cross-section reaches each tyre.
     pub fn section_gain(&self, speed: f64) -> Result<Vec<Vec<f64>>, CommandError> {

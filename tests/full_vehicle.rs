@@ -728,14 +728,15 @@ fn full_vehicle_modes_are_named_by_body_and_motion() {
         "car-body bounce",
         "car-body pitch",
         "car-body yaw",
-        // Each bogie mode comes twice (the bogies in and out of phase),
-        // sharing its energy between the bogies: both name it.
-        "front-bogie and rear-bogie bounce",
-        "front-bogie and rear-bogie bounce 2",
-        "front-bogie and rear-bogie pitch",
-        "front-bogie and rear-bogie pitch 2",
-        "front-bogie and rear-bogie yaw",
-        "front-bogie and rear-bogie yaw 2",
+        // Each bogie mode comes twice, sharing its energy between the
+        // bogies: both name it, with how they move (docs/output.md).
+        "bogies, lower sway, in phase",
+        "bogies, lower sway, anti-phase",
+        "bogies, bounce, in phase",
+        "bogies, bounce, anti-phase",
+        "bogies, upper sway, in phase",
+        "bogies, upper sway, anti-phase",
+        "bogies, yaw, in phase",
     ] {
         assert!(
             names.iter().any(|n| n == expected),

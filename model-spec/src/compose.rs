@@ -473,3 +473,148 @@ mod tests {
         assert_eq!(prefixed("car2", "front_bogie"), "car2_front_bogie");
     }
 }
+
+#[cfg(test)]
+mod assembly_tests {
+    //! Loading assemblies of the `mini` spec: what is shared, what is an
+    //! instance's own, and the located errors.
+    use crate::load::load_str;
+
+    /// An assembly of the embedded `paper` spec with the instances' tables
+    /// `instances` (TOML), and the assembly's own items `extra`.
+    fn assembly(instances: &str, extra: &str) -> String {
+        format!(
+            "name = \"pair\"\nspeed = \"Vx\"\n\n[[parameters]]\nname = \"Vx\"\nvalue = 15.0\n\n{instances}\n{extra}"
+        )
+    }
+
+    const TWO: &str = "[[instances]]\nname = \"a\"\ntemplate = \"paper\"\n\n[[instances]]\nname = \"b\"\ntemplate = \"paper\"\nstation = -12.5\nset = { M = 16000.0 }\n";
+
+    #[test]
+    fn names_are_prefixed_and_parameters_shared_unless_set() {
+        let s = load_str("pair.toml", &assembly(TWO, "")).unwrap();
+        let names = |v: Vec<&str>| v.join(",");
+        let bodies: Vec<&str> = s.spec.body_list().iter().map(|(n, _)| *n).collect();
+        assert_eq!(names(bodies), "a_body,b_body");
+        let first = &s.spec.coordinates[0];
+        assert_eq!(first.name.get_ref(), "a_y");
+        assert_eq!(first.input_name(), "a_y_r");
+        assert_eq!(
+            first.body.as_ref().map(|b| b.get_ref().as_str()),
+            Some("a_body")
+        );
+        assert_eq!(s.spec.tyres.len(), 12);
+        assert_eq!(s.spec.tyres[6].name.get_ref(), "b_p1");
+        let params: Vec<&str> = s
+            .spec
+            .parameters
+            .iter()
+            .map(|p| p.name.get_ref().as_str())
+            .collect();
+        // The assembly's Vx first; the template's Vx is that one.
+        assert_eq!(params[0], "Vx");
+        assert_eq!(params.iter().filter(|p| **p == "Vx").count(), 1);
+        assert!(params.contains(&"b_M") && params.contains(&"M"));
+        assert_eq!(s.parameter_value("b_M"), Some(16000.0));
+        // A derived parameter computed from M is b's own; the others shared.
+        let derived: Vec<&str> = s
+            .spec
+            .derived
+            .iter()
+            .map(|d| d.name.get_ref().as_str())
+            .collect();
+        assert!(derived.iter().any(|d| d.starts_with("b_")), "{derived:?}");
+        assert!(derived.iter().all(|d| !d.starts_with("a_")), "{derived:?}");
+        let b = s.instance_of_body("b_body").unwrap();
+        assert_eq!(b.renames.get("M").map(String::as_str), Some("b_M"));
+        assert_eq!(b.renames.get("ydot").map(String::as_str), Some("b_ydot"));
+        assert!(!b.renames.contains_key("g"), "g is shared");
+        assert_eq!(s.files(), vec!["pair.toml", "<embedded>/paper.toml"]);
+    }
+
+    #[test]
+    fn an_instance_item_points_into_its_template_and_names_the_instance() {
+        let s = load_str("pair.toml", &assembly(TWO, "")).unwrap();
+        let tyre = &s.spec.tyres[6];
+        let e = s.error_at(tyre.stiffness.span(), "bad", None);
+        assert_eq!(e.message(), "in instance `b`: bad");
+        let loc = e.location().unwrap();
+        assert_eq!(loc.file, "<embedded>/paper.toml");
+        let paper = crate::embedded_spec("paper").unwrap().unwrap();
+        let original = paper.error_at(paper.spec.tyres[0].stiffness.span(), "bad", None);
+        assert_eq!(loc.line, original.location().unwrap().line);
+        assert_eq!(
+            s.text_at(tyre.stiffness.span()),
+            paper.text_at(paper.spec.tyres[0].stiffness.span())
+        );
+    }
+
+    fn error(text: &str) -> crate::SpecError {
+        match load_str("pair.toml", text) {
+            Ok(_) => panic!("expected an error"),
+            Err(e) => e,
+        }
+    }
+
+    #[test]
+    fn bad_instances_are_located_errors() {
+        let unknown = error(&assembly(
+            "[[instances]]\nname = \"a\"\ntemplate = \"papr\"\n",
+            "",
+        ));
+        assert!(
+            unknown.message().contains("no embedded spec `papr`"),
+            "{}",
+            unknown.message()
+        );
+        assert_eq!(unknown.location().unwrap().line, 10);
+        let twice = error(&assembly(
+            "[[instances]]\nname = \"a\"\ntemplate = \"paper\"\n[[instances]]\nname = \"a\"\ntemplate = \"paper\"\n",
+            "",
+        ));
+        assert_eq!(twice.message(), "two instances are named `a`");
+        let set = error(&assembly(
+            "[[instances]]\nname = \"a\"\ntemplate = \"paper\"\nset = { Mm = 1.0 }\n",
+            "",
+        ));
+        assert!(
+            set.message()
+                .contains("sets `Mm`, which is not a parameter"),
+            "{}",
+            set.message()
+        );
+        assert_eq!(set.help(), Some("did you mean `M`?"));
+        let speed = error(&assembly(
+            "[[instances]]\nname = \"a\"\ntemplate = \"paper\"\nset = { Vx = 3.0 }\n",
+            "",
+        ));
+        assert_eq!(speed.message(), "instance `a` sets the forward speed `Vx`");
+        let missing = error(&assembly(
+            "[[instances]]\nname = \"a\"\ntemplate = \"./no/such/car.toml\"\n",
+            "",
+        ));
+        assert!(
+            missing.message().starts_with("cannot read the template"),
+            "{}",
+            missing.message()
+        );
+        let name = error(&assembly(
+            "[[instances]]\nname = \"2a\"\ntemplate = \"paper\"\n",
+            "",
+        ));
+        assert_eq!(
+            name.message(),
+            "the instance name `2a` is not an identifier"
+        );
+    }
+
+    #[test]
+    fn a_coupler_to_an_unknown_body_names_the_bodies() {
+        let e = error(&assembly(
+            TWO,
+            "[[elements]]\nname = \"k\"\nkind = \"bushing\"\nbody1 = \"a_body\"\nbody2 = \"c_body\"\nat = { x = -6 }\nstiffness = { y = \"1e5\" }\n",
+        ));
+        assert!(e.message().contains("c_body"), "{}", e.message());
+        assert_eq!(e.location().unwrap().file, "pair.toml");
+    }
+}

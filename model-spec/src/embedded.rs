@@ -10,7 +10,15 @@ pub const EMBEDDED_SPECS: &[(&str, &str)] = &[
     ("paper_rigid", include_str!("../specs/paper_rigid.toml")),
     ("suspended", include_str!("../specs/suspended.toml")),
     ("full_vehicle", include_str!("../specs/full_vehicle.toml")),
+    ("train", include_str!("../specs/train.toml")),
 ];
+
+/// The embedded specs whose generated code is checked in under
+/// `generated/` (`monorail generate` without a spec): all but the train,
+/// whose module (four full vehicles) would make every build of the
+/// workspace's tests compile some 40 000 more lines; it is generated on
+/// demand (`monorail generate train`, the builder) like a user's spec.
+pub const CHECKED_IN_SPECS: &[&str] = &["paper", "paper_rigid", "suspended", "full_vehicle"];
 
 /// Loads the embedded spec `name` (reported as `<embedded>/<name>.toml`);
 /// `None` if there is no embedded spec of that name.

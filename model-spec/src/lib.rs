@@ -30,7 +30,7 @@ mod validate;
 pub use checks::{direction_fault, is_positive, DirectionFault, UNIT_LENGTH_TOLERANCE};
 pub use compose::{prefixed, InstanceRegion};
 pub use diagnostic::{Location, SpecError};
-pub use embedded::{embedded_spec, EMBEDDED_SPECS};
+pub use embedded::{embedded_spec, CHECKED_IN_SPECS, EMBEDDED_SPECS};
 pub use load::{load_file, load_str, LoadedSpec};
 pub use reserved::{FUNCTION_NAMES, TYRE_QUANTITY_PREFIXES};
 pub use source::SourceFile;

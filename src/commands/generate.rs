@@ -6,7 +6,7 @@
 use super::CommandError;
 use crate::spec_arg;
 use generator::builder::{write_modules, BuildError, Builder, FileOutcome};
-use model_spec::{LoadedSpec, EMBEDDED_SPECS};
+use model_spec::{LoadedSpec, CHECKED_IN_SPECS};
 use std::path::{Path, PathBuf};
 
 /// The command that regenerates the checked-in files, for headers and errors.
@@ -66,11 +66,11 @@ pub fn generate_one(
         .ok_or_else(|| CommandError::Failed("the generator returned no module".into()))
 }
 
-/// The modules of every embedded spec (what `generated/` holds).
+/// The modules of the checked-in embedded specs (what `generated/` holds).
 pub fn generate_embedded() -> Result<Vec<GeneratedFile>, CommandError> {
-    let specs = EMBEDDED_SPECS
+    let specs = CHECKED_IN_SPECS
         .iter()
-        .map(|(name, _)| spec_arg::load(Some(name), &[]))
+        .map(|name| spec_arg::load(Some(name), &[]))
         .collect::<Result<Vec<_>, _>>()?;
     generate(specs)
 }
@@ -84,9 +84,9 @@ pub fn run(
     overrides: &[String],
 ) -> Result<(), CommandError> {
     let specs = match spec {
-        None if overrides.is_empty() => EMBEDDED_SPECS
+        None if overrides.is_empty() => CHECKED_IN_SPECS
             .iter()
-            .map(|(name, _)| spec_arg::load(Some(name), &[]))
+            .map(|name| spec_arg::load(Some(name), &[]))
             .collect::<Result<Vec<_>, _>>()?,
         _ => vec![spec_arg::load(spec, overrides)?],
     };

@@ -74,6 +74,110 @@ pub enum RollCentre {
     Above,
 }
 
+/// How two bodies of the same make move in a mode they share.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Phase {
+    /// Their dominant motion in the same direction (`Re(a conj(b)) >= 0`).
+    InPhase,
+    /// In opposite directions.
+    AntiPhase,
+}
+
+impl fmt::Display for Phase {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Phase::InPhase => "in phase",
+            Phase::AntiPhase => "anti-phase",
+        })
+    }
+}
+
+/// Which instance (car) of a composed spec each body belongs to, and the
+/// body's name within it (docs/spec.md section 10): `car2_front_bogie` is
+/// the `front_bogie` of `car2`. Empty for a spec without instances.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct BodyParts {
+    /// Flattened body name -> (instance, the template's body name).
+    of: std::collections::BTreeMap<String, (String, String)>,
+}
+
+impl BodyParts {
+    /// No instances: every body is named as the spec names it.
+    pub fn none() -> BodyParts {
+        BodyParts::default()
+    }
+
+    /// The parts of a loaded spec's instances.
+    pub fn of_spec(spec: &model_spec::LoadedSpec) -> BodyParts {
+        let mut of = std::collections::BTreeMap::new();
+        for r in &spec.instances {
+            let prefix = format!("{}_", r.name);
+            for b in &r.bodies {
+                let part = b.strip_prefix(&prefix).unwrap_or(b);
+                of.insert(b.clone(), (r.name.clone(), part.to_string()));
+            }
+        }
+        BodyParts { of }
+    }
+
+    /// The instance and the part name of a body (`None` and the name itself
+    /// outside instances).
+    fn split<'a>(&'a self, body: &'a str) -> (Option<&'a str>, &'a str) {
+        match self.of.get(body) {
+            Some((instance, part)) => (Some(instance.as_str()), part.as_str()),
+            None => (None, body),
+        }
+    }
+
+    /// A body as a mode name shows it: `car-body`, `car2 car-body`.
+    pub fn label(&self, body: &str) -> String {
+        match self.split(body) {
+            (Some(instance), part) => format!("{instance} {}", body_label(part)),
+            (None, part) => body_label(part),
+        }
+    }
+
+    /// Two bodies that share a mode, in name order, and whether they are of
+    /// one make (one noun names both): `bogies` (a car's front and rear
+    /// bogie), `bogies of car3`, `car-bodies of car1 and car2`; otherwise
+    /// both labels joined by `and`.
+    fn pair_label(&self, a: &str, b: &str) -> (String, bool) {
+        let ((ia, pa), (ib, pb)) = (self.split(a), self.split(b));
+        let noun = common_noun(pa, pb);
+        match (noun, ia, ib) {
+            (Some(noun), None, None) => (noun, true),
+            (Some(noun), Some(x), Some(y)) if x == y => (format!("{noun} of {x}"), true),
+            (Some(noun), Some(x), Some(y)) => {
+                let (x, y) = if x <= y { (x, y) } else { (y, x) };
+                (format!("{noun} of {x} and {y}"), true)
+            }
+            _ => (format!("{} and {}", self.label(a), self.label(b)), false),
+        }
+    }
+}
+
+/// The plural noun naming two bodies of one make: the last words their
+/// names share (`front_bogie`, `rear_bogie` -> `bogies`; `car_body` twice
+/// -> `car-bodies`), `None` when they share none.
+fn common_noun(a: &str, b: &str) -> Option<String> {
+    let (wa, wb): (Vec<&str>, Vec<&str>) = (a.split('_').collect(), b.split('_').collect());
+    let shared = wa
+        .iter()
+        .rev()
+        .zip(wb.iter().rev())
+        .take_while(|(x, y)| x == y && !x.is_empty())
+        .count();
+    if shared == 0 {
+        return None;
+    }
+    let words = &wa[wa.len() - shared..];
+    let noun = words.join("-");
+    Some(match noun.strip_suffix('y') {
+        Some(stem) if !stem.ends_with(['a', 'e', 'i', 'o', 'u']) => format!("{stem}ies"),
+        _ => format!("{noun}s"),
+    })
+}
+
 /// What a mode is, physically.
 #[derive(Debug, Clone, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Physics {
@@ -142,16 +246,31 @@ pub struct ModeName {
     pub physics: Physics,
     /// What kind of pole.
     pub pole: PoleName,
+    /// For a mode two bodies of one make share, how they move.
+    pub phase: Option<Phase>,
     /// 1 for the first mode of this physics and pole, 2 for the next, ...
     pub ordinal: usize,
 }
 
+/// `body physics` (`car2 car-body yaw`), or for two bodies of one make
+/// `bodies, physics, phase` (`bogies of car3, lower sway, anti-phase`).
+fn write_name(
+    f: &mut fmt::Formatter<'_>,
+    body: Option<&str>,
+    physics: &dyn fmt::Display,
+    phase: Option<Phase>,
+) -> fmt::Result {
+    match (body, phase) {
+        (Some(body), Some(phase)) => write!(f, "{body}, {physics}, {phase}"),
+        (Some(body), None) => write!(f, "{body} {physics}"),
+        (None, _) => write!(f, "{physics}"),
+    }
+}
+
 impl fmt::Display for ModeName {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        if let Some(body) = &self.body {
-            write!(f, "{body} ")?;
-        }
-        write!(f, "{}{}", self.physics, self.pole.suffix())?;
+        let physics = format!("{}{}", self.physics, self.pole.suffix());
+        write_name(f, self.body.as_deref(), &physics, self.phase)?;
         if self.ordinal > 1 {
             write!(f, " {}", self.ordinal)?;
         }
@@ -207,6 +326,8 @@ pub struct Classification {
     pub physics: Physics,
     /// For a sway mode, `Re(y / theta)` of that body (m).
     pub roll_centre_height: Option<f64>,
+    /// For a mode two bodies of one make share, how they move.
+    pub phase: Option<Phase>,
 }
 
 /// The physics of a mode and its roll-centre height ([`classify`] without
@@ -218,7 +339,12 @@ pub fn physics(coordinates: &[CoordinateInfo], mode: &Mode) -> (Physics, Option<
 
 /// [`classify_on`] with the coordinates' own bodies ([`body_names`]).
 pub fn classify(coordinates: &[CoordinateInfo], mode: &Mode) -> Classification {
-    classify_on(coordinates, &body_names(coordinates), mode)
+    classify_on(
+        coordinates,
+        &body_names(coordinates),
+        &BodyParts::none(),
+        mode,
+    )
 }
 
 /// A second body that carries at least this fraction of the first body's
@@ -233,7 +359,7 @@ pub const SHARED_MODE_RATIO: f64 = 0.5;
 /// kinetic energy (summed over its coordinates), then, within it, the
 /// motion carrying most (summed over its coordinates of that motion). When
 /// the second body carries at least [`SHARED_MODE_RATIO`] of the first's
-/// energy, both name the mode (`front-bogie and rear-bogie bounce`, in name
+/// energy, both name the mode (`bogies, bounce, in phase`, in name
 /// order, so that the declaration order never matters; the physics is that
 /// of the one with more energy).
 /// Lateral motion or roll dominant in a body that has both, each
@@ -242,7 +368,12 @@ pub const SHARED_MODE_RATIO: f64 = 0.5;
 /// motion dominant is bounce; otherwise the dominant motion names the mode
 /// (e.g. "roll" for roll without lateral motion).
 /// `bodies[i]` is the body of coordinate `i`.
-pub fn classify_on(coordinates: &[CoordinateInfo], bodies: &[&str], mode: &Mode) -> Classification {
+pub fn classify_on(
+    coordinates: &[CoordinateInfo],
+    bodies: &[&str],
+    parts: &BodyParts,
+    mode: &Mode,
+) -> Classification {
     let share = |i: usize| mode.kinetic_energy_fractions.get(i).copied().unwrap_or(0.0);
     let groups = groups(bodies);
     let several = groups.len() > 1;
@@ -258,30 +389,68 @@ pub fn classify_on(coordinates: &[CoordinateInfo], bodies: &[&str], mode: &Mode)
     let shared = by_energy.len() > 1
         && by_energy[0].2 > 0.0
         && by_energy[1].2 >= SHARED_MODE_RATIO * by_energy[0].2;
+    let first = by_energy.first().map(|e| e.1.clone()).unwrap_or_default();
+    let (physics, roll_centre_height) = physics_within(coordinates, &first, mode, &share);
+    let mut phase = None;
     let label = several.then(|| {
         if shared {
             let (a, b) = if by_energy[0].0 <= by_energy[1].0 {
-                (by_energy[0].0, by_energy[1].0)
+                (&by_energy[0], &by_energy[1])
             } else {
-                (by_energy[1].0, by_energy[0].0)
+                (&by_energy[1], &by_energy[0])
             };
-            format!("{} and {}", body_label(a), body_label(b))
+            let (label, one_make) = parts.pair_label(a.0, b.0);
+            if one_make {
+                phase = relative_phase(coordinates, &a.1, &b.1, &physics, mode);
+            }
+            label
         } else {
-            body_label(by_energy[0].0)
+            parts.label(by_energy[0].0)
         }
     });
-    let body = by_energy
-        .into_iter()
-        .next()
-        .map(|(_, list, _)| list)
-        .unwrap_or_default();
-    let (physics, roll_centre_height) = physics_within(coordinates, &body, mode, &share);
     Classification {
         body: label,
         physics,
         roll_centre_height,
+        phase,
     }
 }
+
+/// How two bodies move in a mode: the phase of their components of the
+/// mode's motion (lateral for a sway), `None` when either lacks it.
+fn relative_phase(
+    coordinates: &[CoordinateInfo],
+    a: &[usize],
+    b: &[usize],
+    physics: &Physics,
+    mode: &Mode,
+) -> Option<Phase> {
+    let motion = match physics {
+        Physics::Sway(_) => Motion::Lateral,
+        Physics::Motion(m) => *m,
+        Physics::Coordinate(_) => return None,
+    };
+    let component = |body: &[usize]| {
+        body.iter()
+            .copied()
+            .find(|&i| coordinates.get(i).and_then(|c| Motion::of(c.motion)) == Some(motion))
+            .and_then(|i| mode.shape.get(i).copied())
+    };
+    let (x, y) = (component(a)?, component(b)?);
+    let cosine = (x * y.conj()).re / (x.norm() * y.norm());
+    if cosine >= PHASE_COSINE {
+        Some(Phase::InPhase)
+    } else if cosine <= -PHASE_COSINE {
+        Some(Phase::AntiPhase)
+    } else {
+        None
+    }
+}
+
+/// Two bodies move in phase (anti-phase) when their components differ in
+/// phase by at most 60 degrees (at least 120): a damped mode's components
+/// are complex, and in between the name would say what rounding decides.
+const PHASE_COSINE: f64 = 0.5;
 
 /// The physics of a mode within one body's coordinates `body`.
 fn physics_within(
@@ -358,13 +527,23 @@ fn physics_within(
 /// frequency): physics, pole kind, and an ordinal counting the earlier modes
 /// of the same physics and pole.
 pub fn name_modes(coordinates: &[CoordinateInfo], modes: Vec<Mode>) -> Vec<NamedMode> {
-    name_modes_on(coordinates, &body_names(coordinates), modes)
+    name_modes_in(coordinates, &BodyParts::none(), modes)
+}
+
+/// [`name_modes`] of a spec with instances (cars named by `parts`).
+pub fn name_modes_in(
+    coordinates: &[CoordinateInfo],
+    parts: &BodyParts,
+    modes: Vec<Mode>,
+) -> Vec<NamedMode> {
+    name_modes_on(coordinates, &body_names(coordinates), parts, modes)
 }
 
 /// [`name_modes`] with the body of each coordinate given (`bodies[i]`).
 pub fn name_modes_on(
     coordinates: &[CoordinateInfo],
     bodies: &[&str],
+    parts: &BodyParts,
     modes: Vec<Mode>,
 ) -> Vec<NamedMode> {
     let mut out: Vec<NamedMode> = Vec::with_capacity(modes.len());
@@ -373,17 +552,24 @@ pub fn name_modes_on(
             body,
             physics,
             roll_centre_height,
-        } = classify_on(coordinates, bodies, &mode);
+            phase,
+        } = classify_on(coordinates, bodies, parts, &mode);
         let pole = PoleName::of(&mode);
         let ordinal = 1 + out
             .iter()
-            .filter(|m| m.name.body == body && m.name.physics == physics && m.name.pole == pole)
+            .filter(|m| {
+                m.name.body == body
+                    && m.name.physics == physics
+                    && m.name.pole == pole
+                    && m.name.phase == phase
+            })
             .count();
         out.push(NamedMode {
             name: ModeName {
                 body,
                 physics,
                 pole,
+                phase,
                 ordinal,
             },
             roll_centre_height,
@@ -400,6 +586,8 @@ pub struct TrackName {
     pub body: Option<String>,
     /// The physics most of its points have.
     pub physics: Physics,
+    /// How two bodies of one make move, as most of its points have it.
+    pub phase: Option<Phase>,
     /// A later track of a contested physics whose points are all real poles
     /// (the partner of an overdamped pair): " (real pole)".
     pub real_pole: bool,
@@ -409,13 +597,12 @@ pub struct TrackName {
 
 impl fmt::Display for TrackName {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        if let Some(body) = &self.body {
-            write!(f, "{body} ")?;
-        }
-        write!(f, "{}", self.physics)?;
-        if self.real_pole {
-            f.write_str(" (real pole)")?;
-        }
+        let physics = format!(
+            "{}{}",
+            self.physics,
+            if self.real_pole { " (real pole)" } else { "" }
+        );
+        write_name(f, self.body.as_deref(), &physics, self.phase)?;
         if self.ordinal > 1 {
             write!(f, " {}", self.ordinal)?;
         }
@@ -440,13 +627,23 @@ pub struct NamedTrack {
 /// track when all its points are real poles, else it gets the next ordinal.
 /// Each point keeps the name it has among the modes of its speed.
 pub fn name_tracks(coordinates: &[CoordinateInfo], locus: Locus) -> Vec<NamedTrack> {
-    name_tracks_on(coordinates, &body_names(coordinates), locus)
+    name_tracks_in(coordinates, &BodyParts::none(), locus)
+}
+
+/// [`name_tracks`] of a spec with instances (cars named by `parts`).
+pub fn name_tracks_in(
+    coordinates: &[CoordinateInfo],
+    parts: &BodyParts,
+    locus: Locus,
+) -> Vec<NamedTrack> {
+    name_tracks_on(coordinates, &body_names(coordinates), parts, locus)
 }
 
 /// [`name_tracks`] with the body of each coordinate given (`bodies[i]`).
 pub fn name_tracks_on(
     coordinates: &[CoordinateInfo],
     bodies: &[&str],
+    parts: &BodyParts,
     locus: Locus,
 ) -> Vec<NamedTrack> {
     // Per-speed names: the modes of each speed named together, as `modes`
@@ -479,9 +676,10 @@ pub fn name_tracks_on(
         });
         let (places, modes): (Vec<(usize, usize)>, Vec<Mode>) =
             list.into_iter().map(|(t, k, m)| ((t, k), m)).unzip();
-        for ((t, k), named) in places
-            .into_iter()
-            .zip(name_modes_on(coordinates, bodies, modes))
+        for ((t, k), named) in
+            places
+                .into_iter()
+                .zip(name_modes_on(coordinates, bodies, parts, modes))
         {
             if let Some(slot) = points.get_mut(t).and_then(|p| p.get_mut(k)) {
                 *slot = Some(named);
@@ -492,14 +690,14 @@ pub fn name_tracks_on(
         .into_iter()
         .map(|p| p.into_iter().flatten().collect())
         .collect();
-    // The (body, physics) most of a track's points have.
-    type Kind = (Option<String>, Physics);
+    // The (body, physics, phase) most of a track's points have.
+    type Kind = (Option<String>, Physics, Option<Phase>);
     let majority: Vec<Option<Kind>> = points
         .iter()
         .map(|p| {
             let mut counts: Vec<(Kind, usize)> = Vec::new();
             for m in p {
-                let kind = (m.name.body.clone(), m.name.physics.clone());
+                let kind = (m.name.body.clone(), m.name.physics.clone(), m.name.phase);
                 match counts.iter_mut().find(|(k, _)| *k == kind) {
                     Some(entry) => entry.1 += 1,
                     None => counts.push((kind, 1)),
@@ -519,10 +717,10 @@ pub fn name_tracks_on(
     let mut names: Vec<Option<TrackName>> = vec![None; points.len()];
     let mut taken: Vec<TrackName> = Vec::new();
     for i in order {
-        let (body, physics) = majority[i]
+        let (body, physics, phase) = majority[i]
             .clone()
-            .unwrap_or_else(|| (None, Physics::Coordinate("unnamed".into())));
-        let same = |t: &TrackName| t.body == body && t.physics == physics;
+            .unwrap_or_else(|| (None, Physics::Coordinate("unnamed".into()), None));
+        let same = |t: &TrackName| t.body == body && t.physics == physics && t.phase == phase;
         let contested = taken.iter().any(same);
         let real_pole = contested && points[i].iter().all(|p| p.mode.is_real());
         let ordinal = 1 + taken
@@ -532,6 +730,7 @@ pub fn name_tracks_on(
         let name = TrackName {
             body,
             physics,
+            phase,
             real_pole,
             ordinal,
         };
@@ -546,6 +745,7 @@ pub fn name_tracks_on(
             name: name.unwrap_or(TrackName {
                 body: None,
                 physics: Physics::Coordinate("unnamed".into()),
+                phase: None,
                 real_pole: false,
                 ordinal: 1,
             }),
@@ -699,6 +899,81 @@ mod tests {
             ..mode_with([1.0, 0.0, 0.0], [1.0, 0.0, 0.0])
         };
         assert_eq!(physics(&lateral, &m).0.to_string(), "lateral");
+    }
+
+    #[test]
+    fn bodies_of_one_make_are_named_by_their_shared_noun_and_car() {
+        assert_eq!(
+            common_noun("front_bogie", "rear_bogie").as_deref(),
+            Some("bogies")
+        );
+        assert_eq!(
+            common_noun("car_body", "car_body").as_deref(),
+            Some("car-bodies")
+        );
+        assert_eq!(common_noun("bogie", "shoe"), None);
+        assert_eq!(common_noun("tray", "tray").as_deref(), Some("trays"));
+        let mut of = std::collections::BTreeMap::new();
+        for car in ["car1", "car2"] {
+            for part in ["car_body", "front_bogie", "rear_bogie"] {
+                of.insert(format!("{car}_{part}"), (car.to_string(), part.to_string()));
+            }
+        }
+        let parts = BodyParts { of };
+        assert_eq!(parts.label("car2_car_body"), "car2 car-body");
+        assert_eq!(parts.label("coupler_body"), "coupler-body");
+        assert_eq!(
+            parts.pair_label("car2_front_bogie", "car2_rear_bogie"),
+            ("bogies of car2".to_string(), true)
+        );
+        assert_eq!(
+            parts.pair_label("car2_car_body", "car1_car_body"),
+            ("car-bodies of car1 and car2".to_string(), true)
+        );
+        assert_eq!(
+            parts.pair_label("car1_car_body", "car1_front_bogie"),
+            ("car1 car-body and car1 front-bogie".to_string(), false)
+        );
+        assert_eq!(
+            BodyParts::none().pair_label("front_bogie", "rear_bogie"),
+            ("bogies".to_string(), true)
+        );
+    }
+
+    #[test]
+    fn two_bodies_of_one_make_move_in_or_out_of_phase() {
+        // Two one-coordinate bodies `left_mass` and `right_mass` on y with
+        // equal energy: in phase when their components agree in sign
+        // (within 60 degrees), anti-phase when opposite, neither at 90.
+        let coordinates = vec![
+            CoordinateInfo {
+                name: "y1".into(),
+                motion: CoordinateMotion::Translation('y'),
+                input: "y1_r".into(),
+                body: "left_mass".into(),
+            },
+            CoordinateInfo {
+                name: "y2".into(),
+                motion: CoordinateMotion::Translation('y'),
+                input: "y2_r".into(),
+                body: "right_mass".into(),
+            },
+        ];
+        let named = |b: Complex<f64>| {
+            let mut mode = mode_with([1.0, 0.0, 0.0], [0.5, 0.5, 0.0]);
+            mode.shape = vec![Complex::new(1.0, 0.0), b];
+            mode.kinetic_energy_fractions = vec![0.5, 0.5];
+            name_modes(&coordinates, vec![mode])
+                .pop()
+                .map(|m| m.name.to_string())
+                .unwrap_or_default()
+        };
+        assert_eq!(named(Complex::new(0.9, 0.1)), "masses, lateral, in phase");
+        assert_eq!(
+            named(Complex::new(-1.0, 0.2)),
+            "masses, lateral, anti-phase"
+        );
+        assert_eq!(named(Complex::new(0.0, 1.0)), "masses lateral");
     }
 
     #[test]
