@@ -451,8 +451,8 @@ mod tests {
         let fast = sweep(&speeds, &m, |v| state_matrix_at(&s, v)).unwrap();
         let full = full_path_locus(&s, &speeds);
         assert_same_named_locus(
-            &name_tracks(&coords, full),
-            &name_tracks(&coords, fast.clone()),
+            &crate::study::modes::name_tracks(&coords, full),
+            &crate::study::modes::name_tracks(&coords, fast.clone()),
         );
         let untied = speeds
             .iter()
@@ -463,7 +463,10 @@ mod tests {
             .count();
         // `monorail locus`'s analysis runs the parallel pencil path.
         let analysis = locus_analysis(&s, &speeds).unwrap();
-        assert_eq!(analysis.tracks, name_tracks(&coords, fast));
+        assert_eq!(
+            analysis.tracks,
+            crate::study::modes::name_tracks(&coords, fast)
+        );
         untied
     }
 

@@ -172,8 +172,12 @@ fn common_noun(a: &str, b: &str) -> Option<String> {
     }
     let words = &wa[wa.len() - shared..];
     let noun = words.join("-");
+    // English plurals: body -> bodies, mass -> masses, bogie -> bogies.
     Some(match noun.strip_suffix('y') {
         Some(stem) if !stem.ends_with(['a', 'e', 'i', 'o', 'u']) => format!("{stem}ies"),
+        _ if noun.ends_with(['s', 'x', 'z']) || noun.ends_with("ch") || noun.ends_with("sh") => {
+            format!("{noun}es")
+        }
         _ => format!("{noun}s"),
     })
 }
@@ -982,6 +986,7 @@ mod tests {
             body: None,
             physics: Physics::Motion(Motion::Vertical),
             pole: PoleName::Overdamped,
+            phase: None,
             ordinal: 2,
         };
         assert_eq!(name.to_string(), "bounce (overdamped) 2");
@@ -989,12 +994,14 @@ mod tests {
             body: None,
             physics: Physics::Coordinate("q".into()),
             pole: PoleName::Neutral,
+            phase: None,
             ordinal: 1,
         };
         assert_eq!(neutral.to_string(), "q mode (neutral)");
         let track = TrackName {
             body: None,
             physics: Physics::Sway(RollCentre::Below),
+            phase: None,
             real_pole: true,
             ordinal: 1,
         };
@@ -1139,7 +1146,7 @@ mod tests {
             [0.2, 1.0, 0.2, -0.5, 0.0, 0.0],
             [0.1, 0.4, 0.2, 0.3, 0.0, 0.0],
         );
-        let c = classify_on(&coords, &TWO_BODIES, &m);
+        let c = classify_on(&coords, &TWO_BODIES, &BodyParts::none(), &m);
         assert_eq!(c.body.as_deref(), Some("car-body"));
         assert_eq!(c.physics, Physics::Sway(RollCentre::Below));
         assert_eq!(c.roll_centre_height, Some(-2.0));
@@ -1148,7 +1155,7 @@ mod tests {
             [0.0, 0.1, 0.0, 0.0, 1.0, 0.1],
             [0.05, 0.05, 0.0, 0.0, 0.85, 0.05],
         );
-        let named = name_modes_on(&coords, &TWO_BODIES, vec![m.clone(), m]);
+        let named = name_modes_on(&coords, &TWO_BODIES, &BodyParts::none(), vec![m.clone(), m]);
         let names = names(&named);
         assert_eq!(names, ["front-bogie yaw", "front-bogie yaw 2"]);
         assert_eq!(named[0].roll_centre_height, None);
@@ -1165,7 +1172,9 @@ mod tests {
         );
         let coords = two_bodies();
         assert_eq!(
-            classify_on(&coords, &TWO_BODIES, &m).body.as_deref(),
+            classify_on(&coords, &TWO_BODIES, &BodyParts::none(), &m)
+                .body
+                .as_deref(),
             Some("car-body and front-bogie")
         );
         // Rounding-level differences are still a tie.
@@ -1174,7 +1183,9 @@ mod tests {
             [0.0, 0.0, 0.0, 0.0, 0.5 + 1e-13, 0.5 - 1e-13],
         );
         assert_eq!(
-            classify_on(&coords, &TWO_BODIES, &rounded).body.as_deref(),
+            classify_on(&coords, &TWO_BODIES, &BodyParts::none(), &rounded)
+                .body
+                .as_deref(),
             Some("car-body and front-bogie")
         );
         // Swap the two bodies' names: the same energies, now the first
@@ -1190,7 +1201,9 @@ mod tests {
             })
             .collect();
         assert_eq!(
-            classify_on(&coords, &swapped, &m).body.as_deref(),
+            classify_on(&coords, &swapped, &BodyParts::none(), &m)
+                .body
+                .as_deref(),
             Some("car-body and front-bogie")
         );
         // 0.35 against 0.65 is still shared (0.54 of it); 0.3 against 0.7 is not.
@@ -1199,14 +1212,16 @@ mod tests {
             [0.0, 0.0, 0.0, 0.0, 0.35, 0.65],
         );
         assert_eq!(
-            classify_on(&coords, &TWO_BODIES, &split).body.as_deref(),
+            classify_on(&coords, &TWO_BODIES, &BodyParts::none(), &split)
+                .body
+                .as_deref(),
             Some("car-body and front-bogie")
         );
         let unequal = mode6(
             [0.0, 0.0, 0.0, 0.0, 1.0, 1.0],
             [0.0, 0.0, 0.0, 0.0, 0.3, 0.7],
         );
-        let alone = classify_on(&coords, &TWO_BODIES, &unequal).body;
+        let alone = classify_on(&coords, &TWO_BODIES, &BodyParts::none(), &unequal).body;
         assert!(
             alone.as_deref().is_some_and(|b| !b.contains(" and ")),
             "{alone:?}"
@@ -1220,6 +1235,7 @@ mod tests {
         let c = classify_on(
             &coords,
             &["car"; 3],
+            &BodyParts::none(),
             &mode_with([0.0, 1.0, 0.5], [0.0, 0.8, 0.2]),
         );
         assert_eq!(c.body, None);
@@ -1256,7 +1272,7 @@ mod tests {
                 },
             ],
         };
-        let tracks = name_tracks_on(&two_bodies(), &TWO_BODIES, locus);
+        let tracks = name_tracks_on(&two_bodies(), &TWO_BODIES, &BodyParts::none(), locus);
         let names: Vec<String> = tracks.iter().map(|t| t.name.to_string()).collect();
         assert_eq!(names, ["car-body yaw", "front-bogie yaw"]);
         assert!(tracks.iter().all(|t| t.name.ordinal == 1));
