@@ -199,15 +199,54 @@ const SAME_STATION: f64 = 1e-3;
 /// centre line (`over_<body>`; on a car with bogies: above each bogie
 /// centre). The floor height is not part of a spec, so the points are at
 /// the CoM height; name another with `--point`.
+///
+/// A spec composed of instances (a train, docs/spec.md section 10) has these
+/// points per instance, among that instance's bodies: `<car>_CoM` on its
+/// default body and `<car>_over_<body>` above its other bodies, so that
+/// each car's floor is rated (docs/comfort.md).
 pub fn default_points(s: &Session) -> Result<Vec<BodyPoint>, CommandError> {
     let all = bodies(s)?;
-    let main = default_body(&all)?;
-    let mut points = vec![BodyPoint::centre(&main.name)];
-    for b in &all {
+    let instances = &s.derivation.spec.instances;
+    if instances.is_empty() {
+        return points_of_bodies(&all, None);
+    }
+    let mut points = Vec::new();
+    for r in instances {
+        let own: Vec<BodyInfo> = all
+            .iter()
+            .filter(|b| r.bodies.contains(&b.name))
+            .cloned()
+            .collect();
+        points.extend(points_of_bodies(&own, Some(&r.name))?);
+    }
+    // Front to back along the train, by each point's station.
+    let station = |p: &BodyPoint| {
+        all.iter()
+            .find(|b| b.name == p.body)
+            .map_or(0.0, |b| b.position[0])
+            + p.r[0]
+    };
+    points.sort_by(|a, b| station(b).total_cmp(&station(a)));
+    Ok(points)
+}
+
+/// The default points among `bodies` ([`default_points`]); with `instance`
+/// the point names start with it and name the bodies within it.
+fn points_of_bodies(
+    bodies: &[BodyInfo],
+    instance: Option<&str>,
+) -> Result<Vec<BodyPoint>, CommandError> {
+    let main = default_body(bodies)?;
+    let prefix = instance.map(|i| format!("{i}_")).unwrap_or_default();
+    let mut centre = BodyPoint::centre(&main.name);
+    centre.name = format!("{prefix}{}", centre.name);
+    let mut points = vec![centre];
+    for b in bodies {
         let dx = b.position[0] - main.position[0];
         if b.name != main.name && dx.abs() > SAME_STATION {
+            let part = b.name.strip_prefix(&prefix).unwrap_or(&b.name);
             points.push(BodyPoint {
-                name: format!("over_{}", b.name),
+                name: format!("{prefix}over_{part}"),
                 body: main.name.clone(),
                 r: [dx, 0.0, 0.0],
             });
