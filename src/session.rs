@@ -90,6 +90,42 @@ impl Session {
         generator::tape::description(&self.derivation, 1).coordinates
     }
 
+    /// One instance (a car of a train) alone: its template derived on its
+    /// own, every template parameter at this session's value of the name it
+    /// has in the composed spec (the instance's own, or the shared one), so
+    /// that it is the same car outside the train (docs/comfort.md).
+    pub fn instance_alone(&self, instance: &str) -> Result<Session, CommandError> {
+        let spec = &self.derivation.spec;
+        let region = spec
+            .instances
+            .iter()
+            .find(|r| r.name == instance)
+            .ok_or_else(|| CommandError::Failed(format!("no instance `{instance}`")))?;
+        let template = model_spec::load_str(&region.template.name, &region.template.text)?;
+        let derivation = derive(&template)?;
+        let compiled = CompiledSpec::new(&derivation)?;
+        let values: BTreeMap<&str, f64> = self
+            .compiled
+            .parameter_names()
+            .iter()
+            .map(String::as_str)
+            .zip(self.params.iter().copied())
+            .collect();
+        let mut params = compiled.parameters().to_vec();
+        for (slot, name) in params.iter_mut().zip(compiled.parameter_names()) {
+            let flat = region.renames.get(name).map_or(name.as_str(), String::as_str);
+            if let Some(&value) = values.get(flat) {
+                *slot = value;
+            }
+        }
+        compiled.check(&params)?;
+        Ok(Session {
+            derivation,
+            compiled,
+            params,
+        })
+    }
+
     /// The instance (car) and template body of each body of a composed
     /// spec, for mode names (docs/spec.md section 10).
     pub fn body_parts(&self) -> crate::study::modes::BodyParts {

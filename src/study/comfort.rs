@@ -69,6 +69,59 @@ pub struct ComfortStudy {
     pub models: Vec<(u8, Vec<ComfortValues>)>,
     /// The reference speed (m/s).
     pub speed: f64,
+    /// For a train (a spec of instances), each car alone and in the train
+    /// at the reference speed, model 1 (spectral).
+    pub cars: Vec<CarAloneAndInTrain>,
+}
+
+/// One car of a train on the same irregularity alone and in the train: the
+/// literature's finding (a single-car model's car-body accelerations differ
+/// from the train's), measured on this model.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CarAloneAndInTrain {
+    /// The instance.
+    pub car: String,
+    /// Its default points alone (the template's names).
+    pub alone: Vec<ComfortValues>,
+    /// The same points in the train (`<car>_` names).
+    pub in_train: Vec<ComfortValues>,
+}
+
+/// Each instance of a composed spec alone and in the train at `speed`.
+fn cars_alone_and_in_train(
+    s: &Session,
+    speed: f64,
+    inputs: &ComfortInputs,
+) -> Result<Vec<CarAloneAndInTrain>, CommandError> {
+    let instances = &s.derivation.spec.instances;
+    if instances.is_empty() {
+        return Ok(Vec::new());
+    }
+    let train_points = default_points(s)?;
+    let train = spectral(s, &[speed], &train_points, inputs)?;
+    instances
+        .par_iter()
+        .map(|r| {
+            let alone = s.instance_alone(&r.name)?;
+            let points = default_points(&alone)?;
+            let values = spectral(&alone, &[speed], &points, inputs)?;
+            let prefix = format!("{}_", r.name);
+            let in_train = values
+                .iter()
+                .filter_map(|v| {
+                    train
+                        .iter()
+                        .find(|t| t.point.strip_prefix(&prefix) == Some(v.point.as_str()))
+                        .cloned()
+                })
+                .collect();
+            Ok(CarAloneAndInTrain {
+                car: r.name.clone(),
+                alone: values,
+                in_train,
+            })
+        })
+        .collect()
 }
 
 impl ComfortStudy {
@@ -102,6 +155,7 @@ pub fn compute(
                 .map(|v| (k.number, v))
         })
         .collect::<Result<Vec<_>, _>>()?;
+    let cars = cars_alone_and_in_train(s, speed, &options.inputs)?;
     Ok(ComfortStudy {
         options: options.clone(),
         points,
@@ -109,6 +163,7 @@ pub fn compute(
         spectral: sweep,
         models,
         speed,
+        cars,
     })
 }
 
@@ -285,7 +340,67 @@ pub(super) fn section(data: &StudyData, w: &mut Writer) -> Result<String, Comman
     ));
     out.push('\n');
     out.push_str(&model_spread(c));
+    out.push_str(&cars_section(c));
     Ok(out)
+}
+
+/// The cars of a train alone and in the train: a table and the largest
+/// change (nothing for a spec without instances).
+fn cars_section(c: &ComfortStudy) -> String {
+    if c.cars.is_empty() {
+        return String::new();
+    }
+    let mut out = format!(
+        "### Each car alone and in the train at {} m/s\n\n\
+         Each car derived alone from its template with the train's values of its \
+         parameters (its own where it sets them), on the same irregularity, model 1 \
+         (spectral), against the same points of that car in the train. A multiple-car \
+         model with couplers was found to give car-body accelerations and ride comfort \
+         that differ much from a single car's (\"Dynamic behavior of straddle-type \
+         monorail composed of multiple vehicles\", Journal of Low Frequency Noise, \
+         Vibration and Active Control, 2020); here is what this model gives.\n\n",
+        num(c.speed, 4)
+    );
+    let mut rows = Vec::new();
+    let mut worst: Vec<(f64, String)> = vec![(0.0, String::new()); QUANTITIES.len()];
+    for car in &c.cars {
+        for (a, t) in car.alone.iter().zip(&car.in_train) {
+            let mut row = vec![car.car.clone(), a.point.clone()];
+            for (q, (_, _, pick)) in QUANTITIES.iter().enumerate() {
+                let change = pick(t) / pick(a) - 1.0;
+                row.push(format!(
+                    "{} -> {} ({} %)",
+                    sig(pick(a), 4),
+                    sig(pick(t), 4),
+                    percent(change)
+                ));
+                if change.is_finite() && change.abs() > worst[q].0.abs() {
+                    worst[q] = (change, format!("{} of {}", a.point, car.car));
+                }
+            }
+            rows.push(row);
+        }
+    }
+    let mut headers = vec!["Car", "Point"];
+    headers.extend(QUANTITIES.iter().map(|q| q.0));
+    out.push_str(&table(
+        &headers,
+        &[false, false, true, true, true, true],
+        &rows,
+    ));
+    out.push('\n');
+    let parts: Vec<String> = QUANTITIES
+        .iter()
+        .zip(&worst)
+        .filter(|(_, (_, at))| !at.is_empty())
+        .map(|((label, _, _), (d, at))| format!("{label} {} % at {at}", percent(*d)))
+        .collect();
+    let _ = write!(
+        out,
+        "Largest change from the car alone to the car in the train: {}.\n\n",
+        parts.join("; ")
+    );
+    out
 }
 
 /// The number of Welch segments of `time_domain` (4096 samples every
