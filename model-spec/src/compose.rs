@@ -12,6 +12,7 @@
 
 use crate::diagnostic::SpecError;
 use crate::load::LoadedSpec;
+use crate::parameters::identifiers;
 use crate::relocate::Relocate;
 use crate::source::SourceFile;
 use crate::suggest::{list, nearest};
@@ -102,40 +103,6 @@ pub(crate) fn error_in(
 /// The name an instance gives a template's name.
 pub fn prefixed(instance: &str, name: &str) -> String {
     format!("{instance}_{name}")
-}
-
-/// The identifiers of an expression string, for the dependencies of derived
-/// parameters (a number's exponent, `1e3`, is not one).
-fn identifiers(text: &str) -> BTreeSet<&str> {
-    let bytes = text.as_bytes();
-    let mut out = BTreeSet::new();
-    let mut i = 0;
-    while i < bytes.len() {
-        let c = bytes[i];
-        if c.is_ascii_alphabetic() || c == b'_' {
-            let start = i;
-            while i < bytes.len() && (bytes[i].is_ascii_alphanumeric() || bytes[i] == b'_') {
-                i += 1;
-            }
-            out.insert(&text[start..i]);
-        } else if c.is_ascii_digit() || c == b'.' {
-            while i < bytes.len() && (bytes[i].is_ascii_digit() || bytes[i] == b'.') {
-                i += 1;
-            }
-            if i < bytes.len() && (bytes[i] == b'e' || bytes[i] == b'E') {
-                i += 1;
-                if i < bytes.len() && (bytes[i] == b'+' || bytes[i] == b'-') {
-                    i += 1;
-                }
-                while i < bytes.len() && bytes[i].is_ascii_digit() {
-                    i += 1;
-                }
-            }
-        } else {
-            i += 1;
-        }
-    }
-    out
 }
 
 fn is_identifier(s: &str) -> bool {
@@ -269,7 +236,7 @@ pub(crate) fn compose(
         for d in &t.derived {
             let depends = identifiers(d.value.get_ref())
                 .iter()
-                .any(|id| renames.contains_key(*id));
+                .any(|id| renames.contains_key(id));
             if depends {
                 let n = d.name.get_ref();
                 renames.insert(n.clone(), prefixed(name, n));
@@ -461,14 +428,6 @@ mod tests {
     use super::*;
 
     #[test]
-    fn identifiers_skip_numbers_and_their_exponents() {
-        let ids: Vec<&str> = identifiers("2.5e-3*Mc + k_2*sin(x1) - 1E4/e")
-            .into_iter()
-            .collect();
-        assert_eq!(ids, vec!["Mc", "e", "k_2", "sin", "x1"]);
-    }
-
-    #[test]
     fn instance_prefixes() {
         assert_eq!(prefixed("car2", "front_bogie"), "car2_front_bogie");
     }
@@ -616,5 +575,27 @@ mod assembly_tests {
         ));
         assert!(e.message().contains("c_body"), "{}", e.message());
         assert_eq!(e.location().unwrap().file, "pair.toml");
+    }
+}
+
+#[cfg(test)]
+mod set_tests {
+    use crate::load::load_str;
+
+    #[test]
+    fn a_derived_parameter_of_an_instance_names_its_own_sources() {
+        let text = "name = \"pair\"\nspeed = \"Vx\"\n\n[[instances]]\nname = \"b\"\ntemplate = \"paper\"\nset = { M = 16000.0 }\n";
+        let mut s = load_str("pair.toml", text).unwrap();
+        let own = s
+            .spec
+            .derived
+            .iter()
+            .find(|d| d.name.get_ref().starts_with("b_"))
+            .map(|d| d.name.get_ref().clone())
+            .unwrap();
+        let e = s.set_parameter(&own, 1.0).unwrap_err();
+        assert!(e.help().unwrap_or("").contains("`b_M`"), "{:?}", e.help());
+        s.set_parameter("b_M", 17000.0).unwrap();
+        assert_eq!(s.parameter_value("b_M"), Some(17000.0));
     }
 }

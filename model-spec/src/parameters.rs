@@ -18,7 +18,7 @@ impl LoadedSpec {
     /// non-finite value.
     pub fn set_parameter(&mut self, name: &str, value: f64) -> Result<(), SpecError> {
         if let Some(d) = self.spec.derived.iter().find(|d| d.name.get_ref() == name) {
-            let sources = self.parameters_behind(d.value.get_ref());
+            let sources = self.parameters_behind(d);
             let help = match sources.as_slice() {
                 [] => "it does not depend on any parameter; edit its expression in the spec"
                     .to_string(),
@@ -105,11 +105,20 @@ impl LoadedSpec {
         })
     }
 
-    /// The plain parameters an expression depends on, through derived
+    /// The words of a derived parameter's expression as the flattened spec
+    /// names them (an instance's expression reads through its renames).
+    fn words_of(&self, d: &crate::types::DerivedParameter) -> Vec<String> {
+        identifiers(d.value.get_ref())
+            .iter()
+            .map(|w| self.resolved_name(d.value.span(), w).to_string())
+            .collect()
+    }
+
+    /// The plain parameters a derived parameter depends on, through derived
     /// parameters too, in order of first appearance.
-    fn parameters_behind(&self, expression: &str) -> Vec<&str> {
+    fn parameters_behind(&self, derived: &crate::types::DerivedParameter) -> Vec<&str> {
         let mut found: Vec<&str> = Vec::new();
-        let mut pending: Vec<String> = identifiers(expression);
+        let mut pending: Vec<String> = self.words_of(derived);
         let mut visited: Vec<String> = Vec::new();
         pending.reverse();
         while let Some(word) = pending.pop() {
@@ -125,7 +134,7 @@ impl LoadedSpec {
             {
                 found.push(p.name.get_ref());
             } else if let Some(d) = self.spec.derived.iter().find(|d| *d.name.get_ref() == word) {
-                let mut inner = identifiers(d.value.get_ref());
+                let mut inner = self.words_of(d);
                 inner.reverse();
                 pending.extend(inner);
             }
@@ -148,7 +157,7 @@ impl LoadedSpec {
 
 /// The identifier-like words of an expression (`[A-Za-z_][A-Za-z0-9_]*`),
 /// in order; number literals such as `1e5` are not words.
-fn identifiers(expression: &str) -> Vec<String> {
+pub(crate) fn identifiers(expression: &str) -> Vec<String> {
     let mut words = Vec::new();
     let mut current = String::new();
     let mut in_number = false;
