@@ -43,7 +43,13 @@ def assert_close_tree(py, js, where="document"):
 
 @pytest.mark.parametrize(
     "spec, overrides, speed",
-    [("paper", {}, 20.0), ("paper", {"M": 15000.0, "kq": 1.5e6}, 25.0), ("suspended", {}, 12.0)],
+    [
+        ("paper", {}, 20.0),
+        ("paper", {"M": 15000.0, "kq": 1.5e6}, 25.0),
+        ("suspended", {}, 12.0),
+        # A train built from the car template, an instance's own parameter set.
+        ("train", {"car4_Mc": 1.6e4}, 20.0),
+    ],
 )
 def test_linear_agrees_with_the_cli(cli, spec, overrides, speed):
     sets = [a for k, v in overrides.items() for a in ("--set", f"{k}={v!r}")]
