@@ -222,3 +222,41 @@ fn a_bad_expression_in_the_template_is_reported_in_the_template_naming_the_insta
     assert_eq!(err.help(), Some("did you mean `kp`?"));
     let _ = std::fs::remove_dir_all(dir);
 }
+
+/// The train's surge: coordinates of the assembly's own on the instances'
+/// car bodies (`axis = "x"`), on which the coupler's x stiffness acts. By
+/// hand, with `delta_x = x_c2 - x_c1` (no pitch or yaw, so no arm enters),
+/// `K[x_c1, x_c2] = -kcx`; on `x_c1` also act the two air springs of its
+/// own car to its bogie (no x coordinate, so fixed along x): `K[x_c1, x_c1]
+/// = kcx + 2 kx`.
+#[test]
+fn surge_coordinates_of_the_train_carry_the_couplers_x_stiffness() {
+    let spec = load("two_car_train_surge.toml");
+    let d = derivation(&spec);
+    let compiled = CompiledSpec::new(&d).unwrap();
+    let m = compiled.linear_matrices(compiled.parameters()).unwrap();
+    let index = |name: &str| {
+        d.vehicle
+            .coordinates
+            .iter()
+            .position(|c| c.name == name)
+            .unwrap()
+    };
+    let (x1, x2) = (index("car1_x_c"), index("car2_x_c"));
+    // The assembly's own coordinates come after the instances'.
+    assert_eq!((x1, x2), (12, 13));
+    let (kcx, kx) = (5.0e6, 2.0e5);
+    assert_eq!(m.stiffness[x1][x2], -kcx);
+    assert!((m.stiffness[x1][x1] - (kcx + 2.0 * kx)).abs() < 1e-6);
+    assert_eq!(m.mass[x2][x2], 14000.0);
+}
+
+#[test]
+fn the_builder_reruns_when_a_template_changes() {
+    let modules = generator::builder::Builder::new()
+        .spec(fixture("two_car_train.toml"))
+        .models(&[1])
+        .generate()
+        .unwrap();
+    assert_eq!(modules[0].templates, vec![fixture("two_body_car.toml")]);
+}
