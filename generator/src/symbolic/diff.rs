@@ -18,6 +18,16 @@ impl Context {
         self.diff_memo(e, var, &mut memo)
     }
 
+    /// `d e / d var` of each of `roots`, with one memo for all of them (a
+    /// column of a Jacobian: the rows share most of their nodes).
+    pub fn diff_all(&mut self, roots: &[ExprId], var: ExprId) -> Vec<ExprId> {
+        let mut memo = HashMap::default();
+        roots
+            .iter()
+            .map(|&e| self.diff_memo(e, var, &mut memo))
+            .collect()
+    }
+
     pub(super) fn diff_memo(
         &mut self,
         e: ExprId,

@@ -1,0 +1,183 @@
+//! Exact state Jacobians `df/dx` of a model's right-hand side (issue 23),
+//! differentiated symbolically from the derivation and compiled to the
+//! runtime's tape, with their sparsity pattern.
+//!
+//! The state is `x = (qdot, q)` and `f(x) = Xdot = (qddot, qdot)` as every
+//! back end has it (docs/spec.md section 4); the Jacobian's rows are `f`'s
+//! components and its columns the state's, both in that order. An entry is
+//! in the pattern when the right-hand side's component depends on that
+//! state symbol at all (structurally); the tape computes exactly those
+//! entries. The guideway inputs `w`, `wdot` are inputs of the tape like the
+//! state, so the Jacobian holds at any guideway position.
+
+use crate::derive::Derivation;
+use crate::symbolic::{Context, ExprId};
+use crate::tape::{TapeBuilder, TapeError};
+use runtime::Tape;
+
+/// The state Jacobian of one model, compiled once: parameters, state and
+/// guideway inputs are the tape's inputs, so a parameter change needs no
+/// new compilation.
+#[derive(Debug, Clone)]
+pub struct StateJacobian {
+    /// The model (1-4).
+    pub model: u8,
+    /// The state dimension `2 n` (`n` coordinates).
+    pub dimension: usize,
+    /// The structurally non-zero entries `(row, column)`, in row-major
+    /// order; the tape's outputs in the same order.
+    pub pattern: Vec<(usize, usize)>,
+    tape: Tape,
+    parameters: usize,
+    guideway: usize,
+}
+
+/// Scratch space of one evaluation (reused: an evaluation allocates nothing).
+#[derive(Debug, Clone)]
+pub struct JacobianScratch {
+    inputs: Vec<f64>,
+    slots: Vec<f64>,
+    values: Vec<f64>,
+}
+
+impl StateJacobian {
+    /// Differentiates model `number`'s right-hand side with respect to the
+    /// state and compiles the non-zero entries.
+    pub fn new(d: &Derivation, number: u8) -> Result<StateJacobian, TapeError> {
+        let equations = d.model(number).ok_or(TapeError::NoSuchModel(number))?;
+        let v = &d.vehicle;
+        let mut ctx: Context = v.ctx.clone();
+        let state: Vec<ExprId> = v
+            .coordinates
+            .iter()
+            .map(|c| c.qdot)
+            .chain(v.coordinates.iter().map(|c| c.q))
+            .collect();
+        let names: Vec<String> = state
+            .iter()
+            .map(|&s| ctx.as_symbol(s).unwrap_or_default().to_string())
+            .collect();
+        let rows = &equations.rhs;
+        // Which state symbols each row depends on: differentiate only those.
+        let depends: Vec<Vec<bool>> = rows
+            .iter()
+            .map(|&r| {
+                let free = ctx.free_symbols(r);
+                names.iter().map(|n| free.contains(n)).collect()
+            })
+            .collect();
+        let mut entries: Vec<(usize, usize, ExprId)> = Vec::new();
+        for (j, &var) in state.iter().enumerate() {
+            let dependent: Vec<usize> = (0..rows.len()).filter(|&i| depends[i][j]).collect();
+            let roots: Vec<ExprId> = dependent.iter().map(|&i| rows[i]).collect();
+            let derivatives = ctx.diff_all(&roots, var);
+            let zero = ctx.zero();
+            for (&i, e) in dependent.iter().zip(derivatives) {
+                if e != zero {
+                    entries.push((i, j, e));
+                }
+            }
+        }
+        entries.sort_by_key(|&(i, j, _)| (i, j));
+        let guideway = v.guideway_inputs();
+        let parameters: Vec<ExprId> = v.parameters.iter().map(|p| p.symbol).collect();
+        let inputs: Vec<ExprId> = parameters
+            .iter()
+            .chain(&state)
+            .chain(&guideway)
+            .copied()
+            .collect();
+        let mut b = TapeBuilder::new(&ctx, &inputs);
+        for def in &d.definitions {
+            let slot = b.compile(def.expr)?;
+            b.bind(def.symbol, slot);
+        }
+        let outputs = entries
+            .iter()
+            .map(|&(_, _, e)| b.compile(e))
+            .collect::<Result<Vec<_>, _>>()?;
+        let tape = b.finish(&outputs)?;
+        Ok(StateJacobian {
+            model: number,
+            dimension: state.len(),
+            pattern: entries.iter().map(|&(i, j, _)| (i, j)).collect(),
+            tape,
+            parameters: parameters.len(),
+            guideway: guideway.len(),
+        })
+    }
+
+    /// Scratch space for [`StateJacobian::eval_into`].
+    pub fn scratch(&self) -> JacobianScratch {
+        JacobianScratch {
+            inputs: vec![0.0; self.parameters + self.dimension + self.guideway],
+            slots: vec![0.0; self.tape.scratch_len()],
+            values: vec![0.0; self.pattern.len()],
+        }
+    }
+
+    /// The non-zero entries at `params`, state `x` and guideway inputs
+    /// `x_r` (`w` then `wdot` per tyre), in [`StateJacobian::pattern`] order.
+    pub fn eval_into<'s>(
+        &self,
+        params: &[f64],
+        x: &[f64],
+        x_r: &[f64],
+        scratch: &'s mut JacobianScratch,
+    ) -> &'s [f64] {
+        let (p, rest) = scratch.inputs.split_at_mut(self.parameters);
+        let (s, g) = rest.split_at_mut(self.dimension);
+        for (slot, &value) in p.iter_mut().zip(params) {
+            *slot = value;
+        }
+        for (slot, &value) in s.iter_mut().zip(x) {
+            *slot = value;
+        }
+        for (slot, &value) in g.iter_mut().zip(x_r) {
+            *slot = value;
+        }
+        self.tape
+            .eval(&scratch.inputs, &mut scratch.slots, &mut scratch.values);
+        &scratch.values
+    }
+
+    /// The dense Jacobian, row-major (`dimension x dimension`).
+    pub fn dense(&self, params: &[f64], x: &[f64], x_r: &[f64]) -> Vec<Vec<f64>> {
+        let mut scratch = self.scratch();
+        let values = self.eval_into(params, x, x_r, &mut scratch);
+        let mut out = vec![vec![0.0; self.dimension]; self.dimension];
+        for (&(i, j), &value) in self.pattern.iter().zip(values) {
+            out[i][j] = value;
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_one_coordinate_rhs_has_its_jacobian_by_hand() {
+        // The paper's spec: model 1 is linear, f = A x with A = [[-M^-1 Cbar,
+        // -M^-1 K], [I, 0]]: the Jacobian is A at any state.
+        let spec = model_spec::embedded_spec("paper").unwrap().unwrap();
+        let d = crate::derive(&spec).unwrap();
+        let j = StateJacobian::new(&d, 1).unwrap();
+        let n = d.vehicle.coordinates.len();
+        assert_eq!(j.dimension, 2 * n);
+        // The lower block is the identity: row n + i depends on qdot_i only.
+        for i in 0..n {
+            assert!(j.pattern.contains(&(n + i, i)));
+            assert!(!j.pattern.iter().any(|&(r, c)| r == n + i && c != i));
+        }
+        let params: Vec<f64> = d.vehicle.parameters.iter().map(|p| p.value).collect();
+        let x_r = vec![0.0; 2 * d.vehicle.tyres.len()];
+        let a = j.dense(&params, &vec![0.1; 2 * n], &x_r);
+        let b = j.dense(&params, &vec![-0.3; 2 * n], &x_r);
+        assert_eq!(a, b, "model 1 is linear");
+        for i in 0..n {
+            assert_eq!(a[n + i][i], 1.0);
+        }
+    }
+}

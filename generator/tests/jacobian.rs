@@ -1,0 +1,155 @@
+//! The exact state Jacobians of every model (issue 23) against central
+//! differences of the same model's right-hand side at random states far
+//! from equilibrium; model 1's Jacobian is its state matrix `A`.
+
+// Test helpers unwrap: a failure there is a test failure.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use generator::jacobian::StateJacobian;
+use generator::Derivation;
+use runtime::Model;
+
+fn derivation(name: &str) -> Derivation {
+    let spec = model_spec::embedded_spec(name).unwrap().unwrap();
+    generator::derive(&spec).unwrap()
+}
+
+/// A uniform stream in [-1, 1) (splitmix64), seeded.
+fn stream(seed: u64) -> impl FnMut() -> f64 {
+    let mut s = seed;
+    move || {
+        s = s.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = s;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+    }
+}
+
+/// Richardson-extrapolated central differences of `f` in column `j`:
+/// `(4 D(h/2) - D(h)) / 3`, error of order h^4.
+fn column(model: &dyn Model, x: &[f64], x_r: &[f64], j: usize, h: f64) -> Vec<f64> {
+    let n = x.len();
+    let central = |h: f64| {
+        let (mut a, mut b) = (x.to_vec(), x.to_vec());
+        a[j] += h;
+        b[j] -= h;
+        let (mut fa, mut fb) = (vec![0.0; n], vec![0.0; n]);
+        model.rhs(0.0, &a, x_r, &mut fa);
+        model.rhs(0.0, &b, x_r, &mut fb);
+        fa.iter()
+            .zip(&fb)
+            .map(|(p, m)| (p - m) / (2.0 * h))
+            .collect::<Vec<f64>>()
+    };
+    let (d1, d2) = (central(h), central(h / 2.0));
+    d1.iter()
+        .zip(&d2)
+        .map(|(a, b)| (4.0 * b - a) / 3.0)
+        .collect()
+}
+
+/// The largest relative difference of the exact Jacobian from the
+/// differences, per row against that row's largest entry.
+fn worst_difference(d: &Derivation, number: u8, seed: u64) -> f64 {
+    let jacobian = StateJacobian::new(d, number).unwrap();
+    let model = generator::tape::tape_model(d, number).unwrap();
+    let params: Vec<f64> = d.vehicle.parameters.iter().map(|p| p.value).collect();
+    let n = d.vehicle.coordinates.len();
+    let mut u = stream(seed);
+    // Rates about 0.2 per s, translations 2 cm, angles 0.05 rad, guideway
+    // inputs 5 mm: far from the equilibrium, within the tyres' contact.
+    let mut x = vec![0.0; 2 * n];
+    for (i, c) in d.vehicle.coordinates.iter().enumerate() {
+        let scale = match c.motion {
+            model_spec::Motion::Translation => 0.02,
+            model_spec::Motion::Rotation => 0.05,
+        };
+        x[i] = 0.2 * u();
+        x[n + i] = scale * u();
+    }
+    let x_r: Vec<f64> = (0..2 * d.vehicle.tyres.len())
+        .map(|_| 0.005 * u())
+        .collect();
+    let exact = jacobian.dense(&params, &x, &x_r);
+    let mut differences = vec![vec![0.0; 2 * n]; 2 * n];
+    for j in 0..2 * n {
+        let h = 1e-4 * x[j].abs().max(1e-2);
+        for (i, v) in column(&model, &x, &x_r, j, h).into_iter().enumerate() {
+            differences[i][j] = v;
+        }
+    }
+    let mut worst: f64 = 0.0;
+    for (e, f) in exact.iter().zip(&differences) {
+        let scale = e.iter().fold(0.0_f64, |m, v| m.max(v.abs())).max(1e-300);
+        for (a, b) in e.iter().zip(f) {
+            worst = worst.max((a - b).abs() / scale);
+        }
+    }
+    worst
+}
+
+#[test]
+fn every_models_jacobian_matches_central_differences_far_from_equilibrium() {
+    for name in ["paper", "paper_rigid", "suspended", "full_vehicle"] {
+        let d = derivation(name);
+        for number in 1..=4u8 {
+            for seed in [1, 2] {
+                let worst = worst_difference(&d, number, seed);
+                assert!(
+                    worst < 1e-7,
+                    "{name} model {number} seed {seed}: relative difference {worst:e}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn model_1s_jacobian_is_its_state_matrix() {
+    for name in ["paper", "full_vehicle"] {
+        let d = derivation(name);
+        let spec = &d.spec;
+        let compiled = generator::compiled::CompiledSpec::new(&d).unwrap();
+        let params = compiled.parameters().to_vec();
+        let m = compiled.linear_matrices(&params).unwrap();
+        let jacobian = StateJacobian::new(&d, 1).unwrap();
+        let n = d.vehicle.coordinates.len();
+        let j = jacobian.dense(
+            &params,
+            &vec![0.0; 2 * n],
+            &vec![0.0; 2 * d.vehicle.tyres.len()],
+        );
+        // A = [[-M^-1 Cbar, -M^-1 K], [I, 0]], so M times the upper blocks
+        // gives -Cbar and -K (M is block-diagonal, solved by hand here as
+        // the product M J).
+        for i in 0..n {
+            for k in 0..n {
+                let (mut cbar, mut stiffness) = (0.0, 0.0);
+                for l in 0..n {
+                    cbar += m.mass[i][l] * j[l][k];
+                    stiffness += m.mass[i][l] * j[l][n + k];
+                }
+                let scale_c = m.total_damping[i]
+                    .iter()
+                    .fold(1.0_f64, |a, v| a.max(v.abs()));
+                let scale_k = m.stiffness[i].iter().fold(1.0_f64, |a, v| a.max(v.abs()));
+                assert!(
+                    (cbar + m.total_damping[i][k]).abs() <= 1e-9 * scale_c,
+                    "{} Cbar[{i}][{k}]: {} against {}",
+                    spec.spec.name.get_ref(),
+                    -cbar,
+                    m.total_damping[i][k]
+                );
+                assert!(
+                    (stiffness + m.stiffness[i][k]).abs() <= 1e-9 * scale_k,
+                    "{} K[{i}][{k}]: {} against {}",
+                    spec.spec.name.get_ref(),
+                    -stiffness,
+                    m.stiffness[i][k]
+                );
+            }
+        }
+    }
+}
