@@ -1,6 +1,7 @@
 //! The `monorail` command-line tool: generation, equations, linear analysis,
 //! simulation and the paper's study, over any vehicle spec.
 
+pub mod about;
 pub mod analysis;
 pub mod comfort;
 pub mod commands;

@@ -59,6 +59,14 @@ enum Command {
         /// Print JSON instead of text.
         #[arg(long)]
         json: bool,
+        /// Linearise model 2-4 (`--model`) about `equilibrium` (Newton's
+        /// method with the exact Jacobian) or the state in a JSON file
+        /// (`{"y": 0.01, "ydot": 0}`), instead of model 1 at rest.
+        #[arg(long, value_name = "equilibrium|FILE")]
+        about: Option<String>,
+        /// The model `--about` linearises.
+        #[arg(long, default_value_t = 4)]
+        model: u8,
     },
     /// Root locus of model 1 over a speed range, with the Vx -> infinity limit (eq. 13).
     Locus {
@@ -168,9 +176,23 @@ fn run(cli: Cli) -> Result<(), CommandError> {
                 &spec.set,
             )?)
         }
-        Command::Linear { spec, speed, json } => {
-            commands::write_stdout(&commands::linear::run(spec.name(), &spec.set, speed, json)?)
-        }
+        Command::Linear {
+            spec,
+            speed,
+            json,
+            about: Some(about),
+            model,
+        } => commands::write_stdout(&commands::linear::run_about(
+            spec.name(),
+            &spec.set,
+            speed,
+            &about,
+            model,
+            json,
+        )?),
+        Command::Linear {
+            spec, speed, json, ..
+        } => commands::write_stdout(&commands::linear::run(spec.name(), &spec.set, speed, json)?),
         Command::Locus {
             spec,
             from,

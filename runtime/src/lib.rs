@@ -9,6 +9,8 @@
 pub mod comfort;
 mod dop853;
 #[cfg(feature = "analysis")]
+pub mod equilibrium;
+#[cfg(feature = "analysis")]
 pub mod frf;
 pub mod guideway;
 pub mod input;

@@ -36,6 +36,74 @@ pub fn run(
     }
 }
 
+/// `linear --about`: model `model` linearised about an equilibrium or a
+/// given state (crate::about), as text or JSON
+/// ([`crate::report::output::AboutOut`]).
+pub fn run_about(
+    spec: Option<&str>,
+    overrides: &[String],
+    speed: f64,
+    about: &str,
+    model: u8,
+    json: bool,
+) -> Result<String, CommandError> {
+    crate::analysis::check_speed(speed)?;
+    let session = Session::open(spec, overrides)?;
+    let about = if about == "equilibrium" {
+        crate::about::About::Equilibrium
+    } else {
+        crate::about::About::read(std::path::Path::new(about), &session)?
+    };
+    let a = crate::about::linearise(&session, model, speed, &about)?;
+    let coordinates = session.coordinates();
+    if json {
+        return to_json(&crate::report::output::AboutOut::of(&a, &coordinates));
+    }
+    let names: Vec<String> = coordinates.iter().map(|c| c.name.clone()).collect();
+    let n = names.len();
+    let mut out = format!(
+        "Linear model of model {} at Vx = {} m/s about ",
+        a.model, a.speed
+    );
+    match a.newton {
+        Some((iterations, residual)) => {
+            let _ = writeln!(
+                out,
+                "its static equilibrium ({iterations} Newton iterations, largest residual acceleration {})",
+                sig(residual, 3)
+            );
+        }
+        None => out.push_str("the given state\n"),
+    }
+    let _ = writeln!(out, "state:");
+    for (i, name) in names.iter().enumerate() {
+        let _ = writeln!(
+            out,
+            "  {name} = {}, {name}dot = {}",
+            sig(a.state[n + i], 6),
+            sig(a.state[i], 6)
+        );
+    }
+    let _ = write!(
+        out,
+        "\nA (exact Jacobian df/dx, x = (qdot, q)):\n{}",
+        matrix_text(&a.state_matrix)
+    );
+    out.push_str("\nModes:\n");
+    for named in &a.modes {
+        let m = &named.mode;
+        let _ = writeln!(
+            out,
+            "  {}: lambda = {}, f = {} Hz, zeta = {}",
+            named.name,
+            complex(m.eigenvalue, 6),
+            sig(m.frequency_hz, 5),
+            sig(m.damping_ratio, 4)
+        );
+    }
+    Ok(out)
+}
+
 /// The readable listing: each matrix, then one block per mode.
 pub fn to_text(a: &ModalAnalysis, coordinates: &[CoordinateInfo]) -> String {
     let s = &a.system;

@@ -161,6 +161,49 @@ pub struct MatricesOut {
     pub A: Vec<Vec<f64>>,
 }
 
+/// The document of `linear --about ... --json`: the state the model is
+/// linearised about, its exact Jacobian and its modes (docs/output.md).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct AboutOut {
+    /// The model linearised (2-4).
+    pub model: u8,
+    /// Forward speed (m/s).
+    pub speed: f64,
+    /// The coordinates, in the order of `q` and of `A`'s blocks.
+    pub coordinates: Vec<CoordinateOut>,
+    /// The coordinates at the state (m, rad).
+    pub q: Vec<f64>,
+    /// Their rates at the state.
+    pub qdot: Vec<f64>,
+    /// For an equilibrium: Newton's iterations.
+    pub newton_iterations: Option<usize>,
+    /// For an equilibrium: the largest remaining acceleration.
+    pub residual: Option<f64>,
+    /// `A = df/dx` at the state, `x = (qdot, q)`, row by row.
+    pub state_matrix: Vec<Vec<f64>>,
+    /// The modes, by frequency.
+    pub modes: Vec<ModeOut>,
+}
+
+impl AboutOut {
+    /// The document of one linearisation.
+    pub fn of(a: &crate::about::AboutAnalysis, coordinates: &[CoordinateInfo]) -> AboutOut {
+        let names: Vec<String> = coordinates.iter().map(|c| c.name.clone()).collect();
+        let n = names.len();
+        AboutOut {
+            model: a.model,
+            speed: a.speed,
+            coordinates: coordinates.iter().map(CoordinateOut::of).collect(),
+            q: a.state[n..].to_vec(),
+            qdot: a.state[..n].to_vec(),
+            newton_iterations: a.newton.map(|(k, _)| k),
+            residual: a.newton.map(|(_, r)| r),
+            state_matrix: to_rows(&a.state_matrix),
+            modes: a.modes.iter().map(|m| ModeOut::of(m, &names)).collect(),
+        }
+    }
+}
+
 /// The document of `linear --json`.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct LinearOut {
