@@ -7,6 +7,7 @@ pub mod comfort;
 pub mod commands;
 pub mod error;
 pub mod report;
+pub mod sensitivity;
 pub mod session;
 pub mod spec_arg;
 pub mod study;

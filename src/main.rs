@@ -67,6 +67,10 @@ enum Command {
         /// The model `--about` linearises.
         #[arg(long, default_value_t = 4)]
         model: u8,
+        /// Also the derivative of every mode's eigenvalue, frequency and
+        /// damping ratio with respect to every parameter (model 1).
+        #[arg(long, conflicts_with = "about")]
+        sensitivities: bool,
     },
     /// Root locus of model 1 over a speed range, with the Vx -> infinity limit (eq. 13).
     Locus {
@@ -182,12 +186,25 @@ fn run(cli: Cli) -> Result<(), CommandError> {
             json,
             about: Some(about),
             model,
+            ..
         } => commands::write_stdout(&commands::linear::run_about(
             spec.name(),
             &spec.set,
             speed,
             &about,
             model,
+            json,
+        )?),
+        Command::Linear {
+            spec,
+            speed,
+            json,
+            sensitivities: true,
+            ..
+        } => commands::write_stdout(&commands::linear::run_sensitivities(
+            spec.name(),
+            &spec.set,
+            speed,
             json,
         )?),
         Command::Linear {

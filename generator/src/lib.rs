@@ -16,6 +16,7 @@ pub mod emit;
 pub mod equations;
 pub mod jacobian;
 mod plan;
+pub mod sensitivity;
 pub mod symbolic;
 pub mod tape;
 pub mod vehicle;

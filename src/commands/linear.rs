@@ -104,6 +104,57 @@ pub fn run_about(
     Ok(out)
 }
 
+/// `linear --sensitivities`: every mode's derivatives with respect to every
+/// parameter ([`crate::sensitivity`]); the text lists each mode's five
+/// largest normalised sensitivities, `p d(zeta)/dp` and `(p / f) df/dp`.
+pub fn run_sensitivities(
+    spec: Option<&str>,
+    overrides: &[String],
+    speed: f64,
+    json: bool,
+) -> Result<String, CommandError> {
+    crate::analysis::check_speed(speed)?;
+    let session = Session::open(spec, overrides)?;
+    let s = crate::sensitivity::sensitivities(&session, speed)?;
+    if json {
+        return to_json(&crate::report::output::SensitivitiesOut::of(&s));
+    }
+    let mut out = format!(
+        "Eigenvalue sensitivities of model 1 at Vx = {} m/s: per mode, the five parameters p \
+         with the largest |p d(zeta)/dp| (the damping ratio's change for a 100 % change of p, \
+         to first order), with (p / f) df/dp\n",
+        s.speed
+    );
+    for m in &s.modes {
+        let _ = writeln!(
+            out,
+            "\n  {}: f = {} Hz, zeta = {}",
+            m.mode.name,
+            sig(m.mode.mode.frequency_hz, 5),
+            sig(m.mode.mode.damping_ratio, 4)
+        );
+        let mut ranked: Vec<usize> = (0..s.parameters.len()).collect();
+        let weight = |k: usize| (s.parameters[k].1 * m.damping_ratio[k]).abs();
+        ranked.sort_by(|&a, &b| weight(b).total_cmp(&weight(a)));
+        for &k in ranked.iter().take(5) {
+            let (name, value) = &s.parameters[k];
+            let f = m.mode.mode.frequency_hz;
+            let relative_f = if f > 0.0 {
+                value * m.frequency_hz[k] / f
+            } else {
+                0.0
+            };
+            let _ = writeln!(
+                out,
+                "    {name}: p dzeta/dp = {}, (p/f) df/dp = {}",
+                sig(value * m.damping_ratio[k], 4),
+                sig(relative_f, 4)
+            );
+        }
+    }
+    Ok(out)
+}
+
 /// The readable listing: each matrix, then one block per mode.
 pub fn to_text(a: &ModalAnalysis, coordinates: &[CoordinateInfo]) -> String {
     let s = &a.system;

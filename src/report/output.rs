@@ -204,6 +204,69 @@ impl AboutOut {
     }
 }
 
+/// The document of `linear --sensitivities --json` (docs/output.md).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct SensitivitiesOut {
+    /// Forward speed (m/s).
+    pub speed: f64,
+    /// The parameters, in the order of every list below.
+    pub parameters: Vec<ParameterOut>,
+    /// Per mode, by frequency.
+    pub modes: Vec<ModeSensitivityOut>,
+}
+
+/// A parameter and its value.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct ParameterOut {
+    /// Its name.
+    pub name: String,
+    /// Its value, where the derivatives hold.
+    pub value: f64,
+}
+
+/// One mode's derivatives.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct ModeSensitivityOut {
+    /// The mode's name.
+    pub name: String,
+    /// `[re, im]` (1/s).
+    pub eigenvalue: [f64; 2],
+    /// `d lambda / d p`, `[re, im]` per parameter.
+    pub d_eigenvalue: Vec<[f64; 2]>,
+    /// `d f / d p` (Hz per unit of the parameter).
+    pub d_frequency_hz: Vec<f64>,
+    /// `d zeta / d p` (per unit of the parameter).
+    pub d_damping_ratio: Vec<f64>,
+}
+
+impl SensitivitiesOut {
+    /// The document of one set of sensitivities.
+    pub fn of(s: &crate::sensitivity::Sensitivities) -> SensitivitiesOut {
+        SensitivitiesOut {
+            speed: s.speed,
+            parameters: s
+                .parameters
+                .iter()
+                .map(|(name, value)| ParameterOut {
+                    name: name.clone(),
+                    value: *value,
+                })
+                .collect(),
+            modes: s
+                .modes
+                .iter()
+                .map(|m| ModeSensitivityOut {
+                    name: m.mode.name.to_string(),
+                    eigenvalue: [m.mode.mode.eigenvalue.re, m.mode.mode.eigenvalue.im],
+                    d_eigenvalue: m.eigenvalue.iter().map(|d| [d.re, d.im]).collect(),
+                    d_frequency_hz: m.frequency_hz.clone(),
+                    d_damping_ratio: m.damping_ratio.clone(),
+                })
+                .collect(),
+        }
+    }
+}
+
 /// The document of `linear --json`.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct LinearOut {
