@@ -153,6 +153,124 @@ impl StateJacobian {
     }
 }
 
+/// The parameter Jacobian `df/dp` of one model: the derivative of the
+/// right-hand side with respect to every plain parameter (the chain rule
+/// through the definitions: derived parameters and the cornering
+/// stiffnesses at preload), compiled like [`StateJacobian`].
+#[derive(Debug, Clone)]
+pub struct ParameterJacobian {
+    /// The model (1-4).
+    pub model: u8,
+    /// The state dimension (the rows).
+    pub dimension: usize,
+    /// The parameters (the columns), in the parameter vector's order.
+    pub parameters: Vec<String>,
+    /// The structurally non-zero entries `(row, parameter)`, row-major.
+    pub pattern: Vec<(usize, usize)>,
+    tape: Tape,
+    guideway: usize,
+}
+
+impl ParameterJacobian {
+    /// Differentiates model `number`'s right-hand side with respect to
+    /// every parameter.
+    pub fn new(d: &Derivation, number: u8) -> Result<ParameterJacobian, TapeError> {
+        let equations = d.model(number).ok_or(TapeError::NoSuchModel(number))?;
+        let v = &d.vehicle;
+        let mut ctx: Context = v.ctx.clone();
+        let zero = ctx.zero();
+        let state: Vec<ExprId> = v
+            .coordinates
+            .iter()
+            .map(|c| c.qdot)
+            .chain(v.coordinates.iter().map(|c| c.q))
+            .collect();
+        let parameters: Vec<ExprId> = v.parameters.iter().map(|p| p.symbol).collect();
+        let rows = &equations.rhs;
+        // d f / d(definition) for every definition, once: shared by the
+        // parameters through the chain rule.
+        let by_definition: Vec<Vec<ExprId>> = d
+            .definitions
+            .iter()
+            .map(|def| ctx.diff_all(rows, def.symbol))
+            .collect();
+        let mut entries: Vec<(usize, usize, ExprId)> = Vec::new();
+        for (k, &p) in parameters.iter().enumerate() {
+            // Total derivatives of the definitions, in dependency order.
+            let mut total: Vec<ExprId> = Vec::with_capacity(d.definitions.len());
+            for (m, def) in d.definitions.iter().enumerate() {
+                let mut sum = ctx.diff(def.expr, p);
+                for (earlier, &derivative) in d.definitions[..m].iter().zip(&total) {
+                    if derivative != zero {
+                        let partial = ctx.diff(def.expr, earlier.symbol);
+                        let term = ctx.mul(partial, derivative);
+                        sum = ctx.add(sum, term);
+                    }
+                }
+                total.push(sum);
+            }
+            let direct = ctx.diff_all(rows, p);
+            for (i, mut e) in direct.into_iter().enumerate() {
+                for (m, &derivative) in total.iter().enumerate() {
+                    let partial = by_definition[m][i];
+                    if derivative != zero && partial != zero {
+                        let term = ctx.mul(partial, derivative);
+                        e = ctx.add(e, term);
+                    }
+                }
+                if e != zero {
+                    entries.push((i, k, e));
+                }
+            }
+        }
+        entries.sort_by_key(|&(i, k, _)| (i, k));
+        let guideway = v.guideway_inputs();
+        let inputs: Vec<ExprId> = parameters
+            .iter()
+            .chain(&state)
+            .chain(&guideway)
+            .copied()
+            .collect();
+        let mut b = TapeBuilder::new(&ctx, &inputs);
+        for def in &d.definitions {
+            let slot = b.compile(def.expr)?;
+            b.bind(def.symbol, slot);
+        }
+        let outputs = entries
+            .iter()
+            .map(|&(_, _, e)| b.compile(e))
+            .collect::<Result<Vec<_>, _>>()?;
+        let tape = b.finish(&outputs)?;
+        Ok(ParameterJacobian {
+            model: number,
+            dimension: state.len(),
+            parameters: v.parameters.iter().map(|p| p.name.clone()).collect(),
+            pattern: entries.iter().map(|&(i, k, _)| (i, k)).collect(),
+            tape,
+            guideway: guideway.len(),
+        })
+    }
+
+    /// The dense `dimension x parameters` matrix at `params`, state `x` and
+    /// guideway inputs `x_r`, row-major.
+    pub fn dense(&self, params: &[f64], x: &[f64], x_r: &[f64]) -> Vec<Vec<f64>> {
+        let inputs: Vec<f64> = params
+            .iter()
+            .chain(x)
+            .chain(x_r.iter().take(self.guideway))
+            .copied()
+            .collect();
+        let mut slots = vec![0.0; self.tape.scratch_len()];
+        let mut values = vec![0.0; self.pattern.len()];
+        self.tape.eval(&inputs, &mut slots, &mut values);
+        let mut out = vec![vec![0.0; self.parameters.len()]; self.dimension];
+        for (&(i, k), &value) in self.pattern.iter().zip(&values) {
+            out[i][k] = value;
+        }
+        out
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -153,3 +153,49 @@ fn model_1s_jacobian_is_its_state_matrix() {
         }
     }
 }
+
+/// `df/dp` against central differences in each parameter, the model's
+/// tape rebuilt at the moved parameter set (derived parameters and the
+/// cornering stiffnesses at preload follow the parameter).
+#[test]
+fn the_parameter_jacobian_matches_central_differences() {
+    use generator::jacobian::ParameterJacobian;
+    for (name, number) in [("paper", 4u8), ("full_vehicle", 4), ("full_vehicle", 1)] {
+        let d = derivation(name);
+        let jacobian = ParameterJacobian::new(&d, number).unwrap();
+        let tapes = generator::tape::ModelTapes::new(&d, number).unwrap();
+        let params: Vec<f64> = d.vehicle.parameters.iter().map(|p| p.value).collect();
+        let n = d.vehicle.coordinates.len();
+        let mut u = stream(7);
+        let x: Vec<f64> = (0..2 * n)
+            .map(|i| if i < n { 0.2 } else { 0.01 } * u())
+            .collect();
+        let x_r: Vec<f64> = (0..2 * d.vehicle.tyres.len())
+            .map(|_| 0.005 * u())
+            .collect();
+        let exact = jacobian.dense(&params, &x, &x_r);
+        let f = |p: &[f64]| {
+            let model = tapes.model(p).unwrap();
+            let mut out = vec![0.0; 2 * n];
+            model.rhs(0.0, &x, &x_r, &mut out);
+            out
+        };
+        for k in 0..params.len() {
+            let h = 1e-5 * params[k].abs().max(1e-3);
+            let (mut up, mut down) = (params.clone(), params.clone());
+            up[k] += h;
+            down[k] -= h;
+            let (fu, fd) = (f(&up), f(&down));
+            for i in 0..2 * n {
+                let difference = (fu[i] - fd[i]) / (2.0 * h);
+                let scale = fu[i].abs().max(fd[i].abs()).max(1e-12) / params[k].abs().max(1e-3);
+                assert!(
+                    (difference - exact[i][k]).abs() <= 1e-6 * exact[i][k].abs() + 1e-7 * scale,
+                    "{name} model {number}: d f[{i}] / d {}: exact {} against {difference}",
+                    jacobian.parameters[k],
+                    exact[i][k]
+                );
+            }
+        }
+    }
+}
