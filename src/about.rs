@@ -41,10 +41,20 @@ impl About {
                 "write e.g. {\"y\": 0.01, \"theta\": 0.002, \"ydot\": 0}",
             )
         })?;
+        About::of_values(&values, s, &format!("`{}`", path.display()))
+    }
+
+    /// The state of coordinates and rates by name (`where_` names their
+    /// source in errors); an absent one is 0.
+    pub fn of_values(
+        values: &BTreeMap<String, f64>,
+        s: &Session,
+        where_: &str,
+    ) -> Result<About, CommandError> {
         let coordinates = s.coordinates();
         let n = coordinates.len();
         let mut x = vec![0.0; 2 * n];
-        for (name, &value) in &values {
+        for (name, &value) in values {
             let slot = coordinates
                 .iter()
                 .position(|c| &c.name == name)
@@ -57,10 +67,7 @@ impl About {
             let Some(slot) = slot else {
                 let names: Vec<&str> = coordinates.iter().map(|c| c.name.as_str()).collect();
                 return Err(CommandError::usage(
-                    format!(
-                        "`{name}` in `{}` is not a coordinate or a rate",
-                        path.display()
-                    ),
+                    format!("`{name}` in {where_} is not a coordinate or a rate"),
                     format!(
                         "the coordinates are {} (their rates `<name>dot`)",
                         names.join(", ")
@@ -69,7 +76,7 @@ impl About {
             };
             if !value.is_finite() {
                 return Err(CommandError::usage(
-                    format!("`{name}` in `{}` is not finite", path.display()),
+                    format!("`{name}` in {where_} is not finite"),
                     "give finite numbers",
                 ));
             }

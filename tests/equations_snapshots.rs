@@ -5,11 +5,14 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use generator::equations::{listing, Format};
-use model_spec::{embedded_spec, EMBEDDED_SPECS};
+use model_spec::{embedded_spec, CHECKED_IN_SPECS};
 
 #[test]
 fn equations_of_every_shipped_spec() {
-    for (name, _) in EMBEDDED_SPECS {
+    // The train's listing is its four cars' and couplers' (some 6 800
+    // lines, not reviewable as a snapshot); its equations are tested as
+    // the train written out (generator/tests/train_composition.rs).
+    for name in CHECKED_IN_SPECS {
         let spec = embedded_spec(name).expect("embedded").expect("loads");
         let d = generator::derive(&spec).expect("derives");
         insta::assert_snapshot!(format!("equations_{name}"), listing(&d, &[], Format::Text));

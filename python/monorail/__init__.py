@@ -223,6 +223,20 @@ class Vehicle:
         d = self._native.linear(speed)
         return Linear(d["speed"], d["coordinates"], d["matrices"], d["modes"])
 
+    def sensitivities(self, speed: float) -> dict[str, Any]:
+        """Every mode's `d lambda / d p`, `d f / d p` and `d zeta / d p` for every
+        parameter at `speed` (m/s), as `monorail linear --sensitivities --json`."""
+        return self._native.sensitivities(speed)
+
+    def linear_about(
+        self, speed: float, model: int = 4, state: Mapping[str, float] | None = None
+    ) -> dict[str, Any]:
+        """Model `model` (2-4) linearised by its exact Jacobian about its static
+        equilibrium, or about `state` (coordinates and rates `<name>dot` by
+        name; an absent one is 0), as `monorail linear --about ... --json`;
+        `state_matrix` is a numpy array."""
+        return self._native.linear_about(speed, model, dict(state) if state is not None else None)
+
     def locus(self, start: float = 4.0, stop: float = 30.0, step: float = 0.5) -> Locus:
         """The root locus over speeds `start..stop` by `step` (m/s) with the eq. (13) limit."""
         d = self._native.locus(start, stop, step)

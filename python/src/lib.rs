@@ -295,6 +295,51 @@ impl Vehicle {
         Ok(out)
     }
 
+    /// Every mode's derivatives with respect to every parameter at `speed`
+    /// (m/s): the `linear --sensitivities --json` document.
+    fn sensitivities<'py>(&self, py: Python<'py>, speed: f64) -> PyResult<Bound<'py, PyAny>> {
+        let s = &self.session;
+        let out = py
+            .detach(|| {
+                monorail::analysis::check_speed(speed)?;
+                monorail::sensitivity::sensitivities(s, speed)
+            })
+            .map_err(to_py_err)?;
+        to_python(py, &monorail::report::output::SensitivitiesOut::of(&out))
+    }
+
+    /// Model `model` (2-4) linearised by its exact Jacobian about its static
+    /// equilibrium (`state = None`) or a state given by coordinate and rate
+    /// names: the `linear --about --json` document, `state_matrix` a numpy
+    /// array.
+    #[pyo3(signature = (speed, model = 4, state = None))]
+    fn linear_about<'py>(
+        &self,
+        py: Python<'py>,
+        speed: f64,
+        model: u8,
+        state: Option<std::collections::BTreeMap<String, f64>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let s = &self.session;
+        let (analysis, coordinates) = py
+            .detach(|| {
+                monorail::analysis::check_speed(speed)?;
+                let about = match &state {
+                    None => monorail::about::About::Equilibrium,
+                    Some(values) => monorail::about::About::of_values(values, s, "`state`")?,
+                };
+                Ok((
+                    monorail::about::linearise(s, model, speed, &about)?,
+                    s.coordinates(),
+                ))
+            })
+            .map_err(to_py_err)?;
+        let doc = monorail::report::output::AboutOut::of(&analysis, &coordinates);
+        let out = to_python(py, &doc)?;
+        out.set_item("state_matrix", matrix(py, &doc.state_matrix)?)?;
+        Ok(out)
+    }
+
     /// The root locus of model 1 from `start` to `stop` by `step` (m/s), with
     /// the `Vx -> inf` limit: the `locus --json` document.
     #[pyo3(signature = (start = 4.0, stop = 30.0, step = 0.5))]

@@ -4,6 +4,7 @@ point and simulated series agrees with the `--json` output to 1e-12
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -147,3 +148,21 @@ def test_a_vehicle_pickles_as_its_spec_and_overrides():
     w = pickle.loads(pickle.dumps(v))
     assert w.parameters == v.parameters and w.overrides == v.overrides
     assert "paper" in monorail.embedded_specs()
+
+
+def test_sensitivities_and_linear_about_agree_with_the_cli(cli, tmp_path):
+    v = monorail.Vehicle("paper")
+    js = cli_json(cli, "linear", "paper", "--speed", "20", "--sensitivities", "--json")
+    assert_close_tree(v.sensitivities(20.0), js, "sensitivities")
+    state = {"y": 0.01, "thetadot": 0.05}
+    path = tmp_path / "state.json"
+    path.write_text(json.dumps(state))
+    js = cli_json(cli, "linear", "paper", "--speed", "20", "--about", str(path), "--model", "3", "--json")
+    py = v.linear_about(20.0, model=3, state=state)
+    assert isinstance(py["state_matrix"], np.ndarray)
+    assert_close_tree(py["state_matrix"].tolist(), js["state_matrix"], "state_matrix")
+    assert_close_tree(py["modes"], js["modes"], "modes")
+    eq = v.linear_about(20.0)
+    assert eq["newton_iterations"] == 0
+    with pytest.raises(monorail.MonorailError):
+        v.linear_about(20.0, model=1)
