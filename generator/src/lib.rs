@@ -14,6 +14,7 @@ pub mod compiled;
 pub mod derive;
 pub mod emit;
 pub mod equations;
+pub mod inertia;
 mod plan;
 pub mod symbolic;
 pub mod tape;

@@ -522,6 +522,10 @@ pub fn resolve(spec: &LoadedSpec) -> Result<Vehicle, SpecError> {
     }
     let speed = r.ctx.symbol(speed_name);
 
+    // Coordinates, rates and inputs are known by name before the bodies, so
+    // that a body's position, mass or inertia using one is told that it
+    // cannot (a constant of the spec), not that the name is unknown.
+    register_state_names(&mut r, s);
     let mut bodies = Vec::new();
     let single = s.body.is_some();
     for (name, b) in s.body_list() {
@@ -601,6 +605,7 @@ pub fn resolve(spec: &LoadedSpec) -> Result<Vehicle, SpecError> {
         });
     }
     let _ = InertiaEntry::X;
+    check_inertias(&mut r, spec, &bodies, &coordinates)?;
 
     for t in &s.tyres {
         for name in [
@@ -781,6 +786,46 @@ pub fn resolve(spec: &LoadedSpec) -> Result<Vehicle, SpecError> {
         elements,
         deflection,
     })
+}
+
+/// Registers every coordinate, its rate and its input by name.
+fn register_state_names(r: &mut Resolver, s: &model_spec::Spec) {
+    for c in &s.coordinates {
+        let name = c.name.get_ref();
+        r.known.insert(name.clone(), SymbolKind::Coordinate);
+        r.known.insert(rate_name(name), SymbolKind::Rate);
+        r.known.insert(c.input_name(), SymbolKind::Input);
+    }
+}
+
+/// Every body's inertia tensor at the reference parameters against
+/// [`crate::inertia::inertia_fault`].
+fn check_inertias(
+    r: &mut Resolver,
+    spec: &LoadedSpec,
+    bodies: &[BodySymbols],
+    coordinates: &[CoordinateSymbols],
+) -> Result<(), SpecError> {
+    for (b, body) in bodies.iter().enumerate() {
+        let zero = r.ctx.zero();
+        let given: [bool; 3] = std::array::from_fn(|k| body.inertia[k][k] != zero);
+        let rotations: Vec<usize> = coordinates
+            .iter()
+            .filter(|c| c.body == b && c.motion == Motion::Rotation)
+            .map(|c| axis_index(c.axis))
+            .collect();
+        let mut tensor = [[0.0; 3]; 3];
+        for (i, row) in tensor.iter_mut().enumerate() {
+            for (j, value) in row.iter_mut().enumerate() {
+                // Every entry was evaluated when it was resolved.
+                *value = r.eval_params(body.inertia[i][j]).unwrap_or(f64::NAN);
+            }
+        }
+        if let Some(fault) = crate::inertia::inertia_fault(&tensor, given, &rotations) {
+            return Err(fault.error(spec, b, "at the reference parameters"));
+        }
+    }
+    Ok(())
 }
 
 impl Vehicle {

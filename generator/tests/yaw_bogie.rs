@@ -465,10 +465,14 @@ fn yaw_bogie_stiffness_at_random_parameters() {
     for point in 0..25 {
         let mut spec = load(&text);
         let mut env = BTreeMap::new();
+        let mut inertia_factor = None;
         for p in &reference.vehicle.parameters {
             let factor = rng.uniform(0.5, 1.5);
             let value = match p.name.as_str() {
                 "Vx" if point % 5 == 4 => -p.value * factor,
+                // One factor for the three moments, so that every draw is a
+                // rigid body's (the triangle inequality, issue 24).
+                "Ix" | "Iy" | "Iz" => p.value * *inertia_factor.get_or_insert(factor),
                 _ => p.value * factor,
             };
             spec.set_parameter(&p.name, value).expect("known parameter");

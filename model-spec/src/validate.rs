@@ -59,6 +59,10 @@ fn number_literal(s: &str) -> Option<f64> {
     t.parse::<f64>().ok()
 }
 
+/// Names that cannot name a generated module: Rust's path keywords, which
+/// have no raw form (`r#self` is an error), and `_`.
+pub const UNNAMEABLE_MODULES: [&str; 5] = ["self", "Self", "super", "crate", "_"];
+
 fn axis_name(a: Axis) -> &'static str {
     match a {
         Axis::X => "x",
@@ -132,6 +136,18 @@ impl Validator<'_> {
                 format!("the spec's name `{name}` is not usable as an identifier"),
                 "use letters, digits, `_` and `-`, not starting with a digit \
                  (it names generated modules)",
+            ));
+        }
+        let module = name.replace('-', "_");
+        if UNNAMEABLE_MODULES.contains(&module.as_str()) {
+            return Err(self.err(
+                spec.name.span(),
+                format!(
+                    "the spec's name `{name}` cannot name a Rust module: `{module}.rs` could \
+                     not be declared (`{module}` is a keyword without a raw form)"
+                ),
+                "rename the vehicle, e.g. `name = \"vehicle\"`; `self`, `Self`, `super`, \
+                 `crate` and `_` are refused",
             ));
         }
         Ok(())
@@ -676,12 +692,61 @@ impl Validator<'_> {
                     ))
                 }
                 (Some(ElementValue::ByAxis(v)), false) => {
+                    if v.get_ref().is_empty() {
+                        return Err(self.err(
+                            v.span(),
+                            format!("`{field}` of a bushing is an empty table ({owner})"),
+                            "give at least one axis, e.g. `{ z = \"kz\" }`, or drop the field \
+                             (an empty table acts on no axis)",
+                        ));
+                    }
                     self.finite_components(v, field, name)?;
                 }
                 _ => {}
             }
         }
+        if kind == ElementKind::Torsion {
+            self.torsion_rotates(spec, e, &owner)?;
+        }
         Ok(())
+    }
+
+    /// A torsion element acts on the rotations of its two bodies about its
+    /// axis; about an axis neither body rotates about it would do nothing
+    /// (and its preload would balance nothing).
+    fn torsion_rotates(&self, spec: &Spec, e: &Element, owner: &str) -> Result<(), SpecError> {
+        let Some(axis) = &e.axis else {
+            return Ok(());
+        };
+        let single = spec.body_list().len() == 1;
+        let rotates = |body: &str| {
+            body != GUIDEWAY
+                && spec.coordinates.iter().any(|c| {
+                    *c.motion.get_ref() == Motion::Rotation
+                        && c.axis.get_ref() == axis.get_ref()
+                        && match &c.body {
+                            Some(b) => b.get_ref() == body,
+                            None => single,
+                        }
+                })
+        };
+        if rotates(e.body1.get_ref()) || rotates(e.body2.get_ref()) {
+            return Ok(());
+        }
+        let a = axis_name(*axis.get_ref());
+        Err(self.err(
+            axis.span(),
+            format!(
+                "{owner} acts about `{a}`, but neither `{}` nor `{}` has a rotation about `{a}`",
+                e.body1.get_ref(),
+                e.body2.get_ref()
+            ),
+            format!(
+                "a torsion element's moment acts only on its bodies' rotations about its axis: \
+                 give one of them a rotation coordinate about `{a}`, or choose the axis they \
+                 rotate about"
+            ),
+        ))
     }
 
     fn tyres(&self, spec: &Spec) -> Result<(), SpecError> {
@@ -836,6 +901,30 @@ mod tests {
         assert_eq!(number_literal("e"), None);
         assert_eq!(number_literal("inf"), None);
         assert_eq!(number_literal("1e999"), Some(f64::INFINITY));
+    }
+
+    /// Issue 24: a spec named like a path keyword would generate `self.rs`,
+    /// a module no crate can declare (`mod self;` and `mod r#self;` are both
+    /// errors).
+    #[test]
+    fn path_keyword_spec_names() {
+        for name in ["self", "Self", "super", "crate", "_"] {
+            let text = edit("name = \"mini\"", &format!("name = \"{name}\""));
+            let e = assert_error(
+                &text,
+                &format!(
+                    "the spec's name `{name}` cannot name a Rust module: `{name}.rs` could not \
+                     be declared (`{name}` is a keyword without a raw form)"
+                ),
+                1,
+                8,
+            );
+            assert!(e.help().unwrap_or_default().contains("rename the vehicle"));
+        }
+        // Other keywords have raw forms (`mod r#type;`) and stay allowed.
+        assert!(
+            crate::load::load_str("t.toml", &edit("name = \"mini\"", "name = \"type\"")).is_ok()
+        );
     }
 
     #[test]

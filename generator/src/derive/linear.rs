@@ -210,6 +210,7 @@ pub(crate) fn check_equilibrium(spec: &LoadedSpec, d: &Derivation) -> Result<(),
             }
         }
     }
+    check_elements_at_rest(spec, d, &env)?;
     for m in &d.models {
         let residual = ctx.eval_many(&m.generalised_force, &env).map_err(|err| {
             SpecError::general(
@@ -234,6 +235,123 @@ pub(crate) fn check_equilibrium(spec: &LoadedSpec, d: &Derivation) -> Result<(),
         }
     }
     Ok(())
+}
+
+/// Every force element at rest (issue 24), before the generalised forces
+/// that sum them: a spring-damper's ends must not coincide (its direction is
+/// `(p2 - p1) / |p2 - p1|`), and in every model each element's deflection,
+/// rate, force and generalised forces must be finite at `q = 0` (a `force`
+/// law such as `1e3/deflection`, `ln(deflection)` or `sqrt(deflection)`,
+/// whose stiffness in model 1 is infinite, is not). The error points at the
+/// element's `force` (else its ends, else its name) and says why.
+fn check_elements_at_rest(
+    spec: &LoadedSpec,
+    d: &Derivation,
+    env: &dyn Fn(&str) -> Option<f64>,
+) -> Result<(), SpecError> {
+    let ctx = &d.vehicle.ctx;
+    let elements = &d.vehicle.elements;
+    for (k, e) in elements.iter().enumerate() {
+        let written = spec.spec.elements.get(k);
+        if e.kind != model_spec::ElementKind::SpringDamper {
+            continue;
+        }
+        let length2: Result<f64, _> = (0..3).try_fold(0.0, |acc, j| {
+            let a = ctx.eval(e.at1[j], env)?;
+            let b = ctx.eval(e.at2[j], env)?;
+            Ok::<f64, crate::symbolic::EvalError>(acc + (b - a) * (b - a))
+        });
+        if matches!(length2, Ok(l) if l == 0.0) {
+            let span = written
+                .and_then(|w| w.at2.as_ref().map(|v| v.span()))
+                .unwrap_or_else(|| e.name_span.clone());
+            return Err(spec.error_at(
+                span,
+                format!(
+                    "spring-damper `{}` has zero length: `at1` and `at2` are the same point at \
+                     the reference parameters, so the direction of its force is undefined",
+                    e.name
+                ),
+                Some(
+                    "give two distinct ends; a spring-damper acts along the line between them \
+                     (for a connection at one point, use a `bushing` with `at`)"
+                        .into(),
+                ),
+            ));
+        }
+    }
+    // The exact models first: their force is the law itself, so a law
+    // undefined at rest is named by its own cause (`ln` of 0); model 1 then
+    // adds the slope at rest (`sqrt(deflection)`).
+    let mut models: Vec<&ModelEquations> = d.models.iter().collect();
+    models.sort_by_key(|m| m.kind.number == 1);
+    for m in models {
+        let mut quantities = m.elements.iter();
+        for (k, e) in elements.iter().enumerate() {
+            let written = spec.spec.elements.get(k);
+            for component in &e.components {
+                let Some(q) = quantities.next() else {
+                    return Ok(());
+                };
+                let parts = [
+                    ("deflection", q.deflection),
+                    ("rate", q.rate),
+                    ("force", q.force),
+                ]
+                .into_iter()
+                .chain(
+                    q.generalised_force
+                        .iter()
+                        .map(|&g| ("generalised force", g)),
+                );
+                for (what, root) in parts {
+                    let Err(err) = ctx.eval(root, env) else {
+                        continue;
+                    };
+                    let axis = component
+                        .axis
+                        .map(|a| format!(" (axis {})", axis_letter(a)))
+                        .unwrap_or_default();
+                    let span = written
+                        .and_then(|w| {
+                            w.force
+                                .as_ref()
+                                .map(|f| f.span())
+                                .or_else(|| w.at2.as_ref().map(|v| v.span()))
+                                .or_else(|| w.at.as_ref().map(|v| v.span()))
+                        })
+                        .unwrap_or_else(|| e.name_span.clone());
+                    let law = if component.force.is_some() {
+                        "its `force` law is not finite at the equilibrium deflection 0 (nor, in \
+                         model 1, its slope there): write a law that is finite and smooth at \
+                         `deflection = 0`, e.g. measure a bump stop's `deflection - gap` inside \
+                         `ramp`"
+                    } else {
+                        "check the element's attachment points and values at the reference \
+                         parameters"
+                    };
+                    return Err(spec.error_at(
+                        span,
+                        format!(
+                            "element `{}`{axis}: model {}'s {what} cannot be evaluated at \
+                             equilibrium (q = 0, deflection = 0): {err}",
+                            e.name, m.kind.number
+                        ),
+                        Some(law.to_string()),
+                    ));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+fn axis_letter(a: model_spec::Axis) -> &'static str {
+    match a {
+        model_spec::Axis::X => "x",
+        model_spec::Axis::Y => "y",
+        model_spec::Axis::Z => "z",
+    }
 }
 
 /// The error for a non-zero generalised force `residual` on `c` at `q = 0`:
