@@ -31,6 +31,9 @@ pub struct BodyInfo {
     pub inertia: f64,
     /// Its CoM at equilibrium in the vehicle frame (m).
     pub position: [f64; 3],
+    /// How many coordinates move it: 0 for a body fixed to the guideway
+    /// frame (a ballast body), whose points never accelerate.
+    pub coordinates: usize,
 }
 
 /// The bodies of the session's spec, in spec order, evaluated at the
@@ -58,7 +61,8 @@ pub fn bodies(s: &Session) -> Result<Vec<BodyInfo>, CommandError> {
     let env = |n: &str| values.get(n).copied();
     v.bodies
         .iter()
-        .map(|b| {
+        .enumerate()
+        .map(|(index, b)| {
             let eval = |e| {
                 v.ctx
                     .eval(e, &env)
@@ -74,27 +78,46 @@ pub fn bodies(s: &Session) -> Result<Vec<BodyInfo>, CommandError> {
                 mass: eval(b.mass)?,
                 inertia: eval(b.inertia[0][0])? + eval(b.inertia[1][1])? + eval(b.inertia[2][2])?,
                 position,
+                coordinates: v.coordinates.iter().filter(|c| c.body == index).count(),
             })
         })
         .collect()
 }
 
-/// The default body of a point: the spec's only body, or, with several, the
-/// heaviest (mass at the session's parameters; equal masses: the larger sum
-/// of principal moments of inertia). Chosen by a physical property, never
-/// by the body's place in the spec: on a car with bogies it is the car
-/// body, whose floor the passengers stand on.
+/// The default body of a point: among the bodies that move (that have a
+/// coordinate), the only one or, with several, the heaviest (mass at the
+/// session's parameters; equal masses: the larger sum of principal moments
+/// of inertia). Chosen by a physical property, never by the body's place in
+/// the spec: on a car with bogies it is the car body, whose floor the
+/// passengers stand on. A body without coordinates (a ballast body) never
+/// accelerates, so it is never the default, however heavy (issue 24).
 pub fn default_body(bodies: &[BodyInfo]) -> Result<&BodyInfo, CommandError> {
     let key = |b: &BodyInfo| (b.mass, b.inertia);
-    let best = bodies
+    let moving: Vec<&BodyInfo> = bodies.iter().filter(|b| b.coordinates > 0).collect();
+    if moving.is_empty() && !bodies.is_empty() {
+        return Err(CommandError::usage(
+            format!(
+                "no body moves: {} {} no coordinates, so every acceleration would be 0",
+                bodies
+                    .iter()
+                    .map(|b| format!("`{}`", b.name))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                if bodies.len() == 1 { "has" } else { "have" }
+            ),
+            "give a body coordinates (`[[coordinates]]` with `body = \"<name>\"`)",
+        ));
+    }
+    let best = moving
         .iter()
+        .copied()
         .max_by(|a, b| {
             key(a)
                 .partial_cmp(&key(b))
                 .unwrap_or(std::cmp::Ordering::Equal)
         })
         .ok_or_else(|| CommandError::Failed("the spec has no body".into()))?;
-    let tied: Vec<&str> = bodies
+    let tied: Vec<&str> = moving
         .iter()
         .filter(|b| key(b) == key(best))
         .map(|b| b.name.as_str())
@@ -154,6 +177,27 @@ impl BodyPoint {
                 format!(
                     "the bodies are {}; write `--point NAME@BODY=x,y,z`",
                     names.join(", ")
+                ),
+            ));
+        }
+        if bodies.iter().any(|b| b.name == body && b.coordinates == 0) {
+            let moving: Vec<&str> = bodies
+                .iter()
+                .filter(|b| b.coordinates > 0)
+                .map(|b| b.name.as_str())
+                .collect();
+            return Err(CommandError::usage(
+                format!(
+                    "the point `{text}` is on body `{body}`, which has no coordinates: it never \
+                     moves, so its accelerations would all be 0"
+                ),
+                format!(
+                    "put the point on a body that moves ({})",
+                    if moving.is_empty() {
+                        "the spec has none".to_string()
+                    } else {
+                        moving.join(", ")
+                    }
                 ),
             ));
         }
@@ -225,7 +269,8 @@ pub fn points_of(s: &Session, args: &[String]) -> Result<Vec<BodyPoint>, Command
     }
     let all = bodies(s)?;
     let default = default_body(&all).ok().map(|b| b.name.clone());
-    args.iter()
+    let points = args
+        .iter()
         .map(|p| match &default {
             Some(d) => BodyPoint::parse(p, &all, d),
             // Without a default body, only `NAME@BODY=` points parse.
@@ -234,7 +279,26 @@ pub fn points_of(s: &Session, args: &[String]) -> Result<Vec<BodyPoint>, Command
                 .unwrap_or_else(|| CommandError::Failed("the spec has no default body".into()))),
             None => BodyPoint::parse(p, &all, ""),
         })
-        .collect()
+        .collect::<Result<Vec<_>, _>>()?;
+    distinct_names(&points)?;
+    Ok(points)
+}
+
+/// Every point's name once: the name labels its columns, curves and lines.
+pub fn distinct_names(points: &[BodyPoint]) -> Result<(), CommandError> {
+    for (k, p) in points.iter().enumerate() {
+        if let Some(first) = points[..k].iter().find(|q| q.name == p.name) {
+            return Err(CommandError::usage(
+                format!(
+                    "two points are named `{}` ({}@{} at {:?} and {}@{} at {:?}): their columns \
+                     and curves could not be told apart",
+                    p.name, first.name, first.body, first.r, p.name, p.body, p.r
+                ),
+                "give every `--point` its own name",
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// A guideway surface of the comfort analysis: the rigid lateral (`y`) or
@@ -483,10 +547,15 @@ impl SpeedModel {
     ) -> Result<(nalgebra::DVector<Complex<f64>>, f64), CommandError> {
         let omega = 2.0 * std::f64::consts::PI * f;
         let w = delayed_inputs(gains, &self.x, omega, self.speed);
-        let q = self
-            .system
-            .response(omega, &w)
-            .map_err(|e| CommandError::Failed(e.to_string()))?;
+        let q = self.system.response(omega, &w).map_err(|e| match e {
+            runtime::frf::FrfError::Overflow { .. } => CommandError::usage(
+                format!("at Vx = {} m/s: {e}", self.speed),
+                "omega^2 M grows with the frequency and C_nc / |Vx| with 1/|Vx|: give a \
+                 band within the comfort range (`--to-hz 80`) and a speed that is not \
+                 vanishingly small (`--speed 20`)",
+            ),
+            other => CommandError::Failed(other.to_string()),
+        })?;
         Ok((q, omega))
     }
 
@@ -523,8 +592,14 @@ pub struct ComfortValues {
 }
 
 /// The comfort numbers of the acceleration spectra `(f, lateral, vertical)`.
-fn values(speed: f64, point: &BodyPoint, f: &[f64], lat: &[f64], vert: &[f64]) -> ComfortValues {
-    ComfortValues {
+fn values(
+    speed: f64,
+    point: &BodyPoint,
+    f: &[f64],
+    lat: &[f64],
+    vert: &[f64],
+) -> Result<ComfortValues, CommandError> {
+    let v = ComfortValues {
         speed,
         point: point.name.clone(),
         body: point.body.clone(),
@@ -532,7 +607,88 @@ fn values(speed: f64, point: &BodyPoint, f: &[f64], lat: &[f64], vert: &[f64]) -
         a_w_lateral: weighted_rms(&WD, f, lat),
         wz_vertical: sperling_index(f, vert, true),
         wz_lateral: sperling_index(f, lat, false),
+    };
+    finite_values(&v)?;
+    Ok(v)
+}
+
+/// Comfort numbers must be finite (issue 24: `--phi0-vertical 1e300` printed
+/// `inf` and wrote `null`): an overflow is an error naming the point, the
+/// speed and the quantity.
+pub fn finite_values(v: &ComfortValues) -> Result<(), CommandError> {
+    let quantities = [
+        ("a_w vertical", v.a_w_vertical),
+        ("a_w lateral", v.a_w_lateral),
+        ("Wz vertical", v.wz_vertical),
+        ("Wz lateral", v.wz_lateral),
+    ];
+    match quantities.iter().find(|(_, x)| !x.is_finite()) {
+        None => Ok(()),
+        Some((what, x)) => Err(CommandError::usage(
+            format!(
+                "the {what} of point `{}@{}` at {} m/s is {x}: the acceleration spectrum \
+                 overflows",
+                v.point, v.body, v.speed
+            ),
+            "the irregularity is too large for f64 arithmetic: lower --phi0-vertical / \
+             --phi0-lateral, or bring --waviness, --omega0 and the wavelength band nearer \
+             their defaults",
+        )),
     }
+}
+
+/// The longest simulated record of `comfort --model` (s, after the 2 s
+/// start): its output samples, one every 2.5 ms, stay within the
+/// simulation's default output limit of 10^6 (2 402 s are 960 801 samples;
+/// docs/limits.md).
+pub const MAX_RECORD_SECONDS: f64 = 2400.0;
+
+/// The sampling step of the simulated comfort record (s).
+pub const RECORD_STEP: f64 = 2.5e-3;
+
+/// The most samples of one tabulated realisation of the irregularity
+/// (8 bytes each, one table per surface): 8 x 10^7 bytes.
+pub const MAX_PROFILE_SAMPLES: f64 = 1e7;
+
+/// Checks a simulated record's size before anything is allocated (issue
+/// 24: `--duration 1e9` aborted on a 3.2 TB allocation): the record's
+/// samples and the realisation's table must fit their limits.
+pub fn check_record(
+    duration: f64,
+    speed: f64,
+    reach: f64,
+    lambda_min: f64,
+) -> Result<(), CommandError> {
+    let record = duration - 2.0;
+    if !(record <= MAX_RECORD_SECONDS) {
+        return Err(CommandError::usage(
+            format!(
+                "a {record} s comfort record is longer than the limit of {MAX_RECORD_SECONDS} s \
+                 (it would need {:.0} output samples, one every {} ms)",
+                (duration / RECORD_STEP).floor() + 1.0,
+                RECORD_STEP * 1e3,
+            ),
+            format!(
+                "give at most `--duration {MAX_RECORD_SECONDS}`; 60 s give a spectrum of \
+                 several segments (docs/limits.md)"
+            ),
+        ));
+    }
+    let length = speed.abs() * duration + 2.0 * reach;
+    let samples = length / (lambda_min / 20.0);
+    if !(samples <= MAX_PROFILE_SAMPLES) {
+        return Err(CommandError::usage(
+            format!(
+                "the realisation of the irregularity over the {length:.0} m a {record} s record \
+                 covers at {} m/s, sampled every {} m (a twentieth of --lambda-min), needs \
+                 {samples:.3e} samples, more than the limit of {MAX_PROFILE_SAMPLES:e}",
+                speed.abs(),
+                lambda_min / 20.0
+            ),
+            "shorten --duration, lower the speed or raise --lambda-min (docs/limits.md)",
+        ));
+    }
+    Ok(())
 }
 
 /// (a) The comfort of model 1 at each speed and point, by spectral
@@ -592,11 +748,11 @@ fn spectral_at(
             }
         }
     }
-    Ok(points
+    points
         .iter()
         .zip(&psd)
         .map(|(p, [lat, vert])| values(speed, p, &f, lat, vert))
-        .collect())
+        .collect()
 }
 
 /// A realisation of the irregularity spectra and the simulation's length.
@@ -633,6 +789,13 @@ pub fn time_domain(
     let m = speed_model(s, speed)?;
     let surfaces = surfaces(s)?;
     let reach = m.x.iter().fold(0.0f64, |a, x| a.max(x.abs())) + 1.0;
+    check_record(duration, speed, reach, inputs.wavelengths.0)?;
+    // The distance the CoM covers, forwards (Vx > 0) or backwards.
+    let (start, end) = if speed >= 0.0 {
+        (0.0, speed * duration)
+    } else {
+        (speed * duration, 0.0)
+    };
     let mut features: Vec<Option<Box<dyn TrackFeature>>> = Vec::new();
     for (k, surface) in surfaces.iter().enumerate() {
         let profile = RandomProfile::new(
@@ -646,8 +809,8 @@ pub fn time_domain(
         // the shortest wavelength (docs/comfort.md).
         let table = Tabulated::of_profile(
             &profile,
-            -reach,
-            speed.abs() * duration + reach,
+            start - reach,
+            end + reach,
             inputs.wavelengths.0 / 20.0,
         );
         features.push(Some(Box::new(table)));
@@ -659,7 +822,7 @@ pub fn time_domain(
         speed,
         0.0,
     );
-    let dt = 2.5e-3;
+    let dt = RECORD_STEP;
     let options = SimulationOptions {
         t_end: duration,
         output_step: dt,
@@ -716,9 +879,15 @@ pub fn time_domain(
         let f: Vec<f64> = spectra[0].iter().map(|x| x.0).collect();
         let lat: Vec<f64> = spectra[0].iter().map(|x| x.1).collect();
         let vert: Vec<f64> = spectra[1].iter().map(|x| x.1).collect();
-        out.push(values(speed, p, &f, &lat, &vert));
+        out.push(values(speed, p, &f, &lat, &vert)?);
     }
     Ok(out)
+}
+
+/// The distance (m) by which the tyres reach beyond the CoM along the
+/// track, plus 1 m: the margin of a tabulated realisation.
+pub fn record_reach(s: &Session) -> Result<f64, CommandError> {
+    Ok(tyre_stations(s)?.iter().fold(0.0f64, |a, x| a.max(x.abs())) + 1.0)
 }
 
 /// The effective bandwidth `(int G)^2 / int G^2` (Hz) of the weighted
@@ -761,7 +930,35 @@ mod tests {
             mass,
             inertia: 1.0,
             position: [x, 0.0, 0.0],
+            coordinates: 3,
         }
+    }
+
+    /// Issue 24: a heavy ballast body without coordinates is never the
+    /// default (its accelerations are all 0), nor a point's body.
+    #[test]
+    fn a_body_that_does_not_move_is_not_the_default() {
+        let mut ballast = body("ballast", 1e6, 0.0);
+        ballast.coordinates = 0;
+        let bodies = [ballast.clone(), body("car", 2e4, 0.0)];
+        assert_eq!(default_body(&bodies).unwrap().name, "car");
+        let e = BodyPoint::parse("p@ballast=0,0,0", &bodies, "car").unwrap_err();
+        assert!(e.to_string().contains("has no coordinates"), "{e}");
+        let e = default_body(std::slice::from_ref(&ballast)).unwrap_err();
+        assert!(e.to_string().contains("no body moves"), "{e}");
+    }
+
+    /// Issue 24: two points of one name are refused.
+    #[test]
+    fn point_names_are_distinct() {
+        let p = |name: &str, x: f64| BodyPoint {
+            name: name.into(),
+            body: "car".into(),
+            r: [x, 0.0, 0.0],
+        };
+        assert!(distinct_names(&[p("a", 1.0), p("b", 1.0)]).is_ok());
+        let e = distinct_names(&[p("a", 1.0), p("b", 0.0), p("a", 2.0)]).unwrap_err();
+        assert!(e.to_string().contains("two points are named `a`"), "{e}");
     }
 
     #[test]

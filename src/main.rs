@@ -1,6 +1,6 @@
 //! `monorail`: generate, inspect and run vehicle models from a declarative spec.
 
-use clap::{Parser, Subcommand, ValueEnum};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand, ValueEnum};
 use monorail::commands::{self, CommandError};
 use monorail::spec_arg::SpecArgs;
 use std::path::PathBuf;
@@ -223,13 +223,63 @@ fn run(cli: Cli) -> Result<(), CommandError> {
     }
 }
 
+/// The command line's one argument grammar: in every subcommand a value
+/// that looks like a negative number (`--speed -20`, `--from -30`) is a
+/// value, never an unknown option (issue 24: `frf --speed -20` was refused
+/// while `linear --speed -20` ran).
+fn command() -> clap::Command {
+    let mut cmd = Cli::command();
+    let names: Vec<String> = cmd
+        .get_subcommands()
+        .map(|s| s.get_name().to_string())
+        .collect();
+    for name in names {
+        cmd = cmd.mut_subcommand(name, |s| s.allow_negative_numbers(true));
+    }
+    cmd
+}
+
+fn parse() -> Cli {
+    let matches = command().get_matches();
+    match Cli::from_arg_matches(&matches) {
+        Ok(cli) => cli,
+        Err(e) => e.exit(),
+    }
+}
+
 fn main() -> ExitCode {
-    match run(Cli::parse()) {
+    match run(parse()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(err) => {
             let color = std::io::IsTerminal::is_terminal(&std::io::stderr());
             eprint!("{}", err.render(color));
             ExitCode::FAILURE
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every subcommand parses a negative number as the value of any
+    /// option: the same grammar everywhere.
+    #[test]
+    fn every_subcommand_takes_negative_numbers() {
+        let cmd = command();
+        let mut count = 0;
+        for sub in cmd.get_subcommands() {
+            assert!(sub.is_allow_negative_numbers_set(), "{}", sub.get_name());
+            count += 1;
+        }
+        assert_eq!(count, 10);
+        for args in [
+            ["monorail", "frf", "--speed", "-20"],
+            ["monorail", "comfort", "--from", "-30"],
+            ["monorail", "linear", "--speed", "-20"],
+        ] {
+            let m = command().try_get_matches_from(args);
+            assert!(m.is_ok(), "{args:?}: {:?}", m.err());
         }
     }
 }

@@ -202,6 +202,20 @@ pub fn parse_csv_plan(text: &str, path: &str) -> Result<Plan, CommandError> {
             "the header must name a parameter in every column",
         ));
     }
+    for (k, name) in header.iter().enumerate() {
+        if let Some(first) = header[..k].iter().position(|n| n == name) {
+            return Err(plan_error(
+                path,
+                Some((1, k + 1)),
+                format!(
+                    "column {} repeats `{name}` (column {}): one value of a point would \
+                     silently win",
+                    k + 1,
+                    first + 1
+                ),
+            ));
+        }
+    }
     let mut points = Vec::new();
     for record in reader.records() {
         let record = record.map_err(|e| {
@@ -581,6 +595,54 @@ pub fn check_parameter_names(base: &Session, names: &[String]) -> Result<(), Com
     Ok(())
 }
 
+/// Where the plan file `path` names `name`: a TOML plan's first line that
+/// assigns it, a CSV plan's header column.
+pub fn parameter_location(path: &Path, name: &str) -> Option<(usize, usize)> {
+    let text = std::fs::read_to_string(path).ok()?;
+    if path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("csv"))
+    {
+        let header = text.lines().next()?;
+        let mut column = 1;
+        for field in header.split(',') {
+            let lead = field.len() - field.trim_start().len();
+            if field.trim() == name {
+                return Some((1, column + lead));
+            }
+            column += field.len() + 1;
+        }
+        None
+    } else {
+        key_line(&text, name)
+    }
+}
+
+/// [`check_parameter_names`] for the plan read from `path`, each refused
+/// parameter located where the plan names it (`plan.toml:3:1: ...`, as
+/// docs/sweep.md promises).
+pub fn check_plan_parameters(base: &Session, plan: &Plan, path: &Path) -> Result<(), CommandError> {
+    for name in &plan.parameters {
+        if let Err(e) = check_parameter_names(base, std::slice::from_ref(name)) {
+            let at = parameter_location(path, name);
+            let place = match at {
+                Some((line, col)) => format!("{}:{line}:{col}", path.display()),
+                None => path.display().to_string(),
+            };
+            let (message, help) = match e {
+                CommandError::Usage { message, help } => (message, help),
+                CommandError::Spec(s) => (
+                    s.message().to_string(),
+                    s.help().unwrap_or_default().to_string(),
+                ),
+                other => (other.to_string(), "see docs/sweep.md".to_string()),
+            };
+            return Err(CommandError::usage(format!("{place}: {message}"), help));
+        }
+    }
+    Ok(())
+}
+
 /// Checks, before any work, that every parameter of the plan is one the
 /// spec's setter accepts (so a coordinate or a derived name is explained as
 /// `--set` explains it) and that the analyses' settings are valid.
@@ -795,6 +857,18 @@ mod tests {
         assert_eq!(key_line(text, "[grid]"), Some((1, 1)));
         assert_eq!(key_line(text, "points"), Some((4, 1)));
         assert_eq!(key_line(text, "y"), None);
+    }
+
+    /// Issue 24: `kq,kq` was accepted and one value silently won.
+    #[test]
+    fn a_repeated_csv_column_is_refused() {
+        let e = parse_csv_plan("kq,cq,kq\n1,2,3\n", "plan.csv").unwrap_err();
+        let text = e.to_string();
+        assert!(
+            text.starts_with("plan.csv:1:3: column 3 repeats `kq` (column 1)"),
+            "{text}"
+        );
+        assert!(parse_csv_plan("kq,cq\n1,2\n", "plan.csv").is_ok());
     }
 
     #[test]

@@ -23,6 +23,8 @@ struct Layout {
     speed: usize,
     inertias: usize,
     directions: usize,
+    /// Every body's inertia tensor, nine entries a body, row-major.
+    tensors: usize,
     /// Per model: the generalised forces at rest (one per coordinate), then
     /// the radial forces at rest (one per tyre).
     equilibrium: Vec<usize>,
@@ -61,6 +63,9 @@ pub struct CompiledSpec {
     layout: Layout,
     n: usize,
     models: Vec<ModelTapes>,
+    /// Per body: which moments are given and the axes it rotates about
+    /// ([`crate::inertia::inertia_fault`]).
+    bodies: Vec<([bool; 3], Vec<usize>)>,
 }
 
 impl CompiledSpec {
@@ -91,6 +96,7 @@ impl CompiledSpec {
             speed: roots.len(),
             inertias: roots.len() + 1,
             directions: roots.len() + 1 + n,
+            tensors: 0,
             equilibrium: Vec::new(),
             matrices: 0,
             matrix_labels: Vec::new(),
@@ -102,6 +108,25 @@ impl CompiledSpec {
             roots.extend(t.radial_direction);
             roots.extend(t.slip_direction);
         }
+        layout.tensors = roots.len();
+        for b in &v.bodies {
+            roots.extend(b.inertia.iter().flatten().copied());
+        }
+        let bodies = v
+            .bodies
+            .iter()
+            .enumerate()
+            .map(|(k, b)| {
+                let given = std::array::from_fn(|i| b.inertia[i][i] != zero);
+                let rotations = v
+                    .coordinates
+                    .iter()
+                    .filter(|c| c.body == k && c.motion == model_spec::Motion::Rotation)
+                    .map(|c| crate::vehicle::axis_index(c.axis))
+                    .collect();
+                (given, rotations)
+            })
+            .collect();
         for m in &d.models {
             layout.equilibrium.push(roots.len());
             for &q in &m.generalised_force {
@@ -203,6 +228,7 @@ impl CompiledSpec {
             layout,
             n,
             models,
+            bodies,
             spec,
         })
     }
@@ -385,6 +411,14 @@ impl CompiledSpec {
                 }
             }
         }
+        for (b, (given, rotations)) in self.bodies.iter().enumerate() {
+            let base = l.tensors + 9 * b;
+            let tensor: [[f64; 3]; 3] =
+                std::array::from_fn(|i| std::array::from_fn(|j| values[base + 3 * i + j]));
+            if let Some(fault) = crate::inertia::inertia_fault(&tensor, *given, rotations) {
+                return Err(fault.error(&self.spec, b, "for these parameters"));
+            }
+        }
         for (m, &base) in self.models.iter().zip(&l.equilibrium) {
             let residual = &values[base..base + self.n];
             let radial = &values[base + self.n..base + self.n + self.tyres.len()];
@@ -396,6 +430,27 @@ impl CompiledSpec {
             for (c, r) in self.coordinates.iter().zip(residual) {
                 if r.is_nan() || r.abs() > EQUILIBRIUM_TOLERANCE * scale {
                     return Err(self.not_an_equilibrium(m.number(), c, *r));
+                }
+            }
+            // A tyre presses on the guideway at rest (issue 24: a negative
+            // preload let `linear` report modes of a tyre pulling on the
+            // beam, while `simulate` reported lift-off at t = 0).
+            for (k, f) in radial.iter().enumerate() {
+                if !(*f > 0.0) {
+                    let t = self.spec.spec.tyres.get(k);
+                    let name = t.map_or("?", |t| t.name.get_ref().as_str());
+                    return Err(self.at(
+                        t.map(|t| t.preload.span()),
+                        format!(
+                            "tyre `{name}`: its radial force at rest is {f} N for these \
+                             parameters (model {}), not positive: the tyre would pull on the \
+                             guideway, or be off it, at rest",
+                            m.number()
+                        ),
+                        "a tyre only pushes: give it a positive preload (check `--set` values \
+                         of the preload's parameters, e.g. `c2q` of a preload `c2q \
+                         tan(asin(kappa)/2)`)",
+                    ));
                 }
             }
         }

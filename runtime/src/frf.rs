@@ -17,10 +17,29 @@ pub enum FrfError {
         /// The angular frequency (rad/s).
         omega: f64,
     },
+    /// The dynamic stiffness or the input forces have entries so large that
+    /// the elimination overflows (a frequency or a `1/|Vx|` so large that
+    /// `omega^2 M` or `C_nc / |Vx|` leaves the range of `f64`).
+    #[error(
+        "the dynamic stiffness overflows at {omega:e} rad/s: its largest entry is {largest:e}, and \
+         the elimination squares its entries (beyond about 1e154 they overflow)"
+    )]
+    Overflow {
+        /// The angular frequency (rad/s).
+        omega: f64,
+        /// The largest magnitude among the entries of `K - omega^2 M + i
+        /// omega Cbar` and of the input forces.
+        largest: f64,
+    },
     /// Matrices whose shapes do not fit together.
     #[error("matrix shapes do not fit: {0}")]
     Shape(String),
 }
+
+/// Entries of the dynamic stiffness beyond this magnitude (about
+/// `sqrt(f64::MAX)`) make a failed elimination an overflow, not a
+/// singularity.
+pub const OVERFLOW_ENTRY: f64 = 1e154;
 
 /// Model 1 with its input matrices (coordinates x tyres).
 #[derive(Debug, Clone, PartialEq)]
@@ -106,25 +125,37 @@ impl InputSystem {
                 })
                 .sum::<Complex<f64>>()
         });
+        let largest = dynamic
+            .iter()
+            .chain(force.iter())
+            .map(|c| c.re.abs().max(c.im.abs()))
+            .fold(
+                0.0,
+                |a: f64, b| if b.is_nan() { f64::INFINITY } else { a.max(b) },
+            );
         let lu = dynamic.lu();
         match lu.solve(&force) {
             Some(q) if q.iter().all(|c| c.re.is_finite() && c.im.is_finite()) => Ok(q),
+            _ if !(largest <= OVERFLOW_ENTRY) => Err(FrfError::Overflow { omega, largest }),
             _ => Err(FrfError::Singular { omega }),
         }
     }
 }
 
-/// The tyre inputs of a unit surface amplitude: `w_t = e_t exp(-i omega
+/// The tyre inputs of a unit surface amplitude: `w_t = e_t exp(i omega
 /// x_t / Vx)`, with `e_t` the tyre's gain from the surface (a column of the
 /// section gain `G` for a cross-section motion, 1 or 0 for a face) and
-/// `x_t` its contact's distance ahead of the CoM (m); a tyre ahead (`x > 0`)
-/// meets the guideway first, hence the sign: the delay is relative to the
-/// CoM.
+/// `x_t` its contact's distance ahead of the CoM (m). The delay is relative
+/// to the CoM and signed like the speed: running forwards (`Vx > 0`) a tyre
+/// ahead (`x > 0`) meets a deviation `x_t / Vx` before the CoM (a phase
+/// lead); running backwards (`Vx < 0`, towards `-x`) the tyres behind the
+/// CoM meet it first, as [`crate::guideway`] places each tyre at
+/// `s0 + Vx t + x_t`.
 pub fn delayed_inputs(gains: &[f64], x: &[f64], omega: f64, speed: f64) -> Vec<Complex<f64>> {
     gains
         .iter()
         .zip(x)
-        .map(|(&e, &xt)| Complex::from_polar(e, omega * xt / speed.abs()))
+        .map(|(&e, &xt)| Complex::from_polar(e, omega * xt / speed))
         .collect()
 }
 
@@ -224,6 +255,45 @@ mod tests {
             .response(omega, &delayed_inputs(&[1.0, 1.0], &[a, -a], omega, v))
             .unwrap();
         assert!(q[0].norm() < 1e-15, "{}", q[0]);
+    }
+
+    /// Issue 24: a response that overflows says so (it was blamed on an
+    /// undamped resonance), and a truly singular one stays singular.
+    #[test]
+    fn overflow_is_not_a_resonance() {
+        let one = |x: f64| DMatrix::from_element(1, 1, x);
+        let sys = InputSystem::new(one(1000.0), one(2e3), one(1e5), one(1e5), one(2e3)).unwrap();
+        let w = [Complex::new(1.0, 0.0)];
+        // omega = 1e160: omega^2 M is infinite.
+        match sys.response(1e160, &w) {
+            Err(FrfError::Overflow { largest, .. }) => assert!(largest > OVERFLOW_ENTRY),
+            other => panic!("{other:?}"),
+        }
+        // A damping of 1e305 (C_nc / |Vx| at |Vx| = 1e-300).
+        let sys = InputSystem::new(one(1000.0), one(1e305), one(1e5), one(1e5), one(2e3)).unwrap();
+        assert!(matches!(
+            sys.response(10.0, &w),
+            Err(FrfError::Overflow { .. })
+        ));
+        // No stiffness, no damping: singular at omega = 0.
+        let sys = InputSystem::new(one(1000.0), one(0.0), one(0.0), one(1e5), one(0.0)).unwrap();
+        assert_eq!(
+            sys.response(0.0, &w),
+            Err(FrfError::Singular { omega: 0.0 })
+        );
+    }
+
+    /// Running backwards the delays change sign: the tyre behind the CoM
+    /// (x = -a) meets the deviation first, with the lead the front tyre has
+    /// running forwards.
+    #[test]
+    fn delays_follow_the_direction_of_travel() {
+        let (a, v, omega) = (1.5, 20.0, 3.0);
+        let forward = delayed_inputs(&[1.0, 1.0], &[a, -a], omega, v);
+        let backward = delayed_inputs(&[1.0, 1.0], &[a, -a], omega, -v);
+        assert!((forward[0].arg() - omega * a / v).abs() < 1e-15);
+        assert!((backward[1].arg() - omega * a / v).abs() < 1e-15);
+        assert!((backward[0] - forward[1]).norm() < 1e-15);
     }
 
     #[test]

@@ -335,17 +335,42 @@ pub struct EigenPair {
 /// values.
 fn schur_eigenvalues(a: &DMatrix<f64>) -> Result<Vec<Complex<f64>>, ModalError> {
     let n = check_square("state", a)?;
-    let schur = Schur::try_new(a.clone(), f64::EPSILON, MAX_ITERATIONS)
-        .ok_or(ModalError::SchurDidNotConverge { dim: n })?;
-    let values: Vec<Complex<f64>> = schur.complex_eigenvalues().iter().copied().collect();
-    if values.len() != n
-        || values
-            .iter()
-            .any(|l| !l.re.is_finite() || !l.im.is_finite())
-    {
-        return Err(ModalError::SchurDidNotConverge { dim: n });
+    if let Some(values) = schur_values(a) {
+        return Ok(values);
     }
-    Ok(values)
+    // A finite matrix on which the iteration stalls: a nilpotent one, such
+    // as the state matrix `[[0, 0], [I, 0]]` of a vehicle with no stiffness
+    // or damping at all (issue 24), gives the shifted QR step no shift to
+    // work with. The zero matrix has only zero eigenvalues; otherwise the
+    // eigenvalues of `A + sigma I` (sigma a fraction of |A|_F, irrational so
+    // that it meets no eigenvalue of a structured matrix) less sigma: the
+    // same eigenvalues to a rounding of about eps |A|, within their bounds.
+    if a.iter().all(|x| x.is_finite()) {
+        let norm = a.norm();
+        if norm == 0.0 {
+            return Ok(vec![Complex::new(0.0, 0.0); n]);
+        }
+        if norm.is_finite() {
+            let sigma = norm * std::f64::consts::FRAC_1_SQRT_2;
+            let shifted = a + DMatrix::identity(n, n) * sigma;
+            if let Some(values) = schur_values(&shifted) {
+                return Ok(values
+                    .into_iter()
+                    .map(|l| l - Complex::new(sigma, 0.0))
+                    .collect());
+            }
+        }
+    }
+    Err(ModalError::SchurDidNotConverge { dim: n })
+}
+
+/// The eigenvalues from the real Schur form, when it converges to finite
+/// values.
+fn schur_values(a: &DMatrix<f64>) -> Option<Vec<Complex<f64>>> {
+    let schur = Schur::try_new(a.clone(), f64::EPSILON, MAX_ITERATIONS)?;
+    let values: Vec<Complex<f64>> = schur.complex_eigenvalues().iter().copied().collect();
+    let finite = values.iter().all(|l| l.re.is_finite() && l.im.is_finite());
+    (values.len() == a.nrows() && finite).then_some(values)
 }
 
 /// The rounding bound of [`EigenPair::error_bound`] of an eigenvalue with
@@ -1218,6 +1243,31 @@ pub(crate) mod tests {
             assert_eq!(z.frequency_hz, 0.0);
         }
         assert!(modes.iter().all(|m| m.stability != Stability::Unstable));
+    }
+
+    /// Issue 24: no stiffness and no damping at all, `A = [[0, 0], [I,
+    /// 0]]` (nilpotent, all eigenvalues 0), stalled the Schur iteration and
+    /// was reported as an overflow. Every mode is a rigid-body (zero) mode.
+    #[test]
+    fn no_stiffness_and_no_damping_are_rigid_body_modes() {
+        for n in [1, 3, 6] {
+            let m = diag(&vec![1000.0; n]);
+            let zero = DMatrix::zeros(n, n);
+            let a = state_matrix(&m, &zero, &zero).unwrap();
+            let values = schur_eigenvalues(&a).unwrap();
+            assert_eq!(values.len(), 2 * n);
+            let modes = modes(&a, &vec![1000.0; n]).unwrap();
+            assert!(!modes.is_empty());
+            assert!(
+                modes.iter().all(|m| m.pole == Pole::Zero),
+                "n = {n}: {modes:?}"
+            );
+            assert!(modes.iter().all(|m| m.stability != Stability::Unstable));
+        }
+        assert_eq!(
+            schur_eigenvalues(&DMatrix::zeros(4, 4)).unwrap(),
+            vec![Complex::new(0.0, 0.0); 4]
+        );
     }
 
     #[test]

@@ -75,6 +75,9 @@ pub struct ComfortArgs {
     pub json: bool,
 }
 
+/// The largest waviness `w` of the power law (docs/limits.md).
+pub const MAX_WAVINESS: f64 = 10.0;
+
 impl ComfortArgs {
     /// The spectra and band, checked.
     pub fn inputs(&self) -> Result<ComfortInputs, CommandError> {
@@ -88,6 +91,17 @@ impl ComfortArgs {
                 ))
             }
         };
+        if !(self.waviness > 0.0 && self.waviness <= MAX_WAVINESS) {
+            return Err(CommandError::usage(
+                format!(
+                    "--waviness must be in (0, {MAX_WAVINESS}], got {}",
+                    self.waviness
+                ),
+                "an irregularity's power falls with the wavenumber, `(Omega/Omega0)^-w` with w \
+                 about 2 to 3.5 for guideways and roads (default 2); beyond 10 the power at the \
+                 long wavelengths overflows (docs/limits.md)",
+            ));
+        }
         let law = |phi0: f64| -> Result<Irregularity, CommandError> {
             Ok(Irregularity::PowerLaw {
                 phi0,
@@ -148,20 +162,39 @@ pub fn run(
     overrides: &[String],
     args: &ComfortArgs,
 ) -> Result<String, CommandError> {
+    let files: Vec<super::InputFile> = super::spec_file(spec)
+        .map(|f| ("the spec", f))
+        .into_iter()
+        .collect();
+    super::check_outputs(&files, &[("--csv", args.csv.as_deref())])?;
     let inputs = args.inputs()?;
+    // The record's limits before any work (as `simulate` checks its own).
+    if args.model.is_some() {
+        if !(args.duration.is_finite() && args.duration >= 10.0) {
+            return Err(CommandError::usage(
+                format!("--duration must be at least 10 s, got {}", args.duration),
+                "the spectrum needs several 10 s segments; e.g. `--duration 60`",
+            ));
+        }
+        crate::comfort::check_record(args.duration + 2.0, 0.0, 0.0, inputs.wavelengths.0)?;
+    }
     let s = Session::open(spec, overrides)?;
     let speeds = crate::analysis::speed_grid(args.from, args.to, args.step)?;
     let points = points_of(&s, &args.points)?;
+    if args.model.is_some() {
+        let speed = args.simulate_speed.unwrap_or_else(|| s.speed());
+        crate::analysis::check_speed(speed)?;
+        crate::comfort::check_record(
+            args.duration + 2.0,
+            speed,
+            crate::comfort::record_reach(&s)?,
+            inputs.wavelengths.0,
+        )?;
+    }
     let sweep = spectral(&s, &speeds, &points, &inputs)?;
     let simulated = match args.model {
         None => None,
         Some(model) => {
-            if !(args.duration.is_finite() && args.duration >= 10.0) {
-                return Err(CommandError::usage(
-                    format!("--duration must be at least 10 s, got {}", args.duration),
-                    "the spectrum needs several 10 s segments; e.g. `--duration 60`",
-                ));
-            }
             let speed = args.simulate_speed.unwrap_or_else(|| s.speed());
             let realisation = Realisation {
                 duration: args.duration + 2.0,

@@ -51,6 +51,11 @@ pub fn run(
     args: &FmuArgs,
 ) -> Result<String, CommandError> {
     crate::analysis::check_model(args.model)?;
+    let inputs: Vec<super::InputFile> = super::spec_file(spec)
+        .map(|f| ("the spec", f))
+        .into_iter()
+        .collect();
+    super::check_outputs(&inputs, &[("--out", Some(args.out.as_path()))])?;
     // The session's checks of the parameter values; the export itself
     // generates code from the spec with the overrides as its values.
     Session::open(spec, overrides)?;

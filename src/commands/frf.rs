@@ -171,12 +171,70 @@ pub fn responses(
     Ok(out)
 }
 
+/// Every magnitude and phase must be finite (issue 24: a point at 1e308 m
+/// gave 2 478 `null` values in the JSON with exit 0): the first that is not
+/// is an error naming its curve and frequency.
+pub fn finite_curves(out: &FrfOut) -> Result<(), CommandError> {
+    let curves = out
+        .responses
+        .iter()
+        .map(|r| {
+            (
+                format!(
+                    "a_{} at point `{}@{}` from {}",
+                    r.axis, r.point, r.body, r.surface
+                ),
+                &r.magnitude,
+                &r.phase,
+            )
+        })
+        .chain(out.tyres.iter().map(|r| {
+            (
+                format!("{} of tyre `{}` from {}", r.quantity, r.tyre, r.surface),
+                &r.magnitude,
+                &r.phase,
+            )
+        }));
+    for (what, magnitude, phase) in curves {
+        let bad = magnitude
+            .iter()
+            .zip(phase)
+            .position(|(m, p)| !m.is_finite() || !p.is_finite());
+        if let Some(k) = bad {
+            return Err(CommandError::usage(
+                format!(
+                    "the response {what} is not finite at {} Hz (magnitude {}, phase {}): it \
+                     overflows",
+                    out.frequencies.get(k).copied().unwrap_or(f64::NAN),
+                    magnitude[k],
+                    phase[k]
+                ),
+                "a point's acceleration grows with its distance from the CoM and with the \
+                 frequency squared: give points within the vehicle (`--point NAME=x,y,z` in m \
+                 from the body's CoM) and a band such as `--to-hz 80`",
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// Runs the command and returns what it prints.
 pub fn run(
     spec: Option<&str>,
     overrides: &[String],
     args: &FrfArgs,
 ) -> Result<String, CommandError> {
+    let inputs: Vec<super::InputFile> = super::spec_file(spec)
+        .map(|f| ("the spec", f))
+        .into_iter()
+        .collect();
+    super::check_outputs(
+        &inputs,
+        &[
+            ("--csv", args.csv.as_deref()),
+            ("--svg", args.svg.as_deref()),
+        ],
+    )?;
     crate::analysis::check_speed(args.speed)?;
     if !(args.from_hz > 0.0 && args.to_hz > args.from_hz && args.to_hz.is_finite()) {
         return Err(CommandError::usage(
@@ -210,6 +268,7 @@ pub fn run(
         tyres: tyre_responses(&s, &m, &f)?,
         frequencies: f,
     };
+    finite_curves(&out)?;
     let mut notes = String::new();
     if let Some(path) = &args.csv {
         let mut csv = String::from("f");

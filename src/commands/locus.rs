@@ -43,6 +43,11 @@ pub fn run(
     csv_path: Option<&Path>,
     json: bool,
 ) -> Result<String, CommandError> {
+    let inputs: Vec<super::InputFile> = super::spec_file(spec)
+        .map(|f| ("the spec", f))
+        .into_iter()
+        .collect();
+    super::check_outputs(&inputs, &[("--csv", csv_path)])?;
     let (analysis, coordinates) = analyse(spec, overrides, range)?;
     let mut note = String::new();
     if let Some(path) = csv_path {

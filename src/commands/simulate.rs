@@ -248,6 +248,14 @@ pub fn run(
     csv_path: Option<&Path>,
     json: bool,
 ) -> Result<String, CommandError> {
+    let mut inputs: Vec<super::InputFile> = Vec::new();
+    if let Some(file) = super::spec_file(spec) {
+        inputs.push(("the spec", file));
+    }
+    if Path::new(&args.input).is_file() {
+        inputs.push(("the guideway profile", Path::new(&args.input)));
+    }
+    super::check_outputs(&inputs, &[("--csv", csv_path)])?;
     let result = simulate_spec(spec, overrides, args)?;
     let mut note = String::new();
     if let Some(path) = csv_path {

@@ -48,7 +48,22 @@ pub fn run(
             "e.g. `--jobs 2`, or leave it out to use every core",
         ));
     }
+    // No output over an input, checked before any work: the plan, the spec
+    // and `--input`, then the plan's own profile once the plan is read.
+    let out = [("--out", Some(args.out.as_path()))];
+    let mut inputs: Vec<super::InputFile> = vec![("the plan", args.plan.as_path())];
+    if let Some(file) = super::spec_file(spec) {
+        inputs.push(("the spec being swept", file));
+    }
+    if let Some(profile) = args.input.as_deref().map(std::path::Path::new) {
+        inputs.push(("the guideway profile", profile));
+    }
+    super::check_outputs(&inputs, &out)?;
     let mut plan = read_plan(&args.plan)?;
+    if let Some(sim) = &plan.analyses.simulate {
+        let profile = std::path::Path::new(&sim.input);
+        super::check_outputs(&[("the plan's guideway profile", profile)], &out)?;
+    }
     if args.model.is_some() || args.input.is_some() || args.t_end.is_some() {
         let mut sim = plan.analyses.simulate.take().unwrap_or_default();
         if let Some(m) = args.model {
@@ -64,6 +79,7 @@ pub fn run(
     }
     plan.analyses.linear |= args.linear;
     let session = Session::open(spec, overrides)?;
+    crate::sweep::check_plan_parameters(&session, &plan, &args.plan)?;
     let rows = run_sweep(&session, &plan, args.jobs)?;
     let note = write_file_noting(&args.out, &to_csv(&session, &plan, &rows)?)?;
     let failed: Vec<_> = rows

@@ -141,6 +141,10 @@ pub struct StudyData {
     pub modal: ModalAnalysis,
     /// Lateral and combined steps.
     pub transients: Vec<Transient>,
+    /// The transients the spec cannot have, with the reason (issue 24: a
+    /// spec without a lateral coordinate has no lateral step); the study
+    /// skips them as it skips the comfort and joint sections.
+    pub skipped_transients: Vec<(TransientKind, String)>,
     /// The paper's findings, checked.
     pub findings: Findings,
     /// Ride comfort (spectral sweep and the four models), or why it could
@@ -281,10 +285,15 @@ pub fn compute_with(
     let speeds = speed_grid(options.from, options.to, options.step)?;
     let locus = locus_analysis(s, &speeds)?;
     let modal = modal_analysis(s, speed)?;
-    let transients = TransientKind::ALL
-        .iter()
-        .map(|&k| transient(s, k, options))
-        .collect::<Result<Vec<_>, _>>()?;
+    let coordinates = s.coordinates();
+    let mut transients = Vec::new();
+    let mut skipped_transients = Vec::new();
+    for &k in &TransientKind::ALL {
+        match k.input(&coordinates) {
+            Err(e) => skipped_transients.push((k, e.to_string())),
+            Ok(_) => transients.push(transient(s, k, options)?),
+        }
+    }
     let roles = roles::roles(&s.tyre_geometry());
     let findings = findings(&locus, &transients, roles.followed_guide.as_deref());
     // A spec the comfort analysis does not fit (no guideway surface, ...)
@@ -303,6 +312,7 @@ pub fn compute_with(
         locus,
         modal,
         transients,
+        skipped_transients,
         findings,
         comfort,
         joints,

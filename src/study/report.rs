@@ -841,8 +841,25 @@ pub fn write(data: &StudyData, out: &Path) -> Result<StudyOutcome, CommandError>
     body.push_str(&mode_shapes_section(data, &mut w)?);
     body.push_str(&locus_section(data, &mut w)?);
     body.push_str(&frequency_section(data, &mut w)?);
-    for (t, number) in data.transients.iter().zip([2u8, 3]) {
-        body.push_str(&transient_section(data, t, number, &mut w)?);
+    let table_number = |kind: TransientKind| match kind {
+        TransientKind::LateralStep => 2u8,
+        TransientKind::CombinedStep => 3,
+    };
+    for t in &data.transients {
+        body.push_str(&transient_section(data, t, table_number(t.kind), &mut w)?);
+    }
+    for (kind, why) in &data.skipped_transients {
+        w.skipped.push(format!(
+            "{}: the transient and Table {} — {why}",
+            kind.title(),
+            table_number(*kind)
+        ));
+        let _ = write!(
+            body,
+            "## Transient: {} (Table {})\n\nSkipped: {why}.\n\n",
+            kind.title(),
+            table_number(*kind)
+        );
     }
     body.push_str(&super::comfort::section(data, &mut w)?);
     body.push_str(&super::joints::section(data, &mut w)?);
