@@ -416,3 +416,43 @@ fn the_study_skips_transients_a_spec_cannot_have() {
     // The sections it can have are there.
     assert!(report.contains("Ride comfort"), "{report}");
 }
+
+// --- Documentation that holds -------------------------------------------
+
+/// docs/output.md: `K_input G` is the tyres' radial stiffness, so it is `K`
+/// on the paper (tyres only) and not on the full vehicle, whose air springs
+/// add 3.7e7 N/m that no tyre input carries.
+#[test]
+fn input_stiffness_through_the_section_is_the_tyres_stiffness() {
+    let largest_difference = |spec: &str| -> f64 {
+        let json: serde_json::Value =
+            serde_json::from_str(&stdout(&["linear", spec, "--speed", "20", "--json"])).unwrap();
+        let m = &json["matrices"];
+        let rows = |name: &str| -> Vec<Vec<f64>> {
+            m[name]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|r| {
+                    r.as_array()
+                        .unwrap()
+                        .iter()
+                        .map(|x| x.as_f64().unwrap())
+                        .collect()
+                })
+                .collect()
+        };
+        let (k, k_input, g) = (rows("K"), rows("K_input"), rows("G"));
+        let mut largest = 0.0f64;
+        for (i, row) in k.iter().enumerate() {
+            for (j, kij) in row.iter().enumerate() {
+                let through: f64 = (0..g.len()).map(|t| k_input[i][t] * g[t][j]).sum();
+                largest = largest.max((kij - through).abs());
+            }
+        }
+        largest
+    };
+    assert!(largest_difference("paper") <= 1e-6);
+    let full = largest_difference("full_vehicle");
+    assert!((full / 3.72e7 - 1.0).abs() < 0.01, "{full}");
+}

@@ -113,23 +113,32 @@ pub fn sperling_correction(f: f64, vertical: bool) -> f64 {
     }
 }
 
-/// The one-third-octave bands of ISO 266 from 0.5 to 80 Hz: centres
-/// `10^(k/10)` Hz, edges a sixth of an octave either side.
+/// The base-ten one-third-octave bands (ISO 266, IEC 61260-1) from 0.5 to
+/// 80 Hz: centres `10^(k/10)` Hz, `k = -3..=19` (0.501 to 79.4 Hz), edges
+/// `10^(+-1/20)` times the centre, so that each band's upper edge is the
+/// next band's lower edge exactly (base-two edges, `2^(+-1/6)`, would make
+/// neighbours overlap by 0.08 %).
 pub fn third_octave_bands() -> Vec<(f64, f64, f64)> {
     (-3..=19)
         .map(|k| {
             let centre = 10f64.powf(f64::from(k) / 10.0);
-            let half = 2f64.powf(1.0 / 6.0);
-            (centre / half, centre, centre * half)
+            (
+                10f64.powf((f64::from(k) - 0.5) / 10.0),
+                centre,
+                10f64.powf((f64::from(k) + 0.5) / 10.0),
+            )
         })
         .collect()
 }
 
 /// Sperling's ride index of a one-sided acceleration spectrum (m^2/s^4/Hz)
 /// sampled at the increasing frequencies `f` (Hz): the spectrum is split
-/// into one-third-octave bands (ISO 266, 0.5-80 Hz); each band's power `P`
-/// is read as a harmonic of peak `a = sqrt(2 P)` (cm/s^2) at the band
-/// centre `f_c`, `Wz_c = 0.896 (a^3 F(f_c) / f_c)^(1/10)`, and the bands add
+/// into the base-ten one-third-octave bands of [`third_octave_bands`]
+/// (0.5-80 Hz), each trapezoid segment of the grid wholly into the band
+/// that holds its midpoint (a band edge is resolved to the grid's spacing;
+/// no power is split or counted twice); each band's power `P` (its mean
+/// square) is read as a harmonic of peak amplitude (not r.m.s.)
+/// `a = sqrt(2 P)` (cm/s^2) at the band centre `f_c`, `Wz_c = 0.896 (a^3 F(f_c) / f_c)^(1/10)`, and the bands add
 /// as `Wz = (sum Wz_c^10)^(1/10)` (Sperling 1941; Garg & Dukkipati 1984).
 /// Fixed bands make the index independent of the grid's resolution.
 pub fn sperling_index(f: &[f64], psd: &[f64], vertical: bool) -> f64 {
@@ -435,6 +444,26 @@ pub fn welch(x: &[f64], dt: f64, segment: usize) -> Option<(Vec<f64>, Vec<f64>)>
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Issue 24: base-ten bands, contiguous, centred on `10^(k/10)`.
+    #[test]
+    fn third_octave_bands_are_base_ten_and_contiguous() {
+        let bands = third_octave_bands();
+        assert_eq!(bands.len(), 23);
+        assert!((bands[0].1 - 0.501_187).abs() < 1e-6);
+        assert!((bands[22].1 - 79.432_82).abs() < 1e-4);
+        assert_eq!(bands[13].1, 10f64.powf(1.0));
+        for pair in bands.windows(2) {
+            assert!((pair[0].2 / pair[1].0 - 1.0).abs() < 1e-15, "{pair:?}");
+            assert!((pair[0].2 / pair[0].1 - 10f64.powf(0.05)).abs() < 1e-12);
+        }
+        // A harmonic of peak 1 m/s^2 (100 cm/s^2) at 10 Hz: power 0.5 in one
+        // band, Wz = 0.896 (100^3 F(10) / 10)^(1/10), vertical F(10) = 400 / 100.
+        let f = [9.9, 10.1];
+        let psd = [2.5, 2.5]; // 0.2 Hz x 2.5 = 0.5 (m/s^2)^2
+        let want = 0.896 * (1e6 * 4.0 / 10.0f64).powf(0.1);
+        assert!((sperling_index(&f, &psd, true) - want).abs() < 1e-12);
+    }
 
     /// ISO 2631-1:1997 Table 3, weighting factors x 1000 (third-octave
     /// centre frequencies 0.1-80 Hz), for `Wk` and `Wd`.
