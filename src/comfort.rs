@@ -660,7 +660,7 @@ pub fn check_record(
     lambda_min: f64,
 ) -> Result<(), CommandError> {
     let record = duration - 2.0;
-    if !(record <= MAX_RECORD_SECONDS) {
+    if record.is_nan() || record > MAX_RECORD_SECONDS {
         return Err(CommandError::usage(
             format!(
                 "a {record} s comfort record is longer than the limit of {MAX_RECORD_SECONDS} s \
@@ -676,7 +676,7 @@ pub fn check_record(
     }
     let length = speed.abs() * duration + 2.0 * reach;
     let samples = length / (lambda_min / 20.0);
-    if !(samples <= MAX_PROFILE_SAMPLES) {
+    if samples.is_nan() || samples > MAX_PROFILE_SAMPLES {
         return Err(CommandError::usage(
             format!(
                 "the realisation of the irregularity over the {length:.0} m a {record} s record \

@@ -166,7 +166,9 @@ fn main() {
         .replacen("[[parameters]]", yaws, 1)
         .replace(
             "inertia = { x = \"Ibx\" }",
-            "inertia = { x = \"Ibx\", z = \"Ibx\" }",
+            // All three moments: a body with two rotations has every one in
+            // its kinetic energy (docs/spec.md section 9).
+            "inertia = { x = \"Ibx\", y = \"Ibx\", z = \"Ibx\" }",
         );
     let specs = [
         (out.join("shadowing.toml"), SHADOWING.to_string()),

@@ -436,7 +436,7 @@ impl CompiledSpec {
             // preload let `linear` report modes of a tyre pulling on the
             // beam, while `simulate` reported lift-off at t = 0).
             for (k, f) in radial.iter().enumerate() {
-                if !(*f > 0.0) {
+                if f.is_nan() || *f <= 0.0 {
                     let t = self.spec.spec.tyres.get(k);
                     let name = t.map_or("?", |t| t.name.get_ref().as_str());
                     return Err(self.at(

@@ -136,7 +136,7 @@ impl InputSystem {
         let lu = dynamic.lu();
         match lu.solve(&force) {
             Some(q) if q.iter().all(|c| c.re.is_finite() && c.im.is_finite()) => Ok(q),
-            _ if !(largest <= OVERFLOW_ENTRY) => Err(FrfError::Overflow { omega, largest }),
+            _ if largest > OVERFLOW_ENTRY => Err(FrfError::Overflow { omega, largest }),
             _ => Err(FrfError::Singular { omega }),
         }
     }
