@@ -643,6 +643,11 @@ pub fn finite_values(v: &ComfortValues) -> Result<(), CommandError> {
 /// docs/limits.md).
 pub const MAX_RECORD_SECONDS: f64 = 2400.0;
 
+/// The shortest simulated record of `comfort --model` (s, after the 2 s
+/// start): one Welch segment, 4096 samples of 2.5 ms (10.24 s), must fit
+/// (`--duration 10` was accepted and then refused as too short).
+pub const MIN_RECORD_SECONDS: f64 = 11.0;
+
 /// The sampling step of the simulated comfort record (s).
 pub const RECORD_STEP: f64 = 2.5e-3;
 

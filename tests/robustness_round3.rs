@@ -264,6 +264,11 @@ fn comfort_checks_its_limits_and_its_results() {
         let e = refused(&["comfort", "--model", "1", "--duration", d]);
         assert!(e.contains("longer than the limit of 2400 s"), "{d}: {e}");
     }
+    // One Welch segment (10.24 s) must fit: 10 s was accepted, then refused.
+    for d in ["10", "-5", "inf"] {
+        let e = refused(&["comfort", "--model", "1", "--duration", d]);
+        assert!(e.contains("--duration must be at least 11 s"), "{d}: {e}");
+    }
     for w in ["0", "-3", "400", "NaN"] {
         let e = refused(&["comfort", "--waviness", w, "--from", "20", "--to", "20"]);
         assert!(e.contains("--waviness must be in (0, 10]"), "{w}: {e}");

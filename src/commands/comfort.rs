@@ -170,10 +170,15 @@ pub fn run(
     let inputs = args.inputs()?;
     // The record's limits before any work (as `simulate` checks its own).
     if args.model.is_some() {
-        if !(args.duration.is_finite() && args.duration >= 10.0) {
+        if !(args.duration.is_finite() && args.duration >= crate::comfort::MIN_RECORD_SECONDS) {
             return Err(CommandError::usage(
-                format!("--duration must be at least 10 s, got {}", args.duration),
-                "the spectrum needs several 10 s segments; e.g. `--duration 60`",
+                format!(
+                    "--duration must be at least {} s, got {}",
+                    crate::comfort::MIN_RECORD_SECONDS,
+                    args.duration
+                ),
+                "the spectrum is a Welch estimate over segments of 10.24 s (4096 samples); \
+                 several give a steadier estimate, e.g. `--duration 60`",
             ));
         }
         crate::comfort::check_record(args.duration + 2.0, 0.0, 0.0, inputs.wavelengths.0)?;
