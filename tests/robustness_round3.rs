@@ -388,6 +388,17 @@ fn no_output_overwrites_an_input() {
             "{args:?}: {e}"
         );
     }
+    // A spec named like a study output, inside the study's directory.
+    let report = dir.join("report.md");
+    std::fs::write(&report, &original).unwrap();
+    let e = refused(&[
+        "study",
+        report.to_str().unwrap(),
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(e.contains("is the spec"), "{e}");
+    assert_eq!(std::fs::read_to_string(&report).unwrap(), original);
     assert_eq!(std::fs::read_to_string(&spec).unwrap(), original);
     assert_eq!(std::fs::read_to_string(&plan).unwrap(), plan_text);
     assert_eq!(std::fs::read_to_string(&profile).unwrap(), profile_text);

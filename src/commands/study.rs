@@ -14,6 +14,17 @@ pub fn run(
     overrides: &[String],
     out: &Path,
 ) -> Result<StudyOutcome, CommandError> {
+    // The study writes `report.md`, `.svg` and `.csv` files into `out`: a
+    // spec file there under another extension than `.toml` could be one.
+    if let Some(file) = super::spec_file(spec) {
+        let named_like_an_output = !file
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("toml"));
+        if let (true, Some(name)) = (named_like_an_output, file.file_name()) {
+            let output = out.join(name);
+            super::check_outputs(&[("the spec", file)], &[("--out", Some(output.as_path()))])?;
+        }
+    }
     let session = Session::open(spec, overrides)?;
     let data = compute(&session, &StudyOptions::default())?;
     let outcome = crate::study::report::write(&data, out)?;
