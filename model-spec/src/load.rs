@@ -208,6 +208,29 @@ pub fn load_str(name: &str, text: &str) -> Result<LoadedSpec, SpecError> {
     })
 }
 
+/// The template files a spec file's `[[instances]]` name (paths resolved
+/// as loading resolves them; embedded templates are no files), read
+/// without validating anything: what a command must not write over besides
+/// the spec itself. A file that does not parse names none.
+pub fn template_files(path: &Path) -> Vec<std::path::PathBuf> {
+    let Ok(text) = std::fs::read_to_string(path) else {
+        return Vec::new();
+    };
+    let Ok(table) = toml::from_str::<toml::Table>(&text) else {
+        return Vec::new();
+    };
+    let dir = path.parent().unwrap_or_else(|| Path::new(""));
+    table
+        .get("instances")
+        .and_then(toml::Value::as_array)
+        .into_iter()
+        .flatten()
+        .filter_map(|i| i.get("template").and_then(toml::Value::as_str))
+        .filter(|t| t.contains('/') || t.ends_with(".toml"))
+        .map(|t| dir.join(t))
+        .collect()
+}
+
 /// The TOML of a spec file, deserialized.
 fn parse(source: &Arc<SourceFile>) -> Result<Spec, SpecError> {
     toml::from_str::<Spec>(&source.text).map_err(|e| toml_error(source, &e))
