@@ -352,8 +352,8 @@ fn no_output_overwrites_an_input() {
     );
     // The same file through another path still counts.
     let s_again = format!("{}/./spec.toml", dir.display());
-    let trains = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("generator/tests/fixtures/train");
+    let trains =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("generator/tests/fixtures/train");
     for file in ["two_car_train.toml", "two_body_car.toml"] {
         std::fs::copy(trains.join(file), dir.join(file)).unwrap();
     }
@@ -387,7 +387,10 @@ fn no_output_overwrites_an_input() {
         (vec!["frf", s, "--speed", "20", "--csv", s], "is the spec"),
         (vec!["comfort", s, "--csv", s], "is the spec"),
         // A train's car template is an input too (docs/spec.md section 10).
-        (vec!["locus", &train, "--csv", &template], "is a template of the spec"),
+        (
+            vec!["locus", &train, "--csv", &template],
+            "is a template of the spec",
+        ),
         (
             vec!["sweep", &train, "--plan", p, "--out", &template, "--linear"],
             "is a template of the spec",

@@ -15,6 +15,35 @@ use crate::symbolic::{Context, ExprId};
 use crate::tape::{TapeBuilder, TapeError};
 use runtime::Tape;
 
+/// The state symbols `(qdot, q)` in the state vector's order.
+fn state_symbols(d: &Derivation) -> Vec<ExprId> {
+    let c = &d.vehicle.coordinates;
+    c.iter()
+        .map(|c| c.qdot)
+        .chain(c.iter().map(|c| c.q))
+        .collect()
+}
+
+/// A tape over `inputs` (parameters, state, guideway) computing the
+/// definitions from the parameters, then each entry's expression.
+fn entry_tape(
+    d: &Derivation,
+    ctx: &Context,
+    inputs: &[ExprId],
+    entries: &[(usize, usize, ExprId)],
+) -> Result<Tape, TapeError> {
+    let mut b = TapeBuilder::new(ctx, inputs);
+    for def in &d.definitions {
+        let slot = b.compile(def.expr)?;
+        b.bind(def.symbol, slot);
+    }
+    let outputs = entries
+        .iter()
+        .map(|&(_, _, e)| b.compile(e))
+        .collect::<Result<Vec<_>, _>>()?;
+    b.finish(&outputs)
+}
+
 /// The state Jacobian of one model, compiled once: parameters, state and
 /// guideway inputs are the tape's inputs, so a parameter change needs no
 /// new compilation.
@@ -47,12 +76,7 @@ impl StateJacobian {
         let equations = d.model(number).ok_or(TapeError::NoSuchModel(number))?;
         let v = &d.vehicle;
         let mut ctx: Context = v.ctx.clone();
-        let state: Vec<ExprId> = v
-            .coordinates
-            .iter()
-            .map(|c| c.qdot)
-            .chain(v.coordinates.iter().map(|c| c.q))
-            .collect();
+        let state = state_symbols(d);
         let names: Vec<String> = state
             .iter()
             .map(|&s| ctx.as_symbol(s).unwrap_or_default().to_string())
@@ -81,22 +105,8 @@ impl StateJacobian {
         entries.sort_by_key(|&(i, j, _)| (i, j));
         let guideway = v.guideway_inputs();
         let parameters: Vec<ExprId> = v.parameters.iter().map(|p| p.symbol).collect();
-        let inputs: Vec<ExprId> = parameters
-            .iter()
-            .chain(&state)
-            .chain(&guideway)
-            .copied()
-            .collect();
-        let mut b = TapeBuilder::new(&ctx, &inputs);
-        for def in &d.definitions {
-            let slot = b.compile(def.expr)?;
-            b.bind(def.symbol, slot);
-        }
-        let outputs = entries
-            .iter()
-            .map(|&(_, _, e)| b.compile(e))
-            .collect::<Result<Vec<_>, _>>()?;
-        let tape = b.finish(&outputs)?;
+        let inputs: Vec<ExprId> = [&parameters[..], &state, &guideway].concat();
+        let tape = entry_tape(d, &ctx, &inputs, &entries)?;
         Ok(StateJacobian {
             model: number,
             dimension: state.len(),
@@ -179,12 +189,7 @@ impl ParameterJacobian {
         let v = &d.vehicle;
         let mut ctx: Context = v.ctx.clone();
         let zero = ctx.zero();
-        let state: Vec<ExprId> = v
-            .coordinates
-            .iter()
-            .map(|c| c.qdot)
-            .chain(v.coordinates.iter().map(|c| c.q))
-            .collect();
+        let state = state_symbols(d);
         let parameters: Vec<ExprId> = v.parameters.iter().map(|p| p.symbol).collect();
         let rows = &equations.rhs;
         // d f / d(definition) for every definition, once: shared by the
@@ -225,22 +230,8 @@ impl ParameterJacobian {
         }
         entries.sort_by_key(|&(i, k, _)| (i, k));
         let guideway = v.guideway_inputs();
-        let inputs: Vec<ExprId> = parameters
-            .iter()
-            .chain(&state)
-            .chain(&guideway)
-            .copied()
-            .collect();
-        let mut b = TapeBuilder::new(&ctx, &inputs);
-        for def in &d.definitions {
-            let slot = b.compile(def.expr)?;
-            b.bind(def.symbol, slot);
-        }
-        let outputs = entries
-            .iter()
-            .map(|&(_, _, e)| b.compile(e))
-            .collect::<Result<Vec<_>, _>>()?;
-        let tape = b.finish(&outputs)?;
+        let inputs: Vec<ExprId> = [&parameters[..], &state, &guideway].concat();
+        let tape = entry_tape(d, &ctx, &inputs, &entries)?;
         Ok(ParameterJacobian {
             model: number,
             dimension: state.len(),

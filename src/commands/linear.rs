@@ -91,17 +91,21 @@ pub fn run_about(
     );
     out.push_str("\nModes:\n");
     for named in &a.modes {
-        let m = &named.mode;
-        let _ = writeln!(
-            out,
-            "  {}: lambda = {}, f = {} Hz, zeta = {}",
-            named.name,
-            complex(m.eigenvalue, 6),
-            sig(m.frequency_hz, 5),
-            sig(m.damping_ratio, 4)
-        );
+        out.push_str(&mode_line(named));
     }
     Ok(out)
+}
+
+/// A mode's line of the listing: name, eigenvalue, frequency, damping.
+fn mode_line(named: &crate::study::modes::NamedMode) -> String {
+    let m = &named.mode;
+    format!(
+        "  {}: lambda = {}, f = {} Hz, zeta = {}\n",
+        named.name,
+        complex(m.eigenvalue, 6),
+        sig(m.frequency_hz, 5),
+        sig(m.damping_ratio, 4)
+    )
 }
 
 /// `linear --sensitivities`: every mode's derivatives with respect to every
@@ -191,14 +195,7 @@ pub fn to_text(a: &ModalAnalysis, coordinates: &[CoordinateInfo]) -> String {
     out.push_str("\nModes:\n");
     for named in &a.modes {
         let m = &named.mode;
-        let _ = writeln!(
-            out,
-            "  {}: lambda = {}, f = {} Hz, zeta = {}",
-            named.name,
-            complex(m.eigenvalue, 6),
-            sig(m.frequency_hz, 5),
-            sig(m.damping_ratio, 4)
-        );
+        out.push_str(&mode_line(named));
         if m.pole == runtime::modal::Pole::Zero {
             let _ = writeln!(
                 out,

@@ -63,7 +63,11 @@ pub fn check_outputs(
     let all: Vec<InputFile> = inputs
         .iter()
         .copied()
-        .chain(templates.iter().map(|t| ("a template of the spec", t.as_path())))
+        .chain(
+            templates
+                .iter()
+                .map(|t| ("a template of the spec", t.as_path())),
+        )
         .collect();
     for (option, output) in outputs {
         let Some(output) = output else { continue };
