@@ -197,11 +197,23 @@ pub(crate) fn derive_elements(
             };
             let ctx = &mut vehicle.ctx;
             let zero = ctx.zero();
-            let gradient: Vec<ExprId> = coordinates.iter().map(|q| ctx.diff(delta, q.q)).collect();
+            // Differentiated by the coordinates it reads only (an element
+            // of a train reads two bodies' coordinates); the others give
+            // the derivative's zero without a traversal each.
+            let reads = ctx.leaves_unless_undefined(delta);
+            let gradient: Vec<ExprId> = coordinates
+                .iter()
+                .map(|q| match &reads {
+                    Some(r) if !r.contains(&q.q) => zero,
+                    _ => ctx.diff(delta, q.q),
+                })
+                .collect();
             let rate = if attached.is_empty() {
+                // Zero terms drop out of the canonical sum: leave them out.
                 let rate_terms: Vec<ExprId> = coordinates
                     .iter()
                     .zip(&gradient)
+                    .filter(|&(_, &g)| g != zero)
                     .map(|(q, &g)| ctx.mul(g, q.qdot))
                     .collect();
                 ctx.sum(&rate_terms)
@@ -233,9 +245,14 @@ pub(crate) fn derive_elements(
             };
             let damper = ctx.mul(c.damping, rate);
             let resisting = ctx.sum(&[preload, elastic, damper]);
+            let w = ctx.mul(resisting, zero);
+            let unmoved = ctx.neg(w);
             let mut generalised_force: Vec<ExprId> = gradient
                 .iter()
                 .map(|&g| {
+                    if g == zero {
+                        return unmoved;
+                    }
                     let w = ctx.mul(resisting, g);
                     ctx.neg(w)
                 })

@@ -73,15 +73,28 @@ impl LinearMatrices {
     }
 }
 
+/// `scale * df/dv` at equilibrium for every force `f` and variable `v`.
+/// Only the variables a force reads are differentiated (in a train a
+/// body's force reads its neighbours' coordinates only), so the cost is the
+/// forces' sizes times the variables each reads, not times all of them; the
+/// other entries are `scale * 0`, the node a derivative of a force without
+/// the variable gives (a force with an undefined node is differentiated
+/// by every variable: its derivatives are undefined).
 fn jacobian(vehicle: &mut Vehicle, forces: &[ExprId], wrt: &[ExprId], scale: ExprId) -> Matrix {
     let inputs = vehicle.guideway_inputs();
     let ctx = &mut vehicle.ctx;
     let at_equilibrium = equilibrium_map(ctx, &vehicle.coordinates, &inputs);
+    let zero = ctx.zero();
+    let absent = ctx.mul(scale, zero);
     forces
         .iter()
         .map(|&f| {
+            let reads = ctx.leaves_unless_undefined(f);
             wrt.iter()
                 .map(|&v| {
+                    if reads.as_ref().is_some_and(|r| !r.contains(&v)) {
+                        return absent;
+                    }
                     let d = ctx.diff(f, v);
                     let d = ctx.substitute(d, &at_equilibrium);
                     ctx.mul(scale, d)
@@ -186,7 +199,12 @@ pub(crate) fn check_equilibrium(spec: &LoadedSpec, d: &Derivation) -> Result<(),
                 .collect();
             for root in roots {
                 // Coordinates are zero at equilibrium; evaluate the coefficients
-                // of the rates by setting each rate to one in turn.
+                // of the rates by setting each rate to one in turn. Setting a
+                // rate the root does not read gives the value with every rate
+                // zero, evaluated once (a train's tyre reads its body's rates
+                // only, so this is not tyres times coordinates evaluations).
+                let reads = ctx.leaves_unless_undefined(root);
+                let mut at_rest = None;
                 for c in &d.vehicle.coordinates {
                     let rate = c.qdot;
                     let env_one = |name: &str| {
@@ -196,7 +214,12 @@ pub(crate) fn check_equilibrium(spec: &LoadedSpec, d: &Derivation) -> Result<(),
                             env(name)
                         }
                     };
-                    if let Err(err) = ctx.eval(root, &env_one) {
+                    let value = if reads.as_ref().is_some_and(|r| !r.contains(&rate)) {
+                        at_rest.get_or_insert_with(|| ctx.eval(root, &env)).clone()
+                    } else {
+                        ctx.eval(root, &env_one)
+                    };
+                    if let Err(err) = value {
                         return Err(spec.error_at(
                             t.slip_span.clone(),
                             format!(

@@ -230,13 +230,21 @@ pub(crate) fn derive_model(
         // The guideway surface under the tyre moves by `w` along the radial
         // direction into the body: it compresses the tyre by `w`.
         let compression = ctx.add(body_compression, t.guideway);
+        // Differentiated by the coordinates it reads only (a tyre of a
+        // train reads its body's); the others give the derivative's zero.
+        let reads = ctx.leaves_unless_undefined(compression);
         let compression_gradient: Vec<ExprId> = coordinates
             .iter()
-            .map(|c| ctx.diff(compression, c.q))
+            .map(|c| match &reads {
+                Some(r) if !r.contains(&c.q) => zero,
+                _ => ctx.diff(compression, c.q),
+            })
             .collect();
+        // Zero terms drop out of the canonical sum: leave them out.
         let rate_terms: Vec<ExprId> = coordinates
             .iter()
             .zip(&compression_gradient)
+            .filter(|&(_, &g)| g != zero)
             .map(|(c, &g)| ctx.mul(g, c.qdot))
             .chain(std::iter::once(t.guideway_rate))
             .collect();
@@ -394,9 +402,12 @@ pub(crate) fn derive_model(
     let mut gravity_generalised_force = Vec::with_capacity(n);
     for (i, c) in coordinates.iter().enumerate() {
         // Virtual work of the radial forces: Q_i = -F_r d(dS)/dq_i.
+        // A tyre whose compression does not move with q_i adds `-F*0 = 0`,
+        // which the sum drops: leave it out (likewise below).
         let radial: Vec<ExprId> = tyres
             .iter()
             .zip(&radial_force_symbols)
+            .filter(|(q, _)| q.compression_gradient[i] != zero)
             .map(|(q, &f)| {
                 let w = ctx.mul(f, q.compression_gradient[i]);
                 ctx.neg(w)
@@ -413,6 +424,7 @@ pub(crate) fn derive_model(
                 let terms: Vec<ExprId> = tyres
                     .iter()
                     .zip(&lateral_force_symbols)
+                    .filter(|(q, _)| q.slip_arms[i] != zero)
                     .map(|(q, &f)| ctx.mul(f, q.slip_arms[i]))
                     .collect();
                 ctx.sum(&terms)
@@ -456,6 +468,7 @@ pub(crate) fn derive_model(
                 .iter()
                 .filter(|e| c.motion == Motion::Translation || !on_body(e))
                 .map(|e| e.generalised_force[i])
+                .filter(|&g| g != zero)
                 .collect();
             if c.motion == Motion::Rotation {
                 let moments: Vec<Vec3> = elements

@@ -17,19 +17,22 @@ pub struct CsePlan {
 /// within the reachable DAG and by the roots themselves, in topological order.
 pub fn cse(ctx: &Context, roots: &[ExprId]) -> CsePlan {
     let order = ctx.topo_order(roots);
-    let mut uses = vec![0u32; ctx.len()];
+    // Uses counted per node reached (not per node of the arena).
+    let mut uses: rustc_hash::FxHashMap<ExprId, u32> = Default::default();
+    uses.reserve(order.len());
     for &n in &order {
-        for k in ctx.children(n) {
-            uses[k.index()] += 1;
+        for &k in ctx.children(n) {
+            *uses.entry(k).or_default() += 1;
         }
     }
-    for r in roots {
-        uses[r.index()] += 1;
+    for &r in roots {
+        *uses.entry(r).or_default() += 1;
     }
     let bindings = order
         .into_iter()
         .filter(|n| {
-            uses[n.index()] >= 2 && !matches!(ctx.node(*n), Node::Const(_) | Node::Symbol(_))
+            uses.get(n).copied().unwrap_or(0) >= 2
+                && !matches!(ctx.node(*n), Node::Const(_) | Node::Symbol(_))
         })
         .collect();
     CsePlan {

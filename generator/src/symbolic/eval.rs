@@ -149,23 +149,28 @@ impl Context {
         roots: &[ExprId],
         values: &[Option<f64>],
     ) -> Result<Vec<f64>, EvalError> {
-        let mut val = vec![0.0f64; self.len()];
-        for &n in order {
-            let v = match self.node(n) {
-                Node::Const(c) => *c,
-                Node::Symbol(s) => match values.get(s.index()).copied().flatten() {
-                    Some(v) => finite(v)?,
-                    None => return Err(EvalError::UnboundSymbol(self.symbol_name(*s).to_string())),
-                },
-                Node::Add(ts) => finite(ts.iter().map(|t| val[t.index()]).sum())?,
-                Node::Mul(fs) => finite(fs.iter().map(|t| val[t.index()]).product())?,
-                Node::Pow(b, e) => eval_pow(val[b.index()], val[e.index()])?,
-                Node::Func(f, a) => eval_func(*f, val[a.index()])?,
-                Node::Undefined(u) => return Err((*u).into()),
-            };
-            val[n.index()] = v;
-        }
-        Ok(roots.iter().map(|r| val[r.index()]).collect())
+        // Each node's value is written before its parents read it, so the
+        // stale buffer needs no clearing (`scratch.rs`).
+        super::scratch::with_values(self.len(), |val| {
+            for &n in order {
+                let v = match self.node(n) {
+                    Node::Const(c) => *c,
+                    Node::Symbol(s) => match values.get(s.index()).copied().flatten() {
+                        Some(v) => finite(v)?,
+                        None => {
+                            return Err(EvalError::UnboundSymbol(self.symbol_name(*s).to_string()))
+                        }
+                    },
+                    Node::Add(ts) => finite(ts.iter().map(|t| val[t.index()]).sum())?,
+                    Node::Mul(fs) => finite(fs.iter().map(|t| val[t.index()]).product())?,
+                    Node::Pow(b, e) => eval_pow(val[b.index()], val[e.index()])?,
+                    Node::Func(f, a) => eval_func(*f, val[a.index()])?,
+                    Node::Undefined(u) => return Err((*u).into()),
+                };
+                val[n.index()] = v;
+            }
+            Ok(roots.iter().map(|r| val[r.index()]).collect())
+        })
     }
 }
 

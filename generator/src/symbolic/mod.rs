@@ -50,6 +50,7 @@ mod parse;
 mod power;
 mod print;
 mod product;
+mod scratch;
 mod sum;
 mod taylor;
 mod traverse;

@@ -1,6 +1,7 @@
 //! Traversal and rebuilding: topological order, free symbols and
-//! substitution. The read-only passes allocate per call (a visited bitmap and
-//! a stack), never per node.
+//! substitution. The read-only passes allocate per call only what they
+//! reach: their visited marks are per-thread scratch (`scratch.rs`), never
+//! a buffer the size of the arena.
 
 use rustc_hash::FxHashMap as HashMap;
 use std::collections::{BTreeMap, BTreeSet};
@@ -33,6 +34,18 @@ impl Context {
     pub fn substitute(&mut self, e: ExprId, map: &BTreeMap<ExprId, ExprId>) -> ExprId {
         let mut memo = HashMap::default();
         self.substitute_memo(e, map, &mut memo)
+    }
+
+    /// [`Context::substitute`] with a memo the caller keeps across calls.
+    /// Valid while every key added to `map` since a node was memoised is
+    /// no descendant of it (callers that substitute children first).
+    pub fn substitute_with_memo(
+        &mut self,
+        e: ExprId,
+        map: &BTreeMap<ExprId, ExprId>,
+        memo: &mut HashMap<ExprId, ExprId>,
+    ) -> ExprId {
+        self.substitute_memo(e, map, memo)
     }
 
     pub(super) fn substitute_memo(
@@ -77,29 +90,53 @@ impl Context {
             .collect()
     }
 
+    /// The symbols `e` reads, or `None` if it holds an undefined node (whose
+    /// derivatives and values are undefined whatever they read).
+    pub fn leaves_unless_undefined(&self, e: ExprId) -> Option<rustc_hash::FxHashSet<ExprId>> {
+        let mut out = rustc_hash::FxHashSet::default();
+        for n in self.topo_order(&[e]) {
+            match self.node(n) {
+                Node::Symbol(_) => {
+                    out.insert(n);
+                }
+                Node::Undefined(_) => return None,
+                _ => {}
+            }
+        }
+        Some(out)
+    }
+
     /// Every node reachable from `roots`, each once, children before
-    /// parents; deterministic (depth-first, operands in order).
+    /// parents; deterministic (depth-first, operands in order). Costs the
+    /// nodes reached, not the arena (epoch-stamped marks, `scratch.rs`).
     pub fn topo_order(&self, roots: &[ExprId]) -> Vec<ExprId> {
-        let mut seen = vec![false; self.len()];
-        self.topo_order_unseen(roots, &mut seen)
+        super::scratch::with_marks(self.len(), |marks| {
+            self.topo_walk(roots, |i| marks.insert(i))
+        })
     }
 
     /// [`Context::topo_order`] of the nodes not yet marked in `seen` (one
     /// flag per node of the arena, as long as [`Context::len`]), marking
     /// them: successive calls with one `seen` visit every node once in all.
     pub fn topo_order_unseen(&self, roots: &[ExprId], seen: &mut [bool]) -> Vec<ExprId> {
+        self.topo_walk(roots, |i| !std::mem::replace(&mut seen[i], true))
+    }
+
+    /// The depth-first post-order of the nodes reachable from `roots` for
+    /// which `first(index)` (marking them) says they are new.
+    fn topo_walk(&self, roots: &[ExprId], mut first: impl FnMut(usize) -> bool) -> Vec<ExprId> {
         let mut out = Vec::new();
         // (node, next operand to visit)
         let mut stack: Vec<(ExprId, usize)> = Vec::new();
         for &r in roots {
-            if std::mem::replace(&mut seen[r.index()], true) {
+            if !first(r.index()) {
                 continue;
             }
             stack.push((r, 0));
             while let Some((n, i)) = stack.last_mut() {
                 if let Some(&k) = self.children(*n).get(*i) {
                     *i += 1;
-                    if !std::mem::replace(&mut seen[k.index()], true) {
+                    if first(k.index()) {
                         stack.push((k, 0));
                     }
                 } else {
