@@ -294,6 +294,175 @@ fn null_vectors_by_inverse_iteration(
     })
 }
 
+/// State dimension from which eigenvectors come from inverse iteration on
+/// one Hessenberg form of `A` (`O(dim^2)` per eigenvalue) instead of an LU of
+/// `A - lambda I` or of the pencil per eigenvalue (`O(dim^3)` each, so
+/// `O(dim^4)` in all: a six-car train's 180 states). Below it, where the
+/// LU path is cheap, the shipped specs keep its rounding (and the names that
+/// rounding decides, docs/numerics.md).
+pub const HESSENBERG_MIN_DIM: usize = 64;
+
+/// `A = Q H Q^T` with `H` upper Hessenberg (nalgebra's Householder
+/// reduction; Golub and Van Loan, section 7.4.3), computed once per matrix.
+struct HessenbergForm {
+    /// `Q` in complex form (the iterates are complex).
+    q: DMatrix<Complex<f64>>,
+    h: DMatrix<f64>,
+}
+
+impl HessenbergForm {
+    fn new(a: &DMatrix<f64>) -> Self {
+        let (q, h) = a.clone().hessenberg().unpack();
+        HessenbergForm {
+            q: complex_matrix(&q),
+            h,
+        }
+    }
+}
+
+/// The LU factors of `H - lambda I` for upper Hessenberg `H`, with partial
+/// pivoting between neighbouring rows (the only rows a column's elimination
+/// touches): `O(n^2)`.
+struct HessenbergLu {
+    /// `U` in the upper triangle (the rest is not read).
+    u: DMatrix<Complex<f64>>,
+    /// Row `k` and `k + 1` exchanged before eliminating column `k`.
+    swapped: Vec<bool>,
+    /// The multiplier eliminating `(k + 1, k)`.
+    multiplier: Vec<Complex<f64>>,
+}
+
+impl HessenbergLu {
+    /// `None` when a pivot is exactly zero.
+    fn new(h: &DMatrix<f64>, lambda: Complex<f64>) -> Option<Self> {
+        let n = h.nrows();
+        let mut u = DMatrix::from_fn(n, n, |i, j| {
+            if i > j + 1 {
+                Complex::new(0.0, 0.0)
+            } else if i == j {
+                Complex::new(h[(i, j)], 0.0) - lambda
+            } else {
+                Complex::new(h[(i, j)], 0.0)
+            }
+        });
+        let mut swapped = vec![false; n];
+        let mut multiplier = vec![Complex::new(0.0, 0.0); n];
+        for k in 0..n.saturating_sub(1) {
+            if u[(k + 1, k)].norm() > u[(k, k)].norm() {
+                swapped[k] = true;
+                for j in k..n {
+                    u.swap((k, j), (k + 1, j));
+                }
+            }
+            let pivot = u[(k, k)];
+            if pivot.norm() == 0.0 {
+                return None;
+            }
+            let l = u[(k + 1, k)] / pivot;
+            multiplier[k] = l;
+            for j in k + 1..n {
+                let ukj = u[(k, j)];
+                u[(k + 1, j)] -= l * ukj;
+            }
+        }
+        (n == 0 || u[(n - 1, n - 1)].norm() > 0.0).then_some(HessenbergLu {
+            u,
+            swapped,
+            multiplier,
+        })
+    }
+
+    /// Solves `(H - lambda I) x = b` in place.
+    fn solve(&self, b: &mut DVector<Complex<f64>>) {
+        let n = b.len();
+        for k in 0..n.saturating_sub(1) {
+            if self.swapped[k] {
+                b.swap_rows(k, k + 1);
+            }
+            let bk = b[k];
+            b[k + 1] -= self.multiplier[k] * bk;
+        }
+        for i in (0..n).rev() {
+            let mut x = b[i];
+            for j in i + 1..n {
+                x -= self.u[(i, j)] * b[j];
+            }
+            b[i] = x / self.u[(i, i)];
+        }
+    }
+
+    /// Solves `(H - lambda I)^H x = b` in place: `U^H y = b`, then the
+    /// eliminations' adjoints in reverse order.
+    fn solve_adjoint(&self, b: &mut DVector<Complex<f64>>) {
+        let n = b.len();
+        for i in 0..n {
+            let mut x = b[i];
+            for j in 0..i {
+                x -= self.u[(j, i)].conj() * b[j];
+            }
+            b[i] = x / self.u[(i, i)].conj();
+        }
+        for k in (0..n.saturating_sub(1)).rev() {
+            let bk1 = b[k + 1];
+            b[k] -= self.multiplier[k].conj() * bk1;
+            if self.swapped[k] {
+                b.swap_rows(k, k + 1);
+            }
+        }
+    }
+}
+
+/// Right and left null vectors of `A - lambda I` by two steps of inverse
+/// iteration each on the Hessenberg form (Golub and Van Loan, section
+/// 7.6.1, as [`null_vectors_by_inverse_iteration`] but `O(n^2)` per
+/// eigenvalue): `A - lambda I = Q (H - lambda I) Q^T`, so the iterates live
+/// in `Q`'s coordinates and are mapped back once. `None` when a pivot is
+/// zero or a vector fails the residual check on `a` (its complex form `ac`).
+fn null_vectors_by_hessenberg(
+    form: &HessenbergForm,
+    ac: &DMatrix<Complex<f64>>,
+    norm_a: f64,
+    lambda: Complex<f64>,
+) -> Option<NullSpace> {
+    let n = ac.nrows();
+    let lu = HessenbergLu::new(&form.h, lambda)?;
+    let start = DVector::from_fn(n, |i, _| {
+        Complex::new(1.0 + 0.31 * i as f64, 0.17 * i as f64)
+    });
+    let qc = &form.q;
+    let iterate = |adjoint: bool| {
+        let mut v = qc.tr_mul(&start);
+        for _ in 0..2 {
+            if adjoint {
+                lu.solve_adjoint(&mut v);
+            } else {
+                lu.solve(&mut v);
+            }
+            let norm = v.norm();
+            if !(norm.is_finite() && norm > 0.0) {
+                return None;
+            }
+            v /= Complex::new(norm, 0.0);
+        }
+        Some(qc * v)
+    };
+    let right = iterate(false)?;
+    let left = iterate(true)?;
+    let ok = |l: Complex<f64>, v: &DVector<Complex<f64>>, adjoint: bool| {
+        let r = if adjoint {
+            ac.ad_mul(v) - v * l
+        } else {
+            ac * v - v * l
+        };
+        let scale = norm_a.max(f64::MIN_POSITIVE) * v.norm();
+        scale > 0.0 && r.norm() / scale <= EIGENVECTOR_RESIDUAL_TOLERANCE
+    };
+    (ok(lambda, &right, false) && ok(lambda.conj(), &left, true)).then(|| NullSpace {
+        right: vec![right],
+        left,
+    })
+}
+
 /// The condition number `1 / |y^H x|` of a simple eigenvalue with unit left
 /// and right eigenvectors `y`, `x` (infinite when they are orthogonal, as for
 /// a defective eigenvalue).
@@ -382,14 +551,19 @@ pub fn eigen(a: &DMatrix<f64>) -> Result<Vec<EigenPair>, ModalError> {
     // eigenvector of a simple eigenvalue, and with the left one it gives the
     // condition number, hence the rounding bound.
     let ac_adjoint = ac.adjoint();
+    let form = (n >= HESSENBERG_MIN_DIM).then(|| HessenbergForm::new(a));
     let spaces: Vec<NullSpace> = values
         .iter()
-        .map(
-            |&l| match null_vectors_by_inverse_iteration(&ac, &ac_adjoint, norm_a, l) {
+        .map(|&l| {
+            let fast = match &form {
+                Some(form) => null_vectors_by_hessenberg(form, &ac, norm_a, l),
+                None => null_vectors_by_inverse_iteration(&ac, &ac_adjoint, norm_a, l),
+            };
+            match fast {
                 Some(space) => Ok(space),
                 None => null_space(&ac, l, 1),
-            },
-        )
+            }
+        })
         .collect::<Result<_, _>>()?;
     let conditions: Vec<f64> = spaces
         .iter()
@@ -797,6 +971,16 @@ fn modes_by_pencil(a: &DMatrix<f64>, masses: &[f64]) -> Result<Option<Vec<Mode>>
     };
     let values = schur_eigenvalues(a)?;
     let norm_a = a.norm();
+    // A large state: the vectors of `A` itself from its Hessenberg form,
+    // `O(dim^2)` each, instead of an `O(n^3)` pencil LU per mode.
+    let large = (dim >= HESSENBERG_MIN_DIM).then(|| (HessenbergForm::new(a), complex_matrix(a)));
+    let vectors = |lambda: Complex<f64>| match &large {
+        Some((form, ac)) => null_vectors_by_hessenberg(form, ac, norm_a, lambda).map(|s| {
+            let condition = condition(&s.left, &s.right[0]);
+            (s.right[0].rows(n, n).into_owned(), condition)
+        }),
+        None => pencil_vectors(&a11, &a12, norm_a, lambda),
+    };
     // Condition number and displacement vector of each eigenvalue with
     // Im >= 0; the Im < 0 members take their partner's condition number.
     let mut conditions = vec![f64::NAN; dim];
@@ -806,7 +990,7 @@ fn modes_by_pencil(a: &DMatrix<f64>, masses: &[f64]) -> Result<Option<Vec<Mode>>
             return Ok(None);
         }
         if lambda.im >= 0.0 {
-            let Some((q, condition)) = pencil_vectors(&a11, &a12, norm_a, lambda) else {
+            let Some((q, condition)) = vectors(lambda) else {
                 return Ok(None);
             };
             conditions[i] = condition;
@@ -1268,6 +1452,81 @@ pub(crate) mod tests {
                     assert!((x - y).norm() < 1e-10, "{x} vs {y}");
                 }
             }
+        }
+    }
+
+    /// A chain of `n` unequal masses between springs and dampers (a train's
+    /// shape of matrix), as a state matrix of `2 n` states.
+    fn chain(n: usize) -> (DMatrix<f64>, Vec<f64>) {
+        let masses: Vec<f64> = (0..n).map(|i| 1.0 + 0.1 * i as f64).collect();
+        let mut k = DMatrix::zeros(n, n);
+        let mut c = DMatrix::zeros(n, n);
+        for i in 0..n {
+            let (ki, ci) = (100.0 + 7.0 * i as f64, 0.5 + 0.01 * i as f64);
+            k[(i, i)] += ki;
+            c[(i, i)] += ci;
+            if i + 1 < n {
+                k[(i, i)] += ki;
+                k[(i + 1, i + 1)] += ki;
+                k[(i, i + 1)] -= ki;
+                k[(i + 1, i)] -= ki;
+            }
+        }
+        let m = DMatrix::from_diagonal(&DVector::from_vec(masses.clone()));
+        (state_matrix(&m, &c, &k).unwrap(), masses)
+    }
+
+    /// The Hessenberg LU solves both systems as a dense solve does.
+    #[test]
+    fn hessenberg_lu_solves_and_solves_the_adjoint() {
+        let (a, _) = chain(5);
+        let form = HessenbergForm::new(&a);
+        let h = &form.h;
+        assert!((0..10usize).all(|i| (0..i.saturating_sub(1)).all(|j| h[(i, j)] == 0.0)));
+        let back = &form.q * complex_matrix(h) * form.q.adjoint() - complex_matrix(&a);
+        assert!(back.norm() < 1e-12 * a.norm());
+        let lambda = Complex::new(0.3, 1.7);
+        let lu = HessenbergLu::new(h, lambda).unwrap();
+        let shifted = complex_matrix(h) - DMatrix::identity(10, 10) * lambda;
+        let b = DVector::from_fn(10, |i, _| Complex::new(i as f64 - 3.0, 0.5));
+        let mut x = b.clone();
+        lu.solve(&mut x);
+        assert!((&shifted * &x - &b).norm() < 1e-12 * b.norm() * shifted.norm() * x.norm());
+        let mut y = b.clone();
+        lu.solve_adjoint(&mut y);
+        assert!((shifted.ad_mul(&y) - &b).norm() < 1e-12 * b.norm() * shifted.norm() * y.norm());
+    }
+
+    /// On a state above [`HESSENBERG_MIN_DIM`] the Hessenberg vectors are
+    /// the LU path's to rounding: the same eigenvalues (one Schur form),
+    /// shapes within 1e-9, condition numbers within 1e-6.
+    #[test]
+    fn hessenberg_vectors_are_the_lu_paths() {
+        let (a, masses) = chain(HESSENBERG_MIN_DIM / 2 + 3);
+        let fast = modes(&a, &masses).unwrap();
+        assert_eq!(fast.len(), masses.len());
+        let ac = complex_matrix(&a);
+        let norm_a = a.norm();
+        let form = HessenbergForm::new(&a);
+        for m in &fast {
+            let lu = null_vectors_by_inverse_iteration(&ac, &ac.adjoint(), norm_a, m.eigenvalue)
+                .unwrap();
+            let h = null_vectors_by_hessenberg(&form, &ac, norm_a, m.eigenvalue).unwrap();
+            assert!(mac(lu.right[0].as_slice(), h.right[0].as_slice()) > 1.0 - 1e-9);
+            let (kl, kh) = (
+                condition(&lu.left, &lu.right[0]),
+                condition(&h.left, &h.right[0]),
+            );
+            assert!((kl / kh - 1.0).abs() < 1e-6, "{kl} vs {kh}");
+            let q: Vec<Complex<f64>> = lu.right[0].iter().skip(masses.len()).copied().collect();
+            for (x, y) in normalise(&q).iter().zip(&m.shape) {
+                assert!((x - y).norm() < 1e-9, "{x} vs {y}");
+            }
+        }
+        let full = modes_full(&a, &masses).unwrap();
+        for (p, f) in fast.iter().zip(&full) {
+            assert_eq!(p.eigenvalue, f.eigenvalue);
+            assert!((p.error_bound / f.error_bound - 1.0).abs() < 1e-6);
         }
     }
 

@@ -280,9 +280,29 @@ pub(crate) fn derive_elements(
                     .flat_map(|q| [(q.q, zero), (q.qdot, zero)])
                     .collect();
                 // One expansion of all of them: they share the element's force.
+                // Each distinct expression once (the coordinates the element
+                // does not move all hold the same zero): an expansion is
+                // a function of its expression alone.
                 let mut all = generalised_force.clone();
                 all.extend([deflection, rate, resisting]);
-                let mut linear = ctx.taylor1_many(&all, &point);
+                let mut distinct: Vec<ExprId> = Vec::new();
+                let mut slot: BTreeMap<ExprId, usize> = BTreeMap::new();
+                for &e in &all {
+                    slot.entry(e).or_insert_with(|| {
+                        distinct.push(e);
+                        distinct.len() - 1
+                    });
+                }
+                let expanded = ctx.taylor1_many(&distinct, &point);
+                let mut linear: Vec<ExprId> = all
+                    .iter()
+                    .map(|e| {
+                        slot.get(e)
+                            .and_then(|&k| expanded.get(k))
+                            .copied()
+                            .unwrap_or(*e)
+                    })
+                    .collect();
                 resisting = linear.pop().unwrap_or(resisting);
                 rate = linear.pop().unwrap_or(rate);
                 deflection = linear.pop().unwrap_or(deflection);

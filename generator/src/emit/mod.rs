@@ -775,8 +775,34 @@ impl Emitter<'_> {
         };
         let mut fields = Vec::new();
         let mut names = Vec::new();
+        let mut sparse_lets = Vec::new();
+        // Exactly the constant +0 (what the zeros below are).
+        let is_zero = |e: ExprId| {
+            ctx.as_const(e)
+                .is_some_and(|v| v == 0.0 && v.is_sign_positive())
+        };
         for (name, m) in all {
-            names.push(format_ident!("{name}"));
+            let ident = format_ident!("{name}");
+            names.push(ident.clone());
+            let columns = m.first().map_or(0, Vec::len);
+            let entries = m.len() * columns;
+            let nonzero = m.iter().flatten().filter(|&&e| !is_zero(e)).count();
+            if entries >= SPARSE_MIN_ENTRIES && 4 * nonzero <= entries {
+                // A large, mostly zero matrix (a train's: each body couples
+                // to its neighbours only): zeros, then its non-zero entries,
+                // so the code grows with the couplings, not the square.
+                let (r, c) = (index(m.len()), index(columns));
+                sparse_lets.push(quote!(let mut #ident = [[0.0_f64; #c]; #r];));
+                for (i, row) in m.iter().enumerate() {
+                    for (j, &e) in row.iter().enumerate().filter(|&(_, &e)| !is_zero(e)) {
+                        let (i, j) = (index(i), index(j));
+                        let value = writer.write(e)?;
+                        sparse_lets.push(quote!(#ident[#i][#j] = #value;));
+                    }
+                }
+                fields.push(quote!(#ident));
+                continue;
+            }
             let rows: Vec<TokenStream> = m
                 .iter()
                 .map(|row| {
@@ -823,6 +849,7 @@ impl Emitter<'_> {
                     let derived = Derived::new(p)?;
                     let d = &derived;
                     #(#lets)*
+                    #(#sparse_lets)*
                     let m = Matrices { #(#names: #fields),* };
                     for row in m.mass.iter().chain(&m.damping).chain(&m.stiffness).chain(&m.slip_damping).chain(&m.total_damping) {
                         for &value in row {
@@ -845,6 +872,11 @@ impl Emitter<'_> {
         })
     }
 }
+
+/// Entries from which a model-1 matrix with at most a quarter of them
+/// non-zero is written as zeros and its non-zero entries (a matrix this
+/// small, every shipped spec's, stays one literal table).
+const SPARSE_MIN_ENTRIES: usize = 1024;
 
 /// The doc line of a field: its meaning and unit, or its spec name when the
 /// spec gives neither (an empty doc comment is a lint).

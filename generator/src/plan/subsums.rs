@@ -145,6 +145,16 @@ pub(crate) fn extract(
             counts.remove(&p);
         }
     }
+    // The candidates that hold (or once held) each term: a pick visits the
+    // sums holding the rarer of its two terms, not every sum (a train has
+    // thousands of sums, a pair a handful). Visiting order does not matter:
+    // every update below commutes.
+    let mut holders: HashMap<ExprId, Vec<usize>> = HashMap::new();
+    for (k, c) in candidates.iter().enumerate() {
+        for &t in &c.terms {
+            holders.entry(t).or_default().push(k);
+        }
+    }
     loop {
         let best = ranked
             .iter()
@@ -156,8 +166,16 @@ pub(crate) fn extract(
         };
         let symbol = fresh_symbol(ctx, counter);
         let mut first_use = usize::MAX;
-        for c in &mut candidates {
+        let visit = match (holders.get(&a), holders.get(&b)) {
+            (Some(x), Some(y)) if x.len() <= y.len() => x.clone(),
+            (_, Some(y)) => y.clone(),
+            (Some(x), None) => x.clone(),
+            (None, None) => Vec::new(),
+        };
+        for k in visit {
+            let c = &mut candidates[k];
             if c.terms.contains(&a) && c.terms.contains(&b) {
+                holders.entry(symbol).or_default().push(k);
                 let others: Vec<ExprId> = c
                     .terms
                     .iter()
@@ -190,11 +208,16 @@ pub(crate) fn extract(
     }
 
     // Rewrite the sums, inner ones first, then the roots.
+    // One substitution memo throughout: the candidates come children
+    // first, so every key the map gains later is no descendant of a node
+    // already memoised, and a memoised result stays what a fresh
+    // substitution would give (each call alone re-walked shared subtrees).
     let mut map: BTreeMap<ExprId, ExprId> = BTreeMap::new();
+    let mut memo = rustc_hash::FxHashMap::default();
     for c in &candidates {
         let mut terms: Vec<ExprId> = c.constant.clone();
         for &t in &c.terms {
-            terms.push(ctx.substitute(t, &map));
+            terms.push(ctx.substitute_with_memo(t, &map, &mut memo));
         }
         let rewritten = ctx.sum(&terms);
         if rewritten != c.node {
@@ -208,7 +231,10 @@ pub(crate) fn extract(
     let values: Vec<ExprId> = made
         .iter()
         .map(|&(_, [a, b], ..)| {
-            let pair = [ctx.substitute(a, &map), ctx.substitute(b, &map)];
+            let pair = [
+                ctx.substitute_with_memo(a, &map, &mut memo),
+                ctx.substitute_with_memo(b, &map, &mut memo),
+            ];
             ctx.sum(&pair)
         })
         .collect();
@@ -262,12 +288,12 @@ pub(crate) fn extract(
     for group in &mut function.stages {
         for (_, value) in group.iter_mut() {
             if let StageValue::Fresh(e) = value {
-                *e = ctx.substitute(*e, &map);
+                *e = ctx.substitute_with_memo(*e, &map, &mut memo);
             }
         }
     }
     for r in &mut function.results {
-        *r = ctx.substitute(*r, &map);
+        *r = ctx.substitute_with_memo(*r, &map, &mut memo);
     }
 
     // Each sub-sum as a group of its own dependency level, before the first
