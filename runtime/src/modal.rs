@@ -310,6 +310,19 @@ struct HessenbergForm {
     h: DMatrix<f64>,
 }
 
+/// The `k`-th start vector of inverse iteration (`k = 0`: the one of
+/// [`null_vectors_by_inverse_iteration`]); different `k` are independent.
+fn start_vector(n: usize, k: usize) -> DVector<Complex<f64>> {
+    DVector::from_fn(n, |i, _| {
+        if k == 0 {
+            Complex::new(1.0 + 0.31 * i as f64, 0.17 * i as f64)
+        } else {
+            let t = 0.37 * ((i + 1) * (k + 1)) as f64;
+            Complex::new(1.0 + t.sin(), (1.3 * t).cos())
+        }
+    })
+}
+
 impl HessenbergForm {
     fn new(a: &DMatrix<f64>) -> Self {
         let (q, h) = a.clone().hessenberg().unpack();
@@ -318,14 +331,49 @@ impl HessenbergForm {
             h,
         }
     }
+
+    /// `count` orthonormal vectors spanning the near null space of
+    /// `A - lambda I` (the eigenvectors of a cluster of `count` eigenvalues
+    /// at `lambda`): two steps of inverse iteration on a block of start
+    /// vectors, orthonormalised (modified Gram-Schmidt) after each, `O(count
+    /// n^2)` where the SVD of `A - lambda I` costs `O(n^3)`. `None` when a
+    /// pivot is zero or the block loses rank.
+    fn subspace(&self, lambda: Complex<f64>, count: usize) -> Option<Vec<DVector<Complex<f64>>>> {
+        let n = self.h.nrows();
+        let lu = HessenbergLu::new(&self.h, lambda)?;
+        let mut block: Vec<DVector<Complex<f64>>> = (0..count)
+            .map(|k| self.q.tr_mul(&start_vector(n, k)))
+            .collect();
+        for _ in 0..2 {
+            for v in &mut block {
+                lu.solve(v);
+            }
+            for k in 0..block.len() {
+                let (done, rest) = block.split_at_mut(k);
+                let v = &mut rest[0];
+                for u in done.iter() {
+                    let c = u.dotc(v);
+                    v.axpy(-c, u, Complex::new(1.0, 0.0));
+                }
+                let norm = v.norm();
+                if !(norm.is_finite() && norm > 0.0) {
+                    return None;
+                }
+                *v /= Complex::new(norm, 0.0);
+            }
+        }
+        Some(block.iter().map(|v| &self.q * v).collect())
+    }
 }
 
 /// The LU factors of `H - lambda I` for upper Hessenberg `H`, with partial
 /// pivoting between neighbouring rows (the only rows a column's elimination
-/// touches): `O(n^2)`.
+/// touches): `O(n^2)`. Row-major, so that the eliminations and the
+/// substitutions run along contiguous rows.
 struct HessenbergLu {
-    /// `U` in the upper triangle (the rest is not read).
-    u: DMatrix<Complex<f64>>,
+    n: usize,
+    /// `U` row by row (`u[i * n + j]`, upper triangle read only).
+    u: Vec<Complex<f64>>,
     /// Row `k` and `k + 1` exchanged before eliminating column `k`.
     swapped: Vec<bool>,
     /// The multiplier eliminating `(k + 1, k)`.
@@ -336,45 +384,47 @@ impl HessenbergLu {
     /// `None` when a pivot is exactly zero.
     fn new(h: &DMatrix<f64>, lambda: Complex<f64>) -> Option<Self> {
         let n = h.nrows();
-        let mut u = DMatrix::from_fn(n, n, |i, j| {
-            if i > j + 1 {
-                Complex::new(0.0, 0.0)
-            } else if i == j {
-                Complex::new(h[(i, j)], 0.0) - lambda
-            } else {
-                Complex::new(h[(i, j)], 0.0)
+        let mut u = vec![Complex::new(0.0, 0.0); n * n];
+        for i in 0..n {
+            for j in i.saturating_sub(1)..n {
+                u[i * n + j] = Complex::new(h[(i, j)], 0.0);
             }
-        });
+            u[i * n + i] -= lambda;
+        }
         let mut swapped = vec![false; n];
         let mut multiplier = vec![Complex::new(0.0, 0.0); n];
         for k in 0..n.saturating_sub(1) {
-            if u[(k + 1, k)].norm() > u[(k, k)].norm() {
+            let (upper, lower) = u.split_at_mut((k + 1) * n);
+            let (row, next) = (&mut upper[k * n..], &mut lower[..n]);
+            if next[k].norm() > row[k].norm() {
                 swapped[k] = true;
-                for j in k..n {
-                    u.swap((k, j), (k + 1, j));
-                }
+                row[k..].swap_with_slice(&mut next[k..]);
             }
-            let pivot = u[(k, k)];
+            let pivot = row[k];
             if pivot.norm() == 0.0 {
                 return None;
             }
-            let l = u[(k + 1, k)] / pivot;
+            let l = next[k] / pivot;
             multiplier[k] = l;
-            for j in k + 1..n {
-                let ukj = u[(k, j)];
-                u[(k + 1, j)] -= l * ukj;
+            for (x, &r) in next[k + 1..].iter_mut().zip(&row[k + 1..]) {
+                *x -= l * r;
             }
         }
-        (n == 0 || u[(n - 1, n - 1)].norm() > 0.0).then_some(HessenbergLu {
+        (n == 0 || u[n * n - 1].norm() > 0.0).then_some(HessenbergLu {
+            n,
             u,
             swapped,
             multiplier,
         })
     }
 
+    fn row(&self, i: usize) -> &[Complex<f64>] {
+        &self.u[i * self.n..(i + 1) * self.n]
+    }
+
     /// Solves `(H - lambda I) x = b` in place.
     fn solve(&self, b: &mut DVector<Complex<f64>>) {
-        let n = b.len();
+        let n = self.n;
         for k in 0..n.saturating_sub(1) {
             if self.swapped[k] {
                 b.swap_rows(k, k + 1);
@@ -383,24 +433,27 @@ impl HessenbergLu {
             b[k + 1] -= self.multiplier[k] * bk;
         }
         for i in (0..n).rev() {
+            let row = self.row(i);
             let mut x = b[i];
-            for j in i + 1..n {
-                x -= self.u[(i, j)] * b[j];
+            for (u, &y) in row[i + 1..].iter().zip(&b.as_slice()[i + 1..]) {
+                x -= u * y;
             }
-            b[i] = x / self.u[(i, i)];
+            b[i] = x / row[i];
         }
     }
 
-    /// Solves `(H - lambda I)^H x = b` in place: `U^H y = b`, then the
+    /// Solves `(H - lambda I)^H x = b` in place: `U^H y = b` (by rows of
+    /// `U`: each solved entry is taken out of the later ones), then the
     /// eliminations' adjoints in reverse order.
     fn solve_adjoint(&self, b: &mut DVector<Complex<f64>>) {
-        let n = b.len();
-        for i in 0..n {
-            let mut x = b[i];
-            for j in 0..i {
-                x -= self.u[(j, i)].conj() * b[j];
+        let n = self.n;
+        for j in 0..n {
+            let row = self.row(j);
+            let y = b[j] / row[j].conj();
+            b[j] = y;
+            for (x, u) in b.as_mut_slice()[j + 1..].iter_mut().zip(&row[j + 1..]) {
+                *x -= u.conj() * y;
             }
-            b[i] = x / self.u[(i, i)].conj();
         }
         for k in (0..n.saturating_sub(1)).rev() {
             let bk1 = b[k + 1];
@@ -426,12 +479,10 @@ fn null_vectors_by_hessenberg(
 ) -> Option<NullSpace> {
     let n = ac.nrows();
     let lu = HessenbergLu::new(&form.h, lambda)?;
-    let start = DVector::from_fn(n, |i, _| {
-        Complex::new(1.0 + 0.31 * i as f64, 0.17 * i as f64)
-    });
     let qc = &form.q;
+    let start = qc.tr_mul(&start_vector(n, 0));
     let iterate = |adjoint: bool| {
-        let mut v = qc.tr_mul(&start);
+        let mut v = start.clone();
         for _ in 0..2 {
             if adjoint {
                 lu.solve_adjoint(&mut v);
@@ -597,7 +648,13 @@ pub fn eigen(a: &DMatrix<f64>) -> Result<Vec<EigenPair>, ModalError> {
         let mut lambda = values[i];
         let mut v = if group_size[l] > 1 {
             if group_vectors[l].is_none() {
-                group_vectors[l] = Some(null_space(&ac, values[l], group_size[l])?.right);
+                let block = form
+                    .as_ref()
+                    .and_then(|form| form.subspace(values[l], group_size[l]));
+                group_vectors[l] = Some(match block {
+                    Some(vectors) => vectors,
+                    None => null_space(&ac, values[l], group_size[l])?.right,
+                });
             }
             group_vectors[l]
                 .as_ref()
@@ -1495,6 +1552,32 @@ pub(crate) mod tests {
         let mut y = b.clone();
         lu.solve_adjoint(&mut y);
         assert!((shifted.ad_mul(&y) - &b).norm() < 1e-12 * b.norm() * shifted.norm() * y.norm());
+    }
+
+    /// The block inverse iteration finds a repeated eigenvalue's
+    /// eigenspace: two uncoupled copies of one chain have every eigenvalue
+    /// twice, and the two vectors it gives are orthonormal eigenvectors.
+    #[test]
+    fn the_block_iteration_spans_a_repeated_eigenspace() {
+        let (one, _) = chain(3);
+        let n = one.nrows();
+        let a = DMatrix::from_fn(2 * n, 2 * n, |i, j| {
+            if i / n == j / n {
+                one[(i % n, j % n)]
+            } else {
+                0.0
+            }
+        });
+        let form = HessenbergForm::new(&a);
+        let ac = complex_matrix(&a);
+        let lambda = schur_eigenvalues(&one).unwrap()[0];
+        let vs = form.subspace(lambda, 2).unwrap();
+        assert_eq!(vs.len(), 2);
+        for v in &vs {
+            assert!(relative_residual(&ac, a.norm(), lambda, v) < 1e-10);
+            assert!((v.norm() - 1.0).abs() < 1e-12);
+        }
+        assert!(vs[0].dotc(&vs[1]).norm() < 1e-12);
     }
 
     /// On a state above [`HESSENBERG_MIN_DIM`] the Hessenberg vectors are
