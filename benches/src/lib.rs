@@ -8,6 +8,7 @@ pub mod hand;
 pub mod hand_full_vehicle;
 pub mod hand_suspended;
 pub mod synthetic;
+pub mod train;
 
 use generated::paper::{Model4, Params};
 use runtime::{Model, TapeModel, TyreOutput};
