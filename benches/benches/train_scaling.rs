@@ -16,7 +16,7 @@ use divan::black_box;
 
 fn main() {
     let rows = benchmarks::train::time_generation(&CAR_COUNTS, 1).unwrap();
-    println!("cars | bodies | lines | generation (s) | ratio to 1 car");
+    println!("cars | bodies | lines | generation, processor (s) | ratio to 1 car");
     for r in &rows {
         println!(
             "{} | {} | {} | {:.3} | {:.2}",

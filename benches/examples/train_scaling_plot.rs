@@ -23,17 +23,18 @@ fn main() -> std::process::ExitCode {
 fn run(out: &str, repeat: usize) -> Result<(), String> {
     let rows = benchmarks::train::time_generation(&benchmarks::train::CAR_COUNTS, repeat)?;
     let base = rows.first().ok_or("no trains")?;
-    println!("| cars | bodies | DOF | tyres | generated lines | generation (s) | ratio to 1 car | ratio if linear |");
-    println!("|---|---|---|---|---|---|---|---|");
+    println!("| cars | bodies | DOF | tyres | generated lines | generation, processor (s) | wall (s) | ratio to 1 car | ratio if linear |");
+    println!("|---|---|---|---|---|---|---|---|---|");
     for r in &rows {
         println!(
-            "| {} | {} | {} | {} | {} | {:.3} | {:.2} | {} |",
+            "| {} | {} | {} | {} | {} | {:.3} | {:.3} | {:.2} | {} |",
             r.cars,
             3 * r.cars,
             15 * r.cars,
             20 * r.cars,
             r.lines,
             r.seconds,
+            r.wall,
             r.seconds / base.seconds,
             r.cars
         );
@@ -58,7 +59,7 @@ fn run(out: &str, repeat: usize) -> Result<(), String> {
     chart
         .configure_mesh()
         .x_desc("bodies (3 per car)")
-        .y_desc("seconds")
+        .y_desc("processor seconds")
         .draw()
         .map_err(|x| e(&x))?;
     let measured: Vec<(f64, f64)> = rows

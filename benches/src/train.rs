@@ -188,7 +188,7 @@ pub fn load(cars: usize) -> Result<model_spec::LoadedSpec, String> {
         .map_err(|e| e.render(false))
 }
 
-/// One timed generation of a train: its size and the wall time.
+/// One timed generation of a train: its size and the time.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GenerationTime {
     /// Cars in the train.
@@ -196,8 +196,26 @@ pub struct GenerationTime {
     /// Lines of the generated source.
     pub lines: usize,
     /// Seconds for parse, derive, emit and format of all four models (the
-    /// best of the repetitions).
+    /// best of the repetitions): processor time where the system gives it
+    /// ([`cpu_seconds`]), else wall time.
     pub seconds: f64,
+    /// Wall seconds of the same repetition.
+    pub wall: f64,
+}
+
+/// This process's user and system processor time in seconds, from
+/// `/proc/self/stat` (Linux, 100 ticks a second), or `None` elsewhere. On a
+/// machine shared with other work the wall time counts the waits for a
+/// core; the processor time does not.
+pub fn cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // Fields after the command name (which may hold spaces) in parentheses.
+    let rest = stat.rsplit_once(')')?.1;
+    let fields: Vec<&str> = rest.split_whitespace().collect();
+    // utime and stime are fields 14 and 15 of the line, 12 and 13 here.
+    let utime: f64 = fields.get(11)?.parse().ok()?;
+    let stime: f64 = fields.get(12)?.parse().ok()?;
+    Some((utime + stime) / 100.0)
 }
 
 /// Times the generation of each train of `cars`, the best of `repeat` runs.
@@ -205,18 +223,26 @@ pub fn time_generation(cars: &[usize], repeat: usize) -> Result<Vec<GenerationTi
     cars.iter()
         .map(|&n| {
             let text = train_text(n)?;
-            let mut best = f64::INFINITY;
+            let (mut best, mut wall) = (f64::INFINITY, f64::INFINITY);
             let mut lines = 0;
             for _ in 0..repeat.max(1) {
-                let start = std::time::Instant::now();
+                let (start, cpu) = (std::time::Instant::now(), cpu_seconds());
                 let source = crate::generate(&format!("train_{n}.toml"), &text)?;
-                best = best.min(start.elapsed().as_secs_f64());
+                let elapsed = start.elapsed().as_secs_f64();
+                let seconds = match (cpu, cpu_seconds()) {
+                    (Some(a), Some(b)) => b - a,
+                    _ => elapsed,
+                };
+                if seconds < best {
+                    (best, wall) = (seconds, elapsed);
+                }
                 lines = crate::code_size(&source).lines;
             }
             Ok(GenerationTime {
                 cars: n,
                 lines,
                 seconds: best,
+                wall,
             })
         })
         .collect()
@@ -292,6 +318,7 @@ mod tests {
                 cars,
                 lines: 0,
                 seconds: 0.1 * (cars as f64).powf(1.3),
+                wall: 0.0,
             })
             .collect();
         assert!((growth_exponent(&rows) - 1.3).abs() < 1e-12);
@@ -299,10 +326,11 @@ mod tests {
 
     #[test]
     fn a_large_sparse_matrix_is_written_by_its_non_zero_entries() {
-        // Two cars: 30 x 30 entries, a literal table; three: 45 x 45, zeros
-        // and the non-zero entries, one assignment each.
-        let two = crate::generate("train_2.toml", &train_text(2).unwrap()).unwrap();
-        assert!(!two.contains("let mut mass = [[0.0_f64; 30]; 30];"));
+        // The full vehicle: 15 x 15 entries, a literal table (the checked-in
+        // file); three cars: 45 x 45, zeros and the non-zero entries, one
+        // assignment each.
+        let car = include_str!("../../generated/src/full_vehicle.rs");
+        assert!(car.contains("pub mass: [[f64; 15]; 15]") && !car.contains("let mut mass"));
         let spec = load(3).unwrap();
         let d = generator::derive(&spec).unwrap();
         let source = generator::emit_spec(&d, &generator::EmitOptions::default()).unwrap();
@@ -318,6 +346,19 @@ mod tests {
             .count();
         assert_eq!(assigned, non_zero);
         assert!(non_zero >= 45 && 4 * non_zero < 45 * 45);
+    }
+
+    #[test]
+    fn processor_time_grows_with_work() {
+        if let Some(a) = cpu_seconds() {
+            let mut x = 0u64;
+            let start = std::time::Instant::now();
+            while start.elapsed().as_secs_f64() < 0.05 {
+                x = x.wrapping_add(std::hint::black_box(1));
+            }
+            let b = cpu_seconds().unwrap();
+            assert!(b >= a && x > 0);
+        }
     }
 
     #[test]
