@@ -10,10 +10,12 @@
 //! it, and repeat until no pair occurs twice. A sub-sum may itself hold an
 //! earlier one (`(a + b) + c`).
 //!
-//! Cost: each round counts the pairs of every sum, `O(sum of k^2)` over sums
-//! of `k` state-dependent terms, and removes at least two term occurrences,
-//! so there are at most half as many rounds as term occurrences. Sums with
-//! more than [`MAX_TERMS`] state-dependent terms take no part.
+//! Cost: the pairs of every sum are counted once, `O(sum of k^2)` over sums
+//! of `k` state-dependent terms, and kept up to date; each round removes at
+//! least two term occurrences (at most half as many rounds as occurrences)
+//! and visits only the sums holding the rarer term of its pair, with
+//! `O(k log)` updates in each. Sums with more than [`MAX_TERMS`]
+//! state-dependent terms take no part.
 //!
 //! Values change by rounding only: a sum is evaluated in a different
 //! association (`b*t + (z_r - z)` instead of `(b*t - z) + z_r`), a change of
