@@ -294,6 +294,226 @@ fn null_vectors_by_inverse_iteration(
     })
 }
 
+/// State dimension from which eigenvectors come from inverse iteration on
+/// one Hessenberg form of `A` (`O(dim^2)` per eigenvalue) instead of an LU of
+/// `A - lambda I` or of the pencil per eigenvalue (`O(dim^3)` each, so
+/// `O(dim^4)` in all: a six-car train's 180 states). Below it, where the
+/// LU path is cheap, the shipped specs keep its rounding (and the names that
+/// rounding decides, docs/numerics.md).
+pub const HESSENBERG_MIN_DIM: usize = 64;
+
+/// `A = Q H Q^T` with `H` upper Hessenberg (nalgebra's Householder
+/// reduction; Golub and Van Loan, section 7.4.3), computed once per matrix.
+struct HessenbergForm {
+    /// `Q` in complex form (the iterates are complex).
+    q: DMatrix<Complex<f64>>,
+    h: DMatrix<f64>,
+}
+
+/// The `k`-th start vector of inverse iteration (`k = 0`: the one of
+/// [`null_vectors_by_inverse_iteration`]); different `k` are independent.
+fn start_vector(n: usize, k: usize) -> DVector<Complex<f64>> {
+    DVector::from_fn(n, |i, _| {
+        if k == 0 {
+            Complex::new(1.0 + 0.31 * i as f64, 0.17 * i as f64)
+        } else {
+            let t = 0.37 * ((i + 1) * (k + 1)) as f64;
+            Complex::new(1.0 + t.sin(), (1.3 * t).cos())
+        }
+    })
+}
+
+impl HessenbergForm {
+    fn new(a: &DMatrix<f64>) -> Self {
+        let (q, h) = a.clone().hessenberg().unpack();
+        HessenbergForm {
+            q: complex_matrix(&q),
+            h,
+        }
+    }
+
+    /// `count` orthonormal vectors spanning the near null space of
+    /// `A - lambda I` (the eigenvectors of a cluster of `count` eigenvalues
+    /// at `lambda`): two steps of inverse iteration on a block of start
+    /// vectors, orthonormalised (modified Gram-Schmidt) after each, `O(count
+    /// n^2)` where the SVD of `A - lambda I` costs `O(n^3)`. `None` when a
+    /// pivot is zero or the block loses rank.
+    fn subspace(&self, lambda: Complex<f64>, count: usize) -> Option<Vec<DVector<Complex<f64>>>> {
+        let n = self.h.nrows();
+        let lu = HessenbergLu::new(&self.h, lambda)?;
+        let mut block: Vec<DVector<Complex<f64>>> = (0..count)
+            .map(|k| self.q.tr_mul(&start_vector(n, k)))
+            .collect();
+        for _ in 0..2 {
+            for v in &mut block {
+                lu.solve(v);
+            }
+            for k in 0..block.len() {
+                let (done, rest) = block.split_at_mut(k);
+                let v = &mut rest[0];
+                for u in done.iter() {
+                    let c = u.dotc(v);
+                    v.axpy(-c, u, Complex::new(1.0, 0.0));
+                }
+                let norm = v.norm();
+                if !(norm.is_finite() && norm > 0.0) {
+                    return None;
+                }
+                *v /= Complex::new(norm, 0.0);
+            }
+        }
+        Some(block.iter().map(|v| &self.q * v).collect())
+    }
+}
+
+/// The LU factors of `H - lambda I` for upper Hessenberg `H`, with partial
+/// pivoting between neighbouring rows (the only rows a column's elimination
+/// touches): `O(n^2)`. Row-major, so that the eliminations and the
+/// substitutions run along contiguous rows.
+struct HessenbergLu {
+    n: usize,
+    /// `U` row by row (`u[i * n + j]`, upper triangle read only).
+    u: Vec<Complex<f64>>,
+    /// Row `k` and `k + 1` exchanged before eliminating column `k`.
+    swapped: Vec<bool>,
+    /// The multiplier eliminating `(k + 1, k)`.
+    multiplier: Vec<Complex<f64>>,
+}
+
+impl HessenbergLu {
+    /// `None` when a pivot is exactly zero.
+    fn new(h: &DMatrix<f64>, lambda: Complex<f64>) -> Option<Self> {
+        let n = h.nrows();
+        let mut u = vec![Complex::new(0.0, 0.0); n * n];
+        for i in 0..n {
+            for j in i.saturating_sub(1)..n {
+                u[i * n + j] = Complex::new(h[(i, j)], 0.0);
+            }
+            u[i * n + i] -= lambda;
+        }
+        let mut swapped = vec![false; n];
+        let mut multiplier = vec![Complex::new(0.0, 0.0); n];
+        for k in 0..n.saturating_sub(1) {
+            let (upper, lower) = u.split_at_mut((k + 1) * n);
+            let (row, next) = (&mut upper[k * n..], &mut lower[..n]);
+            if next[k].norm() > row[k].norm() {
+                swapped[k] = true;
+                row[k..].swap_with_slice(&mut next[k..]);
+            }
+            let pivot = row[k];
+            if pivot.norm() == 0.0 {
+                return None;
+            }
+            let l = next[k] / pivot;
+            multiplier[k] = l;
+            for (x, &r) in next[k + 1..].iter_mut().zip(&row[k + 1..]) {
+                *x -= l * r;
+            }
+        }
+        (n == 0 || u[n * n - 1].norm() > 0.0).then_some(HessenbergLu {
+            n,
+            u,
+            swapped,
+            multiplier,
+        })
+    }
+
+    fn row(&self, i: usize) -> &[Complex<f64>] {
+        &self.u[i * self.n..(i + 1) * self.n]
+    }
+
+    /// Solves `(H - lambda I) x = b` in place.
+    fn solve(&self, b: &mut DVector<Complex<f64>>) {
+        let n = self.n;
+        for k in 0..n.saturating_sub(1) {
+            if self.swapped[k] {
+                b.swap_rows(k, k + 1);
+            }
+            let bk = b[k];
+            b[k + 1] -= self.multiplier[k] * bk;
+        }
+        for i in (0..n).rev() {
+            let row = self.row(i);
+            let mut x = b[i];
+            for (u, &y) in row[i + 1..].iter().zip(&b.as_slice()[i + 1..]) {
+                x -= u * y;
+            }
+            b[i] = x / row[i];
+        }
+    }
+
+    /// Solves `(H - lambda I)^H x = b` in place: `U^H y = b` (by rows of
+    /// `U`: each solved entry is taken out of the later ones), then the
+    /// eliminations' adjoints in reverse order.
+    fn solve_adjoint(&self, b: &mut DVector<Complex<f64>>) {
+        let n = self.n;
+        for j in 0..n {
+            let row = self.row(j);
+            let y = b[j] / row[j].conj();
+            b[j] = y;
+            for (x, u) in b.as_mut_slice()[j + 1..].iter_mut().zip(&row[j + 1..]) {
+                *x -= u.conj() * y;
+            }
+        }
+        for k in (0..n.saturating_sub(1)).rev() {
+            let bk1 = b[k + 1];
+            b[k] -= self.multiplier[k].conj() * bk1;
+            if self.swapped[k] {
+                b.swap_rows(k, k + 1);
+            }
+        }
+    }
+}
+
+/// Right and left null vectors of `A - lambda I` by two steps of inverse
+/// iteration each on the Hessenberg form (Golub and Van Loan, section
+/// 7.6.1, as [`null_vectors_by_inverse_iteration`] but `O(n^2)` per
+/// eigenvalue): `A - lambda I = Q (H - lambda I) Q^T`, so the iterates live
+/// in `Q`'s coordinates and are mapped back once. `None` when a pivot is
+/// zero or a vector fails the residual check on `a` (its complex form `ac`).
+fn null_vectors_by_hessenberg(
+    form: &HessenbergForm,
+    ac: &DMatrix<Complex<f64>>,
+    norm_a: f64,
+    lambda: Complex<f64>,
+) -> Option<NullSpace> {
+    let n = ac.nrows();
+    let lu = HessenbergLu::new(&form.h, lambda)?;
+    let qc = &form.q;
+    let start = qc.tr_mul(&start_vector(n, 0));
+    let iterate = |adjoint: bool| {
+        let mut v = start.clone();
+        for _ in 0..2 {
+            if adjoint {
+                lu.solve_adjoint(&mut v);
+            } else {
+                lu.solve(&mut v);
+            }
+            let norm = v.norm();
+            if !(norm.is_finite() && norm > 0.0) {
+                return None;
+            }
+            v /= Complex::new(norm, 0.0);
+        }
+        Some(qc * v)
+    };
+    let right = iterate(false)?;
+    let left = iterate(true)?;
+    let ok = |l: Complex<f64>, v: &DVector<Complex<f64>>, adjoint: bool| {
+        let r = if adjoint {
+            ac.ad_mul(v) - v * l
+        } else {
+            ac * v - v * l
+        };
+        let scale = norm_a.max(f64::MIN_POSITIVE) * v.norm();
+        scale > 0.0 && r.norm() / scale <= EIGENVECTOR_RESIDUAL_TOLERANCE
+    };
+    (ok(lambda, &right, false) && ok(lambda.conj(), &left, true)).then(|| NullSpace {
+        right: vec![right],
+        left,
+    })
+}
+
 /// The condition number `1 / |y^H x|` of a simple eigenvalue with unit left
 /// and right eigenvectors `y`, `x` (infinite when they are orthogonal, as for
 /// a defective eigenvalue).
@@ -407,14 +627,19 @@ pub fn eigen(a: &DMatrix<f64>) -> Result<Vec<EigenPair>, ModalError> {
     // eigenvector of a simple eigenvalue, and with the left one it gives the
     // condition number, hence the rounding bound.
     let ac_adjoint = ac.adjoint();
+    let form = (n >= HESSENBERG_MIN_DIM).then(|| HessenbergForm::new(a));
     let spaces: Vec<NullSpace> = values
         .iter()
-        .map(
-            |&l| match null_vectors_by_inverse_iteration(&ac, &ac_adjoint, norm_a, l) {
+        .map(|&l| {
+            let fast = match &form {
+                Some(form) => null_vectors_by_hessenberg(form, &ac, norm_a, l),
+                None => null_vectors_by_inverse_iteration(&ac, &ac_adjoint, norm_a, l),
+            };
+            match fast {
                 Some(space) => Ok(space),
                 None => null_space(&ac, l, 1),
-            },
-        )
+            }
+        })
         .collect::<Result<_, _>>()?;
     let conditions: Vec<f64> = spaces
         .iter()
@@ -448,7 +673,13 @@ pub fn eigen(a: &DMatrix<f64>) -> Result<Vec<EigenPair>, ModalError> {
         let mut lambda = values[i];
         let mut v = if group_size[l] > 1 {
             if group_vectors[l].is_none() {
-                group_vectors[l] = Some(null_space(&ac, values[l], group_size[l])?.right);
+                let block = form
+                    .as_ref()
+                    .and_then(|form| form.subspace(values[l], group_size[l]));
+                group_vectors[l] = Some(match block {
+                    Some(vectors) => vectors,
+                    None => null_space(&ac, values[l], group_size[l])?.right,
+                });
             }
             group_vectors[l]
                 .as_ref()
@@ -822,6 +1053,16 @@ fn modes_by_pencil(a: &DMatrix<f64>, masses: &[f64]) -> Result<Option<Vec<Mode>>
     };
     let values = schur_eigenvalues(a)?;
     let norm_a = a.norm();
+    // A large state: the vectors of `A` itself from its Hessenberg form,
+    // `O(dim^2)` each, instead of an `O(n^3)` pencil LU per mode.
+    let large = (dim >= HESSENBERG_MIN_DIM).then(|| (HessenbergForm::new(a), complex_matrix(a)));
+    let vectors = |lambda: Complex<f64>| match &large {
+        Some((form, ac)) => null_vectors_by_hessenberg(form, ac, norm_a, lambda).map(|s| {
+            let condition = condition(&s.left, &s.right[0]);
+            (s.right[0].rows(n, n).into_owned(), condition)
+        }),
+        None => pencil_vectors(&a11, &a12, norm_a, lambda),
+    };
     // Condition number and displacement vector of each eigenvalue with
     // Im >= 0; the Im < 0 members take their partner's condition number.
     let mut conditions = vec![f64::NAN; dim];
@@ -831,7 +1072,7 @@ fn modes_by_pencil(a: &DMatrix<f64>, masses: &[f64]) -> Result<Option<Vec<Mode>>
             return Ok(None);
         }
         if lambda.im >= 0.0 {
-            let Some((q, condition)) = pencil_vectors(&a11, &a12, norm_a, lambda) else {
+            let Some((q, condition)) = vectors(lambda) else {
                 return Ok(None);
             };
             conditions[i] = condition;
@@ -1318,6 +1559,107 @@ pub(crate) mod tests {
                     assert!((x - y).norm() < 1e-10, "{x} vs {y}");
                 }
             }
+        }
+    }
+
+    /// A chain of `n` unequal masses between springs and dampers (a train's
+    /// shape of matrix), as a state matrix of `2 n` states.
+    fn chain(n: usize) -> (DMatrix<f64>, Vec<f64>) {
+        let masses: Vec<f64> = (0..n).map(|i| 1.0 + 0.1 * i as f64).collect();
+        let mut k = DMatrix::zeros(n, n);
+        let mut c = DMatrix::zeros(n, n);
+        for i in 0..n {
+            let (ki, ci) = (100.0 + 7.0 * i as f64, 0.5 + 0.01 * i as f64);
+            k[(i, i)] += ki;
+            c[(i, i)] += ci;
+            if i + 1 < n {
+                k[(i, i)] += ki;
+                k[(i + 1, i + 1)] += ki;
+                k[(i, i + 1)] -= ki;
+                k[(i + 1, i)] -= ki;
+            }
+        }
+        let m = DMatrix::from_diagonal(&DVector::from_vec(masses.clone()));
+        (state_matrix(&m, &c, &k).unwrap(), masses)
+    }
+
+    /// The Hessenberg LU solves both systems as a dense solve does.
+    #[test]
+    fn hessenberg_lu_solves_and_solves_the_adjoint() {
+        let (a, _) = chain(5);
+        let form = HessenbergForm::new(&a);
+        let h = &form.h;
+        assert!((0..10usize).all(|i| (0..i.saturating_sub(1)).all(|j| h[(i, j)] == 0.0)));
+        let back = &form.q * complex_matrix(h) * form.q.adjoint() - complex_matrix(&a);
+        assert!(back.norm() < 1e-12 * a.norm());
+        let lambda = Complex::new(0.3, 1.7);
+        let lu = HessenbergLu::new(h, lambda).unwrap();
+        let shifted = complex_matrix(h) - DMatrix::identity(10, 10) * lambda;
+        let b = DVector::from_fn(10, |i, _| Complex::new(i as f64 - 3.0, 0.5));
+        let mut x = b.clone();
+        lu.solve(&mut x);
+        assert!((&shifted * &x - &b).norm() < 1e-12 * b.norm() * shifted.norm() * x.norm());
+        let mut y = b.clone();
+        lu.solve_adjoint(&mut y);
+        assert!((shifted.ad_mul(&y) - &b).norm() < 1e-12 * b.norm() * shifted.norm() * y.norm());
+    }
+
+    /// The block inverse iteration finds a repeated eigenvalue's
+    /// eigenspace: two uncoupled copies of one chain have every eigenvalue
+    /// twice, and the two vectors it gives are orthonormal eigenvectors.
+    #[test]
+    fn the_block_iteration_spans_a_repeated_eigenspace() {
+        let (one, _) = chain(3);
+        let n = one.nrows();
+        let a = DMatrix::from_fn(2 * n, 2 * n, |i, j| {
+            if i / n == j / n {
+                one[(i % n, j % n)]
+            } else {
+                0.0
+            }
+        });
+        let form = HessenbergForm::new(&a);
+        let ac = complex_matrix(&a);
+        let lambda = schur_eigenvalues(&one).unwrap()[0];
+        let vs = form.subspace(lambda, 2).unwrap();
+        assert_eq!(vs.len(), 2);
+        for v in &vs {
+            assert!(relative_residual(&ac, a.norm(), lambda, v) < 1e-10);
+            assert!((v.norm() - 1.0).abs() < 1e-12);
+        }
+        assert!(vs[0].dotc(&vs[1]).norm() < 1e-12);
+    }
+
+    /// On a state above [`HESSENBERG_MIN_DIM`] the Hessenberg vectors are
+    /// the LU path's to rounding: the same eigenvalues (one Schur form),
+    /// shapes within 1e-9, condition numbers within 1e-6.
+    #[test]
+    fn hessenberg_vectors_are_the_lu_paths() {
+        let (a, masses) = chain(HESSENBERG_MIN_DIM / 2 + 3);
+        let fast = modes(&a, &masses).unwrap();
+        assert_eq!(fast.len(), masses.len());
+        let ac = complex_matrix(&a);
+        let norm_a = a.norm();
+        let form = HessenbergForm::new(&a);
+        for m in &fast {
+            let lu = null_vectors_by_inverse_iteration(&ac, &ac.adjoint(), norm_a, m.eigenvalue)
+                .unwrap();
+            let h = null_vectors_by_hessenberg(&form, &ac, norm_a, m.eigenvalue).unwrap();
+            assert!(mac(lu.right[0].as_slice(), h.right[0].as_slice()) > 1.0 - 1e-9);
+            let (kl, kh) = (
+                condition(&lu.left, &lu.right[0]),
+                condition(&h.left, &h.right[0]),
+            );
+            assert!((kl / kh - 1.0).abs() < 1e-6, "{kl} vs {kh}");
+            let q: Vec<Complex<f64>> = lu.right[0].iter().skip(masses.len()).copied().collect();
+            for (x, y) in normalise(&q).iter().zip(&m.shape) {
+                assert!((x - y).norm() < 1e-9, "{x} vs {y}");
+            }
+        }
+        let full = modes_full(&a, &masses).unwrap();
+        for (p, f) in fast.iter().zip(&full) {
+            assert_eq!(p.eigenvalue, f.eigenvalue);
+            assert!((p.error_bound / f.error_bound - 1.0).abs() < 1e-6);
         }
     }
 
