@@ -27,6 +27,9 @@
 //! `K[theta_c1, y_c2] = -kcy e`, `K[theta_c1, theta_c2] = -kcy e^2`,
 //! `K[z_c1, z_c2] = -kcz`, and every other entry of the block 0.
 
+// Test helpers unwrap: a failure there is a test failure.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 use generator::compiled::CompiledSpec;
 use generator::{derive, emit_spec, Derivation, EmitOptions};
 use model_spec::{load_file, LoadedSpec};
