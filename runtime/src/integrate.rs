@@ -15,19 +15,30 @@
 
 use crate::input::GuidewayInput;
 use crate::model::Model;
+use crate::radau;
 use serde::Serialize;
 use std::ops::ControlFlow;
 use thiserror::Error;
 
 /// Work counters of one integration.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
 pub struct IntegrationStats {
     /// Steps accepted (each advances time).
     pub accepted_steps: usize,
     /// Steps rejected by the error control (or because a stage was not finite).
     pub rejected_steps: usize,
-    /// Right-hand-side evaluations.
+    /// Right-hand-side evaluations (those of finite-difference Jacobians
+    /// included).
     pub rhs_calls: usize,
+    /// State Jacobians formed (the implicit method only: the model's own or
+    /// by finite differences).
+    pub jacobian_evaluations: usize,
+    /// LU factorisations of the Newton matrices (the implicit method only;
+    /// each is one real and one complex factorisation of the state's size).
+    pub lu_decompositions: usize,
+    /// Where `auto` switched from DOPRI5 to Radau IIA (s); `None` if it did
+    /// not (or for the other methods).
+    pub stiff_from: Option<f64>,
 }
 
 /// Why an integration could not be carried out.
@@ -113,7 +124,9 @@ pub enum IntegrationError {
     },
 }
 
-/// Which Dormand-Prince pair integrates.
+/// Which method integrates: an explicit Dormand-Prince pair, the implicit
+/// Radau IIA for stiff models, or `auto` (DOPRI5 until it detects stiffness,
+/// then Radau IIA; docs/numerics.md).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Method {
@@ -124,14 +137,26 @@ pub enum Method {
     /// 8th order with 5th- and 3rd-order error estimates and a 7th-order
     /// dense output: 12 right-hand sides per step, 15 with the dense output.
     Dop853,
+    /// Radau IIA of order 5 (implicit, for stiff models): three stages, a
+    /// simplified Newton iteration with the state Jacobian, a cubic dense
+    /// output (the collocation polynomial).
+    Radau5,
+    /// DOPRI5 with Hairer's stiffness detection; switches to Radau IIA for
+    /// the rest of the run once the step is found limited by stability.
+    Auto,
 }
 
 impl Method {
+    /// Every method's name, for help texts and error messages.
+    pub const NAMES: [&'static str; 4] = ["dopri5", "dop853", "radau5", "auto"];
+
     /// The method's name as the command line spells it.
     pub fn name(self) -> &'static str {
         match self {
             Method::Dopri5 => "dopri5",
             Method::Dop853 => "dop853",
+            Method::Radau5 => "radau5",
+            Method::Auto => "auto",
         }
     }
 }
@@ -142,17 +167,20 @@ impl std::str::FromStr for Method {
         match s.to_ascii_lowercase().as_str() {
             "dopri5" => Ok(Method::Dopri5),
             "dop853" => Ok(Method::Dop853),
+            "radau5" => Ok(Method::Radau5),
+            "auto" => Ok(Method::Auto),
             _ => Err(format!(
-                "unknown integration method `{s}`: use `dopri5` or `dop853`"
+                "unknown integration method `{s}`: use `dopri5`, `dop853`, `radau5` or `auto`"
             )),
         }
     }
 }
 
-/// Options of the adaptive Dormand-Prince integrators (both pairs).
+/// Options of the adaptive integrators (the name is historical: they serve
+/// Radau IIA too).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Dopri5Options {
-    /// The pair: DOPRI5 or DOP853.
+    /// The method: DOPRI5, DOP853, Radau IIA or `auto`.
     pub method: Method,
     /// Relative tolerance.
     pub rtol: f64,
@@ -233,7 +261,7 @@ const FAC_MIN: f64 = 0.2;
 const FAC_MAX: f64 = 10.0;
 
 /// The largest float below `x` (the instant just before a jump at `x`).
-fn prev_float(x: f64) -> f64 {
+pub(crate) fn prev_float(x: f64) -> f64 {
     if !x.is_finite() {
         return x;
     }
@@ -249,25 +277,33 @@ fn prev_float(x: f64) -> f64 {
 }
 
 /// The right-hand side with the input attached and calls counted.
-struct Rhs<'a, M: Model + ?Sized> {
-    model: &'a M,
-    input: &'a dyn GuidewayInput,
-    u: Vec<f64>,
-    calls: usize,
+pub(crate) struct Rhs<'a, M: Model + ?Sized> {
+    pub(crate) model: &'a M,
+    pub(crate) input: &'a dyn GuidewayInput,
+    pub(crate) u: Vec<f64>,
+    pub(crate) calls: usize,
+    /// Jacobians formed (the implicit method).
+    pub(crate) jacobians: usize,
 }
 
 /// A non-finite right-hand-side value: time, component, value.
 #[derive(Debug, Clone, Copy)]
-struct Bad {
-    time: f64,
-    index: usize,
-    value: f64,
+pub(crate) struct Bad {
+    pub(crate) time: f64,
+    pub(crate) index: usize,
+    pub(crate) value: f64,
 }
 
 impl<M: Model + ?Sized> Rhs<'_, M> {
     /// Evaluates `f(t, x, x_r(t))` with `t` capped at `t_cap` (the last float
     /// of the current segment), checking every component.
-    fn eval(&mut self, t: f64, t_cap: f64, x: &[f64], dx: &mut [f64]) -> Result<(), Bad> {
+    pub(crate) fn eval(
+        &mut self,
+        t: f64,
+        t_cap: f64,
+        x: &[f64],
+        dx: &mut [f64],
+    ) -> Result<(), Bad> {
         let t = t.min(t_cap);
         self.input.value(t, &mut self.u);
         self.model.rhs(t, x, &self.u, dx);
@@ -283,7 +319,7 @@ impl<M: Model + ?Sized> Rhs<'_, M> {
     }
 }
 
-fn non_finite<M: Model + ?Sized>(model: &M, bad: Bad) -> IntegrationError {
+pub(crate) fn non_finite<M: Model + ?Sized>(model: &M, bad: Bad) -> IntegrationError {
     IntegrationError::NonFiniteRhs {
         time: bad.time,
         index: bad.index,
@@ -414,7 +450,7 @@ fn check_positive(name: &'static str, value: f64) -> Result<(), IntegrationError
 
 /// Hairer's initial step estimate (HINIT) for a method of order `order`.
 #[allow(clippy::too_many_arguments)]
-fn initial_step<M: Model + ?Sized>(
+pub(crate) fn initial_step<M: Model + ?Sized>(
     rhs: &mut Rhs<'_, M>,
     t: f64,
     t_cap: f64,
@@ -469,23 +505,24 @@ fn initial_step<M: Model + ?Sized>(
 /// `theta = (t - t_start) / h` in Hairer's nested form
 /// `r1 + theta (r2 + (1 - theta) (r3 + theta (r4 + ...)))`, with five rows
 /// for DOPRI5 (4th order, `CONTD5`) and eight for DOP853 (7th order,
-/// `CONTD8`). It also knows the step's segment, so that the input can be
+/// `CONTD8`); for Radau IIA the collocation cubic (3rd order, four rows:
+/// the start state and three divided differences). It also knows the step's segment, so that the input can be
 /// evaluated where the integrator evaluated it.
 #[derive(Debug, Clone, Default)]
 pub struct DenseStep {
-    t: f64,
-    h: f64,
-    t_new: f64,
-    t_cap: f64,
-    starts_segment: bool,
+    pub(crate) t: f64,
+    pub(crate) h: f64,
+    pub(crate) t_new: f64,
+    pub(crate) t_cap: f64,
+    pub(crate) starts_segment: bool,
     n: usize,
     rows: usize,
-    cont: Vec<f64>,
-    y_new: Vec<f64>,
+    pub(crate) cont: Vec<f64>,
+    pub(crate) y_new: Vec<f64>,
 }
 
 impl DenseStep {
-    fn new(n: usize, rows: usize) -> Self {
+    pub(crate) fn new(n: usize, rows: usize) -> Self {
         DenseStep {
             n,
             rows,
@@ -546,6 +583,21 @@ impl DenseStep {
         let m = n.min(out.len());
         let out = &mut out[..m];
         match self.rows {
+            4 => {
+                // Radau IIA: the collocation cubic in Newton form about the
+                // step's end, `s = theta - 1` in [-1, 0]:
+                // `y_new + s (r1 + (s - c2 + 1) (r2 + (s - c1 + 1) r3))`.
+                let [_, r1, r2, r3] = rows(&self.cont, n);
+                if r3.len() < m {
+                    return;
+                }
+                let c = crate::radau::tableau::C;
+                let (c1m1, c2m1) = (c[0] - 1.0, c[1] - 1.0);
+                let s = theta - 1.0;
+                for (i, o) in out.iter_mut().enumerate() {
+                    *o = self.y_new[i] + s * (r1[i] + (s - c2m1) * (r2[i] + (s - c1m1) * r3[i]));
+                }
+            }
             5 => {
                 let [r1, r2, r3, r4, r5] = rows(&self.cont, n);
                 if r5.len() < m {
@@ -579,7 +631,7 @@ impl DenseStep {
 
 /// The first `R` rows of length `n` of a row-major array (empty rows past
 /// its end).
-fn rows<const R: usize>(cont: &[f64], n: usize) -> [&[f64]; R] {
+pub(crate) fn rows<const R: usize>(cont: &[f64], n: usize) -> [&[f64]; R] {
     std::array::from_fn(|r| cont.get(r * n..(r + 1) * n).unwrap_or_default())
 }
 
@@ -633,7 +685,7 @@ impl Work {
     fn new(method: Method, x0: &[f64]) -> Self {
         let n = x0.len();
         let stages = match method {
-            Method::Dopri5 => 7,
+            Method::Dopri5 | Method::Radau5 | Method::Auto => 7,
             Method::Dop853 => 16,
         };
         Work {
@@ -650,7 +702,7 @@ impl Work {
     /// Rows of the dense output.
     fn dense_rows(&self) -> usize {
         match self.method {
-            Method::Dopri5 => 5,
+            Method::Dopri5 | Method::Radau5 | Method::Auto => 5,
             Method::Dop853 => 8,
         }
     }
@@ -658,7 +710,7 @@ impl Work {
     /// Order used by the step-size control and the initial-step estimate.
     fn order(&self) -> f64 {
         match self.method {
-            Method::Dopri5 => 5.0,
+            Method::Dopri5 | Method::Radau5 | Method::Auto => 5.0,
             Method::Dop853 => 8.0,
         }
     }
@@ -674,7 +726,7 @@ impl Work {
         tol: (f64, f64),
     ) -> Result<f64, Bad> {
         match self.method {
-            Method::Dopri5 => self.step5(rhs, t, h, t_cap, tol),
+            Method::Dopri5 | Method::Radau5 | Method::Auto => self.step5(rhs, t, h, t_cap, tol),
             Method::Dop853 => self.step853(rhs, t, h, t_cap, tol),
         }
     }
@@ -793,7 +845,7 @@ impl Work {
         dense.h = h;
         dense.y_new.copy_from_slice(&self.y_new);
         match self.method {
-            Method::Dopri5 => {
+            Method::Dopri5 | Method::Radau5 | Method::Auto => {
                 let [k1, _, k3, k4, k5, k6, k7] = match self.k.as_slice() {
                     [a, b, c, d, e, f, g] => [a, b, c, d, e, f, g],
                     _ => return Ok(()),
@@ -874,7 +926,7 @@ impl Work {
     fn advance(&mut self) {
         std::mem::swap(&mut self.y, &mut self.y_new);
         let fsal = match self.method {
-            Method::Dopri5 => 6,
+            Method::Dopri5 | Method::Radau5 | Method::Auto => 6,
             Method::Dop853 => 12,
         };
         if let Some((k1, rest)) = self.k.split_first_mut() {
@@ -915,10 +967,11 @@ fn validate_options(options: &Dopri5Options) -> Result<(), IntegrationError> {
 }
 
 /// Integrates `Xdot = f(t, X, x_r(t))` from `(t0, x0)` to `t_end` with the
-/// adaptive Dormand-Prince pair of `options.method`, handing every accepted
-/// step's dense output to `on_step` in time order; `on_step` may stop the
-/// run by returning `ControlFlow::Break`, after which the statistics so far
-/// are returned. Stops and restarts exactly at every input discontinuity.
+/// method of `options.method` (an adaptive Dormand-Prince pair, Radau IIA,
+/// or `auto`), handing every accepted step's dense output to `on_step` in
+/// time order; `on_step` may stop the run by returning `ControlFlow::Break`,
+/// after which the statistics so far are returned. Stops and restarts
+/// exactly at every input discontinuity.
 pub fn integrate<M: Model + ?Sized>(
     model: &M,
     input: &dyn GuidewayInput,
@@ -930,12 +983,121 @@ pub fn integrate<M: Model + ?Sized>(
 ) -> Result<IntegrationStats, IntegrationError> {
     validate_options(options)?;
     let stops = prepare(model, input, x0, t0, t_end)?;
+    let mut rhs = Rhs {
+        model,
+        input,
+        u: vec![0.0; model.description().input_len()],
+        calls: 0,
+        jacobians: 0,
+    };
+    let mut stats = IntegrationStats::default();
+    let mut attempts = 0usize;
+    let start = match options.method {
+        Method::Radau5 => Some(radau::Start {
+            segment: 0,
+            t: t0,
+            y: x0.to_vec(),
+            h: options.h_initial,
+            starts_segment: true,
+        }),
+        Method::Dopri5 | Method::Dop853 | Method::Auto => explicit(
+            &mut rhs,
+            &stops,
+            x0,
+            t0,
+            options,
+            &mut stats,
+            &mut attempts,
+            on_step,
+        )?,
+    };
+    if let Some(start) = start {
+        if options.method == Method::Auto {
+            stats.stiff_from = Some(start.t);
+        }
+        radau::run(
+            &mut rhs,
+            &stops,
+            start,
+            options,
+            &mut stats,
+            &mut attempts,
+            on_step,
+        )?;
+    }
+    stats.rhs_calls = rhs.calls;
+    stats.jacobian_evaluations = rhs.jacobians;
+    Ok(stats)
+}
+
+/// Hairer's stiffness detection of DOPRI5 (`dopri5.f`; Hairer, Norsett,
+/// Wanner I, section IV.2 of volume II): after an accepted step,
+/// `h lambda ~ h |f(y_new) - f(y_6)| / |y_new - y_6|` (stages 7 and 6, both
+/// at `t + h`) estimates the step's position on the stability boundary
+/// (about 3.3 on the negative real axis); 15 such steps above 3.25 with
+/// fewer than 6 below in between declare the problem stiff.
+#[derive(Default)]
+struct StiffnessTest {
+    stiff: usize,
+    non_stiff: usize,
+}
+
+impl StiffnessTest {
+    /// Whether the step just accepted makes the problem stiff.
+    fn stiff_after(&mut self, w: &Work, h: f64) -> bool {
+        let (k6, k7) = match w.k.as_slice() {
+            [_, _, _, _, _, k6, k7, ..] => (k6, k7),
+            _ => return false,
+        };
+        let num: f64 = k7.iter().zip(k6).map(|(a, b)| (a - b).powi(2)).sum();
+        let den: f64 = w
+            .y_new
+            .iter()
+            .zip(&w.y_stage)
+            .map(|(a, b)| (a - b).powi(2))
+            .sum();
+        let hlamb = if den > 0.0 {
+            h * (num / den).sqrt()
+        } else {
+            0.0
+        };
+        if hlamb > 3.25 {
+            self.non_stiff = 0;
+            self.stiff += 1;
+            self.stiff >= 15
+        } else {
+            self.non_stiff += 1;
+            if self.non_stiff >= 6 {
+                self.stiff = 0;
+            }
+            false
+        }
+    }
+}
+
+/// The explicit pairs' loop over the segments. Returns where Radau IIA is
+/// to take over when `auto` finds the problem stiff, `None` when the run
+/// ended (or `on_step` stopped it).
+#[allow(clippy::too_many_arguments)]
+fn explicit<M: Model + ?Sized>(
+    rhs: &mut Rhs<'_, M>,
+    stops: &[f64],
+    x0: &[f64],
+    t0: f64,
+    options: &Dopri5Options,
+    stats: &mut IntegrationStats,
+    attempts: &mut usize,
+    on_step: &mut dyn FnMut(&DenseStep) -> ControlFlow<()>,
+) -> Result<Option<radau::Start>, IntegrationError> {
+    let model = rhs.model;
+    let detect = options.method == Method::Auto;
+    let mut stiffness = StiffnessTest::default();
     let mut w = Work::new(options.method, x0);
     let order = w.order();
     // Hairer's defaults: PI control with beta = 0.04 and step ratios in
     // [0.2, 10] for DOPRI5; beta = 0 and ratios in [1/3, 6] for DOP853.
     let (beta, fac_min, fac_max) = match options.method {
-        Method::Dopri5 => (
+        Method::Dopri5 | Method::Radau5 | Method::Auto => (
             if options.pi_control { 0.04 } else { 0.0 },
             FAC_MIN,
             FAC_MAX,
@@ -944,17 +1106,8 @@ pub fn integrate<M: Model + ?Sized>(
     };
     let expo1 = 1.0 / order - beta * 0.75;
     let tol = (options.rtol, options.atol);
-
-    let mut rhs = Rhs {
-        model,
-        input,
-        u: vec![0.0; model.description().input_len()],
-        calls: 0,
-    };
     let mut dense = DenseStep::new(x0.len(), w.dense_rows());
-    let mut stats = IntegrationStats::default();
     let mut t = t0;
-    let mut attempts = 0usize;
 
     for (segment, &seg_end) in stops.iter().enumerate() {
         let t_cap = prev_float(seg_end);
@@ -966,9 +1119,7 @@ pub fn integrate<M: Model + ?Sized>(
         let mut h = match (segment, options.h_initial) {
             (0, Some(h)) => h,
             _ => match w.k.as_mut_slice() {
-                [k1, k2, k3, ..] => {
-                    initial_step(&mut rhs, t, t_cap, &w.y, k1, k2, k3, options, order)
-                }
+                [k1, k2, k3, ..] => initial_step(rhs, t, t_cap, &w.y, k1, k2, k3, options, order),
                 _ => options.h_max.min(seg_end - t),
             },
         };
@@ -979,19 +1130,19 @@ pub fn integrate<M: Model + ?Sized>(
         dense.t_cap = t_cap;
 
         while t < seg_end {
-            if attempts >= options.max_steps {
+            if *attempts >= options.max_steps {
                 return Err(IntegrationError::TooManySteps {
                     max_steps: options.max_steps,
                     time: t,
                 });
             }
-            attempts += 1;
+            *attempts += 1;
             let remaining = seg_end - t;
             let last = t + 1.01 * h >= seg_end;
             if last {
                 h = remaining;
             }
-            let outcome = w.step(&mut rhs, t, h, t_cap, tol);
+            let outcome = w.step(rhs, t, h, t_cap, tol);
             let err = outcome.unwrap_or(f64::NAN);
             if err.is_nan() || err > 1.0 {
                 // Rejected: shrink, or give up below the floor.
@@ -1020,15 +1171,15 @@ pub fn integrate<M: Model + ?Sized>(
 
             // Accepted.
             stats.accepted_steps += 1;
+            let stiff = detect && stiffness.stiff_after(&w, h);
             let t_new = if last { seg_end } else { t + h };
-            w.finish(&mut rhs, t, h, t_cap, &mut dense)
+            w.finish(rhs, t, h, t_cap, &mut dense)
                 .map_err(|bad| non_finite(model, bad))?;
             dense.t_new = t_new;
             let flow = on_step(&dense);
             dense.starts_segment = false;
             if flow.is_break() {
-                stats.rhs_calls = rhs.calls;
-                return Ok(stats);
+                return Ok(None);
             }
             let fac11 = err.powf(expo1);
             let fac = (fac11 / facold.powf(beta) / SAFETY).clamp(1.0 / fac_max, 1.0 / fac_min);
@@ -1041,10 +1192,24 @@ pub fn integrate<M: Model + ?Sized>(
             w.advance();
             t = t_new;
             h = h_new.min(options.h_max);
+            if stiff {
+                // Radau IIA takes over from here: within this segment, or
+                // from the start of the next one.
+                let at_end = t >= seg_end;
+                if at_end && segment + 1 >= stops.len() {
+                    return Ok(None);
+                }
+                return Ok(Some(radau::Start {
+                    segment: if at_end { segment + 1 } else { segment },
+                    t,
+                    y: w.y.clone(),
+                    h: (!at_end).then_some(h),
+                    starts_segment: at_end,
+                }));
+            }
         }
     }
-    stats.rhs_calls = rhs.calls;
-    Ok(stats)
+    Ok(None)
 }
 
 /// Integrates `Xdot = f(t, X, x_r(t))` from `(t0, x0)` to `t_end` with the
@@ -1294,6 +1459,74 @@ mod tests {
             previous = err;
             assert!(stats.accepted_steps > 0 && stats.rhs_calls > 6 * stats.accepted_steps);
         }
+    }
+
+    #[test]
+    fn radau5_meets_the_tolerance_across_the_jump() {
+        // The same closed form, the step at 0.1 restarting the method. The
+        // steps' end values are 5th order and meet the tolerance like
+        // DOPRI5's; between them the dense output is the collocation cubic
+        // (3rd order), whose error is larger at tight tolerances: it stays
+        // below tol^(2/3) (measured 0.1-0.15 of it from 1e-4 to 1e-10).
+        let samples = grid(2.0, 0.001);
+        let mut previous = f64::INFINITY;
+        let m = Oscillator {
+            omega: W,
+            zeta: ZETA,
+        };
+        for tol in [1e-4, 1e-6, 1e-8, 1e-10] {
+            let options = Dopri5Options {
+                method: Method::Radau5,
+                rtol: tol,
+                atol: tol,
+                ..Default::default()
+            };
+            let mut at_steps: f64 = 0.0;
+            integrate(&m, &step_input(U), &X0, 0.0, 2.0, &options, &mut |step| {
+                let e = exact(step.t_end(), U);
+                let x = step.y_end();
+                for i in 0..2 {
+                    at_steps = at_steps.max((x[i] - e[i]).abs() / (tol + tol * e[i].abs()));
+                }
+                ControlFlow::Continue(())
+            })
+            .unwrap();
+            assert!(
+                at_steps < 10.0,
+                "tol {tol}: {at_steps} x tolerance at the steps"
+            );
+            let (stats, out) = run_dopri(U, &options, &samples);
+            assert_eq!(out.len(), samples.len());
+            let err = max_error(&out);
+            assert!(
+                err < tol.powf(2.0 / 3.0),
+                "tol {tol}: dense-output error {err}, {stats:?}"
+            );
+            assert!(err < previous, "tol {tol}: error {err} >= {previous}");
+            previous = err;
+            // Finite differences: 2 right-hand sides per Jacobian.
+            assert!(stats.jacobian_evaluations > 0 && stats.lu_decompositions > 0);
+            assert!(stats.rhs_calls >= 3 * stats.accepted_steps + 2 * stats.jacobian_evaluations);
+            assert_eq!(stats.stiff_from, None);
+        }
+    }
+
+    #[test]
+    fn auto_stays_explicit_on_a_non_stiff_model() {
+        let samples = grid(2.0, 0.01);
+        let options = Dopri5Options {
+            rtol: 1e-8,
+            atol: 1e-8,
+            ..Default::default()
+        };
+        let auto = Dopri5Options {
+            method: Method::Auto,
+            ..options
+        };
+        let (a, out_a) = run_dopri(U, &options, &samples);
+        let (b, out_b) = run_dopri(U, &auto, &samples);
+        assert_eq!(a, b);
+        assert_eq!(out_a, out_b);
     }
 
     #[test]
@@ -1613,6 +1846,10 @@ mod tests {
         let e = "rk4".parse::<Method>().unwrap_err();
         assert!(e.contains("`rk4`") && e.contains("dop853"), "{e}");
         assert_eq!(Method::Dop853.name(), "dop853");
+        for name in Method::NAMES {
+            assert_eq!(name.parse::<Method>().map(Method::name), Ok(name));
+            assert!(e.contains(name), "{e}");
+        }
     }
 
     #[test]

@@ -16,9 +16,11 @@ pub mod integrate;
 pub mod lanes;
 #[cfg(feature = "analysis")]
 pub mod locus;
+mod lu;
 #[cfg(feature = "analysis")]
 pub mod modal;
 pub mod model;
+mod radau;
 pub mod simulate;
 pub mod support;
 pub mod tape;

@@ -127,4 +127,15 @@ pub trait Model {
         let _ = (t, state, input);
         out.fill(ElementOutput::NAN);
     }
+    /// The state Jacobian `df/dX` at `(t, state, input)` into `jac`, row-major:
+    /// `jac[i * n + j] = d dstate[i] / d state[j]`, `n` the state length, so
+    /// `jac.len() == n * n` (the input held fixed). Returns `false` when the
+    /// model does not provide it (the default, `jac` left as it was); the
+    /// implicit integrator then forms it by forward differences
+    /// (docs/numerics.md). An implementation writes every entry and does
+    /// not allocate.
+    fn jacobian(&self, t: f64, state: &[f64], input: &[f64], jac: &mut [f64]) -> bool {
+        let _ = (t, state, input, jac);
+        false
+    }
 }
