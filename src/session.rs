@@ -113,7 +113,10 @@ impl Session {
             .collect();
         let mut params = compiled.parameters().to_vec();
         for (slot, name) in params.iter_mut().zip(compiled.parameter_names()) {
-            let flat = region.renames.get(name).map_or(name.as_str(), String::as_str);
+            let flat = region
+                .renames
+                .get(name)
+                .map_or(name.as_str(), String::as_str);
             if let Some(&value) = values.get(flat) {
                 *slot = value;
             }

@@ -452,7 +452,7 @@ fn simulate_settings(
             "method" => match v.as_str().map(str::parse) {
                 Some(Ok(m)) => args.method = m,
                 Some(Err(e)) => return Err(plan_error(path, at(key), e)),
-                None => return Err(plan_error(path, at(key), "`method` is a string: dopri5 or dop853")),
+                None => return Err(plan_error(path, at(key), "`method` is a string: dopri5, dop853, radau5 or auto")),
             },
             other => {
                 return Err(plan_error(

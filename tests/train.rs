@@ -70,9 +70,14 @@ fn the_shipped_train_has_its_modes_named_by_car_and_body() {
     let names: Vec<String> = m.modes.iter().map(|n| n.name.to_string()).collect();
     // The empty trailing car (its own car-body mass and inertia) has modes of
     // its own; the loaded cars' car bodies and each car's bogies share theirs.
-    assert!(names.iter().any(|n| n == "car4 car-body bounce"), "{names:?}");
     assert!(
-        names.iter().any(|n| n.starts_with("car-bodies of car1 and car2, ")),
+        names.iter().any(|n| n == "car4 car-body bounce"),
+        "{names:?}"
+    );
+    assert!(
+        names
+            .iter()
+            .any(|n| n.starts_with("car-bodies of car1 and car2, ")),
         "{names:?}"
     );
     assert!(

@@ -1268,7 +1268,7 @@ mod tests {
         let wd = (w * w - sigma * sigma).sqrt();
         let tau = (wd / sigma).atan() / wd;
         let peak = 100.0 * 0.01 * w * w / wd * (-sigma * tau).exp() * (wd * tau).sin();
-        for method in [Method::Dopri5, Method::Dop853] {
+        for method in [Method::Dopri5, Method::Dop853, Method::Radau5, Method::Auto] {
             let options = SimulationOptions {
                 t_end: 1.0,
                 rtol: 1e-10,

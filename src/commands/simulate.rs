@@ -56,8 +56,10 @@ pub struct SimulateArgs {
     /// Most output samples (`t_end / output-step + 1`) a run may store.
     #[arg(long = "max-samples", default_value_t = runtime::simulate::DEFAULT_MAX_OUTPUT_SAMPLES)]
     pub max_samples: usize,
-    /// Integration method: `dopri5` (Dormand-Prince 5(4)) or `dop853`
-    /// (Dormand-Prince 8(5,3), fewer right-hand sides at tight tolerances).
+    /// Integration method: `dopri5` (Dormand-Prince 5(4)), `dop853`
+    /// (Dormand-Prince 8(5,3), fewer right-hand sides at tight tolerances),
+    /// `radau5` (implicit Radau IIA, for stiff specs) or `auto` (`dopri5`
+    /// until it detects stiffness, then `radau5`; docs/numerics.md).
     #[arg(long, default_value = "dopri5", value_parser = parse_method)]
     pub method: Method,
 }
@@ -320,6 +322,18 @@ pub fn summary_text(r: &SimulationResult, args: &SimulateArgs) -> String {
         "\nIntegrator: {} steps accepted, {} rejected, {} right-hand-side calls",
         r.stats.accepted_steps, r.stats.rejected_steps, r.stats.rhs_calls
     );
+    if r.stats.jacobian_evaluations > 0 {
+        let _ = writeln!(
+            out,
+            "  Radau IIA{}: {} Jacobians, {} LU factorisations",
+            r.stats
+                .stiff_from
+                .map(|t| format!(" from t = {} s (stiffness detected)", sig(t, 6)))
+                .unwrap_or_default(),
+            r.stats.jacobian_evaluations,
+            r.stats.lu_decompositions
+        );
+    }
     out
 }
 

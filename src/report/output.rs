@@ -329,10 +329,24 @@ pub struct SimulationOut<'a> {
 /// The integrator's work.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct StatsOut {
+    /// State Jacobians formed by the implicit method (absent when none).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub jacobians: usize,
+    /// LU factorisations of its Newton matrices (absent when none).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub lu_decompositions: usize,
     pub rejected_steps: usize,
     pub rhs_calls: usize,
     /// Accepted steps.
     pub steps: usize,
+    /// Where `--method auto` switched to Radau IIA (s; absent if it did not).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stiff_from: Option<f64>,
+}
+
+/// For `skip_serializing_if`: a counter that is zero is left out.
+fn is_zero(n: &usize) -> bool {
+    *n == 0
 }
 
 /// One tyre's extremes over the run (N).
@@ -457,9 +471,12 @@ impl<'a> SimulationOut<'a> {
             samples: SamplesOut(r),
             speed,
             stats: StatsOut {
+                jacobians: r.stats.jacobian_evaluations,
+                lu_decompositions: r.stats.lu_decompositions,
                 rejected_steps: r.stats.rejected_steps,
                 rhs_calls: r.stats.rhs_calls,
                 steps: r.stats.accepted_steps,
+                stiff_from: r.stats.stiff_from,
             },
             summary: r
                 .summary
