@@ -9,7 +9,7 @@
 
 #[path = "common/cli.rs"]
 mod cli;
-use cli::monorail;
+use cli::{failure, monorail};
 use monorail::commands::simulate::{simulate_spec, SimulateArgs};
 use runtime::integrate::Method;
 use runtime::simulate::SimulationResult;
@@ -159,7 +159,7 @@ fn the_command_line_takes_every_method_and_reports_the_implicit_work() {
         );
         assert!(stats.get("stiff_from").is_none(), "{stats}");
     }
-    let out = monorail(&[
+    let stderr = failure(&[
         "simulate",
         "paper",
         "--model",
@@ -173,9 +173,8 @@ fn the_command_line_takes_every_method_and_reports_the_implicit_work() {
         "--method",
         "rk4",
     ]);
-    let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(
-        !out.status.success() && stderr.contains("radau5") && stderr.contains("auto"),
+        stderr.contains("radau5") && stderr.contains("auto"),
         "{stderr}"
     );
 }
@@ -192,4 +191,16 @@ fn radau5_converges_on_the_ringing_joint_too() {
         explicit.stats, implicit.stats
     );
     assert!(di < 1e-6, "radau5 differs from the reference by {di:e}");
+}
+
+#[test]
+fn a_sweep_plan_names_the_implicit_methods() {
+    for (name, method) in [("radau5", Method::Radau5), ("auto", Method::Auto)] {
+        let plan = format!("[grid]\nM = [1]\n[simulate]\nmethod = \"{name}\"\n");
+        let p = monorail::sweep::parse_toml_plan(&plan, "plan.toml").unwrap();
+        assert_eq!(p.analyses.simulate.map(|s| s.method), Some(method));
+    }
+    let e = monorail::sweep::parse_toml_plan("[grid]\nM = [1]\n[simulate]\nmethod = 5\n", "n.toml")
+        .unwrap_err();
+    assert!(e.to_string().contains("radau5"), "{e}");
 }

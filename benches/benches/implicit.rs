@@ -1,16 +1,18 @@
 //! The implicit integrator on a stiff vehicle (issue 23): the full vehicle
-//! with its air springs laterally nearly rigid (`--set ksy=1e10`), a 1 s
-//! lateral step of model 4 at 20 m/s, `rtol = 1e-8`, `atol = 1e-10` (the
-//! command line's defaults), on the session's tape as `monorail simulate`
-//! runs it. Printed before the timings: each method's steps, rejected
-//! steps, right-hand sides, Jacobians and LU factorisations, and its error
-//! against a converged DOP853 reference (rtol 1e-12); the ratios of the
-//! same run.
+//! with its air springs laterally nearly rigid and overdamped (`--set
+//! ksy=1e10 --set csy=1e8`: stiff), and nearly rigid with the shipped
+//! damping (`--set ksy=1e10`: a ringing 340 Hz joint mode), a 1 s lateral
+//! step of model 4 at 20 m/s, `rtol = 1e-8`, `atol = 1e-10` (the command
+//! line's defaults), on the session's tape as `monorail simulate` runs it
+//! (the session opened once, outside the timings). Printed before the
+//! timings: each method's steps, rejected steps, right-hand sides,
+//! Jacobians and LU factorisations, and its error against a converged
+//! DOP853 reference (rtol 1e-12); the ratios of the same run.
 //!
 //! The SciPy peer (`benches/peer/radau_scipy.py`) integrates a linear
 //! system: the stiff model's Jacobian `A` at rest and the constant forcing
 //! `c = f(x_0, u_step)` after the step, `x' = A x + c` for 0.9 s, which this
-//! benchmark writes to `target/peer/stiff_linear.csv` and also integrates
+//! benchmark writes (for the stiff case) to `target/peer/stiff_linear.csv` and also integrates
 //! itself with Radau IIA given the exact Jacobian `A` (a `Linear` model), so
 //! the two implementations are compared on the same equations.
 
@@ -18,7 +20,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use divan::black_box;
-use monorail::commands::simulate::{resolve_input, simulate_spec, SimulateArgs};
+use monorail::commands::simulate::{resolve_input, simulate_session, SimulateArgs};
 use monorail::session::Session;
 use runtime::input::{GuidewayInput, Steps};
 use runtime::integrate::{integrate, Dopri5Options, IntegrationStats, Method};
@@ -26,7 +28,10 @@ use runtime::simulate::SimulationResult;
 use runtime::{Model, ModelDescription, TapeModel, TyreOutput};
 use std::ops::ControlFlow;
 
-const STIFF: &str = "ksy=1e10";
+/// The stiff case (the test fixture of tests/implicit.rs).
+const STIFF: [&str; 2] = ["ksy=1e10", "csy=1e8"];
+/// The ringing case: stiff springs, light damping.
+const RINGING: [&str; 1] = ["ksy=1e10"];
 const METHODS: [Method; 4] = [Method::Dopri5, Method::Dop853, Method::Radau5, Method::Auto];
 
 fn args(method: Method, rtol: f64, atol: f64) -> SimulateArgs {
@@ -40,13 +45,13 @@ fn args(method: Method, rtol: f64, atol: f64) -> SimulateArgs {
     }
 }
 
-fn stiff(method: Method) -> SimulationResult {
-    simulate_spec(
-        Some("full_vehicle"),
-        &[STIFF.to_string()],
-        &args(method, 1e-8, 1e-10),
-    )
-    .unwrap()
+fn session(overrides: &[&str]) -> Session {
+    let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    Session::open(Some("full_vehicle"), &overrides).unwrap()
+}
+
+fn simulate(s: &Session, method: Method) -> SimulationResult {
+    simulate_session(s, &args(method, 1e-8, 1e-10)).unwrap()
 }
 
 /// Largest difference of the coordinates over the 1 ms output grid.
@@ -89,7 +94,7 @@ impl Model for Linear {
 /// (the Jacobian by central differences of the tape, step 1e-7 of each
 /// state's scale).
 fn linearised() -> Linear {
-    let session = Session::open(Some("full_vehicle"), &[STIFF.to_string()]).unwrap();
+    let session = session(&STIFF);
     let params = session.params_at_speed(20.0).unwrap();
     let model: TapeModel = session.compiled.tape_model(4, &params).unwrap();
     let description = model.description();
@@ -151,21 +156,18 @@ fn integrate_linear(linear: &Linear, method: Method) -> (IntegrationStats, Vec<f
     (stats, end)
 }
 
-fn report() {
-    let reference = simulate_spec(
-        Some("full_vehicle"),
-        &[STIFF.to_string()],
-        &args(Method::Dop853, 1e-12, 1e-14),
-    )
-    .unwrap();
+fn table(name: &str, overrides: &[&str]) {
+    let s = session(overrides);
+    let reference = simulate_session(&s, &args(Method::Dop853, 1e-12, 1e-14)).unwrap();
     println!(
-        "stiff full vehicle ({STIFF}), model 4, 1 s lateral step, rtol 1e-8, atol 1e-10; error: coordinates against DOP853 at rtol 1e-12 ({} rhs)",
+        "{name}: full vehicle ({}), model 4, 1 s lateral step, rtol 1e-8, atol 1e-10; error: coordinates against DOP853 at rtol 1e-12 ({} rhs)",
+        overrides.join(", "),
         reference.stats.rhs_calls
     );
     println!("| method | steps | rejected | rhs | Jacobians | LUs | error (m, rad) |");
     let mut rhs = Vec::new();
     for method in METHODS {
-        let r = stiff(method);
+        let r = simulate(&s, method);
         println!(
             "| {} | {} | {} | {} | {} | {} | {:.2e} |{}",
             method.name(),
@@ -187,6 +189,11 @@ fn report() {
         rhs[0] as f64 / rhs[2] as f64,
         rhs[0] as f64 / rhs[3] as f64
     );
+}
+
+fn report() {
+    table("stiff", &STIFF);
+    table("ringing", &RINGING);
     let linear = linearised();
     export(&linear);
     for method in [Method::Dopri5, Method::Radau5] {
@@ -225,11 +232,20 @@ mod stiff_full_vehicle_1s {
     use super::*;
 
     /// Each method on the stiff vehicle, as `monorail simulate` runs it
-    /// (session opened, tape compiled, outputs and summaries included).
+    /// after opening the session (outputs and summaries included).
     #[divan::bench(args = ["dopri5", "dop853", "radau5", "auto"], sample_count = 5)]
-    fn simulate(b: divan::Bencher, method: &str) {
+    fn stiff(b: divan::Bencher, method: &str) {
         let method: Method = method.parse().unwrap();
-        b.bench_local(|| stiff(black_box(method)));
+        let s = session(&STIFF);
+        b.bench_local(|| simulate(&s, black_box(method)));
+    }
+
+    /// DOPRI5 and Radau IIA on the ringing vehicle.
+    #[divan::bench(args = ["dopri5", "radau5"], sample_count = 5)]
+    fn ringing(b: divan::Bencher, method: &str) {
+        let method: Method = method.parse().unwrap();
+        let s = session(&RINGING);
+        b.bench_local(|| simulate(&s, black_box(method)));
     }
 
     /// The linearised system, integration only, Radau IIA with the exact

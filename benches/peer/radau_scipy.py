@@ -61,18 +61,25 @@ def main():
         return solve_ivp(rhs, (0.0, T_END), x0, method="Radau", rtol=rtol, atol=atol, jac=jac)
 
     reference = run(1e-12, 1e-14)
-    r = run(RTOL, ATOL)
-    times = []
-    for _ in range(5):
-        t0 = time.perf_counter()
-        run(RTOL, ATOL)
-        times.append(time.perf_counter() - t0)
-    wall = statistics.median(times)
     half = n // 2
-    err = np.max(np.abs(r.y[half:, -1] - reference.y[half:, -1]))
-    print(f"SciPy {__import__('scipy').__version__} Radau, rtol {RTOL:g}, atol {ATOL:g}, {n} states, t = 0..{T_END} s")
-    print(f"| code | steps | rhs | Jacobians | LUs | error at t_end (coordinates) | wall (median of 5) |")
-    print(f"| scipy Radau | {len(r.t) - 1} | {r.nfev} | {r.njev} | {r.nlu} | {err:.2e} | {wall * 1e3:.2f} ms |")
+    print(f"SciPy {__import__('scipy').__version__} Radau, {n} states, t = 0..{T_END} s; error: coordinates at t_end against SciPy at rtol 1e-12")
+    print("| code | rtol | steps | rhs | Jacobians | LUs | error at t_end | wall (median of 5) |")
+    # The benchmark's tolerances, then looser ones: SciPy's error control
+    # (no tolerance transformation) is stricter than RADAU5's at equal rtol,
+    # so equal accuracy is reached at a looser rtol.
+    for scale in (1.0, 1e1, 1e2, 1e3):
+        rtol, atol = RTOL * scale, ATOL * scale
+        r = run(rtol, atol)
+        times = []
+        for _ in range(5):
+            t0 = time.perf_counter()
+            run(rtol, atol)
+            times.append(time.perf_counter() - t0)
+        wall = statistics.median(times)
+        err = np.max(np.abs(r.y[half:, -1] - reference.y[half:, -1]))
+        print(f"| scipy Radau | {rtol:g} | {len(r.t) - 1} | {r.nfev} | {r.njev} | {r.nlu} | {err:.2e} | {wall * 1e3:.2f} ms |")
+        if scale == 1.0:
+            nfev = r.nfev
     rust_path = os.path.join(PEER, "stiff_linear_rust.csv")
     if os.path.exists(rust_path):
         with open(rust_path) as f:
@@ -80,8 +87,8 @@ def main():
             steps, rejected, nrhs, njac, nlu = (int(v) for v in f.readline().split(","))
             end = np.array([float(v) for v in f.readline().split(",")])
         rerr = np.max(np.abs(end[half:] - reference.y[half:, -1]))
-        print(f"| monorail radau5 | {steps} (+{rejected} rejected) | {nrhs} | {njac} | {nlu} | {rerr:.2e} | (divan: linear_radau5) |")
-        print(f"rhs ratio scipy / monorail = {r.nfev / nrhs:.2f}")
+        print(f"| monorail radau5 | {RTOL:g} | {steps} (+{rejected} rejected) | {nrhs} | {njac} | {nlu} | {rerr:.2e} | (divan: linear_radau5) |")
+        print(f"rhs ratio scipy / monorail at rtol {RTOL:g} = {nfev / nrhs:.2f}")
 
 
 if __name__ == "__main__":
