@@ -1030,8 +1030,8 @@ pub fn integrate<M: Model + ?Sized>(
     Ok(stats)
 }
 
-/// Hairer's stiffness detection of DOPRI5 (`dopri5.f`; Hairer, Norsett,
-/// Wanner I, section IV.2 of volume II): after an accepted step,
+/// Hairer's stiffness detection of DOPRI5 (`dopri5.f`; Hairer and Wanner
+/// II, section IV.2): after an accepted step,
 /// `h lambda ~ h |f(y_new) - f(y_6)| / |y_new - y_6|` (stages 7 and 6, both
 /// at `t + h`) estimates the step's position on the stability boundary
 /// (about 3.3 on the negative real axis); 15 such steps above 3.25 with

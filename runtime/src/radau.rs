@@ -622,7 +622,7 @@ pub(crate) fn run<M: Model + ?Sized>(
 mod tests {
     use super::tableau::*;
     use crate::input::Steps;
-    use crate::integrate::{integrate, Dopri5Options, IntegrationStats, Method};
+    use crate::integrate::{integrate, Dopri5Options, IntegrationError, IntegrationStats, Method};
     use crate::lu::RealLu;
     use crate::model::{CoordinateInfo, CoordinateMotion, Model, ModelDescription, TyreOutput};
     use std::ops::ControlFlow;
@@ -839,6 +839,68 @@ mod tests {
         for i in 0..3 {
             let s: f64 = A[i].iter().sum();
             assert!((s - C[i]).abs() < 1e-15);
+        }
+    }
+
+    /// `y' = -y`, whose right-hand side is NaN after `t = 0.5`.
+    struct Poisoned;
+
+    impl Model for Poisoned {
+        fn description(&self) -> ModelDescription {
+            coordinates(1)
+        }
+        fn rhs(&self, t: f64, y: &[f64], _u: &[f64], d: &mut [f64]) {
+            let bad = if t > 0.5 { f64::NAN } else { 0.0 };
+            d[0] = -y[0] + bad;
+            d[1] = -y[1];
+        }
+        fn tyre_outputs(&self, _: f64, _: &[f64], _: &[f64], _: &mut [TyreOutput]) {}
+    }
+
+    #[test]
+    fn the_step_budget_and_non_finite_values_stop_radau_as_they_stop_dopri5() {
+        let options = Dopri5Options {
+            method: Method::Radau5,
+            max_steps: 10,
+            rtol: 1e-8,
+            atol: 1e-12,
+            ..Default::default()
+        };
+        let y0 = [1.0, 0.0, 0.0, 0.0];
+        let e = integrate(
+            &Robertson,
+            &Steps(vec![]),
+            &y0,
+            0.0,
+            40.0,
+            &options,
+            &mut |_| ControlFlow::Continue(()),
+        )
+        .unwrap_err();
+        assert!(
+            matches!(e, IntegrationError::TooManySteps { max_steps: 10, .. }),
+            "{e}"
+        );
+        let options = Dopri5Options {
+            method: Method::Radau5,
+            ..Default::default()
+        };
+        let e = integrate(
+            &Poisoned,
+            &Steps(vec![]),
+            &[1.0, 1.0],
+            0.0,
+            1.0,
+            &options,
+            &mut |_| ControlFlow::Continue(()),
+        )
+        .unwrap_err();
+        match e {
+            IntegrationError::NonFiniteRhs { time, index, .. } => {
+                assert_eq!(index, 0);
+                assert!((time - 0.5).abs() < 1e-6, "{time}");
+            }
+            other => panic!("{other}"),
         }
     }
 }
