@@ -11,6 +11,7 @@ use generator::ModelKind;
 use nalgebra::DMatrix;
 use rayon::prelude::*;
 use runtime::input::GuidewayInput;
+use runtime::integrate::Method;
 use runtime::locus::{check_speeds, match_to_tracks, track, Locus};
 use runtime::modal::{modes, state_matrix, ModalError, Mode};
 use runtime::simulate::{equilibrium_state, simulate, SimulationOptions, SimulationResult};
@@ -334,6 +335,13 @@ pub fn run_model(
         max_rotation,
         ..*options
     };
+    // The implicit methods take the exact Jacobian (docs/numerics.md)
+    // instead of forward differences of the right-hand side.
+    if matches!(options.method, Method::Radau5 | Method::Auto) {
+        let jacobian = generator::jacobian::StateJacobian::new(&s.derivation, number)?;
+        let exact = generator::jacobian::WithJacobian::new(&model, &jacobian, &params);
+        return Ok(simulate(&exact, input, &x0, &options)?);
+    }
     Ok(simulate(&model, input, &x0, &options)?)
 }
 

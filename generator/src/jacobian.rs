@@ -163,6 +163,66 @@ impl StateJacobian {
     }
 }
 
+/// A model with its exact state Jacobian: every call but
+/// [`runtime::Model::jacobian`] goes to `model`; that one evaluates the
+/// Jacobian's tape at `params` (the implicit integrator's Newton matrix,
+/// without forward differences).
+pub struct WithJacobian<'a, M: runtime::Model> {
+    model: &'a M,
+    jacobian: &'a StateJacobian,
+    params: Vec<f64>,
+    scratch: std::cell::RefCell<JacobianScratch>,
+}
+
+impl<'a, M: runtime::Model> WithJacobian<'a, M> {
+    /// `model` at the parameter vector `params`, with `jacobian` of the
+    /// same model.
+    pub fn new(model: &'a M, jacobian: &'a StateJacobian, params: &[f64]) -> Self {
+        WithJacobian {
+            model,
+            jacobian,
+            params: params.to_vec(),
+            scratch: std::cell::RefCell::new(jacobian.scratch()),
+        }
+    }
+}
+
+impl<M: runtime::Model> runtime::Model for WithJacobian<'_, M> {
+    fn description(&self) -> runtime::ModelDescription {
+        self.model.description()
+    }
+    fn rhs(&self, t: f64, state: &[f64], input: &[f64], dstate: &mut [f64]) {
+        self.model.rhs(t, state, input, dstate);
+    }
+    fn tyre_outputs(&self, t: f64, state: &[f64], input: &[f64], out: &mut [runtime::TyreOutput]) {
+        self.model.tyre_outputs(t, state, input, out);
+    }
+    fn element_outputs(
+        &self,
+        t: f64,
+        state: &[f64],
+        input: &[f64],
+        out: &mut [runtime::ElementOutput],
+    ) {
+        self.model.element_outputs(t, state, input, out);
+    }
+    fn jacobian(&self, _t: f64, state: &[f64], input: &[f64], jac: &mut [f64]) -> bool {
+        let n = self.jacobian.dimension;
+        if jac.len() != n * n || state.len() != n {
+            return false;
+        }
+        let mut scratch = self.scratch.borrow_mut();
+        let values = self
+            .jacobian
+            .eval_into(&self.params, state, input, &mut scratch);
+        jac.fill(0.0);
+        for (&(i, j), &v) in self.jacobian.pattern.iter().zip(values) {
+            jac[i * n + j] = v;
+        }
+        true
+    }
+}
+
 /// The parameter Jacobian `df/dp` of one model: the derivative of the
 /// right-hand side with respect to every plain parameter (the chain rule
 /// through the definitions: derived parameters and the cornering

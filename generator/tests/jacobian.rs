@@ -199,3 +199,35 @@ fn the_parameter_jacobian_matches_central_differences() {
         }
     }
 }
+
+/// The model wrapper hands the implicit integrator the exact Jacobian,
+/// row-major, and everything else from the model it wraps.
+#[test]
+fn a_model_with_its_jacobian_gives_the_exact_one_row_major() {
+    use generator::jacobian::WithJacobian;
+    let d = derivation("full_vehicle");
+    let jacobian = StateJacobian::new(&d, 4).unwrap();
+    let tape = generator::tape::tape_model(&d, 4).unwrap();
+    let params: Vec<f64> = d.vehicle.parameters.iter().map(|p| p.value).collect();
+    let model = WithJacobian::new(&tape, &jacobian, &params);
+    let n = 2 * d.vehicle.coordinates.len();
+    let mut u = stream(3);
+    let x: Vec<f64> = (0..n).map(|_| 0.01 * u()).collect();
+    let x_r = vec![0.001; 2 * d.vehicle.tyres.len()];
+    let mut jac = vec![f64::NAN; n * n];
+    assert!(model.jacobian(0.0, &x, &x_r, &mut jac));
+    let dense = jacobian.dense(&params, &x, &x_r);
+    for i in 0..n {
+        for j in 0..n {
+            assert_eq!(jac[i * n + j].to_bits(), dense[i][j].to_bits());
+        }
+    }
+    let (mut a, mut b) = (vec![0.0; n], vec![0.0; n]);
+    model.rhs(0.0, &x, &x_r, &mut a);
+    tape.rhs(0.0, &x, &x_r, &mut b);
+    assert_eq!(a, b);
+    assert!(
+        !model.jacobian(0.0, &x, &x_r, &mut jac[1..]),
+        "a wrong size is refused"
+    );
+}
