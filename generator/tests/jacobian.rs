@@ -127,9 +127,9 @@ fn model_1s_jacobian_is_its_state_matrix() {
         for i in 0..n {
             for k in 0..n {
                 let (mut cbar, mut stiffness) = (0.0, 0.0);
-                for l in 0..n {
-                    cbar += m.mass[i][l] * j[l][k];
-                    stiffness += m.mass[i][l] * j[l][n + k];
+                for (mass, row) in m.mass[i].iter().zip(&j) {
+                    cbar += mass * row[k];
+                    stiffness += mass * row[n + k];
                 }
                 let scale_c = m.total_damping[i]
                     .iter()
