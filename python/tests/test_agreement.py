@@ -152,12 +152,12 @@ def test_a_vehicle_pickles_as_its_spec_and_overrides():
 
 def test_sensitivities_and_linear_about_agree_with_the_cli(cli, tmp_path):
     v = monorail.Vehicle("paper")
-    js = cli_json(cli, "linear", "paper", "--speed", "20", "--sensitivities", "--json")
+    js = cli_json(cli, "linear", "paper", "--speed", "20", "--sensitivities")
     assert_close_tree(v.sensitivities(20.0), js, "sensitivities")
     state = {"y": 0.01, "thetadot": 0.05}
     path = tmp_path / "state.json"
     path.write_text(json.dumps(state))
-    js = cli_json(cli, "linear", "paper", "--speed", "20", "--about", str(path), "--model", "3", "--json")
+    js = cli_json(cli, "linear", "paper", "--speed", "20", "--about", str(path), "--model", "3")
     py = v.linear_about(20.0, model=3, state=state)
     assert isinstance(py["state_matrix"], np.ndarray)
     assert_close_tree(py["state_matrix"].tolist(), js["state_matrix"], "state_matrix")
