@@ -14,17 +14,10 @@ fn derivation(name: &str) -> Derivation {
     generator::derive(&spec).unwrap()
 }
 
-/// A uniform stream in [-1, 1) (splitmix64), seeded.
+/// A uniform stream in [-1, 1), seeded (the runtime's SplitMix64).
 fn stream(seed: u64) -> impl FnMut() -> f64 {
-    let mut s = seed;
-    move || {
-        s = s.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = s;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-    }
+    let mut r = runtime::comfort::SplitMix64::new(seed);
+    move || 2.0 * r.uniform() - 1.0
 }
 
 /// Richardson-extrapolated central differences of `f` in column `j`:

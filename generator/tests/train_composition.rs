@@ -55,6 +55,15 @@ fn derivation(spec: &LoadedSpec) -> Derivation {
     }
 }
 
+/// The index of coordinate `name` in the state.
+fn coordinate(d: &Derivation, name: &str) -> usize {
+    d.vehicle
+        .coordinates
+        .iter()
+        .position(|c| c.name == name)
+        .unwrap_or_else(|| panic!("no coordinate {name}"))
+}
+
 /// The generated module without its header (which names the spec file).
 fn code(d: &Derivation) -> String {
     let options = EmitOptions::default();
@@ -119,13 +128,7 @@ fn coupler_entries_of_model_1_derived_by_hand() {
     let d = derivation(&spec);
     let compiled = CompiledSpec::new(&d).unwrap();
     let m = compiled.linear_matrices(compiled.parameters()).unwrap();
-    let index = |name: &str| {
-        d.vehicle
-            .coordinates
-            .iter()
-            .position(|c| c.name == name)
-            .unwrap_or_else(|| panic!("no coordinate {name}"))
-    };
+    let index = |name: &str| coordinate(&d, name);
     let car1 = ["car1_y_c", "car1_z_c", "car1_theta_c"].map(index);
     let car2 = ["car2_y_c", "car2_z_c", "car2_theta_c"].map(index);
     // Reference values of two_car_train.toml and two_body_car.toml.
@@ -164,13 +167,7 @@ fn overridden_car_body_mass_and_what_follows_from_it_are_the_instances_own() {
     let d = derivation(&spec);
     let compiled = CompiledSpec::new(&d).unwrap();
     let m = compiled.linear_matrices(compiled.parameters()).unwrap();
-    let index = |name: &str| {
-        d.vehicle
-            .coordinates
-            .iter()
-            .position(|c| c.name == name)
-            .unwrap()
-    };
+    let index = |name: &str| coordinate(&d, name);
     assert_eq!(m.mass[index("car1_y_c")][index("car1_y_c")], 10000.0);
     assert_eq!(m.mass[index("car2_y_c")][index("car2_y_c")], 14000.0);
     let values = d.vehicle.values();
@@ -238,13 +235,7 @@ fn surge_coordinates_of_the_train_carry_the_couplers_x_stiffness() {
     let d = derivation(&spec);
     let compiled = CompiledSpec::new(&d).unwrap();
     let m = compiled.linear_matrices(compiled.parameters()).unwrap();
-    let index = |name: &str| {
-        d.vehicle
-            .coordinates
-            .iter()
-            .position(|c| c.name == name)
-            .unwrap()
-    };
+    let index = |name: &str| coordinate(&d, name);
     let (x1, x2) = (index("car1_x_c"), index("car2_x_c"));
     // The assembly's own coordinates come after the instances'.
     assert_eq!((x1, x2), (12, 13));

@@ -363,13 +363,13 @@ pub(crate) fn compose(
             name: name.to_string(),
             template: Arc::clone(&template.source),
             base,
-            renames: renames.clone(),
+            renames,
             station: inst.station.clone(),
             bodies: Vec::new(),
             coordinates: Vec::new(),
             tyres: Vec::new(),
             elements: Vec::new(),
-            overrides: overrides.clone(),
+            overrides,
         };
         for b in t.body.into_iter().chain(t.bodies) {
             let mut b = b.relocated(base);

@@ -448,6 +448,20 @@ fn check_positive(name: &'static str, value: f64) -> Result<(), IntegrationError
     }
 }
 
+/// Counts one step attempt (accepted or rejected) against the budget
+/// `max_steps` (docs/limits.md), refusing it at time `t` once spent.
+pub(crate) fn take_attempt(
+    attempts: &mut usize,
+    max_steps: usize,
+    t: f64,
+) -> Result<(), IntegrationError> {
+    if *attempts >= max_steps {
+        return Err(IntegrationError::TooManySteps { max_steps, time: t });
+    }
+    *attempts += 1;
+    Ok(())
+}
+
 /// Hairer's initial step estimate (HINIT) for a method of order `order`.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn initial_step<M: Model + ?Sized>(
@@ -1130,13 +1144,7 @@ fn explicit<M: Model + ?Sized>(
         dense.t_cap = t_cap;
 
         while t < seg_end {
-            if *attempts >= options.max_steps {
-                return Err(IntegrationError::TooManySteps {
-                    max_steps: options.max_steps,
-                    time: t,
-                });
-            }
-            *attempts += 1;
+            take_attempt(attempts, options.max_steps, t)?;
             let remaining = seg_end - t;
             let last = t + 1.01 * h >= seg_end;
             if last {

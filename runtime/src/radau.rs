@@ -17,8 +17,8 @@
 #![allow(clippy::needless_range_loop)]
 
 use crate::integrate::{
-    initial_step, non_finite, prev_float, Bad, DenseStep, Dopri5Options, IntegrationError,
-    IntegrationStats, Rhs,
+    initial_step, non_finite, prev_float, take_attempt, Bad, DenseStep, Dopri5Options,
+    IntegrationError, IntegrationStats, Rhs,
 };
 use crate::lu::{ComplexLu, RealLu};
 use crate::model::Model;
@@ -473,13 +473,7 @@ pub(crate) fn run<M: Model + ?Sized>(
         let mut accepted_here = 0usize;
         let (mut h_acc, mut err_acc) = (h, 1e-2);
         while t < seg_end {
-            if *attempts >= options.max_steps {
-                return Err(IntegrationError::TooManySteps {
-                    max_steps: options.max_steps,
-                    time: t,
-                });
-            }
-            *attempts += 1;
+            take_attempt(attempts, options.max_steps, t)?;
             let remaining = seg_end - t;
             let last = t + 1.01 * h >= seg_end;
             if last {

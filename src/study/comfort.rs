@@ -331,13 +331,7 @@ pub(super) fn section(data: &StudyData, w: &mut Writer) -> Result<String, Comman
             rows.push(row(&format!("model {m}"), v));
         }
     }
-    let mut headers = vec!["Model", "Point"];
-    headers.extend(QUANTITIES.iter().map(|q| q.0));
-    out.push_str(&table(
-        &headers,
-        &[false, false, true, true, true, true],
-        &rows,
-    ));
+    out.push_str(&quantity_table("Model", &rows));
     out.push('\n');
     out.push_str(&model_spread(c));
     out.push_str(&cars_section(c));
@@ -381,13 +375,7 @@ fn cars_section(c: &ComfortStudy) -> String {
             rows.push(row);
         }
     }
-    let mut headers = vec!["Car", "Point"];
-    headers.extend(QUANTITIES.iter().map(|q| q.0));
-    out.push_str(&table(
-        &headers,
-        &[false, false, true, true, true, true],
-        &rows,
-    ));
+    out.push_str(&quantity_table("Car", &rows));
     out.push('\n');
     let parts: Vec<String> = QUANTITIES
         .iter()
@@ -401,6 +389,13 @@ fn cars_section(c: &ComfortStudy) -> String {
         parts.join("; ")
     );
     out
+}
+
+/// A table of rows `first, point, the four QUANTITIES`.
+fn quantity_table(first: &str, rows: &[Vec<String>]) -> String {
+    let mut headers = vec![first, "Point"];
+    headers.extend(QUANTITIES.iter().map(|q| q.0));
+    table(&headers, &[false, false, true, true, true, true], rows)
 }
 
 /// The number of Welch segments of `time_domain` (4096 samples every
